@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(wrinkles VERSION 0.1.0 LANGUAGES CXX)
+
+# Options are prefixed with the project name (STYLE.md 11).
+option(WRINKLES_WERROR "Treat compiler warnings as errors" OFF)
+option(WRINKLES_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(WRINKLES_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(WRINKLES_BUILD_BENCH "Build wrinkles_bench (Google Benchmark)" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(meshoptimizer REQUIRED)
+
+# Warnings for every target of this project, applied through an interface target.
+add_library(wrinkles_warnings INTERFACE)
+target_compile_options(wrinkles_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic -Wconversion -Wno-sign-conversion)
+if(WRINKLES_WERROR)
+  target_compile_options(wrinkles_warnings INTERFACE -Werror)
+endif()
+if(WRINKLES_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- core: math on caller-owned buffers; no GPU, no files, no exceptions ------------------------
+add_library(wrinkles_core
+  src/core/welding.cpp
+  src/core/topology.cpp
+  src/core/weights.cpp
+  src/core/reference.cpp
+  src/core/thread_pool.cpp
+  src/core/procedural.cpp
+)
+add_library(wrinkles::core ALIAS wrinkles_core)
+target_include_directories(wrinkles_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(wrinkles_core
+  PUBLIC Threads::Threads
+  PRIVATE meshoptimizer::meshoptimizer wrinkles_warnings)
+
+# --- tools: the command-line tool ----------------------------------------------------------------
+add_executable(wrinkles
+  tools/main.cpp
+  tools/example.cpp
+)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles_warnings)
+
+if(WRINKLES_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(WRINKLES_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,3 @@
+find_package(benchmark REQUIRED)
+add_executable(wrinkles_bench wrinkles_bench.cpp)
+target_link_libraries(wrinkles_bench PRIVATE wrinkles::core benchmark::benchmark wrinkles_warnings)

@@ -1,0 +1,228 @@
+// Preprocessing for dynamic wrinkles: SPEC.md section 3 ("Preprocess once per mesh").
+#include "wrinkles/topology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "area.h"
+#include "wrinkles/welding.h"
+
+namespace wr {
+
+const char* to_string(Smoothing mode) {
+  switch (mode) {
+    case Smoothing::angle: return "angle";
+    case Smoothing::uniform: return "uniform";
+    case Smoothing::none: return "none";
+    case Smoothing::vertex_index: return "vertex-index";
+  }
+  return "?";
+}
+
+const char* to_string(TopologyError error) {
+  switch (error) {
+    case TopologyError::none: return "ok";
+    case TopologyError::index_count_not_multiple_of_three: return "index count is not a multiple of 3";
+    case TopologyError::index_out_of_range: return "index out of range";
+    case TopologyError::too_many_vertices: return "too many vertices (at most 2^32 - 2)";
+    case TopologyError::invalid_weld_epsilon: return "weld epsilon must be finite and >= 0";
+  }
+  return "?";
+}
+
+namespace {
+
+struct Vec3 {
+  double x, y, z;
+};
+Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+
+// The angle between u and v; atan2 is accurate for angles near 0 and pi, where acos is not.
+double angle_between(Vec3 u, Vec3 v) { return std::atan2(length(cross(u, v)), dot(u, v)); }
+
+constexpr uint32_t kDefaultBlockFaces = 16384;
+constexpr uint32_t kMaxLocal = 65536;  // local ids are 16-bit
+
+}  // namespace
+
+TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
+                              const float* rest_positions, size_t vertex_count, size_t stride,
+                              const TopologyOptions& options) {
+  out = Topology{};
+  if (indices.size() % 3 != 0) return {TopologyError::index_count_not_multiple_of_three, indices.size()};
+  if (vertex_count >= 0xffffffffull || indices.size() / 3 >= 0xffffffffull)
+    return {TopologyError::too_many_vertices, 0};
+  if (!(options.weld_epsilon >= 0.0f) || !std::isfinite(options.weld_epsilon))
+    return {TopologyError::invalid_weld_epsilon, 0};
+  for (size_t i = 0; i < indices.size(); ++i)
+    if (indices[i] >= vertex_count) return {TopologyError::index_out_of_range, i};
+  if (stride == 0) stride = 3 * sizeof(float);
+
+  const size_t face_count = indices.size() / 3;
+  out.vertex_count_ = vertex_count;
+  out.smoothing_ = options.smoothing;
+  out.indices_.assign(indices.begin(), indices.end());
+
+  // ---- points -------------------------------------------------------------------------------
+  out.point_ids_.resize(vertex_count);
+  out.point_count_ = weld_points(out.point_ids_.data(), rest_positions, vertex_count, stride,
+                                 options.weld_epsilon);
+  std::vector<uint32_t> vertices_of_point(out.point_count_, 0);
+  for (uint32_t p : out.point_ids_) ++vertices_of_point[p];
+  for (uint32_t p : out.point_ids_) out.seam_vertices_ += vertices_of_point[p] > 1;
+
+  // ---- rest areas and corner angles (double precision, stored as float) -----------------------
+  auto rest = [&](uint32_t v) {
+    const float* p = reinterpret_cast<const float*>(reinterpret_cast<const char*>(rest_positions) + v * stride);
+    return Vec3{p[0], p[1], p[2]};
+  };
+  out.rest_area_.assign(face_count, 0.0f);
+  out.corner_angle_.assign(3 * face_count, 0.0f);
+  FrameLayout& L = out.layout_;
+  L.rest_twice_area.assign(face_count, 0.0f);
+  auto rest_ptr = [&](uint32_t v) {
+    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(rest_positions) + v * stride);
+  };
+  for (size_t f = 0; f < face_count; ++f) {
+    const uint32_t i0 = indices[3 * f], i1 = indices[3 * f + 1], i2 = indices[3 * f + 2];
+    const Vec3 a = rest(i0), b = rest(i1), c = rest(i2);
+    const double twice_area = length(cross(b - a, c - a));
+    // The per-frame kernel's own float formula (area.h), so the rest pose gives exactly 0.
+    float kernel_twice_area = 0.0f;
+    const bool finite = detail::twice_area(rest_ptr(i0), rest_ptr(i1), rest_ptr(i2), kernel_twice_area);
+    // Degenerate: a non-finite area, or one below float's smallest normal number (zero included).
+    const bool valid = finite && std::isfinite(twice_area) && std::isfinite(kernel_twice_area) &&
+                       0.5 * twice_area >= double(std::numeric_limits<float>::min());
+    if (!valid) {
+      ++out.degenerate_faces_;
+      continue;
+    }
+    out.rest_area_[f] = float(0.5 * twice_area);
+    L.rest_twice_area[f] = kernel_twice_area;
+    out.corner_angle_[3 * f + 0] = float(angle_between(b - a, c - a));
+    out.corner_angle_[3 * f + 1] = float(angle_between(c - b, a - b));
+    out.corner_angle_[3 * f + 2] = float(angle_between(a - c, b - c));
+  }
+
+  // ---- point -> corners (CSR, every corner) ------------------------------------------------------
+  out.point_corner_offsets_.assign(out.point_count_ + 1, 0);
+  for (uint32_t v : indices) ++out.point_corner_offsets_[out.point_ids_[v] + 1];
+  for (size_t p = 0; p < out.point_count_; ++p) out.point_corner_offsets_[p + 1] += out.point_corner_offsets_[p];
+  out.point_corners_.resize(indices.size());
+  {
+    std::vector<uint32_t> cursor(out.point_corner_offsets_.begin(), out.point_corner_offsets_.end() - 1);
+    for (size_t k = 0; k < indices.size(); ++k) out.point_corners_[cursor[out.point_ids_[indices[k]]]++] = uint32_t(k);
+  }
+
+  // ---- groups and normalised corner weights ----------------------------------------------------
+  const bool by_point = options.smoothing == Smoothing::angle || options.smoothing == Smoothing::uniform;
+  const size_t group_count = by_point ? out.point_count_ : vertex_count;
+  auto group_of = [&](uint32_t v) { return by_point ? out.point_ids_[v] : v; };
+  std::vector<double> raw(3 * face_count, 0.0);
+  std::vector<unsigned char> vertex_has_face(options.smoothing == Smoothing::none ? vertex_count : 0, 0);
+  for (size_t f = 0; f < face_count; ++f) {
+    if (L.rest_twice_area[f] == 0.0f) continue;
+    for (int c = 0; c < 3; ++c) {
+      const size_t k = 3 * f + c;
+      switch (options.smoothing) {
+        case Smoothing::angle:
+        case Smoothing::vertex_index: raw[k] = out.corner_angle_[k]; break;
+        case Smoothing::uniform: raw[k] = 1.0; break;
+        case Smoothing::none:  // the first non-degenerate face of each vertex carries it alone
+          if (!vertex_has_face[indices[k]]) raw[k] = 1.0, vertex_has_face[indices[k]] = 1;
+          break;
+      }
+    }
+  }
+  std::vector<double> total(group_count, 0.0);
+  for (size_t k = 0; k < raw.size(); ++k) total[group_of(indices[k])] += raw[k];
+  L.corner_weight.resize(3 * face_count);
+  for (size_t k = 0; k < raw.size(); ++k) {
+    const double t = total[group_of(indices[k])];
+    L.corner_weight[k] = t > 0.0 ? float(raw[k] / t) : 0.0f;
+  }
+
+  // ---- blocks ------------------------------------------------------------------------------------
+  const uint32_t block_faces = options.block_faces ? options.block_faces : kDefaultBlockFaces;
+  std::vector<uint32_t> vertex_local(vertex_count), vertex_block(vertex_count, ~0u);
+  std::vector<uint32_t> group_local(group_count), group_block(group_count, ~0u);
+  std::vector<uint32_t> group_blocks(group_count, 0);  // how many blocks touch the group
+  std::vector<unsigned char> vertex_used(vertex_count, 0);
+  std::vector<uint32_t> local_group_global;
+  L.corner_local.resize(3 * face_count);
+  size_t f = 0;
+  while (f < face_count) {
+    const uint32_t b = uint32_t(L.blocks.size());
+    FrameLayout::Block block{uint32_t(f), uint32_t(f), uint32_t(L.local_vertex.size()),
+                             uint32_t(L.local_vertex.size()), uint32_t(local_group_global.size()),
+                             uint32_t(local_group_global.size())};
+    for (; f < face_count && f - block.face_begin < block_faces; ++f) {
+      // Would this face overflow the 16-bit local ids? (a face brings at most 3 new of each)
+      if (block.local_vertex_end - block.local_vertex_begin + 3 > kMaxLocal ||
+          block.local_group_end - block.local_group_begin + 3 > kMaxLocal)
+        break;
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t v = indices[3 * f + c], g = group_of(v);
+        vertex_used[v] = 1;
+        if (group_block[g] != b) {
+          group_block[g] = b;
+          group_local[g] = block.local_group_end++ - block.local_group_begin;
+          local_group_global.push_back(g);
+          ++group_blocks[g];
+        }
+        if (vertex_block[v] != b) {
+          vertex_block[v] = b;
+          vertex_local[v] = block.local_vertex_end++ - block.local_vertex_begin;
+          L.local_vertex.push_back(v);
+          L.local_vertex_group.push_back(uint16_t(group_local[g]));
+        }
+        L.corner_local[3 * f + c] = uint16_t(vertex_local[v]);
+      }
+    }
+    block.face_end = uint32_t(f);
+    L.max_block_groups = std::max<size_t>(L.max_block_groups, block.local_group_end - block.local_group_begin);
+    L.blocks.push_back(block);
+  }
+
+  // A group is owned when exactly one block touches it and every vertex of it is used by a face.
+  std::vector<unsigned char> shared(group_count, 0);
+  for (size_t g = 0; g < group_count; ++g) shared[g] = group_blocks[g] != 1;
+  for (size_t v = 0; v < vertex_count; ++v)
+    if (!vertex_used[v]) shared[group_of(uint32_t(v))] = 1;
+
+  // Shared groups in group order: their slots (one per touching block, in block order), vertices.
+  std::vector<uint32_t> shared_index(group_count, ~0u);
+  L.shared_slot_offsets.push_back(0);
+  for (size_t g = 0; g < group_count; ++g) {
+    if (!shared[g]) continue;
+    shared_index[g] = uint32_t(L.shared_slot_offsets.size() - 1);
+    L.shared_slot_offsets.push_back(L.shared_slot_offsets.back() + group_blocks[g]);
+  }
+  const size_t shared_count = L.shared_slot_offsets.size() - 1;
+  L.slot_count = L.shared_slot_offsets.back();
+  std::vector<uint32_t> slot_cursor(L.shared_slot_offsets.begin(), L.shared_slot_offsets.end() - 1);
+  L.local_group_slot.resize(local_group_global.size());
+  for (size_t i = 0; i < local_group_global.size(); ++i) {  // blocks appear in order here
+    const uint32_t k = shared_index[local_group_global[i]];
+    L.local_group_slot[i] = k == ~0u ? FrameLayout::kOwned : slot_cursor[k]++;
+  }
+  L.shared_vertex_offsets.assign(shared_count + 1, 0);
+  for (size_t v = 0; v < vertex_count; ++v) {
+    const uint32_t k = shared_index[group_of(uint32_t(v))];
+    if (k != ~0u) ++L.shared_vertex_offsets[k + 1];
+  }
+  for (size_t k = 0; k < shared_count; ++k) L.shared_vertex_offsets[k + 1] += L.shared_vertex_offsets[k];
+  L.shared_vertices.resize(L.shared_vertex_offsets.back());
+  std::vector<uint32_t> vertex_cursor(L.shared_vertex_offsets.begin(), L.shared_vertex_offsets.end() - 1);
+  for (size_t v = 0; v < vertex_count; ++v) {
+    const uint32_t k = shared_index[group_of(uint32_t(v))];
+    if (k != ~0u) L.shared_vertices[vertex_cursor[k]++] = uint32_t(v);
+  }
+  return {};
+}
+
+}  // namespace wr

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(wrinkles_tests
+  core/welding_test.cpp
+  core/topology_test.cpp
+  core/weights_test.cpp
+  core/reference_test.cpp
+  core/thread_pool_test.cpp
+  core/procedural_test.cpp
+)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core GTest::gtest_main wrinkles_warnings)
+# Asserts stay on in tests (STYLE.md 5), whatever the build type.
+target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
+gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli.example COMMAND wrinkles example --rings 16 --segments 12)
+add_test(NAME cli.example_bad_option COMMAND wrinkles example --bend nope)
+set_tests_properties(cli.example_bad_option PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.unknown_command COMMAND wrinkles frobnicate)
+set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,115 @@
+#include "wrinkles/topology.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "test_mesh.h"
+#include "wrinkles/procedural.h"
+
+namespace wr {
+namespace {
+
+TEST(Topology, RejectsOutOfRangeIndexAndSaysWhere) {
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::vector<uint32_t> indices = {0, 1, 2, 2, 1, 3};
+  Topology t;
+  const TopologyStatus s = build_topology(t, indices, rest.data(), 3, 0);
+  EXPECT_EQ(s.error, TopologyError::index_out_of_range);
+  EXPECT_EQ(s.where, 5u);
+  EXPECT_EQ(t.face_count(), 0u);  // left empty
+  const std::vector<uint32_t> huge = {0, 1, 0xffffffffu};
+  EXPECT_EQ(build_topology(t, huge, rest.data(), 3, 0).error, TopologyError::index_out_of_range);
+}
+
+TEST(Topology, RejectsIndexCountNotMultipleOfThree) {
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::vector<uint32_t> indices = {0, 1, 2, 0};
+  Topology t;
+  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0).error, TopologyError::index_count_not_multiple_of_three);
+}
+
+TEST(Topology, RejectsBadWeldEpsilon) {
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::vector<uint32_t> indices = {0, 1, 2};
+  Topology t;
+  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = -1.0f}).error, TopologyError::invalid_weld_epsilon);
+  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = std::numeric_limits<float>::quiet_NaN()}).error,
+            TopologyError::invalid_weld_epsilon);
+}
+
+TEST(Topology, EmptyMeshIsFine) {
+  Topology t;
+  EXPECT_TRUE(build_topology(t, {}, nullptr, 0, 0));
+  EXPECT_EQ(t.face_count(), 0u);
+}
+
+// Right isosceles triangle with legs 1 and 2: area 1, angles pi/2 at the origin and atan(2), atan(1/2).
+TEST(Topology, RestAreasAndCornerAnglesOnPaper) {
+  const Topology t = test::build({0, 1, 2}, {0, 0, 0, 1, 0, 0, 0, 2, 0});
+  ASSERT_EQ(t.face_count(), 1u);
+  EXPECT_FLOAT_EQ(t.rest_areas()[0], 1.0f);
+  EXPECT_FLOAT_EQ(t.corner_angles()[0], float(std::numbers::pi / 2));
+  EXPECT_FLOAT_EQ(t.corner_angles()[1], float(std::atan(2.0)));
+  EXPECT_FLOAT_EQ(t.corner_angles()[2], float(std::atan(0.5)));
+  EXPECT_EQ(t.degenerate_face_count(), 0u);
+}
+
+TEST(Topology, PointToCornersListsEveryCornerOfThePoint) {
+  // A quad (two triangles) whose right edge is split: vertices 3, 4 duplicate 1, 2 in position.
+  //   2/4 --- 5        faces: (0, 1, 2) and (3, 5, 4)
+  //    |  \   |
+  //    0 -- 1/3
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+  const Topology t = test::build({0, 1, 2, 3, 5, 4}, rest);
+  EXPECT_EQ(t.point_count(), 4u);
+  EXPECT_EQ(t.seam_vertex_count(), 4u);
+  const auto ids = t.point_ids();
+  EXPECT_EQ(ids[1], ids[3]);
+  EXPECT_EQ(ids[2], ids[4]);
+  const uint32_t p = ids[1];
+  const auto off = t.point_corner_offsets();
+  std::vector<uint32_t> corners(t.point_corners().begin() + off[p], t.point_corners().begin() + off[p + 1]);
+  EXPECT_EQ(corners, (std::vector<uint32_t>{1, 3}));  // corner 3f + c: (0, 1) and (1, 0)
+}
+
+TEST(Topology, CountsDegenerateFaces) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Face 0 valid, face 1 collinear (zero area), face 2 repeats a vertex, face 3 touches a NaN vertex,
+  // face 4 has an area below FLT_MIN.
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0, 2, 0, 0, nan, 0, 0, 1e-20f, 0, 0, 0, 1e-20f, 0};
+  const Topology t = test::build({0, 1, 2, 0, 1, 3, 0, 0, 1, 0, 1, 4, 0, 5, 6}, rest);
+  EXPECT_EQ(t.degenerate_face_count(), 4u);
+  EXPECT_EQ(t.rest_areas()[1], 0.0f);
+  EXPECT_EQ(t.rest_areas()[3], 0.0f);
+  EXPECT_EQ(t.rest_areas()[4], 0.0f);
+  EXPECT_EQ(t.corner_angles()[3], 0.0f);
+}
+
+TEST(Topology, TubeSeamVerticesSharePoints) {
+  const TubeMesh tube = make_tube({.rings = 5, .segments = 8});
+  const Topology t = test::build(tube.indices, tube.positions);
+  EXPECT_EQ(t.vertex_count(), 5u * 9u);
+  EXPECT_EQ(t.point_count(), 5u * 8u);
+  EXPECT_EQ(t.seam_vertex_count(), 2u * 5u);
+  for (uint32_t r = 0; r < 5; ++r) EXPECT_EQ(t.point_ids()[tube.vertex(r, 0)], t.point_ids()[tube.vertex(r, 8)]);
+}
+
+TEST(Topology, BlocksCoverEveryFaceAndRespectTheLimit) {
+  const TubeMesh tube = make_tube({.rings = 40, .segments = 30});
+  const Topology t = test::build(tube.indices, tube.positions, {.block_faces = 100});
+  const FrameLayout& L = t.layout();
+  uint32_t next = 0;
+  for (const FrameLayout::Block& b : L.blocks) {
+    EXPECT_EQ(b.face_begin, next);
+    EXPECT_LE(b.face_end - b.face_begin, 100u);
+    next = b.face_end;
+  }
+  EXPECT_EQ(next, t.face_count());
+  EXPECT_GT(L.slot_count, 0u);  // some groups straddle blocks
+}
+
+}  // namespace
+}  // namespace wr

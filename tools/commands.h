@@ -1,0 +1,9 @@
+// The subcommands of the `wrinkles` tool, one file each.
+#pragma once
+
+namespace wr::tools {
+
+// Each returns the process exit code; args excludes the program and subcommand names.
+int example(int argc, char** argv);
+
+}  // namespace wr::tools

@@ -1,0 +1,34 @@
+// `wrinkles`: the command-line tool. One subcommand per file (tools/*.cpp).
+#include <cstdio>
+#include <cstring>
+
+#include "commands.h"
+
+namespace {
+
+void usage(FILE* out) {
+  std::fprintf(out,
+               "usage: wrinkles <command> [options]\n"
+               "\n"
+               "commands:\n"
+               "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
+               "\n"
+               "Run 'wrinkles <command> --help' for a command's options.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const char* command = argv[1];
+  if (!std::strcmp(command, "--help") || !std::strcmp(command, "-h") || !std::strcmp(command, "help")) {
+    usage(stdout);
+    return 0;
+  }
+  if (!std::strcmp(command, "example")) return wr::tools::example(argc - 2, argv + 2);
+  std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
+  return 2;
+}
