@@ -36,9 +36,12 @@ add_library(wrinkles_core
   src/core/reference.cpp
   src/core/thread_pool.cpp
   src/core/procedural.cpp
+  src/core/kernels.cpp
 )
 add_library(wrinkles::core ALIAS wrinkles_core)
 target_include_directories(wrinkles_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# No FMA contraction: the portable and AVX2 kernels must round alike (src/core/kernels.h).
+target_compile_options(wrinkles_core PRIVATE -ffp-contract=off)
 target_link_libraries(wrinkles_core
   PUBLIC Threads::Threads
   PRIVATE meshoptimizer::meshoptimizer wrinkles_warnings)

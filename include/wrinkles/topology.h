@@ -49,33 +49,47 @@ struct TopologyStatus {
   explicit operator bool() const { return error == TopologyError::none; }
 };
 
-// The per-frame layout, built once. Faces are cut into blocks of consecutive faces; each block has
-// its own small list of the vertices and groups it touches, so the kernel indexes them with 16-bit
-// local ids and accumulates in a per-thread scratch array that stays in cache. A group all of whose
-// corners and vertices lie in one block is *owned* by it and finished inside the block; the others
-// (straddling blocks, or with vertices no face uses) are *shared*: each block writes its partial sum
-// to a slot of its own, and a last pass adds a group's slots in block order. No two threads ever
-// write the same memory and every sum runs in a fixed order, so any thread count gives the same bits.
+// The per-frame layout, built once (docs/architecture.md draws it). Faces are cut into blocks of
+// consecutive faces; each block has its own small lists of the vertices and groups it touches, so the
+// kernel works on 16-bit local ids in per-thread scratch that stays in L1/L2:
+//   1. copy the block's local vertex positions into packed x/y/z arrays;
+//   2. per face, s_f from the local positions (SoA corner ids: all first corners, then all second,
+//      then all third);
+//   3. per local group, the weighted sum of its corners' s_f, read through an ELL table: groups in
+//      chunks of 8 lanes, each chunk as wide as its largest valence, entry [k][lane] = (local face,
+//      normalised weight), padding = (0, 0.0f). The sum runs over k in order;
+//   4. finish: local groups [0, owned_groups) are *owned* (every corner and vertex of the group is in
+//      this block) and their vertices, local vertices [0, owned_vertices), get their final weight here.
+//      The other groups are *shared* (they straddle blocks, or have vertices no face uses): the block
+//      writes their partial sums to slots slot_begin + (g - owned_groups), and a last pass adds each
+//      shared group's slots in block order.
+// No two threads ever write the same memory and every sum runs in a fixed order, so any thread count
+// gives the same bits.
 struct FrameLayout {
   struct Block {
-    uint32_t face_begin, face_end;                  // a contiguous range of faces
-    uint32_t local_vertex_begin, local_vertex_end;  // into local_vertex / local_vertex_group
-    uint32_t local_group_begin, local_group_end;    // into local_group_slot
+    uint32_t face_begin, face_end;      // a contiguous range of faces
+    uint32_t vertex_begin;              // into local_vertex / local_vertex_group
+    uint32_t vertex_count, owned_vertices;
+    uint32_t group_count, owned_groups;
+    uint32_t chunk_begin;               // into ell_offsets: ceil(group_count / 8) chunks
+    uint32_t slot_begin;                // first partial-sum slot of this block's shared groups
   };
-  static constexpr uint32_t kOwned = 0xffffffffu;
+  static constexpr uint32_t kLanes = 8;
 
   std::vector<Block> blocks;
-  std::vector<uint16_t> corner_local;        // 3 per face: local vertex id within its block
+  std::vector<uint16_t> corner_local;        // 3 per face, SoA per block: local vertex ids
   std::vector<float> rest_twice_area;        // per face: |cross(e1, e2)| at rest, 0 = degenerate
-  std::vector<float> corner_weight;          // 3 per face: theta / (sum of theta over the group)
   std::vector<uint32_t> local_vertex;        // global vertex of each local vertex
   std::vector<uint16_t> local_vertex_group;  // local group of each local vertex
-  std::vector<uint32_t> local_group_slot;    // kOwned, or the partial-sum slot of a shared group
-  std::vector<uint32_t> shared_slot_offsets;    // per shared group: slots [o[k], o[k+1])
-  std::vector<uint32_t> shared_vertex_offsets;  // per shared group: vertices [o[k], o[k+1])
+  std::vector<uint32_t> ell_offsets;         // per chunk (+1): first entry; width = size / 8
+  std::vector<uint16_t> ell_face;            // local face of each entry
+  std::vector<float> ell_weight;             // theta / (sum of theta over the group), 0 = padding
+  std::vector<uint32_t> shared_slot_offsets;    // per shared group: [o[k], o[k+1]) into shared_slots
+  std::vector<uint32_t> shared_slots;           // slot of each (shared group, block), in block order
+  std::vector<uint32_t> shared_vertex_offsets;  // per shared group: [o[k], o[k+1]) into shared_vertices
   std::vector<uint32_t> shared_vertices;
   size_t slot_count = 0;
-  size_t max_block_groups = 0;  // the per-thread scratch size
+  size_t max_block_faces = 0, max_block_vertices = 0, max_block_groups = 0;  // scratch sizes
 };
 
 class Topology {

@@ -44,12 +44,19 @@ class WeightScratch {
   WeightScratch() = default;
   WeightScratch(const Topology& topology, unsigned threads);
 
+  struct PerThread {                // sized for the largest block
+    std::vector<float> x, y, z;     // the block's local vertex positions
+    std::vector<float> face;        // the block's face weights
+    std::vector<float> contributes; // 1 per face that contributes this frame, else 0
+    std::vector<float> sum, den;    // per local group
+  };
+
  private:
   friend FrameStats compute_weights(std::span<float>, std::span<float>, const Topology&,
                                     const float*, size_t, const WeightParams&, WeightScratch&,
                                     ThreadPool*);
-  std::vector<float> slots_;                    // partial sums of shared groups
-  std::vector<std::vector<float>> accumulators_;  // one per thread, max_block_groups floats
+  std::vector<float> slots_;  // partial sums of shared groups (sum, sum of weights)
+  std::vector<PerThread> per_thread_;
   std::vector<size_t> skipped_per_block_;
   std::vector<unsigned char> nonfinite_per_block_;
 };
@@ -71,11 +78,11 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
 // read-back so every path finishes a weight the same way).
 inline float finish_weight(float point_weight, float gain_stretch, float gain_compress,
                            float bias) {
-  const float response = point_weight < 0.0f ? gain_stretch * point_weight
-                                             : gain_compress * point_weight;
-  const float x = response + bias;
-  // NaN-safe clamp: comparisons with NaN are false, so a NaN lands on -1, never in the output.
-  return x > 1.0f ? 1.0f : (x >= -1.0f ? x : -1.0f);
+  const float gain = point_weight < 0.0f ? gain_stretch : gain_compress;
+  const float x = gain * point_weight + bias;
+  // Branch-free clamp that is NaN-safe: -1 < NaN is false, so a NaN lands on -1, never in the output.
+  const float lower = -1.0f < x ? x : -1.0f;
+  return lower < 1.0f ? lower : 1.0f;
 }
 
 }  // namespace wr

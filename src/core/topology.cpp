@@ -140,76 +140,123 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
   }
   std::vector<double> total(group_count, 0.0);
   for (size_t k = 0; k < raw.size(); ++k) total[group_of(indices[k])] += raw[k];
-  L.corner_weight.resize(3 * face_count);
+  std::vector<float> corner_weight(3 * face_count);
   for (size_t k = 0; k < raw.size(); ++k) {
     const double t = total[group_of(indices[k])];
-    L.corner_weight[k] = t > 0.0 ? float(raw[k] / t) : 0.0f;
+    corner_weight[k] = t > 0.0 ? float(raw[k] / t) : 0.0f;
   }
 
-  // ---- blocks ------------------------------------------------------------------------------------
-  const uint32_t block_faces = options.block_faces ? options.block_faces : kDefaultBlockFaces;
-  std::vector<uint32_t> vertex_local(vertex_count), vertex_block(vertex_count, ~0u);
-  std::vector<uint32_t> group_local(group_count), group_block(group_count, ~0u);
+  // ---- blocks: cut the faces, then find which groups straddle blocks ------------------------
+  const uint32_t block_faces = std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal);
+  std::vector<uint32_t> vertex_block(vertex_count, ~0u), group_block(group_count, ~0u);
   std::vector<uint32_t> group_blocks(group_count, 0);  // how many blocks touch the group
   std::vector<unsigned char> vertex_used(vertex_count, 0);
-  std::vector<uint32_t> local_group_global;
-  L.corner_local.resize(3 * face_count);
-  size_t f = 0;
-  while (f < face_count) {
-    const uint32_t b = uint32_t(L.blocks.size());
-    FrameLayout::Block block{uint32_t(f), uint32_t(f), uint32_t(L.local_vertex.size()),
-                             uint32_t(L.local_vertex.size()), uint32_t(local_group_global.size()),
-                             uint32_t(local_group_global.size())};
-    for (; f < face_count && f - block.face_begin < block_faces; ++f) {
-      // Would this face overflow the 16-bit local ids? (a face brings at most 3 new of each)
-      if (block.local_vertex_end - block.local_vertex_begin + 3 > kMaxLocal ||
-          block.local_group_end - block.local_group_begin + 3 > kMaxLocal)
-        break;
+  std::vector<std::pair<uint32_t, uint32_t>> ranges;
+  for (size_t f = 0; f < face_count;) {
+    const uint32_t b = uint32_t(ranges.size()), begin = uint32_t(f);
+    uint32_t vertices = 0, groups = 0;
+    // A face brings at most 3 new local vertices and groups; keep both within 16-bit ids.
+    for (; f < face_count && f - begin < block_faces && vertices + 3 <= kMaxLocal && groups + 3 <= kMaxLocal; ++f)
       for (int c = 0; c < 3; ++c) {
         const uint32_t v = indices[3 * f + c], g = group_of(v);
         vertex_used[v] = 1;
-        if (group_block[g] != b) {
-          group_block[g] = b;
-          group_local[g] = block.local_group_end++ - block.local_group_begin;
-          local_group_global.push_back(g);
-          ++group_blocks[g];
-        }
-        if (vertex_block[v] != b) {
-          vertex_block[v] = b;
-          vertex_local[v] = block.local_vertex_end++ - block.local_vertex_begin;
-          L.local_vertex.push_back(v);
-          L.local_vertex_group.push_back(uint16_t(group_local[g]));
-        }
-        L.corner_local[3 * f + c] = uint16_t(vertex_local[v]);
+        if (vertex_block[v] != b) vertex_block[v] = b, ++vertices;
+        if (group_block[g] != b) group_block[g] = b, ++groups, ++group_blocks[g];
       }
-    }
-    block.face_end = uint32_t(f);
-    L.max_block_groups = std::max<size_t>(L.max_block_groups, block.local_group_end - block.local_group_begin);
-    L.blocks.push_back(block);
+    ranges.push_back({begin, uint32_t(f)});
   }
-
   // A group is owned when exactly one block touches it and every vertex of it is used by a face.
   std::vector<unsigned char> shared(group_count, 0);
   for (size_t g = 0; g < group_count; ++g) shared[g] = group_blocks[g] != 1;
   for (size_t v = 0; v < vertex_count; ++v)
     if (!vertex_used[v]) shared[group_of(uint32_t(v))] = 1;
-
-  // Shared groups in group order: their slots (one per touching block, in block order), vertices.
   std::vector<uint32_t> shared_index(group_count, ~0u);
-  L.shared_slot_offsets.push_back(0);
+  L.shared_slot_offsets.assign(1, 0);
   for (size_t g = 0; g < group_count; ++g) {
     if (!shared[g]) continue;
     shared_index[g] = uint32_t(L.shared_slot_offsets.size() - 1);
     L.shared_slot_offsets.push_back(L.shared_slot_offsets.back() + group_blocks[g]);
   }
   const size_t shared_count = L.shared_slot_offsets.size() - 1;
-  L.slot_count = L.shared_slot_offsets.back();
+  L.shared_slots.resize(L.shared_slot_offsets.back());
   std::vector<uint32_t> slot_cursor(L.shared_slot_offsets.begin(), L.shared_slot_offsets.end() - 1);
-  L.local_group_slot.resize(local_group_global.size());
-  for (size_t i = 0; i < local_group_global.size(); ++i) {  // blocks appear in order here
-    const uint32_t k = shared_index[local_group_global[i]];
-    L.local_group_slot[i] = k == ~0u ? FrameLayout::kOwned : slot_cursor[k]++;
+
+  // ---- per block: local ids (owned first), SoA corners, the ELL gather table ---------------------
+  L.corner_local.resize(3 * face_count);
+  L.ell_offsets.assign(1, 0);
+  std::fill(vertex_block.begin(), vertex_block.end(), ~0u);
+  std::fill(group_block.begin(), group_block.end(), ~0u);
+  std::vector<uint32_t> vertex_local(vertex_count), group_local(group_count);
+  std::vector<uint32_t> seen_groups, seen_vertices, corner_count, corner_start, entries;
+  for (const auto& [face_begin, face_end] : ranges) {
+    const uint32_t b = uint32_t(L.blocks.size());
+    FrameLayout::Block block{};
+    block.face_begin = face_begin, block.face_end = face_end;
+    block.vertex_begin = uint32_t(L.local_vertex.size());
+    block.chunk_begin = uint32_t(L.ell_offsets.size() - 1);
+    block.slot_begin = uint32_t(L.slot_count);
+    // Groups and vertices in order of first use, owned ones first.
+    seen_groups.clear(), seen_vertices.clear();
+    for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k) {
+      const uint32_t v = indices[k], g = group_of(v);
+      if (group_block[g] != b) group_block[g] = b, seen_groups.push_back(g);
+      if (vertex_block[v] != b) vertex_block[v] = b, seen_vertices.push_back(v);
+    }
+    std::stable_partition(seen_groups.begin(), seen_groups.end(), [&](uint32_t g) { return !shared[g]; });
+    std::stable_partition(seen_vertices.begin(), seen_vertices.end(), [&](uint32_t v) { return !shared[group_of(v)]; });
+    block.group_count = uint32_t(seen_groups.size());
+    block.owned_groups = uint32_t(std::count_if(seen_groups.begin(), seen_groups.end(), [&](uint32_t g) { return !shared[g]; }));
+    block.vertex_count = uint32_t(seen_vertices.size());
+    block.owned_vertices = uint32_t(std::count_if(seen_vertices.begin(), seen_vertices.end(), [&](uint32_t v) { return !shared[group_of(v)]; }));
+    for (uint32_t i = 0; i < seen_groups.size(); ++i) {
+      const uint32_t g = seen_groups[i];
+      group_local[g] = i;
+      if (shared[g]) L.shared_slots[slot_cursor[shared_index[g]]++] = uint32_t(L.slot_count++);
+    }
+    for (uint32_t i = 0; i < seen_vertices.size(); ++i) {
+      vertex_local[seen_vertices[i]] = i;
+      L.local_vertex.push_back(seen_vertices[i]);
+      L.local_vertex_group.push_back(uint16_t(group_local[group_of(seen_vertices[i])]));
+    }
+    const uint32_t n = face_end - face_begin;
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t c = 0; c < 3; ++c)
+        L.corner_local[3 * size_t(face_begin) + c * n + i] = uint16_t(vertex_local[indices[3 * (size_t(face_begin) + i) + c]]);
+
+    // Corners of each local group, in face order, leaving out those that weigh nothing.
+    corner_count.assign(seen_groups.size() + 1, 0);
+    for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k)
+      if (corner_weight[k] != 0.0f) ++corner_count[group_local[group_of(indices[k])] + 1];
+    corner_start.assign(corner_count.begin(), corner_count.end());
+    for (size_t i = 0; i < seen_groups.size(); ++i) corner_start[i + 1] += corner_start[i];
+    entries.resize(corner_start.back());
+    {
+      std::vector<uint32_t> cursor(corner_start.begin(), corner_start.end() - 1);
+      for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k)
+        if (corner_weight[k] != 0.0f) entries[cursor[group_local[group_of(indices[k])]]++] = uint32_t(k);
+    }
+    // ELL: 8 groups a chunk, [k][lane], padded with (face 0, weight 0).
+    for (uint32_t first = 0; first < seen_groups.size(); first += FrameLayout::kLanes) {
+      const uint32_t lanes = std::min<uint32_t>(FrameLayout::kLanes, uint32_t(seen_groups.size()) - first);
+      uint32_t width = 0;
+      for (uint32_t l = 0; l < lanes; ++l) width = std::max(width, corner_count[first + l + 1]);
+      for (uint32_t k = 0; k < width; ++k)
+        for (uint32_t l = 0; l < FrameLayout::kLanes; ++l) {
+          const uint32_t g = first + l;
+          const bool real = l < lanes && k < corner_start[g + 1] - corner_start[g];
+          const uint32_t corner = real ? entries[corner_start[g] + k] : 0;
+          L.ell_face.push_back(real ? uint16_t(corner / 3 - face_begin) : uint16_t(0));
+          L.ell_weight.push_back(real ? corner_weight[corner] : 0.0f);
+        }
+      L.ell_offsets.push_back(uint32_t(L.ell_face.size()));
+    }
+    L.max_block_faces = std::max<size_t>(L.max_block_faces, n);
+    L.max_block_vertices = std::max<size_t>(L.max_block_vertices, block.vertex_count);
+    L.max_block_groups = std::max<size_t>(L.max_block_groups, block.group_count);
+    L.blocks.push_back(block);
   }
+
+  // Shared groups' vertices (all of them, used or not).
   L.shared_vertex_offsets.assign(shared_count + 1, 0);
   for (size_t v = 0; v < vertex_count; ++v) {
     const uint32_t k = shared_index[group_of(uint32_t(v))];

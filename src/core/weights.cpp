@@ -1,25 +1,43 @@
-// Per-frame dynamic wrinkle weights: SPEC.md section 3, laid out as described in topology.h
-// (FrameLayout). The talk computes (AreaRest - AreaNow) / AreaRest in a geometry shader and averages
+// Per-frame dynamic wrinkle weights: SPEC.md section 3, laid out as FrameLayout (topology.h)
+// describes. The talk computes (AreaRest - AreaNow) / AreaRest in a geometry shader and averages
 // with additive blending; here the corner weights are already divided by their group's total, and
-// the average is a gather that stays inside each block.
+// the average is a gather over an ELL table that stays inside each block.
 #include "wrinkles/weights.h"
-
-#include "area.h"
 
 #include <algorithm>
 #include <cassert>
-#include <cfloat>
 #include <cmath>
 #include <cstring>
 
+#include "kernels.h"
+
 namespace wr {
+
+namespace detail {
+bool simd_kernels_active();
+}
+
+namespace {
+
+size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
+
+}  // namespace
 
 WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
   const FrameLayout& L = topology.layout();
   threads = std::max(1u, threads);
-  // Two floats per group: the weighted sum and, on frames that need it, the sum of weights.
+  // Two floats per shared slot: the weighted sum and, on frames that need it, the sum of weights.
   slots_.assign(2 * L.slot_count, 0.0f);
-  accumulators_.assign(threads, std::vector<float>(2 * L.max_block_groups, 0.0f));
+  per_thread_.resize(threads);
+  for (PerThread& t : per_thread_) {
+    t.x.assign(L.max_block_vertices, 0.0f);
+    t.y.assign(L.max_block_vertices, 0.0f);
+    t.z.assign(L.max_block_vertices, 0.0f);
+    t.face.assign(L.max_block_faces, 0.0f);
+    t.contributes.assign(L.max_block_faces, 0.0f);
+    t.sum.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
+    t.den.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
+  }
   skipped_per_block_.assign(L.blocks.size(), 0);
   nonfinite_per_block_.assign(L.blocks.size(), 0);
 }
@@ -30,14 +48,17 @@ struct Frame {
   const FrameLayout* layout;
   const char* deformed;
   size_t stride;
-  const WeightParams* params;
+  const float* bias;  // may be null
   size_t bias_stride;
+  float gain_stretch, gain_compress;
   float* vertex_weights;
   float* face_weights;  // may be null
   float* slots;
-  std::vector<float>* accumulators;
+  WeightScratch::PerThread* per_thread;
   size_t* skipped_per_block;
   unsigned char* nonfinite_per_block;
+  bool simd;
+  bool simd_positions;  // the AVX2 gather of positions fits 32-bit float indices
 };
 
 inline const float* position(const Frame& fr, uint32_t v) {
@@ -45,68 +66,60 @@ inline const float* position(const Frame& fr, uint32_t v) {
 }
 
 inline float bias_of(const Frame& fr, uint32_t v) {
-  if (!fr.params->bias) return 0.0f;
-  return *reinterpret_cast<const float*>(reinterpret_cast<const char*>(fr.params->bias) +
-                                         size_t(v) * fr.bias_stride);
+  return fr.bias ? *reinterpret_cast<const float*>(reinterpret_cast<const char*>(fr.bias) + size_t(v) * fr.bias_stride)
+                 : 0.0f;
 }
 
-// One block. kExact also accumulates the sum of the weights of the corners that contributed, so a
-// frame with skipped faces divides by what is left (SPEC: such faces "contribute nothing").
+// One block. kExact also sums the weights of the corners that contributed, so that a frame with
+// faces dropped for non-finite positions divides by what is left (SPEC: they "contribute nothing").
 template <bool kExact>
 void run_block(const Frame& fr, size_t b, unsigned worker) {
   const FrameLayout& L = *fr.layout;
   const FrameLayout::Block& block = L.blocks[b];
-  const size_t groups = block.local_group_end - block.local_group_begin;
-  float* sum = fr.accumulators[worker].data();
-  float* den = sum + groups;
-  std::memset(sum, 0, (kExact ? 2 : 1) * groups * sizeof(float));
+  WeightScratch::PerThread& t = fr.per_thread[worker];
+  const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
+  const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
 
-  const uint32_t* lv = L.local_vertex.data() + block.local_vertex_begin;
-  const uint16_t* lg = L.local_vertex_group.data() + block.local_vertex_begin;
-  size_t skipped = 0;
-  bool nonfinite = false;
-  for (size_t f = block.face_begin; f < block.face_end; ++f) {
-    const uint16_t* corner = &L.corner_local[3 * f];
-    const float* a = position(fr, lv[corner[0]]);
-    const float* p1 = position(fr, lv[corner[1]]);
-    const float* p2 = position(fr, lv[corner[2]]);
-    const float len2 = detail::twice_area_squared(a, p1, p2);
-    float len = std::sqrt(len2);
-    const float rest = L.rest_twice_area[f];
-    bool contributes = rest != 0.0f;
-    // Any NaN or Inf among the nine coordinates makes len2 NaN or Inf, as does a float overflow;
-    // those, underflows and collapsed triangles take the double path (area.h).
-    if (!detail::in_fast_range(len2)) [[unlikely]] {
-      if (!detail::twice_area_slow(a, p1, p2, len)) contributes = false, nonfinite = true;
-    }
-    // s = clamp((A - A') / A, -1, 1); the upper bound holds by itself since A' >= 0.
-    float s = std::max((rest - len) / rest, -1.0f);
-    if (!contributes) s = 0.0f, ++skipped;
-    if (fr.face_weights) fr.face_weights[f] = s;
-    const float* w = &L.corner_weight[3 * f];
-    for (int c = 0; c < 3; ++c) {
-      const uint16_t g = lg[corner[c]];
-      sum[g] += w[c] * s;
-      if constexpr (kExact) den[g] += contributes ? w[c] : 0.0f;
-    }
-  }
-  fr.skipped_per_block[b] = skipped;
-  fr.nonfinite_per_block[b] = nonfinite;
+  // 1. Local positions, packed per axis.
+  float* x = t.x.data();
+  float* y = t.y.data();
+  float* z = t.z.data();
+  if (fr.simd_positions) detail::copy_positions_avx2(x, y, z, fr.deformed, fr.stride, local_vertex, block.vertex_count);
+  else detail::copy_positions_scalar(x, y, z, fr.deformed, fr.stride, local_vertex, block.vertex_count);
 
-  // Finish owned groups right here; hand shared ones their partial sums.
-  const uint32_t* slot = L.local_group_slot.data() + block.local_group_begin;
-  const float gs = fr.params->gain_stretch, gc = fr.params->gain_compress;
-  for (size_t i = 0; i < block.local_vertex_end - block.local_vertex_begin; ++i) {
-    const uint16_t g = lg[i];
-    if (slot[g] != FrameLayout::kOwned) continue;
+  // 2. Face weights.
+  const size_t n = block.face_end - block.face_begin;
+  const uint16_t* corners = L.corner_local.data() + 3 * size_t(block.face_begin);
+  const detail::FaceInput faces{x, y, z, corners, corners + n, corners + 2 * n,
+                                L.rest_twice_area.data() + block.face_begin, n};
+  float* s = t.face.data();
+  float* contributes = t.contributes.data();
+  const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)
+                                             : detail::face_weights_scalar(s, contributes, faces);
+  fr.skipped_per_block[b] = counts.skipped;
+  fr.nonfinite_per_block[b] = counts.nonfinite != 0;
+  if (fr.face_weights) std::memcpy(fr.face_weights + block.face_begin, s, n * sizeof(float));
+
+  // 3. Group sums through the ELL table.
+  const uint32_t chunk_end = block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+  const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin, L.ell_face.data(), L.ell_weight.data(),
+                                   chunk_end - block.chunk_begin};
+  float* sum = t.sum.data();
+  float* den = kExact ? t.den.data() : nullptr;
+  if (fr.simd) detail::gather_avx2(sum, den, s, contributes, gather);
+  else detail::gather_scalar(sum, den, s, contributes, gather);
+
+  // 4. Finish owned groups' vertices here; hand shared groups their partial sums.
+  for (uint32_t i = 0; i < block.owned_vertices; ++i) {
+    const uint16_t g = local_group[i];
     float value = sum[g];
     if constexpr (kExact) value = den[g] > 0.0f ? sum[g] / den[g] : 0.0f;
-    fr.vertex_weights[lv[i]] = finish_weight(value, gs, gc, bias_of(fr, lv[i]));
+    fr.vertex_weights[local_vertex[i]] = finish_weight(value, fr.gain_stretch, fr.gain_compress, bias_of(fr, local_vertex[i]));
   }
-  for (size_t g = 0; g < groups; ++g) {
-    if (slot[g] == FrameLayout::kOwned) continue;
-    fr.slots[2 * slot[g]] = sum[g];
-    if constexpr (kExact) fr.slots[2 * slot[g] + 1] = den[g];
+  float* slots = fr.slots + 2 * size_t(block.slot_begin);
+  for (uint32_t g = block.owned_groups; g < block.group_count; ++g) {
+    slots[2 * (g - block.owned_groups)] = sum[g];
+    if constexpr (kExact) slots[2 * (g - block.owned_groups) + 1] = den[g];
   }
 }
 
@@ -115,20 +128,18 @@ constexpr size_t kSharedChunk = 4096;
 template <bool kExact>
 void run_shared(const Frame& fr, size_t chunk) {
   const FrameLayout& L = *fr.layout;
-  const size_t shared_count = L.shared_slot_offsets.size() - 1;
-  const size_t end = std::min(shared_count, (chunk + 1) * kSharedChunk);
-  const float gs = fr.params->gain_stretch, gc = fr.params->gain_compress;
+  const size_t end = std::min(L.shared_slot_offsets.size() - 1, (chunk + 1) * kSharedChunk);
   for (size_t k = chunk * kSharedChunk; k < end; ++k) {
     float sum = 0.0f, den = 0.0f;
-    for (uint32_t s = L.shared_slot_offsets[k]; s < L.shared_slot_offsets[k + 1]; ++s) {
-      sum += fr.slots[2 * s];
-      if constexpr (kExact) den += fr.slots[2 * s + 1];
+    for (uint32_t i = L.shared_slot_offsets[k]; i < L.shared_slot_offsets[k + 1]; ++i) {
+      sum += fr.slots[2 * size_t(L.shared_slots[i])];
+      if constexpr (kExact) den += fr.slots[2 * size_t(L.shared_slots[i]) + 1];
     }
     float value = sum;
     if constexpr (kExact) value = den > 0.0f ? sum / den : 0.0f;
     for (uint32_t i = L.shared_vertex_offsets[k]; i < L.shared_vertex_offsets[k + 1]; ++i) {
       const uint32_t v = L.shared_vertices[i];
-      fr.vertex_weights[v] = finish_weight(value, gs, gc, bias_of(fr, v));
+      fr.vertex_weights[v] = finish_weight(value, fr.gain_stretch, fr.gain_compress, bias_of(fr, v));
     }
   }
 }
@@ -156,19 +167,26 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
   const FrameLayout& L = topology.layout();
   assert(vertex_weights.size() == topology.vertex_count());
   assert(face_weights.empty() || face_weights.size() == topology.face_count());
-  assert(scratch.accumulators_.size() >= (pool ? pool->size() : 1u));
+  assert(scratch.per_thread_.size() >= (pool ? pool->size() : 1u));
   assert(scratch.skipped_per_block_.size() == L.blocks.size());
   Frame fr{&L,
-           reinterpret_cast<const char*>(deformed),
-           stride ? stride : 3 * sizeof(float),
-           &params,
-           params.bias_stride ? params.bias_stride : sizeof(float),
-           vertex_weights.data(),
-           face_weights.empty() ? nullptr : face_weights.data(),
-           scratch.slots_.data(),
-           scratch.accumulators_.data(),
-           scratch.skipped_per_block_.data(),
-           scratch.nonfinite_per_block_.data()};
+                 reinterpret_cast<const char*>(deformed),
+                 stride ? stride : 3 * sizeof(float),
+                 params.bias,
+                 params.bias_stride ? params.bias_stride : sizeof(float),
+                 params.gain_stretch,
+                 params.gain_compress,
+                 vertex_weights.data(),
+                 face_weights.empty() ? nullptr : face_weights.data(),
+                 scratch.slots_.data(),
+                 scratch.per_thread_.data(),
+                 scratch.skipped_per_block_.data(),
+                 scratch.nonfinite_per_block_.data(),
+                 detail::simd_kernels_active(),
+                 false};
+  const size_t float_stride = fr.stride / sizeof(float);
+  fr.simd_positions = fr.simd && fr.stride % sizeof(float) == 0 &&
+                      (topology.vertex_count() + 1) * float_stride < size_t(1) << 31;
 
   run_frame<false>(fr, pool);
   FrameStats stats;

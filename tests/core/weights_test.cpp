@@ -288,3 +288,43 @@ TEST(Weights, EveryVertexIsWritten) {
 
 }  // namespace
 }  // namespace wr
+
+namespace wr::detail {
+bool use_simd_kernels(bool enable);  // src/core/kernels.h
+bool cpu_has_avx2();
+}  // namespace wr::detail
+
+namespace wr {
+namespace {
+
+// The AVX2 kernels and the portable ones must give the same bits (same IEEE operations in the same
+// order, no FMA), on a frame with degenerate faces, a NaN (the exact re-divided path) and odd strides.
+TEST(Weights, SimdKernelsEqualPortableKernelsBitForBit) {
+  if (!detail::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU";
+  TubeMesh tube = make_tube({.rings = 90, .segments = 37});
+  std::vector<float> deformed(tube.positions.size());
+  bend_tube(deformed.data(), tube, 75.0f);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> jitter(-0.01f, 0.01f);
+  for (float& x : deformed) x += jitter(rng);
+  std::vector<uint32_t> indices = tube.indices;
+  indices.insert(indices.end(), {0, 0, 5, 7, 8, 7});  // degenerate faces
+  for (Smoothing mode : kAllModes) {
+    const Topology t = build(indices, tube.positions, {.smoothing = mode, .block_faces = 999});
+    for (bool with_nan : {false, true}) {
+      std::vector<float> d = deformed;
+      if (with_nan) d[3 * 100 + 1] = std::numeric_limits<float>::quiet_NaN();
+      const auto simd = weigh(t, d, {.gain_stretch = 0.7f}, 2);
+      const bool previous = detail::use_simd_kernels(false);
+      const auto portable = weigh(t, d, {.gain_stretch = 0.7f}, 2);
+      detail::use_simd_kernels(previous);
+      ASSERT_EQ(0, std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
+          << to_string(mode) << (with_nan ? " with NaN" : "");
+      ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)));
+      EXPECT_EQ(simd.stats.skipped_faces, portable.stats.skipped_faces);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wr

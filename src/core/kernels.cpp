@@ -1,0 +1,162 @@
+#include "kernels.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "area.h"
+
+namespace wr::detail {
+namespace {
+
+// One face, portable. The same expression order as the AVX2 lanes below.
+inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite) {
+  const uint32_t a = in.corner0[i], b = in.corner1[i], c = in.corner2[i];
+  const float pa[3] = {in.x[a], in.y[a], in.z[a]}, pb[3] = {in.x[b], in.y[b], in.z[b]},
+              pc[3] = {in.x[c], in.y[c], in.z[c]};
+  const float len2 = twice_area_squared(pa, pb, pc);
+  float len = std::sqrt(len2);
+  const float rest = in.rest_twice_area[i];
+  bool contributes = rest != 0.0f;
+  if (!in_fast_range(len2)) [[unlikely]] {
+    if (!twice_area_slow(pa, pb, pc, len)) contributes = false, nonfinite = true;
+  }
+  const float s = std::max((rest - len) / rest, -1.0f);
+  ok = contributes ? 1.0f : 0.0f;
+  return contributes ? s : 0.0f;
+}
+
+}  // namespace
+
+FaceCounts face_weights_scalar(float* s, float* contributes, const FaceInput& in) {
+  FaceCounts counts;
+  for (size_t i = 0; i < in.face_count; ++i) {
+    bool nonfinite = false;
+    s[i] = one_face(in, i, contributes[i], nonfinite);
+    counts.nonfinite += nonfinite;
+    counts.skipped += contributes[i] == 0.0f;
+  }
+  return counts;
+}
+
+void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in) {
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    float acc[8] = {}, wsum[8] = {};
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
+      for (int l = 0; l < 8; ++l) {
+        acc[l] += in.weight[e + l] * s[in.face[e + l]];
+        if (den) wsum[l] += in.weight[e + l] * contributes[in.face[e + l]];
+      }
+    for (int l = 0; l < 8; ++l) {
+      sum[8 * c + l] = acc[l];
+      if (den) den[8 * c + l] = wsum[l];
+    }
+  }
+}
+
+__attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
+  FaceCounts counts;
+  const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
+               zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  size_t i = 0;
+  for (; i + 8 <= in.face_count; i += 8) {
+    const __m256i a = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.corner0 + i)));
+    const __m256i b = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.corner1 + i)));
+    const __m256i c = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.corner2 + i)));
+    const __m256 ax = _mm256_i32gather_ps(in.x, a, 4), ay = _mm256_i32gather_ps(in.y, a, 4), az = _mm256_i32gather_ps(in.z, a, 4);
+    const __m256 e1x = _mm256_sub_ps(_mm256_i32gather_ps(in.x, b, 4), ax);
+    const __m256 e1y = _mm256_sub_ps(_mm256_i32gather_ps(in.y, b, 4), ay);
+    const __m256 e1z = _mm256_sub_ps(_mm256_i32gather_ps(in.z, b, 4), az);
+    const __m256 e2x = _mm256_sub_ps(_mm256_i32gather_ps(in.x, c, 4), ax);
+    const __m256 e2y = _mm256_sub_ps(_mm256_i32gather_ps(in.y, c, 4), ay);
+    const __m256 e2z = _mm256_sub_ps(_mm256_i32gather_ps(in.z, c, 4), az);
+    const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(e1y, e2z), _mm256_mul_ps(e1z, e2y));
+    const __m256 cy = _mm256_sub_ps(_mm256_mul_ps(e1z, e2x), _mm256_mul_ps(e1x, e2z));
+    const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(e1x, e2y), _mm256_mul_ps(e1y, e2x));
+    const __m256 len2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(cx, cx), _mm256_mul_ps(cy, cy)), _mm256_mul_ps(cz, cz));
+    const __m256 rest = _mm256_loadu_ps(in.rest_twice_area + i);
+    const __m256 len = _mm256_sqrt_ps(len2);
+    // max(x, -1) with x first: where x == -1 both give -1; x is never NaN in lanes that are kept.
+    __m256 w = _mm256_max_ps(_mm256_div_ps(_mm256_sub_ps(rest, len), rest), minus_one);
+    const __m256 valid = _mm256_cmp_ps(rest, zero, _CMP_NEQ_OQ);
+    w = _mm256_and_ps(w, valid);
+    _mm256_storeu_ps(s + i, w);
+    _mm256_storeu_ps(contributes + i, _mm256_and_ps(one, valid));
+    const __m256 fast = _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ), _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
+    if (_mm256_movemask_ps(fast) != 0xff) [[unlikely]] {
+      for (size_t j = i; j < i + 8; ++j) {
+        bool nonfinite = false;
+        s[j] = one_face(in, j, contributes[j], nonfinite);
+        counts.nonfinite += nonfinite;
+        counts.skipped += contributes[j] == 0.0f;
+      }
+    } else {
+      counts.skipped += size_t(8 - __builtin_popcount(unsigned(_mm256_movemask_ps(valid))));
+    }
+  }
+  for (; i < in.face_count; ++i) {
+    bool nonfinite = false;
+    s[i] = one_face(in, i, contributes[i], nonfinite);
+    counts.nonfinite += nonfinite;
+    counts.skipped += contributes[i] == 0.0f;
+  }
+  return counts;
+}
+
+__attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const float* s, const float* contributes,
+                                                 const GatherInput& in) {
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    __m256 acc = _mm256_setzero_ps(), wsum = _mm256_setzero_ps();
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
+      const __m256i f = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e)));
+      const __m256 w = _mm256_loadu_ps(in.weight + e);
+      acc = _mm256_add_ps(acc, _mm256_mul_ps(w, _mm256_i32gather_ps(s, f, 4)));
+      if (den) wsum = _mm256_add_ps(wsum, _mm256_mul_ps(w, _mm256_i32gather_ps(contributes, f, 4)));
+    }
+    _mm256_storeu_ps(sum + 8 * c, acc);
+    if (den) _mm256_storeu_ps(den + 8 * c, wsum);
+  }
+}
+
+void copy_positions_scalar(float* x, float* y, float* z, const char* positions, size_t stride,
+                           const uint32_t* local_vertex, size_t count) {
+  for (size_t i = 0; i < count; ++i) {
+    const float* p = reinterpret_cast<const float*>(positions + size_t(local_vertex[i]) * stride);
+    x[i] = p[0], y[i] = p[1], z[i] = p[2];
+  }
+}
+
+__attribute__((target("avx2"))) void copy_positions_avx2(float* x, float* y, float* z, const char* positions,
+                                                         size_t stride, const uint32_t* local_vertex,
+                                                         size_t count) {
+  const float* base = reinterpret_cast<const float*>(positions);
+  const __m256i scale = _mm256_set1_epi32(int(stride / 4));
+  size_t i = 0;
+  for (; i + 8 <= count; i += 8) {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(local_vertex + i));
+    const __m256i at = _mm256_mullo_epi32(v, scale);
+    _mm256_storeu_ps(x + i, _mm256_i32gather_ps(base, at, 4));
+    _mm256_storeu_ps(y + i, _mm256_i32gather_ps(base + 1, at, 4));
+    _mm256_storeu_ps(z + i, _mm256_i32gather_ps(base + 2, at, 4));
+  }
+  copy_positions_scalar(x + i, y + i, z + i, positions, stride, local_vertex + i, count - i);
+}
+
+namespace {
+std::atomic<bool> simd_enabled{true};
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+bool use_simd_kernels(bool enable) { return simd_enabled.exchange(enable); }
+
+}  // namespace wr::detail
+
+namespace wr::detail {
+bool simd_kernels_active() { return simd_enabled.load(std::memory_order_relaxed) && cpu_has_avx2(); }
+}  // namespace wr::detail

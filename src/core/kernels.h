@@ -1,0 +1,55 @@
+// The per-block inner loops of compute_weights (weights.cpp), in a portable version and an AVX2
+// version chosen at run time. Both do the same IEEE operations in the same order (no FMA; the core
+// builds with -ffp-contract=off), so they give the same bits: tests check it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace wr::detail {
+
+struct FaceInput {
+  const float* x;  // local vertex positions, packed per axis
+  const float* y;
+  const float* z;
+  const uint16_t* corner0;  // local vertex of each face's corners (SoA)
+  const uint16_t* corner1;
+  const uint16_t* corner2;
+  const float* rest_twice_area;
+  size_t face_count;
+};
+
+// s[i] = clamp((A - A') / A, -1, 1) for each face, or 0 where the face contributes nothing
+// (contributes[i] = 0: degenerate at rest or a non-finite position).
+struct FaceCounts {
+  size_t skipped = 0;    // faces that contribute nothing
+  size_t nonfinite = 0;  // of which: faces that met a non-finite position
+};
+FaceCounts face_weights_scalar(float* s, float* contributes, const FaceInput& in);
+FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in);
+
+struct GatherInput {
+  const uint32_t* offsets;  // chunk_count + 1 entry offsets (relative to face/weight)
+  const uint16_t* face;
+  const float* weight;
+  size_t chunk_count;
+};
+
+// sum[8c + l] = sum over k of weight[k][l] * s[face[k][l]] for chunk c; with den != nullptr also
+// den[8c + l] = sum over k of weight * contributes[face]. 8 * chunk_count outputs.
+void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
+void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
+
+// x/y/z[i] = the position of vertex local_vertex[i] in a float3 array `stride` bytes apart.
+void copy_positions_scalar(float* x, float* y, float* z, const char* positions, size_t stride,
+                           const uint32_t* local_vertex, size_t count);
+// The AVX2 gather version needs stride % 4 == 0 and every float index (vertex * stride / 4 + 2)
+// below 2^31; copy_positions() checks and falls back.
+void copy_positions_avx2(float* x, float* y, float* z, const char* positions, size_t stride,
+                         const uint32_t* local_vertex, size_t count);
+
+bool cpu_has_avx2();
+// For tests: false forces the portable kernels (returns the previous setting).
+bool use_simd_kernels(bool enable);
+
+}  // namespace wr::detail
