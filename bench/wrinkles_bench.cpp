@@ -125,8 +125,7 @@ BENCHMARK(BM_weights)
     ->Name("weights")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{10000, 100000, 1000000, 4000000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -79,6 +79,7 @@ struct FrameLayout {
   std::vector<Block> blocks;
   std::vector<uint16_t> corner_local;        // 3 per face, SoA per block: local vertex ids
   std::vector<float> rest_twice_area;        // per face: |cross(e1, e2)| at rest, 0 = degenerate
+  std::vector<float> inv_rest_twice_area;    // per face: 1 / rest_twice_area, 0 = degenerate
   std::vector<uint32_t> local_vertex;        // global vertex of each local vertex
   std::vector<uint16_t> local_vertex_group;  // local group of each local vertex
   std::vector<uint32_t> ell_offsets;         // per chunk (+1): first entry; width = size / 8

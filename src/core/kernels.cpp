@@ -23,7 +23,8 @@ inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite)
   if (!in_fast_range(len2)) [[unlikely]] {
     if (!twice_area_slow(pa, pb, pc, len)) contributes = false, nonfinite = true;
   }
-  const float s = std::max((rest - len) / rest, -1.0f);
+  // (A - A') / A as (A - A') * (1 / A): a multiply, and still exactly 0 when A' == A.
+  const float s = std::max((rest - len) * in.inv_rest_twice_area[i], -1.0f);
   ok = contributes ? 1.0f : 0.0f;
   return contributes ? s : 0.0f;
 }
@@ -79,7 +80,8 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, fl
     const __m256 rest = _mm256_loadu_ps(in.rest_twice_area + i);
     const __m256 len = _mm256_sqrt_ps(len2);
     // max(x, -1) with x first: where x == -1 both give -1; x is never NaN in lanes that are kept.
-    __m256 w = _mm256_max_ps(_mm256_div_ps(_mm256_sub_ps(rest, len), rest), minus_one);
+    const __m256 inv_rest = _mm256_loadu_ps(in.inv_rest_twice_area + i);
+    __m256 w = _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(rest, len), inv_rest), minus_one);
     const __m256 valid = _mm256_cmp_ps(rest, zero, _CMP_NEQ_OQ);
     w = _mm256_and_ps(w, valid);
     _mm256_storeu_ps(s + i, w);
@@ -134,7 +136,12 @@ __attribute__((target("avx2"))) void copy_positions_avx2(float* x, float* y, flo
   const float* base = reinterpret_cast<const float*>(positions);
   const __m256i scale = _mm256_set1_epi32(int(stride / 4));
   size_t i = 0;
+  constexpr size_t kAhead = 32;  // gathers do not train the hardware prefetcher: fetch ahead by hand
   for (; i + 8 <= count; i += 8) {
+    if (i + kAhead + 8 <= count) {
+      _mm_prefetch(positions + size_t(local_vertex[i + kAhead]) * stride, _MM_HINT_T0);
+      _mm_prefetch(positions + size_t(local_vertex[i + kAhead + 7]) * stride, _MM_HINT_T0);
+    }
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(local_vertex + i));
     const __m256i at = _mm256_mullo_epi32(v, scale);
     _mm256_storeu_ps(x + i, _mm256_i32gather_ps(base, at, 4));

@@ -16,6 +16,7 @@ struct FaceInput {
   const uint16_t* corner1;
   const uint16_t* corner2;
   const float* rest_twice_area;
+  const float* inv_rest_twice_area;
   size_t face_count;
 };
 

@@ -84,6 +84,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
   out.corner_angle_.assign(3 * face_count, 0.0f);
   FrameLayout& L = out.layout_;
   L.rest_twice_area.assign(face_count, 0.0f);
+  L.inv_rest_twice_area.assign(face_count, 0.0f);
   auto rest_ptr = [&](uint32_t v) {
     return reinterpret_cast<const float*>(reinterpret_cast<const char*>(rest_positions) + v * stride);
   };
@@ -103,6 +104,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     }
     out.rest_area_[f] = float(0.5 * twice_area);
     L.rest_twice_area[f] = kernel_twice_area;
+    L.inv_rest_twice_area[f] = 1.0f / kernel_twice_area;
     out.corner_angle_[3 * f + 0] = float(angle_between(b - a, c - a));
     out.corner_angle_[3 * f + 1] = float(angle_between(c - b, a - b));
     out.corner_angle_[3 * f + 2] = float(angle_between(a - c, b - c));

@@ -91,7 +91,8 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   const size_t n = block.face_end - block.face_begin;
   const uint16_t* corners = L.corner_local.data() + 3 * size_t(block.face_begin);
   const detail::FaceInput faces{x, y, z, corners, corners + n, corners + 2 * n,
-                                L.rest_twice_area.data() + block.face_begin, n};
+                                L.rest_twice_area.data() + block.face_begin,
+                                L.inv_rest_twice_area.data() + block.face_begin, n};
   float* s = t.face.data();
   float* contributes = t.contributes.data();
   const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)

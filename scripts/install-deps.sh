@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs what wrinkles needs to build and test, from Debian 12's own packages.
+# Runs as root (CI) or through sudo.
+set -euo pipefail
+
+packages=(
+  cmake make g++            # the toolchain (CMake 3.25, GCC 12)
+  libmeshoptimizer-dev      # the exact position weld (meshopt_generateVertexRemap)
+  libgtest-dev googletest   # GoogleTest, through CTest
+  libbenchmark-dev          # Google Benchmark: wrinkles_bench
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all packages present"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
