@@ -69,7 +69,7 @@ struct FrameLayout {
   struct Block {
     uint32_t face_begin, face_end;      // a contiguous range of faces
     uint32_t vertex_begin;              // into local_vertex / local_vertex_group
-    uint32_t vertex_count, owned_vertices;
+    uint32_t vertex_count, owned_vertices;  // local vertex i < owned_groups is of local group i
     uint32_t group_count, owned_groups;
     uint32_t chunk_begin;               // into ell_offsets: ceil(group_count / 8) chunks
     uint32_t slot_begin;                // first partial-sum slot of this block's shared groups
@@ -139,7 +139,7 @@ class Topology {
 };
 
 // Builds `out` from a triangle list and rest positions (vertex_count float3, `stride` bytes apart,
-// 0 = packed). Untrusted input is checked here once: an index >= vertex_count or an index count that
+// 0 = packed, else a multiple of 4). Untrusted input is checked here once: an index >= vertex_count or an index count that
 // is not a multiple of 3 is an error (out is left empty), never undefined behaviour. After a
 // successful build the per-frame path trusts the indices. Allocates; call once per mesh.
 TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,

@@ -27,7 +27,7 @@ struct WeightParams {
   float gain_stretch = 1.0f;    // multiplies s_p where s_p < 0
   float gain_compress = 1.0f;   // multiplies s_p where s_p > 0
   const float* bias = nullptr;  // optional per-vertex rest-pose bias in [-1, 1] (nullptr = 0)
-  size_t bias_stride = 0;       // bytes between bias values, 0 = packed floats
+  size_t bias_stride = 0;       // bytes between bias values, 0 = packed floats; a multiple of 4
 };
 
 struct FrameStats {
@@ -49,6 +49,7 @@ class WeightScratch {
     std::vector<float> face;        // the block's face weights
     std::vector<float> contributes; // 1 per face that contributes this frame, else 0
     std::vector<float> sum, den;    // per local group
+    std::vector<float> finished;    // owned groups' final weights
   };
 
  private:
@@ -65,7 +66,7 @@ class WeightScratch {
 //   vertex_weights: topology.vertex_count() floats, s_v in the input's vertex order.
 //   face_weights:   empty, or topology.face_count() floats: s_f (the faceted weight, no gain or bias).
 //   deformed:       vertex_count float3 deformed positions (after morphs and skinning), `stride`
-//                   bytes apart (0 = packed).
+//                   bytes apart (0 = packed; else a multiple of 4, as floats must be aligned).
 //   scratch:        built for this topology with at least pool->size() threads (1 without a pool).
 //   pool:           nullptr = run on the calling thread.
 // The result is bit-identical for any thread count. Does not allocate.

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "area.h"
+#include "wrinkles/weights.h"
 
 namespace wr::detail {
 namespace {
@@ -149,6 +150,37 @@ __attribute__((target("avx2"))) void copy_positions_avx2(float* x, float* y, flo
     _mm256_storeu_ps(z + i, _mm256_i32gather_ps(base + 2, at, 4));
   }
   copy_positions_scalar(x + i, y + i, z + i, positions, stride, local_vertex + i, count - i);
+}
+
+void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
+                   const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
+  for (size_t i = 0; i < count; ++i) {
+    const float b = bias ? *reinterpret_cast<const float*>(bias + size_t(local_vertex[i]) * bias_stride) : 0.0f;
+    out[i] = finish_weight(sum[i], gain_stretch, gain_compress, b);
+  }
+}
+
+// finish_weight() lane by lane: max(x, -1) returns -1 for a NaN x and min(y, 1) keeps y < 1, the
+// same choices as the scalar comparisons.
+__attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch,
+                                                 float gain_compress, const char* bias, size_t bias_stride,
+                                                 const uint32_t* local_vertex) {
+  const __m256 gs = _mm256_set1_ps(gain_stretch), gc = _mm256_set1_ps(gain_compress), zero = _mm256_setzero_ps(),
+               minus_one = _mm256_set1_ps(-1.0f), one = _mm256_set1_ps(1.0f);
+  const bool gather_bias = bias != nullptr;
+  size_t i = 0;
+  for (; i + 8 <= count; i += 8) {
+    const __m256 p = _mm256_loadu_ps(sum + i);
+    const __m256 gain = _mm256_blendv_ps(gc, gs, _mm256_cmp_ps(p, zero, _CMP_LT_OQ));
+    __m256 b = zero;
+    if (gather_bias) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(local_vertex + i));
+      b = _mm256_i32gather_ps(reinterpret_cast<const float*>(bias), _mm256_mullo_epi32(v, _mm256_set1_epi32(int(bias_stride / 4))), 4);
+    }
+    const __m256 x = _mm256_add_ps(_mm256_mul_ps(gain, p), b);
+    _mm256_storeu_ps(out + i, _mm256_min_ps(_mm256_max_ps(x, minus_one), one));
+  }
+  finish_scalar(out + i, sum + i, count - i, gain_stretch, gain_compress, bias, bias_stride, local_vertex + i);
 }
 
 namespace {

@@ -49,6 +49,13 @@ void copy_positions_scalar(float* x, float* y, float* z, const char* positions, 
 void copy_positions_avx2(float* x, float* y, float* z, const char* positions, size_t stride,
                          const uint32_t* local_vertex, size_t count);
 
+// The end of SPEC section 3 for local vertices 0..count-1, whose group sums are sum[0..count-1]:
+// out[i] = finish_weight(sum[i], ...) with the bias of vertex local_vertex[i] (bias may be null).
+void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
+                   const char* bias, size_t bias_stride, const uint32_t* local_vertex);
+void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
+                 const char* bias, size_t bias_stride, const uint32_t* local_vertex);
+
 bool cpu_has_avx2();
 // For tests: false forces the portable kernels (returns the previous setting).
 bool use_simd_kernels(bool enable);

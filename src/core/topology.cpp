@@ -2,6 +2,7 @@
 #include "wrinkles/topology.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -60,6 +61,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     return {TopologyError::invalid_weld_epsilon, 0};
   for (size_t i = 0; i < indices.size(); ++i)
     if (indices[i] >= vertex_count) return {TopologyError::index_out_of_range, i};
+  assert(stride % sizeof(float) == 0);
   if (stride == 0) stride = 3 * sizeof(float);
 
   const size_t face_count = indices.size() / 3;
@@ -205,7 +207,23 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
       if (vertex_block[v] != b) vertex_block[v] = b, seen_vertices.push_back(v);
     }
     std::stable_partition(seen_groups.begin(), seen_groups.end(), [&](uint32_t g) { return !shared[g]; });
-    std::stable_partition(seen_vertices.begin(), seen_vertices.end(), [&](uint32_t v) { return !shared[group_of(v)]; });
+    // Local vertices: first one per owned group, in owned-group order (so local vertex i < owned_groups
+    // is of local group i and the finish reads the sums in order), then the other owned vertices
+    // (seam twins), then the vertices of shared groups.
+    {
+      for (uint32_t i = 0; i < seen_groups.size(); ++i) group_local[seen_groups[i]] = i;
+      std::vector<uint32_t> first(seen_groups.size(), ~0u), rest_owned, rest_shared;
+      for (uint32_t v : seen_vertices) {
+        const uint32_t g = group_of(v), lg = group_local[g];
+        if (shared[g]) rest_shared.push_back(v);
+        else if (first[lg] == ~0u) first[lg] = v;
+        else rest_owned.push_back(v);
+      }
+      seen_vertices.clear();
+      for (uint32_t v : first) if (v != ~0u) seen_vertices.push_back(v);
+      seen_vertices.insert(seen_vertices.end(), rest_owned.begin(), rest_owned.end());
+      seen_vertices.insert(seen_vertices.end(), rest_shared.begin(), rest_shared.end());
+    }
     block.group_count = uint32_t(seen_groups.size());
     block.owned_groups = uint32_t(std::count_if(seen_groups.begin(), seen_groups.end(), [&](uint32_t g) { return !shared[g]; }));
     block.vertex_count = uint32_t(seen_vertices.size());

@@ -37,6 +37,7 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
     t.contributes.assign(L.max_block_faces, 0.0f);
     t.sum.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
     t.den.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
+    t.finished.assign(L.max_block_groups, 0.0f);
   }
   skipped_per_block_.assign(L.blocks.size(), 0);
   nonfinite_per_block_.assign(L.blocks.size(), 0);
@@ -59,6 +60,7 @@ struct Frame {
   unsigned char* nonfinite_per_block;
   bool simd;
   bool simd_positions;  // the AVX2 gather of positions fits 32-bit float indices
+  bool simd_bias;       // the same for the bias
 };
 
 inline const float* position(const Frame& fr, uint32_t v) {
@@ -110,8 +112,18 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   if (fr.simd) detail::gather_avx2(sum, den, s, contributes, gather);
   else detail::gather_scalar(sum, den, s, contributes, gather);
 
-  // 4. Finish owned groups' vertices here; hand shared groups their partial sums.
-  for (uint32_t i = 0; i < block.owned_vertices; ++i) {
+  // 4. Finish owned groups' vertices here; hand shared groups their partial sums. Local vertex
+  //    i < owned_groups is of local group i: finish those in a batch, then the other owned ones.
+  uint32_t i0 = 0;
+  if constexpr (!kExact) {
+    float* finished = t.finished.data();
+    const char* bias = reinterpret_cast<const char*>(fr.bias);
+    if (fr.simd_bias) detail::finish_avx2(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias, fr.bias_stride, local_vertex);
+    else detail::finish_scalar(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias, fr.bias_stride, local_vertex);
+    for (uint32_t i = 0; i < block.owned_groups; ++i) fr.vertex_weights[local_vertex[i]] = finished[i];
+    i0 = block.owned_groups;
+  }
+  for (uint32_t i = i0; i < block.owned_vertices; ++i) {
     const uint16_t g = local_group[i];
     float value = sum[g];
     if constexpr (kExact) value = den[g] > 0.0f ? sum[g] / den[g] : 0.0f;
@@ -170,6 +182,7 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
   assert(face_weights.empty() || face_weights.size() == topology.face_count());
   assert(scratch.per_thread_.size() >= (pool ? pool->size() : 1u));
   assert(scratch.skipped_per_block_.size() == L.blocks.size());
+  assert(stride % sizeof(float) == 0 && params.bias_stride % sizeof(float) == 0);
   Frame fr{&L,
                  reinterpret_cast<const char*>(deformed),
                  stride ? stride : 3 * sizeof(float),
@@ -184,10 +197,12 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
                  scratch.skipped_per_block_.data(),
                  scratch.nonfinite_per_block_.data(),
                  detail::simd_kernels_active(),
+                 false,
                  false};
   const size_t float_stride = fr.stride / sizeof(float);
-  fr.simd_positions = fr.simd && fr.stride % sizeof(float) == 0 &&
-                      (topology.vertex_count() + 1) * float_stride < size_t(1) << 31;
+  // The AVX2 gathers take 32-bit float indices: v * stride / 4 (+2) must stay below 2^31.
+  fr.simd_positions = fr.simd && (topology.vertex_count() + 1) * float_stride < size_t(1) << 31;
+  fr.simd_bias = fr.simd && (topology.vertex_count() + 1) * (fr.bias_stride / sizeof(float)) < size_t(1) << 31;
 
   run_frame<false>(fr, pool);
   FrameStats stats;

@@ -314,14 +314,19 @@ TEST(Weights, SimdKernelsEqualPortableKernelsBitForBit) {
     for (bool with_nan : {false, true}) {
       std::vector<float> d = deformed;
       if (with_nan) d[3 * 100 + 1] = std::numeric_limits<float>::quiet_NaN();
-      const auto simd = weigh(t, d, {.gain_stretch = 0.7f}, 2);
-      const bool previous = detail::use_simd_kernels(false);
-      const auto portable = weigh(t, d, {.gain_stretch = 0.7f}, 2);
-      detail::use_simd_kernels(previous);
-      ASSERT_EQ(0, std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
-          << to_string(mode) << (with_nan ? " with NaN" : "");
-      ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)));
-      EXPECT_EQ(simd.stats.skipped_faces, portable.stats.skipped_faces);
+      std::vector<float> bias(2 * t.vertex_count());
+      for (size_t i = 0; i < bias.size(); ++i) bias[i] = 0.013f * float(i % 29) - 0.2f;
+      for (size_t bias_stride : {size_t(0), size_t(8)}) {
+        const WeightParams params{.gain_stretch = 0.7f, .gain_compress = 1.3f, .bias = bias.data(), .bias_stride = bias_stride};
+        const auto simd = weigh(t, d, params, 2);
+        const bool previous = detail::use_simd_kernels(false);
+        const auto portable = weigh(t, d, params, 2);
+        detail::use_simd_kernels(previous);
+        ASSERT_EQ(0, std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
+            << to_string(mode) << (with_nan ? " with NaN" : "") << " bias stride " << bias_stride;
+        ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)));
+        EXPECT_EQ(simd.stats.skipped_faces, portable.stats.skipped_faces);
+      }
     }
   }
 }
