@@ -37,21 +37,34 @@ add_library(wrinkles_core
   src/core/thread_pool.cpp
   src/core/procedural.cpp
   src/core/kernels.cpp
+  src/core/names.cpp
+  src/core/curves.cpp
+  src/core/composite.cpp
 )
 add_library(wrinkles::core ALIAS wrinkles_core)
-target_include_directories(wrinkles_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(wrinkles_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 # No FMA contraction: the portable and AVX2 kernels must round alike (src/core/kernels.h).
 target_compile_options(wrinkles_core PRIVATE -ffp-contract=off)
 target_link_libraries(wrinkles_core
   PUBLIC Threads::Threads
   PRIVATE meshoptimizer::meshoptimizer wrinkles_warnings)
 
+# --- io: files (PNG); untrusted data is validated here ----------------------------------------------
+find_package(PNG REQUIRED)
+add_library(wrinkles_io
+  src/io/png.cpp
+  src/io/atomic_file.cpp
+)
+add_library(wrinkles::io ALIAS wrinkles_io)
+target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG wrinkles_warnings)
+
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
   tools/main.cpp
   tools/example.cpp
+  tools/composite.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles_warnings)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles_warnings)
 
 if(WRINKLES_BUILD_TESTS)
   enable_testing()

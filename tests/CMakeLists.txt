@@ -8,6 +8,9 @@ add_executable(wrinkles_tests
   core/reference_test.cpp
   core/thread_pool_test.cpp
   core/procedural_test.cpp
+  core/blend_test.cpp
+  core/masks_test.cpp
+  core/curves_test.cpp
 )
 target_link_libraries(wrinkles_tests PRIVATE wrinkles::core GTest::gtest_main wrinkles_warnings)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.

@@ -12,6 +12,7 @@ void usage(FILE* out) {
                "\n"
                "commands:\n"
                "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
+               "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
                "\n"
                "Run 'wrinkles <command> --help' for a command's options.\n");
 }
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (!std::strcmp(command, "example")) return wr::tools::example(argc - 2, argv + 2);
+  if (!std::strcmp(command, "composite")) return wr::tools::composite(argc - 2, argv + 2);
   std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
   return 2;
 }

@@ -1,0 +1,56 @@
+// Baking the animated-wrinkle normal map on the CPU (SPEC.md section 2): for each output texel,
+// n = blend(N, w) with w the masked, weighted mix of the wrinkle maps. This is what
+// `wrinkles composite` runs; a renderer does the same per pixel in GLSL (shaders/wrinkles.glsl).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "wrinkles/blend.h"
+#include "wrinkles/normal_map.h"
+#include "wrinkles/thread_pool.h"
+
+namespace wr {
+
+// A caller-owned image: interleaved channels, 8-bit or 16-bit (native-endian uint16) unsigned codes.
+struct ImageView {
+  const void* pixels = nullptr;
+  uint32_t width = 0, height = 0;
+  uint32_t channels = 0;  // 1..4
+  uint32_t bits = 8;      // 8 or 16
+  size_t row_bytes = 0;   // 0 = packed (width * channels * bits / 8)
+};
+
+struct OutputImage {
+  void* pixels = nullptr;
+  uint32_t width = 0, height = 0;
+  uint32_t channels = 3;  // 3 (RGB) or 4 (RGBA: alpha copied from the base, or opaque)
+  uint32_t bits = 8;      // 8 or 16
+  size_t row_bytes = 0;   // 0 = packed
+};
+
+struct CompositeDesc {
+  ImageView base;                      // the base normal map: 2 (x, y; z rebuilt), 3 or 4 channels
+  std::span<const ImageView> maps;     // K wrinkle maps (the talk: {stretch, compress}), same layouts
+  std::span<const ImageView> masks;    // region r is masks[r / 4], channel r % 4; empty = one region
+                                       // whose mask is 1 everywhere
+  std::span<const float> map_weights;  // R x K unsigned weights a_{r,k} in [0, 1], row-major
+  Blend blend = Blend::whiteout;
+  Green input_green = Green::opengl;   // convention of the base and wrinkle maps
+  Green output_green = Green::opengl;
+};
+
+// nullptr when desc and out fit together, else what does not (a static string). Checked by the tool
+// before compositing; composite() asserts it.
+const char* validate(const CompositeDesc& desc, const OutputImage& out);
+
+// Writes every texel of `out`. All inputs are sampled bilinearly (clamp to edge) in UV at the output
+// texel centres, u = (x + 0.5) / width, so masks and wrinkle maps may have other resolutions than the
+// output; at equal resolution the sample is the texel itself. Normal maps are filtered as stored codes
+// and then decoded (as a GPU's linear filtering does). Where every influence is exactly 0 the base
+// texel is passed through as stored (its green flipped or its depth rescaled if the output asks), so
+// compositing with zero weights returns the base map unchanged. Multi-threaded over rows with `pool`.
+void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool = nullptr);
+
+}  // namespace wr

@@ -1,0 +1,42 @@
+// Keyframed weight channels (SPEC.md section 2, "weights change over time"): one channel per region,
+// sampled at a time.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace wr {
+
+enum class Interpolation : unsigned char {
+  step,    // the value of the last key at or before t
+  linear,  // straight lines between keys
+  cubic,   // cubic Hermite between keys; tangents as given, or Catmull-Rom (finite differences of the
+           // neighbouring keys, one-sided at the ends) where a key gives none
+};
+const char* to_string(Interpolation interpolation);
+bool parse_interpolation(const char* name, Interpolation& out);  // "step", "linear", "cubic"
+
+struct Key {
+  float time = 0.0f;
+  float value = 0.0f;
+  bool has_tangents = false;  // cubic only: use in_tangent / out_tangent (value per second)
+  float in_tangent = 0.0f;
+  float out_tangent = 0.0f;
+};
+
+struct Channel {
+  std::vector<Key> keys;  // strictly increasing, finite times; finite values
+  Interpolation interpolation = Interpolation::linear;
+};
+
+// Checks a channel loaded from a file: returns nullptr when valid, else what is wrong (a static
+// string: "key times must increase", "non-finite key", "no keys").
+const char* validate(const Channel& channel);
+
+// The channel's value at time t (a valid channel). Before the first key: the first value; after the
+// last: the last value. The result is clamped to [-1, 1] (a weight), so cubic overshoot cannot leave
+// the weight's range.
+float sample(const Channel& channel, float t);
+
+}  // namespace wr

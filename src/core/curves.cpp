@@ -1,0 +1,64 @@
+// Keyframe channels: step, linear and cubic Hermite (Catmull-Rom tangents by default).
+#include "wrinkles/curves.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wr {
+
+const char* validate(const Channel& channel) {
+  if (channel.keys.empty()) return "no keys";
+  for (size_t i = 0; i < channel.keys.size(); ++i) {
+    const Key& k = channel.keys[i];
+    if (!std::isfinite(k.time) || !std::isfinite(k.value) || !std::isfinite(k.in_tangent) || !std::isfinite(k.out_tangent))
+      return "non-finite key";
+    if (i > 0 && !(k.time > channel.keys[i - 1].time)) return "key times must increase";
+  }
+  return nullptr;
+}
+
+namespace {
+
+// Catmull-Rom (finite-difference) tangent at key i, in value per second.
+float default_tangent(const std::vector<Key>& keys, size_t i) {
+  const size_t n = keys.size();
+  if (n < 2) return 0.0f;
+  const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? i : i + 1;
+  return (keys[b].value - keys[a].value) / (keys[b].time - keys[a].time);
+}
+
+}  // namespace
+
+float sample(const Channel& channel, float t) {
+  const std::vector<Key>& keys = channel.keys;
+  if (keys.empty()) return 0.0f;
+  float value;
+  if (!(t > keys.front().time)) {
+    value = keys.front().value;  // also catches a NaN time
+  } else if (t >= keys.back().time) {
+    value = keys.back().value;
+  } else {
+    // The segment [i, i + 1] with keys[i].time <= t < keys[i + 1].time.
+    const size_t i = size_t(std::upper_bound(keys.begin(), keys.end(), t,
+                                             [](float x, const Key& k) { return x < k.time; }) -
+                            keys.begin()) - 1;
+    const Key &k0 = keys[i], &k1 = keys[i + 1];
+    const float dt = k1.time - k0.time, u = (t - k0.time) / dt;
+    switch (channel.interpolation) {
+      case Interpolation::step: value = k0.value; break;
+      case Interpolation::linear: value = k0.value + (k1.value - k0.value) * u; break;
+      case Interpolation::cubic: {
+        const float m0 = k0.has_tangents ? k0.out_tangent : default_tangent(keys, i);
+        const float m1 = k1.has_tangents ? k1.in_tangent : default_tangent(keys, i + 1);
+        const float u2 = u * u, u3 = u2 * u;
+        value = (2 * u3 - 3 * u2 + 1) * k0.value + (u3 - 2 * u2 + u) * dt * m0 + (-2 * u3 + 3 * u2) * k1.value +
+                (u3 - u2) * dt * m1;
+        break;
+      }
+      default: value = k0.value;
+    }
+  }
+  return std::clamp(value, -1.0f, 1.0f);
+}
+
+}  // namespace wr

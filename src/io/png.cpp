@@ -1,0 +1,148 @@
+// PNG through libpng's classic API. libpng reports errors by longjmp; each function that calls it keeps
+// every object with a destructor outside the setjmp scope (declared before setjmp), so the jump skips
+// nothing but C frames.
+#include "wrinkles/io/png.h"
+
+#include <png.h>
+
+#include <bit>
+#include <cerrno>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+#include "wrinkles/io/atomic_file.h"
+
+namespace wr::io {
+namespace {
+
+struct ErrorState {
+  char message[256] = {};
+};
+
+[[noreturn]] void on_error(png_structp png, png_const_charp message) {
+  auto* state = static_cast<ErrorState*>(png_get_error_ptr(png));
+  std::snprintf(state->message, sizeof state->message, "%s", message ? message : "unknown error");
+  png_longjmp(png, 1);
+}
+void on_warning(png_structp, png_const_charp) {}  // warnings (e.g. a bad sRGB chunk) are not errors
+
+struct Reader {
+  FILE* file;
+};
+void read_bytes(png_structp png, png_bytep data, size_t length) {
+  auto* r = static_cast<Reader*>(png_get_io_ptr(png));
+  if (std::fread(data, 1, length, r->file) != length) png_error(png, "truncated (file ends early)");
+}
+
+// Reads the whole image; returns false with state.message set on a libpng error.
+bool read_png_file(FILE* file, Image& out, uint64_t max_pixels, ErrorState& state, std::vector<png_bytep>& rows) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  if (!png) return std::snprintf(state.message, sizeof state.message, "out of memory"), false;
+  png_infop info = png_create_info_struct(png);
+  Reader reader{file};
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
+    if (!state.message[0]) std::snprintf(state.message, sizeof state.message, "out of memory");
+    return false;
+  }
+  png_set_read_fn(png, &reader, read_bytes);
+  png_set_sig_bytes(png, 8);
+  png_set_user_limits(png, 0x7fffffff, 0x7fffffff);
+  png_read_info(png, info);
+  const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
+  if (uint64_t(width) * height > max_pixels) png_error(png, "image too large");
+  const int color = png_get_color_type(png, info), depth = png_get_bit_depth(png, info);
+  if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+  if (depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);  // PNG is big-endian
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  out.width = width, out.height = height;
+  out.channels = png_get_channels(png, info);
+  out.bits = png_get_bit_depth(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  if (out.bits != 8 && out.bits != 16) png_error(png, "unsupported bit depth");
+  out.pixels.resize(row_bytes * height);
+  rows.resize(height);
+  for (png_uint_32 y = 0; y < height; ++y) rows[y] = out.pixels.data() + y * row_bytes;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+struct Writer {
+  FILE* file;
+  bool failed;
+};
+void write_bytes(png_structp png, png_bytep data, size_t length) {
+  auto* w = static_cast<Writer*>(png_get_io_ptr(png));
+  if (std::fwrite(data, 1, length, w->file) != length) {
+    w->failed = true;
+    png_error(png, "write failed (disk full?)");
+  }
+}
+void flush_bytes(png_structp png) { std::fflush(static_cast<Writer*>(png_get_io_ptr(png))->file); }
+
+bool write_png_file(FILE* file, const ImageView& image, ErrorState& state, std::vector<png_bytep>& rows) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  if (!png) return std::snprintf(state.message, sizeof state.message, "out of memory"), false;
+  png_infop info = png_create_info_struct(png);
+  Writer writer{file, false};
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, info ? &info : nullptr);
+    if (!state.message[0]) std::snprintf(state.message, sizeof state.message, "out of memory");
+    return false;
+  }
+  png_set_write_fn(png, &writer, write_bytes, flush_bytes);
+  static const int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGBA};
+  png_set_IHDR(png, info, image.width, image.height, int(image.bits), color_types[image.channels - 1], PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, 6);
+  png_write_info(png, info);
+  if (image.bits == 16 && std::endian::native == std::endian::little) png_set_swap(png);
+  const size_t row_bytes = image.row_bytes ? image.row_bytes : size_t(image.width) * image.channels * image.bits / 8;
+  rows.resize(image.height);
+  for (uint32_t y = 0; y < image.height; ++y)
+    rows[y] = const_cast<png_bytep>(static_cast<const uint8_t*>(image.pixels) + y * row_bytes);
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
+std::string read_png(const std::string& path, Image& out, uint64_t max_pixels) {
+  out = Image{};
+  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
+  if (!file) return path + ": cannot open (" + std::strerror(errno) + ")";
+  unsigned char signature[8];
+  const size_t got = std::fread(signature, 1, 8, file.get());
+  if (got == 0) return path + ": empty file";
+  if (got < 8 || png_sig_cmp(signature, 0, 8) != 0) return path + ": not a PNG file";
+  ErrorState state;
+  std::vector<png_bytep> rows;
+  if (!read_png_file(file.get(), out, max_pixels, state, rows)) {
+    out = Image{};
+    return path + ": " + state.message;
+  }
+  return "";
+}
+
+std::string write_png(const std::string& path, const ImageView& image) {
+  if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 ||
+      (image.bits != 8 && image.bits != 16))
+    return path + ": nothing to write (empty or unsupported image)";
+  AtomicFile out(path);
+  if (!out.ok()) return out.error();
+  ErrorState state;
+  std::vector<png_bytep> rows;
+  if (!write_png_file(out.file(), image, state, rows)) return path + ": " + state.message;
+  return out.commit();
+}
+
+}  // namespace wr::io

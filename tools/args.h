@@ -1,0 +1,36 @@
+// Small helpers for the subcommands' argument parsing: every failure is one line on stderr.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace wr::tools {
+
+// Parses a finite number; false if `s` is not one.
+inline bool parse_float(const char* s, float& out) {
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end == s || *end != '\0' || !std::isfinite(v)) return false;
+  out = float(v);
+  return true;
+}
+
+// Parses "a,b,c" into numbers; false on an empty item or a non-number.
+inline bool parse_float_list(const std::string& s, std::vector<float>& out) {
+  out.clear();
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = s.find(',', start);
+    const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    float v;
+    if (item.empty() || !parse_float(item.c_str(), v)) return false;
+    out.push_back(v);
+    if (comma == std::string::npos) return true;
+    start = comma + 1;
+  }
+}
+
+}  // namespace wr::tools
