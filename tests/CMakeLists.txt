@@ -11,8 +11,13 @@ add_executable(wrinkles_tests
   core/blend_test.cpp
   core/masks_test.cpp
   core/curves_test.cpp
+  core/composite_test.cpp
+  io/png_test.cpp
+  tools/composite_cli_test.cpp
 )
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core GTest::gtest_main wrinkles_warnings)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io GTest::gtest_main wrinkles_warnings)
+target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>")
+add_dependencies(wrinkles_tests wrinkles)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
 gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)

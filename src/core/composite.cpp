@@ -53,7 +53,7 @@ inline float code_at(const void* row, uint32_t bits, uint32_t channels, uint32_t
 // Samples `count` channels of `img` along output row y into dst[c][0..width), as code / max.
 void sample_row(const ImageView& img, const Taps& taps, uint32_t y, uint32_t out_height, uint32_t width,
                 uint32_t count, float* const* dst) {
-  const float scale = 1.0f / float(img.bits == 8 ? 255 : 65535);
+  const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as SPEC writes it
   const char* base = static_cast<const char*>(img.pixels);
   const size_t stride = row_bytes_of(img);
   uint32_t y0 = y, y1 = y;
@@ -72,10 +72,10 @@ void sample_row(const ImageView& img, const Taps& taps, uint32_t y, uint32_t out
     if (taps.identity && fy == 0.0f) {
       if (img.bits == 8) {
         const uint8_t* p = static_cast<const uint8_t*>(r0) + c;
-        for (uint32_t x = 0; x < width; ++x) out[x] = float(p[size_t(x) * img.channels]) * scale;
+        for (uint32_t x = 0; x < width; ++x) out[x] = float(p[size_t(x) * img.channels]) / max;
       } else {
         const uint16_t* p = static_cast<const uint16_t*>(r0) + c;
-        for (uint32_t x = 0; x < width; ++x) out[x] = float(p[size_t(x) * img.channels]) * scale;
+        for (uint32_t x = 0; x < width; ++x) out[x] = float(p[size_t(x) * img.channels]) / max;
       }
       continue;
     }
@@ -85,7 +85,7 @@ void sample_row(const ImageView& img, const Taps& taps, uint32_t y, uint32_t out
       const float a = code_at(r0, img.bits, img.channels, x0, c), b = code_at(r0, img.bits, img.channels, x1, c);
       const float d = code_at(r1, img.bits, img.channels, x0, c), e = code_at(r1, img.bits, img.channels, x1, c);
       const float top = a + (b - a) * fx, bottom = d + (e - d) * fx;
-      out[x] = (top + (bottom - top) * fy) * scale;
+      out[x] = (top + (bottom - top) * fy) / max;
     }
   }
 }
