@@ -44,7 +44,7 @@ add_library(wrinkles_core
 add_library(wrinkles::core ALIAS wrinkles_core)
 target_include_directories(wrinkles_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 # No FMA contraction: the portable and AVX2 kernels must round alike (src/core/kernels.h).
-target_compile_options(wrinkles_core PRIVATE -ffp-contract=off)
+target_compile_options(wrinkles_core PRIVATE -ffp-contract=off -fno-math-errno -fno-trapping-math)
 target_link_libraries(wrinkles_core
   PUBLIC Threads::Threads
   PRIVATE meshoptimizer::meshoptimizer wrinkles_warnings)

@@ -8,6 +8,8 @@ packages=(
   libmeshoptimizer-dev      # the exact position weld (meshopt_generateVertexRemap)
   libgtest-dev googletest   # GoogleTest, through CTest
   libbenchmark-dev          # Google Benchmark: wrinkles_bench
+  libpng-dev                # PNG in and out, 8 and 16 bits
+  glslang-tools             # glslangValidator: the tests compile shaders/wrinkles.glsl
 )
 
 missing=()

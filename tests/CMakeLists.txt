@@ -27,3 +27,9 @@ add_test(NAME cli.example_bad_option COMMAND wrinkles example --bend nope)
 set_tests_properties(cli.example_bad_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_command COMMAND wrinkles frobnicate)
 set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
+
+# The GLSL library compiles (Debian's glslang-tools; scripts/install-deps.sh installs it).
+find_program(WRINKLES_GLSLANG glslangValidator REQUIRED)
+add_test(NAME glsl.wrinkles_library
+  COMMAND ${WRINKLES_GLSLANG} -G -I${PROJECT_SOURCE_DIR}/shaders
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_check.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_check.spv)

@@ -34,9 +34,11 @@ inline Vec3 blend_whiteout(Vec3 base, Vec3 wrinkle) {
 inline Vec3 blend_rnm(Vec3 base, Vec3 wrinkle) {
   const Vec3 t{base.x, base.y, base.z + 1.0f};
   const Vec3 u{-wrinkle.x, -wrinkle.y, wrinkle.z};
-  if (!(t.z > 1e-6f)) return normalize_or_up(wrinkle);
-  const float k = dot(t, u) / t.z;
-  return normalize_or_up({t.x * k - u.x, t.y * k - u.y, t.z * k - u.z});
+  const bool ok = t.z > 1e-6f;
+  const float k = dot(t, u) / (ok ? t.z : 1.0f);
+  const Vec3 r = normalize_or_up({t.x * k - u.x, t.y * k - u.y, t.z * k - u.z});
+  const Vec3 fallback = normalize_or_up(wrinkle);
+  return {ok ? r.x : fallback.x, ok ? r.y : fallback.y, ok ? r.z : fallback.z};
 }
 
 // UDN: the slopes add, the base's z is kept (cheap; flattens).

@@ -27,7 +27,8 @@ inline Vec3 decode_normal(float r, float g, float b, Green green = Green::opengl
 
 inline Vec3 decode_normal_xy(float r, float g, Green green = Green::opengl) {
   const float x = 2.0f * r - 1.0f, y = 2.0f * g - 1.0f;
-  const float z = std::sqrt(std::fmax(0.0f, 1.0f - x * x - y * y));
+  const float zz = 1.0f - x * x - y * y;
+  const float z = std::sqrt(zz > 0.0f ? zz : 0.0f);  // max(0, .): a NaN gives 0 too
   Vec3 n = normalize_or_up({x, y, z});
   if (green == Green::directx) n.y = -n.y;
   return n;

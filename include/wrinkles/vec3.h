@@ -18,9 +18,10 @@ inline float dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 // v / |v|; a zero, denormal-tiny or non-finite vector gives +Z (the flat normal), never NaN.
 inline Vec3 normalize_or_up(Vec3 v) {
   const float len2 = dot(v, v);
-  if (!(len2 > 1e-30f) || !(len2 < 1e30f)) return {0.0f, 0.0f, 1.0f};
-  const float inv = 1.0f / std::sqrt(len2);
-  return {v.x * inv, v.y * inv, v.z * inv};
+  const bool ok = (len2 > 1e-30f) & (len2 < 1e30f);  // false for NaN too
+  // Written without branches so loops over texels vectorise; the same operations either way.
+  const float inv = 1.0f / std::sqrt(ok ? len2 : 1.0f);
+  return {ok ? v.x * inv : 0.0f, ok ? v.y * inv : 0.0f, ok ? v.z * inv : 1.0f};
 }
 
 }  // namespace wr

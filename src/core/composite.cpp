@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "wrinkles/masks.h"
@@ -45,47 +46,70 @@ Taps make_taps(uint32_t source, uint32_t target) {
 }
 
 // channel c of texel x in row `row` as a code
-inline float code_at(const void* row, uint32_t bits, uint32_t channels, uint32_t x, uint32_t c) {
-  return bits == 8 ? float(static_cast<const uint8_t*>(row)[size_t(x) * channels + c])
-                   : float(static_cast<const uint16_t*>(row)[size_t(x) * channels + c]);
+inline uint32_t code_at(const void* row, uint32_t bits, uint32_t channels, uint32_t x, uint32_t c) {
+  return bits == 8 ? static_cast<const uint8_t*>(row)[size_t(x) * channels + c]
+                   : static_cast<const uint16_t*>(row)[size_t(x) * channels + c];
 }
 
-// Samples `count` channels of `img` along output row y into dst[c][0..width), as code / max.
-void sample_row(const ImageView& img, const Taps& taps, uint32_t y, uint32_t out_height, uint32_t width,
-                uint32_t count, float* const* dst) {
-  const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as SPEC writes it
+// c = code / max for every code, so decoding a texel is a table look-up (exact division, done once).
+struct CodeTables {
+  float by8[256];
+  std::vector<float> by16;
+  CodeTables(bool need16) {
+    for (uint32_t i = 0; i < 256; ++i) by8[i] = float(i) / 255.0f;
+    if (need16) {
+      by16.resize(65536);
+      for (uint32_t i = 0; i < 65536; ++i) by16[i] = float(i) / 65535.0f;
+    }
+  }
+  const float* table(uint32_t bits) const { return bits == 8 ? by8 : by16.data(); }
+};
+
+// Where output row y falls in an image of another height: rows y0, y1 and the weight of y1.
+struct RowTaps {
+  uint32_t y0, y1;
+  float fy;
+};
+RowTaps row_taps(const ImageView& img, uint32_t y, uint32_t out_height) {
+  if (img.height == out_height) return {y, y, 0.0f};
+  const double s = (double(y) + 0.5) * double(img.height) / double(out_height) - 0.5;
+  const double fl = std::floor(s);
+  return {uint32_t(std::clamp<int64_t>(int64_t(fl), 0, img.height - 1)),
+          uint32_t(std::clamp<int64_t>(int64_t(fl) + 1, 0, img.height - 1)), float(s - fl)};
+}
+
+// Samples `count` channels of `img` at the output columns cols[0..n) (nullptr = 0..n-1) of output row
+// y, into dst[c][i], as code / max. Equal sizes read the texel; others filter the codes bilinearly
+// (clamp to edge) and then divide.
+void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, uint32_t y, uint32_t out_height,
+            const uint32_t* cols, uint32_t n, uint32_t count, float* const* dst) {
   const char* base = static_cast<const char*>(img.pixels);
   const size_t stride = row_bytes_of(img);
-  uint32_t y0 = y, y1 = y;
-  float fy = 0.0f;
-  if (img.height != out_height) {
-    const double s = (double(y) + 0.5) * double(img.height) / double(out_height) - 0.5;
-    const double fl = std::floor(s);
-    fy = float(s - fl);
-    y0 = uint32_t(std::clamp<int64_t>(int64_t(fl), 0, img.height - 1));
-    y1 = uint32_t(std::clamp<int64_t>(int64_t(fl) + 1, 0, img.height - 1));
-  }
-  const void* r0 = base + y0 * stride;
-  const void* r1 = base + y1 * stride;
+  const RowTaps rt = row_taps(img, y, out_height);
+  const void* r0 = base + rt.y0 * stride;
+  const void* r1 = base + rt.y1 * stride;
+  const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as SPEC writes it
+  const float* table = tables.table(img.bits);
   for (uint32_t c = 0; c < count; ++c) {
     float* out = dst[c];
-    if (taps.identity && fy == 0.0f) {
+    if (taps.identity && rt.fy == 0.0f) {
       if (img.bits == 8) {
         const uint8_t* p = static_cast<const uint8_t*>(r0) + c;
-        for (uint32_t x = 0; x < width; ++x) out[x] = float(p[size_t(x) * img.channels]) / max;
+        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(cols ? cols[i] : i) * img.channels]];
       } else {
         const uint16_t* p = static_cast<const uint16_t*>(r0) + c;
-        for (uint32_t x = 0; x < width; ++x) out[x] = float(p[size_t(x) * img.channels]) / max;
+        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(cols ? cols[i] : i) * img.channels]];
       }
       continue;
     }
-    for (uint32_t x = 0; x < width; ++x) {
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t x = cols ? cols[i] : i;
       const uint32_t x0 = taps.identity ? x : taps.x0[x], x1 = taps.identity ? x : taps.x1[x];
       const float fx = taps.identity ? 0.0f : taps.f[x];
-      const float a = code_at(r0, img.bits, img.channels, x0, c), b = code_at(r0, img.bits, img.channels, x1, c);
-      const float d = code_at(r1, img.bits, img.channels, x0, c), e = code_at(r1, img.bits, img.channels, x1, c);
+      const float a = float(code_at(r0, img.bits, img.channels, x0, c)), b = float(code_at(r0, img.bits, img.channels, x1, c));
+      const float d = float(code_at(r1, img.bits, img.channels, x0, c)), e = float(code_at(r1, img.bits, img.channels, x1, c));
       const float top = a + (b - a) * fx, bottom = d + (e - d) * fx;
-      out[x] = (top + (bottom - top) * fy) / max;
+      out[i] = (top + (bottom - top) * rt.fy) / max;
     }
   }
 }
@@ -96,8 +120,9 @@ inline uint32_t rescale_code(uint32_t v, uint32_t from_max, uint32_t to_max) {
   return to_max > from_max ? v * 257u : (v * 255u + 32767u) / 65535u;
 }
 
-inline Vec3 decode(const float* const* ch, uint32_t channels, uint32_t x, Green green) {
-  return channels == 2 ? decode_normal_xy(ch[0][x], ch[1][x], green) : decode_normal(ch[0][x], ch[1][x], ch[2][x], green);
+inline void put(void* row, uint32_t bits, size_t i, uint32_t code) {
+  if (bits == 8) static_cast<uint8_t*>(row)[i] = uint8_t(code);
+  else static_cast<uint16_t*>(row)[i] = uint16_t(code);
 }
 
 struct Job {
@@ -107,44 +132,158 @@ struct Job {
   const Taps* base_taps;
   const std::vector<Taps>* map_taps;
   const std::vector<Taps>* mask_taps;
+  const CodeTables* tables;
   std::vector<std::vector<float>>* scratch;  // per worker
   uint32_t rows_per_task;
 };
 
-// Row scratch layout (floats, each `width` long): base 4 channels, each map 3, each mask 4, then K
-// influence rows.
-size_t scratch_rows(size_t maps, size_t masks) { return 4 + 3 * maps + 4 * masks + maps; }
+// Row scratch (floats, each `width` long): masks 4 a texture, K influences, then for the active
+// texels only: base 3 channels, each map 3, K influences, 3 output codes; plus the active columns.
+size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
+
+// The per-texel math of SPEC section 2 over n active texels held in per-channel arrays, as a few
+// simple loops the compiler vectorises: the same operations, in the same order, as the scalar
+// functions of normal_map.h, masks.h and blend.h (decode_normal, wrinkle_normal, blend, encode_normal),
+// so the bits agree with them; the tests compare against those.
+struct Soa {
+  float* x;
+  float* y;
+  float* z;
+};
+
+// normalize_or_up() lane by lane, in place.
+inline void normalize_soa(Soa v, uint32_t n) {
+  float* __restrict x = v.x;
+  float* __restrict y = v.y;
+  float* __restrict z = v.z;
+#pragma GCC ivdep
+  for (uint32_t i = 0; i < n; ++i) {
+    const Vec3 u = normalize_or_up({x[i], y[i], z[i]});
+    x[i] = u.x, y[i] = u.y, z[i] = u.z;
+  }
+}
+
+// Raw decoded vectors 2c - 1 (three channels) or (2r - 1, 2g - 1, sqrt(max(0, 1 - x^2 - y^2))) in
+// place of the channel values, then normalised and flipped to +Y.
+inline void decode_soa(Soa v, uint32_t n, uint32_t channels, Green green) {
+  float* __restrict x = v.x;
+  float* __restrict y = v.y;
+  float* __restrict z = v.z;
+  if (channels == 2) {
+#pragma GCC ivdep
+    for (uint32_t i = 0; i < n; ++i) {
+      const float a = 2.0f * x[i] - 1.0f, b = 2.0f * y[i] - 1.0f;
+      const float zz = 1.0f - a * a - b * b;
+      x[i] = a, y[i] = b, z[i] = std::sqrt(zz > 0.0f ? zz : 0.0f);  // as decode_normal_xy()
+    }
+  } else {
+#pragma GCC ivdep
+    for (uint32_t i = 0; i < n; ++i) x[i] = 2.0f * x[i] - 1.0f, y[i] = 2.0f * y[i] - 1.0f, z[i] = 2.0f * z[i] - 1.0f;
+  }
+  normalize_soa(v, n);
+  if (green == Green::directx)
+    for (uint32_t i = 0; i < n; ++i) y[i] = -y[i];
+}
+
+template <Blend kBlend>
+inline void blend_soa(Soa base, Soa w, uint32_t n) {
+  const float* __restrict bx = base.x;
+  const float* __restrict by = base.y;
+  const float* __restrict bz = base.z;
+  float* __restrict wx = w.x;
+  float* __restrict wy = w.y;
+  float* __restrict wz = w.z;
+#pragma GCC ivdep
+  for (uint32_t i = 0; i < n; ++i) {
+    const Vec3 r = blend(kBlend, {bx[i], by[i], bz[i]}, {wx[i], wy[i], wz[i]});
+    wx[i] = r.x, wy[i] = r.y, wz[i] = r.z;
+  }
+}
+
+// encode_channel() lane by lane, into float codes (exact integers).
+inline void encode_soa(float* __restrict v, uint32_t n, uint32_t max) {
+  const float fmax = float(max);
+  for (uint32_t i = 0; i < n; ++i) {
+    const float c = (v[i] * 0.5f + 0.5f) * fmax + 0.5f;
+    v[i] = c <= 0.0f ? 0.0f : (c >= fmax ? fmax : float(int32_t(c)));
+  }
+}
+
+// Built for AVX2 as well as the baseline, picked at load time (the same IEEE operations either way:
+// no FMA, -ffp-contract=off).
+__attribute__((target_clones("avx2", "default")))
+void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint32_t* map_channels, Green in_green,
+           Green out_green, uint32_t out_max, Soa base, const Soa* maps, float* const* influence, Soa w) {
+  decode_soa(base, n, base_channels, in_green);
+  std::fill(w.x, w.x + n, 0.0f), std::fill(w.y, w.y + n, 0.0f), std::fill(w.z, w.z + n, 1.0f);
+  for (size_t k = 0; k < K; ++k) {
+    decode_soa(maps[k], n, map_channels[k], in_green);
+    const float* __restrict mx = maps[k].x;
+    const float* __restrict my = maps[k].y;
+    const float* __restrict mz = maps[k].z;
+    const float* __restrict ik = influence[k];
+    float* __restrict wx = w.x;
+    float* __restrict wy = w.y;
+    float* __restrict wz = w.z;
+#pragma GCC ivdep
+    for (uint32_t i = 0; i < n; ++i) {  // w = w + (W_k - (0,0,1)) * i_k
+      wx[i] = wx[i] + mx[i] * ik[i];
+      wy[i] = wy[i] + my[i] * ik[i];
+      wz[i] = wz[i] + (mz[i] - 1.0f) * ik[i];
+    }
+  }
+  normalize_soa(w, n);
+  switch (mode) {
+    case Blend::whiteout: blend_soa<Blend::whiteout>(base, w, n); break;
+    case Blend::rnm: blend_soa<Blend::rnm>(base, w, n); break;
+    case Blend::udn: blend_soa<Blend::udn>(base, w, n); break;
+    case Blend::partial_derivative: blend_soa<Blend::partial_derivative>(base, w, n); break;
+    case Blend::linear: blend_soa<Blend::linear>(base, w, n); break;
+  }
+  if (out_green == Green::directx)
+    for (uint32_t i = 0; i < n; ++i) w.y[i] = -w.y[i];
+  encode_soa(w.x, n, out_max), encode_soa(w.y, n, out_max), encode_soa(w.z, n, out_max);
+}
 
 template <Blend kBlend>
 void composite_rows(const Job& job, size_t task, unsigned worker) {
   const OutputImage& out = *job.out;
   const CompositeDesc& d = *job.desc;
   const uint32_t W = out.width, H = out.height;
-  const size_t K = job.maps, R = job.regions;
+  const size_t K = job.maps, R = job.regions, M = d.masks.size();
   std::vector<float>& buf = (*job.scratch)[worker];
-  auto row = [&](size_t i) { return buf.data() + i * W; };
-  float* base_ch[4] = {row(0), row(1), row(2), row(3)};
-  std::vector<float*> map_ch(3 * K), mask_ch(4 * d.masks.size()), influence(K);
-  for (size_t i = 0; i < map_ch.size(); ++i) map_ch[i] = row(4 + i);
-  for (size_t i = 0; i < mask_ch.size(); ++i) mask_ch[i] = row(4 + 3 * K + i);
-  for (size_t k = 0; k < K; ++k) influence[k] = row(4 + 3 * K + 4 * d.masks.size() + k);
+  size_t next = 0;
+  auto take = [&]() { return buf.data() + W * next++; };
+  float* mask_ch[16];  // 4 x up to 4 mask textures are common; more go through `more`
+  std::vector<float*> more;
+  float** mask_rows = mask_ch;
+  if (4 * M > 16) more.resize(4 * M), mask_rows = more.data();
+  for (size_t i = 0; i < 4 * M; ++i) mask_rows[i] = take();
+  std::vector<float*> influence(K), base(3), maps(3 * K), active_influence(K), codes(3);
+  for (auto& p : influence) p = take();
+  for (auto& p : base) p = take();
+  for (auto& p : maps) p = take();
+  for (auto& p : active_influence) p = take();
+  for (auto& p : codes) p = take();
+  uint32_t* cols = reinterpret_cast<uint32_t*>(take());
+  std::vector<Soa> map_soa(K);
+  for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
+  std::vector<uint32_t> map_channels(K);
+  for (size_t k = 0; k < K; ++k) map_channels[k] = std::min<uint32_t>(3, d.maps[k].channels);
 
   const uint32_t out_max = out.bits == 8 ? 255 : 65535, base_max = d.base.bits == 8 ? 255 : 65535;
-  const bool pass_through = d.base.channels >= 3;  // a two-channel base must have z rebuilt
   const bool flip_green = d.input_green != d.output_green;
+  const bool copy_rows = d.base.channels == out.channels && d.base.bits == out.bits && !flip_green;
   const uint32_t y_end = std::min<uint32_t>(H, uint32_t((task + 1) * job.rows_per_task));
-  std::vector<Vec3> wk(K);
   for (uint32_t y = uint32_t(task * job.rows_per_task); y < y_end; ++y) {
-    sample_row(d.base, *job.base_taps, y, H, W, d.base.channels, base_ch);
-    for (size_t k = 0; k < K; ++k)
-      sample_row(d.maps[k], (*job.map_taps)[k], y, H, W, std::min<uint32_t>(3, d.maps[k].channels), &map_ch[3 * k]);
-    for (size_t m = 0; m < d.masks.size(); ++m)
-      sample_row(d.masks[m], (*job.mask_taps)[m], y, H, W, d.masks[m].channels, &mask_ch[4 * m]);
+    const void* base_row = static_cast<const char*>(d.base.pixels) + size_t(y) * row_bytes_of(d.base);
+    void* dst_row = static_cast<char*>(out.pixels) + size_t(y) * row_bytes_of(out);
 
     // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the row.
+    for (size_t m = 0; m < M; ++m) sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels, &mask_rows[4 * m]);
     for (size_t k = 0; k < K; ++k) {
       float* __restrict ik = influence[k];
-      if (d.masks.empty()) {
+      if (M == 0) {
         std::fill(ik, ik + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
         continue;
       }
@@ -152,55 +291,46 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
       for (size_t r = 0; r < R; ++r) {
         const float a = d.map_weights[r * K + k];
         if (a == 0.0f) continue;
-        const float* __restrict m = mask_ch[4 * (r / 4) + r % 4];
+        const float* __restrict m = mask_rows[4 * (r / 4) + r % 4];
         for (uint32_t x = 0; x < W; ++x) ik[x] += m[x] * a;
       }
       for (uint32_t x = 0; x < W; ++x) ik[x] = std::clamp(ik[x], 0.0f, 1.0f);
     }
 
-    // Per texel: decode, wrinkle normal, blend, encode (or pass the base through).
-    char* dst_row = static_cast<char*>(out.pixels) + size_t(y) * row_bytes_of(out);
-    const void* base_row = static_cast<const char*>(d.base.pixels) + size_t(y) * row_bytes_of(d.base);
+    // Texels with some influence are computed; the others pass the base through as stored (a
+    // two-channel base has no stored z, so all of its texels are computed).
+    uint32_t n = 0;
     for (uint32_t x = 0; x < W; ++x) {
-      bool any = false;
+      bool any = d.base.channels == 2;
       for (size_t k = 0; k < K; ++k) any |= influence[k][x] > 0.0f;
-      uint32_t code[4];
-      if (!any && pass_through) {  // the base has the output's size (validate)
-        for (uint32_t c = 0; c < 3; ++c) {
-          uint32_t v = uint32_t(code_at(base_row, d.base.bits, d.base.channels, x, c));
+      cols[n] = x;
+      n += any;
+    }
+    if (copy_rows) {
+      std::memcpy(dst_row, base_row, size_t(W) * out.channels * out.bits / 8);
+    } else {
+      for (uint32_t x = 0; x < W; ++x) {
+        for (uint32_t c = 0; c < 3 && d.base.channels >= 3; ++c) {
+          uint32_t v = code_at(base_row, d.base.bits, d.base.channels, x, c);
           if (c == 1 && flip_green) v = base_max - v;
-          code[c] = rescale_code(v, base_max, out_max);
+          put(dst_row, out.bits, size_t(x) * out.channels + c, rescale_code(v, base_max, out_max));
         }
-      } else {
-        const Vec3 n_base = decode(base_ch, d.base.channels, x, d.input_green);
-        for (size_t k = 0; k < K; ++k) {
-          const float* const* ch = &map_ch[3 * k];
-          wk[k] = d.maps[k].channels == 2 ? decode_normal_xy(ch[0][x], ch[1][x], d.input_green)
-                                          : decode_normal(ch[0][x], ch[1][x], ch[2][x], d.input_green);
-        }
-        float ik[8];
-        Vec3 w{0.0f, 0.0f, 1.0f};
-        if (K <= 8) {
-          for (size_t k = 0; k < K; ++k) ik[k] = influence[k][x];
-          w = wrinkle_normal(ik, wk.data(), K);
-        } else {
-          for (size_t k = 0; k < K; ++k) w = w + Vec3{wk[k].x, wk[k].y, wk[k].z - 1.0f} * influence[k][x];
-          w = normalize_or_up(w);
-        }
-        encode_normal(blend(kBlend, n_base, w), out_max, code, d.output_green);
-      }
-      if (out.channels == 4) {
-        if (d.base.channels == 4) {
-          code[3] = rescale_code(uint32_t(code_at(base_row, d.base.bits, d.base.channels, x, 3)), base_max, out_max);
-        } else {
-          code[3] = out_max;  // opaque
-        }
-      }
-      for (uint32_t c = 0; c < out.channels; ++c) {
-        if (out.bits == 8) reinterpret_cast<uint8_t*>(dst_row)[size_t(x) * out.channels + c] = uint8_t(code[c]);
-        else reinterpret_cast<uint16_t*>(dst_row)[size_t(x) * out.channels + c] = uint16_t(code[c]);
+        if (out.channels == 4)
+          put(dst_row, out.bits, size_t(x) * 4 + 3,
+              d.base.channels == 4 ? rescale_code(code_at(base_row, d.base.bits, 4, x, 3), base_max, out_max) : out_max);
       }
     }
+    if (n == 0) continue;
+
+    sample(d.base, *job.base_taps, *job.tables, y, H, cols, n, std::min<uint32_t>(3, d.base.channels), base.data());
+    for (size_t k = 0; k < K; ++k) {
+      sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, cols, n, map_channels[k], &maps[3 * k]);
+      for (uint32_t i = 0; i < n; ++i) active_influence[k][i] = influence[k][cols[i]];
+    }
+    shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max, {base[0], base[1], base[2]},
+                  map_soa.data(), active_influence.data(), {codes[0], codes[1], codes[2]});
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t c = 0; c < 3; ++c) put(dst_row, out.bits, size_t(cols[i]) * out.channels + c, uint32_t(codes[c][i]));
   }
 }
 
@@ -240,8 +370,12 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   for (const ImageView& m : desc.maps) map_taps.push_back(make_taps(m.width, out.width));
   for (const ImageView& m : desc.masks) mask_taps.push_back(make_taps(m.width, out.width));
   const unsigned workers = pool ? pool->size() : 1;
+  bool need16 = desc.base.bits == 16;
+  for (const ImageView& m : desc.maps) need16 |= m.bits == 16;
+  for (const ImageView& m : desc.masks) need16 |= m.bits == 16;
+  const CodeTables tables(need16);
   std::vector<std::vector<float>> scratch(workers, std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
-  Job job{&out, &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &scratch, 8};
+  Job job{&out, &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch, 8};
   const size_t tasks = (out.height + job.rows_per_task - 1) / job.rows_per_task;
   auto run = [&](auto fn) {
     auto task = [&](size_t t, unsigned w) { fn(job, t, w); };
