@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "wrinkles/io/png.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/topology.h"
 #include "wrinkles/weights.h"
@@ -29,10 +30,65 @@ bool parse_number(const char* s, double lo, double hi, double& out) {
   return end != s && *end == '\0' && std::isfinite(out) && out >= lo && out <= hi;
 }
 
+// Blue (stretch, s < 0) - white (0) - red (compress, s > 0), 8-bit RGB.
+void diverging(float s, uint8_t* rgb) {
+  const float t = std::clamp(std::fabs(s), 0.0f, 1.0f);
+  const float blue[3] = {40, 90, 220}, red[3] = {215, 45, 35};
+  const float* end = s < 0 ? blue : red;
+  for (int c = 0; c < 3; ++c) rgb[c] = uint8_t(255.0f + (end[c] - 255.0f) * t + 0.5f);
+}
+
+// The sleeve's elbow unrolled in UV space (u across, v from 0.2 to 0.8 up), one band per smoothing mode (angle,
+// uniform, none, vertex-index from top to bottom). u runs from 0.5 to 1.5, wrapping, so the UV seam
+// (u = 0 = 1) is the vertical line in the middle of each band: smooth where points are welded, a
+// visible step in vertex-index mode.
+std::string write_heatmap(const std::string& path, const TubeMesh& tube, const std::vector<float>& deformed, uint32_t width,
+                          uint32_t band_height, unsigned threads) {
+  const Smoothing modes[4] = {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index};
+  const uint32_t gap = 4, height = 4 * band_height + 3 * gap;
+  io::Image img{width, height, 3, 8, std::vector<uint8_t>(size_t(width) * height * 3, 40)};
+  ThreadPool pool{threads};
+  for (int m = 0; m < 4; ++m) {
+    Topology topology;
+    build_topology(topology, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.smoothing = modes[m]});
+    WeightScratch scratch(topology, pool.size());
+    std::vector<float> vertex(tube.vertex_count()), face(topology.face_count());
+    compute_weights(vertex, face, topology, deformed.data(), 0, {}, scratch, &pool);
+    const uint32_t top = uint32_t(m) * (band_height + gap);
+    for (size_t f = 0; f < topology.face_count(); ++f) {
+      const uint32_t* t = &tube.indices[3 * f];
+      for (float shift : {-0.5f, 0.5f}) {  // draw at u - 0.5 and u + 0.5: the band shows u in [0.5, 1.5)
+        float px[3], py[3], w[3];
+        for (int c = 0; c < 3; ++c) {
+          px[c] = (tube.uvs[2 * t[c]] + shift) * float(width);
+          // v from 0.2 to 0.8 fills the band: the elbow, where the sleeve bends.
+          py[c] = float(top) + (0.8f - tube.uvs[2 * t[c] + 1]) / 0.6f * float(band_height - 1);
+          w[c] = modes[m] == Smoothing::none ? face[f] : vertex[t[c]];
+        }
+        const float area = (px[1] - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (py[1] - py[0]);
+        if (std::fabs(area) < 1e-12f) continue;
+        const int x0 = std::max(0, int(std::floor(std::min({px[0], px[1], px[2]})))), x1 = std::min(int(width) - 1, int(std::ceil(std::max({px[0], px[1], px[2]}))));
+        const int y0 = std::max(int(top), int(std::floor(std::min({py[0], py[1], py[2]})))), y1 = std::min(int(top + band_height) - 1, int(std::ceil(std::max({py[0], py[1], py[2]}))));
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) {
+            const float qx = float(x) + 0.5f, qy = float(y) + 0.5f;
+            const float b0 = ((px[1] - qx) * (py[2] - qy) - (px[2] - qx) * (py[1] - qy)) / area;
+            const float b1 = ((px[2] - qx) * (py[0] - qy) - (px[0] - qx) * (py[2] - qy)) / area;
+            const float b2 = 1.0f - b0 - b1;
+            if (b0 < -1e-4f || b1 < -1e-4f || b2 < -1e-4f) continue;
+            diverging(b0 * w[0] + b1 * w[1] + b2 * w[2], &img.pixels[(size_t(y) * width + size_t(x)) * 3]);
+          }
+      }
+    }
+  }
+  return io::write_png(path, img.view());
+}
+
 }  // namespace
 
 int example(int argc, char** argv) {
   double bend = 90.0, threads = 2.0, rings = 64.0, segments = 48.0;
+  std::string heatmap;
   Smoothing smoothing = Smoothing::angle;
   for (int i = 0; i < argc; ++i) {
     const char* a = argv[i];
@@ -44,11 +100,17 @@ int example(int argc, char** argv) {
     if (!std::strcmp(a, "--help") || !std::strcmp(a, "-h")) {
       std::printf(
           "usage: wrinkles example [--bend DEGREES] [--smoothing angle|uniform|none|vertex-index]\n"
-          "                        [--rings N] [--segments N] [--threads N]\n"
+          "                        [--rings N] [--segments N] [--threads N] [--heatmap FILE.png]\n"
           "Bends a built-in sleeve (a tube with a UV seam) at the elbow and prints its dynamic\n"
           "wrinkle weights: s > 0 compress (inner elbow), s < 0 stretch (outer elbow).\n"
+          "--heatmap writes the weights unrolled in UV space, red compress, blue stretch, one band per\n"
+          "smoothing mode (angle, uniform, none, vertex-index); the UV seam runs down the middle.\n"
           "Defaults: --bend 90 --smoothing angle --rings 64 --segments 48 --threads 2\n");
       return 0;
+    } else if (!std::strcmp(a, "--heatmap")) {
+      if (!need(a)) return 2;
+      heatmap = value;
+      ++i;
     } else if (!std::strcmp(a, "--bend")) {
       if (!need(a)) return 2;
       if (!parse_number(value, -170.0, 170.0, bend)) {
@@ -119,6 +181,14 @@ int example(int argc, char** argv) {
               smoothing == Smoothing::vertex_index ? " (vertex-index mode splits the seam)" : "");
   std::printf("  frame     %.3f ms on %u thread(s); %zu skipped faces, %zu non-finite positions\n", ms, pool.size(),
               stats.skipped_faces, stats.nonfinite_positions);
+  if (!heatmap.empty()) {
+    const std::string error = write_heatmap(heatmap, tube, deformed, 768, 160, pool.size());
+    if (!error.empty()) {
+      std::fprintf(stderr, "wrinkles example: %s\n", error.c_str());
+      return 1;
+    }
+    std::printf("  heat map  %s (bands: angle, uniform, none, vertex-index; seam in the middle)\n", heatmap.c_str());
+  }
   return 0;
 }
 

@@ -16,8 +16,10 @@ struct TubeDesc {
 };
 
 struct TubeMesh {
-  std::vector<float> positions;  // packed float3; the seam column is duplicated (same position)
-  std::vector<float> uvs;        // packed float2: u around (0 at the seam, 1 at its twin), v along
+  std::vector<float> positions;  // packed float3; the seam column (45 degrees from -Z, across the
+                                 // inner elbow) is duplicated
+  std::vector<float> uvs;        // packed float2: u around (0 at the seam, 1 at its twin), v along;
+                                 // u = 0.875 is the inner elbow (-Z), u = 0.375 the outer (+Z)
   std::vector<uint32_t> indices; // 2 * (rings - 1) * segments triangles, counter-clockwise outside
   std::vector<float> forearm_weight;  // per vertex: skin weight of the bone that rotates at the elbow
   uint32_t rings = 0, segments = 0;

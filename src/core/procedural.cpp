@@ -25,8 +25,10 @@ TubeMesh make_tube(const TubeDesc& desc) {
     const float x = std::clamp((v - 0.35f) / 0.3f, 0.0f, 1.0f);
     const float w = x * x * (3.0f - 2.0f * x);
     for (uint32_t j = 0; j < columns; ++j) {
-      // The seam twin (j == segments) takes column 0's angle, so its position is bit-identical.
-      const double a = 2.0 * std::numbers::pi * double(j % desc.segments) / double(desc.segments);
+      // Column 0 (and its seam twin, j == segments, which takes the same angle so its position is
+      // bit-identical) lies 45 degrees round from -Z: the seam runs along the underside, across the
+      // compressed inner elbow, as on a real sleeve (and off the bend's plane of symmetry).
+      const double a = -0.25 * std::numbers::pi + 2.0 * std::numbers::pi * double(j % desc.segments) / double(desc.segments);
       const size_t i = t.vertex(r, j);
       t.positions[3 * i + 0] = float(desc.radius * std::cos(a));
       t.positions[3 * i + 1] = y;

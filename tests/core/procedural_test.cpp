@@ -39,12 +39,17 @@ TEST(Procedural, BendCompressesTheInnerElbowAndStretchesTheOuter) {
   const Topology topo = test::build(tube.indices, tube.positions);
   const auto r = test::weigh(topo, bent);
   const uint32_t mid = 20;  // the elbow ring
-  // Column 12 of 16 is at angle 270 degrees: z = -radius, the inner side; column 4 is z = +radius.
-  EXPECT_GT(r.vertex[tube.vertex(mid, 12)], 0.1f);
-  EXPECT_LT(r.vertex[tube.vertex(mid, 4)], -0.1f);
+  // Column j is at angle -45 + 22.5 j degrees: column 14 at z = -radius (the inner side), column 6
+  // at z = +radius; the seam (column 0) is 45 degrees round from the inner side, still compressed.
+  EXPECT_FLOAT_EQ(tube.positions[3 * tube.vertex(mid, 14) + 2], -0.1f);
+  EXPECT_FLOAT_EQ(tube.positions[3 * tube.vertex(mid, 6) + 2], 0.1f);
+  EXPECT_GT(r.vertex[tube.vertex(mid, 14)], 0.1f);
+  EXPECT_GT(r.vertex[tube.vertex(mid, 0)], 0.05f);
+  EXPECT_EQ(r.vertex[tube.vertex(mid, 0)], r.vertex[tube.vertex(mid, 16)]);  // seam twins agree
+  EXPECT_LT(r.vertex[tube.vertex(mid, 6)], -0.1f);
   // Far from the elbow the sleeve is rigid.
-  EXPECT_NEAR(r.vertex[tube.vertex(2, 4)], 0.0f, 1e-5);
-  EXPECT_NEAR(r.vertex[tube.vertex(38, 12)], 0.0f, 1e-5);
+  EXPECT_NEAR(r.vertex[tube.vertex(2, 6)], 0.0f, 1e-5);
+  EXPECT_NEAR(r.vertex[tube.vertex(38, 14)], 0.0f, 1e-5);
 }
 
 }  // namespace
