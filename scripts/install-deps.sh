@@ -10,6 +10,7 @@ packages=(
   libbenchmark-dev          # Google Benchmark: wrinkles_bench
   libpng-dev                # PNG in and out, 8 and 16 bits
   glslang-tools             # glslangValidator: the tests compile shaders/wrinkles.glsl
+  clang libclang-rt-14-dev  # libFuzzer for the fuzz targets in fuzz/
 )
 
 missing=()

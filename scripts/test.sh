@@ -2,7 +2,8 @@
 # The whole test suite, as CI runs it (.ci/run calls this verbatim):
 #   1. install the Debian packages,
 #   2. a Release build with warnings as errors, its tests, and a short smoke run of wrinkles_bench,
-#   3. an AddressSanitizer + UndefinedBehaviorSanitizer build running the same tests.
+#   3. an AddressSanitizer + UndefinedBehaviorSanitizer build running the same tests,
+#   4. each fuzz target (clang's libFuzzer, with ASan + UBSan) for a bounded time from its seed corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,3 +22,13 @@ cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WER
 cmake --build build/ci-sanitize -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build/ci-sanitize --output-on-failure -j"$jobs"
+
+echo "== fuzz targets (clang + libFuzzer, bounded)"
+CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
+  -DWRINKLES_BUILD_TESTS=OFF -DWRINKLES_BUILD_BENCH=OFF
+cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz
+corpus=$(mktemp -d)
+trap 'rm -rf "$corpus"' EXIT
+cp fuzz/corpus/png/* "$corpus"/
+build/ci-fuzz/fuzz/png_fuzz -max_total_time=30 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus" 2>&1 | tail -n 3
+echo "fuzz: png_fuzz ran 30 s without a crash"

@@ -15,7 +15,8 @@ add_executable(wrinkles_tests
   io/png_test.cpp
   tools/composite_cli_test.cpp
 )
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io GTest::gtest_main wrinkles_warnings)
+find_package(PNG REQUIRED)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>")
 add_dependencies(wrinkles_tests wrinkles)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.

@@ -11,6 +11,13 @@
 
 #include "wrinkles/masks.h"
 
+// The loops below write arrays that never overlap: say so, so they vectorise without runtime checks.
+#if defined(__clang__)
+#define WR_IVDEP _Pragma("clang loop vectorize(assume_safety)")
+#else
+#define WR_IVDEP _Pragma("GCC ivdep")
+#endif
+
 namespace wr {
 namespace {
 
@@ -156,7 +163,7 @@ inline void normalize_soa(Soa v, uint32_t n) {
   float* __restrict x = v.x;
   float* __restrict y = v.y;
   float* __restrict z = v.z;
-#pragma GCC ivdep
+  WR_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
     const Vec3 u = normalize_or_up({x[i], y[i], z[i]});
     x[i] = u.x, y[i] = u.y, z[i] = u.z;
@@ -170,14 +177,14 @@ inline void decode_soa(Soa v, uint32_t n, uint32_t channels, Green green) {
   float* __restrict y = v.y;
   float* __restrict z = v.z;
   if (channels == 2) {
-#pragma GCC ivdep
+  WR_IVDEP
     for (uint32_t i = 0; i < n; ++i) {
       const float a = 2.0f * x[i] - 1.0f, b = 2.0f * y[i] - 1.0f;
       const float zz = 1.0f - a * a - b * b;
       x[i] = a, y[i] = b, z[i] = std::sqrt(zz > 0.0f ? zz : 0.0f);  // as decode_normal_xy()
     }
   } else {
-#pragma GCC ivdep
+  WR_IVDEP
     for (uint32_t i = 0; i < n; ++i) x[i] = 2.0f * x[i] - 1.0f, y[i] = 2.0f * y[i] - 1.0f, z[i] = 2.0f * z[i] - 1.0f;
   }
   normalize_soa(v, n);
@@ -193,7 +200,7 @@ inline void blend_soa(Soa base, Soa w, uint32_t n) {
   float* __restrict wx = w.x;
   float* __restrict wy = w.y;
   float* __restrict wz = w.z;
-#pragma GCC ivdep
+  WR_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
     const Vec3 r = blend(kBlend, {bx[i], by[i], bz[i]}, {wx[i], wy[i], wz[i]});
     wx[i] = r.x, wy[i] = r.y, wz[i] = r.z;
@@ -225,7 +232,7 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
     float* __restrict wx = w.x;
     float* __restrict wy = w.y;
     float* __restrict wz = w.z;
-#pragma GCC ivdep
+  WR_IVDEP
     for (uint32_t i = 0; i < n; ++i) {  // w = w + (W_k - (0,0,1)) * i_k
       wx[i] = wx[i] + mx[i] * ik[i];
       wy[i] = wy[i] + my[i] * ik[i];

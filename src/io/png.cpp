@@ -29,19 +29,24 @@ struct ErrorState {
 void on_warning(png_structp, png_const_charp) {}  // warnings (e.g. a bad sRGB chunk) are not errors
 
 struct Reader {
-  FILE* file;
+  const uint8_t* data;
+  size_t size, at;
 };
 void read_bytes(png_structp png, png_bytep data, size_t length) {
   auto* r = static_cast<Reader*>(png_get_io_ptr(png));
-  if (std::fread(data, 1, length, r->file) != length) png_error(png, "truncated (file ends early)");
+  if (length > r->size - r->at) png_error(png, "truncated (file ends early)");
+  std::memcpy(data, r->data + r->at, length);
+  r->at += length;
 }
 
-// Reads the whole image; returns false with state.message set on a libpng error.
-bool read_png_file(FILE* file, Image& out, uint64_t max_pixels, ErrorState& state, std::vector<png_bytep>& rows) {
+// Reads the whole image after the 8 signature bytes; returns false with state.message set on a
+// libpng error.
+bool read_png_bytes(const uint8_t* bytes, size_t size, Image& out, uint64_t max_pixels, ErrorState& state,
+                    std::vector<png_bytep>& rows) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
   if (!png) return std::snprintf(state.message, sizeof state.message, "out of memory"), false;
   png_infop info = png_create_info_struct(png);
-  Reader reader{file};
+  Reader reader{bytes, size, 8};
   if (!info || setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
     if (!state.message[0]) std::snprintf(state.message, sizeof state.message, "out of memory");
@@ -116,21 +121,28 @@ bool write_png_file(FILE* file, const ImageView& image, ErrorState& state, std::
 
 }  // namespace
 
+std::string read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+  out = Image{};
+  if (bytes.empty()) return name + ": empty file";
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return name + ": not a PNG file";
+  ErrorState state;
+  std::vector<png_bytep> rows;
+  if (!read_png_bytes(bytes.data(), bytes.size(), out, max_pixels, state, rows)) {
+    out = Image{};
+    return name + ": " + state.message;
+  }
+  return "";
+}
+
 std::string read_png(const std::string& path, Image& out, uint64_t max_pixels) {
   out = Image{};
   std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
   if (!file) return path + ": cannot open (" + std::strerror(errno) + ")";
-  unsigned char signature[8];
-  const size_t got = std::fread(signature, 1, 8, file.get());
-  if (got == 0) return path + ": empty file";
-  if (got < 8 || png_sig_cmp(signature, 0, 8) != 0) return path + ": not a PNG file";
-  ErrorState state;
-  std::vector<png_bytep> rows;
-  if (!read_png_file(file.get(), out, max_pixels, state, rows)) {
-    out = Image{};
-    return path + ": " + state.message;
-  }
-  return "";
+  std::vector<uint8_t> bytes;
+  uint8_t chunk[65536];
+  for (size_t got; (got = std::fread(chunk, 1, sizeof chunk, file.get())) > 0;) bytes.insert(bytes.end(), chunk, chunk + got);
+  if (std::ferror(file.get())) return path + ": read error (" + std::strerror(errno) + ")";
+  return read_png_memory(bytes, path, out, max_pixels);
 }
 
 std::string write_png(const std::string& path, const ImageView& image) {

@@ -136,3 +136,74 @@ TEST(Png, FailedWritesLeaveNothingBehind) {
 
 }  // namespace
 }  // namespace wr::io
+
+// Files in the layouts our writer never makes, written by libpng itself: palette (with and without
+// transparency), low-bit gray, Adam7 interlacing. The reader expands them as documented.
+#include <png.h>
+
+namespace wr::io {
+namespace {
+
+struct PngSpec {
+  int color_type, bit_depth, interlace;
+  bool trns;
+};
+
+void write_special(const std::string& path, const PngSpec& spec, uint32_t w, uint32_t h, const std::vector<uint8_t>& packed_rows) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_set_IHDR(png, info, w, h, spec.bit_depth, spec.color_type, spec.interlace, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (spec.color_type == PNG_COLOR_TYPE_PALETTE) {
+    png_color palette[4] = {{0, 0, 0}, {255, 0, 0}, {0, 255, 0}, {10, 20, 30}};
+    png_set_PLTE(png, info, palette, 4);
+    if (spec.trns) {
+      png_byte alpha[4] = {0, 128, 255, 255};
+      png_set_tRNS(png, info, alpha, 4, nullptr);
+    }
+  }
+  png_write_info(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  std::vector<png_bytep> rows(h);
+  for (uint32_t y = 0; y < h; ++y) rows[y] = const_cast<png_bytep>(packed_rows.data() + y * row_bytes);
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(f);
+}
+
+TEST(Png, ReadsPaletteLowBitGrayAndInterlacedFiles) {
+  TempDir dir;
+  // 4 x 2 palette image, 8-bit indices 0..3 then 3..0.
+  const std::vector<uint8_t> indices = {0, 1, 2, 3, 3, 2, 1, 0};
+  write_special(dir / "pal.png", {PNG_COLOR_TYPE_PALETTE, 8, PNG_INTERLACE_NONE, false}, 4, 2, indices);
+  Image img;
+  ASSERT_EQ(read_png(dir / "pal.png", img), "");
+  EXPECT_EQ(img.channels, 3u);
+  EXPECT_EQ(img.bits, 8u);
+  EXPECT_EQ(std::vector<uint8_t>(img.pixels.begin(), img.pixels.begin() + 12), (std::vector<uint8_t>{0, 0, 0, 255, 0, 0, 0, 255, 0, 10, 20, 30}));
+  write_special(dir / "pal_trns.png", {PNG_COLOR_TYPE_PALETTE, 8, PNG_INTERLACE_ADAM7, true}, 4, 2, indices);
+  ASSERT_EQ(read_png(dir / "pal_trns.png", img), "");
+  EXPECT_EQ(img.channels, 4u);
+  EXPECT_EQ(img.pixels[3], 0u);     // index 0: alpha 0
+  EXPECT_EQ(img.pixels[7], 128u);   // index 1: alpha 128
+  EXPECT_EQ(img.pixels[4], 255u);   // red
+  // 2-bit gray, 4 x 1: packed 0b00011011 = levels 0, 1, 2, 3 -> 0, 85, 170, 255.
+  write_special(dir / "gray2.png", {PNG_COLOR_TYPE_GRAY, 2, PNG_INTERLACE_NONE, false}, 4, 1, {0x1b});
+  ASSERT_EQ(read_png(dir / "gray2.png", img), "");
+  EXPECT_EQ(img.channels, 1u);
+  EXPECT_EQ(img.pixels, (std::vector<uint8_t>{0, 85, 170, 255}));
+  // Interlaced 16-bit RGB, 3 x 3: the reader de-interlaces.
+  std::vector<uint8_t> rgb16(3 * 3 * 6);
+  for (size_t i = 0; i < rgb16.size(); i += 2) rgb16[i] = uint8_t(i), rgb16[i + 1] = uint8_t(255 - i);  // big-endian samples
+  write_special(dir / "rgb16i.png", {PNG_COLOR_TYPE_RGB, 16, PNG_INTERLACE_ADAM7, false}, 3, 3, rgb16);
+  ASSERT_EQ(read_png(dir / "rgb16i.png", img), "");
+  EXPECT_EQ(img.bits, 16u);
+  for (size_t s = 0; s < 27; ++s)
+    EXPECT_EQ(reinterpret_cast<const uint16_t*>(img.pixels.data())[s], uint16_t(rgb16[2 * s] << 8 | rgb16[2 * s + 1]));
+}
+
+}  // namespace
+}  // namespace wr::io

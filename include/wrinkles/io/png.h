@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct Image {
 // the message, e.g. "maps/base.png: not a PNG file" or "maps/base.png: truncated (file ends early)".
 // Images over max_pixels are refused before any large allocation.
 std::string read_png(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
+
+// The same from bytes in memory (an image embedded in another file); `name` is what messages call it.
+std::string read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+                            uint64_t max_pixels = uint64_t(1) << 28);
 
 // Writes `image` atomically: to a temporary file beside `path`, then renamed over it, so an
 // interrupted or failed write never leaves a partial file. Returns "" or the message.
