@@ -1,5 +1,7 @@
 #include "wrinkles/io/png.h"
 
+#include "../temp_folder.h"
+
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
@@ -17,15 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/wrinkles-png-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const char* name) const { return (path / name).string(); }
-};
+using TempDir = test::TempFolder;
 
 Image random_image(uint32_t w, uint32_t h, uint32_t channels, uint32_t bits, unsigned seed) {
   Image img{w, h, channels, bits, {}};
@@ -122,16 +116,14 @@ TEST(Png, FailedWritesLeaveNothingBehind) {
     EXPECT_NE(full.find("write failed"), std::string::npos) << full;
     EXPECT_FALSE(fs::exists(dir / "full.png"));
   }
-  size_t leftovers = 0;
-  for (const auto& entry : fs::directory_iterator(dir.path)) leftovers += entry.path().filename().string().find(".tmp-") != std::string::npos;
-  EXPECT_EQ(leftovers, 0u);
+  EXPECT_EQ(dir.temporaries(), 0u);
   // Overwriting keeps the old file until the new one is complete, and leaves no temporary file.
   ASSERT_EQ(write_png(dir / "x.png", img.view()), "");
   ASSERT_EQ(write_png(dir / "x.png", random_image(4, 4, 1, 8, 4).view()), "");
   Image back;
   ASSERT_EQ(read_png(dir / "x.png", back), "");
   EXPECT_EQ(back.width, 4u);
-  for (const auto& entry : fs::directory_iterator(dir.path)) EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos);
+  EXPECT_EQ(dir.temporaries(), 0u);
 }
 
 }  // namespace

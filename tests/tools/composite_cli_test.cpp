@@ -13,6 +13,8 @@
 
 #include "wrinkles/io/png.h"
 
+#include "../temp_folder.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -35,20 +37,7 @@ CliRun run(const std::string& args) {
   return r;
 }
 
-struct Folder {
-  fs::path path;
-  Folder() {
-    char tmpl[] = "/tmp/wrinkles-cli-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~Folder() { fs::remove_all(path); }
-  std::string operator/(const char* name) const { return (path / name).string(); }
-  size_t temporaries() const {
-    size_t n = 0;
-    for (const auto& e : fs::directory_iterator(path)) n += e.path().filename().string().find(".tmp-") != std::string::npos;
-    return n;
-  }
-};
+using Folder = wr::test::TempFolder;
 
 Image image(uint32_t w, uint32_t h, uint32_t channels, unsigned seed) {
   Image img{w, h, channels, 8, std::vector<uint8_t>(size_t(w) * h * channels)};
