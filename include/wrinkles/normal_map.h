@@ -4,6 +4,7 @@
 // DirectX-style maps store -Y.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -37,7 +38,8 @@ inline Vec3 decode_normal_xy(float r, float g, Green green = Green::opengl) {
 // round((n * 0.5 + 0.5) * max), clamped to [0, max]; n is flipped to the map's green convention first.
 inline uint32_t encode_channel(float n, uint32_t max) {
   const float c = (n * 0.5f + 0.5f) * float(max) + 0.5f;  // + 0.5 then truncation = round half up
-  return c <= 0.0f ? 0u : (c >= float(max) ? max : uint32_t(c));
+  const float clamped = std::max(0.0f, std::min(c, float(max)));  // a NaN gives 0
+  return uint32_t(int32_t(clamped));
 }
 inline void encode_normal(Vec3 n, uint32_t max, uint32_t out[3], Green green = Green::opengl) {
   out[0] = encode_channel(n.x, max);

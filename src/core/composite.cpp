@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "kernels.h"
 #include "wrinkles/masks.h"
 
 // The loops below write arrays that never overlap: say so, so they vectorise without runtime checks.
@@ -19,6 +20,9 @@
 #endif
 
 namespace wr {
+namespace detail {
+bool simd_kernels_active();
+}
 namespace {
 
 size_t row_bytes_of(const ImageView& v) { return v.row_bytes ? v.row_bytes : size_t(v.width) * v.channels * v.bits / 8; }
@@ -97,6 +101,10 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
   const void* r1 = base + rt.y1 * stride;
   const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as SPEC writes it
   const float* table = tables.table(img.bits);
+  if (taps.identity && rt.fy == 0.0f && !cols && img.bits == 8 && img.channels >= 3 && detail::simd_kernels_active()) {
+    detail::unpack_row8_avx2(static_cast<const uint8_t*>(r0), img.channels, count, n, dst);
+    return;
+  }
   for (uint32_t c = 0; c < count; ++c) {
     float* out = dst[c];
     if (taps.identity && rt.fy == 0.0f) {
@@ -146,7 +154,7 @@ struct Job {
 
 // Row scratch (floats, each `width` long): masks 4 a texture, K influences, then for the active
 // texels only: base 3 channels, each map 3, K influences, 3 output codes; plus the active columns.
-size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
+size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 2; }
 
 // The per-texel math of SPEC section 2 over n active texels held in per-channel arrays, as a few
 // simple loops the compiler vectorises: the same operations, in the same order, as the scalar
@@ -212,7 +220,7 @@ inline void encode_soa(float* __restrict v, uint32_t n, uint32_t max) {
   const float fmax = float(max);
   for (uint32_t i = 0; i < n; ++i) {
     const float c = (v[i] * 0.5f + 0.5f) * fmax + 0.5f;
-    v[i] = c <= 0.0f ? 0.0f : (c >= fmax ? fmax : float(int32_t(c)));
+    v[i] = float(int32_t(std::max(0.0f, std::min(c, fmax))));  // as encode_channel()
   }
 }
 
@@ -252,6 +260,66 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
   encode_soa(w.x, n, out_max), encode_soa(w.y, n, out_max), encode_soa(w.z, n, out_max);
 }
 
+// i_k over a row: influence[k][x] = saturate(sum_r masks[r][x] * a[r][k]), summed in region order as
+// influences() does (a zero weight adds nothing, so it is skipped).
+__attribute__((target_clones("avx2", "default")))
+void row_influences(float* const* influence, float* const* mask_rows, const float* a, size_t R, size_t K, uint32_t W) {
+  for (size_t k = 0; k < K; ++k) {
+    float* __restrict ik = influence[k];
+    std::fill(ik, ik + W, 0.0f);
+    for (size_t r = 0; r < R; ++r) {
+      const float w = a[r * K + k];
+      if (w == 0.0f) continue;
+      const float* __restrict m = mask_rows[4 * (r / 4) + r % 4];
+      for (uint32_t x = 0; x < W; ++x) ik[x] += m[x] * w;
+    }
+    for (uint32_t x = 0; x < W; ++x) ik[x] = std::clamp(ik[x], 0.0f, 1.0f);
+  }
+}
+
+// The columns where some influence is > 0, in order; returns their count. A vectorised count first:
+// a row that is all active or all idle needs no list.
+__attribute__((target_clones("avx2", "default")))
+uint32_t active_columns(uint32_t* cols, float* __restrict any, float* const* influence, size_t K, uint32_t W) {
+  uint32_t count = 0;
+  std::copy(influence[0], influence[0] + W, any);
+  {
+    for (size_t k = 1; k < K; ++k) {
+      const float* __restrict ik = influence[k];
+      for (uint32_t x = 0; x < W; ++x) any[x] = any[x] > ik[x] ? any[x] : ik[x];
+    }
+  }
+  for (uint32_t x = 0; x < W; ++x) count += any[x] > 0.0f;
+  if (count == W || count == 0) return count;
+  uint32_t n = 0;
+  for (uint32_t x = 0; x < W; ++x) {
+    cols[n] = x;
+    n += any[x] > 0.0f;
+  }
+  return n;
+}
+
+// The computed codes of the active texels into the output row (cols == nullptr: every texel).
+template <class T, uint32_t kChannels>
+void store_codes_as(T* __restrict row, const uint32_t* cols, float* const* codes, uint32_t n) {
+  const float* __restrict r = codes[0];
+  const float* __restrict g = codes[1];
+  const float* __restrict b = codes[2];
+  for (uint32_t i = 0; i < n; ++i) {
+    const size_t x = cols ? cols[i] : i;
+    row[kChannels * x] = T(r[i]), row[kChannels * x + 1] = T(g[i]), row[kChannels * x + 2] = T(b[i]);
+  }
+}
+void store_codes(void* row, uint32_t bits, uint32_t channels, const uint32_t* cols, float* const* codes, uint32_t n) {
+  if (bits == 8) {
+    if (channels == 3) store_codes_as<uint8_t, 3>(static_cast<uint8_t*>(row), cols, codes, n);
+    else store_codes_as<uint8_t, 4>(static_cast<uint8_t*>(row), cols, codes, n);
+  } else {
+    if (channels == 3) store_codes_as<uint16_t, 3>(static_cast<uint16_t*>(row), cols, codes, n);
+    else store_codes_as<uint16_t, 4>(static_cast<uint16_t*>(row), cols, codes, n);
+  }
+}
+
 template <Blend kBlend>
 void composite_rows(const Job& job, size_t task, unsigned worker) {
   const OutputImage& out = *job.out;
@@ -273,6 +341,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   for (auto& p : active_influence) p = take();
   for (auto& p : codes) p = take();
   uint32_t* cols = reinterpret_cast<uint32_t*>(take());
+  float* any_row = take();
   std::vector<Soa> map_soa(K);
   for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
   std::vector<uint32_t> map_channels(K);
@@ -288,31 +357,15 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
 
     // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the row.
     for (size_t m = 0; m < M; ++m) sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels, &mask_rows[4 * m]);
-    for (size_t k = 0; k < K; ++k) {
-      float* __restrict ik = influence[k];
-      if (M == 0) {
-        std::fill(ik, ik + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
-        continue;
-      }
-      std::fill(ik, ik + W, 0.0f);
-      for (size_t r = 0; r < R; ++r) {
-        const float a = d.map_weights[r * K + k];
-        if (a == 0.0f) continue;
-        const float* __restrict m = mask_rows[4 * (r / 4) + r % 4];
-        for (uint32_t x = 0; x < W; ++x) ik[x] += m[x] * a;
-      }
-      for (uint32_t x = 0; x < W; ++x) ik[x] = std::clamp(ik[x], 0.0f, 1.0f);
+    if (M == 0) {
+      for (size_t k = 0; k < K; ++k) std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
+    } else {
+      row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, W);
     }
 
     // Texels with some influence are computed; the others pass the base through as stored (a
     // two-channel base has no stored z, so all of its texels are computed).
-    uint32_t n = 0;
-    for (uint32_t x = 0; x < W; ++x) {
-      bool any = d.base.channels == 2;
-      for (size_t k = 0; k < K; ++k) any |= influence[k][x] > 0.0f;
-      cols[n] = x;
-      n += any;
-    }
+    const uint32_t n = d.base.channels == 2 ? W : active_columns(cols, any_row, influence.data(), K, W);
     if (copy_rows) {
       std::memcpy(dst_row, base_row, size_t(W) * out.channels * out.bits / 8);
     } else {
@@ -329,15 +382,18 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     }
     if (n == 0) continue;
 
-    sample(d.base, *job.base_taps, *job.tables, y, H, cols, n, std::min<uint32_t>(3, d.base.channels), base.data());
+    const uint32_t* active = n == W ? nullptr : cols;  // a fully active row reads straight through
+    sample(d.base, *job.base_taps, *job.tables, y, H, active, n, std::min<uint32_t>(3, d.base.channels), base.data());
     for (size_t k = 0; k < K; ++k) {
-      sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, cols, n, map_channels[k], &maps[3 * k]);
-      for (uint32_t i = 0; i < n; ++i) active_influence[k][i] = influence[k][cols[i]];
+      sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, active, n, map_channels[k], &maps[3 * k]);
+      if (active)
+        for (uint32_t i = 0; i < n; ++i) active_influence[k][i] = influence[k][cols[i]];
+      else
+        std::copy(influence[k], influence[k] + n, active_influence[k]);
     }
     shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max, {base[0], base[1], base[2]},
                   map_soa.data(), active_influence.data(), {codes[0], codes[1], codes[2]});
-    for (uint32_t i = 0; i < n; ++i)
-      for (uint32_t c = 0; c < 3; ++c) put(dst_row, out.bits, size_t(cols[i]) * out.channels + c, uint32_t(codes[c][i]));
+    store_codes(dst_row, out.bits, out.channels, active, codes.data(), n);
   }
 }
 

@@ -183,6 +183,37 @@ __attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, s
   finish_scalar(out + i, sum + i, count - i, gain_stretch, gain_compress, bias, bias_stride, local_vertex + i);
 }
 
+// 8 texels a step: each texel's channels sit in one 32-bit word (4 channels: a plain load; 3
+// channels: a byte shuffle spreads 4 texels of 12 bytes to 4 words per 128-bit lane), then channel c
+// is (word >> 8c) & 0xff, converted and divided by 255 (exact, so equal to code / 255 by table).
+__attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count,
+                                                      uint32_t n, float* const* dst) {
+  const __m256 max = _mm256_set1_ps(255.0f);
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  // 3 channels: bytes 0-11 of each lane are texels 0-3; word k takes bytes 3k, 3k + 1, 3k + 2.
+  const __m256i spread = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1,
+                                          0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
+  uint32_t i = 0;
+  // Loads read 16 bytes at 3i + 12 for 3 channels; stop while that stays inside the row's 3n bytes.
+  const uint32_t end = channels == 4 ? n - n % 8 : (n >= 10 ? (n - 10) / 8 * 8 : 0);
+  for (; i < end; i += 8) {
+    __m256i words;
+    if (channels == 4) {
+      words = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + 4 * size_t(i)));
+    } else {
+      const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + 3 * size_t(i)));
+      const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + 3 * size_t(i) + 12));
+      words = _mm256_shuffle_epi8(_mm256_set_m128i(hi, lo), spread);
+    }
+    for (uint32_t c = 0; c < count; ++c) {
+      const __m256i v = _mm256_and_si256(_mm256_srli_epi32(words, int(8 * c)), byte);
+      _mm256_storeu_ps(dst[c] + i, _mm256_div_ps(_mm256_cvtepi32_ps(v), max));
+    }
+  }
+  for (; i < n; ++i)
+    for (uint32_t c = 0; c < count; ++c) dst[c][i] = float(row[size_t(i) * channels + c]) / 255.0f;
+}
+
 namespace {
 std::atomic<bool> simd_enabled{true};
 }

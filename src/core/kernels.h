@@ -56,6 +56,10 @@ void finish_scalar(float* out, const float* sum, size_t count, float gain_stretc
 void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                  const char* bias, size_t bias_stride, const uint32_t* local_vertex);
 
+// One row of 8-bit texels with 3 or 4 interleaved channels as floats c = code / 255, channel c of
+// texel i into dst[c][i] for c < count (the composite's texel fetch; exact, like a code table).
+void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uint32_t n, float* const* dst);
+
 bool cpu_has_avx2();
 // For tests: false forces the portable kernels (returns the previous setting).
 bool use_simd_kernels(bool enable);

@@ -231,6 +231,51 @@ TEST(Composite, AlphaOfTheBaseIsKeptAndThreadCountDoesNotMatter) {
   for (uint32_t i = 0; i < 40 * 30; ++i) ASSERT_EQ(one.code(i % 40, i / 40, 3), base.codes[4 * i + 3]);
 }
 
+}  // namespace
+}  // namespace wr
+
+namespace wr::detail {
+bool use_simd_kernels(bool enable);  // src/core/kernels.h
+}
+
+namespace wr {
+namespace {
+
+// Rows wide enough for the AVX2 texel fetch (and rows where only some texels are active), checked
+// against the per-texel functions and against the portable path, bit for bit.
+TEST(Composite, WideRowsMatchThePerTexelFunctionsOnEveryPath) {
+  const uint32_t W = 67, H = 6;
+  Img base = normal_map(W, H, 4, 40), s = normal_map(W, H, 3, 41), c = normal_map(W, H, 3, 42);
+  Img mask{W, H, 4, 8, {}, {}};
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x)  // row 0 and 1: all active; others: a stripe
+      mask.codes.insert(mask.codes.end(), {uint16_t(y < 2 || (x > 20 && x < 45) ? (x * 7 + y) % 256 : 0), uint16_t(y < 2 ? 90 : 0), 0, 0});
+  const std::vector<float> weights = {0.9f, -0.6f, 0.0f, 0.0f};
+  const Out simd = run(base.view(), s.view(), c.view(), {mask.view()}, weights, Blend::whiteout);
+  const bool previous = detail::use_simd_kernels(false);
+  const Out portable = run(base.view(), s.view(), c.view(), {mask.view()}, weights, Blend::whiteout);
+  detail::use_simd_kernels(previous);
+  EXPECT_EQ(simd.bytes, portable.bytes);
+  for (uint32_t i = 0; i < W * H; ++i) {
+    const float m[2] = {float(mask.codes[4 * i]) / 255.0f, float(mask.codes[4 * i + 1]) / 255.0f};
+    const float a[4] = {0.0f, 0.9f, 0.6f, 0.0f};  // region 0: compress 0.9; region 1: stretch 0.6
+    float inf[2];
+    influences(inf, m, a, 2, 2);
+    const uint32_t x = i % W, y = i / W;
+    if (inf[0] == 0.0f && inf[1] == 0.0f) {
+      for (uint32_t k = 0; k < 4; ++k) ASSERT_EQ(simd.code(x, y, k), base.codes[4 * i + k]);
+      continue;
+    }
+    const Vec3 w[2] = {decode_code(s.codes[3 * i], s.codes[3 * i + 1], s.codes[3 * i + 2], 255),
+                       decode_code(c.codes[3 * i], c.codes[3 * i + 1], c.codes[3 * i + 2], 255)};
+    uint32_t code[3];
+    encode_normal(blend_whiteout(decode_code(base.codes[4 * i], base.codes[4 * i + 1], base.codes[4 * i + 2], 255), wrinkle_normal(inf, w, 2)),
+                  255, code);
+    for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(simd.code(x, y, k), code[k]) << "texel " << x << "," << y;
+    ASSERT_EQ(simd.code(x, y, 3), base.codes[4 * i + 3]);
+  }
+}
+
 TEST(Composite, ValidateExplainsMismatches) {
   Img base = normal_map(4, 4, 3, 31), s = normal_map(4, 4, 3, 32), gray = constant(4, 4, {255});
   const ImageView maps[2] = {s.view(), s.view()};
