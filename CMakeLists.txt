@@ -57,20 +57,27 @@ target_link_libraries(wrinkles_core
 
 # --- io: files (PNG); untrusted data is validated here ----------------------------------------------
 find_package(PNG REQUIRED)
+find_package(TinyGLTF REQUIRED)
 add_library(wrinkles_io
   src/io/png.cpp
   src/io/atomic_file.cpp
+  src/io/gltf.cpp
+  src/io/gltf_pose.cpp
+  src/io/instance.cpp
 )
 add_library(wrinkles::io ALIAS wrinkles_io)
-target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG wrinkles_warnings)
+target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF wrinkles_warnings)
 
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
   tools/main.cpp
   tools/example.cpp
   tools/composite.cpp
+  tools/inspect.cpp
+  tools/weights.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles_warnings)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io nlohmann_json::nlohmann_json wrinkles_warnings)
 
 if(WRINKLES_BUILD_TESTS)
   enable_testing()

@@ -6,5 +6,7 @@ namespace wr::tools {
 // Each returns the process exit code; args excludes the program and subcommand names.
 int example(int argc, char** argv);
 int composite(int argc, char** argv);
+int inspect(int argc, char** argv);
+int weights(int argc, char** argv);
 
 }  // namespace wr::tools

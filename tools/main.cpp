@@ -13,6 +13,8 @@ void usage(FILE* out) {
                "commands:\n"
                "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
                "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
+               "  inspect    what a glTF file holds: meshes, points after welding, skins, animations\n"
+               "  weights    per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV\n"
                "\n"
                "Run 'wrinkles <command> --help' for a command's options.\n");
 }
@@ -31,6 +33,8 @@ int main(int argc, char** argv) {
   }
   if (!std::strcmp(command, "example")) return wr::tools::example(argc - 2, argv + 2);
   if (!std::strcmp(command, "composite")) return wr::tools::composite(argc - 2, argv + 2);
+  if (!std::strcmp(command, "inspect")) return wr::tools::inspect(argc - 2, argv + 2);
+  if (!std::strcmp(command, "weights")) return wr::tools::weights(argc - 2, argv + 2);
   std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
   return 2;
 }

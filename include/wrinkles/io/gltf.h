@@ -1,0 +1,137 @@
+// glTF 2.0 characters in (SPEC.md sections 1, 3 and 5): meshes and their primitives, skins, morph
+// targets, the node hierarchy and animations, read with Debian's tinygltf and validated here once.
+// After load_gltf() succeeds every index in the Scene is in range, every accessor was inside its
+// buffer and every float is finite, so evaluation can trust the data.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace wr::io {
+
+using Mat4 = std::array<float, 16>;  // column-major, as glTF stores it
+Mat4 identity4();
+Mat4 multiply(const Mat4& a, const Mat4& b);  // a * b
+Mat4 compose_trs(const float t[3], const float r[4], const float s[3]);  // r = quaternion (x, y, z, w)
+
+struct Primitive {
+  uint32_t vertex_count = 0;
+  std::vector<float> positions;          // 3 per vertex (POSITION, the bind pose)
+  std::vector<float> normals;            // 3 per vertex, or empty
+  std::vector<float> tangents;           // 4 per vertex, or empty
+  std::vector<float> uv0, uv1;           // 2 per vertex, or empty
+  std::vector<float> color0;             // 4 per vertex (RGB gets alpha 1), or empty
+  std::vector<float> wrinkle_bias;       // 1 per vertex (_WRINKLE_BIAS, clamped to [-1, 1]), or empty
+  std::vector<uint16_t> joints;          // 4 per influence set per vertex (JOINTS_0, then JOINTS_1)
+  std::vector<float> weights;            // matching WEIGHTS_n, renormalised to sum 1
+  uint32_t influences = 0;               // 0, 4 or 8 joints per vertex
+  std::vector<uint32_t> indices;         // triangle list (strips and fans converted)
+  std::vector<std::vector<float>> morph_positions;  // per target: 3 per vertex (deltas)
+  int material = -1;
+  int mode = 4;                          // the glTF mode as given
+};
+
+struct Mesh {
+  std::string name;
+  std::vector<Primitive> primitives;     // triangle primitives only (points and lines are skipped)
+  std::vector<float> default_weights;    // morph weights (mesh.weights, or zeros)
+  uint32_t skipped_primitives = 0;
+};
+
+struct Node {
+  std::string name;
+  int mesh = -1, skin = -1, parent = -1;
+  std::vector<int> children;
+  float translation[3] = {0, 0, 0};
+  float rotation[4] = {0, 0, 0, 1};
+  float scale[3] = {1, 1, 1};
+  bool has_matrix = false;
+  Mat4 matrix = identity4();
+  std::vector<float> weights;  // morph weights override, or empty
+};
+
+struct Skin {
+  std::string name;
+  std::vector<int> joints;
+  std::vector<Mat4> inverse_bind;  // one per joint (identity when the file gives none)
+  int skeleton = -1;               // the skeleton root as given, or -1
+};
+
+enum class AnimationPath : uint8_t { translation, rotation, scale, weights };
+enum class AnimationInterpolation : uint8_t { step, linear, cubic_spline };
+
+struct AnimationSampler {
+  std::vector<float> input;   // key times, non-decreasing
+  std::vector<float> output;  // values: components per key (x3 for CUBICSPLINE: in, value, out)
+  AnimationInterpolation interpolation = AnimationInterpolation::linear;
+};
+
+struct AnimationChannel {
+  int sampler = -1, node = -1;
+  AnimationPath path = AnimationPath::translation;
+};
+
+struct Animation {
+  std::string name;
+  std::vector<AnimationSampler> samplers;
+  std::vector<AnimationChannel> channels;
+  float duration = 0;  // the largest key time
+};
+
+struct ImageRef {
+  std::string name, uri, mime_type;
+  int buffer_view = -1;
+  bool embedded = false;        // data URI or buffer view
+  std::vector<uint8_t> bytes;   // the encoded file (PNG, JPEG...), when it could be read
+};
+
+struct Material {
+  std::string name;
+  int normal_texture = -1;  // texture index
+  int normal_image = -1;    // that texture's image
+  float normal_scale = 1;
+};
+
+struct Scene {
+  std::string path;
+  std::vector<Mesh> meshes;
+  std::vector<Node> nodes;
+  std::vector<Skin> skins;
+  std::vector<Animation> animations;
+  std::vector<ImageRef> images;
+  std::vector<int> texture_images;  // image of each texture (-1 if none)
+  std::vector<Material> materials;
+  std::vector<int> roots;           // nodes of the default scene (or every parentless node)
+  std::vector<std::string> warnings;
+};
+
+// Loads a .gltf (with its .bin files and images) or a .glb. Returns "" on success, or one line
+// "PATH: cause" (tinygltf's parse errors, a node cycle, an accessor outside its buffer, a joint or
+// index out of range, a non-finite value...). Things that can be repaired are repaired and listed in
+// scene.warnings: skin weights that do not sum to 1 are renormalised, unsupported primitive modes are
+// skipped.
+std::string load_gltf(const std::string& path, Scene& scene);
+
+// ---- evaluation at a time -------------------------------------------------------------------------
+struct Pose {
+  std::vector<Node> nodes;                 // local TRS after the animation
+  std::vector<Mat4> world;                 // global transform of every node
+  std::vector<std::vector<float>> morph;   // morph weights per node (of its mesh)
+};
+
+// Samples `animation` (-1: none, the rest pose of the file) at `time` (clamped to the animation's
+// range): STEP, LINEAR (rotations by normalised slerp on the short arc) and CUBICSPLINE.
+void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose);
+
+// The deformed positions of mesh instance `node` (morph targets, then linear blend skinning), one
+// packed float3 array per primitive. For a skinned mesh, lengths are divided by the uniform scale of
+// the skeleton root relative to its bind pose (SPEC.md section 3), so moving, rotating or uniformly
+// scaling the whole character changes no area ratio. A mesh without a skin stays in mesh space.
+void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector<std::vector<float>>& positions);
+
+// The nodes that instance a deformed mesh (skinned or with morph targets), in node order.
+std::vector<int> deformed_instances(const Scene& scene);
+
+}  // namespace wr::io

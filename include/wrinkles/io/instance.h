@@ -1,0 +1,35 @@
+// A glTF mesh instance (a node with a mesh) as one welded surface for the dynamic-wrinkle core: all
+// primitives of the mesh concatenated, so material splits do not split a point (SPEC.md section 3).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/topology.h"
+#include "wrinkles/weights.h"
+
+namespace wr::io {
+
+enum class BiasSource : uint8_t {
+  automatic,  // the _WRINKLE_BIAS attribute where a primitive has one, else 0
+  color_r, color_g, color_b, color_a,  // 2c - 1 of a COLOR_0 channel
+};
+bool parse_bias_source(const char* channel, BiasSource& out);  // "r", "g", "b", "a"
+
+struct InstanceMesh {
+  int node = -1;
+  std::vector<uint32_t> first_vertex;  // of each primitive in the concatenation, plus the total
+  std::vector<float> rest;             // packed float3
+  std::vector<uint32_t> indices;       // triangles, in concatenated vertex numbers
+  std::vector<float> bias;             // per vertex, or empty (no bias)
+  size_t vertex_count() const { return rest.size() / 3; }
+};
+
+// The instance of mesh node `node`; warnings (e.g. a missing colour channel) are appended.
+InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings);
+
+// Concatenates deform_instance()'s per-primitive positions in the instance's order.
+void concatenate(const std::vector<std::vector<float>>& per_primitive, std::vector<float>& out);
+
+}  // namespace wr::io

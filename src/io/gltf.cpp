@@ -1,0 +1,526 @@
+// glTF 2.0 import: tinygltf parses the JSON and loads buffers; everything it does not check (accessor
+// bounds, index ranges, node cycles, finiteness) is checked here, once, with messages that name the
+// file and the glTF path of the problem.
+#include "wrinkles/io/gltf.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+namespace wr::io {
+
+Mat4 identity4() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }
+
+Mat4 multiply(const Mat4& a, const Mat4& b) {
+  Mat4 r{};
+  for (int c = 0; c < 4; ++c)
+    for (int row = 0; row < 4; ++row) {
+      float s = 0;
+      for (int k = 0; k < 4; ++k) s += a[k * 4 + row] * b[c * 4 + k];
+      r[c * 4 + row] = s;
+    }
+  return r;
+}
+
+Mat4 compose_trs(const float t[3], const float q[4], const float s[3]) {
+  const float x = q[0], y = q[1], z = q[2], w = q[3];
+  const float r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w),
+                      2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                      2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)};
+  return {r[0] * s[0], r[1] * s[0], r[2] * s[0], 0, r[3] * s[1], r[4] * s[1], r[5] * s[1], 0,
+          r[6] * s[2], r[7] * s[2], r[8] * s[2], 0, t[0], t[1], t[2], 1};
+}
+
+namespace {
+
+struct Failure {
+  std::string message;
+};
+
+[[noreturn]] void fail(const std::string& message) { throw Failure{message}; }
+
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (char& c : s)
+    if (c == '\n') c = ';';
+  return s;
+}
+
+// Keeps images as their encoded bytes; decoding is the image reader's business (io/png.h).
+bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
+                      int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
+  return true;
+}
+
+int components_of(int type) {
+  const int n = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(type));
+  return n;
+}
+
+// The bytes of one accessor element group, checked against its buffer.
+struct View {
+  const uint8_t* base = nullptr;
+  size_t stride = 0;
+};
+
+View checked_view(const tinygltf::Model& m, int buffer_view, size_t byte_offset, size_t count, size_t element_size,
+                  const std::string& where) {
+  if (buffer_view < 0 || size_t(buffer_view) >= m.bufferViews.size()) fail(where + ": bufferView " + std::to_string(buffer_view) + " out of range");
+  const tinygltf::BufferView& bv = m.bufferViews[size_t(buffer_view)];
+  if (bv.buffer < 0 || size_t(bv.buffer) >= m.buffers.size()) fail(where + ": buffer " + std::to_string(bv.buffer) + " out of range");
+  const tinygltf::Buffer& buffer = m.buffers[size_t(bv.buffer)];
+  if (bv.byteOffset > buffer.data.size() || bv.byteLength > buffer.data.size() - bv.byteOffset)
+    fail(where + ": bufferView " + std::to_string(buffer_view) + " lies outside its buffer (" + std::to_string(buffer.data.size()) + " bytes)");
+  const size_t stride = bv.byteStride ? bv.byteStride : element_size;
+  if (stride < element_size) fail(where + ": byteStride " + std::to_string(stride) + " is smaller than an element");
+  if (count > 0 && (byte_offset > bv.byteLength || (count - 1) > (bv.byteLength - byte_offset) / stride ||
+                    (count - 1) * stride + element_size > bv.byteLength - byte_offset))
+    fail(where + ": " + std::to_string(count) + " elements do not fit in bufferView " + std::to_string(buffer_view));
+  return {buffer.data.data() + bv.byteOffset + byte_offset, stride};
+}
+
+double component_value(const uint8_t* p, int type, bool normalized) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      const double v = double(int8_t(*p));
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? double(*p) / 255.0 : double(*p);
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::max(double(v) / 32767.0, -1.0) : double(v);
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? double(v) / 65535.0 : double(v);
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return double(v);
+    }
+  }
+  return 0.0;
+}
+
+// Reads accessor `index` as doubles, `components` per element (its type must have that many), with
+// sparse substitution. `what` names it in messages ("meshes[0].primitives[1].attributes.POSITION").
+std::vector<double> read_accessor(const tinygltf::Model& m, int index, int components, const std::string& what,
+                                  const std::string& where_prefix = "") {
+  if (index < 0 || size_t(index) >= m.accessors.size()) fail(what + ": accessor " + std::to_string(index) + " out of range");
+  const tinygltf::Accessor& a = m.accessors[size_t(index)];
+  const std::string where = where_prefix + "accessors[" + std::to_string(index) + "] (" + what + ")";
+  if (components_of(a.type) != components)
+    fail(where + ": has " + std::to_string(components_of(a.type)) + " components, expected " + std::to_string(components));
+  const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+  if (csize <= 0) fail(where + ": unknown componentType " + std::to_string(a.componentType));
+  if (a.count > (size_t(1) << 28)) fail(where + ": count " + std::to_string(a.count) + " is too large");
+  const size_t element = size_t(csize) * size_t(components);
+  std::vector<double> out(a.count * size_t(components), 0.0);
+  if (a.bufferView >= 0) {
+    const View v = checked_view(m, a.bufferView, a.byteOffset, a.count, element, where);
+    for (size_t i = 0; i < a.count; ++i)
+      for (int c = 0; c < components; ++c)
+        out[i * size_t(components) + size_t(c)] = component_value(v.base + i * v.stride + size_t(c) * size_t(csize), a.componentType, a.normalized);
+  }
+  if (a.sparse.isSparse) {
+    const size_t n = size_t(std::max(0, a.sparse.count));
+    const int isize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
+    if (isize <= 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) fail(where + ": bad sparse index type");
+    const View iv = checked_view(m, a.sparse.indices.bufferView, size_t(std::max(0, a.sparse.indices.byteOffset)), n, size_t(isize), where + ".sparse.indices");
+    const View vv = checked_view(m, a.sparse.values.bufferView, size_t(std::max(0, a.sparse.values.byteOffset)), n, element, where + ".sparse.values");
+    for (size_t k = 0; k < n; ++k) {
+      const double target = component_value(iv.base + k * size_t(isize), a.sparse.indices.componentType, false);
+      if (!(target >= 0 && target < double(a.count))) fail(where + ": sparse index " + std::to_string(uint64_t(target)) + " out of range");
+      for (int c = 0; c < components; ++c)
+        out[size_t(target) * size_t(components) + size_t(c)] =
+            component_value(vv.base + k * element + size_t(c) * size_t(csize), a.componentType, a.normalized);
+    }
+  }
+  for (double x : out)
+    if (!std::isfinite(x)) fail(where + ": holds NaN or Inf values");
+  return out;
+}
+
+std::vector<float> to_floats(const std::vector<double>& d) { return {d.begin(), d.end()}; }
+
+AnimationPath parse_path(const std::string& s, bool& ok) {
+  ok = true;
+  if (s == "translation") return AnimationPath::translation;
+  if (s == "rotation") return AnimationPath::rotation;
+  if (s == "scale") return AnimationPath::scale;
+  if (s == "weights") return AnimationPath::weights;
+  ok = false;
+  return AnimationPath::translation;
+}
+
+void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, const std::string& where, Primitive& out,
+                       std::vector<std::string>& warnings) {
+  auto attribute = [&](const char* name) {
+    auto it = p.attributes.find(name);
+    return it == p.attributes.end() ? -1 : it->second;
+  };
+  const int position = attribute("POSITION");
+  if (position < 0) fail(where + ": has no POSITION attribute");
+  out.positions = to_floats(read_accessor(m, position, 3, where + ".attributes.POSITION"));
+  out.vertex_count = uint32_t(out.positions.size() / 3);
+  out.material = p.material;
+  out.mode = p.mode;
+  auto read_matching = [&](const char* name, int components, std::vector<float>& dst) {
+    const int a = attribute(name);
+    if (a < 0) return false;
+    dst = to_floats(read_accessor(m, a, components, where + ".attributes." + name));
+    if (dst.size() != size_t(out.vertex_count) * size_t(components))
+      fail(where + ".attributes." + name + ": " + std::to_string(dst.size() / size_t(components)) + " elements, but POSITION has " +
+           std::to_string(out.vertex_count));
+    return true;
+  };
+  read_matching("NORMAL", 3, out.normals);
+  read_matching("TANGENT", 4, out.tangents);
+  read_matching("TEXCOORD_0", 2, out.uv0);
+  read_matching("TEXCOORD_1", 2, out.uv1);
+  if (attribute("COLOR_0") >= 0) {
+    const int a = attribute("COLOR_0");
+    const int n = components_of(m.accessors.size() > size_t(a) ? m.accessors[size_t(a)].type : TINYGLTF_TYPE_VEC4);
+    std::vector<float> c;
+    read_matching("COLOR_0", n == 3 ? 3 : 4, c);
+    if (n == 3) {
+      out.color0.resize(size_t(out.vertex_count) * 4);
+      for (size_t v = 0; v < out.vertex_count; ++v) out.color0[4 * v] = c[3 * v], out.color0[4 * v + 1] = c[3 * v + 1], out.color0[4 * v + 2] = c[3 * v + 2], out.color0[4 * v + 3] = 1;
+    } else {
+      out.color0 = std::move(c);
+    }
+  }
+  if (read_matching("_WRINKLE_BIAS", 1, out.wrinkle_bias)) {
+    size_t clamped = 0;
+    for (float& b : out.wrinkle_bias)
+      if (b < -1 || b > 1) b = std::clamp(b, -1.0f, 1.0f), ++clamped;
+    if (clamped) warnings.push_back(where + ": " + std::to_string(clamped) + " _WRINKLE_BIAS values outside [-1, 1] clamped");
+  }
+  // Skin influences: JOINTS_0/WEIGHTS_0 and optionally JOINTS_1/WEIGHTS_1.
+  for (int set = 0; set < 2; ++set) {
+    const std::string j = "JOINTS_" + std::to_string(set), w = "WEIGHTS_" + std::to_string(set);
+    if (attribute(j.c_str()) < 0 && attribute(w.c_str()) < 0) break;
+    if (attribute(j.c_str()) < 0 || attribute(w.c_str()) < 0) fail(where + ": " + j + " and " + w + " must come together");
+    const int ja = attribute(j.c_str());
+    const int jt = m.accessors.size() > size_t(ja) ? m.accessors[size_t(ja)].componentType : -1;
+    if (jt != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && jt != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
+      fail(where + ".attributes." + j + ": joints must be unsigned bytes or shorts");
+    std::vector<float> joints, weights;
+    read_matching(j.c_str(), 4, joints);
+    read_matching(w.c_str(), 4, weights);
+    out.influences += 4;
+    std::vector<uint16_t> merged_j(size_t(out.vertex_count) * out.influences);
+    std::vector<float> merged_w(merged_j.size());
+    for (size_t v = 0; v < out.vertex_count; ++v) {
+      for (uint32_t k = 0; k < out.influences; ++k) {
+        const bool old = k < out.influences - 4;
+        merged_j[v * out.influences + k] = old ? out.joints[v * (out.influences - 4) + k] : uint16_t(joints[4 * v + (k - (out.influences - 4))]);
+        merged_w[v * out.influences + k] = old ? out.weights[v * (out.influences - 4) + k] : weights[4 * v + (k - (out.influences - 4))];
+      }
+    }
+    out.joints = std::move(merged_j);
+    out.weights = std::move(merged_w);
+  }
+  if (out.influences) {
+    size_t renormalised = 0, empty = 0;
+    for (size_t v = 0; v < out.vertex_count; ++v) {
+      float* w = &out.weights[v * out.influences];
+      double sum = 0;
+      for (uint32_t k = 0; k < out.influences; ++k) {
+        if (w[k] < 0) w[k] = 0;
+        sum += w[k];
+      }
+      if (sum <= 0) {
+        w[0] = 1;  // a vertex with no influence follows its first listed joint
+        ++empty;
+      } else if (std::fabs(sum - 1.0) > 1e-3) {
+        for (uint32_t k = 0; k < out.influences; ++k) w[k] = float(w[k] / sum);
+        ++renormalised;
+      }
+    }
+    if (renormalised) warnings.push_back(where + ": skin weights of " + std::to_string(renormalised) + " vertices did not sum to 1; renormalised");
+    if (empty) warnings.push_back(where + ": " + std::to_string(empty) + " vertices had no skin weight; they follow their first joint");
+  }
+  // Morph targets (positions only matter for areas).
+  for (size_t t = 0; t < p.targets.size(); ++t) {
+    auto it = p.targets[t].find("POSITION");
+    std::vector<float> delta(size_t(out.vertex_count) * 3, 0.0f);
+    if (it != p.targets[t].end()) {
+      delta = to_floats(read_accessor(m, it->second, 3, where + ".targets[" + std::to_string(t) + "].POSITION"));
+      if (delta.size() != size_t(out.vertex_count) * 3) fail(where + ".targets[" + std::to_string(t) + "].POSITION: count differs from POSITION");
+    }
+    out.morph_positions.push_back(std::move(delta));
+  }
+  // Indices, as a triangle list.
+  std::vector<uint32_t> idx;
+  if (p.indices >= 0) {
+    const int it = m.accessors.size() > size_t(p.indices) ? m.accessors[size_t(p.indices)].componentType : -1;
+    if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      fail(where + ".indices: indices must be unsigned integers");
+    for (double v : read_accessor(m, p.indices, 1, where + ".indices")) {
+      if (v >= double(out.vertex_count)) fail(where + ".indices: index " + std::to_string(uint64_t(v)) + " out of range (" + std::to_string(out.vertex_count) + " vertices)");
+      idx.push_back(uint32_t(v));
+    }
+  } else {
+    idx.resize(out.vertex_count);
+    for (uint32_t i = 0; i < out.vertex_count; ++i) idx[i] = i;
+  }
+  if (p.mode == TINYGLTF_MODE_TRIANGLES) {
+    if (idx.size() % 3) warnings.push_back(where + ": " + std::to_string(idx.size() % 3) + " trailing indices ignored");
+    idx.resize(idx.size() / 3 * 3);
+    out.indices = std::move(idx);
+  } else if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    for (size_t i = 0; i + 2 < idx.size(); ++i) {
+      if (i % 2 == 0) out.indices.insert(out.indices.end(), {idx[i], idx[i + 1], idx[i + 2]});
+      else out.indices.insert(out.indices.end(), {idx[i + 1], idx[i], idx[i + 2]});
+    }
+  } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+    for (size_t i = 1; i + 1 < idx.size(); ++i) out.indices.insert(out.indices.end(), {idx[0], idx[i], idx[i + 1]});
+  }
+}
+
+void load_model(const std::string& path, tinygltf::Model& model) {
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) fail("cannot open (" + std::string(std::strerror(errno)) + ")");
+  char magic[4] = {};
+  probe.read(magic, 4);
+  if (probe.gcount() == 0) fail("empty file");
+  probe.close();
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keep_image_bytes, nullptr);
+  std::string err, warn;
+  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok) fail(err.empty() ? "not a valid glTF file" : one_line(err));
+}
+
+}  // namespace
+
+std::string load_gltf(const std::string& path, Scene& scene) {
+  scene = Scene{};
+  scene.path = path;
+  try {
+    tinygltf::Model m;
+    load_model(path, m);
+    // Nodes and the hierarchy: one parent each, no cycles.
+    scene.nodes.resize(m.nodes.size());
+    for (size_t i = 0; i < m.nodes.size(); ++i) {
+      const tinygltf::Node& src = m.nodes[i];
+      Node& n = scene.nodes[i];
+      const std::string where = "nodes[" + std::to_string(i) + "]";
+      n.name = src.name;
+      n.mesh = src.mesh;
+      n.skin = src.skin;
+      if (n.mesh >= int(m.meshes.size())) fail(where + ".mesh: " + std::to_string(n.mesh) + " out of range");
+      if (n.skin >= int(m.skins.size())) fail(where + ".skin: " + std::to_string(n.skin) + " out of range");
+      if (src.matrix.size() == 16) {
+        n.has_matrix = true;
+        for (int k = 0; k < 16; ++k) n.matrix[size_t(k)] = float(src.matrix[size_t(k)]);
+      }
+      if (src.translation.size() == 3) for (int k = 0; k < 3; ++k) n.translation[k] = float(src.translation[size_t(k)]);
+      if (src.rotation.size() == 4) for (int k = 0; k < 4; ++k) n.rotation[k] = float(src.rotation[size_t(k)]);
+      if (src.scale.size() == 3) for (int k = 0; k < 3; ++k) n.scale[k] = float(src.scale[size_t(k)]);
+      for (double w : src.weights) n.weights.push_back(float(w));
+      for (float v : n.matrix) if (!std::isfinite(v)) fail(where + ".matrix: holds NaN or Inf");
+      for (float v : {n.translation[0], n.translation[1], n.translation[2], n.rotation[0], n.rotation[1], n.rotation[2], n.rotation[3], n.scale[0], n.scale[1], n.scale[2]})
+        if (!std::isfinite(v)) fail(where + ": TRS holds NaN or Inf");
+      for (int c : src.children) {
+        if (c < 0 || size_t(c) >= m.nodes.size()) fail(where + ".children: node " + std::to_string(c) + " out of range");
+        n.children.push_back(c);
+      }
+    }
+    for (size_t i = 0; i < scene.nodes.size(); ++i)
+      for (int c : scene.nodes[i].children) {
+        if (scene.nodes[size_t(c)].parent >= 0 || size_t(c) == i)
+          fail("nodes[" + std::to_string(c) + "]: has more than one parent or is its own child (node cycle)");
+        scene.nodes[size_t(c)].parent = int(i);
+      }
+    for (size_t i = 0; i < scene.nodes.size(); ++i) {  // a cycle: following parents never ends
+      size_t steps = 0;
+      for (int p = scene.nodes[i].parent; p >= 0; p = scene.nodes[size_t(p)].parent)
+        if (++steps > scene.nodes.size()) fail("nodes[" + std::to_string(i) + "]: node cycle");
+    }
+    int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
+    if (scene_index >= int(m.scenes.size())) {
+      scene.warnings.push_back("scene " + std::to_string(scene_index) + " does not exist");
+      scene_index = -1;
+    }
+    if (scene_index >= 0) {
+      for (int r : m.scenes[size_t(scene_index)].nodes) {
+        if (r < 0 || size_t(r) >= scene.nodes.size()) fail("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) + " out of range");
+        scene.roots.push_back(r);
+      }
+    } else {
+      for (size_t i = 0; i < scene.nodes.size(); ++i)
+        if (scene.nodes[i].parent < 0) scene.roots.push_back(int(i));
+      scene.warnings.push_back("no scene: every node without a parent is a root");
+    }
+
+    // Meshes.
+    for (size_t i = 0; i < m.meshes.size(); ++i) {
+      Mesh mesh;
+      mesh.name = m.meshes[i].name;
+      for (double w : m.meshes[i].weights) mesh.default_weights.push_back(float(w));
+      for (size_t p = 0; p < m.meshes[i].primitives.size(); ++p) {
+        const tinygltf::Primitive& src = m.meshes[i].primitives[p];
+        const std::string where = "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]";
+        if (src.mode != TINYGLTF_MODE_TRIANGLES && src.mode != TINYGLTF_MODE_TRIANGLE_STRIP && src.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+          scene.warnings.push_back(where + ": mode " + std::to_string(src.mode) + " (points or lines) skipped");
+          ++mesh.skipped_primitives;
+          Primitive skipped;
+          skipped.mode = src.mode;
+          mesh.primitives.push_back(std::move(skipped));  // kept so primitive numbers match the file
+          continue;
+        }
+        Primitive prim;
+        convert_primitive(m, src, where, prim, scene.warnings);
+        mesh.primitives.push_back(std::move(prim));
+      }
+      size_t targets = 0;
+      for (const Primitive& p : mesh.primitives) targets = std::max(targets, p.morph_positions.size());
+      mesh.default_weights.resize(targets, 0.0f);
+      scene.meshes.push_back(std::move(mesh));
+    }
+
+    // Skins.
+    for (size_t i = 0; i < m.skins.size(); ++i) {
+      const tinygltf::Skin& src = m.skins[i];
+      const std::string where = "skins[" + std::to_string(i) + "]";
+      Skin skin;
+      skin.name = src.name;
+      skin.skeleton = src.skeleton;
+      if (skin.skeleton >= int(m.nodes.size())) fail(where + ".skeleton: node " + std::to_string(skin.skeleton) + " out of range");
+      for (int j : src.joints) {
+        if (j < 0 || size_t(j) >= m.nodes.size()) fail(where + ".joints: node " + std::to_string(j) + " out of range");
+        skin.joints.push_back(j);
+      }
+      skin.inverse_bind.assign(skin.joints.size(), identity4());
+      if (src.inverseBindMatrices >= 0) {
+        const std::vector<double> ibm = read_accessor(m, src.inverseBindMatrices, 16, where + ".inverseBindMatrices");
+        if (ibm.size() < 16 * skin.joints.size()) fail(where + ".inverseBindMatrices: fewer matrices than joints");
+        for (size_t j = 0; j < skin.joints.size(); ++j)
+          for (size_t k = 0; k < 16; ++k) skin.inverse_bind[j][k] = float(ibm[16 * j + k]);
+      }
+      scene.skins.push_back(std::move(skin));
+    }
+    // Every joint index of a skinned mesh's vertices names a joint of the skin that instances it.
+    for (size_t i = 0; i < scene.nodes.size(); ++i) {
+      const Node& n = scene.nodes[i];
+      if (n.mesh < 0) continue;
+      const Mesh& mesh = scene.meshes[size_t(n.mesh)];
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        const Primitive& prim = mesh.primitives[p];
+        if (!prim.influences) continue;
+        if (n.skin < 0) {
+          scene.warnings.push_back("nodes[" + std::to_string(i) + "]: mesh " + std::to_string(n.mesh) + " has joints but the node has no skin; not skinned");
+          break;
+        }
+        const size_t joints = scene.skins[size_t(n.skin)].joints.size();
+        for (size_t k = 0; k < prim.joints.size(); ++k)
+          if (prim.weights[k] > 0 && prim.joints[k] >= joints)
+            fail("meshes[" + std::to_string(n.mesh) + "].primitives[" + std::to_string(p) + "]: joint " + std::to_string(prim.joints[k]) +
+                 " out of range for skins[" + std::to_string(n.skin) + "] (" + std::to_string(joints) + " joints)");
+      }
+    }
+
+    // Animations.
+    for (size_t i = 0; i < m.animations.size(); ++i) {
+      const tinygltf::Animation& src = m.animations[i];
+      const std::string where = "animations[" + std::to_string(i) + "]";
+      Animation anim;
+      anim.name = src.name;
+      for (size_t s = 0; s < src.samplers.size(); ++s) {
+        const std::string sw = where + ".samplers[" + std::to_string(s) + "]";
+        AnimationSampler sampler;
+        sampler.input = to_floats(read_accessor(m, src.samplers[s].input, 1, sw + ".input"));
+        for (size_t k = 1; k < sampler.input.size(); ++k)
+          if (sampler.input[k] < sampler.input[k - 1]) fail(sw + ".input: key times decrease");
+        const std::string& interp = src.samplers[s].interpolation;
+        if (interp == "STEP") sampler.interpolation = AnimationInterpolation::step;
+        else if (interp == "CUBICSPLINE") sampler.interpolation = AnimationInterpolation::cubic_spline;
+        else if (interp == "LINEAR" || interp.empty()) sampler.interpolation = AnimationInterpolation::linear;
+        else fail(sw + ".interpolation: \"" + interp + "\" is not one of LINEAR, STEP, CUBICSPLINE");
+        const int out = src.samplers[s].output;
+        const int comps = out >= 0 && size_t(out) < m.accessors.size() ? components_of(m.accessors[size_t(out)].type) : 1;
+        if (comps < 1 || comps > 4) fail(sw + ".output: unsupported type");
+        sampler.output = to_floats(read_accessor(m, out, comps, sw + ".output"));
+        if (!sampler.input.empty()) anim.duration = std::max(anim.duration, sampler.input.back());
+        anim.samplers.push_back(std::move(sampler));
+      }
+      for (size_t c = 0; c < src.channels.size(); ++c) {
+        const std::string cw = where + ".channels[" + std::to_string(c) + "]";
+        AnimationChannel ch;
+        ch.sampler = src.channels[c].sampler;
+        ch.node = src.channels[c].target_node;
+        bool known = false;
+        ch.path = parse_path(src.channels[c].target_path, known);
+        if (!known) {
+          scene.warnings.push_back(cw + ".target.path: \"" + src.channels[c].target_path + "\" not supported; channel skipped");
+          continue;
+        }
+        if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size()) fail(cw + ".sampler: " + std::to_string(ch.sampler) + " out of range");
+        if (ch.node < 0) continue;  // no target: nothing to animate
+        if (size_t(ch.node) >= scene.nodes.size()) fail(cw + ".target.node: " + std::to_string(ch.node) + " out of range");
+        const AnimationSampler& sampler = anim.samplers[size_t(ch.sampler)];
+        size_t width = ch.path == AnimationPath::rotation ? 4 : 3;
+        if (ch.path == AnimationPath::weights) {
+          const Node& n = scene.nodes[size_t(ch.node)];
+          width = n.mesh >= 0 ? scene.meshes[size_t(n.mesh)].default_weights.size() : 0;
+          if (width == 0) fail(cw + ": animates morph weights of a node without morph targets");
+        }
+        const size_t per_key = width * (sampler.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1);
+        if (sampler.output.size() != per_key * sampler.input.size())
+          fail(cw + ": the sampler has " + std::to_string(sampler.output.size()) + " output values, expected " + std::to_string(per_key * sampler.input.size()));
+        anim.channels.push_back(ch);
+      }
+      scene.animations.push_back(std::move(anim));
+    }
+
+    // Materials, textures, images.
+    for (const tinygltf::Texture& t : m.textures) scene.texture_images.push_back(t.source >= 0 && size_t(t.source) < m.images.size() ? t.source : -1);
+    for (size_t i = 0; i < m.materials.size(); ++i) {
+      Material mat;
+      mat.name = m.materials[i].name;
+      mat.normal_texture = m.materials[i].normalTexture.index;
+      mat.normal_scale = float(m.materials[i].normalTexture.scale);
+      if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size()) mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
+      else if (mat.normal_texture >= 0) scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " + std::to_string(mat.normal_texture) + " out of range");
+      scene.materials.push_back(mat);
+    }
+    for (const tinygltf::Image& src : m.images) {
+      ImageRef img;
+      img.name = src.name;
+      img.uri = src.uri.rfind("data:", 0) == 0 ? "(data URI)" : src.uri;
+      img.mime_type = src.mimeType;
+      img.buffer_view = src.bufferView;
+      img.embedded = src.bufferView >= 0 || src.uri.rfind("data:", 0) == 0;
+      img.bytes = src.image;
+      if (img.bytes.empty()) scene.warnings.push_back("image \"" + (src.name.empty() ? src.uri : src.name) + "\" could not be read");
+      scene.images.push_back(std::move(img));
+    }
+  } catch (const Failure& f) {
+    scene = Scene{};
+    return path + ": " + f.message;
+  } catch (const std::exception& e) {
+    scene = Scene{};
+    return path + ": " + one_line(e.what());
+  }
+  return "";
+}
+
+}  // namespace wr::io

@@ -1,0 +1,198 @@
+// Evaluating a glTF scene at a time: animation sampling (glTF 2.0 spec, "Animations" and appendix
+// "Interpolation"), node transforms, morph targets, then linear blend skinning.
+#include <algorithm>
+#include <cmath>
+
+#include "wrinkles/io/gltf.h"
+
+namespace wr::io {
+namespace {
+
+// Key segment for time t: keys i, i + 1 and the fraction u; clamps outside the range.
+void segment(const std::vector<float>& times, float t, size_t& i, float& u) {
+  if (times.size() < 2 || !(t > times.front())) {
+    i = 0, u = 0;
+    return;
+  }
+  if (t >= times.back()) {
+    i = times.size() - 1, u = 0;
+    return;
+  }
+  i = size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+  const float dt = times[i + 1] - times[i];
+  u = dt > 0 ? (t - times[i]) / dt : 0;
+}
+
+void slerp_short(const float* a, const float* b, float u, float* out) {
+  float d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+  float bb[4] = {b[0], b[1], b[2], b[3]};
+  if (d < 0) d = -d, bb[0] = -bb[0], bb[1] = -bb[1], bb[2] = -bb[2], bb[3] = -bb[3];  // the short arc
+  float wa = 1 - u, wb = u;
+  if (d < 0.9995f) {
+    const float theta = std::acos(std::min(d, 1.0f)), s = std::sin(theta);
+    wa = std::sin((1 - u) * theta) / s, wb = std::sin(u * theta) / s;
+  }
+  float len = 0;
+  for (int k = 0; k < 4; ++k) out[k] = wa * a[k] + wb * bb[k], len += out[k] * out[k];
+  len = std::sqrt(len);
+  for (int k = 0; k < 4; ++k) out[k] = len > 0 ? out[k] / len : (k == 3 ? 1.0f : 0.0f);
+}
+
+// The sampler's value at t into out[0..width).
+void sample(const AnimationSampler& s, size_t width, bool rotation, float t, float* out) {
+  if (s.input.empty()) return;
+  size_t i;
+  float u;
+  segment(s.input, t, i, u);
+  if (s.interpolation == AnimationInterpolation::cubic_spline) {
+    // Each key holds (in-tangent, value, out-tangent), width values each.
+    auto value = [&](size_t key, size_t part, size_t k) { return s.output[(3 * key + part) * width + k]; };
+    if (u == 0 || i + 1 >= s.input.size()) {
+      for (size_t k = 0; k < width; ++k) out[k] = value(i, 1, k);
+    } else {
+      const float dt = s.input[i + 1] - s.input[i], u2 = u * u, u3 = u2 * u;
+      for (size_t k = 0; k < width; ++k)
+        out[k] = (2 * u3 - 3 * u2 + 1) * value(i, 1, k) + (u3 - 2 * u2 + u) * dt * value(i, 2, k) + (-2 * u3 + 3 * u2) * value(i + 1, 1, k) +
+                 (u3 - u2) * dt * value(i + 1, 0, k);
+    }
+    if (rotation) {
+      float len = 0;
+      for (size_t k = 0; k < 4; ++k) len += out[k] * out[k];
+      len = std::sqrt(len);
+      for (size_t k = 0; k < 4; ++k) out[k] = len > 0 ? out[k] / len : (k == 3 ? 1.0f : 0.0f);
+    }
+    return;
+  }
+  const float* a = &s.output[i * width];
+  if (s.interpolation == AnimationInterpolation::step || u == 0 || i + 1 >= s.input.size()) {
+    std::copy(a, a + width, out);
+    return;
+  }
+  const float* b = &s.output[(i + 1) * width];
+  if (rotation) return slerp_short(a, b, u, out);
+  for (size_t k = 0; k < width; ++k) out[k] = a[k] + (b[k] - a[k]) * u;
+}
+
+Mat4 local_matrix(const Node& n) { return n.has_matrix ? n.matrix : compose_trs(n.translation, n.rotation, n.scale); }
+
+// Uniform scale of a transform: the cube root of |det| of its 3x3 part.
+double uniform_scale(const Mat4& m) {
+  const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
+  return std::cbrt(std::fabs(a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)));
+}
+
+}  // namespace
+
+void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose) {
+  pose.nodes = scene.nodes;
+  pose.morph.assign(scene.nodes.size(), {});
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& n = scene.nodes[i];
+    if (n.mesh >= 0) pose.morph[i] = n.weights.empty() ? scene.meshes[size_t(n.mesh)].default_weights : n.weights;
+    if (n.mesh >= 0) pose.morph[i].resize(scene.meshes[size_t(n.mesh)].default_weights.size(), 0.0f);
+  }
+  if (animation >= 0 && size_t(animation) < scene.animations.size()) {
+    const Animation& anim = scene.animations[size_t(animation)];
+    for (const AnimationChannel& ch : anim.channels) {
+      Node& n = pose.nodes[size_t(ch.node)];
+      const AnimationSampler& s = anim.samplers[size_t(ch.sampler)];
+      n.has_matrix = false;  // an animated node is driven by TRS (glTF: animated nodes have no matrix)
+      switch (ch.path) {
+        case AnimationPath::translation: sample(s, 3, false, time, n.translation); break;
+        case AnimationPath::rotation: sample(s, 4, true, time, n.rotation); break;
+        case AnimationPath::scale: sample(s, 3, false, time, n.scale); break;
+        case AnimationPath::weights: {
+          std::vector<float>& w = pose.morph[size_t(ch.node)];
+          sample(s, w.size(), false, time, w.data());
+          break;
+        }
+      }
+    }
+  }
+  // World transforms, parents first (the hierarchy was checked acyclic at load time).
+  pose.world.assign(scene.nodes.size(), identity4());
+  std::vector<unsigned char> done(scene.nodes.size(), 0);
+  std::vector<int> chain;
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    chain.clear();
+    for (int k = int(i); k >= 0 && !done[size_t(k)]; k = scene.nodes[size_t(k)].parent) chain.push_back(k);
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const int k = *it, parent = scene.nodes[size_t(k)].parent;
+      const Mat4 local = local_matrix(pose.nodes[size_t(k)]);
+      pose.world[size_t(k)] = parent >= 0 ? multiply(pose.world[size_t(parent)], local) : local;
+      done[size_t(k)] = 1;
+    }
+  }
+}
+
+std::vector<int> deformed_instances(const Scene& scene) {
+  std::vector<int> out;
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& n = scene.nodes[i];
+    if (n.mesh < 0) continue;
+    const Mesh& mesh = scene.meshes[size_t(n.mesh)];
+    bool morphs = !mesh.default_weights.empty(), skinned = n.skin >= 0;
+    bool has_triangles = false;
+    for (const Primitive& p : mesh.primitives) has_triangles |= !p.indices.empty();
+    if ((morphs || skinned) && has_triangles) out.push_back(int(i));
+  }
+  return out;
+}
+
+void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::vector<std::vector<float>>& positions) {
+  const Node& node = scene.nodes[size_t(node_index)];
+  const Mesh& mesh = scene.meshes[size_t(node.mesh)];
+  positions.assign(mesh.primitives.size(), {});
+  const std::vector<float>& morph = pose.morph[size_t(node_index)];
+  // Joint matrices and the skeleton root's scale relative to its bind pose.
+  std::vector<Mat4> joint_matrix;
+  double scale = 1.0;
+  const Skin* skin = node.skin >= 0 ? &scene.skins[size_t(node.skin)] : nullptr;
+  if (skin) {
+    joint_matrix.resize(skin->joints.size());
+    for (size_t j = 0; j < skin->joints.size(); ++j) joint_matrix[j] = multiply(pose.world[size_t(skin->joints[j])], skin->inverse_bind[j]);
+    // The root: the skin's skeleton when it is one of the joints, else the first joint with no
+    // joint above it. Its bind transform is the inverse of its inverse bind matrix, so its scale
+    // now relative to the bind pose is scale(world) * scale(IBM).
+    size_t root = skin->joints.size();
+    if (skin->skeleton >= 0) {
+      const auto it = std::find(skin->joints.begin(), skin->joints.end(), skin->skeleton);
+      if (it != skin->joints.end()) root = size_t(it - skin->joints.begin());
+    }
+    for (size_t j = 0; j < skin->joints.size() && root == skin->joints.size(); ++j) {
+      bool below_a_joint = false;
+      for (int p = scene.nodes[size_t(skin->joints[j])].parent; p >= 0 && !below_a_joint; p = scene.nodes[size_t(p)].parent)
+        below_a_joint = std::find(skin->joints.begin(), skin->joints.end(), p) != skin->joints.end();
+      if (!below_a_joint) root = j;
+    }
+    if (root < skin->joints.size())
+      scale = uniform_scale(pose.world[size_t(skin->joints[root])]) * uniform_scale(skin->inverse_bind[root]);
+    if (!(scale > 0) || !std::isfinite(scale)) scale = 1.0;
+  }
+  for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+    const Primitive& prim = mesh.primitives[p];
+    std::vector<float>& out = positions[p];
+    out = prim.positions;
+    for (size_t t = 0; t < prim.morph_positions.size() && t < morph.size(); ++t) {
+      const float w = morph[t];
+      if (w == 0) continue;
+      for (size_t k = 0; k < out.size(); ++k) out[k] += w * prim.morph_positions[t][k];
+    }
+    if (!skin || !prim.influences) continue;
+    const float inv_scale = float(1.0 / scale);
+    for (size_t v = 0; v < prim.vertex_count; ++v) {
+      const float x = out[3 * v], y = out[3 * v + 1], z = out[3 * v + 2];
+      float r[3] = {0, 0, 0};
+      for (uint32_t k = 0; k < prim.influences; ++k) {
+        const float w = prim.weights[v * prim.influences + k];
+        const uint16_t j = prim.joints[v * prim.influences + k];
+        if (w == 0 || j >= joint_matrix.size()) continue;
+        const Mat4& m = joint_matrix[j];
+        for (int c = 0; c < 3; ++c) r[c] += w * (m[size_t(c)] * x + m[size_t(4 + c)] * y + m[size_t(8 + c)] * z + m[size_t(12 + c)]);
+      }
+      out[3 * v] = r[0] * inv_scale, out[3 * v + 1] = r[1] * inv_scale, out[3 * v + 2] = r[2] * inv_scale;
+    }
+  }
+}
+
+}  // namespace wr::io

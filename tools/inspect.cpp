@@ -1,0 +1,128 @@
+// `wrinkles inspect`: what a glTF file holds, as the dynamic-wrinkle core sees it.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/welding.h"
+
+namespace wr::tools {
+namespace {
+
+const char* mode_name(int mode) {
+  static const char* names[] = {"points", "lines", "line-loop", "line-strip", "triangles", "triangle-strip", "triangle-fan"};
+  return mode >= 0 && mode <= 6 ? names[mode] : "unknown";
+}
+
+nlohmann::json describe(const io::Scene& s) {
+  using nlohmann::json;
+  json j;
+  j["file"] = s.path;
+  j["meshes"] = json::array();
+  for (size_t m = 0; m < s.meshes.size(); ++m) {
+    const io::Mesh& mesh = s.meshes[m];
+    json jm{{"index", m}, {"name", mesh.name}, {"primitives", json::array()}, {"morph_targets", mesh.default_weights.size()}};
+    std::vector<float> all;
+    size_t vertices = 0, triangles = 0;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const io::Primitive& prim = mesh.primitives[p];
+      json attributes = json::array();
+      attributes.push_back("POSITION");
+      if (!prim.normals.empty()) attributes.push_back("NORMAL");
+      if (!prim.tangents.empty()) attributes.push_back("TANGENT");
+      if (!prim.uv0.empty()) attributes.push_back("TEXCOORD_0");
+      if (!prim.uv1.empty()) attributes.push_back("TEXCOORD_1");
+      if (!prim.color0.empty()) attributes.push_back("COLOR_0");
+      if (prim.influences >= 4) attributes.push_back("JOINTS_0"), attributes.push_back("WEIGHTS_0");
+      if (prim.influences >= 8) attributes.push_back("JOINTS_1"), attributes.push_back("WEIGHTS_1");
+      if (!prim.wrinkle_bias.empty()) attributes.push_back("_WRINKLE_BIAS");
+      jm["primitives"].push_back({{"index", p}, {"mode", mode_name(prim.mode)}, {"vertices", prim.vertex_count},
+                                  {"triangles", prim.indices.size() / 3}, {"material", prim.material},
+                                  {"morph_targets", prim.morph_positions.size()}, {"attributes", attributes}});
+      all.insert(all.end(), prim.positions.begin(), prim.positions.end());
+      vertices += prim.vertex_count;
+      triangles += prim.indices.size() / 3;
+    }
+    std::vector<uint32_t> ids(vertices);
+    const size_t points = weld_points(ids.data(), all.data(), vertices, 0);
+    std::vector<uint32_t> per_point(points, 0);
+    for (uint32_t id : ids) ++per_point[id];
+    size_t seam = 0;
+    for (uint32_t id : ids) seam += per_point[id] > 1;
+    jm["vertices"] = vertices;
+    jm["triangles"] = triangles;
+    jm["points"] = points;
+    jm["seam_vertices"] = seam;
+    j["meshes"].push_back(jm);
+  }
+  j["instances"] = json::array();
+  for (size_t n = 0; n < s.nodes.size(); ++n)
+    if (s.nodes[n].mesh >= 0) j["instances"].push_back({{"node", n}, {"name", s.nodes[n].name}, {"mesh", s.nodes[n].mesh}, {"skin", s.nodes[n].skin}});
+  j["deformed_instances"] = io::deformed_instances(s);
+  j["nodes"] = s.nodes.size();
+  j["skins"] = json::array();
+  for (size_t k = 0; k < s.skins.size(); ++k) j["skins"].push_back({{"index", k}, {"name", s.skins[k].name}, {"joints", s.skins[k].joints.size()}});
+  j["animations"] = json::array();
+  for (size_t a = 0; a < s.animations.size(); ++a)
+    j["animations"].push_back({{"index", a}, {"name", s.animations[a].name}, {"duration", s.animations[a].duration}, {"channels", s.animations[a].channels.size()}});
+  j["textures"] = s.texture_images.size();
+  j["images"] = json::array();
+  for (const io::ImageRef& img : s.images)
+    j["images"].push_back({{"name", img.name}, {"uri", img.uri}, {"mime_type", img.mime_type}, {"embedded", img.embedded}, {"bytes", img.bytes.size()}});
+  j["materials"] = json::array();
+  for (const io::Material& m : s.materials) j["materials"].push_back({{"name", m.name}, {"normal_texture", m.normal_texture}, {"normal_image", m.normal_image}});
+  j["warnings"] = s.warnings;
+  return j;
+}
+
+}  // namespace
+
+int inspect(int argc, char** argv) {
+  std::string file;
+  bool as_json = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::printf("usage: wrinkles inspect FILE.gltf|FILE.glb [--json]\n"
+                  "Lists meshes and primitives (vertices, triangles, points after welding, seam vertices), skins,\n"
+                  "morph targets, animations, textures and every warning. --json prints one JSON object.\n");
+      return 0;
+    }
+    if (a == "--json") as_json = true;
+    else if (a.rfind("--", 0) == 0) return std::fprintf(stderr, "wrinkles inspect: unknown option '%s' (try --help)\n", a.c_str()), 2;
+    else if (!file.empty()) return std::fprintf(stderr, "wrinkles inspect: one input file only\n"), 2;
+    else file = a;
+  }
+  if (file.empty()) return std::fprintf(stderr, "wrinkles inspect: no input file (try --help)\n"), 2;
+  io::Scene scene;
+  if (std::string error = io::load_gltf(file, scene); !error.empty()) return std::fprintf(stderr, "wrinkles inspect: %s\n", error.c_str()), 1;
+  const nlohmann::json j = describe(scene);
+  if (as_json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s\n", file.c_str());
+  for (const auto& m : j["meshes"]) {
+    std::printf("  mesh %d \"%s\": %zu vertices, %zu triangles, %zu points after welding, %zu seam vertices, %zu morph targets\n",
+                m["index"].get<int>(), m["name"].get<std::string>().c_str(), m["vertices"].get<size_t>(), m["triangles"].get<size_t>(),
+                m["points"].get<size_t>(), m["seam_vertices"].get<size_t>(), m["morph_targets"].get<size_t>());
+    for (const auto& p : m["primitives"])
+      std::printf("    primitive %d: %s, %zu vertices, %zu triangles, material %d, attributes %s\n", p["index"].get<int>(),
+                  p["mode"].get<std::string>().c_str(), p["vertices"].get<size_t>(), p["triangles"].get<size_t>(), p["material"].get<int>(),
+                  p["attributes"].dump().c_str());
+  }
+  for (const auto& n : j["instances"])
+    std::printf("  node %d \"%s\": mesh %d, skin %d\n", n["node"].get<int>(), n["name"].get<std::string>().c_str(), n["mesh"].get<int>(), n["skin"].get<int>());
+  for (const auto& s : j["skins"]) std::printf("  skin %d \"%s\": %zu joints\n", s["index"].get<int>(), s["name"].get<std::string>().c_str(), s["joints"].get<size_t>());
+  for (const auto& a : j["animations"])
+    std::printf("  animation %d \"%s\": %.4g s, %zu channels\n", a["index"].get<int>(), a["name"].get<std::string>().c_str(), a["duration"].get<double>(),
+                a["channels"].get<size_t>());
+  std::printf("  %zu textures, %zu images, %zu materials\n", j["textures"].get<size_t>(), j["images"].size(), j["materials"].size());
+  for (const auto& w : j["warnings"]) std::printf("  warning: %s\n", w.get<std::string>().c_str());
+  return 0;
+}
+
+}  // namespace wr::tools

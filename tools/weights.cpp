@@ -1,0 +1,140 @@
+// `wrinkles weights`: the dynamic wrinkle weight of every vertex of every deformed mesh instance of a
+// glTF file at one time, as CSV (node,primitive,vertex,weight).
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "args.h"
+#include "commands.h"
+#include "wrinkles/io/atomic_file.h"
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/io/instance.h"
+
+namespace wr::tools {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: wrinkles weights FILE.gltf|FILE.glb [--animation NAME|INDEX] [--time SECONDS]\n"
+    "                        [--smoothing angle|uniform|none|vertex-index] [--weld-epsilon E]\n"
+    "                        [--gain-stretch G] [--gain-compress G] [--bias-from-color r|g|b|a]\n"
+    "                        [--threads N] [--out FILE.csv]\n"
+    "Writes node,primitive,vertex,weight for every vertex of every skinned or morphed mesh instance at\n"
+    "that time (s > 0 compress, s < 0 stretch). Defaults: the first animation (none: the file's pose),\n"
+    "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present. Without\n"
+    "--out the CSV goes to standard output; with it, the file is written atomically.\n";
+
+int fail(const std::string& message, int code = 1) {
+  std::fprintf(stderr, "wrinkles weights: %s\n", message.c_str());
+  return code;
+}
+
+bool parse_smoothing(const char* s, Smoothing& out) {
+  for (Smoothing m : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
+    if (!std::strcmp(s, to_string(m))) return out = m, true;
+  return false;
+}
+
+}  // namespace
+
+int weights(int argc, char** argv) {
+  std::string file, animation_name, out_path;
+  float time = 0, eps = 0, gain_stretch = 1, gain_compress = 1;
+  Smoothing smoothing = Smoothing::angle;
+  io::BiasSource bias = io::BiasSource::automatic;
+  unsigned threads = 0;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a.rfind("--", 0) != 0) {
+      if (!file.empty()) return fail("one input file only, got '" + file + "' and '" + a + "'", 2);
+      file = a;
+      continue;
+    }
+    if (i + 1 >= argc) return fail(a + " needs a value", 2);
+    const char* v = argv[++i];
+    auto number = [&](float& dst, float lo, float hi) {
+      if (!parse_float(v, dst) || dst < lo || dst > hi) {
+        fail(a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'", 2);
+        return false;
+      }
+      return true;
+    };
+    if (a == "--animation") animation_name = v;
+    else if (a == "--time") { if (!number(time, -1e9f, 1e9f)) return 2; }
+    else if (a == "--weld-epsilon") { if (!number(eps, 0, 1e30f)) return 2; }
+    else if (a == "--gain-stretch") { if (!number(gain_stretch, -1e6f, 1e6f)) return 2; }
+    else if (a == "--gain-compress") { if (!number(gain_compress, -1e6f, 1e6f)) return 2; }
+    else if (a == "--smoothing") {
+      if (!parse_smoothing(v, smoothing)) return fail("--smoothing must be angle, uniform, none or vertex-index, got '" + std::string(v) + "'", 2);
+    } else if (a == "--bias-from-color") {
+      if (!io::parse_bias_source(v, bias)) return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2);
+    } else if (a == "--threads") {
+      float t;
+      if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return fail("--threads must be a whole number in [1, 256]", 2);
+      threads = unsigned(t);
+    } else if (a == "--out") out_path = v;
+    else return fail("unknown option '" + a + "' (try --help)", 2);
+  }
+  if (file.empty()) return fail("no input file (try --help)", 2);
+
+  io::Scene scene;
+  if (std::string error = io::load_gltf(file, scene); !error.empty()) return fail(error);
+  int animation = scene.animations.empty() ? -1 : 0;
+  if (!animation_name.empty()) {
+    animation = -1;
+    for (size_t i = 0; i < scene.animations.size(); ++i)
+      if (scene.animations[i].name == animation_name) animation = int(i);
+    float index;
+    if (animation < 0 && parse_float(animation_name.c_str(), index) && index >= 0 && index == float(int(index)) && size_t(index) < scene.animations.size())
+      animation = int(index);
+    if (animation < 0) return fail(file + ": no animation named or numbered '" + animation_name + "' (" + std::to_string(scene.animations.size()) + " animations)");
+  }
+
+  io::Pose pose;
+  io::evaluate_pose(scene, animation, time, pose);
+  ThreadPool pool(threads ? threads : std::max(1u, std::thread::hardware_concurrency()));
+  std::string csv = "node,primitive,vertex,weight\n";
+  std::vector<std::string> warnings = scene.warnings;
+  char line[96];
+  for (int node : io::deformed_instances(scene)) {
+    const io::InstanceMesh inst = io::make_instance_mesh(scene, node, bias, warnings);
+    Topology topology;
+    const TopologyStatus status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,
+                                                 {.smoothing = smoothing, .weld_epsilon = eps});
+    if (!status) return fail(file + ": nodes[" + std::to_string(node) + "]: " + to_string(status.error));
+    std::vector<std::vector<float>> per_primitive;
+    io::deform_instance(scene, node, pose, per_primitive);
+    std::vector<float> deformed, weights(inst.vertex_count());
+    io::concatenate(per_primitive, deformed);
+    WeightScratch scratch(topology, pool.size());
+    const FrameStats stats = compute_weights(weights, {}, topology, deformed.data(), 0,
+                                             {.gain_stretch = gain_stretch, .gain_compress = gain_compress,
+                                              .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                                             scratch, &pool);
+    if (stats.nonfinite_positions)
+      warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) + " deformed positions are not finite");
+    for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)
+      for (uint32_t v = inst.first_vertex[p]; v < inst.first_vertex[p + 1]; ++v) {
+        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[v]));
+        csv += line;
+      }
+  }
+  for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles weights: warning: %s\n", w.c_str());
+  if (out_path.empty()) {
+    std::fwrite(csv.data(), 1, csv.size(), stdout);
+    return std::fflush(stdout) == 0 ? 0 : 1;
+  }
+  io::AtomicFile out(out_path);
+  if (!out.ok()) return fail(out.error());
+  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(out_path + ": write failed");
+  if (std::string error = out.commit(); !error.empty()) return fail(error);
+  return 0;
+}
+
+}  // namespace wr::tools
