@@ -13,10 +13,12 @@ add_executable(wrinkles_tests
   core/curves_test.cpp
   core/composite_test.cpp
   io/png_test.cpp
+  io/gltf_test.cpp
   tools/composite_cli_test.cpp
 )
 find_package(PNG REQUIRED)
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG GTest::gtest_main wrinkles_warnings)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>")
 add_dependencies(wrinkles_tests wrinkles)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.

@@ -1,0 +1,279 @@
+#include "wrinkles/io/gltf.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "../temp_folder.h"
+#include "gltf_builder.h"
+#include "wrinkles/io/instance.h"
+
+namespace wr::io {
+namespace {
+
+using test::GltfBuilder;
+using test::TempFolder;
+
+// Weights of the first deformed instance at a time, in concatenated vertex order.
+std::vector<float> weights_at(const Scene& scene, int animation, float t, Smoothing mode = Smoothing::angle) {
+  const std::vector<int> nodes = deformed_instances(scene);
+  EXPECT_FALSE(nodes.empty());
+  std::vector<std::string> warnings;
+  const InstanceMesh inst = make_instance_mesh(scene, nodes.at(0), BiasSource::automatic, warnings);
+  Topology topo;
+  EXPECT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = mode}));
+  Pose pose;
+  evaluate_pose(scene, animation, t, pose);
+  std::vector<std::vector<float>> per_primitive;
+  deform_instance(scene, nodes[0], pose, per_primitive);
+  std::vector<float> deformed, w(inst.vertex_count());
+  concatenate(per_primitive, deformed);
+  WeightScratch scratch(topo, 1);
+  compute_weights(w, {}, topo, deformed.data(), 0, {.bias = inst.bias.empty() ? nullptr : inst.bias.data()}, scratch);
+  return w;
+}
+
+TEST(Gltf, SkinnedStripStretchesAsWorkedOutOnPaper) {
+  TempFolder dir;
+  for (bool glb : {false, true}) {
+    GltfBuilder b = test::skinned_strip();
+    const std::string path = glb ? b.write_glb(dir.path.string(), "strip") : b.write_gltf(dir.path.string(), "strip");
+    Scene scene;
+    ASSERT_EQ(load_gltf(path, scene), "");
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    EXPECT_EQ(scene.meshes[0].primitives[0].vertex_count, 6u);
+    EXPECT_EQ(scene.skins[0].joints.size(), 2u);
+    EXPECT_EQ(scene.animations[0].name, "lift");
+    EXPECT_FLOAT_EQ(scene.animations[0].duration, 1.0f);
+    // At t = 0.5 the top quad is 1.5 tall: its faces give -0.5, the bottom quad's 0. Row 1 averages
+    // corners of 45, 45 (bottom) and 90 degrees (top): -0.5 * 90 / 180 = -0.25.
+    const std::vector<float> w = weights_at(scene, 0, 0.5f);
+    const float expected[6] = {0, 0, -0.25f, -0.25f, -0.5f, -0.5f};
+    for (int v = 0; v < 6; ++v) EXPECT_NEAR(w[size_t(v)], expected[v], 1e-6) << "vertex " << v << (glb ? " (glb)" : "");
+    for (float x : weights_at(scene, 0, 0.0f)) EXPECT_NEAR(x, 0.0f, 1e-7);
+    for (float x : weights_at(scene, -1, 0.0f)) EXPECT_NEAR(x, 0.0f, 1e-7);  // no animation: the file's pose
+  }
+}
+
+TEST(Gltf, MovingRotatingOrScalingTheWholeCharacterChangesNoWeight) {
+  TempFolder dir;
+  Scene plain, moved;
+  ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain), "");
+  ASSERT_EQ(load_gltf(test::skinned_strip(true).write_gltf(dir.path.string(), "moved"), moved), "");
+  for (float t : {0.0f, 0.25f, 0.5f, 1.0f}) {
+    const std::vector<float> a = weights_at(plain, 0, t), b = weights_at(moved, 0, t);
+    for (size_t v = 0; v < a.size(); ++v) EXPECT_NEAR(a[v], b[v], 2e-6) << "t " << t << " vertex " << v;
+  }
+  // The armature really moves the skinned vertices (so the test could fail): at t = 1 it scales by 3.
+  Pose pose;
+  evaluate_pose(moved, 0, 1.0f, pose);
+  EXPECT_NEAR(pose.world[3][0] * pose.world[3][0] + pose.world[3][1] * pose.world[3][1] + pose.world[3][2] * pose.world[3][2], 9.0, 1e-4);
+}
+
+TEST(Gltf, MorphTargetWeightsAnimateTheArea) {
+  TempFolder dir;
+  Scene scene;
+  ASSERT_EQ(load_gltf(test::morph_quad().write_gltf(dir.path.string(), "quad"), scene), "");
+  EXPECT_EQ(scene.meshes[0].default_weights.size(), 1u);
+  // t = 0.5: weight 0.5, face 0 has s = 0.25, face 1 s = 0. Vertex 0 (face 0 only) 0.25; vertex 3
+  // (face 1 only) 0; vertices 1 and 2 have 45-degree corners in both faces: 0.125.
+  const std::vector<float> w = weights_at(scene, 0, 0.5f);
+  EXPECT_NEAR(w[0], 0.25f, 1e-6);
+  EXPECT_NEAR(w[1], 0.125f, 1e-6);
+  EXPECT_NEAR(w[2], 0.125f, 1e-6);
+  EXPECT_NEAR(w[3], 0.0f, 1e-6);
+  EXPECT_NEAR(weights_at(scene, 0, 1.0f)[0], 0.5f, 1e-6);
+  EXPECT_NEAR(weights_at(scene, 0, 7.0f)[0], 0.5f, 1e-6);  // past the end: the last key
+}
+
+TEST(Gltf, StripsFansSparseAndNormalizedAccessors) {
+  TempFolder dir;
+  GltfBuilder b;
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 2, 0, 0};
+  const int p = b.vec3(pos);
+  // A sparse accessor over the same positions: vertex 4 becomes (5, 5, 5).
+  const std::vector<uint16_t> sparse_index = {4};
+  const std::vector<float> sparse_value = {5, 5, 5};
+  const int si = b.view(sparse_index.data(), 2), sv = b.view(sparse_value.data(), 12);
+  nlohmann::json sparse_accessor = b.j["accessors"][size_t(p)];
+  sparse_accessor["sparse"]["count"] = 1;
+  sparse_accessor["sparse"]["indices"]["bufferView"] = si;
+  sparse_accessor["sparse"]["indices"]["componentType"] = 5123;
+  sparse_accessor["sparse"]["values"]["bufferView"] = sv;
+  b.j["accessors"].push_back(sparse_accessor);
+  const int sparse = int(b.j["accessors"].size() - 1);
+  // Normalized unsigned-byte colours: 255 -> 1, 51 -> 0.2.
+  const std::vector<uint8_t> rgba = {255, 51, 0, 255, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const int colour = b.accessor(b.view(rgba.data(), rgba.size()), 5121, 5, "VEC4", true);
+  auto prim = [](nlohmann::json attributes, int mode) {
+    nlohmann::json pr;
+    pr["attributes"] = attributes, pr["mode"] = mode;
+    return pr;
+  };
+  nlohmann::json mesh;
+  mesh["primitives"] = nlohmann::json::array({prim({{"POSITION", p}, {"COLOR_0", colour}}, 5),  // strip: 0 1 2, 2 1 3, 2 3 4
+                                              prim({{"POSITION", p}}, 6),                       // fan: 0 1 2, 0 2 3, 0 3 4
+                                              prim({{"POSITION", sparse}}, 4),                  // list, 5 vertices: 1 face
+                                              prim({{"POSITION", p}}, 1)});                     // lines: skipped
+  b.j["meshes"] = nlohmann::json::array({mesh});
+  b.node({{"mesh", 0}});
+  b.scene({0});
+  Scene scene;
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "modes"), scene), "");
+  const Mesh& m = scene.meshes[0];
+  EXPECT_EQ(m.primitives[0].indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 2, 3, 4}));
+  EXPECT_EQ(m.primitives[1].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
+  EXPECT_EQ(m.primitives[2].indices, (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_EQ(m.primitives[2].positions[12], 5.0f);
+  EXPECT_EQ(m.primitives[2].positions[0], 0.0f);
+  EXPECT_FLOAT_EQ(m.primitives[0].color0[0], 1.0f);
+  EXPECT_FLOAT_EQ(m.primitives[0].color0[1], 0.2f);
+  EXPECT_TRUE(m.primitives[3].indices.empty());
+  EXPECT_EQ(m.skipped_primitives, 1u);
+  bool skipped_warning = false, trailing_warning = false;
+  for (const std::string& w : scene.warnings) {
+    skipped_warning |= w.find("primitives[3]: mode 1 (points or lines) skipped") != std::string::npos;
+    trailing_warning |= w.find("primitives[2]: 2 trailing indices ignored") != std::string::npos;
+  }
+  EXPECT_TRUE(skipped_warning);
+  EXPECT_TRUE(trailing_warning);
+}
+
+TEST(Gltf, SkinWeightsThatDoNotSumToOneAreRenormalisedWithAWarning) {
+  TempFolder dir;
+  GltfBuilder b = test::skinned_strip();
+  // WEIGHTS_0 as normalized unsigned bytes: (128, 128, 0, 0) sums to 256 / 255.
+  const std::vector<uint8_t> w(24, 0);
+  std::vector<uint8_t> bytes = w;
+  for (size_t v = 0; v < 6; ++v) bytes[4 * v] = 128, bytes[4 * v + 1] = 128;
+  const int a = b.accessor(b.view(bytes.data(), bytes.size()), 5121, 6, "VEC4", true);
+  b.j["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = a;
+  Scene scene;
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "weights"), scene), "");
+  const Primitive& p = scene.meshes[0].primitives[0];
+  EXPECT_FLOAT_EQ(p.weights[0], 0.5f);
+  EXPECT_FLOAT_EQ(p.weights[1], 0.5f);
+  bool warned = false;
+  for (const std::string& s : scene.warnings) warned |= s.find("renormalised") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(Gltf, RotationsInterpolateOnTheShortArcAndCubicSplinesUseTangents) {
+  TempFolder dir;
+  GltfBuilder b;
+  b.node({{"name", "spinner"}});
+  b.node({{"name", "slider"}});
+  b.scene({0, 1});
+  const std::vector<float> times = {0, 1};
+  // 0 and 90 degrees about Z, the second written as its negative quaternion (the same rotation).
+  const float h = std::sqrt(0.5f);
+  const std::vector<float> rot = {0, 0, 0, 1, 0, 0, -h, -h};
+  // CUBICSPLINE translation keys (in-tangent, value, out-tangent): x from 0 to 1, out-tangent 2 at
+  // key 0, in-tangent 0 at key 1. At u = 0.5: h00 0 + h10 * 1 * 2 + h01 * 1 + h11 * 0
+  // = 0.125 * 2 + 0.5 = 0.75.
+  const std::vector<float> cubic = {0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0};
+  const int ti = b.floats(times, "SCALAR", 1), ro = b.floats(rot, "VEC4", 4), cu = b.floats(cubic, "VEC3", 3);
+  nlohmann::json anim = test::animation("turns", ti, ro, 0, "rotation");
+  test::add_channel(anim, ti, cu, 1, "translation", "CUBICSPLINE");
+  b.j["animations"].push_back(anim);
+  Scene scene;
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "anim"), scene), "");
+  Pose pose;
+  evaluate_pose(scene, 0, 0.5f, pose);
+  // The short arc gives 45 degrees (the long one would give 135): the X axis maps to (cos 45, sin 45).
+  EXPECT_NEAR(pose.world[0][0], std::cos(float(M_PI) / 4), 1e-5);
+  EXPECT_NEAR(std::fabs(pose.world[0][1]), std::sin(float(M_PI) / 4), 1e-5);
+  EXPECT_NEAR(pose.world[1][12], 0.75f, 1e-6);
+}
+
+std::string load_error(const std::string& path) {
+  Scene scene;
+  return load_gltf(path, scene);
+}
+
+TEST(Gltf, BrokenFilesGiveOneLineNamingTheFile) {
+  TempFolder dir;
+  auto expect_error = [&](const std::string& path, const std::string& needle) {
+    const std::string e = load_error(path);
+    EXPECT_EQ(e.rfind(path + ": ", 0), 0u) << e;
+    EXPECT_NE(e.find(needle), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  };
+  expect_error(dir / "missing.gltf", "cannot open");
+  std::ofstream(dir / "empty.gltf").close();
+  expect_error(dir / "empty.gltf", "empty file");
+  std::ofstream(dir / "garbage.gltf") << "{ this is not json";
+  expect_error(dir / "garbage.gltf", "");
+  { GltfBuilder b = test::skinned_strip();
+    b.j["nodes"][2]["children"] = {1};  // tip -> root -> tip
+    expect_error(b.write_gltf(dir.path.string(), "cycle"), "cycle"); }
+  { GltfBuilder b = test::skinned_strip();
+    std::vector<uint8_t> joints(24, 0);
+    joints[16] = 7;  // joint 7 of a 2-joint skin
+    b.j["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = b.accessor(b.view(joints.data(), 24), 5121, 6, "VEC4");
+    expect_error(b.write_gltf(dir.path.string(), "joint"), "joint 7 out of range"); }
+  { GltfBuilder b = test::morph_quad();
+    const std::vector<float> bad = {0, 0, 0, 2, 0, 0, NAN, 2, 0, 2, 2, 0};
+    b.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = b.floats(bad, "VEC3", 3);
+    expect_error(b.write_gltf(dir.path.string(), "nan"), "NaN or Inf"); }
+  { GltfBuilder b = test::morph_quad();
+    b.j["accessors"][0]["count"] = 400;  // past the end of its bufferView
+    expect_error(b.write_gltf(dir.path.string(), "overrun"), "do not fit"); }
+  { GltfBuilder b = test::morph_quad();
+    b.j["meshes"][0]["primitives"][0]["indices"] = b.indices({0, 1, 9});
+    expect_error(b.write_gltf(dir.path.string(), "index"), "index 9 out of range"); }
+  // A truncated .glb.
+  GltfBuilder b = test::skinned_strip();
+  const std::string glb = b.write_glb(dir.path.string(), "whole");
+  std::ifstream in(glb, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(dir / "cut.glb", std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() - 40));
+  expect_error(dir / "cut.glb", "");
+}
+
+// Every file of Debian's assimp-testmodels glTF2 folder either loads or gives one line naming the
+// file (and, where it loads and holds a deformed mesh, the weights come out finite).
+TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
+  const std::filesystem::path root = "/usr/share/assimp/models/glTF2";
+  if (!std::filesystem::exists(root)) GTEST_SKIP() << "assimp-testmodels is not installed (scripts/install-deps.sh installs it)";
+  size_t files = 0, loaded = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".gltf" && ext != ".glb") continue;
+    ++files;
+    Scene scene;
+    const std::string path = entry.path().string(), error = load_gltf(path, scene);
+    if (!error.empty()) {
+      EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error;
+      EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+      continue;
+    }
+    ++loaded;
+    for (int node : deformed_instances(scene)) {
+      std::vector<std::string> warnings;
+      const InstanceMesh inst = make_instance_mesh(scene, node, BiasSource::automatic, warnings);
+      Topology topo;
+      ASSERT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0)) << path;
+      Pose pose;
+      evaluate_pose(scene, scene.animations.empty() ? -1 : 0, 0.3f, pose);
+      std::vector<std::vector<float>> per;
+      deform_instance(scene, node, pose, per);
+      std::vector<float> d, w(inst.vertex_count());
+      concatenate(per, d);
+      WeightScratch scratch(topo, 1);
+      compute_weights(w, {}, topo, d.data(), 0, {}, scratch);
+      for (float x : w) ASSERT_TRUE(std::isfinite(x)) << path;
+    }
+  }
+  EXPECT_GT(files, 20u);
+  EXPECT_GT(loaded, 10u);
+  // The known-bad ones are refused.
+  for (const char* bad : {"IndexOutOfRange/IndexOutOfRange.gltf", "BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb",
+                          "RecursiveNodes/RecursiveNodes.gltf", "MissingBin/BoxTextured.gltf"})
+    EXPECT_NE(load_error((root / bad).string()), "") << bad;
+}
+
+}  // namespace
+}  // namespace wr::io
