@@ -3,3 +3,7 @@
 add_executable(png_fuzz png_fuzz.cpp)
 target_link_libraries(png_fuzz PRIVATE wrinkles::io)
 target_link_options(png_fuzz PRIVATE -fsanitize=fuzzer)
+
+add_executable(gltf_fuzz gltf_fuzz.cpp)
+target_link_libraries(gltf_fuzz PRIVATE wrinkles::io)
+target_link_options(gltf_fuzz PRIVATE -fsanitize=fuzzer)

@@ -11,6 +11,9 @@ packages=(
   libpng-dev                # PNG in and out, 8 and 16 bits
   glslang-tools             # glslangValidator: the tests compile shaders/wrinkles.glsl
   clang libclang-rt-14-dev  # libFuzzer for the fuzz targets in fuzz/
+  libtinygltf-dev           # glTF 2.0 parsing (the importer validates on top of it)
+  nlohmann-json3-dev        # JSON: wrinkles inspect --json, test files
+  assimp-testmodels         # real, partly malformed glTF files the tests load
 )
 
 missing=()

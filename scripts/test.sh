@@ -26,9 +26,15 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
   -DWRINKLES_BUILD_TESTS=OFF -DWRINKLES_BUILD_BENCH=OFF
-cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz
+cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
-cp fuzz/corpus/png/* "$corpus"/
-build/ci-fuzz/fuzz/png_fuzz -max_total_time=30 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus" 2>&1 | tail -n 3
+mkdir -p "$corpus/png" "$corpus/gltf"
+cp fuzz/corpus/png/* "$corpus/png/"
+cp fuzz/corpus/gltf/* fuzz/regressions/gltf/* "$corpus/gltf/"
+# Real files as seeds too: the self-contained .glb files of Debian's assimp-testmodels.
+find /usr/share/assimp/models/glTF2 -name '*.glb' -size -200k -exec cp {} "$corpus/gltf/" \; 2>/dev/null || true
+build/ci-fuzz/fuzz/png_fuzz -max_total_time=30 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus/png" 2>&1 | tail -n 2
 echo "fuzz: png_fuzz ran 30 s without a crash"
+build/ci-fuzz/fuzz/gltf_fuzz -max_total_time=60 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/gltf" 2>&1 | tail -n 2
+echo "fuzz: gltf_fuzz ran 60 s without a crash"

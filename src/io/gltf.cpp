@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <span>
 #include <sstream>
 
 namespace wr::io {
@@ -51,11 +52,14 @@ std::string one_line(std::string s) {
   return s;
 }
 
-// Keeps images as their encoded bytes; decoding is the image reader's business (io/png.h).
+// Keeps images as their encoded bytes; decoding is the image reader's business (io/png.h). Images in
+// a bufferView are left alone here: tinygltf 2.7 hands over the view's bytes without checking that
+// the view lies inside its buffer (found by fuzz/gltf_fuzz.cpp), so convert() reads them itself.
 bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
                       int size, void*) {
-  image->image.assign(bytes, bytes + size);
   image->as_is = true;
+  if (image->bufferView >= 0 || size < 0) return true;
+  image->image.assign(bytes, bytes + size);
   return true;
 }
 
@@ -294,29 +298,61 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
   }
 }
 
-void load_model(const std::string& path, tinygltf::Model& model) {
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) fail("cannot open (" + std::string(std::strerror(errno)) + ")");
-  char magic[4] = {};
-  probe.read(magic, 4);
-  if (probe.gcount() == 0) fail("empty file");
-  probe.close();
+// Parses .glb (by its magic) or .gltf bytes; external files resolve against base_dir.
+void load_model_memory(std::span<const uint8_t> bytes, const std::string& base_dir, tinygltf::Model& model) {
+  if (bytes.empty()) fail("empty file");
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
-  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  if (bytes.size() > 0x7fffffff) fail("file too large");
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
+                         : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), base_dir);
   if (!ok) fail(err.empty() ? "not a valid glTF file" : one_line(err));
 }
 
+void load_model(const std::string& path, tinygltf::Model& model) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot open (" + std::string(std::strerror(errno)) + ")");
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  if (bytes.empty()) fail("empty file");
+  const size_t slash = path.find_last_of('/');
+  load_model_memory(bytes, slash == std::string::npos ? std::string(".") : path.substr(0, slash), model);
+}
+
+void convert(const tinygltf::Model& m, Scene& scene);  // below: everything tinygltf does not check
+
+// Parses with `parse`, converts and validates; every failure becomes "NAME: cause".
+template <class Parse>
+std::string load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
+  scene = Scene{};
+  scene.path = name;
+  try {
+    tinygltf::Model m;
+    parse(m);
+    convert(m, scene);
+  } catch (const Failure& f) {
+    scene = Scene{};
+    return name + ": " + f.message;
+  } catch (const std::exception& e) {
+    scene = Scene{};
+    return name + ": " + one_line(e.what());
+  }
+  return "";
+}
 }  // namespace
 
 std::string load_gltf(const std::string& path, Scene& scene) {
-  scene = Scene{};
-  scene.path = path;
-  try {
-    tinygltf::Model m;
-    load_model(path, m);
+  return load_gltf_with(path, scene, [&](tinygltf::Model& m) { load_model(path, m); });
+}
+
+std::string load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir, Scene& scene) {
+  return load_gltf_with(name, scene, [&](tinygltf::Model& m) { load_model_memory(bytes, base_dir, m); });
+}
+
+namespace {
+void convert(const tinygltf::Model& m, Scene& scene) {
+  {
     // Nodes and the hierarchy: one parent each, no cycles.
     scene.nodes.resize(m.nodes.size());
     for (size_t i = 0; i < m.nodes.size(); ++i) {
@@ -510,17 +546,16 @@ std::string load_gltf(const std::string& path, Scene& scene) {
       img.buffer_view = src.bufferView;
       img.embedded = src.bufferView >= 0 || src.uri.rfind("data:", 0) == 0;
       img.bytes = src.image;
+      if (src.bufferView >= 0) {
+        const size_t length = size_t(src.bufferView) < m.bufferViews.size() ? m.bufferViews[size_t(src.bufferView)].byteLength : 0;
+        const View v = checked_view(m, src.bufferView, 0, length ? 1 : 0, length, "images[" + std::to_string(scene.images.size()) + "]");
+        img.bytes.assign(v.base, v.base + length);
+      }
       if (img.bytes.empty()) scene.warnings.push_back("image \"" + (src.name.empty() ? src.uri : src.name) + "\" could not be read");
       scene.images.push_back(std::move(img));
     }
-  } catch (const Failure& f) {
-    scene = Scene{};
-    return path + ": " + f.message;
-  } catch (const std::exception& e) {
-    scene = Scene{};
-    return path + ": " + one_line(e.what());
   }
-  return "";
 }
+}  // namespace
 
 }  // namespace wr::io

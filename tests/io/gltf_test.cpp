@@ -275,5 +275,17 @@ TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
     EXPECT_NE(load_error((root / bad).string()), "") << bad;
 }
 
+// Inputs the fuzzer once crashed on (fuzz/regressions/gltf): they must load or fail cleanly.
+TEST(Gltf, FuzzRegressionsLoadOrFailCleanly) {
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/gltf")) {
+    ++files;
+    Scene scene;
+    const std::string error = load_gltf(entry.path().string(), scene);
+    EXPECT_EQ(error.find('\n'), std::string::npos);
+  }
+  EXPECT_GT(files, 0u);
+}
+
 }  // namespace
 }  // namespace wr::io

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -113,6 +114,11 @@ struct Scene {
 // scene.warnings: skin weights that do not sum to 1 are renormalised, unsupported primitive modes are
 // skipped.
 std::string load_gltf(const std::string& path, Scene& scene);
+
+// The same from bytes in memory; `name` is what messages call it, external files resolve against
+// base_dir.
+std::string load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir,
+                             Scene& scene);
 
 // ---- evaluation at a time -------------------------------------------------------------------------
 struct Pose {
