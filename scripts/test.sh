@@ -34,7 +34,9 @@ cp fuzz/corpus/png/* "$corpus/png/"
 cp fuzz/corpus/gltf/* fuzz/regressions/gltf/* "$corpus/gltf/"
 # Real files as seeds too: the self-contained .glb files of Debian's assimp-testmodels.
 find /usr/share/assimp/models/glTF2 -name '*.glb' -size -200k -exec cp {} "$corpus/gltf/" \; 2>/dev/null || true
-build/ci-fuzz/fuzz/png_fuzz -max_total_time=30 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus/png" 2>&1 | tail -n 2
-echo "fuzz: png_fuzz ran 30 s without a crash"
-build/ci-fuzz/fuzz/gltf_fuzz -max_total_time=60 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/gltf" 2>&1 | tail -n 2
-echo "fuzz: gltf_fuzz ran 60 s without a crash"
+# A fixed seed and run count (about 30 s and 60 s here) make each run repeatable: CI sees what the
+# developer saw. A crash fails the run and leaves the input as crash-* in this folder.
+build/ci-fuzz/fuzz/png_fuzz -seed=1 -runs=2000000 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus/png" 2>&1 | tail -n 2
+echo "fuzz: png_fuzz ran 2000000 inputs without a crash"
+build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=400000 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/gltf" 2>&1 | tail -n 2
+echo "fuzz: gltf_fuzz ran 400000 inputs without a crash"

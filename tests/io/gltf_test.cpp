@@ -275,6 +275,67 @@ TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
     EXPECT_NE(load_error((root / bad).string()), "") << bad;
 }
 
+// ---- files written by Blender's own glTF exporter (assets/blender/make_assets.py) ----------------
+
+std::string blender_asset(const char* name) { return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name; }
+
+TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
+  Scene scene;
+  ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), scene), "");
+  ASSERT_EQ(deformed_instances(scene).size(), 1u);
+  ASSERT_EQ(scene.animations.size(), 1u);
+  EXPECT_EQ(scene.animations[0].name, "bend");
+  const float end = scene.animations[0].duration;
+  std::vector<std::string> warnings;
+  const InstanceMesh inst = make_instance_mesh(scene, deformed_instances(scene)[0], BiasSource::automatic, warnings);
+  Topology topo;
+  ASSERT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
+  // Blender wrote 17 rings of 16 points, split into 672 vertices by flat normals and the UV seam.
+  EXPECT_EQ(topo.point_count(), 17u * 16u);
+  EXPECT_EQ(topo.vertex_count(), 672u);
+  for (float w : weights_at(scene, 0, 0.0f)) EXPECT_NEAR(w, 0.0f, 1e-5);  // the first key is the rest pose
+  const std::vector<float> bent = weights_at(scene, 0, end);
+  float lo = 1, hi = -1;
+  for (size_t v = 0; v < bent.size(); ++v) {
+    lo = std::min(lo, bent[v]), hi = std::max(hi, bent[v]);
+    // glTF is Y-up: the tube runs along +Y from 0 to 2, the elbow at 1. Far from it nothing bends.
+    const float y = inst.rest[3 * v + 1];
+    if (y < 0.5f || y > 1.6f) {
+      EXPECT_NEAR(bent[v], 0.0f, 1e-4) << "vertex " << v << " at y " << y;
+    }
+  }
+  EXPECT_GT(hi, 0.3f);   // the inner elbow compresses
+  EXPECT_LT(lo, -0.1f);  // the outer elbow stretches
+  // Every vertex of a point gets the point's weight: split vertices do not show.
+  for (size_t v = 0; v < bent.size(); ++v)
+    for (size_t u = v + 1; u < bent.size(); ++u)
+      if (topo.point_ids()[u] == topo.point_ids()[v]) {
+        ASSERT_EQ(bent[u], bent[v]);
+      }
+}
+
+TEST(GltfBlender, AScaledArmatureGivesTheSameWeights) {
+  // The exporter bakes the armature's 0.5 scale into the vertices and inverse bind matrices; the
+  // weights must not see it (SPEC.md section 3).
+  Scene plain, scaled;
+  ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), plain), "");
+  ASSERT_EQ(load_gltf(blender_asset("sleeve_scaled.glb"), scaled), "");
+  for (float t : {0.3f, 0.7f, plain.animations[0].duration}) {
+    const std::vector<float> a = weights_at(plain, 0, t), b = weights_at(scaled, 0, t);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t v = 0; v < a.size(); ++v) EXPECT_NEAR(a[v], b[v], 1e-5) << "t " << t << " vertex " << v;
+  }
+}
+
+TEST(GltfBlender, SquashedShapeKeyHalvesEveryArea) {
+  // The shape key halves x: every triangle's area halves, s = (A - A/2) / A = 0.5 everywhere.
+  Scene scene;
+  ASSERT_EQ(load_gltf(blender_asset("squash.glb"), scene), "");
+  ASSERT_EQ(scene.meshes[0].default_weights.size(), 1u);
+  for (float w : weights_at(scene, 0, scene.animations[0].duration)) EXPECT_NEAR(w, 0.5f, 1e-5);
+  for (float w : weights_at(scene, 0, 0.0f)) EXPECT_NEAR(w, 0.0f, 1e-6);
+}
+
 // Inputs the fuzzer once crashed on (fuzz/regressions/gltf): they must load or fail cleanly.
 TEST(Gltf, FuzzRegressionsLoadOrFailCleanly) {
   size_t files = 0;
