@@ -15,6 +15,7 @@ add_executable(wrinkles_tests
   io/png_test.cpp
   io/gltf_test.cpp
   tools/composite_cli_test.cpp
+  tools/gltf_cli_test.cpp
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -1,0 +1,117 @@
+// `wrinkles inspect` and `wrinkles weights` end to end, on generated files and Blender's.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "../io/gltf_builder.h"
+#include "../temp_folder.h"
+
+namespace {
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args, const std::string& folder) {
+  const std::string err_file = folder + "/stderr.txt";
+  const std::string command = std::string(WRINKLES_CLI) + " " + args + " 2>" + err_file;
+  CliRun r{-1, "", ""};
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t got;
+  while ((got = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), got);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  std::ifstream e(err_file);
+  r.err.assign((std::istreambuf_iterator<char>(e)), {});
+  return r;
+}
+
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::istringstream l(line);
+    for (std::string c; std::getline(l, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST(GltfCli, WeightsWritesOneRowPerVertexWithTheWorkedOutValues) {
+  wr::test::TempFolder dir;
+  const std::string file = wr::test::skinned_strip().write_gltf(dir.path.string(), "strip");
+  const CliRun r = run("weights " + file + " --time 0.5", dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 7u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"node", "primitive", "vertex", "weight"}));
+  const double expected[6] = {0, 0, -0.25, -0.25, -0.5, -0.5};  // see SkinnedStripStretchesAsWorkedOutOnPaper
+  for (int v = 0; v < 6; ++v) {
+    EXPECT_EQ(rows[size_t(v) + 1][0], "0");
+    EXPECT_EQ(rows[size_t(v) + 1][1], "0");
+    EXPECT_EQ(rows[size_t(v) + 1][2], std::to_string(v));
+    EXPECT_NEAR(std::stod(rows[size_t(v) + 1][3]), expected[v], 1e-6);
+  }
+  // Animation by name and by index, --out written atomically, gains applied.
+  ASSERT_EQ(run("weights " + file + " --animation lift --time 0.5 --gain-stretch 2 --out " + dir / "w.csv", dir.path.string()).code, 0);
+  std::ifstream in(dir / "w.csv");
+  const auto doubled = parse_csv(std::string((std::istreambuf_iterator<char>(in)), {}));
+  EXPECT_NEAR(std::stod(doubled[6][3]), -1.0, 1e-6);
+  EXPECT_EQ(dir.temporaries(), 0u);
+  EXPECT_EQ(run("weights " + file + " --animation 0 --time 0.5", dir.path.string()).out, r.out);
+}
+
+TEST(GltfCli, WeightsOfTheBlenderSleeveSmoothingModes) {
+  wr::test::TempFolder dir;
+  const std::string file = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  for (const char* mode : {"angle", "uniform", "none", "vertex-index"}) {
+    const CliRun r = run("weights " + file + " --time 1.0417 --smoothing " + mode, dir.path.string());
+    ASSERT_EQ(r.code, 0) << mode << ": " << r.err;
+    EXPECT_EQ(parse_csv(r.out).size(), 673u) << mode;  // header + 672 vertices
+  }
+}
+
+TEST(GltfCli, InspectPrintsJson) {
+  wr::test::TempFolder dir;
+  const CliRun r = run("inspect " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --json", dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["meshes"][0]["points"], 272);
+  EXPECT_EQ(j["meshes"][0]["seam_vertices"], 672);
+  EXPECT_EQ(j["skins"][0]["joints"], 2);
+  EXPECT_EQ(j["animations"][0]["name"], "bend");
+  EXPECT_EQ(j["deformed_instances"].size(), 1u);
+  const CliRun text = run("inspect " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/squash.glb", dir.path.string());
+  EXPECT_NE(text.out.find("1 morph targets"), std::string::npos) << text.out;
+}
+
+TEST(GltfCli, BadInputGivesOneLineAndNoOutput) {
+  wr::test::TempFolder dir;
+  const std::string file = wr::test::skinned_strip().write_gltf(dir.path.string(), "strip");
+  auto one_line = [](const CliRun& r, const std::string& needle) {
+    EXPECT_NE(r.code, 0);
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  };
+  one_line(run("weights " + dir / "nope.glb", dir.path.string()), "nope.glb: cannot open");
+  one_line(run("weights " + file + " --animation dance", dir.path.string()), "no animation named or numbered 'dance'");
+  one_line(run("weights " + file + " --smoothing sideways", dir.path.string()), "--smoothing must be");
+  one_line(run("weights " + file + " --time soon", dir.path.string()), "--time must be a number");
+  one_line(run("weights " + file + " --bias-from-color q", dir.path.string()), "--bias-from-color must be r, g, b or a");
+  one_line(run("weights " + file + " --out " + dir / "missing/w.csv", dir.path.string()), "cannot write");
+  one_line(run("inspect " + dir / "nope.gltf", dir.path.string()), "nope.gltf: cannot open");
+  EXPECT_EQ(dir.temporaries(), 0u);
+}
+
+}  // namespace
