@@ -58,15 +58,17 @@ target_link_libraries(wrinkles_core
 # --- io: files (PNG); untrusted data is validated here ----------------------------------------------
 find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
 add_library(wrinkles_io
   src/io/png.cpp
   src/io/atomic_file.cpp
   src/io/gltf.cpp
   src/io/gltf_pose.cpp
   src/io/instance.cpp
+  src/io/rig.cpp
 )
 add_library(wrinkles::io ALIAS wrinkles_io)
-target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF wrinkles_warnings)
+target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json wrinkles_warnings)
 
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
@@ -76,7 +78,6 @@ add_executable(wrinkles
   tools/inspect.cpp
   tools/weights.cpp
 )
-find_package(nlohmann_json REQUIRED)
 target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io nlohmann_json::nlohmann_json wrinkles_warnings)
 
 if(WRINKLES_BUILD_TESTS)

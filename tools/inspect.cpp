@@ -24,7 +24,8 @@ nlohmann::json describe(const io::Scene& s) {
   j["meshes"] = json::array();
   for (size_t m = 0; m < s.meshes.size(); ++m) {
     const io::Mesh& mesh = s.meshes[m];
-    json jm{{"index", m}, {"name", mesh.name}, {"primitives", json::array()}, {"morph_targets", mesh.default_weights.size()}};
+    json jm{{"index", m}, {"name", mesh.name}, {"primitives", json::array()}, {"morph_targets", mesh.default_weights.size()},
+                 {"target_names", mesh.target_names}};
     std::vector<float> all;
     size_t vertices = 0, triangles = 0;
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {

@@ -412,6 +412,10 @@ void convert(const tinygltf::Model& m, Scene& scene) {
       Mesh mesh;
       mesh.name = m.meshes[i].name;
       for (double w : m.meshes[i].weights) mesh.default_weights.push_back(float(w));
+      const tinygltf::Value& names = m.meshes[i].extras.Get("targetNames");  // Blender and others write these
+      if (names.IsArray())
+        for (size_t k = 0; k < names.ArrayLen(); ++k)
+          mesh.target_names.push_back(names.Get(int(k)).IsString() ? names.Get(int(k)).Get<std::string>() : std::string());
       for (size_t p = 0; p < m.meshes[i].primitives.size(); ++p) {
         const tinygltf::Primitive& src = m.meshes[i].primitives[p];
         const std::string where = "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]";

@@ -38,6 +38,7 @@ struct Mesh {
   std::string name;
   std::vector<Primitive> primitives;     // triangle primitives only (points and lines are skipped)
   std::vector<float> default_weights;    // morph weights (mesh.weights, or zeros)
+  std::vector<std::string> target_names; // morph target names (mesh.extras.targetNames), or empty
   uint32_t skipped_primitives = 0;
 };
 

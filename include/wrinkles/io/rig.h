@@ -1,0 +1,66 @@
+// The wrinkle rig file (docs/rig-format.md): which mesh, which maps, which regions, where each
+// region's weight comes from, and the dynamic-wrinkle settings. JSON, validated on load with the JSON
+// path of every problem, e.g. `regions[3].channel: "x" is not one of r, g, b, a`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "wrinkles/blend.h"
+#include "wrinkles/curves.h"
+#include "wrinkles/normal_map.h"
+#include "wrinkles/topology.h"
+
+namespace wr::io {
+
+// One weight source: a constant, a keyframed curve, or a sum of coefficients times glTF morph-target
+// weights (SPEC.md section 5).
+struct WeightSource {
+  enum class Kind : uint8_t { constant, curve, morph } kind = Kind::constant;
+  float value = 0.0f;
+  Channel curve;
+  std::vector<std::string> morph_names;  // a name, or a decimal index as text
+  std::vector<float> morph_coefficients;
+};
+
+struct Region {
+  std::string name;
+  uint32_t mask = 0, channel = 0;     // region = masks[mask], channel (0 = r .. 3 = a)
+  WeightSource weight;                // the talk's signed slider (two-map rigs)
+  std::vector<WeightSource> map_weights;  // general form: one unsigned weight per map (K-map rigs)
+};
+
+struct WrinkleMap {
+  std::string name, file;  // file as written in the rig, resolved against the rig's folder in `path`
+  std::string path;
+};
+
+struct Rig {
+  std::string file;           // the rig file itself
+  std::string mesh_file, mesh_path;  // the glTF (as written, and resolved)
+  std::string node;           // node name or index ("" = the first deformed instance)
+  std::string base_normal_map, base_normal_map_path;  // "" = the material's normal texture
+  bool signed_form = true;    // true: maps = {stretch, compress}, regions carry `weight`
+  std::vector<WrinkleMap> maps;
+  std::vector<std::string> masks, mask_paths;
+  std::vector<Region> regions;
+  Blend blend = Blend::whiteout;
+  Green green = Green::opengl;
+  struct Dynamic {
+    bool enabled = true;
+    Smoothing smoothing = Smoothing::angle;
+    float gain_stretch = 1.0f, gain_compress = 1.0f, weld_epsilon = 0.0f;
+    std::string bias = "attribute";  // "attribute" (_WRINKLE_BIAS), "none", or "color.r|g|b|a"
+  } dynamic;
+};
+
+// Reads and validates a rig file. Returns "" or one line "FILE: json.path: problem"; referenced files
+// must exist (they are not decoded here).
+std::string load_rig(const std::string& path, Rig& rig);
+
+// Evaluates a weight source at `time`, given the mesh instance's morph target names and weights.
+// Curves and constants are clamped to [-1, 1]; morph-driven sums too.
+float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
+               const std::vector<float>& morph_weights);
+
+}  // namespace wr::io

@@ -1,0 +1,302 @@
+// The wrinkle rig file: JSON (nlohmann), every field checked with the JSON path of its problem.
+// docs/rig-format.md documents each field; keep the two in step.
+#include "wrinkles/io/rig.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+namespace wr::io {
+namespace {
+
+using nlohmann::json;
+
+struct Problem {
+  std::string message;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string base_dir) : base_dir_(std::move(base_dir)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& message) const { throw Problem{path + ": " + message}; }
+
+  // Checks that `obj` at `path` is an object holding only `allowed` keys.
+  void object(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) const {
+    if (!obj.is_object()) fail(path, std::string("must be an object, not ") + obj.type_name());
+    for (const auto& [key, value] : obj.items()) {
+      (void)value;
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
+        fail(join(path, key), "unknown field (allowed: " + list(allowed) + ")");
+    }
+  }
+  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  static std::string list(std::initializer_list<const char*> names) {
+    std::string s;
+    for (const char* n : names) s += (s.empty() ? "" : ", ") + std::string(n);
+    return s;
+  }
+  std::string string(const json& v, const std::string& path) const {
+    if (!v.is_string()) fail(path, std::string("must be a string, not ") + v.type_name());
+    return v.get<std::string>();
+  }
+  float number(const json& v, const std::string& path, double lo = -1e30, double hi = 1e30) const {
+    if (!v.is_number()) fail(path, std::string("must be a number, not ") + v.type_name());
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || d < lo || d > hi) fail(path, v.dump() + " is outside [" + fmt(lo) + ", " + fmt(hi) + "]");
+    return float(d);
+  }
+  static std::string fmt(double d) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", d);
+    return buf;
+  }
+  template <class E>
+  E choice(const json& v, const std::string& path, std::initializer_list<std::pair<const char*, E>> options) const {
+    const std::string s = string(v, path);
+    std::string names;
+    for (const auto& [name, value] : options) {
+      if (s == name) return value;
+      names += (names.empty() ? "" : ", ") + std::string(name);
+    }
+    fail(path, "\"" + s + "\" is not one of " + names);
+  }
+  // A file named relative to the rig; it must exist.
+  std::string file(const json& v, const std::string& path, std::string& resolved) const {
+    const std::string name = string(v, path);
+    if (name.empty()) fail(path, "is empty");
+    const std::filesystem::path p = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : std::filesystem::path(base_dir_) / name;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) fail(path, "file \"" + name + "\" not found");
+    resolved = p.string();
+    return name;
+  }
+
+  WeightSource source(const json& v, const std::string& path, bool signed_weight) const {
+    WeightSource s;
+    const double lo = signed_weight ? -1.0 : 0.0;
+    if (v.is_number()) {
+      s.kind = WeightSource::Kind::constant;
+      s.value = number(v, path, lo, 1.0);
+      return s;
+    }
+    if (!v.is_object()) fail(path, std::string("must be a number, {\"keys\": ...} or {\"morph\": ...}, not ") + v.type_name());
+    if (v.contains("morph")) {
+      object(v, path, {"morph"});
+      const json& m = v["morph"];
+      if (!m.is_object() || m.empty()) fail(join(path, "morph"), "must be an object of morph target names (or indices) and coefficients");
+      s.kind = WeightSource::Kind::morph;
+      for (const auto& [name, c] : m.items()) {
+        s.morph_names.push_back(name);
+        s.morph_coefficients.push_back(number(c, join(join(path, "morph"), name), -1e6, 1e6));
+      }
+      return s;
+    }
+    object(v, path, {"keys", "interpolation"});
+    s.kind = WeightSource::Kind::curve;
+    if (v.contains("interpolation"))
+      s.curve.interpolation = choice<Interpolation>(v["interpolation"], join(path, "interpolation"),
+                                                    {{"step", Interpolation::step}, {"linear", Interpolation::linear}, {"cubic", Interpolation::cubic}});
+    if (!v.contains("keys")) fail(join(path, "keys"), "is required");
+    const json& keys = v["keys"];
+    if (!keys.is_array() || keys.empty()) fail(join(path, "keys"), "must be a non-empty array");
+    for (size_t i = 0; i < keys.size(); ++i) {
+      const std::string kp = join(path, "keys") + "[" + std::to_string(i) + "]";
+      Key k;
+      if (keys[i].is_array()) {
+        if (keys[i].size() != 2) fail(kp, "must be [time, value]");
+        k.time = number(keys[i][0], kp + "[0]");
+        k.value = number(keys[i][1], kp + "[1]", lo, 1.0);
+      } else {
+        object(keys[i], kp, {"time", "value", "in_tangent", "out_tangent"});
+        if (!keys[i].contains("time") || !keys[i].contains("value")) fail(kp, "needs time and value");
+        k.time = number(keys[i]["time"], kp + ".time");
+        k.value = number(keys[i]["value"], kp + ".value", lo, 1.0);
+        if (keys[i].contains("in_tangent") || keys[i].contains("out_tangent")) {
+          k.has_tangents = true;
+          if (keys[i].contains("in_tangent")) k.in_tangent = number(keys[i]["in_tangent"], kp + ".in_tangent");
+          if (keys[i].contains("out_tangent")) k.out_tangent = number(keys[i]["out_tangent"], kp + ".out_tangent");
+        }
+      }
+      if (i > 0 && !(k.time > s.curve.keys.back().time)) fail(kp, "key times must increase");
+      s.curve.keys.push_back(k);
+    }
+    return s;
+  }
+
+ private:
+  std::string base_dir_;
+};
+
+void read_rig(const json& j, const Reader& r, Rig& rig) {
+  r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic"});
+  if (!j.contains("version")) r.fail("version", "is required (1)");
+  if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)");
+
+  if (!j.contains("mesh")) r.fail("mesh", "is required");
+  r.object(j["mesh"], "mesh", {"file", "node"});
+  if (!j["mesh"].contains("file")) r.fail("mesh.file", "is required");
+  rig.mesh_file = r.file(j["mesh"]["file"], "mesh.file", rig.mesh_path);
+  if (j["mesh"].contains("node")) {
+    const json& n = j["mesh"]["node"];
+    if (n.is_number_integer() && n.get<int64_t>() >= 0) rig.node = std::to_string(n.get<int64_t>());
+    else if (n.is_string() && !n.get<std::string>().empty()) rig.node = n.get<std::string>();
+    else r.fail("mesh.node", "must be a node name or a node index");
+  }
+  if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
+
+  const bool two = j.contains("wrinkle_maps"), many = j.contains("maps");
+  if (two == many) r.fail(two ? "maps" : "wrinkle_maps", two ? "give either wrinkle_maps (stretch and compress) or maps, not both" : "is required (or maps, for K maps)");
+  rig.signed_form = two;
+  if (two) {
+    r.object(j["wrinkle_maps"], "wrinkle_maps", {"stretch", "compress"});
+    for (const char* role : {"stretch", "compress"}) {  // kStretchMap, kCompressMap
+      const std::string p = std::string("wrinkle_maps.") + role;
+      if (!j["wrinkle_maps"].contains(role)) r.fail(p, "is required");
+      WrinkleMap m;
+      m.name = role;
+      m.file = r.file(j["wrinkle_maps"][role], p, m.path);
+      rig.maps.push_back(m);
+    }
+  } else {
+    const json& maps = j["maps"];
+    if (!maps.is_array() || maps.empty()) r.fail("maps", "must be a non-empty array of {\"name\", \"file\"}");
+    std::set<std::string> names;
+    for (size_t i = 0; i < maps.size(); ++i) {
+      const std::string p = "maps[" + std::to_string(i) + "]";
+      r.object(maps[i], p, {"name", "file"});
+      if (!maps[i].contains("name") || !maps[i].contains("file")) r.fail(p, "needs name and file");
+      WrinkleMap m;
+      m.name = r.string(maps[i]["name"], p + ".name");
+      if (m.name.empty() || !names.insert(m.name).second) r.fail(p + ".name", "\"" + m.name + "\" is empty or used twice");
+      m.file = r.file(maps[i]["file"], p + ".file", m.path);
+      rig.maps.push_back(m);
+    }
+  }
+
+  if (j.contains("masks")) {
+    const json& masks = j["masks"];
+    if (!masks.is_array()) r.fail("masks", "must be an array of mask texture files (four regions each, r g b a)");
+    for (size_t i = 0; i < masks.size(); ++i) {
+      std::string resolved;
+      rig.masks.push_back(r.file(masks[i], "masks[" + std::to_string(i) + "]", resolved));
+      rig.mask_paths.push_back(resolved);
+    }
+  }
+
+  if (!j.contains("regions")) r.fail("regions", "is required");
+  const json& regions = j["regions"];
+  if (!regions.is_array() || regions.empty()) r.fail("regions", "must be a non-empty array");
+  if (rig.masks.empty() && regions.size() > 1) r.fail("regions", std::to_string(regions.size()) + " regions need masks");
+  std::set<std::string> names;
+  for (size_t i = 0; i < regions.size(); ++i) {
+    const std::string p = "regions[" + std::to_string(i) + "]";
+    const json& reg = regions[i];
+    r.object(reg, p, {"name", "mask", "channel", "weight", "weights"});
+    Region region;
+    if (!reg.contains("name")) r.fail(p + ".name", "is required");
+    region.name = r.string(reg["name"], p + ".name");
+    if (region.name.empty() || !names.insert(region.name).second) r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
+    region.mask = uint32_t(i / 4), region.channel = uint32_t(i % 4);
+    if (reg.contains("mask")) {
+      if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0) r.fail(p + ".mask", "must be an index into masks");
+      region.mask = uint32_t(reg["mask"].get<int64_t>());
+    }
+    if (!rig.masks.empty() && region.mask >= rig.masks.size())
+      r.fail(p + ".mask", std::to_string(region.mask) + " is out of range (" + std::to_string(rig.masks.size()) + " masks)");
+    if (reg.contains("channel"))
+      region.channel = r.choice<uint32_t>(reg["channel"], p + ".channel", {{"r", 0u}, {"g", 1u}, {"b", 2u}, {"a", 3u}});
+    if (rig.signed_form) {
+      if (reg.contains("weights")) r.fail(p + ".weights", "is for rigs with maps; a wrinkle_maps rig takes one signed weight");
+      if (!reg.contains("weight")) r.fail(p + ".weight", "is required");
+      region.weight = r.source(reg["weight"], p + ".weight", true);
+    } else {
+      if (reg.contains("weight")) r.fail(p + ".weight", "is for wrinkle_maps rigs; a maps rig takes weights per map");
+      if (!reg.contains("weights") || !reg["weights"].is_object()) r.fail(p + ".weights", "must be an object of map names and weights");
+      region.map_weights.resize(rig.maps.size());
+      for (const auto& [map, value] : reg["weights"].items()) {
+        const auto it = std::find_if(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return m.name == map; });
+        if (it == rig.maps.end()) r.fail(p + ".weights." + map, "names no map");
+        region.map_weights[size_t(it - rig.maps.begin())] = r.source(value, p + ".weights." + map, false);
+      }
+    }
+    rig.regions.push_back(std::move(region));
+  }
+
+  if (j.contains("blend"))
+    rig.blend = r.choice<Blend>(j["blend"], "blend", {{"whiteout", Blend::whiteout}, {"rnm", Blend::rnm}, {"udn", Blend::udn},
+                                                      {"partial-derivative", Blend::partial_derivative}, {"linear", Blend::linear}});
+  if (j.contains("green")) rig.green = r.choice<Green>(j["green"], "green", {{"opengl", Green::opengl}, {"directx", Green::directx}});
+  if (j.contains("dynamic")) {
+    const json& d = j["dynamic"];
+    r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias"});
+    if (d.contains("enabled")) {
+      if (!d["enabled"].is_boolean()) r.fail("dynamic.enabled", "must be true or false");
+      rig.dynamic.enabled = d["enabled"].get<bool>();
+    }
+    if (d.contains("smoothing"))
+      rig.dynamic.smoothing = r.choice<Smoothing>(d["smoothing"], "dynamic.smoothing", {{"angle", Smoothing::angle}, {"uniform", Smoothing::uniform},
+                                                                                        {"none", Smoothing::none}, {"vertex-index", Smoothing::vertex_index}});
+    if (d.contains("gain_stretch")) rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
+    if (d.contains("gain_compress")) rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
+    if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
+    if (d.contains("bias"))
+      rig.dynamic.bias = r.choice<std::string>(d["bias"], "dynamic.bias", {{"attribute", "attribute"}, {"none", "none"}, {"color.r", "color.r"},
+                                                                            {"color.g", "color.g"}, {"color.b", "color.b"}, {"color.a", "color.a"}});
+  }
+}
+
+}  // namespace
+
+std::string load_rig(const std::string& path, Rig& rig) {
+  rig = Rig{};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return path + ": cannot open (" + std::string(std::strerror(errno)) + ")";
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  if (text.empty()) return path + ": empty file";
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    return path + ": not valid JSON (at byte " + std::to_string(e.byte) + ")";
+  }
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  try {
+    rig.file = path;
+    read_rig(j, Reader(folder.empty() ? "." : folder.string()), rig);
+  } catch (const Problem& p) {
+    rig = Rig{};
+    return path + ": " + p.message;
+  }
+  return "";
+}
+
+float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
+               const std::vector<float>& morph_weights) {
+  switch (source.kind) {
+    case WeightSource::Kind::constant: return std::clamp(source.value, -1.0f, 1.0f);
+    case WeightSource::Kind::curve: return sample(source.curve, time);
+    case WeightSource::Kind::morph: {
+      float sum = 0;
+      for (size_t i = 0; i < source.morph_names.size(); ++i) {
+        const std::string& name = source.morph_names[i];
+        size_t index = morph_names.size();
+        for (size_t k = 0; k < morph_names.size(); ++k)
+          if (morph_names[k] == name) index = k;
+        if (index == morph_names.size() && !name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string::npos)
+          index = std::stoul(name);  // a decimal index (at most 9 digits: no overflow)
+        if (index < morph_weights.size()) sum += source.morph_coefficients[i] * morph_weights[index];
+      }
+      return std::clamp(sum, -1.0f, 1.0f);
+    }
+  }
+  return 0.0f;
+}
+
+}  // namespace wr::io

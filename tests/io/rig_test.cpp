@@ -1,0 +1,114 @@
+#include "wrinkles/io/rig.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "../temp_folder.h"
+
+namespace wr::io {
+namespace {
+
+struct RigFolder : test::TempFolder {
+  RigFolder() {
+    for (const char* f : {"char.glb", "base.png", "stretch.png", "compress.png", "masks0.png", "a.png", "b.png", "c.png"})
+      std::ofstream(*this / f) << "x";
+  }
+  std::string write(const std::string& json) const {
+    std::ofstream(*this / "rig.json") << json;
+    return *this / "rig.json";
+  }
+};
+
+const char* kValid = R"({
+  "version": 1,
+  "mesh": {"file": "char.glb", "node": "Head"},
+  "base_normal_map": "base.png",
+  "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+  "masks": ["masks0.png"],
+  "regions": [
+    {"name": "brow_left", "channel": "r", "weight": {"keys": [[0, 0], [1, 1], [2, -1]], "interpolation": "linear"}},
+    {"name": "brow_right", "mask": 0, "channel": "g", "weight": {"morph": {"browUp_R": 1.0, "2": -0.5}}},
+    {"name": "chin", "weight": 0.25}
+  ],
+  "blend": "rnm",
+  "green": "directx",
+  "dynamic": {"enabled": true, "smoothing": "uniform", "gain_stretch": 0.5, "gain_compress": 2, "bias": "color.g"}
+})";
+
+TEST(Rig, LoadsEveryField) {
+  RigFolder dir;
+  Rig rig;
+  ASSERT_EQ(load_rig(dir.write(kValid), rig), "");
+  EXPECT_EQ(rig.mesh_file, "char.glb");
+  EXPECT_EQ(rig.mesh_path, dir / "char.glb");
+  EXPECT_EQ(rig.node, "Head");
+  EXPECT_TRUE(rig.signed_form);
+  ASSERT_EQ(rig.maps.size(), 2u);
+  EXPECT_EQ(rig.maps[0].name, "stretch");
+  EXPECT_EQ(rig.regions.size(), 3u);
+  EXPECT_EQ(rig.regions[1].channel, 1u);
+  EXPECT_EQ(rig.regions[2].channel, 2u);  // default: region i takes channel i % 4
+  EXPECT_EQ(rig.blend, Blend::rnm);
+  EXPECT_EQ(rig.green, Green::directx);
+  EXPECT_EQ(rig.dynamic.smoothing, Smoothing::uniform);
+  EXPECT_FLOAT_EQ(rig.dynamic.gain_compress, 2.0f);
+  EXPECT_EQ(rig.dynamic.bias, "color.g");
+  // Weight sources: a curve, morph coefficients (by name and by index), a constant.
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 0.5f, {}, {}), 0.5f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 1.5f, {}, {}), 0.0f);
+  const std::vector<std::string> names = {"browUp_L", "browUp_R", "jawOpen"};
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[1].weight, 0, names, {0.9f, 0.6f, 0.4f}), 0.6f - 0.5f * 0.4f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[2].weight, 3, names, {}), 0.25f);
+}
+
+TEST(Rig, GeneralFormWithKMaps) {
+  RigFolder dir;
+  Rig rig;
+  ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"},
+      "maps": [{"name": "raise", "file": "a.png"}, {"name": "frown", "file": "b.png"}, {"name": "squint", "file": "c.png"}],
+      "masks": ["masks0.png"],
+      "regions": [{"name": "brow", "weights": {"raise": 0.8, "squint": {"keys": [[0, 0], [1, 1]]}}}]})"), rig), "");
+  EXPECT_FALSE(rig.signed_form);
+  ASSERT_EQ(rig.regions[0].map_weights.size(), 3u);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[0], 0, {}, {}), 0.8f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[1], 0, {}, {}), 0.0f);  // not given: 0
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[2], 0.25f, {}, {}), 0.25f);
+}
+
+std::string error_of(const RigFolder& dir, const std::string& json) {
+  Rig rig;
+  return load_rig(dir.write(json), rig);
+}
+
+TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
+  RigFolder dir;
+  const std::string head = R"("version": 1, "mesh": {"file": "char.glb"}, "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"}, "masks": ["masks0.png"])";
+  const std::string file = dir / "rig.json";
+  auto expect = [&](const std::string& body, const std::string& message) {
+    EXPECT_EQ(error_of(dir, "{" + head + ", " + body + "}"), file + ": " + message);
+  };
+  expect(R"("regions": [{"name": "a", "weight": 0}, {"name": "b", "weight": 0}, {"name": "c", "weight": 0}, {"name": "d", "channel": "x", "weight": 0}])",
+         R"(regions[3].channel: "x" is not one of r, g, b, a)");
+  expect(R"("regions": [{"name": "a", "weight": 1.5}])", "regions[0].weight: 1.5 is outside [-1, 1]");
+  expect(R"("regions": [{"name": "a", "weight": {"keys": [[0, 0], [0, 1]]}}])", "regions[0].weight.keys[1]: key times must increase");
+  expect(R"("regions": [{"name": "a", "weight": {"keys": [[0, 0]], "interpolation": "bezier"}}])",
+         R"(regions[0].weight.interpolation: "bezier" is not one of step, linear, cubic)");
+  expect(R"("regions": [{"name": "a", "mask": 3, "weight": 0}])", "regions[0].mask: 3 is out of range (1 masks)");
+  expect(R"("regions": [{"name": "a", "weight": 0}, {"name": "a", "weight": 0}])", R"(regions[1].name: "a" is empty or used twice)");
+  expect(R"("regions": [{"name": "a", "chanel": "r", "weight": 0}])", "regions[0].chanel: unknown field (allowed: name, mask, channel, weight, weights)");
+  expect(R"("regions": [{"name": "a", "weight": 0}], "blend": "overlay")", R"(blend: "overlay" is not one of whiteout, rnm, udn, partial-derivative, linear)");
+  expect(R"("regions": [{"name": "a", "weight": 0}], "dynamic": {"smoothing": "cubic"})",
+         R"(dynamic.smoothing: "cubic" is not one of angle, uniform, none, vertex-index)");
+  expect(R"("regions": [])", "regions: must be a non-empty array");
+  EXPECT_EQ(error_of(dir, R"({"version": 2})"), file + ": version: 2 is not a supported version (1)");
+  EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "nothere.glb"}})"), file + R"(: mesh.file: file "nothere.glb" not found)");
+  EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "char.glb"}, "regions": [{"name": "a", "weight": 0}]})"),
+            file + ": wrinkle_maps: is required (or maps, for K maps)");
+  EXPECT_EQ(error_of(dir, "{ nope"), file + ": not valid JSON (at byte 4)");  // nlohmann counts from 1: the "n"
+  Rig rig;
+  EXPECT_EQ(load_rig(dir / "missing.json", rig), dir / "missing.json" + ": cannot open (No such file or directory)");
+}
+
+}  // namespace
+}  // namespace wr::io
