@@ -105,7 +105,7 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
   EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "nothere.glb"}})"), file + R"(: mesh.file: file "nothere.glb" not found)");
   EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "char.glb"}, "regions": [{"name": "a", "weight": 0}]})"),
             file + ": wrinkle_maps: is required (or maps, for K maps)");
-  EXPECT_EQ(error_of(dir, "{ nope"), file + ": not valid JSON (at byte 4)");  // nlohmann counts from 1: the "n"
+  EXPECT_EQ(error_of(dir, "{ nope"), file + ": not valid JSON (at byte 4)");  // the position nlohmann reports
   Rig rig;
   EXPECT_EQ(load_rig(dir / "missing.json", rig), dir / "missing.json" + ": cannot open (No such file or directory)");
 }
