@@ -545,10 +545,12 @@ void convert(const tinygltf::Model& m, Scene& scene) {
     for (const tinygltf::Image& src : m.images) {
       ImageRef img;
       img.name = src.name;
-      img.uri = src.uri.rfind("data:", 0) == 0 ? "(data URI)" : src.uri;
+      // tinygltf drops a data URI once decoded: no uri and no buffer view means it was one.
+      const bool data_uri = src.uri.rfind("data:", 0) == 0 || (src.uri.empty() && src.bufferView < 0);
+      img.uri = data_uri ? "(data URI)" : src.uri;
       img.mime_type = src.mimeType;
       img.buffer_view = src.bufferView;
-      img.embedded = src.bufferView >= 0 || src.uri.rfind("data:", 0) == 0;
+      img.embedded = src.bufferView >= 0 || data_uri;
       img.bytes = src.image;
       if (src.bufferView >= 0) {
         const size_t length = size_t(src.bufferView) < m.bufferViews.size() ? m.bufferViews[size_t(src.bufferView)].byteLength : 0;

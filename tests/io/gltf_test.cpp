@@ -188,6 +188,59 @@ TEST(Gltf, RotationsInterpolateOnTheShortArcAndCubicSplinesUseTangents) {
   EXPECT_NEAR(pose.world[1][12], 0.75f, 1e-6);
 }
 
+// JOINTS_1 / WEIGHTS_1: row 2 of the strip split half and half between joint 0 (set 0) and joint 1
+// (set 1), so it rises by t / 2: the top quad is 1 + t / 2 tall, its faces give -t / 2.
+TEST(Gltf, SecondInfluenceSetCounts) {
+  TempFolder dir;
+  GltfBuilder b = test::skinned_strip();
+  std::vector<uint8_t> j0(24, 0), j1(24, 0);
+  std::vector<float> w0(24, 0), w1(24, 0);
+  for (size_t v = 0; v < 6; ++v) {
+    w0[4 * v] = v < 4 ? 1.0f : 0.5f;
+    j1[4 * v] = 1, w1[4 * v] = v < 4 ? 0.0f : 0.5f;
+  }
+  auto& attributes = b.j["meshes"][0]["primitives"][0]["attributes"];
+  attributes["JOINTS_0"] = b.accessor(b.view(j0.data(), 24), 5121, 6, "VEC4");
+  attributes["WEIGHTS_0"] = b.floats(w0, "VEC4", 4);
+  attributes["JOINTS_1"] = b.accessor(b.view(j1.data(), 24), 5121, 6, "VEC4");
+  attributes["WEIGHTS_1"] = b.floats(w1, "VEC4", 4);
+  Scene scene;
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "eight"), scene), "");
+  EXPECT_EQ(scene.meshes[0].primitives[0].influences, 8u);
+  const std::vector<float> w = weights_at(scene, 0, 1.0f);
+  EXPECT_NEAR(w[4], -0.5f, 1e-6);
+  EXPECT_NEAR(w[5], -0.5f, 1e-6);
+}
+
+// A material's normal texture through texture -> image, with the image as an external file, a data
+// URI or a buffer view: each keeps its encoded bytes.
+TEST(Gltf, NormalTextureImagesAreKeptAsBytes) {
+  TempFolder dir;
+  const std::string png = "\x89PNG\r\n\x1a\n-not-really-decoded-here";
+  std::ofstream(dir / "n.png", std::ios::binary) << png;
+  for (int form = 0; form < 3; ++form) {
+    GltfBuilder b = test::morph_quad();
+    nlohmann::json image;
+    if (form == 0) image["uri"] = "n.png";
+    if (form == 1) image["uri"] = "data:image/png;base64,iVBORw0KGgo=";  // the 8-byte PNG signature
+    if (form == 2) image["bufferView"] = b.view(png.data(), png.size()), image["mimeType"] = "image/png";
+    b.j["images"] = nlohmann::json::array({image});
+    b.j["textures"] = nlohmann::json::array({nlohmann::json{{"source", 0}}});
+    b.j["materials"] = nlohmann::json::array({nlohmann::json{{"normalTexture", {{"index", 0}}}}});
+    b.j["meshes"][0]["primitives"][0]["material"] = 0;
+    Scene scene;
+    ASSERT_EQ(load_gltf(form == 2 ? b.write_glb(dir.path.string(), "tex") : b.write_gltf(dir.path.string(), "tex"), scene), "") << form;
+    ASSERT_EQ(scene.materials.size(), 1u);
+    EXPECT_EQ(scene.materials[0].normal_image, 0);
+    ASSERT_EQ(scene.images.size(), 1u);
+    const std::vector<uint8_t>& bytes = scene.images[0].bytes;
+    ASSERT_GE(bytes.size(), 8u) << form;
+    EXPECT_EQ(bytes[0], 0x89) << form;
+    EXPECT_EQ(bytes[1], 'P') << form;
+    EXPECT_EQ(scene.images[0].embedded, form != 0);
+  }
+}
+
 std::string load_error(const std::string& path) {
   Scene scene;
   return load_gltf(path, scene);
