@@ -30,8 +30,8 @@ class Reader {
   // Checks that `obj` at `path` is an object holding only `allowed` keys.
   void object(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) const {
     if (!obj.is_object()) fail(path, std::string("must be an object, not ") + obj.type_name());
-    for (const auto& [key, value] : obj.items()) {
-      (void)value;
+    for (const auto& item : obj.items()) {
+      const std::string key = item.key();  // a plain variable: clang 14 cannot capture bindings
       if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
         fail(join(path, key), "unknown field (allowed: " + list(allowed) + ")");
     }
@@ -220,7 +220,9 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
       if (reg.contains("weight")) r.fail(p + ".weight", "is for wrinkle_maps rigs; a maps rig takes weights per map");
       if (!reg.contains("weights") || !reg["weights"].is_object()) r.fail(p + ".weights", "must be an object of map names and weights");
       region.map_weights.resize(rig.maps.size());
-      for (const auto& [map, value] : reg["weights"].items()) {
+      for (const auto& item : reg["weights"].items()) {
+        const std::string map = item.key();
+        const json& value = item.value();
         const auto it = std::find_if(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return m.name == map; });
         if (it == rig.maps.end()) r.fail(p + ".weights." + map, "names no map");
         region.map_weights[size_t(it - rig.maps.begin())] = r.source(value, p + ".weights." + map, false);
