@@ -7,3 +7,7 @@ target_link_options(png_fuzz PRIVATE -fsanitize=fuzzer)
 add_executable(gltf_fuzz gltf_fuzz.cpp)
 target_link_libraries(gltf_fuzz PRIVATE wrinkles::io)
 target_link_options(gltf_fuzz PRIVATE -fsanitize=fuzzer)
+
+add_executable(rig_fuzz rig_fuzz.cpp)
+target_link_libraries(rig_fuzz PRIVATE wrinkles::io)
+target_link_options(rig_fuzz PRIVATE -fsanitize=fuzzer)

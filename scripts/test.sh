@@ -26,10 +26,11 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
   -DWRINKLES_BUILD_TESTS=OFF -DWRINKLES_BUILD_BENCH=OFF
-cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz
+cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/png" "$corpus/gltf"
+mkdir -p "$corpus/png" "$corpus/gltf" "$corpus/rig"
+cp fuzz/corpus/rig/*.json fuzz/regressions/rig/* "$corpus/rig/"
 cp fuzz/corpus/png/* "$corpus/png/"
 cp fuzz/corpus/gltf/* fuzz/regressions/gltf/* "$corpus/gltf/"
 # Real files as seeds too: the self-contained .glb files of Debian's assimp-testmodels.
@@ -40,3 +41,5 @@ build/ci-fuzz/fuzz/png_fuzz -seed=1 -runs=2000000 -max_len=8192 -timeout=10 -rss
 echo "fuzz: png_fuzz ran 2000000 inputs without a crash"
 build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=400000 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/gltf" 2>&1 | tail -n 2
 echo "fuzz: gltf_fuzz ran 400000 inputs without a crash"
+build/ci-fuzz/fuzz/rig_fuzz -seed=1 -runs=300000 -max_len=4096 -timeout=10 -rss_limit_mb=2048 "$corpus/rig" 2>&1 | tail -n 2
+echo "fuzz: rig_fuzz ran 300000 inputs without a crash"

@@ -261,20 +261,30 @@ std::string load_rig(const std::string& path, Rig& rig) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return path + ": cannot open (" + std::string(std::strerror(errno)) + ")";
   const std::string text((std::istreambuf_iterator<char>(in)), {});
-  if (text.empty()) return path + ": empty file";
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  return load_rig_text(text, path, folder.empty() ? "." : folder.string(), rig);
+}
+
+std::string load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig) {
+  rig = Rig{};
+  if (text.empty()) return name + ": empty file";
   json j;
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    return path + ": not valid JSON (at byte " + std::to_string(e.byte) + ")";
+    return name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")";
+  } catch (const json::exception& e) {  // e.g. a number too large for a double
+    return name + ": not valid JSON (" + std::string(e.what()).substr(0, 120) + ")";
   }
-  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   try {
-    rig.file = path;
-    read_rig(j, Reader(folder.empty() ? "." : folder.string()), rig);
+    rig.file = name;
+    read_rig(j, Reader(base_dir), rig);
   } catch (const Problem& p) {
     rig = Rig{};
-    return path + ": " + p.message;
+    return name + ": " + p.message;
+  } catch (const json::exception& e) {
+    rig = Rig{};
+    return name + ": " + std::string(e.what()).substr(0, 160);
   }
   return "";
 }

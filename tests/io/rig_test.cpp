@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "../temp_folder.h"
@@ -108,6 +109,19 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
   EXPECT_EQ(error_of(dir, "{ nope"), file + ": not valid JSON (at byte 4)");  // the position nlohmann reports
   Rig rig;
   EXPECT_EQ(load_rig(dir / "missing.json", rig), dir / "missing.json" + ": cannot open (No such file or directory)");
+}
+
+// Inputs the fuzzer once crashed on (fuzz/regressions/rig): one line, no exception.
+TEST(Rig, FuzzRegressionsFailCleanly) {
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/rig")) {
+    ++files;
+    Rig rig;
+    const std::string error = load_rig(entry.path().string(), rig);
+    EXPECT_NE(error, "");
+    EXPECT_EQ(error.find('\n'), std::string::npos);
+  }
+  EXPECT_GT(files, 0u);
 }
 
 }  // namespace

@@ -58,6 +58,9 @@ struct Rig {
 // must exist (they are not decoded here).
 std::string load_rig(const std::string& path, Rig& rig);
 
+// The same from the file's text; `name` is what messages call it, files resolve against base_dir.
+std::string load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig);
+
 // Evaluates a weight source at `time`, given the mesh instance's morph target names and weights.
 // Curves and constants are clamped to [-1, 1]; morph-driven sums too.
 float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
