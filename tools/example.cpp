@@ -18,12 +18,6 @@
 namespace wr::tools {
 namespace {
 
-bool parse_smoothing(const char* s, Smoothing& out) {
-  for (Smoothing m : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
-    if (!std::strcmp(s, to_string(m))) return out = m, true;
-  return false;
-}
-
 bool parse_number(const char* s, double lo, double hi, double& out) {
   char* end = nullptr;
   out = std::strtod(s, &end);

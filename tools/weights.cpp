@@ -31,12 +31,6 @@ int fail(const std::string& message, int code = 1) {
   return code;
 }
 
-bool parse_smoothing(const char* s, Smoothing& out) {
-  for (Smoothing m : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
-    if (!std::strcmp(s, to_string(m))) return out = m, true;
-  return false;
-}
-
 }  // namespace
 
 int weights(int argc, char** argv) {

@@ -24,6 +24,7 @@ enum class Smoothing : uint8_t {
                  // index instead of point, so UV seams split (a diagnostic)
 };
 const char* to_string(Smoothing mode);
+bool parse_smoothing(const char* name, Smoothing& out);  // "angle", "uniform", "none", "vertex-index"
 
 // Zero/default-constructed means the documented default (STYLE.md 7).
 struct TopologyOptions {

@@ -4,6 +4,7 @@
 #include "wrinkles/blend.h"
 #include "wrinkles/curves.h"
 #include "wrinkles/normal_map.h"
+#include "wrinkles/topology.h"
 
 namespace wr {
 namespace {
@@ -29,6 +30,20 @@ const char* to_string(Blend blend) {
 }
 bool parse_blend(const char* name, Blend& out) {
   return parse_name(name, out, {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear});
+}
+
+const char* to_string(Smoothing mode) {
+  switch (mode) {
+    case Smoothing::angle: return "angle";
+    case Smoothing::uniform: return "uniform";
+    case Smoothing::none: return "none";
+    case Smoothing::vertex_index: return "vertex-index";
+  }
+  return "?";
+}
+
+bool parse_smoothing(const char* name, Smoothing& out) {
+  return parse_name(name, out, {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index});
 }
 
 const char* to_string(Green green) { return green == Green::directx ? "directx" : "opengl"; }

@@ -11,16 +11,6 @@
 
 namespace wr {
 
-const char* to_string(Smoothing mode) {
-  switch (mode) {
-    case Smoothing::angle: return "angle";
-    case Smoothing::uniform: return "uniform";
-    case Smoothing::none: return "none";
-    case Smoothing::vertex_index: return "vertex-index";
-  }
-  return "?";
-}
-
 const char* to_string(TopologyError error) {
   switch (error) {
     case TopologyError::none: return "ok";
