@@ -20,9 +20,6 @@
 #endif
 
 namespace wr {
-namespace detail {
-bool simd_kernels_active();
-}
 namespace {
 
 size_t row_bytes_of(const ImageView& v) { return v.row_bytes ? v.row_bytes : size_t(v.width) * v.channels * v.bits / 8; }

@@ -225,8 +225,6 @@ bool cpu_has_avx2() {
 
 bool use_simd_kernels(bool enable) { return simd_enabled.exchange(enable); }
 
-}  // namespace wr::detail
-
-namespace wr::detail {
 bool simd_kernels_active() { return simd_enabled.load(std::memory_order_relaxed) && cpu_has_avx2(); }
+
 }  // namespace wr::detail

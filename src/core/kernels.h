@@ -63,5 +63,7 @@ void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uin
 bool cpu_has_avx2();
 // For tests: false forces the portable kernels (returns the previous setting).
 bool use_simd_kernels(bool enable);
+// Whether the AVX2 kernels run: the CPU has AVX2 and use_simd_kernels() did not turn them off.
+bool simd_kernels_active();
 
 }  // namespace wr::detail

@@ -13,9 +13,6 @@
 
 namespace wr {
 
-namespace detail {
-bool simd_kernels_active();
-}
 
 namespace {
 
