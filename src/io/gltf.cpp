@@ -3,6 +3,8 @@
 // file and the glTF path of the problem.
 #include "wrinkles/io/gltf.h"
 
+#include "text.h"
+
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -331,12 +333,13 @@ std::string load_gltf_with(const std::string& name, Scene& scene, Parse&& parse)
     tinygltf::Model m;
     parse(m);
     convert(m, scene);
+    for (std::string& w : scene.warnings) w = detail::printable(w);
   } catch (const Failure& f) {
     scene = Scene{};
-    return name + ": " + f.message;
+    return name + ": " + detail::printable(f.message);
   } catch (const std::exception& e) {
     scene = Scene{};
-    return name + ": " + one_line(e.what());
+    return name + ": " + detail::printable(one_line(e.what()));
   }
   return "";
 }

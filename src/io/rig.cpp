@@ -2,6 +2,8 @@
 // docs/rig-format.md documents each field; keep the two in step.
 #include "wrinkles/io/rig.h"
 
+#include "text.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -274,17 +276,17 @@ std::string load_rig_text(const std::string& text, const std::string& name, cons
   } catch (const json::parse_error& e) {
     return name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")";
   } catch (const json::exception& e) {  // e.g. a number too large for a double
-    return name + ": not valid JSON (" + std::string(e.what()).substr(0, 120) + ")";
+    return name + ": not valid JSON (" + detail::printable(std::string(e.what()).substr(0, 120)) + ")";
   }
   try {
     rig.file = name;
     read_rig(j, Reader(base_dir), rig);
   } catch (const Problem& p) {
     rig = Rig{};
-    return name + ": " + p.message;
+    return name + ": " + detail::printable(p.message);
   } catch (const json::exception& e) {
     rig = Rig{};
-    return name + ": " + std::string(e.what()).substr(0, 160);
+    return name + ": " + detail::printable(std::string(e.what()).substr(0, 160));
   }
   return "";
 }
