@@ -10,6 +10,13 @@
 namespace wr::tools {
 
 // Parses a finite number; false if `s` is not one.
+// Prints "wrinkles COMMAND: MESSAGE" as one line on stderr and returns `code` (2: a bad command line,
+// 1: a bad input file or a failed write).
+inline int report(const char* command, const std::string& message, int code) {
+  std::fprintf(stderr, "wrinkles %s: %s\n", command, message.c_str());
+  return code;
+}
+
 inline bool parse_float(const char* s, float& out) {
   char* end = nullptr;
   const double v = std::strtod(s, &end);

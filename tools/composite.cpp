@@ -26,10 +26,7 @@ constexpr const char* kUsage =
     "opengl); --bits defaults to the base's depth. The output is written atomically.\n";
 
 // A bad command line exits 2, a bad input file 1; both print one line.
-int fail(const std::string& message, int code = 1) {
-  std::fprintf(stderr, "wrinkles composite: %s\n", message.c_str());
-  return code;
-}
+int fail(const std::string& message, int code = 1) { return report("composite", message, code); }
 int bad_args(const std::string& message) { return fail(message, 2); }
 
 }  // namespace

@@ -26,10 +26,7 @@ constexpr const char* kUsage =
     "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present. Without\n"
     "--out the CSV goes to standard output; with it, the file is written atomically.\n";
 
-int fail(const std::string& message, int code = 1) {
-  std::fprintf(stderr, "wrinkles weights: %s\n", message.c_str());
-  return code;
-}
+int fail(const std::string& message, int code = 1) { return report("weights", message, code); }
 
 }  // namespace
 

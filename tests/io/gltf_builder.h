@@ -120,17 +120,17 @@ inline GltfBuilder skinned_strip(bool armature = false) {
                                   1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1};  // joint 1 at y = 1
   const int ibm_a = b.floats(ibm, "MAT4", 16);
   const int mesh_node = b.node({{"name", "strip"}, {"mesh", 0}, {"skin", 0}});
-  const int j0 = b.node({{"name", "root"}, {"children", {2}}});
+  const int j0_child = mesh_node + 2;  // "tip", added right after "root"
+  const int j0 = b.node({{"name", "root"}, {"children", {j0_child}}});
   const int j1 = b.node({{"name", "tip"}, {"translation", {0, 1, 0}}});
-  (void)j1;
   nlohmann::json skin;
-  skin["joints"] = {j0, 2};
+  skin["joints"] = {j0, j1};
   skin["inverseBindMatrices"] = ibm_a;
   skin["skeleton"] = j0;
   b.j["skins"] = nlohmann::json::array({skin});
   const std::vector<float> times = {0, 1}, lift = {0, 1, 0, 0, 2, 0};
   const int ti = b.floats(times, "SCALAR", 1), lo = b.floats(lift, "VEC3", 3);
-  b.j["animations"].push_back(animation("lift", ti, lo, 2, "translation"));
+  b.j["animations"].push_back(animation("lift", ti, lo, j1, "translation"));
   if (armature) {
     const int arm = b.node({{"name", "armature"}, {"children", {j0}}});
     // "lift" also moves the armature: translation, a rotation about (1, 1, 0) and scale 3 by t = 1.

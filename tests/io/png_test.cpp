@@ -1,5 +1,7 @@
 #include "wrinkles/io/png.h"
 
+#include <png.h>
+
 #include "../temp_folder.h"
 
 #include <gtest/gtest.h>
@@ -46,19 +48,37 @@ TEST(Png, RoundTripsEveryLayoutAndDepth) {
     }
 }
 
+// Our writer stores native uint16 samples big-endian, as PNG requires: read the file back with
+// libpng itself, without any swap, and look at the bytes; then our reader gives the integers back.
 TEST(Png, SixteenBitSamplesAreNativeIntegers) {
   TempDir dir;
   Image img{2, 1, 1, 16, {}};
   img.pixels.resize(4);
   reinterpret_cast<uint16_t*>(img.pixels.data())[0] = 0x1234;
-  reinterpret_cast<uint16_t*>(img.pixels.data())[1] = 65535;
+  reinterpret_cast<uint16_t*>(img.pixels.data())[1] = 0xfedc;
   ASSERT_EQ(write_png(dir / "a.png", img.view()), "");
-  // PNG stores big-endian: the first sample's bytes in the file are 0x12 0x34 (after the zlib
-  // stream is inflated, which we do not do here); reading back gives the same integers.
+  png_image raw{};
+  raw.version = PNG_IMAGE_VERSION;
+  ASSERT_TRUE(png_image_begin_read_from_file(&raw, (dir / "a.png").c_str()));
+  EXPECT_EQ(raw.format & PNG_FORMAT_FLAG_LINEAR, PNG_FORMAT_FLAG_LINEAR);  // a 16-bit file
+  png_image_free(&raw);
+  FILE* f = std::fopen((dir / "a.png").c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_read_info(png, info);
+  uint8_t row[4];
+  png_read_row(png, row, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(f);
+  EXPECT_EQ(row[0], 0x12);
+  EXPECT_EQ(row[1], 0x34);
+  EXPECT_EQ(row[2], 0xfe);
   Image back;
   ASSERT_EQ(read_png(dir / "a.png", back), "");
   EXPECT_EQ(reinterpret_cast<const uint16_t*>(back.pixels.data())[0], 0x1234);
-  EXPECT_EQ(reinterpret_cast<const uint16_t*>(back.pixels.data())[1], 65535);
+  EXPECT_EQ(reinterpret_cast<const uint16_t*>(back.pixels.data())[1], 0xfedc);
 }
 
 TEST(Png, ErrorsNameTheFileAndTheCause) {
@@ -131,7 +151,6 @@ TEST(Png, FailedWritesLeaveNothingBehind) {
 
 // Files in the layouts our writer never makes, written by libpng itself: palette (with and without
 // transparency), low-bit gray, Adam7 interlacing. The reader expands them as documented.
-#include <png.h>
 
 namespace wr::io {
 namespace {
