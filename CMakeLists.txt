@@ -70,6 +70,49 @@ add_library(wrinkles_io
 add_library(wrinkles::io ALIAS wrinkles_io)
 target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json wrinkles_warnings)
 
+# --- gl: the OpenGL 4.5 backend (EGL headless, or a window's context); shaders embedded ------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+set(WRINKLES_SHADER_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_shared.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_gpu.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/common.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/frame.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/vertex_weight.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/face_weights.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/gather_weights.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/weights_readback.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.geom
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/uv_raster.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/uv_raster.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/fullscreen.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/blur.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/shade.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/shade.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/blend_check.comp
+)
+set(WRINKLES_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders_embedded.cpp)
+add_custom_command(OUTPUT ${WRINKLES_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_EMBEDDED_SHADERS}" "-DFILES=${WRINKLES_SHADER_FILES}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${WRINKLES_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders" VERBATIM)
+add_library(wrinkles_gl
+  src/gl/context.cpp
+  src/gl/program.cpp
+  src/gl/mesh.cpp
+  src/gl/renderer.cpp
+  ${WRINKLES_EMBEDDED_SHADERS}
+)
+add_library(wrinkles::gl ALIAS wrinkles_gl)
+target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
+target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PkgConfig::EPOXY PRIVATE wrinkles_warnings)
+
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
   tools/main.cpp
@@ -78,7 +121,7 @@ add_executable(wrinkles
   tools/inspect.cpp
   tools/weights.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io nlohmann_json::nlohmann_json wrinkles_warnings)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl nlohmann_json::nlohmann_json wrinkles_warnings)
 
 if(WRINKLES_BUILD_TESTS)
   enable_testing()

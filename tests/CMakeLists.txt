@@ -17,10 +17,11 @@ add_executable(wrinkles_tests
   io/rig_test.cpp
   tools/composite_cli_test.cpp
   tools/gltf_cli_test.cpp
+  gl/weights_gpu_test.cpp
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl PNG::PNG nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(wrinkles_tests wrinkles)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.

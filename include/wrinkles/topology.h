@@ -113,6 +113,13 @@ class Topology {
   // point -> corners (CSR): the corners of point p are point_corners()[offsets[p] .. offsets[p+1])
   std::span<const uint32_t> point_corner_offsets() const { return point_corner_offsets_; }
   std::span<const uint32_t> point_corners() const { return point_corners_; }
+  // the group of each vertex (vertex_count entries): its point id for `angle` and `uniform`, the vertex
+  // itself for `none` and `vertex-index` (what the per-frame average runs over; GPU paths use it)
+  std::span<const uint32_t> vertex_groups() const { return vertex_group_; }
+  // the corner weight of corner 3f + c, normalised over its group: theta / (sum of theta over the
+  // group) for `angle` and `vertex-index`, 1 / (corner count) for `uniform`, 1 for the corner that
+  // carries a vertex alone in `none` (else 0); 0 for corners of degenerate faces
+  std::span<const float> corner_weights() const { return corner_weight_; }
   // number of degenerate faces (see rest_areas)
   size_t degenerate_face_count() const { return degenerate_faces_; }
   // vertices that share their point with at least one other vertex (UV seams, splits)
@@ -137,6 +144,8 @@ class Topology {
   std::vector<float> corner_angle_;
   std::vector<uint32_t> point_corner_offsets_;
   std::vector<uint32_t> point_corners_;
+  std::vector<uint32_t> vertex_group_;
+  std::vector<float> corner_weight_;
 };
 
 // Builds `out` from a triangle list and rest positions (vertex_count float3, `stride` bytes apart,

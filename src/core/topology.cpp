@@ -139,6 +139,9 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     const double t = total[group_of(indices[k])];
     corner_weight[k] = t > 0.0 ? float(raw[k] / t) : 0.0f;
   }
+  out.vertex_group_.resize(vertex_count);
+  for (size_t v = 0; v < vertex_count; ++v) out.vertex_group_[v] = group_of(uint32_t(v));
+  out.corner_weight_ = corner_weight;
 
   // ---- blocks: cut the faces, then find which groups straddle blocks ------------------------
   const uint32_t block_faces = std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal);

@@ -139,36 +139,44 @@ std::vector<int> deformed_instances(const Scene& scene) {
   return out;
 }
 
+SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose) {
+  const Node& node = scene.nodes[size_t(node_index)];
+  SkinningPose out;
+  const Skin* skin = node.skin >= 0 ? &scene.skins[size_t(node.skin)] : nullptr;
+  if (!skin) return out;
+  out.skinned = true;
+  // Joint matrices and the skeleton root's scale relative to its bind pose.
+  double scale = 1.0;
+  out.joint_matrices.resize(skin->joints.size());
+  for (size_t j = 0; j < skin->joints.size(); ++j) out.joint_matrices[j] = multiply(pose.world[size_t(skin->joints[j])], skin->inverse_bind[j]);
+  // The root: the skin's skeleton when it is one of the joints, else the first joint with no
+  // joint above it. Its bind transform is the inverse of its inverse bind matrix, so its scale
+  // now relative to the bind pose is scale(world) * scale(IBM).
+  size_t root = skin->joints.size();
+  if (skin->skeleton >= 0) {
+    const auto it = std::find(skin->joints.begin(), skin->joints.end(), skin->skeleton);
+    if (it != skin->joints.end()) root = size_t(it - skin->joints.begin());
+  }
+  for (size_t j = 0; j < skin->joints.size() && root == skin->joints.size(); ++j) {
+    bool below_a_joint = false;
+    for (int p = scene.nodes[size_t(skin->joints[j])].parent; p >= 0 && !below_a_joint; p = scene.nodes[size_t(p)].parent)
+      below_a_joint = std::find(skin->joints.begin(), skin->joints.end(), p) != skin->joints.end();
+    if (!below_a_joint) root = j;
+  }
+  if (root < skin->joints.size())
+    scale = uniform_scale(pose.world[size_t(skin->joints[root])]) * uniform_scale(skin->inverse_bind[root]);
+  if (!(scale > 0) || !std::isfinite(scale)) scale = 1.0;
+  out.inv_scale = float(1.0 / scale);
+  return out;
+}
+
 void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::vector<std::vector<float>>& positions) {
   const Node& node = scene.nodes[size_t(node_index)];
   const Mesh& mesh = scene.meshes[size_t(node.mesh)];
   positions.assign(mesh.primitives.size(), {});
   const std::vector<float>& morph = pose.morph[size_t(node_index)];
-  // Joint matrices and the skeleton root's scale relative to its bind pose.
-  std::vector<Mat4> joint_matrix;
-  double scale = 1.0;
-  const Skin* skin = node.skin >= 0 ? &scene.skins[size_t(node.skin)] : nullptr;
-  if (skin) {
-    joint_matrix.resize(skin->joints.size());
-    for (size_t j = 0; j < skin->joints.size(); ++j) joint_matrix[j] = multiply(pose.world[size_t(skin->joints[j])], skin->inverse_bind[j]);
-    // The root: the skin's skeleton when it is one of the joints, else the first joint with no
-    // joint above it. Its bind transform is the inverse of its inverse bind matrix, so its scale
-    // now relative to the bind pose is scale(world) * scale(IBM).
-    size_t root = skin->joints.size();
-    if (skin->skeleton >= 0) {
-      const auto it = std::find(skin->joints.begin(), skin->joints.end(), skin->skeleton);
-      if (it != skin->joints.end()) root = size_t(it - skin->joints.begin());
-    }
-    for (size_t j = 0; j < skin->joints.size() && root == skin->joints.size(); ++j) {
-      bool below_a_joint = false;
-      for (int p = scene.nodes[size_t(skin->joints[j])].parent; p >= 0 && !below_a_joint; p = scene.nodes[size_t(p)].parent)
-        below_a_joint = std::find(skin->joints.begin(), skin->joints.end(), p) != skin->joints.end();
-      if (!below_a_joint) root = j;
-    }
-    if (root < skin->joints.size())
-      scale = uniform_scale(pose.world[size_t(skin->joints[root])]) * uniform_scale(skin->inverse_bind[root]);
-    if (!(scale > 0) || !std::isfinite(scale)) scale = 1.0;
-  }
+  const SkinningPose skinning = skinning_pose(scene, node_index, pose);
+  const std::vector<Mat4>& joint_matrix = skinning.joint_matrices;
   for (size_t p = 0; p < mesh.primitives.size(); ++p) {
     const Primitive& prim = mesh.primitives[p];
     std::vector<float>& out = positions[p];
@@ -178,8 +186,8 @@ void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::
       if (w == 0) continue;
       for (size_t k = 0; k < out.size(); ++k) out[k] += w * prim.morph_positions[t][k];
     }
-    if (!skin || !prim.influences) continue;
-    const float inv_scale = float(1.0 / scale);
+    if (!skinning.skinned || !prim.influences) continue;
+    const float inv_scale = skinning.inv_scale;
     for (size_t v = 0; v < prim.vertex_count; ++v) {
       const float x = out[3 * v], y = out[3 * v + 1], z = out[3 * v + 2];
       float r[3] = {0, 0, 0};

@@ -138,6 +138,18 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose);
 // scaling the whole character changes no area ratio. A mesh without a skin stays in mesh space.
 void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector<std::vector<float>>& positions);
 
+// The skinning transforms of mesh instance `node` at a pose: joint matrix j = world(joint j) *
+// inverseBind(j), and 1 / (the skeleton root's uniform scale relative to its bind pose), by which
+// deformed positions are multiplied. deform_instance() computes each skinned vertex as
+//   p' = inv_scale * sum_k w_k * (M_jk * p)  (k in order, zero weights skipped, morphs added first),
+// and the GPU path (src/gl) repeats those operations in the same order.
+struct SkinningPose {
+  bool skinned = false;            // the node has a skin
+  std::vector<Mat4> joint_matrices;
+  float inv_scale = 1.0f;
+};
+SkinningPose skinning_pose(const Scene& scene, int node, const Pose& pose);
+
 // The nodes that instance a deformed mesh (skinned or with morph targets), in node order.
 std::vector<int> deformed_instances(const Scene& scene);
 

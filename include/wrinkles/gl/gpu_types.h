@@ -1,0 +1,60 @@
+// The C++ side of the GPU blocks of shaders/gl/common.glsl and frame.glsl (std430 / std140). Sizes are
+// pinned here; tests/gl/layout_test.cpp asks the GL for every member's offset and checks them
+// against offsetof, so the two sides cannot drift apart silently.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "wrinkles_gpu.h"  // shaders/: binding points
+
+namespace wr::gl {
+
+struct alignas(16) VertexIn {  // std430, WR_SSBO_VERTICES
+  float rest[4];      // xyz, w = bias
+  float normal[4];    // xyz, w = 1 on a seam (shares its point)
+  float tangent[4];   // xyz, w = handedness
+  float uv[2];
+  uint32_t group, point;
+  uint32_t joints0[4], joints1[4];
+  float weights0[4], weights1[4];
+  uint32_t influences;  // 0 = not skinned (its primitive has no skin weights)
+  uint32_t pad[3];
+};
+static_assert(sizeof(VertexIn) == 144);
+
+struct DeformedVertex {  // std430, WR_SSBO_DEFORMED
+  float position[4], normal[4], tangent[4];
+};
+static_assert(sizeof(DeformedVertex) == 48);
+
+struct MeshParams {  // std140, WR_UBO_MESH
+  uint32_t vertex_count, face_count, morph_count, influences;
+  uint32_t joint_count, skinned, smoothing, accumulation_width;
+  float inv_scale, gain_stretch, gain_compress;
+  uint32_t weight_path;
+};
+static_assert(sizeof(MeshParams) == 48);
+
+struct FrameParams {  // std140, WR_UBO_FRAME
+  float view_projection[16];
+  float model[16];
+  float camera_position[4];
+  float light_direction[4];
+  float light_color[4];
+  float sky_color[4];
+  float ground_color[4];
+  float albedo[4];
+  float stretch_weights[WR_MAX_MASKS][4];
+  float compress_weights[WR_MAX_MASKS][4];
+  uint32_t view, mask_count, blend_mode, flags;
+  float exposure, normal_scale, pad0, pad1;
+};
+static_assert(sizeof(FrameParams) == 384);
+static_assert(offsetof(FrameParams, view) == 352);
+
+// FrameParams::flags
+constexpr uint32_t kFlagAnimated = 1, kFlagDynamic = 2, kFlagDirectX = 4, kFlagBaseXY = 8, kFlagStretchXY = 16,
+                   kFlagCompressXY = 32;
+
+}  // namespace wr::gl

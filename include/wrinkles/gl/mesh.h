@@ -1,0 +1,76 @@
+// A deformable glTF mesh instance on the GPU: the data uploaded once (rest pose, attributes, skin,
+// morph targets, the dynamic-wrinkle topology) and the per-frame pose.
+#pragma once
+
+#include <epoxy/gl.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "wrinkles/gl/gpu_types.h"
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/io/instance.h"
+#include "wrinkles/topology.h"
+
+namespace wr::gl {
+
+// Every attribute of a mesh instance, primitives concatenated in io::InstanceMesh's order (so vertex
+// numbers match the CPU core's). Missing attributes are filled: normals from the rest pose
+// (area-weighted over each welded point, so seams stay smooth), tangents from the UVs (zero without
+// UVs; the shader then picks any perpendicular), UVs 0, bias 0.
+struct MeshData {
+  std::vector<float> rest;           // 3 per vertex
+  std::vector<float> normals;        // 3 per vertex
+  std::vector<float> tangents;       // 4 per vertex
+  std::vector<float> uv;             // 2 per vertex
+  std::vector<float> bias;           // 1 per vertex
+  std::vector<uint32_t> joints;      // 8 per vertex (unused slots 0)
+  std::vector<float> joint_weights;  // 8 per vertex (unused slots 0)
+  std::vector<uint32_t> influences;  // per vertex: 0 (its primitive has no skin weights), 4 or 8
+  uint32_t morph_count = 0;
+  std::vector<float> morph_deltas;   // morph_count x vertex_count x 3, target-major
+  std::vector<uint32_t> indices;     // 3 per face
+  bool has_uv = false;
+  size_t vertex_count() const { return rest.size() / 3; }
+};
+
+MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance, const Topology& topology);
+
+class Renderer;
+
+class GpuMesh {
+ public:
+  GpuMesh() = default;
+  ~GpuMesh();
+  GpuMesh(const GpuMesh&) = delete;
+  GpuMesh& operator=(const GpuMesh&) = delete;
+
+  // Uploads the mesh and its topology (built from data.rest and data.indices with the smoothing mode
+  // wanted; changing the mode means a new topology and a new upload). Returns "" or the reason
+  // (e.g. a buffer over the GL's limit).
+  std::string upload(const MeshData& data, const Topology& topology);
+  // The pose of this frame: joint matrices and root scale (io::skinning_pose) and morph weights.
+  void set_pose(const io::SkinningPose& skinning, std::span<const float> morph_weights);
+
+  size_t vertex_count() const { return params_.vertex_count; }
+  size_t face_count() const { return params_.face_count; }
+  Smoothing smoothing() const { return Smoothing(params_.smoothing); }
+
+ private:
+  friend class Renderer;
+  enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
+                group_offsets, group_corners, corner_weights, vertex_weights, mesh_params, buffer_count };
+  GLuint buffers_[buffer_count] = {};
+  GLuint vao_ = 0;
+  MeshParams params_{};
+  size_t joint_capacity_ = 0, morph_capacity_ = 0;
+  // the geometry path's accumulation target and the texture path's raster and blur targets
+  GLuint accumulation_texture_ = 0, accumulation_fbo_ = 0;
+  GLuint raster_texture_ = 0, raster_fbo_ = 0, smoothed_texture_ = 0, smoothed_fbo_ = 0;
+  uint32_t smoothed_size_ = 0;
+  bool params_dirty_ = true;
+};
+
+}  // namespace wr::gl

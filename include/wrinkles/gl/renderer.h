@@ -1,0 +1,177 @@
+// The per-frame GPU work (SPEC.md sections 3, 4 and 6): deformation, the three dynamic-weight paths,
+// and shading with animated and dynamic wrinkles.
+//
+//   geometry  the talk's pipeline: the vertex stage skins, a geometry shader computes rest and
+//             skinned areas and emits three 1x1 points per triangle into an RGBA32F target with
+//             additive blending (RGB = s_f * corner weight, A = corner weight) at the texel of each
+//             vertex's point id; shading fetches the texel per vertex and divides.
+//   compute   a per-face pass and a per-vertex gather over its group's corners in a fixed order (no
+//             float atomics), the same arithmetic as the CPU core.
+//   texture   the talk's appendix: per-face weights rasterised in UV space, a 13-tap Poisson-disc blur,
+//             sampled per pixel at shading time (breaks at UV seams, by design).
+#pragma once
+
+#include <epoxy/gl.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "wrinkles/blend.h"
+#include "wrinkles/gl/context.h"
+#include "wrinkles/gl/mesh.h"
+#include "wrinkles/gl/program.h"
+#include "wrinkles/io/png.h"
+#include "wrinkles/normal_map.h"
+
+namespace wr::gl {
+
+enum class WeightPath : uint8_t { geometry = WR_PATH_GEOMETRY, compute = WR_PATH_COMPUTE, texture = WR_PATH_TEXTURE };
+const char* to_string(WeightPath path);
+bool parse_weight_path(const char* name, WeightPath& out);  // "geometry", "compute", "texture"
+
+enum class View : uint8_t {
+  shaded = WR_VIEW_SHADED,        // the skin-like material
+  weights = WR_VIEW_WEIGHTS,      // signed influence (compress - stretch) as a diverging heat map
+  masks = WR_VIEW_MASKS,          // region masks, one colour per channel
+  seams = WR_VIEW_SEAMS,          // vertices that share their point with another (UV seams)
+  normals = WR_VIEW_NORMALS,      // final world-space normal * 0.5 + 0.5
+  influence = WR_VIEW_INFLUENCE,  // linear r = stretch influence, g = compress influence (tests)
+};
+const char* to_string(View view);
+bool parse_view(const char* name, View& out);
+
+// Zero/default-constructed means the documented default.
+struct WeightSettings {
+  WeightPath path = WeightPath::compute;
+  float gain_stretch = 1.0f, gain_compress = 1.0f;
+  uint32_t texture_size = 256;  // texture path: the UV raster's size (square)
+  float blur_radius = 4.0f;     // texture path: the Poisson disc's radius in texels
+};
+
+// A 2D texture (move-only).
+class Texture {
+ public:
+  Texture() = default;
+  Texture(Texture&& o) noexcept { *this = std::move(o); }
+  Texture& operator=(Texture&& o) noexcept;
+  ~Texture();
+  GLuint id() const { return id_; }
+  uint32_t width() const { return width_; }
+  uint32_t height() const { return height_; }
+  bool two_channel() const { return two_channel_; }
+  // A normal map: 2 channels are (x, y) with z rebuilt; 3 or 4 are RGB. Mipmapped, linear, repeat.
+  std::string upload_normal_map(const io::Image& image);
+  // A mask: channel c of the image is region channel c; channels it lacks read 0. Linear, clamped.
+  std::string upload_mask(const io::Image& image);
+  // 1x1 (128, 128, 255): the flat normal.
+  void make_flat_normal();
+
+ private:
+  std::string upload(const io::Image& image, bool normal_map);
+  GLuint id_ = 0;
+  uint32_t width_ = 0, height_ = 0;
+  bool two_channel_ = false;
+};
+
+// What one draw shades with. Pointers are borrowed; null maps mean flat.
+struct Material {
+  const Texture* base = nullptr;
+  const Texture* stretch = nullptr;
+  const Texture* compress = nullptr;
+  std::array<const Texture*, WR_MAX_MASKS> masks{};
+  uint32_t mask_count = 0;
+  std::array<float, WR_MAX_REGIONS> stretch_weights{};   // a_{r, stretch} of region r (masks[r/4], channel r%4)
+  std::array<float, WR_MAX_REGIONS> compress_weights{};  // a_{r, compress}
+  Blend blend = Blend::whiteout;
+  Green green = Green::opengl;
+  float normal_scale = 1.0f;
+  bool animated = true;  // the masked, artist-driven wrinkles
+  bool dynamic = true;   // the geometric wrinkles of the last update_weights
+  float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults
+  float roughness = 0.45f;
+};
+
+struct Camera {
+  float eye[3] = {0, 0, 3}, target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
+  float fov_y_degrees = 30.0f, near_plane = 0.01f, far_plane = 100.0f;
+};
+
+struct DrawDesc {
+  View view = View::shaded;
+  Camera camera;
+  io::Mat4 model = io::identity4();  // the instance's world transform for display
+  float exposure = 1.0f;
+  float light_direction[3] = {-0.45f, 0.6f, 0.66f};  // towards the key light (normalised by the shader)
+  float light_intensity = 3.2f;
+  float clear_color[3] = {0.055f, 0.06f, 0.07f};
+};
+
+// An off-screen colour + depth target (RGBA8 holding sRGB-encoded colour), multisampled if asked.
+class RenderTarget {
+ public:
+  RenderTarget() = default;
+  ~RenderTarget();
+  RenderTarget(const RenderTarget&) = delete;
+  RenderTarget& operator=(const RenderTarget&) = delete;
+  std::string create(uint32_t width, uint32_t height, uint32_t samples = 4);
+  uint32_t width() const { return width_; }
+  uint32_t height() const { return height_; }
+  // The image, rows top to bottom, RGBA8.
+  void read_rgba8(std::vector<uint8_t>& out);
+  GLuint framebuffer() const { return fbo_; }
+
+ private:
+  GLuint fbo_ = 0, color_ = 0, depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
+  uint32_t width_ = 0, height_ = 0, samples_ = 0;
+};
+
+// GPU time of the stages of the last update_weights / draw, from GL_TIME_ELAPSED queries (when
+// timing is on; llvmpipe measures its CPU threads' time).
+struct Timings {
+  double deform_ms = 0, weights_ms = 0, shading_ms = 0;
+};
+
+class Renderer {
+ public:
+  Renderer() = default;
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Builds every program; "" or the first compile/link error ("FILE:LINE: ...").
+  std::string init();
+  // Deforms the mesh at its current pose and runs `settings.path`: after this, draw() shades with
+  // these weights and read_vertex_weights() reads them.
+  void update_weights(GpuMesh& mesh, const WeightSettings& settings);
+  // The finished per-vertex weights s_v of the last update, in vertex order (for the texture path:
+  // the blurred raster sampled at each vertex's UV).
+  void read_vertex_weights(GpuMesh& mesh, std::vector<float>& out);
+  // The per-face weights s_f of the last update (compute and texture paths, and `none` smoothing).
+  void read_face_weights(GpuMesh& mesh, std::vector<float>& out);
+  // Shades the mesh into `target` (cleared first).
+  void draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target);
+
+  void set_timing(bool on) { timing_ = on; }
+  const Timings& timings() const { return timings_; }
+
+ private:
+  void bind_mesh(GpuMesh& mesh);
+  void ensure_texture_targets(GpuMesh& mesh, uint32_t size);
+  void begin_timer();
+  double end_timer();
+  Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
+  Texture flat_;
+  GLuint empty_vao_ = 0, query_ = 0, frame_buffer_ = 0;
+  float taps_[26] = {};
+  float blur_radius_ = 4.0f;
+  bool timing_ = false;
+  Timings timings_;
+};
+
+// Column-major matrices for cameras.
+io::Mat4 look_at(const float eye[3], const float target[3], const float up[3]);
+io::Mat4 perspective(float fov_y_radians, float aspect, float near_plane, float far_plane);
+
+}  // namespace wr::gl

@@ -1,0 +1,32 @@
+// The shading pass's per-frame block (C++: include/wrinkles/gl/gpu_types.h FrameParams).
+#ifndef WR_FRAME_GLSL
+#define WR_FRAME_GLSL
+
+#define WR_FLAG_ANIMATED 1u      // masked, artist-driven wrinkles on
+#define WR_FLAG_DYNAMIC 2u       // geometric wrinkles on
+#define WR_FLAG_DIRECTX 4u       // maps use DirectX green (-Y)
+#define WR_FLAG_BASE_XY 8u       // two-channel maps (z rebuilt)
+#define WR_FLAG_STRETCH_XY 16u
+#define WR_FLAG_COMPRESS_XY 32u
+
+layout(std140, binding = WR_UBO_FRAME) uniform FrameParams {
+  mat4 view_projection;
+  mat4 model;                  // the instance's world transform for display
+  vec4 camera_position;        // world space
+  vec4 light_direction;        // towards the key light, w = intensity
+  vec4 light_color;
+  vec4 sky_color;              // hemisphere term
+  vec4 ground_color;
+  vec4 albedo;                 // rgb, a = roughness
+  vec4 stretch_weights[WR_MAX_MASKS];   // a_{r, stretch} of region r = 4 m + c at [m][c]
+  vec4 compress_weights[WR_MAX_MASKS];  // a_{r, compress}
+  uint view;                   // WR_VIEW_*
+  uint mask_count;             // 0..4 mask textures (0: no animated regions)
+  uint blend_mode;             // WR_BLEND_*
+  uint flags;                  // WR_FLAG_*
+  float exposure;
+  float normal_scale;          // the material's normalTexture.scale (xy of the base normal)
+  float pad0, pad1;
+} frame;
+
+#endif

@@ -1,0 +1,31 @@
+#version 450
+// The compute path's per-vertex gather over its group's corners (ascending corner order, a fixed
+// order: no atomics, the same result every run). Corner weights are normalised per group, so the sum
+// is the average; if some face dropped out this frame the sum is divided by the weight that is left.
+#include "common.glsl"
+layout(local_size_x = WR_GROUP_SIZE) in;
+layout(std430, binding = WR_SSBO_VERTICES) readonly buffer Vertices { VertexIn vertices[]; };
+layout(std430, binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
+layout(std430, binding = WR_SSBO_GROUP_OFFSETS) readonly buffer GroupOffsets { uint group_offsets[]; };
+layout(std430, binding = WR_SSBO_GROUP_CORNERS) readonly buffer GroupCorners { uint group_corners[]; };
+layout(std430, binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
+layout(std430, binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
+
+void main() {
+  uint v = gl_GlobalInvocationID.x;
+  if (v >= mesh.vertex_count) return;
+  uint g = vertices[v].group;
+  precise float sum = 0.0;
+  precise float den = 0.0;
+  bool all_contribute = true;
+  for (uint i = group_offsets[g]; i < group_offsets[g + 1u]; ++i) {
+    uint k = group_corners[i];
+    float w = corner_weights[k];
+    vec2 fw = face_weights[k / 3u];
+    sum += w * fw.x;
+    den += w * fw.y;
+    all_contribute = all_contribute && (fw.y != 0.0 || w == 0.0);
+  }
+  float value = all_contribute ? sum : (den > 0.0 ? sum / den : 0.0);
+  vertex_weights[v] = wr_finish_weight(value, vertices[v].rest.w);
+}

@@ -1,0 +1,147 @@
+#version 450
+// Shading pass: base normal map + animated (masked) and dynamic wrinkles through wrinkles.glsl, on a
+// skin-like material: GGX specular + wrapped Lambert diffuse, one key light, a hemisphere term,
+// filmic tone mapping (Narkowicz's ACES fit), sRGB output. Debug views replace the colour.
+#include "common.glsl"
+#include "frame.glsl"
+#include "deform.glsl"
+#include "vertex_weight.glsl"
+layout(std430, binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
+layout(binding = WR_TEX_BASE) uniform sampler2D base_map;
+layout(binding = WR_TEX_STRETCH) uniform sampler2D stretch_map;
+layout(binding = WR_TEX_COMPRESS) uniform sampler2D compress_map;
+layout(binding = WR_TEX_MASKS) uniform sampler2D masks[WR_MAX_MASKS];
+
+in ShadeData {
+  vec3 world_position;
+  vec3 world_normal;
+  vec4 world_tangent;
+  vec2 uv;
+  float weight;
+  float bias;
+  float seam;
+} fs_in;
+layout(location = 0) out vec4 color;
+
+const float PI = 3.14159265;
+
+vec3 decode_map(sampler2D map, vec2 uv, bool xy) {
+  bool directx = (frame.flags & WR_FLAG_DIRECTX) != 0u;
+  vec4 c = texture(map, uv);
+  return xy ? wr_decode_normal_xy(c.rg, directx) : wr_decode_normal(c.rgb, directx);
+}
+
+float dynamic_weight() {
+  if ((frame.flags & WR_FLAG_DYNAMIC) == 0u) return 0.0;
+  if (mesh.weight_path == WR_PATH_TEXTURE) return wr_finish_weight(wr_smoothed_weight(fs_in.uv), fs_in.bias);
+  if (mesh.smoothing == WR_SMOOTH_NONE) return wr_finish_weight(face_weights[gl_PrimitiveID].x, fs_in.bias);
+  return fs_in.weight;
+}
+
+vec2 animated_influences() {
+  if ((frame.flags & WR_FLAG_ANIMATED) == 0u || frame.mask_count == 0u) return vec2(0.0);
+  vec2 i = vec2(0.0);
+  // Unrolled over the four mask units (sampler arrays need constant indices in GLSL 4.50 core).
+  vec4 m0 = frame.mask_count > 0u ? texture(masks[0], fs_in.uv) : vec4(0.0);
+  i += vec2(dot(m0, frame.stretch_weights[0]), dot(m0, frame.compress_weights[0]));
+  if (frame.mask_count > 1u) {
+    vec4 m1 = texture(masks[1], fs_in.uv);
+    i += vec2(dot(m1, frame.stretch_weights[1]), dot(m1, frame.compress_weights[1]));
+  }
+  if (frame.mask_count > 2u) {
+    vec4 m2 = texture(masks[2], fs_in.uv);
+    i += vec2(dot(m2, frame.stretch_weights[2]), dot(m2, frame.compress_weights[2]));
+  }
+  if (frame.mask_count > 3u) {
+    vec4 m3 = texture(masks[3], fs_in.uv);
+    i += vec2(dot(m3, frame.stretch_weights[3]), dot(m3, frame.compress_weights[3]));
+  }
+  return clamp(i, 0.0, 1.0);
+}
+
+vec3 heat(float s) {  // diverging: blue stretch (-1), white 0, red compress (+1)
+  vec3 blue = vec3(0.085, 0.26, 0.85), red = vec3(0.85, 0.09, 0.08), white = vec3(0.97);
+  return s < 0.0 ? mix(white, blue, min(-s, 1.0)) : mix(white, red, min(s, 1.0));
+}
+
+vec3 aces(vec3 x) { return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0); }
+
+vec3 srgb(vec3 c) {
+  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+void main() {
+  vec3 base = decode_map(base_map, fs_in.uv, (frame.flags & WR_FLAG_BASE_XY) != 0u);
+  base = wr_normalize_or_up(vec3(base.xy * frame.normal_scale, base.z));
+  vec2 influence = wr_combine_influences(animated_influences(), dynamic_weight());
+  vec3 tangent_normal = base;
+  // Only texels with some influence pay for the wrinkle maps (where all are 0 the wrinkle normal is
+  // +Z and every blend returns the base).
+  if (influence.x > 0.0 || influence.y > 0.0) {
+    vec3 w = wr_wrinkle_normal2(influence,
+                                decode_map(stretch_map, fs_in.uv, (frame.flags & WR_FLAG_STRETCH_XY) != 0u),
+                                decode_map(compress_map, fs_in.uv, (frame.flags & WR_FLAG_COMPRESS_XY) != 0u));
+    tangent_normal = wr_blend(int(frame.blend_mode), base, w);
+  }
+  vec3 N = wr_normalize_or_up(fs_in.world_normal);
+  if (!gl_FrontFacing) N = -N;
+  vec3 T = fs_in.world_tangent.xyz - N * dot(N, fs_in.world_tangent.xyz);
+  T = dot(T, T) > 1e-12 ? normalize(T) : normalize(abs(N.x) < 0.9 ? cross(N, vec3(1, 0, 0)) : cross(N, vec3(0, 1, 0)));
+  vec3 B = cross(N, T) * (fs_in.world_tangent.w < 0.0 ? -1.0 : 1.0);
+  vec3 n = normalize(mat3(T, B, N) * tangent_normal);
+
+  if (frame.view == WR_VIEW_WEIGHTS) {
+    color = vec4(srgb(heat(influence.y - influence.x)), 1.0);
+    return;
+  }
+  if (frame.view == WR_VIEW_INFLUENCE) {
+    color = vec4(influence, 0.0, 1.0);  // linear, for tests: r = stretch, g = compress
+    return;
+  }
+  if (frame.view == WR_VIEW_NORMALS) {
+    color = vec4(n * 0.5 + 0.5, 1.0);
+    return;
+  }
+  if (frame.view == WR_VIEW_MASKS) {
+    vec3 c = vec3(0.08);
+    vec3 palette[4] = vec3[4](vec3(1, 0.25, 0.2), vec3(0.2, 0.8, 0.3), vec3(0.25, 0.45, 1), vec3(1, 0.85, 0.2));
+    if (frame.mask_count > 0u) {
+      vec4 mv = texture(masks[0], fs_in.uv);
+      for (int k = 0; k < 4; ++k) c += mv[k] * palette[k];
+    }
+    if (frame.mask_count > 1u) {
+      vec4 mv = texture(masks[1], fs_in.uv);
+      for (int k = 0; k < 4; ++k) c += mv[k] * palette[k] * 0.6;
+    }
+    color = vec4(srgb(clamp(c, 0.0, 1.0)), 1.0);
+    return;
+  }
+  if (frame.view == WR_VIEW_SEAMS) {
+    float lit = 0.35 + 0.65 * max(dot(N, normalize(frame.light_direction.xyz)), 0.0);
+    color = vec4(srgb(mix(vec3(0.6) * lit, vec3(1.0, 0.1, 0.6), clamp(fs_in.seam, 0.0, 1.0))), 1.0);
+    return;
+  }
+
+  // Skin-like material.
+  vec3 V = normalize(frame.camera_position.xyz - fs_in.world_position);
+  vec3 L = normalize(frame.light_direction.xyz);
+  vec3 H = normalize(V + L);
+  float roughness = frame.albedo.a;
+  float a = roughness * roughness, a2 = a * a;
+  float NdotL = dot(n, L), NdotV = max(dot(n, V), 1e-4), NdotH = max(dot(n, H), 0.0), VdotH = max(dot(V, H), 0.0);
+  float d = NdotH * NdotH * (a2 - 1.0) + 1.0;
+  float D = a2 / (PI * d * d);
+  float k = (roughness + 1.0) * (roughness + 1.0) / 8.0;
+  float G = (NdotV / (NdotV * (1.0 - k) + k)) * (max(NdotL, 0.0) / (max(NdotL, 0.0) * (1.0 - k) + k));
+  float F = 0.028 + (1.0 - 0.028) * pow(1.0 - VdotH, 5.0);
+  float specular = D * G * F / max(4.0 * NdotV * max(NdotL, 1e-4), 1e-4);
+  float wrap = 0.25;  // a little light wraps past the terminator, as in skin
+  float diffuse = max((NdotL + wrap) / (1.0 + wrap), 0.0) / PI;
+  vec3 radiance = frame.light_color.rgb * frame.light_direction.w;
+  vec3 albedo = frame.albedo.rgb;
+  vec3 direct = (albedo * diffuse * (1.0 - F)) * radiance + vec3(specular) * radiance * max(NdotL, 0.0);
+  vec3 hemisphere = mix(frame.ground_color.rgb, frame.sky_color.rgb, n.y * 0.5 + 0.5);
+  vec3 ambient = albedo * hemisphere + 0.04 * hemisphere * (1.0 - roughness);
+  vec3 hdr = (direct + ambient) * frame.exposure;
+  color = vec4(srgb(aces(hdr)), 1.0);
+}

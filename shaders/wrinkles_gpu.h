@@ -1,0 +1,62 @@
+// Binding points and layout constants of the GPU pipeline (src/gl, shaders/gl), shared by C++ and GLSL
+// (STYLE.md 10). Plain #defines, valid in both languages. The std140/std430 blocks themselves are
+// written twice, in shaders/gl/common.glsl and include/wrinkles/gl/gpu_types.h; a test
+// (tests/gl/layout_test.cpp) asks the GL for every member's offset and compares them with offsetof.
+#ifndef WRINKLES_GPU_H
+#define WRINKLES_GPU_H
+
+// Shader storage buffers
+#define WR_SSBO_VERTICES 0        // VertexIn per vertex (rest data, skin, group)
+#define WR_SSBO_MORPH_DELTAS 1    // float3 per vertex per morph target, target-major
+#define WR_SSBO_JOINT_MATRICES 2  // mat4 per joint (world * inverse bind)
+#define WR_SSBO_MORPH_WEIGHTS 3   // float per morph target
+#define WR_SSBO_DEFORMED 4        // DeformedVertex per vertex
+#define WR_SSBO_INDICES 5         // uint, 3 per face
+#define WR_SSBO_FACE_REST 6       // vec2 per face: rest twice area, its inverse (0 = degenerate)
+#define WR_SSBO_FACE_WEIGHTS 7    // vec2 per face: s_f, 1 if the face contributes this frame else 0
+#define WR_SSBO_GROUP_OFFSETS 8   // uint per group + 1: CSR offsets into group corners
+#define WR_SSBO_GROUP_CORNERS 9   // uint per corner: corners 3f + c of each group, ascending
+#define WR_SSBO_CORNER_WEIGHTS 10 // float per corner: normalised corner weight (topology.h)
+#define WR_SSBO_VERTEX_WEIGHTS 11 // float per vertex: the finished weight s_v
+#define WR_SSBO_TEST_IN 12        // tests only
+#define WR_SSBO_TEST_OUT 13
+
+// Uniform blocks
+#define WR_UBO_MESH 0             // MeshParams
+#define WR_UBO_FRAME 1            // FrameParams (shading)
+
+// Texture units
+#define WR_TEX_BASE 0             // base normal map
+#define WR_TEX_STRETCH 1          // stretch wrinkle map
+#define WR_TEX_COMPRESS 2         // compress wrinkle map
+#define WR_TEX_MASKS 3            // masks: units 3..6 (four RGBA textures, 16 regions)
+#define WR_TEX_ACCUMULATION 7     // the geometry path's per-point sums (RGBA32F)
+#define WR_TEX_SMOOTHED 8         // the texture path's blurred per-face weights (RG32F)
+#define WR_TEX_SOURCE 9           // the texture path's raster, read by the blur
+
+#define WR_MAX_MASKS 4
+#define WR_MAX_REGIONS 16
+
+// Compute work-group size (1D)
+#define WR_GROUP_SIZE 64
+
+// Smoothing modes as the shaders see them (wr::Smoothing's order)
+#define WR_SMOOTH_ANGLE 0
+#define WR_SMOOTH_UNIFORM 1
+#define WR_SMOOTH_NONE 2
+#define WR_SMOOTH_VERTEX_INDEX 3
+
+// Weight paths (wr::gl::WeightPath's order)
+#define WR_PATH_GEOMETRY 0
+#define WR_PATH_COMPUTE 1
+#define WR_PATH_TEXTURE 2
+
+// Debug views (wr::gl::View's order)
+#define WR_VIEW_SHADED 0
+#define WR_VIEW_WEIGHTS 1
+#define WR_VIEW_MASKS 2
+#define WR_VIEW_SEAMS 3
+#define WR_VIEW_NORMALS 4
+#define WR_VIEW_INFLUENCE 5
+
+#endif

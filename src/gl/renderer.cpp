@@ -1,0 +1,448 @@
+#include "wrinkles/gl/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace wr::gl {
+
+const char* to_string(WeightPath path) {
+  switch (path) {
+    case WeightPath::geometry: return "geometry";
+    case WeightPath::compute: return "compute";
+    case WeightPath::texture: return "texture";
+  }
+  return "?";
+}
+
+bool parse_weight_path(const char* name, WeightPath& out) {
+  for (WeightPath p : {WeightPath::geometry, WeightPath::compute, WeightPath::texture})
+    if (!std::strcmp(name, to_string(p))) return out = p, true;
+  return false;
+}
+
+const char* to_string(View view) {
+  switch (view) {
+    case View::shaded: return "shaded";
+    case View::weights: return "weights";
+    case View::masks: return "masks";
+    case View::seams: return "seams";
+    case View::normals: return "normals";
+    case View::influence: return "influence";
+  }
+  return "?";
+}
+
+bool parse_view(const char* name, View& out) {
+  for (View v : {View::shaded, View::weights, View::masks, View::seams, View::normals, View::influence})
+    if (!std::strcmp(name, to_string(v))) return out = v, true;
+  return false;
+}
+
+// ---- textures -----------------------------------------------------------------------------------
+
+Texture& Texture::operator=(Texture&& o) noexcept {
+  if (this != &o) {
+    if (id_) glDeleteTextures(1, &id_);
+    id_ = o.id_, width_ = o.width_, height_ = o.height_, two_channel_ = o.two_channel_;
+    o.id_ = 0;
+  }
+  return *this;
+}
+
+Texture::~Texture() {
+  if (id_) glDeleteTextures(1, &id_);
+}
+
+std::string Texture::upload(const io::Image& image, bool normal_map) {
+  if (image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4) return "not an image";
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (image.width > uint32_t(max_size) || image.height > uint32_t(max_size))
+    return std::to_string(image.width) + "x" + std::to_string(image.height) + " is over this GL's texture size limit (" +
+           std::to_string(max_size) + ")";
+  // Expanded to RGBA by channel index (missing channels 0, as the CPU composite reads them). Rows go
+  // up top row first, so GL's t = 0 is the image's top row: exactly glTF's UV convention ((0, 0) is
+  // the image's top-left corner), with no flip.
+  const size_t W = image.width, H = image.height, C = image.channels, bytes = image.bits / 8;
+  std::vector<uint8_t> rgba(W * H * 4 * bytes, 0);
+  for (size_t y = 0; y < H; ++y) {
+    const uint8_t* src = image.pixels.data() + y * W * C * bytes;
+    uint8_t* dst = rgba.data() + y * W * 4 * bytes;
+    for (size_t x = 0; x < W; ++x)
+      for (size_t c = 0; c < C; ++c) std::memcpy(dst + (4 * x + c) * bytes, src + (C * x + c) * bytes, bytes);
+    if (normal_map && C == 2)
+      for (size_t x = 0; x < W; ++x) std::memset(dst + (4 * x + 2) * bytes, 0xff, bytes);
+  }
+  if (id_) glDeleteTextures(1, &id_);
+  glCreateTextures(GL_TEXTURE_2D, 1, &id_);
+  const GLsizei levels = normal_map ? GLsizei(1 + std::floor(std::log2(double(std::max(W, H))))) : 1;
+  glTextureStorage2D(id_, levels, image.bits == 16 ? GL_RGBA16 : GL_RGBA8, GLsizei(W), GLsizei(H));
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(id_, 0, 0, 0, GLsizei(W), GLsizei(H), GL_RGBA, image.bits == 16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE,
+                      rgba.data());
+  if (normal_map) glGenerateTextureMipmap(id_);
+  glTextureParameteri(id_, GL_TEXTURE_MIN_FILTER, normal_map ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+  glTextureParameteri(id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  const GLint wrap = normal_map ? GL_REPEAT : GL_CLAMP_TO_EDGE;
+  glTextureParameteri(id_, GL_TEXTURE_WRAP_S, wrap);
+  glTextureParameteri(id_, GL_TEXTURE_WRAP_T, wrap);
+  width_ = image.width, height_ = image.height;
+  two_channel_ = normal_map && C == 2;
+  return "";
+}
+
+std::string Texture::upload_normal_map(const io::Image& image) { return upload(image, true); }
+std::string Texture::upload_mask(const io::Image& image) { return upload(image, false); }
+
+void Texture::make_flat_normal() {
+  io::Image flat;
+  flat.width = flat.height = 1, flat.channels = 3, flat.bits = 8, flat.pixels = {128, 128, 255};
+  upload(flat, true);
+}
+
+// ---- render target ------------------------------------------------------------------------------
+
+RenderTarget::~RenderTarget() {
+  const GLuint fbos[] = {fbo_, resolve_fbo_};
+  const GLuint rbs[] = {color_, depth_, resolve_color_};
+  glDeleteFramebuffers(2, fbos);
+  glDeleteRenderbuffers(3, rbs);
+}
+
+std::string RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
+  GLint max_size = 0, max_samples = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  if (width == 0 || height == 0 || width > uint32_t(max_size) || height > uint32_t(max_size))
+    return "image size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." + std::to_string(max_size);
+  samples = std::min(samples, uint32_t(max_samples));
+  if (samples == 1) samples = 0;
+  width_ = width, height_ = height, samples_ = samples;
+  glCreateFramebuffers(1, &fbo_);
+  glCreateRenderbuffers(1, &color_);
+  glCreateRenderbuffers(1, &depth_);
+  glNamedRenderbufferStorageMultisample(color_, GLsizei(samples), GL_RGBA8, GLsizei(width), GLsizei(height));
+  glNamedRenderbufferStorageMultisample(depth_, GLsizei(samples), GL_DEPTH_COMPONENT24, GLsizei(width), GLsizei(height));
+  glNamedFramebufferRenderbuffer(fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  glNamedFramebufferRenderbuffer(fbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+  if (glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "cannot create the render target";
+  if (samples) {
+    glCreateFramebuffers(1, &resolve_fbo_);
+    glCreateRenderbuffers(1, &resolve_color_);
+    glNamedRenderbufferStorage(resolve_color_, GL_RGBA8, GLsizei(width), GLsizei(height));
+    glNamedFramebufferRenderbuffer(resolve_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
+  }
+  return "";
+}
+
+void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
+  GLuint source = fbo_;
+  if (samples_) {
+    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    source = resolve_fbo_;
+  }
+  std::vector<uint8_t> bottom_up(size_t(width_) * height_ * 4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, GLsizei(width_), GLsizei(height_), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  out.resize(bottom_up.size());
+  const size_t row = size_t(width_) * 4;
+  for (uint32_t y = 0; y < height_; ++y) std::memcpy(&out[y * row], &bottom_up[(height_ - 1 - y) * row], row);
+}
+
+// ---- camera math --------------------------------------------------------------------------------
+
+io::Mat4 look_at(const float eye[3], const float target[3], const float up[3]) {
+  float f[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
+  auto normalize = [](float* v) {
+    const float l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0) v[0] /= l, v[1] /= l, v[2] /= l;
+  };
+  normalize(f);
+  float s[3] = {f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
+  normalize(s);
+  const float u[3] = {s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
+  io::Mat4 m = io::identity4();
+  for (int i = 0; i < 3; ++i) m[size_t(4 * i)] = s[i], m[size_t(4 * i + 1)] = u[i], m[size_t(4 * i + 2)] = -f[i];
+  m[12] = -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]);
+  m[13] = -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]);
+  m[14] = f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2];
+  return m;
+}
+
+io::Mat4 perspective(float fov_y, float aspect, float n, float f) {
+  const float t = 1.0f / std::tan(fov_y / 2);
+  io::Mat4 m{};
+  m[0] = t / aspect, m[5] = t, m[10] = (f + n) / (n - f), m[11] = -1, m[14] = 2 * f * n / (n - f);
+  return m;
+}
+
+// ---- renderer -----------------------------------------------------------------------------------
+
+namespace {
+
+// The 13 taps: the centre and 12 points of the unit disc by best-candidate (Mitchell) sampling with a
+// fixed generator, so every run and every machine blurs alike.
+void poisson_taps(float taps[26]) {
+  uint32_t state = 0x9e3779b9u;
+  auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) / float(1u << 24);
+  };
+  taps[0] = taps[1] = 0;
+  for (int i = 1; i < 13; ++i) {
+    float best = -1, bx = 0, by = 0;
+    for (int c = 0; c < 64; ++c) {
+      const float r = std::sqrt(next()), a = 6.2831853f * next();
+      const float x = r * std::cos(a), y = r * std::sin(a);
+      float d = 1e9f;
+      for (int j = 0; j < i; ++j) d = std::min(d, (x - taps[2 * j]) * (x - taps[2 * j]) + (y - taps[2 * j + 1]) * (y - taps[2 * j + 1]));
+      if (d > best) best = d, bx = x, by = y;
+    }
+    taps[2 * i] = bx, taps[2 * i + 1] = by;
+  }
+}
+
+GLuint groups(size_t n) { return GLuint((n + WR_GROUP_SIZE - 1) / WR_GROUP_SIZE); }
+
+}  // namespace
+
+Renderer::~Renderer() {
+  if (empty_vao_) glDeleteVertexArrays(1, &empty_vao_);
+  if (query_) glDeleteQueries(1, &query_);
+  if (frame_buffer_) glDeleteBuffers(1, &frame_buffer_);
+}
+
+std::string Renderer::init() {
+  struct Build {
+    Program* out;
+    std::initializer_list<const char*> files;
+  };
+  for (const Build& b : {Build{&deform_, {"deform.comp"}}, Build{&face_weights_, {"face_weights.comp"}},
+                         Build{&gather_, {"gather_weights.comp"}},
+                         Build{&accumulate_, {"accumulate.vert", "accumulate.geom", "accumulate.frag"}},
+                         Build{&readback_, {"weights_readback.comp"}}, Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
+                         Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}}})
+    if (std::string error = build_program(*b.out, b.files); !error.empty()) return error;
+  flat_.make_flat_normal();
+  glCreateVertexArrays(1, &empty_vao_);
+  glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
+  poisson_taps(taps_);
+  return "";
+}
+
+void Renderer::begin_timer() {
+  if (timing_) glBeginQuery(GL_TIME_ELAPSED, query_);
+}
+
+double Renderer::end_timer() {
+  if (!timing_) return 0;
+  glEndQuery(GL_TIME_ELAPSED);
+  GLuint64 ns = 0;
+  glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
+  return double(ns) * 1e-6;
+}
+
+void Renderer::bind_mesh(GpuMesh& mesh) {
+  if (mesh.params_dirty_) {
+    glNamedBufferSubData(mesh.buffers_[GpuMesh::mesh_params], 0, sizeof(MeshParams), &mesh.params_);
+    mesh.params_dirty_ = false;
+  }
+  glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_MESH, mesh.buffers_[GpuMesh::mesh_params]);
+  const struct {
+    GpuMesh::Buffer buffer;
+    GLuint binding;
+  } ssbos[] = {{GpuMesh::vertices, WR_SSBO_VERTICES},         {GpuMesh::morph_deltas, WR_SSBO_MORPH_DELTAS},
+               {GpuMesh::joint_matrices, WR_SSBO_JOINT_MATRICES}, {GpuMesh::morph_weights, WR_SSBO_MORPH_WEIGHTS},
+               {GpuMesh::deformed, WR_SSBO_DEFORMED},         {GpuMesh::indices, WR_SSBO_INDICES},
+               {GpuMesh::face_rest, WR_SSBO_FACE_REST},       {GpuMesh::face_weights, WR_SSBO_FACE_WEIGHTS},
+               {GpuMesh::group_offsets, WR_SSBO_GROUP_OFFSETS}, {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
+               {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS}, {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS}};
+  for (const auto& s : ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, s.binding, mesh.buffers_[s.buffer]);
+  glBindTextureUnit(WR_TEX_ACCUMULATION, mesh.accumulation_texture_);
+  glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_ ? mesh.smoothed_texture_ : flat_.id());
+}
+
+void Renderer::ensure_texture_targets(GpuMesh& mesh, uint32_t size) {
+  if (mesh.smoothed_size_ == size) return;
+  const GLuint textures[] = {mesh.raster_texture_, mesh.smoothed_texture_};
+  const GLuint fbos[] = {mesh.raster_fbo_, mesh.smoothed_fbo_};
+  glDeleteTextures(2, textures);
+  glDeleteFramebuffers(2, fbos);
+  GLuint* tex[] = {&mesh.raster_texture_, &mesh.smoothed_texture_};
+  GLuint* fbo[] = {&mesh.raster_fbo_, &mesh.smoothed_fbo_};
+  for (int i = 0; i < 2; ++i) {
+    glCreateTextures(GL_TEXTURE_2D, 1, tex[i]);
+    glTextureStorage2D(*tex[i], 1, GL_RG32F, GLsizei(size), GLsizei(size));
+    glTextureParameteri(*tex[i], GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(*tex[i], GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(*tex[i], GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(*tex[i], GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glCreateFramebuffers(1, fbo[i]);
+    glNamedFramebufferTexture(*fbo[i], GL_COLOR_ATTACHMENT0, *tex[i], 0);
+  }
+  mesh.smoothed_size_ = size;
+}
+
+void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
+  if (mesh.params_.weight_path != uint32_t(settings.path) || mesh.params_.gain_stretch != settings.gain_stretch ||
+      mesh.params_.gain_compress != settings.gain_compress)
+    mesh.params_dirty_ = true;
+  mesh.params_.weight_path = uint32_t(settings.path);
+  mesh.params_.gain_stretch = settings.gain_stretch;
+  mesh.params_.gain_compress = settings.gain_compress;
+  if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
+  bind_mesh(mesh);
+  const size_t V = mesh.vertex_count(), F = mesh.face_count();
+
+  begin_timer();
+  glUseProgram(deform_.id());
+  glDispatchCompute(groups(V), 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  timings_.deform_ms = end_timer();
+
+  begin_timer();
+  const bool face_pass = settings.path != WeightPath::geometry || mesh.smoothing() == Smoothing::none;
+  if (face_pass) {
+    glUseProgram(face_weights_.id());
+    glDispatchCompute(groups(F), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  }
+  GLint viewport[4];
+  glGetIntegerv(GL_VIEWPORT, viewport);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  switch (settings.path) {
+    case WeightPath::compute:
+      glUseProgram(gather_.id());
+      glDispatchCompute(groups(V), 1, 1);
+      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+      break;
+    case WeightPath::geometry: {
+      const GLsizei w = GLsizei(mesh.params_.accumulation_width), h = GLsizei((V + size_t(w) - 1) / size_t(w));
+      glBindFramebuffer(GL_FRAMEBUFFER, mesh.accumulation_fbo_);
+      glViewport(0, 0, w, h);
+      const float zero[4] = {0, 0, 0, 0};
+      glClearNamedFramebufferfv(mesh.accumulation_fbo_, GL_COLOR, 0, zero);
+      glEnable(GL_BLEND);
+      glBlendEquation(GL_FUNC_ADD);
+      glBlendFunc(GL_ONE, GL_ONE);
+      glUseProgram(accumulate_.id());
+      glBindVertexArray(mesh.vao_);
+      glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
+      glDisable(GL_BLEND);
+      break;
+    }
+    case WeightPath::texture: {
+      const GLsizei n = GLsizei(mesh.smoothed_size_);
+      const float zero[4] = {0, 0, 0, 0};
+      glViewport(0, 0, n, n);
+      glBindFramebuffer(GL_FRAMEBUFFER, mesh.raster_fbo_);
+      glClearNamedFramebufferfv(mesh.raster_fbo_, GL_COLOR, 0, zero);
+      glUseProgram(uv_raster_.id());
+      glBindVertexArray(mesh.vao_);
+      glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
+      glBindFramebuffer(GL_FRAMEBUFFER, mesh.smoothed_fbo_);
+      glUseProgram(blur_.id());
+      glUniform2fv(glGetUniformLocation(blur_.id(), "taps"), 13, taps_);
+      glUniform1f(glGetUniformLocation(blur_.id(), "radius"), settings.blur_radius);
+      glBindTextureUnit(WR_TEX_SOURCE, mesh.raster_texture_);
+      glBindVertexArray(empty_vao_);
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+      glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_);
+      break;
+    }
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindVertexArray(0);
+  glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+  timings_.weights_ms = end_timer();
+}
+
+void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
+  bind_mesh(mesh);
+  if (mesh.params_.weight_path != WR_PATH_COMPUTE) {
+    glUseProgram(readback_.id());
+    glDispatchCompute(groups(mesh.vertex_count()), 1, 1);
+  }
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+  out.resize(mesh.vertex_count());
+  glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights], 0, GLsizeiptr(out.size() * sizeof(float)), out.data());
+}
+
+void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  std::vector<float> pairs(2 * mesh.face_count());
+  glGetNamedBufferSubData(mesh.buffers_[GpuMesh::face_weights], 0, GLsizeiptr(pairs.size() * sizeof(float)), pairs.data());
+  out.resize(mesh.face_count());
+  for (size_t f = 0; f < out.size(); ++f) out[f] = pairs[2 * f];
+}
+
+void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target) {
+  bind_mesh(mesh);
+  FrameParams frame{};
+  const float aspect = float(target.width()) / float(target.height());
+  const io::Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
+  const io::Mat4 projection = perspective(desc.camera.fov_y_degrees * 3.14159265f / 180.0f, aspect, desc.camera.near_plane,
+                                          desc.camera.far_plane);
+  const io::Mat4 view_projection = io::multiply(projection, view);
+  std::memcpy(frame.view_projection, view_projection.data(), 64);
+  std::memcpy(frame.model, desc.model.data(), 64);
+  for (int k = 0; k < 3; ++k) {
+    frame.camera_position[k] = desc.camera.eye[k];
+    frame.light_direction[k] = desc.light_direction[k];
+    frame.light_color[k] = 1.0f;
+    frame.albedo[k] = material.albedo[k];
+  }
+  frame.camera_position[3] = 1;
+  frame.light_direction[3] = desc.light_intensity;
+  const float sky[3] = {0.42f, 0.46f, 0.52f}, ground[3] = {0.16f, 0.13f, 0.11f};
+  for (int k = 0; k < 3; ++k) frame.sky_color[k] = sky[k], frame.ground_color[k] = ground[k];
+  frame.albedo[3] = material.roughness;
+  for (size_t r = 0; r < WR_MAX_REGIONS; ++r) {
+    frame.stretch_weights[r / 4][r % 4] = material.stretch_weights[r];
+    frame.compress_weights[r / 4][r % 4] = material.compress_weights[r];
+  }
+  frame.view = uint32_t(desc.view);
+  frame.mask_count = std::min<uint32_t>(material.mask_count, WR_MAX_MASKS);
+  frame.blend_mode = uint32_t(material.blend);
+  const Texture* base = material.base ? material.base : &flat_;
+  const Texture* stretch = material.stretch ? material.stretch : &flat_;
+  const Texture* compress = material.compress ? material.compress : &flat_;
+  frame.flags = (material.animated ? kFlagAnimated : 0) | (material.dynamic ? kFlagDynamic : 0) |
+                (material.green == Green::directx ? kFlagDirectX : 0) | (base->two_channel() ? kFlagBaseXY : 0) |
+                (stretch->two_channel() ? kFlagStretchXY : 0) | (compress->two_channel() ? kFlagCompressXY : 0);
+  frame.exposure = desc.exposure;
+  frame.normal_scale = material.normal_scale;
+  if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
+  glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_FRAME, frame_buffer_);
+
+  glBindTextureUnit(WR_TEX_BASE, base->id());
+  glBindTextureUnit(WR_TEX_STRETCH, stretch->id());
+  glBindTextureUnit(WR_TEX_COMPRESS, compress->id());
+  for (uint32_t m = 0; m < WR_MAX_MASKS; ++m)
+    glBindTextureUnit(WR_TEX_MASKS + m, m < frame.mask_count && material.masks[m] ? material.masks[m]->id() : flat_.id());
+
+  begin_timer();
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer());
+  glViewport(0, 0, GLsizei(target.width()), GLsizei(target.height()));
+  const float clear[4] = {desc.clear_color[0], desc.clear_color[1], desc.clear_color[2], 1.0f};
+  const float depth = 1.0f;
+  glClearNamedFramebufferfv(target.framebuffer(), GL_COLOR, 0, clear);
+  glClearNamedFramebufferfv(target.framebuffer(), GL_DEPTH, 0, &depth);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(shade_.id());
+  glBindVertexArray(mesh.vao_);
+  glDrawElements(GL_TRIANGLES, GLsizei(3 * mesh.face_count()), GL_UNSIGNED_INT, nullptr);
+  glBindVertexArray(0);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  timings_.shading_ms = end_timer();
+}
+
+}  // namespace wr::gl

@@ -1,0 +1,81 @@
+// One headless GL 4.5 context (llvmpipe in CI) and a built Renderer for every test of a suite, and the
+// CPU core's weights of a glTF mesh instance to compare the GPU against.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "wrinkles/gl/context.h"
+#include "wrinkles/gl/mesh.h"
+#include "wrinkles/gl/renderer.h"
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/io/instance.h"
+#include "wrinkles/weights.h"
+
+namespace wr::gl::test {
+
+class GlTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string error;
+    context_ = Context::create_headless(error, {.debug = true});
+    ASSERT_TRUE(context_) << error;
+    renderer_ = std::make_unique<Renderer>();
+    ASSERT_EQ(renderer_->init(), "");
+  }
+  static void TearDownTestSuite() {
+    renderer_.reset();
+    context_.reset();
+  }
+  void TearDown() override {
+    // Debug output is on: no test may leave a GL error behind.
+    ASSERT_TRUE(context_);
+    context_->check_errors("the test");
+    for (const std::string& m : context_->take_messages())
+      if (m.rfind("GL error", 0) == 0) ADD_FAILURE() << m;
+  }
+  static inline std::unique_ptr<Context> context_;
+  static inline std::unique_ptr<Renderer> renderer_;
+};
+
+// A glTF mesh instance with its topology, on the CPU and the GPU.
+struct Instance {
+  io::Scene scene;
+  int node = -1;
+  io::InstanceMesh mesh;
+  Topology topology;
+  MeshData data;
+  GpuMesh gpu;
+
+  void load(const std::string& path, Smoothing smoothing = Smoothing::angle, io::BiasSource bias = io::BiasSource::automatic) {
+    ASSERT_EQ(io::load_gltf(path, scene), "");
+    node = io::deformed_instances(scene).at(0);
+    std::vector<std::string> warnings;
+    mesh = io::make_instance_mesh(scene, node, bias, warnings);
+    ASSERT_TRUE(build_topology(topology, mesh.indices, mesh.rest.data(), mesh.vertex_count(), 0, {.smoothing = smoothing}));
+    data = make_mesh_data(scene, mesh, topology);
+    ASSERT_EQ(gpu.upload(data, topology), "");
+  }
+  void pose(int animation, float time, io::Pose& pose) {
+    io::evaluate_pose(scene, animation, time, pose);
+    gpu.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
+  }
+  // The CPU core's weights at that pose (the oracle: deform_instance + compute_weights).
+  std::vector<float> cpu_weights(const io::Pose& pose, float gain_stretch = 1, float gain_compress = 1) {
+    std::vector<std::vector<float>> per_primitive;
+    io::deform_instance(scene, node, pose, per_primitive);
+    std::vector<float> deformed, w(mesh.vertex_count());
+    io::concatenate(per_primitive, deformed);
+    WeightScratch scratch(topology, 1);
+    compute_weights(w, {}, topology, deformed.data(), 0,
+                    {.gain_stretch = gain_stretch, .gain_compress = gain_compress, .bias = mesh.bias.empty() ? nullptr : mesh.bias.data()},
+                    scratch);
+    return w;
+  }
+};
+
+inline std::string asset(const char* name) { return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name; }
+
+}  // namespace wr::gl::test

@@ -1,0 +1,113 @@
+// The GPU paths against the CPU core (SPEC.md section 6): the compute path within 1e-6 and the
+// geometry path within 1e-5, on Blender's exports (the sleeve has a UV seam along its length; the
+// scaled sleeve has its armature scaled 0.5; squash is a shape key) and on generated files.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "../io/gltf_builder.h"
+#include "../temp_folder.h"
+#include "gl_fixture.h"
+
+namespace wr::gl::test {
+namespace {
+
+using GpuWeights = GlTest;
+
+float max_difference(const std::vector<float>& a, const std::vector<float>& b, size_t* where = nullptr) {
+  float worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const float d = std::abs(a[i] - b[i]);
+    if (!(d <= worst)) worst = d, where ? *where = i : 0;
+  }
+  return worst;
+}
+
+float max_abs(const std::vector<float>& a) {
+  float m = 0;
+  for (float x : a) m = std::max(m, std::abs(x));
+  return m;
+}
+
+struct Case {
+  const char* file;
+  float time;
+};
+
+void compare(Renderer& renderer, const Case& c, Smoothing smoothing, WeightPath path, float tolerance, float gain_stretch = 1,
+             float gain_compress = 1) {
+  Instance inst;
+  inst.load(asset(c.file), smoothing);
+  io::Pose pose;
+  inst.pose(0, c.time, pose);
+  const std::vector<float> cpu = inst.cpu_weights(pose, gain_stretch, gain_compress);
+  renderer.update_weights(inst.gpu, {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
+  std::vector<float> gpu;
+  renderer.read_vertex_weights(inst.gpu, gpu);
+  ASSERT_EQ(gpu.size(), cpu.size());
+  size_t where = 0;
+  const float d = max_difference(cpu, gpu, &where);
+  EXPECT_LE(d, tolerance) << c.file << " t=" << c.time << " " << to_string(smoothing) << " " << to_string(path) << ": vertex "
+                          << where << " cpu " << cpu[where] << " gpu " << gpu[where];
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("%s t=%g %s %s: max |cpu - gpu| = %g, max |cpu| = %g\n", c.file, double(c.time), to_string(smoothing),
+                to_string(path), double(d), double(max_abs(cpu)));
+  // Not a vacuous comparison: the pose really wrinkles.
+  EXPECT_GT(max_abs(cpu), 0.05f) << c.file;
+}
+
+const Case kCases[] = {{"sleeve.glb", 1.0f}, {"sleeve.glb", 0.5f}, {"sleeve_scaled.glb", 1.0f}, {"squash.glb", 1.0f}};
+
+TEST_F(GpuWeights, ComputePathMatchesTheCpuCoreWithin1e6) {
+  for (const Case& c : kCases)
+    for (Smoothing s : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
+      compare(*renderer_, c, s, WeightPath::compute, 1e-6f);
+}
+
+TEST_F(GpuWeights, GeometryPathMatchesTheCpuCoreWithin1e5) {
+  for (const Case& c : kCases)
+    for (Smoothing s : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
+      compare(*renderer_, c, s, WeightPath::geometry, 1e-5f);
+}
+
+TEST_F(GpuWeights, GainsAndClampMatch) {
+  compare(*renderer_, kCases[0], Smoothing::angle, WeightPath::compute, 1e-6f, 2.5f, 3.0f);
+  compare(*renderer_, kCases[0], Smoothing::angle, WeightPath::geometry, 1e-5f, 2.5f, 3.0f);
+}
+
+TEST_F(GpuWeights, RestPoseGivesZeroOnEveryPath) {
+  Instance inst;
+  inst.load(asset("sleeve.glb"));
+  io::Pose pose;
+  inst.pose(-1, 0, pose);  // the file's own pose: the bind pose
+  for (WeightPath path : {WeightPath::geometry, WeightPath::compute, WeightPath::texture}) {
+    renderer_->update_weights(inst.gpu, {.path = path});
+    std::vector<float> w;
+    renderer_->read_vertex_weights(inst.gpu, w);
+    EXPECT_LE(max_abs(w), 1e-6f) << to_string(path);
+  }
+}
+
+// The hand-worked strip of tests/io/gltf_test.cpp (its armature variant): top quad stretched to 1.5
+// its height gives -0.5 on its faces; row 1 averages 45 + 45 degree corners of 0 with a 90 degree
+// corner of -0.5: -0.25.
+TEST_F(GpuWeights, GeneratedStripWithBiasMatchesPaper) {
+  wr::test::TempFolder dir;
+  wr::test::GltfBuilder b = wr::test::skinned_strip(true);
+  const std::string path = b.write_glb(dir.path.string(), "strip");
+  for (WeightPath p : {WeightPath::compute, WeightPath::geometry}) {
+    Instance inst;
+    inst.load(path);
+    io::Pose pose;
+    inst.pose(0, 0.5f, pose);
+    renderer_->update_weights(inst.gpu, {.path = p});
+    std::vector<float> w;
+    renderer_->read_vertex_weights(inst.gpu, w);
+    const float expected[6] = {0, 0, -0.25f, -0.25f, -0.5f, -0.5f};
+    ASSERT_EQ(w.size(), 6u);
+    for (int v = 0; v < 6; ++v) EXPECT_NEAR(w[size_t(v)], expected[v], 1e-5) << to_string(p) << " vertex " << v;
+  }
+}
+
+}  // namespace
+}  // namespace wr::gl::test
