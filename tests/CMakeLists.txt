@@ -18,6 +18,9 @@ add_executable(wrinkles_tests
   tools/composite_cli_test.cpp
   tools/gltf_cli_test.cpp
   gl/weights_gpu_test.cpp
+  gl/texture_path_test.cpp
+  gl/glsl_test.cpp
+  gl/program_test.cpp
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -19,7 +19,7 @@ void main() {
   results[8u * i + 4u] = vec4(wr_blend(WR_BLEND_LINEAR, n, w), 0.0);
   // decode of a texel-like value, and the two-map wrinkle normal with influences from .w
   results[8u * i + 5u] = vec4(wr_decode_normal(n * 0.5 + 0.5, false), 0.0);
-  vec2 influence = wr_influences_signed(vec4(pairs[i].base.w), vec4(0.0), vec4(pairs[i].wrinkle.w), vec4(0.0));
+  vec2 influence = wr_influences_signed(vec4(pairs[i].base.w, 0.0, 0.0, 0.0), vec4(0.0), vec4(pairs[i].wrinkle.w, 0.0, 0.0, 0.0), vec4(0.0));
   results[8u * i + 6u] = vec4(wr_wrinkle_normal2(influence, n, w), 0.0);
   results[8u * i + 7u] = vec4(influence, 0.0, 0.0);
 }

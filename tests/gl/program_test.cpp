@@ -1,0 +1,120 @@
+// Shader build errors name the file and line (issue: "shader compile and link errors reported with
+// the shader's file name and line"), and the C++ block layouts equal what the GL reports.
+#include <cstddef>
+
+#include "gl_fixture.h"
+
+namespace wr::gl::test {
+namespace {
+
+using Programs = GlTest;
+
+TEST(ShaderLog, TranslatesTheThreeCommonSpellings) {
+  const std::vector<std::string> files = {"shade.frag", "common.glsl"};
+  EXPECT_EQ(translate_log("0:12(5): error: `foo' undeclared\n", files), "shade.frag:12: error: `foo' undeclared");
+  EXPECT_EQ(translate_log("1(7) : error C1008: undefined variable \"x\"\n", files),
+            "common.glsl:7: error C1008: undefined variable \"x\"");
+  EXPECT_EQ(translate_log("ERROR: 0:3: 'y' : undeclared identifier\nERROR: 1 compilation errors.\n", files),
+            "shade.frag:3: error: 'y' : undeclared identifier; ERROR: 1 compilation errors.");
+}
+
+TEST_F(Programs, CompileErrorNamesTheFileAndLine) {
+  Program p;
+  const std::string text = "#version 450\nout vec4 c;\nvoid main() {\n  c = vec4(undeclared_thing);\n}\n";
+  const std::string error = build_program_from_source(p, {{GL_FRAGMENT_SHADER, "broken.frag", text}});
+  EXPECT_FALSE(p);
+  EXPECT_NE(error.find("broken.frag:4:"), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << "one line: " << error;
+  context_->take_messages();  // the driver's debug output reported the same compile error
+}
+
+TEST_F(Programs, ErrorAfterAnIncludeStillNamesTheRightLine) {
+  Program p;
+  const std::string text =
+      "#version 450\n#include \"wrinkles_shared.h\"\n#include \"wrinkles.glsl\"\nout vec4 c;\nvoid main() {\n"
+      "  c = vec4(wr_blend(WR_BLEND_RNM, vec3(0, 0, 1), nope), 1.0);\n}\n";
+  const std::string error = build_program_from_source(p, {{GL_FRAGMENT_SHADER, "mine.frag", text}});
+  EXPECT_NE(error.find("mine.frag:6:"), std::string::npos) << error;
+  context_->take_messages();
+}
+
+TEST_F(Programs, MissingIncludeIsReported) {
+  Program p;
+  const std::string error =
+      build_program_from_source(p, {{GL_FRAGMENT_SHADER, "x.frag", "#version 450\n\n#include \"nowhere.glsl\"\nvoid main() {}\n"}});
+  EXPECT_EQ(error, "x.frag:3: cannot include \"nowhere.glsl\"");
+}
+
+TEST_F(Programs, LinkErrorNamesTheShaders) {
+  Program p;
+  const std::string error = build_program_from_source(
+      p, {{GL_VERTEX_SHADER, "a.vert", "#version 450\nout vec3 q;\nvoid main() { q = vec3(1); gl_Position = vec4(0); }\n"},
+          {GL_FRAGMENT_SHADER, "b.frag", "#version 450\nin vec4 q;\nout vec4 c;\nvoid main() { c = q; }\n"}});
+  EXPECT_NE(error.find("a.vert + b.frag: link failed"), std::string::npos) << error;
+  context_->take_messages();
+}
+
+GLint offset_of(GLuint program, GLenum interface, const char* name) {
+  const GLuint index = glGetProgramResourceIndex(program, interface, name);
+  if (index == GL_INVALID_INDEX) return -1;
+  const GLenum property = GL_OFFSET;
+  GLint value = -1;
+  glGetProgramResourceiv(program, interface, index, 1, &property, 1, nullptr, &value);
+  return value;
+}
+
+// The GL's offsets of the std140 / std430 members are the C++ structs' offsetof (gpu_types.h).
+TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
+  Program shade, gather;
+  ASSERT_EQ(build_program(shade, {"shade.vert", "shade.frag"}), "");
+  ASSERT_EQ(build_program(gather, {"gather_weights.comp"}), "");
+  const struct {
+    const char* name;
+    size_t offset;
+  } frame[] = {{"FrameParams.view_projection", offsetof(FrameParams, view_projection)},
+               {"FrameParams.model", offsetof(FrameParams, model)},
+               {"FrameParams.camera_position", offsetof(FrameParams, camera_position)},
+               {"FrameParams.light_direction", offsetof(FrameParams, light_direction)},
+               {"FrameParams.albedo", offsetof(FrameParams, albedo)},
+               {"FrameParams.stretch_weights[0]", offsetof(FrameParams, stretch_weights)},
+               {"FrameParams.compress_weights[0]", offsetof(FrameParams, compress_weights)},
+               {"FrameParams.view", offsetof(FrameParams, view)},
+               {"FrameParams.mask_count", offsetof(FrameParams, mask_count)},
+               {"FrameParams.blend_mode", offsetof(FrameParams, blend_mode)},
+               {"FrameParams.flags", offsetof(FrameParams, flags)},
+               {"FrameParams.exposure", offsetof(FrameParams, exposure)},
+               {"FrameParams.normal_scale", offsetof(FrameParams, normal_scale)}};
+  for (const auto& m : frame) EXPECT_EQ(offset_of(shade.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
+  const struct {
+    const char* name;
+    size_t offset;
+  } mesh[] = {{"MeshParams.vertex_count", offsetof(MeshParams, vertex_count)},
+              {"MeshParams.influences", offsetof(MeshParams, influences)},
+              {"MeshParams.smoothing", offsetof(MeshParams, smoothing)},
+              {"MeshParams.accumulation_width", offsetof(MeshParams, accumulation_width)},
+              {"MeshParams.inv_scale", offsetof(MeshParams, inv_scale)},
+              {"MeshParams.gain_compress", offsetof(MeshParams, gain_compress)},
+              {"MeshParams.weight_path", offsetof(MeshParams, weight_path)}};
+  for (const auto& m : mesh) EXPECT_EQ(offset_of(gather.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
+  const struct {
+    const char* name;
+    size_t offset;
+  } vertex[] = {{"vertices[0].rest", offsetof(VertexIn, rest)},         {"vertices[0].normal", offsetof(VertexIn, normal)},
+                {"vertices[0].tangent", offsetof(VertexIn, tangent)},   {"vertices[0].uv", offsetof(VertexIn, uv)},
+                {"vertices[0].group", offsetof(VertexIn, group)},       {"vertices[0].point", offsetof(VertexIn, point)},
+                {"vertices[0].joints0", offsetof(VertexIn, joints0)},   {"vertices[0].joints1", offsetof(VertexIn, joints1)},
+                {"vertices[0].weights0", offsetof(VertexIn, weights0)}, {"vertices[0].weights1", offsetof(VertexIn, weights1)},
+                {"vertices[0].influences", offsetof(VertexIn, influences)}};
+  Program deform;
+  ASSERT_EQ(build_program(deform, {"deform.comp"}), "");
+  for (const auto& m : vertex) EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, m.name), GLint(m.offset)) << m.name;
+  const GLuint index = glGetProgramResourceIndex(deform.id(), GL_BUFFER_VARIABLE, "vertices[0].rest");
+  const GLenum property = GL_TOP_LEVEL_ARRAY_STRIDE;
+  GLint stride = 0;
+  glGetProgramResourceiv(deform.id(), GL_BUFFER_VARIABLE, index, 1, &property, 1, nullptr, &stride);
+  EXPECT_EQ(stride, GLint(sizeof(VertexIn)));
+  EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, "deformed[0].tangent"), GLint(offsetof(DeformedVertex, tangent)));
+}
+
+}  // namespace
+}  // namespace wr::gl::test
