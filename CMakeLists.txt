@@ -66,6 +66,7 @@ add_library(wrinkles_io
   src/io/gltf_pose.cpp
   src/io/instance.cpp
   src/io/rig.cpp
+  src/io/character.cpp
 )
 add_library(wrinkles::io ALIAS wrinkles_io)
 target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json wrinkles_warnings)
@@ -107,6 +108,7 @@ add_library(wrinkles_gl
   src/gl/program.cpp
   src/gl/mesh.cpp
   src/gl/renderer.cpp
+  src/gl/character_gpu.cpp
   ${WRINKLES_EMBEDDED_SHADERS}
 )
 add_library(wrinkles::gl ALIAS wrinkles_gl)
@@ -120,6 +122,7 @@ add_executable(wrinkles
   tools/composite.cpp
   tools/inspect.cpp
   tools/weights.cpp
+  tools/render.cpp
 )
 target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl nlohmann_json::nlohmann_json wrinkles_warnings)
 

@@ -21,6 +21,7 @@ add_executable(wrinkles_tests
   gl/texture_path_test.cpp
   gl/glsl_test.cpp
   gl/program_test.cpp
+  gl/render_test.cpp
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)

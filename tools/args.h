@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "wrinkles/io/gltf.h"
+
 namespace wr::tools {
 
 // Parses a finite number; false if `s` is not one.
@@ -38,6 +40,16 @@ inline bool parse_float_list(const std::string& s, std::vector<float>& out) {
     if (comma == std::string::npos) return true;
     start = comma + 1;
   }
+}
+
+// The animation named `name`, or numbered by it ("0", "1"...); -1 if there is none.
+inline int find_animation(const io::Scene& scene, const std::string& name) {
+  for (size_t i = 0; i < scene.animations.size(); ++i)
+    if (scene.animations[i].name == name) return int(i);
+  float index;
+  if (parse_float(name.c_str(), index) && index >= 0 && index == float(int(index)) && size_t(index) < scene.animations.size())
+    return int(index);
+  return -1;
 }
 
 }  // namespace wr::tools

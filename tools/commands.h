@@ -8,5 +8,6 @@ int example(int argc, char** argv);
 int composite(int argc, char** argv);
 int inspect(int argc, char** argv);
 int weights(int argc, char** argv);
+int render(int argc, char** argv);
 
 }  // namespace wr::tools

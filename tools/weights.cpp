@@ -3,12 +3,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "args.h"
 #include "commands.h"
+#include "wrinkles/gl/context.h"
+#include "wrinkles/gl/mesh.h"
+#include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/atomic_file.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
@@ -20,11 +24,13 @@ constexpr const char* kUsage =
     "usage: wrinkles weights FILE.gltf|FILE.glb [--animation NAME|INDEX] [--time SECONDS]\n"
     "                        [--smoothing angle|uniform|none|vertex-index] [--weld-epsilon E]\n"
     "                        [--gain-stretch G] [--gain-compress G] [--bias-from-color r|g|b|a]\n"
-    "                        [--threads N] [--out FILE.csv]\n"
+    "                        [--threads N] [--device cpu|gl-geometry|gl-compute|gl-texture] [--out FILE.csv]\n"
     "Writes node,primitive,vertex,weight for every vertex of every skinned or morphed mesh instance at\n"
     "that time (s > 0 compress, s < 0 stretch). Defaults: the first animation (none: the file's pose),\n"
-    "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present. Without\n"
-    "--out the CSV goes to standard output; with it, the file is written atomically.\n";
+    "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present, the CPU core.\n"
+    "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
+    "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
+    "to standard output; with it, the file is written atomically.\n";
 
 int fail(const std::string& message, int code = 1) { return report("weights", message, code); }
 
@@ -36,6 +42,7 @@ int weights(int argc, char** argv) {
   Smoothing smoothing = Smoothing::angle;
   io::BiasSource bias = io::BiasSource::automatic;
   unsigned threads = 0;
+  std::string device = "cpu";
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -69,6 +76,10 @@ int weights(int argc, char** argv) {
       float t;
       if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return fail("--threads must be a whole number in [1, 256]", 2);
       threads = unsigned(t);
+    } else if (a == "--device") {
+      device = v;
+      if (device != "cpu" && device != "gl-geometry" && device != "gl-compute" && device != "gl-texture")
+        return fail("--device must be cpu, gl-geometry, gl-compute or gl-texture, got '" + device + "'", 2);
     } else if (a == "--out") out_path = v;
     else return fail("unknown option '" + a + "' (try --help)", 2);
   }
@@ -78,12 +89,7 @@ int weights(int argc, char** argv) {
   if (std::string error = io::load_gltf(file, scene); !error.empty()) return fail(error);
   int animation = scene.animations.empty() ? -1 : 0;
   if (!animation_name.empty()) {
-    animation = -1;
-    for (size_t i = 0; i < scene.animations.size(); ++i)
-      if (scene.animations[i].name == animation_name) animation = int(i);
-    float index;
-    if (animation < 0 && parse_float(animation_name.c_str(), index) && index >= 0 && index == float(int(index)) && size_t(index) < scene.animations.size())
-      animation = int(index);
+    animation = find_animation(scene, animation_name);
     if (animation < 0) return fail(file + ": no animation named or numbered '" + animation_name + "' (" + std::to_string(scene.animations.size()) + " animations)");
   }
 
@@ -92,6 +98,16 @@ int weights(int argc, char** argv) {
   ThreadPool pool(threads ? threads : std::max(1u, std::thread::hardware_concurrency()));
   std::string csv = "node,primitive,vertex,weight\n";
   std::vector<std::string> warnings = scene.warnings;
+  std::unique_ptr<gl::Context> context;
+  gl::Renderer renderer;
+  gl::WeightPath path = gl::WeightPath::compute;
+  if (device != "cpu") {
+    gl::parse_weight_path(device.c_str() + 3, path);
+    std::string error;
+    context = gl::Context::create_headless(error, {.debug = false});
+    if (!context) return fail("--device " + device + ": no GPU context: " + error);
+    if (error = renderer.init(); !error.empty()) return fail(error);
+  }
   char line[96];
   for (int node : io::deformed_instances(scene)) {
     const io::InstanceMesh inst = io::make_instance_mesh(scene, node, bias, warnings);
@@ -108,6 +124,17 @@ int weights(int argc, char** argv) {
                                              {.gain_stretch = gain_stretch, .gain_compress = gain_compress,
                                               .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
                                              scratch, &pool);
+    if (context) {
+      // The same instance deformed and weighted on the GPU; the CPU pass above still counts
+      // non-finite positions for the warning.
+      gl::GpuMesh mesh;
+      if (std::string error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error.empty())
+        return fail(file + ": nodes[" + std::to_string(node) + "]: " + error);
+      mesh.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
+      renderer.update_weights(mesh, {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
+      renderer.read_vertex_weights(mesh, weights);
+      if (!context->check_errors("computing weights")) return fail("--device " + device + ": the GL reported an error");
+    }
     if (stats.nonfinite_positions)
       warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) + " deformed positions are not finite");
     for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)

@@ -1,0 +1,93 @@
+#include "wrinkles/gl/character_gpu.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wr::gl {
+
+std::string CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
+  const TopologyStatus status = build_topology(topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0,
+                                               {.smoothing = smoothing, .weld_epsilon = c.weld_epsilon});
+  if (!status) return c.path + ": nodes[" + std::to_string(c.node) + "]: " + to_string(status.error);
+  data = make_mesh_data(c.scene, c.mesh, topology);
+  if (std::string error = mesh.upload(data, topology); !error.empty()) return c.path + ": " + error;
+  auto normal_map = [&](Texture& t, const io::Image& image, const char* what) -> std::string {
+    if (image.pixels.empty()) return "";
+    if (std::string error = t.upload_normal_map(image); !error.empty()) return c.path + ": " + what + ": " + error;
+    return "";
+  };
+  if (std::string e = normal_map(base, c.base, "base normal map"); !e.empty()) return e;
+  if (std::string e = normal_map(stretch, c.stretch, "stretch map"); !e.empty()) return e;
+  if (std::string e = normal_map(compress, c.compress, "compress map"); !e.empty()) return e;
+  masks.clear();
+  masks.resize(std::min<size_t>(c.masks.size(), WR_MAX_MASKS));
+  for (size_t m = 0; m < masks.size(); ++m)
+    if (std::string error = masks[m].upload_mask(c.masks[m]); !error.empty()) return c.path + ": masks[" + std::to_string(m) + "]: " + error;
+  if (c.has_rig && c.masks.empty() && c.rig.regions.size() == 1) {
+    // One region and no mask: the region covers the whole surface (as in the composite bake).
+    io::Image everywhere;
+    everywhere.width = everywhere.height = 1, everywhere.channels = 1, everywhere.pixels = {255};
+    masks.resize(1);
+    masks[0].upload_mask(everywhere);
+  }
+  return "";
+}
+
+void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
+  mesh.set_pose(io::skinning_pose(c.scene, c.node, pose), pose.morph[size_t(c.node)]);
+}
+
+Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, float time) const {
+  Material m;
+  m.base = base.id() ? &base : nullptr;
+  m.stretch = stretch.id() ? &stretch : nullptr;
+  m.compress = compress.id() ? &compress : nullptr;
+  m.mask_count = uint32_t(masks.size());
+  for (size_t i = 0; i < masks.size(); ++i) m.masks[i] = &masks[i];
+  std::vector<float> s, k;
+  io::region_weights(c, pose, time, s, k);
+  for (size_t r = 0; r < WR_MAX_REGIONS && r < s.size(); ++r) m.stretch_weights[r] = s[r], m.compress_weights[r] = k[r];
+  m.blend = c.blend;
+  m.green = c.green;
+  m.normal_scale = c.normal_scale;
+  m.dynamic = c.dynamic;
+  return m;
+}
+
+io::Mat4 display_transform(const io::Character& c, const io::Pose& pose) {
+  const io::Node& node = c.scene.nodes[size_t(c.node)];
+  if (node.skin >= 0) return io::identity4();
+  return pose.world[size_t(c.node)];
+}
+
+void expand_bounds(const io::Character& c, const io::Pose& pose, float lo[3], float hi[3]) {
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(c.scene, c.node, pose, per_primitive);
+  const io::Mat4 m = display_transform(c, pose);
+  for (const std::vector<float>& p : per_primitive)
+    for (size_t v = 0; v + 2 < p.size(); v += 3)
+      for (size_t k = 0; k < 3; ++k) {
+        const float x = m[k] * p[v] + m[4 + k] * p[v + 1] + m[8 + k] * p[v + 2] + m[12 + k];
+        lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+      }
+}
+
+Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees, float fov_y_degrees) {
+  Camera cam;
+  float radius = 0;
+  for (int k = 0; k < 3; ++k) {
+    cam.target[k] = 0.5f * (lo[k] + hi[k]);
+    radius += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  }
+  radius = std::max(std::sqrt(radius), 1e-4f);
+  const float yaw = yaw_degrees * 3.14159265f / 180, pitch = pitch_degrees * 3.14159265f / 180;
+  const float distance = radius / std::sin(fov_y_degrees * 3.14159265f / 360) * 1.05f;
+  const float dir[3] = {std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch)};
+  for (int k = 0; k < 3; ++k) cam.eye[k] = cam.target[k] + distance * dir[k];
+  cam.fov_y_degrees = fov_y_degrees;
+  cam.near_plane = std::max(distance - 2 * radius, distance * 0.01f);
+  cam.far_plane = distance + 2 * radius;
+  return cam;
+}
+
+}  // namespace wr::gl

@@ -1,0 +1,135 @@
+// Rendering: images have the requested size and are not blank, and turning the wrinkles off changes
+// only pixels where some influence is non-zero (compared with tolerances, never byte for byte).
+#include <cmath>
+#include <fstream>
+
+#include "../temp_folder.h"
+#include "gl_fixture.h"
+#include "wrinkles/gl/character_gpu.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/io/png.h"
+
+namespace wr::gl::test {
+namespace {
+
+using Rendering = GlTest;
+
+// A rig for Blender's sleeve: a base with fine bumps, stretch lines along v, compress folds along u,
+// and one region (mask channel r) covering the left half of UV space with weight +0.8 (compress).
+std::string write_rig(const std::filesystem::path& dir, float weight) {
+  const uint32_t n = 64;
+  auto map = [&](const char* name, auto normal) {
+    io::Image img;
+    img.width = img.height = n, img.channels = 3, img.bits = 8;
+    img.pixels.resize(size_t(n) * n * 3);
+    for (uint32_t y = 0; y < n; ++y)
+      for (uint32_t x = 0; x < n; ++x) {
+        float v[3];
+        normal(float(x) / n, float(y) / n, v);
+        const float l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        for (int c = 0; c < 3; ++c) img.pixels[(size_t(y) * n + x) * 3 + c] = uint8_t(std::lround((v[c] / l * 0.5f + 0.5f) * 255));
+      }
+    EXPECT_EQ(io::write_png((dir / name).string(), img.view()), "");
+  };
+  map("base.png", [](float u, float v, float* o) { o[0] = 0.08f * std::sin(60 * u), o[1] = 0.08f * std::cos(50 * v), o[2] = 1; });
+  map("stretch.png", [](float u, float, float* o) { o[0] = 0.5f * std::sin(80 * u), o[1] = 0, o[2] = 1; });
+  map("compress.png", [](float, float v, float* o) { o[0] = 0, o[1] = 0.9f * std::sin(40 * v), o[2] = 1; });
+  io::Image mask;
+  mask.width = mask.height = n, mask.channels = 4, mask.bits = 8;
+  mask.pixels.assign(size_t(n) * n * 4, 0);
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n / 2; ++x) mask.pixels[(size_t(y) * n + x) * 4] = 255;
+  EXPECT_EQ(io::write_png((dir / "mask.png").string(), mask.view()), "");
+  const std::string rig = (dir / "sleeve.rig.json").string();
+  std::ofstream(rig) << R"({"version": 1, "mesh": {"file": ")" << asset("sleeve.glb") << R"("},
+    "base_normal_map": "base.png", "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+    "masks": ["mask.png"], "regions": [{"name": "left", "channel": "r", "weight": )" << weight << "}]}";
+  return rig;
+}
+
+struct Frame {
+  std::vector<uint8_t> rgba;
+  uint32_t w = 0, h = 0;
+};
+
+Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, bool animated, bool dynamic, WeightPath path,
+           uint32_t w = 160, uint32_t h = 120) {
+  io::Pose pose;
+  io::evaluate_pose(c.scene, 0, 1.0f, pose);
+  gpu.set_pose(c, pose);
+  renderer.update_weights(gpu.mesh, {.path = path});
+  Material m = gpu.material(c, pose, 1.0f);
+  m.animated = animated, m.dynamic = dynamic;
+  DrawDesc desc;
+  desc.view = view;
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  expand_bounds(c, pose, lo, hi);
+  desc.camera = frame_box(lo, hi, 35, 10);
+  RenderTarget target;
+  EXPECT_EQ(target.create(w, h, 1), "");
+  renderer.draw(gpu.mesh, m, desc, target);
+  Frame f;
+  f.w = w, f.h = h;
+  target.read_rgba8(f.rgba);
+  return f;
+}
+
+TEST_F(Rendering, ImageHasTheSizeAndIsNotBlank) {
+  wr::test::TempFolder dir;
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(write_rig(dir.path, 0.8f), c, warnings), "");
+  CharacterGpu gpu;
+  ASSERT_EQ(gpu.upload(c, c.smoothing), "");
+  for (View view : {View::shaded, View::weights, View::masks, View::seams, View::normals}) {
+    const Frame f = draw(*renderer_, c, gpu, view, true, true, WeightPath::compute, 200, 90);
+    ASSERT_EQ(f.rgba.size(), size_t(200) * 90 * 4);
+    // Not blank: the background colour is the corner pixel; a good share of pixels differ from it.
+    size_t object = 0;
+    for (size_t i = 0; i < f.rgba.size(); i += 4)
+      object += std::abs(int(f.rgba[i]) - f.rgba[0]) + std::abs(int(f.rgba[i + 1]) - f.rgba[1]) + std::abs(int(f.rgba[i + 2]) - f.rgba[2]) > 12;
+    EXPECT_GT(object, size_t(200 * 90 / 50)) << to_string(view);
+  }
+}
+
+TEST_F(Rendering, WrinklesOffChangesOnlyPixelsWithInfluence) {
+  wr::test::TempFolder dir;
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(write_rig(dir.path, 0.8f), c, warnings), "");
+  CharacterGpu gpu;
+  ASSERT_EQ(gpu.upload(c, c.smoothing), "");
+  for (WeightPath path : {WeightPath::compute, WeightPath::geometry, WeightPath::texture}) {
+    const Frame on = draw(*renderer_, c, gpu, View::shaded, true, true, path);
+    const Frame off = draw(*renderer_, c, gpu, View::shaded, false, false, path);
+    const Frame influence = draw(*renderer_, c, gpu, View::influence, true, true, path);
+    size_t changed = 0, changed_without_influence = 0, with_influence = 0;
+    for (size_t i = 0; i < on.rgba.size(); i += 4) {
+      int d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(on.rgba[i + k]) - int(off.rgba[i + k])));
+      const bool influenced = influence.rgba[i] > 0 || influence.rgba[i + 1] > 0;
+      with_influence += influenced;
+      if (d > 2) ++changed, changed_without_influence += !influenced;
+    }
+    EXPECT_EQ(changed_without_influence, 0u) << to_string(path);
+    EXPECT_GT(changed, size_t(300)) << to_string(path) << ": the wrinkles must show";
+    EXPECT_GT(with_influence, changed / 2) << to_string(path);
+  }
+}
+
+TEST_F(Rendering, AnimatedRegionAtZeroWeightChangesNothingWithoutDynamic) {
+  wr::test::TempFolder dir;
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(write_rig(dir.path, 0.0f), c, warnings), "");
+  CharacterGpu gpu;
+  ASSERT_EQ(gpu.upload(c, c.smoothing), "");
+  const Frame on = draw(*renderer_, c, gpu, View::shaded, true, false, WeightPath::compute);
+  const Frame off = draw(*renderer_, c, gpu, View::shaded, false, false, WeightPath::compute);
+  int worst = 0;
+  for (size_t i = 0; i < on.rgba.size(); ++i) worst = std::max(worst, std::abs(int(on.rgba[i]) - int(off.rgba[i])));
+  EXPECT_LE(worst, 1);
+}
+
+}  // namespace
+}  // namespace wr::gl::test

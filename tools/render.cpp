@@ -1,0 +1,197 @@
+// `wrinkles render`: shaded (or debug) images of a character with animated and dynamic wrinkles, on the
+// GPU (headless EGL: llvmpipe or a real GPU), one PNG per frame, each written atomically.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "commands.h"
+#include "wrinkles/gl/character_gpu.h"
+#include "wrinkles/gl/context.h"
+#include "wrinkles/gl/renderer.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/io/png.h"
+
+namespace wr::tools {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: wrinkles render FILE.glb|FILE.gltf|RIG.json --out OUT.png|DIR\n"
+    "                       [--animation NAME|INDEX] [--time T | --frames A:B [--fps F]] [--size WxH]\n"
+    "                       [--path geometry|compute|texture] [--view shaded|weights|masks|seams|normals]\n"
+    "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
+    "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
+    "                       [--samples N] [--texture-size N] [--blur-radius TEXELS]\n"
+    "Renders the character on the GPU. --time writes one image to OUT.png; --frames A:B writes frames A..B\n"
+    "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
+    "masks and region weights; a glTF alone shows its normal texture and the dynamic weights (use\n"
+    "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
+    "smoothing (angle), yaw 35, pitch 10, 4x multisampling.\n";
+
+int fail(const std::string& message, int code = 1) { return report("render", message, code); }
+
+bool parse_size(const char* s, uint32_t& w, uint32_t& h) {
+  unsigned a = 0, b = 0;
+  char tail = 0;
+  if (std::sscanf(s, "%ux%u%c", &a, &b, &tail) != 2 || a < 1 || b < 1 || a > 16384 || b > 16384) return false;
+  w = a, h = b;
+  return true;
+}
+
+}  // namespace
+
+int render(int argc, char** argv) {
+  std::string file, out, animation_name;
+  float time = 0, fps = 24, yaw = 35, pitch = 10, gain_stretch = -1, gain_compress = -1, blur_radius = 4;
+  int frame_a = 0, frame_b = -1;
+  bool frames = false, has_time = false, animated = true, dynamic = true, smoothing_given = false, blend_given = false;
+  uint32_t width = 960, height = 540, samples = 4, texture_size = 256;
+  gl::WeightPath path = gl::WeightPath::compute;
+  gl::View view = gl::View::shaded;
+  Smoothing smoothing = Smoothing::angle;
+  Blend blend = Blend::whiteout;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a == "--no-animated") { animated = false; continue; }
+    if (a == "--no-dynamic") { dynamic = false; continue; }
+    if (a.rfind("--", 0) != 0) {
+      if (!file.empty()) return fail("one input file only, got '" + file + "' and '" + a + "'", 2);
+      file = a;
+      continue;
+    }
+    if (i + 1 >= argc) return fail(a + " needs a value", 2);
+    const char* v = argv[++i];
+    auto number = [&](float& dst, float lo, float hi) {
+      if (!parse_float(v, dst) || dst < lo || dst > hi)
+        return fail(a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'", 2), false;
+      return true;
+    };
+    auto whole = [&](uint32_t& dst, float lo, float hi) {
+      float f;
+      if (!parse_float(v, f) || f < lo || f > hi || f != std::floor(f))
+        return fail(a + " must be a whole number in [" + std::to_string(int(lo)) + ", " + std::to_string(int(hi)) + "], got '" + v + "'", 2), false;
+      dst = uint32_t(f);
+      return true;
+    };
+    if (a == "--out") out = v;
+    else if (a == "--animation") animation_name = v;
+    else if (a == "--time") { if (!number(time, -1e6f, 1e6f)) return 2; has_time = true; }
+    else if (a == "--fps") { if (!number(fps, 0.001f, 10000)) return 2; }
+    else if (a == "--frames") {
+      char tail = 0;
+      if (std::sscanf(v, "%d:%d%c", &frame_a, &frame_b, &tail) != 2 || frame_a < 0 || frame_b < frame_a || frame_b - frame_a > 100000)
+        return fail("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'", 2);
+      frames = true;
+    } else if (a == "--size") {
+      if (!parse_size(v, width, height)) return fail("--size must be WxH (1..16384 each), got '" + std::string(v) + "'", 2);
+    } else if (a == "--path") {
+      if (!gl::parse_weight_path(v, path)) return fail("--path must be geometry, compute or texture, got '" + std::string(v) + "'", 2);
+    } else if (a == "--view") {
+      if (!gl::parse_view(v, view) || view == gl::View::influence)
+        return fail("--view must be shaded, weights, masks, seams or normals, got '" + std::string(v) + "'", 2);
+    } else if (a == "--smoothing") {
+      if (!parse_smoothing(v, smoothing)) return fail("--smoothing must be angle, uniform, none or vertex-index, got '" + std::string(v) + "'", 2);
+      smoothing_given = true;
+    } else if (a == "--blend") {
+      if (!parse_blend(v, blend)) return fail("--blend must be whiteout, rnm, udn, partial-derivative or linear, got '" + std::string(v) + "'", 2);
+      blend_given = true;
+    } else if (a == "--gain-stretch") { if (!number(gain_stretch, 0, 100)) return 2; }
+    else if (a == "--gain-compress") { if (!number(gain_compress, 0, 100)) return 2; }
+    else if (a == "--yaw") { if (!number(yaw, -360, 360)) return 2; }
+    else if (a == "--pitch") { if (!number(pitch, -89, 89)) return 2; }
+    else if (a == "--samples") { if (!whole(samples, 1, 16)) return 2; }
+    else if (a == "--texture-size") { if (!whole(texture_size, 8, 4096)) return 2; }
+    else if (a == "--blur-radius") { if (!number(blur_radius, 0, 256)) return 2; }
+    else return fail("unknown option '" + a + "' (try --help)", 2);
+  }
+  if (file.empty()) return fail("no input file (try --help)", 2);
+  if (out.empty()) return fail("--out is required (OUT.png, or a folder with --frames)", 2);
+  if (frames && has_time) return fail("give --time or --frames, not both", 2);
+
+  io::Character character;
+  std::vector<std::string> warnings;
+  if (std::string error = io::load_character(file, character, warnings); !error.empty()) return fail(error);
+  for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles render: warning: %s\n", w.c_str());
+  int animation = character.scene.animations.empty() ? -1 : 0;
+  if (!animation_name.empty()) {
+    animation = find_animation(character.scene, animation_name);
+    if (animation < 0)
+      return fail(file + ": no animation named or numbered '" + animation_name + "' (" + std::to_string(character.scene.animations.size()) + " animations)");
+  }
+  if (!smoothing_given) smoothing = character.smoothing;
+  if (blend_given) character.blend = blend;
+  if (gain_stretch >= 0) character.gain_stretch = gain_stretch;
+  if (gain_compress >= 0) character.gain_compress = gain_compress;
+
+  if (frames) {
+    struct stat st;
+    if (stat(out.c_str(), &st) != 0 && mkdir(out.c_str(), 0777) != 0) return fail(out + ": cannot create the folder (" + std::strerror(errno) + ")");
+    if (stat(out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(out + ": not a folder (--frames writes one PNG per frame into it)");
+  }
+
+  std::string error;
+  std::unique_ptr<gl::Context> context = gl::Context::create_headless(error, {.debug = false});
+  if (!context) return fail("no GPU context: " + error);
+  gl::Renderer renderer;
+  if (error = renderer.init(); !error.empty()) return fail(error);
+  gl::CharacterGpu gpu;
+  if (error = gpu.upload(character, smoothing); !error.empty()) return fail(error);
+  gl::RenderTarget target;
+  if (error = target.create(width, height, samples); !error.empty()) return fail(error);
+
+  std::vector<float> times;
+  if (frames)
+    for (int f = frame_a; f <= frame_b; ++f) times.push_back(float(f) / fps);
+  else
+    times.push_back(time);
+
+  // One camera for the whole sequence: framing the deformed mesh at up to 9 of its times.
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  io::Pose pose;
+  const size_t step = std::max<size_t>(1, times.size() / 8);
+  std::vector<size_t> framing;
+  for (size_t i = 0; i < times.size(); i += step) framing.push_back(i);
+  if (framing.back() + 1 != times.size()) framing.push_back(times.size() - 1);
+  for (size_t i : framing) {
+    io::evaluate_pose(character.scene, animation, times[i], pose);
+    gl::expand_bounds(character, pose, lo, hi);
+  }
+  gl::DrawDesc desc;
+  desc.view = view;
+  desc.camera = gl::frame_box(lo, hi, yaw, pitch);
+
+  std::vector<uint8_t> pixels;
+  for (size_t i = 0; i < times.size(); ++i) {
+    io::evaluate_pose(character.scene, animation, times[i], pose);
+    gpu.set_pose(character, pose);
+    renderer.update_weights(gpu.mesh, {.path = path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
+                                       .texture_size = texture_size, .blur_radius = blur_radius});
+    gl::Material material = gpu.material(character, pose, times[i]);
+    material.animated = animated;
+    material.dynamic = dynamic && character.dynamic;
+    desc.model = gl::display_transform(character, pose);
+    renderer.draw(gpu.mesh, material, desc, target);
+    target.read_rgba8(pixels);
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
+    const std::string file_out = frames ? out + name : out;
+    if (std::string e = io::write_png(file_out, {pixels.data(), width, height, 4, 8, 0}); !e.empty()) return fail(e);
+  }
+  if (!context->check_errors("rendering")) {
+    for (const std::string& m : context->take_messages()) std::fprintf(stderr, "wrinkles render: %s\n", m.c_str());
+    return fail("the GL reported errors while rendering");
+  }
+  if (frames) std::printf("wrote %zu frames to %s/ (%ux%u, %s path, %s)\n", times.size(), out.c_str(), width, height, gl::to_string(path), context->renderer().c_str());
+  return 0;
+}
+
+}  // namespace wr::tools
