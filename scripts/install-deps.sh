@@ -14,6 +14,10 @@ packages=(
   libtinygltf-dev           # glTF 2.0 parsing (the importer validates on top of it)
   nlohmann-json3-dev        # JSON: wrinkles inspect --json, test files
   assimp-testmodels         # real, partly malformed glTF files the tests load
+  pkg-config                # finds epoxy
+  libepoxy-dev              # OpenGL / EGL function loading for src/gl
+  libegl-dev libegl-mesa0   # EGL (glvnd) and Mesa's EGL driver: headless contexts
+  libgl1-mesa-dri           # Mesa's drivers, llvmpipe among them: GL 4.5 on the CPU for the tests
 )
 
 missing=()

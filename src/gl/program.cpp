@@ -1,7 +1,6 @@
 #include "wrinkles/gl/program.h"
 
 #include <cstring>
-#include <regex>
 #include <sstream>
 
 #include "shader_sources.h"
@@ -98,27 +97,62 @@ std::string expand_includes(const std::string& name, const std::string& text, st
   return "";
 }
 
+namespace {
+
+// Reads digits at s[i]; false if there are none.
+bool digits(const std::string& s, size_t& i, std::string& out) {
+  const size_t start = i;
+  while (i < s.size() && s[i] >= '0' && s[i] <= '9') ++i;
+  out = s.substr(start, i - start);
+  return i > start && out.size() < 9;
+}
+
+// "S:L(C):", "S:L:", "S(L) :" after an optional "ERROR: " / "WARNING: "; sets the source string,
+// the line, the tag ("error: ") and where the message starts.
+bool parse_location(const std::string& line, std::string& source, std::string& number, std::string& tag, size_t& rest) {
+  size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos) return false;
+  tag.clear();
+  for (const char* prefix : {"ERROR: ", "WARNING: "})
+    if (line.compare(i, std::strlen(prefix), prefix) == 0) {
+      tag = prefix[0] == 'E' ? "error: " : "warning: ";
+      i += std::strlen(prefix);
+    }
+  if (!digits(line, i, source) || i >= line.size()) return false;
+  if (line[i] == ':') {
+    ++i;
+    if (!digits(line, i, number)) return false;
+    if (i < line.size() && line[i] == '(') {
+      const size_t close = line.find(')', i);
+      if (close == std::string::npos) return false;
+      i = close + 1;
+    }
+  } else if (line[i] == '(') {
+    ++i;
+    if (!digits(line, i, number) || i >= line.size() || line[i] != ')') return false;
+    ++i;
+  } else {
+    return false;
+  }
+  while (i < line.size() && (line[i] == ' ' || line[i] == ':')) ++i;
+  rest = i;
+  return true;
+}
+
+}  // namespace
+
 std::string translate_log(const std::string& log, const std::vector<std::string>& files) {
-  // source-string:line in the three common spellings
-  static const std::regex pattern(R"(^\s*(ERROR: |WARNING: )?(\d+)(?::(\d+)(?:\(\d+\))?|\((\d+)\))\s*:?\s*)");
   std::istringstream in(log);
-  std::string line, out;
+  std::string line, out, source, number, tag;
   while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    while (!line.empty() && line.back() == '\r') line.pop_back();
-    std::smatch m;
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    size_t rest = 0;
     std::string text = line;
-    if (std::regex_search(line, m, pattern)) {
-      const size_t index = size_t(std::stoul(m[2].str()));
-      const std::string number = m[3].matched ? m[3].str() : m[4].str();
-      const std::string file = index < files.size() ? files[index] : "source " + m[2].str();
-      std::string rest = m.suffix().str();
-      if (m[1].matched) {
-        std::string tag = m[1].str();
-        for (char& c : tag) c = char(std::tolower(static_cast<unsigned char>(c)));
-        rest = tag + rest;  // "error: ..."
-      }
-      text = file + ":" + number + ": " + rest;
+    if (parse_location(line, source, number, tag, rest)) {
+      const size_t index = size_t(std::stoul(source));
+      const std::string file = index < files.size() ? files[index] : "source " + source;
+      text = file + ":" + number + ": " + tag + line.substr(rest);
     }
     if (!out.empty()) out += "; ";
     out += text;

@@ -1,6 +1,7 @@
 #include "wrinkles/gl/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -231,15 +232,29 @@ std::string Renderer::init() {
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
   poisson_taps(taps_);
+  // llvmpipe's GL_TIME_ELAPSED does not cover compute dispatches (it reports about 1 ns for them), and
+  // a CPU renderer's work is CPU time anyway: there, stages are timed between two glFinish calls.
+  const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  wall_clock_timing_ = r && (std::strstr(r, "llvmpipe") || std::strstr(r, "softpipe"));
   return "";
 }
 
 void Renderer::begin_timer() {
-  if (timing_) glBeginQuery(GL_TIME_ELAPSED, query_);
+  if (!timing_) return;
+  if (wall_clock_timing_) {
+    glFinish();
+    timer_start_ = std::chrono::steady_clock::now();
+    return;
+  }
+  glBeginQuery(GL_TIME_ELAPSED, query_);
 }
 
 double Renderer::end_timer() {
   if (!timing_) return 0;
+  if (wall_clock_timing_) {
+    glFinish();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - timer_start_).count();
+  }
   glEndQuery(GL_TIME_ELAPSED);
   GLuint64 ns = 0;
   glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);

@@ -14,6 +14,7 @@
 #include <epoxy/gl.h>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -127,8 +128,9 @@ class RenderTarget {
   uint32_t width_ = 0, height_ = 0, samples_ = 0;
 };
 
-// GPU time of the stages of the last update_weights / draw, from GL_TIME_ELAPSED queries (when
-// timing is on; llvmpipe measures its CPU threads' time).
+// GPU time of the stages of the last update_weights / draw, when timing is on: GL_TIME_ELAPSED queries
+// on a GPU; on a CPU renderer (llvmpipe, whose timer queries miss compute dispatches) the wall time
+// between two glFinish calls around the stage.
 struct Timings {
   double deform_ms = 0, weights_ms = 0, shading_ms = 0;
 };
@@ -155,6 +157,7 @@ class Renderer {
 
   void set_timing(bool on) { timing_ = on; }
   const Timings& timings() const { return timings_; }
+  const char* timing_method() const { return wall_clock_timing_ ? "glFinish wall clock" : "GL_TIME_ELAPSED"; }
 
  private:
   void bind_mesh(GpuMesh& mesh);
@@ -166,7 +169,8 @@ class Renderer {
   GLuint empty_vao_ = 0, query_ = 0, frame_buffer_ = 0;
   float taps_[26] = {};
   float blur_radius_ = 4.0f;
-  bool timing_ = false;
+  bool timing_ = false, wall_clock_timing_ = false;
+  std::chrono::steady_clock::time_point timer_start_;
   Timings timings_;
 };
 

@@ -1,0 +1,167 @@
+// wrinkles_gl_bench: per-frame GPU time of each stage (GL_TIME_ELAPSED queries), on whatever the
+// headless context gives: llvmpipe here and in CI, a real GPU where one is present (the context's
+// GL_RENDERER is printed as the `renderer` context field; say which card with any figure).
+//
+// Cases (manual time = the GPU time of the stage):
+//   gl_weights/<path>/<tris>      deformation + the path's weight passes (geometry, compute, texture)
+//   gl_shade/<base|wrinkles>/<tris>  the shading pass at 1280x720 with the base normal map alone, or
+//                                 with animated (masked) + dynamic wrinkles; the wrinkles case also
+//                                 times the base case in the same loop and reports
+//                                 ratio_to_base = wrinkles / base (the target: <= 1.5 on
+//                                 llvmpipe).
+// The mesh is the procedural sleeve (a tube with a UV seam), bent 100 degrees through one morph target
+// (rest + delta = the bent pose), so the weights are real and every path does its full work.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "wrinkles/gl/character_gpu.h"
+#include "wrinkles/gl/context.h"
+#include "wrinkles/gl/mesh.h"
+#include "wrinkles/gl/renderer.h"
+#include "wrinkles/procedural.h"
+
+namespace {
+
+using namespace wr;
+
+struct Scene {
+  std::unique_ptr<gl::Context> context;
+  gl::Renderer renderer;
+  TubeMesh tube;
+  Topology topology;
+  gl::GpuMesh mesh;
+  gl::Texture base, stretch, compress, mask;
+  gl::RenderTarget target;
+  size_t triangles = 0;
+};
+
+io::Image pattern(uint32_t n, uint32_t channels, float (*f)(float u, float v, int c)) {
+  io::Image img;
+  img.width = img.height = n, img.channels = channels, img.bits = 8;
+  img.pixels.resize(size_t(n) * n * channels);
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x)
+      for (uint32_t c = 0; c < channels; ++c)
+        img.pixels[(size_t(y) * n + x) * channels + c] = uint8_t(std::lround(std::clamp(f(float(x) / float(n), float(y) / float(n), int(c)), 0.0f, 1.0f) * 255));
+  return img;
+}
+
+Scene* scene_for(size_t triangles) {
+  static std::unique_ptr<Scene> s;
+  if (s && s->triangles == triangles) return s.get();
+  if (!s) {
+    s = std::make_unique<Scene>();
+    std::string error;
+    s->context = gl::Context::create_headless(error, {.debug = false});
+    if (!s->context || !(error = s->renderer.init()).empty()) {
+      std::fprintf(stderr, "wrinkles_gl_bench: %s\n", error.c_str());
+      std::exit(1);
+    }
+    s->renderer.set_timing(true);
+    s->base.upload_normal_map(pattern(1024, 3, [](float u, float v, int c) {
+      return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u));
+    }));
+    s->stretch.upload_normal_map(pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; }));
+    s->compress.upload_normal_map(pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; }));
+    s->mask.upload_mask(pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; }));
+    s->target.create(1280, 720, 1);
+  }
+  s->triangles = triangles;
+  const uint32_t segments = 64, rings = uint32_t(triangles / (2 * segments)) + 1;
+  s->tube = make_tube({.rings = rings, .segments = segments, .radius = 0.12f, .length = 1.0f});
+  build_topology(s->topology, s->tube.indices, s->tube.positions.data(), s->tube.vertex_count(), 0);
+  gl::MeshData m;
+  const size_t V = s->tube.vertex_count();
+  m.rest = s->tube.positions;
+  m.uv = s->tube.uvs;
+  m.normals.resize(3 * V);
+  for (size_t v = 0; v < V; ++v) {
+    const float x = m.rest[3 * v], z = m.rest[3 * v + 2], l = std::sqrt(x * x + z * z);
+    m.normals[3 * v] = x / l, m.normals[3 * v + 1] = 0, m.normals[3 * v + 2] = z / l;
+  }
+  m.tangents.assign(4 * V, 0.0f);
+  m.bias.assign(V, 0.0f);
+  m.joints.assign(8 * V, 0);
+  m.joint_weights.assign(8 * V, 0.0f);
+  m.influences.assign(V, 0);
+  std::vector<float> bent(3 * V);
+  bend_tube(bent.data(), s->tube, 100);
+  m.morph_count = 1;
+  m.morph_deltas.resize(3 * V);
+  for (size_t i = 0; i < 3 * V; ++i) m.morph_deltas[i] = bent[i] - m.rest[i];
+  m.indices = s->tube.indices;
+  m.has_uv = true;
+  if (std::string e = s->mesh.upload(m, s->topology); !e.empty()) std::fprintf(stderr, "%s\n", e.c_str()), std::exit(1);
+  const float one = 1.0f;
+  s->mesh.set_pose({}, {&one, 1});
+  return s.get();
+}
+
+gl::DrawDesc camera() {
+  gl::DrawDesc d;
+  const float lo[3] = {-0.15f, 0.0f, -0.75f}, hi[3] = {0.15f, 1.0f, 0.15f};
+  d.camera = gl::frame_box(lo, hi, 60, 10);
+  return d;
+}
+
+void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
+  Scene* s = scene_for(size_t(state.range(0)));
+  state.counters["vertices"] = double(s->mesh.vertex_count());
+  double deform = 0, weights = 0;
+  for (auto _ : state) {
+    s->renderer.update_weights(s->mesh, {.path = path});
+    const gl::Timings& t = s->renderer.timings();
+    state.SetIterationTime((t.deform_ms + t.weights_ms) * 1e-3);
+    deform += t.deform_ms, weights += t.weights_ms;
+  }
+  state.counters["deform_ms"] = deform / double(state.iterations());
+  state.counters["weights_ms"] = weights / double(state.iterations());
+  state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
+}
+
+void BM_gl_shade(benchmark::State& state, bool wrinkles) {
+  Scene* s = scene_for(size_t(state.range(0)));
+  s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute});
+  gl::Material with;
+  with.base = &s->base, with.stretch = &s->stretch, with.compress = &s->compress;
+  with.masks[0] = &s->mask, with.mask_count = 1;
+  with.compress_weights[0] = 0.8f;
+  gl::Material base_only = with;
+  base_only.animated = base_only.dynamic = false;
+  const gl::DrawDesc desc = camera();
+  double base_ms = 0, wrinkle_ms = 0;
+  for (auto _ : state) {
+    s->renderer.draw(s->mesh, base_only, desc, s->target);
+    const double b = s->renderer.timings().shading_ms;
+    double w = b;
+    if (wrinkles) {
+      s->renderer.draw(s->mesh, with, desc, s->target);
+      w = s->renderer.timings().shading_ms;
+    }
+    base_ms += b, wrinkle_ms += w;
+    state.SetIterationTime(w * 1e-3);
+  }
+  if (wrinkles) state.counters["ratio_to_base"] = wrinkle_ms / base_ms;
+  // How much of the frame the sleeve covers (the share of pixels that are not the clear colour).
+  std::vector<uint8_t> rgba;
+  s->target.read_rgba8(rgba);
+  size_t covered = 0;
+  for (size_t i = 0; i < rgba.size(); i += 4) covered += rgba[i] != rgba[0] || rgba[i + 1] != rgba[1] || rgba[i + 2] != rgba[2];
+  state.counters["coverage"] = double(covered) / double(rgba.size() / 4);
+  state.counters["base_ms"] = base_ms / double(state.iterations());
+  state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_gl_weights, geometry, gl::WeightPath::geometry)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_weights, compute, gl::WeightPath::compute)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_weights, texture, gl::WeightPath::texture)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_shade, base, false)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_shade, wrinkles, true)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
