@@ -15,6 +15,7 @@ cmake -S . -B build/ci-release -DCMAKE_BUILD_TYPE=Release -DWRINKLES_WERROR=ON
 cmake --build build/ci-release -j"$jobs"
 ctest --test-dir build/ci-release --output-on-failure -j"$jobs"
 build/ci-release/bench/wrinkles_bench --benchmark_filter='weights/10000/' --benchmark_min_time=0.05
+build/ci-release/bench/wrinkles_gl_bench --benchmark_min_time=0.05
 
 echo "== sanitizer build (ASan + UBSan)"
 cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=ON \

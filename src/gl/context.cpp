@@ -142,7 +142,10 @@ Context::~Context() {
   if (impl_ && impl_->owned) {
     eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(impl_->display, impl_->context);
-    eglTerminate(impl_->display);
+    // The display is not terminated: EGL displays are per process and eglTerminate would unload the
+    // driver while it still holds allocations (LeakSanitizer then reports them from an unknown
+    // module); the process's exit releases it.
+    eglReleaseThread();
   }
 }
 
