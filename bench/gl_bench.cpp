@@ -4,13 +4,16 @@
 //
 // Cases (manual time = the GPU time of the stage):
 //   gl_weights/<path>/<tris>      deformation + the path's weight passes (geometry, compute, texture)
-//   gl_shade/<base|wrinkles>/<tris>  the shading pass at 1280x720 with the base normal map alone, or
-//                                 with animated (masked) + dynamic wrinkles; the wrinkles case also
+//   gl_shade/<base|wrinkles>/<tris>  the shading pass at 1280x720 over a cloth that fills the frame,
+//                                 with the base normal map alone, or with animated (masked) +
+//                                 dynamic wrinkles (`wrinkles`: the left half; `wrinkles_everywhere`:
+//                                 a mask of 1 over the whole frame); the wrinkle cases also
 //                                 times the base case in the same loop and reports
 //                                 ratio_to_base = wrinkles / base (the target: <= 1.5 on
 //                                 llvmpipe).
-// The mesh is the procedural sleeve (a tube with a UV seam), bent 100 degrees through one morph target
-// (rest + delta = the bent pose), so the weights are real and every path does its full work.
+// The weight cases' mesh is the procedural sleeve (a tube with a UV seam), bent 100 degrees through
+// one morph target (rest + delta = the bent pose), so the weights are real and every path does its
+// full work.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -35,7 +38,7 @@ struct Scene {
   TubeMesh tube;
   Topology topology;
   gl::GpuMesh mesh;
-  gl::Texture base, stretch, compress, mask;
+  gl::Texture base, stretch, compress, mask, full_mask;
   gl::RenderTarget target;
   size_t triangles = 0;
 };
@@ -69,6 +72,7 @@ Scene* scene_for(size_t triangles) {
     s->stretch.upload_normal_map(pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; }));
     s->compress.upload_normal_map(pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; }));
     s->mask.upload_mask(pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; }));
+    s->full_mask.upload_mask(pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; }));
     s->target.create(1280, 720, 1);
   }
   s->triangles = triangles;
@@ -102,10 +106,55 @@ Scene* scene_for(size_t triangles) {
   return s.get();
 }
 
+// The shading cases' mesh: a unit cloth in the XY plane facing the camera and filling the frame
+// (so the pass is fragment-bound, the part wrinkles change), its left half squeezed to 0.7 of its
+// width by a morph target (compress on the left, stretch nowhere), UV = position.
+struct Cloth {
+  Topology topology;
+  gl::GpuMesh mesh;
+};
+
+Cloth* cloth_for(size_t triangles) {
+  static std::unique_ptr<Cloth> c;
+  if (c) return c.get();
+  c = std::make_unique<Cloth>();
+  const uint32_t n = uint32_t(std::sqrt(double(triangles) / 2)) + 1;  // n x n vertices
+  gl::MeshData m;
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x) {
+      const float u = float(x) / float(n - 1), v = float(y) / float(n - 1);
+      m.rest.insert(m.rest.end(), {u - 0.5f, v - 0.5f, 0.0f});
+      m.uv.insert(m.uv.end(), {u, 1.0f - v});
+      m.normals.insert(m.normals.end(), {0.0f, 0.0f, 1.0f});
+      m.tangents.insert(m.tangents.end(), {1.0f, 0.0f, 0.0f, 1.0f});
+      m.morph_deltas.insert(m.morph_deltas.end(), {u < 0.5f ? -0.3f * (0.5f - u) : -0.15f, 0.0f, 0.0f});
+    }
+  for (uint32_t y = 0; y + 1 < n; ++y)
+    for (uint32_t x = 0; x + 1 < n; ++x) {
+      const uint32_t a = y * n + x, b = a + 1, d = a + n, e = d + 1;
+      m.indices.insert(m.indices.end(), {a, b, e, a, e, d});
+    }
+  const size_t V = size_t(n) * n;
+  m.bias.assign(V, 0.0f);
+  m.joints.assign(8 * V, 0);
+  m.joint_weights.assign(8 * V, 0.0f);
+  m.influences.assign(V, 0);
+  m.morph_count = 1;
+  m.has_uv = true;
+  build_topology(c->topology, m.indices, m.rest.data(), V, 0);
+  if (std::string e = c->mesh.upload(m, c->topology); !e.empty()) std::fprintf(stderr, "%s\n", e.c_str()), std::exit(1);
+  const float one = 1.0f;
+  c->mesh.set_pose({}, {&one, 1});
+  return c.get();
+}
+
 gl::DrawDesc camera() {
   gl::DrawDesc d;
-  const float lo[3] = {-0.15f, 0.0f, -0.75f}, hi[3] = {0.15f, 1.0f, 0.15f};
-  d.camera = gl::frame_box(lo, hi, 60, 10);
+  // 1280 x 720 looking straight at the cloth; a 0.42 x 0.42 window of it fills the frame.
+  d.camera.eye[0] = -0.1f, d.camera.eye[1] = 0, d.camera.eye[2] = 0.8f;
+  d.camera.target[0] = -0.1f, d.camera.target[1] = 0, d.camera.target[2] = 0;
+  d.camera.fov_y_degrees = 30;
+  d.light_direction[2] = 1.0f;
   return d;
 }
 
@@ -124,23 +173,24 @@ void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
   state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
 }
 
-void BM_gl_shade(benchmark::State& state, bool wrinkles) {
-  Scene* s = scene_for(size_t(state.range(0)));
-  s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute});
+void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left half, 2 everywhere
+  Scene* s = scene_for(100000);  // the context, textures and target
+  gl::GpuMesh& mesh = cloth_for(size_t(state.range(0)))->mesh;
+  s->renderer.update_weights(mesh, {.path = gl::WeightPath::compute});
   gl::Material with;
   with.base = &s->base, with.stretch = &s->stretch, with.compress = &s->compress;
-  with.masks[0] = &s->mask, with.mask_count = 1;
+  with.masks[0] = wrinkles == 2 ? &s->full_mask : &s->mask, with.mask_count = 1;
   with.compress_weights[0] = 0.8f;
   gl::Material base_only = with;
   base_only.animated = base_only.dynamic = false;
   const gl::DrawDesc desc = camera();
   double base_ms = 0, wrinkle_ms = 0;
   for (auto _ : state) {
-    s->renderer.draw(s->mesh, base_only, desc, s->target);
+    s->renderer.draw(mesh, base_only, desc, s->target);
     const double b = s->renderer.timings().shading_ms;
     double w = b;
     if (wrinkles) {
-      s->renderer.draw(s->mesh, with, desc, s->target);
+      s->renderer.draw(mesh, with, desc, s->target);
       w = s->renderer.timings().shading_ms;
     }
     base_ms += b, wrinkle_ms += w;
@@ -162,6 +212,7 @@ void BM_gl_shade(benchmark::State& state, bool wrinkles) {
 BENCHMARK_CAPTURE(BM_gl_weights, geometry, gl::WeightPath::geometry)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_gl_weights, compute, gl::WeightPath::compute)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_gl_weights, texture, gl::WeightPath::texture)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_gl_shade, base, false)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_gl_shade, wrinkles, true)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_shade, base, 0)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_shade, wrinkles, 1)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_shade, wrinkles_everywhere, 2)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
