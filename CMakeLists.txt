@@ -74,6 +74,7 @@ target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLT
 # --- gl: the OpenGL 4.5 backend (EGL headless, or a window's context); shaders embedded ------------
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 set(WRINKLES_SHADER_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_shared.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_gpu.h
@@ -109,11 +110,12 @@ add_library(wrinkles_gl
   src/gl/mesh.cpp
   src/gl/renderer.cpp
   src/gl/character_gpu.cpp
+  src/gl/window.cpp
   ${WRINKLES_EMBEDDED_SHADERS}
 )
 add_library(wrinkles::gl ALIAS wrinkles_gl)
 target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
-target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PkgConfig::EPOXY PRIVATE wrinkles_warnings)
+target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PkgConfig::EPOXY PRIVATE PkgConfig::GLFW wrinkles_warnings)
 
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles

@@ -18,6 +18,8 @@ packages=(
   libepoxy-dev              # OpenGL / EGL function loading for src/gl
   libegl-dev libegl-mesa0   # EGL (glvnd) and Mesa's EGL driver: headless contexts
   libgl1-mesa-dri           # Mesa's drivers, llvmpipe among them: GL 4.5 on the CPU for the tests
+  libglfw3-dev libglx-mesa0 # windows with a GL 4.5 context (the viewer), GLX through Mesa
+  xvfb xauth                # a virtual X display for the window tests (xvfb-run)
 )
 
 missing=()

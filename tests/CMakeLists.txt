@@ -22,6 +22,7 @@ add_executable(wrinkles_tests
   gl/glsl_test.cpp
   gl/program_test.cpp
   gl/render_test.cpp
+  gl/window_test.cpp
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -43,3 +44,12 @@ find_program(WRINKLES_GLSLANG glslangValidator REQUIRED)
 add_test(NAME glsl.wrinkles_library
   COMMAND ${WRINKLES_GLSLANG} -G -I${PROJECT_SOURCE_DIR}/shaders
           ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_check.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_check.spv)
+
+# The GLFW window test needs a display: run it under Xvfb (Debian's xvfb and xauth; install-deps.sh).
+find_program(WRINKLES_XVFB_RUN xvfb-run)
+if(WRINKLES_XVFB_RUN)
+  add_test(NAME gl.window_under_xvfb
+    COMMAND ${WRINKLES_XVFB_RUN} -a -s "-screen 0 640x480x24"
+            $<TARGET_FILE:wrinkles_tests> --gtest_filter=Window.*)
+  set_tests_properties(gl.window_under_xvfb PROPERTIES ENVIRONMENT "WRINKLES_REQUIRE_DISPLAY=1")
+endif()
