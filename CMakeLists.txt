@@ -42,6 +42,7 @@ add_library(wrinkles_core
   src/core/reference.cpp
   src/core/thread_pool.cpp
   src/core/procedural.cpp
+  src/core/procedural_maps.cpp
   src/core/kernels.cpp
   src/core/names.cpp
   src/core/curves.cpp
@@ -67,6 +68,7 @@ add_library(wrinkles_io
   src/io/instance.cpp
   src/io/rig.cpp
   src/io/character.cpp
+  src/io/gltf_write.cpp
 )
 add_library(wrinkles::io ALIAS wrinkles_io)
 target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json wrinkles_warnings)
@@ -75,6 +77,7 @@ target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLT
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 set(WRINKLES_SHADER_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_shared.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_gpu.h
@@ -125,8 +128,11 @@ add_executable(wrinkles
   tools/inspect.cpp
   tools/weights.cpp
   tools/render.cpp
+  tools/demo.cpp
+  tools/demo_scenes.cpp
+  tools/label.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl nlohmann_json::nlohmann_json wrinkles_warnings)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl PkgConfig::STB nlohmann_json::nlohmann_json wrinkles_warnings)
 
 if(WRINKLES_BUILD_TESTS)
   enable_testing()

@@ -9,5 +9,6 @@ int composite(int argc, char** argv);
 int inspect(int argc, char** argv);
 int weights(int argc, char** argv);
 int render(int argc, char** argv);
+int demo(int argc, char** argv);
 
 }  // namespace wr::tools

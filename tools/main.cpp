@@ -11,6 +11,7 @@ void usage(FILE* out) {
                "usage: wrinkles <command> [options]\n"
                "\n"
                "commands:\n"
+               "  demo       the whole talk on two built-in scenes: frames, videos, a contact sheet\n"
                "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
                "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
                "  inspect    what a glTF file holds: meshes, points after welding, skins, animations\n"
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(command, "inspect")) return wr::tools::inspect(argc - 2, argv + 2);
   if (!std::strcmp(command, "weights")) return wr::tools::weights(argc - 2, argv + 2);
   if (!std::strcmp(command, "render")) return wr::tools::render(argc - 2, argv + 2);
+  if (!std::strcmp(command, "demo")) return wr::tools::demo(argc - 2, argv + 2);
   std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
   return 2;
 }

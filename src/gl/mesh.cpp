@@ -65,11 +65,13 @@ void uv_tangents(const MeshData& m, std::vector<float>& out) {
     double o[3] = {tv[0] - d * n[0], tv[1] - d * n[1], tv[2] - d * n[2]};
     const double len = std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
     if (!(len > 1e-20)) continue;
-    // handedness: sign of dot(cross(n, t), b)
+    // Handedness: the bitangent cross(n, t) * w must point up the image, towards decreasing v
+    // (glTF's normal textures: +Y is up; its UV origin is the image's top-left corner), as
+    // MikkTSpace gives for glTF.
     const double c[3] = {n[1] * o[2] - n[2] * o[1], n[2] * o[0] - n[0] * o[2], n[0] * o[1] - n[1] * o[0]};
-    const double* bv = &b[3 * v];
+    const double* bv = &b[3 * v];  // dP/dv: down the image
     for (int k = 0; k < 3; ++k) out[4 * v + k] = float(o[k] / len);
-    out[4 * v + 3] = c[0] * bv[0] + c[1] * bv[1] + c[2] * bv[2] < 0 ? -1.0f : 1.0f;
+    out[4 * v + 3] = c[0] * bv[0] + c[1] * bv[1] + c[2] * bv[2] > 0 ? -1.0f : 1.0f;
   }
 }
 

@@ -12,16 +12,16 @@ std::string last_glfw_error() {
   return description ? description : "unknown GLFW error";
 }
 
-int open_windows = 0;
-
 }  // namespace
 
 std::unique_ptr<Window> Window::open(const std::string& title, int width, int height, std::string& error, bool visible,
                                      const ContextOptions& options) {
-  if (open_windows == 0 && !glfwInit()) {
+  static bool initialised = false;
+  if (!initialised && !glfwInit()) {
     error = "cannot start GLFW: " + last_glfw_error();
     return nullptr;
   }
+  initialised = true;
   glfwDefaultWindowHints();
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
@@ -34,10 +34,8 @@ std::unique_ptr<Window> Window::open(const std::string& title, int width, int he
   self->window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
   if (!self->window_) {
     error = "cannot open a window with OpenGL 4.5 core: " + last_glfw_error();
-    if (open_windows == 0) glfwTerminate();
     return nullptr;
   }
-  ++open_windows;
   glfwMakeContextCurrent(self->window_);
   glfwSwapInterval(1);
   self->context_ = Context::adopt_current(error, options);
@@ -47,10 +45,10 @@ std::unique_ptr<Window> Window::open(const std::string& title, int width, int he
 
 Window::~Window() {
   context_.reset();
-  if (window_) {
-    glfwDestroyWindow(window_);
-    if (--open_windows == 0) glfwTerminate();
-  }
+  // GLFW stays initialised until the process ends: glfwTerminate would unload the GL driver while it
+  // still holds allocations (LeakSanitizer reports them from an unloaded module), as eglTerminate
+  // would (context.cpp).
+  if (window_) glfwDestroyWindow(window_);
 }
 
 bool Window::should_close() const { return glfwWindowShouldClose(window_); }

@@ -1,0 +1,125 @@
+#include "demo_scenes.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "wrinkles/io/atomic_file.h"
+#include "wrinkles/io/gltf_write.h"
+#include "wrinkles/io/png.h"
+#include "wrinkles/procedural.h"
+#include "wrinkles/procedural_maps.h"
+
+namespace wr::tools {
+namespace {
+
+std::string write_map(const std::string& path, uint32_t size, MapPattern pattern, std::vector<std::string>& written) {
+  std::vector<uint8_t> rgb(size_t(size) * size * 3);
+  procedural_normal_map(rgb.data(), size, pattern);
+  if (std::string e = io::write_png(path, {rgb.data(), size, size, 3, 8, 0}); !e.empty()) return e;
+  written.push_back(path);
+  return "";
+}
+
+std::string write_text(const std::string& path, const std::string& text, std::vector<std::string>& written) {
+  io::AtomicFile out(path);
+  if (!out.ok()) return out.error();
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return path + ": write failed";
+  if (std::string e = out.commit(); !e.empty()) return e;
+  written.push_back(path);
+  return "";
+}
+
+std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
+  const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
+  io::ExportScene s;
+  s.mesh_name = "Sleeve";
+  s.positions = tube.positions;
+  s.normals = tube_normals(tube);
+  s.uvs = tube.uvs;
+  s.indices = tube.indices;
+  for (size_t v = 0; v < tube.vertex_count(); ++v) {
+    s.joints.insert(s.joints.end(), {0, 1, 0, 0});
+    const float w = tube.forearm_weight[v];
+    s.weights.insert(s.weights.end(), {1.0f - w, w, 0.0f, 0.0f});
+  }
+  io::ExportJoint upper{.name = "upper_arm", .parent = -1, .translation = {0, 0, 0}, .inverse_bind = io::identity4()};
+  io::ExportJoint fore{.name = "forearm", .parent = 0, .translation = {0, 0.5f * tube.length, 0}, .inverse_bind = io::identity4()};
+  fore.inverse_bind[13] = -0.5f * tube.length;  // bind pose: translated up the sleeve
+  s.skeleton = {upper, fore};
+  // The elbow bends 0 -> 110 degrees -> 0 over 2 s (the forearm towards -Z), keyed 24 times a second.
+  s.animation_name = "bend";
+  io::ExportRotation r;
+  r.joint = 1;
+  for (int k = 0; k <= 48; ++k) {
+    const double t = k / 24.0, s2 = std::sin(std::numbers::pi * t / 2.0);
+    const double angle = -110.0 * std::numbers::pi / 180.0 * s2 * s2;
+    r.times.push_back(float(t));
+    r.rotations.insert(r.rotations.end(), {float(std::sin(angle / 2)), 0.0f, 0.0f, float(std::cos(angle / 2))});
+  }
+  s.rotations.push_back(r);
+  a.sleeve_duration = 2.0f, a.sleeve_full_bend = 1.0f;
+  if (std::string e = io::write_glb(dir + "/sleeve.glb", s); !e.empty()) return e;
+  written.push_back(dir + "/sleeve.glb");
+  for (const auto& [file, pattern] : {std::pair{"sleeve_base.png", MapPattern::sleeve_base},
+                                      std::pair{"sleeve_stretch.png", MapPattern::sleeve_stretch},
+                                      std::pair{"sleeve_compress.png", MapPattern::sleeve_compress}})
+    if (std::string e = write_map(dir + "/" + file, 512, pattern, written); !e.empty()) return e;
+  a.sleeve_rig = dir + "/sleeve.rig.json";
+  return write_text(a.sleeve_rig, R"({
+  "version": 1,
+  "mesh": {"file": "sleeve.glb", "node": "Sleeve"},
+  "base_normal_map": "sleeve_base.png",
+  "wrinkle_maps": {"stretch": "sleeve_stretch.png", "compress": "sleeve_compress.png"},
+  "regions": [{"name": "sleeve", "weight": 0}],
+  "dynamic": {"enabled": true, "smoothing": "angle", "gain_stretch": 2.5, "gain_compress": 2.5}
+}
+)", written);
+}
+
+std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
+  const FaceMesh face = make_face({});
+  io::ExportScene s;
+  s.mesh_name = "Face";
+  s.positions = face.positions;
+  s.normals = face.normals;
+  s.uvs = face.uvs;
+  s.indices = face.indices;
+  if (std::string e = io::write_glb(dir + "/face.glb", s); !e.empty()) return e;
+  written.push_back(dir + "/face.glb");
+  for (const auto& [file, pattern] : {std::pair{"face_base.png", MapPattern::face_base},
+                                      std::pair{"face_stretch.png", MapPattern::face_stretch},
+                                      std::pair{"face_compress.png", MapPattern::face_compress}})
+    if (std::string e = write_map(dir + "/" + file, 512, pattern, written); !e.empty()) return e;
+  std::vector<uint8_t> masks(size_t(256) * 256 * 4);
+  face_region_masks(masks.data(), 256);
+  if (std::string e = io::write_png(dir + "/face_regions.png", {masks.data(), 256, 256, 4, 8, 0}); !e.empty()) return e;
+  written.push_back(dir + "/face_regions.png");
+  a.face_duration = 4.0f, a.face_surprise = 1.0f, a.face_lemon = 3.0f;
+  a.face_rig = dir + "/face.rig.json";
+  // Neutral (0 s) -> surprise (1 s: brows stretch) -> neutral (2 s) -> lemon face (3 s: compress) -> neutral (4 s).
+  return write_text(a.face_rig, R"({
+  "version": 1,
+  "mesh": {"file": "face.glb", "node": "Face"},
+  "base_normal_map": "face_base.png",
+  "wrinkle_maps": {"stretch": "face_stretch.png", "compress": "face_compress.png"},
+  "masks": ["face_regions.png"],
+  "regions": [
+    {"name": "brow_left", "channel": "r", "weight": {"keys": [[0, 0], [1, -1], [2, 0], [3, 0.6], [4, 0]], "interpolation": "cubic"}},
+    {"name": "brow_right", "channel": "g", "weight": {"keys": [[0, 0], [1, -1], [2, 0], [3, 0.6], [4, 0]], "interpolation": "cubic"}},
+    {"name": "between_brows", "channel": "b", "weight": {"keys": [[0, 0], [1, -0.5], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}},
+    {"name": "chin", "channel": "a", "weight": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}
+  ],
+  "blend": "whiteout",
+  "dynamic": {"enabled": false}
+}
+)", written);
+}
+
+}  // namespace
+
+std::string write_demo_assets(const std::string& folder, DemoAssets& a, std::vector<std::string>& written) {
+  if (std::string e = write_sleeve(folder, a, written); !e.empty()) return e;
+  return write_face(folder, a, written);
+}
+
+}  // namespace wr::tools
