@@ -23,6 +23,8 @@ add_executable(wrinkles_tests
   gl/program_test.cpp
   gl/render_test.cpp
   gl/window_test.cpp
+  tools/demo_test.cpp
+  ../tools/demo_scenes.cpp
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -201,8 +201,8 @@ int demo(int argc, char** argv) {
   }
   const std::vector<float> sleeve_framing = {assets.sleeve_full_bend};
   Scene sleeve, face;
-  // The sleeve seen from its underside, where the seam runs across the inner elbow.
-  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 130, 15, 1.7f, sleeve_framing, sleeve); !error.empty()) return fail(error);
+  // The sleeve from the side where the UV seam runs (45 degrees round from -Z), its elbow in profile.
+  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, sleeve_framing, sleeve); !error.empty()) return fail(error);
   if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error.empty()) return fail(error);
 
   gl::RenderTarget target;

@@ -86,12 +86,12 @@ double height(MapPattern p, double u, double v) {
 
 double strength(MapPattern p) {
   switch (p) {
-    case MapPattern::sleeve_base: return 0.25;
+    case MapPattern::sleeve_base: return 1.0;
     case MapPattern::sleeve_stretch: return 1.5;
     case MapPattern::sleeve_compress: return 2.5;
-    case MapPattern::face_base: return 0.35;
-    case MapPattern::face_stretch: return 1.2;
-    case MapPattern::face_compress: return 1.4;
+    case MapPattern::face_base: return 0.8;
+    case MapPattern::face_stretch: return 1.8;
+    case MapPattern::face_compress: return 2.4;
   }
   return 1;
 }

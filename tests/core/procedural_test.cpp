@@ -1,8 +1,10 @@
 #include "wrinkles/procedural.h"
+#include "wrinkles/procedural_maps.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "test_mesh.h"
 
@@ -50,6 +52,57 @@ TEST(Procedural, BendCompressesTheInnerElbowAndStretchesTheOuter) {
   // Far from the elbow the sleeve is rigid.
   EXPECT_NEAR(r.vertex[tube.vertex(2, 6)], 0.0f, 1e-5);
   EXPECT_NEAR(r.vertex[tube.vertex(38, 14)], 0.0f, 1e-5);
+}
+
+TEST(Procedural, FaceIsAGridFacingTheViewerWithUnitNormals) {
+  const FaceMesh f = make_face({.columns = 20, .rows = 30});
+  EXPECT_EQ(f.vertex_count(), 600u);
+  EXPECT_EQ(f.indices.size(), 3u * 2u * 19u * 29u);
+  size_t facing = 0;
+  for (size_t v = 0; v < f.vertex_count(); ++v) {
+    const float* n = &f.normals[3 * v];
+    EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0f, 1e-5f);
+    facing += n[2] > 0;
+  }
+  EXPECT_GT(facing, f.vertex_count() * 9 / 10);
+  // Triangles wind counter-clockwise seen from +Z: their geometric normals agree with the vertex ones.
+  for (size_t t = 0; t < f.indices.size() / 3; ++t) {
+    const float* a = &f.positions[3 * f.indices[3 * t]];
+    const float* b = &f.positions[3 * f.indices[3 * t + 1]];
+    const float* c = &f.positions[3 * f.indices[3 * t + 2]];
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float* n = &f.normals[3 * f.indices[3 * t]];
+    ASSERT_GT(g[0] * n[0] + g[1] * n[1] + g[2] * n[2], 0.0f) << "triangle " << t;
+  }
+  // UV: v = 0 at the top (largest y).
+  EXPECT_GT(f.positions[1], f.positions[3 * (f.vertex_count() - 1) + 1]);
+}
+
+TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
+  for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress, MapPattern::face_base,
+                       MapPattern::face_stretch, MapPattern::face_compress}) {
+    // 256 texels: the finest patterns (96 weave cycles, 90 pore cells across) need more than 64.
+    std::vector<uint8_t> a(256 * 256 * 3), b(256 * 256 * 3);
+    procedural_normal_map(a.data(), 256, p);
+    procedural_normal_map(b.data(), 256, p);
+    EXPECT_EQ(a, b);
+    size_t tilted = 0;
+    for (size_t i = 0; i < a.size(); i += 3) {
+      const float x = a[i] / 127.5f - 1, y = a[i + 1] / 127.5f - 1, z = a[i + 2] / 127.5f - 1;
+      ASSERT_NEAR(x * x + y * y + z * z, 1.0f, 0.03f);  // 8-bit codes of unit vectors
+      ASSERT_GT(z, 0.0f);
+      tilted += z < 0.995f;
+    }
+    EXPECT_GT(tilted, 64u) << "the map has relief: pattern " << int(p);
+  }
+  std::vector<uint8_t> m(128 * 128 * 4);
+  face_region_masks(m.data(), 128);
+  size_t full[4] = {};
+  for (size_t i = 0; i < m.size(); ++i) full[i % 4] += m[i] == 255;
+  for (int c = 0; c < 4; ++c) EXPECT_GT(full[c], 20u) << "region " << c << " has a solid core";
+  // brow_left and brow_right never overlap
+  for (size_t i = 0; i < m.size(); i += 4) ASSERT_TRUE(m[i] == 0 || m[i + 1] == 0);
 }
 
 }  // namespace

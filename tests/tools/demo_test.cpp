@@ -1,0 +1,239 @@
+// `wrinkles demo`: its scenes (loaded back from the files it writes, as a user would) and the command
+// end to end, including a failing write and an interrupted run, which must leave nothing behind.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "../../tools/demo_scenes.h"
+#include "../temp_folder.h"
+#include "wrinkles/blend.h"
+#include "wrinkles/composite.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/normal_map.h"
+#include "wrinkles/procedural.h"
+#include "wrinkles/weights.h"
+
+extern char** environ;
+
+namespace wr::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Assets {
+  wr::test::TempFolder dir;
+  DemoAssets assets;
+  std::vector<std::string> written;
+  Assets() { EXPECT_EQ(write_demo_assets(dir.path.string(), assets, written), ""); }
+};
+
+std::vector<float> weights_at(const io::Character& c, float time) {
+  io::Pose pose;
+  io::evaluate_pose(c.scene, 0, time, pose);
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(c.scene, c.node, pose, per_primitive);
+  std::vector<float> deformed, w(c.mesh.vertex_count());
+  io::concatenate(per_primitive, deformed);
+  Topology topology;
+  EXPECT_TRUE(build_topology(topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0));
+  WeightScratch scratch(topology, 1);
+  compute_weights(w, {}, topology, deformed.data(), 0, {}, scratch);
+  return w;
+}
+
+TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
+  Assets a;
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(a.assets.sleeve_rig, c, warnings), "");
+  // The exported tube keeps make_tube's vertex order: column `segments` is column 0's seam twin.
+  const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
+  ASSERT_EQ(c.mesh.vertex_count(), tube.vertex_count());
+  Topology topology;
+  ASSERT_TRUE(build_topology(topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0));
+  EXPECT_EQ(topology.point_count(), tube.vertex_count() - tube.rings);
+  for (uint32_t r = 0; r < tube.rings; ++r)
+    EXPECT_EQ(topology.point_ids()[tube.vertex(r, 0)], topology.point_ids()[tube.vertex(r, tube.segments)]) << "ring " << r;
+  EXPECT_EQ(c.scene.animations.at(0).name, "bend");
+}
+
+TEST(DemoScenes, SleeveInnerElbowCompressesAndOuterElbowStretchesAtFullBend) {
+  Assets a;
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(a.assets.sleeve_rig, c, warnings), "");
+  const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
+  const std::vector<float> w = weights_at(c, a.assets.sleeve_full_bend);
+  // At the elbow ring: u = 0.875 faces -Z, the side the forearm swings to (inner); u = 0.375 is +Z.
+  const uint32_t elbow = tube.rings / 2, inner = tube.segments * 7 / 8, outer = tube.segments * 3 / 8;
+  EXPECT_GT(w[tube.vertex(elbow, inner)], 0.05f);
+  EXPECT_LT(w[tube.vertex(elbow, outer)], -0.05f);
+  // At rest nothing wrinkles, up to rounding: skinning blends two identical (identity) joint
+  // transforms, and (1 - w) p + w p is p only to within an ulp or two.
+  for (float x : weights_at(c, 0.0f)) ASSERT_LE(std::abs(x), 1e-5f);
+}
+
+TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
+  Assets a;
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(a.assets.face_rig, c, warnings), "");
+  ASSERT_EQ(c.rig.regions.size(), 4u);
+  io::Pose pose;
+  io::evaluate_pose(c.scene, -1, 0, pose);
+  std::vector<float> stretch, compress;
+  io::region_weights(c, pose, a.assets.face_surprise, stretch, compress);
+  EXPECT_FLOAT_EQ(stretch[0], 1.0f);  // brow_left at surprise: s = -1
+  EXPECT_FLOAT_EQ(stretch[1], 1.0f);
+  io::region_weights(c, pose, a.assets.face_lemon, stretch, compress);
+  EXPECT_FLOAT_EQ(compress[2], 1.0f);  // between the brows at lemon face: s = +1
+  EXPECT_FLOAT_EQ(compress[3], 1.0f);  // chin
+  io::region_weights(c, pose, 0.0f, stretch, compress);
+  for (size_t r = 0; r < 4; ++r) EXPECT_EQ(stretch[r] + compress[r], 0.0f) << "neutral at 0 s";
+
+  // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
+  // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
+  // where no mask reaches, the base passes through unchanged.
+  const io::Image& base = c.base;
+  const io::Image& masks = c.masks.at(0);
+  ASSERT_EQ(base.width, c.compress.width);
+  std::vector<float> map_weights(4 * 2, 0.0f);
+  map_weights[3 * 2 + 1] = 1.0f;  // region 3 (chin), map 1 (compress)
+  const ImageView maps[2] = {c.stretch.view(), c.compress.view()};
+  const ImageView mask_views[1] = {masks.view()};
+  std::vector<uint8_t> out(size_t(base.width) * base.height * 3);
+  const OutputImage image{out.data(), base.width, base.height, 3, 8, 0};
+  const CompositeDesc desc{.base = base.view(), .maps = maps, .masks = mask_views, .map_weights = map_weights};
+  ASSERT_EQ(validate(desc, image), nullptr);
+  composite(image, desc);
+  size_t inside = 0, outside = 0;
+  const uint32_t scale = base.width / masks.width;
+  for (uint32_t y = 0; y < base.height; ++y)
+    for (uint32_t x = 0; x < base.width; ++x) {
+      // the masks' texels around this output texel (bilinear taps)
+      bool all_one = true, any_mask = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int mx = std::clamp(int(x / scale) + dx, 0, int(masks.width) - 1), my = std::clamp(int(y / scale) + dy, 0, int(masks.height) - 1);
+          const uint8_t* m = &masks.pixels[(size_t(my) * masks.width + size_t(mx)) * 4];
+          all_one &= m[3] == 255;
+          any_mask |= m[0] || m[1] || m[2] || m[3];
+        }
+      const size_t i = (size_t(y) * base.width + x) * 3;
+      const uint8_t* b = &base.pixels[i];
+      if (all_one) {
+        const uint8_t* k = &c.compress.pixels[i];
+        const Vec3 n = blend_whiteout(decode_normal(b[0] / 255.0f, b[1] / 255.0f, b[2] / 255.0f),
+                                      decode_normal(k[0] / 255.0f, k[1] / 255.0f, k[2] / 255.0f));
+        uint32_t code[3];
+        encode_normal(n, 255, code);
+        for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(int(out[i + ch]), int(code[ch]), 1) << x << "," << y;
+        ++inside;
+      } else if (!any_mask) {
+        for (int ch = 0; ch < 3; ++ch) ASSERT_EQ(out[i + ch], b[ch]) << x << "," << y;
+        ++outside;
+      }
+    }
+  EXPECT_GT(inside, 500u);
+  EXPECT_GT(outside, 10000u);
+}
+
+// ---- the command ----------------------------------------------------------------------------------
+
+struct DemoRun {
+  int code = -1;
+  std::string err;
+};
+
+// Runs the tool with `args`; `prepare` (a shell snippet) runs first in the same shell (ulimit...).
+DemoRun run_demo(const std::string& args, const fs::path& folder, const std::string& prepare = "") {
+  const std::string err = (folder / "stderr.txt").string();
+  const std::string command = prepare + " exec " + std::string(WRINKLES_CLI) + " demo " + args + " >/dev/null 2>" + err;
+  DemoRun r;
+  const int status = std::system(("bash -c '" + command + "'").c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  std::ifstream e(err);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  return r;
+}
+
+TEST(DemoCli, WritesEverythingItPromises) {
+  wr::test::TempFolder dir;
+  const fs::path out = dir.path / "demo";
+  const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 3", dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"contact-sheet.png", "sleeve/frame_0000.png", "sleeve/frame_0002.png", "face/frame_0000.png",
+                        "face/frame_0002.png", "assets/sleeve.glb", "assets/sleeve.rig.json", "assets/sleeve_base.png",
+                        "assets/sleeve_stretch.png", "assets/sleeve_compress.png", "assets/face.glb", "assets/face.rig.json",
+                        "assets/face_base.png", "assets/face_stretch.png", "assets/face_compress.png", "assets/face_regions.png"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "sleeve/frame_0003.png"));
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0) {
+    EXPECT_GT(fs::file_size(out / "sleeve.mp4"), 0u);
+    EXPECT_GT(fs::file_size(out / "face.mp4"), 0u);
+  }
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  // The exported scenes render again with `wrinkles render`.
+  const std::string png = (dir.path / "lemon.png").string();
+  const std::string render = std::string(WRINKLES_CLI) + " render " + (out / "assets/face.rig.json").string() +
+                             " --time 3 --size 48x48 --out " + png + " 2>/dev/null";
+  EXPECT_EQ(std::system(render.c_str()), 0);
+  EXPECT_TRUE(fs::is_regular_file(png));
+}
+
+TEST(DemoCli, UnwritableOutputFolderIsOneClearLine) {
+  wr::test::TempFolder dir;
+  std::ofstream(dir.path / "file") << "x";
+  const DemoRun r = run_demo("--out " + (dir.path / "file" / "demo").string() + " --size 32x32 --frames 1", dir.path);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot create the folder"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST(DemoCli, AFailingWriteLeavesNothingBehind) {
+  wr::test::TempFolder dir;
+  const fs::path out = dir.path / "demo";
+  // A file size limit of 64 KiB: the first large PNG fails with EFBIG (SIGXFSZ ignored), as on a
+  // full disk.
+  const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 2", dir.path, "trap \"\" XFSZ; ulimit -f 64;");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "the demo removes what it created";
+}
+
+TEST(DemoCli, AnInterruptedRunLeavesNothingBehind) {
+  wr::test::TempFolder dir;
+  const fs::path out = dir.path / "demo", err = dir.path / "stderr.txt";
+  const std::string cli = WRINKLES_CLI, o = out.string(), e = err.string();
+  const char* argv[] = {"/bin/sh", "-c", nullptr, nullptr};
+  const std::string command = "exec " + cli + " demo --out " + o + " --size 32x24 --frames 4000 >/dev/null 2>" + e;
+  argv[2] = command.c_str();
+  pid_t pid;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  // Wait until it is rendering frames, then interrupt it.
+  for (int i = 0; i < 600 && !fs::exists(out / "sleeve" / "frame_0010.png"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(fs::exists(out / "sleeve" / "frame_0010.png"));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  std::ifstream in(err);
+  const std::string message((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(message.find("interrupted"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace wr::tools
