@@ -20,6 +20,9 @@ packages=(
   libgl1-mesa-dri           # Mesa's drivers, llvmpipe among them: GL 4.5 on the CPU for the tests
   libglfw3-dev libglx-mesa0 # windows with a GL 4.5 context (the viewer), GLX through Mesa
   xvfb xauth                # a virtual X display for the window tests (xvfb-run)
+  libstb-dev                # stb_truetype: the demo's contact-sheet labels
+  fonts-dejavu-core         # the labels' font (DejaVu Sans)
+  ffmpeg                    # the demo's MP4s (optional at run time: without it, PNG frames only)
 )
 
 missing=()
