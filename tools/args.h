@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -40,6 +41,23 @@ inline bool parse_float_list(const std::string& s, std::vector<float>& out) {
     if (comma == std::string::npos) return true;
     start = comma + 1;
   }
+}
+
+// Parses "WxH" with both sides in [lo, hi]; false otherwise.
+inline bool parse_size(const char* s, uint32_t& w, uint32_t& h, unsigned lo, unsigned hi) {
+  unsigned a = 0, b = 0;
+  char tail = 0;
+  if (std::sscanf(s, "%ux%u%c", &a, &b, &tail) != 2 || a < lo || b < lo || a > hi || b > hi) return false;
+  w = a, h = b;
+  return true;
+}
+
+// An option's number in [lo, hi]; on failure reports "OPTION must be a number in [lo, hi], got 'V'"
+// for `command` (exit code 2 is the caller's) and returns false.
+inline bool number_option(const char* command, const std::string& option, const char* value, float& dst, float lo, float hi) {
+  if (parse_float(value, dst) && dst >= lo && dst <= hi) return true;
+  report(command, option + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + value + "'", 2);
+  return false;
 }
 
 // The animation named `name`, or numbered by it ("0", "1"...); -1 if there is none.

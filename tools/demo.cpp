@@ -136,14 +136,6 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   target.read_rgba8(rgba);
 }
 
-bool parse_size(const char* s, uint32_t& w, uint32_t& h) {
-  unsigned a = 0, b = 0;
-  char tail = 0;
-  if (std::sscanf(s, "%ux%u%c", &a, &b, &tail) != 2 || a < 16 || b < 16 || a > 8192 || b > 8192) return false;
-  w = a, h = b;
-  return true;
-}
-
 }  // namespace
 
 int demo(int argc, char** argv) {
@@ -159,7 +151,7 @@ int demo(int argc, char** argv) {
     const char* v = argv[++i];
     if (a == "--out") out = v;
     else if (a == "--size") {
-      if (!parse_size(v, width, height)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
+      if (!parse_size(v, width, height, 16, 8192)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
     } else if (a == "--frames") {
       float f;
       if (!parse_float(v, f) || f < 1 || f > 10000 || f != float(int(f))) return fail("--frames must be a whole number in [1, 10000], got '" + std::string(v) + "'", 2);

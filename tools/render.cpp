@@ -35,14 +35,6 @@ constexpr const char* kUsage =
 
 int fail(const std::string& message, int code = 1) { return report("render", message, code); }
 
-bool parse_size(const char* s, uint32_t& w, uint32_t& h) {
-  unsigned a = 0, b = 0;
-  char tail = 0;
-  if (std::sscanf(s, "%ux%u%c", &a, &b, &tail) != 2 || a < 1 || b < 1 || a > 16384 || b > 16384) return false;
-  w = a, h = b;
-  return true;
-}
-
 }  // namespace
 
 int render(int argc, char** argv) {
@@ -70,11 +62,7 @@ int render(int argc, char** argv) {
     }
     if (i + 1 >= argc) return fail(a + " needs a value", 2);
     const char* v = argv[++i];
-    auto number = [&](float& dst, float lo, float hi) {
-      if (!parse_float(v, dst) || dst < lo || dst > hi)
-        return fail(a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'", 2), false;
-      return true;
-    };
+    auto number = [&](float& dst, float lo, float hi) { return number_option("render", a, v, dst, lo, hi); };
     auto whole = [&](uint32_t& dst, float lo, float hi) {
       float f;
       if (!parse_float(v, f) || f < lo || f > hi || f != std::floor(f))
@@ -92,7 +80,7 @@ int render(int argc, char** argv) {
         return fail("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'", 2);
       frames = true;
     } else if (a == "--size") {
-      if (!parse_size(v, width, height)) return fail("--size must be WxH (1..16384 each), got '" + std::string(v) + "'", 2);
+      if (!parse_size(v, width, height, 1, 16384)) return fail("--size must be WxH (1..16384 each), got '" + std::string(v) + "'", 2);
     } else if (a == "--path") {
       if (!gl::parse_weight_path(v, path)) return fail("--path must be geometry, compute or texture, got '" + std::string(v) + "'", 2);
     } else if (a == "--view") {

@@ -56,13 +56,7 @@ int weights(int argc, char** argv) {
     }
     if (i + 1 >= argc) return fail(a + " needs a value", 2);
     const char* v = argv[++i];
-    auto number = [&](float& dst, float lo, float hi) {
-      if (!parse_float(v, dst) || dst < lo || dst > hi) {
-        fail(a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'", 2);
-        return false;
-      }
-      return true;
-    };
+    auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
     if (a == "--animation") animation_name = v;
     else if (a == "--time") { if (!number(time, -1e9f, 1e9f)) return 2; }
     else if (a == "--weld-epsilon") { if (!number(eps, 0, 1e30f)) return 2; }

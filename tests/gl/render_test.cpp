@@ -47,6 +47,18 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
   return rig;
 }
 
+// The rig above loaded and uploaded.
+struct RiggedSleeve {
+  wr::test::TempFolder dir;
+  io::Character c;
+  CharacterGpu gpu;
+  explicit RiggedSleeve(float weight) {
+    std::vector<std::string> warnings;
+    EXPECT_EQ(io::load_character(write_rig(dir.path, weight), c, warnings), "");
+    EXPECT_EQ(gpu.upload(c, c.smoothing), "");
+  }
+};
+
 struct Frame {
   std::vector<uint8_t> rgba;
   uint32_t w = 0, h = 0;
@@ -75,12 +87,9 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
 }
 
 TEST_F(Rendering, ImageHasTheSizeAndIsNotBlank) {
-  wr::test::TempFolder dir;
-  io::Character c;
-  std::vector<std::string> warnings;
-  ASSERT_EQ(io::load_character(write_rig(dir.path, 0.8f), c, warnings), "");
-  CharacterGpu gpu;
-  ASSERT_EQ(gpu.upload(c, c.smoothing), "");
+  RiggedSleeve s(0.8f);
+  io::Character& c = s.c;
+  CharacterGpu& gpu = s.gpu;
   for (View view : {View::shaded, View::weights, View::masks, View::seams, View::normals}) {
     const Frame f = draw(*renderer_, c, gpu, view, true, true, WeightPath::compute, 200, 90);
     ASSERT_EQ(f.rgba.size(), size_t(200) * 90 * 4);
@@ -93,12 +102,9 @@ TEST_F(Rendering, ImageHasTheSizeAndIsNotBlank) {
 }
 
 TEST_F(Rendering, WrinklesOffChangesOnlyPixelsWithInfluence) {
-  wr::test::TempFolder dir;
-  io::Character c;
-  std::vector<std::string> warnings;
-  ASSERT_EQ(io::load_character(write_rig(dir.path, 0.8f), c, warnings), "");
-  CharacterGpu gpu;
-  ASSERT_EQ(gpu.upload(c, c.smoothing), "");
+  RiggedSleeve s(0.8f);
+  io::Character& c = s.c;
+  CharacterGpu& gpu = s.gpu;
   for (WeightPath path : {WeightPath::compute, WeightPath::geometry, WeightPath::texture}) {
     const Frame on = draw(*renderer_, c, gpu, View::shaded, true, true, path);
     const Frame off = draw(*renderer_, c, gpu, View::shaded, false, false, path);
@@ -118,12 +124,9 @@ TEST_F(Rendering, WrinklesOffChangesOnlyPixelsWithInfluence) {
 }
 
 TEST_F(Rendering, AnimatedRegionAtZeroWeightChangesNothingWithoutDynamic) {
-  wr::test::TempFolder dir;
-  io::Character c;
-  std::vector<std::string> warnings;
-  ASSERT_EQ(io::load_character(write_rig(dir.path, 0.0f), c, warnings), "");
-  CharacterGpu gpu;
-  ASSERT_EQ(gpu.upload(c, c.smoothing), "");
+  RiggedSleeve s(0.0f);
+  io::Character& c = s.c;
+  CharacterGpu& gpu = s.gpu;
   const Frame on = draw(*renderer_, c, gpu, View::shaded, true, false, WeightPath::compute);
   const Frame off = draw(*renderer_, c, gpu, View::shaded, false, false, WeightPath::compute);
   int worst = 0;

@@ -36,6 +36,13 @@ struct Assets {
   Assets() { EXPECT_EQ(write_demo_assets(dir.path.string(), assets, written), ""); }
 };
 
+io::Character load(const std::string& rig) {
+  io::Character c;
+  std::vector<std::string> warnings;
+  EXPECT_EQ(io::load_character(rig, c, warnings), "");
+  return c;
+}
+
 std::vector<float> weights_at(const io::Character& c, float time) {
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, time, pose);
@@ -52,9 +59,8 @@ std::vector<float> weights_at(const io::Character& c, float time) {
 
 TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
   Assets a;
-  io::Character c;
-  std::vector<std::string> warnings;
-  ASSERT_EQ(io::load_character(a.assets.sleeve_rig, c, warnings), "");
+  const io::Character c = load(a.assets.sleeve_rig);
+  ASSERT_GE(c.node, 0);
   // The exported tube keeps make_tube's vertex order: column `segments` is column 0's seam twin.
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
   ASSERT_EQ(c.mesh.vertex_count(), tube.vertex_count());
@@ -68,9 +74,8 @@ TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
 
 TEST(DemoScenes, SleeveInnerElbowCompressesAndOuterElbowStretchesAtFullBend) {
   Assets a;
-  io::Character c;
-  std::vector<std::string> warnings;
-  ASSERT_EQ(io::load_character(a.assets.sleeve_rig, c, warnings), "");
+  const io::Character c = load(a.assets.sleeve_rig);
+  ASSERT_GE(c.node, 0);
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
   const std::vector<float> w = weights_at(c, a.assets.sleeve_full_bend);
   // At the elbow ring: u = 0.875 faces -Z, the side the forearm swings to (inner); u = 0.375 is +Z.
@@ -84,9 +89,8 @@ TEST(DemoScenes, SleeveInnerElbowCompressesAndOuterElbowStretchesAtFullBend) {
 
 TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   Assets a;
-  io::Character c;
-  std::vector<std::string> warnings;
-  ASSERT_EQ(io::load_character(a.assets.face_rig, c, warnings), "");
+  const io::Character c = load(a.assets.face_rig);
+  ASSERT_GE(c.node, 0);
   ASSERT_EQ(c.rig.regions.size(), 4u);
   io::Pose pose;
   io::evaluate_pose(c.scene, -1, 0, pose);
