@@ -2,6 +2,8 @@
 // docs/rig-format.md documents each field; keep the two in step.
 #include "wrinkles/io/rig.h"
 
+#include "wrinkles/io/atomic_file.h"
+
 #include "text.h"
 
 #include <nlohmann/json.hpp>
@@ -311,6 +313,100 @@ float evaluate(const WeightSource& source, float time, const std::vector<std::st
     }
   }
   return 0.0f;
+}
+
+namespace {
+
+json source_json(const WeightSource& w) {
+  switch (w.kind) {
+    case WeightSource::Kind::constant: return w.value;
+    case WeightSource::Kind::morph: {
+      json m = json::object();
+      for (size_t i = 0; i < w.morph_names.size(); ++i) m[w.morph_names[i]] = w.morph_coefficients[i];
+      return json{{"morph", m}};
+    }
+    case WeightSource::Kind::curve: {
+      json keys = json::array();
+      for (const Key& k : w.curve.keys) {
+        if (k.has_tangents) keys.push_back({{"time", k.time}, {"value", k.value}, {"in_tangent", k.in_tangent}, {"out_tangent", k.out_tangent}});
+        else keys.push_back(json::array({k.time, k.value}));
+      }
+      return json{{"keys", keys}, {"interpolation", to_string(w.curve.interpolation)}};
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::string rig_text(const Rig& rig) {
+  json j;
+  j["version"] = 1;
+  j["mesh"] = {{"file", rig.mesh_file}};
+  if (!rig.node.empty()) j["mesh"]["node"] = rig.node;
+  if (!rig.base_normal_map.empty()) j["base_normal_map"] = rig.base_normal_map;
+  if (rig.signed_form) {
+    j["wrinkle_maps"] = json::object();
+    for (const WrinkleMap& m : rig.maps) j["wrinkle_maps"][m.name] = m.file;
+  } else {
+    j["maps"] = json::array();
+    for (const WrinkleMap& m : rig.maps) j["maps"].push_back({{"name", m.name}, {"file", m.file}});
+  }
+  if (!rig.masks.empty()) j["masks"] = rig.masks;
+  j["regions"] = json::array();
+  for (const Region& r : rig.regions) {
+    json region = {{"name", r.name}, {"mask", r.mask}, {"channel", std::string(1, "rgba"[r.channel % 4])}};
+    if (rig.signed_form) {
+      region["weight"] = source_json(r.weight);
+    } else {
+      region["weights"] = json::object();
+      for (size_t k = 0; k < r.map_weights.size() && k < rig.maps.size(); ++k) region["weights"][rig.maps[k].name] = source_json(r.map_weights[k]);
+    }
+    j["regions"].push_back(region);
+  }
+  j["blend"] = to_string(rig.blend);
+  j["green"] = to_string(rig.green);
+  j["dynamic"] = {{"enabled", rig.dynamic.enabled},
+                  {"smoothing", to_string(rig.dynamic.smoothing)},
+                  {"gain_stretch", rig.dynamic.gain_stretch},
+                  {"gain_compress", rig.dynamic.gain_compress},
+                  {"weld_epsilon", rig.dynamic.weld_epsilon},
+                  {"bias", rig.dynamic.bias}};
+  return j.dump(2) + "\n";
+}
+
+std::string save_rig(const Rig& rig, const std::string& path) {
+  const std::string text = rig_text(rig);
+  AtomicFile out(path);
+  if (!out.ok()) return out.error();
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return path + ": write failed (" + std::strerror(errno) + ")";
+  if (std::FILE* old = std::fopen(path.c_str(), "rb")) {
+    // Keep the previous file: copy it to PATH.bak (atomically too) before the new one replaces it.
+    std::string previous;
+    char buffer[65536];
+    for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, old)) > 0;) previous.append(buffer, n);
+    std::fclose(old);
+    AtomicFile backup(path + ".bak");
+    if (!backup.ok()) return backup.error();
+    if (std::fwrite(previous.data(), 1, previous.size(), backup.file()) != previous.size()) return path + ".bak: write failed";
+    if (std::string e = backup.commit(); !e.empty()) return e;
+  }
+  return out.commit();
+}
+
+void set_key(WeightSource& source, float time, float value, float lo) {
+  value = std::clamp(value, lo, 1.0f);
+  if (source.kind != WeightSource::Kind::curve) {
+    const float old = source.kind == WeightSource::Kind::constant ? std::clamp(source.value, lo, 1.0f) : 0.0f;
+    source = WeightSource{};
+    source.kind = WeightSource::Kind::curve;
+    source.curve.interpolation = Interpolation::linear;
+    if (time != 0.0f) source.curve.keys.push_back({.time = 0.0f, .value = old});
+  }
+  std::vector<Key>& keys = source.curve.keys;
+  auto it = std::lower_bound(keys.begin(), keys.end(), time, [](const Key& k, float t) { return k.time < t; });
+  if (it != keys.end() && it->time == time) it->value = value, it->has_tangents = false;
+  else keys.insert(it, Key{.time = time, .value = value});
 }
 
 }  // namespace wr::io

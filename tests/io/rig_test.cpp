@@ -124,5 +124,65 @@ TEST(Rig, FuzzRegressionsFailCleanly) {
   EXPECT_GT(files, 0u);
 }
 
+TEST(Rig, WritesBackWhatItReads) {
+  RigFolder dir;
+  Rig a, b;
+  ASSERT_EQ(load_rig(dir.write(kValid), a), "");
+  const std::string text = rig_text(a);
+  ASSERT_EQ(load_rig_text(text, "written", dir.path.string(), b), "") << text;
+  EXPECT_EQ(rig_text(b), text);  // a fixed point
+  ASSERT_EQ(b.regions.size(), a.regions.size());
+  const std::vector<std::string> names = {"a", "b", "browUp_R"};
+  const std::vector<float> morph = {0.1f, 0.2f, 0.7f};
+  for (size_t r = 0; r < a.regions.size(); ++r) {
+    EXPECT_EQ(b.regions[r].name, a.regions[r].name);
+    EXPECT_EQ(b.regions[r].mask, a.regions[r].mask);
+    EXPECT_EQ(b.regions[r].channel, a.regions[r].channel);
+    for (float t : {-1.0f, 0.0f, 0.4f, 1.0f, 1.7f, 3.0f})
+      EXPECT_EQ(evaluate(b.regions[r].weight, t, names, morph), evaluate(a.regions[r].weight, t, names, morph)) << r << " at " << t;
+  }
+  EXPECT_EQ(b.blend, a.blend);
+  EXPECT_EQ(b.green, a.green);
+  EXPECT_EQ(b.dynamic.smoothing, a.dynamic.smoothing);
+  EXPECT_EQ(b.dynamic.bias, a.dynamic.bias);
+  EXPECT_EQ(b.base_normal_map, "base.png");  // paths stay as written
+}
+
+TEST(Rig, SaveKeepsABackupOfThePreviousFile) {
+  RigFolder dir;
+  const std::string path = dir.write(kValid);
+  Rig rig;
+  ASSERT_EQ(load_rig(path, rig), "");
+  rig.regions[2].weight.value = -0.5f;
+  ASSERT_EQ(save_rig(rig, path), "");
+  std::ifstream backup(path + ".bak");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(backup), {}), kValid);
+  Rig again;
+  ASSERT_EQ(load_rig(path, again), "");
+  EXPECT_EQ(again.regions[2].weight.value, -0.5f);
+  // Nothing else is left in the folder: no temporary files.
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path)) files += e.path().filename().string().find(".tmp") != std::string::npos;
+  EXPECT_EQ(files, 0u);
+}
+
+TEST(Rig, SetKeyAddsOrReplacesKeysAndTurnsConstantsIntoCurves) {
+  WeightSource w;  // constant 0.25
+  w.value = 0.25f;
+  set_key(w, 1.0f, 0.8f);
+  ASSERT_EQ(w.kind, WeightSource::Kind::curve);
+  ASSERT_EQ(w.curve.keys.size(), 2u);  // the old value at 0, the new key at 1
+  EXPECT_EQ(evaluate(w, 0.0f, {}, {}), 0.25f);
+  EXPECT_EQ(evaluate(w, 1.0f, {}, {}), 0.8f);
+  set_key(w, 0.5f, -1.5f);  // clamped, inserted in order
+  ASSERT_EQ(w.curve.keys.size(), 3u);
+  EXPECT_EQ(w.curve.keys[1].time, 0.5f);
+  EXPECT_EQ(w.curve.keys[1].value, -1.0f);
+  set_key(w, 1.0f, 0.1f);  // replaces the key at that time
+  ASSERT_EQ(w.curve.keys.size(), 3u);
+  EXPECT_EQ(evaluate(w, 1.0f, {}, {}), 0.1f);
+  EXPECT_EQ(validate(w.curve), nullptr);
+}
+
 }  // namespace
 }  // namespace wr::io

@@ -61,6 +61,19 @@ std::string load_rig(const std::string& path, Rig& rig);
 // The same from the file's text; `name` is what messages call it, files resolve against base_dir.
 std::string load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig);
 
+// The rig as rig-file JSON (docs/rig-format.md), with the paths as they were written; load_rig_text
+// of the result gives the same rig back.
+std::string rig_text(const Rig& rig);
+
+// Writes rig_text(rig) to `path` atomically; an existing file is first kept as "PATH.bak" (replacing
+// an older backup). Returns "" or "PATH: cause".
+std::string save_rig(const Rig& rig, const std::string& path);
+
+// Sets the value at `time` in a weight source: a curve gets a key there (replacing one at that time);
+// a constant or morph-driven weight becomes a curve holding its old value (sampled at time 0) and
+// the new key, with linear interpolation. Values are clamped to [lo, 1].
+void set_key(WeightSource& source, float time, float value, float lo = -1.0f);
+
 // Evaluates a weight source at `time`, given the mesh instance's morph target names and weights.
 // Curves and constants are clamped to [-1, 1]; morph-driven sums too.
 float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
