@@ -120,6 +120,16 @@ add_library(wrinkles::gl ALIAS wrinkles_gl)
 target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
 target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PkgConfig::EPOXY PRIVATE PkgConfig::GLFW wrinkles_warnings)
 
+# --- viewer: Dear ImGui (Debian's libimgui-dev: the library, and its GLFW / OpenGL 3 backends, which
+# Debian ships as sources in the package's examples folder and which are compiled from there) -------
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+set(WRINKLES_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends CACHE PATH "Dear ImGui backend sources")
+add_library(wrinkles_imgui_backends STATIC
+  ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
+  ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+target_include_directories(wrinkles_imgui_backends PUBLIC /usr/include/imgui/backends)
+target_link_libraries(wrinkles_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW ${CMAKE_DL_LIBS})
+
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
   tools/main.cpp
@@ -131,8 +141,9 @@ add_executable(wrinkles
   tools/demo.cpp
   tools/demo_scenes.cpp
   tools/label.cpp
+  viewer/viewer.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl PkgConfig::STB nlohmann_json::nlohmann_json wrinkles_warnings)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_imgui_backends PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json wrinkles_warnings)
 
 if(WRINKLES_BUILD_TESTS)
   enable_testing()

@@ -19,6 +19,7 @@ packages=(
   libegl-dev libegl-mesa0   # EGL (glvnd) and Mesa's EGL driver: headless contexts
   libgl1-mesa-dri           # Mesa's drivers, llvmpipe among them: GL 4.5 on the CPU for the tests
   libglfw3-dev libglx-mesa0 # windows with a GL 4.5 context (the viewer), GLX through Mesa
+  libimgui-dev              # Dear ImGui: the viewer's panel (and its GLFW / OpenGL 3 backend sources)
   xvfb xauth                # a virtual X display for the window tests (xvfb-run)
   libstb-dev                # stb_truetype: the demo's contact-sheet labels
   fonts-dejavu-core         # the labels' font (DejaVu Sans)

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "commands.h"
+#include "../viewer/viewer.h"
 
 namespace {
 
@@ -16,6 +17,7 @@ void usage(FILE* out) {
                "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
                "  inspect    what a glTF file holds: meshes, points after welding, skins, animations\n"
                "  weights    per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV\n"
+               "  view       the interactive viewer: sliders per region, timeline, settings, debug views\n"
                "  render     images of a character with wrinkles on the GPU (headless OpenGL 4.5)\n"
                "\n"
                "Run 'wrinkles <command> --help' for a command's options.\n");
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(command, "weights")) return wr::tools::weights(argc - 2, argv + 2);
   if (!std::strcmp(command, "render")) return wr::tools::render(argc - 2, argv + 2);
   if (!std::strcmp(command, "demo")) return wr::tools::demo(argc - 2, argv + 2);
+  if (!std::strcmp(command, "view")) return wr::viewer::view(argc - 2, argv + 2);
   std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
   return 2;
 }

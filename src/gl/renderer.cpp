@@ -137,6 +137,18 @@ std::string RenderTarget::create(uint32_t width, uint32_t height, uint32_t sampl
   return "";
 }
 
+void RenderTarget::blit_to_default() {
+  GLuint source = fbo_;
+  if (samples_) {
+    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    source = resolve_fbo_;
+  }
+  glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_), GL_COLOR_BUFFER_BIT,
+                         GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
 void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
   GLuint source = fbo_;
   if (samples_) {

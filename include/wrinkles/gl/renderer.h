@@ -121,6 +121,8 @@ class RenderTarget {
   uint32_t height() const { return height_; }
   // The image, rows top to bottom, RGBA8.
   void read_rgba8(std::vector<uint8_t>& out);
+  // Copies the image into the default framebuffer (a window), at the same size.
+  void blit_to_default();
   GLuint framebuffer() const { return fbo_; }
 
  private:

@@ -1,0 +1,126 @@
+// `wrinkles view` in its scripted mode, under Xvfb (xvfb-run, from Debian's xvfb): sliders change the
+// image exactly where their region's mask is, a malformed dropped file leaves the viewer running with
+// what it had, and keys saved from the viewer land in the rig file (with a backup).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "../../tools/demo_scenes.h"
+#include "../temp_folder.h"
+#include "wrinkles/io/png.h"
+#include "wrinkles/io/rig.h"
+
+namespace wr::viewer {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ViewRun {
+  int code = -1;
+  std::string err;
+};
+
+class Viewer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) {
+      if (std::getenv("WRINKLES_REQUIRE_DISPLAY")) FAIL() << "xvfb-run is missing";
+      GTEST_SKIP() << "xvfb-run is not installed";
+    }
+    std::vector<std::string> written;
+    ASSERT_EQ(tools::write_demo_assets(dir.path.string(), assets, written), "");
+  }
+  ViewRun view(const std::string& args) {
+    const std::string err = (dir.path / "stderr.txt").string();
+    const std::string command = "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(WRINKLES_CLI) + " view " + args +
+                                " --size 200x150 --exit >/dev/null 2>" + err;
+    ViewRun r;
+    const int status = std::system(command.c_str());
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream e(err);
+    r.err.assign(std::istreambuf_iterator<char>(e), {});
+    return r;
+  }
+  io::Image shot(const std::string& args, const char* name) {
+    const std::string png = (dir.path / name).string();
+    const ViewRun r = view(args + " --screenshot " + png);
+    EXPECT_EQ(r.code, 0) << r.err;
+    io::Image image;
+    EXPECT_EQ(io::read_png(png, image), "");
+    return image;
+  }
+  wr::test::TempFolder dir;
+  tools::DemoAssets assets;
+};
+
+TEST_F(Viewer, ASliderChangesTheImageOnlyWhereItsRegionIs) {
+  // At 0 s every region of the face is neutral; dynamic wrinkles off: only the slider acts.
+  const std::string base = assets.face_rig + " --time 0 --no-dynamic";
+  const io::Image on = shot(base + " --set brow_left=-1", "on.png");  // stretch: the forehead lines
+  const io::Image off = shot(base + " --set brow_left=0", "off.png");
+  const io::Image influence = shot(base + " --set brow_left=-1 --view influence", "influence.png");
+  ASSERT_EQ(on.width, 200u);
+  ASSERT_EQ(on.height, 150u);
+  ASSERT_EQ(on.pixels.size(), off.pixels.size());
+  ASSERT_EQ(on.pixels.size(), influence.pixels.size());
+  size_t changed = 0, outside = 0, region = 0;
+  for (size_t i = 0; i < on.pixels.size(); i += 4) {
+    int d = 0;
+    for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(on.pixels[i + k]) - int(off.pixels[i + k])));
+    const bool in_region = influence.pixels[i] > 0 || influence.pixels[i + 1] > 0;
+    region += in_region;
+    if (d > 2) ++changed, outside += !in_region;
+  }
+  EXPECT_GT(region, 100u);
+  EXPECT_GT(changed, 50u) << "the stretch map shows in brow_left";
+  EXPECT_EQ(outside, 0u) << "nothing changes outside brow_left's mask";
+}
+
+TEST_F(Viewer, AMalformedDroppedFileKeepsTheViewerAndShowsTheError) {
+  const fs::path bad = dir.path / "broken.glb";
+  std::ofstream(bad) << "glTF not really";
+  const io::Image before = shot(assets.face_rig + " --time 1", "before.png");
+  const std::string png = (dir.path / "after.png").string();
+  const ViewRun r = view(assets.face_rig + " --time 1 --drop " + bad.string() + " --screenshot " + png);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("broken.glb"), std::string::npos) << r.err;
+  io::Image after;
+  ASSERT_EQ(io::read_png(png, after), "");
+  ASSERT_EQ(after.pixels.size(), before.pixels.size());
+  int worst = 0;
+  for (size_t i = 0; i < after.pixels.size(); ++i) worst = std::max(worst, std::abs(int(after.pixels[i]) - int(before.pixels[i])));
+  EXPECT_LE(worst, 2) << "still showing the face";
+}
+
+TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
+  const std::string original = [&] {
+    std::ifstream in(assets.face_rig);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  const ViewRun r = view(assets.face_rig + " --time 2.5 --set chin=-0.75 --key --save");
+  ASSERT_EQ(r.code, 0) << r.err;
+  io::Rig rig;
+  ASSERT_EQ(io::load_rig(assets.face_rig, rig), "");
+  bool found = false;
+  for (const io::Region& region : rig.regions) {
+    if (region.name != "chin") continue;
+    found = true;
+    EXPECT_FLOAT_EQ(io::evaluate(region.weight, 2.5f, {}, {}), -0.75f);
+  }
+  EXPECT_TRUE(found);
+  std::ifstream backup(assets.face_rig + ".bak");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(backup), {}), original);
+}
+
+TEST_F(Viewer, AnUnknownRegionIsACommandLineError) {
+  const ViewRun r = view(assets.face_rig + " --set nose=1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no region named 'nose'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace wr::viewer

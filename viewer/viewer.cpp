@@ -1,0 +1,517 @@
+// `wrinkles view [FILE.glb|RIG.json]`: an artist drives the wrinkles with sliders ("think of a
+// weight like a slider", the talk). A GLFW window shows the character through the same gl::Renderer
+// as `wrinkles render`; a Dear ImGui panel holds the timeline, a signed slider per region (it
+// overrides the animation while held; "key" stores its value in the rig's curve at the current time),
+// the wrinkle settings, the debug views and the frame times. The rig can be saved back (atomically,
+// with RIG.json.bak). Files dropped on the window load; a file that fails keeps what was shown and
+// puts the error in the panel.
+//
+// Scripted mode, for tests and pipelines: --set NAME=VALUE (repeatable), --time T, --drop FILE
+// (loaded after the start, as a drop would be), --screenshot OUT.png (the 3D view, without the
+// panel), --key (the --set values become keys at --time, as the panel's "key" buttons do), --save
+// (the panel's "Save rig"), --exit (after the first frame).
+#include "viewer.h"
+
+#include <epoxy/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <utility>
+#include <string>
+#include <vector>
+
+#include "../tools/args.h"
+#include "../tools/demo_scenes.h"
+#include "wrinkles/gl/character_gpu.h"
+#include "wrinkles/gl/renderer.h"
+#include "wrinkles/gl/window.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/io/png.h"
+
+namespace wr::viewer {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION=VALUE]...\n"
+    "                     [--view shaded|weights|masks|seams|normals|influence] [--path geometry|compute|texture]\n"
+    "                     [--no-animated] [--no-dynamic] [--drop FILE]... [--screenshot OUT.png] [--key] [--save]\n"
+    "                     [--exit]\n"
+    "Opens a window (needs a display; Xvfb works) with the character and a panel: timeline, a signed\n"
+    "slider per region (-1 stretch .. +1 compress; held, it overrides the animation; 'key' stores it\n"
+    "in the rig's curve), wrinkle settings, debug views, frame times; 'Save rig' writes the rig back\n"
+    "(the previous file kept as RIG.json.bak). Without a file: the built-in demo scenes. Mouse: left\n"
+    "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot. Drop a file on\n"
+    "the window to load it. Scripted: --set and --time fix the pose, --screenshot writes the 3D view\n"
+    "(without the panel), --key stores the --set values as keys at --time in the rig's curves, --save\n"
+    "writes the rig back, --exit quits after the first frame.\n";
+
+int fail(const std::string& message, int code = 1) { return tools::report("view", message, code); }
+
+struct Scene {
+  std::string name, path;
+  io::Character character;
+  gl::CharacterGpu gpu;
+  int animation = -1;
+  float duration = 1.0f;
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+};
+
+// The rig's last key time over every curve (the timeline's length when there is no animation).
+float rig_duration(const io::Rig& rig) {
+  float d = 0;
+  for (const io::Region& r : rig.regions) {
+    if (r.weight.kind == io::WeightSource::Kind::curve && !r.weight.curve.keys.empty()) d = std::max(d, r.weight.curve.keys.back().time);
+    for (const io::WeightSource& w : r.map_weights)
+      if (w.kind == io::WeightSource::Kind::curve && !w.curve.keys.empty()) d = std::max(d, w.curve.keys.back().time);
+  }
+  return d;
+}
+
+std::string load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s) {
+  std::vector<std::string> warnings;
+  if (std::string e = io::load_character(path, s.character, warnings); !e.empty()) return e;
+  for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles view: warning: %s\n", w.c_str());
+  s.path = path;
+  s.name = std::filesystem::path(path).filename().string();
+  s.animation = s.character.scene.animations.empty() ? -1 : 0;
+  s.duration = std::max({s.animation >= 0 ? s.character.scene.animations[0].duration : 0.0f,
+                         s.character.has_rig ? rig_duration(s.character.rig) : 0.0f, 0.0f});
+  if (s.duration <= 0) s.duration = 1.0f;
+  if (std::string e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e.empty()) return e;
+  io::Pose pose;
+  for (int k = 0; k <= 4; ++k) {
+    io::evaluate_pose(s.character.scene, s.animation, s.duration * float(k) / 4, pose);
+    gl::expand_bounds(s.character, pose, s.lo, s.hi);
+  }
+  return "";
+}
+
+struct Orbit {
+  float yaw = 25, pitch = 10, distance = 1, target[3] = {0, 0, 0};
+  void frame(const Scene& s) {
+    const gl::Camera c = gl::frame_box(s.lo, s.hi, yaw, pitch);
+    for (int k = 0; k < 3; ++k) target[k] = c.target[k];
+    distance = std::sqrt((c.eye[0] - c.target[0]) * (c.eye[0] - c.target[0]) + (c.eye[1] - c.target[1]) * (c.eye[1] - c.target[1]) +
+                         (c.eye[2] - c.target[2]) * (c.eye[2] - c.target[2]));
+  }
+  gl::Camera camera() const {
+    gl::Camera c;
+    const float y = yaw * 3.14159265f / 180, p = pitch * 3.14159265f / 180;
+    const float dir[3] = {std::sin(y) * std::cos(p), std::sin(p), std::cos(y) * std::cos(p)};
+    for (int k = 0; k < 3; ++k) c.target[k] = target[k], c.eye[k] = target[k] + distance * dir[k];
+    c.near_plane = distance * 0.01f, c.far_plane = distance * 20;
+    return c;
+  }
+  // Screen-space right and up vectors, for panning.
+  void axes(float right[3], float up[3]) const {
+    const float y = yaw * 3.14159265f / 180, p = pitch * 3.14159265f / 180;
+    right[0] = std::cos(y), right[1] = 0, right[2] = -std::sin(y);
+    up[0] = -std::sin(y) * std::sin(p), up[1] = std::cos(p), up[2] = -std::cos(y) * std::sin(p);
+  }
+};
+
+struct Settings {
+  bool animated = true, dynamic = true;
+  int smoothing = int(Smoothing::angle);
+  gl::WeightPath path = gl::WeightPath::compute;
+  gl::View view = gl::View::shaded;
+  int blend = int(Blend::whiteout);
+  float gain_stretch = 1, gain_compress = 1;
+  int bias = 0;  // 0 attribute, 1 none, 2..5 color r g b a
+};
+
+const char* kBiasNames[] = {"attribute", "none", "color.r", "color.g", "color.b", "color.a"};
+
+class App {
+ public:
+  std::vector<std::unique_ptr<Scene>> scenes;  // built-in: two; else one
+  size_t current = 0;
+  float time = 0;
+  bool playing = true;
+  Orbit orbit;
+  Settings settings;
+  std::map<std::string, float> fixed;  // --set: regions held at a value
+  std::vector<float> slider;           // per region of the current scene
+  std::vector<unsigned char> held;
+  std::string status, error;
+  std::vector<std::string> dropped;
+  double cpu_ms = 0, gpu_ms = 0;
+  gl::Renderer renderer;
+  std::unique_ptr<gl::RenderTarget> target;
+  uint32_t target_w = 0, target_h = 0;
+  int screenshots = 0;
+
+  Scene& scene() { return *scenes[current]; }
+
+  void adopt_settings() {
+    io::Character& c = scene().character;
+    settings.smoothing = int(c.smoothing);
+    settings.blend = int(c.blend);
+    settings.gain_stretch = c.gain_stretch;
+    settings.gain_compress = c.gain_compress;
+    settings.dynamic = c.dynamic;
+    const std::string bias = c.has_rig ? c.rig.dynamic.bias : "attribute";
+    for (int i = 0; i < 6; ++i)
+      if (bias == kBiasNames[i]) settings.bias = i;
+    const size_t regions = c.has_rig ? c.rig.regions.size() : 0;
+    slider.assign(regions, 0.0f);
+    held.assign(regions, 0);
+    orbit.frame(scene());
+    time = std::min(time, scene().duration);
+  }
+
+  // Loads a file dropped (or given with --drop): on failure the current scene stays.
+  void load_dropped(const std::string& path) {
+    auto s = std::make_unique<Scene>();
+    const std::string e = load_scene(path, nullptr, *s);
+    if (!e.empty()) {
+      error = e;
+      std::fprintf(stderr, "wrinkles view: %s\n", e.c_str());
+      return;
+    }
+    scenes.clear();
+    scenes.push_back(std::move(s));
+    current = 0;
+    error.clear();
+    status = "loaded " + path;
+    adopt_settings();
+  }
+
+  void rebuild_mesh() {  // after a smoothing or bias change
+    io::Character& c = scene().character;
+    if (c.has_rig) c.rig.dynamic.bias = kBiasNames[settings.bias];
+    std::vector<std::string> warnings;
+    const io::BiasSource sources[] = {io::BiasSource::automatic, io::BiasSource::automatic, io::BiasSource::color_r,
+                                      io::BiasSource::color_g,   io::BiasSource::color_b,   io::BiasSource::color_a};
+    c.mesh = io::make_instance_mesh(c.scene, c.node, sources[settings.bias], warnings);
+    if (settings.bias == 1) c.mesh.bias.clear();
+    for (const std::string& w : warnings) status = w;
+    if (std::string e = scene().gpu.upload(c, Smoothing(settings.smoothing)); !e.empty()) error = e;
+  }
+
+  // The region weights of this frame: the rig at `time`, with held sliders and --set values on top.
+  gl::Material material(const io::Pose& pose) {
+    Scene& s = scene();
+    io::Character& c = s.character;
+    gl::Material m = s.gpu.material(c, pose, time);
+    if (c.has_rig && c.rig.signed_form) {
+      const io::Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
+      for (size_t r = 0; r < c.rig.regions.size(); ++r) {
+        const io::Region& region = c.rig.regions[r];
+        float value = io::evaluate(region.weight, time, mesh.target_names, pose.morph[size_t(c.node)]);
+        if (auto it = fixed.find(region.name); it != fixed.end()) slider[r] = it->second, held[r] = 1;  // --set
+        if (held[r]) value = slider[r];
+        else slider[r] = value;
+        const size_t slot = 4 * size_t(region.mask) + region.channel;
+        if (slot < WR_MAX_REGIONS) m.stretch_weights[slot] = std::max(-value, 0.0f), m.compress_weights[slot] = std::max(value, 0.0f);
+      }
+    }
+    m.animated = settings.animated;
+    m.dynamic = settings.dynamic;
+    m.blend = Blend(settings.blend);
+    return m;
+  }
+
+  // The 3D view at w x h into `target`.
+  void render(uint32_t w, uint32_t h) {
+    if (w != target_w || h != target_h) {
+      target = std::make_unique<gl::RenderTarget>();
+      target->create(w, h, 4);
+      target_w = w, target_h = h;
+    }
+    Scene& s = scene();
+    io::Pose pose;
+    io::evaluate_pose(s.character.scene, s.animation, time, pose);
+    s.gpu.set_pose(s.character, pose);
+    renderer.update_weights(s.gpu.mesh, {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress});
+    const gl::Timings t1 = renderer.timings();
+    gl::DrawDesc desc;
+    desc.view = settings.view;
+    desc.camera = orbit.camera();
+    desc.model = gl::display_transform(s.character, pose);
+    renderer.draw(s.gpu.mesh, material(pose), desc, *target);
+    gpu_ms = t1.deform_ms + t1.weights_ms + renderer.timings().shading_ms;
+  }
+
+  std::string screenshot(const std::string& path) {
+    std::vector<uint8_t> rgba;
+    target->read_rgba8(rgba);
+    return io::write_png(path, {rgba.data(), target_w, target_h, 4, 8, 0});
+  }
+
+  void panel() {
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
+    ImGui::Begin("wrinkles");
+    if (scenes.size() > 1) {
+      const char* names[2] = {scenes[0]->name.c_str(), scenes[1]->name.c_str()};
+      int c = int(current);
+      if (ImGui::Combo("scene", &c, names, 2)) current = size_t(c), adopt_settings();
+    } else {
+      ImGui::TextUnformatted(scene().name.c_str());
+    }
+    ImGui::Text("CPU %.2f ms   GPU %.2f ms", cpu_ms, gpu_ms);
+    if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
+    ImGui::SameLine();
+    ImGui::SliderFloat("time", &time, 0.0f, scene().duration, "%.2f s");
+    io::Character& c = scene().character;
+    if (c.has_rig && c.rig.signed_form && !c.rig.regions.empty()) {
+      ImGui::Separator();
+      ImGui::TextUnformatted("regions (-1 stretch .. +1 compress)");
+      for (size_t r = 0; r < c.rig.regions.size(); ++r) {
+        ImGui::PushID(int(r));
+        if (ImGui::SmallButton("key")) {
+          io::set_key(c.rig.regions[r].weight, time, slider[r]);
+          status = "keyed " + c.rig.regions[r].name + " = " + std::to_string(slider[r]) + " at " + std::to_string(time) + " s";
+        }
+        ImGui::SameLine();
+        ImGui::SliderFloat(c.rig.regions[r].name.c_str(), &slider[r], -1.0f, 1.0f, "%+.2f");
+        held[r] = ImGui::IsItemActive() || fixed.count(c.rig.regions[r].name);
+        ImGui::PopID();
+      }
+      if (ImGui::Button("Save rig")) {
+        const std::string e = io::save_rig(c.rig, scene().path);
+        if (e.empty()) status = "saved " + scene().path + " (previous: " + scene().path + ".bak)";
+        else error = e;
+      }
+    }
+    ImGui::Separator();
+    ImGui::Checkbox("animated", &settings.animated);
+    ImGui::SameLine();
+    ImGui::Checkbox("dynamic", &settings.dynamic);
+    const char* smoothing[] = {"angle", "uniform", "none", "vertex-index"};
+    if (ImGui::Combo("smoothing", &settings.smoothing, smoothing, 4)) rebuild_mesh();
+    int path = int(settings.path);
+    const char* paths[] = {"geometry", "compute", "texture"};
+    if (ImGui::Combo("GPU path", &path, paths, 3)) settings.path = gl::WeightPath(path);
+    const char* blends[] = {"whiteout", "rnm", "udn", "partial-derivative", "linear"};
+    ImGui::Combo("blend", &settings.blend, blends, 5);
+    ImGui::SliderFloat("gain stretch", &settings.gain_stretch, 0.0f, 10.0f);
+    ImGui::SliderFloat("gain compress", &settings.gain_compress, 0.0f, 10.0f);
+    if (ImGui::Combo("bias", &settings.bias, kBiasNames, 6)) rebuild_mesh();
+    int view = int(settings.view);
+    const char* views[] = {"shaded", "weights", "masks", "seams", "normals", "influence"};
+    if (ImGui::Combo("view", &view, views, 6)) settings.view = gl::View(view);
+    if (!status.empty()) ImGui::TextWrapped("%s", status.c_str());
+    if (!error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.35f, 1.0f), "%s", error.c_str());
+    ImGui::End();
+  }
+};
+
+App* g_app = nullptr;
+
+void on_drop(GLFWwindow*, int count, const char** paths) {
+  for (int i = 0; i < count; ++i) g_app->dropped.push_back(paths[i]);
+}
+
+}  // namespace
+
+int view(int argc, char** argv) {
+  std::string file, screenshot_path;
+  std::vector<std::string> drops;
+  std::map<std::string, float> sets;
+  float time = -1;
+  bool exit_after = false, animated = true, dynamic = true, key = false, save = false;
+  uint32_t width = 1280, height = 720;
+  gl::View view = gl::View::shaded;
+  gl::WeightPath path = gl::WeightPath::compute;
+  bool view_given = false, path_given = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a == "--exit") { exit_after = true; continue; }
+    if (a == "--key") { key = true; continue; }
+    if (a == "--save") { save = true; continue; }
+    if (a == "--no-animated") { animated = false; continue; }
+    if (a == "--no-dynamic") { dynamic = false; continue; }
+    if (a.rfind("--", 0) != 0) {
+      if (!file.empty()) return fail("one input file only, got '" + file + "' and '" + a + "'", 2);
+      file = a;
+      continue;
+    }
+    if (i + 1 >= argc) return fail(a + " needs a value", 2);
+    const char* v = argv[++i];
+    if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, 1e6f)) return 2; }
+    else if (a == "--screenshot") screenshot_path = v;
+    else if (a == "--drop") drops.push_back(v);
+    else if (a == "--size") {
+      if (!tools::parse_size(v, width, height, 16, 8192)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
+    } else if (a == "--set") {
+      const std::string s = v;
+      const size_t eq = s.find('=');
+      float value;
+      if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 || value > 1)
+        return fail("--set must be REGION=VALUE with VALUE in [-1, 1], got '" + s + "'", 2);
+      sets[s.substr(0, eq)] = value;
+    } else if (a == "--view") {
+      if (!gl::parse_view(v, view)) return fail("--view must be shaded, weights, masks, seams, normals or influence, got '" + std::string(v) + "'", 2);
+      view_given = true;
+    } else if (a == "--path") {
+      if (!gl::parse_weight_path(v, path)) return fail("--path must be geometry, compute or texture, got '" + std::string(v) + "'", 2);
+      path_given = true;
+    } else return fail("unknown option '" + a + "' (try --help)", 2);
+  }
+
+  std::string error;
+  std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(width), int(height), error, true, {.debug = false});
+  if (!window) return fail(error + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
+  App app;
+  g_app = &app;
+  if (error = app.renderer.init(); !error.empty()) return fail(error);
+  app.renderer.set_timing(true);
+
+  // The scenes: the file, or the built-in demo scenes written to a temporary folder.
+  std::string temp;
+  if (file.empty()) {
+    char pattern[] = "/tmp/wrinkles-view-XXXXXX";
+    if (!mkdtemp(pattern)) return fail(std::string("cannot create a temporary folder: ") + std::strerror(errno));
+    temp = pattern;
+    tools::DemoAssets assets;
+    std::vector<std::string> written;
+    error = tools::write_demo_assets(temp, assets, written);
+    for (const char* rig : {"face.rig.json", "sleeve.rig.json"})
+      if (error.empty()) {
+        app.scenes.push_back(std::make_unique<Scene>());
+        error = load_scene(temp + "/" + rig, nullptr, *app.scenes.back());
+        app.scenes.back()->name = rig == std::string("face.rig.json") ? "face (animated wrinkles)" : "sleeve (dynamic wrinkles)";
+      }
+  } else {
+    app.scenes.push_back(std::make_unique<Scene>());
+    error = load_scene(file, nullptr, *app.scenes.back());
+  }
+  struct RemoveTemp {
+    std::string dir;
+    ~RemoveTemp() {
+      if (!dir.empty()) std::filesystem::remove_all(dir);
+    }
+  } remove_temp{temp};
+  if (!error.empty()) return fail(error);
+  app.adopt_settings();
+  app.fixed = sets;
+  for (const auto& [name, value] : sets) {
+    const io::Character& c = app.scene().character;
+    bool found = false;
+    for (const io::Region& r : c.has_rig ? c.rig.regions : std::vector<io::Region>{}) found |= r.name == name;
+    if (!found) return fail(app.scene().path + ": no region named '" + name + "' (--set)", 2);
+  }
+  app.settings.animated = animated;
+  app.settings.dynamic = dynamic && app.settings.dynamic;
+  if (view_given) app.settings.view = view;
+  if (path_given) app.settings.path = path;
+  if (time >= 0) app.time = time, app.playing = false;
+  if (exit_after || !screenshot_path.empty() || !sets.empty()) app.playing = false;
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window->handle(), true);
+  ImGui_ImplOpenGL3_Init("#version 450");
+  glfwSetDropCallback(window->handle(), on_drop);
+  for (const std::string& d : drops) app.dropped.push_back(d);
+
+  int code = 0;
+  bool space_was_down = false, p_was_down = false;
+  double last_x = 0, last_y = 0;
+  auto last = std::chrono::steady_clock::now();
+  for (bool first = true; !window->should_close(); first = false) {
+    window->poll_events();
+    for (const std::string& d : std::exchange(app.dropped, {})) app.load_dropped(d);
+    const auto now = std::chrono::steady_clock::now();
+    const float dt = std::chrono::duration<float>(now - last).count();
+    last = now;
+    if (app.playing) app.time = std::fmod(app.time + dt, app.scene().duration);
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    ImGuiIO& io = ImGui::GetIO();
+    // Camera and keys, when the panel does not want them.
+    double x, y;
+    glfwGetCursorPos(window->handle(), &x, &y);
+    if (!io.WantCaptureMouse) {
+      if (glfwGetMouseButton(window->handle(), GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
+        app.orbit.yaw -= float(x - last_x) * 0.3f;
+        app.orbit.pitch = std::clamp(app.orbit.pitch + float(y - last_y) * 0.3f, -89.0f, 89.0f);
+      }
+      if (glfwGetMouseButton(window->handle(), GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
+          glfwGetMouseButton(window->handle(), GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS) {
+        float right[3], up[3];
+        app.orbit.axes(right, up);
+        const float k = app.orbit.distance * 0.0015f;
+        for (int i = 0; i < 3; ++i) app.orbit.target[i] += (-float(x - last_x) * right[i] + float(y - last_y) * up[i]) * k;
+      }
+      if (io.MouseWheel != 0) app.orbit.distance *= std::pow(0.9f, io.MouseWheel);
+    }
+    last_x = x, last_y = y;
+    if (!io.WantCaptureKeyboard) {
+      const bool space = glfwGetKey(window->handle(), GLFW_KEY_SPACE) == GLFW_PRESS;
+      const bool p = glfwGetKey(window->handle(), GLFW_KEY_P) == GLFW_PRESS;
+      if (space && !space_was_down) app.playing = !app.playing;
+      if (p && !p_was_down) {
+        const std::string shot = "wrinkles-screenshot-" + std::to_string(++app.screenshots) + ".png";
+        const std::string e = app.screenshot(shot);
+        app.status = e.empty() ? "saved " + shot : "";
+        if (!e.empty()) app.error = e;
+      }
+      space_was_down = space, p_was_down = p;
+    }
+    app.panel();
+    ImGui::Render();
+
+    int fw = 0, fh = 0;
+    window->framebuffer_size(fw, fh);
+    fw = std::max(fw, 16), fh = std::max(fh, 16);
+    const auto cpu_start = std::chrono::steady_clock::now();
+    app.render(uint32_t(fw), uint32_t(fh));
+    app.cpu_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
+    if (first && !screenshot_path.empty()) {
+      if (std::string e = app.screenshot(screenshot_path); !e.empty()) {
+        code = fail(e);
+        break;
+      }
+    }
+    if (first && (key || save)) {
+      io::Character& c = app.scene().character;
+      if (!c.has_rig) {
+        code = fail(app.scene().path + ": --key and --save need a rig file", 2);
+        break;
+      }
+      if (key)
+        for (io::Region& r : c.rig.regions)
+          if (auto it = app.fixed.find(r.name); it != app.fixed.end()) io::set_key(r.weight, app.time, it->second);
+      if (save)
+        if (std::string e = io::save_rig(c.rig, app.scene().path); !e.empty()) {
+          code = fail(e);
+          break;
+        }
+    }
+    app.target->blit_to_default();
+    glViewport(0, 0, fw, fh);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    window->swap_buffers();
+    if (exit_after) break;
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  return code;
+}
+
+}  // namespace wr::viewer
