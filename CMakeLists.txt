@@ -129,6 +129,9 @@ add_library(wrinkles_imgui_backends STATIC
   ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
 target_include_directories(wrinkles_imgui_backends PUBLIC /usr/include/imgui/backends)
 target_link_libraries(wrinkles_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW ${CMAKE_DL_LIBS})
+# Third-party code: ImGui 1.86's GL loader indexes past a function-pointer array by design (UBSan
+# flags it), so UBSan is off for these two files (ASan stays on).
+target_compile_options(wrinkles_imgui_backends PRIVATE -fno-sanitize=undefined)
 
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
