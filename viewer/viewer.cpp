@@ -48,7 +48,7 @@ constexpr const char* kUsage =
     "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION=VALUE]...\n"
     "                     [--view shaded|weights|masks|seams|normals|influence] [--path geometry|compute|texture]\n"
     "                     [--no-animated] [--no-dynamic] [--drop FILE]... [--screenshot OUT.png] [--key] [--save]\n"
-    "                     [--exit]\n"
+    "                     [--window-screenshot OUT.png] [--exit]\n"
     "Opens a window (needs a display; Xvfb works) with the character and a panel: timeline, a signed\n"
     "slider per region (-1 stretch .. +1 compress; held, it overrides the animation; 'key' stores it\n"
     "in the rig's curve), wrinkle settings, debug views, frame times; 'Save rig' writes the rig back\n"
@@ -56,7 +56,8 @@ constexpr const char* kUsage =
     "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot. Drop a file on\n"
     "the window to load it. Scripted: --set and --time fix the pose, --screenshot writes the 3D view\n"
     "(without the panel), --key stores the --set values as keys at --time in the rig's curves, --save\n"
-    "writes the rig back, --exit quits after the first frame.\n";
+    "writes the rig back, --window-screenshot writes the whole window with the panel, --exit quits\n"
+    "after the first frame.\n";
 
 int fail(const std::string& message, int code = 1) { return tools::report("view", message, code); }
 
@@ -254,8 +255,9 @@ class App {
 
   void panel() {
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(400, 0), ImGuiCond_FirstUseEver);
     ImGui::Begin("wrinkles");
+    ImGui::PushItemWidth(230);
     if (scenes.size() > 1) {
       const char* names[2] = {scenes[0]->name.c_str(), scenes[1]->name.c_str()};
       int c = int(current);
@@ -307,6 +309,7 @@ class App {
     if (ImGui::Combo("view", &view, views, 6)) settings.view = gl::View(view);
     if (!status.empty()) ImGui::TextWrapped("%s", status.c_str());
     if (!error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.35f, 1.0f), "%s", error.c_str());
+    ImGui::PopItemWidth();
     ImGui::End();
   }
 };
@@ -320,7 +323,7 @@ void on_drop(GLFWwindow*, int count, const char** paths) {
 }  // namespace
 
 int view(int argc, char** argv) {
-  std::string file, screenshot_path;
+  std::string file, screenshot_path, window_shot_path;
   std::vector<std::string> drops;
   std::map<std::string, float> sets;
   float time = -1;
@@ -349,6 +352,7 @@ int view(int argc, char** argv) {
     const char* v = argv[++i];
     if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, 1e6f)) return 2; }
     else if (a == "--screenshot") screenshot_path = v;
+    else if (a == "--window-screenshot") window_shot_path = v;
     else if (a == "--drop") drops.push_back(v);
     else if (a == "--size") {
       if (!tools::parse_size(v, width, height, 16, 8192)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
@@ -415,7 +419,7 @@ int view(int argc, char** argv) {
   if (view_given) app.settings.view = view;
   if (path_given) app.settings.path = path;
   if (time >= 0) app.time = time, app.playing = false;
-  if (exit_after || !screenshot_path.empty() || !sets.empty()) app.playing = false;
+  if (exit_after || !screenshot_path.empty() || !window_shot_path.empty() || !sets.empty()) app.playing = false;
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -430,7 +434,8 @@ int view(int argc, char** argv) {
   bool space_was_down = false, p_was_down = false;
   double last_x = 0, last_y = 0;
   auto last = std::chrono::steady_clock::now();
-  for (bool first = true; !window->should_close(); first = false) {
+  for (int frame = 0; !window->should_close(); ++frame) {
+    const bool first = frame == 0;
     window->poll_events();
     for (const std::string& d : std::exchange(app.dropped, {})) app.load_dropped(d);
     const auto now = std::chrono::steady_clock::now();
@@ -505,8 +510,25 @@ int view(int argc, char** argv) {
     app.target->blit_to_default();
     glViewport(0, 0, fw, fh);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    // ImGui lays out auto-sized windows over the first frames: the window shot is taken on the third.
+    const bool window_shot_frame = frame == 2;
+    if (window_shot_frame && !window_shot_path.empty()) {
+      // The window as shown, panel included (the back buffer, before the swap).
+      std::vector<uint8_t> bottom_up(size_t(fw) * size_t(fh) * 4), rgba(bottom_up.size());
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+      glReadBuffer(GL_BACK);
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+      const size_t row = size_t(fw) * 4;
+      for (int yy = 0; yy < fh; ++yy) std::memcpy(&rgba[size_t(yy) * row], &bottom_up[size_t(fh - 1 - yy) * row], row);
+      for (size_t k = 3; k < rgba.size(); k += 4) rgba[k] = 255;
+      if (std::string e = io::write_png(window_shot_path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e.empty()) {
+        code = fail(e);
+        break;
+      }
+    }
     window->swap_buffers();
-    if (exit_after) break;
+    if (exit_after && (window_shot_path.empty() || frame >= 2)) break;
   }
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();

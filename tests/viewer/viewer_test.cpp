@@ -34,10 +34,10 @@ class Viewer : public ::testing::Test {
     std::vector<std::string> written;
     ASSERT_EQ(tools::write_demo_assets(dir.path.string(), assets, written), "");
   }
-  ViewRun view(const std::string& args) {
+  ViewRun view_run(const std::string& args, const char* size = "200x150") {
     const std::string err = (dir.path / "stderr.txt").string();
     const std::string command = "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(WRINKLES_CLI) + " view " + args +
-                                " --size 200x150 --exit >/dev/null 2>" + err;
+                                " --size " + size + " --exit >/dev/null 2>" + err;
     ViewRun r;
     const int status = std::system(command.c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -45,9 +45,9 @@ class Viewer : public ::testing::Test {
     r.err.assign(std::istreambuf_iterator<char>(e), {});
     return r;
   }
-  io::Image shot(const std::string& args, const char* name) {
+  io::Image shot(const std::string& args, const char* name, const char* size = "200x150") {
     const std::string png = (dir.path / name).string();
-    const ViewRun r = view(args + " --screenshot " + png);
+    const ViewRun r = view_run(args + " --screenshot " + png, size);
     EXPECT_EQ(r.code, 0) << r.err;
     io::Image image;
     EXPECT_EQ(io::read_png(png, image), "");
@@ -85,7 +85,7 @@ TEST_F(Viewer, AMalformedDroppedFileKeepsTheViewerAndShowsTheError) {
   std::ofstream(bad) << "glTF not really";
   const io::Image before = shot(assets.face_rig + " --time 1", "before.png");
   const std::string png = (dir.path / "after.png").string();
-  const ViewRun r = view(assets.face_rig + " --time 1 --drop " + bad.string() + " --screenshot " + png);
+  const ViewRun r = view_run(assets.face_rig + " --time 1 --drop " + bad.string() + " --screenshot " + png);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("broken.glb"), std::string::npos) << r.err;
   io::Image after;
@@ -101,7 +101,7 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
     std::ifstream in(assets.face_rig);
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
-  const ViewRun r = view(assets.face_rig + " --time 2.5 --set chin=-0.75 --key --save");
+  const ViewRun r = view_run(assets.face_rig + " --time 2.5 --set chin=-0.75 --key --save");
   ASSERT_EQ(r.code, 0) << r.err;
   io::Rig rig;
   ASSERT_EQ(io::load_rig(assets.face_rig, rig), "");
@@ -117,9 +117,31 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
 }
 
 TEST_F(Viewer, AnUnknownRegionIsACommandLineError) {
-  const ViewRun r = view(assets.face_rig + " --set nose=1");
+  const ViewRun r = view_run(assets.face_rig + " --set nose=1");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("no region named 'nose'"), std::string::npos) << r.err;
+}
+
+TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
+  const io::Image view = shot(assets.face_rig + " --time 3", "view.png", "900x500");
+  const std::string png = (dir.path / "window.png").string();
+  const ViewRun r = view_run(assets.face_rig + " --time 3 --window-screenshot " + png, "900x500");
+  ASSERT_EQ(r.code, 0) << r.err;
+  io::Image window;
+  ASSERT_EQ(io::read_png(png, window), "");
+  ASSERT_EQ(window.width, view.width);
+  ASSERT_EQ(window.height, view.height);
+  // The panel (400 pixels wide) sits at the top left: that corner differs from the bare view; the
+  // far right does not.
+  size_t corner = 0, right = 0;
+  for (uint32_t y = 0; y < 40; ++y)
+    for (uint32_t x = 0; x < 40; ++x) {
+      const size_t a = (size_t(y) * view.width + x) * 4, b = (size_t(y) * view.width + (view.width - 1 - x)) * 4;
+      corner += std::abs(int(window.pixels[a]) - int(view.pixels[a])) > 8;
+      right += std::abs(int(window.pixels[b]) - int(view.pixels[b])) > 8;
+    }
+  EXPECT_GT(corner, 400u);
+  EXPECT_EQ(right, 0u);
 }
 
 }  // namespace
