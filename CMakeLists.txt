@@ -124,14 +124,24 @@ target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PkgConfig::
 # Debian ships as sources in the package's examples folder and which are compiled from there) -------
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 set(WRINKLES_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends CACHE PATH "Dear ImGui backend sources")
-add_library(wrinkles_imgui_backends STATIC
-  ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
-  ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
-target_include_directories(wrinkles_imgui_backends PUBLIC /usr/include/imgui/backends)
-target_link_libraries(wrinkles_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW ${CMAKE_DL_LIBS})
-# Third-party code: ImGui 1.86's GL loader indexes past a function-pointer array by design (UBSan
-# flags it), so UBSan is off for these two files (ASan stays on).
-target_compile_options(wrinkles_imgui_backends PRIVATE -fno-sanitize=undefined)
+# Minimal Debian images may drop /usr/share/doc (dpkg path-exclude): then the tool is built without
+# `wrinkles view`, which says so when run.
+if(EXISTS ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp AND EXISTS ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+  set(WRINKLES_HAVE_VIEWER ON)
+  add_library(wrinkles_imgui_backends STATIC
+    ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
+    ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+  target_include_directories(wrinkles_imgui_backends PUBLIC /usr/include/imgui/backends)
+  target_link_libraries(wrinkles_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW ${CMAKE_DL_LIBS})
+  # Third-party code: ImGui 1.86's GL loader indexes past a function-pointer array by design (UBSan
+  # flags it), so UBSan is off for these two files (ASan stays on).
+  target_compile_options(wrinkles_imgui_backends PRIVATE -fno-sanitize=undefined)
+else()
+  set(WRINKLES_HAVE_VIEWER OFF)
+  message(WARNING "Dear ImGui's GLFW/OpenGL3 backend sources are not in ${WRINKLES_IMGUI_BACKENDS} "
+                  "(libimgui-dev installs them; a dpkg path-exclude of /usr/share/doc drops them): "
+                  "building without `wrinkles view`")
+endif()
 
 # --- tools: the command-line tool ----------------------------------------------------------------
 add_executable(wrinkles
@@ -144,9 +154,13 @@ add_executable(wrinkles
   tools/demo.cpp
   tools/demo_scenes.cpp
   tools/label.cpp
-  viewer/viewer.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_imgui_backends PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json wrinkles_warnings)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json wrinkles_warnings)
+if(WRINKLES_HAVE_VIEWER)
+  target_sources(wrinkles PRIVATE viewer/viewer.cpp)
+  target_link_libraries(wrinkles PRIVATE wrinkles_imgui_backends)
+  target_compile_definitions(wrinkles PRIVATE WRINKLES_HAVE_VIEWER=1)
+endif()
 
 if(WRINKLES_BUILD_TESTS)
   enable_testing()

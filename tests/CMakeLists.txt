@@ -24,7 +24,6 @@ add_executable(wrinkles_tests
   gl/render_test.cpp
   gl/window_test.cpp
   tools/demo_test.cpp
-  viewer/viewer_test.cpp
   ../tools/demo_scenes.cpp
 )
 find_package(PNG REQUIRED)
@@ -32,6 +31,9 @@ find_package(nlohmann_json REQUIRED)
 target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl PNG::PNG nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(wrinkles_tests wrinkles)
+if(WRINKLES_HAVE_VIEWER)
+  target_sources(wrinkles_tests PRIVATE viewer/viewer_test.cpp)
+endif()
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
 gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)

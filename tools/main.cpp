@@ -41,7 +41,14 @@ int main(int argc, char** argv) {
   if (!std::strcmp(command, "weights")) return wr::tools::weights(argc - 2, argv + 2);
   if (!std::strcmp(command, "render")) return wr::tools::render(argc - 2, argv + 2);
   if (!std::strcmp(command, "demo")) return wr::tools::demo(argc - 2, argv + 2);
-  if (!std::strcmp(command, "view")) return wr::viewer::view(argc - 2, argv + 2);
+  if (!std::strcmp(command, "view")) {
+#if WRINKLES_HAVE_VIEWER
+    return wr::viewer::view(argc - 2, argv + 2);
+#else
+    std::fprintf(stderr, "wrinkles view: this build has no viewer (Dear ImGui's backend sources from libimgui-dev were missing at build time)\n");
+    return 1;
+#endif
+  }
   std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
   return 2;
 }
