@@ -99,7 +99,6 @@ Scene* scene_for(size_t triangles) {
   m.morph_deltas.resize(3 * V);
   for (size_t i = 0; i < 3 * V; ++i) m.morph_deltas[i] = bent[i] - m.rest[i];
   m.indices = s->tube.indices;
-  m.has_uv = true;
   if (std::string e = s->mesh.upload(m, s->topology); !e.empty()) std::fprintf(stderr, "%s\n", e.c_str()), std::exit(1);
   const float one = 1.0f;
   s->mesh.set_pose({}, {&one, 1});
@@ -140,7 +139,6 @@ Cloth* cloth_for(size_t triangles) {
   m.joint_weights.assign(8 * V, 0.0f);
   m.influences.assign(V, 0);
   m.morph_count = 1;
-  m.has_uv = true;
   build_topology(c->topology, m.indices, m.rest.data(), V, 0);
   if (std::string e = c->mesh.upload(m, c->topology); !e.empty()) std::fprintf(stderr, "%s\n", e.c_str()), std::exit(1);
   const float one = 1.0f;

@@ -37,6 +37,14 @@
 #define WR_MAX_MASKS 4
 #define WR_MAX_REGIONS 16
 
+// FrameParams::flags (shading)
+#define WR_FLAG_ANIMATED 1u      // masked, artist-driven wrinkles on
+#define WR_FLAG_DYNAMIC 2u       // geometric wrinkles on
+#define WR_FLAG_DIRECTX 4u       // maps use DirectX green (-Y)
+#define WR_FLAG_BASE_XY 8u       // two-channel base map (z rebuilt)
+#define WR_FLAG_STRETCH_XY 16u   // two-channel stretch map
+#define WR_FLAG_COMPRESS_XY 32u  // two-channel compress map
+
 // Compute work-group size (1D)
 #define WR_GROUP_SIZE 64
 

@@ -43,6 +43,30 @@ inline bool parse_float_list(const std::string& s, std::vector<float>& out) {
   }
 }
 
+// The common head of the argument loop of the commands that read one input file (weights, render,
+// view), called for each argv[i] that the command's own value-less flags did not take: --help prints
+// `usage`; an argument that is not an option is the input file (one only); any other option needs a
+// value, set in `value` (i advances past it). Returns kOption when the caller should now handle
+// option argv[i - 1] with `value`, kTaken when the argument was consumed, or the exit code to return
+// (0 after --help, 2 after a mistake, reported as one line).
+constexpr int kOption = -1, kTaken = -2;
+inline int file_or_option(const char* command, const char* usage, int argc, char** argv, int& i, std::string& file,
+                          const char*& value) {
+  const std::string a = argv[i];
+  if (a == "--help" || a == "-h") {
+    std::fputs(usage, stdout);
+    return 0;
+  }
+  if (a.rfind("--", 0) != 0) {
+    if (!file.empty()) return report(command, "one input file only, got '" + file + "' and '" + a + "'", 2);
+    file = a;
+    return kTaken;
+  }
+  if (i + 1 >= argc) return report(command, a + " needs a value", 2);
+  value = argv[++i];
+  return kOption;
+}
+
 // Parses "WxH" with both sides in [lo, hi]; false otherwise.
 inline bool parse_size(const char* s, uint32_t& w, uint32_t& h, unsigned lo, unsigned hi) {
   unsigned a = 0, b = 0;

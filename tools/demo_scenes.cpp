@@ -29,6 +29,17 @@ std::string write_text(const std::string& path, const std::string& text, std::ve
   return "";
 }
 
+// NAME.glb and its three maps NAME_base.png, NAME_stretch.png, NAME_compress.png.
+std::string write_mesh_and_maps(const std::string& dir, const std::string& name, const io::ExportScene& scene,
+                                const MapPattern (&maps)[3], std::vector<std::string>& written) {
+  if (std::string e = io::write_glb(dir + "/" + name + ".glb", scene); !e.empty()) return e;
+  written.push_back(dir + "/" + name + ".glb");
+  const char* roles[3] = {"_base.png", "_stretch.png", "_compress.png"};
+  for (int k = 0; k < 3; ++k)
+    if (std::string e = write_map(dir + "/" + name + roles[k], 512, maps[k], written); !e.empty()) return e;
+  return "";
+}
+
 std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
   io::ExportScene s;
@@ -58,12 +69,9 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
   }
   s.rotations.push_back(r);
   a.sleeve_duration = 2.0f, a.sleeve_full_bend = 1.0f;
-  if (std::string e = io::write_glb(dir + "/sleeve.glb", s); !e.empty()) return e;
-  written.push_back(dir + "/sleeve.glb");
-  for (const auto& [file, pattern] : {std::pair{"sleeve_base.png", MapPattern::sleeve_base},
-                                      std::pair{"sleeve_stretch.png", MapPattern::sleeve_stretch},
-                                      std::pair{"sleeve_compress.png", MapPattern::sleeve_compress}})
-    if (std::string e = write_map(dir + "/" + file, 512, pattern, written); !e.empty()) return e;
+  if (std::string e = write_mesh_and_maps(dir, "sleeve", s, {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress}, written);
+      !e.empty())
+    return e;
   a.sleeve_rig = dir + "/sleeve.rig.json";
   return write_text(a.sleeve_rig, R"({
   "version": 1,
@@ -84,12 +92,9 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
   s.normals = face.normals;
   s.uvs = face.uvs;
   s.indices = face.indices;
-  if (std::string e = io::write_glb(dir + "/face.glb", s); !e.empty()) return e;
-  written.push_back(dir + "/face.glb");
-  for (const auto& [file, pattern] : {std::pair{"face_base.png", MapPattern::face_base},
-                                      std::pair{"face_stretch.png", MapPattern::face_stretch},
-                                      std::pair{"face_compress.png", MapPattern::face_compress}})
-    if (std::string e = write_map(dir + "/" + file, 512, pattern, written); !e.empty()) return e;
+  if (std::string e = write_mesh_and_maps(dir, "face", s, {MapPattern::face_base, MapPattern::face_stretch, MapPattern::face_compress}, written);
+      !e.empty())
+    return e;
   std::vector<uint8_t> masks(size_t(256) * 256 * 4);
   face_region_masks(masks.data(), 256);
   if (std::string e = io::write_png(dir + "/face_regions.png", {masks.data(), 256, 256, 4, 8, 0}); !e.empty()) return e;

@@ -49,19 +49,13 @@ int render(int argc, char** argv) {
   Blend blend = Blend::whiteout;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
     if (a == "--no-animated") { animated = false; continue; }
     if (a == "--no-dynamic") { dynamic = false; continue; }
-    if (a.rfind("--", 0) != 0) {
-      if (!file.empty()) return fail("one input file only, got '" + file + "' and '" + a + "'", 2);
-      file = a;
-      continue;
+    const char* v = nullptr;
+    if (const int r = file_or_option("render", kUsage, argc, argv, i, file, v); r != kOption) {
+      if (r == kTaken) continue;
+      return r;
     }
-    if (i + 1 >= argc) return fail(a + " needs a value", 2);
-    const char* v = argv[++i];
     auto number = [&](float& dst, float lo, float hi) { return number_option("render", a, v, dst, lo, hi); };
     auto whole = [&](uint32_t& dst, float lo, float hi) {
       float f;

@@ -45,17 +45,11 @@ int weights(int argc, char** argv) {
   std::string device = "cpu";
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
+    const char* v = nullptr;
+    if (const int r = file_or_option("weights", kUsage, argc, argv, i, file, v); r != kOption) {
+      if (r == kTaken) continue;
+      return r;
     }
-    if (a.rfind("--", 0) != 0) {
-      if (!file.empty()) return fail("one input file only, got '" + file + "' and '" + a + "'", 2);
-      file = a;
-      continue;
-    }
-    if (i + 1 >= argc) return fail(a + " needs a value", 2);
-    const char* v = argv[++i];
     auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
     if (a == "--animation") animation_name = v;
     else if (a == "--time") { if (!number(time, -1e9f, 1e9f)) return 2; }

@@ -334,22 +334,16 @@ int view(int argc, char** argv) {
   bool view_given = false, path_given = false;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
     if (a == "--exit") { exit_after = true; continue; }
     if (a == "--key") { key = true; continue; }
     if (a == "--save") { save = true; continue; }
     if (a == "--no-animated") { animated = false; continue; }
     if (a == "--no-dynamic") { dynamic = false; continue; }
-    if (a.rfind("--", 0) != 0) {
-      if (!file.empty()) return fail("one input file only, got '" + file + "' and '" + a + "'", 2);
-      file = a;
-      continue;
+    const char* v = nullptr;
+    if (const int r = tools::file_or_option("view", kUsage, argc, argv, i, file, v); r != tools::kOption) {
+      if (r == tools::kTaken) continue;
+      return r;
     }
-    if (i + 1 >= argc) return fail(a + " needs a value", 2);
-    const char* v = argv[++i];
     if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, 1e6f)) return 2; }
     else if (a == "--screenshot") screenshot_path = v;
     else if (a == "--window-screenshot") window_shot_path = v;

@@ -2,12 +2,7 @@
 #ifndef WR_FRAME_GLSL
 #define WR_FRAME_GLSL
 
-#define WR_FLAG_ANIMATED 1u      // masked, artist-driven wrinkles on
-#define WR_FLAG_DYNAMIC 2u       // geometric wrinkles on
-#define WR_FLAG_DIRECTX 4u       // maps use DirectX green (-Y)
-#define WR_FLAG_BASE_XY 8u       // two-channel maps (z rebuilt)
-#define WR_FLAG_STRETCH_XY 16u
-#define WR_FLAG_COMPRESS_XY 32u
+// The flags (WR_FLAG_*) are in wrinkles_gpu.h, shared with C++.
 
 layout(std140, binding = WR_UBO_FRAME) uniform FrameParams {
   mat4 view_projection;

@@ -96,7 +96,7 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
     const size_t first = instance.first_vertex[pi], n = p.vertex_count;
     all_normals &= !p.normals.empty();
     all_tangents &= !p.tangents.empty() && !p.uv0.empty();
-    if (!p.uv0.empty()) std::copy(p.uv0.begin(), p.uv0.end(), m.uv.begin() + 2 * first), m.has_uv = true;
+    if (!p.uv0.empty()) std::copy(p.uv0.begin(), p.uv0.end(), m.uv.begin() + 2 * first);
     for (size_t v = 0; v < n; ++v) {
       m.influences[first + v] = p.influences;
       for (uint32_t k = 0; k < p.influences; ++k) {
@@ -241,9 +241,9 @@ void GpuMesh::set_pose(const io::SkinningPose& skinning, std::span<const float> 
     glCreateBuffers(1, &buffers_[morph_weights]);
     glNamedBufferStorage(buffers_[morph_weights], GLsizeiptr(morph_capacity_ * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
   }
-  std::vector<float> w(morph_capacity_, 0.0f);
-  for (size_t t = 0; t < T && t < morph.size(); ++t) w[t] = morph[t];
-  glNamedBufferSubData(buffers_[morph_weights], 0, GLsizeiptr(w.size() * 4), w.data());
+  morph_scratch_.assign(morph_capacity_, 0.0f);  // sized once: no allocation after the first frame
+  for (size_t t = 0; t < T && t < morph.size(); ++t) morph_scratch_[t] = morph[t];
+  glNamedBufferSubData(buffers_[morph_weights], 0, GLsizeiptr(morph_scratch_.size() * 4), morph_scratch_.data());
   params_.joint_count = uint32_t(J);
   params_.skinned = skinning.skinned ? 1u : 0u;
   params_.inv_scale = skinning.inv_scale;

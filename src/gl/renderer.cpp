@@ -244,6 +244,8 @@ std::string Renderer::init() {
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
   poisson_taps(taps_);
+  blur_taps_ = glGetUniformLocation(blur_.id(), "taps");
+  blur_radius_ = glGetUniformLocation(blur_.id(), "radius");
   // llvmpipe's GL_TIME_ELAPSED does not cover compute dispatches (it reports about 1 ns for them), and
   // a CPU renderer's work is CPU time anyway: there, stages are timed between two glFinish calls.
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
@@ -374,8 +376,8 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
       glBindFramebuffer(GL_FRAMEBUFFER, mesh.smoothed_fbo_);
       glUseProgram(blur_.id());
-      glUniform2fv(glGetUniformLocation(blur_.id(), "taps"), 13, taps_);
-      glUniform1f(glGetUniformLocation(blur_.id(), "radius"), settings.blur_radius);
+      glUniform2fv(blur_taps_, 13, taps_);
+      glUniform1f(blur_radius_, settings.blur_radius);
       glBindTextureUnit(WR_TEX_SOURCE, mesh.raster_texture_);
       glBindVertexArray(empty_vao_);
       glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -439,9 +441,9 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   const Texture* base = material.base ? material.base : &flat_;
   const Texture* stretch = material.stretch ? material.stretch : &flat_;
   const Texture* compress = material.compress ? material.compress : &flat_;
-  frame.flags = (material.animated ? kFlagAnimated : 0) | (material.dynamic ? kFlagDynamic : 0) |
-                (material.green == Green::directx ? kFlagDirectX : 0) | (base->two_channel() ? kFlagBaseXY : 0) |
-                (stretch->two_channel() ? kFlagStretchXY : 0) | (compress->two_channel() ? kFlagCompressXY : 0);
+  frame.flags = (material.animated ? WR_FLAG_ANIMATED : 0u) | (material.dynamic ? WR_FLAG_DYNAMIC : 0u) |
+                (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u) |
+                (stretch->two_channel() ? WR_FLAG_STRETCH_XY : 0u) | (compress->two_channel() ? WR_FLAG_COMPRESS_XY : 0u);
   frame.exposure = desc.exposure;
   frame.normal_scale = material.normal_scale;
   if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);

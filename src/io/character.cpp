@@ -31,6 +31,17 @@ BiasSource bias_source(const std::string& bias) {
   return BiasSource::automatic;
 }
 
+// The two maps the renderer shows, by role: the maps named stretch / compress (always so in the signed
+// form), else a general-form rig's first two; -1 where there is none.
+void two_maps(const Rig& rig, int& stretch, int& compress) {
+  stretch = compress = -1;
+  for (size_t k = 0; k < rig.maps.size(); ++k) {
+    if (rig.maps[k].name == "stretch") stretch = int(k);
+    if (rig.maps[k].name == "compress") compress = int(k);
+  }
+  if (stretch < 0 && compress < 0) stretch = 0, compress = rig.maps.size() > 1 ? 1 : -1;
+}
+
 // The normal texture of the first primitive of the instance that has one, if it is a PNG.
 void material_normal_map(Character& c, std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
@@ -92,13 +103,8 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   } else {
     material_normal_map(c, warnings);
   }
-  // The two maps by role; a general-form rig's maps named stretch / compress, else its first two.
   int stretch = -1, compress = -1;
-  for (size_t k = 0; k < rig.maps.size(); ++k) {
-    if (rig.maps[k].name == "stretch") stretch = int(k);
-    if (rig.maps[k].name == "compress") compress = int(k);
-  }
-  if (stretch < 0 && compress < 0) stretch = 0, compress = rig.maps.size() > 1 ? 1 : -1;
+  two_maps(rig, stretch, compress);
   if (rig.maps.size() > 2)
     warnings.push_back(path + ": " + std::to_string(rig.maps.size()) + " wrinkle maps; the renderer shows two (\"" +
                        rig.maps[size_t(std::max(stretch, 0))].name + "\" as stretch" +
@@ -125,11 +131,7 @@ void region_weights(const Character& c, const Pose& pose, float time, std::vecto
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
   const std::vector<float>& morph = pose.morph[size_t(c.node)];
   int si = -1, ci = -1;
-  for (size_t k = 0; k < rig.maps.size(); ++k) {
-    if (rig.maps[k].name == "stretch") si = int(k);
-    if (rig.maps[k].name == "compress") ci = int(k);
-  }
-  if (si < 0 && ci < 0) si = 0, ci = rig.maps.size() > 1 ? 1 : -1;
+  two_maps(rig, si, ci);
   for (const Region& r : rig.regions) {
     const size_t slot = 4 * size_t(r.mask) + r.channel;
     if (slot >= 16) continue;

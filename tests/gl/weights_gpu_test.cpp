@@ -70,6 +70,28 @@ TEST_F(GpuWeights, GeometryPathMatchesTheCpuCoreWithin1e5) {
       compare(*renderer_, c, s, WeightPath::geometry, 1e-5f);
 }
 
+// The per-face pass (what faceted shading and the texture path read) against the CPU's face weights.
+TEST_F(GpuWeights, FaceWeightsMatchTheCpuCore) {
+  for (const Case& c : kCases) {
+    Instance inst;
+    inst.load(asset(c.file), Smoothing::none);
+    io::Pose pose;
+    inst.pose(0, c.time, pose);
+    std::vector<std::vector<float>> per_primitive;
+    io::deform_instance(inst.scene, inst.node, pose, per_primitive);
+    std::vector<float> deformed, vertex(inst.mesh.vertex_count()), cpu(inst.topology.face_count());
+    io::concatenate(per_primitive, deformed);
+    WeightScratch scratch(inst.topology, 1);
+    compute_weights(vertex, cpu, inst.topology, deformed.data(), 0, {}, scratch);
+    renderer_->update_weights(inst.gpu, {.path = WeightPath::compute});
+    std::vector<float> gpu;
+    renderer_->read_face_weights(inst.gpu, gpu);
+    ASSERT_EQ(gpu.size(), cpu.size());
+    EXPECT_LE(max_difference(cpu, gpu), 1e-6f) << c.file;
+    EXPECT_GT(max_abs(cpu), 0.05f) << c.file;
+  }
+}
+
 TEST_F(GpuWeights, GainsAndClampMatch) {
   compare(*renderer_, kCases[0], Smoothing::angle, WeightPath::compute, 1e-6f, 2.5f, 3.0f);
   compare(*renderer_, kCases[0], Smoothing::angle, WeightPath::geometry, 1e-5f, 2.5f, 3.0f);

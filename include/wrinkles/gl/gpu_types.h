@@ -47,14 +47,11 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   float albedo[4];
   float stretch_weights[WR_MAX_MASKS][4];
   float compress_weights[WR_MAX_MASKS][4];
-  uint32_t view, mask_count, blend_mode, flags;
+  uint32_t view, mask_count, blend_mode, flags;  // flags: WR_FLAG_* (wrinkles_gpu.h)
   float exposure, normal_scale, pad0, pad1;
 };
 static_assert(sizeof(FrameParams) == 384);
 static_assert(offsetof(FrameParams, view) == 352);
 
-// FrameParams::flags
-constexpr uint32_t kFlagAnimated = 1, kFlagDynamic = 2, kFlagDirectX = 4, kFlagBaseXY = 8, kFlagStretchXY = 16,
-                   kFlagCompressXY = 32;
 
 }  // namespace wr::gl

@@ -32,7 +32,6 @@ struct MeshData {
   uint32_t morph_count = 0;
   std::vector<float> morph_deltas;   // morph_count x vertex_count x 3, target-major
   std::vector<uint32_t> indices;     // 3 per face
-  bool has_uv = false;
   size_t vertex_count() const { return rest.size() / 3; }
 };
 
@@ -66,6 +65,7 @@ class GpuMesh {
   GLuint vao_ = 0;
   MeshParams params_{};
   size_t joint_capacity_ = 0, morph_capacity_ = 0;
+  std::vector<float> morph_scratch_;  // the morph weights as uploaded
   // the geometry path's accumulation target and the texture path's raster and blur targets
   GLuint accumulation_texture_ = 0, accumulation_fbo_ = 0;
   GLuint raster_texture_ = 0, raster_fbo_ = 0, smoothed_texture_ = 0, smoothed_fbo_ = 0;

@@ -170,7 +170,7 @@ class Renderer {
   Texture flat_;
   GLuint empty_vao_ = 0, query_ = 0, frame_buffer_ = 0;
   float taps_[26] = {};
-  float blur_radius_ = 4.0f;
+  GLint blur_taps_ = -1, blur_radius_ = -1;  // uniform locations in blur_
   bool timing_ = false, wall_clock_timing_ = false;
   std::chrono::steady_clock::time_point timer_start_;
   Timings timings_;
