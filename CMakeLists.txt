@@ -57,6 +57,8 @@ target_link_libraries(wrinkles_core
   PRIVATE meshoptimizer::meshoptimizer wrinkles_warnings)
 
 # --- io: files (PNG); untrusted data is validated here ----------------------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -64,6 +66,7 @@ add_library(wrinkles_io
   src/io/png.cpp
   src/io/atomic_file.cpp
   src/io/gltf.cpp
+  src/io/gltf_extensions.cpp
   src/io/gltf_pose.cpp
   src/io/instance.cpp
   src/io/rig.cpp
@@ -71,13 +74,12 @@ add_library(wrinkles_io
   src/io/gltf_write.cpp
 )
 add_library(wrinkles::io ALIAS wrinkles_io)
-target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json wrinkles_warnings)
+target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+  meshoptimizer::meshoptimizer PkgConfig::STB wrinkles_warnings)
 
 # --- gl: the OpenGL 4.5 backend (EGL headless, or a window's context); shaders embedded ------------
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 set(WRINKLES_SHADER_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_shared.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_gpu.h

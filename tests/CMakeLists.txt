@@ -14,6 +14,7 @@ add_executable(wrinkles_tests
   core/composite_test.cpp
   io/png_test.cpp
   io/gltf_test.cpp
+  io/gltf_extensions_test.cpp
   io/rig_test.cpp
   tools/composite_cli_test.cpp
   tools/gltf_cli_test.cpp

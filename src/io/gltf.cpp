@@ -3,6 +3,7 @@
 // file and the glTF path of the problem.
 #include "wrinkles/io/gltf.h"
 
+#include "gltf_extensions.h"
 #include "text.h"
 
 #include <tiny_gltf.h>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <span>
@@ -92,6 +94,17 @@ View checked_view(const tinygltf::Model& m, int buffer_view, size_t byte_offset,
   return {buffer.data.data() + bv.byteOffset + byte_offset, stride};
 }
 
+// Values a file asks for without storing them (accessors without a buffer view, morph targets without
+// POSITION) are limited per load to kMaxUnstoredValues; load_gltf_with() resets the count.
+thread_local uint64_t unstored_values = 0;
+
+void spend_unstored(uint64_t values, const std::string& where) {
+  unstored_values += values;
+  if (unstored_values > kMaxUnstoredValues)
+    fail(where + ": the file asks for more than " + std::to_string(kMaxUnstoredValues) +
+         " values that it does not store (accessors without a bufferView), the limit");
+}
+
 double component_value(const uint8_t* p, int type, bool normalized) {
   switch (type) {
     case TINYGLTF_COMPONENT_TYPE_FLOAT: {
@@ -136,9 +149,14 @@ std::vector<double> read_accessor(const tinygltf::Model& m, int index, int compo
   if (csize <= 0) fail(where + ": unknown componentType " + std::to_string(a.componentType));
   if (a.count > (size_t(1) << 28)) fail(where + ": count " + std::to_string(a.count) + " is too large");
   const size_t element = size_t(csize) * size_t(components);
+  // Bounded loading (SPEC.md section 9): an accessor with a buffer view is checked against its bytes
+  // before anything is allocated; one without (zeros, maybe sparse) spends the file's budget of
+  // values that it does not store.
+  View v;
+  if (a.bufferView >= 0) v = checked_view(m, a.bufferView, a.byteOffset, a.count, element, where);
+  else spend_unstored(a.count * size_t(components), where);
   std::vector<double> out(a.count * size_t(components), 0.0);
   if (a.bufferView >= 0) {
-    const View v = checked_view(m, a.bufferView, a.byteOffset, a.count, element, where);
     for (size_t i = 0; i < a.count; ++i)
       for (int c = 0; c < components; ++c)
         out[i * size_t(components) + size_t(c)] = component_value(v.base + i * v.stride + size_t(c) * size_t(csize), a.componentType, a.normalized);
@@ -265,6 +283,7 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
   // Morph targets (positions only matter for areas).
   for (size_t t = 0; t < p.targets.size(); ++t) {
     auto it = p.targets[t].find("POSITION");
+    if (it == p.targets[t].end()) spend_unstored(uint64_t(out.vertex_count) * 3, where + ".targets[" + std::to_string(t) + "]");
     std::vector<float> delta(size_t(out.vertex_count) * 3, 0.0f);
     if (it != p.targets[t].end()) {
       delta = to_floats(read_accessor(m, it->second, 3, where + ".targets[" + std::to_string(t) + "].POSITION"));
@@ -301,19 +320,26 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
 }
 
 // Parses .glb (by its magic) or .gltf bytes; external files resolve against base_dir.
-void load_model_memory(std::span<const uint8_t> bytes, const std::string& base_dir, tinygltf::Model& model) {
-  if (bytes.empty()) fail("empty file");
+void load_model_memory(std::span<const uint8_t> input, const std::string& base_dir, tinygltf::Model& model) {
+  if (input.empty()) fail("empty file");
+  if (input.size() > 0x7fffffff) fail("file too large");
+  // Required extensions, .glb chunk sizes and meshopt fallback buffers first (gltf_extensions.h).
+  detail::Prepared prepared;
+  if (std::string error = detail::prepare(input, prepared); !error.empty()) fail(error);
+  const std::vector<uint8_t>& bytes = prepared.bytes;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-  if (bytes.size() > 0x7fffffff) fail("file too large");
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
                          : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), base_dir);
   if (!ok) fail(err.empty() ? "not a valid glTF file" : one_line(err));
+  if (std::string error = detail::decode_meshopt(model, prepared); !error.empty()) fail(error);
 }
 
 void load_model(const std::string& path, tinygltf::Model& model) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) fail("is a folder, not a glTF file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot open (" + std::string(std::strerror(errno)) + ")");
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
@@ -329,6 +355,7 @@ template <class Parse>
 std::string load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
   scene = Scene{};
   scene.path = name;
+  unstored_values = 0;
   try {
     tinygltf::Model m;
     parse(m);

@@ -109,6 +109,13 @@ struct Scene {
   std::vector<std::string> warnings;
 };
 
+// Bounded loading (SPEC.md section 9): nothing is allocated beyond what the file's bytes justify, except
+// the values of accessors without a bufferView (zeros, or sparse) and of morph targets without
+// POSITION, which the file asks for without storing: at most this many per file (16M values; a
+// character with 50 sparse morph targets on 100k vertices needs 15M). EXT_meshopt_compression's
+// decoded bytes are bounded too (src/io/gltf_extensions.h: 64 times the compressed bytes, 1 GiB).
+inline constexpr uint64_t kMaxUnstoredValues = uint64_t(1) << 24;
+
 // Loads a .gltf (with its .bin files and images) or a .glb. Returns "" on success, or one line
 // "PATH: cause" (tinygltf's parse errors, a node cycle, an accessor outside its buffer, a joint or
 // index out of range, a non-finite value...). Things that can be repaired are repaired and listed in

@@ -1,0 +1,205 @@
+#include "gltf_extensions.h"
+
+#include <meshoptimizer.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstring>
+
+namespace wr::io::detail {
+
+namespace {
+
+constexpr uint32_t kChunkJson = 0x4E4F534A, kChunkBin = 0x004E4942;
+
+uint32_t read_u32(const uint8_t* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+void write_u32(std::vector<uint8_t>& out, uint32_t v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&v);
+  out.insert(out.end(), p, p + 4);
+}
+
+std::string supported_list() {
+  std::string s;
+  for (const char* name : kSupportedRequired) s += (s.empty() ? "" : ", ") + std::string(name);
+  return s;
+}
+
+// The checks and rewrites on the JSON; sets `changed` when the JSON was modified.
+std::string prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
+  if (!j.is_object()) return "not a glTF file (the JSON is not an object)";
+  if (auto it = j.find("extensionsRequired"); it != j.end() && it->is_array())
+    for (const auto& e : *it) {
+      if (!e.is_string()) continue;
+      const std::string name = e.get<std::string>();
+      if (std::none_of(std::begin(kSupportedRequired), std::end(kSupportedRequired), [&](const char* s) { return name == s; }))
+        return "requires the extension " + name + ", which wrinkles does not support (it supports " + supported_list() + ")";
+    }
+  auto buffers = j.find("buffers");
+  if (buffers == j.end() || !buffers->is_array()) return "";
+  for (size_t i = 0; i < buffers->size(); ++i) {
+    nlohmann::json& b = (*buffers)[i];
+    if (!b.is_object()) continue;
+    auto ext = b.find("extensions");
+    if (ext == b.end() || !ext->is_object()) continue;
+    auto meshopt = ext->find("EXT_meshopt_compression");
+    if (meshopt == ext->end() || !meshopt->is_object()) continue;
+    auto fallback = meshopt->find("fallback");
+    if (fallback == meshopt->end() || !fallback->is_boolean() || !fallback->get<bool>()) continue;
+    auto length = b.find("byteLength");
+    if (length == b.end() || !length->is_number_unsigned())
+      return "buffers[" + std::to_string(i) + "]: EXT_meshopt_compression fallback buffer without a byteLength";
+    out.fallback_buffers.push_back(int(i));
+    out.fallback_sizes.push_back(length->get<uint64_t>());
+    // One zero byte in a data URI: tinygltf loads it, decode_meshopt() sizes and fills the buffer.
+    b = nlohmann::json{{"byteLength", 1}, {"uri", "data:application/octet-stream;base64,AA=="}};
+    changed = true;
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string prepare(std::span<const uint8_t> input, Prepared& out) {
+  out = Prepared{};
+  const bool binary = input.size() >= 4 && std::memcmp(input.data(), "glTF", 4) == 0;
+  std::span<const uint8_t> json_bytes = input, bin;
+  if (binary) {
+    if (input.size() < 20) return "truncated: a .glb header and chunk header need 20 bytes, the file has " + std::to_string(input.size());
+    const uint32_t version = read_u32(input.data() + 4), length = read_u32(input.data() + 8);
+    if (version != 2) return "glTF binary version " + std::to_string(version) + " (only version 2 is read)";
+    if (length > input.size())
+      return "truncated: the .glb header says " + std::to_string(length) + " bytes, the file has " + std::to_string(input.size());
+    const uint32_t json_length = read_u32(input.data() + 12), json_type = read_u32(input.data() + 16);
+    if (json_type != kChunkJson) return "the first chunk of the .glb is not JSON";
+    if (uint64_t(json_length) + 20 > length)
+      return "truncated: the JSON chunk needs " + std::to_string(uint64_t(json_length) + 20) + " bytes, the file has " +
+             std::to_string(length);
+    json_bytes = input.subspan(20, json_length);
+    const uint64_t bin_at = 20 + uint64_t(json_length);
+    if (bin_at + 8 <= length) {
+      const uint32_t bin_length = read_u32(input.data() + bin_at), bin_type = read_u32(input.data() + bin_at + 4);
+      if (bin_type == kChunkBin && bin_at + 8 + bin_length > length)
+        return "truncated: the BIN chunk needs " + std::to_string(bin_at + 8 + bin_length) + " bytes, the file has " +
+               std::to_string(length);
+      if (bin_type == kChunkBin) bin = input.subspan(size_t(bin_at + 8), bin_length);
+    }
+  }
+  nlohmann::json j = nlohmann::json::parse(json_bytes.begin(), json_bytes.end(), nullptr, false);
+  if (j.is_discarded())
+    return binary ? "the JSON chunk of the .glb is not valid JSON" : "not a glTF file (neither a .glb nor valid JSON)";
+  bool changed = false;
+  if (std::string error = prepare_json(j, out, changed); !error.empty()) return error;
+  if (!changed) {
+    out.bytes.assign(input.begin(), input.end());
+    return "";
+  }
+  out.rewritten = true;
+  std::string text = j.dump();
+  if (!binary) {
+    out.bytes.assign(text.begin(), text.end());
+    return "";
+  }
+  while (text.size() % 4) text.push_back(' ');
+  const size_t bin_padded = (bin.size() + 3) / 4 * 4;
+  const uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin_padded);
+  if (total > 0x7fffffffu) return "file too large";
+  out.bytes.reserve(size_t(total));
+  out.bytes.insert(out.bytes.end(), {'g', 'l', 'T', 'F'});
+  write_u32(out.bytes, 2);
+  write_u32(out.bytes, uint32_t(total));
+  write_u32(out.bytes, uint32_t(text.size()));
+  write_u32(out.bytes, kChunkJson);
+  out.bytes.insert(out.bytes.end(), text.begin(), text.end());
+  if (!bin.empty()) {
+    write_u32(out.bytes, uint32_t(bin_padded));
+    write_u32(out.bytes, kChunkBin);
+    out.bytes.insert(out.bytes.end(), bin.begin(), bin.end());
+    out.bytes.resize(size_t(total), 0);
+  }
+  return "";
+}
+
+std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared) {
+  if (prepared.fallback_buffers.empty()) return "";
+  // What the compressed bytes can justify: the other buffers' sizes.
+  uint64_t source_bytes = 0, fallback_bytes = 0;
+  for (size_t b = 0; b < model.buffers.size(); ++b)
+    if (std::find(prepared.fallback_buffers.begin(), prepared.fallback_buffers.end(), int(b)) == prepared.fallback_buffers.end())
+      source_bytes += model.buffers[b].data.size();
+  for (uint64_t s : prepared.fallback_sizes) fallback_bytes += s;
+  const uint64_t limit = std::min(kMaxDecodedBytes, kMeshoptExpansion * source_bytes + (uint64_t(1) << 20));
+  if (fallback_bytes > limit)
+    return "EXT_meshopt_compression: the fallback buffers claim " + std::to_string(fallback_bytes) + " bytes, more than " +
+           std::to_string(limit) + " (" + std::to_string(kMeshoptExpansion) + " times the compressed data, the limit)";
+  for (size_t k = 0; k < prepared.fallback_buffers.size(); ++k) {
+    const size_t b = size_t(prepared.fallback_buffers[k]);
+    if (b >= model.buffers.size()) return "EXT_meshopt_compression: buffer " + std::to_string(b) + " missing after parsing";
+    model.buffers[b].data.assign(size_t(prepared.fallback_sizes[k]), 0);
+  }
+  for (size_t i = 0; i < model.bufferViews.size(); ++i) {
+    tinygltf::BufferView& bv = model.bufferViews[i];
+    const auto ext = bv.extensions.find("EXT_meshopt_compression");
+    if (ext == bv.extensions.end()) continue;
+    const std::string where = "bufferViews[" + std::to_string(i) + "]: EXT_meshopt_compression";
+    if (std::find(prepared.fallback_buffers.begin(), prepared.fallback_buffers.end(), bv.buffer) == prepared.fallback_buffers.end())
+      continue;  // the view's own buffer holds the data uncompressed: nothing to decode
+    const tinygltf::Value& e = ext->second;
+    auto number = [&](const char* key, double fallback) {
+      const tinygltf::Value& v = e.Get(key);
+      return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback;
+    };
+    auto text = [&](const char* key, const char* fallback) {
+      const tinygltf::Value& v = e.Get(key);
+      return v.IsString() ? v.Get<std::string>() : std::string(fallback);
+    };
+    const double source = number("buffer", -1), offset = number("byteOffset", 0), length = number("byteLength", -1),
+                 stride = number("byteStride", -1), count = number("count", -1);
+    const std::string mode = text("mode", ""), filter = text("filter", "NONE");
+    if (!(source >= 0 && source < double(model.buffers.size())) || !(offset >= 0) || !(length >= 0) || !(stride >= 1 && stride <= 256) ||
+        !(count >= 0))
+      return where + ": buffer, byteOffset, byteLength, byteStride or count missing or out of range";
+    const std::vector<unsigned char>& src = model.buffers[size_t(source)].data;
+    if (offset > double(src.size()) || length > double(src.size()) - offset)
+      return where + ": the compressed bytes lie outside buffer " + std::to_string(size_t(source));
+    std::vector<unsigned char>& dst = model.buffers[size_t(bv.buffer)].data;
+    const double bytes = count * stride;
+    if (bytes > double(bv.byteLength) || double(bv.byteOffset) > double(dst.size()) || bytes > double(dst.size() - bv.byteOffset))
+      return where + ": " + std::to_string(uint64_t(count)) + " x " + std::to_string(uint64_t(stride)) +
+             " decoded bytes do not fit in the view";
+    unsigned char* out = dst.data() + bv.byteOffset;
+    const unsigned char* in = src.data() + size_t(offset);
+    const size_t n = size_t(count), size = size_t(stride), in_size = size_t(length);
+    int rc = -1;
+    if (mode == "ATTRIBUTES") {
+      if (size % 4) return where + ": byteStride must be a multiple of 4 for ATTRIBUTES";
+      rc = meshopt_decodeVertexBuffer(out, n, size, in, in_size);
+    } else if (mode == "TRIANGLES" || mode == "INDICES") {
+      if (size != 2 && size != 4) return where + ": byteStride must be 2 or 4 for " + mode;
+      if (mode == "TRIANGLES" && n % 3) return where + ": TRIANGLES count is not a multiple of 3";
+      rc = mode == "TRIANGLES" ? meshopt_decodeIndexBuffer(out, n, size, in, in_size) : meshopt_decodeIndexSequence(out, n, size, in, in_size);
+    } else {
+      return where + ": unknown mode \"" + mode + "\"";
+    }
+    if (rc != 0) return where + ": the compressed data is malformed (meshopt error " + std::to_string(rc) + ")";
+    if (filter == "NONE") continue;
+    if (mode != "ATTRIBUTES") return where + ": filter " + filter + " on " + mode;
+    if (filter == "OCTAHEDRAL") {
+      if (size != 4 && size != 8) return where + ": OCTAHEDRAL needs byteStride 4 or 8";
+      meshopt_decodeFilterOct(out, n, size);
+    } else if (filter == "QUATERNION") {
+      if (size != 8) return where + ": QUATERNION needs byteStride 8";
+      meshopt_decodeFilterQuat(out, n, size);
+    } else if (filter == "EXPONENTIAL") {
+      meshopt_decodeFilterExp(out, n, size);
+    } else {
+      return where + ": unknown filter \"" + filter + "\"";
+    }
+  }
+  return "";
+}
+
+}  // namespace wr::io::detail

@@ -1,0 +1,46 @@
+// glTF extensions and loading limits (SPEC.md section 9), around tinygltf (which knows none of them):
+//   - before parsing: the required extensions are checked (one we do not support is refused, named),
+//     a .glb's chunks are checked against its header (a truncated file says how many bytes are missing),
+//     and EXT_meshopt_compression's fallback buffers, which hold no bytes, are replaced by a one-byte
+//     placeholder so tinygltf accepts them;
+//   - after parsing: each EXT_meshopt_compression buffer view is decoded into its fallback buffer with
+//     meshoptimizer's decoders and filters, the decoded size bounded by what the compressed bytes can
+//     justify (kMeshoptExpansion).
+// KHR_draco_mesh_compression is decoded per primitive (gltf_draco.h); KHR_mesh_quantization needs no
+// decoding (normalized integer accessors are read as such); KHR_texture_transform is read with the
+// material.
+#pragma once
+
+#include <tiny_gltf.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace wr::io::detail {
+
+// The extensions a file may require. Any other name in extensionsRequired refuses the file.
+inline constexpr const char* kSupportedRequired[] = {"KHR_mesh_quantization", "EXT_meshopt_compression",
+                                                    "KHR_draco_mesh_compression", "KHR_texture_transform"};
+
+// A meshopt fallback buffer may be at most this many times the size of the file's other buffers
+// (plus 1 MiB), and never above kMaxDecodedBytes: real files compress 2-8 times.
+inline constexpr uint64_t kMeshoptExpansion = 64;
+inline constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 30;
+
+struct Prepared {
+  std::vector<uint8_t> bytes;          // what tinygltf parses (the input, or a rewritten copy)
+  std::vector<int> fallback_buffers;   // meshopt fallback buffers that were replaced
+  std::vector<uint64_t> fallback_sizes;  // their byteLength as the file gives it
+  bool rewritten = false;
+};
+
+// Checks and rewrites `input` (.glb by its magic, else .gltf JSON). Returns "" or the cause.
+std::string prepare(std::span<const uint8_t> input, Prepared& out);
+
+// Decodes the meshopt buffer views of `model` into the fallback buffers. Returns "" or the cause
+// ("bufferViews[3]: EXT_meshopt_compression: ...").
+std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared);
+
+}  // namespace wr::io::detail
