@@ -64,6 +64,7 @@ find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_library(wrinkles_io
   src/io/png.cpp
+  src/io/image.cpp
   src/io/atomic_file.cpp
   src/io/gltf.cpp
   src/io/gltf_extensions.cpp

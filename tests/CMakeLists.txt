@@ -13,6 +13,7 @@ add_executable(wrinkles_tests
   core/curves_test.cpp
   core/composite_test.cpp
   io/png_test.cpp
+  io/image_test.cpp
   io/gltf_test.cpp
   io/gltf_extensions_test.cpp
   io/rig_test.cpp
@@ -29,7 +30,7 @@ add_executable(wrinkles_tests
 )
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl PNG::PNG nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(wrinkles_tests wrinkles)
 if(WRINKLES_HAVE_VIEWER)

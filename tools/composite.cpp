@@ -9,7 +9,7 @@
 #include "args.h"
 #include "commands.h"
 #include "wrinkles/composite.h"
-#include "wrinkles/io/png.h"
+#include "wrinkles/io/image.h"
 #include "wrinkles/masks.h"
 
 namespace wr::tools {
@@ -87,12 +87,12 @@ int composite(int argc, char** argv) {
   io::Image base, stretch, compress;
   std::vector<io::Image> masks(mask_paths.size());
   for (auto [path, image] : {std::pair{&base_path, &base}, {&stretch_path, &stretch}, {&compress_path, &compress}}) {
-    const std::string error = io::read_png(*path, *image);
+    const std::string error = io::read_image(*path, *image);
     if (!error.empty()) return fail(error);
     if (image->channels < 2) return fail(*path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
   }
   for (size_t m = 0; m < masks.size(); ++m) {
-    const std::string error = io::read_png(mask_paths[m], masks[m]);
+    const std::string error = io::read_image(mask_paths[m], masks[m]);
     if (!error.empty()) return fail(error);
   }
   for (size_t r = 0; r < weights.size(); ++r)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "wrinkles/io/image.h"
+
 namespace wr::io {
 
 int find_mesh_node(const Scene& scene, const std::string& name) {
@@ -55,8 +57,8 @@ void material_normal_map(Character& c, std::vector<std::string>& warnings) {
       return;
     }
     const std::string name = c.path + ": images[" + std::to_string(m.normal_image) + "]";
-    if (std::string error = read_png_memory(image.bytes, name, c.base); !error.empty()) {
-      warnings.push_back(error + " (only PNG normal textures are read); shading with a flat base");
+    if (std::string error = read_image_memory(image.bytes, name, c.base); !error.empty()) {
+      warnings.push_back(error + "; shading with a flat base");
       c.base = {};
     }
     c.normal_scale = m.normal_scale;
@@ -99,7 +101,7 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   c.blend = rig.blend;
   c.green = rig.green;
   if (!rig.base_normal_map_path.empty()) {
-    if (std::string error = read_png(rig.base_normal_map_path, c.base); !error.empty()) return error;
+    if (std::string error = read_image(rig.base_normal_map_path, c.base); !error.empty()) return error;
   } else {
     material_normal_map(c, warnings);
   }
@@ -110,13 +112,13 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
                        rig.maps[size_t(std::max(stretch, 0))].name + "\" as stretch" +
                        (compress >= 0 ? ", \"" + rig.maps[size_t(compress)].name + "\" as compress" : std::string()) + ")");
   if (stretch >= 0)
-    if (std::string error = read_png(rig.maps[size_t(stretch)].path, c.stretch); !error.empty()) return error;
+    if (std::string error = read_image(rig.maps[size_t(stretch)].path, c.stretch); !error.empty()) return error;
   if (compress >= 0)
-    if (std::string error = read_png(rig.maps[size_t(compress)].path, c.compress); !error.empty()) return error;
+    if (std::string error = read_image(rig.maps[size_t(compress)].path, c.compress); !error.empty()) return error;
   if (rig.regions.size() > 16) return path + ": regions: " + std::to_string(rig.regions.size()) + " regions; the renderer takes 16 (four masks)";
   c.masks.resize(rig.mask_paths.size());
   for (size_t m = 0; m < rig.mask_paths.size(); ++m)
-    if (std::string error = read_png(rig.mask_paths[m], c.masks[m]); !error.empty()) return error;
+    if (std::string error = read_image(rig.mask_paths[m], c.masks[m]); !error.empty()) return error;
   for (const Region& r : rig.regions)
     if (r.mask >= c.masks.size() && !(c.masks.empty() && rig.regions.size() == 1))
       return path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size());

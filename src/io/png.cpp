@@ -13,6 +13,7 @@
 #include <memory>
 
 #include "wrinkles/io/atomic_file.h"
+#include "wrinkles/io/image.h"
 
 namespace wr::io {
 namespace {
@@ -136,12 +137,8 @@ std::string read_png_memory(std::span<const uint8_t> bytes, const std::string& n
 
 std::string read_png(const std::string& path, Image& out, uint64_t max_pixels) {
   out = Image{};
-  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
-  if (!file) return path + ": cannot open (" + std::strerror(errno) + ")";
   std::vector<uint8_t> bytes;
-  uint8_t chunk[65536];
-  for (size_t got; (got = std::fread(chunk, 1, sizeof chunk, file.get())) > 0;) bytes.insert(bytes.end(), chunk, chunk + got);
-  if (std::ferror(file.get())) return path + ": read error (" + std::strerror(errno) + ")";
+  if (std::string error = read_file_bytes(path, bytes); !error.empty()) return error;
   return read_png_memory(bytes, path, out, max_pixels);
 }
 

@@ -112,7 +112,7 @@ TEST_F(CompositeCli, BadFilesGiveOneLineNamingTheFile) {
   std::ofstream(dir / "text.png") << "hello";
   expect_one_line_error(run("composite --base " + dir / "text.png" + " --stretch " + dir / "stretch.png" + " --compress " +
                             dir / "compress.png" + " --weights 1" + out),
-                        dir / "text.png" + ": not a PNG file");
+                        dir / "text.png" + ": not a PNG or JPEG file");
   // A truncated input.
   std::ifstream in(dir / "stretch.png", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});

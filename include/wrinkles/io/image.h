@@ -1,0 +1,23 @@
+// One image reader for every map, mask and texture (SPEC.md section 9): PNG (8 or 16 bits, through
+// libpng, io/png.h) and JPEG (baseline and progressive, 8 bits, through stb_image), told apart by their
+// first bytes, not by the file name. Anything else is "not a PNG or JPEG file".
+#pragma once
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "wrinkles/io/png.h"
+
+namespace wr::io {
+
+// Reads a PNG (as read_png does) or a JPEG (1 or 3 channels, 8 bits, as stored). Returns "" or one line
+// naming the file and the cause; images over max_pixels are refused before they are decoded.
+std::string read_image(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
+std::string read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+                              uint64_t max_pixels = uint64_t(1) << 28);
+
+// The whole file; "" or "PATH: cause" (a folder, a missing file, a read error).
+std::string read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes);
+
+}  // namespace wr::io

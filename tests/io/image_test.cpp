@@ -1,0 +1,85 @@
+// The one image reader (io/image.h): PNG and JPEG by their first bytes. JPEG files are written here
+// with stb_image_write at quality 100 (an independent encoder path), so decoded codes must come back
+// within a few codes of what was encoded; the 8 x 8 flat blocks used make that exact but for rounding.
+#include "wrinkles/io/image.h"
+
+#include <gtest/gtest.h>
+#include <stb_image_write.h>
+
+#include <fstream>
+
+#include "../temp_folder.h"
+
+namespace wr::io {
+namespace {
+
+using test::TempFolder;
+
+void write_jpeg(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& pixels) {
+  std::ofstream out(path, std::ios::binary);
+  stbi_write_jpg_to_func([](void* ctx, void* data, int size) { static_cast<std::ofstream*>(ctx)->write(static_cast<char*>(data), size); },
+                         &out, w, h, channels, pixels.data(), 100);
+}
+
+TEST(Image, JpegAndPngReadTheSamePixels) {
+  TempFolder dir;
+  // Four flat 8 x 8 blocks of a normal map: flat (128,128,255) and three tilted normals.
+  const uint8_t colours[4][3] = {{128, 128, 255}, {200, 128, 230}, {128, 60, 220}, {90, 170, 235}};
+  std::vector<uint8_t> rgb(16 * 16 * 3);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      for (int c = 0; c < 3; ++c) rgb[size_t(3 * (16 * y + x) + c)] = colours[(y / 8) * 2 + x / 8][c];
+  write_jpeg(dir / "n.jpg", 16, 16, 3, rgb);
+  ASSERT_EQ(write_png(dir / "n.png", {rgb.data(), 16, 16, 3, 8, 0}), "");
+  Image jpeg, png;
+  ASSERT_EQ(read_image(dir / "n.jpg", jpeg), "");
+  ASSERT_EQ(read_image(dir / "n.png", png), "");
+  EXPECT_EQ(jpeg.width, 16u);
+  EXPECT_EQ(jpeg.height, 16u);
+  EXPECT_EQ(jpeg.channels, 3u);
+  EXPECT_EQ(jpeg.bits, 8u);
+  ASSERT_EQ(png.pixels, rgb);
+  ASSERT_EQ(jpeg.pixels.size(), rgb.size());
+  int worst = 0;
+  for (size_t i = 0; i < rgb.size(); ++i) worst = std::max(worst, std::abs(int(jpeg.pixels[i]) - int(rgb[i])));
+  EXPECT_LE(worst, 3);  // JPEG at quality 100 on flat blocks: colour-space rounding only
+  // The name does not matter, the bytes do: a JPEG called .png reads as JPEG.
+  std::filesystem::copy_file(dir / "n.jpg", dir / "really-a-jpeg.png");
+  Image renamed;
+  ASSERT_EQ(read_image(dir / "really-a-jpeg.png", renamed), "");
+  EXPECT_EQ(renamed.pixels, jpeg.pixels);
+}
+
+TEST(Image, GrayInputJpegMaskReadsWhite) {
+  // stb_image_write stores even one-channel input as three-component YCbCr; the reader keeps what the
+  // file stores (3 channels), all white.
+  TempFolder dir;
+  std::vector<uint8_t> gray(8 * 8, 255);
+  write_jpeg(dir / "m.jpg", 8, 8, 1, gray);
+  Image mask;
+  ASSERT_EQ(read_image(dir / "m.jpg", mask), "");
+  EXPECT_EQ(mask.pixels.size(), size_t(8 * 8) * mask.channels);
+  for (uint8_t v : mask.pixels) EXPECT_GE(v, 253);
+}
+
+TEST(Image, BrokenFilesSayWhy) {
+  TempFolder dir;
+  std::vector<uint8_t> rgb(64 * 64 * 3, 100);
+  write_jpeg(dir / "full.jpg", 64, 64, 3, rgb);
+  std::ifstream in(dir / "full.jpg", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(dir / "cut.jpg", std::ios::binary).write(bytes.data(), 40);  // header only
+  std::ofstream(dir / "text.jpg") << "hello";
+  Image img;
+  EXPECT_EQ(read_image(dir / "text.jpg", img), dir / "text.jpg" + ": not a PNG or JPEG file");
+  const std::string cut = read_image(dir / "cut.jpg", img);
+  EXPECT_EQ(cut.rfind(dir / "cut.jpg" + ": ", 0), 0u) << cut;
+  EXPECT_TRUE(img.pixels.empty());
+  EXPECT_EQ(read_image(dir.path.string(), img), dir.path.string() + ": is a folder, not a file");
+  EXPECT_EQ(read_image(dir / "missing.jpg", img).rfind(dir / "missing.jpg" + ": cannot open", 0), 0u);
+  // Too many pixels: refused from the header, before decoding.
+  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63), dir / "full.jpg" + ": image too large");
+}
+
+}  // namespace
+}  // namespace wr::io
