@@ -7,7 +7,7 @@
 
 #include "commands.h"
 #include "wrinkles/io/gltf.h"
-#include "wrinkles/welding.h"
+#include "wrinkles/topology.h"
 
 namespace wr::tools {
 namespace {
@@ -27,6 +27,7 @@ nlohmann::json describe(const io::Scene& s) {
     json jm{{"index", m}, {"name", mesh.name}, {"primitives", json::array()}, {"morph_targets", mesh.default_weights.size()},
                  {"target_names", mesh.target_names}};
     std::vector<float> all;
+    std::vector<uint32_t> all_indices;
     size_t vertices = 0, triangles = 0;
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const io::Primitive& prim = mesh.primitives[p];
@@ -44,19 +45,20 @@ nlohmann::json describe(const io::Scene& s) {
                                   {"triangles", prim.indices.size() / 3}, {"material", prim.material},
                                   {"morph_targets", prim.morph_positions.size()}, {"attributes", attributes}});
       all.insert(all.end(), prim.positions.begin(), prim.positions.end());
+      for (uint32_t i : prim.indices) all_indices.push_back(uint32_t(vertices) + i);
       vertices += prim.vertex_count;
       triangles += prim.indices.size() / 3;
     }
-    std::vector<uint32_t> ids(vertices);
-    const size_t points = weld_points(ids.data(), all.data(), vertices, 0);
-    std::vector<uint32_t> per_point(points, 0);
-    for (uint32_t id : ids) ++per_point[id];
-    size_t seam = 0;
-    for (uint32_t id : ids) seam += per_point[id] > 1;
+    // The topology the weights use (all primitives welded together): points, seams, and the faces
+    // that never contribute (degenerate, or ill-conditioned slivers: SPEC.md section 3).
+    Topology topology;
+    build_topology(topology, all_indices, all.data(), vertices, 0);  // indices were checked at load
     jm["vertices"] = vertices;
     jm["triangles"] = triangles;
-    jm["points"] = points;
-    jm["seam_vertices"] = seam;
+    jm["points"] = topology.point_count();
+    jm["seam_vertices"] = topology.seam_vertex_count();
+    jm["degenerate_triangles"] = topology.degenerate_face_count();
+    jm["sliver_triangles"] = topology.ill_conditioned_face_count();
     j["meshes"].push_back(jm);
   }
   j["instances"] = json::array();
@@ -110,6 +112,9 @@ int inspect(int argc, char** argv) {
     std::printf("  mesh %d \"%s\": %zu vertices, %zu triangles, %zu points after welding, %zu seam vertices, %zu morph targets\n",
                 m["index"].get<int>(), m["name"].get<std::string>().c_str(), m["vertices"].get<size_t>(), m["triangles"].get<size_t>(),
                 m["points"].get<size_t>(), m["seam_vertices"].get<size_t>(), m["morph_targets"].get<size_t>());
+    if (m["degenerate_triangles"].get<size_t>() || m["sliver_triangles"].get<size_t>())
+      std::printf("    %zu degenerate and %zu sliver triangles (ill-conditioned at rest) give no wrinkle weight\n",
+                  m["degenerate_triangles"].get<size_t>(), m["sliver_triangles"].get<size_t>());
     for (const auto& p : m["primitives"])
       std::printf("    primitive %d: %s, %zu vertices, %zu triangles, material %d, attributes %s\n", p["index"].get<int>(),
                   p["mode"].get<std::string>().c_str(), p["vertices"].get<size_t>(), p["triangles"].get<size_t>(), p["material"].get<int>(),

@@ -106,7 +106,8 @@ class Topology {
   // the index list as given (3 * face_count entries)
   std::span<const uint32_t> indices() const { return indices_; }
   // rest area A_f of each face. A face is degenerate when its area is non-finite or below
-  // FLT_MIN (2^-126, zero included); its stored area is 0 and it never contributes
+  // FLT_MIN (2^-126, zero included), ill-conditioned when ill_conditioned_face() says so; either way
+  // its stored area is 0 and it never contributes
   std::span<const float> rest_areas() const { return rest_area_; }
   // rest corner angle theta at corner 3f + c, in radians (0 for corners of degenerate faces)
   std::span<const float> corner_angles() const { return corner_angle_; }
@@ -122,6 +123,8 @@ class Topology {
   std::span<const float> corner_weights() const { return corner_weight_; }
   // number of degenerate faces (see rest_areas)
   size_t degenerate_face_count() const { return degenerate_faces_; }
+  // number of ill-conditioned faces (see ill_conditioned_face): stored area 0, they never contribute
+  size_t ill_conditioned_face_count() const { return ill_conditioned_faces_; }
   // vertices that share their point with at least one other vertex (UV seams, splits)
   size_t seam_vertex_count() const { return seam_vertices_; }
 
@@ -136,6 +139,7 @@ class Topology {
   size_t vertex_count_ = 0;
   size_t point_count_ = 0;
   size_t degenerate_faces_ = 0;
+  size_t ill_conditioned_faces_ = 0;
   size_t seam_vertices_ = 0;
   Smoothing smoothing_ = Smoothing::angle;
   std::vector<uint32_t> point_ids_;
@@ -147,6 +151,13 @@ class Topology {
   std::vector<uint32_t> vertex_group_;
   std::vector<float> corner_weight_;
 };
+
+// The sliver rule of SPEC.md section 3: a rest triangle is ill-conditioned when its height
+// h = 2A / (its longest edge) is below 2^-16 x (the largest absolute coordinate of its corners), both
+// computed in double from the float positions. Float positions carry rounding of about 2^-24 of their
+// magnitude, so such a face's area is mostly rounding noise (a rigid robot's slivers flicker between
+// -0.5 and +0.2). Faces of zero or non-finite area are degenerate, not ill-conditioned (false).
+bool ill_conditioned_face(const float* a, const float* b, const float* c);
 
 // Builds `out` from a triangle list and rest positions (vertex_count float3, `stride` bytes apart,
 // 0 = packed, else a multiple of 4). Untrusted input is checked here once: an index >= vertex_count or an index count that

@@ -6,7 +6,8 @@
 //   vertex weight s_v = clamp(s' + bias_v, -1, 1)
 //
 // Degenerate input (each has a test):
-//   - a face whose rest area is zero or non-finite contributes nothing; its face weight is 0;
+//   - a face whose rest area is zero or non-finite, or that is an ill-conditioned sliver at rest
+//     (topology.h), contributes nothing; its face weight is 0;
 //   - a face with a non-finite deformed position contributes nothing this frame; its face weight is 0,
 //     and the non-finite vertices are counted in FrameStats;
 //   - a group with no contributing corner has s_p = 0, so its vertices get the bias alone;
@@ -35,6 +36,8 @@ struct FrameStats {
   size_t skipped_faces = 0;        // faces that contributed nothing this frame (degenerate at rest,
                                    // or touching a non-finite deformed position)
   size_t degenerate_faces = 0;     // faces with zero or non-finite rest area (a subset of skipped)
+  size_t ill_conditioned_faces = 0;  // rest slivers (topology.h, ill_conditioned_face; a subset of
+                                     // skipped, disjoint from degenerate)
 };
 
 // Per-thread and shared-group scratch, sized once for a topology and a thread count, so the per-frame

@@ -14,6 +14,9 @@ in VertexData {
 } gs_in[];
 out vec4 accumulated;
 layout(std430, binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
+// Rest twice area per face from the topology: 0 marks a degenerate or ill-conditioned face (the sliver
+// rule of SPEC.md section 3, decided once in double precision on the CPU).
+layout(std430, binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
 
 float corner_angle(vec3 p, vec3 q, vec3 r) {
   vec3 e1 = q - p, e2 = r - p;
@@ -23,8 +26,8 @@ float corner_angle(vec3 p, vec3 q, vec3 r) {
 void main() {
   float rest = wr_twice_area(gs_in[0].rest, gs_in[1].rest, gs_in[2].rest);
   float now = wr_twice_area(gs_in[0].deformed, gs_in[1].deformed, gs_in[2].deformed);
-  // Degenerate at rest (area below FLT_MIN or not finite) or not finite now: contributes nothing.
-  if (!(0.5 * rest >= 1.17549435e-38) || isinf(rest) || now < 0.0) return;
+  // Degenerate or ill-conditioned at rest, or not finite now: contributes nothing.
+  if (!(0.5 * rest >= 1.17549435e-38) || isinf(rest) || now < 0.0 || face_rest[gl_PrimitiveIDIn].x == 0.0) return;
   float s = clamp((rest - now) / rest, -1.0, 1.0);
   for (int c = 0; c < 3; ++c) {
     float w = 1.0;

@@ -25,6 +25,15 @@ V3 load(const float* base, size_t stride, uint32_t v) {
 }
 bool finite(V3 a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
 
+// SPEC.md section 3's sliver rule, as written there: height 2A / (longest edge) below 2^-16 times the
+// largest absolute rest coordinate of the three corners.
+bool is_sliver(V3 a, V3 b, V3 c, double area) {
+  const double longest = std::max({len(sub(b, a)), len(sub(c, b)), len(sub(a, c))});
+  double largest = 0.0;
+  for (const V3& p : {a, b, c}) largest = std::max({largest, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  return 2.0 * area / longest < largest / 65536.0;
+}
+
 // Corner angle as the talk's shader would: acos of the normalised dot product, every frame.
 double corner_angle(V3 at, V3 u, V3 v) {
   const V3 a = sub(u, at), b = sub(v, at);
@@ -106,7 +115,7 @@ ReferenceMesh make_reference_mesh(std::span<const uint32_t> indices, const float
     const V3 a = load(rest_positions, stride, indices[3 * f]), b = load(rest_positions, stride, indices[3 * f + 1]),
              c = load(rest_positions, stride, indices[3 * f + 2]);
     const double area = 0.5 * len(cross(sub(b, a), sub(c, a)));
-    if (!(std::isfinite(area) && area >= double(FLT_MIN))) continue;
+    if (!(std::isfinite(area) && area >= double(FLT_MIN)) || is_sliver(a, b, c, area)) continue;
     for (int k = 0; k < 3; ++k)
       if (m.first_face[indices[3 * f + k]] == ~0u) m.first_face[indices[3 * f + k]] = uint32_t(f);
   }
@@ -132,8 +141,10 @@ FrameStats reference_weights(std::span<float> vertex_weights, std::span<float> f
     const double area_rest = 0.5 * len(cross(sub(r1, r0), sub(r2, r0)));
     const double area_now = 0.5 * len(cross(sub(d1, d0), sub(d2, d0)));
     const bool degenerate = !(std::isfinite(area_rest) && area_rest >= double(FLT_MIN));
+    const bool sliver = !degenerate && is_sliver(r0, r1, r2, area_rest);
     stats.degenerate_faces += degenerate;
-    if (degenerate || !finite(d0) || !finite(d1) || !finite(d2)) {
+    stats.ill_conditioned_faces += sliver;
+    if (degenerate || sliver || !finite(d0) || !finite(d1) || !finite(d2)) {
       ++stats.skipped_faces;
       continue;
     }

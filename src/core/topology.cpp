@@ -40,6 +40,23 @@ constexpr uint32_t kMaxLocal = 65536;  // local ids are 16-bit
 
 }  // namespace
 
+bool ill_conditioned_face(const float* a, const float* b, const float* c) {
+  double e[3][3], largest = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    e[0][k] = double(b[k]) - double(a[k]);
+    e[1][k] = double(c[k]) - double(b[k]);
+    e[2][k] = double(a[k]) - double(c[k]);
+    largest = std::max({largest, std::fabs(double(a[k])), std::fabs(double(b[k])), std::fabs(double(c[k]))});
+  }
+  auto norm = [](const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+  const double cx = e[0][1] * e[2][2] - e[0][2] * e[2][1], cy = e[0][2] * e[2][0] - e[0][0] * e[2][2],
+               cz = e[0][0] * e[2][1] - e[0][1] * e[2][0];
+  const double twice_area = std::sqrt(cx * cx + cy * cy + cz * cz);
+  const double longest = std::max({norm(e[0]), norm(e[1]), norm(e[2])});
+  if (!(longest > 0.0) || !std::isfinite(twice_area)) return false;  // degenerate, handled as such
+  return twice_area / longest < std::ldexp(largest, -16);
+}
+
 TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
                               const float* rest_positions, size_t vertex_count, size_t stride,
                               const TopologyOptions& options) {
@@ -92,6 +109,12 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
                        0.5 * twice_area >= double(std::numeric_limits<float>::min());
     if (!valid) {
       ++out.degenerate_faces_;
+      continue;
+    }
+    // Ill-conditioned (SPEC.md section 3): a sliver whose height is below 2^-16 of its largest
+    // coordinate has an area that is mostly float rounding; it contributes nothing, like a degenerate one.
+    if (ill_conditioned_face(rest_ptr(i0), rest_ptr(i1), rest_ptr(i2))) {
+      ++out.ill_conditioned_faces_;
       continue;
     }
     out.rest_area_[f] = float(0.5 * twice_area);

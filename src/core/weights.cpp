@@ -204,6 +204,7 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
   run_frame<false>(fr, pool);
   FrameStats stats;
   stats.degenerate_faces = topology.degenerate_face_count();
+  stats.ill_conditioned_faces = topology.ill_conditioned_face_count();
   bool nonfinite = false;
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     stats.skipped_faces += scratch.skipped_per_block_[b];

@@ -56,7 +56,7 @@ Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, fl
 
 io::Mat4 display_transform(const io::Character& c, const io::Pose& pose) {
   const io::Node& node = c.scene.nodes[size_t(c.node)];
-  if (node.skin >= 0) return io::identity4();
+  if (node.skin >= 0) return io::skinning_pose(c.scene, c.node, pose).display;
   return pose.world[size_t(c.node)];
 }
 

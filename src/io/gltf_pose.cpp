@@ -1,6 +1,7 @@
 // Evaluating a glTF scene at a time: animation sampling (glTF 2.0 spec, "Animations" and appendix
 // "Interpolation"), node transforms, morph targets, then linear blend skinning.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "wrinkles/io/gltf.h"
@@ -75,8 +76,51 @@ void sample(const AnimationSampler& s, size_t width, bool rotation, float t, flo
 
 Mat4 local_matrix(const Node& n) { return n.has_matrix ? n.matrix : compose_trs(n.translation, n.rotation, n.scale); }
 
+
+// Column-major 4x4 in double: the joint chain is composed in double so that a character far from
+// the origin, or a centimetre rig under a 0.01 scale, keeps its precision (SPEC.md section 3).
+using Mat4d = std::array<double, 16>;
+
+Mat4d to_double(const Mat4& m) {
+  Mat4d r;
+  for (size_t k = 0; k < 16; ++k) r[k] = double(m[k]);
+  return r;
+}
+
+Mat4d multiply_d(const Mat4d& a, const Mat4d& b) {
+  Mat4d r{};
+  for (int c = 0; c < 4; ++c)
+    for (int row = 0; row < 4; ++row) {
+      double s = 0;
+      for (int k = 0; k < 4; ++k) s += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
+      r[size_t(c * 4 + row)] = s;
+    }
+  return r;
+}
+
+Mat4d local_matrix_d(const Node& n) {
+  if (n.has_matrix) return to_double(n.matrix);
+  const double x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
+  const double sx = n.scale[0], sy = n.scale[1], sz = n.scale[2];
+  return {(1 - 2 * (y * y + z * z)) * sx, (2 * (x * y + z * w)) * sx,     (2 * (x * z - y * w)) * sx,     0,
+          (2 * (x * y - z * w)) * sy,     (1 - 2 * (x * x + z * z)) * sy, (2 * (y * z + x * w)) * sy,     0,
+          (2 * (x * z + y * w)) * sz,     (2 * (y * z - x * w)) * sz,     (1 - 2 * (x * x + y * y)) * sz, 0,
+          double(n.translation[0]),       double(n.translation[1]),       double(n.translation[2]),       1};
+}
+
+// World transform of `node` at the pose, in double, memoised in `cache` (valid[] marks entries).
+const Mat4d& world_d(const Scene& scene, const Pose& pose, int node, std::vector<Mat4d>& cache, std::vector<unsigned char>& valid) {
+  if (!valid[size_t(node)]) {
+    const int parent = scene.nodes[size_t(node)].parent;
+    const Mat4d local = local_matrix_d(pose.nodes[size_t(node)]);
+    cache[size_t(node)] = parent >= 0 ? multiply_d(world_d(scene, pose, parent, cache, valid), local) : local;
+    valid[size_t(node)] = 1;
+  }
+  return cache[size_t(node)];
+}
+
 // Uniform scale of a transform: the cube root of |det| of its 3x3 part.
-double uniform_scale(const Mat4& m) {
+double uniform_scale_d(const Mat4d& m) {
   const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
   return std::cbrt(std::fabs(a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)));
 }
@@ -145,10 +189,7 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
   const Skin* skin = node.skin >= 0 ? &scene.skins[size_t(node.skin)] : nullptr;
   if (!skin) return out;
   out.skinned = true;
-  // Joint matrices and the skeleton root's scale relative to its bind pose.
   double scale = 1.0;
-  out.joint_matrices.resize(skin->joints.size());
-  for (size_t j = 0; j < skin->joints.size(); ++j) out.joint_matrices[j] = multiply(pose.world[size_t(skin->joints[j])], skin->inverse_bind[j]);
   // The root: the skin's skeleton when it is one of the joints, else the first joint with no
   // joint above it. Its bind transform is the inverse of its inverse bind matrix, so its scale
   // now relative to the bind pose is scale(world) * scale(IBM).
@@ -163,10 +204,28 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
       below_a_joint = std::find(skin->joints.begin(), skin->joints.end(), p) != skin->joints.end();
     if (!below_a_joint) root = j;
   }
-  if (root < skin->joints.size())
-    scale = uniform_scale(pose.world[size_t(skin->joints[root])]) * uniform_scale(skin->inverse_bind[root]);
+  // Joint matrices relative to the root's current position, composed in double and rounded once:
+  // M_j = T(-origin) * world(joint j) * inverseBind(j). Rigid motion changes no area, so the weights
+  // are the same; the floats that skinning then works with stay small (SPEC.md section 3).
+  std::vector<Mat4d> cache(scene.nodes.size());
+  std::vector<unsigned char> valid(scene.nodes.size(), 0);
+  double origin[3] = {0, 0, 0};
+  if (root < skin->joints.size()) {
+    const Mat4d& root_world = world_d(scene, pose, skin->joints[root], cache, valid);
+    for (int k = 0; k < 3; ++k) origin[k] = root_world[size_t(12 + k)];
+    scale = uniform_scale_d(root_world) * uniform_scale_d(to_double(skin->inverse_bind[root]));
+  }
   if (!(scale > 0) || !std::isfinite(scale)) scale = 1.0;
   out.inv_scale = float(1.0 / scale);
+  out.joint_matrices.resize(skin->joints.size());
+  for (size_t j = 0; j < skin->joints.size(); ++j) {
+    Mat4d m = multiply_d(world_d(scene, pose, skin->joints[j], cache, valid), to_double(skin->inverse_bind[j]));
+    for (int k = 0; k < 3; ++k) m[size_t(12 + k)] -= origin[k];
+    for (size_t k = 0; k < 16; ++k) out.joint_matrices[j][k] = float(m[k]);
+  }
+  // Where the deformed positions go for display: back to the root's place and scale.
+  out.display = identity4();
+  for (int k = 0; k < 3; ++k) out.display[size_t(5 * k)] = float(scale), out.display[size_t(12 + k)] = float(origin[k]);
   return out;
 }
 

@@ -27,6 +27,7 @@ void expect_matches_reference(const std::vector<uint32_t>& indices, const std::v
   for (size_t f = 0; f < face.size(); ++f) ASSERT_NEAR(fast.face[f], face[f], 1e-6) << to_string(mode) << " face " << f;
   EXPECT_EQ(fast.stats.skipped_faces, slow.skipped_faces);
   EXPECT_EQ(fast.stats.degenerate_faces, slow.degenerate_faces);
+  EXPECT_EQ(fast.stats.ill_conditioned_faces, slow.ill_conditioned_faces);
   EXPECT_EQ(fast.stats.nonfinite_positions, slow.nonfinite_positions);
 }
 
@@ -74,6 +75,26 @@ TEST(Reference, OptimisedMatchesReferenceOnDegenerateInput) {
   for (float& x : deformed) x += jitter(rng);
   deformed[3 * 10] = std::numeric_limits<float>::quiet_NaN();
   deformed[3 * 20 + 2] = -std::numeric_limits<float>::infinity();
+  for (Smoothing mode : kAllModes) expect_matches_reference(indices, rest, deformed, mode, 0.0f, {}, 2);
+}
+
+TEST(Reference, OptimisedMatchesReferenceOnSliversFarFromTheOrigin) {
+  // Triangles at x = 3000 whose apex heights straddle the sliver threshold (3001 x 2^-16 = 0.046):
+  // heights 2^-12 .. 2^-2, so about half are ill-conditioned. Both paths must drop the same faces.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> exponent(-12.0f, -2.0f), unit(0.0f, 1.0f);
+  std::vector<float> rest;
+  std::vector<uint32_t> indices;
+  for (uint32_t f = 0; f < 200; ++f) {
+    const float x = 3000.0f + float(f % 20), y = float(f / 20), h = std::exp2(exponent(rng));
+    rest.insert(rest.end(), {x, y, 0, x + 1, y, 0, x + unit(rng), y + h, 0.25f * h});
+    indices.insert(indices.end(), {3 * f, 3 * f + 1, 3 * f + 2});
+  }
+  std::vector<float> deformed = rest;
+  for (size_t v = 0; v < deformed.size() / 3; ++v) deformed[3 * v + 1] = 3.0f + 1.25f * (rest[3 * v + 1] - 3.0f);
+  const Topology t = test::build(indices, rest);
+  EXPECT_GT(t.ill_conditioned_face_count(), 40u);
+  EXPECT_LT(t.ill_conditioned_face_count(), 160u);
   for (Smoothing mode : kAllModes) expect_matches_reference(indices, rest, deformed, mode, 0.0f, {}, 2);
 }
 

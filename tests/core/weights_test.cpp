@@ -123,6 +123,58 @@ TEST(Weights, ZeroAreaRestTriangleContributesNothing) {
   }
 }
 
+// The sliver rule (SPEC.md section 3), on paper. A unit-base triangle of apex height h has
+// 2A / (longest edge) = h (the base, length 1, is its longest edge when h < 0.87). It is ill-conditioned
+// when h < 2^-16 x (its largest absolute coordinate).
+std::vector<float> sliver_mesh(float offset, float height) {
+  // A valid right triangle (0,1,2) of legs 1, and the sliver (0,1,3): base 0-1, apex 3 at height h.
+  return {offset, 0, 0, offset + 1, 0, 0, offset, 1, 0, offset + 0.5f, height, 0};
+}
+
+TEST(Weights, SliverFarFromTheOriginContributesNothing) {
+  // At x = 1024 the threshold is 1025 x 2^-16 = 0.0156; a height of 2^-20 is far below it (and about
+  // 8 float steps of 1024: its area is mostly rounding). Stretching everything by 1.5 in y makes the
+  // valid face give 1 - 1.5 = -0.5; the sliver, which would also give -0.5, gives nothing: vertex 3,
+  // used only by it, keeps its bias (0), and vertices 0 and 1 average over the valid face alone.
+  const float h = std::ldexp(1.0f, -20);
+  const std::vector<float> rest = sliver_mesh(1024.0f, h);
+  std::vector<float> deformed = rest;
+  for (size_t v = 0; v < 4; ++v) deformed[3 * v + 1] *= 1.5f;
+  for (Smoothing mode : kAllModes) {
+    const Topology t = build({0, 1, 2, 0, 1, 3}, rest, {.smoothing = mode});
+    EXPECT_EQ(t.ill_conditioned_face_count(), 1u);
+    EXPECT_EQ(t.degenerate_face_count(), 0u);
+    EXPECT_EQ(t.rest_areas()[1], 0.0f);
+    const auto r = weigh(t, deformed);
+    EXPECT_EQ(r.stats.ill_conditioned_faces, 1u);
+    EXPECT_EQ(r.stats.degenerate_faces, 0u);
+    EXPECT_EQ(r.stats.skipped_faces, 1u);
+    EXPECT_EQ(r.face[1], 0.0f) << to_string(mode);
+    EXPECT_EQ(r.vertex[3], 0.0f) << to_string(mode);
+    EXPECT_NEAR(r.vertex[0], -0.5f, 1e-6) << to_string(mode);
+    EXPECT_NEAR(r.vertex[1], -0.5f, 1e-6) << to_string(mode);
+  }
+}
+
+TEST(Weights, SameSliverNearTheOriginAtALargerHeightContributes) {
+  // At the origin the largest coordinate is 1, the threshold 2^-16: a height of 2^-10 is above it, so
+  // the sliver counts and gives 1 - 1.5 = -0.5 like the valid face (vertex 3 then has -0.5 too). A
+  // height of 2^-20 there is still below 2^-16 and is dropped.
+  std::vector<float> rest = sliver_mesh(0.0f, std::ldexp(1.0f, -10));
+  std::vector<float> deformed = rest;
+  for (size_t v = 0; v < 4; ++v) deformed[3 * v + 1] *= 1.5f;
+  const auto r = weigh(build({0, 1, 2, 0, 1, 3}, rest), deformed);
+  EXPECT_EQ(r.stats.ill_conditioned_faces, 0u);
+  EXPECT_EQ(r.stats.skipped_faces, 0u);
+  EXPECT_NEAR(r.face[1], -0.5f, 1e-5);
+  EXPECT_NEAR(r.vertex[3], -0.5f, 1e-5);
+  rest = sliver_mesh(0.0f, std::ldexp(1.0f, -20));
+  EXPECT_EQ(build({0, 1, 2, 0, 1, 3}, rest).ill_conditioned_face_count(), 1u);
+  // Just either side of the threshold at the origin: 2^-16 x 1.01 counts, 2^-16 x 0.99 does not.
+  EXPECT_EQ(build({0, 1, 3}, sliver_mesh(0.0f, std::ldexp(1.01f, -16))).ill_conditioned_face_count(), 0u);
+  EXPECT_EQ(build({0, 1, 3}, sliver_mesh(0.0f, std::ldexp(0.99f, -16))).ill_conditioned_face_count(), 1u);
+}
+
 TEST(Weights, VertexUsedByNoTriangleGetsItsBias) {
   const std::vector<float> rest = {0, 0, 0, 2, 0, 0, 0, 2, 0, 5, 5, 5};
   const std::vector<float> bias = {0.0f, 0.0f, 0.0f, 0.3f};

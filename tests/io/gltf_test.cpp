@@ -72,6 +72,36 @@ TEST(Gltf, MovingRotatingOrScalingTheWholeCharacterChangesNoWeight) {
   EXPECT_NEAR(pose.world[3][0] * pose.world[3][0] + pose.world[3][1] * pose.world[3][1] + pose.world[3][2] * pose.world[3][2], 9.0, 1e-4);
 }
 
+TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
+  // The strip under an armature placed at (30000, 0, -20000) and turned 0.6 rad about (1, 1, 0). In
+  // float, coordinates near 30000 round to 2^-9 = 0.002, so skinning in world space moves the unit
+  // triangles' corners by up to 0.002 and their areas by about 0.2 %: the rest pose would show
+  // weights of order 1e-3. Skinned relative to the root (joint matrices composed in double), the
+  // rest pose gives 0 within 1e-6 and the lifted pose the weights of the strip at the origin.
+  TempFolder dir;
+  GltfBuilder far = test::skinned_strip(false);
+  const float s = std::sin(0.3f) / std::sqrt(2.0f), c = std::cos(0.3f);
+  const int arm = far.node({{"name", "armature"}, {"children", {1}}, {"translation", {30000, 0, -20000}}, {"rotation", {s, s, 0, c}}});
+  far.scene({0, arm});
+  Scene plain, moved;
+  ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain), "");
+  ASSERT_EQ(load_gltf(far.write_gltf(dir.path.string(), "far"), moved), "");
+  ASSERT_EQ(moved.nodes[1].parent, arm);
+  for (float x : weights_at(moved, 0, 0.0f)) EXPECT_NEAR(x, 0.0f, 1e-6);
+  for (float t : {0.25f, 0.5f, 1.0f}) {
+    const std::vector<float> a = weights_at(plain, 0, t), b = weights_at(moved, 0, t);
+    for (size_t v = 0; v < a.size(); ++v) EXPECT_NEAR(a[v], b[v], 1e-6) << "t " << t << " vertex " << v;
+  }
+  // Displayed where it stands: the root's world position comes back through `display`.
+  Pose pose;
+  evaluate_pose(moved, 0, 0.0f, pose);
+  const SkinningPose skinning = skinning_pose(moved, 0, pose);
+  EXPECT_FLOAT_EQ(skinning.display[12], 30000.0f);
+  EXPECT_FLOAT_EQ(skinning.display[14], -20000.0f);
+  for (float m : {skinning.joint_matrices[0][12], skinning.joint_matrices[0][13], skinning.joint_matrices[0][14]})
+    EXPECT_EQ(m, 0.0f);  // the root joint sits at the origin of the deformed positions
+}
+
 TEST(Gltf, MorphTargetWeightsAnimateTheArea) {
   TempFolder dir;
   Scene scene;

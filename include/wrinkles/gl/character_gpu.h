@@ -27,8 +27,9 @@ struct CharacterGpu {
   Material material(const io::Character& character, const io::Pose& pose, float time) const;
 };
 
-// Where the deformed mesh is shown: a skinned mesh's positions are already in the skeleton's world
-// (scale-normalised, see io::skinning_pose), so identity; a morph-only mesh gets its node's world.
+// Where the deformed mesh is shown: a skinned mesh's positions are relative to its skeleton root and
+// scale-normalised (io::skinning_pose), so the pose's `display` puts them back; a morph-only mesh gets
+// its node's world.
 io::Mat4 display_transform(const io::Character& character, const io::Pose& pose);
 
 // Grows [lo, hi] by the character's deformed mesh at `pose`, where display_transform puts it (start

@@ -145,15 +145,20 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose);
 // scaling the whole character changes no area ratio. A mesh without a skin stays in mesh space.
 void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector<std::vector<float>>& positions);
 
-// The skinning transforms of mesh instance `node` at a pose: joint matrix j = world(joint j) *
-// inverseBind(j), and 1 / (the skeleton root's uniform scale relative to its bind pose), by which
-// deformed positions are multiplied. deform_instance() computes each skinned vertex as
+// The skinning transforms of mesh instance `node` at a pose: joint matrix j = T(-origin) *
+// world(joint j) * inverseBind(j), where origin is the skeleton root's current world position (the
+// whole chain composed in double, rounded to float once), and 1 / (the skeleton root's uniform scale
+// relative to its bind pose), by which deformed positions are multiplied. So deformed positions are
+// relative to the root and in its bind-pose units: a character that walks far from the origin, or a
+// centimetre rig under a 0.01 scale, loses no precision (SPEC.md section 3); `display` puts them back
+// where the character stands. deform_instance() computes each skinned vertex as
 //   p' = inv_scale * sum_k w_k * (M_jk * p)  (k in order, zero weights skipped, morphs added first),
 // and the GPU path (src/gl) repeats those operations in the same order.
 struct SkinningPose {
   bool skinned = false;            // the node has a skin
-  std::vector<Mat4> joint_matrices;
+  std::vector<Mat4> joint_matrices;  // T(-origin) * world(joint) * inverseBind, composed in double
   float inv_scale = 1.0f;
+  Mat4 display = identity4();      // T(origin) * S(1 / inv_scale): deformed positions back to the world
 };
 SkinningPose skinning_pose(const Scene& scene, int node, const Pose& pose);
 
