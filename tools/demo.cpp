@@ -123,16 +123,15 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   io::Pose pose;
   io::evaluate_pose(s.character.scene, s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
-  renderer.update_weights(s.gpu.mesh, {.path = look.path, .gain_stretch = s.character.gain_stretch,
-                                       .gain_compress = s.character.gain_compress});
+  s.gpu.update_weights(renderer, s.character, {.path = look.path, .gain_stretch = s.character.gain_stretch,
+                                               .gain_compress = s.character.gain_compress});
   gl::Material m = s.gpu.material(s.character, pose, time);
   m.animated = look.animated;
   m.dynamic = look.dynamic && s.character.dynamic;
   gl::DrawDesc desc;
   desc.view = look.view;
   desc.camera = s.camera;
-  desc.model = gl::display_transform(s.character, pose);
-  renderer.draw(s.gpu.mesh, m, desc, target);
+  s.gpu.draw(renderer, s.character, pose, m, desc, target);
   target.read_rgba8(rgba);
 }
 
@@ -260,7 +259,7 @@ int demo(int argc, char** argv) {
     if (stopped()) return interrupted();
     const Panel& panel = panels[p];
     Scene& s = *panel.scene;
-    if (s.gpu.topology.smoothing() != panel.smoothing)
+    if (s.gpu.parts[0]->topology.smoothing() != panel.smoothing)
       if (error = s.gpu.upload(s.character, panel.smoothing); !error.empty()) return fail(error);
     render(renderer, s, panel.time, panel.look, panel_target, rgba);
     const uint32_t x0 = uint32_t(p % columns) * pw, y0 = title + uint32_t(p / columns) * (band + ph);

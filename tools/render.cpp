@@ -26,12 +26,13 @@ constexpr const char* kUsage =
     "                       [--path geometry|compute|texture] [--view shaded|weights|masks|seams|normals]\n"
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
-    "                       [--samples N] [--texture-size N] [--blur-radius TEXELS]\n"
+    "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
     "Renders the character on the GPU. --time writes one image to OUT.png; --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks and region weights; a glTF alone shows its normal texture and the dynamic weights (use\n"
     "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
-    "smoothing (angle), yaw 35, pitch 10, 4x multisampling.\n";
+    "smoothing (angle), yaw 35, pitch 10, 4x multisampling, every mesh node of the scene (deformed ones\n"
+    "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n";
 
 int fail(const std::string& message, int code = 1) { return report("render", message, code); }
 
@@ -39,6 +40,7 @@ int fail(const std::string& message, int code = 1) { return report("render", mes
 
 int render(int argc, char** argv) {
   std::string file, out, animation_name;
+  std::vector<std::string> nodes;
   float time = 0, fps = 24, yaw = 35, pitch = 10, gain_stretch = -1, gain_compress = -1, blur_radius = 4;
   int frame_a = 0, frame_b = -1;
   bool frames = false, has_time = false, animated = true, dynamic = true, smoothing_given = false, blend_given = false;
@@ -65,6 +67,7 @@ int render(int argc, char** argv) {
       return true;
     };
     if (a == "--out") out = v;
+    else if (a == "--node") nodes.push_back(v);
     else if (a == "--animation") animation_name = v;
     else if (a == "--time") { if (!number(time, -1e6f, 1e6f)) return 2; has_time = true; }
     else if (a == "--fps") { if (!number(fps, 0.001f, 10000)) return 2; }
@@ -101,7 +104,7 @@ int render(int argc, char** argv) {
 
   io::Character character;
   std::vector<std::string> warnings;
-  if (std::string error = io::load_character(file, character, warnings); !error.empty()) return fail(error);
+  if (std::string error = io::load_character(file, character, warnings, nodes); !error.empty()) return fail(error);
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles render: warning: %s\n", w.c_str());
   int animation = character.scene.animations.empty() ? -1 : 0;
   if (!animation_name.empty()) {
@@ -155,13 +158,13 @@ int render(int argc, char** argv) {
   for (size_t i = 0; i < times.size(); ++i) {
     io::evaluate_pose(character.scene, animation, times[i], pose);
     gpu.set_pose(character, pose);
-    renderer.update_weights(gpu.mesh, {.path = path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
-                                       .texture_size = texture_size, .blur_radius = blur_radius});
+    gpu.update_weights(renderer, character,
+                       {.path = path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
+                        .texture_size = texture_size, .blur_radius = blur_radius});
     gl::Material material = gpu.material(character, pose, times[i]);
     material.animated = animated;
     material.dynamic = dynamic && character.dynamic;
-    desc.model = gl::display_transform(character, pose);
-    renderer.draw(gpu.mesh, material, desc, target);
+    gpu.draw(renderer, character, pose, material, desc, target);
     target.read_rgba8(pixels);
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
@@ -172,7 +175,16 @@ int render(int argc, char** argv) {
     for (const std::string& m : context->take_messages()) std::fprintf(stderr, "wrinkles render: %s\n", m.c_str());
     return fail("the GL reported errors while rendering");
   }
-  if (frames) std::printf("wrote %zu frames to %s/ (%ux%u, %s path, %s)\n", times.size(), out.c_str(), width, height, gl::to_string(path), context->renderer().c_str());
+  size_t deformed = 0;
+  for (const io::CharacterPart& part : character.parts) deformed += part.deformed;
+  const std::string what = std::to_string(character.parts.size()) + (character.parts.size() == 1 ? " node" : " nodes") + ", " +
+                           std::to_string(deformed) + " deformed";
+  if (frames)
+    std::printf("wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(), out.c_str(), width, height, what.c_str(),
+                gl::to_string(path), context->renderer().c_str());
+  else
+    std::printf("wrote %s (%ux%u, %s, %s path, %s)\n", out.c_str(), width, height, what.c_str(), gl::to_string(path),
+                context->renderer().c_str());
   return 0;
 }
 

@@ -1,5 +1,6 @@
 // `wrinkles weights`: the dynamic wrinkle weight of every vertex of every deformed mesh instance of a
 // glTF file at one time, as CSV (node,primitive,vertex,weight).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/atomic_file.h"
+#include "wrinkles/io/character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
 
@@ -25,12 +27,14 @@ constexpr const char* kUsage =
     "                        [--smoothing angle|uniform|none|vertex-index] [--weld-epsilon E]\n"
     "                        [--gain-stretch G] [--gain-compress G] [--bias-from-color r|g|b|a]\n"
     "                        [--threads N] [--device cpu|gl-geometry|gl-compute|gl-texture] [--out FILE.csv]\n"
+    "                        [--node NAME|INDEX]...\n"
     "Writes node,primitive,vertex,weight for every vertex of every skinned or morphed mesh instance at\n"
     "that time (s > 0 compress, s < 0 stretch). Defaults: the first animation (none: the file's pose),\n"
     "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present, the CPU core.\n"
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
     "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
-    "to standard output; with it, the file is written atomically.\n";
+    "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
+    "deformed nodes named.\n";
 
 int fail(const std::string& message, int code = 1) { return report("weights", message, code); }
 
@@ -43,6 +47,7 @@ int weights(int argc, char** argv) {
   io::BiasSource bias = io::BiasSource::automatic;
   unsigned threads = 0;
   std::string device = "cpu";
+  std::vector<std::string> node_names;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     const char* v = nullptr;
@@ -69,6 +74,7 @@ int weights(int argc, char** argv) {
       if (device != "cpu" && device != "gl-geometry" && device != "gl-compute" && device != "gl-texture")
         return fail("--device must be cpu, gl-geometry, gl-compute or gl-texture, got '" + device + "'", 2);
     } else if (a == "--out") out_path = v;
+    else if (a == "--node") node_names.push_back(v);
     else return fail("unknown option '" + a + "' (try --help)", 2);
   }
   if (file.empty()) return fail("no input file (try --help)", 2);
@@ -96,8 +102,21 @@ int weights(int argc, char** argv) {
     if (!context) return fail("--device " + device + ": no GPU context: " + error);
     if (error = renderer.init(); !error.empty()) return fail(error);
   }
+  std::vector<int> nodes = io::deformed_instances(scene);
+  if (!node_names.empty()) {
+    std::vector<int> chosen;
+    for (const std::string& name : node_names) {
+      const int n = io::find_mesh_node(scene, name);
+      if (n < 0) return fail(file + ": --node " + name + ": no mesh node named or numbered so");
+      if (std::find(nodes.begin(), nodes.end(), n) == nodes.end())
+        return fail(file + ": --node " + name + ": nodes[" + std::to_string(n) + "] is neither skinned nor morphed, so it has no dynamic weights");
+      if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
+    }
+    std::sort(chosen.begin(), chosen.end());
+    nodes = chosen;
+  }
   char line[96];
-  for (int node : io::deformed_instances(scene)) {
+  for (int node : nodes) {
     const io::InstanceMesh inst = io::make_instance_mesh(scene, node, bias, warnings);
     Topology topology;
     const TopologyStatus status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,

@@ -48,7 +48,7 @@ constexpr const char* kUsage =
     "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION=VALUE]...\n"
     "                     [--view shaded|weights|masks|seams|normals|influence] [--path geometry|compute|texture]\n"
     "                     [--no-animated] [--no-dynamic] [--drop FILE]... [--screenshot OUT.png] [--key] [--save]\n"
-    "                     [--window-screenshot OUT.png] [--exit]\n"
+    "                     [--window-screenshot OUT.png] [--exit] [--node NAME|INDEX]...\n"
     "Opens a window (needs a display; Xvfb works) with the character and a panel: timeline, a signed\n"
     "slider per region (-1 stretch .. +1 compress; held, it overrides the animation; 'key' stores it\n"
     "in the rig's curve), wrinkle settings, debug views, frame times; 'Save rig' writes the rig back\n"
@@ -81,9 +81,9 @@ float rig_duration(const io::Rig& rig) {
   return d;
 }
 
-std::string load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s) {
+std::string load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s, const std::vector<std::string>& nodes = {}) {
   std::vector<std::string> warnings;
-  if (std::string e = io::load_character(path, s.character, warnings); !e.empty()) return e;
+  if (std::string e = io::load_character(path, s.character, warnings, nodes); !e.empty()) return e;
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles view: warning: %s\n", w.c_str());
   s.path = path;
   s.name = std::filesystem::path(path).filename().string();
@@ -197,8 +197,7 @@ class App {
     std::vector<std::string> warnings;
     const io::BiasSource sources[] = {io::BiasSource::automatic, io::BiasSource::automatic, io::BiasSource::color_r,
                                       io::BiasSource::color_g,   io::BiasSource::color_b,   io::BiasSource::color_a};
-    c.mesh = io::make_instance_mesh(c.scene, c.node, sources[settings.bias], warnings);
-    if (settings.bias == 1) c.mesh.bias.clear();
+    io::rebuild_parts(c, sources[settings.bias], settings.bias == 1, warnings);
     for (const std::string& w : warnings) status = w;
     if (std::string e = scene().gpu.upload(c, Smoothing(settings.smoothing)); !e.empty()) error = e;
   }
@@ -237,13 +236,13 @@ class App {
     io::Pose pose;
     io::evaluate_pose(s.character.scene, s.animation, time, pose);
     s.gpu.set_pose(s.character, pose);
-    renderer.update_weights(s.gpu.mesh, {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress});
+    s.gpu.update_weights(renderer, s.character,
+                         {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress});
     const gl::Timings t1 = renderer.timings();
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
-    desc.model = gl::display_transform(s.character, pose);
-    renderer.draw(s.gpu.mesh, material(pose), desc, *target);
+    s.gpu.draw(renderer, s.character, pose, material(pose), desc, *target);
     gpu_ms = t1.deform_ms + t1.weights_ms + renderer.timings().shading_ms;
   }
 
@@ -332,6 +331,7 @@ int view(int argc, char** argv) {
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
   bool view_given = false, path_given = false;
+  std::vector<std::string> nodes;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--exit") { exit_after = true; continue; }
@@ -348,6 +348,7 @@ int view(int argc, char** argv) {
     else if (a == "--screenshot") screenshot_path = v;
     else if (a == "--window-screenshot") window_shot_path = v;
     else if (a == "--drop") drops.push_back(v);
+    else if (a == "--node") nodes.push_back(v);
     else if (a == "--size") {
       if (!tools::parse_size(v, width, height, 16, 8192)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
     } else if (a == "--set") {
@@ -391,7 +392,7 @@ int view(int argc, char** argv) {
       }
   } else {
     app.scenes.push_back(std::make_unique<Scene>());
-    error = load_scene(file, nullptr, *app.scenes.back());
+    error = load_scene(file, nullptr, *app.scenes.back(), nodes);
   }
   struct RemoveTemp {
     std::string dir;

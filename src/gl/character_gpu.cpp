@@ -6,17 +6,26 @@
 namespace wr::gl {
 
 std::string CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
-  const TopologyStatus status = build_topology(topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0,
-                                               {.smoothing = smoothing, .weld_epsilon = c.weld_epsilon});
-  if (!status) return c.path + ": nodes[" + std::to_string(c.node) + "]: " + to_string(status.error);
-  data = make_mesh_data(c.scene, c.mesh, topology);
-  if (std::string error = mesh.upload(data, topology); !error.empty()) return c.path + ": " + error;
-  auto normal_map = [&](Texture& t, const io::Image& image, const char* what) -> std::string {
+  parts.clear();
+  for (size_t i = 0; i < c.parts.size(); ++i) {
+    const io::CharacterPart& cp = c.parts[i];
+    parts.push_back(std::make_unique<Part>());
+    Part& p = *parts.back();
+    const TopologyStatus status = build_topology(p.topology, cp.mesh.indices, cp.mesh.rest.data(), cp.mesh.vertex_count(), 0,
+                                                 {.smoothing = smoothing, .weld_epsilon = c.weld_epsilon});
+    if (!status) return c.path + ": nodes[" + std::to_string(cp.node) + "]: " + to_string(status.error);
+    p.data = make_mesh_data(c.scene, cp.mesh, p.topology);
+    if (std::string error = p.mesh.upload(p.data, p.topology); !error.empty()) return c.path + ": nodes[" + std::to_string(cp.node) + "]: " + error;
+  }
+  auto normal_map = [&](Texture& t, const io::Image& image, const std::string& what) -> std::string {
     if (image.pixels.empty()) return "";
     if (std::string error = t.upload_normal_map(image); !error.empty()) return c.path + ": " + what + ": " + error;
     return "";
   };
-  if (std::string e = normal_map(base, c.base, "base normal map"); !e.empty()) return e;
+  bases.clear();
+  bases.resize(c.bases.size());
+  for (size_t b = 0; b < c.bases.size(); ++b)
+    if (std::string e = normal_map(bases[b], c.bases[b], "base normal map"); !e.empty()) return e;
   if (std::string e = normal_map(stretch, c.stretch, "stretch map"); !e.empty()) return e;
   if (std::string e = normal_map(compress, c.compress, "compress map"); !e.empty()) return e;
   masks.clear();
@@ -34,12 +43,18 @@ std::string CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
 }
 
 void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
-  mesh.set_pose(io::skinning_pose(c.scene, c.node, pose), pose.morph[size_t(c.node)]);
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const int node = c.parts[i].node;
+    parts[i]->mesh.set_pose(io::skinning_pose(c.scene, node, pose), pose.morph[size_t(node)]);
+  }
+}
+
+void CharacterGpu::update_weights(Renderer& renderer, const io::Character&, const WeightSettings& settings) {
+  for (const std::unique_ptr<Part>& p : parts) renderer.update_weights(p->mesh, settings);
 }
 
 Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, float time) const {
   Material m;
-  m.base = base.id() ? &base : nullptr;
   m.stretch = stretch.id() ? &stretch : nullptr;
   m.compress = compress.id() ? &compress : nullptr;
   m.mask_count = uint32_t(masks.size());
@@ -49,27 +64,44 @@ Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, fl
   for (size_t r = 0; r < WR_MAX_REGIONS && r < s.size(); ++r) m.stretch_weights[r] = s[r], m.compress_weights[r] = k[r];
   m.blend = c.blend;
   m.green = c.green;
-  m.normal_scale = c.normal_scale;
   m.dynamic = c.dynamic;
   return m;
 }
 
-io::Mat4 display_transform(const io::Character& c, const io::Pose& pose) {
-  const io::Node& node = c.scene.nodes[size_t(c.node)];
-  if (node.skin >= 0) return io::skinning_pose(c.scene, c.node, pose).display;
-  return pose.world[size_t(c.node)];
+void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Pose& pose, const Material& material,
+                        const DrawDesc& desc, RenderTarget& target) {
+  DrawDesc part_desc = desc;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const io::CharacterPart& cp = c.parts[i];
+    Material m = material;
+    m.base = cp.base >= 0 && bases[size_t(cp.base)].id() ? &bases[size_t(cp.base)] : nullptr;
+    m.normal_scale = cp.normal_scale;
+    m.animated = material.animated && cp.rigged;
+    m.dynamic = material.dynamic && cp.deformed;
+    part_desc.model = display_transform(c, cp, pose);
+    part_desc.clear = desc.clear && i == 0;
+    renderer.draw(parts[i]->mesh, m, part_desc, target);
+  }
+}
+
+io::Mat4 display_transform(const io::Character& c, const io::CharacterPart& part, const io::Pose& pose) {
+  const io::Node& node = c.scene.nodes[size_t(part.node)];
+  if (node.skin >= 0) return io::skinning_pose(c.scene, part.node, pose).display;
+  return pose.world[size_t(part.node)];
 }
 
 void expand_bounds(const io::Character& c, const io::Pose& pose, float lo[3], float hi[3]) {
   std::vector<std::vector<float>> per_primitive;
-  io::deform_instance(c.scene, c.node, pose, per_primitive);
-  const io::Mat4 m = display_transform(c, pose);
-  for (const std::vector<float>& p : per_primitive)
-    for (size_t v = 0; v + 2 < p.size(); v += 3)
-      for (size_t k = 0; k < 3; ++k) {
-        const float x = m[k] * p[v] + m[4 + k] * p[v + 1] + m[8 + k] * p[v + 2] + m[12 + k];
-        lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
-      }
+  for (const io::CharacterPart& part : c.parts) {
+    io::deform_instance(c.scene, part.node, pose, per_primitive);
+    const io::Mat4 m = display_transform(c, part, pose);
+    for (const std::vector<float>& p : per_primitive)
+      for (size_t v = 0; v + 2 < p.size(); v += 3)
+        for (size_t k = 0; k < 3; ++k) {
+          const float x = m[k] * p[v] + m[4 + k] * p[v + 1] + m[8 + k] * p[v + 2] + m[12 + k];
+          lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+        }
+  }
 }
 
 Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees, float fov_y_degrees) {

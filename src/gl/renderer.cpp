@@ -461,8 +461,10 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   glViewport(0, 0, GLsizei(target.width()), GLsizei(target.height()));
   const float clear[4] = {desc.clear_color[0], desc.clear_color[1], desc.clear_color[2], 1.0f};
   const float depth = 1.0f;
-  glClearNamedFramebufferfv(target.framebuffer(), GL_COLOR, 0, clear);
-  glClearNamedFramebufferfv(target.framebuffer(), GL_DEPTH, 0, &depth);
+  if (desc.clear) {
+    glClearNamedFramebufferfv(target.framebuffer(), GL_COLOR, 0, clear);
+    glClearNamedFramebufferfv(target.framebuffer(), GL_DEPTH, 0, &depth);
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);

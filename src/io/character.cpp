@@ -44,54 +44,142 @@ void two_maps(const Rig& rig, int& stretch, int& compress) {
   if (stretch < 0 && compress < 0) stretch = 0, compress = rig.maps.size() > 1 ? 1 : -1;
 }
 
-// The normal texture of the first primitive of the instance that has one, if it is a PNG.
-void material_normal_map(Character& c, std::vector<std::string>& warnings) {
-  const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
+// Nodes of the default scene (its roots and everything below them).
+std::vector<unsigned char> in_scene(const Scene& scene) {
+  std::vector<unsigned char> mark(scene.nodes.size(), 0);
+  std::vector<int> stack(scene.roots.begin(), scene.roots.end());
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    if (mark[size_t(n)]) continue;  // the hierarchy is a forest (checked at load); roots may repeat
+    mark[size_t(n)] = 1;
+    for (int child : scene.nodes[size_t(n)].children) stack.push_back(child);
+  }
+  return mark;
+}
+
+bool is_deformed(const Scene& scene, int node) {
+  const Node& n = scene.nodes[size_t(node)];
+  return n.skin >= 0 || !scene.meshes[size_t(n.mesh)].default_weights.empty();
+}
+
+// The part's material normal texture (the first primitive's material that has one), decoded once per
+// image into c.bases: its index, or -1 (flat) with a warning when it cannot be read.
+int material_base(Character& c, const CharacterPart& part, std::vector<int>& decoded, float& normal_scale,
+                  std::vector<std::string>& warnings) {
+  const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
   for (const Primitive& p : mesh.primitives) {
     if (p.material < 0) continue;
     const Material& m = c.scene.materials[size_t(p.material)];
     if (m.normal_image < 0) continue;
+    normal_scale = m.normal_scale;
+    if (decoded[size_t(m.normal_image)] != -2) return decoded[size_t(m.normal_image)];
+    int& slot = decoded[size_t(m.normal_image)];
+    slot = -1;
     const ImageRef& image = c.scene.images[size_t(m.normal_image)];
     if (image.bytes.empty()) {
       warnings.push_back(c.path + ": the normal texture \"" + image.uri + "\" could not be read; shading with a flat base");
-      return;
+      return slot;
     }
+    Image decoded_image;
     const std::string name = c.path + ": images[" + std::to_string(m.normal_image) + "]";
-    if (std::string error = read_image_memory(image.bytes, name, c.base); !error.empty()) {
+    if (std::string error = read_image_memory(image.bytes, name, decoded_image); !error.empty()) {
       warnings.push_back(error + "; shading with a flat base");
-      c.base = {};
+      return slot;
     }
-    c.normal_scale = m.normal_scale;
-    return;
+    c.bases.push_back(std::move(decoded_image));
+    return slot = int(c.bases.size() - 1);
   }
+  return -1;
+}
+
+std::string mesh_node_names(const Scene& scene) {
+  std::string names;
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (scene.nodes[i].mesh >= 0)
+      names += (names.empty() ? "" : ", ") + (scene.nodes[i].name.empty() ? std::to_string(i) : "\"" + scene.nodes[i].name + "\"");
+  return names.empty() ? "none" : names;
 }
 
 }  // namespace
 
-std::string load_character(const std::string& path, Character& c, std::vector<std::string>& warnings) {
+void rebuild_parts(Character& c, BiasSource bias, bool no_bias, std::vector<std::string>& warnings) {
+  c.bias = bias, c.no_bias = no_bias;
+  for (CharacterPart& part : c.parts) {
+    part.mesh = make_instance_mesh(c.scene, part.node, bias, warnings);
+    if (no_bias) part.mesh.bias.clear();
+  }
+}
+
+std::string load_character(const std::string& path, Character& c, std::vector<std::string>& warnings,
+                           const std::vector<std::string>& nodes) {
   c = Character{};
   c.path = path;
   const bool rig_file = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  std::string mesh_path = path, node_name;
+  std::string mesh_path = path;
   if (rig_file) {
     if (std::string error = load_rig(path, c.rig); !error.empty()) return error;
     c.has_rig = true;
     mesh_path = c.rig.mesh_path;
-    node_name = c.rig.node;
+    c.bias = bias_source(c.rig.dynamic.bias);
+    c.no_bias = c.rig.dynamic.bias == "none";
   }
   if (std::string error = load_gltf(mesh_path, c.scene); !error.empty()) return error;
   warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());
-  c.node = find_mesh_node(c.scene, node_name);
-  if (c.node < 0)
-    return (rig_file ? path + ": mesh.node: no mesh node named or numbered \"" + node_name + "\" in " + mesh_path
-                     : path + ": no mesh to show");
-  c.mesh = make_instance_mesh(c.scene, c.node, c.has_rig ? bias_source(c.rig.dynamic.bias) : BiasSource::automatic, warnings);
-  if (c.has_rig && c.rig.dynamic.bias == "none") c.mesh.bias.clear();
-  if (c.mesh.indices.empty()) return mesh_path + ": nodes[" + std::to_string(c.node) + "] has no triangles";
-  if (!c.has_rig) {
-    material_normal_map(c, warnings);
-    return "";
+
+  // Which nodes: the ones asked for, else every mesh node of the scene with triangles.
+  std::vector<int> chosen;
+  for (const std::string& name : nodes) {
+    const int n = find_mesh_node(c.scene, name);
+    if (n < 0) return mesh_path + ": --node " + name + ": no mesh node named or numbered so (mesh nodes: " + mesh_node_names(c.scene) + ")";
+    if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
   }
+  if (nodes.empty()) {
+    const std::vector<unsigned char> visible = in_scene(c.scene);
+    for (size_t i = 0; i < c.scene.nodes.size(); ++i)
+      if (c.scene.nodes[i].mesh >= 0 && visible[i]) chosen.push_back(int(i));
+  }
+  std::vector<int> rigged;
+  if (c.has_rig)
+    for (const std::string& name : c.rig.nodes) {
+      const int n = find_mesh_node(c.scene, name);
+      if (n < 0) return path + ": mesh.node: no mesh node named or numbered \"" + name + "\" in " + mesh_path;
+      rigged.push_back(n);
+    }
+  for (int n : chosen) {
+    CharacterPart part;
+    part.node = n;
+    part.deformed = is_deformed(c.scene, n);
+    part.rigged = c.has_rig && (c.rig.nodes.empty() ? part.deformed : std::find(rigged.begin(), rigged.end(), n) != rigged.end());
+    part.mesh = make_instance_mesh(c.scene, n, c.bias, warnings);
+    if (c.no_bias) part.mesh.bias.clear();
+    if (part.mesh.indices.empty()) {
+      if (!nodes.empty()) return mesh_path + ": nodes[" + std::to_string(n) + "] has no triangles";
+      continue;
+    }
+    c.parts.push_back(std::move(part));
+  }
+  if (c.parts.empty()) return path + ": no mesh to show";
+  if (c.has_rig && std::none_of(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; }))
+    warnings.push_back(path + ": the rig's maps apply to no node that is drawn");
+  c.node = c.parts[0].node;
+  for (auto it = c.parts.rbegin(); it != c.parts.rend(); ++it)
+    if (it->deformed) c.node = it->node;
+  for (auto it = c.parts.rbegin(); it != c.parts.rend(); ++it)
+    if (it->rigged) c.node = it->node;
+
+  // Base normal maps.
+  std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
+  if (c.has_rig && !c.rig.base_normal_map_path.empty()) {
+    c.bases.emplace_back();
+    if (std::string error = read_image(c.rig.base_normal_map_path, c.bases[0]); !error.empty()) return error;
+  }
+  for (CharacterPart& part : c.parts) {
+    if (part.rigged && !c.bases.empty() && c.has_rig && !c.rig.base_normal_map_path.empty()) part.base = 0;
+    else part.base = material_base(c, part, decoded, part.normal_scale, warnings);
+  }
+  if (!c.has_rig) return "";
+
   const Rig& rig = c.rig;
   c.smoothing = rig.dynamic.smoothing;
   c.gain_stretch = rig.dynamic.gain_stretch;
@@ -100,11 +188,6 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   c.dynamic = rig.dynamic.enabled;
   c.blend = rig.blend;
   c.green = rig.green;
-  if (!rig.base_normal_map_path.empty()) {
-    if (std::string error = read_image(rig.base_normal_map_path, c.base); !error.empty()) return error;
-  } else {
-    material_normal_map(c, warnings);
-  }
   int stretch = -1, compress = -1;
   two_maps(rig, stretch, compress);
   if (rig.maps.size() > 2)

@@ -144,14 +144,20 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
   if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)");
 
   if (!j.contains("mesh")) r.fail("mesh", "is required");
-  r.object(j["mesh"], "mesh", {"file", "node"});
+  r.object(j["mesh"], "mesh", {"file", "node", "nodes"});
   if (!j["mesh"].contains("file")) r.fail("mesh.file", "is required");
   rig.mesh_file = r.file(j["mesh"]["file"], "mesh.file", rig.mesh_path);
-  if (j["mesh"].contains("node")) {
-    const json& n = j["mesh"]["node"];
-    if (n.is_number_integer() && n.get<int64_t>() >= 0) rig.node = std::to_string(n.get<int64_t>());
-    else if (n.is_string() && !n.get<std::string>().empty()) rig.node = n.get<std::string>();
-    else r.fail("mesh.node", "must be a node name or a node index");
+  if (j["mesh"].contains("node") && j["mesh"].contains("nodes")) r.fail("mesh.nodes", "give node or nodes, not both");
+  auto node_name = [&](const json& n, const std::string& where) {
+    if (n.is_number_integer() && n.get<int64_t>() >= 0) return std::to_string(n.get<int64_t>());
+    if (n.is_string() && !n.get<std::string>().empty()) return n.get<std::string>();
+    r.fail(where, "must be a node name or a node index");
+  };
+  if (j["mesh"].contains("node")) rig.nodes.push_back(node_name(j["mesh"]["node"], "mesh.node"));
+  if (j["mesh"].contains("nodes")) {
+    const json& list = j["mesh"]["nodes"];
+    if (!list.is_array() || list.empty()) r.fail("mesh.nodes", "must be a non-empty list of node names or indices");
+    for (size_t k = 0; k < list.size(); ++k) rig.nodes.push_back(node_name(list[k], "mesh.nodes[" + std::to_string(k) + "]"));
   }
   if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
 
@@ -343,7 +349,8 @@ std::string rig_text(const Rig& rig) {
   json j;
   j["version"] = 1;
   j["mesh"] = {{"file", rig.mesh_file}};
-  if (!rig.node.empty()) j["mesh"]["node"] = rig.node;
+  if (rig.nodes.size() == 1) j["mesh"]["node"] = rig.nodes[0];
+  else if (!rig.nodes.empty()) j["mesh"]["nodes"] = rig.nodes;
   if (!rig.base_normal_map.empty()) j["base_normal_map"] = rig.base_normal_map;
   if (rig.signed_form) {
     j["wrinkle_maps"] = json::object();

@@ -69,7 +69,7 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, 1.0f, pose);
   gpu.set_pose(c, pose);
-  renderer.update_weights(gpu.mesh, {.path = path});
+  gpu.update_weights(renderer, c, {.path = path});
   Material m = gpu.material(c, pose, 1.0f);
   m.animated = animated, m.dynamic = dynamic;
   DrawDesc desc;
@@ -79,7 +79,7 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   desc.camera = frame_box(lo, hi, 35, 10);
   RenderTarget target;
   EXPECT_EQ(target.create(w, h, 1), "");
-  renderer.draw(gpu.mesh, m, desc, target);
+  gpu.draw(renderer, c, pose, m, desc, target);
   Frame f;
   f.w = w, f.h = h;
   target.read_rgba8(f.rgba);

@@ -43,7 +43,7 @@ TEST(Rig, LoadsEveryField) {
   ASSERT_EQ(load_rig(dir.write(kValid), rig), "");
   EXPECT_EQ(rig.mesh_file, "char.glb");
   EXPECT_EQ(rig.mesh_path, dir / "char.glb");
-  EXPECT_EQ(rig.node, "Head");
+  EXPECT_EQ(rig.nodes, std::vector<std::string>{"Head"});
   EXPECT_TRUE(rig.signed_form);
   ASSERT_EQ(rig.maps.size(), 2u);
   EXPECT_EQ(rig.maps[0].name, "stretch");

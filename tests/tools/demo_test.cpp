@@ -48,10 +48,10 @@ std::vector<float> weights_at(const io::Character& c, float time) {
   io::evaluate_pose(c.scene, 0, time, pose);
   std::vector<std::vector<float>> per_primitive;
   io::deform_instance(c.scene, c.node, pose, per_primitive);
-  std::vector<float> deformed, w(c.mesh.vertex_count());
+  std::vector<float> deformed, w(c.parts.at(0).mesh.vertex_count());
   io::concatenate(per_primitive, deformed);
   Topology topology;
-  EXPECT_TRUE(build_topology(topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0));
+  EXPECT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(), c.parts.at(0).mesh.vertex_count(), 0));
   WeightScratch scratch(topology, 1);
   compute_weights(w, {}, topology, deformed.data(), 0, {}, scratch);
   return w;
@@ -63,9 +63,9 @@ TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
   ASSERT_GE(c.node, 0);
   // The exported tube keeps make_tube's vertex order: column `segments` is column 0's seam twin.
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
-  ASSERT_EQ(c.mesh.vertex_count(), tube.vertex_count());
+  ASSERT_EQ(c.parts.at(0).mesh.vertex_count(), tube.vertex_count());
   Topology topology;
-  ASSERT_TRUE(build_topology(topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0));
+  ASSERT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(), c.parts.at(0).mesh.vertex_count(), 0));
   EXPECT_EQ(topology.point_count(), tube.vertex_count() - tube.rings);
   for (uint32_t r = 0; r < tube.rings; ++r)
     EXPECT_EQ(topology.point_ids()[tube.vertex(r, 0)], topology.point_ids()[tube.vertex(r, tube.segments)]) << "ring " << r;
@@ -107,7 +107,8 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
   // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
   // where no mask reaches, the base passes through unchanged.
-  const io::Image& base = c.base;
+  ASSERT_GE(c.parts.at(0).base, 0);
+  const io::Image& base = c.bases.at(size_t(c.parts[0].base));
   const io::Image& masks = c.masks.at(0);
   ASSERT_EQ(base.width, c.compress.width);
   std::vector<float> map_weights(4 * 2, 0.0f);

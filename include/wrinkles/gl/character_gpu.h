@@ -1,7 +1,9 @@
-// An io::Character on the GPU: its mesh with topology, its maps and masks as textures, and the
-// per-frame steps (pose, material with the region weights at a time, display transform).
+// An io::Character on the GPU: each part's mesh with its topology, the maps and masks as textures,
+// and the per-frame steps (pose, weights, material with the region weights at a time, drawing every
+// part where it stands).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,28 +14,40 @@
 namespace wr::gl {
 
 struct CharacterGpu {
-  Topology topology;
-  MeshData data;
-  GpuMesh mesh;
-  Texture base, stretch, compress;
+  struct Part {
+    Topology topology;
+    MeshData data;
+    GpuMesh mesh;
+  };
+  std::vector<std::unique_ptr<Part>> parts;  // one per character part, in the same order (GpuMesh is
+                                             // not movable)
+  std::vector<Texture> bases;  // one per character base map
+  Texture stretch, compress;
   std::vector<Texture> masks;
 
-  // Builds the topology with `smoothing` (the character's own unless overridden) and uploads.
+  // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
   // Returns "" or "FILE: cause".
   std::string upload(const io::Character& character, Smoothing smoothing);
-  // The pose of this frame (joint matrices, root scale, morph weights of the character's node).
+  // The pose of this frame for every part (joint matrices, root scale, morph weights).
   void set_pose(const io::Character& character, const io::Pose& pose);
-  // The material at `time`: the textures above and the rig's region weights.
+  // Deforms every part and computes the dynamic weights of the deformed ones.
+  void update_weights(Renderer& renderer, const io::Character& character, const WeightSettings& settings);
+  // The material at `time`: the wrinkle maps, masks and the rig's region weights (the base map and the
+  // per-part switches are set by draw()).
   Material material(const io::Character& character, const io::Pose& pose, float time) const;
+  // Draws every part into `target` (cleared first when desc.clear): each part with its own base map and
+  // display transform; animated wrinkles on the rig's parts only, dynamic ones on deformed parts only.
+  void draw(Renderer& renderer, const io::Character& character, const io::Pose& pose, const Material& material,
+            const DrawDesc& desc, RenderTarget& target);
 };
 
-// Where the deformed mesh is shown: a skinned mesh's positions are relative to its skeleton root and
-// scale-normalised (io::skinning_pose), so the pose's `display` puts them back; a morph-only mesh gets
-// its node's world.
-io::Mat4 display_transform(const io::Character& character, const io::Pose& pose);
+// Where a part's deformed mesh is shown: a skinned mesh's positions are relative to its skeleton root
+// and scale-normalised (io::skinning_pose), so the pose's `display` puts them back; a morph-only or
+// static mesh gets its node's world transform.
+io::Mat4 display_transform(const io::Character& character, const io::CharacterPart& part, const io::Pose& pose);
 
-// Grows [lo, hi] by the character's deformed mesh at `pose`, where display_transform puts it (start
-// from lo = +huge, hi = -huge).
+// Grows [lo, hi] by every part's deformed mesh at `pose`, where display_transform puts it (start from
+// lo = +huge, hi = -huge).
 void expand_bounds(const io::Character& character, const io::Pose& pose, float lo[3], float hi[3]);
 
 // A camera that frames the axis-aligned box [lo, hi] from (yaw, pitch) degrees around +Y (yaw 0 looks

@@ -107,6 +107,7 @@ struct DrawDesc {
   float light_direction[3] = {-0.45f, 0.6f, 0.66f};  // towards the key light (normalised by the shader)
   float light_intensity = 3.2f;
   float clear_color[3] = {0.055f, 0.06f, 0.07f};
+  bool clear = true;  // clear colour and depth first (false: draw over what is there, e.g. another part)
 };
 
 // An off-screen colour + depth target (RGBA8 holding sRGB-encoded colour), multisampled if asked.
@@ -154,7 +155,7 @@ class Renderer {
   void read_vertex_weights(GpuMesh& mesh, std::vector<float>& out);
   // The per-face weights s_f of the last update (compute and texture paths, and `none` smoothing).
   void read_face_weights(GpuMesh& mesh, std::vector<float>& out);
-  // Shades the mesh into `target` (cleared first).
+  // Shades the mesh into `target` (cleared first unless desc.clear is false).
   void draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target);
 
   void set_timing(bool on) { timing_ = on; }

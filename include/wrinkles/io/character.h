@@ -13,14 +13,25 @@
 
 namespace wr::io {
 
+// One mesh node of the character as drawn (SPEC.md section 9: a character is several nodes).
+struct CharacterPart {
+  int node = -1;
+  bool deformed = false;     // skinned or morphed: it gets dynamic wrinkles
+  bool rigged = false;       // the rig's wrinkle maps, masks and region weights apply to it
+  InstanceMesh mesh;
+  int base = -1;             // its base normal map: index into Character::bases, or -1 (flat)
+  float normal_scale = 1;
+};
+
 struct Character {
   std::string path;          // what was loaded (.glb / .gltf / rig .json)
   bool has_rig = false;
   Rig rig;                   // valid when has_rig
   Scene scene;
-  int node = -1;             // the mesh instance shown (a deformed one when there is any)
-  InstanceMesh mesh;
-  Image base;                // the base normal map, or empty (flat)
+  std::vector<CharacterPart> parts;  // every mesh node of the scene with triangles (or the chosen ones)
+  int node = -1;             // the primary node: the rig's first node, else the first deformed one
+                             // (morph-driven region weights read its morph weights)
+  std::vector<Image> bases;  // decoded base normal maps (the rig's, or the parts' material textures)
   Image stretch, compress;   // the two wrinkle maps, or empty (flat: no visible wrinkles)
   std::vector<Image> masks;  // region masks, four regions each
   // Settings (from the rig, else the defaults of SPEC.md).
@@ -29,13 +40,22 @@ struct Character {
   bool dynamic = true;
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
-  float normal_scale = 1;
+  BiasSource bias = BiasSource::automatic;
+  bool no_bias = false;      // the rig's "bias": "none"
 };
 
-// Loads FILE.glb / FILE.gltf (base normal map from the instance's material when it is a PNG) or a
-// rig file (a path ending in .json). Returns "" or one line "FILE: cause". Repairs and things left
-// out (a JPEG normal texture, a rig with more than two maps on the GPU) are added to `warnings`.
-std::string load_character(const std::string& path, Character& out, std::vector<std::string>& warnings);
+// Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default
+// scene that has triangles becomes a part, in node order: deformed ones get dynamic wrinkles, static
+// ones are drawn unwrinkled so the character looks whole; a rig's maps and masks apply to its
+// mesh.node(s) (every deformed node when it names none). `nodes` (names or indices, from --node)
+// keeps only those nodes. Base normal maps: the rig's base_normal_map for its nodes, else each part's
+// material normal texture (PNG or JPEG). Returns "" or one line "FILE: cause". Repairs and things
+// left out (an unreadable texture, a rig with more than two maps on the GPU) are added to `warnings`.
+std::string load_character(const std::string& path, Character& out, std::vector<std::string>& warnings,
+                           const std::vector<std::string>& nodes = {});
+
+// Rebuilds every part's InstanceMesh with another bias source (the viewer's setting).
+void rebuild_parts(Character& character, BiasSource bias, bool no_bias, std::vector<std::string>& warnings);
 
 // The node named or numbered `name` among the scene's mesh nodes ("" = the first deformed instance,
 // else the first mesh node); -1 if none.
@@ -44,7 +64,7 @@ int find_mesh_node(const Scene& scene, const std::string& name);
 // Per-region weights at `time`, for the two maps: stretch[r] and compress[r] (the signed form's
 // max(-s, 0) and max(s, 0); the general form's weights of the maps named "stretch" and "compress",
 // or of maps 0 and 1). Region r is masks[r / 4], channel r % 4 (the rig's regions are laid out so).
-// Morph-driven weights read the pose's morph weights of the character's node.
+// Morph-driven weights read the pose's morph weights of the character's primary node.
 void region_weights(const Character& character, const Pose& pose, float time, std::vector<float>& stretch,
                     std::vector<float>& compress);
 

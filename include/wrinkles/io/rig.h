@@ -38,7 +38,8 @@ struct WrinkleMap {
 struct Rig {
   std::string file;           // the rig file itself
   std::string mesh_file, mesh_path;  // the glTF (as written, and resolved)
-  std::string node;           // node name or index ("" = the first deformed instance)
+  std::vector<std::string> nodes;  // the nodes the maps and masks apply to: names or indices as text
+                                   // (mesh.node or mesh.nodes; empty = every deformed node)
   std::string base_normal_map, base_normal_map_path;  // "" = the material's normal texture
   bool signed_form = true;    // true: maps = {stretch, compress}, regions carry `weight`
   std::vector<WrinkleMap> maps;
