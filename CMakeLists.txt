@@ -61,6 +61,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(draco REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_library(wrinkles_io
   src/io/png.cpp
@@ -68,6 +69,7 @@ add_library(wrinkles_io
   src/io/atomic_file.cpp
   src/io/gltf.cpp
   src/io/gltf_extensions.cpp
+  src/io/gltf_draco.cpp
   src/io/gltf_pose.cpp
   src/io/instance.cpp
   src/io/rig.cpp
@@ -76,7 +78,7 @@ add_library(wrinkles_io
 )
 add_library(wrinkles::io ALIAS wrinkles_io)
 target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
-  meshoptimizer::meshoptimizer PkgConfig::STB wrinkles_warnings)
+  meshoptimizer::meshoptimizer draco::draco PkgConfig::STB wrinkles_warnings)
 
 # --- gl: the OpenGL 4.5 backend (EGL headless, or a window's context); shaders embedded ------------
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)

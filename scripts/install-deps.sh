@@ -13,7 +13,7 @@ packages=(
   clang libclang-rt-14-dev  # libFuzzer for the fuzz targets in fuzz/
   libtinygltf-dev           # glTF 2.0 parsing (the importer validates on top of it)
   libdraco-dev              # KHR_draco_mesh_compression (Blender's exporter writes it)
-  gltfpack                  # assets/gltfpack/make_assets.sh: quantized and meshopt-compressed test files
+  gltfpack draco            # assets/compressed/make_assets.sh: gltfpack and draco_transcoder (test files)
   nlohmann-json3-dev        # JSON: wrinkles inspect --json, test files
   assimp-testmodels         # real, partly malformed glTF files the tests load
   pkg-config                # finds epoxy

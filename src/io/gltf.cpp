@@ -335,6 +335,7 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
                          : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), base_dir);
   if (!ok) fail(err.empty() ? "not a valid glTF file" : one_line(err));
   if (std::string error = detail::decode_meshopt(model, prepared); !error.empty()) fail(error);
+  if (std::string error = detail::decode_draco(model); !error.empty()) fail(error);
 }
 
 void load_model(const std::string& path, tinygltf::Model& model) {

@@ -38,6 +38,28 @@ std::string prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
       if (std::none_of(std::begin(kSupportedRequired), std::end(kSupportedRequired), [&](const char* s) { return name == s; }))
         return "requires the extension " + name + ", which wrinkles does not support (it supports " + supported_list() + ")";
     }
+  // KHR_draco_mesh_compression's accessors have no bufferView, which tinygltf 2.7 refuses: point them
+  // at the compressed view for now; decode_draco() gives them views of the decoded data.
+  if (auto meshes = j.find("meshes"); meshes != j.end() && meshes->is_array())
+    for (auto& mesh : *meshes) {
+      if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+      for (auto& prim : mesh["primitives"]) {
+        if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].is_object()) continue;
+        const nlohmann::json& draco = prim["extensions"].value("KHR_draco_mesh_compression", nlohmann::json());
+        if (!draco.is_object() || !draco.contains("bufferView") || !draco["bufferView"].is_number_unsigned()) continue;
+        auto accessors = j.find("accessors");
+        if (accessors == j.end() || !accessors->is_array()) continue;
+        auto point_at_view = [&](const nlohmann::json& index) {
+          if (!index.is_number_unsigned() || index.get<uint64_t>() >= accessors->size()) return;
+          nlohmann::json& a = (*accessors)[index.get<size_t>()];
+          if (a.is_object() && !a.contains("bufferView")) a["bufferView"] = draco["bufferView"], changed = true;
+        };
+        if (prim.contains("indices")) point_at_view(prim["indices"]);
+        if (prim.contains("attributes") && prim["attributes"].is_object())
+          for (const auto& [name, index] : prim["attributes"].items())
+            if (draco.contains("attributes") && draco["attributes"].is_object() && draco["attributes"].contains(name)) point_at_view(index);
+      }
+    }
   auto buffers = j.find("buffers");
   if (buffers == j.end() || !buffers->is_array()) return "";
   for (size_t i = 0; i < buffers->size(); ++i) {

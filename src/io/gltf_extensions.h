@@ -6,7 +6,7 @@
 //   - after parsing: each EXT_meshopt_compression buffer view is decoded into its fallback buffer with
 //     meshoptimizer's decoders and filters, the decoded size bounded by what the compressed bytes can
 //     justify (kMeshoptExpansion).
-// KHR_draco_mesh_compression is decoded per primitive (gltf_draco.h); KHR_mesh_quantization needs no
+// KHR_draco_mesh_compression is decoded per primitive (decode_draco, gltf_draco.cpp), bounded the same way; KHR_mesh_quantization needs no
 // decoding (normalized integer accessors are read as such); KHR_texture_transform is read with the
 // material.
 #pragma once
@@ -25,7 +25,8 @@ inline constexpr const char* kSupportedRequired[] = {"KHR_mesh_quantization", "E
                                                     "KHR_draco_mesh_compression", "KHR_texture_transform"};
 
 // A meshopt fallback buffer may be at most this many times the size of the file's other buffers
-// (plus 1 MiB), and never above kMaxDecodedBytes: real files compress 2-8 times.
+// (plus 1 MiB), and never above kMaxDecodedBytes: real files compress 2-8 times. The same bound holds
+// for what a Draco primitive's accessors promise against its compressed bytes.
 inline constexpr uint64_t kMeshoptExpansion = 64;
 inline constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 30;
 
@@ -42,5 +43,9 @@ std::string prepare(std::span<const uint8_t> input, Prepared& out);
 // Decodes the meshopt buffer views of `model` into the fallback buffers. Returns "" or the cause
 // ("bufferViews[3]: EXT_meshopt_compression: ...").
 std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared);
+
+// Decodes every KHR_draco_mesh_compression primitive into a new buffer with views for its accessors
+// (src/io/gltf_draco.cpp). Returns "" or the cause ("meshes[0].primitives[1]: ...").
+std::string decode_draco(tinygltf::Model& model);
 
 }  // namespace wr::io::detail

@@ -1,10 +1,13 @@
 // Extensions and loading limits (SPEC.md section 9) on files made by the real tools: gltfpack 0.18's
 // KHR_mesh_quantization and EXT_meshopt_compression copies of Blender's sleeve
-// (assets/gltfpack/make_assets.sh), and small hand-written files for the refusals.
+// (assets/compressed/make_assets.sh), and small hand-written files for the refusals.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -51,7 +54,7 @@ TEST(GltfExtensions, QuantizedSleeveBendsLikeBlendersOwn) {
   // inverse bind matrices. gltfpack reorders vertices, so compare what does not depend on order: the
   // vertex count, and the inner elbow's strongest compression and the outer's strongest stretch
   // (quantisation moves positions by 1/16383 of the box, so areas agree to about 1e-3).
-  const std::vector<float> quantized = weights_of(kAssets + "gltfpack/sleeve_quantized.glb", 0.8f);
+  const std::vector<float> quantized = weights_of(kAssets + "compressed/sleeve_quantized.glb", 0.8f);
   const std::vector<float> blender = weights_of(kAssets + "blender/sleeve.glb", 0.8f);
   ASSERT_EQ(quantized.size(), blender.size());
   const auto [qlo, qhi] = std::minmax_element(quantized.begin(), quantized.end());
@@ -67,18 +70,72 @@ TEST(GltfExtensions, MeshoptDecodesToTheUncompressedBytes) {
   // the weights are bit-identical to the uncompressed quantised file's; -cc adds lossy filters to the
   // animation (quaternion rotations), which moves weights by about 1e-4. The .gltf variant reads its
   // compressed data from an external .bin.
-  const std::vector<float> plain = weights_of(kAssets + "gltfpack/sleeve_quantized.glb", 0.8f);
+  const std::vector<float> plain = weights_of(kAssets + "compressed/sleeve_quantized.glb", 0.8f);
   ASSERT_FALSE(plain.empty());
   for (const char* name : {"sleeve_meshopt.glb", "sleeve_meshopt_cf.glb"}) {
-    const std::vector<float> w = weights_of(kAssets + "gltfpack/" + name, 0.8f);
+    const std::vector<float> w = weights_of(kAssets + "compressed/" + name, 0.8f);
     ASSERT_EQ(w.size(), plain.size()) << name;
     for (size_t v = 0; v < w.size(); ++v) ASSERT_EQ(w[v], plain[v]) << name << " vertex " << v;
   }
-  const std::vector<float> cc = weights_of(kAssets + "gltfpack/sleeve_meshopt_cc.gltf", 0.8f);
+  const std::vector<float> cc = weights_of(kAssets + "compressed/sleeve_meshopt_cc.gltf", 0.8f);
   ASSERT_EQ(cc.size(), plain.size());
   float worst = 0;
   for (size_t v = 0; v < cc.size(); ++v) worst = std::max(worst, std::fabs(cc[v] - plain[v]));
   EXPECT_LT(worst, 1e-3f);
+}
+
+// Rest positions of the first deformed instance.
+std::vector<float> rest_of(const std::string& path) {
+  Scene scene;
+  EXPECT_EQ(load_gltf(path, scene), "");
+  std::vector<std::string> warnings;
+  return make_instance_mesh(scene, deformed_instances(scene).at(0), BiasSource::automatic, warnings).rest;
+}
+
+TEST(GltfExtensions, DracoSleeveMatchesBlendersVertexByVertex) {
+  // draco_transcoder (the Draco library's own tool) at its defaults quantises positions to 11 bits
+  // over the 2 m tube (1 mm steps) and may reorder vertices. Each decoded vertex is matched to the
+  // original vertex nearest its rest position (within a step), and their weights must agree:
+  // a 1 mm move of a corner of a 4 cm x 4 cm face changes its area by at most about 2.5 %, but most
+  // corners move far less: measured 0.0015 (WRINKLES_TEST_VERBOSE=1 prints it), held to 0.005.
+  const std::string draco = kAssets + "compressed/sleeve_draco.glb", blender = kAssets + "blender/sleeve.glb";
+  Scene scene;
+  ASSERT_EQ(load_gltf(draco, scene), "");
+  EXPECT_EQ(scene.meshes[0].primitives[0].vertex_count, 672u);
+  EXPECT_EQ(scene.meshes[0].primitives[0].uv0.size(), 2u * 672);
+  const std::vector<float> wd = weights_of(draco, 0.8f), wb = weights_of(blender, 0.8f);
+  const std::vector<float> rd = rest_of(draco), rb = rest_of(blender);
+  ASSERT_EQ(wd.size(), wb.size());
+  float worst = 0;
+  for (size_t v = 0; v < wd.size(); ++v) {
+    size_t best = 0;
+    float best_d = 1e30f;
+    for (size_t u = 0; u < wb.size(); ++u) {
+      const float dx = rd[3 * v] - rb[3 * u], dy = rd[3 * v + 1] - rb[3 * u + 1], dz = rd[3 * v + 2] - rb[3 * u + 2];
+      const float d = dx * dx + dy * dy + dz * dz;
+      if (d < best_d) best_d = d, best = u;
+    }
+    ASSERT_LT(std::sqrt(best_d), 1.5e-3f) << "vertex " << v;
+    worst = std::max(worst, std::fabs(wd[v] - wb[best]));
+  }
+  EXPECT_LT(worst, 0.005f);
+  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("draco sleeve: largest weight difference %g\n", double(worst));
+  EXPECT_GT(*std::max_element(wd.begin(), wd.end()), 0.1f);  // it does bend
+}
+
+TEST(GltfExtensions, CorruptDracoDataIsAnErrorNamingThePrimitive) {
+  TempFolder dir;
+  std::ifstream in(kAssets + "compressed/sleeve_draco.glb", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  uint32_t json_length;
+  std::memcpy(&json_length, bytes.data() + 12, 4);
+  const size_t stream = 20 + json_length + 8;  // the BIN chunk's data: the Draco stream comes first
+  ASSERT_EQ(bytes.substr(stream, 5), "DRACO");
+  for (size_t i = stream + 5; i < stream + 200; ++i) bytes[i] = char(0x5A);
+  const std::string path = write_text(dir, "corrupt.glb", bytes);
+  Scene scene;
+  const std::string error = load_gltf(path, scene);
+  EXPECT_NE(error.find(path + ": meshes[0].primitives[0]: KHR_draco_mesh_compression: "), std::string::npos) << error;
 }
 
 TEST(GltfExtensions, UnsupportedRequiredExtensionIsNamed) {
@@ -147,24 +204,24 @@ TEST(GltfExtensions, MeshoptFallbackCannotClaimMoreThanItsDataJustifies) {
   // The fallback buffer's byteLength is what the decoder allocates: 2 GB claimed against 4 kB of
   // compressed data is refused, naming the limit.
   TempFolder dir;
-  std::ifstream in(kAssets + "gltfpack/sleeve_meshopt_cc.gltf");
+  std::ifstream in(kAssets + "compressed/sleeve_meshopt_cc.gltf");
   std::string text((std::istreambuf_iterator<char>(in)), {});
   const std::string claim = "{\"byteLength\":17012,\"extensions\"";
   const size_t at = text.find(claim);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, claim.size(), "{\"byteLength\":2000000000,\"extensions\"");
-  std::filesystem::copy_file(kAssets + "gltfpack/sleeve_meshopt_cc.bin", dir / "sleeve_meshopt_cc.bin");
+  std::filesystem::copy_file(kAssets + "compressed/sleeve_meshopt_cc.bin", dir / "sleeve_meshopt_cc.bin");
   const std::string path = write_text(dir, "claim.gltf", text);
   Scene scene;
   const std::string error = load_gltf(path, scene);
   EXPECT_NE(error.find("EXT_meshopt_compression: the fallback buffers claim 2000000000 bytes"), std::string::npos) << error;
 
   // Corrupt compressed bytes: an error naming the view, never a crash.
-  std::ifstream bin_in(kAssets + "gltfpack/sleeve_meshopt_cc.bin", std::ios::binary);
+  std::ifstream bin_in(kAssets + "compressed/sleeve_meshopt_cc.bin", std::ios::binary);
   std::string bin((std::istreambuf_iterator<char>(bin_in)), {});
   for (size_t i = 0; i < 64 && i < bin.size(); ++i) bin[i] = char(0xA5);
   write_text(dir, "sleeve_meshopt_cc.bin", bin);
-  std::ifstream again(kAssets + "gltfpack/sleeve_meshopt_cc.gltf");
+  std::ifstream again(kAssets + "compressed/sleeve_meshopt_cc.gltf");
   write_text(dir, "corrupt.gltf", std::string((std::istreambuf_iterator<char>(again)), {}));
   const std::string corrupt = load_gltf(dir / "corrupt.gltf", scene);
   EXPECT_NE(corrupt.find("EXT_meshopt_compression: the compressed data is malformed"), std::string::npos) << corrupt;

@@ -1,0 +1,162 @@
+// KHR_draco_mesh_compression (SPEC.md section 9): each compressed primitive is decoded with Debian's
+// draco library and its attributes and indices written into a new buffer of the model, with buffer
+// views for the accessors that the primitive names, so the rest of the importer reads them like any
+// other file. Per the extension, the decoded point order is the accessors' order.
+#include <draco/compression/decode.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "gltf_extensions.h"
+
+namespace wr::io::detail {
+
+namespace {
+
+// Writes one value of `type` (a glTF component type) at p; normalized integers take v in [0, 1] or
+// [-1, 1], others v as an integer.
+void store(uint8_t* p, int type, bool normalized, double v) {
+  auto integer = [&](double max, double min) { return std::clamp(std::round(normalized ? v * max : v), min, max); };
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      const float f = float(v);
+      std::memcpy(p, &f, 4);
+      return;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: *p = uint8_t(integer(255, 0)); return;
+    case TINYGLTF_COMPONENT_TYPE_BYTE: *p = uint8_t(int8_t(integer(127, -128))); return;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      const uint16_t x = uint16_t(integer(65535, 0));
+      std::memcpy(p, &x, 2);
+      return;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      const int16_t x = int16_t(integer(32767, -32768));
+      std::memcpy(p, &x, 2);
+      return;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      const uint32_t x = uint32_t(std::clamp(std::round(v), 0.0, 4294967295.0));
+      std::memcpy(p, &x, 4);
+      return;
+    }
+  }
+}
+
+double max_of(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 255;
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return 127;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 65535;
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return 32767;
+  }
+  return 1;
+}
+
+// Decodes one primitive; "" or the cause.
+std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& ext, uint64_t& decoded_bytes) {
+  const tinygltf::Value& view_value = ext.Get("bufferView");
+  const tinygltf::Value& attributes = ext.Get("attributes");
+  if (!view_value.IsNumber() && !view_value.IsInt()) return "bufferView missing";
+  const int view = view_value.GetNumberAsInt();
+  if (view < 0 || size_t(view) >= model.bufferViews.size()) return "bufferView " + std::to_string(view) + " out of range";
+  const tinygltf::BufferView& bv = model.bufferViews[size_t(view)];
+  if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size()) return "buffer out of range";
+  const std::vector<unsigned char>& src = model.buffers[size_t(bv.buffer)].data;
+  if (bv.byteOffset > src.size() || bv.byteLength > src.size() - bv.byteOffset) return "the compressed bytes lie outside their buffer";
+  if (!attributes.IsObject()) return "attributes missing";
+
+  // What the accessors promise, bounded by what the compressed bytes can justify (before decoding).
+  uint64_t promised = 0;
+  auto accessor_of = [&](int index) -> tinygltf::Accessor* {
+    return index >= 0 && size_t(index) < model.accessors.size() ? &model.accessors[size_t(index)] : nullptr;
+  };
+  for (const auto& [name, accessor] : prim.attributes) {
+    const tinygltf::Accessor* a = accessor_of(accessor);
+    if (a && attributes.Has(name)) promised += uint64_t(a->count) * 16;
+  }
+  if (const tinygltf::Accessor* a = accessor_of(prim.indices)) promised += uint64_t(a->count) * 4;
+  const uint64_t limit = kMeshoptExpansion * uint64_t(bv.byteLength) + (uint64_t(1) << 20);
+  if (promised > limit)
+    return "the accessors promise " + std::to_string(promised) + " decoded bytes from " + std::to_string(bv.byteLength) +
+           " compressed ones (more than " + std::to_string(kMeshoptExpansion) + " times, the limit)";
+
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(src.data() + bv.byteOffset), bv.byteLength);
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok()) return "the compressed data is malformed (" + decoded.status().error_msg_string() + ")";
+  const std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
+  const uint64_t points = mesh->num_points(), faces = mesh->num_faces();
+
+  std::vector<unsigned char> out;
+  auto add_view = [&](size_t bytes) {
+    while (out.size() % 4) out.push_back(0);
+    tinygltf::BufferView v;
+    v.buffer = int(model.buffers.size());  // the buffer appended below
+    v.byteOffset = out.size();
+    v.byteLength = bytes;
+    out.resize(out.size() + bytes, 0);
+    model.bufferViews.push_back(v);
+    return int(model.bufferViews.size() - 1);
+  };
+  // Indices.
+  if (tinygltf::Accessor* a = accessor_of(prim.indices)) {
+    if (a->count != faces * 3)
+      return "indices: accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(faces * 3);
+    const int size = tinygltf::GetComponentSizeInBytes(uint32_t(a->componentType));
+    if (size <= 0) return "indices: bad componentType";
+    const int v = add_view(size_t(faces) * 3 * size_t(size));
+    uint8_t* p = out.data() + model.bufferViews[size_t(v)].byteOffset;
+    for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
+      for (int k = 0; k < 3; ++k, p += size) store(p, a->componentType, false, double(mesh->face(f)[k].value()));
+    a->bufferView = v, a->byteOffset = 0, a->sparse.isSparse = false;
+  }
+  // Attributes named by the extension.
+  for (const auto& [name, accessor] : prim.attributes) {
+    if (!attributes.Has(name)) continue;
+    tinygltf::Accessor* a = accessor_of(accessor);
+    if (!a) return name + ": accessor out of range";
+    const tinygltf::Value& id = attributes.Get(name);
+    if (!id.IsNumber() && !id.IsInt()) return name + ": attribute id missing";
+    const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(uint32_t(id.GetNumberAsInt()));
+    if (!att) return name + ": no attribute " + std::to_string(id.GetNumberAsInt()) + " in the compressed data";
+    if (a->count != points) return name + ": accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(points);
+    const int comps = tinygltf::GetNumComponentsInType(uint32_t(a->type)), size = tinygltf::GetComponentSizeInBytes(uint32_t(a->componentType));
+    if (comps <= 0 || comps > 16 || size <= 0) return name + ": bad accessor type";
+    const int v = add_view(size_t(points) * size_t(comps) * size_t(size));
+    uint8_t* p = out.data() + model.bufferViews[size_t(v)].byteOffset;
+    const bool rescale = a->normalized && !att->normalized() && att->data_type() != draco::DT_FLOAT32;
+    const double scale = rescale ? 1.0 / max_of(a->componentType) : 1.0;
+    float value[16];
+    for (draco::PointIndex i(0); i < mesh->num_points(); ++i) {
+      if (!att->ConvertValue<float>(att->mapped_index(i), int8_t(comps), value)) return name + ": cannot convert the decoded values";
+      for (int c = 0; c < comps; ++c, p += size) store(p, a->componentType, a->normalized, double(value[c]) * scale);
+    }
+    a->bufferView = v, a->byteOffset = 0, a->sparse.isSparse = false;
+  }
+  decoded_bytes += out.size();
+  tinygltf::Buffer decoded_buffer;
+  decoded_buffer.data = std::move(out);
+  model.buffers.push_back(std::move(decoded_buffer));
+  return "";
+}
+
+}  // namespace
+
+std::string decode_draco(tinygltf::Model& model) {
+  uint64_t decoded = 0;
+  for (size_t m = 0; m < model.meshes.size(); ++m)
+    for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
+      tinygltf::Primitive& prim = model.meshes[m].primitives[p];
+      const auto ext = prim.extensions.find("KHR_draco_mesh_compression");
+      if (ext == prim.extensions.end()) continue;
+      const tinygltf::Value value = ext->second;  // a copy: decoding appends to the model
+      if (std::string error = decode_primitive(model, prim, value, decoded); !error.empty())
+        return "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]: KHR_draco_mesh_compression: " + error;
+      if (decoded > kMaxDecodedBytes) return "KHR_draco_mesh_compression: more than " + std::to_string(kMaxDecodedBytes) + " decoded bytes";
+    }
+  return "";
+}
+
+}  // namespace wr::io::detail
