@@ -26,6 +26,7 @@ add_executable(wrinkles_tests
   gl/render_test.cpp
   gl/window_test.cpp
   tools/demo_test.cpp
+  tools/character_test.cpp
   ../tools/demo_scenes.cpp
 )
 find_package(PNG REQUIRED)

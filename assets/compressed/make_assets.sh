@@ -8,7 +8,10 @@
 #   sleeve_meshopt_cc.gltf (+ .bin) -cc: higher compression, lossy filters on normals and animation
 #   sleeve_meshopt_cf.glb  -cf: compressed, with an uncompressed fallback buffer
 #   sleeve_draco.glb       KHR_draco_mesh_compression at draco_transcoder's defaults (11-bit positions)
-#   character_*.glb        the same for Blender's character (assets/blender/character.glb)
+#   character_draco.glb    Blender's character without its shape key (assets/blender/character_no_morphs.glb)
+#   character_meshopt.glb  Blender's character (assets/blender/character.glb) through gltfpack -c -noq: without
+#                          -noq gltfpack quantises every mesh on one grid, and the badge's centimetre
+#                          coordinates stretch it to 8 mm steps on the metre-scale skinned parts
 # -kn -ke keep the node names and extras. gltfpack drops the texture coordinates (no material uses them).
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -19,6 +22,6 @@ gltfpack -kn -ke -cc -i "$src" -o sleeve_meshopt_cc.gltf
 gltfpack -kn -ke -cf -i "$src" -o sleeve_meshopt_cf.glb
 draco_transcoder -i "$src" -o sleeve_draco.glb
 if [ -f ../blender/character.glb ]; then
-  draco_transcoder -i ../blender/character.glb -o character_draco.glb
-  gltfpack -kn -ke -cc -i ../blender/character.glb -o character_meshopt.glb
+  draco_transcoder -i ../blender/character_no_morphs.glb -o character_draco.glb  # no morph targets in draco 1.5
+  gltfpack -kn -ke -c -noq -i ../blender/character.glb -o character_meshopt.glb  # float positions (see above)
 fi

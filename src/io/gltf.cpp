@@ -552,7 +552,11 @@ void convert(const tinygltf::Model& m, Scene& scene) {
         if (ch.path == AnimationPath::weights) {
           const Node& n = scene.nodes[size_t(ch.node)];
           width = n.mesh >= 0 ? scene.meshes[size_t(n.mesh)].default_weights.size() : 0;
-          if (width == 0) fail(cw + ": animates morph weights of a node without morph targets");
+          if (width == 0) {
+            // Blender 3.4 writes these when shape keys are animated but not exported: nothing to animate.
+            scene.warnings.push_back(cw + ": animates morph weights of a node without morph targets; channel skipped");
+            continue;
+          }
         }
         const size_t per_key = width * (sampler.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1);
         if (sampler.output.size() != per_key * sampler.input.size())

@@ -134,5 +134,64 @@ TEST_F(Rendering, AnimatedRegionAtZeroWeightChangesNothingWithoutDynamic) {
   EXPECT_LE(worst, 1);
 }
 
+
+// Blender's character (assets/blender/make_character.py): every part is drawn where it stands. With
+// one camera (framing the whole character), the body alone covers a subset of what all four parts
+// cover, and the head, the sleeve and the badge add pixels of their own; the badge, a static mesh on
+// the spine bone, is drawn at the chest (inside the body's silhouette box, not at the origin).
+TEST_F(Rendering, EveryPartOfACharacterIsDrawnWhereItStands) {
+  const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
+  auto draw_nodes = [&](const std::vector<std::string>& nodes, const Camera* camera, Camera* framed) {
+    io::Character c;
+    std::vector<std::string> warnings;
+    EXPECT_EQ(io::load_character(path, c, warnings, nodes), "");
+    CharacterGpu gpu;
+    EXPECT_EQ(gpu.upload(c, c.smoothing), "");
+    io::Pose pose;
+    io::evaluate_pose(c.scene, 0, 1.04f, pose);
+    gpu.set_pose(c, pose);
+    gpu.update_weights(*renderer_, c, {});
+    DrawDesc desc;
+    desc.view = View::normals;
+    if (camera) {
+      desc.camera = *camera;
+    } else {
+      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+      expand_bounds(c, pose, lo, hi);
+      desc.camera = frame_box(lo, hi, 0, 0);
+      if (framed) *framed = desc.camera;
+    }
+    RenderTarget target;
+    EXPECT_EQ(target.create(160, 120, 1), "");
+    gpu.draw(*renderer_, c, pose, gpu.material(c, pose, 1.04f), desc, target);
+    Frame f;
+    f.w = 160, f.h = 120;
+    target.read_rgba8(f.rgba);
+    return f;
+  };
+  auto covered = [](const Frame& f, size_t i) {
+    return std::abs(int(f.rgba[i]) - int(f.rgba[0])) + std::abs(int(f.rgba[i + 2]) - int(f.rgba[2])) > 8;
+  };
+  Camera camera;
+  const Frame all = draw_nodes({}, nullptr, &camera);
+  const Frame body = draw_nodes({"Body"}, &camera, nullptr);
+  const Frame badge = draw_nodes({"Badge"}, &camera, nullptr);
+  size_t n_all = 0, n_body = 0, body_outside = 0, n_badge = 0, badge_outside = 0;
+  int badge_x0 = 1 << 30, badge_x1 = -1, body_x0 = 1 << 30, body_x1 = -1;
+  for (size_t i = 0; i < all.rgba.size(); i += 4) {
+    const int x = int((i / 4) % 160);
+    n_all += covered(all, i);
+    if (covered(body, i)) ++n_body, body_outside += !covered(all, i), body_x0 = std::min(body_x0, x), body_x1 = std::max(body_x1, x);
+    if (covered(badge, i)) ++n_badge, badge_outside += !covered(all, i), badge_x0 = std::min(badge_x0, x), badge_x1 = std::max(badge_x1, x);
+  }
+  EXPECT_GT(n_body, 300u);
+  EXPECT_GT(n_all, n_body + 150) << "head, sleeve and badge add their pixels";
+  EXPECT_LT(body_outside, 10u);
+  EXPECT_GT(n_badge, 4u);
+  EXPECT_LT(badge_outside, 4u);
+  EXPECT_GE(badge_x0, body_x0);  // the badge sits on the chest, within the body's columns
+  EXPECT_LE(badge_x1, body_x1);
+}
+
 }  // namespace
 }  // namespace wr::gl::test

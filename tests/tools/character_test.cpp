@@ -1,0 +1,240 @@
+// A real character end to end (SPEC.md section 9): assets/blender/character.glb, made by Blender 3.4's
+// exporter from assets/blender/make_character.py (three skinned parts on one centimetre-scale
+// armature, a head with a shape key, a static badge on a bone, JPEG textures, a sliver), and its
+// Draco and meshopt copies (assets/compressed/make_assets.sh).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "../temp_folder.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/io/instance.h"
+#include "wrinkles/io/png.h"
+
+namespace wr::io {
+namespace {
+
+using test::TempFolder;
+
+const std::string kCharacter = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
+const std::string kCompressed = std::string(WRINKLES_SOURCE_DIR) + "/assets/compressed/";
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args, const TempFolder& dir) {
+  const std::string err_file = dir / "stderr.txt";
+  FILE* pipe = popen((std::string(WRINKLES_CLI) + " " + args + " 2>" + err_file).c_str(), "r");
+  CliRun r{-1, "", ""};
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  for (size_t got; (got = fread(buf.data(), 1, buf.size(), pipe)) > 0;) r.out.append(buf.data(), got);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  std::ifstream e(err_file);
+  r.err.assign((std::istreambuf_iterator<char>(e)), {});
+  return r;
+}
+
+// node -> (vertex in concatenated order -> weight), from `wrinkles weights` CSV.
+std::map<int, std::vector<float>> weights_csv(const std::string& csv) {
+  std::map<int, std::vector<float>> out;
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "node,primitive,vertex,weight");
+  while (std::getline(in, line)) {
+    int node = 0, primitive = 0, vertex = 0;
+    float w = 0;
+    EXPECT_EQ(std::sscanf(line.c_str(), "%d,%d,%d,%f", &node, &primitive, &vertex, &w), 4) << line;
+    out[node].push_back(w);
+  }
+  return out;
+}
+
+TEST(Character, EveryNodeIsAPartAndTheJpegNormalMapIsRead) {
+  Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(load_character(kCharacter, c, warnings), "");
+  for (const std::string& w : warnings) ADD_FAILURE() << "unexpected warning: " << w;
+  ASSERT_EQ(c.parts.size(), 4u);
+  std::map<std::string, const CharacterPart*> by_name;
+  for (const CharacterPart& p : c.parts) by_name[c.scene.nodes[size_t(p.node)].name] = &p;
+  ASSERT_EQ(by_name.size(), 4u);
+  EXPECT_FALSE(by_name["Badge"]->deformed);  // static, on a bone
+  for (const char* name : {"Body", "Head", "Sleeve"}) EXPECT_TRUE(by_name[name]->deformed) << name;
+  // The sleeve's normal texture is a JPEG (image/jpeg in the file), decoded to 64 x 64 RGB.
+  const CharacterPart& sleeve = *by_name["Sleeve"];
+  ASSERT_GE(sleeve.base, 0);
+  const Image& normal = c.bases[size_t(sleeve.base)];
+  EXPECT_EQ(normal.width, 64u);
+  EXPECT_EQ(normal.height, 64u);
+  EXPECT_EQ(normal.bits, 8u);
+  EXPECT_EQ(c.scene.images.at(0).mime_type, "image/jpeg");
+  EXPECT_EQ(by_name["Body"]->base, -1);  // the body has a colour texture, no normal map: flat
+
+  // --node keeps only what is named; a wrong name lists the mesh nodes.
+  ASSERT_EQ(load_character(kCharacter, c, warnings, {"Head", "8"}), "");
+  ASSERT_EQ(c.parts.size(), 2u);
+  EXPECT_EQ(c.scene.nodes[size_t(c.parts[0].node)].name, "Head");
+  EXPECT_EQ(c.parts[1].node, 8);
+  const std::string error = load_character(kCharacter, c, warnings, {"Tail"});
+  EXPECT_NE(error.find("--node Tail: no mesh node named or numbered so (mesh nodes: \"Badge\", \"Body\", \"Head\", \"Sleeve\")"),
+            std::string::npos)
+      << error;
+}
+
+TEST(Character, WeightsOfEveryDeformedNodeAtRestBentAndFrowning) {
+  TempFolder dir;
+  const CliRun rest = run("weights " + kCharacter + " --time 0", dir);
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const auto w0 = weights_csv(rest.out);
+  ASSERT_EQ(w0.size(), 3u);  // Body, Head, Sleeve; not the static badge
+  for (const auto& [node, w] : w0)
+    for (float x : w) ASSERT_LT(std::fabs(x), 1e-4f) << "node " << node << " at rest";
+
+  const CliRun bent = run("weights " + kCharacter + " --time 1.04", dir);
+  ASSERT_EQ(bent.code, 0) << bent.err;
+  const auto w1 = weights_csv(bent.out);
+  Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(load_character(kCharacter, c, warnings), "");
+  for (const CharacterPart& part : c.parts) {
+    if (!part.deformed) continue;
+    const std::string name = c.scene.nodes[size_t(part.node)].name;
+    const std::vector<float>& w = w1.at(part.node);
+    ASSERT_EQ(w.size(), part.mesh.vertex_count()) << name;
+    const float top = *std::max_element(w.begin(), w.end()), bottom = *std::min_element(w.begin(), w.end());
+    // The elbow bends 100 degrees: its inner side compresses, its outer side stretches; the frown
+    // squeezes the head's upper half to 0.6 of its height (compress); the spine leans 15 degrees.
+    if (name == "Sleeve") {
+      EXPECT_GT(top, 0.2f);
+      EXPECT_LT(bottom, -0.1f);
+    }
+    if (name == "Head") {
+      EXPECT_GT(top, 0.1f);
+    }
+    if (name == "Body") {
+      EXPECT_GT(top, 0.02f);
+    }
+    // The sliver's apex is used by the sliver alone: ill-conditioned, it contributes nothing, so the
+    // apex keeps exactly 0 (before the rule it flickered with the rounding of its 1e-6 m height).
+    if (name == "Body") {
+      Topology t;
+      ASSERT_TRUE(build_topology(t, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
+      ASSERT_EQ(t.ill_conditioned_face_count(), 1u);
+      size_t apexes = 0;
+      // The apex is the one point all of whose corners are the sliver's (the exporter also split the
+      // sliver's other two corners off for their UVs, but those share points with the tube).
+      for (size_t v = 0; v < part.mesh.vertex_count(); ++v) {
+        const uint32_t p = t.point_ids()[v];
+        bool only_slivers = true;
+        for (uint32_t k = t.point_corner_offsets()[p]; k < t.point_corner_offsets()[p + 1]; ++k)
+          only_slivers &= t.rest_areas()[t.point_corners()[k] / 3] == 0.0f;
+        if (!only_slivers) continue;
+        ++apexes;
+        EXPECT_EQ(w[v], 0.0f) << "apex vertex " << v;
+      }
+      EXPECT_EQ(apexes, 1u);
+    }
+  }
+  // inspect says so.
+  const CliRun inspect = run("inspect " + kCharacter, dir);
+  EXPECT_NE(inspect.out.find("0 degenerate and 1 sliver triangles"), std::string::npos) << inspect.out;
+}
+
+TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
+  // gltfpack -c -noq (meshopt on float positions; gltfpack still resamples the animation and keeps
+  // rotations to 12 bits) and draco_transcoder (11-bit positions over the character's box, about
+  // 1 mm; the copy without the shape key). Vertex orders differ, so each deformed node's strongest
+  // compression and stretch at full bend are compared: meshopt within 0.01, Draco within 0.03 (1 mm
+  // on faces of 3 to 5 cm moves an area by a few per cent). The head without its shape key stays put.
+  TempFolder dir;
+  const CliRun plain_run = run("weights " + kCharacter + " --time 1.04", dir);
+  ASSERT_EQ(plain_run.code, 0) << plain_run.err;
+  const auto plain = weights_csv(plain_run.out);
+  auto extremes = [](const std::vector<float>& v) {
+    return std::make_pair(*std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
+  };
+  // Nodes by what they are: the copies number (and gltfpack unnames) their nodes differently, so a
+  // copy's node is the reference node whose rest-pose centroid (mesh space, metres) is nearest.
+  io::Scene ref_scene;
+  ASSERT_EQ(io::load_gltf(kCharacter, ref_scene), "");
+  auto centroid = [](const io::Scene& scene, int node) {
+    std::vector<std::string> warnings;
+    const io::InstanceMesh inst = io::make_instance_mesh(scene, node, io::BiasSource::automatic, warnings);
+    std::array<double, 3> c{0, 0, 0};
+    for (size_t v = 0; v < inst.vertex_count(); ++v)
+      for (size_t k = 0; k < 3; ++k) c[k] += inst.rest[3 * v + k] / double(inst.vertex_count());
+    return c;
+  };
+  auto named = [&](const std::string& file, const std::map<int, std::vector<float>>& w) {
+    io::Scene scene;
+    EXPECT_EQ(io::load_gltf(file, scene), "");
+    std::map<std::string, std::pair<float, float>> out;
+    for (const auto& [node, v] : w) {
+      const std::array<double, 3> c = centroid(scene, node);
+      std::string best;
+      double best_d = 1e30;
+      for (const auto& [ref_node, ref_v] : plain) {
+        const std::array<double, 3> r = centroid(ref_scene, ref_node);
+        const double d = std::hypot(c[0] - r[0], c[1] - r[1], c[2] - r[2]);
+        if (d < best_d) best_d = d, best = ref_scene.nodes[size_t(ref_node)].name;
+      }
+      EXPECT_LT(best_d, 0.01) << file << " node " << node;
+      out[best] = extremes(v);
+    }
+    return out;
+  };
+  const auto reference = named(kCharacter, plain);
+  ASSERT_EQ(reference.size(), 3u);
+  const CliRun meshopt = run("weights " + kCompressed + "character_meshopt.glb --time 1.04", dir);
+  ASSERT_EQ(meshopt.code, 0) << meshopt.err;
+  const auto m = named(kCompressed + "character_meshopt.glb", weights_csv(meshopt.out));
+  for (const auto& [name, lo_hi] : reference) {
+    ASSERT_TRUE(m.count(name)) << name;
+    EXPECT_NEAR(m.at(name).first, lo_hi.first, 0.01) << "meshopt " << name;
+    EXPECT_NEAR(m.at(name).second, lo_hi.second, 0.01) << "meshopt " << name;
+  }
+  const CliRun draco = run("weights " + kCompressed + "character_draco.glb --time 1.04", dir);
+  ASSERT_EQ(draco.code, 0) << draco.err;
+  EXPECT_NE(draco.err.find("animates morph weights of a node without morph targets; channel skipped"), std::string::npos);
+  const auto d = named(kCompressed + "character_draco.glb", weights_csv(draco.out));
+  for (const char* name : {"Body", "Sleeve"}) {
+    ASSERT_TRUE(d.count(name)) << name;
+    EXPECT_NEAR(d.at(name).first, reference.at(name).first, 0.03) << "draco " << name;
+    EXPECT_NEAR(d.at(name).second, reference.at(name).second, 0.03) << "draco " << name;
+  }
+  EXPECT_LT(std::fabs(d.at("Head").second), 1e-3f);
+}
+
+TEST(Character, RenderSaysWhatItDrew) {
+  TempFolder dir;
+  for (const auto& [args, what] : {std::pair<std::string, std::string>{"", "4 nodes, 3 deformed"},
+                                   {"--node Body", "1 node, 1 deformed"}, {"--node Badge --node Head", "2 nodes, 1 deformed"}}) {
+    const std::string out = dir / "r.png";
+    const CliRun r = run("render " + kCharacter + " --time 1.04 --size 96x64 --samples 1 --out " + out + " " + args, dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.out.rfind("wrote " + out + " (96x64, " + what + ", compute path, ", 0), 0u) << r.out;
+  }
+  const CliRun bad = run("render " + kCharacter + " --node Tail --out " + dir / "x.png", dir);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("--node Tail: no mesh node named or numbered so"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
+}  // namespace
+}  // namespace wr::io
