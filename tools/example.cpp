@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "wrinkles/io/png.h"
+#include "heat_map.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/topology.h"
 #include "wrinkles/weights.h"
@@ -22,14 +23,6 @@ bool parse_number(const char* s, double lo, double hi, double& out) {
   char* end = nullptr;
   out = std::strtod(s, &end);
   return end != s && *end == '\0' && std::isfinite(out) && out >= lo && out <= hi;
-}
-
-// Blue (stretch, s < 0) - white (0) - red (compress, s > 0), 8-bit RGB.
-void diverging(float s, uint8_t* rgb) {
-  const float t = std::clamp(std::fabs(s), 0.0f, 1.0f);
-  const float blue[3] = {40, 90, 220}, red[3] = {215, 45, 35};
-  const float* end = s < 0 ? blue : red;
-  for (int c = 0; c < 3; ++c) rgb[c] = uint8_t(255.0f + (end[c] - 255.0f) * t + 0.5f);
 }
 
 // The sleeve's elbow unrolled in UV space (u across, v from 0.2 to 0.8 up), one band per smoothing mode (angle,

@@ -11,6 +11,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "heat_map.h"
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
@@ -27,12 +28,15 @@ constexpr const char* kUsage =
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
+    "                       [--no-legend]\n"
     "Renders the character on the GPU. --time writes one image to OUT.png; --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks and region weights; a glTF alone shows its normal texture and the dynamic weights (use\n"
     "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
     "smoothing (angle), yaw 35, pitch 10, 4x multisampling, every mesh node of the scene (deformed ones\n"
-    "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n";
+    "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
+    "--view weights shows the signed weight as ColorBrewer's RdBu (blue stretch, white 0, red compress)\n"
+    "with a legend bar in the bottom-left corner (--no-legend: none).\n";
 
 int fail(const std::string& message, int code = 1) { return report("render", message, code); }
 
@@ -44,6 +48,7 @@ int render(int argc, char** argv) {
   float time = 0, fps = 24, yaw = 35, pitch = 10, gain_stretch = -1, gain_compress = -1, blur_radius = 4;
   int frame_a = 0, frame_b = -1;
   bool frames = false, has_time = false, animated = true, dynamic = true, smoothing_given = false, blend_given = false;
+  bool legend = true;
   uint32_t width = 960, height = 540, samples = 4, texture_size = 256;
   gl::WeightPath path = gl::WeightPath::compute;
   gl::View view = gl::View::shaded;
@@ -53,6 +58,7 @@ int render(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--no-animated") { animated = false; continue; }
     if (a == "--no-dynamic") { dynamic = false; continue; }
+    if (a == "--no-legend") { legend = false; continue; }
     const char* v = nullptr;
     if (const int r = file_or_option("render", kUsage, argc, argv, i, file, v); r != kOption) {
       if (r == kTaken) continue;
@@ -155,6 +161,8 @@ int render(int argc, char** argv) {
   desc.camera = gl::frame_box(lo, hi, yaw, pitch);
 
   std::vector<uint8_t> pixels;
+  Font font;
+  bool font_tried = false;
   for (size_t i = 0; i < times.size(); ++i) {
     io::evaluate_pose(character.scene, animation, times[i], pose);
     gpu.set_pose(character, pose);
@@ -166,6 +174,13 @@ int render(int argc, char** argv) {
     material.dynamic = dynamic && character.dynamic;
     gpu.draw(renderer, character, pose, material, desc, target);
     target.read_rgba8(pixels);
+    if (view == gl::View::weights && legend) {
+      if (!font.loaded() && !font_tried) {
+        font_tried = true;
+        if (std::string e = font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles render: warning: %s (legend without text)\n", e.c_str());
+      }
+      draw_legend(pixels, width, height, &font);
+    }
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
     const std::string file_out = frames ? out + name : out;

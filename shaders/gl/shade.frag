@@ -59,9 +59,15 @@ vec2 animated_influences() {
   return clamp(i, 0.0, 1.0);
 }
 
-vec3 heat(float s) {  // diverging: blue stretch (-1), white 0, red compress (+1)
-  vec3 blue = vec3(0.085, 0.26, 0.85), red = vec3(0.85, 0.09, 0.08), white = vec3(0.97);
-  return s < 0.0 ? mix(white, blue, min(-s, 1.0)) : mix(white, red, min(s, 1.0));
+// The diverging heat map of wrinkles_shared.h (sRGB-encoded: written as is, not through srgb()).
+const vec3 kDiverging[WR_DIVERGING_COUNT] = vec3[WR_DIVERGING_COUNT](
+    vec3(WR_DIVERGING_0), vec3(WR_DIVERGING_1), vec3(WR_DIVERGING_2), vec3(WR_DIVERGING_3), vec3(WR_DIVERGING_4),
+    vec3(WR_DIVERGING_5), vec3(WR_DIVERGING_6), vec3(WR_DIVERGING_7), vec3(WR_DIVERGING_8), vec3(WR_DIVERGING_9),
+    vec3(WR_DIVERGING_10));
+vec3 heat_srgb(float s) {
+  float x = (clamp(s, -1.0, 1.0) + 1.0) * 5.0;
+  int k = min(int(floor(x)), WR_DIVERGING_COUNT - 2);
+  return mix(kDiverging[k], kDiverging[k + 1], x - float(k));
 }
 
 vec3 aces(vec3 x) { return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0); }
@@ -91,7 +97,7 @@ void main() {
   vec3 n = normalize(mat3(T, B, N) * tangent_normal);
 
   if (frame.view == WR_VIEW_WEIGHTS) {
-    color = vec4(srgb(heat(influence.y - influence.x)), 1.0);
+    color = vec4(heat_srgb(influence.y - influence.x), 1.0);
     return;
   }
   if (frame.view == WR_VIEW_INFLUENCE) {

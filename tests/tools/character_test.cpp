@@ -236,5 +236,31 @@ TEST(Character, RenderSaysWhatItDrew) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 
+TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
+  // The bar runs from ColorBrewer RdBu's darkest blue (#053061, s = -1) through #f7f7f7 (0) to its
+  // darkest red (#67001f, +1), 12 pixels from the left edge and 34 from the bottom of the image;
+  // --no-legend leaves the background there.
+  TempFolder dir;
+  const std::string out = dir / "w.png";
+  auto pixel = [&](const Image& img, uint32_t x, uint32_t y) {
+    const uint8_t* p = &img.pixels[(size_t(y) * img.width + x) * 4];
+    return std::array<int, 3>{p[0], p[1], p[2]};
+  };
+  // Within 4 codes: the end pixels' centres sit at s = +-(1 - 1/bar width), 1 % inside the ends.
+  auto near = [](std::array<int, 3> a, std::array<int, 3> b) {
+    return std::abs(a[0] - b[0]) <= 4 && std::abs(a[1] - b[1]) <= 4 && std::abs(a[2] - b[2]) <= 4;
+  };
+  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x200 --out " + out, dir).code, 0);
+  Image img;
+  ASSERT_EQ(read_png(out, img), "");
+  const uint32_t bar_w = 320 / 3, y = 200 - 34 + 5;
+  EXPECT_TRUE(near(pixel(img, 12, y), {0x05, 0x30, 0x61})) << pixel(img, 12, y)[0];
+  EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), {0xf7, 0xf7, 0xf7}));
+  EXPECT_TRUE(near(pixel(img, 12 + bar_w - 1, y), {0x67, 0x00, 0x1f}));
+  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --no-legend --size 320x200 --out " + out, dir).code, 0);
+  ASSERT_EQ(read_png(out, img), "");
+  EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), pixel(img, 0, 0)));  // background
+}
+
 }  // namespace
 }  // namespace wr::io
