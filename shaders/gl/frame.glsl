@@ -22,6 +22,7 @@ layout(std140, binding = WR_UBO_FRAME) uniform FrameParams {
   float exposure;
   float normal_scale;          // the material's normalTexture.scale (xy of the base normal)
   float pad0, pad1;
+  vec4 base_uv[2];             // KHR_texture_transform of the base map: uv' = (dot(row0.xyz, (u, v, 1)), ...)
 } frame;
 
 #endif

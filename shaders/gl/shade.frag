@@ -77,7 +77,8 @@ vec3 srgb(vec3 c) {
 }
 
 void main() {
-  vec3 base = decode_map(base_map, fs_in.uv, (frame.flags & WR_FLAG_BASE_XY) != 0u);
+  vec2 base_uv = vec2(dot(frame.base_uv[0].xyz, vec3(fs_in.uv, 1.0)), dot(frame.base_uv[1].xyz, vec3(fs_in.uv, 1.0)));
+  vec3 base = decode_map(base_map, base_uv, (frame.flags & WR_FLAG_BASE_XY) != 0u);
   base = wr_normalize_or_up(vec3(base.xy * frame.normal_scale, base.z));
   vec2 influence = wr_combine_influences(animated_influences(), dynamic_weight());
   vec3 tangent_normal = base;

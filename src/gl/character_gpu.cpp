@@ -76,6 +76,7 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Po
     Material m = material;
     m.base = cp.base >= 0 && bases[size_t(cp.base)].id() ? &bases[size_t(cp.base)] : nullptr;
     m.normal_scale = cp.normal_scale;
+    std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
     m.animated = material.animated && cp.rigged;
     m.dynamic = material.dynamic && cp.deformed;
     part_desc.model = display_transform(c, cp, pose);

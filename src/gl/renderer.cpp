@@ -446,6 +446,8 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
                 (stretch->two_channel() ? WR_FLAG_STRETCH_XY : 0u) | (compress->two_channel() ? WR_FLAG_COMPRESS_XY : 0u);
   frame.exposure = desc.exposure;
   frame.normal_scale = material.normal_scale;
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 3; ++k) frame.base_uv[r][k] = material.base_uv[r][k];
   if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
   glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_FRAME, frame_buffer_);

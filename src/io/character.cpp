@@ -65,7 +65,7 @@ bool is_deformed(const Scene& scene, int node) {
 
 // The part's material normal texture (the first primitive's material that has one), decoded once per
 // image into c.bases: its index, or -1 (flat) with a warning when it cannot be read.
-int material_base(Character& c, const CharacterPart& part, std::vector<int>& decoded, float& normal_scale,
+int material_base(Character& c, CharacterPart& part, std::vector<int>& decoded, float& normal_scale,
                   std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
   for (const Primitive& p : mesh.primitives) {
@@ -73,6 +73,7 @@ int material_base(Character& c, const CharacterPart& part, std::vector<int>& dec
     const Material& m = c.scene.materials[size_t(p.material)];
     if (m.normal_image < 0) continue;
     normal_scale = m.normal_scale;
+    std::copy(&m.normal_uv[0][0], &m.normal_uv[0][0] + 6, &part.base_uv[0][0]);
     if (decoded[size_t(m.normal_image)] != -2) return decoded[size_t(m.normal_image)];
     int& slot = decoded[size_t(m.normal_image)];
     slot = -1;

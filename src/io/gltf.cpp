@@ -573,6 +573,25 @@ void convert(const tinygltf::Model& m, Scene& scene) {
       mat.name = m.materials[i].name;
       mat.normal_texture = m.materials[i].normalTexture.index;
       mat.normal_scale = float(m.materials[i].normalTexture.scale);
+      mat.normal_texcoord = m.materials[i].normalTexture.texCoord;
+      if (auto t = m.materials[i].normalTexture.extensions.find("KHR_texture_transform"); t != m.materials[i].normalTexture.extensions.end()) {
+        const tinygltf::Value& e = t->second;
+        auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };
+        const tinygltf::Value &offset = e.Get("offset"), &scale = e.Get("scale");
+        const double ox = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(0), 0) : 0;
+        const double oy = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(1), 0) : 0;
+        const double sx = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(0), 1) : 1;
+        const double sy = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(1), 1) : 1;
+        const double r = number(e.Get("rotation"), 0);
+        if (e.Has("texCoord")) mat.normal_texcoord = int(number(e.Get("texCoord"), 0));
+        const double values[6] = {std::cos(r) * sx, std::sin(r) * sy, ox, -std::sin(r) * sx, std::cos(r) * sy, oy};
+        for (double v : values)
+          if (!std::isfinite(v)) fail("materials[" + std::to_string(i) + "].normalTexture.extensions.KHR_texture_transform: holds NaN or Inf");
+        for (int k = 0; k < 6; ++k) mat.normal_uv[k / 3][k % 3] = float(values[k]);
+      }
+      if (mat.normal_texcoord != 0)
+        scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: reads TEXCOORD_" + std::to_string(mat.normal_texcoord) +
+                                 "; wrinkles shades every map with TEXCOORD_0");
       if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size()) mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
       else if (mat.normal_texture >= 0) scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " + std::to_string(mat.normal_texture) + " out of range");
       scene.materials.push_back(mat);

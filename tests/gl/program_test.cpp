@@ -83,7 +83,8 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                {"FrameParams.blend_mode", offsetof(FrameParams, blend_mode)},
                {"FrameParams.flags", offsetof(FrameParams, flags)},
                {"FrameParams.exposure", offsetof(FrameParams, exposure)},
-               {"FrameParams.normal_scale", offsetof(FrameParams, normal_scale)}};
+               {"FrameParams.normal_scale", offsetof(FrameParams, normal_scale)},
+               {"FrameParams.base_uv[0]", offsetof(FrameParams, base_uv)}};
   for (const auto& m : frame) EXPECT_EQ(offset_of(shade.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;

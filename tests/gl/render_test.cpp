@@ -1,7 +1,9 @@
 // Rendering: images have the requested size and are not blank, and turning the wrinkles off changes
 // only pixels where some influence is non-zero (compared with tolerances, never byte for byte).
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "../temp_folder.h"
 #include "gl_fixture.h"
@@ -191,6 +193,85 @@ TEST_F(Rendering, EveryPartOfACharacterIsDrawnWhereItStands) {
   EXPECT_LT(badge_outside, 4u);
   EXPECT_GE(badge_x0, body_x0);  // the badge sits on the chest, within the body's columns
   EXPECT_LE(badge_x1, body_x1);
+}
+
+// KHR_texture_transform on the sleeve's normal texture (its folds run along v, six to the unit): an
+// offset of 1/12 in v moves them half a period, so the sleeve's pixels change and no other part's do
+// (the sleeve's pixels: a picture of the sleeve alone with the same camera).
+TEST_F(Rendering, TextureTransformMovesTheBaseMapOnItsPartOnly) {
+  const std::string source = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
+  wr::test::TempFolder dir;
+  std::ifstream in(source, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  uint32_t json_length;
+  std::memcpy(&json_length, bytes.data() + 12, 4);
+  nlohmann::json j = nlohmann::json::parse(bytes.substr(20, json_length));
+  bool found = false;
+  for (auto& m : j["materials"])
+    if (m.value("name", "") == "Sleeve") {
+      m["normalTexture"]["extensions"]["KHR_texture_transform"] = {{"offset", {0.0, 1.0 / 12}}};
+      found = true;
+    }
+  ASSERT_TRUE(found);
+  j["extensionsUsed"].push_back("KHR_texture_transform");
+  std::string text = j.dump();
+  while (text.size() % 4) text.push_back(' ');
+  const std::string bin = bytes.substr(20 + json_length);
+  std::string out = bytes.substr(0, 12);
+  const uint32_t total = uint32_t(20 + text.size() + bin.size()), length = uint32_t(text.size());
+  std::memcpy(out.data() + 8, &total, 4);
+  out.append(reinterpret_cast<const char*>(&length), 4).append("JSON").append(text).append(bin);
+  const std::string moved = dir / "moved.glb";
+  std::ofstream(moved, std::ios::binary) << out;
+
+  Camera camera;
+  bool framed = false;
+  auto draw_file = [&](const std::string& path, const std::vector<std::string>& nodes) {
+    io::Character c;
+    std::vector<std::string> warnings;
+    EXPECT_EQ(io::load_character(path, c, warnings, nodes), "");
+    CharacterGpu gpu;
+    EXPECT_EQ(gpu.upload(c, c.smoothing), "");
+    io::Pose pose;
+    io::evaluate_pose(c.scene, 0, 0.0f, pose);
+    gpu.set_pose(c, pose);
+    gpu.update_weights(*renderer_, c, {});
+    DrawDesc desc;
+    desc.view = View::normals;
+    if (!framed) {
+      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+      expand_bounds(c, pose, lo, hi);
+      camera = frame_box(lo, hi, 0, 0), framed = true;
+    }
+    desc.camera = camera;
+    RenderTarget target;
+    EXPECT_EQ(target.create(160, 120, 1), "");
+    gpu.draw(*renderer_, c, pose, gpu.material(c, pose, 0.0f), desc, target);
+    std::vector<uint8_t> rgba;
+    target.read_rgba8(rgba);
+    return rgba;
+  };
+  const std::vector<uint8_t> a = draw_file(source, {}), b = draw_file(moved, {}), sleeve = draw_file(source, {"Sleeve"});
+  ASSERT_EQ(a.size(), b.size());
+  // Where the sleeve is drawn (from a picture of the sleeve alone, one pixel wider for the edges).
+  auto on_sleeve = [&](size_t px) {
+    const int x = int(px % 160), y = int(px / 160);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int u = std::clamp(x + dx, 0, 159), v = std::clamp(y + dy, 0, 119);
+        const size_t i = 4 * (size_t(v) * 160 + size_t(u));
+        if (std::abs(int(sleeve[i]) - int(sleeve[0])) + std::abs(int(sleeve[i + 2]) - int(sleeve[2])) > 8) return true;
+      }
+    return false;
+  };
+  size_t changed_sleeve = 0, changed_elsewhere = 0;
+  for (size_t i = 0; i < a.size(); i += 4) {
+    const bool changed = std::abs(int(a[i]) - int(b[i])) + std::abs(int(a[i + 1]) - int(b[i + 1])) > 6;
+    if (on_sleeve(i / 4)) changed_sleeve += changed;
+    else changed_elsewhere += changed;
+  }
+  EXPECT_GT(changed_sleeve, 20u);
+  EXPECT_EQ(changed_elsewhere, 0u);
 }
 
 }  // namespace

@@ -138,6 +138,27 @@ TEST(GltfExtensions, CorruptDracoDataIsAnErrorNamingThePrimitive) {
   EXPECT_NE(error.find(path + ": meshes[0].primitives[0]: KHR_draco_mesh_compression: "), std::string::npos) << error;
 }
 
+TEST(GltfExtensions, TextureTransformOnTheNormalTextureWorkedOutOnPaper) {
+  // offset (0.5, 0.25), rotation pi/2, scale (2, 3): M = T R S with R = [cos sin; -sin cos] gives
+  //   [cos * 2, sin * 3, 0.5; -sin * 2, cos * 3, 0.25] = [0, 3, 0.5; -2, 0, 0.25].
+  TempFolder dir;
+  const std::string path = write_text(
+      dir, "transform.gltf",
+      R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_transform"],"extensionsRequired":["KHR_texture_transform"],)"
+      R"("textures":[{}],"materials":[{"normalTexture":{"index":0,"extensions":{"KHR_texture_transform":)"
+      R"({"offset":[0.5,0.25],"rotation":1.5707963267948966,"scale":[2,3]}}}},{"normalTexture":{"index":0,"texCoord":1}}]})");
+  Scene scene;
+  ASSERT_EQ(load_gltf(path, scene), "");
+  const float expected[2][3] = {{0, 3, 0.5f}, {-2, 0, 0.25f}};
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(scene.materials[0].normal_uv[r][k], expected[r][k], 1e-6) << r << "," << k;
+  EXPECT_EQ(scene.materials[1].normal_uv[0][0], 1.0f);  // none: identity
+  EXPECT_EQ(scene.materials[1].normal_texcoord, 1);
+  bool warned = false;
+  for (const std::string& w : scene.warnings) warned |= w.find("materials[1].normalTexture: reads TEXCOORD_1") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 TEST(GltfExtensions, UnsupportedRequiredExtensionIsNamed) {
   TempFolder dir;
   const std::string path = write_text(dir, "basis.gltf",

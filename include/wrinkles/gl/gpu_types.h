@@ -49,8 +49,9 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   float compress_weights[WR_MAX_MASKS][4];
   uint32_t view, mask_count, blend_mode, flags;  // flags: WR_FLAG_* (wrinkles_gpu.h)
   float exposure, normal_scale, pad0, pad1;
+  float base_uv[2][4];  // KHR_texture_transform of the base normal map: uv' = (row0 . (u, v, 1), row1 . (u, v, 1))
 };
-static_assert(sizeof(FrameParams) == 384);
+static_assert(sizeof(FrameParams) == 416);
 static_assert(offsetof(FrameParams, view) == 352);
 
 

@@ -88,6 +88,7 @@ struct Material {
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   float normal_scale = 1.0f;
+  float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base map's texture transform (KHR_texture_transform)
   bool animated = true;  // the masked, artist-driven wrinkles
   bool dynamic = true;   // the geometric wrinkles of the last update_weights
   float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults

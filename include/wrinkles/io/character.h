@@ -21,6 +21,7 @@ struct CharacterPart {
   InstanceMesh mesh;
   int base = -1;             // its base normal map: index into Character::bases, or -1 (flat)
   float normal_scale = 1;
+  float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base map's KHR_texture_transform (io::Material)
 };
 
 struct Character {

@@ -94,6 +94,10 @@ struct Material {
   int normal_texture = -1;  // texture index
   int normal_image = -1;    // that texture's image
   float normal_scale = 1;
+  // The normal texture's KHR_texture_transform as a 2 x 3 matrix (uv' = M * (u, v, 1)), identity when
+  // it has none: M = T(offset) * R(rotation) * S(scale), as the extension defines it.
+  float normal_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
+  int normal_texcoord = 0;  // the TEXCOORD_n the normal texture reads (the extension's texCoord wins)
 };
 
 struct Scene {
