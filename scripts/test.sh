@@ -42,5 +42,12 @@ build/ci-fuzz/fuzz/png_fuzz -seed=1 -runs=2000000 -max_len=8192 -timeout=10 -rss
 echo "fuzz: png_fuzz ran 2000000 inputs without a crash"
 build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=400000 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/gltf" 2>&1 | tail -n 2
 echo "fuzz: gltf_fuzz ran 400000 inputs without a crash"
+# Draco streams apart, for fewer inputs and a longer per-input limit: Debian's draco 1.5.5 loops over
+# counts it reads from a malformed stream (its texture-coordinate orientations, up to 2^31) before it
+# fails, so a mutated stream can take seconds (docs/conventions.md, "Draco").
+mkdir -p "$corpus/gltf_draco"
+cp fuzz/corpus/gltf_draco/* "$corpus/gltf_draco/"
+build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=1500 -max_len=65536 -timeout=60 -rss_limit_mb=2048 "$corpus/gltf_draco" 2>&1 | tail -n 2
+echo "fuzz: gltf_fuzz ran 1500 Draco inputs without a crash"
 build/ci-fuzz/fuzz/rig_fuzz -seed=1 -runs=300000 -max_len=4096 -timeout=10 -rss_limit_mb=2048 "$corpus/rig" 2>&1 | tail -n 2
 echo "fuzz: rig_fuzz ran 300000 inputs without a crash"

@@ -53,6 +53,77 @@ double max_of(int type) {
   return 1;
 }
 
+// The Draco bitstream's own counts, read before decoding (the spec's ParseHeader, metadata and
+// connectivity headers), so a stream that claims far more faces than its bytes can hold is refused
+// before the decoder loops over them. Returns "" with `faces` set, or the cause.
+struct StreamReader {
+  const uint8_t* p;
+  size_t left;
+  bool u8(uint32_t& v) {
+    if (!left) return false;
+    v = *p++, --left;
+    return true;
+  }
+  bool var(uint64_t& v) {  // varUI32: little-endian base 128
+    v = 0;
+    for (int shift = 0; shift < 35; shift += 7) {
+      uint32_t b;
+      if (!u8(b)) return false;
+      v |= uint64_t(b & 0x7f) << shift;
+      if (!(b & 0x80)) return true;
+    }
+    return false;
+  }
+  bool skip(uint64_t n) {
+    if (n > left) return false;
+    p += n, left -= size_t(n);
+    return true;
+  }
+  bool metadata_element(int depth) {
+    uint64_t entries, subs;
+    if (depth > 16 || !var(entries)) return false;
+    for (uint64_t e = 0; e < entries; ++e) {
+      uint32_t key, value;
+      if (!u8(key) || !skip(key) || !u8(value) || !skip(value)) return false;
+    }
+    if (!var(subs)) return false;
+    for (uint64_t k = 0; k < subs; ++k) {
+      uint32_t key;
+      if (!u8(key) || !skip(key) || !metadata_element(depth + 1)) return false;
+    }
+    return true;
+  }
+};
+
+std::string stream_faces(const uint8_t* data, size_t size, uint64_t& faces) {
+  StreamReader r{data, size};
+  if (size < 11 || std::memcmp(data, "DRACO", 5) != 0) return "not a Draco stream";
+  const uint32_t major = data[5], minor = data[6], type = data[7], method = data[8];
+  const uint32_t flags = uint32_t(data[9]) | uint32_t(data[10]) << 8;
+  if (major != 2 || minor != 2) return "Draco bitstream " + std::to_string(major) + "." + std::to_string(minor) + " (2.2 is read)";
+  if (type != 1) return "not a triangle mesh";
+  r.skip(11);
+  if (flags & 0x8000) {
+    uint64_t attributes;
+    if (!r.var(attributes)) return "truncated metadata";
+    for (uint64_t a = 0; a < attributes; ++a) {
+      uint64_t id;
+      if (!r.var(id) || !r.metadata_element(0)) return "truncated metadata";
+    }
+    if (!r.metadata_element(0)) return "truncated metadata";
+  }
+  if (method == 0) {
+    if (!r.var(faces)) return "truncated connectivity header";
+  } else if (method == 1) {
+    uint32_t traversal;
+    uint64_t vertices;
+    if (!r.u8(traversal) || !r.var(vertices) || !r.var(faces)) return "truncated connectivity header";
+  } else {
+    return "unknown encoder method " + std::to_string(method);
+  }
+  return "";
+}
+
 // Decodes one primitive; "" or the cause.
 std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& ext, uint64_t& decoded_bytes) {
   const tinygltf::Value& view_value = ext.Get("bufferView");
@@ -81,6 +152,14 @@ std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, 
     return "the accessors promise " + std::to_string(promised) + " decoded bytes from " + std::to_string(bv.byteLength) +
            " compressed ones (more than " + std::to_string(kMeshoptExpansion) + " times, the limit)";
 
+  // Real streams spend well over a byte per face (edgebreaker connectivity plus attributes); at most
+  // kDracoFacesPerByte faces per compressed byte (plus 1024) are decoded.
+  uint64_t faces_claimed = 0;
+  if (std::string error = stream_faces(src.data() + bv.byteOffset, bv.byteLength, faces_claimed); !error.empty())
+    return "the compressed data is malformed (" + error + ")";
+  if (faces_claimed > kDracoFacesPerByte * uint64_t(bv.byteLength) + 1024)
+    return "the stream claims " + std::to_string(faces_claimed) + " faces in " + std::to_string(bv.byteLength) + " bytes (more than " +
+           std::to_string(kDracoFacesPerByte) + " a byte, the limit)";
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(src.data() + bv.byteOffset), bv.byteLength);
   draco::Decoder decoder;

@@ -29,6 +29,9 @@ inline constexpr const char* kSupportedRequired[] = {"KHR_mesh_quantization", "E
 // for what a Draco primitive's accessors promise against its compressed bytes.
 inline constexpr uint64_t kMeshoptExpansion = 64;
 inline constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 30;
+// A Draco stream may claim at most this many faces per compressed byte (plus 1024): draco_transcoder's
+// sleeve spends 12 bytes a face, the densest edgebreaker streams about one.
+inline constexpr uint64_t kDracoFacesPerByte = 8;
 
 struct Prepared {
   std::vector<uint8_t> bytes;          // what tinygltf parses (the input, or a rewritten copy)
