@@ -1,6 +1,7 @@
 // `wrinkles inspect`: what a glTF file holds, as the dynamic-wrinkle core sees it.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -62,9 +63,14 @@ nlohmann::json describe(const io::Scene& s) {
     j["meshes"].push_back(jm);
   }
   j["instances"] = json::array();
+  const std::vector<int> deformed = io::deformed_instances(s);
   for (size_t n = 0; n < s.nodes.size(); ++n)
-    if (s.nodes[n].mesh >= 0) j["instances"].push_back({{"node", n}, {"name", s.nodes[n].name}, {"mesh", s.nodes[n].mesh}, {"skin", s.nodes[n].skin}});
-  j["deformed_instances"] = io::deformed_instances(s);
+    if (s.nodes[n].mesh >= 0) {
+      const bool is_deformed = std::find(deformed.begin(), deformed.end(), int(n)) != deformed.end();
+      j["instances"].push_back({{"node", n}, {"name", s.nodes[n].name}, {"mesh", s.nodes[n].mesh}, {"skin", s.nodes[n].skin},
+                                {"deformed", is_deformed}});
+    }
+  j["deformed_instances"] = deformed;
   j["nodes"] = s.nodes.size();
   j["skins"] = json::array();
   for (size_t k = 0; k < s.skins.size(); ++k) j["skins"].push_back({{"index", k}, {"name", s.skins[k].name}, {"joints", s.skins[k].joints.size()}});
@@ -77,8 +83,22 @@ nlohmann::json describe(const io::Scene& s) {
     j["images"].push_back({{"name", img.name}, {"uri", img.uri}, {"mime_type", img.mime_type}, {"embedded", img.embedded}, {"bytes", img.bytes.size()}});
   j["materials"] = json::array();
   for (const io::Material& m : s.materials) j["materials"].push_back({{"name", m.name}, {"normal_texture", m.normal_texture}, {"normal_image", m.normal_image}});
+  j["extensions_used"] = s.extensions_used;
+  j["extensions_required"] = s.extensions_required;
   j["warnings"] = s.warnings;
   return j;
+}
+
+// "KHR_mesh_quantization (required), KHR_texture_transform", or "".
+std::string extension_list(const nlohmann::json& j) {
+  std::string out;
+  for (const auto& e : j["extensions_used"]) {
+    const std::string name = e.get<std::string>();
+    bool required = false;
+    for (const auto& r : j["extensions_required"]) required |= r.get<std::string>() == name;
+    out += (out.empty() ? "" : ", ") + name + (required ? " (required)" : "");
+  }
+  return out;
 }
 
 }  // namespace
@@ -121,12 +141,18 @@ int inspect(int argc, char** argv) {
                   p["attributes"].dump().c_str());
   }
   for (const auto& n : j["instances"])
-    std::printf("  node %d \"%s\": mesh %d, skin %d\n", n["node"].get<int>(), n["name"].get<std::string>().c_str(), n["mesh"].get<int>(), n["skin"].get<int>());
+    std::printf("  node %d \"%s\": mesh %d, skin %d, %s\n", n["node"].get<int>(), n["name"].get<std::string>().c_str(), n["mesh"].get<int>(),
+                n["skin"].get<int>(), n["deformed"].get<bool>() ? "deformed (dynamic wrinkles)" : "static (drawn, not wrinkled)");
   for (const auto& s : j["skins"]) std::printf("  skin %d \"%s\": %zu joints\n", s["index"].get<int>(), s["name"].get<std::string>().c_str(), s["joints"].get<size_t>());
   for (const auto& a : j["animations"])
     std::printf("  animation %d \"%s\": %.4g s, %zu channels\n", a["index"].get<int>(), a["name"].get<std::string>().c_str(), a["duration"].get<double>(),
                 a["channels"].get<size_t>());
   std::printf("  %zu textures, %zu images, %zu materials\n", j["textures"].get<size_t>(), j["images"].size(), j["materials"].size());
+  for (const auto& img : j["images"])
+    std::printf("    image \"%s\": %s, %zu bytes%s\n", img["name"].get<std::string>().c_str(),
+                img["mime_type"].get<std::string>().empty() ? "type not given" : img["mime_type"].get<std::string>().c_str(),
+                img["bytes"].get<size_t>(), img["embedded"].get<bool>() ? ", embedded" : "");
+  if (!extension_list(j).empty()) std::printf("  extensions: %s\n", extension_list(j).c_str());
   for (const auto& w : j["warnings"]) std::printf("  warning: %s\n", w.get<std::string>().c_str());
   return 0;
 }

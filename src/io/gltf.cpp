@@ -383,6 +383,8 @@ std::string load_gltf_memory(std::span<const uint8_t> bytes, const std::string& 
 
 namespace {
 void convert(const tinygltf::Model& m, Scene& scene) {
+  scene.extensions_used = m.extensionsUsed;
+  scene.extensions_required = m.extensionsRequired;
   {
     // Nodes and the hierarchy: one parent each, no cycles.
     scene.nodes.resize(m.nodes.size());

@@ -110,6 +110,7 @@ struct Scene {
   std::vector<int> texture_images;  // image of each texture (-1 if none)
   std::vector<Material> materials;
   std::vector<int> roots;           // nodes of the default scene (or every parentless node)
+  std::vector<std::string> extensions_used, extensions_required;
   std::vector<std::string> warnings;
 };
 
