@@ -16,6 +16,7 @@ add_executable(wrinkles_tests
   io/image_test.cpp
   io/gltf_test.cpp
   io/gltf_extensions_test.cpp
+  io/precision_test.cpp
   io/rig_test.cpp
   tools/composite_cli_test.cpp
   tools/gltf_cli_test.cpp
