@@ -56,7 +56,8 @@ void compare(Renderer& renderer, const Case& c, Smoothing smoothing, WeightPath 
   EXPECT_GT(max_abs(cpu), 0.05f) << c.file;
 }
 
-const Case kCases[] = {{"sleeve.glb", 1.0f}, {"sleeve.glb", 0.5f}, {"sleeve_scaled.glb", 1.0f}, {"squash.glb", 1.0f}};
+// character.glb's first deformed node is its Body, with a sliver (make_character.py).
+const Case kCases[] = {{"sleeve.glb", 1.0f}, {"sleeve.glb", 0.5f}, {"sleeve_scaled.glb", 1.0f}, {"squash.glb", 1.0f}, {"character.glb", 1.04f}};
 
 TEST_F(GpuWeights, ComputePathMatchesTheCpuCoreWithin1e6) {
   for (const Case& c : kCases)
@@ -90,6 +91,36 @@ TEST_F(GpuWeights, FaceWeightsMatchTheCpuCore) {
     EXPECT_LE(max_difference(cpu, gpu), 1e-6f) << c.file;
     EXPECT_GT(max_abs(cpu), 0.05f) << c.file;
   }
+}
+
+// The sliver rule on the GPU (SPEC.md section 3): the character's Body has one ill-conditioned face;
+// the geometry and compute paths drop it (its face weight 0), and the apex, which only it uses, stays
+// exactly 0 while the body bends.
+TEST_F(GpuWeights, SliverContributesNothingOnEveryPath) {
+  Instance inst;
+  inst.load(asset("character.glb"));
+  ASSERT_EQ(inst.topology.ill_conditioned_face_count(), 1u);
+  size_t sliver = 0;
+  for (size_t f = 0; f < inst.topology.face_count(); ++f)
+    if (inst.topology.rest_areas()[f] == 0.0f) sliver = f;
+  uint32_t apex = ~0u;
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t v = inst.mesh.indices[3 * sliver + size_t(k)], p = inst.topology.point_ids()[v];
+    if (inst.topology.point_corner_offsets()[p + 1] - inst.topology.point_corner_offsets()[p] == 1) apex = v;
+  }
+  ASSERT_NE(apex, ~0u);
+  io::Pose pose;
+  inst.pose(0, 1.04f, pose);
+  for (WeightPath path : {WeightPath::geometry, WeightPath::compute}) {
+    renderer_->update_weights(inst.gpu, {.path = path});
+    std::vector<float> w;
+    renderer_->read_vertex_weights(inst.gpu, w);
+    EXPECT_EQ(w.at(apex), 0.0f) << to_string(path);
+    EXPECT_GT(max_abs(w), 0.05f) << to_string(path);  // the rest of the body does bend
+  }
+  std::vector<float> faces;
+  renderer_->read_face_weights(inst.gpu, faces);
+  EXPECT_EQ(faces.at(sliver), 0.0f);
 }
 
 TEST_F(GpuWeights, GainsAndClampMatch) {
