@@ -33,6 +33,7 @@
 #define WR_TEX_ACCUMULATION 7     // the geometry path's per-point sums (RGBA32F)
 #define WR_TEX_SMOOTHED 8         // the texture path's blurred per-face weights (RG32F)
 #define WR_TEX_SOURCE 9           // the texture path's raster, read by the blur
+#define WR_TEX_ALBEDO 10          // base colour (sRGB texture: sampled linear)
 
 #define WR_MAX_MASKS 4
 #define WR_MAX_REGIONS 16
@@ -44,6 +45,7 @@
 #define WR_FLAG_BASE_XY 8u       // two-channel base map (z rebuilt)
 #define WR_FLAG_STRETCH_XY 16u   // two-channel stretch map
 #define WR_FLAG_COMPRESS_XY 32u  // two-channel compress map
+#define WR_FLAG_ALBEDO_MAP 64u   // the base colour texture multiplies FrameParams::albedo
 
 // Compute work-group size (1D)
 #define WR_GROUP_SIZE 64

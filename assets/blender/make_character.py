@@ -11,7 +11,7 @@
 #     bone, with the shape key "Frown" that squeezes its upper half);
 #   - a static part "Badge" (a box parented to the spine bone, not skinned): drawn, not wrinkled;
 #   - JPEG textures: the Sleeve's normal map and the Body's base colour (procedural images saved as
-#     JPEG, so the exporter embeds image/jpeg);
+#     JPEG, so the exporter embeds image/jpeg); base colour factors on the Head and the Sleeve;
 #   - the action "wave": the forearm bends 100 degrees, the spine leans, the hips walk 300 cm along x
 #     (far from the origin) over 1 s; the Frown shape key goes 0 -> 1 over the same frames.
 # Also character_no_morphs.glb, the same without the shape key (draco_transcoder, which makes the Draco
@@ -47,11 +47,13 @@ def jpeg(name, size, pixel):
     return image
 
 
-def material(name, normal_image=None, color_image=None):
+def material(name, normal_image=None, color_image=None, color=None):
     mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
     bsdf = nodes["Principled BSDF"]
+    if color:
+        bsdf.inputs["Base Color"].default_value = color
     if color_image:
         tex = nodes.new("ShaderNodeTexImage")
         tex.image = color_image
@@ -153,7 +155,7 @@ def character():
     bm.free()
     skin(sleeve, arm, {"upper_arm": lambda co: 1 - smoothstep(34, 46, co.x), "forearm": lambda co: smoothstep(34, 46, co.x)})
     folds = jpeg("sleeve_normal", 64, lambda u, v: (0.5 + 0.25 * math.sin(2 * math.pi * 6 * v), 0.5, 0.95, 1.0))
-    mesh.materials.append(material("Sleeve", normal_image=folds))
+    mesh.materials.append(material("Sleeve", normal_image=folds, color=(0.22, 0.3, 0.5, 1.0)))
 
     # Head: a sphere rigidly on the head bone, with the shape key "Frown" squeezing its upper half.
     bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=11, location=(0, 0, 163))
@@ -168,7 +170,7 @@ def character():
             point.co.z = 166 + (point.co.z - 166) * 0.6
             point.co.x *= 0.9
     skin(head, arm, {"head": lambda co: 1.0})
-    head.data.materials.append(material("Skin"))
+    head.data.materials.append(material("Skin", color=(0.8, 0.52, 0.42, 1.0)))
 
     # Badge: a static box on the chest, parented to the spine bone (a rigid accessory: not skinned, it
     # follows the bone through the node hierarchy, as eyes and teeth often do).

@@ -11,6 +11,7 @@ layout(binding = WR_TEX_BASE) uniform sampler2D base_map;
 layout(binding = WR_TEX_STRETCH) uniform sampler2D stretch_map;
 layout(binding = WR_TEX_COMPRESS) uniform sampler2D compress_map;
 layout(binding = WR_TEX_MASKS) uniform sampler2D masks[WR_MAX_MASKS];
+layout(binding = WR_TEX_ALBEDO) uniform sampler2D albedo_map;
 
 in ShadeData {
   vec3 world_position;
@@ -146,6 +147,7 @@ void main() {
   float diffuse = max((NdotL + wrap) / (1.0 + wrap), 0.0) / PI;
   vec3 radiance = frame.light_color.rgb * frame.light_direction.w;
   vec3 albedo = frame.albedo.rgb;
+  if ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u) albedo *= texture(albedo_map, fs_in.uv).rgb;
   vec3 direct = (albedo * diffuse * (1.0 - F)) * radiance + vec3(specular) * radiance * max(NdotL, 0.0);
   vec3 hemisphere = mix(frame.ground_color.rgb, frame.sky_color.rgb, n.y * 0.5 + 0.5);
   vec3 ambient = albedo * hemisphere + 0.04 * hemisphere * (1.0 - roughness);

@@ -26,6 +26,10 @@ std::string CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   bases.resize(c.bases.size());
   for (size_t b = 0; b < c.bases.size(); ++b)
     if (std::string e = normal_map(bases[b], c.bases[b], "base normal map"); !e.empty()) return e;
+  colors.clear();
+  colors.resize(c.colors.size());
+  for (size_t k = 0; k < c.colors.size(); ++k)
+    if (std::string e = colors[k].upload_color(c.colors[k]); !e.empty()) return c.path + ": base colour texture: " + e;
   if (std::string e = normal_map(stretch, c.stretch, "stretch map"); !e.empty()) return e;
   if (std::string e = normal_map(compress, c.compress, "compress map"); !e.empty()) return e;
   masks.clear();
@@ -76,6 +80,8 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Po
     Material m = material;
     m.base = cp.base >= 0 && bases[size_t(cp.base)].id() ? &bases[size_t(cp.base)] : nullptr;
     m.normal_scale = cp.normal_scale;
+    if (cp.has_material) std::copy(cp.base_color, cp.base_color + 3, m.albedo);
+    m.albedo_map = cp.color >= 0 && colors[size_t(cp.color)].id() ? &colors[size_t(cp.color)] : nullptr;
     std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
     m.animated = material.animated && cp.rigged;
     m.dynamic = material.dynamic && cp.deformed;

@@ -55,7 +55,8 @@ Texture::~Texture() {
   if (id_) glDeleteTextures(1, &id_);
 }
 
-std::string Texture::upload(const io::Image& image, bool normal_map) {
+std::string Texture::upload(const io::Image& image, Kind kind) {
+  const bool normal_map = kind == Kind::normal_map, color = kind == Kind::color, mipmaps = kind != Kind::mask;
   if (image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4) return "not an image";
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
@@ -65,27 +66,43 @@ std::string Texture::upload(const io::Image& image, bool normal_map) {
   // Expanded to RGBA by channel index (missing channels 0, as the CPU composite reads them). Rows go
   // up top row first, so GL's t = 0 is the image's top row: exactly glTF's UV convention ((0, 0) is
   // the image's top-left corner), with no flip.
-  const size_t W = image.width, H = image.height, C = image.channels, bytes = image.bits / 8;
+  const size_t W = image.width, H = image.height, C = image.channels, bytes = color ? 1 : image.bits / 8, in_bytes = image.bits / 8;
   std::vector<uint8_t> rgba(W * H * 4 * bytes, 0);
   for (size_t y = 0; y < H; ++y) {
     const uint8_t* src = image.pixels.data() + y * W * C * bytes;
     uint8_t* dst = rgba.data() + y * W * 4 * bytes;
     for (size_t x = 0; x < W; ++x)
-      for (size_t c = 0; c < C; ++c) std::memcpy(dst + (4 * x + c) * bytes, src + (C * x + c) * bytes, bytes);
+      for (size_t c = 0; c < C; ++c) {
+        // Colour keeps 8 bits (the top byte of a native 16-bit sample); gray (and gray + alpha)
+        // spreads to RGB, and a colour without alpha is opaque.
+        const uint8_t* s = src + (C * x + c) * in_bytes;
+        if (!color) std::memcpy(dst + (4 * x + c) * bytes, s, bytes);
+        else {
+          uint16_t wide = 0;
+          if (in_bytes == 2) std::memcpy(&wide, s, 2);
+          const uint8_t v = in_bytes == 2 ? uint8_t(wide >> 8) : s[0];
+          const bool gray = C <= 2;
+          if (gray && c == 0) dst[4 * x] = dst[4 * x + 1] = dst[4 * x + 2] = v;
+          else if (gray) dst[4 * x + 3] = v;
+          else dst[4 * x + c] = v;
+        }
+      }
+    if (color && (C == 1 || C == 3))
+      for (size_t x = 0; x < W; ++x) dst[4 * x + 3] = 0xff;
     if (normal_map && C == 2)
       for (size_t x = 0; x < W; ++x) std::memset(dst + (4 * x + 2) * bytes, 0xff, bytes);
   }
   if (id_) glDeleteTextures(1, &id_);
   glCreateTextures(GL_TEXTURE_2D, 1, &id_);
-  const GLsizei levels = normal_map ? GLsizei(1 + std::floor(std::log2(double(std::max(W, H))))) : 1;
-  glTextureStorage2D(id_, levels, image.bits == 16 ? GL_RGBA16 : GL_RGBA8, GLsizei(W), GLsizei(H));
+  const GLsizei levels = mipmaps ? GLsizei(1 + std::floor(std::log2(double(std::max(W, H))))) : 1;
+  glTextureStorage2D(id_, levels, color ? GL_SRGB8_ALPHA8 : image.bits == 16 ? GL_RGBA16 : GL_RGBA8, GLsizei(W), GLsizei(H));
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage2D(id_, 0, 0, 0, GLsizei(W), GLsizei(H), GL_RGBA, image.bits == 16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE,
+  glTextureSubImage2D(id_, 0, 0, 0, GLsizei(W), GLsizei(H), GL_RGBA, bytes == 2 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE,
                       rgba.data());
-  if (normal_map) glGenerateTextureMipmap(id_);
-  glTextureParameteri(id_, GL_TEXTURE_MIN_FILTER, normal_map ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+  if (mipmaps) glGenerateTextureMipmap(id_);
+  glTextureParameteri(id_, GL_TEXTURE_MIN_FILTER, mipmaps ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
   glTextureParameteri(id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  const GLint wrap = normal_map ? GL_REPEAT : GL_CLAMP_TO_EDGE;
+  const GLint wrap = mipmaps ? GL_REPEAT : GL_CLAMP_TO_EDGE;
   glTextureParameteri(id_, GL_TEXTURE_WRAP_S, wrap);
   glTextureParameteri(id_, GL_TEXTURE_WRAP_T, wrap);
   width_ = image.width, height_ = image.height;
@@ -93,13 +110,14 @@ std::string Texture::upload(const io::Image& image, bool normal_map) {
   return "";
 }
 
-std::string Texture::upload_normal_map(const io::Image& image) { return upload(image, true); }
-std::string Texture::upload_mask(const io::Image& image) { return upload(image, false); }
+std::string Texture::upload_normal_map(const io::Image& image) { return upload(image, Kind::normal_map); }
+std::string Texture::upload_mask(const io::Image& image) { return upload(image, Kind::mask); }
+std::string Texture::upload_color(const io::Image& image) { return upload(image, Kind::color); }
 
 void Texture::make_flat_normal() {
   io::Image flat;
   flat.width = flat.height = 1, flat.channels = 3, flat.bits = 8, flat.pixels = {128, 128, 255};
-  upload(flat, true);
+  upload(flat, Kind::normal_map);
 }
 
 // ---- render target ------------------------------------------------------------------------------
@@ -442,6 +460,7 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   const Texture* stretch = material.stretch ? material.stretch : &flat_;
   const Texture* compress = material.compress ? material.compress : &flat_;
   frame.flags = (material.animated ? WR_FLAG_ANIMATED : 0u) | (material.dynamic ? WR_FLAG_DYNAMIC : 0u) |
+                (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) |
                 (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u) |
                 (stretch->two_channel() ? WR_FLAG_STRETCH_XY : 0u) | (compress->two_channel() ? WR_FLAG_COMPRESS_XY : 0u);
   frame.exposure = desc.exposure;
@@ -455,6 +474,7 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   glBindTextureUnit(WR_TEX_BASE, base->id());
   glBindTextureUnit(WR_TEX_STRETCH, stretch->id());
   glBindTextureUnit(WR_TEX_COMPRESS, compress->id());
+  glBindTextureUnit(WR_TEX_ALBEDO, material.albedo_map ? material.albedo_map->id() : flat_.id());
   for (uint32_t m = 0; m < WR_MAX_MASKS; ++m)
     glBindTextureUnit(WR_TEX_MASKS + m, m < frame.mask_count && material.masks[m] ? material.masks[m]->id() : flat_.id());
 

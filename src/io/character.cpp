@@ -94,6 +94,32 @@ int material_base(Character& c, CharacterPart& part, std::vector<int>& decoded, 
   return -1;
 }
 
+// The part's base colour: its first primitive's material (factor and texture, decoded once per image
+// into c.colors). A part without a material keeps the renderer's skin-like default.
+void material_color(Character& c, CharacterPart& part, std::vector<int>& decoded, std::vector<std::string>& warnings) {
+  const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
+  for (const Primitive& p : mesh.primitives) {
+    if (p.material < 0) continue;
+    const Material& m = c.scene.materials[size_t(p.material)];
+    part.has_material = true;
+    std::copy(m.base_color, m.base_color + 3, part.base_color);
+    if (m.base_color_image < 0) return;
+    int& slot = decoded[size_t(m.base_color_image)];
+    if (slot == -2) {
+      slot = -1;
+      const ImageRef& image = c.scene.images[size_t(m.base_color_image)];
+      Image decoded_image;
+      const std::string name = c.path + ": images[" + std::to_string(m.base_color_image) + "]";
+      if (image.bytes.empty()) warnings.push_back(name + ": the base colour texture could not be read; its factor alone is used");
+      else if (std::string error = read_image_memory(image.bytes, name, decoded_image); !error.empty())
+        warnings.push_back(error + "; the base colour factor alone is used");
+      else c.colors.push_back(std::move(decoded_image)), slot = int(c.colors.size() - 1);
+    }
+    part.color = slot;
+    return;
+  }
+}
+
 std::string mesh_node_names(const Scene& scene) {
   std::string names;
   for (size_t i = 0; i < scene.nodes.size(); ++i)
@@ -175,9 +201,11 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
     c.bases.emplace_back();
     if (std::string error = read_image(c.rig.base_normal_map_path, c.bases[0]); !error.empty()) return error;
   }
+  std::vector<int> decoded_colors(c.scene.images.size(), -2);
   for (CharacterPart& part : c.parts) {
     if (part.rigged && !c.bases.empty() && c.has_rig && !c.rig.base_normal_map_path.empty()) part.base = 0;
     else part.base = material_base(c, part, decoded, part.normal_scale, warnings);
+    material_color(c, part, decoded_colors, warnings);
   }
   if (!c.has_rig) return "";
 

@@ -576,6 +576,13 @@ void convert(const tinygltf::Model& m, Scene& scene) {
       mat.normal_texture = m.materials[i].normalTexture.index;
       mat.normal_scale = float(m.materials[i].normalTexture.scale);
       mat.normal_texcoord = m.materials[i].normalTexture.texCoord;
+      const tinygltf::PbrMetallicRoughness& pbr = m.materials[i].pbrMetallicRoughness;
+      for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) {
+        mat.base_color[k] = float(pbr.baseColorFactor[k]);
+        if (!std::isfinite(mat.base_color[k])) fail("materials[" + std::to_string(i) + "].pbrMetallicRoughness.baseColorFactor: holds NaN or Inf");
+      }
+      if (pbr.baseColorTexture.index >= 0 && size_t(pbr.baseColorTexture.index) < scene.texture_images.size())
+        mat.base_color_image = scene.texture_images[size_t(pbr.baseColorTexture.index)];
       if (auto t = m.materials[i].normalTexture.extensions.find("KHR_texture_transform"); t != m.materials[i].normalTexture.extensions.end()) {
         const tinygltf::Value& e = t->second;
         auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -85,6 +86,14 @@ TEST(Character, EveryNodeIsAPartAndTheJpegNormalMapIsRead) {
   EXPECT_EQ(normal.bits, 8u);
   EXPECT_EQ(c.scene.images.at(0).mime_type, "image/jpeg");
   EXPECT_EQ(by_name["Body"]->base, -1);  // the body has a colour texture, no normal map: flat
+  // Base colours: the body's JPEG texture, the head's and sleeve's factors; the badge has no material.
+  ASSERT_GE(by_name["Body"]->color, 0);
+  EXPECT_EQ(c.colors[size_t(by_name["Body"]->color)].width, 64u);
+  EXPECT_TRUE(by_name["Head"]->has_material);
+  EXPECT_NEAR(by_name["Head"]->base_color[0], 0.8f, 1e-6);
+  EXPECT_NEAR(by_name["Head"]->base_color[1], 0.52f, 1e-6);
+  EXPECT_EQ(by_name["Head"]->color, -1);
+  EXPECT_FALSE(by_name["Badge"]->has_material);
 
   // --node keeps only what is named; a wrong name lists the mesh nodes.
   ASSERT_EQ(load_character(kCharacter, c, warnings, {"Head", "8"}), "");
@@ -234,6 +243,34 @@ TEST(Character, RenderSaysWhatItDrew) {
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("--node Tail: no mesh node named or numbered so"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
+TEST(Character, PartsAreShadedWithTheirBaseColours) {
+  // The body's texture is red-brown (R 0.45-0.65, G 0.35, B 0.3), the sleeve's factor blue
+  // (0.22, 0.3, 0.5): the mean colour of each part's pixels leans that way (less than the linear
+  // ratios: the sRGB encoding, the tone curve and the white specular compress them; measured 1.28
+  // for the sleeve's blue over red, 1.7 for the body's red over green; WRINKLES_TEST_VERBOSE=1 prints them).
+  TempFolder dir;
+  auto mean = [&](const std::string& node) {
+    const std::string out = dir / "c.png";
+    EXPECT_EQ(run("render " + kCharacter + " --time 0 --size 160x120 --samples 1 --node " + node + " --out " + out, dir).code, 0);
+    Image img;
+    EXPECT_EQ(read_png(out, img), "");
+    std::array<double, 3> sum{0, 0, 0};
+    size_t n = 0;
+    for (size_t i = 0; i + 3 < img.pixels.size(); i += 4) {
+      if (std::abs(int(img.pixels[i]) - int(img.pixels[0])) + std::abs(int(img.pixels[i + 2]) - int(img.pixels[2])) <= 8) continue;
+      for (int k = 0; k < 3; ++k) sum[size_t(k)] += img.pixels[i + size_t(k)];
+      ++n;
+    }
+    EXPECT_GT(n, 100u) << node;
+    return sum;
+  };
+  const auto body = mean("Body"), sleeve = mean("Sleeve");
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("body red / green %.3f, sleeve blue / red %.3f\n", body[0] / body[1], sleeve[2] / sleeve[0]);
+  EXPECT_GT(body[0], 1.3 * body[1]);
+  EXPECT_GT(sleeve[2], 1.15 * sleeve[0]);
 }
 
 TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {

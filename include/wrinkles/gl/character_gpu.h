@@ -22,6 +22,7 @@ struct CharacterGpu {
   std::vector<std::unique_ptr<Part>> parts;  // one per character part, in the same order (GpuMesh is
                                              // not movable)
   std::vector<Texture> bases;  // one per character base map
+  std::vector<Texture> colors; // one per character base colour texture
   Texture stretch, compress;
   std::vector<Texture> masks;
 

@@ -66,11 +66,15 @@ class Texture {
   std::string upload_normal_map(const io::Image& image);
   // A mask: channel c of the image is region channel c; channels it lacks read 0. Linear, clamped.
   std::string upload_mask(const io::Image& image);
+  // A base colour: sRGB-encoded RGB(A) (gray expands to RGB; 16-bit samples keep their top 8 bits),
+  // sampled as linear colour. Mipmapped, linear, repeat.
+  std::string upload_color(const io::Image& image);
   // 1x1 (128, 128, 255): the flat normal.
   void make_flat_normal();
 
  private:
-  std::string upload(const io::Image& image, bool normal_map);
+  enum class Kind : uint8_t { normal_map, mask, color };
+  std::string upload(const io::Image& image, Kind kind);
   GLuint id_ = 0;
   uint32_t width_ = 0, height_ = 0;
   bool two_channel_ = false;
@@ -81,6 +85,7 @@ struct Material {
   const Texture* base = nullptr;
   const Texture* stretch = nullptr;
   const Texture* compress = nullptr;
+  const Texture* albedo_map = nullptr;  // base colour texture (multiplies `albedo`), or none
   std::array<const Texture*, WR_MAX_MASKS> masks{};
   uint32_t mask_count = 0;
   std::array<float, WR_MAX_REGIONS> stretch_weights{};   // a_{r, stretch} of region r (masks[r/4], channel r%4)

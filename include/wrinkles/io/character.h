@@ -22,6 +22,9 @@ struct CharacterPart {
   int base = -1;             // its base normal map: index into Character::bases, or -1 (flat)
   float normal_scale = 1;
   float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base map's KHR_texture_transform (io::Material)
+  bool has_material = false;  // its material's base colour replaces the skin-like default
+  float base_color[3] = {1, 1, 1};
+  int color = -1;             // its base colour texture: index into Character::colors, or -1
 };
 
 struct Character {
@@ -33,6 +36,7 @@ struct Character {
   int node = -1;             // the primary node: the rig's first node, else the first deformed one
                              // (morph-driven region weights read its morph weights)
   std::vector<Image> bases;  // decoded base normal maps (the rig's, or the parts' material textures)
+  std::vector<Image> colors; // decoded base colour textures
   Image stretch, compress;   // the two wrinkle maps, or empty (flat: no visible wrinkles)
   std::vector<Image> masks;  // region masks, four regions each
   // Settings (from the rig, else the defaults of SPEC.md).

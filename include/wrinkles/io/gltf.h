@@ -98,6 +98,8 @@ struct Material {
   // it has none: M = T(offset) * R(rotation) * S(scale), as the extension defines it.
   float normal_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   int normal_texcoord = 0;  // the TEXCOORD_n the normal texture reads (the extension's texCoord wins)
+  float base_color[4] = {1, 1, 1, 1};  // pbrMetallicRoughness.baseColorFactor (linear)
+  int base_color_image = -1;           // baseColorTexture's image, or -1
 };
 
 struct Scene {
