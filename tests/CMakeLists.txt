@@ -13,6 +13,7 @@ add_executable(wrinkles_tests
   core/curves_test.cpp
   core/composite_test.cpp
   io/png_test.cpp
+  io/atomic_file_test.cpp
   io/image_test.cpp
   io/gltf_test.cpp
   io/gltf_extensions_test.cpp

@@ -157,7 +157,7 @@ int weights(int argc, char** argv) {
   }
   io::AtomicFile out(out_path);
   if (!out.ok()) return fail(out.error());
-  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(out_path + ": write failed");
+  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(out_path + ": write failed (" + std::strerror(errno) + ")");
   if (std::string error = out.commit(); !error.empty()) return fail(error);
   return 0;
 }

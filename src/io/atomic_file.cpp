@@ -1,36 +1,76 @@
 #include "wrinkles/io/atomic_file.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 
 namespace wr::io {
 
 namespace {
 std::atomic<unsigned> counter{0};
+
+// Follows symbolic links (at most 40, as the kernel does) to the file they name, which may not exist
+// yet; "" when the chain loops or cannot be read.
+std::string final_target(const std::string& path) {
+  std::filesystem::path p = path;
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    const std::filesystem::file_status s = std::filesystem::symlink_status(p, ec);
+    if (ec || s.type() != std::filesystem::file_type::symlink) return p.string();
+    const std::filesystem::path target = std::filesystem::read_symlink(p, ec);
+    if (ec) return "";
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  return "";
 }
+}  // namespace
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
-  temp_ = path_ + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+  const std::string target = final_target(path_);
+  if (target.empty()) {
+    error_ = path_ + ": cannot write (a loop of symbolic links)";
+    return;
+  }
+  struct stat st;
+  if (stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    if (S_ISDIR(st.st_mode)) {
+      error_ = path_ + ": is a folder, not a file";
+      return;
+    }
+    // A device, FIFO or socket: written directly (there is nothing to replace atomically, and
+    // replacing /dev/null with a regular file would break the machine).
+    direct_ = true;
+    file_ = std::fopen(target.c_str(), "wb");
+    if (!file_) error_ = path_ + ": cannot write (" + std::strerror(errno) + ")";
+    return;
+  }
+  // A regular file, or none yet: a temporary beside the real file (a symlink's target, so the link
+  // stays a link), renamed over it on commit.
+  target_ = target;
+  temp_ = target_ + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) error_ = path_ + ": cannot write (" + std::strerror(errno) + ")";
 }
 
 AtomicFile::~AtomicFile() {
   if (file_) std::fclose(file_);
-  if (!committed_) std::remove(temp_.c_str());
+  if (!committed_ && !direct_ && !temp_.empty()) std::remove(temp_.c_str());
 }
 
 std::string AtomicFile::commit() {
   if (!file_) return error_;
-  const bool flushed = std::fflush(file_) == 0 && fsync(fileno(file_)) == 0;
+  // fsync only means something for a regular file (a pipe answers EINVAL).
+  // ferror too: a write that failed inside fwrite (a large block) leaves nothing for fflush to report.
+  const bool flushed = std::fflush(file_) == 0 && !std::ferror(file_) && (direct_ || fsync(fileno(file_)) == 0);
   const int saved = errno;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) return path_ + ": write failed (" + std::strerror(flushed ? errno : saved) + ")";
-  if (std::rename(temp_.c_str(), path_.c_str()) != 0) return path_ + ": cannot rename into place (" + std::strerror(errno) + ")";
+  if (!direct_ && std::rename(temp_.c_str(), target_.c_str()) != 0) return path_ + ": cannot rename into place (" + std::strerror(errno) + ")";
   committed_ = true;
   return "";
 }

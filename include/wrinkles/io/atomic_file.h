@@ -1,5 +1,9 @@
 // Writing a file so that it appears whole or not at all: write a temporary file in the same folder,
-// flush and close it, then rename it over the target (atomic on POSIX file systems).
+// flush and close it, then rename it over the target (atomic on POSIX file systems). Only regular
+// files are replaced so: a symbolic link writes the file it points to (the temporary goes beside that
+// file, and the link stays a link); a device, FIFO or socket (/dev/null, /dev/stdout, a named pipe) is
+// written directly, and a write error there (ENOSPC on /dev/full) is reported by commit(); a folder is
+// an error.
 #pragma once
 
 #include <cstdio>
@@ -9,7 +13,8 @@ namespace wr::io {
 
 class AtomicFile {
  public:
-  // Opens "<path>.tmp-<pid>-<n>" for writing; ok() tells whether that worked, error() why not.
+  // Opens "<target>.tmp-<pid>-<n>" (or the device itself) for writing; ok() tells whether that worked,
+  // error() why not.
   explicit AtomicFile(std::string path);
   ~AtomicFile();  // removes the temporary file unless commit() succeeded
   AtomicFile(const AtomicFile&) = delete;
@@ -23,9 +28,10 @@ class AtomicFile {
   std::string commit();
 
  private:
-  std::string path_, temp_, error_;
+  std::string path_, target_, temp_, error_;
   FILE* file_ = nullptr;
   bool committed_ = false;
+  bool direct_ = false;  // a device or FIFO, written in place
 };
 
 }  // namespace wr::io
