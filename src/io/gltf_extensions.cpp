@@ -31,6 +31,12 @@ std::string supported_list() {
 // The checks and rewrites on the JSON; sets `changed` when the JSON was modified.
 std::string prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
   if (!j.is_object()) return "not a glTF file (the JSON is not an object)";
+  if (!j.contains("asset")) {
+    if (j.contains("version") && j.contains("mesh"))
+      return "is a wrinkles rig file, not a glTF file (its character is the file in \"mesh.file\"; `wrinkles render` and "
+             "`wrinkles view` read rig files)";
+    return "not a glTF file (no \"asset\" object)";
+  }
   if (auto it = j.find("extensionsRequired"); it != j.end() && it->is_array())
     for (const auto& e : *it) {
       if (!e.is_string()) continue;

@@ -2,6 +2,8 @@
 // docs/rig-format.md documents each field; keep the two in step.
 #include "wrinkles/io/rig.h"
 
+#include "wrinkles/io/image.h"
+
 #include "wrinkles/io/atomic_file.h"
 
 #include "text.h"
@@ -268,9 +270,9 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
 
 std::string load_rig(const std::string& path, Rig& rig) {
   rig = Rig{};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return path + ": cannot open (" + std::string(std::strerror(errno)) + ")";
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::vector<uint8_t> bytes;
+  if (std::string error = read_file_bytes(path, bytes); !error.empty()) return error;  // a folder, a missing file
+  const std::string text(bytes.begin(), bytes.end());
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   return load_rig_text(text, path, folder.empty() ? "." : folder.string(), rig);
 }

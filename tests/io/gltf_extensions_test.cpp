@@ -254,6 +254,10 @@ TEST(GltfExtensions, FolderAndNonGltfInputSayWhatTheyAre) {
   EXPECT_EQ(load_gltf(dir.path.string(), scene), dir.path.string() + ": is a folder, not a glTF file");
   const std::string text = write_text(dir, "notes.gltf", "these are my notes\n");
   EXPECT_EQ(load_gltf(text, scene), text + ": not a glTF file (neither a .glb nor valid JSON)");
+  const std::string rig = write_text(dir, "face.rig.json", R"({"version": 1, "mesh": {"file": "face.glb"}})");
+  EXPECT_EQ(load_gltf(rig, scene).rfind(rig + ": is a wrinkles rig file, not a glTF file", 0), 0u);
+  const std::string other = write_text(dir, "other.gltf", R"({"meshes": []})");
+  EXPECT_EQ(load_gltf(other, scene), other + ": not a glTF file (no \"asset\" object)");
 }
 
 }  // namespace

@@ -109,6 +109,8 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
   EXPECT_EQ(error_of(dir, "{ nope"), file + ": not valid JSON (at byte 4)");  // the position nlohmann reports
   Rig rig;
   EXPECT_EQ(load_rig(dir / "missing.json", rig), dir / "missing.json" + ": cannot open (No such file or directory)");
+  std::filesystem::create_directory(dir.path / "folder.json");  // once an uncaught std::ios_base::failure
+  EXPECT_EQ(load_rig(dir / "folder.json", rig), dir / "folder.json" + ": is a folder, not a file");
 }
 
 // Inputs the fuzzer once crashed on (fuzz/regressions/rig): one line, no exception.
