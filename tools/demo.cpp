@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "args.h"
+#include "interrupt.h"
 #include "commands.h"
 #include "demo_scenes.h"
 #include "label.h"
@@ -37,9 +38,6 @@ constexpr const char* kUsage =
     "(default wrinkles-demo): contact-sheet.png (the techniques side by side on one frame), sleeve/ and\n"
     "face/ (N frames each, default 48, at WxH, default 640x360), sleeve.mp4 and face.mp4 when ffmpeg\n"
     "is installed, and assets/ (the scenes as glTF + PNG + rig files, for Blender or `wrinkles render`).\n";
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 int fail(const std::string& message, int code = 1) { return report("demo", message, code); }
 
@@ -159,12 +157,9 @@ int demo(int argc, char** argv) {
   }
   while (out.size() > 1 && out.back() == '/') out.pop_back();
 
-  struct sigaction action {};
-  action.sa_handler = on_signal;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  install_stop_handler();
   Created created;
-  auto stopped = [&]() { return g_stop != 0; };
+  auto stopped = [&]() { return stop_requested(); };
   auto interrupted = [&]() {
     std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written\n", created.files.size());
     return 130;

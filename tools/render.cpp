@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -12,6 +13,7 @@
 #include "args.h"
 #include "commands.h"
 #include "heat_map.h"
+#include "interrupt.h"
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
@@ -160,6 +162,20 @@ int render(int argc, char** argv) {
   desc.view = view;
   desc.camera = gl::frame_box(lo, hi, yaw, pitch);
 
+  // A sequence past the end of the animation (and of the rig's curves) repeats the last pose: say so.
+  if (frames) {
+    float end = animation >= 0 ? character.scene.animations[size_t(animation)].duration : 0.0f;
+    if (character.has_rig)
+      for (const io::Region& r : character.rig.regions)
+        if (r.weight.kind == io::WeightSource::Kind::curve && !r.weight.curve.keys.empty()) end = std::max(end, r.weight.curve.keys.back().time);
+    if (times.back() > end + 1e-4f)
+      std::fprintf(stderr, "wrinkles render: warning: frames after %.3f s (frame %d at %.3g fps) are past the end of the animation and repeat its last pose\n",
+                   double(end), int(std::ceil(end * fps)), double(fps));
+  }
+
+  install_stop_handler();
+  const auto started = std::chrono::steady_clock::now();
+  auto last_report = started;
   std::vector<uint8_t> pixels;
   Font font;
   bool font_tried = false;
@@ -184,7 +200,23 @@ int render(int argc, char** argv) {
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
     const std::string file_out = frames ? out + name : out;
-    if (std::string e = io::write_png(file_out, {pixels.data(), width, height, 4, 8, 0}); !e.empty()) return fail(e);
+    if (std::string e = io::write_png(file_out, {pixels.data(), width, height, 4, 8, 0}); !e.empty()) {
+      if (frames && i > 0)
+        std::fprintf(stderr, "wrinkles render: the %zu frames before it (frame_%04d.png .. frame_%04d.png) are complete\n", i, frame_a,
+                     frame_a + int(i) - 1);
+      return fail(e);
+    }
+    if (stop_requested()) {
+      std::fprintf(stderr, "wrinkles render: interrupted after %zu of %zu frames; the frames written (%s/frame_%04d.png .. frame_%04d.png) are complete\n",
+                   i + 1, times.size(), out.c_str(), frame_a, frame_a + int(i));
+      return 130;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (frames && i + 1 < times.size() && now - last_report > std::chrono::seconds(2)) {
+      const double spent = std::chrono::duration<double>(now - started).count();
+      std::fprintf(stderr, "wrinkles render: frame %zu of %zu, about %.0f s left\n", i + 1, times.size(), spent / double(i + 1) * double(times.size() - i - 1));
+      last_report = now;
+    }
   }
   if (!context->check_errors("rendering")) {
     for (const std::string& m : context->take_messages()) std::fprintf(stderr, "wrinkles render: %s\n", m.c_str());

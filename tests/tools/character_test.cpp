@@ -50,6 +50,11 @@ CliRun run(const std::string& args, const TempFolder& dir) {
   return r;
 }
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
 // node -> (vertex in concatenated order -> weight), from `wrinkles weights` CSV.
 std::map<int, std::vector<float>> weights_csv(const std::string& csv) {
   std::map<int, std::vector<float>> out;
@@ -243,6 +248,32 @@ TEST(Character, RenderSaysWhatItDrew) {
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("--node Tail: no mesh node named or numbered so"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
+TEST(Character, InterruptedSequenceKeepsItsCompleteFramesAndSaysSo) {
+  // SIGINT after a second: exit 130, one line saying how many frames were written, each of them a
+  // whole PNG, no temporary files. A sequence past the animation's end warns first.
+  TempFolder dir;
+  const std::string out = dir / "frames";
+  const std::string script = "(" + std::string(WRINKLES_CLI) + " render " + kCharacter + " --frames 0:100000 --size 64x48 --samples 1 --out " + out +
+                             " 2>" + dir / "err.txt" + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? > " + dir / "rc.txt" + ")";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  EXPECT_EQ(read_text(dir / "rc.txt"), "130\n");
+  const std::string err = read_text(dir / "err.txt");
+  EXPECT_NE(err.find("warning: frames after 1.042 s (frame 25 at 24 fps) are past the end of the animation"), std::string::npos) << err;
+  const size_t at = err.find("wrinkles render: interrupted after ");
+  ASSERT_NE(at, std::string::npos) << err;
+  size_t written = 0;
+  ASSERT_EQ(std::sscanf(err.c_str() + at, "wrinkles render: interrupted after %zu of 100001 frames", &written), 1) << err;
+  size_t pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(out)) {
+    ASSERT_EQ(e.path().extension(), ".png") << e.path();
+    Image img;
+    ASSERT_EQ(read_png(e.path().string(), img), "") << e.path();
+    ++pngs;
+  }
+  EXPECT_EQ(pngs, written);
+  EXPECT_GT(written, 0u);
 }
 
 TEST(Character, PartsAreShadedWithTheirBaseColours) {
