@@ -80,7 +80,20 @@ inline bool parse_size(const char* s, uint32_t& w, uint32_t& h, unsigned lo, uns
 // for `command` (exit code 2 is the caller's) and returns false.
 inline bool number_option(const char* command, const std::string& option, const char* value, float& dst, float lo, float hi) {
   if (parse_float(value, dst) && dst >= lo && dst <= hi) return true;
-  report(command, option + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + value + "'", 2);
+  char range[64];
+  std::snprintf(range, sizeof range, "[%g, %g]", double(lo), double(hi));
+  report(command, option + " must be a number in " + range + ", got '" + value + "'", 2);
+  return false;
+}
+
+// The limits every subcommand shares (docs/conventions.md, "Limits").
+inline constexpr float kMaxTime = 1e6f;          // --time in seconds: [0, kMaxTime]
+inline constexpr unsigned kMinImageSide = 16;    // --size WxH, each side in [kMinImageSide, kMaxImageSide]
+inline constexpr unsigned kMaxImageSide = 16384; // (and at most the GL's GL_MAX_RENDERBUFFER_SIZE)
+inline bool size_option(const char* command, const char* value, uint32_t& w, uint32_t& h) {
+  if (parse_size(value, w, h, kMinImageSide, kMaxImageSide)) return true;
+  report(command, "--size must be WxH with each side in " + std::to_string(kMinImageSide) + ".." + std::to_string(kMaxImageSide) +
+                      ", got '" + value + "'", 2);
   return false;
 }
 

@@ -148,7 +148,7 @@ int demo(int argc, char** argv) {
     const char* v = argv[++i];
     if (a == "--out") out = v;
     else if (a == "--size") {
-      if (!parse_size(v, width, height, 16, 8192)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
+      if (!size_option("demo", v, width, height)) return 2;
     } else if (a == "--frames") {
       float f;
       if (!parse_float(v, f) || f < 1 || f > 10000 || f != float(int(f))) return fail("--frames must be a whole number in [1, 10000], got '" + std::string(v) + "'", 2);

@@ -18,6 +18,7 @@
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/character.h"
+#include "wrinkles/io/image.h"
 #include "wrinkles/io/png.h"
 
 namespace wr::tools {
@@ -26,12 +27,12 @@ namespace {
 constexpr const char* kUsage =
     "usage: wrinkles render FILE.glb|FILE.gltf|RIG.json --out OUT.png|DIR\n"
     "                       [--animation NAME|INDEX] [--time T | --frames A:B [--fps F]] [--size WxH]\n"
-    "                       [--path geometry|compute|texture] [--view shaded|weights|masks|seams|normals]\n"
+    "                       [--path geometry|compute|texture] [--view shaded|weights|masks|seams|normals|influence]\n"
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
     "                       [--no-legend]\n"
-    "Renders the character on the GPU. --time writes one image to OUT.png; --frames A:B writes frames A..B\n"
+    "Renders the character on the GPU. --time writes one image to OUT.png (or OUT.jpg); --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks and region weights; a glTF alone shows its normal texture and the dynamic weights (use\n"
     "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
@@ -77,7 +78,7 @@ int render(int argc, char** argv) {
     if (a == "--out") out = v;
     else if (a == "--node") nodes.push_back(v);
     else if (a == "--animation") animation_name = v;
-    else if (a == "--time") { if (!number(time, -1e6f, 1e6f)) return 2; has_time = true; }
+    else if (a == "--time") { if (!number(time, 0, kMaxTime)) return 2; has_time = true; }
     else if (a == "--fps") { if (!number(fps, 0.001f, 10000)) return 2; }
     else if (a == "--frames") {
       char tail = 0;
@@ -85,12 +86,12 @@ int render(int argc, char** argv) {
         return fail("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'", 2);
       frames = true;
     } else if (a == "--size") {
-      if (!parse_size(v, width, height, 1, 16384)) return fail("--size must be WxH (1..16384 each), got '" + std::string(v) + "'", 2);
+      if (!size_option("render", v, width, height)) return 2;
     } else if (a == "--path") {
       if (!gl::parse_weight_path(v, path)) return fail("--path must be geometry, compute or texture, got '" + std::string(v) + "'", 2);
     } else if (a == "--view") {
-      if (!gl::parse_view(v, view) || view == gl::View::influence)
-        return fail("--view must be shaded, weights, masks, seams or normals, got '" + std::string(v) + "'", 2);
+      if (!gl::parse_view(v, view))
+        return fail("--view must be shaded, weights, masks, seams, normals or influence, got '" + std::string(v) + "'", 2);
     } else if (a == "--smoothing") {
       if (!parse_smoothing(v, smoothing)) return fail("--smoothing must be angle, uniform, none or vertex-index, got '" + std::string(v) + "'", 2);
       smoothing_given = true;
@@ -109,6 +110,17 @@ int render(int argc, char** argv) {
   if (file.empty()) return fail("no input file (try --help)", 2);
   if (out.empty()) return fail("--out is required (OUT.png, or a folder with --frames)", 2);
   if (frames && has_time) return fail("give --time or --frames, not both", 2);
+  while (out.size() > 1 && out.back() == '/') out.pop_back();
+  auto image_name = [](const std::string& s) {
+    const size_t dot = s.find_last_of('.'), slash = s.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return false;
+    std::string ext = s.substr(dot);
+    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+  };
+  if (frames && image_name(out))
+    return fail("--frames writes one PNG per frame into a folder; --out " + out + " names an image (give a folder, e.g. frames/)", 2);
+  if (!frames && !image_name(out)) return fail("--out " + out + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2);
 
   io::Character character;
   std::vector<std::string> warnings;
@@ -200,7 +212,7 @@ int render(int argc, char** argv) {
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
     const std::string file_out = frames ? out + name : out;
-    if (std::string e = io::write_png(file_out, {pixels.data(), width, height, 4, 8, 0}); !e.empty()) {
+    if (std::string e = io::write_image(file_out, {pixels.data(), width, height, 4, 8, 0}); !e.empty()) {
       if (frames && i > 0)
         std::fprintf(stderr, "wrinkles render: the %zu frames before it (frame_%04d.png .. frame_%04d.png) are complete\n", i, frame_a,
                      frame_a + int(i) - 1);

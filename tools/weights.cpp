@@ -57,7 +57,7 @@ int weights(int argc, char** argv) {
     }
     auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
     if (a == "--animation") animation_name = v;
-    else if (a == "--time") { if (!number(time, -1e9f, 1e9f)) return 2; }
+    else if (a == "--time") { if (!number(time, 0, kMaxTime)) return 2; }
     else if (a == "--weld-epsilon") { if (!number(eps, 0, 1e30f)) return 2; }
     else if (a == "--gain-stretch") { if (!number(gain_stretch, -1e6f, 1e6f)) return 2; }
     else if (a == "--gain-compress") { if (!number(gain_compress, -1e6f, 1e6f)) return 2; }

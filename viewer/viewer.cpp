@@ -344,13 +344,13 @@ int view(int argc, char** argv) {
       if (r == tools::kTaken) continue;
       return r;
     }
-    if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, 1e6f)) return 2; }
+    if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, tools::kMaxTime)) return 2; }
     else if (a == "--screenshot") screenshot_path = v;
     else if (a == "--window-screenshot") window_shot_path = v;
     else if (a == "--drop") drops.push_back(v);
     else if (a == "--node") nodes.push_back(v);
     else if (a == "--size") {
-      if (!tools::parse_size(v, width, height, 16, 8192)) return fail("--size must be WxH (16..8192 each), got '" + std::string(v) + "'", 2);
+      if (!tools::size_option("view", v, width, height)) return 2;
     } else if (a == "--set") {
       const std::string s = v;
       const size_t eq = s.find('=');

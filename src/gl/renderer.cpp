@@ -145,7 +145,16 @@ std::string RenderTarget::create(uint32_t width, uint32_t height, uint32_t sampl
   glNamedRenderbufferStorageMultisample(depth_, GLsizei(samples), GL_DEPTH_COMPONENT24, GLsizei(width), GLsizei(height));
   glNamedFramebufferRenderbuffer(fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
   glNamedFramebufferRenderbuffer(fbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
-  if (glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "cannot create the render target";
+  if (glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    // The usual cause: memory. Say how much the target needed (colour + depth, times the samples).
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    const double mib = double(width) * double(height) * 8.0 * double(std::max(samples, 1u)) / (1024.0 * 1024.0);
+    char what[320];
+    std::snprintf(what, sizeof what, "cannot create a %ux%u render target with %u samples (%.0f MiB of colour and depth; the GL refused it, "
+                  "usually for want of memory: try a smaller --size or --samples 1)", width, height, std::max(samples, 1u), mib);
+    return what;
+  }
   if (samples) {
     glCreateFramebuffers(1, &resolve_fbo_);
     glCreateRenderbuffers(1, &resolve_color_);

@@ -1,7 +1,12 @@
 #include "wrinkles/io/image.h"
 
 #include <stb_image.h>
+#include <stb_image_write.h>
 
+#include "wrinkles/io/atomic_file.h"
+
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -53,6 +58,39 @@ std::string read_image_memory(std::span<const uint8_t> bytes, const std::string&
     return error;
   }
   return name + ": not a PNG or JPEG file";
+}
+
+std::string write_jpeg(const std::string& path, const ImageView& image, int quality) {
+  if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 || image.bits != 8)
+    return path + ": nothing to write (JPEG takes 8-bit images)";
+  // stb writes 1 (gray) or 3 (RGB) channels; alpha is dropped, gray + alpha keeps the gray.
+  const size_t W = image.width, H = image.height, C = image.channels;
+  const size_t row = image.row_bytes ? image.row_bytes : W * C;
+  const int out_channels = C <= 2 ? 1 : 3;
+  std::vector<uint8_t> packed(W * H * size_t(out_channels));
+  for (size_t y = 0; y < H; ++y)
+    for (size_t x = 0; x < W; ++x)
+      for (int c = 0; c < out_channels; ++c)
+        packed[(y * W + x) * size_t(out_channels) + size_t(c)] = static_cast<const uint8_t*>(image.pixels)[y * row + x * C + size_t(c)];
+  AtomicFile out(path);
+  if (!out.ok()) return out.error();
+  const int ok = stbi_write_jpg_to_func([](void* ctx, void* data, int size) { std::fwrite(data, 1, size_t(size), static_cast<FILE*>(ctx)); },
+                                        out.file(), int(W), int(H), out_channels, packed.data(), std::clamp(quality, 1, 100));
+  if (!ok) return path + ": JPEG encoding failed";
+  return out.commit();
+}
+
+std::string write_image(const std::string& path, const ImageView& image) {
+  auto ends_with = [&](const char* ext) {
+    const size_t n = std::strlen(ext);
+    if (path.size() < n) return false;
+    for (size_t k = 0; k < n; ++k)
+      if (std::tolower(static_cast<unsigned char>(path[path.size() - n + k])) != ext[k]) return false;
+    return true;
+  };
+  if (ends_with(".png")) return write_png(path, image);
+  if (ends_with(".jpg") || ends_with(".jpeg")) return write_jpeg(path, image);
+  return path + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)";
 }
 
 std::string read_image(const std::string& path, Image& out, uint64_t max_pixels) {

@@ -21,6 +21,7 @@
 #include "wrinkles/io/character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
+#include "wrinkles/io/image.h"
 #include "wrinkles/io/png.h"
 
 namespace wr::io {
@@ -248,6 +249,43 @@ TEST(Character, RenderSaysWhatItDrew) {
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("--node Tail: no mesh node named or numbered so"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
+TEST(Character, OutputsAndLimitsAreCheckedBeforeRendering) {
+  // One table of bad command lines: each is exit 2 with one line, and writes nothing.
+  TempFolder dir;
+  const std::string f = " " + kCharacter + " ";
+  const struct {
+    std::string args, message;
+  } bad[] = {
+      {"render" + f + "--frames 0:2 --out " + dir / "f9.png", "--frames writes one PNG per frame into a folder; --out " + dir / "f9.png" + " names an image"},
+      {"render" + f + "--out " + dir / "a.tga", "--out " + dir / "a.tga" + ": the name must end in .png, .jpg or .jpeg"},
+      {"render" + f + "--time -1 --out " + dir / "a.png", "--time must be a number in [0, 1e+06], got '-1'"},
+      {"render" + f + "--size 8x8 --out " + dir / "a.png", "--size must be WxH with each side in 16..16384, got '8x8'"},
+      {"weights" + f + "--time -0.5", "--time must be a number in [0, 1e+06], got '-0.5'"},
+      {"view" + f + "--time -1", "--time must be a number in [0, 1e+06], got '-1'"},
+      {"demo --size 20000x10 --out " + dir / "d", "--size must be WxH with each side in 16..16384, got '20000x10'"},
+  };
+  for (const auto& b : bad) {
+    const CliRun r = run(b.args, dir);
+    EXPECT_EQ(r.code, 2) << b.args;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << b.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path)) files += e.path().filename() != "stderr.txt";
+  EXPECT_EQ(files, 0u);
+  // What the extension says is what is written: .jpg is a JPEG (FF D8 FF), .png a PNG; a folder
+  // given with a trailing slash prints no double slash.
+  ASSERT_EQ(run("render" + f + "--size 64x48 --out " + dir / "a.jpg", dir).code, 0);
+  EXPECT_EQ(read_text(dir / "a.jpg").substr(0, 3), "\xFF\xD8\xFF");
+  Image img;
+  EXPECT_EQ(read_image(dir / "a.jpg", img), "");
+  EXPECT_EQ(img.width, 64u);
+  const CliRun seq = run("render" + f + "--size 64x48 --frames 0:1 --out " + dir / "seq/", dir);
+  ASSERT_EQ(seq.code, 0) << seq.err;
+  EXPECT_EQ(seq.out.find("//"), std::string::npos) << seq.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "seq/frame_0001.png"));
 }
 
 TEST(Character, InterruptedSequenceKeepsItsCompleteFramesAndSaysSo) {

@@ -17,6 +17,14 @@ std::string read_image(const std::string& path, Image& out, uint64_t max_pixels 
 std::string read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
                               uint64_t max_pixels = uint64_t(1) << 28);
 
+// Writes an 8-bit image (1 to 4 channels; alpha is dropped, JPEG has none) as a baseline JPEG at
+// `quality` (1..100) through stb_image_write, atomically (io/atomic_file.h). "" or "PATH: cause".
+std::string write_jpeg(const std::string& path, const ImageView& image, int quality = 95);
+
+// Writes `image` as PNG or JPEG by the extension of `path` (.png; .jpg or .jpeg); any other
+// extension is an error naming the ones it takes.
+std::string write_image(const std::string& path, const ImageView& image);
+
 // The whole file; "" or "PATH: cause" (a folder, a missing file, a read error).
 std::string read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes);
 
