@@ -29,6 +29,7 @@ add_executable(wrinkles_tests
   gl/window_test.cpp
   tools/demo_test.cpp
   tools/character_test.cpp
+  tools/readme_test.cpp
   ../tools/demo_scenes.cpp
 )
 find_package(PNG REQUIRED)
@@ -38,6 +39,7 @@ target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wr
 add_dependencies(wrinkles_tests wrinkles)
 if(WRINKLES_HAVE_VIEWER)
   target_sources(wrinkles_tests PRIVATE viewer/viewer_test.cpp)
+  target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_HAVE_VIEWER=1)
 endif()
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)

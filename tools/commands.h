@@ -3,6 +3,9 @@
 
 namespace wr::tools {
 
+// How the user called the tool (argv[0], e.g. "build/wrinkles"), for hints that show a command to run.
+inline const char* g_program = "wrinkles";
+
 // Each returns the process exit code; args excludes the program and subcommand names.
 int example(int argc, char** argv);
 int composite(int argc, char** argv);

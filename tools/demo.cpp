@@ -296,7 +296,7 @@ int demo(int argc, char** argv) {
   for (const std::string& v : videos) std::printf("  %s\n", v.c_str());
   if (videos.empty()) std::printf("  (no MP4: install ffmpeg for videos)\n");
   std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n", out.c_str());
-  std::printf("                         e.g. wrinkles render %s/assets/face.rig.json --time 3 --out lemon.png\n", out.c_str());
+  std::printf("                         e.g. %s render %s/assets/face.rig.json --time 3 --out lemon.png\n", g_program, out.c_str());
   return 0;
 }
 

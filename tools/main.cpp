@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const char* command = argv[1];
+  wr::tools::g_program = argv[0];
   if (!std::strcmp(command, "--help") || !std::strcmp(command, "-h") || !std::strcmp(command, "help")) {
     usage(stdout);
     return 0;

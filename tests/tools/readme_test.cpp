@@ -1,0 +1,78 @@
+// Every command of the README's ```sh blocks runs and exits 0, in order, in a fresh folder where
+// `assets/` is the repository's and `build/wrinkles` is the tool under test, so the README stays
+// true. Left out, with the reason: the package install and the CMake build (this test runs inside
+// that build), `bash scripts/test.sh` (CI itself) and the benchmarks (minutes; the bench smoke run in
+// scripts/test.sh covers them). Interactive `wrinkles view` lines run under xvfb-run with --exit.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../temp_folder.h"
+
+namespace {
+
+// The README's ```sh blocks as commands: continuation lines joined, comments after " #" dropped,
+// `a && b` split.
+std::vector<std::string> readme_commands() {
+  std::ifstream in(std::string(WRINKLES_SOURCE_DIR) + "/README.md");
+  std::vector<std::string> out;
+  std::string line, pending;
+  bool inside = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("```", 0) == 0) {
+      inside = !inside && line == "```sh";
+      continue;
+    }
+    if (!inside) continue;
+    if (!line.empty() && line.back() == '\\') {
+      pending += line.substr(0, line.size() - 1) + " ";
+      continue;
+    }
+    line = pending + line;
+    pending.clear();
+    if (const size_t hash = line.find(" #"); hash != std::string::npos) line = line.substr(0, hash);
+    for (size_t start = 0;;) {
+      const size_t amp = line.find("&&", start);
+      std::string part = line.substr(start, amp == std::string::npos ? std::string::npos : amp - start);
+      part.erase(0, part.find_first_not_of(' '));
+      part.erase(part.find_last_not_of(' ') + 1);
+      if (!part.empty()) out.push_back(part);
+      if (amp == std::string::npos) break;
+      start = amp + 2;
+    }
+  }
+  return out;
+}
+
+TEST(Readme, EveryCommandBlockRuns) {
+  const std::vector<std::string> commands = readme_commands();
+  ASSERT_GT(commands.size(), 15u);
+  wr::test::TempFolder dir;
+  std::filesystem::create_symlink(std::string(WRINKLES_SOURCE_DIR) + "/assets", dir.path / "assets");
+  size_t ran = 0;
+  for (std::string c : commands) {
+    if (c.rfind("bash scripts/", 0) == 0 || c.rfind("cmake ", 0) == 0 || c.rfind("build/bench/", 0) == 0) continue;
+    ASSERT_TRUE(c.rfind("build/wrinkles ", 0) == 0 || c.rfind("xvfb-run -a build/wrinkles ", 0) == 0) << "a README command this test does not know: " << c;
+#ifndef WRINKLES_HAVE_VIEWER
+    if (c.find("wrinkles view") != std::string::npos) continue;  // built without the viewer (CMakeLists.txt says when)
+#endif
+    if (c.rfind("build/wrinkles view", 0) == 0) c = "xvfb-run -a " + c + " --exit";
+    c.replace(c.find("build/wrinkles"), std::string("build/wrinkles").size(), WRINKLES_CLI);
+    const std::string line = "cd " + dir.path.string() + " && " + c + " > out.txt 2> err.txt";
+    const int status = std::system(line.c_str());
+    std::ifstream err(dir / "err.txt");
+    const std::string message((std::istreambuf_iterator<char>(err)), {});
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << c << "\n" << message;
+    ++ran;
+  }
+  EXPECT_GE(ran, 15u);
+}
+
+}  // namespace
