@@ -136,6 +136,9 @@ struct Settings {
 
 const char* kBiasNames[] = {"attribute", "none", "color.r", "color.g", "color.b", "color.a"};
 
+// Keys closer than half a frame (at 24 fps, Blender's default) to an existing key replace it.
+constexpr float kKeySnap = 0.5f / 24.0f;
+
 class App {
  public:
   std::vector<std::unique_ptr<Scene>> scenes;  // built-in: two; else one
@@ -146,7 +149,8 @@ class App {
   Settings settings;
   std::map<std::string, float> fixed;  // --set: regions held at a value
   std::vector<float> slider;           // per region of the current scene
-  std::vector<unsigned char> held;
+  std::vector<unsigned char> held;  // a slider the user set: it holds until keyed or the time changes
+  std::vector<float> held_time;     // the time it was set at
   std::string status, error;
   std::vector<std::string> dropped;
   double cpu_ms = 0, gpu_ms = 0;
@@ -170,6 +174,7 @@ class App {
     const size_t regions = c.has_rig ? c.rig.regions.size() : 0;
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
+    held_time.assign(regions, 0.0f);
     orbit.frame(scene());
     time = std::min(time, scene().duration);
   }
@@ -212,7 +217,8 @@ class App {
       for (size_t r = 0; r < c.rig.regions.size(); ++r) {
         const io::Region& region = c.rig.regions[r];
         float value = io::evaluate(region.weight, time, mesh.target_names, pose.morph[size_t(c.node)]);
-        if (auto it = fixed.find(region.name); it != fixed.end()) slider[r] = it->second, held[r] = 1;  // --set
+        if (auto it = fixed.find(region.name); it != fixed.end()) slider[r] = it->second, held[r] = 1, held_time[r] = time;  // --set
+        if (held[r] && held_time[r] != time) held[r] = 0;  // the time moved on: the animation speaks again
         if (held[r]) value = slider[r];
         else slider[r] = value;
         const size_t slot = 4 * size_t(region.mask) + region.channel;
@@ -275,12 +281,16 @@ class App {
       for (size_t r = 0; r < c.rig.regions.size(); ++r) {
         ImGui::PushID(int(r));
         if (ImGui::SmallButton("key")) {
-          io::set_key(c.rig.regions[r].weight, time, slider[r]);
-          status = "keyed " + c.rig.regions[r].name + " = " + std::to_string(slider[r]) + " at " + std::to_string(time) + " s";
+          // Half a frame at 24 fps: a key that close to an existing one replaces it.
+          io::set_key(c.rig.regions[r].weight, time, slider[r], -1.0f, kKeySnap);
+          char line[160];
+          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s", c.rig.regions[r].name.c_str(), double(slider[r]), double(time));
+          status = line;
+          held[r] = 0;  // the curve holds the value now
         }
         ImGui::SameLine();
-        ImGui::SliderFloat(c.rig.regions[r].name.c_str(), &slider[r], -1.0f, 1.0f, "%+.2f");
-        held[r] = ImGui::IsItemActive() || fixed.count(c.rig.regions[r].name);
+        if (ImGui::SliderFloat(c.rig.regions[r].name.c_str(), &slider[r], -1.0f, 1.0f, "%+.2f") || ImGui::IsItemActive())
+          held[r] = 1, held_time[r] = time;
         ImGui::PopID();
       }
       if (ImGui::Button("Save rig")) {
@@ -495,7 +505,7 @@ int view(int argc, char** argv) {
       }
       if (key)
         for (io::Region& r : c.rig.regions)
-          if (auto it = app.fixed.find(r.name); it != app.fixed.end()) io::set_key(r.weight, app.time, it->second);
+          if (auto it = app.fixed.find(r.name); it != app.fixed.end()) io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
       if (save)
         if (std::string e = io::save_rig(c.rig, app.scene().path); !e.empty()) {
           code = fail(e);

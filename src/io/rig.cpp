@@ -10,6 +10,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
@@ -325,19 +329,29 @@ float evaluate(const WeightSource& source, float time, const std::vector<std::st
 
 namespace {
 
+// A float as the shortest decimal that reads back as the same float (0.3, not 0.30000001192092896).
+double shortest(float f) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, f);
+  *result.ptr = '\0';
+  return std::strtod(text, nullptr);
+}
+
 json source_json(const WeightSource& w) {
   switch (w.kind) {
-    case WeightSource::Kind::constant: return w.value;
+    case WeightSource::Kind::constant: return shortest(w.value);
     case WeightSource::Kind::morph: {
       json m = json::object();
-      for (size_t i = 0; i < w.morph_names.size(); ++i) m[w.morph_names[i]] = w.morph_coefficients[i];
+      for (size_t i = 0; i < w.morph_names.size(); ++i) m[w.morph_names[i]] = shortest(w.morph_coefficients[i]);
       return json{{"morph", m}};
     }
     case WeightSource::Kind::curve: {
       json keys = json::array();
       for (const Key& k : w.curve.keys) {
-        if (k.has_tangents) keys.push_back({{"time", k.time}, {"value", k.value}, {"in_tangent", k.in_tangent}, {"out_tangent", k.out_tangent}});
-        else keys.push_back(json::array({k.time, k.value}));
+        if (k.has_tangents)
+          keys.push_back({{"time", shortest(k.time)}, {"value", shortest(k.value)}, {"in_tangent", shortest(k.in_tangent)},
+                          {"out_tangent", shortest(k.out_tangent)}});
+        else keys.push_back(json::array({shortest(k.time), shortest(k.value)}));
       }
       return json{{"keys", keys}, {"interpolation", to_string(w.curve.interpolation)}};
     }
@@ -377,9 +391,9 @@ std::string rig_text(const Rig& rig) {
   j["green"] = to_string(rig.green);
   j["dynamic"] = {{"enabled", rig.dynamic.enabled},
                   {"smoothing", to_string(rig.dynamic.smoothing)},
-                  {"gain_stretch", rig.dynamic.gain_stretch},
-                  {"gain_compress", rig.dynamic.gain_compress},
-                  {"weld_epsilon", rig.dynamic.weld_epsilon},
+                  {"gain_stretch", shortest(rig.dynamic.gain_stretch)},
+                  {"gain_compress", shortest(rig.dynamic.gain_compress)},
+                  {"weld_epsilon", shortest(rig.dynamic.weld_epsilon)},
                   {"bias", rig.dynamic.bias}};
   return j.dump(2) + "\n";
 }
@@ -403,7 +417,7 @@ std::string save_rig(const Rig& rig, const std::string& path) {
   return out.commit();
 }
 
-void set_key(WeightSource& source, float time, float value, float lo) {
+void set_key(WeightSource& source, float time, float value, float lo, float snap) {
   value = std::clamp(value, lo, 1.0f);
   if (source.kind != WeightSource::Kind::curve) {
     const float old = source.kind == WeightSource::Kind::constant ? std::clamp(source.value, lo, 1.0f) : 0.0f;
@@ -413,6 +427,14 @@ void set_key(WeightSource& source, float time, float value, float lo) {
     if (time != 0.0f) source.curve.keys.push_back({.time = 0.0f, .value = old});
   }
   std::vector<Key>& keys = source.curve.keys;
+  // The nearest key within `snap` takes the value (keeping its time): no near-duplicate keys.
+  auto nearest = keys.end();
+  for (auto k = keys.begin(); k != keys.end(); ++k)
+    if (std::fabs(k->time - time) <= snap && (nearest == keys.end() || std::fabs(k->time - time) < std::fabs(nearest->time - time))) nearest = k;
+  if (nearest != keys.end()) {
+    nearest->value = value, nearest->has_tangents = false;
+    return;
+  }
   auto it = std::lower_bound(keys.begin(), keys.end(), time, [](const Key& k, float t) { return k.time < t; });
   if (it != keys.end() && it->time == time) it->value = value, it->has_tangents = false;
   else keys.insert(it, Key{.time = time, .value = value});

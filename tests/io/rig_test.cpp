@@ -186,5 +186,40 @@ TEST(Rig, SetKeyAddsOrReplacesKeysAndTurnsConstantsIntoCurves) {
   EXPECT_EQ(validate(w.curve), nullptr);
 }
 
+TEST(Rig, KeyWithinHalfAFrameReplacesTheNearbyKey) {
+  // The viewer, paused at 3.0 s after playing, is at 3.001398 s: keying there with half a frame of
+  // snap (1/48 s) replaces the key at 3.0 (which keeps its time) instead of adding a near-duplicate.
+  WeightSource w;
+  w.kind = WeightSource::Kind::curve;
+  w.curve.interpolation = Interpolation::linear;
+  w.curve.keys = {{.time = 0.0f, .value = 0.0f}, {.time = 3.0f, .value = 0.6f}};
+  set_key(w, 3.001398f, -1.0f, -1.0f, 0.5f / 24);
+  ASSERT_EQ(w.curve.keys.size(), 2u);
+  EXPECT_EQ(w.curve.keys[1].time, 3.0f);
+  EXPECT_EQ(w.curve.keys[1].value, -1.0f);
+  set_key(w, 3.05f, 0.5f, -1.0f, 0.5f / 24);  // farther than half a frame: a new key
+  EXPECT_EQ(w.curve.keys.size(), 3u);
+}
+
+TEST(Rig, SavedNumbersAreTheShortestDecimalsThatReadBack) {
+  test::TempFolder dir;
+  for (const char* f : {"m.glb", "s.png", "c.png", "m.png"}) std::ofstream(dir / f) << "x";
+  Rig rig;
+  ASSERT_EQ(load_rig_text(R"({"version": 1, "mesh": {"file": "m.glb"}, "wrinkle_maps": {"stretch": "s.png", "compress": "c.png"}, "masks": ["m.png"], "regions": [
+      {"name": "a", "channel": "r", "weight": 0.3},
+      {"name": "b", "channel": "g", "weight": {"keys": [[0.1, 0.7], [1.3, -0.2]]}}],
+      "dynamic": {"gain_stretch": 1.1}})",
+                          "r.json", dir.path.string(), rig),
+            "");
+  const std::string text = rig_text(rig);
+  EXPECT_EQ(text.find("0.30000001"), std::string::npos) << text;
+  EXPECT_EQ(text.find("1.100000"), std::string::npos) << text;
+  for (const char* n : {"0.3", "0.1", "0.7", "1.3", "-0.2", "1.1"}) EXPECT_NE(text.find(n), std::string::npos) << n << "\n" << text;
+  Rig again;
+  ASSERT_EQ(load_rig_text(text, "r.json", dir.path.string(), again), "");
+  EXPECT_EQ(again.regions[0].weight.value, rig.regions[0].weight.value);  // bit for bit
+  EXPECT_EQ(again.regions[1].weight.curve.keys[1].time, rig.regions[1].weight.curve.keys[1].time);
+}
+
 }  // namespace
 }  // namespace wr::io

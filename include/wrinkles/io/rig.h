@@ -70,10 +70,12 @@ std::string rig_text(const Rig& rig);
 // an older backup). Returns "" or "PATH: cause".
 std::string save_rig(const Rig& rig, const std::string& path);
 
-// Sets the value at `time` in a weight source: a curve gets a key there (replacing one at that time);
-// a constant or morph-driven weight becomes a curve holding its old value (sampled at time 0) and
-// the new key, with linear interpolation. Values are clamped to [lo, 1].
-void set_key(WeightSource& source, float time, float value, float lo = -1.0f);
+// Sets the value at `time` in a weight source: a curve gets a key there, or the nearest key within
+// `snap` seconds takes the value and keeps its time (the viewer passes half a frame, so keying twice
+// near one time never makes near-duplicate keys); a constant becomes a curve holding its old value
+// at time 0 and the new key, a morph-driven weight a curve from 0 at time 0 (the morph drive is
+// replaced), with linear interpolation. Values are clamped to [lo, 1].
+void set_key(WeightSource& source, float time, float value, float lo = -1.0f, float snap = 0.0f);
 
 // Evaluates a weight source at `time`, given the mesh instance's morph target names and weights.
 // Curves and constants are clamped to [-1, 1]; morph-driven sums too.
