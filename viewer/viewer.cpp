@@ -270,6 +270,9 @@ class App {
     } else {
       ImGui::TextUnformatted(scene().name.c_str());
     }
+    // What just happened stays in view at the top (at the bottom it fell off a 720-pixel window).
+    if (!error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.35f, 1.0f), "%s", error.c_str());
+    if (!status.empty()) ImGui::TextWrapped("%s", status.c_str());
     ImGui::Text("CPU %.2f ms   GPU %.2f ms", cpu_ms, gpu_ms);
     if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
     ImGui::SameLine();
@@ -316,8 +319,6 @@ class App {
     int view = int(settings.view);
     const char* views[] = {"shaded", "weights", "masks", "seams", "normals", "influence"};
     if (ImGui::Combo("view", &view, views, 6)) settings.view = gl::View(view);
-    if (!status.empty()) ImGui::TextWrapped("%s", status.c_str());
-    if (!error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.35f, 1.0f), "%s", error.c_str());
     ImGui::PopItemWidth();
     ImGui::End();
   }
@@ -328,6 +329,21 @@ App* g_app = nullptr;
 void on_drop(GLFWwindow*, int count, const char** paths) {
   for (int i = 0; i < count; ++i) g_app->dropped.push_back(paths[i]);
 }
+
+// Input arrives through callbacks (installed before ImGui's, which chain to them): a key press is
+// queued, so a tap shorter than a frame is not missed, and any event counts, so an idle, paused
+// viewer can sleep until the next one instead of redrawing (it drew at full speed, 180 % CPU).
+std::vector<int> g_pressed_keys;
+unsigned g_events = 0;
+void on_key(GLFWwindow*, int key, int, int action, int) {
+  ++g_events;
+  if (action == GLFW_PRESS) g_pressed_keys.push_back(key);
+}
+void on_cursor(GLFWwindow*, double, double) { ++g_events; }
+void on_button(GLFWwindow*, int, int, int) { ++g_events; }
+void on_scroll(GLFWwindow*, double, double) { ++g_events; }
+void on_size(GLFWwindow*, int, int) { ++g_events; }
+void on_char(GLFWwindow*, unsigned) { ++g_events; }
 
 }  // namespace
 
@@ -430,18 +446,31 @@ int view(int argc, char** argv) {
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
   ImGui::StyleColorsDark();
+  glfwSetKeyCallback(window->handle(), on_key);
+  glfwSetCursorPosCallback(window->handle(), on_cursor);
+  glfwSetMouseButtonCallback(window->handle(), on_button);
+  glfwSetScrollCallback(window->handle(), on_scroll);
+  glfwSetFramebufferSizeCallback(window->handle(), on_size);
+  glfwSetCharCallback(window->handle(), on_char);
   ImGui_ImplGlfw_InitForOpenGL(window->handle(), true);
   ImGui_ImplOpenGL3_Init("#version 450");
   glfwSetDropCallback(window->handle(), on_drop);
   for (const std::string& d : drops) app.dropped.push_back(d);
 
   int code = 0;
-  bool space_was_down = false, p_was_down = false;
   double last_x = 0, last_y = 0;
+  unsigned seen_events = 0;
+  int quiet_frames = 0;
+  const bool scripted = exit_after || !screenshot_path.empty() || !window_shot_path.empty();
   auto last = std::chrono::steady_clock::now();
   for (int frame = 0; !window->should_close(); ++frame) {
     const bool first = frame == 0;
-    window->poll_events();
+    // Paused and nothing happened for a few frames (ImGui settles hover states over 2-3): sleep until
+    // an event, or a second (the panel's frame times stay fresh). Playing, or scripted, runs free.
+    if (!app.playing && !scripted && quiet_frames > 3 && app.dropped.empty()) glfwWaitEventsTimeout(1.0);
+    else window->poll_events();
+    quiet_frames = g_events == seen_events ? quiet_frames + 1 : 0;
+    seen_events = g_events;
     for (const std::string& d : std::exchange(app.dropped, {})) app.load_dropped(d);
     const auto now = std::chrono::steady_clock::now();
     const float dt = std::chrono::duration<float>(now - last).count();
@@ -470,17 +499,15 @@ int view(int argc, char** argv) {
       if (io.MouseWheel != 0) app.orbit.distance *= std::pow(0.9f, io.MouseWheel);
     }
     last_x = x, last_y = y;
-    if (!io.WantCaptureKeyboard) {
-      const bool space = glfwGetKey(window->handle(), GLFW_KEY_SPACE) == GLFW_PRESS;
-      const bool p = glfwGetKey(window->handle(), GLFW_KEY_P) == GLFW_PRESS;
-      if (space && !space_was_down) app.playing = !app.playing;
-      if (p && !p_was_down) {
+    for (int key_pressed : std::exchange(g_pressed_keys, {})) {
+      if (io.WantCaptureKeyboard) continue;
+      if (key_pressed == GLFW_KEY_SPACE) app.playing = !app.playing;
+      if (key_pressed == GLFW_KEY_P && app.target) {
         const std::string shot = "wrinkles-screenshot-" + std::to_string(++app.screenshots) + ".png";
         const std::string e = app.screenshot(shot);
         app.status = e.empty() ? "saved " + shot : "";
         if (!e.empty()) app.error = e;
       }
-      space_was_down = space, p_was_down = p;
     }
     app.panel();
     ImGui::Render();
