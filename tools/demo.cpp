@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -36,7 +37,8 @@ constexpr const char* kUsage =
     "Renders the built-in scenes on the GPU (headless; llvmpipe works): a bending sleeve (dynamic\n"
     "wrinkles) and a face going neutral -> surprise -> lemon face (animated wrinkles). Writes into DIR\n"
     "(default wrinkles-demo): contact-sheet.png (the techniques side by side on one frame), sleeve/ and\n"
-    "face/ (N frames each, default 48, at WxH, default 640x360), sleeve.mp4 and face.mp4 when ffmpeg\n"
+    "face/ (N frames each; default 24 a second: 48 for the 2 s sleeve, 96 for the 4 s face; at WxH,\n"
+    "default 640x360), sleeve.mp4 and face.mp4 (24 fps by default) when ffmpeg\n"
     "is installed, and assets/ (the scenes as glTF + PNG + rig files, for Blender or `wrinkles render`).\n";
 
 int fail(const std::string& message, int code = 1) { return report("demo", message, code); }
@@ -117,7 +119,42 @@ struct Look {
   bool animated = true, dynamic = true;
 };
 
-void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::RenderTarget& target, std::vector<uint8_t>& rgba) {
+// A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
+// (one that shares its point with another) whose vertex-index weight differs most from its angle
+// weight, seen from the scene camera's direction at a quarter of its distance.
+gl::Camera seam_camera(const Scene& s, float time) {
+  const io::CharacterPart& part = s.character.parts.at(0);
+  const Topology& topology = s.gpu.parts.at(0)->topology;
+  io::Pose pose;
+  io::evaluate_pose(s.character.scene, s.animation, time, pose);
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(s.character.scene, part.node, pose, per_primitive);
+  std::vector<float> deformed, w(part.mesh.vertex_count()), wi(part.mesh.vertex_count());
+  io::concatenate(per_primitive, deformed);
+  Topology by_point, by_index;
+  build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0);
+  build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0, {.smoothing = Smoothing::vertex_index});
+  WeightScratch scratch(by_point, 1), scratch_index(by_index, 1);
+  compute_weights(w, {}, by_point, deformed.data(), 0, {}, scratch);
+  compute_weights(wi, {}, by_index, deformed.data(), 0, {}, scratch_index);
+  std::vector<uint32_t> per_point(topology.point_count(), 0);
+  for (uint32_t p : topology.point_ids()) ++per_point[p];
+  size_t best = 0;
+  for (size_t v = 0; v < w.size(); ++v)
+    if (per_point[topology.point_ids()[v]] > 1 && std::fabs(wi[v] - w[v]) > std::fabs(wi[best] - w[best])) best = v;
+  const io::Mat4 m = gl::display_transform(s.character, part, pose);
+  gl::Camera c = s.camera;
+  const float* p = &deformed[3 * best];
+  for (int k = 0; k < 3; ++k) {
+    c.target[k] = m[size_t(k)] * p[0] + m[size_t(4 + k)] * p[1] + m[size_t(8 + k)] * p[2] + m[size_t(12 + k)];
+    c.eye[k] = c.target[k] + (s.camera.eye[k] - s.camera.target[k]) * 0.25f;
+  }
+  c.near_plane *= 0.25f;
+  return c;
+}
+
+void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::RenderTarget& target, std::vector<uint8_t>& rgba,
+            const gl::Camera* camera = nullptr) {
   io::Pose pose;
   io::evaluate_pose(s.character.scene, s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
@@ -128,7 +165,7 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   m.dynamic = look.dynamic && s.character.dynamic;
   gl::DrawDesc desc;
   desc.view = look.view;
-  desc.camera = s.camera;
+  desc.camera = camera ? *camera : s.camera;
   s.gpu.draw(renderer, s.character, pose, m, desc, target);
   target.read_rgba8(rgba);
 }
@@ -137,7 +174,7 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
 
 int demo(int argc, char** argv) {
   std::string out = "wrinkles-demo";
-  uint32_t width = 640, height = 360, frames = 48;
+  uint32_t width = 640, height = 360, frames = 0;  // 0: 24 a second of each scene
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -181,10 +218,10 @@ int demo(int argc, char** argv) {
   if (error = renderer.init(); !error.empty()) return fail(error);
 
   std::vector<float> sleeve_times, face_times;
-  for (uint32_t f = 0; f < frames; ++f) {
-    sleeve_times.push_back(assets.sleeve_duration * float(f) / float(frames));
-    face_times.push_back(assets.face_duration * float(f) / float(frames));
-  }
+  const uint32_t sleeve_frames = frames ? frames : uint32_t(std::lround(assets.sleeve_duration * 24.0f));
+  const uint32_t face_frames = frames ? frames : uint32_t(std::lround(assets.face_duration * 24.0f));
+  for (uint32_t f = 0; f < sleeve_frames; ++f) sleeve_times.push_back(assets.sleeve_duration * float(f) / float(sleeve_frames));
+  for (uint32_t f = 0; f < face_frames; ++f) face_times.push_back(assets.face_duration * float(f) / float(face_frames));
   const std::vector<float> sleeve_framing = {assets.sleeve_full_bend};
   Scene sleeve, face;
   // The sleeve from the side where the UV seam runs (45 degrees round from -Z), its elbow in profile.
@@ -226,8 +263,13 @@ int demo(int argc, char** argv) {
   if (std::string e = font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235}, grey[3] = {150, 155, 160};
   font.draw(sheet, sheet_w, sheet_h, 10, 24, "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face", 17, white);
-  gl::RenderTarget panel_target;
+  gl::RenderTarget panel_target, inset_target;
   if (error = panel_target.create(pw, ph, 4); !error.empty()) return fail(error);
+  // Seam close-ups in the corner of the sleeve's shaded panels, so the seam artefacts read at a glance.
+  const uint32_t iw = std::max(16u, pw * 2 / 5), ih = std::max(16u, ph * 2 / 5);
+  if (error = inset_target.create(iw, ih, 4); !error.empty()) return fail(error);
+  const gl::Camera seam = seam_camera(sleeve, assets.sleeve_full_bend);
+  std::vector<uint8_t> inset;
   struct Panel {
     Scene* scene;
     float time;
@@ -261,6 +303,22 @@ int demo(int argc, char** argv) {
     font.draw(sheet, sheet_w, sheet_h, int(x0) + 8, int(y0) + 18, panel.label, 15, grey);
     for (uint32_t y = 0; y < ph; ++y)
       std::memcpy(&sheet[(size_t(y0 + band + y) * sheet_w + x0) * 4], &rgba[size_t(y) * pw * 4], size_t(pw) * 4);
+    if (panel.scene == &sleeve && panel.look.view == gl::View::shaded && panel.look.dynamic) {
+      // The weights there, by this panel's technique: smooth across the seam, or broken at it.
+      Look close = panel.look;
+      close.view = gl::View::weights;
+      render(renderer, s, panel.time, close, inset_target, inset, &seam);
+      const uint32_t ix = x0 + pw - iw - 6, iy = y0 + band + ph - ih - 6;
+      for (uint32_t y = 0; y < ih + 2; ++y)
+        for (uint32_t x = 0; x < iw + 2; ++x) {
+          uint8_t* d = &sheet[(size_t(iy + y - 1) * sheet_w + (ix + x - 1)) * 4];
+          const bool edge = y == 0 || x == 0 || y == ih + 1 || x == iw + 1;
+          const uint8_t* src = edge ? grey : &inset[(size_t(y - 1) * iw + (x - 1)) * 4];
+          d[0] = src[0], d[1] = src[1], d[2] = src[2], d[3] = 255;
+        }
+      const uint8_t dark[3] = {40, 40, 40};
+      font.draw(sheet, sheet_w, sheet_h, int(ix) + 4, int(iy) + 13, "weights at the UV seam, 4x", 12, dark);
+    }
   }
   const std::string sheet_path = out + "/contact-sheet.png";
   if (std::string e = io::write_png(sheet_path, {sheet.data(), sheet_w, sheet_h, 4, 8, 0}); !e.empty()) return fail(e);
@@ -292,7 +350,7 @@ int demo(int argc, char** argv) {
   created.keep = true;
   std::printf("wrinkles demo: done (%s)\n", context->renderer().c_str());
   std::printf("  %s/contact-sheet.png   the techniques side by side\n", out.c_str());
-  std::printf("  %s/sleeve/, %s/face/   %u frames each, %ux%u\n", out.c_str(), out.c_str(), frames, width, height);
+  std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", out.c_str(), out.c_str(), sleeve_frames, face_frames, width, height);
   for (const std::string& v : videos) std::printf("  %s\n", v.c_str());
   if (videos.empty()) std::printf("  (no MP4: install ffmpeg for videos)\n");
   std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n", out.c_str());

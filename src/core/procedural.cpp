@@ -76,12 +76,20 @@ void face_point(const FaceDesc& d, double u, double v, double p[3]) {
     const double a = (u - cu) / su, b = (v - cv) / sv;
     z += amount * std::exp(-(a * a + b * b));
   };
-  bump(0.5, 0.56, 0.045, 0.11, 0.030);  // nose
-  bump(0.32, 0.36, 0.12, 0.035, 0.008);  // brow ridges
-  bump(0.68, 0.36, 0.12, 0.035, 0.008);
-  bump(0.5, 0.9, 0.10, 0.06, 0.012);     // chin
-  bump(0.34, 0.42, 0.07, 0.04, -0.012);  // eye sockets
-  bump(0.66, 0.42, 0.07, 0.04, -0.012);
+  bump(0.5, 0.56, 0.045, 0.11, 0.030);     // nose
+  bump(0.5, 0.63, 0.06, 0.025, 0.010);      // its tip and nostrils
+  bump(0.31, 0.355, 0.12, 0.03, 0.018);     // brow ridges
+  bump(0.69, 0.355, 0.12, 0.03, 0.018);
+  bump(0.34, 0.425, 0.075, 0.045, -0.030);  // eye sockets
+  bump(0.66, 0.425, 0.075, 0.045, -0.030);
+  bump(0.34, 0.43, 0.035, 0.02, 0.012);     // eyeballs in them
+  bump(0.66, 0.43, 0.035, 0.02, 0.012);
+  bump(0.24, 0.55, 0.08, 0.06, 0.010);      // cheekbones
+  bump(0.76, 0.55, 0.08, 0.06, 0.010);
+  bump(0.5, 0.735, 0.10, 0.016, 0.011);     // upper lip
+  bump(0.5, 0.785, 0.09, 0.02, 0.013);      // lower lip
+  bump(0.5, 0.758, 0.11, 0.006, -0.012);    // the mouth between them
+  bump(0.5, 0.9, 0.10, 0.06, 0.012);        // chin
   p[0] = x, p[1] = y, p[2] = z;
 }
 
