@@ -160,7 +160,9 @@ add_executable(wrinkles
   tools/demo_scenes.cpp
   tools/label.cpp
 )
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json wrinkles_warnings)
+find_package(CLI11 CONFIG REQUIRED)
+target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json
+  CLI11::CLI11 wrinkles_warnings)
 if(WRINKLES_HAVE_VIEWER)
   target_sources(wrinkles PRIVATE viewer/viewer.cpp)
   target_link_libraries(wrinkles PRIVATE wrinkles_imgui_backends)

@@ -30,6 +30,7 @@ add_executable(wrinkles_tests
   tools/demo_test.cpp
   tools/character_test.cpp
   tools/readme_test.cpp
+  tools/cli_test.cpp
   ../tools/demo_scenes.cpp
 )
 find_package(PNG REQUIRED)

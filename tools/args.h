@@ -12,7 +12,6 @@
 
 namespace wr::tools {
 
-// Parses a finite number; false if `s` is not one.
 // Prints "wrinkles COMMAND: MESSAGE" as one line on stderr and returns `code` (2: a bad command line,
 // 1: a bad input file or a failed write).
 inline int report(const char* command, const std::string& message, int code) {
@@ -20,6 +19,7 @@ inline int report(const char* command, const std::string& message, int code) {
   return code;
 }
 
+// Parses a finite number; false if `s` is not one.
 inline bool parse_float(const char* s, float& out) {
   char* end = nullptr;
   const double v = std::strtod(s, &end);
@@ -41,30 +41,6 @@ inline bool parse_float_list(const std::string& s, std::vector<float>& out) {
     if (comma == std::string::npos) return true;
     start = comma + 1;
   }
-}
-
-// The common head of the argument loop of the commands that read one input file (weights, render,
-// view), called for each argv[i] that the command's own value-less flags did not take: --help prints
-// `usage`; an argument that is not an option is the input file (one only); any other option needs a
-// value, set in `value` (i advances past it). Returns kOption when the caller should now handle
-// option argv[i - 1] with `value`, kTaken when the argument was consumed, or the exit code to return
-// (0 after --help, 2 after a mistake, reported as one line).
-constexpr int kOption = -1, kTaken = -2;
-inline int file_or_option(const char* command, const char* usage, int argc, char** argv, int& i, std::string& file,
-                          const char*& value) {
-  const std::string a = argv[i];
-  if (a == "--help" || a == "-h") {
-    std::fputs(usage, stdout);
-    return 0;
-  }
-  if (a.rfind("--", 0) != 0) {
-    if (!file.empty()) return report(command, "one input file only, got '" + file + "' and '" + a + "'", 2);
-    file = a;
-    return kTaken;
-  }
-  if (i + 1 >= argc) return report(command, a + " needs a value", 2);
-  value = argv[++i];
-  return kOption;
 }
 
 // Parses "WxH" with both sides in [lo, hi]; false otherwise.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "wrinkles/composite.h"
 #include "wrinkles/io/image.h"
@@ -37,14 +38,12 @@ int composite(int argc, char** argv) {
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   unsigned bits = 0, threads = 0;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (i + 1 >= argc) return bad_args(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "'");
-    const char* v = argv[++i];
+  CommandLine cl("composite", kUsage,
+                 {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits", "--threads"}, {},
+                 false);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  for (const auto& [a, value] : cl.options()) {
+    const char* v = value.c_str();
     if (a == "--base") base_path = v;
     else if (a == "--stretch") stretch_path = v;
     else if (a == "--compress") compress_path = v;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "args.h"
+#include "cli.h"
 #include "interrupt.h"
 #include "commands.h"
 #include "demo_scenes.h"
@@ -175,14 +176,10 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
 int demo(int argc, char** argv) {
   std::string out = "wrinkles-demo";
   uint32_t width = 640, height = 360, frames = 0;  // 0: 24 a second of each scene
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (i + 1 >= argc) return fail(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "' (try --help)", 2);
-    const char* v = argv[++i];
+  CommandLine cl("demo", kUsage, {"--out", "--size", "--frames"}, {}, false);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  for (const auto& [a, value] : cl.options()) {
+    const char* v = value.c_str();
     if (a == "--out") out = v;
     else if (a == "--size") {
       if (!size_option("demo", v, width, height)) return 2;

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "wrinkles/io/png.h"
+#include "cli.h"
 #include "heat_map.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/topology.h"
@@ -77,50 +78,38 @@ int example(int argc, char** argv) {
   double bend = 90.0, threads = 2.0, rings = 64.0, segments = 48.0;
   std::string heatmap;
   Smoothing smoothing = Smoothing::angle;
-  for (int i = 0; i < argc; ++i) {
-    const char* a = argv[i];
-    const char* value = i + 1 < argc ? argv[i + 1] : nullptr;
-    auto need = [&](const char* what) {
-      if (!value) std::fprintf(stderr, "wrinkles example: %s needs a value\n", what);
-      return value != nullptr;
-    };
-    if (!std::strcmp(a, "--help") || !std::strcmp(a, "-h")) {
-      std::printf(
-          "usage: wrinkles example [--bend DEGREES] [--smoothing angle|uniform|none|vertex-index]\n"
-          "                        [--rings N] [--segments N] [--threads N] [--heatmap FILE.png]\n"
-          "Bends a built-in sleeve (a tube with a UV seam) at the elbow and prints its dynamic\n"
-          "wrinkle weights: s > 0 compress (inner elbow), s < 0 stretch (outer elbow).\n"
-          "--heatmap writes the weights unrolled in UV space, red compress, blue stretch, one band per\n"
-          "smoothing mode (angle, uniform, none, vertex-index); the UV seam runs down the middle.\n"
-          "Defaults: --bend 90 --smoothing angle --rings 64 --segments 48 --threads 2\n");
-      return 0;
-    } else if (!std::strcmp(a, "--heatmap")) {
-      if (!need(a)) return 2;
+  static constexpr const char* kUsage =
+      "usage: wrinkles example [--bend DEGREES] [--smoothing angle|uniform|none|vertex-index]\n"
+      "                        [--rings N] [--segments N] [--threads N] [--heatmap FILE.png]\n"
+      "Bends a built-in sleeve (a tube with a UV seam) at the elbow and prints its dynamic\n"
+      "wrinkle weights: s > 0 compress (inner elbow), s < 0 stretch (outer elbow).\n"
+      "--heatmap writes the weights unrolled in UV space, red compress, blue stretch, one band per\n"
+      "smoothing mode (angle, uniform, none, vertex-index); the UV seam runs down the middle.\n"
+      "Defaults: --bend 90 --smoothing angle --rings 64 --segments 48 --threads 2\n";
+  CommandLine cl("example", kUsage, {"--heatmap", "--bend", "--smoothing", "--rings", "--segments", "--threads"}, {}, false);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  for (const auto& [option, text] : cl.options()) {
+    const char* a = option.c_str();
+    const char* value = text.c_str();
+    if (!std::strcmp(a, "--heatmap")) {
       heatmap = value;
-      ++i;
     } else if (!std::strcmp(a, "--bend")) {
-      if (!need(a)) return 2;
       if (!parse_number(value, -170.0, 170.0, bend)) {
         std::fprintf(stderr, "wrinkles example: --bend must be a number of degrees in [-170, 170], got '%s'\n", value);
         return 2;
       }
-      ++i;
     } else if (!std::strcmp(a, "--smoothing")) {
-      if (!need(a)) return 2;
       if (!parse_smoothing(value, smoothing)) {
         std::fprintf(stderr, "wrinkles example: --smoothing must be angle, uniform, none or vertex-index, got '%s'\n", value);
         return 2;
       }
-      ++i;
     } else if (!std::strcmp(a, "--rings") || !std::strcmp(a, "--segments") || !std::strcmp(a, "--threads")) {
-      if (!need(a)) return 2;
       double& target = a[2] == 'r' ? rings : a[2] == 's' ? segments : threads;
       const double lo = a[2] == 'r' ? 2 : a[2] == 's' ? 3 : 1;
       if (!parse_number(value, lo, 4096, target) || target != std::floor(target)) {
         std::fprintf(stderr, "wrinkles example: %s must be a whole number in [%g, 4096], got '%s'\n", a, lo, value);
         return 2;
       }
-      ++i;
     } else {
       std::fprintf(stderr, "wrinkles example: unknown option '%s' (try --help)\n", a);
       return 2;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "commands.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/topology.h"
@@ -106,19 +107,15 @@ std::string extension_list(const nlohmann::json& j) {
 int inspect(int argc, char** argv) {
   std::string file;
   bool as_json = false;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::printf("usage: wrinkles inspect FILE.gltf|FILE.glb [--json]\n"
-                  "Lists meshes and primitives (vertices, triangles, points after welding, seam vertices), skins,\n"
-                  "morph targets, animations, textures and every warning. --json prints one JSON object.\n");
-      return 0;
-    }
-    if (a == "--json") as_json = true;
-    else if (a.rfind("--", 0) == 0) return std::fprintf(stderr, "wrinkles inspect: unknown option '%s' (try --help)\n", a.c_str()), 2;
-    else if (!file.empty()) return std::fprintf(stderr, "wrinkles inspect: one input file only\n"), 2;
-    else file = a;
-  }
+  static constexpr const char* kUsage =
+      "usage: wrinkles inspect FILE.gltf|FILE.glb [--json]\n"
+      "Lists meshes and primitives (vertices, triangles, points after welding, seam vertices, degenerate and\n"
+      "sliver triangles), nodes (deformed or static), skins, morph targets, animations, images, extensions\n"
+      "and every warning. --json prints one JSON object.\n";
+  CommandLine cl("inspect", kUsage, {}, {"--json"}, true);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  file = cl.file();
+  for (const auto& option : cl.options()) as_json |= option.first == "--json";
   if (file.empty()) return std::fprintf(stderr, "wrinkles inspect: no input file (try --help)\n"), 2;
   io::Scene scene;
   if (std::string error = io::load_gltf(file, scene); !error.empty()) return std::fprintf(stderr, "wrinkles inspect: %s\n", error.c_str()), 1;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "heat_map.h"
 #include "interrupt.h"
@@ -57,16 +58,17 @@ int render(int argc, char** argv) {
   gl::View view = gl::View::shaded;
   Smoothing smoothing = Smoothing::angle;
   Blend blend = Blend::whiteout;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
+  CommandLine cl("render", kUsage,
+                 {"--out", "--node", "--animation", "--time", "--fps", "--frames", "--size", "--path", "--view", "--smoothing",
+                  "--blend", "--gain-stretch", "--gain-compress", "--yaw", "--pitch", "--samples", "--texture-size", "--blur-radius"},
+                 {"--no-animated", "--no-dynamic", "--no-legend"}, true);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  file = cl.file();
+  for (const auto& [a, value] : cl.options()) {
+    const char* v = value.c_str();
     if (a == "--no-animated") { animated = false; continue; }
     if (a == "--no-dynamic") { dynamic = false; continue; }
     if (a == "--no-legend") { legend = false; continue; }
-    const char* v = nullptr;
-    if (const int r = file_or_option("render", kUsage, argc, argv, i, file, v); r != kOption) {
-      if (r == kTaken) continue;
-      return r;
-    }
     auto number = [&](float& dst, float lo, float hi) { return number_option("render", a, v, dst, lo, hi); };
     auto whole = [&](uint32_t& dst, float lo, float hi) {
       float f;

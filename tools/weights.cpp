@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/mesh.h"
@@ -48,13 +49,14 @@ int weights(int argc, char** argv) {
   unsigned threads = 0;
   std::string device = "cpu";
   std::vector<std::string> node_names;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* v = nullptr;
-    if (const int r = file_or_option("weights", kUsage, argc, argv, i, file, v); r != kOption) {
-      if (r == kTaken) continue;
-      return r;
-    }
+  CommandLine cl("weights", kUsage,
+                 {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress", "--smoothing", "--bias-from-color",
+                  "--threads", "--device", "--out", "--node"},
+                 {}, true);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  file = cl.file();
+  for (const auto& [a, value] : cl.options()) {
+    const char* v = value.c_str();
     auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
     if (a == "--animation") animation_name = v;
     else if (a == "--time") { if (!number(time, 0, kMaxTime)) return 2; }

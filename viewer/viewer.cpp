@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "../tools/args.h"
+#include "../tools/cli.h"
 #include "../tools/demo_scenes.h"
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/gl/renderer.h"
@@ -358,18 +359,18 @@ int view(int argc, char** argv) {
   gl::WeightPath path = gl::WeightPath::compute;
   bool view_given = false, path_given = false;
   std::vector<std::string> nodes;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
+  tools::CommandLine cl("view", kUsage,
+                        {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path"},
+                        {"--exit", "--key", "--save", "--no-animated", "--no-dynamic"}, true);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  file = cl.file();
+  for (const auto& [a, text] : cl.options()) {
+    const char* v = text.c_str();
     if (a == "--exit") { exit_after = true; continue; }
     if (a == "--key") { key = true; continue; }
     if (a == "--save") { save = true; continue; }
     if (a == "--no-animated") { animated = false; continue; }
     if (a == "--no-dynamic") { dynamic = false; continue; }
-    const char* v = nullptr;
-    if (const int r = tools::file_or_option("view", kUsage, argc, argv, i, file, v); r != tools::kOption) {
-      if (r == tools::kTaken) continue;
-      return r;
-    }
     if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, tools::kMaxTime)) return 2; }
     else if (a == "--screenshot") screenshot_path = v;
     else if (a == "--window-screenshot") window_shot_path = v;

@@ -1,0 +1,124 @@
+// One command-line parser for every subcommand, on CLI11 (Debian's libcli11-dev). A subcommand names
+// its options that take a value and its flags; CLI11 splits the command line (`--opt value` and
+// `--opt=value`), and the subcommand then walks the options in the order given, checking each value
+// with its own one-line messages. Every mistake is one line on stderr: an unknown option with the
+// nearest known one ("did you mean --time?"), a missing value, a second input file.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <initializer_list>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "args.h"
+
+namespace wr::tools {
+
+class CommandLine {
+ public:
+  // `values`: options that take a value ("--time"); `flags`: options that do not ("--no-dynamic").
+  // `takes_file`: one positional input file is allowed.
+  CommandLine(const char* command, const char* usage, std::initializer_list<const char*> values,
+              std::initializer_list<const char*> flags, bool takes_file)
+      : command_(command), usage_(usage), takes_file_(takes_file) {
+    app_.set_help_flag();  // --help prints the subcommand's own usage text
+    app_.allow_extras(true);
+    app_.add_flag("--help,-h", help_);
+    names_.push_back("--help");
+    for (const char* name : values) {
+      app_.add_option(name)->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      names_.push_back(name);
+    }
+    for (const char* name : flags) {
+      app_.add_flag(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      names_.push_back(name);
+    }
+    if (takes_file_) app_.add_option("file", file_);
+  }
+
+  // Returns -1 to go on, or the exit code: 0 after --help, 2 after a mistake (reported in one line).
+  int parse(int argc, char** argv) {
+    std::vector<std::string> args(argv, argv + argc);
+    std::reverse(args.begin(), args.end());  // CLI11 takes them last first
+    try {
+      app_.parse(args);
+    } catch (const CLI::ParseError& e) {
+      const std::string what = e.what();
+      // CLI11 says "--time: 1 required TEXT missing" when an option ends the line without its value.
+      if (const size_t colon = what.find(": "); colon != std::string::npos && what.find("required") != std::string::npos)
+        return report(command_, what.substr(0, colon) + " needs a value", 2);
+      return report(command_, what, 2);
+    }
+    if (help_) {
+      std::fputs(usage_, stdout);
+      return 0;
+    }
+    const std::vector<std::string> extras = app_.remaining();
+    if (!extras.empty()) {
+      const std::string& a = extras.front();
+      if (a.size() > 1 && a[0] == '-') return report(command_, "unknown option '" + a + "'" + suggestion(a) + " (try --help)", 2);
+      if (takes_file_) return report(command_, "one input file only, got '" + file_ + "' and '" + a + "'", 2);
+      return report(command_, "unexpected argument '" + a + "' (try --help)", 2);
+    }
+    // The options in the order given: (name, value), "" for flags.
+    std::map<const CLI::Option*, size_t> seen;
+    for (const CLI::Option* o : app_.parse_order()) {
+      if (o->get_name() == "file" || o->get_name() == "--help") continue;
+      const size_t k = seen[o]++;
+      const std::vector<std::string>& results = o->results();
+      const bool is_flag = o->get_type_size() == 0;
+      options_.emplace_back(o->get_name(), is_flag || k >= results.size() ? std::string() : results[k]);
+    }
+    return -1;
+  }
+
+  const std::vector<std::pair<std::string, std::string>>& options() const { return options_; }
+  const std::string& file() const { return file_; }
+
+ private:
+  // "; did you mean --x?" for the known option nearest to `typed` by edit distance, if it is near.
+  std::string suggestion(const std::string& typed) const {
+    std::string best;
+    size_t best_d = std::string::npos;
+    for (const std::string& name : names_) {
+      const size_t d = distance(typed, name);
+      if (d < best_d) best_d = d, best = name;
+    }
+    // A short option ("-o") means the long one with its letter ("--out").
+    if (typed.size() == 2 && typed[0] == '-' && typed[1] != '-')
+      for (const std::string& name : names_)
+        if (name.size() > 2 && name[2] == typed[1]) return "; did you mean " + name + "?";
+    if (best.empty() || best_d > std::max<size_t>(2, best.size() / 3)) return "";
+    return "; did you mean " + best + "?";
+  }
+  static size_t distance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t diagonal = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    return row[b.size()];
+  }
+
+  const char* command_;
+  const char* usage_;
+  bool takes_file_;
+  CLI::App app_;
+  bool help_ = false;
+  std::string file_;
+  std::vector<std::string> names_;
+  std::vector<std::pair<std::string, std::string>> options_;
+};
+
+}  // namespace wr::tools
