@@ -150,6 +150,11 @@ int inspect(int argc, char** argv) {
                 img["mime_type"].get<std::string>().empty() ? "type not given" : img["mime_type"].get<std::string>().c_str(),
                 img["bytes"].get<size_t>(), img["embedded"].get<bool>() ? ", embedded" : "");
   if (!extension_list(j).empty()) std::printf("  extensions: %s\n", extension_list(j).c_str());
+  bool seams = false;
+  for (const auto& m : j["meshes"]) seams |= m["seam_vertices"].get<size_t>() > 0;
+  if (seams)
+    std::printf("  (seam vertices share their position with another vertex: exporters split vertices for UVs, normals\n"
+                "   and materials; the wrinkle weights weld them back into one point)\n");
   for (const auto& w : j["warnings"]) std::printf("  warning: %s\n", w.get<std::string>().c_str());
   return 0;
 }

@@ -75,4 +75,41 @@ TEST(Readme, EveryCommandBlockRuns) {
   EXPECT_GE(ran, 15u);
 }
 
+// The README's printed examples (a fenced block whose first line is "$ build/wrinkles ...") are what
+// the command prints now, line for line; lines with a time in ms are left out (they vary).
+TEST(Readme, PrintedExamplesAreWhatTheToolPrints) {
+  std::ifstream in(std::string(WRINKLES_SOURCE_DIR) + "/README.md");
+  std::vector<std::pair<std::string, std::vector<std::string>>> examples;
+  std::string line;
+  bool inside = false, example = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("```", 0) == 0) {
+      inside = !inside, example = false;
+      continue;
+    }
+    if (!inside) continue;
+    if (line.rfind("$ build/wrinkles ", 0) == 0 && !example) {
+      examples.push_back({line.substr(2), {}});
+      example = true;
+    } else if (example) {
+      examples.back().second.push_back(line);
+    }
+  }
+  ASSERT_GE(examples.size(), 2u);
+  wr::test::TempFolder dir;
+  std::filesystem::create_symlink(std::string(WRINKLES_SOURCE_DIR) + "/assets", dir.path / "assets");
+  for (auto& [command, expected] : examples) {
+    std::string c = command;
+    c.replace(0, std::string("build/wrinkles").size(), WRINKLES_CLI);
+    ASSERT_EQ(std::system(("cd " + dir.path.string() + " && " + c + " > out.txt").c_str()), 0) << command;
+    std::ifstream out(dir / "out.txt");
+    std::vector<std::string> got;
+    for (std::string l; std::getline(out, l);) got.push_back(l);
+    auto timed = [](const std::string& l) { return l.find(" ms ") != std::string::npos; };
+    std::erase_if(got, timed);
+    std::erase_if(expected, timed);
+    EXPECT_EQ(got, expected) << command;
+  }
+}
+
 }  // namespace
