@@ -104,6 +104,7 @@ def squash():
     export("squash.glb")
 
 
-sleeve("sleeve.glb", 1.0)
-sleeve("sleeve_scaled.glb", 0.5)
-squash()
+if __name__ == "__main__":  # make_character.py imports reset() and out_dir from here
+    sleeve("sleeve.glb", 1.0)
+    sleeve("sleeve_scaled.glb", 0.5)
+    squash()

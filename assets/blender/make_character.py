@@ -23,14 +23,8 @@ import sys
 import bmesh
 import bpy
 
-out_dir = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "."
-
-
-def reset():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    scene = bpy.context.scene
-    scene.render.fps = 24
-    scene.frame_start, scene.frame_end = 1, 25
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_assets import out_dir, reset  # noqa: E402 (the same scene set-up as the other assets)
 
 
 def jpeg(name, size, pixel):

@@ -137,47 +137,48 @@ TEST_F(Rendering, AnimatedRegionAtZeroWeightChangesNothingWithoutDynamic) {
 }
 
 
+// A character file (only `nodes`, when given) drawn at `time` with the normals view into a 160 x 120
+// image. With `frame`, the camera is first set to frame what is drawn; else `camera` is used as given.
+std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path, const std::vector<std::string>& nodes, float time,
+                                    Camera& camera, bool frame) {
+  io::Character c;
+  std::vector<std::string> warnings;
+  EXPECT_EQ(io::load_character(path, c, warnings, nodes), "");
+  CharacterGpu gpu;
+  EXPECT_EQ(gpu.upload(c, c.smoothing), "");
+  io::Pose pose;
+  io::evaluate_pose(c.scene, 0, time, pose);
+  gpu.set_pose(c, pose);
+  gpu.update_weights(renderer, c, {});
+  if (frame) {
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    expand_bounds(c, pose, lo, hi);
+    camera = frame_box(lo, hi, 0, 0);
+  }
+  DrawDesc desc;
+  desc.view = View::normals;
+  desc.camera = camera;
+  RenderTarget target;
+  EXPECT_EQ(target.create(160, 120, 1), "");
+  gpu.draw(renderer, c, pose, gpu.material(c, pose, time), desc, target);
+  std::vector<uint8_t> rgba;
+  target.read_rgba8(rgba);
+  return rgba;
+}
+
 // Blender's character (assets/blender/make_character.py): every part is drawn where it stands. With
 // one camera (framing the whole character), the body alone covers a subset of what all four parts
 // cover, and the head, the sleeve and the badge add pixels of their own; the badge, a static mesh on
 // the spine bone, is drawn at the chest (inside the body's silhouette box, not at the origin).
 TEST_F(Rendering, EveryPartOfACharacterIsDrawnWhereItStands) {
   const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
-  auto draw_nodes = [&](const std::vector<std::string>& nodes, const Camera* camera, Camera* framed) {
-    io::Character c;
-    std::vector<std::string> warnings;
-    EXPECT_EQ(io::load_character(path, c, warnings, nodes), "");
-    CharacterGpu gpu;
-    EXPECT_EQ(gpu.upload(c, c.smoothing), "");
-    io::Pose pose;
-    io::evaluate_pose(c.scene, 0, 1.04f, pose);
-    gpu.set_pose(c, pose);
-    gpu.update_weights(*renderer_, c, {});
-    DrawDesc desc;
-    desc.view = View::normals;
-    if (camera) {
-      desc.camera = *camera;
-    } else {
-      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
-      expand_bounds(c, pose, lo, hi);
-      desc.camera = frame_box(lo, hi, 0, 0);
-      if (framed) *framed = desc.camera;
-    }
-    RenderTarget target;
-    EXPECT_EQ(target.create(160, 120, 1), "");
-    gpu.draw(*renderer_, c, pose, gpu.material(c, pose, 1.04f), desc, target);
-    Frame f;
-    f.w = 160, f.h = 120;
-    target.read_rgba8(f.rgba);
-    return f;
-  };
   auto covered = [](const Frame& f, size_t i) {
     return std::abs(int(f.rgba[i]) - int(f.rgba[0])) + std::abs(int(f.rgba[i + 2]) - int(f.rgba[2])) > 8;
   };
   Camera camera;
-  const Frame all = draw_nodes({}, nullptr, &camera);
-  const Frame body = draw_nodes({"Body"}, &camera, nullptr);
-  const Frame badge = draw_nodes({"Badge"}, &camera, nullptr);
+  const Frame all{draw_character(*renderer_, path, {}, 1.04f, camera, true), 160, 120};
+  const Frame body{draw_character(*renderer_, path, {"Body"}, 1.04f, camera, false), 160, 120};
+  const Frame badge{draw_character(*renderer_, path, {"Badge"}, 1.04f, camera, false), 160, 120};
   size_t n_all = 0, n_body = 0, body_outside = 0, n_badge = 0, badge_outside = 0;
   int badge_x0 = 1 << 30, badge_x1 = -1, body_x0 = 1 << 30, body_x1 = -1;
   for (size_t i = 0; i < all.rgba.size(); i += 4) {
@@ -225,33 +226,9 @@ TEST_F(Rendering, TextureTransformMovesTheBaseMapOnItsPartOnly) {
   std::ofstream(moved, std::ios::binary) << out;
 
   Camera camera;
-  bool framed = false;
-  auto draw_file = [&](const std::string& path, const std::vector<std::string>& nodes) {
-    io::Character c;
-    std::vector<std::string> warnings;
-    EXPECT_EQ(io::load_character(path, c, warnings, nodes), "");
-    CharacterGpu gpu;
-    EXPECT_EQ(gpu.upload(c, c.smoothing), "");
-    io::Pose pose;
-    io::evaluate_pose(c.scene, 0, 0.0f, pose);
-    gpu.set_pose(c, pose);
-    gpu.update_weights(*renderer_, c, {});
-    DrawDesc desc;
-    desc.view = View::normals;
-    if (!framed) {
-      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
-      expand_bounds(c, pose, lo, hi);
-      camera = frame_box(lo, hi, 0, 0), framed = true;
-    }
-    desc.camera = camera;
-    RenderTarget target;
-    EXPECT_EQ(target.create(160, 120, 1), "");
-    gpu.draw(*renderer_, c, pose, gpu.material(c, pose, 0.0f), desc, target);
-    std::vector<uint8_t> rgba;
-    target.read_rgba8(rgba);
-    return rgba;
-  };
-  const std::vector<uint8_t> a = draw_file(source, {}), b = draw_file(moved, {}), sleeve = draw_file(source, {"Sleeve"});
+  const std::vector<uint8_t> a = draw_character(*renderer_, source, {}, 0.0f, camera, true);
+  const std::vector<uint8_t> b = draw_character(*renderer_, moved, {}, 0.0f, camera, false);
+  const std::vector<uint8_t> sleeve = draw_character(*renderer_, source, {"Sleeve"}, 0.0f, camera, false);
   ASSERT_EQ(a.size(), b.size());
   // Where the sleeve is drawn (from a picture of the sleeve alone, one pixel wider for the edges).
   auto on_sleeve = [&](size_t px) {
