@@ -245,12 +245,11 @@ class App {
     s.gpu.set_pose(s.character, pose);
     s.gpu.update_weights(renderer, s.character,
                          {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress});
-    const gl::Timings t1 = renderer.timings();
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
     s.gpu.draw(renderer, s.character, pose, material(pose), desc, *target);
-    gpu_ms = t1.deform_ms + t1.weights_ms + renderer.timings().shading_ms;
+    gpu_ms = s.gpu.timings.deform_ms + s.gpu.timings.weights_ms + s.gpu.timings.shading_ms;  // every part
   }
 
   std::string screenshot(const std::string& path) {

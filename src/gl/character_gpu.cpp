@@ -54,7 +54,11 @@ void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
 }
 
 void CharacterGpu::update_weights(Renderer& renderer, const io::Character&, const WeightSettings& settings) {
-  for (const std::unique_ptr<Part>& p : parts) renderer.update_weights(p->mesh, settings);
+  timings.deform_ms = timings.weights_ms = 0;
+  for (const std::unique_ptr<Part>& p : parts) {
+    renderer.update_weights(p->mesh, settings);
+    timings.deform_ms += renderer.timings().deform_ms, timings.weights_ms += renderer.timings().weights_ms;
+  }
 }
 
 Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, float time) const {
@@ -75,6 +79,7 @@ Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, fl
 void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Pose& pose, const Material& material,
                         const DrawDesc& desc, RenderTarget& target) {
   DrawDesc part_desc = desc;
+  timings.shading_ms = 0;
   for (size_t i = 0; i < parts.size(); ++i) {
     const io::CharacterPart& cp = c.parts[i];
     Material m = material;
@@ -88,6 +93,7 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Po
     part_desc.model = display_transform(c, cp, pose);
     part_desc.clear = desc.clear && i == 0;
     renderer.draw(parts[i]->mesh, m, part_desc, target);
+    timings.shading_ms += renderer.timings().shading_ms;
   }
 }
 

@@ -25,6 +25,7 @@ struct CharacterGpu {
   std::vector<Texture> colors; // one per character base colour texture
   Texture stretch, compress;
   std::vector<Texture> masks;
+  Timings timings;  // the last update_weights and draw, summed over the parts (when the renderer times)
 
   // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
   // Returns "" or "FILE: cause".
