@@ -24,6 +24,9 @@ class ThreadPool {
   // Runs task(context, t, worker) for every t < task_count and returns when all are done.
   // worker < size() names the thread that runs the task (use it to pick per-thread scratch).
   // Tasks are handed out dynamically, so results must not depend on which worker ran a task.
+  // Several threads may call run() on one pool: the calls take turns (each caller's tasks run to the
+  // end before the next caller's start). A task must not call run() on its own pool (it would wait
+  // for itself).
   using TaskFn = void (*)(void* context, size_t task, unsigned worker);
   void run(size_t task_count, TaskFn task, void* context);
 
@@ -39,6 +42,7 @@ class ThreadPool {
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
+  std::mutex run_mutex_;  // one caller at a time
   std::condition_variable start_;
   std::condition_variable done_;
   size_t generation_ = 0;

@@ -49,6 +49,8 @@ void ThreadPool::run(size_t task_count, TaskFn task, void* context) {
     for (size_t t = 0; t < task_count; ++t) task(context, t, 0);
     return;
   }
+  // Callers take turns: the pool has one set of task slots (and worker 0 is the caller).
+  std::lock_guard turn(run_mutex_);
   {
     std::lock_guard lock(mutex_);
     task_ = task;
