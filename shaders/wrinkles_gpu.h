@@ -1,7 +1,7 @@
 // Binding points and layout constants of the GPU pipeline (src/gl, shaders/gl), shared by C++ and GLSL
 // (STYLE.md 10). Plain #defines, valid in both languages. The std140/std430 blocks themselves are
 // written twice, in shaders/gl/common.glsl and include/wrinkles/gl/gpu_types.h; a test
-// (tests/gl/layout_test.cpp) asks the GL for every member's offset and compares them with offsetof.
+// (tests/gl/program_test.cpp) asks the GL for the members' offsets and compares them with offsetof.
 #ifndef WRINKLES_GPU_H
 #define WRINKLES_GPU_H
 

@@ -12,6 +12,7 @@
 // (the panel's "Save rig"), --exit (after the first frame).
 #include "viewer.h"
 
+#include <numbers>
 #include <epoxy/gl.h>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -111,7 +112,7 @@ struct Orbit {
   }
   gl::Camera camera() const {
     gl::Camera c;
-    const float y = yaw * 3.14159265f / 180, p = pitch * 3.14159265f / 180;
+    const float y = yaw * std::numbers::pi_v<float> / 180, p = pitch * std::numbers::pi_v<float> / 180;
     const float dir[3] = {std::sin(y) * std::cos(p), std::sin(p), std::cos(y) * std::cos(p)};
     for (int k = 0; k < 3; ++k) c.target[k] = target[k], c.eye[k] = target[k] + distance * dir[k];
     c.near_plane = distance * 0.01f, c.far_plane = distance * 20;
@@ -119,7 +120,7 @@ struct Orbit {
   }
   // Screen-space right and up vectors, for panning.
   void axes(float right[3], float up[3]) const {
-    const float y = yaw * 3.14159265f / 180, p = pitch * 3.14159265f / 180;
+    const float y = yaw * std::numbers::pi_v<float> / 180, p = pitch * std::numbers::pi_v<float> / 180;
     right[0] = std::cos(y), right[1] = 0, right[2] = -std::sin(y);
     up[0] = -std::sin(y) * std::sin(p), up[1] = std::cos(p), up[2] = -std::cos(y) * std::sin(p);
   }

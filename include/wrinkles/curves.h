@@ -39,4 +39,11 @@ const char* validate(const Channel& channel);
 // the weight's range.
 float sample(const Channel& channel, float t);
 
+// The cubic Hermite segment from value p0 (out-tangent m0) to p1 (in-tangent m1) at u in [0, 1] over a
+// segment dt long: glTF's CUBICSPLINE formula (glTF 2.0, appendix C), shared by curves and animations.
+inline float hermite(float p0, float m0, float p1, float m1, float u, float dt) {
+  const float u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * dt * m0 + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * dt * m1;
+}
+
 }  // namespace wr

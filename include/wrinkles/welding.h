@@ -17,7 +17,7 @@ namespace wr {
 //   equal infinities. Done with meshoptimizer's meshopt_generateVertexRemap on canonical keys.
 // epsilon > 0: vertices whose positions are within Euclidean distance epsilon are welded, and welding
 //   is transitive (a chain of close pairs is one point), which makes the result independent of vertex
-//   order. A hash grid of cell size epsilon with the 27 neighbouring cells searched, so pairs that
+//   order. A hash grid of cell size 2 epsilon with the 27 neighbouring cells searched, so pairs that
 //   straddle a cell boundary are never missed. Non-finite positions are never welded.
 // Requires epsilon >= 0 and finite (asserted); point_ids holds vertex_count entries.
 size_t weld_points(uint32_t* point_ids, const float* positions, size_t vertex_count, size_t stride,

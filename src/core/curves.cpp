@@ -50,9 +50,7 @@ float sample(const Channel& channel, float t) {
       case Interpolation::cubic: {
         const float m0 = k0.has_tangents ? k0.out_tangent : default_tangent(keys, i);
         const float m1 = k1.has_tangents ? k1.in_tangent : default_tangent(keys, i + 1);
-        const float u2 = u * u, u3 = u2 * u;
-        value = (2 * u3 - 3 * u2 + 1) * k0.value + (u3 - 2 * u2 + u) * dt * m0 + (-2 * u3 + 3 * u2) * k1.value +
-                (u3 - u2) * dt * m1;
+        value = hermite(k0.value, m0, k1.value, m1, u, dt);
         break;
       }
       default: value = k0.value;

@@ -1,5 +1,6 @@
 #include "wrinkles/gl/character_gpu.h"
 
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 
@@ -125,8 +126,8 @@ Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float 
     radius += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
   }
   radius = std::max(std::sqrt(radius), 1e-4f);
-  const float yaw = yaw_degrees * 3.14159265f / 180, pitch = pitch_degrees * 3.14159265f / 180;
-  const float distance = radius / std::sin(fov_y_degrees * 3.14159265f / 360) * 1.05f;
+  const float yaw = yaw_degrees * std::numbers::pi_v<float> / 180, pitch = pitch_degrees * std::numbers::pi_v<float> / 180;
+  const float distance = radius / std::sin(fov_y_degrees * std::numbers::pi_v<float> / 360) * 1.05f;
   const float dir[3] = {std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch)};
   for (int k = 0; k < 3; ++k) cam.eye[k] = cam.target[k] + distance * dir[k];
   cam.fov_y_degrees = fov_y_degrees;

@@ -1,5 +1,6 @@
 #include "wrinkles/gl/renderer.h"
 
+#include <numbers>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -442,7 +443,7 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   FrameParams frame{};
   const float aspect = float(target.width()) / float(target.height());
   const io::Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
-  const io::Mat4 projection = perspective(desc.camera.fov_y_degrees * 3.14159265f / 180.0f, aspect, desc.camera.near_plane,
+  const io::Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect, desc.camera.near_plane,
                                           desc.camera.far_plane);
   const io::Mat4 view_projection = io::multiply(projection, view);
   std::memcpy(frame.view_projection, view_projection.data(), 64);

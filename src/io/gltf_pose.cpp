@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "wrinkles/curves.h"
 #include "wrinkles/io/gltf.h"
 
 namespace wr::io {
@@ -51,10 +52,8 @@ void sample(const AnimationSampler& s, size_t width, bool rotation, float t, flo
     if (u == 0 || i + 1 >= s.input.size()) {
       for (size_t k = 0; k < width; ++k) out[k] = value(i, 1, k);
     } else {
-      const float dt = s.input[i + 1] - s.input[i], u2 = u * u, u3 = u2 * u;
-      for (size_t k = 0; k < width; ++k)
-        out[k] = (2 * u3 - 3 * u2 + 1) * value(i, 1, k) + (u3 - 2 * u2 + u) * dt * value(i, 2, k) + (-2 * u3 + 3 * u2) * value(i + 1, 1, k) +
-                 (u3 - u2) * dt * value(i + 1, 0, k);
+      const float dt = s.input[i + 1] - s.input[i];
+      for (size_t k = 0; k < width; ++k) out[k] = hermite(value(i, 1, k), value(i, 2, k), value(i + 1, 1, k), value(i + 1, 0, k), u, dt);
     }
     if (rotation) {
       float len = 0;

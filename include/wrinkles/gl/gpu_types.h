@@ -1,6 +1,6 @@
 // The C++ side of the GPU blocks of shaders/gl/common.glsl and frame.glsl (std430 / std140). Sizes are
-// pinned here; tests/gl/layout_test.cpp asks the GL for every member's offset and checks them
-// against offsetof, so the two sides cannot drift apart silently.
+// pinned here; tests/gl/program_test.cpp (Programs.BlockLayoutsMatchTheCppStructs) asks the GL for
+// the members' offsets and checks them against offsetof, so the two sides cannot drift apart silently.
 #pragma once
 
 #include <cstddef>
