@@ -4,15 +4,17 @@ project(wrinkles VERSION 0.1.0 LANGUAGES CXX)
 # Options are prefixed with the project name (STYLE.md 11).
 option(WRINKLES_WERROR "Treat compiler warnings as errors" OFF)
 option(WRINKLES_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(WRINKLES_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(WRINKLES_BUILD_BENCH "Build wrinkles_bench (Google Benchmark)" ON)
+# Tests and benchmarks are built by default only when this is the top-level project (not inside an
+# engine's build through add_subdirectory).
+option(WRINKLES_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(WRINKLES_BUILD_BENCH "Build wrinkles_bench (Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)  # a parent project's choice is its own
 endif()
 
 find_package(Threads REQUIRED)
