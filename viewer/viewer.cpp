@@ -307,19 +307,22 @@ class App {
     ImGui::Checkbox("animated", &settings.animated);
     ImGui::SameLine();
     ImGui::Checkbox("dynamic", &settings.dynamic);
-    const char* smoothing[] = {"angle", "uniform", "none", "vertex-index"};
-    if (ImGui::Combo("smoothing", &settings.smoothing, smoothing, 4)) rebuild_mesh();
+    // The combos list each enum's values in order, named by the one table (to_string).
+    const auto names = [](const auto& values, const char** out) {
+      int n = 0;
+      for (const auto v : values) out[n++] = to_string(v);
+      return n;
+    };
+    const char* labels[8];
+    if (ImGui::Combo("smoothing", &settings.smoothing, labels, names(kAllSmoothings, labels))) rebuild_mesh();
     int path = int(settings.path);
-    const char* paths[] = {"geometry", "compute", "texture"};
-    if (ImGui::Combo("GPU path", &path, paths, 3)) settings.path = gl::WeightPath(path);
-    const char* blends[] = {"whiteout", "rnm", "udn", "partial-derivative", "linear"};
-    ImGui::Combo("blend", &settings.blend, blends, 5);
+    if (ImGui::Combo("GPU path", &path, labels, names(gl::kAllWeightPaths, labels))) settings.path = gl::WeightPath(path);
+    ImGui::Combo("blend", &settings.blend, labels, names(kAllBlends, labels));
     ImGui::SliderFloat("gain stretch", &settings.gain_stretch, 0.0f, 10.0f);
     ImGui::SliderFloat("gain compress", &settings.gain_compress, 0.0f, 10.0f);
     if (ImGui::Combo("bias", &settings.bias, kBiasNames, 6)) rebuild_mesh();
     int view = int(settings.view);
-    const char* views[] = {"shaded", "weights", "masks", "seams", "normals", "influence"};
-    if (ImGui::Combo("view", &view, views, 6)) settings.view = gl::View(view);
+    if (ImGui::Combo("view", &view, labels, names(gl::kAllViews, labels))) settings.view = gl::View(view);
     ImGui::PopItemWidth();
     ImGui::End();
   }

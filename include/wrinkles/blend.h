@@ -19,6 +19,8 @@ enum class Blend : uint8_t {
   partial_derivative = WR_BLEND_PARTIAL_DERIVATIVE,  // partial-derivative sum
   linear = WR_BLEND_LINEAR,                          // normalize(base + wrinkle)
 };
+// Every value, in order: the one table the command line, the rig file and the viewer read names from.
+inline constexpr Blend kAllBlends[] = {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear};
 const char* to_string(Blend blend);
 bool parse_blend(const char* name, Blend& out);  // "whiteout", "rnm", "udn", "partial-derivative", "linear"
 

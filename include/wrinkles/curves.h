@@ -14,6 +14,7 @@ enum class Interpolation : unsigned char {
   cubic,   // cubic Hermite between keys; tangents as given, or Catmull-Rom (finite differences of the
            // neighbouring keys, one-sided at the ends) where a key gives none
 };
+inline constexpr Interpolation kAllInterpolations[] = {Interpolation::step, Interpolation::linear, Interpolation::cubic};
 const char* to_string(Interpolation interpolation);
 bool parse_interpolation(const char* name, Interpolation& out);  // "step", "linear", "cubic"
 

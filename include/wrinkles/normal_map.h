@@ -16,6 +16,7 @@ enum class Green : uint8_t {
   opengl,   // +Y (glTF, Blender, Maya): the default
   directx,  // -Y (3ds Max, Unreal, Substance "DirectX" export)
 };
+inline constexpr Green kAllGreens[] = {Green::opengl, Green::directx};  // every value, in order
 const char* to_string(Green green);
 bool parse_green(const char* name, Green& out);  // "opengl" or "directx"
 

@@ -23,6 +23,8 @@ enum class Smoothing : uint8_t {
   vertex_index,  // the talk's broken D3D10 VertexID way: angle-weighted average grouped by vertex
                  // index instead of point, so UV seams split (a diagnostic)
 };
+// Every value, in order: the one table the command line, the rig file and the viewer read names from.
+inline constexpr Smoothing kAllSmoothings[] = {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index};
 const char* to_string(Smoothing mode);
 bool parse_smoothing(const char* name, Smoothing& out);  // "angle", "uniform", "none", "vertex-index"
 

@@ -29,7 +29,7 @@ const char* to_string(Blend blend) {
   return "?";
 }
 bool parse_blend(const char* name, Blend& out) {
-  return parse_name(name, out, {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear});
+  return parse_name(name, out, kAllBlends);
 }
 
 const char* to_string(Smoothing mode) {
@@ -43,11 +43,11 @@ const char* to_string(Smoothing mode) {
 }
 
 bool parse_smoothing(const char* name, Smoothing& out) {
-  return parse_name(name, out, {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index});
+  return parse_name(name, out, kAllSmoothings);
 }
 
 const char* to_string(Green green) { return green == Green::directx ? "directx" : "opengl"; }
-bool parse_green(const char* name, Green& out) { return parse_name(name, out, {Green::opengl, Green::directx}); }
+bool parse_green(const char* name, Green& out) { return parse_name(name, out, kAllGreens); }
 
 const char* to_string(Interpolation interpolation) {
   switch (interpolation) {
@@ -58,7 +58,7 @@ const char* to_string(Interpolation interpolation) {
   return "?";
 }
 bool parse_interpolation(const char* name, Interpolation& out) {
-  return parse_name(name, out, {Interpolation::step, Interpolation::linear, Interpolation::cubic});
+  return parse_name(name, out, kAllInterpolations);
 }
 
 }  // namespace wr

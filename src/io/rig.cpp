@@ -77,6 +77,17 @@ class Reader {
     }
     fail(path, "\"" + s + "\" is not one of " + names);
   }
+  // One of an enum's values by its name (names.cpp's table: wr::to_string).
+  template <class E, size_t N>
+  E named(const json& v, const std::string& path, const E (&values)[N]) const {
+    const std::string s = string(v, path);
+    std::string names;
+    for (E value : values) {
+      if (s == to_string(value)) return value;
+      names += (names.empty() ? "" : ", ") + std::string(to_string(value));
+    }
+    fail(path, "\"" + s + "\" is not one of " + names);
+  }
   // A file named relative to the rig; it must exist.
   std::string file(const json& v, const std::string& path, std::string& resolved) const {
     const std::string name = string(v, path);
@@ -248,9 +259,8 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
   }
 
   if (j.contains("blend"))
-    rig.blend = r.choice<Blend>(j["blend"], "blend", {{"whiteout", Blend::whiteout}, {"rnm", Blend::rnm}, {"udn", Blend::udn},
-                                                      {"partial-derivative", Blend::partial_derivative}, {"linear", Blend::linear}});
-  if (j.contains("green")) rig.green = r.choice<Green>(j["green"], "green", {{"opengl", Green::opengl}, {"directx", Green::directx}});
+    rig.blend = r.named(j["blend"], "blend", kAllBlends);
+  if (j.contains("green")) rig.green = r.named(j["green"], "green", kAllGreens);
   if (j.contains("dynamic")) {
     const json& d = j["dynamic"];
     r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias"});
@@ -259,8 +269,7 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
       rig.dynamic.enabled = d["enabled"].get<bool>();
     }
     if (d.contains("smoothing"))
-      rig.dynamic.smoothing = r.choice<Smoothing>(d["smoothing"], "dynamic.smoothing", {{"angle", Smoothing::angle}, {"uniform", Smoothing::uniform},
-                                                                                        {"none", Smoothing::none}, {"vertex-index", Smoothing::vertex_index}});
+      rig.dynamic.smoothing = r.named(d["smoothing"], "dynamic.smoothing", kAllSmoothings);
     if (d.contains("gain_stretch")) rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
     if (d.contains("gain_compress")) rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
     if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);

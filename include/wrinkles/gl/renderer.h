@@ -29,6 +29,7 @@
 namespace wr::gl {
 
 enum class WeightPath : uint8_t { geometry = WR_PATH_GEOMETRY, compute = WR_PATH_COMPUTE, texture = WR_PATH_TEXTURE };
+inline constexpr WeightPath kAllWeightPaths[] = {WeightPath::geometry, WeightPath::compute, WeightPath::texture};
 const char* to_string(WeightPath path);
 bool parse_weight_path(const char* name, WeightPath& out);  // "geometry", "compute", "texture"
 
@@ -40,6 +41,7 @@ enum class View : uint8_t {
   normals = WR_VIEW_NORMALS,      // final world-space normal * 0.5 + 0.5
   influence = WR_VIEW_INFLUENCE,  // linear r = stretch influence, g = compress influence (tests)
 };
+inline constexpr View kAllViews[] = {View::shaded, View::weights, View::masks, View::seams, View::normals, View::influence};
 const char* to_string(View view);
 bool parse_view(const char* name, View& out);
 
