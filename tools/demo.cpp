@@ -125,7 +125,6 @@ struct Look {
 // weight, seen from the scene camera's direction at a quarter of its distance.
 gl::Camera seam_camera(const Scene& s, float time) {
   const io::CharacterPart& part = s.character.parts.at(0);
-  const Topology& topology = s.gpu.parts.at(0)->topology;
   io::Pose pose;
   io::evaluate_pose(s.character.scene, s.animation, time, pose);
   std::vector<std::vector<float>> per_primitive;
@@ -138,11 +137,11 @@ gl::Camera seam_camera(const Scene& s, float time) {
   WeightScratch scratch(by_point, 1), scratch_index(by_index, 1);
   compute_weights(w, {}, by_point, deformed.data(), 0, {}, scratch);
   compute_weights(wi, {}, by_index, deformed.data(), 0, {}, scratch_index);
-  std::vector<uint32_t> per_point(topology.point_count(), 0);
-  for (uint32_t p : topology.point_ids()) ++per_point[p];
+  std::vector<uint32_t> per_point(by_point.point_count(), 0);
+  for (uint32_t p : by_point.point_ids()) ++per_point[p];
   size_t best = 0;
   for (size_t v = 0; v < w.size(); ++v)
-    if (per_point[topology.point_ids()[v]] > 1 && std::fabs(wi[v] - w[v]) > std::fabs(wi[best] - w[best])) best = v;
+    if (per_point[by_point.point_ids()[v]] > 1 && std::fabs(wi[v] - w[v]) > std::fabs(wi[best] - w[best])) best = v;
   const io::Mat4 m = gl::display_transform(s.character, part, pose);
   gl::Camera c = s.camera;
   const float* p = &deformed[3 * best];
@@ -159,7 +158,7 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   io::Pose pose;
   io::evaluate_pose(s.character.scene, s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
-  s.gpu.update_weights(renderer, s.character, {.path = look.path, .gain_stretch = s.character.gain_stretch,
+  s.gpu.update_weights(renderer, {.path = look.path, .gain_stretch = s.character.gain_stretch,
                                                .gain_compress = s.character.gain_compress});
   gl::Material m = s.gpu.material(s.character, pose, time);
   m.animated = look.animated;
@@ -167,7 +166,7 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   gl::DrawDesc desc;
   desc.view = look.view;
   desc.camera = camera ? *camera : s.camera;
-  s.gpu.draw(renderer, s.character, pose, m, desc, target);
+  s.gpu.draw(renderer, s.character, m, desc, target);
   target.read_rgba8(rgba);
 }
 
@@ -193,7 +192,6 @@ int demo(int argc, char** argv) {
 
   install_stop_handler();
   Created created;
-  auto stopped = [&]() { return stop_requested(); };
   auto interrupted = [&]() {
     std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written\n", created.files.size());
     return 130;
@@ -236,7 +234,7 @@ int demo(int argc, char** argv) {
   } sequences[] = {{"sleeve", &sleeve, &sleeve_times, assets.sleeve_duration}, {"face", &face, &face_times, assets.face_duration}};
   for (const Sequence& seq : sequences) {
     for (size_t f = 0; f < seq.times->size(); ++f) {
-      if (stopped()) return interrupted();
+      if (stop_requested()) return interrupted();
       render(renderer, *seq.scene, (*seq.times)[f], {}, target, rgba);
       char name[64];
       std::snprintf(name, sizeof name, "/%s/frame_%04zu.png", seq.name, f);
@@ -290,7 +288,7 @@ int demo(int argc, char** argv) {
       {&face, assets.face_lemon, {.view = gl::View::weights}, Smoothing::angle, "weights at lemon face"},
   };
   for (size_t p = 0; p < std::size(panels); ++p) {
-    if (stopped()) return interrupted();
+    if (stop_requested()) return interrupted();
     const Panel& panel = panels[p];
     Scene& s = *panel.scene;
     if (s.gpu.parts[0]->topology.smoothing() != panel.smoothing)
@@ -326,14 +324,14 @@ int demo(int argc, char** argv) {
   std::vector<std::string> videos;
   if (const std::string ffmpeg = find_in_path("ffmpeg"); !ffmpeg.empty()) {
     for (const Sequence& seq : sequences) {
-      if (stopped()) return interrupted();
+      if (stop_requested()) return interrupted();
       const std::string video = out + "/" + seq.name + ".mp4", partial = out + "/." + seq.name + ".partial.mp4";
       created.files.push_back(partial);
       const std::string fps = std::to_string(double(seq.times->size()) / double(seq.duration));
       const int code = run_program({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", fps, "-i",
                                     out + "/" + seq.name + "/frame_%04d.png", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
                                     "-pix_fmt", "yuv420p", "-f", "mp4", partial});
-      if (stopped()) return interrupted();
+      if (stop_requested()) return interrupted();
       if (code != 0 || std::rename(partial.c_str(), video.c_str()) != 0) {
         std::remove(partial.c_str());
         std::fprintf(stderr, "wrinkles demo: warning: ffmpeg could not make %s (exit %d); the PNG frames are there\n", video.c_str(), code);

@@ -113,16 +113,9 @@ int render(int argc, char** argv) {
   if (out.empty()) return fail("--out is required (OUT.png, or a folder with --frames)", 2);
   if (frames && has_time) return fail("give --time or --frames, not both", 2);
   while (out.size() > 1 && out.back() == '/') out.pop_back();
-  auto image_name = [](const std::string& s) {
-    const size_t dot = s.find_last_of('.'), slash = s.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return false;
-    std::string ext = s.substr(dot);
-    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
-  };
-  if (frames && image_name(out))
+  if (frames && io::image_format(out) != io::ImageFormat::none)
     return fail("--frames writes one PNG per frame into a folder; --out " + out + " names an image (give a folder, e.g. frames/)", 2);
-  if (!frames && !image_name(out)) return fail("--out " + out + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2);
+  if (!frames && io::image_format(out) == io::ImageFormat::none) return fail("--out " + out + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2);
 
   io::Character character;
   std::vector<std::string> warnings;
@@ -179,9 +172,7 @@ int render(int argc, char** argv) {
   // A sequence past the end of the animation (and of the rig's curves) repeats the last pose: say so.
   if (frames) {
     float end = animation >= 0 ? character.scene.animations[size_t(animation)].duration : 0.0f;
-    if (character.has_rig)
-      for (const io::Region& r : character.rig.regions)
-        if (r.weight.kind == io::WeightSource::Kind::curve && !r.weight.curve.keys.empty()) end = std::max(end, r.weight.curve.keys.back().time);
+    if (character.has_rig) end = std::max(end, io::last_key_time(character.rig));
     if (times.back() > end + 1e-4f)
       std::fprintf(stderr, "wrinkles render: warning: frames after %.3f s (frame %d at %.3g fps) are past the end of the animation and repeat its last pose\n",
                    double(end), int(std::ceil(end * fps)), double(fps));
@@ -196,13 +187,13 @@ int render(int argc, char** argv) {
   for (size_t i = 0; i < times.size(); ++i) {
     io::evaluate_pose(character.scene, animation, times[i], pose);
     gpu.set_pose(character, pose);
-    gpu.update_weights(renderer, character,
+    gpu.update_weights(renderer,
                        {.path = path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
                         .texture_size = texture_size, .blur_radius = blur_radius});
     gl::Material material = gpu.material(character, pose, times[i]);
     material.animated = animated;
     material.dynamic = dynamic && character.dynamic;
-    gpu.draw(renderer, character, pose, material, desc, target);
+    gpu.draw(renderer, character, material, desc, target);
     target.read_rgba8(pixels);
     if (view == gl::View::weights && legend) {
       if (!font.loaded() && !font_tried) {

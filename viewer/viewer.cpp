@@ -72,17 +72,6 @@ struct Scene {
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
 };
 
-// The rig's last key time over every curve (the timeline's length when there is no animation).
-float rig_duration(const io::Rig& rig) {
-  float d = 0;
-  for (const io::Region& r : rig.regions) {
-    if (r.weight.kind == io::WeightSource::Kind::curve && !r.weight.curve.keys.empty()) d = std::max(d, r.weight.curve.keys.back().time);
-    for (const io::WeightSource& w : r.map_weights)
-      if (w.kind == io::WeightSource::Kind::curve && !w.curve.keys.empty()) d = std::max(d, w.curve.keys.back().time);
-  }
-  return d;
-}
-
 std::string load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s, const std::vector<std::string>& nodes = {}) {
   std::vector<std::string> warnings;
   if (std::string e = io::load_character(path, s.character, warnings, nodes); !e.empty()) return e;
@@ -91,7 +80,7 @@ std::string load_scene(const std::string& path, Smoothing* smoothing_override, S
   s.name = std::filesystem::path(path).filename().string();
   s.animation = s.character.scene.animations.empty() ? -1 : 0;
   s.duration = std::max({s.animation >= 0 ? s.character.scene.animations[0].duration : 0.0f,
-                         s.character.has_rig ? rig_duration(s.character.rig) : 0.0f, 0.0f});
+                         s.character.has_rig ? io::last_key_time(s.character.rig) : 0.0f, 0.0f});
   if (s.duration <= 0) s.duration = 1.0f;
   if (std::string e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e.empty()) return e;
   io::Pose pose;
@@ -244,12 +233,12 @@ class App {
     io::Pose pose;
     io::evaluate_pose(s.character.scene, s.animation, time, pose);
     s.gpu.set_pose(s.character, pose);
-    s.gpu.update_weights(renderer, s.character,
+    s.gpu.update_weights(renderer,
                          {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress});
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
-    s.gpu.draw(renderer, s.character, pose, material(pose), desc, *target);
+    s.gpu.draw(renderer, s.character, material(pose), desc, *target);
     gpu_ms = s.gpu.timings.deform_ms + s.gpu.timings.weights_ms + s.gpu.timings.shading_ms;  // every part
   }
 

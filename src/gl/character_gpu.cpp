@@ -50,11 +50,13 @@ std::string CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
 void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
   for (size_t i = 0; i < parts.size(); ++i) {
     const int node = c.parts[i].node;
-    parts[i]->mesh.set_pose(io::skinning_pose(c.scene, node, pose), pose.morph[size_t(node)]);
+    const io::SkinningPose skinning = io::skinning_pose(c.scene, node, pose);
+    parts[i]->mesh.set_pose(skinning, pose.morph[size_t(node)]);
+    parts[i]->display = skinning.skinned ? skinning.display : pose.world[size_t(node)];
   }
 }
 
-void CharacterGpu::update_weights(Renderer& renderer, const io::Character&, const WeightSettings& settings) {
+void CharacterGpu::update_weights(Renderer& renderer, const WeightSettings& settings) {
   timings.deform_ms = timings.weights_ms = 0;
   for (const std::unique_ptr<Part>& p : parts) {
     renderer.update_weights(p->mesh, settings);
@@ -77,8 +79,8 @@ Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, fl
   return m;
 }
 
-void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Pose& pose, const Material& material,
-                        const DrawDesc& desc, RenderTarget& target) {
+void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const Material& material, const DrawDesc& desc,
+                        RenderTarget& target) {
   DrawDesc part_desc = desc;
   timings.shading_ms = 0;
   for (size_t i = 0; i < parts.size(); ++i) {
@@ -91,7 +93,7 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const io::Po
     std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
     m.animated = material.animated && cp.rigged;
     m.dynamic = material.dynamic && cp.deformed;
-    part_desc.model = display_transform(c, cp, pose);
+    part_desc.model = parts[i]->display;
     part_desc.clear = desc.clear && i == 0;
     renderer.draw(parts[i]->mesh, m, part_desc, target);
     timings.shading_ms += renderer.timings().shading_ms;

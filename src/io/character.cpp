@@ -58,66 +58,51 @@ std::vector<unsigned char> in_scene(const Scene& scene) {
   return mark;
 }
 
-bool is_deformed(const Scene& scene, int node) {
-  const Node& n = scene.nodes[size_t(node)];
-  return n.skin >= 0 || !scene.meshes[size_t(n.mesh)].default_weights.empty();
+// Image `image` of the scene decoded once into `into` (slots[image]: -2 not tried yet, -1 failed,
+// else its index there); a failure is a warning ending in `fallback`, and gives -1.
+int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Image>& into, const char* what,
+                const char* fallback, std::vector<std::string>& warnings) {
+  int& slot = slots[size_t(image)];
+  if (slot != -2) return slot;
+  slot = -1;
+  const ImageRef& ref = c.scene.images[size_t(image)];
+  const std::string name = c.path + ": images[" + std::to_string(image) + "]";
+  Image decoded;
+  if (ref.bytes.empty()) warnings.push_back(name + ": the " + what + " \"" + ref.uri + "\" could not be read; " + fallback);
+  else if (std::string error = read_image_memory(ref.bytes, name, decoded); !error.empty()) warnings.push_back(error + "; " + fallback);
+  else into.push_back(std::move(decoded)), slot = int(into.size() - 1);
+  return slot;
 }
 
-// The part's material normal texture (the first primitive's material that has one), decoded once per
-// image into c.bases: its index, or -1 (flat) with a warning when it cannot be read.
-int material_base(Character& c, CharacterPart& part, std::vector<int>& decoded, float& normal_scale,
-                  std::vector<std::string>& warnings) {
+// The part's material maps: the base colour factor and texture of its first primitive's material,
+// and (when `normal_map`) the normal texture, scale and transform of the first primitive's material
+// that has one. A part without a material keeps the renderer's skin-like colour and a flat base.
+void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vector<int>& normal_slots, std::vector<int>& color_slots,
+                   std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
   for (const Primitive& p : mesh.primitives) {
     if (p.material < 0) continue;
     const Material& m = c.scene.materials[size_t(p.material)];
-    if (m.normal_image < 0) continue;
-    normal_scale = m.normal_scale;
-    std::copy(&m.normal_uv[0][0], &m.normal_uv[0][0] + 6, &part.base_uv[0][0]);
-    if (decoded[size_t(m.normal_image)] != -2) return decoded[size_t(m.normal_image)];
-    int& slot = decoded[size_t(m.normal_image)];
-    slot = -1;
-    const ImageRef& image = c.scene.images[size_t(m.normal_image)];
-    if (image.bytes.empty()) {
-      warnings.push_back(c.path + ": the normal texture \"" + image.uri + "\" could not be read; shading with a flat base");
-      return slot;
+    if (!part.has_material) {
+      part.has_material = true;
+      std::copy(m.base_color, m.base_color + 3, part.base_color);
+      if (m.base_color_image >= 0)
+        part.color = decode_once(c, m.base_color_image, color_slots, c.colors, "base colour texture", "its factor alone is used", warnings);
     }
-    Image decoded_image;
-    const std::string name = c.path + ": images[" + std::to_string(m.normal_image) + "]";
-    if (std::string error = read_image_memory(image.bytes, name, decoded_image); !error.empty()) {
-      warnings.push_back(error + "; shading with a flat base");
-      return slot;
+    if (normal_map && m.normal_image >= 0) {
+      part.normal_scale = m.normal_scale;
+      std::copy(&m.normal_uv[0][0], &m.normal_uv[0][0] + 6, &part.base_uv[0][0]);
+      part.base = decode_once(c, m.normal_image, normal_slots, c.bases, "normal texture", "shading with a flat base", warnings);
+      return;  // the colour came from this or an earlier primitive
     }
-    c.bases.push_back(std::move(decoded_image));
-    return slot = int(c.bases.size() - 1);
   }
-  return -1;
 }
 
-// The part's base colour: its first primitive's material (factor and texture, decoded once per image
-// into c.colors). A part without a material keeps the renderer's skin-like default.
-void material_color(Character& c, CharacterPart& part, std::vector<int>& decoded, std::vector<std::string>& warnings) {
-  const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
-  for (const Primitive& p : mesh.primitives) {
-    if (p.material < 0) continue;
-    const Material& m = c.scene.materials[size_t(p.material)];
-    part.has_material = true;
-    std::copy(m.base_color, m.base_color + 3, part.base_color);
-    if (m.base_color_image < 0) return;
-    int& slot = decoded[size_t(m.base_color_image)];
-    if (slot == -2) {
-      slot = -1;
-      const ImageRef& image = c.scene.images[size_t(m.base_color_image)];
-      Image decoded_image;
-      const std::string name = c.path + ": images[" + std::to_string(m.base_color_image) + "]";
-      if (image.bytes.empty()) warnings.push_back(name + ": the base colour texture could not be read; its factor alone is used");
-      else if (std::string error = read_image_memory(image.bytes, name, decoded_image); !error.empty())
-        warnings.push_back(error + "; the base colour factor alone is used");
-      else c.colors.push_back(std::move(decoded_image)), slot = int(c.colors.size() - 1);
-    }
-    part.color = slot;
-    return;
-  }
+// The part's welded mesh with the character's bias source.
+InstanceMesh instance_of(const Character& c, int node, std::vector<std::string>& warnings) {
+  InstanceMesh mesh = make_instance_mesh(c.scene, node, c.bias, warnings);
+  if (c.no_bias) mesh.bias.clear();
+  return mesh;
 }
 
 std::string mesh_node_names(const Scene& scene) {
@@ -132,10 +117,7 @@ std::string mesh_node_names(const Scene& scene) {
 
 void rebuild_parts(Character& c, BiasSource bias, bool no_bias, std::vector<std::string>& warnings) {
   c.bias = bias, c.no_bias = no_bias;
-  for (CharacterPart& part : c.parts) {
-    part.mesh = make_instance_mesh(c.scene, part.node, bias, warnings);
-    if (no_bias) part.mesh.bias.clear();
-  }
+  for (CharacterPart& part : c.parts) part.mesh = instance_of(c, part.node, warnings);
 }
 
 std::string load_character(const std::string& path, Character& c, std::vector<std::string>& warnings,
@@ -173,13 +155,13 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
       if (n < 0) return path + ": mesh.node: no mesh node named or numbered \"" + name + "\" in " + mesh_path;
       rigged.push_back(n);
     }
+  const std::vector<int> deformed = deformed_instances(c.scene);
   for (int n : chosen) {
     CharacterPart part;
     part.node = n;
-    part.deformed = is_deformed(c.scene, n);
+    part.deformed = std::find(deformed.begin(), deformed.end(), n) != deformed.end();
     part.rigged = c.has_rig && (c.rig.nodes.empty() ? part.deformed : std::find(rigged.begin(), rigged.end(), n) != rigged.end());
-    part.mesh = make_instance_mesh(c.scene, n, c.bias, warnings);
-    if (c.no_bias) part.mesh.bias.clear();
+    part.mesh = instance_of(c, n, warnings);
     if (part.mesh.indices.empty()) {
       if (!nodes.empty()) return mesh_path + ": nodes[" + std::to_string(n) + "] has no triangles";
       continue;
@@ -189,13 +171,12 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   if (c.parts.empty()) return path + ": no mesh to show";
   if (c.has_rig && std::none_of(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; }))
     warnings.push_back(path + ": the rig's maps apply to no node that is drawn");
-  c.node = c.parts[0].node;
-  for (auto it = c.parts.rbegin(); it != c.parts.rend(); ++it)
-    if (it->deformed) c.node = it->node;
-  for (auto it = c.parts.rbegin(); it != c.parts.rend(); ++it)
-    if (it->rigged) c.node = it->node;
+  // The primary node: the first rigged part, else the first deformed one, else the first.
+  auto first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; });
+  if (first == c.parts.end()) first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.deformed; });
+  c.node = (first == c.parts.end() ? c.parts.front() : *first).node;
 
-  // Base normal maps.
+  // Base normal maps and colours, each image decoded once.
   std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
   if (c.has_rig && !c.rig.base_normal_map_path.empty()) {
     c.bases.emplace_back();
@@ -203,9 +184,9 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   }
   std::vector<int> decoded_colors(c.scene.images.size(), -2);
   for (CharacterPart& part : c.parts) {
-    if (part.rigged && !c.bases.empty() && c.has_rig && !c.rig.base_normal_map_path.empty()) part.base = 0;
-    else part.base = material_base(c, part, decoded, part.normal_scale, warnings);
-    material_color(c, part, decoded_colors, warnings);
+    const bool rig_base = part.rigged && c.has_rig && !c.rig.base_normal_map_path.empty();
+    material_maps(c, part, !rig_base, decoded, decoded_colors, warnings);
+    if (rig_base) part.base = 0;
   }
   if (!c.has_rig) return "";
 

@@ -80,16 +80,22 @@ std::string write_jpeg(const std::string& path, const ImageView& image, int qual
   return out.commit();
 }
 
+ImageFormat image_format(const std::string& path) {
+  const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return ImageFormat::none;
+  std::string ext = path.substr(dot);
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext == ".png") return ImageFormat::png;
+  if (ext == ".jpg" || ext == ".jpeg") return ImageFormat::jpeg;
+  return ImageFormat::none;
+}
+
 std::string write_image(const std::string& path, const ImageView& image) {
-  auto ends_with = [&](const char* ext) {
-    const size_t n = std::strlen(ext);
-    if (path.size() < n) return false;
-    for (size_t k = 0; k < n; ++k)
-      if (std::tolower(static_cast<unsigned char>(path[path.size() - n + k])) != ext[k]) return false;
-    return true;
-  };
-  if (ends_with(".png")) return write_png(path, image);
-  if (ends_with(".jpg") || ends_with(".jpeg")) return write_jpeg(path, image);
+  switch (image_format(path)) {
+    case ImageFormat::png: return write_png(path, image);
+    case ImageFormat::jpeg: return write_jpeg(path, image);
+    case ImageFormat::none: break;
+  }
   return path + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)";
 }
 

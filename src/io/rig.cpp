@@ -314,6 +314,18 @@ std::string load_rig_text(const std::string& text, const std::string& name, cons
   return "";
 }
 
+float last_key_time(const Rig& rig) {
+  float end = 0;
+  auto take = [&](const WeightSource& w) {
+    if (w.kind == WeightSource::Kind::curve && !w.curve.keys.empty()) end = std::max(end, w.curve.keys.back().time);
+  };
+  for (const Region& r : rig.regions) {
+    take(r.weight);
+    for (const WeightSource& w : r.map_weights) take(w);
+  }
+  return end;
+}
+
 float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
                const std::vector<float>& morph_weights) {
   switch (source.kind) {

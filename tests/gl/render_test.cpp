@@ -71,7 +71,7 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, 1.0f, pose);
   gpu.set_pose(c, pose);
-  gpu.update_weights(renderer, c, {.path = path});
+  gpu.update_weights(renderer, {.path = path});
   Material m = gpu.material(c, pose, 1.0f);
   m.animated = animated, m.dynamic = dynamic;
   DrawDesc desc;
@@ -81,7 +81,7 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   desc.camera = frame_box(lo, hi, 35, 10);
   RenderTarget target;
   EXPECT_EQ(target.create(w, h, 1), "");
-  gpu.draw(renderer, c, pose, m, desc, target);
+  gpu.draw(renderer, c, m, desc, target);
   Frame f;
   f.w = w, f.h = h;
   target.read_rgba8(f.rgba);
@@ -149,7 +149,7 @@ std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path,
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, time, pose);
   gpu.set_pose(c, pose);
-  gpu.update_weights(renderer, c, {});
+  gpu.update_weights(renderer, {});
   if (frame) {
     float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
     expand_bounds(c, pose, lo, hi);
@@ -160,7 +160,7 @@ std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path,
   desc.camera = camera;
   RenderTarget target;
   EXPECT_EQ(target.create(160, 120, 1), "");
-  gpu.draw(renderer, c, pose, gpu.material(c, pose, time), desc, target);
+  gpu.draw(renderer, c, gpu.material(c, pose, time), desc, target);
   std::vector<uint8_t> rgba;
   target.read_rgba8(rgba);
   return rgba;

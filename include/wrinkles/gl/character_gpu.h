@@ -18,6 +18,7 @@ struct CharacterGpu {
     Topology topology;
     MeshData data;
     GpuMesh mesh;
+    io::Mat4 display = io::identity4();  // where set_pose's pose puts this part (display_transform)
   };
   std::vector<std::unique_ptr<Part>> parts;  // one per character part, in the same order (GpuMesh is
                                              // not movable)
@@ -30,17 +31,18 @@ struct CharacterGpu {
   // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
   // Returns "" or "FILE: cause".
   std::string upload(const io::Character& character, Smoothing smoothing);
-  // The pose of this frame for every part (joint matrices, root scale, morph weights).
+  // The pose of this frame for every part (joint matrices, root scale, morph weights, display).
   void set_pose(const io::Character& character, const io::Pose& pose);
   // Deforms every part and computes the dynamic weights of the deformed ones.
-  void update_weights(Renderer& renderer, const io::Character& character, const WeightSettings& settings);
+  void update_weights(Renderer& renderer, const WeightSettings& settings);
   // The material at `time`: the wrinkle maps, masks and the rig's region weights (the base map and the
   // per-part switches are set by draw()).
   Material material(const io::Character& character, const io::Pose& pose, float time) const;
-  // Draws every part into `target` (cleared first when desc.clear): each part with its own base map and
-  // display transform; animated wrinkles on the rig's parts only, dynamic ones on deformed parts only.
-  void draw(Renderer& renderer, const io::Character& character, const io::Pose& pose, const Material& material,
-            const DrawDesc& desc, RenderTarget& target);
+  // Draws every part at the last set_pose into `target` (cleared first when desc.clear): each part
+  // with its own base map, colour and display transform; animated wrinkles on the rig's parts only,
+  // dynamic ones on deformed parts only.
+  void draw(Renderer& renderer, const io::Character& character, const Material& material, const DrawDesc& desc,
+            RenderTarget& target);
 };
 
 // Where a part's deformed mesh is shown: a skinned mesh's positions are relative to its skeleton root

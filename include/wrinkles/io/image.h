@@ -21,8 +21,12 @@ std::string read_image_memory(std::span<const uint8_t> bytes, const std::string&
 // `quality` (1..100) through stb_image_write, atomically (io/atomic_file.h). "" or "PATH: cause".
 std::string write_jpeg(const std::string& path, const ImageView& image, int quality = 95);
 
-// Writes `image` as PNG or JPEG by the extension of `path` (.png; .jpg or .jpeg); any other
-// extension is an error naming the ones it takes.
+// The format a file name asks for by its extension (.png; .jpg or .jpeg; any case), or none.
+enum class ImageFormat : uint8_t { none, png, jpeg };
+ImageFormat image_format(const std::string& path);
+
+// Writes `image` as PNG or JPEG by the extension of `path` (image_format); any other extension is an
+// error naming the ones it takes.
 std::string write_image(const std::string& path, const ImageView& image);
 
 // The whole file; "" or "PATH: cause" (a folder, a missing file, a read error).

@@ -77,6 +77,9 @@ std::string save_rig(const Rig& rig, const std::string& path);
 // replaced), with linear interpolation. Values are clamped to [lo, 1].
 void set_key(WeightSource& source, float time, float value, float lo = -1.0f, float snap = 0.0f);
 
+// The last key time over every curve of the rig (0 when it has none): where its animation ends.
+float last_key_time(const Rig& rig);
+
 // Evaluates a weight source at `time`, given the mesh instance's morph target names and weights.
 // Curves and constants are clamped to [-1, 1]; morph-driven sums too.
 float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
