@@ -9,6 +9,12 @@ option(WRINKLES_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(WRINKLES_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_BUILD_BENCH "Build wrinkles_bench (Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+# The parts above the core: each is built when its dependencies are found, and skipped with one message
+# when not; set one OFF to skip it anyway (an engine that only wants the core: all three OFF).
+option(WRINKLES_BUILD_IO "Build wrinkles::io (glTF, images, rigs)" ON)
+option(WRINKLES_BUILD_GL "Build wrinkles::gl (the OpenGL 4.5 backend)" ON)
+option(WRINKLES_BUILD_TOOLS "Build the wrinkles command-line tool (and its viewer)" ON)
+option(WRINKLES_INSTALL "Generate install rules (headers, libraries, CMake package, pkg-config, shaders)" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,8 +25,10 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(meshoptimizer REQUIRED)
+include(GNUInstallDirs)
 
-# Warnings for every target of this project, applied through an interface target.
+# Warnings for every target of this project, applied through an interface target (kept out of the
+# installed package: $<BUILD_INTERFACE:...>).
 add_library(wrinkles_warnings INTERFACE)
 target_compile_options(wrinkles_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic -Wconversion -Wno-sign-conversion)
 if(WRINKLES_WERROR)
@@ -36,63 +44,119 @@ if(WRINKLES_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Links a pkg-config imported target privately: while building, the target; in the installed
+# package, the plain library name (a consumer's linker finds -lNAME; no pkg-config module needed).
+function(wrinkles_link_pkg target pkg_target library)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:${pkg_target}>)
+  target_link_libraries(${target} INTERFACE $<INSTALL_INTERFACE:${library}>)
+endfunction()
+
+# Says once why a part is skipped.
+function(wrinkles_skip part reason)
+  message(STATUS "wrinkles: skipping ${part}: ${reason}")
+endfunction()
+
 # --- core: math on caller-owned buffers; no GPU, no files, no exceptions ------------------------
+# Needs a C++20 compiler, CMake and meshoptimizer, nothing else (SPEC.md section 8).
 add_library(wrinkles_core
   src/core/welding.cpp
   src/core/topology.cpp
+  src/core/topology_io.cpp
   src/core/weights.cpp
-  src/core/reference.cpp
   src/core/thread_pool.cpp
-  src/core/procedural.cpp
-  src/core/procedural_maps.cpp
   src/core/kernels.cpp
   src/core/names.cpp
   src/core/curves.cpp
   src/core/composite.cpp
 )
 add_library(wrinkles::core ALIAS wrinkles_core)
-target_include_directories(wrinkles_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+set_target_properties(wrinkles_core PROPERTIES EXPORT_NAME core)
+target_include_directories(wrinkles_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # No FMA contraction: the portable and AVX2 kernels must round alike (src/core/kernels.h).
 target_compile_options(wrinkles_core PRIVATE -ffp-contract=off -fno-math-errno -fno-trapping-math)
 target_link_libraries(wrinkles_core
   PUBLIC Threads::Threads
-  PRIVATE meshoptimizer::meshoptimizer wrinkles_warnings)
+  PRIVATE meshoptimizer::meshoptimizer $<BUILD_INTERFACE:wrinkles_warnings>)
+set(WRINKLES_INSTALLED_TARGETS wrinkles_core)
 
-# --- io: files (PNG); untrusted data is validated here ----------------------------------------------
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-find_package(PNG REQUIRED)
-find_package(TinyGLTF REQUIRED)
-find_package(draco REQUIRED)
-find_package(nlohmann_json REQUIRED)
-add_library(wrinkles_io
-  src/io/png.cpp
-  src/io/image.cpp
-  src/io/atomic_file.cpp
-  src/io/gltf.cpp
-  src/io/gltf_extensions.cpp
-  src/io/gltf_draco.cpp
-  src/io/gltf_pose.cpp
-  src/io/instance.cpp
-  src/io/rig.cpp
-  src/io/character.cpp
-  src/io/gltf_write.cpp
-)
-add_library(wrinkles::io ALIAS wrinkles_io)
-target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
-  meshoptimizer::meshoptimizer draco::draco PkgConfig::STB wrinkles_warnings)
+# The test oracle (SPEC.md restated the slow, obvious way) and the demo's procedural meshes and maps:
+# used by the tests, benchmarks and the tool, not part of the installed library.
+add_library(wrinkles_reference STATIC src/reference/reference.cpp)
+target_include_directories(wrinkles_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/reference)
+target_link_libraries(wrinkles_reference PUBLIC wrinkles_core PRIVATE wrinkles_warnings)
+add_library(wrinkles_procedural STATIC src/procedural/procedural.cpp src/procedural/procedural_maps.cpp)
+target_include_directories(wrinkles_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/procedural)
+target_link_libraries(wrinkles_procedural PUBLIC wrinkles_core PRIVATE wrinkles_warnings)
+
+# --- io: files (glTF, PNG, JPEG, rigs); untrusted data is validated here ---------------------------
+set(WRINKLES_HAVE_IO OFF)
+if(WRINKLES_BUILD_IO)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(STB QUIET IMPORTED_TARGET stb)
+  endif()
+  find_package(PNG QUIET)
+  find_package(TinyGLTF QUIET)
+  find_package(draco QUIET)
+  find_package(nlohmann_json QUIET)
+  set(missing "")
+  foreach(dep STB PNG TinyGLTF draco nlohmann_json)
+    if(NOT ${dep}_FOUND)
+      list(APPEND missing ${dep})
+    endif()
+  endforeach()
+  if(missing)
+    wrinkles_skip("wrinkles::io (and gl, tools)" "not found: ${missing} (scripts/install-deps.sh installs them)")
+  else()
+    set(WRINKLES_HAVE_IO ON)
+  endif()
+endif()
+if(WRINKLES_HAVE_IO)
+  add_library(wrinkles_io
+    src/io/png.cpp
+    src/io/image.cpp
+    src/io/atomic_file.cpp
+    src/io/gltf.cpp
+    src/io/gltf_extensions.cpp
+    src/io/gltf_draco.cpp
+    src/io/gltf_pose.cpp
+    src/io/instance.cpp
+    src/io/rig.cpp
+    src/io/character.cpp
+    src/io/gltf_write.cpp
+  )
+  add_library(wrinkles::io ALIAS wrinkles_io)
+  set_target_properties(wrinkles_io PROPERTIES EXPORT_NAME io)
+  target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer
+    draco::draco $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:wrinkles_warnings>)
+  wrinkles_link_pkg(wrinkles_io PkgConfig::STB stb)
+  list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_io)
+endif()
 
 # --- gl: the OpenGL 4.5 backend (EGL headless, or a window's context); shaders embedded ------------
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-set(WRINKLES_SHADER_FILES
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_shared.h
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_gpu.h
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles.glsl
+set(WRINKLES_HAVE_GL OFF)
+if(WRINKLES_BUILD_GL AND WRINKLES_HAVE_IO)
+  pkg_check_modules(EPOXY QUIET IMPORTED_TARGET epoxy)
+  pkg_check_modules(GLFW QUIET IMPORTED_TARGET glfw3)
+  if(EPOXY_FOUND AND GLFW_FOUND)
+    set(WRINKLES_HAVE_GL ON)
+  else()
+    wrinkles_skip("wrinkles::gl (and tools)" "epoxy or glfw3 not found by pkg-config (scripts/install-deps.sh installs them)")
+  endif()
+elseif(WRINKLES_BUILD_GL)
+  wrinkles_skip("wrinkles::gl" "it needs wrinkles::io")
+endif()
+set(WRINKLES_SHADER_LIBRARY
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/wrinkles_shared.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles.glsl)
+set(WRINKLES_PIPELINE_INCLUDES
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl/wrinkles_gpu.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/common.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/frame.glsl
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/vertex_weight.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/vertex_weight.glsl)
+set(WRINKLES_PIPELINE_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/face_weights.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/gather_weights.comp
@@ -106,69 +170,118 @@ set(WRINKLES_SHADER_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/blur.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/shade.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/shade.frag
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/blend_check.comp
-)
-set(WRINKLES_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders_embedded.cpp)
-add_custom_command(OUTPUT ${WRINKLES_EMBEDDED_SHADERS}
-  COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_EMBEDDED_SHADERS}" "-DFILES=${WRINKLES_SHADER_FILES}"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
-  DEPENDS ${WRINKLES_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
-  COMMENT "Embedding shaders" VERBATIM)
-add_library(wrinkles_gl
-  src/gl/context.cpp
-  src/gl/program.cpp
-  src/gl/mesh.cpp
-  src/gl/renderer.cpp
-  src/gl/character_gpu.cpp
-  src/gl/window.cpp
-  ${WRINKLES_EMBEDDED_SHADERS}
-)
-add_library(wrinkles::gl ALIAS wrinkles_gl)
-target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
-target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PkgConfig::EPOXY PRIVATE PkgConfig::GLFW wrinkles_warnings)
-
-# --- viewer: Dear ImGui (Debian's libimgui-dev: the library, and its GLFW / OpenGL 3 backends, which
-# Debian ships as sources in the package's examples folder and which are compiled from there) -------
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
-set(WRINKLES_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends CACHE PATH "Dear ImGui backend sources")
-# Minimal Debian images may drop /usr/share/doc (dpkg path-exclude): then the tool is built without
-# `wrinkles view`, which says so when run.
-if(EXISTS ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp AND EXISTS ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
-  set(WRINKLES_HAVE_VIEWER ON)
-  add_library(wrinkles_imgui_backends STATIC
-    ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
-    ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
-  target_include_directories(wrinkles_imgui_backends PUBLIC /usr/include/imgui/backends)
-  target_link_libraries(wrinkles_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW ${CMAKE_DL_LIBS})
-  # Third-party code: ImGui 1.86's GL loader indexes past a function-pointer array by design (UBSan
-  # flags it), so UBSan is off for these two files (ASan stays on).
-  target_compile_options(wrinkles_imgui_backends PRIVATE -fno-sanitize=undefined)
-else()
-  set(WRINKLES_HAVE_VIEWER OFF)
-  message(WARNING "Dear ImGui's GLFW/OpenGL3 backend sources are not in ${WRINKLES_IMGUI_BACKENDS} "
-                  "(libimgui-dev installs them; a dpkg path-exclude of /usr/share/doc drops them): "
-                  "building without `wrinkles view`")
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/blend_check.comp)
+set(WRINKLES_SHADER_FILES ${WRINKLES_SHADER_LIBRARY} ${WRINKLES_PIPELINE_INCLUDES} ${WRINKLES_PIPELINE_SHADERS})
+if(WRINKLES_HAVE_GL)
+  set(WRINKLES_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders_embedded.cpp)
+  add_custom_command(OUTPUT ${WRINKLES_EMBEDDED_SHADERS}
+    COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_EMBEDDED_SHADERS}" "-DFILES=${WRINKLES_SHADER_FILES}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+    DEPENDS ${WRINKLES_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+    COMMENT "Embedding shaders" VERBATIM)
+  add_library(wrinkles_gl
+    src/gl/context.cpp
+    src/gl/program.cpp
+    src/gl/mesh.cpp
+    src/gl/renderer.cpp
+    src/gl/character_gpu.cpp
+    src/gl/window.cpp
+    ${WRINKLES_EMBEDDED_SHADERS}
+  )
+  add_library(wrinkles::gl ALIAS wrinkles_gl)
+  set_target_properties(wrinkles_gl PROPERTIES EXPORT_NAME gl)
+  target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
+  target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PRIVATE $<BUILD_INTERFACE:wrinkles_warnings>)
+  wrinkles_link_pkg(wrinkles_gl PkgConfig::EPOXY epoxy)
+  wrinkles_link_pkg(wrinkles_gl PkgConfig::GLFW glfw)
+  list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_gl)
 endif()
 
-# --- tools: the command-line tool ----------------------------------------------------------------
-add_executable(wrinkles
-  tools/main.cpp
-  tools/example.cpp
-  tools/composite.cpp
-  tools/inspect.cpp
-  tools/weights.cpp
-  tools/render.cpp
-  tools/demo.cpp
-  tools/demo_scenes.cpp
-  tools/label.cpp
-)
-find_package(CLI11 CONFIG REQUIRED)
-target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json
-  CLI11::CLI11 wrinkles_warnings)
-if(WRINKLES_HAVE_VIEWER)
-  target_sources(wrinkles PRIVATE viewer/viewer.cpp)
-  target_link_libraries(wrinkles PRIVATE wrinkles_imgui_backends)
-  target_compile_definitions(wrinkles PRIVATE WRINKLES_HAVE_VIEWER=1)
+# --- tools: the command-line tool, and the viewer (Dear ImGui) inside it ---------------------------
+set(WRINKLES_HAVE_TOOLS OFF)
+set(WRINKLES_HAVE_VIEWER OFF)
+if(WRINKLES_BUILD_TOOLS AND WRINKLES_HAVE_GL)
+  find_package(CLI11 CONFIG QUIET)
+  if(CLI11_FOUND)
+    set(WRINKLES_HAVE_TOOLS ON)
+  else()
+    wrinkles_skip("the wrinkles tool" "CLI11 not found (libcli11-dev)")
+  endif()
+elseif(WRINKLES_BUILD_TOOLS)
+  wrinkles_skip("the wrinkles tool" "it needs wrinkles::gl")
+endif()
+if(WRINKLES_HAVE_TOOLS)
+  # Debian's libimgui-dev: the library, and its GLFW / OpenGL 3 backends, which Debian ships as
+  # sources in the package's examples folder and which are compiled from there.
+  pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+  set(WRINKLES_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends CACHE PATH "Dear ImGui backend sources")
+  # Minimal Debian images may drop /usr/share/doc (dpkg path-exclude): then the tool is built without
+  # `wrinkles view`, which says so when run.
+  if(IMGUI_FOUND AND EXISTS ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
+     AND EXISTS ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+    set(WRINKLES_HAVE_VIEWER ON)
+    add_library(wrinkles_imgui_backends STATIC
+      ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
+      ${WRINKLES_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+    target_include_directories(wrinkles_imgui_backends PUBLIC /usr/include/imgui/backends)
+    target_link_libraries(wrinkles_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW ${CMAKE_DL_LIBS})
+    # Third-party code: ImGui 1.86's GL loader indexes past a function-pointer array by design (UBSan
+    # flags it), so UBSan is off for these two files (ASan stays on).
+    target_compile_options(wrinkles_imgui_backends PRIVATE -fno-sanitize=undefined)
+  else()
+    message(WARNING "Dear ImGui (libimgui-dev) or its GLFW/OpenGL3 backend sources in ${WRINKLES_IMGUI_BACKENDS} "
+                    "are missing (a dpkg path-exclude of /usr/share/doc drops the sources): "
+                    "building without `wrinkles view`")
+  endif()
+
+  add_executable(wrinkles
+    tools/main.cpp
+    tools/example.cpp
+    tools/composite.cpp
+    tools/inspect.cpp
+    tools/weights.cpp
+    tools/render.cpp
+    tools/demo.cpp
+    tools/demo_scenes.cpp
+    tools/label.cpp
+  )
+  target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_procedural PkgConfig::EPOXY
+    PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 wrinkles_warnings)
+  if(WRINKLES_HAVE_VIEWER)
+    target_sources(wrinkles PRIVATE viewer/viewer.cpp)
+    target_link_libraries(wrinkles PRIVATE wrinkles_imgui_backends)
+    target_compile_definitions(wrinkles PRIVATE WRINKLES_HAVE_VIEWER=1)
+  endif()
+endif()
+
+# --- install: headers, static libraries, the CMake package, pkg-config, shaders -------------------
+if(WRINKLES_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS ${WRINKLES_INSTALLED_TARGETS} EXPORT wrinklesTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/wrinkles DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.h" PATTERN "io" EXCLUDE PATTERN "gl" EXCLUDE)
+  if(WRINKLES_HAVE_IO)
+    install(DIRECTORY include/wrinkles/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wrinkles)
+  endif()
+  if(WRINKLES_HAVE_GL)
+    install(DIRECTORY include/wrinkles/gl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wrinkles)
+  endif()
+  set(WRINKLES_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/wrinkles)
+  install(EXPORT wrinklesTargets NAMESPACE wrinkles:: DESTINATION ${WRINKLES_PACKAGE_DIR})
+  configure_package_config_file(cmake/wrinklesConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfig.cmake
+                                INSTALL_DESTINATION ${WRINKLES_PACKAGE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfigVersion.cmake
+          DESTINATION ${WRINKLES_PACKAGE_DIR})
+  configure_file(cmake/wrinkles.pc.in ${CMAKE_CURRENT_BINARY_DIR}/wrinkles.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinkles.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+  # The GLSL function library as it is, for a renderer to include.
+  install(FILES ${WRINKLES_SHADER_LIBRARY} DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders)
+  if(WRINKLES_HAVE_TOOLS)
+    install(TARGETS wrinkles RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
 endif()
 
 if(WRINKLES_BUILD_TESTS)

@@ -1,6 +1,14 @@
-find_package(benchmark REQUIRED)
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "wrinkles: skipping the benchmarks: Google Benchmark not found (libbenchmark-dev)")
+  return()
+endif()
 add_executable(wrinkles_bench wrinkles_bench.cpp)
-target_link_libraries(wrinkles_bench PRIVATE wrinkles::core benchmark::benchmark wrinkles_warnings)
+target_link_libraries(wrinkles_bench PRIVATE wrinkles::core wrinkles_reference wrinkles_procedural benchmark::benchmark
+  wrinkles_warnings)
 
-add_executable(wrinkles_gl_bench gl_bench.cpp)
-target_link_libraries(wrinkles_gl_bench PRIVATE wrinkles::gl benchmark::benchmark wrinkles_warnings)
+if(WRINKLES_HAVE_GL)
+  add_executable(wrinkles_gl_bench gl_bench.cpp)
+  target_link_libraries(wrinkles_gl_bench PRIVATE wrinkles::gl wrinkles_procedural PkgConfig::EPOXY benchmark::benchmark
+    wrinkles_warnings)
+endif()

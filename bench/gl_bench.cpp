@@ -14,6 +14,7 @@
 // The weight cases' mesh is the procedural sleeve (a tube with a UV seam), bent 100 degrees through
 // one morph target (rest + delta = the bent pose), so the weights are real and every path does its
 // full work.
+#include <epoxy/gl.h>
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

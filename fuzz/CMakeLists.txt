@@ -1,5 +1,12 @@
 # Fuzz targets (clang's libFuzzer). Configure with CXX=clang++ -DWRINKLES_FUZZ=ON; scripts/test.sh
 # runs each for a bounded time from its seed corpus.
+add_executable(topology_fuzz topology_fuzz.cpp)
+target_link_libraries(topology_fuzz PRIVATE wrinkles::core)
+target_link_options(topology_fuzz PRIVATE -fsanitize=fuzzer)
+
+if(NOT WRINKLES_HAVE_IO)
+  return()
+endif()
 add_executable(png_fuzz png_fuzz.cpp)
 target_link_libraries(png_fuzz PRIVATE wrinkles::io)
 target_link_options(png_fuzz PRIVATE -fsanitize=fuzzer)

@@ -1,10 +1,24 @@
-find_package(GTest REQUIRED)
+# Each test program is built when what it tests was built: the core's with GoogleTest alone, the io's
+# with wrinkles::io, the rest (GL, the tool, the viewer) with the tool. Without GoogleTest only the
+# dependency-free core check (core/smoke_test.cpp) runs.
+add_executable(wrinkles_core_smoke core/smoke_test.cpp)
+target_link_libraries(wrinkles_core_smoke PRIVATE wrinkles::core wrinkles_warnings)
+target_compile_options(wrinkles_core_smoke PRIVATE -UNDEBUG)
+add_test(NAME core.smoke COMMAND wrinkles_core_smoke)
+
+find_package(GTest QUIET)
+if(NOT GTest_FOUND)
+  message(STATUS "wrinkles: skipping the GoogleTest suites: GoogleTest not found (libgtest-dev)")
+  return()
+endif()
 include(GoogleTest)
 
-add_executable(wrinkles_tests
+add_executable(wrinkles_core_tests
   core/welding_test.cpp
   core/topology_test.cpp
+  core/topology_io_test.cpp
   core/weights_test.cpp
+  core/tasks_test.cpp
   core/reference_test.cpp
   core/thread_pool_test.cpp
   core/procedural_test.cpp
@@ -12,6 +26,17 @@ add_executable(wrinkles_tests
   core/masks_test.cpp
   core/curves_test.cpp
   core/composite_test.cpp
+)
+target_link_libraries(wrinkles_core_tests PRIVATE wrinkles::core wrinkles_reference wrinkles_procedural GTest::gtest_main
+  wrinkles_warnings)
+# Asserts stay on in tests (STYLE.md 5), whatever the build type.
+target_compile_options(wrinkles_core_tests PRIVATE -UNDEBUG)
+gtest_discover_tests(wrinkles_core_tests DISCOVERY_TIMEOUT 60)
+
+if(NOT WRINKLES_HAVE_IO)
+  return()
+endif()
+add_executable(wrinkles_io_tests
   io/png_test.cpp
   io/atomic_file_test.cpp
   io/image_test.cpp
@@ -19,6 +44,18 @@ add_executable(wrinkles_tests
   io/gltf_extensions_test.cpp
   io/precision_test.cpp
   io/rig_test.cpp
+)
+target_link_libraries(wrinkles_io_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json
+  GTest::gtest_main wrinkles_warnings)
+target_compile_definitions(wrinkles_io_tests PRIVATE WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(wrinkles_io_tests PRIVATE -UNDEBUG)
+gtest_discover_tests(wrinkles_io_tests DISCOVERY_TIMEOUT 60)
+
+if(NOT WRINKLES_HAVE_TOOLS)
+  message(STATUS "wrinkles: skipping the GL and tool tests: the tool is not built")
+  return()
+endif()
+add_executable(wrinkles_tests
   tools/composite_cli_test.cpp
   tools/gltf_cli_test.cpp
   gl/weights_gpu_test.cpp
@@ -27,22 +64,21 @@ add_executable(wrinkles_tests
   gl/program_test.cpp
   gl/render_test.cpp
   gl/window_test.cpp
+  gl/gl_contract_test.cpp
   tools/demo_test.cpp
   tools/character_test.cpp
   tools/readme_test.cpp
   tools/cli_test.cpp
   ../tools/demo_scenes.cpp
 )
-find_package(PNG REQUIRED)
-find_package(nlohmann_json REQUIRED)
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_reference wrinkles_procedural
+  PkgConfig::EPOXY PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(wrinkles_tests wrinkles)
 if(WRINKLES_HAVE_VIEWER)
   target_sources(wrinkles_tests PRIVATE viewer/viewer_test.cpp)
   target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_HAVE_VIEWER=1)
 endif()
-# Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
 gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)
 
@@ -55,7 +91,7 @@ set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
 # The GLSL library compiles (Debian's glslang-tools; scripts/install-deps.sh installs it).
 find_program(WRINKLES_GLSLANG glslangValidator REQUIRED)
 add_test(NAME glsl.wrinkles_library
-  COMMAND ${WRINKLES_GLSLANG} -G -I${PROJECT_SOURCE_DIR}/shaders
+  COMMAND ${WRINKLES_GLSLANG} -G -I${PROJECT_SOURCE_DIR}/shaders -I${PROJECT_SOURCE_DIR}/include/wrinkles
           ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_check.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_check.spv)
 
 # The GLFW window test needs a display: run it under Xvfb (Debian's xvfb and xauth; install-deps.sh).

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "label.h"
-#include "wrinkles_shared.h"
+#include "wrinkles/wrinkles_shared.h"
 
 namespace wr::tools {
 

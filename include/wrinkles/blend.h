@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "wrinkles_shared.h"  // shaders/, shared with GLSL
+#include "wrinkles/wrinkles_shared.h"  // shared with GLSL
 #include "wrinkles/vec3.h"
 
 namespace wr {

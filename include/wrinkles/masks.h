@@ -7,7 +7,7 @@
 #include <cstddef>
 
 #include "wrinkles/vec3.h"
-#include "wrinkles_shared.h"
+#include "wrinkles/wrinkles_shared.h"
 
 namespace wr {
 

@@ -43,12 +43,18 @@ enum class TopologyError : uint8_t {
   index_out_of_range,       // `where` = position in the index list
   too_many_vertices,        // vertex_count must fit in 32 bits (minus one)
   invalid_weld_epsilon,     // negative or non-finite
+  // load_topology (cooked bytes); TopologyStatus::what names the field or check that failed
+  not_cooked_topology,      // the bytes do not start with the cooked-topology signature
+  unsupported_version,      // cooked by another format version (`where` = that version)
+  truncated,                // the bytes end inside a field
+  invalid_cooked_data,      // a size, range or count is inconsistent
 };
 const char* to_string(TopologyError error);
 
 struct TopologyStatus {
   TopologyError error = TopologyError::none;
   size_t where = 0;  // for index_out_of_range: the position in the index list
+  const char* what = "";  // for the cooked-topology errors: what is wrong, e.g. "indices: value out of range"
   explicit operator bool() const { return error == TopologyError::none; }
 };
 
@@ -135,6 +141,8 @@ class Topology {
 
   friend TopologyStatus build_topology(Topology&, std::span<const uint32_t>, const float*, size_t,
                                        size_t, const TopologyOptions&);
+  friend std::vector<unsigned char> save_topology(const Topology&);
+  friend TopologyStatus load_topology(Topology&, std::span<const unsigned char>);
 
  private:
   FrameLayout layout_;
@@ -168,5 +176,15 @@ bool ill_conditioned_face(const float* a, const float* b, const float* c);
 TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
                               const float* rest_positions, size_t vertex_count, size_t stride,
                               const TopologyOptions& options = {});
+
+// Cooked topology (SPEC.md section 8): build once offline, save, and load at run time without the
+// rest positions. The bytes are versioned (kCookedTopologyVersion) and little-endian, laid out as
+// docs/architecture.md ("Cooked topology") describes. load_topology checks every size, range and count
+// the per-frame paths rely on before `out` is touched: a corrupt or hostile blob gives an error whose
+// `what` names the failed check, never undefined behaviour, and `out` is then left unchanged. A loaded
+// topology gives the same weights, bit for bit, as the one that was saved. Both allocate.
+inline constexpr uint32_t kCookedTopologyVersion = 1;
+std::vector<unsigned char> save_topology(const Topology& topology);
+TopologyStatus load_topology(Topology& out, std::span<const unsigned char> bytes);
 
 }  // namespace wr

@@ -40,6 +40,40 @@ struct FrameStats {
                                      // skipped, disjoint from degenerate)
 };
 
+class WeightScratch;
+class WeightTasks;
+
+namespace detail {
+struct PerThread {                  // sized for the largest block
+  std::vector<float> x, y, z;       // the block's local vertex positions
+  std::vector<float> face;          // the block's face weights
+  std::vector<float> contributes;   // 1 per face that contributes this frame, else 0
+  std::vector<float> sum, den;      // per local group
+  std::vector<float> finished;      // owned groups' final weights
+};
+
+// What one frame's tasks read and write (begin_weights fills it; see WeightTasks).
+struct WeightFrame {
+  const Topology* topology = nullptr;
+  const FrameLayout* layout = nullptr;
+  const char* deformed = nullptr;
+  size_t stride = 0;
+  const float* bias = nullptr;  // may be null
+  size_t bias_stride = 0;
+  float gain_stretch = 1.0f, gain_compress = 1.0f;
+  float* vertex_weights = nullptr;
+  float* face_weights = nullptr;  // may be null
+  float* slots = nullptr;
+  PerThread* per_thread = nullptr;
+  unsigned workers = 0;  // per_thread entries
+  size_t* skipped_per_block = nullptr;
+  unsigned char* nonfinite_per_block = nullptr;
+  bool simd = false;
+  bool simd_positions = false;  // the AVX2 gather of positions fits 32-bit float indices
+  bool simd_bias = false;       // the same for the bias
+};
+}  // namespace detail
+
 // Per-thread and shared-group scratch, sized once for a topology and a thread count, so the per-frame
 // call never allocates.
 class WeightScratch {
@@ -47,15 +81,14 @@ class WeightScratch {
   WeightScratch() = default;
   WeightScratch(const Topology& topology, unsigned threads);
 
-  struct PerThread {                // sized for the largest block
-    std::vector<float> x, y, z;     // the block's local vertex positions
-    std::vector<float> face;        // the block's face weights
-    std::vector<float> contributes; // 1 per face that contributes this frame, else 0
-    std::vector<float> sum, den;    // per local group
-    std::vector<float> finished;    // owned groups' final weights
-  };
+  using PerThread = detail::PerThread;
+  // threads this scratch was sized for: the distinct `worker` values a frame's tasks may use
+  unsigned threads() const { return unsigned(per_thread_.size()); }
 
  private:
+  friend class WeightTasks;
+  friend WeightTasks begin_weights(std::span<float>, std::span<float>, const Topology&, const float*, size_t,
+                                   const WeightParams&, WeightScratch&);
   friend FrameStats compute_weights(std::span<float>, std::span<float>, const Topology&,
                                     const float*, size_t, const WeightParams&, WeightScratch&,
                                     ThreadPool*);
@@ -64,6 +97,43 @@ class WeightScratch {
   std::vector<size_t> skipped_per_block_;
   std::vector<unsigned char> nonfinite_per_block_;
 };
+
+// One frame as tasks for the caller's own job system (the engine's threads; compute_weights below
+// runs the same tasks on a ThreadPool or on the calling thread):
+//
+//   WeightTasks tasks = begin_weights(vertex_weights, face_weights, topology, deformed, 0, params, scratch);
+//   parallel for i < tasks.block_count():  tasks.run_block(i, worker)   // stage 1, any threads
+//   -- wait until every block task has returned --
+//   parallel for i < tasks.shared_count(): tasks.run_shared(i)          // stage 2, any threads
+//   -- wait until every shared task has returned --
+//   FrameStats stats = tasks.finish();                                  // one thread
+//
+// `worker` picks the per-thread scratch: it must be < scratch.threads() and no two block tasks that
+// run at the same time may share it (a job system's worker index does; so does a task's own index
+// when scratch.threads() >= block_count()). Shared tasks need no scratch of their own. The arguments
+// of begin_weights must stay alive and untouched until finish() returns. finish() also handles the
+// rare frame with non-finite positions (redone on its thread, dividing by the weight that is left).
+// The result is bit-identical to compute_weights' for any order of tasks and any worker numbering.
+// Nothing here allocates or holds a lock. Different topologies and scratches may be used by
+// different threads at once; one scratch serves one frame at a time.
+class WeightTasks {
+ public:
+  size_t block_count() const;                          // stage 1: one task per block of faces
+  void run_block(size_t task, unsigned worker) const;  // task < block_count()
+  size_t shared_count() const;                         // stage 2: groups straddling blocks, in chunks
+  void run_shared(size_t task) const;                  // task < shared_count()
+  FrameStats finish() const;                           // after both stages; the frame's stats
+
+ private:
+  friend WeightTasks begin_weights(std::span<float>, std::span<float>, const Topology&, const float*, size_t,
+                                   const WeightParams&, WeightScratch&);
+  detail::WeightFrame frame_;
+};
+
+// Prepares one frame's tasks; the arguments are those of compute_weights (no pool).
+WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face_weights,
+                          const Topology& topology, const float* deformed, size_t stride,
+                          const WeightParams& params, WeightScratch& scratch);
 
 // Computes the weights of one frame.
 //   vertex_weights: topology.vertex_count() floats, s_v in the input's vertex order.

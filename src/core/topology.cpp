@@ -18,6 +18,10 @@ const char* to_string(TopologyError error) {
     case TopologyError::index_out_of_range: return "index out of range";
     case TopologyError::too_many_vertices: return "too many vertices (at most 2^32 - 2)";
     case TopologyError::invalid_weld_epsilon: return "weld epsilon must be finite and >= 0";
+    case TopologyError::not_cooked_topology: return "not a cooked topology (wrong signature)";
+    case TopologyError::unsupported_version: return "cooked topology of an unsupported version";
+    case TopologyError::truncated: return "cooked topology is truncated";
+    case TopologyError::invalid_cooked_data: return "cooked topology is inconsistent";
   }
   return "?";
 }

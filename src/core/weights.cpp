@@ -13,6 +13,7 @@
 
 namespace wr {
 
+using Frame = detail::WeightFrame;
 
 namespace {
 
@@ -42,23 +43,7 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
 
 namespace {
 
-struct Frame {
-  const FrameLayout* layout;
-  const char* deformed;
-  size_t stride;
-  const float* bias;  // may be null
-  size_t bias_stride;
-  float gain_stretch, gain_compress;
-  float* vertex_weights;
-  float* face_weights;  // may be null
-  float* slots;
-  WeightScratch::PerThread* per_thread;
-  size_t* skipped_per_block;
-  unsigned char* nonfinite_per_block;
-  bool simd;
-  bool simd_positions;  // the AVX2 gather of positions fits 32-bit float indices
-  bool simd_bias;       // the same for the bias
-};
+
 
 inline const float* position(const Frame& fr, uint32_t v) {
   return reinterpret_cast<const float*>(fr.deformed + size_t(v) * fr.stride);
@@ -154,72 +139,97 @@ void run_shared(const Frame& fr, size_t chunk) {
   }
 }
 
-template <bool kExact>
-void run_frame(const Frame& fr, ThreadPool* pool) {
-  const FrameLayout& L = *fr.layout;
-  auto blocks = [&fr](size_t b, unsigned worker) { run_block<kExact>(fr, b, worker); };
-  auto shared = [&fr](size_t chunk, unsigned) { run_shared<kExact>(fr, chunk); };
-  const size_t chunks = (L.shared_slot_offsets.size() - 1 + kSharedChunk - 1) / kSharedChunk;
-  if (pool) {
-    pool->run(L.blocks.size(), blocks);
-    pool->run(chunks, shared);
-  } else {
-    for (size_t b = 0; b < L.blocks.size(); ++b) blocks(b, 0);
-    for (size_t c = 0; c < chunks; ++c) shared(c, 0);
-  }
-}
+size_t shared_chunks(const FrameLayout& L) { return (L.shared_slot_offsets.size() - 1 + kSharedChunk - 1) / kSharedChunk; }
 
 }  // namespace
 
-FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> face_weights,
-                           const Topology& topology, const float* deformed, size_t stride,
-                           const WeightParams& params, WeightScratch& scratch, ThreadPool* pool) {
+WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face_weights, const Topology& topology,
+                          const float* deformed, size_t stride, const WeightParams& params, WeightScratch& scratch) {
   const FrameLayout& L = topology.layout();
   assert(vertex_weights.size() == topology.vertex_count());
   assert(face_weights.empty() || face_weights.size() == topology.face_count());
-  assert(scratch.per_thread_.size() >= (pool ? pool->size() : 1u));
   assert(scratch.skipped_per_block_.size() == L.blocks.size());
   assert(stride % sizeof(float) == 0 && params.bias_stride % sizeof(float) == 0);
-  Frame fr{&L,
-                 reinterpret_cast<const char*>(deformed),
-                 stride ? stride : 3 * sizeof(float),
-                 params.bias,
-                 params.bias_stride ? params.bias_stride : sizeof(float),
-                 params.gain_stretch,
-                 params.gain_compress,
-                 vertex_weights.data(),
-                 face_weights.empty() ? nullptr : face_weights.data(),
-                 scratch.slots_.data(),
-                 scratch.per_thread_.data(),
-                 scratch.skipped_per_block_.data(),
-                 scratch.nonfinite_per_block_.data(),
-                 detail::simd_kernels_active(),
-                 false,
-                 false};
+  WeightTasks tasks;
+  Frame& fr = tasks.frame_;
+  fr.topology = &topology;
+  fr.layout = &L;
+  fr.deformed = reinterpret_cast<const char*>(deformed);
+  fr.stride = stride ? stride : 3 * sizeof(float);
+  fr.bias = params.bias;
+  fr.bias_stride = params.bias_stride ? params.bias_stride : sizeof(float);
+  fr.gain_stretch = params.gain_stretch;
+  fr.gain_compress = params.gain_compress;
+  fr.vertex_weights = vertex_weights.data();
+  fr.face_weights = face_weights.empty() ? nullptr : face_weights.data();
+  fr.slots = scratch.slots_.data();
+  fr.per_thread = scratch.per_thread_.data();
+  fr.workers = unsigned(scratch.per_thread_.size());
+  fr.skipped_per_block = scratch.skipped_per_block_.data();
+  fr.nonfinite_per_block = scratch.nonfinite_per_block_.data();
+  fr.simd = detail::simd_kernels_active();
   const size_t float_stride = fr.stride / sizeof(float);
   // The AVX2 gathers take 32-bit float indices: v * stride / 4 (+2) must stay below 2^31.
   fr.simd_positions = fr.simd && (topology.vertex_count() + 1) * float_stride < size_t(1) << 31;
   fr.simd_bias = fr.simd && (topology.vertex_count() + 1) * (fr.bias_stride / sizeof(float)) < size_t(1) << 31;
+  return tasks;
+}
 
-  run_frame<false>(fr, pool);
+size_t WeightTasks::block_count() const { return frame_.layout ? frame_.layout->blocks.size() : 0; }
+
+void WeightTasks::run_block(size_t task, unsigned worker) const {
+  assert(task < block_count() && worker < frame_.workers);
+  wr::run_block<false>(frame_, task, worker);
+}
+
+size_t WeightTasks::shared_count() const { return frame_.layout ? shared_chunks(*frame_.layout) : 0; }
+
+void WeightTasks::run_shared(size_t task) const {
+  assert(task < shared_count());
+  wr::run_shared<false>(frame_, task);
+}
+
+FrameStats WeightTasks::finish() const {
+  const Frame& fr = frame_;
+  const FrameLayout& L = *fr.layout;
+  const Topology& topology = *fr.topology;
   FrameStats stats;
   stats.degenerate_faces = topology.degenerate_face_count();
   stats.ill_conditioned_faces = topology.ill_conditioned_face_count();
   bool nonfinite = false;
   for (size_t b = 0; b < L.blocks.size(); ++b) {
-    stats.skipped_faces += scratch.skipped_per_block_[b];
-    nonfinite |= scratch.nonfinite_per_block_[b] != 0;
+    stats.skipped_faces += fr.skipped_per_block[b];
+    nonfinite |= fr.nonfinite_per_block[b] != 0;
   }
   if (nonfinite) [[unlikely]] {
     // Some faces dropped out this frame: redo it dividing by the weight that is left, and count the
-    // non-finite positions (a rare frame, so a plain pass is fine).
-    run_frame<true>(fr, pool);
+    // non-finite positions (a rare frame, so a plain pass on this thread is fine; the exact pass
+    // gives the same bits on one thread as on many).
+    for (size_t b = 0; b < L.blocks.size(); ++b) wr::run_block<true>(fr, b, 0);
+    for (size_t c = 0; c < shared_chunks(L); ++c) wr::run_shared<true>(fr, c);
     for (size_t v = 0; v < topology.vertex_count(); ++v) {
       const float* p = position(fr, uint32_t(v));
       stats.nonfinite_positions += !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
     }
   }
   return stats;
+}
+
+FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> face_weights,
+                           const Topology& topology, const float* deformed, size_t stride,
+                           const WeightParams& params, WeightScratch& scratch, ThreadPool* pool) {
+  assert(scratch.per_thread_.size() >= (pool ? pool->size() : 1u));
+  const WeightTasks tasks = begin_weights(vertex_weights, face_weights, topology, deformed, stride, params, scratch);
+  if (pool) {
+    auto blocks = [&tasks](size_t b, unsigned worker) { tasks.run_block(b, worker); };
+    auto shared = [&tasks](size_t chunk, unsigned) { tasks.run_shared(chunk); };
+    pool->run(tasks.block_count(), blocks);
+    pool->run(tasks.shared_count(), shared);
+  } else {
+    for (size_t b = 0; b < tasks.block_count(); ++b) tasks.run_block(b, 0);
+    for (size_t c = 0; c < tasks.shared_count(); ++c) tasks.run_shared(c);
+  }
+  return tasks.finish();
 }
 
 }  // namespace wr

@@ -1,5 +1,7 @@
 #include "wrinkles/gl/character_gpu.h"
 
+#include <epoxy/gl.h>
+
 #include <numbers>
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,7 @@
 #include "wrinkles/gl/mesh.h"
 
+#include <epoxy/gl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>

@@ -1,5 +1,7 @@
 #include "wrinkles/gl/program.h"
 
+#include <epoxy/gl.h>
+
 #include <cstring>
 #include <sstream>
 

@@ -1,5 +1,9 @@
 #include "wrinkles/gl/renderer.h"
 
+#include <epoxy/gl.h>
+
+#include "state_guard.h"
+
 #include <numbers>
 #include <algorithm>
 #include <chrono>
@@ -93,6 +97,7 @@ std::string Texture::upload(const io::Image& image, Kind kind) {
     if (normal_map && C == 2)
       for (size_t x = 0; x < W; ++x) std::memset(dst + (4 * x + 2) * bytes, 0xff, bytes);
   }
+  const detail::StateGuard guard;
   if (id_) glDeleteTextures(1, &id_);
   glCreateTextures(GL_TEXTURE_2D, 1, &id_);
   const GLsizei levels = mipmaps ? GLsizei(1 + std::floor(std::log2(double(std::max(W, H))))) : 1;
@@ -174,7 +179,6 @@ void RenderTarget::blit_to_default() {
   }
   glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_), GL_COLOR_BUFFER_BIT,
                          GL_NEAREST);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
@@ -185,10 +189,12 @@ void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
     source = resolve_fbo_;
   }
   std::vector<uint8_t> bottom_up(size_t(width_) * height_ * 4);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, GLsizei(width_), GLsizei(height_), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  {
+    const detail::StateGuard guard;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, GLsizei(width_), GLsizei(height_), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+  }
   out.resize(bottom_up.size());
   const size_t row = size_t(width_) * 4;
   for (uint32_t y = 0; y < height_; ++y) std::memcpy(&out[y * row], &bottom_up[(height_ - 1 - y) * row], row);
@@ -351,6 +357,7 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   mesh.params_.weight_path = uint32_t(settings.path);
   mesh.params_.gain_stretch = settings.gain_stretch;
   mesh.params_.gain_compress = settings.gain_compress;
+  const detail::StateGuard guard;
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
   bind_mesh(mesh);
   const size_t V = mesh.vertex_count(), F = mesh.face_count();
@@ -368,8 +375,6 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
     glDispatchCompute(groups(F), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   }
-  GLint viewport[4];
-  glGetIntegerv(GL_VIEWPORT, viewport);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   switch (settings.path) {
@@ -390,7 +395,6 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       glUseProgram(accumulate_.id());
       glBindVertexArray(mesh.vao_);
       glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
-      glDisable(GL_BLEND);
       break;
     }
     case WeightPath::texture: {
@@ -413,13 +417,11 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       break;
     }
   }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glBindVertexArray(0);
-  glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
   timings_.weights_ms = end_timer();
 }
 
 void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
+  const detail::StateGuard guard;
   bind_mesh(mesh);
   if (mesh.params_.weight_path != WR_PATH_COMPUTE) {
     glUseProgram(readback_.id());
@@ -439,6 +441,7 @@ void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
 }
 
 void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target) {
+  const detail::StateGuard guard;
   bind_mesh(mesh);
   FrameParams frame{};
   const float aspect = float(target.width()) / float(target.height());
@@ -503,8 +506,6 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   glUseProgram(shade_.id());
   glBindVertexArray(mesh.vao_);
   glDrawElements(GL_TRIANGLES, GLsizei(3 * mesh.face_count()), GL_UNSIGNED_INT, nullptr);
-  glBindVertexArray(0);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
   timings_.shading_ms = end_timer();
 }
 

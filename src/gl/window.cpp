@@ -1,5 +1,7 @@
 #include "wrinkles/gl/window.h"
 
+#include <epoxy/gl.h>
+
 #include <GLFW/glfw3.h>
 
 namespace wr::gl {

@@ -1,6 +1,7 @@
 // shaders/wrinkles.glsl run by the GL against the C++ headers (blend.h, normal_map.h, masks.h) on a few
 // thousand random normal pairs: each blend, the decode and the two-map wrinkle normal agree within
 // 1e-5 (SPEC.md section 2: "the two must agree").
+#include <epoxy/gl.h>
 #include <random>
 
 #include "gl_fixture.h"

@@ -1,5 +1,6 @@
 // Shader build errors name the file and line (issue: "shader compile and link errors reported with
 // the shader's file name and line"), and the C++ block layouts equal what the GL reports.
+#include <epoxy/gl.h>
 #include <cstddef>
 
 #include "gl_fixture.h"

@@ -2,6 +2,7 @@
 // same Renderer gives the same weights as headless. Needs a display; CTest runs this under Xvfb
 // (gl.window_under_xvfb), and a plain run without DISPLAY skips it unless WRINKLES_REQUIRE_DISPLAY
 // is set.
+#include <epoxy/gl.h>
 #include <cstdlib>
 
 #include "gl_fixture.h"

@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -90,21 +89,6 @@ TEST(AtomicFile, FifoIsWrittenInPlace) {
 TEST(AtomicFile, FolderIsAnError) {
   TempFolder dir;
   EXPECT_EQ(write(dir.path.string(), "x"), dir.path.string() + ": is a folder, not a file");
-}
-
-TEST(AtomicFile, CommandLineOutputsToDevices) {
-  // `wrinkles weights --out /dev/full` fails with one line; `--out /dev/null` succeeds and leaves it a
-  // device (as root, the old code replaced /dev/full with a regular file).
-  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
-  const int full = std::system((std::string(WRINKLES_CLI) + " weights " + sleeve + " --out /dev/full 2>/dev/null").c_str());
-  EXPECT_NE(WEXITSTATUS(full), 0);
-  const int null = std::system((std::string(WRINKLES_CLI) + " weights " + sleeve + " --out /dev/null").c_str());
-  EXPECT_EQ(WEXITSTATUS(null), 0);
-  struct stat st;
-  ASSERT_EQ(stat("/dev/full", &st), 0);
-  EXPECT_TRUE(S_ISCHR(st.st_mode));
-  ASSERT_EQ(stat("/dev/null", &st), 0);
-  EXPECT_TRUE(S_ISCHR(st.st_mode));
 }
 
 }  // namespace

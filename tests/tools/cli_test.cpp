@@ -2,6 +2,7 @@
 // stderr that says what is wrong, suggests the option meant where one is near, and writes nothing.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -70,6 +71,21 @@ TEST(Cli, HelpAndEqualsSyntax) {
   ASSERT_EQ(WEXITSTATUS(b), 0);
   std::ifstream fa(dir / "a.csv"), fb(dir / "b.csv");
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(fa)), {}), std::string((std::istreambuf_iterator<char>(fb)), {}));
+}
+
+TEST(Cli, OutputsToDevices) {
+  // `wrinkles weights --out /dev/full` fails with one line; `--out /dev/null` succeeds and leaves it a
+  // device (as root, the old code replaced /dev/full with a regular file).
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  const int full = std::system((std::string(WRINKLES_CLI) + " weights " + sleeve + " --out /dev/full 2>/dev/null").c_str());
+  EXPECT_NE(WEXITSTATUS(full), 0);
+  const int null = std::system((std::string(WRINKLES_CLI) + " weights " + sleeve + " --out /dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(null), 0);
+  struct stat st;
+  ASSERT_EQ(stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  ASSERT_EQ(stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
 }
 
 }  // namespace

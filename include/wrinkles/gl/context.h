@@ -10,7 +10,8 @@
 namespace wr::gl {
 
 struct ContextOptions {
-  bool debug = true;            // a debug context with synchronous KHR_debug output, collected
+  bool debug = true;            // a debug context with synchronous KHR_debug output, collected (for an
+                                // adopted context: a debug callback installed on it, off by default)
   bool echo_messages = false;   // also print each debug message to stderr as it arrives
 };
 
@@ -19,9 +20,11 @@ class Context {
   // Creates a headless context and makes it current on this thread. nullptr and `error` set (one
   // line) when no EGL display or no GL 4.5 core context is available.
   static std::unique_ptr<Context> create_headless(std::string& error, const ContextOptions& options = {});
-  // Takes the context current on this thread (made by GLFW, say); it must be GL 4.5 core or later.
-  // The Context does not own it.
-  static std::unique_ptr<Context> adopt_current(std::string& error, const ContextOptions& options = {});
+  // Takes the context current on this thread (made by GLFW, or by an engine); it must be GL 4.5 core
+  // or later. The Context does not own it, and by default changes nothing in it: no debug output, no
+  // callback (pass {.debug = true} to collect the context's debug messages; the callback is removed
+  // again when the Context is destroyed). docs/gl-contract.md says what the renderer changes.
+  static std::unique_ptr<Context> adopt_current(std::string& error, const ContextOptions& options = {.debug = false});
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "wrinkles_gpu.h"  // shaders/: binding points
+#include "wrinkles/gl/wrinkles_gpu.h"  // binding points, shared with GLSL
 
 namespace wr::gl {
 

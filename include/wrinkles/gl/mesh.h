@@ -2,7 +2,7 @@
 // morph targets, the dynamic-wrinkle topology) and the per-frame pose.
 #pragma once
 
-#include <epoxy/gl.h>
+// GL object names are plain unsigned ints (GLuint): no GL header here, the host keeps its loader.
 
 #include <cstdint>
 #include <span>
@@ -61,14 +61,14 @@ class GpuMesh {
   friend class Renderer;
   enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
                 group_offsets, group_corners, corner_weights, vertex_weights, mesh_params, buffer_count };
-  GLuint buffers_[buffer_count] = {};
-  GLuint vao_ = 0;
+  unsigned buffers_[buffer_count] = {};
+  unsigned vao_ = 0;
   MeshParams params_{};
   size_t joint_capacity_ = 0, morph_capacity_ = 0;
   std::vector<float> morph_scratch_;  // the morph weights as uploaded
   // the geometry path's accumulation target and the texture path's raster and blur targets
-  GLuint accumulation_texture_ = 0, accumulation_fbo_ = 0;
-  GLuint raster_texture_ = 0, raster_fbo_ = 0, smoothed_texture_ = 0, smoothed_fbo_ = 0;
+  unsigned accumulation_texture_ = 0, accumulation_fbo_ = 0;
+  unsigned raster_texture_ = 0, raster_fbo_ = 0, smoothed_texture_ = 0, smoothed_fbo_ = 0;
   uint32_t smoothed_size_ = 0;
   bool params_dirty_ = true;
 };

@@ -3,7 +3,7 @@
 // reported them, e.g. "shade.frag:42: error: `foo' undeclared".
 #pragma once
 
-#include <epoxy/gl.h>
+// GL object names are plain unsigned ints (GLuint): no GL header here, the host keeps its loader.
 
 #include <initializer_list>
 #include <string>
@@ -15,23 +15,23 @@ namespace wr::gl {
 class Program {
  public:
   Program() = default;
-  explicit Program(GLuint id) : id_(id) {}
+  explicit Program(unsigned id) : id_(id) {}
   Program(Program&& o) noexcept : id_(o.id_) { o.id_ = 0; }
   Program& operator=(Program&& o) noexcept {
     if (this != &o) reset(), id_ = o.id_, o.id_ = 0;
     return *this;
   }
   ~Program() { reset(); }
-  GLuint id() const { return id_; }
+  unsigned id() const { return id_; }
   explicit operator bool() const { return id_ != 0; }
   void reset();
 
  private:
-  GLuint id_ = 0;
+  unsigned id_ = 0;
 };
 
 struct ShaderSource {
-  GLenum stage;       // GL_VERTEX_SHADER, GL_GEOMETRY_SHADER, GL_FRAGMENT_SHADER, GL_COMPUTE_SHADER
+  unsigned stage;     // GL_VERTEX_SHADER, GL_GEOMETRY_SHADER, GL_FRAGMENT_SHADER, GL_COMPUTE_SHADER
   std::string name;   // what messages call it; for build_program, the embedded file's name
   std::string text;   // for build_program_from_source; ignored by build_program
 };

@@ -11,7 +11,7 @@
 //             sampled per pixel at shading time (breaks at UV seams, by design).
 #pragma once
 
-#include <epoxy/gl.h>
+// GL object names are plain unsigned ints (GLuint): no GL header here, the host keeps its loader.
 
 #include <array>
 #include <chrono>
@@ -60,7 +60,7 @@ class Texture {
   Texture(Texture&& o) noexcept { *this = std::move(o); }
   Texture& operator=(Texture&& o) noexcept;
   ~Texture();
-  GLuint id() const { return id_; }
+  unsigned id() const { return id_; }
   uint32_t width() const { return width_; }
   uint32_t height() const { return height_; }
   bool two_channel() const { return two_channel_; }
@@ -77,7 +77,7 @@ class Texture {
  private:
   enum class Kind : uint8_t { normal_map, mask, color };
   std::string upload(const io::Image& image, Kind kind);
-  GLuint id_ = 0;
+  unsigned id_ = 0;
   uint32_t width_ = 0, height_ = 0;
   bool two_channel_ = false;
 };
@@ -132,10 +132,10 @@ class RenderTarget {
   void read_rgba8(std::vector<uint8_t>& out);
   // Copies the image into the default framebuffer (a window), at the same size.
   void blit_to_default();
-  GLuint framebuffer() const { return fbo_; }
+  unsigned framebuffer() const { return fbo_; }
 
  private:
-  GLuint fbo_ = 0, color_ = 0, depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
+  unsigned fbo_ = 0, color_ = 0, depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
   uint32_t width_ = 0, height_ = 0, samples_ = 0;
 };
 
@@ -177,9 +177,9 @@ class Renderer {
   double end_timer();
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
   Texture flat_;
-  GLuint empty_vao_ = 0, query_ = 0, frame_buffer_ = 0;
+  unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0;
   float taps_[26] = {};
-  GLint blur_taps_ = -1, blur_radius_ = -1;  // uniform locations in blur_
+  int blur_taps_ = -1, blur_radius_ = -1;  // uniform locations in blur_
   bool timing_ = false, wall_clock_timing_ = false;
   std::chrono::steady_clock::time_point timer_start_;
   Timings timings_;
