@@ -4,6 +4,7 @@ project(wrinkles VERSION 0.1.0 LANGUAGES CXX)
 # Options are prefixed with the project name (STYLE.md 11).
 option(WRINKLES_WERROR "Treat compiler warnings as errors" OFF)
 option(WRINKLES_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(WRINKLES_TSAN "Build with ThreadSanitizer (scripts/test.sh runs the core's tests so)" OFF)
 # Tests and benchmarks are built by default only when this is the top-level project (not inside an
 # engine's build through add_subdirectory).
 option(WRINKLES_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
@@ -42,6 +43,10 @@ endif()
 if(WRINKLES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(WRINKLES_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Links a pkg-config imported target privately: while building, the target; in the installed
@@ -197,6 +202,8 @@ if(WRINKLES_HAVE_GL)
   list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_gl)
 endif()
 
+include(cmake/shaders.cmake)
+
 # --- tools: the command-line tool, and the viewer (Dear ImGui) inside it ---------------------------
 set(WRINKLES_HAVE_TOOLS OFF)
 set(WRINKLES_HAVE_VIEWER OFF)
@@ -275,6 +282,7 @@ if(WRINKLES_INSTALL)
                                    COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfigVersion.cmake
           DESTINATION ${WRINKLES_PACKAGE_DIR})
+  file(RELATIVE_PATH WRINKLES_PC_TO_PREFIX "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
   configure_file(cmake/wrinkles.pc.in ${CMAKE_CURRENT_BINARY_DIR}/wrinkles.pc @ONLY)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinkles.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
   # The GLSL function library as it is, for a renderer to include.

@@ -3,6 +3,8 @@
 add_executable(topology_fuzz topology_fuzz.cpp)
 target_link_libraries(topology_fuzz PRIVATE wrinkles::core)
 target_link_options(topology_fuzz PRIVATE -fsanitize=fuzzer)
+add_executable(make_topology_seeds make_topology_seeds.cpp)
+target_link_libraries(make_topology_seeds PRIVATE wrinkles::core)
 
 if(NOT WRINKLES_HAVE_IO)
   return()

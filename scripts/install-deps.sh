@@ -9,7 +9,8 @@ packages=(
   libgtest-dev googletest   # GoogleTest, through CTest
   libbenchmark-dev          # Google Benchmark: wrinkles_bench
   libpng-dev                # PNG in and out, 8 and 16 bits
-  glslang-tools             # glslangValidator: the tests compile shaders/wrinkles.glsl
+  glslang-tools             # glslangValidator: the shaders compile for OpenGL and Vulkan
+  spirv-tools spirv-cross   # spirv-val checks the Vulkan shaders; spirv-cross makes the HLSL / MSL library
   clang libclang-rt-14-dev  # libFuzzer for the fuzz targets in fuzz/
   libtinygltf-dev           # glTF 2.0 parsing (the importer validates on top of it)
   libdraco-dev              # KHR_draco_mesh_compression (Blender's exporter writes it)

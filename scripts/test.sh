@@ -3,7 +3,11 @@
 #   1. install the Debian packages,
 #   2. a Release build with warnings as errors, its tests, and a short smoke run of wrinkles_bench,
 #   3. an AddressSanitizer + UndefinedBehaviorSanitizer build running the same tests,
-#   4. each fuzz target (clang's libFuzzer, with ASan + UBSan) for a bounded time from its seed corpus.
+#   4. the installed package: headers self-contained, examples/consumer through find_package and
+#      pkg-config, io and gl linked from the package (scripts/check_install.sh);
+#   5. the core alone (no io, gl, tools: CMake, g++, meshoptimizer and GoogleTest), and its tests under
+#      ThreadSanitizer (the task API, the pool with several callers);
+#   6. each fuzz target (clang's libFuzzer, with ASan + UBSan) for a bounded time from its seed corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,6 +21,18 @@ ctest --test-dir build/ci-release --output-on-failure -j"$jobs"
 build/ci-release/bench/wrinkles_bench --benchmark_filter='weights/10000/' --benchmark_min_time=0.05
 build/ci-release/bench/wrinkles_gl_bench --benchmark_min_time=0.05
 
+echo "== install: the package as an engine sees it"
+bash scripts/check_install.sh build/ci-release
+
+echo "== the core alone, and under ThreadSanitizer"
+cmake -S . -B build/ci-core -DCMAKE_BUILD_TYPE=Release -DWRINKLES_WERROR=ON -DWRINKLES_BUILD_IO=OFF -DWRINKLES_BUILD_BENCH=OFF
+cmake --build build/ci-core -j"$jobs"
+ctest --test-dir build/ci-core --output-on-failure -j"$jobs"
+cmake -S . -B build/ci-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=ON -DWRINKLES_TSAN=ON \
+  -DWRINKLES_BUILD_IO=OFF -DWRINKLES_BUILD_BENCH=OFF
+cmake --build build/ci-tsan -j"$jobs" --target wrinkles_core_tests
+TSAN_OPTIONS=halt_on_error=1 build/ci-tsan/tests/wrinkles_core_tests --gtest_filter='ThreadPool*:WeightTasks*:Weights*'
+
 echo "== sanitizer build (ASan + UBSan)"
 cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=ON \
   -DWRINKLES_SANITIZE=ON -DWRINKLES_BUILD_BENCH=OFF
@@ -27,7 +43,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
   -DWRINKLES_BUILD_TESTS=OFF -DWRINKLES_BUILD_BENCH=OFF
-cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz
+cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz topology_fuzz make_topology_seeds
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 mkdir -p "$corpus/png" "$corpus/gltf" "$corpus/rig"
@@ -51,3 +67,8 @@ build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=1500 -max_len=65536 -timeout=60 -rss_
 echo "fuzz: gltf_fuzz ran 1500 Draco inputs without a crash"
 build/ci-fuzz/fuzz/rig_fuzz -seed=1 -runs=300000 -max_len=4096 -timeout=10 -rss_limit_mb=2048 "$corpus/rig" 2>&1 | tail -n 2
 echo "fuzz: rig_fuzz ran 300000 inputs without a crash"
+# Cooked topologies: seeds are real ones, written by fuzz/make_topology_seeds.cpp.
+mkdir -p "$corpus/topology"
+build/ci-fuzz/fuzz/make_topology_seeds "$corpus/topology"
+build/ci-fuzz/fuzz/topology_fuzz -seed=1 -runs=2000000 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/topology" 2>&1 | tail -n 2
+echo "fuzz: topology_fuzz ran 2000000 inputs without a crash"

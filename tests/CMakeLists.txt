@@ -88,11 +88,14 @@ set_tests_properties(cli.example_bad_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_command COMMAND wrinkles frobnicate)
 set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
 
-# The GLSL library compiles (Debian's glslang-tools; scripts/install-deps.sh installs it).
+# The GLSL library compiles for OpenGL; every pipeline shader and the library compile for Vulkan,
+# pass spirv-val and translate to HLSL (spirv-cross); Debian's glslang-tools, spirv-tools, spirv-cross.
 find_program(WRINKLES_GLSLANG glslangValidator REQUIRED)
 add_test(NAME glsl.wrinkles_library
   COMMAND ${WRINKLES_GLSLANG} -G -I${PROJECT_SOURCE_DIR}/shaders -I${PROJECT_SOURCE_DIR}/include/wrinkles
-          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_check.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_check.spv)
+          ${PROJECT_SOURCE_DIR}/shaders/wrinkles_library.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_library_gl.spv)
+add_test(NAME shaders.vulkan_and_hlsl
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_shaders.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/shader_check)
 
 # The GLFW window test needs a display: run it under Xvfb (Debian's xvfb and xauth; install-deps.sh).
 find_program(WRINKLES_XVFB_RUN xvfb-run)

@@ -7,27 +7,31 @@
 #include "common.glsl"
 layout(triangles) in;
 layout(points, max_vertices = 3) out;
-in VertexData {
+layout(location = 0) in VertexData {
   vec3 rest;
   vec3 deformed;
   flat uint bin;
 } gs_in[];
-out vec4 accumulated;
-layout(std430, binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
+layout(location = 0) out vec4 accumulated;
+layout(std430, WR_SET_SSBO binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
 // Rest twice area per face from the topology: 0 marks a degenerate or ill-conditioned face (the sliver
 // rule of SPEC.md section 3, decided once in double precision on the CPU).
-layout(std430, binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
 
+// The angle at p; each edge scaled by a power of two first (the angle does not change), so that
+// the products cannot overflow or underflow at any scale of coordinates.
 float corner_angle(vec3 p, vec3 q, vec3 r) {
-  vec3 e1 = q - p, e2 = r - p;
+  int k1, k2;
+  vec3 e1 = wr_power_scaled(q - p, k1), e2 = wr_power_scaled(r - p, k2);
   return atan(length(cross(e1, e2)), dot(e1, e2));
 }
 
 void main() {
-  float rest = wr_twice_area(gs_in[0].rest, gs_in[1].rest, gs_in[2].rest);
+  // The rest twice area the CPU computed once (the kernel's formula, area.h): 0 when degenerate or
+  // ill-conditioned at rest. Not finite now: contributes nothing either.
+  float rest = face_rest[gl_PrimitiveIDIn].x;
   float now = wr_twice_area(gs_in[0].deformed, gs_in[1].deformed, gs_in[2].deformed);
-  // Degenerate or ill-conditioned at rest, or not finite now: contributes nothing.
-  if (!(0.5 * rest >= 1.17549435e-38) || isinf(rest) || now < 0.0 || face_rest[gl_PrimitiveIDIn].x == 0.0) return;
+  if (rest == 0.0 || now < 0.0) return;
   float s = clamp((rest - now) / rest, -1.0, 1.0);
   for (int c = 0; c < 3; ++c) {
     float w = 1.0;

@@ -3,14 +3,14 @@
 // positions down to the geometry shader, with the bin (point id; vertex id in vertex-index mode).
 #include "common.glsl"
 #include "deform.glsl"
-out VertexData {
+layout(location = 0) out VertexData {
   vec3 rest;
   vec3 deformed;
   flat uint bin;
 } vs_out;
 
 void main() {
-  uint v = uint(gl_VertexID);
+  uint v = uint(WR_VERTEX_ID);
   vs_out.rest = vertices[v].rest.xyz;
   vs_out.deformed = wr_deform_position(v);
   vs_out.bin = vertices[v].group;

@@ -4,13 +4,12 @@
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
 struct Pair { vec4 base; vec4 wrinkle; };
-layout(std430, binding = WR_SSBO_TEST_IN) readonly buffer Inputs { Pair pairs[]; };
-layout(std430, binding = WR_SSBO_TEST_OUT) writeonly buffer Outputs { vec4 results[]; };
-uniform uint pair_count;
+layout(std430, WR_SET_SSBO binding = WR_SSBO_TEST_IN) readonly buffer Inputs { Pair pairs[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_TEST_OUT) writeonly buffer Outputs { vec4 results[]; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= pair_count) return;
+  if (i >= uint(pairs.length())) return;
   vec3 n = pairs[i].base.xyz, w = pairs[i].wrinkle.xyz;
   results[8u * i + 0u] = vec4(wr_blend(WR_BLEND_WHITEOUT, n, w), 0.0);
   results[8u * i + 1u] = vec4(wr_blend(WR_BLEND_RNM, n, w), 0.0);

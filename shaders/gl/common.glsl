@@ -27,7 +27,7 @@ struct DeformedVertex {
   vec4 tangent;   // xyz, w = handedness
 };
 
-layout(std140, binding = WR_UBO_MESH) uniform MeshParams {
+layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   uint vertex_count;
   uint face_count;
   uint morph_count;
@@ -52,8 +52,26 @@ float wr_finish_weight(float point_weight, float bias) {
 
 bool wr_finite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 
-// |cross(b - a, c - a)|, the operations of src/core/area.h in the same order (float where |cross|^2 is
-// a normal float, else double). Returns -1 when an input is not finite.
+// Largest absolute component.
+float wr_max_abs(vec3 v) { return max(max(abs(v.x), abs(v.y)), abs(v.z)); }
+
+// v times the power of two that brings its largest component into [0.5, 1) (exact; 0 stays 0), and
+// that power's exponent: the direction without overflow or underflow in later products.
+vec3 wr_power_scaled(vec3 v, out int exponent) {
+  exponent = 0;
+  float m = wr_max_abs(v);
+  if (m == 0.0) return v;
+  frexp(m, exponent);
+  return ldexp(v, ivec3(-exponent));
+}
+
+// |cross(b - a, c - a)|: where |cross|^2 is a normal float, the operations of src/core/area.h in the
+// same order (so the rest pose gives exactly 0, as on the CPU). Otherwise (overflow, underflow, a
+// collapsed triangle) the CPU redoes it in double; here, float-only so that Vulkan and HLSL need no
+// Float64: the corners are scaled by a power of two that brings the largest coordinate below 1, then
+// each edge by its own power of two, so nothing overflows or underflows, and the scales are put back
+// with ldexp (exact). Within a few float roundings of the double result (tests/gl/weights_gpu_test.cpp,
+// ExtremeScalesMatchTheCpuWithoutFloat64). Returns -1 when an input is not finite.
 float wr_twice_area(vec3 a, vec3 b, vec3 c) {
   precise vec3 e1 = b - a;
   precise vec3 e2 = c - a;
@@ -63,12 +81,19 @@ float wr_twice_area(vec3 a, vec3 b, vec3 c) {
   precise float len2 = cx * cx + cy * cy + cz * cz;
   if (len2 >= 1.17549435e-38 && len2 <= 3.40282347e38) return sqrt(len2);
   if (!wr_finite(a) || !wr_finite(b) || !wr_finite(c)) return -1.0;
-  precise dvec3 d1 = dvec3(b) - dvec3(a);
-  precise dvec3 d2 = dvec3(c) - dvec3(a);
-  precise double x = d1.y * d2.z - d1.z * d2.y;
-  precise double y = d1.z * d2.x - d1.x * d2.z;
-  precise double z = d1.x * d2.y - d1.y * d2.x;
-  return float(sqrt(x * x + y * y + z * z));
+  float largest = max(max(wr_max_abs(a), wr_max_abs(b)), wr_max_abs(c));
+  if (largest == 0.0) return 0.0;
+  int scale;
+  frexp(largest, scale);  // largest = m * 2^scale, 0.5 <= m < 1
+  precise vec3 f1 = ldexp(b, ivec3(-scale)) - ldexp(a, ivec3(-scale));
+  precise vec3 f2 = ldexp(c, ivec3(-scale)) - ldexp(a, ivec3(-scale));
+  int k1, k2;
+  precise vec3 g1 = wr_power_scaled(f1, k1);
+  precise vec3 g2 = wr_power_scaled(f2, k2);
+  if (g1 == vec3(0.0) || g2 == vec3(0.0)) return 0.0;
+  precise vec3 n = cross(g1, g2);
+  precise float len = sqrt(dot(n, n));
+  return ldexp(len, k1 + k2 + 2 * scale);
 }
 
 // Texel of a bin (a point id, or a vertex id in vertex-index mode) in the geometry path's target.

@@ -4,7 +4,7 @@
 #include "common.glsl"
 #include "deform.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
-layout(std430, binding = WR_SSBO_DEFORMED) writeonly buffer Deformed { DeformedVertex deformed[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_DEFORMED) writeonly buffer Deformed { DeformedVertex deformed[]; };
 
 void main() {
   uint v = gl_GlobalInvocationID.x;

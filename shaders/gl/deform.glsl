@@ -4,10 +4,10 @@
 #ifndef WR_DEFORM_GLSL
 #define WR_DEFORM_GLSL
 
-layout(std430, binding = WR_SSBO_VERTICES) readonly buffer Vertices { VertexIn vertices[]; };
-layout(std430, binding = WR_SSBO_MORPH_DELTAS) readonly buffer MorphDeltas { float morph_deltas[]; };
-layout(std430, binding = WR_SSBO_JOINT_MATRICES) readonly buffer JointMatrices { mat4 joint_matrices[]; };
-layout(std430, binding = WR_SSBO_MORPH_WEIGHTS) readonly buffer MorphWeights { float morph_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTICES) readonly buffer Vertices { VertexIn vertices[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_MORPH_DELTAS) readonly buffer MorphDeltas { float morph_deltas[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_JOINT_MATRICES) readonly buffer JointMatrices { mat4 joint_matrices[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_MORPH_WEIGHTS) readonly buffer MorphWeights { float morph_weights[]; };
 
 uint wr_joint(uint v, uint k) { return k < 4u ? vertices[v].joints0[k] : vertices[v].joints1[k - 4u]; }
 float wr_joint_weight(uint v, uint k) { return k < 4u ? vertices[v].weights0[k] : vertices[v].weights1[k - 4u]; }

@@ -3,10 +3,10 @@
 // operations of src/core/kernels.cpp, and whether the face contributes this frame.
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
-layout(std430, binding = WR_SSBO_DEFORMED) readonly buffer Deformed { DeformedVertex deformed[]; };
-layout(std430, binding = WR_SSBO_INDICES) readonly buffer Indices { uint indices[]; };
-layout(std430, binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
-layout(std430, binding = WR_SSBO_FACE_WEIGHTS) writeonly buffer FaceWeights { vec2 face_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_DEFORMED) readonly buffer Deformed { DeformedVertex deformed[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_INDICES) readonly buffer Indices { uint indices[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_WEIGHTS) writeonly buffer FaceWeights { vec2 face_weights[]; };
 
 void main() {
   uint f = gl_GlobalInvocationID.x;

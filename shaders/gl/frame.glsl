@@ -4,7 +4,7 @@
 
 // The flags (WR_FLAG_*) are in wrinkles_gpu.h, shared with C++.
 
-layout(std140, binding = WR_UBO_FRAME) uniform FrameParams {
+layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   mat4 view_projection;
   mat4 model;                  // the instance's world transform for display
   vec4 camera_position;        // world space

@@ -4,12 +4,12 @@
 // is the average; if some face dropped out this frame the sum is divided by the weight that is left.
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
-layout(std430, binding = WR_SSBO_VERTICES) readonly buffer Vertices { VertexIn vertices[]; };
-layout(std430, binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
-layout(std430, binding = WR_SSBO_GROUP_OFFSETS) readonly buffer GroupOffsets { uint group_offsets[]; };
-layout(std430, binding = WR_SSBO_GROUP_CORNERS) readonly buffer GroupCorners { uint group_corners[]; };
-layout(std430, binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
-layout(std430, binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTICES) readonly buffer Vertices { VertexIn vertices[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_GROUP_OFFSETS) readonly buffer GroupOffsets { uint group_offsets[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_GROUP_CORNERS) readonly buffer GroupCorners { uint group_corners[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
 
 void main() {
   uint v = gl_GlobalInvocationID.x;

@@ -6,14 +6,14 @@
 #include "frame.glsl"
 #include "deform.glsl"
 #include "vertex_weight.glsl"
-layout(std430, binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
-layout(binding = WR_TEX_BASE) uniform sampler2D base_map;
-layout(binding = WR_TEX_STRETCH) uniform sampler2D stretch_map;
-layout(binding = WR_TEX_COMPRESS) uniform sampler2D compress_map;
-layout(binding = WR_TEX_MASKS) uniform sampler2D masks[WR_MAX_MASKS];
-layout(binding = WR_TEX_ALBEDO) uniform sampler2D albedo_map;
+layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
+layout(WR_SET_TEX binding = WR_TEX_BASE) uniform sampler2D base_map;
+layout(WR_SET_TEX binding = WR_TEX_STRETCH) uniform sampler2D stretch_map;
+layout(WR_SET_TEX binding = WR_TEX_COMPRESS) uniform sampler2D compress_map;
+layout(WR_SET_TEX binding = WR_TEX_MASKS) uniform sampler2D masks[WR_MAX_MASKS];
+layout(WR_SET_TEX binding = WR_TEX_ALBEDO) uniform sampler2D albedo_map;
 
-in ShadeData {
+layout(location = 0) in ShadeData {
   vec3 world_position;
   vec3 world_normal;
   vec4 world_tangent;

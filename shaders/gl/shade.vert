@@ -6,10 +6,10 @@
 #include "deform.glsl"
 #include "frame.glsl"
 #include "vertex_weight.glsl"
-layout(std430, binding = WR_SSBO_DEFORMED) readonly buffer Deformed { DeformedVertex deformed[]; };
-layout(std430, binding = WR_SSBO_VERTEX_WEIGHTS) readonly buffer VertexWeights { float vertex_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_DEFORMED) readonly buffer Deformed { DeformedVertex deformed[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS) readonly buffer VertexWeights { float vertex_weights[]; };
 
-out ShadeData {
+layout(location = 0) out ShadeData {
   vec3 world_position;
   vec3 world_normal;
   vec4 world_tangent;
@@ -20,7 +20,7 @@ out ShadeData {
 } vs_out;
 
 void main() {
-  uint v = uint(gl_VertexID);
+  uint v = uint(WR_VERTEX_ID);
   DeformedVertex d = deformed[v];
   vec4 world = frame.model * vec4(d.position.xyz, 1.0);
   mat3 normal_matrix = mat3(frame.model);

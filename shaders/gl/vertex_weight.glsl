@@ -3,8 +3,8 @@
 #ifndef WR_VERTEX_WEIGHT_GLSL
 #define WR_VERTEX_WEIGHT_GLSL
 
-layout(binding = WR_TEX_ACCUMULATION) uniform sampler2D accumulation;
-layout(binding = WR_TEX_SMOOTHED) uniform sampler2D smoothed;
+layout(WR_SET_TEX binding = WR_TEX_ACCUMULATION) uniform sampler2D accumulation;
+layout(WR_SET_TEX binding = WR_TEX_SMOOTHED) uniform sampler2D smoothed;
 
 // Geometry path: "the shading pass fetches the texel per vertex and divides" (sum of s * w / sum of w).
 float wr_accumulated_point_weight(uint v) {

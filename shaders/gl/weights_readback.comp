@@ -5,7 +5,7 @@
 #include "deform.glsl"
 #include "vertex_weight.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
-layout(std430, binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
 
 void main() {
   uint v = gl_GlobalInvocationID.x;

@@ -261,6 +261,7 @@ Renderer::~Renderer() {
   if (empty_vao_) glDeleteVertexArrays(1, &empty_vao_);
   if (query_) glDeleteQueries(1, &query_);
   if (frame_buffer_) glDeleteBuffers(1, &frame_buffer_);
+  if (blur_buffer_) glDeleteBuffers(1, &blur_buffer_);
 }
 
 std::string Renderer::init() {
@@ -278,8 +279,7 @@ std::string Renderer::init() {
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
   poisson_taps(taps_);
-  blur_taps_ = glGetUniformLocation(blur_.id(), "taps");
-  blur_radius_ = glGetUniformLocation(blur_.id(), "radius");
+  if (!blur_buffer_) glCreateBuffers(1, &blur_buffer_), glNamedBufferStorage(blur_buffer_, sizeof(BlurParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   // llvmpipe's GL_TIME_ELAPSED does not cover compute dispatches (it reports about 1 ns for them), and
   // a CPU renderer's work is CPU time anyway: there, stages are timed between two glFinish calls.
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
@@ -408,8 +408,11 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
       glBindFramebuffer(GL_FRAMEBUFFER, mesh.smoothed_fbo_);
       glUseProgram(blur_.id());
-      glUniform2fv(blur_taps_, 13, taps_);
-      glUniform1f(blur_radius_, settings.blur_radius);
+      BlurParams blur{};
+      for (int i = 0; i < 13; ++i) blur.taps[i][0] = taps_[2 * i], blur.taps[i][1] = taps_[2 * i + 1];
+      blur.radius = settings.blur_radius;
+      glNamedBufferSubData(blur_buffer_, 0, sizeof blur, &blur);
+      glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_BLUR, blur_buffer_);
       glBindTextureUnit(WR_TEX_SOURCE, mesh.raster_texture_);
       glBindVertexArray(empty_vao_);
       glDrawArrays(GL_TRIANGLES, 0, 3);

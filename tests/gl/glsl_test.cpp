@@ -46,7 +46,6 @@ TEST_F(Glsl, BlendsDecodeAndWrinkleNormalEqualTheCppFunctions) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_TEST_IN, buffers[0]);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_TEST_OUT, buffers[1]);
   glUseProgram(program.id());
-  glUniform1ui(glGetUniformLocation(program.id(), "pair_count"), kPairs);
   glDispatchCompute((kPairs + WR_GROUP_SIZE - 1) / WR_GROUP_SIZE, 1, 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   std::vector<float> out(kPairs * 32);

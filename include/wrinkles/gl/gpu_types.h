@@ -54,5 +54,12 @@ struct FrameParams {  // std140, WR_UBO_FRAME
 static_assert(sizeof(FrameParams) == 416);
 static_assert(offsetof(FrameParams, view) == 352);
 
+struct BlurParams {  // std140, WR_UBO_BLUR
+  float taps[13][4];  // .xy: Poisson-disc offsets in texels (std140 arrays are 16 bytes a step)
+  float radius;       // texels
+  float pad[3];
+};
+static_assert(sizeof(BlurParams) == 224);
+
 
 }  // namespace wr::gl

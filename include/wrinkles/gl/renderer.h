@@ -177,9 +177,8 @@ class Renderer {
   double end_timer();
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
   Texture flat_;
-  unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0;
+  unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0, blur_buffer_ = 0;
   float taps_[26] = {};
-  int blur_taps_ = -1, blur_radius_ = -1;  // uniform locations in blur_
   bool timing_ = false, wall_clock_timing_ = false;
   std::chrono::steady_clock::time_point timer_start_;
   Timings timings_;

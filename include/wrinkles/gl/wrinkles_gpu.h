@@ -24,6 +24,7 @@
 // Uniform blocks
 #define WR_UBO_MESH 0             // MeshParams
 #define WR_UBO_FRAME 1            // FrameParams (shading)
+#define WR_UBO_BLUR 2             // BlurParams (the texture path's blur)
 
 // Texture units
 #define WR_TEX_BASE 0             // base normal map
@@ -68,5 +69,22 @@
 #define WR_VIEW_SEAMS 3
 #define WR_VIEW_NORMALS 4
 #define WR_VIEW_INFLUENCE 5
+
+// GLSL only: the binding model. For OpenGL the binding numbers above are the GL's binding points and
+// texture units; for Vulkan (glslangValidator -V defines VULKAN) each kind gets its own descriptor
+// set, so the numbers never collide: set 0 storage buffers, set 1 uniform buffers, set 2 textures.
+#ifndef __cplusplus
+#ifdef VULKAN
+#define WR_SET_SSBO set = 0,
+#define WR_SET_UBO set = 1,
+#define WR_SET_TEX set = 2,
+#define WR_VERTEX_ID gl_VertexIndex
+#else
+#define WR_SET_SSBO
+#define WR_SET_UBO
+#define WR_SET_TEX
+#define WR_VERTEX_ID gl_VertexID
+#endif
+#endif
 
 #endif

@@ -1,6 +1,7 @@
 #version 450
-// Compiled by glslangValidator in the test suite: includes the shared constants and the library and
-// uses every function, so a syntax or type error anywhere fails the build's tests.
+// The function library in a shader that calls each of its functions: the test suite compiles it
+// (GLSL and Vulkan SPIR-V, so a syntax or type error anywhere fails), and the build translates it with
+// spirv-cross into share/wrinkles/shaders/hlsl/wrinkles.hlsl and msl/wrinkles.metal (cmake/shaders.cmake).
 #extension GL_GOOGLE_include_directive : require
 #include "wrinkles_shared.h"
 #include "wrinkles.glsl"

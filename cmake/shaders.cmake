@@ -1,0 +1,47 @@
+# Shaders for other APIs (SPEC.md section 8): every pipeline shader as a self-contained file for Vulkan
+# (includes expanded; glslangValidator -V defines VULKAN, which switches the binding model in
+# wrinkles_gpu.h), and the GLSL function library translated by spirv-cross to HLSL and MSL. Installed
+# under share/wrinkles/shaders/; tests/CMakeLists.txt checks them (scripts/check_shaders.sh).
+set(WRINKLES_SHADER_OUT ${CMAKE_CURRENT_BINARY_DIR}/shaders)
+set(WRINKLES_SHADER_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl;${CMAKE_CURRENT_SOURCE_DIR}/shaders;${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles;${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl")
+set(WRINKLES_VULKAN_SHADERS "")
+foreach(shader IN LISTS WRINKLES_PIPELINE_SHADERS)
+  get_filename_component(name ${shader} NAME)
+  set(out ${WRINKLES_SHADER_OUT}/vulkan/${name})
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${shader} -DOUT=${out} "-DDIRS=${WRINKLES_SHADER_DIRS}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expand_shader.cmake
+    DEPENDS ${shader} ${WRINKLES_PIPELINE_INCLUDES} ${WRINKLES_SHADER_LIBRARY} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expand_shader.cmake
+    VERBATIM)
+  list(APPEND WRINKLES_VULKAN_SHADERS ${out})
+endforeach()
+
+find_program(WRINKLES_GLSLANG glslangValidator)
+find_program(WRINKLES_SPIRV_CROSS spirv-cross)
+find_program(WRINKLES_SPIRV_VAL spirv-val)
+set(WRINKLES_TRANSLATED_LIBRARY "")
+if(WRINKLES_GLSLANG AND WRINKLES_SPIRV_CROSS)
+  # The library's functions, kept by a fragment shader that calls each of them.
+  set(source ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles_library.frag)
+  set(spv ${WRINKLES_SHADER_OUT}/wrinkles_library.spv)
+  add_custom_command(OUTPUT ${spv} ${WRINKLES_SHADER_OUT}/hlsl/wrinkles.hlsl ${WRINKLES_SHADER_OUT}/msl/wrinkles.metal
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/hlsl ${WRINKLES_SHADER_OUT}/msl
+    COMMAND ${WRINKLES_GLSLANG} -V --target-env vulkan1.1 -I${CMAKE_CURRENT_SOURCE_DIR}/shaders
+            -I${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles ${source} -o ${spv}
+    COMMAND ${WRINKLES_SPIRV_CROSS} --hlsl --shader-model 50 ${spv} --output ${WRINKLES_SHADER_OUT}/hlsl/wrinkles.hlsl
+    COMMAND ${WRINKLES_SPIRV_CROSS} --msl ${spv} --output ${WRINKLES_SHADER_OUT}/msl/wrinkles.metal
+    DEPENDS ${source} ${WRINKLES_SHADER_LIBRARY}
+    COMMENT "Translating the GLSL function library to HLSL and MSL (spirv-cross)" VERBATIM)
+  set(WRINKLES_TRANSLATED_LIBRARY ${WRINKLES_SHADER_OUT}/hlsl/wrinkles.hlsl ${WRINKLES_SHADER_OUT}/msl/wrinkles.metal)
+else()
+  wrinkles_skip("the HLSL and MSL function library" "glslangValidator or spirv-cross not found (glslang-tools, spirv-cross)")
+endif()
+add_custom_target(wrinkles_shaders ALL DEPENDS ${WRINKLES_VULKAN_SHADERS} ${WRINKLES_TRANSLATED_LIBRARY})
+
+if(WRINKLES_INSTALL)
+  install(FILES ${WRINKLES_VULKAN_SHADERS} DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/vulkan)
+  if(WRINKLES_TRANSLATED_LIBRARY)
+    install(FILES ${WRINKLES_SHADER_OUT}/hlsl/wrinkles.hlsl DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/hlsl)
+    install(FILES ${WRINKLES_SHADER_OUT}/msl/wrinkles.metal DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/msl)
+  endif()
+endif()
