@@ -31,7 +31,12 @@ target_link_libraries(wrinkles_core_tests PRIVATE wrinkles::core wrinkles_refere
   wrinkles_warnings)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_core_tests PRIVATE -UNDEBUG)
-gtest_discover_tests(wrinkles_core_tests DISCOVERY_TIMEOUT 60)
+if(WRINKLES_TSAN)
+  # ThreadSanitizer builds run the program directly (scripts/test.sh), not through a discovery step.
+  add_test(NAME core.all_under_tsan COMMAND wrinkles_core_tests)
+else()
+  gtest_discover_tests(wrinkles_core_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 if(NOT WRINKLES_HAVE_IO)
   return()

@@ -222,8 +222,14 @@ inline void encode_soa(float* __restrict v, uint32_t n, uint32_t max) {
 }
 
 // Built for AVX2 as well as the baseline, picked at load time (the same IEEE operations either way:
-// no FMA, -ffp-contract=off).
-__attribute__((target_clones("avx2", "default")))
+// no FMA, -ffp-contract=off). Not under ThreadSanitizer: the load-time resolver runs before TSan's
+// runtime is up and crashes in an instrumented build.
+#if defined(__SANITIZE_THREAD__)
+#define WR_CLONES
+#else
+#define WR_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+WR_CLONES
 void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint32_t* map_channels, Green in_green,
            Green out_green, uint32_t out_max, Soa base, const Soa* maps, float* const* influence, Soa w) {
   decode_soa(base, n, base_channels, in_green);
@@ -259,7 +265,7 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
 
 // i_k over a row: influence[k][x] = saturate(sum_r masks[r][x] * a[r][k]), summed in region order as
 // influences() does (a zero weight adds nothing, so it is skipped).
-__attribute__((target_clones("avx2", "default")))
+WR_CLONES
 void row_influences(float* const* influence, float* const* mask_rows, const float* a, size_t R, size_t K, uint32_t W) {
   for (size_t k = 0; k < K; ++k) {
     float* __restrict ik = influence[k];
@@ -276,7 +282,7 @@ void row_influences(float* const* influence, float* const* mask_rows, const floa
 
 // The columns where some influence is > 0, in order; returns their count. A vectorised count first:
 // a row that is all active or all idle needs no list.
-__attribute__((target_clones("avx2", "default")))
+WR_CLONES
 uint32_t active_columns(uint32_t* cols, float* __restrict any, float* const* influence, size_t K, uint32_t W) {
   uint32_t count = 0;
   std::copy(influence[0], influence[0] + W, any);
