@@ -222,7 +222,11 @@ TEST(DemoCli, AnInterruptedRunLeavesNothingBehind) {
   const fs::path out = dir.path / "demo", err = dir.path / "stderr.txt";
   const std::string cli = WRINKLES_CLI, o = out.string(), e = err.string();
   const char* argv[] = {"/bin/sh", "-c", nullptr, nullptr};
-  const std::string command = "exec " + cli + " demo --out " + o + " --size 32x24 --frames 4000 >/dev/null 2>" + e;
+  // Under AddressSanitizer, LeakSanitizer's tracer crashes (signal 11 in its stop-the-world step) at the
+  // exit of this interrupted run when the test spawns it (not when a shell or Python does): leak
+  // checking is off for this one child, on for every other demo run in this file. Not yet understood.
+  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" exec " + cli + " demo --out " + o +
+                              " --size 32x24 --frames 4000 >/dev/null 2>" + e;
   argv[2] = command.c_str();
   pid_t pid;
   ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
@@ -232,10 +236,10 @@ TEST(DemoCli, AnInterruptedRunLeavesNothingBehind) {
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
   std::ifstream in(err);
   const std::string message((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_TRUE(WIFEXITED(status)) << "signal " << WTERMSIG(status) << ": " << message;
+  EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_NE(message.find("interrupted"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(out));
 }
