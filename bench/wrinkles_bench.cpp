@@ -1,9 +1,13 @@
 // wrinkles_bench: per-frame dynamic wrinkle weights on generated sleeves (procedural.h) of 10k to 4M
-// triangles. Each weights/<triangles>/threads:<n> case also measures, in the same run and on the same
-// mesh, a streaming floor (read one float3, write one float per vertex, on the same threads) and the
-// naive reference (the talk done literally, one thread), and reports
+// triangles (weights/...), the 1M sleeve with its faces and vertices shuffled as an unoptimised export
+// would leave them (weights_shuffled/...). Each case also measures, in the same run, on the same mesh
+// and pool, a streaming floor (read one float3, write one float per vertex), the plain kernel (what a
+// reader would write in an afternoon: the area ratio per face, then per vertex a CSR gather of its
+// point's (face, rest-angle weight) pairs) and the naive reference (the talk done literally, one
+// thread), and reports
 //   ns_per_triangle   the optimised frame time / triangles
 //   ratio_to_floor    optimised frame time / floor time        (lower is better, 1 = the floor)
+//   speedup_vs_plain  plain kernel time / optimised frame time (higher is better)
 //   speedup_vs_naive  naive frame time / optimised frame time  (higher is better)
 //   bit_identical     1 if the result equals the 1-thread result bit for bit
 // Run: build/wrinkles_bench --benchmark_format=json   (or --benchmark_filter=weights/1000000)
@@ -15,6 +19,8 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <numeric>
+#include <random>
 #include <vector>
 
 #include "wrinkles/composite.h"
@@ -29,17 +35,35 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Scene {
-  wr::TubeMesh tube;
+  wr::TubeMesh tube;  // positions and indices only are used; shuffled for the shuffled case
   std::vector<float> deformed;
   wr::Topology topology;
   wr::ReferenceMesh reference;
   std::vector<float> single_thread_result;
 };
 
-// Sleeves with 2 * (rings - 1) * segments triangles.
-const Scene& scene(int64_t triangles) {
-  static std::map<int64_t, std::unique_ptr<Scene>> cache;
-  auto& slot = cache[triangles];
+// Renumbers the vertices and reorders the faces at random (fixed seed), positions with them.
+void shuffle_mesh(wr::TubeMesh& m, std::vector<float>& deformed) {
+  std::mt19937 rng(7);
+  const size_t V = m.vertex_count(), F = m.indices.size() / 3;
+  std::vector<uint32_t> to(V), faces(F);
+  std::iota(to.begin(), to.end(), 0u);
+  std::iota(faces.begin(), faces.end(), 0u);
+  std::shuffle(to.begin(), to.end(), rng);
+  std::shuffle(faces.begin(), faces.end(), rng);
+  std::vector<float> p(3 * V), d(3 * V);
+  for (size_t v = 0; v < V; ++v)
+    for (int k = 0; k < 3; ++k) p[3 * to[v] + k] = m.positions[3 * v + k], d[3 * to[v] + k] = deformed[3 * v + k];
+  std::vector<uint32_t> idx(3 * F);
+  for (size_t f = 0; f < F; ++f)
+    for (int k = 0; k < 3; ++k) idx[3 * f + k] = to[m.indices[3 * faces[f] + k]];
+  m.positions.swap(p), deformed.swap(d), m.indices.swap(idx);
+}
+
+// Sleeves with 2 * (rings - 1) * segments triangles; shuffled = faces and vertices in random order.
+const Scene& scene(int64_t triangles, bool shuffled = false) {
+  static std::map<std::pair<int64_t, bool>, std::unique_ptr<Scene>> cache;
+  auto& slot = cache[{triangles, shuffled}];
   if (!slot) {
     uint32_t segments = 50;
     if (triangles >= 100000) segments = 250;
@@ -50,6 +74,7 @@ const Scene& scene(int64_t triangles) {
     slot->tube = wr::make_tube({.rings = rings, .segments = segments});
     slot->deformed.resize(slot->tube.positions.size());
     wr::bend_tube(slot->deformed.data(), slot->tube, 60.0f);
+    if (shuffled) shuffle_mesh(slot->tube, slot->deformed);
     wr::build_topology(slot->topology, slot->tube.indices, slot->tube.positions.data(), slot->tube.vertex_count(), 0);
     slot->reference = wr::make_reference_mesh(slot->tube.indices, slot->tube.positions.data(),
                                               slot->tube.vertex_count(), 0, wr::Smoothing::angle);
@@ -84,8 +109,46 @@ void streaming_floor(float* out, const float* positions, size_t n, wr::ThreadPoo
   pool.run(chunks, task);
 }
 
-void BM_weights(benchmark::State& state) {
-  const Scene& s = scene(state.range(0));
+// The plain kernel: per face s_f = clamp((A - A') / A, -1, 1) from the topology's rest area, then per
+// vertex the sum over its point's corners of (rest-angle weight x s_f), from a CSR list of packed
+// (face, weight) pairs built once; gains 1, no bias. Both passes in chunks of 65536 on the same pool.
+struct Plain {
+  std::vector<uint32_t> offsets;  // per point + 1
+  std::vector<std::pair<uint32_t, float>> entries;
+  std::vector<float> face;
+  explicit Plain(const wr::Topology& t) : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()), face(t.face_count()) {
+    for (uint32_t c : t.point_corners()) entries.emplace_back(c / 3, t.corner_weights()[c]);
+  }
+  void run(float* out, const wr::Topology& t, const float* p, wr::ThreadPool& pool) {
+    const size_t chunk = 65536, F = t.face_count(), V = t.vertex_count();
+    const uint32_t* idx = t.indices().data();
+    const float* rest = t.rest_areas().data();
+    auto faces = [&](size_t c, unsigned) {
+      for (size_t f = c * chunk; f < std::min(F, (c + 1) * chunk); ++f) {
+        const float* a = p + 3 * idx[3 * f];
+        const float* b = p + 3 * idx[3 * f + 1];
+        const float* d = p + 3 * idx[3 * f + 2];
+        const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2], z = e1[0] * e2[1] - e1[1] * e2[0];
+        const float now = 0.5f * std::sqrt(x * x + y * y + z * z);
+        face[f] = rest[f] > 0.0f ? std::clamp((rest[f] - now) / rest[f], -1.0f, 1.0f) : 0.0f;
+      }
+    };
+    pool.run((F + chunk - 1) / chunk, faces);
+    const uint32_t* point = t.point_ids().data();
+    auto vertices = [&](size_t c, unsigned) {
+      for (size_t v = c * chunk; v < std::min(V, (c + 1) * chunk); ++v) {
+        float sum = 0.0f;
+        for (uint32_t e = offsets[point[v]]; e < offsets[point[v] + 1]; ++e) sum += entries[e].second * face[entries[e].first];
+        out[v] = std::clamp(sum, -1.0f, 1.0f);
+      }
+    };
+    pool.run((V + chunk - 1) / chunk, vertices);
+  }
+};
+
+void BM_weights(benchmark::State& state, bool shuffled) {
+  const Scene& s = scene(state.range(0), shuffled);
   const unsigned threads = unsigned(state.range(1));
   wr::ThreadPool pool(threads);
   wr::WeightScratch scratch(s.topology, pool.size());
@@ -94,6 +157,12 @@ void BM_weights(benchmark::State& state) {
 
   const double floor_s = best_of(20, [&] {
     streaming_floor(out.data(), s.deformed.data(), out.size(), pool);
+    benchmark::ClobberMemory();
+  });
+  Plain plain(s.topology);
+  std::vector<float> plain_out(out.size());
+  const double plain_s = best_of(15, [&] {
+    plain.run(plain_out.data(), s.topology, s.deformed.data(), pool);
     benchmark::ClobberMemory();
   });
   const int naive_repeats = faces >= 1000000 ? 2 : 5;
@@ -116,6 +185,11 @@ void BM_weights(benchmark::State& state) {
   state.counters["ns_per_triangle"] = mean * 1e9 / double(faces);
   state.counters["ratio_to_floor"] = mean / floor_s;
   state.counters["speedup_vs_naive"] = naive_s / mean;
+  state.counters["speedup_vs_plain"] = plain_s / mean;
+  state.counters["plain_ms"] = plain_s * 1e3;
+  float plain_diff = 0.0f;  // the baseline computes the same weights (gains 1, no bias)
+  for (size_t v = 0; v < out.size(); ++v) plain_diff = std::max(plain_diff, std::fabs(plain_out[v] - out[v]));
+  state.counters["plain_max_diff"] = plain_diff;
   state.counters["floor_ms"] = floor_s * 1e3;
   state.counters["naive_ms"] = naive_s * 1e3;
   state.counters["best_ms"] = best * 1e3;
@@ -124,10 +198,15 @@ void BM_weights(benchmark::State& state) {
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(faces));
 }
 
-BENCHMARK(BM_weights)
+BENCHMARK_CAPTURE(BM_weights, ordered, false)
     ->Name("weights")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{10000, 100000, 1000000, 4000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_weights, shuffled, true)
+    ->Name("weights_shuffled")
+    ->ArgNames({"", "threads"})
+    ->ArgsProduct({{1000000}, {2}})
     ->Unit(benchmark::kMillisecond);
 
 // ---- composite -----------------------------------------------------------------------------------

@@ -98,6 +98,12 @@ struct FrameLayout {
   std::vector<uint32_t> shared_slots;           // slot of each (shared group, block), in block order
   std::vector<uint32_t> shared_vertex_offsets;  // per shared group: [o[k], o[k+1]) into shared_vertices
   std::vector<uint32_t> shared_vertices;
+  // The kernel's own face order (build_topology sorts faces along a space-filling curve when the mesh
+  // has more than one block, so blocks are compact whatever the caller's order): internal face i is
+  // the caller's face face_order[i]; empty = the caller's order. Per-face arrays above and the blocks'
+  // face ranges are in internal order; outputs stay in the caller's.
+  std::vector<uint32_t> face_order;
+  uint32_t face_of(size_t internal) const { return face_order.empty() ? uint32_t(internal) : face_order[internal]; }
   size_t slot_count = 0;
   size_t max_block_faces = 0, max_block_vertices = 0, max_block_groups = 0;  // scratch sizes
 };

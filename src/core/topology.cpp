@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include <meshoptimizer.h>
+
 #include "area.h"
 #include "wrinkles/welding.h"
 
@@ -170,8 +172,31 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
   for (size_t v = 0; v < vertex_count; ++v) out.vertex_group_[v] = group_of(uint32_t(v));
   out.corner_weight_ = corner_weight;
 
-  // ---- blocks: cut the faces, then find which groups straddle blocks ------------------------
+  // ---- the kernel's face order ---------------------------------------------------------------
+  // More than one block: faces sorted by their rest centroid along meshoptimizer's space-filling
+  // curve, so that each block is a compact patch (few vertices, few groups shared with other blocks)
+  // however the caller ordered them. One block: the caller's order.
   const uint32_t block_faces = std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal);
+  if (face_count > block_faces) {
+    std::vector<float> centroids(3 * face_count, 0.0f);
+    for (size_t f = 0; f < face_count; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const float c = (rest_ptr(indices[3 * f])[k] + rest_ptr(indices[3 * f + 1])[k] + rest_ptr(indices[3 * f + 2])[k]) / 3.0f;
+        centroids[3 * f + k] = std::isfinite(c) ? c : 0.0f;
+      }
+    std::vector<uint32_t> remap(face_count);
+    meshopt_spatialSortRemap(remap.data(), centroids.data(), face_count, 3 * sizeof(float));
+    L.face_order.resize(face_count);
+    for (size_t f = 0; f < face_count; ++f) L.face_order[remap[f]] = uint32_t(f);
+    std::vector<float> area(face_count), inverse(face_count);
+    for (size_t i = 0; i < face_count; ++i)
+      area[i] = L.rest_twice_area[L.face_order[i]], inverse[i] = L.inv_rest_twice_area[L.face_order[i]];
+    L.rest_twice_area.swap(area), L.inv_rest_twice_area.swap(inverse);
+  }
+  // The caller's corner at internal corner 3i + c.
+  auto corner_at = [&L](size_t k) { return 3 * size_t(L.face_of(k / 3)) + k % 3; };
+
+  // ---- blocks: cut the faces, then find which groups straddle blocks ------------------------
   std::vector<uint32_t> vertex_block(vertex_count, ~0u), group_block(group_count, ~0u);
   std::vector<uint32_t> group_blocks(group_count, 0);  // how many blocks touch the group
   std::vector<unsigned char> vertex_used(vertex_count, 0);
@@ -182,7 +207,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     // A face brings at most 3 new local vertices and groups; keep both within 16-bit ids.
     for (; f < face_count && f - begin < block_faces && vertices + 3 <= kMaxLocal && groups + 3 <= kMaxLocal; ++f)
       for (int c = 0; c < 3; ++c) {
-        const uint32_t v = indices[3 * f + c], g = group_of(v);
+        const uint32_t v = indices[corner_at(3 * f + c)], g = group_of(v);
         vertex_used[v] = 1;
         if (vertex_block[v] != b) vertex_block[v] = b, ++vertices;
         if (group_block[g] != b) group_block[g] = b, ++groups, ++group_blocks[g];
@@ -222,7 +247,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     // Groups and vertices in order of first use, owned ones first.
     seen_groups.clear(), seen_vertices.clear();
     for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k) {
-      const uint32_t v = indices[k], g = group_of(v);
+      const uint32_t v = indices[corner_at(k)], g = group_of(v);
       if (group_block[g] != b) group_block[g] = b, seen_groups.push_back(g);
       if (vertex_block[v] != b) vertex_block[v] = b, seen_vertices.push_back(v);
     }
@@ -261,19 +286,24 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     const uint32_t n = face_end - face_begin;
     for (uint32_t i = 0; i < n; ++i)
       for (uint32_t c = 0; c < 3; ++c)
-        L.corner_local[3 * size_t(face_begin) + c * n + i] = uint16_t(vertex_local[indices[3 * (size_t(face_begin) + i) + c]]);
+        L.corner_local[3 * size_t(face_begin) + c * n + i] = uint16_t(vertex_local[indices[corner_at(3 * (size_t(face_begin) + i) + c)]]);
 
-    // Corners of each local group, in face order, leaving out those that weigh nothing.
+    // Corners of each local group (internal corner ids), leaving out those that weigh nothing, in the
+    // caller's corner order: the sum then runs in the order the GPU's gather uses.
     corner_count.assign(seen_groups.size() + 1, 0);
     for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k)
-      if (corner_weight[k] != 0.0f) ++corner_count[group_local[group_of(indices[k])] + 1];
+      if (corner_weight[corner_at(k)] != 0.0f) ++corner_count[group_local[group_of(indices[corner_at(k)])] + 1];
     corner_start.assign(corner_count.begin(), corner_count.end());
     for (size_t i = 0; i < seen_groups.size(); ++i) corner_start[i + 1] += corner_start[i];
     entries.resize(corner_start.back());
     {
       std::vector<uint32_t> cursor(corner_start.begin(), corner_start.end() - 1);
       for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k)
-        if (corner_weight[k] != 0.0f) entries[cursor[group_local[group_of(indices[k])]]++] = uint32_t(k);
+        if (corner_weight[corner_at(k)] != 0.0f) entries[cursor[group_local[group_of(indices[corner_at(k)])]]++] = uint32_t(k);
+      if (!L.face_order.empty())
+        for (size_t g = 0; g < seen_groups.size(); ++g)
+          std::sort(entries.begin() + corner_start[g], entries.begin() + corner_start[g + 1],
+                    [&](uint32_t a, uint32_t b2) { return corner_at(a) < corner_at(b2); });
     }
     // ELL: 8 groups a chunk, [k][lane], padded with (face 0, weight 0).
     for (uint32_t first = 0; first < seen_groups.size(); first += FrameLayout::kLanes) {
@@ -286,7 +316,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
           const bool real = l < lanes && k < corner_start[g + 1] - corner_start[g];
           const uint32_t corner = real ? entries[corner_start[g] + k] : 0;
           L.ell_face.push_back(real ? uint16_t(corner / 3 - face_begin) : uint16_t(0));
-          L.ell_weight.push_back(real ? corner_weight[corner] : 0.0f);
+          L.ell_weight.push_back(real ? corner_weight[corner_at(corner)] : 0.0f);
         }
       L.ell_offsets.push_back(uint32_t(L.ell_face.size()));
     }

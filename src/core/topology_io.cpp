@@ -3,9 +3,10 @@
 // Layout (little-endian): the 8-byte signature "WRTOPO\r\n", u32 version, u32 FrameLayout::kLanes,
 // ten u64 scalars (vertex, point, degenerate, ill-conditioned and seam counts, smoothing, slot count,
 // the three scratch sizes), then each array as a u64 element count and its elements, in the order of
-// kArrays below. Nothing is trusted on load: every count is checked against the bytes left before
-// anything is allocated, and every index the per-frame kernels, the GPU paths and the accessors follow
-// is range-checked, so that a loaded topology can be used exactly like a built one.
+// the reads in load_topology (face_order last). Nothing is trusted on load: every count is checked
+// against the bytes left before anything is allocated, and every index the per-frame kernels, the GPU
+// paths and the accessors follow is range-checked, so that a loaded topology can be used exactly like
+// a built one.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -193,6 +194,12 @@ TopologyStatus validate(const Topology& t, const FrameLayout& L) {
       !valid_offsets(L.shared_vertex_offsets, shared, L.shared_vertices.size()))
     return invalid("shared_slot_offsets / shared_vertex_offsets: not CSR lists of the shared groups");
   if (!all_below(L.shared_slots, L.slot_count)) return invalid("shared_slots: slot out of range");
+  if (!L.face_order.empty()) {  // a permutation of the faces
+    if (L.face_order.size() != F) return invalid("face_order: not one per face");
+    std::vector<unsigned char> seen(F, 0);
+    for (uint32_t f : L.face_order)
+      if (f >= F || seen[f]++) return invalid("face_order: not a permutation of the faces");
+  }
   if (TopologyStatus s = validate_blocks(t, L); !s) return s;
   return validate_coverage(t, L);
 }
@@ -232,6 +239,7 @@ std::vector<unsigned char> save_topology(const Topology& t) {
   w.array(L.shared_slots);
   w.array(L.shared_vertex_offsets);
   w.array(L.shared_vertices);
+  w.array(L.face_order);
   return out;
 }
 
@@ -291,6 +299,7 @@ TopologyStatus load_topology(Topology& out, std::span<const unsigned char> bytes
       {"shared_slots", r.array(L.shared_slots)},
       {"shared_vertex_offsets", r.array(L.shared_vertex_offsets)},
       {"shared_vertices", r.array(L.shared_vertices)},
+      {"face_order", r.array(L.face_order)},
   };
   // A braced list runs the reads left to right; after a failure the reader fails every later read
   // without touching memory, so the first failing field is the one to report.

@@ -83,7 +83,11 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
                                              : detail::face_weights_scalar(s, contributes, faces);
   fr.skipped_per_block[b] = counts.skipped;
   fr.nonfinite_per_block[b] = counts.nonfinite != 0;
-  if (fr.face_weights) std::memcpy(fr.face_weights + block.face_begin, s, n * sizeof(float));
+  if (fr.face_weights) {
+    if (L.face_order.empty()) std::memcpy(fr.face_weights + block.face_begin, s, n * sizeof(float));
+    else
+      for (size_t i = 0; i < n; ++i) fr.face_weights[L.face_order[block.face_begin + i]] = s[i];
+  }
 
   // 3. Group sums through the ELL table.
   const uint32_t chunk_end = block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;

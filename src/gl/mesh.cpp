@@ -177,7 +177,10 @@ std::string GpuMesh::upload(const MeshData& m, const Topology& topology) {
   }
   std::vector<float> rest_areas(2 * F);
   const FrameLayout& L = topology.layout();
-  for (size_t f = 0; f < F; ++f) rest_areas[2 * f] = L.rest_twice_area[f], rest_areas[2 * f + 1] = L.inv_rest_twice_area[f];
+  for (size_t i = 0; i < F; ++i) {  // the layout's faces are in the kernel's order
+    const size_t f = L.face_of(i);
+    rest_areas[2 * f] = L.rest_twice_area[i], rest_areas[2 * f + 1] = L.inv_rest_twice_area[i];
+  }
 
   auto store = [&](Buffer b, const void* data, size_t bytes, GLbitfield flags = 0) {
     glDeleteBuffers(1, &buffers_[b]);
