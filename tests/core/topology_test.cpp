@@ -8,6 +8,11 @@
 
 #include "test_mesh.h"
 #include "wrinkles/procedural.h"
+#include "wrinkles/reference.h"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
 
 namespace wr {
 namespace {
@@ -109,6 +114,47 @@ TEST(Topology, BlocksCoverEveryFaceAndRespectTheLimit) {
   }
   EXPECT_EQ(next, t.face_count());
   EXPECT_GT(L.slot_count, 0u);  // some groups straddle blocks
+}
+
+// The kernel's own face order (FrameLayout::face_order): a tube whose faces and vertices are shuffled,
+// as an unoptimised export leaves them, still gets compact blocks, and every output stays in the
+// caller's order: vertex and face weights match the literal reference (1e-6) face for face.
+TEST(Topology, ShuffledMeshGetsCompactBlocksAndCallerOrderOutputs) {
+  TubeMesh tube = make_tube({.rings = 60, .segments = 40});  // 4720 faces
+  std::vector<float> bent(tube.positions.size());
+  bend_tube(bent.data(), tube, 75.0f);
+  std::mt19937 rng(3);
+  const size_t V = tube.vertex_count(), F = tube.indices.size() / 3;
+  std::vector<uint32_t> to(V), order(F);
+  std::iota(to.begin(), to.end(), 0u), std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(to.begin(), to.end(), rng), std::shuffle(order.begin(), order.end(), rng);
+  std::vector<float> rest(3 * V), deformed(3 * V);
+  for (size_t v = 0; v < V; ++v)
+    for (int k = 0; k < 3; ++k) rest[3 * to[v] + k] = tube.positions[3 * v + k], deformed[3 * to[v] + k] = bent[3 * v + k];
+  std::vector<uint32_t> indices(3 * F);
+  for (size_t f = 0; f < F; ++f)
+    for (int k = 0; k < 3; ++k) indices[3 * f + k] = to[tube.indices[3 * order[f] + k]];
+
+  const Topology t = test::build(indices, rest, {.block_faces = 256});
+  const FrameLayout& L = t.layout();
+  ASSERT_EQ(L.face_order.size(), F);
+  // Compact: in the caller's (random) order nearly every group would straddle several blocks; sorted,
+  // there are at most twice the shared partial sums of the same tube in its generated ring-by-ring
+  // order (measured: 1875 against 1520).
+  const Topology rows = test::build(tube.indices, tube.positions, {.block_faces = 256});
+  EXPECT_LE(L.slot_count, 2 * rows.layout().slot_count) << L.slot_count << " slots, rows " << rows.layout().slot_count;
+
+  const test::Result got = test::weigh(t, deformed, {}, 2);
+  const ReferenceMesh ref = make_reference_mesh(indices, rest.data(), V, 0, Smoothing::angle);
+  std::vector<float> want(V), want_faces(F);
+  reference_weights(want, want_faces, ref, deformed.data(), 0, {});
+  float worst = 0, worst_face = 0;
+  for (size_t v = 0; v < V; ++v) worst = std::max(worst, std::fabs(got.vertex[v] - want[v]));
+  for (size_t f = 0; f < F; ++f) worst_face = std::max(worst_face, std::fabs(got.face[f] - want_faces[f]));
+  EXPECT_LE(worst, 1e-6f);
+  EXPECT_LE(worst_face, 1e-6f);
+  // One block keeps the caller's order.
+  EXPECT_TRUE(test::build(indices, rest, {.block_faces = 65536}).layout().face_order.empty());
 }
 
 }  // namespace
