@@ -45,7 +45,7 @@ class WeightTasks;
 
 namespace detail {
 struct PerThread {                  // sized for the largest block
-  std::vector<float> x, y, z;       // the block's local vertex positions
+  std::vector<float> xyz;           // the block's local vertex positions, (x, y, z, 0) each
   std::vector<float> face;          // the block's face weights
   std::vector<float> contributes;   // 1 per face that contributes this frame, else 0
   std::vector<float> sum, den;      // per local group
@@ -69,7 +69,6 @@ struct WeightFrame {
   size_t* skipped_per_block = nullptr;
   unsigned char* nonfinite_per_block = nullptr;
   bool simd = false;
-  bool simd_positions = false;  // the AVX2 gather of positions fits 32-bit float indices
   bool simd_bias = false;       // the same for the bias
 };
 }  // namespace detail

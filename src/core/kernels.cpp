@@ -14,9 +14,9 @@ namespace {
 
 // One face, portable. The same expression order as the AVX2 lanes below.
 inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite) {
-  const uint32_t a = in.corner0[i], b = in.corner1[i], c = in.corner2[i];
-  const float pa[3] = {in.x[a], in.y[a], in.z[a]}, pb[3] = {in.x[b], in.y[b], in.z[b]},
-              pc[3] = {in.x[c], in.y[c], in.z[c]};
+  const float* pa = in.xyz + 4 * size_t(in.corner0[i]);
+  const float* pb = in.xyz + 4 * size_t(in.corner1[i]);
+  const float* pc = in.xyz + 4 * size_t(in.corner2[i]);
   const float len2 = twice_area_squared(pa, pb, pc);
   float len = std::sqrt(len2);
   const float rest = in.rest_twice_area[i];
@@ -58,22 +58,34 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
   }
 }
 
+// The positions of 8 local vertices (16-byte x, y, z, 0 each) as three vectors: one 16-byte load per
+// vertex and a 4 x 4 transpose per 128-bit lane, in place of nine 8-lane gathers per 8 faces.
+__attribute__((target("avx2"))) inline void load_corners8(const float* xyz, const uint16_t* id, __m256& x, __m256& y,
+                                                          __m256& z) {
+  auto at = [&](int k) { return _mm_loadu_ps(xyz + 4 * size_t(id[k])); };
+  const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
+  const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
+  const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(2)), at(6), 1);
+  const __m256 r3 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(3)), at(7), 1);
+  const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);  // x0 x1 y0 y1 | z0 z1 w w
+  const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+  x = _mm256_shuffle_ps(t0, t2, 0x44);
+  y = _mm256_shuffle_ps(t0, t2, 0xee);
+  z = _mm256_shuffle_ps(t1, t3, 0x44);
+}
+
 __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
   FaceCounts counts;
   const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
                zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   size_t i = 0;
   for (; i + 8 <= in.face_count; i += 8) {
-    const __m256i a = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.corner0 + i)));
-    const __m256i b = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.corner1 + i)));
-    const __m256i c = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.corner2 + i)));
-    const __m256 ax = _mm256_i32gather_ps(in.x, a, 4), ay = _mm256_i32gather_ps(in.y, a, 4), az = _mm256_i32gather_ps(in.z, a, 4);
-    const __m256 e1x = _mm256_sub_ps(_mm256_i32gather_ps(in.x, b, 4), ax);
-    const __m256 e1y = _mm256_sub_ps(_mm256_i32gather_ps(in.y, b, 4), ay);
-    const __m256 e1z = _mm256_sub_ps(_mm256_i32gather_ps(in.z, b, 4), az);
-    const __m256 e2x = _mm256_sub_ps(_mm256_i32gather_ps(in.x, c, 4), ax);
-    const __m256 e2y = _mm256_sub_ps(_mm256_i32gather_ps(in.y, c, 4), ay);
-    const __m256 e2z = _mm256_sub_ps(_mm256_i32gather_ps(in.z, c, 4), az);
+    __m256 ax, ay, az, bx, by, bz, qx, qy, qz;
+    load_corners8(in.xyz, in.corner0 + i, ax, ay, az);
+    load_corners8(in.xyz, in.corner1 + i, bx, by, bz);
+    load_corners8(in.xyz, in.corner2 + i, qx, qy, qz);
+    const __m256 e1x = _mm256_sub_ps(bx, ax), e1y = _mm256_sub_ps(by, ay), e1z = _mm256_sub_ps(bz, az);
+    const __m256 e2x = _mm256_sub_ps(qx, ax), e2y = _mm256_sub_ps(qy, ay), e2z = _mm256_sub_ps(qz, az);
     const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(e1y, e2z), _mm256_mul_ps(e1z, e2y));
     const __m256 cy = _mm256_sub_ps(_mm256_mul_ps(e1z, e2x), _mm256_mul_ps(e1x, e2z));
     const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(e1x, e2y), _mm256_mul_ps(e1y, e2x));
@@ -123,33 +135,14 @@ __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const f
   }
 }
 
-void copy_positions_scalar(float* x, float* y, float* z, const char* positions, size_t stride,
-                           const uint32_t* local_vertex, size_t count) {
+void copy_positions(float* xyz, const char* positions, size_t stride, const uint32_t* local_vertex, size_t count) {
+  constexpr size_t kAhead = 16;  // scattered local vertices: fetch ahead by hand
   for (size_t i = 0; i < count; ++i) {
+    if (i + kAhead < count) __builtin_prefetch(positions + size_t(local_vertex[i + kAhead]) * stride);
     const float* p = reinterpret_cast<const float*>(positions + size_t(local_vertex[i]) * stride);
-    x[i] = p[0], y[i] = p[1], z[i] = p[2];
+    float* q = xyz + 4 * i;
+    q[0] = p[0], q[1] = p[1], q[2] = p[2], q[3] = 0.0f;
   }
-}
-
-__attribute__((target("avx2"))) void copy_positions_avx2(float* x, float* y, float* z, const char* positions,
-                                                         size_t stride, const uint32_t* local_vertex,
-                                                         size_t count) {
-  const float* base = reinterpret_cast<const float*>(positions);
-  const __m256i scale = _mm256_set1_epi32(int(stride / 4));
-  size_t i = 0;
-  constexpr size_t kAhead = 32;  // gathers do not train the hardware prefetcher: fetch ahead by hand
-  for (; i + 8 <= count; i += 8) {
-    if (i + kAhead + 8 <= count) {
-      _mm_prefetch(positions + size_t(local_vertex[i + kAhead]) * stride, _MM_HINT_T0);
-      _mm_prefetch(positions + size_t(local_vertex[i + kAhead + 7]) * stride, _MM_HINT_T0);
-    }
-    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(local_vertex + i));
-    const __m256i at = _mm256_mullo_epi32(v, scale);
-    _mm256_storeu_ps(x + i, _mm256_i32gather_ps(base, at, 4));
-    _mm256_storeu_ps(y + i, _mm256_i32gather_ps(base + 1, at, 4));
-    _mm256_storeu_ps(z + i, _mm256_i32gather_ps(base + 2, at, 4));
-  }
-  copy_positions_scalar(x + i, y + i, z + i, positions, stride, local_vertex + i, count - i);
 }
 
 void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,

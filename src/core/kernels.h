@@ -9,9 +9,7 @@
 namespace wr::detail {
 
 struct FaceInput {
-  const float* x;  // local vertex positions, packed per axis
-  const float* y;
-  const float* z;
+  const float* xyz;  // local vertex positions, 4 floats each (x, y, z, 0), 16-byte aligned
   const uint16_t* corner0;  // local vertex of each face's corners (SoA)
   const uint16_t* corner1;
   const uint16_t* corner2;
@@ -41,13 +39,9 @@ struct GatherInput {
 void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 
-// x/y/z[i] = the position of vertex local_vertex[i] in a float3 array `stride` bytes apart.
-void copy_positions_scalar(float* x, float* y, float* z, const char* positions, size_t stride,
-                           const uint32_t* local_vertex, size_t count);
-// The AVX2 gather version needs stride % 4 == 0 and every float index (vertex * stride / 4 + 2)
-// below 2^31; copy_positions() checks and falls back.
-void copy_positions_avx2(float* x, float* y, float* z, const char* positions, size_t stride,
-                         const uint32_t* local_vertex, size_t count);
+// xyz[4i .. 4i + 3] = (the position of vertex local_vertex[i] in a float3 array `stride` bytes
+// apart, 0): a copy of 12 bytes per vertex, fetched ahead for meshes whose local vertices are scattered.
+void copy_positions(float* xyz, const char* positions, size_t stride, const uint32_t* local_vertex, size_t count);
 
 // The end of SPEC section 3 for local vertices 0..count-1, whose group sums are sum[0..count-1]:
 // out[i] = finish_weight(sum[i], ...) with the bias of vertex local_vertex[i] (bias may be null).

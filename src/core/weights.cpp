@@ -28,9 +28,7 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
   slots_.assign(2 * L.slot_count, 0.0f);
   per_thread_.resize(threads);
   for (PerThread& t : per_thread_) {
-    t.x.assign(L.max_block_vertices, 0.0f);
-    t.y.assign(L.max_block_vertices, 0.0f);
-    t.z.assign(L.max_block_vertices, 0.0f);
+    t.xyz.assign(4 * L.max_block_vertices, 0.0f);
     t.face.assign(L.max_block_faces, 0.0f);
     t.contributes.assign(L.max_block_faces, 0.0f);
     t.sum.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
@@ -64,17 +62,14 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
   const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
 
-  // 1. Local positions, packed per axis.
-  float* x = t.x.data();
-  float* y = t.y.data();
-  float* z = t.z.data();
-  if (fr.simd_positions) detail::copy_positions_avx2(x, y, z, fr.deformed, fr.stride, local_vertex, block.vertex_count);
-  else detail::copy_positions_scalar(x, y, z, fr.deformed, fr.stride, local_vertex, block.vertex_count);
+  // 1. Local positions, 16 bytes each (x, y, z, 0).
+  float* xyz = t.xyz.data();
+  detail::copy_positions(xyz, fr.deformed, fr.stride, local_vertex, block.vertex_count);
 
   // 2. Face weights.
   const size_t n = block.face_end - block.face_begin;
   const uint16_t* corners = L.corner_local.data() + 3 * size_t(block.face_begin);
-  const detail::FaceInput faces{x, y, z, corners, corners + n, corners + 2 * n,
+  const detail::FaceInput faces{xyz, corners, corners + n, corners + 2 * n,
                                 L.rest_twice_area.data() + block.face_begin,
                                 L.inv_rest_twice_area.data() + block.face_begin, n};
   float* s = t.face.data();
@@ -172,9 +167,7 @@ WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face
   fr.skipped_per_block = scratch.skipped_per_block_.data();
   fr.nonfinite_per_block = scratch.nonfinite_per_block_.data();
   fr.simd = detail::simd_kernels_active();
-  const size_t float_stride = fr.stride / sizeof(float);
-  // The AVX2 gathers take 32-bit float indices: v * stride / 4 (+2) must stay below 2^31.
-  fr.simd_positions = fr.simd && (topology.vertex_count() + 1) * float_stride < size_t(1) << 31;
+  // The AVX2 gather of the bias takes 32-bit float indices: v * stride / 4 must stay below 2^31.
   fr.simd_bias = fr.simd && (topology.vertex_count() + 1) * (fr.bias_stride / sizeof(float)) < size_t(1) << 31;
   return tasks;
 }
