@@ -24,6 +24,12 @@
 #include <vector>
 
 #include "wrinkles/composite.h"
+#if WRINKLES_BENCH_HAVE_IO
+#include <unordered_map>
+
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/io/instance.h"
+#endif
 #include "wrinkles/masks.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/reference.h"
@@ -60,10 +66,52 @@ void shuffle_mesh(wr::TubeMesh& m, std::vector<float>& deformed) {
   m.positions.swap(p), deformed.swap(d), m.indices.swap(idx);
 }
 
+#if WRINKLES_BENCH_HAVE_IO
+// Blender's sleeve (assets/blender/sleeve.glb, its Blender-written vertex and face order) bent at
+// t = 1, then split 1 -> 4 at edge midpoints (rest and deformed alike, midpoints shared per edge) until
+// it has at least `triangles` faces.
+void blender_sleeve(int64_t triangles, wr::TubeMesh& m, std::vector<float>& deformed) {
+  wr::io::Scene scene;
+  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", scene).empty()) std::abort();
+  const int node = wr::io::deformed_instances(scene).at(0);
+  std::vector<std::string> warnings;
+  const wr::io::InstanceMesh mesh = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::automatic, warnings);
+  wr::io::Pose pose;
+  wr::io::evaluate_pose(scene, 0, 1.0f, pose);
+  std::vector<std::vector<float>> parts;
+  wr::io::deform_instance(scene, node, pose, parts);
+  wr::io::concatenate(parts, deformed);
+  m.positions = mesh.rest;
+  m.indices = mesh.indices;
+  while (int64_t(m.indices.size() / 3) < triangles) {
+    std::unordered_map<uint64_t, uint32_t> midpoint;
+    auto mid = [&](uint32_t a, uint32_t b) {
+      const uint64_t key = uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+      auto [it, fresh] = midpoint.try_emplace(key, uint32_t(m.positions.size() / 3));
+      if (fresh)
+        for (int k = 0; k < 3; ++k) {
+          m.positions.push_back(0.5f * (m.positions[3 * a + k] + m.positions[3 * b + k]));
+          deformed.push_back(0.5f * (deformed[3 * a + k] + deformed[3 * b + k]));
+        }
+      return it->second;
+    };
+    std::vector<uint32_t> next;
+    for (size_t f = 0; f < m.indices.size(); f += 3) {
+      const uint32_t a = m.indices[f], b = m.indices[f + 1], c = m.indices[f + 2];
+      const uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+      next.insert(next.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+    }
+    m.indices.swap(next);
+  }
+}
+#endif
+
+enum class Order { generated, shuffled, blender };
+
 // Sleeves with 2 * (rings - 1) * segments triangles; shuffled = faces and vertices in random order.
-const Scene& scene(int64_t triangles, bool shuffled = false) {
-  static std::map<std::pair<int64_t, bool>, std::unique_ptr<Scene>> cache;
-  auto& slot = cache[{triangles, shuffled}];
+const Scene& scene(int64_t triangles, Order order = Order::generated) {
+  static std::map<std::pair<int64_t, Order>, std::unique_ptr<Scene>> cache;
+  auto& slot = cache[{triangles, order}];
   if (!slot) {
     uint32_t segments = 50;
     if (triangles >= 100000) segments = 250;
@@ -74,7 +122,10 @@ const Scene& scene(int64_t triangles, bool shuffled = false) {
     slot->tube = wr::make_tube({.rings = rings, .segments = segments});
     slot->deformed.resize(slot->tube.positions.size());
     wr::bend_tube(slot->deformed.data(), slot->tube, 60.0f);
-    if (shuffled) shuffle_mesh(slot->tube, slot->deformed);
+    if (order == Order::shuffled) shuffle_mesh(slot->tube, slot->deformed);
+#if WRINKLES_BENCH_HAVE_IO
+    if (order == Order::blender) blender_sleeve(triangles, slot->tube, slot->deformed);
+#endif
     wr::build_topology(slot->topology, slot->tube.indices, slot->tube.positions.data(), slot->tube.vertex_count(), 0);
     slot->reference = wr::make_reference_mesh(slot->tube.indices, slot->tube.positions.data(),
                                               slot->tube.vertex_count(), 0, wr::Smoothing::angle);
@@ -109,20 +160,22 @@ void streaming_floor(float* out, const float* positions, size_t n, wr::ThreadPoo
   pool.run(chunks, task);
 }
 
-// The plain kernel: per face s_f = clamp((A - A') / A, -1, 1) from the topology's rest area, then per
-// vertex the sum over its point's corners of (rest-angle weight x s_f), from a CSR list of packed
-// (face, weight) pairs built once; gains 1, no bias. Both passes in chunks of 65536 on the same pool.
+// The plain kernel: per face s_f = max(1 - A'/A, -1) with 1/A precomputed (the same as
+// clamp((A - A') / A, -1, 1): areas are never negative), then per vertex the sum over its point's
+// corners of (normalised rest-angle weight x s_f) from a CSR list built once; gains 1, no bias. Both
+// passes in chunks of 65536 faces or vertices on the same pool.
 struct Plain {
   std::vector<uint32_t> offsets;  // per point + 1
-  std::vector<std::pair<uint32_t, float>> entries;
-  std::vector<float> face;
-  explicit Plain(const wr::Topology& t) : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()), face(t.face_count()) {
-    for (uint32_t c : t.point_corners()) entries.emplace_back(c / 3, t.corner_weights()[c]);
+  std::vector<uint32_t> entry_face;
+  std::vector<float> entry_weight, inv_rest, face;
+  explicit Plain(const wr::Topology& t)
+      : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()), inv_rest(t.face_count()), face(t.face_count()) {
+    for (uint32_t c : t.point_corners()) entry_face.push_back(c / 3), entry_weight.push_back(t.corner_weights()[c]);
+    for (size_t f = 0; f < t.face_count(); ++f) inv_rest[f] = t.rest_areas()[f] > 0.0f ? 0.5f / t.rest_areas()[f] : 0.0f;
   }
   void run(float* out, const wr::Topology& t, const float* p, wr::ThreadPool& pool) {
     const size_t chunk = 65536, F = t.face_count(), V = t.vertex_count();
     const uint32_t* idx = t.indices().data();
-    const float* rest = t.rest_areas().data();
     auto faces = [&](size_t c, unsigned) {
       for (size_t f = c * chunk; f < std::min(F, (c + 1) * chunk); ++f) {
         const float* a = p + 3 * idx[3 * f];
@@ -130,8 +183,9 @@ struct Plain {
         const float* d = p + 3 * idx[3 * f + 2];
         const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
         const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2], z = e1[0] * e2[1] - e1[1] * e2[0];
-        const float now = 0.5f * std::sqrt(x * x + y * y + z * z);
-        face[f] = rest[f] > 0.0f ? std::clamp((rest[f] - now) / rest[f], -1.0f, 1.0f) : 0.0f;
+        // s = 1 - A'/A = 1 - |cross| / (2A), inv_rest = 1 / (2A) precomputed: 0 for a degenerate face
+        const float s = 1.0f - std::sqrt(x * x + y * y + z * z) * inv_rest[f];
+        face[f] = inv_rest[f] > 0.0f ? std::max(s, -1.0f) : 0.0f;
       }
     };
     pool.run((F + chunk - 1) / chunk, faces);
@@ -139,7 +193,7 @@ struct Plain {
     auto vertices = [&](size_t c, unsigned) {
       for (size_t v = c * chunk; v < std::min(V, (c + 1) * chunk); ++v) {
         float sum = 0.0f;
-        for (uint32_t e = offsets[point[v]]; e < offsets[point[v] + 1]; ++e) sum += entries[e].second * face[entries[e].first];
+        for (uint32_t e = offsets[point[v]]; e < offsets[point[v] + 1]; ++e) sum += entry_weight[e] * face[entry_face[e]];
         out[v] = std::clamp(sum, -1.0f, 1.0f);
       }
     };
@@ -147,13 +201,14 @@ struct Plain {
   }
 };
 
-void BM_weights(benchmark::State& state, bool shuffled) {
-  const Scene& s = scene(state.range(0), shuffled);
+void BM_weights(benchmark::State& state, Order order) {
+  const Scene& s = scene(state.range(0), order);
   const unsigned threads = unsigned(state.range(1));
   wr::ThreadPool pool(threads);
   wr::WeightScratch scratch(s.topology, pool.size());
   std::vector<float> out(s.tube.vertex_count());
   const size_t faces = s.topology.face_count();
+  out.resize(s.topology.vertex_count());
 
   const double floor_s = best_of(20, [&] {
     streaming_floor(out.data(), s.deformed.data(), out.size(), pool);
@@ -198,16 +253,49 @@ void BM_weights(benchmark::State& state, bool shuffled) {
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(faces));
 }
 
-BENCHMARK_CAPTURE(BM_weights, ordered, false)
+BENCHMARK_CAPTURE(BM_weights, generated, Order::generated)
     ->Name("weights")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{10000, 100000, 1000000, 4000000}, {1, 2}})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_weights, shuffled, true)
+BENCHMARK_CAPTURE(BM_weights, shuffled, Order::shuffled)
     ->Name("weights_shuffled")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{1000000}, {2}})
     ->Unit(benchmark::kMillisecond);
+#if WRINKLES_BENCH_HAVE_IO
+BENCHMARK_CAPTURE(BM_weights, blender, Order::blender)
+    ->Name("weights_blender")
+    ->ArgNames({"", "threads"})
+    ->ArgsProduct({{1000000}, {2}})
+    ->Unit(benchmark::kMillisecond);
+#endif
+
+// ---- preprocessing: build_topology, and loading the same topology cooked (topology.h) -------------
+// topology/<triangles>: build_topology on the generated sleeve (ordered) or its shuffled copy, with
+// counters load_ms (load_topology of its cooked bytes, same run) and cooked_mb.
+void BM_topology(benchmark::State& state, Order order) {
+  const Scene& s = scene(state.range(0), order);
+  const std::vector<unsigned char> cooked = wr::save_topology(s.topology);
+  wr::Topology loaded;
+  const double load_s = best_of(3, [&] {
+    wr::load_topology(loaded, cooked);
+    benchmark::ClobberMemory();
+  });
+  double total = 0.0;
+  for (auto _ : state) {
+    wr::Topology t;
+    const auto t0 = Clock::now();
+    wr::build_topology(t, s.tube.indices, s.tube.positions.data(), s.tube.vertex_count(), 0);
+    benchmark::ClobberMemory();
+    total += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  state.counters["build_ms"] = total / double(state.iterations()) * 1e3;
+  state.counters["load_ms"] = load_s * 1e3;
+  state.counters["cooked_mb"] = double(cooked.size()) / 1e6;
+}
+BENCHMARK_CAPTURE(BM_topology, generated, Order::generated)->Name("topology")->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_topology, shuffled, Order::shuffled)->Name("topology_shuffled")->Arg(1000000)->Unit(benchmark::kMillisecond);
 
 // ---- composite -----------------------------------------------------------------------------------
 // A 2048 x 2048 bake: RGB8 base, stretch and compress maps, two RGBA8 masks (8 regions), 8-bit RGB out.
