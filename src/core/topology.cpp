@@ -173,11 +173,25 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
   out.corner_weight_ = corner_weight;
 
   // ---- the kernel's face order ---------------------------------------------------------------
-  // More than one block: faces sorted by their rest centroid along meshoptimizer's space-filling
-  // curve, so that each block is a compact patch (few vertices, few groups shared with other blocks)
-  // however the caller ordered them. One block: the caller's order.
+  // The caller's order when it is already local: cut into blocks, its blocks touch few vertices more
+  // than once (at most 1.5 local vertices per used vertex; a generated grid or an exporter's strip
+  // order gives about 1.05). Otherwise (a shuffled or unoptimised export: about 3) the faces are
+  // sorted by their rest centroid along meshoptimizer's space-filling curve, so that each block is a
+  // compact patch however the caller ordered them. Measured in docs/architecture.md.
   const uint32_t block_faces = std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal);
-  if (face_count > block_faces) {
+  auto local_vertices_in_caller_order = [&] {
+    std::vector<uint32_t> last_block(vertex_count, ~0u);
+    size_t local = 0, used = 0;
+    for (size_t f = 0; f < face_count; ++f)
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t v = indices[3 * f + c], b = uint32_t(f / block_faces);
+        used += last_block[v] == ~0u;
+        local += last_block[v] != b;
+        last_block[v] = b;
+      }
+    return double(local) / double(std::max<size_t>(used, 1));
+  };
+  if (face_count > block_faces && local_vertices_in_caller_order() > 1.5) {
     std::vector<float> centroids(3 * face_count, 0.0f);
     for (size_t f = 0; f < face_count; ++f)
       for (int k = 0; k < 3; ++k) {
