@@ -142,6 +142,7 @@ TEST(Topology, ShuffledMeshGetsCompactBlocksAndCallerOrderOutputs) {
   // there are at most twice the shared partial sums of the same tube in its generated ring-by-ring
   // order (measured: 1875 against 1520).
   const Topology rows = test::build(tube.indices, tube.positions, {.block_faces = 256});
+  EXPECT_TRUE(rows.layout().face_order.empty()) << "a local order (rings of quads) is kept";
   EXPECT_LE(L.slot_count, 2 * rows.layout().slot_count) << L.slot_count << " slots, rows " << rows.layout().slot_count;
 
   const test::Result got = test::weigh(t, deformed, {}, 2);
