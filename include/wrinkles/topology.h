@@ -61,13 +61,12 @@ struct TopologyStatus {
 // The per-frame layout, built once (docs/architecture.md draws it). Faces are cut into blocks of
 // consecutive faces; each block has its own small lists of the vertices and groups it touches, so the
 // kernel works on 16-bit local ids in per-thread scratch that stays in L1/L2:
-//   1. copy the block's local vertex positions into packed x/y/z arrays;
-//   2. per face, s_f from the local positions (SoA corner ids: all first corners, then all second,
-//      then all third);
-//   3. per local group, the weighted sum of its corners' s_f, read through an ELL table: groups in
+//   1. per face, s_f from the caller's deformed positions (SoA corner vertex ids: all first corners,
+//      then all second, then all third), one 16-byte load per corner;
+//   2. per local group, the weighted sum of its corners' s_f, read through an ELL table: groups in
 //      chunks of 8 lanes, each chunk as wide as its largest valence, entry [k][lane] = (local face,
 //      normalised weight), padding = (0, 0.0f). The sum runs over k in order;
-//   4. finish: local groups [0, owned_groups) are *owned* (every corner and vertex of the group is in
+//   3. finish: local groups [0, owned_groups) are *owned* (every corner and vertex of the group is in
 //      this block) and their vertices, local vertices [0, owned_vertices), get their final weight here.
 //      The other groups are *shared* (they straddle blocks, or have vertices no face uses): the block
 //      writes their partial sums to slots slot_begin + (g - owned_groups), and a last pass adds each
@@ -86,7 +85,7 @@ struct FrameLayout {
   static constexpr uint32_t kLanes = 8;
 
   std::vector<Block> blocks;
-  std::vector<uint16_t> corner_local;        // 3 per face, SoA per block: local vertex ids
+  std::vector<uint32_t> corner_vertex;       // 3 per face, SoA per block: the caller's vertex ids
   std::vector<float> rest_twice_area;        // per face: |cross(e1, e2)| at rest, 0 = degenerate
   std::vector<float> inv_rest_twice_area;    // per face: 1 / rest_twice_area, 0 = degenerate
   std::vector<uint32_t> local_vertex;        // global vertex of each local vertex

@@ -45,7 +45,6 @@ class WeightTasks;
 
 namespace detail {
 struct PerThread {                  // sized for the largest block
-  std::vector<float> xyz;           // the block's local vertex positions, (x, y, z, 0) each
   std::vector<float> face;          // the block's face weights
   std::vector<float> contributes;   // 1 per face that contributes this frame, else 0
   std::vector<float> sum, den;      // per local group

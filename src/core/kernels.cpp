@@ -14,9 +14,9 @@ namespace {
 
 // One face, portable. The same expression order as the AVX2 lanes below.
 inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite) {
-  const float* pa = in.xyz + 4 * size_t(in.corner0[i]);
-  const float* pb = in.xyz + 4 * size_t(in.corner1[i]);
-  const float* pc = in.xyz + 4 * size_t(in.corner2[i]);
+  const float* pa = reinterpret_cast<const float*>(in.positions + size_t(in.corner0[i]) * in.stride);
+  const float* pb = reinterpret_cast<const float*>(in.positions + size_t(in.corner1[i]) * in.stride);
+  const float* pc = reinterpret_cast<const float*>(in.positions + size_t(in.corner2[i]) * in.stride);
   const float len2 = twice_area_squared(pa, pb, pc);
   float len = std::sqrt(len2);
   const float rest = in.rest_twice_area[i];
@@ -58,11 +58,12 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
   }
 }
 
-// The positions of 8 local vertices (16-byte x, y, z, 0 each) as three vectors: one 16-byte load per
-// vertex and a 4 x 4 transpose per 128-bit lane, in place of nine 8-lane gathers per 8 faces.
-__attribute__((target("avx2"))) inline void load_corners8(const float* xyz, const uint16_t* id, __m256& x, __m256& y,
-                                                          __m256& z) {
-  auto at = [&](int k) { return _mm_loadu_ps(xyz + 4 * size_t(id[k])); };
+// The positions of 8 vertices as three vectors: one 16-byte load per vertex (x, y, z and 4 bytes of
+// whatever follows, never used: the caller guarantees it is not the array's last vertex) and a 4 x 4
+// transpose per 128-bit lane, in place of nine 8-lane gathers per 8 faces.
+__attribute__((target("avx2"))) inline void load_corners8(const char* positions, size_t stride, const uint32_t* id,
+                                                          __m256& x, __m256& y, __m256& z) {
+  auto at = [&](int k) { return _mm_loadu_ps(reinterpret_cast<const float*>(positions + size_t(id[k]) * stride)); };
   const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
   const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
   const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(2)), at(6), 1);
@@ -79,11 +80,28 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, fl
   const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
                zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   size_t i = 0;
+  const __m256i last = _mm256_set1_epi32(int(in.last_vertex));
   for (; i + 8 <= in.face_count; i += 8) {
+    // A batch that uses the array's last vertex goes the scalar way (a 16-byte load would read 4
+    // bytes past the caller's array).
+    const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.corner0 + i));
+    const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.corner1 + i));
+    const __m256i c2 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.corner2 + i));
+    const __m256i hit = _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
+                                        _mm256_cmpeq_epi32(c2, last));
+    if (!_mm256_testz_si256(hit, hit)) [[unlikely]] {
+      for (size_t j = i; j < i + 8; ++j) {
+        bool nonfinite = false;
+        s[j] = one_face(in, j, contributes[j], nonfinite);
+        counts.nonfinite += nonfinite;
+        counts.skipped += contributes[j] == 0.0f;
+      }
+      continue;
+    }
     __m256 ax, ay, az, bx, by, bz, qx, qy, qz;
-    load_corners8(in.xyz, in.corner0 + i, ax, ay, az);
-    load_corners8(in.xyz, in.corner1 + i, bx, by, bz);
-    load_corners8(in.xyz, in.corner2 + i, qx, qy, qz);
+    load_corners8(in.positions, in.stride, in.corner0 + i, ax, ay, az);
+    load_corners8(in.positions, in.stride, in.corner1 + i, bx, by, bz);
+    load_corners8(in.positions, in.stride, in.corner2 + i, qx, qy, qz);
     const __m256 e1x = _mm256_sub_ps(bx, ax), e1y = _mm256_sub_ps(by, ay), e1z = _mm256_sub_ps(bz, az);
     const __m256 e2x = _mm256_sub_ps(qx, ax), e2y = _mm256_sub_ps(qy, ay), e2z = _mm256_sub_ps(qz, az);
     const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(e1y, e2z), _mm256_mul_ps(e1z, e2y));
@@ -132,16 +150,6 @@ __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const f
     }
     _mm256_storeu_ps(sum + 8 * c, acc);
     if (den) _mm256_storeu_ps(den + 8 * c, wsum);
-  }
-}
-
-void copy_positions(float* xyz, const char* positions, size_t stride, const uint32_t* local_vertex, size_t count) {
-  constexpr size_t kAhead = 16;  // scattered local vertices: fetch ahead by hand
-  for (size_t i = 0; i < count; ++i) {
-    if (i + kAhead < count) __builtin_prefetch(positions + size_t(local_vertex[i + kAhead]) * stride);
-    const float* p = reinterpret_cast<const float*>(positions + size_t(local_vertex[i]) * stride);
-    float* q = xyz + 4 * i;
-    q[0] = p[0], q[1] = p[1], q[2] = p[2], q[3] = 0.0f;
   }
 }
 

@@ -9,10 +9,12 @@
 namespace wr::detail {
 
 struct FaceInput {
-  const float* xyz;  // local vertex positions, 4 floats each (x, y, z, 0), 16-byte aligned
-  const uint16_t* corner0;  // local vertex of each face's corners (SoA)
-  const uint16_t* corner1;
-  const uint16_t* corner2;
+  const char* positions;  // the caller's deformed float3 positions, `stride` bytes apart
+  size_t stride;
+  uint32_t last_vertex;   // vertex_count - 1: the one vertex a 16-byte load may not read
+  const uint32_t* corner0;  // vertex of each face's corners (SoA)
+  const uint32_t* corner1;
+  const uint32_t* corner2;
   const float* rest_twice_area;
   const float* inv_rest_twice_area;
   size_t face_count;
@@ -39,9 +41,6 @@ struct GatherInput {
 void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 
-// xyz[4i .. 4i + 3] = (the position of vertex local_vertex[i] in a float3 array `stride` bytes
-// apart, 0): a copy of 12 bytes per vertex, fetched ahead for meshes whose local vertices are scattered.
-void copy_positions(float* xyz, const char* positions, size_t stride, const uint32_t* local_vertex, size_t count);
 
 // The end of SPEC section 3 for local vertices 0..count-1, whose group sums are sum[0..count-1]:
 // out[i] = finish_weight(sum[i], ...) with the bias of vertex local_vertex[i] (bias may be null).

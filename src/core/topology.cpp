@@ -245,7 +245,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
   std::vector<uint32_t> slot_cursor(L.shared_slot_offsets.begin(), L.shared_slot_offsets.end() - 1);
 
   // ---- per block: local ids (owned first), SoA corners, the ELL gather table ---------------------
-  L.corner_local.resize(3 * face_count);
+  L.corner_vertex.resize(3 * face_count);
   L.ell_offsets.assign(1, 0);
   std::fill(vertex_block.begin(), vertex_block.end(), ~0u);
   std::fill(group_block.begin(), group_block.end(), ~0u);
@@ -300,7 +300,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
     const uint32_t n = face_end - face_begin;
     for (uint32_t i = 0; i < n; ++i)
       for (uint32_t c = 0; c < 3; ++c)
-        L.corner_local[3 * size_t(face_begin) + c * n + i] = uint16_t(vertex_local[indices[corner_at(3 * (size_t(face_begin) + i) + c)]]);
+        L.corner_vertex[3 * size_t(face_begin) + c * n + i] = indices[corner_at(3 * (size_t(face_begin) + i) + c)];
 
     // Corners of each local group (internal corner ids), leaving out those that weigh nothing, in the
     // caller's corner order: the sum then runs in the order the GPU's gather uses.

@@ -109,8 +109,6 @@ TopologyStatus validate_blocks(const Topology& t, const FrameLayout& L) {
       return invalid("blocks: chunk range out of bounds");
     if (uint64_t(b.slot_begin) != slots) return invalid("blocks: shared slots are not consecutive");
     slots += b.group_count - b.owned_groups;
-    for (size_t i = 3 * size_t(b.face_begin); i < 3 * size_t(b.face_end); ++i)
-      if (L.corner_local[i] >= b.vertex_count) return invalid("corner_local: local vertex out of range");
     for (size_t i = b.vertex_begin; i < size_t(b.vertex_begin) + b.vertex_count; ++i)
       if (L.local_vertex_group[i] >= b.group_count) return invalid("local_vertex_group: local group out of range");
     for (uint32_t i = 0; i < b.owned_groups; ++i)
@@ -175,8 +173,9 @@ TopologyStatus validate(const Topology& t, const FrameLayout& L) {
   for (uint32_t g : t.vertex_groups())
     if (g >= groups) return invalid("vertex_groups: group out of range");
 
-  if (L.rest_twice_area.size() != F || L.inv_rest_twice_area.size() != F || L.corner_local.size() != 3 * F)
+  if (L.rest_twice_area.size() != F || L.inv_rest_twice_area.size() != F || L.corner_vertex.size() != 3 * F)
     return invalid("layout: per-face arrays of the wrong size");
+  if (!all_below(L.corner_vertex, V)) return invalid("corner_vertex: vertex out of range");
   for (size_t f = 0; f < F; ++f) {
     const float a = L.rest_twice_area[f], inv = L.inv_rest_twice_area[f];
     if (!(std::isfinite(a) && a >= 0.0f) || inv != (a > 0.0f ? 1.0f / a : 0.0f))
@@ -227,7 +226,7 @@ std::vector<unsigned char> save_topology(const Topology& t) {
   w.array(t.vertex_group_);
   w.array(t.corner_weight_);
   w.array(L.blocks);
-  w.array(L.corner_local);
+  w.array(L.corner_vertex);
   w.array(L.rest_twice_area);
   w.array(L.inv_rest_twice_area);
   w.array(L.local_vertex);
@@ -287,7 +286,7 @@ TopologyStatus load_topology(Topology& out, std::span<const unsigned char> bytes
       {"vertex_groups", r.array(t.vertex_group_)},
       {"corner_weights", r.array(t.corner_weight_)},
       {"blocks", r.array(L.blocks)},
-      {"corner_local", r.array(L.corner_local)},
+      {"corner_vertex", r.array(L.corner_vertex)},
       {"rest_twice_area", r.array(L.rest_twice_area)},
       {"inv_rest_twice_area", r.array(L.inv_rest_twice_area)},
       {"local_vertex", r.array(L.local_vertex)},

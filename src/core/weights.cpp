@@ -28,7 +28,6 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
   slots_.assign(2 * L.slot_count, 0.0f);
   per_thread_.resize(threads);
   for (PerThread& t : per_thread_) {
-    t.xyz.assign(4 * L.max_block_vertices, 0.0f);
     t.face.assign(L.max_block_faces, 0.0f);
     t.contributes.assign(L.max_block_faces, 0.0f);
     t.sum.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
@@ -62,14 +61,11 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
   const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
 
-  // 1. Local positions, 16 bytes each (x, y, z, 0).
-  float* xyz = t.xyz.data();
-  detail::copy_positions(xyz, fr.deformed, fr.stride, local_vertex, block.vertex_count);
-
   // 2. Face weights.
   const size_t n = block.face_end - block.face_begin;
-  const uint16_t* corners = L.corner_local.data() + 3 * size_t(block.face_begin);
-  const detail::FaceInput faces{xyz, corners, corners + n, corners + 2 * n,
+  const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
+  const detail::FaceInput faces{fr.deformed, fr.stride, uint32_t(fr.topology->vertex_count() - 1), corners, corners + n,
+                                corners + 2 * n,
                                 L.rest_twice_area.data() + block.face_begin,
                                 L.inv_rest_twice_area.data() + block.face_begin, n};
   float* s = t.face.data();
