@@ -19,8 +19,6 @@
 #include <cstring>
 #include <map>
 #include <memory>
-#include <numeric>
-#include <random>
 #include <vector>
 
 #include "wrinkles/composite.h"
@@ -47,24 +45,6 @@ struct Scene {
   wr::ReferenceMesh reference;
   std::vector<float> single_thread_result;
 };
-
-// Renumbers the vertices and reorders the faces at random (fixed seed), positions with them.
-void shuffle_mesh(wr::TubeMesh& m, std::vector<float>& deformed) {
-  std::mt19937 rng(7);
-  const size_t V = m.vertex_count(), F = m.indices.size() / 3;
-  std::vector<uint32_t> to(V), faces(F);
-  std::iota(to.begin(), to.end(), 0u);
-  std::iota(faces.begin(), faces.end(), 0u);
-  std::shuffle(to.begin(), to.end(), rng);
-  std::shuffle(faces.begin(), faces.end(), rng);
-  std::vector<float> p(3 * V), d(3 * V);
-  for (size_t v = 0; v < V; ++v)
-    for (int k = 0; k < 3; ++k) p[3 * to[v] + k] = m.positions[3 * v + k], d[3 * to[v] + k] = deformed[3 * v + k];
-  std::vector<uint32_t> idx(3 * F);
-  for (size_t f = 0; f < F; ++f)
-    for (int k = 0; k < 3; ++k) idx[3 * f + k] = to[m.indices[3 * faces[f] + k]];
-  m.positions.swap(p), deformed.swap(d), m.indices.swap(idx);
-}
 
 #if WRINKLES_BENCH_HAVE_IO
 // Blender's sleeve (assets/blender/sleeve.glb, its Blender-written vertex and face order) bent at
@@ -120,9 +100,9 @@ const Scene& scene(int64_t triangles, Order order = Order::generated) {
     const uint32_t rings = uint32_t(triangles / (2 * segments)) + 1;
     slot = std::make_unique<Scene>();
     slot->tube = wr::make_tube({.rings = rings, .segments = segments});
+    if (order == Order::shuffled) wr::shuffle_tube(slot->tube, 7);
     slot->deformed.resize(slot->tube.positions.size());
     wr::bend_tube(slot->deformed.data(), slot->tube, 60.0f);
-    if (order == Order::shuffled) shuffle_mesh(slot->tube, slot->deformed);
 #if WRINKLES_BENCH_HAVE_IO
     if (order == Order::blender) blender_sleeve(triangles, slot->tube, slot->deformed);
 #endif

@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 #include <numbers>
+#include <numeric>
+#include <random>
 
 namespace wr {
 
@@ -47,6 +49,29 @@ TubeMesh make_tube(const TubeDesc& desc) {
       t.indices.insert(t.indices.end(), {a, b, c, c, b, d});
     }
   return t;
+}
+
+void shuffle_tube(TubeMesh& tube, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const size_t V = tube.vertex_count(), F = tube.indices.size() / 3;
+  std::vector<uint32_t> to(V), faces(F);
+  std::iota(to.begin(), to.end(), 0u);
+  std::iota(faces.begin(), faces.end(), 0u);
+  std::shuffle(to.begin(), to.end(), rng);
+  std::shuffle(faces.begin(), faces.end(), rng);
+  auto permute = [&](std::vector<float>& a, size_t n) {
+    std::vector<float> b(a.size());
+    for (size_t v = 0; v < V; ++v)
+      for (size_t k = 0; k < n; ++k) b[n * to[v] + k] = a[n * v + k];
+    a.swap(b);
+  };
+  permute(tube.positions, 3);
+  permute(tube.uvs, 2);
+  permute(tube.forearm_weight, 1);
+  std::vector<uint32_t> indices(3 * F);
+  for (size_t f = 0; f < F; ++f)
+    for (int k = 0; k < 3; ++k) indices[3 * f + k] = to[tube.indices[3 * faces[f] + k]];
+  tube.indices.swap(indices);
 }
 
 void bend_tube(float* out, const TubeMesh& tube, float degrees) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -9,10 +10,6 @@
 #include "test_mesh.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/reference.h"
-
-#include <algorithm>
-#include <numeric>
-#include <random>
 
 namespace wr {
 namespace {
@@ -120,20 +117,14 @@ TEST(Topology, BlocksCoverEveryFaceAndRespectTheLimit) {
 // as an unoptimised export leaves them, still gets compact blocks, and every output stays in the
 // caller's order: vertex and face weights match the literal reference (1e-6) face for face.
 TEST(Topology, ShuffledMeshGetsCompactBlocksAndCallerOrderOutputs) {
-  TubeMesh tube = make_tube({.rings = 60, .segments = 40});  // 4720 faces
-  std::vector<float> bent(tube.positions.size());
-  bend_tube(bent.data(), tube, 75.0f);
-  std::mt19937 rng(3);
-  const size_t V = tube.vertex_count(), F = tube.indices.size() / 3;
-  std::vector<uint32_t> to(V), order(F);
-  std::iota(to.begin(), to.end(), 0u), std::iota(order.begin(), order.end(), 0u);
-  std::shuffle(to.begin(), to.end(), rng), std::shuffle(order.begin(), order.end(), rng);
-  std::vector<float> rest(3 * V), deformed(3 * V);
-  for (size_t v = 0; v < V; ++v)
-    for (int k = 0; k < 3; ++k) rest[3 * to[v] + k] = tube.positions[3 * v + k], deformed[3 * to[v] + k] = bent[3 * v + k];
-  std::vector<uint32_t> indices(3 * F);
-  for (size_t f = 0; f < F; ++f)
-    for (int k = 0; k < 3; ++k) indices[3 * f + k] = to[tube.indices[3 * order[f] + k]];
+  const TubeMesh tube = make_tube({.rings = 60, .segments = 40});  // 4720 faces
+  TubeMesh shuffled = tube;
+  shuffle_tube(shuffled, 3);
+  std::vector<float> deformed(shuffled.positions.size());
+  bend_tube(deformed.data(), shuffled, 75.0f);
+  const std::vector<float>& rest = shuffled.positions;
+  const std::vector<uint32_t>& indices = shuffled.indices;
+  const size_t V = shuffled.vertex_count(), F = indices.size() / 3;
 
   const Topology t = test::build(indices, rest, {.block_faces = 256});
   const FrameLayout& L = t.layout();

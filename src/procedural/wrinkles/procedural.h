@@ -31,6 +31,11 @@ struct TubeMesh {
 
 TubeMesh make_tube(const TubeDesc& desc);
 
+// Renumbers the vertices and reorders the faces at random (a fixed seed), every per-vertex array with
+// them, as an unoptimised export leaves a mesh: the same surface in the worst order. vertex(ring,
+// column) no longer applies afterwards; bend_tube does.
+void shuffle_tube(TubeMesh& tube, uint32_t seed);
+
 // Bends the tube at half its length by `degrees` about the X axis, the far half swinging towards -Z,
 // blending the two bones' transforms by forearm_weight (linear blend skinning).
 // out: packed float3, vertex_count entries. Positive angles compress the -Z side (the inner elbow)
