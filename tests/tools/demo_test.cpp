@@ -222,11 +222,12 @@ TEST(DemoCli, AnInterruptedRunLeavesNothingBehind) {
   const fs::path out = dir.path / "demo", err = dir.path / "stderr.txt";
   const std::string cli = WRINKLES_CLI, o = out.string(), e = err.string();
   const char* argv[] = {"/bin/sh", "-c", nullptr, nullptr};
-  // Under AddressSanitizer, LeakSanitizer's tracer crashes (signal 11 in its stop-the-world step) at the
-  // exit of this interrupted run when the test spawns it (not when a shell or Python does): leak
-  // checking is off for this one child, on for every other demo run in this file. Not yet understood.
-  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" exec " + cli + " demo --out " + o +
-                              " --size 32x24 --frames 4000 >/dev/null 2>" + e;
+  // Under AddressSanitizer, LeakSanitizer's final check of this interrupted run crashed (signal 11 in
+  // its tracer) when the test spawned it: LSAN_OPTIONS=verbosity=1 showed it walking a garbage
+  // dynamic-TLS entry ("DTLS 12 at 0x1136-0x1800002238") that GCC 12's __tls_get_addr interceptor
+  // recorded. intercept_tls_get_addr=0 turns that interceptor off for this child; leak checking stays on.
+  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:intercept_tls_get_addr=0\" exec " + cli + " demo --out " +
+                              o + " --size 32x24 --frames 4000 >/dev/null 2>" + e;
   argv[2] = command.c_str();
   pid_t pid;
   ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
