@@ -1,4 +1,4 @@
-// The weights heat map on the CPU, the same table as the shaders' (shaders/wrinkles_shared.h:
+// The weights heat map on the CPU, the same table as the shaders' (include/wrinkles/wrinkles_shared.h:
 // ColorBrewer's RdBu, blue stretch at -1, white 0, red compress at +1), and its legend bar.
 #pragma once
 
