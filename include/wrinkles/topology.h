@@ -104,7 +104,8 @@ struct FrameLayout {
   std::vector<uint32_t> face_order;
   uint32_t face_of(size_t internal) const { return face_order.empty() ? uint32_t(internal) : face_order[internal]; }
   size_t slot_count = 0;
-  size_t max_block_faces = 0, max_block_vertices = 0, max_block_groups = 0;  // scratch sizes
+  // the largest block's faces and groups size the scratch; its local vertices bound load_topology's checks
+  size_t max_block_faces = 0, max_block_vertices = 0, max_block_groups = 0;
 };
 
 class Topology {

@@ -249,7 +249,7 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
   L.ell_offsets.assign(1, 0);
   std::fill(vertex_block.begin(), vertex_block.end(), ~0u);
   std::fill(group_block.begin(), group_block.end(), ~0u);
-  std::vector<uint32_t> vertex_local(vertex_count), group_local(group_count);
+  std::vector<uint32_t> group_local(group_count);
   std::vector<uint32_t> seen_groups, seen_vertices, corner_count, corner_start, entries;
   for (const auto& [face_begin, face_end] : ranges) {
     const uint32_t b = uint32_t(L.blocks.size());
@@ -293,7 +293,6 @@ TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
       if (shared[g]) L.shared_slots[slot_cursor[shared_index[g]]++] = uint32_t(L.slot_count++);
     }
     for (uint32_t i = 0; i < seen_vertices.size(); ++i) {
-      vertex_local[seen_vertices[i]] = i;
       L.local_vertex.push_back(seen_vertices[i]);
       L.local_vertex_group.push_back(uint16_t(group_local[group_of(seen_vertices[i])]));
     }

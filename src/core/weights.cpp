@@ -40,8 +40,6 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
 
 namespace {
 
-
-
 inline const float* position(const Frame& fr, uint32_t v) {
   return reinterpret_cast<const float*>(fr.deformed + size_t(v) * fr.stride);
 }
@@ -61,7 +59,7 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
   const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
 
-  // 2. Face weights.
+  // 1. Face weights.
   const size_t n = block.face_end - block.face_begin;
   const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
   const detail::FaceInput faces{fr.deformed, fr.stride, uint32_t(fr.topology->vertex_count() - 1), corners, corners + n,
@@ -80,7 +78,7 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
       for (size_t i = 0; i < n; ++i) fr.face_weights[L.face_order[block.face_begin + i]] = s[i];
   }
 
-  // 3. Group sums through the ELL table.
+  // 2. Group sums through the ELL table.
   const uint32_t chunk_end = block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
   const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin, L.ell_face.data(), L.ell_weight.data(),
                                    chunk_end - block.chunk_begin};
@@ -89,7 +87,7 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   if (fr.simd) detail::gather_avx2(sum, den, s, contributes, gather);
   else detail::gather_scalar(sum, den, s, contributes, gather);
 
-  // 4. Finish owned groups' vertices here; hand shared groups their partial sums. Local vertex
+  // 3. Finish owned groups' vertices here; hand shared groups their partial sums. Local vertex
   //    i < owned_groups is of local group i: finish those in a batch, then the other owned ones.
   uint32_t i0 = 0;
   if constexpr (!kExact) {
