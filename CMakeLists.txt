@@ -70,7 +70,6 @@ add_library(wrinkles_core
   src/core/weights.cpp
   src/core/thread_pool.cpp
   src/core/kernels.cpp
-  src/core/names.cpp
   src/core/curves.cpp
   src/core/composite.cpp
 )

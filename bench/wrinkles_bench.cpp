@@ -55,7 +55,7 @@ void blender_sleeve(int64_t triangles, wr::TubeMesh& m, std::vector<float>& defo
   if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", scene).empty()) std::abort();
   const int node = wr::io::deformed_instances(scene).at(0);
   std::vector<std::string> warnings;
-  const wr::io::InstanceMesh mesh = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::automatic, warnings);
+  const wr::io::InstanceMesh mesh = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
   wr::io::Pose pose;
   wr::io::evaluate_pose(scene, 0, 1.0f, pose);
   std::vector<std::vector<float>> parts;

@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::evaluate_pose(scene, scene.animations.empty() ? -1 : 0, 0.5f, pose);
   for (int node : wr::io::deformed_instances(scene)) {
     std::vector<std::string> warnings;
-    const wr::io::InstanceMesh inst = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::automatic, warnings);
+    const wr::io::InstanceMesh inst = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
     if (inst.vertex_count() > 200000) continue;
     wr::Topology topo;
     if (!wr::build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0)) std::abort();  // validated indices

@@ -41,11 +41,11 @@ int main(int argc, char** argv) {
       const uint32_t a = y * (n + 2) + x, b = a + 1, c = a + n + 2, d = c + 1;
       indices.insert(indices.end(), {a, b, d, a, d, c});
     }
-  for (wr::Smoothing mode : wr::kAllSmoothings)
+  for (const auto& [mode, name] : wr::kSmoothingNames)
     for (uint32_t block : {0u, 16u}) {
       wr::Topology t;
       wr::build_topology(t, indices, rest.data(), rest.size() / 3, 0, {.smoothing = mode, .block_faces = block});
-      written += write(dir + "/grid_" + wr::to_string(mode) + "_" + std::to_string(block) + ".topo", wr::save_topology(t));
+      written += write(dir + "/grid_" + std::string(name) + "_" + std::to_string(block) + ".topo", wr::save_topology(t));
     }
   std::printf("make_topology_seeds: %d seeds in %s\n", written, dir.c_str());
   return written == 9 ? 0 : 1;

@@ -23,6 +23,7 @@ add_executable(wrinkles_core_tests
   core/thread_pool_test.cpp
   core/procedural_test.cpp
   core/blend_test.cpp
+  core/names_test.cpp
   core/masks_test.cpp
   core/curves_test.cpp
   core/composite_test.cpp

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "wrinkles/io/gltf.h"
+#include "wrinkles/names.h"
 
 namespace wr::tools {
 
@@ -59,6 +60,15 @@ inline bool number_option(const char* command, const std::string& option, const 
   char range[64];
   std::snprintf(range, sizeof range, "[%g, %g]", double(lo), double(hi));
   report(command, option + " must be a number in " + range + ", got '" + value + "'", 2);
+  return false;
+}
+
+// An option naming an enum value (its one table, names.h); on failure reports "OPTION must be a, b or
+// c, got 'V'" for `command` (exit code 2 is the caller's) and returns false.
+template <NamedEnum E>
+bool enum_option(const char* command, const std::string& option, const char* value, E& out) {
+  if (parse_name(value, out)) return true;
+  report(command, option + " must be " + name_list<E>(" or ") + ", got '" + value + "'", 2);
   return false;
 }
 

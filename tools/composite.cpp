@@ -51,9 +51,9 @@ int composite(int argc, char** argv) {
     else if (a == "--weights") weights_text = v;
     else if (a == "--out") out_path = v;
     else if (a == "--blend") {
-      if (!parse_blend(v, blend)) return bad_args("--blend must be whiteout, rnm, udn, partial-derivative or linear, got '" + std::string(v) + "'");
+      if (!enum_option("composite", a, v, blend)) return 2;
     } else if (a == "--green") {
-      if (!parse_green(v, green)) return bad_args("--green must be opengl or directx, got '" + std::string(v) + "'");
+      if (!enum_option("composite", a, v, green)) return 2;
     } else if (a == "--bits") {
       if (std::strcmp(v, "8") && std::strcmp(v, "16")) return bad_args("--bits must be 8 or 16, got '" + std::string(v) + "'");
       bits = unsigned(std::atoi(v));

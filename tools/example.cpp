@@ -99,8 +99,8 @@ int example(int argc, char** argv) {
         return 2;
       }
     } else if (!std::strcmp(a, "--smoothing")) {
-      if (!parse_smoothing(value, smoothing)) {
-        std::fprintf(stderr, "wrinkles example: --smoothing must be angle, uniform, none or vertex-index, got '%s'\n", value);
+      if (!parse_name(value, smoothing)) {
+        std::fprintf(stderr, "wrinkles example: --smoothing must be %s, got '%s'\n", name_list<Smoothing>(" or ").c_str(), value);
         return 2;
       }
     } else if (!std::strcmp(a, "--rings") || !std::strcmp(a, "--segments") || !std::strcmp(a, "--threads")) {

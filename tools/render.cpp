@@ -90,15 +90,14 @@ int render(int argc, char** argv) {
     } else if (a == "--size") {
       if (!size_option("render", v, width, height)) return 2;
     } else if (a == "--path") {
-      if (!gl::parse_weight_path(v, path)) return fail("--path must be geometry, compute or texture, got '" + std::string(v) + "'", 2);
+      if (!enum_option("render", a, v, path)) return 2;
     } else if (a == "--view") {
-      if (!gl::parse_view(v, view))
-        return fail("--view must be shaded, weights, masks, seams, normals or influence, got '" + std::string(v) + "'", 2);
+      if (!enum_option("render", a, v, view)) return 2;
     } else if (a == "--smoothing") {
-      if (!parse_smoothing(v, smoothing)) return fail("--smoothing must be angle, uniform, none or vertex-index, got '" + std::string(v) + "'", 2);
+      if (!enum_option("render", a, v, smoothing)) return 2;
       smoothing_given = true;
     } else if (a == "--blend") {
-      if (!parse_blend(v, blend)) return fail("--blend must be whiteout, rnm, udn, partial-derivative or linear, got '" + std::string(v) + "'", 2);
+      if (!enum_option("render", a, v, blend)) return 2;
       blend_given = true;
     } else if (a == "--gain-stretch") { if (!number(gain_stretch, 0, 100)) return 2; }
     else if (a == "--gain-compress") { if (!number(gain_compress, 0, 100)) return 2; }
@@ -233,9 +232,9 @@ int render(int argc, char** argv) {
                            std::to_string(deformed) + " deformed";
   if (frames)
     std::printf("wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(), out.c_str(), width, height, what.c_str(),
-                gl::to_string(path), context->renderer().c_str());
+                to_string(path), context->renderer().c_str());
   else
-    std::printf("wrote %s (%ux%u, %s, %s path, %s)\n", out.c_str(), width, height, what.c_str(), gl::to_string(path),
+    std::printf("wrote %s (%ux%u, %s, %s path, %s)\n", out.c_str(), width, height, what.c_str(), to_string(path),
                 context->renderer().c_str());
   return 0;
 }

@@ -45,7 +45,7 @@ int weights(int argc, char** argv) {
   std::string file, animation_name, out_path;
   float time = 0, eps = 0, gain_stretch = 1, gain_compress = 1;
   Smoothing smoothing = Smoothing::angle;
-  io::BiasSource bias = io::BiasSource::automatic;
+  io::BiasSource bias = io::BiasSource::attribute;
   unsigned threads = 0;
   std::string device = "cpu";
   std::vector<std::string> node_names;
@@ -64,9 +64,10 @@ int weights(int argc, char** argv) {
     else if (a == "--gain-stretch") { if (!number(gain_stretch, -1e6f, 1e6f)) return 2; }
     else if (a == "--gain-compress") { if (!number(gain_compress, -1e6f, 1e6f)) return 2; }
     else if (a == "--smoothing") {
-      if (!parse_smoothing(v, smoothing)) return fail("--smoothing must be angle, uniform, none or vertex-index, got '" + std::string(v) + "'", 2);
+      if (!enum_option("weights", a, v, smoothing)) return 2;
     } else if (a == "--bias-from-color") {
-      if (!io::parse_bias_source(v, bias)) return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2);
+      const std::string channel = std::string("color.") + v;  // the table's color.r .. color.a
+      if (!parse_name(channel, bias) || bias < io::BiasSource::color_r) return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2);
     } else if (a == "--threads") {
       float t;
       if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return fail("--threads must be a whole number in [1, 256]", 2);
@@ -98,7 +99,7 @@ int weights(int argc, char** argv) {
   gl::Renderer renderer;
   gl::WeightPath path = gl::WeightPath::compute;
   if (device != "cpu") {
-    gl::parse_weight_path(device.c_str() + 3, path);
+    parse_name(device.substr(3), path);  // "gl-" and a weight path
     std::string error;
     context = gl::Context::create_headless(error, {.debug = false});
     if (!context) return fail("--device " + device + ": no GPU context: " + error);

@@ -117,15 +117,28 @@ struct Orbit {
 
 struct Settings {
   bool animated = true, dynamic = true;
-  int smoothing = int(Smoothing::angle);
+  Smoothing smoothing = Smoothing::angle;
   gl::WeightPath path = gl::WeightPath::compute;
   gl::View view = gl::View::shaded;
-  int blend = int(Blend::whiteout);
+  Blend blend = Blend::whiteout;
   float gain_stretch = 1, gain_compress = 1;
-  int bias = 0;  // 0 attribute, 1 none, 2..5 color r g b a
+  io::BiasSource bias = io::BiasSource::attribute;
 };
 
-const char* kBiasNames[] = {"attribute", "none", "color.r", "color.g", "color.b", "color.a"};
+// A combo box of an enum's values in table order, labelled by its one name table (names.h).
+template <NamedEnum E>
+bool enum_combo(const char* label, E& value) {
+  const auto table = name_table(E{});
+  const char* labels[16];
+  int index = 0;
+  for (size_t i = 0; i < table.size() && i < 16; ++i) {
+    labels[i] = table[i].name;
+    if (table[i].value == value) index = int(i);
+  }
+  if (!ImGui::Combo(label, &index, labels, int(std::min<size_t>(table.size(), 16)))) return false;
+  value = table[size_t(index)].value;
+  return true;
+}
 
 // Keys closer than half a frame (at 24 fps, Blender's default) to an existing key replace it.
 constexpr float kKeySnap = 0.5f / 24.0f;
@@ -154,14 +167,12 @@ class App {
 
   void adopt_settings() {
     io::Character& c = scene().character;
-    settings.smoothing = int(c.smoothing);
-    settings.blend = int(c.blend);
+    settings.smoothing = c.smoothing;
+    settings.blend = c.blend;
     settings.gain_stretch = c.gain_stretch;
     settings.gain_compress = c.gain_compress;
     settings.dynamic = c.dynamic;
-    const std::string bias = c.has_rig ? c.rig.dynamic.bias : "attribute";
-    for (int i = 0; i < 6; ++i)
-      if (bias == kBiasNames[i]) settings.bias = i;
+    settings.bias = c.bias;
     const size_t regions = c.has_rig ? c.rig.regions.size() : 0;
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
@@ -189,13 +200,11 @@ class App {
 
   void rebuild_mesh() {  // after a smoothing or bias change
     io::Character& c = scene().character;
-    if (c.has_rig) c.rig.dynamic.bias = kBiasNames[settings.bias];
+    if (c.has_rig) c.rig.dynamic.bias = settings.bias;
     std::vector<std::string> warnings;
-    const io::BiasSource sources[] = {io::BiasSource::automatic, io::BiasSource::automatic, io::BiasSource::color_r,
-                                      io::BiasSource::color_g,   io::BiasSource::color_b,   io::BiasSource::color_a};
-    io::rebuild_parts(c, sources[settings.bias], settings.bias == 1, warnings);
+    io::rebuild_parts(c, settings.bias, warnings);
     for (const std::string& w : warnings) status = w;
-    if (std::string e = scene().gpu.upload(c, Smoothing(settings.smoothing)); !e.empty()) error = e;
+    if (std::string e = scene().gpu.upload(c, settings.smoothing); !e.empty()) error = e;
   }
 
   // The region weights of this frame: the rig at `time`, with held sliders and --set values on top.
@@ -218,7 +227,7 @@ class App {
     }
     m.animated = settings.animated;
     m.dynamic = settings.dynamic;
-    m.blend = Blend(settings.blend);
+    m.blend = settings.blend;
     return m;
   }
 
@@ -296,22 +305,13 @@ class App {
     ImGui::Checkbox("animated", &settings.animated);
     ImGui::SameLine();
     ImGui::Checkbox("dynamic", &settings.dynamic);
-    // The combos list each enum's values in order, named by the one table (to_string).
-    const auto names = [](const auto& values, const char** out) {
-      int n = 0;
-      for (const auto v : values) out[n++] = to_string(v);
-      return n;
-    };
-    const char* labels[8];
-    if (ImGui::Combo("smoothing", &settings.smoothing, labels, names(kAllSmoothings, labels))) rebuild_mesh();
-    int path = int(settings.path);
-    if (ImGui::Combo("GPU path", &path, labels, names(gl::kAllWeightPaths, labels))) settings.path = gl::WeightPath(path);
-    ImGui::Combo("blend", &settings.blend, labels, names(kAllBlends, labels));
+    if (enum_combo("smoothing", settings.smoothing)) rebuild_mesh();
+    enum_combo("GPU path", settings.path);
+    enum_combo("blend", settings.blend);
     ImGui::SliderFloat("gain stretch", &settings.gain_stretch, 0.0f, 10.0f);
     ImGui::SliderFloat("gain compress", &settings.gain_compress, 0.0f, 10.0f);
-    if (ImGui::Combo("bias", &settings.bias, kBiasNames, 6)) rebuild_mesh();
-    int view = int(settings.view);
-    if (ImGui::Combo("view", &view, labels, names(gl::kAllViews, labels))) settings.view = gl::View(view);
+    if (enum_combo("bias", settings.bias)) rebuild_mesh();
+    enum_combo("view", settings.view);
     ImGui::PopItemWidth();
     ImGui::End();
   }
@@ -378,10 +378,10 @@ int view(int argc, char** argv) {
         return fail("--set must be REGION=VALUE with VALUE in [-1, 1], got '" + s + "'", 2);
       sets[s.substr(0, eq)] = value;
     } else if (a == "--view") {
-      if (!gl::parse_view(v, view)) return fail("--view must be shaded, weights, masks, seams, normals or influence, got '" + std::string(v) + "'", 2);
+      if (!tools::enum_option("view", a, v, view)) return 2;
       view_given = true;
     } else if (a == "--path") {
-      if (!gl::parse_weight_path(v, path)) return fail("--path must be geometry, compute or texture, got '" + std::string(v) + "'", 2);
+      if (!tools::enum_option("view", a, v, path)) return 2;
       path_given = true;
     } else return fail("unknown option '" + a + "' (try --help)", 2);
   }

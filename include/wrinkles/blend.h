@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include "wrinkles/names.h"
 #include "wrinkles/wrinkles_shared.h"  // shared with GLSL
 #include "wrinkles/vec3.h"
 
@@ -19,10 +20,14 @@ enum class Blend : uint8_t {
   partial_derivative = WR_BLEND_PARTIAL_DERIVATIVE,  // partial-derivative sum
   linear = WR_BLEND_LINEAR,                          // normalize(base + wrinkle)
 };
-// Every value, in order: the one table the command line, the rig file and the viewer read names from.
-inline constexpr Blend kAllBlends[] = {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear};
-const char* to_string(Blend blend);
-bool parse_blend(const char* name, Blend& out);  // "whiteout", "rnm", "udn", "partial-derivative", "linear"
+// Every value, in order, and its name: the one table the command line, the rig file and the viewer
+// read (names.h).
+inline constexpr NamedValue<Blend> kBlendNames[] = {{Blend::whiteout, "whiteout"},
+                                                    {Blend::rnm, "rnm"},
+                                                    {Blend::udn, "udn"},
+                                                    {Blend::partial_derivative, "partial-derivative"},
+                                                    {Blend::linear, "linear"}};
+constexpr std::span<const NamedValue<Blend>> name_table(Blend) { return kBlendNames; }
 
 // The talk: normalize(float3(w.xy + n.xy, w.z * n.z)). Keeps the base's bumps on the wrinkle's slopes;
 // a flat wrinkle returns the base and a flat base returns the wrinkle.

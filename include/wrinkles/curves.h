@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "wrinkles/names.h"
+
 namespace wr {
 
 enum class Interpolation : unsigned char {
@@ -14,9 +16,9 @@ enum class Interpolation : unsigned char {
   cubic,   // cubic Hermite between keys; tangents as given, or Catmull-Rom (finite differences of the
            // neighbouring keys, one-sided at the ends) where a key gives none
 };
-inline constexpr Interpolation kAllInterpolations[] = {Interpolation::step, Interpolation::linear, Interpolation::cubic};
-const char* to_string(Interpolation interpolation);
-bool parse_interpolation(const char* name, Interpolation& out);  // "step", "linear", "cubic"
+inline constexpr NamedValue<Interpolation> kInterpolationNames[] = {
+    {Interpolation::step, "step"}, {Interpolation::linear, "linear"}, {Interpolation::cubic, "cubic"}};  // names.h
+constexpr std::span<const NamedValue<Interpolation>> name_table(Interpolation) { return kInterpolationNames; }
 
 struct Key {
   float time = 0.0f;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "wrinkles/names.h"
 #include "wrinkles/vec3.h"
 
 namespace wr {
@@ -16,9 +17,8 @@ enum class Green : uint8_t {
   opengl,   // +Y (glTF, Blender, Maya): the default
   directx,  // -Y (3ds Max, Unreal, Substance "DirectX" export)
 };
-inline constexpr Green kAllGreens[] = {Green::opengl, Green::directx};  // every value, in order
-const char* to_string(Green green);
-bool parse_green(const char* name, Green& out);  // "opengl" or "directx"
+inline constexpr NamedValue<Green> kGreenNames[] = {{Green::opengl, "opengl"}, {Green::directx, "directx"}};  // names.h
+constexpr std::span<const NamedValue<Green>> name_table(Green) { return kGreenNames; }
 
 // c: channel values in [0, 1] (code / max, possibly filtered).
 inline Vec3 decode_normal(float r, float g, float b, Green green = Green::opengl) {

@@ -12,6 +12,8 @@
 #include <span>
 #include <vector>
 
+#include "wrinkles/names.h"
+
 namespace wr {
 
 // How per-face weights become per-vertex weights (SPEC.md section 3).
@@ -23,10 +25,11 @@ enum class Smoothing : uint8_t {
   vertex_index,  // the talk's broken D3D10 VertexID way: angle-weighted average grouped by vertex
                  // index instead of point, so UV seams split (a diagnostic)
 };
-// Every value, in order: the one table the command line, the rig file and the viewer read names from.
-inline constexpr Smoothing kAllSmoothings[] = {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index};
-const char* to_string(Smoothing mode);
-bool parse_smoothing(const char* name, Smoothing& out);  // "angle", "uniform", "none", "vertex-index"
+// Every value, in order, and its name: the one table the command line, the rig file and the viewer
+// read (names.h).
+inline constexpr NamedValue<Smoothing> kSmoothingNames[] = {
+    {Smoothing::angle, "angle"}, {Smoothing::uniform, "uniform"}, {Smoothing::none, "none"}, {Smoothing::vertex_index, "vertex-index"}};
+constexpr std::span<const NamedValue<Smoothing>> name_table(Smoothing) { return kSmoothingNames; }
 
 // Zero/default-constructed means the documented default (STYLE.md 7).
 struct TopologyOptions {

@@ -12,39 +12,6 @@
 
 namespace wr::gl {
 
-const char* to_string(WeightPath path) {
-  switch (path) {
-    case WeightPath::geometry: return "geometry";
-    case WeightPath::compute: return "compute";
-    case WeightPath::texture: return "texture";
-  }
-  return "?";
-}
-
-bool parse_weight_path(const char* name, WeightPath& out) {
-  for (WeightPath p : {WeightPath::geometry, WeightPath::compute, WeightPath::texture})
-    if (!std::strcmp(name, to_string(p))) return out = p, true;
-  return false;
-}
-
-const char* to_string(View view) {
-  switch (view) {
-    case View::shaded: return "shaded";
-    case View::weights: return "weights";
-    case View::masks: return "masks";
-    case View::seams: return "seams";
-    case View::normals: return "normals";
-    case View::influence: return "influence";
-  }
-  return "?";
-}
-
-bool parse_view(const char* name, View& out) {
-  for (View v : {View::shaded, View::weights, View::masks, View::seams, View::normals, View::influence})
-    if (!std::strcmp(name, to_string(v))) return out = v, true;
-  return false;
-}
-
 // ---- textures -----------------------------------------------------------------------------------
 
 Texture& Texture::operator=(Texture&& o) noexcept {

@@ -25,14 +25,6 @@ int find_mesh_node(const Scene& scene, const std::string& name) {
 
 namespace {
 
-BiasSource bias_source(const std::string& bias) {
-  if (bias == "color.r") return BiasSource::color_r;
-  if (bias == "color.g") return BiasSource::color_g;
-  if (bias == "color.b") return BiasSource::color_b;
-  if (bias == "color.a") return BiasSource::color_a;
-  return BiasSource::automatic;
-}
-
 // The two maps the renderer shows, by role: the maps named stretch / compress (always so in the signed
 // form), else a general-form rig's first two; -1 where there is none.
 void two_maps(const Rig& rig, int& stretch, int& compress) {
@@ -100,9 +92,7 @@ void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vect
 
 // The part's welded mesh with the character's bias source.
 InstanceMesh instance_of(const Character& c, int node, std::vector<std::string>& warnings) {
-  InstanceMesh mesh = make_instance_mesh(c.scene, node, c.bias, warnings);
-  if (c.no_bias) mesh.bias.clear();
-  return mesh;
+  return make_instance_mesh(c.scene, node, c.bias, warnings);
 }
 
 std::string mesh_node_names(const Scene& scene) {
@@ -115,8 +105,8 @@ std::string mesh_node_names(const Scene& scene) {
 
 }  // namespace
 
-void rebuild_parts(Character& c, BiasSource bias, bool no_bias, std::vector<std::string>& warnings) {
-  c.bias = bias, c.no_bias = no_bias;
+void rebuild_parts(Character& c, BiasSource bias, std::vector<std::string>& warnings) {
+  c.bias = bias;
   for (CharacterPart& part : c.parts) part.mesh = instance_of(c, part.node, warnings);
 }
 
@@ -130,8 +120,7 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
     if (std::string error = load_rig(path, c.rig); !error.empty()) return error;
     c.has_rig = true;
     mesh_path = c.rig.mesh_path;
-    c.bias = bias_source(c.rig.dynamic.bias);
-    c.no_bias = c.rig.dynamic.bias == "none";
+    c.bias = c.rig.dynamic.bias;
   }
   if (std::string error = load_gltf(mesh_path, c.scene); !error.empty()) return error;
   warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());

@@ -1,18 +1,8 @@
 #include "wrinkles/io/instance.h"
 
 #include <algorithm>
-#include <cstring>
 
 namespace wr::io {
-
-bool parse_bias_source(const char* channel, BiasSource& out) {
-  if (!channel) return false;
-  if (!std::strcmp(channel, "r")) return out = BiasSource::color_r, true;
-  if (!std::strcmp(channel, "g")) return out = BiasSource::color_g, true;
-  if (!std::strcmp(channel, "b")) return out = BiasSource::color_b, true;
-  if (!std::strcmp(channel, "a")) return out = BiasSource::color_a, true;
-  return false;
-}
 
 InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings) {
   InstanceMesh inst;
@@ -20,7 +10,7 @@ InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, s
   const Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
   bool any_bias = false;
   for (const Primitive& p : mesh.primitives)
-    any_bias |= bias == BiasSource::automatic ? !p.wrinkle_bias.empty() : !p.color0.empty();
+    any_bias |= bias == BiasSource::none ? false : bias == BiasSource::attribute ? !p.wrinkle_bias.empty() : !p.color0.empty();
   uint32_t base = 0;
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
     const Primitive& p = mesh.primitives[pi];
@@ -28,7 +18,7 @@ InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, s
     inst.rest.insert(inst.rest.end(), p.positions.begin(), p.positions.end());
     for (uint32_t i : p.indices) inst.indices.push_back(base + i);
     if (any_bias) {
-      if (bias == BiasSource::automatic) {
+      if (bias == BiasSource::attribute) {
         if (p.wrinkle_bias.empty()) inst.bias.insert(inst.bias.end(), p.vertex_count, 0.0f);
         else inst.bias.insert(inst.bias.end(), p.wrinkle_bias.begin(), p.wrinkle_bias.end());
       } else {
@@ -41,7 +31,7 @@ InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, s
     }
     base += p.vertex_count;
   }
-  if (bias != BiasSource::automatic && !any_bias) warnings.push_back("nodes[" + std::to_string(node) + "]: no COLOR_0 for --bias-from-color; bias 0");
+  if (bias != BiasSource::attribute && bias != BiasSource::none && !any_bias) warnings.push_back("nodes[" + std::to_string(node) + "]: no COLOR_0 for --bias-from-color; bias 0");
   inst.first_vertex.push_back(base);
   return inst;
 }

@@ -77,16 +77,13 @@ class Reader {
     }
     fail(path, "\"" + s + "\" is not one of " + names);
   }
-  // One of an enum's values by its name (names.cpp's table: wr::to_string).
-  template <class E, size_t N>
-  E named(const json& v, const std::string& path, const E (&values)[N]) const {
+  // One of an enum's values by its name (the enum's one table, names.h).
+  template <NamedEnum E>
+  E named(const json& v, const std::string& path) const {
+    E value{};
     const std::string s = string(v, path);
-    std::string names;
-    for (E value : values) {
-      if (s == to_string(value)) return value;
-      names += (names.empty() ? "" : ", ") + std::string(to_string(value));
-    }
-    fail(path, "\"" + s + "\" is not one of " + names);
+    if (!parse_name(s, value)) fail(path, "\"" + s + "\" is not one of " + name_list<E>());
+    return value;
   }
   // A file named relative to the rig; it must exist.
   std::string file(const json& v, const std::string& path, std::string& resolved) const {
@@ -122,8 +119,7 @@ class Reader {
     object(v, path, {"keys", "interpolation"});
     s.kind = WeightSource::Kind::curve;
     if (v.contains("interpolation"))
-      s.curve.interpolation = choice<Interpolation>(v["interpolation"], join(path, "interpolation"),
-                                                    {{"step", Interpolation::step}, {"linear", Interpolation::linear}, {"cubic", Interpolation::cubic}});
+      s.curve.interpolation = named<Interpolation>(v["interpolation"], join(path, "interpolation"));
     if (!v.contains("keys")) fail(join(path, "keys"), "is required");
     const json& keys = v["keys"];
     if (!keys.is_array() || keys.empty()) fail(join(path, "keys"), "must be a non-empty array");
@@ -259,8 +255,8 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
   }
 
   if (j.contains("blend"))
-    rig.blend = r.named(j["blend"], "blend", kAllBlends);
-  if (j.contains("green")) rig.green = r.named(j["green"], "green", kAllGreens);
+    rig.blend = r.named<Blend>(j["blend"], "blend");
+  if (j.contains("green")) rig.green = r.named<Green>(j["green"], "green");
   if (j.contains("dynamic")) {
     const json& d = j["dynamic"];
     r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias"});
@@ -269,13 +265,12 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
       rig.dynamic.enabled = d["enabled"].get<bool>();
     }
     if (d.contains("smoothing"))
-      rig.dynamic.smoothing = r.named(d["smoothing"], "dynamic.smoothing", kAllSmoothings);
+      rig.dynamic.smoothing = r.named<Smoothing>(d["smoothing"], "dynamic.smoothing");
     if (d.contains("gain_stretch")) rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
     if (d.contains("gain_compress")) rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
     if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
     if (d.contains("bias"))
-      rig.dynamic.bias = r.choice<std::string>(d["bias"], "dynamic.bias", {{"attribute", "attribute"}, {"none", "none"}, {"color.r", "color.r"},
-                                                                            {"color.g", "color.g"}, {"color.b", "color.b"}, {"color.a", "color.a"}});
+      rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
   }
 }
 
@@ -415,7 +410,7 @@ std::string rig_text(const Rig& rig) {
                   {"gain_stretch", shortest(rig.dynamic.gain_stretch)},
                   {"gain_compress", shortest(rig.dynamic.gain_compress)},
                   {"weld_epsilon", shortest(rig.dynamic.weld_epsilon)},
-                  {"bias", rig.dynamic.bias}};
+                  {"bias", to_string(rig.dynamic.bias)}};
   return j.dump(2) + "\n";
 }
 

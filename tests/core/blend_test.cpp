@@ -93,15 +93,5 @@ TEST(Blend, DegenerateInputsNeverGiveNaN) {
   }
 }
 
-TEST(Blend, NamesRoundTrip) {
-  for (Blend b : kAll) {
-    Blend parsed{};
-    ASSERT_TRUE(parse_blend(to_string(b), parsed));
-    EXPECT_EQ(parsed, b);
-  }
-  Blend out;
-  EXPECT_FALSE(parse_blend("overlay", out));
-}
-
 }  // namespace
 }  // namespace wr

@@ -29,7 +29,7 @@ std::vector<float> weigh_tube(const Topology& t, const TubeMesh& tube, float deg
 
 TEST(CookedTopology, RoundTripGivesTheSameWeightsForEverySmoothing) {
   const TubeMesh tube = make_tube({.rings = 40, .segments = 30});
-  for (Smoothing mode : kAllSmoothings) {
+  for (const auto& [mode, name] : kSmoothingNames) {
     Topology built, loaded;
     ASSERT_TRUE(build_topology(built, tube.indices, tube.positions.data(), tube.vertex_count(), 0,
                                {.smoothing = mode, .block_faces = 600}));

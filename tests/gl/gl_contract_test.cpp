@@ -68,7 +68,7 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
   const State before = State::read();
   ASSERT_EQ(before.draw_fbo, GLint(fbo));
 
-  for (WeightPath path : kAllWeightPaths) {
+  for (const auto& [path, name] : kWeightPathNames) {
     renderer_->update_weights(inst.gpu, {.path = path});
     std::vector<float> w;
     renderer_->read_vertex_weights(inst.gpu, w);

@@ -49,7 +49,7 @@ struct Instance {
   MeshData data;
   GpuMesh gpu;
 
-  void load(const std::string& path, Smoothing smoothing = Smoothing::angle, io::BiasSource bias = io::BiasSource::automatic) {
+  void load(const std::string& path, Smoothing smoothing = Smoothing::angle, io::BiasSource bias = io::BiasSource::attribute) {
     ASSERT_EQ(io::load_gltf(path, scene), "");
     node = io::deformed_instances(scene).at(0);
     std::vector<std::string> warnings;

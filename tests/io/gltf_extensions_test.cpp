@@ -29,7 +29,7 @@ std::vector<float> weights_of(const std::string& path, float time) {
   const std::vector<int> nodes = deformed_instances(scene);
   if (nodes.empty()) return {};
   std::vector<std::string> warnings;
-  const InstanceMesh inst = make_instance_mesh(scene, nodes[0], BiasSource::automatic, warnings);
+  const InstanceMesh inst = make_instance_mesh(scene, nodes[0], BiasSource::attribute, warnings);
   Topology topo;
   EXPECT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
   Pose pose;
@@ -89,7 +89,7 @@ std::vector<float> rest_of(const std::string& path) {
   Scene scene;
   EXPECT_EQ(load_gltf(path, scene), "");
   std::vector<std::string> warnings;
-  return make_instance_mesh(scene, deformed_instances(scene).at(0), BiasSource::automatic, warnings).rest;
+  return make_instance_mesh(scene, deformed_instances(scene).at(0), BiasSource::attribute, warnings).rest;
 }
 
 TEST(GltfExtensions, DracoSleeveMatchesBlendersVertexByVertex) {

@@ -21,7 +21,7 @@ std::vector<float> weights_at(const Scene& scene, int animation, float t, Smooth
   const std::vector<int> nodes = deformed_instances(scene);
   EXPECT_FALSE(nodes.empty());
   std::vector<std::string> warnings;
-  const InstanceMesh inst = make_instance_mesh(scene, nodes.at(0), BiasSource::automatic, warnings);
+  const InstanceMesh inst = make_instance_mesh(scene, nodes.at(0), BiasSource::attribute, warnings);
   Topology topo;
   EXPECT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = mode}));
   Pose pose;
@@ -336,7 +336,7 @@ TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
     ++loaded;
     for (int node : deformed_instances(scene)) {
       std::vector<std::string> warnings;
-      const InstanceMesh inst = make_instance_mesh(scene, node, BiasSource::automatic, warnings);
+      const InstanceMesh inst = make_instance_mesh(scene, node, BiasSource::attribute, warnings);
       Topology topo;
       ASSERT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0)) << path;
       Pose pose;
@@ -370,7 +370,7 @@ TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
   EXPECT_EQ(scene.animations[0].name, "bend");
   const float end = scene.animations[0].duration;
   std::vector<std::string> warnings;
-  const InstanceMesh inst = make_instance_mesh(scene, deformed_instances(scene)[0], BiasSource::automatic, warnings);
+  const InstanceMesh inst = make_instance_mesh(scene, deformed_instances(scene)[0], BiasSource::attribute, warnings);
   Topology topo;
   ASSERT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
   // Blender wrote 17 rings of 16 points, split into 672 vertices by flat normals and the UV seam.

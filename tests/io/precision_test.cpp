@@ -75,7 +75,7 @@ double residual(const Scene& scene, float time) {
   double worst = 0;
   for (int node : deformed_instances(scene)) {
     std::vector<std::string> warnings;
-    const InstanceMesh inst = make_instance_mesh(scene, node, BiasSource::automatic, warnings);
+    const InstanceMesh inst = make_instance_mesh(scene, node, BiasSource::attribute, warnings);
     Topology topo;
     EXPECT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
     std::vector<std::vector<float>> per;

@@ -54,7 +54,7 @@ TEST(Rig, LoadsEveryField) {
   EXPECT_EQ(rig.green, Green::directx);
   EXPECT_EQ(rig.dynamic.smoothing, Smoothing::uniform);
   EXPECT_FLOAT_EQ(rig.dynamic.gain_compress, 2.0f);
-  EXPECT_EQ(rig.dynamic.bias, "color.g");
+  EXPECT_EQ(rig.dynamic.bias, BiasSource::color_g);
   // Weight sources: a curve, morph coefficients (by name and by index), a constant.
   EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 0.5f, {}, {}), 0.5f);
   EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 1.5f, {}, {}), 0.0f);

@@ -190,7 +190,7 @@ TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
   ASSERT_EQ(io::load_gltf(kCharacter, ref_scene), "");
   auto centroid = [](const io::Scene& scene, int node) {
     std::vector<std::string> warnings;
-    const io::InstanceMesh inst = io::make_instance_mesh(scene, node, io::BiasSource::automatic, warnings);
+    const io::InstanceMesh inst = io::make_instance_mesh(scene, node, io::BiasSource::attribute, warnings);
     std::array<double, 3> c{0, 0, 0};
     for (size_t v = 0; v < inst.vertex_count(); ++v)
       for (size_t k = 0; k < 3; ++k) c[k] += inst.rest[3 * v + k] / double(inst.vertex_count());

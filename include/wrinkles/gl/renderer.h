@@ -29,9 +29,9 @@
 namespace wr::gl {
 
 enum class WeightPath : uint8_t { geometry = WR_PATH_GEOMETRY, compute = WR_PATH_COMPUTE, texture = WR_PATH_TEXTURE };
-inline constexpr WeightPath kAllWeightPaths[] = {WeightPath::geometry, WeightPath::compute, WeightPath::texture};
-const char* to_string(WeightPath path);
-bool parse_weight_path(const char* name, WeightPath& out);  // "geometry", "compute", "texture"
+inline constexpr NamedValue<WeightPath> kWeightPathNames[] = {
+    {WeightPath::geometry, "geometry"}, {WeightPath::compute, "compute"}, {WeightPath::texture, "texture"}};  // names.h
+constexpr std::span<const NamedValue<WeightPath>> name_table(WeightPath) { return kWeightPathNames; }
 
 enum class View : uint8_t {
   shaded = WR_VIEW_SHADED,        // the skin-like material
@@ -41,9 +41,10 @@ enum class View : uint8_t {
   normals = WR_VIEW_NORMALS,      // final world-space normal * 0.5 + 0.5
   influence = WR_VIEW_INFLUENCE,  // linear r = stretch influence, g = compress influence (tests)
 };
-inline constexpr View kAllViews[] = {View::shaded, View::weights, View::masks, View::seams, View::normals, View::influence};
-const char* to_string(View view);
-bool parse_view(const char* name, View& out);
+inline constexpr NamedValue<View> kViewNames[] = {{View::shaded, "shaded"}, {View::weights, "weights"},
+                                                  {View::masks, "masks"},   {View::seams, "seams"},
+                                                  {View::normals, "normals"}, {View::influence, "influence"}};  // names.h
+constexpr std::span<const NamedValue<View>> name_table(View) { return kViewNames; }
 
 // Zero/default-constructed means the documented default.
 struct WeightSettings {

@@ -45,8 +45,7 @@ struct Character {
   bool dynamic = true;
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
-  BiasSource bias = BiasSource::automatic;
-  bool no_bias = false;      // the rig's "bias": "none"
+  BiasSource bias = BiasSource::attribute;  // the rig's dynamic.bias
 };
 
 // Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default
@@ -60,7 +59,7 @@ std::string load_character(const std::string& path, Character& out, std::vector<
                            const std::vector<std::string>& nodes = {});
 
 // Rebuilds every part's InstanceMesh with another bias source (the viewer's setting).
-void rebuild_parts(Character& character, BiasSource bias, bool no_bias, std::vector<std::string>& warnings);
+void rebuild_parts(Character& character, BiasSource bias, std::vector<std::string>& warnings);
 
 // The node named or numbered `name` among the scene's mesh nodes ("" = the first deformed instance,
 // else the first mesh node); -1 if none.

@@ -6,16 +6,22 @@
 #include <vector>
 
 #include "wrinkles/io/gltf.h"
+#include "wrinkles/names.h"
 #include "wrinkles/topology.h"
 #include "wrinkles/weights.h"
 
 namespace wr::io {
 
+// Where the painted rest-pose bias (SPEC.md section 3) comes from; the rig's dynamic.bias.
 enum class BiasSource : uint8_t {
-  automatic,  // the _WRINKLE_BIAS attribute where a primitive has one, else 0
+  attribute,  // the default: the _WRINKLE_BIAS attribute where a primitive has one, else 0
+  none,       // no bias, even where the file has one
   color_r, color_g, color_b, color_a,  // 2c - 1 of a COLOR_0 channel
 };
-bool parse_bias_source(const char* channel, BiasSource& out);  // "r", "g", "b", "a"
+inline constexpr NamedValue<BiasSource> kBiasSourceNames[] = {
+    {BiasSource::attribute, "attribute"}, {BiasSource::none, "none"},       {BiasSource::color_r, "color.r"},
+    {BiasSource::color_g, "color.g"},     {BiasSource::color_b, "color.b"}, {BiasSource::color_a, "color.a"}};  // names.h
+constexpr std::span<const NamedValue<BiasSource>> name_table(BiasSource) { return kBiasSourceNames; }
 
 struct InstanceMesh {
   int node = -1;
@@ -26,7 +32,8 @@ struct InstanceMesh {
   size_t vertex_count() const { return rest.size() / 3; }
 };
 
-// The instance of mesh node `node`; warnings (e.g. a missing colour channel) are appended.
+// The instance of mesh node `node`; warnings (e.g. a missing colour channel) are appended. With
+// BiasSource::none, `bias` is empty.
 InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings);
 
 // Concatenates deform_instance()'s per-primitive positions in the instance's order.

@@ -8,6 +8,7 @@
 
 #include "wrinkles/blend.h"
 #include "wrinkles/curves.h"
+#include "wrinkles/io/instance.h"
 #include "wrinkles/normal_map.h"
 #include "wrinkles/topology.h"
 
@@ -51,7 +52,7 @@ struct Rig {
     bool enabled = true;
     Smoothing smoothing = Smoothing::angle;
     float gain_stretch = 1.0f, gain_compress = 1.0f, weld_epsilon = 0.0f;
-    std::string bias = "attribute";  // "attribute" (_WRINKLE_BIAS), "none", or "color.r|g|b|a"
+    BiasSource bias = BiasSource::attribute;  // "attribute" (_WRINKLE_BIAS), "none", or "color.r|g|b|a"
   } dynamic;
 };
 
