@@ -55,31 +55,38 @@ io::Image pattern(uint32_t n, uint32_t channels, float (*f)(float u, float v, in
   return img;
 }
 
+// The benchmark's own set-up must not fail: stop with the message if it does.
+void check(const Status& status) {
+  if (status) return;
+  std::fprintf(stderr, "wrinkles_gl_bench: %s\n", status.message.c_str());
+  std::exit(1);
+}
+
 Scene* scene_for(size_t triangles) {
   static std::unique_ptr<Scene> s;
   if (s && s->triangles == triangles) return s.get();
   if (!s) {
     s = std::make_unique<Scene>();
-    std::string error;
+    Status error;
     s->context = gl::Context::create_headless(error, {.debug = false});
-    if (!s->context || !(error = s->renderer.init()).empty()) {
-      std::fprintf(stderr, "wrinkles_gl_bench: %s\n", error.c_str());
+    if (!s->context || !(error = s->renderer.init())) {
+      std::fprintf(stderr, "wrinkles_gl_bench: %s\n", error.message.c_str());
       std::exit(1);
     }
     s->renderer.set_timing(true);
-    s->base.upload_normal_map(pattern(1024, 3, [](float u, float v, int c) {
+    check(s->base.upload_normal_map(pattern(1024, 3, [](float u, float v, int c) {
       return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u));
-    }));
-    s->stretch.upload_normal_map(pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; }));
-    s->compress.upload_normal_map(pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; }));
-    s->mask.upload_mask(pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; }));
-    s->full_mask.upload_mask(pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; }));
-    s->target.create(1280, 720, 1);
+    })));
+    check(s->stretch.upload_normal_map(pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; })));
+    check(s->compress.upload_normal_map(pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; })));
+    check(s->mask.upload_mask(pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; })));
+    check(s->full_mask.upload_mask(pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; })));
+    check(s->target.create(1280, 720, 1));
   }
   s->triangles = triangles;
   const uint32_t segments = 64, rings = uint32_t(triangles / (2 * segments)) + 1;
   s->tube = make_tube({.rings = rings, .segments = segments, .radius = 0.12f, .length = 1.0f});
-  build_topology(s->topology, s->tube.indices, s->tube.positions.data(), s->tube.vertex_count(), 0);
+  check(build_topology(s->topology, s->tube.indices, s->tube.positions.data(), s->tube.vertex_count(), 0));
   gl::MeshData m;
   const size_t V = s->tube.vertex_count();
   m.rest = s->tube.positions;
@@ -100,7 +107,7 @@ Scene* scene_for(size_t triangles) {
   m.morph_deltas.resize(3 * V);
   for (size_t i = 0; i < 3 * V; ++i) m.morph_deltas[i] = bent[i] - m.rest[i];
   m.indices = s->tube.indices;
-  if (std::string e = s->mesh.upload(m, s->topology); !e.empty()) std::fprintf(stderr, "%s\n", e.c_str()), std::exit(1);
+  if (Status e = s->mesh.upload(m, s->topology); !e) std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
   const float one = 1.0f;
   s->mesh.set_pose({}, {&one, 1});
   return s.get();
@@ -140,8 +147,8 @@ Cloth* cloth_for(size_t triangles) {
   m.joint_weights.assign(8 * V, 0.0f);
   m.influences.assign(V, 0);
   m.morph_count = 1;
-  build_topology(c->topology, m.indices, m.rest.data(), V, 0);
-  if (std::string e = c->mesh.upload(m, c->topology); !e.empty()) std::fprintf(stderr, "%s\n", e.c_str()), std::exit(1);
+  check(build_topology(c->topology, m.indices, m.rest.data(), V, 0));
+  if (Status e = c->mesh.upload(m, c->topology); !e) std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
   const float one = 1.0f;
   c->mesh.set_pose({}, {&one, 1});
   return c.get();

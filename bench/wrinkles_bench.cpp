@@ -52,7 +52,7 @@ struct Scene {
 // it has at least `triangles` faces.
 void blender_sleeve(int64_t triangles, wr::TubeMesh& m, std::vector<float>& deformed) {
   wr::io::Scene scene;
-  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", scene).empty()) std::abort();
+  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", scene)) std::abort();
   const int node = wr::io::deformed_instances(scene).at(0);
   std::vector<std::string> warnings;
   const wr::io::InstanceMesh mesh = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
@@ -106,7 +106,7 @@ const Scene& scene(int64_t triangles, Order order = Order::generated) {
 #if WRINKLES_BENCH_HAVE_IO
     if (order == Order::blender) blender_sleeve(triangles, slot->tube, slot->deformed);
 #endif
-    wr::build_topology(slot->topology, slot->tube.indices, slot->tube.positions.data(), slot->tube.vertex_count(), 0);
+    if (!wr::build_topology(slot->topology, slot->tube.indices, slot->tube.positions.data(), slot->tube.vertex_count(), 0)) std::abort();
     slot->reference = wr::make_reference_mesh(slot->tube.indices, slot->tube.positions.data(),
                                               slot->tube.vertex_count(), 0, wr::Smoothing::angle);
     slot->single_thread_result.resize(slot->tube.vertex_count());
@@ -259,14 +259,14 @@ void BM_topology(benchmark::State& state, Order order) {
   const std::vector<unsigned char> cooked = wr::save_topology(s.topology);
   wr::Topology loaded;
   const double load_s = best_of(3, [&] {
-    wr::load_topology(loaded, cooked);
+    if (!wr::load_topology(loaded, cooked)) std::abort();
     benchmark::ClobberMemory();
   });
   double total = 0.0;
   for (auto _ : state) {
     wr::Topology t;
     const auto t0 = Clock::now();
-    wr::build_topology(t, s.tube.indices, s.tube.positions.data(), s.tube.vertex_count(), 0);
+    if (!wr::build_topology(t, s.tube.indices, s.tube.positions.data(), s.tube.vertex_count(), 0)) std::abort();
     benchmark::ClobberMemory();
     total += std::chrono::duration<double>(Clock::now() - t0).count();
   }

@@ -12,7 +12,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::Scene scene;
   // External files resolve against a folder that does not exist, so inputs cannot read the disk.
-  const std::string error = wr::io::load_gltf_memory({data, size}, "fuzz.gltf", "/nonexistent-wrinkles-fuzz", scene);
+  const std::string error = wr::io::load_gltf_memory({data, size}, "fuzz.gltf", "/nonexistent-wrinkles-fuzz", scene).message;
   if (!error.empty()) {
     if (error.find('\n') != std::string::npos || error.rfind("fuzz.gltf: ", 0) != 0) std::abort();
     return 0;

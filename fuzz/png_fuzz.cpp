@@ -10,7 +10,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::Image image;
-  const std::string error = wr::io::read_png_memory({data, size}, "fuzz.png", image, uint64_t(1) << 22);
+  const std::string error = wr::io::read_png_memory({data, size}, "fuzz.png", image, uint64_t(1) << 22).message;
   if (!error.empty()) {
     if (!image.pixels.empty() || error.find('\n') != std::string::npos) std::abort();
     return 0;

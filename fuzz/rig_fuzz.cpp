@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::Rig rig;
   // Files resolve against the seed folder's stand-ins (fuzz/corpus/rig/files), when run from the
   // repository root; elsewhere they are missing, which is an error path worth fuzzing too.
-  const std::string error = wr::io::load_rig_text({reinterpret_cast<const char*>(data), size}, "fuzz.json", "fuzz/corpus/rig/files", rig);
+  const std::string error = wr::io::load_rig_text({reinterpret_cast<const char*>(data), size}, "fuzz.json", "fuzz/corpus/rig/files", rig).message;
   if (!error.empty()) {
     if (error.find('\n') != std::string::npos || error.rfind("fuzz.json: ", 0) != 0) std::abort();
     return 0;

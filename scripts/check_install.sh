@@ -45,10 +45,10 @@ CMAKE
 #include "wrinkles/io/gltf.h"
 int main(int argc, char** argv) {
   wr::io::Scene scene;
-  const std::string error = wr::io::load_gltf(argv[argc - 1], scene);
-  std::printf("%s\n", error.empty() ? "loaded" : error.c_str());
+  const wr::Status status = wr::io::load_gltf(argv[argc - 1], scene);
+  std::printf("%s\n", status ? "loaded" : status.message.c_str());
   wr::gl::Renderer renderer;  // constructed and destroyed without a context: links wrinkles::gl and epoxy
-  return error.empty() ? 0 : 1;
+  return status ? 0 : 1;
 }
 CPP
   cmake -S "$work/gl_consumer" -B "$work/gl_consumer/build" -DCMAKE_PREFIX_PATH="$prefix" > "$work/gl.log"

@@ -72,6 +72,14 @@ bool enum_option(const char* command, const std::string& option, const char* val
   return false;
 }
 
+// For a step that cannot fail on input that was validated before it (a mesh loaded and checked):
+// a failure there is a bug in wrinkles, reported as such (exit 70, EX_SOFTWARE) rather than ignored.
+inline void expect_valid(const Status& status) {
+  if (status) return;
+  std::fprintf(stderr, "wrinkles: internal error (please report it): %s\n", status.message.c_str());
+  std::exit(70);
+}
+
 // The limits every subcommand shares (docs/conventions.md, "Limits").
 inline constexpr float kMaxTime = 1e6f;          // --time in seconds: [0, kMaxTime]
 inline constexpr unsigned kMinImageSide = 16;    // --size WxH, each side in [kMinImageSide, kMaxImageSide]

@@ -86,12 +86,12 @@ int composite(int argc, char** argv) {
   io::Image base, stretch, compress;
   std::vector<io::Image> masks(mask_paths.size());
   for (auto [path, image] : {std::pair{&base_path, &base}, {&stretch_path, &stretch}, {&compress_path, &compress}}) {
-    const std::string error = io::read_image(*path, *image);
+    const std::string error = io::read_image(*path, *image).message;
     if (!error.empty()) return fail(error);
     if (image->channels < 2) return fail(*path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
   }
   for (size_t m = 0; m < masks.size(); ++m) {
-    const std::string error = io::read_image(mask_paths[m], masks[m]);
+    const std::string error = io::read_image(mask_paths[m], masks[m]).message;
     if (!error.empty()) return fail(error);
   }
   for (size_t r = 0; r < weights.size(); ++r)
@@ -112,11 +112,11 @@ int composite(int argc, char** argv) {
   out.bits = bits ? bits : base.bits;
   out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
   const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
-  if (const char* problem = validate(desc, target)) return fail(problem);
+  if (Status s = validate(desc, target); !s) return fail(s.message);
 
   ThreadPool pool(threads ? threads : std::max(1u, std::thread::hardware_concurrency()));
   wr::composite(target, desc, &pool);
-  const std::string error = io::write_png(out_path, out.view());
+  const std::string error = io::write_png(out_path, out.view()).message;
   if (!error.empty()) return fail(error);
   std::printf("wrinkles composite: wrote %s (%ux%u, %u channels, %u-bit, %zu region(s), blend %s)\n", out_path.c_str(),
               out.width, out.height, out.channels, out.bits, weights.size(), to_string(blend));

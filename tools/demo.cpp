@@ -96,12 +96,12 @@ struct Scene {
   gl::Camera camera;
 };
 
-std::string load_scene(const std::string& rig, Smoothing smoothing, float yaw, float pitch, float zoom,
+Status load_scene(const std::string& rig, Smoothing smoothing, float yaw, float pitch, float zoom,
                        const std::vector<float>& framing_times, Scene& s) {
   std::vector<std::string> warnings;
-  if (std::string e = io::load_character(rig, s.character, warnings); !e.empty()) return e;
+  if (Status e = io::load_character(rig, s.character, warnings); !e) return e;
   s.animation = s.character.scene.animations.empty() ? -1 : 0;
-  if (std::string e = s.gpu.upload(s.character, smoothing); !e.empty()) return e;
+  if (Status e = s.gpu.upload(s.character, smoothing); !e) return e;
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
   io::Pose pose;
   for (float t : framing_times) {
@@ -111,7 +111,7 @@ std::string load_scene(const std::string& rig, Smoothing smoothing, float yaw, f
   s.camera = gl::frame_box(lo, hi, yaw, pitch, 28);
   for (int k = 0; k < 3; ++k) s.camera.eye[k] = s.camera.target[k] + (s.camera.eye[k] - s.camera.target[k]) / zoom;
   s.camera.near_plane /= zoom;
-  return "";
+  return {};
 }
 
 struct Look {
@@ -132,8 +132,9 @@ gl::Camera seam_camera(const Scene& s, float time) {
   std::vector<float> deformed, w(part.mesh.vertex_count()), wi(part.mesh.vertex_count());
   io::concatenate(per_primitive, deformed);
   Topology by_point, by_index;
-  build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0);
-  build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0, {.smoothing = Smoothing::vertex_index});
+  expect_valid(build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
+  expect_valid(build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0,
+                              {.smoothing = Smoothing::vertex_index}));
   WeightScratch scratch(by_point, 1), scratch_index(by_index, 1);
   compute_weights(w, {}, by_point, deformed.data(), 0, {}, scratch);
   compute_weights(wi, {}, by_index, deformed.data(), 0, {}, scratch_index);
@@ -206,11 +207,11 @@ int demo(int argc, char** argv) {
   std::printf("  scenes written to %s/assets (glTF, PNG maps and masks, rig files)\n", out.c_str());
   std::fflush(stdout);
 
-  std::string error;
+  Status error;
   std::unique_ptr<gl::Context> context = gl::Context::create_headless(error, {.debug = false});
-  if (!context) return fail("no GPU context: " + error);
+  if (!context) return fail("no GPU context: " + error.message);
   gl::Renderer renderer;
-  if (error = renderer.init(); !error.empty()) return fail(error);
+  if (error = renderer.init(); !error) return fail(error.message);
 
   std::vector<float> sleeve_times, face_times;
   const uint32_t sleeve_frames = frames ? frames : uint32_t(std::lround(assets.sleeve_duration * 24.0f));
@@ -220,11 +221,11 @@ int demo(int argc, char** argv) {
   const std::vector<float> sleeve_framing = {assets.sleeve_full_bend};
   Scene sleeve, face;
   // The sleeve from the side where the UV seam runs (45 degrees round from -Z), its elbow in profile.
-  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, sleeve_framing, sleeve); !error.empty()) return fail(error);
-  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error.empty()) return fail(error);
+  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, sleeve_framing, sleeve); !error) return fail(error.message);
+  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error) return fail(error.message);
 
   gl::RenderTarget target;
-  if (error = target.create(width, height, 4); !error.empty()) return fail(error);
+  if (error = target.create(width, height, 4); !error) return fail(error.message);
   std::vector<uint8_t> rgba;
   struct Sequence {
     const char* name;
@@ -239,7 +240,7 @@ int demo(int argc, char** argv) {
       char name[64];
       std::snprintf(name, sizeof name, "/%s/frame_%04zu.png", seq.name, f);
       const std::string path = out + name;
-      if (std::string e = io::write_png(path, {rgba.data(), width, height, 4, 8, 0}); !e.empty()) return fail(e);
+      if (Status e = io::write_png(path, {rgba.data(), width, height, 4, 8, 0}); !e) return fail(e.message);
       created.files.push_back(path);
       if ((f + 1) % 12 == 0 || f + 1 == seq.times->size()) {
         std::printf("  %s: %zu/%zu frames\n", seq.name, f + 1, seq.times->size());
@@ -259,10 +260,10 @@ int demo(int argc, char** argv) {
   const uint8_t white[3] = {235, 235, 235}, grey[3] = {150, 155, 160};
   font.draw(sheet, sheet_w, sheet_h, 10, 24, "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face", 17, white);
   gl::RenderTarget panel_target, inset_target;
-  if (error = panel_target.create(pw, ph, 4); !error.empty()) return fail(error);
+  if (error = panel_target.create(pw, ph, 4); !error) return fail(error.message);
   // Seam close-ups in the corner of the sleeve's shaded panels, so the seam artefacts read at a glance.
   const uint32_t iw = std::max(16u, pw * 2 / 5), ih = std::max(16u, ph * 2 / 5);
-  if (error = inset_target.create(iw, ih, 4); !error.empty()) return fail(error);
+  if (error = inset_target.create(iw, ih, 4); !error) return fail(error.message);
   const gl::Camera seam = seam_camera(sleeve, assets.sleeve_full_bend);
   std::vector<uint8_t> inset;
   struct Panel {
@@ -292,7 +293,7 @@ int demo(int argc, char** argv) {
     const Panel& panel = panels[p];
     Scene& s = *panel.scene;
     if (s.gpu.parts[0]->topology.smoothing() != panel.smoothing)
-      if (error = s.gpu.upload(s.character, panel.smoothing); !error.empty()) return fail(error);
+      if (error = s.gpu.upload(s.character, panel.smoothing); !error) return fail(error.message);
     render(renderer, s, panel.time, panel.look, panel_target, rgba);
     const uint32_t x0 = uint32_t(p % columns) * pw, y0 = title + uint32_t(p / columns) * (band + ph);
     font.draw(sheet, sheet_w, sheet_h, int(x0) + 8, int(y0) + 18, panel.label, 15, grey);
@@ -316,7 +317,7 @@ int demo(int argc, char** argv) {
     }
   }
   const std::string sheet_path = out + "/contact-sheet.png";
-  if (std::string e = io::write_png(sheet_path, {sheet.data(), sheet_w, sheet_h, 4, 8, 0}); !e.empty()) return fail(e);
+  if (Status e = io::write_png(sheet_path, {sheet.data(), sheet_w, sheet_h, 4, 8, 0}); !e) return fail(e.message);
   created.files.push_back(sheet_path);
   std::printf("  contact sheet: %ux%u\n", sheet_w, sheet_h);
 

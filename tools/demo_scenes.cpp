@@ -15,16 +15,16 @@ namespace {
 std::string write_map(const std::string& path, uint32_t size, MapPattern pattern, std::vector<std::string>& written) {
   std::vector<uint8_t> rgb(size_t(size) * size * 3);
   procedural_normal_map(rgb.data(), size, pattern);
-  if (std::string e = io::write_png(path, {rgb.data(), size, size, 3, 8, 0}); !e.empty()) return e;
+  if (Status e = io::write_png(path, {rgb.data(), size, size, 3, 8, 0}); !e) return e.message;
   written.push_back(path);
   return "";
 }
 
 std::string write_text(const std::string& path, const std::string& text, std::vector<std::string>& written) {
   io::AtomicFile out(path);
-  if (!out.ok()) return out.error();
+  if (!out.ok()) return out.error().message;
   if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return path + ": write failed";
-  if (std::string e = out.commit(); !e.empty()) return e;
+  if (Status e = out.commit(); !e) return e.message;
   written.push_back(path);
   return "";
 }
@@ -32,7 +32,7 @@ std::string write_text(const std::string& path, const std::string& text, std::ve
 // NAME.glb and its three maps NAME_base.png, NAME_stretch.png, NAME_compress.png.
 std::string write_mesh_and_maps(const std::string& dir, const std::string& name, const io::ExportScene& scene,
                                 const MapPattern (&maps)[3], std::vector<std::string>& written) {
-  if (std::string e = io::write_glb(dir + "/" + name + ".glb", scene); !e.empty()) return e;
+  if (Status e = io::write_glb(dir + "/" + name + ".glb", scene); !e) return e.message;
   written.push_back(dir + "/" + name + ".glb");
   const char* roles[3] = {"_base.png", "_stretch.png", "_compress.png"};
   for (int k = 0; k < 3; ++k)
@@ -97,7 +97,7 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
     return e;
   std::vector<uint8_t> masks(size_t(256) * 256 * 4);
   face_region_masks(masks.data(), 256);
-  if (std::string e = io::write_png(dir + "/face_regions.png", {masks.data(), 256, 256, 4, 8, 0}); !e.empty()) return e;
+  if (Status e = io::write_png(dir + "/face_regions.png", {masks.data(), 256, 256, 4, 8, 0}); !e) return e.message;
   written.push_back(dir + "/face_regions.png");
   a.face_duration = 4.0f, a.face_surprise = 1.0f, a.face_lemon = 3.0f;
   a.face_rig = dir + "/face.rig.json";

@@ -38,7 +38,8 @@ std::string write_heatmap(const std::string& path, const TubeMesh& tube, const s
   ThreadPool pool{threads};
   for (int m = 0; m < 4; ++m) {
     Topology topology;
-    build_topology(topology, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.smoothing = modes[m]});
+    if (Status s = build_topology(topology, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.smoothing = modes[m]}); !s)
+      return s.message;
     WeightScratch scratch(topology, pool.size());
     std::vector<float> vertex(tube.vertex_count()), face(topology.face_count());
     compute_weights(vertex, face, topology, deformed.data(), 0, {}, scratch, &pool);
@@ -69,7 +70,7 @@ std::string write_heatmap(const std::string& path, const TubeMesh& tube, const s
       }
     }
   }
-  return io::write_png(path, img.view());
+  return io::write_png(path, img.view()).message;
 }
 
 }  // namespace
@@ -118,10 +119,10 @@ int example(int argc, char** argv) {
 
   const TubeMesh tube = make_tube({.rings = uint32_t(rings), .segments = uint32_t(segments)});
   Topology topology;
-  const TopologyStatus status = build_topology(topology, tube.indices, tube.positions.data(),
+  const Status status = build_topology(topology, tube.indices, tube.positions.data(),
                                                tube.vertex_count(), 0, {.smoothing = smoothing});
   if (!status) {
-    std::fprintf(stderr, "wrinkles example: %s\n", to_string(status.error));
+    std::fprintf(stderr, "wrinkles example: %s\n", status.message.c_str());
     return 1;
   }
   std::vector<float> deformed(tube.positions.size()), weights(tube.vertex_count());

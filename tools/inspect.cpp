@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "args.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/topology.h"
 
@@ -54,7 +55,7 @@ nlohmann::json describe(const io::Scene& s) {
     // The topology the weights use (all primitives welded together): points, seams, and the faces
     // that never contribute (degenerate, or ill-conditioned slivers: SPEC.md section 3).
     Topology topology;
-    build_topology(topology, all_indices, all.data(), vertices, 0);  // indices were checked at load
+    expect_valid(build_topology(topology, all_indices, all.data(), vertices, 0));  // indices were checked at load
     jm["vertices"] = vertices;
     jm["triangles"] = triangles;
     jm["points"] = topology.point_count();
@@ -118,7 +119,7 @@ int inspect(int argc, char** argv) {
   for (const auto& option : cl.options()) as_json |= option.first == "--json";
   if (file.empty()) return std::fprintf(stderr, "wrinkles inspect: no input file (try --help)\n"), 2;
   io::Scene scene;
-  if (std::string error = io::load_gltf(file, scene); !error.empty()) return std::fprintf(stderr, "wrinkles inspect: %s\n", error.c_str()), 1;
+  if (Status error = io::load_gltf(file, scene); !error) return std::fprintf(stderr, "wrinkles inspect: %s\n", error.message.c_str()), 1;
   const nlohmann::json j = describe(scene);
   if (as_json) {
     std::printf("%s\n", j.dump(2).c_str());

@@ -118,7 +118,7 @@ int render(int argc, char** argv) {
 
   io::Character character;
   std::vector<std::string> warnings;
-  if (std::string error = io::load_character(file, character, warnings, nodes); !error.empty()) return fail(error);
+  if (Status error = io::load_character(file, character, warnings, nodes); !error) return fail(error.message);
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles render: warning: %s\n", w.c_str());
   int animation = character.scene.animations.empty() ? -1 : 0;
   if (!animation_name.empty()) {
@@ -137,15 +137,15 @@ int render(int argc, char** argv) {
     if (stat(out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(out + ": not a folder (--frames writes one PNG per frame into it)");
   }
 
-  std::string error;
+  Status error;
   std::unique_ptr<gl::Context> context = gl::Context::create_headless(error, {.debug = false});
-  if (!context) return fail("no GPU context: " + error);
+  if (!context) return fail("no GPU context: " + error.message);
   gl::Renderer renderer;
-  if (error = renderer.init(); !error.empty()) return fail(error);
+  if (error = renderer.init(); !error) return fail(error.message);
   gl::CharacterGpu gpu;
-  if (error = gpu.upload(character, smoothing); !error.empty()) return fail(error);
+  if (error = gpu.upload(character, smoothing); !error) return fail(error.message);
   gl::RenderTarget target;
-  if (error = target.create(width, height, samples); !error.empty()) return fail(error);
+  if (error = target.create(width, height, samples); !error) return fail(error.message);
 
   std::vector<float> times;
   if (frames)
@@ -204,11 +204,11 @@ int render(int argc, char** argv) {
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
     const std::string file_out = frames ? out + name : out;
-    if (std::string e = io::write_image(file_out, {pixels.data(), width, height, 4, 8, 0}); !e.empty()) {
+    if (Status e = io::write_image(file_out, {pixels.data(), width, height, 4, 8, 0}); !e) {
       if (frames && i > 0)
         std::fprintf(stderr, "wrinkles render: the %zu frames before it (frame_%04d.png .. frame_%04d.png) are complete\n", i, frame_a,
                      frame_a + int(i) - 1);
-      return fail(e);
+      return fail(e.message);
     }
     if (stop_requested()) {
       std::fprintf(stderr, "wrinkles render: interrupted after %zu of %zu frames; the frames written (%s/frame_%04d.png .. frame_%04d.png) are complete\n",

@@ -83,7 +83,7 @@ int weights(int argc, char** argv) {
   if (file.empty()) return fail("no input file (try --help)", 2);
 
   io::Scene scene;
-  if (std::string error = io::load_gltf(file, scene); !error.empty()) return fail(error);
+  if (Status error = io::load_gltf(file, scene); !error) return fail(error.message);
   int animation = scene.animations.empty() ? -1 : 0;
   if (!animation_name.empty()) {
     animation = find_animation(scene, animation_name);
@@ -100,10 +100,10 @@ int weights(int argc, char** argv) {
   gl::WeightPath path = gl::WeightPath::compute;
   if (device != "cpu") {
     parse_name(device.substr(3), path);  // "gl-" and a weight path
-    std::string error;
+    Status error;
     context = gl::Context::create_headless(error, {.debug = false});
-    if (!context) return fail("--device " + device + ": no GPU context: " + error);
-    if (error = renderer.init(); !error.empty()) return fail(error);
+    if (!context) return fail("--device " + device + ": no GPU context: " + error.message);
+    if (error = renderer.init(); !error) return fail(error.message);
   }
   std::vector<int> nodes = io::deformed_instances(scene);
   if (!node_names.empty()) {
@@ -122,9 +122,9 @@ int weights(int argc, char** argv) {
   for (int node : nodes) {
     const io::InstanceMesh inst = io::make_instance_mesh(scene, node, bias, warnings);
     Topology topology;
-    const TopologyStatus status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,
+    const Status status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,
                                                  {.smoothing = smoothing, .weld_epsilon = eps});
-    if (!status) return fail(file + ": nodes[" + std::to_string(node) + "]: " + to_string(status.error));
+    if (!status) return fail(file + ": nodes[" + std::to_string(node) + "]: " + status.message);
     std::vector<std::vector<float>> per_primitive;
     io::deform_instance(scene, node, pose, per_primitive);
     std::vector<float> deformed, weights(inst.vertex_count());
@@ -138,8 +138,8 @@ int weights(int argc, char** argv) {
       // The same instance deformed and weighted on the GPU; the CPU pass above still counts
       // non-finite positions for the warning.
       gl::GpuMesh mesh;
-      if (std::string error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error.empty())
-        return fail(file + ": nodes[" + std::to_string(node) + "]: " + error);
+      if (Status error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error)
+        return fail(file + ": nodes[" + std::to_string(node) + "]: " + error.message);
       mesh.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
       renderer.update_weights(mesh, {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
       renderer.read_vertex_weights(mesh, weights);
@@ -159,9 +159,9 @@ int weights(int argc, char** argv) {
     return std::fflush(stdout) == 0 ? 0 : 1;
   }
   io::AtomicFile out(out_path);
-  if (!out.ok()) return fail(out.error());
+  if (!out.ok()) return fail(out.error().message);
   if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(out_path + ": write failed (" + std::strerror(errno) + ")");
-  if (std::string error = out.commit(); !error.empty()) return fail(error);
+  if (Status error = out.commit(); !error) return fail(error.message);
   return 0;
 }
 

@@ -72,9 +72,9 @@ struct Scene {
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
 };
 
-std::string load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s, const std::vector<std::string>& nodes = {}) {
+Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s, const std::vector<std::string>& nodes = {}) {
   std::vector<std::string> warnings;
-  if (std::string e = io::load_character(path, s.character, warnings, nodes); !e.empty()) return e;
+  if (Status e = io::load_character(path, s.character, warnings, nodes); !e) return e;
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles view: warning: %s\n", w.c_str());
   s.path = path;
   s.name = std::filesystem::path(path).filename().string();
@@ -82,13 +82,13 @@ std::string load_scene(const std::string& path, Smoothing* smoothing_override, S
   s.duration = std::max({s.animation >= 0 ? s.character.scene.animations[0].duration : 0.0f,
                          s.character.has_rig ? io::last_key_time(s.character.rig) : 0.0f, 0.0f});
   if (s.duration <= 0) s.duration = 1.0f;
-  if (std::string e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e.empty()) return e;
+  if (Status e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e) return e;
   io::Pose pose;
   for (int k = 0; k <= 4; ++k) {
     io::evaluate_pose(s.character.scene, s.animation, s.duration * float(k) / 4, pose);
     gl::expand_bounds(s.character, pose, s.lo, s.hi);
   }
-  return "";
+  return {};
 }
 
 struct Orbit {
@@ -184,7 +184,7 @@ class App {
   // Loads a file dropped (or given with --drop): on failure the current scene stays.
   void load_dropped(const std::string& path) {
     auto s = std::make_unique<Scene>();
-    const std::string e = load_scene(path, nullptr, *s);
+    const std::string e = load_scene(path, nullptr, *s).message;
     if (!e.empty()) {
       error = e;
       std::fprintf(stderr, "wrinkles view: %s\n", e.c_str());
@@ -204,7 +204,7 @@ class App {
     std::vector<std::string> warnings;
     io::rebuild_parts(c, settings.bias, warnings);
     for (const std::string& w : warnings) status = w;
-    if (std::string e = scene().gpu.upload(c, settings.smoothing); !e.empty()) error = e;
+    if (Status e = scene().gpu.upload(c, settings.smoothing); !e) error = e.message;
   }
 
   // The region weights of this frame: the rig at `time`, with held sliders and --set values on top.
@@ -235,7 +235,7 @@ class App {
   void render(uint32_t w, uint32_t h) {
     if (w != target_w || h != target_h) {
       target = std::make_unique<gl::RenderTarget>();
-      target->create(w, h, 4);
+      if (Status e = target->create(w, h, 4); !e) error = e.message;
       target_w = w, target_h = h;
     }
     Scene& s = scene();
@@ -254,7 +254,7 @@ class App {
   std::string screenshot(const std::string& path) {
     std::vector<uint8_t> rgba;
     target->read_rgba8(rgba);
-    return io::write_png(path, {rgba.data(), target_w, target_h, 4, 8, 0});
+    return io::write_png(path, {rgba.data(), target_w, target_h, 4, 8, 0}).message;
   }
 
   void panel() {
@@ -296,7 +296,7 @@ class App {
         ImGui::PopID();
       }
       if (ImGui::Button("Save rig")) {
-        const std::string e = io::save_rig(c.rig, scene().path);
+        const std::string e = io::save_rig(c.rig, scene().path).message;
         if (e.empty()) status = "saved " + scene().path + " (previous: " + scene().path + ".bak)";
         else error = e;
       }
@@ -386,12 +386,13 @@ int view(int argc, char** argv) {
     } else return fail("unknown option '" + a + "' (try --help)", 2);
   }
 
-  std::string error;
-  std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(width), int(height), error, true, {.debug = false});
-  if (!window) return fail(error + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
+  Status opened;
+  std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(width), int(height), opened, true, {.debug = false});
+  if (!window) return fail(opened.message + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
   App app;
   g_app = &app;
-  if (error = app.renderer.init(); !error.empty()) return fail(error);
+  if (Status e = app.renderer.init(); !e) return fail(e.message);
+  std::string error;
   app.renderer.set_timing(true);
 
   // The scenes: the file, or the built-in demo scenes written to a temporary folder.
@@ -406,12 +407,12 @@ int view(int argc, char** argv) {
     for (const char* rig : {"face.rig.json", "sleeve.rig.json"})
       if (error.empty()) {
         app.scenes.push_back(std::make_unique<Scene>());
-        error = load_scene(temp + "/" + rig, nullptr, *app.scenes.back());
+        error = load_scene(temp + "/" + rig, nullptr, *app.scenes.back()).message;
         app.scenes.back()->name = rig == std::string("face.rig.json") ? "face (animated wrinkles)" : "sleeve (dynamic wrinkles)";
       }
   } else {
     app.scenes.push_back(std::make_unique<Scene>());
-    error = load_scene(file, nullptr, *app.scenes.back(), nodes);
+    error = load_scene(file, nullptr, *app.scenes.back(), nodes).message;
   }
   struct RemoveTemp {
     std::string dir;
@@ -527,8 +528,8 @@ int view(int argc, char** argv) {
         for (io::Region& r : c.rig.regions)
           if (auto it = app.fixed.find(r.name); it != app.fixed.end()) io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
       if (save)
-        if (std::string e = io::save_rig(c.rig, app.scene().path); !e.empty()) {
-          code = fail(e);
+        if (Status e = io::save_rig(c.rig, app.scene().path); !e) {
+          code = fail(e.message);
           break;
         }
     }
@@ -547,8 +548,8 @@ int view(int argc, char** argv) {
       const size_t row = size_t(fw) * 4;
       for (int yy = 0; yy < fh; ++yy) std::memcpy(&rgba[size_t(yy) * row], &bottom_up[size_t(fh - 1 - yy) * row], row);
       for (size_t k = 3; k < rgba.size(); k += 4) rgba[k] = 255;
-      if (std::string e = io::write_png(window_shot_path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e.empty()) {
-        code = fail(e);
+      if (Status e = io::write_png(window_shot_path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e) {
+        code = fail(e.message);
         break;
       }
     }

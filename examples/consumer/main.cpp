@@ -14,7 +14,7 @@ int main() {
   wr::Topology built, topology;
   wr::build_topology(built, indices, rest.data(), 4, 0);
   const std::vector<unsigned char> cooked = wr::save_topology(built);  // e.g. written by the asset pipeline
-  if (wr::TopologyStatus s = wr::load_topology(topology, cooked); !s) return std::printf("%s\n", s.what), 1;
+  if (wr::Status s = wr::load_topology(topology, cooked); !s) return std::printf("%s\n", s.message.c_str()), 1;
 
   std::vector<float> deformed = rest, weights(4);
   for (size_t v = 0; v < 4; ++v) deformed[3 * v + 1] *= 0.5f;

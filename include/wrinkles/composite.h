@@ -9,6 +9,7 @@
 
 #include "wrinkles/blend.h"
 #include "wrinkles/normal_map.h"
+#include "wrinkles/status.h"
 #include "wrinkles/thread_pool.h"
 
 namespace wr {
@@ -41,9 +42,9 @@ struct CompositeDesc {
   Green output_green = Green::opengl;
 };
 
-// nullptr when desc and out fit together, else what does not (a static string). Checked by the tool
-// before compositing; composite() asserts it.
-const char* validate(const CompositeDesc& desc, const OutputImage& out);
+// Ok when desc and out fit together, else Result::invalid_argument and what does not, e.g. "several
+// regions need masks". Checked by the tool before compositing; composite() asserts it.
+Status validate(const CompositeDesc& desc, const OutputImage& out);
 
 // Writes every texel of `out`. All inputs are sampled bilinearly (clamp to edge) in UV at the output
 // texel centres, u = (x + 0.5) / width, so masks and wrinkle maps may have other resolutions than the

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "wrinkles/names.h"
+#include "wrinkles/status.h"
 
 namespace wr {
 
@@ -33,9 +34,9 @@ struct Channel {
   Interpolation interpolation = Interpolation::linear;
 };
 
-// Checks a channel loaded from a file: returns nullptr when valid, else what is wrong (a static
-// string: "key times must increase", "non-finite key", "no keys").
-const char* validate(const Channel& channel);
+// Checks a channel loaded from a file: ok when valid, else Result::invalid_argument and what is
+// wrong: "keys: none", "keys[i]: not finite", "keys[i]: key times must increase".
+Status validate(const Channel& channel);
 
 // The channel's value at time t (a valid channel). Before the first key: the first value; after the
 // last: the last value. The result is clamped to [-1, 1] (a weight), so cubic overshoot cannot leave

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "wrinkles/names.h"
+#include "wrinkles/status.h"
 
 namespace wr {
 
@@ -38,27 +39,6 @@ struct TopologyOptions {
   uint32_t block_faces = 0;                // faces per work block, 0 = 16384. The per-frame result
                                            // is bit-identical for any thread count; it depends only
                                            // on this partition
-};
-
-enum class TopologyError : uint8_t {
-  none,
-  index_count_not_multiple_of_three,
-  index_out_of_range,       // `where` = position in the index list
-  too_many_vertices,        // vertex_count must fit in 32 bits (minus one)
-  invalid_weld_epsilon,     // negative or non-finite
-  // load_topology (cooked bytes); TopologyStatus::what names the field or check that failed
-  not_cooked_topology,      // the bytes do not start with the cooked-topology signature
-  unsupported_version,      // cooked by another format version (`where` = that version)
-  truncated,                // the bytes end inside a field
-  invalid_cooked_data,      // a size, range or count is inconsistent
-};
-const char* to_string(TopologyError error);
-
-struct TopologyStatus {
-  TopologyError error = TopologyError::none;
-  size_t where = 0;  // for index_out_of_range: the position in the index list
-  const char* what = "";  // for the cooked-topology errors: what is wrong, e.g. "indices: value out of range"
-  explicit operator bool() const { return error == TopologyError::none; }
 };
 
 // The per-frame layout, built once (docs/architecture.md draws it). Faces are cut into blocks of
@@ -148,10 +128,10 @@ class Topology {
   // the compact layout that the per-frame kernel streams through (see FrameLayout)
   const FrameLayout& layout() const { return layout_; }
 
-  friend TopologyStatus build_topology(Topology&, std::span<const uint32_t>, const float*, size_t,
+  friend Status build_topology(Topology&, std::span<const uint32_t>, const float*, size_t,
                                        size_t, const TopologyOptions&);
   friend std::vector<unsigned char> save_topology(const Topology&);
-  friend TopologyStatus load_topology(Topology&, std::span<const unsigned char>);
+  friend Status load_topology(Topology&, std::span<const unsigned char>);
 
  private:
   FrameLayout layout_;
@@ -179,21 +159,25 @@ class Topology {
 bool ill_conditioned_face(const float* a, const float* b, const float* c);
 
 // Builds `out` from a triangle list and rest positions (vertex_count float3, `stride` bytes apart,
-// 0 = packed, else a multiple of 4). Untrusted input is checked here once: an index >= vertex_count or an index count that
-// is not a multiple of 3 is an error (out is left empty), never undefined behaviour. After a
+// 0 = packed, else a multiple of 4). Untrusted input is checked here once, never undefined behaviour:
+// an index >= vertex_count, an index count that is not a multiple of 3 or a negative or non-finite
+// weld epsilon is Result::invalid_argument, 2^32 - 1 or more vertices or faces Result::too_large,
+// and `out` is then left empty; the message names the index position or the value. After a
 // successful build the per-frame path trusts the indices. Allocates; call once per mesh.
-TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
+Status build_topology(Topology& out, std::span<const uint32_t> indices,
                               const float* rest_positions, size_t vertex_count, size_t stride,
                               const TopologyOptions& options = {});
 
 // Cooked topology (SPEC.md section 8): build once offline, save, and load at run time without the
 // rest positions. The bytes are versioned (kCookedTopologyVersion) and little-endian, laid out as
 // docs/architecture.md ("Cooked topology") describes. load_topology checks every size, range and count
-// the per-frame paths rely on before `out` is touched: a corrupt or hostile blob gives an error whose
-// `what` names the failed check, never undefined behaviour, and `out` is then left unchanged. A loaded
+// the per-frame paths rely on before `out` is touched, never undefined behaviour: bytes without the
+// signature are Result::unknown_format, another version Result::unsupported, bytes that end inside a
+// field Result::data_too_short, an inconsistent size, range or count Result::invalid_data, each with
+// a message naming the field or the failed check; `out` is then left unchanged. A loaded
 // topology gives the same weights, bit for bit, as the one that was saved. Both allocate.
 inline constexpr uint32_t kCookedTopologyVersion = 1;
 std::vector<unsigned char> save_topology(const Topology& topology);
-TopologyStatus load_topology(Topology& out, std::span<const unsigned char> bytes);
+Status load_topology(Topology& out, std::span<const unsigned char> bytes);
 
 }  // namespace wr

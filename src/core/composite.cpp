@@ -402,7 +402,10 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
 
 }  // namespace
 
-const char* validate(const CompositeDesc& d, const OutputImage& out) {
+namespace {
+
+// What does not fit, or nullptr.
+const char* mismatch(const CompositeDesc& d, const OutputImage& out) {
   if (!out.pixels || out.width == 0 || out.height == 0) return "the output image is empty";
   if (out.channels != 3 && out.channels != 4) return "the output must have 3 or 4 channels";
   if (out.bits != 8 && out.bits != 16) return "the output must be 8 or 16 bits per channel";
@@ -428,8 +431,15 @@ const char* validate(const CompositeDesc& d, const OutputImage& out) {
   return nullptr;
 }
 
+}  // namespace
+
+Status validate(const CompositeDesc& desc, const OutputImage& out) {
+  if (const char* problem = mismatch(desc, out)) return Status::failure(Result::invalid_argument, problem);
+  return {};
+}
+
 void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool) {
-  assert(validate(desc, out) == nullptr);
+  assert(mismatch(desc, out) == nullptr);
   const size_t K = desc.maps.size();
   const Taps base_taps = make_taps(desc.base.width, out.width);
   std::vector<Taps> map_taps, mask_taps;

@@ -6,15 +6,16 @@
 
 namespace wr {
 
-const char* validate(const Channel& channel) {
-  if (channel.keys.empty()) return "no keys";
+Status validate(const Channel& channel) {
+  if (channel.keys.empty()) return Status::failure(Result::invalid_argument, "keys: none");
   for (size_t i = 0; i < channel.keys.size(); ++i) {
     const Key& k = channel.keys[i];
+    const std::string where = "keys[" + std::to_string(i) + "]: ";
     if (!std::isfinite(k.time) || !std::isfinite(k.value) || !std::isfinite(k.in_tangent) || !std::isfinite(k.out_tangent))
-      return "non-finite key";
-    if (i > 0 && !(k.time > channel.keys[i - 1].time)) return "key times must increase";
+      return Status::failure(Result::invalid_argument, where + "not finite");
+    if (i > 0 && !(k.time > channel.keys[i - 1].time)) return Status::failure(Result::invalid_argument, where + "key times must increase");
   }
-  return nullptr;
+  return {};
 }
 
 namespace {

@@ -13,21 +13,6 @@
 
 namespace wr {
 
-const char* to_string(TopologyError error) {
-  switch (error) {
-    case TopologyError::none: return "ok";
-    case TopologyError::index_count_not_multiple_of_three: return "index count is not a multiple of 3";
-    case TopologyError::index_out_of_range: return "index out of range";
-    case TopologyError::too_many_vertices: return "too many vertices (at most 2^32 - 2)";
-    case TopologyError::invalid_weld_epsilon: return "weld epsilon must be finite and >= 0";
-    case TopologyError::not_cooked_topology: return "not a cooked topology (wrong signature)";
-    case TopologyError::unsupported_version: return "cooked topology of an unsupported version";
-    case TopologyError::truncated: return "cooked topology is truncated";
-    case TopologyError::invalid_cooked_data: return "cooked topology is inconsistent";
-  }
-  return "?";
-}
-
 namespace {
 
 struct Vec3 {
@@ -63,17 +48,19 @@ bool ill_conditioned_face(const float* a, const float* b, const float* c) {
   return twice_area / longest < std::ldexp(largest, -16);
 }
 
-TopologyStatus build_topology(Topology& out, std::span<const uint32_t> indices,
-                              const float* rest_positions, size_t vertex_count, size_t stride,
-                              const TopologyOptions& options) {
+Status build_topology(Topology& out, std::span<const uint32_t> indices, const float* rest_positions,
+                      size_t vertex_count, size_t stride, const TopologyOptions& options) {
   out = Topology{};
-  if (indices.size() % 3 != 0) return {TopologyError::index_count_not_multiple_of_three, indices.size()};
+  if (indices.size() % 3 != 0)
+    return Status::failure(Result::invalid_argument, "index count " + std::to_string(indices.size()) + " is not a multiple of 3");
   if (vertex_count >= 0xffffffffull || indices.size() / 3 >= 0xffffffffull)
-    return {TopologyError::too_many_vertices, 0};
+    return Status::failure(Result::too_large, "too many vertices or faces (at most 2^32 - 2)");
   if (!(options.weld_epsilon >= 0.0f) || !std::isfinite(options.weld_epsilon))
-    return {TopologyError::invalid_weld_epsilon, 0};
+    return Status::failure(Result::invalid_argument, "weld epsilon must be finite and >= 0");
   for (size_t i = 0; i < indices.size(); ++i)
-    if (indices[i] >= vertex_count) return {TopologyError::index_out_of_range, i};
+    if (indices[i] >= vertex_count)
+      return Status::failure(Result::invalid_argument, "index out of range: indices[" + std::to_string(i) + "] = " +
+                                                           std::to_string(indices[i]) + " (" + std::to_string(vertex_count) + " vertices)");
   assert(stride % sizeof(float) == 0);
   if (stride == 0) stride = 3 * sizeof(float);
 

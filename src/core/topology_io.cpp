@@ -72,7 +72,8 @@ class Reader {
   bool failed_ = false;
 };
 
-TopologyStatus invalid(const char* what) { return {TopologyError::invalid_cooked_data, 0, what}; }
+Status invalid(const char* what) { return Status::failure(Result::invalid_data, std::string("cooked topology is inconsistent: ") + what); }
+Status truncated(const char* field) { return Status::failure(Result::data_too_short, std::string("cooked topology is truncated (in ") + field + ")"); }
 
 template <class T>
 bool all_below(const std::vector<T>& v, uint64_t bound) {
@@ -90,7 +91,7 @@ bool finite_in(const std::vector<float>& v, float lo, float hi) {
 }
 
 // Each block's own lists: ranges inside the arrays and the scratch sizes, local ids inside the block.
-TopologyStatus validate_blocks(const Topology& t, const FrameLayout& L) {
+Status validate_blocks(const Topology& t, const FrameLayout& L) {
   const size_t faces = t.face_count();
   uint64_t next_face = 0, slots = 0;
   for (const FrameLayout::Block& b : L.blocks) {
@@ -127,7 +128,7 @@ TopologyStatus validate_blocks(const Topology& t, const FrameLayout& L) {
 }
 
 // Every vertex gets its weight exactly once: as an owned vertex of one block, or as a shared vertex.
-TopologyStatus validate_coverage(const Topology& t, const FrameLayout& L) {
+Status validate_coverage(const Topology& t, const FrameLayout& L) {
   std::vector<unsigned char> written(t.vertex_count(), 0);
   auto write = [&written](uint32_t v) { return v < written.size() && written[v]++ == 0; };
   for (const FrameLayout::Block& b : L.blocks)
@@ -140,7 +141,7 @@ TopologyStatus validate_coverage(const Topology& t, const FrameLayout& L) {
   return {};
 }
 
-TopologyStatus validate(const Topology& t, const FrameLayout& L) {
+Status validate(const Topology& t, const FrameLayout& L) {
   const size_t V = t.vertex_count(), F = t.face_count(), P = t.point_count();
   if (V >= 0xffffffffu || F > 0xffffffffu / 3) return invalid("counts: too large");
   if (P > V) return invalid("point_count: more points than vertices");
@@ -199,7 +200,7 @@ TopologyStatus validate(const Topology& t, const FrameLayout& L) {
     for (uint32_t f : L.face_order)
       if (f >= F || seen[f]++) return invalid("face_order: not a permutation of the faces");
   }
-  if (TopologyStatus s = validate_blocks(t, L); !s) return s;
+  if (Status s = validate_blocks(t, L); !s) return s;
   return validate_coverage(t, L);
 }
 
@@ -242,20 +243,22 @@ std::vector<unsigned char> save_topology(const Topology& t) {
   return out;
 }
 
-TopologyStatus load_topology(Topology& out, std::span<const unsigned char> bytes) {
+Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   static_assert(sizeof(FrameLayout::Block) == 9 * sizeof(uint32_t), "Block is stored as nine u32");
   Reader r(bytes);
   unsigned char signature[sizeof kSignature];
   if (!r.bytes(signature, sizeof signature) || std::memcmp(signature, kSignature, sizeof signature) != 0)
-    return {TopologyError::not_cooked_topology, 0, "signature"};
+    return Status::failure(Result::unknown_format, "not a cooked topology (wrong signature)");
   uint32_t version = 0, lanes = 0;
-  if (!r.u32(version)) return {TopologyError::truncated, 0, "version"};
-  if (version != kCookedTopologyVersion) return {TopologyError::unsupported_version, version, "version"};
-  if (!r.u32(lanes)) return {TopologyError::truncated, 0, "lanes"};
+  if (!r.u32(version)) return truncated("version");
+  if (version != kCookedTopologyVersion)
+    return Status::failure(Result::unsupported, "cooked topology of version " + std::to_string(version) + " (this build reads version " +
+                                                    std::to_string(kCookedTopologyVersion) + ")");
+  if (!r.u32(lanes)) return truncated("lanes");
   if (lanes != FrameLayout::kLanes) return invalid("lanes: not this build's ELL width");
   uint64_t scalars[10];
   for (uint64_t& s : scalars)
-    if (!r.u64(s)) return {TopologyError::truncated, 0, "header"};
+    if (!r.u64(s)) return truncated("header");
   for (uint64_t s : scalars)
     if (s > 0xffffffffu) return invalid("header: a count above 2^32");
   if (scalars[5] > uint64_t(Smoothing::vertex_index)) return invalid("smoothing: unknown mode");
@@ -303,9 +306,9 @@ TopologyStatus load_topology(Topology& out, std::span<const unsigned char> bytes
   // A braced list runs the reads left to right; after a failure the reader fails every later read
   // without touching memory, so the first failing field is the one to report.
   for (const Field& f : fields)
-    if (!f.ok) return {TopologyError::truncated, 0, f.name};
+    if (!f.ok) return truncated(f.name);
   if (!r.at_end()) return invalid("trailing bytes after the last array");
-  if (TopologyStatus s = validate(t, L); !s) return s;
+  if (Status s = validate(t, L); !s) return s;
   out = std::move(t);
   return {};
 }

@@ -8,45 +8,46 @@
 
 namespace wr::gl {
 
-std::string CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
+Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   parts.clear();
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const io::CharacterPart& cp = c.parts[i];
     parts.push_back(std::make_unique<Part>());
     Part& p = *parts.back();
-    const TopologyStatus status = build_topology(p.topology, cp.mesh.indices, cp.mesh.rest.data(), cp.mesh.vertex_count(), 0,
-                                                 {.smoothing = smoothing, .weld_epsilon = c.weld_epsilon});
-    if (!status) return c.path + ": nodes[" + std::to_string(cp.node) + "]: " + to_string(status.error);
+    const std::string where = c.path + ": nodes[" + std::to_string(cp.node) + "]";
+    Status status = build_topology(p.topology, cp.mesh.indices, cp.mesh.rest.data(), cp.mesh.vertex_count(), 0,
+                                   {.smoothing = smoothing, .weld_epsilon = c.weld_epsilon});
+    if (!status) return std::move(status).within(where);
     p.data = make_mesh_data(c.scene, cp.mesh, p.topology);
-    if (std::string error = p.mesh.upload(p.data, p.topology); !error.empty()) return c.path + ": nodes[" + std::to_string(cp.node) + "]: " + error;
+    if (Status error = p.mesh.upload(p.data, p.topology); !error) return std::move(error).within(where);
   }
-  auto normal_map = [&](Texture& t, const io::Image& image, const std::string& what) -> std::string {
-    if (image.pixels.empty()) return "";
-    if (std::string error = t.upload_normal_map(image); !error.empty()) return c.path + ": " + what + ": " + error;
-    return "";
+  auto normal_map = [&](Texture& t, const io::Image& image, const std::string& what) -> Status {
+    if (image.pixels.empty()) return {};
+    if (Status error = t.upload_normal_map(image); !error) return std::move(error).within(c.path + ": " + what);
+    return {};
   };
   bases.clear();
   bases.resize(c.bases.size());
   for (size_t b = 0; b < c.bases.size(); ++b)
-    if (std::string e = normal_map(bases[b], c.bases[b], "base normal map"); !e.empty()) return e;
+    if (Status e = normal_map(bases[b], c.bases[b], "base normal map"); !e) return e;
   colors.clear();
   colors.resize(c.colors.size());
   for (size_t k = 0; k < c.colors.size(); ++k)
-    if (std::string e = colors[k].upload_color(c.colors[k]); !e.empty()) return c.path + ": base colour texture: " + e;
-  if (std::string e = normal_map(stretch, c.stretch, "stretch map"); !e.empty()) return e;
-  if (std::string e = normal_map(compress, c.compress, "compress map"); !e.empty()) return e;
+    if (Status e = colors[k].upload_color(c.colors[k]); !e) return std::move(e).within(c.path + ": base colour texture");
+  if (Status e = normal_map(stretch, c.stretch, "stretch map"); !e) return e;
+  if (Status e = normal_map(compress, c.compress, "compress map"); !e) return e;
   masks.clear();
   masks.resize(std::min<size_t>(c.masks.size(), WR_MAX_MASKS));
   for (size_t m = 0; m < masks.size(); ++m)
-    if (std::string error = masks[m].upload_mask(c.masks[m]); !error.empty()) return c.path + ": masks[" + std::to_string(m) + "]: " + error;
+    if (Status error = masks[m].upload_mask(c.masks[m]); !error) return std::move(error).within(c.path + ": masks[" + std::to_string(m) + "]");
   if (c.has_rig && c.masks.empty() && c.rig.regions.size() == 1) {
     // One region and no mask: the region covers the whole surface (as in the composite bake).
     io::Image everywhere;
     everywhere.width = everywhere.height = 1, everywhere.channels = 1, everywhere.pixels = {255};
     masks.resize(1);
-    masks[0].upload_mask(everywhere);
+    if (Status error = masks[0].upload_mask(everywhere); !error) return std::move(error).within(c.path + ": the one region's mask");
   }
-  return "";
+  return {};
 }
 
 void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {

@@ -57,7 +57,7 @@ bool has_extension(const char* list, const char* name) {
 }
 
 // An initialised display: Mesa's surfaceless platform first, else the first EGL device that works.
-EGLDisplay open_display(std::string& error) {
+EGLDisplay open_display(Status& error) {
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   EGLint major = 0, minor = 0;
   if (has_extension(client, "EGL_MESA_platform_surfaceless")) {
@@ -73,21 +73,21 @@ EGLDisplay open_display(std::string& error) {
         if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) return d;
       }
   }
-  error = std::string("no headless EGL display (tried EGL_MESA_platform_surfaceless and EGL devices: ") +
-          egl_error_name(eglGetError()) + "); install libegl1 and libgl1-mesa-dri";
+  error = Status::failure(Result::gpu_error, std::string("no headless EGL display (tried EGL_MESA_platform_surfaceless and EGL devices: ") +
+                                                 egl_error_name(eglGetError()) + "); install libegl1 and libgl1-mesa-dri");
   return EGL_NO_DISPLAY;
 }
 
 }  // namespace
 
-std::unique_ptr<Context> Context::create_headless(std::string& error, const ContextOptions& options) {
+std::unique_ptr<Context> Context::create_headless(Status& error, const ContextOptions& options) {
   std::unique_ptr<Context> self(new Context);
   self->impl_ = std::make_unique<Impl>();
   Impl& impl = *self->impl_;
   impl.display = open_display(error);
   if (impl.display == EGL_NO_DISPLAY) return nullptr;
   if (!eglBindAPI(EGL_OPENGL_API)) {
-    error = "EGL cannot bind the OpenGL API";
+    error = Status::failure(Result::gpu_error, "EGL cannot bind the OpenGL API");
     eglTerminate(impl.display);
     return nullptr;
   }
@@ -96,31 +96,31 @@ std::unique_ptr<Context> Context::create_headless(std::string& error, const Cont
                                EGL_CONTEXT_OPENGL_DEBUG, options.debug ? EGL_TRUE : EGL_FALSE, EGL_NONE};
   impl.context = eglCreateContext(impl.display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
   if (impl.context == EGL_NO_CONTEXT) {
-    error = std::string("no OpenGL 4.5 core context (") + egl_error_name(eglGetError()) + ")";
+    error = Status::failure(Result::gpu_error, std::string("no OpenGL 4.5 core context (") + egl_error_name(eglGetError()) + ")");
     eglTerminate(impl.display);
     return nullptr;
   }
   impl.owned = true;
   if (!eglMakeCurrent(impl.display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl.context)) {
-    error = std::string("cannot make the context current (") + egl_error_name(eglGetError()) + ")";
+    error = Status::failure(Result::gpu_error, std::string("cannot make the context current (") + egl_error_name(eglGetError()) + ")");
     return nullptr;  // the destructor releases the context and display
   }
   if (!self->finish_setup(error, options)) return nullptr;
   return self;
 }
 
-std::unique_ptr<Context> Context::adopt_current(std::string& error, const ContextOptions& options) {
+std::unique_ptr<Context> Context::adopt_current(Status& error, const ContextOptions& options) {
   std::unique_ptr<Context> self(new Context);
   self->impl_ = std::make_unique<Impl>();
   if (!self->finish_setup(error, options)) return nullptr;
   return self;
 }
 
-bool Context::finish_setup(std::string& error, const ContextOptions& options) {
+bool Context::finish_setup(Status& error, const ContextOptions& options) {
   echo_ = options.echo_messages;
   if (epoxy_gl_version() < 45) {
-    error = "OpenGL 4.5 is needed, the context offers " + std::to_string(epoxy_gl_version() / 10) + "." +
-            std::to_string(epoxy_gl_version() % 10);
+    error = Status::failure(Result::gpu_error, "OpenGL 4.5 is needed, the context offers " + std::to_string(epoxy_gl_version() / 10) + "." +
+            std::to_string(epoxy_gl_version() % 10));
     return false;
   }
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

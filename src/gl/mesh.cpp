@@ -133,14 +133,14 @@ GpuMesh::~GpuMesh() {
   glDeleteFramebuffers(3, fbos);
 }
 
-std::string GpuMesh::upload(const MeshData& m, const Topology& topology) {
+Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   const size_t V = m.vertex_count(), F = m.indices.size() / 3;
-  if (V == 0 || F == 0) return "the mesh has no triangles";
-  if (topology.vertex_count() != V || topology.face_count() != F) return "the topology was built for another mesh";
+  if (V == 0 || F == 0) return Status::failure(Result::invalid_argument, "the mesh has no triangles");
+  if (topology.vertex_count() != V || topology.face_count() != F) return Status::failure(Result::invalid_argument, "the topology was built for another mesh");
   GLint max_block = 0;
   glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
   if (V * sizeof(VertexIn) > size_t(max_block) || size_t(m.morph_count) * V * 12 > size_t(max_block))
-    return "the mesh is too large for this GL's shader storage blocks (" + std::to_string(max_block) + " bytes)";
+    return Status::failure(Result::too_large, "the mesh is too large for this GL's shader storage blocks (" + std::to_string(max_block) + " bytes)");
   if (!buffers_[0]) glCreateBuffers(buffer_count, buffers_);
   if (!vao_) glCreateVertexArrays(1, &vao_);
 
@@ -226,8 +226,8 @@ std::string GpuMesh::upload(const MeshData& m, const Topology& topology) {
   glCreateFramebuffers(1, &accumulation_fbo_);
   glNamedFramebufferTexture(accumulation_fbo_, GL_COLOR_ATTACHMENT0, accumulation_texture_, 0);
   if (glCheckNamedFramebufferStatus(accumulation_fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    return "this GL cannot render to an RGBA32F target (the geometry path needs it)";
-  return "";
+    return Status::failure(Result::gpu_error, "this GL cannot render to an RGBA32F target (the geometry path needs it)");
+  return {};
 }
 
 void GpuMesh::set_pose(const io::SkinningPose& skinning, std::span<const float> morph) {

@@ -70,7 +70,7 @@ bool expand(const std::string& name, const std::string& text, std::string& out, 
 std::string compile(GLuint& shader, GLenum stage, const std::string& name, const std::string& text) {
   std::string source;
   std::vector<std::string> files;
-  if (std::string error = expand_includes(name, text, source, files); !error.empty()) return error;
+  if (Status error = expand_includes(name, text, source, files); !error) return error.message;
   shader = glCreateShader(stage);
   const char* s = source.c_str();
   glShaderSource(shader, 1, &s, nullptr);
@@ -89,14 +89,14 @@ std::string compile(GLuint& shader, GLenum stage, const std::string& name, const
 
 }  // namespace
 
-std::string expand_includes(const std::string& name, const std::string& text, std::string& out,
-                            std::vector<std::string>& files) {
+Status expand_includes(const std::string& name, const std::string& text, std::string& out,
+                       std::vector<std::string>& files) {
   std::vector<std::string> included;
   std::string error;
   out.clear();
   files.clear();
-  if (!expand(name, text, out, files, included, error, 0)) return error;
-  return "";
+  if (!expand(name, text, out, files, included, error, 0)) return Status::failure(Result::invalid_data, error);
+  return {};
 }
 
 namespace {
@@ -162,7 +162,7 @@ std::string translate_log(const std::string& log, const std::vector<std::string>
   return out;
 }
 
-std::string build_program_from_source(Program& out, const std::vector<ShaderSource>& sources) {
+Status build_program_from_source(Program& out, const std::vector<ShaderSource>& sources) {
   const GLuint program = glCreateProgram();
   std::vector<GLuint> shaders;
   std::string error;
@@ -193,17 +193,17 @@ std::string build_program_from_source(Program& out, const std::vector<ShaderSour
   for (GLuint s : shaders) glDeleteShader(s);
   if (!error.empty()) {
     glDeleteProgram(program);
-    return error;
+    return Status::failure(Result::gpu_error, error);
   }
   out = Program(program);
-  return "";
+  return {};
 }
 
-std::string build_program(Program& out, std::initializer_list<const char*> files) {
+Status build_program(Program& out, std::initializer_list<const char*> files) {
   std::vector<ShaderSource> sources;
   for (const char* f : files) {
     const char* text = detail::find_shader_file(f);
-    if (!text) return std::string(f) + ": no such embedded shader";
+    if (!text) return Status::failure(Result::gpu_error, std::string(f) + ": no such embedded shader");
     sources.push_back({stage_of(f), f, text});
   }
   return build_program_from_source(out, sources);

@@ -27,14 +27,14 @@ Texture::~Texture() {
   if (id_) glDeleteTextures(1, &id_);
 }
 
-std::string Texture::upload(const io::Image& image, Kind kind) {
+Status Texture::upload(const io::Image& image, Kind kind) {
   const bool normal_map = kind == Kind::normal_map, color = kind == Kind::color, mipmaps = kind != Kind::mask;
-  if (image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4) return "not an image";
+  if (image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4) return Status::failure(Result::invalid_argument, "not an image");
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (image.width > uint32_t(max_size) || image.height > uint32_t(max_size))
-    return std::to_string(image.width) + "x" + std::to_string(image.height) + " is over this GL's texture size limit (" +
-           std::to_string(max_size) + ")";
+    return Status::failure(Result::too_large, std::to_string(image.width) + "x" + std::to_string(image.height) + " is over this GL's texture size limit (" +
+           std::to_string(max_size) + ")");
   // Expanded to RGBA by channel index (missing channels 0, as the CPU composite reads them). Rows go
   // up top row first, so GL's t = 0 is the image's top row: exactly glTF's UV convention ((0, 0) is
   // the image's top-left corner), with no flip.
@@ -80,17 +80,17 @@ std::string Texture::upload(const io::Image& image, Kind kind) {
   glTextureParameteri(id_, GL_TEXTURE_WRAP_T, wrap);
   width_ = image.width, height_ = image.height;
   two_channel_ = normal_map && C == 2;
-  return "";
+  return {};
 }
 
-std::string Texture::upload_normal_map(const io::Image& image) { return upload(image, Kind::normal_map); }
-std::string Texture::upload_mask(const io::Image& image) { return upload(image, Kind::mask); }
-std::string Texture::upload_color(const io::Image& image) { return upload(image, Kind::color); }
+Status Texture::upload_normal_map(const io::Image& image) { return upload(image, Kind::normal_map); }
+Status Texture::upload_mask(const io::Image& image) { return upload(image, Kind::mask); }
+Status Texture::upload_color(const io::Image& image) { return upload(image, Kind::color); }
 
-void Texture::make_flat_normal() {
+Status Texture::make_flat_normal() {
   io::Image flat;
   flat.width = flat.height = 1, flat.channels = 3, flat.bits = 8, flat.pixels = {128, 128, 255};
-  upload(flat, Kind::normal_map);
+  return upload(flat, Kind::normal_map);
 }
 
 // ---- render target ------------------------------------------------------------------------------
@@ -102,12 +102,12 @@ RenderTarget::~RenderTarget() {
   glDeleteRenderbuffers(3, rbs);
 }
 
-std::string RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
+Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
   GLint max_size = 0, max_samples = 0;
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (width == 0 || height == 0 || width > uint32_t(max_size) || height > uint32_t(max_size))
-    return "image size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." + std::to_string(max_size);
+    return Status::failure(Result::too_large, "image size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." + std::to_string(max_size));
   samples = std::min(samples, uint32_t(max_samples));
   if (samples == 1) samples = 0;
   width_ = width, height_ = height, samples_ = samples;
@@ -126,7 +126,7 @@ std::string RenderTarget::create(uint32_t width, uint32_t height, uint32_t sampl
     char what[320];
     std::snprintf(what, sizeof what, "cannot create a %ux%u render target with %u samples (%.0f MiB of colour and depth; the GL refused it, "
                   "usually for want of memory: try a smaller --size or --samples 1)", width, height, std::max(samples, 1u), mib);
-    return what;
+    return Status::failure(Result::gpu_error, what);
   }
   if (samples) {
     glCreateFramebuffers(1, &resolve_fbo_);
@@ -134,7 +134,7 @@ std::string RenderTarget::create(uint32_t width, uint32_t height, uint32_t sampl
     glNamedRenderbufferStorage(resolve_color_, GL_RGBA8, GLsizei(width), GLsizei(height));
     glNamedFramebufferRenderbuffer(resolve_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
   }
-  return "";
+  return {};
 }
 
 void RenderTarget::blit_to_default() {
@@ -231,7 +231,7 @@ Renderer::~Renderer() {
   if (blur_buffer_) glDeleteBuffers(1, &blur_buffer_);
 }
 
-std::string Renderer::init() {
+Status Renderer::init() {
   struct Build {
     Program* out;
     std::initializer_list<const char*> files;
@@ -241,8 +241,8 @@ std::string Renderer::init() {
                          Build{&accumulate_, {"accumulate.vert", "accumulate.geom", "accumulate.frag"}},
                          Build{&readback_, {"weights_readback.comp"}}, Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
                          Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}}})
-    if (std::string error = build_program(*b.out, b.files); !error.empty()) return error;
-  flat_.make_flat_normal();
+    if (Status error = build_program(*b.out, b.files); !error) return error;
+  if (Status error = flat_.make_flat_normal(); !error) return error;
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
   poisson_taps(taps_);
@@ -251,7 +251,7 @@ std::string Renderer::init() {
   // a CPU renderer's work is CPU time anyway: there, stages are timed between two glFinish calls.
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   wall_clock_timing_ = r && (std::strstr(r, "llvmpipe") || std::strstr(r, "softpipe"));
-  return "";
+  return {};
 }
 
 void Renderer::begin_timer() {

@@ -16,11 +16,11 @@ std::string last_glfw_error() {
 
 }  // namespace
 
-std::unique_ptr<Window> Window::open(const std::string& title, int width, int height, std::string& error, bool visible,
+std::unique_ptr<Window> Window::open(const std::string& title, int width, int height, Status& error, bool visible,
                                      const ContextOptions& options) {
   static bool initialised = false;
   if (!initialised && !glfwInit()) {
-    error = "cannot start GLFW: " + last_glfw_error();
+    error = Status::failure(Result::gpu_error, "cannot start GLFW: " + last_glfw_error());
     return nullptr;
   }
   initialised = true;
@@ -35,7 +35,7 @@ std::unique_ptr<Window> Window::open(const std::string& title, int width, int he
   std::unique_ptr<Window> self(new Window);
   self->window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
   if (!self->window_) {
-    error = "cannot open a window with OpenGL 4.5 core: " + last_glfw_error();
+    error = Status::failure(Result::gpu_error, "cannot open a window with OpenGL 4.5 core: " + last_glfw_error());
     return nullptr;
   }
   glfwMakeContextCurrent(self->window_);

@@ -32,20 +32,20 @@ std::string final_target(const std::string& path) {
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   const std::string target = final_target(path_);
   if (target.empty()) {
-    error_ = path_ + ": cannot write (a loop of symbolic links)";
+    error_ = Status::failure(Result::io_error, path_ + ": cannot write (a loop of symbolic links)");
     return;
   }
   struct stat st;
   if (stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     if (S_ISDIR(st.st_mode)) {
-      error_ = path_ + ": is a folder, not a file";
+      error_ = Status::failure(Result::io_error, path_ + ": is a folder, not a file");
       return;
     }
     // A device, FIFO or socket: written directly (there is nothing to replace atomically, and
     // replacing /dev/null with a regular file would break the machine).
     direct_ = true;
     file_ = std::fopen(target.c_str(), "wb");
-    if (!file_) error_ = path_ + ": cannot write (" + std::strerror(errno) + ")";
+    if (!file_) error_ = Status::failure(Result::io_error, path_ + ": cannot write (" + std::strerror(errno) + ")");
     return;
   }
   // A regular file, or none yet: a temporary beside the real file (a symlink's target, so the link
@@ -53,7 +53,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   target_ = target;
   temp_ = target_ + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
   file_ = std::fopen(temp_.c_str(), "wb");
-  if (!file_) error_ = path_ + ": cannot write (" + std::strerror(errno) + ")";
+  if (!file_) error_ = Status::failure(Result::io_error, path_ + ": cannot write (" + std::strerror(errno) + ")");
 }
 
 AtomicFile::~AtomicFile() {
@@ -61,7 +61,7 @@ AtomicFile::~AtomicFile() {
   if (!committed_ && !direct_ && !temp_.empty()) std::remove(temp_.c_str());
 }
 
-std::string AtomicFile::commit() {
+Status AtomicFile::commit() {
   if (!file_) return error_;
   // fsync only means something for a regular file (a pipe answers EINVAL).
   // ferror too: a write that failed inside fwrite (a large block) leaves nothing for fflush to report.
@@ -69,10 +69,11 @@ std::string AtomicFile::commit() {
   const int saved = errno;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!flushed || !closed) return path_ + ": write failed (" + std::strerror(flushed ? errno : saved) + ")";
-  if (!direct_ && std::rename(temp_.c_str(), target_.c_str()) != 0) return path_ + ": cannot rename into place (" + std::strerror(errno) + ")";
+  if (!flushed || !closed) return Status::failure(Result::io_error, path_ + ": write failed (" + std::strerror(flushed ? errno : saved) + ")");
+  if (!direct_ && std::rename(temp_.c_str(), target_.c_str()) != 0)
+    return Status::failure(Result::io_error, path_ + ": cannot rename into place (" + std::strerror(errno) + ")");
   committed_ = true;
-  return "";
+  return {};
 }
 
 }  // namespace wr::io

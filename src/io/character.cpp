@@ -61,7 +61,7 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
   const std::string name = c.path + ": images[" + std::to_string(image) + "]";
   Image decoded;
   if (ref.bytes.empty()) warnings.push_back(name + ": the " + what + " \"" + ref.uri + "\" could not be read; " + fallback);
-  else if (std::string error = read_image_memory(ref.bytes, name, decoded); !error.empty()) warnings.push_back(error + "; " + fallback);
+  else if (Status error = read_image_memory(ref.bytes, name, decoded); !error) warnings.push_back(error.message + "; " + fallback);
   else into.push_back(std::move(decoded)), slot = int(into.size() - 1);
   return slot;
 }
@@ -110,26 +110,26 @@ void rebuild_parts(Character& c, BiasSource bias, std::vector<std::string>& warn
   for (CharacterPart& part : c.parts) part.mesh = instance_of(c, part.node, warnings);
 }
 
-std::string load_character(const std::string& path, Character& c, std::vector<std::string>& warnings,
+Status load_character(const std::string& path, Character& c, std::vector<std::string>& warnings,
                            const std::vector<std::string>& nodes) {
   c = Character{};
   c.path = path;
   const bool rig_file = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   std::string mesh_path = path;
   if (rig_file) {
-    if (std::string error = load_rig(path, c.rig); !error.empty()) return error;
+    if (Status error = load_rig(path, c.rig); !error) return error;
     c.has_rig = true;
     mesh_path = c.rig.mesh_path;
     c.bias = c.rig.dynamic.bias;
   }
-  if (std::string error = load_gltf(mesh_path, c.scene); !error.empty()) return error;
+  if (Status error = load_gltf(mesh_path, c.scene); !error) return error;
   warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());
 
   // Which nodes: the ones asked for, else every mesh node of the scene with triangles.
   std::vector<int> chosen;
   for (const std::string& name : nodes) {
     const int n = find_mesh_node(c.scene, name);
-    if (n < 0) return mesh_path + ": --node " + name + ": no mesh node named or numbered so (mesh nodes: " + mesh_node_names(c.scene) + ")";
+    if (n < 0) return Status::failure(Result::invalid_argument, mesh_path + ": --node " + name + ": no mesh node named or numbered so (mesh nodes: " + mesh_node_names(c.scene) + ")");
     if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
   }
   if (nodes.empty()) {
@@ -141,7 +141,7 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   if (c.has_rig)
     for (const std::string& name : c.rig.nodes) {
       const int n = find_mesh_node(c.scene, name);
-      if (n < 0) return path + ": mesh.node: no mesh node named or numbered \"" + name + "\" in " + mesh_path;
+      if (n < 0) return Status::failure(Result::invalid_data, path + ": mesh.node: no mesh node named or numbered \"" + name + "\" in " + mesh_path);
       rigged.push_back(n);
     }
   const std::vector<int> deformed = deformed_instances(c.scene);
@@ -152,12 +152,12 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
     part.rigged = c.has_rig && (c.rig.nodes.empty() ? part.deformed : std::find(rigged.begin(), rigged.end(), n) != rigged.end());
     part.mesh = instance_of(c, n, warnings);
     if (part.mesh.indices.empty()) {
-      if (!nodes.empty()) return mesh_path + ": nodes[" + std::to_string(n) + "] has no triangles";
+      if (!nodes.empty()) return Status::failure(Result::invalid_data, mesh_path + ": nodes[" + std::to_string(n) + "] has no triangles");
       continue;
     }
     c.parts.push_back(std::move(part));
   }
-  if (c.parts.empty()) return path + ": no mesh to show";
+  if (c.parts.empty()) return Status::failure(Result::invalid_data, path + ": no mesh to show");
   if (c.has_rig && std::none_of(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; }))
     warnings.push_back(path + ": the rig's maps apply to no node that is drawn");
   // The primary node: the first rigged part, else the first deformed one, else the first.
@@ -169,7 +169,7 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
   std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
   if (c.has_rig && !c.rig.base_normal_map_path.empty()) {
     c.bases.emplace_back();
-    if (std::string error = read_image(c.rig.base_normal_map_path, c.bases[0]); !error.empty()) return error;
+    if (Status error = read_image(c.rig.base_normal_map_path, c.bases[0]); !error) return error;
   }
   std::vector<int> decoded_colors(c.scene.images.size(), -2);
   for (CharacterPart& part : c.parts) {
@@ -177,7 +177,7 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
     material_maps(c, part, !rig_base, decoded, decoded_colors, warnings);
     if (rig_base) part.base = 0;
   }
-  if (!c.has_rig) return "";
+  if (!c.has_rig) return {};
 
   const Rig& rig = c.rig;
   c.smoothing = rig.dynamic.smoothing;
@@ -194,17 +194,17 @@ std::string load_character(const std::string& path, Character& c, std::vector<st
                        rig.maps[size_t(std::max(stretch, 0))].name + "\" as stretch" +
                        (compress >= 0 ? ", \"" + rig.maps[size_t(compress)].name + "\" as compress" : std::string()) + ")");
   if (stretch >= 0)
-    if (std::string error = read_image(rig.maps[size_t(stretch)].path, c.stretch); !error.empty()) return error;
+    if (Status error = read_image(rig.maps[size_t(stretch)].path, c.stretch); !error) return error;
   if (compress >= 0)
-    if (std::string error = read_image(rig.maps[size_t(compress)].path, c.compress); !error.empty()) return error;
-  if (rig.regions.size() > 16) return path + ": regions: " + std::to_string(rig.regions.size()) + " regions; the renderer takes 16 (four masks)";
+    if (Status error = read_image(rig.maps[size_t(compress)].path, c.compress); !error) return error;
+  if (rig.regions.size() > 16) return Status::failure(Result::unsupported, path + ": regions: " + std::to_string(rig.regions.size()) + " regions; the renderer takes 16 (four masks)");
   c.masks.resize(rig.mask_paths.size());
   for (size_t m = 0; m < rig.mask_paths.size(); ++m)
-    if (std::string error = read_image(rig.mask_paths[m], c.masks[m]); !error.empty()) return error;
+    if (Status error = read_image(rig.mask_paths[m], c.masks[m]); !error) return error;
   for (const Region& r : rig.regions)
     if (r.mask >= c.masks.size() && !(c.masks.empty() && rig.regions.size() == 1))
-      return path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size());
-  return "";
+      return Status::failure(Result::invalid_data, path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size()));
+  return {};
 }
 
 void region_weights(const Character& c, const Pose& pose, float time, std::vector<float>& stretch, std::vector<float>& compress) {

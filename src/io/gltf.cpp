@@ -44,10 +44,12 @@ Mat4 compose_trs(const float t[3], const float q[4], const float s[3]) {
 namespace {
 
 struct Failure {
-  std::string message;
+  Status status;
 };
 
-[[noreturn]] void fail(const std::string& message) { throw Failure{message}; }
+// A problem in the file: Result::invalid_data unless the caller says what kind.
+[[noreturn]] void fail(const std::string& message, Result code = Result::invalid_data) { throw Failure{Status::failure(code, message)}; }
+[[noreturn]] void fail(Status status) { throw Failure{std::move(status)}; }
 
 std::string one_line(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
@@ -102,7 +104,7 @@ void spend_unstored(uint64_t values, const std::string& where) {
   unstored_values += values;
   if (unstored_values > kMaxUnstoredValues)
     fail(where + ": the file asks for more than " + std::to_string(kMaxUnstoredValues) +
-         " values that it does not store (accessors without a bufferView), the limit");
+         " values that it does not store (accessors without a bufferView), the limit", Result::too_large);
 }
 
 double component_value(const uint8_t* p, int type, bool normalized) {
@@ -147,7 +149,7 @@ std::vector<double> read_accessor(const tinygltf::Model& m, int index, int compo
     fail(where + ": has " + std::to_string(components_of(a.type)) + " components, expected " + std::to_string(components));
   const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
   if (csize <= 0) fail(where + ": unknown componentType " + std::to_string(a.componentType));
-  if (a.count > (size_t(1) << 28)) fail(where + ": count " + std::to_string(a.count) + " is too large");
+  if (a.count > (size_t(1) << 28)) fail(where + ": count " + std::to_string(a.count) + " is too large", Result::too_large);
   const size_t element = size_t(csize) * size_t(components);
   // Bounded loading (SPEC.md section 9): an accessor with a buffer view is checked against its bytes
   // before anything is allocated; one without (zeros, maybe sparse) spends the file's budget of
@@ -321,11 +323,11 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
 
 // Parses .glb (by its magic) or .gltf bytes; external files resolve against base_dir.
 void load_model_memory(std::span<const uint8_t> input, const std::string& base_dir, tinygltf::Model& model) {
-  if (input.empty()) fail("empty file");
-  if (input.size() > 0x7fffffff) fail("file too large");
+  if (input.empty()) fail("empty file", Result::data_too_short);
+  if (input.size() > 0x7fffffff) fail("file too large", Result::too_large);
   // Required extensions, .glb chunk sizes and meshopt fallback buffers first (gltf_extensions.h).
   detail::Prepared prepared;
-  if (std::string error = detail::prepare(input, prepared); !error.empty()) fail(error);
+  if (Status error = detail::prepare(input, prepared); !error) fail(std::move(error));
   const std::vector<uint8_t>& bytes = prepared.bytes;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
@@ -334,17 +336,17 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
                          : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), base_dir);
   if (!ok) fail(err.empty() ? "not a valid glTF file" : one_line(err));
-  if (std::string error = detail::decode_meshopt(model, prepared); !error.empty()) fail(error);
-  if (std::string error = detail::decode_draco(model); !error.empty()) fail(error);
+  if (Status error = detail::decode_meshopt(model, prepared); !error) fail(std::move(error));
+  if (Status error = detail::decode_draco(model); !error) fail(std::move(error));
 }
 
 void load_model(const std::string& path, tinygltf::Model& model) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) fail("is a folder, not a glTF file");
+  if (std::filesystem::is_directory(path, ec)) fail("is a folder, not a glTF file", Result::io_error);
   std::ifstream in(path, std::ios::binary);
-  if (!in) fail("cannot open (" + std::string(std::strerror(errno)) + ")");
+  if (!in) fail("cannot open (" + std::string(std::strerror(errno)) + ")", Result::file_not_found);
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-  if (bytes.empty()) fail("empty file");
+  if (bytes.empty()) fail("empty file", Result::data_too_short);
   const size_t slash = path.find_last_of('/');
   load_model_memory(bytes, slash == std::string::npos ? std::string(".") : path.substr(0, slash), model);
 }
@@ -353,7 +355,7 @@ void convert(const tinygltf::Model& m, Scene& scene);  // below: everything tiny
 
 // Parses with `parse`, converts and validates; every failure becomes "NAME: cause".
 template <class Parse>
-std::string load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
+Status load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
   scene = Scene{};
   scene.path = name;
   unstored_values = 0;
@@ -364,20 +366,23 @@ std::string load_gltf_with(const std::string& name, Scene& scene, Parse&& parse)
     for (std::string& w : scene.warnings) w = detail::printable(w);
   } catch (const Failure& f) {
     scene = Scene{};
-    return name + ": " + detail::printable(f.message);
+    return Status::failure(f.status.code, name + ": " + detail::printable(f.status.message));
+  } catch (const std::bad_alloc&) {
+    scene = Scene{};
+    return Status::failure(Result::too_large, name + ": out of memory");
   } catch (const std::exception& e) {
     scene = Scene{};
-    return name + ": " + detail::printable(one_line(e.what()));
+    return Status::failure(Result::invalid_data, name + ": " + detail::printable(one_line(e.what())));
   }
-  return "";
+  return {};
 }
 }  // namespace
 
-std::string load_gltf(const std::string& path, Scene& scene) {
+Status load_gltf(const std::string& path, Scene& scene) {
   return load_gltf_with(path, scene, [&](tinygltf::Model& m) { load_model(path, m); });
 }
 
-std::string load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir, Scene& scene) {
+Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir, Scene& scene) {
   return load_gltf_with(name, scene, [&](tinygltf::Model& m) { load_model_memory(bytes, base_dir, m); });
 }
 

@@ -95,47 +95,47 @@ struct StreamReader {
   }
 };
 
-std::string stream_faces(const uint8_t* data, size_t size, uint64_t& faces) {
+Status stream_faces(const uint8_t* data, size_t size, uint64_t& faces) {
   StreamReader r{data, size};
-  if (size < 11 || std::memcmp(data, "DRACO", 5) != 0) return "not a Draco stream";
+  if (size < 11 || std::memcmp(data, "DRACO", 5) != 0) return Status::failure(Result::invalid_data, "not a Draco stream");
   const uint32_t major = data[5], minor = data[6], type = data[7], method = data[8];
   const uint32_t flags = uint32_t(data[9]) | uint32_t(data[10]) << 8;
-  if (major != 2 || minor != 2) return "Draco bitstream " + std::to_string(major) + "." + std::to_string(minor) + " (2.2 is read)";
-  if (type != 1) return "not a triangle mesh";
+  if (major != 2 || minor != 2) return Status::failure(Result::unsupported, "Draco bitstream " + std::to_string(major) + "." + std::to_string(minor) + " (2.2 is read)");
+  if (type != 1) return Status::failure(Result::invalid_data, "not a triangle mesh");
   r.skip(11);
   if (flags & 0x8000) {
     uint64_t attributes;
-    if (!r.var(attributes)) return "truncated metadata";
+    if (!r.var(attributes)) return Status::failure(Result::data_too_short, "truncated metadata");
     for (uint64_t a = 0; a < attributes; ++a) {
       uint64_t id;
-      if (!r.var(id) || !r.metadata_element(0)) return "truncated metadata";
+      if (!r.var(id) || !r.metadata_element(0)) return Status::failure(Result::data_too_short, "truncated metadata");
     }
-    if (!r.metadata_element(0)) return "truncated metadata";
+    if (!r.metadata_element(0)) return Status::failure(Result::data_too_short, "truncated metadata");
   }
   if (method == 0) {
-    if (!r.var(faces)) return "truncated connectivity header";
+    if (!r.var(faces)) return Status::failure(Result::data_too_short, "truncated connectivity header");
   } else if (method == 1) {
     uint32_t traversal;
     uint64_t vertices;
-    if (!r.u8(traversal) || !r.var(vertices) || !r.var(faces)) return "truncated connectivity header";
+    if (!r.u8(traversal) || !r.var(vertices) || !r.var(faces)) return Status::failure(Result::data_too_short, "truncated connectivity header");
   } else {
-    return "unknown encoder method " + std::to_string(method);
+    return Status::failure(Result::invalid_data, "unknown encoder method " + std::to_string(method));
   }
-  return "";
+  return {};
 }
 
 // Decodes one primitive; "" or the cause.
-std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& ext, uint64_t& decoded_bytes) {
+Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& ext, uint64_t& decoded_bytes) {
   const tinygltf::Value& view_value = ext.Get("bufferView");
   const tinygltf::Value& attributes = ext.Get("attributes");
-  if (!view_value.IsNumber() && !view_value.IsInt()) return "bufferView missing";
+  if (!view_value.IsNumber() && !view_value.IsInt()) return Status::failure(Result::invalid_data, "bufferView missing");
   const int view = view_value.GetNumberAsInt();
-  if (view < 0 || size_t(view) >= model.bufferViews.size()) return "bufferView " + std::to_string(view) + " out of range";
+  if (view < 0 || size_t(view) >= model.bufferViews.size()) return Status::failure(Result::invalid_data, "bufferView " + std::to_string(view) + " out of range");
   const tinygltf::BufferView& bv = model.bufferViews[size_t(view)];
-  if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size()) return "buffer out of range";
+  if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size()) return Status::failure(Result::invalid_data, "buffer out of range");
   const std::vector<unsigned char>& src = model.buffers[size_t(bv.buffer)].data;
-  if (bv.byteOffset > src.size() || bv.byteLength > src.size() - bv.byteOffset) return "the compressed bytes lie outside their buffer";
-  if (!attributes.IsObject()) return "attributes missing";
+  if (bv.byteOffset > src.size() || bv.byteLength > src.size() - bv.byteOffset) return Status::failure(Result::invalid_data, "the compressed bytes lie outside their buffer");
+  if (!attributes.IsObject()) return Status::failure(Result::invalid_data, "attributes missing");
 
   // What the accessors promise, bounded by what the compressed bytes can justify (before decoding).
   uint64_t promised = 0;
@@ -149,22 +149,22 @@ std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, 
   if (const tinygltf::Accessor* a = accessor_of(prim.indices)) promised += uint64_t(a->count) * 4;
   const uint64_t limit = kMeshoptExpansion * uint64_t(bv.byteLength) + (uint64_t(1) << 20);
   if (promised > limit)
-    return "the accessors promise " + std::to_string(promised) + " decoded bytes from " + std::to_string(bv.byteLength) +
-           " compressed ones (more than " + std::to_string(kMeshoptExpansion) + " times, the limit)";
+    return Status::failure(Result::too_large, "the accessors promise " + std::to_string(promised) + " decoded bytes from " + std::to_string(bv.byteLength) +
+           " compressed ones (more than " + std::to_string(kMeshoptExpansion) + " times, the limit)");
 
   // Real streams spend well over a byte per face (edgebreaker connectivity plus attributes); at most
   // kDracoFacesPerByte faces per compressed byte (plus 1024) are decoded.
   uint64_t faces_claimed = 0;
-  if (std::string error = stream_faces(src.data() + bv.byteOffset, bv.byteLength, faces_claimed); !error.empty())
-    return "the compressed data is malformed (" + error + ")";
+  if (Status error = stream_faces(src.data() + bv.byteOffset, bv.byteLength, faces_claimed); !error)
+    return Status::failure(error.code, "the compressed data is malformed (" + error.message + ")");
   if (faces_claimed > kDracoFacesPerByte * uint64_t(bv.byteLength) + 1024)
-    return "the stream claims " + std::to_string(faces_claimed) + " faces in " + std::to_string(bv.byteLength) + " bytes (more than " +
-           std::to_string(kDracoFacesPerByte) + " a byte, the limit)";
+    return Status::failure(Result::too_large, "the stream claims " + std::to_string(faces_claimed) + " faces in " + std::to_string(bv.byteLength) + " bytes (more than " +
+           std::to_string(kDracoFacesPerByte) + " a byte, the limit)");
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(src.data() + bv.byteOffset), bv.byteLength);
   draco::Decoder decoder;
   auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
-  if (!decoded.ok()) return "the compressed data is malformed (" + decoded.status().error_msg_string() + ")";
+  if (!decoded.ok()) return Status::failure(Result::invalid_data, "the compressed data is malformed (" + decoded.status().error_msg_string() + ")");
   const std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
   const uint64_t points = mesh->num_points(), faces = mesh->num_faces();
 
@@ -182,9 +182,9 @@ std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, 
   // Indices.
   if (tinygltf::Accessor* a = accessor_of(prim.indices)) {
     if (a->count != faces * 3)
-      return "indices: accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(faces * 3);
+      return Status::failure(Result::invalid_data, "indices: accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(faces * 3));
     const int size = tinygltf::GetComponentSizeInBytes(uint32_t(a->componentType));
-    if (size <= 0) return "indices: bad componentType";
+    if (size <= 0) return Status::failure(Result::invalid_data, "indices: bad componentType");
     const int v = add_view(size_t(faces) * 3 * size_t(size));
     uint8_t* p = out.data() + model.bufferViews[size_t(v)].byteOffset;
     for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
@@ -195,21 +195,21 @@ std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, 
   for (const auto& [name, accessor] : prim.attributes) {
     if (!attributes.Has(name)) continue;
     tinygltf::Accessor* a = accessor_of(accessor);
-    if (!a) return name + ": accessor out of range";
+    if (!a) return Status::failure(Result::invalid_data, name + ": accessor out of range");
     const tinygltf::Value& id = attributes.Get(name);
-    if (!id.IsNumber() && !id.IsInt()) return name + ": attribute id missing";
+    if (!id.IsNumber() && !id.IsInt()) return Status::failure(Result::invalid_data, name + ": attribute id missing");
     const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(uint32_t(id.GetNumberAsInt()));
-    if (!att) return name + ": no attribute " + std::to_string(id.GetNumberAsInt()) + " in the compressed data";
-    if (a->count != points) return name + ": accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(points);
+    if (!att) return Status::failure(Result::invalid_data, name + ": no attribute " + std::to_string(id.GetNumberAsInt()) + " in the compressed data");
+    if (a->count != points) return Status::failure(Result::invalid_data, name + ": accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(points));
     const int comps = tinygltf::GetNumComponentsInType(uint32_t(a->type)), size = tinygltf::GetComponentSizeInBytes(uint32_t(a->componentType));
-    if (comps <= 0 || comps > 16 || size <= 0) return name + ": bad accessor type";
+    if (comps <= 0 || comps > 16 || size <= 0) return Status::failure(Result::invalid_data, name + ": bad accessor type");
     const int v = add_view(size_t(points) * size_t(comps) * size_t(size));
     uint8_t* p = out.data() + model.bufferViews[size_t(v)].byteOffset;
     const bool rescale = a->normalized && !att->normalized() && att->data_type() != draco::DT_FLOAT32;
     const double scale = rescale ? 1.0 / max_of(a->componentType) : 1.0;
     float value[16];
     for (draco::PointIndex i(0); i < mesh->num_points(); ++i) {
-      if (!att->ConvertValue<float>(att->mapped_index(i), int8_t(comps), value)) return name + ": cannot convert the decoded values";
+      if (!att->ConvertValue<float>(att->mapped_index(i), int8_t(comps), value)) return Status::failure(Result::invalid_data, name + ": cannot convert the decoded values");
       for (int c = 0; c < comps; ++c, p += size) store(p, a->componentType, a->normalized, double(value[c]) * scale);
     }
     a->bufferView = v, a->byteOffset = 0, a->sparse.isSparse = false;
@@ -218,12 +218,12 @@ std::string decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, 
   tinygltf::Buffer decoded_buffer;
   decoded_buffer.data = std::move(out);
   model.buffers.push_back(std::move(decoded_buffer));
-  return "";
+  return {};
 }
 
 }  // namespace
 
-std::string decode_draco(tinygltf::Model& model) {
+Status decode_draco(tinygltf::Model& model) {
   uint64_t decoded = 0;
   for (size_t m = 0; m < model.meshes.size(); ++m)
     for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
@@ -231,11 +231,11 @@ std::string decode_draco(tinygltf::Model& model) {
       const auto ext = prim.extensions.find("KHR_draco_mesh_compression");
       if (ext == prim.extensions.end()) continue;
       const tinygltf::Value value = ext->second;  // a copy: decoding appends to the model
-      if (std::string error = decode_primitive(model, prim, value, decoded); !error.empty())
-        return "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]: KHR_draco_mesh_compression: " + error;
-      if (decoded > kMaxDecodedBytes) return "KHR_draco_mesh_compression: more than " + std::to_string(kMaxDecodedBytes) + " decoded bytes";
+      if (Status error = decode_primitive(model, prim, value, decoded); !error)
+        return std::move(error).within("meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]: KHR_draco_mesh_compression");
+      if (decoded > kMaxDecodedBytes) return Status::failure(Result::too_large, "KHR_draco_mesh_compression: more than " + std::to_string(kMaxDecodedBytes) + " decoded bytes");
     }
-  return "";
+  return {};
 }
 
 }  // namespace wr::io::detail

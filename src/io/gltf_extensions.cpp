@@ -29,20 +29,20 @@ std::string supported_list() {
 }
 
 // The checks and rewrites on the JSON; sets `changed` when the JSON was modified.
-std::string prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
-  if (!j.is_object()) return "not a glTF file (the JSON is not an object)";
+Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
+  if (!j.is_object()) return Status::failure(Result::unknown_format, "not a glTF file (the JSON is not an object)");
   if (!j.contains("asset")) {
     if (j.contains("version") && j.contains("mesh"))
-      return "is a wrinkles rig file, not a glTF file (its character is the file in \"mesh.file\"; `wrinkles render` and "
-             "`wrinkles view` read rig files)";
-    return "not a glTF file (no \"asset\" object)";
+      return Status::failure(Result::unknown_format, "is a wrinkles rig file, not a glTF file (its character is the file in \"mesh.file\"; `wrinkles render` and "
+             "`wrinkles view` read rig files)");
+    return Status::failure(Result::unknown_format, "not a glTF file (no \"asset\" object)");
   }
   if (auto it = j.find("extensionsRequired"); it != j.end() && it->is_array())
     for (const auto& e : *it) {
       if (!e.is_string()) continue;
       const std::string name = e.get<std::string>();
       if (std::none_of(std::begin(kSupportedRequired), std::end(kSupportedRequired), [&](const char* s) { return name == s; }))
-        return "requires the extension " + name + ", which wrinkles does not support (it supports " + supported_list() + ")";
+        return Status::failure(Result::unsupported, "requires the extension " + name + ", which wrinkles does not support (it supports " + supported_list() + ")");
     }
   // KHR_draco_mesh_compression's accessors have no bufferView, which tinygltf 2.7 refuses: point them
   // at the compressed view for now; decode_draco() gives them views of the decoded data.
@@ -67,7 +67,7 @@ std::string prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
       }
     }
   auto buffers = j.find("buffers");
-  if (buffers == j.end() || !buffers->is_array()) return "";
+  if (buffers == j.end() || !buffers->is_array()) return {};
   for (size_t i = 0; i < buffers->size(); ++i) {
     nlohmann::json& b = (*buffers)[i];
     if (!b.is_object()) continue;
@@ -79,62 +79,62 @@ std::string prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
     if (fallback == meshopt->end() || !fallback->is_boolean() || !fallback->get<bool>()) continue;
     auto length = b.find("byteLength");
     if (length == b.end() || !length->is_number_unsigned())
-      return "buffers[" + std::to_string(i) + "]: EXT_meshopt_compression fallback buffer without a byteLength";
+      return Status::failure(Result::invalid_data, "buffers[" + std::to_string(i) + "]: EXT_meshopt_compression fallback buffer without a byteLength");
     out.fallback_buffers.push_back(int(i));
     out.fallback_sizes.push_back(length->get<uint64_t>());
     // One zero byte in a data URI: tinygltf loads it, decode_meshopt() sizes and fills the buffer.
     b = nlohmann::json{{"byteLength", 1}, {"uri", "data:application/octet-stream;base64,AA=="}};
     changed = true;
   }
-  return "";
+  return {};
 }
 
 }  // namespace
 
-std::string prepare(std::span<const uint8_t> input, Prepared& out) {
+Status prepare(std::span<const uint8_t> input, Prepared& out) {
   out = Prepared{};
   const bool binary = input.size() >= 4 && std::memcmp(input.data(), "glTF", 4) == 0;
   std::span<const uint8_t> json_bytes = input, bin;
   if (binary) {
-    if (input.size() < 20) return "truncated: a .glb header and chunk header need 20 bytes, the file has " + std::to_string(input.size());
+    if (input.size() < 20) return Status::failure(Result::data_too_short, "truncated: a .glb header and chunk header need 20 bytes, the file has " + std::to_string(input.size()));
     const uint32_t version = read_u32(input.data() + 4), length = read_u32(input.data() + 8);
-    if (version != 2) return "glTF binary version " + std::to_string(version) + " (only version 2 is read)";
+    if (version != 2) return Status::failure(Result::unsupported, "glTF binary version " + std::to_string(version) + " (only version 2 is read)");
     if (length > input.size())
-      return "truncated: the .glb header says " + std::to_string(length) + " bytes, the file has " + std::to_string(input.size());
+      return Status::failure(Result::data_too_short, "truncated: the .glb header says " + std::to_string(length) + " bytes, the file has " + std::to_string(input.size()));
     const uint32_t json_length = read_u32(input.data() + 12), json_type = read_u32(input.data() + 16);
-    if (json_type != kChunkJson) return "the first chunk of the .glb is not JSON";
+    if (json_type != kChunkJson) return Status::failure(Result::invalid_data, "the first chunk of the .glb is not JSON");
     if (uint64_t(json_length) + 20 > length)
-      return "truncated: the JSON chunk needs " + std::to_string(uint64_t(json_length) + 20) + " bytes, the file has " +
-             std::to_string(length);
+      return Status::failure(Result::data_too_short, "truncated: the JSON chunk needs " + std::to_string(uint64_t(json_length) + 20) + " bytes, the file has " +
+             std::to_string(length));
     json_bytes = input.subspan(20, json_length);
     const uint64_t bin_at = 20 + uint64_t(json_length);
     if (bin_at + 8 <= length) {
       const uint32_t bin_length = read_u32(input.data() + bin_at), bin_type = read_u32(input.data() + bin_at + 4);
       if (bin_type == kChunkBin && bin_at + 8 + bin_length > length)
-        return "truncated: the BIN chunk needs " + std::to_string(bin_at + 8 + bin_length) + " bytes, the file has " +
-               std::to_string(length);
+        return Status::failure(Result::data_too_short, "truncated: the BIN chunk needs " + std::to_string(bin_at + 8 + bin_length) + " bytes, the file has " +
+               std::to_string(length));
       if (bin_type == kChunkBin) bin = input.subspan(size_t(bin_at + 8), bin_length);
     }
   }
   nlohmann::json j = nlohmann::json::parse(json_bytes.begin(), json_bytes.end(), nullptr, false);
   if (j.is_discarded())
-    return binary ? "the JSON chunk of the .glb is not valid JSON" : "not a glTF file (neither a .glb nor valid JSON)";
+    return Status::failure(binary ? Result::invalid_data : Result::unknown_format, binary ? "the JSON chunk of the .glb is not valid JSON" : "not a glTF file (neither a .glb nor valid JSON)");
   bool changed = false;
-  if (std::string error = prepare_json(j, out, changed); !error.empty()) return error;
+  if (Status error = prepare_json(j, out, changed); !error) return error;
   if (!changed) {
     out.bytes.assign(input.begin(), input.end());
-    return "";
+    return {};
   }
   out.rewritten = true;
   std::string text = j.dump();
   if (!binary) {
     out.bytes.assign(text.begin(), text.end());
-    return "";
+    return {};
   }
   while (text.size() % 4) text.push_back(' ');
   const size_t bin_padded = (bin.size() + 3) / 4 * 4;
   const uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin_padded);
-  if (total > 0x7fffffffu) return "file too large";
+  if (total > 0x7fffffffu) return Status::failure(Result::too_large, "file too large");
   out.bytes.reserve(size_t(total));
   out.bytes.insert(out.bytes.end(), {'g', 'l', 'T', 'F'});
   write_u32(out.bytes, 2);
@@ -148,11 +148,11 @@ std::string prepare(std::span<const uint8_t> input, Prepared& out) {
     out.bytes.insert(out.bytes.end(), bin.begin(), bin.end());
     out.bytes.resize(size_t(total), 0);
   }
-  return "";
+  return {};
 }
 
-std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared) {
-  if (prepared.fallback_buffers.empty()) return "";
+Status decode_meshopt(tinygltf::Model& model, const Prepared& prepared) {
+  if (prepared.fallback_buffers.empty()) return {};
   // What the compressed bytes can justify: the other buffers' sizes.
   uint64_t source_bytes = 0, fallback_bytes = 0;
   for (size_t b = 0; b < model.buffers.size(); ++b)
@@ -161,11 +161,11 @@ std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared) {
   for (uint64_t s : prepared.fallback_sizes) fallback_bytes += s;
   const uint64_t limit = std::min(kMaxDecodedBytes, kMeshoptExpansion * source_bytes + (uint64_t(1) << 20));
   if (fallback_bytes > limit)
-    return "EXT_meshopt_compression: the fallback buffers claim " + std::to_string(fallback_bytes) + " bytes, more than " +
-           std::to_string(limit) + " (" + std::to_string(kMeshoptExpansion) + " times the compressed data, the limit)";
+    return Status::failure(Result::too_large, "EXT_meshopt_compression: the fallback buffers claim " + std::to_string(fallback_bytes) + " bytes, more than " +
+           std::to_string(limit) + " (" + std::to_string(kMeshoptExpansion) + " times the compressed data, the limit)");
   for (size_t k = 0; k < prepared.fallback_buffers.size(); ++k) {
     const size_t b = size_t(prepared.fallback_buffers[k]);
-    if (b >= model.buffers.size()) return "EXT_meshopt_compression: buffer " + std::to_string(b) + " missing after parsing";
+    if (b >= model.buffers.size()) return Status::failure(Result::invalid_data, "EXT_meshopt_compression: buffer " + std::to_string(b) + " missing after parsing");
     model.buffers[b].data.assign(size_t(prepared.fallback_sizes[k]), 0);
   }
   for (size_t i = 0; i < model.bufferViews.size(); ++i) {
@@ -189,45 +189,45 @@ std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared) {
     const std::string mode = text("mode", ""), filter = text("filter", "NONE");
     if (!(source >= 0 && source < double(model.buffers.size())) || !(offset >= 0) || !(length >= 0) || !(stride >= 1 && stride <= 256) ||
         !(count >= 0))
-      return where + ": buffer, byteOffset, byteLength, byteStride or count missing or out of range";
+      return Status::failure(Result::invalid_data, where + ": buffer, byteOffset, byteLength, byteStride or count missing or out of range");
     const std::vector<unsigned char>& src = model.buffers[size_t(source)].data;
     if (offset > double(src.size()) || length > double(src.size()) - offset)
-      return where + ": the compressed bytes lie outside buffer " + std::to_string(size_t(source));
+      return Status::failure(Result::invalid_data, where + ": the compressed bytes lie outside buffer " + std::to_string(size_t(source)));
     std::vector<unsigned char>& dst = model.buffers[size_t(bv.buffer)].data;
     const double bytes = count * stride;
     if (bytes > double(bv.byteLength) || double(bv.byteOffset) > double(dst.size()) || bytes > double(dst.size() - bv.byteOffset))
-      return where + ": " + std::to_string(uint64_t(count)) + " x " + std::to_string(uint64_t(stride)) +
-             " decoded bytes do not fit in the view";
+      return Status::failure(Result::invalid_data, where + ": " + std::to_string(uint64_t(count)) + " x " + std::to_string(uint64_t(stride)) +
+             " decoded bytes do not fit in the view");
     unsigned char* out = dst.data() + bv.byteOffset;
     const unsigned char* in = src.data() + size_t(offset);
     const size_t n = size_t(count), size = size_t(stride), in_size = size_t(length);
     int rc = -1;
     if (mode == "ATTRIBUTES") {
-      if (size % 4) return where + ": byteStride must be a multiple of 4 for ATTRIBUTES";
+      if (size % 4) return Status::failure(Result::invalid_data, where + ": byteStride must be a multiple of 4 for ATTRIBUTES");
       rc = meshopt_decodeVertexBuffer(out, n, size, in, in_size);
     } else if (mode == "TRIANGLES" || mode == "INDICES") {
-      if (size != 2 && size != 4) return where + ": byteStride must be 2 or 4 for " + mode;
-      if (mode == "TRIANGLES" && n % 3) return where + ": TRIANGLES count is not a multiple of 3";
+      if (size != 2 && size != 4) return Status::failure(Result::invalid_data, where + ": byteStride must be 2 or 4 for " + mode);
+      if (mode == "TRIANGLES" && n % 3) return Status::failure(Result::invalid_data, where + ": TRIANGLES count is not a multiple of 3");
       rc = mode == "TRIANGLES" ? meshopt_decodeIndexBuffer(out, n, size, in, in_size) : meshopt_decodeIndexSequence(out, n, size, in, in_size);
     } else {
-      return where + ": unknown mode \"" + mode + "\"";
+      return Status::failure(Result::invalid_data, where + ": unknown mode \"" + mode + "\"");
     }
-    if (rc != 0) return where + ": the compressed data is malformed (meshopt error " + std::to_string(rc) + ")";
+    if (rc != 0) return Status::failure(Result::invalid_data, where + ": the compressed data is malformed (meshopt error " + std::to_string(rc) + ")");
     if (filter == "NONE") continue;
-    if (mode != "ATTRIBUTES") return where + ": filter " + filter + " on " + mode;
+    if (mode != "ATTRIBUTES") return Status::failure(Result::invalid_data, where + ": filter " + filter + " on " + mode);
     if (filter == "OCTAHEDRAL") {
-      if (size != 4 && size != 8) return where + ": OCTAHEDRAL needs byteStride 4 or 8";
+      if (size != 4 && size != 8) return Status::failure(Result::invalid_data, where + ": OCTAHEDRAL needs byteStride 4 or 8");
       meshopt_decodeFilterOct(out, n, size);
     } else if (filter == "QUATERNION") {
-      if (size != 8) return where + ": QUATERNION needs byteStride 8";
+      if (size != 8) return Status::failure(Result::invalid_data, where + ": QUATERNION needs byteStride 8");
       meshopt_decodeFilterQuat(out, n, size);
     } else if (filter == "EXPONENTIAL") {
       meshopt_decodeFilterExp(out, n, size);
     } else {
-      return where + ": unknown filter \"" + filter + "\"";
+      return Status::failure(Result::invalid_data, where + ": unknown filter \"" + filter + "\"");
     }
   }
-  return "";
+  return {};
 }
 
 }  // namespace wr::io::detail

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "wrinkles/status.h"
+
 namespace wr::io::detail {
 
 // The extensions a file may require. Any other name in extensionsRequired refuses the file.
@@ -40,15 +42,15 @@ struct Prepared {
   bool rewritten = false;
 };
 
-// Checks and rewrites `input` (.glb by its magic, else .gltf JSON). Returns "" or the cause.
-std::string prepare(std::span<const uint8_t> input, Prepared& out);
+// Checks and rewrites `input` (.glb by its magic, else .gltf JSON). Returns ok or the code and the cause.
+Status prepare(std::span<const uint8_t> input, Prepared& out);
 
-// Decodes the meshopt buffer views of `model` into the fallback buffers. Returns "" or the cause
+// Decodes the meshopt buffer views of `model` into the fallback buffers. Returns ok or the code and the cause
 // ("bufferViews[3]: EXT_meshopt_compression: ...").
-std::string decode_meshopt(tinygltf::Model& model, const Prepared& prepared);
+Status decode_meshopt(tinygltf::Model& model, const Prepared& prepared);
 
 // Decodes every KHR_draco_mesh_compression primitive into a new buffer with views for its accessors
-// (src/io/gltf_draco.cpp). Returns "" or the cause ("meshes[0].primitives[1]: ...").
-std::string decode_draco(tinygltf::Model& model);
+// (src/io/gltf_draco.cpp). Returns ok or the code and the cause ("meshes[0].primitives[1]: ...").
+Status decode_draco(tinygltf::Model& model);
 
 }  // namespace wr::io::detail

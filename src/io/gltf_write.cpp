@@ -37,7 +37,7 @@ int add_accessor(tinygltf::Model& m, const void* data, size_t count, int compone
 
 }  // namespace
 
-std::string write_glb(const std::string& path, const ExportScene& s) {
+Status write_glb(const std::string& path, const ExportScene& s) {
   const size_t V = s.positions.size() / 3;
   tinygltf::Model m;
   m.asset.version = "2.0";
@@ -120,11 +120,11 @@ std::string write_glb(const std::string& path, const ExportScene& s) {
 
   std::ostringstream bytes;
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&m, bytes, false, true)) return path + ": tinygltf could not write the scene";
+  if (!writer.WriteGltfSceneToStream(&m, bytes, false, true)) return Status::failure(Result::io_error, path + ": tinygltf could not write the scene");
   const std::string data = bytes.str();
   AtomicFile out(path);
   if (!out.ok()) return out.error();
-  if (std::fwrite(data.data(), 1, data.size(), out.file()) != data.size()) return path + ": write failed (" + std::strerror(errno) + ")";
+  if (std::fwrite(data.data(), 1, data.size(), out.file()) != data.size()) return Status::failure(Result::io_error, path + ": write failed (" + std::strerror(errno) + ")");
   return out.commit();
 }
 

@@ -20,49 +20,49 @@ namespace {
 bool is_jpeg(std::span<const uint8_t> b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
 bool is_png(std::span<const uint8_t> b) { return b.size() >= 8 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0; }
 
-std::string read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
-  if (bytes.size() > 0x7fffffff) return name + ": file too large";
+Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+  if (bytes.size() > 0x7fffffff) return Status::failure(Result::too_large, name + ": file too large");
   int width = 0, height = 0, channels = 0;
   if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &width, &height, &channels))
-    return name + ": not a readable JPEG file (" + std::string(stbi_failure_reason() ? stbi_failure_reason() : "unknown error") + ")";
-  if (width <= 0 || height <= 0 || uint64_t(width) * uint64_t(height) > max_pixels) return name + ": image too large";
+    return Status::failure(Result::invalid_data, name + ": not a readable JPEG file (" + std::string(stbi_failure_reason() ? stbi_failure_reason() : "unknown error") + ")");
+  if (width <= 0 || height <= 0 || uint64_t(width) * uint64_t(height) > max_pixels) return Status::failure(Result::too_large, name + ": image too large");
   int w = 0, h = 0, c = 0;
   std::unique_ptr<stbi_uc, void (*)(void*)> pixels(stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &c, 0), stbi_image_free);
-  if (!pixels) return name + ": JPEG " + std::string(stbi_failure_reason() ? stbi_failure_reason() : "decoding failed");
+  if (!pixels) return Status::failure(Result::invalid_data, name + ": JPEG " + std::string(stbi_failure_reason() ? stbi_failure_reason() : "decoding failed"));
   out.width = uint32_t(w), out.height = uint32_t(h), out.channels = uint32_t(c), out.bits = 8;
   out.pixels.assign(pixels.get(), pixels.get() + size_t(w) * size_t(h) * size_t(c));
-  return "";
+  return {};
 }
 
 }  // namespace
 
-std::string read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes) {
+Status read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes) {
   bytes.clear();
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return path + ": is a folder, not a file";
+  if (std::filesystem::is_directory(path, ec)) return Status::failure(Result::io_error, path + ": is a folder, not a file");
   std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
-  if (!file) return path + ": cannot open (" + std::strerror(errno) + ")";
+  if (!file) return Status::failure(Result::file_not_found, path + ": cannot open (" + std::strerror(errno) + ")");
   uint8_t chunk[65536];
   for (size_t got; (got = std::fread(chunk, 1, sizeof chunk, file.get())) > 0;) bytes.insert(bytes.end(), chunk, chunk + got);
-  if (std::ferror(file.get())) return path + ": read error (" + std::strerror(errno) + ")";
-  return "";
+  if (std::ferror(file.get())) return Status::failure(Result::io_error, path + ": read error (" + std::strerror(errno) + ")");
+  return {};
 }
 
-std::string read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
   out = Image{};
-  if (bytes.empty()) return name + ": empty file";
+  if (bytes.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
   if (is_png(bytes)) return read_png_memory(bytes, name, out, max_pixels);
   if (is_jpeg(bytes)) {
-    std::string error = read_jpeg_memory(bytes, name, out, max_pixels);
-    if (!error.empty()) out = Image{};
+    Status error = read_jpeg_memory(bytes, name, out, max_pixels);
+    if (!error) out = Image{};
     return error;
   }
-  return name + ": not a PNG or JPEG file";
+  return Status::failure(Result::unknown_format, name + ": not a PNG or JPEG file");
 }
 
-std::string write_jpeg(const std::string& path, const ImageView& image, int quality) {
+Status write_jpeg(const std::string& path, const ImageView& image, int quality) {
   if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 || image.bits != 8)
-    return path + ": nothing to write (JPEG takes 8-bit images)";
+    return Status::failure(Result::invalid_argument, path + ": nothing to write (JPEG takes 8-bit images)");
   // stb writes 1 (gray) or 3 (RGB) channels; alpha is dropped, gray + alpha keeps the gray.
   const size_t W = image.width, H = image.height, C = image.channels;
   const size_t row = image.row_bytes ? image.row_bytes : W * C;
@@ -76,7 +76,7 @@ std::string write_jpeg(const std::string& path, const ImageView& image, int qual
   if (!out.ok()) return out.error();
   const int ok = stbi_write_jpg_to_func([](void* ctx, void* data, int size) { std::fwrite(data, 1, size_t(size), static_cast<FILE*>(ctx)); },
                                         out.file(), int(W), int(H), out_channels, packed.data(), std::clamp(quality, 1, 100));
-  if (!ok) return path + ": JPEG encoding failed";
+  if (!ok) return Status::failure(Result::io_error, path + ": JPEG encoding failed");
   return out.commit();
 }
 
@@ -90,19 +90,19 @@ ImageFormat image_format(const std::string& path) {
   return ImageFormat::none;
 }
 
-std::string write_image(const std::string& path, const ImageView& image) {
+Status write_image(const std::string& path, const ImageView& image) {
   switch (image_format(path)) {
     case ImageFormat::png: return write_png(path, image);
     case ImageFormat::jpeg: return write_jpeg(path, image);
     case ImageFormat::none: break;
   }
-  return path + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)";
+  return Status::failure(Result::unknown_format, path + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)");
 }
 
-std::string read_image(const std::string& path, Image& out, uint64_t max_pixels) {
+Status read_image(const std::string& path, Image& out, uint64_t max_pixels) {
   out = Image{};
   std::vector<uint8_t> bytes;
-  if (std::string error = read_file_bytes(path, bytes); !error.empty()) return error;
+  if (Status error = read_file_bytes(path, bytes); !error) return error;
   return read_image_memory(bytes, path, out, max_pixels);
 }
 

@@ -20,6 +20,7 @@ namespace {
 
 struct ErrorState {
   char message[256] = {};
+  Result code = Result::invalid_data;  // what a libpng error means, unless a check below says otherwise
 };
 
 [[noreturn]] void on_error(png_structp png, png_const_charp message) {
@@ -35,7 +36,10 @@ struct Reader {
 };
 void read_bytes(png_structp png, png_bytep data, size_t length) {
   auto* r = static_cast<Reader*>(png_get_io_ptr(png));
-  if (length > r->size - r->at) png_error(png, "truncated (file ends early)");
+  if (length > r->size - r->at) {
+    static_cast<ErrorState*>(png_get_error_ptr(png))->code = Result::data_too_short;
+    png_error(png, "truncated (file ends early)");
+  }
   std::memcpy(data, r->data + r->at, length);
   r->at += length;
 }
@@ -58,7 +62,7 @@ bool read_png_bytes(const uint8_t* bytes, size_t size, Image& out, uint64_t max_
   png_set_user_limits(png, 0x7fffffff, 0x7fffffff);
   png_read_info(png, info);
   const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
-  if (uint64_t(width) * height > max_pixels) png_error(png, "image too large");
+  if (uint64_t(width) * height > max_pixels) state.code = Result::too_large, png_error(png, "image too large");
   const int color = png_get_color_type(png, info), depth = png_get_bit_depth(png, info);
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
@@ -122,35 +126,35 @@ bool write_png_file(FILE* file, const ImageView& image, ErrorState& state, std::
 
 }  // namespace
 
-std::string read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+Status read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
   out = Image{};
-  if (bytes.empty()) return name + ": empty file";
-  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return name + ": not a PNG file";
+  if (bytes.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return Status::failure(Result::unknown_format, name + ": not a PNG file");
   ErrorState state;
   std::vector<png_bytep> rows;
   if (!read_png_bytes(bytes.data(), bytes.size(), out, max_pixels, state, rows)) {
     out = Image{};
-    return name + ": " + state.message;
+    return Status::failure(state.code, name + ": " + state.message);
   }
-  return "";
+  return {};
 }
 
-std::string read_png(const std::string& path, Image& out, uint64_t max_pixels) {
+Status read_png(const std::string& path, Image& out, uint64_t max_pixels) {
   out = Image{};
   std::vector<uint8_t> bytes;
-  if (std::string error = read_file_bytes(path, bytes); !error.empty()) return error;
+  if (Status error = read_file_bytes(path, bytes); !error) return error;
   return read_png_memory(bytes, path, out, max_pixels);
 }
 
-std::string write_png(const std::string& path, const ImageView& image) {
+Status write_png(const std::string& path, const ImageView& image) {
   if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 ||
       (image.bits != 8 && image.bits != 16))
-    return path + ": nothing to write (empty or unsupported image)";
+    return Status::failure(Result::invalid_argument, path + ": nothing to write (empty or unsupported image)");
   AtomicFile out(path);
   if (!out.ok()) return out.error();
   ErrorState state;
   std::vector<png_bytep> rows;
-  if (!write_png_file(out.file(), image, state, rows)) return path + ": " + state.message;
+  if (!write_png_file(out.file(), image, state, rows)) return Status::failure(Result::io_error, path + ": " + state.message);
   return out.commit();
 }
 

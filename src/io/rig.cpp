@@ -29,13 +29,16 @@ using nlohmann::json;
 
 struct Problem {
   std::string message;
+  Result code = Result::invalid_data;
 };
 
 class Reader {
  public:
   explicit Reader(std::string base_dir) : base_dir_(std::move(base_dir)) {}
 
-  [[noreturn]] void fail(const std::string& path, const std::string& message) const { throw Problem{path + ": " + message}; }
+  [[noreturn]] void fail(const std::string& path, const std::string& message, Result code = Result::invalid_data) const {
+    throw Problem{path + ": " + message, code};
+  }
 
   // Checks that `obj` at `path` is an object holding only `allowed` keys.
   void object(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) const {
@@ -91,7 +94,7 @@ class Reader {
     if (name.empty()) fail(path, "is empty");
     const std::filesystem::path p = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : std::filesystem::path(base_dir_) / name;
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) fail(path, "file \"" + name + "\" not found");
+    if (!std::filesystem::is_regular_file(p, ec)) fail(path, "file \"" + name + "\" not found", Result::file_not_found);
     resolved = p.string();
     return name;
   }
@@ -141,9 +144,10 @@ class Reader {
           if (keys[i].contains("out_tangent")) k.out_tangent = number(keys[i]["out_tangent"], kp + ".out_tangent");
         }
       }
-      if (i > 0 && !(k.time > s.curve.keys.back().time)) fail(kp, "key times must increase");
       s.curve.keys.push_back(k);
     }
+    // The times' order (and finiteness) is the core's check on every channel: curves.h validate().
+    if (Status st = validate(s.curve); !st) throw Problem{join(path, st.message)};
     return s;
   }
 
@@ -276,37 +280,37 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
 
 }  // namespace
 
-std::string load_rig(const std::string& path, Rig& rig) {
+Status load_rig(const std::string& path, Rig& rig) {
   rig = Rig{};
   std::vector<uint8_t> bytes;
-  if (std::string error = read_file_bytes(path, bytes); !error.empty()) return error;  // a folder, a missing file
+  if (Status error = read_file_bytes(path, bytes); !error) return error;  // a folder, a missing file
   const std::string text(bytes.begin(), bytes.end());
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   return load_rig_text(text, path, folder.empty() ? "." : folder.string(), rig);
 }
 
-std::string load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig) {
+Status load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig) {
   rig = Rig{};
-  if (text.empty()) return name + ": empty file";
+  if (text.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
   json j;
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    return name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")";
+    return Status::failure(Result::invalid_data, name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")");
   } catch (const json::exception& e) {  // e.g. a number too large for a double
-    return name + ": not valid JSON (" + detail::printable(std::string(e.what()).substr(0, 120)) + ")";
+    return Status::failure(Result::invalid_data, name + ": not valid JSON (" + detail::printable(std::string(e.what()).substr(0, 120)) + ")");
   }
   try {
     rig.file = name;
     read_rig(j, Reader(base_dir), rig);
   } catch (const Problem& p) {
     rig = Rig{};
-    return name + ": " + detail::printable(p.message);
+    return Status::failure(p.code, name + ": " + detail::printable(p.message));
   } catch (const json::exception& e) {
     rig = Rig{};
-    return name + ": " + detail::printable(std::string(e.what()).substr(0, 160));
+    return Status::failure(Result::invalid_data, name + ": " + detail::printable(std::string(e.what()).substr(0, 160)));
   }
-  return "";
+  return {};
 }
 
 float last_key_time(const Rig& rig) {
@@ -414,11 +418,11 @@ std::string rig_text(const Rig& rig) {
   return j.dump(2) + "\n";
 }
 
-std::string save_rig(const Rig& rig, const std::string& path) {
+Status save_rig(const Rig& rig, const std::string& path) {
   const std::string text = rig_text(rig);
   AtomicFile out(path);
   if (!out.ok()) return out.error();
-  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return path + ": write failed (" + std::strerror(errno) + ")";
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return Status::failure(Result::io_error, path + ": write failed (" + std::strerror(errno) + ")");
   if (std::FILE* old = std::fopen(path.c_str(), "rb")) {
     // Keep the previous file: copy it to PATH.bak (atomically too) before the new one replaces it.
     std::string previous;
@@ -427,8 +431,8 @@ std::string save_rig(const Rig& rig, const std::string& path) {
     std::fclose(old);
     AtomicFile backup(path + ".bak");
     if (!backup.ok()) return backup.error();
-    if (std::fwrite(previous.data(), 1, previous.size(), backup.file()) != previous.size()) return path + ".bak: write failed";
-    if (std::string e = backup.commit(); !e.empty()) return e;
+    if (std::fwrite(previous.data(), 1, previous.size(), backup.file()) != previous.size()) return Status::failure(Result::io_error, path + ".bak: write failed");
+    if (Status e = backup.commit(); !e) return e;
   }
   return out.commit();
 }

@@ -65,7 +65,7 @@ Out run(ImageView base, ImageView stretch, ImageView compress, std::vector<Image
   const ImageView maps[2] = {stretch, compress};
   const CompositeDesc desc{base, maps, masks, a, blend, green, green};
   Out out(base.width, base.height, base.channels == 4 ? 4 : 3, out_bits);
-  EXPECT_EQ(validate(desc, out.image), nullptr);
+  EXPECT_TRUE(validate(desc, out.image).ok());
   ThreadPool pool(threads);
   composite(out.image, desc, &pool);
   return out;
@@ -140,7 +140,7 @@ TEST(Composite, ThreeMapRigMatchesThePerTexelFunctions) {
   const ImageView masks[1] = {mask.view()};
   const CompositeDesc desc{base.view(), maps, masks, a, Blend::rnm};
   Out out(9, 5, 3, 16);
-  ASSERT_EQ(validate(desc, out.image), nullptr);
+  ASSERT_TRUE(validate(desc, out.image).ok());
   composite(out.image, desc);
   for (uint32_t i = 0; i < 45; ++i) {
     const float m[2] = {float(mask.codes[2 * i]) / 255.0f, float(mask.codes[2 * i + 1]) / 255.0f};
@@ -282,13 +282,13 @@ TEST(Composite, ValidateExplainsMismatches) {
   const ImageView masks[1] = {gray.view()};
   const float two_regions[4] = {0, 1, 1, 0};
   Out out(4, 4, 3, 8);
-  EXPECT_STREQ(validate({base.view(), maps, masks, two_regions}, out.image), "a region's mask channel is missing from its texture");
-  EXPECT_STREQ(validate({base.view(), maps, {}, two_regions}, out.image), "several regions need masks");
+  EXPECT_EQ(validate({base.view(), maps, masks, two_regions}, out.image).message, "a region's mask channel is missing from its texture");
+  EXPECT_EQ(validate({base.view(), maps, {}, two_regions}, out.image).message, "several regions need masks");
   const float bad[2] = {1.5f, 0};
-  EXPECT_STREQ(validate({base.view(), maps, {}, bad}, out.image), "map weights must lie in [0, 1]");
+  EXPECT_EQ(validate({base.view(), maps, {}, bad}, out.image).message, "map weights must lie in [0, 1]");
   Out small(2, 2, 3, 8);
   const float one_region[2] = {0, 1};
-  EXPECT_STREQ(validate({base.view(), maps, {}, one_region}, small.image), "the output must have the base map's size");
+  EXPECT_EQ(validate({base.view(), maps, {}, one_region}, small.image).message, "the output must have the base map's size");
 }
 
 }  // namespace

@@ -66,10 +66,12 @@ TEST(Curves, SamplesAreClampedToTheWeightRange) {
 }
 
 TEST(Curves, ValidateNamesTheProblem) {
-  EXPECT_EQ(validate(make(Interpolation::linear, {{0, 0}, {1, 1}})), nullptr);
-  EXPECT_STREQ(validate(Channel{}), "no keys");
-  EXPECT_STREQ(validate(make(Interpolation::linear, {{1, 0}, {1, 1}})), "key times must increase");
-  EXPECT_STREQ(validate(make(Interpolation::linear, {{0, std::numeric_limits<float>::quiet_NaN()}})), "non-finite key");
+  EXPECT_TRUE(validate(make(Interpolation::linear, {{0, 0}, {1, 1}})).ok());
+  EXPECT_EQ(validate(Channel{}).message, "keys: none");
+  const Status repeated = validate(make(Interpolation::linear, {{0, 0}, {1, 0}, {1, 1}}));
+  EXPECT_EQ(repeated.code, Result::invalid_argument);
+  EXPECT_EQ(repeated.message, "keys[2]: key times must increase");
+  EXPECT_EQ(validate(make(Interpolation::linear, {{0, std::numeric_limits<float>::quiet_NaN()}})).message, "keys[0]: not finite");
 }
 
 TEST(Curves, NaNTimeGivesTheFirstValue) {

@@ -13,8 +13,8 @@ namespace wr::test {
 inline Topology build(const std::vector<uint32_t>& indices, const std::vector<float>& rest,
                       TopologyOptions options = {}) {
   Topology t;
-  const TopologyStatus status = build_topology(t, indices, rest.data(), rest.size() / 3, 0, options);
-  EXPECT_TRUE(status) << to_string(status.error);
+  const Status status = build_topology(t, indices, rest.data(), rest.size() / 3, 0, options);
+  EXPECT_TRUE(status) << status.message;
   return t;
 }
 

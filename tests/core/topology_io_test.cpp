@@ -34,8 +34,8 @@ TEST(CookedTopology, RoundTripGivesTheSameWeightsForEverySmoothing) {
     ASSERT_TRUE(build_topology(built, tube.indices, tube.positions.data(), tube.vertex_count(), 0,
                                {.smoothing = mode, .block_faces = 600}));
     const Bytes bytes = save_topology(built);
-    const TopologyStatus status = load_topology(loaded, bytes);
-    ASSERT_TRUE(status) << to_string(status.error) << ": " << status.what;
+    const Status status = load_topology(loaded, bytes);
+    ASSERT_TRUE(status) << status.message;
     EXPECT_EQ(loaded.vertex_count(), built.vertex_count());
     EXPECT_EQ(loaded.point_count(), built.point_count());
     EXPECT_EQ(loaded.seam_vertex_count(), built.seam_vertex_count());
@@ -68,21 +68,21 @@ TEST(CookedTopology, WrongSignatureVersionAndTruncationAreNamed) {
   Topology t;
   Bytes bad = good;
   bad[0] = 'X';
-  EXPECT_EQ(load_topology(t, bad).error, TopologyError::not_cooked_topology);
-  EXPECT_EQ(load_topology(t, {}).error, TopologyError::not_cooked_topology);
+  EXPECT_EQ(load_topology(t, bad).code, Result::unknown_format);
+  EXPECT_EQ(load_topology(t, {}).code, Result::unknown_format);
   bad = good;
   bad[8] = 2;  // version 2
-  const TopologyStatus v = load_topology(t, bad);
-  EXPECT_EQ(v.error, TopologyError::unsupported_version);
-  EXPECT_EQ(v.where, 2u);
+  const Status v = load_topology(t, bad);
+  EXPECT_EQ(v.code, Result::unsupported);
+  EXPECT_EQ(v.message, "cooked topology of version 2 (this build reads version 1)");
   for (size_t cut : {size_t(9), size_t(20), good.size() / 2, good.size() - 1}) {
-    const TopologyStatus s = load_topology(t, std::span(good).first(cut));
-    EXPECT_EQ(s.error, TopologyError::truncated) << cut;
-    EXPECT_STRNE(s.what, "") << cut;
+    const Status s = load_topology(t, std::span(good).first(cut));
+    EXPECT_EQ(s.code, Result::data_too_short) << cut;
+    EXPECT_NE(s.message.find("truncated (in "), std::string::npos) << s.message;
   }
   bad = good;
   bad.push_back(0);
-  EXPECT_EQ(load_topology(t, bad).error, TopologyError::invalid_cooked_data);
+  EXPECT_EQ(load_topology(t, bad).code, Result::invalid_data);
 }
 
 // Overwrites the u32 at byte `at`.
@@ -121,16 +121,16 @@ TEST(CookedTopology, OutOfRangeValuesAreErrorsAndLeaveTheTargetAlone) {
     Bytes bad = good;
     poke(bad, array_at(bad, p.array, p.element) + 8, p.value);
     Topology t = target;
-    const TopologyStatus s = load_topology(t, bad);
-    EXPECT_EQ(s.error, TopologyError::invalid_cooked_data) << p.expect;
-    EXPECT_NE(std::string(s.what).find(p.expect), std::string::npos) << s.what;
+    const Status s = load_topology(t, bad);
+    EXPECT_EQ(s.code, Result::invalid_data) << p.expect;
+    EXPECT_NE(s.message.find(p.expect), std::string::npos) << s.message;
     EXPECT_EQ(save_topology(t), good) << "the target changed";
   }
   // A count far beyond the bytes: an error before anything is allocated.
   Bytes huge = good;
   const uint64_t big = uint64_t(1) << 60;
   std::memcpy(huge.data() + array_at(huge, 1, 4), &big, 8);
-  EXPECT_EQ(load_topology(target, huge).error, TopologyError::truncated);
+  EXPECT_EQ(load_topology(target, huge).code, Result::data_too_short);
 }
 
 TEST(CookedTopology, RandomByteFlipsAreRefusedOrStillSafe) {

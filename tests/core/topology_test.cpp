@@ -18,28 +18,30 @@ TEST(Topology, RejectsOutOfRangeIndexAndSaysWhere) {
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const std::vector<uint32_t> indices = {0, 1, 2, 2, 1, 3};
   Topology t;
-  const TopologyStatus s = build_topology(t, indices, rest.data(), 3, 0);
-  EXPECT_EQ(s.error, TopologyError::index_out_of_range);
-  EXPECT_EQ(s.where, 5u);
+  const Status s = build_topology(t, indices, rest.data(), 3, 0);
+  EXPECT_EQ(s.code, Result::invalid_argument);
+  EXPECT_EQ(s.message, "index out of range: indices[5] = 3 (3 vertices)");
   EXPECT_EQ(t.face_count(), 0u);  // left empty
   const std::vector<uint32_t> huge = {0, 1, 0xffffffffu};
-  EXPECT_EQ(build_topology(t, huge, rest.data(), 3, 0).error, TopologyError::index_out_of_range);
+  EXPECT_EQ(build_topology(t, huge, rest.data(), 3, 0).message, "index out of range: indices[2] = 4294967295 (3 vertices)");
 }
 
 TEST(Topology, RejectsIndexCountNotMultipleOfThree) {
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const std::vector<uint32_t> indices = {0, 1, 2, 0};
   Topology t;
-  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0).error, TopologyError::index_count_not_multiple_of_three);
+  const Status s = build_topology(t, indices, rest.data(), 3, 0);
+  EXPECT_EQ(s.code, Result::invalid_argument);
+  EXPECT_EQ(s.message, "index count 4 is not a multiple of 3");
 }
 
 TEST(Topology, RejectsBadWeldEpsilon) {
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const std::vector<uint32_t> indices = {0, 1, 2};
   Topology t;
-  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = -1.0f}).error, TopologyError::invalid_weld_epsilon);
-  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = std::numeric_limits<float>::quiet_NaN()}).error,
-            TopologyError::invalid_weld_epsilon);
+  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = -1.0f}).message, "weld epsilon must be finite and >= 0");
+  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = std::numeric_limits<float>::quiet_NaN()}).code,
+            Result::invalid_argument);
 }
 
 TEST(Topology, EmptyMeshIsFine) {

@@ -75,7 +75,7 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
     EXPECT_TRUE(State::read() == before) << "after update_weights and read_vertex_weights, " << to_string(path);
   }
   RenderTarget target;
-  ASSERT_EQ(target.create(32, 24, 1), "");
+  ASSERT_EQ(target.create(32, 24, 1).message, "");
   DrawDesc desc;
   desc.camera.eye[1] = desc.camera.target[1] = 0.5f;
   renderer_->draw(inst.gpu, Material{}, desc, target);
@@ -89,7 +89,7 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
   image.channels = 3;
   image.bits = 8;
   image.pixels.assign(27, 128);
-  EXPECT_EQ(texture.upload_normal_map(image), "");
+  EXPECT_EQ(texture.upload_normal_map(image).message, "");
   EXPECT_TRUE(State::read() == before) << "after a texture upload";
 
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -109,20 +109,20 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
 }
 
 TEST(GlContractAdopt, AdoptedContextGetsNoDebugCallbackUnlessAsked) {
-  std::string error;
+  Status error;
   std::unique_ptr<Context> owner = Context::create_headless(error, {.debug = false});
-  ASSERT_TRUE(owner) << error;
+  ASSERT_TRUE(owner) << error.message;
   void* callback = reinterpret_cast<void*>(1);
   {
     std::unique_ptr<Context> adopted = Context::adopt_current(error);
-    ASSERT_TRUE(adopted) << error;
+    ASSERT_TRUE(adopted) << error.message;
     glGetPointerv(GL_DEBUG_CALLBACK_FUNCTION, &callback);
     EXPECT_EQ(callback, nullptr);
     EXPECT_FALSE(glIsEnabled(GL_DEBUG_OUTPUT));
   }
   {
     std::unique_ptr<Context> adopted = Context::adopt_current(error, {.debug = true});
-    ASSERT_TRUE(adopted) << error;
+    ASSERT_TRUE(adopted) << error.message;
     glGetPointerv(GL_DEBUG_CALLBACK_FUNCTION, &callback);
     EXPECT_NE(callback, nullptr);
   }

@@ -19,11 +19,11 @@ namespace wr::gl::test {
 class GlTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string error;
+    Status error;
     context_ = Context::create_headless(error, {.debug = true});
-    ASSERT_TRUE(context_) << error;
+    ASSERT_TRUE(context_) << error.message;
     renderer_ = std::make_unique<Renderer>();
-    ASSERT_EQ(renderer_->init(), "");
+    ASSERT_EQ(renderer_->init().message, "");
   }
   static void TearDownTestSuite() {
     renderer_.reset();
@@ -50,13 +50,13 @@ struct Instance {
   GpuMesh gpu;
 
   void load(const std::string& path, Smoothing smoothing = Smoothing::angle, io::BiasSource bias = io::BiasSource::attribute) {
-    ASSERT_EQ(io::load_gltf(path, scene), "");
+    ASSERT_EQ(io::load_gltf(path, scene).message, "");
     node = io::deformed_instances(scene).at(0);
     std::vector<std::string> warnings;
     mesh = io::make_instance_mesh(scene, node, bias, warnings);
     ASSERT_TRUE(build_topology(topology, mesh.indices, mesh.rest.data(), mesh.vertex_count(), 0, {.smoothing = smoothing}));
     data = make_mesh_data(scene, mesh, topology);
-    ASSERT_EQ(gpu.upload(data, topology), "");
+    ASSERT_EQ(gpu.upload(data, topology).message, "");
   }
   void pose(int animation, float time, io::Pose& pose) {
     io::evaluate_pose(scene, animation, time, pose);

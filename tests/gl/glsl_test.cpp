@@ -38,7 +38,7 @@ TEST_F(Glsl, BlendsDecodeAndWrinkleNormalEqualTheCppFunctions) {
     std::copy(values, values + 8, &in[8 * i]);
   }
   Program program;
-  ASSERT_EQ(build_program(program, {"blend_check.comp"}), "");
+  ASSERT_EQ(build_program(program, {"blend_check.comp"}).message, "");
   GLuint buffers[2];
   glCreateBuffers(2, buffers);
   glNamedBufferStorage(buffers[0], GLsizeiptr(in.size() * 4), in.data(), 0);

@@ -22,7 +22,7 @@ TEST(ShaderLog, TranslatesTheThreeCommonSpellings) {
 TEST_F(Programs, CompileErrorNamesTheFileAndLine) {
   Program p;
   const std::string text = "#version 450\nout vec4 c;\nvoid main() {\n  c = vec4(undeclared_thing);\n}\n";
-  const std::string error = build_program_from_source(p, {{GL_FRAGMENT_SHADER, "broken.frag", text}});
+  const std::string error = build_program_from_source(p, {{GL_FRAGMENT_SHADER, "broken.frag", text}}).message;
   EXPECT_FALSE(p);
   EXPECT_NE(error.find("broken.frag:4:"), std::string::npos) << error;
   EXPECT_EQ(error.find('\n'), std::string::npos) << "one line: " << error;
@@ -34,23 +34,24 @@ TEST_F(Programs, ErrorAfterAnIncludeStillNamesTheRightLine) {
   const std::string text =
       "#version 450\n#include \"wrinkles_shared.h\"\n#include \"wrinkles.glsl\"\nout vec4 c;\nvoid main() {\n"
       "  c = vec4(wr_blend(WR_BLEND_RNM, vec3(0, 0, 1), nope), 1.0);\n}\n";
-  const std::string error = build_program_from_source(p, {{GL_FRAGMENT_SHADER, "mine.frag", text}});
+  const std::string error = build_program_from_source(p, {{GL_FRAGMENT_SHADER, "mine.frag", text}}).message;
   EXPECT_NE(error.find("mine.frag:6:"), std::string::npos) << error;
   context_->take_messages();
 }
 
 TEST_F(Programs, MissingIncludeIsReported) {
   Program p;
-  const std::string error =
+  const Status error =
       build_program_from_source(p, {{GL_FRAGMENT_SHADER, "x.frag", "#version 450\n\n#include \"nowhere.glsl\"\nvoid main() {}\n"}});
-  EXPECT_EQ(error, "x.frag:3: cannot include \"nowhere.glsl\"");
+  EXPECT_EQ(error.code, Result::gpu_error);
+  EXPECT_EQ(error.message, "x.frag:3: cannot include \"nowhere.glsl\"");
 }
 
 TEST_F(Programs, LinkErrorNamesTheShaders) {
   Program p;
   const std::string error = build_program_from_source(
       p, {{GL_VERTEX_SHADER, "a.vert", "#version 450\nout vec3 q;\nvoid main() { q = vec3(1); gl_Position = vec4(0); }\n"},
-          {GL_FRAGMENT_SHADER, "b.frag", "#version 450\nin vec4 q;\nout vec4 c;\nvoid main() { c = q; }\n"}});
+          {GL_FRAGMENT_SHADER, "b.frag", "#version 450\nin vec4 q;\nout vec4 c;\nvoid main() { c = q; }\n"}}).message;
   EXPECT_NE(error.find("a.vert + b.frag: link failed"), std::string::npos) << error;
   context_->take_messages();
 }
@@ -67,8 +68,8 @@ GLint offset_of(GLuint program, GLenum interface, const char* name) {
 // The GL's offsets of the std140 / std430 members are the C++ structs' offsetof (gpu_types.h).
 TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
   Program shade, gather;
-  ASSERT_EQ(build_program(shade, {"shade.vert", "shade.frag"}), "");
-  ASSERT_EQ(build_program(gather, {"gather_weights.comp"}), "");
+  ASSERT_EQ(build_program(shade, {"shade.vert", "shade.frag"}).message, "");
+  ASSERT_EQ(build_program(gather, {"gather_weights.comp"}).message, "");
   const struct {
     const char* name;
     size_t offset;
@@ -108,7 +109,7 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                 {"vertices[0].weights0", offsetof(VertexIn, weights0)}, {"vertices[0].weights1", offsetof(VertexIn, weights1)},
                 {"vertices[0].influences", offsetof(VertexIn, influences)}};
   Program deform;
-  ASSERT_EQ(build_program(deform, {"deform.comp"}), "");
+  ASSERT_EQ(build_program(deform, {"deform.comp"}).message, "");
   for (const auto& m : vertex) EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, m.name), GLint(m.offset)) << m.name;
   const GLuint index = glGetProgramResourceIndex(deform.id(), GL_BUFFER_VARIABLE, "vertices[0].rest");
   const GLenum property = GL_TOP_LEVEL_ARRAY_STRIDE;

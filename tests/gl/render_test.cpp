@@ -31,7 +31,7 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
         const float l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         for (int c = 0; c < 3; ++c) img.pixels[(size_t(y) * n + x) * 3 + c] = uint8_t(std::lround((v[c] / l * 0.5f + 0.5f) * 255));
       }
-    EXPECT_EQ(io::write_png((dir / name).string(), img.view()), "");
+    EXPECT_EQ(io::write_png((dir / name).string(), img.view()).message, "");
   };
   map("base.png", [](float u, float v, float* o) { o[0] = 0.08f * std::sin(60 * u), o[1] = 0.08f * std::cos(50 * v), o[2] = 1; });
   map("stretch.png", [](float u, float, float* o) { o[0] = 0.5f * std::sin(80 * u), o[1] = 0, o[2] = 1; });
@@ -41,7 +41,7 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
   mask.pixels.assign(size_t(n) * n * 4, 0);
   for (uint32_t y = 0; y < n; ++y)
     for (uint32_t x = 0; x < n / 2; ++x) mask.pixels[(size_t(y) * n + x) * 4] = 255;
-  EXPECT_EQ(io::write_png((dir / "mask.png").string(), mask.view()), "");
+  EXPECT_EQ(io::write_png((dir / "mask.png").string(), mask.view()).message, "");
   const std::string rig = (dir / "sleeve.rig.json").string();
   std::ofstream(rig) << R"({"version": 1, "mesh": {"file": ")" << asset("sleeve.glb") << R"("},
     "base_normal_map": "base.png", "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
@@ -56,8 +56,8 @@ struct RiggedSleeve {
   CharacterGpu gpu;
   explicit RiggedSleeve(float weight) {
     std::vector<std::string> warnings;
-    EXPECT_EQ(io::load_character(write_rig(dir.path, weight), c, warnings), "");
-    EXPECT_EQ(gpu.upload(c, c.smoothing), "");
+    EXPECT_EQ(io::load_character(write_rig(dir.path, weight), c, warnings).message, "");
+    EXPECT_EQ(gpu.upload(c, c.smoothing).message, "");
   }
 };
 
@@ -80,7 +80,7 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   expand_bounds(c, pose, lo, hi);
   desc.camera = frame_box(lo, hi, 35, 10);
   RenderTarget target;
-  EXPECT_EQ(target.create(w, h, 1), "");
+  EXPECT_EQ(target.create(w, h, 1).message, "");
   gpu.draw(renderer, c, m, desc, target);
   Frame f;
   f.w = w, f.h = h;
@@ -143,9 +143,9 @@ std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path,
                                     Camera& camera, bool frame) {
   io::Character c;
   std::vector<std::string> warnings;
-  EXPECT_EQ(io::load_character(path, c, warnings, nodes), "");
+  EXPECT_EQ(io::load_character(path, c, warnings, nodes).message, "");
   CharacterGpu gpu;
-  EXPECT_EQ(gpu.upload(c, c.smoothing), "");
+  EXPECT_EQ(gpu.upload(c, c.smoothing).message, "");
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, time, pose);
   gpu.set_pose(c, pose);
@@ -159,7 +159,7 @@ std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path,
   desc.view = View::normals;
   desc.camera = camera;
   RenderTarget target;
-  EXPECT_EQ(target.create(160, 120, 1), "");
+  EXPECT_EQ(target.create(160, 120, 1).message, "");
   gpu.draw(renderer, c, gpu.material(c, pose, time), desc, target);
   std::vector<uint8_t> rgba;
   target.read_rgba8(rgba);

@@ -205,7 +205,7 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
     std::vector<float> cpu(V);
     compute_weights(cpu, {}, topology, deformed.data(), 0, {}, scratch);
     GpuMesh gpu;
-    ASSERT_EQ(gpu.upload(data, topology), "");
+    ASSERT_EQ(gpu.upload(data, topology).message, "");
     const float morph[1] = {1.0f};
     gpu.set_pose(io::SkinningPose{}, morph);
     // The geometry path at 1e-16 is 1.5e-5 off on llvmpipe (within 1e-7 at 1 and 1e18, with the same

@@ -16,12 +16,12 @@ TEST(Window, RendererRunsInAGlfwWindowAndMatchesTheCpu) {
     if (std::getenv("WRINKLES_REQUIRE_DISPLAY")) FAIL() << "no DISPLAY although WRINKLES_REQUIRE_DISPLAY is set";
     GTEST_SKIP() << "no display (gl.window_under_xvfb runs this under Xvfb)";
   }
-  std::string error;
+  Status error;
   std::unique_ptr<Window> window = Window::open("wrinkles test", 64, 48, error, false);
-  ASSERT_TRUE(window) << error;
+  ASSERT_TRUE(window) << error.message;
   EXPECT_NE(window->context().version().find("4."), std::string::npos) << window->context().version();
   Renderer renderer;
-  ASSERT_EQ(renderer.init(), "");
+  ASSERT_EQ(renderer.init().message, "");
   Instance inst;
   inst.load(asset("sleeve.glb"));
   io::Pose pose;
@@ -34,7 +34,7 @@ TEST(Window, RendererRunsInAGlfwWindowAndMatchesTheCpu) {
   for (size_t v = 0; v < cpu.size(); ++v) ASSERT_NEAR(gpu[v], cpu[v], 1e-6f) << v;
   // Draw into the window's own framebuffer once (what the viewer does every frame).
   RenderTarget target;
-  ASSERT_EQ(target.create(64, 48, 1), "");
+  ASSERT_EQ(target.create(64, 48, 1).message, "");
   renderer.draw(inst.gpu, Material{}, DrawDesc{}, target);
   glBlitNamedFramebuffer(target.framebuffer(), 0, 0, 0, 64, 48, 0, 0, 64, 48, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   window->swap_buffers();
@@ -42,14 +42,14 @@ TEST(Window, RendererRunsInAGlfwWindowAndMatchesTheCpu) {
 }
 
 TEST(Window, AdoptCurrentTakesSomeoneElsesContext) {
-  std::string error;
+  Status error;
   std::unique_ptr<Context> owner = Context::create_headless(error);
-  ASSERT_TRUE(owner) << error;
+  ASSERT_TRUE(owner) << error.message;
   std::unique_ptr<Context> adopted = Context::adopt_current(error);
-  ASSERT_TRUE(adopted) << error;
+  ASSERT_TRUE(adopted) << error.message;
   EXPECT_EQ(adopted->renderer(), owner->renderer());
   Renderer renderer;
-  EXPECT_EQ(renderer.init(), "");
+  EXPECT_EQ(renderer.init().message, "");
 }
 
 }  // namespace

@@ -21,9 +21,9 @@ namespace fs = std::filesystem;
 
 std::string write(const std::string& path, const std::string& text) {
   AtomicFile out(path);
-  if (!out.ok()) return out.error();
+  if (!out.ok()) return out.error().message;
   std::fwrite(text.data(), 1, text.size(), out.file());
-  return out.commit();
+  return out.commit().message;
 }
 
 std::string read(const std::string& path) {

@@ -25,7 +25,7 @@ const std::string kAssets = std::string(WRINKLES_SOURCE_DIR) + "/assets/";
 
 std::vector<float> weights_of(const std::string& path, float time) {
   Scene scene;
-  EXPECT_EQ(load_gltf(path, scene), "");
+  EXPECT_EQ(load_gltf(path, scene).message, "");
   const std::vector<int> nodes = deformed_instances(scene);
   if (nodes.empty()) return {};
   std::vector<std::string> warnings;
@@ -87,7 +87,7 @@ TEST(GltfExtensions, MeshoptDecodesToTheUncompressedBytes) {
 // Rest positions of the first deformed instance.
 std::vector<float> rest_of(const std::string& path) {
   Scene scene;
-  EXPECT_EQ(load_gltf(path, scene), "");
+  EXPECT_EQ(load_gltf(path, scene).message, "");
   std::vector<std::string> warnings;
   return make_instance_mesh(scene, deformed_instances(scene).at(0), BiasSource::attribute, warnings).rest;
 }
@@ -100,7 +100,7 @@ TEST(GltfExtensions, DracoSleeveMatchesBlendersVertexByVertex) {
   // corners move far less: measured 0.0015 (WRINKLES_TEST_VERBOSE=1 prints it), held to 0.005.
   const std::string draco = kAssets + "compressed/sleeve_draco.glb", blender = kAssets + "blender/sleeve.glb";
   Scene scene;
-  ASSERT_EQ(load_gltf(draco, scene), "");
+  ASSERT_EQ(load_gltf(draco, scene).message, "");
   EXPECT_EQ(scene.meshes[0].primitives[0].vertex_count, 672u);
   EXPECT_EQ(scene.meshes[0].primitives[0].uv0.size(), 2u * 672);
   const std::vector<float> wd = weights_of(draco, 0.8f), wb = weights_of(blender, 0.8f);
@@ -134,7 +134,7 @@ TEST(GltfExtensions, CorruptDracoDataIsAnErrorNamingThePrimitive) {
   for (size_t i = stream + 5; i < stream + 200; ++i) bytes[i] = char(0x5A);
   const std::string path = write_text(dir, "corrupt.glb", bytes);
   Scene scene;
-  const std::string error = load_gltf(path, scene);
+  const std::string error = load_gltf(path, scene).message;
   EXPECT_NE(error.find(path + ": meshes[0].primitives[0]: KHR_draco_mesh_compression: "), std::string::npos) << error;
 }
 
@@ -148,7 +148,7 @@ TEST(GltfExtensions, TextureTransformOnTheNormalTextureWorkedOutOnPaper) {
       R"("textures":[{}],"materials":[{"normalTexture":{"index":0,"extensions":{"KHR_texture_transform":)"
       R"({"offset":[0.5,0.25],"rotation":1.5707963267948966,"scale":[2,3]}}}},{"normalTexture":{"index":0,"texCoord":1}}]})");
   Scene scene;
-  ASSERT_EQ(load_gltf(path, scene), "");
+  ASSERT_EQ(load_gltf(path, scene).message, "");
   const float expected[2][3] = {{0, 3, 0.5f}, {-2, 0, 0.25f}};
   for (int r = 0; r < 2; ++r)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(scene.materials[0].normal_uv[r][k], expected[r][k], 1e-6) << r << "," << k;
@@ -165,12 +165,12 @@ TEST(GltfExtensions, UnsupportedRequiredExtensionIsNamed) {
                                       R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_basisu"],)"
                                       R"("extensionsRequired":["KHR_texture_basisu"]})");
   Scene scene;
-  const std::string error = load_gltf(path, scene);
+  const std::string error = load_gltf(path, scene).message;
   EXPECT_NE(error.find(path + ": requires the extension KHR_texture_basisu"), std::string::npos) << error;
   EXPECT_NE(error.find("EXT_meshopt_compression"), std::string::npos) << error;  // says what is supported
   // Merely used (not required) is fine.
   const std::string used = write_text(dir, "used.gltf", R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_basisu"]})");
-  EXPECT_EQ(load_gltf(used, scene), "");
+  EXPECT_EQ(load_gltf(used, scene).message, "");
 }
 
 TEST(GltfExtensions, TruncatedGlbSaysHowManyBytes) {
@@ -179,7 +179,7 @@ TEST(GltfExtensions, TruncatedGlbSaysHowManyBytes) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   const std::string path = write_text(dir, "cut.glb", bytes.substr(0, bytes.size() / 2));
   Scene scene;
-  const std::string error = load_gltf(path, scene);
+  const std::string error = load_gltf(path, scene).message;
   EXPECT_NE(error.find(path + ": truncated: the .glb header says " + std::to_string(bytes.size()) + " bytes, the file has " +
                        std::to_string(bytes.size() / 2)),
             std::string::npos)
@@ -197,7 +197,7 @@ TEST(GltfExtensions, AFewHundredBytesCannotAskForGigabytes) {
   EXPECT_LT(std::filesystem::file_size(path), 300u);
   Scene scene;
   const auto start = std::chrono::steady_clock::now();
-  const std::string error = load_gltf(path, scene);
+  const std::string error = load_gltf(path, scene).message;
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));  // a hang, not a timing claim
   EXPECT_NE(error.find("values that it does not store"), std::string::npos) << error;
   EXPECT_NE(error.find(std::to_string(kMaxUnstoredValues)), std::string::npos) << error;
@@ -207,7 +207,7 @@ TEST(GltfExtensions, AFewHundredBytesCannotAskForGigabytes) {
       dir, "zeros.gltf",
       R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":999,"type":"VEC3"}],)"
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
-  ASSERT_EQ(load_gltf(small, scene), "");
+  ASSERT_EQ(load_gltf(small, scene).message, "");
   EXPECT_EQ(scene.meshes[0].primitives[0].vertex_count, 999u);
 
   // Many morph targets without POSITION on a buffer-less mesh: each spends the same budget.
@@ -218,7 +218,7 @@ TEST(GltfExtensions, AFewHundredBytesCannotAskForGigabytes) {
       R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":100000,"type":"VEC3"}],)"
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"targets":[)" + targets +
           R"(]}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
-  EXPECT_NE(load_gltf(morphs, scene).find("values that it does not store"), std::string::npos);
+  EXPECT_NE(load_gltf(morphs, scene).message.find("values that it does not store"), std::string::npos);
 }
 
 TEST(GltfExtensions, MeshoptFallbackCannotClaimMoreThanItsDataJustifies) {
@@ -234,7 +234,7 @@ TEST(GltfExtensions, MeshoptFallbackCannotClaimMoreThanItsDataJustifies) {
   std::filesystem::copy_file(kAssets + "compressed/sleeve_meshopt_cc.bin", dir / "sleeve_meshopt_cc.bin");
   const std::string path = write_text(dir, "claim.gltf", text);
   Scene scene;
-  const std::string error = load_gltf(path, scene);
+  const std::string error = load_gltf(path, scene).message;
   EXPECT_NE(error.find("EXT_meshopt_compression: the fallback buffers claim 2000000000 bytes"), std::string::npos) << error;
 
   // Corrupt compressed bytes: an error naming the view, never a crash.
@@ -244,20 +244,20 @@ TEST(GltfExtensions, MeshoptFallbackCannotClaimMoreThanItsDataJustifies) {
   write_text(dir, "sleeve_meshopt_cc.bin", bin);
   std::ifstream again(kAssets + "compressed/sleeve_meshopt_cc.gltf");
   write_text(dir, "corrupt.gltf", std::string((std::istreambuf_iterator<char>(again)), {}));
-  const std::string corrupt = load_gltf(dir / "corrupt.gltf", scene);
+  const std::string corrupt = load_gltf(dir / "corrupt.gltf", scene).message;
   EXPECT_NE(corrupt.find("EXT_meshopt_compression: the compressed data is malformed"), std::string::npos) << corrupt;
 }
 
 TEST(GltfExtensions, FolderAndNonGltfInputSayWhatTheyAre) {
   TempFolder dir;
   Scene scene;
-  EXPECT_EQ(load_gltf(dir.path.string(), scene), dir.path.string() + ": is a folder, not a glTF file");
+  EXPECT_EQ(load_gltf(dir.path.string(), scene).message, dir.path.string() + ": is a folder, not a glTF file");
   const std::string text = write_text(dir, "notes.gltf", "these are my notes\n");
-  EXPECT_EQ(load_gltf(text, scene), text + ": not a glTF file (neither a .glb nor valid JSON)");
+  EXPECT_EQ(load_gltf(text, scene).message, text + ": not a glTF file (neither a .glb nor valid JSON)");
   const std::string rig = write_text(dir, "face.rig.json", R"({"version": 1, "mesh": {"file": "face.glb"}})");
-  EXPECT_EQ(load_gltf(rig, scene).rfind(rig + ": is a wrinkles rig file, not a glTF file", 0), 0u);
+  EXPECT_EQ(load_gltf(rig, scene).message.rfind(rig + ": is a wrinkles rig file, not a glTF file", 0), 0u);
   const std::string other = write_text(dir, "other.gltf", R"({"meshes": []})");
-  EXPECT_EQ(load_gltf(other, scene), other + ": not a glTF file (no \"asset\" object)");
+  EXPECT_EQ(load_gltf(other, scene).message, other + ": not a glTF file (no \"asset\" object)");
 }
 
 }  // namespace

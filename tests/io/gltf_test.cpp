@@ -41,7 +41,7 @@ TEST(Gltf, SkinnedStripStretchesAsWorkedOutOnPaper) {
     GltfBuilder b = test::skinned_strip();
     const std::string path = glb ? b.write_glb(dir.path.string(), "strip") : b.write_gltf(dir.path.string(), "strip");
     Scene scene;
-    ASSERT_EQ(load_gltf(path, scene), "");
+    ASSERT_EQ(load_gltf(path, scene).message, "");
     ASSERT_EQ(scene.meshes.size(), 1u);
     EXPECT_EQ(scene.meshes[0].primitives[0].vertex_count, 6u);
     EXPECT_EQ(scene.skins[0].joints.size(), 2u);
@@ -60,8 +60,8 @@ TEST(Gltf, SkinnedStripStretchesAsWorkedOutOnPaper) {
 TEST(Gltf, MovingRotatingOrScalingTheWholeCharacterChangesNoWeight) {
   TempFolder dir;
   Scene plain, moved;
-  ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain), "");
-  ASSERT_EQ(load_gltf(test::skinned_strip(true).write_gltf(dir.path.string(), "moved"), moved), "");
+  ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain).message, "");
+  ASSERT_EQ(load_gltf(test::skinned_strip(true).write_gltf(dir.path.string(), "moved"), moved).message, "");
   for (float t : {0.0f, 0.25f, 0.5f, 1.0f}) {
     const std::vector<float> a = weights_at(plain, 0, t), b = weights_at(moved, 0, t);
     for (size_t v = 0; v < a.size(); ++v) EXPECT_NEAR(a[v], b[v], 2e-6) << "t " << t << " vertex " << v;
@@ -84,8 +84,8 @@ TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
   const int arm = far.node({{"name", "armature"}, {"children", {1}}, {"translation", {30000, 0, -20000}}, {"rotation", {s, s, 0, c}}});
   far.scene({0, arm});
   Scene plain, moved;
-  ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain), "");
-  ASSERT_EQ(load_gltf(far.write_gltf(dir.path.string(), "far"), moved), "");
+  ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain).message, "");
+  ASSERT_EQ(load_gltf(far.write_gltf(dir.path.string(), "far"), moved).message, "");
   ASSERT_EQ(moved.nodes[1].parent, arm);
   for (float x : weights_at(moved, 0, 0.0f)) EXPECT_NEAR(x, 0.0f, 1e-6);
   for (float t : {0.25f, 0.5f, 1.0f}) {
@@ -105,7 +105,7 @@ TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
 TEST(Gltf, MorphTargetWeightsAnimateTheArea) {
   TempFolder dir;
   Scene scene;
-  ASSERT_EQ(load_gltf(test::morph_quad().write_gltf(dir.path.string(), "quad"), scene), "");
+  ASSERT_EQ(load_gltf(test::morph_quad().write_gltf(dir.path.string(), "quad"), scene).message, "");
   EXPECT_EQ(scene.meshes[0].default_weights.size(), 1u);
   // t = 0.5: weight 0.5, face 0 has s = 0.25, face 1 s = 0. Vertex 0 (face 0 only) 0.25; vertex 3
   // (face 1 only) 0; vertices 1 and 2 have 45-degree corners in both faces: 0.125.
@@ -151,7 +151,7 @@ TEST(Gltf, StripsFansSparseAndNormalizedAccessors) {
   b.node({{"mesh", 0}});
   b.scene({0});
   Scene scene;
-  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "modes"), scene), "");
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "modes"), scene).message, "");
   const Mesh& m = scene.meshes[0];
   EXPECT_EQ(m.primitives[0].indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 2, 3, 4}));
   EXPECT_EQ(m.primitives[1].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
@@ -181,7 +181,7 @@ TEST(Gltf, SkinWeightsThatDoNotSumToOneAreRenormalisedWithAWarning) {
   const int a = b.accessor(b.view(bytes.data(), bytes.size()), 5121, 6, "VEC4", true);
   b.j["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = a;
   Scene scene;
-  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "weights"), scene), "");
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "weights"), scene).message, "");
   const Primitive& p = scene.meshes[0].primitives[0];
   EXPECT_FLOAT_EQ(p.weights[0], 0.5f);
   EXPECT_FLOAT_EQ(p.weights[1], 0.5f);
@@ -209,7 +209,7 @@ TEST(Gltf, RotationsInterpolateOnTheShortArcAndCubicSplinesUseTangents) {
   test::add_channel(anim, ti, cu, 1, "translation", "CUBICSPLINE");
   b.j["animations"].push_back(anim);
   Scene scene;
-  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "anim"), scene), "");
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "anim"), scene).message, "");
   Pose pose;
   evaluate_pose(scene, 0, 0.5f, pose);
   // The short arc gives 45 degrees (the long one would give 135): the X axis maps to (cos 45, sin 45).
@@ -235,7 +235,7 @@ TEST(Gltf, SecondInfluenceSetCounts) {
   attributes["JOINTS_1"] = b.accessor(b.view(j1.data(), 24), 5121, 6, "VEC4");
   attributes["WEIGHTS_1"] = b.floats(w1, "VEC4", 4);
   Scene scene;
-  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "eight"), scene), "");
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "eight"), scene).message, "");
   EXPECT_EQ(scene.meshes[0].primitives[0].influences, 8u);
   const std::vector<float> w = weights_at(scene, 0, 1.0f);
   EXPECT_NEAR(w[4], -0.5f, 1e-6);
@@ -259,7 +259,7 @@ TEST(Gltf, NormalTextureImagesAreKeptAsBytes) {
     b.j["materials"] = nlohmann::json::array({nlohmann::json{{"normalTexture", {{"index", 0}}}}});
     b.j["meshes"][0]["primitives"][0]["material"] = 0;
     Scene scene;
-    ASSERT_EQ(load_gltf(form == 2 ? b.write_glb(dir.path.string(), "tex") : b.write_gltf(dir.path.string(), "tex"), scene), "") << form;
+    ASSERT_EQ(load_gltf(form == 2 ? b.write_glb(dir.path.string(), "tex") : b.write_gltf(dir.path.string(), "tex"), scene).message, "") << form;
     ASSERT_EQ(scene.materials.size(), 1u);
     EXPECT_EQ(scene.materials[0].normal_image, 0);
     ASSERT_EQ(scene.images.size(), 1u);
@@ -273,7 +273,7 @@ TEST(Gltf, NormalTextureImagesAreKeptAsBytes) {
 
 std::string load_error(const std::string& path) {
   Scene scene;
-  return load_gltf(path, scene);
+  return load_gltf(path, scene).message;
 }
 
 TEST(Gltf, BrokenFilesGiveOneLineNamingTheFile) {
@@ -327,7 +327,7 @@ TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
     if (ext != ".gltf" && ext != ".glb") continue;
     ++files;
     Scene scene;
-    const std::string path = entry.path().string(), error = load_gltf(path, scene);
+    const std::string path = entry.path().string(), error = load_gltf(path, scene).message;
     if (!error.empty()) {
       EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error;
       EXPECT_EQ(error.find('\n'), std::string::npos) << error;
@@ -364,7 +364,7 @@ std::string blender_asset(const char* name) { return std::string(WRINKLES_SOURCE
 
 TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
   Scene scene;
-  ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), scene), "");
+  ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), scene).message, "");
   ASSERT_EQ(deformed_instances(scene).size(), 1u);
   ASSERT_EQ(scene.animations.size(), 1u);
   EXPECT_EQ(scene.animations[0].name, "bend");
@@ -401,8 +401,8 @@ TEST(GltfBlender, AScaledArmatureGivesTheSameWeights) {
   // The exporter bakes the armature's 0.5 scale into the vertices and inverse bind matrices; the
   // weights must not see it (SPEC.md section 3).
   Scene plain, scaled;
-  ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), plain), "");
-  ASSERT_EQ(load_gltf(blender_asset("sleeve_scaled.glb"), scaled), "");
+  ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), plain).message, "");
+  ASSERT_EQ(load_gltf(blender_asset("sleeve_scaled.glb"), scaled).message, "");
   for (float t : {0.3f, 0.7f, plain.animations[0].duration}) {
     const std::vector<float> a = weights_at(plain, 0, t), b = weights_at(scaled, 0, t);
     ASSERT_EQ(a.size(), b.size());
@@ -413,7 +413,7 @@ TEST(GltfBlender, AScaledArmatureGivesTheSameWeights) {
 TEST(GltfBlender, SquashedShapeKeyHalvesEveryArea) {
   // The shape key halves x: every triangle's area halves, s = (A - A/2) / A = 0.5 everywhere.
   Scene scene;
-  ASSERT_EQ(load_gltf(blender_asset("squash.glb"), scene), "");
+  ASSERT_EQ(load_gltf(blender_asset("squash.glb"), scene).message, "");
   ASSERT_EQ(scene.meshes[0].default_weights.size(), 1u);
   for (float w : weights_at(scene, 0, scene.animations[0].duration)) EXPECT_NEAR(w, 0.5f, 1e-5);
   for (float w : weights_at(scene, 0, 0.0f)) EXPECT_NEAR(w, 0.0f, 1e-6);
@@ -425,7 +425,7 @@ TEST(Gltf, FuzzRegressionsLoadOrFailCleanly) {
   for (const auto& entry : std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/gltf")) {
     ++files;
     Scene scene;
-    const std::string error = load_gltf(entry.path().string(), scene);
+    const std::string error = load_gltf(entry.path().string(), scene).message;
     EXPECT_EQ(error.find('\n'), std::string::npos);
   }
   EXPECT_GT(files, 0u);

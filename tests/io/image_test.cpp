@@ -30,10 +30,10 @@ TEST(Image, JpegAndPngReadTheSamePixels) {
     for (int x = 0; x < 16; ++x)
       for (int c = 0; c < 3; ++c) rgb[size_t(3 * (16 * y + x) + c)] = colours[(y / 8) * 2 + x / 8][c];
   write_jpeg(dir / "n.jpg", 16, 16, 3, rgb);
-  ASSERT_EQ(write_png(dir / "n.png", {rgb.data(), 16, 16, 3, 8, 0}), "");
+  ASSERT_EQ(write_png(dir / "n.png", {rgb.data(), 16, 16, 3, 8, 0}).message, "");
   Image jpeg, png;
-  ASSERT_EQ(read_image(dir / "n.jpg", jpeg), "");
-  ASSERT_EQ(read_image(dir / "n.png", png), "");
+  ASSERT_EQ(read_image(dir / "n.jpg", jpeg).message, "");
+  ASSERT_EQ(read_image(dir / "n.png", png).message, "");
   EXPECT_EQ(jpeg.width, 16u);
   EXPECT_EQ(jpeg.height, 16u);
   EXPECT_EQ(jpeg.channels, 3u);
@@ -46,7 +46,7 @@ TEST(Image, JpegAndPngReadTheSamePixels) {
   // The name does not matter, the bytes do: a JPEG called .png reads as JPEG.
   std::filesystem::copy_file(dir / "n.jpg", dir / "really-a-jpeg.png");
   Image renamed;
-  ASSERT_EQ(read_image(dir / "really-a-jpeg.png", renamed), "");
+  ASSERT_EQ(read_image(dir / "really-a-jpeg.png", renamed).message, "");
   EXPECT_EQ(renamed.pixels, jpeg.pixels);
 }
 
@@ -57,7 +57,7 @@ TEST(Image, GrayInputJpegMaskReadsWhite) {
   std::vector<uint8_t> gray(8 * 8, 255);
   write_jpeg(dir / "m.jpg", 8, 8, 1, gray);
   Image mask;
-  ASSERT_EQ(read_image(dir / "m.jpg", mask), "");
+  ASSERT_EQ(read_image(dir / "m.jpg", mask).message, "");
   EXPECT_EQ(mask.pixels.size(), size_t(8 * 8) * mask.channels);
   for (uint8_t v : mask.pixels) EXPECT_GE(v, 253);
 }
@@ -71,14 +71,14 @@ TEST(Image, BrokenFilesSayWhy) {
   std::ofstream(dir / "cut.jpg", std::ios::binary).write(bytes.data(), 40);  // header only
   std::ofstream(dir / "text.jpg") << "hello";
   Image img;
-  EXPECT_EQ(read_image(dir / "text.jpg", img), dir / "text.jpg" + ": not a PNG or JPEG file");
-  const std::string cut = read_image(dir / "cut.jpg", img);
+  EXPECT_EQ(read_image(dir / "text.jpg", img).message, dir / "text.jpg" + ": not a PNG or JPEG file");
+  const std::string cut = read_image(dir / "cut.jpg", img).message;
   EXPECT_EQ(cut.rfind(dir / "cut.jpg" + ": ", 0), 0u) << cut;
   EXPECT_TRUE(img.pixels.empty());
-  EXPECT_EQ(read_image(dir.path.string(), img), dir.path.string() + ": is a folder, not a file");
-  EXPECT_EQ(read_image(dir / "missing.jpg", img).rfind(dir / "missing.jpg" + ": cannot open", 0), 0u);
+  EXPECT_EQ(read_image(dir.path.string(), img).message, dir.path.string() + ": is a folder, not a file");
+  EXPECT_EQ(read_image(dir / "missing.jpg", img).message.rfind(dir / "missing.jpg" + ": cannot open", 0), 0u);
   // Too many pixels: refused from the header, before decoding.
-  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63), dir / "full.jpg" + ": image too large");
+  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63).message, dir / "full.jpg" + ": image too large");
 }
 
 }  // namespace

@@ -37,9 +37,9 @@ TEST(Png, RoundTripsEveryLayoutAndDepth) {
     for (uint32_t channels = 1; channels <= 4; ++channels) {
       const Image img = random_image(37, 11, channels, bits, channels * bits);
       const std::string path = dir / "img.png";
-      ASSERT_EQ(write_png(path, img.view()), "");
+      ASSERT_EQ(write_png(path, img.view()).message, "");
       Image back;
-      ASSERT_EQ(read_png(path, back), "");
+      ASSERT_EQ(read_png(path, back).message, "");
       EXPECT_EQ(back.width, 37u);
       EXPECT_EQ(back.height, 11u);
       EXPECT_EQ(back.channels, channels);
@@ -56,7 +56,7 @@ TEST(Png, SixteenBitSamplesAreNativeIntegers) {
   img.pixels.resize(4);
   reinterpret_cast<uint16_t*>(img.pixels.data())[0] = 0x1234;
   reinterpret_cast<uint16_t*>(img.pixels.data())[1] = 0xfedc;
-  ASSERT_EQ(write_png(dir / "a.png", img.view()), "");
+  ASSERT_EQ(write_png(dir / "a.png", img.view()).message, "");
   png_image raw{};
   raw.version = PNG_IMAGE_VERSION;
   ASSERT_TRUE(png_image_begin_read_from_file(&raw, (dir / "a.png").c_str()));
@@ -76,7 +76,7 @@ TEST(Png, SixteenBitSamplesAreNativeIntegers) {
   EXPECT_EQ(row[1], 0x34);
   EXPECT_EQ(row[2], 0xfe);
   Image back;
-  ASSERT_EQ(read_png(dir / "a.png", back), "");
+  ASSERT_EQ(read_png(dir / "a.png", back).message, "");
   EXPECT_EQ(reinterpret_cast<const uint16_t*>(back.pixels.data())[0], 0x1234);
   EXPECT_EQ(reinterpret_cast<const uint16_t*>(back.pixels.data())[1], 0xfedc);
 }
@@ -84,20 +84,20 @@ TEST(Png, SixteenBitSamplesAreNativeIntegers) {
 TEST(Png, ErrorsNameTheFileAndTheCause) {
   TempDir dir;
   Image img;
-  EXPECT_EQ(read_png(dir / "missing.png", img), dir / "missing.png" + ": cannot open (No such file or directory)");
+  EXPECT_EQ(read_png(dir / "missing.png", img).message, dir / "missing.png" + ": cannot open (No such file or directory)");
   std::ofstream(dir / "empty.png").close();
-  EXPECT_EQ(read_png(dir / "empty.png", img), dir / "empty.png" + ": empty file");
+  EXPECT_EQ(read_png(dir / "empty.png", img).message, dir / "empty.png" + ": empty file");
   std::ofstream(dir / "text.png") << "this is not a picture at all";
-  EXPECT_EQ(read_png(dir / "text.png", img), dir / "text.png" + ": not a PNG file");
+  EXPECT_EQ(read_png(dir / "text.png", img).message, dir / "text.png" + ": not a PNG file");
 
   // Truncated: a valid file cut short at several places.
   const Image good = random_image(64, 64, 3, 8, 1);
-  ASSERT_EQ(write_png(dir / "good.png", good.view()), "");
+  ASSERT_EQ(write_png(dir / "good.png", good.view()).message, "");
   std::ifstream in(dir / "good.png", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   for (size_t keep : {size_t(12), size_t(40), bytes.size() / 2, bytes.size() - 13}) {
     std::ofstream(dir / "cut.png", std::ios::binary).write(bytes.data(), std::streamsize(keep));
-    const std::string error = read_png(dir / "cut.png", img);
+    const std::string error = read_png(dir / "cut.png", img).message;
     EXPECT_EQ(error.rfind(dir / "cut.png" + ": ", 0), 0u) << error;
     EXPECT_NE(error, "");
     EXPECT_EQ(error.find('\n'), std::string::npos);
@@ -106,21 +106,21 @@ TEST(Png, ErrorsNameTheFileAndTheCause) {
   // Garbage after a valid signature.
   std::string garbage = bytes.substr(0, 8) + std::string(200, '\x5a');
   std::ofstream(dir / "garbage.png", std::ios::binary) << garbage;
-  EXPECT_NE(read_png(dir / "garbage.png", img), "");
+  EXPECT_NE(read_png(dir / "garbage.png", img).message, "");
 }
 
 TEST(Png, RefusesHugeImagesBeforeAllocating) {
   TempDir dir;
   const Image img = random_image(100, 100, 1, 8, 2);
-  ASSERT_EQ(write_png(dir / "big.png", img.view()), "");
+  ASSERT_EQ(write_png(dir / "big.png", img.view()).message, "");
   Image back;
-  EXPECT_EQ(read_png(dir / "big.png", back, 5000), dir / "big.png" + ": image too large");
+  EXPECT_EQ(read_png(dir / "big.png", back, 5000).message, dir / "big.png" + ": image too large");
 }
 
 TEST(Png, FailedWritesLeaveNothingBehind) {
   TempDir dir;
   const Image img = random_image(8, 8, 3, 8, 3);
-  const std::string error = write_png(dir / "no-such-folder/out.png", img.view());
+  const std::string error = write_png(dir / "no-such-folder/out.png", img.view()).message;
   EXPECT_EQ(error.rfind(dir / "no-such-folder/out.png: cannot write", 0), 0u) << error;
   // A full disk, simulated with a file-size limit: writes past 2000 bytes fail with EFBIG.
   {
@@ -130,7 +130,7 @@ TEST(Png, FailedWritesLeaveNothingBehind) {
     struct rlimit small = saved;
     small.rlim_cur = 2000;
     ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
-    const std::string full = write_png(dir / "full.png", random_image(256, 256, 3, 8, 5).view());
+    const std::string full = write_png(dir / "full.png", random_image(256, 256, 3, 8, 5).view()).message;
     setrlimit(RLIMIT_FSIZE, &saved);
     std::signal(SIGXFSZ, previous);
     EXPECT_NE(full.find("write failed"), std::string::npos) << full;
@@ -138,10 +138,10 @@ TEST(Png, FailedWritesLeaveNothingBehind) {
   }
   EXPECT_EQ(dir.temporaries(), 0u);
   // Overwriting keeps the old file until the new one is complete, and leaves no temporary file.
-  ASSERT_EQ(write_png(dir / "x.png", img.view()), "");
-  ASSERT_EQ(write_png(dir / "x.png", random_image(4, 4, 1, 8, 4).view()), "");
+  ASSERT_EQ(write_png(dir / "x.png", img.view()).message, "");
+  ASSERT_EQ(write_png(dir / "x.png", random_image(4, 4, 1, 8, 4).view()).message, "");
   Image back;
-  ASSERT_EQ(read_png(dir / "x.png", back), "");
+  ASSERT_EQ(read_png(dir / "x.png", back).message, "");
   EXPECT_EQ(back.width, 4u);
   EXPECT_EQ(dir.temporaries(), 0u);
 }
@@ -191,26 +191,26 @@ TEST(Png, ReadsPaletteLowBitGrayAndInterlacedFiles) {
   const std::vector<uint8_t> indices = {0, 1, 2, 3, 3, 2, 1, 0};
   write_special(dir / "pal.png", {PNG_COLOR_TYPE_PALETTE, 8, PNG_INTERLACE_NONE, false}, 4, 2, indices);
   Image img;
-  ASSERT_EQ(read_png(dir / "pal.png", img), "");
+  ASSERT_EQ(read_png(dir / "pal.png", img).message, "");
   EXPECT_EQ(img.channels, 3u);
   EXPECT_EQ(img.bits, 8u);
   EXPECT_EQ(std::vector<uint8_t>(img.pixels.begin(), img.pixels.begin() + 12), (std::vector<uint8_t>{0, 0, 0, 255, 0, 0, 0, 255, 0, 10, 20, 30}));
   write_special(dir / "pal_trns.png", {PNG_COLOR_TYPE_PALETTE, 8, PNG_INTERLACE_ADAM7, true}, 4, 2, indices);
-  ASSERT_EQ(read_png(dir / "pal_trns.png", img), "");
+  ASSERT_EQ(read_png(dir / "pal_trns.png", img).message, "");
   EXPECT_EQ(img.channels, 4u);
   EXPECT_EQ(img.pixels[3], 0u);     // index 0: alpha 0
   EXPECT_EQ(img.pixels[7], 128u);   // index 1: alpha 128
   EXPECT_EQ(img.pixels[4], 255u);   // red
   // 2-bit gray, 4 x 1: packed 0b00011011 = levels 0, 1, 2, 3 -> 0, 85, 170, 255.
   write_special(dir / "gray2.png", {PNG_COLOR_TYPE_GRAY, 2, PNG_INTERLACE_NONE, false}, 4, 1, {0x1b});
-  ASSERT_EQ(read_png(dir / "gray2.png", img), "");
+  ASSERT_EQ(read_png(dir / "gray2.png", img).message, "");
   EXPECT_EQ(img.channels, 1u);
   EXPECT_EQ(img.pixels, (std::vector<uint8_t>{0, 85, 170, 255}));
   // Interlaced 16-bit RGB, 3 x 3: the reader de-interlaces.
   std::vector<uint8_t> rgb16(3 * 3 * 6);
   for (size_t i = 0; i < rgb16.size(); i += 2) rgb16[i] = uint8_t(i), rgb16[i + 1] = uint8_t(255 - i);  // big-endian samples
   write_special(dir / "rgb16i.png", {PNG_COLOR_TYPE_RGB, 16, PNG_INTERLACE_ADAM7, false}, 3, 3, rgb16);
-  ASSERT_EQ(read_png(dir / "rgb16i.png", img), "");
+  ASSERT_EQ(read_png(dir / "rgb16i.png", img).message, "");
   EXPECT_EQ(img.bits, 16u);
   for (size_t s = 0; s < 27; ++s)
     EXPECT_EQ(reinterpret_cast<const uint16_t*>(img.pixels.data())[s], uint16_t(rgb16[2 * s] << 8 | rgb16[2 * s + 1]));

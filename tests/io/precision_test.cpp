@@ -157,7 +157,7 @@ double residual(const Scene& scene, float time) {
 
 TEST(Precision, BlendersCharacterAgreesWithTheDoubleOracle) {
   Scene scene;
-  ASSERT_EQ(load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb", scene), "");
+  ASSERT_EQ(load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb", scene).message, "");
   double worst = 0;
   for (float t : {0.0f, 0.5f, 1.04f}) worst = std::max(worst, residual(scene, t));
   if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("character: largest residual against double %g\n", worst);
@@ -208,7 +208,7 @@ TEST(Precision, CentimetreRigFarFromTheOriginAgreesWithTheDoubleOracle) {
                                       {{"sampler", 1}, {"target", {{"node", 2}, {"path", "translation"}}}}}}}};
   test::TempFolder dir;
   Scene scene;
-  ASSERT_EQ(load_gltf(b.write_glb(dir.path.string(), "cm"), scene), "");
+  ASSERT_EQ(load_gltf(b.write_glb(dir.path.string(), "cm"), scene).message, "");
   double worst = 0;
   for (float t : {0.0f, 0.5f, 1.0f}) worst = std::max(worst, residual(scene, t));
   if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("centimetre rig 50 m away: largest residual against double %g\n", worst);

@@ -40,7 +40,7 @@ const char* kValid = R"({
 TEST(Rig, LoadsEveryField) {
   RigFolder dir;
   Rig rig;
-  ASSERT_EQ(load_rig(dir.write(kValid), rig), "");
+  ASSERT_EQ(load_rig(dir.write(kValid), rig).message, "");
   EXPECT_EQ(rig.mesh_file, "char.glb");
   EXPECT_EQ(rig.mesh_path, dir / "char.glb");
   EXPECT_EQ(rig.nodes, std::vector<std::string>{"Head"});
@@ -69,7 +69,7 @@ TEST(Rig, GeneralFormWithKMaps) {
   ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"},
       "maps": [{"name": "raise", "file": "a.png"}, {"name": "frown", "file": "b.png"}, {"name": "squint", "file": "c.png"}],
       "masks": ["masks0.png"],
-      "regions": [{"name": "brow", "weights": {"raise": 0.8, "squint": {"keys": [[0, 0], [1, 1]]}}}]})"), rig), "");
+      "regions": [{"name": "brow", "weights": {"raise": 0.8, "squint": {"keys": [[0, 0], [1, 1]]}}}]})"), rig).message, "");
   EXPECT_FALSE(rig.signed_form);
   ASSERT_EQ(rig.regions[0].map_weights.size(), 3u);
   EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[0], 0, {}, {}), 0.8f);
@@ -79,7 +79,7 @@ TEST(Rig, GeneralFormWithKMaps) {
 
 std::string error_of(const RigFolder& dir, const std::string& json) {
   Rig rig;
-  return load_rig(dir.write(json), rig);
+  return load_rig(dir.write(json), rig).message;
 }
 
 TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
@@ -108,9 +108,9 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
             file + ": wrinkle_maps: is required (or maps, for K maps)");
   EXPECT_EQ(error_of(dir, "{ nope"), file + ": not valid JSON (at byte 4)");  // the position nlohmann reports
   Rig rig;
-  EXPECT_EQ(load_rig(dir / "missing.json", rig), dir / "missing.json" + ": cannot open (No such file or directory)");
+  EXPECT_EQ(load_rig(dir / "missing.json", rig).message, dir / "missing.json" + ": cannot open (No such file or directory)");
   std::filesystem::create_directory(dir.path / "folder.json");  // once an uncaught std::ios_base::failure
-  EXPECT_EQ(load_rig(dir / "folder.json", rig), dir / "folder.json" + ": is a folder, not a file");
+  EXPECT_EQ(load_rig(dir / "folder.json", rig).message, dir / "folder.json" + ": is a folder, not a file");
 }
 
 // Inputs the fuzzer once crashed on (fuzz/regressions/rig): one line, no exception.
@@ -119,7 +119,7 @@ TEST(Rig, FuzzRegressionsFailCleanly) {
   for (const auto& entry : std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/rig")) {
     ++files;
     Rig rig;
-    const std::string error = load_rig(entry.path().string(), rig);
+    const std::string error = load_rig(entry.path().string(), rig).message;
     EXPECT_NE(error, "");
     EXPECT_EQ(error.find('\n'), std::string::npos);
   }
@@ -129,9 +129,9 @@ TEST(Rig, FuzzRegressionsFailCleanly) {
 TEST(Rig, WritesBackWhatItReads) {
   RigFolder dir;
   Rig a, b;
-  ASSERT_EQ(load_rig(dir.write(kValid), a), "");
+  ASSERT_EQ(load_rig(dir.write(kValid), a).message, "");
   const std::string text = rig_text(a);
-  ASSERT_EQ(load_rig_text(text, "written", dir.path.string(), b), "") << text;
+  ASSERT_EQ(load_rig_text(text, "written", dir.path.string(), b).message, "") << text;
   EXPECT_EQ(rig_text(b), text);  // a fixed point
   ASSERT_EQ(b.regions.size(), a.regions.size());
   const std::vector<std::string> names = {"a", "b", "browUp_R"};
@@ -154,13 +154,13 @@ TEST(Rig, SaveKeepsABackupOfThePreviousFile) {
   RigFolder dir;
   const std::string path = dir.write(kValid);
   Rig rig;
-  ASSERT_EQ(load_rig(path, rig), "");
+  ASSERT_EQ(load_rig(path, rig).message, "");
   rig.regions[2].weight.value = -0.5f;
-  ASSERT_EQ(save_rig(rig, path), "");
+  ASSERT_EQ(save_rig(rig, path).message, "");
   std::ifstream backup(path + ".bak");
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(backup), {}), kValid);
   Rig again;
-  ASSERT_EQ(load_rig(path, again), "");
+  ASSERT_EQ(load_rig(path, again).message, "");
   EXPECT_EQ(again.regions[2].weight.value, -0.5f);
   // Nothing else is left in the folder: no temporary files.
   size_t files = 0;
@@ -183,7 +183,7 @@ TEST(Rig, SetKeyAddsOrReplacesKeysAndTurnsConstantsIntoCurves) {
   set_key(w, 1.0f, 0.1f);  // replaces the key at that time
   ASSERT_EQ(w.curve.keys.size(), 3u);
   EXPECT_EQ(evaluate(w, 1.0f, {}, {}), 0.1f);
-  EXPECT_EQ(validate(w.curve), nullptr);
+  EXPECT_TRUE(validate(w.curve).ok()) << validate(w.curve).message;
 }
 
 TEST(Rig, KeyWithinHalfAFrameReplacesTheNearbyKey) {
@@ -209,14 +209,14 @@ TEST(Rig, SavedNumbersAreTheShortestDecimalsThatReadBack) {
       {"name": "a", "channel": "r", "weight": 0.3},
       {"name": "b", "channel": "g", "weight": {"keys": [[0.1, 0.7], [1.3, -0.2]]}}],
       "dynamic": {"gain_stretch": 1.1}})",
-                          "r.json", dir.path.string(), rig),
+                          "r.json", dir.path.string(), rig).message,
             "");
   const std::string text = rig_text(rig);
   EXPECT_EQ(text.find("0.30000001"), std::string::npos) << text;
   EXPECT_EQ(text.find("1.100000"), std::string::npos) << text;
   for (const char* n : {"0.3", "0.1", "0.7", "1.3", "-0.2", "1.1"}) EXPECT_NE(text.find(n), std::string::npos) << n << "\n" << text;
   Rig again;
-  ASSERT_EQ(load_rig_text(text, "r.json", dir.path.string(), again), "");
+  ASSERT_EQ(load_rig_text(text, "r.json", dir.path.string(), again).message, "");
   EXPECT_EQ(again.regions[0].weight.value, rig.regions[0].weight.value);  // bit for bit
   EXPECT_EQ(again.regions[1].weight.curve.keys[1].time, rig.regions[1].weight.curve.keys[1].time);
 }

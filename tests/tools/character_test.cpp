@@ -75,7 +75,7 @@ std::map<int, std::vector<float>> weights_csv(const std::string& csv) {
 TEST(Character, EveryNodeIsAPartAndTheJpegNormalMapIsRead) {
   Character c;
   std::vector<std::string> warnings;
-  ASSERT_EQ(load_character(kCharacter, c, warnings), "");
+  ASSERT_EQ(load_character(kCharacter, c, warnings).message, "");
   for (const std::string& w : warnings) ADD_FAILURE() << "unexpected warning: " << w;
   ASSERT_EQ(c.parts.size(), 4u);
   std::map<std::string, const CharacterPart*> by_name;
@@ -102,11 +102,11 @@ TEST(Character, EveryNodeIsAPartAndTheJpegNormalMapIsRead) {
   EXPECT_FALSE(by_name["Badge"]->has_material);
 
   // --node keeps only what is named; a wrong name lists the mesh nodes.
-  ASSERT_EQ(load_character(kCharacter, c, warnings, {"Head", "8"}), "");
+  ASSERT_EQ(load_character(kCharacter, c, warnings, {"Head", "8"}).message, "");
   ASSERT_EQ(c.parts.size(), 2u);
   EXPECT_EQ(c.scene.nodes[size_t(c.parts[0].node)].name, "Head");
   EXPECT_EQ(c.parts[1].node, 8);
-  const std::string error = load_character(kCharacter, c, warnings, {"Tail"});
+  const std::string error = load_character(kCharacter, c, warnings, {"Tail"}).message;
   EXPECT_NE(error.find("--node Tail: no mesh node named or numbered so (mesh nodes: \"Badge\", \"Body\", \"Head\", \"Sleeve\")"),
             std::string::npos)
       << error;
@@ -126,7 +126,7 @@ TEST(Character, WeightsOfEveryDeformedNodeAtRestBentAndFrowning) {
   const auto w1 = weights_csv(bent.out);
   Character c;
   std::vector<std::string> warnings;
-  ASSERT_EQ(load_character(kCharacter, c, warnings), "");
+  ASSERT_EQ(load_character(kCharacter, c, warnings).message, "");
   for (const CharacterPart& part : c.parts) {
     if (!part.deformed) continue;
     const std::string name = c.scene.nodes[size_t(part.node)].name;
@@ -187,7 +187,7 @@ TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
   // Nodes by what they are: the copies number (and gltfpack unnames) their nodes differently, so a
   // copy's node is the reference node whose rest-pose centroid (mesh space, metres) is nearest.
   io::Scene ref_scene;
-  ASSERT_EQ(io::load_gltf(kCharacter, ref_scene), "");
+  ASSERT_EQ(io::load_gltf(kCharacter, ref_scene).message, "");
   auto centroid = [](const io::Scene& scene, int node) {
     std::vector<std::string> warnings;
     const io::InstanceMesh inst = io::make_instance_mesh(scene, node, io::BiasSource::attribute, warnings);
@@ -198,7 +198,7 @@ TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
   };
   auto named = [&](const std::string& file, const std::map<int, std::vector<float>>& w) {
     io::Scene scene;
-    EXPECT_EQ(io::load_gltf(file, scene), "");
+    EXPECT_EQ(io::load_gltf(file, scene).message, "");
     std::map<std::string, std::pair<float, float>> out;
     for (const auto& [node, v] : w) {
       const std::array<double, 3> c = centroid(scene, node);
@@ -280,7 +280,7 @@ TEST(Character, OutputsAndLimitsAreCheckedBeforeRendering) {
   ASSERT_EQ(run("render" + f + "--size 64x48 --out " + dir / "a.jpg", dir).code, 0);
   EXPECT_EQ(read_text(dir / "a.jpg").substr(0, 3), "\xFF\xD8\xFF");
   Image img;
-  EXPECT_EQ(read_image(dir / "a.jpg", img), "");
+  EXPECT_EQ(read_image(dir / "a.jpg", img).message, "");
   EXPECT_EQ(img.width, 64u);
   const CliRun seq = run("render" + f + "--size 64x48 --frames 0:1 --out " + dir / "seq/", dir);
   ASSERT_EQ(seq.code, 0) << seq.err;
@@ -307,7 +307,7 @@ TEST(Character, InterruptedSequenceKeepsItsCompleteFramesAndSaysSo) {
   for (const auto& e : std::filesystem::directory_iterator(out)) {
     ASSERT_EQ(e.path().extension(), ".png") << e.path();
     Image img;
-    ASSERT_EQ(read_png(e.path().string(), img), "") << e.path();
+    ASSERT_EQ(read_png(e.path().string(), img).message, "") << e.path();
     ++pngs;
   }
   EXPECT_EQ(pngs, written);
@@ -324,7 +324,7 @@ TEST(Character, PartsAreShadedWithTheirBaseColours) {
     const std::string out = dir / "c.png";
     EXPECT_EQ(run("render " + kCharacter + " --time 0 --size 160x120 --samples 1 --node " + node + " --out " + out, dir).code, 0);
     Image img;
-    EXPECT_EQ(read_png(out, img), "");
+    EXPECT_EQ(read_png(out, img).message, "");
     std::array<double, 3> sum{0, 0, 0};
     size_t n = 0;
     for (size_t i = 0; i + 3 < img.pixels.size(); i += 4) {
@@ -358,13 +358,13 @@ TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   };
   ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x200 --out " + out, dir).code, 0);
   Image img;
-  ASSERT_EQ(read_png(out, img), "");
+  ASSERT_EQ(read_png(out, img).message, "");
   const uint32_t bar_w = 320 / 3, y = 200 - 34 + 5;
   EXPECT_TRUE(near(pixel(img, 12, y), {0x05, 0x30, 0x61})) << pixel(img, 12, y)[0];
   EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), {0xf7, 0xf7, 0xf7}));
   EXPECT_TRUE(near(pixel(img, 12 + bar_w - 1, y), {0x67, 0x00, 0x1f}));
   ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --no-legend --size 320x200 --out " + out, dir).code, 0);
-  ASSERT_EQ(read_png(out, img), "");
+  ASSERT_EQ(read_png(out, img).message, "");
   EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), pixel(img, 0, 0)));  // background
 }
 

@@ -49,11 +49,11 @@ Image image(uint32_t w, uint32_t h, uint32_t channels, unsigned seed) {
 class CompositeCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_EQ(wr::io::write_png(dir / "base.png", image(32, 16, 3, 1).view()), "");
-    ASSERT_EQ(wr::io::write_png(dir / "stretch.png", image(32, 16, 3, 2).view()), "");
-    ASSERT_EQ(wr::io::write_png(dir / "compress.png", image(16, 8, 3, 3).view()), "");
-    ASSERT_EQ(wr::io::write_png(dir / "mask.png", image(8, 4, 4, 4).view()), "");
-    ASSERT_EQ(wr::io::write_png(dir / "gray.png", image(8, 4, 1, 5).view()), "");
+    ASSERT_EQ(wr::io::write_png(dir / "base.png", image(32, 16, 3, 1).view()).message, "");
+    ASSERT_EQ(wr::io::write_png(dir / "stretch.png", image(32, 16, 3, 2).view()).message, "");
+    ASSERT_EQ(wr::io::write_png(dir / "compress.png", image(16, 8, 3, 3).view()).message, "");
+    ASSERT_EQ(wr::io::write_png(dir / "mask.png", image(8, 4, 4, 4).view()).message, "");
+    ASSERT_EQ(wr::io::write_png(dir / "gray.png", image(8, 4, 1, 5).view()).message, "");
     maps = " --base " + dir / "base.png" + " --stretch " + dir / "stretch.png" + " --compress " + dir / "compress.png";
   }
   Folder dir;
@@ -64,22 +64,22 @@ TEST_F(CompositeCli, WritesTheBakedMap) {
   const CliRun r = run("composite" + maps + " --mask " + dir / "mask.png" + " --weights 1,-0.5,0.25,0 --out " + dir / "out.png");
   ASSERT_EQ(r.code, 0) << r.output;
   Image out;
-  ASSERT_EQ(wr::io::read_png(dir / "out.png", out), "");
+  ASSERT_EQ(wr::io::read_png(dir / "out.png", out).message, "");
   EXPECT_EQ(out.width, 32u);
   EXPECT_EQ(out.height, 16u);
   EXPECT_EQ(out.channels, 3u);
   EXPECT_EQ(dir.temporaries(), 0u);
   const CliRun r16 = run("composite" + maps + " --weights -0.7 --bits 16 --green directx --blend rnm --out " + dir / "out16.png");
   ASSERT_EQ(r16.code, 0) << r16.output;
-  ASSERT_EQ(wr::io::read_png(dir / "out16.png", out), "");
+  ASSERT_EQ(wr::io::read_png(dir / "out16.png", out).message, "");
   EXPECT_EQ(out.bits, 16u);
 }
 
 TEST_F(CompositeCli, ZeroWeightsReproduceTheBaseFile) {
   ASSERT_EQ(run("composite" + maps + " --mask " + dir / "mask.png" + " --weights 0,0,0,0 --out " + dir / "same.png").code, 0);
   Image base, same;
-  ASSERT_EQ(wr::io::read_png(dir / "base.png", base), "");
-  ASSERT_EQ(wr::io::read_png(dir / "same.png", same), "");
+  ASSERT_EQ(wr::io::read_png(dir / "base.png", base).message, "");
+  ASSERT_EQ(wr::io::read_png(dir / "same.png", same).message, "");
   EXPECT_EQ(same.pixels, base.pixels);
 }
 

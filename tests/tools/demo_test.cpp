@@ -39,7 +39,7 @@ struct Assets {
 io::Character load(const std::string& rig) {
   io::Character c;
   std::vector<std::string> warnings;
-  EXPECT_EQ(io::load_character(rig, c, warnings), "");
+  EXPECT_EQ(io::load_character(rig, c, warnings).message, "");
   return c;
 }
 
@@ -118,7 +118,7 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   std::vector<uint8_t> out(size_t(base.width) * base.height * 3);
   const OutputImage image{out.data(), base.width, base.height, 3, 8, 0};
   const CompositeDesc desc{.base = base.view(), .maps = maps, .masks = mask_views, .map_weights = map_weights};
-  ASSERT_EQ(validate(desc, image), nullptr);
+  ASSERT_TRUE(validate(desc, image).ok());
   composite(image, desc);
   size_t inside = 0, outside = 0;
   const uint32_t scale = base.width / masks.width;

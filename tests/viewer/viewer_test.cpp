@@ -50,7 +50,7 @@ class Viewer : public ::testing::Test {
     const ViewRun r = view_run(args + " --screenshot " + png, size);
     EXPECT_EQ(r.code, 0) << r.err;
     io::Image image;
-    EXPECT_EQ(io::read_png(png, image), "");
+    EXPECT_EQ(io::read_png(png, image).message, "");
     return image;
   }
   wr::test::TempFolder dir;
@@ -89,7 +89,7 @@ TEST_F(Viewer, AMalformedDroppedFileKeepsTheViewerAndShowsTheError) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("broken.glb"), std::string::npos) << r.err;
   io::Image after;
-  ASSERT_EQ(io::read_png(png, after), "");
+  ASSERT_EQ(io::read_png(png, after).message, "");
   ASSERT_EQ(after.pixels.size(), before.pixels.size());
   int worst = 0;
   for (size_t i = 0; i < after.pixels.size(); ++i) worst = std::max(worst, std::abs(int(after.pixels[i]) - int(before.pixels[i])));
@@ -104,7 +104,7 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
   const ViewRun r = view_run(assets.face_rig + " --time 2.5 --set chin=-0.75 --key --save");
   ASSERT_EQ(r.code, 0) << r.err;
   io::Rig rig;
-  ASSERT_EQ(io::load_rig(assets.face_rig, rig), "");
+  ASSERT_EQ(io::load_rig(assets.face_rig, rig).message, "");
   bool found = false;
   for (const io::Region& region : rig.regions) {
     if (region.name != "chin") continue;
@@ -128,7 +128,7 @@ TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
   const ViewRun r = view_run(assets.face_rig + " --time 3 --window-screenshot " + png, "900x500");
   ASSERT_EQ(r.code, 0) << r.err;
   io::Image window;
-  ASSERT_EQ(io::read_png(png, window), "");
+  ASSERT_EQ(io::read_png(png, window).message, "");
   ASSERT_EQ(window.width, view.width);
   ASSERT_EQ(window.height, view.height);
   // The panel (400 pixels wide) sits at the top left: that corner differs from the bare view; the

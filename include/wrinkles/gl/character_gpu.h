@@ -29,8 +29,8 @@ struct CharacterGpu {
   Timings timings;  // the last update_weights and draw, summed over the parts (when the renderer times)
 
   // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
-  // Returns "" or "FILE: cause".
-  std::string upload(const io::Character& character, Smoothing smoothing);
+  // Returns ok or a code and "FILE: cause" (status.h).
+  Status upload(const io::Character& character, Smoothing smoothing);
   // The pose of this frame for every part (joint matrices, root scale, morph weights, display).
   void set_pose(const io::Character& character, const io::Pose& pose);
   // Deforms every part and computes the dynamic weights of the deformed ones.

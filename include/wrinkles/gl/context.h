@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "wrinkles/status.h"
+
 namespace wr::gl {
 
 struct ContextOptions {
@@ -17,14 +19,14 @@ struct ContextOptions {
 
 class Context {
  public:
-  // Creates a headless context and makes it current on this thread. nullptr and `error` set (one
-  // line) when no EGL display or no GL 4.5 core context is available.
-  static std::unique_ptr<Context> create_headless(std::string& error, const ContextOptions& options = {});
+  // Creates a headless context and makes it current on this thread. nullptr and `error` set
+  // (Result::gpu_error, one line) when no EGL display or no GL 4.5 core context is available.
+  static std::unique_ptr<Context> create_headless(Status& error, const ContextOptions& options = {});
   // Takes the context current on this thread (made by GLFW, or by an engine); it must be GL 4.5 core
   // or later. The Context does not own it, and by default changes nothing in it: no debug output, no
   // callback (pass {.debug = true} to collect the context's debug messages; the callback is removed
   // again when the Context is destroyed). docs/gl-contract.md says what the renderer changes.
-  static std::unique_ptr<Context> adopt_current(std::string& error, const ContextOptions& options = {.debug = false});
+  static std::unique_ptr<Context> adopt_current(Status& error, const ContextOptions& options = {.debug = false});
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -42,7 +44,7 @@ class Context {
 
  private:
   Context() = default;
-  bool finish_setup(std::string& error, const ContextOptions& options);
+  bool finish_setup(Status& error, const ContextOptions& options);
   std::unique_ptr<Impl> impl_;
   std::string renderer_, version_;
   std::vector<std::string> messages_;

@@ -47,9 +47,9 @@ class GpuMesh {
   GpuMesh& operator=(const GpuMesh&) = delete;
 
   // Uploads the mesh and its topology (built from data.rest and data.indices with the smoothing mode
-  // wanted; changing the mode means a new topology and a new upload). Returns "" or the reason
+  // wanted; changing the mode means a new topology and a new upload). Returns ok or a code and the reason
   // (e.g. a buffer over the GL's limit).
-  std::string upload(const MeshData& data, const Topology& topology);
+  Status upload(const MeshData& data, const Topology& topology);
   // The pose of this frame: joint matrices and root scale (io::skinning_pose) and morph weights.
   void set_pose(const io::SkinningPose& skinning, std::span<const float> morph_weights);
 

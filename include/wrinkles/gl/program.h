@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "wrinkles/status.h"
+
 namespace wr::gl {
 
 // A GL object name that deletes itself (move-only).
@@ -38,17 +40,18 @@ struct ShaderSource {
 
 // Expands the `#include "file"` lines of `text` (embedded files, each included once per source
 // string) into `out`, marking each part with `#line N K`; files[K] is the name of source string K.
-// Returns "" or "NAME:LINE: cannot include "X"".
-std::string expand_includes(const std::string& name, const std::string& text, std::string& out,
+// Returns ok or Result::invalid_data and "NAME:LINE: cannot include "X"".
+Status expand_includes(const std::string& name, const std::string& text, std::string& out,
                             std::vector<std::string>& files);
 
 // Rewrites a driver's info log so that "0:12(5): error" (Mesa), "0(12) : error" (NVIDIA) and
 // "ERROR: 0:12:" (others) read "FILE:12: error", and joins its lines with "; ".
 std::string translate_log(const std::string& log, const std::vector<std::string>& files);
 
-// Builds a program from embedded shader files (by name). Returns "" or one line naming the file.
-std::string build_program(Program& out, std::initializer_list<const char*> files);
+// Builds a program from embedded shader files (by name). Returns ok or Result::gpu_error and one line
+// naming the file.
+Status build_program(Program& out, std::initializer_list<const char*> files);
 // The same from given texts (tests, users' own shaders); includes still resolve to embedded files.
-std::string build_program_from_source(Program& out, const std::vector<ShaderSource>& sources);
+Status build_program_from_source(Program& out, const std::vector<ShaderSource>& sources);
 
 }  // namespace wr::gl

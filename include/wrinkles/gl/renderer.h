@@ -66,18 +66,18 @@ class Texture {
   uint32_t height() const { return height_; }
   bool two_channel() const { return two_channel_; }
   // A normal map: 2 channels are (x, y) with z rebuilt; 3 or 4 are RGB. Mipmapped, linear, repeat.
-  std::string upload_normal_map(const io::Image& image);
+  Status upload_normal_map(const io::Image& image);
   // A mask: channel c of the image is region channel c; channels it lacks read 0. Linear, clamped.
-  std::string upload_mask(const io::Image& image);
+  Status upload_mask(const io::Image& image);
   // A base colour: sRGB-encoded RGB(A) (gray expands to RGB; 16-bit samples keep their top 8 bits),
   // sampled as linear colour. Mipmapped, linear, repeat.
-  std::string upload_color(const io::Image& image);
+  Status upload_color(const io::Image& image);
   // 1x1 (128, 128, 255): the flat normal.
-  void make_flat_normal();
+  Status make_flat_normal();
 
  private:
   enum class Kind : uint8_t { normal_map, mask, color };
-  std::string upload(const io::Image& image, Kind kind);
+  Status upload(const io::Image& image, Kind kind);
   unsigned id_ = 0;
   uint32_t width_ = 0, height_ = 0;
   bool two_channel_ = false;
@@ -126,7 +126,7 @@ class RenderTarget {
   ~RenderTarget();
   RenderTarget(const RenderTarget&) = delete;
   RenderTarget& operator=(const RenderTarget&) = delete;
-  std::string create(uint32_t width, uint32_t height, uint32_t samples = 4);
+  Status create(uint32_t width, uint32_t height, uint32_t samples = 4);
   uint32_t width() const { return width_; }
   uint32_t height() const { return height_; }
   // The image, rows top to bottom, RGBA8.
@@ -154,8 +154,8 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Builds every program; "" or the first compile/link error ("FILE:LINE: ...").
-  std::string init();
+  // Builds every program; ok or Result::gpu_error and the first compile/link error ("FILE:LINE: ...").
+  Status init();
   // Deforms the mesh at its current pose and runs `settings.path`: after this, draw() shades with
   // these weights and read_vertex_weights() reads them.
   void update_weights(GpuMesh& mesh, const WeightSettings& settings);

@@ -15,7 +15,7 @@ class Window {
  public:
   // Opens a window (needs a display: X11 or Wayland; Xvfb works) and makes its context current.
   // nullptr and `error` (one line) when GLFW cannot start or the display offers no GL 4.5 core.
-  static std::unique_ptr<Window> open(const std::string& title, int width, int height, std::string& error,
+  static std::unique_ptr<Window> open(const std::string& title, int width, int height, Status& error,
                                       bool visible = true, const ContextOptions& options = {});
   ~Window();
   Window(const Window&) = delete;

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <string>
 
+#include "wrinkles/status.h"
+
 namespace wr::io {
 
 class AtomicFile {
@@ -22,13 +24,14 @@ class AtomicFile {
 
   bool ok() const { return file_ != nullptr; }
   FILE* file() const { return file_; }
-  const std::string& error() const { return error_; }
+  const Status& error() const { return error_; }  // why it did not open (Result::io_error)
 
-  // Flushes, closes and renames; returns "" or "<path>: <reason>".
-  std::string commit();
+  // Flushes, closes and renames; ok, or Result::io_error and "<path>: <reason>".
+  Status commit();
 
  private:
-  std::string path_, target_, temp_, error_;
+  std::string path_, target_, temp_;
+  Status error_;
   FILE* file_ = nullptr;
   bool committed_ = false;
   bool direct_ = false;  // a device or FIFO, written in place

@@ -53,9 +53,9 @@ struct Character {
 // ones are drawn unwrinkled so the character looks whole; a rig's maps and masks apply to its
 // mesh.node(s) (every deformed node when it names none). `nodes` (names or indices, from --node)
 // keeps only those nodes. Base normal maps: the rig's base_normal_map for its nodes, else each part's
-// material normal texture (PNG or JPEG). Returns "" or one line "FILE: cause". Repairs and things
+// material normal texture (PNG or JPEG). Returns ok or a code and one line "FILE: cause" (status.h). Repairs and things
 // left out (an unreadable texture, a rig with more than two maps on the GPU) are added to `warnings`.
-std::string load_character(const std::string& path, Character& out, std::vector<std::string>& warnings,
+Status load_character(const std::string& path, Character& out, std::vector<std::string>& warnings,
                            const std::vector<std::string>& nodes = {});
 
 // Rebuilds every part's InstanceMesh with another bias source (the viewer's setting).

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "wrinkles/status.h"
+
 namespace wr::io {
 
 using Mat4 = std::array<float, 16>;  // column-major, as glTF stores it
@@ -123,17 +125,19 @@ struct Scene {
 // decoded bytes are bounded too (src/io/gltf_extensions.h: 64 times the compressed bytes, 1 GiB).
 inline constexpr uint64_t kMaxUnstoredValues = uint64_t(1) << 24;
 
-// Loads a .gltf (with its .bin files and images) or a .glb. Returns "" on success, or one line
-// "PATH: cause" (tinygltf's parse errors, a node cycle, an accessor outside its buffer, a joint or
-// index out of range, a non-finite value...). Things that can be repaired are repaired and listed in
+// Loads a .gltf (with its .bin files and images) or a .glb. Returns ok, or a code and one line
+// "PATH: cause" (status.h): file_not_found / io_error (cannot read it), unknown_format (not glTF),
+// unsupported (a required extension, a .glb version), data_too_short (truncated), too_large (over a
+// limit above), else invalid_data (tinygltf's parse errors, a node cycle, an accessor outside its
+// buffer, a joint or index out of range, a non-finite value...). Things that can be repaired are repaired and listed in
 // scene.warnings: skin weights that do not sum to 1 are renormalised, unsupported primitive modes are
 // skipped.
-std::string load_gltf(const std::string& path, Scene& scene);
+Status load_gltf(const std::string& path, Scene& scene);
 
 // The same from bytes in memory; `name` is what messages call it, external files resolve against
 // base_dir.
-std::string load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir,
-                             Scene& scene);
+Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir,
+                        Scene& scene);
 
 // ---- evaluation at a time -------------------------------------------------------------------------
 struct Pose {

@@ -36,7 +36,7 @@ struct ExportScene {
   std::vector<ExportRotation> rotations;
 };
 
-// Writes `scene` to `path` (a .glb) atomically. Returns "" or "PATH: cause".
-std::string write_glb(const std::string& path, const ExportScene& scene);
+// Writes `scene` to `path` (a .glb) atomically. Returns ok or Result::io_error and "PATH: cause".
+Status write_glb(const std::string& path, const ExportScene& scene);
 
 }  // namespace wr::io

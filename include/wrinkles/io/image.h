@@ -11,15 +11,15 @@
 
 namespace wr::io {
 
-// Reads a PNG (as read_png does) or a JPEG (1 or 3 channels, 8 bits, as stored). Returns "" or one line
-// naming the file and the cause; images over max_pixels are refused before they are decoded.
-std::string read_image(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
-std::string read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
-                              uint64_t max_pixels = uint64_t(1) << 28);
+// Reads a PNG (as read_png does) or a JPEG (1 or 3 channels, 8 bits, as stored). Returns ok or a code and one
+// line naming the file and the cause; images over max_pixels are refused before they are decoded.
+Status read_image(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
+Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+                         uint64_t max_pixels = uint64_t(1) << 28);
 
 // Writes an 8-bit image (1 to 4 channels; alpha is dropped, JPEG has none) as a baseline JPEG at
-// `quality` (1..100) through stb_image_write, atomically (io/atomic_file.h). "" or "PATH: cause".
-std::string write_jpeg(const std::string& path, const ImageView& image, int quality = 95);
+// `quality` (1..100) through stb_image_write, atomically (io/atomic_file.h). Ok or a code and "PATH: cause".
+Status write_jpeg(const std::string& path, const ImageView& image, int quality = 95);
 
 // The format a file name asks for by its extension (.png; .jpg or .jpeg; any case), or none.
 enum class ImageFormat : uint8_t { none, png, jpeg };
@@ -27,9 +27,10 @@ ImageFormat image_format(const std::string& path);
 
 // Writes `image` as PNG or JPEG by the extension of `path` (image_format); any other extension is an
 // error naming the ones it takes.
-std::string write_image(const std::string& path, const ImageView& image);
+Status write_image(const std::string& path, const ImageView& image);
 
-// The whole file; "" or "PATH: cause" (a folder, a missing file, a read error).
-std::string read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes);
+// The whole file; ok or a code and "PATH: cause" (a folder: io_error, a missing file: file_not_found,
+// a read error: io_error).
+Status read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes);
 
 }  // namespace wr::io

@@ -21,17 +21,17 @@ struct Image {
 };
 
 // Reads a PNG as it is stored: palette images become RGB or RGBA, gray below 8 bits becomes 8-bit,
-// a tRNS chunk becomes an alpha channel; 8- and 16-bit depths are kept. Returns "" on success, else
-// the message, e.g. "maps/base.png: not a PNG file" or "maps/base.png: truncated (file ends early)".
+// a tRNS chunk becomes an alpha channel; 8- and 16-bit depths are kept. Returns ok, else a code and
+// the message (status.h), e.g. "maps/base.png: not a PNG file" or "maps/base.png: truncated (file ends early)".
 // Images over max_pixels are refused before any large allocation.
-std::string read_png(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
+Status read_png(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
 
 // The same from bytes in memory (an image embedded in another file); `name` is what messages call it.
-std::string read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+Status read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
                             uint64_t max_pixels = uint64_t(1) << 28);
 
 // Writes `image` atomically: to a temporary file beside `path`, then renamed over it, so an
-// interrupted or failed write never leaves a partial file. Returns "" or the message.
-std::string write_png(const std::string& path, const ImageView& image);
+// interrupted or failed write never leaves a partial file. Returns ok or a code and the message.
+Status write_png(const std::string& path, const ImageView& image);
 
 }  // namespace wr::io

@@ -56,20 +56,21 @@ struct Rig {
   } dynamic;
 };
 
-// Reads and validates a rig file. Returns "" or one line "FILE: json.path: problem"; referenced files
+// Reads and validates a rig file. Returns ok or a code and one line "FILE: json.path: problem"
+// (invalid_data; file_not_found where a referenced file is missing, data_too_short when empty); referenced files
 // must exist (they are not decoded here).
-std::string load_rig(const std::string& path, Rig& rig);
+Status load_rig(const std::string& path, Rig& rig);
 
 // The same from the file's text; `name` is what messages call it, files resolve against base_dir.
-std::string load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig);
+Status load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig);
 
 // The rig as rig-file JSON (docs/rig-format.md), with the paths as they were written; load_rig_text
 // of the result gives the same rig back.
 std::string rig_text(const Rig& rig);
 
 // Writes rig_text(rig) to `path` atomically; an existing file is first kept as "PATH.bak" (replacing
-// an older backup). Returns "" or "PATH: cause".
-std::string save_rig(const Rig& rig, const std::string& path);
+// an older backup). Returns ok or Result::io_error and "PATH: cause".
+Status save_rig(const Rig& rig, const std::string& path);
 
 // Sets the value at `time` in a weight source: a curve gets a key there, or the nearest key within
 // `snap` seconds takes the value and keeps its time (the viewer passes half a frame, so keying twice
