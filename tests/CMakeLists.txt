@@ -24,6 +24,7 @@ add_executable(wrinkles_core_tests
   core/procedural_test.cpp
   core/blend_test.cpp
   core/names_test.cpp
+  core/status_test.cpp
   core/masks_test.cpp
   core/curves_test.cpp
   core/composite_test.cpp

@@ -158,7 +158,7 @@ class Reader {
 void read_rig(const json& j, const Reader& r, Rig& rig) {
   r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic"});
   if (!j.contains("version")) r.fail("version", "is required (1)");
-  if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)");
+  if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
 
   if (!j.contains("mesh")) r.fail("mesh", "is required");
   r.object(j["mesh"], "mesh", {"file", "node", "nodes"});

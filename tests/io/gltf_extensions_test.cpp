@@ -165,7 +165,9 @@ TEST(GltfExtensions, UnsupportedRequiredExtensionIsNamed) {
                                       R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_basisu"],)"
                                       R"("extensionsRequired":["KHR_texture_basisu"]})");
   Scene scene;
-  const std::string error = load_gltf(path, scene).message;
+  const Status status = load_gltf(path, scene);
+  EXPECT_EQ(status.code, Result::unsupported);
+  const std::string& error = status.message;
   EXPECT_NE(error.find(path + ": requires the extension KHR_texture_basisu"), std::string::npos) << error;
   EXPECT_NE(error.find("EXT_meshopt_compression"), std::string::npos) << error;  // says what is supported
   // Merely used (not required) is fine.
@@ -179,7 +181,9 @@ TEST(GltfExtensions, TruncatedGlbSaysHowManyBytes) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   const std::string path = write_text(dir, "cut.glb", bytes.substr(0, bytes.size() / 2));
   Scene scene;
-  const std::string error = load_gltf(path, scene).message;
+  const Status status = load_gltf(path, scene);
+  EXPECT_EQ(status.code, Result::data_too_short);
+  const std::string& error = status.message;
   EXPECT_NE(error.find(path + ": truncated: the .glb header says " + std::to_string(bytes.size()) + " bytes, the file has " +
                        std::to_string(bytes.size() / 2)),
             std::string::npos)

@@ -72,6 +72,10 @@ TEST(Image, BrokenFilesSayWhy) {
   std::ofstream(dir / "text.jpg") << "hello";
   Image img;
   EXPECT_EQ(read_image(dir / "text.jpg", img).message, dir / "text.jpg" + ": not a PNG or JPEG file");
+  EXPECT_EQ(read_image(dir / "text.jpg", img).code, Result::unknown_format);
+  EXPECT_EQ(read_image(dir / "cut.jpg", img).code, Result::invalid_data);
+  EXPECT_EQ(read_image(dir / "missing.jpg", img).code, Result::file_not_found);
+  EXPECT_EQ(write_image(dir / "x.tga", {rgb.data(), 64, 64, 3, 8, 0}).code, Result::unknown_format);
   const std::string cut = read_image(dir / "cut.jpg", img).message;
   EXPECT_EQ(cut.rfind(dir / "cut.jpg" + ": ", 0), 0u) << cut;
   EXPECT_TRUE(img.pixels.empty());

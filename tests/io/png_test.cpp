@@ -109,6 +109,35 @@ TEST(Png, ErrorsNameTheFileAndTheCause) {
   EXPECT_NE(read_png(dir / "garbage.png", img).message, "");
 }
 
+TEST(Png, ErrorCodesSayWhatKindOfFailure) {
+  // The machine-readable side of the same failures (status.h): a caller can branch on these.
+  TempDir dir;
+  Image img;
+  EXPECT_EQ(read_png(dir / "missing.png", img).code, Result::file_not_found);
+  EXPECT_EQ(read_png(dir.path, img).code, Result::io_error);  // a folder
+  std::ofstream(dir / "empty.png").close();
+  EXPECT_EQ(read_png(dir / "empty.png", img).code, Result::data_too_short);
+  std::ofstream(dir / "text.png") << "this is not a picture at all";
+  EXPECT_EQ(read_png(dir / "text.png", img).code, Result::unknown_format);
+  const Image good = random_image(64, 64, 3, 8, 1);
+  ASSERT_TRUE(write_png(dir / "good.png", good.view()));
+  std::ifstream in(dir / "good.png", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(dir / "cut.png", std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
+  EXPECT_EQ(read_png(dir / "cut.png", img).code, Result::data_too_short);
+  EXPECT_EQ(read_png(dir / "good.png", img, 100).code, Result::too_large);
+  // A chunk whose length claims 0x5a5a5a5a bytes runs past the end: truncated, not malformed.
+  std::ofstream(dir / "garbage.png", std::ios::binary) << bytes.substr(0, 8) + std::string(200, '\x5a');
+  EXPECT_EQ(read_png(dir / "garbage.png", img).code, Result::data_too_short);
+  // A whole IHDR chunk (13 bytes) holding zeros and a wrong CRC: malformed.
+  std::ofstream(dir / "bad-header.png", std::ios::binary) << bytes.substr(0, 8) + std::string("\0\0\0\x0dIHDR", 8) + std::string(17, '\0') +
+                                                                  std::string(64, '\0');
+  EXPECT_EQ(read_png(dir / "bad-header.png", img).code, Result::invalid_data);
+  EXPECT_EQ(write_png(dir / "nothing.png", ImageView{}).code, Result::invalid_argument);
+  EXPECT_EQ(write_png(dir / "no-such-folder/x.png", good.view()).code, Result::io_error);
+  EXPECT_EQ(read_png(dir / "good.png", img).code, Result::ok);
+}
+
 TEST(Png, RefusesHugeImagesBeforeAllocating) {
   TempDir dir;
   const Image img = random_image(100, 100, 1, 8, 2);

@@ -114,6 +114,17 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
 }
 
 // Inputs the fuzzer once crashed on (fuzz/regressions/rig): one line, no exception.
+TEST(Rig, ErrorCodesSayWhatKindOfFailure) {
+  RigFolder dir;
+  Rig rig;
+  EXPECT_EQ(load_rig(dir / "absent.json", rig).code, Result::file_not_found);
+  EXPECT_EQ(load_rig(dir.write(""), rig).code, Result::data_too_short);
+  EXPECT_EQ(load_rig(dir.write("{"), rig).code, Result::invalid_data);  // not JSON
+  EXPECT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "gone.glb"}})"), rig).code, Result::file_not_found);
+  EXPECT_EQ(load_rig(dir.write(R"({"version": 2})"), rig).code, Result::unsupported);
+  EXPECT_EQ(load_rig(dir.write(R"({"version": 1})"), rig).code, Result::invalid_data);  // no mesh
+}
+
 TEST(Rig, FuzzRegressionsFailCleanly) {
   size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/rig")) {
