@@ -104,8 +104,9 @@ if(WRINKLES_BUILD_IO)
   find_package(TinyGLTF QUIET)
   find_package(draco QUIET)
   find_package(nlohmann_json QUIET)
+  find_package(glm CONFIG QUIET)
   set(missing "")
-  foreach(dep STB PNG TinyGLTF draco nlohmann_json)
+  foreach(dep STB PNG TinyGLTF draco nlohmann_json glm)
     if(NOT ${dep}_FOUND)
       list(APPEND missing ${dep})
     endif()
@@ -125,6 +126,7 @@ if(WRINKLES_HAVE_IO)
     src/io/gltf_extensions.cpp
     src/io/gltf_draco.cpp
     src/io/gltf_pose.cpp
+    src/io/transform.cpp
     src/io/instance.cpp
     src/io/rig.cpp
     src/io/character.cpp
@@ -133,7 +135,7 @@ if(WRINKLES_HAVE_IO)
   add_library(wrinkles::io ALIAS wrinkles_io)
   set_target_properties(wrinkles_io PROPERTIES EXPORT_NAME io)
   target_link_libraries(wrinkles_io PUBLIC wrinkles::core PRIVATE PNG::PNG TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer
-    draco::draco $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:wrinkles_warnings>)
+    draco::draco $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:wrinkles_warnings>)
   wrinkles_link_pkg(wrinkles_io PkgConfig::STB stb)
   list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_io)
 endif()
@@ -188,6 +190,9 @@ if(WRINKLES_HAVE_GL)
     src/gl/program.cpp
     src/gl/mesh.cpp
     src/gl/renderer.cpp
+    src/gl/texture.cpp
+    src/gl/render_target.cpp
+    src/gl/camera.cpp
     src/gl/character_gpu.cpp
     src/gl/window.cpp
     ${WRINKLES_EMBEDDED_SHADERS}
@@ -195,7 +200,7 @@ if(WRINKLES_HAVE_GL)
   add_library(wrinkles::gl ALIAS wrinkles_gl)
   set_target_properties(wrinkles_gl PROPERTIES EXPORT_NAME gl)
   target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
-  target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PRIVATE $<BUILD_INTERFACE:wrinkles_warnings>)
+  target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PRIVATE $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:wrinkles_warnings>)
   wrinkles_link_pkg(wrinkles_gl PkgConfig::EPOXY epoxy)
   wrinkles_link_pkg(wrinkles_gl PkgConfig::GLFW glfw)
   list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_gl)

@@ -16,6 +16,7 @@ packages=(
   libdraco-dev              # KHR_draco_mesh_compression (Blender's exporter writes it)
   gltfpack draco            # assets/compressed/make_assets.sh: gltfpack and draco_transcoder (test files)
   nlohmann-json3-dev        # JSON: wrinkles inspect --json, test files
+  libglm-dev                # GLM: node transforms (io) and camera matrices (gl)
   libcli11-dev              # CLI11: one command-line parser for every subcommand (tools/cli.h)
   assimp-testmodels         # real, partly malformed glTF files the tests load
   pkg-config                # finds epoxy

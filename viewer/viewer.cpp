@@ -101,8 +101,8 @@ struct Orbit {
   }
   gl::Camera camera() const {
     gl::Camera c;
-    const float y = yaw * std::numbers::pi_v<float> / 180, p = pitch * std::numbers::pi_v<float> / 180;
-    const float dir[3] = {std::sin(y) * std::cos(p), std::sin(p), std::cos(y) * std::cos(p)};
+    float dir[3];
+    gl::orbit_direction(yaw, pitch, dir);
     for (int k = 0; k < 3; ++k) c.target[k] = target[k], c.eye[k] = target[k] + distance * dir[k];
     c.near_plane = distance * 0.01f, c.far_plane = distance * 20;
     return c;
@@ -283,10 +283,13 @@ class App {
       for (size_t r = 0; r < c.rig.regions.size(); ++r) {
         ImGui::PushID(int(r));
         if (ImGui::SmallButton("key")) {
-          // Half a frame at 24 fps: a key that close to an existing one replaces it.
+          // Half a frame at 24 fps: a key that close to an existing one replaces it. A morph-driven
+          // weight becomes a curve (rig.h, set_key): the status line says so, so it is not silent.
+          const bool was_morph = c.rig.regions[r].weight.kind == io::WeightSource::Kind::morph;
           io::set_key(c.rig.regions[r].weight, time, slider[r], -1.0f, kKeySnap);
-          char line[160];
-          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s", c.rig.regions[r].name.c_str(), double(slider[r]), double(time));
+          char line[200];
+          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s%s", c.rig.regions[r].name.c_str(), double(slider[r]), double(time),
+                        was_morph ? " (its morph-target drive is replaced by this curve)" : "");
           status = line;
           held[r] = 0;  // the curve holds the value now
         }
@@ -526,7 +529,11 @@ int view(int argc, char** argv) {
       }
       if (key)
         for (io::Region& r : c.rig.regions)
-          if (auto it = app.fixed.find(r.name); it != app.fixed.end()) io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
+          if (auto it = app.fixed.find(r.name); it != app.fixed.end()) {
+            if (r.weight.kind == io::WeightSource::Kind::morph)
+              std::fprintf(stderr, "wrinkles view: %s: its morph-target drive is replaced by a keyed curve\n", r.name.c_str());
+            io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
+          }
       if (save)
         if (Status e = io::save_rig(c.rig, app.scene().path); !e) {
           code = fail(e.message);

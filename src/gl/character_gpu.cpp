@@ -123,22 +123,4 @@ void expand_bounds(const io::Character& c, const io::Pose& pose, float lo[3], fl
   }
 }
 
-Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees, float fov_y_degrees) {
-  Camera cam;
-  float radius = 0;
-  for (int k = 0; k < 3; ++k) {
-    cam.target[k] = 0.5f * (lo[k] + hi[k]);
-    radius += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
-  }
-  radius = std::max(std::sqrt(radius), 1e-4f);
-  const float yaw = yaw_degrees * std::numbers::pi_v<float> / 180, pitch = pitch_degrees * std::numbers::pi_v<float> / 180;
-  const float distance = radius / std::sin(fov_y_degrees * std::numbers::pi_v<float> / 360) * 1.05f;
-  const float dir[3] = {std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch)};
-  for (int k = 0; k < 3; ++k) cam.eye[k] = cam.target[k] + distance * dir[k];
-  cam.fov_y_degrees = fov_y_degrees;
-  cam.near_plane = std::max(distance - 2 * radius, distance * 0.01f);
-  cam.far_plane = distance + 2 * radius;
-  return cam;
-}
-
 }  // namespace wr::gl

@@ -1,5 +1,10 @@
 // Evaluating a glTF scene at a time: animation sampling (glTF 2.0 spec, "Animations" and appendix
 // "Interpolation"), node transforms, morph targets, then linear blend skinning.
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -25,6 +30,17 @@ void segment(const std::vector<float>& times, float t, size_t& i, float& u) {
   u = dt > 0 ? (t - times[i]) / dt : 0;
 }
 
+// A unit quaternion in place; a zero one becomes the identity (0, 0, 0, 1).
+void normalize_quaternion(float* q) {
+  float len = 0;
+  for (int k = 0; k < 4; ++k) len += q[k] * q[k];
+  len = std::sqrt(len);
+  for (int k = 0; k < 4; ++k) q[k] = len > 0 ? q[k] / len : (k == 3 ? 1.0f : 0.0f);
+}
+
+// Spherical interpolation along the short arc (glTF: "the shortest path"), linear (then renormalised)
+// where the two are within about 1.8 degrees. Written out rather than glm::slerp: GLM falls back to
+// linear only below 1 - epsilon, where acos has already lost most of its digits.
 void slerp_short(const float* a, const float* b, float u, float* out) {
   float d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
   float bb[4] = {b[0], b[1], b[2], b[3]};
@@ -34,10 +50,8 @@ void slerp_short(const float* a, const float* b, float u, float* out) {
     const float theta = std::acos(std::min(d, 1.0f)), s = std::sin(theta);
     wa = std::sin((1 - u) * theta) / s, wb = std::sin(u * theta) / s;
   }
-  float len = 0;
-  for (int k = 0; k < 4; ++k) out[k] = wa * a[k] + wb * bb[k], len += out[k] * out[k];
-  len = std::sqrt(len);
-  for (int k = 0; k < 4; ++k) out[k] = len > 0 ? out[k] / len : (k == 3 ? 1.0f : 0.0f);
+  for (int k = 0; k < 4; ++k) out[k] = wa * a[k] + wb * bb[k];
+  normalize_quaternion(out);
 }
 
 // The sampler's value at t into out[0..width).
@@ -55,12 +69,7 @@ void sample(const AnimationSampler& s, size_t width, bool rotation, float t, flo
       const float dt = s.input[i + 1] - s.input[i];
       for (size_t k = 0; k < width; ++k) out[k] = hermite(value(i, 1, k), value(i, 2, k), value(i + 1, 1, k), value(i + 1, 0, k), u, dt);
     }
-    if (rotation) {
-      float len = 0;
-      for (size_t k = 0; k < 4; ++k) len += out[k] * out[k];
-      len = std::sqrt(len);
-      for (size_t k = 0; k < 4; ++k) out[k] = len > 0 ? out[k] / len : (k == 3 ? 1.0f : 0.0f);
-    }
+    if (rotation) normalize_quaternion(out);
     return;
   }
   const float* a = &s.output[i * width];
@@ -78,33 +87,17 @@ Mat4 local_matrix(const Node& n) { return n.has_matrix ? n.matrix : compose_trs(
 
 // Column-major 4x4 in double: the joint chain is composed in double so that a character far from
 // the origin, or a centimetre rig under a 0.01 scale, keeps its precision (SPEC.md section 3).
-using Mat4d = std::array<double, 16>;
+using Mat4d = glm::dmat4;
 
-Mat4d to_double(const Mat4& m) {
-  Mat4d r;
-  for (size_t k = 0; k < 16; ++k) r[k] = double(m[k]);
-  return r;
-}
-
-Mat4d multiply_d(const Mat4d& a, const Mat4d& b) {
-  Mat4d r{};
-  for (int c = 0; c < 4; ++c)
-    for (int row = 0; row < 4; ++row) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
-      r[size_t(c * 4 + row)] = s;
-    }
-  return r;
-}
+Mat4d to_double(const Mat4& m) { return Mat4d(glm::make_mat4(m.data())); }
 
 Mat4d local_matrix_d(const Node& n) {
   if (n.has_matrix) return to_double(n.matrix);
-  const double x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
-  const double sx = n.scale[0], sy = n.scale[1], sz = n.scale[2];
-  return {(1 - 2 * (y * y + z * z)) * sx, (2 * (x * y + z * w)) * sx,     (2 * (x * z - y * w)) * sx,     0,
-          (2 * (x * y - z * w)) * sy,     (1 - 2 * (x * x + z * z)) * sy, (2 * (y * z + x * w)) * sy,     0,
-          (2 * (x * z + y * w)) * sz,     (2 * (y * z - x * w)) * sz,     (1 - 2 * (x * x + y * y)) * sz, 0,
-          double(n.translation[0]),       double(n.translation[1]),       double(n.translation[2]),       1};
+  // As compose_trs (transform.cpp), in double: R's columns scaled by S, T in the last column.
+  Mat4d m = glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+  for (int c = 0; c < 3; ++c) m[c] *= double(n.scale[c]);
+  m[3] = glm::dvec4(n.translation[0], n.translation[1], n.translation[2], 1.0);
+  return m;
 }
 
 // World transform of `node` at the pose, in double, memoised in `cache` (valid[] marks entries).
@@ -112,17 +105,14 @@ const Mat4d& world_d(const Scene& scene, const Pose& pose, int node, std::vector
   if (!valid[size_t(node)]) {
     const int parent = scene.nodes[size_t(node)].parent;
     const Mat4d local = local_matrix_d(pose.nodes[size_t(node)]);
-    cache[size_t(node)] = parent >= 0 ? multiply_d(world_d(scene, pose, parent, cache, valid), local) : local;
+    cache[size_t(node)] = parent >= 0 ? world_d(scene, pose, parent, cache, valid) * local : local;
     valid[size_t(node)] = 1;
   }
   return cache[size_t(node)];
 }
 
 // Uniform scale of a transform: the cube root of |det| of its 3x3 part.
-double uniform_scale_d(const Mat4d& m) {
-  const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
-  return std::cbrt(std::fabs(a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)));
-}
+double uniform_scale_d(const Mat4d& m) { return std::cbrt(std::fabs(glm::determinant(glm::dmat3(m)))); }
 
 }  // namespace
 
@@ -211,16 +201,17 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
   double origin[3] = {0, 0, 0};
   if (root < skin->joints.size()) {
     const Mat4d& root_world = world_d(scene, pose, skin->joints[root], cache, valid);
-    for (int k = 0; k < 3; ++k) origin[k] = root_world[size_t(12 + k)];
+    for (int k = 0; k < 3; ++k) origin[k] = root_world[3][k];
     scale = uniform_scale_d(root_world) * uniform_scale_d(to_double(skin->inverse_bind[root]));
   }
   if (!(scale > 0) || !std::isfinite(scale)) scale = 1.0;
   out.inv_scale = float(1.0 / scale);
   out.joint_matrices.resize(skin->joints.size());
   for (size_t j = 0; j < skin->joints.size(); ++j) {
-    Mat4d m = multiply_d(world_d(scene, pose, skin->joints[j], cache, valid), to_double(skin->inverse_bind[j]));
-    for (int k = 0; k < 3; ++k) m[size_t(12 + k)] -= origin[k];
-    for (size_t k = 0; k < 16; ++k) out.joint_matrices[j][k] = float(m[k]);
+    Mat4d m = world_d(scene, pose, skin->joints[j], cache, valid) * to_double(skin->inverse_bind[j]);
+    for (int k = 0; k < 3; ++k) m[3][k] -= origin[k];
+    const glm::mat4 rounded(m);  // rounded once, to float
+    std::copy_n(glm::value_ptr(rounded), 16, out.joint_matrices[j].begin());
   }
   // Where the deformed positions go for display: back to the root's place and scale.
   out.display = identity4();

@@ -77,6 +77,9 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                {"FrameParams.model", offsetof(FrameParams, model)},
                {"FrameParams.camera_position", offsetof(FrameParams, camera_position)},
                {"FrameParams.light_direction", offsetof(FrameParams, light_direction)},
+               {"FrameParams.light_color", offsetof(FrameParams, light_color)},
+               {"FrameParams.sky_color", offsetof(FrameParams, sky_color)},
+               {"FrameParams.ground_color", offsetof(FrameParams, ground_color)},
                {"FrameParams.albedo", offsetof(FrameParams, albedo)},
                {"FrameParams.stretch_weights[0]", offsetof(FrameParams, stretch_weights)},
                {"FrameParams.compress_weights[0]", offsetof(FrameParams, compress_weights)},
@@ -92,10 +95,15 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
     const char* name;
     size_t offset;
   } mesh[] = {{"MeshParams.vertex_count", offsetof(MeshParams, vertex_count)},
+              {"MeshParams.face_count", offsetof(MeshParams, face_count)},
+              {"MeshParams.morph_count", offsetof(MeshParams, morph_count)},
               {"MeshParams.influences", offsetof(MeshParams, influences)},
+              {"MeshParams.joint_count", offsetof(MeshParams, joint_count)},
+              {"MeshParams.skinned", offsetof(MeshParams, skinned)},
               {"MeshParams.smoothing", offsetof(MeshParams, smoothing)},
               {"MeshParams.accumulation_width", offsetof(MeshParams, accumulation_width)},
               {"MeshParams.inv_scale", offsetof(MeshParams, inv_scale)},
+              {"MeshParams.gain_stretch", offsetof(MeshParams, gain_stretch)},
               {"MeshParams.gain_compress", offsetof(MeshParams, gain_compress)},
               {"MeshParams.weight_path", offsetof(MeshParams, weight_path)}};
   for (const auto& m : mesh) EXPECT_EQ(offset_of(gather.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
@@ -116,7 +124,14 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
   GLint stride = 0;
   glGetProgramResourceiv(deform.id(), GL_BUFFER_VARIABLE, index, 1, &property, 1, nullptr, &stride);
   EXPECT_EQ(stride, GLint(sizeof(VertexIn)));
-  EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, "deformed[0].tangent"), GLint(offsetof(DeformedVertex, tangent)));
+  for (const auto& [name, offset] : {std::pair{"deformed[0].position", offsetof(DeformedVertex, position)},
+                                     std::pair{"deformed[0].normal", offsetof(DeformedVertex, normal)},
+                                     std::pair{"deformed[0].tangent", offsetof(DeformedVertex, tangent)}})
+    EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, name), GLint(offset)) << name;
+  Program blur;
+  ASSERT_EQ(build_program(blur, {"fullscreen.vert", "blur.frag"}).message, "");
+  EXPECT_EQ(offset_of(blur.id(), GL_UNIFORM, "BlurParams.taps[0]"), GLint(offsetof(BlurParams, taps)));
+  EXPECT_EQ(offset_of(blur.id(), GL_UNIFORM, "BlurParams.radius"), GLint(offsetof(BlurParams, radius)));
 }
 
 }  // namespace

@@ -54,8 +54,4 @@ io::Mat4 display_transform(const io::Character& character, const io::CharacterPa
 // lo = +huge, hi = -huge).
 void expand_bounds(const io::Character& character, const io::Pose& pose, float lo[3], float hi[3]);
 
-// A camera that frames the axis-aligned box [lo, hi] from (yaw, pitch) degrees around +Y (yaw 0 looks
-// along -Z, at the glTF front), with the given vertical field of view.
-Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees, float fov_y_degrees = 30);
-
 }  // namespace wr::gl

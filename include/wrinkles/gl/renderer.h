@@ -22,7 +22,10 @@
 #include "wrinkles/blend.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/mesh.h"
+#include "wrinkles/gl/camera.h"
 #include "wrinkles/gl/program.h"
+#include "wrinkles/gl/render_target.h"
+#include "wrinkles/gl/texture.h"
 #include "wrinkles/io/png.h"
 #include "wrinkles/normal_map.h"
 
@@ -54,35 +57,6 @@ struct WeightSettings {
   float blur_radius = 4.0f;     // texture path: the Poisson disc's radius in texels
 };
 
-// A 2D texture (move-only).
-class Texture {
- public:
-  Texture() = default;
-  Texture(Texture&& o) noexcept { *this = std::move(o); }
-  Texture& operator=(Texture&& o) noexcept;
-  ~Texture();
-  unsigned id() const { return id_; }
-  uint32_t width() const { return width_; }
-  uint32_t height() const { return height_; }
-  bool two_channel() const { return two_channel_; }
-  // A normal map: 2 channels are (x, y) with z rebuilt; 3 or 4 are RGB. Mipmapped, linear, repeat.
-  Status upload_normal_map(const io::Image& image);
-  // A mask: channel c of the image is region channel c; channels it lacks read 0. Linear, clamped.
-  Status upload_mask(const io::Image& image);
-  // A base colour: sRGB-encoded RGB(A) (gray expands to RGB; 16-bit samples keep their top 8 bits),
-  // sampled as linear colour. Mipmapped, linear, repeat.
-  Status upload_color(const io::Image& image);
-  // 1x1 (128, 128, 255): the flat normal.
-  Status make_flat_normal();
-
- private:
-  enum class Kind : uint8_t { normal_map, mask, color };
-  Status upload(const io::Image& image, Kind kind);
-  unsigned id_ = 0;
-  uint32_t width_ = 0, height_ = 0;
-  bool two_channel_ = false;
-};
-
 // What one draw shades with. Pointers are borrowed; null maps mean flat.
 struct Material {
   const Texture* base = nullptr;
@@ -103,11 +77,6 @@ struct Material {
   float roughness = 0.45f;
 };
 
-struct Camera {
-  float eye[3] = {0, 0, 3}, target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
-  float fov_y_degrees = 30.0f, near_plane = 0.01f, far_plane = 100.0f;
-};
-
 struct DrawDesc {
   View view = View::shaded;
   Camera camera;
@@ -117,27 +86,6 @@ struct DrawDesc {
   float light_intensity = 3.2f;
   float clear_color[3] = {0.055f, 0.06f, 0.07f};
   bool clear = true;  // clear colour and depth first (false: draw over what is there, e.g. another part)
-};
-
-// An off-screen colour + depth target (RGBA8 holding sRGB-encoded colour), multisampled if asked.
-class RenderTarget {
- public:
-  RenderTarget() = default;
-  ~RenderTarget();
-  RenderTarget(const RenderTarget&) = delete;
-  RenderTarget& operator=(const RenderTarget&) = delete;
-  Status create(uint32_t width, uint32_t height, uint32_t samples = 4);
-  uint32_t width() const { return width_; }
-  uint32_t height() const { return height_; }
-  // The image, rows top to bottom, RGBA8.
-  void read_rgba8(std::vector<uint8_t>& out);
-  // Copies the image into the default framebuffer (a window), at the same size.
-  void blit_to_default();
-  unsigned framebuffer() const { return fbo_; }
-
- private:
-  unsigned fbo_ = 0, color_ = 0, depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
-  uint32_t width_ = 0, height_ = 0, samples_ = 0;
 };
 
 // GPU time of the stages of the last update_weights / draw, when timing is on: GL_TIME_ELAPSED queries
@@ -184,9 +132,5 @@ class Renderer {
   std::chrono::steady_clock::time_point timer_start_;
   Timings timings_;
 };
-
-// Column-major matrices for cameras.
-io::Mat4 look_at(const float eye[3], const float target[3], const float up[3]);
-io::Mat4 perspective(float fov_y_radians, float aspect, float near_plane, float far_plane);
 
 }  // namespace wr::gl

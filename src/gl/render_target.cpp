@@ -1,0 +1,88 @@
+// Off-screen targets, their read-back (rows flipped to top-first) and the blit to a window.
+#include "wrinkles/gl/render_target.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "state_guard.h"
+
+namespace wr::gl {
+
+RenderTarget::~RenderTarget() {
+  const GLuint fbos[] = {fbo_, resolve_fbo_};
+  const GLuint rbs[] = {color_, depth_, resolve_color_};
+  glDeleteFramebuffers(2, fbos);
+  glDeleteRenderbuffers(3, rbs);
+}
+
+Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
+  GLint max_size = 0, max_samples = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  if (width == 0 || height == 0 || width > uint32_t(max_size) || height > uint32_t(max_size))
+    return Status::failure(Result::too_large, "image size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." + std::to_string(max_size));
+  samples = std::min(samples, uint32_t(max_samples));
+  if (samples == 1) samples = 0;
+  width_ = width, height_ = height, samples_ = samples;
+  glCreateFramebuffers(1, &fbo_);
+  glCreateRenderbuffers(1, &color_);
+  glCreateRenderbuffers(1, &depth_);
+  glNamedRenderbufferStorageMultisample(color_, GLsizei(samples), GL_RGBA8, GLsizei(width), GLsizei(height));
+  glNamedRenderbufferStorageMultisample(depth_, GLsizei(samples), GL_DEPTH_COMPONENT24, GLsizei(width), GLsizei(height));
+  glNamedFramebufferRenderbuffer(fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  glNamedFramebufferRenderbuffer(fbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+  if (glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    // The usual cause: memory. Say how much the target needed (colour + depth, times the samples).
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    const double mib = double(width) * double(height) * 8.0 * double(std::max(samples, 1u)) / (1024.0 * 1024.0);
+    char what[320];
+    std::snprintf(what, sizeof what, "cannot create a %ux%u render target with %u samples (%.0f MiB of colour and depth; the GL refused it, "
+                  "usually for want of memory: try a smaller --size or --samples 1)", width, height, std::max(samples, 1u), mib);
+    return Status::failure(Result::gpu_error, what);
+  }
+  if (samples) {
+    glCreateFramebuffers(1, &resolve_fbo_);
+    glCreateRenderbuffers(1, &resolve_color_);
+    glNamedRenderbufferStorage(resolve_color_, GL_RGBA8, GLsizei(width), GLsizei(height));
+    glNamedFramebufferRenderbuffer(resolve_fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
+  }
+  return {};
+}
+
+void RenderTarget::blit_to_default() {
+  GLuint source = fbo_;
+  if (samples_) {
+    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    source = resolve_fbo_;
+  }
+  glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_), GL_COLOR_BUFFER_BIT,
+                         GL_NEAREST);
+}
+
+void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
+  GLuint source = fbo_;
+  if (samples_) {
+    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    source = resolve_fbo_;
+  }
+  std::vector<uint8_t> bottom_up(size_t(width_) * height_ * 4);
+  {
+    const detail::StateGuard guard;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, GLsizei(width_), GLsizei(height_), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+  }
+  out.resize(bottom_up.size());
+  const size_t row = size_t(width_) * 4;
+  for (uint32_t y = 0; y < height_; ++y) std::memcpy(&out[y * row], &bottom_up[(height_ - 1 - y) * row], row);
+}
+
+}  // namespace wr::gl
