@@ -76,6 +76,7 @@ add_executable(wrinkles_tests
   tools/character_test.cpp
   tools/readme_test.cpp
   tools/cli_test.cpp
+  tools/example_test.cpp
   ../tools/demo_scenes.cpp
 )
 target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_reference wrinkles_procedural
@@ -89,9 +90,6 @@ endif()
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
 gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)
 
-add_test(NAME cli.example COMMAND wrinkles example --rings 16 --segments 12)
-add_test(NAME cli.example_bad_option COMMAND wrinkles example --bend nope)
-set_tests_properties(cli.example_bad_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_command COMMAND wrinkles frobnicate)
 set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
 

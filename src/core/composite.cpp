@@ -145,13 +145,15 @@ struct Job {
   const std::vector<Taps>* map_taps;
   const std::vector<Taps>* mask_taps;
   const CodeTables* tables;
-  std::vector<std::vector<float>>* scratch;  // per worker
+  std::vector<std::vector<float>>* scratch;     // per worker
+  std::vector<std::vector<uint32_t>>* columns;  // per worker: the active columns of a row
   uint32_t rows_per_task;
 };
 
 // Row scratch (floats, each `width` long): masks 4 a texture, K influences, then for the active
-// texels only: base 3 channels, each map 3, K influences, 3 output codes; plus the active columns.
-size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 2; }
+// texels only: base 3 channels, each map 3, K influences, 3 output codes; plus the any-influence row.
+// The active columns are integers and have their own row (Job::columns): no uint32_t in float storage.
+size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
 
 // The per-texel math of SPEC section 2 over n active texels held in per-channel arrays, as a few
 // simple loops the compiler vectorises: the same operations, in the same order, as the scalar
@@ -343,7 +345,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   for (auto& p : maps) p = take();
   for (auto& p : active_influence) p = take();
   for (auto& p : codes) p = take();
-  uint32_t* cols = reinterpret_cast<uint32_t*>(take());
+  uint32_t* cols = (*job.columns)[worker].data();
   float* any_row = take();
   std::vector<Soa> map_soa(K);
   for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
@@ -451,7 +453,8 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   for (const ImageView& m : desc.masks) need16 |= m.bits == 16;
   const CodeTables tables(need16);
   std::vector<std::vector<float>> scratch(workers, std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
-  Job job{&out, &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch, 8};
+  std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(out.width));
+  Job job{&out, &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch, &columns, 8};
   const size_t tasks = (out.height + job.rows_per_task - 1) / job.rows_per_task;
   auto run = [&](auto fn) {
     auto task = [&](size_t t, unsigned w) { fn(job, t, w); };

@@ -83,8 +83,9 @@ TEST_F(CompositeCli, ZeroWeightsReproduceTheBaseFile) {
   EXPECT_EQ(same.pixels, base.pixels);
 }
 
-void expect_one_line_error(const CliRun& r, const std::string& needle) {
-  EXPECT_NE(r.code, 0);
+// One line on stderr and the documented exit code: 2 for a bad command line, 1 for a bad input file.
+void expect_one_line_error(const CliRun& r, const std::string& needle, int code) {
+  EXPECT_EQ(r.code, code) << r.output;
   EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   EXPECT_EQ(r.output.rfind("wrinkles composite: ", 0), 0u) << r.output;
@@ -92,15 +93,15 @@ void expect_one_line_error(const CliRun& r, const std::string& needle) {
 
 TEST_F(CompositeCli, BadArgumentsGiveOneLineAndWriteNothing) {
   const std::string out = " --out " + dir / "never.png";
-  expect_one_line_error(run("composite" + maps + " --weights 1.5" + out), "outside [-1, 1]");
-  expect_one_line_error(run("composite" + maps + " --weights 0.5,0.5" + out), "without --mask there is one region");
-  expect_one_line_error(run("composite" + maps + " --mask " + dir / "mask.png" + " --weights 1,1,1,1,1" + out), "hold 1 to 4 regions");
-  expect_one_line_error(run("composite" + maps + " --mask " + dir / "gray.png" + " --weights 1,1" + out), "needs channel g");
-  expect_one_line_error(run("composite" + maps + " --weights abc" + out), "--weights must be numbers");
-  expect_one_line_error(run("composite" + maps + " --weights 1 --blend overlay" + out), "--blend must be");
-  expect_one_line_error(run("composite" + maps + " --weights 1 --bits 12" + out), "--bits must be 8 or 16");
-  expect_one_line_error(run("composite --stretch x --compress y --weights 1" + out), "--base is required");
-  expect_one_line_error(run("composite" + maps + " --weights 1 --frobnicate 3" + out), "unknown option");
+  expect_one_line_error(run("composite" + maps + " --weights 1.5" + out), "outside [-1, 1]", 2);
+  expect_one_line_error(run("composite" + maps + " --weights 0.5,0.5" + out), "without --mask there is one region", 2);
+  expect_one_line_error(run("composite" + maps + " --mask " + dir / "mask.png" + " --weights 1,1,1,1,1" + out), "hold 1 to 4 regions", 2);
+  expect_one_line_error(run("composite" + maps + " --mask " + dir / "gray.png" + " --weights 1,1" + out), "needs channel g", 1);
+  expect_one_line_error(run("composite" + maps + " --weights abc" + out), "--weights must be numbers", 2);
+  expect_one_line_error(run("composite" + maps + " --weights 1 --blend overlay" + out), "--blend must be", 2);
+  expect_one_line_error(run("composite" + maps + " --weights 1 --bits 12" + out), "--bits must be 8 or 16", 2);
+  expect_one_line_error(run("composite --stretch x --compress y --weights 1" + out), "--base is required", 2);
+  expect_one_line_error(run("composite" + maps + " --weights 1 --frobnicate 3" + out), "unknown option", 2);
   EXPECT_FALSE(fs::exists(dir / "never.png"));
 }
 
@@ -108,24 +109,24 @@ TEST_F(CompositeCli, BadFilesGiveOneLineNamingTheFile) {
   const std::string out = " --out " + dir / "never.png";
   expect_one_line_error(run("composite --base " + dir / "nope.png" + " --stretch " + dir / "stretch.png" + " --compress " +
                             dir / "compress.png" + " --weights 1" + out),
-                        dir / "nope.png" + ": cannot open");
+                        dir / "nope.png" + ": cannot open", 1);
   std::ofstream(dir / "text.png") << "hello";
   expect_one_line_error(run("composite --base " + dir / "text.png" + " --stretch " + dir / "stretch.png" + " --compress " +
                             dir / "compress.png" + " --weights 1" + out),
-                        dir / "text.png" + ": not a PNG or JPEG file");
+                        dir / "text.png" + ": not a PNG or JPEG file", 1);
   // A truncated input.
   std::ifstream in(dir / "stretch.png", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   std::ofstream(dir / "cut.png", std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
   expect_one_line_error(run("composite --base " + dir / "base.png" + " --stretch " + dir / "cut.png" + " --compress " +
                             dir / "compress.png" + " --weights 1" + out),
-                        dir / "cut.png" + ": ");
+                        dir / "cut.png" + ": ", 1);
   expect_one_line_error(run("composite --base " + dir / "gray.png" + " --stretch " + dir / "stretch.png" + " --compress " +
                             dir / "compress.png" + " --weights 1" + out),
-                        "needs 2, 3 or 4 channels");
+                        "needs 2, 3 or 4 channels", 1);
   EXPECT_FALSE(fs::exists(dir / "never.png"));
   // An output folder that does not exist.
-  expect_one_line_error(run("composite" + maps + " --weights 1 --out " + dir / "missing/out.png"), "cannot write");
+  expect_one_line_error(run("composite" + maps + " --weights 1 --out " + dir / "missing/out.png"), "cannot write", 1);
   EXPECT_EQ(dir.temporaries(), 0u);
 }
 

@@ -7,8 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -212,7 +214,7 @@ TEST(DemoCli, AFailingWriteLeavesNothingBehind) {
   // full disk.
   const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 2", dir.path, "trap \"\" XFSZ; ulimit -f 64;");
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(std::strerror(EFBIG)), std::string::npos) << r.err;  // the C library's words, in its locale
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(out)) << "the demo removes what it created";
 }

@@ -15,29 +15,13 @@
 
 #include "../io/gltf_builder.h"
 #include "../temp_folder.h"
+#include "cli_run.h"
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using wr::test::CliRun;
 
-CliRun run(const std::string& args, const std::string& folder) {
-  const std::string err_file = folder + "/stderr.txt";
-  const std::string command = std::string(WRINKLES_CLI) + " " + args + " 2>" + err_file;
-  CliRun r{-1, "", ""};
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  size_t got;
-  while ((got = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), got);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  std::ifstream e(err_file);
-  r.err.assign((std::istreambuf_iterator<char>(e)), {});
-  return r;
-}
+CliRun run(const std::string& args, const std::string& folder) { return wr::test::run_cli(args, folder); }
 
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
@@ -102,18 +86,19 @@ TEST(GltfCli, InspectPrintsJson) {
 TEST(GltfCli, BadInputGivesOneLineAndNoOutput) {
   wr::test::TempFolder dir;
   const std::string file = wr::test::skinned_strip().write_gltf(dir.path.string(), "strip");
-  auto one_line = [](const CliRun& r, const std::string& needle) {
-    EXPECT_NE(r.code, 0);
+  // One line, and exit 2 for a bad command line, 1 for a bad input or output file.
+  auto one_line = [](const CliRun& r, const std::string& needle, int code) {
+    EXPECT_EQ(r.code, code) << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   };
-  one_line(run("weights " + dir / "nope.glb", dir.path.string()), "nope.glb: cannot open");
-  one_line(run("weights " + file + " --animation dance", dir.path.string()), "no animation named or numbered 'dance'");
-  one_line(run("weights " + file + " --smoothing sideways", dir.path.string()), "--smoothing must be");
-  one_line(run("weights " + file + " --time soon", dir.path.string()), "--time must be a number");
-  one_line(run("weights " + file + " --bias-from-color q", dir.path.string()), "--bias-from-color must be r, g, b or a");
-  one_line(run("weights " + file + " --out " + dir / "missing/w.csv", dir.path.string()), "cannot write");
-  one_line(run("inspect " + dir / "nope.gltf", dir.path.string()), "nope.gltf: cannot open");
+  one_line(run("weights " + dir / "nope.glb", dir.path.string()), "nope.glb: cannot open", 1);
+  one_line(run("weights " + file + " --animation dance", dir.path.string()), "no animation named or numbered 'dance'", 1);
+  one_line(run("weights " + file + " --smoothing sideways", dir.path.string()), "--smoothing must be", 2);
+  one_line(run("weights " + file + " --time soon", dir.path.string()), "--time must be a number", 2);
+  one_line(run("weights " + file + " --bias-from-color q", dir.path.string()), "--bias-from-color must be r, g, b or a", 2);
+  one_line(run("weights " + file + " --out " + dir / "missing/w.csv", dir.path.string()), "cannot write", 1);
+  one_line(run("inspect " + dir / "nope.gltf", dir.path.string()), "nope.gltf: cannot open", 1);
   EXPECT_EQ(dir.temporaries(), 0u);
 }
 
