@@ -67,6 +67,7 @@ add_executable(wrinkles_tests
   tools/gltf_cli_test.cpp
   gl/weights_gpu_test.cpp
   gl/texture_path_test.cpp
+  gl/texture_test.cpp
   gl/glsl_test.cpp
   gl/program_test.cpp
   gl/render_test.cpp

@@ -128,12 +128,15 @@ class Topology {
   // the compact layout that the per-frame kernel streams through (see FrameLayout)
   const FrameLayout& layout() const { return layout_; }
 
-  friend Status build_topology(Topology&, std::span<const uint32_t>, const float*, size_t,
-                                       size_t, const TopologyOptions&);
+  friend Status build_topology(Topology&, std::span<const uint32_t>, const float*, size_t, size_t, const TopologyOptions&);
   friend std::vector<unsigned char> save_topology(const Topology&);
   friend Status load_topology(Topology&, std::span<const unsigned char>);
 
  private:
+  // The stages of build_topology (topology.cpp): points, rest areas and angles; groups and weights.
+  void build_rest_geometry(const float* rest_positions, size_t stride, float weld_epsilon);
+  void build_corner_weights();
+
   FrameLayout layout_;
   size_t vertex_count_ = 0;
   size_t point_count_ = 0;
@@ -167,6 +170,11 @@ bool ill_conditioned_face(const float* a, const float* b, const float* c);
 Status build_topology(Topology& out, std::span<const uint32_t> indices,
                               const float* rest_positions, size_t vertex_count, size_t stride,
                               const TopologyOptions& options = {});
+
+// The corners of each group (vertex_groups()) as a CSR list, every corner, ascending: the corners of
+// group g are corners[offsets[g] .. offsets[g + 1]); offsets has vertex_count + 1 entries (group ids
+// are below vertex_count in every mode). What the GPU's gather reads.
+void group_corners(const Topology& topology, std::vector<uint32_t>& offsets, std::vector<uint32_t>& corners);
 
 // Cooked topology (SPEC.md section 8): build once offline, save, and load at run time without the
 // rest positions. The bytes are versioned (kCookedTopologyVersion) and little-endian, laid out as

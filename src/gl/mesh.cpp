@@ -165,16 +165,8 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
     }
     o.influences = m.influences[v];
   }
-  // Group -> corners (CSR), corners ascending within each group.
-  const std::span<const uint32_t> group = topology.vertex_groups();
-  const size_t G = V;  // group ids are point ids or vertex ids, both < V
-  std::vector<uint32_t> offsets(G + 1, 0), corners(3 * F);
-  for (uint32_t v : m.indices) ++offsets[group[v] + 1];
-  for (size_t g = 0; g < G; ++g) offsets[g + 1] += offsets[g];
-  {
-    std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-    for (size_t k = 0; k < 3 * F; ++k) corners[cursor[group[m.indices[k]]]++] = uint32_t(k);
-  }
+  std::vector<uint32_t> offsets, corners;  // group -> corners, ascending (topology.h)
+  wr::group_corners(topology, offsets, corners);
   std::vector<float> rest_areas(2 * F);
   const FrameLayout& L = topology.layout();
   for (size_t i = 0; i < F; ++i) {  // the layout's faces are in the kernel's order

@@ -1,0 +1,97 @@
+// Texture uploads (src/gl/texture.cpp) decoded by the shading shader: a normal map stored with
+// OpenGL green, the same normals stored with DirectX green (-Y), and a two-channel (x, y) map whose z
+// the GPU rebuilds all shade a flat quad with the normal the CPU decodes (normal_map.h) from the
+// stored codes, within 1 code of 255 (the read-back's rounding).
+#include <cmath>
+
+#include "gl_fixture.h"
+#include "wrinkles/normal_map.h"
+
+namespace wr::gl::test {
+namespace {
+
+using Textures = GlTest;
+
+// A 2x2 map holding one normal everywhere, as `channels` channels (2: x and y only), green stored
+// flipped for DirectX.
+io::Image uniform_map(Vec3 n, uint32_t channels, Green green) {
+  const uint8_t code[3] = {uint8_t(std::lround((n.x * 0.5f + 0.5f) * 255)),
+                           uint8_t(std::lround(((green == Green::directx ? -n.y : n.y) * 0.5f + 0.5f) * 255)),
+                           uint8_t(std::lround((n.z * 0.5f + 0.5f) * 255))};
+  io::Image img;
+  img.width = img.height = 2, img.channels = channels, img.bits = 8;
+  for (int texel = 0; texel < 4; ++texel) img.pixels.insert(img.pixels.end(), code, code + channels);
+  return img;
+}
+
+// A quad in the z = 0 plane facing +Z (tangent +X, bitangent +Y), filling the default camera's view.
+struct Quad {
+  Topology topology;
+  GpuMesh mesh;
+  Quad() {
+    MeshData d;
+    d.rest = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    d.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    d.tangents = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1};
+    d.uv = {0, 1, 1, 1, 1, 0, 0, 0};
+    d.bias.assign(4, 0.0f);
+    d.joints.assign(32, 0u);
+    d.joint_weights.assign(32, 0.0f);
+    d.influences.assign(4, 0u);
+    d.indices = {0, 1, 2, 0, 2, 3};
+    EXPECT_TRUE(build_topology(topology, d.indices, d.rest.data(), 4, 0));
+    EXPECT_EQ(mesh.upload(d, topology).message, "");
+    mesh.set_pose({}, {});
+  }
+};
+
+// The normals view's centre pixel: n * 0.5 + 0.5 as 8-bit codes.
+std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& base, Green green) {
+  RenderTarget target;
+  EXPECT_EQ(target.create(32, 32, 1).message, "");
+  Material m;
+  m.base = &base;
+  m.green = green;
+  m.animated = m.dynamic = false;
+  DrawDesc desc;
+  desc.view = View::normals;
+  renderer.update_weights(quad.mesh, {});  // the deformation pass: the draw reads its output
+  renderer.draw(quad.mesh, m, desc, target);
+  std::vector<uint8_t> rgba;
+  target.read_rgba8(rgba);
+  const size_t at = (16 * 32 + 16) * 4;
+  return {rgba[at], rgba[at + 1], rgba[at + 2]};
+}
+
+TEST_F(Textures, DirectXGreenAndTwoChannelMapsDecodeLikeTheCpu) {
+  Quad quad;
+  for (const Vec3 n : {Vec3{0.3f, -0.5f, 0.812404f}, Vec3{-0.6f, 0.2f, 0.774597f}, Vec3{0.0f, 0.0f, 1.0f}}) {
+    for (const Green green : {Green::opengl, Green::directx})
+      for (const uint32_t channels : {2u, 3u}) {
+        const io::Image img = uniform_map(n, channels, green);
+        Texture base;
+        ASSERT_EQ(base.upload_normal_map(img).message, "");
+        EXPECT_EQ(base.two_channel(), channels == 2);
+        // What the CPU decodes from the same stored codes (the independent path).
+        const float r = img.pixels[0] / 255.0f, g = img.pixels[1] / 255.0f;
+        const Vec3 expected = channels == 2 ? decode_normal_xy(r, g, green) : decode_normal(r, g, img.pixels[2] / 255.0f, green);
+        const std::array<int, 3> got = centre_normal(*renderer_, quad, base, green);
+        const float want[3] = {expected.x, expected.y, expected.z};
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(got[size_t(c)], (want[c] * 0.5f + 0.5f) * 255.0f, 1.0f)
+              << "channel " << c << ", " << channels << " channels, " << to_string(green) << ", n = (" << n.x << ", " << n.y << ")";
+      }
+  }
+}
+
+TEST_F(Textures, UploadsRefuseWhatIsNotAnImage) {
+  Texture t;
+  const Status empty = t.upload_normal_map(io::Image{});
+  EXPECT_EQ(empty.code, Result::invalid_argument);
+  io::Image huge;
+  huge.width = 1u << 20, huge.height = 1, huge.channels = 1, huge.pixels.assign(1u << 20, 0);  // wider than any GL's limit
+  EXPECT_EQ(t.upload_mask(huge).code, Result::too_large);
+}
+
+}  // namespace
+}  // namespace wr::gl::test
