@@ -365,248 +365,273 @@ Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name,
 }
 
 namespace {
+// Nodes and the hierarchy: one parent each, no cycles.
+void convert_nodes(const tinygltf::Model& m, Scene& scene) {
+  scene.nodes.resize(m.nodes.size());
+  for (size_t i = 0; i < m.nodes.size(); ++i) {
+    const tinygltf::Node& src = m.nodes[i];
+    Node& n = scene.nodes[i];
+    const std::string where = "nodes[" + std::to_string(i) + "]";
+    n.name = src.name;
+    n.mesh = src.mesh;
+    n.skin = src.skin;
+    if (n.mesh >= int(m.meshes.size())) fail(where + ".mesh: " + std::to_string(n.mesh) + " out of range");
+    if (n.skin >= int(m.skins.size())) fail(where + ".skin: " + std::to_string(n.skin) + " out of range");
+    if (src.matrix.size() == 16) {
+      n.has_matrix = true;
+      for (int k = 0; k < 16; ++k) n.matrix[size_t(k)] = float(src.matrix[size_t(k)]);
+    }
+    if (src.translation.size() == 3) for (int k = 0; k < 3; ++k) n.translation[k] = float(src.translation[size_t(k)]);
+    if (src.rotation.size() == 4) for (int k = 0; k < 4; ++k) n.rotation[k] = float(src.rotation[size_t(k)]);
+    if (src.scale.size() == 3) for (int k = 0; k < 3; ++k) n.scale[k] = float(src.scale[size_t(k)]);
+    for (double w : src.weights) n.weights.push_back(float(w));
+    for (float v : n.matrix) if (!std::isfinite(v)) fail(where + ".matrix: holds NaN or Inf");
+    for (float v : {n.translation[0], n.translation[1], n.translation[2], n.rotation[0], n.rotation[1], n.rotation[2], n.rotation[3], n.scale[0], n.scale[1], n.scale[2]})
+      if (!std::isfinite(v)) fail(where + ": TRS holds NaN or Inf");
+    for (int c : src.children) {
+      if (c < 0 || size_t(c) >= m.nodes.size()) fail(where + ".children: node " + std::to_string(c) + " out of range");
+      n.children.push_back(c);
+    }
+  }
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    for (int c : scene.nodes[i].children) {
+      if (scene.nodes[size_t(c)].parent >= 0 || size_t(c) == i)
+        fail("nodes[" + std::to_string(c) + "]: has more than one parent or is its own child (node cycle)");
+      scene.nodes[size_t(c)].parent = int(i);
+    }
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {  // a cycle: following parents never ends
+    size_t steps = 0;
+    for (int p = scene.nodes[i].parent; p >= 0; p = scene.nodes[size_t(p)].parent)
+      if (++steps > scene.nodes.size()) fail("nodes[" + std::to_string(i) + "]: node cycle");
+  }
+}
+
+// The default scene's root nodes (every parentless node when there is no scene).
+void convert_roots(const tinygltf::Model& m, Scene& scene) {
+  int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
+  if (scene_index >= int(m.scenes.size())) {
+    scene.warnings.push_back("scene " + std::to_string(scene_index) + " does not exist");
+    scene_index = -1;
+  }
+  if (scene_index >= 0) {
+    for (int r : m.scenes[size_t(scene_index)].nodes) {
+      if (r < 0 || size_t(r) >= scene.nodes.size()) fail("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) + " out of range");
+      scene.roots.push_back(r);
+    }
+  } else {
+    for (size_t i = 0; i < scene.nodes.size(); ++i)
+      if (scene.nodes[i].parent < 0) scene.roots.push_back(int(i));
+    scene.warnings.push_back("no scene: every node without a parent is a root");
+  }
+}
+
+void convert_meshes(const tinygltf::Model& m, Scene& scene) {
+  for (size_t i = 0; i < m.meshes.size(); ++i) {
+    Mesh mesh;
+    mesh.name = m.meshes[i].name;
+    for (double w : m.meshes[i].weights) mesh.default_weights.push_back(float(w));
+    const tinygltf::Value& names = m.meshes[i].extras.Get("targetNames");  // Blender and others write these
+    if (names.IsArray())
+      for (size_t k = 0; k < names.ArrayLen(); ++k)
+        mesh.target_names.push_back(names.Get(int(k)).IsString() ? names.Get(int(k)).Get<std::string>() : std::string());
+    for (size_t p = 0; p < m.meshes[i].primitives.size(); ++p) {
+      const tinygltf::Primitive& src = m.meshes[i].primitives[p];
+      const std::string where = "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]";
+      if (src.mode != TINYGLTF_MODE_TRIANGLES && src.mode != TINYGLTF_MODE_TRIANGLE_STRIP && src.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        scene.warnings.push_back(where + ": mode " + std::to_string(src.mode) + " (points or lines) skipped");
+        ++mesh.skipped_primitives;
+        Primitive skipped;
+        skipped.mode = src.mode;
+        mesh.primitives.push_back(std::move(skipped));  // kept so primitive numbers match the file
+        continue;
+      }
+      Primitive prim;
+      convert_primitive(m, src, where, prim, scene.warnings);
+      mesh.primitives.push_back(std::move(prim));
+    }
+    size_t targets = 0;
+    for (const Primitive& p : mesh.primitives) targets = std::max(targets, p.morph_positions.size());
+    mesh.default_weights.resize(targets, 0.0f);
+    scene.meshes.push_back(std::move(mesh));
+  }
+}
+
+void convert_skins(const tinygltf::Model& m, Scene& scene) {
+  for (size_t i = 0; i < m.skins.size(); ++i) {
+    const tinygltf::Skin& src = m.skins[i];
+    const std::string where = "skins[" + std::to_string(i) + "]";
+    Skin skin;
+    skin.name = src.name;
+    skin.skeleton = src.skeleton;
+    if (skin.skeleton >= int(m.nodes.size())) fail(where + ".skeleton: node " + std::to_string(skin.skeleton) + " out of range");
+    for (int j : src.joints) {
+      if (j < 0 || size_t(j) >= m.nodes.size()) fail(where + ".joints: node " + std::to_string(j) + " out of range");
+      skin.joints.push_back(j);
+    }
+    skin.inverse_bind.assign(skin.joints.size(), identity4());
+    if (src.inverseBindMatrices >= 0) {
+      const std::vector<double> ibm = read_accessor(m, src.inverseBindMatrices, 16, where + ".inverseBindMatrices");
+      if (ibm.size() < 16 * skin.joints.size()) fail(where + ".inverseBindMatrices: fewer matrices than joints");
+      for (size_t j = 0; j < skin.joints.size(); ++j)
+        for (size_t k = 0; k < 16; ++k) skin.inverse_bind[j][k] = float(ibm[16 * j + k]);
+    }
+    scene.skins.push_back(std::move(skin));
+  }
+}
+
+// Every joint index of a skinned mesh's vertices names a joint of the skin that instances it.
+void check_skinned_joints(Scene& scene) {
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& n = scene.nodes[i];
+    if (n.mesh < 0) continue;
+    const Mesh& mesh = scene.meshes[size_t(n.mesh)];
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const Primitive& prim = mesh.primitives[p];
+      if (!prim.influences) continue;
+      if (n.skin < 0) {
+        scene.warnings.push_back("nodes[" + std::to_string(i) + "]: mesh " + std::to_string(n.mesh) + " has joints but the node has no skin; not skinned");
+        break;
+      }
+      const size_t joints = scene.skins[size_t(n.skin)].joints.size();
+      for (size_t k = 0; k < prim.joints.size(); ++k)
+        if (prim.weights[k] > 0 && prim.joints[k] >= joints)
+          fail("meshes[" + std::to_string(n.mesh) + "].primitives[" + std::to_string(p) + "]: joint " + std::to_string(prim.joints[k]) +
+               " out of range for skins[" + std::to_string(n.skin) + "] (" + std::to_string(joints) + " joints)");
+    }
+  }
+}
+
+void convert_animations(const tinygltf::Model& m, Scene& scene) {
+  for (size_t i = 0; i < m.animations.size(); ++i) {
+    const tinygltf::Animation& src = m.animations[i];
+    const std::string where = "animations[" + std::to_string(i) + "]";
+    Animation anim;
+    anim.name = src.name;
+    for (size_t s = 0; s < src.samplers.size(); ++s) {
+      const std::string sw = where + ".samplers[" + std::to_string(s) + "]";
+      AnimationSampler sampler;
+      sampler.input = to_floats(read_accessor(m, src.samplers[s].input, 1, sw + ".input"));
+      for (size_t k = 1; k < sampler.input.size(); ++k)
+        if (sampler.input[k] < sampler.input[k - 1]) fail(sw + ".input: key times decrease");
+      const std::string& interp = src.samplers[s].interpolation;
+      if (interp == "STEP") sampler.interpolation = AnimationInterpolation::step;
+      else if (interp == "CUBICSPLINE") sampler.interpolation = AnimationInterpolation::cubic_spline;
+      else if (interp == "LINEAR" || interp.empty()) sampler.interpolation = AnimationInterpolation::linear;
+      else fail(sw + ".interpolation: \"" + interp + "\" is not one of LINEAR, STEP, CUBICSPLINE");
+      const int out = src.samplers[s].output;
+      const int comps = out >= 0 && size_t(out) < m.accessors.size() ? components_of(m.accessors[size_t(out)].type) : 1;
+      if (comps < 1 || comps > 4) fail(sw + ".output: unsupported type");
+      sampler.output = to_floats(read_accessor(m, out, comps, sw + ".output"));
+      if (!sampler.input.empty()) anim.duration = std::max(anim.duration, sampler.input.back());
+      anim.samplers.push_back(std::move(sampler));
+    }
+    for (size_t c = 0; c < src.channels.size(); ++c) {
+      const std::string cw = where + ".channels[" + std::to_string(c) + "]";
+      AnimationChannel ch;
+      ch.sampler = src.channels[c].sampler;
+      ch.node = src.channels[c].target_node;
+      bool known = false;
+      ch.path = parse_path(src.channels[c].target_path, known);
+      if (!known) {
+        scene.warnings.push_back(cw + ".target.path: \"" + src.channels[c].target_path + "\" not supported; channel skipped");
+        continue;
+      }
+      if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size()) fail(cw + ".sampler: " + std::to_string(ch.sampler) + " out of range");
+      if (ch.node < 0) continue;  // no target: nothing to animate
+      if (size_t(ch.node) >= scene.nodes.size()) fail(cw + ".target.node: " + std::to_string(ch.node) + " out of range");
+      const AnimationSampler& sampler = anim.samplers[size_t(ch.sampler)];
+      size_t width = ch.path == AnimationPath::rotation ? 4 : 3;
+      if (ch.path == AnimationPath::weights) {
+        const Node& n = scene.nodes[size_t(ch.node)];
+        width = n.mesh >= 0 ? scene.meshes[size_t(n.mesh)].default_weights.size() : 0;
+        if (width == 0) {
+          // Blender 3.4 writes these when shape keys are animated but not exported: nothing to animate.
+          scene.warnings.push_back(cw + ": animates morph weights of a node without morph targets; channel skipped");
+          continue;
+        }
+      }
+      const size_t per_key = width * (sampler.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1);
+      if (sampler.output.size() != per_key * sampler.input.size())
+        fail(cw + ": the sampler has " + std::to_string(sampler.output.size()) + " output values, expected " + std::to_string(per_key * sampler.input.size()));
+      anim.channels.push_back(ch);
+    }
+    scene.animations.push_back(std::move(anim));
+  }
+}
+
+// Materials and the textures' images.
+void convert_materials(const tinygltf::Model& m, Scene& scene) {
+  for (const tinygltf::Texture& t : m.textures) scene.texture_images.push_back(t.source >= 0 && size_t(t.source) < m.images.size() ? t.source : -1);
+  for (size_t i = 0; i < m.materials.size(); ++i) {
+    Material mat;
+    mat.name = m.materials[i].name;
+    mat.normal_texture = m.materials[i].normalTexture.index;
+    mat.normal_scale = float(m.materials[i].normalTexture.scale);
+    mat.normal_texcoord = m.materials[i].normalTexture.texCoord;
+    const tinygltf::PbrMetallicRoughness& pbr = m.materials[i].pbrMetallicRoughness;
+    for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) {
+      mat.base_color[k] = float(pbr.baseColorFactor[k]);
+      if (!std::isfinite(mat.base_color[k])) fail("materials[" + std::to_string(i) + "].pbrMetallicRoughness.baseColorFactor: holds NaN or Inf");
+    }
+    if (pbr.baseColorTexture.index >= 0 && size_t(pbr.baseColorTexture.index) < scene.texture_images.size())
+      mat.base_color_image = scene.texture_images[size_t(pbr.baseColorTexture.index)];
+    if (auto t = m.materials[i].normalTexture.extensions.find("KHR_texture_transform"); t != m.materials[i].normalTexture.extensions.end()) {
+      const tinygltf::Value& e = t->second;
+      auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };
+      const tinygltf::Value &offset = e.Get("offset"), &scale = e.Get("scale");
+      const double ox = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(0), 0) : 0;
+      const double oy = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(1), 0) : 0;
+      const double sx = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(0), 1) : 1;
+      const double sy = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(1), 1) : 1;
+      const double r = number(e.Get("rotation"), 0);
+      if (e.Has("texCoord")) mat.normal_texcoord = int(number(e.Get("texCoord"), 0));
+      const double values[6] = {std::cos(r) * sx, std::sin(r) * sy, ox, -std::sin(r) * sx, std::cos(r) * sy, oy};
+      for (double v : values)
+        if (!std::isfinite(v)) fail("materials[" + std::to_string(i) + "].normalTexture.extensions.KHR_texture_transform: holds NaN or Inf");
+      for (int k = 0; k < 6; ++k) mat.normal_uv[k / 3][k % 3] = float(values[k]);
+    }
+    if (mat.normal_texcoord != 0)
+      scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: reads TEXCOORD_" + std::to_string(mat.normal_texcoord) +
+                               "; wrinkles shades every map with TEXCOORD_0");
+    if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size()) mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
+    else if (mat.normal_texture >= 0) scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " + std::to_string(mat.normal_texture) + " out of range");
+    scene.materials.push_back(mat);
+  }
+}
+
+// Images, kept as their encoded bytes (decoding is io/image.h's business).
+void convert_images(const tinygltf::Model& m, Scene& scene) {
+  for (const tinygltf::Image& src : m.images) {
+    ImageRef img;
+    img.name = src.name;
+    // tinygltf drops a data URI once decoded: no uri and no buffer view means it was one.
+    const bool data_uri = src.uri.rfind("data:", 0) == 0 || (src.uri.empty() && src.bufferView < 0);
+    img.uri = data_uri ? "(data URI)" : src.uri;
+    img.mime_type = src.mimeType;
+    img.buffer_view = src.bufferView;
+    img.embedded = src.bufferView >= 0 || data_uri;
+    img.bytes = src.image;
+    if (src.bufferView >= 0) {
+      const size_t length = size_t(src.bufferView) < m.bufferViews.size() ? m.bufferViews[size_t(src.bufferView)].byteLength : 0;
+      const View v = checked_view(m, src.bufferView, 0, length ? 1 : 0, length, "images[" + std::to_string(scene.images.size()) + "]");
+      img.bytes.assign(v.base, v.base + length);
+    }
+    if (img.bytes.empty()) scene.warnings.push_back("image \"" + (src.name.empty() ? src.uri : src.name) + "\" could not be read");
+    scene.images.push_back(std::move(img));
+  }
+}
+
 void convert(const tinygltf::Model& m, Scene& scene) {
   scene.extensions_used = m.extensionsUsed;
   scene.extensions_required = m.extensionsRequired;
-  {
-    // Nodes and the hierarchy: one parent each, no cycles.
-    scene.nodes.resize(m.nodes.size());
-    for (size_t i = 0; i < m.nodes.size(); ++i) {
-      const tinygltf::Node& src = m.nodes[i];
-      Node& n = scene.nodes[i];
-      const std::string where = "nodes[" + std::to_string(i) + "]";
-      n.name = src.name;
-      n.mesh = src.mesh;
-      n.skin = src.skin;
-      if (n.mesh >= int(m.meshes.size())) fail(where + ".mesh: " + std::to_string(n.mesh) + " out of range");
-      if (n.skin >= int(m.skins.size())) fail(where + ".skin: " + std::to_string(n.skin) + " out of range");
-      if (src.matrix.size() == 16) {
-        n.has_matrix = true;
-        for (int k = 0; k < 16; ++k) n.matrix[size_t(k)] = float(src.matrix[size_t(k)]);
-      }
-      if (src.translation.size() == 3) for (int k = 0; k < 3; ++k) n.translation[k] = float(src.translation[size_t(k)]);
-      if (src.rotation.size() == 4) for (int k = 0; k < 4; ++k) n.rotation[k] = float(src.rotation[size_t(k)]);
-      if (src.scale.size() == 3) for (int k = 0; k < 3; ++k) n.scale[k] = float(src.scale[size_t(k)]);
-      for (double w : src.weights) n.weights.push_back(float(w));
-      for (float v : n.matrix) if (!std::isfinite(v)) fail(where + ".matrix: holds NaN or Inf");
-      for (float v : {n.translation[0], n.translation[1], n.translation[2], n.rotation[0], n.rotation[1], n.rotation[2], n.rotation[3], n.scale[0], n.scale[1], n.scale[2]})
-        if (!std::isfinite(v)) fail(where + ": TRS holds NaN or Inf");
-      for (int c : src.children) {
-        if (c < 0 || size_t(c) >= m.nodes.size()) fail(where + ".children: node " + std::to_string(c) + " out of range");
-        n.children.push_back(c);
-      }
-    }
-    for (size_t i = 0; i < scene.nodes.size(); ++i)
-      for (int c : scene.nodes[i].children) {
-        if (scene.nodes[size_t(c)].parent >= 0 || size_t(c) == i)
-          fail("nodes[" + std::to_string(c) + "]: has more than one parent or is its own child (node cycle)");
-        scene.nodes[size_t(c)].parent = int(i);
-      }
-    for (size_t i = 0; i < scene.nodes.size(); ++i) {  // a cycle: following parents never ends
-      size_t steps = 0;
-      for (int p = scene.nodes[i].parent; p >= 0; p = scene.nodes[size_t(p)].parent)
-        if (++steps > scene.nodes.size()) fail("nodes[" + std::to_string(i) + "]: node cycle");
-    }
-    int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
-    if (scene_index >= int(m.scenes.size())) {
-      scene.warnings.push_back("scene " + std::to_string(scene_index) + " does not exist");
-      scene_index = -1;
-    }
-    if (scene_index >= 0) {
-      for (int r : m.scenes[size_t(scene_index)].nodes) {
-        if (r < 0 || size_t(r) >= scene.nodes.size()) fail("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) + " out of range");
-        scene.roots.push_back(r);
-      }
-    } else {
-      for (size_t i = 0; i < scene.nodes.size(); ++i)
-        if (scene.nodes[i].parent < 0) scene.roots.push_back(int(i));
-      scene.warnings.push_back("no scene: every node without a parent is a root");
-    }
-
-    // Meshes.
-    for (size_t i = 0; i < m.meshes.size(); ++i) {
-      Mesh mesh;
-      mesh.name = m.meshes[i].name;
-      for (double w : m.meshes[i].weights) mesh.default_weights.push_back(float(w));
-      const tinygltf::Value& names = m.meshes[i].extras.Get("targetNames");  // Blender and others write these
-      if (names.IsArray())
-        for (size_t k = 0; k < names.ArrayLen(); ++k)
-          mesh.target_names.push_back(names.Get(int(k)).IsString() ? names.Get(int(k)).Get<std::string>() : std::string());
-      for (size_t p = 0; p < m.meshes[i].primitives.size(); ++p) {
-        const tinygltf::Primitive& src = m.meshes[i].primitives[p];
-        const std::string where = "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]";
-        if (src.mode != TINYGLTF_MODE_TRIANGLES && src.mode != TINYGLTF_MODE_TRIANGLE_STRIP && src.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-          scene.warnings.push_back(where + ": mode " + std::to_string(src.mode) + " (points or lines) skipped");
-          ++mesh.skipped_primitives;
-          Primitive skipped;
-          skipped.mode = src.mode;
-          mesh.primitives.push_back(std::move(skipped));  // kept so primitive numbers match the file
-          continue;
-        }
-        Primitive prim;
-        convert_primitive(m, src, where, prim, scene.warnings);
-        mesh.primitives.push_back(std::move(prim));
-      }
-      size_t targets = 0;
-      for (const Primitive& p : mesh.primitives) targets = std::max(targets, p.morph_positions.size());
-      mesh.default_weights.resize(targets, 0.0f);
-      scene.meshes.push_back(std::move(mesh));
-    }
-
-    // Skins.
-    for (size_t i = 0; i < m.skins.size(); ++i) {
-      const tinygltf::Skin& src = m.skins[i];
-      const std::string where = "skins[" + std::to_string(i) + "]";
-      Skin skin;
-      skin.name = src.name;
-      skin.skeleton = src.skeleton;
-      if (skin.skeleton >= int(m.nodes.size())) fail(where + ".skeleton: node " + std::to_string(skin.skeleton) + " out of range");
-      for (int j : src.joints) {
-        if (j < 0 || size_t(j) >= m.nodes.size()) fail(where + ".joints: node " + std::to_string(j) + " out of range");
-        skin.joints.push_back(j);
-      }
-      skin.inverse_bind.assign(skin.joints.size(), identity4());
-      if (src.inverseBindMatrices >= 0) {
-        const std::vector<double> ibm = read_accessor(m, src.inverseBindMatrices, 16, where + ".inverseBindMatrices");
-        if (ibm.size() < 16 * skin.joints.size()) fail(where + ".inverseBindMatrices: fewer matrices than joints");
-        for (size_t j = 0; j < skin.joints.size(); ++j)
-          for (size_t k = 0; k < 16; ++k) skin.inverse_bind[j][k] = float(ibm[16 * j + k]);
-      }
-      scene.skins.push_back(std::move(skin));
-    }
-    // Every joint index of a skinned mesh's vertices names a joint of the skin that instances it.
-    for (size_t i = 0; i < scene.nodes.size(); ++i) {
-      const Node& n = scene.nodes[i];
-      if (n.mesh < 0) continue;
-      const Mesh& mesh = scene.meshes[size_t(n.mesh)];
-      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
-        const Primitive& prim = mesh.primitives[p];
-        if (!prim.influences) continue;
-        if (n.skin < 0) {
-          scene.warnings.push_back("nodes[" + std::to_string(i) + "]: mesh " + std::to_string(n.mesh) + " has joints but the node has no skin; not skinned");
-          break;
-        }
-        const size_t joints = scene.skins[size_t(n.skin)].joints.size();
-        for (size_t k = 0; k < prim.joints.size(); ++k)
-          if (prim.weights[k] > 0 && prim.joints[k] >= joints)
-            fail("meshes[" + std::to_string(n.mesh) + "].primitives[" + std::to_string(p) + "]: joint " + std::to_string(prim.joints[k]) +
-                 " out of range for skins[" + std::to_string(n.skin) + "] (" + std::to_string(joints) + " joints)");
-      }
-    }
-
-    // Animations.
-    for (size_t i = 0; i < m.animations.size(); ++i) {
-      const tinygltf::Animation& src = m.animations[i];
-      const std::string where = "animations[" + std::to_string(i) + "]";
-      Animation anim;
-      anim.name = src.name;
-      for (size_t s = 0; s < src.samplers.size(); ++s) {
-        const std::string sw = where + ".samplers[" + std::to_string(s) + "]";
-        AnimationSampler sampler;
-        sampler.input = to_floats(read_accessor(m, src.samplers[s].input, 1, sw + ".input"));
-        for (size_t k = 1; k < sampler.input.size(); ++k)
-          if (sampler.input[k] < sampler.input[k - 1]) fail(sw + ".input: key times decrease");
-        const std::string& interp = src.samplers[s].interpolation;
-        if (interp == "STEP") sampler.interpolation = AnimationInterpolation::step;
-        else if (interp == "CUBICSPLINE") sampler.interpolation = AnimationInterpolation::cubic_spline;
-        else if (interp == "LINEAR" || interp.empty()) sampler.interpolation = AnimationInterpolation::linear;
-        else fail(sw + ".interpolation: \"" + interp + "\" is not one of LINEAR, STEP, CUBICSPLINE");
-        const int out = src.samplers[s].output;
-        const int comps = out >= 0 && size_t(out) < m.accessors.size() ? components_of(m.accessors[size_t(out)].type) : 1;
-        if (comps < 1 || comps > 4) fail(sw + ".output: unsupported type");
-        sampler.output = to_floats(read_accessor(m, out, comps, sw + ".output"));
-        if (!sampler.input.empty()) anim.duration = std::max(anim.duration, sampler.input.back());
-        anim.samplers.push_back(std::move(sampler));
-      }
-      for (size_t c = 0; c < src.channels.size(); ++c) {
-        const std::string cw = where + ".channels[" + std::to_string(c) + "]";
-        AnimationChannel ch;
-        ch.sampler = src.channels[c].sampler;
-        ch.node = src.channels[c].target_node;
-        bool known = false;
-        ch.path = parse_path(src.channels[c].target_path, known);
-        if (!known) {
-          scene.warnings.push_back(cw + ".target.path: \"" + src.channels[c].target_path + "\" not supported; channel skipped");
-          continue;
-        }
-        if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size()) fail(cw + ".sampler: " + std::to_string(ch.sampler) + " out of range");
-        if (ch.node < 0) continue;  // no target: nothing to animate
-        if (size_t(ch.node) >= scene.nodes.size()) fail(cw + ".target.node: " + std::to_string(ch.node) + " out of range");
-        const AnimationSampler& sampler = anim.samplers[size_t(ch.sampler)];
-        size_t width = ch.path == AnimationPath::rotation ? 4 : 3;
-        if (ch.path == AnimationPath::weights) {
-          const Node& n = scene.nodes[size_t(ch.node)];
-          width = n.mesh >= 0 ? scene.meshes[size_t(n.mesh)].default_weights.size() : 0;
-          if (width == 0) {
-            // Blender 3.4 writes these when shape keys are animated but not exported: nothing to animate.
-            scene.warnings.push_back(cw + ": animates morph weights of a node without morph targets; channel skipped");
-            continue;
-          }
-        }
-        const size_t per_key = width * (sampler.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1);
-        if (sampler.output.size() != per_key * sampler.input.size())
-          fail(cw + ": the sampler has " + std::to_string(sampler.output.size()) + " output values, expected " + std::to_string(per_key * sampler.input.size()));
-        anim.channels.push_back(ch);
-      }
-      scene.animations.push_back(std::move(anim));
-    }
-
-    // Materials, textures, images.
-    for (const tinygltf::Texture& t : m.textures) scene.texture_images.push_back(t.source >= 0 && size_t(t.source) < m.images.size() ? t.source : -1);
-    for (size_t i = 0; i < m.materials.size(); ++i) {
-      Material mat;
-      mat.name = m.materials[i].name;
-      mat.normal_texture = m.materials[i].normalTexture.index;
-      mat.normal_scale = float(m.materials[i].normalTexture.scale);
-      mat.normal_texcoord = m.materials[i].normalTexture.texCoord;
-      const tinygltf::PbrMetallicRoughness& pbr = m.materials[i].pbrMetallicRoughness;
-      for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) {
-        mat.base_color[k] = float(pbr.baseColorFactor[k]);
-        if (!std::isfinite(mat.base_color[k])) fail("materials[" + std::to_string(i) + "].pbrMetallicRoughness.baseColorFactor: holds NaN or Inf");
-      }
-      if (pbr.baseColorTexture.index >= 0 && size_t(pbr.baseColorTexture.index) < scene.texture_images.size())
-        mat.base_color_image = scene.texture_images[size_t(pbr.baseColorTexture.index)];
-      if (auto t = m.materials[i].normalTexture.extensions.find("KHR_texture_transform"); t != m.materials[i].normalTexture.extensions.end()) {
-        const tinygltf::Value& e = t->second;
-        auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };
-        const tinygltf::Value &offset = e.Get("offset"), &scale = e.Get("scale");
-        const double ox = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(0), 0) : 0;
-        const double oy = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(1), 0) : 0;
-        const double sx = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(0), 1) : 1;
-        const double sy = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(1), 1) : 1;
-        const double r = number(e.Get("rotation"), 0);
-        if (e.Has("texCoord")) mat.normal_texcoord = int(number(e.Get("texCoord"), 0));
-        const double values[6] = {std::cos(r) * sx, std::sin(r) * sy, ox, -std::sin(r) * sx, std::cos(r) * sy, oy};
-        for (double v : values)
-          if (!std::isfinite(v)) fail("materials[" + std::to_string(i) + "].normalTexture.extensions.KHR_texture_transform: holds NaN or Inf");
-        for (int k = 0; k < 6; ++k) mat.normal_uv[k / 3][k % 3] = float(values[k]);
-      }
-      if (mat.normal_texcoord != 0)
-        scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: reads TEXCOORD_" + std::to_string(mat.normal_texcoord) +
-                                 "; wrinkles shades every map with TEXCOORD_0");
-      if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size()) mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
-      else if (mat.normal_texture >= 0) scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " + std::to_string(mat.normal_texture) + " out of range");
-      scene.materials.push_back(mat);
-    }
-    for (const tinygltf::Image& src : m.images) {
-      ImageRef img;
-      img.name = src.name;
-      // tinygltf drops a data URI once decoded: no uri and no buffer view means it was one.
-      const bool data_uri = src.uri.rfind("data:", 0) == 0 || (src.uri.empty() && src.bufferView < 0);
-      img.uri = data_uri ? "(data URI)" : src.uri;
-      img.mime_type = src.mimeType;
-      img.buffer_view = src.bufferView;
-      img.embedded = src.bufferView >= 0 || data_uri;
-      img.bytes = src.image;
-      if (src.bufferView >= 0) {
-        const size_t length = size_t(src.bufferView) < m.bufferViews.size() ? m.bufferViews[size_t(src.bufferView)].byteLength : 0;
-        const View v = checked_view(m, src.bufferView, 0, length ? 1 : 0, length, "images[" + std::to_string(scene.images.size()) + "]");
-        img.bytes.assign(v.base, v.base + length);
-      }
-      if (img.bytes.empty()) scene.warnings.push_back("image \"" + (src.name.empty() ? src.uri : src.name) + "\" could not be read");
-      scene.images.push_back(std::move(img));
-    }
-  }
+  convert_nodes(m, scene);
+  convert_roots(m, scene);
+  convert_meshes(m, scene);
+  convert_skins(m, scene);
+  check_skinned_joints(scene);
+  convert_animations(m, scene);
+  convert_materials(m, scene);
+  convert_images(m, scene);
 }
 }  // namespace
 

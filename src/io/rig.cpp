@@ -155,11 +155,8 @@ class Reader {
   std::string base_dir_;
 };
 
-void read_rig(const json& j, const Reader& r, Rig& rig) {
-  r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic"});
-  if (!j.contains("version")) r.fail("version", "is required (1)");
-  if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
-
+// mesh: the glTF file and the nodes the maps apply to.
+void read_mesh(const json& j, const Reader& r, Rig& rig) {
   if (!j.contains("mesh")) r.fail("mesh", "is required");
   r.object(j["mesh"], "mesh", {"file", "node", "nodes"});
   if (!j["mesh"].contains("file")) r.fail("mesh.file", "is required");
@@ -176,8 +173,10 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
     if (!list.is_array() || list.empty()) r.fail("mesh.nodes", "must be a non-empty list of node names or indices");
     for (size_t k = 0; k < list.size(); ++k) rig.nodes.push_back(node_name(list[k], "mesh.nodes[" + std::to_string(k) + "]"));
   }
-  if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
+}
 
+// wrinkle_maps (the talk's two, signed form) or maps (K maps, general form).
+void read_maps(const json& j, const Reader& r, Rig& rig) {
   const bool two = j.contains("wrinkle_maps"), many = j.contains("maps");
   if (two == many) r.fail(two ? "maps" : "wrinkle_maps", two ? "give either wrinkle_maps (stretch and compress) or maps, not both" : "is required (or maps, for K maps)");
   rig.signed_form = two;
@@ -206,7 +205,9 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
       rig.maps.push_back(m);
     }
   }
+}
 
+void read_masks(const json& j, const Reader& r, Rig& rig) {
   if (j.contains("masks")) {
     const json& masks = j["masks"];
     if (!masks.is_array()) r.fail("masks", "must be an array of mask texture files (four regions each, r g b a)");
@@ -216,7 +217,44 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
       rig.mask_paths.push_back(resolved);
     }
   }
+}
 
+// One region: its mask channel and its weight source(s).
+Region read_region(const json& reg, const std::string& p, size_t i, const Reader& r, const Rig& rig, std::set<std::string>& names) {
+  r.object(reg, p, {"name", "mask", "channel", "weight", "weights"});
+  Region region;
+  if (!reg.contains("name")) r.fail(p + ".name", "is required");
+  region.name = r.string(reg["name"], p + ".name");
+  if (region.name.empty() || !names.insert(region.name).second) r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
+  region.mask = uint32_t(i / 4), region.channel = uint32_t(i % 4);
+  if (reg.contains("mask")) {
+    if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0) r.fail(p + ".mask", "must be an index into masks");
+    region.mask = uint32_t(reg["mask"].get<int64_t>());
+  }
+  if (!rig.masks.empty() && region.mask >= rig.masks.size())
+    r.fail(p + ".mask", std::to_string(region.mask) + " is out of range (" + std::to_string(rig.masks.size()) + " masks)");
+  if (reg.contains("channel"))
+    region.channel = r.choice<uint32_t>(reg["channel"], p + ".channel", {{"r", 0u}, {"g", 1u}, {"b", 2u}, {"a", 3u}});
+  if (rig.signed_form) {
+    if (reg.contains("weights")) r.fail(p + ".weights", "is for rigs with maps; a wrinkle_maps rig takes one signed weight");
+    if (!reg.contains("weight")) r.fail(p + ".weight", "is required");
+    region.weight = r.source(reg["weight"], p + ".weight", true);
+  } else {
+    if (reg.contains("weight")) r.fail(p + ".weight", "is for wrinkle_maps rigs; a maps rig takes weights per map");
+    if (!reg.contains("weights") || !reg["weights"].is_object()) r.fail(p + ".weights", "must be an object of map names and weights");
+    region.map_weights.resize(rig.maps.size());
+    for (const auto& item : reg["weights"].items()) {
+      const std::string map = item.key();
+      const json& value = item.value();
+      const auto it = std::find_if(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return m.name == map; });
+      if (it == rig.maps.end()) r.fail(p + ".weights." + map, "names no map");
+      region.map_weights[size_t(it - rig.maps.begin())] = r.source(value, p + ".weights." + map, false);
+    }
+  }
+  return region;
+}
+
+void read_regions(const json& j, const Reader& r, Rig& rig) {
   if (!j.contains("regions")) r.fail("regions", "is required");
   const json& regions = j["regions"];
   if (!regions.is_array() || regions.empty()) r.fail("regions", "must be a non-empty array");
@@ -224,58 +262,37 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
   std::set<std::string> names;
   for (size_t i = 0; i < regions.size(); ++i) {
     const std::string p = "regions[" + std::to_string(i) + "]";
-    const json& reg = regions[i];
-    r.object(reg, p, {"name", "mask", "channel", "weight", "weights"});
-    Region region;
-    if (!reg.contains("name")) r.fail(p + ".name", "is required");
-    region.name = r.string(reg["name"], p + ".name");
-    if (region.name.empty() || !names.insert(region.name).second) r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
-    region.mask = uint32_t(i / 4), region.channel = uint32_t(i % 4);
-    if (reg.contains("mask")) {
-      if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0) r.fail(p + ".mask", "must be an index into masks");
-      region.mask = uint32_t(reg["mask"].get<int64_t>());
-    }
-    if (!rig.masks.empty() && region.mask >= rig.masks.size())
-      r.fail(p + ".mask", std::to_string(region.mask) + " is out of range (" + std::to_string(rig.masks.size()) + " masks)");
-    if (reg.contains("channel"))
-      region.channel = r.choice<uint32_t>(reg["channel"], p + ".channel", {{"r", 0u}, {"g", 1u}, {"b", 2u}, {"a", 3u}});
-    if (rig.signed_form) {
-      if (reg.contains("weights")) r.fail(p + ".weights", "is for rigs with maps; a wrinkle_maps rig takes one signed weight");
-      if (!reg.contains("weight")) r.fail(p + ".weight", "is required");
-      region.weight = r.source(reg["weight"], p + ".weight", true);
-    } else {
-      if (reg.contains("weight")) r.fail(p + ".weight", "is for wrinkle_maps rigs; a maps rig takes weights per map");
-      if (!reg.contains("weights") || !reg["weights"].is_object()) r.fail(p + ".weights", "must be an object of map names and weights");
-      region.map_weights.resize(rig.maps.size());
-      for (const auto& item : reg["weights"].items()) {
-        const std::string map = item.key();
-        const json& value = item.value();
-        const auto it = std::find_if(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return m.name == map; });
-        if (it == rig.maps.end()) r.fail(p + ".weights." + map, "names no map");
-        region.map_weights[size_t(it - rig.maps.begin())] = r.source(value, p + ".weights." + map, false);
-      }
-    }
-    rig.regions.push_back(std::move(region));
+    rig.regions.push_back(read_region(regions[i], p, i, r, rig, names));
   }
+}
 
-  if (j.contains("blend"))
-    rig.blend = r.named<Blend>(j["blend"], "blend");
-  if (j.contains("green")) rig.green = r.named<Green>(j["green"], "green");
-  if (j.contains("dynamic")) {
-    const json& d = j["dynamic"];
-    r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias"});
-    if (d.contains("enabled")) {
-      if (!d["enabled"].is_boolean()) r.fail("dynamic.enabled", "must be true or false");
-      rig.dynamic.enabled = d["enabled"].get<bool>();
-    }
-    if (d.contains("smoothing"))
-      rig.dynamic.smoothing = r.named<Smoothing>(d["smoothing"], "dynamic.smoothing");
-    if (d.contains("gain_stretch")) rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
-    if (d.contains("gain_compress")) rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
-    if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
-    if (d.contains("bias"))
-      rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
+void read_dynamic(const json& d, const Reader& r, Rig& rig) {
+  r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias"});
+  if (d.contains("enabled")) {
+    if (!d["enabled"].is_boolean()) r.fail("dynamic.enabled", "must be true or false");
+    rig.dynamic.enabled = d["enabled"].get<bool>();
   }
+  if (d.contains("smoothing"))
+    rig.dynamic.smoothing = r.named<Smoothing>(d["smoothing"], "dynamic.smoothing");
+  if (d.contains("gain_stretch")) rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
+  if (d.contains("gain_compress")) rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
+  if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
+  if (d.contains("bias"))
+    rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
+}
+
+void read_rig(const json& j, const Reader& r, Rig& rig) {
+  r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic"});
+  if (!j.contains("version")) r.fail("version", "is required (1)");
+  if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
+  read_mesh(j, r, rig);
+  if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
+  read_maps(j, r, rig);
+  read_masks(j, r, rig);
+  read_regions(j, r, rig);
+  if (j.contains("blend")) rig.blend = r.named<Blend>(j["blend"], "blend");
+  if (j.contains("green")) rig.green = r.named<Green>(j["green"], "green");
+  if (j.contains("dynamic")) read_dynamic(j["dynamic"], r, rig);
 }
 
 }  // namespace
