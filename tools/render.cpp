@@ -44,9 +44,8 @@ constexpr const char* kUsage =
 
 int fail(const std::string& message, int code = 1) { return report("render", message, code); }
 
-}  // namespace
-
-int render(int argc, char** argv) {
+// What the command line asked for.
+struct RenderOptions {
   std::string file, out, animation_name;
   std::vector<std::string> nodes;
   float time = 0, fps = 24, yaw = 35, pitch = 10, gain_stretch = -1, gain_compress = -1, blur_radius = 4;
@@ -58,102 +57,94 @@ int render(int argc, char** argv) {
   gl::View view = gl::View::shaded;
   Smoothing smoothing = Smoothing::angle;
   Blend blend = Blend::whiteout;
+};
+
+// One option into `o`; false (and the message printed) when its value is bad.
+bool render_option(const std::string& a, const char* v, RenderOptions& o) {
+  auto number = [&](float& dst, float lo, float hi) { return number_option("render", a, v, dst, lo, hi); };
+  auto whole = [&](uint32_t& dst, float lo, float hi) {
+    float f;
+    if (!parse_float(v, f) || f < lo || f > hi || f != std::floor(f))
+      return fail(a + " must be a whole number in [" + std::to_string(int(lo)) + ", " + std::to_string(int(hi)) + "], got '" + v + "'", 2), false;
+    dst = uint32_t(f);
+    return true;
+  };
+  if (a == "--no-animated") o.animated = false;
+  else if (a == "--no-dynamic") o.dynamic = false;
+  else if (a == "--no-legend") o.legend = false;
+  else if (a == "--out") o.out = v;
+  else if (a == "--node") o.nodes.push_back(v);
+  else if (a == "--animation") o.animation_name = v;
+  else if (a == "--time") return o.has_time = true, number(o.time, 0, kMaxTime);
+  else if (a == "--fps") return number(o.fps, 0.001f, 10000);
+  else if (a == "--frames") {
+    char tail = 0;
+    if (std::sscanf(v, "%d:%d%c", &o.frame_a, &o.frame_b, &tail) != 2 || o.frame_a < 0 || o.frame_b < o.frame_a || o.frame_b - o.frame_a > 100000)
+      return fail("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'", 2), false;
+    o.frames = true;
+  } else if (a == "--size") return size_option("render", v, o.width, o.height);
+  else if (a == "--path") return enum_option("render", a, v, o.path);
+  else if (a == "--view") return enum_option("render", a, v, o.view);
+  else if (a == "--smoothing") return o.smoothing_given = true, enum_option("render", a, v, o.smoothing);
+  else if (a == "--blend") return o.blend_given = true, enum_option("render", a, v, o.blend);
+  else if (a == "--gain-stretch") return number(o.gain_stretch, 0, 100);
+  else if (a == "--gain-compress") return number(o.gain_compress, 0, 100);
+  else if (a == "--yaw") return number(o.yaw, -360, 360);
+  else if (a == "--pitch") return number(o.pitch, -89, 89);
+  else if (a == "--samples") return whole(o.samples, 1, 16);
+  else if (a == "--texture-size") return whole(o.texture_size, 8, 4096);
+  else if (a == "--blur-radius") return number(o.blur_radius, 0, 256);
+  else return fail("unknown option '" + a + "' (try --help)", 2), false;
+  return true;
+}
+
+// The command line into `o`: -1 to go on, else the exit code.
+int parse_render(int argc, char** argv, RenderOptions& o) {
   CommandLine cl("render", kUsage,
                  {"--out", "--node", "--animation", "--time", "--fps", "--frames", "--size", "--path", "--view", "--smoothing",
                   "--blend", "--gain-stretch", "--gain-compress", "--yaw", "--pitch", "--samples", "--texture-size", "--blur-radius"},
                  {"--no-animated", "--no-dynamic", "--no-legend"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
-  file = cl.file();
-  for (const auto& [a, value] : cl.options()) {
-    const char* v = value.c_str();
-    if (a == "--no-animated") { animated = false; continue; }
-    if (a == "--no-dynamic") { dynamic = false; continue; }
-    if (a == "--no-legend") { legend = false; continue; }
-    auto number = [&](float& dst, float lo, float hi) { return number_option("render", a, v, dst, lo, hi); };
-    auto whole = [&](uint32_t& dst, float lo, float hi) {
-      float f;
-      if (!parse_float(v, f) || f < lo || f > hi || f != std::floor(f))
-        return fail(a + " must be a whole number in [" + std::to_string(int(lo)) + ", " + std::to_string(int(hi)) + "], got '" + v + "'", 2), false;
-      dst = uint32_t(f);
-      return true;
-    };
-    if (a == "--out") out = v;
-    else if (a == "--node") nodes.push_back(v);
-    else if (a == "--animation") animation_name = v;
-    else if (a == "--time") { if (!number(time, 0, kMaxTime)) return 2; has_time = true; }
-    else if (a == "--fps") { if (!number(fps, 0.001f, 10000)) return 2; }
-    else if (a == "--frames") {
-      char tail = 0;
-      if (std::sscanf(v, "%d:%d%c", &frame_a, &frame_b, &tail) != 2 || frame_a < 0 || frame_b < frame_a || frame_b - frame_a > 100000)
-        return fail("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'", 2);
-      frames = true;
-    } else if (a == "--size") {
-      if (!size_option("render", v, width, height)) return 2;
-    } else if (a == "--path") {
-      if (!enum_option("render", a, v, path)) return 2;
-    } else if (a == "--view") {
-      if (!enum_option("render", a, v, view)) return 2;
-    } else if (a == "--smoothing") {
-      if (!enum_option("render", a, v, smoothing)) return 2;
-      smoothing_given = true;
-    } else if (a == "--blend") {
-      if (!enum_option("render", a, v, blend)) return 2;
-      blend_given = true;
-    } else if (a == "--gain-stretch") { if (!number(gain_stretch, 0, 100)) return 2; }
-    else if (a == "--gain-compress") { if (!number(gain_compress, 0, 100)) return 2; }
-    else if (a == "--yaw") { if (!number(yaw, -360, 360)) return 2; }
-    else if (a == "--pitch") { if (!number(pitch, -89, 89)) return 2; }
-    else if (a == "--samples") { if (!whole(samples, 1, 16)) return 2; }
-    else if (a == "--texture-size") { if (!whole(texture_size, 8, 4096)) return 2; }
-    else if (a == "--blur-radius") { if (!number(blur_radius, 0, 256)) return 2; }
-    else return fail("unknown option '" + a + "' (try --help)", 2);
-  }
-  if (file.empty()) return fail("no input file (try --help)", 2);
-  if (out.empty()) return fail("--out is required (OUT.png, or a folder with --frames)", 2);
-  if (frames && has_time) return fail("give --time or --frames, not both", 2);
-  while (out.size() > 1 && out.back() == '/') out.pop_back();
-  if (frames && io::image_format(out) != io::ImageFormat::none)
-    return fail("--frames writes one PNG per frame into a folder; --out " + out + " names an image (give a folder, e.g. frames/)", 2);
-  if (!frames && io::image_format(out) == io::ImageFormat::none) return fail("--out " + out + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2);
+  o.file = cl.file();
+  for (const auto& [a, value] : cl.options())
+    if (!render_option(a, value.c_str(), o)) return 2;
+  if (o.file.empty()) return fail("no input file (try --help)", 2);
+  if (o.out.empty()) return fail("--out is required (OUT.png, or a folder with --frames)", 2);
+  if (o.frames && o.has_time) return fail("give --time or --frames, not both", 2);
+  while (o.out.size() > 1 && o.out.back() == '/') o.out.pop_back();
+  if (o.frames && io::image_format(o.out) != io::ImageFormat::none)
+    return fail("--frames writes one PNG per frame into a folder; --out " + o.out + " names an image (give a folder, e.g. frames/)", 2);
+  if (!o.frames && io::image_format(o.out) == io::ImageFormat::none)
+    return fail("--out " + o.out + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2);
+  return -1;
+}
 
-  io::Character character;
+// The character, with the command line's settings over the rig's; -1 to go on, else the exit code.
+int load_render_character(const RenderOptions& o, io::Character& character, int& animation) {
   std::vector<std::string> warnings;
-  if (Status error = io::load_character(file, character, warnings, nodes); !error) return fail(error.message);
+  if (Status error = io::load_character(o.file, character, warnings, o.nodes); !error) return fail(error.message);
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles render: warning: %s\n", w.c_str());
-  int animation = character.scene.animations.empty() ? -1 : 0;
-  if (!animation_name.empty()) {
-    animation = find_animation(character.scene, animation_name);
+  animation = character.scene.animations.empty() ? -1 : 0;
+  if (!o.animation_name.empty()) {
+    animation = find_animation(character.scene, o.animation_name);
     if (animation < 0)
-      return fail(file + ": no animation named or numbered '" + animation_name + "' (" + std::to_string(character.scene.animations.size()) + " animations)");
+      return fail(o.file + ": no animation named or numbered '" + o.animation_name + "' (" +
+                  std::to_string(character.scene.animations.size()) + " animations)");
   }
-  if (!smoothing_given) smoothing = character.smoothing;
-  if (blend_given) character.blend = blend;
-  if (gain_stretch >= 0) character.gain_stretch = gain_stretch;
-  if (gain_compress >= 0) character.gain_compress = gain_compress;
-
-  if (frames) {
+  if (o.blend_given) character.blend = o.blend;
+  if (o.gain_stretch >= 0) character.gain_stretch = o.gain_stretch;
+  if (o.gain_compress >= 0) character.gain_compress = o.gain_compress;
+  if (o.frames) {
     struct stat st;
-    if (stat(out.c_str(), &st) != 0 && mkdir(out.c_str(), 0777) != 0) return fail(out + ": cannot create the folder (" + std::strerror(errno) + ")");
-    if (stat(out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(out + ": not a folder (--frames writes one PNG per frame into it)");
+    if (stat(o.out.c_str(), &st) != 0 && mkdir(o.out.c_str(), 0777) != 0)
+      return fail(o.out + ": cannot create the folder (" + std::strerror(errno) + ")");
+    if (stat(o.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(o.out + ": not a folder (--frames writes one PNG per frame into it)");
   }
+  return -1;
+}
 
-  Status error;
-  std::unique_ptr<gl::Context> context = gl::Context::create_headless(error, {.debug = false});
-  if (!context) return fail("no GPU context: " + error.message);
-  gl::Renderer renderer;
-  if (error = renderer.init(); !error) return fail(error.message);
-  gl::CharacterGpu gpu;
-  if (error = gpu.upload(character, smoothing); !error) return fail(error.message);
-  gl::RenderTarget target;
-  if (error = target.create(width, height, samples); !error) return fail(error.message);
-
-  std::vector<float> times;
-  if (frames)
-    for (int f = frame_a; f <= frame_b; ++f) times.push_back(float(f) / fps);
-  else
-    times.push_back(time);
-
-  // One camera for the whole sequence: framing the deformed mesh at up to 9 of its times.
+// One camera for the whole sequence: framing the deformed mesh at up to 9 of its times.
+gl::Camera sequence_camera(const RenderOptions& o, const io::Character& character, int animation, const std::vector<float>& times) {
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
   io::Pose pose;
   const size_t step = std::max<size_t>(1, times.size() / 8);
@@ -164,78 +155,118 @@ int render(int argc, char** argv) {
     io::evaluate_pose(character.scene, animation, times[i], pose);
     gl::expand_bounds(character, pose, lo, hi);
   }
-  gl::DrawDesc desc;
-  desc.view = view;
-  desc.camera = gl::frame_box(lo, hi, yaw, pitch);
+  return gl::frame_box(lo, hi, o.yaw, o.pitch);
+}
 
-  // A sequence past the end of the animation (and of the rig's curves) repeats the last pose: say so.
-  if (frames) {
-    float end = animation >= 0 ? character.scene.animations[size_t(animation)].duration : 0.0f;
-    if (character.has_rig) end = std::max(end, io::last_key_time(character.rig));
-    if (times.back() > end + 1e-4f)
-      std::fprintf(stderr, "wrinkles render: warning: frames after %.3f s (frame %d at %.3g fps) are past the end of the animation and repeat its last pose\n",
-                   double(end), int(std::ceil(end * fps)), double(fps));
-  }
+// A sequence past the end of the animation (and of the rig's curves) repeats the last pose: say so.
+void warn_past_the_end(const RenderOptions& o, const io::Character& character, int animation, float last_time) {
+  float end = animation >= 0 ? character.scene.animations[size_t(animation)].duration : 0.0f;
+  if (character.has_rig) end = std::max(end, io::last_key_time(character.rig));
+  if (last_time > end + 1e-4f)
+    std::fprintf(stderr, "wrinkles render: warning: frames after %.3f s (frame %d at %.3g fps) are past the end of the animation and repeat its last pose\n",
+                 double(end), int(std::ceil(end * o.fps)), double(o.fps));
+}
 
+// The GL side of a render.
+struct RenderGpu {
+  std::unique_ptr<gl::Context> context;
+  gl::Renderer renderer;
+  gl::CharacterGpu gpu;
+  gl::RenderTarget target;
+};
+
+// Draws, reads back and writes every frame: 0, or the exit code of a failure or an interruption.
+int render_frames(const RenderOptions& o, io::Character& character, int animation, const std::vector<float>& times,
+                  const gl::DrawDesc& desc, RenderGpu& g) {
   install_stop_handler();
   const auto started = std::chrono::steady_clock::now();
   auto last_report = started;
   std::vector<uint8_t> pixels;
   Font font;
   bool font_tried = false;
+  io::Pose pose;
   for (size_t i = 0; i < times.size(); ++i) {
     io::evaluate_pose(character.scene, animation, times[i], pose);
-    gpu.set_pose(character, pose);
-    gpu.update_weights(renderer,
-                       {.path = path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
-                        .texture_size = texture_size, .blur_radius = blur_radius});
-    gl::Material material = gpu.material(character, pose, times[i]);
-    material.animated = animated;
-    material.dynamic = dynamic && character.dynamic;
-    gpu.draw(renderer, character, material, desc, target);
-    target.read_rgba8(pixels);
-    if (view == gl::View::weights && legend) {
+    g.gpu.set_pose(character, pose);
+    g.gpu.update_weights(g.renderer, {.path = o.path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
+                                      .texture_size = o.texture_size, .blur_radius = o.blur_radius});
+    gl::Material material = g.gpu.material(character, pose, times[i]);
+    material.animated = o.animated;
+    material.dynamic = o.dynamic && character.dynamic;
+    g.gpu.draw(g.renderer, character, material, desc, g.target);
+    g.target.read_rgba8(pixels);
+    if (o.view == gl::View::weights && o.legend) {
       if (!font.loaded() && !font_tried) {
         font_tried = true;
         if (std::string e = font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles render: warning: %s (legend without text)\n", e.c_str());
       }
-      draw_legend(pixels, width, height, &font);
+      draw_legend(pixels, o.width, o.height, &font);
     }
     char name[32];
-    std::snprintf(name, sizeof name, "/frame_%04d.png", frame_a + int(i));
-    const std::string file_out = frames ? out + name : out;
-    if (Status e = io::write_image(file_out, {pixels.data(), width, height, 4, 8, 0}); !e) {
-      if (frames && i > 0)
-        std::fprintf(stderr, "wrinkles render: the %zu frames before it (frame_%04d.png .. frame_%04d.png) are complete\n", i, frame_a,
-                     frame_a + int(i) - 1);
+    std::snprintf(name, sizeof name, "/frame_%04d.png", o.frame_a + int(i));
+    if (Status e = io::write_image(o.frames ? o.out + name : o.out, {pixels.data(), o.width, o.height, 4, 8, 0}); !e) {
+      if (o.frames && i > 0)
+        std::fprintf(stderr, "wrinkles render: the %zu frames before it (frame_%04d.png .. frame_%04d.png) are complete\n", i, o.frame_a,
+                     o.frame_a + int(i) - 1);
       return fail(e.message);
     }
     if (stop_requested()) {
       std::fprintf(stderr, "wrinkles render: interrupted after %zu of %zu frames; the frames written (%s/frame_%04d.png .. frame_%04d.png) are complete\n",
-                   i + 1, times.size(), out.c_str(), frame_a, frame_a + int(i));
+                   i + 1, times.size(), o.out.c_str(), o.frame_a, o.frame_a + int(i));
       return 130;
     }
     const auto now = std::chrono::steady_clock::now();
-    if (frames && i + 1 < times.size() && now - last_report > std::chrono::seconds(2)) {
+    if (o.frames && i + 1 < times.size() && now - last_report > std::chrono::seconds(2)) {
       const double spent = std::chrono::duration<double>(now - started).count();
       std::fprintf(stderr, "wrinkles render: frame %zu of %zu, about %.0f s left\n", i + 1, times.size(), spent / double(i + 1) * double(times.size() - i - 1));
       last_report = now;
     }
   }
-  if (!context->check_errors("rendering")) {
-    for (const std::string& m : context->take_messages()) std::fprintf(stderr, "wrinkles render: %s\n", m.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int render(int argc, char** argv) {
+  RenderOptions o;
+  if (const int r = parse_render(argc, argv, o); r >= 0) return r;
+  io::Character character;
+  int animation = -1;
+  if (const int r = load_render_character(o, character, animation); r >= 0) return r;
+
+  RenderGpu g;
+  Status error;
+  g.context = gl::Context::create_headless(error, {.debug = false});
+  if (!g.context) return fail("no GPU context: " + error.message);
+  if (error = g.renderer.init(); !error) return fail(error.message);
+  if (error = g.gpu.upload(character, o.smoothing_given ? o.smoothing : character.smoothing); !error) return fail(error.message);
+  if (error = g.target.create(o.width, o.height, o.samples); !error) return fail(error.message);
+
+  std::vector<float> times;
+  if (o.frames)
+    for (int f = o.frame_a; f <= o.frame_b; ++f) times.push_back(float(f) / o.fps);
+  else
+    times.push_back(o.time);
+  gl::DrawDesc desc;
+  desc.view = o.view;
+  desc.camera = sequence_camera(o, character, animation, times);
+  if (o.frames) warn_past_the_end(o, character, animation, times.back());
+  if (const int r = render_frames(o, character, animation, times, desc, g); r != 0) return r;
+
+  if (!g.context->check_errors("rendering")) {
+    for (const std::string& m : g.context->take_messages()) std::fprintf(stderr, "wrinkles render: %s\n", m.c_str());
     return fail("the GL reported errors while rendering");
   }
   size_t deformed = 0;
   for (const io::CharacterPart& part : character.parts) deformed += part.deformed;
   const std::string what = std::to_string(character.parts.size()) + (character.parts.size() == 1 ? " node" : " nodes") + ", " +
                            std::to_string(deformed) + " deformed";
-  if (frames)
-    std::printf("wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(), out.c_str(), width, height, what.c_str(),
-                to_string(path), context->renderer().c_str());
+  if (o.frames)
+    std::printf("wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(), o.out.c_str(), o.width, o.height, what.c_str(),
+                to_string(o.path), g.context->renderer().c_str());
   else
-    std::printf("wrote %s (%ux%u, %s, %s path, %s)\n", out.c_str(), width, height, what.c_str(), to_string(path),
-                context->renderer().c_str());
+    std::printf("wrote %s (%ux%u, %s, %s path, %s)\n", o.out.c_str(), o.width, o.height, what.c_str(), to_string(o.path),
+                g.context->renderer().c_str());
   return 0;
 }
 
