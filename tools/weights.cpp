@@ -39,9 +39,7 @@ constexpr const char* kUsage =
 
 int fail(const std::string& message, int code = 1) { return report("weights", message, code); }
 
-}  // namespace
-
-int weights(int argc, char** argv) {
+struct WeightsOptions {
   std::string file, animation_name, out_path;
   float time = 0, eps = 0, gain_stretch = 1, gain_compress = 1;
   Smoothing smoothing = Smoothing::angle;
@@ -49,120 +47,151 @@ int weights(int argc, char** argv) {
   unsigned threads = 0;
   std::string device = "cpu";
   std::vector<std::string> node_names;
+};
+
+// One option into `o`; false (and the message printed) when its value is bad.
+bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
+  auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
+  if (a == "--animation") o.animation_name = v;
+  else if (a == "--time") return number(o.time, 0, kMaxTime);
+  else if (a == "--weld-epsilon") return number(o.eps, 0, 1e30f);
+  else if (a == "--gain-stretch") return number(o.gain_stretch, -1e6f, 1e6f);
+  else if (a == "--gain-compress") return number(o.gain_compress, -1e6f, 1e6f);
+  else if (a == "--smoothing") return enum_option("weights", a, v, o.smoothing);
+  else if (a == "--bias-from-color") {
+    const std::string channel = std::string("color.") + v;  // the table's color.r .. color.a
+    if (!parse_name(channel, o.bias) || o.bias < io::BiasSource::color_r)
+      return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2), false;
+  } else if (a == "--threads") {
+    float t;
+    if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return fail("--threads must be a whole number in [1, 256]", 2), false;
+    o.threads = unsigned(t);
+  } else if (a == "--device") {
+    o.device = v;
+    if (o.device != "cpu" && o.device != "gl-geometry" && o.device != "gl-compute" && o.device != "gl-texture")
+      return fail("--device must be cpu, gl-geometry, gl-compute or gl-texture, got '" + o.device + "'", 2), false;
+  } else if (a == "--out") o.out_path = v;
+  else if (a == "--node") o.node_names.push_back(v);
+  else return fail("unknown option '" + a + "' (try --help)", 2), false;
+  return true;
+}
+
+// The deformed nodes to weigh: every one, or those --node names; -1 to go on, else the exit code.
+int chosen_nodes(const WeightsOptions& o, const io::Scene& scene, std::vector<int>& nodes) {
+  nodes = io::deformed_instances(scene);
+  if (o.node_names.empty()) return -1;
+  std::vector<int> chosen;
+  for (const std::string& name : o.node_names) {
+    const int n = io::find_mesh_node(scene, name);
+    if (n < 0) return fail(o.file + ": --node " + name + ": no mesh node named or numbered so");
+    if (std::find(nodes.begin(), nodes.end(), n) == nodes.end())
+      return fail(o.file + ": --node " + name + ": nodes[" + std::to_string(n) + "] is neither skinned nor morphed, so it has no dynamic weights");
+    if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  nodes = chosen;
+  return -1;
+}
+
+// The GPU, when --device asks for one.
+struct WeightsGpu {
+  std::unique_ptr<gl::Context> context;
+  gl::Renderer renderer;
+  gl::WeightPath path = gl::WeightPath::compute;
+};
+
+// One node's weights, appended to the CSV; -1 to go on, else the exit code.
+int weigh_node(const WeightsOptions& o, const io::Scene& scene, const io::Pose& pose, int node, ThreadPool& pool, WeightsGpu& g,
+               std::vector<std::string>& warnings, std::string& csv) {
+  const io::InstanceMesh inst = io::make_instance_mesh(scene, node, o.bias, warnings);
+  Topology topology;
+  const Status status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = o.smoothing, .weld_epsilon = o.eps});
+  if (!status) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + status.message);
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(scene, node, pose, per_primitive);
+  std::vector<float> deformed, weights(inst.vertex_count());
+  io::concatenate(per_primitive, deformed);
+  WeightScratch scratch(topology, pool.size());
+  const FrameStats stats = compute_weights(weights, {}, topology, deformed.data(), 0,
+                                           {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress,
+                                            .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                                           scratch, &pool);
+  if (g.context) {
+    // The same instance deformed and weighted on the GPU; the CPU pass above still counts
+    // non-finite positions for the warning.
+    gl::GpuMesh mesh;
+    if (Status error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error)
+      return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+    mesh.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
+    g.renderer.update_weights(mesh, {.path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress});
+    g.renderer.read_vertex_weights(mesh, weights);
+    if (!g.context->check_errors("computing weights")) return fail("--device " + o.device + ": the GL reported an error");
+  }
+  if (stats.nonfinite_positions)
+    warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) + " deformed positions are not finite");
+  char line[96];
+  for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)
+    for (uint32_t v = inst.first_vertex[p]; v < inst.first_vertex[p + 1]; ++v) {
+      std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[v]));
+      csv += line;
+    }
+  return -1;
+}
+
+// The CSV to standard output, or atomically to --out.
+int write_csv(const WeightsOptions& o, const std::string& csv) {
+  if (o.out_path.empty()) {
+    std::fwrite(csv.data(), 1, csv.size(), stdout);
+    return std::fflush(stdout) == 0 ? 0 : 1;
+  }
+  io::AtomicFile out(o.out_path);
+  if (!out.ok()) return fail(out.error().message);
+  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(o.out_path + ": write failed (" + std::strerror(errno) + ")");
+  if (Status error = out.commit(); !error) return fail(error.message);
+  return 0;
+}
+
+}  // namespace
+
+int weights(int argc, char** argv) {
+  WeightsOptions o;
   CommandLine cl("weights", kUsage,
                  {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress", "--smoothing", "--bias-from-color",
                   "--threads", "--device", "--out", "--node"},
                  {}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
-  file = cl.file();
-  for (const auto& [a, value] : cl.options()) {
-    const char* v = value.c_str();
-    auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
-    if (a == "--animation") animation_name = v;
-    else if (a == "--time") { if (!number(time, 0, kMaxTime)) return 2; }
-    else if (a == "--weld-epsilon") { if (!number(eps, 0, 1e30f)) return 2; }
-    else if (a == "--gain-stretch") { if (!number(gain_stretch, -1e6f, 1e6f)) return 2; }
-    else if (a == "--gain-compress") { if (!number(gain_compress, -1e6f, 1e6f)) return 2; }
-    else if (a == "--smoothing") {
-      if (!enum_option("weights", a, v, smoothing)) return 2;
-    } else if (a == "--bias-from-color") {
-      const std::string channel = std::string("color.") + v;  // the table's color.r .. color.a
-      if (!parse_name(channel, bias) || bias < io::BiasSource::color_r) return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2);
-    } else if (a == "--threads") {
-      float t;
-      if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return fail("--threads must be a whole number in [1, 256]", 2);
-      threads = unsigned(t);
-    } else if (a == "--device") {
-      device = v;
-      if (device != "cpu" && device != "gl-geometry" && device != "gl-compute" && device != "gl-texture")
-        return fail("--device must be cpu, gl-geometry, gl-compute or gl-texture, got '" + device + "'", 2);
-    } else if (a == "--out") out_path = v;
-    else if (a == "--node") node_names.push_back(v);
-    else return fail("unknown option '" + a + "' (try --help)", 2);
-  }
-  if (file.empty()) return fail("no input file (try --help)", 2);
+  o.file = cl.file();
+  for (const auto& [a, value] : cl.options())
+    if (!weights_option(a, value.c_str(), o)) return 2;
+  if (o.file.empty()) return fail("no input file (try --help)", 2);
 
   io::Scene scene;
-  if (Status error = io::load_gltf(file, scene); !error) return fail(error.message);
+  if (Status error = io::load_gltf(o.file, scene); !error) return fail(error.message);
   int animation = scene.animations.empty() ? -1 : 0;
-  if (!animation_name.empty()) {
-    animation = find_animation(scene, animation_name);
-    if (animation < 0) return fail(file + ": no animation named or numbered '" + animation_name + "' (" + std::to_string(scene.animations.size()) + " animations)");
+  if (!o.animation_name.empty()) {
+    animation = find_animation(scene, o.animation_name);
+    if (animation < 0)
+      return fail(o.file + ": no animation named or numbered '" + o.animation_name + "' (" + std::to_string(scene.animations.size()) + " animations)");
   }
-
   io::Pose pose;
-  io::evaluate_pose(scene, animation, time, pose);
-  ThreadPool pool(threads ? threads : std::max(1u, std::thread::hardware_concurrency()));
+  io::evaluate_pose(scene, animation, o.time, pose);
+  ThreadPool pool(o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
+  WeightsGpu g;
+  if (o.device != "cpu") {
+    parse_name(o.device.substr(3), g.path);  // "gl-" and a weight path
+    Status error;
+    g.context = gl::Context::create_headless(error, {.debug = false});
+    if (!g.context) return fail("--device " + o.device + ": no GPU context: " + error.message);
+    if (error = g.renderer.init(); !error) return fail(error.message);
+  }
+  std::vector<int> nodes;
+  if (const int r = chosen_nodes(o, scene, nodes); r >= 0) return r;
   std::string csv = "node,primitive,vertex,weight\n";
   std::vector<std::string> warnings = scene.warnings;
-  std::unique_ptr<gl::Context> context;
-  gl::Renderer renderer;
-  gl::WeightPath path = gl::WeightPath::compute;
-  if (device != "cpu") {
-    parse_name(device.substr(3), path);  // "gl-" and a weight path
-    Status error;
-    context = gl::Context::create_headless(error, {.debug = false});
-    if (!context) return fail("--device " + device + ": no GPU context: " + error.message);
-    if (error = renderer.init(); !error) return fail(error.message);
-  }
-  std::vector<int> nodes = io::deformed_instances(scene);
-  if (!node_names.empty()) {
-    std::vector<int> chosen;
-    for (const std::string& name : node_names) {
-      const int n = io::find_mesh_node(scene, name);
-      if (n < 0) return fail(file + ": --node " + name + ": no mesh node named or numbered so");
-      if (std::find(nodes.begin(), nodes.end(), n) == nodes.end())
-        return fail(file + ": --node " + name + ": nodes[" + std::to_string(n) + "] is neither skinned nor morphed, so it has no dynamic weights");
-      if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
-    }
-    std::sort(chosen.begin(), chosen.end());
-    nodes = chosen;
-  }
-  char line[96];
-  for (int node : nodes) {
-    const io::InstanceMesh inst = io::make_instance_mesh(scene, node, bias, warnings);
-    Topology topology;
-    const Status status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,
-                                                 {.smoothing = smoothing, .weld_epsilon = eps});
-    if (!status) return fail(file + ": nodes[" + std::to_string(node) + "]: " + status.message);
-    std::vector<std::vector<float>> per_primitive;
-    io::deform_instance(scene, node, pose, per_primitive);
-    std::vector<float> deformed, weights(inst.vertex_count());
-    io::concatenate(per_primitive, deformed);
-    WeightScratch scratch(topology, pool.size());
-    const FrameStats stats = compute_weights(weights, {}, topology, deformed.data(), 0,
-                                             {.gain_stretch = gain_stretch, .gain_compress = gain_compress,
-                                              .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
-                                             scratch, &pool);
-    if (context) {
-      // The same instance deformed and weighted on the GPU; the CPU pass above still counts
-      // non-finite positions for the warning.
-      gl::GpuMesh mesh;
-      if (Status error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error)
-        return fail(file + ": nodes[" + std::to_string(node) + "]: " + error.message);
-      mesh.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
-      renderer.update_weights(mesh, {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
-      renderer.read_vertex_weights(mesh, weights);
-      if (!context->check_errors("computing weights")) return fail("--device " + device + ": the GL reported an error");
-    }
-    if (stats.nonfinite_positions)
-      warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) + " deformed positions are not finite");
-    for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)
-      for (uint32_t v = inst.first_vertex[p]; v < inst.first_vertex[p + 1]; ++v) {
-        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[v]));
-        csv += line;
-      }
-  }
+  for (int node : nodes)
+    if (const int r = weigh_node(o, scene, pose, node, pool, g, warnings, csv); r >= 0) return r;
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles weights: warning: %s\n", w.c_str());
-  if (out_path.empty()) {
-    std::fwrite(csv.data(), 1, csv.size(), stdout);
-    return std::fflush(stdout) == 0 ? 0 : 1;
-  }
-  io::AtomicFile out(out_path);
-  if (!out.ok()) return fail(out.error().message);
-  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(out_path + ": write failed (" + std::strerror(errno) + ")");
-  if (Status error = out.commit(); !error) return fail(error.message);
-  return 0;
+  return write_csv(o, csv);
 }
 
 }  // namespace wr::tools
