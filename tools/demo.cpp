@@ -171,108 +171,116 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   target.read_rgba8(rgba);
 }
 
-}  // namespace
-
-int demo(int argc, char** argv) {
+struct DemoOptions {
   std::string out = "wrinkles-demo";
   uint32_t width = 640, height = 360, frames = 0;  // 0: 24 a second of each scene
+};
+
+// The command line into `o`: -1 to go on, else the exit code.
+int parse_demo(int argc, char** argv, DemoOptions& o) {
   CommandLine cl("demo", kUsage, {"--out", "--size", "--frames"}, {}, false);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [a, value] : cl.options()) {
     const char* v = value.c_str();
-    if (a == "--out") out = v;
+    if (a == "--out") o.out = v;
     else if (a == "--size") {
-      if (!size_option("demo", v, width, height)) return 2;
+      if (!size_option("demo", v, o.width, o.height)) return 2;
     } else if (a == "--frames") {
       float f;
       if (!parse_float(v, f) || f < 1 || f > 10000 || f != float(int(f))) return fail("--frames must be a whole number in [1, 10000], got '" + std::string(v) + "'", 2);
-      frames = uint32_t(f);
+      o.frames = uint32_t(f);
     } else return fail("unknown option '" + a + "' (try --help)", 2);
   }
-  while (out.size() > 1 && out.back() == '/') out.pop_back();
+  while (o.out.size() > 1 && o.out.back() == '/') o.out.pop_back();
+  return -1;
+}
 
-  install_stop_handler();
-  Created created;
-  auto interrupted = [&]() {
-    std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written\n", created.files.size());
-    return 130;
-  };
+int interrupted(const Created& created) {
+  std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written\n", created.files.size());
+  return 130;
+}
 
-  std::printf("wrinkles demo: writing into %s/\n", out.c_str());
-  std::fflush(stdout);
-  for (const std::string& f : {out, out + "/assets", out + "/sleeve", out + "/face"})
-    if (std::string e = make_folder(f, created); !e.empty()) return fail(e);
-  DemoAssets assets;
-  if (std::string e = write_demo_assets(out + "/assets", assets, created.files); !e.empty()) return fail(e);
-  std::printf("  scenes written to %s/assets (glTF, PNG maps and masks, rig files)\n", out.c_str());
-  std::fflush(stdout);
+// One animation's frames, rendered to DIR/NAME/frame_NNNN.png.
+struct Sequence {
+  const char* name;
+  Scene* scene;
+  std::vector<float> times;
+  float duration;
+};
 
-  Status error;
-  std::unique_ptr<gl::Context> context = gl::Context::create_headless(error, {.debug = false});
-  if (!context) return fail("no GPU context: " + error.message);
-  gl::Renderer renderer;
-  if (error = renderer.init(); !error) return fail(error.message);
-
-  std::vector<float> sleeve_times, face_times;
-  const uint32_t sleeve_frames = frames ? frames : uint32_t(std::lround(assets.sleeve_duration * 24.0f));
-  const uint32_t face_frames = frames ? frames : uint32_t(std::lround(assets.face_duration * 24.0f));
-  for (uint32_t f = 0; f < sleeve_frames; ++f) sleeve_times.push_back(assets.sleeve_duration * float(f) / float(sleeve_frames));
-  for (uint32_t f = 0; f < face_frames; ++f) face_times.push_back(assets.face_duration * float(f) / float(face_frames));
-  const std::vector<float> sleeve_framing = {assets.sleeve_full_bend};
-  Scene sleeve, face;
-  // The sleeve from the side where the UV seam runs (45 degrees round from -Z), its elbow in profile.
-  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, sleeve_framing, sleeve); !error) return fail(error.message);
-  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error) return fail(error.message);
-
+// Every frame of every sequence; -1 to go on, else the exit code.
+int write_sequences(const DemoOptions& o, gl::Renderer& renderer, std::vector<Sequence>& sequences, Created& created) {
   gl::RenderTarget target;
-  if (error = target.create(width, height, 4); !error) return fail(error.message);
+  if (Status error = target.create(o.width, o.height, 4); !error) return fail(error.message);
   std::vector<uint8_t> rgba;
-  struct Sequence {
-    const char* name;
-    Scene* scene;
-    const std::vector<float>* times;
-    float duration;
-  } sequences[] = {{"sleeve", &sleeve, &sleeve_times, assets.sleeve_duration}, {"face", &face, &face_times, assets.face_duration}};
   for (const Sequence& seq : sequences) {
-    for (size_t f = 0; f < seq.times->size(); ++f) {
-      if (stop_requested()) return interrupted();
-      render(renderer, *seq.scene, (*seq.times)[f], {}, target, rgba);
+    for (size_t f = 0; f < seq.times.size(); ++f) {
+      if (stop_requested()) return interrupted(created);
+      render(renderer, *seq.scene, seq.times[f], {}, target, rgba);
       char name[64];
       std::snprintf(name, sizeof name, "/%s/frame_%04zu.png", seq.name, f);
-      const std::string path = out + name;
-      if (Status e = io::write_png(path, {rgba.data(), width, height, 4, 8, 0}); !e) return fail(e.message);
+      const std::string path = o.out + name;
+      if (Status e = io::write_png(path, {rgba.data(), o.width, o.height, 4, 8, 0}); !e) return fail(e.message);
       created.files.push_back(path);
-      if ((f + 1) % 12 == 0 || f + 1 == seq.times->size()) {
-        std::printf("  %s: %zu/%zu frames\n", seq.name, f + 1, seq.times->size());
+      if ((f + 1) % 12 == 0 || f + 1 == seq.times.size()) {
+        std::printf("  %s: %zu/%zu frames\n", seq.name, f + 1, seq.times.size());
         std::fflush(stdout);
       }
     }
   }
+  return -1;
+}
 
-  // The contact sheet: the same sleeve frame (full bend) by each technique, and the face's
-  // expressions. Panels are half the frame size, each under a label.
-  const uint32_t pw = std::max(64u, width / 2), ph = std::max(48u, height / 2), band = 26, columns = 6, title = 34;
-  const uint32_t sheet_w = columns * pw, sheet_h = title + 2 * (band + ph);
-  std::vector<uint8_t> sheet(size_t(sheet_w) * sheet_h * 4, 0);
-  for (size_t i = 0; i < sheet.size(); i += 4) sheet[i] = 24, sheet[i + 1] = 26, sheet[i + 2] = 30, sheet[i + 3] = 255;
+// A panel of the contact sheet: a scene at a time, seen one way, under a label.
+struct Panel {
+  Scene* scene;
+  float time;
+  Look look;
+  Smoothing smoothing;
+  const char* label;
+};
+
+// The contact sheet's canvas and what it draws with.
+struct Sheet {
+  uint32_t pw, ph, band = 26, columns = 6, title = 34, w, h;
+  std::vector<uint8_t> rgba;
   Font font;
-  if (std::string e = font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
-  const uint8_t white[3] = {235, 235, 235}, grey[3] = {150, 155, 160};
-  font.draw(sheet, sheet_w, sheet_h, 10, 24, "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face", 17, white);
+  Sheet(uint32_t panel_w, uint32_t panel_h) : pw(panel_w), ph(panel_h), w(columns * pw), h(title + 2 * (band + ph)) {
+    rgba.assign(size_t(w) * h * 4, 0);
+    for (size_t i = 0; i < rgba.size(); i += 4) rgba[i] = 24, rgba[i + 1] = 26, rgba[i + 2] = 30, rgba[i + 3] = 255;
+  }
+};
+
+constexpr uint8_t kSheetGrey[3] = {150, 155, 160};
+
+// A seam close-up (iw x ih) framed in grey, pasted with its top-left at (ix, iy), with its caption.
+void paste_inset(Sheet& sheet, const std::vector<uint8_t>& inset, uint32_t ix, uint32_t iy, uint32_t iw, uint32_t ih) {
+  for (uint32_t y = 0; y < ih + 2; ++y)
+    for (uint32_t x = 0; x < iw + 2; ++x) {
+      uint8_t* d = &sheet.rgba[(size_t(iy + y - 1) * sheet.w + (ix + x - 1)) * 4];
+      const bool edge = y == 0 || x == 0 || y == ih + 1 || x == iw + 1;
+      const uint8_t* src = edge ? kSheetGrey : &inset[(size_t(y - 1) * iw + (x - 1)) * 4];
+      d[0] = src[0], d[1] = src[1], d[2] = src[2], d[3] = 255;
+    }
+  const uint8_t dark[3] = {40, 40, 40};
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(ix) + 4, int(iy) + 13, "weights at the UV seam, 4x", 12, dark);
+}
+
+// The contact sheet: the same sleeve frame (full bend) by each technique, and the face's
+// expressions. Panels are half the frame size, each under a label. -1 to go on, else the exit code.
+int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Scene& face, Created& created,
+                  uint32_t& sheet_w, uint32_t& sheet_h) {
+  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2));
+  if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
+  const uint8_t white[3] = {235, 235, 235};
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face", 17, white);
   gl::RenderTarget panel_target, inset_target;
-  if (error = panel_target.create(pw, ph, 4); !error) return fail(error.message);
+  if (Status error = panel_target.create(sheet.pw, sheet.ph, 4); !error) return fail(error.message);
   // Seam close-ups in the corner of the sleeve's shaded panels, so the seam artefacts read at a glance.
-  const uint32_t iw = std::max(16u, pw * 2 / 5), ih = std::max(16u, ph * 2 / 5);
-  if (error = inset_target.create(iw, ih, 4); !error) return fail(error.message);
+  const uint32_t iw = std::max(16u, sheet.pw * 2 / 5), ih = std::max(16u, sheet.ph * 2 / 5);
+  if (Status error = inset_target.create(iw, ih, 4); !error) return fail(error.message);
   const gl::Camera seam = seam_camera(sleeve, assets.sleeve_full_bend);
-  std::vector<uint8_t> inset;
-  struct Panel {
-    Scene* scene;
-    float time;
-    Look look;
-    Smoothing smoothing;
-    const char* label;
-  };
+  std::vector<uint8_t> rgba, inset;
   const float bend = assets.sleeve_full_bend;
   const Panel panels[] = {
       {&sleeve, bend, {.animated = false, .dynamic = false}, Smoothing::angle, "no wrinkles"},
@@ -289,68 +297,106 @@ int demo(int argc, char** argv) {
       {&face, assets.face_lemon, {.view = gl::View::weights}, Smoothing::angle, "weights at lemon face"},
   };
   for (size_t p = 0; p < std::size(panels); ++p) {
-    if (stop_requested()) return interrupted();
+    if (stop_requested()) return interrupted(created);
     const Panel& panel = panels[p];
     Scene& s = *panel.scene;
     if (s.gpu.parts[0]->topology.smoothing() != panel.smoothing)
-      if (error = s.gpu.upload(s.character, panel.smoothing); !error) return fail(error.message);
+      if (Status error = s.gpu.upload(s.character, panel.smoothing); !error) return fail(error.message);
     render(renderer, s, panel.time, panel.look, panel_target, rgba);
-    const uint32_t x0 = uint32_t(p % columns) * pw, y0 = title + uint32_t(p / columns) * (band + ph);
-    font.draw(sheet, sheet_w, sheet_h, int(x0) + 8, int(y0) + 18, panel.label, 15, grey);
-    for (uint32_t y = 0; y < ph; ++y)
-      std::memcpy(&sheet[(size_t(y0 + band + y) * sheet_w + x0) * 4], &rgba[size_t(y) * pw * 4], size_t(pw) * 4);
+    const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
+    sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panel.label, 15, kSheetGrey);
+    for (uint32_t y = 0; y < sheet.ph; ++y)
+      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * sheet.pw * 4], size_t(sheet.pw) * 4);
     if (panel.scene == &sleeve && panel.look.view == gl::View::shaded && panel.look.dynamic) {
       // The weights there, by this panel's technique: smooth across the seam, or broken at it.
       Look close = panel.look;
       close.view = gl::View::weights;
       render(renderer, s, panel.time, close, inset_target, inset, &seam);
-      const uint32_t ix = x0 + pw - iw - 6, iy = y0 + band + ph - ih - 6;
-      for (uint32_t y = 0; y < ih + 2; ++y)
-        for (uint32_t x = 0; x < iw + 2; ++x) {
-          uint8_t* d = &sheet[(size_t(iy + y - 1) * sheet_w + (ix + x - 1)) * 4];
-          const bool edge = y == 0 || x == 0 || y == ih + 1 || x == iw + 1;
-          const uint8_t* src = edge ? grey : &inset[(size_t(y - 1) * iw + (x - 1)) * 4];
-          d[0] = src[0], d[1] = src[1], d[2] = src[2], d[3] = 255;
-        }
-      const uint8_t dark[3] = {40, 40, 40};
-      font.draw(sheet, sheet_w, sheet_h, int(ix) + 4, int(iy) + 13, "weights at the UV seam, 4x", 12, dark);
+      paste_inset(sheet, inset, x0 + sheet.pw - iw - 6, y0 + sheet.band + sheet.ph - ih - 6, iw, ih);
     }
   }
-  const std::string sheet_path = out + "/contact-sheet.png";
-  if (Status e = io::write_png(sheet_path, {sheet.data(), sheet_w, sheet_h, 4, 8, 0}); !e) return fail(e.message);
+  const std::string sheet_path = o.out + "/contact-sheet.png";
+  if (Status e = io::write_png(sheet_path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e) return fail(e.message);
   created.files.push_back(sheet_path);
-  std::printf("  contact sheet: %ux%u\n", sheet_w, sheet_h);
+  sheet_w = sheet.w, sheet_h = sheet.h;
+  return -1;
+}
 
-  // MP4s when ffmpeg is there (written beside, renamed into place).
-  std::vector<std::string> videos;
-  if (const std::string ffmpeg = find_in_path("ffmpeg"); !ffmpeg.empty()) {
-    for (const Sequence& seq : sequences) {
-      if (stop_requested()) return interrupted();
-      const std::string video = out + "/" + seq.name + ".mp4", partial = out + "/." + seq.name + ".partial.mp4";
-      created.files.push_back(partial);
-      const std::string fps = std::to_string(double(seq.times->size()) / double(seq.duration));
-      const int code = run_program({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", fps, "-i",
-                                    out + "/" + seq.name + "/frame_%04d.png", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                                    "-pix_fmt", "yuv420p", "-f", "mp4", partial});
-      if (stop_requested()) return interrupted();
-      if (code != 0 || std::rename(partial.c_str(), video.c_str()) != 0) {
-        std::remove(partial.c_str());
-        std::fprintf(stderr, "wrinkles demo: warning: ffmpeg could not make %s (exit %d); the PNG frames are there\n", video.c_str(), code);
-        continue;
-      }
-      created.files.back() = video;
-      videos.push_back(video);
+// MP4s when ffmpeg is there (written beside, renamed into place); -1 to go on, else the exit code.
+int make_videos(const DemoOptions& o, const std::vector<Sequence>& sequences, Created& created, std::vector<std::string>& videos) {
+  const std::string ffmpeg = find_in_path("ffmpeg");
+  if (ffmpeg.empty()) return -1;
+  for (const Sequence& seq : sequences) {
+    if (stop_requested()) return interrupted(created);
+    const std::string video = o.out + "/" + seq.name + ".mp4", partial = o.out + "/." + seq.name + ".partial.mp4";
+    created.files.push_back(partial);
+    const std::string fps = std::to_string(double(seq.times.size()) / double(seq.duration));
+    const int code = run_program({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", fps, "-i",
+                                  o.out + "/" + seq.name + "/frame_%04d.png", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                  "-pix_fmt", "yuv420p", "-f", "mp4", partial});
+    if (stop_requested()) return interrupted(created);
+    if (code != 0 || std::rename(partial.c_str(), video.c_str()) != 0) {
+      std::remove(partial.c_str());
+      std::fprintf(stderr, "wrinkles demo: warning: ffmpeg could not make %s (exit %d); the PNG frames are there\n", video.c_str(), code);
+      continue;
     }
+    created.files.back() = video;
+    videos.push_back(video);
   }
+  return -1;
+}
+
+// `count` frame times spread over `duration` seconds.
+std::vector<float> frame_times(uint32_t count, float duration) {
+  std::vector<float> times;
+  for (uint32_t f = 0; f < count; ++f) times.push_back(duration * float(f) / float(count));
+  return times;
+}
+
+}  // namespace
+
+int demo(int argc, char** argv) {
+  DemoOptions o;
+  if (const int r = parse_demo(argc, argv, o); r >= 0) return r;
+  install_stop_handler();
+  Created created;
+  std::printf("wrinkles demo: writing into %s/\n", o.out.c_str());
+  std::fflush(stdout);
+  for (const std::string& f : {o.out, o.out + "/assets", o.out + "/sleeve", o.out + "/face"})
+    if (std::string e = make_folder(f, created); !e.empty()) return fail(e);
+  DemoAssets assets;
+  if (std::string e = write_demo_assets(o.out + "/assets", assets, created.files); !e.empty()) return fail(e);
+  std::printf("  scenes written to %s/assets (glTF, PNG maps and masks, rig files)\n", o.out.c_str());
+  std::fflush(stdout);
+
+  Status error;
+  std::unique_ptr<gl::Context> context = gl::Context::create_headless(error, {.debug = false});
+  if (!context) return fail("no GPU context: " + error.message);
+  gl::Renderer renderer;
+  if (error = renderer.init(); !error) return fail(error.message);
+  const uint32_t sleeve_frames = o.frames ? o.frames : uint32_t(std::lround(assets.sleeve_duration * 24.0f));
+  const uint32_t face_frames = o.frames ? o.frames : uint32_t(std::lround(assets.face_duration * 24.0f));
+  Scene sleeve, face;
+  // The sleeve from the side where the UV seam runs (45 degrees round from -Z), its elbow in profile.
+  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, {assets.sleeve_full_bend}, sleeve); !error) return fail(error.message);
+  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error) return fail(error.message);
+  std::vector<Sequence> sequences = {{"sleeve", &sleeve, frame_times(sleeve_frames, assets.sleeve_duration), assets.sleeve_duration},
+                                     {"face", &face, frame_times(face_frames, assets.face_duration), assets.face_duration}};
+  if (const int r = write_sequences(o, renderer, sequences, created); r >= 0) return r;
+  uint32_t sheet_w = 0, sheet_h = 0;
+  if (const int r = contact_sheet(o, renderer, assets, sleeve, face, created, sheet_w, sheet_h); r >= 0) return r;
+  std::printf("  contact sheet: %ux%u\n", sheet_w, sheet_h);
+  std::vector<std::string> videos;
+  if (const int r = make_videos(o, sequences, created, videos); r >= 0) return r;
   if (!context->check_errors("the demo")) return fail("the GL reported errors while rendering");
   created.keep = true;
   std::printf("wrinkles demo: done (%s)\n", context->renderer().c_str());
-  std::printf("  %s/contact-sheet.png   the techniques side by side\n", out.c_str());
-  std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", out.c_str(), out.c_str(), sleeve_frames, face_frames, width, height);
+  std::printf("  %s/contact-sheet.png   the techniques side by side\n", o.out.c_str());
+  std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", o.out.c_str(), o.out.c_str(), sleeve_frames, face_frames, o.width, o.height);
   for (const std::string& v : videos) std::printf("  %s\n", v.c_str());
   if (videos.empty()) std::printf("  (no MP4: install ffmpeg for videos)\n");
-  std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n", out.c_str());
-  std::printf("                         e.g. %s render %s/assets/face.rig.json --time 3 --out lemon.png\n", g_program, out.c_str());
+  std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n", o.out.c_str());
+  std::printf("                         e.g. %s render %s/assets/face.rig.json --time 3 --out lemon.png\n", g_program, o.out.c_str());
   return 0;
 }
 
