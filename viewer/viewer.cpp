@@ -341,11 +341,9 @@ void on_scroll(GLFWwindow*, double, double) { ++g_events; }
 void on_size(GLFWwindow*, int, int) { ++g_events; }
 void on_char(GLFWwindow*, unsigned) { ++g_events; }
 
-}  // namespace
-
-int view(int argc, char** argv) {
+struct ViewOptions {
   std::string file, screenshot_path, window_shot_path;
-  std::vector<std::string> drops;
+  std::vector<std::string> drops, nodes;
   std::map<std::string, float> sets;
   float time = -1;
   bool exit_after = false, animated = true, dynamic = true, key = false, save = false;
@@ -353,119 +351,164 @@ int view(int argc, char** argv) {
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
   bool view_given = false, path_given = false;
-  std::vector<std::string> nodes;
-  tools::CommandLine cl("view", kUsage,
-                        {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path"},
-                        {"--exit", "--key", "--save", "--no-animated", "--no-dynamic"}, true);
-  if (const int r = cl.parse(argc, argv); r >= 0) return r;
-  file = cl.file();
-  for (const auto& [a, text] : cl.options()) {
-    const char* v = text.c_str();
-    if (a == "--exit") { exit_after = true; continue; }
-    if (a == "--key") { key = true; continue; }
-    if (a == "--save") { save = true; continue; }
-    if (a == "--no-animated") { animated = false; continue; }
-    if (a == "--no-dynamic") { dynamic = false; continue; }
-    if (a == "--time") { if (!tools::number_option("view", a, v, time, 0, tools::kMaxTime)) return 2; }
-    else if (a == "--screenshot") screenshot_path = v;
-    else if (a == "--window-screenshot") window_shot_path = v;
-    else if (a == "--drop") drops.push_back(v);
-    else if (a == "--node") nodes.push_back(v);
-    else if (a == "--size") {
-      if (!tools::size_option("view", v, width, height)) return 2;
-    } else if (a == "--set") {
-      const std::string s = v;
-      const size_t eq = s.find('=');
-      float value;
-      if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 || value > 1)
-        return fail("--set must be REGION=VALUE with VALUE in [-1, 1], got '" + s + "'", 2);
-      sets[s.substr(0, eq)] = value;
-    } else if (a == "--view") {
-      if (!tools::enum_option("view", a, v, view)) return 2;
-      view_given = true;
-    } else if (a == "--path") {
-      if (!tools::enum_option("view", a, v, path)) return 2;
-      path_given = true;
-    } else return fail("unknown option '" + a + "' (try --help)", 2);
-  }
+  bool scripted() const { return exit_after || !screenshot_path.empty() || !window_shot_path.empty(); }
+};
 
-  Status opened;
-  std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(width), int(height), opened, true, {.debug = false});
-  if (!window) return fail(opened.message + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
-  App app;
-  g_app = &app;
-  if (Status e = app.renderer.init(); !e) return fail(e.message);
-  std::string error;
-  app.renderer.set_timing(true);
+// One option into `o`; false (and the message printed) when its value is bad.
+bool view_option(const std::string& a, const char* v, ViewOptions& o) {
+  if (a == "--exit") o.exit_after = true;
+  else if (a == "--key") o.key = true;
+  else if (a == "--save") o.save = true;
+  else if (a == "--no-animated") o.animated = false;
+  else if (a == "--no-dynamic") o.dynamic = false;
+  else if (a == "--time") return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
+  else if (a == "--screenshot") o.screenshot_path = v;
+  else if (a == "--window-screenshot") o.window_shot_path = v;
+  else if (a == "--drop") o.drops.push_back(v);
+  else if (a == "--node") o.nodes.push_back(v);
+  else if (a == "--size") return tools::size_option("view", v, o.width, o.height);
+  else if (a == "--set") {
+    const std::string s = v;
+    const size_t eq = s.find('=');
+    float value;
+    if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 || value > 1)
+      return fail("--set must be REGION=VALUE with VALUE in [-1, 1], got '" + s + "'", 2), false;
+    o.sets[s.substr(0, eq)] = value;
+  } else if (a == "--view") return o.view_given = true, tools::enum_option("view", a, v, o.view);
+  else if (a == "--path") return o.path_given = true, tools::enum_option("view", a, v, o.path);
+  else return fail("unknown option '" + a + "' (try --help)", 2), false;
+  return true;
+}
 
-  // The scenes: the file, or the built-in demo scenes written to a temporary folder.
-  std::string temp;
-  if (file.empty()) {
-    char pattern[] = "/tmp/wrinkles-view-XXXXXX";
-    if (!mkdtemp(pattern)) return fail(std::string("cannot create a temporary folder: ") + std::strerror(errno));
-    temp = pattern;
-    tools::DemoAssets assets;
-    std::vector<std::string> written;
-    error = tools::write_demo_assets(temp, assets, written);
-    for (const char* rig : {"face.rig.json", "sleeve.rig.json"})
-      if (error.empty()) {
-        app.scenes.push_back(std::make_unique<Scene>());
-        error = load_scene(temp + "/" + rig, nullptr, *app.scenes.back()).message;
-        app.scenes.back()->name = rig == std::string("face.rig.json") ? "face (animated wrinkles)" : "sleeve (dynamic wrinkles)";
-      }
-  } else {
+// The scenes: the file, or the built-in demo scenes written to the temporary folder `temp` (made
+// here, "" when not). "" or what failed.
+std::string load_scenes(const ViewOptions& o, App& app, std::string& temp) {
+  if (!o.file.empty()) {
     app.scenes.push_back(std::make_unique<Scene>());
-    error = load_scene(file, nullptr, *app.scenes.back(), nodes).message;
+    return load_scene(o.file, nullptr, *app.scenes.back(), o.nodes).message;
   }
-  struct RemoveTemp {
-    std::string dir;
-    ~RemoveTemp() {
-      if (!dir.empty()) std::filesystem::remove_all(dir);
+  char pattern[] = "/tmp/wrinkles-view-XXXXXX";
+  if (!mkdtemp(pattern)) return std::string("cannot create a temporary folder: ") + std::strerror(errno);
+  temp = pattern;
+  tools::DemoAssets assets;
+  std::vector<std::string> written;
+  std::string error = tools::write_demo_assets(temp, assets, written);
+  for (const char* rig : {"face.rig.json", "sleeve.rig.json"})
+    if (error.empty()) {
+      app.scenes.push_back(std::make_unique<Scene>());
+      error = load_scene(temp + "/" + rig, nullptr, *app.scenes.back()).message;
+      app.scenes.back()->name = rig == std::string("face.rig.json") ? "face (animated wrinkles)" : "sleeve (dynamic wrinkles)";
     }
-  } remove_temp{temp};
-  if (!error.empty()) return fail(error);
+  return error;
+}
+
+// The command line's settings over the scene's; -1 to go on, else the exit code.
+int apply_options(const ViewOptions& o, App& app) {
   app.adopt_settings();
-  app.fixed = sets;
-  for (const auto& [name, value] : sets) {
+  app.fixed = o.sets;
+  for (const auto& [name, value] : o.sets) {
     const io::Character& c = app.scene().character;
     bool found = false;
     for (const io::Region& r : c.has_rig ? c.rig.regions : std::vector<io::Region>{}) found |= r.name == name;
     if (!found) return fail(app.scene().path + ": no region named '" + name + "' (--set)", 2);
   }
-  app.settings.animated = animated;
-  app.settings.dynamic = dynamic && app.settings.dynamic;
-  if (view_given) app.settings.view = view;
-  if (path_given) app.settings.path = path;
-  if (time >= 0) app.time = time, app.playing = false;
-  if (exit_after || !screenshot_path.empty() || !window_shot_path.empty() || !sets.empty()) app.playing = false;
+  app.settings.animated = o.animated;
+  app.settings.dynamic = o.dynamic && app.settings.dynamic;
+  if (o.view_given) app.settings.view = o.view;
+  if (o.path_given) app.settings.path = o.path;
+  if (o.time >= 0) app.time = o.time, app.playing = false;
+  if (o.scripted() || !o.sets.empty()) app.playing = false;
+  return -1;
+}
 
+void start_imgui(gl::Window& window) {
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
   ImGui::StyleColorsDark();
-  glfwSetKeyCallback(window->handle(), on_key);
-  glfwSetCursorPosCallback(window->handle(), on_cursor);
-  glfwSetMouseButtonCallback(window->handle(), on_button);
-  glfwSetScrollCallback(window->handle(), on_scroll);
-  glfwSetFramebufferSizeCallback(window->handle(), on_size);
-  glfwSetCharCallback(window->handle(), on_char);
-  ImGui_ImplGlfw_InitForOpenGL(window->handle(), true);
+  glfwSetKeyCallback(window.handle(), on_key);
+  glfwSetCursorPosCallback(window.handle(), on_cursor);
+  glfwSetMouseButtonCallback(window.handle(), on_button);
+  glfwSetScrollCallback(window.handle(), on_scroll);
+  glfwSetFramebufferSizeCallback(window.handle(), on_size);
+  glfwSetCharCallback(window.handle(), on_char);
+  ImGui_ImplGlfw_InitForOpenGL(window.handle(), true);
   ImGui_ImplOpenGL3_Init("#version 450");
-  glfwSetDropCallback(window->handle(), on_drop);
-  for (const std::string& d : drops) app.dropped.push_back(d);
+  glfwSetDropCallback(window.handle(), on_drop);
+}
 
-  int code = 0;
+// The camera (drag to orbit, right or middle drag to pan, wheel to zoom) and the keys (space plays,
+// P saves a screenshot), when the panel does not want them.
+void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) {
+  ImGuiIO& io = ImGui::GetIO();
+  double x, y;
+  glfwGetCursorPos(window.handle(), &x, &y);
+  if (!io.WantCaptureMouse) {
+    if (glfwGetMouseButton(window.handle(), GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
+      app.orbit.yaw -= float(x - last_x) * 0.3f;
+      app.orbit.pitch = std::clamp(app.orbit.pitch + float(y - last_y) * 0.3f, -89.0f, 89.0f);
+    }
+    if (glfwGetMouseButton(window.handle(), GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
+        glfwGetMouseButton(window.handle(), GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS) {
+      float right[3], up[3];
+      app.orbit.axes(right, up);
+      const float k = app.orbit.distance * 0.0015f;
+      for (int i = 0; i < 3; ++i) app.orbit.target[i] += (-float(x - last_x) * right[i] + float(y - last_y) * up[i]) * k;
+    }
+    if (io.MouseWheel != 0) app.orbit.distance *= std::pow(0.9f, io.MouseWheel);
+  }
+  last_x = x, last_y = y;
+  for (int key_pressed : std::exchange(g_pressed_keys, {})) {
+    if (io.WantCaptureKeyboard) continue;
+    if (key_pressed == GLFW_KEY_SPACE) app.playing = !app.playing;
+    if (key_pressed == GLFW_KEY_P && app.target) {
+      const std::string shot = "wrinkles-screenshot-" + std::to_string(++app.screenshots) + ".png";
+      const std::string e = app.screenshot(shot);
+      app.status = e.empty() ? "saved " + shot : "";
+      if (!e.empty()) app.error = e;
+    }
+  }
+}
+
+// What the first frame does for a script: --screenshot, --key (the --set values keyed at the time),
+// --save. -1 to go on, else the exit code.
+int first_frame_actions(const ViewOptions& o, App& app) {
+  if (!o.screenshot_path.empty())
+    if (std::string e = app.screenshot(o.screenshot_path); !e.empty()) return fail(e);
+  if (!o.key && !o.save) return -1;
+  io::Character& c = app.scene().character;
+  if (!c.has_rig) return fail(app.scene().path + ": --key and --save need a rig file", 2);
+  if (o.key)
+    for (io::Region& r : c.rig.regions)
+      if (auto it = app.fixed.find(r.name); it != app.fixed.end()) {
+        if (r.weight.kind == io::WeightSource::Kind::morph)
+          std::fprintf(stderr, "wrinkles view: %s: its morph-target drive is replaced by a keyed curve\n", r.name.c_str());
+        io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
+      }
+  if (o.save)
+    if (Status e = io::save_rig(c.rig, app.scene().path); !e) return fail(e.message);
+  return -1;
+}
+
+// The window as shown, panel included (the back buffer, before the swap), to a PNG.
+int window_screenshot(const std::string& path, int fw, int fh) {
+  std::vector<uint8_t> rgba;
+  gl::read_window_rgba8(uint32_t(fw), uint32_t(fh), rgba);
+  if (Status e = io::write_png(path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e) return fail(e.message);
+  return -1;
+}
+
+// The frames, until the window closes or a script is done: 0, or the exit code of a failure.
+int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
   double last_x = 0, last_y = 0;
   unsigned seen_events = 0;
   int quiet_frames = 0;
-  const bool scripted = exit_after || !screenshot_path.empty() || !window_shot_path.empty();
   auto last = std::chrono::steady_clock::now();
-  for (int frame = 0; !window->should_close(); ++frame) {
-    const bool first = frame == 0;
+  for (int frame = 0; !window.should_close(); ++frame) {
     // Paused and nothing happened for a few frames (ImGui settles hover states over 2-3): sleep until
     // an event, or a second (the panel's frame times stay fresh). Playing, or scripted, runs free.
-    if (!app.playing && !scripted && quiet_frames > 3 && app.dropped.empty()) glfwWaitEventsTimeout(1.0);
-    else window->poll_events();
+    if (!app.playing && !o.scripted() && quiet_frames > 3 && app.dropped.empty()) glfwWaitEventsTimeout(1.0);
+    else window.poll_events();
     quiet_frames = g_events == seen_events ? quiet_frames + 1 : 0;
     seen_events = g_events;
     for (const std::string& d : std::exchange(app.dropped, {})) app.load_dropped(d);
@@ -477,92 +520,62 @@ int view(int argc, char** argv) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    ImGuiIO& io = ImGui::GetIO();
-    // Camera and keys, when the panel does not want them.
-    double x, y;
-    glfwGetCursorPos(window->handle(), &x, &y);
-    if (!io.WantCaptureMouse) {
-      if (glfwGetMouseButton(window->handle(), GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
-        app.orbit.yaw -= float(x - last_x) * 0.3f;
-        app.orbit.pitch = std::clamp(app.orbit.pitch + float(y - last_y) * 0.3f, -89.0f, 89.0f);
-      }
-      if (glfwGetMouseButton(window->handle(), GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
-          glfwGetMouseButton(window->handle(), GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS) {
-        float right[3], up[3];
-        app.orbit.axes(right, up);
-        const float k = app.orbit.distance * 0.0015f;
-        for (int i = 0; i < 3; ++i) app.orbit.target[i] += (-float(x - last_x) * right[i] + float(y - last_y) * up[i]) * k;
-      }
-      if (io.MouseWheel != 0) app.orbit.distance *= std::pow(0.9f, io.MouseWheel);
-    }
-    last_x = x, last_y = y;
-    for (int key_pressed : std::exchange(g_pressed_keys, {})) {
-      if (io.WantCaptureKeyboard) continue;
-      if (key_pressed == GLFW_KEY_SPACE) app.playing = !app.playing;
-      if (key_pressed == GLFW_KEY_P && app.target) {
-        const std::string shot = "wrinkles-screenshot-" + std::to_string(++app.screenshots) + ".png";
-        const std::string e = app.screenshot(shot);
-        app.status = e.empty() ? "saved " + shot : "";
-        if (!e.empty()) app.error = e;
-      }
-    }
+    handle_input(window, app, last_x, last_y);
     app.panel();
     ImGui::Render();
 
     int fw = 0, fh = 0;
-    window->framebuffer_size(fw, fh);
+    window.framebuffer_size(fw, fh);
     fw = std::max(fw, 16), fh = std::max(fh, 16);
     const auto cpu_start = std::chrono::steady_clock::now();
     app.render(uint32_t(fw), uint32_t(fh));
     app.cpu_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
-    if (first && !screenshot_path.empty()) {
-      if (std::string e = app.screenshot(screenshot_path); !e.empty()) {
-        code = fail(e);
-        break;
-      }
-    }
-    if (first && (key || save)) {
-      io::Character& c = app.scene().character;
-      if (!c.has_rig) {
-        code = fail(app.scene().path + ": --key and --save need a rig file", 2);
-        break;
-      }
-      if (key)
-        for (io::Region& r : c.rig.regions)
-          if (auto it = app.fixed.find(r.name); it != app.fixed.end()) {
-            if (r.weight.kind == io::WeightSource::Kind::morph)
-              std::fprintf(stderr, "wrinkles view: %s: its morph-target drive is replaced by a keyed curve\n", r.name.c_str());
-            io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
-          }
-      if (save)
-        if (Status e = io::save_rig(c.rig, app.scene().path); !e) {
-          code = fail(e.message);
-          break;
-        }
-    }
+    if (frame == 0)
+      if (const int r = first_frame_actions(o, app); r >= 0) return r;
     app.target->blit_to_default();
     glViewport(0, 0, fw, fh);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     // ImGui lays out auto-sized windows over the first frames: the window shot is taken on the third.
-    const bool window_shot_frame = frame == 2;
-    if (window_shot_frame && !window_shot_path.empty()) {
-      // The window as shown, panel included (the back buffer, before the swap).
-      std::vector<uint8_t> bottom_up(size_t(fw) * size_t(fh) * 4), rgba(bottom_up.size());
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-      glReadBuffer(GL_BACK);
-      glPixelStorei(GL_PACK_ALIGNMENT, 1);
-      glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
-      const size_t row = size_t(fw) * 4;
-      for (int yy = 0; yy < fh; ++yy) std::memcpy(&rgba[size_t(yy) * row], &bottom_up[size_t(fh - 1 - yy) * row], row);
-      for (size_t k = 3; k < rgba.size(); k += 4) rgba[k] = 255;
-      if (Status e = io::write_png(window_shot_path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e) {
-        code = fail(e.message);
-        break;
-      }
-    }
-    window->swap_buffers();
-    if (exit_after && (window_shot_path.empty() || frame >= 2)) break;
+    if (frame == 2 && !o.window_shot_path.empty())
+      if (const int r = window_screenshot(o.window_shot_path, fw, fh); r >= 0) return r;
+    window.swap_buffers();
+    if (o.exit_after && (o.window_shot_path.empty() || frame >= 2)) break;
   }
+  return 0;
+}
+
+}  // namespace
+
+int view(int argc, char** argv) {
+  ViewOptions o;
+  tools::CommandLine cl("view", kUsage,
+                        {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path"},
+                        {"--exit", "--key", "--save", "--no-animated", "--no-dynamic"}, true);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  o.file = cl.file();
+  for (const auto& [a, text] : cl.options())
+    if (!view_option(a, text.c_str(), o)) return 2;
+
+  Status opened;
+  std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(o.width), int(o.height), opened, true, {.debug = false});
+  if (!window) return fail(opened.message + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
+  App app;
+  g_app = &app;
+  if (Status e = app.renderer.init(); !e) return fail(e.message);
+  app.renderer.set_timing(true);
+  std::string temp;
+  const std::string error = load_scenes(o, app, temp);
+  struct RemoveTemp {
+    std::string dir;
+    ~RemoveTemp() {
+      if (!dir.empty()) std::filesystem::remove_all(dir);
+    }
+  } remove_temp{temp};
+  if (!error.empty()) return fail(error);
+  if (const int r = apply_options(o, app); r >= 0) return r;
+  start_imgui(*window);
+  for (const std::string& d : o.drops) app.dropped.push_back(d);
+  const int code = run_frames(o, *window, app);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();

@@ -66,6 +66,26 @@ void RenderTarget::blit_to_default() {
                          GL_NEAREST);
 }
 
+namespace {
+
+// RGBA8 pixels of framebuffer `source` (`buffer`: its colour attachment or GL_BACK), rows top to
+// bottom (GL's rows run bottom to top).
+void read_top_down(GLuint source, GLenum buffer, uint32_t width, uint32_t height, std::vector<uint8_t>& out) {
+  std::vector<uint8_t> bottom_up(size_t(width) * height * 4);
+  {
+    const detail::StateGuard guard;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
+    if (source == 0) glReadBuffer(buffer);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, GLsizei(width), GLsizei(height), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+  }
+  out.resize(bottom_up.size());
+  const size_t row = size_t(width) * 4;
+  for (uint32_t y = 0; y < height; ++y) std::memcpy(&out[y * row], &bottom_up[(height - 1 - y) * row], row);
+}
+
+}  // namespace
+
 void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
   GLuint source = fbo_;
   if (samples_) {
@@ -73,16 +93,12 @@ void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
                            GL_COLOR_BUFFER_BIT, GL_NEAREST);
     source = resolve_fbo_;
   }
-  std::vector<uint8_t> bottom_up(size_t(width_) * height_ * 4);
-  {
-    const detail::StateGuard guard;
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, GLsizei(width_), GLsizei(height_), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
-  }
-  out.resize(bottom_up.size());
-  const size_t row = size_t(width_) * 4;
-  for (uint32_t y = 0; y < height_; ++y) std::memcpy(&out[y * row], &bottom_up[(height_ - 1 - y) * row], row);
+  read_top_down(source, GL_COLOR_ATTACHMENT0, width_, height_, out);
+}
+
+void read_window_rgba8(uint32_t width, uint32_t height, std::vector<uint8_t>& out) {
+  read_top_down(0, GL_BACK, width, height, out);
+  for (size_t k = 3; k < out.size(); k += 4) out[k] = 255;
 }
 
 }  // namespace wr::gl

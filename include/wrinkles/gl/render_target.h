@@ -32,4 +32,8 @@ class RenderTarget {
   uint32_t width_ = 0, height_ = 0, samples_ = 0;
 };
 
+// The current context's window as it will be shown (its back buffer, before the swap), rows top to
+// bottom, RGBA8 with alpha 255.
+void read_window_rgba8(uint32_t width, uint32_t height, std::vector<uint8_t>& out);
+
 }  // namespace wr::gl
