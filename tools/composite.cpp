@@ -30,96 +30,115 @@ constexpr const char* kUsage =
 int fail(const std::string& message, int code = 1) { return report("composite", message, code); }
 int bad_args(const std::string& message) { return fail(message, 2); }
 
-}  // namespace
-
-int composite(int argc, char** argv) {
+struct CompositeOptions {
   std::string base_path, stretch_path, compress_path, out_path, weights_text;
   std::vector<std::string> mask_paths;
+  std::vector<float> weights;  // one signed weight per region
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   unsigned bits = 0, threads = 0;
+};
+
+// One option into `o`; -1 to go on, else the exit code.
+int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
+  if (a == "--base") o.base_path = v;
+  else if (a == "--stretch") o.stretch_path = v;
+  else if (a == "--compress") o.compress_path = v;
+  else if (a == "--mask") o.mask_paths.push_back(v);
+  else if (a == "--weights") o.weights_text = v;
+  else if (a == "--out") o.out_path = v;
+  else if (a == "--blend") {
+    if (!enum_option("composite", a, v, o.blend)) return 2;
+  } else if (a == "--green") {
+    if (!enum_option("composite", a, v, o.green)) return 2;
+  } else if (a == "--bits") {
+    if (std::strcmp(v, "8") && std::strcmp(v, "16")) return bad_args("--bits must be 8 or 16, got '" + std::string(v) + "'");
+    o.bits = unsigned(std::atoi(v));
+  } else if (a == "--threads") {
+    float t;
+    if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return bad_args("--threads must be a whole number in [1, 256]");
+    o.threads = unsigned(t);
+  } else {
+    return bad_args("unknown option '" + a + "' (try --help)");
+  }
+  return -1;
+}
+
+// The command line into `o`, the weights checked against the masks; -1 to go on, else the exit code.
+int parse_composite(int argc, char** argv, CompositeOptions& o) {
   CommandLine cl("composite", kUsage,
                  {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits", "--threads"}, {},
                  false);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
-  for (const auto& [a, value] : cl.options()) {
-    const char* v = value.c_str();
-    if (a == "--base") base_path = v;
-    else if (a == "--stretch") stretch_path = v;
-    else if (a == "--compress") compress_path = v;
-    else if (a == "--mask") mask_paths.push_back(v);
-    else if (a == "--weights") weights_text = v;
-    else if (a == "--out") out_path = v;
-    else if (a == "--blend") {
-      if (!enum_option("composite", a, v, blend)) return 2;
-    } else if (a == "--green") {
-      if (!enum_option("composite", a, v, green)) return 2;
-    } else if (a == "--bits") {
-      if (std::strcmp(v, "8") && std::strcmp(v, "16")) return bad_args("--bits must be 8 or 16, got '" + std::string(v) + "'");
-      bits = unsigned(std::atoi(v));
-    } else if (a == "--threads") {
-      float t;
-      if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return bad_args("--threads must be a whole number in [1, 256]");
-      threads = unsigned(t);
-    } else {
-      return bad_args("unknown option '" + a + "' (try --help)");
-    }
-  }
-  if (base_path.empty()) return bad_args("--base is required (try --help)");
-  if (stretch_path.empty()) return bad_args("--stretch is required (try --help)");
-  if (compress_path.empty()) return bad_args("--compress is required (try --help)");
-  if (out_path.empty()) return bad_args("--out is required (try --help)");
-  if (weights_text.empty()) return bad_args("--weights is required (try --help)");
-
-  std::vector<float> weights;
-  if (!parse_float_list(weights_text, weights)) return bad_args("--weights must be numbers separated by commas, got '" + weights_text + "'");
+  for (const auto& [a, value] : cl.options())
+    if (const int r = composite_option(a, value.c_str(), o); r >= 0) return r;
+  if (o.base_path.empty()) return bad_args("--base is required (try --help)");
+  if (o.stretch_path.empty()) return bad_args("--stretch is required (try --help)");
+  if (o.compress_path.empty()) return bad_args("--compress is required (try --help)");
+  if (o.out_path.empty()) return bad_args("--out is required (try --help)");
+  if (o.weights_text.empty()) return bad_args("--weights is required (try --help)");
+  std::vector<float>& weights = o.weights;
+  if (!parse_float_list(o.weights_text, weights)) return bad_args("--weights must be numbers separated by commas, got '" + o.weights_text + "'");
   for (size_t r = 0; r < weights.size(); ++r)
     if (weights[r] < -1.0f || weights[r] > 1.0f)
       return bad_args("weight " + std::to_string(r) + " is " + std::to_string(weights[r]) + ", outside [-1, 1]");
-  if (mask_paths.empty() && weights.size() != 1)
+  if (o.mask_paths.empty() && weights.size() != 1)
     return bad_args("without --mask there is one region, so --weights takes 1 value, got " + std::to_string(weights.size()));
-  if (!mask_paths.empty() && (weights.size() + 3) / 4 != mask_paths.size())
-    return bad_args(std::to_string(mask_paths.size()) + " mask(s) hold " + std::to_string(4 * mask_paths.size() - 3) + " to " +
-                std::to_string(4 * mask_paths.size()) + " regions (4 a texture), but --weights gave " + std::to_string(weights.size()));
+  if (!o.mask_paths.empty() && (weights.size() + 3) / 4 != o.mask_paths.size())
+    return bad_args(std::to_string(o.mask_paths.size()) + " mask(s) hold " + std::to_string(4 * o.mask_paths.size() - 3) + " to " +
+                    std::to_string(4 * o.mask_paths.size()) + " regions (4 a texture), but --weights gave " + std::to_string(weights.size()));
+  return -1;
+}
 
-  // Load and check every input before writing anything.
+struct CompositeInputs {
   io::Image base, stretch, compress;
-  std::vector<io::Image> masks(mask_paths.size());
-  for (auto [path, image] : {std::pair{&base_path, &base}, {&stretch_path, &stretch}, {&compress_path, &compress}}) {
-    const std::string error = io::read_image(*path, *image).message;
-    if (!error.empty()) return fail(error);
+  std::vector<io::Image> masks;
+};
+
+// Every input loaded and checked before anything is written; -1 to go on, else the exit code.
+int load_inputs(const CompositeOptions& o, CompositeInputs& in) {
+  in.masks.resize(o.mask_paths.size());
+  for (auto [path, image] : {std::pair{&o.base_path, &in.base}, {&o.stretch_path, &in.stretch}, {&o.compress_path, &in.compress}}) {
+    if (Status error = io::read_image(*path, *image); !error) return fail(error.message);
     if (image->channels < 2) return fail(*path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
   }
-  for (size_t m = 0; m < masks.size(); ++m) {
-    const std::string error = io::read_image(mask_paths[m], masks[m]).message;
-    if (!error.empty()) return fail(error);
-  }
-  for (size_t r = 0; r < weights.size(); ++r)
-    if (masks.size() && masks[r / 4].channels <= r % 4)
-      return fail(mask_paths[r / 4] + ": region " + std::to_string(r) + " needs channel " + "rgba"[r % 4] + ", but the mask has " +
-                  std::to_string(masks[r / 4].channels) + " channel(s)");
+  for (size_t m = 0; m < in.masks.size(); ++m)
+    if (Status error = io::read_image(o.mask_paths[m], in.masks[m]); !error) return fail(error.message);
+  for (size_t r = 0; r < o.weights.size(); ++r)
+    if (in.masks.size() && in.masks[r / 4].channels <= r % 4)
+      return fail(o.mask_paths[r / 4] + ": region " + std::to_string(r) + " needs channel " + "rgba"[r % 4] + ", but the mask has " +
+                  std::to_string(in.masks[r / 4].channels) + " channel(s)");
+  return -1;
+}
 
-  std::vector<float> map_weights(2 * weights.size());
-  for (size_t r = 0; r < weights.size(); ++r) signed_weight_to_map_weights(weights[r], &map_weights[2 * r]);
-  const ImageView maps[2] = {stretch.view(), compress.view()};  // kStretchMap, kCompressMap
+}  // namespace
+
+int composite(int argc, char** argv) {
+  CompositeOptions o;
+  if (const int r = parse_composite(argc, argv, o); r >= 0) return r;
+  CompositeInputs in;
+  if (const int r = load_inputs(o, in); r >= 0) return r;
+
+  std::vector<float> map_weights(2 * o.weights.size());
+  for (size_t r = 0; r < o.weights.size(); ++r) signed_weight_to_map_weights(o.weights[r], &map_weights[2 * r]);
+  const ImageView maps[2] = {in.stretch.view(), in.compress.view()};  // kStretchMap, kCompressMap
   std::vector<ImageView> mask_views;
-  for (const io::Image& m : masks) mask_views.push_back(m.view());
-  CompositeDesc desc{base.view(), maps, mask_views, map_weights, blend, green, green};
+  for (const io::Image& m : in.masks) mask_views.push_back(m.view());
+  CompositeDesc desc{in.base.view(), maps, mask_views, map_weights, o.blend, o.green, o.green};
 
   io::Image out;
-  out.width = base.width, out.height = base.height;
-  out.channels = base.channels == 4 ? 4 : 3;
-  out.bits = bits ? bits : base.bits;
+  out.width = in.base.width, out.height = in.base.height;
+  out.channels = in.base.channels == 4 ? 4 : 3;
+  out.bits = o.bits ? o.bits : in.base.bits;
   out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
   const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
   if (Status s = validate(desc, target); !s) return fail(s.message);
 
-  ThreadPool pool(threads ? threads : std::max(1u, std::thread::hardware_concurrency()));
+  ThreadPool pool(o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
   wr::composite(target, desc, &pool);
-  const std::string error = io::write_png(out_path, out.view()).message;
-  if (!error.empty()) return fail(error);
-  std::printf("wrinkles composite: wrote %s (%ux%u, %u channels, %u-bit, %zu region(s), blend %s)\n", out_path.c_str(),
-              out.width, out.height, out.channels, out.bits, weights.size(), to_string(blend));
+  if (Status error = io::write_png(o.out_path, out.view()); !error) return fail(error.message);
+  std::printf("wrinkles composite: wrote %s (%ux%u, %u channels, %u-bit, %zu region(s), blend %s)\n", o.out_path.c_str(),
+              out.width, out.height, out.channels, out.bits, o.weights.size(), to_string(o.blend));
   return 0;
 }
 

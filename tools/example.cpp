@@ -73,6 +73,35 @@ std::string write_heatmap(const std::string& path, const TubeMesh& tube, const s
   return io::write_png(path, img.view()).message;
 }
 
+// Summaries: the whole sleeve, the inner (-Z) and outer (+Z) elbow at mid-length, the seam.
+void print_summary(const TubeMesh& tube, const Topology& topology, const std::vector<float>& weights, const FrameStats& stats,
+                   Smoothing smoothing, double bend, double ms, unsigned threads) {
+  double lo = 1, hi = -1, mean = 0, inner = 0, outer = 0, seam_gap = 0;
+  size_t n_inner = 0, n_outer = 0;
+  for (size_t v = 0; v < weights.size(); ++v) {
+    lo = std::min<double>(lo, weights[v]), hi = std::max<double>(hi, weights[v]), mean += weights[v];
+    const float y = tube.positions[3 * v + 1], z = tube.positions[3 * v + 2];
+    if (std::fabs(y - 0.5f * tube.length) < 0.05f * tube.length) {
+      if (z < -0.09f) inner += weights[v], ++n_inner;
+      if (z > 0.09f) outer += weights[v], ++n_outer;
+    }
+  }
+  for (uint32_t r = 0; r < tube.rings; ++r)
+    seam_gap = std::max<double>(seam_gap, std::fabs(weights[tube.vertex(r, 0)] - weights[tube.vertex(r, tube.segments)]));
+  mean /= double(weights.size());
+
+  std::printf("wrinkles example: a sleeve bent %g degrees at the elbow, smoothing '%s'\n", bend, to_string(smoothing));
+  std::printf("  mesh      %zu vertices, %zu triangles, %zu points, %zu seam vertices\n", topology.vertex_count(),
+              topology.face_count(), topology.point_count(), topology.seam_vertex_count());
+  std::printf("  weights   min %+.4f  max %+.4f  mean %+.4f   (s > 0 compress, s < 0 stretch)\n", lo, hi, mean);
+  std::printf("  elbow     inner (-Z) mean %+.4f over %zu vertices, outer (+Z) mean %+.4f over %zu\n",
+              n_inner ? inner / double(n_inner) : 0.0, n_inner, n_outer ? outer / double(n_outer) : 0.0, n_outer);
+  std::printf("  UV seam   largest weight difference between seam twins %.3g%s\n", seam_gap,
+              smoothing == Smoothing::vertex_index ? " (vertex-index mode splits the seam)" : "");
+  std::printf("  frame     %.3f ms on %u thread(s); %zu skipped faces, %zu non-finite positions\n", ms, threads,
+              stats.skipped_faces, stats.nonfinite_positions);
+}
+
 }  // namespace
 
 int example(int argc, char** argv) {
@@ -133,31 +162,7 @@ int example(int argc, char** argv) {
   const FrameStats stats = compute_weights(weights, {}, topology, deformed.data(), 0, {}, scratch, &pool);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
-  // Summaries: the whole sleeve, the inner (-Z) and outer (+Z) elbow at mid-length, the seam.
-  double lo = 1, hi = -1, mean = 0, inner = 0, outer = 0, seam_gap = 0;
-  size_t n_inner = 0, n_outer = 0;
-  for (size_t v = 0; v < weights.size(); ++v) {
-    lo = std::min<double>(lo, weights[v]), hi = std::max<double>(hi, weights[v]), mean += weights[v];
-    const float y = tube.positions[3 * v + 1], z = tube.positions[3 * v + 2];
-    if (std::fabs(y - 0.5f * tube.length) < 0.05f * tube.length) {
-      if (z < -0.09f) inner += weights[v], ++n_inner;
-      if (z > 0.09f) outer += weights[v], ++n_outer;
-    }
-  }
-  for (uint32_t r = 0; r < tube.rings; ++r)
-    seam_gap = std::max<double>(seam_gap, std::fabs(weights[tube.vertex(r, 0)] - weights[tube.vertex(r, tube.segments)]));
-  mean /= double(weights.size());
-
-  std::printf("wrinkles example: a sleeve bent %g degrees at the elbow, smoothing '%s'\n", bend, to_string(smoothing));
-  std::printf("  mesh      %zu vertices, %zu triangles, %zu points, %zu seam vertices\n", topology.vertex_count(),
-              topology.face_count(), topology.point_count(), topology.seam_vertex_count());
-  std::printf("  weights   min %+.4f  max %+.4f  mean %+.4f   (s > 0 compress, s < 0 stretch)\n", lo, hi, mean);
-  std::printf("  elbow     inner (-Z) mean %+.4f over %zu vertices, outer (+Z) mean %+.4f over %zu\n",
-              n_inner ? inner / double(n_inner) : 0.0, n_inner, n_outer ? outer / double(n_outer) : 0.0, n_outer);
-  std::printf("  UV seam   largest weight difference between seam twins %.3g%s\n", seam_gap,
-              smoothing == Smoothing::vertex_index ? " (vertex-index mode splits the seam)" : "");
-  std::printf("  frame     %.3f ms on %u thread(s); %zu skipped faces, %zu non-finite positions\n", ms, pool.size(),
-              stats.skipped_faces, stats.nonfinite_positions);
+  print_summary(tube, topology, weights, stats, smoothing, bend, ms, pool.size());
   if (!heatmap.empty()) {
     const std::string error = write_heatmap(heatmap, tube, deformed, 768, 160, pool.size());
     if (!error.empty()) {

@@ -77,6 +77,33 @@ void uv_tangents(const MeshData& m, std::vector<float>& out) {
   }
 }
 
+// The per-vertex records of WR_SSBO_VERTICES (gpu_types.h): rest data, skin, group and point.
+std::vector<VertexIn> vertex_records(const MeshData& m, const Topology& topology) {
+  const size_t V = m.vertex_count();
+  const std::span<const uint32_t> point = topology.point_ids();
+  std::vector<uint32_t> point_vertices(topology.point_count(), 0);
+  for (uint32_t p : point) ++point_vertices[p];
+  std::vector<VertexIn> vertex_in(V);
+  for (size_t v = 0; v < V; ++v) {
+    VertexIn& o = vertex_in[v];
+    std::memset(&o, 0, sizeof o);
+    for (int k = 0; k < 3; ++k) o.rest[k] = m.rest[3 * v + k], o.normal[k] = m.normals[3 * v + k];
+    for (int k = 0; k < 4; ++k) o.tangent[k] = m.tangents[4 * v + k];
+    if (o.tangent[3] == 0.0f) o.tangent[3] = 1.0f;
+    o.rest[3] = m.bias[v];
+    o.normal[3] = point_vertices[point[v]] > 1 ? 1.0f : 0.0f;
+    o.uv[0] = m.uv[2 * v], o.uv[1] = m.uv[2 * v + 1];
+    o.group = topology.vertex_groups()[v];
+    o.point = point[v];
+    for (int k = 0; k < 4; ++k) {
+      o.joints0[k] = m.joints[8 * v + k], o.joints1[k] = m.joints[8 * v + 4 + k];
+      o.weights0[k] = m.joint_weights[8 * v + k], o.weights1[k] = m.joint_weights[8 * v + 4 + k];
+    }
+    o.influences = m.influences[v];
+  }
+  return vertex_in;
+}
+
 }  // namespace
 
 MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance, const Topology& topology) {
@@ -144,27 +171,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   if (!buffers_[0]) glCreateBuffers(buffer_count, buffers_);
   if (!vao_) glCreateVertexArrays(1, &vao_);
 
-  const std::span<const uint32_t> point = topology.point_ids();
-  std::vector<uint32_t> point_vertices(topology.point_count(), 0);
-  for (uint32_t p : point) ++point_vertices[p];
-  std::vector<VertexIn> vertex_in(V);
-  for (size_t v = 0; v < V; ++v) {
-    VertexIn& o = vertex_in[v];
-    std::memset(&o, 0, sizeof o);
-    for (int k = 0; k < 3; ++k) o.rest[k] = m.rest[3 * v + k], o.normal[k] = m.normals[3 * v + k];
-    for (int k = 0; k < 4; ++k) o.tangent[k] = m.tangents[4 * v + k];
-    if (o.tangent[3] == 0.0f) o.tangent[3] = 1.0f;
-    o.rest[3] = m.bias[v];
-    o.normal[3] = point_vertices[point[v]] > 1 ? 1.0f : 0.0f;
-    o.uv[0] = m.uv[2 * v], o.uv[1] = m.uv[2 * v + 1];
-    o.group = topology.vertex_groups()[v];
-    o.point = point[v];
-    for (int k = 0; k < 4; ++k) {
-      o.joints0[k] = m.joints[8 * v + k], o.joints1[k] = m.joints[8 * v + 4 + k];
-      o.weights0[k] = m.joint_weights[8 * v + k], o.weights1[k] = m.joint_weights[8 * v + 4 + k];
-    }
-    o.influences = m.influences[v];
-  }
+  const std::vector<VertexIn> vertex_in = vertex_records(m, topology);
   std::vector<uint32_t> offsets, corners;  // group -> corners, ascending (topology.h)
   wr::group_corners(topology, offsets, corners);
   std::vector<float> rest_areas(2 * F);

@@ -125,9 +125,13 @@ Status stream_faces(const uint8_t* data, size_t size, uint64_t& faces) {
 }
 
 // Decodes one primitive; "" or the cause.
-Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& ext, uint64_t& decoded_bytes) {
+tinygltf::Accessor* accessor_of(tinygltf::Model& model, int index) {
+  return index >= 0 && size_t(index) < model.accessors.size() ? &model.accessors[size_t(index)] : nullptr;
+}
+
+// The extension's compressed bytes (its bufferView, checked to lie inside its buffer).
+Status compressed_bytes(const tinygltf::Model& model, const tinygltf::Value& ext, std::span<const unsigned char>& bytes) {
   const tinygltf::Value& view_value = ext.Get("bufferView");
-  const tinygltf::Value& attributes = ext.Get("attributes");
   if (!view_value.IsNumber() && !view_value.IsInt()) return Status::failure(Result::invalid_data, "bufferView missing");
   const int view = view_value.GetNumberAsInt();
   if (view < 0 || size_t(view) >= model.bufferViews.size()) return Status::failure(Result::invalid_data, "bufferView " + std::to_string(view) + " out of range");
@@ -135,39 +139,42 @@ Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const
   if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size()) return Status::failure(Result::invalid_data, "buffer out of range");
   const std::vector<unsigned char>& src = model.buffers[size_t(bv.buffer)].data;
   if (bv.byteOffset > src.size() || bv.byteLength > src.size() - bv.byteOffset) return Status::failure(Result::invalid_data, "the compressed bytes lie outside their buffer");
-  if (!attributes.IsObject()) return Status::failure(Result::invalid_data, "attributes missing");
+  bytes = std::span(src).subspan(bv.byteOffset, bv.byteLength);
+  return {};
+}
 
-  // What the accessors promise, bounded by what the compressed bytes can justify (before decoding).
+// What the accessors promise, and the faces the stream claims, bounded by what the compressed bytes
+// can justify: checked before anything is decoded.
+Status check_claims(tinygltf::Model& model, const tinygltf::Primitive& prim, const tinygltf::Value& attributes,
+                    std::span<const unsigned char> bytes) {
   uint64_t promised = 0;
-  auto accessor_of = [&](int index) -> tinygltf::Accessor* {
-    return index >= 0 && size_t(index) < model.accessors.size() ? &model.accessors[size_t(index)] : nullptr;
-  };
   for (const auto& [name, accessor] : prim.attributes) {
-    const tinygltf::Accessor* a = accessor_of(accessor);
+    const tinygltf::Accessor* a = accessor_of(model, accessor);
     if (a && attributes.Has(name)) promised += uint64_t(a->count) * 16;
   }
-  if (const tinygltf::Accessor* a = accessor_of(prim.indices)) promised += uint64_t(a->count) * 4;
-  const uint64_t limit = kMeshoptExpansion * uint64_t(bv.byteLength) + (uint64_t(1) << 20);
+  if (const tinygltf::Accessor* a = accessor_of(model, prim.indices)) promised += uint64_t(a->count) * 4;
+  const uint64_t limit = kMeshoptExpansion * uint64_t(bytes.size()) + (uint64_t(1) << 20);
   if (promised > limit)
-    return Status::failure(Result::too_large, "the accessors promise " + std::to_string(promised) + " decoded bytes from " + std::to_string(bv.byteLength) +
+    return Status::failure(Result::too_large, "the accessors promise " + std::to_string(promised) + " decoded bytes from " + std::to_string(bytes.size()) +
            " compressed ones (more than " + std::to_string(kMeshoptExpansion) + " times, the limit)");
 
   // Real streams spend well over a byte per face (edgebreaker connectivity plus attributes); at most
   // kDracoFacesPerByte faces per compressed byte (plus 1024) are decoded.
   uint64_t faces_claimed = 0;
-  if (Status error = stream_faces(src.data() + bv.byteOffset, bv.byteLength, faces_claimed); !error)
+  if (Status error = stream_faces(bytes.data(), bytes.size(), faces_claimed); !error)
     return Status::failure(error.code, "the compressed data is malformed (" + error.message + ")");
-  if (faces_claimed > kDracoFacesPerByte * uint64_t(bv.byteLength) + 1024)
-    return Status::failure(Result::too_large, "the stream claims " + std::to_string(faces_claimed) + " faces in " + std::to_string(bv.byteLength) + " bytes (more than " +
+  if (faces_claimed > kDracoFacesPerByte * uint64_t(bytes.size()) + 1024)
+    return Status::failure(Result::too_large, "the stream claims " + std::to_string(faces_claimed) + " faces in " + std::to_string(bytes.size()) + " bytes (more than " +
            std::to_string(kDracoFacesPerByte) + " a byte, the limit)");
-  draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(src.data() + bv.byteOffset), bv.byteLength);
-  draco::Decoder decoder;
-  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
-  if (!decoded.ok()) return Status::failure(Result::invalid_data, "the compressed data is malformed (" + decoded.status().error_msg_string() + ")");
-  const std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
-  const uint64_t points = mesh->num_points(), faces = mesh->num_faces();
+  return {};
+}
 
+// The decoded mesh into a new buffer, with a view for the indices and for each attribute the
+// extension names; their accessors now point there.
+Status store_decoded(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& attributes, const draco::Mesh& decoded,
+                     uint64_t& decoded_bytes) {
+  const draco::Mesh* mesh = &decoded;
+  const uint64_t points = mesh->num_points(), faces = mesh->num_faces();
   std::vector<unsigned char> out;
   auto add_view = [&](size_t bytes) {
     while (out.size() % 4) out.push_back(0);
@@ -180,7 +187,7 @@ Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const
     return int(model.bufferViews.size() - 1);
   };
   // Indices.
-  if (tinygltf::Accessor* a = accessor_of(prim.indices)) {
+  if (tinygltf::Accessor* a = accessor_of(model, prim.indices)) {
     if (a->count != faces * 3)
       return Status::failure(Result::invalid_data, "indices: accessor count " + std::to_string(a->count) + ", the decoded mesh has " + std::to_string(faces * 3));
     const int size = tinygltf::GetComponentSizeInBytes(uint32_t(a->componentType));
@@ -194,7 +201,7 @@ Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const
   // Attributes named by the extension.
   for (const auto& [name, accessor] : prim.attributes) {
     if (!attributes.Has(name)) continue;
-    tinygltf::Accessor* a = accessor_of(accessor);
+    tinygltf::Accessor* a = accessor_of(model, accessor);
     if (!a) return Status::failure(Result::invalid_data, name + ": accessor out of range");
     const tinygltf::Value& id = attributes.Get(name);
     if (!id.IsNumber() && !id.IsInt()) return Status::failure(Result::invalid_data, name + ": attribute id missing");
@@ -219,6 +226,21 @@ Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const
   decoded_buffer.data = std::move(out);
   model.buffers.push_back(std::move(decoded_buffer));
   return {};
+}
+
+Status decode_primitive(tinygltf::Model& model, tinygltf::Primitive& prim, const tinygltf::Value& ext, uint64_t& decoded_bytes) {
+  std::span<const unsigned char> bytes;
+  if (Status s = compressed_bytes(model, ext, bytes); !s) return s;
+  const tinygltf::Value& attributes = ext.Get("attributes");
+  if (!attributes.IsObject()) return Status::failure(Result::invalid_data, "attributes missing");
+  if (Status s = check_claims(model, prim, attributes, bytes); !s) return s;
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok()) return Status::failure(Result::invalid_data, "the compressed data is malformed (" + decoded.status().error_msg_string() + ")");
+  const std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
+  return store_decoded(model, prim, attributes, *mesh, decoded_bytes);
 }
 
 }  // namespace

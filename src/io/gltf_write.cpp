@@ -37,12 +37,11 @@ int add_accessor(tinygltf::Model& m, const void* data, size_t count, int compone
 
 }  // namespace
 
-Status write_glb(const std::string& path, const ExportScene& s) {
+namespace {
+
+// The one triangle primitive: positions (with their bounds, as glTF requires), normals, UVs, skin.
+tinygltf::Primitive export_primitive(tinygltf::Model& m, const ExportScene& s) {
   const size_t V = s.positions.size() / 3;
-  tinygltf::Model m;
-  m.asset.version = "2.0";
-  m.asset.generator = "wrinkles demo";
-  m.buffers.resize(1);
   std::vector<double> lo(3, 1e300), hi(3, -1e300);
   for (size_t v = 0; v < V; ++v)
     for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], double(s.positions[3 * v + k])), hi[k] = std::max(hi[k], double(s.positions[3 * v + k]));
@@ -61,11 +60,12 @@ Status write_glb(const std::string& path, const ExportScene& s) {
   }
   prim.indices = add_accessor(m, s.indices.data(), s.indices.size(), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 4,
                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  tinygltf::Mesh mesh;
-  mesh.name = s.mesh_name;
-  mesh.primitives.push_back(prim);
-  m.meshes.push_back(mesh);
+  return prim;
+}
 
+// The joints (nodes 0 .. J-1), then the mesh node, its skin, and the default scene.
+void export_nodes(tinygltf::Model& m, const ExportScene& s) {
+  const bool skinned = !s.joints.empty() && !s.skeleton.empty();
   tinygltf::Scene scene;
   // Joints first (nodes 0..J-1), then the mesh node.
   for (const ExportJoint& j : s.skeleton) {
@@ -98,26 +98,42 @@ Status write_glb(const std::string& path, const ExportScene& s) {
   scene.nodes.push_back(int(m.nodes.size() - 1));
   m.scenes.push_back(scene);
   m.defaultScene = 0;
+}
 
-  if (!s.rotations.empty()) {
-    tinygltf::Animation anim;
-    anim.name = s.animation_name;
-    for (const ExportRotation& r : s.rotations) {
-      const float t0 = r.times.empty() ? 0 : r.times.front(), t1 = r.times.empty() ? 0 : r.times.back();
-      tinygltf::AnimationSampler sampler;
-      sampler.input = add_accessor(m, r.times.data(), r.times.size(), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 4, 0, {t0}, {t1});
-      sampler.output = add_accessor(m, r.rotations.data(), r.rotations.size() / 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 16, 0);
-      sampler.interpolation = "LINEAR";
-      anim.samplers.push_back(sampler);
-      tinygltf::AnimationChannel channel;
-      channel.sampler = int(anim.samplers.size() - 1);
-      channel.target_node = r.joint;
-      channel.target_path = "rotation";
-      anim.channels.push_back(channel);
-    }
-    m.animations.push_back(anim);
+// The joints' rotation channels as one linear animation.
+void export_animation(tinygltf::Model& m, const ExportScene& s) {
+  if (s.rotations.empty()) return;
+  tinygltf::Animation anim;
+  anim.name = s.animation_name;
+  for (const ExportRotation& r : s.rotations) {
+    const float t0 = r.times.empty() ? 0 : r.times.front(), t1 = r.times.empty() ? 0 : r.times.back();
+    tinygltf::AnimationSampler sampler;
+    sampler.input = add_accessor(m, r.times.data(), r.times.size(), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 4, 0, {t0}, {t1});
+    sampler.output = add_accessor(m, r.rotations.data(), r.rotations.size() / 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 16, 0);
+    sampler.interpolation = "LINEAR";
+    anim.samplers.push_back(sampler);
+    tinygltf::AnimationChannel channel;
+    channel.sampler = int(anim.samplers.size() - 1);
+    channel.target_node = r.joint;
+    channel.target_path = "rotation";
+    anim.channels.push_back(channel);
   }
+  m.animations.push_back(anim);
+}
 
+}  // namespace
+
+Status write_glb(const std::string& path, const ExportScene& s) {
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "wrinkles demo";
+  m.buffers.resize(1);
+  tinygltf::Mesh mesh;
+  mesh.name = s.mesh_name;
+  mesh.primitives.push_back(export_primitive(m, s));
+  m.meshes.push_back(mesh);
+  export_nodes(m, s);
+  export_animation(m, s);
   std::ostringstream bytes;
   tinygltf::TinyGLTF writer;
   if (!writer.WriteGltfSceneToStream(&m, bytes, false, true)) return Status::failure(Result::io_error, path + ": tinygltf could not write the scene");
