@@ -258,6 +258,9 @@ if(WRINKLES_HAVE_TOOLS)
   )
   target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_procedural PkgConfig::EPOXY
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 wrinkles_warnings)
+  # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
+  # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.
+  target_include_directories(wrinkles PRIVATE tools viewer)
   if(WRINKLES_HAVE_VIEWER)
     target_sources(wrinkles PRIVATE viewer/viewer.cpp)
     target_link_libraries(wrinkles PRIVATE wrinkles_imgui_backends)

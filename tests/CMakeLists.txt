@@ -68,6 +68,7 @@ add_executable(wrinkles_tests
   gl/weights_gpu_test.cpp
   gl/texture_path_test.cpp
   gl/texture_test.cpp
+  gl/mesh_test.cpp
   gl/glsl_test.cpp
   gl/program_test.cpp
   gl/render_test.cpp

@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "commands.h"
-#include "../viewer/viewer.h"
+#include "viewer.h"
 
 namespace {
 

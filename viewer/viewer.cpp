@@ -34,9 +34,9 @@
 #include <string>
 #include <vector>
 
-#include "../tools/args.h"
-#include "../tools/cli.h"
-#include "../tools/demo_scenes.h"
+#include "args.h"
+#include "cli.h"
+#include "demo_scenes.h"
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/gl/window.h"

@@ -5,6 +5,8 @@
 #                      with the action "bend": the lower bone turns 90 degrees about X over 1 s
 #   sleeve_scaled.glb  the same with the armature object scaled by 0.5 (the exporter bakes that
 #                      scale into the vertex data and the inverse bind matrices)
+#   sleeve_tangents.glb  sleeve.glb with Blender's MikkTSpace tangents (TANGENT): what the GL
+#                      layer's own tangents (src/gl/mesh.cpp) are checked against
 #   squash.glb         an 8 x 8 grid with the shape key "Squash" (x halved: every area halves) and
 #                      the action "squash": its value goes 0 -> 1 over 1 s
 # The .glb files are committed, so the tests do not need Blender.
@@ -25,12 +27,13 @@ def reset():
     scene.frame_start, scene.frame_end = 1, 25
 
 
-def export(name):
+def export(name, tangents=False):
     bpy.ops.export_scene.gltf(filepath=os.path.join(out_dir, name), export_format="GLB", export_animations=True,
-                              export_skins=True, export_morph=True, export_yup=True, export_apply=False)
+                              export_skins=True, export_morph=True, export_yup=True, export_apply=False,
+                              export_tangents=tangents)
 
 
-def sleeve(name, armature_scale):
+def sleeve(name, armature_scale, tangents=False):
     reset()
     mesh = bpy.data.meshes.new("Sleeve")
     obj = bpy.data.objects.new("Sleeve", mesh)
@@ -84,7 +87,7 @@ def sleeve(name, armature_scale):
     bone.keyframe_insert("rotation_euler", frame=25)
     bpy.ops.object.mode_set(mode="OBJECT")
     arm.animation_data.action.name = "bend"
-    export(name)
+    export(name, tangents)
 
 
 def squash():
@@ -107,4 +110,5 @@ def squash():
 if __name__ == "__main__":  # make_character.py imports reset() and out_dir from here
     sleeve("sleeve.glb", 1.0)
     sleeve("sleeve_scaled.glb", 0.5)
+    sleeve("sleeve_tangents.glb", 1.0, tangents=True)
     squash()
