@@ -18,6 +18,7 @@ add_executable(wrinkles_core_tests
   core/topology_test.cpp
   core/topology_io_test.cpp
   core/weights_test.cpp
+  core/kernels_test.cpp
   core/tasks_test.cpp
   core/reference_test.cpp
   core/thread_pool_test.cpp
@@ -29,6 +30,8 @@ add_executable(wrinkles_core_tests
   core/curves_test.cpp
   core/composite_test.cpp
 )
+# kernels_test reaches the core's internal kernel switch (src/core/kernels.h).
+target_include_directories(wrinkles_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(wrinkles_core_tests PRIVATE wrinkles::core wrinkles_reference wrinkles_procedural GTest::gtest_main
   wrinkles_warnings)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
@@ -49,6 +52,11 @@ add_executable(wrinkles_io_tests
   io/image_test.cpp
   io/gltf_test.cpp
   io/gltf_extensions_test.cpp
+  io/gltf_draco_test.cpp
+  io/gltf_pose_test.cpp
+  io/gltf_write_test.cpp
+  io/instance_test.cpp
+  io/transform_test.cpp
   io/precision_test.cpp
   io/rig_test.cpp
 )
@@ -71,7 +79,7 @@ add_executable(wrinkles_tests
   gl/mesh_test.cpp
   gl/glsl_test.cpp
   gl/program_test.cpp
-  gl/render_test.cpp
+  gl/renderer_test.cpp
   gl/window_test.cpp
   gl/gl_contract_test.cpp
   tools/demo_test.cpp

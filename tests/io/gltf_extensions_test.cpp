@@ -13,6 +13,7 @@
 #include <fstream>
 
 #include "../temp_folder.h"
+#include "file_weights.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
 
@@ -20,34 +21,9 @@ namespace wr::io {
 namespace {
 
 using test::TempFolder;
-
-const std::string kAssets = std::string(WRINKLES_SOURCE_DIR) + "/assets/";
-
-std::vector<float> weights_of(const std::string& path, float time) {
-  Scene scene;
-  EXPECT_EQ(load_gltf(path, scene).message, "");
-  const std::vector<int> nodes = deformed_instances(scene);
-  if (nodes.empty()) return {};
-  std::vector<std::string> warnings;
-  const InstanceMesh inst = make_instance_mesh(scene, nodes[0], BiasSource::attribute, warnings);
-  Topology topo;
-  EXPECT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
-  Pose pose;
-  evaluate_pose(scene, 0, time, pose);
-  std::vector<std::vector<float>> per_primitive;
-  deform_instance(scene, nodes[0], pose, per_primitive);
-  std::vector<float> deformed, w(inst.vertex_count());
-  concatenate(per_primitive, deformed);
-  WeightScratch scratch(topo, 1);
-  compute_weights(w, {}, topo, deformed.data(), 0, {}, scratch);
-  return w;
-}
-
-std::string write_text(const TempFolder& dir, const char* name, const std::string& text) {
-  const std::string path = dir / name;
-  std::ofstream(path, std::ios::binary) << text;
-  return path;
-}
+using test::kAssets;
+using test::weights_of;
+using test::write_text;
 
 TEST(GltfExtensions, QuantizedSleeveBendsLikeBlendersOwn) {
   // KHR_mesh_quantization: 14-bit integer positions with the dequantisation in the node and the
@@ -82,60 +58,6 @@ TEST(GltfExtensions, MeshoptDecodesToTheUncompressedBytes) {
   float worst = 0;
   for (size_t v = 0; v < cc.size(); ++v) worst = std::max(worst, std::fabs(cc[v] - plain[v]));
   EXPECT_LT(worst, 1e-3f);
-}
-
-// Rest positions of the first deformed instance.
-std::vector<float> rest_of(const std::string& path) {
-  Scene scene;
-  EXPECT_EQ(load_gltf(path, scene).message, "");
-  std::vector<std::string> warnings;
-  return make_instance_mesh(scene, deformed_instances(scene).at(0), BiasSource::attribute, warnings).rest;
-}
-
-TEST(GltfExtensions, DracoSleeveMatchesBlendersVertexByVertex) {
-  // draco_transcoder (the Draco library's own tool) at its defaults quantises positions to 11 bits
-  // over the 2 m tube (1 mm steps) and may reorder vertices. Each decoded vertex is matched to the
-  // original vertex nearest its rest position (within a step), and their weights must agree:
-  // a 1 mm move of a corner of a 4 cm x 4 cm face changes its area by at most about 2.5 %, but most
-  // corners move far less: measured 0.0015 (WRINKLES_TEST_VERBOSE=1 prints it), held to 0.005.
-  const std::string draco = kAssets + "compressed/sleeve_draco.glb", blender = kAssets + "blender/sleeve.glb";
-  Scene scene;
-  ASSERT_EQ(load_gltf(draco, scene).message, "");
-  EXPECT_EQ(scene.meshes[0].primitives[0].vertex_count, 672u);
-  EXPECT_EQ(scene.meshes[0].primitives[0].uv0.size(), 2u * 672);
-  const std::vector<float> wd = weights_of(draco, 0.8f), wb = weights_of(blender, 0.8f);
-  const std::vector<float> rd = rest_of(draco), rb = rest_of(blender);
-  ASSERT_EQ(wd.size(), wb.size());
-  float worst = 0;
-  for (size_t v = 0; v < wd.size(); ++v) {
-    size_t best = 0;
-    float best_d = 1e30f;
-    for (size_t u = 0; u < wb.size(); ++u) {
-      const float dx = rd[3 * v] - rb[3 * u], dy = rd[3 * v + 1] - rb[3 * u + 1], dz = rd[3 * v + 2] - rb[3 * u + 2];
-      const float d = dx * dx + dy * dy + dz * dz;
-      if (d < best_d) best_d = d, best = u;
-    }
-    ASSERT_LT(std::sqrt(best_d), 1.5e-3f) << "vertex " << v;
-    worst = std::max(worst, std::fabs(wd[v] - wb[best]));
-  }
-  EXPECT_LT(worst, 0.005f);
-  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("draco sleeve: largest weight difference %g\n", double(worst));
-  EXPECT_GT(*std::max_element(wd.begin(), wd.end()), 0.1f);  // it does bend
-}
-
-TEST(GltfExtensions, CorruptDracoDataIsAnErrorNamingThePrimitive) {
-  TempFolder dir;
-  std::ifstream in(kAssets + "compressed/sleeve_draco.glb", std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  uint32_t json_length;
-  std::memcpy(&json_length, bytes.data() + 12, 4);
-  const size_t stream = 20 + json_length + 8;  // the BIN chunk's data: the Draco stream comes first
-  ASSERT_EQ(bytes.substr(stream, 5), "DRACO");
-  for (size_t i = stream + 5; i < stream + 200; ++i) bytes[i] = char(0x5A);
-  const std::string path = write_text(dir, "corrupt.glb", bytes);
-  Scene scene;
-  const std::string error = load_gltf(path, scene).message;
-  EXPECT_NE(error.find(path + ": meshes[0].primitives[0]: KHR_draco_mesh_compression: "), std::string::npos) << error;
 }
 
 TEST(GltfExtensions, TextureTransformOnTheNormalTextureWorkedOutOnPaper) {
