@@ -71,22 +71,32 @@ if(NOT WRINKLES_HAVE_TOOLS)
   return()
 endif()
 add_executable(wrinkles_tests
-  tools/composite_cli_test.cpp
-  tools/gltf_cli_test.cpp
+  tools/composite_test.cpp
+  tools/weights_test.cpp
   gl/weights_gpu_test.cpp
   gl/texture_path_test.cpp
   gl/texture_test.cpp
   gl/mesh_test.cpp
+  gl/camera_test.cpp
+  gl/context_test.cpp
+  gl/render_target_test.cpp
+  gl/character_gpu_test.cpp
   gl/glsl_test.cpp
   gl/program_test.cpp
   gl/renderer_test.cpp
   gl/window_test.cpp
   gl/gl_contract_test.cpp
   tools/demo_test.cpp
+  tools/demo_scenes_test.cpp
   tools/character_test.cpp
   tools/readme_test.cpp
   tools/cli_test.cpp
   tools/example_test.cpp
+  tools/inspect_test.cpp
+  tools/main_test.cpp
+  tools/render_test.cpp
+  tools/label_test.cpp
+  ../tools/label.cpp
   ../tools/demo_scenes.cpp
 )
 target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_reference wrinkles_procedural
@@ -100,8 +110,6 @@ endif()
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
 gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)
 
-add_test(NAME cli.unknown_command COMMAND wrinkles frobnicate)
-set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
 
 # The GLSL library compiles for OpenGL; every pipeline shader and the library compile for Vulkan,
 # pass spirv-val and translate to HLSL (spirv-cross); Debian's glslang-tools, spirv-tools, spirv-cross.

@@ -1,0 +1,145 @@
+// The demo's built-in scenes (tools/demo_scenes.cpp), written as files and read back through the
+// io layer: the sleeve's seam welds, its elbow compresses inside and stretches outside, and the face's
+// regions follow their curves, down to the baked normal map.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "../../tools/demo_scenes.h"
+#include "../temp_folder.h"
+#include "wrinkles/blend.h"
+#include "wrinkles/composite.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/normal_map.h"
+#include "wrinkles/procedural.h"
+#include "wrinkles/weights.h"
+
+namespace wr::tools {
+namespace {
+
+struct Assets {
+  wr::test::TempFolder dir;
+  DemoAssets assets;
+  std::vector<std::string> written;
+  Assets() { EXPECT_EQ(write_demo_assets(dir.path.string(), assets, written), ""); }
+};
+
+io::Character load(const std::string& rig) {
+  io::Character c;
+  std::vector<std::string> warnings;
+  EXPECT_EQ(io::load_character(rig, c, warnings).message, "");
+  return c;
+}
+
+std::vector<float> weights_at(const io::Character& c, float time) {
+  io::Pose pose;
+  io::evaluate_pose(c.scene, 0, time, pose);
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(c.scene, c.node, pose, per_primitive);
+  std::vector<float> deformed, w(c.parts.at(0).mesh.vertex_count());
+  io::concatenate(per_primitive, deformed);
+  Topology topology;
+  EXPECT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(), c.parts.at(0).mesh.vertex_count(), 0));
+  WeightScratch scratch(topology, 1);
+  compute_weights(w, {}, topology, deformed.data(), 0, {}, scratch);
+  return w;
+}
+
+TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
+  Assets a;
+  const io::Character c = load(a.assets.sleeve_rig);
+  ASSERT_GE(c.node, 0);
+  // The exported tube keeps make_tube's vertex order: column `segments` is column 0's seam twin.
+  const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
+  ASSERT_EQ(c.parts.at(0).mesh.vertex_count(), tube.vertex_count());
+  Topology topology;
+  ASSERT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(), c.parts.at(0).mesh.vertex_count(), 0));
+  EXPECT_EQ(topology.point_count(), tube.vertex_count() - tube.rings);
+  for (uint32_t r = 0; r < tube.rings; ++r)
+    EXPECT_EQ(topology.point_ids()[tube.vertex(r, 0)], topology.point_ids()[tube.vertex(r, tube.segments)]) << "ring " << r;
+  EXPECT_EQ(c.scene.animations.at(0).name, "bend");
+}
+
+TEST(DemoScenes, SleeveInnerElbowCompressesAndOuterElbowStretchesAtFullBend) {
+  Assets a;
+  const io::Character c = load(a.assets.sleeve_rig);
+  ASSERT_GE(c.node, 0);
+  const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
+  const std::vector<float> w = weights_at(c, a.assets.sleeve_full_bend);
+  // At the elbow ring: u = 0.875 faces -Z, the side the forearm swings to (inner); u = 0.375 is +Z.
+  const uint32_t elbow = tube.rings / 2, inner = tube.segments * 7 / 8, outer = tube.segments * 3 / 8;
+  EXPECT_GT(w[tube.vertex(elbow, inner)], 0.05f);
+  EXPECT_LT(w[tube.vertex(elbow, outer)], -0.05f);
+  // At rest nothing wrinkles, up to rounding: skinning blends two identical (identity) joint
+  // transforms, and (1 - w) p + w p is p only to within an ulp or two.
+  for (float x : weights_at(c, 0.0f)) ASSERT_LE(std::abs(x), 1e-5f);
+}
+
+TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
+  Assets a;
+  const io::Character c = load(a.assets.face_rig);
+  ASSERT_GE(c.node, 0);
+  ASSERT_EQ(c.rig.regions.size(), 4u);
+  io::Pose pose;
+  io::evaluate_pose(c.scene, -1, 0, pose);
+  std::vector<float> stretch, compress;
+  io::region_weights(c, pose, a.assets.face_surprise, stretch, compress);
+  EXPECT_FLOAT_EQ(stretch[0], 1.0f);  // brow_left at surprise: s = -1
+  EXPECT_FLOAT_EQ(stretch[1], 1.0f);
+  io::region_weights(c, pose, a.assets.face_lemon, stretch, compress);
+  EXPECT_FLOAT_EQ(compress[2], 1.0f);  // between the brows at lemon face: s = +1
+  EXPECT_FLOAT_EQ(compress[3], 1.0f);  // chin
+  io::region_weights(c, pose, 0.0f, stretch, compress);
+  for (size_t r = 0; r < 4; ++r) EXPECT_EQ(stretch[r] + compress[r], 0.0f) << "neutral at 0 s";
+
+  // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
+  // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
+  // where no mask reaches, the base passes through unchanged.
+  ASSERT_GE(c.parts.at(0).base, 0);
+  const io::Image& base = c.bases.at(size_t(c.parts[0].base));
+  const io::Image& masks = c.masks.at(0);
+  ASSERT_EQ(base.width, c.compress.width);
+  std::vector<float> map_weights(4 * 2, 0.0f);
+  map_weights[3 * 2 + 1] = 1.0f;  // region 3 (chin), map 1 (compress)
+  const ImageView maps[2] = {c.stretch.view(), c.compress.view()};
+  const ImageView mask_views[1] = {masks.view()};
+  std::vector<uint8_t> out(size_t(base.width) * base.height * 3);
+  const OutputImage image{out.data(), base.width, base.height, 3, 8, 0};
+  const CompositeDesc desc{.base = base.view(), .maps = maps, .masks = mask_views, .map_weights = map_weights};
+  ASSERT_TRUE(validate(desc, image).ok());
+  composite(image, desc);
+  size_t inside = 0, outside = 0;
+  const uint32_t scale = base.width / masks.width;
+  for (uint32_t y = 0; y < base.height; ++y)
+    for (uint32_t x = 0; x < base.width; ++x) {
+      // the masks' texels around this output texel (bilinear taps)
+      bool all_one = true, any_mask = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int mx = std::clamp(int(x / scale) + dx, 0, int(masks.width) - 1), my = std::clamp(int(y / scale) + dy, 0, int(masks.height) - 1);
+          const uint8_t* m = &masks.pixels[(size_t(my) * masks.width + size_t(mx)) * 4];
+          all_one &= m[3] == 255;
+          any_mask |= m[0] || m[1] || m[2] || m[3];
+        }
+      const size_t i = (size_t(y) * base.width + x) * 3;
+      const uint8_t* b = &base.pixels[i];
+      if (all_one) {
+        const uint8_t* k = &c.compress.pixels[i];
+        const Vec3 n = blend_whiteout(decode_normal(b[0] / 255.0f, b[1] / 255.0f, b[2] / 255.0f),
+                                      decode_normal(k[0] / 255.0f, k[1] / 255.0f, k[2] / 255.0f));
+        uint32_t code[3];
+        encode_normal(n, 255, code);
+        for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(int(out[i + ch]), int(code[ch]), 1) << x << "," << y;
+        ++inside;
+      } else if (!any_mask) {
+        for (int ch = 0; ch < 3; ++ch) ASSERT_EQ(out[i + ch], b[ch]) << x << "," << y;
+        ++outside;
+      }
+    }
+  EXPECT_GT(inside, 500u);
+  EXPECT_GT(outside, 10000u);
+}
+
+}  // namespace
+}  // namespace wr::tools

@@ -1,0 +1,33 @@
+// The tool's entry (tools/main.cpp): the subcommands it dispatches to, its usage, and the exit code 2
+// with one line for a command it does not know.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "../temp_folder.h"
+#include "cli_run.h"
+
+namespace {
+
+using wr::test::CliRun;
+
+TEST(MainCli, HelpListsEveryCommand) {
+  wr::test::TempFolder dir;
+  const CliRun r = wr::test::run_cli("--help", dir.path.string());
+  EXPECT_EQ(r.code, 0);
+  for (const char* command : {"demo", "example", "composite", "inspect", "weights", "view", "render"})
+    EXPECT_NE(r.out.find(std::string("  ") + command + " "), std::string::npos) << command;
+}
+
+TEST(MainCli, NoCommandOrAnUnknownOneExitsTwo) {
+  wr::test::TempFolder dir;
+  const CliRun none = wr::test::run_cli("", dir.path.string());
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("usage: wrinkles <command>"), std::string::npos) << none.err;
+  const CliRun unknown = wr::test::run_cli("frobnicate", dir.path.string());
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_EQ(unknown.err, "wrinkles: unknown command 'frobnicate' (try 'wrinkles --help')\n");
+}
+
+}  // namespace

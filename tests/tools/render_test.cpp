@@ -1,0 +1,82 @@
+// `wrinkles render` (tools/render.cpp) end to end: one image or a folder of frames of the size asked
+// for, and bad input as one line with nothing written.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "../io/gltf_builder.h"
+#include "../temp_folder.h"
+#include "cli_run.h"
+
+namespace {
+
+using wr::test::CliRun;
+
+CliRun run(const std::string& args, const std::string& folder) { return wr::test::run_cli(args, folder); }
+
+// PNG size and signature straight from the file's IHDR chunk (bytes 16..23, big-endian).
+std::pair<uint32_t, uint32_t> png_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[24] = {};
+  in.read(reinterpret_cast<char*>(h), 24);
+  if (!in || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
+  auto be = [&](int o) { return uint32_t(h[o]) << 24 | uint32_t(h[o + 1]) << 16 | uint32_t(h[o + 2]) << 8 | h[o + 3]; };
+  return {be(16), be(20)};
+}
+
+TEST(RenderCli, WritesOneImageOrAFolderOfFramesOfTheRequestedSize) {
+  wr::test::TempFolder dir;
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  const std::string one = (dir.path / "one.png").string();
+  for (const char* path : {"geometry", "compute", "texture"}) {
+    const CliRun r = run("render " + sleeve + " --time 1 --size 96x64 --samples 1 --view weights --path " + std::string(path) + " --out " + one,
+                         dir.path.string());
+    ASSERT_EQ(r.code, 0) << path << ": " << r.err;
+    EXPECT_EQ(png_size(one), std::make_pair(96u, 64u)) << path;
+  }
+  const std::string frames = (dir.path / "frames").string();
+  const CliRun r = run("render " + sleeve + " --frames 3:5 --fps 8 --size 40x30 --out " + frames, dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"frame_0003.png", "frame_0004.png", "frame_0005.png"})
+    EXPECT_EQ(png_size(frames + "/" + f), std::make_pair(40u, 30u)) << f;
+  EXPECT_FALSE(std::filesystem::exists(frames + "/frame_0002.png"));
+  // Nothing but the frames: no temporary files left behind.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(frames), {}), 3);
+}
+
+TEST(RenderCli, BadInputGivesOneLineAndWritesNothing) {
+  wr::test::TempFolder dir;
+  const std::string out = (dir.path / "x.png").string();
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  struct Case {
+    std::string args, message;
+    int code;
+  } cases[] = {
+      {(dir.path / "missing.glb").string() + " --out " + out, "missing.glb", 1},
+      {sleeve + " --size 0x10 --out " + out, "--size must be WxH", 2},
+      {sleeve + " --path raytrace --out " + out, "--path must be geometry, compute or texture", 2},
+      {sleeve + " --animation nope --out " + out, "no animation named or numbered 'nope'", 1},
+      {sleeve + " --time 1 --frames 0:2 --out " + out, "give --time or --frames, not both", 2},
+      {sleeve, "--out is required", 2},
+      {sleeve + " --out " + (dir.path / "no" / "such" / "x.png").string(), "x.png", 1},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run("render " + c.args, dir.path.string());
+    EXPECT_EQ(r.code, c.code) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
+  }
+}
+
+}  // namespace
