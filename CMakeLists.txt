@@ -193,6 +193,7 @@ if(WRINKLES_HAVE_GL)
     src/gl/texture.cpp
     src/gl/render_target.cpp
     src/gl/camera.cpp
+    src/gl/blur_taps.cpp
     src/gl/character_gpu.cpp
     src/gl/window.cpp
     ${WRINKLES_EMBEDDED_SHADERS}

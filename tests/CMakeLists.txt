@@ -78,6 +78,7 @@ add_executable(wrinkles_tests
   gl/texture_test.cpp
   gl/mesh_test.cpp
   gl/camera_test.cpp
+  gl/blur_taps_test.cpp
   gl/context_test.cpp
   gl/render_target_test.cpp
   gl/character_gpu_test.cpp
@@ -101,6 +102,8 @@ add_executable(wrinkles_tests
 )
 target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_reference wrinkles_procedural
   PkgConfig::EPOXY PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
+# blur_taps_test reaches the GL layer's internal blur kernel (src/gl/blur_taps.h).
+target_include_directories(wrinkles_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)
 target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(wrinkles_tests wrinkles)
 if(WRINKLES_HAVE_VIEWER)

@@ -2,6 +2,7 @@
 
 #include <epoxy/gl.h>
 
+#include "blur_taps.h"
 #include "state_guard.h"
 
 #include <numbers>
@@ -15,28 +16,6 @@ namespace wr::gl {
 // ---- renderer -----------------------------------------------------------------------------------
 
 namespace {
-
-// The 13 taps: the centre and 12 points of the unit disc by best-candidate (Mitchell) sampling with a
-// fixed generator, so every run and every machine blurs alike.
-void poisson_taps(float taps[26]) {
-  uint32_t state = 0x9e3779b9u;
-  auto next = [&state] {
-    state = state * 1664525u + 1013904223u;
-    return float(state >> 8) / float(1u << 24);
-  };
-  taps[0] = taps[1] = 0;
-  for (int i = 1; i < 13; ++i) {
-    float best = -1, bx = 0, by = 0;
-    for (int c = 0; c < 64; ++c) {
-      const float r = std::sqrt(next()), a = 6.2831853f * next();
-      const float x = r * std::cos(a), y = r * std::sin(a);
-      float d = 1e9f;
-      for (int j = 0; j < i; ++j) d = std::min(d, (x - taps[2 * j]) * (x - taps[2 * j]) + (y - taps[2 * j + 1]) * (y - taps[2 * j + 1]));
-      if (d > best) best = d, bx = x, by = y;
-    }
-    taps[2 * i] = bx, taps[2 * i + 1] = by;
-  }
-}
 
 GLuint groups(size_t n) { return GLuint((n + WR_GROUP_SIZE - 1) / WR_GROUP_SIZE); }
 
@@ -63,7 +42,7 @@ Status Renderer::init() {
   if (Status error = flat_.make_flat_normal(); !error) return error;
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
-  poisson_taps(taps_);
+  detail::poisson_taps(taps_);
   if (!blur_buffer_) glCreateBuffers(1, &blur_buffer_), glNamedBufferStorage(blur_buffer_, sizeof(BlurParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   // llvmpipe's GL_TIME_ELAPSED does not cover compute dispatches (it reports about 1 ns for them), and
   // a CPU renderer's work is CPU time anyway: there, stages are timed between two glFinish calls.
