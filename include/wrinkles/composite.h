@@ -49,9 +49,12 @@ Status validate(const CompositeDesc& desc, const OutputImage& out);
 // Writes every texel of `out`. All inputs are sampled bilinearly (clamp to edge) in UV at the output
 // texel centres, u = (x + 0.5) / width, so masks and wrinkle maps may have other resolutions than the
 // output; at equal resolution the sample is the texel itself. Normal maps are filtered as stored codes
-// and then decoded (as a GPU's linear filtering does). Where every influence is exactly 0 the base
-// texel is passed through as stored (its green flipped or its depth rescaled if the output asks), so
-// compositing with zero weights returns the base map unchanged. Multi-threaded over rows with `pool`.
+// and then decoded (as a GPU's linear filtering does). Every texel is SPEC.md section 2's
+// blend(N, w); where every influence is exactly 0, w = (0, 0, 1) and the whiteout, RNM, UDN and
+// partial-derivative blends return N itself, so there the base texel is passed through as stored (its
+// green flipped or its depth rescaled if the output asks) and compositing with zero weights returns
+// the base map unchanged. The linear blend's normalize(N + (0, 0, 1)) is not N: it computes every
+// texel. Multi-threaded over rows with `pool`.
 void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool = nullptr);
 
 }  // namespace wr

@@ -83,13 +83,16 @@ void main() {
   base = wr_normalize_or_up(vec3(base.xy * frame.normal_scale, base.z));
   vec2 influence = wr_combine_influences(animated_influences(), dynamic_weight());
   vec3 tangent_normal = base;
-  // Only texels with some influence pay for the wrinkle maps (where all are 0 the wrinkle normal is
-  // +Z and every blend returns the base).
+  // Only texels with some influence pay for the wrinkle maps: where all are 0 the wrinkle normal is
+  // +Z, and every blend but linear returns the base (SPEC 2); linear's normalize(N + (0, 0, 1)) is
+  // computed like any other texel.
   if (influence.x > 0.0 || influence.y > 0.0) {
     vec3 w = wr_wrinkle_normal2(influence,
                                 decode_map(stretch_map, fs_in.uv, (frame.flags & WR_FLAG_STRETCH_XY) != 0u),
                                 decode_map(compress_map, fs_in.uv, (frame.flags & WR_FLAG_COMPRESS_XY) != 0u));
     tangent_normal = wr_blend(int(frame.blend_mode), base, w);
+  } else if (frame.blend_mode == uint(WR_BLEND_LINEAR)) {
+    tangent_normal = wr_blend(WR_BLEND_LINEAR, base, vec3(0.0, 0.0, 1.0));
   }
   vec3 N = wr_normalize_or_up(fs_in.world_normal);
   if (!gl_FrontFacing) N = -N;

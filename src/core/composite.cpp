@@ -368,9 +368,11 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
       row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, W);
     }
 
-    // Texels with some influence are computed; the others pass the base through as stored (a
-    // two-channel base has no stored z, so all of its texels are computed).
-    const uint32_t n = d.base.channels == 2 ? W : active_columns(cols, any_row, influence.data(), K, W);
+    // Texels with some influence are computed; the others pass the base through as stored, which is
+    // SPEC 2's blend(N, (0, 0, 1)) = N for every blend but `linear` (normalize(N + (0, 0, 1)) leans N
+    // towards +Z). A linear blend, and a two-channel base (no stored z), compute every texel.
+    const bool every_texel = d.base.channels == 2 || d.blend == Blend::linear;
+    const uint32_t n = every_texel ? W : active_columns(cols, any_row, influence.data(), K, W);
     if (copy_rows) {
       std::memcpy(dst_row, base_row, size_t(W) * out.channels * out.bits / 8);
     } else {

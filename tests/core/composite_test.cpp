@@ -87,6 +87,29 @@ TEST(Composite, ZeroWeightsReturnTheBaseUnchanged) {
   EXPECT_EQ(single.bytes, base.bytes);
 }
 
+TEST(Composite, LinearBlendFollowsSpecOnTexelsWithoutInfluence) {
+  // SPEC 2: every texel is blend(N, w), and with no influence w = (0, 0, 1). The linear blend's
+  // normalize(N + (0, 0, 1)) is not N, so its idle texels are computed, not passed through; the
+  // expected values are blend_linear (blend.h) per texel, encoded, within 1 code.
+  Img base = normal_map(21, 13, 3, 5, 8, 0.9f);
+  Img s = normal_map(21, 13, 3, 6), c = normal_map(21, 13, 3, 7);
+  const Out out = run(base.view(), s.view(), c.view(), {}, {0.0f}, Blend::linear);
+  size_t moved = 0;
+  for (uint32_t y = 0; y < 13; ++y)
+    for (uint32_t x = 0; x < 21; ++x) {
+      const uint16_t* b = &base.codes[(size_t(y) * 21 + x) * 3];
+      const Vec3 expected = blend_linear(decode_code(b[0], b[1], b[2], 255), {0, 0, 1});
+      uint32_t e[3];
+      encode_normal(expected, 255, e);
+      for (uint32_t k = 0; k < 3; ++k) EXPECT_NEAR(double(out.code(x, y, k)), double(e[k]), 1.0) << x << "," << y << " channel " << k;
+      moved += out.code(x, y, 0) != b[0] || out.code(x, y, 1) != b[1];
+    }
+  EXPECT_GT(moved, 21u * 13u / 2) << "most tilted normals lean towards +Z: not the base passed through";
+  // The blends for which (0, 0, 1) is the identity still pass the stored base through exactly.
+  for (Blend identity : {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative})
+    EXPECT_EQ(run(base.view(), s.view(), c.view(), {}, {0.0f}, identity).bytes, base.bytes) << to_string(identity);
+}
+
 TEST(Composite, SignConventionPicksCompressForPositiveAndStretchForNegative) {
   // Flat base: whiteout(flat, w) = w, so full influence reproduces the chosen map's normals.
   Img flat = constant(16, 8, {128, 128, 255});

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gl_fixture.h"
+#include "wrinkles/blend.h"
 #include "wrinkles/normal_map.h"
 
 namespace wr::gl::test {
@@ -46,12 +47,13 @@ struct Quad {
 };
 
 // The normals view's centre pixel: n * 0.5 + 0.5 as 8-bit codes.
-std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& base, Green green) {
+std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& base, Green green, Blend blend = Blend::whiteout) {
   RenderTarget target;
   EXPECT_EQ(target.create(32, 32, 1).message, "");
   Material m;
   m.base = &base;
   m.green = green;
+  m.blend = blend;
   m.animated = m.dynamic = false;
   DrawDesc desc;
   desc.view = View::normals;
@@ -81,6 +83,22 @@ TEST_F(Textures, DirectXGreenAndTwoChannelMapsDecodeLikeTheCpu) {
           EXPECT_NEAR(got[size_t(c)], (want[c] * 0.5f + 0.5f) * 255.0f, 1.0f)
               << "channel " << c << ", " << channels << " channels, " << to_string(green) << ", n = (" << n.x << ", " << n.y << ")";
       }
+  }
+}
+
+// SPEC 2 on the GPU: with no influence the wrinkle normal is (0, 0, 1), and the linear blend shades
+// normalize(N + (0, 0, 1)), as the CPU bake does; the whiteout blend shades N.
+TEST_F(Textures, LinearBlendWithoutInfluenceIsSpecsFormula) {
+  Quad quad;
+  const io::Image img = uniform_map(Vec3{0.6f, -0.3f, 0.74162f}, 3, Green::opengl);
+  Texture base;
+  ASSERT_EQ(base.upload_normal_map(img).message, "");
+  const Vec3 n = decode_normal(img.pixels[0] / 255.0f, img.pixels[1] / 255.0f, img.pixels[2] / 255.0f);
+  for (const Blend blend : {Blend::linear, Blend::whiteout}) {
+    const Vec3 e = blend == Blend::linear ? blend_linear(n, {0, 0, 1}) : n;
+    const float want[3] = {e.x, e.y, e.z};
+    const std::array<int, 3> got = centre_normal(*renderer_, quad, base, Green::opengl, blend);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[size_t(c)], (want[c] * 0.5f + 0.5f) * 255.0f, 1.0f) << to_string(blend) << " channel " << c;
   }
 }
 
