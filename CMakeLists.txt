@@ -129,6 +129,7 @@ if(WRINKLES_HAVE_IO)
     src/io/transform.cpp
     src/io/instance.cpp
     src/io/rig.cpp
+    src/io/capture.cpp
     src/io/character.cpp
     src/io/gltf_write.cpp
   )

@@ -59,6 +59,7 @@ add_executable(wrinkles_io_tests
   io/transform_test.cpp
   io/precision_test.cpp
   io/rig_test.cpp
+  io/capture_test.cpp
 )
 target_link_libraries(wrinkles_io_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json
   GTest::gtest_main wrinkles_warnings)

@@ -80,7 +80,7 @@ Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene&
   s.name = std::filesystem::path(path).filename().string();
   s.animation = s.character.scene.animations.empty() ? -1 : 0;
   s.duration = std::max({s.animation >= 0 ? s.character.scene.animations[0].duration : 0.0f,
-                         s.character.has_rig ? io::last_key_time(s.character.rig) : 0.0f, 0.0f});
+                         s.character.has_rig ? io::last_key_time(s.character.rig) : 0.0f, s.character.take.duration()});
   if (s.duration <= 0) s.duration = 1.0f;
   if (Status e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e) return e;
   io::Pose pose;
@@ -213,10 +213,10 @@ class App {
     io::Character& c = s.character;
     gl::Material m = s.gpu.material(c, pose, time);
     if (c.has_rig && c.rig.signed_form) {
-      const io::Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
+      const io::SourceInputs inputs = io::source_inputs(c, pose);
       for (size_t r = 0; r < c.rig.regions.size(); ++r) {
         const io::Region& region = c.rig.regions[r];
-        float value = io::evaluate(region.weight, time, mesh.target_names, pose.morph[size_t(c.node)]);
+        float value = io::evaluate(region.weight, time, inputs);
         if (auto it = fixed.find(region.name); it != fixed.end()) slider[r] = it->second, held[r] = 1, held_time[r] = time;  // --set
         if (held[r] && held_time[r] != time) held[r] = 0;  // the time moved on: the animation speaks again
         if (held[r]) value = slider[r];
@@ -285,11 +285,12 @@ class App {
         if (ImGui::SmallButton("key")) {
           // Half a frame at 24 fps: a key that close to an existing one replaces it. A morph-driven
           // weight becomes a curve (rig.h, set_key): the status line says so, so it is not silent.
-          const bool was_morph = c.rig.regions[r].weight.kind == io::WeightSource::Kind::morph;
+          const bool was_morph = c.rig.regions[r].weight.kind == io::WeightSource::Kind::morph ||
+                                 c.rig.regions[r].weight.kind == io::WeightSource::Kind::capture;
           io::set_key(c.rig.regions[r].weight, time, slider[r], -1.0f, kKeySnap);
           char line[200];
           std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s%s", c.rig.regions[r].name.c_str(), double(slider[r]), double(time),
-                        was_morph ? " (its morph-target drive is replaced by this curve)" : "");
+                        was_morph ? " (its morph or capture drive is replaced by this curve)" : "");
           status = line;
           held[r] = 0;  // the curve holds the value now
         }
@@ -481,8 +482,8 @@ int first_frame_actions(const ViewOptions& o, App& app) {
   if (o.key)
     for (io::Region& r : c.rig.regions)
       if (auto it = app.fixed.find(r.name); it != app.fixed.end()) {
-        if (r.weight.kind == io::WeightSource::Kind::morph)
-          std::fprintf(stderr, "wrinkles view: %s: its morph-target drive is replaced by a keyed curve\n", r.name.c_str());
+        if (r.weight.kind == io::WeightSource::Kind::morph || r.weight.kind == io::WeightSource::Kind::capture)
+          std::fprintf(stderr, "wrinkles view: %s: its morph or capture drive is replaced by a keyed curve\n", r.name.c_str());
         io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
       }
   if (o.save)

@@ -121,6 +121,8 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
     c.has_rig = true;
     mesh_path = c.rig.mesh_path;
     c.bias = c.rig.dynamic.bias;
+    if (!c.rig.capture.path.empty())
+      if (Status error = load_capture(c.rig.capture.path, c.rig.capture.fps, c.take); !error) return error;
   }
   if (Status error = load_gltf(mesh_path, c.scene); !error) return error;
   warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());
@@ -207,26 +209,31 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
   return {};
 }
 
-void region_weights(const Character& c, const Pose& pose, float time, std::vector<float>& stretch, std::vector<float>& compress) {
+SourceInputs source_inputs(const Character& c, const Pose& pose) {
+  SourceInputs in;
+  if (c.node >= 0 && size_t(c.node) < pose.morph.size()) {
+    in.morph_names = &c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)].target_names;
+    in.morph_weights = &pose.morph[size_t(c.node)];
+  }
+  in.take = c.take.times.empty() ? nullptr : &c.take;
+  return in;
+}
+
+void region_weights(const Character& c, const Pose& pose, float time, std::vector<float>& stretch, std::vector<float>& compress,
+                    int top_k) {
   stretch.assign(16, 0.0f);
   compress.assign(16, 0.0f);
   if (!c.has_rig) return;
   const Rig& rig = c.rig;
-  const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
-  const std::vector<float>& morph = pose.morph[size_t(c.node)];
+  const std::vector<float> a = map_weights_at(rig, time, source_inputs(c, pose), top_k >= 0 ? uint32_t(top_k) : rig.top_k);
+  const size_t K = rig.maps.size();
   int si = -1, ci = -1;
   two_maps(rig, si, ci);
-  for (const Region& r : rig.regions) {
-    const size_t slot = 4 * size_t(r.mask) + r.channel;
+  for (size_t r = 0; r < rig.regions.size(); ++r) {
+    const size_t slot = 4 * size_t(rig.regions[r].mask) + rig.regions[r].channel;
     if (slot >= 16) continue;
-    if (rig.signed_form) {
-      const float s = evaluate(r.weight, time, mesh.target_names, morph);
-      stretch[slot] = std::max(-s, 0.0f);
-      compress[slot] = std::max(s, 0.0f);
-    } else {
-      if (si >= 0 && size_t(si) < r.map_weights.size()) stretch[slot] = evaluate(r.map_weights[size_t(si)], time, mesh.target_names, morph);
-      if (ci >= 0 && size_t(ci) < r.map_weights.size()) compress[slot] = evaluate(r.map_weights[size_t(ci)], time, mesh.target_names, morph);
-    }
+    if (si >= 0) stretch[slot] = a[r * K + size_t(si)];
+    if (ci >= 0) compress[slot] = a[r * K + size_t(ci)];
   }
 }
 

@@ -107,7 +107,19 @@ class Reader {
       s.value = number(v, path, lo, 1.0);
       return s;
     }
-    if (!v.is_object()) fail(path, std::string("must be a number, {\"keys\": ...} or {\"morph\": ...}, not ") + v.type_name());
+    if (!v.is_object()) fail(path, std::string("must be a number, {\"keys\": ...}, {\"morph\": ...} or {\"capture\": ...}, not ") + v.type_name());
+    if (v.contains("capture")) {
+      object(v, path, {"capture"});
+      const json& m = v["capture"];
+      if (!m.is_object() || m.empty()) fail(join(path, "capture"), "must be an object of ARKit blendshape names and coefficients");
+      s.kind = WeightSource::Kind::capture;
+      for (const auto& [name, c] : m.items()) {
+        if (arkit_index(name) < 0) fail(join(join(path, "capture"), name), "is not an ARKit blendshape (eyeBlinkLeft ... tongueOut)");
+        s.morph_names.push_back(name);
+        s.morph_coefficients.push_back(number(c, join(join(path, "capture"), name), -1e6, 1e6));
+      }
+      return s;
+    }
     if (v.contains("morph")) {
       object(v, path, {"morph"});
       const json& m = v["morph"];
@@ -282,14 +294,32 @@ void read_dynamic(const json& d, const Reader& r, Rig& rig) {
 }
 
 void read_rig(const json& j, const Reader& r, Rig& rig) {
-  r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic"});
+  r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic",
+                   "top_k", "capture"});
   if (!j.contains("version")) r.fail("version", "is required (1)");
   if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
   read_mesh(j, r, rig);
   if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
   read_maps(j, r, rig);
   read_masks(j, r, rig);
+  if (j.contains("capture")) {
+    r.object(j["capture"], "capture", {"file", "fps"});
+    if (!j["capture"].contains("file")) r.fail("capture.file", "is required");
+    rig.capture.file = r.file(j["capture"]["file"], "capture.file", rig.capture.path);
+    if (j["capture"].contains("fps")) rig.capture.fps = r.number(j["capture"]["fps"], "capture.fps", 0.001, 1000);
+  }
   read_regions(j, r, rig);
+  for (size_t i = 0; i < rig.regions.size() && rig.capture.file.empty(); ++i) {
+    const Region& region = rig.regions[i];
+    bool captured = region.weight.kind == WeightSource::Kind::capture;
+    for (const WeightSource& w : region.map_weights) captured |= w.kind == WeightSource::Kind::capture;
+    if (captured) r.fail("regions[" + std::to_string(i) + "]", "takes its weight from a capture take, but the rig has no \"capture\"");
+  }
+  if (j.contains("top_k")) {
+    if (!j["top_k"].is_number_integer() || j["top_k"].get<int64_t>() < 0 || j["top_k"].get<int64_t>() > 1000000)
+      r.fail("top_k", "must be a whole number >= 0 (0 = every region)");
+    rig.top_k = uint32_t(j["top_k"].get<int64_t>());
+  }
   if (j.contains("blend")) rig.blend = r.named<Blend>(j["blend"], "blend");
   if (j.contains("green")) rig.green = r.named<Green>(j["green"], "green");
   if (j.contains("dynamic")) read_dynamic(j["dynamic"], r, rig);
@@ -330,6 +360,34 @@ Status load_rig_text(const std::string& text, const std::string& name, const std
   return {};
 }
 
+std::vector<float> map_weights_at(const Rig& rig, float time, const SourceInputs& inputs, uint32_t top_k) {
+  const size_t R = rig.regions.size(), K = rig.maps.size();
+  std::vector<float> a(R * K, 0.0f);
+  std::vector<float> rank(R, 0.0f);
+  for (size_t r = 0; r < R; ++r) {
+    const Region& region = rig.regions[r];
+    if (rig.signed_form) {
+      const float s = evaluate(region.weight, time, inputs);
+      rank[r] = std::fabs(s);
+      for (size_t k = 0; k < K; ++k)  // kStretchMap then kCompressMap: rig.maps is {stretch, compress}
+        a[r * K + k] = rig.maps[k].name == "compress" ? std::max(s, 0.0f) : std::max(-s, 0.0f);
+    } else {
+      for (size_t k = 0; k < K && k < region.map_weights.size(); ++k) {
+        a[r * K + k] = std::clamp(evaluate(region.map_weights[k], time, inputs), 0.0f, 1.0f);
+        rank[r] = std::max(rank[r], a[r * K + k]);
+      }
+    }
+  }
+  if (top_k > 0 && top_k < R) {
+    std::vector<size_t> order(R);
+    for (size_t r = 0; r < R; ++r) order[r] = r;
+    // Largest first; equal weights keep the lower region index first.
+    std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return rank[x] > rank[y]; });
+    for (size_t i = top_k; i < R; ++i) std::fill_n(a.begin() + ptrdiff_t(order[i] * K), K, 0.0f);
+  }
+  return a;
+}
+
 float last_key_time(const Rig& rig) {
   float end = 0;
   auto take = [&](const WeightSource& w) {
@@ -342,11 +400,21 @@ float last_key_time(const Rig& rig) {
   return end;
 }
 
-float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
-               const std::vector<float>& morph_weights) {
+float evaluate(const WeightSource& source, float time, const SourceInputs& inputs) {
+  static const std::vector<std::string> no_names;
+  static const std::vector<float> no_weights;
+  const std::vector<std::string>& morph_names = inputs.morph_names ? *inputs.morph_names : no_names;
+  const std::vector<float>& morph_weights = inputs.morph_weights ? *inputs.morph_weights : no_weights;
   switch (source.kind) {
     case WeightSource::Kind::constant: return std::clamp(source.value, -1.0f, 1.0f);
     case WeightSource::Kind::curve: return sample(source.curve, time);
+    case WeightSource::Kind::capture: {
+      float sum = 0;
+      if (inputs.take)
+        for (size_t i = 0; i < source.morph_names.size(); ++i)
+          sum += source.morph_coefficients[i] * inputs.take->sample(arkit_index(source.morph_names[i]), time);
+      return std::clamp(sum, -1.0f, 1.0f);
+    }
     case WeightSource::Kind::morph: {
       float sum = 0;
       for (size_t i = 0; i < source.morph_names.size(); ++i) {
@@ -377,10 +445,11 @@ double shortest(float f) {
 json source_json(const WeightSource& w) {
   switch (w.kind) {
     case WeightSource::Kind::constant: return shortest(w.value);
-    case WeightSource::Kind::morph: {
+    case WeightSource::Kind::morph:
+    case WeightSource::Kind::capture: {
       json m = json::object();
       for (size_t i = 0; i < w.morph_names.size(); ++i) m[w.morph_names[i]] = shortest(w.morph_coefficients[i]);
-      return json{{"morph", m}};
+      return json{{w.kind == WeightSource::Kind::morph ? "morph" : "capture", m}};
     }
     case WeightSource::Kind::curve: {
       json keys = json::array();
@@ -424,6 +493,8 @@ std::string rig_text(const Rig& rig) {
     }
     j["regions"].push_back(region);
   }
+  if (rig.top_k) j["top_k"] = rig.top_k;
+  if (!rig.capture.file.empty()) j["capture"] = {{"file", rig.capture.file}, {"fps", shortest(rig.capture.fps)}};
   j["blend"] = to_string(rig.blend);
   j["green"] = to_string(rig.green);
   j["dynamic"] = {{"enabled", rig.dynamic.enabled},

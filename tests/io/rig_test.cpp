@@ -56,11 +56,12 @@ TEST(Rig, LoadsEveryField) {
   EXPECT_FLOAT_EQ(rig.dynamic.gain_compress, 2.0f);
   EXPECT_EQ(rig.dynamic.bias, BiasSource::color_g);
   // Weight sources: a curve, morph coefficients (by name and by index), a constant.
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 0.5f, {}, {}), 0.5f);
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 1.5f, {}, {}), 0.0f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 0.5f, {}), 0.5f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 1.5f, {}), 0.0f);
   const std::vector<std::string> names = {"browUp_L", "browUp_R", "jawOpen"};
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[1].weight, 0, names, {0.9f, 0.6f, 0.4f}), 0.6f - 0.5f * 0.4f);
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[2].weight, 3, names, {}), 0.25f);
+  const std::vector<float> morph_values = {0.9f, 0.6f, 0.4f};
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[1].weight, 0, {&names, &morph_values}), 0.6f - 0.5f * 0.4f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[2].weight, 3, {&names}), 0.25f);
 }
 
 TEST(Rig, GeneralFormWithKMaps) {
@@ -72,9 +73,9 @@ TEST(Rig, GeneralFormWithKMaps) {
       "regions": [{"name": "brow", "weights": {"raise": 0.8, "squint": {"keys": [[0, 0], [1, 1]]}}}]})"), rig).message, "");
   EXPECT_FALSE(rig.signed_form);
   ASSERT_EQ(rig.regions[0].map_weights.size(), 3u);
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[0], 0, {}, {}), 0.8f);
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[1], 0, {}, {}), 0.0f);  // not given: 0
-  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[2], 0.25f, {}, {}), 0.25f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[0], 0, {}), 0.8f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[1], 0, {}), 0.0f);  // not given: 0
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].map_weights[2], 0.25f, {}), 0.25f);
 }
 
 std::string error_of(const RigFolder& dir, const std::string& json) {
@@ -152,13 +153,87 @@ TEST(Rig, WritesBackWhatItReads) {
     EXPECT_EQ(b.regions[r].mask, a.regions[r].mask);
     EXPECT_EQ(b.regions[r].channel, a.regions[r].channel);
     for (float t : {-1.0f, 0.0f, 0.4f, 1.0f, 1.7f, 3.0f})
-      EXPECT_EQ(evaluate(b.regions[r].weight, t, names, morph), evaluate(a.regions[r].weight, t, names, morph)) << r << " at " << t;
+      EXPECT_EQ(evaluate(b.regions[r].weight, t, {&names, &morph}), evaluate(a.regions[r].weight, t, {&names, &morph})) << r << " at " << t;
   }
   EXPECT_EQ(b.blend, a.blend);
   EXPECT_EQ(b.green, a.green);
   EXPECT_EQ(b.dynamic.smoothing, a.dynamic.smoothing);
   EXPECT_EQ(b.dynamic.bias, a.dynamic.bias);
   EXPECT_EQ(b.base_normal_map, "base.png");  // paths stay as written
+}
+
+TEST(Rig, CaptureTakeDrivesRegionsAndWritesBack) {
+  RigFolder dir;
+  std::ofstream(dir / "take.csv") << "time,browInnerUp,JawOpen\n0,0,0\n1,1,0.5\n";
+  const std::string json = R"({"version": 1, "mesh": {"file": "char.glb"},
+    "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"}, "masks": ["masks0.png"],
+    "capture": {"file": "take.csv", "fps": 60},
+    "regions": [{"name": "brow", "weight": {"capture": {"browInnerUp": -1}}},
+                {"name": "jaw", "weight": {"capture": {"jawopen": 2, "browInnerUp": 0.5}}}],
+    "top_k": 1})";
+  Rig rig;
+  ASSERT_EQ(load_rig(dir.write(json), rig).message, "");
+  EXPECT_EQ(rig.capture.file, "take.csv");
+  EXPECT_EQ(rig.capture.fps, 60.0f);
+  EXPECT_EQ(rig.top_k, 1u);
+  CaptureTake take;
+  ASSERT_TRUE(load_capture(rig.capture.path, rig.capture.fps, take));
+  const SourceInputs inputs{.take = &take};
+  // At 0.5 s: browInnerUp 0.5, jawOpen 0.25. brow = -0.5; jaw = 2 * 0.25 + 0.5 * 0.5 = 0.75.
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[0].weight, 0.5f, inputs), -0.5f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[1].weight, 0.5f, inputs), 0.75f);
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[1].weight, 1.0f, inputs), 1.0f);  // 1.25, clamped
+  EXPECT_FLOAT_EQ(evaluate(rig.regions[1].weight, 0.5f, {}), 0.0f);      // no take: 0
+  Rig back;
+  ASSERT_EQ(load_rig_text(rig_text(rig), "written", dir.path.string(), back).message, "") << rig_text(rig);
+  EXPECT_EQ(rig_text(back), rig_text(rig));
+  EXPECT_FLOAT_EQ(evaluate(back.regions[1].weight, 0.5f, inputs), 0.75f);
+}
+
+TEST(Rig, CaptureProblemsAreNamed) {
+  RigFolder dir;
+  std::ofstream(dir / "take.csv") << "time,jawOpen\n0,0\n";
+  const std::string head = R"({"version": 1, "mesh": {"file": "char.glb"}, "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"}, )";
+  EXPECT_EQ(error_of(dir, head + R"("regions": [{"name": "a", "weight": {"capture": {"jawOpen": 1}}}]})"),
+            dir / "rig.json" + R"(: regions[0]: takes its weight from a capture take, but the rig has no "capture")");
+  EXPECT_EQ(error_of(dir, head + R"("capture": {"file": "take.csv"}, "regions": [{"name": "a", "weight": {"capture": {"jawOpened": 1}}}]})"),
+            dir / "rig.json" + ": regions[0].weight.capture.jawOpened: is not an ARKit blendshape (eyeBlinkLeft ... tongueOut)");
+  EXPECT_EQ(error_of(dir, head + R"("capture": {"file": "gone.csv"}, "regions": [{"name": "a", "weight": 0}]})"),
+            dir / "rig.json" + R"(: capture.file: file "gone.csv" not found)");
+  EXPECT_EQ(error_of(dir, head + R"("top_k": -2, "regions": [{"name": "a", "weight": 0}]})"),
+            dir / "rig.json" + ": top_k: must be a whole number >= 0 (0 = every region)");
+}
+
+TEST(Rig, TopKKeepsTheStrongestRegions) {
+  // SPEC 3a: only the K regions of largest |weight| contribute; ties go to the lower index.
+  RigFolder dir;
+  Rig rig;
+  ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"},
+    "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"}, "masks": ["masks0.png"],
+    "regions": [{"name": "a", "weight": 0.3}, {"name": "b", "weight": -0.9}, {"name": "c", "weight": 0.6},
+                {"name": "d", "weight": -0.6}]})"), rig).message, "");
+  // Columns: stretch, compress. All four: a (0, .3), b (.9, 0), c (0, .6), d (.6, 0).
+  const std::vector<float> all = map_weights_at(rig, 0, {}, 0);
+  const std::vector<float> expected_all = {0, 0.3f, 0.9f, 0, 0, 0.6f, 0.6f, 0};
+  EXPECT_EQ(all, expected_all);
+  // Top 2: b (0.9), then c and d tie at 0.6: c, the lower index.
+  const std::vector<float> two = map_weights_at(rig, 0, {}, 2);
+  const std::vector<float> expected_two = {0, 0, 0.9f, 0, 0, 0.6f, 0, 0};
+  EXPECT_EQ(two, expected_two);
+  EXPECT_EQ(map_weights_at(rig, 0, {}, 9), all);  // more than there are: all
+}
+
+TEST(Rig, TopKRanksAKMapRegionByItsLargestWeight) {
+  RigFolder dir;
+  Rig rig;
+  ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"},
+    "maps": [{"name": "a", "file": "a.png"}, {"name": "b", "file": "b.png"}, {"name": "c", "file": "c.png"}],
+    "masks": ["masks0.png"],
+    "regions": [{"name": "x", "weights": {"a": 0.2, "b": 0.3}}, {"name": "y", "weights": {"c": 0.5}}, {"name": "z", "weights": {"a": 0.4}}]})"),
+                     rig).message, "");
+  const std::vector<float> one = map_weights_at(rig, 0, {}, 1);
+  const std::vector<float> expected = {0, 0, 0, 0, 0, 0.5f, 0, 0, 0};  // y (0.5) beats z (0.4) and x (0.3)
+  EXPECT_EQ(one, expected);
 }
 
 TEST(Rig, SaveKeepsABackupOfThePreviousFile) {
@@ -185,15 +260,15 @@ TEST(Rig, SetKeyAddsOrReplacesKeysAndTurnsConstantsIntoCurves) {
   set_key(w, 1.0f, 0.8f);
   ASSERT_EQ(w.kind, WeightSource::Kind::curve);
   ASSERT_EQ(w.curve.keys.size(), 2u);  // the old value at 0, the new key at 1
-  EXPECT_EQ(evaluate(w, 0.0f, {}, {}), 0.25f);
-  EXPECT_EQ(evaluate(w, 1.0f, {}, {}), 0.8f);
+  EXPECT_EQ(evaluate(w, 0.0f, {}), 0.25f);
+  EXPECT_EQ(evaluate(w, 1.0f, {}), 0.8f);
   set_key(w, 0.5f, -1.5f);  // clamped, inserted in order
   ASSERT_EQ(w.curve.keys.size(), 3u);
   EXPECT_EQ(w.curve.keys[1].time, 0.5f);
   EXPECT_EQ(w.curve.keys[1].value, -1.0f);
   set_key(w, 1.0f, 0.1f);  // replaces the key at that time
   ASSERT_EQ(w.curve.keys.size(), 3u);
-  EXPECT_EQ(evaluate(w, 1.0f, {}, {}), 0.1f);
+  EXPECT_EQ(evaluate(w, 1.0f, {}), 0.1f);
   EXPECT_TRUE(validate(w.curve).ok()) << validate(w.curve).message;
 }
 

@@ -109,7 +109,7 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
   for (const io::Region& region : rig.regions) {
     if (region.name != "chin") continue;
     found = true;
-    EXPECT_FLOAT_EQ(io::evaluate(region.weight, 2.5f, {}, {}), -0.75f);
+    EXPECT_FLOAT_EQ(io::evaluate(region.weight, 2.5f, {}), -0.75f);
   }
   EXPECT_TRUE(found);
   std::ifstream backup(assets.face_rig + ".bak");

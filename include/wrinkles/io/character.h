@@ -39,6 +39,7 @@ struct Character {
   std::vector<Image> colors; // decoded base colour textures
   Image stretch, compress;   // the two wrinkle maps, or empty (flat: no visible wrinkles)
   std::vector<Image> masks;  // region masks, four regions each
+  CaptureTake take;          // the rig's capture take, or empty
   // Settings (from the rig, else the defaults of SPEC.md).
   Smoothing smoothing = Smoothing::angle;
   float gain_stretch = 1, gain_compress = 1, weld_epsilon = 0;
@@ -69,7 +70,13 @@ int find_mesh_node(const Scene& scene, const std::string& name);
 // max(-s, 0) and max(s, 0); the general form's weights of the maps named "stretch" and "compress",
 // or of maps 0 and 1). Region r is masks[r / 4], channel r % 4 (the rig's regions are laid out so).
 // Morph-driven weights read the pose's morph weights of the character's primary node.
+// The rig's top_k applies (SPEC 3a), unless `top_k` >= 0 overrides it (0 = every region). Capture-
+// driven weights read the character's take.
 void region_weights(const Character& character, const Pose& pose, float time, std::vector<float>& stretch,
-                    std::vector<float>& compress);
+                    std::vector<float>& compress, int top_k = -1);
+
+// What the rig's morph- and capture-driven weights read at `pose`: the primary node's morph targets
+// and the character's capture take.
+SourceInputs source_inputs(const Character& character, const Pose& pose);
 
 }  // namespace wr::io

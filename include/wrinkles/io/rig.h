@@ -8,20 +8,21 @@
 
 #include "wrinkles/blend.h"
 #include "wrinkles/curves.h"
+#include "wrinkles/io/capture.h"
 #include "wrinkles/io/instance.h"
 #include "wrinkles/normal_map.h"
 #include "wrinkles/topology.h"
 
 namespace wr::io {
 
-// One weight source: a constant, a keyframed curve, or a sum of coefficients times glTF morph-target
-// weights (SPEC.md section 5).
+// One weight source: a constant, a keyframed curve, a sum of coefficients times glTF morph-target
+// weights, or a sum of coefficients times a capture take's ARKit blendshapes (SPEC.md section 5).
 struct WeightSource {
-  enum class Kind : uint8_t { constant, curve, morph } kind = Kind::constant;
+  enum class Kind : uint8_t { constant, curve, morph, capture } kind = Kind::constant;
   float value = 0.0f;
   Channel curve;
-  std::vector<std::string> morph_names;  // a name, or a decimal index as text
-  std::vector<float> morph_coefficients;
+  std::vector<std::string> morph_names;  // morph: a name, or a decimal index as text; capture: ARKit names
+  std::vector<float> morph_coefficients;  // one per name
 };
 
 struct Region {
@@ -48,6 +49,11 @@ struct Rig {
   std::vector<Region> regions;
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
+  uint32_t top_k = 0;  // animated wrinkles: only the top_k regions of largest |weight| count (0 = all)
+  struct Capture {
+    std::string file, path;  // as written, and resolved; "" = no take
+    float fps = 30.0f;       // the take's frame rate (its timecodes' frames)
+  } capture;
   struct Dynamic {
     bool enabled = true;
     Smoothing smoothing = Smoothing::angle;
@@ -75,16 +81,30 @@ Status save_rig(const Rig& rig, const std::string& path);
 // Sets the value at `time` in a weight source: a curve gets a key there, or the nearest key within
 // `snap` seconds takes the value and keeps its time (the viewer passes half a frame, so keying twice
 // near one time never makes near-duplicate keys); a constant becomes a curve holding its old value
-// at time 0 and the new key, a morph-driven weight a curve from 0 at time 0 (the morph drive is
+// at time 0 and the new key, a morph- or capture-driven weight a curve from 0 at time 0 (the drive is
 // replaced), with linear interpolation. Values are clamped to [lo, 1].
 void set_key(WeightSource& source, float time, float value, float lo = -1.0f, float snap = 0.0f);
 
 // The last key time over every curve of the rig (0 when it has none): where its animation ends.
 float last_key_time(const Rig& rig);
 
-// Evaluates a weight source at `time`, given the mesh instance's morph target names and weights.
-// Curves and constants are clamped to [-1, 1]; morph-driven sums too.
-float evaluate(const WeightSource& source, float time, const std::vector<std::string>& morph_names,
-               const std::vector<float>& morph_weights);
+// What morph- and capture-driven weights read at a time: the primary node's morph target names and
+// weights, and the rig's capture take (null when it has none).
+struct SourceInputs {
+  const std::vector<std::string>* morph_names = nullptr;
+  const std::vector<float>* morph_weights = nullptr;
+  const CaptureTake* take = nullptr;
+};
+
+// Evaluates a weight source at `time`. Curves and constants are clamped to [-1, 1]; morph- and
+// capture-driven sums too.
+float evaluate(const WeightSource& source, float time, const SourceInputs& inputs);
+
+// Every region's weight per map at `time` (SPEC.md section 2), R x K row-major, in [0, 1]: the signed
+// form gives (a_stretch, a_compress) = (max(-s, 0), max(s, 0)) in the order of rig.maps; the general
+// form its sources clamped to [0, 1]. With top_k > 0 (SPEC 3a) only the top_k regions of largest
+// |weight| keep theirs (a K-map region ranks by its largest per-map weight; ties: lower region index
+// first); the others weigh 0.
+std::vector<float> map_weights_at(const Rig& rig, float time, const SourceInputs& inputs, uint32_t top_k);
 
 }  // namespace wr::io
