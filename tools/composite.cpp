@@ -1,5 +1,9 @@
 // `wrinkles composite`: bakes the wrinkled normal map of the animated-wrinkle half of the talk on the
-// CPU: base + stretch and compress wrinkle maps, region masks and one signed weight per region.
+// CPU: base + stretch and compress wrinkle maps, region masks and one signed weight per region; or a
+// rig's K maps and regions at a time (--rig), or at every frame of a range (--frames).
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -10,6 +14,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "wrinkles/composite.h"
+#include "wrinkles/io/character.h"
 #include "wrinkles/io/image.h"
 #include "wrinkles/masks.h"
 
@@ -24,14 +29,24 @@ constexpr const char* kUsage =
     "(region i is mask i/4, channel i%4 = r, g, b, a): s > 0 blends in the compress map, s < 0 the stretch\n"
     "map, 0 leaves the base. Without --mask, one weight applies everywhere. Maps of other sizes than the\n"
     "base are sampled bilinearly. --green names the convention of all the maps, in and out (default\n"
-    "opengl); --bits defaults to the base's depth. The output is written atomically.\n";
+    "opengl); --bits defaults to the base's depth. The output is written atomically.\n"
+    "\n"
+    "usage: wrinkles composite --rig RIG.json (--time T --out OUT.png | --frames A:B [--fps F] --out DIR/)\n"
+    "                          [--top-k K] [--bits 8|16] [--threads N]\n"
+    "Bakes a rig's maps (wrinkle_maps or its K maps), masks and regions with every region's weight\n"
+    "source evaluated at T seconds (curves, constants, morph targets of its glTF at T, its capture take),\n"
+    "with the rig's blend and green convention; --frames bakes frames A..B at --fps (default 24) into\n"
+    "DIR/frame_NNNN.png. --top-k keeps the K regions of largest |weight| (default: the rig's top_k).\n";
 
 // A bad command line exits 2, a bad input file 1; both print one line.
 int fail(const std::string& message, int code = 1) { return report("composite", message, code); }
 int bad_args(const std::string& message) { return fail(message, 2); }
 
 struct CompositeOptions {
-  std::string base_path, stretch_path, compress_path, out_path, weights_text;
+  std::string rig_path, base_path, stretch_path, compress_path, out_path, weights_text;
+  float time = 0, fps = 24;
+  int frame_a = 0, frame_b = -1, top_k = -1;  // top_k -1: the rig's
+  bool has_time = false, frames = false;
   std::vector<std::string> mask_paths;
   std::vector<float> weights;  // one signed weight per region
   Blend blend = Blend::whiteout;
@@ -41,7 +56,22 @@ struct CompositeOptions {
 
 // One option into `o`; -1 to go on, else the exit code.
 int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
-  if (a == "--base") o.base_path = v;
+  if (a == "--rig") o.rig_path = v;
+  else if (a == "--time") {
+    if (!number_option("composite", a, v, o.time, 0, kMaxTime)) return 2;
+    o.has_time = true;
+  } else if (a == "--fps") {
+    if (!number_option("composite", a, v, o.fps, 0.001f, 10000)) return 2;
+  } else if (a == "--frames") {
+    char tail = 0;
+    if (std::sscanf(v, "%d:%d%c", &o.frame_a, &o.frame_b, &tail) != 2 || o.frame_a < 0 || o.frame_b < o.frame_a || o.frame_b - o.frame_a > 100000)
+      return bad_args("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'");
+    o.frames = true;
+  } else if (a == "--top-k") {
+    float k;
+    if (!parse_float(v, k) || k < 0 || k > 1e6f || k != float(int(k))) return bad_args("--top-k must be a whole number >= 0, got '" + std::string(v) + "'");
+    o.top_k = int(k);
+  } else if (a == "--base") o.base_path = v;
   else if (a == "--stretch") o.stretch_path = v;
   else if (a == "--compress") o.compress_path = v;
   else if (a == "--mask") o.mask_paths.push_back(v);
@@ -67,11 +97,25 @@ int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
 // The command line into `o`, the weights checked against the masks; -1 to go on, else the exit code.
 int parse_composite(int argc, char** argv, CompositeOptions& o) {
   CommandLine cl("composite", kUsage,
-                 {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits", "--threads"}, {},
-                 false);
+                 {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits", "--threads",
+                  "--rig", "--time", "--frames", "--fps", "--top-k"},
+                 {}, false);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [a, value] : cl.options())
     if (const int r = composite_option(a, value.c_str(), o); r >= 0) return r;
+  if (!o.rig_path.empty()) {
+    if (!o.base_path.empty() || !o.stretch_path.empty() || !o.compress_path.empty() || !o.mask_paths.empty() || !o.weights_text.empty())
+      return bad_args("--rig takes its maps, masks and weights from the rig: give --rig or --base/--stretch/--compress/--mask/--weights");
+    if (o.out_path.empty()) return bad_args("--out is required (OUT.png, or a folder with --frames)");
+    if (o.frames == o.has_time) return bad_args(o.frames ? "give --time or --frames, not both" : "--rig needs --time T or --frames A:B");
+    while (o.out_path.size() > 1 && o.out_path.back() == '/') o.out_path.pop_back();
+    if (o.frames && io::image_format(o.out_path) != io::ImageFormat::none)
+      return bad_args("--frames writes one PNG per frame into a folder; --out " + o.out_path + " names an image (give a folder, e.g. frames/)");
+    if (!o.frames && io::image_format(o.out_path) != io::ImageFormat::png)
+      return bad_args("--out " + o.out_path + ": the bake is a PNG (the name must end in .png)");
+    return -1;
+  }
+  if (o.has_time || o.frames || o.top_k >= 0) return bad_args("--time, --frames and --top-k go with --rig");
   if (o.base_path.empty()) return bad_args("--base is required (try --help)");
   if (o.stretch_path.empty()) return bad_args("--stretch is required (try --help)");
   if (o.compress_path.empty()) return bad_args("--compress is required (try --help)");
@@ -111,11 +155,115 @@ int load_inputs(const CompositeOptions& o, CompositeInputs& in) {
   return -1;
 }
 
+// A rig's inputs: the character (its glTF for morph-driven weights, its take, its masks and base),
+// and every map of the rig decoded.
+struct RigInputs {
+  io::Character character;
+  std::vector<io::Image> maps;
+  std::vector<io::Image> masks;  // the rig's masks as RGBA (channels a mask lacks read 0, as on the GPU)
+  const io::Image* base = nullptr;
+};
+
+// `m` with four channels: its own, then zeros.
+io::Image rgba_mask(const io::Image& m) {
+  if (m.channels == 4) return m;
+  io::Image out;
+  out.width = m.width, out.height = m.height, out.channels = 4, out.bits = m.bits;
+  const size_t bytes = m.bits / 8, texels = size_t(m.width) * m.height;
+  out.pixels.assign(texels * 4 * bytes, 0);
+  for (size_t t = 0; t < texels; ++t)
+    for (size_t c = 0; c < m.channels; ++c)
+      std::memcpy(&out.pixels[(t * 4 + c) * bytes], &m.pixels[(t * m.channels + c) * bytes], bytes);
+  return out;
+}
+
+// -1 to go on, else the exit code.
+int load_rig_inputs(const CompositeOptions& o, RigInputs& in) {
+  std::vector<std::string> warnings;
+  if (Status e = io::load_character(o.rig_path, in.character, warnings); !e) return fail(e.message);
+  const io::Character& c = in.character;
+  if (!c.has_rig) return fail(o.rig_path + ": --rig takes a rig file (.json)");
+  for (const io::CharacterPart& part : c.parts)
+    if (part.node == c.node && part.base >= 0) in.base = &c.bases[size_t(part.base)];
+  if (!in.base) return fail(o.rig_path + ": no base normal map (give base_normal_map, or a normal texture on the mesh's material)");
+  if (in.base->channels < 2) return fail(o.rig_path + ": the base normal map needs 2, 3 or 4 channels, this one has 1");
+  in.maps.resize(c.rig.maps.size());
+  for (size_t k = 0; k < in.maps.size(); ++k) {
+    if (Status e = io::read_image(c.rig.maps[k].path, in.maps[k]); !e) return fail(e.message);
+    if (in.maps[k].channels < 2) return fail(c.rig.maps[k].path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
+  }
+  for (size_t r = 0; r < c.rig.regions.size(); ++r) {
+    const io::Region& region = c.rig.regions[r];
+    if (!c.masks.empty() && c.masks[region.mask].channels <= region.channel)
+      return fail(c.rig.mask_paths[region.mask] + ": region \"" + region.name + "\" needs channel " + "rgba"[region.channel] +
+                  ", but the mask has " + std::to_string(c.masks[region.mask].channels) + " channel(s)");
+  }
+  for (const io::Image& m : c.masks) in.masks.push_back(rgba_mask(m));
+  return -1;
+}
+
+// The rig's bake at `time` into `path`; -1 to go on, else the exit code.
+int bake_rig_at(const CompositeOptions& o, const RigInputs& in, float time, const std::string& path, ThreadPool& pool) {
+  const io::Character& c = in.character;
+  const io::Rig& rig = c.rig;
+  io::Pose pose;
+  io::evaluate_pose(c.scene, c.scene.animations.empty() ? -1 : 0, time, pose);
+  // R x K, regions in rig order; the composite wants them in mask order (region i = mask i/4,
+  // channel i%4), so each region's row goes to its mask slot.
+  const std::vector<float> a = io::map_weights_at(rig, time, io::source_inputs(c, pose), o.top_k >= 0 ? uint32_t(o.top_k) : rig.top_k);
+  // Without masks the rig has one region, covering everything.
+  const size_t K = rig.maps.size(), slots = in.masks.empty() ? 1 : 4 * in.masks.size();
+  std::vector<float> map_weights(slots * K, 0.0f);
+  for (size_t r = 0; r < rig.regions.size(); ++r) {
+    const size_t slot = in.masks.empty() ? 0 : 4 * size_t(rig.regions[r].mask) + rig.regions[r].channel;
+    for (size_t k = 0; k < K; ++k) map_weights[slot * K + k] = std::min(1.0f, map_weights[slot * K + k] + a[r * K + k]);
+  }
+  std::vector<ImageView> maps, masks;
+  for (const io::Image& m : in.maps) maps.push_back(m.view());
+  for (const io::Image& m : in.masks) masks.push_back(m.view());
+  const CompositeDesc desc{in.base->view(), maps, masks, map_weights, rig.blend, rig.green, rig.green};
+  io::Image out;
+  out.width = in.base->width, out.height = in.base->height;
+  out.channels = in.base->channels == 4 ? 4 : 3;
+  out.bits = o.bits ? o.bits : in.base->bits;
+  out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
+  const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
+  if (Status s = validate(desc, target); !s) return fail(o.rig_path + ": " + s.message);
+  wr::composite(target, desc, &pool);
+  if (Status error = io::write_png(path, out.view()); !error) return fail(error.message);
+  return -1;
+}
+
+int composite_rig(const CompositeOptions& o) {
+  RigInputs in;
+  if (const int r = load_rig_inputs(o, in); r >= 0) return r;
+  ThreadPool pool(o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
+  if (!o.frames) {
+    if (const int r = bake_rig_at(o, in, o.time, o.out_path, pool); r >= 0) return r;
+    std::printf("wrinkles composite: wrote %s (%ux%u, %zu maps, %zu regions at %g s, blend %s)\n", o.out_path.c_str(), in.base->width,
+                in.base->height, in.maps.size(), in.character.rig.regions.size(), double(o.time), to_string(in.character.rig.blend));
+    return 0;
+  }
+  struct stat st;
+  if (stat(o.out_path.c_str(), &st) != 0 && mkdir(o.out_path.c_str(), 0777) != 0)
+    return fail(o.out_path + ": cannot create the folder (" + std::strerror(errno) + ")");
+  if (stat(o.out_path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(o.out_path + ": not a folder (--frames writes one PNG per frame into it)");
+  for (int f = o.frame_a; f <= o.frame_b; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame_%04d.png", f);
+    if (const int r = bake_rig_at(o, in, float(f) / o.fps, o.out_path + name, pool); r >= 0) return r;
+  }
+  std::printf("wrinkles composite: wrote %d frames to %s/ (%ux%u, %zu maps, %zu regions, %g fps)\n", o.frame_b - o.frame_a + 1,
+              o.out_path.c_str(), in.base->width, in.base->height, in.maps.size(), in.character.rig.regions.size(), double(o.fps));
+  return 0;
+}
+
 }  // namespace
 
 int composite(int argc, char** argv) {
   CompositeOptions o;
   if (const int r = parse_composite(argc, argv, o); r >= 0) return r;
+  if (!o.rig_path.empty()) return composite_rig(o);
   CompositeInputs in;
   if (const int r = load_inputs(o, in); r >= 0) return r;
 

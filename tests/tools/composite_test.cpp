@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "wrinkles/composite.h"
 #include "wrinkles/io/png.h"
 
 #include "../temp_folder.h"
@@ -131,3 +132,94 @@ TEST_F(CompositeCli, BadFilesGiveOneLineNamingTheFile) {
 }
 
 }  // namespace
+
+// ---- --rig: a rig's maps and regions baked at a time ------------------------------------------------
+
+namespace rig_bake {
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// A rig over the fixture's maps: region a (mask channel r) keyed 0 -> 1 over 2 s (linear), region b
+// (channel g) a constant -0.6; the mesh is Blender's sleeve (the bake only needs it to exist and load).
+std::string write_rig(const Folder& dir, const std::string& extra = "") {
+  const std::string path = dir / "face.rig.json";
+  std::ofstream(path) << R"({"version": 1, "mesh": {"file": ")" << WRINKLES_SOURCE_DIR << R"(/assets/blender/sleeve.glb"},
+    "base_normal_map": "base.png", "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+    "masks": ["mask.png"], )" << extra << R"(
+    "regions": [{"name": "a", "channel": "r", "weight": {"keys": [[0, 0], [2, 1]]}},
+                {"name": "b", "channel": "g", "weight": -0.6}]})";
+  return path;
+}
+
+}  // namespace rig_bake
+
+TEST_F(CompositeCli, RigAtATimeIsTheCompositeOfItsWeightsThen) {
+  const std::string rig = rig_bake::write_rig(dir);
+  // At 0.5 s: a = 0.25 (a quarter of the way along its keys), b = -0.6, the other channels 0.
+  ASSERT_EQ(run("composite --rig " + rig + " --time 0.5 --out " + dir / "rig.png").code, 0);
+  ASSERT_EQ(run("composite" + maps + " --mask " + dir / "mask.png" + " --weights 0.25,-0.6,0,0 --out " + dir / "flags.png").code, 0);
+  EXPECT_EQ(rig_bake::bytes_of(dir / "rig.png"), rig_bake::bytes_of(dir / "flags.png"));
+  // --top-k 1 keeps b (|-0.6| > 0.25): a weighs 0.
+  ASSERT_EQ(run("composite --rig " + rig + " --time 0.5 --top-k 1 --out " + dir / "top.png").code, 0);
+  ASSERT_EQ(run("composite" + maps + " --mask " + dir / "mask.png" + " --weights 0,-0.6,0,0 --out " + dir / "b_only.png").code, 0);
+  EXPECT_EQ(rig_bake::bytes_of(dir / "top.png"), rig_bake::bytes_of(dir / "b_only.png"));
+  EXPECT_NE(rig_bake::bytes_of(dir / "top.png"), rig_bake::bytes_of(dir / "rig.png"));
+  // The rig's own top_k does the same.
+  const std::string rig1 = rig_bake::write_rig(dir, R"("top_k": 1,)");
+  ASSERT_EQ(run("composite --rig " + rig1 + " --time 0.5 --out " + dir / "top_rig.png").code, 0);
+  EXPECT_EQ(rig_bake::bytes_of(dir / "top_rig.png"), rig_bake::bytes_of(dir / "b_only.png"));
+}
+
+TEST_F(CompositeCli, RigFramesAreTheBakesAtEachFrameTime) {
+  const std::string rig = rig_bake::write_rig(dir);
+  const CliRun r = run("composite --rig " + rig + " --frames 1:3 --fps 2 --out " + dir / "frames/");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (int f = 1; f <= 3; ++f) {
+    const std::string one = (dir.path / ("at" + std::to_string(f) + ".png")).string();
+    ASSERT_EQ(run("composite --rig " + rig + " --time " + std::to_string(f / 2.0) + " --out " + one).code, 0);
+    char name[32];
+    std::snprintf(name, sizeof name, "frames/frame_%04d.png", f);
+    EXPECT_EQ(rig_bake::bytes_of(dir / name), rig_bake::bytes_of(one)) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir / "frames/frame_0000.png"));
+}
+
+TEST_F(CompositeCli, RigCommandLinesThatCannotWorkExitTwo) {
+  const std::string rig = rig_bake::write_rig(dir);
+  const std::string out = " --out " + dir / "never.png";
+  expect_one_line_error(run("composite --rig " + rig + out), "--rig needs --time T or --frames A:B", 2);
+  expect_one_line_error(run("composite --rig " + rig + " --time 1 --frames 0:3" + out), "give --time or --frames, not both", 2);
+  expect_one_line_error(run("composite --rig " + rig + " --time 1 --weights 0.5" + out), "--rig takes its maps", 2);
+  expect_one_line_error(run("composite --rig " + rig + " --time 1 --top-k -1" + out), "--top-k must be a whole number", 2);
+  expect_one_line_error(run("composite --rig " + rig + " --frames 0:3 --out " + dir / "frames.png"), "names an image", 2);
+  expect_one_line_error(run("composite" + maps + " --weights 1 --time 2" + out), "go with --rig", 2);
+  expect_one_line_error(run("composite --rig " + dir / "nothere.json --time 1" + out), "nothere.json: cannot open", 1);
+  EXPECT_FALSE(fs::exists(dir / "never.png"));
+}
+
+TEST_F(CompositeCli, KMapRigBakesAllItsMaps) {
+  // Three maps (MetaHuman's form): region x (r) weighs 0.5 on map a and 0.25 on c, region y (g) 1 on
+  // b. Expected: wr::composite on the same decoded images with those map weights, mask slots 0 and 1.
+  const std::string path = dir / "k.rig.json";
+  std::ofstream(path) << R"({"version": 1, "mesh": {"file": ")" << WRINKLES_SOURCE_DIR << R"(/assets/blender/sleeve.glb"},
+    "base_normal_map": "base.png", "masks": ["mask.png"], "blend": "rnm",
+    "maps": [{"name": "a", "file": "stretch.png"}, {"name": "b", "file": "compress.png"}, {"name": "c", "file": "base.png"}],
+    "regions": [{"name": "x", "channel": "r", "weights": {"a": 0.5, "c": 0.25}}, {"name": "y", "channel": "g", "weights": {"b": 1}}]})";
+  ASSERT_EQ(run("composite --rig " + path + " --time 0 --out " + dir / "k.png").code, 0);
+  Image base, a, b, mask, got;
+  for (auto [name, img] : {std::pair{"base.png", &base}, {"stretch.png", &a}, {"compress.png", &b}, {"mask.png", &mask}})
+    ASSERT_TRUE(wr::io::read_png(dir / name, *img));
+  const wr::ImageView k_maps[3] = {a.view(), b.view(), base.view()};
+  const wr::ImageView masks[1] = {mask.view()};
+  const float weights[4 * 3] = {0.5f, 0, 0.25f, 0, 1, 0, 0, 0, 0, 0, 0, 0};
+  Image expected{base.width, base.height, 3, 8, std::vector<uint8_t>(size_t(base.width) * base.height * 3)};
+  const wr::CompositeDesc desc{base.view(), k_maps, masks, weights, wr::Blend::rnm};
+  const wr::OutputImage target{expected.pixels.data(), expected.width, expected.height, 3, 8, 0};
+  ASSERT_TRUE(wr::validate(desc, target));
+  wr::composite(target, desc);
+  ASSERT_TRUE(wr::io::read_png(dir / "k.png", got));
+  EXPECT_EQ(got.pixels, expected.pixels);
+}
