@@ -32,7 +32,7 @@ constexpr const char* kUsage =
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
-    "                       [--no-legend]\n"
+    "                       [--no-legend] [--top-k K]\n"
     "Renders the character on the GPU. --time writes one image to OUT.png (or OUT.jpg); --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks and region weights; a glTF alone shows its normal texture and the dynamic weights (use\n"
@@ -40,7 +40,8 @@ constexpr const char* kUsage =
     "smoothing (angle), yaw 35, pitch 10, 4x multisampling, every mesh node of the scene (deformed ones\n"
     "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
     "--view weights shows the signed weight as ColorBrewer's RdBu (blue stretch, white 0, red compress)\n"
-    "with a legend bar in the bottom-left corner (--no-legend: none).\n";
+    "with a legend bar in the bottom-left corner (--no-legend: none). --top-k K: only the K regions of\n"
+    "largest |weight| shade animated wrinkles (default: the rig's top_k, 0 = all).\n";
 
 int fail(const std::string& message, int code = 1) { return report("render", message, code); }
 
@@ -49,7 +50,7 @@ struct RenderOptions {
   std::string file, out, animation_name;
   std::vector<std::string> nodes;
   float time = 0, fps = 24, yaw = 35, pitch = 10, gain_stretch = -1, gain_compress = -1, blur_radius = 4;
-  int frame_a = 0, frame_b = -1;
+  int frame_a = 0, frame_b = -1, top_k = -1;  // top_k -1: the rig's
   bool frames = false, has_time = false, animated = true, dynamic = true, smoothing_given = false, blend_given = false;
   bool legend = true;
   uint32_t width = 960, height = 540, samples = 4, texture_size = 256;
@@ -94,6 +95,12 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
   else if (a == "--samples") return whole(o.samples, 1, 16);
   else if (a == "--texture-size") return whole(o.texture_size, 8, 4096);
   else if (a == "--blur-radius") return number(o.blur_radius, 0, 256);
+  else if (a == "--top-k") {
+    float k;
+    if (!parse_float(v, k) || k < 0 || k > 1e6f || k != float(int(k)))
+      return fail("--top-k must be a whole number >= 0, got '" + std::string(v) + "'", 2), false;
+    o.top_k = int(k);
+  }
   else return fail("unknown option '" + a + "' (try --help)", 2), false;
   return true;
 }
@@ -102,7 +109,8 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
 int parse_render(int argc, char** argv, RenderOptions& o) {
   CommandLine cl("render", kUsage,
                  {"--out", "--node", "--animation", "--time", "--fps", "--frames", "--size", "--path", "--view", "--smoothing",
-                  "--blend", "--gain-stretch", "--gain-compress", "--yaw", "--pitch", "--samples", "--texture-size", "--blur-radius"},
+                  "--blend", "--gain-stretch", "--gain-compress", "--yaw", "--pitch", "--samples", "--texture-size", "--blur-radius",
+                  "--top-k"},
                  {"--no-animated", "--no-dynamic", "--no-legend"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
@@ -134,6 +142,7 @@ int load_render_character(const RenderOptions& o, io::Character& character, int&
   if (o.blend_given) character.blend = o.blend;
   if (o.gain_stretch >= 0) character.gain_stretch = o.gain_stretch;
   if (o.gain_compress >= 0) character.gain_compress = o.gain_compress;
+  if (o.top_k >= 0) character.rig.top_k = uint32_t(o.top_k);
   if (o.frames) {
     struct stat st;
     if (stat(o.out.c_str(), &st) != 0 && mkdir(o.out.c_str(), 0777) != 0)

@@ -314,6 +314,11 @@ class App {
     enum_combo("blend", settings.blend);
     ImGui::SliderFloat("gain stretch", &settings.gain_stretch, 0.0f, 10.0f);
     ImGui::SliderFloat("gain compress", &settings.gain_compress, 0.0f, 10.0f);
+    if (c.has_rig && c.rig.regions.size() > 1) {
+      // SPEC 3a: only the K strongest regions shade (0 = all); saved with the rig.
+      int top_k = int(c.rig.top_k);
+      if (ImGui::SliderInt("top-K regions", &top_k, 0, int(c.rig.regions.size()), top_k == 0 ? "all" : "%d")) c.rig.top_k = uint32_t(top_k);
+    }
     if (enum_combo("bias", settings.bias)) rebuild_mesh();
     enum_combo("view", settings.view);
     ImGui::PopItemWidth();

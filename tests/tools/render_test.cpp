@@ -17,6 +17,7 @@
 #include "../io/gltf_builder.h"
 #include "../temp_folder.h"
 #include "cli_run.h"
+#include "../../tools/demo_scenes.h"
 
 namespace {
 
@@ -77,6 +78,33 @@ TEST(RenderCli, BadInputGivesOneLineAndWritesNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
   }
+}
+
+}  // namespace
+
+namespace {
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST(RenderCli, TopKDropsTheWeakerRegions) {
+  // The demo face at 3 s (the lemon face): several regions are active, so keeping one changes the
+  // image, and keeping as many as there are changes nothing.
+  wr::test::TempFolder dir;
+  wr::tools::DemoAssets assets;
+  std::vector<std::string> written;
+  ASSERT_EQ(wr::tools::write_demo_assets(dir.path.string(), assets, written), "");
+  const std::string base = "render " + assets.face_rig + " --time 3 --size 96x64 --no-dynamic --out ";
+  ASSERT_EQ(run(base + (dir.path / "all.png").string(), dir.path.string()).code, 0);
+  ASSERT_EQ(run(base + (dir.path / "four.png").string() + " --top-k 4", dir.path.string()).code, 0);
+  ASSERT_EQ(run(base + (dir.path / "one.png").string() + " --top-k 1", dir.path.string()).code, 0);
+  EXPECT_EQ(file_bytes((dir.path / "four.png").string()), file_bytes((dir.path / "all.png").string()));
+  EXPECT_NE(file_bytes((dir.path / "one.png").string()), file_bytes((dir.path / "all.png").string()));
+  const CliRun bad = run(base + (dir.path / "x.png").string() + " --top-k many", dir.path.string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--top-k must be a whole number"), std::string::npos) << bad.err;
 }
 
 }  // namespace
