@@ -97,6 +97,7 @@ add_executable(wrinkles_tests
   tools/inspect_test.cpp
   tools/main_test.cpp
   tools/render_test.cpp
+  tools/rig_test.cpp
   tools/label_test.cpp
   ../tools/label.cpp
   ../tools/demo_scenes.cpp

@@ -13,5 +13,6 @@ int inspect(int argc, char** argv);
 int weights(int argc, char** argv);
 int render(int argc, char** argv);
 int demo(int argc, char** argv);
+int rig(int argc, char** argv);
 
 }  // namespace wr::tools

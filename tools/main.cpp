@@ -19,6 +19,7 @@ void usage(FILE* out) {
                "  weights    per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV\n"
                "  view       the interactive viewer: sliders per region, timeline, settings, debug views\n"
                "  render     images of a character with wrinkles on the GPU (headless OpenGL 4.5)\n"
+               "  rig        rig init: a starter wrinkle rig for a character (regions from its morph targets)\n"
                "\n"
                "Run 'wrinkles <command> --help' for a command's options.\n");
 }
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(command, "weights")) return wr::tools::weights(argc - 2, argv + 2);
   if (!std::strcmp(command, "render")) return wr::tools::render(argc - 2, argv + 2);
   if (!std::strcmp(command, "demo")) return wr::tools::demo(argc - 2, argv + 2);
+  if (!std::strcmp(command, "rig")) return wr::tools::rig(argc - 2, argv + 2);
   if (!std::strcmp(command, "view")) {
 #if WRINKLES_HAVE_VIEWER
     return wr::viewer::view(argc - 2, argv + 2);

@@ -16,7 +16,7 @@ TEST(MainCli, HelpListsEveryCommand) {
   wr::test::TempFolder dir;
   const CliRun r = wr::test::run_cli("--help", dir.path.string());
   EXPECT_EQ(r.code, 0);
-  for (const char* command : {"demo", "example", "composite", "inspect", "weights", "view", "render"})
+  for (const char* command : {"demo", "example", "composite", "inspect", "weights", "view", "render", "rig"})
     EXPECT_NE(r.out.find(std::string("  ") + command + " "), std::string::npos) << command;
 }
 

@@ -1,0 +1,96 @@
+// `wrinkles rig init` (tools/rig.cpp): a starter rig from a character's morph targets, ARKit names
+// mapped to the face regions, flat placeholder maps and empty masks beside it; the rig loads as it
+// is and renders; what exists is not overwritten.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "../io/gltf_builder.h"
+#include "../temp_folder.h"
+#include "cli_run.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/io/png.h"
+
+namespace {
+
+using wr::test::CliRun;
+
+// A quad with morph targets named `names` (Blender writes the names in mesh.extras.targetNames).
+std::string quad_with_targets(const wr::test::TempFolder& dir, const std::vector<std::string>& names) {
+  wr::test::GltfBuilder b;
+  const int p = b.vec3({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+  const int i = b.indices({0, 1, 2, 0, 2, 3});
+  nlohmann::json targets = nlohmann::json::array();
+  for (size_t t = 0; t < names.size(); ++t) targets.push_back(nlohmann::json{{"POSITION", b.vec3({0, 0, 0.1f, 0, 0, 0, 0, 0, 0, 0, 0, 0})}});
+  nlohmann::json mesh;
+  mesh["primitives"] = nlohmann::json::array({{{"attributes", {{"POSITION", p}}}, {"indices", i}, {"targets", targets}}});
+  mesh["weights"] = std::vector<float>(names.size(), 0.0f);
+  mesh["extras"] = {{"targetNames", names}};
+  b.j["meshes"] = nlohmann::json::array({mesh});
+  b.scene({b.node({{"name", "Face"}, {"mesh", 0}})});
+  b.j["asset"] = {{"version", "2.0"}};
+  return b.write_glb(dir.path.string(), "face");
+}
+
+TEST(RigInit, ArkitTargetsBecomeFaceRegions) {
+  wr::test::TempFolder dir;
+  const std::string glb = quad_with_targets(dir, {"browInnerUp", "BrowDownLeft", "browDownRight", "browOuterUpLeft", "browOuterUpRight",
+                                                  "eyeSquintLeft", "eyeSquintRight", "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
+  const std::string rig = (dir.path / "face.rig.json").string();
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16", dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ARKit face preset"), std::string::npos) << r.out;
+  wr::io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(wr::io::load_character(rig, c, warnings).message, "");  // loadable as is
+  std::vector<std::string> names;
+  for (const wr::io::Region& region : c.rig.regions) names.push_back(region.name);
+  // Regions whose blendshapes the file has (no nose: no noseSneer targets; no lips: no pucker).
+  const std::vector<std::string> expected = {"forehead", "brow_left", "brow_right", "between_brows", "eye_left", "eye_right",
+                                             "mouth_left", "mouth_right", "chin"};
+  EXPECT_EQ(names, expected);
+  // brow_left: browDownLeft (as the file spells it) +1, browOuterUpLeft -1.
+  const wr::io::WeightSource& brow = c.rig.regions[1].weight;
+  ASSERT_EQ(brow.kind, wr::io::WeightSource::Kind::morph);
+  EXPECT_EQ(brow.morph_names, (std::vector<std::string>{"BrowDownLeft", "browOuterUpLeft"}));
+  EXPECT_EQ(brow.morph_coefficients, (std::vector<float>{1.0f, -1.0f}));
+  // Nine regions: three masks; flat 16 x 16 placeholder maps.
+  EXPECT_EQ(c.masks.size(), 3u);
+  wr::io::Image stretch;
+  ASSERT_TRUE(wr::io::read_png((dir.path / "face_stretch.png").string(), stretch));
+  EXPECT_EQ(stretch.width, 16u);
+  EXPECT_EQ((std::vector<uint8_t>(stretch.pixels.begin(), stretch.pixels.begin() + 3)), (std::vector<uint8_t>{128, 128, 255}));
+  // It renders.
+  const CliRun render = wr::test::run_cli("render " + rig + " --size 32x24 --out " + (dir.path / "f.png").string(), dir.path.string());
+  EXPECT_EQ(render.code, 0) << render.err;
+}
+
+TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
+  wr::test::TempFolder dir;
+  const std::string glb = quad_with_targets(dir, {"Frown", "Smile"});
+  const std::string rig = (dir.path / "char.json").string();
+  // The artist's painted stretch map is there already: kept as it is.
+  wr::io::Image painted;
+  painted.width = painted.height = 4, painted.channels = 3, painted.pixels.assign(48, 200);
+  ASSERT_TRUE(wr::io::write_png((dir.path / "char_stretch.png").string(), painted.view()));
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 8", dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("kept the existing char_stretch.png"), std::string::npos) << r.out;
+  wr::io::Image still;
+  ASSERT_TRUE(wr::io::read_png((dir.path / "char_stretch.png").string(), still));
+  EXPECT_EQ(still.pixels, painted.pixels);
+  wr::io::Rig loaded;
+  ASSERT_EQ(wr::io::load_rig(rig, loaded).message, "");
+  ASSERT_EQ(loaded.regions.size(), 2u);
+  EXPECT_EQ(loaded.regions[0].name, "Frown");
+  EXPECT_EQ(loaded.regions[1].weight.morph_names, (std::vector<std::string>{"Smile"}));
+  const CliRun again = wr::test::run_cli("rig init " + glb + " --out " + rig, dir.path.string());
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.err.find("exists; rig init does not overwrite"), std::string::npos) << again.err;
+  EXPECT_EQ(wr::test::run_cli("rig init " + glb, dir.path.string()).code, 2);
+  EXPECT_EQ(wr::test::run_cli("rig frobnicate", dir.path.string()).code, 2);
+}
+
+}  // namespace

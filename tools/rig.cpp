@@ -1,0 +1,220 @@
+// `wrinkles rig init`: a starter rig for a character (issue 17): its normal map, regions named after
+// its morph targets and driven by them (ARKit's blendshapes map to the usual face regions), and flat
+// placeholder wrinkle maps and empty masks for the artist to paint. The rig loads as it is.
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "cli.h"
+#include "commands.h"
+#include "wrinkles/io/atomic_file.h"
+#include "wrinkles/io/capture.h"
+#include "wrinkles/io/character.h"
+#include "wrinkles/io/gltf.h"
+#include "wrinkles/io/png.h"
+#include "wrinkles/io/rig.h"
+
+namespace wr::tools {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: wrinkles rig init FILE.glb|FILE.gltf --out RIG.json [--node NAME|INDEX] [--size N]\n"
+    "Writes a starter wrinkle rig for a character: its mesh node (the first deformed one with morph\n"
+    "targets, unless --node names one), its material's normal map, one region per morph target driven\n"
+    "by it, or, where the targets are ARKit's blendshapes, the usual face regions (forehead, brows,\n"
+    "eyes, nose, mouth corners, chin) with ARKit presets; and beside the rig, flat placeholder stretch\n"
+    "and compress maps and empty region masks (N x N, default 512) for the artist to paint. Existing\n"
+    "placeholder files are kept; an existing RIG.json is not overwritten. `wrinkles view RIG.json`\n"
+    "opens it as it is.\n";
+
+int fail(const std::string& message, int code = 1) { return report("rig", message, code); }
+
+// A region of the preset: its ARKit blendshapes and coefficients (s > 0 compresses the region).
+struct PresetRegion {
+  const char* name;
+  std::vector<std::pair<const char*, float>> sources;
+};
+
+// The usual face regions and the ARKit blendshapes that wrinkle them: raised brows fold the
+// forehead, lowered ones fold the brows and between them, squints make crow's feet, smiles the
+// nasolabial folds, a sneer the nose, a shrug or pucker the chin; opposite expressions stretch.
+const std::vector<PresetRegion>& arkit_preset() {
+  static const std::vector<PresetRegion> preset = {
+      {"forehead", {{"browInnerUp", 1.0f}, {"browOuterUpLeft", 0.5f}, {"browOuterUpRight", 0.5f}, {"browDownLeft", -0.5f}, {"browDownRight", -0.5f}}},
+      {"brow_left", {{"browDownLeft", 1.0f}, {"browOuterUpLeft", -1.0f}}},
+      {"brow_right", {{"browDownRight", 1.0f}, {"browOuterUpRight", -1.0f}}},
+      {"between_brows", {{"browDownLeft", 0.5f}, {"browDownRight", 0.5f}, {"browInnerUp", -0.5f}}},
+      {"eye_left", {{"eyeSquintLeft", 1.0f}, {"cheekSquintLeft", 0.5f}, {"eyeWideLeft", -1.0f}}},
+      {"eye_right", {{"eyeSquintRight", 1.0f}, {"cheekSquintRight", 0.5f}, {"eyeWideRight", -1.0f}}},
+      {"nose", {{"noseSneerLeft", 0.5f}, {"noseSneerRight", 0.5f}}},
+      {"mouth_left", {{"mouthSmileLeft", 1.0f}, {"mouthStretchLeft", -1.0f}}},
+      {"mouth_right", {{"mouthSmileRight", 1.0f}, {"mouthStretchRight", -1.0f}}},
+      {"lips", {{"mouthPucker", 1.0f}, {"mouthFunnel", 0.5f}}},
+      {"chin", {{"mouthShrugLower", 1.0f}, {"mouthPucker", 0.5f}, {"jawOpen", -1.0f}}},
+  };
+  return preset;
+}
+
+// The node to rig: --node, else the first deformed one with morph targets, else the first deformed
+// one, else the first mesh node; -1 if the file has no mesh.
+int rig_node(const io::Scene& scene, const std::string& name) {
+  if (!name.empty()) return io::find_mesh_node(scene, name);
+  const std::vector<int> deformed = io::deformed_instances(scene);
+  for (int n : deformed)
+    if (!scene.meshes[size_t(scene.nodes[size_t(n)].mesh)].default_weights.empty()) return n;
+  if (!deformed.empty()) return deformed[0];
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (scene.nodes[i].mesh >= 0) return int(i);
+  return -1;
+}
+
+// The regions: the ARKit preset where at least 8 of the targets are ARKit blendshapes (each source
+// names the target as the file spells it), else one region per target driven by it.
+std::vector<io::Region> starter_regions(const io::Mesh& mesh, bool& arkit) {
+  std::vector<std::string> targets = mesh.target_names;
+  targets.resize(mesh.default_weights.size());
+  for (size_t t = 0; t < targets.size(); ++t)
+    if (targets[t].empty()) targets[t] = std::to_string(t);  // unnamed: by index
+  std::vector<int> target_of(52, -1);
+  for (size_t t = 0; t < targets.size(); ++t)
+    if (const int k = io::arkit_index(targets[t]); k >= 0 && target_of[size_t(k)] < 0) target_of[size_t(k)] = int(t);
+  arkit = std::count_if(target_of.begin(), target_of.end(), [](int t) { return t >= 0; }) >= 8;
+  std::vector<io::Region> regions;
+  auto add = [&](const std::string& name, io::WeightSource source) {
+    io::Region r;
+    r.name = name;
+    r.mask = uint32_t(regions.size() / 4), r.channel = uint32_t(regions.size() % 4);
+    r.weight = std::move(source);
+    regions.push_back(std::move(r));
+  };
+  if (arkit) {
+    for (const PresetRegion& p : arkit_preset()) {
+      io::WeightSource s;
+      s.kind = io::WeightSource::Kind::morph;
+      for (const auto& [blendshape, c] : p.sources)
+        if (const int t = target_of[size_t(io::arkit_index(blendshape))]; t >= 0)
+          s.morph_names.push_back(targets[size_t(t)]), s.morph_coefficients.push_back(c);
+      if (!s.morph_names.empty()) add(p.name, s);
+    }
+  } else {
+    std::vector<std::string> used;
+    for (const std::string& t : targets) {
+      io::WeightSource s;
+      s.kind = io::WeightSource::Kind::morph;
+      s.morph_names = {t};
+      s.morph_coefficients = {1.0f};
+      std::string name = t;
+      while (std::find(used.begin(), used.end(), name) != used.end()) name += "_";
+      used.push_back(name);
+      add(name, s);
+    }
+  }
+  if (regions.empty()) add("region", io::WeightSource{});  // no morph targets: one constant region
+  return regions;
+}
+
+// `w` x `w` pixels of `texel` (channels = its size), written unless the file is already there.
+Status placeholder(const std::string& path, uint32_t w, std::vector<uint8_t> texel, bool& kept) {
+  std::error_code ec;
+  kept = std::filesystem::exists(path, ec);
+  if (kept) return {};
+  io::Image img;
+  img.width = img.height = w, img.channels = uint32_t(texel.size()), img.bits = 8;
+  img.pixels.reserve(size_t(w) * w * texel.size());
+  for (size_t i = 0; i < size_t(w) * w; ++i) img.pixels.insert(img.pixels.end(), texel.begin(), texel.end());
+  return io::write_png(path, img.view());
+}
+
+struct RigInitOptions {
+  std::string file, out, node;
+  uint32_t size = 512;
+};
+
+int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
+  CommandLine cl("rig init", kUsage, {"--out", "--node", "--size"}, {}, true);
+  if (const int r = cl.parse(argc, argv); r >= 0) return r;
+  o.file = cl.file();
+  for (const auto& [a, value] : cl.options()) {
+    if (a == "--out") o.out = value;
+    else if (a == "--node") o.node = value;
+    else if (a == "--size") {
+      float s;
+      if (!parse_float(value.c_str(), s) || s < 1 || s > 8192 || s != float(int(s)))
+        return fail("--size must be a whole number in [1, 8192], got '" + value + "'", 2);
+      o.size = uint32_t(s);
+    } else return fail("unknown option '" + a + "' (try --help)", 2);
+  }
+  if (o.file.empty()) return fail("no input file (try --help)", 2);
+  if (o.out.empty()) return fail("--out is required (RIG.json)", 2);
+  if (o.out.size() < 5 || o.out.compare(o.out.size() - 5, 5, ".json") != 0) return fail("--out " + o.out + ": a rig file's name ends in .json", 2);
+  return -1;
+}
+
+int rig_init(int argc, char** argv) {
+  RigInitOptions o;
+  if (const int r = parse_rig_init(argc, argv, o); r >= 0) return r;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(o.out, ec)) return fail(o.out + ": exists; rig init does not overwrite a rig (remove it or give another --out)");
+  io::Scene scene;
+  if (Status e = io::load_gltf(o.file, scene); !e) return fail(e.message);
+  const int node = rig_node(scene, o.node);
+  if (node < 0) return fail(o.file + (o.node.empty() ? ": has no mesh" : ": --node " + o.node + ": no mesh node named or numbered so"));
+  const io::Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
+
+  const fs::path rig_dir = fs::absolute(fs::path(o.out)).parent_path();
+  std::string stem = fs::path(o.out).filename().string();
+  stem = stem.substr(0, stem.size() - 5);
+  if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".rig") == 0) stem.resize(stem.size() - 4);
+  io::Rig rig;
+  rig.mesh_file = fs::relative(fs::absolute(o.file), rig_dir, ec).string();
+  if (rig.mesh_file.empty()) rig.mesh_file = fs::absolute(o.file).string();
+  rig.nodes = {scene.nodes[size_t(node)].name.empty() ? std::to_string(node) : scene.nodes[size_t(node)].name};
+  // The base normal map: the material's own, by default (an external file, or embedded in the glb).
+  bool arkit = false;
+  rig.regions = starter_regions(mesh, arkit);
+  rig.maps = {{"stretch", stem + "_stretch.png", ""}, {"compress", stem + "_compress.png", ""}};
+  const size_t mask_count = rig.regions.size() > 1 ? (rig.regions.size() + 3) / 4 : 0;
+  for (size_t m = 0; m < mask_count; ++m) rig.masks.push_back(stem + "_regions_" + std::to_string(m) + ".png");
+
+  std::vector<std::string> kept;
+  for (const io::WrinkleMap& m : rig.maps) {
+    bool was_there = false;
+    if (Status e = placeholder((rig_dir / m.file).string(), o.size, {128, 128, 255}, was_there); !e) return fail(e.message);
+    if (was_there) kept.push_back(m.file);
+  }
+  for (const std::string& m : rig.masks) {
+    bool was_there = false;
+    if (Status e = placeholder((rig_dir / m).string(), o.size, {0, 0, 0, 0}, was_there); !e) return fail(e.message);
+    if (was_there) kept.push_back(m);
+  }
+  const std::string text = io::rig_text(rig);
+  io::AtomicFile out(o.out);
+  if (!out.ok()) return fail(out.error().message);
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return fail(o.out + ": write failed (" + std::strerror(errno) + ")");
+  if (Status e = out.commit(); !e) return fail(e.message);
+  io::Rig check;  // what was written loads as it is
+  expect_valid(io::load_rig(o.out, check));
+
+  std::printf("wrote %s: node \"%s\", %zu regions (%s), %zu mask(s)\n", o.out.c_str(), rig.nodes[0].c_str(), rig.regions.size(),
+              arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
+              rig.masks.size());
+  std::printf("  paint %s_stretch.png, %s_compress.png and the masks (placeholders now: flat, empty)\n", stem.c_str(), stem.c_str());
+  for (const std::string& k : kept) std::printf("  kept the existing %s\n", k.c_str());
+  std::printf("  then: %s view %s\n", g_program, o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int rig(int argc, char** argv) {
+  if (argc >= 1 && !std::strcmp(argv[0], "init")) return rig_init(argc - 1, argv + 1);
+  if (argc >= 1 && (!std::strcmp(argv[0], "--help") || !std::strcmp(argv[0], "-h"))) return std::fputs(kUsage, stdout), 0;
+  return fail(argc >= 1 ? std::string("unknown action '") + argv[0] + "' (the one action is init; try --help)" : "give an action: init (try --help)", 2);
+}
+
+}  // namespace wr::tools
