@@ -29,7 +29,9 @@ TEST(Cli, BadCommandLinesOfEverySubcommand) {
       {"weights " + s + " --jsno", "wrinkles weights: unknown option '--jsno' (try --help)"},
       {"inspect " + s + " --jsno", "wrinkles inspect: unknown option '--jsno'; did you mean --json? (try --help)"},
       {"view --hepl", "wrinkles view: unknown option '--hepl'; did you mean --help? (try --help)"},
-      {"composite --foo", "wrinkles composite: unknown option '--foo' (try --help)"},
+      {"composite --frobnicate", "wrinkles composite: unknown option '--frobnicate' (try --help)"},
+      {"composite --foo", "wrinkles composite: unknown option '--foo'; did you mean --fps? (try --help)"},
+      {"rig init " + s + " --outt x.json", "wrinkles rig init: unknown option '--outt'; did you mean --out? (try --help)"},
       {"example --bnd 3", "wrinkles example: unknown option '--bnd'; did you mean --bend? (try --help)"},
       {"render " + s + " -o a.png", "wrinkles render: unknown option '-o'; did you mean --out? (try --help)"},
       // Values, inputs.
