@@ -167,10 +167,10 @@ gl::Camera sequence_camera(const RenderOptions& o, const io::Character& characte
   return gl::frame_box(lo, hi, o.yaw, o.pitch);
 }
 
-// A sequence past the end of the animation (and of the rig's curves) repeats the last pose: say so.
+// A sequence past the end of the animation (and of the rig's curves and capture take) repeats the last pose: say so.
 void warn_past_the_end(const RenderOptions& o, const io::Character& character, int animation, float last_time) {
   float end = animation >= 0 ? character.scene.animations[size_t(animation)].duration : 0.0f;
-  if (character.has_rig) end = std::max(end, io::last_key_time(character.rig));
+  if (character.has_rig) end = std::max({end, io::last_key_time(character.rig), character.take.duration()});
   if (last_time > end + 1e-4f)
     std::fprintf(stderr, "wrinkles render: warning: frames after %.3f s (frame %d at %.3g fps) are past the end of the animation and repeat its last pose\n",
                  double(end), int(std::ceil(end * o.fps)), double(o.fps));
