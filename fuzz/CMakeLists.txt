@@ -20,3 +20,7 @@ target_link_options(gltf_fuzz PRIVATE -fsanitize=fuzzer)
 add_executable(rig_fuzz rig_fuzz.cpp)
 target_link_libraries(rig_fuzz PRIVATE wrinkles::io)
 target_link_options(rig_fuzz PRIVATE -fsanitize=fuzzer)
+
+add_executable(capture_fuzz capture_fuzz.cpp)
+target_link_libraries(capture_fuzz PRIVATE wrinkles::io)
+target_link_options(capture_fuzz PRIVATE -fsanitize=fuzzer)

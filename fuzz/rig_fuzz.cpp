@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "wrinkles/io/rig.h"
 
@@ -15,9 +16,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (error.find('\n') != std::string::npos || error.rfind("fuzz.json: ", 0) != 0) std::abort();
     return 0;
   }
+  const std::vector<std::string> names = {"a", "b"};
+  const std::vector<float> weights = {0.5f, 1.0f};
+  wr::io::CaptureTake take;
+  if (!wr::io::parse_capture("time,jawOpen,browInnerUp\n0,0,1\n1,1,0\n", "take.csv", 30.0f, take)) std::abort();
+  const wr::io::SourceInputs inputs{&names, &weights, &take};
   for (const wr::io::Region& r : rig.regions) {
-    const float w = wr::io::evaluate(r.weight, 0.7f, {"a", "b"}, {0.5f, 1.0f});
+    const float w = wr::io::evaluate(r.weight, 0.7f, inputs);
     if (!(w >= -1.0f && w <= 1.0f)) std::abort();
   }
+  for (float a : wr::io::map_weights_at(rig, 0.7f, inputs, rig.top_k))
+    if (!(a >= 0.0f && a <= 1.0f)) std::abort();
   return 0;
 }

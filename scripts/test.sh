@@ -43,7 +43,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
   -DWRINKLES_BUILD_TESTS=OFF -DWRINKLES_BUILD_BENCH=OFF
-cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz topology_fuzz make_topology_seeds
+cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz capture_fuzz topology_fuzz make_topology_seeds
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 mkdir -p "$corpus/png" "$corpus/gltf" "$corpus/rig"
@@ -67,6 +67,10 @@ build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=1500 -max_len=65536 -timeout=60 -rss_
 echo "fuzz: gltf_fuzz ran 1500 Draco inputs without a crash"
 build/ci-fuzz/fuzz/rig_fuzz -seed=1 -runs=300000 -max_len=4096 -timeout=10 -rss_limit_mb=2048 "$corpus/rig" 2>&1 | tail -n 2
 echo "fuzz: rig_fuzz ran 300000 inputs without a crash"
+mkdir -p "$corpus/capture"
+cp fuzz/corpus/capture/* "$corpus/capture/"
+build/ci-fuzz/fuzz/capture_fuzz -seed=1 -runs=300000 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus/capture" 2>&1 | tail -n 2
+echo "fuzz: capture_fuzz ran 300000 inputs without a crash"
 # Cooked topologies: seeds are real ones, written by fuzz/make_topology_seeds.cpp.
 mkdir -p "$corpus/topology"
 build/ci-fuzz/fuzz/make_topology_seeds "$corpus/topology"
