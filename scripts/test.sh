@@ -54,25 +54,22 @@ cp fuzz/corpus/gltf/* fuzz/regressions/gltf/* "$corpus/gltf/"
 find /usr/share/assimp/models/glTF2 -name '*.glb' -size -200k -exec cp {} "$corpus/gltf/" \; 2>/dev/null || true
 # A fixed seed and run count (about 30 s and 60 s here) make each run repeatable: CI sees what the
 # developer saw. A crash fails the run and leaves the input as crash-* in this folder.
-build/ci-fuzz/fuzz/png_fuzz -seed=1 -runs=2000000 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus/png" 2>&1 | tail -n 2
-echo "fuzz: png_fuzz ran 2000000 inputs without a crash"
-build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=400000 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/gltf" 2>&1 | tail -n 2
-echo "fuzz: gltf_fuzz ran 400000 inputs without a crash"
+# fuzz TARGET CORPUS RUNS MAX_LEN TIMEOUT [WHAT]
+fuzz() {
+  build/ci-fuzz/fuzz/"$1" -seed=1 -runs="$3" -max_len="$4" -timeout="$5" -rss_limit_mb=2048 "$corpus/$2" 2>&1 | tail -n 2
+  echo "fuzz: $1 ran $3 ${6:-inputs} without a crash"
+}
+fuzz png_fuzz png 2000000 8192 10
+fuzz gltf_fuzz gltf 400000 65536 10
 # Draco streams apart, for fewer inputs and a longer per-input limit: Debian's draco 1.5.5 loops over
 # counts it reads from a malformed stream (its texture-coordinate orientations, up to 2^31) before it
 # fails, so a mutated stream can take seconds (docs/conventions.md, "Draco").
-mkdir -p "$corpus/gltf_draco"
+mkdir -p "$corpus/gltf_draco" "$corpus/capture" "$corpus/topology"
 cp fuzz/corpus/gltf_draco/* "$corpus/gltf_draco/"
-build/ci-fuzz/fuzz/gltf_fuzz -seed=1 -runs=1500 -max_len=65536 -timeout=60 -rss_limit_mb=2048 "$corpus/gltf_draco" 2>&1 | tail -n 2
-echo "fuzz: gltf_fuzz ran 1500 Draco inputs without a crash"
-build/ci-fuzz/fuzz/rig_fuzz -seed=1 -runs=300000 -max_len=4096 -timeout=10 -rss_limit_mb=2048 "$corpus/rig" 2>&1 | tail -n 2
-echo "fuzz: rig_fuzz ran 300000 inputs without a crash"
-mkdir -p "$corpus/capture"
+fuzz gltf_fuzz gltf_draco 1500 65536 60 "Draco inputs"
+fuzz rig_fuzz rig 300000 4096 10
 cp fuzz/corpus/capture/* "$corpus/capture/"
-build/ci-fuzz/fuzz/capture_fuzz -seed=1 -runs=300000 -max_len=8192 -timeout=10 -rss_limit_mb=2048 "$corpus/capture" 2>&1 | tail -n 2
-echo "fuzz: capture_fuzz ran 300000 inputs without a crash"
+fuzz capture_fuzz capture 300000 8192 10
 # Cooked topologies: seeds are real ones, written by fuzz/make_topology_seeds.cpp.
-mkdir -p "$corpus/topology"
 build/ci-fuzz/fuzz/make_topology_seeds "$corpus/topology"
-build/ci-fuzz/fuzz/topology_fuzz -seed=1 -runs=2000000 -max_len=65536 -timeout=10 -rss_limit_mb=2048 "$corpus/topology" 2>&1 | tail -n 2
-echo "fuzz: topology_fuzz ran 2000000 inputs without a crash"
+fuzz topology_fuzz topology 2000000 65536 10

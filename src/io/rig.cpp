@@ -99,6 +99,25 @@ class Reader {
     return name;
   }
 
+  // {"morph": {NAME: c, ...}} or {"capture": {ARKIT_NAME: c, ...}} at `path`.
+  WeightSource coefficients(const json& v, const std::string& path, WeightSource::Kind kind) const {
+    const bool capture = kind == WeightSource::Kind::capture;
+    const char* key = capture ? "capture" : "morph";
+    object(v, path, {key});
+    const json& m = v[key];
+    if (!m.is_object() || m.empty())
+      fail(join(path, key), capture ? "must be an object of ARKit blendshape names and coefficients"
+                                    : "must be an object of morph target names (or indices) and coefficients");
+    WeightSource s;
+    s.kind = kind;
+    for (const auto& [name, c] : m.items()) {
+      if (capture && arkit_index(name) < 0) fail(join(join(path, key), name), "is not an ARKit blendshape (eyeBlinkLeft ... tongueOut)");
+      s.morph_names.push_back(name);
+      s.morph_coefficients.push_back(number(c, join(join(path, key), name), -1e6, 1e6));
+    }
+    return s;
+  }
+
   WeightSource source(const json& v, const std::string& path, bool signed_weight) const {
     WeightSource s;
     const double lo = signed_weight ? -1.0 : 0.0;
@@ -108,29 +127,8 @@ class Reader {
       return s;
     }
     if (!v.is_object()) fail(path, std::string("must be a number, {\"keys\": ...}, {\"morph\": ...} or {\"capture\": ...}, not ") + v.type_name());
-    if (v.contains("capture")) {
-      object(v, path, {"capture"});
-      const json& m = v["capture"];
-      if (!m.is_object() || m.empty()) fail(join(path, "capture"), "must be an object of ARKit blendshape names and coefficients");
-      s.kind = WeightSource::Kind::capture;
-      for (const auto& [name, c] : m.items()) {
-        if (arkit_index(name) < 0) fail(join(join(path, "capture"), name), "is not an ARKit blendshape (eyeBlinkLeft ... tongueOut)");
-        s.morph_names.push_back(name);
-        s.morph_coefficients.push_back(number(c, join(join(path, "capture"), name), -1e6, 1e6));
-      }
-      return s;
-    }
-    if (v.contains("morph")) {
-      object(v, path, {"morph"});
-      const json& m = v["morph"];
-      if (!m.is_object() || m.empty()) fail(join(path, "morph"), "must be an object of morph target names (or indices) and coefficients");
-      s.kind = WeightSource::Kind::morph;
-      for (const auto& [name, c] : m.items()) {
-        s.morph_names.push_back(name);
-        s.morph_coefficients.push_back(number(c, join(join(path, "morph"), name), -1e6, 1e6));
-      }
-      return s;
-    }
+    if (v.contains("capture")) return coefficients(v, path, WeightSource::Kind::capture);
+    if (v.contains("morph")) return coefficients(v, path, WeightSource::Kind::morph);
     object(v, path, {"keys", "interpolation"});
     s.kind = WeightSource::Kind::curve;
     if (v.contains("interpolation"))
