@@ -32,18 +32,21 @@ constexpr const char* kUsage =
     "opengl); --bits defaults to the base's depth. The output is written atomically.\n"
     "\n"
     "usage: wrinkles composite --rig RIG.json (--time T --out OUT.png | --frames A:B [--fps F] --out DIR/)\n"
-    "                          [--top-k K] [--bits 8|16] [--threads N]\n"
+    "                          [--top-k K] [--bits 8|16] [--threads N] [--color-out C.png] [--occlusion-out O.png]\n"
     "Bakes a rig's maps (wrinkle_maps or its K maps), masks and regions with every region's weight\n"
     "source evaluated at T seconds (curves, constants, morph targets of its glTF at T, its capture take),\n"
     "with the rig's blend and green convention; --frames bakes frames A..B at --fps (default 24) into\n"
-    "DIR/frame_NNNN.png. --top-k keeps the K regions of largest |weight| (default: the rig's top_k).\n";
+    "DIR/frame_NNNN.png. --top-k keeps the K regions of largest |weight| (default: the rig's top_k).\n"
+    "--color-out and --occlusion-out (with --time) bake the rig's colour and occlusion layers with the\n"
+    "same influences: base + sum_k i_k (variant_k - base), clamped (base_color / base_occlusion and each\n"
+    "map's color / occlusion variant in the rig).\n";
 
 // A bad command line exits 2, a bad input file 1; both print one line.
 int fail(const std::string& message, int code = 1) { return report("composite", message, code); }
 int bad_args(const std::string& message) { return fail(message, 2); }
 
 struct CompositeOptions {
-  std::string rig_path, base_path, stretch_path, compress_path, out_path, weights_text;
+  std::string rig_path, base_path, stretch_path, compress_path, out_path, weights_text, color_out, occlusion_out;
   float time = 0, fps = 24;
   int frame_a = 0, frame_b = -1, top_k = -1;  // top_k -1: the rig's
   bool has_time = false, frames = false;
@@ -57,6 +60,8 @@ struct CompositeOptions {
 // One option into `o`; -1 to go on, else the exit code.
 int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
   if (a == "--rig") o.rig_path = v;
+  else if (a == "--color-out") o.color_out = v;
+  else if (a == "--occlusion-out") o.occlusion_out = v;
   else if (a == "--time") {
     if (!number_option("composite", a, v, o.time, 0, kMaxTime)) return 2;
     o.has_time = true;
@@ -98,7 +103,7 @@ int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
 int parse_composite(int argc, char** argv, CompositeOptions& o) {
   CommandLine cl("composite", kUsage,
                  {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits", "--threads",
-                  "--rig", "--time", "--frames", "--fps", "--top-k"},
+                  "--rig", "--time", "--frames", "--fps", "--top-k", "--color-out", "--occlusion-out"},
                  {}, false);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [a, value] : cl.options())
@@ -113,9 +118,13 @@ int parse_composite(int argc, char** argv, CompositeOptions& o) {
       return bad_args("--frames writes one PNG per frame into a folder; --out " + o.out_path + " names an image (give a folder, e.g. frames/)");
     if (!o.frames && io::image_format(o.out_path) != io::ImageFormat::png)
       return bad_args("--out " + o.out_path + ": the bake is a PNG (the name must end in .png)");
+    if (o.frames && (!o.color_out.empty() || !o.occlusion_out.empty())) return bad_args("--color-out and --occlusion-out go with --time");
+    for (const std::string* layer : {&o.color_out, &o.occlusion_out})
+      if (!layer->empty() && io::image_format(*layer) != io::ImageFormat::png) return bad_args(*layer + ": a layer bake is a PNG (the name must end in .png)");
     return -1;
   }
-  if (o.has_time || o.frames || o.top_k >= 0) return bad_args("--time, --frames and --top-k go with --rig");
+  if (o.has_time || o.frames || o.top_k >= 0 || !o.color_out.empty() || !o.occlusion_out.empty())
+    return bad_args("--time, --frames, --top-k, --color-out and --occlusion-out go with --rig");
   if (o.base_path.empty()) return bad_args("--base is required (try --help)");
   if (o.stretch_path.empty()) return bad_args("--stretch is required (try --help)");
   if (o.compress_path.empty()) return bad_args("--compress is required (try --help)");
@@ -157,9 +166,16 @@ int load_inputs(const CompositeOptions& o, CompositeInputs& in) {
 
 // A rig's inputs: the character (its glTF for morph-driven weights, its take, its masks and base),
 // and every map of the rig decoded.
+// A colour or occlusion layer: its base and each map's variant (empty: none).
+struct Layer {
+  io::Image base;
+  std::vector<io::Image> variants;
+};
+
 struct RigInputs {
   io::Character character;
   std::vector<io::Image> maps;
+  Layer color, occlusion;
   std::vector<io::Image> masks;  // the rig's masks as RGBA (channels a mask lacks read 0, as on the GPU)
   const io::Image* base = nullptr;
 };
@@ -199,6 +215,39 @@ int load_rig_inputs(const CompositeOptions& o, RigInputs& in) {
                   ", but the mask has " + std::to_string(c.masks[region.mask].channels) + " channel(s)");
   }
   for (const io::Image& m : c.masks) in.masks.push_back(rgba_mask(m));
+  for (const auto& [wanted, color] : {std::pair{!o.color_out.empty(), true}, {!o.occlusion_out.empty(), false}}) {
+    if (!wanted) continue;
+    Layer& layer = color ? in.color : in.occlusion;
+    const std::string& base = color ? c.rig.base_color_path : c.rig.base_occlusion_path;
+    if (base.empty()) return fail(o.rig_path + (color ? ": --color-out needs base_color in the rig" : ": --occlusion-out needs base_occlusion in the rig"));
+    if (Status e = io::read_image(base, layer.base); !e) return fail(e.message);
+    layer.variants.resize(c.rig.maps.size());
+    for (size_t k = 0; k < c.rig.maps.size(); ++k) {
+      const std::string& path = color ? c.rig.maps[k].color_path : c.rig.maps[k].occlusion_path;
+      if (path.empty()) continue;
+      if (Status e = io::read_image(path, layer.variants[k]); !e) return fail(e.message);
+      if (layer.variants[k].channels != layer.base.channels)
+        return fail(path + ": has " + std::to_string(layer.variants[k].channels) + " channel(s), its base layer " +
+                    std::to_string(layer.base.channels));
+    }
+  }
+  return -1;
+}
+
+// A colour or occlusion layer with the normal bake's influences, to `path`; -1 to go on, else the
+// exit code.
+int bake_layer(const CompositeOptions& o, const Layer& layer, std::span<const ImageView> masks, std::span<const float> map_weights,
+               const std::string& path, ThreadPool& pool) {
+  std::vector<ImageView> variants;
+  for (const io::Image& v : layer.variants) variants.push_back(v.pixels.empty() ? ImageView{} : v.view());
+  const LayerDesc desc{layer.base.view(), variants, masks, map_weights};
+  io::Image out;
+  out.width = layer.base.width, out.height = layer.base.height, out.channels = layer.base.channels, out.bits = layer.base.bits;
+  out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
+  const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
+  if (Status s = validate_layer(desc, target); !s) return fail(o.rig_path + ": " + path + ": " + s.message);
+  composite_layer(target, desc, &pool);
+  if (Status error = io::write_png(path, out.view()); !error) return fail(error.message);
   return -1;
 }
 
@@ -231,6 +280,9 @@ int bake_rig_at(const CompositeOptions& o, const RigInputs& in, float time, cons
   if (Status s = validate(desc, target); !s) return fail(o.rig_path + ": " + s.message);
   wr::composite(target, desc, &pool);
   if (Status error = io::write_png(path, out.view()); !error) return fail(error.message);
+  for (const auto& [layer, layer_path] : {std::pair{&in.color, &o.color_out}, {&in.occlusion, &o.occlusion_out}})
+    if (!layer_path->empty())
+      if (const int r = bake_layer(o, *layer, masks, map_weights, *layer_path, pool); r >= 0) return r;
   return -1;
 }
 

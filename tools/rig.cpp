@@ -177,7 +177,11 @@ int rig_init(int argc, char** argv) {
   // The base normal map: the material's own, by default (an external file, or embedded in the glb).
   bool arkit = false;
   rig.regions = starter_regions(mesh, arkit);
-  rig.maps = {{"stretch", stem + "_stretch.png", ""}, {"compress", stem + "_compress.png", ""}};
+  for (const char* role : {"stretch", "compress"}) {
+    io::WrinkleMap m;
+    m.name = role, m.file = stem + "_" + role + ".png";
+    rig.maps.push_back(m);
+  }
   const size_t mask_count = rig.regions.size() > 1 ? (rig.regions.size() + 3) / 4 : 0;
   for (size_t m = 0; m < mask_count; ++m) rig.masks.push_back(stem + "_regions_" + std::to_string(m) + ".png");
 

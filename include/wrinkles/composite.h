@@ -57,4 +57,24 @@ Status validate(const CompositeDesc& desc, const OutputImage& out);
 // texel. Multi-threaded over rows with `pool`.
 void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool = nullptr);
 
+// A colour (albedo) or occlusion layer blended with the same influences as the normals (issue 17):
+// out = clamp(base + sum_k i_k (V_k - base)) per channel, in the stored values (code / max), where
+// V_k is map k's variant of the layer. A map without a variant (pixels == nullptr) contributes
+// nothing (its variant is the base itself).
+struct LayerDesc {
+  ImageView base;                       // 1 to 4 channels; the output has the same channels
+  std::span<const ImageView> variants;  // one per map (K, as CompositeDesc::maps): each with the
+                                        // base's channel count, or pixels == nullptr
+  std::span<const ImageView> masks;     // as CompositeDesc::masks
+  std::span<const float> map_weights;   // as CompositeDesc::map_weights (R x K)
+};
+
+// Ok when desc and out fit together (out: the base's size and channel count, 8 or 16 bits), else
+// Result::invalid_argument and what does not.
+Status validate_layer(const LayerDesc& desc, const OutputImage& out);
+
+// Writes every texel of `out`; sampling as composite() (bilinear at the texel centres, clamp to
+// edge). Where every influence is 0 the output is the base's sample.
+void composite_layer(const OutputImage& out, const LayerDesc& desc, ThreadPool* pool = nullptr);
+
 }  // namespace wr

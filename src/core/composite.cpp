@@ -472,4 +472,93 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   }
 }
 
+namespace {
+
+const char* layer_mismatch(const LayerDesc& d, const OutputImage& out) {
+  if (!out.pixels || out.width == 0 || out.height == 0) return "the output image is empty";
+  if (!valid_view(d.base)) return "the base layer is not a valid image";
+  if (out.channels != d.base.channels) return "the output must have the base layer's channels";
+  if (out.bits != 8 && out.bits != 16) return "the output must be 8 or 16 bits per channel";
+  if (d.base.width != out.width || d.base.height != out.height) return "the output must have the base layer's size";
+  if (d.variants.empty()) return "no maps";
+  for (const ImageView& v : d.variants) {
+    if (!v.pixels) continue;
+    if (!valid_view(v)) return "a layer variant is not a valid image";
+    if (v.channels != d.base.channels) return "a layer variant must have the base layer's channels";
+  }
+  if (d.map_weights.size() % d.variants.size() != 0) return "map_weights must hold regions x maps values";
+  const size_t regions = d.map_weights.size() / d.variants.size();
+  if (regions == 0) return "no regions";
+  for (float a : d.map_weights)
+    if (!(a >= 0.0f && a <= 1.0f)) return "map weights must lie in [0, 1]";
+  if (d.masks.empty()) return regions == 1 ? nullptr : "several regions need masks";
+  if ((regions + 3) / 4 != d.masks.size()) return "the masks do not hold that many regions (4 a texture)";
+  for (const ImageView& m : d.masks)
+    if (!valid_view(m)) return "a mask is not a valid image";
+  for (size_t r = 0; r < regions; ++r)
+    if (d.masks[r / 4].channels <= r % 4) return "a region's mask channel is missing from its texture";
+  return nullptr;
+}
+
+}  // namespace
+
+Status validate_layer(const LayerDesc& desc, const OutputImage& out) {
+  if (const char* problem = layer_mismatch(desc, out)) return Status::failure(Result::invalid_argument, problem);
+  return {};
+}
+
+void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* pool) {
+  assert(layer_mismatch(d, out) == nullptr);
+  const size_t K = d.variants.size(), R = d.map_weights.size() / K, M = d.masks.size(), C = d.base.channels;
+  const uint32_t W = out.width, H = out.height;
+  const Taps base_taps = make_taps(d.base.width, W);
+  std::vector<Taps> variant_taps, mask_taps;
+  for (const ImageView& v : d.variants) variant_taps.push_back(make_taps(v.pixels ? v.width : 1, W));
+  for (const ImageView& m : d.masks) mask_taps.push_back(make_taps(m.width, W));
+  bool need16 = d.base.bits == 16;
+  for (const ImageView& v : d.variants) need16 |= v.pixels && v.bits == 16;
+  for (const ImageView& m : d.masks) need16 |= m.bits == 16;
+  const CodeTables tables(need16);
+  const float out_max = float(out.bits == 8 ? 255 : 65535);
+  auto rows = [&](size_t y_begin, size_t y_end) {
+    // Row scratch: 4 per mask, K influences, C base channels, C variant channels.
+    std::vector<float> buf(size_t(W) * (4 * M + K + 2 * C));
+    size_t next = 0;
+    auto take = [&]() { return buf.data() + W * next++; };
+    std::vector<float*> mask_rows(4 * M), influence(K), base(C), variant(C);
+    for (float*& p : mask_rows) p = take();
+    for (float*& p : influence) p = take();
+    for (float*& p : base) p = take();
+    for (float*& p : variant) p = take();
+    std::vector<float> value(size_t(W) * C);
+    for (size_t y = y_begin; y < y_end; ++y) {
+      for (size_t m = 0; m < M; ++m) sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, nullptr, W, d.masks[m].channels, &mask_rows[4 * m]);
+      if (M == 0) {
+        for (size_t k = 0; k < K; ++k) std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
+      } else {
+        row_influences(influence.data(), mask_rows.data(), d.map_weights.data(), R, K, W);
+      }
+      sample(d.base, base_taps, tables, uint32_t(y), H, nullptr, W, uint32_t(C), base.data());
+      for (size_t c = 0; c < C; ++c)
+        for (uint32_t x = 0; x < W; ++x) value[x * C + c] = base[c][x];
+      for (size_t k = 0; k < K; ++k) {
+        if (!d.variants[k].pixels) continue;
+        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, nullptr, W, uint32_t(C), variant.data());
+        for (size_t c = 0; c < C; ++c)
+          for (uint32_t x = 0; x < W; ++x) value[x * C + c] += influence[k][x] * (variant[c][x] - base[c][x]);
+      }
+      char* row = static_cast<char*>(out.pixels) + y * (out.row_bytes ? out.row_bytes : size_t(W) * C * out.bits / 8);
+      for (size_t i = 0; i < value.size(); ++i) {
+        const uint32_t code = uint32_t(std::lround(std::clamp(value[i], 0.0f, 1.0f) * out_max));
+        if (out.bits == 8) reinterpret_cast<uint8_t*>(row)[i] = uint8_t(code);
+        else reinterpret_cast<uint16_t*>(row)[i] = uint16_t(code);
+      }
+    }
+  };
+  const size_t rows_per_task = 8, tasks = (H + rows_per_task - 1) / rows_per_task;
+  auto task = [&](size_t t, unsigned) { rows(t * rows_per_task, std::min<size_t>(H, (t + 1) * rows_per_task)); };
+  if (pool) pool->run(tasks, task);
+  else for (size_t t = 0; t < tasks; ++t) task(t, 0);
+}
+
 }  // namespace wr

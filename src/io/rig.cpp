@@ -200,18 +200,30 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
       m.file = r.file(j["wrinkle_maps"][role], p, m.path);
       rig.maps.push_back(m);
     }
+    // The two maps' colour and occlusion variants, by role.
+    for (const auto& [key, color] : {std::pair{"color_maps", true}, {"occlusion_maps", false}}) {
+      if (!j.contains(key)) continue;
+      r.object(j[key], key, {"stretch", "compress"});
+      for (WrinkleMap& m : rig.maps)
+        if (j[key].contains(m.name))
+          (color ? m.color : m.occlusion) = r.file(j[key][m.name], std::string(key) + "." + m.name, color ? m.color_path : m.occlusion_path);
+    }
   } else {
+    if (j.contains("color_maps") || j.contains("occlusion_maps"))
+      r.fail(j.contains("color_maps") ? "color_maps" : "occlusion_maps", "is for wrinkle_maps rigs; a maps rig names each map's color and occlusion");
     const json& maps = j["maps"];
     if (!maps.is_array() || maps.empty()) r.fail("maps", "must be a non-empty array of {\"name\", \"file\"}");
     std::set<std::string> names;
     for (size_t i = 0; i < maps.size(); ++i) {
       const std::string p = "maps[" + std::to_string(i) + "]";
-      r.object(maps[i], p, {"name", "file"});
+      r.object(maps[i], p, {"name", "file", "color", "occlusion"});
       if (!maps[i].contains("name") || !maps[i].contains("file")) r.fail(p, "needs name and file");
       WrinkleMap m;
       m.name = r.string(maps[i]["name"], p + ".name");
       if (m.name.empty() || !names.insert(m.name).second) r.fail(p + ".name", "\"" + m.name + "\" is empty or used twice");
       m.file = r.file(maps[i]["file"], p + ".file", m.path);
+      if (maps[i].contains("color")) m.color = r.file(maps[i]["color"], p + ".color", m.color_path);
+      if (maps[i].contains("occlusion")) m.occlusion = r.file(maps[i]["occlusion"], p + ".occlusion", m.occlusion_path);
       rig.maps.push_back(m);
     }
   }
@@ -292,12 +304,14 @@ void read_dynamic(const json& d, const Reader& r, Rig& rig) {
 }
 
 void read_rig(const json& j, const Reader& r, Rig& rig) {
-  r.object(j, "", {"version", "mesh", "base_normal_map", "wrinkle_maps", "maps", "masks", "regions", "blend", "green", "dynamic",
-                   "top_k", "capture"});
+  r.object(j, "", {"version", "mesh", "base_normal_map", "base_color", "base_occlusion", "wrinkle_maps", "color_maps",
+                   "occlusion_maps", "maps", "masks", "regions", "blend", "green", "dynamic", "top_k", "capture"});
   if (!j.contains("version")) r.fail("version", "is required (1)");
   if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
   read_mesh(j, r, rig);
   if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
+  if (j.contains("base_color")) rig.base_color = r.file(j["base_color"], "base_color", rig.base_color_path);
+  if (j.contains("base_occlusion")) rig.base_occlusion = r.file(j["base_occlusion"], "base_occlusion", rig.base_occlusion_path);
   read_maps(j, r, rig);
   read_masks(j, r, rig);
   if (j.contains("capture")) {
@@ -472,12 +486,23 @@ std::string rig_text(const Rig& rig) {
   if (rig.nodes.size() == 1) j["mesh"]["node"] = rig.nodes[0];
   else if (!rig.nodes.empty()) j["mesh"]["nodes"] = rig.nodes;
   if (!rig.base_normal_map.empty()) j["base_normal_map"] = rig.base_normal_map;
+  if (!rig.base_color.empty()) j["base_color"] = rig.base_color;
+  if (!rig.base_occlusion.empty()) j["base_occlusion"] = rig.base_occlusion;
   if (rig.signed_form) {
     j["wrinkle_maps"] = json::object();
-    for (const WrinkleMap& m : rig.maps) j["wrinkle_maps"][m.name] = m.file;
+    for (const WrinkleMap& m : rig.maps) {
+      j["wrinkle_maps"][m.name] = m.file;
+      if (!m.color.empty()) j["color_maps"][m.name] = m.color;
+      if (!m.occlusion.empty()) j["occlusion_maps"][m.name] = m.occlusion;
+    }
   } else {
     j["maps"] = json::array();
-    for (const WrinkleMap& m : rig.maps) j["maps"].push_back({{"name", m.name}, {"file", m.file}});
+    for (const WrinkleMap& m : rig.maps) {
+      json map = {{"name", m.name}, {"file", m.file}};
+      if (!m.color.empty()) map["color"] = m.color;
+      if (!m.occlusion.empty()) map["occlusion"] = m.occlusion;
+      j["maps"].push_back(map);
+    }
   }
   if (!rig.masks.empty()) j["masks"] = rig.masks;
   j["regions"] = json::array();

@@ -314,5 +314,52 @@ TEST(Composite, ValidateExplainsMismatches) {
   EXPECT_EQ(validate({base.view(), maps, {}, one_region}, small.image).message, "the output must have the base map's size");
 }
 
+// Colour and occlusion layers: base + sum_k i_k (V_k - base) per channel, clamped, worked out on paper.
+TEST(CompositeLayer, VariantsBlendWithTheInfluences) {
+  // Base colour (100, 150, 200); map 0's variant (200, 50, 0); map 1 has none. Region 0 (mask r = 255
+  // on the left half, 0 on the right) weighs 0.5 on map 0 and 1 on map 1.
+  Img base = constant(4, 2, {100, 150, 200}), v0 = constant(4, 2, {200, 50, 0});
+  Img mask{4, 2, 4, 8, {}, {}};
+  for (uint32_t y = 0; y < 2; ++y)
+    for (uint32_t x = 0; x < 4; ++x) mask.codes.insert(mask.codes.end(), {uint16_t(x < 2 ? 255 : 0), 0, 0, 0});
+  const ImageView variants[2] = {v0.view(), ImageView{}};
+  const ImageView masks[1] = {mask.view()};
+  const float weights[4 * 2] = {0.5f, 1.0f, 0, 0, 0, 0, 0, 0};
+  const LayerDesc desc{base.view(), variants, masks, weights};
+  std::vector<uint8_t> out(4 * 2 * 3);
+  const OutputImage image{out.data(), 4, 2, 3, 8, 0};
+  ASSERT_TRUE(validate_layer(desc, image).ok());
+  composite_layer(image, desc);
+  // Left: 100 + 0.5 (200 - 100) = 150, 150 + 0.5 (50 - 150) = 100, 200 + 0.5 (0 - 200) = 100.
+  // Right: no influence, the base.
+  for (uint32_t y = 0; y < 2; ++y)
+    for (uint32_t x = 0; x < 4; ++x) {
+      const uint8_t* p = &out[(y * 4 + x) * 3];
+      const std::vector<uint8_t> got(p, p + 3), want = x < 2 ? std::vector<uint8_t>{150, 100, 100} : std::vector<uint8_t>{100, 150, 200};
+      EXPECT_EQ(got, want) << x << "," << y;
+    }
+}
+
+TEST(CompositeLayer, SumsClampAndOneChannelLayersWork) {
+  // Occlusion (one channel): base 100, two maps' variants 255 and 250, both at influence 1 (one
+  // region, no mask): 100 + 155 + 150 = 405, clamped to 255. A 16-bit output rescales (x 257).
+  Img base = constant(2, 2, {100}), a = constant(2, 2, {255}), b = constant(2, 2, {250});
+  const ImageView variants[2] = {a.view(), b.view()};
+  const float weights[2] = {1.0f, 1.0f};
+  const LayerDesc desc{base.view(), variants, {}, weights};
+  std::vector<uint16_t> out(4);
+  const OutputImage image{out.data(), 2, 2, 1, 16, 0};
+  ASSERT_TRUE(validate_layer(desc, image).ok());
+  composite_layer(image, desc);
+  for (uint16_t v : out) EXPECT_EQ(v, 65535);
+  const float half[2] = {0.5f, 0.0f};
+  composite_layer(image, {base.view(), variants, {}, half});
+  for (uint16_t v : out) EXPECT_EQ(v, uint16_t(std::lround((100 + 0.5 * 155) / 255.0 * 65535)));
+  // Mismatches are named.
+  Img rgb = constant(2, 2, {1, 2, 3});
+  const ImageView wrong[2] = {rgb.view(), ImageView{}};
+  EXPECT_EQ(validate_layer({base.view(), wrong, {}, weights}, image).message, "a layer variant must have the base layer's channels");
+}
+
 }  // namespace
 }  // namespace wr

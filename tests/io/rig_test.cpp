@@ -236,6 +236,30 @@ TEST(Rig, TopKRanksAKMapRegionByItsLargestWeight) {
   EXPECT_EQ(one, expected);
 }
 
+TEST(Rig, ColourAndOcclusionLayersInBothForms) {
+  RigFolder dir;
+  Rig two, many;
+  ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"}, "base_color": "a.png", "base_occlusion": "b.png",
+    "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"}, "color_maps": {"compress": "c.png"},
+    "occlusion_maps": {"stretch": "a.png", "compress": "b.png"}, "regions": [{"name": "r", "weight": 0}]})"), two).message, "");
+  EXPECT_EQ(two.base_color, "a.png");
+  EXPECT_EQ(two.base_occlusion, "b.png");
+  EXPECT_EQ(two.maps[0].color, "");  // stretch: no colour variant
+  EXPECT_EQ(two.maps[1].color, "c.png");
+  EXPECT_EQ(two.maps[0].occlusion, "a.png");
+  Rig back;
+  ASSERT_EQ(load_rig_text(rig_text(two), "written", dir.path.string(), back).message, "");
+  EXPECT_EQ(rig_text(back), rig_text(two));
+  ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"},
+    "maps": [{"name": "m", "file": "a.png", "color": "b.png", "occlusion": "c.png"}], "regions": [{"name": "r", "weights": {"m": 1}}]})"),
+                     many).message, "");
+  EXPECT_EQ(many.maps[0].color, "b.png");
+  EXPECT_EQ(many.maps[0].occlusion, "c.png");
+  EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "char.glb"}, "maps": [{"name": "m", "file": "a.png"}],
+    "color_maps": {"m": "b.png"}, "regions": [{"name": "r", "weights": {"m": 1}}]})"),
+            dir / "rig.json" + ": color_maps: is for wrinkle_maps rigs; a maps rig names each map's color and occlusion");
+}
+
 TEST(Rig, SaveKeepsABackupOfThePreviousFile) {
   RigFolder dir;
   const std::string path = dir.write(kValid);

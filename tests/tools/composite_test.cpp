@@ -223,3 +223,42 @@ TEST_F(CompositeCli, KMapRigBakesAllItsMaps) {
   ASSERT_TRUE(wr::io::read_png(dir / "k.png", got));
   EXPECT_EQ(got.pixels, expected.pixels);
 }
+
+TEST_F(CompositeCli, RigColourAndOcclusionLayersFollowTheInfluences) {
+  // One region over everything (a mask whose r is 255), weight +0.5: compress influence 0.5, stretch
+  // 0. Colour: base (100, 150, 200), the compress map's variant (200, 50, 0): base + 0.5 (variant -
+  // base) = (150, 100, 100) everywhere. Occlusion: base 200, only the stretch map has a variant (0),
+  // and stretch has no influence: 200 everywhere.
+  auto uniform = [&](const char* name, uint32_t channels, std::vector<uint8_t> texel) {
+    Image img{8, 4, channels, 8, {}};
+    for (int i = 0; i < 32; ++i) img.pixels.insert(img.pixels.end(), texel.begin(), texel.end());
+    ASSERT_TRUE(wr::io::write_png(dir / name, img.view()));
+  };
+  uniform("everywhere.png", 4, {255, 0, 0, 0});
+  uniform("base_color.png", 3, {100, 150, 200});
+  uniform("compress_color.png", 3, {200, 50, 0});
+  uniform("base_occlusion.png", 1, {200});
+  uniform("stretch_occlusion.png", 1, {0});
+  const std::string rig = dir / "layers.rig.json";
+  std::ofstream(rig) << R"({"version": 1, "mesh": {"file": ")" << WRINKLES_SOURCE_DIR << R"(/assets/blender/sleeve.glb"},
+    "base_normal_map": "base.png", "base_color": "base_color.png", "base_occlusion": "base_occlusion.png",
+    "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+    "color_maps": {"compress": "compress_color.png"}, "occlusion_maps": {"stretch": "stretch_occlusion.png"},
+    "masks": ["everywhere.png"], "regions": [{"name": "all", "weight": 0.5}]})";
+  const CliRun r = run("composite --rig " + rig + " --time 0 --out " + dir / "n.png" + " --color-out " + dir / "c.png" +
+                       " --occlusion-out " + dir / "o.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  Image color, occlusion;
+  ASSERT_TRUE(wr::io::read_png(dir / "c.png", color));
+  ASSERT_TRUE(wr::io::read_png(dir / "o.png", occlusion));
+  ASSERT_EQ(color.channels, 3u);
+  for (size_t t = 0; t < 32; ++t) {
+    EXPECT_EQ((std::vector<uint8_t>(color.pixels.begin() + 3 * t, color.pixels.begin() + 3 * t + 3)), (std::vector<uint8_t>{150, 100, 100})) << t;
+    EXPECT_EQ(occlusion.pixels[t], 200) << t;
+  }
+  // A rig without base_color cannot bake colour; the flags need --time.
+  expect_one_line_error(run("composite --rig " + rig_bake::write_rig(dir) + " --time 0 --out " + dir / "n2.png" + " --color-out " + dir / "c2.png"),
+                        "--color-out needs base_color in the rig", 1);
+  expect_one_line_error(run("composite --rig " + rig + " --frames 0:1 --out " + dir / "f/" + " --color-out " + dir / "c3.png"),
+                        "--color-out and --occlusion-out go with --time", 2);
+}

@@ -35,6 +35,9 @@ struct Region {
 struct WrinkleMap {
   std::string name, file;  // file as written in the rig, resolved against the rig's folder in `path`
   std::string path;
+  // The map's colour (albedo) and occlusion variants, blended with its influence (composite.h,
+  // LayerDesc); "" = none. As written, and resolved.
+  std::string color, color_path, occlusion, occlusion_path;
 };
 
 struct Rig {
@@ -43,6 +46,8 @@ struct Rig {
   std::vector<std::string> nodes;  // the nodes the maps and masks apply to: names or indices as text
                                    // (mesh.node or mesh.nodes; empty = every deformed node)
   std::string base_normal_map, base_normal_map_path;  // "" = the material's normal texture
+  std::string base_color, base_color_path;            // the base colour layer, or "" (none)
+  std::string base_occlusion, base_occlusion_path;    // the base occlusion layer, or "" (none)
   bool signed_form = true;    // true: maps = {stretch, compress}, regions carry `weight`
   std::vector<WrinkleMap> maps;
   std::vector<std::string> masks, mask_paths;
