@@ -110,24 +110,12 @@ void rebuild_parts(Character& c, BiasSource bias, std::vector<std::string>& warn
   for (CharacterPart& part : c.parts) part.mesh = instance_of(c, part.node, warnings);
 }
 
-Status load_character(const std::string& path, Character& c, std::vector<std::string>& warnings,
-                           const std::vector<std::string>& nodes) {
-  c = Character{};
-  c.path = path;
-  const bool rig_file = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  std::string mesh_path = path;
-  if (rig_file) {
-    if (Status error = load_rig(path, c.rig); !error) return error;
-    c.has_rig = true;
-    mesh_path = c.rig.mesh_path;
-    c.bias = c.rig.dynamic.bias;
-    if (!c.rig.capture.path.empty())
-      if (Status error = load_capture(c.rig.capture.path, c.rig.capture.fps, c.take); !error) return error;
-  }
-  if (Status error = load_gltf(mesh_path, c.scene); !error) return error;
-  warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());
+namespace {
 
-  // Which nodes: the ones asked for, else every mesh node of the scene with triangles.
+// The parts: the nodes asked for, else every mesh node of the scene with triangles, and which of
+// them the rig applies to; then the primary node.
+Status choose_parts(Character& c, const std::string& path, const std::string& mesh_path, const std::vector<std::string>& nodes,
+                    std::vector<std::string>& warnings) {
   std::vector<int> chosen;
   for (const std::string& name : nodes) {
     const int n = find_mesh_node(c.scene, name);
@@ -166,8 +154,11 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
   auto first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; });
   if (first == c.parts.end()) first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.deformed; });
   c.node = (first == c.parts.end() ? c.parts.front() : *first).node;
+  return {};
+}
 
-  // Base normal maps and colours, each image decoded once.
+// Base normal maps and colours, each image decoded once.
+Status decode_part_maps(Character& c, std::vector<std::string>& warnings) {
   std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
   if (c.has_rig && !c.rig.base_normal_map_path.empty()) {
     c.bases.emplace_back();
@@ -179,8 +170,11 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
     material_maps(c, part, !rig_base, decoded, decoded_colors, warnings);
     if (rig_base) part.base = 0;
   }
-  if (!c.has_rig) return {};
+  return {};
+}
 
+// The rig's settings, its two maps for the renderer and its masks.
+Status load_rig_maps(Character& c, const std::string& path, std::vector<std::string>& warnings) {
   const Rig& rig = c.rig;
   c.smoothing = rig.dynamic.smoothing;
   c.gain_stretch = rig.dynamic.gain_stretch;
@@ -199,7 +193,9 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
     if (Status error = read_image(rig.maps[size_t(stretch)].path, c.stretch); !error) return error;
   if (compress >= 0)
     if (Status error = read_image(rig.maps[size_t(compress)].path, c.compress); !error) return error;
-  if (rig.regions.size() > 16) return Status::failure(Result::unsupported, path + ": regions: " + std::to_string(rig.regions.size()) + " regions; the renderer takes 16 (four masks)");
+  if (rig.regions.size() > 16)
+    warnings.push_back(path + ": " + std::to_string(rig.regions.size()) + " regions; the renderer shades the first 16 (four masks), " +
+                       "composite --rig bakes them all");
   c.masks.resize(rig.mask_paths.size());
   for (size_t m = 0; m < rig.mask_paths.size(); ++m)
     if (Status error = read_image(rig.mask_paths[m], c.masks[m]); !error) return error;
@@ -207,6 +203,30 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
     if (r.mask >= c.masks.size() && !(c.masks.empty() && rig.regions.size() == 1))
       return Status::failure(Result::invalid_data, path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size()));
   return {};
+}
+
+}  // namespace
+
+Status load_character(const std::string& path, Character& c, std::vector<std::string>& warnings,
+                      const std::vector<std::string>& nodes) {
+  c = Character{};
+  c.path = path;
+  const bool rig_file = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  std::string mesh_path = path;
+  if (rig_file) {
+    if (Status error = load_rig(path, c.rig); !error) return error;
+    c.has_rig = true;
+    mesh_path = c.rig.mesh_path;
+    c.bias = c.rig.dynamic.bias;
+    if (!c.rig.capture.path.empty())
+      if (Status error = load_capture(c.rig.capture.path, c.rig.capture.fps, c.take); !error) return error;
+  }
+  if (Status error = load_gltf(mesh_path, c.scene); !error) return error;
+  warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());
+  if (Status error = choose_parts(c, path, mesh_path, nodes, warnings); !error) return error;
+  if (Status error = decode_part_maps(c, warnings); !error) return error;
+  if (!c.has_rig) return {};
+  return load_rig_maps(c, path, warnings);
 }
 
 SourceInputs source_inputs(const Character& c, const Pose& pose) {

@@ -172,19 +172,20 @@ AnimationPath parse_path(const std::string& s, bool& ok) {
   return AnimationPath::translation;
 }
 
-void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, const std::string& where, Primitive& out,
-                       std::vector<std::string>& warnings) {
-  auto attribute = [&](const char* name) {
+// What the readers of one primitive share: the file, the primitive, where it is, what it becomes.
+struct PrimitiveSource {
+  const tinygltf::Model& m;
+  const tinygltf::Primitive& p;
+  const std::string& where;
+  Primitive& out;
+  std::vector<std::string>& warnings;
+
+  int attribute(const char* name) const {
     auto it = p.attributes.find(name);
     return it == p.attributes.end() ? -1 : it->second;
-  };
-  const int position = attribute("POSITION");
-  if (position < 0) fail(where + ": has no POSITION attribute");
-  out.positions = to_floats(read_accessor(m, position, 3, where + ".attributes.POSITION"));
-  out.vertex_count = uint32_t(out.positions.size() / 3);
-  out.material = p.material;
-  out.mode = p.mode;
-  auto read_matching = [&](const char* name, int components, std::vector<float>& dst) {
+  }
+  // The attribute `name` into dst, checked to have one element per vertex; false if absent.
+  bool read_matching(const char* name, int components, std::vector<float>& dst) const {
     const int a = attribute(name);
     if (a < 0) return false;
     dst = to_floats(read_accessor(m, a, components, where + ".attributes." + name));
@@ -192,7 +193,17 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
       fail(where + ".attributes." + name + ": " + std::to_string(dst.size() / size_t(components)) + " elements, but POSITION has " +
            std::to_string(out.vertex_count));
     return true;
-  };
+  }
+};
+
+// NORMAL, TANGENT, the UVs, COLOR_0 (RGB gets alpha 1) and _WRINKLE_BIAS (clamped to [-1, 1]).
+void read_attributes(const PrimitiveSource& s) {
+  Primitive& out = s.out;
+  auto read_matching = [&](const char* name, int components, std::vector<float>& dst) { return s.read_matching(name, components, dst); };
+  auto attribute = [&](const char* name) { return s.attribute(name); };
+  const tinygltf::Model& m = s.m;
+  const std::string& where = s.where;
+  std::vector<std::string>& warnings = s.warnings;
   read_matching("NORMAL", 3, out.normals);
   read_matching("TANGENT", 4, out.tangents);
   read_matching("TEXCOORD_0", 2, out.uv0);
@@ -215,7 +226,16 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
       if (b < -1 || b > 1) b = std::clamp(b, -1.0f, 1.0f), ++clamped;
     if (clamped) warnings.push_back(where + ": " + std::to_string(clamped) + " _WRINKLE_BIAS values outside [-1, 1] clamped");
   }
-  // Skin influences: JOINTS_0/WEIGHTS_0 and optionally JOINTS_1/WEIGHTS_1.
+}
+
+// Skin influences: JOINTS_0/WEIGHTS_0 and optionally JOINTS_1/WEIGHTS_1, weights renormalised.
+void read_skin(const PrimitiveSource& s) {
+  Primitive& out = s.out;
+  auto read_matching = [&](const char* name, int components, std::vector<float>& dst) { return s.read_matching(name, components, dst); };
+  auto attribute = [&](const char* name) { return s.attribute(name); };
+  const tinygltf::Model& m = s.m;
+  const std::string& where = s.where;
+  std::vector<std::string>& warnings = s.warnings;
   for (int set = 0; set < 2; ++set) {
     const std::string j = "JOINTS_" + std::to_string(set), w = "WEIGHTS_" + std::to_string(set);
     if (attribute(j.c_str()) < 0 && attribute(w.c_str()) < 0) break;
@@ -260,7 +280,14 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
     if (renormalised) warnings.push_back(where + ": skin weights of " + std::to_string(renormalised) + " vertices did not sum to 1; renormalised");
     if (empty) warnings.push_back(where + ": " + std::to_string(empty) + " vertices had no skin weight; they follow their first joint");
   }
-  // Morph targets (positions only matter for areas).
+}
+
+// Morph targets (positions only matter for areas).
+void read_morphs(const PrimitiveSource& s) {
+  Primitive& out = s.out;
+  const tinygltf::Model& m = s.m;
+  const tinygltf::Primitive& p = s.p;
+  const std::string& where = s.where;
   for (size_t t = 0; t < p.targets.size(); ++t) {
     auto it = p.targets[t].find("POSITION");
     if (it == p.targets[t].end()) spend_unstored(uint64_t(out.vertex_count) * 3, where + ".targets[" + std::to_string(t) + "]");
@@ -271,7 +298,15 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
     }
     out.morph_positions.push_back(std::move(delta));
   }
-  // Indices, as a triangle list.
+}
+
+// Indices, as a triangle list (strips and fans unrolled).
+void read_indices(const PrimitiveSource& s) {
+  Primitive& out = s.out;
+  const tinygltf::Model& m = s.m;
+  const tinygltf::Primitive& p = s.p;
+  const std::string& where = s.where;
+  std::vector<std::string>& warnings = s.warnings;
   std::vector<uint32_t> idx;
   if (p.indices >= 0) {
     const int it = m.accessors.size() > size_t(p.indices) ? m.accessors[size_t(p.indices)].componentType : -1;
@@ -297,6 +332,21 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
   } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
     for (size_t i = 1; i + 1 < idx.size(); ++i) out.indices.insert(out.indices.end(), {idx[0], idx[i], idx[i + 1]});
   }
+}
+
+void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, const std::string& where, Primitive& out,
+                       std::vector<std::string>& warnings) {
+  const PrimitiveSource s{m, p, where, out, warnings};
+  const int position = s.attribute("POSITION");
+  if (position < 0) fail(where + ": has no POSITION attribute");
+  out.positions = to_floats(read_accessor(m, position, 3, where + ".attributes.POSITION"));
+  out.vertex_count = uint32_t(out.positions.size() / 3);
+  out.material = p.material;
+  out.mode = p.mode;
+  read_attributes(s);
+  read_skin(s);
+  read_morphs(s);
+  read_indices(s);
 }
 
 // Parses .glb (by its magic) or .gltf bytes; external files resolve against base_dir.

@@ -262,3 +262,18 @@ TEST_F(CompositeCli, RigColourAndOcclusionLayersFollowTheInfluences) {
   expect_one_line_error(run("composite --rig " + rig + " --frames 0:1 --out " + dir / "f/" + " --color-out " + dir / "c3.png"),
                         "--color-out and --occlusion-out go with --time", 2);
 }
+
+TEST_F(CompositeCli, RigWithMoreRegionsThanTheRendererShadesBakesThemAll) {
+  // 17 regions over five masks (the renderer shades 16); only the 17th (mask 4, channel r) weighs.
+  std::string regions;
+  for (int r = 0; r < 17; ++r) regions += std::string(r ? ", " : "") + R"({"name": "r)" + std::to_string(r) + R"(", "weight": )" + (r == 16 ? "0.7" : "0") + "}";
+  const std::string path = dir / "wide.rig.json";
+  std::ofstream(path) << R"({"version": 1, "mesh": {"file": ")" << WRINKLES_SOURCE_DIR << R"(/assets/blender/sleeve.glb"},
+    "base_normal_map": "base.png", "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+    "masks": ["mask.png", "mask.png", "mask.png", "mask.png", "mask.png"], "regions": [)" << regions << "]}";
+  const CliRun r = run("composite --rig " + path + " --time 0 --out " + dir / "wide.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string mask = " --mask " + dir / "mask.png";
+  ASSERT_EQ(run("composite" + maps + mask + mask + mask + mask + mask + " --weights 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0.7 --out " + dir / "flags17.png").code, 0);
+  EXPECT_EQ(rig_bake::bytes_of(dir / "wide.png"), rig_bake::bytes_of(dir / "flags17.png"));
+}
