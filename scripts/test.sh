@@ -68,7 +68,7 @@ mkdir -p "$corpus/gltf_draco" "$corpus/capture" "$corpus/topology"
 cp fuzz/corpus/gltf_draco/* "$corpus/gltf_draco/"
 fuzz gltf_fuzz gltf_draco 1500 65536 60 "Draco inputs"
 fuzz rig_fuzz rig 300000 4096 10
-cp fuzz/corpus/capture/* "$corpus/capture/"
+cp fuzz/corpus/capture/* fuzz/regressions/capture/* "$corpus/capture/"
 fuzz capture_fuzz capture 300000 8192 10
 # Cooked topologies: seeds are real ones, written by fuzz/make_topology_seeds.cpp.
 build/ci-fuzz/fuzz/make_topology_seeds "$corpus/topology"

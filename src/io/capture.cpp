@@ -25,6 +25,10 @@ const std::array<const char*, 52> kArkitBlendshapes = {
 
 namespace {
 
+// Blendshape coefficients are in [0, 1]; anything beyond a million is not a coefficient (and a float
+// interpolating between two such values could overflow). Times: a year of seconds.
+constexpr double kMaxValue = 1e6, kMaxSeconds = 3.2e7;
+
 bool same_letters(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
@@ -66,7 +70,7 @@ bool timecode(std::string_view s, float fps, double& out) {
     if (k < 3 && part[k] != std::floor(part[k])) return false;  // only the frames may have a fraction
     s = k < 3 ? s.substr(colon + 1) : std::string_view();
   }
-  if (part[1] >= 60 || part[2] >= 60 || part[3] >= double(fps) + 1) return false;
+  if (part[0] >= 24 || part[1] >= 60 || part[2] >= 60 || part[3] >= double(fps) + 1) return false;  // a time of day
   out = part[0] * 3600 + part[1] * 60 + part[2] + part[3] / double(fps);
   return true;
 }
@@ -135,7 +139,8 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
       return bad(line_number, std::to_string(row.size()) + " fields, the header has " + std::to_string(header.size()));
     double t;
     const std::string_view tf = row[size_t(time_column)];
-    if (!(is_timecode ? timecode(tf, fps, t) : number(tf, t))) {
+    // Seconds within a year, so that a float holds them and their differences.
+    if (!(is_timecode ? timecode(tf, fps, t) : number(tf, t) && std::fabs(t) <= kMaxSeconds)) {
       std::string why = "\"";
       why.append(tf).append(is_timecode ? "\" is not a timecode HH:MM:SS:FF[.fraction]" : "\" is not a time in seconds");
       return bad(line_number, why);
@@ -146,9 +151,9 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
     out.times.push_back(seconds);
     for (const auto& [f, k] : kept) {
       double v;
-      if (!number(row[f], v)) {
+      if (!number(row[f], v) || std::fabs(v) > kMaxValue) {
         std::string why = kArkitBlendshapes[size_t(k)];
-        why.append(": \"").append(row[f]).append("\" is not a number");
+        why.append(": \"").append(row[f]).append(std::fabs(v) > kMaxValue ? "\" is outside [-1e6, 1e6]" : "\" is not a number");
         return bad(line_number, why);
       }
       out.values.push_back(float(v));

@@ -69,6 +69,9 @@ TEST(Capture, BadRowsNameTheLine) {
   EXPECT_EQ(error("1,0.5\n0,0.5\n").message, "t.csv:3: the time goes backwards");
   EXPECT_EQ(error("soon,0.5\n").message, "t.csv:2: \"soon\" is not a time in seconds");
   EXPECT_EQ(error("0,nan\n").code, Result::invalid_data);
+  // A double beyond float (found by capture_fuzz: the interpolation overflowed) is refused.
+  EXPECT_EQ(error("0,1e300\n").message, "t.csv:2: jawOpen: \"1e300\" is outside [-1e6, 1e6]");
+  EXPECT_EQ(error("1e300,0\n").message, "t.csv:2: \"1e300\" is not a time in seconds");
   EXPECT_EQ(error("").code, Result::data_too_short);
   EXPECT_EQ(parse_capture("jawOpen\n0.5\n", "t.csv", 30.0f, take).message, "t.csv:1: no Timecode or time column in the header");
   EXPECT_EQ(parse_capture("Timecode,jawOpen\n00:00:01:40,0\n", "t.csv", 30.0f, take).message,

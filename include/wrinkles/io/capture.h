@@ -32,10 +32,11 @@ struct CaptureTake {
   float sample(int index, float t) const;
 };
 
-// Reads a take. `fps` converts a timecode's frames (FF and its fraction) to seconds; a `time` column
-// is already in seconds. Errors name the file and the line: invalid_data for a row with too few
-// fields, a value that is not a finite number or a time that goes backwards, or a header without a
-// Timecode or time column; data_too_short for a take without rows; file_not_found / io_error.
+// Reads a take. `fps` converts a timecode's frames (FF and its fraction) to seconds (a timecode is a
+// time of day: HH < 24); a `time` column is already in seconds (|t| <= 3.2e7, a year). Errors name
+// the file and the line: invalid_data for a row with too few fields, a value that is not a finite
+// number or lies outside [-1e6, 1e6], a time that goes backwards, or a header without a Timecode or
+// time column; data_too_short for a take without rows; file_not_found / io_error.
 Status load_capture(const std::string& path, float fps, CaptureTake& out);
 Status parse_capture(std::string_view text, const std::string& name, float fps, CaptureTake& out);
 
