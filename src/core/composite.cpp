@@ -408,6 +408,22 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
 
 namespace {
 
+// The regions' weights (R x `maps`) and the masks that hold them: what does not fit, or nullptr.
+const char* regions_mismatch(size_t maps, std::span<const ImageView> masks, std::span<const float> map_weights) {
+  if (map_weights.size() % maps != 0) return "map_weights must hold regions x maps values";
+  const size_t regions = map_weights.size() / maps;
+  if (regions == 0) return "no regions";
+  for (float a : map_weights)
+    if (!(a >= 0.0f && a <= 1.0f)) return "map weights must lie in [0, 1]";
+  if (masks.empty()) return regions == 1 ? nullptr : "several regions need masks";
+  if ((regions + 3) / 4 != masks.size()) return "the masks do not hold that many regions (4 a texture)";
+  for (const ImageView& m : masks)
+    if (!valid_view(m)) return "a mask is not a valid image";
+  for (size_t r = 0; r < regions; ++r)
+    if (masks[r / 4].channels <= r % 4) return "a region's mask channel is missing from its texture";
+  return nullptr;
+}
+
 // What does not fit, or nullptr.
 const char* mismatch(const CompositeDesc& d, const OutputImage& out) {
   if (!out.pixels || out.width == 0 || out.height == 0) return "the output image is empty";
@@ -421,18 +437,7 @@ const char* mismatch(const CompositeDesc& d, const OutputImage& out) {
     if (m.channels < 2) return "a wrinkle map needs 2, 3 or 4 channels";
   }
   if (d.base.width != out.width || d.base.height != out.height) return "the output must have the base map's size";
-  if (d.map_weights.size() % d.maps.size() != 0) return "map_weights must hold regions x maps values";
-  const size_t regions = d.map_weights.size() / d.maps.size();
-  if (regions == 0) return "no regions";
-  for (float a : d.map_weights)
-    if (!(a >= 0.0f && a <= 1.0f)) return "map weights must lie in [0, 1]";
-  if (d.masks.empty()) return regions == 1 ? nullptr : "several regions need masks";
-  if ((regions + 3) / 4 != d.masks.size()) return "the masks do not hold that many regions (4 a texture)";
-  for (const ImageView& m : d.masks)
-    if (!valid_view(m)) return "a mask is not a valid image";
-  for (size_t r = 0; r < regions; ++r)
-    if (d.masks[r / 4].channels <= r % 4) return "a region's mask channel is missing from its texture";
-  return nullptr;
+  return regions_mismatch(d.maps.size(), d.masks, d.map_weights);
 }
 
 }  // namespace
@@ -486,18 +491,7 @@ const char* layer_mismatch(const LayerDesc& d, const OutputImage& out) {
     if (!valid_view(v)) return "a layer variant is not a valid image";
     if (v.channels != d.base.channels) return "a layer variant must have the base layer's channels";
   }
-  if (d.map_weights.size() % d.variants.size() != 0) return "map_weights must hold regions x maps values";
-  const size_t regions = d.map_weights.size() / d.variants.size();
-  if (regions == 0) return "no regions";
-  for (float a : d.map_weights)
-    if (!(a >= 0.0f && a <= 1.0f)) return "map weights must lie in [0, 1]";
-  if (d.masks.empty()) return regions == 1 ? nullptr : "several regions need masks";
-  if ((regions + 3) / 4 != d.masks.size()) return "the masks do not hold that many regions (4 a texture)";
-  for (const ImageView& m : d.masks)
-    if (!valid_view(m)) return "a mask is not a valid image";
-  for (size_t r = 0; r < regions; ++r)
-    if (d.masks[r / 4].channels <= r % 4) return "a region's mask channel is missing from its texture";
-  return nullptr;
+  return regions_mismatch(d.variants.size(), d.masks, d.map_weights);
 }
 
 }  // namespace

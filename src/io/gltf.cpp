@@ -199,20 +199,18 @@ struct PrimitiveSource {
 // NORMAL, TANGENT, the UVs, COLOR_0 (RGB gets alpha 1) and _WRINKLE_BIAS (clamped to [-1, 1]).
 void read_attributes(const PrimitiveSource& s) {
   Primitive& out = s.out;
-  auto read_matching = [&](const char* name, int components, std::vector<float>& dst) { return s.read_matching(name, components, dst); };
-  auto attribute = [&](const char* name) { return s.attribute(name); };
   const tinygltf::Model& m = s.m;
   const std::string& where = s.where;
   std::vector<std::string>& warnings = s.warnings;
-  read_matching("NORMAL", 3, out.normals);
-  read_matching("TANGENT", 4, out.tangents);
-  read_matching("TEXCOORD_0", 2, out.uv0);
-  read_matching("TEXCOORD_1", 2, out.uv1);
-  if (attribute("COLOR_0") >= 0) {
-    const int a = attribute("COLOR_0");
+  s.read_matching("NORMAL", 3, out.normals);
+  s.read_matching("TANGENT", 4, out.tangents);
+  s.read_matching("TEXCOORD_0", 2, out.uv0);
+  s.read_matching("TEXCOORD_1", 2, out.uv1);
+  if (s.attribute("COLOR_0") >= 0) {
+    const int a = s.attribute("COLOR_0");
     const int n = components_of(m.accessors.size() > size_t(a) ? m.accessors[size_t(a)].type : TINYGLTF_TYPE_VEC4);
     std::vector<float> c;
-    read_matching("COLOR_0", n == 3 ? 3 : 4, c);
+    s.read_matching("COLOR_0", n == 3 ? 3 : 4, c);
     if (n == 3) {
       out.color0.resize(size_t(out.vertex_count) * 4);
       for (size_t v = 0; v < out.vertex_count; ++v) out.color0[4 * v] = c[3 * v], out.color0[4 * v + 1] = c[3 * v + 1], out.color0[4 * v + 2] = c[3 * v + 2], out.color0[4 * v + 3] = 1;
@@ -220,7 +218,7 @@ void read_attributes(const PrimitiveSource& s) {
       out.color0 = std::move(c);
     }
   }
-  if (read_matching("_WRINKLE_BIAS", 1, out.wrinkle_bias)) {
+  if (s.read_matching("_WRINKLE_BIAS", 1, out.wrinkle_bias)) {
     size_t clamped = 0;
     for (float& b : out.wrinkle_bias)
       if (b < -1 || b > 1) b = std::clamp(b, -1.0f, 1.0f), ++clamped;
@@ -231,22 +229,20 @@ void read_attributes(const PrimitiveSource& s) {
 // Skin influences: JOINTS_0/WEIGHTS_0 and optionally JOINTS_1/WEIGHTS_1, weights renormalised.
 void read_skin(const PrimitiveSource& s) {
   Primitive& out = s.out;
-  auto read_matching = [&](const char* name, int components, std::vector<float>& dst) { return s.read_matching(name, components, dst); };
-  auto attribute = [&](const char* name) { return s.attribute(name); };
   const tinygltf::Model& m = s.m;
   const std::string& where = s.where;
   std::vector<std::string>& warnings = s.warnings;
   for (int set = 0; set < 2; ++set) {
     const std::string j = "JOINTS_" + std::to_string(set), w = "WEIGHTS_" + std::to_string(set);
-    if (attribute(j.c_str()) < 0 && attribute(w.c_str()) < 0) break;
-    if (attribute(j.c_str()) < 0 || attribute(w.c_str()) < 0) fail(where + ": " + j + " and " + w + " must come together");
-    const int ja = attribute(j.c_str());
+    if (s.attribute(j.c_str()) < 0 && s.attribute(w.c_str()) < 0) break;
+    if (s.attribute(j.c_str()) < 0 || s.attribute(w.c_str()) < 0) fail(where + ": " + j + " and " + w + " must come together");
+    const int ja = s.attribute(j.c_str());
     const int jt = m.accessors.size() > size_t(ja) ? m.accessors[size_t(ja)].componentType : -1;
     if (jt != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && jt != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
       fail(where + ".attributes." + j + ": joints must be unsigned bytes or shorts");
     std::vector<float> joints, weights;
-    read_matching(j.c_str(), 4, joints);
-    read_matching(w.c_str(), 4, weights);
+    s.read_matching(j.c_str(), 4, joints);
+    s.read_matching(w.c_str(), 4, weights);
     out.influences += 4;
     std::vector<uint16_t> merged_j(size_t(out.vertex_count) * out.influences);
     std::vector<float> merged_w(merged_j.size());
