@@ -39,7 +39,7 @@ struct Scene {
   TubeMesh tube;
   Topology topology;
   gl::GpuMesh mesh;
-  gl::Texture base, stretch, compress, mask, full_mask;
+  gl::Texture base, maps, mask, full_mask;  // maps: stretch, compress (an array texture)
   gl::RenderTarget target;
   size_t triangles = 0;
 };
@@ -77,10 +77,16 @@ Scene* scene_for(size_t triangles) {
     check(s->base.upload_normal_map(pattern(1024, 3, [](float u, float v, int c) {
       return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u));
     })));
-    check(s->stretch.upload_normal_map(pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; })));
-    check(s->compress.upload_normal_map(pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; })));
-    check(s->mask.upload_mask(pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; })));
-    check(s->full_mask.upload_mask(pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; })));
+    const io::Image stretch = pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; });
+    const io::Image compress = pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; });
+    const io::Image* maps[] = {&stretch, &compress};
+    check(s->maps.upload_normal_maps(maps));
+    const io::Image mask = pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; });
+    const io::Image full_mask = pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; });
+    const io::Image* one[] = {&mask};
+    check(s->mask.upload_masks(one));
+    one[0] = &full_mask;
+    check(s->full_mask.upload_masks(one));
     check(s->target.create(1280, 720, 1));
   }
   s->triangles = triangles;
@@ -184,9 +190,9 @@ void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left hal
   gl::GpuMesh& mesh = cloth_for(size_t(state.range(0)))->mesh;
   s->renderer.update_weights(mesh, {.path = gl::WeightPath::compute});
   gl::Material with;
-  with.base = &s->base, with.stretch = &s->stretch, with.compress = &s->compress;
-  with.masks[0] = wrinkles == 2 ? &s->full_mask : &s->mask, with.mask_count = 1;
-  with.compress_weights[0] = 0.8f;
+  with.base = &s->base, with.maps = &s->maps;
+  with.masks = wrinkles == 2 ? &s->full_mask : &s->mask, with.mask_count = 1;
+  with.set_signed_weight(0, 0.8f);
   gl::Material base_only = with;
   base_only.animated = base_only.dynamic = false;
   const gl::DrawDesc desc = camera();

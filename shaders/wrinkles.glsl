@@ -92,6 +92,16 @@ vec3 wr_wrinkle_normal2(vec2 influence, vec3 stretch_map, vec3 compress_map) {
   return wr_normalize_or_up(w);
 }
 
+// K maps: w = (0,0,1) + sum_k i_k (W_k - (0,0,1)) one map at a time (masks.h's wrinkle_normal). Start
+// from vec3(0, 0, 1), add each map's term, then wr_normalize_or_up the sum.
+vec3 wr_add_wrinkle(vec3 w, float influence, vec3 map_normal) {
+  return w + influence * (map_normal - vec3(0.0, 0.0, 1.0));
+}
+
+// Colour and occlusion layers (composite.h's composite_layer): value = base + sum_k i_k (V_k - base)
+// in the stored values, one map at a time; start from base, add each map's term, clamp(0, 1) the sum.
+vec4 wr_add_layer(vec4 value, float influence, vec4 base, vec4 variant) { return value + influence * (variant - base); }
+
 // Animated and dynamic influences on one material: i_k = saturate(i_animated + i_dynamic), with the
 // dynamic weight s (per vertex, interpolated) giving stretch max(-s, 0) and compress max(s, 0).
 vec2 wr_combine_influences(vec2 animated, float dynamic_weight) {

@@ -25,5 +25,7 @@ void main() {
   vec3 r = wr_blend(blend_mode, n, w) + wr_blend_whiteout(n, w) + wr_blend_rnm(n, w) + wr_blend_udn(n, w) +
            wr_blend_partial_derivative(n, w) + wr_blend_linear(n, w);
   float k = wr_influence(texture(masks0, uv), signed0);
+  w = wr_normalize_or_up(wr_add_wrinkle(wr_add_wrinkle(vec3(0.0, 0.0, 1.0), i.x, s), i.y, c));
+  r += w + clamp(wr_add_layer(texture(masks1, uv), i.y, texture(masks1, uv), texture(masks0, uv)), 0.0, 1.0).rgb;
   color = vec4(wr_normalize_or_up(r) * 0.5 + 0.5, k);
 }

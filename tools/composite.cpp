@@ -164,18 +164,10 @@ int load_inputs(const CompositeOptions& o, CompositeInputs& in) {
   return -1;
 }
 
-// A rig's inputs: the character (its glTF for morph-driven weights, its take, its masks and base),
-// and every map of the rig decoded.
-// A colour or occlusion layer: its base and each map's variant (empty: none).
-struct Layer {
-  io::Image base;
-  std::vector<io::Image> variants;
-};
-
+// A rig's inputs: the character (its glTF for morph-driven weights, its take, its base, and every
+// map, mask and layer of the rig decoded by load_character).
 struct RigInputs {
   io::Character character;
-  std::vector<io::Image> maps;
-  Layer color, occlusion;
   std::vector<io::Image> masks;  // the rig's masks as RGBA (channels a mask lacks read 0, as on the GPU)
   const io::Image* base = nullptr;
 };
@@ -203,46 +195,21 @@ int load_rig_inputs(const CompositeOptions& o, RigInputs& in) {
     if (part.node == c.node && part.base >= 0) in.base = &c.bases[size_t(part.base)];
   if (!in.base) return fail(o.rig_path + ": no base normal map (give base_normal_map, or a normal texture on the mesh's material)");
   if (in.base->channels < 2) return fail(o.rig_path + ": the base normal map needs 2, 3 or 4 channels, this one has 1");
-  in.maps.resize(c.rig.maps.size());
-  for (size_t k = 0; k < in.maps.size(); ++k) {
-    if (Status e = io::read_image(c.rig.maps[k].path, in.maps[k]); !e) return fail(e.message);
-    if (in.maps[k].channels < 2) return fail(c.rig.maps[k].path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
-  }
-  for (size_t r = 0; r < c.rig.regions.size(); ++r) {
-    const io::Region& region = c.rig.regions[r];
-    if (!c.masks.empty() && c.masks[region.mask].channels <= region.channel)
-      return fail(c.rig.mask_paths[region.mask] + ": region \"" + region.name + "\" needs channel " + "rgba"[region.channel] +
-                  ", but the mask has " + std::to_string(c.masks[region.mask].channels) + " channel(s)");
-  }
   for (const io::Image& m : c.masks) in.masks.push_back(rgba_mask(m));
-  for (const auto& [wanted, color] : {std::pair{!o.color_out.empty(), true}, {!o.occlusion_out.empty(), false}}) {
-    if (!wanted) continue;
-    Layer& layer = color ? in.color : in.occlusion;
-    const std::string& base = color ? c.rig.base_color_path : c.rig.base_occlusion_path;
-    if (base.empty()) return fail(o.rig_path + (color ? ": --color-out needs base_color in the rig" : ": --occlusion-out needs base_occlusion in the rig"));
-    if (Status e = io::read_image(base, layer.base); !e) return fail(e.message);
-    layer.variants.resize(c.rig.maps.size());
-    for (size_t k = 0; k < c.rig.maps.size(); ++k) {
-      const std::string& path = color ? c.rig.maps[k].color_path : c.rig.maps[k].occlusion_path;
-      if (path.empty()) continue;
-      if (Status e = io::read_image(path, layer.variants[k]); !e) return fail(e.message);
-      if (layer.variants[k].channels != layer.base.channels)
-        return fail(path + ": has " + std::to_string(layer.variants[k].channels) + " channel(s), its base layer " +
-                    std::to_string(layer.base.channels));
-    }
-  }
+  if (!o.color_out.empty() && c.base_color.pixels.empty()) return fail(o.rig_path + ": --color-out needs base_color in the rig");
+  if (!o.occlusion_out.empty() && c.base_occlusion.pixels.empty()) return fail(o.rig_path + ": --occlusion-out needs base_occlusion in the rig");
   return -1;
 }
 
 // A colour or occlusion layer with the normal bake's influences, to `path`; -1 to go on, else the
 // exit code.
-int bake_layer(const CompositeOptions& o, const Layer& layer, std::span<const ImageView> masks, std::span<const float> map_weights,
-               const std::string& path, ThreadPool& pool) {
+int bake_layer(const CompositeOptions& o, const io::Image& base, const std::vector<io::Image>& layer_variants,
+               std::span<const ImageView> masks, std::span<const float> map_weights, const std::string& path, ThreadPool& pool) {
   std::vector<ImageView> variants;
-  for (const io::Image& v : layer.variants) variants.push_back(v.pixels.empty() ? ImageView{} : v.view());
-  const LayerDesc desc{layer.base.view(), variants, masks, map_weights};
+  for (const io::Image& v : layer_variants) variants.push_back(v.pixels.empty() ? ImageView{} : v.view());
+  const LayerDesc desc{base.view(), variants, masks, map_weights};
   io::Image out;
-  out.width = layer.base.width, out.height = layer.base.height, out.channels = layer.base.channels, out.bits = layer.base.bits;
+  out.width = base.width, out.height = base.height, out.channels = base.channels, out.bits = base.bits;
   out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
   const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
   if (Status s = validate_layer(desc, target); !s) return fail(o.rig_path + ": " + path + ": " + s.message);
@@ -257,18 +224,10 @@ int bake_rig_at(const CompositeOptions& o, const RigInputs& in, float time, cons
   const io::Rig& rig = c.rig;
   io::Pose pose;
   io::evaluate_pose(c.scene, c.scene.animations.empty() ? -1 : 0, time, pose);
-  // R x K, regions in rig order; the composite wants them in mask order (region i = mask i/4,
-  // channel i%4), so each region's row goes to its mask slot.
-  const std::vector<float> a = io::map_weights_at(rig, time, io::source_inputs(c, pose), o.top_k >= 0 ? uint32_t(o.top_k) : rig.top_k);
-  // Without masks the rig has one region, covering everything.
-  const size_t K = rig.maps.size(), slots = in.masks.empty() ? 1 : 4 * in.masks.size();
-  std::vector<float> map_weights(slots * K, 0.0f);
-  for (size_t r = 0; r < rig.regions.size(); ++r) {
-    const size_t slot = in.masks.empty() ? 0 : 4 * size_t(rig.regions[r].mask) + rig.regions[r].channel;
-    for (size_t k = 0; k < K; ++k) map_weights[slot * K + k] = std::min(1.0f, map_weights[slot * K + k] + a[r * K + k]);
-  }
+  // Slot-major weights (region i of the composite = mask i/4, channel i%4), one slot without masks.
+  const std::vector<float> map_weights = io::slot_weights(c, pose, time, o.top_k);
   std::vector<ImageView> maps, masks;
-  for (const io::Image& m : in.maps) maps.push_back(m.view());
+  for (const io::Image& m : c.maps) maps.push_back(m.view());
   for (const io::Image& m : in.masks) masks.push_back(m.view());
   const CompositeDesc desc{in.base->view(), maps, masks, map_weights, rig.blend, rig.green, rig.green};
   io::Image out;
@@ -280,9 +239,10 @@ int bake_rig_at(const CompositeOptions& o, const RigInputs& in, float time, cons
   if (Status s = validate(desc, target); !s) return fail(o.rig_path + ": " + s.message);
   wr::composite(target, desc, &pool);
   if (Status error = io::write_png(path, out.view()); !error) return fail(error.message);
-  for (const auto& [layer, layer_path] : {std::pair{&in.color, &o.color_out}, {&in.occlusion, &o.occlusion_out}})
-    if (!layer_path->empty())
-      if (const int r = bake_layer(o, *layer, masks, map_weights, *layer_path, pool); r >= 0) return r;
+  if (!o.color_out.empty())
+    if (const int r = bake_layer(o, c.base_color, c.color_variants, masks, map_weights, o.color_out, pool); r >= 0) return r;
+  if (!o.occlusion_out.empty())
+    if (const int r = bake_layer(o, c.base_occlusion, c.occlusion_variants, masks, map_weights, o.occlusion_out, pool); r >= 0) return r;
   return -1;
 }
 
@@ -293,7 +253,7 @@ int composite_rig(const CompositeOptions& o) {
   if (!o.frames) {
     if (const int r = bake_rig_at(o, in, o.time, o.out_path, pool); r >= 0) return r;
     std::printf("wrinkles composite: wrote %s (%ux%u, %zu maps, %zu regions at %g s, blend %s)\n", o.out_path.c_str(), in.base->width,
-                in.base->height, in.maps.size(), in.character.rig.regions.size(), double(o.time), to_string(in.character.rig.blend));
+                in.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.time), to_string(in.character.rig.blend));
     return 0;
   }
   struct stat st;
@@ -306,7 +266,7 @@ int composite_rig(const CompositeOptions& o) {
     if (const int r = bake_rig_at(o, in, float(f) / o.fps, o.out_path + name, pool); r >= 0) return r;
   }
   std::printf("wrinkles composite: wrote %d frames to %s/ (%ux%u, %zu maps, %zu regions, %g fps)\n", o.frame_b - o.frame_a + 1,
-              o.out_path.c_str(), in.base->width, in.base->height, in.maps.size(), in.character.rig.regions.size(), double(o.fps));
+              o.out_path.c_str(), in.base->width, in.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.fps));
   return 0;
 }
 

@@ -28,14 +28,16 @@ namespace {
 constexpr const char* kUsage =
     "usage: wrinkles render FILE.glb|FILE.gltf|RIG.json --out OUT.png|DIR\n"
     "                       [--animation NAME|INDEX] [--time T | --frames A:B [--fps F]] [--size WxH]\n"
-    "                       [--path geometry|compute|texture] [--view shaded|weights|masks|seams|normals|influence]\n"
+    "                       [--path geometry|compute|texture]\n"
+    "                       [--view shaded|weights|masks|seams|normals|influence|color|occlusion]\n"
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
-    "                       [--no-legend] [--top-k K]\n"
+    "                       [--no-legend] [--top-k K] [--no-layers]\n"
     "Renders the character on the GPU. --time writes one image to OUT.png (or OUT.jpg); --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
-    "masks and region weights; a glTF alone shows its normal texture and the dynamic weights (use\n"
+    "masks, region weights and colour / occlusion layers (--no-layers: off; --view color and occlusion\n"
+    "show them as composite --color-out / --occlusion-out bake them); a glTF alone shows its normal texture and the dynamic weights (use\n"
     "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
     "smoothing (angle), yaw 35, pitch 10, 4x multisampling, every mesh node of the scene (deformed ones\n"
     "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
@@ -52,7 +54,7 @@ struct RenderOptions {
   float time = 0, fps = 24, yaw = 35, pitch = 10, gain_stretch = -1, gain_compress = -1, blur_radius = 4;
   int frame_a = 0, frame_b = -1, top_k = -1;  // top_k -1: the rig's
   bool frames = false, has_time = false, animated = true, dynamic = true, smoothing_given = false, blend_given = false;
-  bool legend = true;
+  bool legend = true, layers = true;
   uint32_t width = 960, height = 540, samples = 4, texture_size = 256;
   gl::WeightPath path = gl::WeightPath::compute;
   gl::View view = gl::View::shaded;
@@ -73,6 +75,7 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
   if (a == "--no-animated") o.animated = false;
   else if (a == "--no-dynamic") o.dynamic = false;
   else if (a == "--no-legend") o.legend = false;
+  else if (a == "--no-layers") o.layers = false;
   else if (a == "--out") o.out = v;
   else if (a == "--node") o.nodes.push_back(v);
   else if (a == "--animation") o.animation_name = v;
@@ -111,7 +114,7 @@ int parse_render(int argc, char** argv, RenderOptions& o) {
                  {"--out", "--node", "--animation", "--time", "--fps", "--frames", "--size", "--path", "--view", "--smoothing",
                   "--blend", "--gain-stretch", "--gain-compress", "--yaw", "--pitch", "--samples", "--texture-size", "--blur-radius",
                   "--top-k"},
-                 {"--no-animated", "--no-dynamic", "--no-legend"}, true);
+                 {"--no-animated", "--no-dynamic", "--no-legend", "--no-layers"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options())
@@ -201,6 +204,7 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
                                       .texture_size = o.texture_size, .blur_radius = o.blur_radius});
     gl::Material material = g.gpu.material(character, pose, times[i]);
     material.animated = o.animated;
+    material.layers = o.layers;
     material.dynamic = o.dynamic && character.dynamic;
     g.gpu.draw(g.renderer, character, material, desc, g.target);
     g.target.read_rgba8(pixels);

@@ -47,13 +47,16 @@ namespace wr::viewer {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION=VALUE]...\n"
-    "                     [--view shaded|weights|masks|seams|normals|influence] [--path geometry|compute|texture]\n"
+    "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION[.MAP]=VALUE]...\n"
+    "                     [--view shaded|weights|masks|seams|normals|influence|color|occlusion]\n"
+    "                     [--path geometry|compute|texture] [--no-layers]\n"
     "                     [--no-animated] [--no-dynamic] [--drop FILE]... [--screenshot OUT.png] [--key] [--save]\n"
     "                     [--window-screenshot OUT.png] [--exit] [--node NAME|INDEX]...\n"
     "Opens a window (needs a display; Xvfb works) with the character and a panel: timeline, a signed\n"
     "slider per region (-1 stretch .. +1 compress; held, it overrides the animation; 'key' stores it\n"
-    "in the rig's curve), wrinkle settings, debug views, frame times; 'Save rig' writes the rig back\n"
+    "in the rig's curve), or for a rig with `maps` one slider per region and map (0 .. 1; --set\n"
+    "REGION.MAP=V), colour layers on/off (--no-layers), top-K, wrinkle settings, debug views, frame\n"
+    "times; 'Save rig' writes the rig back\n"
     "(the previous file kept as RIG.json.bak). Without a file: the built-in demo scenes. Mouse: left\n"
     "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot. Drop a file on\n"
     "the window to load it. Scripted: --set and --time fix the pose, --screenshot writes the 3D view\n"
@@ -123,7 +126,21 @@ struct Settings {
   Blend blend = Blend::whiteout;
   float gain_stretch = 1, gain_compress = 1;
   io::BiasSource bias = io::BiasSource::attribute;
+  bool layers = true;  // the rig's colour and occlusion layers
 };
+
+// Sliders per region: the signed form has one (-1 .. 1), a `maps` rig one per map (0 .. 1).
+size_t sliders_per_region(const io::Rig& rig) { return rig.signed_form ? 1 : rig.maps.size(); }
+
+// What a slider is called: the region's name, or REGION.MAP (the --set key).
+std::string slider_name(const io::Rig& rig, size_t r, size_t j) {
+  return rig.signed_form ? rig.regions[r].name : rig.regions[r].name + "." + rig.maps[j].name;
+}
+
+// The weight source behind a slider.
+io::WeightSource& slider_source(io::Rig& rig, size_t r, size_t j) {
+  return rig.signed_form ? rig.regions[r].weight : rig.regions[r].map_weights[j];
+}
 
 // A combo box of an enum's values in table order, labelled by its one name table (names.h).
 template <NamedEnum E>
@@ -151,8 +168,8 @@ class App {
   bool playing = true;
   Orbit orbit;
   Settings settings;
-  std::map<std::string, float> fixed;  // --set: regions held at a value
-  std::vector<float> slider;           // per region of the current scene
+  std::map<std::string, float> fixed;  // --set: regions (or REGION.MAP) held at a value
+  std::vector<float> slider;           // per region (and map, sliders_per_region) of the current scene
   std::vector<unsigned char> held;  // a slider the user set: it holds until keyed or the time changes
   std::vector<float> held_time;     // the time it was set at
   std::string status, error;
@@ -173,7 +190,7 @@ class App {
     settings.gain_compress = c.gain_compress;
     settings.dynamic = c.dynamic;
     settings.bias = c.bias;
-    const size_t regions = c.has_rig ? c.rig.regions.size() : 0;
+    const size_t regions = c.has_rig ? c.rig.regions.size() * sliders_per_region(c.rig) : 0;
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
     held_time.assign(regions, 0.0f);
@@ -212,20 +229,29 @@ class App {
     Scene& s = scene();
     io::Character& c = s.character;
     gl::Material m = s.gpu.material(c, pose, time);
-    if (c.has_rig && c.rig.signed_form) {
+    if (c.has_rig) {
       const io::SourceInputs inputs = io::source_inputs(c, pose);
-      for (size_t r = 0; r < c.rig.regions.size(); ++r) {
-        const io::Region& region = c.rig.regions[r];
-        float value = io::evaluate(region.weight, time, inputs);
-        if (auto it = fixed.find(region.name); it != fixed.end()) slider[r] = it->second, held[r] = 1, held_time[r] = time;  // --set
-        if (held[r] && held_time[r] != time) held[r] = 0;  // the time moved on: the animation speaks again
-        if (held[r]) value = slider[r];
-        else slider[r] = value;
-        const size_t slot = 4 * size_t(region.mask) + region.channel;
-        if (slot < WR_MAX_REGIONS) m.stretch_weights[slot] = std::max(-value, 0.0f), m.compress_weights[slot] = std::max(value, 0.0f);
-      }
+      const size_t per = sliders_per_region(c.rig);
+      for (size_t r = 0; r < c.rig.regions.size(); ++r)
+        for (size_t j = 0; j < per; ++j) {
+          const size_t at = r * per + j;
+          const float lo = c.rig.signed_form ? -1.0f : 0.0f;
+          if (auto it = fixed.find(slider_name(c.rig, r, j)); it != fixed.end())  // --set
+            slider[at] = std::clamp(it->second, lo, 1.0f), held[at] = 1, held_time[at] = time;
+          if (held[at] && held_time[at] != time) held[at] = 0;  // the time moved on: the animation speaks again
+          if (!held[at]) {  // the rig's value (the material already has it, top-K applied)
+            slider[at] = std::max(lo, io::evaluate(slider_source(c.rig, r, j), time, inputs));
+            continue;
+          }
+          const io::Region& region = c.rig.regions[r];
+          const size_t slot = c.masks.empty() ? 0 : 4 * size_t(region.mask) + region.channel;
+          if (slot >= WR_MAX_REGIONS) continue;
+          if (c.rig.signed_form) m.set_signed_weight(slot, slider[at]);
+          else if (j < WR_MAX_MAPS) m.set_weight(slot, j, slider[at]);
+        }
     }
     m.animated = settings.animated;
+    m.layers = settings.layers;
     m.dynamic = settings.dynamic;
     m.blend = settings.blend;
     return m;
@@ -277,26 +303,29 @@ class App {
     ImGui::SameLine();
     ImGui::SliderFloat("time", &time, 0.0f, scene().duration, "%.2f s");
     io::Character& c = scene().character;
-    if (c.has_rig && c.rig.signed_form && !c.rig.regions.empty()) {
+    if (c.has_rig && !c.rig.regions.empty()) {
       ImGui::Separator();
-      ImGui::TextUnformatted("regions (-1 stretch .. +1 compress)");
-      for (size_t r = 0; r < c.rig.regions.size(); ++r) {
-        ImGui::PushID(int(r));
+      ImGui::TextUnformatted(c.rig.signed_form ? "regions (-1 stretch .. +1 compress)" : "regions x maps (0 .. 1)");
+      const size_t per = sliders_per_region(c.rig);
+      const float lo = c.rig.signed_form ? -1.0f : 0.0f;
+      for (size_t at = 0; at < slider.size(); ++at) {
+        const size_t r = at / per, j = at % per;
+        ImGui::PushID(int(at));
         if (ImGui::SmallButton("key")) {
           // Half a frame at 24 fps: a key that close to an existing one replaces it. A morph-driven
           // weight becomes a curve (rig.h, set_key): the status line says so, so it is not silent.
-          const bool was_morph = c.rig.regions[r].weight.kind == io::WeightSource::Kind::morph ||
-                                 c.rig.regions[r].weight.kind == io::WeightSource::Kind::capture;
-          io::set_key(c.rig.regions[r].weight, time, slider[r], -1.0f, kKeySnap);
+          io::WeightSource& source = slider_source(c.rig, r, j);
+          const bool was_morph = source.kind == io::WeightSource::Kind::morph || source.kind == io::WeightSource::Kind::capture;
+          io::set_key(source, time, slider[at], lo, kKeySnap);
           char line[200];
-          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s%s", c.rig.regions[r].name.c_str(), double(slider[r]), double(time),
+          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s%s", slider_name(c.rig, r, j).c_str(), double(slider[at]), double(time),
                         was_morph ? " (its morph or capture drive is replaced by this curve)" : "");
           status = line;
-          held[r] = 0;  // the curve holds the value now
+          held[at] = 0;  // the curve holds the value now
         }
         ImGui::SameLine();
-        if (ImGui::SliderFloat(c.rig.regions[r].name.c_str(), &slider[r], -1.0f, 1.0f, "%+.2f") || ImGui::IsItemActive())
-          held[r] = 1, held_time[r] = time;
+        if (ImGui::SliderFloat(slider_name(c.rig, r, j).c_str(), &slider[at], lo, 1.0f, "%+.2f") || ImGui::IsItemActive())
+          held[at] = 1, held_time[at] = time;
         ImGui::PopID();
       }
       if (ImGui::Button("Save rig")) {
@@ -309,6 +338,10 @@ class App {
     ImGui::Checkbox("animated", &settings.animated);
     ImGui::SameLine();
     ImGui::Checkbox("dynamic", &settings.dynamic);
+    if (c.has_rig && (!c.base_color.pixels.empty() || !c.base_occlusion.pixels.empty())) {
+      ImGui::SameLine();
+      ImGui::Checkbox("colour layers", &settings.layers);
+    }
     if (enum_combo("smoothing", settings.smoothing)) rebuild_mesh();
     enum_combo("GPU path", settings.path);
     enum_combo("blend", settings.blend);
@@ -352,7 +385,7 @@ struct ViewOptions {
   std::vector<std::string> drops, nodes;
   std::map<std::string, float> sets;
   float time = -1;
-  bool exit_after = false, animated = true, dynamic = true, key = false, save = false;
+  bool exit_after = false, animated = true, dynamic = true, key = false, save = false, layers = true;
   uint32_t width = 1280, height = 720;
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
@@ -367,6 +400,7 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
   else if (a == "--save") o.save = true;
   else if (a == "--no-animated") o.animated = false;
   else if (a == "--no-dynamic") o.dynamic = false;
+  else if (a == "--no-layers") o.layers = false;
   else if (a == "--time") return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
   else if (a == "--screenshot") o.screenshot_path = v;
   else if (a == "--window-screenshot") o.window_shot_path = v;
@@ -378,7 +412,7 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
     const size_t eq = s.find('=');
     float value;
     if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 || value > 1)
-      return fail("--set must be REGION=VALUE with VALUE in [-1, 1], got '" + s + "'", 2), false;
+      return fail("--set must be REGION=VALUE (REGION.MAP=VALUE for a maps rig) with VALUE in [-1, 1], got '" + s + "'", 2), false;
     o.sets[s.substr(0, eq)] = value;
   } else if (a == "--view") return o.view_given = true, tools::enum_option("view", a, v, o.view);
   else if (a == "--path") return o.path_given = true, tools::enum_option("view", a, v, o.path);
@@ -415,10 +449,14 @@ int apply_options(const ViewOptions& o, App& app) {
   for (const auto& [name, value] : o.sets) {
     const io::Character& c = app.scene().character;
     bool found = false;
-    for (const io::Region& r : c.has_rig ? c.rig.regions : std::vector<io::Region>{}) found |= r.name == name;
-    if (!found) return fail(app.scene().path + ": no region named '" + name + "' (--set)", 2);
+    if (c.has_rig)
+      for (size_t r = 0; r < c.rig.regions.size(); ++r)
+        for (size_t j = 0; j < sliders_per_region(c.rig); ++j) found |= slider_name(c.rig, r, j) == name;
+    if (!found)
+      return fail(app.scene().path + ": no region named '" + name + "' (--set" + (c.has_rig && !c.rig.signed_form ? " takes REGION.MAP" : "") + ")", 2);
   }
   app.settings.animated = o.animated;
+  app.settings.layers = o.layers;
   app.settings.dynamic = o.dynamic && app.settings.dynamic;
   if (o.view_given) app.settings.view = o.view;
   if (o.path_given) app.settings.path = o.path;
@@ -485,12 +523,15 @@ int first_frame_actions(const ViewOptions& o, App& app) {
   io::Character& c = app.scene().character;
   if (!c.has_rig) return fail(app.scene().path + ": --key and --save need a rig file", 2);
   if (o.key)
-    for (io::Region& r : c.rig.regions)
-      if (auto it = app.fixed.find(r.name); it != app.fixed.end()) {
-        if (r.weight.kind == io::WeightSource::Kind::morph || r.weight.kind == io::WeightSource::Kind::capture)
-          std::fprintf(stderr, "wrinkles view: %s: its morph or capture drive is replaced by a keyed curve\n", r.name.c_str());
-        io::set_key(r.weight, app.time, it->second, -1.0f, kKeySnap);
-      }
+    for (size_t r = 0; r < c.rig.regions.size(); ++r)
+      for (size_t j = 0; j < sliders_per_region(c.rig); ++j)
+        if (auto it = app.fixed.find(slider_name(c.rig, r, j)); it != app.fixed.end()) {
+          io::WeightSource& source = slider_source(c.rig, r, j);
+          if (source.kind == io::WeightSource::Kind::morph || source.kind == io::WeightSource::Kind::capture)
+            std::fprintf(stderr, "wrinkles view: %s: its morph or capture drive is replaced by a keyed curve\n",
+                         slider_name(c.rig, r, j).c_str());
+          io::set_key(source, app.time, it->second, c.rig.signed_form ? -1.0f : 0.0f, kKeySnap);
+        }
   if (o.save)
     if (Status e = io::save_rig(c.rig, app.scene().path); !e) return fail(e.message);
   return -1;
@@ -556,7 +597,7 @@ int view(int argc, char** argv) {
   ViewOptions o;
   tools::CommandLine cl("view", kUsage,
                         {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path"},
-                        {"--exit", "--key", "--save", "--no-animated", "--no-dynamic"}, true);
+                        {"--exit", "--key", "--save", "--no-animated", "--no-dynamic", "--no-layers"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, text] : cl.options())

@@ -13,16 +13,23 @@ layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   vec4 sky_color;              // hemisphere term
   vec4 ground_color;
   vec4 albedo;                 // rgb, a = roughness
-  vec4 stretch_weights[WR_MAX_MASKS];   // a_{r, stretch} of region r = 4 m + c at [m][c]
-  vec4 compress_weights[WR_MAX_MASKS];  // a_{r, compress}
+  vec4 map_weights[WR_MAX_MAPS * WR_MAX_MASKS];  // a_{r, k} of region r = 4 m + c at [k * WR_MAX_MASKS + m][c]
   uint view;                   // WR_VIEW_*
-  uint mask_count;             // 0..4 mask textures (0: no animated regions)
+  uint mask_count;             // 0..WR_MAX_MASKS mask layers (0: no animated regions)
   uint blend_mode;             // WR_BLEND_*
   uint flags;                  // WR_FLAG_*
   float exposure;
   float normal_scale;          // the material's normalTexture.scale (xy of the base normal)
   float pad0, pad1;
   vec4 base_uv[2];             // KHR_texture_transform of the base map: uv' = (dot(row0.xyz, (u, v, 1)), ...)
+  uint map_count;              // influences computed: 0..WR_MAX_MAPS
+  uint map_layers;             // wrinkle map layers bound; maps k >= map_layers are flat
+  uint stretch_map;            // the maps the dynamic weight drives (WR_MAX_MAPS: none)
+  uint compress_map;
+  uint map_xy;                 // bit k: map k is two-channel (z rebuilt)
+  uint color_variants;         // bit k: map k has a colour variant (layer 1 + k)
+  uint occlusion_variants;     // bit k: map k has an occlusion variant
+  uint pad2;
 } frame;
 
 #endif

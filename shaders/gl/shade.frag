@@ -8,9 +8,10 @@
 #include "vertex_weight.glsl"
 layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceWeights { vec2 face_weights[]; };
 layout(WR_SET_TEX binding = WR_TEX_BASE) uniform sampler2D base_map;
-layout(WR_SET_TEX binding = WR_TEX_STRETCH) uniform sampler2D stretch_map;
-layout(WR_SET_TEX binding = WR_TEX_COMPRESS) uniform sampler2D compress_map;
-layout(WR_SET_TEX binding = WR_TEX_MASKS) uniform sampler2D masks[WR_MAX_MASKS];
+layout(WR_SET_TEX binding = WR_TEX_MAPS) uniform sampler2DArray wrinkle_maps;
+layout(WR_SET_TEX binding = WR_TEX_MASKS) uniform sampler2DArray masks;
+layout(WR_SET_TEX binding = WR_TEX_COLOR_LAYERS) uniform sampler2DArray color_layers;
+layout(WR_SET_TEX binding = WR_TEX_OCCLUSION_LAYERS) uniform sampler2DArray occlusion_layers;
 layout(WR_SET_TEX binding = WR_TEX_ALBEDO) uniform sampler2D albedo_map;
 
 layout(location = 0) in ShadeData {
@@ -26,9 +27,8 @@ layout(location = 0) out vec4 color;
 
 const float PI = 3.14159265;
 
-vec3 decode_map(sampler2D map, vec2 uv, bool xy) {
+vec3 decode(vec4 c, bool xy) {
   bool directx = (frame.flags & WR_FLAG_DIRECTX) != 0u;
-  vec4 c = texture(map, uv);
   return xy ? wr_decode_normal_xy(c.rg, directx) : wr_decode_normal(c.rgb, directx);
 }
 
@@ -39,25 +39,48 @@ float dynamic_weight() {
   return fs_in.weight;
 }
 
-vec2 animated_influences() {
-  if ((frame.flags & WR_FLAG_ANIMATED) == 0u || frame.mask_count == 0u) return vec2(0.0);
-  vec2 i = vec2(0.0);
-  // Unrolled over the four mask units (sampler arrays need constant indices in GLSL 4.50 core).
-  vec4 m0 = frame.mask_count > 0u ? texture(masks[0], fs_in.uv) : vec4(0.0);
-  i += vec2(dot(m0, frame.stretch_weights[0]), dot(m0, frame.compress_weights[0]));
-  if (frame.mask_count > 1u) {
-    vec4 m1 = texture(masks[1], fs_in.uv);
-    i += vec2(dot(m1, frame.stretch_weights[1]), dot(m1, frame.compress_weights[1]));
+// i_k = saturate(sum_r m_r a_{r,k}) over the mask layers (SPEC 2), then the dynamic weight on its two
+// maps: i = saturate(i_animated + (max(-s, 0) on stretch, max(s, 0) on compress)).
+void influences(out float i[WR_MAX_MAPS]) {
+  for (int k = 0; k < WR_MAX_MAPS; ++k) i[k] = 0.0;
+  if ((frame.flags & WR_FLAG_ANIMATED) != 0u) {
+    for (int m = 0; m < WR_MAX_MASKS; ++m) {
+      if (uint(m) >= frame.mask_count) break;
+      vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
+      for (int k = 0; k < WR_MAX_MAPS; ++k) {
+        if (uint(k) >= frame.map_count) break;
+        i[k] += dot(mv, frame.map_weights[k * WR_MAX_MASKS + m]);
+      }
+    }
+    for (int k = 0; k < WR_MAX_MAPS; ++k) i[k] = clamp(i[k], 0.0, 1.0);
   }
-  if (frame.mask_count > 2u) {
-    vec4 m2 = texture(masks[2], fs_in.uv);
-    i += vec2(dot(m2, frame.stretch_weights[2]), dot(m2, frame.compress_weights[2]));
+  vec2 d = wr_signed_weight_to_map_weights(dynamic_weight());
+  for (int k = 0; k < WR_MAX_MAPS; ++k) {
+    if (uint(k) == frame.stretch_map) i[k] = clamp(i[k] + d.x, 0.0, 1.0);
+    if (uint(k) == frame.compress_map) i[k] = clamp(i[k] + d.y, 0.0, 1.0);
   }
-  if (frame.mask_count > 3u) {
-    vec4 m3 = texture(masks[3], fs_in.uv);
-    i += vec2(dot(m3, frame.stretch_weights[3]), dot(m3, frame.compress_weights[3]));
+}
+
+// w = normalize((0,0,1) + sum_k i_k (W_k - (0,0,1))), sampling only the maps with influence; maps
+// past the bound layers are flat and add nothing.
+vec3 wrinkle_normal(float i[WR_MAX_MAPS]) {
+  vec3 w = vec3(0.0, 0.0, 1.0);
+  for (int k = 0; k < WR_MAX_MAPS; ++k) {
+    if (uint(k) >= frame.map_layers) break;
+    if (i[k] > 0.0)
+      w = wr_add_wrinkle(w, i[k], decode(texture(wrinkle_maps, vec3(fs_in.uv, float(k))), (frame.map_xy & (1u << k)) != 0u));
   }
-  return clamp(i, 0.0, 1.0);
+  return wr_normalize_or_up(w);
+}
+
+// A colour or occlusion layer: base + sum_k i_k (V_k - base), clamped, in the stored values (the bake's
+// composite_layer); layer 0 is the base, 1 + k map k's variant where `variants` has bit k.
+vec4 layer_value(sampler2DArray layers, uint variants, float i[WR_MAX_MAPS]) {
+  vec4 base = texture(layers, vec3(fs_in.uv, 0.0));
+  vec4 v = base;
+  for (int k = 0; k < WR_MAX_MAPS; ++k)
+    if ((variants & (1u << k)) != 0u && i[k] > 0.0) v = wr_add_layer(v, i[k], base, texture(layers, vec3(fs_in.uv, float(k + 1))));
+  return clamp(v, 0.0, 1.0);
 }
 
 // The diverging heat map of wrinkles_shared.h (sRGB-encoded: written as is, not through srgb()).
@@ -77,23 +100,30 @@ vec3 srgb(vec3 c) {
   return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
+vec3 linear_from_srgb(vec3 c) { return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c)); }
+
 void main() {
   vec2 base_uv = vec2(dot(frame.base_uv[0].xyz, vec3(fs_in.uv, 1.0)), dot(frame.base_uv[1].xyz, vec3(fs_in.uv, 1.0)));
-  vec3 base = decode_map(base_map, base_uv, (frame.flags & WR_FLAG_BASE_XY) != 0u);
+  vec3 base = decode(texture(base_map, base_uv), (frame.flags & WR_FLAG_BASE_XY) != 0u);
   base = wr_normalize_or_up(vec3(base.xy * frame.normal_scale, base.z));
-  vec2 influence = wr_combine_influences(animated_influences(), dynamic_weight());
+  float i[WR_MAX_MAPS];
+  influences(i);
+  float strongest = 0.0;
+  for (int k = 0; k < WR_MAX_MAPS; ++k) strongest = max(strongest, i[k]);
   vec3 tangent_normal = base;
   // Only texels with some influence pay for the wrinkle maps: where all are 0 the wrinkle normal is
   // +Z, and every blend but linear returns the base (SPEC 2); linear's normalize(N + (0, 0, 1)) is
   // computed like any other texel.
-  if (influence.x > 0.0 || influence.y > 0.0) {
-    vec3 w = wr_wrinkle_normal2(influence,
-                                decode_map(stretch_map, fs_in.uv, (frame.flags & WR_FLAG_STRETCH_XY) != 0u),
-                                decode_map(compress_map, fs_in.uv, (frame.flags & WR_FLAG_COMPRESS_XY) != 0u));
-    tangent_normal = wr_blend(int(frame.blend_mode), base, w);
-  } else if (frame.blend_mode == uint(WR_BLEND_LINEAR)) {
-    tangent_normal = wr_blend(WR_BLEND_LINEAR, base, vec3(0.0, 0.0, 1.0));
+  if (strongest > 0.0) tangent_normal = wr_blend(int(frame.blend_mode), base, wrinkle_normal(i));
+  else if (frame.blend_mode == uint(WR_BLEND_LINEAR)) tangent_normal = wr_blend(WR_BLEND_LINEAR, base, vec3(0.0, 0.0, 1.0));
+  // The dynamic roles' influences (the weights and influence views).
+  vec2 influence = vec2(0.0);
+  for (int k = 0; k < WR_MAX_MAPS; ++k) {
+    if (uint(k) == frame.stretch_map) influence.x = i[k];
+    if (uint(k) == frame.compress_map) influence.y = i[k];
   }
+  vec4 color_layer = (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? layer_value(color_layers, frame.color_variants, i) : vec4(1.0);
+  float occlusion = (frame.flags & WR_FLAG_OCCLUSION_LAYERS) != 0u ? layer_value(occlusion_layers, frame.occlusion_variants, i).r : 1.0;
   vec3 N = wr_normalize_or_up(fs_in.world_normal);
   if (!gl_FrontFacing) N = -N;
   vec3 T = fs_in.world_tangent.xyz - N * dot(N, fs_in.world_tangent.xyz);
@@ -109,6 +139,17 @@ void main() {
     color = vec4(influence, 0.0, 1.0);  // linear, for tests: r = stretch, g = compress
     return;
   }
+  if (frame.view == WR_VIEW_COLOR) {
+    // The colour layer's stored values (sRGB-encoded), as the bake writes them; without layers the
+    // base colour (factor times texture), encoded the same way.
+    vec3 plain = frame.albedo.rgb * ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u ? texture(albedo_map, fs_in.uv).rgb : vec3(1.0));
+    color = vec4((frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? color_layer.rgb : srgb(plain), 1.0);
+    return;
+  }
+  if (frame.view == WR_VIEW_OCCLUSION) {
+    color = vec4(vec3(occlusion), 1.0);
+    return;
+  }
   if (frame.view == WR_VIEW_NORMALS) {
     color = vec4(n * 0.5 + 0.5, 1.0);
     return;
@@ -116,13 +157,10 @@ void main() {
   if (frame.view == WR_VIEW_MASKS) {
     vec3 c = vec3(0.08);
     vec3 palette[4] = vec3[4](vec3(1, 0.25, 0.2), vec3(0.2, 0.8, 0.3), vec3(0.25, 0.45, 1), vec3(1, 0.85, 0.2));
-    if (frame.mask_count > 0u) {
-      vec4 mv = texture(masks[0], fs_in.uv);
-      for (int k = 0; k < 4; ++k) c += mv[k] * palette[k];
-    }
-    if (frame.mask_count > 1u) {
-      vec4 mv = texture(masks[1], fs_in.uv);
-      for (int k = 0; k < 4; ++k) c += mv[k] * palette[k] * 0.6;
+    for (int m = 0; m < WR_MAX_MASKS; ++m) {
+      if (uint(m) >= frame.mask_count) break;
+      vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
+      for (int k = 0; k < 4; ++k) c += mv[k] * palette[k] * (m == 0 ? 1.0 : 0.6);
     }
     color = vec4(srgb(clamp(c, 0.0, 1.0)), 1.0);
     return;
@@ -150,10 +188,11 @@ void main() {
   float diffuse = max((NdotL + wrap) / (1.0 + wrap), 0.0) / PI;
   vec3 radiance = frame.light_color.rgb * frame.light_direction.w;
   vec3 albedo = frame.albedo.rgb;
-  if ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u) albedo *= texture(albedo_map, fs_in.uv).rgb;
+  if ((frame.flags & WR_FLAG_COLOR_LAYERS) != 0u) albedo *= linear_from_srgb(color_layer.rgb);
+  else if ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u) albedo *= texture(albedo_map, fs_in.uv).rgb;
   vec3 direct = (albedo * diffuse * (1.0 - F)) * radiance + vec3(specular) * radiance * max(NdotL, 0.0);
   vec3 hemisphere = mix(frame.ground_color.rgb, frame.sky_color.rgb, n.y * 0.5 + 0.5);
-  vec3 ambient = albedo * hemisphere + 0.04 * hemisphere * (1.0 - roughness);
+  vec3 ambient = (albedo * hemisphere + 0.04 * hemisphere * (1.0 - roughness)) * occlusion;  // occlusion: indirect light only (glTF)
   vec3 hdr = (direct + ambient) * frame.exposure;
   color = vec4(srgb(aces(hdr)), 1.0);
 }

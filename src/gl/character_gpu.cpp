@@ -34,18 +34,39 @@ Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   colors.resize(c.colors.size());
   for (size_t k = 0; k < c.colors.size(); ++k)
     if (Status e = colors[k].upload_color(c.colors[k]); !e) return std::move(e).within(c.path + ": base colour texture");
-  if (Status e = normal_map(stretch, c.stretch, "stretch map"); !e) return e;
-  if (Status e = normal_map(compress, c.compress, "compress map"); !e) return e;
-  masks.clear();
-  masks.resize(std::min<size_t>(c.masks.size(), WR_MAX_MASKS));
-  for (size_t m = 0; m < masks.size(); ++m)
-    if (Status error = masks[m].upload_mask(c.masks[m]); !error) return std::move(error).within(c.path + ": masks[" + std::to_string(m) + "]");
-  if (c.has_rig && c.masks.empty() && c.rig.regions.size() == 1) {
-    // One region and no mask: the region covers the whole surface (as in the composite bake).
-    io::Image everywhere;
-    everywhere.width = everywhere.height = 1, everywhere.channels = 1, everywhere.pixels = {255};
-    masks.resize(1);
-    if (Status error = masks[0].upload_mask(everywhere); !error) return std::move(error).within(c.path + ": the one region's mask");
+  return upload_rig_textures(c);
+}
+
+Status CharacterGpu::upload_rig_textures(const io::Character& c) {
+  maps = Texture{}, masks = Texture{}, color_layers = Texture{}, occlusion_layers = Texture{};
+  color_variants = occlusion_variants = 0;
+  std::vector<const io::Image*> images;
+  for (size_t k = 0; k < c.maps.size() && k < WR_MAX_MAPS; ++k) images.push_back(&c.maps[k]);
+  if (!images.empty())
+    if (Status e = maps.upload_normal_maps(images); !e) return std::move(e).within(c.path + ": wrinkle maps");
+  images.clear();
+  for (size_t m = 0; m < c.masks.size() && m < WR_MAX_MASKS; ++m) images.push_back(&c.masks[m]);
+  io::Image everywhere;  // one region and no mask: the region covers the whole surface (as in the bake)
+  everywhere.width = everywhere.height = 1, everywhere.channels = 1, everywhere.pixels = {255};
+  if (c.has_rig && c.masks.empty() && c.rig.regions.size() == 1) images.push_back(&everywhere);
+  if (!images.empty())
+    if (Status e = masks.upload_masks(images); !e) return std::move(e).within(c.path + ": masks");
+  struct LayerSource {
+    const io::Image& base;
+    const std::vector<io::Image>& variants;
+    Texture& texture;
+    uint32_t& bits;
+    const char* what;
+  };
+  for (const LayerSource& l : {LayerSource{c.base_color, c.color_variants, color_layers, color_variants, ": colour layers"},
+                               LayerSource{c.base_occlusion, c.occlusion_variants, occlusion_layers, occlusion_variants, ": occlusion layers"}}) {
+    if (l.base.pixels.empty()) continue;
+    images.assign(1, &l.base);
+    for (size_t k = 0; k < l.variants.size() && k < WR_MAX_MAPS; ++k) {
+      images.push_back(l.variants[k].pixels.empty() ? nullptr : &l.variants[k]);
+      if (images.back()) l.bits |= 1u << k;
+    }
+    if (Status e = l.texture.upload_layers(images); !e) return std::move(e).within(c.path + l.what);
   }
   return {};
 }
@@ -67,15 +88,27 @@ void CharacterGpu::update_weights(Renderer& renderer, const WeightSettings& sett
   }
 }
 
-Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, float time) const {
+Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, float time, int top_k) const {
+  static_assert(io::kShadedMaps == WR_MAX_MAPS && io::kShadedRegions == WR_MAX_REGIONS);
   Material m;
-  m.stretch = stretch.id() ? &stretch : nullptr;
-  m.compress = compress.id() ? &compress : nullptr;
-  m.mask_count = uint32_t(masks.size());
-  for (size_t i = 0; i < masks.size(); ++i) m.masks[i] = &masks[i];
-  std::vector<float> s, k;
-  io::region_weights(c, pose, time, s, k);
-  for (size_t r = 0; r < WR_MAX_REGIONS && r < s.size(); ++r) m.stretch_weights[r] = s[r], m.compress_weights[r] = k[r];
+  m.maps = maps.id() ? &maps : nullptr;
+  m.masks = masks.id() ? &masks : nullptr;
+  m.mask_count = masks.layers();
+  m.color_layers = color_layers.id() ? &color_layers : nullptr;
+  m.occlusion_layers = occlusion_layers.id() ? &occlusion_layers : nullptr;
+  m.color_variants = color_variants, m.occlusion_variants = occlusion_variants;
+  // The dynamic weight's maps; a role the rig lacks gets a flat slot past its maps, so the weights
+  // and influence views still show it.
+  const uint32_t K = uint32_t(std::min<size_t>(c.maps.size(), WR_MAX_MAPS));
+  uint32_t next = K;
+  auto role = [&](int k) { return k >= 0 && uint32_t(k) < K ? uint32_t(k) : next < WR_MAX_MAPS ? next++ : uint32_t(WR_MAX_MAPS); };
+  m.stretch_map = role(c.stretch_map);
+  m.compress_map = role(c.compress_map);
+  m.map_count = std::max(K, next);
+  const std::vector<float> a = io::slot_weights(c, pose, time, top_k);
+  const size_t rig_maps = c.maps.size(), slots = rig_maps ? a.size() / rig_maps : 0;
+  for (size_t slot = 0; slot < slots && slot < WR_MAX_REGIONS; ++slot)
+    for (size_t k = 0; k < K; ++k) m.set_weight(slot, k, a[slot * rig_maps + k]);
   m.blend = c.blend;
   m.green = c.green;
   m.dynamic = c.dynamic;
@@ -95,6 +128,7 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const Materi
     m.albedo_map = cp.color >= 0 && colors[size_t(cp.color)].id() ? &colors[size_t(cp.color)] : nullptr;
     std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
     m.animated = material.animated && cp.rigged;
+    if (!cp.rigged) m.color_layers = m.occlusion_layers = nullptr;  // the rig's layers are its nodes' textures
     m.dynamic = material.dynamic && cp.deformed;
     part_desc.model = parts[i]->display;
     part_desc.clear = desc.clear && i == 0;

@@ -40,6 +40,14 @@ Status Renderer::init() {
                          Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}}})
     if (Status error = build_program(*b.out, b.files); !error) return error;
   if (Status error = flat_.make_flat_normal(); !error) return error;
+  // Array stand-ins for a material without maps, masks or layers: flat, zero, white.
+  const io::Image* none[] = {nullptr};
+  if (Status error = flat_maps_.upload_normal_maps(none); !error) return error;
+  if (Status error = zero_masks_.upload_masks(none); !error) return error;
+  io::Image white;
+  white.width = white.height = 1, white.channels = 1, white.pixels = {255};
+  const io::Image* one[] = {&white};
+  if (Status error = white_layers_.upload_layers(one); !error) return error;
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
   detail::poisson_taps(taps_);
@@ -229,20 +237,29 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   const float sky[3] = {0.42f, 0.46f, 0.52f}, ground[3] = {0.16f, 0.13f, 0.11f};
   for (int k = 0; k < 3; ++k) frame.sky_color[k] = sky[k], frame.ground_color[k] = ground[k];
   frame.albedo[3] = material.roughness;
-  for (size_t r = 0; r < WR_MAX_REGIONS; ++r) {
-    frame.stretch_weights[r / 4][r % 4] = material.stretch_weights[r];
-    frame.compress_weights[r / 4][r % 4] = material.compress_weights[r];
-  }
+  static_assert(sizeof frame.map_weights == sizeof material.map_weights);  // the same order: [k][r / 4][r % 4]
+  std::memcpy(frame.map_weights, material.map_weights.data(), sizeof frame.map_weights);
   frame.view = uint32_t(desc.view);
-  frame.mask_count = std::min<uint32_t>(material.mask_count, WR_MAX_MASKS);
+  const Texture* maps = material.maps && material.maps->layers() ? material.maps : &flat_maps_;
+  const Texture* masks = material.masks && material.masks->layers() ? material.masks : &zero_masks_;
+  frame.mask_count = std::min({material.mask_count, masks->layers(), uint32_t(WR_MAX_MASKS)});
+  frame.map_count = std::min<uint32_t>(material.map_count, WR_MAX_MAPS);
+  frame.map_layers = material.maps ? std::min(maps->layers(), frame.map_count) : 0;
+  frame.stretch_map = std::min<uint32_t>(material.stretch_map, WR_MAX_MAPS);
+  frame.compress_map = std::min<uint32_t>(material.compress_map, WR_MAX_MAPS);
+  frame.map_xy = maps->two_channel_layers();
   frame.blend_mode = uint32_t(material.blend);
   const Texture* base = material.base ? material.base : &flat_;
-  const Texture* stretch = material.stretch ? material.stretch : &flat_;
-  const Texture* compress = material.compress ? material.compress : &flat_;
+  const bool color_layers = material.layers && material.color_layers && material.color_layers->layers();
+  const bool occlusion_layers = material.layers && material.occlusion_layers && material.occlusion_layers->layers();
+  // Only the variants the layers hold (layer 1 + k for map k).
+  auto held = [](const Texture* t) { return t->layers() > 1 ? (1u << std::min<uint32_t>(t->layers() - 1, WR_MAX_MAPS)) - 1u : 0u; };
+  frame.color_variants = color_layers ? material.color_variants & held(material.color_layers) : 0;
+  frame.occlusion_variants = occlusion_layers ? material.occlusion_variants & held(material.occlusion_layers) : 0;
   frame.flags = (material.animated ? WR_FLAG_ANIMATED : 0u) | (material.dynamic ? WR_FLAG_DYNAMIC : 0u) |
-                (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) |
-                (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u) |
-                (stretch->two_channel() ? WR_FLAG_STRETCH_XY : 0u) | (compress->two_channel() ? WR_FLAG_COMPRESS_XY : 0u);
+                (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) | (color_layers ? WR_FLAG_COLOR_LAYERS : 0u) |
+                (occlusion_layers ? WR_FLAG_OCCLUSION_LAYERS : 0u) |
+                (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u);
   frame.exposure = desc.exposure;
   frame.normal_scale = material.normal_scale;
   for (int r = 0; r < 2; ++r)
@@ -252,11 +269,11 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_FRAME, frame_buffer_);
 
   glBindTextureUnit(WR_TEX_BASE, base->id());
-  glBindTextureUnit(WR_TEX_STRETCH, stretch->id());
-  glBindTextureUnit(WR_TEX_COMPRESS, compress->id());
+  glBindTextureUnit(WR_TEX_MAPS, maps->id());
+  glBindTextureUnit(WR_TEX_MASKS, masks->id());
+  glBindTextureUnit(WR_TEX_COLOR_LAYERS, color_layers ? material.color_layers->id() : white_layers_.id());
+  glBindTextureUnit(WR_TEX_OCCLUSION_LAYERS, occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
   glBindTextureUnit(WR_TEX_ALBEDO, material.albedo_map ? material.albedo_map->id() : flat_.id());
-  for (uint32_t m = 0; m < WR_MAX_MASKS; ++m)
-    glBindTextureUnit(WR_TEX_MASKS + m, m < frame.mask_count && material.masks[m] ? material.masks[m]->id() : flat_.id());
 
   begin_timer();
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer());

@@ -25,17 +25,6 @@ int find_mesh_node(const Scene& scene, const std::string& name) {
 
 namespace {
 
-// The two maps the renderer shows, by role: the maps named stretch / compress (always so in the signed
-// form), else a general-form rig's first two; -1 where there is none.
-void two_maps(const Rig& rig, int& stretch, int& compress) {
-  stretch = compress = -1;
-  for (size_t k = 0; k < rig.maps.size(); ++k) {
-    if (rig.maps[k].name == "stretch") stretch = int(k);
-    if (rig.maps[k].name == "compress") compress = int(k);
-  }
-  if (stretch < 0 && compress < 0) stretch = 0, compress = rig.maps.size() > 1 ? 1 : -1;
-}
-
 // Nodes of the default scene (its roots and everything below them).
 std::vector<unsigned char> in_scene(const Scene& scene) {
   std::vector<unsigned char> mark(scene.nodes.size(), 0);
@@ -173,7 +162,30 @@ Status decode_part_maps(Character& c, std::vector<std::string>& warnings) {
   return {};
 }
 
-// The rig's settings, its two maps for the renderer and its masks.
+// A colour or occlusion layer of the rig: its base and each map's variant, with the same channels.
+Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& variants, const std::string& path,
+                  std::vector<std::string>& warnings) {
+  const std::string& base_path = color ? rig.base_color_path : rig.base_occlusion_path;
+  const char* what = color ? "colour" : "occlusion";
+  const bool any = std::any_of(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return !(color ? m.color_path : m.occlusion_path).empty(); });
+  if (base_path.empty()) {
+    if (any) warnings.push_back(path + ": the maps' " + what + " variants need " + (color ? "base_color" : "base_occlusion") + "; not shown");
+    return {};
+  }
+  if (Status error = read_image(base_path, base); !error) return error;
+  variants.assign(rig.maps.size(), Image{});
+  for (size_t k = 0; k < rig.maps.size(); ++k) {
+    const std::string& variant = color ? rig.maps[k].color_path : rig.maps[k].occlusion_path;
+    if (variant.empty()) continue;
+    if (Status error = read_image(variant, variants[k]); !error) return error;
+    if (variants[k].channels != base.channels)
+      return Status::failure(Result::invalid_data, variant + ": has " + std::to_string(variants[k].channels) + " channel(s), its base layer " +
+                                                       std::to_string(base.channels));
+  }
+  return {};
+}
+
+// The rig's settings, its maps, masks and layers.
 Status load_rig_maps(Character& c, const std::string& path, std::vector<std::string>& warnings) {
   const Rig& rig = c.rig;
   c.smoothing = rig.dynamic.smoothing;
@@ -183,26 +195,31 @@ Status load_rig_maps(Character& c, const std::string& path, std::vector<std::str
   c.dynamic = rig.dynamic.enabled;
   c.blend = rig.blend;
   c.green = rig.green;
-  int stretch = -1, compress = -1;
-  two_maps(rig, stretch, compress);
-  if (rig.maps.size() > 2)
-    warnings.push_back(path + ": " + std::to_string(rig.maps.size()) + " wrinkle maps; the renderer shows two (\"" +
-                       rig.maps[size_t(std::max(stretch, 0))].name + "\" as stretch" +
-                       (compress >= 0 ? ", \"" + rig.maps[size_t(compress)].name + "\" as compress" : std::string()) + ")");
-  if (stretch >= 0)
-    if (Status error = read_image(rig.maps[size_t(stretch)].path, c.stretch); !error) return error;
-  if (compress >= 0)
-    if (Status error = read_image(rig.maps[size_t(compress)].path, c.compress); !error) return error;
-  if (rig.regions.size() > 16)
-    warnings.push_back(path + ": " + std::to_string(rig.regions.size()) + " regions; the renderer shades the first 16 (four masks), " +
-                       "composite --rig bakes them all");
+  two_maps(rig, c.stretch_map, c.compress_map);
+  if (rig.maps.size() > kShadedMaps)
+    warnings.push_back(path + ": " + std::to_string(rig.maps.size()) + " wrinkle maps; the renderer shades the first " +
+                       std::to_string(kShadedMaps) + ", composite --rig bakes them all");
+  c.maps.resize(rig.maps.size());
+  for (size_t k = 0; k < rig.maps.size(); ++k) {
+    if (Status error = read_image(rig.maps[k].path, c.maps[k]); !error) return error;
+    if (c.maps[k].channels < 2)
+      return Status::failure(Result::invalid_data, rig.maps[k].path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
+  }
+  if (rig.mask_paths.size() * 4 > kShadedRegions)
+    warnings.push_back(path + ": " + std::to_string(rig.mask_paths.size()) + " masks; the renderer shades the first " +
+                       std::to_string(kShadedRegions / 4) + " (" + std::to_string(kShadedRegions) + " regions), composite --rig bakes them all");
   c.masks.resize(rig.mask_paths.size());
   for (size_t m = 0; m < rig.mask_paths.size(); ++m)
     if (Status error = read_image(rig.mask_paths[m], c.masks[m]); !error) return error;
-  for (const Region& r : rig.regions)
+  for (const Region& r : rig.regions) {
     if (r.mask >= c.masks.size() && !(c.masks.empty() && rig.regions.size() == 1))
       return Status::failure(Result::invalid_data, path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size()));
-  return {};
+    if (!c.masks.empty() && c.masks[r.mask].channels <= r.channel)
+      return Status::failure(Result::invalid_data, rig.mask_paths[r.mask] + ": region \"" + r.name + "\" needs channel " + "rgba"[r.channel] +
+                                                       ", but the mask has " + std::to_string(c.masks[r.mask].channels) + " channel(s)");
+  }
+  if (Status error = load_layer(rig, true, c.base_color, c.color_variants, path, warnings); !error) return error;
+  return load_layer(rig, false, c.base_occlusion, c.occlusion_variants, path, warnings);
 }
 
 }  // namespace
@@ -239,22 +256,26 @@ SourceInputs source_inputs(const Character& c, const Pose& pose) {
   return in;
 }
 
-void region_weights(const Character& c, const Pose& pose, float time, std::vector<float>& stretch, std::vector<float>& compress,
-                    int top_k) {
-  stretch.assign(16, 0.0f);
-  compress.assign(16, 0.0f);
-  if (!c.has_rig) return;
+void two_maps(const Rig& rig, int& stretch, int& compress) {
+  stretch = compress = -1;
+  for (size_t k = 0; k < rig.maps.size(); ++k) {
+    if (rig.maps[k].name == "stretch") stretch = int(k);
+    if (rig.maps[k].name == "compress") compress = int(k);
+  }
+  if (stretch < 0 && compress < 0 && !rig.maps.empty()) stretch = 0, compress = rig.maps.size() > 1 ? 1 : -1;
+}
+
+std::vector<float> slot_weights(const Character& c, const Pose& pose, float time, int top_k) {
+  if (!c.has_rig) return {};
   const Rig& rig = c.rig;
   const std::vector<float> a = map_weights_at(rig, time, source_inputs(c, pose), top_k >= 0 ? uint32_t(top_k) : rig.top_k);
-  const size_t K = rig.maps.size();
-  int si = -1, ci = -1;
-  two_maps(rig, si, ci);
+  const size_t K = rig.maps.size(), slots = c.masks.empty() ? 1 : 4 * c.masks.size();
+  std::vector<float> out(slots * K, 0.0f);
   for (size_t r = 0; r < rig.regions.size(); ++r) {
-    const size_t slot = 4 * size_t(rig.regions[r].mask) + rig.regions[r].channel;
-    if (slot >= 16) continue;
-    if (si >= 0) stretch[slot] = a[r * K + size_t(si)];
-    if (ci >= 0) compress[slot] = a[r * K + size_t(ci)];
+    const size_t slot = c.masks.empty() ? 0 : 4 * size_t(rig.regions[r].mask) + rig.regions[r].channel;
+    for (size_t k = 0; k < K; ++k) out[slot * K + k] = std::min(1.0f, out[slot * K + k] + a[r * K + k]);
   }
+  return out;
 }
 
 }  // namespace wr::io

@@ -81,15 +81,21 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                {"FrameParams.sky_color", offsetof(FrameParams, sky_color)},
                {"FrameParams.ground_color", offsetof(FrameParams, ground_color)},
                {"FrameParams.albedo", offsetof(FrameParams, albedo)},
-               {"FrameParams.stretch_weights[0]", offsetof(FrameParams, stretch_weights)},
-               {"FrameParams.compress_weights[0]", offsetof(FrameParams, compress_weights)},
+               {"FrameParams.map_weights[0]", offsetof(FrameParams, map_weights)},
                {"FrameParams.view", offsetof(FrameParams, view)},
                {"FrameParams.mask_count", offsetof(FrameParams, mask_count)},
                {"FrameParams.blend_mode", offsetof(FrameParams, blend_mode)},
                {"FrameParams.flags", offsetof(FrameParams, flags)},
                {"FrameParams.exposure", offsetof(FrameParams, exposure)},
                {"FrameParams.normal_scale", offsetof(FrameParams, normal_scale)},
-               {"FrameParams.base_uv[0]", offsetof(FrameParams, base_uv)}};
+               {"FrameParams.base_uv[0]", offsetof(FrameParams, base_uv)},
+               {"FrameParams.map_count", offsetof(FrameParams, map_count)},
+               {"FrameParams.map_layers", offsetof(FrameParams, map_layers)},
+               {"FrameParams.stretch_map", offsetof(FrameParams, stretch_map)},
+               {"FrameParams.compress_map", offsetof(FrameParams, compress_map)},
+               {"FrameParams.map_xy", offsetof(FrameParams, map_xy)},
+               {"FrameParams.color_variants", offsetof(FrameParams, color_variants)},
+               {"FrameParams.occlusion_variants", offsetof(FrameParams, occlusion_variants)}};
   for (const auto& m : frame) EXPECT_EQ(offset_of(shade.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;

@@ -83,15 +83,16 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   ASSERT_EQ(c.rig.regions.size(), 4u);
   io::Pose pose;
   io::evaluate_pose(c.scene, -1, 0, pose);
-  std::vector<float> stretch, compress;
-  io::region_weights(c, pose, a.assets.face_surprise, stretch, compress);
-  EXPECT_FLOAT_EQ(stretch[0], 1.0f);  // brow_left at surprise: s = -1
-  EXPECT_FLOAT_EQ(stretch[1], 1.0f);
-  io::region_weights(c, pose, a.assets.face_lemon, stretch, compress);
-  EXPECT_FLOAT_EQ(compress[2], 1.0f);  // between the brows at lemon face: s = +1
-  EXPECT_FLOAT_EQ(compress[3], 1.0f);  // chin
-  io::region_weights(c, pose, 0.0f, stretch, compress);
-  for (size_t r = 0; r < 4; ++r) EXPECT_EQ(stretch[r] + compress[r], 0.0f) << "neutral at 0 s";
+  // Slot-major (io::slot_weights): a[slot * 2 + 0] stretch, a[slot * 2 + 1] compress.
+  std::vector<float> a0 = io::slot_weights(c, pose, a.assets.face_surprise);
+  ASSERT_EQ(a0.size(), 4u * 2u);
+  EXPECT_FLOAT_EQ(a0[0 * 2 + 0], 1.0f);  // brow_left at surprise: s = -1
+  EXPECT_FLOAT_EQ(a0[1 * 2 + 0], 1.0f);
+  a0 = io::slot_weights(c, pose, a.assets.face_lemon);
+  EXPECT_FLOAT_EQ(a0[2 * 2 + 1], 1.0f);  // between the brows at lemon face: s = +1
+  EXPECT_FLOAT_EQ(a0[3 * 2 + 1], 1.0f);  // chin
+  a0 = io::slot_weights(c, pose, 0.0f);
+  for (size_t r = 0; r < 4; ++r) EXPECT_EQ(a0[r * 2] + a0[r * 2 + 1], 0.0f) << "neutral at 0 s";
 
   // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
   // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
@@ -99,10 +100,12 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   ASSERT_GE(c.parts.at(0).base, 0);
   const io::Image& base = c.bases.at(size_t(c.parts[0].base));
   const io::Image& masks = c.masks.at(0);
-  ASSERT_EQ(base.width, c.compress.width);
+  ASSERT_EQ(c.maps.size(), 2u);
+  const io::Image& compress_map = c.maps.at(size_t(c.compress_map));
+  ASSERT_EQ(base.width, compress_map.width);
   std::vector<float> map_weights(4 * 2, 0.0f);
   map_weights[3 * 2 + 1] = 1.0f;  // region 3 (chin), map 1 (compress)
-  const ImageView maps[2] = {c.stretch.view(), c.compress.view()};
+  const ImageView maps[2] = {c.maps[0].view(), c.maps[1].view()};
   const ImageView mask_views[1] = {masks.view()};
   std::vector<uint8_t> out(size_t(base.width) * base.height * 3);
   const OutputImage image{out.data(), base.width, base.height, 3, 8, 0};
@@ -125,7 +128,7 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
       const size_t i = (size_t(y) * base.width + x) * 3;
       const uint8_t* b = &base.pixels[i];
       if (all_one) {
-        const uint8_t* k = &c.compress.pixels[i];
+        const uint8_t* k = &compress_map.pixels[i];
         const Vec3 n = blend_whiteout(decode_normal(b[0] / 255.0f, b[1] / 255.0f, b[2] / 255.0f),
                                       decode_normal(k[0] / 255.0f, k[1] / 255.0f, k[2] / 255.0f));
         uint32_t code[3];

@@ -24,20 +24,25 @@ struct CharacterGpu {
                                              // not movable)
   std::vector<Texture> bases;  // one per character base map
   std::vector<Texture> colors; // one per character base colour texture
-  Texture stretch, compress;
-  std::vector<Texture> masks;
+  Texture maps;    // the rig's wrinkle maps (array; the first WR_MAX_MAPS), or none
+  Texture masks;   // its masks (array; the first WR_MAX_MASKS), or none
+  Texture color_layers, occlusion_layers;  // base + variants (array), or none
+  uint32_t color_variants = 0, occlusion_variants = 0;  // bit k: map k has a variant
   Timings timings;  // the last update_weights and draw, summed over the parts (when the renderer times)
 
   // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
   // Returns ok or a code and "FILE: cause" (status.h).
   Status upload(const io::Character& character, Smoothing smoothing);
+  // Uploads the rig's maps, masks and layers again (after the character's images changed).
+  Status upload_rig_textures(const io::Character& character);
   // The pose of this frame for every part (joint matrices, root scale, morph weights, display).
   void set_pose(const io::Character& character, const io::Pose& pose);
   // Deforms every part and computes the dynamic weights of the deformed ones.
   void update_weights(Renderer& renderer, const WeightSettings& settings);
-  // The material at `time`: the wrinkle maps, masks and the rig's region weights (the base map and the
-  // per-part switches are set by draw()).
-  Material material(const io::Character& character, const io::Pose& pose, float time) const;
+  // The material at `time`: the wrinkle maps, masks, layers and the rig's weights of every region and
+  // map (io::slot_weights; top_k >= 0 overrides the rig's), and the dynamic weight's two maps (the
+  // base map and the per-part switches are set by draw()).
+  Material material(const io::Character& character, const io::Pose& pose, float time, int top_k = -1) const;
   // Draws every part at the last set_pose into `target` (cleared first when desc.clear): each part
   // with its own base map, colour and display transform; animated wrinkles on the rig's parts only,
   // dynamic ones on deformed parts only.

@@ -13,6 +13,7 @@
 
 // GL object names are plain unsigned ints (GLuint): no GL header here, the host keeps its loader.
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -43,10 +44,13 @@ enum class View : uint8_t {
   seams = WR_VIEW_SEAMS,          // vertices that share their point with another (UV seams)
   normals = WR_VIEW_NORMALS,      // final world-space normal * 0.5 + 0.5
   influence = WR_VIEW_INFLUENCE,  // linear r = stretch influence, g = compress influence (tests)
+  color = WR_VIEW_COLOR,          // the colour layer's stored values (the bake's --color-out), or the base colour
+  occlusion = WR_VIEW_OCCLUSION,  // the occlusion layer (the bake's --occlusion-out), 1 without layers
 };
 inline constexpr NamedValue<View> kViewNames[] = {{View::shaded, "shaded"}, {View::weights, "weights"},
                                                   {View::masks, "masks"},   {View::seams, "seams"},
-                                                  {View::normals, "normals"}, {View::influence, "influence"}};  // names.h
+                                                  {View::normals, "normals"}, {View::influence, "influence"},
+                                                  {View::color, "color"},   {View::occlusion, "occlusion"}};  // names.h
 constexpr std::span<const NamedValue<View>> name_table(View) { return kViewNames; }
 
 // Zero/default-constructed means the documented default.
@@ -60,13 +64,24 @@ struct WeightSettings {
 // What one draw shades with. Pointers are borrowed; null maps mean flat.
 struct Material {
   const Texture* base = nullptr;
-  const Texture* stretch = nullptr;
-  const Texture* compress = nullptr;
   const Texture* albedo_map = nullptr;  // base colour texture (multiplies `albedo`), or none
-  std::array<const Texture*, WR_MAX_MASKS> masks{};
-  uint32_t mask_count = 0;
-  std::array<float, WR_MAX_REGIONS> stretch_weights{};   // a_{r, stretch} of region r (masks[r/4], channel r%4)
-  std::array<float, WR_MAX_REGIONS> compress_weights{};  // a_{r, compress}
+  // SPEC 2's K maps: an array texture (Texture::upload_normal_maps), layer k = map k; null = all flat.
+  const Texture* maps = nullptr;
+  uint32_t map_count = 2;  // the influences computed (<= WR_MAX_MAPS); maps past the texture's layers are flat
+  uint32_t stretch_map = 0, compress_map = 1;  // the maps the dynamic weight drives (WR_MAX_MAPS: none)
+  // Region masks: an array texture (Texture::upload_masks), layer m = regions 4m .. 4m + 3.
+  const Texture* masks = nullptr;
+  uint32_t mask_count = 0;  // mask layers used (<= WR_MAX_MASKS; 0: no animated wrinkles)
+  // a_{r, k}: map k's weight of region r (mask r / 4, channel r % 4) at [k * WR_MAX_REGIONS + r].
+  std::array<float, WR_MAX_MAPS * WR_MAX_REGIONS> map_weights{};
+  // Colour and occlusion layers (Texture::upload_layers: layer 0 the base, 1 + k map k's variant),
+  // blended with the influences: value = base + sum_k i_k (V_k - base), clamped. Bit k of the variant
+  // masks says map k has one. The colour layers replace albedo_map (`albedo` still multiplies); the
+  // occlusion layer darkens the ambient term.
+  const Texture* color_layers = nullptr;
+  const Texture* occlusion_layers = nullptr;
+  uint32_t color_variants = 0, occlusion_variants = 0;
+  bool layers = true;  // shade the colour and occlusion layers (when given)
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   float normal_scale = 1.0f;
@@ -75,6 +90,14 @@ struct Material {
   bool dynamic = true;   // the geometric wrinkles of the last update_weights
   float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults
   float roughness = 0.45f;
+
+  // Sets map k's weight of region r (SPEC 2's a_{r,k}); the talk's signed slider s is
+  // set_weight(r, stretch_map, max(-s, 0)) and set_weight(r, compress_map, max(s, 0)).
+  void set_weight(size_t region, size_t map, float a) { map_weights[map * WR_MAX_REGIONS + region] = a; }
+  void set_signed_weight(size_t region, float s) {
+    if (stretch_map < WR_MAX_MAPS) set_weight(region, stretch_map, std::max(-s, 0.0f));
+    if (compress_map < WR_MAX_MAPS) set_weight(region, compress_map, std::max(s, 0.0f));
+  }
 };
 
 struct DrawDesc {
@@ -125,7 +148,7 @@ class Renderer {
   void begin_timer();
   double end_timer();
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
-  Texture flat_;
+  Texture flat_, flat_maps_, zero_masks_, white_layers_;
   unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0, blur_buffer_ = 0;
   float taps_[26] = {};
   bool timing_ = false, wall_clock_timing_ = false;

@@ -28,25 +28,27 @@
 
 // Texture units
 #define WR_TEX_BASE 0             // base normal map
-#define WR_TEX_STRETCH 1          // stretch wrinkle map
-#define WR_TEX_COMPRESS 2         // compress wrinkle map
-#define WR_TEX_MASKS 3            // masks: units 3..6 (four RGBA textures, 16 regions)
+#define WR_TEX_MAPS 1             // wrinkle maps: a 2D array texture, layer k = map k
+#define WR_TEX_MASKS 2            // region masks: a 2D array texture, layer m = regions 4m .. 4m + 3
+#define WR_TEX_COLOR_LAYERS 3     // colour layers: array, layer 0 = the base colour, 1 + k = map k's variant
+#define WR_TEX_OCCLUSION_LAYERS 4 // occlusion layers: the same layout
 #define WR_TEX_ACCUMULATION 7     // the geometry path's per-point sums (RGBA32F)
 #define WR_TEX_SMOOTHED 8         // the texture path's blurred per-face weights (RG32F)
 #define WR_TEX_SOURCE 9           // the texture path's raster, read by the blur
 #define WR_TEX_ALBEDO 10          // base colour (sRGB texture: sampled linear)
 
-#define WR_MAX_MASKS 4
-#define WR_MAX_REGIONS 16
+#define WR_MAX_MAPS 8             // wrinkle maps shaded (K)
+#define WR_MAX_MASKS 10           // mask textures shaded
+#define WR_MAX_REGIONS 40         // 4 per mask
 
 // FrameParams::flags (shading)
 #define WR_FLAG_ANIMATED 1u      // masked, artist-driven wrinkles on
 #define WR_FLAG_DYNAMIC 2u       // geometric wrinkles on
 #define WR_FLAG_DIRECTX 4u       // maps use DirectX green (-Y)
 #define WR_FLAG_BASE_XY 8u       // two-channel base map (z rebuilt)
-#define WR_FLAG_STRETCH_XY 16u   // two-channel stretch map
-#define WR_FLAG_COMPRESS_XY 32u  // two-channel compress map
 #define WR_FLAG_ALBEDO_MAP 64u   // the base colour texture multiplies FrameParams::albedo
+#define WR_FLAG_COLOR_LAYERS 128u     // the colour layers replace the base colour texture
+#define WR_FLAG_OCCLUSION_LAYERS 256u // the occlusion layers darken the ambient term
 
 // Compute work-group size (1D)
 #define WR_GROUP_SIZE 64
@@ -69,6 +71,8 @@
 #define WR_VIEW_SEAMS 3
 #define WR_VIEW_NORMALS 4
 #define WR_VIEW_INFLUENCE 5
+#define WR_VIEW_COLOR 6
+#define WR_VIEW_OCCLUSION 7
 
 // GLSL only: the binding model. For OpenGL the binding numbers above are the GL's binding points and
 // texture units; for Vulkan (glslangValidator -V defines VULKAN) each kind gets its own descriptor

@@ -37,8 +37,13 @@ struct Character {
                              // (morph-driven region weights read its morph weights)
   std::vector<Image> bases;  // decoded base normal maps (the rig's, or the parts' material textures)
   std::vector<Image> colors; // decoded base colour textures
-  Image stretch, compress;   // the two wrinkle maps, or empty (flat: no visible wrinkles)
+  std::vector<Image> maps;   // the rig's wrinkle maps, in rig order (none without a rig: flat)
+  int stretch_map = -1, compress_map = -1;  // the maps the dynamic weights drive (two_maps below), or -1
   std::vector<Image> masks;  // region masks, four regions each
+  // The colour (albedo) and occlusion layers (issue 17): the rig's base_color / base_occlusion and
+  // each map's variant (an empty image where a map has none; empty vectors without a base layer).
+  Image base_color, base_occlusion;
+  std::vector<Image> color_variants, occlusion_variants;
   CaptureTake take;          // the rig's capture take, or empty
   // Settings (from the rig, else the defaults of SPEC.md).
   Smoothing smoothing = Smoothing::angle;
@@ -51,11 +56,13 @@ struct Character {
 
 // Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default
 // scene that has triangles becomes a part, in node order: deformed ones get dynamic wrinkles, static
-// ones are drawn unwrinkled so the character looks whole; a rig's maps and masks apply to its
+// ones are drawn unwrinkled so the character looks whole; a rig's maps, masks and layers apply to its
 // mesh.node(s) (every deformed node when it names none). `nodes` (names or indices, from --node)
 // keeps only those nodes. Base normal maps: the rig's base_normal_map for its nodes, else each part's
-// material normal texture (PNG or JPEG). Returns ok or a code and one line "FILE: cause" (status.h). Repairs and things
-// left out (an unreadable texture, a rig with more than two maps on the GPU) are added to `warnings`.
+// material normal texture (PNG or JPEG). Every wrinkle map, mask and layer of the rig is decoded.
+// Returns ok or a code and one line "FILE: cause" (status.h). Repairs and things left out (an
+// unreadable texture, more maps or regions than the renderer shades, variants without a base layer)
+// are added to `warnings`.
 Status load_character(const std::string& path, Character& out, std::vector<std::string>& warnings,
                            const std::vector<std::string>& nodes = {});
 
@@ -66,14 +73,21 @@ void rebuild_parts(Character& character, BiasSource bias, std::vector<std::strin
 // else the first mesh node); -1 if none.
 int find_mesh_node(const Scene& scene, const std::string& name);
 
-// Per-region weights at `time`, for the two maps: stretch[r] and compress[r] (the signed form's
-// max(-s, 0) and max(s, 0); the general form's weights of the maps named "stretch" and "compress",
-// or of maps 0 and 1). Region r is masks[r / 4], channel r % 4 (the rig's regions are laid out so).
-// Morph-driven weights read the pose's morph weights of the character's primary node.
-// The rig's top_k applies (SPEC 3a), unless `top_k` >= 0 overrides it (0 = every region). Capture-
-// driven weights read the character's take.
-void region_weights(const Character& character, const Pose& pose, float time, std::vector<float>& stretch,
-                    std::vector<float>& compress, int top_k = -1);
+// The maps the dynamic weights drive, by role: the maps named "stretch" / "compress" (always so in
+// the signed form), else a general-form rig's first two; -1 where there is none.
+void two_maps(const Rig& rig, int& stretch, int& compress);
+
+// What the renderer shades at most (the GPU's WR_MAX_MAPS and WR_MAX_REGIONS): more maps or regions
+// load with a warning, and `composite --rig` bakes them all.
+inline constexpr size_t kShadedMaps = 8, kShadedRegions = 40;
+
+// Every map's weight per mask slot at `time` (SPEC.md section 2), slot-major: out[slot * K + k] with
+// K = rig.maps.size() and slot = 4 * mask + channel; regions sharing a slot add (clamped to 1). There
+// are 4 slots per mask, or one when the rig has a single region and no mask (it covers everything).
+// This is what the bake (CompositeDesc::map_weights) and the renderer take. Morph-driven weights read
+// the pose's morph weights of the character's primary node, capture-driven ones its take. The rig's
+// top_k applies (SPEC 3a) unless `top_k` >= 0 overrides it (0 = every region). Empty without a rig.
+std::vector<float> slot_weights(const Character& character, const Pose& pose, float time, int top_k = -1);
 
 // What the rig's morph- and capture-driven weights read at `pose`: the primary node's morph targets
 // and the character's capture take.
