@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -73,6 +74,34 @@ struct Instance {
                     {.gain_stretch = gain_stretch, .gain_compress = gain_compress, .bias = mesh.bias.empty() ? nullptr : mesh.bias.data()},
                     scratch);
     return w;
+  }
+};
+
+// A quad in the z = 0 plane facing +Z (tangent +X, bitangent +Y), with UV (0, 0) at the top left (glTF).
+struct Quad {
+  // A camera that shows exactly the quad in a square target: the plane is parallel to the image, so
+  // pixel (x, y)'s centre is at uv = ((x + 0.5) / w, (y + 0.5) / h), rows from the top.
+  static Camera filling_camera() {
+    Camera c;
+    c.eye[2] = 1.0f / std::tan(c.fov_y_degrees * 0.5f * 3.14159265358979f / 180.0f);
+    return c;
+  }
+  Topology topology;
+  GpuMesh mesh;
+  Quad() {
+    MeshData d;
+    d.rest = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    d.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    d.tangents = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1};
+    d.uv = {0, 1, 1, 1, 1, 0, 0, 0};
+    d.bias.assign(4, 0.0f);
+    d.joints.assign(32, 0u);
+    d.joint_weights.assign(32, 0.0f);
+    d.influences.assign(4, 0u);
+    d.indices = {0, 1, 2, 0, 2, 3};
+    EXPECT_TRUE(build_topology(topology, d.indices, d.rest.data(), 4, 0));
+    EXPECT_EQ(mesh.upload(d, topology).message, "");
+    mesh.set_pose({}, {});
   }
 };
 

@@ -9,6 +9,7 @@
 #include "gl_fixture.h"
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/io/character.h"
+#include "wrinkles/composite.h"
 #include "wrinkles/io/png.h"
 
 namespace wr::gl::test {
@@ -249,6 +250,169 @@ TEST_F(Rendering, TextureTransformMovesTheBaseMapOnItsPartOnly) {
   }
   EXPECT_GT(changed_sleeve, 20u);
   EXPECT_EQ(changed_elsewhere, 0u);
+}
+
+// SPEC 2 with K maps on the GPU against the CPU bake (composite.h), texel for texel: a quad that
+// fills a 32 x 32 target shows texel (x, y) at pixel (x, y), so the normals view (tangent frame =
+// world frame on this quad) must be the bake's output within 1 code of 255. Three maps (one
+// two-channel), ten RGBA masks (40 regions) with pseudo-random values, every region weighing every
+// map; a strip on the left has no mask, so its texels have no influence at all.
+struct KMapRig {
+  static constexpr uint32_t n = 32, maps = 3, masks = 10, regions = 40;
+  io::Image base;
+  std::vector<io::Image> map_images, mask_images;
+  std::vector<float> a;  // R x K: region r's weight of map k at a[r * maps + k]
+  uint32_t state = 12345;
+  float next() { return float((state = state * 1664525u + 1013904223u) >> 8) / float(1u << 24); }
+  io::Image image(uint32_t channels, auto texel) {
+    io::Image img;
+    img.width = img.height = n, img.channels = channels, img.bits = 8;
+    img.pixels.resize(size_t(n) * n * channels);
+    for (uint32_t y = 0; y < n; ++y)
+      for (uint32_t x = 0; x < n; ++x) texel(x, y, &img.pixels[(size_t(y) * n + x) * channels]);
+    return img;
+  }
+  io::Image normal_map(uint32_t channels, float fx, float fy) {
+    return image(channels, [&](uint32_t x, uint32_t y, uint8_t* o) {
+      const float v[3] = {0.6f * std::sin(fx * float(x)), 0.5f * std::cos(fy * float(y)), 1.0f};
+      const float l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      for (uint32_t c = 0; c < channels; ++c) o[c] = uint8_t(std::lround((v[c] / l * 0.5f + 0.5f) * 255));
+    });
+  }
+  KMapRig() {
+    base = normal_map(3, 0.3f, 0.45f);
+    map_images = {normal_map(3, 0.9f, 0.1f), normal_map(2, 0.2f, 1.1f), normal_map(3, 0.55f, 0.7f)};
+    for (uint32_t m = 0; m < masks; ++m)
+      mask_images.push_back(image(4, [&](uint32_t x, uint32_t, uint8_t* o) {
+        for (int c = 0; c < 4; ++c) o[c] = x < 4 ? 0 : uint8_t(next() * 255.0f);
+      }));
+    for (uint32_t i = 0; i < regions * maps; ++i) a.push_back(next() * 0.05f);
+  }
+  // The GPU side: the maps and masks as array textures, every weight in the material, no dynamic
+  // weights (their maps: none).
+  Texture map_texture, mask_texture;
+  Material material() {
+    std::vector<const io::Image*> layers;
+    for (const io::Image& m : map_images) layers.push_back(&m);
+    EXPECT_EQ(map_texture.upload_normal_maps(layers).message, "");
+    layers.clear();
+    for (const io::Image& m : mask_images) layers.push_back(&m);
+    EXPECT_EQ(mask_texture.upload_masks(layers).message, "");
+    Material m;
+    m.maps = &map_texture, m.masks = &mask_texture;
+    m.map_count = maps, m.mask_count = masks;
+    m.stretch_map = m.compress_map = WR_MAX_MAPS;
+    for (uint32_t r = 0; r < regions; ++r)
+      for (uint32_t k = 0; k < maps; ++k) m.set_weight(r, k, a[r * maps + k]);
+    m.dynamic = false;
+    return m;
+  }
+  std::vector<ImageView> views(const std::vector<io::Image>& images) const {
+    std::vector<ImageView> out;
+    for (const io::Image& m : images) out.push_back(m.view());
+    return out;
+  }
+};
+
+// The quad drawn with `m` into an n x n target, read back as RGBA.
+std::vector<uint8_t> draw_quad(Renderer& renderer, Quad& quad, const Material& m, View view, uint32_t n) {
+  DrawDesc d;
+  d.view = view;
+  d.camera = Quad::filling_camera();
+  RenderTarget target;
+  EXPECT_EQ(target.create(n, n, 1).message, "");
+  renderer.draw(quad.mesh, m, d, target);
+  std::vector<uint8_t> rgba;
+  target.read_rgba8(rgba);
+  return rgba;
+}
+
+TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
+  KMapRig rig;
+  Material m = rig.material();
+  EXPECT_EQ(rig.map_texture.layers(), 3u);
+  EXPECT_EQ(rig.map_texture.two_channel_layers(), 2u);  // map 1
+  Texture base;
+  ASSERT_EQ(base.upload_normal_map(rig.base).message, "");
+  m.base = &base;
+  Quad quad;
+  renderer_->update_weights(quad.mesh, {});  // the deformation pass: the draw reads its output
+  for (const Blend blend : {Blend::whiteout, Blend::rnm, Blend::linear}) {
+    // The independent path: the CPU bake of the same images and weights.
+    const std::vector<ImageView> map_views = rig.views(rig.map_images), mask_views = rig.views(rig.mask_images);
+    std::vector<uint8_t> baked(size_t(rig.n) * rig.n * 3);
+    const OutputImage out{baked.data(), rig.n, rig.n, 3, 8, 0};
+    const CompositeDesc desc{.base = rig.base.view(), .maps = map_views, .masks = mask_views, .map_weights = rig.a, .blend = blend};
+    ASSERT_TRUE(validate(desc, out).ok());
+    composite(out, desc);
+    m.blend = blend;
+    const std::vector<uint8_t> rgba = draw_quad(*renderer_, quad, m, View::normals, rig.n);
+    int worst = 0;
+    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
+      for (size_t c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(rgba[4 * t + c]) - int(baked[3 * t + c])));
+    EXPECT_LE(worst, 1) << to_string(blend);
+    // The test can fail: the maps move the result far from the base (one map or mask fewer on the
+    // GPU differs by 25 to 57 codes).
+    size_t changed = 0;
+    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) changed += std::abs(int(baked[3 * t]) - int(rig.base.pixels[3 * t])) > 8;
+    EXPECT_GT(changed, size_t(rig.n) * rig.n / 4) << to_string(blend);
+  }
+}
+
+// The colour and occlusion layers on the GPU against the bake's composite_layer, texel for texel
+// (the color and occlusion views write the stored values): maps 0 and 2 have a colour variant, map 1
+// an occlusion one.
+TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
+  KMapRig rig;
+  auto ramp = [&](uint32_t channels, uint8_t r, uint8_t g, uint8_t b) {
+    return rig.image(channels, [&](uint32_t x, uint32_t y, uint8_t* o) {
+      const uint8_t v[3] = {uint8_t(r + x), uint8_t(g + y), b};
+      for (uint32_t c = 0; c < channels; ++c) o[c] = v[c];
+    });
+  };
+  const io::Image color_base = ramp(3, 150, 100, 90), red = ramp(3, 220, 40, 50), pale = ramp(3, 200, 190, 180);
+  const io::Image occlusion_base = ramp(1, 200, 0, 0), dark = ramp(1, 30, 0, 0);
+  Material m = rig.material();
+  Texture color_layers, occlusion_layers;
+  const io::Image* colors[] = {&color_base, &red, nullptr, &pale};
+  ASSERT_EQ(color_layers.upload_layers(colors).message, "");
+  const io::Image* occlusions[] = {&occlusion_base, nullptr, &dark};
+  ASSERT_EQ(occlusion_layers.upload_layers(occlusions).message, "");
+  m.color_layers = &color_layers, m.color_variants = 0b101;
+  m.occlusion_layers = &occlusion_layers, m.occlusion_variants = 0b010;
+  Quad quad;
+  renderer_->update_weights(quad.mesh, {});
+  const std::vector<ImageView> mask_views = rig.views(rig.mask_images);
+  struct Case {
+    View view;
+    const io::Image& base;
+    std::vector<ImageView> variants;
+  };
+  for (const Case& c : {Case{View::color, color_base, {red.view(), ImageView{}, pale.view()}},
+                        Case{View::occlusion, occlusion_base, {ImageView{}, dark.view(), ImageView{}}}}) {
+    const size_t C = c.base.channels;
+    std::vector<uint8_t> baked(size_t(rig.n) * rig.n * C);
+    const OutputImage out{baked.data(), rig.n, rig.n, uint32_t(C), 8, 0};
+    const LayerDesc desc{c.base.view(), c.variants, mask_views, rig.a};
+    ASSERT_TRUE(validate_layer(desc, out).ok());
+    composite_layer(out, desc);
+    m.layers = true;
+    std::vector<uint8_t> rgba = draw_quad(*renderer_, quad, m, c.view, rig.n);
+    int worst = 0;
+    size_t changed = 0;
+    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
+      for (size_t ch = 0; ch < C; ++ch) {
+        worst = std::max(worst, std::abs(int(rgba[4 * t + ch]) - int(baked[C * t + ch])));
+        changed += std::abs(int(baked[C * t + ch]) - int(c.base.pixels[C * t + ch])) > 4;
+      }
+    EXPECT_LE(worst, 1) << to_string(c.view);
+    EXPECT_GT(changed, size_t(rig.n) * rig.n / 4) << to_string(c.view);
+    // Layers off: the colour view shows the material's plain albedo (uniform), the occlusion view 1.
+    m.layers = false;
+    rgba = draw_quad(*renderer_, quad, m, c.view, rig.n);
+    const int want = c.view == View::occlusion ? 255 : int(std::lround(255 * (1.055 * std::pow(double(m.albedo[0]), 1 / 2.4) - 0.055)));
+    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) ASSERT_NEAR(int(rgba[4 * t]), want, 1) << to_string(c.view) << " texel " << t;
+  }
 }
 
 }  // namespace

@@ -25,27 +25,6 @@ io::Image uniform_map(Vec3 n, uint32_t channels, Green green) {
   return img;
 }
 
-// A quad in the z = 0 plane facing +Z (tangent +X, bitangent +Y), filling the default camera's view.
-struct Quad {
-  Topology topology;
-  GpuMesh mesh;
-  Quad() {
-    MeshData d;
-    d.rest = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
-    d.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
-    d.tangents = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1};
-    d.uv = {0, 1, 1, 1, 1, 0, 0, 0};
-    d.bias.assign(4, 0.0f);
-    d.joints.assign(32, 0u);
-    d.joint_weights.assign(32, 0.0f);
-    d.influences.assign(4, 0u);
-    d.indices = {0, 1, 2, 0, 2, 3};
-    EXPECT_TRUE(build_topology(topology, d.indices, d.rest.data(), 4, 0));
-    EXPECT_EQ(mesh.upload(d, topology).message, "");
-    mesh.set_pose({}, {});
-  }
-};
-
 // The normals view's centre pixel: n * 0.5 + 0.5 as 8-bit codes.
 std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& base, Green green, Blend blend = Blend::whiteout) {
   RenderTarget target;
