@@ -292,8 +292,8 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
       {&face, 0.0f, {.animated = false, .dynamic = false}, Smoothing::angle, "no wrinkles"},
       {&face, assets.face_surprise, {}, Smoothing::angle, "animated: surprise (stretch)"},
       {&face, assets.face_lemon, {}, Smoothing::angle, "animated: lemon face (compress)"},
-      {&face, assets.face_lemon, {.view = gl::View::masks}, Smoothing::angle, "region masks (4)"},
-      {&face, assets.face_surprise, {.view = gl::View::weights}, Smoothing::angle, "weights at surprise"},
+      {&face, assets.face_lemon, {.view = gl::View::masks}, Smoothing::angle, "region masks (5, two textures)"},
+      {&face, assets.face_lemon, {.view = gl::View::color}, Smoothing::angle, "colour layer: flushed where it compresses"},
       {&face, assets.face_lemon, {.view = gl::View::weights}, Smoothing::angle, "weights at lemon face"},
   };
   for (size_t p = 0; p < std::size(panels); ++p) {

@@ -84,6 +84,33 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
 )", written);
 }
 
+// The face's third wrinkle map, its colour and occlusion layers, and its two masks.
+std::string write_face_layers(const std::string& dir, std::vector<std::string>& written) {
+  if (std::string e = write_map(dir + "/face_squint.png", 512, MapPattern::face_squint, written); !e.empty()) return e;
+  const uint32_t n = 256;
+  std::vector<uint8_t> masks(size_t(n) * n * 4), second(size_t(n) * n * 4), rgb(size_t(n) * n * 3), gray(size_t(n) * n);
+  face_region_masks(masks.data(), n, second.data());
+  const struct {
+    const char* name;
+    std::vector<uint8_t>& pixels;
+    uint32_t channels;
+    FaceLayer layer;  // for the layers
+    bool is_layer;
+  } images[] = {{"face_regions.png", masks, 4, FaceLayer::color, false},
+                {"face_regions_1.png", second, 4, FaceLayer::color, false},
+                {"face_color.png", rgb, 3, FaceLayer::color, true},
+                {"face_compress_color.png", rgb, 3, FaceLayer::compress_color, true},
+                {"face_occlusion.png", gray, 1, FaceLayer::occlusion, true},
+                {"face_compress_occlusion.png", gray, 1, FaceLayer::compress_occlusion, true}};
+  for (const auto& image : images) {
+    if (image.is_layer) procedural_face_layer(image.pixels.data(), n, image.layer);
+    const std::string path = dir + "/" + image.name;
+    if (Status e = io::write_png(path, {image.pixels.data(), n, n, image.channels, 8, 0}); !e) return e.message;
+    written.push_back(path);
+  }
+  return "";
+}
+
 std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
   const FaceMesh face = make_face({});
   io::ExportScene s;
@@ -95,24 +122,39 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
   if (std::string e = write_mesh_and_maps(dir, "face", s, {MapPattern::face_base, MapPattern::face_stretch, MapPattern::face_compress}, written);
       !e.empty())
     return e;
-  std::vector<uint8_t> masks(size_t(256) * 256 * 4);
-  face_region_masks(masks.data(), 256);
-  if (Status e = io::write_png(dir + "/face_regions.png", {masks.data(), 256, 256, 4, 8, 0}); !e) return e.message;
-  written.push_back(dir + "/face_regions.png");
+  if (std::string e = write_face_layers(dir, written); !e.empty()) return e;
   a.face_duration = 4.0f, a.face_surprise = 1.0f, a.face_lemon = 3.0f;
   a.face_rig = dir + "/face.rig.json";
-  // Neutral (0 s) -> surprise (1 s: brows stretch) -> neutral (2 s) -> lemon face (3 s: compress) -> neutral (4 s).
+  // Three maps, as a MetaHuman face has (the general form: each region weighs each map), and colour
+  // and occlusion layers: the compress pose flushes and darkens its folds.
+  // Neutral (0 s) -> surprise (1 s: brows stretch) -> neutral (2 s) -> lemon face (3 s: compress, the
+  // nose scrunches) -> neutral (4 s).
   return write_text(a.face_rig, R"({
   "version": 1,
   "mesh": {"file": "face.glb", "node": "Face"},
   "base_normal_map": "face_base.png",
-  "wrinkle_maps": {"stretch": "face_stretch.png", "compress": "face_compress.png"},
-  "masks": ["face_regions.png"],
+  "base_color": "face_color.png",
+  "base_occlusion": "face_occlusion.png",
+  "maps": [
+    {"name": "stretch", "file": "face_stretch.png"},
+    {"name": "compress", "file": "face_compress.png", "color": "face_compress_color.png", "occlusion": "face_compress_occlusion.png"},
+    {"name": "squint", "file": "face_squint.png"}
+  ],
+  "masks": ["face_regions.png", "face_regions_1.png"],
   "regions": [
-    {"name": "brow_left", "channel": "r", "weight": {"keys": [[0, 0], [1, -1], [2, 0], [3, 0.6], [4, 0]], "interpolation": "cubic"}},
-    {"name": "brow_right", "channel": "g", "weight": {"keys": [[0, 0], [1, -1], [2, 0], [3, 0.6], [4, 0]], "interpolation": "cubic"}},
-    {"name": "between_brows", "channel": "b", "weight": {"keys": [[0, 0], [1, -0.5], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}},
-    {"name": "chin", "channel": "a", "weight": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}
+    {"name": "brow_left", "channel": "r", "weights": {
+      "stretch": {"keys": [[0, 0], [1, 1], [2, 0], [3, 0], [4, 0]], "interpolation": "cubic"},
+      "compress": {"keys": [[0, 0], [1, 0], [2, 0], [3, 0.6], [4, 0]], "interpolation": "cubic"}}},
+    {"name": "brow_right", "channel": "g", "weights": {
+      "stretch": {"keys": [[0, 0], [1, 1], [2, 0], [3, 0], [4, 0]], "interpolation": "cubic"},
+      "compress": {"keys": [[0, 0], [1, 0], [2, 0], [3, 0.6], [4, 0]], "interpolation": "cubic"}}},
+    {"name": "between_brows", "channel": "b", "weights": {
+      "stretch": {"keys": [[0, 0], [1, 0.5], [2, 0], [3, 0], [4, 0]], "interpolation": "cubic"},
+      "compress": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}},
+    {"name": "chin", "channel": "a", "weights": {
+      "compress": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}},
+    {"name": "nose", "mask": 1, "channel": "r", "weights": {
+      "squint": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}}
   ],
   "blend": "whiteout",
   "dynamic": {"enabled": false}

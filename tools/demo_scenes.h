@@ -3,9 +3,11 @@
 // Blender or render them again with `wrinkles render`.
 //   sleeve: a skinned tube (two bones, a UV seam along its length) bending at the elbow through a full
 //           cycle (animation "bend", 2 s), with folds (compress) and fine lines (stretch): dynamic wrinkles.
-//   face:   a head-like surface with four masked regions (brow_left, brow_right, between_brows, chin)
-//           whose weights go neutral -> surprise (stretch) -> neutral -> lemon face (compress) ->
-//           neutral over 4 s: animated wrinkles.
+//   face:   a head-like surface with three wrinkle maps (stretch, compress, squint), colour and
+//           occlusion layers (the compress pose flushes red and darkens its folds) and five masked
+//           regions (brow_left, brow_right, between_brows, chin; nose) whose weights go neutral ->
+//           surprise (stretch) -> neutral -> lemon face (compress, squint) -> neutral over 4 s:
+//           animated wrinkles.
 #pragma once
 
 #include <string>

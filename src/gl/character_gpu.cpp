@@ -129,6 +129,9 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const Materi
     std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
     m.animated = material.animated && cp.rigged;
     if (!cp.rigged) m.color_layers = m.occlusion_layers = nullptr;  // the rig's layers are its nodes' textures
+    // The colour layer is the base colour: the material's factor multiplies it (glTF's
+    // baseColorFactor times its texture), not the skin-like default.
+    else if (m.color_layers && !cp.has_material) std::fill(m.albedo, m.albedo + 3, 1.0f);
     m.dynamic = material.dynamic && cp.deformed;
     part_desc.model = parts[i]->display;
     part_desc.clear = desc.clear && i == 0;

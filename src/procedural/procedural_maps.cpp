@@ -73,6 +73,11 @@ double height(MapPattern p, double u, double v) {
       return forehead * 1.6 * std::sin(kTau * (30 * v + 0.6 * std::sin(kTau * 1.5 * u)) + 2 * noise(u, v, 6)) +
              crows * 0.8 * std::sin(kTau * 60 * (v - 0.42) + 8 * (u - 0.5));
     }
+    case MapPattern::face_squint: {
+      const double nose = blob(u, v, 0.5, 0.5, 0.08, 0.07, 0.5);
+      const double lids = blob(u, v, 0.33, 0.47, 0.09, 0.035, 0.6) + blob(u, v, 0.67, 0.47, 0.09, 0.035, 0.6);
+      return nose * 1.6 * std::sin(kTau * 38 * v + 3 * (u - 0.5)) + lids * 0.9 * std::sin(kTau * 55 * v);
+    }
     case MapPattern::face_compress: {
       const double frown = blob(u, v, 0.5, 0.36, 0.07, 0.08, 0.5);
       const double brows = blob(u, v, 0.32, 0.3, 0.13, 0.05, 0.6) + blob(u, v, 0.68, 0.3, 0.13, 0.05, 0.6);
@@ -92,6 +97,7 @@ double strength(MapPattern p) {
     case MapPattern::face_base: return 0.8;
     case MapPattern::face_stretch: return 1.8;
     case MapPattern::face_compress: return 2.4;
+    case MapPattern::face_squint: return 2.0;
   }
   return 1;
 }
@@ -117,13 +123,48 @@ void procedural_normal_map(uint8_t* rgb, uint32_t size, MapPattern pattern) {
     }
 }
 
-void face_region_masks(uint8_t* rgba, uint32_t size) {
+void face_region_masks(uint8_t* rgba, uint32_t size, uint8_t* second) {
   for (uint32_t y = 0; y < size; ++y)
     for (uint32_t x = 0; x < size; ++x) {
       const double u = (x + 0.5) / size, v = (y + 0.5) / size;
       const double m[4] = {blob(u, v, 0.29, 0.26, 0.2, 0.17) * (u < 0.5 ? 1.0 : 0.0), blob(u, v, 0.71, 0.26, 0.2, 0.17) * (u >= 0.5 ? 1.0 : 0.0),
                            blob(u, v, 0.5, 0.37, 0.085, 0.08), blob(u, v, 0.5, 0.89, 0.16, 0.08)};
       for (int c = 0; c < 4; ++c) rgba[(size_t(y) * size + x) * 4 + c] = uint8_t(std::lround(std::clamp(m[c], 0.0, 1.0) * 255));
+      if (!second) continue;
+      const double nose = std::max(blob(u, v, 0.5, 0.5, 0.1, 0.09), std::max(blob(u, v, 0.33, 0.47, 0.11, 0.05), blob(u, v, 0.67, 0.47, 0.11, 0.05)));
+      uint8_t* o = &second[(size_t(y) * size + x) * 4];
+      o[0] = uint8_t(std::lround(std::clamp(nose, 0.0, 1.0) * 255)), o[1] = o[2] = o[3] = 0;
+    }
+}
+
+void procedural_face_layer(uint8_t* out, uint32_t size, FaceLayer layer) {
+  for (uint32_t y = 0; y < size; ++y)
+    for (uint32_t x = 0; x < size; ++x) {
+      const double u = (x + 0.5) / size, v = (y + 0.5) / size;
+      const double mottle = noise(u, v, 24) - 0.5;
+      // Where the compress pose bunches the skin: the frown, the brows, the chin.
+      const double bunched = std::clamp(blob(u, v, 0.5, 0.36, 0.09, 0.1, 0.6) + blob(u, v, 0.32, 0.3, 0.15, 0.07, 0.7) +
+                                            blob(u, v, 0.68, 0.3, 0.15, 0.07, 0.7) + 0.6 * blob(u, v, 0.5, 0.89, 0.16, 0.08, 0.6),
+                                        0.0, 1.0);
+      const size_t i = size_t(y) * size + x;
+      double rgb[3] = {222 + 10 * mottle, 170 + 8 * mottle, 148 + 8 * mottle};  // sRGB codes of a warm skin tone
+      switch (layer) {
+        case FaceLayer::compress_color:
+          rgb[0] += 12 * bunched, rgb[1] -= 40 * bunched, rgb[2] -= 32 * bunched;  // flushed
+          [[fallthrough]];
+        case FaceLayer::color:
+          for (int c = 0; c < 3; ++c) out[3 * i + size_t(c)] = uint8_t(std::lround(std::clamp(rgb[c], 0.0, 255.0)));
+          break;
+        case FaceLayer::occlusion:
+          out[i] = uint8_t(std::lround(245 + 10 * mottle));
+          break;
+        case FaceLayer::compress_occlusion: {
+          // The folds' valleys: where the compress height field is low, inside the bunched areas.
+          const double h = height(MapPattern::face_compress, u, v);
+          out[i] = uint8_t(std::lround(std::clamp(245 + 10 * mottle - 150 * bunched * std::clamp(-h, 0.0, 1.0), 0.0, 255.0)));
+          break;
+        }
+      }
     }
 }
 

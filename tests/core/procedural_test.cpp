@@ -81,7 +81,7 @@ TEST(Procedural, FaceIsAGridFacingTheViewerWithUnitNormals) {
 
 TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
   for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress, MapPattern::face_base,
-                       MapPattern::face_stretch, MapPattern::face_compress}) {
+                       MapPattern::face_stretch, MapPattern::face_compress, MapPattern::face_squint}) {
     // 256 texels: the finest patterns (96 weave cycles, 90 pore cells across) need more than 64.
     std::vector<uint8_t> a(256 * 256 * 3), b(256 * 256 * 3);
     procedural_normal_map(a.data(), 256, p);
@@ -96,13 +96,40 @@ TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
     }
     EXPECT_GT(tilted, 64u) << "the map has relief: pattern " << int(p);
   }
-  std::vector<uint8_t> m(128 * 128 * 4);
-  face_region_masks(m.data(), 128);
+  std::vector<uint8_t> m(128 * 128 * 4), second(128 * 128 * 4);
+  face_region_masks(m.data(), 128, second.data());
+  size_t nose = 0;
+  for (size_t i = 0; i < second.size(); i += 4) {
+    nose += second[i] == 255;
+    ASSERT_EQ(second[i + 1] + second[i + 2] + second[i + 3], 0);
+  }
+  EXPECT_GT(nose, 20u) << "the nose has a solid core";
   size_t full[4] = {};
   for (size_t i = 0; i < m.size(); ++i) full[i % 4] += m[i] == 255;
   for (int c = 0; c < 4; ++c) EXPECT_GT(full[c], 20u) << "region " << c << " has a solid core";
   // brow_left and brow_right never overlap
   for (size_t i = 0; i < m.size(); i += 4) ASSERT_TRUE(m[i] == 0 || m[i + 1] == 0);
+}
+
+// The face's layers: deterministic, the compress colour redder (r - g larger) and its occlusion
+// darker than the base's somewhere between the brows, and equal to them far from the bunched areas
+// (the cheek at u = 0.15, v = 0.7).
+TEST(ProceduralMaps, FaceLayersFlushAndDarkenOnlyWhereTheSkinBunches) {
+  const uint32_t n = 128;
+  std::vector<uint8_t> color(n * n * 3), flushed(n * n * 3), again(n * n * 3), occlusion(n * n), folds(n * n);
+  procedural_face_layer(color.data(), n, FaceLayer::color);
+  procedural_face_layer(flushed.data(), n, FaceLayer::compress_color);
+  procedural_face_layer(again.data(), n, FaceLayer::compress_color);
+  procedural_face_layer(occlusion.data(), n, FaceLayer::occlusion);
+  procedural_face_layer(folds.data(), n, FaceLayer::compress_occlusion);
+  EXPECT_EQ(flushed, again);
+  const size_t between = size_t(0.37 * n) * n + n / 2, cheek = size_t(0.7 * n) * n + size_t(0.15 * n);
+  EXPECT_GT(int(flushed[3 * between]) - int(flushed[3 * between + 1]), int(color[3 * between]) - int(color[3 * between + 1]) + 40);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(flushed[3 * cheek + size_t(c)], color[3 * cheek + size_t(c)]);
+  EXPECT_EQ(folds[cheek], occlusion[cheek]);
+  size_t darker = 0;
+  for (size_t i = 0; i < folds.size(); ++i) darker += folds[i] + 40 < occlusion[i];
+  EXPECT_GT(darker, 50u);
 }
 
 }  // namespace

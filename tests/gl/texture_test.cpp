@@ -2,6 +2,8 @@
 // OpenGL green, the same normals stored with DirectX green (-Y), and a two-channel (x, y) map whose z
 // the GPU rebuilds all shade a flat quad with the normal the CPU decodes (normal_map.h) from the
 // stored codes, within 1 code of 255 (the read-back's rounding).
+#include <epoxy/gl.h>
+
 #include <cmath>
 
 #include "gl_fixture.h"
@@ -88,6 +90,51 @@ TEST_F(Textures, UploadsRefuseWhatIsNotAnImage) {
   io::Image huge;
   huge.width = 1u << 20, huge.height = 1, huge.channels = 1, huge.pixels.assign(1u << 20, 0);  // wider than any GL's limit
   EXPECT_EQ(t.upload_mask(huge).code, Result::too_large);
+}
+
+// Array uploads: one size for every layer, the largest (the layers' base for colour layers); a
+// smaller image resampled bilinearly at texel centres; null layers flat (normal maps) or zero.
+TEST_F(Textures, ArrayLayersShareOneSizeAndResampleAtTexelCentres) {
+  io::Image small, big;
+  small.width = 2, small.height = 1, small.channels = 3, small.pixels = {0, 100, 255, 200, 100, 255};
+  big.width = 4, big.height = 2, big.channels = 2, big.pixels.assign(4 * 2 * 2, 77);
+  Texture maps;
+  const io::Image* three[] = {&small, &big, nullptr};
+  ASSERT_EQ(maps.upload_normal_maps(three).message, "");
+  EXPECT_EQ(maps.width(), 4u);
+  EXPECT_EQ(maps.height(), 2u);
+  EXPECT_EQ(maps.layers(), 3u);
+  EXPECT_EQ(maps.two_channel_layers(), 2u);
+  std::vector<uint8_t> texels(4 * 2 * 3 * 4);
+  glGetTextureImage(maps.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(texels.size()), texels.data());
+  // Layer 0, red along x: output texel centres (x + 0.5) / 4 sit at source coordinates
+  // (x + 0.5) / 4 * 2 - 0.5 = -0.25, 0.25, 0.75, 1.25, clamped to [0, 1]: weights 0, 0.25, 0.75, 1
+  // of the second texel, so 0, 50, 150, 200.
+  const int red[4] = {0, 50, 150, 200};
+  for (int x = 0; x < 4; ++x) EXPECT_EQ(texels[size_t(4 * x)], red[x]) << x;
+  EXPECT_EQ(texels[4 * 4 + 1], 100);  // row 1: the same row (clamped)
+  // Layer 1 (two channels): z = 255 (rebuilt in the shader); layer 2: the flat normal.
+  EXPECT_EQ(texels[4 * 8 + 0], 77);
+  EXPECT_EQ(texels[4 * 8 + 2], 255);
+  EXPECT_EQ(texels[4 * 16 + 0], 128);
+  EXPECT_EQ(texels[4 * 16 + 2], 255);
+  // Colour layers take layer 0's size, even when a variant is larger; gray spreads to RGB.
+  io::Image gray;
+  gray.width = gray.height = 1, gray.channels = 1, gray.pixels = {90};
+  Texture layers;
+  const io::Image* two[] = {&gray, &big};
+  ASSERT_EQ(layers.upload_layers(two).message, "");
+  EXPECT_EQ(layers.width(), 1u);
+  std::vector<uint8_t> rgba(2 * 4);
+  glGetTextureImage(layers.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(rgba.size()), rgba.data());
+  EXPECT_EQ(rgba[0], 90);
+  EXPECT_EQ(rgba[2], 90);
+  EXPECT_EQ(rgba[3], 255);
+  const io::Image* none[] = {nullptr};
+  Texture masks;
+  ASSERT_EQ(masks.upload_masks(none).message, "");
+  EXPECT_EQ(masks.layers(), 1u);
+  EXPECT_EQ(masks.upload_masks({}).code, Result::invalid_argument);
 }
 
 }  // namespace

@@ -80,19 +80,32 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   Assets a;
   const io::Character c = load(a.assets.face_rig);
   ASSERT_GE(c.node, 0);
-  ASSERT_EQ(c.rig.regions.size(), 4u);
+  ASSERT_EQ(c.rig.regions.size(), 5u);
+  ASSERT_EQ(c.maps.size(), 3u);  // stretch, compress, squint
+  ASSERT_EQ(c.masks.size(), 2u);
   io::Pose pose;
   io::evaluate_pose(c.scene, -1, 0, pose);
-  // Slot-major (io::slot_weights): a[slot * 2 + 0] stretch, a[slot * 2 + 1] compress.
+  // Slot-major (io::slot_weights): a[slot * 3 + k], slot = 4 * mask + channel.
   std::vector<float> a0 = io::slot_weights(c, pose, a.assets.face_surprise);
-  ASSERT_EQ(a0.size(), 4u * 2u);
-  EXPECT_FLOAT_EQ(a0[0 * 2 + 0], 1.0f);  // brow_left at surprise: s = -1
-  EXPECT_FLOAT_EQ(a0[1 * 2 + 0], 1.0f);
+  ASSERT_EQ(a0.size(), 8u * 3u);
+  EXPECT_FLOAT_EQ(a0[0 * 3 + 0], 1.0f);  // brow_left at surprise: stretch 1
+  EXPECT_FLOAT_EQ(a0[1 * 3 + 0], 1.0f);  // brow_right
+  EXPECT_FLOAT_EQ(a0[0 * 3 + 1], 0.0f);
   a0 = io::slot_weights(c, pose, a.assets.face_lemon);
-  EXPECT_FLOAT_EQ(a0[2 * 2 + 1], 1.0f);  // between the brows at lemon face: s = +1
-  EXPECT_FLOAT_EQ(a0[3 * 2 + 1], 1.0f);  // chin
+  EXPECT_FLOAT_EQ(a0[2 * 3 + 1], 1.0f);  // between the brows at lemon face: compress 1
+  EXPECT_FLOAT_EQ(a0[3 * 3 + 1], 1.0f);  // chin
+  EXPECT_FLOAT_EQ(a0[4 * 3 + 2], 1.0f);  // the nose (mask 1, r) squints
+  EXPECT_FLOAT_EQ(a0[0 * 3 + 0], 0.0f);
   a0 = io::slot_weights(c, pose, 0.0f);
-  for (size_t r = 0; r < 4; ++r) EXPECT_EQ(a0[r * 2] + a0[r * 2 + 1], 0.0f) << "neutral at 0 s";
+  for (float w : a0) EXPECT_EQ(w, 0.0f) << "neutral at 0 s";
+  // The colour layer flushes where the brows bunch: at the lemon face, between the brows (u = 0.5,
+  // v = 0.37) is redder than the base; at 0 s it is the base.
+  ASSERT_EQ(c.color_variants.size(), 3u);
+  EXPECT_TRUE(c.color_variants[0].pixels.empty());
+  const io::Image& color = c.base_color;
+  const io::Image& flushed = c.color_variants[1];
+  const size_t at = (size_t(0.37f * float(color.height)) * color.width + color.width / 2) * 3;
+  EXPECT_GT(int(flushed.pixels[at]) - int(flushed.pixels[at + 1]), int(color.pixels[at]) - int(color.pixels[at + 1]) + 40);
 
   // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
   // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
@@ -100,12 +113,11 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   ASSERT_GE(c.parts.at(0).base, 0);
   const io::Image& base = c.bases.at(size_t(c.parts[0].base));
   const io::Image& masks = c.masks.at(0);
-  ASSERT_EQ(c.maps.size(), 2u);
   const io::Image& compress_map = c.maps.at(size_t(c.compress_map));
   ASSERT_EQ(base.width, compress_map.width);
-  std::vector<float> map_weights(4 * 2, 0.0f);
-  map_weights[3 * 2 + 1] = 1.0f;  // region 3 (chin), map 1 (compress)
-  const ImageView maps[2] = {c.maps[0].view(), c.maps[1].view()};
+  std::vector<float> map_weights(4 * 3, 0.0f);
+  map_weights[3 * 3 + 1] = 1.0f;  // region 3 (chin), map 1 (compress)
+  const ImageView maps[3] = {c.maps[0].view(), c.maps[1].view(), c.maps[2].view()};
   const ImageView mask_views[1] = {masks.view()};
   std::vector<uint8_t> out(size_t(base.width) * base.height * 3);
   const OutputImage image{out.data(), base.width, base.height, 3, 8, 0};

@@ -58,7 +58,9 @@ TEST(DemoCli, WritesEverythingItPromises) {
   for (const char* f : {"contact-sheet.png", "sleeve/frame_0000.png", "sleeve/frame_0002.png", "face/frame_0000.png",
                         "face/frame_0002.png", "assets/sleeve.glb", "assets/sleeve.rig.json", "assets/sleeve_base.png",
                         "assets/sleeve_stretch.png", "assets/sleeve_compress.png", "assets/face.glb", "assets/face.rig.json",
-                        "assets/face_base.png", "assets/face_stretch.png", "assets/face_compress.png", "assets/face_regions.png"})
+                        "assets/face_base.png", "assets/face_stretch.png", "assets/face_compress.png", "assets/face_squint.png",
+                        "assets/face_regions.png", "assets/face_regions_1.png", "assets/face_color.png", "assets/face_compress_color.png",
+                        "assets/face_occlusion.png", "assets/face_compress_occlusion.png"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "sleeve/frame_0003.png"));
   if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0) {

@@ -98,9 +98,9 @@ TEST(RenderCli, TopKDropsTheWeakerRegions) {
   ASSERT_EQ(wr::tools::write_demo_assets(dir.path.string(), assets, written), "");
   const std::string base = "render " + assets.face_rig + " --time 3 --size 96x64 --no-dynamic --out ";
   ASSERT_EQ(run(base + (dir.path / "all.png").string(), dir.path.string()).code, 0);
-  ASSERT_EQ(run(base + (dir.path / "four.png").string() + " --top-k 4", dir.path.string()).code, 0);
+  ASSERT_EQ(run(base + (dir.path / "five.png").string() + " --top-k 5", dir.path.string()).code, 0);  // its five regions
   ASSERT_EQ(run(base + (dir.path / "one.png").string() + " --top-k 1", dir.path.string()).code, 0);
-  EXPECT_EQ(file_bytes((dir.path / "four.png").string()), file_bytes((dir.path / "all.png").string()));
+  EXPECT_EQ(file_bytes((dir.path / "five.png").string()), file_bytes((dir.path / "all.png").string()));
   EXPECT_NE(file_bytes((dir.path / "one.png").string()), file_bytes((dir.path / "all.png").string()));
   const CliRun bad = run(base + (dir.path / "x.png").string() + " --top-k many", dir.path.string());
   EXPECT_EQ(bad.code, 2);

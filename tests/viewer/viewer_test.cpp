@@ -60,9 +60,10 @@ class Viewer : public ::testing::Test {
 TEST_F(Viewer, ASliderChangesTheImageOnlyWhereItsRegionIs) {
   // At 0 s every region of the face is neutral; dynamic wrinkles off: only the slider acts.
   const std::string base = assets.face_rig + " --time 0 --no-dynamic";
-  const io::Image on = shot(base + " --set brow_left=-1", "on.png");  // stretch: the forehead lines
-  const io::Image off = shot(base + " --set brow_left=0", "off.png");
-  const io::Image influence = shot(base + " --set brow_left=-1 --view influence", "influence.png");
+  // The face is a `maps` rig: one slider per region and map (REGION.MAP).
+  const io::Image on = shot(base + " --set brow_left.stretch=1", "on.png");  // stretch: the forehead lines
+  const io::Image off = shot(base + " --set brow_left.stretch=0", "off.png");
+  const io::Image influence = shot(base + " --set brow_left.stretch=1 --view influence", "influence.png");
   ASSERT_EQ(on.width, 200u);
   ASSERT_EQ(on.height, 150u);
   ASSERT_EQ(on.pixels.size(), off.pixels.size());
@@ -101,7 +102,7 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
     std::ifstream in(assets.face_rig);
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
-  const ViewRun r = view_run(assets.face_rig + " --time 2.5 --set chin=-0.75 --key --save");
+  const ViewRun r = view_run(assets.face_rig + " --time 2.5 --set chin.compress=0.75 --key --save");
   ASSERT_EQ(r.code, 0) << r.err;
   io::Rig rig;
   ASSERT_EQ(io::load_rig(assets.face_rig, rig).message, "");
@@ -109,7 +110,8 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
   for (const io::Region& region : rig.regions) {
     if (region.name != "chin") continue;
     found = true;
-    EXPECT_FLOAT_EQ(io::evaluate(region.weight, 2.5f, {}), -0.75f);
+    ASSERT_EQ(rig.maps.at(1).name, "compress");
+    EXPECT_FLOAT_EQ(io::evaluate(region.map_weights.at(1), 2.5f, {}), 0.75f);
   }
   EXPECT_TRUE(found);
   std::ifstream backup(assets.face_rig + ".bak");
@@ -117,9 +119,11 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
 }
 
 TEST_F(Viewer, AnUnknownRegionIsACommandLineError) {
-  const ViewRun r = view_run(assets.face_rig + " --set nose=1");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("no region named 'nose'"), std::string::npos) << r.err;
+  for (const char* name : {"ear.compress", "nose"}) {  // no such region; a maps rig's slider needs its map
+    const ViewRun r = view_run(assets.face_rig + " --set " + name + "=1");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("no region named '" + std::string(name) + "'"), std::string::npos) << r.err;
+  }
 }
 
 TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {

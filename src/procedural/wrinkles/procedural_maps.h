@@ -16,13 +16,25 @@ enum class MapPattern : uint8_t {
   face_base,        // skin: pores and a soft grain
   face_stretch,     // "surprise": horizontal lines across the forehead
   face_compress,    // "lemon face": vertical frown lines between the brows, bunched brows, a dimpled chin
+  face_squint,      // "scrunch": lines across the bridge of the nose and under the eyes
 };
 
 // rgb: size * size * 3 bytes, rows top to bottom. size >= 4.
 void procedural_normal_map(uint8_t* rgb, uint32_t size, MapPattern pattern);
 
-// The face's four region masks as one RGBA8 image (size * size * 4 bytes): r = brow_left (u < 0.5),
-// g = brow_right, b = between the brows, a = chin; soft-edged, each in [0, 1].
-void face_region_masks(uint8_t* rgba, uint32_t size);
+// The face's five region masks as two RGBA8 images (size * size * 4 bytes each): the first r =
+// brow_left (u < 0.5), g = brow_right, b = between the brows, a = chin; the second r = the nose
+// (its g, b, a are 0); soft-edged, each in [0, 1]. `second` may be null.
+void face_region_masks(uint8_t* rgba, uint32_t size, uint8_t* second = nullptr);
+
+// The face's colour (albedo) and occlusion layers (issue 17), stored values: colours sRGB RGB8
+// (size * size * 3 bytes), occlusion gray8 (size * size bytes).
+enum class FaceLayer : uint8_t {
+  color,               // the skin's base colour: a warm tone with a soft mottle
+  compress_color,      // the compress pose's: redness where the brows bunch, between them and on the chin
+  occlusion,           // the base occlusion: 1 but for a faint grain
+  compress_occlusion,  // the compress pose's: darker in the folds of the compress map
+};
+void procedural_face_layer(uint8_t* out, uint32_t size, FaceLayer layer);
 
 }  // namespace wr
