@@ -13,7 +13,7 @@ layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   vec4 sky_color;              // hemisphere term
   vec4 ground_color;
   vec4 albedo;                 // rgb, a = roughness
-  vec4 map_weights[WR_MAX_MAPS * WR_MAX_MASKS];  // a_{r, k} of region r = 4 m + c at [k * WR_MAX_MASKS + m][c]
+  mat4 map_weights[2 * WR_MAX_MASKS];  // a_{r, k} of region r = 4 m + c, map k = 4 h + j at [h * WR_MAX_MASKS + m][j][c]
   uint view;                   // WR_VIEW_*
   uint mask_count;             // 0..WR_MAX_MASKS mask layers (0: no animated regions)
   uint blend_mode;             // WR_BLEND_*

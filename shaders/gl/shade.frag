@@ -39,47 +39,56 @@ float dynamic_weight() {
   return fs_in.weight;
 }
 
-// i_k = saturate(sum_r m_r a_{r,k}) over the mask layers (SPEC 2), then the dynamic weight on its two
-// maps: i = saturate(i_animated + (max(-s, 0) on stretch, max(s, 0) on compress)).
-void influences(out float i[WR_MAX_MAPS]) {
-  for (int k = 0; k < WR_MAX_MAPS; ++k) i[k] = 0.0;
-  if ((frame.flags & WR_FLAG_ANIMATED) != 0u) {
-    for (int m = 0; m < WR_MAX_MASKS; ++m) {
-      if (uint(m) >= frame.mask_count) break;
-      vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
-      for (int k = 0; k < WR_MAX_MAPS; ++k) {
-        if (uint(k) >= frame.map_count) break;
-        i[k] += dot(mv, frame.map_weights[k * WR_MAX_MASKS + m]);
-      }
-    }
-    for (int k = 0; k < WR_MAX_MAPS; ++k) i[k] = clamp(i[k], 0.0, 1.0);
+// One-hot over maps first .. first + 3: 1 where the map is k.
+vec4 role(uint k, uint first) { return vec4(equal(uvec4(first, first + 1u, first + 2u, first + 3u), uvec4(k))); }
+
+// Map k's influence: maps 0-3 in i0, 4-7 in i1.
+float map_influence(vec4 i0, vec4 i1, int k) { return k < 4 ? i0[k] : i1[k - 4]; }
+
+// i_k = saturate(sum_r m_r a_{r,k}) over the mask layers (SPEC 2), maps 0-3 in i0 and 4-7 in i1 (one
+// vec4 times mat4 per mask and half), then the dynamic weight on its two maps: i = saturate(i_animated
+// + (max(-s, 0) on stretch, max(s, 0) on compress)).
+//
+// Every optional fetch below sits in a loop whose count is 0 when it is not needed, not behind an
+// `if`: a CPU rasteriser (llvmpipe) runs both sides of an `if` under a lane mask, fetches included,
+// but leaves a loop as soon as every lane has, so unused maps, masks and layers cost nothing there.
+void influences(out vec4 i0, out vec4 i1) {
+  i0 = vec4(0.0), i1 = vec4(0.0);
+  int masks_used = (frame.flags & WR_FLAG_ANIMATED) != 0u ? int(frame.mask_count) : 0;
+  for (int m = 0; m < masks_used; ++m) {
+    vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
+    i0 += mv * frame.map_weights[m];
+    if (frame.map_count > 4u) i1 += mv * frame.map_weights[WR_MAX_MASKS + m];
   }
-  vec2 d = wr_signed_weight_to_map_weights(dynamic_weight());
-  for (int k = 0; k < WR_MAX_MAPS; ++k) {
-    if (uint(k) == frame.stretch_map) i[k] = clamp(i[k] + d.x, 0.0, 1.0);
-    if (uint(k) == frame.compress_map) i[k] = clamp(i[k] + d.y, 0.0, 1.0);
+  i0 = clamp(i0, 0.0, 1.0), i1 = clamp(i1, 0.0, 1.0);
+  if ((frame.flags & WR_FLAG_DYNAMIC) != 0u) {
+    vec2 d = wr_signed_weight_to_map_weights(dynamic_weight());
+    i0 = clamp(i0 + d.x * role(frame.stretch_map, 0u) + d.y * role(frame.compress_map, 0u), 0.0, 1.0);
+    i1 = clamp(i1 + d.x * role(frame.stretch_map, 4u) + d.y * role(frame.compress_map, 4u), 0.0, 1.0);
   }
 }
 
-// w = normalize((0,0,1) + sum_k i_k (W_k - (0,0,1))), sampling only the maps with influence; maps
-// past the bound layers are flat and add nothing.
-vec3 wrinkle_normal(float i[WR_MAX_MAPS]) {
+// w = normalize((0,0,1) + sum_k i_k (W_k - (0,0,1))) over the first `count` maps, sampling only those
+// with influence; maps past the bound layers are flat and add nothing.
+vec3 wrinkle_normal(vec4 i0, vec4 i1, int count) {
   vec3 w = vec3(0.0, 0.0, 1.0);
-  for (int k = 0; k < WR_MAX_MAPS; ++k) {
-    if (uint(k) >= frame.map_layers) break;
-    if (i[k] > 0.0)
-      w = wr_add_wrinkle(w, i[k], decode(texture(wrinkle_maps, vec3(fs_in.uv, float(k))), (frame.map_xy & (1u << k)) != 0u));
+  for (int k = 0; k < count; ++k) {
+    float ik = map_influence(i0, i1, k);
+    if (ik > 0.0) w = wr_add_wrinkle(w, ik, decode(texture(wrinkle_maps, vec3(fs_in.uv, float(k))), (frame.map_xy & (1u << uint(k))) != 0u));
   }
   return wr_normalize_or_up(w);
 }
 
 // A colour or occlusion layer: base + sum_k i_k (V_k - base), clamped, in the stored values (the bake's
-// composite_layer); layer 0 is the base, 1 + k map k's variant where `variants` has bit k.
-vec4 layer_value(sampler2DArray layers, uint variants, float i[WR_MAX_MAPS]) {
-  vec4 base = texture(layers, vec3(fs_in.uv, 0.0));
-  vec4 v = base;
-  for (int k = 0; k < WR_MAX_MAPS; ++k)
-    if ((variants & (1u << k)) != 0u && i[k] > 0.0) v = wr_add_layer(v, i[k], base, texture(layers, vec3(fs_in.uv, float(k + 1))));
+// composite_layer); layer 0 is the base, 1 + k map k's variant where `variants` has bit k. Off: 1.
+vec4 layer_value(sampler2DArray layers, bool on, uint variants, vec4 i0, vec4 i1) {
+  int count = on ? 2 + findMSB(variants) : 0;  // the base and every layer up to the last variant
+  vec4 base = vec4(1.0), v = vec4(1.0);
+  for (int l = 0; l < count; ++l) {
+    vec4 t = texture(layers, vec3(fs_in.uv, float(l)));
+    if (l == 0) base = v = t;
+    else if ((variants & (1u << uint(l - 1))) != 0u) v = wr_add_layer(v, map_influence(i0, i1, l - 1), base, t);
+  }
   return clamp(v, 0.0, 1.0);
 }
 
@@ -106,24 +115,23 @@ void main() {
   vec2 base_uv = vec2(dot(frame.base_uv[0].xyz, vec3(fs_in.uv, 1.0)), dot(frame.base_uv[1].xyz, vec3(fs_in.uv, 1.0)));
   vec3 base = decode(texture(base_map, base_uv), (frame.flags & WR_FLAG_BASE_XY) != 0u);
   base = wr_normalize_or_up(vec3(base.xy * frame.normal_scale, base.z));
-  float i[WR_MAX_MAPS];
-  influences(i);
-  float strongest = 0.0;
-  for (int k = 0; k < WR_MAX_MAPS; ++k) strongest = max(strongest, i[k]);
-  vec3 tangent_normal = base;
-  // Only texels with some influence pay for the wrinkle maps: where all are 0 the wrinkle normal is
-  // +Z, and every blend but linear returns the base (SPEC 2); linear's normalize(N + (0, 0, 1)) is
+  vec4 i0, i1;
+  influences(i0, i1);
+  vec4 top = max(i0, i1);
+  bool influenced = max(max(top.x, top.y), max(top.z, top.w)) > 0.0;
+  // Only texels with some influence fetch the wrinkle maps: where all are 0 the wrinkle normal is +Z,
+  // and every blend but linear returns the base (SPEC 2); linear's normalize(N + (0, 0, 1)) is
   // computed like any other texel.
-  if (strongest > 0.0) tangent_normal = wr_blend(int(frame.blend_mode), base, wrinkle_normal(i));
-  else if (frame.blend_mode == uint(WR_BLEND_LINEAR)) tangent_normal = wr_blend(WR_BLEND_LINEAR, base, vec3(0.0, 0.0, 1.0));
+  vec3 w = wrinkle_normal(i0, i1, influenced ? int(frame.map_layers) : 0);
+  vec3 tangent_normal = influenced || frame.blend_mode == uint(WR_BLEND_LINEAR) ? wr_blend(int(frame.blend_mode), base, w) : base;
   // The dynamic roles' influences (the weights and influence views).
-  vec2 influence = vec2(0.0);
-  for (int k = 0; k < WR_MAX_MAPS; ++k) {
-    if (uint(k) == frame.stretch_map) influence.x = i[k];
-    if (uint(k) == frame.compress_map) influence.y = i[k];
-  }
-  vec4 color_layer = (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? layer_value(color_layers, frame.color_variants, i) : vec4(1.0);
-  float occlusion = (frame.flags & WR_FLAG_OCCLUSION_LAYERS) != 0u ? layer_value(occlusion_layers, frame.occlusion_variants, i).r : 1.0;
+  vec2 influence = vec2(dot(i0, role(frame.stretch_map, 0u)) + dot(i1, role(frame.stretch_map, 4u)),
+                        dot(i0, role(frame.compress_map, 0u)) + dot(i1, role(frame.compress_map, 4u)));
+  vec4 color_layer = layer_value(color_layers, (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u, frame.color_variants, i0, i1);
+  float occlusion = layer_value(occlusion_layers, (frame.flags & WR_FLAG_OCCLUSION_LAYERS) != 0u, frame.occlusion_variants, i0, i1).r;
+  // The base colour: the colour layers (stored values, sRGB-encoded), else the texture (linear).
+  vec3 plain = frame.albedo.rgb * ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u ? texture(albedo_map, fs_in.uv).rgb : vec3(1.0));
+  vec3 albedo = (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? frame.albedo.rgb * linear_from_srgb(color_layer.rgb) : plain;
   vec3 N = wr_normalize_or_up(fs_in.world_normal);
   if (!gl_FrontFacing) N = -N;
   vec3 T = fs_in.world_tangent.xyz - N * dot(N, fs_in.world_tangent.xyz);
@@ -142,7 +150,6 @@ void main() {
   if (frame.view == WR_VIEW_COLOR) {
     // The colour layer's stored values (sRGB-encoded), as the bake writes them; without layers the
     // base colour (factor times texture), encoded the same way.
-    vec3 plain = frame.albedo.rgb * ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u ? texture(albedo_map, fs_in.uv).rgb : vec3(1.0));
     color = vec4((frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? color_layer.rgb : srgb(plain), 1.0);
     return;
   }
@@ -157,8 +164,8 @@ void main() {
   if (frame.view == WR_VIEW_MASKS) {
     vec3 c = vec3(0.08);
     vec3 palette[4] = vec3[4](vec3(1, 0.25, 0.2), vec3(0.2, 0.8, 0.3), vec3(0.25, 0.45, 1), vec3(1, 0.85, 0.2));
-    for (int m = 0; m < WR_MAX_MASKS; ++m) {
-      if (uint(m) >= frame.mask_count) break;
+    int shown = frame.view == WR_VIEW_MASKS ? int(frame.mask_count) : 0;  // a loop, not an if: see influences()
+    for (int m = 0; m < shown; ++m) {
       vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
       for (int k = 0; k < 4; ++k) c += mv[k] * palette[k] * (m == 0 ? 1.0 : 0.6);
     }
@@ -187,9 +194,6 @@ void main() {
   float wrap = 0.25;  // a little light wraps past the terminator, as in skin
   float diffuse = max((NdotL + wrap) / (1.0 + wrap), 0.0) / PI;
   vec3 radiance = frame.light_color.rgb * frame.light_direction.w;
-  vec3 albedo = frame.albedo.rgb;
-  if ((frame.flags & WR_FLAG_COLOR_LAYERS) != 0u) albedo *= linear_from_srgb(color_layer.rgb);
-  else if ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u) albedo *= texture(albedo_map, fs_in.uv).rgb;
   vec3 direct = (albedo * diffuse * (1.0 - F)) * radiance + vec3(specular) * radiance * max(NdotL, 0.0);
   vec3 hemisphere = mix(frame.ground_color.rgb, frame.sky_color.rgb, n.y * 0.5 + 0.5);
   vec3 ambient = (albedo * hemisphere + 0.04 * hemisphere * (1.0 - roughness)) * occlusion;  // occlusion: indirect light only (glTF)

@@ -237,8 +237,9 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   const float sky[3] = {0.42f, 0.46f, 0.52f}, ground[3] = {0.16f, 0.13f, 0.11f};
   for (int k = 0; k < 3; ++k) frame.sky_color[k] = sky[k], frame.ground_color[k] = ground[k];
   frame.albedo[3] = material.roughness;
-  static_assert(sizeof frame.map_weights == sizeof material.map_weights);  // the same order: [k][r / 4][r % 4]
-  std::memcpy(frame.map_weights, material.map_weights.data(), sizeof frame.map_weights);
+  // Per mask m and half h a mat4 whose column j holds map 4h + j's weights of the mask's four regions.
+  for (size_t k = 0; k < WR_MAX_MAPS; ++k)
+    for (size_t r = 0; r < WR_MAX_REGIONS; ++r) frame.map_weights[(k / 4) * WR_MAX_MASKS + r / 4][k % 4][r % 4] = material.map_weights[k * WR_MAX_REGIONS + r];
   frame.view = uint32_t(desc.view);
   const Texture* maps = material.maps && material.maps->layers() ? material.maps : &flat_maps_;
   const Texture* masks = material.masks && material.masks->layers() ? material.masks : &zero_masks_;

@@ -258,7 +258,8 @@ TEST_F(Rendering, TextureTransformMovesTheBaseMapOnItsPartOnly) {
 // two-channel), ten RGBA masks (40 regions) with pseudo-random values, every region weighing every
 // map; a strip on the left has no mask, so its texels have no influence at all.
 struct KMapRig {
-  static constexpr uint32_t n = 32, maps = 3, masks = 10, regions = 40;
+  static constexpr uint32_t n = 32, masks = 10, regions = 40;
+  uint32_t maps = 3;
   io::Image base;
   std::vector<io::Image> map_images, mask_images;
   std::vector<float> a;  // R x K: region r's weight of map k at a[r * maps + k]
@@ -279,9 +280,10 @@ struct KMapRig {
       for (uint32_t c = 0; c < channels; ++c) o[c] = uint8_t(std::lround((v[c] / l * 0.5f + 0.5f) * 255));
     });
   }
-  KMapRig() {
+  explicit KMapRig(uint32_t K = 3) : maps(K) {
     base = normal_map(3, 0.3f, 0.45f);
     map_images = {normal_map(3, 0.9f, 0.1f), normal_map(2, 0.2f, 1.1f), normal_map(3, 0.55f, 0.7f)};
+    for (uint32_t k = 3; k < K; ++k) map_images.push_back(normal_map(k == 6 ? 2 : 3, 0.15f * float(k), 0.8f - 0.07f * float(k)));
     for (uint32_t m = 0; m < masks; ++m)
       mask_images.push_back(image(4, [&](uint32_t x, uint32_t, uint8_t* o) {
         for (int c = 0; c < 4; ++c) o[c] = x < 4 ? 0 : uint8_t(next() * 255.0f);
@@ -328,16 +330,18 @@ std::vector<uint8_t> draw_quad(Renderer& renderer, Quad& quad, const Material& m
 }
 
 TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
-  KMapRig rig;
-  Material m = rig.material();
-  EXPECT_EQ(rig.map_texture.layers(), 3u);
-  EXPECT_EQ(rig.map_texture.two_channel_layers(), 2u);  // map 1
-  Texture base;
-  ASSERT_EQ(base.upload_normal_map(rig.base).message, "");
-  m.base = &base;
   Quad quad;
   renderer_->update_weights(quad.mesh, {});  // the deformation pass: the draw reads its output
+  for (const uint32_t K : {3u, 8u})  // MetaHuman's three; the most the renderer takes
   for (const Blend blend : {Blend::whiteout, Blend::rnm, Blend::linear}) {
+    SCOPED_TRACE(std::to_string(K) + " maps");
+    KMapRig rig(K);
+    Material m = rig.material();
+    EXPECT_EQ(rig.map_texture.layers(), K);
+    EXPECT_EQ(rig.map_texture.two_channel_layers(), K == 8 ? 0b1000010u : 0b10u);  // maps 1 and 6
+    Texture base;
+    ASSERT_EQ(base.upload_normal_map(rig.base).message, "");
+    m.base = &base;
     // The independent path: the CPU bake of the same images and weights.
     const std::vector<ImageView> map_views = rig.views(rig.map_images), mask_views = rig.views(rig.mask_images);
     std::vector<uint8_t> baked(size_t(rig.n) * rig.n * 3);

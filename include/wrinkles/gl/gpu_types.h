@@ -45,7 +45,7 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   float sky_color[4];
   float ground_color[4];
   float albedo[4];
-  float map_weights[WR_MAX_MAPS * WR_MAX_MASKS][4];  // a_{r, k} of region r = 4 m + c at [k * WR_MAX_MASKS + m][c]
+  float map_weights[2 * WR_MAX_MASKS][4][4];  // a_{r, k} of region r = 4 m + c, map k = 4 h + j at [h * WR_MAX_MASKS + m][j][c]
   uint32_t view, mask_count, blend_mode, flags;  // flags: WR_FLAG_* (wrinkles_gpu.h)
   float exposure, normal_scale, pad0, pad1;
   float base_uv[2][4];  // KHR_texture_transform of the base normal map: uv' = (row0 . (u, v, 1), row1 . (u, v, 1))
@@ -53,6 +53,7 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   uint32_t map_xy, color_variants, occlusion_variants, pad2;  // bit k: map k two-channel / has a variant
 };
 static_assert(sizeof(FrameParams) == 1600);
+static_assert(WR_MAX_MAPS == 8);  // two mat4 columns' worth of maps per mask
 static_assert(offsetof(FrameParams, view) == 1504);
 
 struct BlurParams {  // std140, WR_UBO_BLUR
