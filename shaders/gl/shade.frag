@@ -48,10 +48,8 @@ float map_influence(vec4 i0, vec4 i1, int k) { return k < 4 ? i0[k] : i1[k - 4];
 // i_k = saturate(sum_r m_r a_{r,k}) over the mask layers (SPEC 2), maps 0-3 in i0 and 4-7 in i1 (one
 // vec4 times mat4 per mask and half), then the dynamic weight on its two maps: i = saturate(i_animated
 // + (max(-s, 0) on stretch, max(s, 0) on compress)).
-//
-// Every optional fetch below sits in a loop whose count is 0 when it is not needed, not behind an
-// `if`: a CPU rasteriser (llvmpipe) runs both sides of an `if` under a lane mask, fetches included,
-// but leaves a loop as soon as every lane has, so unused maps, masks and layers cost nothing there.
+// The optional fetches (masks, maps, layers) run in loops over what the rig has, 0 times where nothing
+// needs them.
 void influences(out vec4 i0, out vec4 i1) {
   i0 = vec4(0.0), i1 = vec4(0.0);
   int masks_used = (frame.flags & WR_FLAG_ANIMATED) != 0u ? int(frame.mask_count) : 0;
