@@ -324,8 +324,11 @@ class App {
           held[at] = 0;  // the curve holds the value now
         }
         ImGui::SameLine();
-        if (ImGui::SliderFloat(slider_name(c.rig, r, j).c_str(), &slider[at], lo, 1.0f, "%+.2f") || ImGui::IsItemActive())
+        if (!c.rig.signed_form) ImGui::PushItemWidth(150);  // room for REGION.MAP
+        if (ImGui::SliderFloat(slider_name(c.rig, r, j).c_str(), &slider[at], lo, 1.0f, c.rig.signed_form ? "%+.2f" : "%.2f") ||
+            ImGui::IsItemActive())
           held[at] = 1, held_time[at] = time;
+        if (!c.rig.signed_form) ImGui::PopItemWidth();
         ImGui::PopID();
       }
       if (ImGui::Button("Save rig")) {
