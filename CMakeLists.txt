@@ -68,6 +68,7 @@ add_library(wrinkles_core
   src/core/topology.cpp
   src/core/topology_io.cpp
   src/core/weights.cpp
+  src/core/strain.cpp
   src/core/thread_pool.cpp
   src/core/kernels.cpp
   src/core/curves.cpp

@@ -18,6 +18,7 @@ add_executable(wrinkles_core_tests
   core/topology_test.cpp
   core/topology_io_test.cpp
   core/weights_test.cpp
+  core/strain_test.cpp
   core/kernels_test.cpp
   core/tasks_test.cpp
   core/reference_test.cpp

@@ -1,0 +1,139 @@
+// Beyond the talk (SPEC.md section 3a): other strain measures, smoothing iterations, a response power
+// and temporal smoothing against flicker, each optional and off by default. Per frame, in SPEC's order:
+//
+//   measure     area (the talk's, compute_weights), edge (welded edge lengths, a plain mean per
+//               point) or directional (the UV tangents' lengths per face: two weights s_u, s_v)
+//   average     per point, the angle-weighted average of the face values (area, directional)
+//   iterations  N times: t_f = the mean of its three corners' point weights, then the same average
+//   response    s' = gain * s (gain_stretch where s < 0, gain_compress otherwise), then
+//               s' = sign(s') |s'|^power
+//   temporal    y = y_prev + a (s' - y_prev), a = 1 - exp(-dt / tau), tau = attack while
+//               |s'| > |y_prev|, release otherwise (tau = 0: a = 1); the first frame takes y = s'
+//   bias        s_v = clamp(y + bias_v, -1, 1)
+//
+// Uniform scale by k gives 1 - k for `edge` and 1 - k^2 for `area` (lengths vs areas): the gains
+// compare the two. With every option at its default, compute_strain is compute_weights, bit for bit
+// (it runs it). Results are bit-identical for any thread count.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "wrinkles/names.h"
+#include "wrinkles/status.h"
+#include "wrinkles/thread_pool.h"
+#include "wrinkles/topology.h"
+#include "wrinkles/weights.h"
+
+namespace wr {
+
+enum class Measure : uint8_t {
+  area,         // the talk's: (A - A') / A per face
+  edge,         // (l - l') / l per welded edge, the plain mean of a point's edges
+  directional,  // (|T| - |T'|) / |T| and the same for B, T = dP/du and B = dP/dv per face (TEXCOORD_0)
+};
+inline constexpr NamedValue<Measure> kMeasureNames[] = {
+    {Measure::area, "area"}, {Measure::edge, "edge"}, {Measure::directional, "directional"}};
+constexpr std::span<const NamedValue<Measure>> name_table(Measure) { return kMeasureNames; }
+
+inline constexpr uint32_t kMaxIterations = 256;  // more is absurd: the field is flat long before
+
+// Zero/default-constructed means off: the talk's pipeline.
+struct StrainOptions {
+  Measure measure = Measure::area;
+  uint32_t iterations = 0;  // SPEC 3a's N, at most kMaxIterations
+  float power = 1.0f;       // gamma > 0
+  float attack = 0.0f, release = 0.0f;  // temporal time constants in seconds (>= 0; both 0 = off)
+  bool temporal() const { return attack > 0.0f || release > 0.0f; }
+  // Nothing beyond the talk: compute_weights alone.
+  bool plain() const { return measure == Measure::area && iterations == 0 && power == 1.0f && !temporal(); }
+};
+
+// Ok, or Result::invalid_argument and what is wrong ("power must be > 0, got -1").
+Status validate(const StrainOptions& options);
+
+// What the edge and directional measures and the iterations read, built once per mesh beside its
+// Topology (with the same rest positions).
+class StrainTopology {
+ public:
+  Measure measure() const { return measure_; }
+  size_t channels() const { return measure_ == Measure::directional ? 2 : 1; }  // weights per vertex
+  size_t vertex_count() const { return vertex_count_; }
+
+  // uvs: vertex_count float2 (TEXCOORD_0), read by `directional` (nullptr there is
+  // Result::invalid_argument "the directional measure needs TEXCOORD_0"); ignored otherwise.
+  friend Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride,
+                             const float* uvs, Measure measure);
+  friend class StrainFrame;
+
+ private:
+  Measure measure_ = Measure::area;
+  size_t vertex_count_ = 0, face_count_ = 0;
+  std::vector<uint32_t> group_offsets_, group_corners_;  // the Topology's groups -> corners (CSR)
+  // edge: welded groups (points; vertices for `vertex-index`), each with a representative vertex
+  // and its neighbours with the rest edge length
+  std::vector<uint32_t> edge_group_;  // per vertex
+  std::vector<uint32_t> edge_rep_;    // per edge group
+  std::vector<uint32_t> edge_offsets_, edge_other_;
+  std::vector<float> edge_rest_;
+  // directional: per face T = a e1 + b e2, B = c e1 + d e2 (e1 = p1 - p0, e2 = p2 - p0), and
+  // 1 / |T|, 1 / |B| at rest; all 0 for a face that contributes nothing (zero UV area, |T| or |B| 0,
+  // or a degenerate face)
+  std::vector<float> face_uv_;  // 6 per face
+};
+
+Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride, const float* uvs,
+                    Measure measure);
+
+// Temporal smoothing's state: one value per vertex and channel, owned by the caller (one per mesh
+// instance). The first frame after construction or reset() takes its input as it is.
+class TemporalState {
+ public:
+  void reset() { started_ = false; }
+  bool started() const { return started_; }
+
+ private:
+  friend class StrainFrame;
+  std::vector<float> y_;
+  bool started_ = false;
+};
+
+// Scratch sized once for a topology, so the per-frame call never allocates.
+class StrainScratch {
+ public:
+  StrainScratch() = default;
+  StrainScratch(const Topology& topology, const StrainTopology& strain, unsigned threads);
+
+ private:
+  friend class StrainFrame;
+  friend FrameStats compute_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t, const WeightParams&,
+                                   const StrainOptions&, StrainScratch&, TemporalState*, float, ThreadPool*);
+  WeightScratch weights_;
+  std::vector<float> point_, next_, face_;  // per vertex and channel; per face and channel
+  std::vector<unsigned char> face_ok_;      // per face: contributes this frame
+};
+
+// One frame.
+//   out:      vertex_count * strain.channels() floats: s_v, or (s_u, s_v) per vertex for
+//             `directional`, in the caller's vertex order.
+//   options:  its measure must be strain.measure() (else every weight is 0 and the stats say so via
+//             skipped_faces = face count); validate() it first.
+//   temporal: the state of this instance (required when options.temporal(); else unused), dt the
+//             seconds since its last frame (the first frame ignores it).
+// Non-finite deformed positions drop the edges and faces that touch them this frame. Does not
+// allocate (after the first frame of a TemporalState).
+FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
+                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
+                          TemporalState* temporal, float dt, ThreadPool* pool = nullptr);
+
+// One step of temporal smoothing for one value (SPEC 3a), shared by every path.
+inline float temporal_step(float y_prev, float x, float dt, float attack, float release) {
+  const float tau = std::fabs(x) > std::fabs(y_prev) ? attack : release;
+  const float a = tau > 0.0f ? 1.0f - std::exp(-dt / tau) : 1.0f;
+  return y_prev + a * (x - y_prev);
+}
+
+}  // namespace wr

@@ -1,0 +1,303 @@
+// SPEC.md section 3a (include/wrinkles/strain.h): the edge and directional measures, iterations, the
+// response power and temporal smoothing, as passes over plain per-vertex and per-face arrays. Every
+// pass writes each output from one task, in a fixed order, so any thread count gives the same bits;
+// the area measure's point average is compute_weights itself.
+#include "wrinkles/strain.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+namespace wr {
+
+namespace {
+
+const float* at(const float* base, size_t stride, uint32_t v) {
+  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(base) + size_t(v) * stride);
+}
+
+bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+
+float clamp1(float x) { return x < -1.0f ? -1.0f : x > 1.0f ? 1.0f : x; }
+
+std::string number(float x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", double(x));
+  return buf;
+}
+
+// f(i) for every i < n, in chunks on the pool (each i writes only its own outputs).
+template <class F>
+void parallel(ThreadPool* pool, size_t n, F&& f) {
+  constexpr size_t kChunk = 8192;
+  const size_t tasks = (n + kChunk - 1) / kChunk;
+  auto task = [&](size_t t, unsigned) {
+    const size_t end = std::min(n, (t + 1) * kChunk);
+    for (size_t i = t * kChunk; i < end; ++i) f(i);
+  };
+  if (pool && tasks > 1) pool->run(tasks, task);
+  else
+    for (size_t t = 0; t < tasks; ++t) task(t, 0);
+}
+
+// The welded edges: one group per point (per vertex for `vertex-index`), its representative the
+// group's lowest vertex, and for each group its neighbours (ascending) with the rest length between
+// the representatives.
+void build_edges(const Topology& t, const float* rest, size_t stride, std::vector<uint32_t>& group,
+                 std::vector<uint32_t>& rep, std::vector<uint32_t>& offsets, std::vector<uint32_t>& other, std::vector<float>& length) {
+  const size_t V = t.vertex_count();
+  const bool by_vertex = t.smoothing() == Smoothing::vertex_index;
+  group.resize(V);
+  for (size_t v = 0; v < V; ++v) group[v] = by_vertex ? uint32_t(v) : t.point_ids()[v];
+  const size_t G = by_vertex ? V : t.point_count();
+  rep.assign(G, UINT32_MAX);
+  for (size_t v = 0; v < V; ++v) rep[group[v]] = std::min(rep[group[v]], uint32_t(v));
+  std::vector<uint64_t> pairs;  // both directions, (from << 32) | to
+  const std::span<const uint32_t> idx = t.indices();
+  for (size_t f = 0; 3 * f + 2 < idx.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t a = group[idx[3 * f + size_t(c)]], b = group[idx[3 * f + size_t((c + 1) % 3)]];
+      if (a == b) continue;
+      pairs.push_back(uint64_t(a) << 32 | b);
+      pairs.push_back(uint64_t(b) << 32 | a);
+    }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  offsets.assign(G + 1, 0);
+  for (uint64_t p : pairs) ++offsets[size_t(p >> 32) + 1];
+  for (size_t g = 0; g < G; ++g) offsets[g + 1] += offsets[g];
+  other.resize(pairs.size());
+  length.resize(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const uint32_t a = uint32_t(pairs[k] >> 32), b = uint32_t(pairs[k]);
+    other[k] = b;
+    const float* p = at(rest, stride, rep[a]);
+    const float* q = at(rest, stride, rep[b]);
+    const double dx = double(p[0]) - q[0], dy = double(p[1]) - q[1], dz = double(p[2]) - q[2];
+    const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
+    length[k] = std::isfinite(l) ? float(l) : 0.0f;  // 0: the edge contributes nothing
+  }
+}
+
+// Per face the UV tangent coefficients: T = a e1 + b e2, B = c e1 + d e2, and 1 / |T|, 1 / |B| at rest.
+void build_face_uv(std::vector<float>& out, const Topology& t, const float* rest, size_t stride, const float* uvs) {
+  const size_t F = t.face_count();
+  out.assign(6 * F, 0.0f);
+  const std::span<const uint32_t> idx = t.indices();
+  for (size_t f = 0; f < F; ++f) {
+    if (!(t.rest_areas()[f] > 0.0f)) continue;  // degenerate or ill-conditioned at rest
+    const uint32_t i0 = idx[3 * f], i1 = idx[3 * f + 1], i2 = idx[3 * f + 2];
+    const float *p0 = at(rest, stride, i0), *p1 = at(rest, stride, i1), *p2 = at(rest, stride, i2);
+    const double du1 = double(uvs[2 * i1]) - uvs[2 * i0], dv1 = double(uvs[2 * i1 + 1]) - uvs[2 * i0 + 1];
+    const double du2 = double(uvs[2 * i2]) - uvs[2 * i0], dv2 = double(uvs[2 * i2 + 1]) - uvs[2 * i0 + 1];
+    const double det = du1 * dv2 - du2 * dv1;
+    if (!std::isfinite(det) || std::fabs(det) < 1e-30) continue;  // zero UV area
+    const double a = dv2 / det, b = -dv1 / det, c = -du2 / det, d = du1 / det;
+    double T2 = 0, B2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double e1 = double(p1[k]) - p0[k], e2 = double(p2[k]) - p0[k];
+      T2 += (a * e1 + b * e2) * (a * e1 + b * e2);
+      B2 += (c * e1 + d * e2) * (c * e1 + d * e2);
+    }
+    const double lt = std::sqrt(T2), lb = std::sqrt(B2);
+    if (!(lt > 0 && lb > 0 && std::isfinite(lt) && std::isfinite(lb) && std::isfinite(a * b * c * d))) continue;
+    const double v[6] = {a, b, c, d, 1.0 / lt, 1.0 / lb};
+    for (int k = 0; k < 6; ++k) out[6 * f + size_t(k)] = float(v[k]);
+    if (!(std::isfinite(out[6 * f + 4]) && std::isfinite(out[6 * f + 5]) && out[6 * f + 4] > 0 && out[6 * f + 5] > 0))
+      std::fill(out.begin() + long(6 * f), out.begin() + long(6 * f + 6), 0.0f);
+  }
+}
+
+}  // namespace
+
+Status validate(const StrainOptions& o) {
+  if (!(o.power > 0.0f) || !std::isfinite(o.power)) return Status::failure(Result::invalid_argument, "power must be > 0, got " + number(o.power));
+  if (o.iterations > kMaxIterations)
+    return Status::failure(Result::invalid_argument,
+                           "iterations must be at most " + std::to_string(kMaxIterations) + ", got " + std::to_string(o.iterations));
+  for (const auto& [tau, what] : {std::pair{o.attack, "temporal attack"}, {o.release, "temporal release"}})
+    if (!(tau >= 0.0f) || !std::isfinite(tau))
+      return Status::failure(Result::invalid_argument, std::string(what) + " must be >= 0 seconds, got " + number(tau));
+  return {};
+}
+
+Status build_strain(StrainTopology& out, const Topology& topology, const float* rest, size_t stride, const float* uvs, Measure measure) {
+  if (measure == Measure::directional && !uvs)
+    return Status::failure(Result::invalid_argument, "the directional measure needs TEXCOORD_0");
+  StrainTopology s;
+  s.measure_ = measure;
+  s.vertex_count_ = topology.vertex_count();
+  s.face_count_ = topology.face_count();
+  if (!stride) stride = 3 * sizeof(float);
+  group_corners(topology, s.group_offsets_, s.group_corners_);
+  if (measure == Measure::edge) build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_, s.edge_rest_);
+  if (measure == Measure::directional) build_face_uv(s.face_uv_, topology, rest, stride, uvs);
+  out = std::move(s);
+  return {};
+}
+
+StrainScratch::StrainScratch(const Topology& topology, const StrainTopology& strain, unsigned threads)
+    : weights_(topology, threads) {
+  const size_t C = strain.channels();
+  point_.assign(topology.vertex_count() * C, 0.0f);
+  next_.assign(std::max(topology.vertex_count(), topology.point_count()) * C, 0.0f);
+  face_.assign(topology.face_count() * C, 0.0f);
+  face_ok_.assign(topology.face_count(), 0);
+}
+
+// The passes of one frame (friends of the classes whose arrays they read).
+class StrainFrame {
+ public:
+  StrainFrame(const Topology& t, const StrainTopology& s, const float* deformed, size_t stride, StrainScratch& scratch, ThreadPool* pool)
+      : t_(t), s_(s), deformed_(deformed), stride_(stride ? stride : 3 * sizeof(float)), x_(scratch), pool_(pool) {}
+
+  // Stage 1 for `edge`: the plain mean of clamp((l - l') / l) over each group's edges, then per vertex.
+  void edge_measure() {
+    const StrainTopology& s = s_;
+    parallel(pool_, s.edge_rep_.size(), [&](size_t g) {
+      const float* p = at(deformed_, stride_, s.edge_rep_[g]);
+      float sum = 0.0f;
+      uint32_t n = 0;
+      for (uint32_t k = s.edge_offsets_[g]; k < s.edge_offsets_[g + 1]; ++k) {
+        const float l = s.edge_rest_[k];
+        if (!(l > 0.0f)) continue;
+        const float* q = at(deformed_, stride_, s.edge_rep_[s.edge_other_[k]]);
+        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        const float now = std::sqrt(dx * dx + dy * dy + dz * dz);
+        if (!std::isfinite(now)) continue;  // a non-finite position: the edge contributes nothing
+        sum += clamp1((l - now) / l);
+        ++n;
+      }
+      x_.next_[g] = n ? sum / float(n) : 0.0f;
+    });
+    parallel(pool_, s.vertex_count_, [&](size_t v) { x_.point_[v] = x_.next_[s.edge_group_[v]]; });
+  }
+
+  // Stage 1 for `directional`: per face (s_fu, s_fv), then per vertex the corner-weighted average
+  // over the faces that contribute (dividing by the weight they carry).
+  void directional_measure() {
+    const StrainTopology& s = s_;
+    const std::span<const uint32_t> idx = t_.indices();
+    parallel(pool_, s.face_count_, [&](size_t f) {
+      const float* k = &s.face_uv_[6 * f];
+      x_.face_ok_[f] = 0;
+      x_.face_[2 * f] = x_.face_[2 * f + 1] = 0.0f;
+      if (!(k[4] > 0.0f)) return;
+      const float *p0 = at(deformed_, stride_, idx[3 * f]), *p1 = at(deformed_, stride_, idx[3 * f + 1]),
+                  *p2 = at(deformed_, stride_, idx[3 * f + 2]);
+      float T2 = 0, B2 = 0;
+      for (int c = 0; c < 3; ++c) {
+        const float e1 = p1[c] - p0[c], e2 = p2[c] - p0[c];
+        const float tc = k[0] * e1 + k[1] * e2, bc = k[2] * e1 + k[3] * e2;
+        T2 += tc * tc, B2 += bc * bc;
+      }
+      if (!std::isfinite(T2) || !std::isfinite(B2)) return;  // a non-finite position: nothing this frame
+      // (|T| - |T'|) / |T| = 1 - |T'| / |T|
+      const float su = clamp1(1.0f - std::sqrt(T2) * k[4]), sv = clamp1(1.0f - std::sqrt(B2) * k[5]);
+      x_.face_[2 * f] = su, x_.face_[2 * f + 1] = sv;
+      x_.face_ok_[f] = 1;
+    });
+    average(true, 2);
+  }
+
+  // Per vertex, the corner-weighted average of face_ over its group's corners; `only_ok` divides by
+  // the weight of the contributing faces (else the rest weights, which sum to 1, as they are).
+  void average(bool only_ok, size_t C) {
+    const std::span<const uint32_t> group = t_.vertex_groups();
+    const std::span<const float> weight = t_.corner_weights();
+    parallel(pool_, s_.vertex_count_, [&](size_t v) {
+      const uint32_t g = group[v];
+      float sum[2] = {0, 0}, den = 0;
+      for (uint32_t k = s_.group_offsets_[g]; k < s_.group_offsets_[g + 1]; ++k) {
+        const uint32_t corner = s_.group_corners_[k], f = corner / 3;
+        if (only_ok && !x_.face_ok_[f]) continue;
+        const float w = weight[corner];
+        for (size_t c = 0; c < C; ++c) sum[c] += w * x_.face_[C * f + c];
+        den += w;
+      }
+      for (size_t c = 0; c < C; ++c) x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
+    });
+  }
+
+  // SPEC 3a's iterations: t_f = the mean of its corners' point weights, then the average again.
+  void iterate(uint32_t n, size_t C) {
+    const std::span<const uint32_t> idx = t_.indices();
+    for (uint32_t i = 0; i < n; ++i) {
+      parallel(pool_, s_.face_count_, [&](size_t f) {
+        for (size_t c = 0; c < C; ++c)
+          x_.face_[C * f + c] = (x_.point_[C * idx[3 * f] + c] + x_.point_[C * idx[3 * f + 1] + c] + x_.point_[C * idx[3 * f + 2] + c]) / 3.0f;
+      });
+      average(false, C);
+    }
+  }
+
+  // Response, power, temporal and bias per vertex and channel into `out`.
+  void finish(std::span<float> out, const WeightParams& p, const StrainOptions& o, TemporalState* temporal, float dt, size_t C) {
+    const bool shaped = o.power != 1.0f || o.temporal();
+    const bool smooth = o.temporal() && temporal;
+    if (smooth && temporal->y_.size() != out.size()) temporal->y_.assign(out.size(), 0.0f), temporal->started_ = false;
+    const bool first = smooth && !temporal->started_;
+    parallel(pool_, s_.vertex_count_, [&](size_t v) {
+      const float bias = p.bias ? *at(p.bias, p.bias_stride ? p.bias_stride : sizeof(float), uint32_t(v)) : 0.0f;
+      for (size_t c = 0; c < C; ++c) {
+        const size_t i = C * v + c;
+        const float s = x_.point_[i];
+        if (!shaped) {
+          out[i] = finish_weight(s, p.gain_stretch, p.gain_compress, bias);  // compute_weights' finish
+          continue;
+        }
+        float y = (s < 0.0f ? p.gain_stretch : p.gain_compress) * s;
+        if (o.power != 1.0f) y = std::copysign(std::pow(std::fabs(y), o.power), y);
+        if (smooth) {
+          if (!first) y = temporal_step(temporal->y_[i], y, dt, o.attack, o.release);
+          temporal->y_[i] = y;
+        }
+        out[i] = finish_weight(y, 1.0f, 1.0f, bias);
+      }
+    });
+    if (smooth) temporal->started_ = true;
+  }
+
+  StrainScratch& scratch() { return x_; }
+
+ private:
+  const Topology& t_;
+  const StrainTopology& s_;
+  const float* deformed_;
+  size_t stride_;
+  StrainScratch& x_;
+  ThreadPool* pool_;
+};
+
+FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
+                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
+                          TemporalState* temporal, float dt, ThreadPool* pool) {
+  FrameStats stats;
+  const size_t C = strain.channels();
+  if (options.measure != strain.measure() || out.size() != strain.vertex_count() * C) {
+    std::fill(out.begin(), out.end(), 0.0f);
+    stats.skipped_faces = topology.face_count();
+    return stats;
+  }
+  if (options.plain()) return compute_weights(out, {}, topology, deformed, stride, params, scratch.weights_, pool);
+  StrainFrame frame(topology, strain, deformed, stride, scratch, pool);
+  const size_t V = topology.vertex_count();
+  if (options.measure == Measure::area) {
+    // The talk's point average, before the response: gains 1, no bias (s_p is in [-1, 1] already).
+    stats = compute_weights(std::span<float>(scratch.point_.data(), V), {}, topology, deformed, stride, {}, scratch.weights_, pool);
+  } else {
+    const size_t step = stride ? stride : 3 * sizeof(float);
+    for (size_t v = 0; v < V; ++v) stats.nonfinite_positions += !finite3(at(deformed, step, uint32_t(v)));
+    if (options.measure == Measure::edge) frame.edge_measure();
+    else {
+      frame.directional_measure();
+      for (unsigned char ok : scratch.face_ok_) stats.skipped_faces += !ok;
+    }
+  }
+  frame.iterate(options.iterations, C);
+  frame.finish(out, params, options, temporal, dt, C);
+  return stats;
+}
+
+}  // namespace wr

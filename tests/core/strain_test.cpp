@@ -1,0 +1,238 @@
+// SPEC.md section 3a on the CPU (src/core/strain.cpp): the edge and directional measures, iterations,
+// the response power and temporal smoothing. Expected values are derived on paper in each test's
+// comment.
+#include "wrinkles/strain.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "test_mesh.h"
+#include "wrinkles/procedural.h"
+
+namespace wr {
+namespace {
+
+// A flat grid of n x n quads in the XY plane, unit spacing, with uv = (x / n, y / n): u runs along
+// +X, v along +Y.
+struct Grid {
+  std::vector<float> positions, uvs;
+  std::vector<uint32_t> indices;
+};
+Grid make_grid(uint32_t n) {
+  Grid g;
+  for (uint32_t y = 0; y <= n; ++y)
+    for (uint32_t x = 0; x <= n; ++x) {
+      g.positions.insert(g.positions.end(), {float(x), float(y), 0.0f});
+      g.uvs.insert(g.uvs.end(), {float(x) / float(n), float(y) / float(n)});
+    }
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x) {
+      const uint32_t a = y * (n + 1) + x, b = a + 1, c = a + n + 1, d = c + 1;
+      g.indices.insert(g.indices.end(), {a, b, d, a, d, c});
+    }
+  return g;
+}
+
+std::vector<float> strain(const Topology& t, const StrainTopology& s, const std::vector<float>& deformed, const StrainOptions& o,
+                          const WeightParams& params = {}, unsigned threads = 1, TemporalState* temporal = nullptr, float dt = 0) {
+  std::vector<float> out(t.vertex_count() * s.channels(), -7.0f);
+  ThreadPool pool(threads);
+  StrainScratch scratch(t, s, pool.size());
+  compute_strain(out, t, s, deformed.data(), 0, params, o, scratch, temporal, dt, &pool);
+  return out;
+}
+
+StrainTopology strain_topology(const Topology& t, const std::vector<float>& rest, Measure m, const float* uvs = nullptr) {
+  StrainTopology s;
+  const Status status = build_strain(s, t, rest.data(), 0, uvs, m);
+  EXPECT_TRUE(status) << status.message;
+  return s;
+}
+
+// A closed-enough surface: every vertex of a tube (its ends included) scaled by k about the origin.
+// Every edge length is multiplied by k, so (l - kl) / l = 1 - k for each edge and their mean;
+// every area by k^2, so the area measure gives 1 - k^2.
+TEST(Strain, UniformScaleGivesOneMinusKForEdgeAndOneMinusKSquaredForArea) {
+  const TubeMesh tube = make_tube({.rings = 12, .segments = 10});
+  const Topology t = test::build(tube.indices, tube.positions);
+  for (const float k : {0.8f, 1.25f}) {
+    const std::vector<float> d = test::scaled(tube.positions, k);
+    for (float w : strain(t, strain_topology(t, tube.positions, Measure::edge), d, {.measure = Measure::edge}))
+      ASSERT_NEAR(w, 1.0f - k, 1e-5f);
+    for (float w : strain(t, strain_topology(t, tube.positions, Measure::area), d, {.measure = Measure::area, .iterations = 1}))
+      ASSERT_NEAR(w, std::clamp(1.0f - k * k, -1.0f, 1.0f), 1e-5f);
+  }
+}
+
+// The grid stretched along X (its u axis) by 1.25: every face's T = dP/du grows by 1.25 and B does
+// not change, so s_u = 1 - 1.25 = -0.25 and s_v = 0 everywhere; along Y only s_v moves.
+TEST(Strain, AStretchAlongUMovesOnlySu) {
+  const Grid g = make_grid(6);
+  const Topology t = test::build(g.indices, g.positions);
+  const StrainTopology s = strain_topology(t, g.positions, Measure::directional, g.uvs.data());
+  ASSERT_EQ(s.channels(), 2u);
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<float> d = g.positions;
+    for (size_t v = 0; v < d.size() / 3; ++v) d[3 * v + size_t(axis)] *= 1.25f;
+    const std::vector<float> w = strain(t, s, d, {.measure = Measure::directional});
+    for (size_t v = 0; v < t.vertex_count(); ++v) {
+      ASSERT_NEAR(w[2 * v + size_t(axis)], -0.25f, 1e-6f) << v;
+      ASSERT_NEAR(w[2 * v + size_t(1 - axis)], 0.0f, 1e-6f) << v;
+    }
+  }
+}
+
+// A face with zero UV area contributes nothing: with every UV at one point no face contributes and
+// every weight is 0 (the bias alone). A mesh without TEXCOORD_0 asked for `directional` is an error.
+TEST(Strain, ZeroUvAreaContributesNothingAndNoUvsIsAnError) {
+  const Grid g = make_grid(3);
+  const Topology t = test::build(g.indices, g.positions);
+  const std::vector<float> flat_uv(g.uvs.size(), 0.5f);
+  const StrainTopology s = strain_topology(t, g.positions, Measure::directional, flat_uv.data());
+  std::vector<float> d = test::scaled(g.positions, 1.5f);
+  for (float w : strain(t, s, d, {.measure = Measure::directional})) ASSERT_EQ(w, 0.0f);
+  StrainTopology none;
+  const Status error = build_strain(none, t, g.positions.data(), 0, nullptr, Measure::directional);
+  EXPECT_EQ(error.code, Result::invalid_argument);
+  EXPECT_EQ(error.message, "the directional measure needs TEXCOORD_0");
+}
+
+// Iterations average averages: a uniform field (uniform scale) stays as it is, for any N.
+TEST(Strain, IterationsLeaveAUniformFieldUnchanged) {
+  const TubeMesh tube = make_tube({.rings = 10, .segments = 8});
+  const Topology t = test::build(tube.indices, tube.positions);
+  const std::vector<float> d = test::scaled(tube.positions, 0.9f);
+  for (const Measure m : {Measure::area, Measure::edge})
+    for (const uint32_t n : {1u, 4u, 32u}) {
+      const float want = m == Measure::area ? 1.0f - 0.81f : 0.1f;
+      for (float w : strain(t, strain_topology(t, tube.positions, m), d, {.measure = m, .iterations = n})) ASSERT_NEAR(w, want, 1e-5f);
+    }
+}
+
+// On a grid with one squeezed corner the iterations are a diffusion: the spread (max - min) never
+// grows from one N to the next, and after many the field is nearly flat.
+TEST(Strain, IterationsConvergeOnAGrid) {
+  const Grid g = make_grid(6);
+  const Topology t = test::build(g.indices, g.positions);
+  std::vector<float> d = g.positions;
+  for (size_t v = 0; v < d.size() / 3; ++v)
+    if (d[3 * v] <= 2 && d[3 * v + 1] <= 2) d[3 * v] *= 0.7f, d[3 * v + 1] *= 0.7f;  // a squeezed corner
+  const StrainTopology s = strain_topology(t, g.positions, Measure::area);
+  float previous = 1e9f;
+  for (const uint32_t n : {0u, 1u, 2u, 4u, 16u, 64u, 256u}) {
+    const std::vector<float> w = strain(t, s, d, {.measure = Measure::area, .iterations = n});
+    const auto [lo, hi] = std::minmax_element(w.begin(), w.end());
+    const float spread = *hi - *lo;
+    EXPECT_LE(spread, previous + 1e-6f) << n;
+    if (n == 0) {
+      EXPECT_GT(spread, 0.3f);
+    }
+    if (n == 256) {
+      EXPECT_LT(spread, 0.01f);
+    }
+    previous = spread;
+  }
+}
+
+// The power after the gains: uniform scale 0.8 gives s = 1 - 0.64 = 0.36 (area); gamma 0.5 gives
+// sqrt(0.36) = 0.6 and gamma 2 gives 0.1296; a stretch keeps its sign: scale 1.1 gives 1 - 1.21 =
+// -0.21, gain_stretch 2 makes it -0.42 and gamma 0.5 -sqrt(0.42).
+TEST(Strain, PowerShapesTheResponseAfterTheGains) {
+  const TubeMesh tube = make_tube({.rings = 8, .segments = 8});
+  const Topology t = test::build(tube.indices, tube.positions);
+  const StrainTopology s = strain_topology(t, tube.positions, Measure::area);
+  const std::vector<float> squeezed = test::scaled(tube.positions, 0.8f), grown = test::scaled(tube.positions, 1.1f);
+  for (float w : strain(t, s, squeezed, {.power = 0.5f})) ASSERT_NEAR(w, 0.6f, 1e-5f);
+  for (float w : strain(t, s, squeezed, {.power = 2.0f})) ASSERT_NEAR(w, 0.1296f, 1e-5f);
+  for (float w : strain(t, s, grown, {.power = 0.5f}, {.gain_stretch = 2.0f})) ASSERT_NEAR(w, -std::sqrt(0.42f), 1e-5f);
+}
+
+// A step input: the tube at rest (s = 0) on the first frame, then collapsed to a point (every
+// deformed area 0, s = 1) from then on. With attack tau, y = 1 - exp(-t / tau) after t seconds of
+// steps dt: (1 - a)^n = exp(-n dt / tau) whatever dt, so at t = tau it is 1 - 1/e. Back at rest, the
+// release tau_r takes it down to exp(-1) of that after tau_r.
+TEST(Strain, AStepWithAttackTauReachesOneMinusOneOverEAfterTauAtAnyStep) {
+  const TubeMesh tube = make_tube({.rings = 6, .segments = 6});
+  const Topology t = test::build(tube.indices, tube.positions);
+  const StrainTopology s = strain_topology(t, tube.positions, Measure::area);
+  const std::vector<float> point = test::scaled(tube.positions, 0.0f);
+  const float tau = 0.5f, tau_release = 0.25f;
+  const StrainOptions o{.attack = tau, .release = tau_release};
+  for (const std::vector<float>& steps : {std::vector<float>(30, 1.0f / 60), std::vector<float>(12, 1.0f / 24), std::vector<float>{0.3f, 0.2f}}) {
+    TemporalState state;
+    std::vector<float> w = strain(t, s, tube.positions, o, {}, 1, &state, 0);  // the first frame: y = x = 0
+    for (float x : w) ASSERT_EQ(x, 0.0f);
+    for (float dt : steps) w = strain(t, s, point, o, {}, 1, &state, dt);
+    for (float x : w) ASSERT_NEAR(x, 1.0f - std::exp(-1.0f), 1e-5f) << steps.size() << " steps";
+    const float peak = w[0];
+    for (int k = 0; k < 5; ++k) w = strain(t, s, tube.positions, o, {}, 1, &state, tau_release / 5);
+    for (float x : w) ASSERT_NEAR(x, peak * std::exp(-1.0f), 1e-5f);
+    state.reset();  // the next frame takes its input as it is
+    w = strain(t, s, point, o, {}, 1, &state, 0.01f);
+    for (float x : w) ASSERT_EQ(x, 1.0f);
+  }
+}
+
+// Both taus 0: temporal smoothing is off, and the frame is compute_weights' exactly.
+TEST(Strain, TemporalWithBothTausZeroIsNoSmoothingAndPlainIsComputeWeights) {
+  const TubeMesh tube = make_tube({.rings = 16, .segments = 12});
+  const Topology t = test::build(tube.indices, tube.positions);
+  const StrainTopology s = strain_topology(t, tube.positions, Measure::area);
+  std::vector<float> bent(tube.positions.size());
+  bend_tube(bent.data(), tube, 80);
+  const WeightParams params{.gain_stretch = 1.5f, .gain_compress = 0.7f};
+  const std::vector<float> plain = test::weigh(t, bent, params).vertex;
+  TemporalState state;
+  for (int frame = 0; frame < 3; ++frame) {
+    const std::vector<float> w = strain(t, s, frame == 1 ? tube.positions : bent, {.attack = 0, .release = 0}, params, 1, &state, 0.1f);
+    if (frame != 1) {
+      EXPECT_EQ(std::memcmp(w.data(), plain.data(), w.size() * sizeof(float)), 0);
+    }
+  }
+  // Iterations 0 and power 1 through the option path (with a temporal state of tau 0 ... the same).
+  const std::vector<float> shaped = strain(t, s, bent, {.power = 1.0f, .attack = 0.0f}, params);
+  EXPECT_EQ(std::memcmp(shaped.data(), plain.data(), plain.size() * sizeof(float)), 0);
+}
+
+// Every new option gives the same bits on 1, 2 and 3 threads (a mesh large enough for several chunks).
+TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
+  const TubeMesh tube = make_tube({.rings = 220, .segments = 64});
+  const Topology t = test::build(tube.indices, tube.positions);
+  std::vector<float> bent(tube.positions.size());
+  bend_tube(bent.data(), tube, 95);
+  const StrainOptions cases[] = {{.measure = Measure::edge},
+                                 {.measure = Measure::directional},
+                                 {.measure = Measure::area, .iterations = 3},
+                                 {.measure = Measure::edge, .iterations = 2, .power = 0.7f},
+                                 {.measure = Measure::directional, .iterations = 1, .power = 1.5f, .attack = 0.1f, .release = 0.3f}};
+  std::vector<float> bias(t.vertex_count());
+  for (size_t v = 0; v < bias.size(); ++v) bias[v] = 0.1f * std::sin(float(v));
+  for (const StrainOptions& o : cases) {
+    const StrainTopology s = strain_topology(t, tube.positions, o.measure, tube.uvs.data());
+    std::vector<float> one;
+    for (const unsigned threads : {1u, 2u, 3u}) {
+      TemporalState state;
+      std::vector<float> w = strain(t, s, tube.positions, o, {.gain_compress = 1.3f, .bias = bias.data()}, threads, &state, 0);
+      w = strain(t, s, bent, o, {.gain_compress = 1.3f, .bias = bias.data()}, threads, &state, 1.0f / 60);
+      for (float x : w) ASSERT_TRUE(std::isfinite(x) && x >= -1 && x <= 1);
+      if (threads == 1) one = w;
+      else EXPECT_EQ(std::memcmp(w.data(), one.data(), w.size() * sizeof(float)), 0) << to_string(o.measure) << ", " << threads << " threads";
+    }
+    size_t moved = 0;
+    for (float x : one) moved += std::fabs(x) > 0.05f;
+    EXPECT_GT(moved, one.size() / 20) << to_string(o.measure) << ": the bend shows";
+  }
+}
+
+TEST(Strain, BadOptionsAreNamed) {
+  EXPECT_EQ(validate(StrainOptions{.power = 0.0f}).message, "power must be > 0, got 0");
+  EXPECT_EQ(validate(StrainOptions{.iterations = 257}).message, "iterations must be at most 256, got 257");
+  EXPECT_EQ(validate(StrainOptions{.attack = -1.0f}).message, "temporal attack must be >= 0 seconds, got -1");
+  EXPECT_EQ(validate(StrainOptions{.release = NAN}).code, Result::invalid_argument);
+  EXPECT_TRUE(validate(StrainOptions{.measure = Measure::edge, .iterations = 4, .power = 0.5f, .attack = 0.2f}).ok());
+}
+
+}  // namespace
+}  // namespace wr
