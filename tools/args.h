@@ -10,6 +10,7 @@
 
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/names.h"
+#include "wrinkles/strain.h"
 
 namespace wr::tools {
 
@@ -78,6 +79,32 @@ inline void expect_valid(const Status& status) {
   if (status) return;
   std::fprintf(stderr, "wrinkles: internal error (please report it): %s\n", status.message.c_str());
   std::exit(70);
+}
+
+// SPEC 3a's options (strain.h), shared by the subcommands that take them: --measure, --iterations,
+// --power, --temporal-attack, --temporal-release, --step. True when `option` is one of them (`ok`
+// false and the message printed when its value is bad); false for any other option.
+inline constexpr const char* kStrainOptions[] = {"--measure", "--iterations", "--power", "--temporal-attack", "--temporal-release", "--step"};
+inline bool strain_option(const char* command, const std::string& option, const char* value, StrainOptions& o, float& step, bool& ok) {
+  ok = true;
+  float f = 0;
+  if (option == "--measure") ok = enum_option(command, option, value, o.measure);
+  else if (option == "--iterations") {
+    ok = parse_float(value, f) && f >= 0 && f <= float(kMaxIterations) && f == std::floor(f);
+    if (ok) o.iterations = uint32_t(f);
+    else report(command, "--iterations must be a whole number in [0, " + std::to_string(kMaxIterations) + "], got '" + value + "'", 2);
+  } else if (option == "--power") {
+    ok = parse_float(value, f) && f > 0 && f <= 100;
+    if (ok) o.power = f;
+    else report(command, "--power must be a number in (0, 100], got '" + std::string(value) + "'", 2);
+  } else if (option == "--temporal-attack") ok = number_option(command, option, value, o.attack, 0, 1e4f);
+  else if (option == "--temporal-release") ok = number_option(command, option, value, o.release, 0, 1e4f);
+  else if (option == "--step") {
+    ok = parse_float(value, f) && f >= 1e-4f && f <= 10;
+    if (ok) step = f;
+    else report(command, "--step must be a number of seconds in [0.0001, 10], got '" + std::string(value) + "'", 2);
+  } else return false;
+  return true;
 }
 
 // The limits every subcommand shares (docs/conventions.md, "Limits").

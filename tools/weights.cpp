@@ -28,14 +28,19 @@ constexpr const char* kUsage =
     "                        [--smoothing angle|uniform|none|vertex-index] [--weld-epsilon E]\n"
     "                        [--gain-stretch G] [--gain-compress G] [--bias-from-color r|g|b|a]\n"
     "                        [--threads N] [--device cpu|gl-geometry|gl-compute|gl-texture] [--out FILE.csv]\n"
-    "                        [--node NAME|INDEX]...\n"
+    "                        [--node NAME|INDEX]... [--measure area|edge|directional] [--iterations N]\n"
+    "                        [--power G] [--temporal-attack SECONDS] [--temporal-release SECONDS] [--step SECONDS]\n"
     "Writes node,primitive,vertex,weight for every vertex of every skinned or morphed mesh instance at\n"
     "that time (s > 0 compress, s < 0 stretch). Defaults: the first animation (none: the file's pose),\n"
     "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present, the CPU core.\n"
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
     "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
     "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
-    "deformed nodes named.\n";
+    "deformed nodes named. Beyond the talk (SPEC 3a, the CPU core): --measure edge (welded edge lengths)\n"
+    "or directional (the UV tangents: columns weight_u,weight_v; needs TEXCOORD_0), --iterations N of\n"
+    "smoothing, --power G after the gains, and temporal smoothing with attack and release time constants:\n"
+    "then the weights are simulated from t = 0 to --time at --step (default 1/60 s, the last step\n"
+    "possibly shorter), so the result never depends on how the time was reached.\n";
 
 int fail(const std::string& message, int code = 1) { return report("weights", message, code); }
 
@@ -47,11 +52,28 @@ struct WeightsOptions {
   unsigned threads = 0;
   std::string device = "cpu";
   std::vector<std::string> node_names;
+  StrainOptions strain;    // SPEC 3a; default: the talk's
+  float step = 1.0f / 60;  // the temporal simulation's step
 };
+
+// The times a temporal simulation visits: 0, step, 2 step, ... and `time` last (that step possibly
+// shorter); `time` alone without temporal smoothing.
+std::vector<float> simulation_times(const WeightsOptions& o) {
+  if (!o.strain.temporal()) return {o.time};
+  std::vector<float> times;
+  const size_t steps = size_t(std::ceil(double(o.time) / double(o.step) - 1e-9));
+  for (size_t k = 0; k < steps; ++k) times.push_back(float(double(k) * double(o.step)));
+  times.push_back(o.time);
+  return times;
+}
+
+constexpr size_t kMaxSimulationSteps = 1000000;
 
 // One option into `o`; false (and the message printed) when its value is bad.
 bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
   auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
+  bool ok = true;
+  if (strain_option("weights", a, v, o.strain, o.step, ok)) return ok;
   if (a == "--animation") o.animation_name = v;
   else if (a == "--time") return number(o.time, 0, kMaxTime);
   else if (a == "--weld-epsilon") return number(o.eps, 0, 1e30f);
@@ -100,22 +122,55 @@ struct WeightsGpu {
   gl::WeightPath path = gl::WeightPath::compute;
 };
 
+// SPEC 3a's weights of one node on the CPU: every simulation time in turn (temporal smoothing), or the
+// one time; -1 to go on, else the exit code.
+int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
+                   const Topology& topology, ThreadPool& pool, std::vector<float>& weights, FrameStats& stats) {
+  const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
+  StrainTopology strain;
+  if (Status error = build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure); !error)
+    return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+  StrainScratch scratch(topology, strain, pool.size());
+  TemporalState temporal;
+  weights.resize(inst.vertex_count() * strain.channels());
+  io::Pose pose;
+  std::vector<std::vector<float>> per_primitive;
+  std::vector<float> deformed;
+  float previous = 0;
+  for (const float t : simulation_times(o)) {
+    io::evaluate_pose(scene, animation, t, pose);
+    io::deform_instance(scene, node, pose, per_primitive);
+    io::concatenate(per_primitive, deformed);
+    stats = compute_strain(weights, topology, strain, deformed.data(), 0,
+                           {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                           o.strain, scratch, &temporal, t - previous, &pool);
+    previous = t;
+  }
+  return -1;
+}
+
 // One node's weights, appended to the CSV; -1 to go on, else the exit code.
-int weigh_node(const WeightsOptions& o, const io::Scene& scene, const io::Pose& pose, int node, ThreadPool& pool, WeightsGpu& g,
-               std::vector<std::string>& warnings, std::string& csv) {
+int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, const io::Pose& pose, int node, ThreadPool& pool,
+               WeightsGpu& g, std::vector<std::string>& warnings, std::string& csv) {
   const io::InstanceMesh inst = io::make_instance_mesh(scene, node, o.bias, warnings);
   Topology topology;
   const Status status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = o.smoothing, .weld_epsilon = o.eps});
   if (!status) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + status.message);
-  std::vector<std::vector<float>> per_primitive;
-  io::deform_instance(scene, node, pose, per_primitive);
-  std::vector<float> deformed, weights(inst.vertex_count());
-  io::concatenate(per_primitive, deformed);
-  WeightScratch scratch(topology, pool.size());
-  const FrameStats stats = compute_weights(weights, {}, topology, deformed.data(), 0,
-                                           {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress,
-                                            .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
-                                           scratch, &pool);
+  std::vector<float> weights(inst.vertex_count());
+  FrameStats stats;
+  if (!o.strain.plain()) {
+    if (const int r = strain_weights(o, scene, animation, node, inst, topology, pool, weights, stats); r >= 0) return r;
+  } else {
+    std::vector<std::vector<float>> per_primitive;
+    io::deform_instance(scene, node, pose, per_primitive);
+    std::vector<float> deformed;
+    io::concatenate(per_primitive, deformed);
+    WeightScratch scratch(topology, pool.size());
+    stats = compute_weights(weights, {}, topology, deformed.data(), 0,
+                            {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress,
+                             .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                            scratch, &pool);
+  }
   if (g.context) {
     // The same instance deformed and weighted on the GPU; the CPU pass above still counts
     // non-finite positions for the warning.
@@ -129,10 +184,12 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, const io::Pose& 
   }
   if (stats.nonfinite_positions)
     warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) + " deformed positions are not finite");
-  char line[96];
+  const bool two = o.strain.measure == Measure::directional;
+  char line[128];
   for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)
     for (uint32_t v = inst.first_vertex[p]; v < inst.first_vertex[p + 1]; ++v) {
-      std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[v]));
+      if (two) std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[2 * v]), double(weights[2 * v + 1]));
+      else std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[v]));
       csv += line;
     }
   return -1;
@@ -157,13 +214,20 @@ int weights(int argc, char** argv) {
   WeightsOptions o;
   CommandLine cl("weights", kUsage,
                  {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress", "--smoothing", "--bias-from-color",
-                  "--threads", "--device", "--out", "--node"},
+                  "--threads", "--device", "--out", "--node", "--measure", "--iterations", "--power", "--temporal-attack",
+                  "--temporal-release", "--step"},
                  {}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options())
     if (!weights_option(a, value.c_str(), o)) return 2;
   if (o.file.empty()) return fail("no input file (try --help)", 2);
+  if (Status error = validate(o.strain); !error) return fail(error.message, 2);
+  if (!o.strain.plain() && o.device != "cpu")
+    return fail("--measure, --iterations, --power and --temporal-* run on the CPU core (--device cpu) for now", 2);
+  if (o.strain.temporal() && double(o.time) / double(o.step) > double(kMaxSimulationSteps))
+    return fail("--time / --step is " + std::to_string(size_t(double(o.time) / double(o.step))) + " steps of temporal simulation; at most " +
+                    std::to_string(kMaxSimulationSteps), 2);
 
   io::Scene scene;
   if (Status error = io::load_gltf(o.file, scene); !error) return fail(error.message);
@@ -186,10 +250,10 @@ int weights(int argc, char** argv) {
   }
   std::vector<int> nodes;
   if (const int r = chosen_nodes(o, scene, nodes); r >= 0) return r;
-  std::string csv = "node,primitive,vertex,weight\n";
+  std::string csv = o.strain.measure == Measure::directional ? "node,primitive,vertex,weight_u,weight_v\n" : "node,primitive,vertex,weight\n";
   std::vector<std::string> warnings = scene.warnings;
   for (int node : nodes)
-    if (const int r = weigh_node(o, scene, pose, node, pool, g, warnings, csv); r >= 0) return r;
+    if (const int r = weigh_node(o, scene, animation, pose, node, pool, g, warnings, csv); r >= 0) return r;
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles weights: warning: %s\n", w.c_str());
   return write_csv(o, csv);
 }

@@ -36,6 +36,17 @@ InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, s
   return inst;
 }
 
+std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance) {
+  const Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(instance.node)].mesh)];
+  std::vector<float> uv;
+  uv.reserve(2 * instance.vertex_count());
+  for (const Primitive& p : mesh.primitives) {
+    if (p.uv0.size() != 2 * size_t(p.vertex_count)) return {};
+    uv.insert(uv.end(), p.uv0.begin(), p.uv0.end());
+  }
+  return uv.size() == 2 * instance.vertex_count() ? uv : std::vector<float>{};
+}
+
 void concatenate(const std::vector<std::vector<float>>& per_primitive, std::vector<float>& out) {
   out.clear();
   for (const auto& p : per_primitive) out.insert(out.end(), p.begin(), p.end());

@@ -36,6 +36,10 @@ struct InstanceMesh {
 // BiasSource::none, `bias` is empty.
 InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings);
 
+// TEXCOORD_0 of the instance, packed float2 in its vertex order (what the directional measure reads,
+// strain.h); empty when some primitive has none.
+std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance);
+
 // Concatenates deform_instance()'s per-primitive positions in the instance's order.
 void concatenate(const std::vector<std::vector<float>>& per_primitive, std::vector<float>& out);
 
