@@ -125,4 +125,57 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
 }
 
 
+// SPEC 3a's options on the strip worked out in WeightsWritesOneRowPerVertexWithTheWorkedOutValues
+// (0, 0, -0.25, -0.25, -0.5, -0.5 at 0.5 s): power 0.5 gives minus the square roots; temporal
+// smoothing simulated from 0 s at the step: taus far below the step follow the input (a = 1 -
+// e^(-dt / tau) = 1), taus far above it keep the first frame's 0 (a ~ dt / tau = 2e-6 per step);
+// both 0 is the plain output byte for byte.
+TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
+  wr::test::TempFolder dir;
+  const std::string file = wr::test::skinned_strip().write_gltf(dir.path.string(), "strip");
+  const std::string at = "weights " + file + " --time 0.5 ";
+  const double plain[6] = {0, 0, -0.25, -0.25, -0.5, -0.5};
+  auto column = [&](const std::string& options, size_t c = 3) {
+    const CliRun r = run(at + options, dir.path.string());
+    EXPECT_EQ(r.code, 0) << options << ": " << r.err;
+    std::vector<double> out;
+    const auto rows = parse_csv(r.out);
+    for (size_t i = 1; i < rows.size(); ++i) out.push_back(std::stod(rows[i].at(c)));
+    return out;
+  };
+  const std::vector<double> power = column("--power 0.5");
+  ASSERT_EQ(power.size(), 6u);
+  for (size_t v = 0; v < 6; ++v) EXPECT_NEAR(power[v], -std::sqrt(-plain[v]), 1e-6) << v;
+  const std::vector<double> fast = column("--temporal-attack 0.0001 --temporal-release 0.0001 --step 0.3");  // times 0, 0.3, 0.5
+  const std::vector<double> slow = column("--temporal-attack 10000 --temporal-release 10000");
+  for (size_t v = 0; v < 6; ++v) {
+    EXPECT_NEAR(fast[v], plain[v], 1e-6) << v;
+    EXPECT_NEAR(slow[v], 0.0, 1e-4) << v;
+  }
+  EXPECT_EQ(run(at + "--temporal-attack 0 --temporal-release 0 --iterations 0 --power 1", dir.path.string()).out,
+            run(at, dir.path.string()).out);
+  // The strip has no TEXCOORD_0: `directional` is a one-line error naming the file and node;
+  // Blender's sleeve has them: two columns.
+  const CliRun no_uv = run(at + "--measure directional", dir.path.string());
+  EXPECT_EQ(no_uv.code, 1);
+  EXPECT_EQ(no_uv.err, "wrinkles weights: " + file + ": nodes[0]: the directional measure needs TEXCOORD_0\n");
+  const CliRun two = run("weights " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --measure directional", dir.path.string());
+  ASSERT_EQ(two.code, 0) << two.err;
+  const auto rows = parse_csv(two.out);
+  EXPECT_EQ(rows.at(0), (std::vector<std::string>{"node", "primitive", "vertex", "weight_u", "weight_v"}));
+  EXPECT_EQ(rows.size(), 673u);
+  EXPECT_EQ(rows.at(1).size(), 5u);
+  for (const auto& [options, message] :
+       {std::pair{"--power -1", "--power must be a number in (0, 100], got '-1'"},
+        {"--iterations 2.5", "--iterations must be a whole number in [0, 256], got '2.5'"},
+        {"--temporal-release x", "--temporal-release must be a number in [0, 10000], got 'x'"},
+        {"--step 0", "--step must be a number of seconds in [0.0001, 10], got '0'"},
+        {"--measure edge --device gl-compute", "run on the CPU core (--device cpu) for now"}}) {
+    const CliRun bad = run(at + options, dir.path.string());
+    EXPECT_EQ(bad.code, 2) << options;
+    EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << "one line: " << bad.err;
+  }
+}
+
 }  // namespace
