@@ -193,6 +193,7 @@ Status load_rig_maps(Character& c, const std::string& path, std::vector<std::str
   c.gain_compress = rig.dynamic.gain_compress;
   c.weld_epsilon = rig.dynamic.weld_epsilon;
   c.dynamic = rig.dynamic.enabled;
+  c.strain = rig.dynamic.strain;
   c.blend = rig.blend;
   c.green = rig.green;
   two_maps(rig, c.stretch_map, c.compress_map);

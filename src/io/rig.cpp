@@ -289,7 +289,8 @@ void read_regions(const json& j, const Reader& r, Rig& rig) {
 }
 
 void read_dynamic(const json& d, const Reader& r, Rig& rig) {
-  r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias"});
+  r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias", "measure", "iterations", "power",
+                          "temporal"});
   if (d.contains("enabled")) {
     if (!d["enabled"].is_boolean()) r.fail("dynamic.enabled", "must be true or false");
     rig.dynamic.enabled = d["enabled"].get<bool>();
@@ -301,6 +302,24 @@ void read_dynamic(const json& d, const Reader& r, Rig& rig) {
   if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
   if (d.contains("bias"))
     rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
+  // SPEC 3a (strain.h).
+  StrainOptions& s = rig.dynamic.strain;
+  if (d.contains("measure")) s.measure = r.named<Measure>(d["measure"], "dynamic.measure");
+  if (d.contains("iterations")) {
+    if (!d["iterations"].is_number_integer() || d["iterations"].get<int64_t>() < 0 || d["iterations"].get<int64_t>() > kMaxIterations)
+      r.fail("dynamic.iterations", "must be a whole number in [0, " + std::to_string(kMaxIterations) + "]");
+    s.iterations = uint32_t(d["iterations"].get<int64_t>());
+  }
+  if (d.contains("power")) {
+    s.power = r.number(d["power"], "dynamic.power", 0, 100);
+    if (!(s.power > 0)) r.fail("dynamic.power", "must be > 0");
+  }
+  if (d.contains("temporal")) {
+    const json& t = d["temporal"];
+    r.object(t, "dynamic.temporal", {"attack", "release"});
+    if (t.contains("attack")) s.attack = r.number(t["attack"], "dynamic.temporal.attack", 0, 1e4);
+    if (t.contains("release")) s.release = r.number(t["release"], "dynamic.temporal.release", 0, 1e4);
+  }
 }
 
 void read_rig(const json& j, const Reader& r, Rig& rig) {
@@ -525,7 +544,11 @@ std::string rig_text(const Rig& rig) {
                   {"gain_stretch", shortest(rig.dynamic.gain_stretch)},
                   {"gain_compress", shortest(rig.dynamic.gain_compress)},
                   {"weld_epsilon", shortest(rig.dynamic.weld_epsilon)},
-                  {"bias", to_string(rig.dynamic.bias)}};
+                  {"bias", to_string(rig.dynamic.bias)},
+                  {"measure", to_string(rig.dynamic.strain.measure)},
+                  {"iterations", rig.dynamic.strain.iterations},
+                  {"power", shortest(rig.dynamic.strain.power)},
+                  {"temporal", {{"attack", shortest(rig.dynamic.strain.attack)}, {"release", shortest(rig.dynamic.strain.release)}}}};
   return j.dump(2) + "\n";
 }
 

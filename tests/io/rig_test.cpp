@@ -332,4 +332,34 @@ TEST(Rig, SavedNumbersAreTheShortestDecimalsThatReadBack) {
 }
 
 }  // namespace
+// SPEC 3a's dynamic fields: read, written back, and their problems named.
+TEST(Rig, BeyondTheTalkDynamicFields) {
+  RigFolder dir;
+  const std::string head = R"({"version": 1, "mesh": {"file": "char.glb"}, "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+    "masks": ["masks0.png"], "regions": [{"name": "a", "weight": 0}], "dynamic": )";
+  Rig rig;
+  ASSERT_EQ(load_rig_text(head + R"({"measure": "edge", "iterations": 3, "power": 0.5, "temporal": {"attack": 0.05, "release": 0.4}}})", "r.json",
+                          dir.path.string(), rig)
+                .message,
+            "");
+  EXPECT_EQ(rig.dynamic.strain.measure, Measure::edge);
+  EXPECT_EQ(rig.dynamic.strain.iterations, 3u);
+  EXPECT_EQ(rig.dynamic.strain.power, 0.5f);
+  EXPECT_EQ(rig.dynamic.strain.attack, 0.05f);
+  EXPECT_EQ(rig.dynamic.strain.release, 0.4f);
+  Rig back;
+  ASSERT_EQ(load_rig_text(rig_text(rig), "written", dir.path.string(), back).message, "") << rig_text(rig);
+  EXPECT_EQ(back.dynamic.strain.measure, Measure::edge);
+  EXPECT_EQ(back.dynamic.strain.release, 0.4f);
+  auto error = [&](const std::string& dynamic) {
+    Rig r;
+    return load_rig_text(head + dynamic + "}", "r.json", dir.path.string(), r).message;
+  };
+  EXPECT_EQ(error(R"({"measure": "volume"})"), R"(r.json: dynamic.measure: "volume" is not one of area, edge, directional)");
+  EXPECT_EQ(error(R"({"iterations": 1.5})"), "r.json: dynamic.iterations: must be a whole number in [0, 256]");
+  EXPECT_EQ(error(R"({"power": 0})"), "r.json: dynamic.power: must be > 0");
+  EXPECT_EQ(error(R"({"temporal": {"attack": -1}})"), "r.json: dynamic.temporal.attack: -1 is outside [0, 10000]");
+  EXPECT_EQ(error(R"({"temporal": {"hold": 1}})"), "r.json: dynamic.temporal.hold: unknown field (allowed: attack, release)");
+}
+
 }  // namespace wr::io

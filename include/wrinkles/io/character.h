@@ -52,6 +52,7 @@ struct Character {
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   BiasSource bias = BiasSource::attribute;  // the rig's dynamic.bias
+  StrainOptions strain;  // the rig's dynamic.measure, iterations, power, temporal (SPEC 3a)
 };
 
 // Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default

@@ -11,6 +11,7 @@
 #include "wrinkles/io/capture.h"
 #include "wrinkles/io/instance.h"
 #include "wrinkles/normal_map.h"
+#include "wrinkles/strain.h"
 #include "wrinkles/topology.h"
 
 namespace wr::io {
@@ -64,6 +65,7 @@ struct Rig {
     Smoothing smoothing = Smoothing::angle;
     float gain_stretch = 1.0f, gain_compress = 1.0f, weld_epsilon = 0.0f;
     BiasSource bias = BiasSource::attribute;  // "attribute" (_WRINKLE_BIAS), "none", or "color.r|g|b|a"
+    StrainOptions strain;  // SPEC 3a: measure, iterations, power, temporal (attack, release)
   } dynamic;
 };
 
