@@ -168,6 +168,10 @@ set(WRINKLES_PIPELINE_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/face_weights.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/gather_weights.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_edge.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_faces.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_gather.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_finish.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/weights_readback.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.geom

@@ -62,6 +62,15 @@ class StrainTopology {
   Measure measure() const { return measure_; }
   size_t channels() const { return measure_ == Measure::directional ? 2 : 1; }  // weights per vertex
   size_t vertex_count() const { return vertex_count_; }
+  // What the GPU's compute path uploads (src/gl): the edge measure's welded groups (per vertex), each
+  // group's representative vertex, and its neighbours (CSR: [offsets[g], offsets[g + 1]) into
+  // edge_others and edge_rest_lengths); the directional measure's 6 floats per face.
+  std::span<const uint32_t> edge_groups() const { return edge_group_; }
+  std::span<const uint32_t> edge_representatives() const { return edge_rep_; }
+  std::span<const uint32_t> edge_offsets() const { return edge_offsets_; }
+  std::span<const uint32_t> edge_others() const { return edge_other_; }
+  std::span<const float> edge_rest_lengths() const { return edge_rest_; }
+  std::span<const float> face_uv() const { return face_uv_; }
 
   // uvs: vertex_count float2 (TEXCOORD_0), read by `directional` (nullptr there is
   // Result::invalid_argument "the directional measure needs TEXCOORD_0"); ignored otherwise.

@@ -40,6 +40,13 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   float gain_stretch;
   float gain_compress;
   uint weight_path;         // WR_PATH_*
+  uint strain;              // 1: the gather writes point weights for SPEC 3a's passes
+  uint temporal_started;    // 1: temporal smoothing has a previous frame
+  float power;              // SPEC 3a's response power
+  float dt;                 // seconds since the previous frame
+  float attack;             // temporal time constants
+  float release;
+  uint pad0, pad1;
 } mesh;
 
 // SPEC.md section 3's response and bias, NaN-safe like wr::finish_weight (weights.h).

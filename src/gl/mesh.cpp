@@ -197,6 +197,13 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   store(corner_weights, topology.corner_weights().data(), 3 * F * sizeof(float));
   store(vertex_weights, nullptr, V * sizeof(float));
   store(mesh_params, nullptr, sizeof(MeshParams), GL_DYNAMIC_STORAGE_BIT);
+  // SPEC 3a's passes: two point-weight buffers (they ping-pong), t_f per face, temporal state.
+  store(points_a, nullptr, V * sizeof(float));
+  store(points_b, nullptr, V * sizeof(float));
+  store(strain_faces, nullptr, F * sizeof(float));
+  store(temporal, nullptr, V * sizeof(float));
+  for (Buffer b : {edge_groups, edge_reps, edge_offsets, edges}) store(b, nullptr, 0);
+  has_edges_ = false;
   joint_capacity_ = morph_capacity_ = 0;
   glVertexArrayElementBuffer(vao_, buffers_[indices]);
 
@@ -209,6 +216,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   params_.inv_scale = 1.0f;
   params_.gain_stretch = params_.gain_compress = 1.0f;
   params_.weight_path = WR_PATH_COMPUTE;
+  params_.power = 1.0f;
   uint32_t influences = 0;
   for (uint32_t i : m.influences) influences = std::max(influences, i);
   params_.influences = influences;
@@ -226,6 +234,27 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   glNamedFramebufferTexture(accumulation_fbo_, GL_COLOR_ATTACHMENT0, accumulation_texture_, 0);
   if (glCheckNamedFramebufferStatus(accumulation_fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     return Status::failure(Result::gpu_error, "this GL cannot render to an RGBA32F target (the geometry path needs it)");
+  return {};
+}
+
+Status GpuMesh::upload_edges(const StrainTopology& strain) {
+  if (strain.measure() != Measure::edge || strain.vertex_count() != params_.vertex_count)
+    return Status::failure(Result::invalid_argument, "the edges were built for another mesh or measure");
+  std::vector<float> packed(2 * strain.edge_others().size());
+  for (size_t k = 0; k < strain.edge_others().size(); ++k) {
+    std::memcpy(&packed[2 * k], &strain.edge_others()[k], 4);  // the other group's id, as uint bits
+    packed[2 * k + 1] = strain.edge_rest_lengths()[k];
+  }
+  auto store = [&](Buffer b, const void* data, size_t bytes) {
+    glDeleteBuffers(1, &buffers_[b]);
+    glCreateBuffers(1, &buffers_[b]);
+    glNamedBufferStorage(buffers_[b], GLsizeiptr(std::max<size_t>(bytes, 16)), bytes ? data : nullptr, 0);
+  };
+  store(edge_groups, strain.edge_groups().data(), strain.edge_groups().size_bytes());
+  store(edge_reps, strain.edge_representatives().data(), strain.edge_representatives().size_bytes());
+  store(edge_offsets, strain.edge_offsets().data(), strain.edge_offsets().size_bytes());
+  store(edges, packed.data(), packed.size() * sizeof(float));
+  has_edges_ = true;
   return {};
 }
 

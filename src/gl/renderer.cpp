@@ -37,7 +37,9 @@ Status Renderer::init() {
                          Build{&gather_, {"gather_weights.comp"}},
                          Build{&accumulate_, {"accumulate.vert", "accumulate.geom", "accumulate.frag"}},
                          Build{&readback_, {"weights_readback.comp"}}, Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
-                         Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}}})
+                         Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}},
+                         Build{&strain_edge_, {"strain_edge.comp"}}, Build{&strain_faces_, {"strain_faces.comp"}},
+                         Build{&strain_gather_, {"strain_gather.comp"}}, Build{&strain_finish_, {"strain_finish.comp"}}})
     if (Status error = build_program(*b.out, b.files); !error) return error;
   if (Status error = flat_.make_flat_normal(); !error) return error;
   // Array stand-ins for a material without maps, masks or layers: flat, zero, white.
@@ -122,13 +124,29 @@ void Renderer::ensure_texture_targets(GpuMesh& mesh, uint32_t size) {
   mesh.smoothed_size_ = size;
 }
 
+Status Renderer::supports(const GpuMesh& mesh, const WeightSettings& settings) {
+  const StrainOptions& o = settings.strain;
+  if (o.plain()) return {};
+  if (settings.path != WeightPath::compute)
+    return Status::failure(Result::unsupported, "--measure, --iterations, --power and --temporal-* run on the compute path (--path compute)");
+  if (o.measure == Measure::directional)
+    return Status::failure(Result::unsupported, "the directional measure runs on the CPU core only for now (wrinkles weights --device cpu)");
+  if (o.measure == Measure::edge && !mesh.has_edges()) return Status::failure(Result::unsupported, "the edge measure needs the mesh's edges (GpuMesh::upload_edges)");
+  return {};
+}
+
 void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
-  if (mesh.params_.weight_path != uint32_t(settings.path) || mesh.params_.gain_stretch != settings.gain_stretch ||
-      mesh.params_.gain_compress != settings.gain_compress)
-    mesh.params_dirty_ = true;
-  mesh.params_.weight_path = uint32_t(settings.path);
-  mesh.params_.gain_stretch = settings.gain_stretch;
-  mesh.params_.gain_compress = settings.gain_compress;
+  const bool strain = !settings.strain.plain() && supports(mesh, settings).ok();
+  MeshParams p = mesh.params_;
+  p.weight_path = uint32_t(settings.path);
+  p.gain_stretch = settings.gain_stretch;
+  p.gain_compress = settings.gain_compress;
+  p.strain = strain ? 1u : 0u;
+  p.power = strain ? settings.strain.power : 1.0f;
+  p.attack = strain ? settings.strain.attack : 0.0f;
+  p.release = strain ? settings.strain.release : 0.0f;
+  p.dt = settings.dt;
+  if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) mesh.params_ = p, mesh.params_dirty_ = true;
   const detail::StateGuard guard;
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
   bind_mesh(mesh);
@@ -151,6 +169,10 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   glDisable(GL_CULL_FACE);
   switch (settings.path) {
     case WeightPath::compute:
+      if (strain) {
+        run_strain(mesh, settings);
+        break;
+      }
       glUseProgram(gather_.id());
       glDispatchCompute(groups(V), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -193,6 +215,39 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
     }
   }
   timings_.weights_ms = end_timer();
+}
+
+// SPEC 3a's passes in its order (strain.h): the measure's point weights (the area gather with
+// mesh.strain set, or the edge pass) into buffer A; each iteration t_f from A, then the gather into B,
+// and A and B swap; the response, temporal smoothing and bias from A into the vertex weights.
+void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
+  const size_t V = mesh.vertex_count(), F = mesh.face_count();
+  GpuMesh::Buffer a = GpuMesh::points_a, b = GpuMesh::points_b;
+  auto pass = [&](const Program& program, size_t n) {
+    glUseProgram(program.id());
+    glDispatchCompute(groups(n), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  };
+  const struct {
+    GpuMesh::Buffer buffer;
+    GLuint binding;
+  } strain_ssbos[] = {{GpuMesh::strain_faces, WR_SSBO_STRAIN_FACES}, {GpuMesh::temporal, WR_SSBO_TEMPORAL},
+                      {GpuMesh::edge_groups, WR_SSBO_EDGE_GROUPS},   {GpuMesh::edge_reps, WR_SSBO_EDGE_REPS},
+                      {GpuMesh::edge_offsets, WR_SSBO_EDGE_OFFSETS}, {GpuMesh::edges, WR_SSBO_EDGES}};
+  for (const auto& e : strain_ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, e.binding, mesh.buffers_[e.buffer]);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_OUT, mesh.buffers_[a]);
+  pass(settings.strain.measure == Measure::edge ? strain_edge_ : gather_, V);
+  for (uint32_t i = 0; i < settings.strain.iterations; ++i) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_IN, mesh.buffers_[a]);
+    pass(strain_faces_, F);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_OUT, mesh.buffers_[b]);
+    pass(strain_gather_, V);
+    std::swap(a, b);
+  }
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_IN, mesh.buffers_[a]);
+  pass(strain_finish_, V);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  if (settings.strain.temporal() && !mesh.params_.temporal_started) mesh.params_.temporal_started = 1, mesh.params_dirty_ = true;
 }
 
 void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {

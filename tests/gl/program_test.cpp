@@ -111,7 +111,13 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
               {"MeshParams.inv_scale", offsetof(MeshParams, inv_scale)},
               {"MeshParams.gain_stretch", offsetof(MeshParams, gain_stretch)},
               {"MeshParams.gain_compress", offsetof(MeshParams, gain_compress)},
-              {"MeshParams.weight_path", offsetof(MeshParams, weight_path)}};
+              {"MeshParams.weight_path", offsetof(MeshParams, weight_path)},
+              {"MeshParams.strain", offsetof(MeshParams, strain)},
+              {"MeshParams.temporal_started", offsetof(MeshParams, temporal_started)},
+              {"MeshParams.power", offsetof(MeshParams, power)},
+              {"MeshParams.dt", offsetof(MeshParams, dt)},
+              {"MeshParams.attack", offsetof(MeshParams, attack)},
+              {"MeshParams.release", offsetof(MeshParams, release)}};
   for (const auto& m : mesh) EXPECT_EQ(offset_of(gather.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;

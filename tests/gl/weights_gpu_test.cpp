@@ -9,6 +9,7 @@
 #include "wrinkles/procedural.h"
 #include "../temp_folder.h"
 #include "gl_fixture.h"
+#include "wrinkles/strain.h"
 
 namespace wr::gl::test {
 namespace {
@@ -221,6 +222,66 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
     }
     EXPECT_GT(max_abs(cpu), 0.05f) << scale;
   }
+}
+
+// SPEC 3a on the compute path against the CPU core (strain.h) within 1e-5: area and edge, iterations,
+// the power and temporal smoothing over a few frames of each file's animation, every smoothing mode
+// the options take, on Blender's sleeve (a UV seam) and its test character (a sliver, several parts'
+// first body).
+TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
+  const StrainOptions cases[] = {{.measure = Measure::area, .iterations = 3},
+                                 {.measure = Measure::edge},
+                                 {.measure = Measure::edge, .iterations = 2, .power = 0.6f},
+                                 {.measure = Measure::area, .power = 1.7f, .attack = 0.08f, .release = 0.3f},
+                                 {.measure = Measure::edge, .iterations = 1, .attack = 0.0f, .release = 0.2f}};
+  for (const Case c : {Case{"sleeve.glb", 1.0f}, Case{"character.glb", 1.04f}})
+    for (const Smoothing smoothing : {Smoothing::angle, Smoothing::vertex_index})
+      for (const StrainOptions& o : cases) {
+        Instance inst;
+        inst.load(asset(c.file), smoothing);
+        StrainTopology strain;
+        ASSERT_TRUE(build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, nullptr, o.measure).ok());
+        if (o.measure == Measure::edge) {
+          ASSERT_EQ(inst.gpu.upload_edges(strain).message, "");
+        }
+        const WeightSettings settings{.path = WeightPath::compute, .gain_stretch = 1.3f, .gain_compress = 0.8f, .strain = o};
+        ASSERT_TRUE(Renderer::supports(inst.gpu, settings).ok());
+        StrainScratch scratch(inst.topology, strain, 1);
+        TemporalState state;
+        std::vector<float> cpu(inst.mesh.vertex_count()), gpu;
+        const float dt = 1.0f / 30;
+        float worst = 0, largest = 0;
+        for (int frame = 0; frame < 4; ++frame) {  // the frames leading up to c.time
+          const float t = c.time - float(3 - frame) * dt;
+          io::Pose pose;
+          inst.pose(0, t, pose);
+          std::vector<std::vector<float>> per_primitive;
+          io::deform_instance(inst.scene, inst.node, pose, per_primitive);
+          std::vector<float> deformed;
+          io::concatenate(per_primitive, deformed);
+          compute_strain(cpu, inst.topology, strain, deformed.data(), 0, {.gain_stretch = 1.3f, .gain_compress = 0.8f,
+                         .bias = inst.mesh.bias.empty() ? nullptr : inst.mesh.bias.data()}, o, scratch, &state, frame ? dt : 0.0f);
+          WeightSettings s = settings;
+          s.dt = frame ? dt : 0.0f;
+          renderer_->update_weights(inst.gpu, s);
+          renderer_->read_vertex_weights(inst.gpu, gpu);
+          ASSERT_EQ(gpu.size(), cpu.size());
+          worst = std::max(worst, max_difference(cpu, gpu));
+          largest = std::max(largest, max_abs(cpu));
+        }
+        EXPECT_LE(worst, 1e-5f) << c.file << " " << to_string(smoothing) << " " << to_string(o.measure) << " iterations " << o.iterations
+                                << " power " << o.power << " attack " << o.attack;
+        EXPECT_GT(largest, 0.02f) << c.file << ": the pose wrinkles";
+        if (std::getenv("WRINKLES_TEST_VERBOSE"))
+          std::printf("%s %s %s N=%u gamma=%g: max |cpu - gpu| = %g\n", c.file, to_string(smoothing), to_string(o.measure), o.iterations,
+                      double(o.power), double(worst));
+      }
+  // What the GPU does not run is said.
+  Instance inst;
+  inst.load(asset("sleeve.glb"));
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.path = WeightPath::geometry, .strain = {.iterations = 1}}).code, Result::unsupported);
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::edge}}).code, Result::unsupported);  // no edges uploaded
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::directional}}).code, Result::unsupported);
 }
 
 }  // namespace

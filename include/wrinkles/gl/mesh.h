@@ -12,6 +12,7 @@
 #include "wrinkles/gl/gpu_types.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
+#include "wrinkles/strain.h"
 #include "wrinkles/topology.h"
 
 namespace wr::gl {
@@ -50,6 +51,13 @@ class GpuMesh {
   // wanted; changing the mode means a new topology and a new upload). Returns ok or a code and the reason
   // (e.g. a buffer over the GL's limit).
   Status upload(const MeshData& data, const Topology& topology);
+  // SPEC 3a's edge measure on the compute path: the welded edges of `strain` (built with
+  // Measure::edge from this mesh's topology). Without them the compute path cannot run `edge`
+  // (Renderer::supports says so).
+  Status upload_edges(const StrainTopology& strain);
+  bool has_edges() const { return has_edges_; }
+  // The next update_weights with temporal smoothing takes its input as it is (a new shot, a jump).
+  void reset_temporal() { params_.temporal_started = 0, params_dirty_ = true; }
   // The pose of this frame: joint matrices and root scale (io::skinning_pose) and morph weights.
   void set_pose(const io::SkinningPose& skinning, std::span<const float> morph_weights);
 
@@ -60,7 +68,8 @@ class GpuMesh {
  private:
   friend class Renderer;
   enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
-                group_offsets, group_corners, corner_weights, vertex_weights, mesh_params, buffer_count };
+                group_offsets, group_corners, corner_weights, vertex_weights, mesh_params,
+                points_a, points_b, strain_faces, temporal, edge_groups, edge_reps, edge_offsets, edges, buffer_count };
   unsigned buffers_[buffer_count] = {};
   unsigned vao_ = 0;
   MeshParams params_{};
@@ -71,6 +80,7 @@ class GpuMesh {
   unsigned raster_texture_ = 0, raster_fbo_ = 0, smoothed_texture_ = 0, smoothed_fbo_ = 0;
   uint32_t smoothed_size_ = 0;
   bool params_dirty_ = true;
+  bool has_edges_ = false;
 };
 
 }  // namespace wr::gl

@@ -59,6 +59,11 @@ struct WeightSettings {
   float gain_stretch = 1.0f, gain_compress = 1.0f;
   uint32_t texture_size = 256;  // texture path: the UV raster's size (square)
   float blur_radius = 4.0f;     // texture path: the Poisson disc's radius in texels
+  // SPEC 3a on the compute path (strain.h): `area` or `edge` (the mesh's upload_edges), iterations,
+  // power and temporal smoothing (dt: seconds since the mesh's previous update; its state lives in
+  // the GpuMesh, GpuMesh::reset_temporal starts over). Renderer::supports says what runs.
+  StrainOptions strain = {};
+  float dt = 0.0f;
 };
 
 // What one draw shades with. Pointers are borrowed; null maps mean flat.
@@ -127,6 +132,10 @@ class Renderer {
 
   // Builds every program; ok or Result::gpu_error and the first compile/link error ("FILE:LINE: ...").
   Status init();
+  // Ok when update_weights runs `settings` as asked on `mesh`, else Result::unsupported and why: SPEC
+  // 3a's options run on the compute path only, `directional` not on the GPU yet, `edge` needs the
+  // mesh's upload_edges. update_weights runs an unsupported strain as the plain `area` frame.
+  static Status supports(const GpuMesh& mesh, const WeightSettings& settings);
   // Deforms the mesh at its current pose and runs `settings.path`: after this, draw() shades with
   // these weights and read_vertex_weights() reads them.
   void update_weights(GpuMesh& mesh, const WeightSettings& settings);
@@ -147,7 +156,9 @@ class Renderer {
   void ensure_texture_targets(GpuMesh& mesh, uint32_t size);
   void begin_timer();
   double end_timer();
+  void run_strain(GpuMesh& mesh, const WeightSettings& settings);
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
+  Program strain_edge_, strain_faces_, strain_gather_, strain_finish_;
   Texture flat_, flat_maps_, zero_masks_, white_layers_;
   unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0, blur_buffer_ = 0;
   float taps_[26] = {};

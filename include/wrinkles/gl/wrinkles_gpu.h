@@ -20,6 +20,15 @@
 #define WR_SSBO_VERTEX_WEIGHTS 11 // float per vertex: the finished weight s_v
 #define WR_SSBO_TEST_IN 12        // tests only
 #define WR_SSBO_TEST_OUT 13
+// SPEC 3a (strain.h) on the compute path
+#define WR_SSBO_POINTS_IN 14      // float per vertex: point weights before the response (read)
+#define WR_SSBO_POINTS_OUT 15     // float per vertex: the same (written); the passes ping-pong
+#define WR_SSBO_STRAIN_FACES 16   // float per face: an iteration's t_f
+#define WR_SSBO_TEMPORAL 17       // float per vertex: temporal smoothing's y
+#define WR_SSBO_EDGE_GROUPS 18    // uint per vertex: its welded group (edge measure)
+#define WR_SSBO_EDGE_REPS 19      // uint per group: its representative vertex
+#define WR_SSBO_EDGE_OFFSETS 20   // uint per group + 1: CSR into the edges
+#define WR_SSBO_EDGES 21          // vec2 per edge: (the other group as uint bits, rest length)
 
 // Uniform blocks
 #define WR_UBO_MESH 0             // MeshParams
@@ -58,6 +67,11 @@
 #define WR_SMOOTH_UNIFORM 1
 #define WR_SMOOTH_NONE 2
 #define WR_SMOOTH_VERTEX_INDEX 3
+
+// Strain measures (wr::Measure's order)
+#define WR_MEASURE_AREA 0
+#define WR_MEASURE_EDGE 1
+#define WR_MEASURE_DIRECTIONAL 2
 
 // Weight paths (wr::gl::WeightPath's order)
 #define WR_PATH_GEOMETRY 0

@@ -65,7 +65,7 @@ struct Rig {
     Smoothing smoothing = Smoothing::angle;
     float gain_stretch = 1.0f, gain_compress = 1.0f, weld_epsilon = 0.0f;
     BiasSource bias = BiasSource::attribute;  // "attribute" (_WRINKLE_BIAS), "none", or "color.r|g|b|a"
-    StrainOptions strain;  // SPEC 3a: measure, iterations, power, temporal (attack, release)
+    StrainOptions strain = {};  // SPEC 3a: measure, iterations, power, temporal (attack, release)
   } dynamic;
 };
 
