@@ -33,7 +33,8 @@ constexpr const char* kUsage =
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
-    "                       [--no-legend] [--top-k K] [--no-layers]\n"
+    "                       [--no-legend] [--top-k K] [--no-layers] [--measure area|edge] [--iterations N]\n"
+    "                       [--power G] [--temporal-attack S] [--temporal-release S] [--step S]\n"
     "Renders the character on the GPU. --time writes one image to OUT.png (or OUT.jpg); --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks, region weights and colour / occlusion layers (--no-layers: off; --view color and occlusion\n"
@@ -43,7 +44,10 @@ constexpr const char* kUsage =
     "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
     "--view weights shows the signed weight as ColorBrewer's RdBu (blue stretch, white 0, red compress)\n"
     "with a legend bar in the bottom-left corner (--no-legend: none). --top-k K: only the K regions of\n"
-    "largest |weight| shade animated wrinkles (default: the rig's top_k, 0 = all).\n";
+    "largest |weight| shade animated wrinkles (default: the rig's top_k, 0 = all). Beyond the talk (SPEC\n"
+    "3a, the compute path; over the rig's dynamic settings): --measure, --iterations, --power and temporal\n"
+    "smoothing, simulated from 0 s at --step (default 1/60 s) up to each frame, so a frame never depends\n"
+    "on where the render started.\n";
 
 int fail(const std::string& message, int code = 1) { return report("render", message, code); }
 
@@ -60,6 +64,8 @@ struct RenderOptions {
   gl::View view = gl::View::shaded;
   Smoothing smoothing = Smoothing::angle;
   Blend blend = Blend::whiteout;
+  std::vector<std::pair<std::string, std::string>> strain_args;  // SPEC 3a's options, applied over the rig's
+  float step = 1.0f / 60;
 };
 
 // One option into `o`; false (and the message printed) when its value is bad.
@@ -72,6 +78,12 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
     dst = uint32_t(f);
     return true;
   };
+  StrainOptions check;
+  bool ok = true;
+  if (strain_option("render", a, v, check, o.step, ok)) {
+    if (a != "--step") o.strain_args.emplace_back(a, v);
+    return ok;
+  }
   if (a == "--no-animated") o.animated = false;
   else if (a == "--no-dynamic") o.dynamic = false;
   else if (a == "--no-legend") o.legend = false;
@@ -113,7 +125,7 @@ int parse_render(int argc, char** argv, RenderOptions& o) {
   CommandLine cl("render", kUsage,
                  {"--out", "--node", "--animation", "--time", "--fps", "--frames", "--size", "--path", "--view", "--smoothing",
                   "--blend", "--gain-stretch", "--gain-compress", "--yaw", "--pitch", "--samples", "--texture-size", "--blur-radius",
-                  "--top-k"},
+                  "--top-k", "--measure", "--iterations", "--power", "--temporal-attack", "--temporal-release", "--step"},
                  {"--no-animated", "--no-dynamic", "--no-legend", "--no-layers"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
@@ -146,6 +158,10 @@ int load_render_character(const RenderOptions& o, io::Character& character, int&
   if (o.gain_stretch >= 0) character.gain_stretch = o.gain_stretch;
   if (o.gain_compress >= 0) character.gain_compress = o.gain_compress;
   if (o.top_k >= 0) character.rig.top_k = uint32_t(o.top_k);
+  float unused_step = 0;
+  bool ok = true;
+  for (const auto& [a, v] : o.strain_args) strain_option("render", a, v.c_str(), character.strain, unused_step, ok);
+  if (Status e = validate(character.strain); !e) return fail(e.message, 2);
   if (o.frames) {
     struct stat st;
     if (stat(o.out.c_str(), &st) != 0 && mkdir(o.out.c_str(), 0777) != 0)
@@ -197,11 +213,24 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
   Font font;
   bool font_tried = false;
   io::Pose pose;
+  gl::WeightSettings settings{.path = o.path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
+                              .texture_size = o.texture_size, .blur_radius = o.blur_radius, .strain = character.strain};
+  float simulated = 0;  // temporal smoothing: the last time simulated, from 0 at --step
+  bool simulating = false;
   for (size_t i = 0; i < times.size(); ++i) {
+    while (character.strain.temporal() && simulated + o.step < times[i] - 1e-6f) {  // the steps before this frame
+      const float t = simulating ? simulated + o.step : 0.0f;
+      io::evaluate_pose(character.scene, animation, t, pose);
+      g.gpu.set_pose(character, pose);
+      settings.dt = t - simulated;
+      g.gpu.update_weights(g.renderer, settings);
+      simulated = t, simulating = true;
+    }
     io::evaluate_pose(character.scene, animation, times[i], pose);
     g.gpu.set_pose(character, pose);
-    g.gpu.update_weights(g.renderer, {.path = o.path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
-                                      .texture_size = o.texture_size, .blur_radius = o.blur_radius});
+    settings.dt = simulating ? times[i] - simulated : 0.0f;
+    g.gpu.update_weights(g.renderer, settings);
+    simulated = times[i], simulating = true;
     gl::Material material = g.gpu.material(character, pose, times[i]);
     material.animated = o.animated;
     material.layers = o.layers;
@@ -254,6 +283,8 @@ int render(int argc, char** argv) {
   if (error = g.renderer.init(); !error) return fail(error.message);
   if (error = g.gpu.upload(character, o.smoothing_given ? o.smoothing : character.smoothing); !error) return fail(error.message);
   if (error = g.target.create(o.width, o.height, o.samples); !error) return fail(error.message);
+  if (!g.gpu.parts.empty())
+    if (error = gl::Renderer::supports(g.gpu.parts[0]->mesh, {.path = o.path, .strain = character.strain}); !error) return fail(error.message, 2);
 
   std::vector<float> times;
   if (o.frames)

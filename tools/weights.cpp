@@ -36,7 +36,8 @@ constexpr const char* kUsage =
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
     "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
     "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
-    "deformed nodes named. Beyond the talk (SPEC 3a, the CPU core): --measure edge (welded edge lengths)\n"
+    "deformed nodes named. Beyond the talk (SPEC 3a, the CPU core; all but directional on gl-compute too):\n"
+    "--measure edge (welded edge lengths)\n"
     "or directional (the UV tangents: columns weight_u,weight_v; needs TEXCOORD_0), --iterations N of\n"
     "smoothing, --power G after the gains, and temporal smoothing with attack and release time constants:\n"
     "then the weights are simulated from t = 0 to --time at --step (default 1/60 s, the last step\n"
@@ -177,8 +178,20 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     gl::GpuMesh mesh;
     if (Status error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error)
       return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
-    mesh.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
-    g.renderer.update_weights(mesh, {.path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress});
+    if (o.strain.measure == Measure::edge) {
+      StrainTopology edges;
+      expect_valid(build_strain(edges, topology, inst.rest.data(), 0, nullptr, Measure::edge));
+      if (Status error = mesh.upload_edges(edges); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+    }
+    gl::WeightSettings settings{.path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
+    float previous = 0;
+    for (const float t : simulation_times(o)) {  // the same frames as the CPU's
+      io::Pose at;
+      io::evaluate_pose(scene, animation, t, at);
+      mesh.set_pose(io::skinning_pose(scene, node, at), at.morph[size_t(node)]);
+      settings.dt = t - previous, previous = t;
+      g.renderer.update_weights(mesh, settings);
+    }
     g.renderer.read_vertex_weights(mesh, weights);
     if (!g.context->check_errors("computing weights")) return fail("--device " + o.device + ": the GL reported an error");
   }
@@ -223,8 +236,10 @@ int weights(int argc, char** argv) {
     if (!weights_option(a, value.c_str(), o)) return 2;
   if (o.file.empty()) return fail("no input file (try --help)", 2);
   if (Status error = validate(o.strain); !error) return fail(error.message, 2);
-  if (!o.strain.plain() && o.device != "cpu")
-    return fail("--measure, --iterations, --power and --temporal-* run on the CPU core (--device cpu) for now", 2);
+  if (!o.strain.plain() && o.device != "cpu" && o.device != "gl-compute")
+    return fail("--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu or gl-compute)", 2);
+  if (o.strain.measure == Measure::directional && o.device != "cpu")
+    return fail("the directional measure runs on the CPU core only for now (--device cpu)", 2);
   if (o.strain.temporal() && double(o.time) / double(o.step) > double(kMaxSimulationSteps))
     return fail("--time / --step is " + std::to_string(size_t(double(o.time) / double(o.step))) + " steps of temporal simulation; at most " +
                     std::to_string(kMaxSimulationSteps), 2);

@@ -34,7 +34,21 @@ Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   colors.resize(c.colors.size());
   for (size_t k = 0; k < c.colors.size(); ++k)
     if (Status e = colors[k].upload_color(c.colors[k]); !e) return std::move(e).within(c.path + ": base colour texture");
+  if (c.strain.measure == Measure::edge)
+    if (Status e = ensure_edges(c); !e) return e;
   return upload_rig_textures(c);
+}
+
+Status CharacterGpu::ensure_edges(const io::Character& c) {
+  for (size_t i = 0; i < parts.size() && i < c.parts.size(); ++i) {
+    Part& p = *parts[i];
+    if (p.mesh.has_edges()) continue;
+    StrainTopology edges;
+    if (Status e = build_strain(edges, p.topology, c.parts[i].mesh.rest.data(), 0, nullptr, Measure::edge); !e)
+      return std::move(e).within(c.path + ": nodes[" + std::to_string(c.parts[i].node) + "]");
+    if (Status e = p.mesh.upload_edges(edges); !e) return std::move(e).within(c.path + ": nodes[" + std::to_string(c.parts[i].node) + "]");
+  }
+  return {};
 }
 
 Status CharacterGpu::upload_rig_textures(const io::Character& c) {
