@@ -49,7 +49,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION[.MAP]=VALUE]...\n"
     "                     [--view shaded|weights|masks|seams|normals|influence|color|occlusion]\n"
-    "                     [--path geometry|compute|texture] [--no-layers]\n"
+    "                     [--path geometry|compute|texture] [--no-layers] [--measure area|edge] [--iterations N]\n"
+    "                     [--power G] [--temporal-attack S] [--temporal-release S]\n"
     "                     [--no-animated] [--no-dynamic] [--drop FILE]... [--screenshot OUT.png] [--key] [--save]\n"
     "                     [--window-screenshot OUT.png] [--exit] [--node NAME|INDEX]...\n"
     "Opens a window (needs a display; Xvfb works) with the character and a panel: timeline, a signed\n"
@@ -127,6 +128,7 @@ struct Settings {
   float gain_stretch = 1, gain_compress = 1;
   io::BiasSource bias = io::BiasSource::attribute;
   bool layers = true;  // the rig's colour and occlusion layers
+  StrainOptions strain;  // SPEC 3a (the compute path)
 };
 
 // Sliders per region: the signed form has one (-1 .. 1), a `maps` rig one per map (0 .. 1).
@@ -166,6 +168,7 @@ class App {
   size_t current = 0;
   float time = 0;
   bool playing = true;
+  float last_weights_time = -1;  // the time of the last weights (temporal smoothing's dt); -1: none yet
   Orbit orbit;
   Settings settings;
   std::map<std::string, float> fixed;  // --set: regions (or REGION.MAP) held at a value
@@ -190,6 +193,9 @@ class App {
     settings.gain_compress = c.gain_compress;
     settings.dynamic = c.dynamic;
     settings.bias = c.bias;
+    settings.strain = c.strain;
+    if (settings.strain.measure == Measure::directional) settings.strain.measure = Measure::area;  // CPU only: see the panel
+    last_weights_time = -1;
     const size_t regions = c.has_rig ? c.rig.regions.size() * sliders_per_region(c.rig) : 0;
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
@@ -268,8 +274,15 @@ class App {
     io::Pose pose;
     io::evaluate_pose(s.character.scene, s.animation, time, pose);
     s.gpu.set_pose(s.character, pose);
-    s.gpu.update_weights(renderer,
-                         {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress});
+    // Temporal smoothing follows the time: dt since the last frame's weights; a jump back (a scrub, a
+    // loop) starts over.
+    float dt = last_weights_time >= 0 ? time - last_weights_time : 0.0f;
+    if (dt < 0)
+      for (auto& part : s.gpu.parts) part->mesh.reset_temporal();
+    dt = std::max(dt, 0.0f);
+    last_weights_time = time;
+    s.gpu.update_weights(renderer, {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress,
+                                    .strain = settings.strain, .dt = dt});
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
@@ -281,6 +294,21 @@ class App {
     std::vector<uint8_t> rgba;
     target->read_rgba8(rgba);
     return io::write_png(path, {rgba.data(), target_w, target_h, 4, 8, 0}).message;
+  }
+
+  // SPEC 3a's settings (the compute path runs them; what it cannot is said in the status line).
+  void strain_panel() {
+    StrainOptions& o = settings.strain;
+    if (enum_combo("measure", o.measure) && o.measure == Measure::edge)
+      if (Status e = scene().gpu.ensure_edges(scene().character); !e) error = e.message;
+    int iterations = int(o.iterations);
+    if (ImGui::SliderInt("iterations", &iterations, 0, 16)) o.iterations = uint32_t(iterations);
+    ImGui::SliderFloat("power", &o.power, 0.25f, 4.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+    ImGui::SliderFloat("attack (s)", &o.attack, 0.0f, 1.0f, "%.3f");
+    ImGui::SliderFloat("release (s)", &o.release, 0.0f, 2.0f, "%.3f");
+    if (!scene().gpu.parts.empty())
+      if (Status e = gl::Renderer::supports(scene().gpu.parts[0]->mesh, {.path = settings.path, .strain = o}); !e)
+        ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s: shown as the plain area frame", e.message.c_str());
   }
 
   void panel() {
@@ -347,6 +375,7 @@ class App {
     }
     if (enum_combo("smoothing", settings.smoothing)) rebuild_mesh();
     enum_combo("GPU path", settings.path);
+    strain_panel();
     enum_combo("blend", settings.blend);
     ImGui::SliderFloat("gain stretch", &settings.gain_stretch, 0.0f, 10.0f);
     ImGui::SliderFloat("gain compress", &settings.gain_compress, 0.0f, 10.0f);
@@ -393,11 +422,16 @@ struct ViewOptions {
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
   bool view_given = false, path_given = false;
+  std::vector<std::pair<std::string, std::string>> strain_args;  // SPEC 3a's, over the rig's
   bool scripted() const { return exit_after || !screenshot_path.empty() || !window_shot_path.empty(); }
 };
 
 // One option into `o`; false (and the message printed) when its value is bad.
 bool view_option(const std::string& a, const char* v, ViewOptions& o) {
+  StrainOptions check;
+  float step = 0;
+  bool ok = true;
+  if (a != "--step" && tools::strain_option("view", a, v, check, step, ok)) return o.strain_args.emplace_back(a, v), ok;
   if (a == "--exit") o.exit_after = true;
   else if (a == "--key") o.key = true;
   else if (a == "--save") o.save = true;
@@ -460,6 +494,12 @@ int apply_options(const ViewOptions& o, App& app) {
   }
   app.settings.animated = o.animated;
   app.settings.layers = o.layers;
+  float step = 0;
+  bool ok = true;
+  for (const auto& [a, v] : o.strain_args) tools::strain_option("view", a, v.c_str(), app.settings.strain, step, ok);
+  if (Status e = validate(app.settings.strain); !e) return fail(e.message, 2);
+  if (app.settings.strain.measure == Measure::edge)
+    if (Status e = app.scene().gpu.ensure_edges(app.scene().character); !e) return fail(e.message);
   app.settings.dynamic = o.dynamic && app.settings.dynamic;
   if (o.view_given) app.settings.view = o.view;
   if (o.path_given) app.settings.path = o.path;
@@ -599,7 +639,8 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
 int view(int argc, char** argv) {
   ViewOptions o;
   tools::CommandLine cl("view", kUsage,
-                        {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path"},
+                        {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path", "--measure", "--iterations", "--power",
+                         "--temporal-attack", "--temporal-release"},
                         {"--exit", "--key", "--save", "--no-animated", "--no-dynamic", "--no-layers"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();

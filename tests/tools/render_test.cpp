@@ -12,6 +12,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "wrinkles/io/png.h"
 #include <string>
 
 #include "../io/gltf_builder.h"
@@ -105,6 +107,39 @@ TEST(RenderCli, TopKDropsTheWeakerRegions) {
   const CliRun bad = run(base + (dir.path / "x.png").string() + " --top-k many", dir.path.string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--top-k must be a whole number"), std::string::npos) << bad.err;
+}
+
+// SPEC 3a's options on `render` (the compute path): the edge measure changes the weights view; with
+// temporal smoothing of a huge attack the weights stay near the rest frame's 0 (the white of the heat
+// map), simulated from 0 s; the other paths and `directional` say they cannot.
+TEST(RenderCli, BeyondTheTalkOptionsRunOnTheComputePath) {
+  wr::test::TempFolder dir;
+  const std::string base = "render " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --size 96x64 --view weights --no-legend --out ";
+  for (const char* name : {"plain.png", "edge.png", "slow.png"}) {
+    const std::string options = std::string(name) == "edge.png" ? " --measure edge" : std::string(name) == "slow.png" ? " --temporal-attack 1000" : "";
+    const CliRun r = run(base + (dir.path / name).string() + options, dir.path.string());
+    ASSERT_EQ(r.code, 0) << name << ": " << r.err;
+  }
+  EXPECT_NE(file_bytes((dir.path / "edge.png").string()), file_bytes((dir.path / "plain.png").string()));
+  wr::io::Image slow, plain;
+  ASSERT_TRUE(wr::io::read_png((dir.path / "slow.png").string(), slow).ok());
+  ASSERT_TRUE(wr::io::read_png((dir.path / "plain.png").string(), plain).ok());
+  // The heat map's most saturated pixel: far from white in the plain frame, near white when smoothed.
+  auto saturation = [](const wr::io::Image& im) {
+    int most = 0;
+    for (size_t i = 0; i < im.pixels.size(); i += 4)
+      most = std::max(most, std::max({im.pixels[i], im.pixels[i + 1], im.pixels[i + 2]}) - std::min({im.pixels[i], im.pixels[i + 1], im.pixels[i + 2]}));
+    return most;
+  };
+  EXPECT_GT(saturation(plain), 60);
+  EXPECT_LT(saturation(slow), 12);
+  for (const auto& [options, message] : {std::pair{" --iterations 2 --path geometry", "run on the compute path (--path compute)"},
+                                         {" --measure directional", "the directional measure runs on the CPU core only"},
+                                         {" --power -2", "--power must be a number in (0, 100]"}}) {
+    const CliRun bad = run(base + (dir.path / "x.png").string() + options, dir.path.string());
+    EXPECT_EQ(bad.code, 2) << options;
+    EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
+  }
 }
 
 }  // namespace

@@ -149,4 +149,19 @@ TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
 }
 
 }  // namespace
+// SPEC 3a's options on the command line: the edge measure with iterations changes the weights view of
+// Blender's sleeve at its bend; a bad value is a command-line error.
+TEST_F(Viewer, BeyondTheTalkOptionsChangeTheWeights) {
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --view weights";
+  const io::Image plain = shot(sleeve, "plain.png");
+  const io::Image edge = shot(sleeve + " --measure edge --iterations 3", "edge.png");
+  ASSERT_EQ(plain.pixels.size(), edge.pixels.size());
+  size_t changed = 0;
+  for (size_t i = 0; i < plain.pixels.size(); ++i) changed += std::abs(int(plain.pixels[i]) - int(edge.pixels[i])) > 4;
+  EXPECT_GT(changed, 100u);
+  const ViewRun bad = view_run(sleeve + " --power 0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--power must be a number in (0, 100]"), std::string::npos) << bad.err;
+}
+
 }  // namespace wr::viewer
