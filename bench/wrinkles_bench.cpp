@@ -32,6 +32,7 @@
 #include "wrinkles/procedural.h"
 #include "wrinkles/reference.h"
 #include "wrinkles/topology.h"
+#include "wrinkles/strain.h"
 #include "wrinkles/weights.h"
 
 namespace {
@@ -250,6 +251,60 @@ BENCHMARK_CAPTURE(BM_weights, blender, Order::blender)
     ->ArgsProduct({{1000000}, {2}})
     ->Unit(benchmark::kMillisecond);
 #endif
+
+// ---- SPEC 3a: the cost of each option beyond the talk (strain.h) ----------------------------------
+// strain/<option>/<triangles>/threads:<n>: compute_strain with one option set, against the plain
+// `area` frame (compute_weights) on the same mesh and pool, the two alternated in one loop:
+// ratio_to_area = mean option frame / mean area frame. Temporal smoothing steps at 1/60 s.
+const wr::StrainOptions kStrainCases[] = {
+    {.measure = wr::Measure::area, .iterations = 1},
+    {.measure = wr::Measure::area, .iterations = 4},
+    {.measure = wr::Measure::area, .power = 0.5f},
+    {.measure = wr::Measure::area, .attack = 0.05f, .release = 0.3f},
+    {.measure = wr::Measure::edge},
+    {.measure = wr::Measure::directional},
+};
+const char* const kStrainCaseNames[] = {"iterations_1", "iterations_4", "power", "temporal", "edge", "directional"};
+
+void BM_strain(benchmark::State& state, int which) {
+  const Scene& s = scene(state.range(0));
+  const wr::StrainOptions& o = kStrainCases[which];
+  wr::ThreadPool pool(unsigned(state.range(1)));
+  wr::WeightScratch plain_scratch(s.topology, pool.size());
+  wr::StrainTopology strain;
+  if (!wr::build_strain(strain, s.topology, s.tube.positions.data(), 0, s.tube.uvs.data(), o.measure)) std::abort();
+  wr::StrainScratch scratch(s.topology, strain, pool.size());
+  wr::TemporalState temporal;
+  std::vector<float> out(s.tube.vertex_count() * strain.channels()), plain(s.tube.vertex_count());
+  double option_total = 0, area_total = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    wr::compute_weights(plain, {}, s.topology, s.deformed.data(), 0, {}, plain_scratch, &pool);
+    benchmark::ClobberMemory();
+    auto t1 = Clock::now();
+    wr::compute_strain(out, s.topology, strain, s.deformed.data(), 0, {}, o, scratch, &temporal, 1.0f / 60, &pool);
+    benchmark::ClobberMemory();
+    auto t2 = Clock::now();
+    area_total += std::chrono::duration<double>(t1 - t0).count();
+    option_total += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+  }
+  const double n = double(state.iterations());
+  state.counters["area_ms"] = area_total / n * 1e3;
+  state.counters["option_ms"] = option_total / n * 1e3;
+  state.counters["ratio_to_area"] = option_total / area_total;
+  state.SetLabel(kStrainCaseNames[which]);
+}
+
+void register_strain_benchmarks() {
+  for (int which = 0; which < int(std::size(kStrainCases)); ++which)
+    benchmark::RegisterBenchmark((std::string("strain/") + kStrainCaseNames[which]).c_str(), BM_strain, which)
+        ->ArgNames({"", "threads"})
+        ->Args({1000000, 2})
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond);
+}
+const bool kStrainRegistered = (register_strain_benchmarks(), true);
 
 // ---- preprocessing: build_topology, and loading the same topology cooked (topology.h) -------------
 // topology/<triangles>: build_topology on the generated sleeve (ordered) or its shuffled copy, with
