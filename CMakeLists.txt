@@ -263,6 +263,7 @@ if(WRINKLES_HAVE_TOOLS)
     tools/demo_scenes.cpp
     tools/label.cpp
     tools/rig.cpp
+    tools/strain_plot.cpp
   )
   target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_procedural PkgConfig::EPOXY
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 wrinkles_warnings)

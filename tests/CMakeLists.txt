@@ -100,8 +100,10 @@ add_executable(wrinkles_tests
   tools/render_test.cpp
   tools/rig_test.cpp
   tools/label_test.cpp
+  tools/strain_plot_test.cpp
   ../tools/label.cpp
   ../tools/demo_scenes.cpp
+  ../tools/strain_plot.cpp
 )
 target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_reference wrinkles_procedural
   PkgConfig::EPOXY PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)

@@ -22,6 +22,7 @@
 #include "commands.h"
 #include "demo_scenes.h"
 #include "label.h"
+#include "strain_plot.h"
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
@@ -118,6 +119,7 @@ struct Look {
   gl::WeightPath path = gl::WeightPath::compute;
   gl::View view = gl::View::shaded;
   bool animated = true, dynamic = true;
+  StrainOptions strain = {};  // SPEC 3a (the second contact sheet)
 };
 
 // A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
@@ -160,7 +162,7 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   io::evaluate_pose(s.character.scene, s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
   s.gpu.update_weights(renderer, {.path = look.path, .gain_stretch = s.character.gain_stretch,
-                                               .gain_compress = s.character.gain_compress});
+                                  .gain_compress = s.character.gain_compress, .strain = look.strain});
   gl::Material m = s.gpu.material(s.character, pose, time);
   m.animated = look.animated;
   m.dynamic = look.dynamic && s.character.dynamic;
@@ -245,7 +247,7 @@ struct Sheet {
   uint32_t pw, ph, band = 26, columns = 6, title = 34, w, h;
   std::vector<uint8_t> rgba;
   Font font;
-  Sheet(uint32_t panel_w, uint32_t panel_h) : pw(panel_w), ph(panel_h), w(columns * pw), h(title + 2 * (band + ph)) {
+  Sheet(uint32_t panel_w, uint32_t panel_h, uint32_t rows = 2) : pw(panel_w), ph(panel_h), w(columns * pw), h(title + rows * (band + ph)) {
     rgba.assign(size_t(w) * h * 4, 0);
     for (size_t i = 0; i < rgba.size(); i += 4) rgba[i] = 24, rgba[i + 1] = 26, rgba[i + 2] = 30, rgba[i + 3] = 255;
   }
@@ -322,6 +324,48 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
   return -1;
 }
 
+// The second contact sheet, beyond the talk (SPEC 3a): the sleeve's weights at full bend by measure,
+// iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
+// exit code.
+int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {
+  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 1);
+  if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
+  const uint8_t white[3] = {235, 235, 235};
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend by measure, iterations and power; temporal smoothing", 17, white);
+  if (sleeve.gpu.parts[0]->topology.smoothing() != Smoothing::angle)
+    if (Status error = sleeve.gpu.upload(sleeve.character, Smoothing::angle); !error) return fail(error.message);
+  if (Status e = sleeve.gpu.ensure_edges(sleeve.character); !e) return fail(e.message);
+  gl::RenderTarget target;
+  if (Status error = target.create(sheet.pw, sheet.ph, 4); !error) return fail(error.message);
+  const struct {
+    StrainOptions strain;
+    const char* label;
+  } panels[] = {{{}, "area (the talk): 1 - A'/A"},
+                {{.measure = Measure::edge}, "edge: 1 - l'/l"},
+                {{.iterations = 1}, "area, 1 iteration"},
+                {{.iterations = 4}, "area, 4 iterations"},
+                {{.power = 0.5f}, "area, power 0.5"}};
+  std::vector<uint8_t> rgba;
+  for (size_t p = 0; p <= std::size(panels); ++p) {
+    if (stop_requested()) return interrupted(created);
+    const uint32_t x0 = uint32_t(p) * sheet.pw, y0 = sheet.title;
+    if (p < std::size(panels)) {
+      render(renderer, sleeve, assets.sleeve_full_bend, {.view = gl::View::weights, .animated = false, .strain = panels[p].strain}, target, rgba);
+      sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panels[p].label, 15, kSheetGrey);
+    } else {  // the plot, drawn on the CPU
+      rgba.assign(size_t(sheet.pw) * sheet.ph * 4, 0);
+      draw_series(rgba, sheet.pw, sheet.ph, jittery_elbow_series(0.08f, 0.25f), sheet.font);
+      sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, "temporal: attack 0.08 s, release 0.25 s", 15, kSheetGrey);
+    }
+    for (uint32_t y = 0; y < sheet.ph; ++y)
+      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * sheet.pw * 4], size_t(sheet.pw) * 4);
+  }
+  const std::string path = o.out + "/beyond-the-talk.png";
+  if (Status e = io::write_png(path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e) return fail(e.message);
+  created.files.push_back(path);
+  return -1;
+}
+
 // MP4s when ffmpeg is there (written beside, renamed into place); -1 to go on, else the exit code.
 int make_videos(const DemoOptions& o, const std::vector<Sequence>& sequences, Created& created, std::vector<std::string>& videos) {
   const std::string ffmpeg = find_in_path("ffmpeg");
@@ -386,6 +430,8 @@ int demo(int argc, char** argv) {
   uint32_t sheet_w = 0, sheet_h = 0;
   if (const int r = contact_sheet(o, renderer, assets, sleeve, face, created, sheet_w, sheet_h); r >= 0) return r;
   std::printf("  contact sheet: %ux%u\n", sheet_w, sheet_h);
+  if (const int r = strain_sheet(o, renderer, assets, sleeve, created); r >= 0) return r;
+  std::printf("  beyond the talk: %s/beyond-the-talk.png\n", o.out.c_str());
   std::vector<std::string> videos;
   if (const int r = make_videos(o, sequences, created, videos); r >= 0) return r;
   if (!context->check_errors("the demo")) return fail("the GL reported errors while rendering");

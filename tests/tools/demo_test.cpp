@@ -55,7 +55,7 @@ TEST(DemoCli, WritesEverythingItPromises) {
   const fs::path out = dir.path / "demo";
   const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 3", dir.path);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"contact-sheet.png", "sleeve/frame_0000.png", "sleeve/frame_0002.png", "face/frame_0000.png",
+  for (const char* f : {"contact-sheet.png", "beyond-the-talk.png", "sleeve/frame_0000.png", "sleeve/frame_0002.png", "face/frame_0000.png",
                         "face/frame_0002.png", "assets/sleeve.glb", "assets/sleeve.rig.json", "assets/sleeve_base.png",
                         "assets/sleeve_stretch.png", "assets/sleeve_compress.png", "assets/face.glb", "assets/face.rig.json",
                         "assets/face_base.png", "assets/face_stretch.png", "assets/face_compress.png", "assets/face_squint.png",
