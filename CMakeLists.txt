@@ -172,6 +172,8 @@ set(WRINKLES_PIPELINE_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_faces.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_gather.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_finish.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_directional.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_directional_gather.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/weights_readback.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/accumulate.geom

@@ -334,7 +334,7 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
   sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend by measure, iterations and power; temporal smoothing", 17, white);
   if (sleeve.gpu.parts[0]->topology.smoothing() != Smoothing::angle)
     if (Status error = sleeve.gpu.upload(sleeve.character, Smoothing::angle); !error) return fail(error.message);
-  if (Status e = sleeve.gpu.ensure_edges(sleeve.character); !e) return fail(e.message);
+  if (Status e = sleeve.gpu.ensure_strain(sleeve.character, Measure::edge); !e) return fail(e.message);
   gl::RenderTarget target;
   if (Status error = target.create(sheet.pw, sheet.ph, 4); !error) return fail(error.message);
   const struct {

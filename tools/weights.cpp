@@ -36,7 +36,7 @@ constexpr const char* kUsage =
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
     "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
     "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
-    "deformed nodes named. Beyond the talk (SPEC 3a, the CPU core; all but directional on gl-compute too):\n"
+    "deformed nodes named. Beyond the talk (SPEC 3a, the CPU core and gl-compute):\n"
     "--measure edge (welded edge lengths)\n"
     "or directional (the UV tangents: columns weight_u,weight_v; needs TEXCOORD_0), --iterations N of\n"
     "smoothing, --power G after the gains, and temporal smoothing with attack and release time constants:\n"
@@ -178,10 +178,11 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     gl::GpuMesh mesh;
     if (Status error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error)
       return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
-    if (o.strain.measure == Measure::edge) {
-      StrainTopology edges;
-      expect_valid(build_strain(edges, topology, inst.rest.data(), 0, nullptr, Measure::edge));
-      if (Status error = mesh.upload_edges(edges); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+    if (o.strain.measure != Measure::area) {  // the CPU pass above checked TEXCOORD_0
+      const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
+      StrainTopology strain;
+      expect_valid(build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure));
+      if (Status error = mesh.upload_strain(strain); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
     }
     gl::WeightSettings settings{.path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
     float previous = 0;
@@ -238,8 +239,6 @@ int weights(int argc, char** argv) {
   if (Status error = validate(o.strain); !error) return fail(error.message, 2);
   if (!o.strain.plain() && o.device != "cpu" && o.device != "gl-compute")
     return fail("--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu or gl-compute)", 2);
-  if (o.strain.measure == Measure::directional && o.device != "cpu")
-    return fail("the directional measure runs on the CPU core only for now (--device cpu)", 2);
   if (o.strain.temporal() && double(o.time) / double(o.step) > double(kMaxSimulationSteps))
     return fail("--time / --step is " + std::to_string(size_t(double(o.time) / double(o.step))) + " steps of temporal simulation; at most " +
                     std::to_string(kMaxSimulationSteps), 2);

@@ -300,7 +300,7 @@ class App {
   void strain_panel() {
     StrainOptions& o = settings.strain;
     if (enum_combo("measure", o.measure) && o.measure == Measure::edge)
-      if (Status e = scene().gpu.ensure_edges(scene().character); !e) error = e.message;
+      if (Status e = scene().gpu.ensure_strain(scene().character, o.measure); !e) error = e.message;
     int iterations = int(o.iterations);
     if (ImGui::SliderInt("iterations", &iterations, 0, 16)) o.iterations = uint32_t(iterations);
     ImGui::SliderFloat("power", &o.power, 0.25f, 4.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
@@ -499,7 +499,7 @@ int apply_options(const ViewOptions& o, App& app) {
   for (const auto& [a, v] : o.strain_args) tools::strain_option("view", a, v.c_str(), app.settings.strain, step, ok);
   if (Status e = validate(app.settings.strain); !e) return fail(e.message, 2);
   if (app.settings.strain.measure == Measure::edge)
-    if (Status e = app.scene().gpu.ensure_edges(app.scene().character); !e) return fail(e.message);
+    if (Status e = app.scene().gpu.ensure_strain(app.scene().character, app.settings.strain.measure); !e) return fail(e.message);
   app.settings.dynamic = o.dynamic && app.settings.dynamic;
   if (o.view_given) app.settings.view = o.view;
   if (o.path_given) app.settings.path = o.path;

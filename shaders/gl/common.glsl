@@ -46,7 +46,8 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   float dt;                 // seconds since the previous frame
   float attack;             // temporal time constants
   float release;
-  uint pad0, pad1;
+  uint channels;            // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
+  uint pad0;
 } mesh;
 
 // SPEC.md section 3's response and bias, NaN-safe like wr::finish_weight (weights.h).

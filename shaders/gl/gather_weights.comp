@@ -10,7 +10,7 @@ layout(std430, WR_SET_SSBO binding = WR_SSBO_GROUP_OFFSETS) readonly buffer Grou
 layout(std430, WR_SET_SSBO binding = WR_SSBO_GROUP_CORNERS) readonly buffer GroupCorners { uint group_corners[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
-layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_OUT) writeonly buffer PointsOut { float points_out[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_OUT) writeonly buffer PointsOut { vec2 points_out[]; };
 
 void main() {
   uint v = gl_GlobalInvocationID.x;
@@ -29,6 +29,6 @@ void main() {
   }
   float value = all_contribute ? sum : (den > 0.0 ? sum / den : 0.0);
   // SPEC 3a's passes (strain_*.comp) finish the point weight, clamped as the CPU's gain-1 pass leaves it.
-  if (mesh.strain != 0u) points_out[v] = clamp(value, -1.0, 1.0);
+  if (mesh.strain != 0u) points_out[v] = vec2(clamp(value, -1.0, 1.0), 0.0);
   else vertex_weights[v] = wr_finish_weight(value, vertices[v].rest.w);
 }

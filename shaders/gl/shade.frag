@@ -20,6 +20,7 @@ layout(location = 0) in ShadeData {
   vec4 world_tangent;
   vec2 uv;
   float weight;
+  float weight_v;
   float bias;
   float seam;
 } fs_in;
@@ -59,7 +60,15 @@ void influences(out vec4 i0, out vec4 i1) {
     if (frame.map_count > 4u) i1 += mv * frame.map_weights[WR_MAX_MASKS + m];
   }
   i0 = clamp(i0, 0.0, 1.0), i1 = clamp(i1, 0.0, 1.0);
-  if ((frame.flags & WR_FLAG_DYNAMIC) != 0u) {
+  if ((frame.flags & WR_FLAG_DYNAMIC) != 0u && mesh.channels == 2u && mesh.weight_path == WR_PATH_COMPUTE) {
+    // SPEC 3a's directional measure: compress_u max(s_u, 0), compress_v max(s_v, 0), stretch_u
+    // max(-s_u, 0), stretch_v max(-s_v, 0), each on its role's map (or the compress / stretch map).
+    vec2 du = wr_signed_weight_to_map_weights(fs_in.weight), dv = wr_signed_weight_to_map_weights(fs_in.weight_v);
+    i0 = clamp(i0 + du.y * role(frame.compress_u_map, 0u) + dv.y * role(frame.compress_v_map, 0u) + du.x * role(frame.stretch_u_map, 0u) +
+                   dv.x * role(frame.stretch_v_map, 0u), 0.0, 1.0);
+    i1 = clamp(i1 + du.y * role(frame.compress_u_map, 4u) + dv.y * role(frame.compress_v_map, 4u) + du.x * role(frame.stretch_u_map, 4u) +
+                   dv.x * role(frame.stretch_v_map, 4u), 0.0, 1.0);
+  } else if ((frame.flags & WR_FLAG_DYNAMIC) != 0u) {
     vec2 d = wr_signed_weight_to_map_weights(dynamic_weight());
     i0 = clamp(i0 + d.x * role(frame.stretch_map, 0u) + d.y * role(frame.compress_map, 0u), 0.0, 1.0);
     i1 = clamp(i1 + d.x * role(frame.stretch_map, 4u) + d.y * role(frame.compress_map, 4u), 0.0, 1.0);

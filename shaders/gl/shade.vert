@@ -8,13 +8,15 @@
 #include "vertex_weight.glsl"
 layout(std430, WR_SET_SSBO binding = WR_SSBO_DEFORMED) readonly buffer Deformed { DeformedVertex deformed[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS) readonly buffer VertexWeights { float vertex_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS_V) readonly buffer VertexWeightsV { float vertex_weights_v[]; };
 
 layout(location = 0) out ShadeData {
   vec3 world_position;
   vec3 world_normal;
   vec4 world_tangent;
   vec2 uv;
-  float weight;  // s_v (geometry and compute paths)
+  float weight;  // s_v (geometry and compute paths); the directional measure's s_u
+  float weight_v;  // the directional measure's s_v (mesh.channels == 2)
   float bias;
   float seam;
 } vs_out;
@@ -34,5 +36,6 @@ void main() {
   if (mesh.weight_path == WR_PATH_COMPUTE) s = vertex_weights[v];
   else if (mesh.weight_path == WR_PATH_GEOMETRY) s = wr_finish_weight(wr_accumulated_point_weight(v), vs_out.bias);
   vs_out.weight = s;
+  vs_out.weight_v = mesh.weight_path == WR_PATH_COMPUTE && mesh.channels == 2u ? vertex_weights_v[v] : 0.0;
   gl_Position = frame.view_projection * world;
 }

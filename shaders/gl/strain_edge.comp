@@ -9,7 +9,7 @@ layout(std430, WR_SET_SSBO binding = WR_SSBO_EDGE_GROUPS) readonly buffer EdgeGr
 layout(std430, WR_SET_SSBO binding = WR_SSBO_EDGE_REPS) readonly buffer EdgeReps { uint edge_reps[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_EDGE_OFFSETS) readonly buffer EdgeOffsets { uint edge_offsets[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_EDGES) readonly buffer Edges { vec2 edges[]; };
-layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_OUT) writeonly buffer PointsOut { float points_out[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_OUT) writeonly buffer PointsOut { vec2 points_out[]; };
 
 void main() {
   uint v = gl_GlobalInvocationID.x;
@@ -29,5 +29,5 @@ void main() {
     sum += clamp((l - now) / l, -1.0, 1.0);
     ++n;
   }
-  points_out[v] = n > 0u ? sum / float(n) : 0.0;
+  points_out[v] = vec2(n > 0u ? sum / float(n) : 0.0, 0.0);
 }

@@ -1,14 +1,15 @@
 #version 450
-// SPEC 3a's iterations, step 1 per face: t_f = the mean of its three corners' point weights.
+// SPEC 3a's iterations, step 1 per face: t_f = the mean of its three corners' point weights (both
+// channels; the second is the directional measure's s_v).
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
 layout(std430, WR_SET_SSBO binding = WR_SSBO_INDICES) readonly buffer Indices { uint indices[]; };
-layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_IN) readonly buffer PointsIn { float points_in[]; };
-layout(std430, WR_SET_SSBO binding = WR_SSBO_STRAIN_FACES) writeonly buffer StrainFaces { float strain_faces[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_IN) readonly buffer PointsIn { vec2 points_in[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_STRAIN_FACES) writeonly buffer StrainFaces { vec4 strain_faces[]; };
 
 void main() {
   uint f = gl_GlobalInvocationID.x;
   if (f >= mesh.face_count) return;
-  precise float sum = points_in[indices[3u * f]] + points_in[indices[3u * f + 1u]] + points_in[indices[3u * f + 2u]];
-  strain_faces[f] = sum / 3.0;
+  precise vec2 sum = points_in[indices[3u * f]] + points_in[indices[3u * f + 1u]] + points_in[indices[3u * f + 2u]];
+  strain_faces[f] = vec4(sum / 3.0, 1.0, 0.0);
 }

@@ -34,19 +34,21 @@ Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   colors.resize(c.colors.size());
   for (size_t k = 0; k < c.colors.size(); ++k)
     if (Status e = colors[k].upload_color(c.colors[k]); !e) return std::move(e).within(c.path + ": base colour texture");
-  if (c.strain.measure == Measure::edge)
-    if (Status e = ensure_edges(c); !e) return e;
+  if (c.strain.measure != Measure::area)
+    if (Status e = ensure_strain(c, c.strain.measure); !e) return e;
   return upload_rig_textures(c);
 }
 
-Status CharacterGpu::ensure_edges(const io::Character& c) {
+Status CharacterGpu::ensure_strain(const io::Character& c, Measure measure) {
   for (size_t i = 0; i < parts.size() && i < c.parts.size(); ++i) {
     Part& p = *parts[i];
-    if (p.mesh.has_edges()) continue;
+    if (measure == Measure::area || (measure == Measure::edge ? p.mesh.has_edges() : p.mesh.has_face_uv())) continue;
+    if (!c.parts[i].deformed) continue;  // no dynamic weights
+    const std::vector<float> uvs = measure == Measure::directional ? io::instance_uvs(c.scene, c.parts[i].mesh) : std::vector<float>{};
     StrainTopology edges;
-    if (Status e = build_strain(edges, p.topology, c.parts[i].mesh.rest.data(), 0, nullptr, Measure::edge); !e)
+    if (Status e = build_strain(edges, p.topology, c.parts[i].mesh.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), measure); !e)
       return std::move(e).within(c.path + ": nodes[" + std::to_string(c.parts[i].node) + "]");
-    if (Status e = p.mesh.upload_edges(edges); !e) return std::move(e).within(c.path + ": nodes[" + std::to_string(c.parts[i].node) + "]");
+    if (Status e = p.mesh.upload_strain(edges); !e) return std::move(e).within(c.path + ": nodes[" + std::to_string(c.parts[i].node) + "]");
   }
   return {};
 }
@@ -118,6 +120,9 @@ Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, fl
   auto role = [&](int k) { return k >= 0 && uint32_t(k) < K ? uint32_t(k) : next < WR_MAX_MAPS ? next++ : uint32_t(WR_MAX_MAPS); };
   m.stretch_map = role(c.stretch_map);
   m.compress_map = role(c.compress_map);
+  uint32_t* directional[4] = {&m.compress_u_map, &m.compress_v_map, &m.stretch_u_map, &m.stretch_v_map};
+  for (int r = 0; r < 4; ++r)
+    if (c.directional_maps[r] >= 0 && uint32_t(c.directional_maps[r]) < K) *directional[r] = uint32_t(c.directional_maps[r]);
   m.map_count = std::max(K, next);
   const std::vector<float> a = io::slot_weights(c, pose, time, top_k);
   const size_t rig_maps = c.maps.size(), slots = rig_maps ? a.size() / rig_maps : 0;

@@ -198,12 +198,13 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   store(vertex_weights, nullptr, V * sizeof(float));
   store(mesh_params, nullptr, sizeof(MeshParams), GL_DYNAMIC_STORAGE_BIT);
   // SPEC 3a's passes: two point-weight buffers (they ping-pong), t_f per face, temporal state.
-  store(points_a, nullptr, V * sizeof(float));
-  store(points_b, nullptr, V * sizeof(float));
-  store(strain_faces, nullptr, F * sizeof(float));
-  store(temporal, nullptr, V * sizeof(float));
-  for (Buffer b : {edge_groups, edge_reps, edge_offsets, edges}) store(b, nullptr, 0);
-  has_edges_ = false;
+  store(points_a, nullptr, 2 * V * sizeof(float));
+  store(points_b, nullptr, 2 * V * sizeof(float));
+  store(strain_faces, nullptr, 4 * F * sizeof(float));
+  store(temporal, nullptr, 2 * V * sizeof(float));
+  store(vertex_weights_v, nullptr, V * sizeof(float));
+  for (Buffer b : {edge_groups, edge_reps, edge_offsets, edges, face_uv}) store(b, nullptr, 0);
+  has_edges_ = has_face_uv_ = false;
   joint_capacity_ = morph_capacity_ = 0;
   glVertexArrayElementBuffer(vao_, buffers_[indices]);
 
@@ -237,9 +238,19 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   return {};
 }
 
-Status GpuMesh::upload_edges(const StrainTopology& strain) {
-  if (strain.measure() != Measure::edge || strain.vertex_count() != params_.vertex_count)
-    return Status::failure(Result::invalid_argument, "the edges were built for another mesh or measure");
+Status GpuMesh::upload_strain(const StrainTopology& strain) {
+  if (strain.measure() == Measure::area || strain.vertex_count() != params_.vertex_count)
+    return Status::failure(Result::invalid_argument, "the strain topology was built for another mesh, or for the area measure");
+  if (strain.measure() == Measure::directional) {
+    std::vector<float> packed(8 * params_.face_count, 0.0f);  // (a, b, c, d), (1/|T|, 1/|B|, 0, 0) per face
+    for (size_t f = 0; f < params_.face_count; ++f)
+      for (int k = 0; k < 6; ++k) packed[8 * f + size_t(k)] = strain.face_uv()[6 * f + size_t(k)];
+    glDeleteBuffers(1, &buffers_[face_uv]);
+    glCreateBuffers(1, &buffers_[face_uv]);
+    glNamedBufferStorage(buffers_[face_uv], GLsizeiptr(std::max<size_t>(packed.size() * sizeof(float), 16)), packed.data(), 0);
+    has_face_uv_ = true;
+    return {};
+  }
   std::vector<float> packed(2 * strain.edge_others().size());
   for (size_t k = 0; k < strain.edge_others().size(); ++k) {
     std::memcpy(&packed[2 * k], &strain.edge_others()[k], 4);  // the other group's id, as uint bits

@@ -39,7 +39,9 @@ Status Renderer::init() {
                          Build{&readback_, {"weights_readback.comp"}}, Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
                          Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}},
                          Build{&strain_edge_, {"strain_edge.comp"}}, Build{&strain_faces_, {"strain_faces.comp"}},
-                         Build{&strain_gather_, {"strain_gather.comp"}}, Build{&strain_finish_, {"strain_finish.comp"}}})
+                         Build{&strain_gather_, {"strain_gather.comp"}}, Build{&strain_finish_, {"strain_finish.comp"}},
+                         Build{&strain_directional_, {"strain_directional.comp"}},
+                         Build{&strain_directional_gather_, {"strain_directional_gather.comp"}}})
     if (Status error = build_program(*b.out, b.files); !error) return error;
   if (Status error = flat_.make_flat_normal(); !error) return error;
   // Array stand-ins for a material without maps, masks or layers: flat, zero, white.
@@ -97,7 +99,8 @@ void Renderer::bind_mesh(GpuMesh& mesh) {
                {GpuMesh::deformed, WR_SSBO_DEFORMED},         {GpuMesh::indices, WR_SSBO_INDICES},
                {GpuMesh::face_rest, WR_SSBO_FACE_REST},       {GpuMesh::face_weights, WR_SSBO_FACE_WEIGHTS},
                {GpuMesh::group_offsets, WR_SSBO_GROUP_OFFSETS}, {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
-               {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS}, {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS}};
+               {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS}, {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS},
+               {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
   for (const auto& s : ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, s.binding, mesh.buffers_[s.buffer]);
   glBindTextureUnit(WR_TEX_ACCUMULATION, mesh.accumulation_texture_);
   glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_ ? mesh.smoothed_texture_ : flat_.id());
@@ -129,9 +132,9 @@ Status Renderer::supports(const GpuMesh& mesh, const WeightSettings& settings) {
   if (o.plain()) return {};
   if (settings.path != WeightPath::compute)
     return Status::failure(Result::unsupported, "--measure, --iterations, --power and --temporal-* run on the compute path (--path compute)");
-  if (o.measure == Measure::directional)
-    return Status::failure(Result::unsupported, "the directional measure runs on the CPU core only for now (wrinkles weights --device cpu)");
-  if (o.measure == Measure::edge && !mesh.has_edges()) return Status::failure(Result::unsupported, "the edge measure needs the mesh's edges (GpuMesh::upload_edges)");
+  if (o.measure == Measure::directional && !mesh.has_face_uv())
+    return Status::failure(Result::unsupported, "the directional measure needs the mesh's UV coefficients (GpuMesh::upload_strain)");
+  if (o.measure == Measure::edge && !mesh.has_edges()) return Status::failure(Result::unsupported, "the edge measure needs the mesh's edges (GpuMesh::upload_strain)");
   return {};
 }
 
@@ -146,6 +149,7 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   p.attack = strain ? settings.strain.attack : 0.0f;
   p.release = strain ? settings.strain.release : 0.0f;
   p.dt = settings.dt;
+  p.channels = strain && settings.strain.measure == Measure::directional ? 2u : 1u;
   if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) mesh.params_ = p, mesh.params_dirty_ = true;
   const detail::StateGuard guard;
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
@@ -233,10 +237,16 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
     GLuint binding;
   } strain_ssbos[] = {{GpuMesh::strain_faces, WR_SSBO_STRAIN_FACES}, {GpuMesh::temporal, WR_SSBO_TEMPORAL},
                       {GpuMesh::edge_groups, WR_SSBO_EDGE_GROUPS},   {GpuMesh::edge_reps, WR_SSBO_EDGE_REPS},
-                      {GpuMesh::edge_offsets, WR_SSBO_EDGE_OFFSETS}, {GpuMesh::edges, WR_SSBO_EDGES}};
+                      {GpuMesh::edge_offsets, WR_SSBO_EDGE_OFFSETS}, {GpuMesh::edges, WR_SSBO_EDGES},
+                      {GpuMesh::face_uv, WR_SSBO_FACE_UV},           {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
   for (const auto& e : strain_ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, e.binding, mesh.buffers_[e.buffer]);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_OUT, mesh.buffers_[a]);
-  pass(settings.strain.measure == Measure::edge ? strain_edge_ : gather_, V);
+  if (settings.strain.measure == Measure::directional) {
+    pass(strain_directional_, F);
+    pass(strain_directional_gather_, V);
+  } else {
+    pass(settings.strain.measure == Measure::edge ? strain_edge_ : gather_, V);
+  }
   for (uint32_t i = 0; i < settings.strain.iterations; ++i) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_IN, mesh.buffers_[a]);
     pass(strain_faces_, F);
@@ -260,6 +270,12 @@ void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
   out.resize(mesh.vertex_count());
   glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights], 0, GLsizeiptr(out.size() * sizeof(float)), out.data());
+  if (mesh.params_.channels == 2 && mesh.params_.weight_path == WR_PATH_COMPUTE) {  // (s_u, s_v) interleaved
+    std::vector<float> v(out.size());
+    glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights_v], 0, GLsizeiptr(v.size() * sizeof(float)), v.data());
+    out.resize(2 * v.size());
+    for (size_t i = v.size(); i-- > 0;) out[2 * i + 1] = v[i], out[2 * i] = out[i];
+  }
 }
 
 void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
@@ -304,6 +320,11 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   frame.stretch_map = std::min<uint32_t>(material.stretch_map, WR_MAX_MAPS);
   frame.compress_map = std::min<uint32_t>(material.compress_map, WR_MAX_MAPS);
   frame.map_xy = maps->two_channel_layers();
+  auto role = [](uint32_t map, uint32_t fallback) { return std::min<uint32_t>(map < WR_MAX_MAPS ? map : fallback, WR_MAX_MAPS); };
+  frame.compress_u_map = role(material.compress_u_map, material.compress_map);
+  frame.compress_v_map = role(material.compress_v_map, material.compress_map);
+  frame.stretch_u_map = role(material.stretch_u_map, material.stretch_map);
+  frame.stretch_v_map = role(material.stretch_v_map, material.stretch_map);
   frame.blend_mode = uint32_t(material.blend);
   const Texture* base = material.base ? material.base : &flat_;
   const bool color_layers = material.layers && material.color_layers && material.color_layers->layers();

@@ -191,10 +191,15 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
   if (two == many) r.fail(two ? "maps" : "wrinkle_maps", two ? "give either wrinkle_maps (stretch and compress) or maps, not both" : "is required (or maps, for K maps)");
   rig.signed_form = two;
   if (two) {
-    r.object(j["wrinkle_maps"], "wrinkle_maps", {"stretch", "compress"});
-    for (const char* role : {"stretch", "compress"}) {  // kStretchMap, kCompressMap
+    r.object(j["wrinkle_maps"], "wrinkle_maps", {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"});
+    // kStretchMap, kCompressMap, then SPEC 3a's directional roles where given (the signed weight does
+    // not drive them; the directional measure does)
+    for (const char* role : {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"}) {
       const std::string p = std::string("wrinkle_maps.") + role;
-      if (!j["wrinkle_maps"].contains(role)) r.fail(p, "is required");
+      if (!j["wrinkle_maps"].contains(role)) {
+        if (rig.maps.size() < 2) r.fail(p, "is required");
+        continue;
+      }
       WrinkleMap m;
       m.name = role;
       m.file = r.file(j["wrinkle_maps"][role], p, m.path);
@@ -203,7 +208,7 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
     // The two maps' colour and occlusion variants, by role.
     for (const auto& [key, color] : {std::pair{"color_maps", true}, {"occlusion_maps", false}}) {
       if (!j.contains(key)) continue;
-      r.object(j[key], key, {"stretch", "compress"});
+      r.object(j[key], key, {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"});
       for (WrinkleMap& m : rig.maps)
         if (j[key].contains(m.name))
           (color ? m.color : m.occlusion) = r.file(j[key][m.name], std::string(key) + "." + m.name, color ? m.color_path : m.occlusion_path);
@@ -400,8 +405,8 @@ std::vector<float> map_weights_at(const Rig& rig, float time, const SourceInputs
     if (rig.signed_form) {
       const float s = evaluate(region.weight, time, inputs);
       rank[r] = std::fabs(s);
-      for (size_t k = 0; k < K; ++k)  // kStretchMap then kCompressMap: rig.maps is {stretch, compress}
-        a[r * K + k] = rig.maps[k].name == "compress" ? std::max(s, 0.0f) : std::max(-s, 0.0f);
+      for (size_t k = 0; k < K; ++k)  // rig.maps is {stretch, compress, directional roles...}
+        a[r * K + k] = rig.maps[k].name == "compress" ? std::max(s, 0.0f) : rig.maps[k].name == "stretch" ? std::max(-s, 0.0f) : 0.0f;
     } else {
       for (size_t k = 0; k < K && k < region.map_weights.size(); ++k) {
         a[r * K + k] = std::clamp(evaluate(region.map_weights[k], time, inputs), 0.0f, 1.0f);

@@ -95,7 +95,9 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                {"FrameParams.compress_map", offsetof(FrameParams, compress_map)},
                {"FrameParams.map_xy", offsetof(FrameParams, map_xy)},
                {"FrameParams.color_variants", offsetof(FrameParams, color_variants)},
-               {"FrameParams.occlusion_variants", offsetof(FrameParams, occlusion_variants)}};
+               {"FrameParams.occlusion_variants", offsetof(FrameParams, occlusion_variants)},
+               {"FrameParams.compress_u_map", offsetof(FrameParams, compress_u_map)},
+               {"FrameParams.stretch_v_map", offsetof(FrameParams, stretch_v_map)}};
   for (const auto& m : frame) EXPECT_EQ(offset_of(shade.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;
@@ -117,7 +119,8 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
               {"MeshParams.power", offsetof(MeshParams, power)},
               {"MeshParams.dt", offsetof(MeshParams, dt)},
               {"MeshParams.attack", offsetof(MeshParams, attack)},
-              {"MeshParams.release", offsetof(MeshParams, release)}};
+              {"MeshParams.release", offsetof(MeshParams, release)},
+              {"MeshParams.channels", offsetof(MeshParams, channels)}};
   for (const auto& m : mesh) EXPECT_EQ(offset_of(gather.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;

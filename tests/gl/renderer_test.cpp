@@ -10,6 +10,7 @@
 #include "wrinkles/gl/character_gpu.h"
 #include "wrinkles/io/character.h"
 #include "wrinkles/composite.h"
+#include "wrinkles/strain.h"
 #include "wrinkles/io/png.h"
 
 namespace wr::gl::test {
@@ -417,6 +418,56 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
     const int want = c.view == View::occlusion ? 255 : int(std::lround(255 * (1.055 * std::pow(double(m.albedo[0]), 1 / 2.4) - 0.055)));
     for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) ASSERT_NEAR(int(rgba[4 * t]), want, 1) << to_string(c.view) << " texel " << t;
   }
+}
+
+// SPEC 3a's directional roles in shading: on Blender's sleeve at its bend with the directional
+// measure, the influence view's compress channel is saturate(max(s_u, 0) + max(s_v, 0)) while
+// compress_u and compress_v fall back to the compress map; giving compress_u its own map takes s_u's
+// share out of the compress map's influence, so the channel can only drop, and does where s_u > 0.
+TEST_F(Rendering, DirectionalRolesTakeTheirShareOffTheCompressMap) {
+  Instance inst;
+  inst.load(asset("sleeve.glb"));
+  const std::vector<float> uvs = io::instance_uvs(inst.scene, inst.mesh);
+  StrainTopology strain;
+  ASSERT_TRUE(build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, uvs.data(), Measure::directional).ok());
+  ASSERT_EQ(inst.gpu.upload_strain(strain).message, "");
+  io::Pose pose;
+  inst.pose(0, 1.0f, pose);
+  renderer_->update_weights(inst.gpu, {.strain = {.measure = Measure::directional}});
+  std::vector<float> w;
+  renderer_->read_vertex_weights(inst.gpu, w);
+  ASSERT_EQ(w.size(), 2 * inst.mesh.vertex_count());
+  float most_u = 0;
+  for (size_t v = 0; v < inst.mesh.vertex_count(); ++v) most_u = std::max(most_u, w[2 * v]);
+  ASSERT_GT(most_u, 0.05f) << "the bend compresses along u somewhere";
+  auto influence = [&](uint32_t compress_u) {
+    Material m;
+    m.animated = false;
+    m.compress_u_map = compress_u;
+    DrawDesc d;
+    d.view = View::influence;
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    std::vector<std::vector<float>> per_primitive;
+    io::deform_instance(inst.scene, inst.node, pose, per_primitive);
+    for (const auto& p : per_primitive)
+      for (size_t i = 0; i + 2 < p.size(); i += 3)
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[i + size_t(k)]), hi[k] = std::max(hi[k], p[i + size_t(k)]);
+    d.camera = frame_box(lo, hi, 35, 10);
+    RenderTarget target;
+    EXPECT_EQ(target.create(160, 120, 1).message, "");
+    renderer_->draw(inst.gpu, m, d, target);
+    std::vector<uint8_t> rgba;
+    target.read_rgba8(rgba);
+    return rgba;
+  };
+  const std::vector<uint8_t> fallback = influence(WR_MAX_MAPS), own = influence(2);
+  size_t dropped = 0, rose = 0;
+  for (size_t i = 0; i < fallback.size(); i += 4) {
+    dropped += own[i + 1] + 2 < fallback[i + 1];
+    rose += own[i + 1] > fallback[i + 1] + 1;
+  }
+  EXPECT_GT(dropped, 50u);
+  EXPECT_EQ(rose, 0u);
 }
 
 }  // namespace

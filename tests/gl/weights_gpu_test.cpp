@@ -233,22 +233,26 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
                                  {.measure = Measure::edge},
                                  {.measure = Measure::edge, .iterations = 2, .power = 0.6f},
                                  {.measure = Measure::area, .power = 1.7f, .attack = 0.08f, .release = 0.3f},
-                                 {.measure = Measure::edge, .iterations = 1, .attack = 0.0f, .release = 0.2f}};
+                                 {.measure = Measure::edge, .iterations = 1, .attack = 0.0f, .release = 0.2f},
+                                 {.measure = Measure::directional},
+                                 {.measure = Measure::directional, .iterations = 2, .power = 0.8f, .attack = 0.05f, .release = 0.1f}};
   for (const Case c : {Case{"sleeve.glb", 1.0f}, Case{"character.glb", 1.04f}})
     for (const Smoothing smoothing : {Smoothing::angle, Smoothing::vertex_index})
       for (const StrainOptions& o : cases) {
         Instance inst;
         inst.load(asset(c.file), smoothing);
+        const std::vector<float> uvs = io::instance_uvs(inst.scene, inst.mesh);
+        ASSERT_FALSE(uvs.empty()) << c.file;
         StrainTopology strain;
-        ASSERT_TRUE(build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, nullptr, o.measure).ok());
-        if (o.measure == Measure::edge) {
-          ASSERT_EQ(inst.gpu.upload_edges(strain).message, "");
+        ASSERT_TRUE(build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, uvs.data(), o.measure).ok());
+        if (o.measure != Measure::area) {
+          ASSERT_EQ(inst.gpu.upload_strain(strain).message, "");
         }
         const WeightSettings settings{.path = WeightPath::compute, .gain_stretch = 1.3f, .gain_compress = 0.8f, .strain = o};
         ASSERT_TRUE(Renderer::supports(inst.gpu, settings).ok());
         StrainScratch scratch(inst.topology, strain, 1);
         TemporalState state;
-        std::vector<float> cpu(inst.mesh.vertex_count()), gpu;
+        std::vector<float> cpu(inst.mesh.vertex_count() * strain.channels()), gpu;
         const float dt = 1.0f / 30;
         float worst = 0, largest = 0;
         for (int frame = 0; frame < 4; ++frame) {  // the frames leading up to c.time
@@ -281,7 +285,7 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
   inst.load(asset("sleeve.glb"));
   EXPECT_EQ(Renderer::supports(inst.gpu, {.path = WeightPath::geometry, .strain = {.iterations = 1}}).code, Result::unsupported);
   EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::edge}}).code, Result::unsupported);  // no edges uploaded
-  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::directional}}).code, Result::unsupported);
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::directional}}).code, Result::unsupported);  // no UV data
 }
 
 }  // namespace

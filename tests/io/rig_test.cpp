@@ -362,4 +362,26 @@ TEST(Rig, BeyondTheTalkDynamicFields) {
   EXPECT_EQ(error(R"({"temporal": {"hold": 1}})"), "r.json: dynamic.temporal.hold: unknown field (allowed: attack, release)");
 }
 
+// SPEC 3a's directional roles in a wrinkle_maps rig: extra maps after stretch and compress, which
+// the signed weight does not drive (their animated weight is 0), written back as they were read.
+TEST(Rig, DirectionalMapRolesInTheSignedForm) {
+  RigFolder dir;
+  Rig rig;
+  ASSERT_EQ(load_rig_text(R"({"version": 1, "mesh": {"file": "char.glb"},
+    "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png", "compress_u": "stretch.png", "stretch_v": "compress.png"},
+    "masks": ["masks0.png"], "regions": [{"name": "a", "weight": 0.5}]})", "r.json", dir.path.string(), rig).message, "");
+  ASSERT_EQ(rig.maps.size(), 4u);
+  EXPECT_EQ(rig.maps[2].name, "compress_u");
+  EXPECT_EQ(rig.maps[3].name, "stretch_v");
+  const std::vector<float> a = map_weights_at(rig, 0, {}, 0);
+  EXPECT_EQ(a, (std::vector<float>{0.0f, 0.5f, 0.0f, 0.0f}));  // stretch, compress, compress_u, stretch_v
+  Rig back;
+  ASSERT_EQ(load_rig_text(rig_text(rig), "written", dir.path.string(), back).message, "");
+  ASSERT_EQ(back.maps.size(), 4u);
+  EXPECT_EQ(back.maps[2].file, "stretch.png");
+  Rig bad;
+  EXPECT_EQ(load_rig_text(R"({"version": 1, "mesh": {"file": "char.glb"}, "wrinkle_maps": {"compress": "compress.png", "compress_u": "stretch.png"},
+    "regions": [{"name": "a", "weight": 0}]})", "r.json", dir.path.string(), bad).message, "r.json: wrinkle_maps.stretch: is required");
+}
+
 }  // namespace wr::io

@@ -111,7 +111,7 @@ TEST(RenderCli, TopKDropsTheWeakerRegions) {
 
 // SPEC 3a's options on `render` (the compute path): the edge measure changes the weights view; with
 // temporal smoothing of a huge attack the weights stay near the rest frame's 0 (the white of the heat
-// map), simulated from 0 s; the other paths and `directional` say they cannot.
+// map), simulated from 0 s; the other paths say they cannot.
 TEST(RenderCli, BeyondTheTalkOptionsRunOnTheComputePath) {
   wr::test::TempFolder dir;
   const std::string base = "render " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --size 96x64 --view weights --no-legend --out ";
@@ -134,7 +134,7 @@ TEST(RenderCli, BeyondTheTalkOptionsRunOnTheComputePath) {
   EXPECT_GT(saturation(plain), 60);
   EXPECT_LT(saturation(slow), 12);
   for (const auto& [options, message] : {std::pair{" --iterations 2 --path geometry", "run on the compute path (--path compute)"},
-                                         {" --measure directional", "the directional measure runs on the CPU core only"},
+                                         {" --measure directional --path texture", "run on the compute path (--path compute)"},
                                          {" --power -2", "--power must be a number in (0, 100]"}}) {
     const CliRun bad = run(base + (dir.path / "x.png").string() + options, dir.path.string());
     EXPECT_EQ(bad.code, 2) << options;

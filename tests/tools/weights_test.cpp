@@ -167,14 +167,16 @@ TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
   EXPECT_EQ(rows.at(1).size(), 5u);
   // The compute path runs them too, within 1e-5 of the CPU (tests/gl/weights_gpu_test.cpp has more).
   const std::string sleeve_at = "weights " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 ";
-  for (const char* options : {"--measure edge --iterations 2 --power 0.7", "--iterations 1 --temporal-attack 0.1 --temporal-release 0.3"}) {
+  for (const char* options : {"--measure edge --iterations 2 --power 0.7", "--iterations 1 --temporal-attack 0.1 --temporal-release 0.3",
+                              "--measure directional --iterations 1"}) {
     const auto cpu = parse_csv(run(sleeve_at + options, dir.path.string()).out);
     const auto gpu = parse_csv(run(sleeve_at + options + " --device gl-compute", dir.path.string()).out);
     ASSERT_EQ(cpu.size(), 673u) << options;
     ASSERT_EQ(gpu.size(), cpu.size()) << options;
     double worst = 0, largest = 0;
     for (size_t i = 1; i < cpu.size(); ++i)
-      worst = std::max(worst, std::abs(std::stod(cpu[i][3]) - std::stod(gpu[i][3]))), largest = std::max(largest, std::abs(std::stod(cpu[i][3])));
+      for (size_t c = 3; c < cpu[i].size(); ++c)  // directional: both columns
+        worst = std::max(worst, std::abs(std::stod(cpu[i][c]) - std::stod(gpu[i].at(c)))), largest = std::max(largest, std::abs(std::stod(cpu[i][c])));
     EXPECT_LE(worst, 1e-5) << options;
     EXPECT_GT(largest, 0.05) << options;
   }
@@ -183,8 +185,7 @@ TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
         {"--iterations 2.5", "--iterations must be a whole number in [0, 256], got '2.5'"},
         {"--temporal-release x", "--temporal-release must be a number in [0, 10000], got 'x'"},
         {"--step 0", "--step must be a number of seconds in [0.0001, 10], got '0'"},
-        {"--measure edge --device gl-geometry", "run on the CPU core and the compute path (--device cpu or gl-compute)"},
-        {"--measure directional --device gl-compute", "the directional measure runs on the CPU core only for now"}}) {
+        {"--measure edge --device gl-geometry", "run on the CPU core and the compute path (--device cpu or gl-compute)"}}) {
     const CliRun bad = run(at + options, dir.path.string());
     EXPECT_EQ(bad.code, 2) << options;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;

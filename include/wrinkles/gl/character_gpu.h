@@ -33,9 +33,10 @@ struct CharacterGpu {
   // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
   // Returns ok or a code and "FILE: cause" (status.h).
   Status upload(const io::Character& character, Smoothing smoothing);
-  // The welded edges of every part, for SPEC 3a's edge measure on the compute path (upload does it
-  // when the character's measure is `edge`; the viewer when its setting changes to it).
-  Status ensure_edges(const io::Character& character);
+  // What SPEC 3a's edge or directional measure reads on the compute path, for every deformed part
+  // (upload does it for the character's measure; the viewer when its setting changes). Directional
+  // needs TEXCOORD_0: a part without is an error naming it.
+  Status ensure_strain(const io::Character& character, Measure measure);
   // Uploads the rig's maps, masks and layers again (after the character's images changed).
   Status upload_rig_textures(const io::Character& character);
   // The pose of this frame for every part (joint matrices, root scale, morph weights, display).

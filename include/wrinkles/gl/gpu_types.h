@@ -37,7 +37,8 @@ struct MeshParams {  // std140, WR_UBO_MESH
   uint32_t temporal_started; // 1: temporal smoothing has a previous frame
   float power, dt;           // SPEC 3a's response power; seconds since the previous frame
   float attack, release;     // temporal time constants (0 = that direction unsmoothed)
-  uint32_t pad0, pad1;
+  uint32_t channels;         // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
+  uint32_t pad0;
 };
 static_assert(sizeof(MeshParams) == 80);
 
@@ -56,8 +57,9 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   float base_uv[2][4];  // KHR_texture_transform of the base normal map: uv' = (row0 . (u, v, 1), row1 . (u, v, 1))
   uint32_t map_count, map_layers, stretch_map, compress_map;  // influences, bound layers, dynamic roles
   uint32_t map_xy, color_variants, occlusion_variants, pad2;  // bit k: map k two-channel / has a variant
+  uint32_t compress_u_map, compress_v_map, stretch_u_map, stretch_v_map;  // directional roles (resolved)
 };
-static_assert(sizeof(FrameParams) == 1600);
+static_assert(sizeof(FrameParams) == 1616);
 static_assert(WR_MAX_MAPS == 8);  // two mat4 columns' worth of maps per mask
 static_assert(offsetof(FrameParams, view) == 1504);
 

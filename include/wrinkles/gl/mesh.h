@@ -51,11 +51,12 @@ class GpuMesh {
   // wanted; changing the mode means a new topology and a new upload). Returns ok or a code and the reason
   // (e.g. a buffer over the GL's limit).
   Status upload(const MeshData& data, const Topology& topology);
-  // SPEC 3a's edge measure on the compute path: the welded edges of `strain` (built with
-  // Measure::edge from this mesh's topology). Without them the compute path cannot run `edge`
-  // (Renderer::supports says so).
-  Status upload_edges(const StrainTopology& strain);
+  // SPEC 3a's edge and directional measures on the compute path: the welded edges, or the faces' UV
+  // coefficients, of `strain` (built with Measure::edge or Measure::directional from this mesh's
+  // topology). Without them the compute path cannot run that measure (Renderer::supports says so).
+  Status upload_strain(const StrainTopology& strain);
   bool has_edges() const { return has_edges_; }
+  bool has_face_uv() const { return has_face_uv_; }
   // The next update_weights with temporal smoothing takes its input as it is (a new shot, a jump).
   void reset_temporal() { params_.temporal_started = 0, params_dirty_ = true; }
   // The pose of this frame: joint matrices and root scale (io::skinning_pose) and morph weights.
@@ -69,7 +70,8 @@ class GpuMesh {
   friend class Renderer;
   enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
                 group_offsets, group_corners, corner_weights, vertex_weights, mesh_params,
-                points_a, points_b, strain_faces, temporal, edge_groups, edge_reps, edge_offsets, edges, buffer_count };
+                points_a, points_b, strain_faces, temporal, edge_groups, edge_reps, edge_offsets, edges, face_uv, vertex_weights_v,
+                buffer_count };
   unsigned buffers_[buffer_count] = {};
   unsigned vao_ = 0;
   MeshParams params_{};
@@ -80,7 +82,7 @@ class GpuMesh {
   unsigned raster_texture_ = 0, raster_fbo_ = 0, smoothed_texture_ = 0, smoothed_fbo_ = 0;
   uint32_t smoothed_size_ = 0;
   bool params_dirty_ = true;
-  bool has_edges_ = false;
+  bool has_edges_ = false, has_face_uv_ = false;
 };
 
 }  // namespace wr::gl

@@ -59,7 +59,8 @@ struct WeightSettings {
   float gain_stretch = 1.0f, gain_compress = 1.0f;
   uint32_t texture_size = 256;  // texture path: the UV raster's size (square)
   float blur_radius = 4.0f;     // texture path: the Poisson disc's radius in texels
-  // SPEC 3a on the compute path (strain.h): `area` or `edge` (the mesh's upload_edges), iterations,
+  // SPEC 3a on the compute path (strain.h): `area`, `edge` or `directional` (the mesh's upload_strain;
+  // directional gives two weights per vertex), iterations,
   // power and temporal smoothing (dt: seconds since the mesh's previous update; its state lives in
   // the GpuMesh, GpuMesh::reset_temporal starts over). Renderer::supports says what runs.
   StrainOptions strain = {};
@@ -74,6 +75,9 @@ struct Material {
   const Texture* maps = nullptr;
   uint32_t map_count = 2;  // the influences computed (<= WR_MAX_MAPS); maps past the texture's layers are flat
   uint32_t stretch_map = 0, compress_map = 1;  // the maps the dynamic weight drives (WR_MAX_MAPS: none)
+  // SPEC 3a's directional measure (two weights per vertex): the maps of compression along u and v and
+  // stretch along u and v; WR_MAX_MAPS (default) falls back to compress_map / stretch_map.
+  uint32_t compress_u_map = WR_MAX_MAPS, compress_v_map = WR_MAX_MAPS, stretch_u_map = WR_MAX_MAPS, stretch_v_map = WR_MAX_MAPS;
   // Region masks: an array texture (Texture::upload_masks), layer m = regions 4m .. 4m + 3.
   const Texture* masks = nullptr;
   uint32_t mask_count = 0;  // mask layers used (<= WR_MAX_MASKS; 0: no animated wrinkles)
@@ -133,14 +137,15 @@ class Renderer {
   // Builds every program; ok or Result::gpu_error and the first compile/link error ("FILE:LINE: ...").
   Status init();
   // Ok when update_weights runs `settings` as asked on `mesh`, else Result::unsupported and why: SPEC
-  // 3a's options run on the compute path only, `directional` not on the GPU yet, `edge` needs the
-  // mesh's upload_edges. update_weights runs an unsupported strain as the plain `area` frame.
+  // 3a's options run on the compute path only, `edge` and `directional` need the mesh's upload_strain.
+  // update_weights runs an unsupported strain as the plain `area` frame.
   static Status supports(const GpuMesh& mesh, const WeightSettings& settings);
   // Deforms the mesh at its current pose and runs `settings.path`: after this, draw() shades with
   // these weights and read_vertex_weights() reads them.
   void update_weights(GpuMesh& mesh, const WeightSettings& settings);
   // The finished per-vertex weights s_v of the last update, in vertex order (for the texture path:
-  // the blurred raster sampled at each vertex's UV).
+  // the blurred raster sampled at each vertex's UV); for the directional measure (s_u, s_v) per
+  // vertex, interleaved.
   void read_vertex_weights(GpuMesh& mesh, std::vector<float>& out);
   // The per-face weights s_f of the last update (compute and texture paths, and `none` smoothing).
   void read_face_weights(GpuMesh& mesh, std::vector<float>& out);
@@ -158,7 +163,7 @@ class Renderer {
   double end_timer();
   void run_strain(GpuMesh& mesh, const WeightSettings& settings);
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
-  Program strain_edge_, strain_faces_, strain_gather_, strain_finish_;
+  Program strain_edge_, strain_faces_, strain_gather_, strain_finish_, strain_directional_, strain_directional_gather_;
   Texture flat_, flat_maps_, zero_masks_, white_layers_;
   unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0, blur_buffer_ = 0;
   float taps_[26] = {};

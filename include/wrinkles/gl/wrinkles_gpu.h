@@ -21,14 +21,16 @@
 #define WR_SSBO_TEST_IN 12        // tests only
 #define WR_SSBO_TEST_OUT 13
 // SPEC 3a (strain.h) on the compute path
-#define WR_SSBO_POINTS_IN 14      // float per vertex: point weights before the response (read)
-#define WR_SSBO_POINTS_OUT 15     // float per vertex: the same (written); the passes ping-pong
-#define WR_SSBO_STRAIN_FACES 16   // float per face: an iteration's t_f
-#define WR_SSBO_TEMPORAL 17       // float per vertex: temporal smoothing's y
+#define WR_SSBO_POINTS_IN 14      // vec2 per vertex: point weights before the response (read; y: s_v)
+#define WR_SSBO_POINTS_OUT 15     // vec2 per vertex: the same (written); the passes ping-pong
+#define WR_SSBO_STRAIN_FACES 16   // vec4 per face: (value, value v, contributes, 0): t_f, or directional s_f
+#define WR_SSBO_TEMPORAL 17       // vec2 per vertex: temporal smoothing's y
 #define WR_SSBO_EDGE_GROUPS 18    // uint per vertex: its welded group (edge measure)
 #define WR_SSBO_EDGE_REPS 19      // uint per group: its representative vertex
 #define WR_SSBO_EDGE_OFFSETS 20   // uint per group + 1: CSR into the edges
 #define WR_SSBO_EDGES 21          // vec2 per edge: (the other group as uint bits, rest length)
+#define WR_SSBO_FACE_UV 22        // 2 vec4 per face: the directional measure's (a, b, c, d), (1/|T|, 1/|B|, 0, 0)
+#define WR_SSBO_VERTEX_WEIGHTS_V 23  // float per vertex: the directional measure's s_v (s_u in VERTEX_WEIGHTS)
 
 // Uniform blocks
 #define WR_UBO_MESH 0             // MeshParams

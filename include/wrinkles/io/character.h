@@ -39,6 +39,9 @@ struct Character {
   std::vector<Image> colors; // decoded base colour textures
   std::vector<Image> maps;   // the rig's wrinkle maps, in rig order (none without a rig: flat)
   int stretch_map = -1, compress_map = -1;  // the maps the dynamic weights drive (two_maps below), or -1
+  // SPEC 3a's directional roles: the maps named compress_u, compress_v, stretch_u, stretch_v, or -1
+  // (the renderer then falls back to the compress or stretch map)
+  int directional_maps[4] = {-1, -1, -1, -1};
   std::vector<Image> masks;  // region masks, four regions each
   // The colour (albedo) and occlusion layers (issue 17): the rig's base_color / base_occlusion and
   // each map's variant (an empty image where a map has none; empty vectors without a base layer).
