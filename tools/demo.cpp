@@ -120,6 +120,7 @@ struct Look {
   gl::View view = gl::View::shaded;
   bool animated = true, dynamic = true;
   StrainOptions strain = {};  // SPEC 3a (the second contact sheet)
+  int only_channel = -1;      // directional: 0 shows s_u alone, 1 s_v alone (the other's roles go to an unused map)
 };
 
 // A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
@@ -165,6 +166,10 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
                                   .gain_compress = s.character.gain_compress, .strain = look.strain});
   gl::Material m = s.gpu.material(s.character, pose, time);
   m.animated = look.animated;
+  if (look.only_channel >= 0) {  // map 7 is flat and never shown: the other channel's roles go there
+    (look.only_channel == 0 ? m.compress_v_map : m.compress_u_map) = WR_MAX_MAPS - 1;
+    (look.only_channel == 0 ? m.stretch_v_map : m.stretch_u_map) = WR_MAX_MAPS - 1;
+  }
   m.dynamic = look.dynamic && s.character.dynamic;
   gl::DrawDesc desc;
   desc.view = look.view;
@@ -244,10 +249,11 @@ struct Panel {
 
 // The contact sheet's canvas and what it draws with.
 struct Sheet {
-  uint32_t pw, ph, band = 26, columns = 6, title = 34, w, h;
+  uint32_t pw, ph, band = 26, columns, title = 34, w, h;
   std::vector<uint8_t> rgba;
   Font font;
-  Sheet(uint32_t panel_w, uint32_t panel_h, uint32_t rows = 2) : pw(panel_w), ph(panel_h), w(columns * pw), h(title + rows * (band + ph)) {
+  Sheet(uint32_t panel_w, uint32_t panel_h, uint32_t columns_ = 6, uint32_t rows = 2)
+      : pw(panel_w), ph(panel_h), columns(columns_), w(columns * pw), h(title + rows * (band + ph)) {
     rgba.assign(size_t(w) * h * 4, 0);
     for (size_t i = 0; i < rgba.size(); i += 4) rgba[i] = 24, rgba[i + 1] = 26, rgba[i + 2] = 30, rgba[i + 3] = 255;
   }
@@ -328,29 +334,34 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
 // iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
 // exit code.
 int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {
-  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 1);
+  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 4, 2);
   if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
-  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend by measure, iterations and power; temporal smoothing", 17, white);
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend; temporal smoothing", 17, white);
   if (sleeve.gpu.parts[0]->topology.smoothing() != Smoothing::angle)
     if (Status error = sleeve.gpu.upload(sleeve.character, Smoothing::angle); !error) return fail(error.message);
-  if (Status e = sleeve.gpu.ensure_strain(sleeve.character, Measure::edge); !e) return fail(e.message);
+  for (Measure m : {Measure::edge, Measure::directional})
+    if (Status e = sleeve.gpu.ensure_strain(sleeve.character, m); !e) return fail(e.message);
   gl::RenderTarget target;
   if (Status error = target.create(sheet.pw, sheet.ph, 4); !error) return fail(error.message);
   const struct {
     StrainOptions strain;
+    int only_channel;
     const char* label;
-  } panels[] = {{{}, "area (the talk): 1 - A'/A"},
-                {{.measure = Measure::edge}, "edge: 1 - l'/l"},
-                {{.iterations = 1}, "area, 1 iteration"},
-                {{.iterations = 4}, "area, 4 iterations"},
-                {{.power = 0.5f}, "area, power 0.5"}};
+  } panels[] = {{{}, -1, "area (the talk): 1 - A'/A"},
+                {{.measure = Measure::edge}, -1, "edge: 1 - l'/l"},
+                {{.measure = Measure::directional}, 0, "directional s_u (around the arm)"},
+                {{.measure = Measure::directional}, 1, "directional s_v (along the arm)"},
+                {{.iterations = 1}, -1, "area, 1 iteration"},
+                {{.iterations = 4}, -1, "area, 4 iterations"},
+                {{.power = 0.5f}, -1, "area, power 0.5"}};
   std::vector<uint8_t> rgba;
   for (size_t p = 0; p <= std::size(panels); ++p) {
     if (stop_requested()) return interrupted(created);
-    const uint32_t x0 = uint32_t(p) * sheet.pw, y0 = sheet.title;
+    const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
     if (p < std::size(panels)) {
-      render(renderer, sleeve, assets.sleeve_full_bend, {.view = gl::View::weights, .animated = false, .strain = panels[p].strain}, target, rgba);
+      render(renderer, sleeve, assets.sleeve_full_bend,
+             {.view = gl::View::weights, .animated = false, .strain = panels[p].strain, .only_channel = panels[p].only_channel}, target, rgba);
       sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panels[p].label, 15, kSheetGrey);
     } else {  // the plot, drawn on the CPU
       rgba.assign(size_t(sheet.pw) * sheet.ph * 4, 0);
