@@ -166,9 +166,11 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
                                   .gain_compress = s.character.gain_compress, .strain = look.strain});
   gl::Material m = s.gpu.material(s.character, pose, time);
   m.animated = look.animated;
-  if (look.only_channel >= 0) {  // map 7 is flat and never shown: the other channel's roles go there
-    (look.only_channel == 0 ? m.compress_v_map : m.compress_u_map) = WR_MAX_MAPS - 1;
-    (look.only_channel == 0 ? m.stretch_v_map : m.stretch_u_map) = WR_MAX_MAPS - 1;
+  if (look.only_channel >= 0) {  // the shown channel on the compress / stretch maps (what the weights view
+                                 // shows), the other's on map 7, flat and never shown
+    const bool u = look.only_channel == 0;
+    m.compress_u_map = u ? m.compress_map : WR_MAX_MAPS - 1, m.stretch_u_map = u ? m.stretch_map : WR_MAX_MAPS - 1;
+    m.compress_v_map = u ? WR_MAX_MAPS - 1 : m.compress_map, m.stretch_v_map = u ? WR_MAX_MAPS - 1 : m.stretch_map;
   }
   m.dynamic = look.dynamic && s.character.dynamic;
   gl::DrawDesc desc;
@@ -334,7 +336,7 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
 // iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
 // exit code.
 int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {
-  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 4, 2);
+  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 5, 2);
   if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
   sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend; temporal smoothing", 17, white);
@@ -347,21 +349,24 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
   const struct {
     StrainOptions strain;
     int only_channel;
+    gl::View view;
     const char* label;
-  } panels[] = {{{}, -1, "area (the talk): 1 - A'/A"},
-                {{.measure = Measure::edge}, -1, "edge: 1 - l'/l"},
-                {{.measure = Measure::directional}, 0, "directional s_u (around the arm)"},
-                {{.measure = Measure::directional}, 1, "directional s_v (along the arm)"},
-                {{.iterations = 1}, -1, "area, 1 iteration"},
-                {{.iterations = 4}, -1, "area, 4 iterations"},
-                {{.power = 0.5f}, -1, "area, power 0.5"}};
+  } panels[] = {{{}, -1, gl::View::weights, "area (the talk): 1 - A'/A"},
+                {{.measure = Measure::edge}, -1, gl::View::weights, "edge: 1 - l'/l"},
+                {{.measure = Measure::directional}, 0, gl::View::weights, "directional s_u (around the arm)"},
+                {{.measure = Measure::directional}, 1, gl::View::weights, "directional s_v (along the arm)"},
+                {{}, -1, gl::View::shaded, "area: the compress map's folds"},
+                {{.iterations = 1}, -1, gl::View::weights, "area, 1 iteration"},
+                {{.iterations = 4}, -1, gl::View::weights, "area, 4 iterations"},
+                {{.power = 0.5f}, -1, gl::View::weights, "area, power 0.5"},
+                {{.measure = Measure::directional}, -1, gl::View::shaded, "directional: rings (v) + lengthwise (u)"}};
   std::vector<uint8_t> rgba;
   for (size_t p = 0; p <= std::size(panels); ++p) {
     if (stop_requested()) return interrupted(created);
     const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
     if (p < std::size(panels)) {
       render(renderer, sleeve, assets.sleeve_full_bend,
-             {.view = gl::View::weights, .animated = false, .strain = panels[p].strain, .only_channel = panels[p].only_channel}, target, rgba);
+             {.view = panels[p].view, .animated = false, .strain = panels[p].strain, .only_channel = panels[p].only_channel}, target, rgba);
       sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panels[p].label, 15, kSheetGrey);
     } else {  // the plot, drawn on the CPU
       rgba.assign(size_t(sheet.pw) * sheet.ph * 4, 0);

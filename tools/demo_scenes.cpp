@@ -72,12 +72,14 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
   if (std::string e = write_mesh_and_maps(dir, "sleeve", s, {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress}, written);
       !e.empty())
     return e;
+  if (std::string e = write_map(dir + "/sleeve_compress_u.png", 512, MapPattern::sleeve_compress_u, written); !e.empty()) return e;
   a.sleeve_rig = dir + "/sleeve.rig.json";
   return write_text(a.sleeve_rig, R"({
   "version": 1,
   "mesh": {"file": "sleeve.glb", "node": "Sleeve"},
   "base_normal_map": "sleeve_base.png",
-  "wrinkle_maps": {"stretch": "sleeve_stretch.png", "compress": "sleeve_compress.png"},
+  "wrinkle_maps": {"stretch": "sleeve_stretch.png", "compress": "sleeve_compress.png",
+                   "compress_u": "sleeve_compress_u.png", "compress_v": "sleeve_compress.png"},
   "regions": [{"name": "sleeve", "weight": 0}],
   "dynamic": {"enabled": true, "smoothing": "angle", "gain_stretch": 2.5, "gain_compress": 2.5}
 }

@@ -54,6 +54,11 @@ double height(MapPattern p, double u, double v) {
       const double folds = std::sin(kTau * (13 * v + 0.25 * std::sin(kTau * 2 * u)) + 1.2 * noise(u, v, 8));
       return envelope * (1.0 + folds) * 2.0;
     }
+    case MapPattern::sleeve_compress_u: {
+      const double envelope = gauss(0, v, 0, 0.5, 1, 0.14);
+      const double folds = std::sin(kTau * (18 * u + 0.2 * std::sin(kTau * 3 * v)) + 1.0 * noise(u, v, 8));
+      return envelope * (1.0 + folds) * 2.0;
+    }
     case MapPattern::face_base: {
       // Pores: one pit per cell of a jittered 90 x 90 grid, plus a soft grain.
       const int cells = 90;
@@ -94,6 +99,7 @@ double strength(MapPattern p) {
     case MapPattern::sleeve_base: return 1.0;
     case MapPattern::sleeve_stretch: return 1.5;
     case MapPattern::sleeve_compress: return 2.5;
+    case MapPattern::sleeve_compress_u: return 2.5;
     case MapPattern::face_base: return 0.8;
     case MapPattern::face_stretch: return 1.8;
     case MapPattern::face_compress: return 2.4;

@@ -80,7 +80,8 @@ TEST(Procedural, FaceIsAGridFacingTheViewerWithUnitNormals) {
 }
 
 TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
-  for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress, MapPattern::face_base,
+  for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress, MapPattern::sleeve_compress_u,
+                       MapPattern::face_base,
                        MapPattern::face_stretch, MapPattern::face_compress, MapPattern::face_squint}) {
     // 256 texels: the finest patterns (96 weave cycles, 90 pore cells across) need more than 64.
     std::vector<uint8_t> a(256 * 256 * 3), b(256 * 256 * 3);

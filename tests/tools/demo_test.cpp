@@ -57,7 +57,7 @@ TEST(DemoCli, WritesEverythingItPromises) {
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"contact-sheet.png", "beyond-the-talk.png", "sleeve/frame_0000.png", "sleeve/frame_0002.png", "face/frame_0000.png",
                         "face/frame_0002.png", "assets/sleeve.glb", "assets/sleeve.rig.json", "assets/sleeve_base.png",
-                        "assets/sleeve_stretch.png", "assets/sleeve_compress.png", "assets/face.glb", "assets/face.rig.json",
+                        "assets/sleeve_stretch.png", "assets/sleeve_compress.png", "assets/sleeve_compress_u.png", "assets/face.glb", "assets/face.rig.json",
                         "assets/face_base.png", "assets/face_stretch.png", "assets/face_compress.png", "assets/face_squint.png",
                         "assets/face_regions.png", "assets/face_regions_1.png", "assets/face_color.png", "assets/face_compress_color.png",
                         "assets/face_occlusion.png", "assets/face_compress_occlusion.png"})

@@ -12,7 +12,8 @@ namespace wr {
 enum class MapPattern : uint8_t {
   sleeve_base,      // a fine cloth weave
   sleeve_stretch,   // fine lines along the sleeve (u varies), strongest at the elbow (v = 0.5)
-  sleeve_compress,  // folds across the sleeve (around it), bunched at the elbow
+  sleeve_compress,  // folds across the sleeve (around it), bunched at the elbow: also its compress_v
+  sleeve_compress_u,  // SPEC 3a's compress_u: folds along the sleeve (compression around it), at the elbow
   face_base,        // skin: pores and a soft grain
   face_stretch,     // "surprise": horizontal lines across the forehead
   face_compress,    // "lemon face": vertical frown lines between the brows, bunched brows, a dimpled chin
