@@ -121,6 +121,7 @@ struct Look {
   bool animated = true, dynamic = true;
   StrainOptions strain = {};  // SPEC 3a (the second contact sheet)
   int only_channel = -1;      // directional: 0 shows s_u alone, 1 s_v alone (the other's roles go to an unused map)
+  int animation = -1;         // the scene's animation index, or -1 for its default
 };
 
 // A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
@@ -160,7 +161,7 @@ gl::Camera seam_camera(const Scene& s, float time) {
 void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::RenderTarget& target, std::vector<uint8_t>& rgba,
             const gl::Camera* camera = nullptr) {
   io::Pose pose;
-  io::evaluate_pose(s.character.scene, s.animation, time, pose);
+  io::evaluate_pose(s.character.scene, look.animation >= 0 ? look.animation : s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
   s.gpu.update_weights(renderer, {.path = look.path, .gain_stretch = s.character.gain_stretch,
                                   .gain_compress = s.character.gain_compress, .strain = look.strain});
@@ -336,7 +337,7 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
 // iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
 // exit code.
 int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {
-  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 5, 2);
+  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 6, 2);
   if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
   sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend; temporal smoothing", 17, white);
@@ -350,23 +351,34 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
     StrainOptions strain;
     int only_channel;
     gl::View view;
+    int animation;  // 1: the twist
     const char* label;
-  } panels[] = {{{}, -1, gl::View::weights, "area (the talk): 1 - A'/A"},
-                {{.measure = Measure::edge}, -1, gl::View::weights, "edge: 1 - l'/l"},
-                {{.measure = Measure::directional}, 0, gl::View::weights, "directional s_u (around the arm)"},
-                {{.measure = Measure::directional}, 1, gl::View::weights, "directional s_v (along the arm)"},
-                {{}, -1, gl::View::shaded, "area: the compress map's folds"},
-                {{.iterations = 1}, -1, gl::View::weights, "area, 1 iteration"},
-                {{.iterations = 4}, -1, gl::View::weights, "area, 4 iterations"},
-                {{.power = 0.5f}, -1, gl::View::weights, "area, power 0.5"},
-                {{.measure = Measure::directional}, -1, gl::View::shaded, "directional: rings (v) + lengthwise (u)"}};
+  } panels[] = {{{}, -1, gl::View::weights, -1, "area (the talk): 1 - A'/A"},
+                {{.measure = Measure::edge}, -1, gl::View::weights, -1, "edge: 1 - l'/l"},
+                {{.measure = Measure::directional}, 0, gl::View::weights, -1, "directional s_u (around the arm)"},
+                {{.measure = Measure::directional}, 1, gl::View::weights, -1, "directional s_v (along the arm)"},
+                {{}, -1, gl::View::shaded, -1, "area: the compress map's folds"},
+                {{.measure = Measure::directional}, -1, gl::View::shaded, -1, "directional bend: rings (compress_v)"},
+                {{.iterations = 1}, -1, gl::View::weights, -1, "area, 1 iteration"},
+                {{.iterations = 4}, -1, gl::View::weights, -1, "area, 4 iterations"},
+                {{.power = 0.5f}, -1, gl::View::weights, -1, "area, power 0.5"},
+                {{.measure = Measure::directional}, 0, gl::View::weights, 1, "twist: directional s_u"},
+                {{.measure = Measure::directional}, -1, gl::View::shaded, 1, "twist: lengthwise folds (compress_u)"}};
+  // The twist stands straight: framed on its own pose (the scene's camera frames the bend).
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  io::Pose twisted;
+  io::evaluate_pose(sleeve.character.scene, 1, assets.sleeve_full_bend, twisted);
+  gl::expand_bounds(sleeve.character, twisted, lo, hi);
+  const gl::Camera twist_camera = gl::frame_box(lo, hi, 25, 10, 28);
   std::vector<uint8_t> rgba;
   for (size_t p = 0; p <= std::size(panels); ++p) {
     if (stop_requested()) return interrupted(created);
     const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
     if (p < std::size(panels)) {
       render(renderer, sleeve, assets.sleeve_full_bend,
-             {.view = panels[p].view, .animated = false, .strain = panels[p].strain, .only_channel = panels[p].only_channel}, target, rgba);
+             {.view = panels[p].view, .animated = false, .strain = panels[p].strain, .only_channel = panels[p].only_channel,
+              .animation = panels[p].animation},
+             target, rgba, panels[p].animation == 1 ? &twist_camera : nullptr);
       sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panels[p].label, 15, kSheetGrey);
     } else {  // the plot, drawn on the CPU
       rgba.assign(size_t(sheet.pw) * sheet.ph * 4, 0);

@@ -68,6 +68,18 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
     r.rotations.insert(r.rotations.end(), {float(std::sin(angle / 2)), 0.0f, 0.0f, float(std::cos(angle / 2))});
   }
   s.rotations.push_back(r);
+  // A second clip, "twist": the forearm turns 0 -> 100 degrees -> 0 about the sleeve's axis (+Y) over
+  // 2 s: linear blend skinning pinches the elbow around (the directional measure's u), where the bend
+  // compresses along (v).
+  io::ExportRotation twist;
+  twist.joint = 1;
+  for (int k = 0; k <= 48; ++k) {
+    const double t = k / 24.0, s2 = std::sin(std::numbers::pi * t / 2.0);
+    const double angle = 100.0 * std::numbers::pi / 180.0 * s2 * s2;
+    twist.times.push_back(float(t));
+    twist.rotations.insert(twist.rotations.end(), {0.0f, float(std::sin(angle / 2)), 0.0f, float(std::cos(angle / 2))});
+  }
+  s.more_animations.push_back({"twist", {twist}});
   a.sleeve_duration = 2.0f, a.sleeve_full_bend = 1.0f;
   if (std::string e = write_mesh_and_maps(dir, "sleeve", s, {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress}, written);
       !e.empty())

@@ -101,11 +101,11 @@ void export_nodes(tinygltf::Model& m, const ExportScene& s) {
 }
 
 // The joints' rotation channels as one linear animation.
-void export_animation(tinygltf::Model& m, const ExportScene& s) {
-  if (s.rotations.empty()) return;
+void export_animation(tinygltf::Model& m, const std::string& name, const std::vector<ExportRotation>& rotations) {
+  if (rotations.empty()) return;
   tinygltf::Animation anim;
-  anim.name = s.animation_name;
-  for (const ExportRotation& r : s.rotations) {
+  anim.name = name;
+  for (const ExportRotation& r : rotations) {
     const float t0 = r.times.empty() ? 0 : r.times.front(), t1 = r.times.empty() ? 0 : r.times.back();
     tinygltf::AnimationSampler sampler;
     sampler.input = add_accessor(m, r.times.data(), r.times.size(), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 4, 0, {t0}, {t1});
@@ -133,7 +133,8 @@ Status write_glb(const std::string& path, const ExportScene& s) {
   mesh.primitives.push_back(export_primitive(m, s));
   m.meshes.push_back(mesh);
   export_nodes(m, s);
-  export_animation(m, s);
+  export_animation(m, s.animation_name, s.rotations);
+  for (const ExportAnimation& a : s.more_animations) export_animation(m, a.name, a.rotations);
   std::ostringstream bytes;
   tinygltf::TinyGLTF writer;
   if (!writer.WriteGltfSceneToStream(&m, bytes, false, true)) return Status::failure(Result::io_error, path + ": tinygltf could not write the scene");

@@ -63,4 +63,19 @@ TEST(GltfWrite, AnUnwritablePathIsAnErrorAndLeavesNothing) {
 }
 
 }  // namespace
+// Further clips (ExportScene::more_animations) follow the first, by name, each with its duration.
+TEST(GltfWrite, MoreAnimationsFollowTheFirst) {
+  wr::test::TempFolder dir;
+  ExportScene s = two_bone_quad();
+  s.more_animations.push_back({"twist", {{.joint = 1, .times = {0, 2}, .rotations = {0, 0, 0, 1, 0, 1, 0, 0}}}});
+  const std::string path = (dir.path / "quad.glb").string();
+  ASSERT_TRUE(write_glb(path, s));
+  Scene scene;
+  ASSERT_EQ(load_gltf(path, scene).message, "");
+  ASSERT_EQ(scene.animations.size(), 2u);
+  EXPECT_EQ(scene.animations[0].name, "bend");
+  EXPECT_EQ(scene.animations[1].name, "twist");
+  EXPECT_FLOAT_EQ(scene.animations[1].duration, 2.0f);
+}
+
 }  // namespace wr::io

@@ -13,6 +13,7 @@
 #include "wrinkles/io/character.h"
 #include "wrinkles/normal_map.h"
 #include "wrinkles/procedural.h"
+#include "wrinkles/strain.h"
 #include "wrinkles/weights.h"
 
 namespace wr::tools {
@@ -154,6 +155,40 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
     }
   EXPECT_GT(inside, 500u);
   EXPECT_GT(outside, 10000u);
+}
+
+// The sleeve's twist clip and directional maps (SPEC 3a): at the twist's peak linear blend skinning
+// pinches the elbow, so the directional measure compresses around the arm (s_u > 0) there, while at
+// the bend's peak the inner elbow compresses along it (s_v > 0) more than around it; the rig names
+// its compress_u and compress_v maps.
+TEST(DemoScenes, SleeveTwistCompressesAroundWhereTheBendCompressesAlong) {
+  Assets a;
+  const io::Character c = load(a.assets.sleeve_rig);
+  ASSERT_EQ(c.scene.animations.size(), 2u);
+  EXPECT_EQ(c.scene.animations[1].name, "twist");
+  EXPECT_GE(c.directional_maps[0], 0);  // compress_u
+  EXPECT_GE(c.directional_maps[1], 0);  // compress_v
+  const io::CharacterPart& part = c.parts.at(0);
+  Topology topology;
+  ASSERT_TRUE(build_topology(topology, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
+  const std::vector<float> uvs = io::instance_uvs(c.scene, part.mesh);
+  StrainTopology strain;
+  ASSERT_TRUE(build_strain(strain, topology, part.mesh.rest.data(), 0, uvs.data(), Measure::directional));
+  StrainScratch scratch(topology, strain, 1);
+  auto most = [&](int animation, size_t channel) {
+    io::Pose pose;
+    io::evaluate_pose(c.scene, animation, a.assets.sleeve_full_bend, pose);
+    std::vector<std::vector<float>> per_primitive;
+    io::deform_instance(c.scene, c.node, pose, per_primitive);
+    std::vector<float> deformed, w(2 * part.mesh.vertex_count());
+    io::concatenate(per_primitive, deformed);
+    compute_strain(w, topology, strain, deformed.data(), 0, {}, {.measure = Measure::directional}, scratch, nullptr, 0);
+    float m = 0;
+    for (size_t v = 0; v < part.mesh.vertex_count(); ++v) m = std::max(m, w[2 * v + channel]);
+    return m;
+  };
+  EXPECT_GT(most(1, 0), 0.1f);           // the twist pinches around
+  EXPECT_GT(most(0, 1), most(0, 0));     // the bend compresses along more than around
 }
 
 }  // namespace

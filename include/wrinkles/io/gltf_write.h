@@ -25,6 +25,11 @@ struct ExportRotation {  // a LINEAR rotation channel on one joint
   std::vector<float> rotations;  // quaternions (x, y, z, w), one per time
 };
 
+struct ExportAnimation {  // a further clip of rotation channels
+  std::string name;
+  std::vector<ExportRotation> rotations;
+};
+
 struct ExportScene {
   std::string mesh_name = "mesh";
   std::vector<float> positions, normals, uvs;  // 3, 3, 2 per vertex
@@ -34,6 +39,7 @@ struct ExportScene {
   std::vector<ExportJoint> skeleton;
   std::string animation_name = "animation";
   std::vector<ExportRotation> rotations;
+  std::vector<ExportAnimation> more_animations;  // written after the first, in order
 };
 
 // Writes `scene` to `path` (a .glb) atomically. Returns ok or Result::io_error and "PATH: cause".
