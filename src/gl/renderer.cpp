@@ -138,8 +138,8 @@ Status Renderer::supports(const GpuMesh& mesh, const WeightSettings& settings) {
   return {};
 }
 
-void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
-  const bool strain = !settings.strain.plain() && supports(mesh, settings).ok();
+// The mesh's per-update settings (uploaded by bind_mesh when they change).
+void Renderer::set_params(GpuMesh& mesh, const WeightSettings& settings, bool strain) {
   MeshParams p = mesh.params_;
   p.weight_path = uint32_t(settings.path);
   p.gain_stretch = settings.gain_stretch;
@@ -151,6 +151,34 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   p.dt = settings.dt;
   p.channels = strain && settings.strain.measure == Measure::directional ? 2u : 1u;
   if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) mesh.params_ = p, mesh.params_dirty_ = true;
+}
+
+// The talk's appendix: per-face weights rasterised in UV space, then the Poisson-disc blur.
+void Renderer::run_texture_path(GpuMesh& mesh, const WeightSettings& settings) {
+  const GLsizei n = GLsizei(mesh.smoothed_size_);
+  const float zero[4] = {0, 0, 0, 0};
+  glViewport(0, 0, n, n);
+  glBindFramebuffer(GL_FRAMEBUFFER, mesh.raster_fbo_);
+  glClearNamedFramebufferfv(mesh.raster_fbo_, GL_COLOR, 0, zero);
+  glUseProgram(uv_raster_.id());
+  glBindVertexArray(mesh.vao_);
+  glDrawElements(GL_TRIANGLES, GLsizei(3 * mesh.face_count()), GL_UNSIGNED_INT, nullptr);
+  glBindFramebuffer(GL_FRAMEBUFFER, mesh.smoothed_fbo_);
+  glUseProgram(blur_.id());
+  BlurParams blur{};
+  for (int i = 0; i < 13; ++i) blur.taps[i][0] = taps_[2 * i], blur.taps[i][1] = taps_[2 * i + 1];
+  blur.radius = settings.blur_radius;
+  glNamedBufferSubData(blur_buffer_, 0, sizeof blur, &blur);
+  glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_BLUR, blur_buffer_);
+  glBindTextureUnit(WR_TEX_SOURCE, mesh.raster_texture_);
+  glBindVertexArray(empty_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_);
+}
+
+void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
+  const bool strain = !settings.strain.plain() && supports(mesh, settings).ok();
+  set_params(mesh, settings, strain);
   const detail::StateGuard guard;
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
   bind_mesh(mesh);
@@ -195,28 +223,9 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
       break;
     }
-    case WeightPath::texture: {
-      const GLsizei n = GLsizei(mesh.smoothed_size_);
-      const float zero[4] = {0, 0, 0, 0};
-      glViewport(0, 0, n, n);
-      glBindFramebuffer(GL_FRAMEBUFFER, mesh.raster_fbo_);
-      glClearNamedFramebufferfv(mesh.raster_fbo_, GL_COLOR, 0, zero);
-      glUseProgram(uv_raster_.id());
-      glBindVertexArray(mesh.vao_);
-      glDrawElements(GL_TRIANGLES, GLsizei(3 * F), GL_UNSIGNED_INT, nullptr);
-      glBindFramebuffer(GL_FRAMEBUFFER, mesh.smoothed_fbo_);
-      glUseProgram(blur_.id());
-      BlurParams blur{};
-      for (int i = 0; i < 13; ++i) blur.taps[i][0] = taps_[2 * i], blur.taps[i][1] = taps_[2 * i + 1];
-      blur.radius = settings.blur_radius;
-      glNamedBufferSubData(blur_buffer_, 0, sizeof blur, &blur);
-      glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_BLUR, blur_buffer_);
-      glBindTextureUnit(WR_TEX_SOURCE, mesh.raster_texture_);
-      glBindVertexArray(empty_vao_);
-      glDrawArrays(GL_TRIANGLES, 0, 3);
-      glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_);
+    case WeightPath::texture:
+      run_texture_path(mesh, settings);
       break;
-    }
   }
   timings_.weights_ms = end_timer();
 }
@@ -286,32 +295,12 @@ void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
   for (size_t f = 0; f < out.size(); ++f) out[f] = pairs[2 * f];
 }
 
-void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target) {
-  const detail::StateGuard guard;
-  bind_mesh(mesh);
-  FrameParams frame{};
-  const float aspect = float(target.width()) / float(target.height());
-  const io::Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
-  const io::Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect, desc.camera.near_plane,
-                                          desc.camera.far_plane);
-  const io::Mat4 view_projection = io::multiply(projection, view);
-  std::memcpy(frame.view_projection, view_projection.data(), 64);
-  std::memcpy(frame.model, desc.model.data(), 64);
-  for (int k = 0; k < 3; ++k) {
-    frame.camera_position[k] = desc.camera.eye[k];
-    frame.light_direction[k] = desc.light_direction[k];
-    frame.light_color[k] = 1.0f;
-    frame.albedo[k] = material.albedo[k];
-  }
-  frame.camera_position[3] = 1;
-  frame.light_direction[3] = desc.light_intensity;
-  const float sky[3] = {0.42f, 0.46f, 0.52f}, ground[3] = {0.16f, 0.13f, 0.11f};
-  for (int k = 0; k < 3; ++k) frame.sky_color[k] = sky[k], frame.ground_color[k] = ground[k];
-  frame.albedo[3] = material.roughness;
+// The material's part of the frame (SPEC 2's weights, maps, masks, the dynamic and directional roles,
+// the layers, the flags), and its textures bound.
+void Renderer::bind_material(const Material& material, FrameParams& frame) {
   // Per mask m and half h a mat4 whose column j holds map 4h + j's weights of the mask's four regions.
   for (size_t k = 0; k < WR_MAX_MAPS; ++k)
     for (size_t r = 0; r < WR_MAX_REGIONS; ++r) frame.map_weights[(k / 4) * WR_MAX_MASKS + r / 4][k % 4][r % 4] = material.map_weights[k * WR_MAX_REGIONS + r];
-  frame.view = uint32_t(desc.view);
   const Texture* maps = material.maps && material.maps->layers() ? material.maps : &flat_maps_;
   const Texture* masks = material.masks && material.masks->layers() ? material.masks : &zero_masks_;
   frame.mask_count = std::min({material.mask_count, masks->layers(), uint32_t(WR_MAX_MASKS)});
@@ -337,6 +326,38 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
                 (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) | (color_layers ? WR_FLAG_COLOR_LAYERS : 0u) |
                 (occlusion_layers ? WR_FLAG_OCCLUSION_LAYERS : 0u) |
                 (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u);
+  glBindTextureUnit(WR_TEX_BASE, base->id());
+  glBindTextureUnit(WR_TEX_MAPS, maps->id());
+  glBindTextureUnit(WR_TEX_MASKS, masks->id());
+  glBindTextureUnit(WR_TEX_COLOR_LAYERS, color_layers ? material.color_layers->id() : white_layers_.id());
+  glBindTextureUnit(WR_TEX_OCCLUSION_LAYERS, occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
+  glBindTextureUnit(WR_TEX_ALBEDO, material.albedo_map ? material.albedo_map->id() : flat_.id());
+}
+
+void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target) {
+  const detail::StateGuard guard;
+  bind_mesh(mesh);
+  FrameParams frame{};
+  const float aspect = float(target.width()) / float(target.height());
+  const io::Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
+  const io::Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect, desc.camera.near_plane,
+                                          desc.camera.far_plane);
+  const io::Mat4 view_projection = io::multiply(projection, view);
+  std::memcpy(frame.view_projection, view_projection.data(), 64);
+  std::memcpy(frame.model, desc.model.data(), 64);
+  for (int k = 0; k < 3; ++k) {
+    frame.camera_position[k] = desc.camera.eye[k];
+    frame.light_direction[k] = desc.light_direction[k];
+    frame.light_color[k] = 1.0f;
+    frame.albedo[k] = material.albedo[k];
+  }
+  frame.camera_position[3] = 1;
+  frame.light_direction[3] = desc.light_intensity;
+  const float sky[3] = {0.42f, 0.46f, 0.52f}, ground[3] = {0.16f, 0.13f, 0.11f};
+  for (int k = 0; k < 3; ++k) frame.sky_color[k] = sky[k], frame.ground_color[k] = ground[k];
+  frame.albedo[3] = material.roughness;
+  frame.view = uint32_t(desc.view);
+  bind_material(material, frame);
   frame.exposure = desc.exposure;
   frame.normal_scale = material.normal_scale;
   for (int r = 0; r < 2; ++r)
@@ -344,13 +365,6 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
   glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_FRAME, frame_buffer_);
-
-  glBindTextureUnit(WR_TEX_BASE, base->id());
-  glBindTextureUnit(WR_TEX_MAPS, maps->id());
-  glBindTextureUnit(WR_TEX_MASKS, masks->id());
-  glBindTextureUnit(WR_TEX_COLOR_LAYERS, color_layers ? material.color_layers->id() : white_layers_.id());
-  glBindTextureUnit(WR_TEX_OCCLUSION_LAYERS, occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
-  glBindTextureUnit(WR_TEX_ALBEDO, material.albedo_map ? material.albedo_map->id() : flat_.id());
 
   begin_timer();
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer());

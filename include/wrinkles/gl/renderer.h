@@ -162,6 +162,9 @@ class Renderer {
   void begin_timer();
   double end_timer();
   void run_strain(GpuMesh& mesh, const WeightSettings& settings);
+  void run_texture_path(GpuMesh& mesh, const WeightSettings& settings);
+  static void set_params(GpuMesh& mesh, const WeightSettings& settings, bool strain);
+  void bind_material(const Material& material, FrameParams& frame);
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
   Program strain_edge_, strain_faces_, strain_gather_, strain_finish_, strain_directional_, strain_directional_gather_;
   Texture flat_, flat_maps_, zero_masks_, white_layers_;
