@@ -194,7 +194,6 @@ class App {
     settings.dynamic = c.dynamic;
     settings.bias = c.bias;
     settings.strain = c.strain;
-    if (settings.strain.measure == Measure::directional) settings.strain.measure = Measure::area;  // CPU only: see the panel
     last_weights_time = -1;
     const size_t regions = c.has_rig ? c.rig.regions.size() * sliders_per_region(c.rig) : 0;
     slider.assign(regions, 0.0f);
@@ -299,7 +298,7 @@ class App {
   // SPEC 3a's settings (the compute path runs them; what it cannot is said in the status line).
   void strain_panel() {
     StrainOptions& o = settings.strain;
-    if (enum_combo("measure", o.measure) && o.measure == Measure::edge)
+    if (enum_combo("measure", o.measure))
       if (Status e = scene().gpu.ensure_strain(scene().character, o.measure); !e) error = e.message;
     int iterations = int(o.iterations);
     if (ImGui::SliderInt("iterations", &iterations, 0, 16)) o.iterations = uint32_t(iterations);
@@ -498,7 +497,7 @@ int apply_options(const ViewOptions& o, App& app) {
   bool ok = true;
   for (const auto& [a, v] : o.strain_args) tools::strain_option("view", a, v.c_str(), app.settings.strain, step, ok);
   if (Status e = validate(app.settings.strain); !e) return fail(e.message, 2);
-  if (app.settings.strain.measure == Measure::edge)
+  if (app.settings.strain.measure != Measure::area)
     if (Status e = app.scene().gpu.ensure_strain(app.scene().character, app.settings.strain.measure); !e) return fail(e.message);
   app.settings.dynamic = o.dynamic && app.settings.dynamic;
   if (o.view_given) app.settings.view = o.view;

@@ -98,7 +98,8 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
                     Measure measure);
 
 // Temporal smoothing's state: one value per vertex and channel, owned by the caller (one per mesh
-// instance). The first frame after construction or reset() takes its input as it is.
+// instance). The first frame after construction, reset(), or a frame without temporal smoothing
+// takes its input as it is.
 class TemporalState {
  public:
   void reset() { started_ = false; }

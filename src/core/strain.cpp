@@ -280,6 +280,7 @@ FrameStats compute_strain(std::span<float> out, const Topology& topology, const 
     stats.skipped_faces = topology.face_count();
     return stats;
   }
+  if (temporal && !options.temporal()) temporal->reset();  // a frame without smoothing ends the history
   if (options.plain()) return compute_weights(out, {}, topology, deformed, stride, params, scratch.weights_, pool);
   StrainFrame frame(topology, strain, deformed, stride, scratch, pool);
   const size_t V = topology.vertex_count();

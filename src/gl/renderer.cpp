@@ -266,7 +266,9 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_IN, mesh.buffers_[a]);
   pass(strain_finish_, V);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  if (settings.strain.temporal() && !mesh.params_.temporal_started) mesh.params_.temporal_started = 1, mesh.params_dirty_ = true;
+  // A frame with smoothing leaves a history for the next; one without ends it (as TemporalState does).
+  const uint32_t started = settings.strain.temporal() ? 1u : 0u;
+  if (mesh.params_.temporal_started != started) mesh.params_.temporal_started = started, mesh.params_dirty_ = true;
 }
 
 void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {

@@ -199,9 +199,10 @@ Status load_rig_maps(Character& c, const std::string& path, std::vector<std::str
   c.blend = rig.blend;
   c.green = rig.green;
   two_maps(rig, c.stretch_map, c.compress_map);
+  static constexpr std::array<const char*, 4> kDirectionalRoles = {"compress_u", "compress_v", "stretch_u", "stretch_v"};
   for (size_t k = 0; k < rig.maps.size(); ++k)
-    for (int role = 0; role < 4; ++role)
-      if (rig.maps[k].name == std::array{"compress_u", "compress_v", "stretch_u", "stretch_v"}[size_t(role)]) c.directional_maps[role] = int(k);
+    for (size_t role = 0; role < kDirectionalRoles.size(); ++role)
+      if (rig.maps[k].name == kDirectionalRoles[role]) c.directional_maps[role] = int(k);
   if (rig.maps.size() > kShadedMaps)
     warnings.push_back(path + ": " + std::to_string(rig.maps.size()) + " wrinkle maps; the renderer shades the first " +
                        std::to_string(kShadedMaps) + ", composite --rig bakes them all");

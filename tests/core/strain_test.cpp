@@ -191,9 +191,19 @@ TEST(Strain, TemporalWithBothTausZeroIsNoSmoothingAndPlainIsComputeWeights) {
       EXPECT_EQ(std::memcmp(w.data(), plain.data(), w.size() * sizeof(float)), 0);
     }
   }
-  // Iterations 0 and power 1 through the option path (with a temporal state of tau 0 ... the same).
-  const std::vector<float> shaped = strain(t, s, bent, {.power = 1.0f, .attack = 0.0f}, params);
-  EXPECT_EQ(std::memcmp(shaped.data(), plain.data(), plain.size() * sizeof(float)), 0);
+  // The option path itself (not compute_weights): a temporal frame that starts a history takes its
+  // input as it is, and gain * s + bias then is the same float operations as compute_weights' finish,
+  // so it gives the same bits. A frame without smoothing in between ends the history, so the frame
+  // after it starts over too.
+  TemporalState fresh;
+  const StrainOptions smoothing{.attack = 0.2f, .release = 0.2f};
+  std::vector<float> w = strain(t, s, bent, smoothing, params, 1, &fresh, 0.0f);
+  EXPECT_EQ(std::memcmp(w.data(), plain.data(), plain.size() * sizeof(float)), 0);
+  w = strain(t, s, tube.positions, smoothing, params, 1, &fresh, 0.1f);  // smoothed towards rest: not plain's rest
+  EXPECT_NE(std::memcmp(w.data(), test::weigh(t, tube.positions, params).vertex.data(), w.size() * sizeof(float)), 0);
+  strain(t, s, tube.positions, {}, params, 1, &fresh, 0.1f);  // no smoothing: the history ends
+  w = strain(t, s, bent, smoothing, params, 1, &fresh, 0.1f);
+  EXPECT_EQ(std::memcmp(w.data(), plain.data(), plain.size() * sizeof(float)), 0);
 }
 
 // Every new option gives the same bits on 1, 2 and 3 threads (a mesh large enough for several chunks).

@@ -57,7 +57,8 @@ class GpuMesh {
   Status upload_strain(const StrainTopology& strain);
   bool has_edges() const { return has_edges_; }
   bool has_face_uv() const { return has_face_uv_; }
-  // The next update_weights with temporal smoothing takes its input as it is (a new shot, a jump).
+  // The next update_weights with temporal smoothing takes its input as it is (a new shot, a jump);
+  // so does the first after an update without it.
   void reset_temporal() { params_.temporal_started = 0, params_dirty_ = true; }
   // The pose of this frame: joint matrices and root scale (io::skinning_pose) and morph weights.
   void set_pose(const io::SkinningPose& skinning, std::span<const float> morph_weights);
