@@ -1,5 +1,7 @@
 // A small fixed pool of worker threads for the per-frame kernels. Created once (it allocates then),
-// reused every frame without allocating. The calling thread takes part in the work.
+// reused every frame without allocating. The calling thread takes part in the work. After a run a
+// worker spins for about 50 microseconds before it sleeps, so the runs of one frame (and of frames
+// computed back to back) do not each pay for waking a thread.
 #pragma once
 
 #include <atomic>
@@ -45,9 +47,11 @@ class ThreadPool {
   std::mutex run_mutex_;  // one caller at a time
   std::condition_variable start_;
   std::condition_variable done_;
-  size_t generation_ = 0;
-  unsigned busy_ = 0;
-  bool stop_ = false;
+  // Written under mutex_, read by spinning threads without it (thread_pool.cpp).
+  std::atomic<size_t> generation_{0};
+  std::atomic<unsigned> busy_{0};
+  std::atomic<bool> stop_{false};
+  unsigned sleeping_ = 0;  // workers blocked on start_ (under mutex_)
   TaskFn task_ = nullptr;
   void* context_ = nullptr;
   size_t task_count_ = 0;

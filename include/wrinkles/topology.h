@@ -76,6 +76,22 @@ struct FrameLayout {
   std::vector<uint32_t> ell_offsets;         // per chunk (+1): first entry; width = size / 8
   std::vector<uint16_t> ell_face;            // local face of each entry
   std::vector<float> ell_weight;             // theta / (sum of theta over the group), 0 = padding
+                                             // (a padding entry's face is a real face of its row)
+  // Derived by build_topology and load_topology (detail::derive_windows), not cooked: for each ELL row (8
+  // entries) whose faces all lie in a window of kWindow consecutive local faces, the window's first
+  // face, else kNoWindow; each entry's face minus that base. A windowed row is read with two 8-float
+  // loads and two permutes instead of a gather instruction (the same values, so the same bits).
+  // windowed_block[b] = 1 when most rows of block b are windowed (the kernel then takes that path).
+  static constexpr uint32_t kWindow = 16, kNoWindow = ~0u;
+  std::vector<uint32_t> ell_window_base;
+  std::vector<uint8_t> ell_window_offset;
+  std::vector<uint8_t> windowed_block;
+  // Also derived: a block is *narrow* when its vertices lie within 65536 consecutive ids (a mesh in
+  // an exporter's or an optimiser's vertex order); block_vertex_base[b] is then its smallest vertex
+  // and corner_offset holds corner_vertex - base as 16-bit offsets (same SoA layout; 0 in blocks that
+  // are not narrow, whose base is kNoWindow).
+  std::vector<uint32_t> block_vertex_base;
+  std::vector<uint16_t> corner_offset;
   std::vector<uint32_t> shared_slot_offsets;    // per shared group: [o[k], o[k+1]) into shared_slots
   std::vector<uint32_t> shared_slots;           // slot of each (shared group, block), in block order
   std::vector<uint32_t> shared_vertex_offsets;  // per shared group: [o[k], o[k+1]) into shared_vertices

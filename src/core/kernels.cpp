@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "area.h"
+#include "wrinkles/topology.h"
 #include "wrinkles/weights.h"
 
 namespace wr::detail {
@@ -30,15 +31,23 @@ inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite)
   return contributes ? s : 0.0f;
 }
 
+// The same, counted, and stored in contributes[i] when the caller asked for it.
+inline float one_face(const FaceInput& in, size_t i, float* contributes, bool& nonfinite, FaceCounts& counts) {
+  float ok = 0.0f;
+  const float s = one_face(in, i, ok, nonfinite);
+  if (contributes) contributes[i] = ok;
+  counts.nonfinite += nonfinite;
+  counts.skipped += ok == 0.0f;
+  return s;
+}
+
 }  // namespace
 
 FaceCounts face_weights_scalar(float* s, float* contributes, const FaceInput& in) {
   FaceCounts counts;
   for (size_t i = 0; i < in.face_count; ++i) {
     bool nonfinite = false;
-    s[i] = one_face(in, i, contributes[i], nonfinite);
-    counts.nonfinite += nonfinite;
-    counts.skipped += contributes[i] == 0.0f;
+    s[i] = one_face(in, i, contributes, nonfinite, counts);
   }
   return counts;
 }
@@ -60,9 +69,13 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
 
 // The positions of 8 vertices as three vectors: one 16-byte load per vertex (x, y, z and 4 bytes of
 // whatever follows, never used: the caller guarantees it is not the array's last vertex) and a 4 x 4
-// transpose per 128-bit lane, in place of nine 8-lane gathers per 8 faces.
-__attribute__((target("avx2"))) inline void load_corners8(const char* positions, size_t stride, const uint32_t* id,
+// transpose per 128-bit lane, in place of nine 8-lane gathers per 8 faces. kStride != 0 is the stride
+// known at compile time (packed float3: the address is one lea, where a run-time stride costs an
+// imul per vertex, 24 per 8 faces on the multiply port: measured 1.25x on the face pass).
+template <size_t kStride, class Id>
+__attribute__((target("avx2"))) inline void load_corners8(const char* positions, size_t stride, const Id* id,
                                                           __m256& x, __m256& y, __m256& z) {
+  if constexpr (kStride != 0) stride = kStride;
   auto at = [&](int k) { return _mm_loadu_ps(reinterpret_cast<const float*>(positions + size_t(id[k]) * stride)); };
   const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
   const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
@@ -75,33 +88,47 @@ __attribute__((target("avx2"))) inline void load_corners8(const char* positions,
   z = _mm256_shuffle_ps(t1, t3, 0x44);
 }
 
-__attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
+namespace {
+
+// 8 ids as 32-bit lanes.
+__attribute__((target("avx2"))) inline __m256i load_ids8(const uint32_t* id) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(id));
+}
+__attribute__((target("avx2"))) inline __m256i load_ids8(const uint16_t* id) {
+  return _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(id)));
+}
+
+template <size_t kStride, class Id>
+__attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float* s, float* contributes, const FaceInput& in) {
   FaceCounts counts;
   const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
                zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
+  const Id* corner0 = kNarrow ? reinterpret_cast<const Id*>(in.narrow0) : reinterpret_cast<const Id*>(in.corner0);
+  const Id* corner1 = kNarrow ? reinterpret_cast<const Id*>(in.narrow1) : reinterpret_cast<const Id*>(in.corner1);
+  const Id* corner2 = kNarrow ? reinterpret_cast<const Id*>(in.narrow2) : reinterpret_cast<const Id*>(in.corner2);
+  const char* positions = kNarrow ? in.narrow_positions : in.positions;
   size_t i = 0;
-  const __m256i last = _mm256_set1_epi32(int(in.last_vertex));
+  const __m256i last = _mm256_set1_epi32(int(kNarrow ? in.narrow_last : in.last_vertex));
   for (; i + 8 <= in.face_count; i += 8) {
     // A batch that uses the array's last vertex goes the scalar way (a 16-byte load would read 4
     // bytes past the caller's array).
-    const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.corner0 + i));
-    const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.corner1 + i));
-    const __m256i c2 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.corner2 + i));
+    const __m256i c0 = load_ids8(corner0 + i);
+    const __m256i c1 = load_ids8(corner1 + i);
+    const __m256i c2 = load_ids8(corner2 + i);
     const __m256i hit = _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
                                         _mm256_cmpeq_epi32(c2, last));
     if (!_mm256_testz_si256(hit, hit)) [[unlikely]] {
       for (size_t j = i; j < i + 8; ++j) {
         bool nonfinite = false;
-        s[j] = one_face(in, j, contributes[j], nonfinite);
-        counts.nonfinite += nonfinite;
-        counts.skipped += contributes[j] == 0.0f;
+        s[j] = one_face(in, j, contributes, nonfinite, counts);
       }
       continue;
     }
     __m256 ax, ay, az, bx, by, bz, qx, qy, qz;
-    load_corners8(in.positions, in.stride, in.corner0 + i, ax, ay, az);
-    load_corners8(in.positions, in.stride, in.corner1 + i, bx, by, bz);
-    load_corners8(in.positions, in.stride, in.corner2 + i, qx, qy, qz);
+    load_corners8<kStride>(positions, in.stride, corner0 + i, ax, ay, az);
+    load_corners8<kStride>(positions, in.stride, corner1 + i, bx, by, bz);
+    load_corners8<kStride>(positions, in.stride, corner2 + i, qx, qy, qz);
     const __m256 e1x = _mm256_sub_ps(bx, ax), e1y = _mm256_sub_ps(by, ay), e1z = _mm256_sub_ps(bz, az);
     const __m256 e2x = _mm256_sub_ps(qx, ax), e2y = _mm256_sub_ps(qy, ay), e2z = _mm256_sub_ps(qz, az);
     const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(e1y, e2z), _mm256_mul_ps(e1z, e2y));
@@ -116,14 +143,12 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, fl
     const __m256 valid = _mm256_cmp_ps(rest, zero, _CMP_NEQ_OQ);
     w = _mm256_and_ps(w, valid);
     _mm256_storeu_ps(s + i, w);
-    _mm256_storeu_ps(contributes + i, _mm256_and_ps(one, valid));
+    if (contributes) _mm256_storeu_ps(contributes + i, _mm256_and_ps(one, valid));
     const __m256 fast = _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ), _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
     if (_mm256_movemask_ps(fast) != 0xff) [[unlikely]] {
       for (size_t j = i; j < i + 8; ++j) {
         bool nonfinite = false;
-        s[j] = one_face(in, j, contributes[j], nonfinite);
-        counts.nonfinite += nonfinite;
-        counts.skipped += contributes[j] == 0.0f;
+        s[j] = one_face(in, j, contributes, nonfinite, counts);
       }
     } else {
       counts.skipped += size_t(8 - __builtin_popcount(unsigned(_mm256_movemask_ps(valid))));
@@ -131,15 +156,47 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2(float* s, fl
   }
   for (; i < in.face_count; ++i) {
     bool nonfinite = false;
-    s[i] = one_face(in, i, contributes[i], nonfinite);
-    counts.nonfinite += nonfinite;
-    counts.skipped += contributes[i] == 0.0f;
+    s[i] = one_face(in, i, contributes, nonfinite, counts);
   }
   return counts;
 }
 
+}  // namespace
+
+FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
+  constexpr size_t kPacked = 3 * sizeof(float);
+  if (in.narrow0)
+    return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint16_t>(s, contributes, in)
+                                : face_weights_avx2_stride<0, uint16_t>(s, contributes, in);
+  return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint32_t>(s, contributes, in)
+                              : face_weights_avx2_stride<0, uint32_t>(s, contributes, in);
+}
+
+// A windowed row: lane l reads s[base + offset_l], offset < 16, from two 8-float loads: a permute of
+// each and a blend on the offset's bit 3 (moved to the sign bit).
+__attribute__((target("avx2"))) inline __m256 window_row(const float* s, uint32_t base, const uint8_t* offset) {
+  const __m256i i = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(offset)));
+  const __m256 lo = _mm256_permutevar8x32_ps(_mm256_loadu_ps(s + base), i);
+  const __m256 hi = _mm256_permutevar8x32_ps(_mm256_loadu_ps(s + base + 8), i);
+  return _mm256_blendv_ps(lo, hi, _mm256_castsi256_ps(_mm256_slli_epi32(i, 28)));
+}
+
 __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const float* s, const float* contributes,
                                                  const GatherInput& in) {
+  if (in.window_base && !den) {
+    for (size_t c = 0; c < in.chunk_count; ++c) {
+      __m256 acc = _mm256_setzero_ps();
+      for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
+        const uint32_t base = in.window_base[e / 8];
+        const __m256 v = base != FrameLayout::kNoWindow
+                             ? window_row(s, base, in.window_offset + e)
+                             : _mm256_i32gather_ps(s, _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e))), 4);
+        acc = _mm256_add_ps(acc, _mm256_mul_ps(_mm256_loadu_ps(in.weight + e), v));
+      }
+      _mm256_storeu_ps(sum + 8 * c, acc);
+    }
+    return;
+  }
   for (size_t c = 0; c < in.chunk_count; ++c) {
     __m256 acc = _mm256_setzero_ps(), wsum = _mm256_setzero_ps();
     for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {

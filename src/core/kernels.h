@@ -18,10 +18,19 @@ struct FaceInput {
   const float* rest_twice_area;
   const float* inv_rest_twice_area;
   size_t face_count;
+  // A narrow block (FrameLayout::block_vertex_base): the same corners as 16-bit offsets from the
+  // block's base vertex, and the positions from that vertex on; the AVX2 kernel then reads 6 bytes
+  // of ids a face instead of 12 (the scalar paths keep the 32-bit ids). Null: not narrow.
+  const uint16_t* narrow0 = nullptr;
+  const uint16_t* narrow1 = nullptr;
+  const uint16_t* narrow2 = nullptr;
+  const char* narrow_positions = nullptr;
+  uint32_t narrow_last = ~0u;  // last_vertex - base when that is an offset, else ~0u (never one)
 };
 
 // s[i] = clamp((A - A') / A, -1, 1) for each face, or 0 where the face contributes nothing
-// (contributes[i] = 0: degenerate at rest or a non-finite position).
+// (contributes[i] = 0: degenerate at rest or a non-finite position). contributes may be null: only
+// the exact pass of a frame with non-finite positions reads it, and storing it costs a stream.
 struct FaceCounts {
   size_t skipped = 0;    // faces that contribute nothing
   size_t nonfinite = 0;  // of which: faces that met a non-finite position
@@ -34,6 +43,11 @@ struct GatherInput {
   const uint16_t* face;
   const float* weight;
   size_t chunk_count;
+  // FrameLayout's windows (per row of 8 entries, indexed by entry / 8; per entry), or null: the
+  // AVX2 sum then reads windowed rows with two loads and permutes (s must have kWindow - 1 floats
+  // readable past the block's last face). The portable kernel and den ignore them (same values).
+  const uint32_t* window_base = nullptr;
+  const uint8_t* window_offset = nullptr;
 };
 
 // sum[8c + l] = sum over k of weight[k][l] * s[face[k][l]] for chunk c; with den != nullptr also

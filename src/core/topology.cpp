@@ -9,6 +9,7 @@
 #include <meshoptimizer.h>
 
 #include "area.h"
+#include "layout.h"
 #include "wrinkles/welding.h"
 
 namespace wr {
@@ -308,14 +309,20 @@ void gather_table(const Build& b, uint32_t face_begin, uint32_t face_end, BlockS
     const uint32_t lanes = std::min<uint32_t>(FrameLayout::kLanes, uint32_t(s.groups.size()) - first);
     uint32_t width = 0;
     for (uint32_t l = 0; l < lanes; ++l) width = std::max(width, s.corner_start[first + l + 1] - s.corner_start[first + l]);
-    for (uint32_t k = 0; k < width; ++k)
+    auto count = [&](uint32_t g) { return s.corner_start[g + 1] - s.corner_start[g]; };
+    for (uint32_t k = 0; k < width; ++k) {
+      // Padding (weight 0) reads the face of the row's first real entry (k < width, so there is
+      // one), so it never widens the row's window (derive_windows) and every kernel reads the same s.
+      uint32_t pad = first;
+      while (count(pad) <= k) ++pad;
       for (uint32_t l = 0; l < FrameLayout::kLanes; ++l) {
         const uint32_t g = first + l;
-        const bool real = l < lanes && k < s.corner_start[g + 1] - s.corner_start[g];
-        const uint32_t corner = real ? s.entries[s.corner_start[g] + k] : 0;
-        L.ell_face.push_back(real ? uint16_t(corner / 3 - face_begin) : uint16_t(0));
+        const bool real = l < lanes && k < count(g);
+        const uint32_t corner = s.entries[s.corner_start[real ? g : pad] + k];
+        L.ell_face.push_back(uint16_t(corner / 3 - face_begin));
         L.ell_weight.push_back(real ? weight[b.corner_at(corner)] : 0.0f);
       }
+    }
     L.ell_offsets.push_back(uint32_t(L.ell_face.size()));
   }
 }
@@ -386,8 +393,50 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices, const fl
   choose_face_order(b, block_faces);
   cut_blocks(b, block_faces);
   build_blocks(b);
+  detail::derive_windows(out.layout_);
   return {};
 }
+
+namespace detail {
+
+// The gather's windows and the narrow blocks' 16-bit corners (FrameLayout). A block takes the
+// windowed gather when at least 3 in 4 of its rows have a window: on a shuffled
+// mesh few do, and checking each row then costs more than it saves (measured in
+// docs/architecture.md).
+void derive_windows(FrameLayout& L) {
+  const size_t rows = L.ell_face.size() / FrameLayout::kLanes;
+  L.ell_window_base.assign(rows, FrameLayout::kNoWindow);
+  L.ell_window_offset.assign(L.ell_face.size(), 0);
+  L.windowed_block.assign(L.blocks.size(), 0);
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    const FrameLayout::Block& block = L.blocks[b];
+    const size_t chunks = (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+    const size_t first_row = L.ell_offsets[block.chunk_begin] / FrameLayout::kLanes;
+    const size_t end_row = L.ell_offsets[block.chunk_begin + chunks] / FrameLayout::kLanes;
+    size_t windowed = 0;
+    for (size_t r = first_row; r < end_row; ++r) {
+      const uint16_t* face = L.ell_face.data() + r * FrameLayout::kLanes;
+      const auto [lo, hi] = std::minmax_element(face, face + FrameLayout::kLanes);
+      if (uint32_t(*hi - *lo) >= FrameLayout::kWindow) continue;
+      L.ell_window_base[r] = *lo;
+      for (uint32_t l = 0; l < FrameLayout::kLanes; ++l) L.ell_window_offset[r * FrameLayout::kLanes + l] = uint8_t(face[l] - *lo);
+      ++windowed;
+    }
+    L.windowed_block[b] = 4 * windowed >= 3 * (end_row - first_row);
+  }
+  L.block_vertex_base.assign(L.blocks.size(), FrameLayout::kNoWindow);
+  L.corner_offset.assign(L.corner_vertex.size(), 0);
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    const size_t first = 3 * size_t(L.blocks[b].face_begin), end = 3 * size_t(L.blocks[b].face_end);
+    if (first == end) continue;
+    const auto [lo, hi] = std::minmax_element(L.corner_vertex.begin() + first, L.corner_vertex.begin() + end);
+    if (*hi - *lo > 0xffff) continue;
+    L.block_vertex_base[b] = *lo;
+    for (size_t k = first; k < end; ++k) L.corner_offset[k] = uint16_t(L.corner_vertex[k] - *lo);
+  }
+}
+
+}  // namespace detail
 
 void group_corners(const Topology& topology, std::vector<uint32_t>& offsets, std::vector<uint32_t>& corners) {
   const std::span<const uint32_t> group = topology.vertex_groups(), indices = topology.indices();

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "layout.h"
 #include "wrinkles/topology.h"
 
 namespace wr {
@@ -309,6 +310,7 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
     if (!f.ok) return truncated(f.name);
   if (!r.at_end()) return invalid("trailing bytes after the last array");
   if (Status s = validate(t, L); !s) return s;
+  detail::derive_windows(L);
   out = std::move(t);
   return {};
 }

@@ -28,7 +28,7 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
   slots_.assign(2 * L.slot_count, 0.0f);
   per_thread_.resize(threads);
   for (PerThread& t : per_thread_) {
-    t.face.assign(L.max_block_faces, 0.0f);
+    t.face.assign(L.max_block_faces + FrameLayout::kWindow, 0.0f);  // a window may reach past the last face
     t.contributes.assign(L.max_block_faces, 0.0f);
     t.sum.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
     t.den.assign(round_up(L.max_block_groups, FrameLayout::kLanes), 0.0f);
@@ -62,12 +62,18 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   // 1. Face weights.
   const size_t n = block.face_end - block.face_begin;
   const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
-  const detail::FaceInput faces{fr.deformed, fr.stride, uint32_t(fr.topology->vertex_count() - 1), corners, corners + n,
-                                corners + 2 * n,
-                                L.rest_twice_area.data() + block.face_begin,
-                                L.inv_rest_twice_area.data() + block.face_begin, n};
+  detail::FaceInput faces{fr.deformed, fr.stride, uint32_t(fr.topology->vertex_count() - 1), corners, corners + n,
+                          corners + 2 * n,
+                          L.rest_twice_area.data() + block.face_begin,
+                          L.inv_rest_twice_area.data() + block.face_begin, n};
+  if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kNoWindow) {
+    const uint16_t* offset = L.corner_offset.data() + 3 * size_t(block.face_begin);
+    faces.narrow0 = offset, faces.narrow1 = offset + n, faces.narrow2 = offset + 2 * n;
+    faces.narrow_positions = fr.deformed + size_t(base) * fr.stride;
+    faces.narrow_last = faces.last_vertex >= base && faces.last_vertex - base <= 0xffff ? faces.last_vertex - base : ~0u;
+  }
   float* s = t.face.data();
-  float* contributes = t.contributes.data();
+  float* contributes = kExact ? t.contributes.data() : nullptr;
   const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)
                                              : detail::face_weights_scalar(s, contributes, faces);
   fr.skipped_per_block[b] = counts.skipped;
@@ -80,8 +86,10 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
 
   // 2. Group sums through the ELL table.
   const uint32_t chunk_end = block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+  const bool windowed = L.windowed_block[b] != 0;
   const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin, L.ell_face.data(), L.ell_weight.data(),
-                                   chunk_end - block.chunk_begin};
+                                   chunk_end - block.chunk_begin, windowed ? L.ell_window_base.data() : nullptr,
+                                   windowed ? L.ell_window_offset.data() : nullptr};
   float* sum = t.sum.data();
   float* den = kExact ? t.den.data() : nullptr;
   if (fr.simd) detail::gather_avx2(sum, den, s, contributes, gather);

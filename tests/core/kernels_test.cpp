@@ -52,5 +52,54 @@ TEST(Kernels, SimdEqualsPortableBitForBit) {
   }
 }
 
+// The layout's derived fast paths (topology.h): a block whose vertices span fewer than 65536 ids
+// reads 16-bit corner offsets, a block whose gather rows fit 16-face windows reads them with
+// permutes. Both must give the portable kernel's bits, and so must the blocks that take neither
+// (a shuffled mesh: wide vertex ranges, scattered rows); a stride other than 12 bytes takes the
+// run-time-stride kernel. Checked on the generated sleeve, the same sleeve shuffled, and the sleeve
+// padded out so that some blocks straddle more than 65536 vertex ids.
+TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
+  if (!detail::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU";
+  TubeMesh ordered = make_tube({.rings = 120, .segments = 61});
+  TubeMesh shuffled = ordered;
+  shuffle_tube(shuffled, 5);
+  // The ordered sleeve with 70000 unused vertices between its two halves: the blocks that use both
+  // halves are wide, the others narrow.
+  TubeMesh padded = ordered;
+  const uint32_t half = uint32_t(padded.vertex_count() / 2), gap = 70000;
+  padded.positions.insert(padded.positions.begin() + 3 * size_t(half), 3 * size_t(gap), 0.0f);
+  for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
+  size_t narrow = 0, wide = 0, windowed = 0, scattered = 0;
+  for (const TubeMesh* tube : {&ordered, &shuffled, &padded}) {
+    std::vector<float> deformed(tube->positions.size());
+    bend_tube(deformed.data(), *tube, 70.0f);
+    const Topology t = build(tube->indices, tube->positions, {.block_faces = 1500});
+    const FrameLayout& L = t.layout();
+    for (size_t b = 0; b < L.blocks.size(); ++b) {
+      (L.block_vertex_base[b] == FrameLayout::kNoWindow ? wide : narrow) += 1;
+      (L.windowed_block[b] ? windowed : scattered) += 1;
+    }
+    for (size_t stride : {size_t(0), size_t(16)}) {
+      std::vector<float> d = deformed;
+      if (stride == 16) {
+        d.assign(4 * t.vertex_count(), 9.0f);
+        for (size_t v = 0; v < t.vertex_count(); ++v)
+          for (int k = 0; k < 3; ++k) d[4 * v + k] = deformed[3 * v + k];
+      }
+      const auto simd = weigh(t, d, {}, 2, stride);
+      const bool previous = detail::use_simd_kernels(false);
+      const auto portable = weigh(t, d, {}, 1, stride);
+      detail::use_simd_kernels(previous);
+      ASSERT_EQ(0, std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float))) << "stride " << stride;
+      ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float))) << "stride " << stride;
+    }
+  }
+  // Every kind of block was met (else this test would check less than it says).
+  EXPECT_GT(narrow, 0u);
+  EXPECT_GT(wide, 0u);
+  EXPECT_GT(windowed, 0u);
+  EXPECT_GT(scattered, 0u);
+}
+
 }  // namespace
 }  // namespace wr
