@@ -7,6 +7,9 @@
 // thread), and reports
 //   ns_per_triangle   the optimised frame time / triangles
 //   ratio_to_floor    optimised frame time / floor time        (lower is better, 1 = the floor)
+//   bytes_per_triangle what a frame streams (the layout's per-frame arrays, positions, weights)
+//   traffic_ms        the time to merely read that many bytes from one buffer, same pool
+//   best_to_traffic   best frame / traffic_ms (how far the kernel is from its own bytes' floor)
 //   speedup_vs_plain  plain kernel time / optimised frame time (higher is better)
 //   speedup_vs_naive  naive frame time / optimised frame time  (higher is better)
 //   bit_identical     1 if the result equals the 1-thread result bit for bit
@@ -141,6 +144,47 @@ void streaming_floor(float* out, const float* positions, size_t n, wr::ThreadPoo
   pool.run(chunks, task);
 }
 
+// The bytes one frame of compute_weights streams, from the FrameLayout's sizes (docs/architecture.md,
+// "Per-frame cost"): corner ids (16-bit in narrow blocks), rest area and inverse, the gather table
+// (window offsets and bases in windowed blocks, else 16-bit faces) with its weights and chunk
+// offsets, the finish's local ids, the shared pass's lists and slots, positions in, weights out.
+double frame_bytes(const wr::Topology& t) {
+  const wr::FrameLayout& L = t.layout();
+  double bytes = 0;
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    const wr::FrameLayout::Block& block = L.blocks[b];
+    const double faces = block.face_end - block.face_begin;
+    bytes += faces * (L.block_vertex_base[b] == wr::FrameLayout::kNoWindow ? 12 : 6) + faces * 8;
+    const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
+    const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
+    bytes += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) + 4.0 * double(chunks + 1);
+    bytes += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) + 4.0 * (block.group_count - block.owned_groups);
+  }
+  bytes += 4.0 * double(L.shared_slot_offsets.size() + L.shared_slots.size() + L.shared_vertex_offsets.size() + L.shared_vertices.size());
+  bytes += 4.0 * double(L.slot_count) + 16.0 * double(t.vertex_count());
+  return bytes;
+}
+
+// The traffic floor: read `bytes` from one buffer (an integer xor of its words, which the compiler
+// vectorises), on the pool: the least time a kernel that streams that many bytes once could take.
+double traffic_floor(double bytes, wr::ThreadPool& pool) {
+  static std::vector<uint32_t> buffer;
+  buffer.assign(size_t(bytes / sizeof(uint32_t)), 1u);
+  const size_t chunk = 16384, n = buffer.size(), chunks = (n + chunk - 1) / chunk;
+  std::vector<uint32_t> sums(chunks);
+  auto task = [&](size_t c, unsigned) {
+    uint32_t acc = 0;
+    const uint32_t* p = buffer.data();
+    for (size_t i = c * chunk, end = std::min(n, (c + 1) * chunk); i < end; ++i) acc ^= p[i];
+    sums[c] = acc;
+  };
+  return best_of(20, [&] {
+    pool.run(chunks, task);
+    benchmark::DoNotOptimize(sums.data());
+    benchmark::ClobberMemory();
+  });
+}
+
 // The plain kernel: per face s_f = max(1 - A'/A, -1) with 1/A precomputed (the same as
 // clamp((A - A') / A, -1, 1): areas are never negative), then per vertex the sum over its point's
 // corners of (normalised rest-angle weight x s_f) from a CSR list built once; gains 1, no bias. Both
@@ -195,6 +239,8 @@ void BM_weights(benchmark::State& state, Order order) {
     streaming_floor(out.data(), s.deformed.data(), out.size(), pool);
     benchmark::ClobberMemory();
   });
+  const double bytes = frame_bytes(s.topology);
+  const double traffic_s = traffic_floor(bytes, pool);
   Plain plain(s.topology);
   std::vector<float> plain_out(out.size());
   const double plain_s = best_of(15, [&] {
@@ -227,6 +273,9 @@ void BM_weights(benchmark::State& state, Order order) {
   for (size_t v = 0; v < out.size(); ++v) plain_diff = std::max(plain_diff, std::fabs(plain_out[v] - out[v]));
   state.counters["plain_max_diff"] = plain_diff;
   state.counters["floor_ms"] = floor_s * 1e3;
+  state.counters["bytes_per_triangle"] = bytes / double(faces);
+  state.counters["traffic_ms"] = traffic_s * 1e3;
+  state.counters["best_to_traffic"] = best / traffic_s;
   state.counters["naive_ms"] = naive_s * 1e3;
   state.counters["best_ms"] = best * 1e3;
   state.counters["bit_identical"] =

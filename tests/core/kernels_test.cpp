@@ -60,20 +60,29 @@ TEST(Kernels, SimdEqualsPortableBitForBit) {
 // padded out so that some blocks straddle more than 65536 vertex ids.
 TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
   if (!detail::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU";
-  TubeMesh ordered = make_tube({.rings = 120, .segments = 61});
+  struct Case {
+    std::vector<uint32_t> indices;
+    std::vector<float> rest, deformed;
+  };
+  auto bent = [](const TubeMesh& tube) {
+    Case c{tube.indices, tube.positions, std::vector<float>(tube.positions.size())};
+    bend_tube(c.deformed.data(), tube, 70.0f);
+    return c;
+  };
+  const TubeMesh ordered = make_tube({.rings = 120, .segments = 61});
   TubeMesh shuffled = ordered;
   shuffle_tube(shuffled, 5);
   // The ordered sleeve with 70000 unused vertices between its two halves: the blocks that use both
   // halves are wide, the others narrow.
-  TubeMesh padded = ordered;
-  const uint32_t half = uint32_t(padded.vertex_count() / 2), gap = 70000;
-  padded.positions.insert(padded.positions.begin() + 3 * size_t(half), 3 * size_t(gap), 0.0f);
+  Case padded = bent(ordered);
+  const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
+  padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.0f);
+  padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.0f);
   for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
   size_t narrow = 0, wide = 0, windowed = 0, scattered = 0;
-  for (const TubeMesh* tube : {&ordered, &shuffled, &padded}) {
-    std::vector<float> deformed(tube->positions.size());
-    bend_tube(deformed.data(), *tube, 70.0f);
-    const Topology t = build(tube->indices, tube->positions, {.block_faces = 1500});
+  for (const Case& c : {bent(ordered), bent(shuffled), padded}) {
+    const std::vector<float>& deformed = c.deformed;
+    const Topology t = build(c.indices, c.rest, {.block_faces = 1500});
     const FrameLayout& L = t.layout();
     for (size_t b = 0; b < L.blocks.size(); ++b) {
       (L.block_vertex_base[b] == FrameLayout::kNoWindow ? wide : narrow) += 1;
