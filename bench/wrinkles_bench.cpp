@@ -154,7 +154,7 @@ double frame_bytes(const wr::Topology& t) {
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     const wr::FrameLayout::Block& block = L.blocks[b];
     const double faces = block.face_end - block.face_begin;
-    bytes += faces * (L.block_vertex_base[b] == wr::FrameLayout::kNoWindow ? 12 : 6) + faces * 8;
+    bytes += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 8;
     const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
     const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
     bytes += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) + 4.0 * double(chunks + 1);

@@ -77,7 +77,7 @@ struct FrameLayout {
   std::vector<uint16_t> ell_face;            // local face of each entry
   std::vector<float> ell_weight;             // theta / (sum of theta over the group), 0 = padding
                                              // (a padding entry's face is a real face of its row)
-  // Derived by build_topology and load_topology (detail::derive_windows), not cooked: for each ELL row (8
+  // Derived by build_topology and load_topology (detail::derive_fast_paths), not cooked: for each ELL row (8
   // entries) whose faces all lie in a window of kWindow consecutive local faces, the window's first
   // face, else kNoWindow; each entry's face minus that base. A windowed row is read with two 8-float
   // loads and two permutes instead of a gather instruction (the same values, so the same bits).
@@ -89,7 +89,8 @@ struct FrameLayout {
   // Also derived: a block is *narrow* when its vertices lie within 65536 consecutive ids (a mesh in
   // an exporter's or an optimiser's vertex order); block_vertex_base[b] is then its smallest vertex
   // and corner_offset holds corner_vertex - base as 16-bit offsets (same SoA layout; 0 in blocks that
-  // are not narrow, whose base is kNoWindow).
+  // are not narrow, whose base is kWideBlock).
+  static constexpr uint32_t kWideBlock = ~0u;
   std::vector<uint32_t> block_vertex_base;
   std::vector<uint16_t> corner_offset;
   std::vector<uint32_t> shared_slot_offsets;    // per shared group: [o[k], o[k+1]) into shared_slots

@@ -103,13 +103,18 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
   FaceCounts counts;
   const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
                zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  // Narrow: ids are offsets from narrow_base, so the positions start at that vertex and the last
+  // vertex is an offset too (or, past 65535, none: -1 never equals a zero-extended offset).
   constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
-  const Id* corner0 = kNarrow ? reinterpret_cast<const Id*>(in.narrow0) : reinterpret_cast<const Id*>(in.corner0);
-  const Id* corner1 = kNarrow ? reinterpret_cast<const Id*>(in.narrow1) : reinterpret_cast<const Id*>(in.corner1);
-  const Id* corner2 = kNarrow ? reinterpret_cast<const Id*>(in.narrow2) : reinterpret_cast<const Id*>(in.corner2);
-  const char* positions = kNarrow ? in.narrow_positions : in.positions;
+  const size_t n = in.face_count;
+  const Id* corner0 = kNarrow ? reinterpret_cast<const Id*>(in.narrow) : reinterpret_cast<const Id*>(in.corner0);
+  const Id* corner1 = kNarrow ? reinterpret_cast<const Id*>(in.narrow + n) : reinterpret_cast<const Id*>(in.corner1);
+  const Id* corner2 = kNarrow ? reinterpret_cast<const Id*>(in.narrow + 2 * n) : reinterpret_cast<const Id*>(in.corner2);
+  const uint32_t base = kNarrow ? in.narrow_base : 0;
+  const char* positions = in.positions + size_t(base) * in.stride;
+  const uint32_t last_id = in.last_vertex - base;
   size_t i = 0;
-  const __m256i last = _mm256_set1_epi32(int(kNarrow ? in.narrow_last : in.last_vertex));
+  const __m256i last = _mm256_set1_epi32(kNarrow && last_id > 0xffff ? -1 : int(last_id));
   for (; i + 8 <= in.face_count; i += 8) {
     // A batch that uses the array's last vertex goes the scalar way (a 16-byte load would read 4
     // bytes past the caller's array).
@@ -165,7 +170,7 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
 
 FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
   constexpr size_t kPacked = 3 * sizeof(float);
-  if (in.narrow0)
+  if (in.narrow)
     return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint16_t>(s, contributes, in)
                                 : face_weights_avx2_stride<0, uint16_t>(s, contributes, in);
   return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint32_t>(s, contributes, in)

@@ -18,14 +18,12 @@ struct FaceInput {
   const float* rest_twice_area;
   const float* inv_rest_twice_area;
   size_t face_count;
-  // A narrow block (FrameLayout::block_vertex_base): the same corners as 16-bit offsets from the
-  // block's base vertex, and the positions from that vertex on; the AVX2 kernel then reads 6 bytes
-  // of ids a face instead of 12 (the scalar paths keep the 32-bit ids). Null: not narrow.
-  const uint16_t* narrow0 = nullptr;
-  const uint16_t* narrow1 = nullptr;
-  const uint16_t* narrow2 = nullptr;
-  const char* narrow_positions = nullptr;
-  uint32_t narrow_last = ~0u;  // last_vertex - base when that is an offset, else ~0u (never one)
+  // A narrow block (FrameLayout::block_vertex_base): the same corners as 16-bit offsets from
+  // narrow_base (SoA like corner0..2: face_count first offsets, then second, then third); the AVX2
+  // kernel then reads 6 bytes of ids a face instead of 12 (the scalar paths keep the 32-bit ids).
+  // Null: not narrow.
+  const uint16_t* narrow = nullptr;
+  uint32_t narrow_base = 0;
 };
 
 // s[i] = clamp((A - A') / A, -1, 1) for each face, or 0 where the face contributes nothing

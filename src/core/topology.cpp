@@ -312,7 +312,7 @@ void gather_table(const Build& b, uint32_t face_begin, uint32_t face_end, BlockS
     auto count = [&](uint32_t g) { return s.corner_start[g + 1] - s.corner_start[g]; };
     for (uint32_t k = 0; k < width; ++k) {
       // Padding (weight 0) reads the face of the row's first real entry (k < width, so there is
-      // one), so it never widens the row's window (derive_windows) and every kernel reads the same s.
+      // one), so it never widens the row's window (derive_fast_paths) and every kernel reads the same s.
       uint32_t pad = first;
       while (count(pad) <= k) ++pad;
       for (uint32_t l = 0; l < FrameLayout::kLanes; ++l) {
@@ -393,7 +393,7 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices, const fl
   choose_face_order(b, block_faces);
   cut_blocks(b, block_faces);
   build_blocks(b);
-  detail::derive_windows(out.layout_);
+  detail::derive_fast_paths(out.layout_);
   return {};
 }
 
@@ -403,7 +403,7 @@ namespace detail {
 // windowed gather when at least 3 in 4 of its rows have a window: on a shuffled
 // mesh few do, and checking each row then costs more than it saves (measured in
 // docs/architecture.md).
-void derive_windows(FrameLayout& L) {
+void derive_fast_paths(FrameLayout& L) {
   const size_t rows = L.ell_face.size() / FrameLayout::kLanes;
   L.ell_window_base.assign(rows, FrameLayout::kNoWindow);
   L.ell_window_offset.assign(L.ell_face.size(), 0);
@@ -424,7 +424,7 @@ void derive_windows(FrameLayout& L) {
     }
     L.windowed_block[b] = 4 * windowed >= 3 * (end_row - first_row);
   }
-  L.block_vertex_base.assign(L.blocks.size(), FrameLayout::kNoWindow);
+  L.block_vertex_base.assign(L.blocks.size(), FrameLayout::kWideBlock);
   L.corner_offset.assign(L.corner_vertex.size(), 0);
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     const size_t first = 3 * size_t(L.blocks[b].face_begin), end = 3 * size_t(L.blocks[b].face_end);

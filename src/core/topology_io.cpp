@@ -310,7 +310,7 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
     if (!f.ok) return truncated(f.name);
   if (!r.at_end()) return invalid("trailing bytes after the last array");
   if (Status s = validate(t, L); !s) return s;
-  detail::derive_windows(L);
+  detail::derive_fast_paths(L);
   out = std::move(t);
   return {};
 }

@@ -66,12 +66,8 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
                           corners + 2 * n,
                           L.rest_twice_area.data() + block.face_begin,
                           L.inv_rest_twice_area.data() + block.face_begin, n};
-  if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kNoWindow) {
-    const uint16_t* offset = L.corner_offset.data() + 3 * size_t(block.face_begin);
-    faces.narrow0 = offset, faces.narrow1 = offset + n, faces.narrow2 = offset + 2 * n;
-    faces.narrow_positions = fr.deformed + size_t(base) * fr.stride;
-    faces.narrow_last = faces.last_vertex >= base && faces.last_vertex - base <= 0xffff ? faces.last_vertex - base : ~0u;
-  }
+  if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock)
+    faces.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin), faces.narrow_base = base;
   float* s = t.face.data();
   float* contributes = kExact ? t.contributes.data() : nullptr;
   const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)

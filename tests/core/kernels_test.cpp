@@ -85,7 +85,7 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
     const Topology t = build(c.indices, c.rest, {.block_faces = 1500});
     const FrameLayout& L = t.layout();
     for (size_t b = 0; b < L.blocks.size(); ++b) {
-      (L.block_vertex_base[b] == FrameLayout::kNoWindow ? wide : narrow) += 1;
+      (L.block_vertex_base[b] == FrameLayout::kWideBlock ? wide : narrow) += 1;
       (L.windowed_block[b] ? windowed : scattered) += 1;
     }
     for (size_t stride : {size_t(0), size_t(16)}) {
