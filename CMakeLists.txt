@@ -1,5 +1,13 @@
 cmake_minimum_required(VERSION 3.25)
-project(wrinkles VERSION 0.1.0 LANGUAGES CXX)
+# The version is given to project() only at the top level: there CMake also records it as
+# CMAKE_PROJECT_VERSION, which inside a parent would be a cache entry of the parent's.
+set(WRINKLES_VERSION 0.1.0)
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  project(wrinkles VERSION ${WRINKLES_VERSION} LANGUAGES CXX)
+else()
+  project(wrinkles LANGUAGES CXX)
+  set(PROJECT_VERSION ${WRINKLES_VERSION})
+endif()
 
 # Options are prefixed with the project name (STYLE.md 11).
 option(WRINKLES_WERROR "Treat compiler warnings as errors" OFF)
@@ -12,9 +20,11 @@ option(WRINKLES_BUILD_BENCH "Build wrinkles_bench (Google Benchmark)" ${PROJECT_
 option(WRINKLES_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 # The parts above the core: each is built when its dependencies are found, and skipped with one message
 # when not; set one OFF to skip it anyway (an engine that only wants the core: all three OFF).
-option(WRINKLES_BUILD_IO "Build wrinkles::io (glTF, images, rigs)" ON)
-option(WRINKLES_BUILD_GL "Build wrinkles::gl (the OpenGL 4.5 backend)" ON)
-option(WRINKLES_BUILD_TOOLS "Build the wrinkles command-line tool (and its viewer)" ON)
+# Inside a parent project (add_subdirectory) only the core is built unless asked: the parent's cache
+# then gets this project's options and meshoptimizer's location, nothing else (README, "Embedding").
+option(WRINKLES_BUILD_IO "Build wrinkles::io (glTF, images, rigs)" ${PROJECT_IS_TOP_LEVEL})
+option(WRINKLES_BUILD_GL "Build wrinkles::gl (the OpenGL 4.5 backend)" ${PROJECT_IS_TOP_LEVEL})
+option(WRINKLES_BUILD_TOOLS "Build the wrinkles command-line tool (and its viewer)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_INSTALL "Generate install rules (headers, libraries, CMake package, pkg-config, shaders)" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 20)
@@ -26,14 +36,22 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(meshoptimizer REQUIRED)
-include(GNUInstallDirs)
+if(WRINKLES_INSTALL)
+  include(GNUInstallDirs)  # its CMAKE_INSTALL_* cache entries only where install rules are made
+endif()
 
 # Warnings for every target of this project, applied through an interface target (kept out of the
 # installed package: $<BUILD_INTERFACE:...>).
+# Compiler-specific flags go through generator expressions, so another compiler (MSVC, say) gets its
+# own spelling or none.
+set(WRINKLES_GNU_LIKE "$<CXX_COMPILER_ID:GNU,Clang,AppleClang>")
+set(WRINKLES_MSVC "$<CXX_COMPILER_ID:MSVC>")
 add_library(wrinkles_warnings INTERFACE)
-target_compile_options(wrinkles_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic -Wconversion -Wno-sign-conversion)
+target_compile_options(wrinkles_warnings INTERFACE
+  $<${WRINKLES_GNU_LIKE}:-Wall -Wextra -Wshadow -Wpedantic -Wconversion -Wno-sign-conversion>
+  $<${WRINKLES_MSVC}:/W4>)
 if(WRINKLES_WERROR)
-  target_compile_options(wrinkles_warnings INTERFACE -Werror)
+  target_compile_options(wrinkles_warnings INTERFACE $<${WRINKLES_GNU_LIKE}:-Werror> $<${WRINKLES_MSVC}:/WX>)
 endif()
 if(WRINKLES_FUZZ)
   # Everything instrumented for coverage and checked by ASan + UBSan; only fuzz targets link libFuzzer.
@@ -50,10 +68,10 @@ if(WRINKLES_TSAN)
 endif()
 
 # Links a pkg-config imported target privately: while building, the target; in the installed
-# package, the plain library name (a consumer's linker finds -lNAME; no pkg-config module needed).
-function(wrinkles_link_pkg target pkg_target library)
+# package, PkgConfig::wrinkles_dep_MODULE, which wrinklesConfig.cmake finds through pkg-config.
+function(wrinkles_link_pkg target pkg_target module)
   target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:${pkg_target}>)
-  target_link_libraries(${target} INTERFACE $<INSTALL_INTERFACE:${library}>)
+  target_link_libraries(${target} INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:PkgConfig::wrinkles_dep_${module}>>)
 endfunction()
 
 # Says once why a part is skipped.
@@ -64,6 +82,7 @@ endfunction()
 # --- core: math on caller-owned buffers; no GPU, no files, no exceptions ------------------------
 # Needs a C++20 compiler, CMake and meshoptimizer, nothing else (SPEC.md section 8).
 add_library(wrinkles_core
+  src/core/contract.cpp
   src/core/welding.cpp
   src/core/topology.cpp
   src/core/topology_io.cpp
@@ -79,7 +98,10 @@ set_target_properties(wrinkles_core PROPERTIES EXPORT_NAME core)
 target_include_directories(wrinkles_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # No FMA contraction: the portable and AVX2 kernels must round alike (src/core/kernels.h).
-target_compile_options(wrinkles_core PRIVATE -ffp-contract=off -fno-math-errno -fno-trapping-math)
+target_compile_options(wrinkles_core PRIVATE $<${WRINKLES_GNU_LIKE}:-ffp-contract=off -fno-math-errno -fno-trapping-math>
+                                             $<${WRINKLES_MSVC}:/fp:precise>)
+# A usage requirement: a consumer compiles the public headers at C++20 or later.
+target_compile_features(wrinkles_core PUBLIC cxx_std_20)
 target_link_libraries(wrinkles_core
   PUBLIC Threads::Threads
   PRIVATE meshoptimizer::meshoptimizer $<BUILD_INTERFACE:wrinkles_warnings>)
@@ -93,6 +115,9 @@ target_link_libraries(wrinkles_reference PUBLIC wrinkles_core PRIVATE wrinkles_w
 add_library(wrinkles_procedural STATIC src/procedural/procedural.cpp src/procedural/procedural_maps.cpp)
 target_include_directories(wrinkles_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/procedural)
 target_link_libraries(wrinkles_procedural PUBLIC wrinkles_core PRIVATE wrinkles_warnings)
+if(NOT PROJECT_IS_TOP_LEVEL)
+  set_target_properties(wrinkles_reference wrinkles_procedural PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 
 # --- io: files (glTF, PNG, JPEG, rigs); untrusted data is validated here ---------------------------
 set(WRINKLES_HAVE_IO OFF)
@@ -158,6 +183,9 @@ endif()
 set(WRINKLES_SHADER_LIBRARY
   ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/wrinkles_shared.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/wrinkles.glsl)
+set(WRINKLES_GPU_LAYOUT_HEADERS
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl/wrinkles_gpu.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl/gpu_types.h)
 set(WRINKLES_PIPELINE_INCLUDES
   ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl/wrinkles_gpu.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/common.glsl
@@ -211,11 +239,15 @@ if(WRINKLES_HAVE_GL)
   target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
   target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PRIVATE $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:wrinkles_warnings>)
   wrinkles_link_pkg(wrinkles_gl PkgConfig::EPOXY epoxy)
-  wrinkles_link_pkg(wrinkles_gl PkgConfig::GLFW glfw)
+  wrinkles_link_pkg(wrinkles_gl PkgConfig::GLFW glfw3)
   list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_gl)
 endif()
 
-include(cmake/shaders.cmake)
+# The shaders for other APIs are a product of the install and the tests (they find glslang and
+# spirv-cross); a parent that neither installs nor tests wrinkles skips them.
+if(PROJECT_IS_TOP_LEVEL OR WRINKLES_INSTALL)
+  include(cmake/shaders.cmake)
+endif()
 
 # --- tools: the command-line tool, and the viewer (Dear ImGui) inside it ---------------------------
 set(WRINKLES_HAVE_TOOLS OFF)
@@ -254,7 +286,9 @@ if(WRINKLES_HAVE_TOOLS)
                     "building without `wrinkles view`")
   endif()
 
-  add_executable(wrinkles
+  # The target is wrinkles_cli (a parent project may well own a target called `wrinkles`); the
+  # program it makes is `wrinkles`.
+  add_executable(wrinkles_cli
     tools/main.cpp
     tools/example.cpp
     tools/composite.cpp
@@ -267,15 +301,16 @@ if(WRINKLES_HAVE_TOOLS)
     tools/rig.cpp
     tools/strain_plot.cpp
   )
-  target_link_libraries(wrinkles PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_procedural PkgConfig::EPOXY
+  set_target_properties(wrinkles_cli PROPERTIES OUTPUT_NAME wrinkles)
+  target_link_libraries(wrinkles_cli PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_procedural PkgConfig::EPOXY
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 wrinkles_warnings)
   # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
   # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.
-  target_include_directories(wrinkles PRIVATE tools viewer)
+  target_include_directories(wrinkles_cli PRIVATE tools viewer)
   if(WRINKLES_HAVE_VIEWER)
-    target_sources(wrinkles PRIVATE viewer/viewer.cpp)
-    target_link_libraries(wrinkles PRIVATE wrinkles_imgui_backends)
-    target_compile_definitions(wrinkles PRIVATE WRINKLES_HAVE_VIEWER=1)
+    target_sources(wrinkles_cli PRIVATE viewer/viewer.cpp)
+    target_link_libraries(wrinkles_cli PRIVATE wrinkles_imgui_backends)
+    target_compile_definitions(wrinkles_cli PRIVATE WRINKLES_HAVE_VIEWER=1)
   endif()
 endif()
 
@@ -291,11 +326,16 @@ if(WRINKLES_INSTALL)
   endif()
   if(WRINKLES_HAVE_GL)
     install(DIRECTORY include/wrinkles/gl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wrinkles)
+  else()
+    # The GPU data layout (binding points, std430 structs) without the GL backend: what a Vulkan, D3D
+    # or Metal host needs beside the shaders.
+    install(FILES ${WRINKLES_GPU_LAYOUT_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wrinkles/gl)
   endif()
   set(WRINKLES_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/wrinkles)
+  set(WRINKLES_SHADER_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders)
   install(EXPORT wrinklesTargets NAMESPACE wrinkles:: DESTINATION ${WRINKLES_PACKAGE_DIR})
   configure_package_config_file(cmake/wrinklesConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfig.cmake
-                                INSTALL_DESTINATION ${WRINKLES_PACKAGE_DIR})
+                                INSTALL_DESTINATION ${WRINKLES_PACKAGE_DIR} PATH_VARS WRINKLES_SHADER_INSTALL_DIR)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfigVersion.cmake
                                    COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/wrinklesConfigVersion.cmake
@@ -303,10 +343,19 @@ if(WRINKLES_INSTALL)
   file(RELATIVE_PATH WRINKLES_PC_TO_PREFIX "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
   configure_file(cmake/wrinkles.pc.in ${CMAKE_CURRENT_BINARY_DIR}/wrinkles.pc @ONLY)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinkles.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
-  # The GLSL function library as it is, for a renderer to include.
-  install(FILES ${WRINKLES_SHADER_LIBRARY} DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders)
+  foreach(part io gl)
+    string(TOUPPER ${part} PART)
+    if(WRINKLES_HAVE_${PART})
+      configure_file(cmake/wrinkles-${part}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/wrinkles-${part}.pc @ONLY)
+      install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wrinkles-${part}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+    endif()
+  endforeach()
+  # The GLSL function library as it is, for a renderer to include, and the GPU layout header its
+  # pipeline shaders share with C++.
+  install(FILES ${WRINKLES_SHADER_LIBRARY} ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl/wrinkles_gpu.h
+          DESTINATION ${WRINKLES_SHADER_INSTALL_DIR})
   if(WRINKLES_HAVE_TOOLS)
-    install(TARGETS wrinkles RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(TARGETS wrinkles_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()
 

@@ -22,11 +22,22 @@ echo "check_install: $(cd "$prefix/include" && find wrinkles -name '*.h' | wc -l
 cmake -S "$source_dir/examples/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" > "$work/consumer.log"
 cmake --build "$work/consumer" > "$work/consumer-build.log"
 "$work/consumer/consumer"
+# A C++17 consumer: wrinkles::core carries cxx_std_20 as a usage requirement, so CMake raises it.
+cmake -S "$source_dir/examples/consumer" -B "$work/consumer17" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_CXX_STANDARD=17 > "$work/consumer17.log"
+cmake --build "$work/consumer17" > "$work/consumer17-build.log" ||
+  { echo "check_install: a C++17 consumer does not build"; cat "$work/consumer17-build.log"; exit 1; }
+# The package's shader folder is under the prefix (not the build's or a bare /share path).
+grep -qx -- "-- wrinkles shaders: $prefix/share/wrinkles/shaders" "$work/consumer.log" ||
+  { echo "check_install: wrinkles_SHADER_DIR is not the installed prefix's shader folder"; grep shaders "$work/consumer.log"; exit 1; }
+test -f "$prefix/share/wrinkles/shaders/wrinkles_gpu.h" || { echo "check_install: no layout header beside the shaders"; exit 1; }
 
-PKG_CONFIG_PATH="$prefix/lib/pkgconfig" g++ "$source_dir/examples/consumer/main.cpp" -o "$work/pc_consumer" \
-  $(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs wrinkles)
+# pkg-config pins no language standard: the consumer picks its own (C++23 here).
+pc() { PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config "$@"; }
+if pc --cflags wrinkles | grep -q -- '-std='; then echo "check_install: wrinkles.pc pins -std"; exit 1; fi
+g++ -std=c++23 "$source_dir/examples/consumer/main.cpp" -o "$work/pc_consumer" $(pc --cflags --libs wrinkles)
 "$work/pc_consumer" > /dev/null
-echo "check_install: the consumer builds and runs through find_package and through pkg-config"
+echo "check_install: the consumer builds and runs through find_package (C++20 and C++17) and through pkg-config (C++23)"
 
 if [ -f "$prefix/lib/libwrinkles_gl.a" ]; then
   mkdir -p "$work/gl_consumer"
@@ -54,5 +65,8 @@ CPP
   cmake -S "$work/gl_consumer" -B "$work/gl_consumer/build" -DCMAKE_PREFIX_PATH="$prefix" > "$work/gl.log"
   cmake --build "$work/gl_consumer/build" > "$work/gl-build.log"
   "$work/gl_consumer/build/gl_consumer" "$source_dir/assets/blender/sleeve.glb" > /dev/null
-  echo "check_install: a program links wrinkles::io and wrinkles::gl from the package"
+  # The same program through the io and gl pkg-config modules.
+  g++ -std=c++20 "$work/gl_consumer/main.cpp" -o "$work/gl_consumer/pc_gl" $(pc --cflags --libs wrinkles-gl)
+  "$work/gl_consumer/pc_gl" "$source_dir/assets/blender/sleeve.glb" > /dev/null
+  echo "check_install: a program links wrinkles::io and wrinkles::gl from the package (find_package and pkg-config)"
 fi

@@ -29,6 +29,8 @@ packages=(
   libstb-dev                # stb_truetype: the demo's contact-sheet labels
   fonts-dejavu-core         # the labels' font (DejaVu Sans)
   ffmpeg                    # the demo's MP4s (optional at run time: without it, PNG frames only)
+  crossbuild-essential-arm64 qemu-user  # the core cross-built for aarch64 and its tests run under qemu
+  libmeshoptimizer-dev:arm64 libgtest-dev:arm64
 )
 
 missing=()
@@ -44,5 +46,7 @@ sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
+# The :arm64 packages come from Debian's arm64 archive (multiarch).
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then $sudo dpkg --add-architecture arm64; fi
 $sudo apt-get update -q
 $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"

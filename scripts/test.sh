@@ -7,7 +7,9 @@
 #      pkg-config, io and gl linked from the package (scripts/check_install.sh);
 #   5. the core alone (no io, gl, tools: CMake, g++, meshoptimizer and GoogleTest), and its tests under
 #      ThreadSanitizer (the task API, the pool with several callers);
-#   6. each fuzz target (clang's libFuzzer, with ASan + UBSan) for a bounded time from its seed corpus.
+#   6. the core cross-built for aarch64 (portable kernels only) with its tests run under qemu-user, and
+#      the core as a subproject of a C++23 parent (scripts/check_subproject.sh);
+#   7. each fuzz target (clang's libFuzzer, with ASan + UBSan) for a bounded time from its seed corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -32,6 +34,13 @@ cmake -S . -B build/ci-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=
   -DWRINKLES_BUILD_IO=OFF -DWRINKLES_BUILD_BENCH=OFF
 cmake --build build/ci-tsan -j"$jobs" --target wrinkles_core_tests
 TSAN_OPTIONS=halt_on_error=1 build/ci-tsan/tests/wrinkles_core_tests --gtest_filter='ThreadPool*:WeightTasks*:Weights*'
+
+echo "== the core on aarch64 (cross-built, tests under qemu-user), and as a subproject"
+cmake -S . -B build/ci-aarch64 -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release \
+  -DWRINKLES_WERROR=ON -DWRINKLES_BUILD_IO=OFF -DWRINKLES_BUILD_BENCH=OFF
+cmake --build build/ci-aarch64 -j"$jobs"
+ctest --test-dir build/ci-aarch64 --output-on-failure -j"$jobs"
+bash scripts/check_subproject.sh
 
 echo "== sanitizer build (ASan + UBSan)"
 cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=ON \

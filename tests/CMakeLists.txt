@@ -21,6 +21,7 @@ add_executable(wrinkles_core_tests
   core/strain_test.cpp
   core/kernels_test.cpp
   core/tasks_test.cpp
+  core/contract_test.cpp
   core/reference_test.cpp
   core/thread_pool_test.cpp
   core/procedural_test.cpp
@@ -109,8 +110,8 @@ target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkle
   PkgConfig::EPOXY PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 # blur_taps_test reaches the GL layer's internal blur kernel (src/gl/blur_taps.h).
 target_include_directories(wrinkles_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)
-target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(wrinkles_tests wrinkles)
+target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_CLI="$<TARGET_FILE:wrinkles_cli>" WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(wrinkles_tests wrinkles_cli)
 if(WRINKLES_HAVE_VIEWER)
   target_sources(wrinkles_tests PRIVATE viewer/viewer_test.cpp)
   target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_HAVE_VIEWER=1)

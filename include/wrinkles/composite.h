@@ -43,7 +43,7 @@ struct CompositeDesc {
 };
 
 // Ok when desc and out fit together, else Result::invalid_argument and what does not, e.g. "several
-// regions need masks". Checked by the tool before compositing; composite() asserts it.
+// regions need masks". Checked by the tool before compositing; composite() stops the program with the message if it fails (a caller mistake).
 Status validate(const CompositeDesc& desc, const OutputImage& out);
 
 // Writes every texel of `out`. All inputs are sampled bilinearly (clamp to edge) in UV at the output

@@ -62,6 +62,7 @@ class StrainTopology {
   Measure measure() const { return measure_; }
   size_t channels() const { return measure_ == Measure::directional ? 2 : 1; }  // weights per vertex
   size_t vertex_count() const { return vertex_count_; }
+  size_t face_count() const { return face_count_; }
   // What the GPU's compute path uploads (src/gl): the edge measure's welded groups (per vertex), each
   // group's representative vertex, and its neighbours (CSR: [offsets[g], offsets[g + 1]) into
   // edge_others and edge_rest_lengths); the directional measure's 6 floats per face.

@@ -82,6 +82,9 @@ class WeightScratch {
   using PerThread = detail::PerThread;
   // threads this scratch was sized for: the distinct `worker` values a frame's tasks may use
   unsigned threads() const { return unsigned(per_thread_.size()); }
+  // whether this scratch is large enough for `topology`'s frames (the one it was built for, or one
+  // of the same block structure): what begin_weights checks
+  bool fits(const Topology& topology) const;
 
  private:
   friend class WeightTasks;

@@ -9,14 +9,19 @@
 #include <cstring>
 #include <vector>
 
+#include "contract.h"
 #include "kernels.h"
 #include "wrinkles/masks.h"
 
 // The loops below write arrays that never overlap: say so, so they vectorise without runtime checks.
 #if defined(__clang__)
 #define WR_IVDEP _Pragma("clang loop vectorize(assume_safety)")
-#else
+#elif defined(__GNUC__)
 #define WR_IVDEP _Pragma("GCC ivdep")
+#elif defined(_MSC_VER)
+#define WR_IVDEP __pragma(loop(ivdep))
+#else
+#define WR_IVDEP
 #endif
 
 namespace wr {
@@ -226,7 +231,7 @@ inline void encode_soa(float* __restrict v, uint32_t n, uint32_t max) {
 // Built for AVX2 as well as the baseline, picked at load time (the same IEEE operations either way:
 // no FMA, -ffp-contract=off). Not under ThreadSanitizer: the load-time resolver runs before TSan's
 // runtime is up and crashes in an instrumented build.
-#if defined(__SANITIZE_THREAD__)
+#if defined(__SANITIZE_THREAD__) || !WR_SIMD_AVX2
 #define WR_CLONES
 #else
 #define WR_CLONES __attribute__((target_clones("avx2", "default")))
@@ -448,7 +453,7 @@ Status validate(const CompositeDesc& desc, const OutputImage& out) {
 }
 
 void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool) {
-  assert(mismatch(desc, out) == nullptr);
+  if (const char* problem = mismatch(desc, out)) detail::contract_failed(__func__, problem);
   const size_t K = desc.maps.size();
   const Taps base_taps = make_taps(desc.base.width, out.width);
   std::vector<Taps> map_taps, mask_taps;
@@ -502,7 +507,7 @@ Status validate_layer(const LayerDesc& desc, const OutputImage& out) {
 }
 
 void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* pool) {
-  assert(layer_mismatch(d, out) == nullptr);
+  if (const char* problem = layer_mismatch(d, out)) detail::contract_failed(__func__, problem);
   const size_t K = d.variants.size(), R = d.map_weights.size() / K, M = d.masks.size(), C = d.base.channels;
   const uint32_t W = out.width, H = out.height;
   const Taps base_taps = make_taps(d.base.width, W);

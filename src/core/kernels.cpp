@@ -1,6 +1,8 @@
 #include "kernels.h"
 
+#if WR_SIMD_AVX2
 #include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -66,6 +68,16 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
     }
   }
 }
+
+void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
+                   const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
+  for (size_t i = 0; i < count; ++i) {
+    const float b = bias ? *reinterpret_cast<const float*>(bias + size_t(local_vertex[i]) * bias_stride) : 0.0f;
+    out[i] = finish_weight(sum[i], gain_stretch, gain_compress, b);
+  }
+}
+
+#if WR_SIMD_AVX2
 
 // The positions of 8 vertices as three vectors: one 16-byte load per vertex (x, y, z and 4 bytes of
 // whatever follows, never used: the caller guarantees it is not the array's last vertex) and a 4 x 4
@@ -215,14 +227,6 @@ __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const f
   }
 }
 
-void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
-                   const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
-  for (size_t i = 0; i < count; ++i) {
-    const float b = bias ? *reinterpret_cast<const float*>(bias + size_t(local_vertex[i]) * bias_stride) : 0.0f;
-    out[i] = finish_weight(sum[i], gain_stretch, gain_compress, b);
-  }
-}
-
 // finish_weight() lane by lane: max(x, -1) returns -1 for a NaN x and min(y, 1) keeps y < 1, the
 // same choices as the scalar comparisons.
 __attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch,
@@ -277,13 +281,40 @@ __attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32
     for (uint32_t c = 0; c < count; ++c) dst[c][i] = float(row[size_t(i) * channels + c]) / 255.0f;
 }
 
+#else  // !WR_SIMD_AVX2: no AVX2 on this target. cpu_has_avx2() is false, so these are never chosen;
+       // they exist so that callers need no #if of their own, and give the portable kernels' bits.
+
+FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
+  return face_weights_scalar(s, contributes, in);
+}
+
+void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in) {
+  gather_scalar(sum, den, s, contributes, in);
+}
+
+void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
+                 const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
+  finish_scalar(out, sum, count, gain_stretch, gain_compress, bias, bias_stride, local_vertex);
+}
+
+void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uint32_t n, float* const* dst) {
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t c = 0; c < count; ++c) dst[c][i] = float(row[size_t(i) * channels + c]) / 255.0f;
+}
+
+#endif  // WR_SIMD_AVX2
+
 namespace {
 std::atomic<bool> simd_enabled{true};
 }
 
 bool cpu_has_avx2() {
+#if WR_SIMD_AVX2
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
+#else
+  return false;
+#endif
 }
 
 bool use_simd_kernels(bool enable) { return simd_enabled.exchange(enable); }

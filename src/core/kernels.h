@@ -6,6 +6,15 @@
 #include <cstddef>
 #include <cstdint>
 
+// The AVX2 kernels are built where the target is x86 and the compiler takes GCC's target attributes
+// (GCC, Clang); everywhere else (aarch64, MSVC, ...) only the portable kernels are, and the *_avx2
+// entry points forward to them. -DWRINKLES_NO_SIMD builds the portable kernels alone on x86 too.
+#if !defined(WRINKLES_NO_SIMD) && (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define WR_SIMD_AVX2 1
+#else
+#define WR_SIMD_AVX2 0
+#endif
+
 namespace wr::detail {
 
 struct FaceInput {

@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "contract.h"
+
 namespace wr {
 
 namespace {
@@ -275,6 +277,12 @@ FrameStats compute_strain(std::span<float> out, const Topology& topology, const 
                           TemporalState* temporal, float dt, ThreadPool* pool) {
   FrameStats stats;
   const size_t C = strain.channels();
+  WR_REQUIRE(strain.vertex_count() == topology.vertex_count() && strain.face_count() == topology.face_count(),
+             "the strain topology was built for another topology");
+  WR_REQUIRE(scratch.point_.size() == topology.vertex_count() * C && scratch.face_.size() == topology.face_count() * C,
+             "the strain scratch was sized for another topology or measure (build it for this one)");
+  WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
+             "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
   if (options.measure != strain.measure() || out.size() != strain.vertex_count() * C) {
     std::fill(out.begin(), out.end(), 0.0f);
     stats.skipped_faces = topology.face_count();

@@ -16,8 +16,10 @@ bool spin_until(Ready ready) {
   for (unsigned i = 1;; ++i) {
     if (ready()) return true;
     if (i % 64 == 0 && std::chrono::steady_clock::now() > until) return false;
-#if defined(__x86_64__) || defined(__i386__)
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
     __builtin_ia32_pause();
+#elif defined(__aarch64__) && (defined(__GNUC__) || defined(__clang__))
+    __asm__ __volatile__("yield");
 #endif
   }
 }

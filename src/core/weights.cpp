@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "contract.h"
 #include "kernels.h"
 
 namespace wr {
@@ -36,6 +37,15 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
   }
   skipped_per_block_.assign(L.blocks.size(), 0);
   nonfinite_per_block_.assign(L.blocks.size(), 0);
+}
+
+bool WeightScratch::fits(const Topology& topology) const {
+  const FrameLayout& L = topology.layout();
+  if (per_thread_.empty() || skipped_per_block_.size() != L.blocks.size() || slots_.size() < 2 * L.slot_count) return false;
+  const PerThread& t = per_thread_.front();  // every thread's scratch has the same sizes
+  return t.face.size() >= L.max_block_faces + FrameLayout::kWindow && t.contributes.size() >= L.max_block_faces &&
+         t.sum.size() >= round_up(L.max_block_groups, FrameLayout::kLanes) &&
+         t.den.size() >= round_up(L.max_block_groups, FrameLayout::kLanes) && t.finished.size() >= L.max_block_groups;
 }
 
 namespace {
@@ -143,10 +153,14 @@ size_t shared_chunks(const FrameLayout& L) { return (L.shared_slot_offsets.size(
 WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face_weights, const Topology& topology,
                           const float* deformed, size_t stride, const WeightParams& params, WeightScratch& scratch) {
   const FrameLayout& L = topology.layout();
-  assert(vertex_weights.size() == topology.vertex_count());
-  assert(face_weights.empty() || face_weights.size() == topology.face_count());
-  assert(scratch.skipped_per_block_.size() == L.blocks.size());
-  assert(stride % sizeof(float) == 0 && params.bias_stride % sizeof(float) == 0);
+  WR_REQUIRE(vertex_weights.size() == topology.vertex_count(), "vertex_weights must hold topology.vertex_count() floats");
+  WR_REQUIRE(face_weights.empty() || face_weights.size() == topology.face_count(),
+             "face_weights must be empty or hold topology.face_count() floats");
+  WR_REQUIRE(scratch.fits(topology), "the scratch was sized for another topology (build it for this one)");
+  WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
+             "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
+  WR_REQUIRE(params.bias_stride % sizeof(float) == 0, "the bias stride must be a multiple of 4");
+  WR_REQUIRE(deformed != nullptr || topology.vertex_count() == 0, "deformed positions are null");
   WeightTasks tasks;
   Frame& fr = tasks.frame_;
   fr.topology = &topology;
@@ -173,18 +187,21 @@ WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face
 size_t WeightTasks::block_count() const { return frame_.layout ? frame_.layout->blocks.size() : 0; }
 
 void WeightTasks::run_block(size_t task, unsigned worker) const {
-  assert(task < block_count() && worker < frame_.workers);
+  WR_REQUIRE(task < block_count(), "block task index beyond block_count()");
+  WR_REQUIRE(worker < frame_.workers, "worker index beyond the scratch's threads() (size it for every thread that runs "
+                                      "block tasks, the calling thread included)");
   wr::run_block<false>(frame_, task, worker);
 }
 
 size_t WeightTasks::shared_count() const { return frame_.layout ? shared_chunks(*frame_.layout) : 0; }
 
 void WeightTasks::run_shared(size_t task) const {
-  assert(task < shared_count());
+  WR_REQUIRE(task < shared_count(), "shared task index beyond shared_count()");
   wr::run_shared<false>(frame_, task);
 }
 
 FrameStats WeightTasks::finish() const {
+  WR_REQUIRE(frame_.layout != nullptr, "finish() of tasks that begin_weights did not make");
   const Frame& fr = frame_;
   const FrameLayout& L = *fr.layout;
   const Topology& topology = *fr.topology;
@@ -213,7 +230,7 @@ FrameStats WeightTasks::finish() const {
 FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> face_weights,
                            const Topology& topology, const float* deformed, size_t stride,
                            const WeightParams& params, WeightScratch& scratch, ThreadPool* pool) {
-  assert(scratch.per_thread_.size() >= (pool ? pool->size() : 1u));
+  WR_REQUIRE(!pool || scratch.threads() >= pool->size(), "the scratch has fewer threads than the pool");
   const WeightTasks tasks = begin_weights(vertex_weights, face_weights, topology, deformed, stride, params, scratch);
   if (pool) {
     auto blocks = [&tasks](size_t b, unsigned worker) { tasks.run_block(b, worker); };
