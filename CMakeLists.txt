@@ -228,6 +228,7 @@ if(WRINKLES_HAVE_GL)
     src/gl/renderer.cpp
     src/gl/texture.cpp
     src/gl/render_target.cpp
+    src/gl/state_guard.cpp
     src/gl/camera.cpp
     src/gl/blur_taps.cpp
     src/gl/character_gpu.cpp

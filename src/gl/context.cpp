@@ -12,6 +12,10 @@ struct Context::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   bool owned = false;
+  // The debug output an adopted context had before {.debug = true} replaced it, put back on destruction.
+  GLboolean host_debug_output = GL_FALSE, host_debug_synchronous = GL_FALSE;
+  void* host_callback = nullptr;
+  void* host_user_param = nullptr;
 };
 
 void debug_message(Context* self, unsigned type, unsigned severity, const char* text) {
@@ -128,17 +132,30 @@ bool Context::finish_setup(Status& error, const ContextOptions& options) {
   renderer_ = r ? r : "?";
   version_ = v ? v : "?";
   if (options.debug) {
+    Impl& impl = *impl_;
+    impl.host_debug_output = glIsEnabled(GL_DEBUG_OUTPUT);
+    impl.host_debug_synchronous = glIsEnabled(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+    glGetPointerv(GL_DEBUG_CALLBACK_FUNCTION, &impl.host_callback);
+    glGetPointerv(GL_DEBUG_CALLBACK_USER_PARAM, &impl.host_user_param);
     glEnable(GL_DEBUG_OUTPUT);
     glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
     glDebugMessageCallback(on_debug_message, this);
     debug_callback_ = true;
-    glDebugMessageControl(GL_DONT_CARE, GL_DONT_CARE, GL_DEBUG_SEVERITY_NOTIFICATION, 0, nullptr, GL_FALSE);
+    // The message filter cannot be read back, so only a context of our own gets one (the callback
+    // drops notifications either way).
+    if (impl.owned) glDebugMessageControl(GL_DONT_CARE, GL_DONT_CARE, GL_DEBUG_SEVERITY_NOTIFICATION, 0, nullptr, GL_FALSE);
   }
   return true;
 }
 
 Context::~Context() {
-  if (debug_callback_) glDebugMessageCallback(nullptr, nullptr);
+  if (debug_callback_) {
+    // What the context had before: the host's own callback (or none) and its debug switches.
+    const Impl& impl = *impl_;
+    glDebugMessageCallback(reinterpret_cast<GLDEBUGPROC>(impl.host_callback), impl.host_user_param);
+    impl.host_debug_output ? glEnable(GL_DEBUG_OUTPUT) : glDisable(GL_DEBUG_OUTPUT);
+    impl.host_debug_synchronous ? glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS) : glDisable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+  }
   if (impl_ && impl_->owned) {
     eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(impl_->display, impl_->context);

@@ -56,6 +56,7 @@ Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
 }
 
 void RenderTarget::blit_to_default() {
+  const detail::StateGuard guard;  // a blit honours the scissor test and sRGB conversion
   GLuint source = fbo_;
   if (samples_) {
     glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
@@ -69,16 +70,16 @@ void RenderTarget::blit_to_default() {
 namespace {
 
 // RGBA8 pixels of framebuffer `source` (`buffer`: its colour attachment or GL_BACK), rows top to
-// bottom (GL's rows run bottom to top).
+// bottom (GL's rows run bottom to top). The caller holds a StateGuard: with the pack state at its
+// initial values and no pack buffer bound, glReadPixels writes exactly width * height * 4 bytes.
 void read_top_down(GLuint source, GLenum buffer, uint32_t width, uint32_t height, std::vector<uint8_t>& out) {
   std::vector<uint8_t> bottom_up(size_t(width) * height * 4);
-  {
-    const detail::StateGuard guard;
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
-    if (source == 0) glReadBuffer(buffer);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, GLsizei(width), GLsizei(height), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
-  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
+  GLint host_read_buffer = GL_BACK;
+  if (source == 0) glGetIntegerv(GL_READ_BUFFER, &host_read_buffer), glReadBuffer(buffer);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, GLsizei(width), GLsizei(height), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+  if (source == 0) glReadBuffer(GLenum(host_read_buffer));
   out.resize(bottom_up.size());
   const size_t row = size_t(width) * 4;
   for (uint32_t y = 0; y < height; ++y) std::memcpy(&out[y * row], &bottom_up[(height - 1 - y) * row], row);
@@ -87,6 +88,7 @@ void read_top_down(GLuint source, GLenum buffer, uint32_t width, uint32_t height
 }  // namespace
 
 void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
+  const detail::StateGuard guard;
   GLuint source = fbo_;
   if (samples_) {
     glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
@@ -97,6 +99,7 @@ void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
 }
 
 void read_window_rgba8(uint32_t width, uint32_t height, std::vector<uint8_t>& out) {
+  const detail::StateGuard guard;
   read_top_down(0, GL_BACK, width, height, out);
   for (size_t k = 3; k < out.size(); k += 4) out[k] = 255;
 }

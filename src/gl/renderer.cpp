@@ -28,7 +28,35 @@ Renderer::~Renderer() {
   if (blur_buffer_) glDeleteBuffers(1, &blur_buffer_);
 }
 
+namespace {
+
+// The binding points and texture units of wrinkles_gpu.h against this context's limits: GL 4.5
+// guarantees only 8 storage-buffer binding points, the renderer uses 24.
+Status check_limits() {
+  struct Limit {
+    GLenum name;
+    const char* text;
+    GLint needed;
+  };
+  const Limit limits[] = {
+      {GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, "GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS", WR_SSBO_VERTEX_WEIGHTS_V + 1},
+      {GL_MAX_UNIFORM_BUFFER_BINDINGS, "GL_MAX_UNIFORM_BUFFER_BINDINGS", WR_UBO_BLUR + 1},
+      {GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS", WR_TEX_ALBEDO + 1},
+  };
+  for (const Limit& l : limits) {
+    GLint value = 0;
+    glGetIntegerv(l.name, &value);
+    if (value < l.needed)
+      return Status::failure(Result::gpu_error, std::string("the renderer needs ") + l.text + " >= " + std::to_string(l.needed) +
+                                                    ", this context has " + std::to_string(value));
+  }
+  return {};
+}
+
+}  // namespace
+
 Status Renderer::init() {
+  if (Status s = check_limits(); !s) return s;
   struct Build {
     Program* out;
     std::initializer_list<const char*> files;
