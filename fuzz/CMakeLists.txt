@@ -7,6 +7,7 @@ function(wrinkles_fuzz_target name library)
 endfunction()
 
 wrinkles_fuzz_target(topology_fuzz wrinkles::core)
+target_include_directories(topology_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src/core)  # layout.h: the checksum
 add_executable(make_topology_seeds make_topology_seeds.cpp)
 target_link_libraries(make_topology_seeds PRIVATE wrinkles::core)
 

@@ -38,6 +38,7 @@ target_link_libraries(wrinkles_core_tests PRIVATE wrinkles::core wrinkles_refere
   wrinkles_warnings)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_core_tests PRIVATE -UNDEBUG)
+target_compile_definitions(wrinkles_core_tests PRIVATE WRINKLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/core/data")
 if(WRINKLES_TSAN)
   # ThreadSanitizer builds run the program directly (scripts/test.sh), not through a discovery step.
   add_test(NAME core.all_under_tsan COMMAND wrinkles_core_tests)
@@ -79,6 +80,7 @@ add_executable(wrinkles_tests
   gl/weights_gpu_test.cpp
   gl/texture_path_test.cpp
   gl/texture_test.cpp
+  gl/gl_host_state_test.cpp
   gl/mesh_test.cpp
   gl/camera_test.cpp
   gl/blur_taps_test.cpp

@@ -148,11 +148,14 @@ class Topology {
   friend Status build_topology(Topology&, std::span<const uint32_t>, const float*, size_t, size_t, const TopologyOptions&);
   friend std::vector<unsigned char> save_topology(const Topology&);
   friend Status load_topology(Topology&, std::span<const unsigned char>);
+  friend class CookedTopologyReader;
 
  private:
   // The stages of build_topology (topology.cpp): points, rest areas and angles; groups and weights.
   void build_rest_geometry(const float* rest_positions, size_t stride, float weld_epsilon);
+  void build_point_corners();
   void build_corner_weights();
+  void build_layout(const float* rest_positions, size_t stride, uint32_t block_faces);
 
   FrameLayout layout_;
   size_t vertex_count_ = 0;
@@ -193,15 +196,19 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices,
 // are below vertex_count in every mode). What the GPU's gather reads.
 void group_corners(const Topology& topology, std::vector<uint32_t>& offsets, std::vector<uint32_t>& corners);
 
-// Cooked topology (SPEC.md section 8): build once offline, save, and load at run time without the
-// rest positions. The bytes are versioned (kCookedTopologyVersion) and little-endian, laid out as
-// docs/architecture.md ("Cooked topology") describes. load_topology checks every size, range and count
-// the per-frame paths rely on before `out` is touched, never undefined behaviour: bytes without the
-// signature are Result::unknown_format, another version Result::unsupported, bytes that end inside a
-// field Result::data_too_short, an inconsistent size, range or count Result::invalid_data, each with
-// a message naming the field or the failed check; `out` is then left unchanged. A loaded
-// topology gives the same weights, bit for bit, as the one that was saved. Both allocate.
-inline constexpr uint32_t kCookedTopologyVersion = 1;
+// Cooked topology: build once offline, save, and load at run time without the rest positions. The
+// bytes are versioned (kCookedTopologyVersion is written; version 1 is still read) and little-endian,
+// laid out as docs/architecture.md ("Cooked topology") describes: version 2 holds the rest geometry
+// (point ids, indices, rest areas and angles, the kernel's face order; about 40 bytes a face) and
+// ends with a CRC-32C of every byte before it, and load_topology rebuilds the frame layout from it
+// with build_topology's own code. load_topology checks everything before `out` is touched, never
+// undefined behaviour: bytes without the signature are Result::unknown_format, another version
+// Result::unsupported, bytes that end inside a field Result::data_too_short, a checksum that does
+// not match (any change of one byte, or of a burst of up to 32 bits) or an inconsistent size, range
+// or count Result::invalid_data, each with a message naming the field or the failed check; `out` is
+// then left unchanged. A loaded topology gives the same weights, bit for bit, as the one that was
+// saved. Both allocate.
+inline constexpr uint32_t kCookedTopologyVersion = 2;
 std::vector<unsigned char> save_topology(const Topology& topology);
 Status load_topology(Topology& out, std::span<const unsigned char> bytes);
 

@@ -1,6 +1,9 @@
 // Internal: the parts of FrameLayout that are derived rather than cooked (topology.h).
 #pragma once
 
+#include <cstdint>
+#include <span>
+
 #include "wrinkles/topology.h"
 
 namespace wr::detail {
@@ -10,5 +13,10 @@ namespace wr::detail {
 // corner_offset) from corner_vertex. build_topology and load_topology call it; it trusts a
 // validated layout.
 void derive_fast_paths(FrameLayout& layout);
+
+// CRC-32C of the bytes (the cooked topology's checksum; topology_io.cpp): by SSE 4.2's crc32
+// instruction where the kernels' SIMD is on and the CPU has it, else by table (the same value).
+uint32_t crc32c(std::span<const unsigned char> bytes);
+uint32_t crc32c_portable(std::span<const unsigned char> bytes);
 
 }  // namespace wr::detail

@@ -146,6 +146,10 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
     corner_angle_[3 * f + 1] = float(angle_between(c - b, a - b));
     corner_angle_[3 * f + 2] = float(angle_between(a - c, b - c));
   }
+  build_point_corners();
+}
+
+void Topology::build_point_corners() {
   bucket_by(indices_.size(), point_count_, [&](size_t k) { return point_ids_[indices_[k]]; }, point_corner_offsets_, point_corners_);
 }
 
@@ -215,6 +219,12 @@ void choose_face_order(Build& b, uint32_t block_faces) {
   FrameLayout& L = b.L;
   L.face_order.resize(F);
   for (size_t f = 0; f < F; ++f) L.face_order[remap[f]] = uint32_t(f);
+}
+
+// The per-face rest data from the caller's face order into the kernel's (face_order).
+void order_rest_faces(FrameLayout& L) {
+  if (L.face_order.empty()) return;
+  const size_t F = L.face_order.size();
   std::vector<float> area(F), inverse(F);
   for (size_t i = 0; i < F; ++i) area[i] = L.rest_twice_area[L.face_order[i]], inverse[i] = L.inv_rest_twice_area[L.face_order[i]];
   L.rest_twice_area.swap(area), L.inv_rest_twice_area.swap(inverse);
@@ -385,16 +395,21 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices, const fl
   out.indices_.assign(indices.begin(), indices.end());
   out.build_rest_geometry(rest_positions, stride, options.weld_epsilon);
   out.build_corner_weights();
+  out.build_layout(rest_positions, stride, std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal));
+  return {};
+}
 
-  const bool by_point = options.smoothing == Smoothing::angle || options.smoothing == Smoothing::uniform;
-  Build b{out, out.layout_, indices, reinterpret_cast<const char*>(rest_positions), stride, vertex_count, indices.size() / 3,
-          by_point, by_point ? out.point_count_ : vertex_count, {}, {}, {}};
-  const uint32_t block_faces = std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal);
-  choose_face_order(b, block_faces);
+// The kernel's layout from the rest geometry (in the caller's face order). With rest positions the
+// face order is chosen here; without (a cooked topology), layout_.face_order is the one given.
+void Topology::build_layout(const float* rest_positions, size_t stride, uint32_t block_faces) {
+  const bool by_point = smoothing_ == Smoothing::angle || smoothing_ == Smoothing::uniform;
+  Build b{*this, layout_, indices_, reinterpret_cast<const char*>(rest_positions), stride, vertex_count_, indices_.size() / 3,
+          by_point, by_point ? point_count_ : vertex_count_, {}, {}, {}};
+  if (rest_positions) choose_face_order(b, block_faces);
+  order_rest_faces(layout_);
   cut_blocks(b, block_faces);
   build_blocks(b);
-  detail::derive_fast_paths(out.layout_);
-  return {};
+  detail::derive_fast_paths(layout_);
 }
 
 namespace detail {

@@ -1,20 +1,34 @@
 // Cooked topology: a Topology as versioned bytes, and the loader that validates them (topology.h).
 //
-// Layout (little-endian): the 8-byte signature "WRTOPO\r\n", u32 version, u32 FrameLayout::kLanes,
-// ten u64 scalars (vertex, point, degenerate, ill-conditioned and seam counts, smoothing, slot count,
-// the three scratch sizes), then each array as a u64 element count and its elements, in the order of
-// the reads in load_topology (face_order last). Nothing is trusted on load: every count is checked
-// against the bytes left before anything is allocated, and every index the per-frame kernels, the GPU
-// paths and the accessors follow is range-checked, so that a loaded topology can be used exactly like
-// a built one.
+// Version 2 (written): the 8-byte signature "WRTOPO\r\n", u32 version, u32 FrameLayout::kLanes, ten
+// u64 scalars (vertex, point, degenerate, ill-conditioned and seam counts, smoothing, slot count, the
+// three scratch sizes), then the rest geometry alone, each array as a u64 element count and its
+// elements: point ids, indices, rest areas, the kernel's rest twice-areas (in the caller's face order),
+// corner angles, the kernel's face order; last, a u32 CRC-32C of every byte before it. The loader
+// checks the checksum first (every change of one byte, and of any burst of up to 32 bits, is
+// refused), then every count and range of the rest geometry, then rebuilds the frame layout from it
+// with build_topology's own code (so the layout is the one the saver had, bit for bit) and checks the
+// result against the scalars. About 40 bytes a face, where version 1 stored the layout itself.
+//
+// Version 1 (still read): the same header, then every array of the Topology and its FrameLayout in
+// the order of load_topology_v1's reads (face_order last), no checksum. Nothing is trusted: every
+// count is checked against the bytes left before anything is allocated, and every index the
+// per-frame kernels, the GPU paths and the accessors follow is range-checked.
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
+#include <cfloat>
 #include <cstring>
 #include <numbers>
 
+#include "kernels.h"
 #include "layout.h"
 #include "wrinkles/topology.h"
+
+#if WR_SIMD_AVX2
+#include <nmmintrin.h>
+#endif
 
 namespace wr {
 
@@ -23,6 +37,19 @@ static_assert(std::endian::native == std::endian::little, "cooked topologies are
 namespace {
 
 constexpr unsigned char kSignature[8] = {'W', 'R', 'T', 'O', 'P', 'O', '\r', '\n'};
+
+// CRC-32C (Castagnoli; reflected polynomial 0x82F63B78), a byte at a time from a table made at
+// compile time. Check value: crc32c("123456789") = 0xE3069283 (tested).
+constexpr std::array<uint32_t, 256> make_crc_table() {
+  std::array<uint32_t, 256> table{};
+  for (uint32_t i = 0; i < 256; ++i) {
+    uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = c & 1 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+    table[i] = c;
+  }
+  return table;
+}
+constexpr std::array<uint32_t, 256> kCrcTable = make_crc_table();
 
 class Writer {
  public:
@@ -205,7 +232,94 @@ Status validate(const Topology& t, const FrameLayout& L) {
   return validate_coverage(t, L);
 }
 
+constexpr uint64_t kCountLimit = 0xffffffffu;
+constexpr size_t kChecksumBytes = sizeof(uint32_t);
+
+// Version 2's rest geometry: ranges first, so that rebuilding the layout from it is safe.
+Status validate_rest_geometry(const Topology& t, const FrameLayout& L) {
+  const size_t V = t.vertex_count(), F = t.indices().size() / 3, P = t.point_count();
+  if (V >= kCountLimit || t.indices().size() > kCountLimit / 3 * 3) return invalid("counts: too large");
+  if (t.indices().size() % 3 != 0) return invalid("indices: not 3 per face");
+  if (P > V) return invalid("point_count: more points than vertices");
+  if (t.point_ids().size() != V) return invalid("point_ids: not one per vertex");
+  std::vector<uint32_t> vertices_of_point(P, 0);
+  for (uint32_t p : t.point_ids()) {
+    if (p >= P) return invalid("point_ids: value out of range");
+    ++vertices_of_point[p];
+  }
+  size_t seams = 0;
+  for (uint32_t p : t.point_ids()) seams += vertices_of_point[p] > 1;
+  if (seams != t.seam_vertex_count()) return invalid("seam_vertex_count: not the point ids' seams");
+  for (uint32_t i : t.indices())
+    if (i >= V) return invalid("indices: value out of range");
+  if (t.rest_areas().size() != F || L.rest_twice_area.size() != F || t.corner_angles().size() != 3 * F)
+    return invalid("rest areas / corner angles: not one (three) per face");
+  size_t zero_area = 0;
+  for (size_t f = 0; f < F; ++f) {
+    const float a = t.rest_areas()[f], twice = L.rest_twice_area[f];
+    if (!(std::isfinite(a) && a >= 0.0f)) return invalid("rest_areas: negative or not finite");
+    // A face contributes iff its kernel twice-area is a normal float (so its inverse is finite).
+    if (!(twice == 0.0f || (std::isfinite(twice) && twice >= FLT_MIN)) || (a == 0.0f) != (twice == 0.0f))
+      return invalid("rest_twice_area: not 0 or a finite normal float, or 0 where the area is not");
+    zero_area += twice == 0.0f;
+    for (int c = 0; c < 3; ++c) {
+      const float angle = t.corner_angles()[3 * f + c];
+      if (!(angle >= 0.0f && angle <= float(std::numbers::pi) + 1e-6f) || (twice == 0.0f && angle != 0.0f))
+        return invalid("corner_angles: not in [0, pi], or not 0 on a face of area 0");
+    }
+  }
+  if (t.degenerate_face_count() + t.ill_conditioned_face_count() != zero_area)
+    return invalid("degenerate / ill-conditioned counts: not the faces of area 0");
+  if (!L.face_order.empty()) {
+    if (L.face_order.size() != F) return invalid("face_order: not one per face");
+    std::vector<unsigned char> seen(F, 0);
+    for (uint32_t f : L.face_order)
+      if (f >= F || seen[f]++) return invalid("face_order: not a permutation of the faces");
+  }
+  if (F > 0 && (L.max_block_faces == 0 || L.max_block_faces > 65536))
+    return invalid("max_block_faces: not a block size in [1, 65536]");
+  return {};
+}
+
 }  // namespace
+
+uint32_t detail::crc32c_portable(std::span<const unsigned char> bytes) {
+  uint32_t c = ~0u;
+  for (unsigned char b : bytes) c = kCrcTable[(c ^ b) & 0xffu] ^ (c >> 8);
+  return ~c;
+}
+
+#if WR_SIMD_AVX2
+// SSE 4.2's crc32 instruction computes this very CRC (Castagnoli), 8 bytes an instruction: about 20x
+// the table's speed (a 1M-triangle topology's 34 MB: 85 ms by table).
+__attribute__((target("sse4.2"))) static uint32_t crc32c_sse42(std::span<const unsigned char> bytes) {
+  uint64_t c = ~0u;
+  size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    uint64_t word;
+    std::memcpy(&word, bytes.data() + i, 8);
+    c = _mm_crc32_u64(c, word);
+  }
+  uint32_t c32 = uint32_t(c);
+  for (; i < bytes.size(); ++i) c32 = _mm_crc32_u8(c32, bytes[i]);
+  return ~c32;
+}
+#endif
+
+uint32_t detail::crc32c(std::span<const unsigned char> bytes) {
+#if WR_SIMD_AVX2
+  static const bool has_sse42 = __builtin_cpu_supports("sse4.2");
+  if (has_sse42 && simd_kernels_active()) return crc32c_sse42(bytes);
+#endif
+  return crc32c_portable(bytes);
+}
+
+// The two versions' bodies, after the header (friends of Topology).
+class CookedTopologyReader {
+ public:
+  static Status layout_v1(Topology& t, Reader& r);
+  static Status rest_geometry_v2(Topology& t, Reader& r, std::span<const unsigned char> bytes);
+};
 
 std::vector<unsigned char> save_topology(const Topology& t) {
   const FrameLayout& L = t.layout_;
@@ -222,46 +336,38 @@ std::vector<unsigned char> save_topology(const Topology& t) {
   w.array(t.point_ids_);
   w.array(t.indices_);
   w.array(t.rest_area_);
+  // The kernel's twice-areas back in the caller's face order (the loader orders them again).
+  std::vector<float> twice(L.rest_twice_area.size());
+  for (size_t i = 0; i < twice.size(); ++i) twice[L.face_of(i)] = L.rest_twice_area[i];
+  w.array(twice);
   w.array(t.corner_angle_);
-  w.array(t.point_corner_offsets_);
-  w.array(t.point_corners_);
-  w.array(t.vertex_group_);
-  w.array(t.corner_weight_);
-  w.array(L.blocks);
-  w.array(L.corner_vertex);
-  w.array(L.rest_twice_area);
-  w.array(L.inv_rest_twice_area);
-  w.array(L.local_vertex);
-  w.array(L.local_vertex_group);
-  w.array(L.ell_offsets);
-  w.array(L.ell_face);
-  w.array(L.ell_weight);
-  w.array(L.shared_slot_offsets);
-  w.array(L.shared_slots);
-  w.array(L.shared_vertex_offsets);
-  w.array(L.shared_vertices);
   w.array(L.face_order);
+  w.u32(detail::crc32c(out));
   return out;
 }
 
 Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
-  static_assert(sizeof(FrameLayout::Block) == 9 * sizeof(uint32_t), "Block is stored as nine u32");
   Reader r(bytes);
   unsigned char signature[sizeof kSignature];
   if (!r.bytes(signature, sizeof signature) || std::memcmp(signature, kSignature, sizeof signature) != 0)
     return Status::failure(Result::unknown_format, "not a cooked topology (wrong signature)");
   uint32_t version = 0, lanes = 0;
   if (!r.u32(version)) return truncated("version");
-  if (version != kCookedTopologyVersion)
-    return Status::failure(Result::unsupported, "cooked topology of version " + std::to_string(version) + " (this build reads version " +
+  if (version != 1 && version != kCookedTopologyVersion)
+    return Status::failure(Result::unsupported, "cooked topology of version " + std::to_string(version) + " (this build reads versions 1 and " +
                                                     std::to_string(kCookedTopologyVersion) + ")");
+  if (version >= 2) {  // the reads stop before the checksum, which rest_geometry_v2 checks
+    if (bytes.size() < sizeof kSignature + 4 + kChecksumBytes) return truncated("checksum");
+    r = Reader(bytes.first(bytes.size() - kChecksumBytes));
+    r.bytes(signature, sizeof signature), r.u32(version);
+  }
   if (!r.u32(lanes)) return truncated("lanes");
   if (lanes != FrameLayout::kLanes) return invalid("lanes: not this build's ELL width");
   uint64_t scalars[10];
   for (uint64_t& s : scalars)
     if (!r.u64(s)) return truncated("header");
   for (uint64_t s : scalars)
-    if (s > 0xffffffffu) return invalid("header: a count above 2^32");
+    if (s > kCountLimit) return invalid("header: a count above 2^32");
   if (scalars[5] > uint64_t(Smoothing::vertex_index)) return invalid("smoothing: unknown mode");
 
   Topology t;
@@ -276,6 +382,15 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   L.max_block_faces = size_t(scalars[7]);
   L.max_block_vertices = size_t(scalars[8]);
   L.max_block_groups = size_t(scalars[9]);
+  Status s = version == 1 ? CookedTopologyReader::layout_v1(t, r) : CookedTopologyReader::rest_geometry_v2(t, r, bytes);
+  if (!s) return s;
+  out = std::move(t);
+  return {};
+}
+
+Status CookedTopologyReader::layout_v1(Topology& t, Reader& r) {
+  static_assert(sizeof(FrameLayout::Block) == 9 * sizeof(uint32_t), "Block is stored as nine u32");
+  FrameLayout& L = t.layout_;
   struct Field {
     const char* name;
     bool ok;
@@ -311,7 +426,42 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   if (!r.at_end()) return invalid("trailing bytes after the last array");
   if (Status s = validate(t, L); !s) return s;
   detail::derive_fast_paths(L);
-  out = std::move(t);
+  return {};
+}
+
+Status CookedTopologyReader::rest_geometry_v2(Topology& t, Reader& r, std::span<const unsigned char> bytes) {
+  FrameLayout& L = t.layout_;
+  struct Field {
+    const char* name;
+    bool ok;
+  };
+  const Field fields[] = {
+      {"point_ids", r.array(t.point_ids_)},     {"indices", r.array(t.indices_)},
+      {"rest_areas", r.array(t.rest_area_)},    {"rest_twice_area", r.array(L.rest_twice_area)},
+      {"corner_angles", r.array(t.corner_angle_)}, {"face_order", r.array(L.face_order)},
+  };
+  for (const Field& f : fields)
+    if (!f.ok) return truncated(f.name);
+  if (!r.at_end()) return invalid("trailing bytes after the last array");
+  // The whole blob's shape is read; now whether any byte changed since it was saved.
+  const size_t body = bytes.size() - kChecksumBytes;
+  uint32_t stored = 0;
+  std::memcpy(&stored, bytes.data() + body, sizeof stored);
+  if (stored != detail::crc32c(bytes.first(body))) return invalid("checksum mismatch (the bytes changed after they were saved)");
+  if (Status s = validate_rest_geometry(t, L); !s) return s;
+  L.inv_rest_twice_area.resize(L.rest_twice_area.size());
+  for (size_t f = 0; f < L.rest_twice_area.size(); ++f)
+    L.inv_rest_twice_area[f] = L.rest_twice_area[f] > 0.0f ? 1.0f / L.rest_twice_area[f] : 0.0f;  // as build_rest_geometry
+  // The layout, rebuilt by build_topology's own stages from the rest geometry and the face order.
+  const size_t slots = L.slot_count, block_faces = L.max_block_faces, block_vertices = L.max_block_vertices,
+               block_groups = L.max_block_groups;
+  L.slot_count = L.max_block_faces = L.max_block_vertices = L.max_block_groups = 0;
+  t.build_point_corners();
+  t.build_corner_weights();
+  t.build_layout(nullptr, 0, uint32_t(std::max<size_t>(block_faces, 1)));
+  if (L.slot_count != slots || L.max_block_faces != block_faces || L.max_block_vertices != block_vertices ||
+      L.max_block_groups != block_groups)
+    return invalid("header: the scalars are not those of the rebuilt layout");
   return {};
 }
 
