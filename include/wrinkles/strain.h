@@ -30,6 +30,9 @@
 
 namespace wr {
 
+class StrainTasks;
+class StrainScratch;
+
 enum class Measure : uint8_t {
   area,         // the talk's: (A - A') / A per face
   edge,         // (l - l') / l per welded edge, the plain mean of a point's edges
@@ -78,6 +81,7 @@ class StrainTopology {
   friend Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride,
                              const float* uvs, Measure measure);
   friend class StrainFrame;
+  friend class StrainTasks;
 
  private:
   Measure measure_ = Measure::area;
@@ -108,37 +112,105 @@ class TemporalState {
 
  private:
   friend class StrainFrame;
+  friend class StrainTasks;
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t,
+                                  const WeightParams&, const StrainOptions&, StrainScratch&, TemporalState*, float);
   std::vector<float> y_;
   bool started_ = false;
 };
 
-// Scratch sized once for a topology, so the per-frame call never allocates.
+// Scratch sized once for a topology, so the per-frame call never allocates. `threads`: the distinct
+// `worker` values a frame's tasks may use (as WeightScratch).
 class StrainScratch {
  public:
   StrainScratch() = default;
   StrainScratch(const Topology& topology, const StrainTopology& strain, unsigned threads);
+  unsigned threads() const { return weights_.threads(); }
 
  private:
   friend class StrainFrame;
-  friend FrameStats compute_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t, const WeightParams&,
-                                   const StrainOptions&, StrainScratch&, TemporalState*, float, ThreadPool*);
+  friend class StrainTasks;
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t,
+                                  const WeightParams&, const StrainOptions&, StrainScratch&, TemporalState*, float);
   WeightScratch weights_;
   std::vector<float> point_, next_, face_;  // per vertex and channel; per face and channel
   std::vector<unsigned char> face_ok_;      // per face: contributes this frame
+  FrameStats weight_stats_;                 // the area measure's point average's stats, this frame
 };
+
+namespace detail {
+// What one frame's strain tasks read and write (begin_strain fills it; see StrainTasks).
+struct StrainFrameState {
+  const Topology* topology = nullptr;
+  const StrainTopology* strain = nullptr;
+  const float* deformed = nullptr;
+  size_t stride = 0;
+  WeightParams params;
+  StrainOptions options;
+  StrainScratch* scratch = nullptr;
+  TemporalState* temporal = nullptr;
+  float dt = 0.0f;
+  float* out = nullptr;
+  size_t channels = 1;
+  bool plain = false;         // every option at its default: the weights' tasks write `out` directly
+  bool mismatch = false;      // options.measure is not the strain topology's: every weight 0
+  bool smooth = false, first = false;  // temporal smoothing this frame; its first frame
+};
+}  // namespace detail
 
 // One frame.
 //   out:      vertex_count * strain.channels() floats: s_v, or (s_u, s_v) per vertex for
 //             `directional`, in the caller's vertex order.
 //   options:  its measure must be strain.measure() (else every weight is 0 and the stats say so via
 //             skipped_faces = face count); validate() it first.
-//   temporal: the state of this instance (required when options.temporal(); else unused), dt the
-//             seconds since its last frame (the first frame ignores it).
+//   temporal: the state of this instance (required when options.temporal(): null then stops the
+//             program with a message; else unused), dt the seconds since its last frame (the first
+//             frame ignores it).
 // Non-finite deformed positions drop the edges and faces that touch them this frame. Does not
-// allocate (after the first frame of a TemporalState).
+// allocate (after the first frame of a TemporalState). It is begin_strain and the stages of its
+// StrainTasks (below) on the pool, so the two give the same bits.
 FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
                           size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
                           TemporalState* temporal, float dt, ThreadPool* pool = nullptr);
+
+// One frame of compute_strain as tasks for the caller's own job system, like WeightTasks, in stages
+// that run one after the other:
+//
+//   StrainTasks tasks = begin_strain(out, topology, strain, deformed, 0, params, options, scratch, &temporal, dt);
+//   for (size_t s = 0; s < tasks.stage_count(); ++s) {
+//     parallel for i < tasks.task_count(s):  tasks.run(s, i, worker)   // any threads
+//     -- wait until every task of stage s has returned --
+//   }
+//   FrameStats stats = tasks.finish();                                  // one thread
+//
+// `worker` must be < scratch.threads(), distinct among tasks running at once (only the area
+// measure's first stage reads it). The stages are the measure's (the area measure: compute_weights'
+// two stages and its finish, which is one task), two per iteration, and the response; a stage may
+// have no task. The result is bit-identical to compute_strain's for any task order, worker numbering
+// and thread count. Nothing allocates (after the first frame of a TemporalState, which begin_strain
+// sizes), and nothing locks. The arguments must stay alive and untouched until finish() returns.
+class StrainTasks {
+ public:
+  size_t stage_count() const;
+  size_t task_count(size_t stage) const;
+  void run(size_t stage, size_t task, unsigned worker) const;  // task < task_count(stage)
+  FrameStats finish() const;
+
+ private:
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t,
+                                  const WeightParams&, const StrainOptions&, StrainScratch&, TemporalState*, float);
+  enum class Pass : uint8_t { weight_blocks, weight_shared, weight_finish, edge_groups, edge_vertices, directional_faces,
+                              directional_average, iterate_faces, iterate_average, response, none };
+  Pass pass(size_t stage) const;
+  size_t measure_stages() const;
+  detail::StrainFrameState frame_;
+  WeightTasks weights_;
+};
+
+// Prepares one frame's tasks; the arguments are those of compute_strain (no pool).
+StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
+                         size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
+                         TemporalState* temporal, float dt);
 
 // One step of temporal smoothing for one value (SPEC 3a), shared by every path.
 inline float temporal_step(float y_prev, float x, float dt, float attack, float release) {

@@ -29,20 +29,6 @@ std::string number(float x) {
   return buf;
 }
 
-// f(i) for every i < n, in chunks on the pool (each i writes only its own outputs).
-template <class F>
-void parallel(ThreadPool* pool, size_t n, F&& f) {
-  constexpr size_t kChunk = 8192;
-  const size_t tasks = (n + kChunk - 1) / kChunk;
-  auto task = [&](size_t t, unsigned) {
-    const size_t end = std::min(n, (t + 1) * kChunk);
-    for (size_t i = t * kChunk; i < end; ++i) f(i);
-  };
-  if (pool && tasks > 1) pool->run(tasks, task);
-  else
-    for (size_t t = 0; t < tasks; ++t) task(t, 0);
-}
-
 // The welded edges: one group per point (per vertex for `vertex-index`), its representative the
 // group's lowest vertex, and for each group its neighbours (ascending) with the rest length between
 // the representatives.
@@ -148,120 +134,104 @@ StrainScratch::StrainScratch(const Topology& topology, const StrainTopology& str
   face_ok_.assign(topology.face_count(), 0);
 }
 
-// The passes of one frame (friends of the classes whose arrays they read).
+// The passes of one frame, element by element (a friend of the classes whose arrays it reads). Each
+// element writes only its own outputs, so any split into tasks gives the same bits.
 class StrainFrame {
  public:
-  StrainFrame(const Topology& t, const StrainTopology& s, const float* deformed, size_t stride, StrainScratch& scratch, ThreadPool* pool)
-      : t_(t), s_(s), deformed_(deformed), stride_(stride ? stride : 3 * sizeof(float)), x_(scratch), pool_(pool) {}
+  explicit StrainFrame(const detail::StrainFrameState& f)
+      : t_(*f.topology), s_(*f.strain), deformed_(f.deformed), stride_(f.stride ? f.stride : 3 * sizeof(float)), x_(*f.scratch) {}
 
-  // Stage 1 for `edge`: the plain mean of clamp((l - l') / l) over each group's edges, then per vertex.
-  void edge_measure() {
+  // `edge`, stage 1: per welded group, the plain mean of clamp((l - l') / l) over its edges.
+  void edge_group(size_t g) const {
     const StrainTopology& s = s_;
-    parallel(pool_, s.edge_rep_.size(), [&](size_t g) {
-      const float* p = at(deformed_, stride_, s.edge_rep_[g]);
-      float sum = 0.0f;
-      uint32_t n = 0;
-      for (uint32_t k = s.edge_offsets_[g]; k < s.edge_offsets_[g + 1]; ++k) {
-        const float l = s.edge_rest_[k];
-        if (!(l > 0.0f)) continue;
-        const float* q = at(deformed_, stride_, s.edge_rep_[s.edge_other_[k]]);
-        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-        const float now = std::sqrt(dx * dx + dy * dy + dz * dz);
-        if (!std::isfinite(now)) continue;  // a non-finite position: the edge contributes nothing
-        sum += clamp1((l - now) / l);
-        ++n;
-      }
-      x_.next_[g] = n ? sum / float(n) : 0.0f;
-    });
-    parallel(pool_, s.vertex_count_, [&](size_t v) { x_.point_[v] = x_.next_[s.edge_group_[v]]; });
+    const float* p = at(deformed_, stride_, s.edge_rep_[g]);
+    float sum = 0.0f;
+    uint32_t n = 0;
+    for (uint32_t k = s.edge_offsets_[g]; k < s.edge_offsets_[g + 1]; ++k) {
+      const float l = s.edge_rest_[k];
+      if (!(l > 0.0f)) continue;
+      const float* q = at(deformed_, stride_, s.edge_rep_[s.edge_other_[k]]);
+      const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+      const float now = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (!std::isfinite(now)) continue;  // a non-finite position: the edge contributes nothing
+      sum += clamp1((l - now) / l);
+      ++n;
+    }
+    x_.next_[g] = n ? sum / float(n) : 0.0f;
   }
+  // `edge`, stage 2: each vertex takes its group's value.
+  void edge_vertex(size_t v) const { x_.point_[v] = x_.next_[s_.edge_group_[v]]; }
 
-  // Stage 1 for `directional`: per face (s_fu, s_fv), then per vertex the corner-weighted average
-  // over the faces that contribute (dividing by the weight they carry).
-  void directional_measure() {
+  // `directional`, stage 1: per face (s_fu, s_fv), and whether it contributes this frame.
+  void directional_face(size_t f) const {
     const StrainTopology& s = s_;
     const std::span<const uint32_t> idx = t_.indices();
-    parallel(pool_, s.face_count_, [&](size_t f) {
-      const float* k = &s.face_uv_[6 * f];
-      x_.face_ok_[f] = 0;
-      x_.face_[2 * f] = x_.face_[2 * f + 1] = 0.0f;
-      if (!(k[4] > 0.0f)) return;
-      const float *p0 = at(deformed_, stride_, idx[3 * f]), *p1 = at(deformed_, stride_, idx[3 * f + 1]),
-                  *p2 = at(deformed_, stride_, idx[3 * f + 2]);
-      float T2 = 0, B2 = 0;
-      for (int c = 0; c < 3; ++c) {
-        const float e1 = p1[c] - p0[c], e2 = p2[c] - p0[c];
-        const float tc = k[0] * e1 + k[1] * e2, bc = k[2] * e1 + k[3] * e2;
-        T2 += tc * tc, B2 += bc * bc;
-      }
-      if (!std::isfinite(T2) || !std::isfinite(B2)) return;  // a non-finite position: nothing this frame
-      // (|T| - |T'|) / |T| = 1 - |T'| / |T|
-      const float su = clamp1(1.0f - std::sqrt(T2) * k[4]), sv = clamp1(1.0f - std::sqrt(B2) * k[5]);
-      x_.face_[2 * f] = su, x_.face_[2 * f + 1] = sv;
-      x_.face_ok_[f] = 1;
-    });
-    average(true, 2);
+    const float* k = &s.face_uv_[6 * f];
+    x_.face_ok_[f] = 0;
+    x_.face_[2 * f] = x_.face_[2 * f + 1] = 0.0f;
+    if (!(k[4] > 0.0f)) return;
+    const float *p0 = at(deformed_, stride_, idx[3 * f]), *p1 = at(deformed_, stride_, idx[3 * f + 1]),
+                *p2 = at(deformed_, stride_, idx[3 * f + 2]);
+    float T2 = 0, B2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      const float e1 = p1[c] - p0[c], e2 = p2[c] - p0[c];
+      const float tc = k[0] * e1 + k[1] * e2, bc = k[2] * e1 + k[3] * e2;
+      T2 += tc * tc, B2 += bc * bc;
+    }
+    if (!std::isfinite(T2) || !std::isfinite(B2)) return;  // a non-finite position: nothing this frame
+    // (|T| - |T'|) / |T| = 1 - |T'| / |T|
+    const float su = clamp1(1.0f - std::sqrt(T2) * k[4]), sv = clamp1(1.0f - std::sqrt(B2) * k[5]);
+    x_.face_[2 * f] = su, x_.face_[2 * f + 1] = sv;
+    x_.face_ok_[f] = 1;
   }
 
   // Per vertex, the corner-weighted average of face_ over its group's corners; `only_ok` divides by
   // the weight of the contributing faces (else the rest weights, which sum to 1, as they are).
-  void average(bool only_ok, size_t C) {
+  void average_vertex(size_t v, bool only_ok, size_t C) const {
     const std::span<const uint32_t> group = t_.vertex_groups();
     const std::span<const float> weight = t_.corner_weights();
-    parallel(pool_, s_.vertex_count_, [&](size_t v) {
-      const uint32_t g = group[v];
-      float sum[2] = {0, 0}, den = 0;
-      for (uint32_t k = s_.group_offsets_[g]; k < s_.group_offsets_[g + 1]; ++k) {
-        const uint32_t corner = s_.group_corners_[k], f = corner / 3;
-        if (only_ok && !x_.face_ok_[f]) continue;
-        const float w = weight[corner];
-        for (size_t c = 0; c < C; ++c) sum[c] += w * x_.face_[C * f + c];
-        den += w;
-      }
-      for (size_t c = 0; c < C; ++c) x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
-    });
+    const uint32_t g = group[v];
+    float sum[2] = {0, 0}, den = 0;
+    for (uint32_t k = s_.group_offsets_[g]; k < s_.group_offsets_[g + 1]; ++k) {
+      const uint32_t corner = s_.group_corners_[k], f = corner / 3;
+      if (only_ok && !x_.face_ok_[f]) continue;
+      const float w = weight[corner];
+      for (size_t c = 0; c < C; ++c) sum[c] += w * x_.face_[C * f + c];
+      den += w;
+    }
+    for (size_t c = 0; c < C; ++c) x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
   }
 
-  // SPEC 3a's iterations: t_f = the mean of its corners' point weights, then the average again.
-  void iterate(uint32_t n, size_t C) {
+  // One of SPEC 3a's iterations, first half: t_f = the mean of its corners' point weights (the
+  // second half is average_vertex without only_ok).
+  void iterate_face(size_t f, size_t C) const {
     const std::span<const uint32_t> idx = t_.indices();
-    for (uint32_t i = 0; i < n; ++i) {
-      parallel(pool_, s_.face_count_, [&](size_t f) {
-        for (size_t c = 0; c < C; ++c)
-          x_.face_[C * f + c] = (x_.point_[C * idx[3 * f] + c] + x_.point_[C * idx[3 * f + 1] + c] + x_.point_[C * idx[3 * f + 2] + c]) / 3.0f;
-      });
-      average(false, C);
+    for (size_t c = 0; c < C; ++c)
+      x_.face_[C * f + c] = (x_.point_[C * idx[3 * f] + c] + x_.point_[C * idx[3 * f + 1] + c] + x_.point_[C * idx[3 * f + 2] + c]) / 3.0f;
+  }
+
+  // Response, power, temporal and bias for vertex v, every channel, into `out`.
+  void response(const detail::StrainFrameState& fr, size_t v) const {
+    const WeightParams& p = fr.params;
+    const StrainOptions& o = fr.options;
+    const bool shaped = o.power != 1.0f || o.temporal();
+    const float bias = p.bias ? *at(p.bias, p.bias_stride ? p.bias_stride : sizeof(float), uint32_t(v)) : 0.0f;
+    for (size_t c = 0; c < fr.channels; ++c) {
+      const size_t i = fr.channels * v + c;
+      const float s = x_.point_[i];
+      if (!shaped) {
+        fr.out[i] = finish_weight(s, p.gain_stretch, p.gain_compress, bias);  // compute_weights' finish
+        continue;
+      }
+      float y = (s < 0.0f ? p.gain_stretch : p.gain_compress) * s;
+      if (o.power != 1.0f) y = std::copysign(std::pow(std::fabs(y), o.power), y);
+      if (fr.smooth) {
+        if (!fr.first) y = temporal_step(fr.temporal->y_[i], y, fr.dt, o.attack, o.release);
+        fr.temporal->y_[i] = y;
+      }
+      fr.out[i] = finish_weight(y, 1.0f, 1.0f, bias);
     }
   }
-
-  // Response, power, temporal and bias per vertex and channel into `out`.
-  void finish(std::span<float> out, const WeightParams& p, const StrainOptions& o, TemporalState* temporal, float dt, size_t C) {
-    const bool shaped = o.power != 1.0f || o.temporal();
-    const bool smooth = o.temporal() && temporal;
-    if (smooth && temporal->y_.size() != out.size()) temporal->y_.assign(out.size(), 0.0f), temporal->started_ = false;
-    const bool first = smooth && !temporal->started_;
-    parallel(pool_, s_.vertex_count_, [&](size_t v) {
-      const float bias = p.bias ? *at(p.bias, p.bias_stride ? p.bias_stride : sizeof(float), uint32_t(v)) : 0.0f;
-      for (size_t c = 0; c < C; ++c) {
-        const size_t i = C * v + c;
-        const float s = x_.point_[i];
-        if (!shaped) {
-          out[i] = finish_weight(s, p.gain_stretch, p.gain_compress, bias);  // compute_weights' finish
-          continue;
-        }
-        float y = (s < 0.0f ? p.gain_stretch : p.gain_compress) * s;
-        if (o.power != 1.0f) y = std::copysign(std::pow(std::fabs(y), o.power), y);
-        if (smooth) {
-          if (!first) y = temporal_step(temporal->y_[i], y, dt, o.attack, o.release);
-          temporal->y_[i] = y;
-        }
-        out[i] = finish_weight(y, 1.0f, 1.0f, bias);
-      }
-    });
-    if (smooth) temporal->started_ = true;
-  }
-
-  StrainScratch& scratch() { return x_; }
 
  private:
   const Topology& t_;
@@ -269,13 +239,19 @@ class StrainFrame {
   const float* deformed_;
   size_t stride_;
   StrainScratch& x_;
-  ThreadPool* pool_;
 };
 
-FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
-                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
-                          TemporalState* temporal, float dt, ThreadPool* pool) {
-  FrameStats stats;
+namespace {
+
+// Elements a strain task covers (the last task of a pass may cover fewer).
+constexpr size_t kChunk = 8192;
+size_t chunks(size_t n) { return (n + kChunk - 1) / kChunk; }
+
+}  // namespace
+
+StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
+                         size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
+                         TemporalState* temporal, float dt) {
   const size_t C = strain.channels();
   WR_REQUIRE(strain.vertex_count() == topology.vertex_count() && strain.face_count() == topology.face_count(),
              "the strain topology was built for another topology");
@@ -283,30 +259,126 @@ FrameStats compute_strain(std::span<float> out, const Topology& topology, const 
              "the strain scratch was sized for another topology or measure (build it for this one)");
   WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
              "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
-  if (options.measure != strain.measure() || out.size() != strain.vertex_count() * C) {
-    std::fill(out.begin(), out.end(), 0.0f);
-    stats.skipped_faces = topology.face_count();
+  WR_REQUIRE(!options.temporal() || temporal != nullptr, "temporal smoothing needs a TemporalState");
+  StrainTasks tasks;
+  detail::StrainFrameState& f = tasks.frame_;
+  f = {&topology, &strain, deformed, stride, params, options, &scratch, temporal, dt, out.data(), C};
+  f.mismatch = options.measure != strain.measure() || out.size() != strain.vertex_count() * C;
+  if (f.mismatch) return tasks;
+  if (temporal && !options.temporal()) temporal->reset();  // a frame without smoothing ends the history
+  f.plain = options.plain();
+  f.smooth = options.temporal() && temporal;
+  if (f.smooth && temporal->y_.size() != out.size()) temporal->y_.assign(out.size(), 0.0f), temporal->started_ = false;
+  f.first = f.smooth && !temporal->started_;
+  const size_t V = topology.vertex_count();
+  if (f.plain) tasks.weights_ = begin_weights(out, {}, topology, deformed, stride, params, scratch.weights_);
+  else if (options.measure == Measure::area)
+    // The talk's point average, before the response: gains 1, no bias (s_p is in [-1, 1] already).
+    tasks.weights_ = begin_weights(std::span<float>(scratch.point_.data(), V), {}, topology, deformed, stride, {}, scratch.weights_);
+  scratch.weight_stats_ = {};
+  return tasks;
+}
+
+size_t StrainTasks::measure_stages() const {
+  if (frame_.mismatch || !frame_.topology) return 0;
+  return frame_.plain || frame_.options.measure == Measure::area ? 3 : 2;
+}
+
+size_t StrainTasks::stage_count() const {
+  if (frame_.plain || measure_stages() == 0) return measure_stages();
+  return measure_stages() + 2 * size_t(frame_.options.iterations) + 1;
+}
+
+StrainTasks::Pass StrainTasks::pass(size_t stage) const {
+  const size_t m = measure_stages();
+  if (stage >= stage_count()) return Pass::none;
+  if (stage < m) {
+    if (frame_.plain || frame_.options.measure == Measure::area) return Pass(size_t(Pass::weight_blocks) + stage);
+    if (frame_.options.measure == Measure::edge) return stage == 0 ? Pass::edge_groups : Pass::edge_vertices;
+    return stage == 0 ? Pass::directional_faces : Pass::directional_average;
+  }
+  if (stage + 1 == stage_count()) return Pass::response;
+  return (stage - m) % 2 == 0 ? Pass::iterate_faces : Pass::iterate_average;
+}
+
+size_t StrainTasks::task_count(size_t stage) const {
+  const size_t V = frame_.topology ? frame_.topology->vertex_count() : 0, F = frame_.topology ? frame_.topology->face_count() : 0;
+  switch (pass(stage)) {
+    case Pass::weight_blocks: return weights_.block_count();
+    case Pass::weight_shared: return weights_.shared_count();
+    case Pass::weight_finish: return 1;
+    case Pass::edge_groups: return chunks(frame_.strain->edge_rep_.size());
+    case Pass::directional_faces:
+    case Pass::iterate_faces: return chunks(F);
+    case Pass::edge_vertices:
+    case Pass::directional_average:
+    case Pass::iterate_average:
+    case Pass::response: return chunks(V);
+    case Pass::none: return 0;
+  }
+  return 0;
+}
+
+void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
+  WR_REQUIRE(task < task_count(stage), "strain task index beyond task_count(stage)");
+  const Pass p = pass(stage);
+  if (p == Pass::weight_blocks) return weights_.run_block(task, worker);
+  if (p == Pass::weight_shared) return weights_.run_shared(task);
+  if (p == Pass::weight_finish) {
+    frame_.scratch->weight_stats_ = weights_.finish();
+    return;
+  }
+  const StrainFrame frame(frame_);
+  const size_t C = frame_.channels, begin = task * kChunk;
+  auto each = [&](size_t n, auto&& f) {
+    for (size_t i = begin, end = std::min(n, begin + kChunk); i < end; ++i) f(i);
+  };
+  const size_t V = frame_.topology->vertex_count(), F = frame_.topology->face_count();
+  switch (p) {
+    case Pass::edge_groups: each(frame_.strain->edge_rep_.size(), [&](size_t g) { frame.edge_group(g); }); break;
+    case Pass::edge_vertices: each(V, [&](size_t v) { frame.edge_vertex(v); }); break;
+    case Pass::directional_faces: each(F, [&](size_t f) { frame.directional_face(f); }); break;
+    case Pass::directional_average: each(V, [&](size_t v) { frame.average_vertex(v, true, 2); }); break;
+    case Pass::iterate_faces: each(F, [&](size_t f) { frame.iterate_face(f, C); }); break;
+    case Pass::iterate_average: each(V, [&](size_t v) { frame.average_vertex(v, false, C); }); break;
+    case Pass::response: each(V, [&](size_t v) { frame.response(frame_, v); }); break;
+    default: break;
+  }
+}
+
+FrameStats StrainTasks::finish() const {
+  const detail::StrainFrameState& f = frame_;
+  WR_REQUIRE(f.topology != nullptr, "finish() of tasks that begin_strain did not make");
+  FrameStats stats;
+  if (f.mismatch) {
+    std::fill(f.out, f.out + f.strain->vertex_count() * f.channels, 0.0f);
+    stats.skipped_faces = f.topology->face_count();
     return stats;
   }
-  if (temporal && !options.temporal()) temporal->reset();  // a frame without smoothing ends the history
-  if (options.plain()) return compute_weights(out, {}, topology, deformed, stride, params, scratch.weights_, pool);
-  StrainFrame frame(topology, strain, deformed, stride, scratch, pool);
-  const size_t V = topology.vertex_count();
-  if (options.measure == Measure::area) {
-    // The talk's point average, before the response: gains 1, no bias (s_p is in [-1, 1] already).
-    stats = compute_weights(std::span<float>(scratch.point_.data(), V), {}, topology, deformed, stride, {}, scratch.weights_, pool);
+  if (f.plain || f.options.measure == Measure::area) {
+    stats = f.scratch->weight_stats_;
   } else {
-    const size_t step = stride ? stride : 3 * sizeof(float);
-    for (size_t v = 0; v < V; ++v) stats.nonfinite_positions += !finite3(at(deformed, step, uint32_t(v)));
-    if (options.measure == Measure::edge) frame.edge_measure();
-    else {
-      frame.directional_measure();
-      for (unsigned char ok : scratch.face_ok_) stats.skipped_faces += !ok;
-    }
+    const size_t step = f.stride ? f.stride : 3 * sizeof(float);
+    for (size_t v = 0; v < f.topology->vertex_count(); ++v) stats.nonfinite_positions += !finite3(at(f.deformed, step, uint32_t(v)));
+    if (f.options.measure == Measure::directional)
+      for (unsigned char ok : f.scratch->face_ok_) stats.skipped_faces += !ok;
   }
-  frame.iterate(options.iterations, C);
-  frame.finish(out, params, options, temporal, dt, C);
+  if (f.smooth) f.temporal->started_ = true;
   return stats;
+}
+
+FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
+                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
+                          TemporalState* temporal, float dt, ThreadPool* pool) {
+  WR_REQUIRE(!pool || scratch.threads() >= pool->size(), "the scratch has fewer threads than the pool");
+  const StrainTasks tasks = begin_strain(out, topology, strain, deformed, stride, params, options, scratch, temporal, dt);
+  for (size_t s = 0; s < tasks.stage_count(); ++s) {
+    auto task = [&tasks, s](size_t t, unsigned worker) { tasks.run(s, t, worker); };
+    if (pool) pool->run(tasks.task_count(s), task);
+    else
+      for (size_t t = 0; t < tasks.task_count(s); ++t) task(t, 0);
+  }
+  return tasks.finish();
 }
 
 }  // namespace wr

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "wrinkles/procedural.h"
+#include "wrinkles/strain.h"
 #include "wrinkles/weights.h"
 
 namespace wr {
@@ -131,6 +132,68 @@ TEST(WeightTasks, DistinctTopologiesOnDifferentThreadsAtOnce) {
   t3.join();
   t4.join();
   EXPECT_EQ(mismatches.load(), 0);
+}
+
+// The beyond-the-talk frame as tasks: for every measure and option, several frames (temporal
+// smoothing carries state from frame to frame) on four threads of the caller's, each stage's tasks in
+// whatever order the threads take them, against compute_strain on one thread, bit for bit.
+TEST(StrainTasks, EveryOptionOnTheCallersOwnThreadsGivesComputeStrainsBits) {
+  const Case c = make_case(60, 40, 70.0f);
+  const StrainOptions cases[] = {
+      {},  // plain: compute_weights' own tasks
+      {.iterations = 2},
+      {.power = 0.5f},
+      {.attack = 0.05f, .release = 0.2f},
+      {.measure = Measure::edge},
+      {.measure = Measure::edge, .iterations = 1, .power = 0.7f},
+      {.measure = Measure::directional},
+      {.measure = Measure::directional, .iterations = 3, .attack = 0.1f},
+  };
+  const WeightParams params{.gain_stretch = 0.7f, .gain_compress = 1.4f};
+  for (const StrainOptions& o : cases) {
+    StrainTopology strain;
+    ASSERT_TRUE(build_strain(strain, c.topology, c.tube.positions.data(), 0, c.tube.uvs.data(), o.measure));
+    const size_t n = c.topology.vertex_count() * strain.channels();
+    StrainScratch one(c.topology, strain, 1), four(c.topology, strain, 4);
+    TemporalState want_state, got_state;
+    std::vector<float> want(n), got(n), deformed(c.bent.size());
+    for (int frame = 0; frame < 4; ++frame) {
+      bend_tube(deformed.data(), c.tube, 20.0f * float(frame + 1));
+      const float dt = frame ? 1.0f / 60.0f : 0.0f;
+      const FrameStats want_stats = compute_strain(want, c.topology, strain, deformed.data(), 0, params, o, one, &want_state, dt);
+      std::fill(got.begin(), got.end(), -7.0f);
+      const StrainTasks tasks = begin_strain(got, c.topology, strain, deformed.data(), 0, params, o, four, &got_state, dt);
+      for (size_t stage = 0; stage < tasks.stage_count(); ++stage)
+        parallel_for(4, tasks.task_count(stage), [&](size_t i, unsigned worker) { tasks.run(stage, i, worker); });
+      const FrameStats got_stats = tasks.finish();
+      ASSERT_EQ(got, want) << "measure " << to_string(o.measure) << ", iterations " << o.iterations << ", frame " << frame;
+      EXPECT_EQ(got_stats.skipped_faces, want_stats.skipped_faces);
+      EXPECT_EQ(got_stats.nonfinite_positions, want_stats.nonfinite_positions);
+    }
+  }
+}
+
+TEST(StrainTasks, StagesFollowTheOptions) {
+  const Case c = make_case(20, 16, 30.0f);
+  StrainTopology edge;
+  ASSERT_TRUE(build_strain(edge, c.topology, c.tube.positions.data(), 0, nullptr, Measure::edge));
+  StrainScratch scratch(c.topology, edge, 1);
+  std::vector<float> out(c.topology.vertex_count());
+  // The edge measure (2 stages), 3 iterations (2 each), the response (1).
+  EXPECT_EQ(begin_strain(out, c.topology, edge, c.bent.data(), 0, {}, {.measure = Measure::edge, .iterations = 3}, scratch, nullptr, 0)
+                .stage_count(), 9u);
+  // Plain options on an area strain topology: compute_weights' two stages and its finish.
+  StrainTopology area;
+  ASSERT_TRUE(build_strain(area, c.topology, c.tube.positions.data(), 0, nullptr, Measure::area));
+  StrainScratch area_scratch(c.topology, area, 1);
+  const StrainTasks plain = begin_strain(out, c.topology, area, c.bent.data(), 0, {}, {}, area_scratch, nullptr, 0);
+  EXPECT_EQ(plain.stage_count(), 3u);
+  EXPECT_EQ(plain.task_count(2), 1u);
+  // A measure that is not the strain topology's: no stage, and finish() writes zeros.
+  const StrainTasks wrong = begin_strain(out, c.topology, area, c.bent.data(), 0, {}, {.measure = Measure::edge}, area_scratch, nullptr, 0);
+  EXPECT_EQ(wrong.stage_count(), 0u);
+  EXPECT_EQ(wrong.finish().skipped_faces, c.topology.face_count());
+  EXPECT_EQ(out, std::vector<float>(out.size(), 0.0f));
 }
 
 TEST(WeightTasks, EmptyTopologyHasNoTasks) {
