@@ -92,6 +92,7 @@ add_library(wrinkles_core
   src/core/kernels.cpp
   src/core/curves.cpp
   src/core/composite.cpp
+  src/core/gpu_data.cpp
 )
 add_library(wrinkles::core ALIAS wrinkles_core)
 set_target_properties(wrinkles_core PROPERTIES EXPORT_NAME core)

@@ -22,6 +22,7 @@ add_executable(wrinkles_core_tests
   core/kernels_test.cpp
   core/tasks_test.cpp
   core/contract_test.cpp
+  core/gpu_data_test.cpp
   core/reference_test.cpp
   core/thread_pool_test.cpp
   core/procedural_test.cpp

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "wrinkles/gpu_data.h"
+
 namespace wr::gl {
 
 namespace {
@@ -78,11 +80,8 @@ void uv_tangents(const MeshData& m, std::vector<float>& out) {
 }
 
 // The per-vertex records of WR_SSBO_VERTICES (gpu_types.h): rest data, skin, group and point.
-std::vector<VertexIn> vertex_records(const MeshData& m, const Topology& topology) {
+std::vector<VertexIn> vertex_records(const MeshData& m, const GpuTopologyData& g) {
   const size_t V = m.vertex_count();
-  const std::span<const uint32_t> point = topology.point_ids();
-  std::vector<uint32_t> point_vertices(topology.point_count(), 0);
-  for (uint32_t p : point) ++point_vertices[p];
   std::vector<VertexIn> vertex_in(V);
   for (size_t v = 0; v < V; ++v) {
     VertexIn& o = vertex_in[v];
@@ -91,10 +90,10 @@ std::vector<VertexIn> vertex_records(const MeshData& m, const Topology& topology
     for (int k = 0; k < 4; ++k) o.tangent[k] = m.tangents[4 * v + k];
     if (o.tangent[3] == 0.0f) o.tangent[3] = 1.0f;
     o.rest[3] = m.bias[v];
-    o.normal[3] = point_vertices[point[v]] > 1 ? 1.0f : 0.0f;
+    o.normal[3] = g.vertex_on_seam[v] ? 1.0f : 0.0f;
     o.uv[0] = m.uv[2 * v], o.uv[1] = m.uv[2 * v + 1];
-    o.group = topology.vertex_groups()[v];
-    o.point = point[v];
+    o.group = g.vertex_group[v];
+    o.point = g.vertex_point[v];
     for (int k = 0; k < 4; ++k) {
       o.joints0[k] = m.joints[8 * v + k], o.joints1[k] = m.joints[8 * v + 4 + k];
       o.weights0[k] = m.joint_weights[8 * v + k], o.weights1[k] = m.joint_weights[8 * v + 4 + k];
@@ -171,15 +170,9 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   if (!buffers_[0]) glCreateBuffers(buffer_count, buffers_);
   if (!vao_) glCreateVertexArrays(1, &vao_);
 
-  const std::vector<VertexIn> vertex_in = vertex_records(m, topology);
-  std::vector<uint32_t> offsets, corners;  // group -> corners, ascending (topology.h)
-  wr::group_corners(topology, offsets, corners);
-  std::vector<float> rest_areas(2 * F);
-  const FrameLayout& L = topology.layout();
-  for (size_t i = 0; i < F; ++i) {  // the layout's faces are in the kernel's order
-    const size_t f = L.face_of(i);
-    rest_areas[2 * f] = L.rest_twice_area[i], rest_areas[2 * f + 1] = L.inv_rest_twice_area[i];
-  }
+  GpuTopologyData g;  // the core's GPU data contract: the same arrays a Vulkan or D3D host uploads
+  gpu_topology_data(topology, g);
+  const std::vector<VertexIn> vertex_in = vertex_records(m, g);
 
   auto store = [&](Buffer b, const void* data, size_t bytes, GLbitfield flags = 0) {
     glDeleteBuffers(1, &buffers_[b]);
@@ -190,11 +183,11 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   store(morph_deltas, m.morph_deltas.data(), m.morph_deltas.size() * sizeof(float));
   store(deformed, nullptr, V * sizeof(DeformedVertex));
   store(indices, m.indices.data(), m.indices.size() * sizeof(uint32_t));
-  store(face_rest, rest_areas.data(), rest_areas.size() * sizeof(float));
+  store(face_rest, g.face_rest.data(), g.face_rest.size() * sizeof(float));
   store(face_weights, nullptr, 2 * F * sizeof(float));
-  store(group_offsets, offsets.data(), offsets.size() * sizeof(uint32_t));
-  store(group_corners, corners.data(), corners.size() * sizeof(uint32_t));
-  store(corner_weights, topology.corner_weights().data(), 3 * F * sizeof(float));
+  store(group_offsets, g.group_offsets.data(), g.group_offsets.size() * sizeof(uint32_t));
+  store(group_corners, g.group_corners.data(), g.group_corners.size() * sizeof(uint32_t));
+  store(corner_weights, g.corner_weights.data(), g.corner_weights.size() * sizeof(float));
   store(vertex_weights, nullptr, V * sizeof(float));
   store(mesh_params, nullptr, sizeof(MeshParams), GL_DYNAMIC_STORAGE_BIT);
   // SPEC 3a's passes: two point-weight buffers (they ping-pong), t_f per face, temporal state.

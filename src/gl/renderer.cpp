@@ -255,6 +255,8 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       run_texture_path(mesh, settings);
       break;
   }
+  // The host may read the deformed and weight buffers next, by any means (GpuMesh's *_buffer()).
+  glMemoryBarrier(GL_ALL_BARRIER_BITS);
   timings_.weights_ms = end_timer();
 }
 

@@ -222,6 +222,34 @@ TEST_F(GlHostState, EachPieceOfUnusualHostStateChangesNothing) {
   }
 }
 
+// A host binds the library's buffers in its own work without a read-back through the library: the
+// weights buffer holds what read_vertex_weights returns (compute path), the deformed buffer the CPU
+// core's deformation within float rounding (the GPU skins in its own order).
+TEST_F(GlHostState, TheHostReadsTheWeightAndDeformedBuffersDirectly) {
+  Instance inst;
+  inst.load(asset("sleeve.glb"));
+  io::Pose pose;
+  inst.pose(0, 1.0f, pose);
+  renderer_->update_weights(inst.gpu, {.path = WeightPath::compute});
+  const size_t V = inst.gpu.vertex_count();
+  ASSERT_NE(inst.gpu.vertex_weights_buffer(), 0u);
+  std::vector<float> direct(V), deformed(4 * 3 * V);
+  glGetNamedBufferSubData(inst.gpu.vertex_weights_buffer(), 0, GLsizeiptr(V * sizeof(float)), direct.data());
+  glGetNamedBufferSubData(inst.gpu.deformed_buffer(), 0, GLsizeiptr(V * sizeof(DeformedVertex)), deformed.data());
+  std::vector<float> read;
+  renderer_->read_vertex_weights(inst.gpu, read);
+  EXPECT_EQ(direct, read);
+  EXPECT_EQ(direct, inst.cpu_weights(pose));
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(inst.scene, inst.node, pose, per_primitive);
+  std::vector<float> cpu;
+  io::concatenate(per_primitive, cpu);
+  float worst = 0;
+  for (size_t v = 0; v < V; ++v)
+    for (int k = 0; k < 3; ++k) worst = std::max(worst, std::fabs(deformed[12 * v + size_t(k)] - cpu[3 * v + size_t(k)]));
+  EXPECT_LT(worst, 1e-4f);
+}
+
 TEST(GlHostStateDocs, TheContractListsEveryEntryOfTheStateTable) {
   std::ifstream file(std::string(WRINKLES_SOURCE_DIR) + "/docs/gl-contract.md");
   ASSERT_TRUE(file);

@@ -67,6 +67,20 @@ class GpuMesh {
   size_t face_count() const { return params_.face_count; }
   Smoothing smoothing() const { return Smoothing(params_.smoothing); }
 
+  // The GL buffers a host may bind in its own shaders, without a read-back (names valid until the
+  // next upload or the GpuMesh's end; 0 before the first upload). Layouts are std430:
+  //   vertex_weights_buffer():   a float per vertex, the finished weight s_v (s_u for the directional
+  //                              measure), written by update_weights on the compute path and by
+  //                              read_vertex_weights on the others;
+  //   vertex_weights_v_buffer(): a float per vertex, the directional measure's s_v (compute path);
+  //   deformed_buffer():         a DeformedVertex per vertex (gpu_types.h: position, normal, tangent
+  //                              after morphs and skinning), written by update_weights.
+  // After update_weights returns, the writes are visible to the host's commands that follow
+  // (the library issues glMemoryBarrier(GL_ALL_BARRIER_BITS) after its dispatches).
+  unsigned vertex_weights_buffer() const { return buffers_[vertex_weights]; }
+  unsigned vertex_weights_v_buffer() const { return buffers_[vertex_weights_v]; }
+  unsigned deformed_buffer() const { return buffers_[deformed]; }
+
  private:
   friend class Renderer;
   enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
