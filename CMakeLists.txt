@@ -170,16 +170,18 @@ endif()
 
 # --- gl: the OpenGL 4.5 backend (EGL headless, or a window's context); shaders embedded ------------
 set(WRINKLES_HAVE_GL OFF)
-if(WRINKLES_BUILD_GL AND WRINKLES_HAVE_IO)
-  pkg_check_modules(EPOXY QUIET IMPORTED_TARGET epoxy)
-  pkg_check_modules(GLFW QUIET IMPORTED_TARGET glfw3)
-  if(EPOXY_FOUND AND GLFW_FOUND)
+if(WRINKLES_BUILD_GL)
+  find_package(PkgConfig QUIET)
+  find_package(glm CONFIG QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(EPOXY QUIET IMPORTED_TARGET epoxy)
+    pkg_check_modules(GLFW QUIET IMPORTED_TARGET glfw3)
+  endif()
+  if(EPOXY_FOUND AND GLFW_FOUND AND glm_FOUND)
     set(WRINKLES_HAVE_GL ON)
   else()
-    wrinkles_skip("wrinkles::gl (and tools)" "epoxy or glfw3 not found by pkg-config (scripts/install-deps.sh installs them)")
+    wrinkles_skip("wrinkles::gl (and tools)" "epoxy, glfw3 (pkg-config) or glm not found (scripts/install-deps.sh installs them)")
   endif()
-elseif(WRINKLES_BUILD_GL)
-  wrinkles_skip("wrinkles::gl" "it needs wrinkles::io")
 endif()
 set(WRINKLES_SHADER_LIBRARY
   ${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/wrinkles_shared.h
@@ -232,17 +234,25 @@ if(WRINKLES_HAVE_GL)
     src/gl/state_guard.cpp
     src/gl/camera.cpp
     src/gl/blur_taps.cpp
-    src/gl/character_gpu.cpp
     src/gl/window.cpp
     ${WRINKLES_EMBEDDED_SHADERS}
   )
   add_library(wrinkles::gl ALIAS wrinkles_gl)
   set_target_properties(wrinkles_gl PROPERTIES EXPORT_NAME gl)
   target_include_directories(wrinkles_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/gl)
-  target_link_libraries(wrinkles_gl PUBLIC wrinkles::core wrinkles::io PRIVATE $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:wrinkles_warnings>)
+  # The GL layer takes core types only: no io, so linking it brings no glTF, Draco or PNG library.
+  target_link_libraries(wrinkles_gl PUBLIC wrinkles::core PRIVATE $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:wrinkles_warnings>)
   wrinkles_link_pkg(wrinkles_gl PkgConfig::EPOXY epoxy)
   wrinkles_link_pkg(wrinkles_gl PkgConfig::GLFW glfw3)
   list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_gl)
+endif()
+
+# The application layer (src/app, not installed): glTF characters (io) on the GPU (gl), for the tool,
+# the viewer, the tests and the benchmarks.
+if(WRINKLES_HAVE_GL AND WRINKLES_HAVE_IO)
+  add_library(wrinkles_app STATIC src/app/mesh_data.cpp src/app/character_gpu.cpp)
+  target_include_directories(wrinkles_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/app)
+  target_link_libraries(wrinkles_app PUBLIC wrinkles::gl wrinkles::io PRIVATE PkgConfig::EPOXY glm::glm wrinkles_warnings)
 endif()
 
 # The shaders for other APIs are a product of the install and the tests (they find glslang and
@@ -254,7 +264,7 @@ endif()
 # --- tools: the command-line tool, and the viewer (Dear ImGui) inside it ---------------------------
 set(WRINKLES_HAVE_TOOLS OFF)
 set(WRINKLES_HAVE_VIEWER OFF)
-if(WRINKLES_BUILD_TOOLS AND WRINKLES_HAVE_GL)
+if(WRINKLES_BUILD_TOOLS AND TARGET wrinkles_app)
   find_package(CLI11 CONFIG QUIET)
   if(CLI11_FOUND)
     set(WRINKLES_HAVE_TOOLS ON)
@@ -262,7 +272,7 @@ if(WRINKLES_BUILD_TOOLS AND WRINKLES_HAVE_GL)
     wrinkles_skip("the wrinkles tool" "CLI11 not found (libcli11-dev)")
   endif()
 elseif(WRINKLES_BUILD_TOOLS)
-  wrinkles_skip("the wrinkles tool" "it needs wrinkles::gl")
+  wrinkles_skip("the wrinkles tool" "it needs wrinkles::io and wrinkles::gl")
 endif()
 if(WRINKLES_HAVE_TOOLS)
   # Debian's libimgui-dev: the library, and its GLFW / OpenGL 3 backends, which Debian ships as
@@ -304,7 +314,7 @@ if(WRINKLES_HAVE_TOOLS)
     tools/strain_plot.cpp
   )
   set_target_properties(wrinkles_cli PROPERTIES OUTPUT_NAME wrinkles)
-  target_link_libraries(wrinkles_cli PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_procedural PkgConfig::EPOXY
+  target_link_libraries(wrinkles_cli PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 wrinkles_warnings)
   # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
   # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.

@@ -11,8 +11,8 @@ if(WRINKLES_HAVE_IO)  # the weights_blender case loads assets/blender/sleeve.glb
   target_compile_definitions(wrinkles_bench PRIVATE WRINKLES_BENCH_HAVE_IO=1 WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-if(WRINKLES_HAVE_GL)
+if(TARGET wrinkles_app)
   add_executable(wrinkles_gl_bench gl_bench.cpp)
-  target_link_libraries(wrinkles_gl_bench PRIVATE wrinkles::gl wrinkles_procedural PkgConfig::EPOXY benchmark::benchmark
+  target_link_libraries(wrinkles_gl_bench PRIVATE wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY benchmark::benchmark
     wrinkles_warnings)
 endif()

@@ -23,7 +23,7 @@
 #include <memory>
 #include <vector>
 
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
@@ -74,18 +74,19 @@ Scene* scene_for(size_t triangles) {
       std::exit(1);
     }
     s->renderer.set_timing(true);
-    check(s->base.upload_normal_map(pattern(1024, 3, [](float u, float v, int c) {
-      return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u));
-    })));
+    const io::Image base = pattern(1024, 3, [](float u, float v, int c) { return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u)); });
+    check(s->base.upload_normal_map(base.view()));
     const io::Image stretch = pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; });
     const io::Image compress = pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; });
-    const io::Image* maps[] = {&stretch, &compress};
+    const ImageView stretch_view = stretch.view(), compress_view = compress.view();
+    const ImageView* maps[] = {&stretch_view, &compress_view};
     check(s->maps.upload_normal_maps(maps));
     const io::Image mask = pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; });
     const io::Image full_mask = pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; });
-    const io::Image* one[] = {&mask};
+    const ImageView mask_view = mask.view(), full_mask_view = full_mask.view();
+    const ImageView* one[] = {&mask_view};
     check(s->mask.upload_masks(one));
-    one[0] = &full_mask;
+    one[0] = &full_mask_view;
     check(s->full_mask.upload_masks(one));
     check(s->target.create(1280, 720, 1));
   }

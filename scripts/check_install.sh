@@ -47,8 +47,21 @@ project(gl_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 find_package(wrinkles REQUIRED COMPONENTS core io gl)
 add_executable(gl_consumer main.cpp)
-target_link_libraries(gl_consumer PRIVATE wrinkles::gl)
+target_link_libraries(gl_consumer PRIVATE wrinkles::gl wrinkles::io)
+# The GL layer alone: it takes core types, so it links without io (no glTF, Draco or PNG library).
+add_executable(gl_only gl_only.cpp)
+target_link_libraries(gl_only PRIVATE wrinkles::gl)
 CMAKE
+  cat > "$work/gl_consumer/gl_only.cpp" <<'CPP'
+#include "wrinkles/gl/renderer.h"
+#include "wrinkles/gl/texture.h"
+int main() {
+  wr::gl::Renderer renderer;  // constructed and destroyed without a context
+  const unsigned char texel[3] = {128, 128, 255};
+  const wr::ImageView view{texel, 1, 1, 3, 8, 0};
+  return view.width == 1 ? 0 : 1;
+}
+CPP
   cat > "$work/gl_consumer/main.cpp" <<'CPP'
 #include <cstdio>
 #include <string>
@@ -65,8 +78,12 @@ CPP
   cmake -S "$work/gl_consumer" -B "$work/gl_consumer/build" -DCMAKE_PREFIX_PATH="$prefix" > "$work/gl.log"
   cmake --build "$work/gl_consumer/build" > "$work/gl-build.log"
   "$work/gl_consumer/build/gl_consumer" "$source_dir/assets/blender/sleeve.glb" > /dev/null
+  "$work/gl_consumer/build/gl_only"
+  if pc --libs --static wrinkles-gl | grep -qE 'wrinkles_io|tinygltf|draco|png'; then
+    echo "check_install: wrinkles-gl.pc pulls in the io layer"; exit 1
+  fi
   # The same program through the io and gl pkg-config modules.
-  g++ -std=c++20 "$work/gl_consumer/main.cpp" -o "$work/gl_consumer/pc_gl" $(pc --cflags --libs wrinkles-gl)
+  g++ -std=c++20 "$work/gl_consumer/main.cpp" -o "$work/gl_consumer/pc_gl" $(pc --cflags --libs wrinkles-gl wrinkles-io)
   "$work/gl_consumer/pc_gl" "$source_dir/assets/blender/sleeve.glb" > /dev/null
-  echo "check_install: a program links wrinkles::io and wrinkles::gl from the package (find_package and pkg-config)"
+  echo "check_install: a program links wrinkles::io and wrinkles::gl from the package (find_package and pkg-config), and one links wrinkles::gl alone"
 fi

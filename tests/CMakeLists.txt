@@ -109,7 +109,7 @@ add_executable(wrinkles_tests
   ../tools/demo_scenes.cpp
   ../tools/strain_plot.cpp
 )
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_reference wrinkles_procedural
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_reference wrinkles_procedural
   PkgConfig::EPOXY PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 # blur_taps_test reaches the GL layer's internal blur kernel (src/gl/blur_taps.h).
 target_include_directories(wrinkles_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)

@@ -23,7 +23,7 @@
 #include "demo_scenes.h"
 #include "label.h"
 #include "strain_plot.h"
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/character.h"

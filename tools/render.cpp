@@ -15,7 +15,7 @@
 #include "commands.h"
 #include "heat_map.h"
 #include "interrupt.h"
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/character.h"

@@ -12,6 +12,7 @@
 #include "args.h"
 #include "cli.h"
 #include "commands.h"
+#include "mesh_data.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
@@ -189,7 +190,7 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     for (const float t : simulation_times(o)) {  // the same frames as the CPU's
       io::Pose at;
       io::evaluate_pose(scene, animation, t, at);
-      mesh.set_pose(io::skinning_pose(scene, node, at), at.morph[size_t(node)]);
+      mesh.set_pose(gl::skin_pose(io::skinning_pose(scene, node, at)), at.morph[size_t(node)]);
       settings.dt = t - previous, previous = t;
       g.renderer.update_weights(mesh, settings);
     }

@@ -37,7 +37,7 @@
 #include "args.h"
 #include "cli.h"
 #include "demo_scenes.h"
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/gl/window.h"
 #include "wrinkles/io/character.h"

@@ -11,19 +11,21 @@
 namespace wr::gl {
 namespace {
 
-io::Mat4 to_array(const glm::mat4& m) {
-  io::Mat4 out;
+Mat4 to_array(const glm::mat4& m) {
+  Mat4 out;
   std::copy_n(glm::value_ptr(m), 16, out.begin());
   return out;
 }
 
 }  // namespace
 
-io::Mat4 look_at(const float eye[3], const float target[3], const float up[3]) {
+Mat4 multiply(const Mat4& a, const Mat4& b) { return to_array(glm::make_mat4(a.data()) * glm::make_mat4(b.data())); }
+
+Mat4 look_at(const float eye[3], const float target[3], const float up[3]) {
   return to_array(glm::lookAtRH(glm::make_vec3(eye), glm::make_vec3(target), glm::make_vec3(up)));
 }
 
-io::Mat4 perspective(float fov_y, float aspect, float n, float f) { return to_array(glm::perspectiveRH_NO(fov_y, aspect, n, f)); }
+Mat4 perspective(float fov_y, float aspect, float n, float f) { return to_array(glm::perspectiveRH_NO(fov_y, aspect, n, f)); }
 
 void orbit_direction(float yaw_degrees, float pitch_degrees, float dir[3]) {
   const float yaw = yaw_degrees * std::numbers::pi_v<float> / 180, pitch = pitch_degrees * std::numbers::pi_v<float> / 180;

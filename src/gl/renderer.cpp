@@ -73,12 +73,12 @@ Status Renderer::init() {
     if (Status error = build_program(*b.out, b.files); !error) return error;
   if (Status error = flat_.make_flat_normal(); !error) return error;
   // Array stand-ins for a material without maps, masks or layers: flat, zero, white.
-  const io::Image* none[] = {nullptr};
+  const ImageView* none[] = {nullptr};
   if (Status error = flat_maps_.upload_normal_maps(none); !error) return error;
   if (Status error = zero_masks_.upload_masks(none); !error) return error;
-  io::Image white;
-  white.width = white.height = 1, white.channels = 1, white.pixels = {255};
-  const io::Image* one[] = {&white};
+  static const uint8_t white_texel = 255;
+  const ImageView white{&white_texel, 1, 1, 1, 8, 0};
+  const ImageView* one[] = {&white};
   if (Status error = white_layers_.upload_layers(one); !error) return error;
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
@@ -371,10 +371,10 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   bind_mesh(mesh);
   FrameParams frame{};
   const float aspect = float(target.width()) / float(target.height());
-  const io::Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
-  const io::Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect, desc.camera.near_plane,
+  const Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
+  const Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect, desc.camera.near_plane,
                                           desc.camera.far_plane);
-  const io::Mat4 view_projection = io::multiply(projection, view);
+  const Mat4 view_projection = multiply(projection, view);
   std::memcpy(frame.view_projection, view_projection.data(), 64);
   std::memcpy(frame.model, desc.model.data(), 64);
   for (int k = 0; k < 3; ++k) {

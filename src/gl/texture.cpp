@@ -32,11 +32,12 @@ namespace {
 // the CPU composite reads them); colours and layers keep 8 bits (the top byte of a 16-bit sample),
 // gray (and gray + alpha) spreads to RGB, and a colour without alpha is opaque; a two-channel normal
 // map gets z = 1 (rebuilt in the shader).
-std::vector<uint8_t> expand_rgba(const io::Image& image, bool normal_map, bool color, size_t bytes) {
+std::vector<uint8_t> expand_rgba(const ImageView& image, bool normal_map, bool color, size_t bytes) {
   const size_t W = image.width, H = image.height, C = image.channels, in_bytes = image.bits / 8;
+  const size_t row = image.row_bytes ? image.row_bytes : W * C * in_bytes;
   std::vector<uint8_t> rgba(W * H * 4 * bytes, 0);
   for (size_t y = 0; y < H; ++y) {
-    const uint8_t* src = image.pixels.data() + y * W * C * in_bytes;
+    const uint8_t* src = static_cast<const uint8_t*>(image.pixels) + y * row;
     uint8_t* dst = rgba.data() + y * W * 4 * bytes;
     for (size_t x = 0; x < W; ++x)
       for (size_t c = 0; c < C; ++c) {
@@ -100,7 +101,7 @@ std::vector<uint8_t> resample(const std::vector<uint8_t>& in, size_t W, size_t H
 
 }  // namespace
 
-Status Texture::upload(std::span<const io::Image* const> images, Kind kind, bool array) {
+Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool array) {
   const bool normal_map = kind == Kind::normal_map, color = kind == Kind::color || kind == Kind::layer;
   const bool mipmaps = kind != Kind::mask;
   if (images.empty()) return Status::failure(Result::invalid_argument, "no image");
@@ -111,9 +112,10 @@ Status Texture::upload(std::span<const io::Image* const> images, Kind kind, bool
     return Status::failure(Result::too_large, std::to_string(images.size()) + " layers are over this GL's limit (" + std::to_string(max_layers) + ")");
   size_t W = 0, H = 0, bytes = 1;
   for (size_t i = 0; i < images.size(); ++i) {
-    const io::Image* image = images[i];
+    const ImageView* image = images[i];
     if (!image) continue;
-    if (image->width == 0 || image->height == 0 || image->channels < 1 || image->channels > 4)
+    if (image->width == 0 || image->height == 0 || image->channels < 1 || image->channels > 4 || !image->pixels ||
+        (image->bits != 8 && image->bits != 16))
       return Status::failure(Result::invalid_argument, array ? "layer " + std::to_string(i) + ": not an image" : "not an image");
     if (image->width > uint32_t(max_size) || image->height > uint32_t(max_size))
       return Status::failure(Result::too_large, std::to_string(image->width) + "x" + std::to_string(image->height) +
@@ -128,7 +130,7 @@ Status Texture::upload(std::span<const io::Image* const> images, Kind kind, bool
   uint32_t two_channel = 0;
   const uint8_t flat[4] = {128, 128, 255, 0};
   for (size_t i = 0; i < images.size(); ++i) {
-    const io::Image* image = images[i];
+    const ImageView* image = images[i];
     std::vector<uint8_t> rgba;
     if (!image) {
       rgba.assign(W * H * 4 * bytes, 0);
@@ -172,26 +174,25 @@ Status Texture::upload(std::span<const io::Image* const> images, Kind kind, bool
   return {};
 }
 
-Status Texture::upload_normal_map(const io::Image& image) {
-  const io::Image* one[] = {&image};
+Status Texture::upload_normal_map(const ImageView& image) {
+  const ImageView* one[] = {&image};
   return upload(one, Kind::normal_map, false);
 }
-Status Texture::upload_mask(const io::Image& image) {
-  const io::Image* one[] = {&image};
+Status Texture::upload_mask(const ImageView& image) {
+  const ImageView* one[] = {&image};
   return upload(one, Kind::mask, false);
 }
-Status Texture::upload_color(const io::Image& image) {
-  const io::Image* one[] = {&image};
+Status Texture::upload_color(const ImageView& image) {
+  const ImageView* one[] = {&image};
   return upload(one, Kind::color, false);
 }
-Status Texture::upload_normal_maps(std::span<const io::Image* const> images) { return upload(images, Kind::normal_map, true); }
-Status Texture::upload_masks(std::span<const io::Image* const> images) { return upload(images, Kind::mask, true); }
-Status Texture::upload_layers(std::span<const io::Image* const> images) { return upload(images, Kind::layer, true); }
+Status Texture::upload_normal_maps(std::span<const ImageView* const> images) { return upload(images, Kind::normal_map, true); }
+Status Texture::upload_masks(std::span<const ImageView* const> images) { return upload(images, Kind::mask, true); }
+Status Texture::upload_layers(std::span<const ImageView* const> images) { return upload(images, Kind::layer, true); }
 
 Status Texture::make_flat_normal() {
-  io::Image flat;
-  flat.width = flat.height = 1, flat.channels = 3, flat.bits = 8, flat.pixels = {128, 128, 255};
-  return upload_normal_map(flat);
+  static const uint8_t flat[3] = {128, 128, 255};
+  return upload_normal_map({flat, 1, 1, 3, 8, 0});
 }
 
 }  // namespace wr::gl

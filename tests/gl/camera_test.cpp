@@ -12,13 +12,13 @@ namespace {
 TEST(Camera, LookAtFromPlusZIsATranslation) {
   // Eye at (0, 0, 3) looking at the origin, +Y up: the view is a translation by -3 along z.
   const float eye[3] = {0, 0, 3}, target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
-  const io::Mat4 v = look_at(eye, target, up);
+  const Mat4 v = look_at(eye, target, up);
   const float expected[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -3, 1};
   for (int k = 0; k < 16; ++k) EXPECT_NEAR(v[size_t(k)], expected[k], 1e-6f) << k;
   // From (4, 0, 0): forward f = -X, right = f x up = -X x Y = -Z. A point at world (0, 0, -1) is
   // then 1 to the camera's right (view x = +1) and 4 in front of it (view z = -4).
   const float side[3] = {4, 0, 0};
-  const io::Mat4 s = look_at(side, target, up);
+  const Mat4 s = look_at(side, target, up);
   const float p[3] = {0, 0, -1};
   const float x = s[0] * p[0] + s[4] * p[1] + s[8] * p[2] + s[12];
   const float z = s[2] * p[0] + s[6] * p[1] + s[10] * p[2] + s[14];
@@ -30,7 +30,7 @@ TEST(Camera, PerspectiveOnPaper) {
   // fov 90 degrees, aspect 2: f = 1 / tan(45) = 1; m00 = f / aspect, m11 = f,
   // m22 = (far + near) / (near - far), m23 = -1, m32 = 2 far near / (near - far).
   const float n = 0.5f, f = 10.0f;
-  const io::Mat4 m = perspective(float(M_PI) / 2, 2.0f, n, f);
+  const Mat4 m = perspective(float(M_PI) / 2, 2.0f, n, f);
   EXPECT_NEAR(m[0], 0.5f, 1e-6f);
   EXPECT_NEAR(m[5], 1.0f, 1e-6f);
   EXPECT_NEAR(m[10], (f + n) / (n - f), 1e-6f);

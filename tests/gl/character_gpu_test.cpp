@@ -7,7 +7,7 @@
 #include "../../tools/demo_scenes.h"
 #include "../temp_folder.h"
 #include "gl_fixture.h"
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 #include "wrinkles/io/character.h"
 
 namespace wr::gl::test {

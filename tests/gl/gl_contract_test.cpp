@@ -89,7 +89,7 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
   image.channels = 3;
   image.bits = 8;
   image.pixels.assign(27, 128);
-  EXPECT_EQ(texture.upload_normal_map(image).message, "");
+  EXPECT_EQ(texture.upload_normal_map(image.view()).message, "");
   EXPECT_TRUE(State::read() == before) << "after a texture upload";
 
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

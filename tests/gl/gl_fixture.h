@@ -9,6 +9,7 @@
 #include <string>
 
 #include "wrinkles/gl/context.h"
+#include "mesh_data.h"
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/gltf.h"
@@ -61,7 +62,7 @@ struct Instance {
   }
   void pose(int animation, float time, io::Pose& pose) {
     io::evaluate_pose(scene, animation, time, pose);
-    gpu.set_pose(io::skinning_pose(scene, node, pose), pose.morph[size_t(node)]);
+    gpu.set_pose(skin_pose(io::skinning_pose(scene, node, pose)), pose.morph[size_t(node)]);
   }
   // The CPU core's weights at that pose (the oracle: deform_instance + compute_weights).
   std::vector<float> cpu_weights(const io::Pose& pose, float gain_stretch = 1, float gain_compress = 1) {

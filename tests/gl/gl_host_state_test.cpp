@@ -177,7 +177,8 @@ Outputs run_library(Renderer& renderer, Instance& inst) {
   renderer.draw(inst.gpu, Material{}, desc, target);
   target.read_rgba8(out.image);
   Texture texture;
-  EXPECT_EQ(texture.upload_normal_map(odd_image()).message, "");
+  const io::Image image = odd_image();
+  EXPECT_EQ(texture.upload_normal_map(image.view()).message, "");
   const GLint error = GLint(glGetError());
   EXPECT_EQ(error, GL_NO_ERROR);
   // The texture is read back by the test, after the perturbation is undone: kept alive through out.

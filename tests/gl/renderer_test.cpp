@@ -7,7 +7,7 @@
 
 #include "../temp_folder.h"
 #include "gl_fixture.h"
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 #include "wrinkles/io/character.h"
 #include "wrinkles/composite.h"
 #include "wrinkles/strain.h"
@@ -296,11 +296,12 @@ struct KMapRig {
   Texture map_texture, mask_texture;
   Material material() {
     std::vector<const io::Image*> layers;
+    std::vector<ImageView> views;
     for (const io::Image& m : map_images) layers.push_back(&m);
-    EXPECT_EQ(map_texture.upload_normal_maps(layers).message, "");
+    EXPECT_EQ(map_texture.upload_normal_maps(view_pointers(layers, views)).message, "");
     layers.clear();
     for (const io::Image& m : mask_images) layers.push_back(&m);
-    EXPECT_EQ(mask_texture.upload_masks(layers).message, "");
+    EXPECT_EQ(mask_texture.upload_masks(view_pointers(layers, views)).message, "");
     Material m;
     m.maps = &map_texture, m.masks = &mask_texture;
     m.map_count = maps, m.mask_count = masks;
@@ -341,7 +342,7 @@ TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
     EXPECT_EQ(rig.map_texture.layers(), K);
     EXPECT_EQ(rig.map_texture.two_channel_layers(), K == 8 ? 0b1000010u : 0b10u);  // maps 1 and 6
     Texture base;
-    ASSERT_EQ(base.upload_normal_map(rig.base).message, "");
+    ASSERT_EQ(base.upload_normal_map(rig.base.view()).message, "");
     m.base = &base;
     // The independent path: the CPU bake of the same images and weights.
     const std::vector<ImageView> map_views = rig.views(rig.map_images), mask_views = rig.views(rig.mask_images);
@@ -380,9 +381,10 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
   Material m = rig.material();
   Texture color_layers, occlusion_layers;
   const io::Image* colors[] = {&color_base, &red, nullptr, &pale};
-  ASSERT_EQ(color_layers.upload_layers(colors).message, "");
+  std::vector<ImageView> views;
+  ASSERT_EQ(color_layers.upload_layers(view_pointers(colors, views)).message, "");
   const io::Image* occlusions[] = {&occlusion_base, nullptr, &dark};
-  ASSERT_EQ(occlusion_layers.upload_layers(occlusions).message, "");
+  ASSERT_EQ(occlusion_layers.upload_layers(view_pointers(occlusions, views)).message, "");
   m.color_layers = &color_layers, m.color_variants = 0b101;
   m.occlusion_layers = &occlusion_layers, m.occlusion_variants = 0b010;
   Quad quad;

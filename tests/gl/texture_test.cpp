@@ -53,7 +53,7 @@ TEST_F(Textures, DirectXGreenAndTwoChannelMapsDecodeLikeTheCpu) {
       for (const uint32_t channels : {2u, 3u}) {
         const io::Image img = uniform_map(n, channels, green);
         Texture base;
-        ASSERT_EQ(base.upload_normal_map(img).message, "");
+        ASSERT_EQ(base.upload_normal_map(img.view()).message, "");
         EXPECT_EQ(base.two_channel(), channels == 2);
         // What the CPU decodes from the same stored codes (the independent path).
         const float r = img.pixels[0] / 255.0f, g = img.pixels[1] / 255.0f;
@@ -73,7 +73,7 @@ TEST_F(Textures, LinearBlendWithoutInfluenceIsSpecsFormula) {
   Quad quad;
   const io::Image img = uniform_map(Vec3{0.6f, -0.3f, 0.74162f}, 3, Green::opengl);
   Texture base;
-  ASSERT_EQ(base.upload_normal_map(img).message, "");
+  ASSERT_EQ(base.upload_normal_map(img.view()).message, "");
   const Vec3 n = decode_normal(img.pixels[0] / 255.0f, img.pixels[1] / 255.0f, img.pixels[2] / 255.0f);
   for (const Blend blend : {Blend::linear, Blend::whiteout}) {
     const Vec3 e = blend == Blend::linear ? blend_linear(n, {0, 0, 1}) : n;
@@ -85,11 +85,21 @@ TEST_F(Textures, LinearBlendWithoutInfluenceIsSpecsFormula) {
 
 TEST_F(Textures, UploadsRefuseWhatIsNotAnImage) {
   Texture t;
-  const Status empty = t.upload_normal_map(io::Image{});
+  const Status empty = t.upload_normal_map(io::Image{}.view());
   EXPECT_EQ(empty.code, Result::invalid_argument);
   io::Image huge;
   huge.width = 1u << 20, huge.height = 1, huge.channels = 1, huge.pixels.assign(1u << 20, 0);  // wider than any GL's limit
-  EXPECT_EQ(t.upload_mask(huge).code, Result::too_large);
+  EXPECT_EQ(t.upload_mask(huge.view()).code, Result::too_large);
+  // A row stride: every other row of a 2 x 4 image, read as 2 x 2 through row_bytes.
+  const uint8_t rows[4 * 2 * 3] = {10, 0, 0, 20, 0, 0, 99, 99, 99, 99, 99, 99, 30, 0, 0, 40, 0, 0, 99, 99, 99, 99, 99, 99};
+  Texture strided;
+  ASSERT_EQ(strided.upload_mask({rows, 2, 2, 3, 8, 12}).message, "");
+  std::vector<uint8_t> got(2 * 2 * 4);
+  glGetTextureImage(strided.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(got.size()), got.data());
+  EXPECT_EQ(got[0], 10);
+  EXPECT_EQ(got[4], 20);
+  EXPECT_EQ(got[8], 30);
+  EXPECT_EQ(got[12], 40);
 }
 
 // Array uploads: one size for every layer, the largest (the layers' base for colour layers); a
@@ -99,7 +109,8 @@ TEST_F(Textures, ArrayLayersShareOneSizeAndResampleAtTexelCentres) {
   small.width = 2, small.height = 1, small.channels = 3, small.pixels = {0, 100, 255, 200, 100, 255};
   big.width = 4, big.height = 2, big.channels = 2, big.pixels.assign(4 * 2 * 2, 77);
   Texture maps;
-  const io::Image* three[] = {&small, &big, nullptr};
+  const ImageView small_view = small.view(), big_view = big.view();
+  const ImageView* three[] = {&small_view, &big_view, nullptr};
   ASSERT_EQ(maps.upload_normal_maps(three).message, "");
   EXPECT_EQ(maps.width(), 4u);
   EXPECT_EQ(maps.height(), 2u);
@@ -122,7 +133,8 @@ TEST_F(Textures, ArrayLayersShareOneSizeAndResampleAtTexelCentres) {
   io::Image gray;
   gray.width = gray.height = 1, gray.channels = 1, gray.pixels = {90};
   Texture layers;
-  const io::Image* two[] = {&gray, &big};
+  const ImageView gray_view = gray.view();
+  const ImageView* two[] = {&gray_view, &big_view};
   ASSERT_EQ(layers.upload_layers(two).message, "");
   EXPECT_EQ(layers.width(), 1u);
   std::vector<uint8_t> rgba(2 * 4);
@@ -130,7 +142,7 @@ TEST_F(Textures, ArrayLayersShareOneSizeAndResampleAtTexelCentres) {
   EXPECT_EQ(rgba[0], 90);
   EXPECT_EQ(rgba[2], 90);
   EXPECT_EQ(rgba[3], 255);
-  const io::Image* none[] = {nullptr};
+  const ImageView* none[] = {nullptr};
   Texture masks;
   ASSERT_EQ(masks.upload_masks(none).message, "");
   EXPECT_EQ(masks.layers(), 1u);

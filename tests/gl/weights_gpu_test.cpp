@@ -208,7 +208,7 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
     GpuMesh gpu;
     ASSERT_EQ(gpu.upload(data, topology).message, "");
     const float morph[1] = {1.0f};
-    gpu.set_pose(io::SkinningPose{}, morph);
+    gpu.set_pose(SkinPose{}, morph);
     // The geometry path at 1e-16 is 1.5e-5 off on llvmpipe (within 1e-7 at 1 and 1e18, with the same
     // area formula as the compute path): not understood yet, so only its large-scale case is held here.
     for (WeightPath path : {WeightPath::compute, WeightPath::geometry}) {

@@ -3,9 +3,14 @@
 // (docs/architecture.md, "Dependencies"); the API keeps plain arrays.
 #pragma once
 
-#include "wrinkles/io/transform.h"  // io::Mat4
+#include <array>
 
 namespace wr::gl {
+
+// A 4 x 4 matrix, column-major (the same type as io::Mat4: glTF's order).
+using Mat4 = std::array<float, 16>;
+inline constexpr Mat4 kIdentity4 = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+Mat4 multiply(const Mat4& a, const Mat4& b);  // a * b
 
 struct Camera {
   float eye[3] = {0, 0, 3}, target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
@@ -13,9 +18,9 @@ struct Camera {
 };
 
 // The view matrix of a camera at `eye` looking at `target` (gluLookAt's).
-io::Mat4 look_at(const float eye[3], const float target[3], const float up[3]);
+Mat4 look_at(const float eye[3], const float target[3], const float up[3]);
 // The projection (gluPerspective's); fov_y in radians.
-io::Mat4 perspective(float fov_y_radians, float aspect, float near_plane, float far_plane);
+Mat4 perspective(float fov_y_radians, float aspect, float near_plane, float far_plane);
 
 // The unit vector from the target towards the eye of a camera at (yaw, pitch) degrees around +Y:
 // yaw 0, pitch 0 is +Z (the camera looks along -Z, at the glTF front); pitch > 0 looks down from above.

@@ -1,5 +1,6 @@
-// A deformable glTF mesh instance on the GPU: the data uploaded once (rest pose, attributes, skin,
-// morph targets, the dynamic-wrinkle topology) and the per-frame pose.
+// A deformable mesh on the GPU: the data uploaded once (rest pose, attributes, skin, morph targets,
+// the dynamic-wrinkle topology) and the per-frame pose. Plain arrays in and out: the host fills
+// MeshData from its own mesh format.
 #pragma once
 
 // GL object names are plain unsigned ints (GLuint): no GL header here, the host keeps its loader.
@@ -9,18 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "wrinkles/gl/camera.h"  // Mat4
 #include "wrinkles/gl/gpu_types.h"
-#include "wrinkles/io/gltf.h"
-#include "wrinkles/io/instance.h"
 #include "wrinkles/strain.h"
 #include "wrinkles/topology.h"
 
 namespace wr::gl {
 
-// Every attribute of a mesh instance, primitives concatenated in io::InstanceMesh's order (so vertex
-// numbers match the CPU core's). Missing attributes are filled: normals from the rest pose
-// (area-weighted over each welded point, so seams stay smooth), tangents from the UVs (zero without
-// UVs; the shader then picks any perpendicular), UVs 0, bias 0.
+// Every attribute of a mesh, per vertex in the vertex order of its Topology (so vertex numbers match
+// the CPU core's). Every array is filled (a mesh without UVs has zeros; tangents of w = 0 take any
+// perpendicular in the shader).
 struct MeshData {
   std::vector<float> rest;           // 3 per vertex
   std::vector<float> normals;        // 3 per vertex
@@ -36,7 +35,14 @@ struct MeshData {
   size_t vertex_count() const { return rest.size() / 3; }
 };
 
-MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance, const Topology& topology);
+// One frame's skinning: the joint matrices (relative to a nearby origin, so positions stay small)
+// and the uniform scale to divide deformed lengths by (1 = none); `skinned` false leaves the rest
+// pose plus morphs. The span must stay valid during set_pose.
+struct SkinPose {
+  bool skinned = false;
+  std::span<const Mat4> joint_matrices;
+  float inv_scale = 1.0f;
+};
 
 class Renderer;
 
@@ -60,8 +66,8 @@ class GpuMesh {
   // The next update_weights with temporal smoothing takes its input as it is (a new shot, a jump);
   // so does the first after an update without it.
   void reset_temporal() { params_.temporal_started = 0, params_dirty_ = true; }
-  // The pose of this frame: joint matrices and root scale (io::skinning_pose) and morph weights.
-  void set_pose(const io::SkinningPose& skinning, std::span<const float> morph_weights);
+  // The pose of this frame: joint matrices and root scale, and morph weights (one per target).
+  void set_pose(const SkinPose& skinning, std::span<const float> morph_weights);
 
   size_t vertex_count() const { return params_.vertex_count; }
   size_t face_count() const { return params_.face_count; }

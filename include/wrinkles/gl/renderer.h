@@ -27,7 +27,6 @@
 #include "wrinkles/gl/program.h"
 #include "wrinkles/gl/render_target.h"
 #include "wrinkles/gl/texture.h"
-#include "wrinkles/io/png.h"
 #include "wrinkles/normal_map.h"
 
 namespace wr::gl {
@@ -112,7 +111,7 @@ struct Material {
 struct DrawDesc {
   View view = View::shaded;
   Camera camera;
-  io::Mat4 model = io::identity4();  // the instance's world transform for display
+  Mat4 model = kIdentity4;  // the instance's world transform for display
   float exposure = 1.0f;
   float light_direction[3] = {-0.45f, 0.6f, 0.66f};  // towards the key light (normalised by the shader)
   float light_intensity = 3.2f;

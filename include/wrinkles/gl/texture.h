@@ -1,5 +1,6 @@
 // Textures the renderer samples: normal maps (two-channel maps rebuild z), region masks and base
-// colours, uploaded from decoded images (io/png.h, io/image.h).
+// colours, uploaded from decoded images given as ImageViews (composite.h: caller-owned pixels, 8 or
+// 16 bits, 1 to 4 channels; io::Image::view() gives one).
 #pragma once
 
 // GL object names are plain unsigned ints (GLuint): no GL header here, the host keeps its loader.
@@ -7,7 +8,7 @@
 #include <cstdint>
 #include <span>
 
-#include "wrinkles/io/png.h"
+#include "wrinkles/composite.h"  // ImageView
 #include "wrinkles/status.h"
 
 namespace wr::gl {
@@ -27,12 +28,12 @@ class Texture {
   // Bit k: layer k is a two-channel normal map (z rebuilt).
   uint32_t two_channel_layers() const { return two_channel_; }
   // A normal map: 2 channels are (x, y) with z rebuilt; 3 or 4 are RGB. Mipmapped, linear, repeat.
-  Status upload_normal_map(const io::Image& image);
+  Status upload_normal_map(const ImageView& image);
   // A mask: channel c of the image is region channel c; channels it lacks read 0. Linear, clamped.
-  Status upload_mask(const io::Image& image);
+  Status upload_mask(const ImageView& image);
   // A base colour: sRGB-encoded RGB(A) (gray expands to RGB; 16-bit samples keep their top 8 bits),
   // sampled as linear colour. Mipmapped, linear, repeat.
-  Status upload_color(const io::Image& image);
+  Status upload_color(const ImageView& image);
   // 1x1 (128, 128, 255): the flat normal.
   Status make_flat_normal();
 
@@ -41,16 +42,16 @@ class Texture {
   // (clamp to edge), which is how the CPU bake samples them (composite.h), so at texel centres the
   // two agree. A null image is a flat normal, a zero mask, a zero layer.
   // Normal maps (the wrinkle maps; the largest size; 16 bits when any is 16-bit):
-  Status upload_normal_maps(std::span<const io::Image* const> images);
+  Status upload_normal_maps(std::span<const ImageView* const> images);
   // Masks (the largest size):
-  Status upload_masks(std::span<const io::Image* const> images);
+  Status upload_masks(std::span<const ImageView* const> images);
   // Colour or occlusion layers, stored values as UNORM (not sRGB: the shader blends the stored values,
   // as the bake does, then decodes), 8 bits, gray spread to RGB; the size of images[0] (the base layer).
-  Status upload_layers(std::span<const io::Image* const> images);
+  Status upload_layers(std::span<const ImageView* const> images);
 
  private:
   enum class Kind : uint8_t { normal_map, mask, color, layer };
-  Status upload(std::span<const io::Image* const> images, Kind kind, bool array);
+  Status upload(std::span<const ImageView* const> images, Kind kind, bool array);
   unsigned id_ = 0;
   uint32_t width_ = 0, height_ = 0, layers_ = 0;
   uint32_t two_channel_ = 0;

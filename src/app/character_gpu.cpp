@@ -1,4 +1,4 @@
-#include "wrinkles/gl/character_gpu.h"
+#include "character_gpu.h"
 
 #include <epoxy/gl.h>
 
@@ -23,7 +23,7 @@ Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   }
   auto normal_map = [&](Texture& t, const io::Image& image, const std::string& what) -> Status {
     if (image.pixels.empty()) return {};
-    if (Status error = t.upload_normal_map(image); !error) return std::move(error).within(c.path + ": " + what);
+    if (Status error = t.upload_normal_map(image.view()); !error) return std::move(error).within(c.path + ": " + what);
     return {};
   };
   bases.clear();
@@ -33,7 +33,7 @@ Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   colors.clear();
   colors.resize(c.colors.size());
   for (size_t k = 0; k < c.colors.size(); ++k)
-    if (Status e = colors[k].upload_color(c.colors[k]); !e) return std::move(e).within(c.path + ": base colour texture");
+    if (Status e = colors[k].upload_color(c.colors[k].view()); !e) return std::move(e).within(c.path + ": base colour texture");
   if (c.strain.measure != Measure::area)
     if (Status e = ensure_strain(c, c.strain.measure); !e) return e;
   return upload_rig_textures(c);
@@ -57,16 +57,17 @@ Status CharacterGpu::upload_rig_textures(const io::Character& c) {
   maps = Texture{}, masks = Texture{}, color_layers = Texture{}, occlusion_layers = Texture{};
   color_variants = occlusion_variants = 0;
   std::vector<const io::Image*> images;
+  std::vector<ImageView> views;
   for (size_t k = 0; k < c.maps.size() && k < WR_MAX_MAPS; ++k) images.push_back(&c.maps[k]);
   if (!images.empty())
-    if (Status e = maps.upload_normal_maps(images); !e) return std::move(e).within(c.path + ": wrinkle maps");
+    if (Status e = maps.upload_normal_maps(view_pointers(images, views)); !e) return std::move(e).within(c.path + ": wrinkle maps");
   images.clear();
   for (size_t m = 0; m < c.masks.size() && m < WR_MAX_MASKS; ++m) images.push_back(&c.masks[m]);
   io::Image everywhere;  // one region and no mask: the region covers the whole surface (as in the bake)
   everywhere.width = everywhere.height = 1, everywhere.channels = 1, everywhere.pixels = {255};
   if (c.has_rig && c.masks.empty() && c.rig.regions.size() == 1) images.push_back(&everywhere);
   if (!images.empty())
-    if (Status e = masks.upload_masks(images); !e) return std::move(e).within(c.path + ": masks");
+    if (Status e = masks.upload_masks(view_pointers(images, views)); !e) return std::move(e).within(c.path + ": masks");
   struct LayerSource {
     const io::Image& base;
     const std::vector<io::Image>& variants;
@@ -82,7 +83,7 @@ Status CharacterGpu::upload_rig_textures(const io::Character& c) {
       images.push_back(l.variants[k].pixels.empty() ? nullptr : &l.variants[k]);
       if (images.back()) l.bits |= 1u << k;
     }
-    if (Status e = l.texture.upload_layers(images); !e) return std::move(e).within(c.path + l.what);
+    if (Status e = l.texture.upload_layers(view_pointers(images, views)); !e) return std::move(e).within(c.path + l.what);
   }
   return {};
 }
@@ -91,7 +92,7 @@ void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
   for (size_t i = 0; i < parts.size(); ++i) {
     const int node = c.parts[i].node;
     const io::SkinningPose skinning = io::skinning_pose(c.scene, node, pose);
-    parts[i]->mesh.set_pose(skinning, pose.morph[size_t(node)]);
+    parts[i]->mesh.set_pose(skin_pose(skinning), pose.morph[size_t(node)]);
     parts[i]->display = skinning.skinned ? skinning.display : pose.world[size_t(node)];
   }
 }

@@ -1,4 +1,4 @@
-// An io::Character on the GPU: each part's mesh with its topology, the maps and masks as textures,
+// The application layer (not installed): an io::Character on the GPU: each part's mesh with its topology, the maps and masks as textures,
 // and the per-frame steps (pose, weights, material with the region weights at a time, drawing every
 // part where it stands).
 #pragma once
@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh_data.h"
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/character.h"
