@@ -1,4 +1,4 @@
-// Baking the animated-wrinkle normal map on the CPU (SPEC.md section 2): for each output texel,
+// Baking the animated-wrinkle normal map on the CPU: for each output texel,
 // n = blend(N, w) with w the masked, weighted mix of the wrinkle maps. This is what
 // `wrinkles composite` runs; a renderer does the same per pixel in GLSL (shaders/wrinkles.glsl).
 #pragma once
@@ -49,7 +49,7 @@ Status validate(const CompositeDesc& desc, const OutputImage& out);
 // Writes every texel of `out`. All inputs are sampled bilinearly (clamp to edge) in UV at the output
 // texel centres, u = (x + 0.5) / width, so masks and wrinkle maps may have other resolutions than the
 // output; at equal resolution the sample is the texel itself. Normal maps are filtered as stored codes
-// and then decoded (as a GPU's linear filtering does). Every texel is SPEC.md section 2's
+// and then decoded (as a GPU's linear filtering does). Every texel is the documented
 // blend(N, w); where every influence is exactly 0, w = (0, 0, 1) and the whiteout, RNM, UDN and
 // partial-derivative blends return N itself, so there the base texel is passed through as stored (its
 // green flipped or its depth rescaled if the output asks) and compositing with zero weights returns
@@ -57,7 +57,7 @@ Status validate(const CompositeDesc& desc, const OutputImage& out);
 // texel. Multi-threaded over rows with `pool`.
 void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool = nullptr);
 
-// A colour (albedo) or occlusion layer blended with the same influences as the normals (issue 17):
+// A colour (albedo) or occlusion layer blended with the same influences as the normals:
 // out = clamp(base + sum_k i_k (V_k - base)) per channel, in the stored values (code / max), where
 // V_k is map k's variant of the layer. A map without a variant (pixels == nullptr) contributes
 // nothing (its variant is the base itself).

@@ -1,4 +1,4 @@
-// Animated wrinkles per texel (SPEC.md section 2): region masks, per-region weights, influences and
+// Animated wrinkles per texel: region masks, per-region weights, influences and
 // the wrinkle normal. Regions are packed four to an RGBA mask texture: region r is texture r / 4,
 // channel r % 4.
 #pragma once

@@ -1,4 +1,4 @@
-// Every enum's names in one table per enum, which both prints and parses them (STYLE.md 14): the
+// Every enum's names in one table per enum, which both prints and parses them: the
 // command line, the rig file and the viewer all read these tables, so a name is written once.
 //
 // An enum E takes part by declaring, beside its definition,

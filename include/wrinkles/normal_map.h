@@ -1,4 +1,4 @@
-// Tangent-space normal map texels (SPEC.md section 1): stored as c = n * 0.5 + 0.5 per channel,
+// Tangent-space normal map texels: stored as c = n * 0.5 + 0.5 per channel,
 // c = code / max (max = 255 or 65535). Decoding is n = normalize(2c - 1); two-channel maps carry x and
 // y only, and z = sqrt(max(0, 1 - x^2 - y^2)). The default green convention is OpenGL / glTF (+Y up);
 // DirectX-style maps store -Y.

@@ -1,8 +1,9 @@
-// The library's one error convention (STYLE.md 15, docs/conventions.md "Errors"): every function that
+// The library's one error convention (docs/conventions.md, "Errors"): every function that
 // can fail on untrusted data or on the system returns a Status, a machine-readable code and a one-line
 // message (cgltf_result is the model). A caller branches on `code`; `message` is for people, names the
 // file (or the argument) and the cause, and is what the tool prints. Caller mistakes that a program
-// should never make are asserts instead (STYLE.md 5).
+// should never make are not codes: the cheap ones (a span of the wrong size, a worker index beyond the
+// scratch) stop the program with a one-line message, in every build type.
 #pragma once
 
 #include <cstdint>

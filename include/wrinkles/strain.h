@@ -1,5 +1,5 @@
-// Beyond the talk (SPEC.md section 3a): other strain measures, smoothing iterations, a response power
-// and temporal smoothing against flicker, each optional and off by default. Per frame, in SPEC's order:
+// Beyond the talk: other strain measures, smoothing iterations, a response power
+// and temporal smoothing against flicker, each optional and off by default. Per frame, in this order:
 //
 //   measure     area (the talk's, compute_weights), edge (welded edge lengths, a plain mean per
 //               point) or directional (the UV tangents' lengths per face: two weights s_u, s_v)
@@ -47,7 +47,7 @@ inline constexpr uint32_t kMaxIterations = 256;  // more is absurd: the field is
 // Zero/default-constructed means off: the talk's pipeline.
 struct StrainOptions {
   Measure measure = Measure::area;
-  uint32_t iterations = 0;  // SPEC 3a's N, at most kMaxIterations
+  uint32_t iterations = 0;  // the iteration count N, at most kMaxIterations
   float power = 1.0f;       // gamma > 0
   float attack = 0.0f, release = 0.0f;  // temporal time constants in seconds (>= 0; both 0 = off)
   bool temporal() const { return attack > 0.0f || release > 0.0f; }
@@ -212,7 +212,7 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
                          TemporalState* temporal, float dt);
 
-// One step of temporal smoothing for one value (SPEC 3a), shared by every path.
+// One step of temporal smoothing for one value, shared by every path.
 inline float temporal_step(float y_prev, float x, float dt, float attack, float release) {
   const float tau = std::fabs(x) > std::fabs(y_prev) ? attack : release;
   const float a = tau > 0.0f ? 1.0f - std::exp(-dt / tau) : 1.0f;

@@ -1,4 +1,4 @@
-// Preprocessing once per mesh for dynamic wrinkles (SPEC.md section 3): point ids, rest areas, rest
+// Preprocessing once per mesh for dynamic wrinkles: point ids, rest areas, rest
 // corner angles, the point -> corners list, and the compact per-frame layout that compute_weights()
 // streams through.
 //
@@ -17,7 +17,7 @@
 
 namespace wr {
 
-// How per-face weights become per-vertex weights (SPEC.md section 3).
+// How per-face weights become per-vertex weights.
 enum class Smoothing : uint8_t {
   angle,         // default: average over the point's corners weighted by the rest corner angle
   uniform,       // average over the point's corners, every corner weighing 1
@@ -32,7 +32,7 @@ inline constexpr NamedValue<Smoothing> kSmoothingNames[] = {
     {Smoothing::angle, "angle"}, {Smoothing::uniform, "uniform"}, {Smoothing::none, "none"}, {Smoothing::vertex_index, "vertex-index"}};
 constexpr std::span<const NamedValue<Smoothing>> name_table(Smoothing) { return kSmoothingNames; }
 
-// Zero/default-constructed means the documented default (STYLE.md 7).
+// Zero/default-constructed means the documented default.
 struct TopologyOptions {
   Smoothing smoothing = Smoothing::angle;  // the per-frame average; changing it means a rebuild
   float weld_epsilon = 0.0f;               // 0 = exact position welding; > 0 = tolerance (welding.h)
@@ -174,7 +174,7 @@ class Topology {
   std::vector<float> corner_weight_;
 };
 
-// The sliver rule of SPEC.md section 3: a rest triangle is ill-conditioned when its height
+// The sliver rule (docs/conventions.md, "Face weight"): a rest triangle is ill-conditioned when its height
 // h = 2A / (its longest edge) is below 2^-16 x (the largest absolute coordinate of its corners), both
 // computed in double from the float positions. Float positions carry rounding of about 2^-24 of their
 // magnitude, so such a face's area is mostly rounding noise (a rigid robot's slivers flicker between

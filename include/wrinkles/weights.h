@@ -1,4 +1,4 @@
-// Per-frame dynamic wrinkle weights (SPEC.md section 3; Oat, "Real-Time Wrinkles", SIGGRAPH 2007).
+// Per-frame dynamic wrinkle weights (docs/conventions.md; Oat, "Real-Time Wrinkles", SIGGRAPH 2007).
 //
 //   face weight   s_f = clamp((A_f - A'_f) / A_f, -1, 1)      s > 0: compress, s < 0: stretch
 //   point weight  s_p = sum theta_{f,c} s_f / sum theta_{f,c}  over the corners of the group
@@ -149,7 +149,7 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
                            const WeightParams& params, WeightScratch& scratch,
                            ThreadPool* pool = nullptr);
 
-// The response and bias of SPEC.md section 3 for one value (shared with the reference and the GPU
+// The response and bias for one value (shared with the reference and the GPU
 // read-back so every path finishes a weight the same way).
 inline float finish_weight(float point_weight, float gain_stretch, float gain_compress,
                            float bias) {

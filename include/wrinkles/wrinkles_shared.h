@@ -3,7 +3,7 @@
 #ifndef WRINKLES_SHARED_H
 #define WRINKLES_SHARED_H
 
-// Blend modes (SPEC.md section 2): n = blend(base, wrinkle)
+// Blend modes: n = blend(base, wrinkle)
 #define WR_BLEND_WHITEOUT 0
 #define WR_BLEND_RNM 1
 #define WR_BLEND_UDN 2
@@ -14,7 +14,7 @@
 #define WR_MAP_STRETCH 0
 #define WR_MAP_COMPRESS 1
 
-// The weights heat map (SPEC.md section 1's sign: blue stretch at -1, white 0, red compress at +1):
+// The weights heat map (the sign convention: blue stretch at -1, white 0, red compress at +1):
 // ColorBrewer's RdBu, 11 classes (Cynthia Brewer, colorbrewer2.org), a diverging scheme designed for
 // display; values are sRGB-encoded, interpolated linearly between entries, entry k at s = k / 5 - 1.
 #define WR_DIVERGING_COUNT 11

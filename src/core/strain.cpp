@@ -202,7 +202,7 @@ class StrainFrame {
     for (size_t c = 0; c < C; ++c) x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
   }
 
-  // One of SPEC 3a's iterations, first half: t_f = the mean of its corners' point weights (the
+  // One smoothing iteration, first half: t_f = the mean of its corners' point weights (the
   // second half is average_vertex without only_ok).
   void iterate_face(size_t f, size_t C) const {
     const std::span<const uint32_t> idx = t_.indices();

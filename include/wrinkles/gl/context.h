@@ -1,4 +1,4 @@
-// An OpenGL 4.5 core context (SPEC.md section 6): headless through EGL on Mesa's surfaceless platform
+// An OpenGL 4.5 core context: headless through EGL on Mesa's surfaceless platform
 // (llvmpipe, how CI and the tests run), or an EGL device (a GPU driver without that platform), or
 // whatever context a window library (GLFW) made current. Functions come from libepoxy.
 #pragma once

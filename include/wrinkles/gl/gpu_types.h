@@ -33,9 +33,9 @@ struct MeshParams {  // std140, WR_UBO_MESH
   uint32_t joint_count, skinned, smoothing, accumulation_width;
   float inv_scale, gain_stretch, gain_compress;
   uint32_t weight_path;
-  uint32_t strain;           // 1: the gather writes point weights for SPEC 3a's passes, 0: finished weights
+  uint32_t strain;           // 1: the gather writes point weights for the beyond-the-talk passes, 0: finished weights
   uint32_t temporal_started; // 1: temporal smoothing has a previous frame
-  float power, dt;           // SPEC 3a's response power; seconds since the previous frame
+  float power, dt;           // the response power; seconds since the previous frame
   float attack, release;     // temporal time constants (0 = that direction unsmoothed)
   uint32_t channels;         // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
   uint32_t pad0;

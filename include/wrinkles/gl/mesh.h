@@ -57,7 +57,7 @@ class GpuMesh {
   // wanted; changing the mode means a new topology and a new upload). Returns ok or a code and the reason
   // (e.g. a buffer over the GL's limit).
   Status upload(const MeshData& data, const Topology& topology);
-  // SPEC 3a's edge and directional measures on the compute path: the welded edges, or the faces' UV
+  // The edge and directional measures on the compute path: the welded edges, or the faces' UV
   // coefficients, of `strain` (built with Measure::edge or Measure::directional from this mesh's
   // topology). Without them the compute path cannot run that measure (Renderer::supports says so).
   Status upload_strain(const StrainTopology& strain);

@@ -1,4 +1,4 @@
-// The per-frame GPU work (SPEC.md sections 3, 4 and 6): deformation, the three dynamic-weight paths,
+// The per-frame GPU work: deformation, the three dynamic-weight paths,
 // and shading with animated and dynamic wrinkles.
 //
 //   geometry  the talk's pipeline: the vertex stage skins, a geometry shader computes rest and
@@ -58,7 +58,7 @@ struct WeightSettings {
   float gain_stretch = 1.0f, gain_compress = 1.0f;
   uint32_t texture_size = 256;  // texture path: the UV raster's size (square)
   float blur_radius = 4.0f;     // texture path: the Poisson disc's radius in texels
-  // SPEC 3a on the compute path (strain.h): `area`, `edge` or `directional` (the mesh's upload_strain;
+  // Beyond the talk on the compute path (strain.h): `area`, `edge` or `directional` (the mesh's upload_strain;
   // directional gives two weights per vertex), iterations,
   // power and temporal smoothing (dt: seconds since the mesh's previous update; its state lives in
   // the GpuMesh, GpuMesh::reset_temporal starts over). Renderer::supports says what runs.
@@ -70,11 +70,11 @@ struct WeightSettings {
 struct Material {
   const Texture* base = nullptr;
   const Texture* albedo_map = nullptr;  // base colour texture (multiplies `albedo`), or none
-  // SPEC 2's K maps: an array texture (Texture::upload_normal_maps), layer k = map k; null = all flat.
+  // The K wrinkle maps: an array texture (Texture::upload_normal_maps), layer k = map k; null = all flat.
   const Texture* maps = nullptr;
   uint32_t map_count = 2;  // the influences computed (<= WR_MAX_MAPS); maps past the texture's layers are flat
   uint32_t stretch_map = 0, compress_map = 1;  // the maps the dynamic weight drives (WR_MAX_MAPS: none)
-  // SPEC 3a's directional measure (two weights per vertex): the maps of compression along u and v and
+  // The directional measure (two weights per vertex): the maps of compression along u and v and
   // stretch along u and v; WR_MAX_MAPS (default) falls back to compress_map / stretch_map.
   uint32_t compress_u_map = WR_MAX_MAPS, compress_v_map = WR_MAX_MAPS, stretch_u_map = WR_MAX_MAPS, stretch_v_map = WR_MAX_MAPS;
   // Region masks: an array texture (Texture::upload_masks), layer m = regions 4m .. 4m + 3.
@@ -99,7 +99,7 @@ struct Material {
   float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults
   float roughness = 0.45f;
 
-  // Sets map k's weight of region r (SPEC 2's a_{r,k}); the talk's signed slider s is
+  // Sets map k's weight of region r (a_{r,k}); the talk's signed slider s is
   // set_weight(r, stretch_map, max(-s, 0)) and set_weight(r, compress_map, max(s, 0)).
   void set_weight(size_t region, size_t map, float a) { map_weights[map * WR_MAX_REGIONS + region] = a; }
   void set_signed_weight(size_t region, float s) {
@@ -135,8 +135,8 @@ class Renderer {
 
   // Builds every program; ok or Result::gpu_error and the first compile/link error ("FILE:LINE: ...").
   Status init();
-  // Ok when update_weights runs `settings` as asked on `mesh`, else Result::unsupported and why: SPEC
-  // 3a's options run on the compute path only, `edge` and `directional` need the mesh's upload_strain.
+  // Ok when update_weights runs `settings` as asked on `mesh`, else Result::unsupported and why: the
+  // beyond-the-talk options run on the compute path only, `edge` and `directional` need the mesh's upload_strain.
   // update_weights runs an unsupported strain as the plain `area` frame.
   static Status supports(const GpuMesh& mesh, const WeightSettings& settings);
   // Deforms the mesh at its current pose and runs `settings.path`: after this, draw() shades with

@@ -1,5 +1,5 @@
 // Binding points and layout constants of the GPU pipeline (src/gl, shaders/gl), shared by C++ and GLSL
-// (STYLE.md 10). Plain #defines, valid in both languages. The std140/std430 blocks themselves are
+// Plain #defines, valid in both languages. The std140/std430 blocks themselves are
 // written twice, in shaders/gl/common.glsl and include/wrinkles/gl/gpu_types.h; a test
 // (tests/gl/program_test.cpp) asks the GL for the members' offsets and compares them with offsetof.
 #ifndef WRINKLES_GPU_H
@@ -20,7 +20,7 @@
 #define WR_SSBO_VERTEX_WEIGHTS 11 // float per vertex: the finished weight s_v
 #define WR_SSBO_TEST_IN 12        // tests only
 #define WR_SSBO_TEST_OUT 13
-// SPEC 3a (strain.h) on the compute path
+// Beyond the talk (strain.h) on the compute path
 #define WR_SSBO_POINTS_IN 14      // vec2 per vertex: point weights before the response (read; y: s_v)
 #define WR_SSBO_POINTS_OUT 15     // vec2 per vertex: the same (written); the passes ping-pong
 #define WR_SSBO_STRAIN_FACES 16   // vec4 per face: (value, value v, contributes, 0): t_f, or directional s_f

@@ -1,4 +1,4 @@
-// Facial-capture takes (SPEC.md section 5): ARKit's 52 blendshape coefficients over time, as Live Link
+// Facial-capture takes: ARKit's 52 blendshape coefficients over time, as Live Link
 // Face records them (a CSV whose first column is a Timecode HH:MM:SS:FF[.fraction]) or as a plain CSV
 // with a `time` column in seconds. Header names are matched to ARKit's case-insensitively; other
 // columns (BlendShapeCount, head and eye rotations) are ignored. Rows are sampled linearly in time.

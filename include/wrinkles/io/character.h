@@ -13,7 +13,7 @@
 
 namespace wr::io {
 
-// One mesh node of the character as drawn (SPEC.md section 9: a character is several nodes).
+// One mesh node of the character as drawn (a character is usually several nodes).
 struct CharacterPart {
   int node = -1;
   bool deformed = false;     // skinned or morphed: it gets dynamic wrinkles
@@ -39,23 +39,23 @@ struct Character {
   std::vector<Image> colors; // decoded base colour textures
   std::vector<Image> maps;   // the rig's wrinkle maps, in rig order (none without a rig: flat)
   int stretch_map = -1, compress_map = -1;  // the maps the dynamic weights drive (two_maps below), or -1
-  // SPEC 3a's directional roles: the maps named compress_u, compress_v, stretch_u, stretch_v, or -1
+  // The directional measure's roles: the maps named compress_u, compress_v, stretch_u, stretch_v, or -1
   // (the renderer then falls back to the compress or stretch map)
   int directional_maps[4] = {-1, -1, -1, -1};
   std::vector<Image> masks;  // region masks, four regions each
-  // The colour (albedo) and occlusion layers (issue 17): the rig's base_color / base_occlusion and
+  // The colour (albedo) and occlusion layers: the rig's base_color / base_occlusion and
   // each map's variant (an empty image where a map has none; empty vectors without a base layer).
   Image base_color, base_occlusion;
   std::vector<Image> color_variants, occlusion_variants;
   CaptureTake take;          // the rig's capture take, or empty
-  // Settings (from the rig, else the defaults of SPEC.md).
+  // Settings (from the rig, else the documented defaults).
   Smoothing smoothing = Smoothing::angle;
   float gain_stretch = 1, gain_compress = 1, weld_epsilon = 0;
   bool dynamic = true;
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   BiasSource bias = BiasSource::attribute;  // the rig's dynamic.bias
-  StrainOptions strain;  // the rig's dynamic.measure, iterations, power, temporal (SPEC 3a)
+  StrainOptions strain;  // the rig's dynamic.measure, iterations, power, temporal
 };
 
 // Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default
@@ -85,12 +85,12 @@ void two_maps(const Rig& rig, int& stretch, int& compress);
 // load with a warning, and `composite --rig` bakes them all.
 inline constexpr size_t kShadedMaps = 8, kShadedRegions = 40;
 
-// Every map's weight per mask slot at `time` (SPEC.md section 2), slot-major: out[slot * K + k] with
+// Every map's weight per mask slot at `time`, slot-major: out[slot * K + k] with
 // K = rig.maps.size() and slot = 4 * mask + channel; regions sharing a slot add (clamped to 1). There
 // are 4 slots per mask, or one when the rig has a single region and no mask (it covers everything).
 // This is what the bake (CompositeDesc::map_weights) and the renderer take. Morph-driven weights read
 // the pose's morph weights of the character's primary node, capture-driven ones its take. The rig's
-// top_k applies (SPEC 3a) unless `top_k` >= 0 overrides it (0 = every region). Empty without a rig.
+// top_k applies unless `top_k` >= 0 overrides it (0 = every region). Empty without a rig.
 std::vector<float> slot_weights(const Character& character, const Pose& pose, float time, int top_k = -1);
 
 // What the rig's morph- and capture-driven weights read at `pose`: the primary node's morph targets

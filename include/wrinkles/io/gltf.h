@@ -1,4 +1,4 @@
-// glTF 2.0 characters in (SPEC.md sections 1, 3 and 5): meshes and their primitives, skins, morph
+// glTF 2.0 characters in: meshes and their primitives, skins, morph
 // targets, the node hierarchy and animations, read with Debian's tinygltf and validated here once.
 // After load_gltf() succeeds every index in the Scene is in range, every accessor was inside its
 // buffer and every float is finite, so evaluation can trust the data.
@@ -115,7 +115,7 @@ struct Scene {
   std::vector<std::string> warnings;
 };
 
-// Bounded loading (SPEC.md section 9): nothing is allocated beyond what the file's bytes justify, except
+// Bounded loading: nothing is allocated beyond what the file's bytes justify, except
 // the values of accessors without a bufferView (zeros, or sparse) and of morph targets without
 // POSITION, which the file asks for without storing: at most this many per file (16M values; a
 // character with 50 sparse morph targets on 100k vertices needs 15M). EXT_meshopt_compression's
@@ -149,7 +149,7 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose);
 
 // The deformed positions of mesh instance `node` (morph targets, then linear blend skinning), one
 // packed float3 array per primitive. For a skinned mesh, lengths are divided by the uniform scale of
-// the skeleton root relative to its bind pose (SPEC.md section 3), so moving, rotating or uniformly
+// the skeleton root relative to its bind pose, so moving, rotating or uniformly
 // scaling the whole character changes no area ratio. A mesh without a skin stays in mesh space.
 void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector<std::vector<float>>& positions);
 
@@ -158,7 +158,7 @@ void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector
 // whole chain composed in double, rounded to float once), and 1 / (the skeleton root's uniform scale
 // relative to its bind pose), by which deformed positions are multiplied. So deformed positions are
 // relative to the root and in its bind-pose units: a character that walks far from the origin, or a
-// centimetre rig under a 0.01 scale, loses no precision (SPEC.md section 3); `display` puts them back
+// centimetre rig under a 0.01 scale, loses no precision; `display` puts them back
 // where the character stands. deform_instance() computes each skinned vertex as
 //   p' = inv_scale * sum_k w_k * (M_jk * p)  (k in order, zero weights skipped, morphs added first),
 // and the GPU path (src/gl) repeats those operations in the same order.

@@ -1,4 +1,4 @@
-// One image reader for every map, mask and texture (SPEC.md section 9): PNG (8 or 16 bits, through
+// One image reader for every map, mask and texture: PNG (8 or 16 bits, through
 // libpng, io/png.h) and JPEG (baseline and progressive, 8 bits, through stb_image), told apart by their
 // first bytes, not by the file name. Anything else is "not a PNG or JPEG file".
 #pragma once

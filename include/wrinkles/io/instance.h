@@ -1,5 +1,5 @@
 // A glTF mesh instance (a node with a mesh) as one welded surface for the dynamic-wrinkle core: all
-// primitives of the mesh concatenated, so material splits do not split a point (SPEC.md section 3).
+// primitives of the mesh concatenated, so material splits do not split a point.
 #pragma once
 
 #include <string>
@@ -12,7 +12,7 @@
 
 namespace wr::io {
 
-// Where the painted rest-pose bias (SPEC.md section 3) comes from; the rig's dynamic.bias.
+// Where the painted rest-pose bias comes from; the rig's dynamic.bias.
 enum class BiasSource : uint8_t {
   attribute,  // the default: the _WRINKLE_BIAS attribute where a primitive has one, else 0
   none,       // no bias, even where the file has one

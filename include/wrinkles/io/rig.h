@@ -17,7 +17,7 @@
 namespace wr::io {
 
 // One weight source: a constant, a keyframed curve, a sum of coefficients times glTF morph-target
-// weights, or a sum of coefficients times a capture take's ARKit blendshapes (SPEC.md section 5).
+// weights, or a sum of coefficients times a capture take's ARKit blendshapes.
 struct WeightSource {
   enum class Kind : uint8_t { constant, curve, morph, capture } kind = Kind::constant;
   float value = 0.0f;
@@ -65,7 +65,7 @@ struct Rig {
     Smoothing smoothing = Smoothing::angle;
     float gain_stretch = 1.0f, gain_compress = 1.0f, weld_epsilon = 0.0f;
     BiasSource bias = BiasSource::attribute;  // "attribute" (_WRINKLE_BIAS), "none", or "color.r|g|b|a"
-    StrainOptions strain = {};  // SPEC 3a: measure, iterations, power, temporal (attack, release)
+    StrainOptions strain = {};  // beyond the talk: measure, iterations, power, temporal (attack, release)
   } dynamic;
 };
 
@@ -107,9 +107,9 @@ struct SourceInputs {
 // capture-driven sums too.
 float evaluate(const WeightSource& source, float time, const SourceInputs& inputs);
 
-// Every region's weight per map at `time` (SPEC.md section 2), R x K row-major, in [0, 1]: the signed
+// Every region's weight per map at `time`, R x K row-major, in [0, 1]: the signed
 // form gives (a_stretch, a_compress) = (max(-s, 0), max(s, 0)) in the order of rig.maps; the general
-// form its sources clamped to [0, 1]. With top_k > 0 (SPEC 3a) only the top_k regions of largest
+// form its sources clamped to [0, 1]. With top_k > 0 only the top_k regions of largest
 // |weight| keep theirs (a K-map region ranks by its largest per-map weight; ties: lower region index
 // first); the others weigh 0.
 std::vector<float> map_weights_at(const Rig& rig, float time, const SourceInputs& inputs, uint32_t top_k);
