@@ -30,33 +30,68 @@ Renderer::~Renderer() {
 
 namespace {
 
-// The binding points and texture units of wrinkles_gpu.h against this context's limits: GL 4.5
-// guarantees only 8 storage-buffer binding points, the renderer uses 24.
-Status check_limits() {
+// The renderer's binding ranges against this context's limits: GL 4.5 guarantees only 8
+// storage-buffer binding points, the renderer uses 24.
+Status check_limits(const RendererOptions& o) {
   struct Limit {
     GLenum name;
     const char* text;
-    GLint needed;
+    uint64_t needed;
   };
   const Limit limits[] = {
-      {GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, "GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS", WR_SSBO_VERTEX_WEIGHTS_V + 1},
-      {GL_MAX_UNIFORM_BUFFER_BINDINGS, "GL_MAX_UNIFORM_BUFFER_BINDINGS", WR_UBO_BLUR + 1},
-      {GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS", WR_TEX_ALBEDO + 1},
+      {GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, "GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS",
+       uint64_t(o.first_storage_binding) + RendererOptions::kStorageBindings},
+      {GL_MAX_UNIFORM_BUFFER_BINDINGS, "GL_MAX_UNIFORM_BUFFER_BINDINGS", uint64_t(o.first_uniform_binding) + RendererOptions::kUniformBindings},
+      {GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS",
+       uint64_t(o.first_texture_unit) + RendererOptions::kTextureUnits},
   };
   for (const Limit& l : limits) {
     GLint value = 0;
     glGetIntegerv(l.name, &value);
-    if (value < l.needed)
+    if (uint64_t(value) < l.needed)
       return Status::failure(Result::gpu_error, std::string("the renderer needs ") + l.text + " >= " + std::to_string(l.needed) +
                                                     ", this context has " + std::to_string(value));
   }
   return {};
 }
 
+// Moves every storage block, uniform block and sampler of `program` from its wrinkles_gpu.h number
+// (the shaders' `binding =`) to the host's range: glShaderStorageBlockBinding, glUniformBlockBinding
+// and the samplers' unit uniforms.
+void move_bindings(GLuint program, const RendererOptions& o) {
+  const GLenum binding_prop = GL_BUFFER_BINDING;
+  GLint count = 0;
+  glGetProgramInterfaceiv(program, GL_SHADER_STORAGE_BLOCK, GL_ACTIVE_RESOURCES, &count);
+  for (GLint i = 0; i < count; ++i) {
+    GLint binding = 0;
+    glGetProgramResourceiv(program, GL_SHADER_STORAGE_BLOCK, GLuint(i), 1, &binding_prop, 1, nullptr, &binding);
+    glShaderStorageBlockBinding(program, GLuint(i), GLuint(binding) + o.first_storage_binding);
+  }
+  glGetProgramInterfaceiv(program, GL_UNIFORM_BLOCK, GL_ACTIVE_RESOURCES, &count);
+  for (GLint i = 0; i < count; ++i) {
+    GLint binding = 0;
+    glGetProgramResourceiv(program, GL_UNIFORM_BLOCK, GLuint(i), 1, &binding_prop, 1, nullptr, &binding);
+    glUniformBlockBinding(program, GLuint(i), GLuint(binding) + o.first_uniform_binding);
+  }
+  if (o.first_texture_unit == 0) return;
+  glGetProgramInterfaceiv(program, GL_UNIFORM, GL_ACTIVE_RESOURCES, &count);
+  const GLenum props[] = {GL_TYPE, GL_LOCATION};
+  for (GLint i = 0; i < count; ++i) {
+    GLint v[2] = {};
+    glGetProgramResourceiv(program, GL_UNIFORM, GLuint(i), 2, props, 2, nullptr, v);
+    const bool sampler = v[0] == GL_SAMPLER_2D || v[0] == GL_SAMPLER_2D_ARRAY;
+    if (!sampler || v[1] < 0) continue;
+    GLint unit = 0;
+    glGetUniformiv(program, v[1], &unit);
+    glProgramUniform1i(program, v[1], unit + GLint(o.first_texture_unit));
+  }
+}
+
 }  // namespace
 
-Status Renderer::init() {
-  if (Status s = check_limits(); !s) return s;
+Status Renderer::init(const RendererOptions& options) {
+  options_ = options;
+  if (Status s = check_limits(options); !s) return s;
   struct Build {
     Program* out;
     std::initializer_list<const char*> files;
@@ -69,8 +104,10 @@ Status Renderer::init() {
                          Build{&strain_edge_, {"strain_edge.comp"}}, Build{&strain_faces_, {"strain_faces.comp"}},
                          Build{&strain_gather_, {"strain_gather.comp"}}, Build{&strain_finish_, {"strain_finish.comp"}},
                          Build{&strain_directional_, {"strain_directional.comp"}},
-                         Build{&strain_directional_gather_, {"strain_directional_gather.comp"}}})
+                         Build{&strain_directional_gather_, {"strain_directional_gather.comp"}}}) {
     if (Status error = build_program(*b.out, b.files); !error) return error;
+    move_bindings(b.out->id(), options);
+  }
   if (Status error = flat_.make_flat_normal(); !error) return error;
   // Array stand-ins for a material without maps, masks or layers: flat, zero, white.
   const ImageView* none[] = {nullptr};
@@ -118,7 +155,7 @@ void Renderer::bind_mesh(GpuMesh& mesh) {
     glNamedBufferSubData(mesh.buffers_[GpuMesh::mesh_params], 0, sizeof(MeshParams), &mesh.params_);
     mesh.params_dirty_ = false;
   }
-  glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_MESH, mesh.buffers_[GpuMesh::mesh_params]);
+  glBindBufferBase(GL_UNIFORM_BUFFER, ubo(WR_UBO_MESH), mesh.buffers_[GpuMesh::mesh_params]);
   const struct {
     GpuMesh::Buffer buffer;
     GLuint binding;
@@ -129,9 +166,9 @@ void Renderer::bind_mesh(GpuMesh& mesh) {
                {GpuMesh::group_offsets, WR_SSBO_GROUP_OFFSETS}, {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
                {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS}, {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS},
                {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
-  for (const auto& s : ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, s.binding, mesh.buffers_[s.buffer]);
-  glBindTextureUnit(WR_TEX_ACCUMULATION, mesh.accumulation_texture_);
-  glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_ ? mesh.smoothed_texture_ : flat_.id());
+  for (const auto& s : ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(s.binding), mesh.buffers_[s.buffer]);
+  glBindTextureUnit(unit(WR_TEX_ACCUMULATION), mesh.accumulation_texture_);
+  glBindTextureUnit(unit(WR_TEX_SMOOTHED), mesh.smoothed_texture_ ? mesh.smoothed_texture_ : flat_.id());
 }
 
 void Renderer::ensure_texture_targets(GpuMesh& mesh, uint32_t size) {
@@ -197,17 +234,17 @@ void Renderer::run_texture_path(GpuMesh& mesh, const WeightSettings& settings) {
   for (int i = 0; i < 13; ++i) blur.taps[i][0] = taps_[2 * i], blur.taps[i][1] = taps_[2 * i + 1];
   blur.radius = settings.blur_radius;
   glNamedBufferSubData(blur_buffer_, 0, sizeof blur, &blur);
-  glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_BLUR, blur_buffer_);
-  glBindTextureUnit(WR_TEX_SOURCE, mesh.raster_texture_);
+  glBindBufferBase(GL_UNIFORM_BUFFER, ubo(WR_UBO_BLUR), blur_buffer_);
+  glBindTextureUnit(unit(WR_TEX_SOURCE), mesh.raster_texture_);
   glBindVertexArray(empty_vao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
-  glBindTextureUnit(WR_TEX_SMOOTHED, mesh.smoothed_texture_);
+  glBindTextureUnit(unit(WR_TEX_SMOOTHED), mesh.smoothed_texture_);
 }
 
 void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   const bool strain = !settings.strain.plain() && supports(mesh, settings).ok();
   set_params(mesh, settings, strain);
-  const detail::StateGuard guard;
+  const detail::StateGuard guard(options_.first_texture_unit);
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
   bind_mesh(mesh);
   const size_t V = mesh.vertex_count(), F = mesh.face_count();
@@ -278,8 +315,8 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
                       {GpuMesh::edge_groups, WR_SSBO_EDGE_GROUPS},   {GpuMesh::edge_reps, WR_SSBO_EDGE_REPS},
                       {GpuMesh::edge_offsets, WR_SSBO_EDGE_OFFSETS}, {GpuMesh::edges, WR_SSBO_EDGES},
                       {GpuMesh::face_uv, WR_SSBO_FACE_UV},           {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
-  for (const auto& e : strain_ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, e.binding, mesh.buffers_[e.buffer]);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_OUT, mesh.buffers_[a]);
+  for (const auto& e : strain_ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(e.binding), mesh.buffers_[e.buffer]);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(WR_SSBO_POINTS_OUT), mesh.buffers_[a]);
   if (settings.strain.measure == Measure::directional) {
     pass(strain_directional_, F);
     pass(strain_directional_gather_, V);
@@ -287,13 +324,13 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
     pass(settings.strain.measure == Measure::edge ? strain_edge_ : gather_, V);
   }
   for (uint32_t i = 0; i < settings.strain.iterations; ++i) {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_IN, mesh.buffers_[a]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(WR_SSBO_POINTS_IN), mesh.buffers_[a]);
     pass(strain_faces_, F);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_OUT, mesh.buffers_[b]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(WR_SSBO_POINTS_OUT), mesh.buffers_[b]);
     pass(strain_gather_, V);
     std::swap(a, b);
   }
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, WR_SSBO_POINTS_IN, mesh.buffers_[a]);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(WR_SSBO_POINTS_IN), mesh.buffers_[a]);
   pass(strain_finish_, V);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   // A frame with smoothing leaves a history for the next; one without ends it (as TemporalState does).
@@ -302,7 +339,7 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
 }
 
 void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
-  const detail::StateGuard guard;
+  const detail::StateGuard guard(options_.first_texture_unit);
   bind_mesh(mesh);
   if (mesh.params_.weight_path != WR_PATH_COMPUTE) {
     glUseProgram(readback_.id());
@@ -358,16 +395,16 @@ void Renderer::bind_material(const Material& material, FrameParams& frame) {
                 (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) | (color_layers ? WR_FLAG_COLOR_LAYERS : 0u) |
                 (occlusion_layers ? WR_FLAG_OCCLUSION_LAYERS : 0u) |
                 (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u);
-  glBindTextureUnit(WR_TEX_BASE, base->id());
-  glBindTextureUnit(WR_TEX_MAPS, maps->id());
-  glBindTextureUnit(WR_TEX_MASKS, masks->id());
-  glBindTextureUnit(WR_TEX_COLOR_LAYERS, color_layers ? material.color_layers->id() : white_layers_.id());
-  glBindTextureUnit(WR_TEX_OCCLUSION_LAYERS, occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
-  glBindTextureUnit(WR_TEX_ALBEDO, material.albedo_map ? material.albedo_map->id() : flat_.id());
+  glBindTextureUnit(unit(WR_TEX_BASE), base->id());
+  glBindTextureUnit(unit(WR_TEX_MAPS), maps->id());
+  glBindTextureUnit(unit(WR_TEX_MASKS), masks->id());
+  glBindTextureUnit(unit(WR_TEX_COLOR_LAYERS), color_layers ? material.color_layers->id() : white_layers_.id());
+  glBindTextureUnit(unit(WR_TEX_OCCLUSION_LAYERS), occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
+  glBindTextureUnit(unit(WR_TEX_ALBEDO), material.albedo_map ? material.albedo_map->id() : flat_.id());
 }
 
 void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target) {
-  const detail::StateGuard guard;
+  const detail::StateGuard guard(options_.first_texture_unit);
   bind_mesh(mesh);
   FrameParams frame{};
   const float aspect = float(target.width()) / float(target.height());
@@ -396,7 +433,7 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
     for (int k = 0; k < 3; ++k) frame.base_uv[r][k] = material.base_uv[r][k];
   if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
-  glBindBufferBase(GL_UNIFORM_BUFFER, WR_UBO_FRAME, frame_buffer_);
+  glBindBufferBase(GL_UNIFORM_BUFFER, ubo(WR_UBO_FRAME), frame_buffer_);
 
   begin_timer();
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer());

@@ -46,7 +46,7 @@ void StateGuard::save() {
   for (size_t i = 0; i < std::size(kPixelStore); ++i) glGetIntegerv(kPixelStore[i].name, &pixel_store_[i]);
   for (size_t i = 0; i < std::size(kBufferTargets); ++i) glGetIntegerv(kBufferTargets[i].binding, &buffers_[i]);
   for (size_t i = 0; i < std::size(kTextureUnits); ++i) {
-    glActiveTexture(GL_TEXTURE0 + kTextureUnits[i]);
+    glActiveTexture(GL_TEXTURE0 + first_unit_ + kTextureUnits[i]);
     glGetIntegerv(GL_SAMPLER_BINDING, &samplers_[i]);
   }
   draw_buffers_ = draw_buffer_count();
@@ -60,7 +60,7 @@ void StateGuard::set_initial() const {
   for (const Capability& c : kCapabilities) set_capability(c.cap, c.initially_on);
   for (const PixelStore& p : kPixelStore) glPixelStorei(p.name, p.initial);
   for (const BufferTarget& b : kBufferTargets) glBindBuffer(b.target, 0);
-  for (GLuint unit : kTextureUnits) glBindSampler(unit, 0);
+  for (GLuint unit : kTextureUnits) glBindSampler(first_unit_ + unit, 0);
   glDisable(GL_BLEND);  // every draw buffer
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_TRUE);
@@ -87,7 +87,7 @@ void StateGuard::restore() const {
   for (size_t i = 0; i < std::size(kCapabilities); ++i) set_capability(kCapabilities[i].cap, capabilities_[i]);
   for (size_t i = 0; i < std::size(kPixelStore); ++i) glPixelStorei(kPixelStore[i].name, pixel_store_[i]);
   for (size_t i = 0; i < std::size(kBufferTargets); ++i) glBindBuffer(kBufferTargets[i].target, GLuint(buffers_[i]));
-  for (size_t i = 0; i < std::size(kTextureUnits); ++i) glBindSampler(kTextureUnits[i], GLuint(samplers_[i]));
+  for (size_t i = 0; i < std::size(kTextureUnits); ++i) glBindSampler(first_unit_ + kTextureUnits[i], GLuint(samplers_[i]));
   for (GLuint i = 0; i < draw_buffers_; ++i) {
     blend_[i] ? glEnablei(GL_BLEND, i) : glDisablei(GL_BLEND, i);
     glColorMaski(i, color_mask_[i][0], color_mask_[i][1], color_mask_[i][2], color_mask_[i][3]);

@@ -87,7 +87,8 @@ inline constexpr GLuint kDrawBuffers = 8;
 
 class StateGuard {
  public:
-  StateGuard() {
+  // first_texture_unit: where the Renderer's texture units start (RendererOptions).
+  explicit StateGuard(GLuint first_texture_unit = 0) : first_unit_(first_texture_unit) {
     save();
     set_initial();
   }
@@ -100,6 +101,7 @@ class StateGuard {
   void set_initial() const;
   void restore() const;
 
+  GLuint first_unit_ = 0;
   GLint program_ = 0, vao_ = 0, draw_fbo_ = 0, read_fbo_ = 0, viewport_[4] = {}, active_texture_ = 0;
   GLint depth_func_ = 0, blend_equation_rgb_ = 0, blend_equation_alpha_ = 0;
   GLint blend_src_rgb_ = 0, blend_dst_rgb_ = 0, blend_src_alpha_ = 0, blend_dst_alpha_ = 0;

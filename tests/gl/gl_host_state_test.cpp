@@ -251,6 +251,64 @@ TEST_F(GlHostState, TheHostReadsTheWeightAndDeformedBuffersDirectly) {
   EXPECT_LT(worst, 1e-4f);
 }
 
+// Binding points and texture units chosen at run time: a renderer whose ranges start at 8 storage
+// bindings, 4 uniform bindings and 16 texture units gives the same bytes as the default one, and the
+// host's own objects on the slots below those ranges stay bound.
+TEST_F(GlHostState, BindingRangesChosenAtRunTimeChangeNothingButWhereTheyAre) {
+  const RendererOptions moved{.first_storage_binding = 8, .first_uniform_binding = 4, .first_texture_unit = 16};
+  GLint ssbos = 0, ubos = 0, units = 0;
+  glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &ssbos);
+  glGetIntegerv(GL_MAX_UNIFORM_BUFFER_BINDINGS, &ubos);
+  glGetIntegerv(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, &units);
+  ASSERT_GE(ssbos, 32) << "llvmpipe offers more; this test needs it";
+  ASSERT_GE(ubos, 7);
+  ASSERT_GE(units, 27);
+  Renderer renderer;
+  ASSERT_EQ(renderer.init(moved).message, "");
+  Instance inst;
+  inst.load(asset("sleeve.glb"));
+  io::Pose pose;
+  inst.pose(0, 1.0f, pose);
+  const Outputs want = run_library(*renderer_, inst);
+  // The host's buffers on storage slots 0-7 and uniform slots 0-3, its textures on units 0-15.
+  GLuint buffer = 0, texture = 0;
+  glCreateBuffers(1, &buffer);
+  glNamedBufferData(buffer, 256, nullptr, GL_STATIC_DRAW);
+  glCreateTextures(GL_TEXTURE_2D, 1, &texture);
+  glTextureStorage2D(texture, 1, GL_RGBA8, 1, 1);
+  for (GLuint i = 0; i < 8; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, buffer);
+  for (GLuint i = 0; i < 4; ++i) glBindBufferBase(GL_UNIFORM_BUFFER, i, buffer);
+  for (GLuint i = 0; i < 16; ++i) glBindTextureUnit(i, texture);
+  const Outputs got = run_library(renderer, inst);
+  EXPECT_TRUE(got == want) << "the moved renderer's weights, image or texture differ";
+  for (GLuint i = 0; i < 8; ++i) {
+    GLint bound = 0;
+    glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, i, &bound);
+    EXPECT_EQ(GLuint(bound), buffer) << "storage slot " << i;
+  }
+  for (GLuint i = 0; i < 4; ++i) {
+    GLint bound = 0;
+    glGetIntegeri_v(GL_UNIFORM_BUFFER_BINDING, i, &bound);
+    EXPECT_EQ(GLuint(bound), buffer) << "uniform slot " << i;
+  }
+  for (GLuint i = 0; i < 16; ++i) {
+    GLint bound = 0;
+    glGetIntegeri_v(GL_TEXTURE_BINDING_2D, i, &bound);
+    EXPECT_EQ(GLuint(bound), texture) << "texture unit " << i;
+  }
+  for (GLuint i = 0; i < 8; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, 0);
+  for (GLuint i = 0; i < 4; ++i) glBindBufferBase(GL_UNIFORM_BUFFER, i, 0);
+  for (GLuint i = 0; i < 16; ++i) glBindTextureUnit(i, 0);
+  glDeleteTextures(1, &texture);
+  glDeleteBuffers(1, &buffer);
+  // A range past the context's limit is refused by name.
+  Renderer too_far;
+  const Status s = too_far.init({.first_storage_binding = uint32_t(ssbos)});
+  EXPECT_EQ(s.code, Result::gpu_error);
+  EXPECT_EQ(s.message, "the renderer needs GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS >= " + std::to_string(ssbos + 24) +
+                           ", this context has " + std::to_string(ssbos));
+}
+
 TEST(GlHostStateDocs, TheContractListsEveryEntryOfTheStateTable) {
   std::ifstream file(std::string(WRINKLES_SOURCE_DIR) + "/docs/gl-contract.md");
   ASSERT_TRUE(file);

@@ -126,6 +126,20 @@ struct Timings {
   double deform_ms = 0, weights_ms = 0, shading_ms = 0;
 };
 
+// Where the renderer's binding points and texture units start in the host's context, chosen at run
+// time (default: from 0). The renderer takes kStorageBindings storage-buffer binding points from
+// first_storage_binding, kUniformBindings uniform-buffer ones from first_uniform_binding, and
+// kTextureUnits texture units from first_texture_unit (the numbers of wrinkles_gpu.h are offsets
+// into these ranges); init() checks each range against the context's GL_MAX_* limits.
+struct RendererOptions {
+  static constexpr uint32_t kStorageBindings = WR_SSBO_VERTEX_WEIGHTS_V + 1;
+  static constexpr uint32_t kUniformBindings = WR_UBO_BLUR + 1;
+  static constexpr uint32_t kTextureUnits = WR_TEX_ALBEDO + 1;
+  uint32_t first_storage_binding = 0;
+  uint32_t first_uniform_binding = 0;
+  uint32_t first_texture_unit = 0;
+};
+
 class Renderer {
  public:
   Renderer() = default;
@@ -133,8 +147,11 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Builds every program; ok or Result::gpu_error and the first compile/link error ("FILE:LINE: ...").
-  Status init();
+  // Builds every program with its bindings moved to `options`' ranges; ok, or Result::gpu_error with
+  // the first compile/link error ("FILE:LINE: ...") or the limit a range exceeds ("the renderer
+  // needs GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS >= 32, this context has 16").
+  Status init(const RendererOptions& options = {});
+  const RendererOptions& options() const { return options_; }
   // Ok when update_weights runs `settings` as asked on `mesh`, else Result::unsupported and why: the
   // beyond-the-talk options run on the compute path only, `edge` and `directional` need the mesh's upload_strain.
   // update_weights runs an unsupported strain as the plain `area` frame.
@@ -164,6 +181,11 @@ class Renderer {
   void run_texture_path(GpuMesh& mesh, const WeightSettings& settings);
   static void set_params(GpuMesh& mesh, const WeightSettings& settings, bool strain);
   void bind_material(const Material& material, FrameParams& frame);
+  // The host's binding point or texture unit of a wrinkles_gpu.h number.
+  unsigned ssbo(unsigned slot) const { return options_.first_storage_binding + slot; }
+  unsigned ubo(unsigned slot) const { return options_.first_uniform_binding + slot; }
+  unsigned unit(unsigned slot) const { return options_.first_texture_unit + slot; }
+  RendererOptions options_;
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
   Program strain_edge_, strain_faces_, strain_gather_, strain_finish_, strain_directional_, strain_directional_gather_;
   Texture flat_, flat_maps_, zero_masks_, white_layers_;
