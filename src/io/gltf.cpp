@@ -226,7 +226,7 @@ void read_attributes(const PrimitiveSource& s) {
   }
 }
 
-// Skin influences: JOINTS_0/WEIGHTS_0 and optionally JOINTS_1/WEIGHTS_1, weights renormalised.
+// Skin influences: JOINTS_0/WEIGHTS_0 and optionally JOINTS_1/WEIGHTS_1, weights normalised to sum 1.
 void read_skin(const PrimitiveSource& s) {
   Primitive& out = s.out;
   const tinygltf::Model& m = s.m;
@@ -268,12 +268,15 @@ void read_skin(const PrimitiveSource& s) {
       if (sum <= 0) {
         w[0] = 1;  // a vertex with no influence follows its first listed joint
         ++empty;
-      } else if (std::fabs(sum - 1.0) > 1e-3) {
-        for (uint32_t k = 0; k < out.influences; ++k) w[k] = float(w[k] / sum);
-        ++renormalised;
+        continue;
       }
+      // Always normalised, as glTF asks and engines do: quantized weights (8 or 16 bits) are off by up
+      // to about 1e-3, which moves a skinned position by that fraction of its distance from the joint.
+      for (uint32_t k = 0; k < out.influences; ++k) w[k] = float(w[k] / sum);
+      renormalised += std::fabs(sum - 1.0) > 1e-2;  // worth a word
     }
-    if (renormalised) warnings.push_back(where + ": skin weights of " + std::to_string(renormalised) + " vertices did not sum to 1; renormalised");
+    if (renormalised)
+      warnings.push_back(where + ": skin weights of " + std::to_string(renormalised) + " vertices summed to more than 1e-2 away from 1; renormalised");
     if (empty) warnings.push_back(where + ": " + std::to_string(empty) + " vertices had no skin weight; they follow their first joint");
   }
 }

@@ -174,10 +174,10 @@ TEST(Gltf, StripsFansSparseAndNormalizedAccessors) {
 TEST(Gltf, SkinWeightsThatDoNotSumToOneAreRenormalisedWithAWarning) {
   TempFolder dir;
   GltfBuilder b = test::skinned_strip();
-  // WEIGHTS_0 as normalized unsigned bytes: (128, 128, 0, 0) sums to 256 / 255.
+  // WEIGHTS_0 as normalized unsigned bytes: (140, 140, 0, 0) sums to 280 / 255, more than 1e-2 off.
   const std::vector<uint8_t> w(24, 0);
   std::vector<uint8_t> bytes = w;
-  for (size_t v = 0; v < 6; ++v) bytes[4 * v] = 128, bytes[4 * v + 1] = 128;
+  for (size_t v = 0; v < 6; ++v) bytes[4 * v] = 140, bytes[4 * v + 1] = 140;
   const int a = b.accessor(b.view(bytes.data(), bytes.size()), 5121, 6, "VEC4", true);
   b.j["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = a;
   Scene scene;
@@ -188,6 +188,25 @@ TEST(Gltf, SkinWeightsThatDoNotSumToOneAreRenormalisedWithAWarning) {
   bool warned = false;
   for (const std::string& s : scene.warnings) warned |= s.find("renormalised") != std::string::npos;
   EXPECT_TRUE(warned);
+}
+
+TEST(Gltf, SkinWeightsAreNormalisedEvenWhenCloseToOne) {
+  // WEIGHTS_0 as floats (0.6, 0.3998, 0, 0): the sum 0.9998 is within 1e-2 of 1, so no warning, but
+  // the weights are divided by it all the same: 0.6 / 0.9998 and 0.3998 / 0.9998 (on paper).
+  TempFolder dir;
+  GltfBuilder b = test::skinned_strip();
+  std::vector<float> w(24, 0.0f);
+  for (size_t v = 0; v < 6; ++v) w[4 * v] = 0.6f, w[4 * v + 1] = 0.3998f;
+  const int a = b.accessor(b.view(w.data(), w.size() * sizeof(float)), 5126, 6, "VEC4");
+  b.j["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = a;
+  Scene scene;
+  ASSERT_EQ(load_gltf(b.write_gltf(dir.path.string(), "close"), scene).message, "");
+  const Primitive& p = scene.meshes[0].primitives[0];
+  const double sum = double(0.6f) + double(0.3998f);
+  EXPECT_EQ(p.weights[0], float(double(0.6f) / sum));
+  EXPECT_EQ(p.weights[1], float(double(0.3998f) / sum));
+  EXPECT_NEAR(double(p.weights[0]) + p.weights[1], 1.0, 1e-7);
+  for (const std::string& s : scene.warnings) EXPECT_EQ(s.find("renormalised"), std::string::npos) << s;
 }
 
 TEST(Gltf, RotationsInterpolateOnTheShortArcAndCubicSplinesUseTangents) {
