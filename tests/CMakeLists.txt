@@ -39,6 +39,9 @@ target_link_libraries(wrinkles_core_tests PRIVATE wrinkles::core wrinkles_refere
   wrinkles_warnings)
 # Asserts stay on in tests (STYLE.md 5), whatever the build type.
 target_compile_options(wrinkles_core_tests PRIVATE -UNDEBUG)
+# The tests call the core's inline area formula (src/core/area.h) and compare bits with the library's:
+# compiled as the core is, without FMA contraction (aarch64's GCC contracts by default).
+target_compile_options(wrinkles_core_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-ffp-contract=off>)
 target_compile_definitions(wrinkles_core_tests PRIVATE WRINKLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/core/data")
 if(WRINKLES_TSAN)
   # ThreadSanitizer builds run the program directly (scripts/test.sh), not through a discovery step.
