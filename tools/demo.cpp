@@ -340,7 +340,7 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
   Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 6, 2);
   if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
-  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk (SPEC 3a): the sleeve's weights at full bend; temporal smoothing", 17, white);
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk: the sleeve's weights at full bend; temporal smoothing", 17, white);
   if (sleeve.gpu.parts[0]->topology.smoothing() != Smoothing::angle)
     if (Status error = sleeve.gpu.upload(sleeve.character, Smoothing::angle); !error) return fail(error.message);
   for (Measure m : {Measure::edge, Measure::directional})

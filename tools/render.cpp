@@ -44,8 +44,8 @@ constexpr const char* kUsage =
     "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
     "--view weights shows the signed weight as ColorBrewer's RdBu (blue stretch, white 0, red compress)\n"
     "with a legend bar in the bottom-left corner (--no-legend: none). --top-k K: only the K regions of\n"
-    "largest |weight| shade animated wrinkles (default: the rig's top_k, 0 = all). Beyond the talk (SPEC\n"
-    "3a, the compute path; over the rig's dynamic settings): --measure, --iterations, --power and temporal\n"
+    "largest |weight| shade animated wrinkles (default: the rig's top_k, 0 = all). Beyond the talk (the\n"
+    "compute path; over the rig's dynamic settings): --measure, --iterations, --power and temporal\n"
     "smoothing, simulated from 0 s at --step (default 1/60 s) up to each frame, so a frame never depends\n"
     "on where the render started.\n";
 

@@ -37,7 +37,7 @@ constexpr const char* kUsage =
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
     "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
     "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
-    "deformed nodes named. Beyond the talk (SPEC 3a, the CPU core and gl-compute):\n"
+    "deformed nodes named. Beyond the talk (the CPU core and gl-compute):\n"
     "--measure edge (welded edge lengths)\n"
     "or directional (the UV tangents: columns weight_u,weight_v; needs TEXCOORD_0), --iterations N of\n"
     "smoothing, --power G after the gains, and temporal smoothing with attack and release time constants:\n"
