@@ -301,6 +301,76 @@ BENCHMARK_CAPTURE(BM_weights, blender, Order::blender)
     ->Unit(benchmark::kMillisecond);
 #endif
 
+#if WRINKLES_BENCH_HAVE_IO
+// The previous formulation of skinning, kept here as the same-run reference: float sums of float
+// products, positions relative to the skeleton root (joint matrices as io::skinning_pose gives them
+// but without the anchor), one float rounding per operation.
+void float_skinning(const wr::io::Scene& scene, int node, const wr::io::SkinningPose& pose, std::vector<float>& out) {
+  const wr::io::Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
+  out.clear();
+  for (const wr::io::Primitive& prim : mesh.primitives)
+    for (size_t v = 0; v < prim.vertex_count; ++v) {
+      const float x = prim.positions[3 * v], y = prim.positions[3 * v + 1], z = prim.positions[3 * v + 2];
+      float r[3] = {0, 0, 0};
+      for (uint32_t k = 0; k < prim.influences; ++k) {
+        const float w = prim.weights[v * prim.influences + k];
+        const uint16_t j = prim.joints[v * prim.influences + k];
+        if (w == 0 || j >= pose.joint_matrices.size()) continue;
+        const wr::io::Mat4& m = pose.joint_matrices[j];
+        for (size_t c = 0; c < 3; ++c) r[c] += w * (m[c] * x + m[4 + c] * y + m[8 + c] * z + m[12 + c]);
+      }
+      for (size_t c = 0; c < 3; ++c) out.push_back(r[c] * pose.inv_scale);
+    }
+}
+
+// CPU deformation of Blender's character at t = 0.5 (every deformed node): io::deform_instance
+// (double per vertex, relative to each mesh's anchor) against the float formulation above and against
+// the weights frame of the same meshes, same run, one thread.
+void BM_deform(benchmark::State& state) {
+  wr::io::Scene scene;
+  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb", scene)) std::abort();
+  wr::io::Pose pose;
+  wr::io::evaluate_pose(scene, 0, 0.5f, pose);
+  const std::vector<int> nodes = wr::io::deformed_instances(scene);
+  std::vector<wr::io::SkinningPose> poses;
+  std::vector<wr::Topology> topologies(nodes.size());
+  std::vector<std::vector<float>> deformed(nodes.size()), weights(nodes.size());
+  size_t vertices = 0;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    poses.push_back(wr::io::skinning_pose(scene, nodes[i], pose));
+    std::vector<std::string> warnings;
+    const wr::io::InstanceMesh inst = wr::io::make_instance_mesh(scene, nodes[i], wr::io::BiasSource::none, warnings);
+    if (!wr::build_topology(topologies[i], inst.indices, inst.rest.data(), inst.vertex_count(), 0)) std::abort();
+    weights[i].resize(inst.vertex_count());
+    vertices += inst.vertex_count();
+  }
+  std::vector<wr::WeightScratch> scratches;
+  for (const wr::Topology& t : topologies) scratches.emplace_back(t, 1);
+  std::vector<std::vector<float>> parts;
+  const double float_s = best_of(50, [&] {
+    for (size_t i = 0; i < nodes.size(); ++i) float_skinning(scene, nodes[i], poses[i], deformed[i]);
+    benchmark::ClobberMemory();
+  });
+  const double weights_s = best_of(50, [&] {
+    for (size_t i = 0; i < nodes.size(); ++i) wr::compute_weights(weights[i], {}, topologies[i], deformed[i].data(), 0, {}, scratches[i]);
+    benchmark::ClobberMemory();
+  });
+  double best = 1e30;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (int node : nodes) wr::io::deform_instance(scene, node, pose, parts);
+    benchmark::ClobberMemory();
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  state.counters["vertices"] = double(vertices);
+  state.counters["best_us"] = best * 1e6;
+  state.counters["float_reference_us"] = float_s * 1e6;
+  state.counters["ratio_to_float"] = best / float_s;
+  state.counters["weights_frame_us"] = weights_s * 1e6;
+}
+BENCHMARK(BM_deform)->Name("deform_character")->Unit(benchmark::kMicrosecond);
+#endif
+
 // ---- SPEC 3a: the cost of each option beyond the talk (strain.h) ----------------------------------
 // strain/<option>/<triangles>/threads:<n>: compute_strain with one option set, against the plain
 // `area` frame (compute_weights) on the same mesh and pool, the two alternated in one loop:

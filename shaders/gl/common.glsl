@@ -48,6 +48,7 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   float release;
   uint channels;            // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
   uint pad0;
+  vec4 rest_origin;         // xyz: subtracted from rest positions before morphs and skinning (the mesh's anchor)
 } mesh;
 
 // SPEC.md section 3's response and bias, NaN-safe like wr::finish_weight (weights.h).

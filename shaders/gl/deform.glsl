@@ -1,6 +1,6 @@
 // GPU deformation: morph targets, then linear blend skinning, then the skeleton root's scale
-// normalisation; the operations of wr::io::deform_instance (src/io/gltf_pose.cpp) in the same order,
-// `precise` so that no compiler fuses them differently.
+// normalisation; the operations of wr::io::deform_instance (src/io/gltf_pose.cpp) in the same order
+// and in double, `precise` so that no compiler fuses them differently.
 #ifndef WR_DEFORM_GLSL
 #define WR_DEFORM_GLSL
 
@@ -12,32 +12,35 @@ layout(std430, WR_SET_SSBO binding = WR_SSBO_MORPH_WEIGHTS) readonly buffer Morp
 uint wr_joint(uint v, uint k) { return k < 4u ? vertices[v].joints0[k] : vertices[v].joints1[k - 4u]; }
 float wr_joint_weight(uint v, uint k) { return k < 4u ? vertices[v].weights0[k] : vertices[v].weights1[k - 4u]; }
 
-vec3 wr_morphed_position(uint v) {
-  precise vec3 p = vertices[v].rest.xyz;
+// Positions are computed in double from the float inputs and rounded to float once, as the CPU does:
+// a vertex's own rounding is then half a float step of its deformed position, however far the joints
+// carried it (small triangles far from the skeleton's root keep their areas).
+dvec3 wr_morphed_position_d(uint v) {
+  precise dvec3 p = dvec3(vertices[v].rest.xyz) - dvec3(mesh.rest_origin.xyz);
   for (uint t = 0u; t < mesh.morph_count; ++t) {
     float w = morph_weights[t];
     if (w == 0.0) continue;
     uint o = 3u * (t * mesh.vertex_count + v);
-    precise vec3 d = vec3(morph_deltas[o], morph_deltas[o + 1u], morph_deltas[o + 2u]);
-    p += w * d;
+    precise dvec3 d = dvec3(morph_deltas[o], morph_deltas[o + 1u], morph_deltas[o + 2u]);
+    p += double(w) * d;
   }
   return p;
 }
 
 vec3 wr_deform_position(uint v) {
-  precise vec3 p = wr_morphed_position(v);
-  if (mesh.skinned == 0u || vertices[v].influences == 0u) return p;
-  precise vec3 r = vec3(0.0);
+  precise dvec3 p = wr_morphed_position_d(v);
+  if (mesh.skinned == 0u || vertices[v].influences == 0u) return vec3(p);
+  precise dvec3 r = dvec3(0.0);
   for (uint k = 0u; k < vertices[v].influences; ++k) {
     float w = wr_joint_weight(v, k);
     uint j = wr_joint(v, k);
     if (w == 0.0 || j >= mesh.joint_count) continue;
-    mat4 m = joint_matrices[j];
-    precise vec3 q = m[0].xyz * p.x + m[1].xyz * p.y + m[2].xyz * p.z + m[3].xyz;
-    r += w * q;
+    dmat4 m = dmat4(joint_matrices[j]);
+    precise dvec3 q = m[0].xyz * p.x + m[1].xyz * p.y + m[2].xyz * p.z + m[3].xyz;
+    r += double(w) * q;
   }
-  precise vec3 out_p = r * mesh.inv_scale;
-  return out_p;
+  precise dvec3 out_p = r * double(mesh.inv_scale);
+  return vec3(out_p);
 }
 
 // Directions (normal, tangent) by the same blend of the joints' linear parts.

@@ -93,7 +93,7 @@ void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
     const int node = c.parts[i].node;
     const io::SkinningPose skinning = io::skinning_pose(c.scene, node, pose);
     parts[i]->mesh.set_pose(skin_pose(skinning), pose.morph[size_t(node)]);
-    parts[i]->display = skinning.skinned ? skinning.display : pose.world[size_t(node)];
+    parts[i]->display = skinning.display;
   }
 }
 
@@ -161,9 +161,7 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const Materi
 }
 
 io::Mat4 display_transform(const io::Character& c, const io::CharacterPart& part, const io::Pose& pose) {
-  const io::Node& node = c.scene.nodes[size_t(part.node)];
-  if (node.skin >= 0) return io::skinning_pose(c.scene, part.node, pose).display;
-  return pose.world[size_t(part.node)];
+  return io::skinning_pose(c.scene, part.node, pose).display;
 }
 
 void expand_bounds(const io::Character& c, const io::Pose& pose, float lo[3], float hi[3]) {

@@ -55,9 +55,8 @@ struct CharacterGpu {
             RenderTarget& target);
 };
 
-// Where a part's deformed mesh is shown: a skinned mesh's positions are relative to its skeleton root
-// and scale-normalised (io::skinning_pose), so the pose's `display` puts them back; a morph-only or
-// static mesh gets its node's world transform.
+// Where a part's deformed mesh is shown: its positions are relative to its own anchor (and, when
+// skinned, scale-normalised), so io::skinning_pose's `display` puts them back where it stands.
 io::Mat4 display_transform(const io::Character& character, const io::CharacterPart& part, const io::Pose& pose);
 
 // Grows [lo, hi] by every part's deformed mesh at `pose`, where display_transform puts it (start from

@@ -172,6 +172,7 @@ void GpuMesh::set_pose(const SkinPose& skinning, std::span<const float> morph) {
   params_.joint_count = uint32_t(J);
   params_.skinned = skinning.skinned ? 1u : 0u;
   params_.inv_scale = skinning.inv_scale;
+  for (size_t k = 0; k < 3; ++k) params_.rest_origin[k] = skinning.rest_origin[k];
   params_dirty_ = true;
 }
 

@@ -474,6 +474,23 @@ void convert_roots(const tinygltf::Model& m, Scene& scene) {
   }
 }
 
+// The mesh's anchor (gltf.h): its rest bounding-box centre and the joint slot with the largest summed
+// skin weight (the lowest slot on a tie).
+void set_anchor(Mesh& mesh) {
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  std::vector<double> weight;
+  for (const Primitive& p : mesh.primitives) {
+    for (size_t i = 0; i < p.positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+    for (size_t k = 0; k < p.joints.size(); ++k) {
+      if (p.joints[k] >= weight.size()) weight.resize(size_t(p.joints[k]) + 1, 0.0);
+      weight[p.joints[k]] += p.weights[k];
+    }
+  }
+  for (int k = 0; k < 3; ++k) mesh.anchor[k] = lo[k] <= hi[k] ? float(0.5 * (double(lo[k]) + double(hi[k]))) : 0.0f;
+  for (size_t j = 0; j < weight.size(); ++j)
+    if (weight[j] > 0 && (mesh.anchor_joint < 0 || weight[j] > weight[size_t(mesh.anchor_joint)])) mesh.anchor_joint = int(j);
+}
+
 void convert_meshes(const tinygltf::Model& m, Scene& scene) {
   for (size_t i = 0; i < m.meshes.size(); ++i) {
     Mesh mesh;
@@ -501,6 +518,7 @@ void convert_meshes(const tinygltf::Model& m, Scene& scene) {
     size_t targets = 0;
     for (const Primitive& p : mesh.primitives) targets = std::max(targets, p.morph_positions.size());
     mesh.default_weights.resize(targets, 0.0f);
+    set_anchor(mesh);
     scene.meshes.push_back(std::move(mesh));
   }
 }

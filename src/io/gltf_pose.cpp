@@ -174,9 +174,17 @@ std::vector<int> deformed_instances(const Scene& scene) {
 
 SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose) {
   const Node& node = scene.nodes[size_t(node_index)];
+  const Mesh& mesh = scene.meshes[size_t(node.mesh)];
   SkinningPose out;
+  std::copy_n(mesh.anchor, 3, out.rest_origin);
   const Skin* skin = node.skin >= 0 ? &scene.skins[size_t(node.skin)] : nullptr;
-  if (!skin) return out;
+  if (!skin) {  // positions stay in mesh space, relative to the anchor
+    out.display = pose.world[size_t(node_index)];
+    for (size_t k = 0; k < 3; ++k)
+      out.display[12 + k] = float(double(out.display[k]) * mesh.anchor[0] + double(out.display[4 + k]) * mesh.anchor[1] +
+                                  double(out.display[8 + k]) * mesh.anchor[2] + double(out.display[12 + k]));
+    return out;
+  }
   out.skinned = true;
   double scale = 1.0;
   // The root: the skin's skeleton when it is one of the joints, else the first joint with no
@@ -193,9 +201,9 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
       below_a_joint = std::find(skin->joints.begin(), skin->joints.end(), p) != skin->joints.end();
     if (!below_a_joint) root = j;
   }
-  // Joint matrices relative to the root's current position, composed in double and rounded once:
-  // M_j = T(-origin) * world(joint j) * inverseBind(j). Rigid motion changes no area, so the weights
-  // are the same; the floats that skinning then works with stay small (SPEC.md section 3).
+  // Joint matrices relative to the mesh's anchor where it stands now, composed in double and rounded
+  // once: M_j = T(-origin) * world(joint j) * inverseBind(j). Translation changes no area, so the
+  // weights are the same; the floats that skinning then works with stay small near the part.
   std::vector<Mat4d> cache(scene.nodes.size());
   std::vector<unsigned char> valid(scene.nodes.size(), 0);
   double origin[3] = {0, 0, 0};
@@ -204,11 +212,19 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
     for (int k = 0; k < 3; ++k) origin[k] = root_world[3][k];
     scale = uniform_scale_d(root_world) * uniform_scale_d(to_double(skin->inverse_bind[root]));
   }
+  if (mesh.anchor_joint >= 0 && size_t(mesh.anchor_joint) < skin->joints.size()) {
+    const size_t a = size_t(mesh.anchor_joint);
+    const Mat4d m = world_d(scene, pose, skin->joints[a], cache, valid) * to_double(skin->inverse_bind[a]);
+    const glm::dvec4 at = m * glm::dvec4(mesh.anchor[0], mesh.anchor[1], mesh.anchor[2], 1.0);
+    for (int k = 0; k < 3; ++k) origin[k] = at[k];
+  }
   if (!(scale > 0) || !std::isfinite(scale)) scale = 1.0;
   out.inv_scale = float(1.0 / scale);
   out.joint_matrices.resize(skin->joints.size());
   for (size_t j = 0; j < skin->joints.size(); ++j) {
+    // Applied to rest positions relative to the anchor: T(-origin) * world * inverseBind * T(anchor).
     Mat4d m = world_d(scene, pose, skin->joints[j], cache, valid) * to_double(skin->inverse_bind[j]);
+    m[3] = m * glm::dvec4(mesh.anchor[0], mesh.anchor[1], mesh.anchor[2], 1.0);
     for (int k = 0; k < 3; ++k) m[3][k] -= origin[k];
     const glm::mat4 rounded(m);  // rounded once, to float
     std::copy_n(glm::value_ptr(rounded), 16, out.joint_matrices[j].begin());
@@ -229,25 +245,32 @@ void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::
   for (size_t p = 0; p < mesh.primitives.size(); ++p) {
     const Primitive& prim = mesh.primitives[p];
     std::vector<float>& out = positions[p];
-    out = prim.positions;
-    for (size_t t = 0; t < prim.morph_positions.size() && t < morph.size(); ++t) {
-      const float w = morph[t];
-      if (w == 0) continue;
-      for (size_t k = 0; k < out.size(); ++k) out[k] += w * prim.morph_positions[t][k];
-    }
-    if (!skinning.skinned || !prim.influences) continue;
-    const float inv_scale = skinning.inv_scale;
+    out.resize(prim.positions.size());
+    const bool skinned = skinning.skinned && prim.influences;
+    const double inv_scale = skinning.inv_scale;
     for (size_t v = 0; v < prim.vertex_count; ++v) {
-      const float x = out[3 * v], y = out[3 * v + 1], z = out[3 * v + 2];
-      float r[3] = {0, 0, 0};
-      for (uint32_t k = 0; k < prim.influences; ++k) {
-        const float w = prim.weights[v * prim.influences + k];
-        const uint16_t j = prim.joints[v * prim.influences + k];
-        if (w == 0 || j >= joint_matrix.size()) continue;
-        const Mat4& m = joint_matrix[j];
-        for (int c = 0; c < 3; ++c) r[c] += w * (m[size_t(c)] * x + m[size_t(4 + c)] * y + m[size_t(8 + c)] * z + m[size_t(12 + c)]);
+      // In double from the float inputs, rounded once: a vertex's own rounding is then half a float
+      // step of its deformed position, independent of how far the joints carried it.
+      double q[3];
+      for (size_t c = 0; c < 3; ++c) q[c] = double(prim.positions[3 * v + c]) - double(skinning.rest_origin[c]);
+      for (size_t t = 0; t < prim.morph_positions.size() && t < morph.size(); ++t) {
+        const double w = morph[t];
+        if (w == 0) continue;
+        for (size_t c = 0; c < 3; ++c) q[c] += w * double(prim.morph_positions[t][3 * v + c]);
       }
-      out[3 * v] = r[0] * inv_scale, out[3 * v + 1] = r[1] * inv_scale, out[3 * v + 2] = r[2] * inv_scale;
+      if (skinned) {
+        double r[3] = {0, 0, 0};
+        for (uint32_t k = 0; k < prim.influences; ++k) {
+          const double w = prim.weights[v * prim.influences + k];
+          const uint16_t j = prim.joints[v * prim.influences + k];
+          if (w == 0 || j >= joint_matrix.size()) continue;
+          const Mat4& m = joint_matrix[j];
+          for (size_t c = 0; c < 3; ++c)
+            r[c] += w * (double(m[c]) * q[0] + double(m[4 + c]) * q[1] + double(m[8 + c]) * q[2] + double(m[12 + c]));
+        }
+        for (size_t c = 0; c < 3; ++c) q[c] = r[c] * inv_scale;
+      }
+      for (size_t c = 0; c < 3; ++c) out[3 * v + c] = float(q[c]);
     }
   }
 }

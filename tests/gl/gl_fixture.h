@@ -50,6 +50,7 @@ struct Instance {
   Topology topology;
   MeshData data;
   GpuMesh gpu;
+  io::Mat4 display = io::identity4();  // where the last pose() puts the deformed positions
 
   void load(const std::string& path, Smoothing smoothing = Smoothing::angle, io::BiasSource bias = io::BiasSource::attribute) {
     ASSERT_EQ(io::load_gltf(path, scene).message, "");
@@ -62,7 +63,9 @@ struct Instance {
   }
   void pose(int animation, float time, io::Pose& pose) {
     io::evaluate_pose(scene, animation, time, pose);
-    gpu.set_pose(skin_pose(io::skinning_pose(scene, node, pose)), pose.morph[size_t(node)]);
+    const io::SkinningPose skinning = io::skinning_pose(scene, node, pose);
+    gpu.set_pose(skin_pose(skinning), pose.morph[size_t(node)]);
+    display = skinning.display;
   }
   // The CPU core's weights at that pose (the oracle: deform_instance + compute_weights).
   std::vector<float> cpu_weights(const io::Pose& pose, float gain_stretch = 1, float gain_compress = 1) {

@@ -174,6 +174,7 @@ Outputs run_library(Renderer& renderer, Instance& inst) {
   EXPECT_EQ(target.create(40, 30, 1).message, "");
   DrawDesc desc;
   desc.camera.eye[1] = desc.camera.target[1] = 0.5f;
+  desc.model = inst.display;
   renderer.draw(inst.gpu, Material{}, desc, target);
   target.read_rgba8(out.image);
   Texture texture;

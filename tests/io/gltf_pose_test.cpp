@@ -36,8 +36,9 @@ TEST(GltfPose, WorldTransformsComposeParentsFirst) {
 }
 
 TEST(GltfPose, SkinningAtTheRestPoseGivesTheRestPositions) {
-  // Joint matrices are world(joint) * inverseBind; at the bind pose they are the identity up to the
-  // root's place, so the skinned positions are the rest positions.
+  // Joint matrices are world(joint) * inverseBind, taken relative to the mesh's anchor; at the bind
+  // pose world(joint) * inverseBind is the identity, so the skinned positions are the rest positions
+  // less the anchor (its rest bounding-box centre), and `display` puts them back.
   wr::test::TempFolder dir;
   test::GltfBuilder b = test::skinned_strip();
   Scene scene;
@@ -49,8 +50,14 @@ TEST(GltfPose, SkinningAtTheRestPoseGivesTheRestPositions) {
   deform_instance(scene, node, pose, positions);
   const Primitive& p = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives[0];
   ASSERT_EQ(positions[0].size(), p.positions.size());
-  for (size_t i = 0; i < p.positions.size(); ++i) EXPECT_NEAR(positions[0][i], p.positions[i], 1e-6f) << i;
   const SkinningPose skin = skinning_pose(scene, node, pose);
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  for (size_t i = 0; i < p.positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+  for (size_t k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(skin.rest_origin[k], 0.5f * (lo[k] + hi[k])) << k;
+  for (size_t i = 0; i < p.positions.size(); ++i) {
+    EXPECT_NEAR(positions[0][i], p.positions[i] - skin.rest_origin[i % 3], 1e-6f) << i;
+    EXPECT_NEAR(positions[0][i] + skin.display[12 + i % 3], p.positions[i], 1e-6f) << i;  // display: T(anchor), scale 1
+  }
   EXPECT_FLOAT_EQ(skin.inv_scale, 1.0f);
 }
 

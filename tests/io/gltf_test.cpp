@@ -92,14 +92,28 @@ TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
     const std::vector<float> a = weights_at(plain, 0, t), b = weights_at(moved, 0, t);
     for (size_t v = 0; v < a.size(); ++v) EXPECT_NEAR(a[v], b[v], 1e-6) << "t " << t << " vertex " << v;
   }
-  // Displayed where it stands: the root's world position comes back through `display`.
-  Pose pose;
-  evaluate_pose(moved, 0, 0.0f, pose);
-  const SkinningPose skinning = skinning_pose(moved, 0, pose);
-  EXPECT_FLOAT_EQ(skinning.display[12], 30000.0f);
-  EXPECT_FLOAT_EQ(skinning.display[14], -20000.0f);
-  for (float m : {skinning.joint_matrices[0][12], skinning.joint_matrices[0][13], skinning.joint_matrices[0][14]})
-    EXPECT_EQ(m, 0.0f);  // the root joint sits at the origin of the deformed positions
+  // Displayed where it stands: `display` puts the deformed positions (small numbers near the strip's
+  // anchor) back at their world positions, 30 km away: within float steps of 30000 (2^-9).
+  for (float t : {0.0f, 1.0f}) {
+    Pose far_pose, plain_pose;
+    evaluate_pose(moved, 0, t, far_pose), evaluate_pose(plain, 0, t, plain_pose);
+    const SkinningPose skinning = skinning_pose(moved, 0, far_pose);
+    const Mat4 arm_world = far_pose.world[size_t(arm)];
+    std::vector<std::vector<float>> near, there;
+    deform_instance(moved, 0, far_pose, near), deform_instance(plain, 0, plain_pose, there);
+    const SkinningPose plain_skinning = skinning_pose(plain, 0, plain_pose);
+    for (size_t v = 0; v < near[0].size() / 3; ++v) {
+      const float* p = &near[0][3 * v];
+      float at_origin[3];  // the plain strip's deformed vertex in its world (no armature)
+      for (size_t k = 0; k < 3; ++k) at_origin[k] = there[0][3 * v + k] + plain_skinning.display[12 + k];
+      for (size_t k = 0; k < 3; ++k) {
+        EXPECT_LT(std::fabs(p[k]), 10.0f) << "deformed positions stay small";
+        const float shown = skinning.display[k] * p[0] + skinning.display[4 + k] * p[1] + skinning.display[8 + k] * p[2] + skinning.display[12 + k];
+        const float expected = arm_world[k] * at_origin[0] + arm_world[4 + k] * at_origin[1] + arm_world[8 + k] * at_origin[2] + arm_world[12 + k];
+        EXPECT_NEAR(shown, expected, 0.01f) << "t " << t << " vertex " << v << " axis " << k;
+      }
+    }
+  }
 }
 
 TEST(Gltf, MorphTargetWeightsAnimateTheArea) {

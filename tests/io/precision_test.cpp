@@ -1,11 +1,13 @@
 // How close the float pipeline (evaluate_pose -> skinning_pose -> deform_instance -> compute_weights)
 // comes to the same weights computed in double from the same file: an independent oracle written
-// here from SPEC.md section 3 (world matrices, linear blend skinning, areas and rest corner angles all
-// in double). It measures the float rounding that SPEC asks us to keep small on real rigs: Blender's
-// character (metre vertex data under a centimetre armature) and a Mixamo-style rig built here
-// (centimetre vertex data and inverse bind matrices under a 0.01 armature scale, walking 50 m away).
-// Measured (WRINKLES_TEST_VERBOSE=1): character 4.5e-6, centimetre rig 6.5e-6; skinning in world space
-// instead of relative to the root gave 8.6e-6 and 3.3e-4.
+// here from the definition (world matrices, skin weights normalised in double, linear blend skinning,
+// areas and rest corner angles all in double). It measures the float rounding that must stay small
+// on real rigs: Blender's character (metre vertex data under a centimetre armature), a Mixamo-style
+// rig built here (centimetre vertex data and inverse bind matrices under a 0.01 armature scale,
+// walking 50 m away), and sub-millimetre triangles on small parts a metre from the root.
+// Measured (WRINKLES_TEST_VERBOSE=1): character 5.7e-7, centimetre rig 1.1e-7, badge 3.8e-6, finger
+// 8.1e-7. Skinning in float relative to the skeleton root instead (the previous formulation) gave
+// 4.6e-6, 6.5e-6, 4.0e-4 and 9.9e-4.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -119,9 +121,13 @@ double residual(const Scene& scene, float time) {
           q.x += w * prim.morph_positions[t][3 * v], q.y += w * prim.morph_positions[t][3 * v + 1], q.z += w * prim.morph_positions[t][3 * v + 2];
         }
         if (!joints.empty() && prim.influences) {
+          // The weights normalised in double (the file's sum is 1 only within a float step; a
+          // position 3 m from the origin times 6e-8 is a 0.2 um error on a 0.2 mm edge).
+          double sum_w = 0;
+          for (uint32_t k = 0; k < prim.influences; ++k) sum_w += prim.weights[v * prim.influences + k];
           D3 r{0, 0, 0};
           for (uint32_t k = 0; k < prim.influences; ++k) {
-            const double w = prim.weights[v * prim.influences + k];
+            const double w = prim.weights[v * prim.influences + k] / sum_w;
             if (w == 0) continue;
             const M4& m = joints[prim.joints[v * prim.influences + k]];
             r.x += w * (m[0] * q.x + m[4] * q.y + m[8] * q.z + m[12]);
@@ -213,6 +219,75 @@ TEST(Precision, CentimetreRigFarFromTheOriginAgreesWithTheDoubleOracle) {
   for (float t : {0.0f, 0.5f, 1.0f}) worst = std::max(worst, residual(scene, t));
   if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("centimetre rig 50 m away: largest residual against double %g\n", worst);
   EXPECT_LT(worst, 2e-5);
+}
+
+// A small, finely detailed part far from the skeleton's root, in metres: a grid of `n` x `n` quads
+// of `cell` metres (a slightly skewed, wavy grid: whole numbers survive any float sum exactly) centred
+// `reach` metres from the root, skinned to a "wrist" joint there and a "hand" joint beside it with
+// weights that ramp across the grid. Over the animation the root walks 3 m, the wrist turns by
+// 40 degrees and the hand by 25 degrees more, so the strain is real and every vertex moves far.
+std::string small_part_file(const test::TempFolder& dir, const char* name, int n, float cell, float reach) {
+  test::GltfBuilder b;
+  std::vector<float> pos;
+  std::vector<uint16_t> idx;
+  std::vector<uint8_t> joints;
+  std::vector<float> weights;
+  const float x0 = 0.7071f * reach, y0 = 1.0f + 0.5f * reach, z0 = 0.5f * reach;
+  for (int r = 0; r <= n; ++r)
+    for (int c = 0; c <= n; ++c) {
+      pos.insert(pos.end(), {x0 + cell * (1.0173f * float(c) + 0.0213f * float(r)), y0 + cell * (0.9871f * float(r) + 0.0117f * float(c)),
+                             z0 + 0.05f * cell * std::sin(float(c + 2 * r))});
+      const float w = std::clamp(float(c) / float(n), 0.0f, 1.0f);
+      joints.insert(joints.end(), {1, 2, 0, 0});
+      weights.insert(weights.end(), {1 - w, w, 0, 0});
+    }
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const uint16_t a = uint16_t(r * (n + 1) + c), bb = uint16_t(a + 1), d = uint16_t(a + n + 1), e = uint16_t(d + 1);
+      idx.insert(idx.end(), {a, bb, d, d, bb, e});
+    }
+  const int p = b.vec3(pos), ix = b.indices(idx);
+  const int jo = b.accessor(b.view(joints.data(), joints.size()), 5121, joints.size() / 4, "VEC4");
+  const int we = b.floats(weights, "VEC4", 4);
+  b.j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", p}, {"JOINTS_0", jo}, {"WEIGHTS_0", we}}}, {"indices", ix}}}}}};
+  // Joints: root at 1 m height, wrist at the part, hand half the part's size beside it (children).
+  const float hx = x0 + 0.5f * cell * float(n);
+  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0,   -1,  0,   1,  // root
+                                  1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -x0, -y0, -z0, 1,  // wrist
+                                  1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -hx, -y0, -z0, 1};  // hand
+  const int ibm_a = b.floats(ibm, "MAT4", 16);
+  b.node({{"name", "part"}, {"mesh", 0}, {"skin", 0}});                                                      // 0
+  b.node({{"name", "root"}, {"translation", {0, 1, 0}}, {"children", {2}}});                                 // 1
+  b.node({{"name", "wrist"}, {"translation", {x0, y0 - 1, z0}}, {"children", {3}}});                        // 2
+  b.node({{"name", "hand"}, {"translation", {hx - x0, 0, 0}}});                                             // 3
+  b.scene({0, 1});
+  b.j["skins"] = {{{"joints", {1, 2, 3}}, {"inverseBindMatrices", ibm_a}, {"skeleton", 1}}};
+  const std::vector<float> times = {0, 1}, walk = {0, 1, 0, 3, 1, 0.4f};
+  const std::vector<float> turn = {0, 0, 0, 1, 0.3420201f, 0, 0, 0.9396926f};  // 40 degrees about x
+  const std::vector<float> bend = {0, 0, 0, 1, 0, 0, 0.2164396f, 0.9762960f};  // 25 degrees about z
+  const int ti = b.floats(times, "SCALAR", 1), wa = b.floats(walk, "VEC3", 3), tu = b.floats(turn, "VEC4", 4), be = b.floats(bend, "VEC4", 4);
+  b.j["animations"] = {{{"samplers", {{{"input", ti}, {"output", wa}}, {{"input", ti}, {"output", tu}}, {{"input", ti}, {"output", be}}}},
+                        {"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
+                                      {{"sampler", 1}, {"target", {{"node", 2}, {"path", "rotation"}}}},
+                                      {{"sampler", 2}, {"target", {{"node", 3}, {"path", "rotation"}}}}}}}};
+  return b.write_glb(dir.path.string(), name);
+}
+
+double small_part_residual(const char* name, int n, float cell, float reach) {
+  test::TempFolder dir;
+  Scene scene;
+  EXPECT_EQ(load_gltf(small_part_file(dir, name, n, cell, reach), scene).message, "");
+  double worst = 0;
+  for (float t : {0.25f, 0.5f, 1.0f}) worst = std::max(worst, residual(scene, t));
+  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("%s: largest residual against double %g\n", name, worst);
+  return worst;
+}
+
+TEST(Precision, SubMillimetreTrianglesOnAPartFarFromTheRootAgreeWithTheDoubleOracle) {
+  // A 5 cm badge of 0.5 mm quads 1 m from the root, and finger-scale detail (0.2 mm quads, a 4 mm
+  // patch) 0.8 m from it: the aim is 2e-4 of a double-precision evaluation.
+  EXPECT_LT(small_part_residual("badge", 100, 0.0005f, 1.0f), 2e-4);
+  EXPECT_LT(small_part_residual("finger", 20, 0.0002f, 0.8f), 2e-4);
 }
 
 }  // namespace

@@ -39,8 +39,9 @@ struct MeshParams {  // std140, WR_UBO_MESH
   float attack, release;     // temporal time constants (0 = that direction unsmoothed)
   uint32_t channels;         // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
   uint32_t pad0;
+  float rest_origin[4];      // xyz: subtracted from rest positions before morphs and skinning
 };
-static_assert(sizeof(MeshParams) == 80);
+static_assert(sizeof(MeshParams) == 96);
 
 struct FrameParams {  // std140, WR_UBO_FRAME
   float view_projection[16];

@@ -37,11 +37,13 @@ struct MeshData {
 
 // One frame's skinning: the joint matrices (relative to a nearby origin, so positions stay small)
 // and the uniform scale to divide deformed lengths by (1 = none); `skinned` false leaves the rest
-// pose plus morphs. The span must stay valid during set_pose.
+// pose plus morphs. rest_origin is subtracted from the rest positions first (in double, as the
+// joint matrices expect: io::skinning_pose's anchor; 0 = none). The span must stay valid during set_pose.
 struct SkinPose {
   bool skinned = false;
   std::span<const Mat4> joint_matrices;
   float inv_scale = 1.0f;
+  float rest_origin[3] = {0, 0, 0};
 };
 
 class Renderer;

@@ -39,6 +39,10 @@ struct Mesh {
   std::vector<float> default_weights;    // morph weights (mesh.weights, or zeros)
   std::vector<std::string> target_names; // morph target names (mesh.extras.targetNames), or empty
   uint32_t skipped_primitives = 0;
+  // Where skinning puts the origin of this mesh's deformed positions (skinning_pose): the centre of its
+  // rest bounding box, carried by the joint slot with the largest summed skin weight (-1: none).
+  float anchor[3] = {0, 0, 0};
+  int anchor_joint = -1;
 };
 
 struct Node {
@@ -153,20 +157,28 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose);
 // scaling the whole character changes no area ratio. A mesh without a skin stays in mesh space.
 void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector<std::vector<float>>& positions);
 
-// The skinning transforms of mesh instance `node` at a pose: joint matrix j = T(-origin) *
-// world(joint j) * inverseBind(j), where origin is the skeleton root's current world position (the
-// whole chain composed in double, rounded to float once), and 1 / (the skeleton root's uniform scale
-// relative to its bind pose), by which deformed positions are multiplied. So deformed positions are
-// relative to the root and in its bind-pose units: a character that walks far from the origin, or a
-// centimetre rig under a 0.01 scale, loses no precision; `display` puts them back
-// where the character stands. deform_instance() computes each skinned vertex as
-//   p' = inv_scale * sum_k w_k * (M_jk * p)  (k in order, zero weights skipped, morphs added first),
-// and the GPU path (src/gl) repeats those operations in the same order.
+// The skinning transforms of mesh instance `node` at a pose. Positions are taken relative to the
+// mesh's anchor (Mesh::anchor, its rest bounding-box centre): q = p - anchor. Joint matrix j =
+// T(-origin) * world(joint j) * inverseBind(j) * T(anchor) (the whole chain composed in double,
+// rounded to float once), where origin is the anchor carried by its joint to where it stands now (the
+// skeleton root's world position when the mesh has no anchor joint); inv_scale is 1 / (the skeleton
+// root's uniform scale relative to its bind pose), by which deformed positions are multiplied. So
+// deformed positions are small numbers near the part itself, in the root's bind-pose units: a
+// character that walks far from the origin, a centimetre rig under a 0.01 scale, or a small part
+// with sub-millimetre triangles far from the root loses no precision; `display` puts them back where
+// the character stands. deform_instance() computes each vertex in double from the float inputs and
+// rounds once:
+//   p' = float(inv_scale * sum_k w_k * (M_jk * (p - anchor + sum_t m_t d_t)))
+// (targets t and influences k in order, zero weights skipped, each product and sum in double); a mesh
+// without a skin gives p - anchor + sum_t m_t d_t. The GPU path (src/gl) repeats those operations in
+// the same order.
 struct SkinningPose {
-  bool skinned = false;            // the node has a skin
-  std::vector<Mat4> joint_matrices;  // T(-origin) * world(joint) * inverseBind, composed in double
+  bool skinned = false;              // the node has a skin
+  std::vector<Mat4> joint_matrices;  // T(-origin) * world(joint) * inverseBind * T(anchor), composed in double
   float inv_scale = 1.0f;
-  Mat4 display = identity4();      // T(origin) * S(1 / inv_scale): deformed positions back to the world
+  float rest_origin[3] = {0, 0, 0};  // the anchor, subtracted from rest positions first
+  Mat4 display = identity4();        // deformed positions back to the world: T(origin) * S(1 / inv_scale),
+                                     // or world(node) * T(anchor) without a skin
 };
 SkinningPose skinning_pose(const Scene& scene, int node, const Pose& pose);
 
