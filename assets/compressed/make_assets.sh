@@ -12,6 +12,8 @@
 #   character_meshopt.glb  Blender's character (assets/blender/character.glb) through gltfpack -c -noq: without
 #                          -noq gltfpack quantises every mesh on one grid, and the badge's centimetre
 #                          coordinates stretch it to 8 mm steps on the metre-scale skinned parts
+#   character_quantized.glb Blender's character through gltfpack's defaults: quantized UVs read through
+#                          KHR_texture_transform on its base colour and normal textures
 # -kn -ke keep the node names and extras. gltfpack drops the texture coordinates (no material uses them).
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -24,4 +26,5 @@ draco_transcoder -i "$src" -o sleeve_draco.glb
 if [ -f ../blender/character.glb ]; then
   draco_transcoder -i ../blender/character_no_morphs.glb -o character_draco.glb  # no morph targets in draco 1.5
   gltfpack -kn -ke -c -noq -i ../blender/character.glb -o character_meshopt.glb  # float positions (see above)
+  gltfpack -kn -ke -i ../blender/character.glb -o character_quantized.glb
 fi

@@ -18,7 +18,11 @@ struct VertexIn {
   uvec4 joints0, joints1;
   vec4 weights0, weights1;
   uint influences;  // 0: not skinned (its primitive has no skin weights)
-  uint pad0, pad1, pad2;
+  uint color_rg;    // COLOR_0 as packHalf2x16 (r, g), (b, a): multiplies the base colour (white: none)
+  uint color_ba;
+  uint pad0;
+  vec2 color_uv;    // the UV set the base colour texture reads
+  uvec2 pad1;
 };
 
 struct DeformedVertex {

@@ -34,6 +34,8 @@ layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   uint compress_v_map;
   uint stretch_u_map;
   uint stretch_v_map;
+  vec4 albedo_uv[2];           // the base colour texture's transform, applied to the vertex's color_uv
+  vec4 map_uv[2];              // the wrinkle maps', masks' and layers' transform, applied to its uv
 } frame;
 
 #endif

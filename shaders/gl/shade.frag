@@ -19,6 +19,8 @@ layout(location = 0) in ShadeData {
   vec3 world_normal;
   vec4 world_tangent;
   vec2 uv;
+  vec2 color_uv;
+  vec4 vertex_color;
   float weight;
   float weight_v;
   float bias;
@@ -27,6 +29,12 @@ layout(location = 0) in ShadeData {
 layout(location = 0) out vec4 color;
 
 const float PI = 3.14159265;
+
+// A texture transform: uv' = (dot(row0.xyz, (u, v, 1)), dot(row1.xyz, (u, v, 1))).
+vec2 transformed(vec4 rows[2], vec2 uv) { return vec2(dot(rows[0].xyz, vec3(uv, 1.0)), dot(rows[1].xyz, vec3(uv, 1.0))); }
+
+// Where this fragment reads the wrinkle maps, masks and layers (set first thing in main).
+vec2 map_uv;
 
 vec3 decode(vec4 c, bool xy) {
   bool directx = (frame.flags & WR_FLAG_DIRECTX) != 0u;
@@ -55,7 +63,7 @@ void influences(out vec4 i0, out vec4 i1) {
   i0 = vec4(0.0), i1 = vec4(0.0);
   int masks_used = (frame.flags & WR_FLAG_ANIMATED) != 0u ? int(frame.mask_count) : 0;
   for (int m = 0; m < masks_used; ++m) {
-    vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
+    vec4 mv = texture(masks, vec3(map_uv, float(m)));
     i0 += mv * frame.map_weights[m];
     if (frame.map_count > 4u) i1 += mv * frame.map_weights[WR_MAX_MASKS + m];
   }
@@ -81,7 +89,7 @@ vec3 wrinkle_normal(vec4 i0, vec4 i1, int count) {
   vec3 w = vec3(0.0, 0.0, 1.0);
   for (int k = 0; k < count; ++k) {
     float ik = map_influence(i0, i1, k);
-    if (ik > 0.0) w = wr_add_wrinkle(w, ik, decode(texture(wrinkle_maps, vec3(fs_in.uv, float(k))), (frame.map_xy & (1u << uint(k))) != 0u));
+    if (ik > 0.0) w = wr_add_wrinkle(w, ik, decode(texture(wrinkle_maps, vec3(map_uv, float(k))), (frame.map_xy & (1u << uint(k))) != 0u));
   }
   return wr_normalize_or_up(w);
 }
@@ -92,7 +100,7 @@ vec4 layer_value(sampler2DArray layers, bool on, uint variants, vec4 i0, vec4 i1
   int count = on ? 2 + findMSB(variants) : 0;  // the base and every layer up to the last variant
   vec4 base = vec4(1.0), v = vec4(1.0);
   for (int l = 0; l < count; ++l) {
-    vec4 t = texture(layers, vec3(fs_in.uv, float(l)));
+    vec4 t = texture(layers, vec3(map_uv, float(l)));
     if (l == 0) base = v = t;
     else if ((variants & (1u << uint(l - 1))) != 0u) v = wr_add_layer(v, map_influence(i0, i1, l - 1), base, t);
   }
@@ -119,8 +127,8 @@ vec3 srgb(vec3 c) {
 vec3 linear_from_srgb(vec3 c) { return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c)); }
 
 void main() {
-  vec2 base_uv = vec2(dot(frame.base_uv[0].xyz, vec3(fs_in.uv, 1.0)), dot(frame.base_uv[1].xyz, vec3(fs_in.uv, 1.0)));
-  vec3 base = decode(texture(base_map, base_uv), (frame.flags & WR_FLAG_BASE_XY) != 0u);
+  map_uv = transformed(frame.map_uv, fs_in.uv);
+  vec3 base = decode(texture(base_map, transformed(frame.base_uv, fs_in.uv)), (frame.flags & WR_FLAG_BASE_XY) != 0u);
   base = wr_normalize_or_up(vec3(base.xy * frame.normal_scale, base.z));
   vec4 i0, i1;
   influences(i0, i1);
@@ -137,8 +145,10 @@ void main() {
   vec4 color_layer = layer_value(color_layers, (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u, frame.color_variants, i0, i1);
   float occlusion = layer_value(occlusion_layers, (frame.flags & WR_FLAG_OCCLUSION_LAYERS) != 0u, frame.occlusion_variants, i0, i1).r;
   // The base colour: the colour layers (stored values, sRGB-encoded), else the texture (linear).
-  vec3 plain = frame.albedo.rgb * ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u ? texture(albedo_map, fs_in.uv).rgb : vec3(1.0));
-  vec3 albedo = (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? frame.albedo.rgb * linear_from_srgb(color_layer.rgb) : plain;
+  // COLOR_0 multiplies either (white where the mesh has none).
+  vec3 tint = frame.albedo.rgb * fs_in.vertex_color.rgb;
+  vec3 plain = tint * ((frame.flags & WR_FLAG_ALBEDO_MAP) != 0u ? texture(albedo_map, transformed(frame.albedo_uv, fs_in.color_uv)).rgb : vec3(1.0));
+  vec3 albedo = (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u ? tint * linear_from_srgb(color_layer.rgb) : plain;
   vec3 N = wr_normalize_or_up(fs_in.world_normal);
   if (!gl_FrontFacing) N = -N;
   vec3 T = fs_in.world_tangent.xyz - N * dot(N, fs_in.world_tangent.xyz);
@@ -173,7 +183,7 @@ void main() {
     vec3 palette[4] = vec3[4](vec3(1, 0.25, 0.2), vec3(0.2, 0.8, 0.3), vec3(0.25, 0.45, 1), vec3(1, 0.85, 0.2));
     int shown = frame.view == WR_VIEW_MASKS ? int(frame.mask_count) : 0;  // a loop, not an if: see influences()
     for (int m = 0; m < shown; ++m) {
-      vec4 mv = texture(masks, vec3(fs_in.uv, float(m)));
+      vec4 mv = texture(masks, vec3(map_uv, float(m)));
       for (int k = 0; k < 4; ++k) c += mv[k] * palette[k] * (m == 0 ? 1.0 : 0.6);
     }
     color = vec4(srgb(clamp(c, 0.0, 1.0)), 1.0);

@@ -15,6 +15,8 @@ layout(location = 0) out ShadeData {
   vec3 world_normal;
   vec4 world_tangent;
   vec2 uv;
+  vec2 color_uv;
+  vec4 vertex_color;
   float weight;  // s_v (geometry and compute paths); the directional measure's s_u
   float weight_v;  // the directional measure's s_v (mesh.channels == 2)
   float bias;
@@ -30,6 +32,8 @@ void main() {
   vs_out.world_normal = normal_matrix * d.normal.xyz;
   vs_out.world_tangent = vec4(normal_matrix * d.tangent.xyz, d.tangent.w);
   vs_out.uv = vertices[v].uv;
+  vs_out.color_uv = vertices[v].color_uv;
+  vs_out.vertex_color = vec4(unpackHalf2x16(vertices[v].color_rg), unpackHalf2x16(vertices[v].color_ba));
   vs_out.bias = vertices[v].rest.w;
   vs_out.seam = vertices[v].normal.w;
   float s = 0.0;

@@ -147,6 +147,8 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const Materi
     if (cp.has_material) std::copy(cp.base_color, cp.base_color + 3, m.albedo);
     m.albedo_map = cp.color >= 0 && colors[size_t(cp.color)].id() ? &colors[size_t(cp.color)] : nullptr;
     std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
+    std::copy(&cp.color_uv[0][0], &cp.color_uv[0][0] + 6, &m.albedo_uv[0][0]);
+    std::copy(&cp.map_uv[0][0], &cp.map_uv[0][0] + 6, &m.map_uv[0][0]);
     m.animated = material.animated && cp.rigged;
     if (!cp.rigged) m.color_layers = m.occlusion_layers = nullptr;  // the rig's layers are its nodes' textures
     // The colour layer is the base colour: the material's factor multiplies it (glTF's

@@ -88,6 +88,12 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
   m.indices = instance.indices;
   m.bias = instance.bias.empty() ? std::vector<float>(V, 0.0f) : instance.bias;
   m.uv.assign(2 * V, 0.0f);
+  m.color_uv.assign(2 * V, 0.0f);
+  // COLOR_0 multiplies the base colour, unless it is the painted bias's source (data, not a colour).
+  const bool colour_is_bias = instance.bias_source != io::BiasSource::attribute && instance.bias_source != io::BiasSource::none;
+  bool any_colour = false;
+  for (const io::Primitive& p : mesh.primitives) any_colour |= !p.color0.empty();
+  if (any_colour && !colour_is_bias) m.colors.assign(4 * V, 1.0f);
   m.joints.assign(8 * V, 0);
   m.joint_weights.assign(8 * V, 0.0f);
   m.influences.assign(V, 0);
@@ -98,8 +104,15 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
     const io::Primitive& p = mesh.primitives[pi];
     const size_t first = instance.first_vertex[pi], n = p.vertex_count;
     all_normals &= !p.normals.empty();
-    all_tangents &= !p.tangents.empty() && !p.uv0.empty();
-    if (!p.uv0.empty()) std::copy(p.uv0.begin(), p.uv0.end(), m.uv.begin() + 2 * first);
+    // The UV sets: the one the texture-space data is read through (the normal texture's, else the
+    // base colour's), and the base colour texture's.
+    const io::Material* material = p.material >= 0 ? &scene.materials[size_t(p.material)] : nullptr;
+    const std::vector<float>& main_set = material && material->map_texcoord() == 1 ? p.uv1 : p.uv0;
+    const std::vector<float>& colour_set = material && material->base_color_texcoord == 1 ? p.uv1 : p.uv0;
+    all_tangents &= !p.tangents.empty() && !main_set.empty();
+    if (main_set.size() == 2 * n) std::copy(main_set.begin(), main_set.end(), m.uv.begin() + 2 * first);
+    if (colour_set.size() == 2 * n) std::copy(colour_set.begin(), colour_set.end(), m.color_uv.begin() + 2 * first);
+    if (!m.colors.empty() && p.color0.size() == 4 * n) std::copy(p.color0.begin(), p.color0.end(), m.colors.begin() + 4 * first);
     for (size_t v = 0; v < n; ++v) {
       m.influences[first + v] = p.influences;
       for (uint32_t k = 0; k < p.influences; ++k) {

@@ -6,11 +6,15 @@
 #include <cmath>
 #include <cstring>
 
+#include <glm/packing.hpp>
+
 #include "wrinkles/gpu_data.h"
 
 namespace wr::gl {
 
 namespace {
+
+constexpr float kWhite[4] = {1, 1, 1, 1};
 
 // The per-vertex records of WR_SSBO_VERTICES (gpu_types.h): rest data, skin, group and point.
 std::vector<VertexIn> vertex_records(const MeshData& m, const GpuTopologyData& g) {
@@ -32,6 +36,10 @@ std::vector<VertexIn> vertex_records(const MeshData& m, const GpuTopologyData& g
       o.weights0[k] = m.joint_weights[8 * v + k], o.weights1[k] = m.joint_weights[8 * v + 4 + k];
     }
     o.influences = m.influences[v];
+    const float* c = m.colors.size() == 4 * V ? &m.colors[4 * v] : kWhite;
+    o.color_rg = glm::packHalf2x16({c[0], c[1]}), o.color_ba = glm::packHalf2x16({c[2], c[3]});
+    const float* t = m.color_uv.size() == 2 * V ? &m.color_uv[2 * v] : &m.uv[2 * v];
+    o.color_uv[0] = t[0], o.color_uv[1] = t[1];
   }
   return vertex_in;
 }

@@ -430,7 +430,8 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   frame.exposure = desc.exposure;
   frame.normal_scale = material.normal_scale;
   for (int r = 0; r < 2; ++r)
-    for (int k = 0; k < 3; ++k) frame.base_uv[r][k] = material.base_uv[r][k];
+    for (int k = 0; k < 3; ++k)
+      frame.base_uv[r][k] = material.base_uv[r][k], frame.albedo_uv[r][k] = material.albedo_uv[r][k], frame.map_uv[r][k] = material.map_uv[r][k];
   if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
   glBindBufferBase(GL_UNIFORM_BUFFER, ubo(WR_UBO_FRAME), frame_buffer_);

@@ -57,9 +57,9 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
   return slot;
 }
 
-// The part's material maps: the base colour factor and texture of its first primitive's material,
-// and (when `normal_map`) the normal texture, scale and transform of the first primitive's material
-// that has one. A part without a material keeps the renderer's skin-like colour and a flat base.
+// The part's material maps: the base colour factor, texture and transform of its first primitive's
+// material (and the transform the rig's maps are read through: Material::map_uv), and (when
+// `normal_map`) the normal texture, scale and transform of the first primitive's material that has one. A part without a material keeps the renderer's skin-like colour and a flat base.
 void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vector<int>& normal_slots, std::vector<int>& color_slots,
                    std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
@@ -69,6 +69,8 @@ void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vect
     if (!part.has_material) {
       part.has_material = true;
       std::copy(m.base_color, m.base_color + 3, part.base_color);
+      std::copy(&m.base_color_uv[0][0], &m.base_color_uv[0][0] + 6, &part.color_uv[0][0]);
+      std::copy(&m.map_uv()[0][0], &m.map_uv()[0][0] + 6, &part.map_uv[0][0]);
       if (m.base_color_image >= 0)
         part.color = decode_once(c, m.base_color_image, color_slots, c.colors, "base colour texture", "its factor alone is used", warnings);
     }
@@ -159,7 +161,7 @@ Status decode_part_maps(Character& c, std::vector<std::string>& warnings) {
   for (CharacterPart& part : c.parts) {
     const bool rig_base = part.rigged && c.has_rig && !c.rig.base_normal_map_path.empty();
     material_maps(c, part, !rig_base, decoded, decoded_colors, warnings);
-    if (rig_base) part.base = 0;
+    if (rig_base) part.base = 0, std::copy(&part.map_uv[0][0], &part.map_uv[0][0] + 6, &part.base_uv[0][0]);
   }
   return {};
 }

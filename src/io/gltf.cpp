@@ -626,6 +626,30 @@ void convert_animations(const tinygltf::Model& m, Scene& scene) {
   }
 }
 
+// A texture reference's KHR_texture_transform as a 2 x 3 matrix (uv' = M * (u, v, 1)): M = T(offset)
+// * R(rotation) * S(scale), as the extension defines it; its texCoord replaces the reference's own.
+void read_texture_transform(const tinygltf::ExtensionMap& extensions, const std::string& where, float (&uv)[2][3], int& texcoord) {
+  const auto t = extensions.find("KHR_texture_transform");
+  if (t == extensions.end()) return;
+  const tinygltf::Value& e = t->second;
+  auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };
+  const tinygltf::Value &offset = e.Get("offset"), &scale = e.Get("scale");
+  const double ox = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(0), 0) : 0;
+  const double oy = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(1), 0) : 0;
+  const double sx = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(0), 1) : 1;
+  const double sy = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(1), 1) : 1;
+  const double r = number(e.Get("rotation"), 0);
+  if (e.Has("texCoord")) {
+    const double n = number(e.Get("texCoord"), 0);
+    if (!(n >= 0 && n <= 1e6) || n != std::floor(n)) fail(where + ".extensions.KHR_texture_transform.texCoord: not a texture coordinate set number");
+    texcoord = int(n);
+  }
+  const double values[6] = {std::cos(r) * sx, std::sin(r) * sy, ox, -std::sin(r) * sx, std::cos(r) * sy, oy};
+  for (double v : values)
+    if (!std::isfinite(v)) fail(where + ".extensions.KHR_texture_transform: holds NaN or Inf");
+  for (int k = 0; k < 6; ++k) uv[k / 3][k % 3] = float(values[k]);
+}
+
 // Materials and the textures' images.
 void convert_materials(const tinygltf::Model& m, Scene& scene) {
   for (const tinygltf::Texture& t : m.textures) scene.texture_images.push_back(t.source >= 0 && size_t(t.source) < m.images.size() ? t.source : -1);
@@ -640,26 +664,18 @@ void convert_materials(const tinygltf::Model& m, Scene& scene) {
       mat.base_color[k] = float(pbr.baseColorFactor[k]);
       if (!std::isfinite(mat.base_color[k])) fail("materials[" + std::to_string(i) + "].pbrMetallicRoughness.baseColorFactor: holds NaN or Inf");
     }
+    mat.base_color_texture = pbr.baseColorTexture.index;
     if (pbr.baseColorTexture.index >= 0 && size_t(pbr.baseColorTexture.index) < scene.texture_images.size())
       mat.base_color_image = scene.texture_images[size_t(pbr.baseColorTexture.index)];
-    if (auto t = m.materials[i].normalTexture.extensions.find("KHR_texture_transform"); t != m.materials[i].normalTexture.extensions.end()) {
-      const tinygltf::Value& e = t->second;
-      auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };
-      const tinygltf::Value &offset = e.Get("offset"), &scale = e.Get("scale");
-      const double ox = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(0), 0) : 0;
-      const double oy = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(1), 0) : 0;
-      const double sx = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(0), 1) : 1;
-      const double sy = scale.IsArray() && scale.ArrayLen() == 2 ? number(scale.Get(1), 1) : 1;
-      const double r = number(e.Get("rotation"), 0);
-      if (e.Has("texCoord")) mat.normal_texcoord = int(number(e.Get("texCoord"), 0));
-      const double values[6] = {std::cos(r) * sx, std::sin(r) * sy, ox, -std::sin(r) * sx, std::cos(r) * sy, oy};
-      for (double v : values)
-        if (!std::isfinite(v)) fail("materials[" + std::to_string(i) + "].normalTexture.extensions.KHR_texture_transform: holds NaN or Inf");
-      for (int k = 0; k < 6; ++k) mat.normal_uv[k / 3][k % 3] = float(values[k]);
-    }
-    if (mat.normal_texcoord != 0)
-      scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: reads TEXCOORD_" + std::to_string(mat.normal_texcoord) +
-                               "; wrinkles shades every map with TEXCOORD_0");
+    const std::string where = "materials[" + std::to_string(i) + "]";
+    read_texture_transform(m.materials[i].normalTexture.extensions, where + ".normalTexture", mat.normal_uv, mat.normal_texcoord);
+    mat.base_color_texcoord = pbr.baseColorTexture.texCoord;
+    read_texture_transform(pbr.baseColorTexture.extensions, where + ".pbrMetallicRoughness.baseColorTexture", mat.base_color_uv, mat.base_color_texcoord);
+    for (int* texcoord : {&mat.normal_texcoord, &mat.base_color_texcoord})
+      if (*texcoord < 0 || *texcoord > 1) {
+        scene.warnings.push_back(where + ": a texture reads TEXCOORD_" + std::to_string(*texcoord) + "; wrinkles reads TEXCOORD_0 and TEXCOORD_1, so TEXCOORD_0 is used");
+        *texcoord = 0;
+      }
     if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size()) mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
     else if (mat.normal_texture >= 0) scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " + std::to_string(mat.normal_texture) + " out of range");
     scene.materials.push_back(mat);

@@ -7,6 +7,7 @@ namespace wr::io {
 InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings) {
   InstanceMesh inst;
   inst.node = node;
+  inst.bias_source = bias;
   const Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
   bool any_bias = false;
   for (const Primitive& p : mesh.primitives)
@@ -41,8 +42,15 @@ std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance
   std::vector<float> uv;
   uv.reserve(2 * instance.vertex_count());
   for (const Primitive& p : mesh.primitives) {
-    if (p.uv0.size() != 2 * size_t(p.vertex_count)) return {};
-    uv.insert(uv.end(), p.uv0.begin(), p.uv0.end());
+    const Material* m = p.material >= 0 ? &scene.materials[size_t(p.material)] : nullptr;
+    const std::vector<float>& set = m && m->map_texcoord() == 1 ? p.uv1 : p.uv0;
+    if (set.size() != 2 * size_t(p.vertex_count)) return {};
+    const Material plain;
+    const float(&t)[2][3] = (m ? *m : plain).map_uv();
+    for (size_t v = 0; v < p.vertex_count; ++v) {
+      const float u = set[2 * v], w = set[2 * v + 1];
+      uv.push_back(t[0][0] * u + t[0][1] * w + t[0][2]), uv.push_back(t[1][0] * u + t[1][1] * w + t[1][2]);
+    }
   }
   return uv.size() == 2 * instance.vertex_count() ? uv : std::vector<float>{};
 }

@@ -45,6 +45,41 @@ TEST(MeshData, UvTangentsMatchBlendersMikkTSpace) {
   std::printf("largest angle between our tangents and MikkTSpace's: %.4f degrees\n", worst);
 }
 
+TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
+  // One quad whose material's base colour texture reads TEXCOORD_1 and whose normal texture reads
+  // TEXCOORD_0: uv is set 0 (the maps' set), color_uv set 1; COLOR_0 is the colour, except when it
+  // is the painted bias's source (then it is data, and the mesh is white).
+  io::Scene scene;
+  io::Mesh mesh;
+  io::Primitive p;
+  p.vertex_count = 3;
+  p.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  p.indices = {0, 1, 2};
+  p.uv0 = {0, 0, 1, 0, 0, 1};
+  p.uv1 = {0.5f, 0.5f, 0.75f, 0.5f, 0.5f, 0.75f};
+  p.color0 = {0.8f, 0.2f, 0.1f, 1, 0.8f, 0.2f, 0.1f, 1, 0.8f, 0.2f, 0.1f, 1};
+  p.material = 0;
+  mesh.primitives.push_back(p);
+  scene.meshes.push_back(mesh);
+  io::Node node;
+  node.mesh = 0;
+  scene.nodes.push_back(node);
+  io::Material m;
+  m.normal_texture = 0, m.normal_image = 0, m.base_color_texture = 0, m.base_color_image = 0, m.base_color_texcoord = 1;
+  scene.materials.push_back(m);
+  std::vector<std::string> warnings;
+  for (io::BiasSource bias : {io::BiasSource::attribute, io::BiasSource::color_r}) {
+    const io::InstanceMesh inst = io::make_instance_mesh(scene, 0, bias, warnings);
+    Topology topology;
+    ASSERT_TRUE(build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
+    const MeshData d = make_mesh_data(scene, inst, topology);
+    EXPECT_EQ(d.uv, p.uv0);
+    EXPECT_EQ(d.color_uv, p.uv1);
+    if (bias == io::BiasSource::attribute) EXPECT_EQ(d.colors, p.color0);
+    else EXPECT_TRUE(d.colors.empty());
+  }
+}
+
 TEST(MeshData, GroupCornerListsAreTheTopologysGroups) {
   // By hand: two triangles sharing an edge, vertices 1 and 2 duplicated at the same positions (a
   // seam), so angle smoothing groups them by point.

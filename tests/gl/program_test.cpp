@@ -97,7 +97,9 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                {"FrameParams.color_variants", offsetof(FrameParams, color_variants)},
                {"FrameParams.occlusion_variants", offsetof(FrameParams, occlusion_variants)},
                {"FrameParams.compress_u_map", offsetof(FrameParams, compress_u_map)},
-               {"FrameParams.stretch_v_map", offsetof(FrameParams, stretch_v_map)}};
+               {"FrameParams.stretch_v_map", offsetof(FrameParams, stretch_v_map)},
+               {"FrameParams.albedo_uv[0]", offsetof(FrameParams, albedo_uv)},
+               {"FrameParams.map_uv[0]", offsetof(FrameParams, map_uv)}};
   for (const auto& m : frame) EXPECT_EQ(offset_of(shade.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;
@@ -120,7 +122,8 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
               {"MeshParams.dt", offsetof(MeshParams, dt)},
               {"MeshParams.attack", offsetof(MeshParams, attack)},
               {"MeshParams.release", offsetof(MeshParams, release)},
-              {"MeshParams.channels", offsetof(MeshParams, channels)}};
+              {"MeshParams.channels", offsetof(MeshParams, channels)},
+              {"MeshParams.rest_origin", offsetof(MeshParams, rest_origin)}};
   for (const auto& m : mesh) EXPECT_EQ(offset_of(gather.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;
@@ -130,7 +133,8 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                 {"vertices[0].group", offsetof(VertexIn, group)},       {"vertices[0].point", offsetof(VertexIn, point)},
                 {"vertices[0].joints0", offsetof(VertexIn, joints0)},   {"vertices[0].joints1", offsetof(VertexIn, joints1)},
                 {"vertices[0].weights0", offsetof(VertexIn, weights0)}, {"vertices[0].weights1", offsetof(VertexIn, weights1)},
-                {"vertices[0].influences", offsetof(VertexIn, influences)}};
+                {"vertices[0].influences", offsetof(VertexIn, influences)}, {"vertices[0].color_rg", offsetof(VertexIn, color_rg)},
+                {"vertices[0].color_ba", offsetof(VertexIn, color_ba)},  {"vertices[0].color_uv", offsetof(VertexIn, color_uv)}};
   Program deform;
   ASSERT_EQ(build_program(deform, {"deform.comp"}).message, "");
   for (const auto& m : vertex) EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, m.name), GLint(m.offset)) << m.name;

@@ -68,16 +68,31 @@ TEST(GltfExtensions, TextureTransformOnTheNormalTextureWorkedOutOnPaper) {
       dir, "transform.gltf",
       R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_transform"],"extensionsRequired":["KHR_texture_transform"],)"
       R"("textures":[{}],"materials":[{"normalTexture":{"index":0,"extensions":{"KHR_texture_transform":)"
-      R"({"offset":[0.5,0.25],"rotation":1.5707963267948966,"scale":[2,3]}}}},{"normalTexture":{"index":0,"texCoord":1}}]})");
+      R"({"offset":[0.5,0.25],"rotation":1.5707963267948966,"scale":[2,3]}}}},{"normalTexture":{"index":0,"texCoord":1}},)"
+      R"({"pbrMetallicRoughness":{"baseColorTexture":{"index":0,"extensions":{"KHR_texture_transform":{"offset":[0.25,0],"scale":[4,4],"texCoord":1}}}}},)"
+      R"({"normalTexture":{"index":0,"texCoord":3}}]})");
   Scene scene;
   ASSERT_EQ(load_gltf(path, scene).message, "");
   const float expected[2][3] = {{0, 3, 0.5f}, {-2, 0, 0.25f}};
   for (int r = 0; r < 2; ++r)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(scene.materials[0].normal_uv[r][k], expected[r][k], 1e-6) << r << "," << k;
   EXPECT_EQ(scene.materials[1].normal_uv[0][0], 1.0f);  // none: identity
-  EXPECT_EQ(scene.materials[1].normal_texcoord, 1);
+  EXPECT_EQ(scene.materials[1].normal_texcoord, 1);  // TEXCOORD_1 is read as such
+  // The base colour's own transform and set (the extension's texCoord wins): rotation 0, so
+  // M = [4, 0, 0.25; 0, 4, 0]; without a normal texture the rig's maps follow it.
+  const float colour[2][3] = {{4, 0, 0.25f}, {0, 4, 0}};
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(scene.materials[2].base_color_uv[r][k], colour[r][k], 1e-6) << r << "," << k;
+      EXPECT_NEAR(scene.materials[2].map_uv()[r][k], colour[r][k], 1e-6) << r << "," << k;
+      EXPECT_EQ(scene.materials[0].map_uv()[r][k], scene.materials[0].normal_uv[r][k]);  // a normal texture: its transform
+    }
+  EXPECT_EQ(scene.materials[2].base_color_texcoord, 1);
+  EXPECT_EQ(scene.materials[2].map_texcoord(), 1);
+  // A set past TEXCOORD_1 is read as TEXCOORD_0, with a word.
+  EXPECT_EQ(scene.materials[3].normal_texcoord, 0);
   bool warned = false;
-  for (const std::string& w : scene.warnings) warned |= w.find("materials[1].normalTexture: reads TEXCOORD_1") != std::string::npos;
+  for (const std::string& w : scene.warnings) warned |= w.find("materials[3]: a texture reads TEXCOORD_3") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 

@@ -342,6 +342,70 @@ TEST(Character, PartsAreShadedWithTheirBaseColours) {
   EXPECT_GT(sleeve[2], 1.15 * sleeve[0]);
 }
 
+// Pixels of two same-sized RGBA images more than `codes` apart in some channel.
+size_t pixels_apart(const Image& a, const Image& b, int codes) {
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < a.pixels.size() && i + 3 < b.pixels.size(); i += 4) {
+    int d = 0;
+    for (size_t k = 0; k < 3; ++k) d = std::max(d, std::abs(int(a.pixels[i + k]) - int(b.pixels[i + k])));
+    n += d > codes;
+  }
+  return n;
+}
+
+TEST(Character, GltfpackQuantizedCopyRendersLikeTheOriginal) {
+  // gltfpack's defaults quantize the UVs to integers and put the way back in KHR_texture_transform on
+  // the base colour and normal textures (scale 16.0037 here). Read through it, the copy's colour view
+  // and shaded image match the original's but for the quantized positions' few edge pixels (measured:
+  // 71 and 134 of 19,200 pixels more than 8 codes apart; with the transform stripped from the copy's
+  // JSON, 766 and 1,042).
+  TempFolder dir;
+  for (const char* view : {"color", "shaded"}) {
+    Image original, quantized;
+    for (auto [file, image] : {std::pair{kCharacter, &original}, std::pair{kCompressed + "character_quantized.glb", &quantized}}) {
+      const std::string out = dir / (std::string(view) + ".png").c_str();
+      const CliRun r = run("render " + file + " --time 0.5 --size 160x120 --samples 1 --view " + view + " --out " + out, dir);
+      ASSERT_EQ(r.code, 0) << r.err;
+      ASSERT_EQ(read_png(out, *image).message, "");
+    }
+    const size_t apart = pixels_apart(original, quantized, 8), total = original.pixels.size() / 4;
+    if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("%s: %zu of %zu pixels more than 8 codes apart\n", view, apart, total);
+    EXPECT_LT(apart, total / 50) << view;
+  }
+}
+
+TEST(Character, VertexColoursMultiplyTheBaseColour) {
+  // A quad with COLOR_0 (normalised u8: linear 0.8, 0.2, 0.1) and a white base colour factor: the colour
+  // view shows the vertex colour, sRGB-encoded (0.8 -> 231, 0.2 -> 124, 0.1 -> 89).
+  TempFolder dir;
+  const std::string path = dir / "coloured.gltf";
+  {
+    // Two triangles covering x, y in [-1, 1] at z = 0, facing +z; colours repeated per vertex.
+    const float positions[12] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    const uint8_t colours[16] = {204, 51, 26, 255, 204, 51, 26, 255, 204, 51, 26, 255, 204, 51, 26, 255};
+    const uint16_t indices[6] = {0, 1, 2, 0, 2, 3};
+    std::string bin(reinterpret_cast<const char*>(positions), 48);
+    bin.append(reinterpret_cast<const char*>(colours), 16).append(reinterpret_cast<const char*>(indices), 12);
+    std::ofstream(dir / "coloured.bin", std::ios::binary) << bin;
+    std::ofstream(path) << R"({"asset":{"version":"2.0"},"buffers":[{"uri":"coloured.bin","byteLength":76}],)"
+                           R"("bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":16},{"buffer":0,"byteOffset":64,"byteLength":12}],)"
+                           R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,-1,0],"max":[1,1,0]},)"
+                           R"({"bufferView":1,"componentType":5121,"normalized":true,"count":4,"type":"VEC4"},)"
+                           R"({"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}],)"
+                           R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1]}}],)"
+                           R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"COLOR_0":1},"indices":2,"material":0}]}],)"
+                           R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+  }
+  const std::string out = dir / "c.png";
+  const CliRun r = run("render " + path + " --size 64x48 --samples 1 --view color --out " + out, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  Image img;
+  ASSERT_EQ(read_png(out, img).message, "");
+  const uint8_t* centre = &img.pixels[4 * (size_t(img.height / 2) * img.width + img.width / 2)];
+  const int expected[3] = {231, 124, 89};
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(int(centre[k]), expected[k], 2) << "channel " << k;
+}
+
 TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   // The bar runs from ColorBrewer RdBu's darkest blue (#053061, s = -1) through #f7f7f7 (0) to its
   // darkest red (#67001f, +1), 12 pixels from the left edge and 34 from the bottom of the image;

@@ -19,9 +19,12 @@ struct alignas(16) VertexIn {  // std430, WR_SSBO_VERTICES
   uint32_t joints0[4], joints1[4];
   float weights0[4], weights1[4];
   uint32_t influences;  // 0 = not skinned (its primitive has no skin weights)
-  uint32_t pad[3];
+  uint32_t color_rg, color_ba;  // COLOR_0 as two packHalf2x16: (r, g), (b, a); multiplies the base colour (white: none)
+  uint32_t pad0;
+  float color_uv[2];    // the UV set the base colour texture reads
+  uint32_t pad1[2];
 };
-static_assert(sizeof(VertexIn) == 144);
+static_assert(sizeof(VertexIn) == 160);
 
 struct DeformedVertex {  // std430, WR_SSBO_DEFORMED
   float position[4], normal[4], tangent[4];
@@ -59,8 +62,10 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   uint32_t map_count, map_layers, stretch_map, compress_map;  // influences, bound layers, dynamic roles
   uint32_t map_xy, color_variants, occlusion_variants, pad2;  // bit k: map k two-channel / has a variant
   uint32_t compress_u_map, compress_v_map, stretch_u_map, stretch_v_map;  // directional roles (resolved)
+  float albedo_uv[2][4];  // the base colour texture's transform (applied to the vertex's color_uv)
+  float map_uv[2][4];     // the wrinkle maps', masks' and layers' transform (applied to its uv)
 };
-static_assert(sizeof(FrameParams) == 1616);
+static_assert(sizeof(FrameParams) == 1680);
 static_assert(WR_MAX_MAPS == 8);  // two mat4 columns' worth of maps per mask
 static_assert(offsetof(FrameParams, view) == 1504);
 

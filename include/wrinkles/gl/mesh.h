@@ -18,13 +18,15 @@
 namespace wr::gl {
 
 // Every attribute of a mesh, per vertex in the vertex order of its Topology (so vertex numbers match
-// the CPU core's). Every array is filled (a mesh without UVs has zeros; tangents of w = 0 take any
-// perpendicular in the shader).
+// the CPU core's). Every array is filled except color_uv and colors (a mesh without UVs has zeros;
+// tangents of w = 0 take any perpendicular in the shader).
 struct MeshData {
   std::vector<float> rest;           // 3 per vertex
   std::vector<float> normals;        // 3 per vertex
   std::vector<float> tangents;       // 4 per vertex
-  std::vector<float> uv;             // 2 per vertex
+  std::vector<float> uv;             // 2 per vertex: the UV set the normal map, wrinkle maps and masks read
+  std::vector<float> color_uv;       // 2 per vertex: the set the base colour texture reads, or empty (= uv)
+  std::vector<float> colors;         // 4 per vertex (linear RGBA, multiplies the base colour), or empty (white)
   std::vector<float> bias;           // 1 per vertex
   std::vector<uint32_t> joints;      // 8 per vertex (unused slots 0)
   std::vector<float> joint_weights;  // 8 per vertex (unused slots 0)

@@ -93,7 +93,11 @@ struct Material {
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   float normal_scale = 1.0f;
-  float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base map's texture transform (KHR_texture_transform)
+  // Texture transforms (KHR_texture_transform, uv' = M * (u, v, 1)): the base normal map's; the base
+  // colour texture's (applied to the vertex's colour UV set); the wrinkle maps', masks' and layers'.
+  float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
+  float albedo_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
+  float map_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   bool animated = true;  // the masked, artist-driven wrinkles
   bool dynamic = true;   // the geometric wrinkles of the last update_weights
   float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults

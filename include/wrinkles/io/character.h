@@ -25,6 +25,10 @@ struct CharacterPart {
   bool has_material = false;  // its material's base colour replaces the skin-like default
   float base_color[3] = {1, 1, 1};
   int color = -1;             // its base colour texture: index into Character::colors, or -1
+  float color_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base colour texture's KHR_texture_transform
+  // What the rig's maps, masks and layers (and a rig's base normal map) are read through: the
+  // material's normal texture transform, else its base colour's (io::Material::map_uv).
+  float map_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
 };
 
 struct Character {

@@ -102,7 +102,15 @@ struct Material {
   float normal_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   int normal_texcoord = 0;  // the TEXCOORD_n the normal texture reads (the extension's texCoord wins)
   float base_color[4] = {1, 1, 1, 1};  // pbrMetallicRoughness.baseColorFactor (linear)
-  int base_color_image = -1;           // baseColorTexture's image, or -1
+  int base_color_texture = -1;         // baseColorTexture's texture index, or -1
+  int base_color_image = -1;           // that texture's image, or -1
+  float base_color_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // baseColorTexture's KHR_texture_transform
+  int base_color_texcoord = 0;                         // the TEXCOORD_n it reads
+  // The UV set and transform the mesh's other texture-space data (a rig's wrinkle maps, masks and
+  // layers, a rig's base normal map) is read through: the normal texture's when the material has one,
+  // else the base colour texture's, else TEXCOORD_0 untransformed.
+  const float (&map_uv() const)[2][3] { return normal_texture >= 0 || base_color_texture < 0 ? normal_uv : base_color_uv; }
+  int map_texcoord() const { return normal_texture >= 0 || base_color_texture < 0 ? normal_texcoord : base_color_texcoord; }
 };
 
 struct Scene {

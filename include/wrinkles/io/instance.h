@@ -29,6 +29,7 @@ struct InstanceMesh {
   std::vector<float> rest;             // packed float3
   std::vector<uint32_t> indices;       // triangles, in concatenated vertex numbers
   std::vector<float> bias;             // per vertex, or empty (no bias)
+  BiasSource bias_source = BiasSource::attribute;  // where `bias` came from (a COLOR_0 channel is then not a colour)
   size_t vertex_count() const { return rest.size() / 3; }
 };
 
@@ -36,8 +37,10 @@ struct InstanceMesh {
 // BiasSource::none, `bias` is empty.
 InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings);
 
-// TEXCOORD_0 of the instance, packed float2 in its vertex order (what the directional measure reads,
-// strain.h); empty when some primitive has none.
+// The instance's UVs as its texture-space data is read (each primitive's material's map set and
+// KHR_texture_transform: Material::map_uv; TEXCOORD_0 untransformed without a material), packed
+// float2 in its vertex order (what the directional measure reads, strain.h); empty when some
+// primitive lacks that set.
 std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance);
 
 // Concatenates deform_instance()'s per-primitive positions in the instance's order.
