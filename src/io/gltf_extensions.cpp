@@ -28,6 +28,87 @@ std::string supported_list() {
   return s;
 }
 
+// At most this long, a value quoted in a message.
+std::string quoted(const nlohmann::json& v) {
+  std::string s = v.dump();
+  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+// A JSON number that is a whole number in [lo, hi] (JSON numbers parse as unsigned, signed or double).
+bool whole_in(const nlohmann::json& v, uint64_t lo, uint64_t hi, uint64_t& out) {
+  if (v.is_number_unsigned()) out = v.get<uint64_t>();
+  else if (v.is_number_integer()) return false;  // negative
+  else if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (!(d >= 0 && d <= 9007199254740992.0) || d != double(uint64_t(d))) return false;
+    out = uint64_t(d);
+  } else return false;
+  return out >= lo && out <= hi;
+}
+
+size_t component_size(uint64_t type) {
+  switch (type) {
+    case 5120: case 5121: return 1;
+    case 5122: case 5123: return 2;
+    case 5125: case 5126: return 4;
+    default: return 0;
+  }
+}
+
+// The offsets, lengths and strides of buffer views and accessors as glTF requires them: whole numbers
+// in range (no negative, fractional or 2^64-sized values, which tinygltf reads modulo 2^64 or as
+// something else), byteStride in [4, 252] and a multiple of 4, and every accessor aligned to its
+// component size within its view and its buffer. Each refusal names the glTF path.
+Status check_layout(const nlohmann::json& j) {
+  constexpr uint64_t kMax = uint64_t(1) << 53;
+  auto bad = [](const std::string& where, const nlohmann::json& v, const char* what) {
+    return Status::failure(Result::invalid_data, where + ": " + quoted(v) + " is " + what);
+  };
+  std::vector<uint64_t> view_offset, view_stride;
+  if (auto views = j.find("bufferViews"); views != j.end() && views->is_array())
+    for (size_t i = 0; i < views->size(); ++i) {
+      const nlohmann::json& v = (*views)[i];
+      const std::string where = "bufferViews[" + std::to_string(i) + "]";
+      uint64_t offset = 0, length = 0, stride = 0;
+      if (!v.is_object()) return Status::failure(Result::invalid_data, where + ": not an object");
+      if (v.contains("byteOffset") && !whole_in(v["byteOffset"], 0, kMax, offset)) return bad(where + ".byteOffset", v["byteOffset"], "not a byte offset (a whole number >= 0)");
+      if (!v.contains("byteLength") || !whole_in(v["byteLength"], 1, kMax, length))
+        return bad(where + ".byteLength", v.value("byteLength", nlohmann::json()), "not a byte length (a whole number >= 1)");
+      if (v.contains("byteStride") && (!whole_in(v["byteStride"], 4, 252, stride) || stride % 4))
+        return bad(where + ".byteStride", v["byteStride"], "not a byte stride (a multiple of 4 in [4, 252])");
+      view_offset.push_back(offset), view_stride.push_back(stride);
+    }
+  auto accessors = j.find("accessors");
+  if (accessors == j.end() || !accessors->is_array()) return {};
+  for (size_t i = 0; i < accessors->size(); ++i) {
+    const nlohmann::json& a = (*accessors)[i];
+    const std::string where = "accessors[" + std::to_string(i) + "]";
+    if (!a.is_object()) return Status::failure(Result::invalid_data, where + ": not an object");
+    uint64_t type = 0, offset = 0, view = 0, count = 0;
+    if (!a.contains("componentType") || !whole_in(a["componentType"], 5120, 5126, type) || !component_size(type))
+      return bad(where + ".componentType", a.value("componentType", nlohmann::json()), "not a glTF component type");
+    if (!a.contains("count") || !whole_in(a["count"], 1, kMax, count)) return bad(where + ".count", a.value("count", nlohmann::json()), "not a count (a whole number >= 1)");
+    const size_t size = component_size(type);
+    if (a.contains("byteOffset")) {
+      if (!whole_in(a["byteOffset"], 0, kMax, offset)) return bad(where + ".byteOffset", a["byteOffset"], "not a byte offset (a whole number >= 0)");
+      if (offset % size) return bad(where + ".byteOffset", a["byteOffset"], ("not a multiple of the component size (" + std::to_string(size) + " bytes)").c_str());
+    }
+    if (a.contains("bufferView") && whole_in(a["bufferView"], 0, kMax, view) && view < view_offset.size()) {
+      if ((view_offset[view] + offset) % size)
+        return Status::failure(Result::invalid_data, where + ": starts at byte " + std::to_string(view_offset[view] + offset) + " of its buffer, not a multiple of the component size (" +
+                               std::to_string(size) + " bytes)");
+      if (view_stride[view] % size)
+        return Status::failure(Result::invalid_data, where + ": bufferViews[" + std::to_string(view) + "].byteStride " + std::to_string(view_stride[view]) +
+                               " is not a multiple of the component size (" + std::to_string(size) + " bytes)");
+    }
+    if (auto sparse = a.find("sparse"); sparse != a.end() && sparse->is_object())
+      for (const char* part : {"indices", "values"})
+        if (auto p = sparse->find(part); p != sparse->end() && p->is_object() && p->contains("byteOffset") && !whole_in((*p)["byteOffset"], 0, kMax, offset))
+          return bad(where + ".sparse." + part + ".byteOffset", (*p)["byteOffset"], "not a byte offset (a whole number >= 0)");
+  }
+  return {};
+}
+
 // The checks and rewrites on the JSON; sets `changed` when the JSON was modified.
 Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
   if (!j.is_object()) return Status::failure(Result::unknown_format, "not a glTF file (the JSON is not an object)");
@@ -44,6 +125,7 @@ Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
       if (std::none_of(std::begin(kSupportedRequired), std::end(kSupportedRequired), [&](const char* s) { return name == s; }))
         return Status::failure(Result::unsupported, "requires the extension " + name + ", which wrinkles does not support (it supports " + supported_list() + ")");
     }
+  if (Status error = check_layout(j); !error) return error;
   // KHR_draco_mesh_compression's accessors have no bufferView, which tinygltf 2.7 refuses: point them
   // at the compressed view for now; decode_draco() gives them views of the decoded data.
   if (auto meshes = j.find("meshes"); meshes != j.end() && meshes->is_array())

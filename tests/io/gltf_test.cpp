@@ -466,3 +466,43 @@ TEST(Gltf, FuzzRegressionsLoadOrFailCleanly) {
 
 }  // namespace
 }  // namespace wr::io
+
+namespace wr::io {
+namespace {
+
+TEST(Gltf, OffsetsLengthsAndStridesAreCheckedAsGltfRequires) {
+  // Each mutation of a valid file names the glTF path and the value (tinygltf alone read several of
+  // these modulo 2^64 or from elsewhere in the buffer, silently).
+  struct Case {
+    const char* what;
+    void (*mutate)(nlohmann::json&);
+    const char* message;
+  };
+  const Case cases[] = {
+      {"accessor offset 1e20", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 1e20; }, "accessors[0].byteOffset: 1e+20 is not a byte offset"},
+      {"view offset -4", [](nlohmann::json& j) { j["bufferViews"][0]["byteOffset"] = -4; }, "bufferViews[0].byteOffset: -4 is not a byte offset"},
+      {"accessor offset 1", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 1; }, "accessors[0].byteOffset: 1 is not a multiple of the component size (4 bytes)"},
+      {"accessor offset 3", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 3; }, "accessors[0].byteOffset: 3 is not a multiple"},
+      {"view offset 2", [](nlohmann::json& j) { j["bufferViews"][0]["byteOffset"] = 2; }, "accessors[0]: starts at byte 2 of its buffer, not a multiple"},
+      {"accessor offset 2^31", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = uint64_t(1) << 31; }, "accessors[0]"},
+      {"accessor offset 2^32", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = uint64_t(1) << 32; }, "accessors[0]"},
+      {"stride -12", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = -12; }, "bufferViews[0].byteStride: -12 is not a byte stride"},
+      {"stride 6", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = 6; }, "bufferViews[0].byteStride: 6 is not a byte stride"},
+      {"length 0.5", [](nlohmann::json& j) { j["bufferViews"][0]["byteLength"] = 0.5; }, "bufferViews[0].byteLength: 0.5 is not a byte length"},
+      {"count -1", [](nlohmann::json& j) { j["accessors"][0]["count"] = -1; }, "accessors[0].count: -1 is not a count"},
+  };
+  TempFolder dir;
+  for (const Case& c : cases) {
+    test::GltfBuilder b = test::morph_quad();
+    b.finish();
+    c.mutate(b.j);
+    Scene scene;
+    const Status s = load_gltf(b.write_glb(dir.path.string(), "mutated"), scene);
+    EXPECT_EQ(s.code, Result::invalid_data) << c.what << ": " << s.message;
+    EXPECT_NE(s.message.find(c.message), std::string::npos) << c.what << ": " << s.message;
+    EXPECT_EQ(std::count(s.message.begin(), s.message.end(), '\n'), 0) << c.what;
+  }
+}
+
+}  // namespace
+}  // namespace wr::io
