@@ -45,12 +45,37 @@ inline bool parse_float_list(const std::string& s, std::vector<float>& out) {
   }
 }
 
+// Parses decimal digits at `s` (no sign, no space) as a whole number of at most `max`, advancing `s`
+// past them; false when there is no digit or the number exceeds `max` (no wrap at any width).
+inline bool parse_digits(const char*& s, uint64_t max, uint64_t& out) {
+  if (*s < '0' || *s > '9') return false;
+  uint64_t v = 0;
+  for (; *s >= '0' && *s <= '9'; ++s) {
+    v = v * 10 + uint64_t(*s - '0');
+    if (v > max) return false;
+  }
+  out = v;
+  return true;
+}
+
+// Parses "A<sep>B" (two whole numbers, each at most `max`, nothing else); false otherwise.
+inline bool parse_pair(const char* s, char sep, uint64_t max, uint64_t& a, uint64_t& b) {
+  return parse_digits(s, max, a) && *s++ == sep && parse_digits(s, max, b) && *s == '\0';
+}
+
 // Parses "WxH" with both sides in [lo, hi]; false otherwise.
 inline bool parse_size(const char* s, uint32_t& w, uint32_t& h, unsigned lo, unsigned hi) {
-  unsigned a = 0, b = 0;
-  char tail = 0;
-  if (std::sscanf(s, "%ux%u%c", &a, &b, &tail) != 2 || a < lo || b < lo || a > hi || b > hi) return false;
-  w = a, h = b;
+  uint64_t a = 0, b = 0;
+  if (!parse_pair(s, 'x', hi, a, b) || a < lo || b < lo) return false;
+  w = uint32_t(a), h = uint32_t(b);
+  return true;
+}
+
+// Parses "A:B" frame numbers with 0 <= A <= B <= A + 100000 and B < 2^31; false otherwise.
+inline bool parse_frames(const char* s, int& first, int& last) {
+  uint64_t a = 0, b = 0;
+  if (!parse_pair(s, ':', 0x7fffffff, a, b) || b < a || b - a > 100000) return false;
+  first = int(a), last = int(b);
   return true;
 }
 

@@ -68,9 +68,8 @@ int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
   } else if (a == "--fps") {
     if (!number_option("composite", a, v, o.fps, 0.001f, 10000)) return 2;
   } else if (a == "--frames") {
-    char tail = 0;
-    if (std::sscanf(v, "%d:%d%c", &o.frame_a, &o.frame_b, &tail) != 2 || o.frame_a < 0 || o.frame_b < o.frame_a || o.frame_b - o.frame_a > 100000)
-      return bad_args("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'");
+    if (!parse_frames(v, o.frame_a, o.frame_b))
+      return bad_args("--frames must be A:B with 0 <= A <= B <= A + 100000 (whole numbers below 2^31), got '" + std::string(v) + "'");
     o.frames = true;
   } else if (a == "--top-k") {
     float k;

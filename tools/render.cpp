@@ -94,9 +94,8 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
   else if (a == "--time") return o.has_time = true, number(o.time, 0, kMaxTime);
   else if (a == "--fps") return number(o.fps, 0.001f, 10000);
   else if (a == "--frames") {
-    char tail = 0;
-    if (std::sscanf(v, "%d:%d%c", &o.frame_a, &o.frame_b, &tail) != 2 || o.frame_a < 0 || o.frame_b < o.frame_a || o.frame_b - o.frame_a > 100000)
-      return fail("--frames must be A:B with 0 <= A <= B, got '" + std::string(v) + "'", 2), false;
+    if (!parse_frames(v, o.frame_a, o.frame_b))
+      return fail("--frames must be A:B with 0 <= A <= B <= A + 100000 (whole numbers below 2^31), got '" + std::string(v) + "'", 2), false;
     o.frames = true;
   } else if (a == "--size") return size_option("render", v, o.width, o.height);
   else if (a == "--path") return enum_option("render", a, v, o.path);

@@ -27,9 +27,9 @@ constexpr const char* kUsage =
     "targets, unless --node names one), its material's normal map, one region per morph target driven\n"
     "by it, or, where the targets are ARKit's blendshapes, the usual face regions (forehead, brows,\n"
     "eyes, nose, mouth corners, chin) with ARKit presets; and beside the rig, flat placeholder stretch\n"
-    "and compress maps and empty region masks (N x N, default 512) for the artist to paint. Existing\n"
-    "placeholder files are kept; an existing RIG.json is not overwritten. `wrinkles view RIG.json`\n"
-    "opens it as it is.\n";
+    "and compress maps and empty region masks (N x N, N in [16, 8192], default 512) for the artist to\n"
+    "paint. Existing placeholder files are kept; an existing RIG.json is not overwritten.\n"
+    "`wrinkles view RIG.json` opens it as it is.\n";
 
 int fail(const std::string& message, int code = 1) { return report("rig", message, code); }
 
@@ -142,9 +142,10 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
     if (a == "--out") o.out = value;
     else if (a == "--node") o.node = value;
     else if (a == "--size") {
-      float s;
-      if (!parse_float(value.c_str(), s) || s < 1 || s > 8192 || s != float(int(s)))
-        return fail("--size must be a whole number in [1, 8192], got '" + value + "'", 2);
+      const char* p = value.c_str();
+      uint64_t s = 0;
+      if (!parse_digits(p, 8192, s) || *p != '\0' || s < 16)
+        return fail("--size must be a whole number in [16, 8192], got '" + value + "'", 2);
       o.size = uint32_t(s);
     } else return fail("unknown option '" + a + "' (try --help)", 2);
   }

@@ -255,7 +255,8 @@ Region read_region(const json& reg, const std::string& p, size_t i, const Reader
   if (region.name.empty() || !names.insert(region.name).second) r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
   region.mask = uint32_t(i / 4), region.channel = uint32_t(i % 4);
   if (reg.contains("mask")) {
-    if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0) r.fail(p + ".mask", "must be an index into masks");
+    if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0 || reg["mask"].get<int64_t>() > 4095)
+      r.fail(p + ".mask", "must be an index into masks (a whole number in [0, 4095])");
     region.mask = uint32_t(reg["mask"].get<int64_t>());
   }
   if (!rig.masks.empty() && region.mask >= rig.masks.size())
@@ -331,7 +332,7 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
   r.object(j, "", {"version", "mesh", "base_normal_map", "base_color", "base_occlusion", "wrinkle_maps", "color_maps",
                    "occlusion_maps", "maps", "masks", "regions", "blend", "green", "dynamic", "top_k", "capture"});
   if (!j.contains("version")) r.fail("version", "is required (1)");
-  if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
+  if (!j["version"].is_number_integer() || j["version"].get<int64_t>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
   read_mesh(j, r, rig);
   if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
   if (j.contains("base_color")) rig.base_color = r.file(j["base_color"], "base_color", rig.base_color_path);

@@ -97,6 +97,7 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
   expect(R"("regions": [{"name": "a", "weight": {"keys": [[0, 0]], "interpolation": "bezier"}}])",
          R"(regions[0].weight.interpolation: "bezier" is not one of step, linear, cubic)");
   expect(R"("regions": [{"name": "a", "mask": 3, "weight": 0}])", "regions[0].mask: 3 is out of range (1 masks)");
+  expect(R"("regions": [{"name": "a", "mask": 4294967297, "weight": 0}])", "regions[0].mask: must be an index into masks (a whole number in [0, 4095])");  // once mask 1
   expect(R"("regions": [{"name": "a", "weight": 0}, {"name": "a", "weight": 0}])", R"(regions[1].name: "a" is empty or used twice)");
   expect(R"("regions": [{"name": "a", "chanel": "r", "weight": 0}])", "regions[0].chanel: unknown field (allowed: name, mask, channel, weight, weights)");
   expect(R"("regions": [{"name": "a", "weight": 0}], "blend": "overlay")", R"(blend: "overlay" is not one of whiteout, rnm, udn, partial-derivative, linear)");
@@ -104,6 +105,7 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
          R"(dynamic.smoothing: "cubic" is not one of angle, uniform, none, vertex-index)");
   expect(R"("regions": [])", "regions: must be a non-empty array");
   EXPECT_EQ(error_of(dir, R"({"version": 2})"), file + ": version: 2 is not a supported version (1)");
+  EXPECT_EQ(error_of(dir, R"({"version": 4294967297})"), file + ": version: 4294967297 is not a supported version (1)");  // once version 1
   EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "nothere.glb"}})"), file + R"(: mesh.file: file "nothere.glb" not found)");
   EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "char.glb"}, "regions": [{"name": "a", "weight": 0}]})"),
             file + ": wrinkle_maps: is required (or maps, for K maps)");

@@ -67,6 +67,10 @@ TEST(RenderCli, BadInputGivesOneLineAndWritesNothing) {
   } cases[] = {
       {(dir.path / "missing.glb").string() + " --out " + out, "missing.glb", 1},
       {sleeve + " --size 0x10 --out " + out, "--size must be WxH", 2},
+      {sleeve + " --size 4294967312x16 --out " + out, "--size must be WxH", 2},  // once wrapped to 16x16
+      {sleeve + " --size 64x64x --out " + out, "--size must be WxH", 2},
+      {sleeve + " --frames 4294967306:4294967307 --out " + (dir.path / "frames").string(), "--frames must be A:B", 2},  // once frames 10 and 11
+      {sleeve + " --frames -1:2 --out " + (dir.path / "frames").string(), "--frames must be A:B", 2},
       {sleeve + " --path raytrace --out " + out, "--path must be geometry, compute or texture", 2},
       {sleeve + " --animation nope --out " + out, "no animation named or numbered 'nope'", 1},
       {sleeve + " --time 1 --frames 0:2 --out " + out, "give --time or --frames, not both", 2},

@@ -75,7 +75,7 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
   wr::io::Image painted;
   painted.width = painted.height = 4, painted.channels = 3, painted.pixels.assign(48, 200);
   ASSERT_TRUE(wr::io::write_png((dir.path / "char_stretch.png").string(), painted.view()));
-  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 8", dir.path.string());
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16", dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("kept the existing char_stretch.png"), std::string::npos) << r.out;
   wr::io::Image still;
@@ -90,6 +90,11 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
   EXPECT_EQ(again.code, 1);
   EXPECT_NE(again.err.find("exists; rig init does not overwrite"), std::string::npos) << again.err;
   EXPECT_EQ(wr::test::run_cli("rig init " + glb, dir.path.string()).code, 2);
+  for (const char* size : {"3", "15", "8193", "4294967312", "16.5"}) {  // below 16, too large, wrapping at 32 bits, fractional
+    const CliRun small = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "other.json").string() + " --size " + size, dir.path.string());
+    EXPECT_EQ(small.code, 2) << size;
+    EXPECT_NE(small.err.find("--size must be a whole number in [16, 8192]"), std::string::npos) << small.err;
+  }
   EXPECT_EQ(wr::test::run_cli("rig frobnicate", dir.path.string()).code, 2);
 }
 
