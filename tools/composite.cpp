@@ -13,7 +13,9 @@
 #include "args.h"
 #include "cli.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "wrinkles/composite.h"
+#include "wrinkles/io/atomic_file.h"
 #include "wrinkles/io/character.h"
 #include "wrinkles/io/image.h"
 #include "wrinkles/masks.h"
@@ -259,10 +261,16 @@ int composite_rig(const CompositeOptions& o) {
   if (stat(o.out_path.c_str(), &st) != 0 && mkdir(o.out_path.c_str(), 0777) != 0)
     return fail(o.out_path + ": cannot create the folder (" + std::strerror(errno) + ")");
   if (stat(o.out_path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(o.out_path + ": not a folder (--frames writes one PNG per frame into it)");
+  io::remove_stale_temporaries(o.out_path);  // a killed earlier run's partial frames
   for (int f = o.frame_a; f <= o.frame_b; ++f) {
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%04d.png", f);
     if (const int r = bake_rig_at(o, in, float(f) / o.fps, o.out_path + name, pool); r >= 0) return r;
+    if (stop_requested()) {
+      std::fprintf(stderr, "wrinkles composite: interrupted after %d of %d frames; the frames written (%s/frame_%04d.png .. frame_%04d.png) are complete\n",
+                   f - o.frame_a + 1, o.frame_b - o.frame_a + 1, o.out_path.c_str(), o.frame_a, f);
+      return 130;
+    }
   }
   std::printf("wrinkles composite: wrote %d frames to %s/ (%ux%u, %zu maps, %zu regions, %g fps)\n", o.frame_b - o.frame_a + 1,
               o.out_path.c_str(), in.base->width, in.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.fps));
@@ -274,6 +282,7 @@ int composite_rig(const CompositeOptions& o) {
 int composite(int argc, char** argv) {
   CompositeOptions o;
   if (const int r = parse_composite(argc, argv, o); r >= 0) return r;
+  if (o.frames) poll_stop_requests();  // a sequence stops cleanly between frames
   if (!o.rig_path.empty()) return composite_rig(o);
   CompositeInputs in;
   if (const int r = load_inputs(o, in); r >= 0) return r;

@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -43,7 +44,13 @@ constexpr const char* kUsage =
     "default 640x360), sleeve.mp4 and face.mp4 (24 fps by default) when ffmpeg\n"
     "is installed, and assets/ (the scenes as glTF + PNG + rig files, for Blender or `wrinkles render`).\n";
 
-int fail(const std::string& message, int code = 1) { return report("demo", message, code); }
+// The folder the user asked for; the run writes into a staging sibling of it and moves the result in
+// only when everything is written, so what DIR held before survives a failure or an interruption.
+std::string g_target;
+
+int fail(const std::string& message, int code = 1) {
+  return report("demo", message + (g_target.empty() ? "" : "; " + g_target + " is unchanged"), code);
+}
 
 // What this run created, removed again unless the run completes.
 struct Created {
@@ -206,8 +213,52 @@ int parse_demo(int argc, char** argv, DemoOptions& o) {
 }
 
 int interrupted(const Created& created) {
-  std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written\n", created.files.size());
+  std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written; %s is unchanged\n", created.files.size(), g_target.c_str());
   return 130;
+}
+
+// The staging folder of a run: DIR's sibling "DIR.wrinkles-tmp-PID". Staging folders of runs that
+// are gone (killed) are removed first: they are this command's own.
+std::string staging_folder(const std::string& target) {
+  namespace fs = std::filesystem;
+  const fs::path t(target);
+  const fs::path parent = t.has_parent_path() ? t.parent_path() : fs::path(".");
+  const std::string prefix = t.filename().string() + ".wrinkles-tmp-";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string pid = name.substr(prefix.size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
+    if (kill(pid_t(std::stol(pid)), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+  }
+  return (parent / (prefix + std::to_string(getpid()))).string();
+}
+
+// Moves the finished run from `staging` into `target`: each top-level entry replaces the one of the
+// same name (the old one is renamed aside first and removed after); anything else in DIR stays.
+std::string commit_staging(const std::string& staging, const std::string& target) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(target, ec)) {
+    fs::rename(staging, target, ec);
+    return ec ? target + ": cannot move the result in (" + ec.message() + ")" : "";
+  }
+  std::vector<fs::path> old;
+  for (const auto& e : fs::directory_iterator(staging, ec)) {
+    const fs::path into = fs::path(target) / e.path().filename();
+    if (fs::exists(fs::symlink_status(into, ec))) {
+      const fs::path aside = fs::path(target) / ("." + e.path().filename().string() + ".wrinkles-old-" + std::to_string(getpid()));
+      fs::rename(into, aside, ec);
+      if (ec) return into.string() + ": cannot replace it (" + ec.message() + ")";
+      old.push_back(aside);
+    }
+    fs::rename(e.path(), into, ec);
+    if (ec) return into.string() + ": cannot move the result in (" + ec.message() + ")";
+  }
+  for (const fs::path& p : old) fs::remove_all(p, ec);
+  fs::remove_all(staging, ec);
+  return "";
 }
 
 // One animation's frames, rendered to DIR/NAME/frame_NNNN.png.
@@ -430,15 +481,32 @@ std::vector<float> frame_times(uint32_t count, float duration) {
 int demo(int argc, char** argv) {
   DemoOptions o;
   if (const int r = parse_demo(argc, argv, o); r >= 0) return r;
-  install_stop_handler();
+  poll_stop_requests();
+  const std::string target = o.out;
+  {
+    struct stat st;
+    if (stat(target.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) return fail(target + ": exists and is not a folder");
+  }
+  o.out = staging_folder(target);
+  struct Staging {  // removed on every exit but success (Created removes what it tracks first)
+    std::string path;
+    bool committed = false;
+    ~Staging() {
+      std::error_code ec;
+      if (!committed) std::filesystem::remove_all(path, ec);
+    }
+  } staging{o.out};
   Created created;
-  std::printf("wrinkles demo: writing into %s/\n", o.out.c_str());
+  if (std::string e = make_folder(o.out, created); !e.empty())
+    return report("demo", target + ": cannot create the folder (" + std::strerror(errno) + ")", 1);
+  g_target = target;
+  std::printf("wrinkles demo: writing into %s/\n", target.c_str());
   std::fflush(stdout);
-  for (const std::string& f : {o.out, o.out + "/assets", o.out + "/sleeve", o.out + "/face"})
+  for (const std::string& f : {o.out + "/assets", o.out + "/sleeve", o.out + "/face"})
     if (std::string e = make_folder(f, created); !e.empty()) return fail(e);
   DemoAssets assets;
   if (std::string e = write_demo_assets(o.out + "/assets", assets, created.files); !e.empty()) return fail(e);
-  std::printf("  scenes written to %s/assets (glTF, PNG maps and masks, rig files)\n", o.out.c_str());
+  std::printf("  scenes written to %s/assets (glTF, PNG maps and masks, rig files)\n", target.c_str());
   std::fflush(stdout);
 
   Status error;
@@ -459,11 +527,15 @@ int demo(int argc, char** argv) {
   if (const int r = contact_sheet(o, renderer, assets, sleeve, face, created, sheet_w, sheet_h); r >= 0) return r;
   std::printf("  contact sheet: %ux%u\n", sheet_w, sheet_h);
   if (const int r = strain_sheet(o, renderer, assets, sleeve, created); r >= 0) return r;
-  std::printf("  beyond the talk: %s/beyond-the-talk.png\n", o.out.c_str());
+  std::printf("  beyond the talk: %s/beyond-the-talk.png\n", target.c_str());
   std::vector<std::string> videos;
   if (const int r = make_videos(o, sequences, created, videos); r >= 0) return r;
   if (!context->check_errors("the demo")) return fail("the GL reported errors while rendering");
-  created.keep = true;
+  if (stop_requested()) return interrupted(created);
+  if (std::string e = commit_staging(o.out, target); !e.empty()) return fail(e);
+  created.keep = staging.committed = true;
+  g_target.clear();
+  o.out = target;
   std::printf("wrinkles demo: done (%s)\n", context->renderer().c_str());
   std::printf("  %s/contact-sheet.png   the techniques side by side\n", o.out.c_str());
   std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", o.out.c_str(), o.out.c_str(), sleeve_frames, face_frames, o.width, o.height);

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "viewer.h"
 
 namespace {
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     usage(stderr);
     return 2;
   }
+  wr::tools::install_stop_handler();  // first thing: see interrupt.h
   const char* command = argv[1];
   wr::tools::g_program = argv[0];
   if (!std::strcmp(command, "--help") || !std::strcmp(command, "-h") || !std::strcmp(command, "help")) {

@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "heat_map.h"
 #include "interrupt.h"
+#include "wrinkles/io/atomic_file.h"
 #include "character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
@@ -166,6 +167,7 @@ int load_render_character(const RenderOptions& o, io::Character& character, int&
     if (stat(o.out.c_str(), &st) != 0 && mkdir(o.out.c_str(), 0777) != 0)
       return fail(o.out + ": cannot create the folder (" + std::strerror(errno) + ")");
     if (stat(o.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return fail(o.out + ": not a folder (--frames writes one PNG per frame into it)");
+    io::remove_stale_temporaries(o.out);  // a killed earlier run's partial frames
   }
   return -1;
 }
@@ -205,7 +207,6 @@ struct RenderGpu {
 // Draws, reads back and writes every frame: 0, or the exit code of a failure or an interruption.
 int render_frames(const RenderOptions& o, io::Character& character, int animation, const std::vector<float>& times,
                   const gl::DrawDesc& desc, RenderGpu& g) {
-  install_stop_handler();
   const auto started = std::chrono::steady_clock::now();
   auto last_report = started;
   std::vector<uint8_t> pixels;
@@ -271,6 +272,7 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
 int render(int argc, char** argv) {
   RenderOptions o;
   if (const int r = parse_render(argc, argv, o); r >= 0) return r;
+  if (o.frames) poll_stop_requests();  // a sequence stops cleanly between frames
   io::Character character;
   int animation = -1;
   if (const int r = load_render_character(o, character, animation); r >= 0) return r;

@@ -37,6 +37,7 @@
 #include "args.h"
 #include "cli.h"
 #include "demo_scenes.h"
+#include "interrupt.h"
 #include "character_gpu.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/gl/window.h"
@@ -57,7 +58,7 @@ constexpr const char* kUsage =
     "slider per region (-1 stretch .. +1 compress; held, it overrides the animation; 'key' stores it\n"
     "in the rig's curve), or for a rig with `maps` one slider per region and map (0 .. 1; --set\n"
     "REGION.MAP=V), colour layers on/off (--no-layers), top-K, wrinkle settings, debug views, frame\n"
-    "times; 'Save rig' writes the rig back\n"
+    "times; 'Save rig' writes the rig back (a built-in scene's to ./wrinkles-view-scenes/)\n"
     "(the previous file kept as RIG.json.bak). Without a file: the built-in demo scenes. Mouse: left\n"
     "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot. Drop a file on\n"
     "the window to load it. Scripted: --set and --time fix the pose, --screenshot writes the 3D view\n"
@@ -75,6 +76,25 @@ struct Scene {
   float duration = 1.0f;
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
 };
+
+// The folder (in the current one) that "Save rig" copies the built-in scenes to: they live in a
+// temporary folder that goes when the viewer exits, so the keyed work is saved where it stays.
+constexpr const char* kSavedScenes = "wrinkles-view-scenes";
+
+// Where "Save rig" writes scene `s`'s rig: its own file; for a built-in scene, the same name in
+// ./wrinkles-view-scenes/, which gets a copy of the scenes' files on the first save (files already
+// there are kept). `s.path` then names the copy, so later saves go there too.
+Status saved_rig_path(const std::string& temp, Scene& s) {
+  namespace fs = std::filesystem;
+  if (temp.empty() || fs::path(s.path).parent_path() != fs::path(temp)) return {};
+  std::error_code ec;
+  fs::create_directories(kSavedScenes, ec);
+  if (ec) return Status::failure(Result::io_error, std::string(kSavedScenes) + ": cannot create the folder (" + ec.message() + ")");
+  fs::copy(temp, kSavedScenes, fs::copy_options::recursive | fs::copy_options::skip_existing, ec);
+  if (ec) return Status::failure(Result::io_error, std::string(kSavedScenes) + ": cannot copy the scenes there (" + ec.message() + ")");
+  s.path = (fs::path(kSavedScenes) / fs::path(s.path).filename()).string();
+  return {};
+}
 
 Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s, const std::vector<std::string>& nodes = {}) {
   std::vector<std::string> warnings;
@@ -177,6 +197,7 @@ class App {
   std::vector<float> held_time;     // the time it was set at
   std::string status, error;
   std::vector<std::string> dropped;
+  std::string temp;  // the temporary folder the built-in scenes were written to ("" for a file)
   double cpu_ms = 0, gpu_ms = 0;
   gl::Renderer renderer;
   std::unique_ptr<gl::RenderTarget> target;
@@ -359,7 +380,8 @@ class App {
         ImGui::PopID();
       }
       if (ImGui::Button("Save rig")) {
-        const std::string e = io::save_rig(c.rig, scene().path).message;
+        std::string e = saved_rig_path(temp, scene()).message;
+        if (e.empty()) e = io::save_rig(c.rig, scene().path).message;
         if (e.empty()) status = "saved " + scene().path + " (previous: " + scene().path + ".bak)";
         else error = e;
       }
@@ -574,8 +596,11 @@ int first_frame_actions(const ViewOptions& o, App& app) {
                          slider_name(c.rig, r, j).c_str());
           io::set_key(source, app.time, it->second, c.rig.signed_form ? -1.0f : 0.0f, kKeySnap);
         }
-  if (o.save)
+  if (o.save) {
+    if (Status e = saved_rig_path(app.temp, app.scene()); !e) return fail(e.message);
     if (Status e = io::save_rig(c.rig, app.scene().path); !e) return fail(e.message);
+    std::printf("wrinkles view: saved %s\n", app.scene().path.c_str());
+  }
   return -1;
 }
 
@@ -593,7 +618,7 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
   unsigned seen_events = 0;
   int quiet_frames = 0;
   auto last = std::chrono::steady_clock::now();
-  for (int frame = 0; !window.should_close(); ++frame) {
+  for (int frame = 0; !window.should_close() && !tools::stop_requested(); ++frame) {
     // Paused and nothing happened for a few frames (ImGui settles hover states over 2-3): sleep until
     // an event, or a second (the panel's frame times stay fresh). Playing, or scripted, runs free.
     if (!app.playing && !o.scripted() && quiet_frames > 3 && app.dropped.empty()) glfwWaitEventsTimeout(1.0);
@@ -647,6 +672,7 @@ int view(int argc, char** argv) {
     if (!view_option(a, text.c_str(), o)) return 2;
 
   Status opened;
+  tools::poll_stop_requests();  // Ctrl-C closes the viewer as its window would, temporary folder and all
   std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(o.width), int(o.height), opened, true, {.debug = false});
   if (!window) return fail(opened.message + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
   App app;
@@ -661,6 +687,7 @@ int view(int argc, char** argv) {
       if (!dir.empty()) std::filesystem::remove_all(dir);
     }
   } remove_temp{temp};
+  app.temp = temp;
   if (!error.empty()) return fail(error);
   if (const int r = apply_options(o, app); r >= 0) return r;
   start_imgui(*window);

@@ -1,5 +1,6 @@
 #include "wrinkles/io/atomic_file.h"
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -74,6 +75,24 @@ Status AtomicFile::commit() {
     return Status::failure(Result::io_error, path_ + ": cannot rename into place (" + std::strerror(errno) + ")");
   committed_ = true;
   return {};
+}
+
+size_t remove_stale_temporaries(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  size_t removed = 0;
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    const size_t at = name.rfind(".tmp-");
+    if (at == std::string::npos) continue;
+    const std::string tail = name.substr(at + 5);  // "<pid>-<n>"
+    const size_t dash = tail.find('-');
+    if (dash == 0 || dash == std::string::npos || dash > 9 || tail.find_first_not_of("0123456789-") != std::string::npos) continue;
+    const long pid = std::stol(tail.substr(0, dash));
+    if (pid <= 0 || (kill(pid_t(pid), 0) == 0 || errno != ESRCH)) continue;
+    if (e.is_regular_file(ec) && fs::remove(e.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace wr::io

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "../temp_folder.h"
+#include "cli_run.h"
 #include "wrinkles/io/character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
@@ -289,20 +290,22 @@ TEST(Character, OutputsAndLimitsAreCheckedBeforeRendering) {
 }
 
 TEST(Character, InterruptedSequenceKeepsItsCompleteFramesAndSaysSo) {
-  // SIGINT after a second: exit 130, one line saying how many frames were written, each of them a
-  // whole PNG, no temporary files. A sequence past the animation's end warns first.
+  // SIGINT once the third frame is there: exit 130, one line saying how many frames were written,
+  // each of them a whole PNG, no temporary files. A sequence past the animation's end warns first.
+  // The run is bounded (2,000 frames, about a minute here) in case the signal were lost; the handler
+  // is installed first thing, so one sent during loading is kept too.
   TempFolder dir;
   const std::string out = dir / "frames";
-  const std::string script = "(" + std::string(WRINKLES_CLI) + " render " + kCharacter + " --frames 0:100000 --size 64x48 --samples 1 --out " + out +
-                             " 2>" + dir / "err.txt" + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? > " + dir / "rc.txt" + ")";
-  ASSERT_EQ(std::system(script.c_str()), 0);
-  EXPECT_EQ(read_text(dir / "rc.txt"), "130\n");
+  const wr::test::Background run(std::string(WRINKLES_CLI) + " render " + kCharacter + " --frames 0:1999 --size 64x48 --samples 1 --out " + out + " 2>" +
+                                 dir / "err.txt");
+  ASSERT_TRUE(run.wait_for(std::filesystem::path(out) / "frame_0002.png"));
+  EXPECT_EQ(run.stop(SIGINT), 130);
   const std::string err = read_text(dir / "err.txt");
   EXPECT_NE(err.find("warning: frames after 1.042 s (frame 25 at 24 fps) are past the end of the animation"), std::string::npos) << err;
   const size_t at = err.find("wrinkles render: interrupted after ");
   ASSERT_NE(at, std::string::npos) << err;
   size_t written = 0;
-  ASSERT_EQ(std::sscanf(err.c_str() + at, "wrinkles render: interrupted after %zu of 100001 frames", &written), 1) << err;
+  ASSERT_EQ(std::sscanf(err.c_str() + at, "wrinkles render: interrupted after %zu of 2000 frames", &written), 1) << err;
   size_t pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(out)) {
     ASSERT_EQ(e.path().extension(), ".png") << e.path();

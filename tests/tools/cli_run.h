@@ -2,13 +2,21 @@
 // exit code, standard output and standard error apart.
 #pragma once
 
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <thread>
 #include <fstream>
 #include <iterator>
 #include <string>
+
+extern char** environ;
 
 namespace wr::test {
 
@@ -33,5 +41,39 @@ inline CliRun run_cli(const std::string& args, const std::string& folder) {
   r.err.assign((std::istreambuf_iterator<char>(e)), {});
   return r;
 }
+
+// A command started in the background (`/bin/sh -c "exec COMMAND"`, so the pid is the command's own):
+// for tests that signal a running command. No fixed sleeps: wait_for() polls for a condition the
+// command itself brings about (a file it writes), with a generous deadline.
+struct Background {
+  pid_t pid = -1;
+  mutable int status = 0;
+  mutable bool ended = false;
+  explicit Background(const std::string& command) {
+    const std::string line = "exec " + command;
+    const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
+    if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) pid = -1;
+  }
+  // True once `path` exists (false after `seconds`, or when the command ended first).
+  bool wait_for(const std::filesystem::path& path, double seconds = 120) const {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      if (std::filesystem::exists(path)) return true;
+      if (pid < 0 || ended || (ended = waitpid(pid, &status, WNOHANG) == pid)) return std::filesystem::exists(path);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  // Sends `signal` and waits; the exit code, or 128 + the signal that ended it.
+  int stop(int signal) const {
+    if (pid < 0) return -1;
+    if (!ended) {
+      kill(pid, signal);
+      if (waitpid(pid, &status, 0) != pid) return -1;
+      ended = true;
+    }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+};
 
 }  // namespace wr::test

@@ -15,6 +15,7 @@
 #include "wrinkles/io/png.h"
 
 #include "../temp_folder.h"
+#include "cli_run.h"
 
 namespace {
 
@@ -185,6 +186,38 @@ TEST_F(CompositeCli, RigFramesAreTheBakesAtEachFrameTime) {
     EXPECT_EQ(rig_bake::bytes_of(dir / name), rig_bake::bytes_of(one)) << name;
   }
   EXPECT_FALSE(fs::exists(dir / "frames/frame_0000.png"));
+}
+
+TEST_F(CompositeCli, InterruptedRigFramesKeepTheirCompleteFramesAndStaleTemporariesGo) {
+  // A stale temporary of a killed run (its pid is not running: pid 2^22 + 1 is above the largest
+  // pid_max Linux allows, 2^22) is cleared; one of a running process (this test's own pid) is left alone.
+  // Interrupted once the third frame is there: exit 130, one line saying how many frames it wrote,
+  // each a whole PNG, and no temporary of its own left.
+  const std::string rig = rig_bake::write_rig(dir);
+  fs::create_directories(dir.path / "frames");
+  const std::string stale = dir / "frames/frame_0036.png.tmp-4194305-36", live = dir / ("frames/frame_0037.png.tmp-" + std::to_string(getpid()) + "-1").c_str();
+  std::ofstream(stale) << "partial";
+  std::ofstream(live) << "someone else's";
+  const wr::test::Background run(std::string(WRINKLES_CLI) + " composite --rig " + rig + " --frames 0:99999 --out " + dir / "frames/" + " 2>" +
+                                 dir / "err.txt");
+  ASSERT_TRUE(run.wait_for(dir.path / "frames" / "frame_0002.png"));
+  EXPECT_EQ(run.stop(SIGINT), 130);
+  std::ifstream in(dir / "err.txt");
+  const std::string err((std::istreambuf_iterator<char>(in)), {});
+  size_t written = 0;
+  ASSERT_EQ(std::sscanf(err.c_str(), "wrinkles composite: interrupted after %zu of 100000 frames", &written), 1) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  fs::remove(live);
+  size_t pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir.path / "frames")) {
+    ASSERT_EQ(e.path().extension(), ".png") << e.path();
+    Image img;
+    ASSERT_EQ(wr::io::read_png(e.path().string(), img).message, "") << e.path();
+    ++pngs;
+  }
+  EXPECT_EQ(pngs, written);
 }
 
 TEST_F(CompositeCli, RigCommandLinesThatCannotWorkExitTwo) {

@@ -13,10 +13,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
 
 #include "../../tools/demo_scenes.h"
 #include "../temp_folder.h"
+#include "cli_run.h"
 #include "wrinkles/blend.h"
 #include "wrinkles/composite.h"
 #include "wrinkles/io/character.h"
@@ -98,32 +100,74 @@ TEST(DemoCli, AFailingWriteLeavesNothingBehind) {
   EXPECT_FALSE(fs::exists(out)) << "the demo removes what it created";
 }
 
+// The demo started in the background; under AddressSanitizer, LeakSanitizer's final check of an
+// interrupted run crashed (signal 11 in its tracer) when the test spawned it: LSAN_OPTIONS=verbosity=1
+// showed it walking a garbage dynamic-TLS entry that GCC 12's __tls_get_addr interceptor recorded.
+// intercept_tls_get_addr=0 turns that interceptor off for this child; leak checking stays on.
+wr::test::Background start_demo(const std::string& args, const fs::path& err) {
+  return wr::test::Background("env ASAN_OPTIONS=\"${ASAN_OPTIONS}:intercept_tls_get_addr=0\" " + std::string(WRINKLES_CLI) + " demo " + args +
+                              " >/dev/null 2>" + err.string());
+}
+
+// Interrupts a demo into `out` once its staging folder (out's sibling) holds the sleeve's tenth frame;
+// returns the exit code, and the message in `message`.
+int interrupt_demo(const fs::path& out, const fs::path& err, std::string& message) {
+  const wr::test::Background run = start_demo("--out " + out.string() + " --size 32x24 --frames 4000", err);
+  const fs::path staging = out.string() + ".wrinkles-tmp-" + std::to_string(run.pid);
+  EXPECT_TRUE(run.wait_for(staging / "sleeve" / "frame_0010.png"));
+  const int code = run.stop(SIGINT);
+  std::ifstream in(err);
+  message.assign(std::istreambuf_iterator<char>(in), {});
+  EXPECT_FALSE(fs::exists(staging)) << "the staging folder is removed";
+  return code;
+}
+
 TEST(DemoCli, AnInterruptedRunLeavesNothingBehind) {
   wr::test::TempFolder dir;
-  const fs::path out = dir.path / "demo", err = dir.path / "stderr.txt";
-  const std::string cli = WRINKLES_CLI, o = out.string(), e = err.string();
-  const char* argv[] = {"/bin/sh", "-c", nullptr, nullptr};
-  // Under AddressSanitizer, LeakSanitizer's final check of this interrupted run crashed (signal 11 in
-  // its tracer) when the test spawned it: LSAN_OPTIONS=verbosity=1 showed it walking a garbage
-  // dynamic-TLS entry ("DTLS 12 at 0x1136-0x1800002238") that GCC 12's __tls_get_addr interceptor
-  // recorded. intercept_tls_get_addr=0 turns that interceptor off for this child; leak checking stays on.
-  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:intercept_tls_get_addr=0\" exec " + cli + " demo --out " +
-                              o + " --size 32x24 --frames 4000 >/dev/null 2>" + e;
-  argv[2] = command.c_str();
-  pid_t pid;
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
-  // Wait until it is rendering frames, then interrupt it.
-  for (int i = 0; i < 600 && !fs::exists(out / "sleeve" / "frame_0010.png"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_TRUE(fs::exists(out / "sleeve" / "frame_0010.png"));
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  std::ifstream in(err);
-  const std::string message((std::istreambuf_iterator<char>(in)), {});
-  ASSERT_TRUE(WIFEXITED(status)) << "signal " << WTERMSIG(status) << ": " << message;
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const fs::path out = dir.path / "demo";
+  std::string message;
+  EXPECT_EQ(interrupt_demo(out, dir.path / "stderr.txt", message), 130) << message;
   EXPECT_NE(message.find("interrupted"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Every file under `root` (relative path -> bytes).
+std::map<std::string, std::string> tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) {
+      std::ifstream in(e.path(), std::ios::binary);
+      files[fs::relative(e.path(), root).string()].assign(std::istreambuf_iterator<char>(in), {});
+    }
+  return files;
+}
+
+TEST(DemoCli, AnEarlierDemoSurvivesAFailedOrInterruptedRunAndIsReplacedByACompleteOne) {
+  // A complete demo, plus a file of the user's in the folder; then a second run into the same folder
+  // that fails (a 64 KiB file size limit, as on a full disk) and one that is interrupted: the folder
+  // is byte for byte what it was, and each says so. A third, complete run replaces the demo's files
+  // and keeps the user's.
+  wr::test::TempFolder dir;
+  const fs::path out = dir.path / "demo";
+  ASSERT_EQ(run_demo("--out " + out.string() + " --size 32x24 --frames 2", dir.path).code, 0);
+  std::ofstream(out / "notes.txt") << "mine";
+  const auto before = tree(out);
+  ASSERT_GT(before.size(), 20u);
+  const DemoRun failed = run_demo("--out " + out.string() + " --size 64x48 --frames 3", dir.path, "trap \"\" XFSZ; ulimit -f 64;");
+  EXPECT_EQ(failed.code, 1) << failed.err;
+  EXPECT_NE(failed.err.find(out.string() + " is unchanged"), std::string::npos) << failed.err;
+  EXPECT_EQ(tree(out), before);
+  std::string message;
+  EXPECT_EQ(interrupt_demo(out, dir.path / "stderr.txt", message), 130) << message;
+  EXPECT_NE(message.find(out.string() + " is unchanged"), std::string::npos) << message;
+  EXPECT_EQ(tree(out), before);
+  ASSERT_EQ(run_demo("--out " + out.string() + " --size 40x30 --frames 3", dir.path).code, 0);
+  const auto after = tree(out);
+  EXPECT_EQ(after.at("notes.txt"), "mine");
+  EXPECT_TRUE(after.count("sleeve/frame_0002.png"));
+  EXPECT_NE(after.at("sleeve/frame_0000.png"), before.at("sleeve/frame_0000.png"));  // 40x30 now
+  for (const auto& e : fs::directory_iterator(dir.path)) EXPECT_EQ(e.path().filename().string().find(".wrinkles-"), std::string::npos) << e.path();
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename().string().find(".wrinkles-old"), std::string::npos) << e.path();
 }
 
 }  // namespace

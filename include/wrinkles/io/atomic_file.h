@@ -37,4 +37,9 @@ class AtomicFile {
   bool direct_ = false;  // a device or FIFO, written in place
 };
 
+// Removes the temporary files that AtomicFile left in `folder` for processes that are gone (a run
+// killed by SIGKILL cannot clean up): files named "<name>.tmp-<pid>-<n>" whose pid is not running.
+// Returns how many it removed. Temporaries of running processes are left alone.
+size_t remove_stale_temporaries(const std::string& folder);
+
 }  // namespace wr::io
