@@ -1,6 +1,7 @@
 // `wrinkles`: the command-line tool. One subcommand per file (tools/*.cpp).
 #include <cstdio>
 #include <cstring>
+#include <new>
 
 #include "commands.h"
 #include "interrupt.h"
@@ -27,7 +28,9 @@ void usage(FILE* out) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int dispatch(int argc, char** argv) {
   if (argc < 2) {
     usage(stderr);
     return 2;
@@ -56,4 +59,17 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
   return 2;
+}
+
+}  // namespace
+
+// Allocation failure anywhere (a file that asks for more memory than there is, past every limit the
+// readers check first) is one line and exit 1, never an abort.
+int main(int argc, char** argv) {
+  try {
+    return dispatch(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "wrinkles %s: out of memory\n", argc > 1 ? argv[1] : "");
+    return 1;
+  }
 }

@@ -1,8 +1,9 @@
 #include "wrinkles/io/character.h"
 
-#include <array>
-
 #include <algorithm>
+#include <array>
+#include <filesystem>
+#include <map>
 
 #include "wrinkles/io/image.h"
 
@@ -150,12 +151,69 @@ Status choose_parts(Character& c, const std::string& path, const std::string& me
   return {};
 }
 
+// The rig's image files, each decoded once per load (a rig may name one file many times: every copy
+// after the first is a copy of the decoded pixels), and all they decode to within kMaxRigImageBytes.
+class RigImages {
+ public:
+  // Decodes each distinct file of `paths` (every use the rig makes of an image) once and checks what
+  // all the uses come to, before any copy is made.
+  Status plan(const std::vector<std::string>& paths) {
+    uint64_t total = 0;
+    for (const std::string& path : paths) {
+      const Image* image = nullptr;
+      if (Status error = decode(path, image); !error) return error;
+      total += image->pixels.size();
+      if (total > kMaxRigImageBytes)
+        return Status::failure(Result::too_large, path + ": the rig's images decode to more than " + std::to_string(kMaxRigImageBytes >> 30) +
+                                                      " GiB in all (each use of a file counts)");
+    }
+    return {};
+  }
+  Status read(const std::string& path, Image& out) {
+    const Image* image = nullptr;
+    if (Status error = decode(path, image); !error) return error;
+    out = *image;
+    return {};
+  }
+
+ private:
+  Status decode(const std::string& path, const Image*& image) {
+    std::error_code ec;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    const std::string key = ec ? path : canonical.string();
+    auto it = decoded_.find(key);
+    if (it == decoded_.end()) {
+      Image decoded;
+      if (Status error = read_image(path, decoded); !error) return error;
+      it = decoded_.emplace(key, std::move(decoded)).first;
+    }
+    image = &it->second;
+    return {};
+  }
+  std::map<std::string, Image> decoded_;
+};
+
+// Every use the rig makes of an image file, in the order they are read.
+std::vector<std::string> rig_image_uses(const Rig& rig) {
+  std::vector<std::string> uses;
+  if (!rig.base_normal_map_path.empty()) uses.push_back(rig.base_normal_map_path);
+  for (const WrinkleMap& m : rig.maps) uses.push_back(m.path);
+  uses.insert(uses.end(), rig.mask_paths.begin(), rig.mask_paths.end());
+  for (const std::string* base : {&rig.base_color_path, &rig.base_occlusion_path})
+    if (!base->empty()) uses.push_back(*base);
+  for (const WrinkleMap& m : rig.maps) {  // variants are read only beside their base layer
+    if (!m.color_path.empty() && !rig.base_color_path.empty()) uses.push_back(m.color_path);
+    if (!m.occlusion_path.empty() && !rig.base_occlusion_path.empty()) uses.push_back(m.occlusion_path);
+  }
+  return uses;
+}
+
 // Base normal maps and colours, each image decoded once.
-Status decode_part_maps(Character& c, std::vector<std::string>& warnings) {
+Status decode_part_maps(Character& c, RigImages& images, std::vector<std::string>& warnings) {
   std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
   if (c.has_rig && !c.rig.base_normal_map_path.empty()) {
     c.bases.emplace_back();
-    if (Status error = read_image(c.rig.base_normal_map_path, c.bases[0]); !error) return error;
+    if (Status error = images.read(c.rig.base_normal_map_path, c.bases[0]); !error) return error;
   }
   std::vector<int> decoded_colors(c.scene.images.size(), -2);
   for (CharacterPart& part : c.parts) {
@@ -167,7 +225,7 @@ Status decode_part_maps(Character& c, std::vector<std::string>& warnings) {
 }
 
 // A colour or occlusion layer of the rig: its base and each map's variant, with the same channels.
-Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& variants, const std::string& path,
+Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& variants, const std::string& path, RigImages& images,
                   std::vector<std::string>& warnings) {
   const std::string& base_path = color ? rig.base_color_path : rig.base_occlusion_path;
   const char* what = color ? "colour" : "occlusion";
@@ -176,12 +234,12 @@ Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& v
     if (any) warnings.push_back(path + ": the maps' " + what + " variants need " + (color ? "base_color" : "base_occlusion") + "; not shown");
     return {};
   }
-  if (Status error = read_image(base_path, base); !error) return error;
+  if (Status error = images.read(base_path, base); !error) return error;
   variants.assign(rig.maps.size(), Image{});
   for (size_t k = 0; k < rig.maps.size(); ++k) {
     const std::string& variant = color ? rig.maps[k].color_path : rig.maps[k].occlusion_path;
     if (variant.empty()) continue;
-    if (Status error = read_image(variant, variants[k]); !error) return error;
+    if (Status error = images.read(variant, variants[k]); !error) return error;
     if (variants[k].channels != base.channels)
       return Status::failure(Result::invalid_data, variant + ": has " + std::to_string(variants[k].channels) + " channel(s), its base layer " +
                                                        std::to_string(base.channels));
@@ -190,7 +248,7 @@ Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& v
 }
 
 // The rig's settings, its maps, masks and layers.
-Status load_rig_maps(Character& c, const std::string& path, std::vector<std::string>& warnings) {
+Status load_rig_maps(Character& c, const std::string& path, RigImages& images, std::vector<std::string>& warnings) {
   const Rig& rig = c.rig;
   c.smoothing = rig.dynamic.smoothing;
   c.gain_stretch = rig.dynamic.gain_stretch;
@@ -210,7 +268,7 @@ Status load_rig_maps(Character& c, const std::string& path, std::vector<std::str
                        std::to_string(kShadedMaps) + ", composite --rig bakes them all");
   c.maps.resize(rig.maps.size());
   for (size_t k = 0; k < rig.maps.size(); ++k) {
-    if (Status error = read_image(rig.maps[k].path, c.maps[k]); !error) return error;
+    if (Status error = images.read(rig.maps[k].path, c.maps[k]); !error) return error;
     if (c.maps[k].channels < 2)
       return Status::failure(Result::invalid_data, rig.maps[k].path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
   }
@@ -219,7 +277,7 @@ Status load_rig_maps(Character& c, const std::string& path, std::vector<std::str
                        std::to_string(kShadedRegions / 4) + " (" + std::to_string(kShadedRegions) + " regions), composite --rig bakes them all");
   c.masks.resize(rig.mask_paths.size());
   for (size_t m = 0; m < rig.mask_paths.size(); ++m)
-    if (Status error = read_image(rig.mask_paths[m], c.masks[m]); !error) return error;
+    if (Status error = images.read(rig.mask_paths[m], c.masks[m]); !error) return error;
   for (const Region& r : rig.regions) {
     if (r.mask >= c.masks.size() && !(c.masks.empty() && rig.regions.size() == 1))
       return Status::failure(Result::invalid_data, path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size()));
@@ -227,8 +285,8 @@ Status load_rig_maps(Character& c, const std::string& path, std::vector<std::str
       return Status::failure(Result::invalid_data, rig.mask_paths[r.mask] + ": region \"" + r.name + "\" needs channel " + "rgba"[r.channel] +
                                                        ", but the mask has " + std::to_string(c.masks[r.mask].channels) + " channel(s)");
   }
-  if (Status error = load_layer(rig, true, c.base_color, c.color_variants, path, warnings); !error) return error;
-  return load_layer(rig, false, c.base_occlusion, c.occlusion_variants, path, warnings);
+  if (Status error = load_layer(rig, true, c.base_color, c.color_variants, path, images, warnings); !error) return error;
+  return load_layer(rig, false, c.base_occlusion, c.occlusion_variants, path, images, warnings);
 }
 
 }  // namespace
@@ -250,9 +308,12 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
   if (Status error = load_gltf(mesh_path, c.scene); !error) return error;
   warnings.insert(warnings.end(), c.scene.warnings.begin(), c.scene.warnings.end());
   if (Status error = choose_parts(c, path, mesh_path, nodes, warnings); !error) return error;
-  if (Status error = decode_part_maps(c, warnings); !error) return error;
+  RigImages images;
+  if (c.has_rig)
+    if (Status error = images.plan(rig_image_uses(c.rig)); !error) return error;
+  if (Status error = decode_part_maps(c, images, warnings); !error) return error;
   if (!c.has_rig) return {};
-  return load_rig_maps(c, path, warnings);
+  return load_rig_maps(c, path, images, warnings);
 }
 
 SourceInputs source_inputs(const Character& c, const Pose& pose) {

@@ -25,7 +25,8 @@ Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name,
   int width = 0, height = 0, channels = 0;
   if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &width, &height, &channels))
     return Status::failure(Result::invalid_data, name + ": not a readable JPEG file (" + std::string(stbi_failure_reason() ? stbi_failure_reason() : "unknown error") + ")");
-  if (width <= 0 || height <= 0 || uint64_t(width) * uint64_t(height) > max_pixels) return Status::failure(Result::too_large, name + ": image too large");
+  if (width <= 0 || height <= 0) return Status::failure(Result::invalid_data, name + ": a JPEG of no pixels");
+  if (Status e = check_decoded_size(name, uint64_t(width), uint64_t(height), uint64_t(channels), 1, bytes.size(), max_pixels); !e) return e;
   int w = 0, h = 0, c = 0;
   std::unique_ptr<stbi_uc, void (*)(void*)> pixels(stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &c, 0), stbi_image_free);
   if (!pixels) return Status::failure(Result::invalid_data, name + ": JPEG " + std::string(stbi_failure_reason() ? stbi_failure_reason() : "decoding failed"));
@@ -35,6 +36,23 @@ Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name,
 }
 
 }  // namespace
+
+Status check_decoded_size(const std::string& name, uint64_t width, uint64_t height, uint64_t channels, uint64_t bytes_per_channel,
+                          uint64_t file_bytes, uint64_t max_pixels) {
+  const uint64_t pixels = width * height, decoded = pixels * channels * bytes_per_channel;
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  if (pixels > max_pixels)
+    return Status::failure(Result::too_large, name + ": image too large (" + size + " is " + std::to_string(pixels) + " pixels; the limit is " +
+                                                  std::to_string(max_pixels) + ")");
+  if (decoded > kMaxDecodedBytes)
+    return Status::failure(Result::too_large, name + ": image too large (" + size + " decodes to " + std::to_string(decoded) + " bytes; the limit is " +
+                                                  std::to_string(kMaxDecodedBytes) + ")");
+  if (decoded > (uint64_t(64) << 20) && decoded > kMaxDecodeRatio * std::max<uint64_t>(file_bytes, 1))
+    return Status::failure(Result::too_large, name + ": its header claims " + size + " (" + std::to_string(decoded) + " bytes decoded) from a file of " +
+                                                  std::to_string(file_bytes) + " bytes, more than " + std::to_string(kMaxDecodeRatio) +
+                                                  " to 1: a truncated file or a decompression bomb");
+  return {};
+}
 
 Status read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes) {
   bytes.clear();

@@ -62,8 +62,15 @@ bool read_png_bytes(const uint8_t* bytes, size_t size, Image& out, uint64_t max_
   png_set_user_limits(png, 0x7fffffff, 0x7fffffff);
   png_read_info(png, info);
   const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
-  if (uint64_t(width) * height > max_pixels) state.code = Result::too_large, png_error(png, "image too large");
   const int color = png_get_color_type(png, info), depth = png_get_bit_depth(png, info);
+  char too_large[256] = {};
+  {
+    // Decoded as 8 or 16 bits, with alpha where tRNS or the colour type has it (what is read below).
+    const uint64_t channels = (color & PNG_COLOR_MASK_COLOR ? 3 : 1) + ((color & PNG_COLOR_MASK_ALPHA) || png_get_valid(png, info, PNG_INFO_tRNS) ? 1 : 0);
+    const Status e = check_decoded_size("", width, height, channels, depth == 16 ? 2 : 1, size, max_pixels);
+    if (!e) std::snprintf(too_large, sizeof too_large, "%s", e.message.c_str() + 2);  // without the empty name's ": "
+  }  // (no C++ object may live across png_error's longjmp)
+  if (too_large[0]) state.code = Result::too_large, png_error(png, too_large);
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
   if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);

@@ -8,6 +8,8 @@
 
 #include <fstream>
 
+#include <zlib.h>
+
 #include "../temp_folder.h"
 
 namespace wr::io {
@@ -82,7 +84,49 @@ TEST(Image, BrokenFilesSayWhy) {
   EXPECT_EQ(read_image(dir.path.string(), img).message, dir.path.string() + ": is a folder, not a file");
   EXPECT_EQ(read_image(dir / "missing.jpg", img).message.rfind(dir / "missing.jpg" + ": cannot open", 0), 0u);
   // Too many pixels: refused from the header, before decoding.
-  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63).message, dir / "full.jpg" + ": image too large");
+  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63).message, dir / "full.jpg" + ": image too large (64x64 is 4096 pixels; the limit is 4032)");
+}
+
+// A PNG whose header claims `w` x `h` (colour type `color`, `depth` bits) and whose data is a few
+// bytes of a zlib stream: what a truncated file or a decompression bomb looks like from its header.
+std::string png_header_only(const TempFolder& dir, const char* name, uint32_t w, uint32_t h, uint8_t depth, uint8_t color) {
+  auto be32 = [](std::string& s, uint32_t v) {
+    for (int k = 3; k >= 0; --k) s += char((v >> (8 * k)) & 0xff);
+  };
+  auto chunk = [&](std::string& out, const char* type, const std::string& data) {
+    be32(out, uint32_t(data.size()));
+    const std::string body = std::string(type, 4) + data;
+    out += body;
+    be32(out, uint32_t(crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size()))));
+  };
+  std::string ihdr;
+  be32(ihdr, w), be32(ihdr, h);
+  ihdr += char(depth), ihdr += char(color), ihdr += std::string(3, '\0');
+  std::string png = "\x89PNG\r\n\x1a\n";
+  chunk(png, "IHDR", ihdr);
+  chunk(png, "IDAT", std::string("\x78\x9c\x03\x00", 4));
+  chunk(png, "IEND", "");
+  const std::string path = dir / name;
+  std::ofstream(path, std::ios::binary) << png;
+  return path;
+}
+
+TEST(Image, DecodedSizesHaveABudgetCheckedFromTheHeader) {
+  // 16384 x 16384 RGBA16 is 2^28 pixels (at the pixel limit) but 2 GiB decoded: over the 1 GiB
+  // budget. 8192 x 8192 RGB8 (192 MiB) from a file of 61 bytes is past 2048 to 1. A 2000 x 2000
+  // RGBA8 (16 MB, under 64 MiB) from the same few bytes is decoded (and found truncated).
+  TempFolder dir;
+  Image img;
+  const std::string big = png_header_only(dir, "big16.png", 16384, 16384, 16, 6);
+  EXPECT_EQ(read_image(big, img).message, big + ": image too large (16384x16384 decodes to 2147483648 bytes; the limit is 1073741824)");
+  EXPECT_EQ(read_image(big, img).code, Result::too_large);
+  const std::string bomb = png_header_only(dir, "bomb.png", 8192, 8192, 8, 2);
+  EXPECT_EQ(read_image(bomb, img).message,
+            bomb + ": its header claims 8192x8192 (201326592 bytes decoded) from a file of 61 bytes, more than 2048 to 1: a truncated file or a decompression bomb");
+  const std::string small = png_header_only(dir, "small.png", 2000, 2000, 8, 6);
+  const Status s = read_image(small, img);
+  EXPECT_EQ(s.code, Result::invalid_data) << s.message;
+  EXPECT_TRUE(img.pixels.empty());
 }
 
 }  // namespace

@@ -143,7 +143,7 @@ TEST(Png, RefusesHugeImagesBeforeAllocating) {
   const Image img = random_image(100, 100, 1, 8, 2);
   ASSERT_EQ(write_png(dir / "big.png", img.view()).message, "");
   Image back;
-  EXPECT_EQ(read_png(dir / "big.png", back, 5000).message, dir / "big.png" + ": image too large");
+  EXPECT_EQ(read_png(dir / "big.png", back, 5000).message, dir / "big.png" + ": image too large (100x100 is 10000 pixels; the limit is 5000)");
 }
 
 TEST(Png, FailedWritesLeaveNothingBehind) {

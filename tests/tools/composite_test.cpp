@@ -310,3 +310,27 @@ TEST_F(CompositeCli, RigWithMoreRegionsThanTheRendererShadesBakesThemAll) {
   ASSERT_EQ(run("composite" + maps + mask + mask + mask + mask + mask + " --weights 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0.7 --out " + dir / "flags17.png").code, 0);
   EXPECT_EQ(rig_bake::bytes_of(dir / "wide.png"), rig_bake::bytes_of(dir / "flags17.png"));
 }
+
+TEST_F(CompositeCli, ARigNamingOneImageManyTimesDecodesItOnceWithinTheBudget) {
+  // 2,003 masks naming one 1024 x 1024 RGBA PNG of zeros (4 MiB decoded, a few KiB on disk): each use
+  // counts against the 4 GiB a rig's images may decode to in all, so the rig is refused with one line
+  // when the budget is passed (once after 51 s and 1.6 GB, decoding the file 2,003 times); 100 uses
+  // load and bake.
+  Image zeros{1024, 1024, 4, 8, std::vector<uint8_t>(size_t(1024) * 1024 * 4, 0)};
+  ASSERT_EQ(wr::io::write_png(dir / "zeros.png", zeros.view()).message, "");
+  auto rig_with = [&](int masks) {
+    std::string list;
+    for (int m = 0; m < masks; ++m) list += std::string(m ? ", " : "") + "\"zeros.png\"";
+    const std::string path = dir / ("many" + std::to_string(masks) + ".rig.json").c_str();
+    std::ofstream(path) << R"({"version": 1, "mesh": {"file": ")" << WRINKLES_SOURCE_DIR << R"(/assets/blender/sleeve.glb"},
+      "base_normal_map": "base.png", "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
+      "masks": [)" << list << R"(], "regions": [{"name": "a", "channel": "r", "weight": 0.5}]})";
+    return path;
+  };
+  const CliRun many = run("composite --rig " + rig_with(2003) + " --time 0 --out " + dir / "many.png");
+  EXPECT_EQ(many.code, 1) << many.output;
+  EXPECT_NE(many.output.find("zeros.png: the rig's images decode to more than 4 GiB in all"), std::string::npos) << many.output;
+  EXPECT_EQ(std::count(many.output.begin(), many.output.end(), '\n'), 1) << many.output;
+  const CliRun some = run("composite --rig " + rig_with(100) + " --time 0 --out " + dir / "some.png");
+  EXPECT_EQ(some.code, 0) << some.output;
+}

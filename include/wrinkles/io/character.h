@@ -89,6 +89,10 @@ void two_maps(const Rig& rig, int& stretch, int& compress);
 // load with a warning, and `composite --rig` bakes them all.
 inline constexpr size_t kShadedMaps = 8, kShadedRegions = 40;
 
+// What a rig's images (maps, masks, layers, base map) may decode to in all, each use of a file
+// counted (a file named many times is decoded once and copied).
+inline constexpr uint64_t kMaxRigImageBytes = uint64_t(4) << 30;
+
 // Every map's weight per mask slot at `time`, slot-major: out[slot * K + k] with
 // K = rig.maps.size() and slot = 4 * mask + channel; regions sharing a slot add (clamped to 1). There
 // are 4 slots per mask, or one when the rig has a single region and no mask (it covers everything).

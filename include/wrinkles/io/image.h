@@ -14,6 +14,16 @@ namespace wr::io {
 // Reads a PNG (as read_png does) or a JPEG (1 or 3 channels, 8 bits, as stored). Returns ok or a code and one
 // line naming the file and the cause; images over max_pixels are refused before they are decoded.
 Status read_image(const std::string& path, Image& out, uint64_t max_pixels = uint64_t(1) << 28);
+
+// The decoded-size budget every image reader checks from the file's header, before decoding: at most
+// max_pixels pixels (2^28 by default), at most kMaxDecodedBytes bytes decoded (1 GiB), and, past
+// 64 MiB decoded, at most kMaxDecodeRatio decoded bytes per byte of the file (a PNG's deflate cannot
+// exceed about 1032:1; a larger ratio is a truncated file or a decompression bomb). Ok, or too_large
+// and "NAME: why", with the sizes and the limit.
+inline constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 30;
+inline constexpr uint64_t kMaxDecodeRatio = 2048;
+Status check_decoded_size(const std::string& name, uint64_t width, uint64_t height, uint64_t channels, uint64_t bytes_per_channel,
+                          uint64_t file_bytes, uint64_t max_pixels);
 Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
                          uint64_t max_pixels = uint64_t(1) << 28);
 
