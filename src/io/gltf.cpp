@@ -8,8 +8,12 @@
 
 #include <tiny_gltf.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -348,6 +352,49 @@ void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, c
   read_indices(s);
 }
 
+// External files (buffer and image URIs), read by tinygltf through these callbacks: only regular files
+// inside the glTF file's own folder (an absolute URI, or one that climbs out with "..", is refused
+// unless WRINKLES_ALLOW_OUTSIDE_URIS=1), and not FIFOs, devices or folders (which would block or
+// mislead), each with its real cause; all uses together at most kMaxExternalBytes.
+constexpr uint64_t kMaxExternalBytes = uint64_t(4) << 30;
+struct ExternalFiles {
+  std::string base_dir;
+  uint64_t bytes;
+};
+
+bool external_exists(const std::string& path, void*) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 || errno != ENOENT;  // the reader says why it cannot be read
+}
+
+bool read_external(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  auto& files = *static_cast<ExternalFiles*>(user);
+  namespace fs = std::filesystem;
+  fs::path base = fs::absolute(files.base_dir).lexically_normal();
+  if (base.filename().empty()) base = base.parent_path();  // "dir/" and "dir/." name dir
+  const fs::path file = fs::absolute(path).lexically_normal();
+  const auto [b, f] = std::mismatch(base.begin(), base.end(), file.begin(), file.end());
+  const char* allow = std::getenv("WRINKLES_ALLOW_OUTSIDE_URIS");
+  if (b != base.end() && !(allow && std::string(allow) == "1")) {
+    if (err) *err = "refers to a file outside the glTF file's folder (absolute, or climbing out with \"..\"); set WRINKLES_ALLOW_OUTSIDE_URIS=1 to allow it";
+    return false;
+  }
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return err && (*err = std::strerror(errno), true), false;
+  const char* kind = S_ISDIR(st.st_mode) ? "a folder" : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)" : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                     : S_ISSOCK(st.st_mode) ? "a socket" : nullptr;
+  if (kind) return err && (*err = std::string("is ") + kind + ", not a file", true), false;
+  files.bytes += uint64_t(st.st_size);
+  if (files.bytes > kMaxExternalBytes)
+    return err && (*err = "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) + " MiB (each use of a file counts)", true), false;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return err && (*err = std::strerror(errno), true), false;
+  out->resize(size_t(st.st_size));
+  if (!in.read(reinterpret_cast<char*>(out->data()), std::streamsize(out->size())))
+    return err && (*err = "read error (" + std::string(std::strerror(errno)) + ")", true), false;
+  return true;
+}
+
 // Parses .glb (by its magic) or .gltf bytes; external files resolve against base_dir.
 void load_model_memory(std::span<const uint8_t> input, const std::string& base_dir, tinygltf::Model& model) {
   if (input.empty()) fail("empty file", Result::data_too_short);
@@ -358,6 +405,8 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
   const std::vector<uint8_t>& bytes = prepared.bytes;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
+  ExternalFiles files{base_dir, 0};
+  loader.SetFsCallbacks({external_exists, tinygltf::ExpandFilePath, read_external, nullptr, &files});
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
@@ -393,13 +442,13 @@ Status load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
     for (std::string& w : scene.warnings) w = detail::printable(w);
   } catch (const Failure& f) {
     scene = Scene{};
-    return Status::failure(f.status.code, name + ": " + detail::printable(f.status.message));
+    return Status::failure(f.status.code, detail::shortened(name + ": " + detail::printable(f.status.message)));
   } catch (const std::bad_alloc&) {
     scene = Scene{};
     return Status::failure(Result::too_large, name + ": out of memory");
   } catch (const std::exception& e) {
     scene = Scene{};
-    return Status::failure(Result::invalid_data, name + ": " + detail::printable(one_line(e.what())));
+    return Status::failure(Result::invalid_data, detail::shortened(name + ": " + detail::printable(one_line(e.what()))));
   }
   return {};
 }

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 #include <cstring>
 
 namespace wr::io::detail {
@@ -109,6 +111,45 @@ Status check_layout(const nlohmann::json& j) {
   return {};
 }
 
+// External URIs of buffers and images: relative paths that stay inside the glTF file's folder, unless
+// WRINKLES_ALLOW_OUTSIDE_URIS=1 (an absolute path, a "file:" or other scheme, or ".." climbing above
+// the folder is refused, naming the glTF path). Percent escapes are decoded first, as tinygltf does.
+Status check_uris(const nlohmann::json& j) {
+  const char* allow = std::getenv("WRINKLES_ALLOW_OUTSIDE_URIS");
+  if (allow && std::string(allow) == "1") return {};
+  for (const char* list : {"buffers", "images"}) {
+    auto items = j.find(list);
+    if (items == j.end() || !items->is_array()) continue;
+    for (size_t i = 0; i < items->size(); ++i) {
+      const nlohmann::json& item = (*items)[i];
+      if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
+      const std::string raw = item["uri"].get<std::string>();
+      if (raw.rfind("data:", 0) == 0) continue;
+      std::string uri;
+      for (size_t k = 0; k < raw.size(); ++k) {
+        if (raw[k] == '%' && k + 2 < raw.size() && std::isxdigit(static_cast<unsigned char>(raw[k + 1])) && std::isxdigit(static_cast<unsigned char>(raw[k + 2])))
+          uri += char(std::stoi(raw.substr(k + 1, 2), nullptr, 16)), k += 2;
+        else uri += raw[k];
+      }
+      int depth = 0;
+      bool outside = uri.empty() || uri[0] == '/' || uri[0] == '\\' || uri.find(':') != std::string::npos;  // absolute, a drive or a scheme
+      for (size_t start = 0; !outside && start <= uri.size();) {
+        const size_t slash = uri.find_first_of("/\\", start);
+        const std::string part = uri.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+        if (part == "..") outside = --depth < 0;
+        else if (!part.empty() && part != ".") ++depth;
+        if (slash == std::string::npos) break;
+        start = slash + 1;
+      }
+      if (outside)
+        return Status::failure(Result::invalid_data, std::string(list) + "[" + std::to_string(i) + "].uri: " + quoted(item["uri"]) +
+                                                         " refers to a file outside the glTF file's folder (absolute, or climbing out with \"..\"); set "
+                                                         "WRINKLES_ALLOW_OUTSIDE_URIS=1 to allow it");
+    }
+  }
+  return {};
+}
+
 // The checks and rewrites on the JSON; sets `changed` when the JSON was modified.
 Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
   if (!j.is_object()) return Status::failure(Result::unknown_format, "not a glTF file (the JSON is not an object)");
@@ -126,6 +167,7 @@ Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
         return Status::failure(Result::unsupported, "requires the extension " + name + ", which wrinkles does not support (it supports " + supported_list() + ")");
     }
   if (Status error = check_layout(j); !error) return error;
+  if (Status error = check_uris(j); !error) return error;
   // KHR_draco_mesh_compression's accessors have no bufferView, which tinygltf 2.7 refuses: point them
   // at the compressed view for now; decode_draco() gives them views of the decoded data.
   if (auto meshes = j.find("meshes"); meshes != j.end() && meshes->is_array())

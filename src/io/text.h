@@ -25,4 +25,13 @@ inline std::string printable(const std::string& s) {
   return out;
 }
 
+// At most `limit` characters of a message: a longer one keeps its start and says how long it was (a
+// truncated data: URI, a 50 MB value, would otherwise be echoed whole).
+inline std::string shortened(const std::string& s, size_t limit = 320) {
+  if (s.size() <= limit) return s;
+  size_t cut = limit - 40;
+  while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 sequence
+  return s.substr(0, cut) + "... (" + std::to_string(s.size()) + " characters in all)";
+}
+
 }  // namespace wr::io::detail

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -502,6 +504,65 @@ TEST(Gltf, OffsetsLengthsAndStridesAreCheckedAsGltfRequires) {
     EXPECT_NE(s.message.find(c.message), std::string::npos) << c.what << ": " << s.message;
     EXPECT_EQ(std::count(s.message.begin(), s.message.end(), '\n'), 0) << c.what;
   }
+}
+
+}  // namespace
+}  // namespace wr::io
+
+namespace wr::io {
+namespace {
+
+// The morph quad as .gltf with its buffer URI replaced by `uri` (the .bin is written beside it).
+std::string quad_with_buffer_uri(const TempFolder& dir, const std::string& uri) {
+  test::GltfBuilder b = test::morph_quad();
+  b.write_gltf(dir.path.string(), "quad");
+  std::ifstream in(dir / "quad.gltf");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["buffers"][0]["uri"] = uri;
+  std::ofstream(dir / "uri.gltf") << j.dump();
+  return dir / "uri.gltf";
+}
+
+TEST(Gltf, BufferUrisMustBeRegularFilesInTheFilesFolder) {
+  // A FIFO (once: blocked forever), a folder, a file outside the folder by an absolute path or by
+  // "..": refused with their real cause; a file in a subfolder is fine, and one outside is read when
+  // WRINKLES_ALLOW_OUTSIDE_URIS=1 asks for it.
+  TempFolder dir;
+  std::filesystem::create_directories(dir.path / "sub" / "deeper");
+  ASSERT_EQ(mkfifo((dir / "pipe.bin").c_str(), 0600), 0);
+  Scene scene;
+  auto message = [&](const std::string& uri) { return load_gltf(quad_with_buffer_uri(dir, uri), scene).message; };
+  EXPECT_NE(message("pipe.bin").find("is a FIFO (named pipe), not a file"), std::string::npos) << message("pipe.bin");
+  EXPECT_NE(message("sub").find("is a folder, not a file"), std::string::npos) << message("sub");
+  EXPECT_NE(message("/etc/passwd").find("refers to a file outside the glTF file's folder"), std::string::npos) << message("/etc/passwd");
+  std::filesystem::copy_file(dir.path / "quad.bin", dir.path / "sub" / "quad.bin");
+  std::filesystem::copy_file(dir.path / "quad.bin", dir.path / "sub" / "deeper" / "x.bin");
+  EXPECT_EQ(message("sub/quad.bin"), "");
+  EXPECT_EQ(message("sub/deeper/../quad.bin"), "");  // climbs, but stays inside
+  // From a file in sub/, "../quad.bin" climbs out.
+  test::GltfBuilder b = test::morph_quad();
+  b.write_gltf((dir.path / "sub").string(), "inner");
+  std::ifstream in(dir / "sub/inner.gltf");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["buffers"][0]["uri"] = "../quad.bin";
+  std::ofstream(dir / "sub/climb.gltf") << j.dump();
+  const std::string climb = load_gltf(dir / "sub/climb.gltf", scene).message;
+  EXPECT_NE(climb.find("refers to a file outside the glTF file's folder"), std::string::npos) << climb;
+  EXPECT_EQ(std::count(climb.begin(), climb.end(), '\n'), 0);
+  setenv("WRINKLES_ALLOW_OUTSIDE_URIS", "1", 1);
+  EXPECT_EQ(load_gltf(dir / "sub/climb.gltf", scene).message, "");
+  unsetenv("WRINKLES_ALLOW_OUTSIDE_URIS");
+}
+
+TEST(Gltf, AVeryLongProblemIsShortenedInItsMessage) {
+  // A truncated data: URI of 100,000 characters: the message keeps its start and says how long it was.
+  TempFolder dir;
+  const std::string uri = "data:application/octet-stream;base64," + std::string(100000, 'A') + "!";
+  Scene scene;
+  const std::string m = load_gltf(quad_with_buffer_uri(dir, uri), scene).message;
+  EXPECT_FALSE(m.empty());
+  EXPECT_LE(m.size(), 320u) << m.size();
+  EXPECT_NE(m.find("characters in all)"), std::string::npos) << m;
 }
 
 }  // namespace
