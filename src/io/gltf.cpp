@@ -497,10 +497,19 @@ void convert_nodes(const tinygltf::Model& m, Scene& scene) {
         fail("nodes[" + std::to_string(c) + "]: has more than one parent or is its own child (node cycle)");
       scene.nodes[size_t(c)].parent = int(i);
     }
-  for (size_t i = 0; i < scene.nodes.size(); ++i) {  // a cycle: following parents never ends
-    size_t steps = 0;
-    for (int p = scene.nodes[i].parent; p >= 0; p = scene.nodes[size_t(p)].parent)
-      if (++steps > scene.nodes.size()) fail("nodes[" + std::to_string(i) + "]: node cycle");
+  // A cycle: following parents comes back to a node of the same walk. Each node is walked once (its
+  // state: 0 not yet, 1 on the current walk, 2 known to reach a root), so a chain of any length is
+  // linear time.
+  std::vector<unsigned char> state(scene.nodes.size(), 0);
+  std::vector<size_t> walk;
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    walk.clear();
+    for (int p = int(i); p >= 0 && state[size_t(p)] != 2; p = scene.nodes[size_t(p)].parent) {
+      if (state[size_t(p)] == 1) fail("nodes[" + std::to_string(p) + "]: node cycle");
+      state[size_t(p)] = 1;
+      walk.push_back(size_t(p));
+    }
+    for (size_t n : walk) state[n] = 2;
   }
 }
 

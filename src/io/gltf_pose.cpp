@@ -101,12 +101,16 @@ Mat4d local_matrix_d(const Node& n) {
 }
 
 // World transform of `node` at the pose, in double, memoised in `cache` (valid[] marks entries).
+// Iterative (a chain of 10^5 nodes would overflow the stack recursing).
 const Mat4d& world_d(const Scene& scene, const Pose& pose, int node, std::vector<Mat4d>& cache, std::vector<unsigned char>& valid) {
-  if (!valid[size_t(node)]) {
-    const int parent = scene.nodes[size_t(node)].parent;
-    const Mat4d local = local_matrix_d(pose.nodes[size_t(node)]);
-    cache[size_t(node)] = parent >= 0 ? world_d(scene, pose, parent, cache, valid) * local : local;
-    valid[size_t(node)] = 1;
+  thread_local std::vector<int> chain;
+  chain.clear();
+  for (int k = node; k >= 0 && !valid[size_t(k)]; k = scene.nodes[size_t(k)].parent) chain.push_back(k);
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const int k = *it, parent = scene.nodes[size_t(k)].parent;
+    const Mat4d local = local_matrix_d(pose.nodes[size_t(k)]);
+    cache[size_t(k)] = parent >= 0 ? cache[size_t(parent)] * local : local;
+    valid[size_t(k)] = 1;
   }
   return cache[size_t(node)];
 }

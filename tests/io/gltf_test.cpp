@@ -567,3 +567,28 @@ TEST(Gltf, AVeryLongProblemIsShortenedInItsMessage) {
 
 }  // namespace
 }  // namespace wr::io
+
+namespace wr::io {
+namespace {
+
+TEST(Gltf, LongNodeChainsLoadAndTheirCyclesAreFound) {
+  // 200,000 nodes in one chain (each walked once: this took minutes when every node walked its whole
+  // ancestry), then the same chain closed into a cycle by its last node.
+  TempFolder dir;
+  const size_t n = 200000;
+  std::string nodes;  // all but the last
+  for (size_t i = 0; i + 1 < n; ++i) nodes += "{\"children\":[" + std::to_string(i + 1) + "]},";
+  std::ofstream(dir / "chain.gltf") << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[)" << nodes << "{}]}";
+  Scene scene;
+  ASSERT_EQ(load_gltf(dir / "chain.gltf", scene).message, "");
+  EXPECT_EQ(scene.nodes[n - 1].parent, int(n - 2));
+  Pose pose;
+  evaluate_pose(scene, -1, 0.0f, pose);
+  EXPECT_EQ(pose.world.size(), n);
+  std::ofstream(dir / "cycle.gltf") << R"({"asset":{"version":"2.0"},"nodes":[)" << nodes << R"({"children":[0]}]})";
+  const std::string m = load_gltf(dir / "cycle.gltf", scene).message;
+  EXPECT_NE(m.find(": node cycle"), std::string::npos) << m;  // 0 -> 1 -> ... -> 199999 -> 0
+}
+
+}  // namespace
+}  // namespace wr::io
