@@ -112,6 +112,7 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
     ++line_number;
     return true;
   };
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") at = 3;  // a UTF-8 byte order mark (Excel writes one) is not part of the header
   std::string_view line;
   if (!next_line(line)) return Status::failure(Result::data_too_short, name + ": empty file");
   const std::vector<std::string_view> header = fields(line);

@@ -4,8 +4,10 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "wrinkles/io/image.h"
+#include "text.h"
 
 namespace wr::io {
 
@@ -60,7 +62,9 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
 
 // The part's material maps: the base colour factor, texture and transform of its first primitive's
 // material (and the transform the rig's maps are read through: Material::map_uv), and (when
-// `normal_map`) the normal texture, scale and transform of the first primitive's material that has one. A part without a material keeps the renderer's skin-like colour and a flat base.
+// `normal_map`) the normal texture, scale and transform of the first primitive's material that has
+// one (a one-channel image is no normal map: a warning and a flat base). A part without a material
+// keeps the renderer's skin-like colour and a flat base.
 void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vector<int>& normal_slots, std::vector<int>& color_slots,
                    std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
@@ -79,6 +83,11 @@ void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vect
       part.normal_scale = m.normal_scale;
       std::copy(&m.normal_uv[0][0], &m.normal_uv[0][0] + 6, &part.base_uv[0][0]);
       part.base = decode_once(c, m.normal_image, normal_slots, c.bases, "normal texture", "shading with a flat base", warnings);
+      if (part.base >= 0 && c.bases[size_t(part.base)].channels < 2) {
+        warnings.push_back(c.path + ": images[" + std::to_string(m.normal_image) + "]: a normal texture needs 2, 3 or 4 channels, this one has 1; shading " +
+                           "with a flat base");
+        part.base = -1;
+      }
       return;  // the colour came from this or an earlier primitive
     }
   }
@@ -208,6 +217,30 @@ std::vector<std::string> rig_image_uses(const Rig& rig) {
   return uses;
 }
 
+// A morph-driven weight naming a target the primary node's mesh does not have (by name, or by a
+// decimal index in range) reads 0: said once per name.
+void warn_unknown_morphs(const Character& c, const std::string& path, std::vector<std::string>& warnings) {
+  if (c.node < 0) return;
+  const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(c.node)].mesh)];
+  std::set<std::string> said;
+  auto check = [&](const WeightSource& s, const std::string& where) {
+    if (s.kind != WeightSource::Kind::morph) return;
+    for (const std::string& name : s.morph_names) {
+      const bool named = std::find(mesh.target_names.begin(), mesh.target_names.end(), name) != mesh.target_names.end();
+      const bool index = !name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string::npos &&
+                         std::stoul(name) < mesh.default_weights.size();
+      if (!named && !index && said.insert(name).second)
+        warnings.push_back(path + ": " + where + ": the mesh has no morph target \"" + detail::shortened(detail::printable(name), 80) +
+                           "\" (its targets: " + std::to_string(mesh.default_weights.size()) + "); it reads 0");
+    }
+  };
+  for (size_t r = 0; r < c.rig.regions.size(); ++r) {
+    const Region& region = c.rig.regions[r];
+    check(region.weight, "regions[" + std::to_string(r) + "].weight");
+    for (size_t k = 0; k < region.map_weights.size(); ++k) check(region.map_weights[k], "regions[" + std::to_string(r) + "].weights");
+  }
+}
+
 // Base normal maps and colours, each image decoded once.
 Status decode_part_maps(Character& c, RigImages& images, std::vector<std::string>& warnings) {
   std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
@@ -313,6 +346,7 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
     if (Status error = images.plan(rig_image_uses(c.rig)); !error) return error;
   if (Status error = decode_part_maps(c, images, warnings); !error) return error;
   if (!c.has_rig) return {};
+  warn_unknown_morphs(c, path, warnings);
   return load_rig_maps(c, path, images, warnings);
 }
 

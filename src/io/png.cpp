@@ -99,7 +99,9 @@ void write_bytes(png_structp png, png_bytep data, size_t length) {
   auto* w = static_cast<Writer*>(png_get_io_ptr(png));
   if (std::fwrite(data, 1, length, w->file) != length) {
     w->failed = true;
-    png_error(png, "write failed (disk full?)");
+    char reason[160];
+    std::snprintf(reason, sizeof reason, "write failed (%s)", std::strerror(errno ? errno : EIO));
+    png_error(png, reason);
   }
 }
 void flush_bytes(png_structp png) { std::fflush(static_cast<Writer*>(png_get_io_ptr(png))->file); }

@@ -37,7 +37,7 @@ class Reader {
   explicit Reader(std::string base_dir) : base_dir_(std::move(base_dir)) {}
 
   [[noreturn]] void fail(const std::string& path, const std::string& message, Result code = Result::invalid_data) const {
-    throw Problem{path + ": " + message, code};
+    throw Problem{(path.empty() ? "the file" : path) + ": " + message, code};  // "" is the top level
   }
 
   // Checks that `obj` at `path` is an object holding only `allowed` keys.
@@ -378,7 +378,21 @@ Status load_rig_text(const std::string& text, const std::string& name, const std
   if (text.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
   json j;
   try {
-    j = json::parse(text);
+    // A key given twice in one object would silently keep the last value: refused, naming it. The
+    // parser calls back per key; `keys` holds one set per open object.
+    std::vector<std::set<std::string>> keys;
+    std::string duplicate;
+    const json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
+      if (event == json::parse_event_t::object_start) keys.emplace_back();
+      else if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+      else if (event == json::parse_event_t::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+        duplicate = parsed.get<std::string>();
+      return true;
+    };
+    j = json::parse(text, check);
+    if (!duplicate.empty())
+      return Status::failure(Result::invalid_data, name + ": the key \"" + detail::shortened(detail::printable(duplicate), 80) +
+                                                       "\" appears twice in one object (which value was meant?)");
   } catch (const json::parse_error& e) {
     return Status::failure(Result::invalid_data, name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")");
   } catch (const json::exception& e) {  // e.g. a number too large for a double

@@ -60,6 +60,14 @@ TEST(Capture, PlainCsvWithSecondsAndAnyCase) {
   EXPECT_EQ(arkit_index("tongue"), -1);
 }
 
+TEST(Capture, AByteOrderMarkIsNotPartOfTheHeader) {
+  // Excel's "CSV UTF-8" starts with EF BB BF: once "no Timecode or time column".
+  CaptureTake take;
+  const Status s = parse_capture("\xEF\xBB\xBFtime,jawOpen\n0,0\n1,1\n", "bom.csv", 30.0f, take);
+  ASSERT_EQ(s.message, "");
+  EXPECT_EQ(take.times.size(), 2u);
+}
+
 TEST(Capture, BadRowsNameTheLine) {
   CaptureTake take;
   const std::string header = "time,jawOpen\n";

@@ -105,6 +105,11 @@ TEST(Rig, ProblemsAreReportedWithTheirJsonPath) {
          R"(dynamic.smoothing: "cubic" is not one of angle, uniform, none, vertex-index)");
   expect(R"("regions": [])", "regions: must be a non-empty array");
   EXPECT_EQ(error_of(dir, R"({"version": 2})"), file + ": version: 2 is not a supported version (1)");
+  EXPECT_EQ(error_of(dir, "[1, 2]"), file + ": the file: must be an object, not array");  // once "rig.json: : must be ..."
+  EXPECT_EQ(error_of(dir, "{" + head + R"(, "regions": [{"name": "a", "weight": 0, "weight": 1}]})"),
+            file + R"(: the key "weight" appears twice in one object (which value was meant?))");
+  EXPECT_EQ(error_of(dir, "{" + head + R"(, "regions": [{"name": "a", "weight": 0}], "blend": "rnm", "blend": "udn"})"),
+            file + R"(: the key "blend" appears twice in one object (which value was meant?))");
   EXPECT_EQ(error_of(dir, R"({"version": 4294967297})"), file + ": version: 4294967297 is not a supported version (1)");  // once version 1
   EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "nothere.glb"}})"), file + R"(: mesh.file: file "nothere.glb" not found)");
   EXPECT_EQ(error_of(dir, R"({"version": 1, "mesh": {"file": "char.glb"}, "regions": [{"name": "a", "weight": 0}]})"),

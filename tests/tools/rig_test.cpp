@@ -98,4 +98,22 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
   EXPECT_EQ(wr::test::run_cli("rig frobnicate", dir.path.string()).code, 2);
 }
 
+TEST(RigInit, AMorphNameTheMeshLacksIsSaidOnLoad) {
+  // A region driven by "Nope" on a mesh whose targets are Frown and Smile reads 0, with a warning.
+  wr::test::TempFolder dir;
+  const std::string glb = quad_with_targets(dir, {"Frown", "Smile"});
+  const std::string rig = (dir.path / "char.json").string();
+  ASSERT_EQ(wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16", dir.path.string()).code, 0);
+  nlohmann::json j;
+  std::ifstream(rig) >> j;
+  j["regions"][0]["weight"] = {{"morph", {{"Nope", 1.0}}}};
+  std::ofstream(rig) << j.dump();
+  wr::io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(wr::io::load_character(rig, c, warnings).message, "");
+  bool said = false;
+  for (const std::string& w : warnings) said |= w.find("regions[0].weight: the mesh has no morph target \"Nope\"") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 }  // namespace
