@@ -132,6 +132,18 @@ inline bool strain_option(const char* command, const std::string& option, const 
   return true;
 }
 
+// The temporal simulation's cost is its work, steps x vertices: at most this many vertex-steps (a few
+// seconds on a 2-core machine). On failure reports why for `command` and returns false.
+inline constexpr uint64_t kMaxSimulationWork = uint64_t(1) << 27;
+inline bool simulation_fits(const char* command, double time, double step, uint64_t vertices) {
+  const uint64_t steps = uint64_t(std::ceil(time / step)), work = steps * vertices;
+  if (work <= kMaxSimulationWork) return true;
+  report(command, "--time / --step is " + std::to_string(steps) + " steps of temporal simulation on " + std::to_string(vertices) + " vertices (" +
+                      std::to_string(work) + " vertex-steps); at most " + std::to_string(kMaxSimulationWork) + ": raise --step or lower --time",
+         2);
+  return false;
+}
+
 // The limits every subcommand shares (docs/conventions.md, "Limits").
 inline constexpr float kMaxTime = 1e6f;          // --time in seconds: [0, kMaxTime]
 inline constexpr unsigned kMinImageSide = 16;    // --size WxH, each side in [kMinImageSide, kMaxImageSide]

@@ -162,6 +162,11 @@ int load_render_character(const RenderOptions& o, io::Character& character, int&
   bool ok = true;
   for (const auto& [a, v] : o.strain_args) strain_option("render", a, v.c_str(), character.strain, unused_step, ok);
   if (Status e = validate(character.strain); !e) return fail(e.message, 2);
+  if (character.strain.temporal()) {  // simulated from 0 at --step up to the last frame
+    uint64_t vertices = 0;
+    for (const io::CharacterPart& part : character.parts) vertices += part.deformed ? part.mesh.vertex_count() : 0;
+    if (!simulation_fits("render", o.frames ? double(o.frame_b) / double(o.fps) : double(o.time), double(o.step), vertices)) return 2;
+  }
   if (o.frames) {
     struct stat st;
     if (stat(o.out.c_str(), &st) != 0 && mkdir(o.out.c_str(), 0777) != 0)

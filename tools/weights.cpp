@@ -265,6 +265,12 @@ int weights(int argc, char** argv) {
   }
   std::vector<int> nodes;
   if (const int r = chosen_nodes(o, scene, nodes); r >= 0) return r;
+  if (o.strain.temporal()) {  // the simulation's cost is its work: steps times vertices
+    uint64_t vertices = 0;
+    for (int node : nodes)
+      for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives) vertices += p.vertex_count;
+    if (!simulation_fits("weights", double(o.time), double(o.step), vertices)) return 2;
+  }
   std::string csv = o.strain.measure == Measure::directional ? "node,primitive,vertex,weight_u,weight_v\n" : "node,primitive,vertex,weight\n";
   std::vector<std::string> warnings = scene.warnings;
   for (int node : nodes)

@@ -43,6 +43,13 @@ TEST(Cli, BadCommandLinesOfEverySubcommand) {
       {"render --out x.png", "wrinkles render: no input file (try --help)"},
       {"weights " + s + " --smoothing nearest", "wrinkles weights: --smoothing must be angle, uniform, none or vertex-index, got 'nearest'"},
       {"example --bend nope", "wrinkles example: --bend must be a number of degrees in [-170, 170], got 'nope'"},
+      // The temporal simulation is bounded by its work (once 990,000 steps ran past a minute).
+      {"weights " + s + " --time 99 --temporal-attack 0.1 --step 1e-4 --out w.csv",
+       "wrinkles weights: --time / --step is 990001 steps of temporal simulation on 672 vertices (665280672 vertex-steps); at most 134217728: raise "
+       "--step or lower --time"},
+      {"render " + s + " --time 99 --temporal-attack 0.1 --step 1e-4 --out r.png",
+       "wrinkles render: --time / --step is 990001 steps of temporal simulation on 672 vertices (665280672 vertex-steps); at most 134217728: raise "
+       "--step or lower --time"},
   };
   for (const auto& row : table) {
     const std::string err_file = dir / "err.txt";
