@@ -23,12 +23,14 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: wrinkles rig init FILE.glb|FILE.gltf --out RIG.json [--node NAME|INDEX] [--size N]\n"
-    "Writes a starter wrinkle rig for a character: its mesh node (the first deformed one with morph\n"
-    "targets, unless --node names one), its material's normal map, one region per morph target driven\n"
-    "by it, or, where the targets are ARKit's blendshapes, the usual face regions (forehead, brows,\n"
-    "eyes, nose, mouth corners, chin) with ARKit presets; and beside the rig, flat placeholder stretch\n"
-    "and compress maps and empty region masks (N x N, N in [16, 8192], default 512) for the artist to\n"
-    "paint. Existing placeholder files are kept; an existing RIG.json is not overwritten.\n"
+    "Writes a starter wrinkle rig for a character: its mesh node (of the deformed nodes with morph\n"
+    "targets the one with the most vertices, unless --node names a deformed one), its material's normal\n"
+    "map (or a flat placeholder when it has none), one region per morph target driven by it, or, where\n"
+    "the targets are ARKit's blendshapes, the usual face regions (forehead, brows, eyes, nose, mouth\n"
+    "corners, chin) with ARKit presets; and beside the rig, named after it (RIG_stretch.png...), flat\n"
+    "placeholder stretch and compress maps and empty region masks (N x N, N in [16, 8192], default\n"
+    "512) for the artist to paint. Existing placeholder files are kept; an existing RIG.json is not\n"
+    "overwritten.\n"
     "`wrinkles view RIG.json` opens it as it is.\n";
 
 int fail(const std::string& message, int code = 1) { return report("rig", message, code); }
@@ -59,17 +61,47 @@ const std::vector<PresetRegion>& arkit_preset() {
   return preset;
 }
 
-// The node to rig: --node, else the first deformed one with morph targets, else the first deformed
-// one, else the first mesh node; -1 if the file has no mesh.
-int rig_node(const io::Scene& scene, const std::string& name) {
-  if (!name.empty()) return io::find_mesh_node(scene, name);
+size_t vertex_count(const io::Scene& scene, int node) {
+  size_t n = 0;
+  for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives) n += p.vertex_count;
+  return n;
+}
+
+// The node to rig: --node (which must be deformed), else among the deformed nodes with morph
+// targets the one with the most vertices (a head, not the eye that also carries the visemes), else
+// the deformed node with the most vertices; -1 if there is none. `why` says how it was chosen.
+int rig_node(const io::Scene& scene, const std::string& name, std::string& why) {
   const std::vector<int> deformed = io::deformed_instances(scene);
+  if (!name.empty()) {
+    const int n = io::find_mesh_node(scene, name);
+    why = "as --node asked";
+    if (n >= 0 && std::find(deformed.begin(), deformed.end(), n) == deformed.end()) return -2;  // static
+    return n;
+  }
+  int best = -1;
+  size_t with_morphs = 0;
   for (int n : deformed)
-    if (!scene.meshes[size_t(scene.nodes[size_t(n)].mesh)].default_weights.empty()) return n;
-  if (!deformed.empty()) return deformed[0];
-  for (size_t i = 0; i < scene.nodes.size(); ++i)
-    if (scene.nodes[i].mesh >= 0) return int(i);
-  return -1;
+    if (!scene.meshes[size_t(scene.nodes[size_t(n)].mesh)].default_weights.empty()) {
+      ++with_morphs;
+      if (best < 0 || vertex_count(scene, n) > vertex_count(scene, best)) best = n;
+    }
+  if (best >= 0) {
+    why = with_morphs == 1 ? "the node with morph targets"
+                           : "the most vertices (" + std::to_string(vertex_count(scene, best)) + ") of the " + std::to_string(with_morphs) +
+                                 " nodes with morph targets";
+    return best;
+  }
+  for (int n : deformed)
+    if (best < 0 || vertex_count(scene, n) > vertex_count(scene, best)) best = n;
+  why = deformed.size() == 1 ? "the deformed node (no morph targets)" : "the most vertices of the " + std::to_string(deformed.size()) + " deformed nodes (none has morph targets)";
+  return best;
+}
+
+// Whether the node's mesh has a material normal texture (the rig's base map by default).
+bool has_normal_texture(const io::Scene& scene, int node) {
+  for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives)
+    if (p.material >= 0 && scene.materials[size_t(p.material)].normal_image >= 0) return true;
+  return false;
 }
 
 // The regions: the ARKit preset where at least 8 of the targets are ARKit blendshapes (each source
@@ -163,14 +195,18 @@ int rig_init(int argc, char** argv) {
   if (fs::exists(o.out, ec)) return fail(o.out + ": exists; rig init does not overwrite a rig (remove it or give another --out)");
   io::Scene scene;
   if (Status e = io::load_gltf(o.file, scene); !e) return fail(e.message);
-  const int node = rig_node(scene, o.node);
-  if (node < 0) return fail(o.file + (o.node.empty() ? ": has no mesh" : ": --node " + o.node + ": no mesh node named or numbered so"));
+  std::string why;
+  const int node = rig_node(scene, o.node, why);
+  if (node == -2)
+    return fail(o.file + ": --node " + o.node + " is static (no skin, no morph targets): its mesh never changes shape, so it has no dynamic wrinkles "
+                "and no morph targets to drive regions; rig a deformed node", 1);
+  if (node < 0)
+    return fail(o.file + (o.node.empty() ? ": has no deformed mesh (no skin, no morph targets) to rig" : ": --node " + o.node + ": no mesh node named or numbered so"));
   const io::Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
 
   const fs::path rig_dir = fs::absolute(fs::path(o.out)).parent_path();
   std::string stem = fs::path(o.out).filename().string();
-  stem = stem.substr(0, stem.size() - 5);
-  if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".rig") == 0) stem.resize(stem.size() - 4);
+  stem = stem.substr(0, stem.size() - 5);  // "s.json" -> "s", "s.rig.json" -> "s.rig": distinct placeholders
   io::Rig rig;
   rig.mesh_file = fs::relative(fs::absolute(o.file), rig_dir, ec).string();
   if (rig.mesh_file.empty()) rig.mesh_file = fs::absolute(o.file).string();
@@ -185,6 +221,9 @@ int rig_init(int argc, char** argv) {
   }
   const size_t mask_count = rig.regions.size() > 1 ? (rig.regions.size() + 3) / 4 : 0;
   for (size_t m = 0; m < mask_count; ++m) rig.masks.push_back(stem + "_regions_" + std::to_string(m) + ".png");
+  // Without a material normal texture the rig brings a flat base map, so every command bakes it.
+  const bool own_base = !has_normal_texture(scene, node);
+  if (own_base) rig.base_normal_map = stem + "_base.png";
 
   std::vector<std::string> kept;
   for (const io::WrinkleMap& m : rig.maps) {
@@ -197,6 +236,11 @@ int rig_init(int argc, char** argv) {
     if (Status e = placeholder((rig_dir / m).string(), o.size, {0, 0, 0, 0}, was_there); !e) return fail(e.message);
     if (was_there) kept.push_back(m);
   }
+  if (own_base) {
+    bool was_there = false;
+    if (Status e = placeholder((rig_dir / rig.base_normal_map).string(), o.size, {128, 128, 255}, was_there); !e) return fail(e.message);
+    if (was_there) kept.push_back(rig.base_normal_map);
+  }
   const std::string text = io::rig_text(rig);
   io::AtomicFile out(o.out);
   if (!out.ok()) return fail(out.error().message);
@@ -205,10 +249,16 @@ int rig_init(int argc, char** argv) {
   io::Rig check;  // what was written loads as it is
   expect_valid(io::load_rig(o.out, check));
 
-  std::printf("wrote %s: node \"%s\", %zu regions (%s), %zu mask(s)\n", o.out.c_str(), rig.nodes[0].c_str(), rig.regions.size(),
+  std::printf("wrote %s: node \"%s\" (%s), %zu regions (%s), %zu mask(s)\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(), rig.regions.size(),
               arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
               rig.masks.size());
-  std::printf("  paint %s_stretch.png, %s_compress.png and the masks (placeholders now: flat, empty)\n", stem.c_str(), stem.c_str());
+  if (rig.masks.empty())
+    std::printf("  paint %s_stretch.png and %s_compress.png (placeholders now: flat); one region covers the whole mesh, so no masks\n", stem.c_str(),
+                stem.c_str());
+  else
+    std::printf("  paint %s_stretch.png, %s_compress.png and the masks %s_regions_*.png (placeholders now: flat, empty)\n", stem.c_str(), stem.c_str(),
+                stem.c_str());
+  if (own_base) std::printf("  the mesh has no normal texture: %s is a flat base map\n", rig.base_normal_map.c_str());
   for (const std::string& k : kept) std::printf("  kept the existing %s\n", k.c_str());
   std::printf("  then: %s view %s\n", g_program, o.out.c_str());
   return 0;

@@ -59,12 +59,58 @@ TEST(RigInit, ArkitTargetsBecomeFaceRegions) {
   // Nine regions: three masks; flat 16 x 16 placeholder maps.
   EXPECT_EQ(c.masks.size(), 3u);
   wr::io::Image stretch;
-  ASSERT_TRUE(wr::io::read_png((dir.path / "face_stretch.png").string(), stretch));
+  ASSERT_TRUE(wr::io::read_png((dir.path / "face.rig_stretch.png").string(), stretch));  // named after face.rig.json
   EXPECT_EQ(stretch.width, 16u);
   EXPECT_EQ((std::vector<uint8_t>(stretch.pixels.begin(), stretch.pixels.begin() + 3)), (std::vector<uint8_t>{128, 128, 255}));
-  // It renders.
+  // It renders, and it bakes: the quad has no normal texture, so the rig brings a flat base map.
   const CliRun render = wr::test::run_cli("render " + rig + " --size 32x24 --out " + (dir.path / "f.png").string(), dir.path.string());
   EXPECT_EQ(render.code, 0) << render.err;
+  EXPECT_NE(r.out.find("the mesh has no normal texture: face.rig_base.png is a flat base map"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(the node with morph targets)"), std::string::npos) << r.out;
+  const CliRun bake = wr::test::run_cli("composite --rig " + rig + " --time 0 --out " + (dir.path / "baked.png").string(), dir.path.string());
+  EXPECT_EQ(bake.code, 0) << bake.err;
+}
+
+TEST(RigInit, TheLargestNodeWithMorphTargetsIsChosenAndSaidWhy) {
+  // An "eye" of one triangle with a viseme target comes first in the file, the "head" (a quad, more
+  // vertices) second: the head is rigged (once the eye, as the first node with morph targets).
+  wr::test::TempFolder dir;
+  wr::test::GltfBuilder b;
+  auto morph_mesh = [&](const std::vector<float>& positions, const std::vector<uint16_t>& indices) {
+    const int p = b.vec3(positions), i = b.indices(indices);
+    std::vector<float> delta(positions.size(), 0.0f);
+    delta[2] = 0.1f;
+    nlohmann::json mesh;
+    mesh["primitives"] = nlohmann::json::array({{{"attributes", {{"POSITION", p}}}, {"indices", i}, {"targets", {{{"POSITION", b.vec3(delta)}}}}}});
+    mesh["weights"] = {0.0f};
+    mesh["extras"] = {{"targetNames", {"viseme_aa"}}};
+    b.j["meshes"].push_back(mesh);
+  };
+  morph_mesh({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 1, 2});
+  morph_mesh({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {0, 1, 2, 0, 2, 3});
+  b.scene({b.node({{"name", "EyeLeft"}, {"mesh", 0}}), b.node({{"name", "Head"}, {"mesh", 1}})});
+  const std::string glb = b.write_glb(dir.path.string(), "avatar");
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "avatar.json").string() + " --size 16", dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("node \"Head\" (the most vertices (4) of the 2 nodes with morph targets)"), std::string::npos) << r.out;
+}
+
+TEST(RigInit, AStaticNodeIsRefused) {
+  // A node without skin or morph targets never changes shape: nothing to rig.
+  wr::test::TempFolder dir;
+  wr::test::GltfBuilder b;
+  const int p = b.vec3({0, 0, 0, 1, 0, 0, 0, 1, 0}), ix = b.indices({0, 1, 2});
+  b.j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", p}}}, {"indices", ix}}}}}};
+  b.node({{"name", "rock"}, {"mesh", 0}});
+  b.scene({0});
+  const std::string glb = b.write_glb(dir.path.string(), "rock");
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "rock.json").string() + " --node rock", dir.path.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--node rock is static (no skin, no morph targets)"), std::string::npos) << r.err;
+  const CliRun any = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "rock.json").string(), dir.path.string());
+  EXPECT_EQ(any.code, 1);
+  EXPECT_NE(any.err.find("has no deformed mesh"), std::string::npos) << any.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "rock.json"));
 }
 
 TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
