@@ -224,7 +224,7 @@ int bake_rig_at(const CompositeOptions& o, const RigInputs& in, float time, cons
   const io::Character& c = in.character;
   const io::Rig& rig = c.rig;
   io::Pose pose;
-  io::evaluate_pose(c.scene, c.scene.animations.empty() ? -1 : 0, time, pose);
+  io::character_pose(c, c.scene.animations.empty() ? -1 : 0, time, pose);
   // Slot-major weights (region i of the composite = mask i/4, channel i%4), one slot without masks.
   const std::vector<float> map_weights = io::slot_weights(c, pose, time, o.top_k);
   std::vector<ImageView> maps, masks;

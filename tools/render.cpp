@@ -186,7 +186,7 @@ gl::Camera sequence_camera(const RenderOptions& o, const io::Character& characte
   for (size_t i = 0; i < times.size(); i += step) framing.push_back(i);
   if (framing.back() + 1 != times.size()) framing.push_back(times.size() - 1);
   for (size_t i : framing) {
-    io::evaluate_pose(character.scene, animation, times[i], pose);
+    io::character_pose(character, animation, times[i], pose);
     gl::expand_bounds(character, pose, lo, hi);
   }
   return gl::frame_box(lo, hi, o.yaw, o.pitch);
@@ -225,13 +225,13 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
   for (size_t i = 0; i < times.size(); ++i) {
     while (character.strain.temporal() && simulated + o.step < times[i] - 1e-6f) {  // the steps before this frame
       const float t = simulating ? simulated + o.step : 0.0f;
-      io::evaluate_pose(character.scene, animation, t, pose);
+      io::character_pose(character, animation, t, pose);
       g.gpu.set_pose(character, pose);
       settings.dt = t - simulated;
       g.gpu.update_weights(g.renderer, settings);
       simulated = t, simulating = true;
     }
-    io::evaluate_pose(character.scene, animation, times[i], pose);
+    io::character_pose(character, animation, times[i], pose);
     g.gpu.set_pose(character, pose);
     settings.dt = simulating ? times[i] - simulated : 0.0f;
     g.gpu.update_weights(g.renderer, settings);

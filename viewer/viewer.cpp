@@ -109,7 +109,7 @@ Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene&
   if (Status e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e) return e;
   io::Pose pose;
   for (int k = 0; k <= 4; ++k) {
-    io::evaluate_pose(s.character.scene, s.animation, s.duration * float(k) / 4, pose);
+    io::character_pose(s.character, s.animation, s.duration * float(k) / 4, pose);
     gl::expand_bounds(s.character, pose, s.lo, s.hi);
   }
   return {};
@@ -292,7 +292,7 @@ class App {
     }
     Scene& s = scene();
     io::Pose pose;
-    io::evaluate_pose(s.character.scene, s.animation, time, pose);
+    io::character_pose(s.character, s.animation, time, pose);
     s.gpu.set_pose(s.character, pose);
     // Temporal smoothing follows the time: dt since the last frame's weights; a jump back (a scrub, a
     // loop) starts over.

@@ -350,6 +350,17 @@ Status load_character(const std::string& path, Character& c, std::vector<std::st
   return load_rig_maps(c, path, images, warnings);
 }
 
+void character_pose(const Character& c, int animation, float time, Pose& pose) {
+  evaluate_pose(c.scene, animation, time, pose);
+  if (c.take.times.empty()) return;
+  for (const CharacterPart& part : c.parts) {
+    const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
+    std::vector<float>& weights = pose.morph[size_t(part.node)];
+    for (size_t t = 0; t < mesh.target_names.size() && t < weights.size(); ++t)
+      if (const int k = arkit_index(mesh.target_names[t]); k >= 0 && c.take.column_of[size_t(k)] >= 0) weights[t] = c.take.sample(k, time);
+  }
+}
+
 SourceInputs source_inputs(const Character& c, const Pose& pose) {
   SourceInputs in;
   if (c.node >= 0 && size_t(c.node) < pose.morph.size()) {

@@ -95,6 +95,28 @@ TEST(RigInit, TheLargestNodeWithMorphTargetsIsChosenAndSaidWhy) {
   EXPECT_NE(r.out.find("node \"Head\" (the most vertices (4) of the 2 nodes with morph targets)"), std::string::npos) << r.out;
 }
 
+TEST(RigInit, ACaptureTakeDrivesTheMeshsOwnMorphTargets) {
+  // The quad's targets JawOpen (as the file spells it) and Smile; the take has jawOpen going 0 -> 0.8
+  // over a second: at t = 0.5 the mesh's JawOpen weight is 0.4, Smile keeps the file's weight (0).
+  wr::test::TempFolder dir;
+  const std::string glb = quad_with_targets(dir, {"JawOpen", "Smile"});
+  const std::string rig = (dir.path / "take.json").string();
+  ASSERT_EQ(wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16", dir.path.string()).code, 0);
+  std::ofstream(dir.path / "take.csv") << "time,jawOpen,mouthSmileLeft\n0,0,1\n1,0.8,1\n";
+  nlohmann::json j;
+  std::ifstream(rig) >> j;
+  j["capture"] = {{"file", "take.csv"}};
+  std::ofstream(rig) << j.dump();
+  wr::io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(wr::io::load_character(rig, c, warnings).message, "");
+  wr::io::Pose pose;
+  wr::io::character_pose(c, -1, 0.5f, pose);
+  ASSERT_EQ(pose.morph[size_t(c.node)].size(), 2u);
+  EXPECT_FLOAT_EQ(pose.morph[size_t(c.node)][0], 0.4f);
+  EXPECT_EQ(pose.morph[size_t(c.node)][1], 0.0f);
+}
+
 TEST(RigInit, AStaticNodeIsRefused) {
   // A node without skin or morph targets never changes shape: nothing to rig.
   wr::test::TempFolder dir;

@@ -101,6 +101,12 @@ inline constexpr uint64_t kMaxRigImageBytes = uint64_t(4) << 30;
 // top_k applies unless `top_k` >= 0 overrides it (0 = every region). Empty without a rig.
 std::vector<float> slot_weights(const Character& character, const Pose& pose, float time, int top_k = -1);
 
+// The character's pose at `time`: evaluate_pose() of `animation`, then the rig's capture take (when
+// it has one) drives the morph targets it names: on every part, a target whose name is one of
+// ARKit's 52 blendshapes (in any case) that the take has a column for takes the take's value at
+// `time` instead of the animation's, so the take moves the face and the dynamic wrinkles follow.
+void character_pose(const Character& character, int animation, float time, Pose& pose);
+
 // What the rig's morph- and capture-driven weights read at `pose`: the primary node's morph targets
 // and the character's capture take.
 SourceInputs source_inputs(const Character& character, const Pose& pose);
