@@ -142,6 +142,7 @@ int inspect(int argc, char** argv) {
     std::printf("  node %d \"%s\": mesh %d, skin %d, %s\n", n["node"].get<int>(), n["name"].get<std::string>().c_str(), n["mesh"].get<int>(),
                 n["skin"].get<int>(), n["deformed"].get<bool>() ? "deformed (dynamic wrinkles)" : "static (drawn, not wrinkled)");
   for (const auto& s : j["skins"]) std::printf("  skin %d \"%s\": %zu joints\n", s["index"].get<int>(), s["name"].get<std::string>().c_str(), s["joints"].get<size_t>());
+  if (j["animations"].empty()) std::printf("  animations: none\n");
   for (const auto& a : j["animations"])
     std::printf("  animation %d \"%s\": %.4g s, %zu channels\n", a["index"].get<int>(), a["name"].get<std::string>().c_str(), a["duration"].get<double>(),
                 a["channels"].get<size_t>());

@@ -49,6 +49,7 @@ int fail(const std::string& message, int code = 1) { return report("weights", me
 struct WeightsOptions {
   std::string file, animation_name, out_path;
   float time = 0, eps = 0, gain_stretch = 1, gain_compress = 1;
+  bool time_given = false;
   Smoothing smoothing = Smoothing::angle;
   io::BiasSource bias = io::BiasSource::attribute;
   unsigned threads = 0;
@@ -77,7 +78,7 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
   bool ok = true;
   if (strain_option("weights", a, v, o.strain, o.step, ok)) return ok;
   if (a == "--animation") o.animation_name = v;
-  else if (a == "--time") return number(o.time, 0, kMaxTime);
+  else if (a == "--time") return o.time_given = true, number(o.time, 0, kMaxTime);
   else if (a == "--weld-epsilon") return number(o.eps, 0, 1e30f);
   else if (a == "--gain-stretch") return number(o.gain_stretch, -1e6f, 1e6f);
   else if (a == "--gain-compress") return number(o.gain_compress, -1e6f, 1e6f);
@@ -107,7 +108,7 @@ int chosen_nodes(const WeightsOptions& o, const io::Scene& scene, std::vector<in
   std::vector<int> chosen;
   for (const std::string& name : o.node_names) {
     const int n = io::find_mesh_node(scene, name);
-    if (n < 0) return fail(o.file + ": --node " + name + ": no mesh node named or numbered so");
+    if (n < 0) return fail(o.file + ": --node " + name + ": no mesh node named or numbered so (mesh nodes: " + io::mesh_node_names(scene) + ")");
     if (std::find(nodes.begin(), nodes.end(), n) == nodes.end())
       return fail(o.file + ": --node " + name + ": nodes[" + std::to_string(n) + "] is neither skinned nor morphed, so it has no dynamic weights");
     if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
@@ -247,6 +248,8 @@ int weights(int argc, char** argv) {
   io::Scene scene;
   if (Status error = io::load_gltf(o.file, scene); !error) return fail(error.message);
   int animation = scene.animations.empty() ? -1 : 0;
+  if (scene.animations.empty() && o.time_given && o.time > 0)
+    std::fprintf(stderr, "wrinkles weights: warning: %s has no animations: --time %g gives the rest pose\n", o.file.c_str(), double(o.time));
   if (!o.animation_name.empty()) {
     animation = find_animation(scene, o.animation_name);
     if (animation < 0)

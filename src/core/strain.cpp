@@ -5,6 +5,7 @@
 #include "wrinkles/strain.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -62,9 +63,13 @@ void build_edges(const Topology& t, const float* rest, size_t stride, std::vecto
     other[k] = b;
     const float* p = at(rest, stride, rep[a]);
     const float* q = at(rest, stride, rep[b]);
+    // The frame's own float formula (edge_group), so that the rest pose gives exactly 0, as the area
+    // measure does; where it overflows or underflows, the double one rounded.
+    const float fx = p[0] - q[0], fy = p[1] - q[1], fz = p[2] - q[2];
+    const float lf = std::sqrt(fx * fx + fy * fy + fz * fz);
     const double dx = double(p[0]) - q[0], dy = double(p[1]) - q[1], dz = double(p[2]) - q[2];
     const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
-    length[k] = std::isfinite(l) ? float(l) : 0.0f;  // 0: the edge contributes nothing
+    length[k] = std::isfinite(lf) && lf >= FLT_MIN ? lf : std::isfinite(l) ? float(l) : 0.0f;  // 0: the edge contributes nothing
   }
 }
 

@@ -28,6 +28,14 @@ int find_mesh_node(const Scene& scene, const std::string& name) {
   return -1;
 }
 
+std::string mesh_node_names(const Scene& scene) {
+  std::string names;
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (scene.nodes[i].mesh >= 0)
+      names += (names.empty() ? "" : ", ") + (scene.nodes[i].name.empty() ? std::to_string(i) : "\"" + scene.nodes[i].name + "\"");
+  return names.empty() ? "none" : names;
+}
+
 namespace {
 
 // Nodes of the default scene (its roots and everything below them).
@@ -98,13 +106,6 @@ InstanceMesh instance_of(const Character& c, int node, std::vector<std::string>&
   return make_instance_mesh(c.scene, node, c.bias, warnings);
 }
 
-std::string mesh_node_names(const Scene& scene) {
-  std::string names;
-  for (size_t i = 0; i < scene.nodes.size(); ++i)
-    if (scene.nodes[i].mesh >= 0)
-      names += (names.empty() ? "" : ", ") + (scene.nodes[i].name.empty() ? std::to_string(i) : "\"" + scene.nodes[i].name + "\"");
-  return names.empty() ? "none" : names;
-}
 
 }  // namespace
 

@@ -66,6 +66,17 @@ TEST(Strain, UniformScaleGivesOneMinusKForEdgeAndOneMinusKSquaredForArea) {
   }
 }
 
+// The rest pose is exactly 0 for every measure, as the area measure's shared formula makes it: the
+// edge measure's rest lengths are the frame's own float formula (once 1 - l'/l with l in double gave
+// -3.8e-8 on Blender's sleeve). A tube at odd, non-integer coordinates.
+TEST(Strain, TheRestPoseGivesExactlyZeroForEveryMeasure) {
+  TubeMesh tube = make_tube({.rings = 12, .segments = 10});
+  for (size_t i = 0; i < tube.positions.size(); ++i) tube.positions[i] = 0.731f * tube.positions[i] + 0.1373f * float(i % 3) + 3.3f;
+  const Topology t = test::build(tube.indices, tube.positions);
+  for (Measure m : {Measure::area, Measure::edge})
+    for (float w : strain(t, strain_topology(t, tube.positions, m), tube.positions, {.measure = m})) ASSERT_EQ(w, 0.0f) << int(m);
+}
+
 // The grid stretched along X (its u axis) by 1.25: every face's T = dP/du grows by 1.25 and B does
 // not change, so s_u = 1 - 1.25 = -0.25 and s_v = 0 everywhere; along Y only s_v moves.
 TEST(Strain, AStretchAlongUMovesOnlySu) {

@@ -81,6 +81,9 @@ void rebuild_parts(Character& character, BiasSource bias, std::vector<std::strin
 // else the first mesh node); -1 if none.
 int find_mesh_node(const Scene& scene, const std::string& name);
 
+// The scene's mesh nodes for a message: "\"Body\", \"Head\", 7" (names, or indices where unnamed), or "none".
+std::string mesh_node_names(const Scene& scene);
+
 // The maps the dynamic weights drive, by role: the maps named "stretch" / "compress" (always so in
 // the signed form), else a general-form rig's first two; -1 where there is none.
 void two_maps(const Rig& rig, int& stretch, int& compress);
