@@ -170,6 +170,24 @@ TEST(Precision, BlendersCharacterAgreesWithTheDoubleOracle) {
   EXPECT_LT(worst, 2e-5);
 }
 
+TEST(Precision, EveryRealFileAgreesWithTheDoubleOracle) {
+  // Every file of the project from a real exporter or compressor (Blender 3.4, gltfpack, draco's
+  // transcoder), every deformed node, at the start, middle and end of its first animation: within
+  // the 2e-4 aim (the definition asks 1e-3). WRINKLES_TEST_VERBOSE=1 prints each file's figure.
+  for (const char* name : {"blender/character.glb", "blender/character_no_morphs.glb", "blender/sleeve.glb", "blender/sleeve_scaled.glb",
+                           "blender/sleeve_tangents.glb", "blender/squash.glb", "compressed/character_draco.glb", "compressed/character_meshopt.glb",
+                           "compressed/character_quantized.glb", "compressed/sleeve_draco.glb", "compressed/sleeve_meshopt.glb",
+                           "compressed/sleeve_meshopt_cc.gltf", "compressed/sleeve_meshopt_cf.glb", "compressed/sleeve_quantized.glb"}) {
+    Scene scene;
+    ASSERT_EQ(load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/" + name, scene).message, "");
+    const float end = scene.animations.empty() ? 0.0f : scene.animations[0].duration;
+    double worst = 0;
+    for (float t : {0.0f, 0.5f * end, end}) worst = std::max(worst, residual(scene, t));
+    if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("%s: largest residual against double %g\n", name, worst);
+    EXPECT_LT(worst, 2e-4) << name;
+  }
+}
+
 TEST(Precision, CentimetreRigFarFromTheOriginAgreesWithTheDoubleOracle) {
   // A Mixamo-style rig: a strip of about 1 cm quads at heights 100..110 cm, vertex data and inverse bind
   // matrices in centimetres, under an armature scaled by 0.01 and walked 50 m along x. Joint 1 lifts
