@@ -360,6 +360,7 @@ constexpr uint64_t kMaxExternalBytes = uint64_t(4) << 30;
 struct ExternalFiles {
   std::string base_dir;
   uint64_t bytes;
+  std::vector<std::pair<std::filesystem::path, uint64_t>> lengths;  // each buffer's file and byteLength
 };
 
 bool external_exists(const std::string& path, void*) {
@@ -384,12 +385,15 @@ bool read_external(std::vector<unsigned char>* out, std::string* err, const std:
   const char* kind = S_ISDIR(st.st_mode) ? "a folder" : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)" : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
                      : S_ISSOCK(st.st_mode) ? "a socket" : nullptr;
   if (kind) return err && (*err = std::string("is ") + kind + ", not a file", true), false;
-  files.bytes += uint64_t(st.st_size);
+  uint64_t size = uint64_t(st.st_size);
+  for (const auto& [buffer_file, length] : files.lengths)
+    if (buffer_file == file && length < size) size = length;  // a longer file is read up to its byteLength
+  files.bytes += size;
   if (files.bytes > kMaxExternalBytes)
     return err && (*err = "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) + " MiB (each use of a file counts)", true), false;
   std::ifstream in(path, std::ios::binary);
   if (!in) return err && (*err = std::strerror(errno), true), false;
-  out->resize(size_t(st.st_size));
+  out->resize(size_t(size));
   if (!in.read(reinterpret_cast<char*>(out->data()), std::streamsize(out->size())))
     return err && (*err = "read error (" + std::string(std::strerror(errno)) + ")", true), false;
   return true;
@@ -405,7 +409,9 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
   const std::vector<uint8_t>& bytes = prepared.bytes;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
-  ExternalFiles files{base_dir, 0};
+  ExternalFiles files{base_dir, 0, {}};
+  for (const auto& [uri, length] : prepared.buffer_lengths)
+    files.lengths.emplace_back(std::filesystem::absolute(std::filesystem::path(base_dir) / uri).lexically_normal(), length);
   loader.SetFsCallbacks({external_exists, tinygltf::ExpandFilePath, read_external, nullptr, &files});
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;

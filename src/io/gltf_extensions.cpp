@@ -192,6 +192,20 @@ Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
     }
   auto buffers = j.find("buffers");
   if (buffers == j.end() || !buffers->is_array()) return {};
+  for (const nlohmann::json& b : *buffers) {
+    uint64_t length = 0;
+    if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string() || !b.contains("byteLength") || !whole_in(b["byteLength"], 1, uint64_t(1) << 53, length))
+      continue;
+    const std::string raw = b["uri"].get<std::string>();
+    if (raw.rfind("data:", 0) == 0) continue;
+    std::string uri;
+    for (size_t k = 0; k < raw.size(); ++k) {
+      if (raw[k] == '%' && k + 2 < raw.size() && std::isxdigit(static_cast<unsigned char>(raw[k + 1])) && std::isxdigit(static_cast<unsigned char>(raw[k + 2])))
+        uri += char(std::stoi(raw.substr(k + 1, 2), nullptr, 16)), k += 2;
+      else uri += raw[k];
+    }
+    out.buffer_lengths.emplace_back(uri, length);
+  }
   for (size_t i = 0; i < buffers->size(); ++i) {
     nlohmann::json& b = (*buffers)[i];
     if (!b.is_object()) continue;

@@ -39,6 +39,9 @@ struct Prepared {
   std::vector<uint8_t> bytes;          // what tinygltf parses (the input, or a rewritten copy)
   std::vector<int> fallback_buffers;   // meshopt fallback buffers that were replaced
   std::vector<uint64_t> fallback_sizes;  // their byteLength as the file gives it
+  // Each external buffer's URI (percent escapes decoded) and byteLength: a file longer than its
+  // byteLength is read up to it (glTF allows the longer file).
+  std::vector<std::pair<std::string, uint64_t>> buffer_lengths;
   bool rewritten = false;
 };
 

@@ -554,6 +554,18 @@ TEST(Gltf, BufferUrisMustBeRegularFilesInTheFilesFolder) {
   unsetenv("WRINKLES_ALLOW_OUTSIDE_URIS");
 }
 
+TEST(Gltf, ABinLongerThanItsByteLengthIsReadUpToIt) {
+  // glTF allows the file to be longer than the buffer's byteLength (once "File size mismatch").
+  TempFolder dir;
+  const std::string path = quad_with_buffer_uri(dir, "quad.bin");
+  Scene plain;
+  ASSERT_EQ(load_gltf(path, plain).message, "");
+  std::ofstream(dir / "quad.bin", std::ios::binary | std::ios::app) << "trailing bytes that no view uses";
+  Scene longer;
+  ASSERT_EQ(load_gltf(path, longer).message, "");
+  EXPECT_EQ(longer.meshes[0].primitives[0].positions, plain.meshes[0].primitives[0].positions);
+}
+
 TEST(Gltf, AVeryLongProblemIsShortenedInItsMessage) {
   // A truncated data: URI of 100,000 characters: the message keeps its start and says how long it was.
   TempFolder dir;
