@@ -14,32 +14,45 @@ float wr_joint_weight(uint v, uint k) { return k < 4u ? vertices[v].weights0[k] 
 
 // Positions are computed in double from the float inputs and rounded to float once, as the CPU does:
 // a vertex's own rounding is then half a float step of its deformed position, however far the joints
-// carried it (small triangles far from the skeleton's root keep their areas).
-dvec3 wr_morphed_position_d(uint v) {
-  precise dvec3 p = dvec3(vertices[v].rest.xyz) - dvec3(mesh.rest_origin.xyz);
+// carried it (small triangles far from the skeleton's root keep their areas). A host without 64-bit
+// floats (a Vulkan device without shaderFloat64, Metal) defines WR_DEFORM_FLOAT: the same operations
+// in float, relative to the same anchor (the positions stay small), within float roundings of the
+// CPU's bits instead of equal to them.
+#ifdef WR_DEFORM_FLOAT
+#define WR_REAL float
+#define WR_REAL3 vec3
+#define WR_REAL4X4 mat4
+#else
+#define WR_REAL double
+#define WR_REAL3 dvec3
+#define WR_REAL4X4 dmat4
+#endif
+
+WR_REAL3 wr_morphed_position_d(uint v) {
+  precise WR_REAL3 p = WR_REAL3(vertices[v].rest.xyz) - WR_REAL3(mesh.rest_origin.xyz);
   for (uint t = 0u; t < mesh.morph_count; ++t) {
     float w = morph_weights[t];
     if (w == 0.0) continue;
     uint o = 3u * (t * mesh.vertex_count + v);
-    precise dvec3 d = dvec3(morph_deltas[o], morph_deltas[o + 1u], morph_deltas[o + 2u]);
-    p += double(w) * d;
+    precise WR_REAL3 d = WR_REAL3(morph_deltas[o], morph_deltas[o + 1u], morph_deltas[o + 2u]);
+    p += WR_REAL(w) * d;
   }
   return p;
 }
 
 vec3 wr_deform_position(uint v) {
-  precise dvec3 p = wr_morphed_position_d(v);
+  precise WR_REAL3 p = wr_morphed_position_d(v);
   if (mesh.skinned == 0u || vertices[v].influences == 0u) return vec3(p);
-  precise dvec3 r = dvec3(0.0);
+  precise WR_REAL3 r = WR_REAL3(0.0);
   for (uint k = 0u; k < vertices[v].influences; ++k) {
     float w = wr_joint_weight(v, k);
     uint j = wr_joint(v, k);
     if (w == 0.0 || j >= mesh.joint_count) continue;
-    dmat4 m = dmat4(joint_matrices[j]);
-    precise dvec3 q = m[0].xyz * p.x + m[1].xyz * p.y + m[2].xyz * p.z + m[3].xyz;
-    r += double(w) * q;
+    WR_REAL4X4 m = WR_REAL4X4(joint_matrices[j]);
+    precise WR_REAL3 q = m[0].xyz * p.x + m[1].xyz * p.y + m[2].xyz * p.z + m[3].xyz;
+    r += WR_REAL(w) * q;
   }
-  precise dvec3 out_p = r * double(mesh.inv_scale);
+  precise WR_REAL3 out_p = r * WR_REAL(mesh.inv_scale);
   return vec3(out_p);
 }
 
