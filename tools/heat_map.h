@@ -24,11 +24,17 @@ inline void diverging(float s, uint8_t* rgb) {
 }
 
 // A legend in the bottom-left corner of an RGBA8 image: the bar from -1 to +1 with "stretch" and
-// "compress" under its ends and "0" in the middle (text when `font` is loaded). Images smaller than
-// 160 x 64 get none.
+// "compress" under its ends and "0" in the middle (text when `font` is loaded). The bar is a third of
+// the width (at most 256 pixels) but never narrower than its labels with a gap between each; where
+// the image cannot hold them the labels shrink to "-1", "0" and "+1". Images smaller than 160 x 64
+// get none.
 inline void draw_legend(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, const Font* font) {
   if (width < 160 || height < 64) return;
-  const uint32_t bar_w = std::min<uint32_t>(256, width / 3), bar_h = 10, x0 = 12, y0 = height - 34;
+  const bool text = font && font->loaded();
+  std::string left = "-1 stretch", right = "compress +1";
+  auto needed = [&] { return text ? uint32_t(std::ceil(font->width(left, 13) + font->width("0", 13) + font->width(right, 13))) + 24 : 0u; };
+  if (needed() > width - 24) left = "-1", right = "+1";
+  const uint32_t bar_w = std::min(width - 24, std::max(std::min<uint32_t>(256, width / 3), needed())), bar_h = 10, x0 = 12, y0 = height - 34;
   for (uint32_t y = y0 - 1; y < y0 + bar_h + 1; ++y)
     for (uint32_t x = x0 - 1; x < x0 + bar_w + 1; ++x) {
       uint8_t* p = &rgba[(size_t(y) * width + x) * 4];
@@ -37,11 +43,12 @@ inline void draw_legend(std::vector<uint8_t>& rgba, uint32_t width, uint32_t hei
       else diverging(2.0f * (float(x - x0) + 0.5f) / float(bar_w) - 1.0f, p);
       p[3] = 255;
     }
-  if (!font || !font->loaded()) return;
+  if (!text) return;
   const uint8_t white[3] = {230, 230, 230};
-  font->draw(rgba, width, height, int(x0), int(y0 + bar_h + 16), "-1 stretch", 13, white);
-  font->draw(rgba, width, height, int(x0 + bar_w / 2 - 3), int(y0 + bar_h + 16), "0", 13, white);
-  font->draw(rgba, width, height, int(x0 + bar_w) - 70, int(y0 + bar_h + 16), "compress +1", 13, white);
+  const int baseline = int(y0 + bar_h + 16);
+  font->draw(rgba, width, height, int(x0), baseline, left, 13, white);
+  font->draw(rgba, width, height, int(float(x0 + bar_w / 2) - font->width("0", 13) / 2), baseline, "0", 13, white);
+  font->draw(rgba, width, height, int(float(x0 + bar_w) - font->width(right, 13)), baseline, right, 13, white);
 }
 
 }  // namespace wr::tools

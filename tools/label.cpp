@@ -23,6 +23,21 @@ std::string Font::load(const std::string& path) {
   return "";
 }
 
+float Font::width(const std::string& text, float pixels) const {
+  if (!loaded()) return 0;
+  const auto* info = reinterpret_cast<const stbtt_fontinfo*>(info_.data());
+  const float scale = stbtt_ScaleForPixelHeight(info, pixels);
+  float pen = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const int c = static_cast<unsigned char>(text[i]);
+    int advance = 0, bearing = 0;
+    stbtt_GetCodepointHMetrics(info, c, &advance, &bearing);
+    pen += float(advance) * scale;
+    if (i + 1 < text.size()) pen += scale * float(stbtt_GetCodepointKernAdvance(info, c, static_cast<unsigned char>(text[i + 1])));
+  }
+  return pen;
+}
+
 void Font::draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int x, int y, const std::string& text,
                 float pixels, const uint8_t rgb[3]) const {
   if (!loaded()) return;

@@ -17,6 +17,8 @@ class Font {
   // the image in `rgb`.
   void draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int x, int y, const std::string& text,
             float pixels, const uint8_t rgb[3]) const;
+  // How far draw() advances the pen over `text` at `pixels` tall (0 when no font is loaded).
+  float width(const std::string& text, float pixels) const;
 
  private:
   std::vector<unsigned char> bytes_;

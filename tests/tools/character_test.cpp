@@ -411,8 +411,10 @@ TEST(Character, VertexColoursMultiplyTheBaseColour) {
 
 TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   // The bar runs from ColorBrewer RdBu's darkest blue (#053061, s = -1) through #f7f7f7 (0) to its
-  // darkest red (#67001f, +1), 12 pixels from the left edge and 34 from the bottom of the image;
-  // --no-legend leaves the background there.
+  // darkest red (#67001f, +1), 12 pixels from the left edge and 34 from the bottom of the image, and
+  // is wide enough for its three labels: under it, "-1 stretch", "0" and "compress +1" are three runs
+  // of text columns with gaps of at least 6 pixels between them (at 320 wide they once ran into one
+  // another, "-1 stretc0mpress +1"); --no-legend leaves the background there.
   TempFolder dir;
   const std::string out = dir / "w.png";
   auto pixel = [&](const Image& img, uint32_t x, uint32_t y) {
@@ -426,13 +428,27 @@ TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x200 --out " + out, dir).code, 0);
   Image img;
   ASSERT_EQ(read_png(out, img).message, "");
-  const uint32_t bar_w = 320 / 3, y = 200 - 34 + 5;
+  const uint32_t y = 200 - 34 + 5;
+  uint32_t bar_w = 0;  // the bar's pixels run from x = 12 until its light grey frame
+  while (12 + bar_w < img.width && !near(pixel(img, 12 + bar_w, y), {200, 200, 200})) ++bar_w;
+  EXPECT_GE(bar_w, 320u / 3);
   EXPECT_TRUE(near(pixel(img, 12, y), {0x05, 0x30, 0x61})) << pixel(img, 12, y)[0];
   EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), {0xf7, 0xf7, 0xf7}));
   EXPECT_TRUE(near(pixel(img, 12 + bar_w - 1, y), {0x67, 0x00, 0x1f}));
   ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --no-legend --size 320x200 --out " + out, dir).code, 0);
   ASSERT_EQ(read_png(out, img).message, "");
   EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), pixel(img, 0, 0)));  // background
+  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x240 --out " + out, dir).code, 0);
+  ASSERT_EQ(read_png(out, img).message, "");
+  std::vector<bool> ink(img.width, false);  // columns with label text (light pixels) under the bar
+  for (uint32_t row = 240 - 34 + 10 + 3; row < 240 - 34 + 10 + 18; ++row)
+    for (uint32_t x = 0; x < img.width; ++x) ink[x] = ink[x] || pixel(img, x, row)[0] > 120;
+  int runs = 0, gap = 100;
+  for (uint32_t x = 0; x < img.width; ++x) {
+    if (ink[x] && gap >= 6) ++runs;
+    gap = ink[x] ? 0 : gap + 1;
+  }
+  EXPECT_EQ(runs, 3) << "three labels, apart";
 }
 
 }  // namespace
