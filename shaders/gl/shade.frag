@@ -161,7 +161,10 @@ void main() {
     return;
   }
   if (frame.view == WR_VIEW_INFLUENCE) {
-    color = vec4(influence, 0.0, 1.0);  // linear, for tests: r = stretch, g = compress
+    // Linear, for tests: r = stretch, g = compress, b = every other map's influence summed (a squint,
+    // a K-map rig's maps), clamped.
+    float others = dot(i0, vec4(1.0)) + dot(i1, vec4(1.0)) - influence.x - influence.y;
+    color = vec4(influence, clamp(others, 0.0, 1.0), 1.0);
     return;
   }
   if (frame.view == WR_VIEW_COLOR) {

@@ -362,6 +362,12 @@ TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
     size_t changed = 0;
     for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) changed += std::abs(int(baked[3 * t]) - int(rig.base.pixels[3 * t])) > 8;
     EXPECT_GT(changed, size_t(rig.n) * rig.n / 4) << to_string(blend);
+    // The influence view shows these maps (neither stretch nor compress) in blue, where they act.
+    const std::vector<uint8_t> influence = draw_quad(*renderer_, quad, m, View::influence, rig.n);
+    size_t blue = 0, red_or_green = 0;
+    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) blue += influence[4 * t + 2] > 8, red_or_green += influence[4 * t] + influence[4 * t + 1] > 0;
+    EXPECT_GT(blue, size_t(rig.n) * rig.n / 4);
+    EXPECT_EQ(red_or_green, 0u);
   }
 }
 

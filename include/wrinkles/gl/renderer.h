@@ -42,7 +42,7 @@ enum class View : uint8_t {
   masks = WR_VIEW_MASKS,          // region masks, one colour per channel
   seams = WR_VIEW_SEAMS,          // vertices that share their point with another (UV seams)
   normals = WR_VIEW_NORMALS,      // final world-space normal * 0.5 + 0.5
-  influence = WR_VIEW_INFLUENCE,  // linear r = stretch influence, g = compress influence (tests)
+  influence = WR_VIEW_INFLUENCE,  // linear r = stretch, g = compress, b = every other map's influence summed (tests)
   color = WR_VIEW_COLOR,          // the colour layer's stored values (the bake's --color-out), or the base colour
   occlusion = WR_VIEW_OCCLUSION,  // the occlusion layer (the bake's --occlusion-out), 1 without layers
 };
