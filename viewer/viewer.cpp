@@ -60,7 +60,8 @@ constexpr const char* kUsage =
     "REGION.MAP=V), colour layers on/off (--no-layers), top-K, wrinkle settings, debug views, frame\n"
     "times; 'Save rig' writes the rig back (a built-in scene's to ./wrinkles-view-scenes/)\n"
     "(the previous file kept as RIG.json.bak). Without a file: the built-in demo scenes. Mouse: left\n"
-    "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot. Drop a file on\n"
+    "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot; R resets the\n"
+    "camera, F frames the character, Esc or Q quits (each scene keeps its own camera). Drop a file on\n"
     "the window to load it. Scripted: --set and --time fix the pose, --screenshot writes the 3D view\n"
     "(without the panel), --key stores the --set values as keys at --time in the rig's curves, --save\n"
     "writes the rig back, --window-screenshot writes the whole window with the panel, --exit quits\n"
@@ -206,6 +207,19 @@ class App {
 
   Scene& scene() { return *scenes[current]; }
 
+  // Each scene keeps its own camera: switching back finds it where it was; the first visit frames the
+  // scene from the default direction.
+  std::map<size_t, Orbit> cameras;
+  void switch_scene(size_t k) {
+    cameras[current] = orbit;
+    current = k;
+    adopt_settings();
+    if (auto it = cameras.find(k); it != cameras.end()) orbit = it->second;
+  }
+  // R: the default direction, framed; F: framed from where the camera looks now.
+  void reset_camera() { orbit = Orbit{}, orbit.frame(scene()); }
+  void frame_camera() { orbit.frame(scene()); }
+
   void adopt_settings() {
     io::Character& c = scene().character;
     settings.smoothing = c.smoothing;
@@ -220,7 +234,7 @@ class App {
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
     held_time.assign(regions, 0.0f);
-    orbit.frame(scene());
+    orbit = Orbit{}, orbit.frame(scene());
     time = std::min(time, scene().duration);
   }
 
@@ -339,7 +353,7 @@ class App {
     if (scenes.size() > 1) {
       const char* names[2] = {scenes[0]->name.c_str(), scenes[1]->name.c_str()};
       int c = int(current);
-      if (ImGui::Combo("scene", &c, names, 2)) current = size_t(c), adopt_settings();
+      if (ImGui::Combo("scene", &c, names, 2) && size_t(c) != current) switch_scene(size_t(c));
     } else {
       ImGui::TextUnformatted(scene().name.c_str());
     }
@@ -546,7 +560,8 @@ void start_imgui(gl::Window& window) {
 }
 
 // The camera (drag to orbit, right or middle drag to pan, wheel to zoom) and the keys (space plays,
-// P saves a screenshot), when the panel does not want them.
+// P saves a screenshot, R resets the camera, F frames the character, Esc or Q quits), when the panel
+// does not want them.
 void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) {
   ImGuiIO& io = ImGui::GetIO();
   double x, y;
@@ -569,6 +584,9 @@ void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) 
   for (int key_pressed : std::exchange(g_pressed_keys, {})) {
     if (io.WantCaptureKeyboard) continue;
     if (key_pressed == GLFW_KEY_SPACE) app.playing = !app.playing;
+    if (key_pressed == GLFW_KEY_R) app.reset_camera();
+    if (key_pressed == GLFW_KEY_F) app.frame_camera();
+    if (key_pressed == GLFW_KEY_ESCAPE || key_pressed == GLFW_KEY_Q) glfwSetWindowShouldClose(window.handle(), GLFW_TRUE);
     if (key_pressed == GLFW_KEY_P && app.target) {
       const std::string shot = "wrinkles-screenshot-" + std::to_string(++app.screenshots) + ".png";
       const std::string e = app.screenshot(shot);
