@@ -81,6 +81,35 @@ Status check_layout(const nlohmann::json& j) {
       view_offset.push_back(offset), view_stride.push_back(stride);
     }
   auto accessors = j.find("accessors");
+  const size_t accessor_count = accessors != j.end() && accessors->is_array() ? accessors->size() : 0;
+  // Every accessor a primitive names exists (tinygltf's own words had no glTF path).
+  if (auto meshes = j.find("meshes"); meshes != j.end() && meshes->is_array())
+    for (size_t m = 0; m < meshes->size(); ++m) {
+      const nlohmann::json& mesh = (*meshes)[m];
+      if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+      for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+        const nlohmann::json& prim = mesh["primitives"][p];
+        const std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+        auto check = [&](const nlohmann::json& index, const std::string& what) {
+          uint64_t a = 0;
+          if (!whole_in(index, 0, kMax, a) || a >= accessor_count)
+            return Status::failure(Result::invalid_data, where + "." + what + ": " + quoted(index) + " is not an accessor (the file has " +
+                                                             std::to_string(accessor_count) + ")");
+          return Status{};
+        };
+        if (!prim.is_object()) continue;
+        if (prim.contains("indices"))
+          if (Status e = check(prim["indices"], "indices"); !e) return e;
+        if (prim.contains("attributes") && prim["attributes"].is_object())
+          for (const auto& [name, index] : prim["attributes"].items())
+            if (Status e = check(index, "attributes." + name); !e) return e;
+        if (prim.contains("targets") && prim["targets"].is_array())
+          for (size_t t = 0; t < prim["targets"].size(); ++t)
+            if (prim["targets"][t].is_object())
+              for (const auto& [name, index] : prim["targets"][t].items())
+                if (Status e = check(index, "targets[" + std::to_string(t) + "]." + name); !e) return e;
+      }
+    }
   if (accessors == j.end() || !accessors->is_array()) return {};
   for (size_t i = 0; i < accessors->size(); ++i) {
     const nlohmann::json& a = (*accessors)[i];

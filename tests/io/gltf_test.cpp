@@ -492,6 +492,9 @@ TEST(Gltf, OffsetsLengthsAndStridesAreCheckedAsGltfRequires) {
       {"stride 6", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = 6; }, "bufferViews[0].byteStride: 6 is not a byte stride"},
       {"length 0.5", [](nlohmann::json& j) { j["bufferViews"][0]["byteLength"] = 0.5; }, "bufferViews[0].byteLength: 0.5 is not a byte length"},
       {"count -1", [](nlohmann::json& j) { j["accessors"][0]["count"] = -1; }, "accessors[0].count: -1 is not a count"},
+      {"indices 99", [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["indices"] = 99; }, "meshes[0].primitives[0].indices: 99 is not an accessor"},
+      {"POSITION -1", [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = -1; },
+       "meshes[0].primitives[0].attributes.POSITION: -1 is not an accessor"},
   };
   TempFolder dir;
   for (const Case& c : cases) {
