@@ -106,7 +106,7 @@ inline void expect_valid(const Status& status) {
   std::exit(70);
 }
 
-// SPEC 3a's options (strain.h), shared by the subcommands that take them: --measure, --iterations,
+// The beyond-the-talk options (strain.h), shared by the subcommands that take them: --measure, --iterations,
 // --power, --temporal-attack, --temporal-release, --step. True when `option` is one of them (`ok`
 // false and the message printed when its value is bad); false for any other option.
 inline constexpr const char* kStrainOptions[] = {"--measure", "--iterations", "--power", "--temporal-attack", "--temporal-release", "--step"};

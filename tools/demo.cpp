@@ -126,7 +126,7 @@ struct Look {
   gl::WeightPath path = gl::WeightPath::compute;
   gl::View view = gl::View::shaded;
   bool animated = true, dynamic = true;
-  StrainOptions strain = {};  // SPEC 3a (the second contact sheet)
+  StrainOptions strain = {};  // Beyond the talk (the second contact sheet)
   int only_channel = -1;      // directional: 0 shows s_u alone, 1 s_v alone (the other's roles go to an unused map)
   int animation = -1;         // the scene's animation index, or -1 for its default
 };
@@ -384,7 +384,7 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
   return -1;
 }
 
-// The second contact sheet, beyond the talk (SPEC 3a): the sleeve's weights at full bend by measure,
+// The second contact sheet, beyond the talk (beyond the talk): the sleeve's weights at full bend by measure,
 // iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
 // exit code.
 int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {

@@ -53,7 +53,7 @@ nlohmann::json describe(const io::Scene& s) {
       triangles += prim.indices.size() / 3;
     }
     // The topology the weights use (all primitives welded together): points, seams, and the faces
-    // that never contribute (degenerate, or ill-conditioned slivers: SPEC.md section 3).
+    // that never contribute (degenerate, or ill-conditioned slivers: docs/conventions.md).
     Topology topology;
     expect_valid(build_topology(topology, all_indices, all.data(), vertices, 0));  // indices were checked at load
     jm["vertices"] = vertices;

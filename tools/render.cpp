@@ -65,7 +65,7 @@ struct RenderOptions {
   gl::View view = gl::View::shaded;
   Smoothing smoothing = Smoothing::angle;
   Blend blend = Blend::whiteout;
-  std::vector<std::pair<std::string, std::string>> strain_args;  // SPEC 3a's options, applied over the rig's
+  std::vector<std::pair<std::string, std::string>> strain_args;  // the beyond-the-talk options, applied over the rig's
   float step = 1.0f / 60;
 };
 

@@ -1,4 +1,4 @@
-// `wrinkles rig init`: a starter rig for a character (issue 17): its normal map, regions named after
+// `wrinkles rig init`: a starter rig for a character: its normal map, regions named after
 // its morph targets and driven by them (ARKit's blendshapes map to the usual face regions), and flat
 // placeholder wrinkle maps and empty masks for the artist to paint. The rig loads as it is.
 #include <algorithm>

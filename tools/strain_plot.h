@@ -1,4 +1,4 @@
-// The demo's plot of temporal smoothing (SPEC 3a): one vertex's weight over time on a jittery bend,
+// The demo's plot of temporal smoothing (beyond the talk): one vertex's weight over time on a jittery bend,
 // without and with temporal smoothing, computed with the CPU core (strain.h) and drawn into an RGBA8
 // image with the contact sheet's font.
 #pragma once

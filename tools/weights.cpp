@@ -55,7 +55,7 @@ struct WeightsOptions {
   unsigned threads = 0;
   std::string device = "cpu";
   std::vector<std::string> node_names;
-  StrainOptions strain;    // SPEC 3a; default: the talk's
+  StrainOptions strain;    // beyond the talk; default: the talk's
   float step = 1.0f / 60;  // the temporal simulation's step
 };
 
@@ -125,7 +125,7 @@ struct WeightsGpu {
   gl::WeightPath path = gl::WeightPath::compute;
 };
 
-// SPEC 3a's weights of one node on the CPU: every simulation time in turn (temporal smoothing), or the
+// The beyond-the-talk weights of one node on the CPU: every simulation time in turn (temporal smoothing), or the
 // one time; -1 to go on, else the exit code.
 int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
                    const Topology& topology, ThreadPool& pool, std::vector<float>& weights, FrameStats& stats) {

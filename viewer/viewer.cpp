@@ -149,7 +149,7 @@ struct Settings {
   float gain_stretch = 1, gain_compress = 1;
   io::BiasSource bias = io::BiasSource::attribute;
   bool layers = true;  // the rig's colour and occlusion layers
-  StrainOptions strain;  // SPEC 3a (the compute path)
+  StrainOptions strain;  // Beyond the talk (the compute path)
 };
 
 // Sliders per region: the signed form has one (-1 .. 1), a `maps` rig one per map (0 .. 1).
@@ -330,7 +330,7 @@ class App {
     return io::write_png(path, {rgba.data(), target_w, target_h, 4, 8, 0}).message;
   }
 
-  // SPEC 3a's settings (the compute path runs them; what it cannot is said in the status line).
+  // The beyond-the-talk settings (the compute path runs them; what it cannot is said in the status line).
   void strain_panel() {
     StrainOptions& o = settings.strain;
     if (enum_combo("measure", o.measure))
@@ -415,7 +415,7 @@ class App {
     ImGui::SliderFloat("gain stretch", &settings.gain_stretch, 0.0f, 10.0f);
     ImGui::SliderFloat("gain compress", &settings.gain_compress, 0.0f, 10.0f);
     if (c.has_rig && c.rig.regions.size() > 1) {
-      // SPEC 3a: only the K strongest regions shade (0 = all); saved with the rig.
+      // beyond the talk: only the K strongest regions shade (0 = all); saved with the rig.
       int top_k = int(c.rig.top_k);
       if (ImGui::SliderInt("top-K regions", &top_k, 0, int(c.rig.regions.size()), top_k == 0 ? "all" : "%d")) c.rig.top_k = uint32_t(top_k);
     }
@@ -457,7 +457,7 @@ struct ViewOptions {
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
   bool view_given = false, path_given = false;
-  std::vector<std::pair<std::string, std::string>> strain_args;  // SPEC 3a's, over the rig's
+  std::vector<std::pair<std::string, std::string>> strain_args;  // the beyond-the-talk options, over the rig's
   bool scripted() const { return exit_after || !screenshot_path.empty() || !window_shot_path.empty(); }
 };
 

@@ -44,9 +44,9 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   float gain_stretch;
   float gain_compress;
   uint weight_path;         // WR_PATH_*
-  uint strain;              // 1: the gather writes point weights for SPEC 3a's passes
+  uint strain;              // 1: the gather writes point weights for the beyond-the-talk passes
   uint temporal_started;    // 1: temporal smoothing has a previous frame
-  float power;              // SPEC 3a's response power
+  float power;              // the beyond-the-talk response power
   float dt;                 // seconds since the previous frame
   float attack;             // temporal time constants
   float release;
@@ -55,7 +55,7 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   vec4 rest_origin;         // xyz: subtracted from rest positions before morphs and skinning (the mesh's anchor)
 } mesh;
 
-// SPEC.md section 3's response and bias, NaN-safe like wr::finish_weight (weights.h).
+// The definition's response and bias, NaN-safe like wr::finish_weight (weights.h).
 float wr_finish_weight(float point_weight, float bias) {
   float gain = point_weight < 0.0 ? mesh.gain_stretch : mesh.gain_compress;
   precise float x = gain * point_weight + bias;

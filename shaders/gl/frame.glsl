@@ -30,7 +30,7 @@ layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   uint color_variants;         // bit k: map k has a colour variant (layer 1 + k)
   uint occlusion_variants;     // bit k: map k has an occlusion variant
   uint pad2;
-  uint compress_u_map;         // SPEC 3a's directional roles, resolved (fallbacks applied)
+  uint compress_u_map;         // the beyond-the-talk directional roles, resolved (fallbacks applied)
   uint compress_v_map;
   uint stretch_u_map;
   uint stretch_v_map;

@@ -28,7 +28,7 @@ void main() {
     all_contribute = all_contribute && (fw.y != 0.0 || w == 0.0);
   }
   float value = all_contribute ? sum : (den > 0.0 ? sum / den : 0.0);
-  // SPEC 3a's passes (strain_*.comp) finish the point weight, clamped as the CPU's gain-1 pass leaves it.
+  // The beyond-the-talk passes (strain_*.comp) finish the point weight, clamped as the CPU's gain-1 pass leaves it.
   if (mesh.strain != 0u) points_out[v] = vec2(clamp(value, -1.0, 1.0), 0.0);
   else vertex_weights[v] = wr_finish_weight(value, vertices[v].rest.w);
 }

@@ -1,5 +1,5 @@
 #version 450
-// SPEC 3a's directional measure per face: T' = a e1 + b e2 and B' = c e1 + d e2 from the deformed
+// The beyond-the-talk directional measure per face: T' = a e1 + b e2 and B' = c e1 + d e2 from the deformed
 // positions with the rest UV coefficients, s_fu = clamp(1 - |T'| / |T|, -1, 1), s_fv likewise; a face
 // without coefficients (zero UV area) or with a non-finite position contributes nothing
 // (src/core/strain.cpp, directional_measure: the same operations).

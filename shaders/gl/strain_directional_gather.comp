@@ -1,5 +1,5 @@
 #version 450
-// SPEC 3a's directional point average per vertex: the corner-weighted average of (s_fu, s_fv) over
+// The beyond-the-talk directional point average per vertex: the corner-weighted average of (s_fu, s_fv) over
 // its group's corners whose faces contribute, divided by their weight (as the CPU's average).
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;

@@ -1,5 +1,5 @@
 #version 450
-// SPEC 3a's edge measure per vertex: the plain mean of clamp((l - l') / l, -1, 1) over the edges of its
+// The beyond-the-talk edge measure per vertex: the plain mean of clamp((l - l') / l, -1, 1) over the edges of its
 // welded group, between the groups' representative vertices (src/core/strain.cpp, edge_measure: the
 // same operations in the same order).
 #include "common.glsl"

@@ -1,5 +1,5 @@
 #version 450
-// SPEC 3a's iterations, step 1 per face: t_f = the mean of its three corners' point weights (both
+// The beyond-the-talk iterations, step 1 per face: t_f = the mean of its three corners' point weights (both
 // channels; the second is the directional measure's s_v).
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;

@@ -1,5 +1,5 @@
 #version 450
-// SPEC 3a's response (gains, then power), temporal smoothing and bias per vertex and channel (strain.h;
+// The beyond-the-talk response (gains, then power), temporal smoothing and bias per vertex and channel (strain.h;
 // the CPU's StrainFrame::finish). Temporal: y = y_prev + a (x - y_prev), a = 1 - exp(-dt / tau), tau =
 // attack while |x| > |y_prev|, release otherwise; the first frame takes y = x. Channel 2 (the
 // directional measure's s_v) goes to VERTEX_WEIGHTS_V.

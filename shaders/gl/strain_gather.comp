@@ -1,5 +1,5 @@
 #version 450
-// SPEC 3a's iterations, step 2 per vertex: the corner-weighted sum of t_f over its group's corners
+// The beyond-the-talk iterations, step 2 per vertex: the corner-weighted sum of t_f over its group's corners
 // (the rest weights, normalised per group; ascending corners, as the CPU), both channels.
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;

@@ -34,7 +34,7 @@ struct CharacterGpu {
   // Builds each part's topology with `smoothing` (the character's own unless overridden) and uploads.
   // Returns ok or a code and "FILE: cause" (status.h).
   Status upload(const io::Character& character, Smoothing smoothing);
-  // What SPEC 3a's edge or directional measure reads on the compute path, for every deformed part
+  // What the beyond-the-talk edge or directional measure reads on the compute path, for every deformed part
   // (upload does it for the character's measure; the viewer when its setting changes). Directional
   // needs TEXCOORD_0: a part without is an error naming it.
   Status ensure_strain(const io::Character& character, Measure measure);

@@ -1,4 +1,4 @@
-// The CPU bake of animated wrinkles: SPEC.md section 2, row by row. Each row first samples every input
+// The CPU bake of animated wrinkles: docs/conventions.md, row by row. Each row first samples every input
 // into per-channel float rows (c = code / max), then runs the per-texel math of masks.h, blend.h and
 // normal_map.h over the row.
 #include "wrinkles/composite.h"
@@ -160,7 +160,7 @@ struct Job {
 // The active columns are integers and have their own row (Job::columns): no uint32_t in float storage.
 size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
 
-// The per-texel math of SPEC section 2 over n active texels held in per-channel arrays, as a few
+// The per-texel math of docs/conventions.md over n active texels held in per-channel arrays, as a few
 // simple loops the compiler vectorises: the same operations, in the same order, as the scalar
 // functions of normal_map.h, masks.h and blend.h (decode_normal, wrinkle_normal, blend, encode_normal),
 // so the bits agree with them; the tests compare against those.
@@ -374,7 +374,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     }
 
     // Texels with some influence are computed; the others pass the base through as stored, which is
-    // SPEC 2's blend(N, (0, 0, 1)) = N for every blend but `linear` (normalize(N + (0, 0, 1)) leans N
+    // The animated wrinkles' blend(N, (0, 0, 1)) = N for every blend but `linear` (normalize(N + (0, 0, 1)) leans N
     // towards +Z). A linear blend, and a two-channel base (no stored z), compute every texel.
     const bool every_texel = d.base.channels == 2 || d.blend == Blend::linear;
     const uint32_t n = every_texel ? W : active_columns(cols, any_row, influence.data(), K, W);

@@ -1,4 +1,4 @@
-// Per-frame dynamic wrinkle weights: SPEC.md section 3, laid out as FrameLayout (topology.h)
+// Per-frame dynamic wrinkle weights: docs/conventions.md, laid out as FrameLayout (topology.h)
 // describes. The talk computes (AreaRest - AreaNow) / AreaRest in a geometry shader and averages
 // with additive blending; here the corner weights are already divided by their group's total, and
 // the average is a gather over an ELL table that stays inside each block.

@@ -86,7 +86,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   store(corner_weights, g.corner_weights.data(), g.corner_weights.size() * sizeof(float));
   store(vertex_weights, nullptr, V * sizeof(float));
   store(mesh_params, nullptr, sizeof(MeshParams), GL_DYNAMIC_STORAGE_BIT);
-  // SPEC 3a's passes: two point-weight buffers (they ping-pong), t_f per face, temporal state.
+  // The beyond-the-talk passes: two point-weight buffers (they ping-pong), t_f per face, temporal state.
   store(points_a, nullptr, 2 * V * sizeof(float));
   store(points_b, nullptr, 2 * V * sizeof(float));
   store(strain_faces, nullptr, 4 * F * sizeof(float));

@@ -297,7 +297,7 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   timings_.weights_ms = end_timer();
 }
 
-// SPEC 3a's passes in its order (strain.h): the measure's point weights (the area gather with
+// The beyond-the-talk passes in its order (strain.h): the measure's point weights (the area gather with
 // mesh.strain set, or the edge pass) into buffer A; each iteration t_f from A, then the gather into B,
 // and A and B swap; the response, temporal smoothing and bias from A into the vertex weights.
 void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
@@ -364,7 +364,7 @@ void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
   for (size_t f = 0; f < out.size(); ++f) out[f] = pairs[2 * f];
 }
 
-// The material's part of the frame (SPEC 2's weights, maps, masks, the dynamic and directional roles,
+// The material's part of the frame (the animated wrinkles' weights, maps, masks, the dynamic and directional roles,
 // the layers, the flags), and its textures bound.
 void Renderer::bind_material(const Material& material, FrameParams& frame) {
   // Per mask m and half h a mat4 whose column j holds map 4h + j's weights of the mask's four regions.

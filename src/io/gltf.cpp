@@ -133,7 +133,7 @@ std::vector<double> read_accessor(const tinygltf::Model& m, int index, int compo
   if (csize <= 0) fail(where + ": unknown componentType " + std::to_string(a.componentType));
   if (a.count > (size_t(1) << 28)) fail(where + ": count " + std::to_string(a.count) + " is too large", Result::too_large);
   const size_t element = size_t(csize) * size_t(components);
-  // Bounded loading (SPEC.md section 9): an accessor with a buffer view is checked against its bytes
+  // Bounded loading (docs/conventions.md): an accessor with a buffer view is checked against its bytes
   // before anything is allocated; one without (zeros, maybe sparse) spends the file's budget of
   // values that it does not store.
   View v;

@@ -1,4 +1,4 @@
-// KHR_draco_mesh_compression (SPEC.md section 9): each compressed primitive is decoded with Debian's
+// KHR_draco_mesh_compression (docs/conventions.md): each compressed primitive is decoded with Debian's
 // draco library and its attributes and indices written into a new buffer of the model, with buffer
 // views for the accessors that the primitive names, so the rest of the importer reads them like any
 // other file. Per the extension, the decoded point order is the accessors' order.

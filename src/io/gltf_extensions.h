@@ -1,4 +1,4 @@
-// glTF extensions and loading limits (SPEC.md section 9), around tinygltf (which knows none of them):
+// glTF extensions and loading limits (docs/conventions.md), around tinygltf (which knows none of them):
 //   - before parsing: the required extensions are checked (one we do not support is refused, named),
 //     a .glb's chunks are checked against its header (a truncated file says how many bytes are missing),
 //     and EXT_meshopt_compression's fallback buffers, which hold no bytes, are replaced by a one-byte

@@ -86,7 +86,7 @@ Mat4 local_matrix(const Node& n) { return n.has_matrix ? n.matrix : compose_trs(
 
 
 // Column-major 4x4 in double: the joint chain is composed in double so that a character far from
-// the origin, or a centimetre rig under a 0.01 scale, keeps its precision (SPEC.md section 3).
+// the origin, or a centimetre rig under a 0.01 scale, keeps its precision (docs/conventions.md).
 using Mat4d = glm::dmat4;
 
 Mat4d to_double(const Mat4& m) { return Mat4d(glm::make_mat4(m.data())); }

@@ -192,7 +192,7 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
   rig.signed_form = two;
   if (two) {
     r.object(j["wrinkle_maps"], "wrinkle_maps", {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"});
-    // kStretchMap, kCompressMap, then SPEC 3a's directional roles where given (the signed weight does
+    // kStretchMap, kCompressMap, then the beyond-the-talk directional roles where given (the signed weight does
     // not drive them; the directional measure does)
     for (const char* role : {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"}) {
       const std::string p = std::string("wrinkle_maps.") + role;
@@ -308,7 +308,7 @@ void read_dynamic(const json& d, const Reader& r, Rig& rig) {
   if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
   if (d.contains("bias"))
     rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
-  // SPEC 3a (strain.h).
+  // Beyond the talk (strain.h).
   StrainOptions& s = rig.dynamic.strain;
   if (d.contains("measure")) s.measure = r.named<Measure>(d["measure"], "dynamic.measure");
   if (d.contains("iterations")) {

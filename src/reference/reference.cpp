@@ -25,7 +25,7 @@ V3 load(const float* base, size_t stride, uint32_t v) {
 }
 bool finite(V3 a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
 
-// SPEC.md section 3's sliver rule, as written there: height 2A / (longest edge) below 2^-16 times the
+// The definition's sliver rule, as written there: height 2A / (longest edge) below 2^-16 times the
 // largest absolute rest coordinate of the three corners.
 bool is_sliver(V3 a, V3 b, V3 c, double area) {
   const double longest = std::max({len(sub(b, a)), len(sub(c, b)), len(sub(a, c))});

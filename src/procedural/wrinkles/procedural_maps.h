@@ -1,7 +1,7 @@
 // Procedural normal maps and masks for the built-in demo scenes (`wrinkles demo`): height fields
 // turned into tangent-space normal maps. Deterministic: the same bytes on every machine.
 //
-// Conventions (SPEC.md section 1, glTF): RGB = n * 0.5 + 0.5, OpenGL green (+Y is up the image),
+// Conventions (docs/conventions.md, glTF): RGB = n * 0.5 + 0.5, OpenGL green (+Y is up the image),
 // u to the right, v down the image (row 0 is v = 0).
 #pragma once
 
@@ -13,7 +13,7 @@ enum class MapPattern : uint8_t {
   sleeve_base,      // a fine cloth weave
   sleeve_stretch,   // fine lines along the sleeve (u varies), strongest at the elbow (v = 0.5)
   sleeve_compress,  // folds across the sleeve (around it), bunched at the elbow: also its compress_v
-  sleeve_compress_u,  // SPEC 3a's compress_u: folds along the sleeve (compression around it), at the elbow
+  sleeve_compress_u,  // the beyond-the-talk compress_u: folds along the sleeve (compression around it), at the elbow
   face_base,        // skin: pores and a soft grain
   face_stretch,     // "surprise": horizontal lines across the forehead
   face_compress,    // "lemon face": vertical frown lines between the brows, bunched brows, a dimpled chin
@@ -28,7 +28,7 @@ void procedural_normal_map(uint8_t* rgb, uint32_t size, MapPattern pattern);
 // (its g, b, a are 0); soft-edged, each in [0, 1]. `second` may be null.
 void face_region_masks(uint8_t* rgba, uint32_t size, uint8_t* second = nullptr);
 
-// The face's colour (albedo) and occlusion layers (issue 17), stored values: colours sRGB RGB8
+// The face's colour (albedo) and occlusion layers, stored values: colours sRGB RGB8
 // (size * size * 3 bytes), occlusion gray8 (size * size bytes).
 enum class FaceLayer : uint8_t {
   color,               // the skin's base colour: a warm tone with a soft mottle
