@@ -140,6 +140,17 @@ Status check_layout(const nlohmann::json& j) {
   return {};
 }
 
+// A URI with its percent escapes decoded ("a%20b.bin" -> "a b.bin"), as tinygltf decodes them.
+std::string percent_decoded(const std::string& raw) {
+  std::string uri;
+  for (size_t k = 0; k < raw.size(); ++k) {
+    if (raw[k] == '%' && k + 2 < raw.size() && std::isxdigit(static_cast<unsigned char>(raw[k + 1])) && std::isxdigit(static_cast<unsigned char>(raw[k + 2])))
+      uri += char(std::stoi(raw.substr(k + 1, 2), nullptr, 16)), k += 2;
+    else uri += raw[k];
+  }
+  return uri;
+}
+
 // External URIs of buffers and images: relative paths that stay inside the glTF file's folder, unless
 // WRINKLES_ALLOW_OUTSIDE_URIS=1 (an absolute path, a "file:" or other scheme, or ".." climbing above
 // the folder is refused, naming the glTF path). Percent escapes are decoded first, as tinygltf does.
@@ -154,12 +165,7 @@ Status check_uris(const nlohmann::json& j) {
       if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
       const std::string raw = item["uri"].get<std::string>();
       if (raw.rfind("data:", 0) == 0) continue;
-      std::string uri;
-      for (size_t k = 0; k < raw.size(); ++k) {
-        if (raw[k] == '%' && k + 2 < raw.size() && std::isxdigit(static_cast<unsigned char>(raw[k + 1])) && std::isxdigit(static_cast<unsigned char>(raw[k + 2])))
-          uri += char(std::stoi(raw.substr(k + 1, 2), nullptr, 16)), k += 2;
-        else uri += raw[k];
-      }
+      const std::string uri = percent_decoded(raw);
       int depth = 0;
       bool outside = uri.empty() || uri[0] == '/' || uri[0] == '\\' || uri.find(':') != std::string::npos;  // absolute, a drive or a scheme
       for (size_t start = 0; !outside && start <= uri.size();) {
@@ -227,13 +233,7 @@ Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
       continue;
     const std::string raw = b["uri"].get<std::string>();
     if (raw.rfind("data:", 0) == 0) continue;
-    std::string uri;
-    for (size_t k = 0; k < raw.size(); ++k) {
-      if (raw[k] == '%' && k + 2 < raw.size() && std::isxdigit(static_cast<unsigned char>(raw[k + 1])) && std::isxdigit(static_cast<unsigned char>(raw[k + 2])))
-        uri += char(std::stoi(raw.substr(k + 1, 2), nullptr, 16)), k += 2;
-      else uri += raw[k];
-    }
-    out.buffer_lengths.emplace_back(uri, length);
+    out.buffer_lengths.emplace_back(percent_decoded(raw), length);
   }
   for (size_t i = 0; i < buffers->size(); ++i) {
     nlohmann::json& b = (*buffers)[i];
