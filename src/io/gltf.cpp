@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <span>
 #include <sstream>
 
@@ -360,7 +361,7 @@ constexpr uint64_t kMaxExternalBytes = uint64_t(4) << 30;
 struct ExternalFiles {
   std::string base_dir;
   uint64_t bytes;
-  std::vector<std::pair<std::filesystem::path, uint64_t>> lengths;  // each buffer's file and byteLength
+  std::map<std::filesystem::path, uint64_t> lengths;  // each buffer file's smallest byteLength (5,000 buffers: no quadratic scan)
 };
 
 bool external_exists(const std::string& path, void*) {
@@ -386,8 +387,7 @@ bool read_external(std::vector<unsigned char>* out, std::string* err, const std:
                      : S_ISSOCK(st.st_mode) ? "a socket" : nullptr;
   if (kind) return err && (*err = std::string("is ") + kind + ", not a file", true), false;
   uint64_t size = uint64_t(st.st_size);
-  for (const auto& [buffer_file, length] : files.lengths)
-    if (buffer_file == file && length < size) size = length;  // a longer file is read up to its byteLength
+  if (const auto it = files.lengths.find(file); it != files.lengths.end() && it->second < size) size = it->second;  // read up to its byteLength
   files.bytes += size;
   if (files.bytes > kMaxExternalBytes)
     return err && (*err = "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) + " MiB (each use of a file counts)", true), false;
@@ -411,7 +411,10 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
   loader.SetImageLoader(keep_image_bytes, nullptr);
   ExternalFiles files{base_dir, 0, {}};
   for (const auto& [uri, length] : prepared.buffer_lengths)
-    files.lengths.emplace_back(std::filesystem::absolute(std::filesystem::path(base_dir) / uri).lexically_normal(), length);
+  {
+    auto [it, fresh] = files.lengths.emplace(std::filesystem::absolute(std::filesystem::path(base_dir) / uri).lexically_normal(), length);
+    if (!fresh) it->second = std::min(it->second, length);
+  }
   loader.SetFsCallbacks({external_exists, tinygltf::ExpandFilePath, read_external, nullptr, &files});
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
