@@ -369,6 +369,11 @@ bool external_exists(const std::string& path, void*) {
   return ::stat(path.c_str(), &st) == 0 || errno != ENOENT;  // the reader says why it cannot be read
 }
 
+bool refuse(std::string* err, std::string why) {
+  if (err) *err = std::move(why);
+  return false;
+}
+
 bool read_external(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
   auto& files = *static_cast<ExternalFiles*>(user);
   namespace fs = std::filesystem;
@@ -382,20 +387,20 @@ bool read_external(std::vector<unsigned char>* out, std::string* err, const std:
     return false;
   }
   struct stat st;
-  if (::stat(path.c_str(), &st) != 0) return err && (*err = std::strerror(errno), true), false;
+  if (::stat(path.c_str(), &st) != 0) return refuse(err, std::strerror(errno));
   const char* kind = S_ISDIR(st.st_mode) ? "a folder" : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)" : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
                      : S_ISSOCK(st.st_mode) ? "a socket" : nullptr;
-  if (kind) return err && (*err = std::string("is ") + kind + ", not a file", true), false;
+  if (kind) return refuse(err, std::string("is ") + kind + ", not a file");
   uint64_t size = uint64_t(st.st_size);
   if (const auto it = files.lengths.find(file); it != files.lengths.end() && it->second < size) size = it->second;  // read up to its byteLength
   files.bytes += size;
   if (files.bytes > kMaxExternalBytes)
-    return err && (*err = "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) + " MiB (each use of a file counts)", true), false;
+    return refuse(err, "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) + " MiB (each use of a file counts)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) return err && (*err = std::strerror(errno), true), false;
+  if (!in) return refuse(err, std::strerror(errno));
   out->resize(size_t(size));
   if (!in.read(reinterpret_cast<char*>(out->data()), std::streamsize(out->size())))
-    return err && (*err = "read error (" + std::string(std::strerror(errno)) + ")", true), false;
+    return refuse(err, "read error (" + std::string(std::strerror(errno)) + ")");
   return true;
 }
 
