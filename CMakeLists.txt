@@ -25,6 +25,14 @@ option(WRINKLES_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 option(WRINKLES_BUILD_IO "Build wrinkles::io (glTF, images, rigs)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_BUILD_GL "Build wrinkles::gl (the OpenGL 4.5 backend)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_BUILD_TOOLS "Build the wrinkles command-line tool (and its viewer)" ${PROJECT_IS_TOP_LEVEL})
+# The Python module (pybind11, for the system python3) and the Blender add-on that imports it; off in
+# the sanitizer and fuzz builds (an instrumented module would need the sanitizer preloaded into Python).
+if(WRINKLES_SANITIZE OR WRINKLES_TSAN OR WRINKLES_FUZZ)
+  set(wrinkles_python_default OFF)
+else()
+  set(wrinkles_python_default ${PROJECT_IS_TOP_LEVEL})
+endif()
+option(WRINKLES_BUILD_PYTHON "Build the Python module `wrinkles` and the Blender add-on (needs wrinkles::io and pybind11)" ${wrinkles_python_default})
 option(WRINKLES_INSTALL "Generate install rules (headers, libraries, CMake package, pkg-config, shaders)" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 20)
@@ -324,6 +332,33 @@ if(WRINKLES_HAVE_TOOLS)
     target_link_libraries(wrinkles_cli PRIVATE wrinkles_imgui_backends)
     target_compile_definitions(wrinkles_cli PRIVATE WRINKLES_HAVE_VIEWER=1)
   endif()
+endif()
+
+# --- python: `import wrinkles` (pybind11) and the Blender add-on ----------------------------------
+set(WRINKLES_HAVE_PYTHON OFF)
+if(WRINKLES_BUILD_PYTHON AND WRINKLES_HAVE_IO)
+  # The system Python, which Debian's Blender runs too, unless the caller names one (a pyenv or venv
+  # python3 found first on PATH would build a module that Blender cannot import).
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    set(WRINKLES_HAVE_PYTHON ON)
+    if(WRINKLES_BUILD_TESTS)
+      enable_testing()  # before the folder that adds the Python tests
+    endif()
+    add_subdirectory(python)
+    add_subdirectory(blender)
+  else()
+    wrinkles_skip("the Python module" "Python 3 development files or pybind11 not found (python3-dev, pybind11-dev)")
+  endif()
+elseif(WRINKLES_BUILD_PYTHON)
+  wrinkles_skip("the Python module" "it needs wrinkles::io")
 endif()
 
 # --- install: headers, static libraries, the CMake package, pkg-config, shaders -------------------

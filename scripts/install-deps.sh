@@ -29,6 +29,9 @@ packages=(
   libstb-dev                # stb_truetype: the demo's contact-sheet labels
   fonts-dejavu-core         # the labels' font (DejaVu Sans)
   ffmpeg                    # the demo's MP4s (optional at run time: without it, PNG frames only)
+  python3-dev pybind11-dev  # the Python module `wrinkles` (for the system python3, which Blender runs too)
+  python3-numpy python3-pytest  # its arrays, and its tests
+  blender                   # Blender 3.4: the add-on's host and its headless test (and the exporter of assets/blender)
   crossbuild-essential-arm64 qemu-user  # the core cross-built for aarch64 and its tests run under qemu
   libmeshoptimizer-dev:arm64 libgtest-dev:arm64
 )

@@ -166,25 +166,11 @@ int load_inputs(const CompositeOptions& o, CompositeInputs& in) {
 }
 
 // A rig's inputs: the character (its glTF for morph-driven weights, its take, its base, and every
-// map, mask and layer of the rig decoded by load_character).
+// map, mask and layer of the rig decoded by load_character), and what its bakes read.
 struct RigInputs {
   io::Character character;
-  std::vector<io::Image> masks;  // the rig's masks as RGBA (channels a mask lacks read 0, as on the GPU)
-  const io::Image* base = nullptr;
+  io::RigBake bake;
 };
-
-// `m` with four channels: its own, then zeros.
-io::Image rgba_mask(const io::Image& m) {
-  if (m.channels == 4) return m;
-  io::Image out;
-  out.width = m.width, out.height = m.height, out.channels = 4, out.bits = m.bits;
-  const size_t bytes = m.bits / 8, texels = size_t(m.width) * m.height;
-  out.pixels.assign(texels * 4 * bytes, 0);
-  for (size_t t = 0; t < texels; ++t)
-    for (size_t c = 0; c < m.channels; ++c)
-      std::memcpy(&out.pixels[(t * 4 + c) * bytes], &m.pixels[(t * m.channels + c) * bytes], bytes);
-  return out;
-}
 
 // -1 to go on, else the exit code.
 int load_rig_inputs(const CompositeOptions& o, RigInputs& in) {
@@ -192,11 +178,7 @@ int load_rig_inputs(const CompositeOptions& o, RigInputs& in) {
   if (Status e = io::load_character(o.rig_path, in.character, warnings); !e) return fail(e.message);
   const io::Character& c = in.character;
   if (!c.has_rig) return fail(o.rig_path + ": --rig takes a rig file (.json)");
-  for (const io::CharacterPart& part : c.parts)
-    if (part.node == c.node && part.base >= 0) in.base = &c.bases[size_t(part.base)];
-  if (!in.base) return fail(o.rig_path + ": no base normal map (give base_normal_map, or a normal texture on the mesh's material)");
-  if (in.base->channels < 2) return fail(o.rig_path + ": the base normal map needs 2, 3 or 4 channels, this one has 1");
-  for (const io::Image& m : c.masks) in.masks.push_back(rgba_mask(m));
+  if (Status e = io::prepare_bake(c, in.bake); !e) return fail(e.message);
   if (!o.color_out.empty() && c.base_color.pixels.empty()) return fail(o.rig_path + ": --color-out needs base_color in the rig");
   if (!o.occlusion_out.empty() && c.base_occlusion.pixels.empty()) return fail(o.rig_path + ": --occlusion-out needs base_occlusion in the rig");
   return -1;
@@ -222,24 +204,12 @@ int bake_layer(const CompositeOptions& o, const io::Image& base, const std::vect
 // The rig's bake at `time` into `path`; -1 to go on, else the exit code.
 int bake_rig_at(const CompositeOptions& o, const RigInputs& in, float time, const std::string& path, ThreadPool& pool) {
   const io::Character& c = in.character;
-  const io::Rig& rig = c.rig;
-  io::Pose pose;
-  io::character_pose(c, c.scene.animations.empty() ? -1 : 0, time, pose);
-  // Slot-major weights (region i of the composite = mask i/4, channel i%4), one slot without masks.
-  const std::vector<float> map_weights = io::slot_weights(c, pose, time, o.top_k);
-  std::vector<ImageView> maps, masks;
-  for (const io::Image& m : c.maps) maps.push_back(m.view());
-  for (const io::Image& m : in.masks) masks.push_back(m.view());
-  const CompositeDesc desc{in.base->view(), maps, masks, map_weights, rig.blend, rig.green, rig.green};
   io::Image out;
-  out.width = in.base->width, out.height = in.base->height;
-  out.channels = in.base->channels == 4 ? 4 : 3;
-  out.bits = o.bits ? o.bits : in.base->bits;
-  out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
-  const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
-  if (Status s = validate(desc, target); !s) return fail(o.rig_path + ": " + s.message);
-  wr::composite(target, desc, &pool);
+  std::vector<float> map_weights;
+  if (Status s = io::bake_rig(c, in.bake, time, out, o.top_k, o.bits, &pool, &map_weights); !s) return fail(s.message);
   if (Status error = io::write_png(path, out.view()); !error) return fail(error.message);
+  std::vector<ImageView> masks;
+  for (const io::Image& m : in.bake.masks) masks.push_back(m.view());
   if (!o.color_out.empty())
     if (const int r = bake_layer(o, c.base_color, c.color_variants, masks, map_weights, o.color_out, pool); r >= 0) return r;
   if (!o.occlusion_out.empty())
@@ -253,8 +223,8 @@ int composite_rig(const CompositeOptions& o) {
   ThreadPool pool(o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
   if (!o.frames) {
     if (const int r = bake_rig_at(o, in, o.time, o.out_path, pool); r >= 0) return r;
-    std::printf("wrinkles composite: wrote %s (%ux%u, %zu maps, %zu regions at %g s, blend %s)\n", o.out_path.c_str(), in.base->width,
-                in.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.time), to_string(in.character.rig.blend));
+    std::printf("wrinkles composite: wrote %s (%ux%u, %zu maps, %zu regions at %g s, blend %s)\n", o.out_path.c_str(), in.bake.base->width,
+                in.bake.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.time), to_string(in.character.rig.blend));
     return 0;
   }
   struct stat st;
@@ -273,7 +243,7 @@ int composite_rig(const CompositeOptions& o) {
     }
   }
   std::printf("wrinkles composite: wrote %d frames to %s/ (%ux%u, %zu maps, %zu regions, %g fps)\n", o.frame_b - o.frame_a + 1,
-              o.out_path.c_str(), in.base->width, in.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.fps));
+              o.out_path.c_str(), in.bake.base->width, in.bake.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.fps));
   return 0;
 }
 

@@ -59,16 +59,8 @@ struct WeightsOptions {
   float step = 1.0f / 60;  // the temporal simulation's step
 };
 
-// The times a temporal simulation visits: 0, step, 2 step, ... and `time` last (that step possibly
-// shorter); `time` alone without temporal smoothing.
-std::vector<float> simulation_times(const WeightsOptions& o) {
-  if (!o.strain.temporal()) return {o.time};
-  std::vector<float> times;
-  const size_t steps = size_t(std::ceil(double(o.time) / double(o.step) - 1e-9));
-  for (size_t k = 0; k < steps; ++k) times.push_back(float(double(k) * double(o.step)));
-  times.push_back(o.time);
-  return times;
-}
+// The times a temporal simulation visits (io::simulation_times).
+std::vector<float> simulation_times(const WeightsOptions& o) { return io::simulation_times(o.time, o.step, o.strain.temporal()); }
 
 constexpr size_t kMaxSimulationSteps = 1000000;
 

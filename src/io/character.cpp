@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
 
+#include "wrinkles/composite.h"
 #include "wrinkles/io/image.h"
 #include "text.h"
 
@@ -392,6 +395,71 @@ std::vector<float> slot_weights(const Character& c, const Pose& pose, float time
     for (size_t k = 0; k < K; ++k) out[slot * K + k] = std::min(1.0f, out[slot * K + k] + a[r * K + k]);
   }
   return out;
+}
+
+namespace {
+
+// `m` with four channels: its own, then zeros.
+Image rgba_mask(const Image& m) {
+  if (m.channels == 4) return m;
+  Image out;
+  out.width = m.width, out.height = m.height, out.channels = 4, out.bits = m.bits;
+  const size_t bytes = m.bits / 8, texels = size_t(m.width) * m.height;
+  out.pixels.assign(texels * 4 * bytes, 0);
+  for (size_t t = 0; t < texels; ++t)
+    for (size_t c = 0; c < m.channels; ++c)
+      std::memcpy(&out.pixels[(t * 4 + c) * bytes], &m.pixels[(t * m.channels + c) * bytes], bytes);
+  return out;
+}
+
+}  // namespace
+
+Status prepare_bake(const Character& c, RigBake& out) {
+  out = {};
+  if (!c.has_rig) return Status::failure(Result::invalid_argument, c.path + ": a rig bake takes a rig file (.json)");
+  for (const CharacterPart& part : c.parts)
+    if (part.node == c.node && part.base >= 0) out.base = &c.bases[size_t(part.base)];
+  if (!out.base)
+    return Status::failure(Result::invalid_data,
+                           c.path + ": no base normal map (give base_normal_map, or a normal texture on the mesh's material)");
+  if (out.base->channels < 2)
+    return Status::failure(Result::invalid_data, c.path + ": the base normal map needs 2, 3 or 4 channels, this one has 1");
+  for (const Image& m : c.masks) out.masks.push_back(rgba_mask(m));
+  return {};
+}
+
+Status bake_rig(const Character& c, const RigBake& bake, float time, Image& out, int top_k, unsigned bits, ThreadPool* pool,
+                std::vector<float>* map_weights) {
+  if (!bake.base) return Status::failure(Result::invalid_argument, c.path + ": the bake was not prepared (prepare_bake)");
+  if (bits != 0 && bits != 8 && bits != 16) return Status::failure(Result::invalid_argument, "bits must be 8 or 16, got " + std::to_string(bits));
+  Pose pose;
+  character_pose(c, c.scene.animations.empty() ? -1 : 0, time, pose);
+  // Slot-major weights (region i of the composite = mask i/4, channel i%4), one slot without masks.
+  std::vector<float> weights = slot_weights(c, pose, time, top_k);
+  std::vector<ImageView> maps, masks;
+  for (const Image& m : c.maps) maps.push_back(m.view());
+  for (const Image& m : bake.masks) masks.push_back(m.view());
+  const CompositeDesc desc{bake.base->view(), maps, masks, weights, c.rig.blend, c.rig.green, c.rig.green};
+  Image result;
+  result.width = bake.base->width, result.height = bake.base->height;
+  result.channels = bake.base->channels == 4 ? 4 : 3;
+  result.bits = bits ? bits : bake.base->bits;
+  result.pixels.resize(size_t(result.width) * result.height * result.channels * result.bits / 8);
+  const OutputImage target{result.pixels.data(), result.width, result.height, result.channels, result.bits, 0};
+  if (Status s = validate(desc, target); !s) return std::move(s).within(c.path);
+  composite(target, desc, pool);
+  out = std::move(result);
+  if (map_weights) *map_weights = std::move(weights);
+  return {};
+}
+
+std::vector<float> simulation_times(float time, float step, bool temporal) {
+  if (!temporal) return {time};
+  std::vector<float> times;
+  const size_t steps = size_t(std::ceil(double(time) / double(step) - 1e-9));
+  for (size_t k = 0; k < steps; ++k) times.push_back(float(double(k) * double(step)));
+  times.push_back(time);
+  return times;
 }
 
 }  // namespace wr::io

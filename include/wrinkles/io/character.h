@@ -10,6 +10,7 @@
 #include "wrinkles/io/instance.h"
 #include "wrinkles/io/png.h"
 #include "wrinkles/io/rig.h"
+#include "wrinkles/thread_pool.h"
 
 namespace wr::io {
 
@@ -113,5 +114,29 @@ void character_pose(const Character& character, int animation, float time, Pose&
 // What the rig's morph- and capture-driven weights read at `pose`: the primary node's morph targets
 // and the character's capture take.
 SourceInputs source_inputs(const Character& character, const Pose& pose);
+
+// What a rig's bakes read, prepared once (prepare_bake): the base normal map and the masks as RGBA
+// (channels a mask lacks read 0, as on the GPU).
+struct RigBake {
+  const Image* base = nullptr;  // into the character's bases
+  std::vector<Image> masks;
+};
+
+// Ok, or a code and "RIG: cause": no rig, no base normal map (neither the rig's base_normal_map nor a
+// normal texture on the primary node's material), or a one-channel base.
+Status prepare_bake(const Character& character, RigBake& out);
+
+// The rig's normal map at `time`, as `wrinkles composite --rig` bakes it: the rig's maps, masks and
+// region weights at `time` (slot_weights, with `top_k` as there) composited onto the base with the
+// rig's blend and green convention. `out` gets the base's size, 4 channels where the base has 4 (its
+// alpha copied), else 3, and `bits` bits (0 = the base's). `map_weights`, when given, receives the
+// slot weights used (what the colour and occlusion layers take). Ok, or a code and "RIG: cause".
+Status bake_rig(const Character& character, const RigBake& bake, float time, Image& out, int top_k = -1, unsigned bits = 0,
+                ThreadPool* pool = nullptr, std::vector<float>* map_weights = nullptr);
+
+// The times an offline evaluation at `time` visits: with temporal smoothing, 0, step, 2 step, ... and
+// `time` last (that step possibly shorter), so a result never depends on how the time was reached;
+// without it, `time` alone.
+std::vector<float> simulation_times(float time, float step, bool temporal);
 
 }  // namespace wr::io

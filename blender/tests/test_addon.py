@@ -1,0 +1,259 @@
+"""The Blender add-on, headless, as CTest runs it:
+
+  blender -b --factory-startup --python-use-system-env --python-exit-code 1 --python test_addon.py -- ZIP CLI OUT
+
+with PYTHONPATH at the build's python/ folder (the wrinkles module) and BLENDER_USER_SCRIPTS /
+BLENDER_USER_CONFIG at an empty folder. It installs the add-on from its zip, imports Blender's own
+exports with Blender's glTF importer, sets the add-on up, changes frames and compares the
+wrinkle_weight attribute with `wrinkles weights` on the same file and time (vertices matched by rest
+position); then renders an animation with `blender -b FILE.blend -a` through the node group and checks
+that each rendered frame shows that frame's weights (not another frame's: not frozen)."""
+
+import csv
+import io
+import os
+import subprocess
+import sys
+
+import numpy
+
+numpy.bool = bool  # Blender 3.4's glTF importer still uses numpy.bool, gone from Debian's numpy
+import bpy  # noqa: E402
+import numpy as np  # noqa: E402
+
+ARGS = sys.argv[sys.argv.index("--") + 1:]
+ZIP, CLI, OUT = ARGS[0], ARGS[1], ARGS[2]
+SOURCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+FILES = {"sleeve.glb": (6, 12, 18, 24), "character.glb": (0, 6, 12, 21)}  # frames at the files' key times
+FPS = 24
+
+
+def tolerance(obj):
+    """What Blender's own float evaluation allows: it deforms in float at the mesh's coordinates, so a
+    position carries rounding of about 2^-24 |p|max, and a face's area (so its weight) a relative error
+    of about 2 x that over the face's shortest edge; the point average mixes a handful of faces. 16 x
+    2^-24 |p|max / (shortest rest edge) bounds it (the tool skins in double, relative to an anchor)."""
+    co = rest_of(obj).astype(np.float64)
+    edges = np.empty(len(obj.data.edges) * 2, np.int64)
+    obj.data.edges.foreach_get("vertices", edges)
+    edges = edges.reshape(-1, 2)
+    shortest = float(np.linalg.norm(co[edges[:, 0]] - co[edges[:, 1]], axis=1).min())
+    return 16 * 2.0**-24 * float(np.abs(co).max()) / shortest
+
+failures = []
+
+
+def fail(message):
+    print("FAIL: " + message)
+    failures.append(message)
+
+
+def cli_weights(path, time, node):
+    out = subprocess.run([CLI, "weights", path, "--time", repr(time), "--node", node], check=True, capture_output=True,
+                         text=True).stdout
+    rows = list(csv.reader(io.StringIO(out)))[1:]
+    return np.array([float(r[3]) for r in rows], np.float32)
+
+
+def blender_to_gltf(co):
+    # Blender's importer turns glTF's +Y up into +Z up: (x, y, z)_glTF = (x, z, -y)_Blender.
+    return np.stack([co[:, 0], co[:, 2], -co[:, 1]], axis=1)
+
+
+def rest_of(obj):
+    co = np.empty(len(obj.data.vertices) * 3, np.float32)
+    obj.data.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def attribute(obj):
+    a = obj.data.attributes["wrinkle_weight"]
+    assert a.domain == "POINT" and a.data_type == "FLOAT", (a.domain, a.data_type)
+    values = np.empty(len(a.data), np.float32)
+    a.data.foreach_get("value", values)
+    return values
+
+
+# ---- install the zip, as a user would -----------------------------------------------------------
+bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
+bpy.ops.preferences.addon_enable(module="wrinkles_blender")
+assert hasattr(bpy.ops, "wrinkles") and hasattr(bpy.ops.wrinkles, "setup"), "the add-on did not register bpy.ops.wrinkles.setup"
+import wrinkles  # noqa: E402  (the module the add-on imports)
+
+largest = 0.0
+for name, frames in FILES.items():
+    path = os.path.join(SOURCE, "assets", "blender", name)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.ops.preferences.addon_enable(module="wrinkles_blender")
+    bpy.ops.import_scene.gltf(filepath=path)
+    scene = bpy.context.scene
+    scene.render.fps = FPS
+    character = wrinkles.load(path)
+    deformed_nodes = {p["name"]: p for p in character.parts if p["deformed"]}
+    # Blender renames a node whose name another datablock holds ("Head" -> "Head.001").
+    gltf_name = {o.name: (o.name if o.name in deformed_nodes else o.name.rsplit(".", 1)[0]) for o in scene.objects}
+    meshes = [o for o in scene.objects if o.type == "MESH" and gltf_name[o.name] in deformed_nodes]
+    if not meshes:
+        fail(f"{name}: no deformed mesh imported")
+    for obj in meshes:
+        bpy.ops.object.select_all(action="DESELECT")
+        obj.select_set(True)
+        bpy.context.view_layer.objects.active = obj
+        result = bpy.ops.wrinkles.setup()
+        if result != {"FINISHED"} or not obj.wrinkles.enabled:
+            fail(f"{name}/{obj.name}: setup gave {result}, status {obj.wrinkles.status!r}")
+    for frame in frames:
+        scene.frame_set(frame)
+        time = frame / FPS
+        for obj in meshes:
+            part = deformed_nodes[gltf_name[obj.name]]
+            # Match each Blender vertex to the nearest glTF vertex at rest (seam copies share a
+            # position and, welded, a weight); it must be there to float rounding. Both are taken
+            # relative to their bounding box: Blender's importer rebuilds a centimetre rig's meshes
+            # in centimetres under a 0.01 parent, where the file's skinned vertices are in metres.
+            def normalised(p):
+                low, high = p.min(0), p.max(0)
+                return (p - (low + high) / 2) / float((high - low).max())
+
+            gltf = normalised(part["rest"].astype(np.float64))
+            ours = normalised(blender_to_gltf(rest_of(obj)).astype(np.float64))
+            distance = np.linalg.norm(ours[:, None, :] - gltf[None, :, :], axis=2)
+            index = distance.argmin(axis=1)
+            if distance[np.arange(len(ours)), index].max() > 1e-5:
+                fail(f"{name}/{obj.name}: a Blender vertex has no glTF vertex at its rest position")
+                continue
+            expected = cli_weights(path, time, gltf_name[obj.name])[index]
+            got = attribute(obj)
+            diff = float(np.abs(got - expected).max())
+            largest = max(largest, diff)
+            print(f"{name} {obj.name} frame {frame} ({time:.3f} s): max |blender - tool| = {diff:.3g} (bound {tolerance(obj):.3g}), weights "
+                  f"{expected.min():.3f} .. {expected.max():.3f}")
+            if not diff <= tolerance(obj):
+                fail(f"{name}/{obj.name} frame {frame}: the attribute differs from `wrinkles weights` by {diff} "
+                     f"(bound {tolerance(obj):.3g})")
+print(f"largest difference from the tool: {largest:.3g}")
+
+# ---- a rendered animation (blender -b FILE.blend -a) through the node group ----------------------
+path = os.path.join(SOURCE, "assets", "blender", "sleeve.glb")
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.preferences.addon_enable(module="wrinkles_blender")
+bpy.ops.import_scene.gltf(filepath=path)
+scene = bpy.context.scene
+scene.render.fps = FPS
+obj = next(o for o in scene.objects if o.type == "MESH")
+material = bpy.data.materials.new("wrinkled")
+material.use_nodes = True
+obj.data.materials.clear()
+obj.data.materials.append(material)
+bpy.ops.object.select_all(action="DESELECT")
+obj.select_set(True)
+bpy.context.view_layer.objects.active = obj
+bpy.ops.wrinkles.setup()
+tree = material.node_tree
+group = next((n for n in tree.nodes if n.type == "GROUP"), None)
+if group is None:
+    fail("setup did not put the Wrinkles Blend node group into the material")
+else:
+    # The tangent-space result as an emission colour: red grows with the weight (compress tilts to +x,
+    # stretch to -x), so each pixel shows the interpolated weight under it, lighting aside.
+    group.inputs["Compress"].default_value = (0.95, 0.5, 0.6, 1.0)
+    group.inputs["Stretch"].default_value = (0.05, 0.5, 0.6, 1.0)
+    group.inputs["Strength"].default_value = 3.0
+    emission = tree.nodes.new("ShaderNodeEmission")
+    tree.links.new(group.outputs["Color"], emission.inputs["Color"])
+    tree.links.new(emission.outputs["Emission"], tree.nodes["Material Output"].inputs["Surface"])
+camera_data = bpy.data.cameras.new("camera")
+camera_data.type = "ORTHO"
+camera = bpy.data.objects.new("camera", camera_data)
+scene.collection.objects.link(camera)
+camera.location = (0.0, -6.0, 0.0)
+camera.rotation_euler = (1.5707963, 0.0, 0.0)
+scene.camera = camera
+corners = np.array([obj.matrix_world @ v.co for v in obj.data.vertices])
+center, extent = (corners.min(0) + corners.max(0)) / 2, corners.max(0) - corners.min(0)
+camera.location = (center[0], center[1] - 10.0 * float(extent.max()), center[2])
+camera_data.ortho_scale = 1.15 * float(max(extent[0], extent[2]))
+camera_data.clip_end = 100.0 * float(extent.max())
+scene.render.engine = "CYCLES"
+scene.cycles.samples = 4
+scene.cycles.use_denoising = False
+scene.view_settings.view_transform = "Standard"
+scene.render.resolution_x = scene.render.resolution_y = 256
+scene.render.resolution_percentage = 100
+scene.render.image_settings.file_format = "PNG"
+scene.frame_start, scene.frame_end, scene.frame_step = 6, 24, 6
+scene.render.filepath = os.path.join(OUT, "frame_####")
+blend = os.path.join(OUT, "animation.blend")
+bpy.ops.wm.save_userpref()  # the add-on enabled in the render's own Blender (BLENDER_USER_CONFIG)
+bpy.ops.wm.save_as_mainfile(filepath=blend)
+render = subprocess.run([bpy.app.binary_path, "--python-use-system-env", "-b", blend, "-a"], capture_output=True, text=True)
+if render.returncode != 0:
+    fail("blender -a failed: " + render.stderr[-2000:])
+
+# Each frame's render against each frame's weights: sample the image at every front-facing vertex.
+from bpy_extras.object_utils import world_to_camera_view  # noqa: E402
+from mathutils import Vector  # noqa: E402
+
+frames = list(range(scene.frame_start, scene.frame_end + 1, scene.frame_step))
+samples, weights = {}, {}
+for frame in frames:
+    scene.frame_set(frame)
+    weights[frame] = attribute(obj).copy()
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    file = os.path.join(OUT, "frame_%04d.png" % frame)
+    if not os.path.exists(file):
+        fail(f"the render wrote no {file}")
+        continue
+    image = bpy.data.images.load(file)
+    w, h = image.size
+    pixels = np.array(image.pixels[:], np.float32).reshape(h, w, image.channels)
+    red, visible = [], []
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    view = camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))
+    for v in evaluated.vertices:
+        world_normal = obj.matrix_world.to_3x3() @ v.normal
+        if world_normal.normalized().dot(view) > -0.5:  # facing the camera clearly
+            continue
+        position = obj.matrix_world @ v.co
+        origin = position - view * 50.0 * float(extent.max())  # seen: the first surface on the camera's ray
+        hit, location, *_ = scene.ray_cast(depsgraph, origin, view)
+        if not hit or (location - position).length > 1e-3 * float(extent.max()):
+            continue
+        p = world_to_camera_view(scene, camera, position)
+        x, y = int(p.x * w), int(p.y * h)
+        if 0 <= x < w and 0 <= y < h:
+            red.append(pixels[y, x, 0])
+            visible.append(v.index)
+    samples[frame] = (np.array(red), np.array(visible))
+
+
+def expected_red(weight):
+    """The pixel the node group gives a weight here, on paper: base flat, so whiteout returns the
+    wrinkle normal w = normalize(up + i_c (c - up) + i_s (s - up)) with c, s the decoded compress and
+    stretch colours, i = clamp(+-3 weight) (Strength 3); red = w.x / 2 + 1/2, written through the
+    Standard view transform (the sRGB curve) to 8 bits."""
+    up = np.array([0.0, 0.0, 1.0])
+    c = np.array([0.9, 0.0, 0.2]) / np.linalg.norm([0.9, 0.0, 0.2])
+    s = np.array([-0.9, 0.0, 0.2]) / np.linalg.norm([-0.9, 0.0, 0.2])
+    ic, is_ = np.clip(3 * weight, 0, 1), np.clip(-3 * weight, 0, 1)
+    w = up + ic[:, None] * (c - up) + is_[:, None] * (s - up)
+    linear = w[:, 0] / np.linalg.norm(w, axis=1) * 0.5 + 0.5
+    return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1 / 2.4) - 0.055)
+
+
+for frame in samples:
+    red, visible = samples[frame]
+    # Where the frames differ: vertices whose weight moves by more than 0.02 over the animation.
+    moving = np.ptp(np.stack([weights[g][visible] for g in frames]), axis=0) > 0.02
+    errors = {g: float(np.mean(np.abs(red - expected_red(weights[g][visible]))[moving])) for g in frames}
+    print(f"frame {frame}: {len(visible)} vertices seen, {int(moving.sum())} of them moving; mean |render - expected colour| "
+          "with each frame's weights: " + ", ".join(f"{g}: {e:.4f}" for g, e in errors.items()))
+    if not errors[frame] < 0.03:
+        fail(f"frame {frame}: the render does not show the frame's weights (mean error {errors[frame]:.4f})")
+    if any(errors[g] <= errors[frame] for g in frames if g != frame):
+        fail(f"frame {frame}: the render matches another frame's weights as well (frozen?): {errors}")
+
+if failures:
+    print(f"{len(failures)} failure(s)")
+    sys.exit(1)
+print("blender add-on: all checks passed")

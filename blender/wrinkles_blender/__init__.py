@@ -1,0 +1,448 @@
+"""Wrinkles for Blender: dynamic wrinkle weights on a mesh, live, from its evaluated shape.
+
+Every frame change, each mesh object set up with "Set Up Wrinkles" (bpy.ops.wrinkles.setup) gets the
+frame's weights in its point attribute ``wrinkle_weight`` (FLOAT, POINT; s > 0 where the surface is
+compressed, s < 0 where it is stretched), computed by the ``wrinkles`` Python module from the evaluated
+mesh (armature, shape keys, mesh and surface deform, lattices: every modifier that keeps the vertex
+count) against the mesh's rest shape. The node group "Wrinkles Blend" blends a stretch and a compress
+wrinkle map onto the base normal map by that attribute with the whiteout blend, in EEVEE and Cycles.
+The handler reads the depsgraph it is given, so a rendered animation (blender -b file.blend -a)
+updates frame by frame as the viewport does. The docs: docs/blender.md.
+"""
+
+bl_info = {
+    "name": "Wrinkles",
+    "author": "wrinkles",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Properties > Object > Wrinkles",
+    "description": "Dynamic wrinkle maps: per-vertex compress/stretch weights from triangle areas, and a wrinkle-map blend node group",
+    "category": "Animation",
+}
+
+import math
+
+import bpy
+import numpy as np
+
+try:
+    import wrinkles
+except ImportError as error:  # the add-on still registers and says what is missing in its panel
+    wrinkles = None
+    IMPORT_ERROR = str(error)
+else:
+    IMPORT_ERROR = ""
+
+ATTRIBUTE = "wrinkle_weight"
+GROUP = "Wrinkles Blend"
+
+# ---- settings ---------------------------------------------------------------------------------
+
+
+def _changed(self, context):
+    _CACHE.pop(self.id_data.name, None)
+    obj = self.id_data
+    if self.enabled and obj.type == "MESH":
+        update_object(obj, context.evaluated_depsgraph_get(), context.scene)
+
+
+class WrinklesSettings(bpy.types.PropertyGroup):
+    enabled: bpy.props.BoolProperty(name="Enabled", default=False, update=_changed,
+                                    description="Write this object's wrinkle weights into its wrinkle_weight attribute on every frame change")
+    measure: bpy.props.EnumProperty(
+        name="Measure", default="area", update=_changed,
+        items=[("area", "Area", "The talk's: the change of each triangle's area"),
+               ("edge", "Edge", "The change of each welded edge's length, averaged per point"),
+               ("directional", "Directional", "Along the UV directions: wrinkle_weight_u and wrinkle_weight_v (compress along X vs Y)")])
+    smoothing: bpy.props.EnumProperty(
+        name="Smoothing", default="angle", update=_changed,
+        items=[("angle", "Angle", "Average over a point's corners weighted by their rest angle"),
+               ("uniform", "Uniform", "Average over a point's corners, each weighing 1"),
+               ("none", "None", "Faceted: each vertex takes one face's weight"),
+               ("vertex-index", "Vertex index", "Average by vertex index (a diagnostic)")])
+    gain_stretch: bpy.props.FloatProperty(name="Stretch gain", default=1.0, soft_min=0.0, soft_max=10.0, update=_changed)
+    gain_compress: bpy.props.FloatProperty(name="Compress gain", default=1.0, soft_min=0.0, soft_max=10.0, update=_changed)
+    iterations: bpy.props.IntProperty(name="Iterations", default=0, min=0, max=256, update=_changed,
+                                      description="Smoothing passes over the weights")
+    power: bpy.props.FloatProperty(name="Power", default=1.0, min=0.01, soft_max=4.0, update=_changed,
+                                   description="Response curve after the gains: sign(s) |s|^power (below 1 brings out small strains)")
+    attack: bpy.props.FloatProperty(name="Attack", default=0.0, min=0.0, soft_max=1.0, unit="TIME_ABSOLUTE", update=_changed,
+                                    description="Temporal smoothing time constant while a weight grows (0 = off)")
+    release: bpy.props.FloatProperty(name="Release", default=0.0, min=0.0, soft_max=1.0, unit="TIME_ABSOLUTE", update=_changed,
+                                     description="Temporal smoothing time constant while a weight falls back (0 = off)")
+    bias_group: bpy.props.StringProperty(name="Bias group", default="", update=_changed,
+                                         description="A vertex group whose weight w adds bias_strength * w to the vertex's weight")
+    bias_strength: bpy.props.FloatProperty(name="Bias strength", default=1.0, min=-1.0, max=1.0, update=_changed)
+    status: bpy.props.StringProperty(name="Status", default="")
+
+
+# ---- computing --------------------------------------------------------------------------------
+
+# Per object: the topology built from its rest shape and what it was built for, and temporal state.
+_CACHE = {}
+
+
+def _rest_mesh_arrays(mesh, split_by_uv):
+    """The rest positions and triangles of `mesh`, and for each array vertex its Blender vertex. With
+    split_by_uv, vertices are split where their UVs differ (the directional measure reads UVs per
+    vertex); the split copies share a position, so welding joins them again."""
+    n = len(mesh.vertices)
+    rest = np.empty(n * 3, np.float32)
+    if mesh.shape_keys and mesh.shape_keys.reference_key:
+        mesh.shape_keys.reference_key.data.foreach_get("co", rest)
+    else:
+        mesh.vertices.foreach_get("co", rest)
+    rest = rest.reshape(n, 3)
+    mesh.calc_loop_triangles()
+    tri_loops = np.empty(len(mesh.loop_triangles) * 3, np.int64)
+    mesh.loop_triangles.foreach_get("loops", tri_loops)
+    loop_vertex = np.empty(len(mesh.loops), np.int64)
+    mesh.loops.foreach_get("vertex_index", loop_vertex)
+    if not split_by_uv:
+        return rest, loop_vertex[tri_loops].reshape(-1, 3), np.arange(n), None
+    if not mesh.uv_layers.active:
+        raise ValueError("the directional measure needs a UV map")
+    uv = np.empty(len(mesh.loops) * 2, np.float32)
+    mesh.uv_layers.active.data.foreach_get("uv", uv)
+    uv = uv.reshape(-1, 2)
+    corners = tri_loops
+    keys = np.concatenate([loop_vertex[corners, None].astype(np.float64), uv[corners].astype(np.float64)], axis=1)
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    vertex = unique[:, 0].astype(np.int64)
+    return rest[vertex], inverse.reshape(-1, 3).astype(np.uint32), vertex, unique[:, 1:].astype(np.float32)
+
+
+def _entry(obj, settings):
+    mesh = obj.data
+    key = (len(mesh.vertices), len(mesh.polygons), len(mesh.loops), settings.smoothing, settings.measure == "directional")
+    entry = _CACHE.get(obj.name)
+    if entry is None or entry["key"] != key or entry["mesh"] != mesh.name:
+        rest, indices, vertex, uvs = _rest_mesh_arrays(mesh, settings.measure == "directional")
+        topology = wrinkles.Topology(rest, indices, smoothing=settings.smoothing, uvs=uvs)
+        entry = {"key": key, "mesh": mesh.name, "topology": topology, "vertex": vertex, "state": wrinkles.TemporalState(), "frame": None}
+        _CACHE[obj.name] = entry
+    return entry
+
+
+def _bias(obj, settings, vertex):
+    group = obj.vertex_groups.get(settings.bias_group) if settings.bias_group else None
+    if group is None:
+        return None
+    weights = np.zeros(len(obj.data.vertices), np.float32)
+    for v in obj.data.vertices:
+        for g in v.groups:
+            if g.group == group.index:
+                weights[v.index] = g.weight
+    return (weights * np.float32(settings.bias_strength))[vertex]
+
+
+def _write_attribute(mesh, name, values):
+    attribute = mesh.attributes.get(name)
+    if attribute is not None and (attribute.domain != "POINT" or attribute.data_type != "FLOAT"):
+        mesh.attributes.remove(attribute)
+        attribute = None
+    if attribute is None:
+        attribute = mesh.attributes.new(name, "FLOAT", "POINT")
+    attribute.data.foreach_set("value", values)
+
+
+def compute_weights(obj, depsgraph, scene):
+    """The frame's weights of `obj` per Blender vertex ((V,) float32, or (V, 2) for directional)."""
+    settings = obj.wrinkles
+    entry = _entry(obj, settings)
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.data if evaluated.type == "MESH" else None
+    if mesh is None or len(mesh.vertices) != len(obj.data.vertices):
+        raise ValueError("a modifier changes the vertex count (%d evaluated, %d in the mesh): put topology-changing modifiers "
+                         "such as Subdivision Surface after the wrinkles are read, or disable them" %
+                         (len(mesh.vertices) if mesh else 0, len(obj.data.vertices)))
+    deformed = np.empty(len(mesh.vertices) * 3, np.float32)
+    mesh.vertices.foreach_get("co", deformed)
+    deformed = deformed.reshape(-1, 3)[entry["vertex"]]
+    temporal = settings.attack > 0 or settings.release > 0
+    frame = scene.frame_current + scene.frame_subframe
+    dt = 0.0
+    if temporal:
+        step = scene.frame_step if scene.frame_step > 0 else 1
+        if entry["frame"] is None or frame <= entry["frame"] or frame - entry["frame"] > step + 1e-6:
+            entry["state"].reset()  # a jump (scrubbing, a new playback) restarts the smoothing
+        else:
+            dt = (frame - entry["frame"]) * scene.render.fps_base / scene.render.fps
+    entry["frame"] = frame
+    w = entry["topology"].weights(
+        deformed, gain_stretch=settings.gain_stretch, gain_compress=settings.gain_compress,
+        bias=_bias(obj, settings, entry["vertex"]), measure=settings.measure, iterations=settings.iterations,
+        power=settings.power, attack=settings.attack, release=settings.release,
+        state=entry["state"] if temporal else None, dt=dt)
+    # Back to Blender's vertices (split copies carry the same weight where the mesh welds them).
+    out = np.zeros((len(obj.data.vertices),) + w.shape[1:], np.float32)
+    out[entry["vertex"]] = w
+    return out
+
+
+def update_object(obj, depsgraph, scene):
+    settings = obj.wrinkles
+    if wrinkles is None:
+        settings.status = "the wrinkles Python module is not importable: " + IMPORT_ERROR
+        return False
+    try:
+        w = compute_weights(obj, depsgraph, scene)
+    except (ValueError, TypeError, wrinkles.Error) as error:
+        settings.status = str(error)
+        return False
+    mesh = obj.data
+    if w.ndim == 2:
+        _write_attribute(mesh, ATTRIBUTE + "_u", w[:, 0])
+        _write_attribute(mesh, ATTRIBUTE + "_v", w[:, 1])
+        _write_attribute(mesh, ATTRIBUTE, np.ascontiguousarray(w.mean(axis=1)))
+    else:
+        _write_attribute(mesh, ATTRIBUTE, w)
+    mesh.update()  # tags the mesh: the depsgraph re-evaluates it with the new attribute this frame
+    settings.status = "%d vertices, weights %.3f .. %.3f" % (len(w), float(w.min()), float(w.max())) if len(w) else "no vertices"
+    return True
+
+
+@bpy.app.handlers.persistent
+def on_frame_change(scene, depsgraph=None):
+    # Blender passes the depsgraph being evaluated: the render's own during `-a`, whose evaluated
+    # meshes are this frame's (the view layer's depsgraph may still hold another frame's).
+    if depsgraph is None:
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+    for obj in scene.objects:
+        if obj.type == "MESH" and obj.wrinkles.enabled:
+            update_object(obj, depsgraph, scene)
+
+
+# ---- the node group ---------------------------------------------------------------------------
+
+
+def _math(nodes, links, op, a, b=None, location=(0, 0)):
+    node = nodes.new("ShaderNodeMath")
+    node.operation = op
+    node.location = location
+    for i, value in enumerate((a, b)):
+        if value is None:
+            continue
+        if isinstance(value, (int, float)):
+            node.inputs[i].default_value = value
+        else:
+            links.new(value, node.inputs[i])
+    return node.outputs[0]
+
+
+def _vector(nodes, links, op, a, b=None, scale=None, location=(0, 0)):
+    node = nodes.new("ShaderNodeVectorMath")
+    node.operation = op
+    node.location = location
+    for i, value in enumerate((a, b)):
+        if value is None:
+            continue
+        if isinstance(value, tuple):
+            node.inputs[i].default_value = value
+        else:
+            links.new(value, node.inputs[i])
+    if scale is not None:
+        if isinstance(scale, (int, float)):
+            node.inputs["Scale"].default_value = scale
+        else:
+            links.new(scale, node.inputs["Scale"])
+    return node.outputs[0] if op != "DOT_PRODUCT" else node.outputs["Value"]
+
+
+def ensure_node_group():
+    """The shader node group "Wrinkles Blend": inputs Base, Stretch, Compress (normal-map colours, Non-Color),
+    Weight (the wrinkle_weight attribute's Fac) and Strength; outputs Normal (for a BSDF's Normal) and
+    Color (the blended tangent-space normal map, encoded). Influences: compress max(s, 0), stretch
+    max(-s, 0), times Strength; wrinkle normal w = normalize((0,0,1) + sum_k i_k (W_k - (0,0,1)));
+    whiteout: normalize(n.xy + w.xy, n.z w.z)."""
+    group = bpy.data.node_groups.get(GROUP)
+    if group is not None:
+        return group
+    group = bpy.data.node_groups.new(GROUP, "ShaderNodeTree")
+    for kind, name, default in (("NodeSocketColor", "Base", (0.5, 0.5, 1.0, 1.0)), ("NodeSocketColor", "Stretch", (0.5, 0.5, 1.0, 1.0)),
+                                ("NodeSocketColor", "Compress", (0.5, 0.5, 1.0, 1.0)), ("NodeSocketFloat", "Weight", 0.0),
+                                ("NodeSocketFloat", "Strength", 1.0)):
+        socket = group.inputs.new(kind, name)
+        socket.default_value = default
+    group.outputs.new("NodeSocketVector", "Normal")
+    group.outputs.new("NodeSocketColor", "Color")
+    nodes, links = group.nodes, group.links
+    gin = nodes.new("NodeGroupInput")
+    gin.location = (-1000, 0)
+    gout = nodes.new("NodeGroupOutput")
+    gout.location = (1000, 0)
+
+    def decode(color, y):  # code c in [0, 1] -> 2c - 1
+        doubled = _vector(nodes, links, "SCALE", color, scale=2.0, location=(-800, y))
+        return _vector(nodes, links, "SUBTRACT", doubled, (1.0, 1.0, 1.0), location=(-650, y))
+
+    n = _vector(nodes, links, "NORMALIZE", decode(gin.outputs["Base"], 200), location=(-500, 200))
+    stretch = _vector(nodes, links, "NORMALIZE", decode(gin.outputs["Stretch"], 0), location=(-500, 0))
+    compress = _vector(nodes, links, "NORMALIZE", decode(gin.outputs["Compress"], -200), location=(-500, -200))
+    weight = _math(nodes, links, "MULTIPLY", gin.outputs["Weight"], gin.outputs["Strength"], location=(-800, -400))
+    i_compress = _math(nodes, links, "MINIMUM", _math(nodes, links, "MAXIMUM", weight, 0.0, location=(-650, -400)), 1.0, location=(-500, -400))
+    i_stretch = _math(nodes, links, "MINIMUM", _math(nodes, links, "MAXIMUM", _math(nodes, links, "MULTIPLY", weight, -1.0, location=(-650, -550)),
+                                                     0.0, location=(-500, -550)), 1.0, location=(-350, -550))
+    up = (0.0, 0.0, 1.0)
+    ds = _vector(nodes, links, "SCALE", _vector(nodes, links, "SUBTRACT", stretch, up, location=(-350, 0)), scale=i_stretch, location=(-200, 0))
+    dc = _vector(nodes, links, "SCALE", _vector(nodes, links, "SUBTRACT", compress, up, location=(-350, -200)), scale=i_compress,
+                 location=(-200, -200))
+    w = _vector(nodes, links, "NORMALIZE", _vector(nodes, links, "ADD", _vector(nodes, links, "ADD", ds, dc, location=(-50, -100)), up,
+                                                   location=(100, -100)), location=(250, -100))
+    split_n = nodes.new("ShaderNodeSeparateXYZ")
+    split_n.location = (100, 200)
+    links.new(n, split_n.inputs[0])
+    split_w = nodes.new("ShaderNodeSeparateXYZ")
+    split_w.location = (400, -100)
+    links.new(w, split_w.inputs[0])
+    combine = nodes.new("ShaderNodeCombineXYZ")
+    combine.location = (550, 100)
+    links.new(_math(nodes, links, "ADD", split_n.outputs[0], split_w.outputs[0], location=(400, 250)), combine.inputs[0])
+    links.new(_math(nodes, links, "ADD", split_n.outputs[1], split_w.outputs[1], location=(400, 150)), combine.inputs[1])
+    links.new(_math(nodes, links, "MULTIPLY", split_n.outputs[2], split_w.outputs[2], location=(400, 50)), combine.inputs[2])
+    blended = _vector(nodes, links, "NORMALIZE", combine.outputs[0], location=(700, 100))
+    encoded = _vector(nodes, links, "ADD", _vector(nodes, links, "SCALE", blended, scale=0.5, location=(750, -50)), (0.5, 0.5, 0.5),
+                      location=(850, -50))
+    normal_map = nodes.new("ShaderNodeNormalMap")
+    normal_map.location = (850, 150)
+    links.new(encoded, normal_map.inputs["Color"])
+    links.new(normal_map.outputs["Normal"], gout.inputs["Normal"])
+    links.new(encoded, gout.inputs["Color"])
+    return group
+
+
+def add_to_materials(obj):
+    """Puts the node group into each material of `obj` that has a Principled BSDF whose Normal is free:
+    an Attribute node (wrinkle_weight) drives its Weight, its Normal goes to the BSDF. The artist plugs
+    the base, stretch and compress normal maps (Image Texture nodes, Non-Color) into it."""
+    group = ensure_node_group()
+    added = 0
+    for slot in obj.material_slots:
+        material = slot.material
+        if material is None or not material.use_nodes:
+            continue
+        tree = material.node_tree
+        if any(n.type == "GROUP" and n.node_tree == group for n in tree.nodes):
+            continue
+        bsdf = next((n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"), None)
+        if bsdf is None or bsdf.inputs["Normal"].is_linked:
+            continue
+        node = tree.nodes.new("ShaderNodeGroup")
+        node.node_tree = group
+        node.location = (bsdf.location.x - 300, bsdf.location.y - 400)
+        attribute = tree.nodes.new("ShaderNodeAttribute")
+        attribute.attribute_name = ATTRIBUTE
+        attribute.location = (node.location.x - 250, node.location.y - 150)
+        tree.links.new(attribute.outputs["Fac"], node.inputs["Weight"])
+        tree.links.new(node.outputs["Normal"], bsdf.inputs["Normal"])
+        added += 1
+    return added
+
+
+# ---- operators and panel ----------------------------------------------------------------------
+
+
+class WRINKLES_OT_setup(bpy.types.Operator):
+    """Set the selected mesh objects up for dynamic wrinkles: weights on every frame change, the node group in their materials"""
+    bl_idname = "wrinkles.setup"
+    bl_label = "Set Up Wrinkles"
+    bl_options = {"REGISTER", "UNDO"}
+
+    materials: bpy.props.BoolProperty(name="Add to materials", default=True,
+                                      description="Put the Wrinkles Blend node group into each material with a free BSDF Normal")
+
+    @classmethod
+    def poll(cls, context):
+        return any(o.type == "MESH" for o in (context.selected_objects or [context.active_object]) if o)
+
+    def execute(self, context):
+        if wrinkles is None:
+            self.report({"ERROR"}, "the wrinkles Python module is not importable: " + IMPORT_ERROR)
+            return {"CANCELLED"}
+        objects = [o for o in (context.selected_objects or [context.active_object]) if o and o.type == "MESH"]
+        ensure_node_group()
+        failed = []
+        for obj in objects:
+            obj.wrinkles["enabled"] = True  # without the update callback; computed just below
+            _CACHE.pop(obj.name, None)
+            if self.materials:
+                add_to_materials(obj)
+            if not update_object(obj, context.evaluated_depsgraph_get(), context.scene):
+                failed.append("%s: %s" % (obj.name, obj.wrinkles.status))
+        if failed:
+            self.report({"WARNING"}, "; ".join(failed))
+        else:
+            self.report({"INFO"}, "wrinkles set up on %d object(s)" % len(objects))
+        return {"FINISHED"}
+
+
+class WRINKLES_OT_update(bpy.types.Operator):
+    """Recompute the wrinkle weights of the selected objects at the current frame"""
+    bl_idname = "wrinkles.update"
+    bl_label = "Update Wrinkle Weights"
+
+    def execute(self, context):
+        for obj in context.selected_objects:
+            if obj.type == "MESH" and obj.wrinkles.enabled:
+                _CACHE.pop(obj.name, None)
+                update_object(obj, context.evaluated_depsgraph_get(), context.scene)
+        return {"FINISHED"}
+
+
+class WRINKLES_PT_panel(bpy.types.Panel):
+    bl_label = "Wrinkles"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "object"
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and context.object.type == "MESH"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.object.wrinkles
+        if wrinkles is None:
+            layout.label(text="The wrinkles module is not importable", icon="ERROR")
+            layout.label(text=IMPORT_ERROR)
+            return
+        if not settings.enabled:
+            layout.operator("wrinkles.setup")
+            return
+        layout.prop(settings, "enabled")
+        col = layout.column()
+        col.prop(settings, "measure")
+        col.prop(settings, "smoothing")
+        col.prop(settings, "gain_stretch")
+        col.prop(settings, "gain_compress")
+        col.prop(settings, "iterations")
+        col.prop(settings, "power")
+        row = col.row(align=True)
+        row.prop(settings, "attack")
+        row.prop(settings, "release")
+        col.prop_search(settings, "bias_group", context.object, "vertex_groups")
+        if settings.bias_group:
+            col.prop(settings, "bias_strength")
+        layout.operator("wrinkles.update")
+        if settings.status:
+            layout.label(text=settings.status)
+
+
+CLASSES = (WrinklesSettings, WRINKLES_OT_setup, WRINKLES_OT_update, WRINKLES_PT_panel)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Object.wrinkles = bpy.props.PointerProperty(type=WrinklesSettings)
+    if on_frame_change not in bpy.app.handlers.frame_change_post:
+        bpy.app.handlers.frame_change_post.append(on_frame_change)
+
+
+def unregister():
+    if on_frame_change in bpy.app.handlers.frame_change_post:
+        bpy.app.handlers.frame_change_post.remove(on_frame_change)
+    del bpy.types.Object.wrinkles
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)
+    _CACHE.clear()
