@@ -87,3 +87,19 @@ CPP
   "$work/gl_consumer/pc_gl" "$source_dir/assets/blender/sleeve.glb" > /dev/null
   echo "check_install: a program links wrinkles::io and wrinkles::gl from the package (find_package and pkg-config), and one links wrinkles::gl alone"
 fi
+
+# The Python package in the prefix's folder for the system Python, importable from there alone
+# (run from an empty folder, so nothing of the source or build tree is on the path), and the
+# Blender add-on's zip beside the shaders.
+packages=$(find "$prefix" -type d -path '*/python3*/*-packages/wrinkles' | head -n 1)
+if [ -n "$packages" ]; then
+  (cd "$work" && PYTHONPATH=$(dirname "$packages") /usr/bin/python3 -c '
+import numpy as np, wrinkles, sys
+assert wrinkles.__file__.startswith(sys.argv[1]), wrinkles.__file__
+t = wrinkles.Topology(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32), np.array([[0, 1, 2]], np.uint32))
+assert t.weights(np.array([[0, 0, 0], [0.5, 0, 0], [0, 1, 0]], np.float32)).tolist() == [0.5, 0.5, 0.5]
+' "$prefix") || { echo "check_install: the installed Python package does not import or compute"; exit 1; }
+  test -f "$(dirname "$packages")/wrinkles/__init__.pyi" || { echo "check_install: no type stubs installed"; exit 1; }
+  test -f "$prefix/share/wrinkles/blender/wrinkles_blender.zip" || { echo "check_install: no Blender add-on zip installed"; exit 1; }
+  echo "check_install: the Python package imports from ${packages#$prefix/} and computes; the Blender add-on is in share/wrinkles/blender"
+fi

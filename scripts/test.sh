@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it (.ci/run calls this verbatim):
 #   1. install the Debian packages,
-#   2. a Release build with warnings as errors, its tests, and a short smoke run of wrinkles_bench,
+#   2. a Release build with warnings as errors, its tests (the Python module's pytest suite and the
+#      Blender add-on's headless test among them), and short smoke runs of the benchmarks,
 #   3. an AddressSanitizer + UndefinedBehaviorSanitizer build running the same tests,
 #   4. the installed package: headers self-contained, examples/consumer through find_package and
-#      pkg-config, io and gl linked from the package (scripts/check_install.sh);
+#      pkg-config, io and gl linked from the package, the Python package imported from the prefix
+#      (scripts/check_install.sh);
 #   5. the core alone (no io, gl, tools: CMake, g++, meshoptimizer and GoogleTest), and its tests under
 #      ThreadSanitizer (the task API, the pool with several callers);
 #   6. the core cross-built for aarch64 (portable kernels only) with its tests run under qemu-user, and
@@ -22,6 +24,7 @@ cmake --build build/ci-release -j"$jobs"
 ctest --test-dir build/ci-release --output-on-failure -j"$jobs"
 build/ci-release/bench/wrinkles_bench --benchmark_filter='weights/10000/' --benchmark_min_time=0.05
 build/ci-release/bench/wrinkles_gl_bench --benchmark_min_time=0.05
+PYTHONPATH=build/ci-release/python /usr/bin/python3 bench/python_bench.py --smoke
 
 echo "== install: the package as an engine sees it"
 bash scripts/check_install.sh build/ci-release
