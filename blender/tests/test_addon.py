@@ -253,6 +253,78 @@ for frame in samples:
     if any(errors[g] <= errors[frame] for g in frames if g != frame):
         fail(f"frame {frame}: the render matches another frame's weights as well (frozen?): {errors}")
 
+# ---- the rig file both ways: import a rig, export it elsewhere, and the tool bakes both alike ------
+import json  # noqa: E402
+
+rig_dir, copy_dir = os.path.join(OUT, "rig"), os.path.join(OUT, "copy")
+os.makedirs(copy_dir)
+os.makedirs(rig_dir)
+rig_path = os.path.join(rig_dir, "face.json")
+subprocess.run([CLI, "rig", "init", os.path.join(SOURCE, "assets", "blender", "character.glb"), "--out", rig_path, "--size", "32"],
+               check=True, capture_output=True)
+rng = np.random.default_rng(5)
+
+
+def tilted_map(tilt):
+    n = np.concatenate([rng.uniform(-tilt, tilt, (32, 32, 2)), np.ones((32, 32, 1))], axis=2)
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    return np.round((n * 0.5 + 0.5) * 255).astype(np.uint8)
+
+
+wrinkles.write_image(os.path.join(rig_dir, "face_stretch.png"), tilted_map(0.8))
+wrinkles.write_image(os.path.join(rig_dir, "face_compress.png"), tilted_map(0.8))
+wrinkles.write_image(os.path.join(rig_dir, "regions.png"), rng.integers(0, 256, (32, 32, 3), dtype=np.uint8))
+with open(rig_path) as f:
+    rig = json.load(f)
+rig["masks"] = ["regions.png"]
+rig["regions"] = [  # one of each source the add-on edits: morph coefficients, a cubic curve, a constant
+    {"name": "frown", "mask": 0, "channel": "r", "weight": {"morph": {"Frown": 0.8}}},
+    {"name": "brow", "mask": 0, "channel": "g", "weight": {"keys": [[0, 0], [0.4, -0.8], [0.9, 0.6]], "interpolation": "cubic"}},
+    {"name": "chin", "mask": 0, "channel": "b", "weight": 0.3},
+]
+rig["dynamic"].update({"measure": "edge", "iterations": 2, "gain_compress": 1.5})
+with open(rig_path, "w") as f:
+    json.dump(rig, f)
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.preferences.addon_enable(module="wrinkles_blender")
+bpy.context.scene.render.fps = FPS
+if bpy.ops.wrinkles.import_rig(filepath=rig_path) != {"FINISHED"}:
+    fail("import_rig did not finish")
+face = next((o for o in bpy.context.scene.objects if o.type == "MESH" and o.wrinkles.enabled), None)
+if face is None:
+    fail("import_rig set no object up")
+else:
+    print(f"imported the rig onto {face.name}: {len(face.wrinkles.regions)} regions, measure {face.wrinkles.measure}, "
+          f"status {face.wrinkles.status!r}")
+    bpy.context.view_layer.objects.active = face
+    copy_path = os.path.join(copy_dir, "face_copy.json")
+    if bpy.ops.wrinkles.export_rig(filepath=copy_path) != {"FINISHED"}:
+        fail("export_rig did not finish")
+    with open(copy_path) as f:
+        copy = json.load(f)
+    if copy["dynamic"] != rig["dynamic"]:
+        fail(f"the dynamic settings changed on the way: {rig['dynamic']} -> {copy['dynamic']}")
+    for time in (0.0, 0.3, 0.6, 0.875):
+        bakes = []
+        for which, p in (("original", rig_path), ("copy", copy_path)):
+            out = os.path.join(OUT, f"bake_{which}_{time}.png")
+            subprocess.run([CLI, "composite", "--rig", p, "--time", str(time), "--out", out], check=True, capture_output=True)
+            bakes.append(wrinkles.read_image(out).astype(np.int32))
+        diff = int(np.abs(bakes[0] - bakes[1]).max())
+        print(f"rig round trip: bake at {time} s, max code difference {diff}")
+        # Blender keeps keyframes and handles in float: the curve's tangents come back to float
+        # rounding, which may move a texel across a rounding boundary by one code, never more.
+        if diff > 1:
+            fail(f"the exported rig bakes differently at {time} s (max code difference {diff})")
+    # A region's strength scales what the rig file gets.
+    face.wrinkles.regions["chin"].strength = 0.5
+    face.wrinkles.regions["frown"].strength = 0.5
+    bpy.ops.wrinkles.export_rig(filepath=copy_path)
+    with open(copy_path) as f:
+        scaled = {r["name"]: r["weight"] for r in json.load(f)["regions"]}
+    if scaled["chin"] != 0.15 or scaled["frown"] != {"morph": {"Frown": 0.4}}:
+        fail(f"strength 0.5 did not scale the exported weights: {scaled}")
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)

@@ -46,6 +46,34 @@ def _changed(self, context):
         update_object(obj, context.evaluated_depsgraph_get(), context.scene)
 
 
+class WrinklesTerm(bpy.types.PropertyGroup):
+    """One coefficient of a shape-key-driven region: weight += coefficient x the shape key's value."""
+    name: bpy.props.StringProperty(name="Shape key")
+    coefficient: bpy.props.FloatProperty(name="Coefficient", default=1.0, soft_min=-1.0, soft_max=1.0)
+
+
+class WrinklesRegion(bpy.types.PropertyGroup):
+    """A region of the wrinkle rig: a mask channel and where its signed weight comes from."""
+    name: bpy.props.StringProperty(name="Name")
+    mask: bpy.props.IntProperty(name="Mask", default=0, min=0)
+    channel: bpy.props.EnumProperty(name="Channel", items=[(c, c, "") for c in "rgba"], default="r")
+    source: bpy.props.EnumProperty(
+        name="Source", default="CONSTANT",
+        items=[("CONSTANT", "Constant", "A fixed weight"),
+               ("SHAPE_KEYS", "Shape keys", "A weighted sum of shape key values (the glTF's morph targets)"),
+               ("PROPERTY", "Custom property", "The object's animated custom property wrinkles_<name> (keyframes become the rig's curve)"),
+               ("OTHER", "Other", "A source the add-on keeps as the rig gave it (capture coefficients)")])
+    value: bpy.props.FloatProperty(name="Weight", default=0.0, min=-1.0, max=1.0)
+    terms: bpy.props.CollectionProperty(type=WrinklesTerm)
+    strength: bpy.props.FloatProperty(name="Strength", default=1.0, soft_min=0.0, soft_max=2.0,
+                                      description="Multiplies the region's weight in the rig file")
+    other: bpy.props.StringProperty(name="Source (JSON)", default="")
+
+
+class WrinklesMask(bpy.types.PropertyGroup):
+    path: bpy.props.StringProperty(name="Mask", subtype="FILE_PATH")
+
+
 class WrinklesSettings(bpy.types.PropertyGroup):
     enabled: bpy.props.BoolProperty(name="Enabled", default=False, update=_changed,
                                     description="Write this object's wrinkle weights into its wrinkle_weight attribute on every frame change")
@@ -74,6 +102,17 @@ class WrinklesSettings(bpy.types.PropertyGroup):
                                          description="A vertex group whose weight w adds bias_strength * w to the vertex's weight")
     bias_strength: bpy.props.FloatProperty(name="Bias strength", default=1.0, min=-1.0, max=1.0, update=_changed)
     status: bpy.props.StringProperty(name="Status", default="")
+    # The rig (docs/rig-format.md), for import and export: the maps, masks and regions.
+    base_map: bpy.props.StringProperty(name="Base normal map", subtype="FILE_PATH")
+    stretch_map: bpy.props.StringProperty(name="Stretch map", subtype="FILE_PATH")
+    compress_map: bpy.props.StringProperty(name="Compress map", subtype="FILE_PATH")
+    masks: bpy.props.CollectionProperty(type=WrinklesMask)
+    regions: bpy.props.CollectionProperty(type=WrinklesRegion)
+    gltf_file: bpy.props.StringProperty(name="glTF file", subtype="FILE_PATH",
+                                        description="The glTF the rig names (mesh.file); empty: exported beside the rig")
+    gltf_node: bpy.props.StringProperty(name="glTF node", description="The rig's mesh.node: the node's name in that file")
+    rig_extra: bpy.props.StringProperty(name="Other rig fields (JSON)", default="{}",
+                                        description="Fields of an imported rig the add-on does not edit, written back on export")
 
 
 # ---- computing --------------------------------------------------------------------------------
@@ -339,6 +378,349 @@ def add_to_materials(obj):
     return added
 
 
+# ---- the rig file -----------------------------------------------------------------------------
+
+# Fields of the rig that hold file names (relative to the rig's folder): made absolute on import,
+# relative to the new rig's folder on export.
+_PATH_FIELDS = (("base_color",), ("base_occlusion",), ("capture", "file"), ("color_maps", "stretch"), ("color_maps", "compress"),
+                ("occlusion_maps", "stretch"), ("occlusion_maps", "compress"), ("wrinkle_maps", "compress_u"),
+                ("wrinkle_maps", "compress_v"), ("wrinkle_maps", "stretch_u"), ("wrinkle_maps", "stretch_v"))
+_EDITED = ("version", "mesh", "base_normal_map", "wrinkle_maps", "masks", "regions", "dynamic")
+
+
+def _rebase(rig, convert):
+    for path in _PATH_FIELDS:
+        holder = rig
+        for key in path[:-1]:
+            holder = holder.get(key) if isinstance(holder, dict) else None
+        if isinstance(holder, dict) and isinstance(holder.get(path[-1]), str):
+            holder[path[-1]] = convert(holder[path[-1]])
+
+
+def _property_name(region_name):
+    return "wrinkles_" + region_name
+
+
+def import_rig(context, path):
+    """Imports a rig file: its glTF through Blender's importer, the add-on set up on the rig's node with
+    the rig's dynamic settings, its maps, masks and regions on the object (a curve becomes the object's
+    custom property wrinkles_<region> with keyframes; morph coefficients become shape-key terms), and
+    the maps in the material's Wrinkles Blend node. Returns the object."""
+    import json
+    import os
+
+    folder = os.path.dirname(os.path.abspath(path))
+    with open(path, encoding="utf-8") as f:
+        rig = json.load(f)
+    if "maps" in rig:
+        raise ValueError(path + ": the add-on edits two-map rigs (wrinkle_maps); this rig has a general 'maps' list")
+    absolute = lambda p: p if os.path.isabs(p) else os.path.normpath(os.path.join(folder, p))  # noqa: E731
+    mesh = rig.get("mesh", {})
+    gltf = absolute(mesh["file"])
+    node = mesh.get("node", (mesh.get("nodes") or [None])[0])
+    before = set(bpy.data.objects)
+    bpy.ops.import_scene.gltf(filepath=gltf)
+    imported = [o for o in bpy.data.objects if o not in before and o.type == "MESH"]
+    names = {o.name for o in imported}
+
+    def gltf_name(o):  # Blender renames a node whose name another datablock holds: "Head" -> "Head.001"
+        stem, _, suffix = o.name.rpartition(".")
+        return stem if stem and suffix.isdigit() and len(suffix) == 3 else o.name
+
+    if isinstance(node, str):
+        obj = next((o for o in imported if o.name == node), None) or next((o for o in imported if gltf_name(o) == node), None)
+    else:
+        obj = next((o for o in imported if o.data.shape_keys or o.find_armature()), None)
+    if obj is None:
+        raise ValueError(path + ": no mesh node %r among the imported objects (%s)" % (node, ", ".join(sorted(names))))
+    settings = obj.wrinkles
+    dynamic = rig.get("dynamic", {})
+    settings["measure"] = ["area", "edge", "directional"].index(dynamic.get("measure", "area"))
+    settings["smoothing"] = ["angle", "uniform", "none", "vertex-index"].index(dynamic.get("smoothing", "angle"))
+    for key in ("gain_stretch", "gain_compress", "power"):
+        settings[key] = float(dynamic.get(key, 1.0))
+    settings["iterations"] = int(dynamic.get("iterations", 0))
+    settings["attack"] = float(dynamic.get("temporal", {}).get("attack", 0.0))
+    settings["release"] = float(dynamic.get("temporal", {}).get("release", 0.0))
+    settings.base_map = absolute(rig["base_normal_map"]) if "base_normal_map" in rig else ""
+    maps = rig.get("wrinkle_maps", {})
+    settings.stretch_map = absolute(maps["stretch"]) if "stretch" in maps else ""
+    settings.compress_map = absolute(maps["compress"]) if "compress" in maps else ""
+    settings.masks.clear()
+    for m in rig.get("masks", []):
+        settings.masks.add().path = absolute(m)
+    settings.gltf_file = gltf
+    settings.gltf_node = node if isinstance(node, str) else gltf_name(obj)
+    extra = {k: v for k, v in rig.items() if k not in _EDITED}
+    extra_dynamic = {k: v for k, v in dynamic.items() if k not in ("measure", "smoothing", "gain_stretch", "gain_compress", "power",
+                                                                     "iterations", "temporal")}
+    if extra_dynamic:
+        extra["dynamic"] = extra_dynamic
+    _rebase(extra, absolute)
+    settings.rig_extra = json.dumps(extra)
+    settings.regions.clear()
+    fps = context.scene.render.fps / context.scene.render.fps_base
+    for i, r in enumerate(rig["regions"]):
+        region = settings.regions.add()
+        region.name = r["name"]
+        region.mask = int(r.get("mask", i // 4))
+        region.channel = r.get("channel", "rgba"[i % 4])
+        weight = r.get("weight", 0.0)
+        if isinstance(weight, (int, float)):
+            region.source, region.value = "CONSTANT", float(weight)
+        elif "morph" in weight:
+            region.source = "SHAPE_KEYS"
+            for name, c in weight["morph"].items():
+                term = region.terms.add()
+                term.name, term.coefficient = name, float(c)
+        elif "keys" in weight:
+            region.source = "PROPERTY"
+            _keys_to_property(obj, _property_name(region.name), weight, fps)
+        else:
+            region.source, region.other = "OTHER", json.dumps(weight)
+    _maps_to_material(obj)
+    settings["enabled"] = True
+    _CACHE.pop(obj.name, None)
+    update_object(obj, context.evaluated_depsgraph_get(), context.scene)
+    return obj
+
+
+def _keys_to_property(obj, prop, weight, fps):
+    """A rig curve as keyframes of obj[prop]: step -> CONSTANT, linear -> LINEAR, cubic -> BEZIER with
+    handles a third of each interval away along the key's tangent (Hermite = that Bezier exactly);
+    tangents the rig leaves out are Catmull-Rom's, as the tool computes them."""
+    keys = []
+    for k in weight["keys"]:
+        if isinstance(k, dict):
+            keys.append((float(k["time"]), float(k["value"]), k.get("in_tangent"), k.get("out_tangent")))
+        else:
+            keys.append((float(k[0]), float(k[1]), None, None))
+    interpolation = weight.get("interpolation", "linear")
+    obj[prop] = keys[0][1]
+    for t, v, _, _ in keys:
+        obj[prop] = v
+        obj.keyframe_insert(data_path='["%s"]' % prop, frame=t * fps)
+    curve = obj.animation_data.action.fcurves.find('["%s"]' % prop)
+    for i, point in enumerate(curve.keyframe_points):
+        point.interpolation = {"step": "CONSTANT", "linear": "LINEAR", "cubic": "BEZIER"}[interpolation]
+        if interpolation != "cubic":
+            continue
+        t, v, tin, tout = keys[i]
+        def catmull_rom():
+            if len(keys) == 1:
+                return 0.0
+            a, b = keys[max(i - 1, 0)], keys[min(i + 1, len(keys) - 1)]
+            return (b[1] - a[1]) / (b[0] - a[0])
+        tin = catmull_rom() if tin is None else float(tin)
+        tout = catmull_rom() if tout is None else float(tout)
+        point.handle_left_type = point.handle_right_type = "FREE"
+        if i > 0:
+            dt = (t - keys[i - 1][0]) / 3
+            point.handle_left = ((t - dt) * fps, v - tin * dt)
+        if i + 1 < len(keys):
+            dt = (keys[i + 1][0] - t) / 3
+            point.handle_right = ((t + dt) * fps, v + tout * dt)
+
+
+def _short(x):
+    """A float that Blender keeps in single precision, written with the 7 digits it holds (0.8, not
+    0.800000011920929)."""
+    return float("%.7g" % x)
+
+
+def _tidy(value):
+    if isinstance(value, float):
+        return _short(value)
+    if isinstance(value, list):
+        return [_tidy(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _tidy(v) for k, v in value.items()}
+    return value
+
+
+def _property_to_keys(obj, prop, fps, strength):
+    """obj[prop]'s keyframes as a rig curve (times in seconds, values times `strength`); a constant
+    when it has none."""
+    action = obj.animation_data.action if obj.animation_data else None
+    curve = action.fcurves.find('["%s"]' % prop) if action else None
+    if curve is None or not curve.keyframe_points:
+        return float(obj.get(prop, 0.0)) * strength
+    points = list(curve.keyframe_points)
+    kinds = {p.interpolation for p in points[:-1]} or {"LINEAR"}
+    if kinds == {"CONSTANT"} or kinds == {"LINEAR"}:
+        return {"keys": [[p.co[0] / fps, p.co[1] * strength] for p in points],
+                "interpolation": "step" if kinds == {"CONSTANT"} else "linear"}
+    if kinds == {"BEZIER"}:
+        keys = []
+        for i, p in enumerate(points):
+            key = {"time": p.co[0] / fps, "value": p.co[1] * strength}
+            if i > 0 and p.co[0] != p.handle_left[0]:
+                key["in_tangent"] = (p.co[1] - p.handle_left[1]) / ((p.co[0] - p.handle_left[0]) / fps) * strength
+            if i + 1 < len(points) and p.handle_right[0] != p.co[0]:
+                key["out_tangent"] = (p.handle_right[1] - p.co[1]) / ((p.handle_right[0] - p.co[0]) / fps) * strength
+            keys.append(key)
+        return {"keys": keys, "interpolation": "cubic"}
+    # Mixed or other interpolations: the curve sampled at every frame, linearly between.
+    first, last = int(math.floor(points[0].co[0])), int(math.ceil(points[-1].co[0]))
+    return {"keys": [[f / fps, curve.evaluate(f) * strength] for f in range(first, last + 1)], "interpolation": "linear"}
+
+
+def export_rig(context, obj, path):
+    """Writes obj's rig to `path`: its glTF (the imported file, or the scene exported beside the rig as
+    RIG.glb when it has none), maps, masks, regions and dynamic settings; paths relative to the rig's
+    folder; written to a temporary file that is renamed."""
+    import json
+    import os
+
+    folder = os.path.dirname(os.path.abspath(path))
+    relative = lambda p: os.path.relpath(p, folder).replace(os.sep, "/")  # noqa: E731
+    settings = obj.wrinkles
+    gltf, node = settings.gltf_file, settings.gltf_node or obj.name
+    if not gltf:
+        gltf = os.path.splitext(os.path.abspath(path))[0] + ".glb"
+        bpy.ops.export_scene.gltf(filepath=gltf, export_format="GLB")
+        node = obj.name
+    rig = json.loads(settings.rig_extra or "{}")
+    _rebase(rig, relative)
+    rig["version"] = 1
+    rig["mesh"] = {"file": relative(gltf), "node": node}
+    if settings.base_map:
+        rig["base_normal_map"] = relative(bpy.path.abspath(settings.base_map))
+    if not (settings.stretch_map and settings.compress_map):
+        raise ValueError(obj.name + ": the rig needs a stretch and a compress map (set them in the Wrinkles panel)")
+    rig.setdefault("wrinkle_maps", {})
+    rig["wrinkle_maps"].update({"stretch": relative(bpy.path.abspath(settings.stretch_map)),
+                                "compress": relative(bpy.path.abspath(settings.compress_map))})
+    if settings.masks:
+        rig["masks"] = [relative(bpy.path.abspath(m.path)) for m in settings.masks]
+    fps = context.scene.render.fps / context.scene.render.fps_base
+    regions = []
+    for region in settings.regions:
+        entry = {"name": region.name, "mask": region.mask, "channel": region.channel}
+        k = region.strength
+        if region.source == "CONSTANT":
+            entry["weight"] = max(-1.0, min(1.0, region.value * k))
+        elif region.source == "SHAPE_KEYS":
+            entry["weight"] = {"morph": {t.name: t.coefficient * k for t in region.terms}}
+        elif region.source == "PROPERTY":
+            entry["weight"] = _property_to_keys(obj, _property_name(region.name), fps, k)
+        else:
+            entry["weight"] = json.loads(region.other)
+        regions.append(_tidy(entry))
+    if not regions:
+        raise ValueError(obj.name + ": the rig needs at least one region (add one in the Wrinkles panel)")
+    rig["regions"] = regions
+    dynamic = rig.get("dynamic", {})
+    dynamic.update({"measure": settings.measure, "smoothing": settings.smoothing, "gain_stretch": settings.gain_stretch,
+                    "gain_compress": settings.gain_compress, "iterations": settings.iterations, "power": settings.power,
+                    "temporal": {"attack": settings.attack, "release": settings.release}})
+    rig["dynamic"] = _tidy(dynamic)
+    temporary = path + ".wrinkles-tmp"
+    with open(temporary, "w", encoding="utf-8") as f:
+        json.dump(rig, f, indent=2, sort_keys=True)
+        f.write("\n")
+    os.replace(temporary, path)
+
+
+def _maps_to_material(obj):
+    """The rig's base, stretch and compress maps as Non-Color image nodes on the Wrinkles Blend node of
+    each of obj's materials (added where missing)."""
+    settings = obj.wrinkles
+    add_to_materials(obj)
+    group = ensure_node_group()
+    for slot in obj.material_slots:
+        material = slot.material
+        if material is None or not material.use_nodes:
+            continue
+        tree = material.node_tree
+        node = next((n for n in tree.nodes if n.type == "GROUP" and n.node_tree == group), None)
+        if node is None:
+            continue
+        for socket, path in (("Base", settings.base_map), ("Stretch", settings.stretch_map), ("Compress", settings.compress_map)):
+            if not path or node.inputs[socket].is_linked:
+                continue
+            image = bpy.data.images.load(path, check_existing=True)
+            image.colorspace_settings.name = "Non-Color"
+            texture = tree.nodes.new("ShaderNodeTexImage")
+            texture.image = image
+            texture.location = (node.location.x - 300, node.location.y + 250 * ("Base", "Stretch", "Compress").index(socket))
+            tree.links.new(texture.outputs["Color"], node.inputs[socket])
+
+
+def _message(path, error):
+    text = str(error)
+    return text if path in text else "%s: %s" % (path, text)
+
+
+class WRINKLES_OT_import_rig(bpy.types.Operator):
+    """Import a wrinkle rig (.json): its glTF, the add-on set up with its settings, maps, masks and regions"""
+    bl_idname = "wrinkles.import_rig"
+    bl_label = "Import Wrinkle Rig"
+    bl_options = {"REGISTER", "UNDO"}
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH")
+    filter_glob: bpy.props.StringProperty(default="*.json", options={"HIDDEN"})
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        try:
+            obj = import_rig(context, self.filepath)
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            self.report({"ERROR"}, _message(self.filepath, error))
+            return {"CANCELLED"}
+        self.report({"INFO"}, "imported %s onto %s (%d regions)" % (self.filepath, obj.name, len(obj.wrinkles.regions)))
+        return {"FINISHED"}
+
+
+class WRINKLES_OT_export_rig(bpy.types.Operator):
+    """Export the active object's wrinkle rig (.json): maps, masks, regions and dynamic settings"""
+    bl_idname = "wrinkles.export_rig"
+    bl_label = "Export Wrinkle Rig"
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH")
+    filter_glob: bpy.props.StringProperty(default="*.json", options={"HIDDEN"})
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None and context.active_object.type == "MESH"
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        try:
+            export_rig(context, context.active_object, self.filepath)
+        except (OSError, ValueError) as error:
+            self.report({"ERROR"}, _message(self.filepath, error))
+            return {"CANCELLED"}
+        self.report({"INFO"}, "wrote " + self.filepath)
+        return {"FINISHED"}
+
+
+class WRINKLES_OT_add_region(bpy.types.Operator):
+    """Add a region to the active object's wrinkle rig"""
+    bl_idname = "wrinkles.add_region"
+    bl_label = "Add Region"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        settings = context.active_object.wrinkles
+        region = settings.regions.add()
+        i = len(settings.regions) - 1
+        region.name, region.mask, region.channel = "region_%d" % i, i // 4, "rgba"[i % 4]
+        return {"FINISHED"}
+
+
+def _menu_import(self, context):
+    self.layout.operator(WRINKLES_OT_import_rig.bl_idname, text="Wrinkle rig (.json)")
+
+
+def _menu_export(self, context):
+    self.layout.operator(WRINKLES_OT_export_rig.bl_idname, text="Wrinkle rig (.json)")
+
+
 # ---- operators and panel ----------------------------------------------------------------------
 
 
@@ -426,9 +808,33 @@ class WRINKLES_PT_panel(bpy.types.Panel):
         layout.operator("wrinkles.update")
         if settings.status:
             layout.label(text=settings.status)
+        box = layout.box()
+        box.label(text="Rig")
+        box.prop(settings, "base_map")
+        box.prop(settings, "stretch_map")
+        box.prop(settings, "compress_map")
+        for mask in settings.masks:
+            box.prop(mask, "path")
+        for region in settings.regions:
+            row = box.row(align=True)
+            row.prop(region, "name", text="")
+            row.prop(region, "mask", text="")
+            row.prop(region, "channel", text="")
+            row.prop(region, "source", text="")
+            row.prop(region, "strength", text="")
+            if region.source == "CONSTANT":
+                row.prop(region, "value", text="")
+            for term in region.terms:
+                sub = box.row(align=True)
+                sub.prop_search(term, "name", context.object.data.shape_keys or context.object.data, "key_blocks", text="")
+                sub.prop(term, "coefficient", text="")
+        row = box.row()
+        row.operator("wrinkles.add_region")
+        row.operator("wrinkles.export_rig")
 
 
-CLASSES = (WrinklesSettings, WRINKLES_OT_setup, WRINKLES_OT_update, WRINKLES_PT_panel)
+CLASSES = (WrinklesTerm, WrinklesRegion, WrinklesMask, WrinklesSettings, WRINKLES_OT_setup, WRINKLES_OT_update,
+           WRINKLES_OT_import_rig, WRINKLES_OT_export_rig, WRINKLES_OT_add_region, WRINKLES_PT_panel)
 
 
 def register():
@@ -437,9 +843,13 @@ def register():
     bpy.types.Object.wrinkles = bpy.props.PointerProperty(type=WrinklesSettings)
     if on_frame_change not in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.append(on_frame_change)
+    bpy.types.TOPBAR_MT_file_import.append(_menu_import)
+    bpy.types.TOPBAR_MT_file_export.append(_menu_export)
 
 
 def unregister():
+    bpy.types.TOPBAR_MT_file_import.remove(_menu_import)
+    bpy.types.TOPBAR_MT_file_export.remove(_menu_export)
     if on_frame_change in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.remove(on_frame_change)
     del bpy.types.Object.wrinkles
