@@ -325,6 +325,26 @@ else:
     if scaled["chin"] != 0.15 or scaled["frown"] != {"morph": {"Frown": 0.4}}:
         fail(f"strength 0.5 did not scale the exported weights: {scaled}")
 
+# ---- the README's Blender example runs as written ----------------------------------------------
+import re  # noqa: E402
+
+with open(os.path.join(SOURCE, "README.md"), encoding="utf-8") as f:
+    blocks = [b for b in re.findall(r"^```python\n(.*?)^```", f.read(), re.S | re.M) if re.search(r"^import bpy", b, re.M)]
+if not blocks:
+    fail("the README has no Blender example")
+readme_dir = os.path.join(OUT, "readme")
+os.makedirs(readme_dir)
+os.symlink(os.path.join(os.path.abspath(SOURCE), "assets"), os.path.join(readme_dir, "assets"))
+for block in blocks:
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.ops.preferences.addon_enable(module="wrinkles_blender")
+    os.chdir(readme_dir)
+    namespace = {"__name__": "__readme__"}
+    exec(compile(block, "README.md (Blender example)", "exec"), namespace)
+    if "weights" in namespace and not any(abs(w) > 0.1 for w in namespace["weights"]):
+        fail("the README's Blender example gives no wrinkles at frame 24")
+print(f"the README's {len(blocks)} Blender example(s) ran")
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)
