@@ -27,3 +27,15 @@ if(WRINKLES_BUILD_TESTS AND TARGET wrinkles_cli)
       TIMEOUT 600)
   endif()
 endif()
+
+# The README's picture of the add-on, made in Blender's own window under a virtual X display (EEVEE
+# on llvmpipe): that it renders, and that the viewport shows the mesh.
+find_program(WRINKLES_XVFB_RUN xvfb-run)
+if(WRINKLES_BUILD_TESTS AND WRINKLES_BLENDER AND WRINKLES_XVFB_RUN)
+  add_test(NAME blender_screenshot
+           COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_screenshot.cmake
+                   ${WRINKLES_XVFB_RUN} ${WRINKLES_BLENDER} ${CMAKE_CURRENT_SOURCE_DIR}/screenshot.py ${WRINKLES_BLENDER_ZIP}
+                   ${CMAKE_CURRENT_BINARY_DIR}/screenshot-out ${Python_EXECUTABLE})
+  set_tests_properties(blender_screenshot PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
+endif()

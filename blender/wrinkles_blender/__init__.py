@@ -782,59 +782,78 @@ class WRINKLES_PT_panel(bpy.types.Panel):
         return context.object is not None and context.object.type == "MESH"
 
     def draw(self, context):
-        layout = self.layout
-        settings = context.object.wrinkles
-        if wrinkles is None:
-            layout.label(text="The wrinkles module is not importable", icon="ERROR")
-            layout.label(text=IMPORT_ERROR)
-            return
-        if not settings.enabled:
-            layout.operator("wrinkles.setup")
-            return
-        layout.prop(settings, "enabled")
-        col = layout.column()
-        col.prop(settings, "measure")
-        col.prop(settings, "smoothing")
-        col.prop(settings, "gain_stretch")
-        col.prop(settings, "gain_compress")
-        col.prop(settings, "iterations")
-        col.prop(settings, "power")
-        row = col.row(align=True)
-        row.prop(settings, "attack")
-        row.prop(settings, "release")
-        col.prop_search(settings, "bias_group", context.object, "vertex_groups")
-        if settings.bias_group:
-            col.prop(settings, "bias_strength")
-        layout.operator("wrinkles.update")
-        if settings.status:
-            layout.label(text=settings.status)
-        box = layout.box()
-        box.label(text="Rig")
-        box.prop(settings, "base_map")
-        box.prop(settings, "stretch_map")
-        box.prop(settings, "compress_map")
-        for mask in settings.masks:
-            box.prop(mask, "path")
-        for region in settings.regions:
-            row = box.row(align=True)
-            row.prop(region, "name", text="")
-            row.prop(region, "mask", text="")
-            row.prop(region, "channel", text="")
-            row.prop(region, "source", text="")
-            row.prop(region, "strength", text="")
-            if region.source == "CONSTANT":
-                row.prop(region, "value", text="")
-            for term in region.terms:
-                sub = box.row(align=True)
-                sub.prop_search(term, "name", context.object.data.shape_keys or context.object.data, "key_blocks", text="")
-                sub.prop(term, "coefficient", text="")
-        row = box.row()
-        row.operator("wrinkles.add_region")
-        row.operator("wrinkles.export_rig")
+        draw_panel(self.layout, context)
+
+
+class WRINKLES_PT_sidebar(bpy.types.Panel):
+    """The same panel in the 3D view's sidebar (N), tab Wrinkles."""
+    bl_label = "Wrinkles"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Wrinkles"
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and context.object.type == "MESH"
+
+    def draw(self, context):
+        draw_panel(self.layout, context)
+
+
+def draw_panel(layout, context):
+    """The Wrinkles panel: the settings, the status line and the rig (both panels draw it)."""
+    settings = context.object.wrinkles
+    if wrinkles is None:
+        layout.label(text="The wrinkles module is not importable", icon="ERROR")
+        layout.label(text=IMPORT_ERROR)
+        return
+    if not settings.enabled:
+        layout.operator("wrinkles.setup")
+        return
+    layout.prop(settings, "enabled")
+    col = layout.column()
+    col.prop(settings, "measure")
+    col.prop(settings, "smoothing")
+    col.prop(settings, "gain_stretch")
+    col.prop(settings, "gain_compress")
+    col.prop(settings, "iterations")
+    col.prop(settings, "power")
+    row = col.row(align=True)
+    row.prop(settings, "attack")
+    row.prop(settings, "release")
+    col.prop_search(settings, "bias_group", context.object, "vertex_groups")
+    if settings.bias_group:
+        col.prop(settings, "bias_strength")
+    layout.operator("wrinkles.update")
+    if settings.status:
+        layout.label(text=settings.status)
+    box = layout.box()
+    box.label(text="Rig")
+    box.prop(settings, "base_map")
+    box.prop(settings, "stretch_map")
+    box.prop(settings, "compress_map")
+    for mask in settings.masks:
+        box.prop(mask, "path")
+    for region in settings.regions:
+        row = box.row(align=True)
+        row.prop(region, "name", text="")
+        row.prop(region, "mask", text="")
+        row.prop(region, "channel", text="")
+        row.prop(region, "source", text="")
+        row.prop(region, "strength", text="")
+        if region.source == "CONSTANT":
+            row.prop(region, "value", text="")
+        for term in region.terms:
+            sub = box.row(align=True)
+            sub.prop_search(term, "name", context.object.data.shape_keys or context.object.data, "key_blocks", text="")
+            sub.prop(term, "coefficient", text="")
+    row = box.row()
+    row.operator("wrinkles.add_region")
+    row.operator("wrinkles.export_rig")
 
 
 CLASSES = (WrinklesTerm, WrinklesRegion, WrinklesMask, WrinklesSettings, WRINKLES_OT_setup, WRINKLES_OT_update,
-           WRINKLES_OT_import_rig, WRINKLES_OT_export_rig, WRINKLES_OT_add_region, WRINKLES_PT_panel)
+           WRINKLES_OT_import_rig, WRINKLES_OT_export_rig, WRINKLES_OT_add_region, WRINKLES_PT_panel, WRINKLES_PT_sidebar)
 
 
 def register():
