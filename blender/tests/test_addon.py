@@ -133,6 +133,50 @@ for name, frames in FILES.items():
                      f"(bound {tolerance(obj):.3g})")
 print(f"largest difference from the tool: {largest:.3g}")
 
+# ---- other modifiers: a lattice, and one that changes the vertex count -----------------------------
+# On paper: a grid squeezed to half its width by a lattice halves every triangle's area, so every
+# weight is (A - A/2) / A = 0.5, with a Subdivision Surface after the lattice too (the add-on reads the
+# positions before it); a Mirror before the lattice adds vertices the weights cannot be read back
+# onto, which the add-on refuses with a message in its status.
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.preferences.addon_enable(module="wrinkles_blender")
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=6, y_subdivisions=6, size=2.0)
+grid = bpy.context.active_object
+bpy.ops.object.add(type="LATTICE")
+lattice = bpy.context.active_object
+lattice.scale = (2.0, 2.0, 2.0)  # the lattice's cage encloses the grid
+modifier = grid.modifiers.new("squeeze", "LATTICE")
+modifier.object = lattice
+bpy.ops.object.select_all(action="DESELECT")
+grid.select_set(True)
+bpy.context.view_layer.objects.active = grid
+bpy.ops.wrinkles.setup()
+rest_weights = attribute(grid).copy()
+lattice.data.points_u = lattice.data.points_v = lattice.data.points_w = 2
+lattice.data.interpolation_type_u = lattice.data.interpolation_type_v = lattice.data.interpolation_type_w = "KEY_LINEAR"
+for point in lattice.data.points:  # the cage's x halved: every point at x = +-0.25 of the cage
+    point.co_deform.x = point.co.x * 0.5
+bpy.context.scene.frame_set(2)
+squeezed = attribute(grid)
+if not (np.abs(rest_weights).max() < 1e-6 and np.abs(squeezed - 0.5).max() < 1e-5):
+    fail(f"a lattice squeezing the grid to half its width: weights {squeezed.min()} .. {squeezed.max()}, expected 0.5")
+print(f"lattice: weights {squeezed.min():.6f} .. {squeezed.max():.6f} (0.5 on paper)")
+grid.modifiers.new("smooth", "SUBSURF")
+bpy.context.scene.frame_set(3)
+squeezed = attribute(grid)
+evaluated = grid.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+if not (np.abs(squeezed - 0.5).max() < 1e-5 and len(evaluated.vertices) > len(grid.data.vertices)):
+    fail(f"a Subdivision Surface after the lattice: weights {squeezed.min()} .. {squeezed.max()} ({grid.wrinkles.status!r}), "
+         f"{len(evaluated.vertices)} vertices evaluated")
+print(f"subdivision after the lattice: weights {squeezed.min():.6f} .. {squeezed.max():.6f}, {len(evaluated.vertices)} vertices drawn")
+mirror = grid.modifiers.new("mirror", "MIRROR")
+bpy.context.view_layer.objects.active = grid
+bpy.ops.object.modifier_move_to_index(modifier="mirror", index=0)
+bpy.context.scene.frame_set(4)
+if "vertex count" not in grid.wrinkles.status:
+    fail(f"a Mirror before the lattice: the status says {grid.wrinkles.status!r}")
+print(f"mirror before the lattice: {grid.wrinkles.status}")
+
 # ---- a rendered animation (blender -b FILE.blend -a) through the node group ----------------------
 path = os.path.join(SOURCE, "assets", "blender", "sleeve.glb")
 bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -148,6 +192,12 @@ obj.data.materials.append(material)
 bpy.ops.object.select_all(action="DESELECT")
 obj.select_set(True)
 bpy.context.view_layer.objects.active = obj
+# A Subdivision Surface after the armature, the usual stack: the add-on reads the positions before it
+# (switching it off and on inside the render's frame change). Simple subdivision keeps the surface
+# where the cage is, so the check below can sample at the cage's vertices.
+subdivide = obj.modifiers.new("subdivide", "SUBSURF")
+subdivide.subdivision_type = "SIMPLE"
+subdivide.levels = subdivide.render_levels = 1
 bpy.ops.wrinkles.setup()
 tree = material.node_tree
 group = next((n for n in tree.nodes if n.type == "GROUP"), None)
@@ -195,6 +245,7 @@ from bpy_extras.object_utils import world_to_camera_view  # noqa: E402
 from mathutils import Vector  # noqa: E402
 
 frames = list(range(scene.frame_start, scene.frame_end + 1, scene.frame_step))
+subdivide.show_viewport = False  # the cage's vertices to sample at (the render was subdivided)
 samples, weights = {}, {}
 for frame in frames:
     scene.frame_set(frame)

@@ -185,19 +185,57 @@ def _write_attribute(mesh, name, values):
     attribute.data.foreach_set("value", values)
 
 
+# Modifiers that move vertices without adding or removing any: what the weights follow.
+DEFORMING = {"ARMATURE", "CAST", "CURVE", "DISPLACE", "HOOK", "LAPLACIANDEFORM", "LATTICE", "MESH_DEFORM", "SHRINKWRAP",
+             "SIMPLE_DEFORM", "SMOOTH", "CORRECTIVE_SMOOTH", "LAPLACIANSMOOTH", "SURFACE_DEFORM", "WARP", "WAVE",
+             "MESH_CACHE", "MESH_SEQUENCE_CACHE", "NORMAL_EDIT", "WEIGHTED_NORMAL", "UV_PROJECT", "UV_WARP",
+             "VERTEX_WEIGHT_EDIT", "VERTEX_WEIGHT_MIX", "VERTEX_WEIGHT_PROXIMITY", "DATA_TRANSFER"}
+
+
+def _positions(mesh):
+    co = np.empty(len(mesh.vertices) * 3, np.float32)
+    mesh.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def _evaluated_positions(obj, depsgraph):
+    """The evaluated mesh's positions, one per vertex of obj's mesh. When modifiers after the last
+    deforming one change the vertex count (a Subdivision Surface after the Armature, the usual
+    stack), they are switched off while the positions are read and switched back on (two more
+    evaluations of this object): the weights then follow every deformation, and the attribute,
+    written on the mesh, is carried through the subdivision as any attribute is."""
+    n = len(obj.data.vertices)
+    evaluated = obj.evaluated_get(depsgraph)
+    if evaluated.type == "MESH" and len(evaluated.data.vertices) == n:
+        return _positions(evaluated.data)
+    modifiers = list(obj.modifiers)
+    last_deform = max((i for i, m in enumerate(modifiers) if m.type in DEFORMING), default=-1)
+    trailing = [m for m in modifiers[last_deform + 1:] if m.show_viewport or m.show_render]
+    saved = [(m, m.show_viewport, m.show_render) for m in trailing]
+    try:
+        for m in trailing:
+            m.show_viewport = m.show_render = False
+        depsgraph.update()
+        mesh = obj.evaluated_get(depsgraph).data
+        count = len(mesh.vertices)
+        positions = _positions(mesh) if count == n else None
+    finally:
+        for m, viewport, render in saved:
+            m.show_viewport, m.show_render = viewport, render
+        depsgraph.update()
+    if positions is None:
+        raise ValueError("a modifier before a deforming one changes the vertex count (%d evaluated, %d in the mesh): the "
+                         "weights are per vertex of the mesh, so modifiers that add or remove vertices must come after "
+                         "the armature, shape keys and other deformers" % (count, n))
+    return positions
+
+
 def compute_weights(obj, depsgraph, scene):
     """The frame's weights of `obj` per Blender vertex ((V,) float32, or (V, 2) for directional)."""
     settings = obj.wrinkles
     entry = _entry(obj, settings)
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.data if evaluated.type == "MESH" else None
-    if mesh is None or len(mesh.vertices) != len(obj.data.vertices):
-        raise ValueError("a modifier changes the vertex count (%d evaluated, %d in the mesh): put topology-changing modifiers "
-                         "such as Subdivision Surface after the wrinkles are read, or disable them" %
-                         (len(mesh.vertices) if mesh else 0, len(obj.data.vertices)))
-    deformed = np.empty(len(mesh.vertices) * 3, np.float32)
-    mesh.vertices.foreach_get("co", deformed)
-    deformed = deformed.reshape(-1, 3)[entry["vertex"]]
+    deformed = _evaluated_positions(obj, depsgraph)
+    deformed = deformed[entry["vertex"]]
     temporal = settings.attack > 0 or settings.release > 0
     frame = scene.frame_current + scene.frame_subframe
     dt = 0.0
