@@ -25,6 +25,8 @@
 #include "label.h"
 #include "strain_plot.h"
 #include "character_gpu.h"
+#include <epoxy/gl.h>
+
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/character.h"
@@ -129,40 +131,67 @@ struct Look {
   StrainOptions strain = {};  // Beyond the talk (the second contact sheet)
   int only_channel = -1;      // directional: 0 shows s_u alone, 1 s_v alone (the other's roles go to an unused map)
   int animation = -1;         // the scene's animation index, or -1 for its default
+  const std::vector<float>* vertex_weights = nullptr;  // drawn in place of the computed weights (the
+                                                       // first part's; compute path)
 };
 
-// A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
-// (one that shares its point with another) whose vertex-index weight differs most from its angle
-// weight, seen from the scene camera's direction at a quarter of its distance.
-gl::Camera seam_camera(const Scene& s, float time) {
-  const io::CharacterPart& part = s.character.parts.at(0);
+// The sleeve's deformed positions at `time` and its weights by point (angle) and by vertex index (the
+// talk's broken VertexID way), computed with the CPU core, and which vertices share their point.
+struct SeamWeights {
+  std::vector<float> deformed, by_point, by_index;
+  std::vector<unsigned char> on_seam;
   io::Pose pose;
-  io::evaluate_pose(s.character.scene, s.animation, time, pose);
+};
+
+SeamWeights seam_weights(const Scene& s, float time) {
+  const io::CharacterPart& part = s.character.parts.at(0);
+  SeamWeights out;
+  io::evaluate_pose(s.character.scene, s.animation, time, out.pose);
   std::vector<std::vector<float>> per_primitive;
-  io::deform_instance(s.character.scene, part.node, pose, per_primitive);
-  std::vector<float> deformed, w(part.mesh.vertex_count()), wi(part.mesh.vertex_count());
-  io::concatenate(per_primitive, deformed);
+  io::deform_instance(s.character.scene, part.node, out.pose, per_primitive);
+  io::concatenate(per_primitive, out.deformed);
+  const size_t n = part.mesh.vertex_count();
+  out.by_point.resize(n), out.by_index.resize(n);
   Topology by_point, by_index;
-  expect_valid(build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
-  expect_valid(build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0,
-                              {.smoothing = Smoothing::vertex_index}));
+  expect_valid(build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), n, 0));
+  expect_valid(build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), n, 0, {.smoothing = Smoothing::vertex_index}));
   WeightScratch scratch(by_point, 1), scratch_index(by_index, 1);
-  compute_weights(w, {}, by_point, deformed.data(), 0, {}, scratch);
-  compute_weights(wi, {}, by_index, deformed.data(), 0, {}, scratch_index);
+  compute_weights(out.by_point, {}, by_point, out.deformed.data(), 0, {}, scratch);
+  compute_weights(out.by_index, {}, by_index, out.deformed.data(), 0, {}, scratch_index);
   std::vector<uint32_t> per_point(by_point.point_count(), 0);
   for (uint32_t p : by_point.point_ids()) ++per_point[p];
+  out.on_seam.resize(n);
+  for (size_t v = 0; v < n; ++v) out.on_seam[v] = per_point[by_point.point_ids()[v]] > 1;
+  return out;
+}
+
+// A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
+// whose vertex-index weight differs most from its angle weight, seen from the scene camera's direction
+// at `fraction` of its distance.
+gl::Camera seam_camera(const Scene& s, float time, float fraction = 0.25f) {
+  const SeamWeights w = seam_weights(s, time);
   size_t best = 0;
-  for (size_t v = 0; v < w.size(); ++v)
-    if (per_point[by_point.point_ids()[v]] > 1 && std::fabs(wi[v] - w[v]) > std::fabs(wi[best] - w[best])) best = v;
-  const io::Mat4 m = gl::display_transform(s.character, part, pose);
+  for (size_t v = 0; v < w.by_point.size(); ++v)
+    if (w.on_seam[v] && std::fabs(w.by_index[v] - w.by_point[v]) > std::fabs(w.by_index[best] - w.by_point[best])) best = v;
+  const io::Mat4 m = gl::display_transform(s.character, s.character.parts.at(0), w.pose);
   gl::Camera c = s.camera;
-  const float* p = &deformed[3 * best];
+  const float* p = &w.deformed[3 * best];
   for (int k = 0; k < 3; ++k) {
     c.target[k] = m[size_t(k)] * p[0] + m[size_t(4 + k)] * p[1] + m[size_t(8 + k)] * p[2] + m[size_t(12 + k)];
-    c.eye[k] = c.target[k] + (s.camera.eye[k] - s.camera.target[k]) * 0.25f;
+    c.eye[k] = c.target[k] + (s.camera.eye[k] - s.camera.target[k]) * fraction;
   }
-  c.near_plane *= 0.25f;
+  c.near_plane *= fraction;
   return c;
+}
+
+// The tear the talk warns of, as a field to draw with the weights view: (vertex-index weight - angle
+// weight) x `scale`, clamped to [-1, 1]. Zero wherever a vertex's point is not split; non-zero along
+// the UV seam, where each side of the seam averages only its own faces.
+std::vector<float> seam_tear(const Scene& s, float time, float scale) {
+  const SeamWeights w = seam_weights(s, time);
+  std::vector<float> out(w.by_point.size());
+  for (size_t v = 0; v < out.size(); ++v) out[v] = std::clamp((w.by_index[v] - w.by_point[v]) * scale, -1.0f, 1.0f);
+  return out;
 }
 
 void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::RenderTarget& target, std::vector<uint8_t>& rgba,
@@ -172,6 +201,15 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   s.gpu.set_pose(s.character, pose);
   s.gpu.update_weights(renderer, {.path = look.path, .gain_stretch = s.character.gain_stretch,
                                   .gain_compress = s.character.gain_compress, .strain = look.strain});
+  if (look.vertex_weights) {  // the host's way in: the mesh's weights buffer (immutable storage), copied
+                              // into from a buffer of ours before the draw reads it
+    const GLsizeiptr bytes = GLsizeiptr(look.vertex_weights->size() * sizeof(float));
+    GLuint staging = 0;
+    glCreateBuffers(1, &staging);
+    glNamedBufferStorage(staging, bytes, look.vertex_weights->data(), 0);
+    glCopyNamedBufferSubData(staging, s.gpu.parts[0]->mesh.vertex_weights_buffer(), 0, 0, bytes);
+    glDeleteBuffers(1, &staging);
+  }
   gl::Material m = s.gpu.material(s.character, pose, time);
   m.animated = look.animated;
   if (look.only_channel >= 0) {  // the shown channel on the compress / stretch maps (what the weights view
@@ -299,6 +337,7 @@ struct Panel {
   Look look;
   Smoothing smoothing;
   const char* label;
+  const gl::Camera* camera = nullptr;  // the scene's when null
 };
 
 // The contact sheet's canvas and what it draws with.
@@ -324,15 +363,21 @@ void paste_inset(Sheet& sheet, const std::vector<uint8_t>& inset, uint32_t ix, u
       const uint8_t* src = edge ? kSheetGrey : &inset[(size_t(y - 1) * iw + (x - 1)) * 4];
       d[0] = src[0], d[1] = src[1], d[2] = src[2], d[3] = 255;
     }
-  const uint8_t dark[3] = {40, 40, 40};
-  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(ix) + 4, int(iy) + 13, "weights at the UV seam, 4x", 12, dark);
+  // The caption on its own dark strip, readable whatever the weights under it.
+  for (uint32_t y = 0; y < std::min(17u, ih); ++y)
+    for (uint32_t x = 0; x < iw; ++x) {
+      uint8_t* d = &sheet.rgba[(size_t(iy + y) * sheet.w + (ix + x)) * 4];
+      d[0] = 24, d[1] = 26, d[2] = 30;
+    }
+  const uint8_t white[3] = {235, 235, 235};
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(ix) + 4, int(iy) + 13, "at the UV seam, 4x", 12, white);
 }
 
 // The contact sheet: the same sleeve frame (full bend) by each technique, and the face's
 // expressions. Panels are half the frame size, each under a label. -1 to go on, else the exit code.
 int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Scene& face, Created& created,
                   uint32_t& sheet_w, uint32_t& sheet_h) {
-  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2));
+  Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 7, 2);
   if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
   sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face", 17, white);
@@ -342,6 +387,9 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
   const uint32_t iw = std::max(16u, sheet.pw * 2 / 5), ih = std::max(16u, sheet.ph * 2 / 5);
   if (Status error = inset_target.create(iw, ih, 4); !error) return fail(error.message);
   const gl::Camera seam = seam_camera(sleeve, assets.sleeve_full_bend);
+  // The tear itself, larger: vertex-index minus angle, 50 times, around the same seam vertex.
+  const gl::Camera seam_wide = seam_camera(sleeve, assets.sleeve_full_bend, 0.3f);
+  const std::vector<float> tear = seam_tear(sleeve, assets.sleeve_full_bend, 50.0f);
   std::vector<uint8_t> rgba, inset;
   const float bend = assets.sleeve_full_bend;
   const Panel panels[] = {
@@ -351,12 +399,15 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
       {&sleeve, bend, {.animated = false}, Smoothing::angle, "dynamic: angle (point ids)"},
       {&sleeve, bend, {.path = gl::WeightPath::texture, .animated = false}, Smoothing::angle, "texture smoothing (seam)"},
       {&sleeve, bend, {.view = gl::View::weights}, Smoothing::angle, "weights: blue stretch, red compress"},
+      {&sleeve, bend, {.view = gl::View::weights, .vertex_weights = &tear}, Smoothing::angle, "the seam's tear: vertex-index - angle, x50",
+       &seam_wide},
       {&face, 0.0f, {.animated = false, .dynamic = false}, Smoothing::angle, "no wrinkles"},
       {&face, assets.face_surprise, {}, Smoothing::angle, "animated: surprise (stretch)"},
       {&face, assets.face_lemon, {}, Smoothing::angle, "animated: lemon face (compress)"},
       {&face, assets.face_lemon, {.view = gl::View::masks}, Smoothing::angle, "region masks (5, two textures)"},
       {&face, assets.face_lemon, {.view = gl::View::color}, Smoothing::angle, "colour layer: flushed where it compresses"},
       {&face, assets.face_lemon, {.view = gl::View::weights}, Smoothing::angle, "weights at lemon face"},
+      {&face, assets.face_surprise, {.view = gl::View::weights}, Smoothing::angle, "weights at surprise"},
   };
   for (size_t p = 0; p < std::size(panels); ++p) {
     if (stop_requested()) return interrupted(created);
@@ -364,12 +415,12 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
     Scene& s = *panel.scene;
     if (s.gpu.parts[0]->topology.smoothing() != panel.smoothing)
       if (Status error = s.gpu.upload(s.character, panel.smoothing); !error) return fail(error.message);
-    render(renderer, s, panel.time, panel.look, panel_target, rgba);
+    render(renderer, s, panel.time, panel.look, panel_target, rgba, panel.camera);
     const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
     sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panel.label, 15, kSheetGrey);
     for (uint32_t y = 0; y < sheet.ph; ++y)
       std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * sheet.pw * 4], size_t(sheet.pw) * 4);
-    if (panel.scene == &sleeve && panel.look.view == gl::View::shaded && panel.look.dynamic) {
+    if (panel.scene == &sleeve && panel.look.view == gl::View::shaded && panel.look.dynamic && !panel.camera) {
       // The weights there, by this panel's technique: smooth across the seam, or broken at it.
       Look close = panel.look;
       close.view = gl::View::weights;
@@ -384,7 +435,34 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
   return -1;
 }
 
-// The second contact sheet, beyond the talk (beyond the talk): the sleeve's weights at full bend by measure,
+// The weight along the sleeve's inner elbow at `time` for the talk's measure and each option, computed
+// with the CPU core on the scene's own mesh and pose (the GPU's compute path gives the same values).
+Plot elbow_plot(const Scene& sleeve, float time) {
+  const io::CharacterPart& part = sleeve.character.parts.at(0);
+  io::Pose pose;
+  io::evaluate_pose(sleeve.character.scene, sleeve.animation, time, pose);
+  std::vector<std::vector<float>> per_primitive;
+  io::deform_instance(sleeve.character.scene, part.node, pose, per_primitive);
+  std::vector<float> deformed;
+  io::concatenate(per_primitive, deformed);
+  const std::vector<StrainOptions> options = {{}, {.measure = Measure::edge}, {.iterations = 1}, {.iterations = 4}, {.power = 0.5f}};
+  const Profile profile = inner_elbow_profile(part.mesh.rest, part.mesh.indices, deformed, options);
+  Plot plot;
+  plot.title = "weight along the inner elbow:";
+  plot.x_label = "position along the sleeve (m)";
+  plot.y_label = "weight";
+  plot.xs = profile.xs;
+  const char* names[] = {"area", "edge", "area, 1 iteration", "area, 4 iterations", "area, power 0.5"};
+  const uint8_t colours[][3] = {{200, 40, 40}, {40, 110, 200}, {230, 150, 30}, {40, 160, 90}, {140, 60, 170}};
+  for (size_t k = 0; k < profile.ys.size(); ++k)
+    plot.curves.push_back({profile.ys[k], {colours[k][0], colours[k][1], colours[k][2]}, names[k]});
+  plot.x_min = 0.3f, plot.x_max = 0.7f, plot.y_min = -0.4f, plot.y_max = 1.0f;
+  plot.x_ticks = {0.3f, 0.4f, 0.5f, 0.6f, 0.7f};
+  plot.y_ticks = {0.0f, 0.5f, 1.0f};
+  return plot;
+}
+
+// The second contact sheet, beyond the talk: the sleeve's weights at full bend by measure,
 // iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
 // exit code.
 int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {
@@ -398,23 +476,29 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
     if (Status e = sleeve.gpu.ensure_strain(sleeve.character, m); !e) return fail(e.message);
   gl::RenderTarget target;
   if (Status error = target.create(sheet.pw, sheet.ph, 4); !error) return fail(error.message);
+  // Slots of the 6 x 2 grid: renders, then on the second row the inner elbow's profile by option (two
+  // slots wide: the options' differences are small shifts of one curve, which a plot shows and
+  // side-by-side heat maps at the rig's gains do not), and the temporal plot.
+  enum class Kind : uint8_t { render, profile, temporal };
   const struct {
+    Kind kind;
     StrainOptions strain;
     int only_channel;
     gl::View view;
     int animation;  // 1: the twist
     const char* label;
-  } panels[] = {{{}, -1, gl::View::weights, -1, "area (the talk): 1 - A'/A"},
-                {{.measure = Measure::edge}, -1, gl::View::weights, -1, "edge: 1 - l'/l"},
-                {{.measure = Measure::directional}, 0, gl::View::weights, -1, "directional s_u (around the arm)"},
-                {{.measure = Measure::directional}, 1, gl::View::weights, -1, "directional s_v (along the arm)"},
-                {{}, -1, gl::View::shaded, -1, "area: the compress map's folds"},
-                {{.measure = Measure::directional}, -1, gl::View::shaded, -1, "directional bend: rings (compress_v)"},
-                {{.iterations = 1}, -1, gl::View::weights, -1, "area, 1 iteration"},
-                {{.iterations = 4}, -1, gl::View::weights, -1, "area, 4 iterations"},
-                {{.power = 0.5f}, -1, gl::View::weights, -1, "area, power 0.5"},
-                {{.measure = Measure::directional}, 0, gl::View::weights, 1, "twist: directional s_u"},
-                {{.measure = Measure::directional}, -1, gl::View::shaded, 1, "twist: lengthwise folds (compress_u)"}};
+    uint32_t span = 1;
+  } panels[] = {{Kind::render, {}, -1, gl::View::weights, -1, "area (the talk): 1 - A'/A"},
+                {Kind::render, {.measure = Measure::edge}, -1, gl::View::weights, -1, "edge: 1 - l'/l"},
+                {Kind::render, {.measure = Measure::directional}, 0, gl::View::weights, -1, "directional s_u (around the arm)"},
+                {Kind::render, {.measure = Measure::directional}, 1, gl::View::weights, -1, "directional s_v (along the arm)"},
+                {Kind::render, {}, -1, gl::View::shaded, -1, "area: the compress map's folds"},
+                {Kind::render, {.measure = Measure::directional}, -1, gl::View::shaded, -1, "directional bend: rings (compress_v)"},
+                {Kind::profile, {}, -1, gl::View::weights, -1, "the inner elbow at full bend, by option (gains 1)", 2},
+                {Kind::render, {.power = 0.5f}, -1, gl::View::weights, -1, "area, power 0.5"},
+                {Kind::render, {.measure = Measure::directional}, 0, gl::View::weights, 1, "twist: directional s_u"},
+                {Kind::render, {.measure = Measure::directional}, -1, gl::View::shaded, 1, "twist: lengthwise folds (compress_u)"},
+                {Kind::temporal, {}, -1, gl::View::weights, -1, "temporal: attack 0.08 s, release 0.25 s"}};
   // The twist stands straight: framed on its own pose (the scene's camera frames the bend).
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
   io::Pose twisted;
@@ -422,22 +506,26 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
   gl::expand_bounds(sleeve.character, twisted, lo, hi);
   const gl::Camera twist_camera = gl::frame_box(lo, hi, 25, 10, 28);
   std::vector<uint8_t> rgba;
-  for (size_t p = 0; p <= std::size(panels); ++p) {
+  uint32_t slot = 0;
+  for (const auto& panel : panels) {
     if (stop_requested()) return interrupted(created);
-    const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
-    if (p < std::size(panels)) {
+    const uint32_t x0 = (slot % sheet.columns) * sheet.pw, y0 = sheet.title + (slot / sheet.columns) * (sheet.band + sheet.ph);
+    const uint32_t pw = sheet.pw * panel.span;
+    slot += panel.span;
+    if (panel.kind == Kind::render) {
       render(renderer, sleeve, assets.sleeve_full_bend,
-             {.view = panels[p].view, .animated = false, .strain = panels[p].strain, .only_channel = panels[p].only_channel,
-              .animation = panels[p].animation},
-             target, rgba, panels[p].animation == 1 ? &twist_camera : nullptr);
-      sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panels[p].label, 15, kSheetGrey);
-    } else {  // the plot, drawn on the CPU
-      rgba.assign(size_t(sheet.pw) * sheet.ph * 4, 0);
-      draw_series(rgba, sheet.pw, sheet.ph, jittery_elbow_series(0.08f, 0.25f), sheet.font);
-      sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, "temporal: attack 0.08 s, release 0.25 s", 15, kSheetGrey);
+             {.view = panel.view, .animated = false, .strain = panel.strain, .only_channel = panel.only_channel, .animation = panel.animation},
+             target, rgba, panel.animation == 1 ? &twist_camera : nullptr);
+    } else if (panel.kind == Kind::temporal) {  // the plots, drawn on the CPU
+      rgba.assign(size_t(pw) * sheet.ph * 4, 0);
+      draw_series(rgba, pw, sheet.ph, jittery_elbow_series(0.08f, 0.25f), sheet.font);
+    } else {
+      rgba.assign(size_t(pw) * sheet.ph * 4, 0);
+      draw_plot(rgba, pw, sheet.ph, elbow_plot(sleeve, assets.sleeve_full_bend), sheet.font);
     }
+    sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panel.label, 15, kSheetGrey);
     for (uint32_t y = 0; y < sheet.ph; ++y)
-      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * sheet.pw * 4], size_t(sheet.pw) * 4);
+      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * pw * 4], size_t(pw) * 4);
   }
   const std::string path = o.out + "/beyond-the-talk.png";
   if (Status e = io::write_png(path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e) return fail(e.message);

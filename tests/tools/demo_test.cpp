@@ -22,6 +22,7 @@
 #include "wrinkles/blend.h"
 #include "wrinkles/composite.h"
 #include "wrinkles/io/character.h"
+#include "wrinkles/io/png.h"
 #include "wrinkles/normal_map.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/weights.h"
@@ -50,6 +51,36 @@ DemoRun run_demo(const std::string& args, const fs::path& folder, const std::str
   std::ifstream e(err);
   r.err.assign(std::istreambuf_iterator<char>(e), {});
   return r;
+}
+
+// The contact sheet shows the talk's seam artefact at sheet size: its last sleeve panel draws
+// vertex-index minus angle weights (x50) around the seam, which must hold both signs (the two sides
+// of the seam tear apart) on a thin line: far fewer coloured pixels than the weights panel beside it,
+// where the whole inner and outer elbow are coloured.
+TEST(DemoCli, ContactSheetShowsTheSeamTear) {
+  wr::test::TempFolder dir;
+  const fs::path out = dir.path / "demo";
+  const DemoRun r = run_demo("--out " + out.string() + " --size 320x180 --frames 1", dir.path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  io::Image sheet;
+  ASSERT_TRUE(io::read_png((out / "contact-sheet.png").string(), sheet));
+  const uint32_t pw = 160, ph = 90, band = 26, title = 34;
+  ASSERT_EQ(sheet.width, 7 * pw);
+  auto count = [&](uint32_t column, size_t& red, size_t& blue) {
+    red = blue = 0;
+    for (uint32_t y = title + band; y < title + band + ph; ++y)
+      for (uint32_t x = column * pw; x < (column + 1) * pw; ++x) {
+        const uint8_t* p = &sheet.pixels[(size_t(y) * sheet.width + x) * sheet.channels];
+        red += p[0] > p[1] + 60 && p[0] > p[2] + 60;
+        blue += p[2] > p[0] + 60;
+      }
+  };
+  size_t tear_red, tear_blue, weights_red, weights_blue;
+  count(6, tear_red, tear_blue);
+  count(5, weights_red, weights_blue);
+  EXPECT_GT(tear_red, 3u);
+  EXPECT_GT(tear_blue, 3u);
+  EXPECT_LT(tear_red + tear_blue, (weights_red + weights_blue) / 2);
 }
 
 TEST(DemoCli, WritesEverythingItPromises) {
