@@ -165,7 +165,6 @@ if(WRINKLES_HAVE_IO)
     src/io/instance.cpp
     src/io/rig.cpp
     src/io/capture.cpp
-    src/io/character.cpp
     src/io/gltf_write.cpp
   )
   add_library(wrinkles::io ALIAS wrinkles_io)
@@ -255,12 +254,21 @@ if(WRINKLES_HAVE_GL)
   list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_gl)
 endif()
 
-# The application layer (src/app, not installed): glTF characters (io) on the GPU (gl), for the tool,
-# the viewer, the tests and the benchmarks.
+# The application layer (src/app, not installed): a glTF or rig file as a character (its parts, maps
+# and settings: wrinkles_character, on io alone, for the tool, the viewer and the Python module), and
+# characters on the GPU (wrinkles_app, io and gl), for the tool, the viewer, the tests and the benchmarks.
+if(WRINKLES_HAVE_IO)
+  add_library(wrinkles_character STATIC src/app/character.cpp)
+  target_include_directories(wrinkles_character PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/io)
+  target_link_libraries(wrinkles_character PUBLIC wrinkles::io PRIVATE wrinkles_warnings)
+  if(NOT PROJECT_IS_TOP_LEVEL)
+    set_target_properties(wrinkles_character PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
+endif()
 if(WRINKLES_HAVE_GL AND WRINKLES_HAVE_IO)
   add_library(wrinkles_app STATIC src/app/mesh_data.cpp src/app/character_gpu.cpp)
   target_include_directories(wrinkles_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/app)
-  target_link_libraries(wrinkles_app PUBLIC wrinkles::gl wrinkles::io PRIVATE PkgConfig::EPOXY glm::glm wrinkles_warnings)
+  target_link_libraries(wrinkles_app PUBLIC wrinkles::gl wrinkles::io wrinkles_character PRIVATE PkgConfig::EPOXY glm::glm wrinkles_warnings)
 endif()
 
 # The shaders for other APIs are a product of the install and the tests (they find glslang and

@@ -3,9 +3,9 @@
 pybind11_add_module(wrinkles_python MODULE module.cpp)
 set_target_properties(wrinkles_python PROPERTIES OUTPUT_NAME _wrinkles
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/wrinkles)
-target_link_libraries(wrinkles_python PRIVATE wrinkles::core wrinkles::io wrinkles_warnings)
-# A static core and io inside a shared module: position-independent code.
-set_target_properties(wrinkles_core wrinkles_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(wrinkles_python PRIVATE wrinkles::core wrinkles::io wrinkles_character wrinkles_warnings)
+# Static libraries inside a shared module: position-independent code.
+set_target_properties(wrinkles_core wrinkles_io wrinkles_character PROPERTIES POSITION_INDEPENDENT_CODE ON)
 set(WRINKLES_PYTHON_FILES wrinkles/__init__.py wrinkles/__init__.pyi wrinkles/py.typed)
 foreach(f ${WRINKLES_PYTHON_FILES})
   add_custom_command(TARGET wrinkles_python POST_BUILD

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "wrinkles/composite.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/image.h"
 #include "wrinkles/io/instance.h"

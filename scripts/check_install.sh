@@ -18,6 +18,8 @@ for header in $(cd "$prefix/include" && find wrinkles -name '*.h' | sort); do
     { echo "check_install: $header is not self-contained"; exit 1; }
 done
 echo "check_install: $(cd "$prefix/include" && find wrinkles -name '*.h' | wc -l) installed headers compile on their own"
+# The application layer (a character with its parts, maps and settings) is not installed API.
+if [ -e "$prefix/include/wrinkles/io/character.h" ]; then echo "check_install: the application layer's character.h is installed"; exit 1; fi
 
 cmake -S "$source_dir/examples/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" > "$work/consumer.log"
 cmake --build "$work/consumer" > "$work/consumer-build.log"

@@ -16,7 +16,7 @@
 #include "interrupt.h"
 #include "wrinkles/composite.h"
 #include "wrinkles/io/atomic_file.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/image.h"
 #include "wrinkles/masks.h"
 

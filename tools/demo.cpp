@@ -29,7 +29,7 @@
 
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/png.h"
 
 extern char** environ;

@@ -19,7 +19,7 @@
 #include "character_gpu.h"
 #include "wrinkles/gl/context.h"
 #include "wrinkles/gl/renderer.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/image.h"
 #include "wrinkles/io/png.h"
 

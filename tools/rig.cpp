@@ -13,7 +13,7 @@
 #include "commands.h"
 #include "wrinkles/io/atomic_file.h"
 #include "wrinkles/io/capture.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/png.h"
 #include "wrinkles/io/rig.h"

@@ -17,7 +17,7 @@
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/io/atomic_file.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
 

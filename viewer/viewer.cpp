@@ -41,7 +41,7 @@
 #include "character_gpu.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/gl/window.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/png.h"
 
 namespace wr::viewer {

@@ -10,7 +10,7 @@
 #include "mesh_data.h"
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 
 namespace wr::gl {
 

@@ -8,7 +8,7 @@
 #include "../temp_folder.h"
 #include "gl_fixture.h"
 #include "character_gpu.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 
 namespace wr::gl::test {
 namespace {

@@ -8,7 +8,7 @@
 #include "../temp_folder.h"
 #include "gl_fixture.h"
 #include "character_gpu.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/composite.h"
 #include "wrinkles/strain.h"
 #include "wrinkles/io/png.h"

@@ -19,7 +19,7 @@
 
 #include "../temp_folder.h"
 #include "cli_run.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
 #include "wrinkles/io/image.h"

@@ -10,7 +10,7 @@
 #include "../temp_folder.h"
 #include "wrinkles/blend.h"
 #include "wrinkles/composite.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/normal_map.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/strain.h"

@@ -21,7 +21,7 @@
 #include "cli_run.h"
 #include "wrinkles/blend.h"
 #include "wrinkles/composite.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/png.h"
 #include "wrinkles/normal_map.h"
 #include "wrinkles/procedural.h"

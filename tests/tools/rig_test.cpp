@@ -10,7 +10,7 @@
 #include "../io/gltf_builder.h"
 #include "../temp_folder.h"
 #include "cli_run.h"
-#include "wrinkles/io/character.h"
+#include "character.h"
 #include "wrinkles/io/png.h"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "wrinkles/io/character.h"
+#include "character.h"
 
 #include <algorithm>
 #include <array>

@@ -1,6 +1,8 @@
 // Everything needed to show a character with wrinkles, from a glTF file alone or from a rig file
-// (docs/rig-format.md): the scene, the mesh instance, the decoded maps and masks, and the settings.
-// Shared by `wrinkles render`, `wrinkles weights --device gl-*` and the viewer.
+// (docs/rig-format.md): the scene, the mesh instances, the decoded maps and masks, and the settings.
+// The application layer (wrinkles_character, not installed): an application's way of putting io's
+// pieces together, shared by the tool (`render`, `weights`, `composite --rig`, `rig init`), the viewer
+// and the Python module. An engine builds its own from the installed io and core.
 #pragma once
 
 #include <string>
