@@ -239,6 +239,7 @@ if(WRINKLES_HAVE_GL)
     src/gl/texture.cpp
     src/gl/render_target.cpp
     src/gl/state_guard.cpp
+    src/gl/gl_errors.cpp
     src/gl/camera.cpp
     src/gl/blur_taps.cpp
     src/gl/window.cpp

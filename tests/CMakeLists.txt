@@ -85,6 +85,7 @@ add_executable(wrinkles_tests
   gl/texture_path_test.cpp
   gl/texture_test.cpp
   gl/gl_host_state_test.cpp
+  gl/gl_errors_test.cpp
   gl/mesh_test.cpp
   gl/camera_test.cpp
   gl/blur_taps_test.cpp

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include <glm/packing.hpp>
 
+#include "gl_errors.h"
 #include "wrinkles/gpu_data.h"
 
 namespace wr::gl {
@@ -63,6 +65,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
   if (V * sizeof(VertexIn) > size_t(max_block) || size_t(m.morph_count) * V * 12 > size_t(max_block))
     return Status::failure(Result::too_large, "the mesh is too large for this GL's shader storage blocks (" + std::to_string(max_block) + " bytes)");
+  const detail::ErrorScope errors;
   if (!buffers_[0]) glCreateBuffers(buffer_count, buffers_);
   if (!vao_) glCreateVertexArrays(1, &vao_);
 
@@ -122,6 +125,8 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   glTextureParameteri(accumulation_texture_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glCreateFramebuffers(1, &accumulation_fbo_);
   glNamedFramebufferTexture(accumulation_fbo_, GL_COLOR_ATTACHMENT0, accumulation_texture_, 0);
+  if (Status error = errors.check("uploading the mesh (" + std::to_string(V) + " vertices, " + std::to_string(F) + " faces)"); !error)
+    return error;
   if (glCheckNamedFramebufferStatus(accumulation_fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     return Status::failure(Result::gpu_error, "this GL cannot render to an RGBA32F target (the geometry path needs it)");
   return {};
@@ -130,6 +135,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
 Status GpuMesh::upload_strain(const StrainTopology& strain) {
   if (strain.measure() == Measure::area || strain.vertex_count() != params_.vertex_count)
     return Status::failure(Result::invalid_argument, "the strain topology was built for another mesh, or for the area measure");
+  const detail::ErrorScope errors;
   if (strain.measure() == Measure::directional) {
     std::vector<float> packed(8 * params_.face_count, 0.0f);  // (a, b, c, d), (1/|T|, 1/|B|, 0, 0) per face
     for (size_t f = 0; f < params_.face_count; ++f)
@@ -137,6 +143,7 @@ Status GpuMesh::upload_strain(const StrainTopology& strain) {
     glDeleteBuffers(1, &buffers_[face_uv]);
     glCreateBuffers(1, &buffers_[face_uv]);
     glNamedBufferStorage(buffers_[face_uv], GLsizeiptr(std::max<size_t>(packed.size() * sizeof(float), 16)), packed.data(), 0);
+    if (Status error = errors.check("uploading the directional measure's face data"); !error) return error;
     has_face_uv_ = true;
     return {};
   }
@@ -154,6 +161,7 @@ Status GpuMesh::upload_strain(const StrainTopology& strain) {
   store(edge_reps, strain.edge_representatives().data(), strain.edge_representatives().size_bytes());
   store(edge_offsets, strain.edge_offsets().data(), strain.edge_offsets().size_bytes());
   store(edges, packed.data(), packed.size() * sizeof(float));
+  if (Status error = errors.check("uploading the edge measure's groups and edges"); !error) return error;
   has_edges_ = true;
   return {};
 }

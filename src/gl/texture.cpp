@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "gl_errors.h"
 #include "state_guard.h"
 
 namespace wr::gl {
@@ -149,6 +151,7 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
     texels.insert(texels.end(), rgba.begin(), rgba.end());
   }
   const detail::StateGuard guard;
+  const detail::ErrorScope errors;
   if (id_) glDeleteTextures(1, &id_);
   const GLenum target = array ? GL_TEXTURE_2D_ARRAY : GL_TEXTURE_2D;
   glCreateTextures(target, 1, &id_);
@@ -169,6 +172,14 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
   const GLint wrap = mipmaps ? GL_REPEAT : GL_CLAMP_TO_EDGE;
   glTextureParameteri(id_, GL_TEXTURE_WRAP_S, wrap);
   glTextureParameteri(id_, GL_TEXTURE_WRAP_T, wrap);
+  char what[128];
+  std::snprintf(what, sizeof what, "uploading a %zux%zu %s texture%s", W, H, bytes == 2 ? "16-bit" : "8-bit",
+                array ? (" of " + std::to_string(images.size()) + " layers").c_str() : "");
+  if (Status error = errors.check(what); !error) {
+    glDeleteTextures(1, &id_);
+    id_ = 0, width_ = height_ = layers_ = 0;
+    return error;
+  }
   width_ = uint32_t(W), height_ = uint32_t(H), layers_ = array ? uint32_t(images.size()) : 0;
   two_channel_ = two_channel;
   return {};
