@@ -809,33 +809,30 @@ class WRINKLES_OT_update(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class WRINKLES_PT_panel(bpy.types.Panel):
+class _WrinklesPanel:
+    """What both panels share: shown for a mesh object, drawn by draw_panel."""
     bl_label = "Wrinkles"
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and context.object.type == "MESH"
+
+    def draw(self, context):
+        draw_panel(self.layout, context)
+
+
+class WRINKLES_PT_panel(_WrinklesPanel, bpy.types.Panel):
+    """Properties > Object > Wrinkles."""
     bl_space_type = "PROPERTIES"
     bl_region_type = "WINDOW"
     bl_context = "object"
 
-    @classmethod
-    def poll(cls, context):
-        return context.object is not None and context.object.type == "MESH"
 
-    def draw(self, context):
-        draw_panel(self.layout, context)
-
-
-class WRINKLES_PT_sidebar(bpy.types.Panel):
+class WRINKLES_PT_sidebar(_WrinklesPanel, bpy.types.Panel):
     """The same panel in the 3D view's sidebar (N), tab Wrinkles."""
-    bl_label = "Wrinkles"
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "Wrinkles"
-
-    @classmethod
-    def poll(cls, context):
-        return context.object is not None and context.object.type == "MESH"
-
-    def draw(self, context):
-        draw_panel(self.layout, context)
 
 
 def draw_panel(layout, context):
