@@ -485,6 +485,7 @@ int find_animation(const wr::io::Scene& scene, py::handle animation) {
       throw py::value_error(scene.path + ": no animation " + std::to_string(a) + " (" + std::to_string(scene.animations.size()) + " animations)");
     return a;
   }
+  if (!py::isinstance<py::str>(animation)) throw py::type_error("animation must be an animation index (int), name (str) or None");
   const std::string name = animation.cast<std::string>();
   for (size_t a = 0; a < scene.animations.size(); ++a)
     if (scene.animations[a].name == name) return int(a);
@@ -532,8 +533,12 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
   if (nodes.is_none()) {
     for (const wr::io::CharacterPart& part : c.parts)
       if (part.deformed) parts.push_back(&part);
-  } else {
+  } else if (py::isinstance<py::str>(nodes) || py::isinstance<py::int_>(nodes)) {
+    parts.push_back(&find_part(pc, nodes));  // one node
+  } else if (py::isinstance<py::sequence>(nodes)) {
     for (py::handle n : nodes.cast<py::sequence>()) parts.push_back(&find_part(pc, n));
+  } else {
+    throw py::type_error("nodes must be a node (int or str), a sequence of them, or None");
   }
   const wr::Smoothing mode = smoothing ? parse_enum<wr::Smoothing>(*smoothing, "smoothing") : c.smoothing;
   const wr::WeightParams base{.gain_stretch = gain_stretch.value_or(c.gain_stretch), .gain_compress = gain_compress.value_or(c.gain_compress)};

@@ -304,3 +304,10 @@ def test_bad_files_raise_with_the_file_named(tmp_path):
         character.deformed("Tail")
     with pytest.raises(ValueError, match="a rig"):
         character.bake()
+    with pytest.raises(TypeError, match="animation must be"):
+        character.weights(animation=1.5)
+    with pytest.raises(TypeError, match="nodes must be"):
+        character.weights(nodes=1.5)
+    # One node by name or index is taken as that node, not as a sequence of characters.
+    head = next(p["node"] for p in character.parts if p["name"] == "Head")
+    assert list(character.weights(nodes="Head")) == [head] == list(character.weights(nodes=head))
