@@ -86,6 +86,7 @@ add_executable(wrinkles_tests
   gl/texture_test.cpp
   gl/gl_host_state_test.cpp
   gl/gl_errors_test.cpp
+  gl/gpu_contract_test.cpp
   gl/mesh_test.cpp
   gl/camera_test.cpp
   gl/blur_taps_test.cpp
