@@ -6,11 +6,12 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -25,15 +26,16 @@ std::string read_text(const fs::path& p) {
 }
 
 // The shader with its includes from shaders/gl/ expanded (others, the shared headers and the GLSL
-// library, declare no buffers).
+// library, declare no buffers). Plain string scanning: GCC 12's <regex> trips -Wmaybe-uninitialized
+// in the sanitizer build.
 std::string expanded(const fs::path& file, std::set<std::string>& seen) {
   std::string out;
   std::istringstream in(read_text(file));
-  const std::regex include(R"(^\s*#include\s+"([^"]+)\")");
-  std::smatch m;
   for (std::string line; std::getline(in, line);) {
-    if (std::regex_search(line, m, include)) {
-      const fs::path p = file.parent_path() / m[1].str();
+    const size_t hash = line.find("#include \"");
+    if (hash != std::string::npos && line.find_first_not_of(" \t") == hash) {
+      const size_t start = hash + 10, end = line.find('"', start);
+      const fs::path p = file.parent_path() / line.substr(start, end - start);
       if (fs::exists(p) && seen.insert(p.string()).second) out += expanded(p, seen);
       continue;
     }
@@ -42,29 +44,58 @@ std::string expanded(const fs::path& file, std::set<std::string>& seen) {
   return out;
 }
 
+std::string trimmed(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+// Every `binding = WR_SSBO_X) [readonly|writeonly] buffer` of `text` as (X, access).
+std::set<std::pair<std::string, std::string>> buffers(const std::string& text) {
+  std::set<std::pair<std::string, std::string>> out;
+  const std::string key = "binding = WR_SSBO_";
+  for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    const size_t name = at + 10, close = text.find(')', name);
+    if (close == std::string::npos) break;
+    const size_t line_end = text.find('\n', close);
+    const std::string rest = trimmed(text.substr(close + 1, line_end - close - 1));
+    if (rest.find("buffer") == std::string::npos) continue;
+    const std::string access = rest.rfind("readonly", 0) == 0 ? "read" : rest.rfind("writeonly", 0) == 0 ? "write" : "read-write";
+    out.insert({text.substr(name, close - name), access});
+  }
+  return out;
+}
+
+// A row "| `NAME.comp` | `WR_SSBO_X` | access |" of the doc, or false.
+bool doc_row(const std::string& line, Row& row) {
+  std::vector<std::string> cells;
+  std::istringstream in(line);
+  for (std::string cell; std::getline(in, cell, '|');) cells.push_back(trimmed(cell));
+  if (cells.size() != 4 || !cells[0].empty()) return false;
+  auto unquoted = [](const std::string& c) { return c.size() > 2 && c.front() == '`' && c.back() == '`' ? c.substr(1, c.size() - 2) : std::string(); };
+  const std::string shader = unquoted(cells[1]), binding = unquoted(cells[2]);
+  if (shader.size() < 6 || shader.substr(shader.size() - 5) != ".comp" || binding.rfind("WR_SSBO_", 0) != 0) return false;
+  row = {shader, binding, cells[3]};
+  return true;
+}
+
 TEST(GpuContract, DocListsEveryComputeShadersBuffersWithTheirAccess) {
   const fs::path shaders = fs::path(WRINKLES_SOURCE_DIR) / "shaders/gl";
   std::set<Row> code;
   std::set<std::string> names;
-  const std::regex buffer(R"(binding\s*=\s*(WR_SSBO_[A-Z0-9_]+)\)\s*(readonly|writeonly)?\s*buffer)");
   for (const auto& entry : fs::directory_iterator(shaders)) {
     const std::string name = entry.path().filename().string();
     if (entry.path().extension() != ".comp" || name == "blend_check.comp") continue;  // blend_check: the tests' own
     names.insert(name);
     std::set<std::string> seen;
-    const std::string text = expanded(entry.path(), seen);
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), buffer); it != std::sregex_iterator(); ++it) {
-      const std::string q = (*it)[2].str();
-      code.insert({name, (*it)[1].str(), q == "readonly" ? "read" : q == "writeonly" ? "write" : "read-write"});
-    }
+    for (const auto& [binding, access] : buffers(expanded(entry.path(), seen))) code.insert({name, binding, access});
   }
   ASSERT_GE(names.size(), 10u);
+  ASSERT_GE(code.size(), 40u);  // the scan found the declarations
   std::set<Row> doc;
   std::istringstream in(read_text(fs::path(WRINKLES_SOURCE_DIR) / "docs/gpu-contract.md"));
-  const std::regex row(R"(^\| `([a-z_]+\.comp)` \| `(WR_SSBO_[A-Z0-9_]+)` \| (read|write|read-write) \|\s*$)");
-  std::smatch m;
+  Row row;
   for (std::string line; std::getline(in, line);)
-    if (std::regex_match(line, m, row)) doc.insert({m[1].str(), m[2].str(), m[3].str()});
+    if (doc_row(line, row)) doc.insert(row);
   for (const Row& r : code)
     EXPECT_TRUE(doc.count(r)) << "docs/gpu-contract.md lacks | `" << std::get<0>(r) << "` | `" << std::get<1>(r) << "` | " << std::get<2>(r) << " |";
   for (const Row& r : doc)
