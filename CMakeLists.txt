@@ -9,7 +9,7 @@ else()
   set(PROJECT_VERSION ${WRINKLES_VERSION})
 endif()
 
-# Options are prefixed with the project name (STYLE.md 11).
+# Options are prefixed with the project name.
 option(WRINKLES_WERROR "Treat compiler warnings as errors" OFF)
 option(WRINKLES_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(WRINKLES_TSAN "Build with ThreadSanitizer (scripts/test.sh runs the core's tests so)" OFF)
@@ -88,7 +88,7 @@ function(wrinkles_skip part reason)
 endfunction()
 
 # --- core: math on caller-owned buffers; no GPU, no files, no exceptions ------------------------
-# Needs a C++20 compiler, CMake and meshoptimizer, nothing else (SPEC.md section 8).
+# Needs a C++20 compiler, CMake and meshoptimizer, nothing else (the embedding contract, docs/architecture.md).
 add_library(wrinkles_core
   src/core/contract.cpp
   src/core/welding.cpp
@@ -116,7 +116,7 @@ target_link_libraries(wrinkles_core
   PRIVATE meshoptimizer::meshoptimizer $<BUILD_INTERFACE:wrinkles_warnings>)
 set(WRINKLES_INSTALLED_TARGETS wrinkles_core)
 
-# The test oracle (SPEC.md restated the slow, obvious way) and the demo's procedural meshes and maps:
+# The test oracle (the definition restated the slow, obvious way) and the demo's procedural meshes and maps:
 # used by the tests, benchmarks and the tool, not part of the installed library.
 add_library(wrinkles_reference STATIC src/reference/reference.cpp)
 target_include_directories(wrinkles_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/reference)

@@ -371,7 +371,7 @@ void BM_deform(benchmark::State& state) {
 BENCHMARK(BM_deform)->Name("deform_character")->Unit(benchmark::kMicrosecond);
 #endif
 
-// ---- SPEC 3a: the cost of each option beyond the talk (strain.h) ----------------------------------
+// ---- the cost of each option beyond the talk (strain.h) --------------------------------------------
 // strain/<option>/<triangles>/threads:<n>: compute_strain with one option set, against the plain
 // `area` frame (compute_weights) on the same mesh and pool, the two alternated in one loop:
 // ratio_to_area = mean option frame / mean area frame. Temporal smoothing steps at 1/60 s.

@@ -134,7 +134,7 @@ def shoot():
 
 def wrinkles_panel_first():
     """For the picture, the Object properties with the Wrinkles panel alone: Blender's own object
-    panels (Python classes) unregistered in this session."""
+    panels (Python classes) unregistered in this Blender process."""
     import bl_ui.properties_object as panels
 
     for name in dir(panels):

@@ -1,4 +1,4 @@
-# Shaders for other APIs (SPEC.md section 8): every pipeline shader as a self-contained file for Vulkan
+# Shaders for other APIs (the embedding contract, docs/architecture.md): every pipeline shader as a self-contained file for Vulkan
 # (includes expanded; glslangValidator -V defines VULKAN, which switches the binding model in
 # wrinkles_gpu.h), and the GLSL function library translated by spirv-cross to HLSL and MSL. Installed
 # under share/wrinkles/shaders/; tests/CMakeLists.txt checks them (scripts/check_shaders.sh).

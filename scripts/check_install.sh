@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The installed package as an engine sees it (SPEC.md section 8), as CI runs it:
+# The installed package as an engine sees it (the embedding contract, docs/architecture.md), as CI runs it:
 #   bash scripts/check_install.sh BUILD_DIR
 # Installs BUILD_DIR into a fresh prefix; compiles each installed header on its own (self-contained);
 # builds examples/consumer with find_package(wrinkles) and runs it; builds the same program through

@@ -37,7 +37,7 @@ add_executable(wrinkles_core_tests
 target_include_directories(wrinkles_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(wrinkles_core_tests PRIVATE wrinkles::core wrinkles_reference wrinkles_procedural GTest::gtest_main
   wrinkles_warnings)
-# Asserts stay on in tests (STYLE.md 5), whatever the build type.
+# Asserts stay on in tests, whatever the build type.
 target_compile_options(wrinkles_core_tests PRIVATE -UNDEBUG)
 # The tests call the core's inline area formula (src/core/area.h) and compare bits with the library's:
 # compiled as the core is, without FMA contraction (aarch64's GCC contracts by default).

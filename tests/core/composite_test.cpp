@@ -88,7 +88,7 @@ TEST(Composite, ZeroWeightsReturnTheBaseUnchanged) {
 }
 
 TEST(Composite, LinearBlendFollowsSpecOnTexelsWithoutInfluence) {
-  // SPEC 2: every texel is blend(N, w), and with no influence w = (0, 0, 1). The linear blend's
+  // Every texel is blend(N, w), and with no influence w = (0, 0, 1). The linear blend's
   // normalize(N + (0, 0, 1)) is not N, so its idle texels are computed, not passed through; the
   // expected values are blend_linear (blend.h) per texel, encoded, within 1 code.
   Img base = normal_map(21, 13, 3, 5, 8, 0.9f);

@@ -1,4 +1,4 @@
-// The core's check without GoogleTest (SPEC.md section 8: the core builds and tests with CMake, a
+// The core's check without GoogleTest (the embedding contract: the core builds and tests with CMake, a
 // C++20 compiler and meshoptimizer only). Expected values on paper: a unit right triangle scaled
 // by k in the plane has area k^2 / 2, so s_f = 1 - k^2 and, with one face, every vertex gets s_f.
 #include <cassert>

@@ -1,4 +1,4 @@
-// SPEC.md section 3a on the CPU (src/core/strain.cpp): the edge and directional measures, iterations,
+// Beyond the talk on the CPU (src/core/strain.cpp): the edge and directional measures, iterations,
 // the response power and temporal smoothing. Expected values are derived on paper in each test's
 // comment.
 #include "wrinkles/strain.h"

@@ -109,7 +109,7 @@ TEST(WeightTasks, NonFiniteFrameIsFinishedLikeComputeWeights) {
   EXPECT_EQ(got, want);
 }
 
-// Distinct topologies and scratches on different threads at once (SPEC.md section 8), and two
+// Distinct topologies and scratches on different threads at once (the embedding contract, docs/architecture.md), and two
 // threads sharing one ThreadPool, each with its own scratch.
 TEST(WeightTasks, DistinctTopologiesOnDifferentThreadsAtOnce) {
   const Case a = make_case(70, 30, 60.0f), b = make_case(50, 44, -35.0f);

@@ -123,7 +123,7 @@ TEST(Weights, ZeroAreaRestTriangleContributesNothing) {
   }
 }
 
-// The sliver rule (SPEC.md section 3), on paper. A unit-base triangle of apex height h has
+// The sliver rule, on paper. A unit-base triangle of apex height h has
 // 2A / (longest edge) = h (the base, length 1, is its longest edge when h < 0.87). It is ill-conditioned
 // when h < 2^-16 x (its largest absolute coordinate).
 std::vector<float> sliver_mesh(float offset, float height) {

@@ -1,4 +1,4 @@
-// The GL layer's contract with a host's context (SPEC.md section 8, docs/gl-contract.md): the renderer
+// The GL layer's contract with a host's context (docs/gl-contract.md): the renderer
 // leaves the state it changes as it found it, and an adopted context gets no debug callback unless asked.
 #include <epoxy/gl.h>
 

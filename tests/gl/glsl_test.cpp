@@ -1,6 +1,6 @@
 // shaders/wrinkles.glsl run by the GL against the C++ headers (blend.h, normal_map.h, masks.h) on a few
 // thousand random normal pairs: each blend, the decode and the two-map wrinkle normal agree within
-// 1e-5 (SPEC.md section 2: "the two must agree").
+// 1e-5 (the GLSL and C++ blends must agree).
 #include <epoxy/gl.h>
 #include <random>
 

@@ -253,7 +253,7 @@ TEST_F(Rendering, TextureTransformMovesTheBaseMapOnItsPartOnly) {
   EXPECT_EQ(changed_elsewhere, 0u);
 }
 
-// SPEC 2 with K maps on the GPU against the CPU bake (composite.h), texel for texel: a quad that
+// The K-map composite on the GPU against the CPU bake (composite.h), texel for texel: a quad that
 // fills a 32 x 32 target shows texel (x, y) at pixel (x, y), so the normals view (tangent frame =
 // world frame on this quad) must be the bake's output within 1 code of 255. Three maps (one
 // two-channel), ten RGBA masks (40 regions) with pseudo-random values, every region weighing every
@@ -428,7 +428,7 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
   }
 }
 
-// SPEC 3a's directional roles in shading: on Blender's sleeve at its bend with the directional
+// The beyond-the-talk directional roles in shading: on Blender's sleeve at its bend with the directional
 // measure, the influence view's compress channel is saturate(max(s_u, 0) + max(s_v, 0)) while
 // compress_u and compress_v fall back to the compress map; giving compress_u its own map takes s_u's
 // share out of the compress map's influence, so the channel can only drop, and does where s_u > 0.

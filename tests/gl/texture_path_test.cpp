@@ -1,4 +1,4 @@
-// SPEC.md section 4: texture-space smoothing agrees with vertex smoothing away from UV seams and
+// Texture-space smoothing agrees with vertex smoothing away from UV seams and
 // breaks at them (the talk's reason for vertex smoothing), shown on Blender's sleeve, whose UV seam
 // runs along its length (u = 0 and u = 1 are the same positions).
 #include <cmath>

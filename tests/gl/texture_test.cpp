@@ -67,7 +67,7 @@ TEST_F(Textures, DirectXGreenAndTwoChannelMapsDecodeLikeTheCpu) {
   }
 }
 
-// SPEC 2 on the GPU: with no influence the wrinkle normal is (0, 0, 1), and the linear blend shades
+// The composite on the GPU: with no influence the wrinkle normal is (0, 0, 1), and the linear blend shades
 // normalize(N + (0, 0, 1)), as the CPU bake does; the whiteout blend shades N.
 TEST_F(Textures, LinearBlendWithoutInfluenceIsSpecsFormula) {
   Quad quad;

@@ -1,4 +1,4 @@
-// The GPU paths against the CPU core (SPEC.md section 6): the compute path within 1e-6 and the
+// The GPU paths against the CPU core: the compute path within 1e-6 and the
 // geometry path within 1e-5, on Blender's exports (the sleeve has a UV seam along its length; the
 // scaled sleeve has its armature scaled 0.5; squash is a shape key) and on generated files.
 #include <cmath>
@@ -95,7 +95,7 @@ TEST_F(GpuWeights, FaceWeightsMatchTheCpuCore) {
   }
 }
 
-// The sliver rule on the GPU (SPEC.md section 3): the character's Body has one ill-conditioned face;
+// The sliver rule on the GPU: the character's Body has one ill-conditioned face;
 // the geometry and compute paths drop it (its face weight 0), and the apex, which only it uses, stays
 // exactly 0 while the body bends.
 TEST_F(GpuWeights, SliverContributesNothingOnEveryPath) {
@@ -224,7 +224,7 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
   }
 }
 
-// SPEC 3a on the compute path against the CPU core (strain.h) within 1e-5: area and edge, iterations,
+// Beyond the talk on the compute path against the CPU core (strain.h) within 1e-5: area and edge, iterations,
 // the power and temporal smoothing over a few frames of each file's animation, every smoothing mode
 // the options take, on Blender's sleeve (a UV seam) and its test character (a sliver, several parts'
 // first body).

@@ -1,4 +1,4 @@
-// Extensions and loading limits (SPEC.md section 9) on files made by the real tools: gltfpack 0.18's
+// Extensions and loading limits on files made by the real tools: gltfpack 0.18's
 // KHR_mesh_quantization and EXT_meshopt_compression copies of Blender's sleeve
 // (assets/compressed/make_assets.sh), and small hand-written files for the refusals.
 #include <gtest/gtest.h>

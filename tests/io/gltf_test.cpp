@@ -434,7 +434,7 @@ TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
 
 TEST(GltfBlender, AScaledArmatureGivesTheSameWeights) {
   // The exporter bakes the armature's 0.5 scale into the vertices and inverse bind matrices; the
-  // weights must not see it (SPEC.md section 3).
+  // weights must not see it.
   Scene plain, scaled;
   ASSERT_EQ(load_gltf(blender_asset("sleeve.glb"), plain).message, "");
   ASSERT_EQ(load_gltf(blender_asset("sleeve_scaled.glb"), scaled).message, "");

@@ -212,7 +212,7 @@ TEST(Rig, CaptureProblemsAreNamed) {
 }
 
 TEST(Rig, TopKKeepsTheStrongestRegions) {
-  // SPEC 3a: only the K regions of largest |weight| contribute; ties go to the lower index.
+  // Top-K (beyond the talk): only the K regions of largest |weight| contribute; ties go to the lower index.
   RigFolder dir;
   Rig rig;
   ASSERT_EQ(load_rig(dir.write(R"({"version": 1, "mesh": {"file": "char.glb"},
@@ -339,7 +339,7 @@ TEST(Rig, SavedNumbersAreTheShortestDecimalsThatReadBack) {
 }
 
 }  // namespace
-// SPEC 3a's dynamic fields: read, written back, and their problems named.
+// The beyond-the-talk dynamic fields: read, written back, and their problems named.
 TEST(Rig, BeyondTheTalkDynamicFields) {
   RigFolder dir;
   const std::string head = R"({"version": 1, "mesh": {"file": "char.glb"}, "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
@@ -369,7 +369,7 @@ TEST(Rig, BeyondTheTalkDynamicFields) {
   EXPECT_EQ(error(R"({"temporal": {"hold": 1}})"), "r.json: dynamic.temporal.hold: unknown field (allowed: attack, release)");
 }
 
-// SPEC 3a's directional roles in a wrinkle_maps rig: extra maps after stretch and compress, which
+// The beyond-the-talk directional roles in a wrinkle_maps rig: extra maps after stretch and compress, which
 // the signed weight does not drive (their animated weight is 0), written back as they were read.
 TEST(Rig, DirectionalMapRolesInTheSignedForm) {
   RigFolder dir;

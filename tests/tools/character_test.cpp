@@ -1,4 +1,4 @@
-// A real character end to end (SPEC.md section 9): assets/blender/character.glb, made by Blender 3.4's
+// A real character end to end: assets/blender/character.glb, made by Blender 3.4's
 // exporter from assets/blender/make_character.py (three skinned parts on one centimetre-scale
 // armature, a head with a shape key, a static badge on a bone, JPEG textures, a sliver), and its
 // Draco and meshopt copies (assets/compressed/make_assets.sh).

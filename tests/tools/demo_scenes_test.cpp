@@ -157,7 +157,7 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   EXPECT_GT(outside, 10000u);
 }
 
-// The sleeve's twist clip and directional maps (SPEC 3a): at the twist's peak linear blend skinning
+// The sleeve's twist clip and directional maps (beyond the talk): at the twist's peak linear blend skinning
 // pinches the elbow, so the directional measure compresses around the arm (s_u > 0) there, while at
 // the bend's peak the inner elbow compresses along it (s_v > 0) more than around it; the rig names
 // its compress_u and compress_v maps.

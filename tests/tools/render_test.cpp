@@ -113,7 +113,7 @@ TEST(RenderCli, TopKDropsTheWeakerRegions) {
   EXPECT_NE(bad.err.find("--top-k must be a whole number"), std::string::npos) << bad.err;
 }
 
-// SPEC 3a's options on `render` (the compute path): the edge measure changes the weights view; with
+// The beyond-the-talk options on `render` (the compute path): the edge measure changes the weights view; with
 // temporal smoothing of a huge attack the weights stay near the rest frame's 0 (the white of the heat
 // map), simulated from 0 s; the other paths say they cannot.
 TEST(RenderCli, BeyondTheTalkOptionsRunOnTheComputePath) {

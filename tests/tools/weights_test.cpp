@@ -101,7 +101,7 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
     const auto rows = parse_csv(gpu.out);
     ASSERT_EQ(rows.size(), expected.size()) << device;
     ASSERT_EQ(rows[0], expected[0]);
-    // compute and geometry: SPEC section 6's tolerances; texture: a different smoothing, so only
+    // compute and geometry: the GPU paths' tolerances; texture: a different smoothing, so only
     // close on average (tests/gl/texture_path_test.cpp shows where it differs).
     double sum = 0, worst = 0;
     for (size_t i = 1; i < rows.size(); ++i) {
@@ -125,7 +125,7 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
 }
 
 
-// SPEC 3a's options on the strip worked out in WeightsWritesOneRowPerVertexWithTheWorkedOutValues
+// The beyond-the-talk options on the strip worked out in WeightsWritesOneRowPerVertexWithTheWorkedOutValues
 // (0, 0, -0.25, -0.25, -0.5, -0.5 at 0.5 s): power 0.5 gives minus the square roots; temporal
 // smoothing simulated from 0 s at the step: taus far below the step follow the input (a = 1 -
 // e^(-dt / tau) = 1), taus far above it keep the first frame's 0 (a ~ dt / tau = 2e-6 per step);

@@ -149,7 +149,7 @@ TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
 }
 
 }  // namespace
-// SPEC 3a's options on the command line: the edge measure with iterations changes the weights view of
+// The beyond-the-talk options on the command line: the edge measure with iterations changes the weights view of
 // Blender's sleeve at its bend; a bad value is a command-line error.
 TEST_F(Viewer, BeyondTheTalkOptionsChangeTheWeights) {
   const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --view weights";
