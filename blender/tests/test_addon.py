@@ -161,6 +161,18 @@ squeezed = attribute(grid)
 if not (np.abs(rest_weights).max() < 1e-6 and np.abs(squeezed - 0.5).max() < 1e-5):
     fail(f"a lattice squeezing the grid to half its width: weights {squeezed.min()} .. {squeezed.max()}, expected 0.5")
 print(f"lattice: weights {squeezed.min():.6f} .. {squeezed.max():.6f} (0.5 on paper)")
+# A painted bias: every vertex at 0.5 in a vertex group, strength 0.4, adds 0.2: 0.7 on paper.
+painted = grid.vertex_groups.new(name="painted")
+painted.add(list(range(len(grid.data.vertices))), 0.5, "REPLACE")
+grid.wrinkles.bias_strength = 0.4
+grid.wrinkles.bias_group = "painted"
+bpy.context.scene.frame_set(1)
+bpy.context.scene.frame_set(2)
+biased = attribute(grid)
+if not np.abs(biased - 0.7).max() < 1e-5:
+    fail(f"bias group at 0.5, strength 0.4: weights {biased.min()} .. {biased.max()}, expected 0.7")
+print(f"bias group: weights {biased.min():.6f} .. {biased.max():.6f} (0.7 on paper)")
+grid.wrinkles.bias_group = ""
 grid.modifiers.new("smooth", "SUBSURF")
 bpy.context.scene.frame_set(3)
 squeezed = attribute(grid)

@@ -158,7 +158,10 @@ def _entry(obj, settings):
     if entry is None or entry["key"] != key or entry["mesh"] != mesh.name:
         rest, indices, vertex, uvs = _rest_mesh_arrays(mesh, settings.measure == "directional")
         topology = wrinkles.Topology(rest, indices, smoothing=settings.smoothing, uvs=uvs)
-        entry = {"key": key, "mesh": mesh.name, "topology": topology, "vertex": vertex, "state": wrinkles.TemporalState(), "frame": None}
+        # The bias is read once here, not every frame (a Python loop over the vertices' groups); changing a
+        # setting or Update Wrinkle Weights reads it again.
+        entry = {"key": key, "mesh": mesh.name, "topology": topology, "vertex": vertex, "state": wrinkles.TemporalState(), "frame": None,
+                 "bias": _bias(obj, settings, vertex)}
         _CACHE[obj.name] = entry
     return entry
 
@@ -248,7 +251,7 @@ def compute_weights(obj, depsgraph, scene):
     entry["frame"] = frame
     w = entry["topology"].weights(
         deformed, gain_stretch=settings.gain_stretch, gain_compress=settings.gain_compress,
-        bias=_bias(obj, settings, entry["vertex"]), measure=settings.measure, iterations=settings.iterations,
+        bias=entry["bias"], measure=settings.measure, iterations=settings.iterations,
         power=settings.power, attack=settings.attack, release=settings.release,
         state=entry["state"] if temporal else None, dt=dt)
     # Back to Blender's vertices (split copies carry the same weight where the mesh welds them).
