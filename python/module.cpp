@@ -108,9 +108,7 @@ Rows float_rows(py::handle object, const char* name, size_t columns, const char*
   const py::ssize_t row_stride = a.strides(0);
   const bool packed_row = columns == 1 || a.strides(1) == py::ssize_t(sizeof(float));
   const bool aligned = reinterpret_cast<uintptr_t>(a.data()) % alignof(float) == 0;
-  if (r.rows > 1 && (!packed_row || !aligned || row_stride < py::ssize_t(columns * sizeof(float)) || row_stride % 4 != 0))
-    a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
-  else if (!aligned)
+  if (!aligned || (r.rows > 1 && (!packed_row || row_stride < py::ssize_t(columns * sizeof(float)) || row_stride % 4 != 0)))
     a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
   r.keep = a;
   r.data = static_cast<const float*>(a.data());
@@ -542,7 +540,7 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
   }
   const wr::Smoothing mode = smoothing ? parse_enum<wr::Smoothing>(*smoothing, "smoothing") : c.smoothing;
   const wr::WeightParams base{.gain_stretch = gain_stretch.value_or(c.gain_stretch), .gain_compress = gain_compress.value_or(c.gain_compress)};
-  const unsigned n = thread_count(threads);
+  wr::ThreadPool pool(thread_count(threads));  // one for every part
   py::dict result;
   for (const wr::io::CharacterPart* part : parts) {
     const wr::io::InstanceMesh& inst = part->mesh;
@@ -550,7 +548,6 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
     wr::Status status;
     {
       py::gil_scoped_release release_gil;
-      wr::ThreadPool pool(n);
       wr::Topology topology;
       status = wr::build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = mode, .weld_epsilon = c.weld_epsilon});
       wr::WeightParams params = base;

@@ -165,11 +165,10 @@ SeamWeights seam_weights(const Scene& s, float time) {
   return out;
 }
 
-// A close-up of the sleeve's UV seam where the talk's artefact is largest at `time`: the seam vertex
-// whose vertex-index weight differs most from its angle weight, seen from the scene camera's direction
-// at `fraction` of its distance.
-gl::Camera seam_camera(const Scene& s, float time, float fraction = 0.25f) {
-  const SeamWeights w = seam_weights(s, time);
+// A close-up of the sleeve's UV seam where the talk's artefact is largest in `w` (seam_weights): the
+// seam vertex whose vertex-index weight differs most from its angle weight, seen from the scene
+// camera's direction at `fraction` of its distance.
+gl::Camera seam_camera(const Scene& s, const SeamWeights& w, float fraction) {
   size_t best = 0;
   for (size_t v = 0; v < w.by_point.size(); ++v)
     if (w.on_seam[v] && std::fabs(w.by_index[v] - w.by_point[v]) > std::fabs(w.by_index[best] - w.by_point[best])) best = v;
@@ -187,8 +186,7 @@ gl::Camera seam_camera(const Scene& s, float time, float fraction = 0.25f) {
 // The tear the talk warns of, as a field to draw with the weights view: (vertex-index weight - angle
 // weight) x `scale`, clamped to [-1, 1]. Zero wherever a vertex's point is not split; non-zero along
 // the UV seam, where each side of the seam averages only its own faces.
-std::vector<float> seam_tear(const Scene& s, float time, float scale) {
-  const SeamWeights w = seam_weights(s, time);
+std::vector<float> seam_tear(const SeamWeights& w, float scale) {
   std::vector<float> out(w.by_point.size());
   for (size_t v = 0; v < out.size(); ++v) out[v] = std::clamp((w.by_index[v] - w.by_point[v]) * scale, -1.0f, 1.0f);
   return out;
@@ -386,10 +384,11 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
   // Seam close-ups in the corner of the sleeve's shaded panels, so the seam artefacts read at a glance.
   const uint32_t iw = std::max(16u, sheet.pw * 2 / 5), ih = std::max(16u, sheet.ph * 2 / 5);
   if (Status error = inset_target.create(iw, ih, 4); !error) return fail(error.message);
-  const gl::Camera seam = seam_camera(sleeve, assets.sleeve_full_bend);
+  const SeamWeights at_seam = seam_weights(sleeve, assets.sleeve_full_bend);
+  const gl::Camera seam = seam_camera(sleeve, at_seam, 0.25f);
   // The tear itself, larger: vertex-index minus angle, 50 times, around the same seam vertex.
-  const gl::Camera seam_wide = seam_camera(sleeve, assets.sleeve_full_bend, 0.3f);
-  const std::vector<float> tear = seam_tear(sleeve, assets.sleeve_full_bend, 50.0f);
+  const gl::Camera seam_wide = seam_camera(sleeve, at_seam, 0.3f);
+  const std::vector<float> tear = seam_tear(at_seam, 50.0f);
   std::vector<uint8_t> rgba, inset;
   const float bend = assets.sleeve_full_bend;
   const Panel panels[] = {

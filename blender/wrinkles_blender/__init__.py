@@ -296,37 +296,29 @@ def on_frame_change(scene, depsgraph=None):
 # ---- the node group ---------------------------------------------------------------------------
 
 
+def _feed(links, socket, value):
+    """A node input from another node's output socket, or a constant."""
+    if isinstance(value, bpy.types.NodeSocket):
+        links.new(value, socket)
+    elif value is not None:
+        socket.default_value = value
+
+
 def _math(nodes, links, op, a, b=None, location=(0, 0)):
     node = nodes.new("ShaderNodeMath")
-    node.operation = op
-    node.location = location
-    for i, value in enumerate((a, b)):
-        if value is None:
-            continue
-        if isinstance(value, (int, float)):
-            node.inputs[i].default_value = value
-        else:
-            links.new(value, node.inputs[i])
+    node.operation, node.location = op, location
+    _feed(links, node.inputs[0], a)
+    _feed(links, node.inputs[1], b)
     return node.outputs[0]
 
 
 def _vector(nodes, links, op, a, b=None, scale=None, location=(0, 0)):
     node = nodes.new("ShaderNodeVectorMath")
-    node.operation = op
-    node.location = location
-    for i, value in enumerate((a, b)):
-        if value is None:
-            continue
-        if isinstance(value, tuple):
-            node.inputs[i].default_value = value
-        else:
-            links.new(value, node.inputs[i])
-    if scale is not None:
-        if isinstance(scale, (int, float)):
-            node.inputs["Scale"].default_value = scale
-        else:
-            links.new(scale, node.inputs["Scale"])
-    return node.outputs[0] if op != "DOT_PRODUCT" else node.outputs["Value"]
+    node.operation, node.location = op, location
+    _feed(links, node.inputs[0], a)
+    _feed(links, node.inputs[1], b)
+    _feed(links, node.inputs["Scale"], scale)
+    return node.outputs[0]
 
 
 def ensure_node_group():
