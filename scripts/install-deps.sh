@@ -32,6 +32,8 @@ packages=(
   python3-dev pybind11-dev  # the Python module `wrinkles` (for the system python3, which Blender runs too)
   python3-numpy python3-pytest  # its arrays, and its tests
   blender                   # Blender 3.4: the add-on's host and its headless test (and the exporter of assets/blender)
+  libvulkan-dev             # the Vulkan backend (wrinkles::vk) and examples/vulkan
+  mesa-vulkan-drivers vulkan-validationlayers  # lavapipe (Vulkan on the CPU) and the Khronos validation layer, for its tests
   crossbuild-essential-arm64 qemu-user  # the core cross-built for aarch64 and its tests run under qemu
   libmeshoptimizer-dev:arm64 libgtest-dev:arm64
 )

@@ -47,7 +47,8 @@ bash scripts/check_subproject.sh
 
 echo "== sanitizer build (ASan + UBSan)"
 cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=ON \
-  -DWRINKLES_SANITIZE=ON -DWRINKLES_BUILD_BENCH=OFF
+  -DWRINKLES_SANITIZE=ON -DWRINKLES_BUILD_BENCH=OFF \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 cmake --build build/ci-sanitize -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build/ci-sanitize --output-on-failure -j"$jobs"

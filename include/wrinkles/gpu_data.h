@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "wrinkles/strain.h"
 #include "wrinkles/topology.h"
 
 namespace wr {
@@ -21,6 +22,13 @@ struct GpuTopologyData {
   // WR_SSBO_GROUP_OFFSETS (vertex_count + 1) and WR_SSBO_GROUP_CORNERS (every corner 3f + c, by group,
   // ascending): the corners each group's gather sums, in the order it sums them.
   std::vector<uint32_t> group_offsets, group_corners;
+  // WR_SSBO_GATHER_CORNERS, one uint per corner, the same count per group as group_corners (so
+  // group_offsets index both): the plain frame's gather order, which is the CPU's. A group's corners
+  // by the CPU block their face is in (blocks of up to 16,384 faces, in the kernel's order), ascending
+  // within a block; bit 31 (WR_GATHER_END) marks the last corner of each block's run. The gather sums
+  // each run from 0 and adds the runs' sums in order, as the CPU adds each block's partial sum: the
+  // GPU's weights are then the CPU's bits on meshes of any number of blocks.
+  std::vector<uint32_t> gather_corners;
   // WR_SSBO_CORNER_WEIGHTS, 3 floats a face: Topology::corner_weights().
   std::vector<float> corner_weights;
   // Per vertex, for the VertexIn records of WR_SSBO_VERTICES: `group` (Topology::vertex_groups()),
@@ -31,5 +39,19 @@ struct GpuTopologyData {
 
 // Fills `out` for `topology` (allocates; once per mesh).
 void gpu_topology_data(const Topology& topology, GpuTopologyData& out);
+
+// The beyond-the-talk measures' per-mesh data, in the shaders' layouts.
+struct GpuStrainData {
+  // WR_SSBO_EDGES, 2 words an edge: the other group's id (uint bits), its rest length (float bits).
+  std::vector<uint32_t> edges;
+  // WR_SSBO_FACE_UV, 8 floats a face: (a, b, c, d), (1 / |T|, 1 / |B|, 0, 0).
+  std::vector<float> face_uv;
+  // WR_SSBO_EDGE_GROUPS, WR_SSBO_EDGE_REPS and WR_SSBO_EDGE_OFFSETS are StrainTopology's
+  // edge_groups(), edge_representatives() and edge_offsets() as they are.
+};
+
+// Fills `out` for `strain` (the edge measure's edges or the directional measure's face data; the
+// other stays empty).
+void gpu_strain_data(const StrainTopology& strain, GpuStrainData& out);
 
 }  // namespace wr

@@ -86,6 +86,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   store(face_weights, nullptr, 2 * F * sizeof(float));
   store(group_offsets, g.group_offsets.data(), g.group_offsets.size() * sizeof(uint32_t));
   store(group_corners, g.group_corners.data(), g.group_corners.size() * sizeof(uint32_t));
+  store(gather_corners, g.gather_corners.data(), g.gather_corners.size() * sizeof(uint32_t));
   store(corner_weights, g.corner_weights.data(), g.corner_weights.size() * sizeof(float));
   store(vertex_weights, nullptr, V * sizeof(float));
   store(mesh_params, nullptr, sizeof(MeshParams), GL_DYNAMIC_STORAGE_BIT);
@@ -136,21 +137,15 @@ Status GpuMesh::upload_strain(const StrainTopology& strain) {
   if (strain.measure() == Measure::area || strain.vertex_count() != params_.vertex_count)
     return Status::failure(Result::invalid_argument, "the strain topology was built for another mesh, or for the area measure");
   const detail::ErrorScope errors;
+  GpuStrainData packed;  // the core's GPU data contract
+  gpu_strain_data(strain, packed);
   if (strain.measure() == Measure::directional) {
-    std::vector<float> packed(8 * params_.face_count, 0.0f);  // (a, b, c, d), (1/|T|, 1/|B|, 0, 0) per face
-    for (size_t f = 0; f < params_.face_count; ++f)
-      for (int k = 0; k < 6; ++k) packed[8 * f + size_t(k)] = strain.face_uv()[6 * f + size_t(k)];
     glDeleteBuffers(1, &buffers_[face_uv]);
     glCreateBuffers(1, &buffers_[face_uv]);
-    glNamedBufferStorage(buffers_[face_uv], GLsizeiptr(std::max<size_t>(packed.size() * sizeof(float), 16)), packed.data(), 0);
+    glNamedBufferStorage(buffers_[face_uv], GLsizeiptr(std::max<size_t>(packed.face_uv.size() * sizeof(float), 16)), packed.face_uv.data(), 0);
     if (Status error = errors.check("uploading the directional measure's face data"); !error) return error;
     has_face_uv_ = true;
     return {};
-  }
-  std::vector<float> packed(2 * strain.edge_others().size());
-  for (size_t k = 0; k < strain.edge_others().size(); ++k) {
-    std::memcpy(&packed[2 * k], &strain.edge_others()[k], 4);  // the other group's id, as uint bits
-    packed[2 * k + 1] = strain.edge_rest_lengths()[k];
   }
   auto store = [&](Buffer b, const void* data, size_t bytes) {
     glDeleteBuffers(1, &buffers_[b]);
@@ -160,7 +155,7 @@ Status GpuMesh::upload_strain(const StrainTopology& strain) {
   store(edge_groups, strain.edge_groups().data(), strain.edge_groups().size_bytes());
   store(edge_reps, strain.edge_representatives().data(), strain.edge_representatives().size_bytes());
   store(edge_offsets, strain.edge_offsets().data(), strain.edge_offsets().size_bytes());
-  store(edges, packed.data(), packed.size() * sizeof(float));
+  store(edges, packed.edges.data(), packed.edges.size() * sizeof(uint32_t));
   if (Status error = errors.check("uploading the edge measure's groups and edges"); !error) return error;
   has_edges_ = true;
   return {};

@@ -164,6 +164,7 @@ void Renderer::bind_mesh(GpuMesh& mesh) {
                {GpuMesh::deformed, WR_SSBO_DEFORMED},         {GpuMesh::indices, WR_SSBO_INDICES},
                {GpuMesh::face_rest, WR_SSBO_FACE_REST},       {GpuMesh::face_weights, WR_SSBO_FACE_WEIGHTS},
                {GpuMesh::group_offsets, WR_SSBO_GROUP_OFFSETS}, {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
+               {GpuMesh::gather_corners, WR_SSBO_GATHER_CORNERS},
                {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS}, {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS},
                {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
   for (const auto& s : ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(s.binding), mesh.buffers_[s.buffer]);

@@ -307,7 +307,7 @@ TEST_F(GlHostState, BindingRangesChosenAtRunTimeChangeNothingButWhereTheyAre) {
   Renderer too_far;
   const Status s = too_far.init({.first_storage_binding = uint32_t(ssbos)});
   EXPECT_EQ(s.code, Result::gpu_error);
-  EXPECT_EQ(s.message, "the renderer needs GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS >= " + std::to_string(ssbos + 24) +
+  EXPECT_EQ(s.message, "the renderer needs GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS >= " + std::to_string(ssbos + RendererOptions::kStorageBindings) +
                            ", this context has " + std::to_string(ssbos));
 }
 

@@ -94,7 +94,7 @@ class GpuMesh {
  private:
   friend class Renderer;
   enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
-                group_offsets, group_corners, corner_weights, vertex_weights, mesh_params,
+                group_offsets, group_corners, gather_corners, corner_weights, vertex_weights, mesh_params,
                 points_a, points_b, strain_faces, temporal, edge_groups, edge_reps, edge_offsets, edges, face_uv, vertex_weights_v,
                 buffer_count };
   unsigned buffers_[buffer_count] = {};

@@ -136,7 +136,7 @@ struct Timings {
 // kTextureUnits texture units from first_texture_unit (the numbers of wrinkles_gpu.h are offsets
 // into these ranges); init() checks each range against the context's GL_MAX_* limits.
 struct RendererOptions {
-  static constexpr uint32_t kStorageBindings = WR_SSBO_VERTEX_WEIGHTS_V + 1;
+  static constexpr uint32_t kStorageBindings = WR_SSBO_GATHER_CORNERS + 1;
   static constexpr uint32_t kUniformBindings = WR_UBO_BLUR + 1;
   static constexpr uint32_t kTextureUnits = WR_TEX_ALBEDO + 1;
   uint32_t first_storage_binding = 0;

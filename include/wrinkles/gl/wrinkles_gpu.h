@@ -31,6 +31,8 @@
 #define WR_SSBO_EDGES 21          // vec2 per edge: (the other group as uint bits, rest length)
 #define WR_SSBO_FACE_UV 22        // 2 vec4 per face: the directional measure's (a, b, c, d), (1/|T|, 1/|B|, 0, 0)
 #define WR_SSBO_VERTEX_WEIGHTS_V 23  // float per vertex: the directional measure's s_v (s_u in VERTEX_WEIGHTS)
+#define WR_SSBO_GATHER_CORNERS 24 // uint per corner: the plain gather's order (by CPU block), WR_GATHER_END ends a block's run
+#define WR_GATHER_END 0x80000000u
 
 // Uniform blocks
 #define WR_UBO_MESH 0             // MeshParams
