@@ -33,6 +33,7 @@ else()
   set(wrinkles_python_default ${PROJECT_IS_TOP_LEVEL})
 endif()
 option(WRINKLES_BUILD_PYTHON "Build the Python module `wrinkles` and the Blender add-on (needs wrinkles::io and pybind11)" ${wrinkles_python_default})
+option(WRINKLES_BUILD_VULKAN "Build wrinkles::vk (the compute pipeline on Vulkan; needs libvulkan-dev and glslang)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_INSTALL "Generate install rules (headers, libraries, CMake package, pkg-config, shaders)" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 20)
@@ -278,6 +279,43 @@ if(PROJECT_IS_TOP_LEVEL OR WRINKLES_INSTALL)
   include(cmake/shaders.cmake)
 endif()
 
+# --- vk: the compute pipeline on Vulkan 1.1 (its SPIR-V compiled from the GLSL at build time) -------
+set(WRINKLES_HAVE_VULKAN OFF)
+if(WRINKLES_BUILD_VULKAN)
+  find_package(Vulkan QUIET)
+  if(Vulkan_FOUND AND WRINKLES_GLSLANG)
+    set(WRINKLES_HAVE_VULKAN ON)
+  else()
+    wrinkles_skip("wrinkles::vk" "Vulkan headers and loader (libvulkan-dev) or glslangValidator (glslang-tools) not found")
+  endif()
+endif()
+if(WRINKLES_HAVE_VULKAN)
+  set(WRINKLES_VK_SHADERS face_weights gather_weights strain_edge strain_faces strain_gather strain_finish
+      strain_directional strain_directional_gather)
+  set(WRINKLES_VK_SPIRV "")
+  foreach(name IN LISTS WRINKLES_VK_SHADERS)
+    set(spv ${WRINKLES_SHADER_OUT}/spirv/${name}.comp.spv)
+    add_custom_command(OUTPUT ${spv}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/spirv
+      COMMAND ${WRINKLES_GLSLANG} -V --target-env vulkan1.1 --quiet ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp -o ${spv}
+      DEPENDS ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp VERBATIM)
+    list(APPEND WRINKLES_VK_SPIRV ${spv})
+  endforeach()
+  set(WRINKLES_VK_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/vk_spirv.cpp)
+  add_custom_command(OUTPUT ${WRINKLES_VK_EMBEDDED}
+    COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_VK_EMBEDDED}" "-DFILES=${WRINKLES_VK_SPIRV}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
+    DEPENDS ${WRINKLES_VK_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
+    COMMENT "Embedding the compute pipeline's SPIR-V" VERBATIM)
+  add_library(wrinkles_vk src/vk/compute.cpp ${WRINKLES_VK_EMBEDDED})
+  add_library(wrinkles::vk ALIAS wrinkles_vk)
+  set_target_properties(wrinkles_vk PROPERTIES EXPORT_NAME vk)
+  target_link_libraries(wrinkles_vk PUBLIC wrinkles::core Vulkan::Vulkan PRIVATE $<BUILD_INTERFACE:wrinkles_warnings>)
+  if(NOT PROJECT_IS_TOP_LEVEL)
+    set_target_properties(wrinkles_vk PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
+endif()
+
 # --- tools: the command-line tool, and the viewer (Dear ImGui) inside it ---------------------------
 set(WRINKLES_HAVE_TOOLS OFF)
 set(WRINKLES_HAVE_VIEWER OFF)
@@ -336,6 +374,10 @@ if(WRINKLES_HAVE_TOOLS)
   # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
   # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.
   target_include_directories(wrinkles_cli PRIVATE tools viewer)
+  if(WRINKLES_HAVE_VULKAN)  # `weights --device vulkan`
+    target_link_libraries(wrinkles_cli PRIVATE wrinkles::vk)
+    target_compile_definitions(wrinkles_cli PRIVATE WRINKLES_HAVE_VULKAN=1)
+  endif()
   if(WRINKLES_HAVE_VIEWER)
     target_sources(wrinkles_cli PRIVATE viewer/viewer.cpp)
     target_link_libraries(wrinkles_cli PRIVATE wrinkles_imgui_backends)

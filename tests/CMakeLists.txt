@@ -74,6 +74,15 @@ target_compile_definitions(wrinkles_io_tests PRIVATE WRINKLES_SOURCE_DIR="${PROJ
 target_compile_options(wrinkles_io_tests PRIVATE -UNDEBUG)
 gtest_discover_tests(wrinkles_io_tests DISCOVERY_TIMEOUT 60)
 
+# The Vulkan backend on lavapipe with the validation layer on (mesa-vulkan-drivers, vulkan-validationlayers).
+if(WRINKLES_HAVE_VULKAN)
+  add_executable(wrinkles_vk_tests vk/vk_weights_test.cpp)
+  target_link_libraries(wrinkles_vk_tests PRIVATE wrinkles::core wrinkles::io wrinkles::vk GTest::gtest_main wrinkles_warnings)
+  target_compile_definitions(wrinkles_vk_tests PRIVATE WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(wrinkles_vk_tests PRIVATE -UNDEBUG)
+  gtest_discover_tests(wrinkles_vk_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 if(NOT WRINKLES_HAVE_TOOLS)
   message(STATUS "wrinkles: skipping the GL and tool tests: the tool is not built")
   return()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -20,6 +21,9 @@
 #include "character.h"
 #include "wrinkles/io/gltf.h"
 #include "wrinkles/io/instance.h"
+#ifdef WRINKLES_HAVE_VULKAN
+#include "wrinkles/vk/compute.h"
+#endif
 
 namespace wr::tools {
 namespace {
@@ -28,16 +32,18 @@ constexpr const char* kUsage =
     "usage: wrinkles weights FILE.gltf|FILE.glb [--animation NAME|INDEX] [--time SECONDS]\n"
     "                        [--smoothing angle|uniform|none|vertex-index] [--weld-epsilon E]\n"
     "                        [--gain-stretch G] [--gain-compress G] [--bias-from-color r|g|b|a]\n"
-    "                        [--threads N] [--device cpu|gl-geometry|gl-compute|gl-texture] [--out FILE.csv]\n"
+    "                        [--threads N] [--device cpu|gl-geometry|gl-compute|gl-texture|vulkan]\n"
+    "                        [--out FILE.csv]\n"
     "                        [--node NAME|INDEX]... [--measure area|edge|directional] [--iterations N]\n"
     "                        [--power G] [--temporal-attack SECONDS] [--temporal-release SECONDS] [--step SECONDS]\n"
     "Writes node,primitive,vertex,weight for every vertex of every skinned or morphed mesh instance at\n"
     "that time (s > 0 compress, s < 0 stretch). Defaults: the first animation (none: the file's pose),\n"
     "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present, the CPU core.\n"
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
-    "(gl-texture: the blurred UV-space weights sampled at each vertex's UV). Without --out the CSV goes\n"
+    "(gl-texture: the blurred UV-space weights sampled at each vertex's UV); --device vulkan runs the\n"
+    "compute pipeline on a Vulkan 1.1 device (positions deformed on the CPU). Without --out the CSV goes\n"
     "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
-    "deformed nodes named. Beyond the talk (the CPU core and gl-compute):\n"
+    "deformed nodes named. Beyond the talk (the CPU core, gl-compute and vulkan):\n"
     "--measure edge (welded edge lengths)\n"
     "or directional (the UV tangents: columns weight_u,weight_v; needs TEXCOORD_0), --iterations N of\n"
     "smoothing, --power G after the gains, and temporal smoothing with attack and release time constants:\n"
@@ -85,8 +91,8 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
     o.threads = unsigned(t);
   } else if (a == "--device") {
     o.device = v;
-    if (o.device != "cpu" && o.device != "gl-geometry" && o.device != "gl-compute" && o.device != "gl-texture")
-      return fail("--device must be cpu, gl-geometry, gl-compute or gl-texture, got '" + o.device + "'", 2), false;
+    if (o.device != "cpu" && o.device != "gl-geometry" && o.device != "gl-compute" && o.device != "gl-texture" && o.device != "vulkan")
+      return fail("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan, got '" + o.device + "'", 2), false;
   } else if (a == "--out") o.out_path = v;
   else if (a == "--node") o.node_names.push_back(v);
   else return fail("unknown option '" + a + "' (try --help)", 2), false;
@@ -115,7 +121,48 @@ struct WeightsGpu {
   std::unique_ptr<gl::Context> context;
   gl::Renderer renderer;
   gl::WeightPath path = gl::WeightPath::compute;
+#ifdef WRINKLES_HAVE_VULKAN
+  std::unique_ptr<vk::Context> vulkan;
+  vk::Shaders shaders;  // WRINKLES_VULKAN_SHADERS: SPIR-V from a folder instead of the built-in
+  bool own_shaders = false;
+#endif
 };
+
+#ifdef WRINKLES_HAVE_VULKAN
+// One node's weights by the Vulkan compute pipeline: each simulation time's positions deformed on the
+// CPU (as the CPU path deforms them) and uploaded; -1 to go on, else the exit code.
+int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
+                   const Topology& topology, WeightsGpu& g, std::vector<float>& weights) {
+  StrainTopology strain;
+  const bool measured = o.strain.measure != Measure::area;
+  if (measured) {  // the CPU pass checked TEXCOORD_0
+    const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
+    expect_valid(build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure));
+  }
+  vk::ComputeMesh mesh(*g.vulkan);
+  const std::string where = o.file + ": nodes[" + std::to_string(node) + "]: --device vulkan: ";
+  if (Status error = mesh.upload(topology, inst.bias, measured ? &strain : nullptr, g.own_shaders ? &g.shaders : nullptr); !error)
+    return fail(where + error.message);
+  vk::WeightSettings settings{.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
+  const std::vector<float> times = o.strain.plain() ? std::vector<float>{o.time} : simulation_times(o);
+  io::Pose pose;
+  std::vector<std::vector<float>> per_primitive;
+  std::vector<float> deformed;
+  float previous = 0;
+  for (const float t : times) {
+    io::evaluate_pose(scene, animation, t, pose);
+    io::deform_instance(scene, node, pose, per_primitive);
+    io::concatenate(per_primitive, deformed);
+    settings.dt = t - previous, previous = t;
+    if (Status error = mesh.update(deformed.data(), 0, settings); !error) return fail(where + error.message);
+  }
+  if (Status error = mesh.read_weights(weights); !error) return fail(where + error.message);
+  if (g.vulkan->validation_messages())
+    return fail(where + "the validation layer reported " + std::to_string(g.vulkan->validation_messages()) + " problems; the first: " +
+                g.vulkan->first_validation_message());
+  return -1;
+}
+#endif
 
 // The beyond-the-talk weights of one node on the CPU: every simulation time in turn (temporal smoothing), or the
 // one time; -1 to go on, else the exit code.
@@ -166,6 +213,10 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
                              .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
                             scratch, &pool);
   }
+#ifdef WRINKLES_HAVE_VULKAN
+  if (g.vulkan)
+    if (const int r = vulkan_weights(o, scene, animation, node, inst, topology, g, weights); r >= 0) return r;
+#endif
   if (g.context) {
     // The same instance deformed and weighted on the GPU; the CPU pass above still counts
     // non-finite positions for the warning.
@@ -231,8 +282,11 @@ int weights(int argc, char** argv) {
     if (!weights_option(a, value.c_str(), o)) return 2;
   if (o.file.empty()) return fail("no input file (try --help)", 2);
   if (Status error = validate(o.strain); !error) return fail(error.message, 2);
-  if (!o.strain.plain() && o.device != "cpu" && o.device != "gl-compute")
-    return fail("--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu or gl-compute)", 2);
+  if (!o.strain.plain() && o.device != "cpu" && o.device != "gl-compute" && o.device != "vulkan")
+    return fail("--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)", 2);
+#ifndef WRINKLES_HAVE_VULKAN
+  if (o.device == "vulkan") return fail("--device vulkan: this build has no Vulkan backend (it needs libvulkan-dev and glslang-tools)", 2);
+#endif
   if (o.strain.temporal() && double(o.time) / double(o.step) > double(kMaxSimulationSteps))
     return fail("--time / --step is " + std::to_string(size_t(double(o.time) / double(o.step))) + " steps of temporal simulation; at most " +
                     std::to_string(kMaxSimulationSteps), 2);
@@ -251,7 +305,21 @@ int weights(int argc, char** argv) {
   io::evaluate_pose(scene, animation, o.time, pose);
   ThreadPool pool(o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
   WeightsGpu g;
-  if (o.device != "cpu") {
+#ifdef WRINKLES_HAVE_VULKAN
+  if (o.device == "vulkan") {
+    // WRINKLES_VULKAN_VALIDATION=1: the Khronos validation layer on, and any message it gives an error;
+    // WRINKLES_VULKAN_SHADERS=DIR: the pipeline's SPIR-V from DIR/NAME.spv (e.g. built from the HLSL).
+    const char* validation = std::getenv("WRINKLES_VULKAN_VALIDATION");
+    Status error;
+    g.vulkan = vk::Context::create(error, {.validation = validation && std::strcmp(validation, "1") == 0});
+    if (!g.vulkan) return fail("--device vulkan: " + error.message);
+    if (const char* folder = std::getenv("WRINKLES_VULKAN_SHADERS"); folder && *folder) {
+      if (error = vk::Shaders::load(folder, g.shaders); !error) return fail("--device vulkan: WRINKLES_VULKAN_SHADERS: " + error.message);
+      g.own_shaders = true;
+    }
+  }
+#endif
+  if (o.device != "cpu" && o.device != "vulkan") {
     parse_name(o.device.substr(3), g.path);  // "gl-" and a weight path
     Status error;
     g.context = gl::Context::create_headless(error, {.debug = false});
