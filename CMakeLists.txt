@@ -283,29 +283,18 @@ endif()
 set(WRINKLES_HAVE_VULKAN OFF)
 if(WRINKLES_BUILD_VULKAN)
   find_package(Vulkan QUIET)
-  if(Vulkan_FOUND AND WRINKLES_GLSLANG)
+  if(Vulkan_FOUND AND WRINKLES_COMPUTE_SPIRV)
     set(WRINKLES_HAVE_VULKAN ON)
   else()
     wrinkles_skip("wrinkles::vk" "Vulkan headers and loader (libvulkan-dev) or glslangValidator (glslang-tools) not found")
   endif()
 endif()
 if(WRINKLES_HAVE_VULKAN)
-  set(WRINKLES_VK_SHADERS face_weights gather_weights strain_edge strain_faces strain_gather strain_finish
-      strain_directional strain_directional_gather)
-  set(WRINKLES_VK_SPIRV "")
-  foreach(name IN LISTS WRINKLES_VK_SHADERS)
-    set(spv ${WRINKLES_SHADER_OUT}/spirv/${name}.comp.spv)
-    add_custom_command(OUTPUT ${spv}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/spirv
-      COMMAND ${WRINKLES_GLSLANG} -V --target-env vulkan1.1 --quiet ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp -o ${spv}
-      DEPENDS ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp VERBATIM)
-    list(APPEND WRINKLES_VK_SPIRV ${spv})
-  endforeach()
   set(WRINKLES_VK_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/vk_spirv.cpp)
   add_custom_command(OUTPUT ${WRINKLES_VK_EMBEDDED}
-    COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_VK_EMBEDDED}" "-DFILES=${WRINKLES_VK_SPIRV}"
+    COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_VK_EMBEDDED}" "-DFILES=${WRINKLES_COMPUTE_SPIRV}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
-    DEPENDS ${WRINKLES_VK_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
+    DEPENDS ${WRINKLES_COMPUTE_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
     COMMENT "Embedding the compute pipeline's SPIR-V" VERBATIM)
   add_library(wrinkles_vk src/vk/compute.cpp ${WRINKLES_VK_EMBEDDED})
   add_library(wrinkles::vk ALIAS wrinkles_vk)

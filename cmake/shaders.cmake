@@ -36,13 +36,42 @@ if(WRINKLES_GLSLANG AND WRINKLES_SPIRV_CROSS)
 else()
   wrinkles_skip("the HLSL and MSL function library" "glslangValidator or spirv-cross not found (glslang-tools, spirv-cross)")
 endif()
+# The compute pipeline as SPIR-V (what wrinkles::vk embeds), and translated by spirv-cross to HLSL
+# (Shader Model 5.1: its register spaces carry the Vulkan sets) and MSL (2.0), installed for hosts on
+# D3D and Metal. scripts/check_hlsl.sh compiles the HLSL back with glslang and runs it on Vulkan.
+set(WRINKLES_COMPUTE_SHADERS face_weights gather_weights strain_edge strain_faces strain_gather strain_finish
+    strain_directional strain_directional_gather)
+set(WRINKLES_COMPUTE_SPIRV "")
+set(WRINKLES_COMPUTE_TRANSLATED "")
+if(WRINKLES_GLSLANG)
+  foreach(name IN LISTS WRINKLES_COMPUTE_SHADERS)
+    set(spv ${WRINKLES_SHADER_OUT}/spirv/${name}.comp.spv)
+    add_custom_command(OUTPUT ${spv}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/spirv
+      COMMAND ${WRINKLES_GLSLANG} -V --target-env vulkan1.1 --quiet ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp -o ${spv}
+      DEPENDS ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp VERBATIM)
+    list(APPEND WRINKLES_COMPUTE_SPIRV ${spv})
+    if(WRINKLES_SPIRV_CROSS)
+      set(hlsl ${WRINKLES_SHADER_OUT}/hlsl/${name}.comp.hlsl)
+      set(msl ${WRINKLES_SHADER_OUT}/msl/${name}.comp.metal)
+      add_custom_command(OUTPUT ${hlsl} ${msl}
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/hlsl ${WRINKLES_SHADER_OUT}/msl
+        COMMAND ${WRINKLES_SPIRV_CROSS} --hlsl --shader-model 51 ${spv} --output ${hlsl}
+        COMMAND ${WRINKLES_SPIRV_CROSS} --msl --msl-version 20000 ${spv} --output ${msl}
+        DEPENDS ${spv} VERBATIM)
+      list(APPEND WRINKLES_COMPUTE_TRANSLATED ${hlsl} ${msl})
+    endif()
+  endforeach()
+endif()
+
 # Part of the default build at the top level; in a parent project, built when asked for (or installed).
 if(PROJECT_IS_TOP_LEVEL)
   set(WRINKLES_SHADERS_ALL ALL)
 else()
   set(WRINKLES_SHADERS_ALL "")
 endif()
-add_custom_target(wrinkles_shaders ${WRINKLES_SHADERS_ALL} DEPENDS ${WRINKLES_VULKAN_SHADERS} ${WRINKLES_TRANSLATED_LIBRARY})
+add_custom_target(wrinkles_shaders ${WRINKLES_SHADERS_ALL} DEPENDS ${WRINKLES_VULKAN_SHADERS} ${WRINKLES_TRANSLATED_LIBRARY}
+  ${WRINKLES_COMPUTE_SPIRV} ${WRINKLES_COMPUTE_TRANSLATED})
 
 if(WRINKLES_INSTALL)
   install(FILES ${WRINKLES_VULKAN_SHADERS} DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/vulkan)
@@ -50,4 +79,10 @@ if(WRINKLES_INSTALL)
     install(FILES ${WRINKLES_SHADER_OUT}/hlsl/wrinkles.hlsl DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/hlsl)
     install(FILES ${WRINKLES_SHADER_OUT}/msl/wrinkles.metal DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/msl)
   endif()
+  install(FILES ${WRINKLES_COMPUTE_SPIRV} DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/spirv)
+  foreach(file IN LISTS WRINKLES_COMPUTE_TRANSLATED)
+    get_filename_component(dir ${file} DIRECTORY)
+    get_filename_component(dir ${dir} NAME)
+    install(FILES ${file} DESTINATION ${CMAKE_INSTALL_DATADIR}/wrinkles/shaders/${dir})
+  endforeach()
 endif()

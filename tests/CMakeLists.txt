@@ -80,7 +80,10 @@ if(WRINKLES_HAVE_VULKAN)
   target_link_libraries(wrinkles_vk_tests PRIVATE wrinkles::core wrinkles::io wrinkles::vk GTest::gtest_main wrinkles_warnings)
   target_compile_definitions(wrinkles_vk_tests PRIVATE WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(wrinkles_vk_tests PRIVATE -UNDEBUG)
-  gtest_discover_tests(wrinkles_vk_tests DISCOVERY_TIMEOUT 60)
+  # Under AddressSanitizer, leak checking is off for processes that load the Vulkan driver: lavapipe
+  # leaves 256 bytes from a module it has unloaded (so LeakSanitizer cannot even name it); every other
+  # check stays on.
+  gtest_discover_tests(wrinkles_vk_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 if(NOT WRINKLES_HAVE_TOOLS)
@@ -134,6 +137,9 @@ if(WRINKLES_HAVE_VIEWER)
   target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_HAVE_VIEWER=1)
 endif()
 target_compile_options(wrinkles_tests PRIVATE -UNDEBUG)
+if(WRINKLES_HAVE_VULKAN)
+  target_compile_definitions(wrinkles_tests PRIVATE WRINKLES_HAVE_VULKAN=1)
+endif()
 gtest_discover_tests(wrinkles_tests DISCOVERY_TIMEOUT 60)
 
 
@@ -145,6 +151,13 @@ add_test(NAME glsl.wrinkles_library
           ${PROJECT_SOURCE_DIR}/shaders/wrinkles_library.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_library_gl.spv)
 add_test(NAME shaders.vulkan_and_hlsl
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_shaders.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/shader_check)
+# The compute pipeline's HLSL compiled back by glslang and run on Vulkan (lavapipe) against the built-in SPIR-V and the CPU.
+if(WRINKLES_HAVE_VULKAN AND WRINKLES_COMPUTE_TRANSLATED)
+  add_test(NAME shaders.hlsl_runs_on_vulkan
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_hlsl.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/hlsl_check
+            $<TARGET_FILE:wrinkles_cli>)
+  set_tests_properties(shaders.hlsl_runs_on_vulkan PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 
 # The GLFW window test needs a display: run it under Xvfb (Debian's xvfb and xauth; install-deps.sh).
 find_program(WRINKLES_XVFB_RUN xvfb-run)

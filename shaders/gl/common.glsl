@@ -51,7 +51,7 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   float attack;             // temporal time constants
   float release;
   uint channels;            // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
-  uint pad0;
+  float three;              // 3: what the faces' mean divides by (HLSL compilers turn a division by the constant into * 1/3)
   vec4 rest_origin;         // xyz: subtracted from rest positions before morphs and skinning (the mesh's anchor)
 } mesh;
 
@@ -68,14 +68,33 @@ bool wr_finite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 // Largest absolute component.
 float wr_max_abs(vec3 v) { return max(max(abs(v.x), abs(v.y)), abs(v.z)); }
 
+// The exponent e with m = f 2^e, 0.5 <= f < 1, of a finite m > 0 (frexp's), read from its bits, so
+// that the shader translates to HLSL and MSL as it is (their frexp and ldexp differ from GLSL's).
+int wr_exponent(float m) {
+  int biased = (floatBitsToInt(m) >> 23) & 0xff;
+  if (biased != 0) return biased - 126;
+  return ((floatBitsToInt(m * 16777216.0) >> 23) & 0xff) - 150;  // subnormal: scaled by 2^24 first (exact)
+}
+
+// 2^k for -126 <= k <= 127, exactly.
+float wr_pow2(int k) { return intBitsToFloat((k + 127) << 23); }
+
+// x 2^k (ldexp's) for |k| <= 300: three exact steps of at most 2^100 (overflow gives inf as ldexp does).
+vec3 wr_ldexp(vec3 x, int k) {
+  int a = k / 3;
+  int b = (k - a) / 2;
+  return x * wr_pow2(a) * wr_pow2(b) * wr_pow2(k - a - b);
+}
+float wr_ldexp(float x, int k) { return wr_ldexp(vec3(x), k).x; }
+
 // v times the power of two that brings its largest component into [0.5, 1) (exact; 0 stays 0), and
 // that power's exponent: the direction without overflow or underflow in later products.
 vec3 wr_power_scaled(vec3 v, out int exponent) {
   exponent = 0;
   float m = wr_max_abs(v);
   if (m == 0.0) return v;
-  frexp(m, exponent);
-  return ldexp(v, ivec3(-exponent));
+  exponent = wr_exponent(m);
+  return wr_ldexp(v, -exponent);
 }
 
 // |cross(b - a, c - a)|: where |cross|^2 is a normal float, the operations of src/core/area.h in the
@@ -83,7 +102,7 @@ vec3 wr_power_scaled(vec3 v, out int exponent) {
 // collapsed triangle) the CPU redoes it in double; here, float-only so that Vulkan and HLSL need no
 // Float64: the corners are scaled by a power of two that brings the largest coordinate below 1, then
 // each edge by its own power of two, so nothing overflows or underflows, and the scales are put back
-// with ldexp (exact). Within a few float roundings of the double result (tests/gl/weights_gpu_test.cpp,
+// by powers of two (exact). Within a few float roundings of the double result (tests/gl/weights_gpu_test.cpp,
 // ExtremeScalesMatchTheCpuWithoutFloat64). Returns -1 when an input is not finite.
 float wr_twice_area(vec3 a, vec3 b, vec3 c) {
   precise vec3 e1 = b - a;
@@ -96,17 +115,16 @@ float wr_twice_area(vec3 a, vec3 b, vec3 c) {
   if (!wr_finite(a) || !wr_finite(b) || !wr_finite(c)) return -1.0;
   float largest = max(max(wr_max_abs(a), wr_max_abs(b)), wr_max_abs(c));
   if (largest == 0.0) return 0.0;
-  int scale;
-  frexp(largest, scale);  // largest = m * 2^scale, 0.5 <= m < 1
-  precise vec3 f1 = ldexp(b, ivec3(-scale)) - ldexp(a, ivec3(-scale));
-  precise vec3 f2 = ldexp(c, ivec3(-scale)) - ldexp(a, ivec3(-scale));
+  int scale = wr_exponent(largest);  // largest = m * 2^scale, 0.5 <= m < 1
+  precise vec3 f1 = wr_ldexp(b, -scale) - wr_ldexp(a, -scale);
+  precise vec3 f2 = wr_ldexp(c, -scale) - wr_ldexp(a, -scale);
   int k1, k2;
   precise vec3 g1 = wr_power_scaled(f1, k1);
   precise vec3 g2 = wr_power_scaled(f2, k2);
   if (g1 == vec3(0.0) || g2 == vec3(0.0)) return 0.0;
   precise vec3 n = cross(g1, g2);
   precise float len = sqrt(dot(n, n));
-  return ldexp(len, k1 + k2 + 2 * scale);
+  return wr_ldexp(len, k1 + k2 + 2 * scale);
 }
 
 // Texel of a bin (a point id, or a vertex id in vertex-index mode) in the geometry path's target.

@@ -11,5 +11,5 @@ void main() {
   uint f = gl_GlobalInvocationID.x;
   if (f >= mesh.face_count) return;
   precise vec2 sum = points_in[indices[3u * f]] + points_in[indices[3u * f + 1u]] + points_in[indices[3u * f + 2u]];
-  strain_faces[f] = vec4(sum / 3.0, 1.0, 0.0);
+  strain_faces[f] = vec4(sum / mesh.three, 1.0, 0.0);  // the CPU's division by 3
 }

@@ -111,6 +111,7 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   params_.gain_stretch = params_.gain_compress = 1.0f;
   params_.weight_path = WR_PATH_COMPUTE;
   params_.power = 1.0f;
+  params_.three = 3.0f;
   uint32_t influences = 0;
   for (uint32_t i : m.influences) influences = std::max(influences, i);
   params_.influences = influences;

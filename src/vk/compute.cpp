@@ -470,6 +470,7 @@ Status ComputeMesh::update(const float* deformed, size_t stride, const WeightSet
   params.dt = settings.dt;
   params.temporal_started = temporal_started_ && o.temporal() ? 1u : 0u;
   params.channels = strain && o.measure == Measure::directional ? 2u : 1u;
+  params.three = 3.0f;
   std::memcpy(m.params.mapped, &params, sizeof params);
 
   // The passes of one frame (docs/gpu-contract.md, "One frame, in order"), a barrier between each.

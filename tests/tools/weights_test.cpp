@@ -1,4 +1,5 @@
 // `wrinkles weights` (tools/weights.cpp) end to end, on generated files and Blender's: one CSV row per vertex with the worked-out values, every device, bad input as one line.
+#include <cstdlib>
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -95,6 +96,20 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
   const CliRun cpu = run("weights " + sleeve + " --time 1", dir.path.string());
   ASSERT_EQ(cpu.code, 0) << cpu.err;
   const auto expected = parse_csv(cpu.out);
+#ifdef WRINKLES_HAVE_VULKAN
+  // Vulkan (lavapipe, the validation layer on and silent): the CPU's CSV byte for byte.
+  // (Leak checking off in a sanitizer build: lavapipe leaves 256 bytes from a module it unloaded.)
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan ? asan : "";
+  setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
+  setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);
+  const CliRun vulkan = run("weights " + sleeve + " --time 1 --device vulkan", dir.path.string());
+  unsetenv("WRINKLES_VULKAN_VALIDATION");
+  if (asan) setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  else unsetenv("ASAN_OPTIONS");
+  ASSERT_EQ(vulkan.code, 0) << vulkan.err;
+  EXPECT_EQ(vulkan.out, cpu.out);
+#endif
   for (const char* device : {"gl-compute", "gl-geometry", "gl-texture"}) {
     const CliRun gpu = run("weights " + sleeve + " --time 1 --device " + device, dir.path.string());
     ASSERT_EQ(gpu.code, 0) << device << ": " << gpu.err;
@@ -121,7 +136,7 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
   }
   const CliRun bad = run("weights " + sleeve + " --device gpu", dir.path.string());
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.err.find("--device must be cpu, gl-geometry, gl-compute or gl-texture"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan"), std::string::npos) << bad.err;
 }
 
 
@@ -185,7 +200,7 @@ TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
         {"--iterations 2.5", "--iterations must be a whole number in [0, 256], got '2.5'"},
         {"--temporal-release x", "--temporal-release must be a number in [0, 10000], got 'x'"},
         {"--step 0", "--step must be a number of seconds in [0.0001, 10], got '0'"},
-        {"--measure edge --device gl-geometry", "run on the CPU core and the compute path (--device cpu or gl-compute)"}}) {
+        {"--measure edge --device gl-geometry", "run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)"}}) {
     const CliRun bad = run(at + options, dir.path.string());
     EXPECT_EQ(bad.code, 2) << options;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;

@@ -41,7 +41,7 @@ struct MeshParams {  // std140, WR_UBO_MESH
   float power, dt;           // the response power; seconds since the previous frame
   float attack, release;     // temporal time constants (0 = that direction unsmoothed)
   uint32_t channels;         // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
-  uint32_t pad0;
+  float three;               // 3: the faces' mean divides by it (a divisor HLSL compilers cannot turn into * 1/3)
   float rest_origin[4];      // xyz: subtracted from rest positions before morphs and skinning
 };
 static_assert(sizeof(MeshParams) == 96);
