@@ -65,7 +65,10 @@ TEST(Readme, EveryCommandBlockRuns) {
 #endif
     if (c.rfind("build/wrinkles view", 0) == 0) c = "xvfb-run -a " + c + " --exit";
     c.replace(c.find("build/wrinkles"), std::string("build/wrinkles").size(), WRINKLES_CLI);
-    const std::string line = "cd " + dir.path.string() + " && " + c + " > out.txt 2> err.txt";
+    // A command on Vulkan runs without leak checking in a sanitizer build (lavapipe leaves 256 bytes
+    // from a module it unloaded; tests/CMakeLists.txt); the other checks stay on.
+    const std::string env = c.find("--device vulkan") != std::string::npos ? "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 " : "";
+    const std::string line = "cd " + dir.path.string() + " && " + env + c + " > out.txt 2> err.txt";
     const int status = std::system(line.c_str());
     std::ifstream err(dir / "err.txt");
     const std::string message((std::istreambuf_iterator<char>(err)), {});
