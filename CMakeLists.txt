@@ -449,6 +449,16 @@ endif()
 if(WRINKLES_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # examples/vulkan: a host of the GPU data contract on its own Vulkan code, run on lavapipe with the
+  # validation layer (any message it prints fails the test).
+  if(WRINKLES_HAVE_VULKAN)
+    add_subdirectory(examples/vulkan)
+    add_dependencies(wrinkles_vulkan_example wrinkles_shaders)
+    add_test(NAME example.vulkan COMMAND wrinkles_vulkan_example ${WRINKLES_SHADER_OUT}/spirv)
+    set_tests_properties(example.vulkan PROPERTIES
+      ENVIRONMENT "VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1"
+      PASS_REGULAR_EXPRESSION "0 differ from the CPU core" FAIL_REGULAR_EXPRESSION "Validation (Error|Warning)")
+  endif()
 endif()
 if(WRINKLES_BUILD_BENCH)
   add_subdirectory(bench)
