@@ -15,4 +15,8 @@ if(TARGET wrinkles_app)
   add_executable(wrinkles_gl_bench gl_bench.cpp)
   target_link_libraries(wrinkles_gl_bench PRIVATE wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY benchmark::benchmark
     wrinkles_warnings)
+  if(WRINKLES_HAVE_VULKAN)  # the vk_vs_gl_compute case
+    target_link_libraries(wrinkles_gl_bench PRIVATE wrinkles::vk)
+    target_compile_definitions(wrinkles_gl_bench PRIVATE WRINKLES_BENCH_HAVE_VULKAN=1)
+  endif()
 endif()

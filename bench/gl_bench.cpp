@@ -11,6 +11,13 @@
 //                                 times the base case in the same loop and reports
 //                                 ratio_to_base = wrinkles / base (the target: <= 1.5 on
 //                                 llvmpipe).
+//   vk_vs_gl_compute/<tris>       one frame of the compute pipeline on Vulkan (wrinkles::vk: the
+//                                 bent positions uploaded, then the face pass and the gather) and on
+//                                 the GL (update_weights on the compute path: deformation by the morph
+//                                 target, then the same passes), wall-clock to completion, in the same
+//                                 loop; reports vk_ms, gl_ms and ratio_vk_to_gl. Here Vulkan is
+//                                 lavapipe and the GL llvmpipe (both on the CPU: only the ratio means
+//                                 anything).
 // The weight cases' mesh is the procedural sleeve (a tube with a UV seam), bent 100 degrees through
 // one morph target (rest + delta = the bent pose), so the weights are real and every path does its
 // full work.
@@ -28,6 +35,11 @@
 #include "wrinkles/gl/mesh.h"
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/procedural.h"
+#ifdef WRINKLES_BENCH_HAVE_VULKAN
+#include <chrono>
+
+#include "wrinkles/vk/compute.h"
+#endif
 
 namespace {
 
@@ -219,6 +231,38 @@ void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left hal
   state.counters["base_ms"] = base_ms / double(state.iterations());
   state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
 }
+
+#ifdef WRINKLES_BENCH_HAVE_VULKAN
+void BM_vk_vs_gl_compute(benchmark::State& state) {
+  Scene* s = scene_for(size_t(state.range(0)));
+  Status error;
+  static std::unique_ptr<vk::Context> vulkan = vk::Context::create(error);
+  if (!vulkan) return state.SkipWithError(("no Vulkan device: " + error.message).c_str());
+  vk::ComputeMesh mesh(*vulkan);
+  check(mesh.upload(s->topology, {}));
+  std::vector<float> bent(3 * s->tube.vertex_count());
+  bend_tube(bent.data(), s->tube, 100);
+  using clock = std::chrono::steady_clock;
+  double vk_ms = 0, gl_ms = 0;
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    check(mesh.update(bent.data(), 0, {}));
+    const auto t1 = clock::now();
+    s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute});
+    glFinish();
+    const auto t2 = clock::now();
+    const double v = std::chrono::duration<double, std::milli>(t1 - t0).count(), g = std::chrono::duration<double, std::milli>(t2 - t1).count();
+    vk_ms += v, gl_ms += g;
+    state.SetIterationTime(v * 1e-3);
+  }
+  state.counters["vk_ms"] = vk_ms / double(state.iterations());
+  state.counters["gl_ms"] = gl_ms / double(state.iterations());
+  state.counters["ratio_vk_to_gl"] = vk_ms / gl_ms;
+  state.counters["vertices"] = double(s->mesh.vertex_count());
+  state.SetLabel(vulkan->device_name() + " vs " + s->context->renderer());
+}
+BENCHMARK(BM_vk_vs_gl_compute)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMillisecond);
+#endif
 
 }  // namespace
 
