@@ -303,6 +303,7 @@ if(WRINKLES_HAVE_VULKAN)
   if(NOT PROJECT_IS_TOP_LEVEL)
     set_target_properties(wrinkles_vk PROPERTIES EXCLUDE_FROM_ALL ON)
   endif()
+  list(APPEND WRINKLES_INSTALLED_TARGETS wrinkles_vk)
 endif()
 
 # --- tools: the command-line tool, and the viewer (Dear ImGui) inside it ---------------------------
@@ -407,7 +408,10 @@ if(WRINKLES_INSTALL)
   install(TARGETS ${WRINKLES_INSTALLED_TARGETS} EXPORT wrinklesTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/wrinkles DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          FILES_MATCHING PATTERN "*.h" PATTERN "io" EXCLUDE PATTERN "gl" EXCLUDE)
+          FILES_MATCHING PATTERN "*.h" PATTERN "io" EXCLUDE PATTERN "gl" EXCLUDE PATTERN "vk" EXCLUDE)
+  if(WRINKLES_HAVE_VULKAN)
+    install(DIRECTORY include/wrinkles/vk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wrinkles)
+  endif()
   if(WRINKLES_HAVE_IO)
     install(DIRECTORY include/wrinkles/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wrinkles)
   endif()

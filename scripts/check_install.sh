@@ -90,6 +90,51 @@ CPP
   echo "check_install: a program links wrinkles::io and wrinkles::gl from the package (find_package and pkg-config), and one links wrinkles::gl alone"
 fi
 
+# Vulkan: the contract's example host against the installed headers and SPIR-V, and a program that
+# links wrinkles::vk from the package (lavapipe; leak checks do not apply: a release build).
+if [ -f "$prefix/lib/libwrinkles_vk.a" ]; then
+  for f in face_weights gather_weights strain_finish; do
+    test -f "$prefix/share/wrinkles/shaders/spirv/$f.comp.spv" || { echo "check_install: no SPIR-V of $f installed"; exit 1; }
+    test -f "$prefix/share/wrinkles/shaders/hlsl/$f.comp.hlsl" || { echo "check_install: no HLSL of $f installed"; exit 1; }
+    test -f "$prefix/share/wrinkles/shaders/msl/$f.comp.metal" || { echo "check_install: no MSL of $f installed"; exit 1; }
+  done
+  cmake -S "$source_dir/examples/vulkan" -B "$work/vulkan" -DCMAKE_PREFIX_PATH="$prefix" > "$work/vulkan.log"
+  cmake --build "$work/vulkan" > "$work/vulkan-build.log"
+  "$work/vulkan/wrinkles_vulkan_example" "$prefix/share/wrinkles/shaders/spirv" | grep -q " 0 differ from the CPU core" ||
+    { echo "check_install: examples/vulkan against the package differs from the CPU"; exit 1; }
+  mkdir -p "$work/vk_consumer"
+  cat > "$work/vk_consumer/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(vk_consumer LANGUAGES CXX)
+find_package(wrinkles REQUIRED COMPONENTS core vk)
+add_executable(vk_consumer main.cpp)
+target_link_libraries(vk_consumer PRIVATE wrinkles::vk)
+CMAKE
+  cat > "$work/vk_consumer/main.cpp" <<'CPP'
+#include <cstdio>
+#include <vector>
+#include "wrinkles/vk/compute.h"
+int main() {
+  // A triangle squashed to half its height: s = 0.5 at every vertex.
+  const std::vector<uint32_t> indices = {0, 1, 2};
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0}, squashed = {0, 0, 0, 1, 0, 0, 0, 0.5f, 0};
+  wr::Topology topology;
+  if (!wr::build_topology(topology, indices, rest.data(), 3, 0)) return 1;
+  wr::Status error;
+  auto context = wr::vk::Context::create(error);
+  if (!context) return std::printf("%s\n", error.message.c_str()), 1;
+  wr::vk::ComputeMesh mesh(*context);
+  std::vector<float> weights;
+  if (!mesh.upload(topology, {}) || !mesh.update(squashed.data(), 0, {}) || !mesh.read_weights(weights)) return 1;
+  return weights == std::vector<float>{0.5f, 0.5f, 0.5f} ? 0 : 1;
+}
+CPP
+  cmake -S "$work/vk_consumer" -B "$work/vk_consumer/build" -DCMAKE_PREFIX_PATH="$prefix" > "$work/vk.log"
+  cmake --build "$work/vk_consumer/build" > "$work/vk-build.log"
+  "$work/vk_consumer/build/vk_consumer" || { echo "check_install: wrinkles::vk from the package does not compute"; exit 1; }
+  echo "check_install: examples/vulkan builds against the package and gives the CPU's weights from its SPIR-V; a program links wrinkles::vk; SPIR-V, HLSL and MSL installed"
+fi
+
 # The Python package in the prefix's folder for the system Python, importable from there alone
 # (run from an empty folder, so nothing of the source or build tree is on the path), and the
 # Blender add-on's zip beside the shaders.

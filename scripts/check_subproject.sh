@@ -17,7 +17,7 @@ entries() { grep -E '^[A-Za-z_][A-Za-z0-9_-]*(:[A-Z]+)?=' "$1/CMakeCache.txt" | 
 added=$(comm -13 <(entries "$work/alone") <(entries "$work/with") | tr '\n' ' ')
 # The README's list ("Embedding"): what find_package(Threads) records, this project's options,
 # meshoptimizer's location, and the three entries project() makes for any subproject.
-expected="CMAKE_HAVE_LIBC_PTHREAD FIND_PACKAGE_MESSAGE_DETAILS_Threads WRINKLES_BUILD_BENCH WRINKLES_BUILD_GL WRINKLES_BUILD_IO WRINKLES_BUILD_PYTHON WRINKLES_BUILD_TESTS WRINKLES_BUILD_TOOLS WRINKLES_FUZZ WRINKLES_INSTALL WRINKLES_SANITIZE WRINKLES_TSAN WRINKLES_WERROR meshoptimizer_DIR wrinkles_BINARY_DIR wrinkles_IS_TOP_LEVEL wrinkles_SOURCE_DIR "
+expected="CMAKE_HAVE_LIBC_PTHREAD FIND_PACKAGE_MESSAGE_DETAILS_Threads WRINKLES_BUILD_BENCH WRINKLES_BUILD_GL WRINKLES_BUILD_IO WRINKLES_BUILD_PYTHON WRINKLES_BUILD_TESTS WRINKLES_BUILD_TOOLS WRINKLES_BUILD_VULKAN WRINKLES_FUZZ WRINKLES_INSTALL WRINKLES_SANITIZE WRINKLES_TSAN WRINKLES_WERROR meshoptimizer_DIR wrinkles_BINARY_DIR wrinkles_IS_TOP_LEVEL wrinkles_SOURCE_DIR "
 [ "$added" = "$expected" ] ||
   { echo "check_subproject: wrinkles added to the parent's cache: $added(expected: $expected)"; exit 1; }
 grep -q '^CMAKE_BUILD_TYPE:STRING=$' "$work/with/CMakeCache.txt" ||
