@@ -24,6 +24,7 @@
 #include <memory>
 #include <vector>
 
+#include "frame_layout.h"  // the bytes a frame streams (private to the library)
 #include "wrinkles/composite.h"
 #if WRINKLES_BENCH_HAVE_IO
 #include <unordered_map>

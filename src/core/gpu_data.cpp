@@ -1,5 +1,7 @@
 #include "wrinkles/gpu_data.h"
 
+#include "frame_layout.h"
+
 #include <algorithm>
 #include <cstring>
 

@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "frame_layout.h"
+
 // The AVX2 kernels are built where the target is x86 and the compiler takes GCC's target attributes
 // (GCC, Clang); everywhere else (aarch64, MSVC, ...) only the portable kernels are, and the *_avx2
 // entry points forward to them. -DWRINKLES_NO_SIMD builds the portable kernels alone on x86 too.

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <span>
 
-#include "wrinkles/topology.h"
+#include "frame_layout.h"
 
 namespace wr::detail {
 

@@ -4,6 +4,8 @@
 // the area measure's point average is compute_weights itself.
 #include "wrinkles/strain.h"
 
+#include "frame_layout.h"
+
 #include <algorithm>
 #include <cfloat>
 #include <cmath>

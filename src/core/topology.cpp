@@ -14,6 +14,32 @@
 
 namespace wr {
 
+Topology::Topology() : layout_(std::make_unique<FrameLayout>()) {}
+Topology::~Topology() = default;
+Topology::Topology(const Topology& other)
+    : layout_(std::make_unique<FrameLayout>(other.layout())), vertex_count_(other.vertex_count_), point_count_(other.point_count_),
+      degenerate_faces_(other.degenerate_faces_), ill_conditioned_faces_(other.ill_conditioned_faces_), seam_vertices_(other.seam_vertices_),
+      smoothing_(other.smoothing_), point_ids_(other.point_ids_), indices_(other.indices_), rest_area_(other.rest_area_),
+      corner_angle_(other.corner_angle_), point_corner_offsets_(other.point_corner_offsets_), point_corners_(other.point_corners_),
+      vertex_group_(other.vertex_group_), corner_weight_(other.corner_weight_) {}
+Topology::Topology(Topology&& other) noexcept = default;
+Topology& Topology::operator=(const Topology& other) {
+  if (this != &other) *this = Topology(other);
+  return *this;
+}
+Topology& Topology::operator=(Topology&& other) noexcept = default;
+
+const FrameLayout& Topology::layout() const {
+  static const FrameLayout empty;  // a moved-from Topology's
+  return layout_ ? *layout_ : empty;
+}
+
+FrameLayout& Topology::mutable_layout() {
+  if (!layout_) layout_ = std::make_unique<FrameLayout>();
+  return *layout_;
+}
+
+
 namespace {
 
 struct Vec3 {
@@ -119,8 +145,8 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
   auto point = [&](uint32_t v) { return Vec3{rest(v)[0], rest(v)[1], rest(v)[2]}; };
   rest_area_.assign(F, 0.0f);
   corner_angle_.assign(3 * F, 0.0f);
-  layout_.rest_twice_area.assign(F, 0.0f);
-  layout_.inv_rest_twice_area.assign(F, 0.0f);
+  mutable_layout().rest_twice_area.assign(F, 0.0f);
+  mutable_layout().inv_rest_twice_area.assign(F, 0.0f);
   for (size_t f = 0; f < F; ++f) {
     const uint32_t i0 = indices_[3 * f], i1 = indices_[3 * f + 1], i2 = indices_[3 * f + 2];
     const Vec3 a = point(i0), b = point(i1), c = point(i2);
@@ -140,8 +166,8 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
       continue;
     }
     rest_area_[f] = float(0.5 * twice_area);
-    layout_.rest_twice_area[f] = kernel_twice_area;
-    layout_.inv_rest_twice_area[f] = 1.0f / kernel_twice_area;
+    mutable_layout().rest_twice_area[f] = kernel_twice_area;
+    mutable_layout().inv_rest_twice_area[f] = 1.0f / kernel_twice_area;
     corner_angle_[3 * f + 0] = float(angle_between(b - a, c - a));
     corner_angle_[3 * f + 1] = float(angle_between(c - b, a - b));
     corner_angle_[3 * f + 2] = float(angle_between(a - c, b - c));
@@ -162,7 +188,7 @@ void Topology::build_corner_weights() {
   std::vector<double> raw(3 * F, 0.0);
   std::vector<unsigned char> vertex_has_face(smoothing_ == Smoothing::none ? V : 0, 0);
   for (size_t f = 0; f < F; ++f) {
-    if (layout_.rest_twice_area[f] == 0.0f) continue;
+    if (mutable_layout().rest_twice_area[f] == 0.0f) continue;
     for (int c = 0; c < 3; ++c) {
       const size_t k = 3 * f + c;
       switch (smoothing_) {
@@ -400,16 +426,16 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices, const fl
 }
 
 // The kernel's layout from the rest geometry (in the caller's face order). With rest positions the
-// face order is chosen here; without (a cooked topology), layout_.face_order is the one given.
+// face order is chosen here; without (a cooked topology), layout_->face_order is the one given.
 void Topology::build_layout(const float* rest_positions, size_t stride, uint32_t block_faces) {
   const bool by_point = smoothing_ == Smoothing::angle || smoothing_ == Smoothing::uniform;
-  Build b{*this, layout_, indices_, reinterpret_cast<const char*>(rest_positions), stride, vertex_count_, indices_.size() / 3,
+  Build b{*this, mutable_layout(), indices_, reinterpret_cast<const char*>(rest_positions), stride, vertex_count_, indices_.size() / 3,
           by_point, by_point ? point_count_ : vertex_count_, {}, {}, {}};
   if (rest_positions) choose_face_order(b, block_faces);
-  order_rest_faces(layout_);
+  order_rest_faces(mutable_layout());
   cut_blocks(b, block_faces);
   build_blocks(b);
-  detail::derive_fast_paths(layout_);
+  detail::derive_fast_paths(mutable_layout());
 }
 
 namespace detail {

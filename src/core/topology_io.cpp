@@ -322,7 +322,7 @@ class CookedTopologyReader {
 };
 
 std::vector<unsigned char> save_topology(const Topology& t) {
-  const FrameLayout& L = t.layout_;
+  const FrameLayout& L = t.layout();
   std::vector<unsigned char> out;
   Writer w(out);
   w.bytes(kSignature, sizeof kSignature);
@@ -371,7 +371,7 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   if (scalars[5] > uint64_t(Smoothing::vertex_index)) return invalid("smoothing: unknown mode");
 
   Topology t;
-  FrameLayout& L = t.layout_;
+  FrameLayout& L = t.mutable_layout();
   t.vertex_count_ = size_t(scalars[0]);
   t.point_count_ = size_t(scalars[1]);
   t.degenerate_faces_ = size_t(scalars[2]);
@@ -390,7 +390,7 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
 
 Status CookedTopologyReader::layout_v1(Topology& t, Reader& r) {
   static_assert(sizeof(FrameLayout::Block) == 9 * sizeof(uint32_t), "Block is stored as nine u32");
-  FrameLayout& L = t.layout_;
+  FrameLayout& L = t.mutable_layout();
   struct Field {
     const char* name;
     bool ok;
@@ -430,7 +430,7 @@ Status CookedTopologyReader::layout_v1(Topology& t, Reader& r) {
 }
 
 Status CookedTopologyReader::rest_geometry_v2(Topology& t, Reader& r, std::span<const unsigned char> bytes) {
-  FrameLayout& L = t.layout_;
+  FrameLayout& L = t.mutable_layout();
   struct Field {
     const char* name;
     bool ok;

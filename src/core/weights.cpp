@@ -4,6 +4,8 @@
 // the average is a gather over an ELL table that stays inside each block.
 #include "wrinkles/weights.h"
 
+#include "frame_layout.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>

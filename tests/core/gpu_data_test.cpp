@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "area.h"
+#include "frame_layout.h"  // the kernel's face order
 #include "wrinkles/gpu_data.h"
 #include "wrinkles/procedural.h"
 

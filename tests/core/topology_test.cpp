@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "frame_layout.h"  // the kernel's blocks and face order (private to the library)
 #include "test_mesh.h"
 #include "wrinkles/procedural.h"
 #include "wrinkles/reference.h"
