@@ -244,6 +244,29 @@ TEST_F(VulkanWeights, MisuseIsAStatusNotACrash) {
   EXPECT_EQ(Shaders::load("/nonexistent-folder", none).code, Result::file_not_found);
 }
 
+// A host's own device, adopted: the library runs on it and leaves it to the host.
+TEST_F(VulkanWeights, AnAdoptedDeviceRunsThePipelineAndStaysTheHosts) {
+  const HostDevice host{VK_NULL_HANDLE, context_->physical_device(), context_->device(), context_->queue_family(), context_->queue()};
+  Status error;
+  EXPECT_EQ(Context::adopt(host, error), nullptr);  // no instance
+  EXPECT_EQ(error.code, Result::invalid_argument);
+  HostDevice full = host;
+  full.instance = context_->instance();
+  {
+    std::unique_ptr<Context> adopted = Context::adopt(full, error);
+    ASSERT_NE(adopted, nullptr) << error.message;
+    EXPECT_EQ(adopted->device_name(), context_->device_name());
+    const Grid g = wavy_grid(12);
+    Topology t;
+    ASSERT_TRUE(build_topology(t, g.indices, g.rest.data(), g.rest.size() / 3, 0).ok());
+    EXPECT_EQ(gpu_weights(*adopted, t, g.deformed.data(), {}), cpu_weights(t, g.deformed.data(), {}));
+  }  // the adopted Context ends: the host's device must still work
+  const Grid g = wavy_grid(8);
+  Topology t;
+  ASSERT_TRUE(build_topology(t, g.indices, g.rest.data(), g.rest.size() / 3, 0).ok());
+  EXPECT_EQ(gpu_weights(*context_, t, g.deformed.data(), {}), cpu_weights(t, g.deformed.data(), {}));
+}
+
 // The layer is really on: a mistake of our own making is counted (and then forgotten by this test).
 TEST(VulkanValidation, TheLayerReportsAMistake) {
   Status error;

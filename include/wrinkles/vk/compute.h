@@ -53,6 +53,7 @@ class Context {
   size_t validation_messages() const { return messages_; }
   const std::string& first_validation_message() const { return first_message_; }
 
+  VkInstance instance() const { return instance_; }
   VkDevice device() const { return device_; }
   VkPhysicalDevice physical_device() const { return physical_; }
   VkQueue queue() const { return queue_; }
