@@ -225,27 +225,30 @@ int rig_init(int argc, char** argv) {
   const bool own_base = !has_normal_texture(scene, node);
   if (own_base) rig.base_normal_map = stem + "_base.png";
 
-  std::vector<std::string> kept;
-  for (const io::WrinkleMap& m : rig.maps) {
+  // The placeholders this run creates; a failure before the rig is in place removes them again, so
+  // a failed init leaves the folder as it was (files that were already there are never touched).
+  std::vector<std::string> kept, created;
+  auto undo = [&](const std::string& message) {
+    for (const std::string& f : created) fs::remove(rig_dir / f, ec);
+    return fail(message + (created.empty() ? "" : " (the placeholders it wrote were removed)"));
+  };
+  auto write = [&](const std::string& name, std::vector<uint8_t> texel) {
     bool was_there = false;
-    if (Status e = placeholder((rig_dir / m.file).string(), o.size, {128, 128, 255}, was_there); !e) return fail(e.message);
-    if (was_there) kept.push_back(m.file);
-  }
-  for (const std::string& m : rig.masks) {
-    bool was_there = false;
-    if (Status e = placeholder((rig_dir / m).string(), o.size, {0, 0, 0, 0}, was_there); !e) return fail(e.message);
-    if (was_there) kept.push_back(m);
-  }
-  if (own_base) {
-    bool was_there = false;
-    if (Status e = placeholder((rig_dir / rig.base_normal_map).string(), o.size, {128, 128, 255}, was_there); !e) return fail(e.message);
-    if (was_there) kept.push_back(rig.base_normal_map);
-  }
+    const Status e = placeholder((rig_dir / name).string(), o.size, std::move(texel), was_there);
+    if (e) (was_there ? kept : created).push_back(name);
+    return e;
+  };
+  for (const io::WrinkleMap& m : rig.maps)
+    if (Status e = write(m.file, {128, 128, 255}); !e) return undo(e.message);
+  for (const std::string& m : rig.masks)
+    if (Status e = write(m, {0, 0, 0, 0}); !e) return undo(e.message);
+  if (own_base)
+    if (Status e = write(rig.base_normal_map, {128, 128, 255}); !e) return undo(e.message);
   const std::string text = io::rig_text(rig);
   io::AtomicFile out(o.out);
-  if (!out.ok()) return fail(out.error().message);
-  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return fail(o.out + ": write failed (" + std::strerror(errno) + ")");
-  if (Status e = out.commit(); !e) return fail(e.message);
+  if (!out.ok()) return undo(out.error().message);
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return undo(o.out + ": write failed (" + std::strerror(errno) + ")");
+  if (Status e = out.commit(); !e) return undo(e.message);
   io::Rig check;  // what was written loads as it is
   expect_valid(io::load_rig(o.out, check));
 

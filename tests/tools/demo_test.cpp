@@ -122,8 +122,8 @@ TEST(DemoCli, UnwritableOutputFolderIsOneClearLine) {
 TEST(DemoCli, AFailingWriteLeavesNothingBehind) {
   wr::test::TempFolder dir;
   const fs::path out = dir.path / "demo";
-  // A file size limit of 64 KiB: the first large PNG fails with EFBIG (SIGXFSZ ignored), as on a
-  // full disk.
+  // A file size limit of 32 KiB (`ulimit -f 64`: sh counts 512-byte blocks): the first large PNG
+  // fails with EFBIG (SIGXFSZ ignored), as on a full disk.
   const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 2", dir.path, "trap \"\" XFSZ; ulimit -f 64;");
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find(std::strerror(EFBIG)), std::string::npos) << r.err;  // the C library's words, in its locale
@@ -175,7 +175,7 @@ std::map<std::string, std::string> tree(const fs::path& root) {
 
 TEST(DemoCli, AnEarlierDemoSurvivesAFailedOrInterruptedRunAndIsReplacedByACompleteOne) {
   // A complete demo, plus a file of the user's in the folder; then a second run into the same folder
-  // that fails (a 64 KiB file size limit, as on a full disk) and one that is interrupted: the folder
+  // that fails (a 32 KiB file size limit, as on a full disk) and one that is interrupted: the folder
   // is byte for byte what it was, and each says so. A third, complete run replaces the demo's files
   // and keeps the user's.
   wr::test::TempFolder dir;

@@ -3,6 +3,7 @@
 // is and renders; what exists is not overwritten.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -164,6 +165,38 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
     EXPECT_NE(small.err.find("--size must be a whole number in [16, 8192]"), std::string::npos) << small.err;
   }
   EXPECT_EQ(wr::test::run_cli("rig frobnicate", dir.path.string()).code, 2);
+}
+
+// A write that fails part way: the first mask's name is a link into a folder that is not there (an
+// unmounted drive, say), so the maps are written and the mask cannot be. One line, exit 1, and the
+// folder as it was: the placeholders this run wrote are removed, the artist's own map and the link
+// are kept, no rig is written.
+TEST(RigInit, AFailedWriteLeavesTheFolderAsItWas) {
+  wr::test::TempFolder dir;
+  const std::string glb = quad_with_targets(dir, {"browInnerUp", "browDownLeft", "browDownRight", "eyeSquintLeft", "eyeSquintRight",
+                                                  "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
+  wr::io::Image painted;
+  painted.width = painted.height = 4, painted.channels = 3, painted.pixels.assign(48, 200);
+  ASSERT_TRUE(wr::io::write_png((dir.path / "face_stretch.png").string(), painted.view()));
+  std::filesystem::create_symlink(dir.path / "unmounted" / "regions.png", dir.path / "face_regions_0.png");
+  auto listing = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const std::vector<std::string> before = listing();
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "face.json").string() + " --size 16", dir.path.string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("face_regions_0.png: cannot write"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(the placeholders it wrote were removed)"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  std::vector<std::string> after = listing();
+  std::erase(after, "stderr.txt");  // run_cli's own
+  EXPECT_EQ(after, before);
+  wr::io::Image still;
+  ASSERT_TRUE(wr::io::read_png((dir.path / "face_stretch.png").string(), still));
+  EXPECT_EQ(still.pixels, painted.pixels);
 }
 
 TEST(RigInit, AMorphNameTheMeshLacksIsSaidOnLoad) {
