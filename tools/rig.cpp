@@ -23,6 +23,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: wrinkles rig init FILE.glb|FILE.gltf --out RIG.json [--node NAME|INDEX] [--size N]\n"
+    "                         [--capture TAKE.csv [--capture-fps F]]\n"
     "Writes a starter wrinkle rig for a character: its mesh node (of the deformed nodes with morph\n"
     "targets the one with the most vertices, unless --node names a deformed one), its material's normal\n"
     "map (or a flat placeholder when it has none), one region per morph target driven by it, or, where\n"
@@ -30,7 +31,9 @@ constexpr const char* kUsage =
     "corners, chin) with ARKit presets; and beside the rig, named after it (RIG_stretch.png...), flat\n"
     "placeholder stretch and compress maps and empty region masks (N x N, N in [16, 8192], default\n"
     "512) for the artist to paint. Existing placeholder files are kept; an existing RIG.json is not\n"
-    "overwritten.\n"
+    "overwritten. --capture starts from a facial-capture take (Live Link Face CSV, or `time` and ARKit\n"
+    "columns; its timecodes at --capture-fps, default 30): the rig plays it, the face regions are\n"
+    "driven by the take's ARKit columns, and the take moves the mesh's ARKit-named morph targets.\n"
     "`wrinkles view RIG.json` opens it as it is.\n";
 
 int fail(const std::string& message, int code = 1) { return report("rig", message, code); }
@@ -162,17 +165,42 @@ Status placeholder(const std::string& path, uint32_t w, std::vector<uint8_t> tex
 }
 
 struct RigInitOptions {
-  std::string file, out, node;
+  std::string file, out, node, capture;
   uint32_t size = 512;
+  float capture_fps = 30.0f;
+  bool fps_given = false;
 };
 
+// The face regions driven by a take's ARKit columns (the preset's blendshapes that the take has).
+std::vector<io::Region> capture_regions(const io::CaptureTake& take) {
+  std::vector<io::Region> regions;
+  for (const PresetRegion& p : arkit_preset()) {
+    io::Region r;
+    r.name = p.name;
+    r.weight.kind = io::WeightSource::Kind::capture;
+    for (const auto& [blendshape, c] : p.sources)
+      if (take.column_of[size_t(io::arkit_index(blendshape))] >= 0)
+        r.weight.morph_names.push_back(io::kArkitBlendshapes[size_t(io::arkit_index(blendshape))]), r.weight.morph_coefficients.push_back(c);
+    if (r.weight.morph_names.empty()) continue;
+    r.mask = uint32_t(regions.size() / 4), r.channel = uint32_t(regions.size() % 4);
+    regions.push_back(std::move(r));
+  }
+  return regions;
+}
+
 int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
-  CommandLine cl("rig init", kUsage, {"--out", "--node", "--size"}, {}, true);
+  CommandLine cl("rig init", kUsage, {"--out", "--node", "--size", "--capture", "--capture-fps"}, {}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options()) {
     if (a == "--out") o.out = value;
     else if (a == "--node") o.node = value;
+    else if (a == "--capture") o.capture = value;
+    else if (a == "--capture-fps") {
+      float fps = 0;
+      if (!parse_float(value.c_str(), fps) || !(fps > 0 && fps <= 1000)) return fail("--capture-fps must be a number in (0, 1000], got '" + value + "'", 2);
+      o.capture_fps = fps, o.fps_given = true;
+    }
     else if (a == "--size") {
       const char* p = value.c_str();
       uint64_t s = 0;
@@ -184,6 +212,7 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
   if (o.file.empty()) return fail("no input file (try --help)", 2);
   if (o.out.empty()) return fail("--out is required (RIG.json)", 2);
   if (o.out.size() < 5 || o.out.compare(o.out.size() - 5, 5, ".json") != 0) return fail("--out " + o.out + ": a rig file's name ends in .json", 2);
+  if (o.fps_given && o.capture.empty()) return fail("--capture-fps needs --capture TAKE.csv", 2);
   return -1;
 }
 
@@ -193,6 +222,9 @@ int rig_init(int argc, char** argv) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(o.out, ec)) return fail(o.out + ": exists; rig init does not overwrite a rig (remove it or give another --out)");
+  io::CaptureTake take;
+  if (!o.capture.empty())
+    if (Status e = io::load_capture(o.capture, o.capture_fps, take); !e) return fail(e.message);
   io::Scene scene;
   if (Status e = io::load_gltf(o.file, scene); !e) return fail(e.message);
   std::string why;
@@ -214,6 +246,13 @@ int rig_init(int argc, char** argv) {
   // The base normal map: the material's own, by default (an external file, or embedded in the glb).
   bool arkit = false;
   rig.regions = starter_regions(mesh, arkit);
+  if (!o.capture.empty()) {  // the take drives the face regions (and, on load, the ARKit-named morph targets)
+    rig.regions = capture_regions(take);
+    if (rig.regions.empty()) return fail(o.capture + ": none of the face regions' ARKit blendshapes is a column of the take");
+    rig.capture.file = fs::relative(fs::absolute(o.capture), rig_dir, ec).string();
+    if (rig.capture.file.empty()) rig.capture.file = fs::absolute(o.capture).string();
+    rig.capture.fps = o.capture_fps;
+  }
   for (const char* role : {"stretch", "compress"}) {
     io::WrinkleMap m;
     m.name = role, m.file = stem + "_" + role + ".png";
@@ -253,7 +292,7 @@ int rig_init(int argc, char** argv) {
   expect_valid(io::load_rig(o.out, check));
 
   std::printf("wrote %s: node \"%s\" (%s), %zu regions (%s), %zu mask(s)\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(), rig.regions.size(),
-              arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
+              !o.capture.empty() ? "ARKit face preset driven by the take" : arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
               rig.masks.size());
   if (rig.masks.empty())
     std::printf("  paint %s_stretch.png and %s_compress.png (placeholders now: flat); one region covers the whole mesh, so no masks\n", stem.c_str(),
@@ -263,6 +302,12 @@ int rig_init(int argc, char** argv) {
                 stem.c_str());
   if (own_base) std::printf("  the mesh has no normal texture: %s is a flat base map\n", rig.base_normal_map.c_str());
   for (const std::string& k : kept) std::printf("  kept the existing %s\n", k.c_str());
+  if (!o.capture.empty()) {
+    size_t moved = 0;
+    for (const std::string& t : mesh.target_names) moved += io::arkit_index(t) >= 0 && take.column_of[size_t(io::arkit_index(t))] >= 0;
+    std::printf("  the take %s (%.2f s) plays in the rig; it also moves %zu of the mesh's morph targets (those named as its ARKit columns)\n",
+                rig.capture.file.c_str(), double(take.duration()), moved);
+  }
   std::printf("  then: %s view %s\n", g_program, o.out.c_str());
   return 0;
 }

@@ -199,6 +199,56 @@ TEST(RigInit, AFailedWriteLeavesTheFolderAsItWas) {
   EXPECT_EQ(still.pixels, painted.pixels);
 }
 
+// --capture: the face regions driven by the take's ARKit columns (those of the preset the take has),
+// the take in the rig relative to it, and the weights the take gives: at t = 0.5 the rows interpolate
+// halfway, browInnerUp 0.4 and jawOpen 0.6, so forehead = 1 x 0.4 = 0.4 and chin = -1 x 0.6 = -0.6 (the
+// preset's coefficients, on paper); mouth_left has smiles 0.2 -> 0.2.
+TEST(RigInit, ACaptureTakeDrivesTheFaceRegions) {
+  wr::test::TempFolder dir;
+  const std::string glb = quad_with_targets(dir, {"jawOpen", "Blink"});
+  std::filesystem::create_directories(dir.path / "takes");
+  std::ofstream(dir.path / "takes" / "take.csv") << "time,BrowInnerUp,JawOpen,MouthSmileLeft,HeadYaw\n0,0.2,0.4,0.2,0.1\n1,0.6,0.8,0.2,0.3\n";
+  const std::string rig = (dir.path / "face.json").string();
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16 --capture " + (dir.path / "takes" / "take.csv").string(),
+                                     dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ARKit face preset driven by the take"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("moves 1 of the mesh's morph targets"), std::string::npos) << r.out;
+  wr::io::Rig loaded;
+  ASSERT_EQ(wr::io::load_rig(rig, loaded).message, "");
+  EXPECT_EQ(loaded.capture.file, "takes/take.csv");
+  EXPECT_EQ(loaded.capture.fps, 30.0f);
+  std::vector<std::string> names;
+  for (const wr::io::Region& region : loaded.regions) {
+    names.push_back(region.name);
+    EXPECT_EQ(region.weight.kind, wr::io::WeightSource::Kind::capture) << region.name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"forehead", "between_brows", "mouth_left", "chin"}));
+  wr::io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(wr::io::load_character(rig, c, warnings).message, "");  // the rig and its take load as written
+  wr::io::CaptureTake take;
+  ASSERT_TRUE(wr::io::load_capture((dir.path / "takes" / "take.csv").string(), 30.0f, take).ok());
+  wr::io::SourceInputs inputs;
+  inputs.take = &take;
+  const float expected[] = {0.4f, -0.2f, 0.2f, -0.6f};  // browInnerUp; -0.5 x browInnerUp; mouthSmileLeft; -jawOpen
+  for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(wr::io::evaluate(loaded.regions[i].weight, 0.5f, inputs), expected[i], 1e-6f) << names[i];
+  // Bad input: a take that is not one, a missing one, --capture-fps out of range or alone.
+  std::ofstream(dir.path / "bad.csv") << "frame,x\n1,2\n";
+  const CliRun bad = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture " + (dir.path / "bad.csv").string(),
+                                       dir.path.string());
+  EXPECT_EQ(bad.code, 1) << bad.err;
+  EXPECT_NE(bad.err.find("bad.csv"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "b.json"));
+  EXPECT_EQ(wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture nosuch.csv", dir.path.string()).code, 1);
+  const CliRun fps = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 0", dir.path.string());
+  EXPECT_EQ(fps.code, 2);
+  EXPECT_NE(fps.err.find("--capture-fps must be a number in (0, 1000], got '0'"), std::string::npos) << fps.err;
+  const CliRun alone = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 60", dir.path.string());
+  EXPECT_EQ(alone.code, 2);
+  EXPECT_NE(alone.err.find("--capture-fps needs --capture"), std::string::npos) << alone.err;
+}
+
 TEST(RigInit, AMorphNameTheMeshLacksIsSaidOnLoad) {
   // A region driven by "Nope" on a mesh whose targets are Frown and Smile reads 0, with a warning.
   wr::test::TempFolder dir;
