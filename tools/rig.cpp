@@ -291,9 +291,11 @@ int rig_init(int argc, char** argv) {
   io::Rig check;  // what was written loads as it is
   expect_valid(io::load_rig(o.out, check));
 
-  std::printf("wrote %s: node \"%s\" (%s), %zu regions (%s), %zu mask(s)\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(), rig.regions.size(),
+  auto count = [](size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
+  std::printf("wrote %s: node \"%s\" (%s), %s (%s), %s\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(),
+              count(rig.regions.size(), "region", "regions").c_str(),
               !o.capture.empty() ? "ARKit face preset driven by the take" : arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
-              rig.masks.size());
+              count(rig.masks.size(), "mask", "masks").c_str());
   if (rig.masks.empty())
     std::printf("  paint %s_stretch.png and %s_compress.png (placeholders now: flat); one region covers the whole mesh, so no masks\n", stem.c_str(),
                 stem.c_str());
