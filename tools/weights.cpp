@@ -128,6 +128,26 @@ struct WeightsGpu {
 #endif
 };
 
+// The node's positions at time t, deformed on the CPU (evaluate_pose, deform_instance, concatenated
+// in the instance's vertex order); the buffers are reused from call to call.
+struct Deformer {
+  io::Pose pose;
+  std::vector<std::vector<float>> per_primitive;
+  std::vector<float> positions;
+  const float* at(const io::Scene& scene, int animation, int node, float t) {
+    io::evaluate_pose(scene, animation, t, pose);
+    io::deform_instance(scene, node, pose, per_primitive);
+    io::concatenate(per_primitive, positions);
+    return positions.data();
+  }
+};
+
+// The beyond-the-talk measure's per-mesh data for the node (its TEXCOORD_0 for the directional measure).
+Status node_strain(const WeightsOptions& o, const io::Scene& scene, const io::InstanceMesh& inst, const Topology& topology, StrainTopology& strain) {
+  const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
+  return build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure);
+}
+
 #ifdef WRINKLES_HAVE_VULKAN
 // One node's weights by the Vulkan compute pipeline: each simulation time's positions deformed on the
 // CPU (as the CPU path deforms them) and uploaded; -1 to go on, else the exit code.
@@ -135,26 +155,18 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
                    const Topology& topology, WeightsGpu& g, std::vector<float>& weights) {
   StrainTopology strain;
   const bool measured = o.strain.measure != Measure::area;
-  if (measured) {  // the CPU pass checked TEXCOORD_0
-    const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
-    expect_valid(build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure));
-  }
+  if (measured) expect_valid(node_strain(o, scene, inst, topology, strain));  // the CPU pass checked TEXCOORD_0
   vk::ComputeMesh mesh(*g.vulkan);
   const std::string where = o.file + ": nodes[" + std::to_string(node) + "]: --device vulkan: ";
   if (Status error = mesh.upload(topology, inst.bias, measured ? &strain : nullptr, g.own_shaders ? &g.shaders : nullptr); !error)
     return fail(where + error.message);
   vk::WeightSettings settings{.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
   const std::vector<float> times = o.strain.plain() ? std::vector<float>{o.time} : simulation_times(o);
-  io::Pose pose;
-  std::vector<std::vector<float>> per_primitive;
-  std::vector<float> deformed;
+  Deformer deformer;
   float previous = 0;
   for (const float t : times) {
-    io::evaluate_pose(scene, animation, t, pose);
-    io::deform_instance(scene, node, pose, per_primitive);
-    io::concatenate(per_primitive, deformed);
     settings.dt = t - previous, previous = t;
-    if (Status error = mesh.update(deformed.data(), 0, settings); !error) return fail(where + error.message);
+    if (Status error = mesh.update(deformer.at(scene, animation, node, t), 0, settings); !error) return fail(where + error.message);
   }
   if (Status error = mesh.read_weights(weights); !error) return fail(where + error.message);
   if (g.vulkan->validation_messages())
@@ -168,22 +180,15 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
 // one time; -1 to go on, else the exit code.
 int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
                    const Topology& topology, ThreadPool& pool, std::vector<float>& weights, FrameStats& stats) {
-  const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
   StrainTopology strain;
-  if (Status error = build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure); !error)
-    return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+  if (Status error = node_strain(o, scene, inst, topology, strain); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
   StrainScratch scratch(topology, strain, pool.size());
   TemporalState temporal;
   weights.resize(inst.vertex_count() * strain.channels());
-  io::Pose pose;
-  std::vector<std::vector<float>> per_primitive;
-  std::vector<float> deformed;
+  Deformer deformer;
   float previous = 0;
   for (const float t : simulation_times(o)) {
-    io::evaluate_pose(scene, animation, t, pose);
-    io::deform_instance(scene, node, pose, per_primitive);
-    io::concatenate(per_primitive, deformed);
-    stats = compute_strain(weights, topology, strain, deformed.data(), 0,
+    stats = compute_strain(weights, topology, strain, deformer.at(scene, animation, node, t), 0,
                            {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
                            o.strain, scratch, &temporal, t - previous, &pool);
     previous = t;
@@ -224,9 +229,8 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     if (Status error = mesh.upload(gl::make_mesh_data(scene, inst, topology), topology); !error)
       return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
     if (o.strain.measure != Measure::area) {  // the CPU pass above checked TEXCOORD_0
-      const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
       StrainTopology strain;
-      expect_valid(build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure));
+      expect_valid(node_strain(o, scene, inst, topology, strain));
       if (Status error = mesh.upload_strain(strain); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
     }
     gl::WeightSettings settings{.path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
