@@ -1,10 +1,9 @@
 #include "wrinkles/gpu_data.h"
 
-#include "frame_layout.h"
-
 #include <algorithm>
 #include <cstring>
 
+#include "frame_layout.h"
 #include "wrinkles/gl/wrinkles_gpu.h"
 
 namespace wr {

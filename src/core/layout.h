@@ -1,4 +1,4 @@
-// Internal: the parts of FrameLayout that are derived rather than cooked (topology.h).
+// Internal: the parts of FrameLayout that are derived rather than cooked (frame_layout.h).
 #pragma once
 
 #include <cstdint>

@@ -4,8 +4,6 @@
 // the area measure's point average is compute_weights itself.
 #include "wrinkles/strain.h"
 
-#include "frame_layout.h"
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <utility>
 
 #include "contract.h"
+#include "frame_layout.h"
 
 namespace wr {
 

@@ -1,10 +1,8 @@
-// Per-frame dynamic wrinkle weights: docs/conventions.md, laid out as FrameLayout (topology.h)
+// Per-frame dynamic wrinkle weights: docs/conventions.md, laid out as FrameLayout (src/core/frame_layout.h)
 // describes. The talk computes (AreaRest - AreaNow) / AreaRest in a geometry shader and averages
 // with additive blending; here the corner weights are already divided by their group's total, and
 // the average is a gather over an ELL table that stays inside each block.
 #include "wrinkles/weights.h"
-
-#include "frame_layout.h"
 
 #include <algorithm>
 #include <cassert>
@@ -12,6 +10,7 @@
 #include <cstring>
 
 #include "contract.h"
+#include "frame_layout.h"
 #include "kernels.h"
 
 namespace wr {
