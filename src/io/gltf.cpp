@@ -425,7 +425,11 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
                          : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), base_dir);
-  if (!ok) fail(err.empty() ? "not a valid glTF file" : one_line(err));
+  if (!ok) {
+    // tinygltf's words name no glTF path: say where the file breaks glTF's rules when that can be found.
+    if (std::string where = detail::explain_refusal(prepared.json, err); !where.empty()) fail(where);
+    fail(err.empty() ? "not a valid glTF file" : one_line(err));
+  }
   if (Status error = detail::decode_meshopt(model, prepared); !error) fail(std::move(error));
   if (Status error = detail::decode_draco(model); !error) fail(std::move(error));
 }

@@ -283,6 +283,7 @@ Status prepare(std::span<const uint8_t> input, Prepared& out) {
       if (bin_type == kChunkBin) bin = input.subspan(size_t(bin_at + 8), bin_length);
     }
   }
+  out.json = json_bytes;
   nlohmann::json j = nlohmann::json::parse(json_bytes.begin(), json_bytes.end(), nullptr, false);
   if (j.is_discarded())
     return Status::failure(binary ? Result::invalid_data : Result::unknown_format, binary ? "the JSON chunk of the .glb is not valid JSON" : "not a glTF file (neither a .glb nor valid JSON)");
@@ -316,6 +317,181 @@ Status prepare(std::span<const uint8_t> input, Prepared& out) {
     out.bytes.resize(size_t(total), 0);
   }
   return {};
+}
+
+namespace {
+
+// What a property must hold, as glTF's schema says.
+enum class Kind { index, count, number, boolean, string, object, array, index_array, number_array };
+
+struct Rule {
+  const char* property;
+  Kind kind;
+  bool required;
+};
+
+// The properties of each kind of object that wrinkles reads or tinygltf checks, by the path of the
+// object's kind ("accessors", "meshes.primitives", "animations.channels.target").
+struct ObjectRules {
+  const char* kind;
+  std::vector<Rule> rules;
+};
+
+const std::vector<ObjectRules>& object_rules() {
+  using K = Kind;
+  static const std::vector<ObjectRules> rules = {
+      {"accessors", {{"bufferView", K::index, false}, {"byteOffset", K::index, false}, {"componentType", K::index, true}, {"normalized", K::boolean, false},
+                     {"count", K::count, true}, {"type", K::string, true}, {"min", K::number_array, false}, {"max", K::number_array, false},
+                     {"sparse", K::object, false}}},
+      {"accessors.sparse", {{"count", K::count, true}, {"indices", K::object, true}, {"values", K::object, true}}},
+      {"accessors.sparse.indices", {{"bufferView", K::index, true}, {"byteOffset", K::index, false}, {"componentType", K::index, true}}},
+      {"accessors.sparse.values", {{"bufferView", K::index, true}, {"byteOffset", K::index, false}}},
+      {"animations", {{"channels", K::array, true}, {"samplers", K::array, true}}},
+      {"animations.channels", {{"sampler", K::index, true}, {"target", K::object, true}}},
+      {"animations.channels.target", {{"node", K::index, false}, {"path", K::string, true}}},
+      {"animations.samplers", {{"input", K::index, true}, {"output", K::index, true}, {"interpolation", K::string, false}}},
+      {"buffers", {{"uri", K::string, false}, {"byteLength", K::count, true}}},
+      {"bufferViews", {{"buffer", K::index, true}, {"byteOffset", K::index, false}, {"byteLength", K::count, true}, {"byteStride", K::index, false},
+                       {"target", K::index, false}}},
+      {"cameras", {{"type", K::string, true}}},
+      {"images", {{"uri", K::string, false}, {"mimeType", K::string, false}, {"bufferView", K::index, false}}},
+      {"materials", {{"pbrMetallicRoughness", K::object, false}, {"normalTexture", K::object, false}, {"occlusionTexture", K::object, false},
+                     {"emissiveTexture", K::object, false}, {"emissiveFactor", K::number_array, false}, {"alphaMode", K::string, false},
+                     {"alphaCutoff", K::number, false}, {"doubleSided", K::boolean, false}}},
+      {"materials.pbrMetallicRoughness", {{"baseColorFactor", K::number_array, false}, {"baseColorTexture", K::object, false},
+                                          {"metallicFactor", K::number, false}, {"roughnessFactor", K::number, false},
+                                          {"metallicRoughnessTexture", K::object, false}}},
+      {"materials.pbrMetallicRoughness.baseColorTexture", {{"index", K::index, true}, {"texCoord", K::index, false}}},
+      {"materials.pbrMetallicRoughness.metallicRoughnessTexture", {{"index", K::index, true}, {"texCoord", K::index, false}}},
+      {"materials.normalTexture", {{"index", K::index, true}, {"texCoord", K::index, false}, {"scale", K::number, false}}},
+      {"materials.occlusionTexture", {{"index", K::index, true}, {"texCoord", K::index, false}, {"strength", K::number, false}}},
+      {"materials.emissiveTexture", {{"index", K::index, true}, {"texCoord", K::index, false}}},
+      {"meshes", {{"primitives", K::array, true}, {"weights", K::number_array, false}}},
+      {"meshes.primitives", {{"attributes", K::object, true}, {"indices", K::index, false}, {"material", K::index, false}, {"mode", K::index, false},
+                             {"targets", K::array, false}}},
+      {"nodes", {{"camera", K::index, false}, {"children", K::index_array, false}, {"skin", K::index, false}, {"matrix", K::number_array, false},
+                 {"mesh", K::index, false}, {"rotation", K::number_array, false}, {"scale", K::number_array, false},
+                 {"translation", K::number_array, false}, {"weights", K::number_array, false}}},
+      {"samplers", {{"magFilter", K::index, false}, {"minFilter", K::index, false}, {"wrapS", K::index, false}, {"wrapT", K::index, false}}},
+      {"scenes", {{"nodes", K::index_array, false}}},
+      {"skins", {{"inverseBindMatrices", K::index, false}, {"skeleton", K::index, false}, {"joints", K::index_array, true}}},
+      {"textures", {{"sampler", K::index, false}, {"source", K::index, false}}},
+  };
+  return rules;
+}
+
+const ObjectRules* rules_for(const std::string& kind) {
+  for (const ObjectRules& r : object_rules())
+    if (kind == r.kind) return &r;
+  return nullptr;
+}
+
+bool holds(const nlohmann::json& v, Kind kind) {
+  uint64_t whole = 0;
+  switch (kind) {
+    case Kind::index: return whole_in(v, 0, uint64_t(1) << 53, whole);
+    case Kind::count: return whole_in(v, 1, uint64_t(1) << 53, whole);
+    case Kind::number: return v.is_number();
+    case Kind::boolean: return v.is_boolean();
+    case Kind::string: return v.is_string();
+    case Kind::object: return v.is_object();
+    case Kind::array: return v.is_array();
+    case Kind::index_array: return v.is_array() && std::all_of(v.begin(), v.end(), [](const nlohmann::json& e) { return holds(e, Kind::index); });
+    case Kind::number_array: return v.is_array() && std::all_of(v.begin(), v.end(), [](const nlohmann::json& e) { return e.is_number(); });
+  }
+  return false;
+}
+
+const char* described(Kind kind) {
+  switch (kind) {
+    case Kind::index: return "an index (a whole number >= 0)";
+    case Kind::count: return "a count (a whole number >= 1)";
+    case Kind::number: return "a number";
+    case Kind::boolean: return "true or false";
+    case Kind::string: return "a string";
+    case Kind::object: return "an object";
+    case Kind::array: return "an array";
+    case Kind::index_array: return "an array of indices";
+    case Kind::number_array: return "an array of numbers";
+  }
+  return "";
+}
+
+// The first rule `o` (an object of kind `kind` at `where`) breaks, or of the objects inside it; "" if none.
+std::string first_broken(const nlohmann::json& o, const std::string& kind, const std::string& where) {
+  if (!o.is_object()) return where + ": " + quoted(o) + " is not an object";
+  const ObjectRules* rules = rules_for(kind);
+  if (!rules) return {};
+  for (const Rule& rule : rules->rules) {
+    const auto it = o.find(rule.property);
+    const std::string at = where + "." + rule.property;
+    if (it == o.end()) {
+      if (rule.required) return at + ": missing (glTF requires " + described(rule.kind) + ")";
+      continue;
+    }
+    if (!holds(*it, rule.kind)) return at + ": " + quoted(*it) + " is not " + described(rule.kind);
+    const std::string inner = kind + "." + rule.property;
+    if (rule.kind == Kind::object) {
+      if (std::string broken = first_broken(*it, inner, at); !broken.empty()) return broken;
+    } else if (rule.kind == Kind::array && rules_for(inner)) {
+      for (size_t i = 0; i < it->size(); ++i)
+        if (std::string broken = first_broken((*it)[i], inner, at + "[" + std::to_string(i) + "]"); !broken.empty()) return broken;
+    }
+  }
+  if (kind == "accessors") {
+    static const char* const types[] = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
+    const std::string type = o["type"].get<std::string>();
+    if (std::none_of(std::begin(types), std::end(types), [&](const char* t) { return type == t; }))
+      return where + ".type: " + quoted(o["type"]) + " is not an accessor type (SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4)";
+  }
+  return {};
+}
+
+// tinygltf's "File not found : NAME": the buffer or image whose URI names it.
+std::string missing_file(const nlohmann::json& j, const std::string& tinygltf_error) {
+  const std::string prefix = "File not found : ";
+  const size_t at = tinygltf_error.find(prefix);
+  if (at == std::string::npos) return {};
+  std::string name = tinygltf_error.substr(at + prefix.size());
+  name = name.substr(0, name.find_first_of("\n;"));
+  while (!name.empty() && name.back() == ' ') name.pop_back();
+  for (const char* list : {"buffers", "images"}) {
+    auto items = j.find(list);
+    if (items == j.end() || !items->is_array()) continue;
+    for (size_t i = 0; i < items->size(); ++i) {
+      const nlohmann::json& item = (*items)[i];
+      if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
+      const std::string uri = percent_decoded(item["uri"].get<std::string>());
+      if (!uri.empty() && name.size() >= uri.size() && name.compare(name.size() - uri.size(), uri.size(), uri) == 0)
+        return std::string(list) + "[" + std::to_string(i) + "].uri: " + quoted(item["uri"]) + " names a file that does not exist beside the glTF file";
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string explain_refusal(std::span<const uint8_t> json, const std::string& tinygltf_error) {
+  const nlohmann::json j = nlohmann::json::parse(json.begin(), json.end(), nullptr, false);
+  if (!j.is_object()) return {};
+  if (auto asset = j.find("asset"); asset != j.end() && !asset->is_object()) return "asset: " + quoted(*asset) + " is not an object";
+  if (auto asset = j.find("asset"); asset != j.end() && !(asset->contains("version") && (*asset)["version"].is_string()))
+    return "asset.version: missing or not a string (glTF requires it)";
+  if (auto scene = j.find("scene"); scene != j.end() && !holds(*scene, Kind::index)) return "scene: " + quoted(*scene) + " is not " + described(Kind::index);
+  for (const char* list : {"buffers", "bufferViews", "accessors", "images", "textures", "samplers", "materials", "meshes", "nodes", "skins",
+                           "animations", "cameras", "scenes"}) {
+    const auto items = j.find(list);
+    if (items == j.end()) continue;
+    if (!items->is_array()) return std::string(list) + ": " + quoted(*items) + " is not an array";
+    for (size_t i = 0; i < items->size(); ++i)
+      if (std::string broken = first_broken((*items)[i], list, std::string(list) + "[" + std::to_string(i) + "]"); !broken.empty()) return broken;
+  }
+  if (tinygltf_error.find("'uri' is missing from non binary") != std::string::npos)
+    if (auto buffers = j.find("buffers"); buffers != j.end())
+      for (size_t i = 0; i < buffers->size(); ++i)
+        if (!(*buffers)[i].contains("uri"))
+          return "buffers[" + std::to_string(i) + "].uri: missing (only the first buffer of a .glb may go without one)";
+  return missing_file(j, tinygltf_error);
 }
 
 Status decode_meshopt(tinygltf::Model& model, const Prepared& prepared) {

@@ -43,10 +43,17 @@ struct Prepared {
   // byteLength is read up to it (glTF allows the longer file).
   std::vector<std::pair<std::string, uint64_t>> buffer_lengths;
   bool rewritten = false;
+  std::span<const uint8_t> json;  // the input's JSON (its chunk in a .glb); valid while the input is
 };
 
 // Checks and rewrites `input` (.glb by its magic, else .gltf JSON). Returns ok or the code and the cause.
 Status prepare(std::span<const uint8_t> input, Prepared& out);
+
+// Where and why a file that tinygltf refused (with `tinygltf_error`, which names no glTF path) breaks
+// glTF's rules: "accessors[2].type: missing (a required string)". Checks each object's required
+// properties and the types of the properties wrinkles reads, in the order of the file. Returns "" when
+// it finds nothing (the caller then passes tinygltf's own words on).
+std::string explain_refusal(std::span<const uint8_t> json, const std::string& tinygltf_error);
 
 // Decodes the meshopt buffer views of `model` into the fallback buffers. Returns ok or the code and the cause
 // ("bufferViews[3]: EXT_meshopt_compression: ...").

@@ -515,6 +515,51 @@ TEST(Gltf, OffsetsLengthsAndStridesAreCheckedAsGltfRequires) {
 namespace wr::io {
 namespace {
 
+TEST(Gltf, WhatTinygltfRefusesIsNamedByItsGltfPath) {
+  // tinygltf's own words name no glTF path ("'type' property is missing in `Accessor'.", or nothing at
+  // all for a skin without joints); each of these files is refused with the path of the broken property.
+  struct Case {
+    const char* what;
+    void (*mutate)(nlohmann::json&);
+    const char* message;
+  };
+  const Case cases[] = {
+      {"no accessor type", [](nlohmann::json& j) { j["accessors"][1].erase("type"); }, "accessors[1].type: missing (glTF requires a string)"},
+      {"accessor type x", [](nlohmann::json& j) { j["accessors"][0]["type"] = "VEC5"; }, "accessors[0].type: \"VEC5\" is not an accessor type"},
+      {"accessor type -1", [](nlohmann::json& j) { j["accessors"][0]["type"] = -1; }, "accessors[0].type: -1 is not a string"},
+      {"no view buffer", [](nlohmann::json& j) { j["bufferViews"][0].erase("buffer"); }, "bufferViews[0].buffer: missing (glTF requires an index"},
+      {"view buffer x", [](nlohmann::json& j) { j["bufferViews"][0]["buffer"] = "x"; }, "bufferViews[0].buffer: \"x\" is not an index"},
+      {"no sampler input", [](nlohmann::json& j) { j["animations"][0]["samplers"][0].erase("input"); }, "animations[0].samplers[0].input: missing"},
+      {"sampler output x", [](nlohmann::json& j) { j["animations"][0]["samplers"][0]["output"] = "x"; }, "animations[0].samplers[0].output: \"x\" is not an index"},
+      {"no skin joints", [](nlohmann::json& j) { j["skins"] = nlohmann::json::array({nlohmann::json::object()}); }, "skins[0].joints: missing"},
+      {"asset x", [](nlohmann::json& j) { j["asset"] = "x"; }, "asset: \"x\" is not an object"},
+  };
+  TempFolder dir;
+  for (const Case& c : cases) {
+    test::GltfBuilder b = test::morph_quad();
+    b.finish();
+    c.mutate(b.j);
+    Scene scene;
+    const Status s = load_gltf(b.write_glb(dir.path.string(), "mutated"), scene);
+    EXPECT_FALSE(s) << c.what;
+    EXPECT_NE(s.message.find(c.message), std::string::npos) << c.what << ": " << s.message;
+    EXPECT_EQ(s.message.find("property is"), std::string::npos) << c.what << ": " << s.message;  // not tinygltf's text
+    EXPECT_EQ(std::count(s.message.begin(), s.message.end(), '\n'), 0) << c.what;
+  }
+  // A .gltf buffer without a URI, and one naming a file that is not there.
+  test::GltfBuilder b = test::morph_quad();
+  b.write_gltf(dir.path.string(), "quad");
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "quad.gltf"));
+  j["buffers"][0].erase("uri");
+  std::ofstream(dir / "no_uri.gltf") << j.dump();
+  j["buffers"][0]["uri"] = "gone.bin";
+  std::ofstream(dir / "gone.gltf") << j.dump();
+  Scene scene;
+  EXPECT_NE(load_gltf(dir / "no_uri.gltf", scene).message.find("buffers[0].uri: missing"), std::string::npos) << load_gltf(dir / "no_uri.gltf", scene).message;
+  EXPECT_NE(load_gltf(dir / "gone.gltf", scene).message.find("buffers[0].uri: \"gone.bin\" names a file that does not exist"), std::string::npos)
+      << load_gltf(dir / "gone.gltf", scene).message;
+}
+
 // The morph quad as .gltf with its buffer URI replaced by `uri` (the .bin is written beside it).
 std::string quad_with_buffer_uri(const TempFolder& dir, const std::string& uri) {
   test::GltfBuilder b = test::morph_quad();
