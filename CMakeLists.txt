@@ -343,10 +343,9 @@ if(WRINKLES_HAVE_TOOLS)
                     "building without `wrinkles view`")
   endif()
 
-  # The target is wrinkles_cli (a parent project may well own a target called `wrinkles`); the
-  # program it makes is `wrinkles`.
-  add_executable(wrinkles_cli
-    tools/main.cpp
+  # The subcommands (every tools/*.cpp but main.cpp) are a library of their own, linked by the tool
+  # and by the command-line fuzz target (fuzz/cli_fuzz.cpp).
+  add_library(wrinkles_tool_commands STATIC
     tools/example.cpp
     tools/composite.cpp
     tools/inspect.cpp
@@ -358,16 +357,20 @@ if(WRINKLES_HAVE_TOOLS)
     tools/rig.cpp
     tools/strain_plot.cpp
   )
-  set_target_properties(wrinkles_cli PROPERTIES OUTPUT_NAME wrinkles)
-  target_link_libraries(wrinkles_cli PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY
-    PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 wrinkles_warnings)
+  target_link_libraries(wrinkles_tool_commands PUBLIC wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY
+    PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 PRIVATE wrinkles_warnings)
   # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
   # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.
-  target_include_directories(wrinkles_cli PRIVATE tools viewer)
+  target_include_directories(wrinkles_tool_commands PUBLIC tools viewer)
   if(WRINKLES_HAVE_VULKAN)  # `weights --device vulkan`
-    target_link_libraries(wrinkles_cli PRIVATE wrinkles::vk)
-    target_compile_definitions(wrinkles_cli PRIVATE WRINKLES_HAVE_VULKAN=1)
+    target_link_libraries(wrinkles_tool_commands PUBLIC wrinkles::vk)
+    target_compile_definitions(wrinkles_tool_commands PRIVATE WRINKLES_HAVE_VULKAN=1)
   endif()
+  # The target is wrinkles_cli (a parent project may well own a target called `wrinkles`); the
+  # program it makes is `wrinkles`.
+  add_executable(wrinkles_cli tools/main.cpp)
+  set_target_properties(wrinkles_cli PROPERTIES OUTPUT_NAME wrinkles)
+  target_link_libraries(wrinkles_cli PRIVATE wrinkles_tool_commands wrinkles_warnings)
   if(WRINKLES_HAVE_VIEWER)
     target_sources(wrinkles_cli PRIVATE viewer/viewer.cpp)
     target_link_libraries(wrinkles_cli PRIVATE wrinkles_imgui_backends)

@@ -17,3 +17,9 @@ endif()
 foreach(target png_fuzz gltf_fuzz rig_fuzz capture_fuzz)
   wrinkles_fuzz_target(${target} wrinkles::io)
 endforeach()
+
+# The command-line tool's file readers and numbers, in-process (fuzz/cli_fuzz.cpp).
+if(TARGET wrinkles_tool_commands)
+  wrinkles_fuzz_target(cli_fuzz wrinkles_tool_commands)
+  target_compile_definitions(cli_fuzz PRIVATE WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

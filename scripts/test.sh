@@ -56,7 +56,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
   -DWRINKLES_BUILD_TESTS=OFF -DWRINKLES_BUILD_BENCH=OFF
-cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz capture_fuzz topology_fuzz make_topology_seeds
+cmake --build build/ci-fuzz -j"$jobs" --target png_fuzz gltf_fuzz rig_fuzz capture_fuzz topology_fuzz make_topology_seeds cli_fuzz
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 mkdir -p "$corpus/png" "$corpus/gltf" "$corpus/rig"
@@ -86,3 +86,20 @@ fuzz capture_fuzz capture 300000 8192 10
 # Cooked topologies: seeds are real ones, written by fuzz/make_topology_seeds.cpp.
 build/ci-fuzz/fuzz/make_topology_seeds "$corpus/topology"
 fuzz topology_fuzz topology 2000000 65536 10
+# The tool's commands in-process (fuzz/cli_fuzz.cpp): a line of arguments, then a file; seeds made
+# here from the Blender export and a rig, a take and a PNG of the other corpora. Their CSV output is
+# closed (-close_fd_mask=1).
+mkdir -p "$corpus/cli"
+seed() { { printf '%s\n' "$2"; cat "${3:-/dev/null}"; } > "$corpus/cli/$1"; }
+seed inspect 'inspect @.glb --json' assets/blender/squash.glb
+seed weights 'weights @.glb --time 0.5 --smoothing uniform --threads 2' assets/blender/squash.glb
+seed weights_options 'weights @.glb --time 0.2 --temporal-attack 0.05 --temporal-release 0.1 --step 0.02 --measure edge --iterations 2 --power 1.5 --out w.csv' assets/blender/squash.glb
+seed weights_sleeve 'weights sleeve.glb --time 1 --measure directional --gain-stretch 2 --weld-epsilon 1e-5'
+seed composite_maps 'composite --base @.png --stretch stretch.png --compress compress.png --mask mask.png --weights 0.5,-0.5,1 --bits 16 --out o.png' "$(ls fuzz/corpus/png/*.png | head -n 1)"
+printf '%s' '{"version":1,"mesh":{"file":"sleeve.glb"},"base_normal_map":"base.png","wrinkle_maps":{"stretch":"stretch.png","compress":"compress.png"},"masks":["mask.png"],"regions":[{"name":"a","mask":0,"channel":"r","weight":{"constant":0.5}}]}' > "$corpus/rig.json"
+seed composite_rig 'composite --rig @.json --time 0.5 --top-k 1 --out o.png' "$corpus/rig.json"
+seed composite_frames 'composite --rig @.json --frames 0:3 --fps 24 --out frames' "$corpus/rig.json"
+seed rig_init 'rig init @.glb --out r.json --size 16' assets/blender/squash.glb
+seed rig_init_capture 'rig init sleeve.glb --out r.json --size 16 --capture @.csv --capture-fps 30' "$(ls fuzz/corpus/capture/* | head -n 1)"
+build/ci-fuzz/fuzz/cli_fuzz -seed=1 -runs=8000 -max_len=16384 -timeout=20 -rss_limit_mb=2048 -close_fd_mask=1 "$corpus/cli" 2>&1 | tail -n 2
+echo "fuzz: cli_fuzz ran 8000 command lines without a crash"
