@@ -43,25 +43,47 @@ set(WRINKLES_COMPUTE_SHADERS face_weights gather_weights strain_edge strain_face
     strain_directional strain_directional_gather)
 set(WRINKLES_COMPUTE_SPIRV "")
 set(WRINKLES_COMPUTE_TRANSLATED "")
+# wrinkles_compute_shader(NAME SOURCE [MSL] [DEFINES...]): SOURCE (shaders/vulkan/SOURCE.comp)
+# compiled with the defines to spirv/NAME.comp.spv, and translated to hlsl/NAME.comp.hlsl and, with
+# MSL, to msl/NAME.comp.metal.
+function(wrinkles_compute_shader name source msl)
+  set(spv ${WRINKLES_SHADER_OUT}/spirv/${name}.comp.spv)
+  set(defines "")
+  foreach(d IN LISTS ARGN)
+    list(APPEND defines -D${d})
+  endforeach()
+  add_custom_command(OUTPUT ${spv}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/spirv
+    COMMAND ${WRINKLES_GLSLANG} -V --target-env vulkan1.1 --quiet ${defines} ${WRINKLES_SHADER_OUT}/vulkan/${source}.comp -o ${spv}
+    DEPENDS ${WRINKLES_SHADER_OUT}/vulkan/${source}.comp VERBATIM)
+  set(spirv ${WRINKLES_COMPUTE_SPIRV} ${spv})
+  set(translated ${WRINKLES_COMPUTE_TRANSLATED})
+  if(WRINKLES_SPIRV_CROSS)
+    set(hlsl ${WRINKLES_SHADER_OUT}/hlsl/${name}.comp.hlsl)
+    set(outputs ${hlsl})
+    set(commands COMMAND ${WRINKLES_SPIRV_CROSS} --hlsl --shader-model 51 ${spv} --output ${hlsl})
+    if(msl)
+      set(metal ${WRINKLES_SHADER_OUT}/msl/${name}.comp.metal)
+      list(APPEND outputs ${metal})
+      list(APPEND commands COMMAND ${WRINKLES_SPIRV_CROSS} --msl --msl-version 20000 ${spv} --output ${metal})
+    endif()
+    add_custom_command(OUTPUT ${outputs}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/hlsl ${WRINKLES_SHADER_OUT}/msl
+      ${commands}
+      DEPENDS ${spv} VERBATIM)
+    list(APPEND translated ${outputs})
+  endif()
+  set(WRINKLES_COMPUTE_SPIRV ${spirv} PARENT_SCOPE)
+  set(WRINKLES_COMPUTE_TRANSLATED ${translated} PARENT_SCOPE)
+endfunction()
 if(WRINKLES_GLSLANG)
   foreach(name IN LISTS WRINKLES_COMPUTE_SHADERS)
-    set(spv ${WRINKLES_SHADER_OUT}/spirv/${name}.comp.spv)
-    add_custom_command(OUTPUT ${spv}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/spirv
-      COMMAND ${WRINKLES_GLSLANG} -V --target-env vulkan1.1 --quiet ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp -o ${spv}
-      DEPENDS ${WRINKLES_SHADER_OUT}/vulkan/${name}.comp VERBATIM)
-    list(APPEND WRINKLES_COMPUTE_SPIRV ${spv})
-    if(WRINKLES_SPIRV_CROSS)
-      set(hlsl ${WRINKLES_SHADER_OUT}/hlsl/${name}.comp.hlsl)
-      set(msl ${WRINKLES_SHADER_OUT}/msl/${name}.comp.metal)
-      add_custom_command(OUTPUT ${hlsl} ${msl}
-        COMMAND ${CMAKE_COMMAND} -E make_directory ${WRINKLES_SHADER_OUT}/hlsl ${WRINKLES_SHADER_OUT}/msl
-        COMMAND ${WRINKLES_SPIRV_CROSS} --hlsl --shader-model 51 ${spv} --output ${hlsl}
-        COMMAND ${WRINKLES_SPIRV_CROSS} --msl --msl-version 20000 ${spv} --output ${msl}
-        DEPENDS ${spv} VERBATIM)
-      list(APPEND WRINKLES_COMPUTE_TRANSLATED ${hlsl} ${msl})
-    endif()
+    wrinkles_compute_shader(${name} ${name} ON)
   endforeach()
+  # The deformation twice: in double (needs shaderFloat64 on Vulkan, doubles on D3D; Metal has none),
+  # and in float for hosts without 64-bit floats.
+  wrinkles_compute_shader(deform deform OFF)
+  wrinkles_compute_shader(deform_float deform ON WR_DEFORM_FLOAT)
 endif()
 
 # Part of the default build at the top level; in a parent project, built when asked for (or installed).

@@ -93,10 +93,10 @@ fi
 # Vulkan: the contract's example host against the installed headers and SPIR-V, and a program that
 # links wrinkles::vk from the package (lavapipe; leak checks do not apply: a release build).
 if [ -f "$prefix/lib/libwrinkles_vk.a" ]; then
-  for f in face_weights gather_weights strain_finish; do
+  for f in face_weights gather_weights strain_finish deform deform_float; do
     test -f "$prefix/share/wrinkles/shaders/spirv/$f.comp.spv" || { echo "check_install: no SPIR-V of $f installed"; exit 1; }
     test -f "$prefix/share/wrinkles/shaders/hlsl/$f.comp.hlsl" || { echo "check_install: no HLSL of $f installed"; exit 1; }
-    test -f "$prefix/share/wrinkles/shaders/msl/$f.comp.metal" || { echo "check_install: no MSL of $f installed"; exit 1; }
+    [ "$f" = deform ] || test -f "$prefix/share/wrinkles/shaders/msl/$f.comp.metal" || { echo "check_install: no MSL of $f installed"; exit 1; }  # Metal: no double
   done
   cmake -S "$source_dir/examples/vulkan" -B "$work/vulkan" -DCMAKE_PREFIX_PATH="$prefix" > "$work/vulkan.log"
   cmake --build "$work/vulkan" > "$work/vulkan-build.log"

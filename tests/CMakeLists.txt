@@ -153,9 +153,10 @@ add_test(NAME shaders.vulkan_and_hlsl
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_shaders.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/shader_check)
 # The compute pipeline's HLSL compiled back by glslang and run on Vulkan (lavapipe) against the built-in SPIR-V and the CPU.
 if(WRINKLES_HAVE_VULKAN AND WRINKLES_COMPUTE_TRANSLATED)
+  list(LENGTH WRINKLES_COMPUTE_SPIRV wrinkles_compute_count)
   add_test(NAME shaders.hlsl_runs_on_vulkan
     COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_hlsl.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/hlsl_check
-            $<TARGET_FILE:wrinkles_cli>)
+            $<TARGET_FILE:wrinkles_cli> ${wrinkles_compute_count})
   set_tests_properties(shaders.hlsl_runs_on_vulkan PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 

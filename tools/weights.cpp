@@ -41,7 +41,7 @@ constexpr const char* kUsage =
     "time 0, angle smoothing, exact welding, gains 1, bias from _WRINKLE_BIAS when present, the CPU core.\n"
     "--device gl-* computes them on the GPU (headless OpenGL 4.5) by that path and reads them back\n"
     "(gl-texture: the blurred UV-space weights sampled at each vertex's UV); --device vulkan runs the\n"
-    "compute pipeline on a Vulkan 1.1 device (positions deformed on the CPU). Without --out the CSV goes\n"
+    "compute pipeline on a Vulkan 1.1 device (the mesh deformed there too). Without --out the CSV goes\n"
     "to standard output; with it, the file is written atomically. --node (repeatable) keeps only the\n"
     "deformed nodes named. Beyond the talk (the CPU core, gl-compute and vulkan):\n"
     "--measure edge (welded edge lengths)\n"
@@ -149,8 +149,9 @@ Status node_strain(const WeightsOptions& o, const io::Scene& scene, const io::In
 }
 
 #ifdef WRINKLES_HAVE_VULKAN
-// One node's weights by the Vulkan compute pipeline: each simulation time's positions deformed on the
-// CPU (as the CPU path deforms them) and uploaded; -1 to go on, else the exit code.
+// One node's weights by the Vulkan compute pipeline, the mesh deformed on the GPU at each simulation
+// time (in double where the device has shaderFloat64; WRINKLES_VULKAN_DEFORM=float asks for the float
+// variant); -1 to go on, else the exit code.
 int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
                    const Topology& topology, WeightsGpu& g, std::vector<float>& weights) {
   StrainTopology strain;
@@ -160,13 +161,28 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
   const std::string where = o.file + ": nodes[" + std::to_string(node) + "]: --device vulkan: ";
   if (Status error = mesh.upload(topology, inst.bias, measured ? &strain : nullptr, g.own_shaders ? &g.shaders : nullptr); !error)
     return fail(where + error.message);
+  const gl::MeshData data = gl::make_mesh_data(scene, inst, topology);
+  const vk::DeformSource source{.rest = data.rest, .normals = data.normals, .tangents = data.tangents, .joints = data.joints,
+                                .joint_weights = data.joint_weights, .influences = data.influences, .morph_count = data.morph_count,
+                                .morph_deltas = data.morph_deltas};
+  const char* precision = std::getenv("WRINKLES_VULKAN_DEFORM");
+  const bool in_float = precision && std::strcmp(precision, "float") == 0;
+  if (Status error = mesh.upload_deformation(source, in_float ? vk::DeformPrecision::float32 : vk::DeformPrecision::best); !error)
+    return fail(where + error.message);
   vk::WeightSettings settings{.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
-  const std::vector<float> times = o.strain.plain() ? std::vector<float>{o.time} : simulation_times(o);
-  Deformer deformer;
+  static_assert(sizeof(io::Mat4) == 16 * sizeof(float));
   float previous = 0;
-  for (const float t : times) {
+  for (const float t : simulation_times(o)) {  // the same frames as the CPU's
+    io::Pose at;
+    io::evaluate_pose(scene, animation, t, at);
+    const io::SkinningPose skin = io::skinning_pose(scene, node, at);
+    vk::Pose pose{.skinned = skin.skinned,
+                  .joint_matrices = {skin.joint_matrices.empty() ? nullptr : skin.joint_matrices[0].data(), 16 * skin.joint_matrices.size()},
+                  .inv_scale = skin.inv_scale,
+                  .morph_weights = at.morph[size_t(node)]};
+    for (int k = 0; k < 3; ++k) pose.rest_origin[k] = skin.rest_origin[k];
     settings.dt = t - previous, previous = t;
-    if (Status error = mesh.update(deformer.at(scene, animation, node, t), 0, settings); !error) return fail(where + error.message);
+    if (Status error = mesh.update(pose, settings); !error) return fail(where + error.message);
   }
   if (Status error = mesh.read_weights(weights); !error) return fail(where + error.message);
   if (g.vulkan->validation_messages())

@@ -6,7 +6,14 @@
 
 layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTICES) readonly buffer Vertices { VertexIn vertices[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_MORPH_DELTAS) readonly buffer MorphDeltas { float morph_deltas[]; };
-layout(std430, WR_SET_SSBO binding = WR_SSBO_JOINT_MATRICES) readonly buffer JointMatrices { mat4 joint_matrices[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_JOINT_MATRICES) readonly buffer JointMatrices { vec4 joint_columns[]; };
+
+// Joint j's matrix (column-major, 4 columns a joint). Read as columns, not as a mat4 array: the HLSL
+// that spirv-cross makes of a mat4 array loads a uint matrix, which glslang's HLSL front end turns into
+// SPIR-V that spirv-val refuses.
+mat4 wr_joint_matrix(uint j) {
+  return mat4(joint_columns[4u * j], joint_columns[4u * j + 1u], joint_columns[4u * j + 2u], joint_columns[4u * j + 3u]);
+}
 layout(std430, WR_SET_SSBO binding = WR_SSBO_MORPH_WEIGHTS) readonly buffer MorphWeights { float morph_weights[]; };
 
 uint wr_joint(uint v, uint k) { return k < 4u ? vertices[v].joints0[k] : vertices[v].joints1[k - 4u]; }
@@ -48,7 +55,7 @@ vec3 wr_deform_position(uint v) {
     float w = wr_joint_weight(v, k);
     uint j = wr_joint(v, k);
     if (w == 0.0 || j >= mesh.joint_count) continue;
-    WR_REAL4X4 m = WR_REAL4X4(joint_matrices[j]);
+    WR_REAL4X4 m = WR_REAL4X4(wr_joint_matrix(j));
     precise WR_REAL3 q = m[0].xyz * p.x + m[1].xyz * p.y + m[2].xyz * p.z + m[3].xyz;
     r += WR_REAL(w) * q;
   }
@@ -64,7 +71,7 @@ vec3 wr_deform_direction(uint v, vec3 d) {
     float w = wr_joint_weight(v, k);
     uint j = wr_joint(v, k);
     if (w == 0.0 || j >= mesh.joint_count) continue;
-    r += w * (mat3(joint_matrices[j]) * d);
+    r += w * (mat3(wr_joint_matrix(j)) * d);
   }
   return r;
 }

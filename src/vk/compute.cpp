@@ -140,8 +140,15 @@ std::unique_ptr<Context> Context::create(Status& error, const ContextOptions& op
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue = vk_struct<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);
   queue.queueFamilyIndex = c->queue_family_, queue.queueCount = 1, queue.pQueuePriorities = &priority;
+  // shaderFloat64 where the device has it: the GPU deformation then runs in double, as the CPU does.
+  VkPhysicalDeviceFeatures has{};
+  vkGetPhysicalDeviceFeatures(c->physical_, &has);
+  VkPhysicalDeviceFeatures enabled{};
+  enabled.shaderFloat64 = has.shaderFloat64;
+  c->float64_ = has.shaderFloat64 == VK_TRUE;
   VkDeviceCreateInfo device = vk_struct<VkDeviceCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO);
   device.queueCreateInfoCount = 1, device.pQueueCreateInfos = &queue;
+  device.pEnabledFeatures = &enabled;
   if (VkResult r = vkCreateDevice(c->physical_, &device, nullptr, &c->device_); r != VK_SUCCESS) {
     error = failure("vkCreateDevice", r);
     return nullptr;
@@ -158,6 +165,7 @@ std::unique_ptr<Context> Context::adopt(const HostDevice& host, Status& error) {
   std::unique_ptr<Context> c(ContextAccess::make());
   c->instance_ = host.instance, c->physical_ = host.physical_device, c->device_ = host.device;
   c->queue_family_ = host.queue_family, c->queue_ = host.queue;
+  c->float64_ = host.shader_float64;
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(c->physical_, &props);
   c->device_name_ = props.deviceName;
@@ -234,6 +242,10 @@ struct ComputeMesh::Impl {
   VkDescriptorSetLayout set_layouts[2] = {};
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipelines[pipeline_count] = {};
+  VkPipeline deform = VK_NULL_HANDLE;                   // after upload_deformation
+  std::vector<uint32_t> deform_code[2];                 // deform.comp's SPIR-V: in double, in float
+  gl::MeshParams pose{};                                // the deformation's fields of MeshParams
+  size_t joint_capacity = 0;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkDescriptorSet sets[2] = {};  // set 0 with (POINTS_IN, POINTS_OUT) = (B, A), and = (A, B)
   VkDescriptorSet uniforms = VK_NULL_HANDLE;
@@ -249,6 +261,7 @@ struct ComputeMesh::Impl {
     if (pool) vkDestroyDescriptorPool(device, pool, nullptr);
     for (VkPipeline p : pipelines)
       if (p) vkDestroyPipeline(device, p, nullptr);
+    if (deform) vkDestroyPipeline(device, deform, nullptr);
     if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
     for (VkDescriptorSetLayout l : set_layouts)
       if (l) vkDestroyDescriptorSetLayout(device, l, nullptr);
@@ -304,18 +317,45 @@ struct ComputeMesh::Impl {
     for (int p = 0; p < pipeline_count; ++p) {
       const std::vector<uint32_t>* code = shaders.find(kPipelineShaders[p]);
       if (!code) return Status::failure(Result::invalid_argument, std::string("Vulkan: no SPIR-V for ") + kPipelineShaders[p]);
-      VkShaderModuleCreateInfo module_info = vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
-      module_info.codeSize = code->size() * 4, module_info.pCode = code->data();
-      VkShaderModule module;
-      if (VkResult r = vkCreateShaderModule(device, &module_info, nullptr, &module); r != VK_SUCCESS)
-        return failure(std::string("vkCreateShaderModule of ") + kPipelineShaders[p], r);
-      VkComputePipelineCreateInfo pipeline = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
-      pipeline.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main", nullptr};
-      pipeline.layout = layout;
-      const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &pipeline, nullptr, &pipelines[p]);
-      vkDestroyShaderModule(device, module, nullptr);
-      if (r != VK_SUCCESS) return failure(std::string("building the pipeline of ") + kPipelineShaders[p], r);
+      if (Status e = make_pipeline(*code, kPipelineShaders[p], pipelines[p]); !e) return e;
     }
+    const char* deform_names[2] = {"deform.comp", "deform_float.comp"};
+    for (int k = 0; k < 2; ++k)
+      if (const std::vector<uint32_t>* code = shaders.find(deform_names[k])) deform_code[k] = *code;
+    return {};
+  }
+
+  Status make_pipeline(const std::vector<uint32_t>& code, const char* name, VkPipeline& out) {
+    VkShaderModuleCreateInfo module_info = vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
+    module_info.codeSize = code.size() * 4, module_info.pCode = code.data();
+    VkShaderModule module;
+    if (VkResult r = vkCreateShaderModule(device, &module_info, nullptr, &module); r != VK_SUCCESS)
+      return failure(std::string("vkCreateShaderModule of ") + name, r);
+    VkComputePipelineCreateInfo pipeline = vk_struct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
+    pipeline.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main", nullptr};
+    pipeline.layout = layout;
+    const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &pipeline, nullptr, &out);
+    vkDestroyShaderModule(device, module, nullptr);
+    if (r != VK_SUCCESS) return failure(std::string("building the pipeline of ") + name, r);
+    return {};
+  }
+
+  // A new buffer of `bytes` holding `data` at storage binding `binding`, in both sets (the GPU is idle
+  // between updates).
+  Status replace(const Context& c, uint32_t binding, size_t bytes, const void* data) {
+    Buffer& b = storage[binding];
+    if (b.buffer) vkDestroyBuffer(device, b.buffer, nullptr);
+    if (b.memory) vkFreeMemory(device, b.memory, nullptr);
+    b = Buffer{};
+    if (Status e = make(c, b, bytes, data, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !e) return e;
+    VkDescriptorBufferInfo info{b.buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w[2];
+    for (int s = 0; s < 2; ++s) {
+      w[s] = vk_struct<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+      w[s].dstSet = sets[s], w[s].dstBinding = binding, w[s].descriptorCount = 1, w[s].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      w[s].pBufferInfo = &info;
+    }
+    vkUpdateDescriptorSets(device, 2, w, 0, nullptr);
     return {};
   }
 
@@ -437,12 +477,93 @@ Status ComputeMesh::upload(const Topology& topology, std::span<const float> bias
   vertex_count_ = V, face_count_ = F;
   measure_ = strain ? strain->measure() : Measure::area;
   temporal_started_ = false;
+  double_deform_ = false;
   smoothing_ = topology.smoothing();
   return {};
 }
 
 Status ComputeMesh::update(const float* deformed, size_t stride, const WeightSettings& settings) {
   if (!impl_) return Status::failure(Result::invalid_argument, "ComputeMesh::update before a successful upload");
+  if (!stride) stride = 3 * sizeof(float);
+  auto* out = static_cast<gl::DeformedVertex*>(impl_->storage[WR_SSBO_DEFORMED].mapped);
+  for (size_t v = 0; v < vertex_count_; ++v) {
+    const float* p = reinterpret_cast<const float*>(reinterpret_cast<const unsigned char*>(deformed) + v * stride);
+    gl::DeformedVertex& d = out[v];
+    d.position[0] = p[0], d.position[1] = p[1], d.position[2] = p[2], d.position[3] = 1.0f;
+  }
+  return run(settings, false);
+}
+
+Status ComputeMesh::upload_deformation(const DeformSource& s, DeformPrecision precision) {
+  if (!impl_) return Status::failure(Result::invalid_argument, "ComputeMesh::upload_deformation before a successful upload");
+  Impl& m = *impl_;
+  const size_t V = vertex_count_;
+  auto wrong = [&](const char* what, size_t got, size_t want) {
+    return Status::failure(Result::invalid_argument, std::string("DeformSource::") + what + " has " + std::to_string(got) + " values, " +
+                                                         std::to_string(want) + " expected for " + std::to_string(V) + " vertices");
+  };
+  if (s.rest.size() != 3 * V) return wrong("rest", s.rest.size(), 3 * V);
+  if (!s.normals.empty() && s.normals.size() != 3 * V) return wrong("normals", s.normals.size(), 3 * V);
+  if (!s.tangents.empty() && s.tangents.size() != 4 * V) return wrong("tangents", s.tangents.size(), 4 * V);
+  const bool skin = !s.joints.empty();
+  if (skin && s.joints.size() != 8 * V) return wrong("joints", s.joints.size(), 8 * V);
+  if (skin && s.joint_weights.size() != 8 * V) return wrong("joint_weights", s.joint_weights.size(), 8 * V);
+  if (skin && s.influences.size() != V) return wrong("influences", s.influences.size(), V);
+  if (s.morph_deltas.size() != size_t(s.morph_count) * 3 * V) return wrong("morph_deltas", s.morph_deltas.size(), size_t(s.morph_count) * 3 * V);
+  uint32_t influences = 0;
+  for (size_t v = 0; skin && v < V; ++v) {
+    if (s.influences[v] != 0 && s.influences[v] != 4 && s.influences[v] != 8)
+      return Status::failure(Result::invalid_argument, "DeformSource::influences[" + std::to_string(v) + "] is " + std::to_string(s.influences[v]) + " (0, 4 or 8)");
+    influences = std::max(influences, s.influences[v]);
+  }
+  const bool in_double = precision == DeformPrecision::best && context_->shader_float64();
+  const std::vector<uint32_t>& code = m.deform_code[in_double ? 0 : 1];
+  if (code.empty()) return Status::failure(Result::unsupported, std::string("Vulkan: no SPIR-V for ") + (in_double ? "deform.comp" : "deform_float.comp"));
+  if (m.deform) vkDestroyPipeline(m.device, m.deform, nullptr), m.deform = VK_NULL_HANDLE;
+  if (Status e = m.make_pipeline(code, in_double ? "deform.comp" : "deform_float.comp", m.deform); !e) return e;
+  // The VertexIn records keep what upload wrote (bias, group, point, seam) and get the rest data and skin.
+  auto* records = static_cast<gl::VertexIn*>(m.storage[WR_SSBO_VERTICES].mapped);
+  for (size_t v = 0; v < V; ++v) {
+    gl::VertexIn& o = records[v];
+    for (int k = 0; k < 3; ++k) o.rest[k] = s.rest[3 * v + k], o.normal[k] = s.normals.empty() ? (k == 2 ? 1.0f : 0.0f) : s.normals[3 * v + k];
+    for (int k = 0; k < 3; ++k) o.tangent[k] = s.tangents.empty() ? (k == 0 ? 1.0f : 0.0f) : s.tangents[4 * v + k];
+    o.tangent[3] = s.tangents.empty() || s.tangents[4 * v + 3] == 0.0f ? 1.0f : s.tangents[4 * v + 3];
+    for (int k = 0; k < 4; ++k) {
+      o.joints0[k] = skin ? s.joints[8 * v + k] : 0, o.joints1[k] = skin ? s.joints[8 * v + 4 + k] : 0;
+      o.weights0[k] = skin ? s.joint_weights[8 * v + k] : 0.0f, o.weights1[k] = skin ? s.joint_weights[8 * v + 4 + k] : 0.0f;
+    }
+    o.influences = skin ? s.influences[v] : 0;
+  }
+  if (Status e = m.replace(*context_, WR_SSBO_MORPH_DELTAS, s.morph_deltas.size_bytes(), s.morph_deltas.data()); !e) return e;
+  if (Status e = m.replace(*context_, WR_SSBO_MORPH_WEIGHTS, std::max<size_t>(s.morph_count, 1) * 4, nullptr); !e) return e;
+  m.pose = {};
+  m.pose.morph_count = s.morph_count;
+  m.pose.influences = influences;
+  m.pose.inv_scale = 1.0f;
+  double_deform_ = in_double;
+  return {};
+}
+
+Status ComputeMesh::update(const Pose& pose, const WeightSettings& settings) {
+  if (!impl_ || !impl_->deform) return Status::failure(Result::invalid_argument, "ComputeMesh::update(Pose) before upload_deformation");
+  Impl& m = *impl_;
+  if (pose.joint_matrices.size() % 16) return Status::failure(Result::invalid_argument, "Pose::joint_matrices holds " + std::to_string(pose.joint_matrices.size()) + " floats, not 16 a joint");
+  const size_t J = pose.joint_matrices.size() / 16;
+  if (J > m.joint_capacity || !m.joint_capacity) {
+    m.joint_capacity = std::max<size_t>(J, 1);
+    if (Status e = m.replace(*context_, WR_SSBO_JOINT_MATRICES, m.joint_capacity * 64, nullptr); !e) return e;
+  }
+  if (J) std::memcpy(m.storage[WR_SSBO_JOINT_MATRICES].mapped, pose.joint_matrices.data(), J * 64);
+  auto* weights = static_cast<float*>(m.storage[WR_SSBO_MORPH_WEIGHTS].mapped);
+  for (uint32_t t = 0; t < m.pose.morph_count; ++t) weights[t] = t < pose.morph_weights.size() ? pose.morph_weights[t] : 0.0f;
+  m.pose.joint_count = uint32_t(J);
+  m.pose.skinned = pose.skinned ? 1u : 0u;
+  m.pose.inv_scale = pose.inv_scale;
+  for (int k = 0; k < 3; ++k) m.pose.rest_origin[k] = pose.rest_origin[k];
+  return run(settings, true);
+}
+
+Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   const StrainOptions& o = settings.strain;
   if (Status e = validate(o); !e) return e;
   if (o.measure != Measure::area && o.measure != measure_)
@@ -451,17 +572,11 @@ Status ComputeMesh::update(const float* deformed, size_t stride, const WeightSet
   const bool strain = !o.plain();
   const size_t V = vertex_count_, F = face_count_;
   Impl& m = *impl_;
-  if (!stride) stride = 3 * sizeof(float);
-  auto* out = static_cast<gl::DeformedVertex*>(m.storage[WR_SSBO_DEFORMED].mapped);
-  for (size_t v = 0; v < V; ++v) {
-    const float* p = reinterpret_cast<const float*>(reinterpret_cast<const unsigned char*>(deformed) + v * stride);
-    gl::DeformedVertex& d = out[v];
-    d.position[0] = p[0], d.position[1] = p[1], d.position[2] = p[2], d.position[3] = 1.0f;
-  }
   gl::MeshParams params{};
+  if (deform) params = m.pose;
   params.vertex_count = uint32_t(V), params.face_count = uint32_t(F);
   params.smoothing = uint32_t(smoothing_);
-  params.inv_scale = 1.0f;
+  if (!deform) params.inv_scale = 1.0f;
   params.gain_stretch = settings.gain_stretch, params.gain_compress = settings.gain_compress;
   params.weight_path = WR_PATH_COMPUTE;
   params.strain = strain ? 1u : 0u;
@@ -493,6 +608,12 @@ Status ComputeMesh::update(const float* deformed, size_t stride, const WeightSet
     barrier(VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   };
   // sets[0] writes POINTS_OUT = A (reads POINTS_IN = B); sets[1] the other way round.
+  if (deform) {
+    if (bound_set != 0) vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.layout, 0, 1, &m.sets[0], 0, nullptr), bound_set = 0;
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.deform);
+    vkCmdDispatch(cb, uint32_t((V + WR_GROUP_SIZE - 1) / WR_GROUP_SIZE), 1, 1);
+    barrier(VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+  }
   pass(face_weights, F, 0);
   if (!strain) {
     pass(gather, V, 0);
@@ -537,6 +658,8 @@ Status ComputeMesh::read_weights(std::vector<float>& out) const {
   for (size_t v = 0; v < vertex_count_; ++v) out[2 * v] = s[v], out[2 * v + 1] = t[v];
   return {};
 }
+
+VkBuffer ComputeMesh::deformed_buffer() const { return impl_ ? impl_->storage[WR_SSBO_DEFORMED].buffer : VK_NULL_HANDLE; }
 
 VkBuffer ComputeMesh::weights_buffer() const { return impl_ ? impl_->storage[WR_SSBO_VERTEX_WEIGHTS].buffer : VK_NULL_HANDLE; }
 

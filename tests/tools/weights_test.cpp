@@ -89,6 +89,32 @@ TEST(GltfCli, BadInputGivesOneLineAndNoOutput) {
   EXPECT_EQ(dir.temporaries(), 0u);
 }
 
+#ifdef WRINKLES_HAVE_VULKAN
+// `--device vulkan` deforms each mesh on the GPU (morph targets and skinning in double: lavapipe has
+// shaderFloat64) and gives the CPU's CSV byte for byte on every Blender export: skin and shape keys
+// (character), a skin with a UV seam (sleeve), an armature scaled 0.5 (sleeve_scaled), shape keys alone
+// (squash), at two times each.
+TEST(WeightsCli, VulkanDeformsOnTheGpuAndGivesTheCpusCsv) {
+  wr::test::TempFolder dir;
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan ? asan : "";
+  setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
+  setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);  // lavapipe's 256 unloaded bytes
+  for (const char* file : {"character.glb", "sleeve.glb", "sleeve_scaled.glb", "squash.glb"})
+    for (const char* time : {"0.3", "1.04"}) {
+      const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + file;
+      const CliRun cpu = run("weights " + path + " --time " + time, dir.path.string());
+      const CliRun vulkan = run("weights " + path + " --time " + time + " --device vulkan", dir.path.string());
+      ASSERT_EQ(cpu.code, 0) << cpu.err;
+      ASSERT_EQ(vulkan.code, 0) << file << ": " << vulkan.err;
+      EXPECT_EQ(vulkan.out, cpu.out) << file << " at " << time;
+    }
+  unsetenv("WRINKLES_VULKAN_VALIDATION");
+  if (asan) setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  else unsetenv("ASAN_OPTIONS");
+}
+#endif
+
 // `wrinkles weights --device gl-*`: the GPU's per-vertex weights in the same CSV as the CPU's.
 TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
   wr::test::TempFolder dir;

@@ -244,6 +244,89 @@ TEST_F(VulkanWeights, MisuseIsAStatusNotACrash) {
   EXPECT_EQ(Shaders::load("/nonexistent-folder", none).code, Result::file_not_found);
 }
 
+// The GPU deformation (deform.comp) on a wavy grid with one morph target and two joints that blend
+// across it. Expected positions: the shader's operations written out here in double in the same order
+// (rest - origin, + w * delta; each joint's M p with the columns summed x, y, z, then the translation;
+// the joints' weighted sum from 0; times inv_scale; rounded to float once), weighed by the CPU core.
+// In double the GPU's weights are those bits. The float variant rounds each of about 4 operations a
+// coordinate: positions (|p| < 2) off by delta < 4 * 2^-24 * 2 = 4.8e-7, so a face of edge h = 1/24
+// changes its area by a relative 2 * delta / h < 2.3e-5, and a vertex's weight (a mean of such
+// ratios) by no more: the bound below.
+TEST_F(VulkanWeights, TheGpuDeformationIsTheCpusOperationsInDouble) {
+  const Grid g = wavy_grid(24);
+  const size_t V = g.rest.size() / 3;
+  Topology t;
+  ASSERT_TRUE(build_topology(t, g.indices, g.rest.data(), V, 0).ok());
+  std::vector<float> delta(3 * V), weights(8 * V, 0.0f);
+  std::vector<uint32_t> joints(8 * V, 0), influences(V, 4);
+  for (size_t v = 0; v < V; ++v) {
+    const float x = g.rest[3 * v], y = g.rest[3 * v + 1];
+    delta[3 * v + 2] = 0.3f * std::sin(6.0f * x) * y;  // the morph target lifts a wave
+    joints[8 * v] = 0, joints[8 * v + 1] = 1;
+    weights[8 * v] = 1.0f - x, weights[8 * v + 1] = x;  // joint 1 takes over along x
+  }
+  // Joint 0: the identity; joint 1: a bend (rotation about y by 0.6 rad) with a stretch of 1.3 in x and
+  // a translation. Column-major.
+  const float c = std::cos(0.6f), s = std::sin(0.6f);
+  const float m[2][16] = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1},
+                          {1.3f * c, 0, -1.3f * s, 0, 0, 1, 0, 0, s, 0, c, 0, 0.25f, -0.1f, 0.4f, 1}};
+  const float origin[3] = {0.5f, 0.25f, 0.0f}, inv_scale = 0.8f, morph = 0.7f;
+  std::vector<float> expected(3 * V);
+  for (size_t v = 0; v < V; ++v) {
+    double p[3], r[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) p[k] = double(g.rest[3 * v + k]) - double(origin[k]), p[k] += double(morph) * double(delta[3 * v + k]);
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 3; ++k) {
+        const double q = double(m[j][k]) * p[0] + double(m[j][4 + k]) * p[1] + double(m[j][8 + k]) * p[2] + double(m[j][12 + k]);
+        r[k] += double(weights[8 * v + j]) * q;
+      }
+    for (int k = 0; k < 3; ++k) expected[3 * v + k] = float(r[k] * double(inv_scale));
+  }
+  const std::vector<float> cpu = cpu_weights(t, expected.data(), {});
+  ASSERT_GT(max_abs(cpu), 0.05f);  // the bend and the wave move the weights
+  DeformSource source;  // no normals or tangents: the weights need positions only
+  source.rest = g.rest, source.joints = joints, source.joint_weights = weights, source.influences = influences;
+  source.morph_count = 1, source.morph_deltas = delta;
+  Pose pose;
+  pose.skinned = true, pose.joint_matrices = {&m[0][0], 32}, pose.inv_scale = inv_scale;
+  pose.morph_weights = std::span<const float>(&morph, 1);
+  for (int k = 0; k < 3; ++k) pose.rest_origin[k] = origin[k];
+  for (DeformPrecision precision : {DeformPrecision::best, DeformPrecision::float32}) {
+    ComputeMesh mesh(*context_);
+    ASSERT_TRUE(mesh.upload(t, {}).ok());
+    const Status up = mesh.upload_deformation(source, precision);
+    ASSERT_TRUE(up.ok()) << up.message;
+    const Status run = mesh.update(pose, {});
+    ASSERT_TRUE(run.ok()) << run.message;
+    std::vector<float> gpu;
+    ASSERT_TRUE(mesh.read_weights(gpu).ok());
+    if (precision == DeformPrecision::best && context_->shader_float64()) {
+      EXPECT_TRUE(mesh.deforms_in_double());
+      EXPECT_EQ(gpu, cpu);
+    } else {
+      EXPECT_FALSE(mesh.deforms_in_double());
+      const float rounding = 4.0f * std::ldexp(1.0f, -24) * 2.0f, h = 1.0f / 24.0f;
+      EXPECT_LE(max_difference(gpu, cpu), 2.0f * rounding / h);
+    }
+    EXPECT_NE(mesh.deformed_buffer(), VkBuffer(VK_NULL_HANDLE));
+  }
+  // Misuse: a Status each, nothing run.
+  ComputeMesh mesh(*context_);
+  EXPECT_EQ(mesh.upload_deformation(source).code, Result::invalid_argument);  // before upload
+  ASSERT_TRUE(mesh.upload(t, {}).ok());
+  EXPECT_EQ(mesh.update(pose, {}).code, Result::invalid_argument);  // before upload_deformation
+  DeformSource wrong = source;
+  wrong.rest = std::span<const float>(g.rest).first(3 * V - 3);
+  EXPECT_NE(mesh.upload_deformation(wrong).message.find("DeformSource::rest has"), std::string::npos);
+  std::vector<uint32_t> five(V, 5);
+  wrong = source, wrong.influences = five;
+  EXPECT_NE(mesh.upload_deformation(wrong).message.find("influences[0] is 5"), std::string::npos);
+  ASSERT_TRUE(mesh.upload_deformation(source).ok());
+  Pose ragged = pose;
+  ragged.joint_matrices = ragged.joint_matrices.first(20);
+  EXPECT_EQ(mesh.update(ragged, {}).code, Result::invalid_argument);
+}
+
 // A host's own device, adopted: the library runs on it and leaves it to the host.
 TEST_F(VulkanWeights, AnAdoptedDeviceRunsThePipelineAndStaysTheHosts) {
   const HostDevice host{VK_NULL_HANDLE, context_->physical_device(), context_->device(), context_->queue_family(), context_->queue()};
