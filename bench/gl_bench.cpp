@@ -12,10 +12,12 @@
 //                                 ratio_to_base = wrinkles / base (the target: <= 1.5 on
 //                                 llvmpipe).
 //   vk_vs_gl_compute/<tris>       one frame of the compute pipeline on Vulkan (wrinkles::vk: the
-//                                 bent positions uploaded, then the face pass and the gather) and on
-//                                 the GL (update_weights on the compute path: deformation by the morph
+//                                 bent positions uploaded, then the face pass and the gather; and
+//                                 again deformed on the GPU by the morph target) and on the GL
+//                                 (update_weights on the compute path: deformation by the morph
 //                                 target, then the same passes), wall-clock to completion, in the same
-//                                 loop; reports vk_ms, gl_ms and ratio_vk_to_gl. Here Vulkan is
+//                                 loop; reports vk_ms, vk_deform_ms, gl_ms, ratio_vk_to_gl and
+//                                 ratio_vk_deform_to_gl. Here Vulkan is
 //                                 lavapipe and the GL llvmpipe (both on the CPU: only the ratio means
 //                                 anything).
 // The weight cases' mesh is the procedural sleeve (a tube with a UV seam), bent 100 degrees through
@@ -238,12 +240,22 @@ void BM_vk_vs_gl_compute(benchmark::State& state) {
   Status error;
   static std::unique_ptr<vk::Context> vulkan = vk::Context::create(error);
   if (!vulkan) return state.SkipWithError(("no Vulkan device: " + error.message).c_str());
-  vk::ComputeMesh mesh(*vulkan);
+  vk::ComputeMesh mesh(*vulkan), deforming(*vulkan);
   check(mesh.upload(s->topology, {}));
   std::vector<float> bent(3 * s->tube.vertex_count());
   bend_tube(bent.data(), s->tube, 100);
+  // The same bend as the GL's morph target, deformed on the GPU (deform.comp).
+  std::vector<float> delta(bent.size());
+  for (size_t i = 0; i < bent.size(); ++i) delta[i] = bent[i] - s->tube.positions[i];
+  check(deforming.upload(s->topology, {}));
+  vk::DeformSource source;
+  source.rest = s->tube.positions, source.morph_count = 1, source.morph_deltas = delta;
+  check(deforming.upload_deformation(source));
+  const float one = 1.0f;
+  vk::Pose pose;
+  pose.morph_weights = std::span<const float>(&one, 1);
   using clock = std::chrono::steady_clock;
-  double vk_ms = 0, gl_ms = 0;
+  double vk_ms = 0, vk_deform_ms = 0, gl_ms = 0;
   for (auto _ : state) {
     const auto t0 = clock::now();
     check(mesh.update(bent.data(), 0, {}));
@@ -251,13 +263,17 @@ void BM_vk_vs_gl_compute(benchmark::State& state) {
     s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute});
     glFinish();
     const auto t2 = clock::now();
-    const double v = std::chrono::duration<double, std::milli>(t1 - t0).count(), g = std::chrono::duration<double, std::milli>(t2 - t1).count();
-    vk_ms += v, gl_ms += g;
-    state.SetIterationTime(v * 1e-3);
+    check(deforming.update(pose, {}));
+    const auto t3 = clock::now();
+    auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    vk_ms += ms(t0, t1), gl_ms += ms(t1, t2), vk_deform_ms += ms(t2, t3);
+    state.SetIterationTime(ms(t0, t1) * 1e-3);
   }
   state.counters["vk_ms"] = vk_ms / double(state.iterations());
+  state.counters["vk_deform_ms"] = vk_deform_ms / double(state.iterations());
   state.counters["gl_ms"] = gl_ms / double(state.iterations());
   state.counters["ratio_vk_to_gl"] = vk_ms / gl_ms;
+  state.counters["ratio_vk_deform_to_gl"] = vk_deform_ms / gl_ms;
   state.counters["vertices"] = double(s->mesh.vertex_count());
   state.SetLabel(vulkan->device_name() + " vs " + s->context->renderer());
 }
