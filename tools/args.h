@@ -1,6 +1,9 @@
 // Small helpers for the subcommands' argument parsing: every failure is one line on stderr.
 #pragma once
 
+#include <sys/stat.h>
+
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -153,6 +156,22 @@ inline bool size_option(const char* command, const char* value, uint32_t& w, uin
   report(command, "--size must be WxH with each side in " + std::to_string(kMinImageSide) + ".." + std::to_string(kMaxImageSide) +
                       ", got '" + value + "'", 2);
   return false;
+}
+
+// Whether `path` ends in `extension` (".csv"), in any case.
+inline bool has_extension(const std::string& path, const std::string& extension) {
+  if (path.size() <= extension.size()) return false;
+  for (size_t i = 0; i < extension.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(path[path.size() - extension.size() + i])) != extension[i]) return false;
+  return true;
+}
+
+// Whether `path` may take an output of the format `extension` names: a name ending in it, or a
+// device or FIFO that is there already (/dev/null, /dev/stdout, a named pipe: written in place).
+inline bool output_named_as(const std::string& path, const std::string& extension) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) return true;
+  return has_extension(path, extension);
 }
 
 // The animation named `name`, or numbered by it ("0", "1"...); -1 if there is none.

@@ -19,6 +19,35 @@
 
 namespace wr::tools {
 
+// The edit distance (insertions, deletions, substitutions) between two words.
+inline size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The name of `names` nearest to `typed`, if it is near (at most 2 edits, or a third of its length);
+// else "". Used for "did you mean ...?" on options and on commands.
+inline std::string nearest_name(const std::string& typed, const std::vector<std::string>& names) {
+  std::string best;
+  size_t best_d = std::string::npos;
+  for (const std::string& name : names) {
+    const size_t d = edit_distance(typed, name);
+    if (d < best_d) best_d = d, best = name;
+  }
+  if (best.empty() || best_d > std::max<size_t>(2, best.size() / 3)) return "";
+  return best;
+}
+
 class CommandLine {
  public:
   // `values`: options that take a value ("--time"); `flags`: options that do not ("--no-dynamic").
@@ -83,32 +112,12 @@ class CommandLine {
  private:
   // "; did you mean --x?" for the known option nearest to `typed` by edit distance, if it is near.
   std::string suggestion(const std::string& typed) const {
-    std::string best;
-    size_t best_d = std::string::npos;
-    for (const std::string& name : names_) {
-      const size_t d = distance(typed, name);
-      if (d < best_d) best_d = d, best = name;
-    }
     // A short option ("-o") means the long one with its letter ("--out").
     if (typed.size() == 2 && typed[0] == '-' && typed[1] != '-')
       for (const std::string& name : names_)
         if (name.size() > 2 && name[2] == typed[1]) return "; did you mean " + name + "?";
-    if (best.empty() || best_d > std::max<size_t>(2, best.size() / 3)) return "";
-    return "; did you mean " + best + "?";
-  }
-  static size_t distance(const std::string& a, const std::string& b) {
-    std::vector<size_t> row(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-      size_t diagonal = row[0];
-      row[0] = i;
-      for (size_t j = 1; j <= b.size(); ++j) {
-        const size_t up = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-        diagonal = up;
-      }
-    }
-    return row[b.size()];
+    const std::string best = nearest_name(typed, names_);
+    return best.empty() ? "" : "; did you mean " + best + "?";
   }
 
   const char* command_;

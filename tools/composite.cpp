@@ -223,8 +223,12 @@ int composite_rig(const CompositeOptions& o) {
   ThreadPool pool(o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
   if (!o.frames) {
     if (const int r = bake_rig_at(o, in, o.time, o.out_path, pool); r >= 0) return r;
-    std::printf("wrinkles composite: wrote %s (%ux%u, %zu maps, %zu regions at %g s, blend %s)\n", o.out_path.c_str(), in.bake.base->width,
-                in.bake.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.time), to_string(in.character.rig.blend));
+    std::string layers;  // the colour and occlusion bakes beside it
+    for (const std::string* layer : {&o.color_out, &o.occlusion_out})
+      if (!layer->empty()) layers += " and " + *layer;
+    std::printf("wrinkles composite: wrote %s%s (%ux%u, %zu maps, %zu regions at %g s, blend %s)\n", o.out_path.c_str(), layers.c_str(),
+                in.bake.base->width, in.bake.base->height, in.character.maps.size(), in.character.rig.regions.size(), double(o.time),
+                to_string(in.character.rig.blend));
     return 0;
   }
   struct stat st;

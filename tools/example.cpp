@@ -123,6 +123,10 @@ int example(int argc, char** argv) {
     const char* value = text.c_str();
     if (!std::strcmp(a, "--heatmap")) {
       heatmap = value;
+      if (!output_named_as(heatmap, ".png")) {
+        std::fprintf(stderr, "wrinkles example: --heatmap %s: the heat map is a PNG (the name must end in .png)\n", value);
+        return 2;
+      }
     } else if (!std::strcmp(a, "--bend")) {
       if (!parse_number(value, -170.0, 170.0, bend)) {
         std::fprintf(stderr, "wrinkles example: --bend must be a number of degrees in [-170, 170], got '%s'\n", value);
@@ -135,9 +139,9 @@ int example(int argc, char** argv) {
       }
     } else if (!std::strcmp(a, "--rings") || !std::strcmp(a, "--segments") || !std::strcmp(a, "--threads")) {
       double& target = a[2] == 'r' ? rings : a[2] == 's' ? segments : threads;
-      const double lo = a[2] == 'r' ? 2 : a[2] == 's' ? 3 : 1;
-      if (!parse_number(value, lo, 4096, target) || target != std::floor(target)) {
-        std::fprintf(stderr, "wrinkles example: %s must be a whole number in [%g, 4096], got '%s'\n", a, lo, value);
+      const double lo = a[2] == 'r' ? 2 : a[2] == 's' ? 3 : 1, hi = a[2] == 't' ? 256 : 4096;  // threads: as every command
+      if (!parse_number(value, lo, hi, target) || target != std::floor(target)) {
+        std::fprintf(stderr, "wrinkles example: %s must be a whole number in [%g, %g], got '%s'\n", a, lo, hi, value);
         return 2;
       }
     } else {
@@ -169,7 +173,7 @@ int example(int argc, char** argv) {
       std::fprintf(stderr, "wrinkles example: %s\n", error.c_str());
       return 1;
     }
-    std::printf("  heat map  %s (bands: angle, uniform, none, vertex-index; seam in the middle)\n", heatmap.c_str());
+    std::printf("wrinkles example: wrote %s (the heat map; bands: angle, uniform, none, vertex-index; seam in the middle)\n", heatmap.c_str());
   }
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <new>
 
+#include "cli.h"
 #include "commands.h"
 #include "interrupt.h"
 #include "viewer.h"
@@ -23,7 +24,7 @@ void usage(FILE* out) {
                "  render     images of a character with wrinkles on the GPU (headless OpenGL 4.5)\n"
                "  rig        rig init: a starter wrinkle rig for a character (regions from its morph targets)\n"
                "\n"
-               "Run 'wrinkles <command> --help' for a command's options.\n");
+               "Run 'wrinkles <command> --help' for a command's options; 'wrinkles --version' prints the version.\n");
 }
 
 }  // namespace
@@ -42,6 +43,10 @@ int dispatch(int argc, char** argv) {
     usage(stdout);
     return 0;
   }
+  if (!std::strcmp(command, "--version") || !std::strcmp(command, "version")) {
+    std::printf("wrinkles %s\n", WRINKLES_VERSION_STRING);
+    return 0;
+  }
   if (!std::strcmp(command, "example")) return wr::tools::example(argc - 2, argv + 2);
   if (!std::strcmp(command, "composite")) return wr::tools::composite(argc - 2, argv + 2);
   if (!std::strcmp(command, "inspect")) return wr::tools::inspect(argc - 2, argv + 2);
@@ -57,7 +62,9 @@ int dispatch(int argc, char** argv) {
     return 1;
 #endif
   }
-  std::fprintf(stderr, "wrinkles: unknown command '%s' (try 'wrinkles --help')\n", command);
+  const std::string nearest = wr::tools::nearest_name(command, {"demo", "example", "composite", "inspect", "weights", "view", "render", "rig", "help"});
+  std::fprintf(stderr, "wrinkles: unknown command '%s'%s (try 'wrinkles --help')\n", command,
+               nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str());
   return 2;
 }
 

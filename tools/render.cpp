@@ -312,10 +312,10 @@ int render(int argc, char** argv) {
   const std::string what = std::to_string(character.parts.size()) + (character.parts.size() == 1 ? " node" : " nodes") + ", " +
                            std::to_string(deformed) + " deformed";
   if (o.frames)
-    std::printf("wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(), o.out.c_str(), o.width, o.height, what.c_str(),
+    std::printf("wrinkles render: wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(), o.out.c_str(), o.width, o.height, what.c_str(),
                 to_string(o.path), g.context->renderer().c_str());
   else
-    std::printf("wrote %s (%ux%u, %s, %s path, %s)\n", o.out.c_str(), o.width, o.height, what.c_str(), to_string(o.path),
+    std::printf("wrinkles render: wrote %s (%ux%u, %s, %s path, %s)\n", o.out.c_str(), o.width, o.height, what.c_str(), to_string(o.path),
                 g.context->renderer().c_str());
   return 0;
 }

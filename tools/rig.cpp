@@ -292,7 +292,7 @@ int rig_init(int argc, char** argv) {
   expect_valid(io::load_rig(o.out, check));
 
   auto count = [](size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
-  std::printf("wrote %s: node \"%s\" (%s), %s (%s), %s\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(),
+  std::printf("wrinkles rig init: wrote %s: node \"%s\" (%s), %s (%s), %s\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(),
               count(rig.regions.size(), "region", "regions").c_str(),
               !o.capture.empty() ? "ARKit face preset driven by the take" : arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
               count(rig.masks.size(), "mask", "masks").c_str());

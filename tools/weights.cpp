@@ -93,7 +93,10 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
     o.device = v;
     if (o.device != "cpu" && o.device != "gl-geometry" && o.device != "gl-compute" && o.device != "gl-texture" && o.device != "vulkan")
       return fail("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan, got '" + o.device + "'", 2), false;
-  } else if (a == "--out") o.out_path = v;
+  } else if (a == "--out") {
+    o.out_path = v;
+    if (!output_named_as(o.out_path, ".csv")) return fail("--out " + o.out_path + ": the weights are CSV (the name must end in .csv)", 2), false;
+  }
   else if (a == "--node") o.node_names.push_back(v);
   else return fail("unknown option '" + a + "' (try --help)", 2), false;
   return true;
@@ -284,6 +287,8 @@ int write_csv(const WeightsOptions& o, const std::string& csv) {
   if (!out.ok()) return fail(out.error().message);
   if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(o.out_path + ": write failed (" + std::strerror(errno) + ")");
   if (Status error = out.commit(); !error) return fail(error.message);
+  const size_t rows = size_t(std::count(csv.begin(), csv.end(), '\n')) - 1;
+  std::printf("wrinkles weights: wrote %s (%zu vertices)\n", o.out_path.c_str(), rows);
   return 0;
 }
 

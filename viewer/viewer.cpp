@@ -42,6 +42,7 @@
 #include "wrinkles/gl/renderer.h"
 #include "wrinkles/gl/window.h"
 #include "character.h"
+#include "wrinkles/io/image.h"
 #include "wrinkles/io/png.h"
 
 namespace wr::viewer {
@@ -327,7 +328,7 @@ class App {
   std::string screenshot(const std::string& path) {
     std::vector<uint8_t> rgba;
     target->read_rgba8(rgba);
-    return io::write_png(path, {rgba.data(), target_w, target_h, 4, 8, 0}).message;
+    return io::write_image(path, {rgba.data(), target_w, target_h, 4, 8, 0}).message;
   }
 
   // The beyond-the-talk settings (the compute path runs them; what it cannot is said in the status line).
@@ -474,8 +475,11 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
   else if (a == "--no-dynamic") o.dynamic = false;
   else if (a == "--no-layers") o.layers = false;
   else if (a == "--time") return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
-  else if (a == "--screenshot") o.screenshot_path = v;
-  else if (a == "--window-screenshot") o.window_shot_path = v;
+  else if (a == "--screenshot" || a == "--window-screenshot") {
+    if (io::image_format(v) == io::ImageFormat::none)
+      return fail(a + " " + v + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2), false;
+    (a == "--screenshot" ? o.screenshot_path : o.window_shot_path) = v;
+  }
   else if (a == "--drop") o.drops.push_back(v);
   else if (a == "--node") o.nodes.push_back(v);
   else if (a == "--size") return tools::size_option("view", v, o.width, o.height);
@@ -484,7 +488,7 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
     const size_t eq = s.find('=');
     float value;
     if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 || value > 1)
-      return fail("--set must be REGION=VALUE (REGION.MAP=VALUE for a maps rig) with VALUE in [-1, 1], got '" + s + "'", 2), false;
+      return fail("--set must be REGION=VALUE with VALUE in [-1, 1], or REGION.MAP=VALUE (a maps rig) with VALUE in [0, 1]; got '" + s + "'", 2), false;
     o.sets[s.substr(0, eq)] = value;
   } else if (a == "--view") return o.view_given = true, tools::enum_option("view", a, v, o.view);
   else if (a == "--path") return o.path_given = true, tools::enum_option("view", a, v, o.path);
@@ -524,8 +528,21 @@ int apply_options(const ViewOptions& o, App& app) {
     if (c.has_rig)
       for (size_t r = 0; r < c.rig.regions.size(); ++r)
         for (size_t j = 0; j < sliders_per_region(c.rig); ++j) found |= slider_name(c.rig, r, j) == name;
-    if (!found)
+    if (!found) {
+      // REGION.MAP where the region is there but the map is not: name the maps it has.
+      const size_t dot = name.rfind('.');
+      const std::string region = dot == std::string::npos ? name : name.substr(0, dot);
+      const bool region_found = c.has_rig && std::any_of(c.rig.regions.begin(), c.rig.regions.end(), [&](const io::Region& r) { return r.name == region; });
+      if (region_found && dot != std::string::npos && !c.rig.signed_form) {
+        std::string maps;
+        for (const io::WrinkleMap& m : c.rig.maps) maps += (maps.empty() ? "" : ", ") + m.name;
+        return fail(app.scene().path + ": --set " + name + ": the rig has no map named '" + name.substr(dot + 1) + "' (its maps: " + maps + ")", 2);
+      }
       return fail(app.scene().path + ": no region named '" + name + "' (--set" + (c.has_rig && !c.rig.signed_form ? " takes REGION.MAP" : "") + ")", 2);
+    }
+    // A map slider runs 0 .. 1, a signed region -1 .. 1.
+    if (!c.rig.signed_form && value < 0)
+      return fail("--set " + name + "=" + std::to_string(value) + ": a map slider (REGION.MAP) takes VALUE in [0, 1]", 2);
   }
   app.settings.animated = o.animated;
   app.settings.layers = o.layers;
@@ -599,8 +616,10 @@ void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) 
 // What the first frame does for a script: --screenshot, --key (the --set values keyed at the time),
 // --save. -1 to go on, else the exit code.
 int first_frame_actions(const ViewOptions& o, App& app) {
-  if (!o.screenshot_path.empty())
+  if (!o.screenshot_path.empty()) {
     if (std::string e = app.screenshot(o.screenshot_path); !e.empty()) return fail(e);
+    std::printf("wrinkles view: wrote %s (%ux%u, the 3D view)\n", o.screenshot_path.c_str(), app.target_w, app.target_h);
+  }
   if (!o.key && !o.save) return -1;
   io::Character& c = app.scene().character;
   if (!c.has_rig) return fail(app.scene().path + ": --key and --save need a rig file", 2);
@@ -626,7 +645,8 @@ int first_frame_actions(const ViewOptions& o, App& app) {
 int window_screenshot(const std::string& path, int fw, int fh) {
   std::vector<uint8_t> rgba;
   gl::read_window_rgba8(uint32_t(fw), uint32_t(fh), rgba);
-  if (Status e = io::write_png(path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e) return fail(e.message);
+  if (Status e = io::write_image(path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e) return fail(e.message);
+  std::printf("wrinkles view: wrote %s (%dx%d, the window)\n", path.c_str(), fw, fh);
   return -1;
 }
 

@@ -43,7 +43,7 @@ Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
     const double mib = double(width) * double(height) * 8.0 * double(std::max(samples, 1u)) / (1024.0 * 1024.0);
     char what[320];
     std::snprintf(what, sizeof what, "cannot create a %ux%u render target with %u samples (%.0f MiB of colour and depth; the GL refused it, "
-                  "usually for want of memory: try a smaller --size or --samples 1)", width, height, std::max(samples, 1u), mib);
+                  "usually for want of memory: a smaller size or fewer samples may fit)", width, height, std::max(samples, 1u), mib);
     return Status::failure(Result::gpu_error, what);
   }
   if (samples) {

@@ -244,7 +244,7 @@ TEST(Character, RenderSaysWhatItDrew) {
     const std::string out = dir / "r.png";
     const CliRun r = run("render " + kCharacter + " --time 1.04 --size 96x64 --samples 1 --out " + out + " " + args, dir);
     ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(r.out.rfind("wrote " + out + " (96x64, " + what + ", compute path, ", 0), 0u) << r.out;
+    EXPECT_EQ(r.out.rfind("wrinkles render: wrote " + out + " (96x64, " + what + ", compute path, ", 0), 0u) << r.out;
   }
   const CliRun bad = run("render " + kCharacter + " --node Tail --out " + dir / "x.png", dir);
   EXPECT_EQ(bad.code, 1);

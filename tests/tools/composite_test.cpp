@@ -281,6 +281,7 @@ TEST_F(CompositeCli, RigColourAndOcclusionLayersFollowTheInfluences) {
   const CliRun r = run("composite --rig " + rig + " --time 0 --out " + dir / "n.png" + " --color-out " + dir / "c.png" +
                        " --occlusion-out " + dir / "o.png");
   ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + dir / "n.png" + " and " + dir / "c.png" + " and " + dir / "o.png" + " ("), std::string::npos) << r.output;
   Image color, occlusion;
   ASSERT_TRUE(wr::io::read_png(dir / "c.png", color));
   ASSERT_TRUE(wr::io::read_png(dir / "o.png", occlusion));

@@ -62,12 +62,16 @@ TEST(ExampleCli, VertexIndexModeSplitsTheSeamAndTheHeatMapIsWritten) {
 
 TEST(ExampleCli, BadOptionsExitTwoWithOneLine) {
   wr::test::TempFolder dir;
-  for (const char* args : {"example --bend nope", "example --bend 200", "example --rings 1", "example --smoothing fast"}) {
+  for (const char* args : {"example --bend nope", "example --bend 200", "example --rings 1", "example --smoothing fast", "example --heatmap h.jpg"}) {
     const CliRun r = wr::test::run_cli(args, dir.path.string());
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.rfind("wrinkles example: ", 0), 0u) << r.err;
   }
+  // --threads has the range every command gives it.
+  const CliRun threads = wr::test::run_cli("example --threads 4096", dir.path.string());
+  EXPECT_EQ(threads.code, 2);
+  EXPECT_EQ(threads.err, "wrinkles example: --threads must be a whole number in [1, 256], got '4096'\n");
 }
 
 }  // namespace

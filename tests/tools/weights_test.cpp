@@ -85,6 +85,12 @@ TEST(GltfCli, BadInputGivesOneLineAndNoOutput) {
   one_line(run("weights " + file + " --time soon", dir.path.string()), "--time must be a number", 2);
   one_line(run("weights " + file + " --bias-from-color q", dir.path.string()), "--bias-from-color must be r, g, b or a", 2);
   one_line(run("weights " + file + " --out " + dir / "missing/w.csv", dir.path.string()), "cannot write", 1);
+  one_line(run("weights " + file + " --out " + dir / "w.png", dir.path.string()), "--out " + dir / "w.png" + ": the weights are CSV (the name must end in .csv)", 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "w.png"));
+  // Written: one line saying so (the strip: 6 vertices), and nothing else on standard output.
+  const CliRun ok = run("weights " + file + " --out " + dir / "w.CSV", dir.path.string());
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(ok.out, "wrinkles weights: wrote " + dir / "w.CSV" + " (6 vertices)\n");
   one_line(run("inspect " + dir / "nope.gltf", dir.path.string()), "nope.gltf: cannot open", 1);
   EXPECT_EQ(dir.temporaries(), 0u);
 }

@@ -126,6 +126,20 @@ TEST_F(Viewer, AnUnknownRegionIsACommandLineError) {
   }
 }
 
+TEST_F(Viewer, SetValuesAndScreenshotNamesAreCheckedWithTheirOwnWords) {
+  // A maps rig's slider runs 0 .. 1; its map must be one of the rig's; a screenshot's format is its name's.
+  const ViewRun negative = view_run(assets.face_rig + " --set chin.compress=-0.5");
+  EXPECT_EQ(negative.code, 2);
+  EXPECT_NE(negative.err.find("a map slider (REGION.MAP) takes VALUE in [0, 1]"), std::string::npos) << negative.err;
+  const ViewRun nomap = view_run(assets.face_rig + " --set chin.nomap=1");
+  EXPECT_EQ(nomap.code, 2);
+  EXPECT_NE(nomap.err.find("the rig has no map named 'nomap' (its maps: "), std::string::npos) << nomap.err;
+  const ViewRun bmp = view_run(assets.face_rig + " --screenshot " + (dir.path / "x.bmp").string());
+  EXPECT_EQ(bmp.code, 2);
+  EXPECT_NE(bmp.err.find("the name must end in .png, .jpg or .jpeg"), std::string::npos) << bmp.err;
+  EXPECT_FALSE(fs::exists(dir.path / "x.bmp"));
+}
+
 TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
   const io::Image view = shot(assets.face_rig + " --time 3", "view.png", "900x500");
   const std::string png = (dir.path / "window.png").string();
