@@ -220,16 +220,19 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
   io::Pose pose;
   gl::WeightSettings settings{.path = o.path, .gain_stretch = character.gain_stretch, .gain_compress = character.gain_compress,
                               .texture_size = o.texture_size, .blur_radius = o.blur_radius, .strain = character.strain};
-  float simulated = 0;  // temporal smoothing: the last time simulated, from 0 at --step
+  float simulated = 0;  // temporal smoothing: the last time simulated, on the grid of k * --step from 0
   bool simulating = false;
   for (size_t i = 0; i < times.size(); ++i) {
-    while (character.strain.temporal() && simulated + o.step < times[i] - 1e-6f) {  // the steps before this frame
-      const float t = simulating ? simulated + o.step : 0.0f;
-      io::character_pose(character, animation, t, pose);
-      g.gpu.set_pose(character, pose);
-      settings.dt = t - simulated;
-      g.gpu.update_weights(g.renderer, settings);
-      simulated = t, simulating = true;
+    if (character.strain.temporal()) {  // the steps before this frame: the times `weights` visits too
+      std::vector<float> steps = io::simulation_steps(simulating ? simulated : -1.0f, times[i], o.step);
+      steps.pop_back();  // the frame's own time, below
+      for (const float t : steps) {
+        io::character_pose(character, animation, t, pose);
+        g.gpu.set_pose(character, pose);
+        settings.dt = simulating ? t - simulated : 0.0f;
+        g.gpu.update_weights(g.renderer, settings);
+        simulated = t, simulating = true;
+      }
     }
     io::character_pose(character, animation, times[i], pose);
     g.gpu.set_pose(character, pose);

@@ -455,9 +455,20 @@ Status bake_rig(const Character& c, const RigBake& bake, float time, Image& out,
 
 std::vector<float> simulation_times(float time, float step, bool temporal) {
   if (!temporal) return {time};
+  return simulation_steps(-1.0f, time, step);
+}
+
+std::vector<float> simulation_steps(float after, float time, float step) {
+  // The grid's times as floats, g_k = float(k * step) in double: those with after < g_k < time. The
+  // first k from an estimate, moved until it is the first above `after` (the estimate's rounding).
+  auto grid = [&](size_t k) { return float(double(k) * double(step)); };
   std::vector<float> times;
-  const size_t steps = size_t(std::ceil(double(time) / double(step) - 1e-9));
-  for (size_t k = 0; k < steps; ++k) times.push_back(float(double(k) * double(step)));
+  size_t k = 0;
+  if (after >= 0) {
+    k = size_t(std::max(0.0, std::floor(double(after) / double(step)) - 1.0));
+    while (grid(k) <= after) ++k;
+  }
+  for (; grid(k) < time; ++k) times.push_back(grid(k));
   times.push_back(time);
   return times;
 }

@@ -141,4 +141,10 @@ Status bake_rig(const Character& character, const RigBake& bake, float time, Ima
 // without it, `time` alone.
 std::vector<float> simulation_times(float time, float step, bool temporal);
 
+// The same grid continued from an earlier time: the multiples g_k = float(k * step) (computed in
+// double) with after < g_k < time, then `time`. Frames stepped in turn, simulation_steps(previous
+// frame, frame, step), visit the grid of the whole run and each frame's time: for a frame on the grid,
+// the same times simulation_times gives it. `after` < 0 starts at 0.
+std::vector<float> simulation_steps(float after, float time, float step);
+
 }  // namespace wr::io

@@ -73,6 +73,32 @@ std::map<int, std::vector<float>> weights_csv(const std::string& csv) {
   return out;
 }
 
+// The temporal simulation's one grid (io::simulation_steps): frames stepped one after another visit
+// the multiples k * step of the whole run and each frame's own time, so a frame on the grid is reached
+// through exactly the times `weights --time` visits for it (simulation_times); worked out by hand for
+// step 0.25 and frames 0, 0.5, 1, 1.1.
+TEST(Character, FramesSteppedInTurnVisitTheGridOfTheWholeRun) {
+  using V = std::vector<float>;
+  EXPECT_EQ(io::simulation_times(1.1f, 0.25f, true), (V{0.0f, 0.25f, 0.5f, 0.75f, 1.0f, 1.1f}));
+  EXPECT_EQ(io::simulation_times(1.1f, 0.25f, false), (V{1.1f}));
+  EXPECT_EQ(io::simulation_steps(-1.0f, 0.0f, 0.25f), (V{0.0f}));
+  EXPECT_EQ(io::simulation_steps(0.0f, 0.5f, 0.25f), (V{0.25f, 0.5f}));
+  EXPECT_EQ(io::simulation_steps(0.5f, 1.0f, 0.25f), (V{0.75f, 1.0f}));
+  EXPECT_EQ(io::simulation_steps(1.0f, 1.1f, 0.25f), (V{1.1f}));
+  EXPECT_EQ(io::simulation_steps(1.1f, 1.6f, 0.25f), (V{1.25f, 1.5f, 1.6f}));  // off the grid: back on it
+  // Chained over frames on the grid: exactly simulation_times of the last frame, for a step that is
+  // not a binary fraction (1/60 s) over 2 s of 1/30 s frames.
+  const float step = 1.0f / 60.0f;
+  V chained;
+  float previous = -1.0f;
+  for (int f = 0; f <= 60; ++f) {
+    const float t = float(double(2 * f) * double(step));  // the grid's own rounding of the frame's time
+    for (float s : io::simulation_steps(previous, t, step)) chained.push_back(s);
+    previous = t;
+  }
+  EXPECT_EQ(chained, io::simulation_times(previous, step, true));
+}
+
 TEST(Character, EveryNodeIsAPartAndTheJpegNormalMapIsRead) {
   Character c;
   std::vector<std::string> warnings;
