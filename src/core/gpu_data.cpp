@@ -6,6 +6,13 @@
 #include "frame_layout.h"
 #include "wrinkles/gl/wrinkles_gpu.h"
 
+// The shaders read MeshParams.smoothing and the measure as these numbers: pinned to the enums here, so
+// a reordered enum fails to compile instead of computing another mode on the GPU.
+static_assert(int(wr::Smoothing::angle) == WR_SMOOTH_ANGLE && int(wr::Smoothing::uniform) == WR_SMOOTH_UNIFORM &&
+              int(wr::Smoothing::none) == WR_SMOOTH_NONE && int(wr::Smoothing::vertex_index) == WR_SMOOTH_VERTEX_INDEX);
+static_assert(int(wr::Measure::area) == WR_MEASURE_AREA && int(wr::Measure::edge) == WR_MEASURE_EDGE &&
+              int(wr::Measure::directional) == WR_MEASURE_DIRECTIONAL);
+
 namespace wr {
 
 void gpu_topology_data(const Topology& topology, GpuTopologyData& out) {
