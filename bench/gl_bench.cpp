@@ -65,7 +65,8 @@ io::Image pattern(uint32_t n, uint32_t channels, float (*f)(float u, float v, in
   for (uint32_t y = 0; y < n; ++y)
     for (uint32_t x = 0; x < n; ++x)
       for (uint32_t c = 0; c < channels; ++c)
-        img.pixels[(size_t(y) * n + x) * channels + c] = uint8_t(std::lround(std::clamp(f(float(x) / float(n), float(y) / float(n), int(c)), 0.0f, 1.0f) * 255));
+        img.pixels[(size_t(y) * n + x) * channels + c] = uint8_t(
+            std::lround(std::clamp(f(float(x) / float(n), float(y) / float(n), int(c)), 0.0f, 1.0f) * 255));
   return img;
 }
 
@@ -88,14 +89,21 @@ Scene* scene_for(size_t triangles) {
       std::exit(1);
     }
     s->renderer.set_timing(true);
-    const io::Image base = pattern(1024, 3, [](float u, float v, int c) { return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u)); });
+    const io::Image base = pattern(1024, 3, [](float u, float v, int c) {
+      return c == 2 ? 1.0f : 0.5f + 0.06f * std::sin(400 * (c ? v : u));
+    });
     check(s->base.upload_normal_map(base.view()));
-    const io::Image stretch = pattern(1024, 3, [](float u, float, int c) { return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f; });
-    const io::Image compress = pattern(1024, 3, [](float, float v, int c) { return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f; });
+    const io::Image stretch = pattern(1024, 3, [](float u, float, int c) {
+      return c == 0 ? 0.5f + 0.3f * std::sin(150 * u) : c == 1 ? 0.5f : 0.95f;
+    });
+    const io::Image compress = pattern(1024, 3, [](float, float v, int c) {
+      return c == 1 ? 0.5f + 0.4f * std::sin(80 * v) : c == 0 ? 0.5f : 0.9f;
+    });
     const ImageView stretch_view = stretch.view(), compress_view = compress.view();
     const ImageView* maps[] = {&stretch_view, &compress_view};
     check(s->maps.upload_normal_maps(maps));
-    const io::Image mask = pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; });
+    const io::Image mask =
+        pattern(256, 4, [](float u, float, int c) { return c == 0 ? (u < 0.5f ? 1.0f : 0.0f) : 0.0f; });
     const io::Image full_mask = pattern(16, 4, [](float, float, int c) { return c == 0 ? 1.0f : 0.0f; });
     const ImageView mask_view = mask.view(), full_mask_view = full_mask.view();
     const ImageView* one[] = {&mask_view};
@@ -128,7 +136,8 @@ Scene* scene_for(size_t triangles) {
   m.morph_deltas.resize(3 * V);
   for (size_t i = 0; i < 3 * V; ++i) m.morph_deltas[i] = bent[i] - m.rest[i];
   m.indices = s->tube.indices;
-  if (Status e = s->mesh.upload(m, s->topology); !e) std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
+  if (Status e = s->mesh.upload(m, s->topology); !e)
+    std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
   const float one = 1.0f;
   s->mesh.set_pose({}, {&one, 1});
   return s.get();
@@ -169,7 +178,8 @@ Cloth* cloth_for(size_t triangles) {
   m.influences.assign(V, 0);
   m.morph_count = 1;
   check(build_topology(c->topology, m.indices, m.rest.data(), V, 0));
-  if (Status e = c->mesh.upload(m, c->topology); !e) std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
+  if (Status e = c->mesh.upload(m, c->topology); !e)
+    std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
   const float one = 1.0f;
   c->mesh.set_pose({}, {&one, 1});
   return c.get();
@@ -201,7 +211,7 @@ void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
 }
 
 void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left half, 2 everywhere
-  Scene* s = scene_for(100000);  // the context, textures and target
+  Scene* s = scene_for(100000);                            // the context, textures and target
   gl::GpuMesh& mesh = cloth_for(size_t(state.range(0)))->mesh;
   s->renderer.update_weights(mesh, {.path = gl::WeightPath::compute});
   gl::Material with;
@@ -228,7 +238,8 @@ void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left hal
   std::vector<uint8_t> rgba;
   s->target.read_rgba8(rgba);
   size_t covered = 0;
-  for (size_t i = 0; i < rgba.size(); i += 4) covered += rgba[i] != rgba[0] || rgba[i + 1] != rgba[1] || rgba[i + 2] != rgba[2];
+  for (size_t i = 0; i < rgba.size(); i += 4)
+    covered += rgba[i] != rgba[0] || rgba[i + 1] != rgba[1] || rgba[i + 2] != rgba[2];
   state.counters["coverage"] = double(covered) / double(rgba.size() / 4);
   state.counters["base_ms"] = base_ms / double(state.iterations());
   state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
@@ -282,10 +293,22 @@ BENCHMARK(BM_vk_vs_gl_compute)->Arg(1000000)->UseManualTime()->Unit(benchmark::k
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_gl_weights, geometry, gl::WeightPath::geometry)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_gl_weights, compute, gl::WeightPath::compute)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_gl_weights, texture, gl::WeightPath::texture)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_weights, geometry, gl::WeightPath::geometry)
+    ->Arg(100000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_weights, compute, gl::WeightPath::compute)
+    ->Arg(100000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_weights, texture, gl::WeightPath::texture)
+    ->Arg(100000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_gl_shade, base, 0)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_gl_shade, wrinkles, 1)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_gl_shade, wrinkles_everywhere, 2)->Arg(100000)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_gl_shade, wrinkles_everywhere, 2)
+    ->Arg(100000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

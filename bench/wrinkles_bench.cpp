@@ -57,10 +57,12 @@ struct Scene {
 // it has at least `triangles` faces.
 void blender_sleeve(int64_t triangles, wr::TubeMesh& m, std::vector<float>& deformed) {
   wr::io::Scene scene;
-  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", scene)) std::abort();
+  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", scene))
+    std::abort();
   const int node = wr::io::deformed_instances(scene).at(0);
   std::vector<std::string> warnings;
-  const wr::io::InstanceMesh mesh = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
+  const wr::io::InstanceMesh mesh =
+      wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
   wr::io::Pose pose;
   wr::io::evaluate_pose(scene, 0, 1.0f, pose);
   std::vector<std::vector<float>> parts;
@@ -111,12 +113,15 @@ const Scene& scene(int64_t triangles, Order order = Order::generated) {
 #if WRINKLES_BENCH_HAVE_IO
     if (order == Order::blender) blender_sleeve(triangles, slot->tube, slot->deformed);
 #endif
-    if (!wr::build_topology(slot->topology, slot->tube.indices, slot->tube.positions.data(), slot->tube.vertex_count(), 0)) std::abort();
+    if (!wr::build_topology(slot->topology, slot->tube.indices, slot->tube.positions.data(),
+                            slot->tube.vertex_count(), 0))
+      std::abort();
     slot->reference = wr::make_reference_mesh(slot->tube.indices, slot->tube.positions.data(),
                                               slot->tube.vertex_count(), 0, wr::Smoothing::angle);
     slot->single_thread_result.resize(slot->tube.vertex_count());
     wr::WeightScratch scratch(slot->topology, 1);
-    wr::compute_weights(slot->single_thread_result, {}, slot->topology, slot->deformed.data(), 0, {}, scratch);
+    wr::compute_weights(slot->single_thread_result, {}, slot->topology, slot->deformed.data(), 0, {},
+                        scratch);
   }
   return *slot;
 }
@@ -158,10 +163,13 @@ double frame_bytes(const wr::Topology& t) {
     bytes += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 8;
     const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
     const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
-    bytes += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) + 4.0 * double(chunks + 1);
-    bytes += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) + 4.0 * (block.group_count - block.owned_groups);
+    bytes += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) +
+             4.0 * double(chunks + 1);
+    bytes += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) +
+             4.0 * (block.group_count - block.owned_groups);
   }
-  bytes += 4.0 * double(L.shared_slot_offsets.size() + L.shared_slots.size() + L.shared_vertex_offsets.size() + L.shared_vertices.size());
+  bytes += 4.0 * double(L.shared_slot_offsets.size() + L.shared_slots.size() +
+                        L.shared_vertex_offsets.size() + L.shared_vertices.size());
   bytes += 4.0 * double(L.slot_count) + 16.0 * double(t.vertex_count());
   return bytes;
 }
@@ -195,9 +203,13 @@ struct Plain {
   std::vector<uint32_t> entry_face;
   std::vector<float> entry_weight, inv_rest, face;
   explicit Plain(const wr::Topology& t)
-      : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()), inv_rest(t.face_count()), face(t.face_count()) {
-    for (uint32_t c : t.point_corners()) entry_face.push_back(c / 3), entry_weight.push_back(t.corner_weights()[c]);
-    for (size_t f = 0; f < t.face_count(); ++f) inv_rest[f] = t.rest_areas()[f] > 0.0f ? 0.5f / t.rest_areas()[f] : 0.0f;
+      : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()),
+        inv_rest(t.face_count()),
+        face(t.face_count()) {
+    for (uint32_t c : t.point_corners())
+      entry_face.push_back(c / 3), entry_weight.push_back(t.corner_weights()[c]);
+    for (size_t f = 0; f < t.face_count(); ++f)
+      inv_rest[f] = t.rest_areas()[f] > 0.0f ? 0.5f / t.rest_areas()[f] : 0.0f;
   }
   void run(float* out, const wr::Topology& t, const float* p, wr::ThreadPool& pool) {
     const size_t chunk = 65536, F = t.face_count(), V = t.vertex_count();
@@ -207,8 +219,10 @@ struct Plain {
         const float* a = p + 3 * idx[3 * f];
         const float* b = p + 3 * idx[3 * f + 1];
         const float* d = p + 3 * idx[3 * f + 2];
-        const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-        const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2], z = e1[0] * e2[1] - e1[1] * e2[0];
+        const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                    e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
+                    z = e1[0] * e2[1] - e1[1] * e2[0];
         // s = 1 - A'/A = 1 - |cross| / (2A), inv_rest = 1 / (2A) precomputed: 0 for a degenerate face
         const float s = 1.0f - std::sqrt(x * x + y * y + z * z) * inv_rest[f];
         face[f] = inv_rest[f] > 0.0f ? std::max(s, -1.0f) : 0.0f;
@@ -219,7 +233,8 @@ struct Plain {
     auto vertices = [&](size_t c, unsigned) {
       for (size_t v = c * chunk; v < std::min(V, (c + 1) * chunk); ++v) {
         float sum = 0.0f;
-        for (uint32_t e = offsets[point[v]]; e < offsets[point[v] + 1]; ++e) sum += entry_weight[e] * face[entry_face[e]];
+        for (uint32_t e = offsets[point[v]]; e < offsets[point[v] + 1]; ++e)
+          sum += entry_weight[e] * face[entry_face[e]];
         out[v] = std::clamp(sum, -1.0f, 1.0f);
       }
     };
@@ -306,7 +321,8 @@ BENCHMARK_CAPTURE(BM_weights, blender, Order::blender)
 // The previous formulation of skinning, kept here as the same-run reference: float sums of float
 // products, positions relative to the skeleton root (joint matrices as io::skinning_pose gives them
 // but without the anchor), one float rounding per operation.
-void float_skinning(const wr::io::Scene& scene, int node, const wr::io::SkinningPose& pose, std::vector<float>& out) {
+void float_skinning(const wr::io::Scene& scene, int node, const wr::io::SkinningPose& pose,
+                    std::vector<float>& out) {
   const wr::io::Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
   out.clear();
   for (const wr::io::Primitive& prim : mesh.primitives)
@@ -329,7 +345,8 @@ void float_skinning(const wr::io::Scene& scene, int node, const wr::io::Skinning
 // the weights frame of the same meshes, same run, one thread.
 void BM_deform(benchmark::State& state) {
   wr::io::Scene scene;
-  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb", scene)) std::abort();
+  if (!wr::io::load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb", scene))
+    std::abort();
   wr::io::Pose pose;
   wr::io::evaluate_pose(scene, 0, 0.5f, pose);
   const std::vector<int> nodes = wr::io::deformed_instances(scene);
@@ -340,8 +357,10 @@ void BM_deform(benchmark::State& state) {
   for (size_t i = 0; i < nodes.size(); ++i) {
     poses.push_back(wr::io::skinning_pose(scene, nodes[i], pose));
     std::vector<std::string> warnings;
-    const wr::io::InstanceMesh inst = wr::io::make_instance_mesh(scene, nodes[i], wr::io::BiasSource::none, warnings);
-    if (!wr::build_topology(topologies[i], inst.indices, inst.rest.data(), inst.vertex_count(), 0)) std::abort();
+    const wr::io::InstanceMesh inst =
+        wr::io::make_instance_mesh(scene, nodes[i], wr::io::BiasSource::none, warnings);
+    if (!wr::build_topology(topologies[i], inst.indices, inst.rest.data(), inst.vertex_count(), 0))
+      std::abort();
     weights[i].resize(inst.vertex_count());
     vertices += inst.vertex_count();
   }
@@ -353,7 +372,8 @@ void BM_deform(benchmark::State& state) {
     benchmark::ClobberMemory();
   });
   const double weights_s = best_of(50, [&] {
-    for (size_t i = 0; i < nodes.size(); ++i) wr::compute_weights(weights[i], {}, topologies[i], deformed[i].data(), 0, {}, scratches[i]);
+    for (size_t i = 0; i < nodes.size(); ++i)
+      wr::compute_weights(weights[i], {}, topologies[i], deformed[i].data(), 0, {}, scratches[i]);
     benchmark::ClobberMemory();
   });
   double best = 1e30;
@@ -384,7 +404,8 @@ const wr::StrainOptions kStrainCases[] = {
     {.measure = wr::Measure::edge},
     {.measure = wr::Measure::directional},
 };
-const char* const kStrainCaseNames[] = {"iterations_1", "iterations_4", "power", "temporal", "edge", "directional"};
+const char* const kStrainCaseNames[] = {"iterations_1", "iterations_4", "power",
+                                        "temporal",     "edge",         "directional"};
 
 void BM_strain(benchmark::State& state, int which) {
   const Scene& s = scene(state.range(0));
@@ -392,7 +413,8 @@ void BM_strain(benchmark::State& state, int which) {
   wr::ThreadPool pool(unsigned(state.range(1)));
   wr::WeightScratch plain_scratch(s.topology, pool.size());
   wr::StrainTopology strain;
-  if (!wr::build_strain(strain, s.topology, s.tube.positions.data(), 0, s.tube.uvs.data(), o.measure)) std::abort();
+  if (!wr::build_strain(strain, s.topology, s.tube.positions.data(), 0, s.tube.uvs.data(), o.measure))
+    std::abort();
   wr::StrainScratch scratch(s.topology, strain, pool.size());
   wr::TemporalState temporal;
   std::vector<float> out(s.tube.vertex_count() * strain.channels()), plain(s.tube.vertex_count());
@@ -402,7 +424,8 @@ void BM_strain(benchmark::State& state, int which) {
     wr::compute_weights(plain, {}, s.topology, s.deformed.data(), 0, {}, plain_scratch, &pool);
     benchmark::ClobberMemory();
     auto t1 = Clock::now();
-    wr::compute_strain(out, s.topology, strain, s.deformed.data(), 0, {}, o, scratch, &temporal, 1.0f / 60, &pool);
+    wr::compute_strain(out, s.topology, strain, s.deformed.data(), 0, {}, o, scratch, &temporal, 1.0f / 60,
+                       &pool);
     benchmark::ClobberMemory();
     auto t2 = Clock::now();
     area_total += std::chrono::duration<double>(t1 - t0).count();
@@ -441,7 +464,8 @@ void BM_topology(benchmark::State& state, Order order) {
   for (auto _ : state) {
     wr::Topology t;
     const auto t0 = Clock::now();
-    if (!wr::build_topology(t, s.tube.indices, s.tube.positions.data(), s.tube.vertex_count(), 0)) std::abort();
+    if (!wr::build_topology(t, s.tube.indices, s.tube.positions.data(), s.tube.vertex_count(), 0))
+      std::abort();
     benchmark::ClobberMemory();
     total += std::chrono::duration<double>(Clock::now() - t0).count();
   }
@@ -449,8 +473,14 @@ void BM_topology(benchmark::State& state, Order order) {
   state.counters["load_ms"] = load_s * 1e3;
   state.counters["cooked_mb"] = double(cooked.size()) / 1e6;
 }
-BENCHMARK_CAPTURE(BM_topology, generated, Order::generated)->Name("topology")->Arg(1000000)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_topology, shuffled, Order::shuffled)->Name("topology_shuffled")->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_topology, generated, Order::generated)
+    ->Name("topology")
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_topology, shuffled, Order::shuffled)
+    ->Name("topology_shuffled")
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond);
 
 // ---- composite -----------------------------------------------------------------------------------
 // A 2048 x 2048 bake: RGB8 base, stretch and compress maps, two RGBA8 masks (8 regions), 8-bit RGB out.
@@ -474,7 +504,10 @@ const Bake& bake(uint32_t size, bool full) {
   b.base.resize(3 * n), b.stretch.resize(3 * n), b.compress.resize(3 * n), b.out.resize(3 * n);
   b.masks[0].resize(4 * n), b.masks[1].resize(4 * n);
   uint32_t state = 12345;
-  auto noise = [&] { state = state * 1664525u + 1013904223u; return float(state >> 8) / float(1 << 24) - 0.5f; };
+  auto noise = [&] {
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) / float(1 << 24) - 0.5f;
+  };
   for (uint32_t y = 0; y < size; ++y)
     for (uint32_t x = 0; x < size; ++x) {
       const size_t i = size_t(y) * size + x;
@@ -487,8 +520,10 @@ const Bake& bake(uint32_t size, bool full) {
       wr::encode_normal(wr::normalize_or_up({0.4f * std::sin(float(x) * 0.3f), 0.0f, 1.0f}), 255, c);
       for (int k = 0; k < 3; ++k) b.stretch[3 * i + k] = uint8_t(c[k]);
       for (int r = 0; r < 8; ++r) {
-        const float cx = float(size) * (0.2f + 0.2f * float(r % 4)), cy = float(size) * (0.3f + 0.4f * float(r / 4));
-        const float d2 = ((float(x) - cx) * (float(x) - cx) + (float(y) - cy) * (float(y) - cy)) / (0.012f * float(size) * float(size));
+        const float cx = float(size) * (0.2f + 0.2f * float(r % 4)),
+                    cy = float(size) * (0.3f + 0.4f * float(r / 4));
+        const float d2 = ((float(x) - cx) * (float(x) - cx) + (float(y) - cy) * (float(y) - cy)) /
+                         (0.012f * float(size) * float(size));
         const float m = full ? 1.0f : std::max(0.0f, 1.0f - d2);
         b.masks[r / 4][4 * i + r % 4] = uint8_t(m * 255.0f + 0.5f);
       }
@@ -503,8 +538,10 @@ void BM_composite(benchmark::State& state, bool full) {
   const float weights[8] = {0.8f, -0.6f, 1.0f, -1.0f, 0.3f, -0.2f, 0.5f, 0.9f};
   float a[16];
   for (int r = 0; r < 8; ++r) wr::signed_weight_to_map_weights(weights[r], &a[2 * r]);
-  const wr::ImageView maps[2] = {{b.stretch.data(), size, size, 3, 8, 0}, {b.compress.data(), size, size, 3, 8, 0}};
-  const wr::ImageView masks[2] = {{b.masks[0].data(), size, size, 4, 8, 0}, {b.masks[1].data(), size, size, 4, 8, 0}};
+  const wr::ImageView maps[2] = {{b.stretch.data(), size, size, 3, 8, 0},
+                                 {b.compress.data(), size, size, 3, 8, 0}};
+  const wr::ImageView masks[2] = {{b.masks[0].data(), size, size, 4, 8, 0},
+                                  {b.masks[1].data(), size, size, 4, 8, 0}};
   const wr::CompositeDesc desc{{b.base.data(), size, size, 3, 8, 0}, maps, masks, a};
   std::vector<uint8_t> out(b.out.size());
   const wr::OutputImage target{out.data(), size, size, 3, 8, 0};

@@ -9,9 +9,12 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::CaptureTake take;
-  const wr::Status s = wr::io::parse_capture({reinterpret_cast<const char*>(data), size}, "take.csv", 30.0f, take);
+  const wr::Status s =
+      wr::io::parse_capture({reinterpret_cast<const char*>(data), size}, "take.csv", 30.0f, take);
   if (!s) {
-    if (s.message.find('\n') != std::string::npos || s.message.rfind("take.csv", 0) != 0 || !take.times.empty()) std::abort();
+    if (s.message.find('\n') != std::string::npos || s.message.rfind("take.csv", 0) != 0 ||
+        !take.times.empty())
+      std::abort();
     return 0;
   }
   if (take.times.empty() || take.values.size() != take.times.size() * take.arkit.size()) std::abort();

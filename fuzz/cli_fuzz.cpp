@@ -64,7 +64,8 @@ Scratch& scratch() {
         {"mask.png", flat_png(made.folder, "mask.png", {255, 0, 128, 0})},
         {"take.csv", {}},
     };
-    const std::string take = "Timecode,BlendShapeCount,browInnerUp,jawOpen\n00:00:00:00.000,2,0.5,0\n00:00:00:10.000,2,1,0.25\n";
+    const std::string take =
+        "Timecode,BlendShapeCount,browInnerUp,jawOpen\n00:00:00:00.000,2,0.5,0\n00:00:00:10.000,2,1,0.25\n";
     made.fixtures.back().bytes.assign(take.begin(), take.end());
     if (made.fixtures[0].bytes.empty()) std::abort();  // the Blender file must be there
     if (chdir(made.folder.c_str()) != 0) std::abort();
@@ -79,8 +80,11 @@ void reset(const Scratch& s, const std::string& input_name, const uint8_t* data,
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(s.folder, ec)) fs::remove_all(entry.path(), ec);
   for (const Fixture& f : s.fixtures)
-    std::ofstream(s.folder / f.name, std::ios::binary).write(reinterpret_cast<const char*>(f.bytes.data()), std::streamsize(f.bytes.size()));
-  if (!input_name.empty()) std::ofstream(s.folder / input_name, std::ios::binary).write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    std::ofstream(s.folder / f.name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(f.bytes.data()), std::streamsize(f.bytes.size()));
+  if (!input_name.empty())
+    std::ofstream(s.folder / input_name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(data), std::streamsize(size));
 }
 
 }  // namespace
@@ -114,11 +118,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int argc = int(args.size()) - 1;
   const std::string& command = args[0];
   int code = 0;
-  if (command == "inspect") code = wr::tools::inspect(argc, argv.data());
-  else if (command == "weights") code = wr::tools::weights(argc, argv.data());
-  else if (command == "composite") code = wr::tools::composite(argc, argv.data());
-  else if (command == "rig") code = wr::tools::rig(argc, argv.data());
-  else return 0;
+  if (command == "inspect")
+    code = wr::tools::inspect(argc, argv.data());
+  else if (command == "weights")
+    code = wr::tools::weights(argc, argv.data());
+  else if (command == "composite")
+    code = wr::tools::composite(argc, argv.data());
+  else if (command == "rig")
+    code = wr::tools::rig(argc, argv.data());
+  else
+    return 0;
   if (code < 0 || code > 2) std::abort();  // 0 done, 1 bad input, 2 bad usage
   return 0;
 }

@@ -12,7 +12,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::Scene scene;
   // External files resolve against a folder that does not exist, so inputs cannot read the disk.
-  const std::string error = wr::io::load_gltf_memory({data, size}, "fuzz.gltf", "/nonexistent-wrinkles-fuzz", scene).message;
+  const std::string error =
+      wr::io::load_gltf_memory({data, size}, "fuzz.gltf", "/nonexistent-wrinkles-fuzz", scene).message;
   if (!error.empty()) {
     if (error.find('\n') != std::string::npos || error.rfind("fuzz.gltf: ", 0) != 0) std::abort();
     return 0;
@@ -21,10 +22,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::evaluate_pose(scene, scene.animations.empty() ? -1 : 0, 0.5f, pose);
   for (int node : wr::io::deformed_instances(scene)) {
     std::vector<std::string> warnings;
-    const wr::io::InstanceMesh inst = wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
+    const wr::io::InstanceMesh inst =
+        wr::io::make_instance_mesh(scene, node, wr::io::BiasSource::attribute, warnings);
     if (inst.vertex_count() > 200000) continue;
     wr::Topology topo;
-    if (!wr::build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0)) std::abort();  // validated indices
+    if (!wr::build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0))
+      std::abort();  // validated indices
     std::vector<std::vector<float>> per;
     wr::io::deform_instance(scene, node, pose, per);
     std::vector<float> deformed, weights(inst.vertex_count());

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
   const uint32_t n = 6;
   std::vector<float> rest;
   for (uint32_t y = 0; y <= n; ++y)
-    for (uint32_t x = 0; x <= n + 1; ++x) rest.insert(rest.end(), {float(x > n ? n : x), float(y), 0.1f * float(x * y % 3)});
+    for (uint32_t x = 0; x <= n + 1; ++x)
+      rest.insert(rest.end(), {float(x > n ? n : x), float(y), 0.1f * float(x * y % 3)});
   std::vector<uint32_t> indices;
   for (uint32_t y = 0; y < n; ++y)
     for (uint32_t x = 0; x < n; ++x) {
@@ -44,8 +45,10 @@ int main(int argc, char** argv) {
   for (const auto& [mode, name] : wr::kSmoothingNames)
     for (uint32_t block : {0u, 16u}) {
       wr::Topology t;
-      wr::build_topology(t, indices, rest.data(), rest.size() / 3, 0, {.smoothing = mode, .block_faces = block});
-      written += write(dir + "/grid_" + std::string(name) + "_" + std::to_string(block) + ".topo", wr::save_topology(t));
+      wr::build_topology(t, indices, rest.data(), rest.size() / 3, 0,
+                         {.smoothing = mode, .block_faces = block});
+      written += write(dir + "/grid_" + std::string(name) + "_" + std::to_string(block) + ".topo",
+                       wr::save_topology(t));
     }
   std::printf("make_topology_seeds: %d seeds in %s\n", written, dir.c_str());
   return written == 9 ? 0 : 1;

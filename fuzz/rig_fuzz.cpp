@@ -11,7 +11,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wr::io::Rig rig;
   // Files resolve against the seed folder's stand-ins (fuzz/corpus/rig/files), when run from the
   // repository root; elsewhere they are missing, which is an error path worth fuzzing too.
-  const std::string error = wr::io::load_rig_text({reinterpret_cast<const char*>(data), size}, "fuzz.json", "fuzz/corpus/rig/files", rig).message;
+  const std::string error = wr::io::load_rig_text({reinterpret_cast<const char*>(data), size}, "fuzz.json",
+                                                  "fuzz/corpus/rig/files", rig)
+                                .message;
   if (!error.empty()) {
     if (error.find('\n') != std::string::npos || error.rfind("fuzz.json: ", 0) != 0) std::abort();
     return 0;
@@ -19,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::vector<std::string> names = {"a", "b"};
   const std::vector<float> weights = {0.5f, 1.0f};
   wr::io::CaptureTake take;
-  if (!wr::io::parse_capture("time,jawOpen,browInnerUp\n0,0,1\n1,1,0\n", "take.csv", 30.0f, take)) std::abort();
+  if (!wr::io::parse_capture("time,jawOpen,browInnerUp\n0,0,1\n1,1,0\n", "take.csv", 30.0f, take))
+    std::abort();
   const wr::io::SourceInputs inputs{&names, &weights, &take};
   for (const wr::io::Region& r : rig.regions) {
     const float w = wr::io::evaluate(r.weight, 0.7f, inputs);

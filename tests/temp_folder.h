@@ -23,7 +23,8 @@ struct TempFolder {
   // Files whose name marks them as an atomic write's temporary (io/atomic_file.h): none may remain.
   size_t temporaries() const {
     size_t n = 0;
-    for (const auto& e : std::filesystem::directory_iterator(path)) n += e.path().filename().string().find(".tmp-") != std::string::npos;
+    for (const auto& e : std::filesystem::directory_iterator(path))
+      n += e.path().filename().string().find(".tmp-") != std::string::npos;
     return n;
   }
 };

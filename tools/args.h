@@ -84,7 +84,8 @@ inline bool parse_frames(const char* s, int& first, int& last) {
 
 // An option's number in [lo, hi]; on failure reports "OPTION must be a number in [lo, hi], got 'V'"
 // for `command` (exit code 2 is the caller's) and returns false.
-inline bool number_option(const char* command, const std::string& option, const char* value, float& dst, float lo, float hi) {
+inline bool number_option(const char* command, const std::string& option, const char* value, float& dst,
+                          float lo, float hi) {
   if (parse_float(value, dst) && dst >= lo && dst <= hi) return true;
   char range[64];
   std::snprintf(range, sizeof range, "[%g, %g]", double(lo), double(hi));
@@ -112,26 +113,42 @@ inline void expect_valid(const Status& status) {
 // The beyond-the-talk options (strain.h), shared by the subcommands that take them: --measure, --iterations,
 // --power, --temporal-attack, --temporal-release, --step. True when `option` is one of them (`ok`
 // false and the message printed when its value is bad); false for any other option.
-inline constexpr const char* kStrainOptions[] = {"--measure", "--iterations", "--power", "--temporal-attack", "--temporal-release", "--step"};
-inline bool strain_option(const char* command, const std::string& option, const char* value, StrainOptions& o, float& step, bool& ok) {
+inline constexpr const char* kStrainOptions[] = {"--measure",         "--iterations",       "--power",
+                                                 "--temporal-attack", "--temporal-release", "--step"};
+inline bool strain_option(const char* command, const std::string& option, const char* value, StrainOptions& o,
+                          float& step, bool& ok) {
   ok = true;
   float f = 0;
-  if (option == "--measure") ok = enum_option(command, option, value, o.measure);
+  if (option == "--measure")
+    ok = enum_option(command, option, value, o.measure);
   else if (option == "--iterations") {
     ok = parse_float(value, f) && f >= 0 && f <= float(kMaxIterations) && f == std::floor(f);
-    if (ok) o.iterations = uint32_t(f);
-    else report(command, "--iterations must be a whole number in [0, " + std::to_string(kMaxIterations) + "], got '" + value + "'", 2);
+    if (ok)
+      o.iterations = uint32_t(f);
+    else
+      report(command,
+             "--iterations must be a whole number in [0, " + std::to_string(kMaxIterations) + "], got '" +
+                 value + "'",
+             2);
   } else if (option == "--power") {
     ok = parse_float(value, f) && f > 0 && f <= 100;
-    if (ok) o.power = f;
-    else report(command, "--power must be a number in (0, 100], got '" + std::string(value) + "'", 2);
-  } else if (option == "--temporal-attack") ok = number_option(command, option, value, o.attack, 0, 1e4f);
-  else if (option == "--temporal-release") ok = number_option(command, option, value, o.release, 0, 1e4f);
+    if (ok)
+      o.power = f;
+    else
+      report(command, "--power must be a number in (0, 100], got '" + std::string(value) + "'", 2);
+  } else if (option == "--temporal-attack")
+    ok = number_option(command, option, value, o.attack, 0, 1e4f);
+  else if (option == "--temporal-release")
+    ok = number_option(command, option, value, o.release, 0, 1e4f);
   else if (option == "--step") {
     ok = parse_float(value, f) && f >= 1e-4f && f <= 10;
-    if (ok) step = f;
-    else report(command, "--step must be a number of seconds in [0.0001, 10], got '" + std::string(value) + "'", 2);
-  } else return false;
+    if (ok)
+      step = f;
+    else
+      report(command, "--step must be a number of seconds in [0.0001, 10], got '" + std::string(value) + "'",
+             2);
+  } else
+    return false;
   return true;
 }
 
@@ -141,20 +158,24 @@ inline constexpr uint64_t kMaxSimulationWork = uint64_t(1) << 27;
 inline bool simulation_fits(const char* command, double time, double step, uint64_t vertices) {
   const uint64_t steps = uint64_t(std::ceil(time / step)), work = steps * vertices;
   if (work <= kMaxSimulationWork) return true;
-  report(command, "--time / --step is " + std::to_string(steps) + " steps of temporal simulation on " + std::to_string(vertices) + " vertices (" +
-                      std::to_string(work) + " vertex-steps); at most " + std::to_string(kMaxSimulationWork) + ": raise --step or lower --time",
+  report(command,
+         "--time / --step is " + std::to_string(steps) + " steps of temporal simulation on " +
+             std::to_string(vertices) + " vertices (" + std::to_string(work) + " vertex-steps); at most " +
+             std::to_string(kMaxSimulationWork) + ": raise --step or lower --time",
          2);
   return false;
 }
 
 // The limits every subcommand shares (docs/conventions.md, "Limits").
-inline constexpr float kMaxTime = 1e6f;          // --time in seconds: [0, kMaxTime]
-inline constexpr unsigned kMinImageSide = 16;    // --size WxH, each side in [kMinImageSide, kMaxImageSide]
-inline constexpr unsigned kMaxImageSide = 16384; // (and at most the GL's GL_MAX_RENDERBUFFER_SIZE)
+inline constexpr float kMaxTime = 1e6f;           // --time in seconds: [0, kMaxTime]
+inline constexpr unsigned kMinImageSide = 16;     // --size WxH, each side in [kMinImageSide, kMaxImageSide]
+inline constexpr unsigned kMaxImageSide = 16384;  // (and at most the GL's GL_MAX_RENDERBUFFER_SIZE)
 inline bool size_option(const char* command, const char* value, uint32_t& w, uint32_t& h) {
   if (parse_size(value, w, h, kMinImageSide, kMaxImageSide)) return true;
-  report(command, "--size must be WxH with each side in " + std::to_string(kMinImageSide) + ".." + std::to_string(kMaxImageSide) +
-                      ", got '" + value + "'", 2);
+  report(command,
+         "--size must be WxH with each side in " + std::to_string(kMinImageSide) + ".." +
+             std::to_string(kMaxImageSide) + ", got '" + value + "'",
+         2);
   return false;
 }
 
@@ -162,7 +183,8 @@ inline bool size_option(const char* command, const char* value, uint32_t& w, uin
 inline bool has_extension(const std::string& path, const std::string& extension) {
   if (path.size() <= extension.size()) return false;
   for (size_t i = 0; i < extension.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(path[path.size() - extension.size() + i])) != extension[i]) return false;
+    if (std::tolower(static_cast<unsigned char>(path[path.size() - extension.size() + i])) != extension[i])
+      return false;
   return true;
 }
 
@@ -179,7 +201,8 @@ inline int find_animation(const io::Scene& scene, const std::string& name) {
   for (size_t i = 0; i < scene.animations.size(); ++i)
     if (scene.animations[i].name == name) return int(i);
   float index;
-  if (parse_float(name.c_str(), index) && index >= 0 && index == float(int(index)) && size_t(index) < scene.animations.size())
+  if (parse_float(name.c_str(), index) && index >= 0 && index == float(int(index)) &&
+      size_t(index) < scene.animations.size())
     return int(index);
   return -1;
 }

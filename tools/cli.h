@@ -79,7 +79,8 @@ class CommandLine {
     } catch (const CLI::ParseError& e) {
       const std::string what = e.what();
       // CLI11 says "--time: 1 required TEXT missing" when an option ends the line without its value.
-      if (const size_t colon = what.find(": "); colon != std::string::npos && what.find("required") != std::string::npos)
+      if (const size_t colon = what.find(": ");
+          colon != std::string::npos && what.find("required") != std::string::npos)
         return report(command_, what.substr(0, colon) + " needs a value", 2);
       return report(command_, what, 2);
     }
@@ -90,7 +91,8 @@ class CommandLine {
     const std::vector<std::string> extras = app_.remaining();
     if (!extras.empty()) {
       const std::string& a = extras.front();
-      if (a.size() > 1 && a[0] == '-') return report(command_, "unknown option '" + a + "'" + suggestion(a) + " (try --help)", 2);
+      if (a.size() > 1 && a[0] == '-')
+        return report(command_, "unknown option '" + a + "'" + suggestion(a) + " (try --help)", 2);
       if (takes_file_) return report(command_, "one input file only, got '" + file_ + "' and '" + a + "'", 2);
       return report(command_, "unexpected argument '" + a + "' (try --help)", 2);
     }

@@ -68,7 +68,8 @@ struct Created {
 std::string make_folder(const std::string& path, Created& created) {
   struct stat st;
   if (stat(path.c_str(), &st) == 0) return S_ISDIR(st.st_mode) ? "" : path + ": exists and is not a folder";
-  if (mkdir(path.c_str(), 0777) != 0) return path + ": cannot create the folder (" + std::strerror(errno) + ")";
+  if (mkdir(path.c_str(), 0777) != 0)
+    return path + ": cannot create the folder (" + std::strerror(errno) + ")";
   created.folders.push_back(path);
   return "";
 }
@@ -107,7 +108,7 @@ struct Scene {
 };
 
 Status load_scene(const std::string& rig, Smoothing smoothing, float yaw, float pitch, float zoom,
-                       const std::vector<float>& framing_times, Scene& s) {
+                  const std::vector<float>& framing_times, Scene& s) {
   std::vector<std::string> warnings;
   if (Status e = io::load_character(rig, s.character, warnings); !e) return e;
   s.animation = s.character.scene.animations.empty() ? -1 : 0;
@@ -119,7 +120,8 @@ Status load_scene(const std::string& rig, Smoothing smoothing, float yaw, float 
     gl::expand_bounds(s.character, pose, lo, hi);
   }
   s.camera = gl::frame_box(lo, hi, yaw, pitch, 28);
-  for (int k = 0; k < 3; ++k) s.camera.eye[k] = s.camera.target[k] + (s.camera.eye[k] - s.camera.target[k]) / zoom;
+  for (int k = 0; k < 3; ++k)
+    s.camera.eye[k] = s.camera.target[k] + (s.camera.eye[k] - s.camera.target[k]) / zoom;
   s.camera.near_plane /= zoom;
   return {};
 }
@@ -129,8 +131,9 @@ struct Look {
   gl::View view = gl::View::shaded;
   bool animated = true, dynamic = true;
   StrainOptions strain = {};  // Beyond the talk (the second contact sheet)
-  int only_channel = -1;      // directional: 0 shows s_u alone, 1 s_v alone (the other's roles go to an unused map)
-  int animation = -1;         // the scene's animation index, or -1 for its default
+  int only_channel =
+      -1;              // directional: 0 shows s_u alone, 1 s_v alone (the other's roles go to an unused map)
+  int animation = -1;  // the scene's animation index, or -1 for its default
   const std::vector<float>* vertex_weights = nullptr;  // drawn in place of the computed weights (the
                                                        // first part's; compute path)
 };
@@ -154,7 +157,8 @@ SeamWeights seam_weights(const Scene& s, float time) {
   out.by_point.resize(n), out.by_index.resize(n);
   Topology by_point, by_index;
   expect_valid(build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), n, 0));
-  expect_valid(build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), n, 0, {.smoothing = Smoothing::vertex_index}));
+  expect_valid(build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), n, 0,
+                              {.smoothing = Smoothing::vertex_index}));
   WeightScratch scratch(by_point, 1), scratch_index(by_index, 1);
   compute_weights(out.by_point, {}, by_point, out.deformed.data(), 0, {}, scratch);
   compute_weights(out.by_index, {}, by_index, out.deformed.data(), 0, {}, scratch_index);
@@ -171,7 +175,9 @@ SeamWeights seam_weights(const Scene& s, float time) {
 gl::Camera seam_camera(const Scene& s, const SeamWeights& w, float fraction) {
   size_t best = 0;
   for (size_t v = 0; v < w.by_point.size(); ++v)
-    if (w.on_seam[v] && std::fabs(w.by_index[v] - w.by_point[v]) > std::fabs(w.by_index[best] - w.by_point[best])) best = v;
+    if (w.on_seam[v] &&
+        std::fabs(w.by_index[v] - w.by_point[v]) > std::fabs(w.by_index[best] - w.by_point[best]))
+      best = v;
   const io::Mat4 m = gl::display_transform(s.character, s.character.parts.at(0), w.pose);
   gl::Camera c = s.camera;
   const float* p = &w.deformed[3 * best];
@@ -188,17 +194,20 @@ gl::Camera seam_camera(const Scene& s, const SeamWeights& w, float fraction) {
 // the UV seam, where each side of the seam averages only its own faces.
 std::vector<float> seam_tear(const SeamWeights& w, float scale) {
   std::vector<float> out(w.by_point.size());
-  for (size_t v = 0; v < out.size(); ++v) out[v] = std::clamp((w.by_index[v] - w.by_point[v]) * scale, -1.0f, 1.0f);
+  for (size_t v = 0; v < out.size(); ++v)
+    out[v] = std::clamp((w.by_index[v] - w.by_point[v]) * scale, -1.0f, 1.0f);
   return out;
 }
 
-void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::RenderTarget& target, std::vector<uint8_t>& rgba,
-            const gl::Camera* camera = nullptr) {
+void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::RenderTarget& target,
+            std::vector<uint8_t>& rgba, const gl::Camera* camera = nullptr) {
   io::Pose pose;
   io::evaluate_pose(s.character.scene, look.animation >= 0 ? look.animation : s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
-  s.gpu.update_weights(renderer, {.path = look.path, .gain_stretch = s.character.gain_stretch,
-                                  .gain_compress = s.character.gain_compress, .strain = look.strain});
+  s.gpu.update_weights(renderer, {.path = look.path,
+                                  .gain_stretch = s.character.gain_stretch,
+                                  .gain_compress = s.character.gain_compress,
+                                  .strain = look.strain});
   if (look.vertex_weights) {  // the host's way in: the mesh's weights buffer (immutable storage), copied
                               // into from a buffer of ours before the draw reads it
     const GLsizeiptr bytes = GLsizeiptr(look.vertex_weights->size() * sizeof(float));
@@ -213,8 +222,10 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   if (look.only_channel >= 0) {  // the shown channel on the compress / stretch maps (what the weights view
                                  // shows), the other's on map 7, flat and never shown
     const bool u = look.only_channel == 0;
-    m.compress_u_map = u ? m.compress_map : WR_MAX_MAPS - 1, m.stretch_u_map = u ? m.stretch_map : WR_MAX_MAPS - 1;
-    m.compress_v_map = u ? WR_MAX_MAPS - 1 : m.compress_map, m.stretch_v_map = u ? WR_MAX_MAPS - 1 : m.stretch_map;
+    m.compress_u_map = u ? m.compress_map : WR_MAX_MAPS - 1,
+    m.stretch_u_map = u ? m.stretch_map : WR_MAX_MAPS - 1;
+    m.compress_v_map = u ? WR_MAX_MAPS - 1 : m.compress_map,
+    m.stretch_v_map = u ? WR_MAX_MAPS - 1 : m.stretch_map;
   }
   m.dynamic = look.dynamic && s.character.dynamic;
   gl::DrawDesc desc;
@@ -235,21 +246,25 @@ int parse_demo(int argc, char** argv, DemoOptions& o) {
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [a, value] : cl.options()) {
     const char* v = value.c_str();
-    if (a == "--out") o.out = v;
+    if (a == "--out")
+      o.out = v;
     else if (a == "--size") {
       if (!size_option("demo", v, o.width, o.height)) return 2;
     } else if (a == "--frames") {
       float f;
-      if (!parse_float(v, f) || f < 1 || f > 10000 || f != float(int(f))) return fail("--frames must be a whole number in [1, 10000], got '" + std::string(v) + "'", 2);
+      if (!parse_float(v, f) || f < 1 || f > 10000 || f != float(int(f)))
+        return fail("--frames must be a whole number in [1, 10000], got '" + std::string(v) + "'", 2);
       o.frames = uint32_t(f);
-    } else return fail("unknown option '" + a + "' (try --help)", 2);
+    } else
+      return fail("unknown option '" + a + "' (try --help)", 2);
   }
   while (o.out.size() > 1 && o.out.back() == '/') o.out.pop_back();
   return -1;
 }
 
 int interrupted(const Created& created) {
-  std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written; %s is unchanged\n", created.files.size(), g_target.c_str());
+  std::fprintf(stderr, "wrinkles demo: interrupted; removed the %zu files it had written; %s is unchanged\n",
+               created.files.size(), g_target.c_str());
   return 130;
 }
 
@@ -284,7 +299,8 @@ std::string commit_staging(const std::string& staging, const std::string& target
   for (const auto& e : fs::directory_iterator(staging, ec)) {
     const fs::path into = fs::path(target) / e.path().filename();
     if (fs::exists(fs::symlink_status(into, ec))) {
-      const fs::path aside = fs::path(target) / ("." + e.path().filename().string() + ".wrinkles-old-" + std::to_string(getpid()));
+      const fs::path aside = fs::path(target) / ("." + e.path().filename().string() + ".wrinkles-old-" +
+                                                 std::to_string(getpid()));
       fs::rename(into, aside, ec);
       if (ec) return into.string() + ": cannot replace it (" + ec.message() + ")";
       old.push_back(aside);
@@ -306,7 +322,8 @@ struct Sequence {
 };
 
 // Every frame of every sequence; -1 to go on, else the exit code.
-int write_sequences(const DemoOptions& o, gl::Renderer& renderer, std::vector<Sequence>& sequences, Created& created) {
+int write_sequences(const DemoOptions& o, gl::Renderer& renderer, std::vector<Sequence>& sequences,
+                    Created& created) {
   gl::RenderTarget target;
   if (Status error = target.create(o.width, o.height, 4); !error) return fail(error.message);
   std::vector<uint8_t> rgba;
@@ -317,7 +334,8 @@ int write_sequences(const DemoOptions& o, gl::Renderer& renderer, std::vector<Se
       char name[64];
       std::snprintf(name, sizeof name, "/%s/frame_%04zu.png", seq.name, f);
       const std::string path = o.out + name;
-      if (Status e = io::write_png(path, {rgba.data(), o.width, o.height, 4, 8, 0}); !e) return fail(e.message);
+      if (Status e = io::write_png(path, {rgba.data(), o.width, o.height, 4, 8, 0}); !e)
+        return fail(e.message);
       created.files.push_back(path);
       if ((f + 1) % 12 == 0 || f + 1 == seq.times.size()) {
         std::printf("  %s: %zu/%zu frames\n", seq.name, f + 1, seq.times.size());
@@ -346,14 +364,16 @@ struct Sheet {
   Sheet(uint32_t panel_w, uint32_t panel_h, uint32_t columns_ = 6, uint32_t rows = 2)
       : pw(panel_w), ph(panel_h), columns(columns_), w(columns * pw), h(title + rows * (band + ph)) {
     rgba.assign(size_t(w) * h * 4, 0);
-    for (size_t i = 0; i < rgba.size(); i += 4) rgba[i] = 24, rgba[i + 1] = 26, rgba[i + 2] = 30, rgba[i + 3] = 255;
+    for (size_t i = 0; i < rgba.size(); i += 4)
+      rgba[i] = 24, rgba[i + 1] = 26, rgba[i + 2] = 30, rgba[i + 3] = 255;
   }
 };
 
 constexpr uint8_t kSheetGrey[3] = {150, 155, 160};
 
 // A seam close-up (iw x ih) framed in grey, pasted with its top-left at (ix, iy), with its caption.
-void paste_inset(Sheet& sheet, const std::vector<uint8_t>& inset, uint32_t ix, uint32_t iy, uint32_t iw, uint32_t ih) {
+void paste_inset(Sheet& sheet, const std::vector<uint8_t>& inset, uint32_t ix, uint32_t iy, uint32_t iw,
+                 uint32_t ih) {
   for (uint32_t y = 0; y < ih + 2; ++y)
     for (uint32_t x = 0; x < iw + 2; ++x) {
       uint8_t* d = &sheet.rgba[(size_t(iy + y - 1) * sheet.w + (ix + x - 1)) * 4];
@@ -373,12 +393,16 @@ void paste_inset(Sheet& sheet, const std::vector<uint8_t>& inset, uint32_t ix, u
 
 // The contact sheet: the same sleeve frame (full bend) by each technique, and the face's
 // expressions. Panels are half the frame size, each under a label. -1 to go on, else the exit code.
-int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Scene& face, Created& created,
-                  uint32_t& sheet_w, uint32_t& sheet_h) {
+int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve,
+                  Scene& face, Created& created, uint32_t& sheet_w, uint32_t& sheet_h) {
   Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 7, 2);
-  if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
+  if (std::string e = sheet.font.load(default_font_path()); !e.empty())
+    std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
-  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face", 17, white);
+  sheet.font.draw(
+      sheet.rgba, sheet.w, sheet.h, 10, 24,
+      "wrinkles: Real-Time Wrinkles (Oat, SIGGRAPH 2007) - top: dynamic wrinkles on a bending sleeve; bottom: animated wrinkles on a face",
+      17, white);
   gl::RenderTarget panel_target, inset_target;
   if (Status error = panel_target.create(sheet.pw, sheet.ph, 4); !error) return fail(error.message);
   // Seam close-ups in the corner of the sleeve's shaded panels, so the seam artefacts read at a glance.
@@ -396,15 +420,31 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
       {&sleeve, bend, {.animated = false}, Smoothing::none, "dynamic: none (faceted)"},
       {&sleeve, bend, {.animated = false}, Smoothing::vertex_index, "dynamic: vertex-index (seam)"},
       {&sleeve, bend, {.animated = false}, Smoothing::angle, "dynamic: angle (point ids)"},
-      {&sleeve, bend, {.path = gl::WeightPath::texture, .animated = false}, Smoothing::angle, "texture smoothing (seam)"},
+      {&sleeve,
+       bend,
+       {.path = gl::WeightPath::texture, .animated = false},
+       Smoothing::angle,
+       "texture smoothing (seam)"},
       {&sleeve, bend, {.view = gl::View::weights}, Smoothing::angle, "weights: blue stretch, red compress"},
-      {&sleeve, bend, {.view = gl::View::weights, .vertex_weights = &tear}, Smoothing::angle, "the seam's tear: vertex-index - angle, x50",
+      {&sleeve,
+       bend,
+       {.view = gl::View::weights, .vertex_weights = &tear},
+       Smoothing::angle,
+       "the seam's tear: vertex-index - angle, x50",
        &seam_wide},
       {&face, 0.0f, {.animated = false, .dynamic = false}, Smoothing::angle, "no wrinkles"},
       {&face, assets.face_surprise, {}, Smoothing::angle, "animated: surprise (stretch)"},
       {&face, assets.face_lemon, {}, Smoothing::angle, "animated: lemon face (compress)"},
-      {&face, assets.face_lemon, {.view = gl::View::masks}, Smoothing::angle, "region masks (5, two textures)"},
-      {&face, assets.face_lemon, {.view = gl::View::color}, Smoothing::angle, "colour layer: flushed where it compresses"},
+      {&face,
+       assets.face_lemon,
+       {.view = gl::View::masks},
+       Smoothing::angle,
+       "region masks (5, two textures)"},
+      {&face,
+       assets.face_lemon,
+       {.view = gl::View::color},
+       Smoothing::angle,
+       "colour layer: flushed where it compresses"},
       {&face, assets.face_lemon, {.view = gl::View::weights}, Smoothing::angle, "weights at lemon face"},
       {&face, assets.face_surprise, {.view = gl::View::weights}, Smoothing::angle, "weights at surprise"},
   };
@@ -415,11 +455,14 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
     if (s.gpu.parts[0]->topology.smoothing() != panel.smoothing)
       if (Status error = s.gpu.upload(s.character, panel.smoothing); !error) return fail(error.message);
     render(renderer, s, panel.time, panel.look, panel_target, rgba, panel.camera);
-    const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw, y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
+    const uint32_t x0 = uint32_t(p % sheet.columns) * sheet.pw,
+                   y0 = sheet.title + uint32_t(p / sheet.columns) * (sheet.band + sheet.ph);
     sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panel.label, 15, kSheetGrey);
     for (uint32_t y = 0; y < sheet.ph; ++y)
-      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * sheet.pw * 4], size_t(sheet.pw) * 4);
-    if (panel.scene == &sleeve && panel.look.view == gl::View::shaded && panel.look.dynamic && !panel.camera) {
+      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4],
+                  &rgba[size_t(y) * sheet.pw * 4], size_t(sheet.pw) * 4);
+    if (panel.scene == &sleeve && panel.look.view == gl::View::shaded && panel.look.dynamic &&
+        !panel.camera) {
       // The weights there, by this panel's technique: smooth across the seam, or broken at it.
       Look close = panel.look;
       close.view = gl::View::weights;
@@ -428,7 +471,8 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
     }
   }
   const std::string sheet_path = o.out + "/contact-sheet.png";
-  if (Status e = io::write_png(sheet_path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e) return fail(e.message);
+  if (Status e = io::write_png(sheet_path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e)
+    return fail(e.message);
   created.files.push_back(sheet_path);
   sheet_w = sheet.w, sheet_h = sheet.h;
   return -1;
@@ -444,7 +488,8 @@ Plot elbow_plot(const Scene& sleeve, float time) {
   io::deform_instance(sleeve.character.scene, part.node, pose, per_primitive);
   std::vector<float> deformed;
   io::concatenate(per_primitive, deformed);
-  const std::vector<StrainOptions> options = {{}, {.measure = Measure::edge}, {.iterations = 1}, {.iterations = 4}, {.power = 0.5f}};
+  const std::vector<StrainOptions> options = {
+      {}, {.measure = Measure::edge}, {.iterations = 1}, {.iterations = 4}, {.power = 0.5f}};
   const Profile profile = inner_elbow_profile(part.mesh.rest, part.mesh.indices, deformed, options);
   Plot plot;
   plot.title = "weight along the inner elbow:";
@@ -464,13 +509,17 @@ Plot elbow_plot(const Scene& sleeve, float time) {
 // The second contact sheet, beyond the talk: the sleeve's weights at full bend by measure,
 // iterations and power, and a plot of temporal smoothing on a jittery bend. -1 to go on, else the
 // exit code.
-int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve, Created& created) {
+int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets& assets, Scene& sleeve,
+                 Created& created) {
   Sheet sheet(std::max(64u, o.width / 2), std::max(48u, o.height / 2), 6, 2);
-  if (std::string e = sheet.font.load(default_font_path()); !e.empty()) std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
+  if (std::string e = sheet.font.load(default_font_path()); !e.empty())
+    std::fprintf(stderr, "wrinkles demo: warning: %s; no labels\n", e.c_str());
   const uint8_t white[3] = {235, 235, 235};
-  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24, "beyond the talk: the sleeve's weights at full bend; temporal smoothing", 17, white);
+  sheet.font.draw(sheet.rgba, sheet.w, sheet.h, 10, 24,
+                  "beyond the talk: the sleeve's weights at full bend; temporal smoothing", 17, white);
   if (sleeve.gpu.parts[0]->topology.smoothing() != Smoothing::angle)
-    if (Status error = sleeve.gpu.upload(sleeve.character, Smoothing::angle); !error) return fail(error.message);
+    if (Status error = sleeve.gpu.upload(sleeve.character, Smoothing::angle); !error)
+      return fail(error.message);
   for (Measure m : {Measure::edge, Measure::directional})
     if (Status e = sleeve.gpu.ensure_strain(sleeve.character, m); !e) return fail(e.message);
   gl::RenderTarget target;
@@ -487,17 +536,38 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
     int animation;  // 1: the twist
     const char* label;
     uint32_t span = 1;
-  } panels[] = {{Kind::render, {}, -1, gl::View::weights, -1, "area (the talk): 1 - A'/A"},
-                {Kind::render, {.measure = Measure::edge}, -1, gl::View::weights, -1, "edge: 1 - l'/l"},
-                {Kind::render, {.measure = Measure::directional}, 0, gl::View::weights, -1, "directional s_u (around the arm)"},
-                {Kind::render, {.measure = Measure::directional}, 1, gl::View::weights, -1, "directional s_v (along the arm)"},
-                {Kind::render, {}, -1, gl::View::shaded, -1, "area: the compress map's folds"},
-                {Kind::render, {.measure = Measure::directional}, -1, gl::View::shaded, -1, "directional bend: rings (compress_v)"},
-                {Kind::profile, {}, -1, gl::View::weights, -1, "the inner elbow at full bend, by option (gains 1)", 2},
-                {Kind::render, {.power = 0.5f}, -1, gl::View::weights, -1, "area, power 0.5"},
-                {Kind::render, {.measure = Measure::directional}, 0, gl::View::weights, 1, "twist: directional s_u"},
-                {Kind::render, {.measure = Measure::directional}, -1, gl::View::shaded, 1, "twist: lengthwise folds (compress_u)"},
-                {Kind::temporal, {}, -1, gl::View::weights, -1, "temporal: attack 0.08 s, release 0.25 s"}};
+  } panels[] = {
+      {Kind::render, {}, -1, gl::View::weights, -1, "area (the talk): 1 - A'/A"},
+      {Kind::render, {.measure = Measure::edge}, -1, gl::View::weights, -1, "edge: 1 - l'/l"},
+      {Kind::render,
+       {.measure = Measure::directional},
+       0,
+       gl::View::weights,
+       -1,
+       "directional s_u (around the arm)"},
+      {Kind::render,
+       {.measure = Measure::directional},
+       1,
+       gl::View::weights,
+       -1,
+       "directional s_v (along the arm)"},
+      {Kind::render, {}, -1, gl::View::shaded, -1, "area: the compress map's folds"},
+      {Kind::render,
+       {.measure = Measure::directional},
+       -1,
+       gl::View::shaded,
+       -1,
+       "directional bend: rings (compress_v)"},
+      {Kind::profile, {}, -1, gl::View::weights, -1, "the inner elbow at full bend, by option (gains 1)", 2},
+      {Kind::render, {.power = 0.5f}, -1, gl::View::weights, -1, "area, power 0.5"},
+      {Kind::render, {.measure = Measure::directional}, 0, gl::View::weights, 1, "twist: directional s_u"},
+      {Kind::render,
+       {.measure = Measure::directional},
+       -1,
+       gl::View::shaded,
+       1,
+       "twist: lengthwise folds (compress_u)"},
+      {Kind::temporal, {}, -1, gl::View::weights, -1, "temporal: attack 0.08 s, release 0.25 s"}};
   // The twist stands straight: framed on its own pose (the scene's camera frames the bend).
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
   io::Pose twisted;
@@ -508,12 +578,17 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
   uint32_t slot = 0;
   for (const auto& panel : panels) {
     if (stop_requested()) return interrupted(created);
-    const uint32_t x0 = (slot % sheet.columns) * sheet.pw, y0 = sheet.title + (slot / sheet.columns) * (sheet.band + sheet.ph);
+    const uint32_t x0 = (slot % sheet.columns) * sheet.pw,
+                   y0 = sheet.title + (slot / sheet.columns) * (sheet.band + sheet.ph);
     const uint32_t pw = sheet.pw * panel.span;
     slot += panel.span;
     if (panel.kind == Kind::render) {
       render(renderer, sleeve, assets.sleeve_full_bend,
-             {.view = panel.view, .animated = false, .strain = panel.strain, .only_channel = panel.only_channel, .animation = panel.animation},
+             {.view = panel.view,
+              .animated = false,
+              .strain = panel.strain,
+              .only_channel = panel.only_channel,
+              .animation = panel.animation},
              target, rgba, panel.animation == 1 ? &twist_camera : nullptr);
     } else if (panel.kind == Kind::temporal) {  // the plots, drawn on the CPU
       rgba.assign(size_t(pw) * sheet.ph * 4, 0);
@@ -524,30 +599,37 @@ int strain_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets&
     }
     sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(x0) + 8, int(y0) + 18, panel.label, 15, kSheetGrey);
     for (uint32_t y = 0; y < sheet.ph; ++y)
-      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * pw * 4], size_t(pw) * 4);
+      std::memcpy(&sheet.rgba[(size_t(y0 + sheet.band + y) * sheet.w + x0) * 4], &rgba[size_t(y) * pw * 4],
+                  size_t(pw) * 4);
   }
   const std::string path = o.out + "/beyond-the-talk.png";
-  if (Status e = io::write_png(path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e) return fail(e.message);
+  if (Status e = io::write_png(path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e)
+    return fail(e.message);
   created.files.push_back(path);
   return -1;
 }
 
 // MP4s when ffmpeg is there (written beside, renamed into place); -1 to go on, else the exit code.
-int make_videos(const DemoOptions& o, const std::vector<Sequence>& sequences, Created& created, std::vector<std::string>& videos) {
+int make_videos(const DemoOptions& o, const std::vector<Sequence>& sequences, Created& created,
+                std::vector<std::string>& videos) {
   const std::string ffmpeg = find_in_path("ffmpeg");
   if (ffmpeg.empty()) return -1;
   for (const Sequence& seq : sequences) {
     if (stop_requested()) return interrupted(created);
-    const std::string video = o.out + "/" + seq.name + ".mp4", partial = o.out + "/." + seq.name + ".partial.mp4";
+    const std::string video = o.out + "/" + seq.name + ".mp4",
+                      partial = o.out + "/." + seq.name + ".partial.mp4";
     created.files.push_back(partial);
     const std::string fps = std::to_string(double(seq.times.size()) / double(seq.duration));
-    const int code = run_program({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", fps, "-i",
-                                  o.out + "/" + seq.name + "/frame_%04d.png", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                                  "-pix_fmt", "yuv420p", "-f", "mp4", partial});
+    const int code =
+        run_program({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", fps, "-i",
+                     o.out + "/" + seq.name + "/frame_%04d.png", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                     "-pix_fmt", "yuv420p", "-f", "mp4", partial});
     if (stop_requested()) return interrupted(created);
     if (code != 0 || std::rename(partial.c_str(), video.c_str()) != 0) {
       std::remove(partial.c_str());
-      std::fprintf(stderr, "wrinkles demo: warning: ffmpeg could not make %s (exit %d); the PNG frames are there\n", video.c_str(), code);
+      std::fprintf(stderr,
+                   "wrinkles demo: warning: ffmpeg could not make %s (exit %d); the PNG frames are there\n",
+                   video.c_str(), code);
       continue;
     }
     created.files.back() = video;
@@ -572,7 +654,8 @@ int demo(int argc, char** argv) {
   const std::string target = o.out;
   {
     struct stat st;
-    if (stat(target.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) return fail(target + ": exists and is not a folder");
+    if (stat(target.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+      return fail(target + ": exists and is not a folder");
   }
   o.out = staging_folder(target);
   struct Staging {  // removed on every exit but success (Created removes what it tracks first)
@@ -605,13 +688,19 @@ int demo(int argc, char** argv) {
   const uint32_t face_frames = o.frames ? o.frames : uint32_t(std::lround(assets.face_duration * 24.0f));
   Scene sleeve, face;
   // The sleeve from the side where the UV seam runs (45 degrees round from -Z), its elbow in profile.
-  if (error = load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, {assets.sleeve_full_bend}, sleeve); !error) return fail(error.message);
-  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error) return fail(error.message);
-  std::vector<Sequence> sequences = {{"sleeve", &sleeve, frame_times(sleeve_frames, assets.sleeve_duration), assets.sleeve_duration},
-                                     {"face", &face, frame_times(face_frames, assets.face_duration), assets.face_duration}};
+  if (error =
+          load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, {assets.sleeve_full_bend}, sleeve);
+      !error)
+    return fail(error.message);
+  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error)
+    return fail(error.message);
+  std::vector<Sequence> sequences = {
+      {"sleeve", &sleeve, frame_times(sleeve_frames, assets.sleeve_duration), assets.sleeve_duration},
+      {"face", &face, frame_times(face_frames, assets.face_duration), assets.face_duration}};
   if (const int r = write_sequences(o, renderer, sequences, created); r >= 0) return r;
   uint32_t sheet_w = 0, sheet_h = 0;
-  if (const int r = contact_sheet(o, renderer, assets, sleeve, face, created, sheet_w, sheet_h); r >= 0) return r;
+  if (const int r = contact_sheet(o, renderer, assets, sleeve, face, created, sheet_w, sheet_h); r >= 0)
+    return r;
   std::printf("  contact sheet: %ux%u\n", sheet_w, sheet_h);
   if (const int r = strain_sheet(o, renderer, assets, sleeve, created); r >= 0) return r;
   std::printf("  beyond the talk: %s/beyond-the-talk.png\n", target.c_str());
@@ -625,11 +714,14 @@ int demo(int argc, char** argv) {
   o.out = target;
   std::printf("wrinkles demo: done (%s)\n", context->renderer().c_str());
   std::printf("  %s/contact-sheet.png   the techniques side by side\n", o.out.c_str());
-  std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", o.out.c_str(), o.out.c_str(), sleeve_frames, face_frames, o.width, o.height);
+  std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", o.out.c_str(), o.out.c_str(),
+              sleeve_frames, face_frames, o.width, o.height);
   for (const std::string& v : videos) std::printf("  %s\n", v.c_str());
   if (videos.empty()) std::printf("  (no MP4: install ffmpeg for videos)\n");
-  std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n", o.out.c_str());
-  std::printf("                         e.g. %s render %s/assets/face.rig.json --time 3 --out lemon.png\n", g_program, o.out.c_str());
+  std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n",
+              o.out.c_str());
+  std::printf("                         e.g. %s render %s/assets/face.rig.json --time 3 --out lemon.png\n",
+              g_program, o.out.c_str());
   return 0;
 }
 

@@ -12,7 +12,8 @@
 namespace wr::tools {
 namespace {
 
-std::string write_map(const std::string& path, uint32_t size, MapPattern pattern, std::vector<std::string>& written) {
+std::string write_map(const std::string& path, uint32_t size, MapPattern pattern,
+                      std::vector<std::string>& written) {
   std::vector<uint8_t> rgb(size_t(size) * size * 3);
   procedural_normal_map(rgb.data(), size, pattern);
   if (Status e = io::write_png(path, {rgb.data(), size, size, 3, 8, 0}); !e) return e.message;
@@ -53,8 +54,12 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
     const float w = tube.forearm_weight[v];
     s.weights.insert(s.weights.end(), {1.0f - w, w, 0.0f, 0.0f});
   }
-  io::ExportJoint upper{.name = "upper_arm", .parent = -1, .translation = {0, 0, 0}, .inverse_bind = io::identity4()};
-  io::ExportJoint fore{.name = "forearm", .parent = 0, .translation = {0, 0.5f * tube.length, 0}, .inverse_bind = io::identity4()};
+  io::ExportJoint upper{
+      .name = "upper_arm", .parent = -1, .translation = {0, 0, 0}, .inverse_bind = io::identity4()};
+  io::ExportJoint fore{.name = "forearm",
+                       .parent = 0,
+                       .translation = {0, 0.5f * tube.length, 0},
+                       .inverse_bind = io::identity4()};
   fore.inverse_bind[13] = -0.5f * tube.length;  // bind pose: translated up the sleeve
   s.skeleton = {upper, fore};
   // The elbow bends 0 -> 110 degrees -> 0 over 2 s (the forearm towards -Z), keyed 24 times a second.
@@ -65,7 +70,8 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
     const double t = k / 24.0, s2 = std::sin(std::numbers::pi * t / 2.0);
     const double angle = -110.0 * std::numbers::pi / 180.0 * s2 * s2;
     r.times.push_back(float(t));
-    r.rotations.insert(r.rotations.end(), {float(std::sin(angle / 2)), 0.0f, 0.0f, float(std::cos(angle / 2))});
+    r.rotations.insert(r.rotations.end(),
+                       {float(std::sin(angle / 2)), 0.0f, 0.0f, float(std::cos(angle / 2))});
   }
   s.rotations.push_back(r);
   // A second clip, "twist": the forearm turns 0 -> 100 degrees -> 0 about the sleeve's axis (+Y) over
@@ -77,14 +83,19 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
     const double t = k / 24.0, s2 = std::sin(std::numbers::pi * t / 2.0);
     const double angle = 100.0 * std::numbers::pi / 180.0 * s2 * s2;
     twist.times.push_back(float(t));
-    twist.rotations.insert(twist.rotations.end(), {0.0f, float(std::sin(angle / 2)), 0.0f, float(std::cos(angle / 2))});
+    twist.rotations.insert(twist.rotations.end(),
+                           {0.0f, float(std::sin(angle / 2)), 0.0f, float(std::cos(angle / 2))});
   }
   s.more_animations.push_back({"twist", {twist}});
   a.sleeve_duration = 2.0f, a.sleeve_full_bend = 1.0f;
-  if (std::string e = write_mesh_and_maps(dir, "sleeve", s, {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress}, written);
+  if (std::string e = write_mesh_and_maps(
+          dir, "sleeve", s,
+          {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress}, written);
       !e.empty())
     return e;
-  if (std::string e = write_map(dir + "/sleeve_compress_u.png", 512, MapPattern::sleeve_compress_u, written); !e.empty()) return e;
+  if (std::string e = write_map(dir + "/sleeve_compress_u.png", 512, MapPattern::sleeve_compress_u, written);
+      !e.empty())
+    return e;
   a.sleeve_rig = dir + "/sleeve.rig.json";
   return write_text(a.sleeve_rig, R"({
   "version": 1,
@@ -95,14 +106,17 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
   "regions": [{"name": "sleeve", "weight": 0}],
   "dynamic": {"enabled": true, "smoothing": "angle", "gain_stretch": 2.5, "gain_compress": 2.5}
 }
-)", written);
+)",
+                    written);
 }
 
 // The face's third wrinkle map, its colour and occlusion layers, and its two masks.
 std::string write_face_layers(const std::string& dir, std::vector<std::string>& written) {
-  if (std::string e = write_map(dir + "/face_squint.png", 512, MapPattern::face_squint, written); !e.empty()) return e;
+  if (std::string e = write_map(dir + "/face_squint.png", 512, MapPattern::face_squint, written); !e.empty())
+    return e;
   const uint32_t n = 256;
-  std::vector<uint8_t> masks(size_t(n) * n * 4), second(size_t(n) * n * 4), rgb(size_t(n) * n * 3), gray(size_t(n) * n);
+  std::vector<uint8_t> masks(size_t(n) * n * 4), second(size_t(n) * n * 4), rgb(size_t(n) * n * 3),
+      gray(size_t(n) * n);
   face_region_masks(masks.data(), n, second.data());
   const struct {
     const char* name;
@@ -119,7 +133,8 @@ std::string write_face_layers(const std::string& dir, std::vector<std::string>& 
   for (const auto& image : images) {
     if (image.is_layer) procedural_face_layer(image.pixels.data(), n, image.layer);
     const std::string path = dir + "/" + image.name;
-    if (Status e = io::write_png(path, {image.pixels.data(), n, n, image.channels, 8, 0}); !e) return e.message;
+    if (Status e = io::write_png(path, {image.pixels.data(), n, n, image.channels, 8, 0}); !e)
+      return e.message;
     written.push_back(path);
   }
   return "";
@@ -133,7 +148,9 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
   s.normals = face.normals;
   s.uvs = face.uvs;
   s.indices = face.indices;
-  if (std::string e = write_mesh_and_maps(dir, "face", s, {MapPattern::face_base, MapPattern::face_stretch, MapPattern::face_compress}, written);
+  if (std::string e = write_mesh_and_maps(
+          dir, "face", s, {MapPattern::face_base, MapPattern::face_stretch, MapPattern::face_compress},
+          written);
       !e.empty())
     return e;
   if (std::string e = write_face_layers(dir, written); !e.empty()) return e;
@@ -173,7 +190,8 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
   "blend": "whiteout",
   "dynamic": {"enabled": false}
 }
-)", written);
+)",
+                    written);
 }
 
 }  // namespace

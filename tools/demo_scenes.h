@@ -16,14 +16,15 @@
 namespace wr::tools {
 
 struct DemoAssets {
-  std::string sleeve_rig, face_rig;   // the rig files (paths)
+  std::string sleeve_rig, face_rig;  // the rig files (paths)
   float sleeve_duration = 2.0f, face_duration = 4.0f;
-  float sleeve_full_bend = 1.0f;      // the time of the deepest bend
+  float sleeve_full_bend = 1.0f;  // the time of the deepest bend
   float face_surprise = 1.0f, face_lemon = 3.0f;
 };
 
 // Writes the scenes' files into `folder` (which must exist), appending each path to `written` as soon
 // as it exists. Returns "" or the first failure ("PATH: cause").
-std::string write_demo_assets(const std::string& folder, DemoAssets& assets, std::vector<std::string>& written);
+std::string write_demo_assets(const std::string& folder, DemoAssets& assets,
+                              std::vector<std::string>& written);
 
 }  // namespace wr::tools

@@ -30,15 +30,17 @@ bool parse_number(const char* s, double lo, double hi, double& out) {
 // uniform, none, vertex-index from top to bottom). u runs from 0.5 to 1.5, wrapping, so the UV seam
 // (u = 0 = 1) is the vertical line in the middle of each band: smooth where points are welded, a
 // visible step in vertex-index mode.
-std::string write_heatmap(const std::string& path, const TubeMesh& tube, const std::vector<float>& deformed, uint32_t width,
-                          uint32_t band_height, unsigned threads) {
+std::string write_heatmap(const std::string& path, const TubeMesh& tube, const std::vector<float>& deformed,
+                          uint32_t width, uint32_t band_height, unsigned threads) {
   const Smoothing modes[4] = {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index};
   const uint32_t gap = 4, height = 4 * band_height + 3 * gap;
   io::Image img{width, height, 3, 8, std::vector<uint8_t>(size_t(width) * height * 3, 40)};
   ThreadPool pool{threads};
   for (int m = 0; m < 4; ++m) {
     Topology topology;
-    if (Status s = build_topology(topology, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.smoothing = modes[m]}); !s)
+    if (Status s = build_topology(topology, tube.indices, tube.positions.data(), tube.vertex_count(), 0,
+                                  {.smoothing = modes[m]});
+        !s)
       return s.message;
     WeightScratch scratch(topology, pool.size());
     std::vector<float> vertex(tube.vertex_count()), face(topology.face_count());
@@ -56,8 +58,10 @@ std::string write_heatmap(const std::string& path, const TubeMesh& tube, const s
         }
         const float area = (px[1] - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (py[1] - py[0]);
         if (std::fabs(area) < 1e-12f) continue;
-        const int x0 = std::max(0, int(std::floor(std::min({px[0], px[1], px[2]})))), x1 = std::min(int(width) - 1, int(std::ceil(std::max({px[0], px[1], px[2]}))));
-        const int y0 = std::max(int(top), int(std::floor(std::min({py[0], py[1], py[2]})))), y1 = std::min(int(top + band_height) - 1, int(std::ceil(std::max({py[0], py[1], py[2]}))));
+        const int x0 = std::max(0, int(std::floor(std::min({px[0], px[1], px[2]})))),
+                  x1 = std::min(int(width) - 1, int(std::ceil(std::max({px[0], px[1], px[2]}))));
+        const int y0 = std::max(int(top), int(std::floor(std::min({py[0], py[1], py[2]})))),
+                  y1 = std::min(int(top + band_height) - 1, int(std::ceil(std::max({py[0], py[1], py[2]}))));
         for (int y = y0; y <= y1; ++y)
           for (int x = x0; x <= x1; ++x) {
             const float qx = float(x) + 0.5f, qy = float(y) + 0.5f;
@@ -74,8 +78,8 @@ std::string write_heatmap(const std::string& path, const TubeMesh& tube, const s
 }
 
 // Summaries: the whole sleeve, the inner (-Z) and outer (+Z) elbow at mid-length, the seam.
-void print_summary(const TubeMesh& tube, const Topology& topology, const std::vector<float>& weights, const FrameStats& stats,
-                   Smoothing smoothing, double bend, double ms, unsigned threads) {
+void print_summary(const TubeMesh& tube, const Topology& topology, const std::vector<float>& weights,
+                   const FrameStats& stats, Smoothing smoothing, double bend, double ms, unsigned threads) {
   double lo = 1, hi = -1, mean = 0, inner = 0, outer = 0, seam_gap = 0;
   size_t n_inner = 0, n_outer = 0;
   for (size_t v = 0; v < weights.size(); ++v) {
@@ -87,19 +91,24 @@ void print_summary(const TubeMesh& tube, const Topology& topology, const std::ve
     }
   }
   for (uint32_t r = 0; r < tube.rings; ++r)
-    seam_gap = std::max<double>(seam_gap, std::fabs(weights[tube.vertex(r, 0)] - weights[tube.vertex(r, tube.segments)]));
+    seam_gap = std::max<double>(
+        seam_gap, std::fabs(weights[tube.vertex(r, 0)] - weights[tube.vertex(r, tube.segments)]));
   mean /= double(weights.size());
 
-  std::printf("wrinkles example: a sleeve bent %g degrees at the elbow, smoothing '%s'\n", bend, to_string(smoothing));
-  std::printf("  mesh      %zu vertices, %zu triangles, %zu points, %zu seam vertices\n", topology.vertex_count(),
-              topology.face_count(), topology.point_count(), topology.seam_vertex_count());
-  std::printf("  weights   min %+.4f  max %+.4f  mean %+.4f   (s > 0 compress, s < 0 stretch)\n", lo, hi, mean);
+  std::printf("wrinkles example: a sleeve bent %g degrees at the elbow, smoothing '%s'\n", bend,
+              to_string(smoothing));
+  std::printf("  mesh      %zu vertices, %zu triangles, %zu points, %zu seam vertices\n",
+              topology.vertex_count(), topology.face_count(), topology.point_count(),
+              topology.seam_vertex_count());
+  std::printf("  weights   min %+.4f  max %+.4f  mean %+.4f   (s > 0 compress, s < 0 stretch)\n", lo, hi,
+              mean);
   std::printf("  elbow     inner (-Z) mean %+.4f over %zu vertices, outer (+Z) mean %+.4f over %zu\n",
-              n_inner ? inner / double(n_inner) : 0.0, n_inner, n_outer ? outer / double(n_outer) : 0.0, n_outer);
+              n_inner ? inner / double(n_inner) : 0.0, n_inner, n_outer ? outer / double(n_outer) : 0.0,
+              n_outer);
   std::printf("  UV seam   largest weight difference between seam twins %.3g%s\n", seam_gap,
               smoothing == Smoothing::vertex_index ? " (vertex-index mode splits the seam)" : "");
-  std::printf("  frame     %.3f ms on %u thread(s); %zu skipped faces, %zu non-finite positions\n", ms, threads,
-              stats.skipped_faces, stats.nonfinite_positions);
+  std::printf("  frame     %.3f ms on %u thread(s); %zu skipped faces, %zu non-finite positions\n", ms,
+              threads, stats.skipped_faces, stats.nonfinite_positions);
 }
 
 }  // namespace
@@ -116,7 +125,8 @@ int example(int argc, char** argv) {
       "--heatmap writes the weights unrolled in UV space, red compress, blue stretch, one band per\n"
       "smoothing mode (angle, uniform, none, vertex-index); the UV seam runs down the middle.\n"
       "Defaults: --bend 90 --smoothing angle --rings 64 --segments 48 --threads 2\n";
-  CommandLine cl("example", kUsage, {"--heatmap", "--bend", "--smoothing", "--rings", "--segments", "--threads"}, {}, false);
+  CommandLine cl("example", kUsage,
+                 {"--heatmap", "--bend", "--smoothing", "--rings", "--segments", "--threads"}, {}, false);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [option, text] : cl.options()) {
     const char* a = option.c_str();
@@ -124,24 +134,32 @@ int example(int argc, char** argv) {
     if (!std::strcmp(a, "--heatmap")) {
       heatmap = value;
       if (!output_named_as(heatmap, ".png")) {
-        std::fprintf(stderr, "wrinkles example: --heatmap %s: the heat map is a PNG (the name must end in .png)\n", value);
+        std::fprintf(stderr,
+                     "wrinkles example: --heatmap %s: the heat map is a PNG (the name must end in .png)\n",
+                     value);
         return 2;
       }
     } else if (!std::strcmp(a, "--bend")) {
       if (!parse_number(value, -170.0, 170.0, bend)) {
-        std::fprintf(stderr, "wrinkles example: --bend must be a number of degrees in [-170, 170], got '%s'\n", value);
+        std::fprintf(
+            stderr, "wrinkles example: --bend must be a number of degrees in [-170, 170], got '%s'\n", value);
         return 2;
       }
     } else if (!std::strcmp(a, "--smoothing")) {
       if (!parse_name(value, smoothing)) {
-        std::fprintf(stderr, "wrinkles example: --smoothing must be %s, got '%s'\n", name_list<Smoothing>(" or ").c_str(), value);
+        std::fprintf(stderr, "wrinkles example: --smoothing must be %s, got '%s'\n",
+                     name_list<Smoothing>(" or ").c_str(), value);
         return 2;
       }
     } else if (!std::strcmp(a, "--rings") || !std::strcmp(a, "--segments") || !std::strcmp(a, "--threads")) {
       double& target = a[2] == 'r' ? rings : a[2] == 's' ? segments : threads;
-      const double lo = a[2] == 'r' ? 2 : a[2] == 's' ? 3 : 1, hi = a[2] == 't' ? 256 : 4096;  // threads: as every command
+      const double lo = a[2] == 'r'   ? 2
+                        : a[2] == 's' ? 3
+                                      : 1,
+                   hi = a[2] == 't' ? 256 : 4096;  // threads: as every command
       if (!parse_number(value, lo, hi, target) || target != std::floor(target)) {
-        std::fprintf(stderr, "wrinkles example: %s must be a whole number in [%g, %g], got '%s'\n", a, lo, hi, value);
+        std::fprintf(stderr, "wrinkles example: %s must be a whole number in [%g, %g], got '%s'\n", a, lo, hi,
+                     value);
         return 2;
       }
     } else {
@@ -152,8 +170,8 @@ int example(int argc, char** argv) {
 
   const TubeMesh tube = make_tube({.rings = uint32_t(rings), .segments = uint32_t(segments)});
   Topology topology;
-  const Status status = build_topology(topology, tube.indices, tube.positions.data(),
-                                               tube.vertex_count(), 0, {.smoothing = smoothing});
+  const Status status = build_topology(topology, tube.indices, tube.positions.data(), tube.vertex_count(), 0,
+                                       {.smoothing = smoothing});
   if (!status) {
     std::fprintf(stderr, "wrinkles example: %s\n", status.message.c_str());
     return 1;
@@ -173,7 +191,9 @@ int example(int argc, char** argv) {
       std::fprintf(stderr, "wrinkles example: %s\n", error.c_str());
       return 1;
     }
-    std::printf("wrinkles example: wrote %s (the heat map; bands: angle, uniform, none, vertex-index; seam in the middle)\n", heatmap.c_str());
+    std::printf(
+        "wrinkles example: wrote %s (the heat map; bands: angle, uniform, none, vertex-index; seam in the middle)\n",
+        heatmap.c_str());
   }
   return 0;
 }

@@ -33,13 +33,14 @@ float Font::width(const std::string& text, float pixels) const {
     int advance = 0, bearing = 0;
     stbtt_GetCodepointHMetrics(info, c, &advance, &bearing);
     pen += float(advance) * scale;
-    if (i + 1 < text.size()) pen += scale * float(stbtt_GetCodepointKernAdvance(info, c, static_cast<unsigned char>(text[i + 1])));
+    if (i + 1 < text.size())
+      pen += scale * float(stbtt_GetCodepointKernAdvance(info, c, static_cast<unsigned char>(text[i + 1])));
   }
   return pen;
 }
 
-void Font::draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int x, int y, const std::string& text,
-                float pixels, const uint8_t rgb[3]) const {
+void Font::draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int x, int y,
+                const std::string& text, float pixels, const uint8_t rgb[3]) const {
   if (!loaded()) return;
   const auto* info = reinterpret_cast<const stbtt_fontinfo*>(info_.data());
   const float scale = stbtt_ScaleForPixelHeight(info, pixels);
@@ -49,7 +50,8 @@ void Font::draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int
     int advance = 0, bearing = 0;
     stbtt_GetCodepointHMetrics(info, c, &advance, &bearing);
     int w = 0, h = 0, ox = 0, oy = 0;
-    unsigned char* glyph = stbtt_GetCodepointBitmapSubpixel(info, scale, scale, pen - std::floor(pen), 0, c, &w, &h, &ox, &oy);
+    unsigned char* glyph =
+        stbtt_GetCodepointBitmapSubpixel(info, scale, scale, pen - std::floor(pen), 0, c, &w, &h, &ox, &oy);
     for (int gy = 0; gy < h; ++gy)
       for (int gx = 0; gx < w; ++gx) {
         const int px = int(std::floor(pen)) + ox + gx, py = y + oy + gy;
@@ -60,7 +62,8 @@ void Font::draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int
       }
     stbtt_FreeBitmap(glyph, nullptr);
     pen += float(advance) * scale;
-    if (i + 1 < text.size()) pen += scale * float(stbtt_GetCodepointKernAdvance(info, c, static_cast<unsigned char>(text[i + 1])));
+    if (i + 1 < text.size())
+      pen += scale * float(stbtt_GetCodepointKernAdvance(info, c, static_cast<unsigned char>(text[i + 1])));
   }
 }
 

@@ -15,8 +15,8 @@ class Font {
   bool loaded() const { return !bytes_.empty(); }
   // Draws `text` (ASCII/Latin-1) with its baseline at y, left edge at x, `pixels` tall, blended over
   // the image in `rgb`.
-  void draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int x, int y, const std::string& text,
-            float pixels, const uint8_t rgb[3]) const;
+  void draw(std::vector<uint8_t>& rgba, uint32_t width, uint32_t height, int x, int y,
+            const std::string& text, float pixels, const uint8_t rgb[3]) const;
   // How far draw() advances the pen over `text` at `pixels` tall (0 when no font is loaded).
   float width(const std::string& text, float pixels) const;
 

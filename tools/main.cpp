@@ -11,20 +11,21 @@
 namespace {
 
 void usage(FILE* out) {
-  std::fprintf(out,
-               "usage: wrinkles <command> [options]\n"
-               "\n"
-               "commands:\n"
-               "  demo       the whole talk on two built-in scenes: frames, videos, a contact sheet\n"
-               "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
-               "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
-               "  inspect    what a glTF file holds: meshes, points after welding, skins, animations\n"
-               "  weights    per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV\n"
-               "  view       the interactive viewer: sliders per region, timeline, settings, debug views\n"
-               "  render     images of a character with wrinkles on the GPU (headless OpenGL 4.5)\n"
-               "  rig        rig init: a starter wrinkle rig for a character (regions from its morph targets)\n"
-               "\n"
-               "Run 'wrinkles <command> --help' for a command's options; 'wrinkles --version' prints the version.\n");
+  std::fprintf(
+      out,
+      "usage: wrinkles <command> [options]\n"
+      "\n"
+      "commands:\n"
+      "  demo       the whole talk on two built-in scenes: frames, videos, a contact sheet\n"
+      "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
+      "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
+      "  inspect    what a glTF file holds: meshes, points after welding, skins, animations\n"
+      "  weights    per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV\n"
+      "  view       the interactive viewer: sliders per region, timeline, settings, debug views\n"
+      "  render     images of a character with wrinkles on the GPU (headless OpenGL 4.5)\n"
+      "  rig        rig init: a starter wrinkle rig for a character (regions from its morph targets)\n"
+      "\n"
+      "Run 'wrinkles <command> --help' for a command's options; 'wrinkles --version' prints the version.\n");
 }
 
 }  // namespace
@@ -58,11 +59,14 @@ int dispatch(int argc, char** argv) {
 #if WRINKLES_HAVE_VIEWER
     return wr::viewer::view(argc - 2, argv + 2);
 #else
-    std::fprintf(stderr, "wrinkles view: this build has no viewer (Dear ImGui's backend sources from libimgui-dev were missing at build time)\n");
+    std::fprintf(
+        stderr,
+        "wrinkles view: this build has no viewer (Dear ImGui's backend sources from libimgui-dev were missing at build time)\n");
     return 1;
 #endif
   }
-  const std::string nearest = wr::tools::nearest_name(command, {"demo", "example", "composite", "inspect", "weights", "view", "render", "rig", "help"});
+  const std::string nearest = wr::tools::nearest_name(
+      command, {"demo", "example", "composite", "inspect", "weights", "view", "render", "rig", "help"});
   std::fprintf(stderr, "wrinkles: unknown command '%s'%s (try 'wrinkles --help')\n", command,
                nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str());
   return 2;

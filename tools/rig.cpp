@@ -49,7 +49,12 @@ struct PresetRegion {
 // nasolabial folds, a sneer the nose, a shrug or pucker the chin; opposite expressions stretch.
 const std::vector<PresetRegion>& arkit_preset() {
   static const std::vector<PresetRegion> preset = {
-      {"forehead", {{"browInnerUp", 1.0f}, {"browOuterUpLeft", 0.5f}, {"browOuterUpRight", 0.5f}, {"browDownLeft", -0.5f}, {"browDownRight", -0.5f}}},
+      {"forehead",
+       {{"browInnerUp", 1.0f},
+        {"browOuterUpLeft", 0.5f},
+        {"browOuterUpRight", 0.5f},
+        {"browDownLeft", -0.5f},
+        {"browDownRight", -0.5f}}},
       {"brow_left", {{"browDownLeft", 1.0f}, {"browOuterUpLeft", -1.0f}}},
       {"brow_right", {{"browDownRight", 1.0f}, {"browOuterUpRight", -1.0f}}},
       {"between_brows", {{"browDownLeft", 0.5f}, {"browDownRight", 0.5f}, {"browInnerUp", -0.5f}}},
@@ -66,7 +71,8 @@ const std::vector<PresetRegion>& arkit_preset() {
 
 size_t vertex_count(const io::Scene& scene, int node) {
   size_t n = 0;
-  for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives) n += p.vertex_count;
+  for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives)
+    n += p.vertex_count;
   return n;
 }
 
@@ -90,13 +96,15 @@ int rig_node(const io::Scene& scene, const std::string& name, std::string& why) 
     }
   if (best >= 0) {
     why = with_morphs == 1 ? "the node with morph targets"
-                           : "the most vertices (" + std::to_string(vertex_count(scene, best)) + ") of the " + std::to_string(with_morphs) +
-                                 " nodes with morph targets";
+                           : "the most vertices (" + std::to_string(vertex_count(scene, best)) + ") of the " +
+                                 std::to_string(with_morphs) + " nodes with morph targets";
     return best;
   }
   for (int n : deformed)
     if (best < 0 || vertex_count(scene, n) > vertex_count(scene, best)) best = n;
-  why = deformed.size() == 1 ? "the deformed node (no morph targets)" : "the most vertices of the " + std::to_string(deformed.size()) + " deformed nodes (none has morph targets)";
+  why = deformed.size() == 1 ? "the deformed node (no morph targets)"
+                             : "the most vertices of the " + std::to_string(deformed.size()) +
+                                   " deformed nodes (none has morph targets)";
   return best;
 }
 
@@ -116,7 +124,8 @@ std::vector<io::Region> starter_regions(const io::Mesh& mesh, bool& arkit) {
     if (targets[t].empty()) targets[t] = std::to_string(t);  // unnamed: by index
   std::vector<int> target_of(52, -1);
   for (size_t t = 0; t < targets.size(); ++t)
-    if (const int k = io::arkit_index(targets[t]); k >= 0 && target_of[size_t(k)] < 0) target_of[size_t(k)] = int(t);
+    if (const int k = io::arkit_index(targets[t]); k >= 0 && target_of[size_t(k)] < 0)
+      target_of[size_t(k)] = int(t);
   arkit = std::count_if(target_of.begin(), target_of.end(), [](int t) { return t >= 0; }) >= 8;
   std::vector<io::Region> regions;
   auto add = [&](const std::string& name, io::WeightSource source) {
@@ -180,7 +189,8 @@ std::vector<io::Region> capture_regions(const io::CaptureTake& take) {
     r.weight.kind = io::WeightSource::Kind::capture;
     for (const auto& [blendshape, c] : p.sources)
       if (take.column_of[size_t(io::arkit_index(blendshape))] >= 0)
-        r.weight.morph_names.push_back(io::kArkitBlendshapes[size_t(io::arkit_index(blendshape))]), r.weight.morph_coefficients.push_back(c);
+        r.weight.morph_names.push_back(io::kArkitBlendshapes[size_t(io::arkit_index(blendshape))]),
+            r.weight.morph_coefficients.push_back(c);
     if (r.weight.morph_names.empty()) continue;
     r.mask = uint32_t(regions.size() / 4), r.channel = uint32_t(regions.size() % 4);
     regions.push_back(std::move(r));
@@ -193,25 +203,30 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options()) {
-    if (a == "--out") o.out = value;
-    else if (a == "--node") o.node = value;
-    else if (a == "--capture") o.capture = value;
+    if (a == "--out")
+      o.out = value;
+    else if (a == "--node")
+      o.node = value;
+    else if (a == "--capture")
+      o.capture = value;
     else if (a == "--capture-fps") {
       float fps = 0;
-      if (!parse_float(value.c_str(), fps) || !(fps > 0 && fps <= 1000)) return fail("--capture-fps must be a number in (0, 1000], got '" + value + "'", 2);
+      if (!parse_float(value.c_str(), fps) || !(fps > 0 && fps <= 1000))
+        return fail("--capture-fps must be a number in (0, 1000], got '" + value + "'", 2);
       o.capture_fps = fps, o.fps_given = true;
-    }
-    else if (a == "--size") {
+    } else if (a == "--size") {
       const char* p = value.c_str();
       uint64_t s = 0;
       if (!parse_digits(p, 8192, s) || *p != '\0' || s < 16)
         return fail("--size must be a whole number in [16, 8192], got '" + value + "'", 2);
       o.size = uint32_t(s);
-    } else return fail("unknown option '" + a + "' (try --help)", 2);
+    } else
+      return fail("unknown option '" + a + "' (try --help)", 2);
   }
   if (o.file.empty()) return fail("no input file (try --help)", 2);
   if (o.out.empty()) return fail("--out is required (RIG.json)", 2);
-  if (o.out.size() < 5 || o.out.compare(o.out.size() - 5, 5, ".json") != 0) return fail("--out " + o.out + ": a rig file's name ends in .json", 2);
+  if (o.out.size() < 5 || o.out.compare(o.out.size() - 5, 5, ".json") != 0)
+    return fail("--out " + o.out + ": a rig file's name ends in .json", 2);
   if (o.fps_given && o.capture.empty()) return fail("--capture-fps needs --capture TAKE.csv", 2);
   return -1;
 }
@@ -221,7 +236,8 @@ int rig_init(int argc, char** argv) {
   if (const int r = parse_rig_init(argc, argv, o); r >= 0) return r;
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::exists(o.out, ec)) return fail(o.out + ": exists; rig init does not overwrite a rig (remove it or give another --out)");
+  if (fs::exists(o.out, ec))
+    return fail(o.out + ": exists; rig init does not overwrite a rig (remove it or give another --out)");
   io::CaptureTake take;
   if (!o.capture.empty())
     if (Status e = io::load_capture(o.capture, o.capture_fps, take); !e) return fail(e.message);
@@ -230,10 +246,14 @@ int rig_init(int argc, char** argv) {
   std::string why;
   const int node = rig_node(scene, o.node, why);
   if (node == -2)
-    return fail(o.file + ": --node " + o.node + " is static (no skin, no morph targets): its mesh never changes shape, so it has no dynamic wrinkles "
-                "and no morph targets to drive regions; rig a deformed node", 1);
+    return fail(
+        o.file + ": --node " + o.node +
+            " is static (no skin, no morph targets): its mesh never changes shape, so it has no dynamic wrinkles "
+            "and no morph targets to drive regions; rig a deformed node",
+        1);
   if (node < 0)
-    return fail(o.file + (o.node.empty() ? ": has no deformed mesh (no skin, no morph targets) to rig" : ": --node " + o.node + ": no mesh node named or numbered so"));
+    return fail(o.file + (o.node.empty() ? ": has no deformed mesh (no skin, no morph targets) to rig"
+                                         : ": --node " + o.node + ": no mesh node named or numbered so"));
   const io::Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
 
   const fs::path rig_dir = fs::absolute(fs::path(o.out)).parent_path();
@@ -242,13 +262,15 @@ int rig_init(int argc, char** argv) {
   io::Rig rig;
   rig.mesh_file = fs::relative(fs::absolute(o.file), rig_dir, ec).string();
   if (rig.mesh_file.empty()) rig.mesh_file = fs::absolute(o.file).string();
-  rig.nodes = {scene.nodes[size_t(node)].name.empty() ? std::to_string(node) : scene.nodes[size_t(node)].name};
+  rig.nodes = {scene.nodes[size_t(node)].name.empty() ? std::to_string(node)
+                                                      : scene.nodes[size_t(node)].name};
   // The base normal map: the material's own, by default (an external file, or embedded in the glb).
   bool arkit = false;
   rig.regions = starter_regions(mesh, arkit);
   if (!o.capture.empty()) {  // the take drives the face regions (and, on load, the ARKit-named morph targets)
     rig.regions = capture_regions(take);
-    if (rig.regions.empty()) return fail(o.capture + ": none of the face regions' ARKit blendshapes is a column of the take");
+    if (rig.regions.empty())
+      return fail(o.capture + ": none of the face regions' ARKit blendshapes is a column of the take");
     rig.capture.file = fs::relative(fs::absolute(o.capture), rig_dir, ec).string();
     if (rig.capture.file.empty()) rig.capture.file = fs::absolute(o.capture).string();
     rig.capture.fps = o.capture_fps;
@@ -259,7 +281,8 @@ int rig_init(int argc, char** argv) {
     rig.maps.push_back(m);
   }
   const size_t mask_count = rig.regions.size() > 1 ? (rig.regions.size() + 3) / 4 : 0;
-  for (size_t m = 0; m < mask_count; ++m) rig.masks.push_back(stem + "_regions_" + std::to_string(m) + ".png");
+  for (size_t m = 0; m < mask_count; ++m)
+    rig.masks.push_back(stem + "_regions_" + std::to_string(m) + ".png");
   // Without a material normal texture the rig brings a flat base map, so every command bakes it.
   const bool own_base = !has_normal_texture(scene, node);
   if (own_base) rig.base_normal_map = stem + "_base.png";
@@ -286,29 +309,40 @@ int rig_init(int argc, char** argv) {
   const std::string text = io::rig_text(rig);
   io::AtomicFile out(o.out);
   if (!out.ok()) return undo(out.error().message);
-  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return undo(o.out + ": write failed (" + std::strerror(errno) + ")");
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())
+    return undo(o.out + ": write failed (" + std::strerror(errno) + ")");
   if (Status e = out.commit(); !e) return undo(e.message);
   io::Rig check;  // what was written loads as it is
   expect_valid(io::load_rig(o.out, check));
 
-  auto count = [](size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
-  std::printf("wrinkles rig init: wrote %s: node \"%s\" (%s), %s (%s), %s\n", o.out.c_str(), rig.nodes[0].c_str(), why.c_str(),
-              count(rig.regions.size(), "region", "regions").c_str(),
-              !o.capture.empty() ? "ARKit face preset driven by the take" : arkit ? "ARKit face preset" : mesh.default_weights.empty() ? "no morph targets: one constant region" : "one per morph target",
+  auto count = [](size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  std::printf("wrinkles rig init: wrote %s: node \"%s\" (%s), %s (%s), %s\n", o.out.c_str(),
+              rig.nodes[0].c_str(), why.c_str(), count(rig.regions.size(), "region", "regions").c_str(),
+              !o.capture.empty()             ? "ARKit face preset driven by the take"
+              : arkit                        ? "ARKit face preset"
+              : mesh.default_weights.empty() ? "no morph targets: one constant region"
+                                             : "one per morph target",
               count(rig.masks.size(), "mask", "masks").c_str());
   if (rig.masks.empty())
-    std::printf("  paint %s_stretch.png and %s_compress.png (placeholders now: flat); one region covers the whole mesh, so no masks\n", stem.c_str(),
-                stem.c_str());
+    std::printf(
+        "  paint %s_stretch.png and %s_compress.png (placeholders now: flat); one region covers the whole mesh, so no masks\n",
+        stem.c_str(), stem.c_str());
   else
-    std::printf("  paint %s_stretch.png, %s_compress.png and the masks %s_regions_*.png (placeholders now: flat, empty)\n", stem.c_str(), stem.c_str(),
-                stem.c_str());
-  if (own_base) std::printf("  the mesh has no normal texture: %s is a flat base map\n", rig.base_normal_map.c_str());
+    std::printf(
+        "  paint %s_stretch.png, %s_compress.png and the masks %s_regions_*.png (placeholders now: flat, empty)\n",
+        stem.c_str(), stem.c_str(), stem.c_str());
+  if (own_base)
+    std::printf("  the mesh has no normal texture: %s is a flat base map\n", rig.base_normal_map.c_str());
   for (const std::string& k : kept) std::printf("  kept the existing %s\n", k.c_str());
   if (!o.capture.empty()) {
     size_t moved = 0;
-    for (const std::string& t : mesh.target_names) moved += io::arkit_index(t) >= 0 && take.column_of[size_t(io::arkit_index(t))] >= 0;
-    std::printf("  the take %s (%.2f s) plays in the rig; it also moves %zu of the mesh's morph targets (those named as its ARKit columns)\n",
-                rig.capture.file.c_str(), double(take.duration()), moved);
+    for (const std::string& t : mesh.target_names)
+      moved += io::arkit_index(t) >= 0 && take.column_of[size_t(io::arkit_index(t))] >= 0;
+    std::printf(
+        "  the take %s (%.2f s) plays in the rig; it also moves %zu of the mesh's morph targets (those named as its ARKit columns)\n",
+        rig.capture.file.c_str(), double(take.duration()), moved);
   }
   std::printf("  then: %s view %s\n", g_program, o.out.c_str());
   return 0;
@@ -318,8 +352,11 @@ int rig_init(int argc, char** argv) {
 
 int rig(int argc, char** argv) {
   if (argc >= 1 && !std::strcmp(argv[0], "init")) return rig_init(argc - 1, argv + 1);
-  if (argc >= 1 && (!std::strcmp(argv[0], "--help") || !std::strcmp(argv[0], "-h"))) return std::fputs(kUsage, stdout), 0;
-  return fail(argc >= 1 ? std::string("unknown action '") + argv[0] + "' (the one action is init; try --help)" : "give an action: init (try --help)", 2);
+  if (argc >= 1 && (!std::strcmp(argv[0], "--help") || !std::strcmp(argv[0], "-h")))
+    return std::fputs(kUsage, stdout), 0;
+  return fail(argc >= 1 ? std::string("unknown action '") + argv[0] + "' (the one action is init; try --help)"
+                        : "give an action: init (try --help)",
+              2);
 }
 
 }  // namespace wr::tools

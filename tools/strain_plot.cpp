@@ -31,7 +31,8 @@ StrainSeries jittery_elbow_series(float attack, float release, float seconds, fl
     const float s = float(std::sin(std::numbers::pi * double(t) / double(seconds)));
     bend_tube(deformed.data(), tube, 100.0f * s * s + wobble);
     compute_strain(raw, topology, strain, deformed.data(), 0, {}, plain, scratch, nullptr, 0);
-    compute_strain(smoothed, topology, strain, deformed.data(), 0, {}, smooth, scratch, &state, f ? 1.0f / fps : 0.0f);
+    compute_strain(smoothed, topology, strain, deformed.data(), 0, {}, smooth, scratch, &state,
+                   f ? 1.0f / fps : 0.0f);
     out.times.push_back(t);
     out.raw.push_back(raw[elbow]);
     out.smoothed.push_back(smoothed[elbow]);
@@ -48,7 +49,8 @@ void put(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, int x, int y, const
 }
 
 // A line two pixels thick (steps of half a pixel).
-void line(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, float x0, float y0, float x1, float y1, const uint8_t c[3]) {
+void line(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, float x0, float y0, float x1, float y1,
+          const uint8_t c[3]) {
   const int steps = int(std::max(std::fabs(x1 - x0), std::fabs(y1 - y0)) * 2) + 1;
   for (int i = 0; i <= steps; ++i) {
     const float a = float(i) / float(steps), x = x0 + a * (x1 - x0), y = y0 + a * (y1 - y0);
@@ -58,7 +60,8 @@ void line(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, float x0, float y0
 
 }  // namespace
 
-void draw_series(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, const StrainSeries& s, const Font& font) {
+void draw_series(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, const StrainSeries& s,
+                 const Font& font) {
   Plot plot;
   plot.title = "inner elbow, jittery bend:";
   plot.x_label = "time (s)";
@@ -82,13 +85,20 @@ std::string tick_text(float v) {
 }  // namespace
 
 void draw_plot(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, const Plot& plot, const Font& font) {
-  const uint8_t background[3] = {250, 250, 248}, axis[3] = {150, 150, 150}, grid[3] = {225, 225, 222}, ink[3] = {40, 40, 40};
+  const uint8_t background[3] = {250, 250, 248}, axis[3] = {150, 150, 150}, grid[3] = {225, 225, 222},
+                ink[3] = {40, 40, 40};
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x) put(rgba, w, h, int(x), int(y), background);
   if (plot.xs.size() < 2) return;
   const float left = 40, right = float(w) - 10, top = 32, bottom = float(h) - 30;
-  auto X = [&](float x) { return left + (right - left) * (std::clamp(x, plot.x_min, plot.x_max) - plot.x_min) / (plot.x_max - plot.x_min); };
-  auto Y = [&](float v) { return bottom - (bottom - top) * (std::clamp(v, plot.y_min, plot.y_max) - plot.y_min) / (plot.y_max - plot.y_min); };
+  auto X = [&](float x) {
+    return left +
+           (right - left) * (std::clamp(x, plot.x_min, plot.x_max) - plot.x_min) / (plot.x_max - plot.x_min);
+  };
+  auto Y = [&](float v) {
+    return bottom -
+           (bottom - top) * (std::clamp(v, plot.y_min, plot.y_max) - plot.y_min) / (plot.y_max - plot.y_min);
+  };
   for (float t : plot.y_ticks) line(rgba, w, h, left, Y(t), right, Y(t), t == 0.0f ? axis : grid);
   line(rgba, w, h, left, top, left, bottom, axis);
   line(rgba, w, h, left, bottom + 1, right, bottom + 1, axis);
@@ -119,15 +129,19 @@ void draw_plot(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, const Plot& p
   }
 }
 
-Profile inner_elbow_profile(const std::vector<float>& rest, const std::vector<uint32_t>& indices, const std::vector<float>& deformed,
-                            const std::vector<StrainOptions>& options, float tolerance) {
+Profile inner_elbow_profile(const std::vector<float>& rest, const std::vector<uint32_t>& indices,
+                            const std::vector<float>& deformed, const std::vector<StrainOptions>& options,
+                            float tolerance) {
   Profile out;
   const size_t n = rest.size() / 3;
   std::vector<std::pair<float, uint32_t>> line;  // (rest y, vertex)
   for (size_t v = 0; v < n; ++v)
-    if (std::fabs(rest[3 * v]) <= tolerance && rest[3 * v + 2] < 0) line.push_back({rest[3 * v + 1], uint32_t(v)});
+    if (std::fabs(rest[3 * v]) <= tolerance && rest[3 * v + 2] < 0)
+      line.push_back({rest[3 * v + 1], uint32_t(v)});
   std::sort(line.begin(), line.end());
-  line.erase(std::unique(line.begin(), line.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), line.end());
+  line.erase(
+      std::unique(line.begin(), line.end(), [](const auto& a, const auto& b) { return a.first == b.first; }),
+      line.end());
   if (line.empty()) return out;
   Topology topology;
   if (!build_topology(topology, indices, rest.data(), n, 0)) return out;

@@ -66,7 +66,9 @@ struct WeightsOptions {
 };
 
 // The times a temporal simulation visits (io::simulation_times).
-std::vector<float> simulation_times(const WeightsOptions& o) { return io::simulation_times(o.time, o.step, o.strain.temporal()); }
+std::vector<float> simulation_times(const WeightsOptions& o) {
+  return io::simulation_times(o.time, o.step, o.strain.temporal());
+}
 
 constexpr size_t kMaxSimulationSteps = 1000000;
 
@@ -75,30 +77,43 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
   auto number = [&](float& dst, float lo, float hi) { return number_option("weights", a, v, dst, lo, hi); };
   bool ok = true;
   if (strain_option("weights", a, v, o.strain, o.step, ok)) return ok;
-  if (a == "--animation") o.animation_name = v;
-  else if (a == "--time") return o.time_given = true, number(o.time, 0, kMaxTime);
-  else if (a == "--weld-epsilon") return number(o.eps, 0, 1e30f);
-  else if (a == "--gain-stretch") return number(o.gain_stretch, -1e6f, 1e6f);
-  else if (a == "--gain-compress") return number(o.gain_compress, -1e6f, 1e6f);
-  else if (a == "--smoothing") return enum_option("weights", a, v, o.smoothing);
+  if (a == "--animation")
+    o.animation_name = v;
+  else if (a == "--time")
+    return o.time_given = true, number(o.time, 0, kMaxTime);
+  else if (a == "--weld-epsilon")
+    return number(o.eps, 0, 1e30f);
+  else if (a == "--gain-stretch")
+    return number(o.gain_stretch, -1e6f, 1e6f);
+  else if (a == "--gain-compress")
+    return number(o.gain_compress, -1e6f, 1e6f);
+  else if (a == "--smoothing")
+    return enum_option("weights", a, v, o.smoothing);
   else if (a == "--bias-from-color") {
     const std::string channel = std::string("color.") + v;  // the table's color.r .. color.a
     if (!parse_name(channel, o.bias) || o.bias < io::BiasSource::color_r)
       return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2), false;
   } else if (a == "--threads") {
     float t;
-    if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) return fail("--threads must be a whole number in [1, 256]", 2), false;
+    if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t)))
+      return fail("--threads must be a whole number in [1, 256]", 2), false;
     o.threads = unsigned(t);
   } else if (a == "--device") {
     o.device = v;
-    if (o.device != "cpu" && o.device != "gl-geometry" && o.device != "gl-compute" && o.device != "gl-texture" && o.device != "vulkan")
-      return fail("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan, got '" + o.device + "'", 2), false;
+    if (o.device != "cpu" && o.device != "gl-geometry" && o.device != "gl-compute" &&
+        o.device != "gl-texture" && o.device != "vulkan")
+      return fail("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan, got '" + o.device +
+                      "'",
+                  2),
+             false;
   } else if (a == "--out") {
     o.out_path = v;
-    if (!output_named_as(o.out_path, ".csv")) return fail("--out " + o.out_path + ": the weights are CSV (the name must end in .csv)", 2), false;
-  }
-  else if (a == "--node") o.node_names.push_back(v);
-  else return fail("unknown option '" + a + "' (try --help)", 2), false;
+    if (!output_named_as(o.out_path, ".csv"))
+      return fail("--out " + o.out_path + ": the weights are CSV (the name must end in .csv)", 2), false;
+  } else if (a == "--node")
+    o.node_names.push_back(v);
+  else
+    return fail("unknown option '" + a + "' (try --help)", 2), false;
   return true;
 }
 
@@ -109,9 +124,12 @@ int chosen_nodes(const WeightsOptions& o, const io::Scene& scene, std::vector<in
   std::vector<int> chosen;
   for (const std::string& name : o.node_names) {
     const int n = io::find_mesh_node(scene, name);
-    if (n < 0) return fail(o.file + ": --node " + name + ": no mesh node named or numbered so (mesh nodes: " + io::mesh_node_names(scene) + ")");
+    if (n < 0)
+      return fail(o.file + ": --node " + name +
+                  ": no mesh node named or numbered so (mesh nodes: " + io::mesh_node_names(scene) + ")");
     if (std::find(nodes.begin(), nodes.end(), n) == nodes.end())
-      return fail(o.file + ": --node " + name + ": nodes[" + std::to_string(n) + "] is neither skinned nor morphed, so it has no dynamic weights");
+      return fail(o.file + ": --node " + name + ": nodes[" + std::to_string(n) +
+                  "] is neither skinned nor morphed, so it has no dynamic weights");
     if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
   }
   std::sort(chosen.begin(), chosen.end());
@@ -146,33 +164,48 @@ struct Deformer {
 };
 
 // The beyond-the-talk measure's per-mesh data for the node (its TEXCOORD_0 for the directional measure).
-Status node_strain(const WeightsOptions& o, const io::Scene& scene, const io::InstanceMesh& inst, const Topology& topology, StrainTopology& strain) {
-  const std::vector<float> uvs = o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
-  return build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), o.strain.measure);
+Status node_strain(const WeightsOptions& o, const io::Scene& scene, const io::InstanceMesh& inst,
+                   const Topology& topology, StrainTopology& strain) {
+  const std::vector<float> uvs =
+      o.strain.measure == Measure::directional ? io::instance_uvs(scene, inst) : std::vector<float>{};
+  return build_strain(strain, topology, inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(),
+                      o.strain.measure);
 }
 
 #ifdef WRINKLES_HAVE_VULKAN
 // One node's weights by the Vulkan compute pipeline, the mesh deformed on the GPU at each simulation
 // time (in double where the device has shaderFloat64; WRINKLES_VULKAN_DEFORM=float asks for the float
 // variant); -1 to go on, else the exit code.
-int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
-                   const Topology& topology, WeightsGpu& g, std::vector<float>& weights) {
+int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node,
+                   const io::InstanceMesh& inst, const Topology& topology, WeightsGpu& g,
+                   std::vector<float>& weights) {
   StrainTopology strain;
   const bool measured = o.strain.measure != Measure::area;
-  if (measured) expect_valid(node_strain(o, scene, inst, topology, strain));  // the CPU pass checked TEXCOORD_0
+  if (measured)
+    expect_valid(node_strain(o, scene, inst, topology, strain));  // the CPU pass checked TEXCOORD_0
   vk::ComputeMesh mesh(*g.vulkan);
   const std::string where = o.file + ": nodes[" + std::to_string(node) + "]: --device vulkan: ";
-  if (Status error = mesh.upload(topology, inst.bias, measured ? &strain : nullptr, g.own_shaders ? &g.shaders : nullptr); !error)
+  if (Status error = mesh.upload(topology, inst.bias, measured ? &strain : nullptr,
+                                 g.own_shaders ? &g.shaders : nullptr);
+      !error)
     return fail(where + error.message);
   const gl::MeshData data = gl::make_mesh_data(scene, inst, topology);
-  const vk::DeformSource source{.rest = data.rest, .normals = data.normals, .tangents = data.tangents, .joints = data.joints,
-                                .joint_weights = data.joint_weights, .influences = data.influences, .morph_count = data.morph_count,
+  const vk::DeformSource source{.rest = data.rest,
+                                .normals = data.normals,
+                                .tangents = data.tangents,
+                                .joints = data.joints,
+                                .joint_weights = data.joint_weights,
+                                .influences = data.influences,
+                                .morph_count = data.morph_count,
                                 .morph_deltas = data.morph_deltas};
   const char* precision = std::getenv("WRINKLES_VULKAN_DEFORM");
   const bool in_float = precision && std::strcmp(precision, "float") == 0;
-  if (Status error = mesh.upload_deformation(source, in_float ? vk::DeformPrecision::float32 : vk::DeformPrecision::best); !error)
+  if (Status error = mesh.upload_deformation(
+          source, in_float ? vk::DeformPrecision::float32 : vk::DeformPrecision::best);
+      !error)
     return fail(where + error.message);
-  vk::WeightSettings settings{.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
+  vk::WeightSettings settings{
+      .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
   static_assert(sizeof(io::Mat4) == 16 * sizeof(float));
   float previous = 0;
   for (const float t : simulation_times(o)) {  // the same frames as the CPU's
@@ -180,7 +213,8 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
     io::evaluate_pose(scene, animation, t, at);
     const io::SkinningPose skin = io::skinning_pose(scene, node, at);
     vk::Pose pose{.skinned = skin.skinned,
-                  .joint_matrices = {skin.joint_matrices.empty() ? nullptr : skin.joint_matrices[0].data(), 16 * skin.joint_matrices.size()},
+                  .joint_matrices = {skin.joint_matrices.empty() ? nullptr : skin.joint_matrices[0].data(),
+                                     16 * skin.joint_matrices.size()},
                   .inv_scale = skin.inv_scale,
                   .morph_weights = at.morph[size_t(node)]};
     for (int k = 0; k < 3; ++k) pose.rest_origin[k] = skin.rest_origin[k];
@@ -189,18 +223,20 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
   }
   if (Status error = mesh.read_weights(weights); !error) return fail(where + error.message);
   if (g.vulkan->validation_messages())
-    return fail(where + "the validation layer reported " + std::to_string(g.vulkan->validation_messages()) + " problems; the first: " +
-                g.vulkan->first_validation_message());
+    return fail(where + "the validation layer reported " + std::to_string(g.vulkan->validation_messages()) +
+                " problems; the first: " + g.vulkan->first_validation_message());
   return -1;
 }
 #endif
 
 // The beyond-the-talk weights of one node on the CPU: every simulation time in turn (temporal smoothing), or the
 // one time; -1 to go on, else the exit code.
-int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node, const io::InstanceMesh& inst,
-                   const Topology& topology, ThreadPool& pool, std::vector<float>& weights, FrameStats& stats) {
+int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animation, int node,
+                   const io::InstanceMesh& inst, const Topology& topology, ThreadPool& pool,
+                   std::vector<float>& weights, FrameStats& stats) {
   StrainTopology strain;
-  if (Status error = node_strain(o, scene, inst, topology, strain); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+  if (Status error = node_strain(o, scene, inst, topology, strain); !error)
+    return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
   StrainScratch scratch(topology, strain, pool.size());
   TemporalState temporal;
   weights.resize(inst.vertex_count() * strain.channels());
@@ -208,7 +244,9 @@ int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
   float previous = 0;
   for (const float t : simulation_times(o)) {
     stats = compute_strain(weights, topology, strain, deformer.at(scene, animation, node, t), 0,
-                           {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                           {.gain_stretch = o.gain_stretch,
+                            .gain_compress = o.gain_compress,
+                            .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
                            o.strain, scratch, &temporal, t - previous, &pool);
     previous = t;
   }
@@ -216,16 +254,18 @@ int strain_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
 }
 
 // One node's weights, appended to the CSV; -1 to go on, else the exit code.
-int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, const io::Pose& pose, int node, ThreadPool& pool,
-               WeightsGpu& g, std::vector<std::string>& warnings, std::string& csv) {
+int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, const io::Pose& pose, int node,
+               ThreadPool& pool, WeightsGpu& g, std::vector<std::string>& warnings, std::string& csv) {
   const io::InstanceMesh inst = io::make_instance_mesh(scene, node, o.bias, warnings);
   Topology topology;
-  const Status status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = o.smoothing, .weld_epsilon = o.eps});
+  const Status status = build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,
+                                       {.smoothing = o.smoothing, .weld_epsilon = o.eps});
   if (!status) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + status.message);
   std::vector<float> weights(inst.vertex_count());
   FrameStats stats;
   if (!o.strain.plain()) {
-    if (const int r = strain_weights(o, scene, animation, node, inst, topology, pool, weights, stats); r >= 0) return r;
+    if (const int r = strain_weights(o, scene, animation, node, inst, topology, pool, weights, stats); r >= 0)
+      return r;
   } else {
     std::vector<std::vector<float>> per_primitive;
     io::deform_instance(scene, node, pose, per_primitive);
@@ -233,7 +273,8 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     io::concatenate(per_primitive, deformed);
     WeightScratch scratch(topology, pool.size());
     stats = compute_weights(weights, {}, topology, deformed.data(), 0,
-                            {.gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress,
+                            {.gain_stretch = o.gain_stretch,
+                             .gain_compress = o.gain_compress,
                              .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
                             scratch, &pool);
   }
@@ -250,9 +291,11 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     if (o.strain.measure != Measure::area) {  // the CPU pass above checked TEXCOORD_0
       StrainTopology strain;
       expect_valid(node_strain(o, scene, inst, topology, strain));
-      if (Status error = mesh.upload_strain(strain); !error) return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
+      if (Status error = mesh.upload_strain(strain); !error)
+        return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
     }
-    gl::WeightSettings settings{.path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
+    gl::WeightSettings settings{
+        .path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
     float previous = 0;
     for (const float t : simulation_times(o)) {  // the same frames as the CPU's
       io::Pose at;
@@ -262,16 +305,22 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
       g.renderer.update_weights(mesh, settings);
     }
     g.renderer.read_vertex_weights(mesh, weights);
-    if (!g.context->check_errors("computing weights")) return fail("--device " + o.device + ": the GL reported an error");
+    if (!g.context->check_errors("computing weights"))
+      return fail("--device " + o.device + ": the GL reported an error");
   }
   if (stats.nonfinite_positions)
-    warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) + " deformed positions are not finite");
+    warnings.push_back("nodes[" + std::to_string(node) + "]: " + std::to_string(stats.nonfinite_positions) +
+                       " deformed positions are not finite");
   const bool two = o.strain.measure == Measure::directional;
   char line[128];
   for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)
     for (uint32_t v = inst.first_vertex[p]; v < inst.first_vertex[p + 1]; ++v) {
-      if (two) std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[2 * v]), double(weights[2 * v + 1]));
-      else std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p], double(weights[v]));
+      if (two)
+        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g,%.9g\n", node, p, v - inst.first_vertex[p],
+                      double(weights[2 * v]), double(weights[2 * v + 1]));
+      else
+        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p],
+                      double(weights[v]));
       csv += line;
     }
   return -1;
@@ -285,7 +334,8 @@ int write_csv(const WeightsOptions& o, const std::string& csv) {
   }
   io::AtomicFile out(o.out_path);
   if (!out.ok()) return fail(out.error().message);
-  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size()) return fail(o.out_path + ": write failed (" + std::strerror(errno) + ")");
+  if (std::fwrite(csv.data(), 1, csv.size(), out.file()) != csv.size())
+    return fail(o.out_path + ": write failed (" + std::strerror(errno) + ")");
   if (Status error = out.commit(); !error) return fail(error.message);
   const size_t rows = size_t(std::count(csv.begin(), csv.end(), '\n')) - 1;
   std::printf("wrinkles weights: wrote %s (%zu vertices)\n", o.out_path.c_str(), rows);
@@ -297,9 +347,9 @@ int write_csv(const WeightsOptions& o, const std::string& csv) {
 int weights(int argc, char** argv) {
   WeightsOptions o;
   CommandLine cl("weights", kUsage,
-                 {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress", "--smoothing", "--bias-from-color",
-                  "--threads", "--device", "--out", "--node", "--measure", "--iterations", "--power", "--temporal-attack",
-                  "--temporal-release", "--step"},
+                 {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress",
+                  "--smoothing", "--bias-from-color", "--threads", "--device", "--out", "--node", "--measure",
+                  "--iterations", "--power", "--temporal-attack", "--temporal-release", "--step"},
                  {}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
@@ -308,23 +358,30 @@ int weights(int argc, char** argv) {
   if (o.file.empty()) return fail("no input file (try --help)", 2);
   if (Status error = validate(o.strain); !error) return fail(error.message, 2);
   if (!o.strain.plain() && o.device != "cpu" && o.device != "gl-compute" && o.device != "vulkan")
-    return fail("--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)", 2);
+    return fail(
+        "--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)",
+        2);
 #ifndef WRINKLES_HAVE_VULKAN
-  if (o.device == "vulkan") return fail("--device vulkan: this build has no Vulkan backend (it needs libvulkan-dev and glslang-tools)", 2);
+  if (o.device == "vulkan")
+    return fail(
+        "--device vulkan: this build has no Vulkan backend (it needs libvulkan-dev and glslang-tools)", 2);
 #endif
   if (o.strain.temporal() && double(o.time) / double(o.step) > double(kMaxSimulationSteps))
-    return fail("--time / --step is " + std::to_string(size_t(double(o.time) / double(o.step))) + " steps of temporal simulation; at most " +
-                    std::to_string(kMaxSimulationSteps), 2);
+    return fail("--time / --step is " + std::to_string(size_t(double(o.time) / double(o.step))) +
+                    " steps of temporal simulation; at most " + std::to_string(kMaxSimulationSteps),
+                2);
 
   io::Scene scene;
   if (Status error = io::load_gltf(o.file, scene); !error) return fail(error.message);
   int animation = scene.animations.empty() ? -1 : 0;
   if (scene.animations.empty() && o.time_given && o.time > 0)
-    std::fprintf(stderr, "wrinkles weights: warning: %s has no animations: --time %g gives the rest pose\n", o.file.c_str(), double(o.time));
+    std::fprintf(stderr, "wrinkles weights: warning: %s has no animations: --time %g gives the rest pose\n",
+                 o.file.c_str(), double(o.time));
   if (!o.animation_name.empty()) {
     animation = find_animation(scene, o.animation_name);
     if (animation < 0)
-      return fail(o.file + ": no animation named or numbered '" + o.animation_name + "' (" + std::to_string(scene.animations.size()) + " animations)");
+      return fail(o.file + ": no animation named or numbered '" + o.animation_name + "' (" +
+                  std::to_string(scene.animations.size()) + " animations)");
   }
   io::Pose pose;
   io::evaluate_pose(scene, animation, o.time, pose);
@@ -339,7 +396,8 @@ int weights(int argc, char** argv) {
     g.vulkan = vk::Context::create(error, {.validation = validation && std::strcmp(validation, "1") == 0});
     if (!g.vulkan) return fail("--device vulkan: " + error.message);
     if (const char* folder = std::getenv("WRINKLES_VULKAN_SHADERS"); folder && *folder) {
-      if (error = vk::Shaders::load(folder, g.shaders); !error) return fail("--device vulkan: WRINKLES_VULKAN_SHADERS: " + error.message);
+      if (error = vk::Shaders::load(folder, g.shaders); !error)
+        return fail("--device vulkan: WRINKLES_VULKAN_SHADERS: " + error.message);
       g.own_shaders = true;
     }
   }
@@ -356,10 +414,12 @@ int weights(int argc, char** argv) {
   if (o.strain.temporal()) {  // the simulation's cost is its work: steps times vertices
     uint64_t vertices = 0;
     for (int node : nodes)
-      for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives) vertices += p.vertex_count;
+      for (const io::Primitive& p : scene.meshes[size_t(scene.nodes[size_t(node)].mesh)].primitives)
+        vertices += p.vertex_count;
     if (!simulation_fits("weights", double(o.time), double(o.step), vertices)) return 2;
   }
-  std::string csv = o.strain.measure == Measure::directional ? "node,primitive,vertex,weight_u,weight_v\n" : "node,primitive,vertex,weight\n";
+  std::string csv = o.strain.measure == Measure::directional ? "node,primitive,vertex,weight_u,weight_v\n"
+                                                             : "node,primitive,vertex,weight\n";
   std::vector<std::string> warnings = scene.warnings;
   for (int node : nodes)
     if (const int r = weigh_node(o, scene, animation, pose, node, pool, g, warnings, csv); r >= 0) return r;

@@ -91,14 +91,19 @@ Status saved_rig_path(const std::string& temp, Scene& s) {
   if (temp.empty() || fs::path(s.path).parent_path() != fs::path(temp)) return {};
   std::error_code ec;
   fs::create_directories(kSavedScenes, ec);
-  if (ec) return Status::failure(Result::io_error, std::string(kSavedScenes) + ": cannot create the folder (" + ec.message() + ")");
+  if (ec)
+    return Status::failure(Result::io_error,
+                           std::string(kSavedScenes) + ": cannot create the folder (" + ec.message() + ")");
   fs::copy(temp, kSavedScenes, fs::copy_options::recursive | fs::copy_options::skip_existing, ec);
-  if (ec) return Status::failure(Result::io_error, std::string(kSavedScenes) + ": cannot copy the scenes there (" + ec.message() + ")");
+  if (ec)
+    return Status::failure(Result::io_error, std::string(kSavedScenes) + ": cannot copy the scenes there (" +
+                                                 ec.message() + ")");
   s.path = (fs::path(kSavedScenes) / fs::path(s.path).filename()).string();
   return {};
 }
 
-Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s, const std::vector<std::string>& nodes = {}) {
+Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s,
+                  const std::vector<std::string>& nodes = {}) {
   std::vector<std::string> warnings;
   if (Status e = io::load_character(path, s.character, warnings, nodes); !e) return e;
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles view: warning: %s\n", w.c_str());
@@ -106,9 +111,12 @@ Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene&
   s.name = std::filesystem::path(path).filename().string();
   s.animation = s.character.scene.animations.empty() ? -1 : 0;
   s.duration = std::max({s.animation >= 0 ? s.character.scene.animations[0].duration : 0.0f,
-                         s.character.has_rig ? io::last_key_time(s.character.rig) : 0.0f, s.character.take.duration()});
+                         s.character.has_rig ? io::last_key_time(s.character.rig) : 0.0f,
+                         s.character.take.duration()});
   if (s.duration <= 0) s.duration = 1.0f;
-  if (Status e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing); !e) return e;
+  if (Status e = s.gpu.upload(s.character, smoothing_override ? *smoothing_override : s.character.smoothing);
+      !e)
+    return e;
   io::Pose pose;
   for (int k = 0; k <= 4; ++k) {
     io::character_pose(s.character, s.animation, s.duration * float(k) / 4, pose);
@@ -122,7 +130,8 @@ struct Orbit {
   void frame(const Scene& s) {
     const gl::Camera c = gl::frame_box(s.lo, s.hi, yaw, pitch);
     for (int k = 0; k < 3; ++k) target[k] = c.target[k];
-    distance = std::sqrt((c.eye[0] - c.target[0]) * (c.eye[0] - c.target[0]) + (c.eye[1] - c.target[1]) * (c.eye[1] - c.target[1]) +
+    distance = std::sqrt((c.eye[0] - c.target[0]) * (c.eye[0] - c.target[0]) +
+                         (c.eye[1] - c.target[1]) * (c.eye[1] - c.target[1]) +
                          (c.eye[2] - c.target[2]) * (c.eye[2] - c.target[2]));
   }
   gl::Camera camera() const {
@@ -149,7 +158,7 @@ struct Settings {
   Blend blend = Blend::whiteout;
   float gain_stretch = 1, gain_compress = 1;
   io::BiasSource bias = io::BiasSource::attribute;
-  bool layers = true;  // the rig's colour and occlusion layers
+  bool layers = true;    // the rig's colour and occlusion layers
   StrainOptions strain;  // Beyond the talk (the compute path)
 };
 
@@ -195,8 +204,8 @@ class App {
   Settings settings;
   std::map<std::string, float> fixed;  // --set: regions (or REGION.MAP) held at a value
   std::vector<float> slider;           // per region (and map, sliders_per_region) of the current scene
-  std::vector<unsigned char> held;  // a slider the user set: it holds until keyed or the time changes
-  std::vector<float> held_time;     // the time it was set at
+  std::vector<unsigned char> held;     // a slider the user set: it holds until keyed or the time changes
+  std::vector<float> held_time;        // the time it was set at
   std::string status, error;
   std::vector<std::string> dropped;
   std::string temp;  // the temporary folder the built-in scenes were written to ("" for a file)
@@ -279,7 +288,8 @@ class App {
           const float lo = c.rig.signed_form ? -1.0f : 0.0f;
           if (auto it = fixed.find(slider_name(c.rig, r, j)); it != fixed.end())  // --set
             slider[at] = std::clamp(it->second, lo, 1.0f), held[at] = 1, held_time[at] = time;
-          if (held[at] && held_time[at] != time) held[at] = 0;  // the time moved on: the animation speaks again
+          if (held[at] && held_time[at] != time)
+            held[at] = 0;   // the time moved on: the animation speaks again
           if (!held[at]) {  // the rig's value (the material already has it, top-K applied)
             slider[at] = std::max(lo, io::evaluate(slider_source(c.rig, r, j), time, inputs));
             continue;
@@ -287,8 +297,10 @@ class App {
           const io::Region& region = c.rig.regions[r];
           const size_t slot = c.masks.empty() ? 0 : 4 * size_t(region.mask) + region.channel;
           if (slot >= WR_MAX_REGIONS) continue;
-          if (c.rig.signed_form) m.set_signed_weight(slot, slider[at]);
-          else if (j < WR_MAX_MAPS) m.set_weight(slot, j, slider[at]);
+          if (c.rig.signed_form)
+            m.set_signed_weight(slot, slider[at]);
+          else if (j < WR_MAX_MAPS)
+            m.set_weight(slot, j, slider[at]);
         }
     }
     m.animated = settings.animated;
@@ -316,8 +328,11 @@ class App {
       for (auto& part : s.gpu.parts) part->mesh.reset_temporal();
     dt = std::max(dt, 0.0f);
     last_weights_time = time;
-    s.gpu.update_weights(renderer, {.path = settings.path, .gain_stretch = settings.gain_stretch, .gain_compress = settings.gain_compress,
-                                    .strain = settings.strain, .dt = dt});
+    s.gpu.update_weights(renderer, {.path = settings.path,
+                                    .gain_stretch = settings.gain_stretch,
+                                    .gain_compress = settings.gain_compress,
+                                    .strain = settings.strain,
+                                    .dt = dt});
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
@@ -342,8 +357,10 @@ class App {
     ImGui::SliderFloat("attack (s)", &o.attack, 0.0f, 1.0f, "%.3f");
     ImGui::SliderFloat("release (s)", &o.release, 0.0f, 2.0f, "%.3f");
     if (!scene().gpu.parts.empty())
-      if (Status e = gl::Renderer::supports(scene().gpu.parts[0]->mesh, {.path = settings.path, .strain = o}); !e)
-        ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s: shown as the plain area frame", e.message.c_str());
+      if (Status e = gl::Renderer::supports(scene().gpu.parts[0]->mesh, {.path = settings.path, .strain = o});
+          !e)
+        ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s: shown as the plain area frame",
+                           e.message.c_str());
   }
 
   void panel() {
@@ -368,7 +385,8 @@ class App {
     io::Character& c = scene().character;
     if (c.has_rig && !c.rig.regions.empty()) {
       ImGui::Separator();
-      ImGui::TextUnformatted(c.rig.signed_form ? "regions (-1 stretch .. +1 compress)" : "regions x maps (0 .. 1)");
+      ImGui::TextUnformatted(c.rig.signed_form ? "regions (-1 stretch .. +1 compress)"
+                                               : "regions x maps (0 .. 1)");
       const size_t per = sliders_per_region(c.rig);
       const float lo = c.rig.signed_form ? -1.0f : 0.0f;
       for (size_t at = 0; at < slider.size(); ++at) {
@@ -378,17 +396,20 @@ class App {
           // Half a frame at 24 fps: a key that close to an existing one replaces it. A morph-driven
           // weight becomes a curve (rig.h, set_key): the status line says so, so it is not silent.
           io::WeightSource& source = slider_source(c.rig, r, j);
-          const bool was_morph = source.kind == io::WeightSource::Kind::morph || source.kind == io::WeightSource::Kind::capture;
+          const bool was_morph =
+              source.kind == io::WeightSource::Kind::morph || source.kind == io::WeightSource::Kind::capture;
           io::set_key(source, time, slider[at], lo, kKeySnap);
           char line[200];
-          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s%s", slider_name(c.rig, r, j).c_str(), double(slider[at]), double(time),
+          std::snprintf(line, sizeof line, "keyed %s = %+.3g at %.3g s%s", slider_name(c.rig, r, j).c_str(),
+                        double(slider[at]), double(time),
                         was_morph ? " (its morph or capture drive is replaced by this curve)" : "");
           status = line;
           held[at] = 0;  // the curve holds the value now
         }
         ImGui::SameLine();
         if (!c.rig.signed_form) ImGui::PushItemWidth(150);  // room for REGION.MAP
-        if (ImGui::SliderFloat(slider_name(c.rig, r, j).c_str(), &slider[at], lo, 1.0f, c.rig.signed_form ? "%+.2f" : "%.2f") ||
+        if (ImGui::SliderFloat(slider_name(c.rig, r, j).c_str(), &slider[at], lo, 1.0f,
+                               c.rig.signed_form ? "%+.2f" : "%.2f") ||
             ImGui::IsItemActive())
           held[at] = 1, held_time[at] = time;
         if (!c.rig.signed_form) ImGui::PopItemWidth();
@@ -397,8 +418,10 @@ class App {
       if (ImGui::Button("Save rig")) {
         std::string e = saved_rig_path(temp, scene()).message;
         if (e.empty()) e = io::save_rig(c.rig, scene().path).message;
-        if (e.empty()) status = "saved " + scene().path + " (previous: " + scene().path + ".bak)";
-        else error = e;
+        if (e.empty())
+          status = "saved " + scene().path + " (previous: " + scene().path + ".bak)";
+        else
+          error = e;
       }
     }
     ImGui::Separator();
@@ -418,7 +441,8 @@ class App {
     if (c.has_rig && c.rig.regions.size() > 1) {
       // beyond the talk: only the K strongest regions shade (0 = all); saved with the rig.
       int top_k = int(c.rig.top_k);
-      if (ImGui::SliderInt("top-K regions", &top_k, 0, int(c.rig.regions.size()), top_k == 0 ? "all" : "%d")) c.rig.top_k = uint32_t(top_k);
+      if (ImGui::SliderInt("top-K regions", &top_k, 0, int(c.rig.regions.size()), top_k == 0 ? "all" : "%d"))
+        c.rig.top_k = uint32_t(top_k);
     }
     if (enum_combo("bias", settings.bias)) rebuild_mesh();
     enum_combo("view", settings.view);
@@ -458,7 +482,8 @@ struct ViewOptions {
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
   bool view_given = false, path_given = false;
-  std::vector<std::pair<std::string, std::string>> strain_args;  // the beyond-the-talk options, over the rig's
+  std::vector<std::pair<std::string, std::string>>
+      strain_args;  // the beyond-the-talk options, over the rig's
   bool scripted() const { return exit_after || !screenshot_path.empty() || !window_shot_path.empty(); }
 };
 
@@ -467,32 +492,51 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
   StrainOptions check;
   float step = 0;
   bool ok = true;
-  if (a != "--step" && tools::strain_option("view", a, v, check, step, ok)) return o.strain_args.emplace_back(a, v), ok;
-  if (a == "--exit") o.exit_after = true;
-  else if (a == "--key") o.key = true;
-  else if (a == "--save") o.save = true;
-  else if (a == "--no-animated") o.animated = false;
-  else if (a == "--no-dynamic") o.dynamic = false;
-  else if (a == "--no-layers") o.layers = false;
-  else if (a == "--time") return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
+  if (a != "--step" && tools::strain_option("view", a, v, check, step, ok))
+    return o.strain_args.emplace_back(a, v), ok;
+  if (a == "--exit")
+    o.exit_after = true;
+  else if (a == "--key")
+    o.key = true;
+  else if (a == "--save")
+    o.save = true;
+  else if (a == "--no-animated")
+    o.animated = false;
+  else if (a == "--no-dynamic")
+    o.dynamic = false;
+  else if (a == "--no-layers")
+    o.layers = false;
+  else if (a == "--time")
+    return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
   else if (a == "--screenshot" || a == "--window-screenshot") {
     if (io::image_format(v) == io::ImageFormat::none)
-      return fail(a + " " + v + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2), false;
+      return fail(a + " " + v + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2),
+             false;
     (a == "--screenshot" ? o.screenshot_path : o.window_shot_path) = v;
-  }
-  else if (a == "--drop") o.drops.push_back(v);
-  else if (a == "--node") o.nodes.push_back(v);
-  else if (a == "--size") return tools::size_option("view", v, o.width, o.height);
+  } else if (a == "--drop")
+    o.drops.push_back(v);
+  else if (a == "--node")
+    o.nodes.push_back(v);
+  else if (a == "--size")
+    return tools::size_option("view", v, o.width, o.height);
   else if (a == "--set") {
     const std::string s = v;
     const size_t eq = s.find('=');
     float value;
-    if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 || value > 1)
-      return fail("--set must be REGION=VALUE with VALUE in [-1, 1], or REGION.MAP=VALUE (a maps rig) with VALUE in [0, 1]; got '" + s + "'", 2), false;
+    if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 ||
+        value > 1)
+      return fail(
+                 "--set must be REGION=VALUE with VALUE in [-1, 1], or REGION.MAP=VALUE (a maps rig) with VALUE in [0, 1]; got '" +
+                     s + "'",
+                 2),
+             false;
     o.sets[s.substr(0, eq)] = value;
-  } else if (a == "--view") return o.view_given = true, tools::enum_option("view", a, v, o.view);
-  else if (a == "--path") return o.path_given = true, tools::enum_option("view", a, v, o.path);
-  else return fail("unknown option '" + a + "' (try --help)", 2), false;
+  } else if (a == "--view")
+    return o.view_given = true, tools::enum_option("view", a, v, o.view);
+  else if (a == "--path")
+    return o.path_given = true, tools::enum_option("view", a, v, o.path);
+  else
+    return fail("unknown option '" + a + "' (try --help)", 2), false;
   return true;
 }
 
@@ -513,7 +557,8 @@ std::string load_scenes(const ViewOptions& o, App& app, std::string& temp) {
     if (error.empty()) {
       app.scenes.push_back(std::make_unique<Scene>());
       error = load_scene(temp + "/" + rig, nullptr, *app.scenes.back()).message;
-      app.scenes.back()->name = rig == std::string("face.rig.json") ? "face (animated wrinkles)" : "sleeve (dynamic wrinkles)";
+      app.scenes.back()->name =
+          rig == std::string("face.rig.json") ? "face (animated wrinkles)" : "sleeve (dynamic wrinkles)";
     }
   return error;
 }
@@ -532,26 +577,36 @@ int apply_options(const ViewOptions& o, App& app) {
       // REGION.MAP where the region is there but the map is not: name the maps it has.
       const size_t dot = name.rfind('.');
       const std::string region = dot == std::string::npos ? name : name.substr(0, dot);
-      const bool region_found = c.has_rig && std::any_of(c.rig.regions.begin(), c.rig.regions.end(), [&](const io::Region& r) { return r.name == region; });
+      const bool region_found =
+          c.has_rig && std::any_of(c.rig.regions.begin(), c.rig.regions.end(),
+                                   [&](const io::Region& r) { return r.name == region; });
       if (region_found && dot != std::string::npos && !c.rig.signed_form) {
         std::string maps;
         for (const io::WrinkleMap& m : c.rig.maps) maps += (maps.empty() ? "" : ", ") + m.name;
-        return fail(app.scene().path + ": --set " + name + ": the rig has no map named '" + name.substr(dot + 1) + "' (its maps: " + maps + ")", 2);
+        return fail(app.scene().path + ": --set " + name + ": the rig has no map named '" +
+                        name.substr(dot + 1) + "' (its maps: " + maps + ")",
+                    2);
       }
-      return fail(app.scene().path + ": no region named '" + name + "' (--set" + (c.has_rig && !c.rig.signed_form ? " takes REGION.MAP" : "") + ")", 2);
+      return fail(app.scene().path + ": no region named '" + name + "' (--set" +
+                      (c.has_rig && !c.rig.signed_form ? " takes REGION.MAP" : "") + ")",
+                  2);
     }
     // A map slider runs 0 .. 1, a signed region -1 .. 1.
     if (!c.rig.signed_form && value < 0)
-      return fail("--set " + name + "=" + std::to_string(value) + ": a map slider (REGION.MAP) takes VALUE in [0, 1]", 2);
+      return fail(
+          "--set " + name + "=" + std::to_string(value) + ": a map slider (REGION.MAP) takes VALUE in [0, 1]",
+          2);
   }
   app.settings.animated = o.animated;
   app.settings.layers = o.layers;
   float step = 0;
   bool ok = true;
-  for (const auto& [a, v] : o.strain_args) tools::strain_option("view", a, v.c_str(), app.settings.strain, step, ok);
+  for (const auto& [a, v] : o.strain_args)
+    tools::strain_option("view", a, v.c_str(), app.settings.strain, step, ok);
   if (Status e = validate(app.settings.strain); !e) return fail(e.message, 2);
   if (app.settings.strain.measure != Measure::area)
-    if (Status e = app.scene().gpu.ensure_strain(app.scene().character, app.settings.strain.measure); !e) return fail(e.message);
+    if (Status e = app.scene().gpu.ensure_strain(app.scene().character, app.settings.strain.measure); !e)
+      return fail(e.message);
   app.settings.dynamic = o.dynamic && app.settings.dynamic;
   if (o.view_given) app.settings.view = o.view;
   if (o.path_given) app.settings.path = o.path;
@@ -593,7 +648,8 @@ void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) 
       float right[3], up[3];
       app.orbit.axes(right, up);
       const float k = app.orbit.distance * 0.0015f;
-      for (int i = 0; i < 3; ++i) app.orbit.target[i] += (-float(x - last_x) * right[i] + float(y - last_y) * up[i]) * k;
+      for (int i = 0; i < 3; ++i)
+        app.orbit.target[i] += (-float(x - last_x) * right[i] + float(y - last_y) * up[i]) * k;
     }
     if (io.MouseWheel != 0) app.orbit.distance *= std::pow(0.9f, io.MouseWheel);
   }
@@ -603,7 +659,8 @@ void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) 
     if (key_pressed == GLFW_KEY_SPACE) app.playing = !app.playing;
     if (key_pressed == GLFW_KEY_R) app.reset_camera();
     if (key_pressed == GLFW_KEY_F) app.frame_camera();
-    if (key_pressed == GLFW_KEY_ESCAPE || key_pressed == GLFW_KEY_Q) glfwSetWindowShouldClose(window.handle(), GLFW_TRUE);
+    if (key_pressed == GLFW_KEY_ESCAPE || key_pressed == GLFW_KEY_Q)
+      glfwSetWindowShouldClose(window.handle(), GLFW_TRUE);
     if (key_pressed == GLFW_KEY_P && app.target) {
       const std::string shot = "wrinkles-screenshot-" + std::to_string(++app.screenshots) + ".png";
       const std::string e = app.screenshot(shot);
@@ -618,7 +675,8 @@ void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) 
 int first_frame_actions(const ViewOptions& o, App& app) {
   if (!o.screenshot_path.empty()) {
     if (std::string e = app.screenshot(o.screenshot_path); !e.empty()) return fail(e);
-    std::printf("wrinkles view: wrote %s (%ux%u, the 3D view)\n", o.screenshot_path.c_str(), app.target_w, app.target_h);
+    std::printf("wrinkles view: wrote %s (%ux%u, the 3D view)\n", o.screenshot_path.c_str(), app.target_w,
+                app.target_h);
   }
   if (!o.key && !o.save) return -1;
   io::Character& c = app.scene().character;
@@ -629,7 +687,8 @@ int first_frame_actions(const ViewOptions& o, App& app) {
         if (auto it = app.fixed.find(slider_name(c.rig, r, j)); it != app.fixed.end()) {
           io::WeightSource& source = slider_source(c.rig, r, j);
           if (source.kind == io::WeightSource::Kind::morph || source.kind == io::WeightSource::Kind::capture)
-            std::fprintf(stderr, "wrinkles view: %s: its morph or capture drive is replaced by a keyed curve\n",
+            std::fprintf(stderr,
+                         "wrinkles view: %s: its morph or capture drive is replaced by a keyed curve\n",
                          slider_name(c.rig, r, j).c_str());
           io::set_key(source, app.time, it->second, c.rig.signed_form ? -1.0f : 0.0f, kKeySnap);
         }
@@ -645,7 +704,8 @@ int first_frame_actions(const ViewOptions& o, App& app) {
 int window_screenshot(const std::string& path, int fw, int fh) {
   std::vector<uint8_t> rgba;
   gl::read_window_rgba8(uint32_t(fw), uint32_t(fh), rgba);
-  if (Status e = io::write_image(path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e) return fail(e.message);
+  if (Status e = io::write_image(path, {rgba.data(), uint32_t(fw), uint32_t(fh), 4, 8, 0}); !e)
+    return fail(e.message);
   std::printf("wrinkles view: wrote %s (%dx%d, the window)\n", path.c_str(), fw, fh);
   return -1;
 }
@@ -659,8 +719,10 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
   for (int frame = 0; !window.should_close() && !tools::stop_requested(); ++frame) {
     // Paused and nothing happened for a few frames (ImGui settles hover states over 2-3): sleep until
     // an event, or a second (the panel's frame times stay fresh). Playing, or scripted, runs free.
-    if (!app.playing && !o.scripted() && quiet_frames > 3 && app.dropped.empty()) glfwWaitEventsTimeout(1.0);
-    else window.poll_events();
+    if (!app.playing && !o.scripted() && quiet_frames > 3 && app.dropped.empty())
+      glfwWaitEventsTimeout(1.0);
+    else
+      window.poll_events();
     quiet_frames = g_events == seen_events ? quiet_frames + 1 : 0;
     seen_events = g_events;
     for (const std::string& d : std::exchange(app.dropped, {})) app.load_dropped(d);
@@ -681,7 +743,8 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
     fw = std::max(fw, 16), fh = std::max(fh, 16);
     const auto cpu_start = std::chrono::steady_clock::now();
     app.render(uint32_t(fw), uint32_t(fh));
-    app.cpu_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
+    app.cpu_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
     if (frame == 0)
       if (const int r = first_frame_actions(o, app); r >= 0) return r;
     app.target->blit_to_default();
@@ -700,10 +763,11 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
 
 int view(int argc, char** argv) {
   ViewOptions o;
-  tools::CommandLine cl("view", kUsage,
-                        {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view", "--path", "--measure", "--iterations", "--power",
-                         "--temporal-attack", "--temporal-release"},
-                        {"--exit", "--key", "--save", "--no-animated", "--no-dynamic", "--no-layers"}, true);
+  tools::CommandLine cl(
+      "view", kUsage,
+      {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view",
+       "--path", "--measure", "--iterations", "--power", "--temporal-attack", "--temporal-release"},
+      {"--exit", "--key", "--save", "--no-animated", "--no-dynamic", "--no-layers"}, true);
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, text] : cl.options())
@@ -711,8 +775,11 @@ int view(int argc, char** argv) {
 
   Status opened;
   tools::poll_stop_requests();  // Ctrl-C closes the viewer as its window would, temporary folder and all
-  std::unique_ptr<gl::Window> window = gl::Window::open("wrinkles view", int(o.width), int(o.height), opened, true, {.debug = false});
-  if (!window) return fail(opened.message + " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
+  std::unique_ptr<gl::Window> window =
+      gl::Window::open("wrinkles view", int(o.width), int(o.height), opened, true, {.debug = false});
+  if (!window)
+    return fail(opened.message +
+                " (the viewer needs a display; for a headless machine: xvfb-run wrinkles view ...)");
   App app;
   g_app = &app;
   if (Status e = app.renderer.init(); !e) return fail(e.message);

@@ -12,9 +12,11 @@ int main() {
   const std::vector<uint32_t> indices = {0, 1, 2, 0, 2, 3};
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
   wr::Topology built, topology;
-  if (wr::Status s = wr::build_topology(built, indices, rest.data(), 4, 0); !s) return std::printf("%s\n", s.message.c_str()), 1;
+  if (wr::Status s = wr::build_topology(built, indices, rest.data(), 4, 0); !s)
+    return std::printf("%s\n", s.message.c_str()), 1;
   const std::vector<unsigned char> cooked = wr::save_topology(built);  // e.g. written by the asset pipeline
-  if (wr::Status s = wr::load_topology(topology, cooked); !s) return std::printf("%s\n", s.message.c_str()), 1;
+  if (wr::Status s = wr::load_topology(topology, cooked); !s)
+    return std::printf("%s\n", s.message.c_str()), 1;
 
   std::vector<float> deformed = rest, weights(4);
   for (size_t v = 0; v < 4; ++v) deformed[3 * v + 1] *= 0.5f;

@@ -56,8 +56,8 @@ inline Vec3 blend_udn(Vec3 base, Vec3 wrinkle) {
 // Partial derivatives: the normal of the sum of the two height fields, exact for that model
 // (n.xy / n.z = -gradient of the height).
 inline Vec3 blend_partial_derivative(Vec3 base, Vec3 wrinkle) {
-  return normalize_or_up({base.x * wrinkle.z + wrinkle.x * base.z, base.y * wrinkle.z + wrinkle.y * base.z,
-                          base.z * wrinkle.z});
+  return normalize_or_up(
+      {base.x * wrinkle.z + wrinkle.x * base.z, base.y * wrinkle.z + wrinkle.y * base.z, base.z * wrinkle.z});
 }
 
 // normalize(base + wrinkle): the average the talk warns against (details fade); for comparison.
@@ -65,11 +65,16 @@ inline Vec3 blend_linear(Vec3 base, Vec3 wrinkle) { return normalize_or_up(base 
 
 inline Vec3 blend(Blend mode, Vec3 base, Vec3 wrinkle) {
   switch (mode) {
-    case Blend::rnm: return blend_rnm(base, wrinkle);
-    case Blend::udn: return blend_udn(base, wrinkle);
-    case Blend::partial_derivative: return blend_partial_derivative(base, wrinkle);
-    case Blend::linear: return blend_linear(base, wrinkle);
-    case Blend::whiteout: break;
+    case Blend::rnm:
+      return blend_rnm(base, wrinkle);
+    case Blend::udn:
+      return blend_udn(base, wrinkle);
+    case Blend::partial_derivative:
+      return blend_partial_derivative(base, wrinkle);
+    case Blend::linear:
+      return blend_linear(base, wrinkle);
+    case Blend::whiteout:
+      break;
   }
   return blend_whiteout(base, wrinkle);
 }

@@ -38,7 +38,7 @@ struct CompositeDesc {
                                        // whose mask is 1 everywhere
   std::span<const float> map_weights;  // R x K unsigned weights a_{r,k} in [0, 1], row-major
   Blend blend = Blend::whiteout;
-  Green input_green = Green::opengl;   // convention of the base and wrinkle maps
+  Green input_green = Green::opengl;  // convention of the base and wrinkle maps
   Green output_green = Green::opengl;
 };
 

@@ -18,7 +18,9 @@ enum class Interpolation : unsigned char {
            // neighbouring keys, one-sided at the ends) where a key gives none
 };
 inline constexpr NamedValue<Interpolation> kInterpolationNames[] = {
-    {Interpolation::step, "step"}, {Interpolation::linear, "linear"}, {Interpolation::cubic, "cubic"}};  // names.h
+    {Interpolation::step, "step"},
+    {Interpolation::linear, "linear"},
+    {Interpolation::cubic, "cubic"}};  // names.h
 constexpr std::span<const NamedValue<Interpolation>> name_table(Interpolation) { return kInterpolationNames; }
 
 struct Key {
@@ -47,7 +49,8 @@ float sample(const Channel& channel, float t);
 // segment dt long: glTF's CUBICSPLINE formula (glTF 2.0, appendix C), shared by curves and animations.
 inline float hermite(float p0, float m0, float p1, float m1, float u, float dt) {
   const float u2 = u * u, u3 = u2 * u;
-  return (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * dt * m0 + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * dt * m1;
+  return (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * dt * m0 + (-2 * u3 + 3 * u2) * p1 +
+         (u3 - u2) * dt * m1;
 }
 
 }  // namespace wr

@@ -25,7 +25,8 @@ inline void signed_weight_to_map_weights(float s, float a[2]) {
 // Influence of each of K maps at one texel: i_k = saturate(sum over regions r of m_r * a_{r,k}), the
 // talk's dot(maskVector, weightVector). masks: R values; map_weights: R x K, row-major (region r's
 // K weights at map_weights[r * K]). out: K values.
-inline void influences(float* out, const float* masks, const float* map_weights, size_t regions, size_t maps) {
+inline void influences(float* out, const float* masks, const float* map_weights, size_t regions,
+                       size_t maps) {
   for (size_t k = 0; k < maps; ++k) {
     float sum = 0.0f;
     for (size_t r = 0; r < regions; ++r) sum += masks[r] * map_weights[r * maps + k];
@@ -37,8 +38,7 @@ inline void influences(float* out, const float* masks, const float* map_weights,
 // the flat normal. maps: K unit wrinkle normals.
 inline Vec3 wrinkle_normal(const float* influence, const Vec3* maps, size_t count) {
   Vec3 w{0.0f, 0.0f, 1.0f};
-  for (size_t k = 0; k < count; ++k)
-    w = w + Vec3{maps[k].x, maps[k].y, maps[k].z - 1.0f} * influence[k];
+  for (size_t k = 0; k < count; ++k) w = w + Vec3{maps[k].x, maps[k].y, maps[k].z - 1.0f} * influence[k];
   return normalize_or_up(w);
 }
 

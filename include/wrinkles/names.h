@@ -45,7 +45,8 @@ template <NamedEnum E>
 std::string name_list(const char* last = ", ") {
   const auto table = name_table(E{});
   std::string s;
-  for (size_t i = 0; i < table.size(); ++i) s += (i == 0 ? "" : i + 1 == table.size() ? last : ", ") + std::string(table[i].name);
+  for (size_t i = 0; i < table.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == table.size() ? last : ", ") + std::string(table[i].name);
   return s;
 }
 

@@ -17,7 +17,8 @@ enum class Green : uint8_t {
   opengl,   // +Y (glTF, Blender, Maya): the default
   directx,  // -Y (3ds Max, Unreal, Substance "DirectX" export)
 };
-inline constexpr NamedValue<Green> kGreenNames[] = {{Green::opengl, "opengl"}, {Green::directx, "directx"}};  // names.h
+inline constexpr NamedValue<Green> kGreenNames[] = {{Green::opengl, "opengl"},
+                                                    {Green::directx, "directx"}};  // names.h
 constexpr std::span<const NamedValue<Green>> name_table(Green) { return kGreenNames; }
 
 // c: channel values in [0, 1] (code / max, possibly filtered).
@@ -38,7 +39,7 @@ inline Vec3 decode_normal_xy(float r, float g, Green green = Green::opengl) {
 
 // round((n * 0.5 + 0.5) * max), clamped to [0, max]; n is flipped to the map's green convention first.
 inline uint32_t encode_channel(float n, uint32_t max) {
-  const float c = (n * 0.5f + 0.5f) * float(max) + 0.5f;  // + 0.5 then truncation = round half up
+  const float c = (n * 0.5f + 0.5f) * float(max) + 0.5f;          // + 0.5 then truncation = round half up
   const float clamped = std::max(0.0f, std::min(c, float(max)));  // a NaN gives 0
   return uint32_t(int32_t(clamped));
 }

@@ -26,17 +26,16 @@ enum class Result : uint8_t {
   too_large,         // over a documented limit (pixels, vertices, counts)
   gpu_error,         // OpenGL: no context, a shader that does not build, a failed allocation
 };
-inline constexpr NamedValue<Result> kResultNames[] = {
-    {Result::ok, "ok"},
-    {Result::invalid_argument, "invalid-argument"},
-    {Result::file_not_found, "file-not-found"},
-    {Result::io_error, "io-error"},
-    {Result::data_too_short, "data-too-short"},
-    {Result::unknown_format, "unknown-format"},
-    {Result::invalid_data, "invalid-data"},
-    {Result::unsupported, "unsupported"},
-    {Result::too_large, "too-large"},
-    {Result::gpu_error, "gpu-error"}};  // names.h
+inline constexpr NamedValue<Result> kResultNames[] = {{Result::ok, "ok"},
+                                                      {Result::invalid_argument, "invalid-argument"},
+                                                      {Result::file_not_found, "file-not-found"},
+                                                      {Result::io_error, "io-error"},
+                                                      {Result::data_too_short, "data-too-short"},
+                                                      {Result::unknown_format, "unknown-format"},
+                                                      {Result::invalid_data, "invalid-data"},
+                                                      {Result::unsupported, "unsupported"},
+                                                      {Result::too_large, "too-large"},
+                                                      {Result::gpu_error, "gpu-error"}};  // names.h
 constexpr std::span<const NamedValue<Result>> name_table(Result) { return kResultNames; }
 
 struct [[nodiscard]] Status {

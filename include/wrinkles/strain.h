@@ -47,8 +47,8 @@ inline constexpr uint32_t kMaxIterations = 256;  // more is absurd: the field is
 // Zero/default-constructed means off: the talk's pipeline.
 struct StrainOptions {
   Measure measure = Measure::area;
-  uint32_t iterations = 0;  // the iteration count N, at most kMaxIterations
-  float power = 1.0f;       // gamma > 0
+  uint32_t iterations = 0;              // the iteration count N, at most kMaxIterations
+  float power = 1.0f;                   // gamma > 0
   float attack = 0.0f, release = 0.0f;  // temporal time constants in seconds (>= 0; both 0 = off)
   bool temporal() const { return attack > 0.0f || release > 0.0f; }
   // Nothing beyond the talk: compute_weights alone.
@@ -78,8 +78,8 @@ class StrainTopology {
 
   // uvs: vertex_count float2 (TEXCOORD_0), read by `directional` (nullptr there is
   // Result::invalid_argument "the directional measure needs TEXCOORD_0"); ignored otherwise.
-  friend Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride,
-                             const float* uvs, Measure measure);
+  friend Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions,
+                             size_t stride, const float* uvs, Measure measure);
   friend class StrainFrame;
   friend class StrainTasks;
 
@@ -99,8 +99,8 @@ class StrainTopology {
   std::vector<float> face_uv_;  // 6 per face
 };
 
-Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride, const float* uvs,
-                    Measure measure);
+Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride,
+                    const float* uvs, Measure measure);
 
 // Temporal smoothing's state: one value per vertex and channel, owned by the caller (one per mesh
 // instance). The first frame after construction, reset(), or a frame without temporal smoothing
@@ -113,8 +113,9 @@ class TemporalState {
  private:
   friend class StrainFrame;
   friend class StrainTasks;
-  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t,
-                                  const WeightParams&, const StrainOptions&, StrainScratch&, TemporalState*, float);
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*,
+                                  size_t, const WeightParams&, const StrainOptions&, StrainScratch&,
+                                  TemporalState*, float);
   std::vector<float> y_;
   bool started_ = false;
 };
@@ -130,8 +131,9 @@ class StrainScratch {
  private:
   friend class StrainFrame;
   friend class StrainTasks;
-  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t,
-                                  const WeightParams&, const StrainOptions&, StrainScratch&, TemporalState*, float);
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*,
+                                  size_t, const WeightParams&, const StrainOptions&, StrainScratch&,
+                                  TemporalState*, float);
   WeightScratch weights_;
   std::vector<float> point_, next_, face_;  // per vertex and channel; per face and channel
   std::vector<unsigned char> face_ok_;      // per face: contributes this frame
@@ -152,8 +154,8 @@ struct StrainFrameState {
   float dt = 0.0f;
   float* out = nullptr;
   size_t channels = 1;
-  bool plain = false;         // every option at its default: the weights' tasks write `out` directly
-  bool mismatch = false;      // options.measure is not the strain topology's: every weight 0
+  bool plain = false;                  // every option at its default: the weights' tasks write `out` directly
+  bool mismatch = false;               // options.measure is not the strain topology's: every weight 0
   bool smooth = false, first = false;  // temporal smoothing this frame; its first frame
 };
 }  // namespace detail
@@ -169,9 +171,10 @@ struct StrainFrameState {
 // Non-finite deformed positions drop the edges and faces that touch them this frame. Does not
 // allocate (after the first frame of a TemporalState). It is begin_strain and the stages of its
 // StrainTasks (below) on the pool, so the two give the same bits.
-FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
-                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
-                          TemporalState* temporal, float dt, ThreadPool* pool = nullptr);
+FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain,
+                          const float* deformed, size_t stride, const WeightParams& params,
+                          const StrainOptions& options, StrainScratch& scratch, TemporalState* temporal,
+                          float dt, ThreadPool* pool = nullptr);
 
 // One frame of compute_strain as tasks for the caller's own job system, like WeightTasks, in stages
 // that run one after the other:
@@ -197,10 +200,22 @@ class StrainTasks {
   FrameStats finish() const;
 
  private:
-  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*, size_t,
-                                  const WeightParams&, const StrainOptions&, StrainScratch&, TemporalState*, float);
-  enum class Pass : uint8_t { weight_blocks, weight_shared, weight_finish, edge_groups, edge_vertices, directional_faces,
-                              directional_average, iterate_faces, iterate_average, response, none };
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*,
+                                  size_t, const WeightParams&, const StrainOptions&, StrainScratch&,
+                                  TemporalState*, float);
+  enum class Pass : uint8_t {
+    weight_blocks,
+    weight_shared,
+    weight_finish,
+    edge_groups,
+    edge_vertices,
+    directional_faces,
+    directional_average,
+    iterate_faces,
+    iterate_average,
+    response,
+    none
+  };
   Pass pass(size_t stage) const;
   size_t measure_stages() const;
   detail::StrainFrameState frame_;
@@ -208,9 +223,10 @@ class StrainTasks {
 };
 
 // Prepares one frame's tasks; the arguments are those of compute_strain (no pool).
-StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
-                         size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
-                         TemporalState* temporal, float dt);
+StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain,
+                         const float* deformed, size_t stride, const WeightParams& params,
+                         const StrainOptions& options, StrainScratch& scratch, TemporalState* temporal,
+                         float dt);
 
 // One step of temporal smoothing for one value, shared by every path.
 inline float temporal_step(float y_prev, float x, float dt, float attack, float release) {

@@ -35,7 +35,8 @@ class ThreadPool {
   // Convenience for a callable f(size_t task, unsigned worker); no allocation.
   template <class F>
   void run(size_t task_count, F& f) {
-    run(task_count, [](void* c, size_t t, unsigned w) { (*static_cast<F*>(c))(t, w); }, &f);
+    run(
+        task_count, [](void* c, size_t t, unsigned w) { (*static_cast<F*>(c))(t, w); }, &f);
   }
 
  private:

@@ -29,8 +29,10 @@ enum class Smoothing : uint8_t {
 };
 // Every value, in order, and its name: the one table the command line, the rig file and the viewer
 // read (names.h).
-inline constexpr NamedValue<Smoothing> kSmoothingNames[] = {
-    {Smoothing::angle, "angle"}, {Smoothing::uniform, "uniform"}, {Smoothing::none, "none"}, {Smoothing::vertex_index, "vertex-index"}};
+inline constexpr NamedValue<Smoothing> kSmoothingNames[] = {{Smoothing::angle, "angle"},
+                                                            {Smoothing::uniform, "uniform"},
+                                                            {Smoothing::none, "none"},
+                                                            {Smoothing::vertex_index, "vertex-index"}};
 constexpr std::span<const NamedValue<Smoothing>> name_table(Smoothing) { return kSmoothingNames; }
 
 // Zero/default-constructed means the documented default.
@@ -91,7 +93,8 @@ class Topology {
   // the compact layout that the per-frame kernel streams through (opaque outside the library)
   const FrameLayout& layout() const;
 
-  friend Status build_topology(Topology&, std::span<const uint32_t>, const float*, size_t, size_t, const TopologyOptions&);
+  friend Status build_topology(Topology&, std::span<const uint32_t>, const float*, size_t, size_t,
+                               const TopologyOptions&);
   friend std::vector<unsigned char> save_topology(const Topology&);
   friend Status load_topology(Topology&, std::span<const unsigned char>);
   friend class CookedTopologyReader;
@@ -105,7 +108,8 @@ class Topology {
 
   FrameLayout& mutable_layout();
 
-  std::unique_ptr<FrameLayout> layout_;  // never null except in a moved-from Topology (layout() is then empty)
+  std::unique_ptr<FrameLayout>
+      layout_;  // never null except in a moved-from Topology (layout() is then empty)
   size_t vertex_count_ = 0;
   size_t point_count_ = 0;
   size_t degenerate_faces_ = 0;
@@ -135,9 +139,8 @@ bool ill_conditioned_face(const float* a, const float* b, const float* c);
 // weld epsilon is Result::invalid_argument, 2^32 - 1 or more vertices or faces Result::too_large,
 // and `out` is then left empty; the message names the index position or the value. After a
 // successful build the per-frame path trusts the indices. Allocates; call once per mesh.
-Status build_topology(Topology& out, std::span<const uint32_t> indices,
-                              const float* rest_positions, size_t vertex_count, size_t stride,
-                              const TopologyOptions& options = {});
+Status build_topology(Topology& out, std::span<const uint32_t> indices, const float* rest_positions,
+                      size_t vertex_count, size_t stride, const TopologyOptions& options = {});
 
 // The corners of each group (vertex_groups()) as a CSR list, every corner, ascending: the corners of
 // group g are corners[offsets[g] .. offsets[g + 1]); offsets has vertex_count + 1 entries (group ids

@@ -32,10 +32,10 @@ struct WeightParams {
 };
 
 struct FrameStats {
-  size_t nonfinite_positions = 0;  // vertices whose deformed position has a NaN or Inf component
-  size_t skipped_faces = 0;        // faces that contributed nothing this frame (degenerate at rest,
-                                   // or touching a non-finite deformed position)
-  size_t degenerate_faces = 0;     // faces with zero or non-finite rest area (a subset of skipped)
+  size_t nonfinite_positions = 0;    // vertices whose deformed position has a NaN or Inf component
+  size_t skipped_faces = 0;          // faces that contributed nothing this frame (degenerate at rest,
+                                     // or touching a non-finite deformed position)
+  size_t degenerate_faces = 0;       // faces with zero or non-finite rest area (a subset of skipped)
   size_t ill_conditioned_faces = 0;  // rest slivers (topology.h, ill_conditioned_face; a subset of
                                      // skipped, disjoint from degenerate)
 };
@@ -44,11 +44,11 @@ class WeightScratch;
 class WeightTasks;
 
 namespace detail {
-struct PerThread {                  // sized for the largest block
-  std::vector<float> face;          // the block's face weights
-  std::vector<float> contributes;   // 1 per face that contributes this frame, else 0
-  std::vector<float> sum, den;      // per local group
-  std::vector<float> finished;      // owned groups' final weights
+struct PerThread {                 // sized for the largest block
+  std::vector<float> face;         // the block's face weights
+  std::vector<float> contributes;  // 1 per face that contributes this frame, else 0
+  std::vector<float> sum, den;     // per local group
+  std::vector<float> finished;     // owned groups' final weights
 };
 
 // What one frame's tasks read and write (begin_weights fills it; see WeightTasks).
@@ -68,7 +68,7 @@ struct WeightFrame {
   size_t* skipped_per_block = nullptr;
   unsigned char* nonfinite_per_block = nullptr;
   bool simd = false;
-  bool simd_bias = false;       // the same for the bias
+  bool simd_bias = false;  // the same for the bias
 };
 }  // namespace detail
 
@@ -90,9 +90,8 @@ class WeightScratch {
   friend class WeightTasks;
   friend WeightTasks begin_weights(std::span<float>, std::span<float>, const Topology&, const float*, size_t,
                                    const WeightParams&, WeightScratch&);
-  friend FrameStats compute_weights(std::span<float>, std::span<float>, const Topology&,
-                                    const float*, size_t, const WeightParams&, WeightScratch&,
-                                    ThreadPool*);
+  friend FrameStats compute_weights(std::span<float>, std::span<float>, const Topology&, const float*, size_t,
+                                    const WeightParams&, WeightScratch&, ThreadPool*);
   std::vector<float> slots_;  // partial sums of shared groups (sum, sum of weights)
   std::vector<PerThread> per_thread_;
   std::vector<size_t> skipped_per_block_;
@@ -146,13 +145,11 @@ WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face
 // The result is bit-identical for any thread count. Does not allocate.
 FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> face_weights,
                            const Topology& topology, const float* deformed, size_t stride,
-                           const WeightParams& params, WeightScratch& scratch,
-                           ThreadPool* pool = nullptr);
+                           const WeightParams& params, WeightScratch& scratch, ThreadPool* pool = nullptr);
 
 // The response and bias for one value (shared with the reference and the GPU
 // read-back so every path finishes a weight the same way).
-inline float finish_weight(float point_weight, float gain_stretch, float gain_compress,
-                           float bias) {
+inline float finish_weight(float point_weight, float gain_stretch, float gain_compress, float bias) {
   const float gain = point_weight < 0.0f ? gain_stretch : gain_compress;
   const float x = gain * point_weight + bias;
   // Branch-free clamp that is NaN-safe: -1 < NaN is false, so a NaN lands on -1, never in the output.

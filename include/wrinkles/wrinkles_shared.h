@@ -2,6 +2,8 @@
 // the two cannot drift. Plain #defines, valid in both languages.
 #ifndef WRINKLES_SHARED_H
 #define WRINKLES_SHARED_H
+// One #define a line, as GLSL and the docs' table test read them:
+// clang-format off
 
 // Blend modes: n = blend(base, wrinkle)
 #define WR_BLEND_WHITEOUT 0
@@ -30,4 +32,5 @@
 #define WR_DIVERGING_9 0.6980, 0.0941, 0.1686  /* #b2182b */
 #define WR_DIVERGING_10 0.4039, 0.0000, 0.1216  /* #67001f */
 
+// clang-format on
 #endif

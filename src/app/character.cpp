@@ -35,7 +35,8 @@ std::string mesh_node_names(const Scene& scene) {
   std::string names;
   for (size_t i = 0; i < scene.nodes.size(); ++i)
     if (scene.nodes[i].mesh >= 0)
-      names += (names.empty() ? "" : ", ") + (scene.nodes[i].name.empty() ? std::to_string(i) : "\"" + scene.nodes[i].name + "\"");
+      names += (names.empty() ? "" : ", ") +
+               (scene.nodes[i].name.empty() ? std::to_string(i) : "\"" + scene.nodes[i].name + "\"");
   return names.empty() ? "none" : names;
 }
 
@@ -65,9 +66,12 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
   const ImageRef& ref = c.scene.images[size_t(image)];
   const std::string name = c.path + ": images[" + std::to_string(image) + "]";
   Image decoded;
-  if (ref.bytes.empty()) warnings.push_back(name + ": the " + what + " \"" + ref.uri + "\" could not be read; " + fallback);
-  else if (Status error = read_image_memory(ref.bytes, name, decoded); !error) warnings.push_back(error.message + "; " + fallback);
-  else into.push_back(std::move(decoded)), slot = int(into.size() - 1);
+  if (ref.bytes.empty())
+    warnings.push_back(name + ": the " + what + " \"" + ref.uri + "\" could not be read; " + fallback);
+  else if (Status error = read_image_memory(ref.bytes, name, decoded); !error)
+    warnings.push_back(error.message + "; " + fallback);
+  else
+    into.push_back(std::move(decoded)), slot = int(into.size() - 1);
   return slot;
 }
 
@@ -76,8 +80,8 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
 // `normal_map`) the normal texture, scale and transform of the first primitive's material that has
 // one (a one-channel image is no normal map: a warning and a flat base). A part without a material
 // keeps the renderer's skin-like colour and a flat base.
-void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vector<int>& normal_slots, std::vector<int>& color_slots,
-                   std::vector<std::string>& warnings) {
+void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vector<int>& normal_slots,
+                   std::vector<int>& color_slots, std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
   for (const Primitive& p : mesh.primitives) {
     if (p.material < 0) continue;
@@ -88,14 +92,17 @@ void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vect
       std::copy(&m.base_color_uv[0][0], &m.base_color_uv[0][0] + 6, &part.color_uv[0][0]);
       std::copy(&m.map_uv()[0][0], &m.map_uv()[0][0] + 6, &part.map_uv[0][0]);
       if (m.base_color_image >= 0)
-        part.color = decode_once(c, m.base_color_image, color_slots, c.colors, "base colour texture", "its factor alone is used", warnings);
+        part.color = decode_once(c, m.base_color_image, color_slots, c.colors, "base colour texture",
+                                 "its factor alone is used", warnings);
     }
     if (normal_map && m.normal_image >= 0) {
       part.normal_scale = m.normal_scale;
       std::copy(&m.normal_uv[0][0], &m.normal_uv[0][0] + 6, &part.base_uv[0][0]);
-      part.base = decode_once(c, m.normal_image, normal_slots, c.bases, "normal texture", "shading with a flat base", warnings);
+      part.base = decode_once(c, m.normal_image, normal_slots, c.bases, "normal texture",
+                              "shading with a flat base", warnings);
       if (part.base >= 0 && c.bases[size_t(part.base)].channels < 2) {
-        warnings.push_back(c.path + ": images[" + std::to_string(m.normal_image) + "]: a normal texture needs 2, 3 or 4 channels, this one has 1; shading " +
+        warnings.push_back(c.path + ": images[" + std::to_string(m.normal_image) +
+                           "]: a normal texture needs 2, 3 or 4 channels, this one has 1; shading " +
                            "with a flat base");
         part.base = -1;
       }
@@ -109,7 +116,6 @@ InstanceMesh instance_of(const Character& c, int node, std::vector<std::string>&
   return make_instance_mesh(c.scene, node, c.bias, warnings);
 }
 
-
 }  // namespace
 
 void rebuild_parts(Character& c, BiasSource bias, std::vector<std::string>& warnings) {
@@ -121,12 +127,16 @@ namespace {
 
 // The parts: the nodes asked for, else every mesh node of the scene with triangles, and which of
 // them the rig applies to; then the primary node.
-Status choose_parts(Character& c, const std::string& path, const std::string& mesh_path, const std::vector<std::string>& nodes,
-                    std::vector<std::string>& warnings) {
+Status choose_parts(Character& c, const std::string& path, const std::string& mesh_path,
+                    const std::vector<std::string>& nodes, std::vector<std::string>& warnings) {
   std::vector<int> chosen;
   for (const std::string& name : nodes) {
     const int n = find_mesh_node(c.scene, name);
-    if (n < 0) return Status::failure(Result::invalid_argument, mesh_path + ": --node " + name + ": no mesh node named or numbered so (mesh nodes: " + mesh_node_names(c.scene) + ")");
+    if (n < 0)
+      return Status::failure(
+          Result::invalid_argument,
+          mesh_path + ": --node " + name +
+              ": no mesh node named or numbered so (mesh nodes: " + mesh_node_names(c.scene) + ")");
     if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) chosen.push_back(n);
   }
   if (nodes.empty()) {
@@ -138,7 +148,9 @@ Status choose_parts(Character& c, const std::string& path, const std::string& me
   if (c.has_rig)
     for (const std::string& name : c.rig.nodes) {
       const int n = find_mesh_node(c.scene, name);
-      if (n < 0) return Status::failure(Result::invalid_data, path + ": mesh.node: no mesh node named or numbered \"" + name + "\" in " + mesh_path);
+      if (n < 0)
+        return Status::failure(Result::invalid_data, path + ": mesh.node: no mesh node named or numbered \"" +
+                                                         name + "\" in " + mesh_path);
       rigged.push_back(n);
     }
   const std::vector<int> deformed = deformed_instances(c.scene);
@@ -146,20 +158,26 @@ Status choose_parts(Character& c, const std::string& path, const std::string& me
     CharacterPart part;
     part.node = n;
     part.deformed = std::find(deformed.begin(), deformed.end(), n) != deformed.end();
-    part.rigged = c.has_rig && (c.rig.nodes.empty() ? part.deformed : std::find(rigged.begin(), rigged.end(), n) != rigged.end());
+    part.rigged =
+        c.has_rig &&
+        (c.rig.nodes.empty() ? part.deformed : std::find(rigged.begin(), rigged.end(), n) != rigged.end());
     part.mesh = instance_of(c, n, warnings);
     if (part.mesh.indices.empty()) {
-      if (!nodes.empty()) return Status::failure(Result::invalid_data, mesh_path + ": nodes[" + std::to_string(n) + "] has no triangles");
+      if (!nodes.empty())
+        return Status::failure(Result::invalid_data,
+                               mesh_path + ": nodes[" + std::to_string(n) + "] has no triangles");
       continue;
     }
     c.parts.push_back(std::move(part));
   }
   if (c.parts.empty()) return Status::failure(Result::invalid_data, path + ": no mesh to show");
-  if (c.has_rig && std::none_of(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; }))
+  if (c.has_rig &&
+      std::none_of(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; }))
     warnings.push_back(path + ": the rig's maps apply to no node that is drawn");
   // The primary node: the first rigged part, else the first deformed one, else the first.
   auto first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.rigged; });
-  if (first == c.parts.end()) first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.deformed; });
+  if (first == c.parts.end())
+    first = std::find_if(c.parts.begin(), c.parts.end(), [](const CharacterPart& p) { return p.deformed; });
   c.node = (first == c.parts.end() ? c.parts.front() : *first).node;
   return {};
 }
@@ -177,7 +195,8 @@ class RigImages {
       if (Status error = decode(path, image); !error) return error;
       total += image->pixels.size();
       if (total > kMaxRigImageBytes)
-        return Status::failure(Result::too_large, path + ": the rig's images decode to more than " + std::to_string(kMaxRigImageBytes >> 30) +
+        return Status::failure(Result::too_large, path + ": the rig's images decode to more than " +
+                                                      std::to_string(kMaxRigImageBytes >> 30) +
                                                       " GiB in all (each use of a file counts)");
     }
     return {};
@@ -230,18 +249,22 @@ void warn_unknown_morphs(const Character& c, const std::string& path, std::vecto
   auto check = [&](const WeightSource& s, const std::string& where) {
     if (s.kind != WeightSource::Kind::morph) return;
     for (const std::string& name : s.morph_names) {
-      const bool named = std::find(mesh.target_names.begin(), mesh.target_names.end(), name) != mesh.target_names.end();
-      const bool index = !name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string::npos &&
+      const bool named =
+          std::find(mesh.target_names.begin(), mesh.target_names.end(), name) != mesh.target_names.end();
+      const bool index = !name.empty() && name.size() <= 9 &&
+                         name.find_first_not_of("0123456789") == std::string::npos &&
                          std::stoul(name) < mesh.default_weights.size();
       if (!named && !index && said.insert(name).second)
-        warnings.push_back(path + ": " + where + ": the mesh has no morph target \"" + detail::shortened(detail::printable(name), 80) +
-                           "\" (its targets: " + std::to_string(mesh.default_weights.size()) + "); it reads 0");
+        warnings.push_back(path + ": " + where + ": the mesh has no morph target \"" +
+                           detail::shortened(detail::printable(name), 80) + "\" (its targets: " +
+                           std::to_string(mesh.default_weights.size()) + "); it reads 0");
     }
   };
   for (size_t r = 0; r < c.rig.regions.size(); ++r) {
     const Region& region = c.rig.regions[r];
     check(region.weight, "regions[" + std::to_string(r) + "].weight");
-    for (size_t k = 0; k < region.map_weights.size(); ++k) check(region.map_weights[k], "regions[" + std::to_string(r) + "].weights");
+    for (size_t k = 0; k < region.map_weights.size(); ++k)
+      check(region.map_weights[k], "regions[" + std::to_string(r) + "].weights");
   }
 }
 
@@ -262,13 +285,17 @@ Status decode_part_maps(Character& c, RigImages& images, std::vector<std::string
 }
 
 // A colour or occlusion layer of the rig: its base and each map's variant, with the same channels.
-Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& variants, const std::string& path, RigImages& images,
-                  std::vector<std::string>& warnings) {
+Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& variants,
+                  const std::string& path, RigImages& images, std::vector<std::string>& warnings) {
   const std::string& base_path = color ? rig.base_color_path : rig.base_occlusion_path;
   const char* what = color ? "colour" : "occlusion";
-  const bool any = std::any_of(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return !(color ? m.color_path : m.occlusion_path).empty(); });
+  const bool any = std::any_of(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) {
+    return !(color ? m.color_path : m.occlusion_path).empty();
+  });
   if (base_path.empty()) {
-    if (any) warnings.push_back(path + ": the maps' " + what + " variants need " + (color ? "base_color" : "base_occlusion") + "; not shown");
+    if (any)
+      warnings.push_back(path + ": the maps' " + what + " variants need " +
+                         (color ? "base_color" : "base_occlusion") + "; not shown");
     return {};
   }
   if (Status error = images.read(base_path, base); !error) return error;
@@ -278,14 +305,16 @@ Status load_layer(const Rig& rig, bool color, Image& base, std::vector<Image>& v
     if (variant.empty()) continue;
     if (Status error = images.read(variant, variants[k]); !error) return error;
     if (variants[k].channels != base.channels)
-      return Status::failure(Result::invalid_data, variant + ": has " + std::to_string(variants[k].channels) + " channel(s), its base layer " +
+      return Status::failure(Result::invalid_data, variant + ": has " + std::to_string(variants[k].channels) +
+                                                       " channel(s), its base layer " +
                                                        std::to_string(base.channels));
   }
   return {};
 }
 
 // The rig's settings, its maps, masks and layers.
-Status load_rig_maps(Character& c, const std::string& path, RigImages& images, std::vector<std::string>& warnings) {
+Status load_rig_maps(Character& c, const std::string& path, RigImages& images,
+                     std::vector<std::string>& warnings) {
   const Rig& rig = c.rig;
   c.smoothing = rig.dynamic.smoothing;
   c.gain_stretch = rig.dynamic.gain_stretch;
@@ -296,33 +325,42 @@ Status load_rig_maps(Character& c, const std::string& path, RigImages& images, s
   c.blend = rig.blend;
   c.green = rig.green;
   two_maps(rig, c.stretch_map, c.compress_map);
-  static constexpr std::array<const char*, 4> kDirectionalRoles = {"compress_u", "compress_v", "stretch_u", "stretch_v"};
+  static constexpr std::array<const char*, 4> kDirectionalRoles = {"compress_u", "compress_v", "stretch_u",
+                                                                   "stretch_v"};
   for (size_t k = 0; k < rig.maps.size(); ++k)
     for (size_t role = 0; role < kDirectionalRoles.size(); ++role)
       if (rig.maps[k].name == kDirectionalRoles[role]) c.directional_maps[role] = int(k);
   if (rig.maps.size() > kShadedMaps)
-    warnings.push_back(path + ": " + std::to_string(rig.maps.size()) + " wrinkle maps; the renderer shades the first " +
-                       std::to_string(kShadedMaps) + ", composite --rig bakes them all");
+    warnings.push_back(path + ": " + std::to_string(rig.maps.size()) +
+                       " wrinkle maps; the renderer shades the first " + std::to_string(kShadedMaps) +
+                       ", composite --rig bakes them all");
   c.maps.resize(rig.maps.size());
   for (size_t k = 0; k < rig.maps.size(); ++k) {
     if (Status error = images.read(rig.maps[k].path, c.maps[k]); !error) return error;
     if (c.maps[k].channels < 2)
-      return Status::failure(Result::invalid_data, rig.maps[k].path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
+      return Status::failure(Result::invalid_data,
+                             rig.maps[k].path + ": a normal map needs 2, 3 or 4 channels, this one has 1");
   }
   if (rig.mask_paths.size() * 4 > kShadedRegions)
-    warnings.push_back(path + ": " + std::to_string(rig.mask_paths.size()) + " masks; the renderer shades the first " +
-                       std::to_string(kShadedRegions / 4) + " (" + std::to_string(kShadedRegions) + " regions), composite --rig bakes them all");
+    warnings.push_back(path + ": " + std::to_string(rig.mask_paths.size()) +
+                       " masks; the renderer shades the first " + std::to_string(kShadedRegions / 4) + " (" +
+                       std::to_string(kShadedRegions) + " regions), composite --rig bakes them all");
   c.masks.resize(rig.mask_paths.size());
   for (size_t m = 0; m < rig.mask_paths.size(); ++m)
     if (Status error = images.read(rig.mask_paths[m], c.masks[m]); !error) return error;
   for (const Region& r : rig.regions) {
     if (r.mask >= c.masks.size() && !(c.masks.empty() && rig.regions.size() == 1))
-      return Status::failure(Result::invalid_data, path + ": region \"" + r.name + "\" uses mask " + std::to_string(r.mask) + " of " + std::to_string(c.masks.size()));
+      return Status::failure(Result::invalid_data, path + ": region \"" + r.name + "\" uses mask " +
+                                                       std::to_string(r.mask) + " of " +
+                                                       std::to_string(c.masks.size()));
     if (!c.masks.empty() && c.masks[r.mask].channels <= r.channel)
-      return Status::failure(Result::invalid_data, rig.mask_paths[r.mask] + ": region \"" + r.name + "\" needs channel " + "rgba"[r.channel] +
-                                                       ", but the mask has " + std::to_string(c.masks[r.mask].channels) + " channel(s)");
+      return Status::failure(Result::invalid_data,
+                             rig.mask_paths[r.mask] + ": region \"" + r.name + "\" needs channel " +
+                                 "rgba"[r.channel] + ", but the mask has " +
+                                 std::to_string(c.masks[r.mask].channels) + " channel(s)");
   }
-  if (Status error = load_layer(rig, true, c.base_color, c.color_variants, path, images, warnings); !error) return error;
+  if (Status error = load_layer(rig, true, c.base_color, c.color_variants, path, images, warnings); !error)
+    return error;
   return load_layer(rig, false, c.base_occlusion, c.occlusion_variants, path, images, warnings);
 }
 
@@ -361,7 +399,8 @@ void character_pose(const Character& c, int animation, float time, Pose& pose) {
     const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
     std::vector<float>& weights = pose.morph[size_t(part.node)];
     for (size_t t = 0; t < mesh.target_names.size() && t < weights.size(); ++t)
-      if (const int k = arkit_index(mesh.target_names[t]); k >= 0 && c.take.column_of[size_t(k)] >= 0) weights[t] = c.take.sample(k, time);
+      if (const int k = arkit_index(mesh.target_names[t]); k >= 0 && c.take.column_of[size_t(k)] >= 0)
+        weights[t] = c.take.sample(k, time);
   }
 }
 
@@ -387,7 +426,8 @@ void two_maps(const Rig& rig, int& stretch, int& compress) {
 std::vector<float> slot_weights(const Character& c, const Pose& pose, float time, int top_k) {
   if (!c.has_rig) return {};
   const Rig& rig = c.rig;
-  const std::vector<float> a = map_weights_at(rig, time, source_inputs(c, pose), top_k >= 0 ? uint32_t(top_k) : rig.top_k);
+  const std::vector<float> a =
+      map_weights_at(rig, time, source_inputs(c, pose), top_k >= 0 ? uint32_t(top_k) : rig.top_k);
   const size_t K = rig.maps.size(), slots = c.masks.empty() ? 1 : 4 * c.masks.size();
   std::vector<float> out(slots * K, 0.0f);
   for (size_t r = 0; r < rig.regions.size(); ++r) {
@@ -416,22 +456,27 @@ Image rgba_mask(const Image& m) {
 
 Status prepare_bake(const Character& c, RigBake& out) {
   out = {};
-  if (!c.has_rig) return Status::failure(Result::invalid_argument, c.path + ": a rig bake takes a rig file (.json)");
+  if (!c.has_rig)
+    return Status::failure(Result::invalid_argument, c.path + ": a rig bake takes a rig file (.json)");
   for (const CharacterPart& part : c.parts)
     if (part.node == c.node && part.base >= 0) out.base = &c.bases[size_t(part.base)];
   if (!out.base)
-    return Status::failure(Result::invalid_data,
-                           c.path + ": no base normal map (give base_normal_map, or a normal texture on the mesh's material)");
+    return Status::failure(
+        Result::invalid_data,
+        c.path + ": no base normal map (give base_normal_map, or a normal texture on the mesh's material)");
   if (out.base->channels < 2)
-    return Status::failure(Result::invalid_data, c.path + ": the base normal map needs 2, 3 or 4 channels, this one has 1");
+    return Status::failure(Result::invalid_data,
+                           c.path + ": the base normal map needs 2, 3 or 4 channels, this one has 1");
   for (const Image& m : c.masks) out.masks.push_back(rgba_mask(m));
   return {};
 }
 
-Status bake_rig(const Character& c, const RigBake& bake, float time, Image& out, int top_k, unsigned bits, ThreadPool* pool,
-                std::vector<float>* map_weights) {
-  if (!bake.base) return Status::failure(Result::invalid_argument, c.path + ": the bake was not prepared (prepare_bake)");
-  if (bits != 0 && bits != 8 && bits != 16) return Status::failure(Result::invalid_argument, "bits must be 8 or 16, got " + std::to_string(bits));
+Status bake_rig(const Character& c, const RigBake& bake, float time, Image& out, int top_k, unsigned bits,
+                ThreadPool* pool, std::vector<float>* map_weights) {
+  if (!bake.base)
+    return Status::failure(Result::invalid_argument, c.path + ": the bake was not prepared (prepare_bake)");
+  if (bits != 0 && bits != 8 && bits != 16)
+    return Status::failure(Result::invalid_argument, "bits must be 8 or 16, got " + std::to_string(bits));
   Pose pose;
   character_pose(c, c.scene.animations.empty() ? -1 : 0, time, pose);
   // Slot-major weights (region i of the composite = mask i/4, channel i%4), one slot without masks.
@@ -445,7 +490,8 @@ Status bake_rig(const Character& c, const RigBake& bake, float time, Image& out,
   result.channels = bake.base->channels == 4 ? 4 : 3;
   result.bits = bits ? bits : bake.base->bits;
   result.pixels.resize(size_t(result.width) * result.height * result.channels * result.bits / 8);
-  const OutputImage target{result.pixels.data(), result.width, result.height, result.channels, result.bits, 0};
+  const OutputImage target{result.pixels.data(), result.width, result.height,
+                           result.channels,      result.bits,  0};
   if (Status s = validate(desc, target); !s) return std::move(s).within(c.path);
   composite(target, desc, pool);
   out = std::move(result);

@@ -19,15 +19,15 @@ namespace wr::io {
 // One mesh node of the character as drawn (a character is usually several nodes).
 struct CharacterPart {
   int node = -1;
-  bool deformed = false;     // skinned or morphed: it gets dynamic wrinkles
-  bool rigged = false;       // the rig's wrinkle maps, masks and region weights apply to it
+  bool deformed = false;  // skinned or morphed: it gets dynamic wrinkles
+  bool rigged = false;    // the rig's wrinkle maps, masks and region weights apply to it
   InstanceMesh mesh;
-  int base = -1;             // its base normal map: index into Character::bases, or -1 (flat)
+  int base = -1;  // its base normal map: index into Character::bases, or -1 (flat)
   float normal_scale = 1;
   float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base map's KHR_texture_transform (io::Material)
-  bool has_material = false;  // its material's base colour replaces the skin-like default
+  bool has_material = false;                     // its material's base colour replaces the skin-like default
   float base_color[3] = {1, 1, 1};
-  int color = -1;             // its base colour texture: index into Character::colors, or -1
+  int color = -1;  // its base colour texture: index into Character::colors, or -1
   float color_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base colour texture's KHR_texture_transform
   // What the rig's maps, masks and layers (and a rig's base normal map) are read through: the
   // material's normal texture transform, else its base colour's (io::Material::map_uv).
@@ -35,16 +35,16 @@ struct CharacterPart {
 };
 
 struct Character {
-  std::string path;          // what was loaded (.glb / .gltf / rig .json)
+  std::string path;  // what was loaded (.glb / .gltf / rig .json)
   bool has_rig = false;
-  Rig rig;                   // valid when has_rig
+  Rig rig;  // valid when has_rig
   Scene scene;
   std::vector<CharacterPart> parts;  // every mesh node of the scene with triangles (or the chosen ones)
-  int node = -1;             // the primary node: the rig's first node, else the first deformed one
-                             // (morph-driven region weights read its morph weights)
-  std::vector<Image> bases;  // decoded base normal maps (the rig's, or the parts' material textures)
-  std::vector<Image> colors; // decoded base colour textures
-  std::vector<Image> maps;   // the rig's wrinkle maps, in rig order (none without a rig: flat)
+  int node = -1;                     // the primary node: the rig's first node, else the first deformed one
+                                     // (morph-driven region weights read its morph weights)
+  std::vector<Image> bases;          // decoded base normal maps (the rig's, or the parts' material textures)
+  std::vector<Image> colors;         // decoded base colour textures
+  std::vector<Image> maps;           // the rig's wrinkle maps, in rig order (none without a rig: flat)
   int stretch_map = -1, compress_map = -1;  // the maps the dynamic weights drive (two_maps below), or -1
   // The directional measure's roles: the maps named compress_u, compress_v, stretch_u, stretch_v, or -1
   // (the renderer then falls back to the compress or stretch map)
@@ -54,7 +54,7 @@ struct Character {
   // each map's variant (an empty image where a map has none; empty vectors without a base layer).
   Image base_color, base_occlusion;
   std::vector<Image> color_variants, occlusion_variants;
-  CaptureTake take;          // the rig's capture take, or empty
+  CaptureTake take;  // the rig's capture take, or empty
   // Settings (from the rig, else the documented defaults).
   Smoothing smoothing = Smoothing::angle;
   float gain_stretch = 1, gain_compress = 1, weld_epsilon = 0;
@@ -62,7 +62,7 @@ struct Character {
   Blend blend = Blend::whiteout;
   Green green = Green::opengl;
   BiasSource bias = BiasSource::attribute;  // the rig's dynamic.bias
-  StrainOptions strain;  // the rig's dynamic.measure, iterations, power, temporal
+  StrainOptions strain;                     // the rig's dynamic.measure, iterations, power, temporal
 };
 
 // Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default
@@ -75,7 +75,7 @@ struct Character {
 // unreadable texture, more maps or regions than the renderer shades, variants without a base layer)
 // are added to `warnings`.
 Status load_character(const std::string& path, Character& out, std::vector<std::string>& warnings,
-                           const std::vector<std::string>& nodes = {});
+                      const std::vector<std::string>& nodes = {});
 
 // Rebuilds every part's InstanceMesh with another bias source (the viewer's setting).
 void rebuild_parts(Character& character, BiasSource bias, std::vector<std::string>& warnings);
@@ -133,8 +133,8 @@ Status prepare_bake(const Character& character, RigBake& out);
 // rig's blend and green convention. `out` gets the base's size, 4 channels where the base has 4 (its
 // alpha copied), else 3, and `bits` bits (0 = the base's). `map_weights`, when given, receives the
 // slot weights used (what the colour and occlusion layers take). Ok, or a code and "RIG: cause".
-Status bake_rig(const Character& character, const RigBake& bake, float time, Image& out, int top_k = -1, unsigned bits = 0,
-                ThreadPool* pool = nullptr, std::vector<float>* map_weights = nullptr);
+Status bake_rig(const Character& character, const RigBake& bake, float time, Image& out, int top_k = -1,
+                unsigned bits = 0, ThreadPool* pool = nullptr, std::vector<float>* map_weights = nullptr);
 
 // The times an offline evaluation at `time` visits: with temporal smoothing, 0, step, 2 step, ... and
 // `time` last (that step possibly shorter), so a result never depends on how the time was reached;

@@ -23,11 +23,11 @@ struct CharacterGpu {
   };
   std::vector<std::unique_ptr<Part>> parts;  // one per character part, in the same order (GpuMesh is
                                              // not movable)
-  std::vector<Texture> bases;  // one per character base map
-  std::vector<Texture> colors; // one per character base colour texture
-  Texture maps;    // the rig's wrinkle maps (array; the first WR_MAX_MAPS), or none
-  Texture masks;   // its masks (array; the first WR_MAX_MASKS), or none
-  Texture color_layers, occlusion_layers;  // base + variants (array), or none
+  std::vector<Texture> bases;                // one per character base map
+  std::vector<Texture> colors;               // one per character base colour texture
+  Texture maps;                              // the rig's wrinkle maps (array; the first WR_MAX_MAPS), or none
+  Texture masks;                             // its masks (array; the first WR_MAX_MASKS), or none
+  Texture color_layers, occlusion_layers;    // base + variants (array), or none
   uint32_t color_variants = 0, occlusion_variants = 0;  // bit k: map k has a variant
   Timings timings;  // the last update_weights and draw, summed over the parts (when the renderer times)
 
@@ -51,13 +51,14 @@ struct CharacterGpu {
   // Draws every part at the last set_pose into `target` (cleared first when desc.clear): each part
   // with its own base map, colour and display transform; animated wrinkles on the rig's parts only,
   // dynamic ones on deformed parts only.
-  void draw(Renderer& renderer, const io::Character& character, const Material& material, const DrawDesc& desc,
-            RenderTarget& target);
+  void draw(Renderer& renderer, const io::Character& character, const Material& material,
+            const DrawDesc& desc, RenderTarget& target);
 };
 
 // Where a part's deformed mesh is shown: its positions are relative to its own anchor (and, when
 // skinned, scale-normalised), so io::skinning_pose's `display` puts them back where it stands.
-io::Mat4 display_transform(const io::Character& character, const io::CharacterPart& part, const io::Pose& pose);
+io::Mat4 display_transform(const io::Character& character, const io::CharacterPart& part,
+                           const io::Pose& pose);
 
 // Grows [lo, hi] by every part's deformed mesh at `pose`, where display_transform puts it (start from
 // lo = +huge, hi = -huge).

@@ -90,14 +90,16 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
   m.uv.assign(2 * V, 0.0f);
   m.color_uv.assign(2 * V, 0.0f);
   // COLOR_0 multiplies the base colour, unless it is the painted bias's source (data, not a colour).
-  const bool colour_is_bias = instance.bias_source != io::BiasSource::attribute && instance.bias_source != io::BiasSource::none;
+  const bool colour_is_bias =
+      instance.bias_source != io::BiasSource::attribute && instance.bias_source != io::BiasSource::none;
   bool any_colour = false;
   for (const io::Primitive& p : mesh.primitives) any_colour |= !p.color0.empty();
   if (any_colour && !colour_is_bias) m.colors.assign(4 * V, 1.0f);
   m.joints.assign(8 * V, 0);
   m.joint_weights.assign(8 * V, 0.0f);
   m.influences.assign(V, 0);
-  for (const io::Primitive& p : mesh.primitives) m.morph_count = std::max(m.morph_count, uint32_t(p.morph_positions.size()));
+  for (const io::Primitive& p : mesh.primitives)
+    m.morph_count = std::max(m.morph_count, uint32_t(p.morph_positions.size()));
   m.morph_deltas.assign(size_t(m.morph_count) * V * 3, 0.0f);
   bool all_normals = true, all_tangents = true;
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
@@ -111,8 +113,10 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
     const std::vector<float>& colour_set = material && material->base_color_texcoord == 1 ? p.uv1 : p.uv0;
     all_tangents &= !p.tangents.empty() && !main_set.empty();
     if (main_set.size() == 2 * n) std::copy(main_set.begin(), main_set.end(), m.uv.begin() + 2 * first);
-    if (colour_set.size() == 2 * n) std::copy(colour_set.begin(), colour_set.end(), m.color_uv.begin() + 2 * first);
-    if (!m.colors.empty() && p.color0.size() == 4 * n) std::copy(p.color0.begin(), p.color0.end(), m.colors.begin() + 4 * first);
+    if (colour_set.size() == 2 * n)
+      std::copy(colour_set.begin(), colour_set.end(), m.color_uv.begin() + 2 * first);
+    if (!m.colors.empty() && p.color0.size() == 4 * n)
+      std::copy(p.color0.begin(), p.color0.end(), m.colors.begin() + 4 * first);
     for (size_t v = 0; v < n; ++v) {
       m.influences[first + v] = p.influences;
       for (uint32_t k = 0; k < p.influences; ++k) {
@@ -121,22 +125,24 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
       }
     }
     for (size_t t = 0; t < p.morph_positions.size(); ++t)
-      std::copy(p.morph_positions[t].begin(), p.morph_positions[t].end(), m.morph_deltas.begin() + 3 * (t * V + first));
+      std::copy(p.morph_positions[t].begin(), p.morph_positions[t].end(),
+                m.morph_deltas.begin() + 3 * (t * V + first));
   }
   if (all_normals) {
     m.normals.reserve(3 * V);
-    for (const io::Primitive& p : mesh.primitives) m.normals.insert(m.normals.end(), p.normals.begin(), p.normals.end());
+    for (const io::Primitive& p : mesh.primitives)
+      m.normals.insert(m.normals.end(), p.normals.begin(), p.normals.end());
   } else {
     rest_normals(m, topology, m.normals);
   }
   if (all_tangents) {
     m.tangents.reserve(4 * V);
-    for (const io::Primitive& p : mesh.primitives) m.tangents.insert(m.tangents.end(), p.tangents.begin(), p.tangents.end());
+    for (const io::Primitive& p : mesh.primitives)
+      m.tangents.insert(m.tangents.end(), p.tangents.begin(), p.tangents.end());
   } else {
     uv_tangents(m, m.tangents);
   }
   return m;
 }
-
 
 }  // namespace wr::gl

@@ -21,12 +21,16 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
 
 // The view of io's skinning pose that GpuMesh::set_pose takes (it refers to `pose`'s matrices).
 inline SkinPose skin_pose(const io::SkinningPose& pose) {
-  return {pose.skinned, pose.joint_matrices, pose.inv_scale, {pose.rest_origin[0], pose.rest_origin[1], pose.rest_origin[2]}};
+  return {pose.skinned,
+          pose.joint_matrices,
+          pose.inv_scale,
+          {pose.rest_origin[0], pose.rest_origin[1], pose.rest_origin[2]}};
 }
 
 // Views of decoded images for Texture's array uploads (a null image stays null); `views` holds the
 // views the returned pointers point at.
-inline std::vector<const ImageView*> view_pointers(std::span<const io::Image* const> images, std::vector<ImageView>& views) {
+inline std::vector<const ImageView*> view_pointers(std::span<const io::Image* const> images,
+                                                   std::vector<ImageView>& views) {
   views.clear();
   views.reserve(images.size());
   std::vector<const ImageView*> out;

@@ -27,12 +27,16 @@
 namespace wr {
 namespace {
 
-size_t row_bytes_of(const ImageView& v) { return v.row_bytes ? v.row_bytes : size_t(v.width) * v.channels * v.bits / 8; }
-size_t row_bytes_of(const OutputImage& v) { return v.row_bytes ? v.row_bytes : size_t(v.width) * v.channels * v.bits / 8; }
+size_t row_bytes_of(const ImageView& v) {
+  return v.row_bytes ? v.row_bytes : size_t(v.width) * v.channels * v.bits / 8;
+}
+size_t row_bytes_of(const OutputImage& v) {
+  return v.row_bytes ? v.row_bytes : size_t(v.width) * v.channels * v.bits / 8;
+}
 
 bool valid_view(const ImageView& v) {
-  return v.pixels && v.width > 0 && v.height > 0 && v.channels >= 1 && v.channels <= 4 && (v.bits == 8 || v.bits == 16) &&
-         row_bytes_of(v) >= size_t(v.width) * v.channels * v.bits / 8;
+  return v.pixels && v.width > 0 && v.height > 0 && v.channels >= 1 && v.channels <= 4 &&
+         (v.bits == 8 || v.bits == 16) && row_bytes_of(v) >= size_t(v.width) * v.channels * v.bits / 8;
 }
 
 // Horizontal bilinear taps of one input for every output column (clamp to edge).
@@ -103,7 +107,8 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
   const void* r1 = base + rt.y1 * stride;
   const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as SPEC writes it
   const float* table = tables.table(img.bits);
-  if (taps.identity && rt.fy == 0.0f && !cols && img.bits == 8 && img.channels >= 3 && detail::simd_kernels_active()) {
+  if (taps.identity && rt.fy == 0.0f && !cols && img.bits == 8 && img.channels >= 3 &&
+      detail::simd_kernels_active()) {
     detail::unpack_row8_avx2(static_cast<const uint8_t*>(r0), img.channels, count, n, dst);
     return;
   }
@@ -123,8 +128,10 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
       const uint32_t x = cols ? cols[i] : i;
       const uint32_t x0 = taps.identity ? x : taps.x0[x], x1 = taps.identity ? x : taps.x1[x];
       const float fx = taps.identity ? 0.0f : taps.f[x];
-      const float a = float(code_at(r0, img.bits, img.channels, x0, c)), b = float(code_at(r0, img.bits, img.channels, x1, c));
-      const float d = float(code_at(r1, img.bits, img.channels, x0, c)), e = float(code_at(r1, img.bits, img.channels, x1, c));
+      const float a = float(code_at(r0, img.bits, img.channels, x0, c)),
+                  b = float(code_at(r0, img.bits, img.channels, x1, c));
+      const float d = float(code_at(r1, img.bits, img.channels, x0, c)),
+                  e = float(code_at(r1, img.bits, img.channels, x1, c));
       const float top = a + (b - a) * fx, bottom = d + (e - d) * fx;
       out[i] = (top + (bottom - top) * rt.fy) / max;
     }
@@ -138,8 +145,10 @@ inline uint32_t rescale_code(uint32_t v, uint32_t from_max, uint32_t to_max) {
 }
 
 inline void put(void* row, uint32_t bits, size_t i, uint32_t code) {
-  if (bits == 8) static_cast<uint8_t*>(row)[i] = uint8_t(code);
-  else static_cast<uint16_t*>(row)[i] = uint16_t(code);
+  if (bits == 8)
+    static_cast<uint8_t*>(row)[i] = uint8_t(code);
+  else
+    static_cast<uint16_t*>(row)[i] = uint16_t(code);
 }
 
 struct Job {
@@ -189,15 +198,16 @@ inline void decode_soa(Soa v, uint32_t n, uint32_t channels, Green green) {
   float* __restrict y = v.y;
   float* __restrict z = v.z;
   if (channels == 2) {
-  WR_IVDEP
+    WR_IVDEP
     for (uint32_t i = 0; i < n; ++i) {
       const float a = 2.0f * x[i] - 1.0f, b = 2.0f * y[i] - 1.0f;
       const float zz = 1.0f - a * a - b * b;
       x[i] = a, y[i] = b, z[i] = std::sqrt(zz > 0.0f ? zz : 0.0f);  // as decode_normal_xy()
     }
   } else {
-  WR_IVDEP
-    for (uint32_t i = 0; i < n; ++i) x[i] = 2.0f * x[i] - 1.0f, y[i] = 2.0f * y[i] - 1.0f, z[i] = 2.0f * z[i] - 1.0f;
+    WR_IVDEP
+    for (uint32_t i = 0; i < n; ++i)
+      x[i] = 2.0f * x[i] - 1.0f, y[i] = 2.0f * y[i] - 1.0f, z[i] = 2.0f * z[i] - 1.0f;
   }
   normalize_soa(v, n);
   if (green == Green::directx)
@@ -237,8 +247,9 @@ inline void encode_soa(float* __restrict v, uint32_t n, uint32_t max) {
 #define WR_CLONES __attribute__((target_clones("avx2", "default")))
 #endif
 WR_CLONES
-void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint32_t* map_channels, Green in_green,
-           Green out_green, uint32_t out_max, Soa base, const Soa* maps, float* const* influence, Soa w) {
+void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint32_t* map_channels,
+           Green in_green, Green out_green, uint32_t out_max, Soa base, const Soa* maps,
+           float* const* influence, Soa w) {
   decode_soa(base, n, base_channels, in_green);
   std::fill(w.x, w.x + n, 0.0f), std::fill(w.y, w.y + n, 0.0f), std::fill(w.z, w.z + n, 1.0f);
   for (size_t k = 0; k < K; ++k) {
@@ -250,7 +261,7 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
     float* __restrict wx = w.x;
     float* __restrict wy = w.y;
     float* __restrict wz = w.z;
-  WR_IVDEP
+    WR_IVDEP
     for (uint32_t i = 0; i < n; ++i) {  // w = w + (W_k - (0,0,1)) * i_k
       wx[i] = wx[i] + mx[i] * ik[i];
       wy[i] = wy[i] + my[i] * ik[i];
@@ -259,11 +270,21 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
   }
   normalize_soa(w, n);
   switch (mode) {
-    case Blend::whiteout: blend_soa<Blend::whiteout>(base, w, n); break;
-    case Blend::rnm: blend_soa<Blend::rnm>(base, w, n); break;
-    case Blend::udn: blend_soa<Blend::udn>(base, w, n); break;
-    case Blend::partial_derivative: blend_soa<Blend::partial_derivative>(base, w, n); break;
-    case Blend::linear: blend_soa<Blend::linear>(base, w, n); break;
+    case Blend::whiteout:
+      blend_soa<Blend::whiteout>(base, w, n);
+      break;
+    case Blend::rnm:
+      blend_soa<Blend::rnm>(base, w, n);
+      break;
+    case Blend::udn:
+      blend_soa<Blend::udn>(base, w, n);
+      break;
+    case Blend::partial_derivative:
+      blend_soa<Blend::partial_derivative>(base, w, n);
+      break;
+    case Blend::linear:
+      blend_soa<Blend::linear>(base, w, n);
+      break;
   }
   if (out_green == Green::directx)
     for (uint32_t i = 0; i < n; ++i) w.y[i] = -w.y[i];
@@ -273,7 +294,8 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
 // i_k over a row: influence[k][x] = saturate(sum_r masks[r][x] * a[r][k]), summed in region order as
 // influences() does (a zero weight adds nothing, so it is skipped).
 WR_CLONES
-void row_influences(float* const* influence, float* const* mask_rows, const float* a, size_t R, size_t K, uint32_t W) {
+void row_influences(float* const* influence, float* const* mask_rows, const float* a, size_t R, size_t K,
+                    uint32_t W) {
   for (size_t k = 0; k < K; ++k) {
     float* __restrict ik = influence[k];
     std::fill(ik, ik + W, 0.0f);
@@ -290,7 +312,8 @@ void row_influences(float* const* influence, float* const* mask_rows, const floa
 // The columns where some influence is > 0, in order; returns their count. A vectorised count first:
 // a row that is all active or all idle needs no list.
 WR_CLONES
-uint32_t active_columns(uint32_t* cols, float* __restrict any, float* const* influence, size_t K, uint32_t W) {
+uint32_t active_columns(uint32_t* cols, float* __restrict any, float* const* influence, size_t K,
+                        uint32_t W) {
   uint32_t count = 0;
   std::copy(influence[0], influence[0] + W, any);
   {
@@ -320,13 +343,18 @@ void store_codes_as(T* __restrict row, const uint32_t* cols, float* const* codes
     row[kChannels * x] = T(r[i]), row[kChannels * x + 1] = T(g[i]), row[kChannels * x + 2] = T(b[i]);
   }
 }
-void store_codes(void* row, uint32_t bits, uint32_t channels, const uint32_t* cols, float* const* codes, uint32_t n) {
+void store_codes(void* row, uint32_t bits, uint32_t channels, const uint32_t* cols, float* const* codes,
+                 uint32_t n) {
   if (bits == 8) {
-    if (channels == 3) store_codes_as<uint8_t, 3>(static_cast<uint8_t*>(row), cols, codes, n);
-    else store_codes_as<uint8_t, 4>(static_cast<uint8_t*>(row), cols, codes, n);
+    if (channels == 3)
+      store_codes_as<uint8_t, 3>(static_cast<uint8_t*>(row), cols, codes, n);
+    else
+      store_codes_as<uint8_t, 4>(static_cast<uint8_t*>(row), cols, codes, n);
   } else {
-    if (channels == 3) store_codes_as<uint16_t, 3>(static_cast<uint16_t*>(row), cols, codes, n);
-    else store_codes_as<uint16_t, 4>(static_cast<uint16_t*>(row), cols, codes, n);
+    if (channels == 3)
+      store_codes_as<uint16_t, 3>(static_cast<uint16_t*>(row), cols, codes, n);
+    else
+      store_codes_as<uint16_t, 4>(static_cast<uint16_t*>(row), cols, codes, n);
   }
 }
 
@@ -366,9 +394,12 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     void* dst_row = static_cast<char*>(out.pixels) + size_t(y) * row_bytes_of(out);
 
     // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the row.
-    for (size_t m = 0; m < M; ++m) sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels, &mask_rows[4 * m]);
+    for (size_t m = 0; m < M; ++m)
+      sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels,
+             &mask_rows[4 * m]);
     if (M == 0) {
-      for (size_t k = 0; k < K; ++k) std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
+      for (size_t k = 0; k < K; ++k)
+        std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
     } else {
       row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, W);
     }
@@ -389,13 +420,15 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
         }
         if (out.channels == 4)
           put(dst_row, out.bits, size_t(x) * 4 + 3,
-              d.base.channels == 4 ? rescale_code(code_at(base_row, d.base.bits, 4, x, 3), base_max, out_max) : out_max);
+              d.base.channels == 4 ? rescale_code(code_at(base_row, d.base.bits, 4, x, 3), base_max, out_max)
+                                   : out_max);
       }
     }
     if (n == 0) continue;
 
     const uint32_t* active = n == W ? nullptr : cols;  // a fully active row reads straight through
-    sample(d.base, *job.base_taps, *job.tables, y, H, active, n, std::min<uint32_t>(3, d.base.channels), base.data());
+    sample(d.base, *job.base_taps, *job.tables, y, H, active, n, std::min<uint32_t>(3, d.base.channels),
+           base.data());
     for (size_t k = 0; k < K; ++k) {
       sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, active, n, map_channels[k], &maps[3 * k]);
       if (active)
@@ -403,8 +436,9 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
       else
         std::copy(influence[k], influence[k] + n, active_influence[k]);
     }
-    shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max, {base[0], base[1], base[2]},
-                  map_soa.data(), active_influence.data(), {codes[0], codes[1], codes[2]});
+    shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max,
+          {base[0], base[1], base[2]}, map_soa.data(), active_influence.data(),
+          {codes[0], codes[1], codes[2]});
     store_codes(dst_row, out.bits, out.channels, active, codes.data(), n);
   }
 }
@@ -414,7 +448,8 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
 namespace {
 
 // The regions' weights (R x `maps`) and the masks that hold them: what does not fit, or nullptr.
-const char* regions_mismatch(size_t maps, std::span<const ImageView> masks, std::span<const float> map_weights) {
+const char* regions_mismatch(size_t maps, std::span<const ImageView> masks,
+                             std::span<const float> map_weights) {
   if (map_weights.size() % maps != 0) return "map_weights must hold regions x maps values";
   const size_t regions = map_weights.size() / maps;
   if (regions == 0) return "no regions";
@@ -441,7 +476,8 @@ const char* mismatch(const CompositeDesc& d, const OutputImage& out) {
     if (!valid_view(m)) return "a wrinkle map is not a valid image";
     if (m.channels < 2) return "a wrinkle map needs 2, 3 or 4 channels";
   }
-  if (d.base.width != out.width || d.base.height != out.height) return "the output must have the base map's size";
+  if (d.base.width != out.width || d.base.height != out.height)
+    return "the output must have the base map's size";
   return regions_mismatch(d.maps.size(), d.masks, d.map_weights);
 }
 
@@ -464,21 +500,36 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   for (const ImageView& m : desc.maps) need16 |= m.bits == 16;
   for (const ImageView& m : desc.masks) need16 |= m.bits == 16;
   const CodeTables tables(need16);
-  std::vector<std::vector<float>> scratch(workers, std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
+  std::vector<std::vector<float>> scratch(workers,
+                                          std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
   std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(out.width));
-  Job job{&out, &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch, &columns, 8};
+  Job job{
+      &out,     &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch,
+      &columns, 8};
   const size_t tasks = (out.height + job.rows_per_task - 1) / job.rows_per_task;
   auto run = [&](auto fn) {
     auto task = [&](size_t t, unsigned w) { fn(job, t, w); };
-    if (pool) pool->run(tasks, task);
-    else for (size_t t = 0; t < tasks; ++t) task(t, 0);
+    if (pool)
+      pool->run(tasks, task);
+    else
+      for (size_t t = 0; t < tasks; ++t) task(t, 0);
   };
   switch (desc.blend) {
-    case Blend::whiteout: run(composite_rows<Blend::whiteout>); break;
-    case Blend::rnm: run(composite_rows<Blend::rnm>); break;
-    case Blend::udn: run(composite_rows<Blend::udn>); break;
-    case Blend::partial_derivative: run(composite_rows<Blend::partial_derivative>); break;
-    case Blend::linear: run(composite_rows<Blend::linear>); break;
+    case Blend::whiteout:
+      run(composite_rows<Blend::whiteout>);
+      break;
+    case Blend::rnm:
+      run(composite_rows<Blend::rnm>);
+      break;
+    case Blend::udn:
+      run(composite_rows<Blend::udn>);
+      break;
+    case Blend::partial_derivative:
+      run(composite_rows<Blend::partial_derivative>);
+      break;
+    case Blend::linear:
+      run(composite_rows<Blend::linear>);
+      break;
   }
 }
 
@@ -489,7 +540,8 @@ const char* layer_mismatch(const LayerDesc& d, const OutputImage& out) {
   if (!valid_view(d.base)) return "the base layer is not a valid image";
   if (out.channels != d.base.channels) return "the output must have the base layer's channels";
   if (out.bits != 8 && out.bits != 16) return "the output must be 8 or 16 bits per channel";
-  if (d.base.width != out.width || d.base.height != out.height) return "the output must have the base layer's size";
+  if (d.base.width != out.width || d.base.height != out.height)
+    return "the output must have the base layer's size";
   if (d.variants.empty()) return "no maps";
   for (const ImageView& v : d.variants) {
     if (!v.pixels) continue;
@@ -502,7 +554,8 @@ const char* layer_mismatch(const LayerDesc& d, const OutputImage& out) {
 }  // namespace
 
 Status validate_layer(const LayerDesc& desc, const OutputImage& out) {
-  if (const char* problem = layer_mismatch(desc, out)) return Status::failure(Result::invalid_argument, problem);
+  if (const char* problem = layer_mismatch(desc, out))
+    return Status::failure(Result::invalid_argument, problem);
   return {};
 }
 
@@ -531,9 +584,12 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
     for (float*& p : variant) p = take();
     std::vector<float> value(size_t(W) * C);
     for (size_t y = y_begin; y < y_end; ++y) {
-      for (size_t m = 0; m < M; ++m) sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, nullptr, W, d.masks[m].channels, &mask_rows[4 * m]);
+      for (size_t m = 0; m < M; ++m)
+        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, nullptr, W, d.masks[m].channels,
+               &mask_rows[4 * m]);
       if (M == 0) {
-        for (size_t k = 0; k < K; ++k) std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
+        for (size_t k = 0; k < K; ++k)
+          std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
       } else {
         row_influences(influence.data(), mask_rows.data(), d.map_weights.data(), R, K, W);
       }
@@ -542,22 +598,30 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
         for (uint32_t x = 0; x < W; ++x) value[x * C + c] = base[c][x];
       for (size_t k = 0; k < K; ++k) {
         if (!d.variants[k].pixels) continue;
-        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, nullptr, W, uint32_t(C), variant.data());
+        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, nullptr, W, uint32_t(C),
+               variant.data());
         for (size_t c = 0; c < C; ++c)
           for (uint32_t x = 0; x < W; ++x) value[x * C + c] += influence[k][x] * (variant[c][x] - base[c][x]);
       }
-      char* row = static_cast<char*>(out.pixels) + y * (out.row_bytes ? out.row_bytes : size_t(W) * C * out.bits / 8);
+      char* row =
+          static_cast<char*>(out.pixels) + y * (out.row_bytes ? out.row_bytes : size_t(W) * C * out.bits / 8);
       for (size_t i = 0; i < value.size(); ++i) {
         const uint32_t code = uint32_t(std::lround(std::clamp(value[i], 0.0f, 1.0f) * out_max));
-        if (out.bits == 8) reinterpret_cast<uint8_t*>(row)[i] = uint8_t(code);
-        else reinterpret_cast<uint16_t*>(row)[i] = uint16_t(code);
+        if (out.bits == 8)
+          reinterpret_cast<uint8_t*>(row)[i] = uint8_t(code);
+        else
+          reinterpret_cast<uint16_t*>(row)[i] = uint16_t(code);
       }
     }
   };
   const size_t rows_per_task = 8, tasks = (H + rows_per_task - 1) / rows_per_task;
-  auto task = [&](size_t t, unsigned) { rows(t * rows_per_task, std::min<size_t>(H, (t + 1) * rows_per_task)); };
-  if (pool) pool->run(tasks, task);
-  else for (size_t t = 0; t < tasks; ++t) task(t, 0);
+  auto task = [&](size_t t, unsigned) {
+    rows(t * rows_per_task, std::min<size_t>(H, (t + 1) * rows_per_task));
+  };
+  if (pool)
+    pool->run(tasks, task);
+  else
+    for (size_t t = 0; t < tasks; ++t) task(t, 0);
 }
 
 }  // namespace wr

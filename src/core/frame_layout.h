@@ -28,12 +28,12 @@ namespace wr {
 // gives the same bits.
 struct FrameLayout {
   struct Block {
-    uint32_t face_begin, face_end;      // a contiguous range of faces
-    uint32_t vertex_begin;              // into local_vertex / local_vertex_group
+    uint32_t face_begin, face_end;          // a contiguous range of faces
+    uint32_t vertex_begin;                  // into local_vertex / local_vertex_group
     uint32_t vertex_count, owned_vertices;  // local vertex i < owned_groups is of local group i
     uint32_t group_count, owned_groups;
-    uint32_t chunk_begin;               // into ell_offsets: ceil(group_count / 8) chunks
-    uint32_t slot_begin;                // first partial-sum slot of this block's shared groups
+    uint32_t chunk_begin;  // into ell_offsets: ceil(group_count / 8) chunks
+    uint32_t slot_begin;   // first partial-sum slot of this block's shared groups
   };
   static constexpr uint32_t kLanes = 8;
 
@@ -72,7 +72,9 @@ struct FrameLayout {
   // the caller's face face_order[i]; empty = the caller's order. Per-face arrays above and the blocks'
   // face ranges are in internal order; outputs stay in the caller's.
   std::vector<uint32_t> face_order;
-  uint32_t face_of(size_t internal) const { return face_order.empty() ? uint32_t(internal) : face_order[internal]; }
+  uint32_t face_of(size_t internal) const {
+    return face_order.empty() ? uint32_t(internal) : face_order[internal];
+  }
   size_t slot_count = 0;
   // the largest block's faces and groups size the scratch; its local vertices bound load_topology's checks
   size_t max_block_faces = 0, max_block_vertices = 0, max_block_groups = 0;

@@ -8,8 +8,10 @@
 
 // The shaders read MeshParams.smoothing and the measure as these numbers: pinned to the enums here, so
 // a reordered enum fails to compile instead of computing another mode on the GPU.
-static_assert(int(wr::Smoothing::angle) == WR_SMOOTH_ANGLE && int(wr::Smoothing::uniform) == WR_SMOOTH_UNIFORM &&
-              int(wr::Smoothing::none) == WR_SMOOTH_NONE && int(wr::Smoothing::vertex_index) == WR_SMOOTH_VERTEX_INDEX);
+static_assert(int(wr::Smoothing::angle) == WR_SMOOTH_ANGLE &&
+              int(wr::Smoothing::uniform) == WR_SMOOTH_UNIFORM &&
+              int(wr::Smoothing::none) == WR_SMOOTH_NONE &&
+              int(wr::Smoothing::vertex_index) == WR_SMOOTH_VERTEX_INDEX);
 static_assert(int(wr::Measure::area) == WR_MEASURE_AREA && int(wr::Measure::edge) == WR_MEASURE_EDGE &&
               int(wr::Measure::directional) == WR_MEASURE_DIRECTIONAL);
 
@@ -28,11 +30,14 @@ void gpu_topology_data(const Topology& topology, GpuTopologyData& out) {
   // ascending, and the sort is stable), each block's run ended by WR_GATHER_END.
   std::vector<uint32_t> block_of_face(F, 0);
   for (size_t b = 0; b < L.blocks.size(); ++b)
-    for (uint32_t i = L.blocks[b].face_begin; i < L.blocks[b].face_end; ++i) block_of_face[L.face_of(i)] = uint32_t(b);
+    for (uint32_t i = L.blocks[b].face_begin; i < L.blocks[b].face_end; ++i)
+      block_of_face[L.face_of(i)] = uint32_t(b);
   out.gather_corners = out.group_corners;
   for (size_t g = 0; g + 1 < out.group_offsets.size(); ++g) {
-    const auto first = out.gather_corners.begin() + out.group_offsets[g], last = out.gather_corners.begin() + out.group_offsets[g + 1];
-    std::stable_sort(first, last, [&](uint32_t x, uint32_t y) { return block_of_face[x / 3] < block_of_face[y / 3]; });
+    const auto first = out.gather_corners.begin() + out.group_offsets[g],
+               last = out.gather_corners.begin() + out.group_offsets[g + 1];
+    std::stable_sort(first, last,
+                     [&](uint32_t x, uint32_t y) { return block_of_face[x / 3] < block_of_face[y / 3]; });
     for (auto k = first; k != last; ++k)
       if (k + 1 == last || block_of_face[*k / 3] != block_of_face[k[1] / 3]) *k |= WR_GATHER_END;
   }

@@ -34,7 +34,8 @@ inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite)
 }
 
 // The same, counted, and stored in contributes[i] when the caller asked for it.
-inline float one_face(const FaceInput& in, size_t i, float* contributes, bool& nonfinite, FaceCounts& counts) {
+inline float one_face(const FaceInput& in, size_t i, float* contributes, bool& nonfinite,
+                      FaceCounts& counts) {
   float ok = 0.0f;
   const float s = one_face(in, i, ok, nonfinite);
   if (contributes) contributes[i] = ok;
@@ -72,7 +73,8 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
 void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                    const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
   for (size_t i = 0; i < count; ++i) {
-    const float b = bias ? *reinterpret_cast<const float*>(bias + size_t(local_vertex[i]) * bias_stride) : 0.0f;
+    const float b =
+        bias ? *reinterpret_cast<const float*>(bias + size_t(local_vertex[i]) * bias_stride) : 0.0f;
     out[i] = finish_weight(sum[i], gain_stretch, gain_compress, b);
   }
 }
@@ -88,7 +90,9 @@ template <size_t kStride, class Id>
 __attribute__((target("avx2"))) inline void load_corners8(const char* positions, size_t stride, const Id* id,
                                                           __m256& x, __m256& y, __m256& z) {
   if constexpr (kStride != 0) stride = kStride;
-  auto at = [&](int k) { return _mm_loadu_ps(reinterpret_cast<const float*>(positions + size_t(id[k]) * stride)); };
+  auto at = [&](int k) {
+    return _mm_loadu_ps(reinterpret_cast<const float*>(positions + size_t(id[k]) * stride));
+  };
   const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
   const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
   const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(at(2)), at(6), 1);
@@ -111,7 +115,8 @@ __attribute__((target("avx2"))) inline __m256i load_ids8(const uint16_t* id) {
 }
 
 template <size_t kStride, class Id>
-__attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float* s, float* contributes, const FaceInput& in) {
+__attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float* s, float* contributes,
+                                                                           const FaceInput& in) {
   FaceCounts counts;
   const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
                zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
@@ -119,9 +124,12 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
   // vertex is an offset too (or, past 65535, none: -1 never equals a zero-extended offset).
   constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
   const size_t n = in.face_count;
-  const Id* corner0 = kNarrow ? reinterpret_cast<const Id*>(in.narrow) : reinterpret_cast<const Id*>(in.corner0);
-  const Id* corner1 = kNarrow ? reinterpret_cast<const Id*>(in.narrow + n) : reinterpret_cast<const Id*>(in.corner1);
-  const Id* corner2 = kNarrow ? reinterpret_cast<const Id*>(in.narrow + 2 * n) : reinterpret_cast<const Id*>(in.corner2);
+  const Id* corner0 =
+      kNarrow ? reinterpret_cast<const Id*>(in.narrow) : reinterpret_cast<const Id*>(in.corner0);
+  const Id* corner1 =
+      kNarrow ? reinterpret_cast<const Id*>(in.narrow + n) : reinterpret_cast<const Id*>(in.corner1);
+  const Id* corner2 =
+      kNarrow ? reinterpret_cast<const Id*>(in.narrow + 2 * n) : reinterpret_cast<const Id*>(in.corner2);
   const uint32_t base = kNarrow ? in.narrow_base : 0;
   const char* positions = in.positions + size_t(base) * in.stride;
   const uint32_t last_id = in.last_vertex - base;
@@ -133,8 +141,9 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
     const __m256i c0 = load_ids8(corner0 + i);
     const __m256i c1 = load_ids8(corner1 + i);
     const __m256i c2 = load_ids8(corner2 + i);
-    const __m256i hit = _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
-                                        _mm256_cmpeq_epi32(c2, last));
+    const __m256i hit =
+        _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
+                        _mm256_cmpeq_epi32(c2, last));
     if (!_mm256_testz_si256(hit, hit)) [[unlikely]] {
       for (size_t j = i; j < i + 8; ++j) {
         bool nonfinite = false;
@@ -151,7 +160,8 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
     const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(e1y, e2z), _mm256_mul_ps(e1z, e2y));
     const __m256 cy = _mm256_sub_ps(_mm256_mul_ps(e1z, e2x), _mm256_mul_ps(e1x, e2z));
     const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(e1x, e2y), _mm256_mul_ps(e1y, e2x));
-    const __m256 len2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(cx, cx), _mm256_mul_ps(cy, cy)), _mm256_mul_ps(cz, cz));
+    const __m256 len2 =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(cx, cx), _mm256_mul_ps(cy, cy)), _mm256_mul_ps(cz, cz));
     const __m256 rest = _mm256_loadu_ps(in.rest_twice_area + i);
     const __m256 len = _mm256_sqrt_ps(len2);
     // max(x, -1) with x first: where x == -1 both give -1; x is never NaN in lanes that are kept.
@@ -161,7 +171,8 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
     w = _mm256_and_ps(w, valid);
     _mm256_storeu_ps(s + i, w);
     if (contributes) _mm256_storeu_ps(contributes + i, _mm256_and_ps(one, valid));
-    const __m256 fast = _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ), _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
+    const __m256 fast =
+        _mm256_and_ps(_mm256_cmp_ps(len2, lo, _CMP_GE_OQ), _mm256_cmp_ps(len2, hi, _CMP_LE_OQ));
     if (_mm256_movemask_ps(fast) != 0xff) [[unlikely]] {
       for (size_t j = i; j < i + 8; ++j) {
         bool nonfinite = false;
@@ -191,23 +202,28 @@ FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) 
 
 // A windowed row: lane l reads s[base + offset_l], offset < 16, from two 8-float loads: a permute of
 // each and a blend on the offset's bit 3 (moved to the sign bit).
-__attribute__((target("avx2"))) inline __m256 window_row(const float* s, uint32_t base, const uint8_t* offset) {
+__attribute__((target("avx2"))) inline __m256 window_row(const float* s, uint32_t base,
+                                                         const uint8_t* offset) {
   const __m256i i = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(offset)));
   const __m256 lo = _mm256_permutevar8x32_ps(_mm256_loadu_ps(s + base), i);
   const __m256 hi = _mm256_permutevar8x32_ps(_mm256_loadu_ps(s + base + 8), i);
   return _mm256_blendv_ps(lo, hi, _mm256_castsi256_ps(_mm256_slli_epi32(i, 28)));
 }
 
-__attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const float* s, const float* contributes,
-                                                 const GatherInput& in) {
+__attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const float* s,
+                                                 const float* contributes, const GatherInput& in) {
   if (in.window_base && !den) {
     for (size_t c = 0; c < in.chunk_count; ++c) {
       __m256 acc = _mm256_setzero_ps();
       for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
         const uint32_t base = in.window_base[e / 8];
-        const __m256 v = base != FrameLayout::kNoWindow
-                             ? window_row(s, base, in.window_offset + e)
-                             : _mm256_i32gather_ps(s, _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e))), 4);
+        const __m256 v =
+            base != FrameLayout::kNoWindow
+                ? window_row(s, base, in.window_offset + e)
+                : _mm256_i32gather_ps(
+                      s,
+                      _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e))),
+                      4);
         acc = _mm256_add_ps(acc, _mm256_mul_ps(_mm256_loadu_ps(in.weight + e), v));
       }
       _mm256_storeu_ps(sum + 8 * c, acc);
@@ -229,11 +245,11 @@ __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const f
 
 // finish_weight() lane by lane: max(x, -1) returns -1 for a NaN x and min(y, 1) keeps y < 1, the
 // same choices as the scalar comparisons.
-__attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch,
-                                                 float gain_compress, const char* bias, size_t bias_stride,
-                                                 const uint32_t* local_vertex) {
-  const __m256 gs = _mm256_set1_ps(gain_stretch), gc = _mm256_set1_ps(gain_compress), zero = _mm256_setzero_ps(),
-               minus_one = _mm256_set1_ps(-1.0f), one = _mm256_set1_ps(1.0f);
+__attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, size_t count,
+                                                 float gain_stretch, float gain_compress, const char* bias,
+                                                 size_t bias_stride, const uint32_t* local_vertex) {
+  const __m256 gs = _mm256_set1_ps(gain_stretch), gc = _mm256_set1_ps(gain_compress),
+               zero = _mm256_setzero_ps(), minus_one = _mm256_set1_ps(-1.0f), one = _mm256_set1_ps(1.0f);
   const bool gather_bias = bias != nullptr;
   size_t i = 0;
   for (; i + 8 <= count; i += 8) {
@@ -242,12 +258,14 @@ __attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, s
     __m256 b = zero;
     if (gather_bias) {
       const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(local_vertex + i));
-      b = _mm256_i32gather_ps(reinterpret_cast<const float*>(bias), _mm256_mullo_epi32(v, _mm256_set1_epi32(int(bias_stride / 4))), 4);
+      b = _mm256_i32gather_ps(reinterpret_cast<const float*>(bias),
+                              _mm256_mullo_epi32(v, _mm256_set1_epi32(int(bias_stride / 4))), 4);
     }
     const __m256 x = _mm256_add_ps(_mm256_mul_ps(gain, p), b);
     _mm256_storeu_ps(out + i, _mm256_min_ps(_mm256_max_ps(x, minus_one), one));
   }
-  finish_scalar(out + i, sum + i, count - i, gain_stretch, gain_compress, bias, bias_stride, local_vertex + i);
+  finish_scalar(out + i, sum + i, count - i, gain_stretch, gain_compress, bias, bias_stride,
+                local_vertex + i);
 }
 
 // 8 texels a step: each texel's channels sit in one 32-bit word (4 channels: a plain load; 3
@@ -258,8 +276,8 @@ __attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32
   const __m256 max = _mm256_set1_ps(255.0f);
   const __m256i byte = _mm256_set1_epi32(0xff);
   // 3 channels: bytes 0-11 of each lane are texels 0-3; word k takes bytes 3k, 3k + 1, 3k + 2.
-  const __m256i spread = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1,
-                                          0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
+  const __m256i spread = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1,
+                                          3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
   uint32_t i = 0;
   // Loads read 16 bytes at 3i + 12 for 3 channels; stop while that stays inside the row's 3n bytes.
   const uint32_t end = channels == 4 ? n - n % 8 : (n >= 10 ? (n - 10) / 8 * 8 : 0);
@@ -281,8 +299,9 @@ __attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32
     for (uint32_t c = 0; c < count; ++c) dst[c][i] = float(row[size_t(i) * channels + c]) / 255.0f;
 }
 
-#else  // !WR_SIMD_AVX2: no AVX2 on this target. cpu_has_avx2() is false, so these are never chosen;
-       // they exist so that callers need no #if of their own, and give the portable kernels' bits.
+#else
+// !WR_SIMD_AVX2: no AVX2 on this target. cpu_has_avx2() is false, so these are never chosen; they
+// exist so that callers need no #if of their own, and give the portable kernels' bits.
 
 FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
   return face_weights_scalar(s, contributes, in);

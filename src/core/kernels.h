@@ -11,7 +11,8 @@
 // The AVX2 kernels are built where the target is x86 and the compiler takes GCC's target attributes
 // (GCC, Clang); everywhere else (aarch64, MSVC, ...) only the portable kernels are, and the *_avx2
 // entry points forward to them. -DWRINKLES_NO_SIMD builds the portable kernels alone on x86 too.
-#if !defined(WRINKLES_NO_SIMD) && (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#if !defined(WRINKLES_NO_SIMD) && (defined(__x86_64__) || defined(__i386__)) && \
+    (defined(__GNUC__) || defined(__clang__))
 #define WR_SIMD_AVX2 1
 #else
 #define WR_SIMD_AVX2 0
@@ -22,7 +23,7 @@ namespace wr::detail {
 struct FaceInput {
   const char* positions;  // the caller's deformed float3 positions, `stride` bytes apart
   size_t stride;
-  uint32_t last_vertex;   // vertex_count - 1: the one vertex a 16-byte load may not read
+  uint32_t last_vertex;     // vertex_count - 1: the one vertex a 16-byte load may not read
   const uint32_t* corner0;  // vertex of each face's corners (SoA)
   const uint32_t* corner1;
   const uint32_t* corner2;
@@ -63,7 +64,6 @@ struct GatherInput {
 // den[8c + l] = sum over k of weight * contributes[face]. 8 * chunk_count outputs.
 void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
-
 
 // The end of docs/conventions.md for local vertices 0..count-1, whose group sums are sum[0..count-1]:
 // out[i] = finish_weight(sum[i], ...) with the bias of vertex local_vertex[i] (bias may be null).

@@ -35,7 +35,8 @@ std::string number(float x) {
 // group's lowest vertex, and for each group its neighbours (ascending) with the rest length between
 // the representatives.
 void build_edges(const Topology& t, const float* rest, size_t stride, std::vector<uint32_t>& group,
-                 std::vector<uint32_t>& rep, std::vector<uint32_t>& offsets, std::vector<uint32_t>& other, std::vector<float>& length) {
+                 std::vector<uint32_t>& rep, std::vector<uint32_t>& offsets, std::vector<uint32_t>& other,
+                 std::vector<float>& length) {
   const size_t V = t.vertex_count();
   const bool by_vertex = t.smoothing() == Smoothing::vertex_index;
   group.resize(V);
@@ -70,12 +71,15 @@ void build_edges(const Topology& t, const float* rest, size_t stride, std::vecto
     const float lf = std::sqrt(fx * fx + fy * fy + fz * fz);
     const double dx = double(p[0]) - q[0], dy = double(p[1]) - q[1], dz = double(p[2]) - q[2];
     const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
-    length[k] = std::isfinite(lf) && lf >= FLT_MIN ? lf : std::isfinite(l) ? float(l) : 0.0f;  // 0: the edge contributes nothing
+    length[k] = std::isfinite(lf) && lf >= FLT_MIN ? lf
+                : std::isfinite(l)                 ? float(l)
+                                                   : 0.0f;  // 0: the edge contributes nothing
   }
 }
 
 // Per face the UV tangent coefficients: T = a e1 + b e2, B = c e1 + d e2, and 1 / |T|, 1 / |B| at rest.
-void build_face_uv(std::vector<float>& out, const Topology& t, const float* rest, size_t stride, const float* uvs) {
+void build_face_uv(std::vector<float>& out, const Topology& t, const float* rest, size_t stride,
+                   const float* uvs) {
   const size_t F = t.face_count();
   out.assign(6 * F, 0.0f);
   const std::span<const uint32_t> idx = t.indices();
@@ -95,10 +99,12 @@ void build_face_uv(std::vector<float>& out, const Topology& t, const float* rest
       B2 += (c * e1 + d * e2) * (c * e1 + d * e2);
     }
     const double lt = std::sqrt(T2), lb = std::sqrt(B2);
-    if (!(lt > 0 && lb > 0 && std::isfinite(lt) && std::isfinite(lb) && std::isfinite(a * b * c * d))) continue;
+    if (!(lt > 0 && lb > 0 && std::isfinite(lt) && std::isfinite(lb) && std::isfinite(a * b * c * d)))
+      continue;
     const double v[6] = {a, b, c, d, 1.0 / lt, 1.0 / lb};
     for (int k = 0; k < 6; ++k) out[6 * f + size_t(k)] = float(v[k]);
-    if (!(std::isfinite(out[6 * f + 4]) && std::isfinite(out[6 * f + 5]) && out[6 * f + 4] > 0 && out[6 * f + 5] > 0))
+    if (!(std::isfinite(out[6 * f + 4]) && std::isfinite(out[6 * f + 5]) && out[6 * f + 4] > 0 &&
+          out[6 * f + 5] > 0))
       std::fill(out.begin() + long(6 * f), out.begin() + long(6 * f + 6), 0.0f);
   }
 }
@@ -106,17 +112,21 @@ void build_face_uv(std::vector<float>& out, const Topology& t, const float* rest
 }  // namespace
 
 Status validate(const StrainOptions& o) {
-  if (!(o.power > 0.0f) || !std::isfinite(o.power)) return Status::failure(Result::invalid_argument, "power must be > 0, got " + number(o.power));
+  if (!(o.power > 0.0f) || !std::isfinite(o.power))
+    return Status::failure(Result::invalid_argument, "power must be > 0, got " + number(o.power));
   if (o.iterations > kMaxIterations)
-    return Status::failure(Result::invalid_argument,
-                           "iterations must be at most " + std::to_string(kMaxIterations) + ", got " + std::to_string(o.iterations));
+    return Status::failure(Result::invalid_argument, "iterations must be at most " +
+                                                         std::to_string(kMaxIterations) + ", got " +
+                                                         std::to_string(o.iterations));
   for (const auto& [tau, what] : {std::pair{o.attack, "temporal attack"}, {o.release, "temporal release"}})
     if (!(tau >= 0.0f) || !std::isfinite(tau))
-      return Status::failure(Result::invalid_argument, std::string(what) + " must be >= 0 seconds, got " + number(tau));
+      return Status::failure(Result::invalid_argument,
+                             std::string(what) + " must be >= 0 seconds, got " + number(tau));
   return {};
 }
 
-Status build_strain(StrainTopology& out, const Topology& topology, const float* rest, size_t stride, const float* uvs, Measure measure) {
+Status build_strain(StrainTopology& out, const Topology& topology, const float* rest, size_t stride,
+                    const float* uvs, Measure measure) {
   if (measure == Measure::directional && !uvs)
     return Status::failure(Result::invalid_argument, "the directional measure needs TEXCOORD_0");
   StrainTopology s;
@@ -125,7 +135,9 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
   s.face_count_ = topology.face_count();
   if (!stride) stride = 3 * sizeof(float);
   group_corners(topology, s.group_offsets_, s.group_corners_);
-  if (measure == Measure::edge) build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_, s.edge_rest_);
+  if (measure == Measure::edge)
+    build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_,
+                s.edge_rest_);
   if (measure == Measure::directional) build_face_uv(s.face_uv_, topology, rest, stride, uvs);
   out = std::move(s);
   return {};
@@ -145,7 +157,11 @@ StrainScratch::StrainScratch(const Topology& topology, const StrainTopology& str
 class StrainFrame {
  public:
   explicit StrainFrame(const detail::StrainFrameState& f)
-      : t_(*f.topology), s_(*f.strain), deformed_(f.deformed), stride_(f.stride ? f.stride : 3 * sizeof(float)), x_(*f.scratch) {}
+      : t_(*f.topology),
+        s_(*f.strain),
+        deformed_(f.deformed),
+        stride_(f.stride ? f.stride : 3 * sizeof(float)),
+        x_(*f.scratch) {}
 
   // `edge`, stage 1: per welded group, the plain mean of clamp((l - l') / l) over its edges.
   void edge_group(size_t g) const {
@@ -205,7 +221,8 @@ class StrainFrame {
       for (size_t c = 0; c < C; ++c) sum[c] += w * x_.face_[C * f + c];
       den += w;
     }
-    for (size_t c = 0; c < C; ++c) x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
+    for (size_t c = 0; c < C; ++c)
+      x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
   }
 
   // One smoothing iteration, first half: t_f = the mean of its corners' point weights (the
@@ -213,7 +230,9 @@ class StrainFrame {
   void iterate_face(size_t f, size_t C) const {
     const std::span<const uint32_t> idx = t_.indices();
     for (size_t c = 0; c < C; ++c)
-      x_.face_[C * f + c] = (x_.point_[C * idx[3 * f] + c] + x_.point_[C * idx[3 * f + 1] + c] + x_.point_[C * idx[3 * f + 2] + c]) / 3.0f;
+      x_.face_[C * f + c] = (x_.point_[C * idx[3 * f] + c] + x_.point_[C * idx[3 * f + 1] + c] +
+                             x_.point_[C * idx[3 * f + 2] + c]) /
+                            3.0f;
   }
 
   // Response, power, temporal and bias for vertex v, every channel, into `out`.
@@ -221,7 +240,8 @@ class StrainFrame {
     const WeightParams& p = fr.params;
     const StrainOptions& o = fr.options;
     const bool shaped = o.power != 1.0f || o.temporal();
-    const float bias = p.bias ? *at(p.bias, p.bias_stride ? p.bias_stride : sizeof(float), uint32_t(v)) : 0.0f;
+    const float bias =
+        p.bias ? *at(p.bias, p.bias_stride ? p.bias_stride : sizeof(float), uint32_t(v)) : 0.0f;
     for (size_t c = 0; c < fr.channels; ++c) {
       const size_t i = fr.channels * v + c;
       const float s = x_.point_[i];
@@ -255,13 +275,15 @@ size_t chunks(size_t n) { return (n + kChunk - 1) / kChunk; }
 
 }  // namespace
 
-StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
-                         size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
-                         TemporalState* temporal, float dt) {
+StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain,
+                         const float* deformed, size_t stride, const WeightParams& params,
+                         const StrainOptions& options, StrainScratch& scratch, TemporalState* temporal,
+                         float dt) {
   const size_t C = strain.channels();
   WR_REQUIRE(strain.vertex_count() == topology.vertex_count() && strain.face_count() == topology.face_count(),
              "the strain topology was built for another topology");
-  WR_REQUIRE(scratch.point_.size() == topology.vertex_count() * C && scratch.face_.size() == topology.face_count() * C,
+  WR_REQUIRE(scratch.point_.size() == topology.vertex_count() * C &&
+                 scratch.face_.size() == topology.face_count() * C,
              "the strain scratch was sized for another topology or measure (build it for this one)");
   WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
              "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
@@ -274,13 +296,16 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
   if (temporal && !options.temporal()) temporal->reset();  // a frame without smoothing ends the history
   f.plain = options.plain();
   f.smooth = options.temporal() && temporal;
-  if (f.smooth && temporal->y_.size() != out.size()) temporal->y_.assign(out.size(), 0.0f), temporal->started_ = false;
+  if (f.smooth && temporal->y_.size() != out.size())
+    temporal->y_.assign(out.size(), 0.0f), temporal->started_ = false;
   f.first = f.smooth && !temporal->started_;
   const size_t V = topology.vertex_count();
-  if (f.plain) tasks.weights_ = begin_weights(out, {}, topology, deformed, stride, params, scratch.weights_);
+  if (f.plain)
+    tasks.weights_ = begin_weights(out, {}, topology, deformed, stride, params, scratch.weights_);
   else if (options.measure == Measure::area)
     // The talk's point average, before the response: gains 1, no bias (s_p is in [-1, 1] already).
-    tasks.weights_ = begin_weights(std::span<float>(scratch.point_.data(), V), {}, topology, deformed, stride, {}, scratch.weights_);
+    tasks.weights_ = begin_weights(std::span<float>(scratch.point_.data(), V), {}, topology, deformed, stride,
+                                   {}, scratch.weights_);
   scratch.weight_stats_ = {};
   return tasks;
 }
@@ -299,7 +324,8 @@ StrainTasks::Pass StrainTasks::pass(size_t stage) const {
   const size_t m = measure_stages();
   if (stage >= stage_count()) return Pass::none;
   if (stage < m) {
-    if (frame_.plain || frame_.options.measure == Measure::area) return Pass(size_t(Pass::weight_blocks) + stage);
+    if (frame_.plain || frame_.options.measure == Measure::area)
+      return Pass(size_t(Pass::weight_blocks) + stage);
     if (frame_.options.measure == Measure::edge) return stage == 0 ? Pass::edge_groups : Pass::edge_vertices;
     return stage == 0 ? Pass::directional_faces : Pass::directional_average;
   }
@@ -308,19 +334,27 @@ StrainTasks::Pass StrainTasks::pass(size_t stage) const {
 }
 
 size_t StrainTasks::task_count(size_t stage) const {
-  const size_t V = frame_.topology ? frame_.topology->vertex_count() : 0, F = frame_.topology ? frame_.topology->face_count() : 0;
+  const size_t V = frame_.topology ? frame_.topology->vertex_count() : 0,
+               F = frame_.topology ? frame_.topology->face_count() : 0;
   switch (pass(stage)) {
-    case Pass::weight_blocks: return weights_.block_count();
-    case Pass::weight_shared: return weights_.shared_count();
-    case Pass::weight_finish: return 1;
-    case Pass::edge_groups: return chunks(frame_.strain->edge_rep_.size());
+    case Pass::weight_blocks:
+      return weights_.block_count();
+    case Pass::weight_shared:
+      return weights_.shared_count();
+    case Pass::weight_finish:
+      return 1;
+    case Pass::edge_groups:
+      return chunks(frame_.strain->edge_rep_.size());
     case Pass::directional_faces:
-    case Pass::iterate_faces: return chunks(F);
+    case Pass::iterate_faces:
+      return chunks(F);
     case Pass::edge_vertices:
     case Pass::directional_average:
     case Pass::iterate_average:
-    case Pass::response: return chunks(V);
-    case Pass::none: return 0;
+    case Pass::response:
+      return chunks(V);
+    case Pass::none:
+      return 0;
   }
   return 0;
 }
@@ -341,14 +375,29 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
   };
   const size_t V = frame_.topology->vertex_count(), F = frame_.topology->face_count();
   switch (p) {
-    case Pass::edge_groups: each(frame_.strain->edge_rep_.size(), [&](size_t g) { frame.edge_group(g); }); break;
-    case Pass::edge_vertices: each(V, [&](size_t v) { frame.edge_vertex(v); }); break;
-    case Pass::directional_faces: each(F, [&](size_t f) { frame.directional_face(f); }); break;
-    case Pass::directional_average: each(V, [&](size_t v) { frame.average_vertex(v, true, 2); }); break;
-    case Pass::iterate_faces: each(F, [&](size_t f) { frame.iterate_face(f, C); }); break;
-    case Pass::iterate_average: each(V, [&](size_t v) { frame.average_vertex(v, false, C); }); break;
-    case Pass::response: each(V, [&](size_t v) { frame.response(frame_, v); }); break;
-    default: break;
+    case Pass::edge_groups:
+      each(frame_.strain->edge_rep_.size(), [&](size_t g) { frame.edge_group(g); });
+      break;
+    case Pass::edge_vertices:
+      each(V, [&](size_t v) { frame.edge_vertex(v); });
+      break;
+    case Pass::directional_faces:
+      each(F, [&](size_t f) { frame.directional_face(f); });
+      break;
+    case Pass::directional_average:
+      each(V, [&](size_t v) { frame.average_vertex(v, true, 2); });
+      break;
+    case Pass::iterate_faces:
+      each(F, [&](size_t f) { frame.iterate_face(f, C); });
+      break;
+    case Pass::iterate_average:
+      each(V, [&](size_t v) { frame.average_vertex(v, false, C); });
+      break;
+    case Pass::response:
+      each(V, [&](size_t v) { frame.response(frame_, v); });
+      break;
+    default:
+      break;
   }
 }
 
@@ -365,7 +414,8 @@ FrameStats StrainTasks::finish() const {
     stats = f.scratch->weight_stats_;
   } else {
     const size_t step = f.stride ? f.stride : 3 * sizeof(float);
-    for (size_t v = 0; v < f.topology->vertex_count(); ++v) stats.nonfinite_positions += !finite3(at(f.deformed, step, uint32_t(v)));
+    for (size_t v = 0; v < f.topology->vertex_count(); ++v)
+      stats.nonfinite_positions += !finite3(at(f.deformed, step, uint32_t(v)));
     if (f.options.measure == Measure::directional)
       for (unsigned char ok : f.scratch->face_ok_) stats.skipped_faces += !ok;
   }
@@ -373,14 +423,17 @@ FrameStats StrainTasks::finish() const {
   return stats;
 }
 
-FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain, const float* deformed,
-                          size_t stride, const WeightParams& params, const StrainOptions& options, StrainScratch& scratch,
-                          TemporalState* temporal, float dt, ThreadPool* pool) {
+FrameStats compute_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain,
+                          const float* deformed, size_t stride, const WeightParams& params,
+                          const StrainOptions& options, StrainScratch& scratch, TemporalState* temporal,
+                          float dt, ThreadPool* pool) {
   WR_REQUIRE(!pool || scratch.threads() >= pool->size(), "the scratch has fewer threads than the pool");
-  const StrainTasks tasks = begin_strain(out, topology, strain, deformed, stride, params, options, scratch, temporal, dt);
+  const StrainTasks tasks =
+      begin_strain(out, topology, strain, deformed, stride, params, options, scratch, temporal, dt);
   for (size_t s = 0; s < tasks.stage_count(); ++s) {
     auto task = [&tasks, s](size_t t, unsigned worker) { tasks.run(s, t, worker); };
-    if (pool) pool->run(tasks.task_count(s), task);
+    if (pool)
+      pool->run(tasks.task_count(s), task);
     else
       for (size_t t = 0; t < tasks.task_count(s); ++t) task(t, 0);
   }

@@ -54,7 +54,9 @@ void ThreadPool::drain(unsigned worker) {
 void ThreadPool::work(unsigned worker) {
   size_t seen = 0;
   for (;;) {
-    auto started = [&] { return stop_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen; };
+    auto started = [&] {
+      return stop_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen;
+    };
     if (!spin_until(started)) {
       std::unique_lock lock(mutex_);
       ++sleeping_;

@@ -17,11 +17,21 @@ namespace wr {
 Topology::Topology() : layout_(std::make_unique<FrameLayout>()) {}
 Topology::~Topology() = default;
 Topology::Topology(const Topology& other)
-    : layout_(std::make_unique<FrameLayout>(other.layout())), vertex_count_(other.vertex_count_), point_count_(other.point_count_),
-      degenerate_faces_(other.degenerate_faces_), ill_conditioned_faces_(other.ill_conditioned_faces_), seam_vertices_(other.seam_vertices_),
-      smoothing_(other.smoothing_), point_ids_(other.point_ids_), indices_(other.indices_), rest_area_(other.rest_area_),
-      corner_angle_(other.corner_angle_), point_corner_offsets_(other.point_corner_offsets_), point_corners_(other.point_corners_),
-      vertex_group_(other.vertex_group_), corner_weight_(other.corner_weight_) {}
+    : layout_(std::make_unique<FrameLayout>(other.layout())),
+      vertex_count_(other.vertex_count_),
+      point_count_(other.point_count_),
+      degenerate_faces_(other.degenerate_faces_),
+      ill_conditioned_faces_(other.ill_conditioned_faces_),
+      seam_vertices_(other.seam_vertices_),
+      smoothing_(other.smoothing_),
+      point_ids_(other.point_ids_),
+      indices_(other.indices_),
+      rest_area_(other.rest_area_),
+      corner_angle_(other.corner_angle_),
+      point_corner_offsets_(other.point_corner_offsets_),
+      point_corners_(other.point_corners_),
+      vertex_group_(other.vertex_group_),
+      corner_weight_(other.corner_weight_) {}
 Topology::Topology(Topology&& other) noexcept = default;
 Topology& Topology::operator=(const Topology& other) {
   if (this != &other) *this = Topology(other);
@@ -38,7 +48,6 @@ FrameLayout& Topology::mutable_layout() {
   if (!layout_) layout_ = std::make_unique<FrameLayout>();
   return *layout_;
 }
-
 
 namespace {
 
@@ -80,7 +89,8 @@ namespace {
 // Items 0 .. n-1 grouped by key(item), as a CSR list: the items of key k are
 // items[offsets[k] .. offsets[k + 1]), ascending. Items whose key is ~0u are left out.
 template <class Key>
-void bucket_by(size_t n, size_t key_count, Key key, std::vector<uint32_t>& offsets, std::vector<uint32_t>& items) {
+void bucket_by(size_t n, size_t key_count, Key key, std::vector<uint32_t>& offsets,
+               std::vector<uint32_t>& items) {
   offsets.assign(key_count + 1, 0);
   for (size_t i = 0; i < n; ++i)
     if (const uint32_t k = key(i); k != ~0u) ++offsets[k + 1];
@@ -94,15 +104,17 @@ void bucket_by(size_t n, size_t key_count, Key key, std::vector<uint32_t>& offse
 // The untrusted input, checked once (topology.h).
 Status check_input(std::span<const uint32_t> indices, size_t vertex_count, const TopologyOptions& options) {
   if (indices.size() % 3 != 0)
-    return Status::failure(Result::invalid_argument, "index count " + std::to_string(indices.size()) + " is not a multiple of 3");
+    return Status::failure(Result::invalid_argument,
+                           "index count " + std::to_string(indices.size()) + " is not a multiple of 3");
   if (vertex_count >= 0xffffffffull || indices.size() / 3 >= 0xffffffffull)
     return Status::failure(Result::too_large, "too many vertices or faces (at most 2^32 - 2)");
   if (!(options.weld_epsilon >= 0.0f) || !std::isfinite(options.weld_epsilon))
     return Status::failure(Result::invalid_argument, "weld epsilon must be finite and >= 0");
   for (size_t i = 0; i < indices.size(); ++i)
     if (indices[i] >= vertex_count)
-      return Status::failure(Result::invalid_argument, "index out of range: indices[" + std::to_string(i) + "] = " +
-                                                           std::to_string(indices[i]) + " (" + std::to_string(vertex_count) + " vertices)");
+      return Status::failure(Result::invalid_argument, "index out of range: indices[" + std::to_string(i) +
+                                                           "] = " + std::to_string(indices[i]) + " (" +
+                                                           std::to_string(vertex_count) + " vertices)");
   return {};
 }
 
@@ -113,7 +125,7 @@ struct Build {
   std::span<const uint32_t> indices;
   const char* rest_positions;
   size_t stride, vertex_count, face_count;
-  bool by_point;      // groups are points (angle, uniform), else vertices (none, vertex-index)
+  bool by_point;  // groups are points (angle, uniform), else vertices (none, vertex-index)
   size_t group_count;
   // filled by cut_blocks
   std::vector<std::pair<uint32_t, uint32_t>> ranges;  // face ranges of the blocks
@@ -141,7 +153,9 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
   for (uint32_t p : point_ids_) ++vertices_of_point[p];
   for (uint32_t p : point_ids_) seam_vertices_ += vertices_of_point[p] > 1;
 
-  auto rest = [&](uint32_t v) { return reinterpret_cast<const float*>(reinterpret_cast<const char*>(rest_positions) + v * stride); };
+  auto rest = [&](uint32_t v) {
+    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(rest_positions) + v * stride);
+  };
   auto point = [&](uint32_t v) { return Vec3{rest(v)[0], rest(v)[1], rest(v)[2]}; };
   rest_area_.assign(F, 0.0f);
   corner_angle_.assign(3 * F, 0.0f);
@@ -155,7 +169,8 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
     float kernel_twice_area = 0.0f;
     const bool finite = detail::twice_area(rest(i0), rest(i1), rest(i2), kernel_twice_area);
     // Degenerate: a non-finite area, or one below float's smallest normal number (zero included).
-    if (!(finite && std::isfinite(twice_area) && std::isfinite(kernel_twice_area) && 0.5 * twice_area >= kFloatMin)) {
+    if (!(finite && std::isfinite(twice_area) && std::isfinite(kernel_twice_area) &&
+          0.5 * twice_area >= kFloatMin)) {
       ++degenerate_faces_;
       continue;
     }
@@ -176,7 +191,9 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
 }
 
 void Topology::build_point_corners() {
-  bucket_by(indices_.size(), point_count_, [&](size_t k) { return point_ids_[indices_[k]]; }, point_corner_offsets_, point_corners_);
+  bucket_by(
+      indices_.size(), point_count_, [&](size_t k) { return point_ids_[indices_[k]]; }, point_corner_offsets_,
+      point_corners_);
 }
 
 // ---- groups and normalised corner weights ----------------------------------------------------
@@ -193,8 +210,12 @@ void Topology::build_corner_weights() {
       const size_t k = 3 * f + c;
       switch (smoothing_) {
         case Smoothing::angle:
-        case Smoothing::vertex_index: raw[k] = corner_angle_[k]; break;
-        case Smoothing::uniform: raw[k] = 1.0; break;
+        case Smoothing::vertex_index:
+          raw[k] = corner_angle_[k];
+          break;
+        case Smoothing::uniform:
+          raw[k] = 1.0;
+          break;
         case Smoothing::none:  // the first non-degenerate face of each vertex carries it alone
           if (!vertex_has_face[indices_[k]]) raw[k] = 1.0, vertex_has_face[indices_[k]] = 1;
           break;
@@ -237,7 +258,9 @@ void choose_face_order(Build& b, uint32_t block_faces) {
   std::vector<float> centroids(3 * F, 0.0f);
   for (size_t f = 0; f < F; ++f)
     for (int k = 0; k < 3; ++k) {
-      const float c = (b.rest(b.indices[3 * f])[k] + b.rest(b.indices[3 * f + 1])[k] + b.rest(b.indices[3 * f + 2])[k]) / 3.0f;
+      const float c =
+          (b.rest(b.indices[3 * f])[k] + b.rest(b.indices[3 * f + 1])[k] + b.rest(b.indices[3 * f + 2])[k]) /
+          3.0f;
       centroids[3 * f + k] = std::isfinite(c) ? c : 0.0f;
     }
   std::vector<uint32_t> remap(F);
@@ -252,7 +275,8 @@ void order_rest_faces(FrameLayout& L) {
   if (L.face_order.empty()) return;
   const size_t F = L.face_order.size();
   std::vector<float> area(F), inverse(F);
-  for (size_t i = 0; i < F; ++i) area[i] = L.rest_twice_area[L.face_order[i]], inverse[i] = L.inv_rest_twice_area[L.face_order[i]];
+  for (size_t i = 0; i < F; ++i)
+    area[i] = L.rest_twice_area[L.face_order[i]], inverse[i] = L.inv_rest_twice_area[L.face_order[i]];
   L.rest_twice_area.swap(area), L.inv_rest_twice_area.swap(inverse);
 }
 
@@ -267,7 +291,9 @@ void cut_blocks(Build& b, uint32_t block_faces) {
     const uint32_t block = uint32_t(b.ranges.size()), begin = uint32_t(f);
     uint32_t vertices = 0, groups = 0;
     // A face brings at most 3 new local vertices and groups; keep both within 16-bit ids.
-    for (; f < b.face_count && f - begin < block_faces && vertices + 3 <= kMaxLocal && groups + 3 <= kMaxLocal; ++f)
+    for (;
+         f < b.face_count && f - begin < block_faces && vertices + 3 <= kMaxLocal && groups + 3 <= kMaxLocal;
+         ++f)
       for (int c = 0; c < 3; ++c) {
         const uint32_t v = b.vertex_at(3 * f + c), g = b.group_of(v);
         vertex_used[v] = 1;
@@ -313,9 +339,12 @@ void local_ids(const Build& b, uint32_t index, uint32_t face_begin, uint32_t fac
   std::vector<uint32_t> first(s.groups.size(), ~0u), rest_owned, rest_shared;
   for (uint32_t v : s.vertices) {
     const uint32_t g = b.group_of(v), lg = s.group_local[g];
-    if (b.shared[g]) rest_shared.push_back(v);
-    else if (first[lg] == ~0u) first[lg] = v;
-    else rest_owned.push_back(v);
+    if (b.shared[g])
+      rest_shared.push_back(v);
+    else if (first[lg] == ~0u)
+      first[lg] = v;
+    else
+      rest_owned.push_back(v);
   }
   s.vertices.clear();
   for (uint32_t v : first)
@@ -344,7 +373,8 @@ void gather_table(const Build& b, uint32_t face_begin, uint32_t face_end, BlockS
   for (uint32_t first = 0; first < s.groups.size(); first += FrameLayout::kLanes) {
     const uint32_t lanes = std::min<uint32_t>(FrameLayout::kLanes, uint32_t(s.groups.size()) - first);
     uint32_t width = 0;
-    for (uint32_t l = 0; l < lanes; ++l) width = std::max(width, s.corner_start[first + l + 1] - s.corner_start[first + l]);
+    for (uint32_t l = 0; l < lanes; ++l)
+      width = std::max(width, s.corner_start[first + l + 1] - s.corner_start[first + l]);
     auto count = [&](uint32_t g) { return s.corner_start[g + 1] - s.corner_start[g]; };
     for (uint32_t k = 0; k < width; ++k) {
       // Padding (weight 0) reads the face of the row's first real entry (k < width, so there is
@@ -374,18 +404,22 @@ void build_block(const Build& b, uint32_t face_begin, uint32_t face_end, BlockSc
   block.slot_begin = uint32_t(L.slot_count);
   local_ids(b, index, face_begin, face_end, s);
   block.group_count = uint32_t(s.groups.size());
-  block.owned_groups = uint32_t(std::count_if(s.groups.begin(), s.groups.end(), [&](uint32_t g) { return !b.shared[g]; }));
+  block.owned_groups =
+      uint32_t(std::count_if(s.groups.begin(), s.groups.end(), [&](uint32_t g) { return !b.shared[g]; }));
   block.vertex_count = uint32_t(s.vertices.size());
-  block.owned_vertices = uint32_t(std::count_if(s.vertices.begin(), s.vertices.end(), [&](uint32_t v) { return !b.shared[b.group_of(v)]; }));
+  block.owned_vertices = uint32_t(std::count_if(s.vertices.begin(), s.vertices.end(),
+                                                [&](uint32_t v) { return !b.shared[b.group_of(v)]; }));
   for (uint32_t i = 0; i < s.groups.size(); ++i)
-    if (const uint32_t g = s.groups[i]; b.shared[g]) L.shared_slots[s.slot_cursor[b.shared_index[g]]++] = uint32_t(L.slot_count++);
+    if (const uint32_t g = s.groups[i]; b.shared[g])
+      L.shared_slots[s.slot_cursor[b.shared_index[g]]++] = uint32_t(L.slot_count++);
   for (uint32_t v : s.vertices) {
     L.local_vertex.push_back(v);
     L.local_vertex_group.push_back(uint16_t(s.group_local[b.group_of(v)]));
   }
   const uint32_t n = face_end - face_begin;
   for (uint32_t i = 0; i < n; ++i)
-    for (uint32_t c = 0; c < 3; ++c) L.corner_vertex[3 * size_t(face_begin) + c * n + i] = b.vertex_at(3 * (size_t(face_begin) + i) + c);
+    for (uint32_t c = 0; c < 3; ++c)
+      L.corner_vertex[3 * size_t(face_begin) + c * n + i] = b.vertex_at(3 * (size_t(face_begin) + i) + c);
   gather_table(b, face_begin, face_end, s);
   L.max_block_faces = std::max<size_t>(L.max_block_faces, n);
   L.max_block_vertices = std::max<size_t>(L.max_block_vertices, block.vertex_count);
@@ -404,8 +438,10 @@ void build_blocks(Build& b) {
   s.slot_cursor.assign(L.shared_slot_offsets.begin(), L.shared_slot_offsets.end() - 1);
   for (const auto& [face_begin, face_end] : b.ranges) build_block(b, face_begin, face_end, s);
   // Shared groups' vertices (all of them, used or not).
-  bucket_by(b.vertex_count, L.shared_slot_offsets.size() - 1, [&](size_t v) { return b.shared_index[b.group_of(uint32_t(v))]; },
-            L.shared_vertex_offsets, L.shared_vertices);
+  bucket_by(
+      b.vertex_count, L.shared_slot_offsets.size() - 1,
+      [&](size_t v) { return b.shared_index[b.group_of(uint32_t(v))]; }, L.shared_vertex_offsets,
+      L.shared_vertices);
 }
 
 }  // namespace
@@ -421,7 +457,8 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices, const fl
   out.indices_.assign(indices.begin(), indices.end());
   out.build_rest_geometry(rest_positions, stride, options.weld_epsilon);
   out.build_corner_weights();
-  out.build_layout(rest_positions, stride, std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal));
+  out.build_layout(rest_positions, stride,
+                   std::min(options.block_faces ? options.block_faces : kDefaultBlockFaces, kMaxLocal));
   return {};
 }
 
@@ -429,8 +466,18 @@ Status build_topology(Topology& out, std::span<const uint32_t> indices, const fl
 // face order is chosen here; without (a cooked topology), layout_->face_order is the one given.
 void Topology::build_layout(const float* rest_positions, size_t stride, uint32_t block_faces) {
   const bool by_point = smoothing_ == Smoothing::angle || smoothing_ == Smoothing::uniform;
-  Build b{*this, mutable_layout(), indices_, reinterpret_cast<const char*>(rest_positions), stride, vertex_count_, indices_.size() / 3,
-          by_point, by_point ? point_count_ : vertex_count_, {}, {}, {}};
+  Build b{*this,
+          mutable_layout(),
+          indices_,
+          reinterpret_cast<const char*>(rest_positions),
+          stride,
+          vertex_count_,
+          indices_.size() / 3,
+          by_point,
+          by_point ? point_count_ : vertex_count_,
+          {},
+          {},
+          {}};
   if (rest_positions) choose_face_order(b, block_faces);
   order_rest_faces(mutable_layout());
   cut_blocks(b, block_faces);
@@ -460,7 +507,8 @@ void derive_fast_paths(FrameLayout& L) {
       const auto [lo, hi] = std::minmax_element(face, face + FrameLayout::kLanes);
       if (uint32_t(*hi - *lo) >= FrameLayout::kWindow) continue;
       L.ell_window_base[r] = *lo;
-      for (uint32_t l = 0; l < FrameLayout::kLanes; ++l) L.ell_window_offset[r * FrameLayout::kLanes + l] = uint8_t(face[l] - *lo);
+      for (uint32_t l = 0; l < FrameLayout::kLanes; ++l)
+        L.ell_window_offset[r * FrameLayout::kLanes + l] = uint8_t(face[l] - *lo);
       ++windowed;
     }
     L.windowed_block[b] = 4 * windowed >= 3 * (end_row - first_row);
@@ -481,7 +529,8 @@ void derive_fast_paths(FrameLayout& L) {
 
 void group_corners(const Topology& topology, std::vector<uint32_t>& offsets, std::vector<uint32_t>& corners) {
   const std::span<const uint32_t> group = topology.vertex_groups(), indices = topology.indices();
-  bucket_by(indices.size(), topology.vertex_count(), [&](size_t k) { return group[indices[k]]; }, offsets, corners);
+  bucket_by(
+      indices.size(), topology.vertex_count(), [&](size_t k) { return group[indices[k]]; }, offsets, corners);
 }
 
 }  // namespace wr

@@ -100,8 +100,13 @@ class Reader {
   bool failed_ = false;
 };
 
-Status invalid(const char* what) { return Status::failure(Result::invalid_data, std::string("cooked topology is inconsistent: ") + what); }
-Status truncated(const char* field) { return Status::failure(Result::data_too_short, std::string("cooked topology is truncated (in ") + field + ")"); }
+Status invalid(const char* what) {
+  return Status::failure(Result::invalid_data, std::string("cooked topology is inconsistent: ") + what);
+}
+Status truncated(const char* field) {
+  return Status::failure(Result::data_too_short,
+                         std::string("cooked topology is truncated (in ") + field + ")");
+}
 
 template <class T>
 bool all_below(const std::vector<T>& v, uint64_t bound) {
@@ -115,7 +120,8 @@ bool valid_offsets(const std::vector<uint32_t>& o, size_t count, size_t total) {
 }
 
 bool finite_in(const std::vector<float>& v, float lo, float hi) {
-  return std::all_of(v.begin(), v.end(), [lo, hi](float x) { return std::isfinite(x) && x >= lo && x <= hi; });
+  return std::all_of(v.begin(), v.end(),
+                     [lo, hi](float x) { return std::isfinite(x) && x >= lo && x <= hi; });
 }
 
 // Each block's own lists: ranges inside the arrays and the scratch sizes, local ids inside the block.
@@ -131,7 +137,8 @@ Status validate_blocks(const Topology& t, const FrameLayout& L) {
       return invalid("blocks: larger than the scratch sizes");
     if (uint64_t(b.vertex_begin) + b.vertex_count > L.local_vertex.size())
       return invalid("blocks: local vertex range out of bounds");
-    if (b.owned_vertices > b.vertex_count || b.owned_groups > b.group_count || b.owned_groups > b.owned_vertices)
+    if (b.owned_vertices > b.vertex_count || b.owned_groups > b.group_count ||
+        b.owned_groups > b.owned_vertices)
       return invalid("blocks: owned counts exceed the block");
     const uint64_t chunks = (uint64_t(b.group_count) + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
     if (uint64_t(b.chunk_begin) + chunks + 1 > L.ell_offsets.size())
@@ -139,9 +146,11 @@ Status validate_blocks(const Topology& t, const FrameLayout& L) {
     if (uint64_t(b.slot_begin) != slots) return invalid("blocks: shared slots are not consecutive");
     slots += b.group_count - b.owned_groups;
     for (size_t i = b.vertex_begin; i < size_t(b.vertex_begin) + b.vertex_count; ++i)
-      if (L.local_vertex_group[i] >= b.group_count) return invalid("local_vertex_group: local group out of range");
+      if (L.local_vertex_group[i] >= b.group_count)
+        return invalid("local_vertex_group: local group out of range");
     for (uint32_t i = 0; i < b.owned_groups; ++i)
-      if (L.local_vertex_group[b.vertex_begin + i] != i) return invalid("local_vertex_group: owned groups out of order");
+      if (L.local_vertex_group[b.vertex_begin + i] != i)
+        return invalid("local_vertex_group: owned groups out of order");
     for (uint64_t c = b.chunk_begin; c < b.chunk_begin + chunks; ++c) {
       const uint32_t e0 = L.ell_offsets[c], e1 = L.ell_offsets[c + 1];
       if (e1 < e0 || (e1 - e0) % FrameLayout::kLanes != 0 || e1 > L.ell_face.size())
@@ -173,7 +182,8 @@ Status validate(const Topology& t, const FrameLayout& L) {
   const size_t V = t.vertex_count(), F = t.face_count(), P = t.point_count();
   if (V >= 0xffffffffu || F > 0xffffffffu / 3) return invalid("counts: too large");
   if (P > V) return invalid("point_count: more points than vertices");
-  if (t.point_ids().size() != V || !all_below(std::vector<uint32_t>(t.point_ids().begin(), t.point_ids().end()), P))
+  if (t.point_ids().size() != V ||
+      !all_below(std::vector<uint32_t>(t.point_ids().begin(), t.point_ids().end()), P))
     return invalid("point_ids: size or value out of range");
   if (t.indices().size() != 3 * F) return invalid("indices: not 3 per face");
   for (uint32_t i : t.indices())
@@ -354,7 +364,8 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   uint32_t version = 0, lanes = 0;
   if (!r.u32(version)) return truncated("version");
   if (version != 1 && version != kCookedTopologyVersion)
-    return Status::failure(Result::unsupported, "cooked topology of version " + std::to_string(version) + " (this build reads versions 1 and " +
+    return Status::failure(Result::unsupported, "cooked topology of version " + std::to_string(version) +
+                                                    " (this build reads versions 1 and " +
                                                     std::to_string(kCookedTopologyVersion) + ")");
   if (version >= 2) {  // the reads stop before the checksum, which rest_geometry_v2 checks
     if (bytes.size() < sizeof kSignature + 4 + kChecksumBytes) return truncated("checksum");
@@ -382,7 +393,8 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   L.max_block_faces = size_t(scalars[7]);
   L.max_block_vertices = size_t(scalars[8]);
   L.max_block_groups = size_t(scalars[9]);
-  Status s = version == 1 ? CookedTopologyReader::layout_v1(t, r) : CookedTopologyReader::rest_geometry_v2(t, r, bytes);
+  Status s = version == 1 ? CookedTopologyReader::layout_v1(t, r)
+                          : CookedTopologyReader::rest_geometry_v2(t, r, bytes);
   if (!s) return s;
   out = std::move(t);
   return {};
@@ -436,8 +448,8 @@ Status CookedTopologyReader::rest_geometry_v2(Topology& t, Reader& r, std::span<
     bool ok;
   };
   const Field fields[] = {
-      {"point_ids", r.array(t.point_ids_)},     {"indices", r.array(t.indices_)},
-      {"rest_areas", r.array(t.rest_area_)},    {"rest_twice_area", r.array(L.rest_twice_area)},
+      {"point_ids", r.array(t.point_ids_)},        {"indices", r.array(t.indices_)},
+      {"rest_areas", r.array(t.rest_area_)},       {"rest_twice_area", r.array(L.rest_twice_area)},
       {"corner_angles", r.array(t.corner_angle_)}, {"face_order", r.array(L.face_order)},
   };
   for (const Field& f : fields)
@@ -447,11 +459,13 @@ Status CookedTopologyReader::rest_geometry_v2(Topology& t, Reader& r, std::span<
   const size_t body = bytes.size() - kChecksumBytes;
   uint32_t stored = 0;
   std::memcpy(&stored, bytes.data() + body, sizeof stored);
-  if (stored != detail::crc32c(bytes.first(body))) return invalid("checksum mismatch (the bytes changed after they were saved)");
+  if (stored != detail::crc32c(bytes.first(body)))
+    return invalid("checksum mismatch (the bytes changed after they were saved)");
   if (Status s = validate_rest_geometry(t, L); !s) return s;
   L.inv_rest_twice_area.resize(L.rest_twice_area.size());
   for (size_t f = 0; f < L.rest_twice_area.size(); ++f)
-    L.inv_rest_twice_area[f] = L.rest_twice_area[f] > 0.0f ? 1.0f / L.rest_twice_area[f] : 0.0f;  // as build_rest_geometry
+    L.inv_rest_twice_area[f] =
+        L.rest_twice_area[f] > 0.0f ? 1.0f / L.rest_twice_area[f] : 0.0f;  // as build_rest_geometry
   // The layout, rebuilt by build_topology's own stages from the rest geometry and the face order.
   const size_t slots = L.slot_count, block_faces = L.max_block_faces, block_vertices = L.max_block_vertices,
                block_groups = L.max_block_groups;

@@ -42,11 +42,14 @@ WeightScratch::WeightScratch(const Topology& topology, unsigned threads) {
 
 bool WeightScratch::fits(const Topology& topology) const {
   const FrameLayout& L = topology.layout();
-  if (per_thread_.empty() || skipped_per_block_.size() != L.blocks.size() || slots_.size() < 2 * L.slot_count) return false;
+  if (per_thread_.empty() || skipped_per_block_.size() != L.blocks.size() || slots_.size() < 2 * L.slot_count)
+    return false;
   const PerThread& t = per_thread_.front();  // every thread's scratch has the same sizes
-  return t.face.size() >= L.max_block_faces + FrameLayout::kWindow && t.contributes.size() >= L.max_block_faces &&
+  return t.face.size() >= L.max_block_faces + FrameLayout::kWindow &&
+         t.contributes.size() >= L.max_block_faces &&
          t.sum.size() >= round_up(L.max_block_groups, FrameLayout::kLanes) &&
-         t.den.size() >= round_up(L.max_block_groups, FrameLayout::kLanes) && t.finished.size() >= L.max_block_groups;
+         t.den.size() >= round_up(L.max_block_groups, FrameLayout::kLanes) &&
+         t.finished.size() >= L.max_block_groups;
 }
 
 namespace {
@@ -56,7 +59,8 @@ inline const float* position(const Frame& fr, uint32_t v) {
 }
 
 inline float bias_of(const Frame& fr, uint32_t v) {
-  return fr.bias ? *reinterpret_cast<const float*>(reinterpret_cast<const char*>(fr.bias) + size_t(v) * fr.bias_stride)
+  return fr.bias ? *reinterpret_cast<const float*>(reinterpret_cast<const char*>(fr.bias) +
+                                                   size_t(v) * fr.bias_stride)
                  : 0.0f;
 }
 
@@ -73,34 +77,46 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   // 1. Face weights.
   const size_t n = block.face_end - block.face_begin;
   const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
-  detail::FaceInput faces{fr.deformed, fr.stride, uint32_t(fr.topology->vertex_count() - 1), corners, corners + n,
+  detail::FaceInput faces{fr.deformed,
+                          fr.stride,
+                          uint32_t(fr.topology->vertex_count() - 1),
+                          corners,
+                          corners + n,
                           corners + 2 * n,
                           L.rest_twice_area.data() + block.face_begin,
-                          L.inv_rest_twice_area.data() + block.face_begin, n};
+                          L.inv_rest_twice_area.data() + block.face_begin,
+                          n};
   if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock)
     faces.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin), faces.narrow_base = base;
   float* s = t.face.data();
   float* contributes = kExact ? t.contributes.data() : nullptr;
   const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)
-                                             : detail::face_weights_scalar(s, contributes, faces);
+                                            : detail::face_weights_scalar(s, contributes, faces);
   fr.skipped_per_block[b] = counts.skipped;
   fr.nonfinite_per_block[b] = counts.nonfinite != 0;
   if (fr.face_weights) {
-    if (L.face_order.empty()) std::memcpy(fr.face_weights + block.face_begin, s, n * sizeof(float));
+    if (L.face_order.empty())
+      std::memcpy(fr.face_weights + block.face_begin, s, n * sizeof(float));
     else
       for (size_t i = 0; i < n; ++i) fr.face_weights[L.face_order[block.face_begin + i]] = s[i];
   }
 
   // 2. Group sums through the ELL table.
-  const uint32_t chunk_end = block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+  const uint32_t chunk_end =
+      block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
   const bool windowed = L.windowed_block[b] != 0;
-  const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin, L.ell_face.data(), L.ell_weight.data(),
-                                   chunk_end - block.chunk_begin, windowed ? L.ell_window_base.data() : nullptr,
+  const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin,
+                                   L.ell_face.data(),
+                                   L.ell_weight.data(),
+                                   chunk_end - block.chunk_begin,
+                                   windowed ? L.ell_window_base.data() : nullptr,
                                    windowed ? L.ell_window_offset.data() : nullptr};
   float* sum = t.sum.data();
   float* den = kExact ? t.den.data() : nullptr;
-  if (fr.simd) detail::gather_avx2(sum, den, s, contributes, gather);
-  else detail::gather_scalar(sum, den, s, contributes, gather);
+  if (fr.simd)
+    detail::gather_avx2(sum, den, s, contributes, gather);
+  else
+    detail::gather_scalar(sum, den, s, contributes, gather);
 
   // 3. Finish owned groups' vertices here; hand shared groups their partial sums. Local vertex
   //    i < owned_groups is of local group i: finish those in a batch, then the other owned ones.
@@ -108,8 +124,12 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   if constexpr (!kExact) {
     float* finished = t.finished.data();
     const char* bias = reinterpret_cast<const char*>(fr.bias);
-    if (fr.simd_bias) detail::finish_avx2(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias, fr.bias_stride, local_vertex);
-    else detail::finish_scalar(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias, fr.bias_stride, local_vertex);
+    if (fr.simd_bias)
+      detail::finish_avx2(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias,
+                          fr.bias_stride, local_vertex);
+    else
+      detail::finish_scalar(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias,
+                            fr.bias_stride, local_vertex);
     for (uint32_t i = 0; i < block.owned_groups; ++i) fr.vertex_weights[local_vertex[i]] = finished[i];
     i0 = block.owned_groups;
   }
@@ -117,7 +137,8 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
     const uint16_t g = local_group[i];
     float value = sum[g];
     if constexpr (kExact) value = den[g] > 0.0f ? sum[g] / den[g] : 0.0f;
-    fr.vertex_weights[local_vertex[i]] = finish_weight(value, fr.gain_stretch, fr.gain_compress, bias_of(fr, local_vertex[i]));
+    fr.vertex_weights[local_vertex[i]] =
+        finish_weight(value, fr.gain_stretch, fr.gain_compress, bias_of(fr, local_vertex[i]));
   }
   float* slots = fr.slots + 2 * size_t(block.slot_begin);
   for (uint32_t g = block.owned_groups; g < block.group_count; ++g) {
@@ -147,14 +168,18 @@ void run_shared(const Frame& fr, size_t chunk) {
   }
 }
 
-size_t shared_chunks(const FrameLayout& L) { return (L.shared_slot_offsets.size() - 1 + kSharedChunk - 1) / kSharedChunk; }
+size_t shared_chunks(const FrameLayout& L) {
+  return (L.shared_slot_offsets.size() - 1 + kSharedChunk - 1) / kSharedChunk;
+}
 
 }  // namespace
 
-WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face_weights, const Topology& topology,
-                          const float* deformed, size_t stride, const WeightParams& params, WeightScratch& scratch) {
+WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face_weights,
+                          const Topology& topology, const float* deformed, size_t stride,
+                          const WeightParams& params, WeightScratch& scratch) {
   const FrameLayout& L = topology.layout();
-  WR_REQUIRE(vertex_weights.size() == topology.vertex_count(), "vertex_weights must hold topology.vertex_count() floats");
+  WR_REQUIRE(vertex_weights.size() == topology.vertex_count(),
+             "vertex_weights must hold topology.vertex_count() floats");
   WR_REQUIRE(face_weights.empty() || face_weights.size() == topology.face_count(),
              "face_weights must be empty or hold topology.face_count() floats");
   WR_REQUIRE(scratch.fits(topology), "the scratch was sized for another topology (build it for this one)");
@@ -181,7 +206,8 @@ WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face
   fr.nonfinite_per_block = scratch.nonfinite_per_block_.data();
   fr.simd = detail::simd_kernels_active();
   // The AVX2 gather of the bias takes 32-bit float indices: v * stride / 4 must stay below 2^31.
-  fr.simd_bias = fr.simd && (topology.vertex_count() + 1) * (fr.bias_stride / sizeof(float)) < size_t(1) << 31;
+  fr.simd_bias = fr.simd && (topology.vertex_count() + 1) * (fr.bias_stride / sizeof(float)) < size_t(1)
+                                                                                                   << 31;
   return tasks;
 }
 
@@ -189,8 +215,9 @@ size_t WeightTasks::block_count() const { return frame_.layout ? frame_.layout->
 
 void WeightTasks::run_block(size_t task, unsigned worker) const {
   WR_REQUIRE(task < block_count(), "block task index beyond block_count()");
-  WR_REQUIRE(worker < frame_.workers, "worker index beyond the scratch's threads() (size it for every thread that runs "
-                                      "block tasks, the calling thread included)");
+  WR_REQUIRE(worker < frame_.workers,
+             "worker index beyond the scratch's threads() (size it for every thread that runs "
+             "block tasks, the calling thread included)");
   wr::run_block<false>(frame_, task, worker);
 }
 
@@ -232,7 +259,8 @@ FrameStats compute_weights(std::span<float> vertex_weights, std::span<float> fac
                            const Topology& topology, const float* deformed, size_t stride,
                            const WeightParams& params, WeightScratch& scratch, ThreadPool* pool) {
   WR_REQUIRE(!pool || scratch.threads() >= pool->size(), "the scratch has fewer threads than the pool");
-  const WeightTasks tasks = begin_weights(vertex_weights, face_weights, topology, deformed, stride, params, scratch);
+  const WeightTasks tasks =
+      begin_weights(vertex_weights, face_weights, topology, deformed, stride, params, scratch);
   if (pool) {
     auto blocks = [&tasks](size_t b, unsigned worker) { tasks.run_block(b, worker); };
     auto shared = [&tasks](size_t chunk, unsigned) { tasks.run_shared(chunk); };

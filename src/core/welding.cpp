@@ -62,8 +62,8 @@ uint32_t find_root(std::vector<uint32_t>& parent, uint32_t v) {
   return v;
 }
 
-size_t weld_tolerance(uint32_t* point_ids, const float* positions, size_t vertex_count,
-                      size_t stride, float epsilon) {
+size_t weld_tolerance(uint32_t* point_ids, const float* positions, size_t vertex_count, size_t stride,
+                      float epsilon) {
   // Cells twice as wide as epsilon: two positions within epsilon differ by at most half a cell per
   // axis even after the rounding of x / cell, so they are in the same or adjacent cells.
   const double cell = 2.0 * double(epsilon);

@@ -20,7 +20,9 @@ void poisson_taps(float taps[26]) {
       const float r = std::sqrt(next()), a = 2 * std::numbers::pi_v<float> * next();
       const float x = r * std::cos(a), y = r * std::sin(a);
       float d = 1e9f;
-      for (int j = 0; j < i; ++j) d = std::min(d, (x - taps[2 * j]) * (x - taps[2 * j]) + (y - taps[2 * j + 1]) * (y - taps[2 * j + 1]));
+      for (int j = 0; j < i; ++j)
+        d = std::min(d,
+                     (x - taps[2 * j]) * (x - taps[2 * j]) + (y - taps[2 * j + 1]) * (y - taps[2 * j + 1]));
       if (d > best) best = d, bx = x, by = y;
     }
     taps[2 * i] = bx, taps[2 * i + 1] = by;

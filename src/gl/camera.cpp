@@ -19,20 +19,27 @@ Mat4 to_array(const glm::mat4& m) {
 
 }  // namespace
 
-Mat4 multiply(const Mat4& a, const Mat4& b) { return to_array(glm::make_mat4(a.data()) * glm::make_mat4(b.data())); }
+Mat4 multiply(const Mat4& a, const Mat4& b) {
+  return to_array(glm::make_mat4(a.data()) * glm::make_mat4(b.data()));
+}
 
 Mat4 look_at(const float eye[3], const float target[3], const float up[3]) {
   return to_array(glm::lookAtRH(glm::make_vec3(eye), glm::make_vec3(target), glm::make_vec3(up)));
 }
 
-Mat4 perspective(float fov_y, float aspect, float n, float f) { return to_array(glm::perspectiveRH_NO(fov_y, aspect, n, f)); }
-
-void orbit_direction(float yaw_degrees, float pitch_degrees, float dir[3]) {
-  const float yaw = yaw_degrees * std::numbers::pi_v<float> / 180, pitch = pitch_degrees * std::numbers::pi_v<float> / 180;
-  dir[0] = std::sin(yaw) * std::cos(pitch), dir[1] = std::sin(pitch), dir[2] = std::cos(yaw) * std::cos(pitch);
+Mat4 perspective(float fov_y, float aspect, float n, float f) {
+  return to_array(glm::perspectiveRH_NO(fov_y, aspect, n, f));
 }
 
-Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees, float fov_y_degrees) {
+void orbit_direction(float yaw_degrees, float pitch_degrees, float dir[3]) {
+  const float yaw = yaw_degrees * std::numbers::pi_v<float> / 180,
+              pitch = pitch_degrees * std::numbers::pi_v<float> / 180;
+  dir[0] = std::sin(yaw) * std::cos(pitch), dir[1] = std::sin(pitch),
+  dir[2] = std::cos(yaw) * std::cos(pitch);
+}
+
+Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees,
+                 float fov_y_degrees) {
   Camera cam;
   float radius = 0;
   for (int k = 0; k < 3; ++k) {

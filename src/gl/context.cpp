@@ -20,10 +20,11 @@ struct Context::Impl {
 
 void debug_message(Context* self, unsigned type, unsigned severity, const char* text) {
   if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
-  const char* kind = type == GL_DEBUG_TYPE_ERROR ? "error"
+  const char* kind = type == GL_DEBUG_TYPE_ERROR         ? "error"
                      : type == GL_DEBUG_TYPE_PERFORMANCE ? "performance"
-                     : type == GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR || type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR ? "warning"
-                                                                                                            : "note";
+                     : type == GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR || type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR
+                         ? "warning"
+                         : "note";
   if (type == GL_DEBUG_TYPE_ERROR) ++self->errors_;
   std::string line = std::string("GL ") + kind + ": " + text;
   while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
@@ -40,15 +41,24 @@ void GLAPIENTRY on_debug_message(GLenum, GLenum type, GLuint, GLenum severity, G
 
 const char* egl_error_name(EGLint e) {
   switch (e) {
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    default: return "EGL error";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    default:
+      return "EGL error";
   }
 }
 
@@ -68,7 +78,8 @@ EGLDisplay open_display(Status& error) {
     EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) return d;
   }
-  if (has_extension(client, "EGL_EXT_platform_device") && has_extension(client, "EGL_EXT_device_enumeration")) {
+  if (has_extension(client, "EGL_EXT_platform_device") &&
+      has_extension(client, "EGL_EXT_device_enumeration")) {
     EGLDeviceEXT devices[16];
     EGLint count = 0;
     if (eglQueryDevicesEXT(16, devices, &count))
@@ -77,8 +88,10 @@ EGLDisplay open_display(Status& error) {
         if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor)) return d;
       }
   }
-  error = Status::failure(Result::gpu_error, std::string("no headless EGL display (tried EGL_MESA_platform_surfaceless and EGL devices: ") +
-                                                 egl_error_name(eglGetError()) + "); install libegl1 and libgl1-mesa-dri");
+  error = Status::failure(
+      Result::gpu_error,
+      std::string("no headless EGL display (tried EGL_MESA_platform_surfaceless and EGL devices: ") +
+          egl_error_name(eglGetError()) + "); install libegl1 and libgl1-mesa-dri");
   return EGL_NO_DISPLAY;
 }
 
@@ -95,18 +108,26 @@ std::unique_ptr<Context> Context::create_headless(Status& error, const ContextOp
     eglTerminate(impl.display);
     return nullptr;
   }
-  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                               EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                               EGL_CONTEXT_OPENGL_DEBUG, options.debug ? EGL_TRUE : EGL_FALSE, EGL_NONE};
+  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
+                               4,
+                               EGL_CONTEXT_MINOR_VERSION,
+                               5,
+                               EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                               EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                               EGL_CONTEXT_OPENGL_DEBUG,
+                               options.debug ? EGL_TRUE : EGL_FALSE,
+                               EGL_NONE};
   impl.context = eglCreateContext(impl.display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
   if (impl.context == EGL_NO_CONTEXT) {
-    error = Status::failure(Result::gpu_error, std::string("no OpenGL 4.5 core context (") + egl_error_name(eglGetError()) + ")");
+    error = Status::failure(
+        Result::gpu_error, std::string("no OpenGL 4.5 core context (") + egl_error_name(eglGetError()) + ")");
     eglTerminate(impl.display);
     return nullptr;
   }
   impl.owned = true;
   if (!eglMakeCurrent(impl.display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl.context)) {
-    error = Status::failure(Result::gpu_error, std::string("cannot make the context current (") + egl_error_name(eglGetError()) + ")");
+    error = Status::failure(Result::gpu_error, std::string("cannot make the context current (") +
+                                                   egl_error_name(eglGetError()) + ")");
     return nullptr;  // the destructor releases the context and display
   }
   if (!self->finish_setup(error, options)) return nullptr;
@@ -123,8 +144,9 @@ std::unique_ptr<Context> Context::adopt_current(Status& error, const ContextOpti
 bool Context::finish_setup(Status& error, const ContextOptions& options) {
   echo_ = options.echo_messages;
   if (epoxy_gl_version() < 45) {
-    error = Status::failure(Result::gpu_error, "OpenGL 4.5 is needed, the context offers " + std::to_string(epoxy_gl_version() / 10) + "." +
-            std::to_string(epoxy_gl_version() % 10));
+    error = Status::failure(Result::gpu_error, "OpenGL 4.5 is needed, the context offers " +
+                                                   std::to_string(epoxy_gl_version() / 10) + "." +
+                                                   std::to_string(epoxy_gl_version() % 10));
     return false;
   }
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
@@ -143,7 +165,8 @@ bool Context::finish_setup(Status& error, const ContextOptions& options) {
     debug_callback_ = true;
     // The message filter cannot be read back, so only a context of our own gets one (the callback
     // drops notifications either way).
-    if (impl.owned) glDebugMessageControl(GL_DONT_CARE, GL_DONT_CARE, GL_DEBUG_SEVERITY_NOTIFICATION, 0, nullptr, GL_FALSE);
+    if (impl.owned)
+      glDebugMessageControl(GL_DONT_CARE, GL_DONT_CARE, GL_DEBUG_SEVERITY_NOTIFICATION, 0, nullptr, GL_FALSE);
   }
   return true;
 }
@@ -154,7 +177,8 @@ Context::~Context() {
     const Impl& impl = *impl_;
     glDebugMessageCallback(reinterpret_cast<GLDEBUGPROC>(impl.host_callback), impl.host_user_param);
     impl.host_debug_output ? glEnable(GL_DEBUG_OUTPUT) : glDisable(GL_DEBUG_OUTPUT);
-    impl.host_debug_synchronous ? glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS) : glDisable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+    impl.host_debug_synchronous ? glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS)
+                                : glDisable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
   }
   if (impl_ && impl_->owned) {
     eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);

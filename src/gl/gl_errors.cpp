@@ -11,14 +11,22 @@ constexpr int kMaxFlags = 16;
 
 std::string gl_error_name(GLenum error) {
   switch (error) {
-    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
-    case GL_STACK_OVERFLOW: return "GL_STACK_OVERFLOW";
-    case GL_STACK_UNDERFLOW: return "GL_STACK_UNDERFLOW";
-    case GL_CONTEXT_LOST: return "GL_CONTEXT_LOST";
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    case GL_STACK_OVERFLOW:
+      return "GL_STACK_OVERFLOW";
+    case GL_STACK_UNDERFLOW:
+      return "GL_STACK_UNDERFLOW";
+    case GL_CONTEXT_LOST:
+      return "GL_CONTEXT_LOST";
     default: {
       char text[16];
       std::snprintf(text, sizeof text, "0x%04x", unsigned(error));
@@ -42,7 +50,8 @@ Status ErrorScope::check(const std::string& what) const {
     names += (names.empty() ? "" : ", ") + gl_error_name(e);
   }
   if (names.empty()) return {};
-  return Status::failure(Result::gpu_error, "the GL reported " + names + " while " + what + (memory ? " (out of GPU memory)" : ""));
+  return Status::failure(Result::gpu_error, "the GL reported " + names + " while " + what +
+                                                (memory ? " (out of GPU memory)" : ""));
 }
 
 }  // namespace wr::gl::detail

@@ -60,11 +60,13 @@ GpuMesh::~GpuMesh() {
 Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   const size_t V = m.vertex_count(), F = m.indices.size() / 3;
   if (V == 0 || F == 0) return Status::failure(Result::invalid_argument, "the mesh has no triangles");
-  if (topology.vertex_count() != V || topology.face_count() != F) return Status::failure(Result::invalid_argument, "the topology was built for another mesh");
+  if (topology.vertex_count() != V || topology.face_count() != F)
+    return Status::failure(Result::invalid_argument, "the topology was built for another mesh");
   GLint max_block = 0;
   glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
   if (V * sizeof(VertexIn) > size_t(max_block) || size_t(m.morph_count) * V * 12 > size_t(max_block))
-    return Status::failure(Result::too_large, "the mesh is too large for this GL's shader storage blocks (" + std::to_string(max_block) + " bytes)");
+    return Status::failure(Result::too_large, "the mesh is too large for this GL's shader storage blocks (" +
+                                                  std::to_string(max_block) + " bytes)");
   const detail::ErrorScope errors;
   if (!buffers_[0]) glCreateBuffers(buffer_count, buffers_);
   if (!vao_) glCreateVertexArrays(1, &vao_);
@@ -127,23 +129,29 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   glTextureParameteri(accumulation_texture_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glCreateFramebuffers(1, &accumulation_fbo_);
   glNamedFramebufferTexture(accumulation_fbo_, GL_COLOR_ATTACHMENT0, accumulation_texture_, 0);
-  if (Status error = errors.check("uploading the mesh (" + std::to_string(V) + " vertices, " + std::to_string(F) + " faces)"); !error)
+  if (Status error = errors.check("uploading the mesh (" + std::to_string(V) + " vertices, " +
+                                  std::to_string(F) + " faces)");
+      !error)
     return error;
   if (glCheckNamedFramebufferStatus(accumulation_fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    return Status::failure(Result::gpu_error, "this GL cannot render to an RGBA32F target (the geometry path needs it)");
+    return Status::failure(Result::gpu_error,
+                           "this GL cannot render to an RGBA32F target (the geometry path needs it)");
   return {};
 }
 
 Status GpuMesh::upload_strain(const StrainTopology& strain) {
   if (strain.measure() == Measure::area || strain.vertex_count() != params_.vertex_count)
-    return Status::failure(Result::invalid_argument, "the strain topology was built for another mesh, or for the area measure");
+    return Status::failure(Result::invalid_argument,
+                           "the strain topology was built for another mesh, or for the area measure");
   const detail::ErrorScope errors;
   GpuStrainData packed;  // the core's GPU data contract
   gpu_strain_data(strain, packed);
   if (strain.measure() == Measure::directional) {
     glDeleteBuffers(1, &buffers_[face_uv]);
     glCreateBuffers(1, &buffers_[face_uv]);
-    glNamedBufferStorage(buffers_[face_uv], GLsizeiptr(std::max<size_t>(packed.face_uv.size() * sizeof(float), 16)), packed.face_uv.data(), 0);
+    glNamedBufferStorage(buffers_[face_uv],
+                         GLsizeiptr(std::max<size_t>(packed.face_uv.size() * sizeof(float), 16)),
+                         packed.face_uv.data(), 0);
     if (Status error = errors.check("uploading the directional measure's face data"); !error) return error;
     has_face_uv_ = true;
     return {};
@@ -168,19 +176,23 @@ void GpuMesh::set_pose(const SkinPose& skinning, std::span<const float> morph) {
     joint_capacity_ = std::max<size_t>(J, 1);
     glDeleteBuffers(1, &buffers_[joint_matrices]);
     glCreateBuffers(1, &buffers_[joint_matrices]);
-    glNamedBufferStorage(buffers_[joint_matrices], GLsizeiptr(joint_capacity_ * 64), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(buffers_[joint_matrices], GLsizeiptr(joint_capacity_ * 64), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
   }
-  if (J) glNamedBufferSubData(buffers_[joint_matrices], 0, GLsizeiptr(J * 64), skinning.joint_matrices.data());
+  if (J)
+    glNamedBufferSubData(buffers_[joint_matrices], 0, GLsizeiptr(J * 64), skinning.joint_matrices.data());
   const size_t T = params_.morph_count;
   if (!morph_capacity_) {
     morph_capacity_ = std::max<size_t>(T, 1);
     glDeleteBuffers(1, &buffers_[morph_weights]);
     glCreateBuffers(1, &buffers_[morph_weights]);
-    glNamedBufferStorage(buffers_[morph_weights], GLsizeiptr(morph_capacity_ * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(buffers_[morph_weights], GLsizeiptr(morph_capacity_ * 4), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
   }
   morph_scratch_.assign(morph_capacity_, 0.0f);  // sized once: no allocation after the first frame
   for (size_t t = 0; t < T && t < morph.size(); ++t) morph_scratch_[t] = morph[t];
-  glNamedBufferSubData(buffers_[morph_weights], 0, GLsizeiptr(morph_scratch_.size() * 4), morph_scratch_.data());
+  glNamedBufferSubData(buffers_[morph_weights], 0, GLsizeiptr(morph_scratch_.size() * 4),
+                       morph_scratch_.data());
   params_.joint_count = uint32_t(J);
   params_.skinned = skinning.skinned ? 1u : 0u;
   params_.inv_scale = skinning.inv_scale;

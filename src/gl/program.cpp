@@ -26,8 +26,9 @@ GLenum stage_of(const char* file) {
   return 0;
 }
 
-bool expand(const std::string& name, const std::string& text, std::string& out, std::vector<std::string>& files,
-            std::vector<std::string>& included, std::string& error, int depth) {
+bool expand(const std::string& name, const std::string& text, std::string& out,
+            std::vector<std::string>& files, std::vector<std::string>& included, std::string& error,
+            int depth) {
   const int index = int(files.size());
   files.push_back(name);
   std::istringstream in(text);
@@ -37,7 +38,8 @@ bool expand(const std::string& name, const std::string& text, std::string& out, 
     ++number;
     size_t p = line.find_first_not_of(" \t");
     if (p != std::string::npos && line.compare(p, 8, "#include") == 0) {
-      const size_t open = line.find('"', p), close = open == std::string::npos ? open : line.find('"', open + 1);
+      const size_t open = line.find('"', p),
+                   close = open == std::string::npos ? open : line.find('"', open + 1);
       if (close == std::string::npos) {
         error = name + ":" + std::to_string(number) + ": malformed #include";
         return false;
@@ -95,7 +97,8 @@ Status expand_includes(const std::string& name, const std::string& text, std::st
   std::string error;
   out.clear();
   files.clear();
-  if (!expand(name, text, out, files, included, error, 0)) return Status::failure(Result::invalid_data, error);
+  if (!expand(name, text, out, files, included, error, 0))
+    return Status::failure(Result::invalid_data, error);
   return {};
 }
 
@@ -111,7 +114,8 @@ bool digits(const std::string& s, size_t& i, std::string& out) {
 
 // "S:L(C):", "S:L:", "S(L) :" after an optional "ERROR: " / "WARNING: "; sets the source string,
 // the line, the tag ("error: ") and where the message starts.
-bool parse_location(const std::string& line, std::string& source, std::string& number, std::string& tag, size_t& rest) {
+bool parse_location(const std::string& line, std::string& source, std::string& number, std::string& tag,
+                    size_t& rest) {
   size_t i = line.find_first_not_of(" \t");
   if (i == std::string::npos) return false;
   tag.clear();

@@ -25,7 +25,9 @@ Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (width == 0 || height == 0 || width > uint32_t(max_size) || height > uint32_t(max_size))
-    return Status::failure(Result::too_large, "image size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." + std::to_string(max_size));
+    return Status::failure(Result::too_large, "image size " + std::to_string(width) + "x" +
+                                                  std::to_string(height) + " is outside 1.." +
+                                                  std::to_string(max_size));
   samples = std::min(samples, uint32_t(max_samples));
   if (samples == 1) samples = 0;
   width_ = width, height_ = height, samples_ = samples;
@@ -33,17 +35,22 @@ Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
   glCreateRenderbuffers(1, &color_);
   glCreateRenderbuffers(1, &depth_);
   glNamedRenderbufferStorageMultisample(color_, GLsizei(samples), GL_RGBA8, GLsizei(width), GLsizei(height));
-  glNamedRenderbufferStorageMultisample(depth_, GLsizei(samples), GL_DEPTH_COMPONENT24, GLsizei(width), GLsizei(height));
+  glNamedRenderbufferStorageMultisample(depth_, GLsizei(samples), GL_DEPTH_COMPONENT24, GLsizei(width),
+                                        GLsizei(height));
   glNamedFramebufferRenderbuffer(fbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
   glNamedFramebufferRenderbuffer(fbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
   if (glCheckNamedFramebufferStatus(fbo_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     // The usual cause: memory. Say how much the target needed (colour + depth, times the samples).
     while (glGetError() != GL_NO_ERROR) {
     }
-    const double mib = double(width) * double(height) * 8.0 * double(std::max(samples, 1u)) / (1024.0 * 1024.0);
+    const double mib =
+        double(width) * double(height) * 8.0 * double(std::max(samples, 1u)) / (1024.0 * 1024.0);
     char what[320];
-    std::snprintf(what, sizeof what, "cannot create a %ux%u render target with %u samples (%.0f MiB of colour and depth; the GL refused it, "
-                  "usually for want of memory: a smaller size or fewer samples may fit)", width, height, std::max(samples, 1u), mib);
+    std::snprintf(
+        what, sizeof what,
+        "cannot create a %ux%u render target with %u samples (%.0f MiB of colour and depth; the GL refused it, "
+        "usually for want of memory: a smaller size or fewer samples may fit)",
+        width, height, std::max(samples, 1u), mib);
     return Status::failure(Result::gpu_error, what);
   }
   if (samples) {
@@ -59,12 +66,12 @@ void RenderTarget::blit_to_default() {
   const detail::StateGuard guard;  // a blit honours the scissor test and sRGB conversion
   GLuint source = fbo_;
   if (samples_) {
-    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
-                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_),
+                           GLint(height_), GL_COLOR_BUFFER_BIT, GL_NEAREST);
     source = resolve_fbo_;
   }
-  glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_), GL_COLOR_BUFFER_BIT,
-                         GL_NEAREST);
+  glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
+                         GL_COLOR_BUFFER_BIT, GL_NEAREST);
 }
 
 namespace {
@@ -91,8 +98,8 @@ void RenderTarget::read_rgba8(std::vector<uint8_t>& out) {
   const detail::StateGuard guard;
   GLuint source = fbo_;
   if (samples_) {
-    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
-                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBlitNamedFramebuffer(fbo_, resolve_fbo_, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_),
+                           GLint(height_), GL_COLOR_BUFFER_BIT, GL_NEAREST);
     source = resolve_fbo_;
   }
   read_top_down(source, GL_COLOR_ATTACHMENT0, width_, height_, out);

@@ -41,7 +41,8 @@ Status check_limits(const RendererOptions& o) {
   const Limit limits[] = {
       {GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, "GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS",
        uint64_t(o.first_storage_binding) + RendererOptions::kStorageBindings},
-      {GL_MAX_UNIFORM_BUFFER_BINDINGS, "GL_MAX_UNIFORM_BUFFER_BINDINGS", uint64_t(o.first_uniform_binding) + RendererOptions::kUniformBindings},
+      {GL_MAX_UNIFORM_BUFFER_BINDINGS, "GL_MAX_UNIFORM_BUFFER_BINDINGS",
+       uint64_t(o.first_uniform_binding) + RendererOptions::kUniformBindings},
       {GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS",
        uint64_t(o.first_texture_unit) + RendererOptions::kTextureUnits},
   };
@@ -49,7 +50,8 @@ Status check_limits(const RendererOptions& o) {
     GLint value = 0;
     glGetIntegerv(l.name, &value);
     if (uint64_t(value) < l.needed)
-      return Status::failure(Result::gpu_error, std::string("the renderer needs ") + l.text + " >= " + std::to_string(l.needed) +
+      return Status::failure(Result::gpu_error, std::string("the renderer needs ") + l.text +
+                                                    " >= " + std::to_string(l.needed) +
                                                     ", this context has " + std::to_string(value));
   }
   return {};
@@ -64,7 +66,8 @@ void move_bindings(GLuint program, const RendererOptions& o) {
   glGetProgramInterfaceiv(program, GL_SHADER_STORAGE_BLOCK, GL_ACTIVE_RESOURCES, &count);
   for (GLint i = 0; i < count; ++i) {
     GLint binding = 0;
-    glGetProgramResourceiv(program, GL_SHADER_STORAGE_BLOCK, GLuint(i), 1, &binding_prop, 1, nullptr, &binding);
+    glGetProgramResourceiv(program, GL_SHADER_STORAGE_BLOCK, GLuint(i), 1, &binding_prop, 1, nullptr,
+                           &binding);
     glShaderStorageBlockBinding(program, GLuint(i), GLuint(binding) + o.first_storage_binding);
   }
   glGetProgramInterfaceiv(program, GL_UNIFORM_BLOCK, GL_ACTIVE_RESOURCES, &count);
@@ -96,15 +99,17 @@ Status Renderer::init(const RendererOptions& options) {
     Program* out;
     std::initializer_list<const char*> files;
   };
-  for (const Build& b : {Build{&deform_, {"deform.comp"}}, Build{&face_weights_, {"face_weights.comp"}},
-                         Build{&gather_, {"gather_weights.comp"}},
-                         Build{&accumulate_, {"accumulate.vert", "accumulate.geom", "accumulate.frag"}},
-                         Build{&readback_, {"weights_readback.comp"}}, Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
-                         Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}},
-                         Build{&strain_edge_, {"strain_edge.comp"}}, Build{&strain_faces_, {"strain_faces.comp"}},
-                         Build{&strain_gather_, {"strain_gather.comp"}}, Build{&strain_finish_, {"strain_finish.comp"}},
-                         Build{&strain_directional_, {"strain_directional.comp"}},
-                         Build{&strain_directional_gather_, {"strain_directional_gather.comp"}}}) {
+  for (const Build& b :
+       {Build{&deform_, {"deform.comp"}}, Build{&face_weights_, {"face_weights.comp"}},
+        Build{&gather_, {"gather_weights.comp"}},
+        Build{&accumulate_, {"accumulate.vert", "accumulate.geom", "accumulate.frag"}},
+        Build{&readback_, {"weights_readback.comp"}},
+        Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
+        Build{&blur_, {"fullscreen.vert", "blur.frag"}}, Build{&shade_, {"shade.vert", "shade.frag"}},
+        Build{&strain_edge_, {"strain_edge.comp"}}, Build{&strain_faces_, {"strain_faces.comp"}},
+        Build{&strain_gather_, {"strain_gather.comp"}}, Build{&strain_finish_, {"strain_finish.comp"}},
+        Build{&strain_directional_, {"strain_directional.comp"}},
+        Build{&strain_directional_gather_, {"strain_directional_gather.comp"}}}) {
     if (Status error = build_program(*b.out, b.files); !error) return error;
     move_bindings(b.out->id(), options);
   }
@@ -120,7 +125,9 @@ Status Renderer::init(const RendererOptions& options) {
   glCreateVertexArrays(1, &empty_vao_);
   glCreateQueries(GL_TIME_ELAPSED, 1, &query_);
   detail::poisson_taps(taps_);
-  if (!blur_buffer_) glCreateBuffers(1, &blur_buffer_), glNamedBufferStorage(blur_buffer_, sizeof(BlurParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  if (!blur_buffer_)
+    glCreateBuffers(1, &blur_buffer_),
+        glNamedBufferStorage(blur_buffer_, sizeof(BlurParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   // llvmpipe's GL_TIME_ELAPSED does not cover compute dispatches (it reports about 1 ns for them), and
   // a CPU renderer's work is CPU time anyway: there, stages are timed between two glFinish calls.
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
@@ -159,15 +166,22 @@ void Renderer::bind_mesh(GpuMesh& mesh) {
   const struct {
     GpuMesh::Buffer buffer;
     GLuint binding;
-  } ssbos[] = {{GpuMesh::vertices, WR_SSBO_VERTICES},         {GpuMesh::morph_deltas, WR_SSBO_MORPH_DELTAS},
-               {GpuMesh::joint_matrices, WR_SSBO_JOINT_MATRICES}, {GpuMesh::morph_weights, WR_SSBO_MORPH_WEIGHTS},
-               {GpuMesh::deformed, WR_SSBO_DEFORMED},         {GpuMesh::indices, WR_SSBO_INDICES},
-               {GpuMesh::face_rest, WR_SSBO_FACE_REST},       {GpuMesh::face_weights, WR_SSBO_FACE_WEIGHTS},
-               {GpuMesh::group_offsets, WR_SSBO_GROUP_OFFSETS}, {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
+  } ssbos[] = {{GpuMesh::vertices, WR_SSBO_VERTICES},
+               {GpuMesh::morph_deltas, WR_SSBO_MORPH_DELTAS},
+               {GpuMesh::joint_matrices, WR_SSBO_JOINT_MATRICES},
+               {GpuMesh::morph_weights, WR_SSBO_MORPH_WEIGHTS},
+               {GpuMesh::deformed, WR_SSBO_DEFORMED},
+               {GpuMesh::indices, WR_SSBO_INDICES},
+               {GpuMesh::face_rest, WR_SSBO_FACE_REST},
+               {GpuMesh::face_weights, WR_SSBO_FACE_WEIGHTS},
+               {GpuMesh::group_offsets, WR_SSBO_GROUP_OFFSETS},
+               {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
                {GpuMesh::gather_corners, WR_SSBO_GATHER_CORNERS},
-               {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS}, {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS},
+               {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS},
+               {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS},
                {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
-  for (const auto& s : ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(s.binding), mesh.buffers_[s.buffer]);
+  for (const auto& s : ssbos)
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(s.binding), mesh.buffers_[s.buffer]);
   glBindTextureUnit(unit(WR_TEX_ACCUMULATION), mesh.accumulation_texture_);
   glBindTextureUnit(unit(WR_TEX_SMOOTHED), mesh.smoothed_texture_ ? mesh.smoothed_texture_ : flat_.id());
 }
@@ -197,10 +211,16 @@ Status Renderer::supports(const GpuMesh& mesh, const WeightSettings& settings) {
   const StrainOptions& o = settings.strain;
   if (o.plain()) return {};
   if (settings.path != WeightPath::compute)
-    return Status::failure(Result::unsupported, "--measure, --iterations, --power and --temporal-* run on the compute path (--path compute)");
+    return Status::failure(
+        Result::unsupported,
+        "--measure, --iterations, --power and --temporal-* run on the compute path (--path compute)");
   if (o.measure == Measure::directional && !mesh.has_face_uv())
-    return Status::failure(Result::unsupported, "the directional measure needs the mesh's UV coefficients (GpuMesh::upload_strain)");
-  if (o.measure == Measure::edge && !mesh.has_edges()) return Status::failure(Result::unsupported, "the edge measure needs the mesh's edges (GpuMesh::upload_strain)");
+    return Status::failure(
+        Result::unsupported,
+        "the directional measure needs the mesh's UV coefficients (GpuMesh::upload_strain)");
+  if (o.measure == Measure::edge && !mesh.has_edges())
+    return Status::failure(Result::unsupported,
+                           "the edge measure needs the mesh's edges (GpuMesh::upload_strain)");
   return {};
 }
 
@@ -276,7 +296,8 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
       break;
     case WeightPath::geometry: {
-      const GLsizei w = GLsizei(mesh.params_.accumulation_width), h = GLsizei((V + size_t(w) - 1) / size_t(w));
+      const GLsizei w = GLsizei(mesh.params_.accumulation_width),
+                    h = GLsizei((V + size_t(w) - 1) / size_t(w));
       glBindFramebuffer(GL_FRAMEBUFFER, mesh.accumulation_fbo_);
       glViewport(0, 0, w, h);
       const float zero[4] = {0, 0, 0, 0};
@@ -312,11 +333,13 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
   const struct {
     GpuMesh::Buffer buffer;
     GLuint binding;
-  } strain_ssbos[] = {{GpuMesh::strain_faces, WR_SSBO_STRAIN_FACES}, {GpuMesh::temporal, WR_SSBO_TEMPORAL},
-                      {GpuMesh::edge_groups, WR_SSBO_EDGE_GROUPS},   {GpuMesh::edge_reps, WR_SSBO_EDGE_REPS},
-                      {GpuMesh::edge_offsets, WR_SSBO_EDGE_OFFSETS}, {GpuMesh::edges, WR_SSBO_EDGES},
-                      {GpuMesh::face_uv, WR_SSBO_FACE_UV},           {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
-  for (const auto& e : strain_ssbos) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(e.binding), mesh.buffers_[e.buffer]);
+  } strain_ssbos[] = {
+      {GpuMesh::strain_faces, WR_SSBO_STRAIN_FACES}, {GpuMesh::temporal, WR_SSBO_TEMPORAL},
+      {GpuMesh::edge_groups, WR_SSBO_EDGE_GROUPS},   {GpuMesh::edge_reps, WR_SSBO_EDGE_REPS},
+      {GpuMesh::edge_offsets, WR_SSBO_EDGE_OFFSETS}, {GpuMesh::edges, WR_SSBO_EDGES},
+      {GpuMesh::face_uv, WR_SSBO_FACE_UV},           {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
+  for (const auto& e : strain_ssbos)
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(e.binding), mesh.buffers_[e.buffer]);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ssbo(WR_SSBO_POINTS_OUT), mesh.buffers_[a]);
   if (settings.strain.measure == Measure::directional) {
     pass(strain_directional_, F);
@@ -336,7 +359,8 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   // A frame with smoothing leaves a history for the next; one without ends it (as TemporalState does).
   const uint32_t started = settings.strain.temporal() ? 1u : 0u;
-  if (mesh.params_.temporal_started != started) mesh.params_.temporal_started = started, mesh.params_dirty_ = true;
+  if (mesh.params_.temporal_started != started)
+    mesh.params_.temporal_started = started, mesh.params_dirty_ = true;
 }
 
 void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
@@ -348,10 +372,12 @@ void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
   }
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
   out.resize(mesh.vertex_count());
-  glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights], 0, GLsizeiptr(out.size() * sizeof(float)), out.data());
+  glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights], 0, GLsizeiptr(out.size() * sizeof(float)),
+                          out.data());
   if (mesh.params_.channels == 2 && mesh.params_.weight_path == WR_PATH_COMPUTE) {  // (s_u, s_v) interleaved
     std::vector<float> v(out.size());
-    glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights_v], 0, GLsizeiptr(v.size() * sizeof(float)), v.data());
+    glGetNamedBufferSubData(mesh.buffers_[GpuMesh::vertex_weights_v], 0, GLsizeiptr(v.size() * sizeof(float)),
+                            v.data());
     out.resize(2 * v.size());
     for (size_t i = v.size(); i-- > 0;) out[2 * i + 1] = v[i], out[2 * i] = out[i];
   }
@@ -360,7 +386,8 @@ void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {
 void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   std::vector<float> pairs(2 * mesh.face_count());
-  glGetNamedBufferSubData(mesh.buffers_[GpuMesh::face_weights], 0, GLsizeiptr(pairs.size() * sizeof(float)), pairs.data());
+  glGetNamedBufferSubData(mesh.buffers_[GpuMesh::face_weights], 0, GLsizeiptr(pairs.size() * sizeof(float)),
+                          pairs.data());
   out.resize(mesh.face_count());
   for (size_t f = 0; f < out.size(); ++f) out[f] = pairs[2 * f];
 }
@@ -370,7 +397,9 @@ void Renderer::read_face_weights(GpuMesh& mesh, std::vector<float>& out) {
 void Renderer::bind_material(const Material& material, FrameParams& frame) {
   // Per mask m and half h a mat4 whose column j holds map 4h + j's weights of the mask's four regions.
   for (size_t k = 0; k < WR_MAX_MAPS; ++k)
-    for (size_t r = 0; r < WR_MAX_REGIONS; ++r) frame.map_weights[(k / 4) * WR_MAX_MASKS + r / 4][k % 4][r % 4] = material.map_weights[k * WR_MAX_REGIONS + r];
+    for (size_t r = 0; r < WR_MAX_REGIONS; ++r)
+      frame.map_weights[(k / 4) * WR_MAX_MASKS + r / 4][k % 4][r % 4] =
+          material.map_weights[k * WR_MAX_REGIONS + r];
   const Texture* maps = material.maps && material.maps->layers() ? material.maps : &flat_maps_;
   const Texture* masks = material.masks && material.masks->layers() ? material.masks : &zero_masks_;
   frame.mask_count = std::min({material.mask_count, masks->layers(), uint32_t(WR_MAX_MASKS)});
@@ -379,7 +408,9 @@ void Renderer::bind_material(const Material& material, FrameParams& frame) {
   frame.stretch_map = std::min<uint32_t>(material.stretch_map, WR_MAX_MAPS);
   frame.compress_map = std::min<uint32_t>(material.compress_map, WR_MAX_MAPS);
   frame.map_xy = maps->two_channel_layers();
-  auto role = [](uint32_t map, uint32_t fallback) { return std::min<uint32_t>(map < WR_MAX_MAPS ? map : fallback, WR_MAX_MAPS); };
+  auto role = [](uint32_t map, uint32_t fallback) {
+    return std::min<uint32_t>(map < WR_MAX_MAPS ? map : fallback, WR_MAX_MAPS);
+  };
   frame.compress_u_map = role(material.compress_u_map, material.compress_map);
   frame.compress_v_map = role(material.compress_v_map, material.compress_map);
   frame.stretch_u_map = role(material.stretch_u_map, material.stretch_map);
@@ -387,20 +418,27 @@ void Renderer::bind_material(const Material& material, FrameParams& frame) {
   frame.blend_mode = uint32_t(material.blend);
   const Texture* base = material.base ? material.base : &flat_;
   const bool color_layers = material.layers && material.color_layers && material.color_layers->layers();
-  const bool occlusion_layers = material.layers && material.occlusion_layers && material.occlusion_layers->layers();
+  const bool occlusion_layers =
+      material.layers && material.occlusion_layers && material.occlusion_layers->layers();
   // Only the variants the layers hold (layer 1 + k for map k).
-  auto held = [](const Texture* t) { return t->layers() > 1 ? (1u << std::min<uint32_t>(t->layers() - 1, WR_MAX_MAPS)) - 1u : 0u; };
+  auto held = [](const Texture* t) {
+    return t->layers() > 1 ? (1u << std::min<uint32_t>(t->layers() - 1, WR_MAX_MAPS)) - 1u : 0u;
+  };
   frame.color_variants = color_layers ? material.color_variants & held(material.color_layers) : 0;
-  frame.occlusion_variants = occlusion_layers ? material.occlusion_variants & held(material.occlusion_layers) : 0;
+  frame.occlusion_variants =
+      occlusion_layers ? material.occlusion_variants & held(material.occlusion_layers) : 0;
   frame.flags = (material.animated ? WR_FLAG_ANIMATED : 0u) | (material.dynamic ? WR_FLAG_DYNAMIC : 0u) |
                 (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) | (color_layers ? WR_FLAG_COLOR_LAYERS : 0u) |
                 (occlusion_layers ? WR_FLAG_OCCLUSION_LAYERS : 0u) |
-                (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) | (base->two_channel() ? WR_FLAG_BASE_XY : 0u);
+                (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) |
+                (base->two_channel() ? WR_FLAG_BASE_XY : 0u);
   glBindTextureUnit(unit(WR_TEX_BASE), base->id());
   glBindTextureUnit(unit(WR_TEX_MAPS), maps->id());
   glBindTextureUnit(unit(WR_TEX_MASKS), masks->id());
-  glBindTextureUnit(unit(WR_TEX_COLOR_LAYERS), color_layers ? material.color_layers->id() : white_layers_.id());
-  glBindTextureUnit(unit(WR_TEX_OCCLUSION_LAYERS), occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
+  glBindTextureUnit(unit(WR_TEX_COLOR_LAYERS),
+                    color_layers ? material.color_layers->id() : white_layers_.id());
+  glBindTextureUnit(unit(WR_TEX_OCCLUSION_LAYERS),
+                    occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
   glBindTextureUnit(unit(WR_TEX_ALBEDO), material.albedo_map ? material.albedo_map->id() : flat_.id());
 }
 
@@ -410,8 +448,8 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   FrameParams frame{};
   const float aspect = float(target.width()) / float(target.height());
   const Mat4 view = look_at(desc.camera.eye, desc.camera.target, desc.camera.up);
-  const Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect, desc.camera.near_plane,
-                                          desc.camera.far_plane);
+  const Mat4 projection = perspective(desc.camera.fov_y_degrees * std::numbers::pi_v<float> / 180.0f, aspect,
+                                      desc.camera.near_plane, desc.camera.far_plane);
   const Mat4 view_projection = multiply(projection, view);
   std::memcpy(frame.view_projection, view_projection.data(), 64);
   std::memcpy(frame.model, desc.model.data(), 64);
@@ -432,8 +470,11 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   frame.normal_scale = material.normal_scale;
   for (int r = 0; r < 2; ++r)
     for (int k = 0; k < 3; ++k)
-      frame.base_uv[r][k] = material.base_uv[r][k], frame.albedo_uv[r][k] = material.albedo_uv[r][k], frame.map_uv[r][k] = material.map_uv[r][k];
-  if (!frame_buffer_) glCreateBuffers(1, &frame_buffer_), glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
+      frame.base_uv[r][k] = material.base_uv[r][k], frame.albedo_uv[r][k] = material.albedo_uv[r][k],
+      frame.map_uv[r][k] = material.map_uv[r][k];
+  if (!frame_buffer_)
+    glCreateBuffers(1, &frame_buffer_),
+        glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
   glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
   glBindBufferBase(GL_UNIFORM_BUFFER, ubo(WR_UBO_FRAME), frame_buffer_);
 

@@ -44,7 +44,8 @@ void StateGuard::save() {
   glGetIntegerv(GL_STENCIL_BACK_WRITEMASK, &stencil_back_mask_);
   for (size_t i = 0; i < std::size(kCapabilities); ++i) capabilities_[i] = glIsEnabled(kCapabilities[i].cap);
   for (size_t i = 0; i < std::size(kPixelStore); ++i) glGetIntegerv(kPixelStore[i].name, &pixel_store_[i]);
-  for (size_t i = 0; i < std::size(kBufferTargets); ++i) glGetIntegerv(kBufferTargets[i].binding, &buffers_[i]);
+  for (size_t i = 0; i < std::size(kBufferTargets); ++i)
+    glGetIntegerv(kBufferTargets[i].binding, &buffers_[i]);
   for (size_t i = 0; i < std::size(kTextureUnits); ++i) {
     glActiveTexture(GL_TEXTURE0 + first_unit_ + kTextureUnits[i]);
     glGetIntegerv(GL_SAMPLER_BINDING, &samplers_[i]);
@@ -84,10 +85,13 @@ void StateGuard::restore() const {
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(draw_fbo_));
   glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(read_fbo_));
   glViewport(viewport_[0], viewport_[1], viewport_[2], viewport_[3]);
-  for (size_t i = 0; i < std::size(kCapabilities); ++i) set_capability(kCapabilities[i].cap, capabilities_[i]);
+  for (size_t i = 0; i < std::size(kCapabilities); ++i)
+    set_capability(kCapabilities[i].cap, capabilities_[i]);
   for (size_t i = 0; i < std::size(kPixelStore); ++i) glPixelStorei(kPixelStore[i].name, pixel_store_[i]);
-  for (size_t i = 0; i < std::size(kBufferTargets); ++i) glBindBuffer(kBufferTargets[i].target, GLuint(buffers_[i]));
-  for (size_t i = 0; i < std::size(kTextureUnits); ++i) glBindSampler(first_unit_ + kTextureUnits[i], GLuint(samplers_[i]));
+  for (size_t i = 0; i < std::size(kBufferTargets); ++i)
+    glBindBuffer(kBufferTargets[i].target, GLuint(buffers_[i]));
+  for (size_t i = 0; i < std::size(kTextureUnits); ++i)
+    glBindSampler(first_unit_ + kTextureUnits[i], GLuint(samplers_[i]));
   for (GLuint i = 0; i < draw_buffers_; ++i) {
     blend_[i] ? glEnablei(GL_BLEND, i) : glDisablei(GL_BLEND, i);
     glColorMaski(i, color_mask_[i][0], color_mask_[i][1], color_mask_[i][2], color_mask_[i][3]);
@@ -97,7 +101,8 @@ void StateGuard::restore() const {
   glStencilMaskSeparate(GL_BACK, GLuint(stencil_back_mask_));
   glDepthFunc(GLenum(depth_func_));
   glBlendEquationSeparate(GLenum(blend_equation_rgb_), GLenum(blend_equation_alpha_));
-  glBlendFuncSeparate(GLenum(blend_src_rgb_), GLenum(blend_dst_rgb_), GLenum(blend_src_alpha_), GLenum(blend_dst_alpha_));
+  glBlendFuncSeparate(GLenum(blend_src_rgb_), GLenum(blend_dst_rgb_), GLenum(blend_src_alpha_),
+                      GLenum(blend_dst_alpha_));
   glPolygonMode(GL_FRONT_AND_BACK, GLenum(polygon_mode_[0]));
   glFrontFace(GLenum(front_face_));
   glCullFace(GLenum(cull_face_mode_));

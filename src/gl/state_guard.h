@@ -28,16 +28,36 @@ struct Capability {
   bool initially_on;
 };
 inline constexpr Capability kCapabilities[] = {
-    {WR_GL_NAMED(GL_SCISSOR_TEST), false},        {WR_GL_NAMED(GL_STENCIL_TEST), false},          {WR_GL_NAMED(GL_DEPTH_TEST), false},
-    {WR_GL_NAMED(GL_CULL_FACE), false},           {WR_GL_NAMED(GL_RASTERIZER_DISCARD), false},    {WR_GL_NAMED(GL_PRIMITIVE_RESTART), false},
-    {WR_GL_NAMED(GL_PRIMITIVE_RESTART_FIXED_INDEX), false}, {WR_GL_NAMED(GL_DEPTH_CLAMP), false}, {WR_GL_NAMED(GL_POLYGON_OFFSET_FILL), false},
-    {WR_GL_NAMED(GL_POLYGON_OFFSET_LINE), false}, {WR_GL_NAMED(GL_POLYGON_OFFSET_POINT), false},  {WR_GL_NAMED(GL_COLOR_LOGIC_OP), false},
-    {WR_GL_NAMED(GL_FRAMEBUFFER_SRGB), false},    {WR_GL_NAMED(GL_SAMPLE_ALPHA_TO_COVERAGE), false}, {WR_GL_NAMED(GL_SAMPLE_ALPHA_TO_ONE), false},
-    {WR_GL_NAMED(GL_SAMPLE_COVERAGE), false},     {WR_GL_NAMED(GL_SAMPLE_MASK), false},           {WR_GL_NAMED(GL_SAMPLE_SHADING), false},
-    {WR_GL_NAMED(GL_PROGRAM_POINT_SIZE), false},  {WR_GL_NAMED(GL_LINE_SMOOTH), false},           {WR_GL_NAMED(GL_POLYGON_SMOOTH), false},
-    {WR_GL_NAMED(GL_CLIP_DISTANCE0), false},      {WR_GL_NAMED(GL_CLIP_DISTANCE1), false},        {WR_GL_NAMED(GL_CLIP_DISTANCE2), false},
-    {WR_GL_NAMED(GL_CLIP_DISTANCE3), false},      {WR_GL_NAMED(GL_CLIP_DISTANCE4), false},        {WR_GL_NAMED(GL_CLIP_DISTANCE5), false},
-    {WR_GL_NAMED(GL_CLIP_DISTANCE6), false},      {WR_GL_NAMED(GL_CLIP_DISTANCE7), false},        {WR_GL_NAMED(GL_DITHER), true},
+    {WR_GL_NAMED(GL_SCISSOR_TEST), false},
+    {WR_GL_NAMED(GL_STENCIL_TEST), false},
+    {WR_GL_NAMED(GL_DEPTH_TEST), false},
+    {WR_GL_NAMED(GL_CULL_FACE), false},
+    {WR_GL_NAMED(GL_RASTERIZER_DISCARD), false},
+    {WR_GL_NAMED(GL_PRIMITIVE_RESTART), false},
+    {WR_GL_NAMED(GL_PRIMITIVE_RESTART_FIXED_INDEX), false},
+    {WR_GL_NAMED(GL_DEPTH_CLAMP), false},
+    {WR_GL_NAMED(GL_POLYGON_OFFSET_FILL), false},
+    {WR_GL_NAMED(GL_POLYGON_OFFSET_LINE), false},
+    {WR_GL_NAMED(GL_POLYGON_OFFSET_POINT), false},
+    {WR_GL_NAMED(GL_COLOR_LOGIC_OP), false},
+    {WR_GL_NAMED(GL_FRAMEBUFFER_SRGB), false},
+    {WR_GL_NAMED(GL_SAMPLE_ALPHA_TO_COVERAGE), false},
+    {WR_GL_NAMED(GL_SAMPLE_ALPHA_TO_ONE), false},
+    {WR_GL_NAMED(GL_SAMPLE_COVERAGE), false},
+    {WR_GL_NAMED(GL_SAMPLE_MASK), false},
+    {WR_GL_NAMED(GL_SAMPLE_SHADING), false},
+    {WR_GL_NAMED(GL_PROGRAM_POINT_SIZE), false},
+    {WR_GL_NAMED(GL_LINE_SMOOTH), false},
+    {WR_GL_NAMED(GL_POLYGON_SMOOTH), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE0), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE1), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE2), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE3), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE4), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE5), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE6), false},
+    {WR_GL_NAMED(GL_CLIP_DISTANCE7), false},
+    {WR_GL_NAMED(GL_DITHER), true},
     {WR_GL_NAMED(GL_MULTISAMPLE), true},
 };
 
@@ -49,10 +69,14 @@ struct PixelStore {
   GLint initial;
 };
 inline constexpr PixelStore kPixelStore[] = {
-    {WR_GL_NAMED(GL_PACK_SWAP_BYTES), 0},    {WR_GL_NAMED(GL_PACK_LSB_FIRST), 0},      {WR_GL_NAMED(GL_PACK_ROW_LENGTH), 0},     {WR_GL_NAMED(GL_PACK_IMAGE_HEIGHT), 0},
-    {WR_GL_NAMED(GL_PACK_SKIP_ROWS), 0},     {WR_GL_NAMED(GL_PACK_SKIP_PIXELS), 0},    {WR_GL_NAMED(GL_PACK_SKIP_IMAGES), 0},    {WR_GL_NAMED(GL_PACK_ALIGNMENT), 4},
-    {WR_GL_NAMED(GL_UNPACK_SWAP_BYTES), 0},  {WR_GL_NAMED(GL_UNPACK_LSB_FIRST), 0},    {WR_GL_NAMED(GL_UNPACK_ROW_LENGTH), 0},   {WR_GL_NAMED(GL_UNPACK_IMAGE_HEIGHT), 0},
-    {WR_GL_NAMED(GL_UNPACK_SKIP_ROWS), 0},   {WR_GL_NAMED(GL_UNPACK_SKIP_PIXELS), 0},  {WR_GL_NAMED(GL_UNPACK_SKIP_IMAGES), 0},  {WR_GL_NAMED(GL_UNPACK_ALIGNMENT), 4},
+    {WR_GL_NAMED(GL_PACK_SWAP_BYTES), 0},    {WR_GL_NAMED(GL_PACK_LSB_FIRST), 0},
+    {WR_GL_NAMED(GL_PACK_ROW_LENGTH), 0},    {WR_GL_NAMED(GL_PACK_IMAGE_HEIGHT), 0},
+    {WR_GL_NAMED(GL_PACK_SKIP_ROWS), 0},     {WR_GL_NAMED(GL_PACK_SKIP_PIXELS), 0},
+    {WR_GL_NAMED(GL_PACK_SKIP_IMAGES), 0},   {WR_GL_NAMED(GL_PACK_ALIGNMENT), 4},
+    {WR_GL_NAMED(GL_UNPACK_SWAP_BYTES), 0},  {WR_GL_NAMED(GL_UNPACK_LSB_FIRST), 0},
+    {WR_GL_NAMED(GL_UNPACK_ROW_LENGTH), 0},  {WR_GL_NAMED(GL_UNPACK_IMAGE_HEIGHT), 0},
+    {WR_GL_NAMED(GL_UNPACK_SKIP_ROWS), 0},   {WR_GL_NAMED(GL_UNPACK_SKIP_PIXELS), 0},
+    {WR_GL_NAMED(GL_UNPACK_SKIP_IMAGES), 0}, {WR_GL_NAMED(GL_UNPACK_ALIGNMENT), 4},
 };
 
 // Generic buffer binding points (glBindBuffer): unbound on entry (a pixel pack or unpack buffer would
@@ -78,9 +102,9 @@ inline constexpr BufferTarget kBufferTargets[] = {
 
 // The texture units the library samples from (wrinkles_gpu.h): their sampler objects are unbound on
 // entry (a host's sampler would override the library's filtering and wrapping) and restored on exit.
-inline constexpr GLuint kTextureUnits[] = {WR_TEX_BASE,         WR_TEX_MAPS,     WR_TEX_MASKS,  WR_TEX_COLOR_LAYERS,
-                                           WR_TEX_OCCLUSION_LAYERS, WR_TEX_ACCUMULATION, WR_TEX_SMOOTHED,
-                                           WR_TEX_SOURCE,       WR_TEX_ALBEDO};
+inline constexpr GLuint kTextureUnits[] = {
+    WR_TEX_BASE,         WR_TEX_MAPS,     WR_TEX_MASKS,  WR_TEX_COLOR_LAYERS, WR_TEX_OCCLUSION_LAYERS,
+    WR_TEX_ACCUMULATION, WR_TEX_SMOOTHED, WR_TEX_SOURCE, WR_TEX_ALBEDO};
 
 // Per-draw-buffer state (blend enable, colour write mask) is saved for this many draw buffers.
 inline constexpr GLuint kDrawBuffers = 8;

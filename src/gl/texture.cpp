@@ -45,7 +45,8 @@ std::vector<uint8_t> expand_rgba(const ImageView& image, bool normal_map, bool c
       for (size_t c = 0; c < C; ++c) {
         const uint8_t* s = src + (C * x + c) * in_bytes;
         if (!color) {
-          if (bytes == in_bytes) std::memcpy(dst + (4 * x + c) * bytes, s, bytes);
+          if (bytes == in_bytes)
+            std::memcpy(dst + (4 * x + c) * bytes, s, bytes);
           else {  // an 8-bit image in a 16-bit array: code * 257 is the same value
             const uint16_t wide = uint16_t(s[0] * 257u);
             std::memcpy(dst + (4 * x + c) * 2, &wide, 2);
@@ -56,9 +57,12 @@ std::vector<uint8_t> expand_rgba(const ImageView& image, bool normal_map, bool c
         if (in_bytes == 2) std::memcpy(&wide, s, 2);
         const uint8_t v = in_bytes == 2 ? uint8_t(wide >> 8) : s[0];
         const bool gray = C <= 2;
-        if (gray && c == 0) dst[4 * x] = dst[4 * x + 1] = dst[4 * x + 2] = v;
-        else if (gray) dst[4 * x + 3] = v;
-        else dst[4 * x + c] = v;
+        if (gray && c == 0)
+          dst[4 * x] = dst[4 * x + 1] = dst[4 * x + 2] = v;
+        else if (gray)
+          dst[4 * x + 3] = v;
+        else
+          dst[4 * x + c] = v;
       }
     if (color && (C == 1 || C == 3))
       for (size_t x = 0; x < W; ++x) dst[4 * x + 3] = 0xff;
@@ -111,18 +115,23 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
   if (array && images.size() > size_t(max_layers))
-    return Status::failure(Result::too_large, std::to_string(images.size()) + " layers are over this GL's limit (" + std::to_string(max_layers) + ")");
+    return Status::failure(Result::too_large, std::to_string(images.size()) +
+                                                  " layers are over this GL's limit (" +
+                                                  std::to_string(max_layers) + ")");
   size_t W = 0, H = 0, bytes = 1;
   for (size_t i = 0; i < images.size(); ++i) {
     const ImageView* image = images[i];
     if (!image) continue;
-    if (image->width == 0 || image->height == 0 || image->channels < 1 || image->channels > 4 || !image->pixels ||
-        (image->bits != 8 && image->bits != 16))
-      return Status::failure(Result::invalid_argument, array ? "layer " + std::to_string(i) + ": not an image" : "not an image");
+    if (image->width == 0 || image->height == 0 || image->channels < 1 || image->channels > 4 ||
+        !image->pixels || (image->bits != 8 && image->bits != 16))
+      return Status::failure(Result::invalid_argument,
+                             array ? "layer " + std::to_string(i) + ": not an image" : "not an image");
     if (image->width > uint32_t(max_size) || image->height > uint32_t(max_size))
-      return Status::failure(Result::too_large, std::to_string(image->width) + "x" + std::to_string(image->height) +
-                                                    " is over this GL's texture size limit (" + std::to_string(max_size) + ")");
-    if (kind == Kind::layer ? W == 0 : size_t(image->width) * image->height > W * H) W = image->width, H = image->height;
+      return Status::failure(Result::too_large,
+                             std::to_string(image->width) + "x" + std::to_string(image->height) +
+                                 " is over this GL's texture size limit (" + std::to_string(max_size) + ")");
+    if (kind == Kind::layer ? W == 0 : size_t(image->width) * image->height > W * H)
+      W = image->width, H = image->height;
     if (!color && image->bits == 16) bytes = 2;
   }
   if (W == 0) W = H = 1;  // every layer null
@@ -139,13 +148,16 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
       if (normal_map)
         for (size_t t = 0; t < W * H * 4; ++t) {
           const uint16_t wide = uint16_t(flat[t % 4] * 257u);
-          if (bytes == 2) std::memcpy(&rgba[2 * t], &wide, 2);
-          else rgba[t] = flat[t % 4];
+          if (bytes == 2)
+            std::memcpy(&rgba[2 * t], &wide, 2);
+          else
+            rgba[t] = flat[t % 4];
         }
     } else {
       rgba = expand_rgba(*image, normal_map, color, bytes);
       if (image->width != W || image->height != H)
-        rgba = bytes == 2 ? resample<uint16_t>(rgba, image->width, image->height, W, H) : resample<uint8_t>(rgba, image->width, image->height, W, H);
+        rgba = bytes == 2 ? resample<uint16_t>(rgba, image->width, image->height, W, H)
+                          : resample<uint8_t>(rgba, image->width, image->height, W, H);
       if (normal_map && image->channels == 2 && i < 32) two_channel |= 1u << i;
     }
     texels.insert(texels.end(), rgba.begin(), rgba.end());
@@ -161,7 +173,8 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   if (array) {
     glTextureStorage3D(id_, levels, format, GLsizei(W), GLsizei(H), GLsizei(images.size()));
-    glTextureSubImage3D(id_, 0, 0, 0, 0, GLsizei(W), GLsizei(H), GLsizei(images.size()), GL_RGBA, type, texels.data());
+    glTextureSubImage3D(id_, 0, 0, 0, 0, GLsizei(W), GLsizei(H), GLsizei(images.size()), GL_RGBA, type,
+                        texels.data());
   } else {
     glTextureStorage2D(id_, levels, format, GLsizei(W), GLsizei(H));
     glTextureSubImage2D(id_, 0, 0, 0, GLsizei(W), GLsizei(H), GL_RGBA, type, texels.data());
@@ -197,9 +210,15 @@ Status Texture::upload_color(const ImageView& image) {
   const ImageView* one[] = {&image};
   return upload(one, Kind::color, false);
 }
-Status Texture::upload_normal_maps(std::span<const ImageView* const> images) { return upload(images, Kind::normal_map, true); }
-Status Texture::upload_masks(std::span<const ImageView* const> images) { return upload(images, Kind::mask, true); }
-Status Texture::upload_layers(std::span<const ImageView* const> images) { return upload(images, Kind::layer, true); }
+Status Texture::upload_normal_maps(std::span<const ImageView* const> images) {
+  return upload(images, Kind::normal_map, true);
+}
+Status Texture::upload_masks(std::span<const ImageView* const> images) {
+  return upload(images, Kind::mask, true);
+}
+Status Texture::upload_layers(std::span<const ImageView* const> images) {
+  return upload(images, Kind::layer, true);
+}
 
 Status Texture::make_flat_normal() {
   static const uint8_t flat[3] = {128, 128, 255};

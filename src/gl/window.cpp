@@ -16,8 +16,8 @@ std::string last_glfw_error() {
 
 }  // namespace
 
-std::unique_ptr<Window> Window::open(const std::string& title, int width, int height, Status& error, bool visible,
-                                     const ContextOptions& options) {
+std::unique_ptr<Window> Window::open(const std::string& title, int width, int height, Status& error,
+                                     bool visible, const ContextOptions& options) {
   static bool initialised = false;
   if (!initialised && !glfwInit()) {
     error = Status::failure(Result::gpu_error, "cannot start GLFW: " + last_glfw_error());
@@ -35,7 +35,8 @@ std::unique_ptr<Window> Window::open(const std::string& title, int width, int he
   std::unique_ptr<Window> self(new Window);
   self->window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
   if (!self->window_) {
-    error = Status::failure(Result::gpu_error, "cannot open a window with OpenGL 4.5 core: " + last_glfw_error());
+    error =
+        Status::failure(Result::gpu_error, "cannot open a window with OpenGL 4.5 core: " + last_glfw_error());
     return nullptr;
   }
   glfwMakeContextCurrent(self->window_);
@@ -56,6 +57,8 @@ Window::~Window() {
 bool Window::should_close() const { return glfwWindowShouldClose(window_); }
 void Window::swap_buffers() { glfwSwapBuffers(window_); }
 void Window::poll_events() { glfwPollEvents(); }
-void Window::framebuffer_size(int& width, int& height) const { glfwGetFramebufferSize(window_, &width, &height); }
+void Window::framebuffer_size(int& width, int& height) const {
+  glfwGetFramebufferSize(window_, &width, &height);
+}
 
 }  // namespace wr::gl

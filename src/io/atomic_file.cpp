@@ -46,7 +46,8 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     // replacing /dev/null with a regular file would break the machine).
     direct_ = true;
     file_ = std::fopen(target.c_str(), "wb");
-    if (!file_) error_ = Status::failure(Result::io_error, path_ + ": cannot write (" + std::strerror(errno) + ")");
+    if (!file_)
+      error_ = Status::failure(Result::io_error, path_ + ": cannot write (" + std::strerror(errno) + ")");
     return;
   }
   // A regular file, or none yet: a temporary beside the real file (a symlink's target, so the link
@@ -54,7 +55,8 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   target_ = target;
   temp_ = target_ + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
   file_ = std::fopen(temp_.c_str(), "wb");
-  if (!file_) error_ = Status::failure(Result::io_error, path_ + ": cannot write (" + std::strerror(errno) + ")");
+  if (!file_)
+    error_ = Status::failure(Result::io_error, path_ + ": cannot write (" + std::strerror(errno) + ")");
 }
 
 AtomicFile::~AtomicFile() {
@@ -66,13 +68,17 @@ Status AtomicFile::commit() {
   if (!file_) return error_;
   // fsync only means something for a regular file (a pipe answers EINVAL).
   // ferror too: a write that failed inside fwrite (a large block) leaves nothing for fflush to report.
-  const bool flushed = std::fflush(file_) == 0 && !std::ferror(file_) && (direct_ || fsync(fileno(file_)) == 0);
+  const bool flushed =
+      std::fflush(file_) == 0 && !std::ferror(file_) && (direct_ || fsync(fileno(file_)) == 0);
   const int saved = errno;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!flushed || !closed) return Status::failure(Result::io_error, path_ + ": write failed (" + std::strerror(flushed ? errno : saved) + ")");
+  if (!flushed || !closed)
+    return Status::failure(Result::io_error,
+                           path_ + ": write failed (" + std::strerror(flushed ? errno : saved) + ")");
   if (!direct_ && std::rename(temp_.c_str(), target_.c_str()) != 0)
-    return Status::failure(Result::io_error, path_ + ": cannot rename into place (" + std::strerror(errno) + ")");
+    return Status::failure(Result::io_error,
+                           path_ + ": cannot rename into place (" + std::strerror(errno) + ")");
   committed_ = true;
   return {};
 }
@@ -87,7 +93,9 @@ size_t remove_stale_temporaries(const std::string& folder) {
     if (at == std::string::npos) continue;
     const std::string tail = name.substr(at + 5);  // "<pid>-<n>"
     const size_t dash = tail.find('-');
-    if (dash == 0 || dash == std::string::npos || dash > 9 || tail.find_first_not_of("0123456789-") != std::string::npos) continue;
+    if (dash == 0 || dash == std::string::npos || dash > 9 ||
+        tail.find_first_not_of("0123456789-") != std::string::npos)
+      continue;
     const long pid = std::stol(tail.substr(0, dash));
     if (pid <= 0 || (kill(pid_t(pid), 0) == 0 || errno != ESRCH)) continue;
     if (e.is_regular_file(ec) && fs::remove(e.path(), ec)) ++removed;

@@ -13,15 +13,24 @@
 namespace wr::io {
 
 const std::array<const char*, 52> kArkitBlendshapes = {
-    "eyeBlinkLeft",     "eyeLookDownLeft",   "eyeLookInLeft",     "eyeLookOutLeft",     "eyeLookUpLeft",    "eyeSquintLeft",
-    "eyeWideLeft",      "eyeBlinkRight",     "eyeLookDownRight",  "eyeLookInRight",     "eyeLookOutRight",  "eyeLookUpRight",
-    "eyeSquintRight",   "eyeWideRight",      "jawForward",        "jawLeft",            "jawRight",         "jawOpen",
-    "mouthClose",       "mouthFunnel",       "mouthPucker",       "mouthLeft",          "mouthRight",       "mouthSmileLeft",
-    "mouthSmileRight",  "mouthFrownLeft",    "mouthFrownRight",   "mouthDimpleLeft",    "mouthDimpleRight", "mouthStretchLeft",
-    "mouthStretchRight", "mouthRollLower",   "mouthRollUpper",    "mouthShrugLower",    "mouthShrugUpper",  "mouthPressLeft",
-    "mouthPressRight",  "mouthLowerDownLeft", "mouthLowerDownRight", "mouthUpperUpLeft", "mouthUpperUpRight", "browDownLeft",
-    "browDownRight",    "browInnerUp",       "browOuterUpLeft",   "browOuterUpRight",   "cheekPuff",        "cheekSquintLeft",
-    "cheekSquintRight", "noseSneerLeft",     "noseSneerRight",    "tongueOut"};
+    "eyeBlinkLeft",      "eyeLookDownLeft",    "eyeLookInLeft",
+    "eyeLookOutLeft",    "eyeLookUpLeft",      "eyeSquintLeft",
+    "eyeWideLeft",       "eyeBlinkRight",      "eyeLookDownRight",
+    "eyeLookInRight",    "eyeLookOutRight",    "eyeLookUpRight",
+    "eyeSquintRight",    "eyeWideRight",       "jawForward",
+    "jawLeft",           "jawRight",           "jawOpen",
+    "mouthClose",        "mouthFunnel",        "mouthPucker",
+    "mouthLeft",         "mouthRight",         "mouthSmileLeft",
+    "mouthSmileRight",   "mouthFrownLeft",     "mouthFrownRight",
+    "mouthDimpleLeft",   "mouthDimpleRight",   "mouthStretchLeft",
+    "mouthStretchRight", "mouthRollLower",     "mouthRollUpper",
+    "mouthShrugLower",   "mouthShrugUpper",    "mouthPressLeft",
+    "mouthPressRight",   "mouthLowerDownLeft", "mouthLowerDownRight",
+    "mouthUpperUpLeft",  "mouthUpperUpRight",  "browDownLeft",
+    "browDownRight",     "browInnerUp",        "browOuterUpLeft",
+    "browOuterUpRight",  "cheekPuff",          "cheekSquintLeft",
+    "cheekSquintRight",  "noseSneerLeft",      "noseSneerRight",
+    "tongueOut"};
 
 namespace {
 
@@ -45,7 +54,8 @@ std::vector<std::string_view> fields(std::string_view line) {
   std::vector<std::string_view> out;
   for (size_t start = 0;;) {
     const size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    out.push_back(
+        trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) return out;
     start = comma + 1;
   }
@@ -70,7 +80,8 @@ bool timecode(std::string_view s, float fps, double& out) {
     if (k < 3 && part[k] != std::floor(part[k])) return false;  // only the frames may have a fraction
     s = k < 3 ? s.substr(colon + 1) : std::string_view();
   }
-  if (part[0] >= 24 || part[1] >= 60 || part[2] >= 60 || part[3] >= double(fps) + 1) return false;  // a time of day
+  if (part[0] >= 24 || part[1] >= 60 || part[2] >= 60 || part[3] >= double(fps) + 1)
+    return false;  // a time of day
   out = part[0] * 3600 + part[1] * 60 + part[2] + part[3] / double(fps);
   return true;
 }
@@ -100,9 +111,11 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
   out.column_of.fill(-1);
   auto bad = [&](size_t line, const std::string& why) {
     out = CaptureTake{};
-    return Status::failure(Result::invalid_data, name + ":" + std::to_string(line) + ": " + detail::printable(why));
+    return Status::failure(Result::invalid_data,
+                           name + ":" + std::to_string(line) + ": " + detail::printable(why));
   };
-  if (!(fps > 0.0f) || !(fps <= 1000.0f)) return Status::failure(Result::invalid_argument, name + ": fps must be in (0, 1000]");
+  if (!(fps > 0.0f) || !(fps <= 1000.0f))
+    return Status::failure(Result::invalid_argument, name + ": fps must be in (0, 1000]");
   size_t line_number = 0, at = 0;
   auto next_line = [&](std::string_view& line) {
     if (at >= text.size()) return false;
@@ -112,7 +125,8 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
     ++line_number;
     return true;
   };
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") at = 3;  // a UTF-8 byte order mark (Excel writes one) is not part of the header
+  if (text.substr(0, 3) == "\xEF\xBB\xBF")
+    at = 3;  // a UTF-8 byte order mark (Excel writes one) is not part of the header
   std::string_view line;
   if (!next_line(line)) return Status::failure(Result::data_too_short, name + ": empty file");
   const std::vector<std::string_view> header = fields(line);
@@ -137,13 +151,15 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
     if (trim(line).empty()) continue;
     const std::vector<std::string_view> row = fields(line);
     if (row.size() < header.size())
-      return bad(line_number, std::to_string(row.size()) + " fields, the header has " + std::to_string(header.size()));
+      return bad(line_number,
+                 std::to_string(row.size()) + " fields, the header has " + std::to_string(header.size()));
     double t;
     const std::string_view tf = row[size_t(time_column)];
     // Seconds within a year, so that a float holds them and their differences.
     if (!(is_timecode ? timecode(tf, fps, t) : number(tf, t) && std::fabs(t) <= kMaxSeconds)) {
       std::string why = "\"";
-      why.append(tf).append(is_timecode ? "\" is not a timecode HH:MM:SS:FF[.fraction]" : "\" is not a time in seconds");
+      why.append(tf).append(is_timecode ? "\" is not a timecode HH:MM:SS:FF[.fraction]"
+                                        : "\" is not a time in seconds");
       return bad(line_number, why);
     }
     if (out.times.empty()) first = is_timecode ? t : 0.0;
@@ -154,7 +170,8 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
       double v;
       if (!number(row[f], v) || std::fabs(v) > kMaxValue) {
         std::string why = kArkitBlendshapes[size_t(k)];
-        why.append(": \"").append(row[f]).append(std::fabs(v) > kMaxValue ? "\" is outside [-1e6, 1e6]" : "\" is not a number");
+        why.append(": \"").append(row[f]).append(std::fabs(v) > kMaxValue ? "\" is outside [-1e6, 1e6]"
+                                                                          : "\" is not a number");
         return bad(line_number, why);
       }
       out.values.push_back(float(v));
@@ -170,7 +187,8 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
 Status load_capture(const std::string& path, float fps, CaptureTake& out) {
   std::vector<uint8_t> bytes;
   if (Status s = read_file_bytes(path, bytes); !s) return s;
-  return parse_capture(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path, fps, out);
+  return parse_capture(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path, fps,
+                       out);
 }
 
 }  // namespace wr::io

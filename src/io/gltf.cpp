@@ -31,7 +31,9 @@ struct Failure {
 };
 
 // A problem in the file: Result::invalid_data unless the caller says what kind.
-[[noreturn]] void fail(const std::string& message, Result code = Result::invalid_data) { throw Failure{Status::failure(code, message)}; }
+[[noreturn]] void fail(const std::string& message, Result code = Result::invalid_data) {
+  throw Failure{Status::failure(code, message)};
+}
 [[noreturn]] void fail(Status status) { throw Failure{std::move(status)}; }
 
 std::string one_line(std::string s) {
@@ -44,8 +46,8 @@ std::string one_line(std::string s) {
 // Keeps images as their encoded bytes; decoding is the image reader's business (io/png.h). Images in
 // a bufferView are left alone here: tinygltf 2.7 hands over the view's bytes without checking that
 // the view lies inside its buffer (found by fuzz/gltf_fuzz.cpp), so convert() reads them itself.
-bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
-                      int size, void*) {
+bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
   image->as_is = true;
   if (image->bufferView >= 0 || size < 0) return true;
   image->image.assign(bytes, bytes + size);
@@ -63,19 +65,24 @@ struct View {
   size_t stride = 0;
 };
 
-View checked_view(const tinygltf::Model& m, int buffer_view, size_t byte_offset, size_t count, size_t element_size,
-                  const std::string& where) {
-  if (buffer_view < 0 || size_t(buffer_view) >= m.bufferViews.size()) fail(where + ": bufferView " + std::to_string(buffer_view) + " out of range");
+View checked_view(const tinygltf::Model& m, int buffer_view, size_t byte_offset, size_t count,
+                  size_t element_size, const std::string& where) {
+  if (buffer_view < 0 || size_t(buffer_view) >= m.bufferViews.size())
+    fail(where + ": bufferView " + std::to_string(buffer_view) + " out of range");
   const tinygltf::BufferView& bv = m.bufferViews[size_t(buffer_view)];
-  if (bv.buffer < 0 || size_t(bv.buffer) >= m.buffers.size()) fail(where + ": buffer " + std::to_string(bv.buffer) + " out of range");
+  if (bv.buffer < 0 || size_t(bv.buffer) >= m.buffers.size())
+    fail(where + ": buffer " + std::to_string(bv.buffer) + " out of range");
   const tinygltf::Buffer& buffer = m.buffers[size_t(bv.buffer)];
   if (bv.byteOffset > buffer.data.size() || bv.byteLength > buffer.data.size() - bv.byteOffset)
-    fail(where + ": bufferView " + std::to_string(buffer_view) + " lies outside its buffer (" + std::to_string(buffer.data.size()) + " bytes)");
+    fail(where + ": bufferView " + std::to_string(buffer_view) + " lies outside its buffer (" +
+         std::to_string(buffer.data.size()) + " bytes)");
   const size_t stride = bv.byteStride ? bv.byteStride : element_size;
-  if (stride < element_size) fail(where + ": byteStride " + std::to_string(stride) + " is smaller than an element");
+  if (stride < element_size)
+    fail(where + ": byteStride " + std::to_string(stride) + " is smaller than an element");
   if (count > 0 && (byte_offset > bv.byteLength || (count - 1) > (bv.byteLength - byte_offset) / stride ||
                     (count - 1) * stride + element_size > bv.byteLength - byte_offset))
-    fail(where + ": " + std::to_string(count) + " elements do not fit in bufferView " + std::to_string(buffer_view));
+    fail(where + ": " + std::to_string(count) + " elements do not fit in bufferView " +
+         std::to_string(buffer_view));
   return {buffer.data.data() + bv.byteOffset + byte_offset, stride};
 }
 
@@ -87,7 +94,8 @@ void spend_unstored(uint64_t values, const std::string& where) {
   unstored_values += values;
   if (unstored_values > kMaxUnstoredValues)
     fail(where + ": the file asks for more than " + std::to_string(kMaxUnstoredValues) +
-         " values that it does not store (accessors without a bufferView), the limit", Result::too_large);
+             " values that it does not store (accessors without a bufferView), the limit",
+         Result::too_large);
 }
 
 double component_value(const uint8_t* p, int type, bool normalized) {
@@ -101,7 +109,8 @@ double component_value(const uint8_t* p, int type, bool normalized) {
       const double v = double(int8_t(*p));
       return normalized ? std::max(v / 127.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? double(*p) / 255.0 : double(*p);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return normalized ? double(*p) / 255.0 : double(*p);
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
       int16_t v;
       std::memcpy(&v, p, 2);
@@ -123,38 +132,52 @@ double component_value(const uint8_t* p, int type, bool normalized) {
 
 // Reads accessor `index` as doubles, `components` per element (its type must have that many), with
 // sparse substitution. `what` names it in messages ("meshes[0].primitives[1].attributes.POSITION").
-std::vector<double> read_accessor(const tinygltf::Model& m, int index, int components, const std::string& what,
-                                  const std::string& where_prefix = "") {
-  if (index < 0 || size_t(index) >= m.accessors.size()) fail(what + ": accessor " + std::to_string(index) + " out of range");
+std::vector<double> read_accessor(const tinygltf::Model& m, int index, int components,
+                                  const std::string& what, const std::string& where_prefix = "") {
+  if (index < 0 || size_t(index) >= m.accessors.size())
+    fail(what + ": accessor " + std::to_string(index) + " out of range");
   const tinygltf::Accessor& a = m.accessors[size_t(index)];
   const std::string where = where_prefix + "accessors[" + std::to_string(index) + "] (" + what + ")";
   if (components_of(a.type) != components)
-    fail(where + ": has " + std::to_string(components_of(a.type)) + " components, expected " + std::to_string(components));
+    fail(where + ": has " + std::to_string(components_of(a.type)) + " components, expected " +
+         std::to_string(components));
   const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
   if (csize <= 0) fail(where + ": unknown componentType " + std::to_string(a.componentType));
-  if (a.count > (size_t(1) << 28)) fail(where + ": count " + std::to_string(a.count) + " is too large", Result::too_large);
+  if (a.count > (size_t(1) << 28))
+    fail(where + ": count " + std::to_string(a.count) + " is too large", Result::too_large);
   const size_t element = size_t(csize) * size_t(components);
   // Bounded loading (docs/conventions.md): an accessor with a buffer view is checked against its bytes
   // before anything is allocated; one without (zeros, maybe sparse) spends the file's budget of
   // values that it does not store.
   View v;
-  if (a.bufferView >= 0) v = checked_view(m, a.bufferView, a.byteOffset, a.count, element, where);
-  else spend_unstored(a.count * size_t(components), where);
+  if (a.bufferView >= 0)
+    v = checked_view(m, a.bufferView, a.byteOffset, a.count, element, where);
+  else
+    spend_unstored(a.count * size_t(components), where);
   std::vector<double> out(a.count * size_t(components), 0.0);
   if (a.bufferView >= 0) {
     for (size_t i = 0; i < a.count; ++i)
       for (int c = 0; c < components; ++c)
-        out[i * size_t(components) + size_t(c)] = component_value(v.base + i * v.stride + size_t(c) * size_t(csize), a.componentType, a.normalized);
+        out[i * size_t(components) + size_t(c)] =
+            component_value(v.base + i * v.stride + size_t(c) * size_t(csize), a.componentType, a.normalized);
   }
   if (a.sparse.isSparse) {
     const size_t n = size_t(std::max(0, a.sparse.count));
-    const int isize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
-    if (isize <= 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) fail(where + ": bad sparse index type");
-    const View iv = checked_view(m, a.sparse.indices.bufferView, size_t(std::max(0, a.sparse.indices.byteOffset)), n, size_t(isize), where + ".sparse.indices");
-    const View vv = checked_view(m, a.sparse.values.bufferView, size_t(std::max(0, a.sparse.values.byteOffset)), n, element, where + ".sparse.values");
+    const int isize =
+        tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
+    if (isize <= 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+      fail(where + ": bad sparse index type");
+    const View iv =
+        checked_view(m, a.sparse.indices.bufferView, size_t(std::max(0, a.sparse.indices.byteOffset)), n,
+                     size_t(isize), where + ".sparse.indices");
+    const View vv =
+        checked_view(m, a.sparse.values.bufferView, size_t(std::max(0, a.sparse.values.byteOffset)), n,
+                     element, where + ".sparse.values");
     for (size_t k = 0; k < n; ++k) {
-      const double target = component_value(iv.base + k * size_t(isize), a.sparse.indices.componentType, false);
-      if (!(target >= 0 && target < double(a.count))) fail(where + ": sparse index " + std::to_string(uint64_t(target)) + " out of range");
+      const double target =
+          component_value(iv.base + k * size_t(isize), a.sparse.indices.componentType, false);
+      if (!(target >= 0 && target < double(a.count)))
+        fail(where + ": sparse index " + std::to_string(uint64_t(target)) + " out of range");
       for (int c = 0; c < components; ++c)
         out[size_t(target) * size_t(components) + size_t(c)] =
             component_value(vv.base + k * element + size_t(c) * size_t(csize), a.componentType, a.normalized);
@@ -195,8 +218,8 @@ struct PrimitiveSource {
     if (a < 0) return false;
     dst = to_floats(read_accessor(m, a, components, where + ".attributes." + name));
     if (dst.size() != size_t(out.vertex_count) * size_t(components))
-      fail(where + ".attributes." + name + ": " + std::to_string(dst.size() / size_t(components)) + " elements, but POSITION has " +
-           std::to_string(out.vertex_count));
+      fail(where + ".attributes." + name + ": " + std::to_string(dst.size() / size_t(components)) +
+           " elements, but POSITION has " + std::to_string(out.vertex_count));
     return true;
   }
 };
@@ -213,12 +236,15 @@ void read_attributes(const PrimitiveSource& s) {
   s.read_matching("TEXCOORD_1", 2, out.uv1);
   if (s.attribute("COLOR_0") >= 0) {
     const int a = s.attribute("COLOR_0");
-    const int n = components_of(m.accessors.size() > size_t(a) ? m.accessors[size_t(a)].type : TINYGLTF_TYPE_VEC4);
+    const int n =
+        components_of(m.accessors.size() > size_t(a) ? m.accessors[size_t(a)].type : TINYGLTF_TYPE_VEC4);
     std::vector<float> c;
     s.read_matching("COLOR_0", n == 3 ? 3 : 4, c);
     if (n == 3) {
       out.color0.resize(size_t(out.vertex_count) * 4);
-      for (size_t v = 0; v < out.vertex_count; ++v) out.color0[4 * v] = c[3 * v], out.color0[4 * v + 1] = c[3 * v + 1], out.color0[4 * v + 2] = c[3 * v + 2], out.color0[4 * v + 3] = 1;
+      for (size_t v = 0; v < out.vertex_count; ++v)
+        out.color0[4 * v] = c[3 * v], out.color0[4 * v + 1] = c[3 * v + 1],
+                       out.color0[4 * v + 2] = c[3 * v + 2], out.color0[4 * v + 3] = 1;
     } else {
       out.color0 = std::move(c);
     }
@@ -227,7 +253,9 @@ void read_attributes(const PrimitiveSource& s) {
     size_t clamped = 0;
     for (float& b : out.wrinkle_bias)
       if (b < -1 || b > 1) b = std::clamp(b, -1.0f, 1.0f), ++clamped;
-    if (clamped) warnings.push_back(where + ": " + std::to_string(clamped) + " _WRINKLE_BIAS values outside [-1, 1] clamped");
+    if (clamped)
+      warnings.push_back(where + ": " + std::to_string(clamped) +
+                         " _WRINKLE_BIAS values outside [-1, 1] clamped");
   }
 }
 
@@ -240,7 +268,8 @@ void read_skin(const PrimitiveSource& s) {
   for (int set = 0; set < 2; ++set) {
     const std::string j = "JOINTS_" + std::to_string(set), w = "WEIGHTS_" + std::to_string(set);
     if (s.attribute(j.c_str()) < 0 && s.attribute(w.c_str()) < 0) break;
-    if (s.attribute(j.c_str()) < 0 || s.attribute(w.c_str()) < 0) fail(where + ": " + j + " and " + w + " must come together");
+    if (s.attribute(j.c_str()) < 0 || s.attribute(w.c_str()) < 0)
+      fail(where + ": " + j + " and " + w + " must come together");
     const int ja = s.attribute(j.c_str());
     const int jt = m.accessors.size() > size_t(ja) ? m.accessors[size_t(ja)].componentType : -1;
     if (jt != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && jt != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
@@ -254,8 +283,10 @@ void read_skin(const PrimitiveSource& s) {
     for (size_t v = 0; v < out.vertex_count; ++v) {
       for (uint32_t k = 0; k < out.influences; ++k) {
         const bool old = k < out.influences - 4;
-        merged_j[v * out.influences + k] = old ? out.joints[v * (out.influences - 4) + k] : uint16_t(joints[4 * v + (k - (out.influences - 4))]);
-        merged_w[v * out.influences + k] = old ? out.weights[v * (out.influences - 4) + k] : weights[4 * v + (k - (out.influences - 4))];
+        merged_j[v * out.influences + k] = old ? out.joints[v * (out.influences - 4) + k]
+                                               : uint16_t(joints[4 * v + (k - (out.influences - 4))]);
+        merged_w[v * out.influences + k] =
+            old ? out.weights[v * (out.influences - 4) + k] : weights[4 * v + (k - (out.influences - 4))];
       }
     }
     out.joints = std::move(merged_j);
@@ -281,8 +312,11 @@ void read_skin(const PrimitiveSource& s) {
       renormalised += std::fabs(sum - 1.0) > 1e-2;  // worth a word
     }
     if (renormalised)
-      warnings.push_back(where + ": skin weights of " + std::to_string(renormalised) + " vertices summed to more than 1e-2 away from 1; renormalised");
-    if (empty) warnings.push_back(where + ": " + std::to_string(empty) + " vertices had no skin weight; they follow their first joint");
+      warnings.push_back(where + ": skin weights of " + std::to_string(renormalised) +
+                         " vertices summed to more than 1e-2 away from 1; renormalised");
+    if (empty)
+      warnings.push_back(where + ": " + std::to_string(empty) +
+                         " vertices had no skin weight; they follow their first joint");
   }
 }
 
@@ -294,11 +328,14 @@ void read_morphs(const PrimitiveSource& s) {
   const std::string& where = s.where;
   for (size_t t = 0; t < p.targets.size(); ++t) {
     auto it = p.targets[t].find("POSITION");
-    if (it == p.targets[t].end()) spend_unstored(uint64_t(out.vertex_count) * 3, where + ".targets[" + std::to_string(t) + "]");
+    if (it == p.targets[t].end())
+      spend_unstored(uint64_t(out.vertex_count) * 3, where + ".targets[" + std::to_string(t) + "]");
     std::vector<float> delta(size_t(out.vertex_count) * 3, 0.0f);
     if (it != p.targets[t].end()) {
-      delta = to_floats(read_accessor(m, it->second, 3, where + ".targets[" + std::to_string(t) + "].POSITION"));
-      if (delta.size() != size_t(out.vertex_count) * 3) fail(where + ".targets[" + std::to_string(t) + "].POSITION: count differs from POSITION");
+      delta =
+          to_floats(read_accessor(m, it->second, 3, where + ".targets[" + std::to_string(t) + "].POSITION"));
+      if (delta.size() != size_t(out.vertex_count) * 3)
+        fail(where + ".targets[" + std::to_string(t) + "].POSITION: count differs from POSITION");
     }
     out.morph_positions.push_back(std::move(delta));
   }
@@ -314,10 +351,13 @@ void read_indices(const PrimitiveSource& s) {
   std::vector<uint32_t> idx;
   if (p.indices >= 0) {
     const int it = m.accessors.size() > size_t(p.indices) ? m.accessors[size_t(p.indices)].componentType : -1;
-    if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+    if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       fail(where + ".indices: indices must be unsigned integers");
     for (double v : read_accessor(m, p.indices, 1, where + ".indices")) {
-      if (v >= double(out.vertex_count)) fail(where + ".indices: index " + std::to_string(uint64_t(v)) + " out of range (" + std::to_string(out.vertex_count) + " vertices)");
+      if (v >= double(out.vertex_count))
+        fail(where + ".indices: index " + std::to_string(uint64_t(v)) + " out of range (" +
+             std::to_string(out.vertex_count) + " vertices)");
       idx.push_back(uint32_t(v));
     }
   } else {
@@ -325,21 +365,25 @@ void read_indices(const PrimitiveSource& s) {
     for (uint32_t i = 0; i < out.vertex_count; ++i) idx[i] = i;
   }
   if (p.mode == TINYGLTF_MODE_TRIANGLES) {
-    if (idx.size() % 3) warnings.push_back(where + ": " + std::to_string(idx.size() % 3) + " trailing indices ignored");
+    if (idx.size() % 3)
+      warnings.push_back(where + ": " + std::to_string(idx.size() % 3) + " trailing indices ignored");
     idx.resize(idx.size() / 3 * 3);
     out.indices = std::move(idx);
   } else if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     for (size_t i = 0; i + 2 < idx.size(); ++i) {
-      if (i % 2 == 0) out.indices.insert(out.indices.end(), {idx[i], idx[i + 1], idx[i + 2]});
-      else out.indices.insert(out.indices.end(), {idx[i + 1], idx[i], idx[i + 2]});
+      if (i % 2 == 0)
+        out.indices.insert(out.indices.end(), {idx[i], idx[i + 1], idx[i + 2]});
+      else
+        out.indices.insert(out.indices.end(), {idx[i + 1], idx[i], idx[i + 2]});
     }
   } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-    for (size_t i = 1; i + 1 < idx.size(); ++i) out.indices.insert(out.indices.end(), {idx[0], idx[i], idx[i + 1]});
+    for (size_t i = 1; i + 1 < idx.size(); ++i)
+      out.indices.insert(out.indices.end(), {idx[0], idx[i], idx[i + 1]});
   }
 }
 
-void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, const std::string& where, Primitive& out,
-                       std::vector<std::string>& warnings) {
+void convert_primitive(const tinygltf::Model& m, const tinygltf::Primitive& p, const std::string& where,
+                       Primitive& out, std::vector<std::string>& warnings) {
   const PrimitiveSource s{m, p, where, out, warnings};
   const int position = s.attribute("POSITION");
   if (position < 0) fail(where + ": has no POSITION attribute");
@@ -361,7 +405,8 @@ constexpr uint64_t kMaxExternalBytes = uint64_t(4) << 30;
 struct ExternalFiles {
   std::string base_dir;
   uint64_t bytes;
-  std::map<std::filesystem::path, uint64_t> lengths;  // each buffer file's smallest byteLength (5,000 buffers: no quadratic scan)
+  std::map<std::filesystem::path, uint64_t>
+      lengths;  // each buffer file's smallest byteLength (5,000 buffers: no quadratic scan)
 };
 
 bool external_exists(const std::string& path, void*) {
@@ -383,19 +428,26 @@ bool read_external(std::vector<unsigned char>* out, std::string* err, const std:
   const auto [b, f] = std::mismatch(base.begin(), base.end(), file.begin(), file.end());
   const char* allow = std::getenv("WRINKLES_ALLOW_OUTSIDE_URIS");
   if (b != base.end() && !(allow && std::string(allow) == "1")) {
-    if (err) *err = "refers to a file outside the glTF file's folder (absolute, or climbing out with \"..\"); set WRINKLES_ALLOW_OUTSIDE_URIS=1 to allow it";
+    if (err)
+      *err =
+          "refers to a file outside the glTF file's folder (absolute, or climbing out with \"..\"); set WRINKLES_ALLOW_OUTSIDE_URIS=1 to allow it";
     return false;
   }
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) return refuse(err, std::strerror(errno));
-  const char* kind = S_ISDIR(st.st_mode) ? "a folder" : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)" : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
-                     : S_ISSOCK(st.st_mode) ? "a socket" : nullptr;
+  const char* kind = S_ISDIR(st.st_mode)                          ? "a folder"
+                     : S_ISFIFO(st.st_mode)                       ? "a FIFO (named pipe)"
+                     : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                     : S_ISSOCK(st.st_mode)                       ? "a socket"
+                                                                  : nullptr;
   if (kind) return refuse(err, std::string("is ") + kind + ", not a file");
   uint64_t size = uint64_t(st.st_size);
-  if (const auto it = files.lengths.find(file); it != files.lengths.end() && it->second < size) size = it->second;  // read up to its byteLength
+  if (const auto it = files.lengths.find(file); it != files.lengths.end() && it->second < size)
+    size = it->second;  // read up to its byteLength
   files.bytes += size;
   if (files.bytes > kMaxExternalBytes)
-    return refuse(err, "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) + " MiB (each use of a file counts)");
+    return refuse(err, "the external files add up to more than " + std::to_string(kMaxExternalBytes >> 20) +
+                           " MiB (each use of a file counts)");
   std::ifstream in(path, std::ios::binary);
   if (!in) return refuse(err, std::strerror(errno));
   out->resize(size_t(size));
@@ -415,16 +467,19 @@ void load_model_memory(std::span<const uint8_t> input, const std::string& base_d
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
   ExternalFiles files{base_dir, 0, {}};
-  for (const auto& [uri, length] : prepared.buffer_lengths)
-  {
-    auto [it, fresh] = files.lengths.emplace(std::filesystem::absolute(std::filesystem::path(base_dir) / uri).lexically_normal(), length);
+  for (const auto& [uri, length] : prepared.buffer_lengths) {
+    auto [it, fresh] = files.lengths.emplace(
+        std::filesystem::absolute(std::filesystem::path(base_dir) / uri).lexically_normal(), length);
     if (!fresh) it->second = std::min(it->second, length);
   }
   loader.SetFsCallbacks({external_exists, tinygltf::ExpandFilePath, read_external, nullptr, &files});
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
-                         : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), base_dir);
+  const bool ok =
+      binary
+          ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
+          : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                       unsigned(bytes.size()), base_dir);
   if (!ok) {
     // tinygltf's words name no glTF path: say where the file breaks glTF's rules when that can be found.
     if (std::string where = detail::explain_refusal(prepared.json, err); !where.empty()) fail(where);
@@ -460,13 +515,15 @@ Status load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
     for (std::string& w : scene.warnings) w = detail::printable(w);
   } catch (const Failure& f) {
     scene = Scene{};
-    return Status::failure(f.status.code, detail::shortened(name + ": " + detail::printable(f.status.message)));
+    return Status::failure(f.status.code,
+                           detail::shortened(name + ": " + detail::printable(f.status.message)));
   } catch (const std::bad_alloc&) {
     scene = Scene{};
     return Status::failure(Result::too_large, name + ": out of memory");
   } catch (const std::exception& e) {
     scene = Scene{};
-    return Status::failure(Result::invalid_data, detail::shortened(name + ": " + detail::printable(one_line(e.what()))));
+    return Status::failure(Result::invalid_data,
+                           detail::shortened(name + ": " + detail::printable(one_line(e.what()))));
   }
   return {};
 }
@@ -476,7 +533,8 @@ Status load_gltf(const std::string& path, Scene& scene) {
   return load_gltf_with(path, scene, [&](tinygltf::Model& m) { load_model(path, m); });
 }
 
-Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir, Scene& scene) {
+Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir,
+                        Scene& scene) {
   return load_gltf_with(name, scene, [&](tinygltf::Model& m) { load_model_memory(bytes, base_dir, m); });
 }
 
@@ -497,15 +555,21 @@ void convert_nodes(const tinygltf::Model& m, Scene& scene) {
       n.has_matrix = true;
       for (int k = 0; k < 16; ++k) n.matrix[size_t(k)] = float(src.matrix[size_t(k)]);
     }
-    if (src.translation.size() == 3) for (int k = 0; k < 3; ++k) n.translation[k] = float(src.translation[size_t(k)]);
-    if (src.rotation.size() == 4) for (int k = 0; k < 4; ++k) n.rotation[k] = float(src.rotation[size_t(k)]);
-    if (src.scale.size() == 3) for (int k = 0; k < 3; ++k) n.scale[k] = float(src.scale[size_t(k)]);
+    if (src.translation.size() == 3)
+      for (int k = 0; k < 3; ++k) n.translation[k] = float(src.translation[size_t(k)]);
+    if (src.rotation.size() == 4)
+      for (int k = 0; k < 4; ++k) n.rotation[k] = float(src.rotation[size_t(k)]);
+    if (src.scale.size() == 3)
+      for (int k = 0; k < 3; ++k) n.scale[k] = float(src.scale[size_t(k)]);
     for (double w : src.weights) n.weights.push_back(float(w));
-    for (float v : n.matrix) if (!std::isfinite(v)) fail(where + ".matrix: holds NaN or Inf");
-    for (float v : {n.translation[0], n.translation[1], n.translation[2], n.rotation[0], n.rotation[1], n.rotation[2], n.rotation[3], n.scale[0], n.scale[1], n.scale[2]})
+    for (float v : n.matrix)
+      if (!std::isfinite(v)) fail(where + ".matrix: holds NaN or Inf");
+    for (float v : {n.translation[0], n.translation[1], n.translation[2], n.rotation[0], n.rotation[1],
+                    n.rotation[2], n.rotation[3], n.scale[0], n.scale[1], n.scale[2]})
       if (!std::isfinite(v)) fail(where + ": TRS holds NaN or Inf");
     for (int c : src.children) {
-      if (c < 0 || size_t(c) >= m.nodes.size()) fail(where + ".children: node " + std::to_string(c) + " out of range");
+      if (c < 0 || size_t(c) >= m.nodes.size())
+        fail(where + ".children: node " + std::to_string(c) + " out of range");
       n.children.push_back(c);
     }
   }
@@ -540,7 +604,9 @@ void convert_roots(const tinygltf::Model& m, Scene& scene) {
   }
   if (scene_index >= 0) {
     for (int r : m.scenes[size_t(scene_index)].nodes) {
-      if (r < 0 || size_t(r) >= scene.nodes.size()) fail("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) + " out of range");
+      if (r < 0 || size_t(r) >= scene.nodes.size())
+        fail("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) +
+             " out of range");
       scene.roots.push_back(r);
     }
   } else {
@@ -556,15 +622,18 @@ void set_anchor(Mesh& mesh) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   std::vector<double> weight;
   for (const Primitive& p : mesh.primitives) {
-    for (size_t i = 0; i < p.positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+    for (size_t i = 0; i < p.positions.size(); ++i)
+      lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
     for (size_t k = 0; k < p.joints.size(); ++k) {
       if (p.joints[k] >= weight.size()) weight.resize(size_t(p.joints[k]) + 1, 0.0);
       weight[p.joints[k]] += p.weights[k];
     }
   }
-  for (int k = 0; k < 3; ++k) mesh.anchor[k] = lo[k] <= hi[k] ? float(0.5 * (double(lo[k]) + double(hi[k]))) : 0.0f;
+  for (int k = 0; k < 3; ++k)
+    mesh.anchor[k] = lo[k] <= hi[k] ? float(0.5 * (double(lo[k]) + double(hi[k]))) : 0.0f;
   for (size_t j = 0; j < weight.size(); ++j)
-    if (weight[j] > 0 && (mesh.anchor_joint < 0 || weight[j] > weight[size_t(mesh.anchor_joint)])) mesh.anchor_joint = int(j);
+    if (weight[j] > 0 && (mesh.anchor_joint < 0 || weight[j] > weight[size_t(mesh.anchor_joint)]))
+      mesh.anchor_joint = int(j);
 }
 
 void convert_meshes(const tinygltf::Model& m, Scene& scene) {
@@ -575,11 +644,13 @@ void convert_meshes(const tinygltf::Model& m, Scene& scene) {
     const tinygltf::Value& names = m.meshes[i].extras.Get("targetNames");  // Blender and others write these
     if (names.IsArray())
       for (size_t k = 0; k < names.ArrayLen(); ++k)
-        mesh.target_names.push_back(names.Get(int(k)).IsString() ? names.Get(int(k)).Get<std::string>() : std::string());
+        mesh.target_names.push_back(names.Get(int(k)).IsString() ? names.Get(int(k)).Get<std::string>()
+                                                                 : std::string());
     for (size_t p = 0; p < m.meshes[i].primitives.size(); ++p) {
       const tinygltf::Primitive& src = m.meshes[i].primitives[p];
       const std::string where = "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]";
-      if (src.mode != TINYGLTF_MODE_TRIANGLES && src.mode != TINYGLTF_MODE_TRIANGLE_STRIP && src.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      if (src.mode != TINYGLTF_MODE_TRIANGLES && src.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+          src.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
         scene.warnings.push_back(where + ": mode " + std::to_string(src.mode) + " (points or lines) skipped");
         ++mesh.skipped_primitives;
         Primitive skipped;
@@ -606,15 +677,19 @@ void convert_skins(const tinygltf::Model& m, Scene& scene) {
     Skin skin;
     skin.name = src.name;
     skin.skeleton = src.skeleton;
-    if (skin.skeleton >= int(m.nodes.size())) fail(where + ".skeleton: node " + std::to_string(skin.skeleton) + " out of range");
+    if (skin.skeleton >= int(m.nodes.size()))
+      fail(where + ".skeleton: node " + std::to_string(skin.skeleton) + " out of range");
     for (int j : src.joints) {
-      if (j < 0 || size_t(j) >= m.nodes.size()) fail(where + ".joints: node " + std::to_string(j) + " out of range");
+      if (j < 0 || size_t(j) >= m.nodes.size())
+        fail(where + ".joints: node " + std::to_string(j) + " out of range");
       skin.joints.push_back(j);
     }
     skin.inverse_bind.assign(skin.joints.size(), identity4());
     if (src.inverseBindMatrices >= 0) {
-      const std::vector<double> ibm = read_accessor(m, src.inverseBindMatrices, 16, where + ".inverseBindMatrices");
-      if (ibm.size() < 16 * skin.joints.size()) fail(where + ".inverseBindMatrices: fewer matrices than joints");
+      const std::vector<double> ibm =
+          read_accessor(m, src.inverseBindMatrices, 16, where + ".inverseBindMatrices");
+      if (ibm.size() < 16 * skin.joints.size())
+        fail(where + ".inverseBindMatrices: fewer matrices than joints");
       for (size_t j = 0; j < skin.joints.size(); ++j)
         for (size_t k = 0; k < 16; ++k) skin.inverse_bind[j][k] = float(ibm[16 * j + k]);
     }
@@ -632,14 +707,16 @@ void check_skinned_joints(Scene& scene) {
       const Primitive& prim = mesh.primitives[p];
       if (!prim.influences) continue;
       if (n.skin < 0) {
-        scene.warnings.push_back("nodes[" + std::to_string(i) + "]: mesh " + std::to_string(n.mesh) + " has joints but the node has no skin; not skinned");
+        scene.warnings.push_back("nodes[" + std::to_string(i) + "]: mesh " + std::to_string(n.mesh) +
+                                 " has joints but the node has no skin; not skinned");
         break;
       }
       const size_t joints = scene.skins[size_t(n.skin)].joints.size();
       for (size_t k = 0; k < prim.joints.size(); ++k)
         if (prim.weights[k] > 0 && prim.joints[k] >= joints)
-          fail("meshes[" + std::to_string(n.mesh) + "].primitives[" + std::to_string(p) + "]: joint " + std::to_string(prim.joints[k]) +
-               " out of range for skins[" + std::to_string(n.skin) + "] (" + std::to_string(joints) + " joints)");
+          fail("meshes[" + std::to_string(n.mesh) + "].primitives[" + std::to_string(p) + "]: joint " +
+               std::to_string(prim.joints[k]) + " out of range for skins[" + std::to_string(n.skin) + "] (" +
+               std::to_string(joints) + " joints)");
     }
   }
 }
@@ -657,12 +734,17 @@ void convert_animations(const tinygltf::Model& m, Scene& scene) {
       for (size_t k = 1; k < sampler.input.size(); ++k)
         if (sampler.input[k] < sampler.input[k - 1]) fail(sw + ".input: key times decrease");
       const std::string& interp = src.samplers[s].interpolation;
-      if (interp == "STEP") sampler.interpolation = AnimationInterpolation::step;
-      else if (interp == "CUBICSPLINE") sampler.interpolation = AnimationInterpolation::cubic_spline;
-      else if (interp == "LINEAR" || interp.empty()) sampler.interpolation = AnimationInterpolation::linear;
-      else fail(sw + ".interpolation: \"" + interp + "\" is not one of LINEAR, STEP, CUBICSPLINE");
+      if (interp == "STEP")
+        sampler.interpolation = AnimationInterpolation::step;
+      else if (interp == "CUBICSPLINE")
+        sampler.interpolation = AnimationInterpolation::cubic_spline;
+      else if (interp == "LINEAR" || interp.empty())
+        sampler.interpolation = AnimationInterpolation::linear;
+      else
+        fail(sw + ".interpolation: \"" + interp + "\" is not one of LINEAR, STEP, CUBICSPLINE");
       const int out = src.samplers[s].output;
-      const int comps = out >= 0 && size_t(out) < m.accessors.size() ? components_of(m.accessors[size_t(out)].type) : 1;
+      const int comps =
+          out >= 0 && size_t(out) < m.accessors.size() ? components_of(m.accessors[size_t(out)].type) : 1;
       if (comps < 1 || comps > 4) fail(sw + ".output: unsupported type");
       sampler.output = to_floats(read_accessor(m, out, comps, sw + ".output"));
       if (!sampler.input.empty()) anim.duration = std::max(anim.duration, sampler.input.back());
@@ -676,12 +758,15 @@ void convert_animations(const tinygltf::Model& m, Scene& scene) {
       bool known = false;
       ch.path = parse_path(src.channels[c].target_path, known);
       if (!known) {
-        scene.warnings.push_back(cw + ".target.path: \"" + src.channels[c].target_path + "\" not supported; channel skipped");
+        scene.warnings.push_back(cw + ".target.path: \"" + src.channels[c].target_path +
+                                 "\" not supported; channel skipped");
         continue;
       }
-      if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size()) fail(cw + ".sampler: " + std::to_string(ch.sampler) + " out of range");
+      if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size())
+        fail(cw + ".sampler: " + std::to_string(ch.sampler) + " out of range");
       if (ch.node < 0) continue;  // no target: nothing to animate
-      if (size_t(ch.node) >= scene.nodes.size()) fail(cw + ".target.node: " + std::to_string(ch.node) + " out of range");
+      if (size_t(ch.node) >= scene.nodes.size())
+        fail(cw + ".target.node: " + std::to_string(ch.node) + " out of range");
       const AnimationSampler& sampler = anim.samplers[size_t(ch.sampler)];
       size_t width = ch.path == AnimationPath::rotation ? 4 : 3;
       if (ch.path == AnimationPath::weights) {
@@ -689,13 +774,15 @@ void convert_animations(const tinygltf::Model& m, Scene& scene) {
         width = n.mesh >= 0 ? scene.meshes[size_t(n.mesh)].default_weights.size() : 0;
         if (width == 0) {
           // Blender 3.4 writes these when shape keys are animated but not exported: nothing to animate.
-          scene.warnings.push_back(cw + ": animates morph weights of a node without morph targets; channel skipped");
+          scene.warnings.push_back(
+              cw + ": animates morph weights of a node without morph targets; channel skipped");
           continue;
         }
       }
       const size_t per_key = width * (sampler.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1);
       if (sampler.output.size() != per_key * sampler.input.size())
-        fail(cw + ": the sampler has " + std::to_string(sampler.output.size()) + " output values, expected " + std::to_string(per_key * sampler.input.size()));
+        fail(cw + ": the sampler has " + std::to_string(sampler.output.size()) + " output values, expected " +
+             std::to_string(per_key * sampler.input.size()));
       anim.channels.push_back(ch);
     }
     scene.animations.push_back(std::move(anim));
@@ -704,11 +791,14 @@ void convert_animations(const tinygltf::Model& m, Scene& scene) {
 
 // A texture reference's KHR_texture_transform as a 2 x 3 matrix (uv' = M * (u, v, 1)): M = T(offset)
 // * R(rotation) * S(scale), as the extension defines it; its texCoord replaces the reference's own.
-void read_texture_transform(const tinygltf::ExtensionMap& extensions, const std::string& where, float (&uv)[2][3], int& texcoord) {
+void read_texture_transform(const tinygltf::ExtensionMap& extensions, const std::string& where,
+                            float (&uv)[2][3], int& texcoord) {
   const auto t = extensions.find("KHR_texture_transform");
   if (t == extensions.end()) return;
   const tinygltf::Value& e = t->second;
-  auto number = [](const tinygltf::Value& v, double fallback) { return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback; };
+  auto number = [](const tinygltf::Value& v, double fallback) {
+    return v.IsNumber() || v.IsInt() || v.IsReal() ? v.GetNumberAsDouble() : fallback;
+  };
   const tinygltf::Value &offset = e.Get("offset"), &scale = e.Get("scale");
   const double ox = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(0), 0) : 0;
   const double oy = offset.IsArray() && offset.ArrayLen() == 2 ? number(offset.Get(1), 0) : 0;
@@ -717,7 +807,8 @@ void read_texture_transform(const tinygltf::ExtensionMap& extensions, const std:
   const double r = number(e.Get("rotation"), 0);
   if (e.Has("texCoord")) {
     const double n = number(e.Get("texCoord"), 0);
-    if (!(n >= 0 && n <= 1e6) || n != std::floor(n)) fail(where + ".extensions.KHR_texture_transform.texCoord: not a texture coordinate set number");
+    if (!(n >= 0 && n <= 1e6) || n != std::floor(n))
+      fail(where + ".extensions.KHR_texture_transform.texCoord: not a texture coordinate set number");
     texcoord = int(n);
   }
   const double values[6] = {std::cos(r) * sx, std::sin(r) * sy, ox, -std::sin(r) * sx, std::cos(r) * sy, oy};
@@ -728,7 +819,8 @@ void read_texture_transform(const tinygltf::ExtensionMap& extensions, const std:
 
 // Materials and the textures' images.
 void convert_materials(const tinygltf::Model& m, Scene& scene) {
-  for (const tinygltf::Texture& t : m.textures) scene.texture_images.push_back(t.source >= 0 && size_t(t.source) < m.images.size() ? t.source : -1);
+  for (const tinygltf::Texture& t : m.textures)
+    scene.texture_images.push_back(t.source >= 0 && size_t(t.source) < m.images.size() ? t.source : -1);
   for (size_t i = 0; i < m.materials.size(); ++i) {
     Material mat;
     mat.name = m.materials[i].name;
@@ -738,22 +830,29 @@ void convert_materials(const tinygltf::Model& m, Scene& scene) {
     const tinygltf::PbrMetallicRoughness& pbr = m.materials[i].pbrMetallicRoughness;
     for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) {
       mat.base_color[k] = float(pbr.baseColorFactor[k]);
-      if (!std::isfinite(mat.base_color[k])) fail("materials[" + std::to_string(i) + "].pbrMetallicRoughness.baseColorFactor: holds NaN or Inf");
+      if (!std::isfinite(mat.base_color[k]))
+        fail("materials[" + std::to_string(i) + "].pbrMetallicRoughness.baseColorFactor: holds NaN or Inf");
     }
     mat.base_color_texture = pbr.baseColorTexture.index;
     if (pbr.baseColorTexture.index >= 0 && size_t(pbr.baseColorTexture.index) < scene.texture_images.size())
       mat.base_color_image = scene.texture_images[size_t(pbr.baseColorTexture.index)];
     const std::string where = "materials[" + std::to_string(i) + "]";
-    read_texture_transform(m.materials[i].normalTexture.extensions, where + ".normalTexture", mat.normal_uv, mat.normal_texcoord);
+    read_texture_transform(m.materials[i].normalTexture.extensions, where + ".normalTexture", mat.normal_uv,
+                           mat.normal_texcoord);
     mat.base_color_texcoord = pbr.baseColorTexture.texCoord;
-    read_texture_transform(pbr.baseColorTexture.extensions, where + ".pbrMetallicRoughness.baseColorTexture", mat.base_color_uv, mat.base_color_texcoord);
+    read_texture_transform(pbr.baseColorTexture.extensions, where + ".pbrMetallicRoughness.baseColorTexture",
+                           mat.base_color_uv, mat.base_color_texcoord);
     for (int* texcoord : {&mat.normal_texcoord, &mat.base_color_texcoord})
       if (*texcoord < 0 || *texcoord > 1) {
-        scene.warnings.push_back(where + ": a texture reads TEXCOORD_" + std::to_string(*texcoord) + "; wrinkles reads TEXCOORD_0 and TEXCOORD_1, so TEXCOORD_0 is used");
+        scene.warnings.push_back(where + ": a texture reads TEXCOORD_" + std::to_string(*texcoord) +
+                                 "; wrinkles reads TEXCOORD_0 and TEXCOORD_1, so TEXCOORD_0 is used");
         *texcoord = 0;
       }
-    if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size()) mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
-    else if (mat.normal_texture >= 0) scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " + std::to_string(mat.normal_texture) + " out of range");
+    if (mat.normal_texture >= 0 && size_t(mat.normal_texture) < scene.texture_images.size())
+      mat.normal_image = scene.texture_images[size_t(mat.normal_texture)];
+    else if (mat.normal_texture >= 0)
+      scene.warnings.push_back("materials[" + std::to_string(i) + "].normalTexture: texture " +
+                               std::to_string(mat.normal_texture) + " out of range");
     scene.materials.push_back(mat);
   }
 }
@@ -771,11 +870,15 @@ void convert_images(const tinygltf::Model& m, Scene& scene) {
     img.embedded = src.bufferView >= 0 || data_uri;
     img.bytes = src.image;
     if (src.bufferView >= 0) {
-      const size_t length = size_t(src.bufferView) < m.bufferViews.size() ? m.bufferViews[size_t(src.bufferView)].byteLength : 0;
-      const View v = checked_view(m, src.bufferView, 0, length ? 1 : 0, length, "images[" + std::to_string(scene.images.size()) + "]");
+      const size_t length = size_t(src.bufferView) < m.bufferViews.size()
+                                ? m.bufferViews[size_t(src.bufferView)].byteLength
+                                : 0;
+      const View v = checked_view(m, src.bufferView, 0, length ? 1 : 0, length,
+                                  "images[" + std::to_string(scene.images.size()) + "]");
       img.bytes.assign(v.base, v.base + length);
     }
-    if (img.bytes.empty()) scene.warnings.push_back("image \"" + (src.name.empty() ? src.uri : src.name) + "\" could not be read");
+    if (img.bytes.empty())
+      scene.warnings.push_back("image \"" + (src.name.empty() ? src.uri : src.name) + "\" could not be read");
     scene.images.push_back(std::move(img));
   }
 }

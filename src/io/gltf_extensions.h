@@ -24,7 +24,7 @@ namespace wr::io::detail {
 
 // The extensions a file may require. Any other name in extensionsRequired refuses the file.
 inline constexpr const char* kSupportedRequired[] = {"KHR_mesh_quantization", "EXT_meshopt_compression",
-                                                    "KHR_draco_mesh_compression", "KHR_texture_transform"};
+                                                     "KHR_draco_mesh_compression", "KHR_texture_transform"};
 
 // A meshopt fallback buffer may be at most this many times the size of the file's other buffers
 // (plus 1 MiB), and never above kMaxDecodedBytes: real files compress 2-8 times. The same bound holds
@@ -36,8 +36,8 @@ inline constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 30;
 inline constexpr uint64_t kDracoFacesPerByte = 8;
 
 struct Prepared {
-  std::vector<uint8_t> bytes;          // what tinygltf parses (the input, or a rewritten copy)
-  std::vector<int> fallback_buffers;   // meshopt fallback buffers that were replaced
+  std::vector<uint8_t> bytes;            // what tinygltf parses (the input, or a rewritten copy)
+  std::vector<int> fallback_buffers;     // meshopt fallback buffers that were replaced
   std::vector<uint64_t> fallback_sizes;  // their byteLength as the file gives it
   // Each external buffer's URI (percent escapes decoded) and byteLength: a file longer than its
   // byteLength is read up to it (glTF allows the longer file).

@@ -67,7 +67,8 @@ void sample(const AnimationSampler& s, size_t width, bool rotation, float t, flo
       for (size_t k = 0; k < width; ++k) out[k] = value(i, 1, k);
     } else {
       const float dt = s.input[i + 1] - s.input[i];
-      for (size_t k = 0; k < width; ++k) out[k] = hermite(value(i, 1, k), value(i, 2, k), value(i + 1, 1, k), value(i + 1, 0, k), u, dt);
+      for (size_t k = 0; k < width; ++k)
+        out[k] = hermite(value(i, 1, k), value(i, 2, k), value(i + 1, 1, k), value(i + 1, 0, k), u, dt);
     }
     if (rotation) normalize_quaternion(out);
     return;
@@ -82,8 +83,9 @@ void sample(const AnimationSampler& s, size_t width, bool rotation, float t, flo
   for (size_t k = 0; k < width; ++k) out[k] = a[k] + (b[k] - a[k]) * u;
 }
 
-Mat4 local_matrix(const Node& n) { return n.has_matrix ? n.matrix : compose_trs(n.translation, n.rotation, n.scale); }
-
+Mat4 local_matrix(const Node& n) {
+  return n.has_matrix ? n.matrix : compose_trs(n.translation, n.rotation, n.scale);
+}
 
 // Column-major 4x4 in double: the joint chain is composed in double so that a character far from
 // the origin, or a centimetre rig under a 0.01 scale, keeps its precision (docs/conventions.md).
@@ -102,7 +104,8 @@ Mat4d local_matrix_d(const Node& n) {
 
 // World transform of `node` at the pose, in double, memoised in `cache` (valid[] marks entries).
 // Iterative (a chain of 10^5 nodes would overflow the stack recursing).
-const Mat4d& world_d(const Scene& scene, const Pose& pose, int node, std::vector<Mat4d>& cache, std::vector<unsigned char>& valid) {
+const Mat4d& world_d(const Scene& scene, const Pose& pose, int node, std::vector<Mat4d>& cache,
+                     std::vector<unsigned char>& valid) {
   thread_local std::vector<int> chain;
   chain.clear();
   for (int k = node; k >= 0 && !valid[size_t(k)]; k = scene.nodes[size_t(k)].parent) chain.push_back(k);
@@ -125,7 +128,8 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose) {
   pose.morph.assign(scene.nodes.size(), {});
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
     const Node& n = scene.nodes[i];
-    if (n.mesh >= 0) pose.morph[i] = n.weights.empty() ? scene.meshes[size_t(n.mesh)].default_weights : n.weights;
+    if (n.mesh >= 0)
+      pose.morph[i] = n.weights.empty() ? scene.meshes[size_t(n.mesh)].default_weights : n.weights;
     if (n.mesh >= 0) pose.morph[i].resize(scene.meshes[size_t(n.mesh)].default_weights.size(), 0.0f);
   }
   if (animation >= 0 && size_t(animation) < scene.animations.size()) {
@@ -135,9 +139,15 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose) {
       const AnimationSampler& s = anim.samplers[size_t(ch.sampler)];
       n.has_matrix = false;  // an animated node is driven by TRS (glTF: animated nodes have no matrix)
       switch (ch.path) {
-        case AnimationPath::translation: sample(s, 3, false, time, n.translation); break;
-        case AnimationPath::rotation: sample(s, 4, true, time, n.rotation); break;
-        case AnimationPath::scale: sample(s, 3, false, time, n.scale); break;
+        case AnimationPath::translation:
+          sample(s, 3, false, time, n.translation);
+          break;
+        case AnimationPath::rotation:
+          sample(s, 4, true, time, n.rotation);
+          break;
+        case AnimationPath::scale:
+          sample(s, 3, false, time, n.scale);
+          break;
         case AnimationPath::weights: {
           std::vector<float>& w = pose.morph[size_t(ch.node)];
           sample(s, w.size(), false, time, w.data());
@@ -185,8 +195,9 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
   if (!skin) {  // positions stay in mesh space, relative to the anchor
     out.display = pose.world[size_t(node_index)];
     for (size_t k = 0; k < 3; ++k)
-      out.display[12 + k] = float(double(out.display[k]) * mesh.anchor[0] + double(out.display[4 + k]) * mesh.anchor[1] +
-                                  double(out.display[8 + k]) * mesh.anchor[2] + double(out.display[12 + k]));
+      out.display[12 + k] =
+          float(double(out.display[k]) * mesh.anchor[0] + double(out.display[4 + k]) * mesh.anchor[1] +
+                double(out.display[8 + k]) * mesh.anchor[2] + double(out.display[12 + k]));
     return out;
   }
   out.skinned = true;
@@ -201,7 +212,8 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
   }
   for (size_t j = 0; j < skin->joints.size() && root == skin->joints.size(); ++j) {
     bool below_a_joint = false;
-    for (int p = scene.nodes[size_t(skin->joints[j])].parent; p >= 0 && !below_a_joint; p = scene.nodes[size_t(p)].parent)
+    for (int p = scene.nodes[size_t(skin->joints[j])].parent; p >= 0 && !below_a_joint;
+         p = scene.nodes[size_t(p)].parent)
       below_a_joint = std::find(skin->joints.begin(), skin->joints.end(), p) != skin->joints.end();
     if (!below_a_joint) root = j;
   }
@@ -235,11 +247,13 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
   }
   // Where the deformed positions go for display: back to the root's place and scale.
   out.display = identity4();
-  for (int k = 0; k < 3; ++k) out.display[size_t(5 * k)] = float(scale), out.display[size_t(12 + k)] = float(origin[k]);
+  for (int k = 0; k < 3; ++k)
+    out.display[size_t(5 * k)] = float(scale), out.display[size_t(12 + k)] = float(origin[k]);
   return out;
 }
 
-void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::vector<std::vector<float>>& positions) {
+void deform_instance(const Scene& scene, int node_index, const Pose& pose,
+                     std::vector<std::vector<float>>& positions) {
   const Node& node = scene.nodes[size_t(node_index)];
   const Mesh& mesh = scene.meshes[size_t(node.mesh)];
   positions.assign(mesh.primitives.size(), {});
@@ -256,7 +270,8 @@ void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::
       // In double from the float inputs, rounded once: a vertex's own rounding is then half a float
       // step of its deformed position, independent of how far the joints carried it.
       double q[3];
-      for (size_t c = 0; c < 3; ++c) q[c] = double(prim.positions[3 * v + c]) - double(skinning.rest_origin[c]);
+      for (size_t c = 0; c < 3; ++c)
+        q[c] = double(prim.positions[3 * v + c]) - double(skinning.rest_origin[c]);
       for (size_t t = 0; t < prim.morph_positions.size() && t < morph.size(); ++t) {
         const double w = morph[t];
         if (w == 0) continue;
@@ -270,7 +285,8 @@ void deform_instance(const Scene& scene, int node_index, const Pose& pose, std::
           if (w == 0 || j >= joint_matrix.size()) continue;
           const Mat4& m = joint_matrix[j];
           for (size_t c = 0; c < 3; ++c)
-            r[c] += w * (double(m[c]) * q[0] + double(m[4 + c]) * q[1] + double(m[8 + c]) * q[2] + double(m[12 + c]));
+            r[c] += w * (double(m[c]) * q[0] + double(m[4 + c]) * q[1] + double(m[8 + c]) * q[2] +
+                         double(m[12 + c]));
         }
         for (size_t c = 0; c < 3; ++c) q[c] = r[c] * inv_scale;
       }

@@ -17,19 +17,34 @@ namespace wr::io {
 
 namespace {
 
-bool is_jpeg(std::span<const uint8_t> b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
-bool is_png(std::span<const uint8_t> b) { return b.size() >= 8 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0; }
+bool is_jpeg(std::span<const uint8_t> b) {
+  return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
+}
+bool is_png(std::span<const uint8_t> b) {
+  return b.size() >= 8 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
+}
 
-Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+                        uint64_t max_pixels) {
   if (bytes.size() > 0x7fffffff) return Status::failure(Result::too_large, name + ": file too large");
   int width = 0, height = 0, channels = 0;
   if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &width, &height, &channels))
-    return Status::failure(Result::invalid_data, name + ": not a readable JPEG file (" + std::string(stbi_failure_reason() ? stbi_failure_reason() : "unknown error") + ")");
+    return Status::failure(Result::invalid_data,
+                           name + ": not a readable JPEG file (" +
+                               std::string(stbi_failure_reason() ? stbi_failure_reason() : "unknown error") +
+                               ")");
   if (width <= 0 || height <= 0) return Status::failure(Result::invalid_data, name + ": a JPEG of no pixels");
-  if (Status e = check_decoded_size(name, uint64_t(width), uint64_t(height), uint64_t(channels), 1, bytes.size(), max_pixels); !e) return e;
+  if (Status e = check_decoded_size(name, uint64_t(width), uint64_t(height), uint64_t(channels), 1,
+                                    bytes.size(), max_pixels);
+      !e)
+    return e;
   int w = 0, h = 0, c = 0;
-  std::unique_ptr<stbi_uc, void (*)(void*)> pixels(stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &c, 0), stbi_image_free);
-  if (!pixels) return Status::failure(Result::invalid_data, name + ": JPEG " + std::string(stbi_failure_reason() ? stbi_failure_reason() : "decoding failed"));
+  std::unique_ptr<stbi_uc, void (*)(void*)> pixels(
+      stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &c, 0), stbi_image_free);
+  if (!pixels)
+    return Status::failure(
+        Result::invalid_data,
+        name + ": JPEG " + std::string(stbi_failure_reason() ? stbi_failure_reason() : "decoding failed"));
   out.width = uint32_t(w), out.height = uint32_t(h), out.channels = uint32_t(c), out.bits = 8;
   out.pixels.assign(pixels.get(), pixels.get() + size_t(w) * size_t(h) * size_t(c));
   return {};
@@ -37,36 +52,45 @@ Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name,
 
 }  // namespace
 
-Status check_decoded_size(const std::string& name, uint64_t width, uint64_t height, uint64_t channels, uint64_t bytes_per_channel,
-                          uint64_t file_bytes, uint64_t max_pixels) {
+Status check_decoded_size(const std::string& name, uint64_t width, uint64_t height, uint64_t channels,
+                          uint64_t bytes_per_channel, uint64_t file_bytes, uint64_t max_pixels) {
   const uint64_t pixels = width * height, decoded = pixels * channels * bytes_per_channel;
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   if (pixels > max_pixels)
-    return Status::failure(Result::too_large, name + ": image too large (" + size + " is " + std::to_string(pixels) + " pixels; the limit is " +
+    return Status::failure(Result::too_large, name + ": image too large (" + size + " is " +
+                                                  std::to_string(pixels) + " pixels; the limit is " +
                                                   std::to_string(max_pixels) + ")");
   if (decoded > kMaxDecodedBytes)
-    return Status::failure(Result::too_large, name + ": image too large (" + size + " decodes to " + std::to_string(decoded) + " bytes; the limit is " +
+    return Status::failure(Result::too_large, name + ": image too large (" + size + " decodes to " +
+                                                  std::to_string(decoded) + " bytes; the limit is " +
                                                   std::to_string(kMaxDecodedBytes) + ")");
   if (decoded > (uint64_t(64) << 20) && decoded > kMaxDecodeRatio * std::max<uint64_t>(file_bytes, 1))
-    return Status::failure(Result::too_large, name + ": its header claims " + size + " (" + std::to_string(decoded) + " bytes decoded) from a file of " +
-                                                  std::to_string(file_bytes) + " bytes, more than " + std::to_string(kMaxDecodeRatio) +
-                                                  " to 1: a truncated file or a decompression bomb");
+    return Status::failure(Result::too_large,
+                           name + ": its header claims " + size + " (" + std::to_string(decoded) +
+                               " bytes decoded) from a file of " + std::to_string(file_bytes) +
+                               " bytes, more than " + std::to_string(kMaxDecodeRatio) +
+                               " to 1: a truncated file or a decompression bomb");
   return {};
 }
 
 Status read_file_bytes(const std::string& path, std::vector<uint8_t>& bytes) {
   bytes.clear();
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Status::failure(Result::io_error, path + ": is a folder, not a file");
+  if (std::filesystem::is_directory(path, ec))
+    return Status::failure(Result::io_error, path + ": is a folder, not a file");
   std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
-  if (!file) return Status::failure(Result::file_not_found, path + ": cannot open (" + std::strerror(errno) + ")");
+  if (!file)
+    return Status::failure(Result::file_not_found, path + ": cannot open (" + std::strerror(errno) + ")");
   uint8_t chunk[65536];
-  for (size_t got; (got = std::fread(chunk, 1, sizeof chunk, file.get())) > 0;) bytes.insert(bytes.end(), chunk, chunk + got);
-  if (std::ferror(file.get())) return Status::failure(Result::io_error, path + ": read error (" + std::strerror(errno) + ")");
+  for (size_t got; (got = std::fread(chunk, 1, sizeof chunk, file.get())) > 0;)
+    bytes.insert(bytes.end(), chunk, chunk + got);
+  if (std::ferror(file.get()))
+    return Status::failure(Result::io_error, path + ": read error (" + std::strerror(errno) + ")");
   return {};
 }
 
-Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+                         uint64_t max_pixels) {
   out = Image{};
   if (bytes.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
   if (is_png(bytes)) return read_png_memory(bytes, name, out, max_pixels);
@@ -79,7 +103,8 @@ Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name
 }
 
 Status write_jpeg(const std::string& path, const ImageView& image, int quality) {
-  if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 || image.bits != 8)
+  if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 ||
+      image.bits != 8)
     return Status::failure(Result::invalid_argument, path + ": nothing to write (JPEG takes 8-bit images)");
   // stb writes 1 (gray) or 3 (RGB) channels; alpha is dropped, gray + alpha keeps the gray.
   const size_t W = image.width, H = image.height, C = image.channels;
@@ -89,11 +114,13 @@ Status write_jpeg(const std::string& path, const ImageView& image, int quality) 
   for (size_t y = 0; y < H; ++y)
     for (size_t x = 0; x < W; ++x)
       for (int c = 0; c < out_channels; ++c)
-        packed[(y * W + x) * size_t(out_channels) + size_t(c)] = static_cast<const uint8_t*>(image.pixels)[y * row + x * C + size_t(c)];
+        packed[(y * W + x) * size_t(out_channels) + size_t(c)] =
+            static_cast<const uint8_t*>(image.pixels)[y * row + x * C + size_t(c)];
   AtomicFile out(path);
   if (!out.ok()) return out.error();
-  const int ok = stbi_write_jpg_to_func([](void* ctx, void* data, int size) { std::fwrite(data, 1, size_t(size), static_cast<FILE*>(ctx)); },
-                                        out.file(), int(W), int(H), out_channels, packed.data(), std::clamp(quality, 1, 100));
+  const int ok = stbi_write_jpg_to_func(
+      [](void* ctx, void* data, int size) { std::fwrite(data, 1, size_t(size), static_cast<FILE*>(ctx)); },
+      out.file(), int(W), int(H), out_channels, packed.data(), std::clamp(quality, 1, 100));
   if (!ok) return Status::failure(Result::io_error, path + ": JPEG encoding failed");
   return out.commit();
 }
@@ -110,11 +137,15 @@ ImageFormat image_format(const std::string& path) {
 
 Status write_image(const std::string& path, const ImageView& image) {
   switch (image_format(path)) {
-    case ImageFormat::png: return write_png(path, image);
-    case ImageFormat::jpeg: return write_jpeg(path, image);
-    case ImageFormat::none: break;
+    case ImageFormat::png:
+      return write_png(path, image);
+    case ImageFormat::jpeg:
+      return write_jpeg(path, image);
+    case ImageFormat::none:
+      break;
   }
-  return Status::failure(Result::unknown_format, path + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)");
+  return Status::failure(Result::unknown_format,
+                         path + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)");
 }
 
 Status read_image(const std::string& path, Image& out, uint64_t max_pixels) {

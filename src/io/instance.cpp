@@ -4,14 +4,17 @@
 
 namespace wr::io {
 
-InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings) {
+InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias,
+                                std::vector<std::string>& warnings) {
   InstanceMesh inst;
   inst.node = node;
   inst.bias_source = bias;
   const Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(node)].mesh)];
   bool any_bias = false;
   for (const Primitive& p : mesh.primitives)
-    any_bias |= bias == BiasSource::none ? false : bias == BiasSource::attribute ? !p.wrinkle_bias.empty() : !p.color0.empty();
+    any_bias |= bias == BiasSource::none        ? false
+                : bias == BiasSource::attribute ? !p.wrinkle_bias.empty()
+                                                : !p.color0.empty();
   uint32_t base = 0;
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
     const Primitive& p = mesh.primitives[pi];
@@ -20,19 +23,24 @@ InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, s
     for (uint32_t i : p.indices) inst.indices.push_back(base + i);
     if (any_bias) {
       if (bias == BiasSource::attribute) {
-        if (p.wrinkle_bias.empty()) inst.bias.insert(inst.bias.end(), p.vertex_count, 0.0f);
-        else inst.bias.insert(inst.bias.end(), p.wrinkle_bias.begin(), p.wrinkle_bias.end());
+        if (p.wrinkle_bias.empty())
+          inst.bias.insert(inst.bias.end(), p.vertex_count, 0.0f);
+        else
+          inst.bias.insert(inst.bias.end(), p.wrinkle_bias.begin(), p.wrinkle_bias.end());
       } else {
         const size_t channel = size_t(bias) - size_t(BiasSource::color_r);
         if (p.color0.empty() && p.vertex_count)
-          warnings.push_back("nodes[" + std::to_string(node) + "] primitive " + std::to_string(pi) + ": no COLOR_0, bias 0");
+          warnings.push_back("nodes[" + std::to_string(node) + "] primitive " + std::to_string(pi) +
+                             ": no COLOR_0, bias 0");
         for (uint32_t v = 0; v < p.vertex_count; ++v)
-          inst.bias.push_back(p.color0.empty() ? 0.0f : std::clamp(2.0f * p.color0[4 * v + channel] - 1.0f, -1.0f, 1.0f));
+          inst.bias.push_back(
+              p.color0.empty() ? 0.0f : std::clamp(2.0f * p.color0[4 * v + channel] - 1.0f, -1.0f, 1.0f));
       }
     }
     base += p.vertex_count;
   }
-  if (bias != BiasSource::attribute && bias != BiasSource::none && !any_bias) warnings.push_back("nodes[" + std::to_string(node) + "]: no COLOR_0 for --bias-from-color; bias 0");
+  if (bias != BiasSource::attribute && bias != BiasSource::none && !any_bias)
+    warnings.push_back("nodes[" + std::to_string(node) + "]: no COLOR_0 for --bias-from-color; bias 0");
   inst.first_vertex.push_back(base);
   return inst;
 }

@@ -66,10 +66,14 @@ bool read_png_bytes(const uint8_t* bytes, size_t size, Image& out, uint64_t max_
   char too_large[256] = {};
   {
     // Decoded as 8 or 16 bits, with alpha where tRNS or the colour type has it (what is read below).
-    const uint64_t channels = (color & PNG_COLOR_MASK_COLOR ? 3 : 1) + ((color & PNG_COLOR_MASK_ALPHA) || png_get_valid(png, info, PNG_INFO_tRNS) ? 1 : 0);
+    const uint64_t channels =
+        (color & PNG_COLOR_MASK_COLOR ? 3 : 1) +
+        ((color & PNG_COLOR_MASK_ALPHA) || png_get_valid(png, info, PNG_INFO_tRNS) ? 1 : 0);
     const Status e = check_decoded_size("", width, height, channels, depth == 16 ? 2 : 1, size, max_pixels);
-    if (!e) std::snprintf(too_large, sizeof too_large, "%s", e.message.c_str() + 2);  // without the empty name's ": "
-  }  // (no C++ object may live across png_error's longjmp)
+    if (!e)
+      std::snprintf(too_large, sizeof too_large, "%s",
+                    e.message.c_str() + 2);  // without the empty name's ": "
+  }                                          // (no C++ object may live across png_error's longjmp)
   if (too_large[0]) state.code = Result::too_large, png_error(png, too_large);
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
@@ -117,13 +121,15 @@ bool write_png_file(FILE* file, const ImageView& image, ErrorState& state, std::
     return false;
   }
   png_set_write_fn(png, &writer, write_bytes, flush_bytes);
-  static const int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGBA};
-  png_set_IHDR(png, info, image.width, image.height, int(image.bits), color_types[image.channels - 1], PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  static const int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                    PNG_COLOR_TYPE_RGBA};
+  png_set_IHDR(png, info, image.width, image.height, int(image.bits), color_types[image.channels - 1],
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 6);
   png_write_info(png, info);
   if (image.bits == 16 && std::endian::native == std::endian::little) png_set_swap(png);
-  const size_t row_bytes = image.row_bytes ? image.row_bytes : size_t(image.width) * image.channels * image.bits / 8;
+  const size_t row_bytes =
+      image.row_bytes ? image.row_bytes : size_t(image.width) * image.channels * image.bits / 8;
   rows.resize(image.height);
   for (uint32_t y = 0; y < image.height; ++y)
     rows[y] = const_cast<png_bytep>(static_cast<const uint8_t*>(image.pixels) + y * row_bytes);
@@ -135,10 +141,12 @@ bool write_png_file(FILE* file, const ImageView& image, ErrorState& state, std::
 
 }  // namespace
 
-Status read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out, uint64_t max_pixels) {
+Status read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
+                       uint64_t max_pixels) {
   out = Image{};
   if (bytes.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
-  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return Status::failure(Result::unknown_format, name + ": not a PNG file");
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0)
+    return Status::failure(Result::unknown_format, name + ": not a PNG file");
   ErrorState state;
   std::vector<png_bytep> rows;
   if (!read_png_bytes(bytes.data(), bytes.size(), out, max_pixels, state, rows)) {
@@ -158,12 +166,14 @@ Status read_png(const std::string& path, Image& out, uint64_t max_pixels) {
 Status write_png(const std::string& path, const ImageView& image) {
   if (!image.pixels || image.width == 0 || image.height == 0 || image.channels < 1 || image.channels > 4 ||
       (image.bits != 8 && image.bits != 16))
-    return Status::failure(Result::invalid_argument, path + ": nothing to write (empty or unsupported image)");
+    return Status::failure(Result::invalid_argument,
+                           path + ": nothing to write (empty or unsupported image)");
   AtomicFile out(path);
   if (!out.ok()) return out.error();
   ErrorState state;
   std::vector<png_bytep> rows;
-  if (!write_png_file(out.file(), image, state, rows)) return Status::failure(Result::io_error, path + ": " + state.message);
+  if (!write_png_file(out.file(), image, state, rows))
+    return Status::failure(Result::io_error, path + ": " + state.message);
   return out.commit();
 }
 

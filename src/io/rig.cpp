@@ -36,7 +36,8 @@ class Reader {
  public:
   explicit Reader(std::string base_dir) : base_dir_(std::move(base_dir)) {}
 
-  [[noreturn]] void fail(const std::string& path, const std::string& message, Result code = Result::invalid_data) const {
+  [[noreturn]] void fail(const std::string& path, const std::string& message,
+                         Result code = Result::invalid_data) const {
     throw Problem{(path.empty() ? "the file" : path) + ": " + message, code};  // "" is the top level
   }
 
@@ -49,7 +50,9 @@ class Reader {
         fail(join(path, key), "unknown field (allowed: " + list(allowed) + ")");
     }
   }
-  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
   static std::string list(std::initializer_list<const char*> names) {
     std::string s;
     for (const char* n : names) s += (s.empty() ? "" : ", ") + std::string(n);
@@ -62,7 +65,8 @@ class Reader {
   float number(const json& v, const std::string& path, double lo = -1e30, double hi = 1e30) const {
     if (!v.is_number()) fail(path, std::string("must be a number, not ") + v.type_name());
     const double d = v.get<double>();
-    if (!std::isfinite(d) || d < lo || d > hi) fail(path, v.dump() + " is outside [" + fmt(lo) + ", " + fmt(hi) + "]");
+    if (!std::isfinite(d) || d < lo || d > hi)
+      fail(path, v.dump() + " is outside [" + fmt(lo) + ", " + fmt(hi) + "]");
     return float(d);
   }
   static std::string fmt(double d) {
@@ -71,7 +75,8 @@ class Reader {
     return buf;
   }
   template <class E>
-  E choice(const json& v, const std::string& path, std::initializer_list<std::pair<const char*, E>> options) const {
+  E choice(const json& v, const std::string& path,
+           std::initializer_list<std::pair<const char*, E>> options) const {
     const std::string s = string(v, path);
     std::string names;
     for (const auto& [name, value] : options) {
@@ -92,9 +97,12 @@ class Reader {
   std::string file(const json& v, const std::string& path, std::string& resolved) const {
     const std::string name = string(v, path);
     if (name.empty()) fail(path, "is empty");
-    const std::filesystem::path p = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : std::filesystem::path(base_dir_) / name;
+    const std::filesystem::path p = std::filesystem::path(name).is_absolute()
+                                        ? std::filesystem::path(name)
+                                        : std::filesystem::path(base_dir_) / name;
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) fail(path, "file \"" + name + "\" not found", Result::file_not_found);
+    if (!std::filesystem::is_regular_file(p, ec))
+      fail(path, "file \"" + name + "\" not found", Result::file_not_found);
     resolved = p.string();
     return name;
   }
@@ -106,12 +114,14 @@ class Reader {
     object(v, path, {key});
     const json& m = v[key];
     if (!m.is_object() || m.empty())
-      fail(join(path, key), capture ? "must be an object of ARKit blendshape names and coefficients"
-                                    : "must be an object of morph target names (or indices) and coefficients");
+      fail(join(path, key), capture
+                                ? "must be an object of ARKit blendshape names and coefficients"
+                                : "must be an object of morph target names (or indices) and coefficients");
     WeightSource s;
     s.kind = kind;
     for (const auto& [name, c] : m.items()) {
-      if (capture && arkit_index(name) < 0) fail(join(join(path, key), name), "is not an ARKit blendshape (eyeBlinkLeft ... tongueOut)");
+      if (capture && arkit_index(name) < 0)
+        fail(join(join(path, key), name), "is not an ARKit blendshape (eyeBlinkLeft ... tongueOut)");
       s.morph_names.push_back(name);
       s.morph_coefficients.push_back(number(c, join(join(path, key), name), -1e6, 1e6));
     }
@@ -126,7 +136,10 @@ class Reader {
       s.value = number(v, path, lo, 1.0);
       return s;
     }
-    if (!v.is_object()) fail(path, std::string("must be a number, {\"keys\": ...}, {\"morph\": ...} or {\"capture\": ...}, not ") + v.type_name());
+    if (!v.is_object())
+      fail(path,
+           std::string("must be a number, {\"keys\": ...}, {\"morph\": ...} or {\"capture\": ...}, not ") +
+               v.type_name());
     if (v.contains("capture")) return coefficients(v, path, WeightSource::Kind::capture);
     if (v.contains("morph")) return coefficients(v, path, WeightSource::Kind::morph);
     object(v, path, {"keys", "interpolation"});
@@ -150,8 +163,10 @@ class Reader {
         k.value = number(keys[i]["value"], kp + ".value", lo, 1.0);
         if (keys[i].contains("in_tangent") || keys[i].contains("out_tangent")) {
           k.has_tangents = true;
-          if (keys[i].contains("in_tangent")) k.in_tangent = number(keys[i]["in_tangent"], kp + ".in_tangent");
-          if (keys[i].contains("out_tangent")) k.out_tangent = number(keys[i]["out_tangent"], kp + ".out_tangent");
+          if (keys[i].contains("in_tangent"))
+            k.in_tangent = number(keys[i]["in_tangent"], kp + ".in_tangent");
+          if (keys[i].contains("out_tangent"))
+            k.out_tangent = number(keys[i]["out_tangent"], kp + ".out_tangent");
         }
       }
       s.curve.keys.push_back(k);
@@ -171,7 +186,8 @@ void read_mesh(const json& j, const Reader& r, Rig& rig) {
   r.object(j["mesh"], "mesh", {"file", "node", "nodes"});
   if (!j["mesh"].contains("file")) r.fail("mesh.file", "is required");
   rig.mesh_file = r.file(j["mesh"]["file"], "mesh.file", rig.mesh_path);
-  if (j["mesh"].contains("node") && j["mesh"].contains("nodes")) r.fail("mesh.nodes", "give node or nodes, not both");
+  if (j["mesh"].contains("node") && j["mesh"].contains("nodes"))
+    r.fail("mesh.nodes", "give node or nodes, not both");
   auto node_name = [&](const json& n, const std::string& where) {
     if (n.is_number_integer() && n.get<int64_t>() >= 0) return std::to_string(n.get<int64_t>());
     if (n.is_string() && !n.get<std::string>().empty()) return n.get<std::string>();
@@ -180,18 +196,24 @@ void read_mesh(const json& j, const Reader& r, Rig& rig) {
   if (j["mesh"].contains("node")) rig.nodes.push_back(node_name(j["mesh"]["node"], "mesh.node"));
   if (j["mesh"].contains("nodes")) {
     const json& list = j["mesh"]["nodes"];
-    if (!list.is_array() || list.empty()) r.fail("mesh.nodes", "must be a non-empty list of node names or indices");
-    for (size_t k = 0; k < list.size(); ++k) rig.nodes.push_back(node_name(list[k], "mesh.nodes[" + std::to_string(k) + "]"));
+    if (!list.is_array() || list.empty())
+      r.fail("mesh.nodes", "must be a non-empty list of node names or indices");
+    for (size_t k = 0; k < list.size(); ++k)
+      rig.nodes.push_back(node_name(list[k], "mesh.nodes[" + std::to_string(k) + "]"));
   }
 }
 
 // wrinkle_maps (the talk's two, signed form) or maps (K maps, general form).
 void read_maps(const json& j, const Reader& r, Rig& rig) {
   const bool two = j.contains("wrinkle_maps"), many = j.contains("maps");
-  if (two == many) r.fail(two ? "maps" : "wrinkle_maps", two ? "give either wrinkle_maps (stretch and compress) or maps, not both" : "is required (or maps, for K maps)");
+  if (two == many)
+    r.fail(two ? "maps" : "wrinkle_maps",
+           two ? "give either wrinkle_maps (stretch and compress) or maps, not both"
+               : "is required (or maps, for K maps)");
   rig.signed_form = two;
   if (two) {
-    r.object(j["wrinkle_maps"], "wrinkle_maps", {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"});
+    r.object(j["wrinkle_maps"], "wrinkle_maps",
+             {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"});
     // kStretchMap, kCompressMap, then the beyond-the-talk directional roles where given (the signed weight does
     // not drive them; the directional measure does)
     for (const char* role : {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"}) {
@@ -211,11 +233,13 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
       r.object(j[key], key, {"stretch", "compress", "compress_u", "compress_v", "stretch_u", "stretch_v"});
       for (WrinkleMap& m : rig.maps)
         if (j[key].contains(m.name))
-          (color ? m.color : m.occlusion) = r.file(j[key][m.name], std::string(key) + "." + m.name, color ? m.color_path : m.occlusion_path);
+          (color ? m.color : m.occlusion) = r.file(j[key][m.name], std::string(key) + "." + m.name,
+                                                   color ? m.color_path : m.occlusion_path);
     }
   } else {
     if (j.contains("color_maps") || j.contains("occlusion_maps"))
-      r.fail(j.contains("color_maps") ? "color_maps" : "occlusion_maps", "is for wrinkle_maps rigs; a maps rig names each map's color and occlusion");
+      r.fail(j.contains("color_maps") ? "color_maps" : "occlusion_maps",
+             "is for wrinkle_maps rigs; a maps rig names each map's color and occlusion");
     const json& maps = j["maps"];
     if (!maps.is_array() || maps.empty()) r.fail("maps", "must be a non-empty array of {\"name\", \"file\"}");
     std::set<std::string> names;
@@ -225,10 +249,12 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
       if (!maps[i].contains("name") || !maps[i].contains("file")) r.fail(p, "needs name and file");
       WrinkleMap m;
       m.name = r.string(maps[i]["name"], p + ".name");
-      if (m.name.empty() || !names.insert(m.name).second) r.fail(p + ".name", "\"" + m.name + "\" is empty or used twice");
+      if (m.name.empty() || !names.insert(m.name).second)
+        r.fail(p + ".name", "\"" + m.name + "\" is empty or used twice");
       m.file = r.file(maps[i]["file"], p + ".file", m.path);
       if (maps[i].contains("color")) m.color = r.file(maps[i]["color"], p + ".color", m.color_path);
-      if (maps[i].contains("occlusion")) m.occlusion = r.file(maps[i]["occlusion"], p + ".occlusion", m.occlusion_path);
+      if (maps[i].contains("occlusion"))
+        m.occlusion = r.file(maps[i]["occlusion"], p + ".occlusion", m.occlusion_path);
       rig.maps.push_back(m);
     }
   }
@@ -237,7 +263,8 @@ void read_maps(const json& j, const Reader& r, Rig& rig) {
 void read_masks(const json& j, const Reader& r, Rig& rig) {
   if (j.contains("masks")) {
     const json& masks = j["masks"];
-    if (!masks.is_array()) r.fail("masks", "must be an array of mask texture files (four regions each, r g b a)");
+    if (!masks.is_array())
+      r.fail("masks", "must be an array of mask texture files (four regions each, r g b a)");
     for (size_t i = 0; i < masks.size(); ++i) {
       std::string resolved;
       rig.masks.push_back(r.file(masks[i], "masks[" + std::to_string(i) + "]", resolved));
@@ -247,34 +274,43 @@ void read_masks(const json& j, const Reader& r, Rig& rig) {
 }
 
 // One region: its mask channel and its weight source(s).
-Region read_region(const json& reg, const std::string& p, size_t i, const Reader& r, const Rig& rig, std::set<std::string>& names) {
+Region read_region(const json& reg, const std::string& p, size_t i, const Reader& r, const Rig& rig,
+                   std::set<std::string>& names) {
   r.object(reg, p, {"name", "mask", "channel", "weight", "weights"});
   Region region;
   if (!reg.contains("name")) r.fail(p + ".name", "is required");
   region.name = r.string(reg["name"], p + ".name");
-  if (region.name.empty() || !names.insert(region.name).second) r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
+  if (region.name.empty() || !names.insert(region.name).second)
+    r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
   region.mask = uint32_t(i / 4), region.channel = uint32_t(i % 4);
   if (reg.contains("mask")) {
-    if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0 || reg["mask"].get<int64_t>() > 4095)
+    if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0 ||
+        reg["mask"].get<int64_t>() > 4095)
       r.fail(p + ".mask", "must be an index into masks (a whole number in [0, 4095])");
     region.mask = uint32_t(reg["mask"].get<int64_t>());
   }
   if (!rig.masks.empty() && region.mask >= rig.masks.size())
-    r.fail(p + ".mask", std::to_string(region.mask) + " is out of range (" + std::to_string(rig.masks.size()) + " masks)");
+    r.fail(p + ".mask",
+           std::to_string(region.mask) + " is out of range (" + std::to_string(rig.masks.size()) + " masks)");
   if (reg.contains("channel"))
-    region.channel = r.choice<uint32_t>(reg["channel"], p + ".channel", {{"r", 0u}, {"g", 1u}, {"b", 2u}, {"a", 3u}});
+    region.channel =
+        r.choice<uint32_t>(reg["channel"], p + ".channel", {{"r", 0u}, {"g", 1u}, {"b", 2u}, {"a", 3u}});
   if (rig.signed_form) {
-    if (reg.contains("weights")) r.fail(p + ".weights", "is for rigs with maps; a wrinkle_maps rig takes one signed weight");
+    if (reg.contains("weights"))
+      r.fail(p + ".weights", "is for rigs with maps; a wrinkle_maps rig takes one signed weight");
     if (!reg.contains("weight")) r.fail(p + ".weight", "is required");
     region.weight = r.source(reg["weight"], p + ".weight", true);
   } else {
-    if (reg.contains("weight")) r.fail(p + ".weight", "is for wrinkle_maps rigs; a maps rig takes weights per map");
-    if (!reg.contains("weights") || !reg["weights"].is_object()) r.fail(p + ".weights", "must be an object of map names and weights");
+    if (reg.contains("weight"))
+      r.fail(p + ".weight", "is for wrinkle_maps rigs; a maps rig takes weights per map");
+    if (!reg.contains("weights") || !reg["weights"].is_object())
+      r.fail(p + ".weights", "must be an object of map names and weights");
     region.map_weights.resize(rig.maps.size());
     for (const auto& item : reg["weights"].items()) {
       const std::string map = item.key();
       const json& value = item.value();
-      const auto it = std::find_if(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return m.name == map; });
+      const auto it =
+          std::find_if(rig.maps.begin(), rig.maps.end(), [&](const WrinkleMap& m) { return m.name == map; });
       if (it == rig.maps.end()) r.fail(p + ".weights." + map, "names no map");
       region.map_weights[size_t(it - rig.maps.begin())] = r.source(value, p + ".weights." + map, false);
     }
@@ -286,7 +322,8 @@ void read_regions(const json& j, const Reader& r, Rig& rig) {
   if (!j.contains("regions")) r.fail("regions", "is required");
   const json& regions = j["regions"];
   if (!regions.is_array() || regions.empty()) r.fail("regions", "must be a non-empty array");
-  if (rig.masks.empty() && regions.size() > 1) r.fail("regions", std::to_string(regions.size()) + " regions need masks");
+  if (rig.masks.empty() && regions.size() > 1)
+    r.fail("regions", std::to_string(regions.size()) + " regions need masks");
   std::set<std::string> names;
   for (size_t i = 0; i < regions.size(); ++i) {
     const std::string p = "regions[" + std::to_string(i) + "]";
@@ -295,24 +332,28 @@ void read_regions(const json& j, const Reader& r, Rig& rig) {
 }
 
 void read_dynamic(const json& d, const Reader& r, Rig& rig) {
-  r.object(d, "dynamic", {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias", "measure", "iterations", "power",
-                          "temporal"});
+  r.object(d, "dynamic",
+           {"enabled", "smoothing", "gain_stretch", "gain_compress", "weld_epsilon", "bias", "measure",
+            "iterations", "power", "temporal"});
   if (d.contains("enabled")) {
     if (!d["enabled"].is_boolean()) r.fail("dynamic.enabled", "must be true or false");
     rig.dynamic.enabled = d["enabled"].get<bool>();
   }
   if (d.contains("smoothing"))
     rig.dynamic.smoothing = r.named<Smoothing>(d["smoothing"], "dynamic.smoothing");
-  if (d.contains("gain_stretch")) rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
-  if (d.contains("gain_compress")) rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
-  if (d.contains("weld_epsilon")) rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
-  if (d.contains("bias"))
-    rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
+  if (d.contains("gain_stretch"))
+    rig.dynamic.gain_stretch = r.number(d["gain_stretch"], "dynamic.gain_stretch", 0, 100);
+  if (d.contains("gain_compress"))
+    rig.dynamic.gain_compress = r.number(d["gain_compress"], "dynamic.gain_compress", 0, 100);
+  if (d.contains("weld_epsilon"))
+    rig.dynamic.weld_epsilon = r.number(d["weld_epsilon"], "dynamic.weld_epsilon", 0, 1e30);
+  if (d.contains("bias")) rig.dynamic.bias = r.named<BiasSource>(d["bias"], "dynamic.bias");
   // Beyond the talk (strain.h).
   StrainOptions& s = rig.dynamic.strain;
   if (d.contains("measure")) s.measure = r.named<Measure>(d["measure"], "dynamic.measure");
   if (d.contains("iterations")) {
-    if (!d["iterations"].is_number_integer() || d["iterations"].get<int64_t>() < 0 || d["iterations"].get<int64_t>() > kMaxIterations)
+    if (!d["iterations"].is_number_integer() || d["iterations"].get<int64_t>() < 0 ||
+        d["iterations"].get<int64_t>() > kMaxIterations)
       r.fail("dynamic.iterations", "must be a whole number in [0, " + std::to_string(kMaxIterations) + "]");
     s.iterations = uint32_t(d["iterations"].get<int64_t>());
   }
@@ -329,31 +370,40 @@ void read_dynamic(const json& d, const Reader& r, Rig& rig) {
 }
 
 void read_rig(const json& j, const Reader& r, Rig& rig) {
-  r.object(j, "", {"version", "mesh", "base_normal_map", "base_color", "base_occlusion", "wrinkle_maps", "color_maps",
-                   "occlusion_maps", "maps", "masks", "regions", "blend", "green", "dynamic", "top_k", "capture"});
+  r.object(
+      j, "",
+      {"version", "mesh", "base_normal_map", "base_color", "base_occlusion", "wrinkle_maps", "color_maps",
+       "occlusion_maps", "maps", "masks", "regions", "blend", "green", "dynamic", "top_k", "capture"});
   if (!j.contains("version")) r.fail("version", "is required (1)");
-  if (!j["version"].is_number_integer() || j["version"].get<int64_t>() != 1) r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
+  if (!j["version"].is_number_integer() || j["version"].get<int64_t>() != 1)
+    r.fail("version", j["version"].dump() + " is not a supported version (1)", Result::unsupported);
   read_mesh(j, r, rig);
-  if (j.contains("base_normal_map")) rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
+  if (j.contains("base_normal_map"))
+    rig.base_normal_map = r.file(j["base_normal_map"], "base_normal_map", rig.base_normal_map_path);
   if (j.contains("base_color")) rig.base_color = r.file(j["base_color"], "base_color", rig.base_color_path);
-  if (j.contains("base_occlusion")) rig.base_occlusion = r.file(j["base_occlusion"], "base_occlusion", rig.base_occlusion_path);
+  if (j.contains("base_occlusion"))
+    rig.base_occlusion = r.file(j["base_occlusion"], "base_occlusion", rig.base_occlusion_path);
   read_maps(j, r, rig);
   read_masks(j, r, rig);
   if (j.contains("capture")) {
     r.object(j["capture"], "capture", {"file", "fps"});
     if (!j["capture"].contains("file")) r.fail("capture.file", "is required");
     rig.capture.file = r.file(j["capture"]["file"], "capture.file", rig.capture.path);
-    if (j["capture"].contains("fps")) rig.capture.fps = r.number(j["capture"]["fps"], "capture.fps", 0.001, 1000);
+    if (j["capture"].contains("fps"))
+      rig.capture.fps = r.number(j["capture"]["fps"], "capture.fps", 0.001, 1000);
   }
   read_regions(j, r, rig);
   for (size_t i = 0; i < rig.regions.size() && rig.capture.file.empty(); ++i) {
     const Region& region = rig.regions[i];
     bool captured = region.weight.kind == WeightSource::Kind::capture;
     for (const WeightSource& w : region.map_weights) captured |= w.kind == WeightSource::Kind::capture;
-    if (captured) r.fail("regions[" + std::to_string(i) + "]", "takes its weight from a capture take, but the rig has no \"capture\"");
+    if (captured)
+      r.fail("regions[" + std::to_string(i) + "]",
+             "takes its weight from a capture take, but the rig has no \"capture\"");
   }
   if (j.contains("top_k")) {
-    if (!j["top_k"].is_number_integer() || j["top_k"].get<int64_t>() < 0 || j["top_k"].get<int64_t>() > 1000000)
+    if (!j["top_k"].is_number_integer() || j["top_k"].get<int64_t>() < 0 ||
+        j["top_k"].get<int64_t>() > 1000000)
       r.fail("top_k", "must be a whole number >= 0 (0 = every region)");
     rig.top_k = uint32_t(j["top_k"].get<int64_t>());
   }
@@ -373,7 +423,8 @@ Status load_rig(const std::string& path, Rig& rig) {
   return load_rig_text(text, path, folder.empty() ? "." : folder.string(), rig);
 }
 
-Status load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig) {
+Status load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir,
+                     Rig& rig) {
   rig = Rig{};
   if (text.empty()) return Status::failure(Result::data_too_short, name + ": empty file");
   json j;
@@ -383,20 +434,27 @@ Status load_rig_text(const std::string& text, const std::string& name, const std
     std::vector<std::set<std::string>> keys;
     std::string duplicate;
     const json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
-      if (event == json::parse_event_t::object_start) keys.emplace_back();
-      else if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
-      else if (event == json::parse_event_t::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+      if (event == json::parse_event_t::object_start)
+        keys.emplace_back();
+      else if (event == json::parse_event_t::object_end && !keys.empty())
+        keys.pop_back();
+      else if (event == json::parse_event_t::key && !keys.empty() &&
+               !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
         duplicate = parsed.get<std::string>();
       return true;
     };
     j = json::parse(text, check);
     if (!duplicate.empty())
-      return Status::failure(Result::invalid_data, name + ": the key \"" + detail::shortened(detail::printable(duplicate), 80) +
-                                                       "\" appears twice in one object (which value was meant?)");
+      return Status::failure(Result::invalid_data,
+                             name + ": the key \"" + detail::shortened(detail::printable(duplicate), 80) +
+                                 "\" appears twice in one object (which value was meant?)");
   } catch (const json::parse_error& e) {
-    return Status::failure(Result::invalid_data, name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")");
+    return Status::failure(Result::invalid_data,
+                           name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")");
   } catch (const json::exception& e) {  // e.g. a number too large for a double
-    return Status::failure(Result::invalid_data, name + ": not valid JSON (" + detail::printable(std::string(e.what()).substr(0, 120)) + ")");
+    return Status::failure(
+        Result::invalid_data,
+        name + ": not valid JSON (" + detail::printable(std::string(e.what()).substr(0, 120)) + ")");
   }
   try {
     rig.file = name;
@@ -406,7 +464,8 @@ Status load_rig_text(const std::string& text, const std::string& name, const std
     return Status::failure(p.code, name + ": " + detail::printable(p.message));
   } catch (const json::exception& e) {
     rig = Rig{};
-    return Status::failure(Result::invalid_data, name + ": " + detail::printable(std::string(e.what()).substr(0, 160)));
+    return Status::failure(Result::invalid_data,
+                           name + ": " + detail::printable(std::string(e.what()).substr(0, 160)));
   }
   return {};
 }
@@ -421,7 +480,9 @@ std::vector<float> map_weights_at(const Rig& rig, float time, const SourceInputs
       const float s = evaluate(region.weight, time, inputs);
       rank[r] = std::fabs(s);
       for (size_t k = 0; k < K; ++k)  // rig.maps is {stretch, compress, directional roles...}
-        a[r * K + k] = rig.maps[k].name == "compress" ? std::max(s, 0.0f) : rig.maps[k].name == "stretch" ? std::max(-s, 0.0f) : 0.0f;
+        a[r * K + k] = rig.maps[k].name == "compress"  ? std::max(s, 0.0f)
+                       : rig.maps[k].name == "stretch" ? std::max(-s, 0.0f)
+                                                       : 0.0f;
     } else {
       for (size_t k = 0; k < K && k < region.map_weights.size(); ++k) {
         a[r * K + k] = std::clamp(evaluate(region.map_weights[k], time, inputs), 0.0f, 1.0f);
@@ -442,7 +503,8 @@ std::vector<float> map_weights_at(const Rig& rig, float time, const SourceInputs
 float last_key_time(const Rig& rig) {
   float end = 0;
   auto take = [&](const WeightSource& w) {
-    if (w.kind == WeightSource::Kind::curve && !w.curve.keys.empty()) end = std::max(end, w.curve.keys.back().time);
+    if (w.kind == WeightSource::Kind::curve && !w.curve.keys.empty())
+      end = std::max(end, w.curve.keys.back().time);
   };
   for (const Region& r : rig.regions) {
     take(r.weight);
@@ -457,8 +519,10 @@ float evaluate(const WeightSource& source, float time, const SourceInputs& input
   const std::vector<std::string>& morph_names = inputs.morph_names ? *inputs.morph_names : no_names;
   const std::vector<float>& morph_weights = inputs.morph_weights ? *inputs.morph_weights : no_weights;
   switch (source.kind) {
-    case WeightSource::Kind::constant: return std::clamp(source.value, -1.0f, 1.0f);
-    case WeightSource::Kind::curve: return sample(source.curve, time);
+    case WeightSource::Kind::constant:
+      return std::clamp(source.value, -1.0f, 1.0f);
+    case WeightSource::Kind::curve:
+      return sample(source.curve, time);
     case WeightSource::Kind::capture: {
       float sum = 0;
       if (inputs.take)
@@ -473,7 +537,8 @@ float evaluate(const WeightSource& source, float time, const SourceInputs& input
         size_t index = morph_names.size();
         for (size_t k = 0; k < morph_names.size(); ++k)
           if (morph_names[k] == name) index = k;
-        if (index == morph_names.size() && !name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string::npos)
+        if (index == morph_names.size() && !name.empty() && name.size() <= 9 &&
+            name.find_first_not_of("0123456789") == std::string::npos)
           index = std::stoul(name);  // a decimal index (at most 9 digits: no overflow)
         if (index < morph_weights.size()) sum += source.morph_coefficients[i] * morph_weights[index];
       }
@@ -495,20 +560,25 @@ double shortest(float f) {
 
 json source_json(const WeightSource& w) {
   switch (w.kind) {
-    case WeightSource::Kind::constant: return shortest(w.value);
+    case WeightSource::Kind::constant:
+      return shortest(w.value);
     case WeightSource::Kind::morph:
     case WeightSource::Kind::capture: {
       json m = json::object();
-      for (size_t i = 0; i < w.morph_names.size(); ++i) m[w.morph_names[i]] = shortest(w.morph_coefficients[i]);
+      for (size_t i = 0; i < w.morph_names.size(); ++i)
+        m[w.morph_names[i]] = shortest(w.morph_coefficients[i]);
       return json{{w.kind == WeightSource::Kind::morph ? "morph" : "capture", m}};
     }
     case WeightSource::Kind::curve: {
       json keys = json::array();
       for (const Key& k : w.curve.keys) {
         if (k.has_tangents)
-          keys.push_back({{"time", shortest(k.time)}, {"value", shortest(k.value)}, {"in_tangent", shortest(k.in_tangent)},
+          keys.push_back({{"time", shortest(k.time)},
+                          {"value", shortest(k.value)},
+                          {"in_tangent", shortest(k.in_tangent)},
                           {"out_tangent", shortest(k.out_tangent)}});
-        else keys.push_back(json::array({shortest(k.time), shortest(k.value)}));
+        else
+          keys.push_back(json::array({shortest(k.time), shortest(k.value)}));
       }
       return json{{"keys", keys}, {"interpolation", to_string(w.curve.interpolation)}};
     }
@@ -522,8 +592,10 @@ std::string rig_text(const Rig& rig) {
   json j;
   j["version"] = 1;
   j["mesh"] = {{"file", rig.mesh_file}};
-  if (rig.nodes.size() == 1) j["mesh"]["node"] = rig.nodes[0];
-  else if (!rig.nodes.empty()) j["mesh"]["nodes"] = rig.nodes;
+  if (rig.nodes.size() == 1)
+    j["mesh"]["node"] = rig.nodes[0];
+  else if (!rig.nodes.empty())
+    j["mesh"]["nodes"] = rig.nodes;
   if (!rig.base_normal_map.empty()) j["base_normal_map"] = rig.base_normal_map;
   if (!rig.base_color.empty()) j["base_color"] = rig.base_color;
   if (!rig.base_occlusion.empty()) j["base_occlusion"] = rig.base_occlusion;
@@ -551,24 +623,28 @@ std::string rig_text(const Rig& rig) {
       region["weight"] = source_json(r.weight);
     } else {
       region["weights"] = json::object();
-      for (size_t k = 0; k < r.map_weights.size() && k < rig.maps.size(); ++k) region["weights"][rig.maps[k].name] = source_json(r.map_weights[k]);
+      for (size_t k = 0; k < r.map_weights.size() && k < rig.maps.size(); ++k)
+        region["weights"][rig.maps[k].name] = source_json(r.map_weights[k]);
     }
     j["regions"].push_back(region);
   }
   if (rig.top_k) j["top_k"] = rig.top_k;
-  if (!rig.capture.file.empty()) j["capture"] = {{"file", rig.capture.file}, {"fps", shortest(rig.capture.fps)}};
+  if (!rig.capture.file.empty())
+    j["capture"] = {{"file", rig.capture.file}, {"fps", shortest(rig.capture.fps)}};
   j["blend"] = to_string(rig.blend);
   j["green"] = to_string(rig.green);
-  j["dynamic"] = {{"enabled", rig.dynamic.enabled},
-                  {"smoothing", to_string(rig.dynamic.smoothing)},
-                  {"gain_stretch", shortest(rig.dynamic.gain_stretch)},
-                  {"gain_compress", shortest(rig.dynamic.gain_compress)},
-                  {"weld_epsilon", shortest(rig.dynamic.weld_epsilon)},
-                  {"bias", to_string(rig.dynamic.bias)},
-                  {"measure", to_string(rig.dynamic.strain.measure)},
-                  {"iterations", rig.dynamic.strain.iterations},
-                  {"power", shortest(rig.dynamic.strain.power)},
-                  {"temporal", {{"attack", shortest(rig.dynamic.strain.attack)}, {"release", shortest(rig.dynamic.strain.release)}}}};
+  j["dynamic"] = {
+      {"enabled", rig.dynamic.enabled},
+      {"smoothing", to_string(rig.dynamic.smoothing)},
+      {"gain_stretch", shortest(rig.dynamic.gain_stretch)},
+      {"gain_compress", shortest(rig.dynamic.gain_compress)},
+      {"weld_epsilon", shortest(rig.dynamic.weld_epsilon)},
+      {"bias", to_string(rig.dynamic.bias)},
+      {"measure", to_string(rig.dynamic.strain.measure)},
+      {"iterations", rig.dynamic.strain.iterations},
+      {"power", shortest(rig.dynamic.strain.power)},
+      {"temporal",
+       {{"attack", shortest(rig.dynamic.strain.attack)}, {"release", shortest(rig.dynamic.strain.release)}}}};
   return j.dump(2) + "\n";
 }
 
@@ -576,7 +652,8 @@ Status save_rig(const Rig& rig, const std::string& path) {
   const std::string text = rig_text(rig);
   AtomicFile out(path);
   if (!out.ok()) return out.error();
-  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return Status::failure(Result::io_error, path + ": write failed (" + std::strerror(errno) + ")");
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())
+    return Status::failure(Result::io_error, path + ": write failed (" + std::strerror(errno) + ")");
   if (std::FILE* old = std::fopen(path.c_str(), "rb")) {
     // Keep the previous file: copy it to PATH.bak (atomically too) before the new one replaces it.
     std::string previous;
@@ -585,7 +662,8 @@ Status save_rig(const Rig& rig, const std::string& path) {
     std::fclose(old);
     AtomicFile backup(path + ".bak");
     if (!backup.ok()) return backup.error();
-    if (std::fwrite(previous.data(), 1, previous.size(), backup.file()) != previous.size()) return Status::failure(Result::io_error, path + ".bak: write failed");
+    if (std::fwrite(previous.data(), 1, previous.size(), backup.file()) != previous.size())
+      return Status::failure(Result::io_error, path + ".bak: write failed");
     if (Status e = backup.commit(); !e) return e;
   }
   return out.commit();
@@ -604,14 +682,19 @@ void set_key(WeightSource& source, float time, float value, float lo, float snap
   // The nearest key within `snap` takes the value (keeping its time): no near-duplicate keys.
   auto nearest = keys.end();
   for (auto k = keys.begin(); k != keys.end(); ++k)
-    if (std::fabs(k->time - time) <= snap && (nearest == keys.end() || std::fabs(k->time - time) < std::fabs(nearest->time - time))) nearest = k;
+    if (std::fabs(k->time - time) <= snap &&
+        (nearest == keys.end() || std::fabs(k->time - time) < std::fabs(nearest->time - time)))
+      nearest = k;
   if (nearest != keys.end()) {
     nearest->value = value, nearest->has_tangents = false;
     return;
   }
-  auto it = std::lower_bound(keys.begin(), keys.end(), time, [](const Key& k, float t) { return k.time < t; });
-  if (it != keys.end() && it->time == time) it->value = value, it->has_tangents = false;
-  else keys.insert(it, Key{.time = time, .value = value});
+  auto it =
+      std::lower_bound(keys.begin(), keys.end(), time, [](const Key& k, float t) { return k.time < t; });
+  if (it != keys.end() && it->time == time)
+    it->value = value, it->has_tangents = false;
+  else
+    keys.insert(it, Key{.time = time, .value = value});
 }
 
 }  // namespace wr::io

@@ -20,7 +20,9 @@ Mat4 to_array(const glm::mat4& m) {
 
 Mat4 identity4() { return to_array(glm::mat4(1.0f)); }
 
-Mat4 multiply(const Mat4& a, const Mat4& b) { return to_array(glm::make_mat4(a.data()) * glm::make_mat4(b.data())); }
+Mat4 multiply(const Mat4& a, const Mat4& b) {
+  return to_array(glm::make_mat4(a.data()) * glm::make_mat4(b.data()));
+}
 
 Mat4 compose_trs(const float t[3], const float q[4], const float s[3]) {
   // R's columns scaled by S, then T in the last column: T * R * S without multiplying by the zeros

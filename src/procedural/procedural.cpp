@@ -30,7 +30,8 @@ TubeMesh make_tube(const TubeDesc& desc) {
       // Column 0 (and its seam twin, j == segments, which takes the same angle so its position is
       // bit-identical) lies 45 degrees round from -Z: the seam runs along the underside, across the
       // compressed inner elbow, as on a real sleeve (and off the bend's plane of symmetry).
-      const double a = -0.25 * std::numbers::pi + 2.0 * std::numbers::pi * double(j % desc.segments) / double(desc.segments);
+      const double a = -0.25 * std::numbers::pi +
+                       2.0 * std::numbers::pi * double(j % desc.segments) / double(desc.segments);
       const size_t i = t.vertex(r, j);
       t.positions[3 * i + 0] = float(desc.radius * std::cos(a));
       t.positions[3 * i + 1] = y;
@@ -101,20 +102,20 @@ void face_point(const FaceDesc& d, double u, double v, double p[3]) {
     const double a = (u - cu) / su, b = (v - cv) / sv;
     z += amount * std::exp(-(a * a + b * b));
   };
-  bump(0.5, 0.56, 0.045, 0.11, 0.030);     // nose
-  bump(0.5, 0.63, 0.06, 0.025, 0.010);      // its tip and nostrils
-  bump(0.31, 0.355, 0.12, 0.03, 0.018);     // brow ridges
+  bump(0.5, 0.56, 0.045, 0.11, 0.030);   // nose
+  bump(0.5, 0.63, 0.06, 0.025, 0.010);   // its tip and nostrils
+  bump(0.31, 0.355, 0.12, 0.03, 0.018);  // brow ridges
   bump(0.69, 0.355, 0.12, 0.03, 0.018);
   bump(0.34, 0.425, 0.075, 0.045, -0.030);  // eye sockets
   bump(0.66, 0.425, 0.075, 0.045, -0.030);
-  bump(0.34, 0.43, 0.035, 0.02, 0.012);     // eyeballs in them
+  bump(0.34, 0.43, 0.035, 0.02, 0.012);  // eyeballs in them
   bump(0.66, 0.43, 0.035, 0.02, 0.012);
-  bump(0.24, 0.55, 0.08, 0.06, 0.010);      // cheekbones
+  bump(0.24, 0.55, 0.08, 0.06, 0.010);  // cheekbones
   bump(0.76, 0.55, 0.08, 0.06, 0.010);
-  bump(0.5, 0.735, 0.10, 0.016, 0.011);     // upper lip
-  bump(0.5, 0.785, 0.09, 0.02, 0.013);      // lower lip
-  bump(0.5, 0.758, 0.11, 0.006, -0.012);    // the mouth between them
-  bump(0.5, 0.9, 0.10, 0.06, 0.012);        // chin
+  bump(0.5, 0.735, 0.10, 0.016, 0.011);   // upper lip
+  bump(0.5, 0.785, 0.09, 0.02, 0.013);    // lower lip
+  bump(0.5, 0.758, 0.11, 0.006, -0.012);  // the mouth between them
+  bump(0.5, 0.9, 0.10, 0.06, 0.012);      // chin
   p[0] = x, p[1] = y, p[2] = z;
 }
 
@@ -132,8 +133,10 @@ FaceMesh make_face(const FaceDesc& d) {
       face_point(d, u + h, v, pu);
       face_point(d, u, v + h, pv);
       // d/du points right, d/dv points down: right x down = into the surface, so flip.
-      const double a[3] = {pu[0] - p[0], pu[1] - p[1], pu[2] - p[2]}, b[3] = {pv[0] - p[0], pv[1] - p[1], pv[2] - p[2]};
-      double n[3] = {-(a[1] * b[2] - a[2] * b[1]), -(a[2] * b[0] - a[0] * b[2]), -(a[0] * b[1] - a[1] * b[0])};
+      const double a[3] = {pu[0] - p[0], pu[1] - p[1], pu[2] - p[2]},
+                   b[3] = {pv[0] - p[0], pv[1] - p[1], pv[2] - p[2]};
+      double n[3] = {-(a[1] * b[2] - a[2] * b[1]), -(a[2] * b[0] - a[0] * b[2]),
+                     -(a[0] * b[1] - a[1] * b[0])};
       const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
       for (int k = 0; k < 3; ++k) f.positions.push_back(float(p[k])), f.normals.push_back(float(n[k] / l));
       f.uvs.push_back(float(u));

@@ -112,7 +112,8 @@ ReferenceMesh make_reference_mesh(std::span<const uint32_t> indices, const float
 
   m.first_face.assign(vertex_count, ~0u);
   for (size_t f = 0; f * 3 < indices.size(); ++f) {
-    const V3 a = load(rest_positions, stride, indices[3 * f]), b = load(rest_positions, stride, indices[3 * f + 1]),
+    const V3 a = load(rest_positions, stride, indices[3 * f]),
+             b = load(rest_positions, stride, indices[3 * f + 1]),
              c = load(rest_positions, stride, indices[3 * f + 2]);
     const double area = 0.5 * len(cross(sub(b, a), sub(c, a)));
     if (!(std::isfinite(area) && area >= double(FLT_MIN)) || is_sliver(a, b, c, area)) continue;
@@ -136,7 +137,8 @@ FrameStats reference_weights(std::span<float> vertex_weights, std::span<float> f
     const V3 r0{m.rest[3 * i0], m.rest[3 * i0 + 1], m.rest[3 * i0 + 2]};
     const V3 r1{m.rest[3 * i1], m.rest[3 * i1 + 1], m.rest[3 * i1 + 2]};
     const V3 r2{m.rest[3 * i2], m.rest[3 * i2 + 1], m.rest[3 * i2 + 2]};
-    const V3 d0 = load(deformed, stride, i0), d1 = load(deformed, stride, i1), d2 = load(deformed, stride, i2);
+    const V3 d0 = load(deformed, stride, i0), d1 = load(deformed, stride, i1),
+             d2 = load(deformed, stride, i2);
     // Object-space and skinned areas, as in the talk's geometry shader.
     const double area_rest = 0.5 * len(cross(sub(r1, r0), sub(r2, r0)));
     const double area_now = 0.5 * len(cross(sub(d1, d0), sub(d2, d0)));
@@ -168,9 +170,11 @@ FrameStats reference_weights(std::span<float> vertex_weights, std::span<float> f
       const uint32_t g = m.group[v];
       s = counter[g] > 0.0 ? accumulator[g] / counter[g] : 0.0;
     }
-    const float bias = params.bias ? *reinterpret_cast<const float*>(reinterpret_cast<const char*>(params.bias) +
-                                                                    v * (params.bias_stride ? params.bias_stride : sizeof(float)))
-                                   : 0.0f;
+    const float bias =
+        params.bias
+            ? *reinterpret_cast<const float*>(reinterpret_cast<const char*>(params.bias) +
+                                              v * (params.bias_stride ? params.bias_stride : sizeof(float)))
+            : 0.0f;
     vertex_weights[v] = finish_weight(float(s), params.gain_stretch, params.gain_compress, bias);
     if (!finite(load(deformed, stride, uint32_t(v)))) ++stats.nonfinite_positions;
   }

@@ -9,7 +9,8 @@ namespace wr {
 namespace {
 
 static_assert(int(Blend::whiteout) == WR_BLEND_WHITEOUT && int(Blend::rnm) == WR_BLEND_RNM &&
-              int(Blend::udn) == WR_BLEND_UDN && int(Blend::partial_derivative) == WR_BLEND_PARTIAL_DERIVATIVE &&
+              int(Blend::udn) == WR_BLEND_UDN &&
+              int(Blend::partial_derivative) == WR_BLEND_PARTIAL_DERIVATIVE &&
               int(Blend::linear) == WR_BLEND_LINEAR);
 
 constexpr Blend kAll[] = {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear};
@@ -46,7 +47,8 @@ TEST(Blend, EveryBlendOfFlatWithFlatIsFlatAndResultsAreUnit) {
     const Vec3 up = blend(b, {0, 0, 1}, {0, 0, 1});
     EXPECT_FLOAT_EQ(up.z, 1.0f) << to_string(b);
     const auto bases = random_normals(100, 2), details = random_normals(100, 3);
-    for (size_t i = 0; i < bases.size(); ++i) EXPECT_NEAR(dot(blend(b, bases[i], details[i]), blend(b, bases[i], details[i])), 1.0f, 1e-6f);
+    for (size_t i = 0; i < bases.size(); ++i)
+      EXPECT_NEAR(dot(blend(b, bases[i], details[i]), blend(b, bases[i], details[i])), 1.0f, 1e-6f);
   }
 }
 
@@ -59,7 +61,8 @@ TEST(Blend, PartialDerivativeIsTheNormalOfTheSumOfHeightFields) {
       const double g1x = 0.6 * std::cos(2 * x) * std::cos(y), g1y = -0.3 * std::sin(2 * x) * std::sin(y);
       const double g2x = -0.6 * std::sin(3 * x + y), g2y = -0.2 * std::sin(3 * x + y);
       auto normal = [](double gx, double gy) { return normalize_or_up({float(-gx), float(-gy), 1.0f}); };
-      expect_near(blend_partial_derivative(normal(g1x, g1y), normal(g2x, g2y)), normal(g1x + g2x, g1y + g2y), 1e-6f);
+      expect_near(blend_partial_derivative(normal(g1x, g1y), normal(g2x, g2y)), normal(g1x + g2x, g1y + g2y),
+                  1e-6f);
     }
 }
 
@@ -71,12 +74,14 @@ Vec3 rotate_by_arc_from_z(Vec3 n, Vec3 d) {
   const double kx = ax / s, ky = ay / s;  // unit axis (kz = 0)
   const double kd = kx * d.x + ky * d.y;
   const double cx = ky * d.z, cy = -kx * d.z, cz = kx * d.y - ky * d.x;  // k x d
-  return {float(d.x * c + cx * s + kx * kd * (1 - c)), float(d.y * c + cy * s + ky * kd * (1 - c)), float(d.z * c + cz * s)};
+  return {float(d.x * c + cx * s + kx * kd * (1 - c)), float(d.y * c + cy * s + ky * kd * (1 - c)),
+          float(d.z * c + cz * s)};
 }
 
 TEST(Blend, RnmRotatesTheDetailByTheShortestArcFromZToTheBase) {
   const auto bases = random_normals(300, 4), details = random_normals(300, 5);
-  for (size_t i = 0; i < bases.size(); ++i) expect_near(blend_rnm(bases[i], details[i]), rotate_by_arc_from_z(bases[i], details[i]), 2e-6f);
+  for (size_t i = 0; i < bases.size(); ++i)
+    expect_near(blend_rnm(bases[i], details[i]), rotate_by_arc_from_z(bases[i], details[i]), 2e-6f);
 }
 
 TEST(Blend, UdnAndLinearFollowTheirFormulas) {

@@ -18,15 +18,18 @@ struct Img {
   ImageView view() {
     bytes.resize(codes.size() * bits / 8);
     for (size_t i = 0; i < codes.size(); ++i) {
-      if (bits == 8) bytes[i] = uint8_t(codes[i]);
-      else reinterpret_cast<uint16_t*>(bytes.data())[i] = codes[i];
+      if (bits == 8)
+        bytes[i] = uint8_t(codes[i]);
+      else
+        reinterpret_cast<uint16_t*>(bytes.data())[i] = codes[i];
     }
     return {bytes.data(), width, height, channels, bits, 0};
   }
 };
 
 // A normal map whose texels encode unit normals (as a baker writes them), with a little structure.
-Img normal_map(uint32_t w, uint32_t h, uint32_t channels, unsigned seed, uint32_t bits = 8, float tilt = 0.6f) {
+Img normal_map(uint32_t w, uint32_t h, uint32_t channels, unsigned seed, uint32_t bits = 8,
+               float tilt = 0.6f) {
   Img img{w, h, channels, bits, {}, {}};
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-tilt, tilt);
@@ -58,10 +61,12 @@ struct Out {
 };
 
 // Runs the talk's two-map composite with signed weights.
-Out run(ImageView base, ImageView stretch, ImageView compress, std::vector<ImageView> masks, std::vector<float> signed_weights,
-        Blend blend = Blend::whiteout, uint32_t out_bits = 8, Green green = Green::opengl, unsigned threads = 2) {
+Out run(ImageView base, ImageView stretch, ImageView compress, std::vector<ImageView> masks,
+        std::vector<float> signed_weights, Blend blend = Blend::whiteout, uint32_t out_bits = 8,
+        Green green = Green::opengl, unsigned threads = 2) {
   std::vector<float> a(2 * signed_weights.size());
-  for (size_t r = 0; r < signed_weights.size(); ++r) signed_weight_to_map_weights(signed_weights[r], &a[2 * r]);
+  for (size_t r = 0; r < signed_weights.size(); ++r)
+    signed_weight_to_map_weights(signed_weights[r], &a[2 * r]);
   const ImageView maps[2] = {stretch, compress};
   const CompositeDesc desc{base, maps, masks, a, blend, green, green};
   Out out(base.width, base.height, base.channels == 4 ? 4 : 3, out_bits);
@@ -101,13 +106,15 @@ TEST(Composite, LinearBlendFollowsSpecOnTexelsWithoutInfluence) {
       const Vec3 expected = blend_linear(decode_code(b[0], b[1], b[2], 255), {0, 0, 1});
       uint32_t e[3];
       encode_normal(expected, 255, e);
-      for (uint32_t k = 0; k < 3; ++k) EXPECT_NEAR(double(out.code(x, y, k)), double(e[k]), 1.0) << x << "," << y << " channel " << k;
+      for (uint32_t k = 0; k < 3; ++k)
+        EXPECT_NEAR(double(out.code(x, y, k)), double(e[k]), 1.0) << x << "," << y << " channel " << k;
       moved += out.code(x, y, 0) != b[0] || out.code(x, y, 1) != b[1];
     }
   EXPECT_GT(moved, 21u * 13u / 2) << "most tilted normals lean towards +Z: not the base passed through";
   // The blends for which (0, 0, 1) is the identity still pass the stored base through exactly.
   for (Blend identity : {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative})
-    EXPECT_EQ(run(base.view(), s.view(), c.view(), {}, {0.0f}, identity).bytes, base.bytes) << to_string(identity);
+    EXPECT_EQ(run(base.view(), s.view(), c.view(), {}, {0.0f}, identity).bytes, base.bytes)
+        << to_string(identity);
 }
 
 TEST(Composite, SignConventionPicksCompressForPositiveAndStretchForNegative) {
@@ -121,9 +128,11 @@ TEST(Composite, SignConventionPicksCompressForPositiveAndStretchForNegative) {
     for (uint32_t x = 0; x < 16; ++x) {
       const size_t i = (size_t(y) * 16 + x) * 3;
       uint32_t expected[3];
-      encode_normal(blend_whiteout(f, decode_code(c.codes[i], c.codes[i + 1], c.codes[i + 2], 255)), 255, expected);
+      encode_normal(blend_whiteout(f, decode_code(c.codes[i], c.codes[i + 1], c.codes[i + 2], 255)), 255,
+                    expected);
       for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(plus.code(x, y, k), expected[k]);
-      encode_normal(blend_whiteout(f, decode_code(s.codes[i], s.codes[i + 1], s.codes[i + 2], 255)), 255, expected);
+      encode_normal(blend_whiteout(f, decode_code(s.codes[i], s.codes[i + 1], s.codes[i + 2], 255)), 255,
+                    expected);
       for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(minus.code(x, y, k), expected[k]);
       // and the result is the map itself, to within a code
       for (uint32_t k = 0; k < 3; ++k) EXPECT_NEAR(double(plus.code(x, y, k)), double(c.codes[i + k]), 1.0);
@@ -134,14 +143,16 @@ TEST(Composite, RegionMaskChannelsSelectTheirRegions) {
   // Mask texture: left half R = 1, right half G = 1. Region 0 (R) at +1, region 1 (G) at -1.
   Img mask{8, 2, 4, 8, {}, {}};
   for (uint32_t y = 0; y < 2; ++y)
-    for (uint32_t x = 0; x < 8; ++x) mask.codes.insert(mask.codes.end(), {uint16_t(x < 4 ? 255 : 0), uint16_t(x < 4 ? 0 : 255), 0, 0});
+    for (uint32_t x = 0; x < 8; ++x)
+      mask.codes.insert(mask.codes.end(), {uint16_t(x < 4 ? 255 : 0), uint16_t(x < 4 ? 0 : 255), 0, 0});
   Img base = normal_map(8, 2, 3, 7), s = normal_map(8, 2, 3, 8), c = normal_map(8, 2, 3, 9);
   const Out both = run(base.view(), s.view(), c.view(), {mask.view()}, {1.0f, -1.0f});
   const Out only_c = run(base.view(), s.view(), c.view(), {}, {1.0f});
   const Out only_s = run(base.view(), s.view(), c.view(), {}, {-1.0f});
   for (uint32_t y = 0; y < 2; ++y)
     for (uint32_t x = 0; x < 8; ++x)
-      for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(both.code(x, y, k), (x < 4 ? only_c : only_s).code(x, y, k)) << x;
+      for (uint32_t k = 0; k < 3; ++k)
+        ASSERT_EQ(both.code(x, y, k), (x < 4 ? only_c : only_s).code(x, y, k)) << x;
 }
 
 TEST(Composite, OverlappingMasksSaturate) {
@@ -154,9 +165,11 @@ TEST(Composite, OverlappingMasksSaturate) {
 
 TEST(Composite, ThreeMapRigMatchesThePerTexelFunctions) {
   // The general form: K = 3 maps, 2 regions (one mask texture, R and G), unsigned weights.
-  Img base = normal_map(9, 5, 3, 13), m0 = normal_map(9, 5, 3, 14), m1 = normal_map(9, 5, 3, 15), m2 = normal_map(9, 5, 3, 16);
+  Img base = normal_map(9, 5, 3, 13), m0 = normal_map(9, 5, 3, 14), m1 = normal_map(9, 5, 3, 15),
+      m2 = normal_map(9, 5, 3, 16);
   Img mask{9, 5, 2, 8, {}, {}};
-  for (uint32_t i = 0; i < 45; ++i) mask.codes.insert(mask.codes.end(), {uint16_t(i * 5 % 256), uint16_t(255 - i * 3)});
+  for (uint32_t i = 0; i < 45; ++i)
+    mask.codes.insert(mask.codes.end(), {uint16_t(i * 5 % 256), uint16_t(255 - i * 3)});
   const float a[6] = {0.9f, 0.0f, 0.3f,   // region 0
                       0.2f, 0.5f, 0.0f};  // region 1
   const ImageView maps[3] = {m0.view(), m1.view(), m2.view()};
@@ -173,7 +186,8 @@ TEST(Composite, ThreeMapRigMatchesThePerTexelFunctions) {
                        decode_code(m1.codes[3 * i], m1.codes[3 * i + 1], m1.codes[3 * i + 2], 255),
                        decode_code(m2.codes[3 * i], m2.codes[3 * i + 1], m2.codes[3 * i + 2], 255)};
     uint32_t expected[3];
-    encode_normal(blend_rnm(decode_code(base.codes[3 * i], base.codes[3 * i + 1], base.codes[3 * i + 2], 255), wrinkle_normal(inf, w, 3)),
+    encode_normal(blend_rnm(decode_code(base.codes[3 * i], base.codes[3 * i + 1], base.codes[3 * i + 2], 255),
+                            wrinkle_normal(inf, w, 3)),
                   65535, expected);
     for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(out.code(i % 9, i / 9, k), expected[k]) << "texel " << i;
   }
@@ -189,11 +203,13 @@ TEST(Composite, DirectXInputGivesTheSameNormalsAsItsOpenGLTwin) {
   Img base_dx = twin(base), s_dx = twin(s), c_dx = twin(c);
   for (Blend b : {Blend::whiteout, Blend::rnm, Blend::partial_derivative}) {
     const Out gl = run(base.view(), s.view(), c.view(), {mask.view()}, {0.8f, -0.5f, 0.3f, -1.0f}, b);
-    const Out dx = run(base_dx.view(), s_dx.view(), c_dx.view(), {mask.view()}, {0.8f, -0.5f, 0.3f, -1.0f}, b, 8, Green::directx);
+    const Out dx = run(base_dx.view(), s_dx.view(), c_dx.view(), {mask.view()}, {0.8f, -0.5f, 0.3f, -1.0f}, b,
+                       8, Green::directx);
     for (uint32_t y = 0; y < 7; ++y)
       for (uint32_t x = 0; x < 12; ++x) {
         EXPECT_EQ(dx.code(x, y, 0), gl.code(x, y, 0));
-        EXPECT_NEAR(double(dx.code(x, y, 1)), double(255 - gl.code(x, y, 1)), 1.0);  // a rounding tie may go either way
+        EXPECT_NEAR(double(dx.code(x, y, 1)), double(255 - gl.code(x, y, 1)),
+                    1.0);  // a rounding tie may go either way
         EXPECT_EQ(dx.code(x, y, 2), gl.code(x, y, 2));
       }
   }
@@ -210,12 +226,14 @@ TEST(Composite, MaskOfAnotherResolutionIsSampledBilinearly) {
   for (uint32_t x = 0; x < 4; ++x) {
     const size_t i = 3 * x;
     const Vec3 n = decode_code(base.codes[i], base.codes[i + 1], base.codes[i + 2], 255);
-    const Vec3 w[2] = {decode_code(s.codes[i], s.codes[i + 1], s.codes[i + 2], 255), decode_code(c.codes[i], c.codes[i + 1], c.codes[i + 2], 255)};
+    const Vec3 w[2] = {decode_code(s.codes[i], s.codes[i + 1], s.codes[i + 2], 255),
+                       decode_code(c.codes[i], c.codes[i + 1], c.codes[i + 2], 255)};
     const float inf[2] = {0.0f, expected_mask[x]};
     uint32_t code[3];
     encode_normal(blend_whiteout(n, wrinkle_normal(inf, w, 2)), 255, code);
     if (x == 0) {
-      for (uint32_t k = 0; k < 3; ++k) EXPECT_EQ(out.code(x, 0, k), base.codes[i + k]);  // no influence: passed through
+      for (uint32_t k = 0; k < 3; ++k)
+        EXPECT_EQ(out.code(x, 0, k), base.codes[i + k]);  // no influence: passed through
     } else {
       for (uint32_t k = 0; k < 3; ++k) EXPECT_EQ(out.code(x, 0, k), code[k]) << "x " << x;
     }
@@ -224,7 +242,8 @@ TEST(Composite, MaskOfAnotherResolutionIsSampledBilinearly) {
 
 TEST(Composite, WrinkleMapOfAnotherResolutionIsFilteredAsCodes) {
   // A 1x1 compress map under a 3x3 output: every sample is that texel.
-  Img base = constant(3, 3, {128, 128, 255}), s = constant(1, 1, {128, 128, 255}), c = constant(1, 1, {200, 90, 210});
+  Img base = constant(3, 3, {128, 128, 255}), s = constant(1, 1, {128, 128, 255}),
+      c = constant(1, 1, {200, 90, 210});
   const Out out = run(base.view(), s.view(), c.view(), {}, {1.0f});
   uint32_t code[3];
   encode_normal(blend_whiteout(decode_code(128, 128, 255, 255), decode_code(200, 90, 210, 255)), 255, code);
@@ -247,9 +266,12 @@ TEST(Composite, SixteenBitAndTwoChannelInputs) {
 }
 
 TEST(Composite, AlphaOfTheBaseIsKeptAndThreadCountDoesNotMatter) {
-  Img base = normal_map(40, 30, 4, 27), s = normal_map(40, 30, 3, 28), c = normal_map(40, 30, 3, 29), mask = normal_map(20, 15, 4, 30);
-  const Out one = run(base.view(), s.view(), c.view(), {mask.view()}, {0.4f, -0.9f, 1.0f, -0.2f}, Blend::whiteout, 8, Green::opengl, 1);
-  const Out three = run(base.view(), s.view(), c.view(), {mask.view()}, {0.4f, -0.9f, 1.0f, -0.2f}, Blend::whiteout, 8, Green::opengl, 3);
+  Img base = normal_map(40, 30, 4, 27), s = normal_map(40, 30, 3, 28), c = normal_map(40, 30, 3, 29),
+      mask = normal_map(20, 15, 4, 30);
+  const Out one = run(base.view(), s.view(), c.view(), {mask.view()}, {0.4f, -0.9f, 1.0f, -0.2f},
+                      Blend::whiteout, 8, Green::opengl, 1);
+  const Out three = run(base.view(), s.view(), c.view(), {mask.view()}, {0.4f, -0.9f, 1.0f, -0.2f},
+                        Blend::whiteout, 8, Green::opengl, 3);
   EXPECT_EQ(one.bytes, three.bytes);
   for (uint32_t i = 0; i < 40 * 30; ++i) ASSERT_EQ(one.code(i % 40, i / 40, 3), base.codes[4 * i + 3]);
 }
@@ -272,7 +294,8 @@ TEST(Composite, WideRowsMatchThePerTexelFunctionsOnEveryPath) {
   Img mask{W, H, 4, 8, {}, {}};
   for (uint32_t y = 0; y < H; ++y)
     for (uint32_t x = 0; x < W; ++x)  // row 0 and 1: all active; others: a stripe
-      mask.codes.insert(mask.codes.end(), {uint16_t(y < 2 || (x > 20 && x < 45) ? (x * 7 + y) % 256 : 0), uint16_t(y < 2 ? 90 : 0), 0, 0});
+      mask.codes.insert(mask.codes.end(), {uint16_t(y < 2 || (x > 20 && x < 45) ? (x * 7 + y) % 256 : 0),
+                                           uint16_t(y < 2 ? 90 : 0), 0, 0});
   const std::vector<float> weights = {0.9f, -0.6f, 0.0f, 0.0f};
   const Out simd = run(base.view(), s.view(), c.view(), {mask.view()}, weights, Blend::whiteout);
   const bool previous = detail::use_simd_kernels(false);
@@ -292,8 +315,10 @@ TEST(Composite, WideRowsMatchThePerTexelFunctionsOnEveryPath) {
     const Vec3 w[2] = {decode_code(s.codes[3 * i], s.codes[3 * i + 1], s.codes[3 * i + 2], 255),
                        decode_code(c.codes[3 * i], c.codes[3 * i + 1], c.codes[3 * i + 2], 255)};
     uint32_t code[3];
-    encode_normal(blend_whiteout(decode_code(base.codes[4 * i], base.codes[4 * i + 1], base.codes[4 * i + 2], 255), wrinkle_normal(inf, w, 2)),
-                  255, code);
+    encode_normal(
+        blend_whiteout(decode_code(base.codes[4 * i], base.codes[4 * i + 1], base.codes[4 * i + 2], 255),
+                       wrinkle_normal(inf, w, 2)),
+        255, code);
     for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(simd.code(x, y, k), code[k]) << "texel " << x << "," << y;
     ASSERT_EQ(simd.code(x, y, 3), base.codes[4 * i + 3]);
   }
@@ -305,13 +330,15 @@ TEST(Composite, ValidateExplainsMismatches) {
   const ImageView masks[1] = {gray.view()};
   const float two_regions[4] = {0, 1, 1, 0};
   Out out(4, 4, 3, 8);
-  EXPECT_EQ(validate({base.view(), maps, masks, two_regions}, out.image).message, "a region's mask channel is missing from its texture");
+  EXPECT_EQ(validate({base.view(), maps, masks, two_regions}, out.image).message,
+            "a region's mask channel is missing from its texture");
   EXPECT_EQ(validate({base.view(), maps, {}, two_regions}, out.image).message, "several regions need masks");
   const float bad[2] = {1.5f, 0};
   EXPECT_EQ(validate({base.view(), maps, {}, bad}, out.image).message, "map weights must lie in [0, 1]");
   Out small(2, 2, 3, 8);
   const float one_region[2] = {0, 1};
-  EXPECT_EQ(validate({base.view(), maps, {}, one_region}, small.image).message, "the output must have the base map's size");
+  EXPECT_EQ(validate({base.view(), maps, {}, one_region}, small.image).message,
+            "the output must have the base map's size");
 }
 
 // Colour and occlusion layers: base + sum_k i_k (V_k - base) per channel, clamped, worked out on paper.
@@ -321,7 +348,8 @@ TEST(CompositeLayer, VariantsBlendWithTheInfluences) {
   Img base = constant(4, 2, {100, 150, 200}), v0 = constant(4, 2, {200, 50, 0});
   Img mask{4, 2, 4, 8, {}, {}};
   for (uint32_t y = 0; y < 2; ++y)
-    for (uint32_t x = 0; x < 4; ++x) mask.codes.insert(mask.codes.end(), {uint16_t(x < 2 ? 255 : 0), 0, 0, 0});
+    for (uint32_t x = 0; x < 4; ++x)
+      mask.codes.insert(mask.codes.end(), {uint16_t(x < 2 ? 255 : 0), 0, 0, 0});
   const ImageView variants[2] = {v0.view(), ImageView{}};
   const ImageView masks[1] = {mask.view()};
   const float weights[4 * 2] = {0.5f, 1.0f, 0, 0, 0, 0, 0, 0};
@@ -335,7 +363,8 @@ TEST(CompositeLayer, VariantsBlendWithTheInfluences) {
   for (uint32_t y = 0; y < 2; ++y)
     for (uint32_t x = 0; x < 4; ++x) {
       const uint8_t* p = &out[(y * 4 + x) * 3];
-      const std::vector<uint8_t> got(p, p + 3), want = x < 2 ? std::vector<uint8_t>{150, 100, 100} : std::vector<uint8_t>{100, 150, 200};
+      const std::vector<uint8_t> got(p, p + 3),
+          want = x < 2 ? std::vector<uint8_t>{150, 100, 100} : std::vector<uint8_t>{100, 150, 200};
       EXPECT_EQ(got, want) << x << "," << y;
     }
 }
@@ -358,7 +387,8 @@ TEST(CompositeLayer, SumsClampAndOneChannelLayersWork) {
   // Mismatches are named.
   Img rgb = constant(2, 2, {1, 2, 3});
   const ImageView wrong[2] = {rgb.view(), ImageView{}};
-  EXPECT_EQ(validate_layer({base.view(), wrong, {}, weights}, image).message, "a layer variant must have the base layer's channels");
+  EXPECT_EQ(validate_layer({base.view(), wrong, {}, weights}, image).message,
+            "a layer variant must have the base layer's channels");
 }
 
 }  // namespace

@@ -64,7 +64,8 @@ TEST(Contract, SpansOfAnotherSizeStop) {
                "vertex_weights must hold topology.vertex_count");
   EXPECT_DEATH(compute_weights(out, faces, m.topology, m.tube.positions.data(), 0, {}, scratch),
                "face_weights must be empty or hold");
-  EXPECT_DEATH(compute_weights(out, {}, m.topology, m.tube.positions.data(), 6, {}, scratch), "position stride");
+  EXPECT_DEATH(compute_weights(out, {}, m.topology, m.tube.positions.data(), 6, {}, scratch),
+               "position stride");
   EXPECT_DEATH(compute_weights(out, {}, m.topology, m.tube.positions.data(), 0, {.bias_stride = 2}, scratch),
                "bias stride");
   EXPECT_DEATH(compute_weights(out, {}, m.topology, nullptr, 0, {}, scratch), "deformed positions are null");
@@ -85,15 +86,19 @@ TEST(Contract, TooFewThreadsForThePoolStops) {
 TEST(Contract, AStrainScratchOfAnotherTopologyStops) {
   const Mesh small = make_mesh(4, 6, 0), large = make_mesh(12, 10, 0);
   StrainTopology strain_small, strain_large;
-  ASSERT_TRUE(build_strain(strain_small, small.topology, small.tube.positions.data(), 0, nullptr, Measure::edge));
-  ASSERT_TRUE(build_strain(strain_large, large.topology, large.tube.positions.data(), 0, nullptr, Measure::edge));
+  ASSERT_TRUE(
+      build_strain(strain_small, small.topology, small.tube.positions.data(), 0, nullptr, Measure::edge));
+  ASSERT_TRUE(
+      build_strain(strain_large, large.topology, large.tube.positions.data(), 0, nullptr, Measure::edge));
   StrainScratch scratch(small.topology, strain_small, 1);
   std::vector<float> out(large.topology.vertex_count());
   const StrainOptions options{.measure = Measure::edge};
-  EXPECT_DEATH(compute_strain(out, large.topology, strain_large, large.tube.positions.data(), 0, {}, options, scratch, nullptr, 0.0f),
+  EXPECT_DEATH(compute_strain(out, large.topology, strain_large, large.tube.positions.data(), 0, {}, options,
+                              scratch, nullptr, 0.0f),
                "strain scratch was sized for another topology");
   StrainScratch right(large.topology, strain_large, 1);
-  EXPECT_DEATH(compute_strain(out, large.topology, strain_small, large.tube.positions.data(), 0, {}, options, right, nullptr, 0.0f),
+  EXPECT_DEATH(compute_strain(out, large.topology, strain_small, large.tube.positions.data(), 0, {}, options,
+                              right, nullptr, 0.0f),
                "strain topology was built for another topology");
 }
 

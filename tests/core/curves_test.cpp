@@ -71,11 +71,14 @@ TEST(Curves, ValidateNamesTheProblem) {
   const Status repeated = validate(make(Interpolation::linear, {{0, 0}, {1, 0}, {1, 1}}));
   EXPECT_EQ(repeated.code, Result::invalid_argument);
   EXPECT_EQ(repeated.message, "keys[2]: key times must increase");
-  EXPECT_EQ(validate(make(Interpolation::linear, {{0, std::numeric_limits<float>::quiet_NaN()}})).message, "keys[0]: not finite");
+  EXPECT_EQ(validate(make(Interpolation::linear, {{0, std::numeric_limits<float>::quiet_NaN()}})).message,
+            "keys[0]: not finite");
 }
 
 TEST(Curves, NaNTimeGivesTheFirstValue) {
-  EXPECT_EQ(sample(make(Interpolation::linear, {{0, 0.25f}, {1, 1}}), std::numeric_limits<float>::quiet_NaN()), 0.25f);
+  EXPECT_EQ(
+      sample(make(Interpolation::linear, {{0, 0.25f}, {1, 1}}), std::numeric_limits<float>::quiet_NaN()),
+      0.25f);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "area.h"
-#include "frame_layout.h"  // the kernel's face order
+#include "frame_layout.h"              // the kernel's face order
 #include "wrinkles/gl/wrinkles_gpu.h"  // WR_GATHER_END
 #include "wrinkles/gpu_data.h"
 #include "wrinkles/procedural.h"
@@ -20,7 +20,8 @@ TEST(GpuData, FaceRestIsTheKernelsTwiceAreaInTheCallersFaceOrder) {
   TubeMesh tube = make_tube({.rings = 40, .segments = 30});
   shuffle_tube(tube, 5);  // several blocks in the kernel's own face order
   Topology t;
-  ASSERT_TRUE(build_topology(t, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.block_faces = 256}));
+  ASSERT_TRUE(
+      build_topology(t, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.block_faces = 256}));
   ASSERT_FALSE(t.layout().face_order.empty());
   GpuTopologyData g;
   gpu_topology_data(t, g);
@@ -43,7 +44,8 @@ TEST(GpuData, FaceRestIsTheKernelsTwiceAreaInTheCallersFaceOrder) {
   EXPECT_EQ(g.group_corners, corners);
   EXPECT_TRUE(std::equal(g.corner_weights.begin(), g.corner_weights.end(), t.corner_weights().begin()));
   EXPECT_TRUE(std::equal(g.vertex_group.begin(), g.vertex_group.end(), t.vertex_groups().begin()));
-  EXPECT_EQ(size_t(std::accumulate(g.vertex_on_seam.begin(), g.vertex_on_seam.end(), 0)), t.seam_vertex_count());
+  EXPECT_EQ(size_t(std::accumulate(g.vertex_on_seam.begin(), g.vertex_on_seam.end(), 0)),
+            t.seam_vertex_count());
 }
 
 // The plain gather's order: per group the same corners as group_corners, sorted by the block of
@@ -54,11 +56,13 @@ TEST(GpuData, GatherCornersRunBlockByBlockInTheCpusOrder) {
   shuffle_tube(tube, 5);
   for (uint32_t block_faces : {256u, 0u}) {
     Topology t;
-    ASSERT_TRUE(build_topology(t, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.block_faces = block_faces}));
+    ASSERT_TRUE(build_topology(t, tube.indices, tube.positions.data(), tube.vertex_count(), 0,
+                               {.block_faces = block_faces}));
     const FrameLayout& L = t.layout();
     std::vector<uint32_t> block_of_face(t.face_count());
     for (size_t b = 0; b < L.blocks.size(); ++b)
-      for (uint32_t i = L.blocks[b].face_begin; i < L.blocks[b].face_end; ++i) block_of_face[L.face_of(i)] = uint32_t(b);
+      for (uint32_t i = L.blocks[b].face_begin; i < L.blocks[b].face_end; ++i)
+        block_of_face[L.face_of(i)] = uint32_t(b);
     GpuTopologyData g;
     gpu_topology_data(t, g);
     ASSERT_EQ(g.gather_corners.size(), g.group_corners.size());
@@ -71,8 +75,11 @@ TEST(GpuData, GatherCornersRunBlockByBlockInTheCpusOrder) {
         const uint32_t k = g.gather_corners[i] & ~WR_GATHER_END;
         ordered.push_back(k);
         if (blocks.empty() || blocks.back() != block_of_face[k / 3]) blocks.push_back(block_of_face[k / 3]);
-        const bool last_of_run = i + 1 == end || block_of_face[(g.gather_corners[i + 1] & ~WR_GATHER_END) / 3] != block_of_face[k / 3];
-        EXPECT_EQ((g.gather_corners[i] & WR_GATHER_END) != 0, last_of_run) << "group " << grp << " entry " << i;
+        const bool last_of_run =
+            i + 1 == end ||
+            block_of_face[(g.gather_corners[i + 1] & ~WR_GATHER_END) / 3] != block_of_face[k / 3];
+        EXPECT_EQ((g.gather_corners[i] & WR_GATHER_END) != 0, last_of_run)
+            << "group " << grp << " entry " << i;
         if (i > begin && block_of_face[ordered[ordered.size() - 2] / 3] == block_of_face[k / 3]) {
           EXPECT_LT(ordered[ordered.size() - 2], k) << "ascending within a block";
         }
@@ -90,7 +97,8 @@ TEST(GpuData, GatherCornersRunBlockByBlockInTheCpusOrder) {
       EXPECT_EQ(shared, 0u);
       for (size_t grp = 0; grp + 1 < g.group_offsets.size(); ++grp)
         for (uint32_t i = g.group_offsets[grp]; i < g.group_offsets[grp + 1]; ++i)
-          EXPECT_EQ(g.gather_corners[i], g.group_corners[i] | (i + 1 == g.group_offsets[grp + 1] ? WR_GATHER_END : 0u));
+          EXPECT_EQ(g.gather_corners[i],
+                    g.group_corners[i] | (i + 1 == g.group_offsets[grp + 1] ? WR_GATHER_END : 0u));
     }
     EXPECT_GT(runs, 0u);
   }

@@ -38,12 +38,14 @@ TEST(Kernels, SimdEqualsPortableBitForBit) {
       std::vector<float> bias(2 * t.vertex_count());
       for (size_t i = 0; i < bias.size(); ++i) bias[i] = 0.013f * float(i % 29) - 0.2f;
       for (size_t bias_stride : {size_t(0), size_t(8)}) {
-        const WeightParams params{.gain_stretch = 0.7f, .gain_compress = 1.3f, .bias = bias.data(), .bias_stride = bias_stride};
+        const WeightParams params{
+            .gain_stretch = 0.7f, .gain_compress = 1.3f, .bias = bias.data(), .bias_stride = bias_stride};
         const auto simd = weigh(t, d, params, 2);
         const bool previous = detail::use_simd_kernels(false);
         const auto portable = weigh(t, d, params, 2);
         detail::use_simd_kernels(previous);
-        ASSERT_EQ(0, std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
+        ASSERT_EQ(0,
+                  std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
             << name << (with_nan ? " with NaN" : "") << " bias stride " << bias_stride;
         ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)));
         EXPECT_EQ(simd.stats.skipped_faces, portable.stats.skipped_faces);
@@ -99,8 +101,11 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
       const bool previous = detail::use_simd_kernels(false);
       const auto portable = weigh(t, d, {}, 1, stride);
       detail::use_simd_kernels(previous);
-      ASSERT_EQ(0, std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float))) << "stride " << stride;
-      ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float))) << "stride " << stride;
+      ASSERT_EQ(0,
+                std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
+          << "stride " << stride;
+      ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)))
+          << "stride " << stride;
     }
   }
   // Every kind of block was met (else this test would check less than it says).

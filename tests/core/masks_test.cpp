@@ -49,7 +49,8 @@ TEST(Masks, WrinkleNormalOfNoInfluenceIsFlatAndOfFullInfluenceIsTheMap) {
   EXPECT_FLOAT_EQ(c.y, maps[1].y);
   // Half influence: normalize((0,0,1) + 0.5 (W - (0,0,1))) = normalize(0.5 W + (0,0,0.5)).
   const float half[2] = {0.5f, 0};
-  const Vec3 h = wrinkle_normal(half, maps, 2), expected = normalize_or_up({0.5f * maps[0].x, 0.5f * maps[0].y, 0.5f * maps[0].z + 0.5f});
+  const Vec3 h = wrinkle_normal(half, maps, 2),
+             expected = normalize_or_up({0.5f * maps[0].x, 0.5f * maps[0].y, 0.5f * maps[0].z + 0.5f});
   EXPECT_FLOAT_EQ(h.x, expected.x);
   EXPECT_FLOAT_EQ(h.z, expected.z);
 }

@@ -58,9 +58,7 @@ TEST(Names, ListsForMessages) {
   EXPECT_EQ(name_list<Smoothing>(" or "), "angle, uniform, none or vertex-index");
 }
 
-TEST(Names, AValueOutsideTheTablePrintsAQuestionMark) {
-  EXPECT_STREQ(to_string(Blend(200)), "?");
-}
+TEST(Names, AValueOutsideTheTablePrintsAQuestionMark) { EXPECT_STREQ(to_string(Blend(200)), "?"); }
 
 }  // namespace
 }  // namespace wr

@@ -16,7 +16,8 @@ TEST(Procedural, TubeCountsAndSeamTwins) {
   EXPECT_EQ(t.vertex_count(), 6u * 11u);
   EXPECT_EQ(t.indices.size(), 3u * 2u * 5u * 10u);
   for (uint32_t r = 0; r < 6; ++r)
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(t.positions[3 * t.vertex(r, 0) + k], t.positions[3 * t.vertex(r, 10) + k]);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(t.positions[3 * t.vertex(r, 0) + k], t.positions[3 * t.vertex(r, 10) + k]);
   EXPECT_EQ(t.uvs[2 * t.vertex(0, 0)], 0.0f);
   EXPECT_EQ(t.uvs[2 * t.vertex(0, 10)], 1.0f);
 }
@@ -27,7 +28,8 @@ TEST(Procedural, TrianglesFaceOutwards) {
     const float* a = &t.positions[3 * t.indices[3 * f]];
     const float* b = &t.positions[3 * t.indices[3 * f + 1]];
     const float* c = &t.positions[3 * t.indices[3 * f + 2]];
-    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const float nx = e1[1] * e2[2] - e1[2] * e2[1], nz = e1[0] * e2[1] - e1[1] * e2[0];
     const float cx = (a[0] + b[0] + c[0]) / 3, cz = (a[2] + b[2] + c[2]) / 3;
     EXPECT_GT(nx * cx + nz * cz, 0.0f) << "face " << f;
@@ -70,8 +72,10 @@ TEST(Procedural, FaceIsAGridFacingTheViewerWithUnitNormals) {
     const float* a = &f.positions[3 * f.indices[3 * t]];
     const float* b = &f.positions[3 * f.indices[3 * t + 1]];
     const float* c = &f.positions[3 * f.indices[3 * t + 2]];
-    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                        e1[0] * e2[1] - e1[1] * e2[0]};
     const float* n = &f.normals[3 * f.indices[3 * t]];
     ASSERT_GT(g[0] * n[0] + g[1] * n[1] + g[2] * n[2], 0.0f) << "triangle " << t;
   }
@@ -80,9 +84,9 @@ TEST(Procedural, FaceIsAGridFacingTheViewerWithUnitNormals) {
 }
 
 TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
-  for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress, MapPattern::sleeve_compress_u,
-                       MapPattern::face_base,
-                       MapPattern::face_stretch, MapPattern::face_compress, MapPattern::face_squint}) {
+  for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress,
+                       MapPattern::sleeve_compress_u, MapPattern::face_base, MapPattern::face_stretch,
+                       MapPattern::face_compress, MapPattern::face_squint}) {
     // 256 texels: the finest patterns (96 weave cycles, 90 pore cells across) need more than 64.
     std::vector<uint8_t> a(256 * 256 * 3), b(256 * 256 * 3);
     procedural_normal_map(a.data(), 256, p);
@@ -125,7 +129,8 @@ TEST(ProceduralMaps, FaceLayersFlushAndDarkenOnlyWhereTheSkinBunches) {
   procedural_face_layer(folds.data(), n, FaceLayer::compress_occlusion);
   EXPECT_EQ(flushed, again);
   const size_t between = size_t(0.37 * n) * n + n / 2, cheek = size_t(0.7 * n) * n + size_t(0.15 * n);
-  EXPECT_GT(int(flushed[3 * between]) - int(flushed[3 * between + 1]), int(color[3 * between]) - int(color[3 * between + 1]) + 40);
+  EXPECT_GT(int(flushed[3 * between]) - int(flushed[3 * between + 1]),
+            int(color[3 * between]) - int(color[3 * between + 1]) + 40);
   for (int c = 0; c < 3; ++c) EXPECT_EQ(flushed[3 * cheek + size_t(c)], color[3 * cheek + size_t(c)]);
   EXPECT_EQ(folds[cheek], occlusion[cheek]);
   size_t darker = 0;

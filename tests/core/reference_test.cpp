@@ -13,7 +13,8 @@
 namespace wr {
 namespace {
 
-constexpr Smoothing kAllModes[] = {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index};
+constexpr Smoothing kAllModes[] = {Smoothing::angle, Smoothing::uniform, Smoothing::none,
+                                   Smoothing::vertex_index};
 
 void expect_matches_reference(const std::vector<uint32_t>& indices, const std::vector<float>& rest,
                               const std::vector<float>& deformed, Smoothing mode, float eps,
@@ -23,8 +24,10 @@ void expect_matches_reference(const std::vector<uint32_t>& indices, const std::v
   const ReferenceMesh m = make_reference_mesh(indices, rest.data(), rest.size() / 3, 0, mode, eps);
   std::vector<float> vertex(rest.size() / 3), face(indices.size() / 3);
   const FrameStats slow = reference_weights(vertex, face, m, deformed.data(), 0, params);
-  for (size_t v = 0; v < vertex.size(); ++v) ASSERT_NEAR(fast.vertex[v], vertex[v], 1e-6) << to_string(mode) << " vertex " << v;
-  for (size_t f = 0; f < face.size(); ++f) ASSERT_NEAR(fast.face[f], face[f], 1e-6) << to_string(mode) << " face " << f;
+  for (size_t v = 0; v < vertex.size(); ++v)
+    ASSERT_NEAR(fast.vertex[v], vertex[v], 1e-6) << to_string(mode) << " vertex " << v;
+  for (size_t f = 0; f < face.size(); ++f)
+    ASSERT_NEAR(fast.face[f], face[f], 1e-6) << to_string(mode) << " face " << f;
   EXPECT_EQ(fast.stats.skipped_faces, slow.skipped_faces);
   EXPECT_EQ(fast.stats.degenerate_faces, slow.degenerate_faces);
   EXPECT_EQ(fast.stats.ill_conditioned_faces, slow.ill_conditioned_faces);
@@ -57,7 +60,8 @@ TEST(Reference, OptimisedMatchesReferenceWithToleranceWelding) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> jitter(-0.1f, 0.1f);
   for (float& x : deformed) x += jitter(rng);
-  for (Smoothing mode : kAllModes) expect_matches_reference(g.indices, g.positions, deformed, mode, 1e-5f, {}, 2);
+  for (Smoothing mode : kAllModes)
+    expect_matches_reference(g.indices, g.positions, deformed, mode, 1e-5f, {}, 2);
 }
 
 TEST(Reference, OptimisedMatchesReferenceOnDegenerateInput) {
@@ -66,7 +70,8 @@ TEST(Reference, OptimisedMatchesReferenceOnDegenerateInput) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> coord(0, 3);
   std::vector<float> rest;
-  for (int v = 0; v < 80; ++v) rest.insert(rest.end(), {float(coord(rng)), float(coord(rng)), float(coord(rng))});
+  for (int v = 0; v < 80; ++v)
+    rest.insert(rest.end(), {float(coord(rng)), float(coord(rng)), float(coord(rng))});
   std::uniform_int_distribution<uint32_t> pick(0, 78);  // vertex 79 unused
   std::vector<uint32_t> indices;
   for (int f = 0; f < 300; ++f) indices.insert(indices.end(), {pick(rng), pick(rng), pick(rng)});
@@ -91,7 +96,8 @@ TEST(Reference, OptimisedMatchesReferenceOnSliversFarFromTheOrigin) {
     indices.insert(indices.end(), {3 * f, 3 * f + 1, 3 * f + 2});
   }
   std::vector<float> deformed = rest;
-  for (size_t v = 0; v < deformed.size() / 3; ++v) deformed[3 * v + 1] = 3.0f + 1.25f * (rest[3 * v + 1] - 3.0f);
+  for (size_t v = 0; v < deformed.size() / 3; ++v)
+    deformed[3 * v + 1] = 3.0f + 1.25f * (rest[3 * v + 1] - 3.0f);
   const Topology t = test::build(indices, rest);
   EXPECT_GT(t.ill_conditioned_face_count(), 40u);
   EXPECT_LT(t.ill_conditioned_face_count(), 160u);
@@ -102,7 +108,8 @@ TEST(Reference, MatchesOnPaperValue) {
   // The reference itself, on the triangle whose area halves (SPEC: s = (A - A') / A = 0.5).
   const std::vector<float> rest = {0, 0, 0, 2, 0, 0, 0, 2, 0};
   const std::vector<float> deformed = {0, 0, 0, 2, 0, 0, 0, 1, 0};
-  const ReferenceMesh m = make_reference_mesh(std::vector<uint32_t>{0, 1, 2}, rest.data(), 3, 0, Smoothing::angle);
+  const ReferenceMesh m =
+      make_reference_mesh(std::vector<uint32_t>{0, 1, 2}, rest.data(), 3, 0, Smoothing::angle);
   std::vector<float> vertex(3), face(1);
   reference_weights(vertex, face, m, deformed.data(), 0, {});
   EXPECT_DOUBLE_EQ(face[0], 0.5);

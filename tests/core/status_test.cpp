@@ -33,7 +33,8 @@ TEST(Status, EveryCodeHasADistinctName) {
   EXPECT_STREQ(to_string(Result::file_not_found), "file-not-found");
   EXPECT_STREQ(to_string(Result::gpu_error), "gpu-error");
   EXPECT_EQ(name_table(Result{}).size(), size_t(Result::gpu_error) + 1);  // the table lists every value
-  for (size_t i = 0; i < name_table(Result{}).size(); ++i) EXPECT_EQ(size_t(name_table(Result{})[i].value), i);
+  for (size_t i = 0; i < name_table(Result{}).size(); ++i)
+    EXPECT_EQ(size_t(name_table(Result{})[i].value), i);
 }
 
 }  // namespace

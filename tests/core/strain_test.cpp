@@ -35,8 +35,9 @@ Grid make_grid(uint32_t n) {
   return g;
 }
 
-std::vector<float> strain(const Topology& t, const StrainTopology& s, const std::vector<float>& deformed, const StrainOptions& o,
-                          const WeightParams& params = {}, unsigned threads = 1, TemporalState* temporal = nullptr, float dt = 0) {
+std::vector<float> strain(const Topology& t, const StrainTopology& s, const std::vector<float>& deformed,
+                          const StrainOptions& o, const WeightParams& params = {}, unsigned threads = 1,
+                          TemporalState* temporal = nullptr, float dt = 0) {
   std::vector<float> out(t.vertex_count() * s.channels(), -7.0f);
   ThreadPool pool(threads);
   StrainScratch scratch(t, s, pool.size());
@@ -44,7 +45,8 @@ std::vector<float> strain(const Topology& t, const StrainTopology& s, const std:
   return out;
 }
 
-StrainTopology strain_topology(const Topology& t, const std::vector<float>& rest, Measure m, const float* uvs = nullptr) {
+StrainTopology strain_topology(const Topology& t, const std::vector<float>& rest, Measure m,
+                               const float* uvs = nullptr) {
   StrainTopology s;
   const Status status = build_strain(s, t, rest.data(), 0, uvs, m);
   EXPECT_TRUE(status) << status.message;
@@ -59,9 +61,11 @@ TEST(Strain, UniformScaleGivesOneMinusKForEdgeAndOneMinusKSquaredForArea) {
   const Topology t = test::build(tube.indices, tube.positions);
   for (const float k : {0.8f, 1.25f}) {
     const std::vector<float> d = test::scaled(tube.positions, k);
-    for (float w : strain(t, strain_topology(t, tube.positions, Measure::edge), d, {.measure = Measure::edge}))
+    for (float w :
+         strain(t, strain_topology(t, tube.positions, Measure::edge), d, {.measure = Measure::edge}))
       ASSERT_NEAR(w, 1.0f - k, 1e-5f);
-    for (float w : strain(t, strain_topology(t, tube.positions, Measure::area), d, {.measure = Measure::area, .iterations = 1}))
+    for (float w : strain(t, strain_topology(t, tube.positions, Measure::area), d,
+                          {.measure = Measure::area, .iterations = 1}))
       ASSERT_NEAR(w, std::clamp(1.0f - k * k, -1.0f, 1.0f), 1e-5f);
   }
 }
@@ -71,10 +75,12 @@ TEST(Strain, UniformScaleGivesOneMinusKForEdgeAndOneMinusKSquaredForArea) {
 // -3.8e-8 on Blender's sleeve). A tube at odd, non-integer coordinates.
 TEST(Strain, TheRestPoseGivesExactlyZeroForEveryMeasure) {
   TubeMesh tube = make_tube({.rings = 12, .segments = 10});
-  for (size_t i = 0; i < tube.positions.size(); ++i) tube.positions[i] = 0.731f * tube.positions[i] + 0.1373f * float(i % 3) + 3.3f;
+  for (size_t i = 0; i < tube.positions.size(); ++i)
+    tube.positions[i] = 0.731f * tube.positions[i] + 0.1373f * float(i % 3) + 3.3f;
   const Topology t = test::build(tube.indices, tube.positions);
   for (Measure m : {Measure::area, Measure::edge})
-    for (float w : strain(t, strain_topology(t, tube.positions, m), tube.positions, {.measure = m})) ASSERT_EQ(w, 0.0f) << int(m);
+    for (float w : strain(t, strain_topology(t, tube.positions, m), tube.positions, {.measure = m}))
+      ASSERT_EQ(w, 0.0f) << int(m);
 }
 
 // The grid stretched along X (its u axis) by 1.25: every face's T = dP/du grows by 1.25 and B does
@@ -118,7 +124,8 @@ TEST(Strain, IterationsLeaveAUniformFieldUnchanged) {
   for (const Measure m : {Measure::area, Measure::edge})
     for (const uint32_t n : {1u, 4u, 32u}) {
       const float want = m == Measure::area ? 1.0f - 0.81f : 0.1f;
-      for (float w : strain(t, strain_topology(t, tube.positions, m), d, {.measure = m, .iterations = n})) ASSERT_NEAR(w, want, 1e-5f);
+      for (float w : strain(t, strain_topology(t, tube.positions, m), d, {.measure = m, .iterations = n}))
+        ASSERT_NEAR(w, want, 1e-5f);
     }
 }
 
@@ -154,10 +161,12 @@ TEST(Strain, PowerShapesTheResponseAfterTheGains) {
   const TubeMesh tube = make_tube({.rings = 8, .segments = 8});
   const Topology t = test::build(tube.indices, tube.positions);
   const StrainTopology s = strain_topology(t, tube.positions, Measure::area);
-  const std::vector<float> squeezed = test::scaled(tube.positions, 0.8f), grown = test::scaled(tube.positions, 1.1f);
+  const std::vector<float> squeezed = test::scaled(tube.positions, 0.8f),
+                           grown = test::scaled(tube.positions, 1.1f);
   for (float w : strain(t, s, squeezed, {.power = 0.5f})) ASSERT_NEAR(w, 0.6f, 1e-5f);
   for (float w : strain(t, s, squeezed, {.power = 2.0f})) ASSERT_NEAR(w, 0.1296f, 1e-5f);
-  for (float w : strain(t, s, grown, {.power = 0.5f}, {.gain_stretch = 2.0f})) ASSERT_NEAR(w, -std::sqrt(0.42f), 1e-5f);
+  for (float w : strain(t, s, grown, {.power = 0.5f}, {.gain_stretch = 2.0f}))
+    ASSERT_NEAR(w, -std::sqrt(0.42f), 1e-5f);
 }
 
 // A step input: the tube at rest (s = 0) on the first frame, then collapsed to a point (every
@@ -171,7 +180,9 @@ TEST(Strain, AStepWithAttackTauReachesOneMinusOneOverEAfterTauAtAnyStep) {
   const std::vector<float> point = test::scaled(tube.positions, 0.0f);
   const float tau = 0.5f, tau_release = 0.25f;
   const StrainOptions o{.attack = tau, .release = tau_release};
-  for (const std::vector<float>& steps : {std::vector<float>(30, 1.0f / 60), std::vector<float>(12, 1.0f / 24), std::vector<float>{0.3f, 0.2f}}) {
+  for (const std::vector<float>& steps :
+       {std::vector<float>(30, 1.0f / 60), std::vector<float>(12, 1.0f / 24),
+        std::vector<float>{0.3f, 0.2f}}) {
     TemporalState state;
     std::vector<float> w = strain(t, s, tube.positions, o, {}, 1, &state, 0);  // the first frame: y = x = 0
     for (float x : w) ASSERT_EQ(x, 0.0f);
@@ -197,7 +208,8 @@ TEST(Strain, TemporalWithBothTausZeroIsNoSmoothingAndPlainIsComputeWeights) {
   const std::vector<float> plain = test::weigh(t, bent, params).vertex;
   TemporalState state;
   for (int frame = 0; frame < 3; ++frame) {
-    const std::vector<float> w = strain(t, s, frame == 1 ? tube.positions : bent, {.attack = 0, .release = 0}, params, 1, &state, 0.1f);
+    const std::vector<float> w = strain(t, s, frame == 1 ? tube.positions : bent, {.attack = 0, .release = 0},
+                                        params, 1, &state, 0.1f);
     if (frame != 1) {
       EXPECT_EQ(std::memcmp(w.data(), plain.data(), w.size() * sizeof(float)), 0);
     }
@@ -210,8 +222,11 @@ TEST(Strain, TemporalWithBothTausZeroIsNoSmoothingAndPlainIsComputeWeights) {
   const StrainOptions smoothing{.attack = 0.2f, .release = 0.2f};
   std::vector<float> w = strain(t, s, bent, smoothing, params, 1, &fresh, 0.0f);
   EXPECT_EQ(std::memcmp(w.data(), plain.data(), plain.size() * sizeof(float)), 0);
-  w = strain(t, s, tube.positions, smoothing, params, 1, &fresh, 0.1f);  // smoothed towards rest: not plain's rest
-  EXPECT_NE(std::memcmp(w.data(), test::weigh(t, tube.positions, params).vertex.data(), w.size() * sizeof(float)), 0);
+  w = strain(t, s, tube.positions, smoothing, params, 1, &fresh,
+             0.1f);  // smoothed towards rest: not plain's rest
+  EXPECT_NE(
+      std::memcmp(w.data(), test::weigh(t, tube.positions, params).vertex.data(), w.size() * sizeof(float)),
+      0);
   strain(t, s, tube.positions, {}, params, 1, &fresh, 0.1f);  // no smoothing: the history ends
   w = strain(t, s, bent, smoothing, params, 1, &fresh, 0.1f);
   EXPECT_EQ(std::memcmp(w.data(), plain.data(), plain.size() * sizeof(float)), 0);
@@ -223,11 +238,12 @@ TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
   const Topology t = test::build(tube.indices, tube.positions);
   std::vector<float> bent(tube.positions.size());
   bend_tube(bent.data(), tube, 95);
-  const StrainOptions cases[] = {{.measure = Measure::edge},
-                                 {.measure = Measure::directional},
-                                 {.measure = Measure::area, .iterations = 3},
-                                 {.measure = Measure::edge, .iterations = 2, .power = 0.7f},
-                                 {.measure = Measure::directional, .iterations = 1, .power = 1.5f, .attack = 0.1f, .release = 0.3f}};
+  const StrainOptions cases[] = {
+      {.measure = Measure::edge},
+      {.measure = Measure::directional},
+      {.measure = Measure::area, .iterations = 3},
+      {.measure = Measure::edge, .iterations = 2, .power = 0.7f},
+      {.measure = Measure::directional, .iterations = 1, .power = 1.5f, .attack = 0.1f, .release = 0.3f}};
   std::vector<float> bias(t.vertex_count());
   for (size_t v = 0; v < bias.size(); ++v) bias[v] = 0.1f * std::sin(float(v));
   for (const StrainOptions& o : cases) {
@@ -235,11 +251,15 @@ TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
     std::vector<float> one;
     for (const unsigned threads : {1u, 2u, 3u}) {
       TemporalState state;
-      std::vector<float> w = strain(t, s, tube.positions, o, {.gain_compress = 1.3f, .bias = bias.data()}, threads, &state, 0);
+      std::vector<float> w =
+          strain(t, s, tube.positions, o, {.gain_compress = 1.3f, .bias = bias.data()}, threads, &state, 0);
       w = strain(t, s, bent, o, {.gain_compress = 1.3f, .bias = bias.data()}, threads, &state, 1.0f / 60);
       for (float x : w) ASSERT_TRUE(std::isfinite(x) && x >= -1 && x <= 1);
-      if (threads == 1) one = w;
-      else EXPECT_EQ(std::memcmp(w.data(), one.data(), w.size() * sizeof(float)), 0) << to_string(o.measure) << ", " << threads << " threads";
+      if (threads == 1)
+        one = w;
+      else
+        EXPECT_EQ(std::memcmp(w.data(), one.data(), w.size() * sizeof(float)), 0)
+            << to_string(o.measure) << ", " << threads << " threads";
     }
     size_t moved = 0;
     for (float x : one) moved += std::fabs(x) > 0.05f;
@@ -252,7 +272,8 @@ TEST(Strain, BadOptionsAreNamed) {
   EXPECT_EQ(validate(StrainOptions{.iterations = 257}).message, "iterations must be at most 256, got 257");
   EXPECT_EQ(validate(StrainOptions{.attack = -1.0f}).message, "temporal attack must be >= 0 seconds, got -1");
   EXPECT_EQ(validate(StrainOptions{.release = NAN}).code, Result::invalid_argument);
-  EXPECT_TRUE(validate(StrainOptions{.measure = Measure::edge, .iterations = 4, .power = 0.5f, .attack = 0.2f}).ok());
+  EXPECT_TRUE(
+      validate(StrainOptions{.measure = Measure::edge, .iterations = 4, .power = 0.5f, .attack = 0.2f}).ok());
 }
 
 }  // namespace

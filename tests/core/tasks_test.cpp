@@ -36,7 +36,8 @@ Case make_case(uint32_t rings, uint32_t segments, float degrees) {
   return c;
 }
 
-std::vector<float> serial(const Case& c, const std::vector<float>& deformed, std::vector<float>* faces = nullptr) {
+std::vector<float> serial(const Case& c, const std::vector<float>& deformed,
+                          std::vector<float>* faces = nullptr) {
   WeightScratch scratch(c.topology, 1);
   std::vector<float> out(c.topology.vertex_count());
   std::vector<float> face(faces ? c.topology.face_count() : 0);
@@ -51,7 +52,8 @@ TEST(WeightTasks, AnyOrderAndWorkerNumberingGivesTheSameBits) {
   const std::vector<float> want = serial(c, c.bent, &want_faces);
   WeightScratch scratch(c.topology, 3);
   std::vector<float> got(c.topology.vertex_count(), -7.0f), faces(c.topology.face_count());
-  const WeightTasks tasks = begin_weights(got, faces, c.topology, c.bent.data(), 0, {.gain_stretch = 0.7f}, scratch);
+  const WeightTasks tasks =
+      begin_weights(got, faces, c.topology, c.bent.data(), 0, {.gain_stretch = 0.7f}, scratch);
   ASSERT_GT(tasks.block_count(), 4u);
   std::vector<size_t> order(tasks.block_count());
   std::iota(order.begin(), order.end(), size_t(0));
@@ -86,7 +88,8 @@ TEST(WeightTasks, OnTheCallersOwnThreads) {
   std::vector<float> got(c.topology.vertex_count());
   for (int frame = 0; frame < 20; ++frame) {
     std::fill(got.begin(), got.end(), 0.0f);
-    const WeightTasks tasks = begin_weights(got, {}, c.topology, c.bent.data(), 0, {.gain_stretch = 0.7f}, scratch);
+    const WeightTasks tasks =
+        begin_weights(got, {}, c.topology, c.bent.data(), 0, {.gain_stretch = 0.7f}, scratch);
     parallel_for(4, tasks.block_count(), [&](size_t i, unsigned worker) { tasks.run_block(i, worker); });
     parallel_for(4, tasks.shared_count(), [&](size_t i, unsigned) { tasks.run_shared(i); });
     tasks.finish();
@@ -101,7 +104,8 @@ TEST(WeightTasks, NonFiniteFrameIsFinishedLikeComputeWeights) {
   const std::vector<float> want = serial(c, deformed);
   WeightScratch scratch(c.topology, 2);
   std::vector<float> got(c.topology.vertex_count());
-  const WeightTasks tasks = begin_weights(got, {}, c.topology, deformed.data(), 0, {.gain_stretch = 0.7f}, scratch);
+  const WeightTasks tasks =
+      begin_weights(got, {}, c.topology, deformed.data(), 0, {.gain_stretch = 0.7f}, scratch);
   parallel_for(2, tasks.block_count(), [&](size_t i, unsigned worker) { tasks.run_block(i, worker); });
   parallel_for(2, tasks.shared_count(), [&](size_t i, unsigned) { tasks.run_shared(i); });
   const FrameStats stats = tasks.finish();
@@ -125,8 +129,10 @@ TEST(WeightTasks, DistinctTopologiesOnDifferentThreadsAtOnce) {
       mismatches += out != want;
     }
   };
-  std::thread t1(worker, std::cref(a), std::cref(want_a), false), t2(worker, std::cref(b), std::cref(want_b), false);
-  std::thread t3(worker, std::cref(a), std::cref(want_a), true), t4(worker, std::cref(b), std::cref(want_b), true);
+  std::thread t1(worker, std::cref(a), std::cref(want_a), false),
+      t2(worker, std::cref(b), std::cref(want_b), false);
+  std::thread t3(worker, std::cref(a), std::cref(want_a), true),
+      t4(worker, std::cref(b), std::cref(want_b), true);
   t1.join();
   t2.join();
   t3.join();
@@ -160,13 +166,17 @@ TEST(StrainTasks, EveryOptionOnTheCallersOwnThreadsGivesComputeStrainsBits) {
     for (int frame = 0; frame < 4; ++frame) {
       bend_tube(deformed.data(), c.tube, 20.0f * float(frame + 1));
       const float dt = frame ? 1.0f / 60.0f : 0.0f;
-      const FrameStats want_stats = compute_strain(want, c.topology, strain, deformed.data(), 0, params, o, one, &want_state, dt);
+      const FrameStats want_stats =
+          compute_strain(want, c.topology, strain, deformed.data(), 0, params, o, one, &want_state, dt);
       std::fill(got.begin(), got.end(), -7.0f);
-      const StrainTasks tasks = begin_strain(got, c.topology, strain, deformed.data(), 0, params, o, four, &got_state, dt);
+      const StrainTasks tasks =
+          begin_strain(got, c.topology, strain, deformed.data(), 0, params, o, four, &got_state, dt);
       for (size_t stage = 0; stage < tasks.stage_count(); ++stage)
-        parallel_for(4, tasks.task_count(stage), [&](size_t i, unsigned worker) { tasks.run(stage, i, worker); });
+        parallel_for(4, tasks.task_count(stage),
+                     [&](size_t i, unsigned worker) { tasks.run(stage, i, worker); });
       const FrameStats got_stats = tasks.finish();
-      ASSERT_EQ(got, want) << "measure " << to_string(o.measure) << ", iterations " << o.iterations << ", frame " << frame;
+      ASSERT_EQ(got, want) << "measure " << to_string(o.measure) << ", iterations " << o.iterations
+                           << ", frame " << frame;
       EXPECT_EQ(got_stats.skipped_faces, want_stats.skipped_faces);
       EXPECT_EQ(got_stats.nonfinite_positions, want_stats.nonfinite_positions);
     }
@@ -180,17 +190,21 @@ TEST(StrainTasks, StagesFollowTheOptions) {
   StrainScratch scratch(c.topology, edge, 1);
   std::vector<float> out(c.topology.vertex_count());
   // The edge measure (2 stages), 3 iterations (2 each), the response (1).
-  EXPECT_EQ(begin_strain(out, c.topology, edge, c.bent.data(), 0, {}, {.measure = Measure::edge, .iterations = 3}, scratch, nullptr, 0)
-                .stage_count(), 9u);
+  EXPECT_EQ(begin_strain(out, c.topology, edge, c.bent.data(), 0, {},
+                         {.measure = Measure::edge, .iterations = 3}, scratch, nullptr, 0)
+                .stage_count(),
+            9u);
   // Plain options on an area strain topology: compute_weights' two stages and its finish.
   StrainTopology area;
   ASSERT_TRUE(build_strain(area, c.topology, c.tube.positions.data(), 0, nullptr, Measure::area));
   StrainScratch area_scratch(c.topology, area, 1);
-  const StrainTasks plain = begin_strain(out, c.topology, area, c.bent.data(), 0, {}, {}, area_scratch, nullptr, 0);
+  const StrainTasks plain =
+      begin_strain(out, c.topology, area, c.bent.data(), 0, {}, {}, area_scratch, nullptr, 0);
   EXPECT_EQ(plain.stage_count(), 3u);
   EXPECT_EQ(plain.task_count(2), 1u);
   // A measure that is not the strain topology's: no stage, and finish() writes zeros.
-  const StrainTasks wrong = begin_strain(out, c.topology, area, c.bent.data(), 0, {}, {.measure = Measure::edge}, area_scratch, nullptr, 0);
+  const StrainTasks wrong = begin_strain(out, c.topology, area, c.bent.data(), 0, {},
+                                         {.measure = Measure::edge}, area_scratch, nullptr, 0);
   EXPECT_EQ(wrong.stage_count(), 0u);
   EXPECT_EQ(wrong.finish().skipped_faces, c.topology.face_count());
   EXPECT_EQ(out, std::vector<float>(out.size(), 0.0f));

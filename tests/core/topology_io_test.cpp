@@ -59,7 +59,8 @@ TEST(CookedTopology, RoundTripGivesTheSameWeightsForEverySmoothing) {
     EXPECT_EQ(a.shared_slots, b.shared_slots);
     EXPECT_EQ(a.shared_vertices, b.shared_vertices);
     EXPECT_EQ(loaded.corner_weights().size(), built.corner_weights().size());
-    EXPECT_TRUE(std::equal(loaded.corner_weights().begin(), loaded.corner_weights().end(), built.corner_weights().begin()));
+    EXPECT_TRUE(std::equal(loaded.corner_weights().begin(), loaded.corner_weights().end(),
+                           built.corner_weights().begin()));
     EXPECT_EQ(save_topology(loaded), bytes);  // the loaded one saves to the same bytes
   }
 }
@@ -78,7 +79,8 @@ TEST(CookedTopology, DegenerateFacesAndUnusedVerticesSurvive) {
 Bytes cooked_tube() {
   const TubeMesh tube = make_tube({.rings = 12, .segments = 9});
   Topology t;
-  EXPECT_TRUE(build_topology(t, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.block_faces = 64}));
+  EXPECT_TRUE(
+      build_topology(t, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.block_faces = 64}));
   return save_topology(t);
 }
 
@@ -107,12 +109,14 @@ TEST(CookedTopology, WrongSignatureVersionAndTruncationAreNamed) {
 TEST(CookedTopology, Crc32cMatchesItsCheckValue) {
   // The standard check value of CRC-32C (RFC 3720, iSCSI): the CRC of the ASCII digits 1-9.
   const std::string digits = "123456789";
-  EXPECT_EQ(detail::crc32c({reinterpret_cast<const unsigned char*>(digits.data()), digits.size()}), 0xE3069283u);
+  EXPECT_EQ(detail::crc32c({reinterpret_cast<const unsigned char*>(digits.data()), digits.size()}),
+            0xE3069283u);
   EXPECT_EQ(detail::crc32c({}), 0u);
   // The instruction path (where the CPU has it) and the table agree, at every length mod 8.
   const Bytes blob = cooked_tube();
   for (size_t n : {size_t(0), size_t(1), size_t(7), size_t(8), size_t(13), blob.size()})
-    EXPECT_EQ(detail::crc32c(std::span(blob).first(n)), detail::crc32c_portable(std::span(blob).first(n))) << n;
+    EXPECT_EQ(detail::crc32c(std::span(blob).first(n)), detail::crc32c_portable(std::span(blob).first(n)))
+        << n;
 }
 
 // Overwrites the u32 at byte `at`, and the checksum after it, so the change reaches the validation.
@@ -151,12 +155,12 @@ TEST(CookedTopology, OutOfRangeValuesAreErrorsAndLeaveTheTargetAlone) {
     const char* expect;  // a piece of the message
   };
   const Poke pokes[] = {
-      {0, 0xffffffffu, "point_ids"},             // a point id out of range
-      {1, uint32_t(vertices), "indices"},        // an index == vertex_count
-      {2, bits(-1.0f), "rest_areas"},            // a negative area
-      {3, bits(1e-40f), "rest_twice_area"},      // a subnormal twice-area (its inverse is infinite)
-      {3, 0u, "rest_twice_area"},                // 0 where the area is not
-      {4, bits(4.0f), "corner_angles"},          // an angle above pi
+      {0, 0xffffffffu, "point_ids"},         // a point id out of range
+      {1, uint32_t(vertices), "indices"},    // an index == vertex_count
+      {2, bits(-1.0f), "rest_areas"},        // a negative area
+      {3, bits(1e-40f), "rest_twice_area"},  // a subnormal twice-area (its inverse is infinite)
+      {3, 0u, "rest_twice_area"},            // 0 where the area is not
+      {4, bits(4.0f), "corner_angles"},      // an angle above pi
   };
   for (const Poke& p : pokes) {
     Bytes bad = good;
@@ -243,7 +247,8 @@ TEST(CookedTopology, Version1StillLoadsToTheSameWeights) {
   TubeMesh tube = make_tube({.rings = 12, .segments = 10});
   shuffle_tube(tube, 7);
   Topology built, loaded, again;
-  ASSERT_TRUE(build_topology(built, tube.indices, tube.positions.data(), tube.vertex_count(), 0, {.block_faces = 64}));
+  ASSERT_TRUE(build_topology(built, tube.indices, tube.positions.data(), tube.vertex_count(), 0,
+                             {.block_faces = 64}));
   const Status s = load_topology(loaded, v1);
   ASSERT_TRUE(s) << s.message;
   EXPECT_EQ(loaded.layout().face_order.size(), tube.indices.size() / 3);
@@ -267,7 +272,8 @@ TEST(CookedTopology, AtMost48BytesAFace) {
     const double per_face = double(save_topology(t).size()) / double(t.face_count());
     EXPECT_LE(per_face, 48.0) << (shuffled ? "shuffled" : "ordered");
     EXPECT_GE(per_face, 32.0);
-    std::printf("cooked topology: %.1f bytes a face (%s, %zu faces)\n", per_face, shuffled ? "shuffled" : "ordered", t.face_count());
+    std::printf("cooked topology: %.1f bytes a face (%s, %zu faces)\n", per_face,
+                shuffled ? "shuffled" : "ordered", t.face_count());
   }
 }
 

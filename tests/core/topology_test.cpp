@@ -24,7 +24,8 @@ TEST(Topology, RejectsOutOfRangeIndexAndSaysWhere) {
   EXPECT_EQ(s.message, "index out of range: indices[5] = 3 (3 vertices)");
   EXPECT_EQ(t.face_count(), 0u);  // left empty
   const std::vector<uint32_t> huge = {0, 1, 0xffffffffu};
-  EXPECT_EQ(build_topology(t, huge, rest.data(), 3, 0).message, "index out of range: indices[2] = 4294967295 (3 vertices)");
+  EXPECT_EQ(build_topology(t, huge, rest.data(), 3, 0).message,
+            "index out of range: indices[2] = 4294967295 (3 vertices)");
 }
 
 TEST(Topology, RejectsIndexCountNotMultipleOfThree) {
@@ -40,9 +41,12 @@ TEST(Topology, RejectsBadWeldEpsilon) {
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const std::vector<uint32_t> indices = {0, 1, 2};
   Topology t;
-  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = -1.0f}).message, "weld epsilon must be finite and >= 0");
-  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = std::numeric_limits<float>::quiet_NaN()}).code,
-            Result::invalid_argument);
+  EXPECT_EQ(build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = -1.0f}).message,
+            "weld epsilon must be finite and >= 0");
+  EXPECT_EQ(
+      build_topology(t, indices, rest.data(), 3, 0, {.weld_epsilon = std::numeric_limits<float>::quiet_NaN()})
+          .code,
+      Result::invalid_argument);
 }
 
 TEST(Topology, EmptyMeshIsFine) {
@@ -99,7 +103,8 @@ TEST(Topology, TubeSeamVerticesSharePoints) {
   EXPECT_EQ(t.vertex_count(), 5u * 9u);
   EXPECT_EQ(t.point_count(), 5u * 8u);
   EXPECT_EQ(t.seam_vertex_count(), 2u * 5u);
-  for (uint32_t r = 0; r < 5; ++r) EXPECT_EQ(t.point_ids()[tube.vertex(r, 0)], t.point_ids()[tube.vertex(r, 8)]);
+  for (uint32_t r = 0; r < 5; ++r)
+    EXPECT_EQ(t.point_ids()[tube.vertex(r, 0)], t.point_ids()[tube.vertex(r, 8)]);
 }
 
 TEST(Topology, BlocksCoverEveryFaceAndRespectTheLimit) {
@@ -137,7 +142,8 @@ TEST(Topology, ShuffledMeshGetsCompactBlocksAndCallerOrderOutputs) {
   // order (measured: 1875 against 1520).
   const Topology rows = test::build(tube.indices, tube.positions, {.block_faces = 256});
   EXPECT_TRUE(rows.layout().face_order.empty()) << "a local order (rings of quads) is kept";
-  EXPECT_LE(L.slot_count, 2 * rows.layout().slot_count) << L.slot_count << " slots, rows " << rows.layout().slot_count;
+  EXPECT_LE(L.slot_count, 2 * rows.layout().slot_count)
+      << L.slot_count << " slots, rows " << rows.layout().slot_count;
 
   const test::Result got = test::weigh(t, deformed, {}, 2);
   const ReferenceMesh ref = make_reference_mesh(indices, rest.data(), V, 0, Smoothing::angle);

@@ -16,7 +16,8 @@ namespace {
 using test::build;
 using test::weigh;
 
-constexpr Smoothing kAllModes[] = {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index};
+constexpr Smoothing kAllModes[] = {Smoothing::angle, Smoothing::uniform, Smoothing::none,
+                                   Smoothing::vertex_index};
 
 TEST(Weights, RestPoseGivesZeroEverywhereInEveryMode) {
   const TubeMesh tube = make_tube({.rings = 12, .segments = 10});
@@ -103,7 +104,8 @@ TEST(Weights, UvSeamIsInvisibleByPointAndVisibleByVertexIndex) {
 }
 
 TEST(Weights, NoneModeTakesTheFirstFaceOfEachVertex) {
-  const Topology t = build({0, 1, 2, 1, 3, 2}, {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}, {.smoothing = Smoothing::none});
+  const Topology t =
+      build({0, 1, 2, 1, 3, 2}, {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}, {.smoothing = Smoothing::none});
   const auto r = weigh(t, {0, 0, 0, 1, 0, 0, 0, 1, 0, 2, 2, 0});  // as in AngleWeightedAverageOnPaper
   EXPECT_EQ(r.vertex, (std::vector<float>{0.0f, 0.0f, 0.0f, -1.0f}));
 }
@@ -179,7 +181,8 @@ TEST(Weights, VertexUsedByNoTriangleGetsItsBias) {
   const std::vector<float> rest = {0, 0, 0, 2, 0, 0, 0, 2, 0, 5, 5, 5};
   const std::vector<float> bias = {0.0f, 0.0f, 0.0f, 0.3f};
   for (Smoothing mode : kAllModes) {
-    const auto r = weigh(build({0, 1, 2}, rest, {.smoothing = mode}), {0, 0, 0, 2, 0, 0, 0, 1, 0, 9, 9, 9}, {.bias = bias.data()});
+    const auto r = weigh(build({0, 1, 2}, rest, {.smoothing = mode}), {0, 0, 0, 2, 0, 0, 0, 1, 0, 9, 9, 9},
+                         {.bias = bias.data()});
     EXPECT_FLOAT_EQ(r.vertex[3], 0.3f) << to_string(mode);
     EXPECT_FLOAT_EQ(r.vertex[0], 0.5f) << to_string(mode);
   }
@@ -229,11 +232,14 @@ TEST(Weights, GainsThenBiasThenClamp) {
   const TubeMesh tube = make_tube({.rings = 4, .segments = 5});
   const Topology t = build(tube.indices, tube.positions);
   std::vector<float> bias(t.vertex_count(), 0.1f);
-  const auto stretch = weigh(t, test::scaled(tube.positions, 1.2f), {.gain_stretch = 0.5f, .gain_compress = 9.0f, .bias = bias.data()});
+  const auto stretch = weigh(t, test::scaled(tube.positions, 1.2f),
+                             {.gain_stretch = 0.5f, .gain_compress = 9.0f, .bias = bias.data()});
   for (float w : stretch.vertex) ASSERT_NEAR(w, 0.5f * -0.44f + 0.1f, 1e-6);
-  const auto compress = weigh(t, test::scaled(tube.positions, 0.5f), {.gain_stretch = 9.0f, .gain_compress = 0.8f, .bias = bias.data()});
+  const auto compress = weigh(t, test::scaled(tube.positions, 0.5f),
+                              {.gain_stretch = 9.0f, .gain_compress = 0.8f, .bias = bias.data()});
   for (float w : compress.vertex) ASSERT_NEAR(w, 0.8f * 0.75f + 0.1f, 1e-6);
-  const auto clamped = weigh(t, test::scaled(tube.positions, 0.5f), {.gain_compress = 2.0f, .bias = bias.data()});
+  const auto clamped =
+      weigh(t, test::scaled(tube.positions, 0.5f), {.gain_compress = 2.0f, .bias = bias.data()});
   for (float w : clamped.vertex) ASSERT_EQ(w, 1.0f);
   // A NaN bias never reaches the output.
   std::vector<float> nan_bias(t.vertex_count(), std::numeric_limits<float>::quiet_NaN());
@@ -266,7 +272,8 @@ TEST(Weights, InterleavedInputEqualsPacked) {
   const size_t n = tube.vertex_count();
   std::vector<float> rest8(8 * n, 0.25f), def8(8 * n, -3.0f);
   for (size_t v = 0; v < n; ++v)
-    for (int k = 0; k < 3; ++k) rest8[8 * v + k] = tube.positions[3 * v + k], def8[8 * v + k] = deformed[3 * v + k];
+    for (int k = 0; k < 3; ++k)
+      rest8[8 * v + k] = tube.positions[3 * v + k], def8[8 * v + k] = deformed[3 * v + k];
   for (Smoothing mode : kAllModes) {
     Topology strided;
     ASSERT_TRUE(build_topology(strided, tube.indices, rest8.data(), n, 32, {.smoothing = mode}));
@@ -321,7 +328,8 @@ TEST(Weights, EveryVertexIsWritten) {
   // must overwrite all of them.
   TubeMesh tube = make_tube({.rings = 30, .segments = 20});
   // an isolated vertex, and an unused one on the point of vertex 0
-  tube.positions.insert(tube.positions.end(), {9, 9, 9, tube.positions[0], tube.positions[1], tube.positions[2]});
+  tube.positions.insert(tube.positions.end(),
+                        {9, 9, 9, tube.positions[0], tube.positions[1], tube.positions[2]});
   tube.forearm_weight.insert(tube.forearm_weight.end(), {0.0f, 0.0f});
   const Topology t = build(tube.indices, tube.positions, {.block_faces = 64});
   std::vector<float> deformed(tube.positions);

@@ -56,7 +56,9 @@ TEST(Welding, StridedEqualsPacked) {
   // Interleaved position + uv (5 floats a vertex) gives the same ids as packed positions.
   const std::vector<float> packed = {0, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0};
   std::vector<float> interleaved;
-  for (size_t v = 0; v < 4; ++v) interleaved.insert(interleaved.end(), {packed[3 * v], packed[3 * v + 1], packed[3 * v + 2], 0.5f, float(v)});
+  for (size_t v = 0; v < 4; ++v)
+    interleaved.insert(interleaved.end(),
+                       {packed[3 * v], packed[3 * v + 1], packed[3 * v + 2], 0.5f, float(v)});
   std::vector<uint32_t> ids(4);
   weld_points(ids.data(), interleaved.data(), 4, 5 * sizeof(float));
   EXPECT_EQ(ids, weld(packed));
@@ -111,10 +113,14 @@ std::vector<uint32_t> brute_force(const std::vector<float>& p, float eps) {
   const size_t n = p.size() / 3;
   std::vector<uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
-  auto root = [&](uint32_t v) { while (parent[v] != v) v = parent[v]; return v; };
+  auto root = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v];
+    return v;
+  };
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j) {
-      const double dx = double(p[3 * i]) - p[3 * j], dy = double(p[3 * i + 1]) - p[3 * j + 1], dz = double(p[3 * i + 2]) - p[3 * j + 2];
+      const double dx = double(p[3 * i]) - p[3 * j], dy = double(p[3 * i + 1]) - p[3 * j + 1],
+                   dz = double(p[3 * i + 2]) - p[3 * j + 2];
       if (dx * dx + dy * dy + dz * dz <= double(eps) * eps) {
         const uint32_t a = root(uint32_t(i)), b = root(uint32_t(j));
         parent[std::max(a, b)] = std::min(a, b);

@@ -42,7 +42,8 @@ TEST_F(CharacterOnGpu, EveryPartUploadsAndTheDeformedOnesWeighLikeTheCpu) {
     compute_weights(cpu, {}, gpu.parts[i]->topology, positions.data(), 0, {}, scratch);
     renderer_->read_vertex_weights(gpu.parts[i]->mesh, gpu_weights);
     ASSERT_EQ(gpu_weights.size(), cpu.size());
-    for (size_t v = 0; v < cpu.size(); ++v) ASSERT_NEAR(gpu_weights[v], cpu[v], 1e-5f) << "part " << i << " vertex " << v;
+    for (size_t v = 0; v < cpu.size(); ++v)
+      ASSERT_NEAR(gpu_weights[v], cpu[v], 1e-5f) << "part " << i << " vertex " << v;
   }
   EXPECT_GT(deformed, 0u);
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
@@ -114,14 +115,16 @@ TEST_F(CharacterOnGpu, LayersWithoutABaseAndMapsPastEightAreWarnedAbout) {
   ASSERT_EQ(tools::write_demo_assets(dir.path.string(), assets, written), "");
   nlohmann::json rig = nlohmann::json::parse(std::ifstream(assets.face_rig));
   rig.erase("base_color");
-  for (int k = 3; k < 9; ++k) rig["maps"].push_back({{"name", "extra" + std::to_string(k)}, {"file", "face_squint.png"}});
+  for (int k = 3; k < 9; ++k)
+    rig["maps"].push_back({{"name", "extra" + std::to_string(k)}, {"file", "face_squint.png"}});
   const std::string path = (dir.path / "edited.rig.json").string();
   std::ofstream(path) << rig.dump();
   io::Character c;
   std::vector<std::string> warnings;
   ASSERT_EQ(io::load_character(path, c, warnings).message, "");
   ASSERT_EQ(warnings.size(), 2u);
-  EXPECT_NE(warnings[0].find("9 wrinkle maps; the renderer shades the first 8"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("9 wrinkle maps; the renderer shades the first 8"), std::string::npos)
+      << warnings[0];
   EXPECT_NE(warnings[1].find("colour variants need base_color; not shown"), std::string::npos) << warnings[1];
   CharacterGpu gpu;
   ASSERT_EQ(gpu.upload(c, Smoothing::angle).message, "");

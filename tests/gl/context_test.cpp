@@ -31,7 +31,8 @@ TEST(Context, CheckErrorsFindsAndCountsAGlError) {
   EXPECT_FALSE(context->check_errors("the test's bad enum"));
   EXPECT_GT(context->error_count(), before);
   bool named = false;
-  for (const std::string& m : context->take_messages()) named |= m.find("the test's bad enum") != std::string::npos;
+  for (const std::string& m : context->take_messages())
+    named |= m.find("the test's bad enum") != std::string::npos;
   EXPECT_TRUE(named) << "the message says where the error was found";
   EXPECT_TRUE(context->take_messages().empty()) << "taken once";
 }

@@ -13,8 +13,8 @@ using GlContract = GlTest;
 
 // The state docs/gl-contract.md promises to restore, read back from the GL.
 struct State {
-  GLint program, vao, draw_fbo, read_fbo, viewport[4], depth_func, blend_rgb, blend_alpha, src_rgb, dst_rgb, src_alpha,
-      dst_alpha, pack, unpack;
+  GLint program, vao, draw_fbo, read_fbo, viewport[4], depth_func, blend_rgb, blend_alpha, src_rgb, dst_rgb,
+      src_alpha, dst_alpha, pack, unpack;
   GLboolean depth, blend, cull;
   static State read() {
     State s{};
@@ -72,7 +72,8 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
     renderer_->update_weights(inst.gpu, {.path = path});
     std::vector<float> w;
     renderer_->read_vertex_weights(inst.gpu, w);
-    EXPECT_TRUE(State::read() == before) << "after update_weights and read_vertex_weights, " << to_string(path);
+    EXPECT_TRUE(State::read() == before)
+        << "after update_weights and read_vertex_weights, " << to_string(path);
   }
   RenderTarget target;
   ASSERT_EQ(target.create(32, 24, 1).message, "");

@@ -43,7 +43,8 @@ TEST_F(GlErrors, AnOutOfMemoryTextureUploadIsAStatus) {
     status = texture.upload_normal_map({texels, 2, 2, 3, 8, 0});
   }
   EXPECT_EQ(status.code, Result::gpu_error);
-  EXPECT_EQ(status.message, "the GL reported GL_OUT_OF_MEMORY while uploading a 2x2 8-bit texture (out of GPU memory)");
+  EXPECT_EQ(status.message,
+            "the GL reported GL_OUT_OF_MEMORY while uploading a 2x2 8-bit texture (out of GPU memory)");
   EXPECT_EQ(texture.id(), 0u);  // nothing half made is kept
   // The same upload with a GL that reports nothing succeeds.
   EXPECT_EQ(texture.upload_normal_map({texels, 2, 2, 3, 8, 0}).message, "");
@@ -57,7 +58,9 @@ TEST_F(GlErrors, AnOutOfMemoryMeshUploadIsAStatusAndAHostsPendingErrorIsNot) {
     const FakeErrors fake({GL_NO_ERROR, GL_OUT_OF_MEMORY, GL_NO_ERROR});
     const Status status = inst.gpu.upload(inst.data, inst.topology);
     EXPECT_EQ(status.code, Result::gpu_error);
-    EXPECT_NE(status.message.find("GL_OUT_OF_MEMORY while uploading the mesh (672 vertices"), std::string::npos) << status.message;
+    EXPECT_NE(status.message.find("GL_OUT_OF_MEMORY while uploading the mesh (672 vertices"),
+              std::string::npos)
+        << status.message;
   }
   // A host's own error, pending before the upload (a bad enum of its own), is cleared, not reported.
   glEnable(GL_TEXTURE_1D_ARRAY);  // not a capability: GL_INVALID_ENUM

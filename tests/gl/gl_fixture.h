@@ -52,12 +52,14 @@ struct Instance {
   GpuMesh gpu;
   io::Mat4 display = io::identity4();  // where the last pose() puts the deformed positions
 
-  void load(const std::string& path, Smoothing smoothing = Smoothing::angle, io::BiasSource bias = io::BiasSource::attribute) {
+  void load(const std::string& path, Smoothing smoothing = Smoothing::angle,
+            io::BiasSource bias = io::BiasSource::attribute) {
     ASSERT_EQ(io::load_gltf(path, scene).message, "");
     node = io::deformed_instances(scene).at(0);
     std::vector<std::string> warnings;
     mesh = io::make_instance_mesh(scene, node, bias, warnings);
-    ASSERT_TRUE(build_topology(topology, mesh.indices, mesh.rest.data(), mesh.vertex_count(), 0, {.smoothing = smoothing}));
+    ASSERT_TRUE(build_topology(topology, mesh.indices, mesh.rest.data(), mesh.vertex_count(), 0,
+                               {.smoothing = smoothing}));
     data = make_mesh_data(scene, mesh, topology);
     ASSERT_EQ(gpu.upload(data, topology).message, "");
   }
@@ -75,7 +77,9 @@ struct Instance {
     io::concatenate(per_primitive, deformed);
     WeightScratch scratch(topology, 1);
     compute_weights(w, {}, topology, deformed.data(), 0,
-                    {.gain_stretch = gain_stretch, .gain_compress = gain_compress, .bias = mesh.bias.empty() ? nullptr : mesh.bias.data()},
+                    {.gain_stretch = gain_stretch,
+                     .gain_compress = gain_compress,
+                     .bias = mesh.bias.empty() ? nullptr : mesh.bias.data()},
                     scratch);
     return w;
   }
@@ -109,6 +113,8 @@ struct Quad {
   }
 };
 
-inline std::string asset(const char* name) { return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name; }
+inline std::string asset(const char* name) {
+  return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name;
+}
 
 }  // namespace wr::gl::test

@@ -53,17 +53,40 @@ std::vector<GLint> host_state() {
     glGetIntegerv(name, v);
     s.insert(s.end(), v, v + count);
   };
-  for (GLenum cap : {GL_BLEND, GL_SCISSOR_TEST, GL_STENCIL_TEST, GL_DEPTH_TEST, GL_CULL_FACE, GL_RASTERIZER_DISCARD,
-                     GL_PRIMITIVE_RESTART, GL_PRIMITIVE_RESTART_FIXED_INDEX, GL_DEPTH_CLAMP, GL_FRAMEBUFFER_SRGB,
-                     GL_PROGRAM_POINT_SIZE, GL_SAMPLE_ALPHA_TO_COVERAGE, GL_DITHER})
+  for (GLenum cap :
+       {GL_BLEND, GL_SCISSOR_TEST, GL_STENCIL_TEST, GL_DEPTH_TEST, GL_CULL_FACE, GL_RASTERIZER_DISCARD,
+        GL_PRIMITIVE_RESTART, GL_PRIMITIVE_RESTART_FIXED_INDEX, GL_DEPTH_CLAMP, GL_FRAMEBUFFER_SRGB,
+        GL_PROGRAM_POINT_SIZE, GL_SAMPLE_ALPHA_TO_COVERAGE, GL_DITHER})
     s.push_back(glIsEnabled(cap));
-  for (GLenum name : {GL_PACK_ROW_LENGTH, GL_PACK_SKIP_PIXELS, GL_PACK_SKIP_ROWS, GL_PACK_ALIGNMENT, GL_UNPACK_ROW_LENGTH,
-                      GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SKIP_ROWS, GL_UNPACK_ALIGNMENT, GL_PIXEL_PACK_BUFFER_BINDING,
-                      GL_PIXEL_UNPACK_BUFFER_BINDING, GL_SHADER_STORAGE_BUFFER_BINDING, GL_UNIFORM_BUFFER_BINDING,
-                      GL_ARRAY_BUFFER_BINDING, GL_QUERY_BUFFER_BINDING, GL_BLEND_SRC_RGB, GL_BLEND_DST_RGB,
-                      GL_DEPTH_FUNC, GL_FRONT_FACE, GL_CULL_FACE_MODE, GL_CLIP_ORIGIN, GL_CLIP_DEPTH_MODE,
-                      GL_PROVOKING_VERTEX, GL_CLAMP_READ_COLOR, GL_ACTIVE_TEXTURE, GL_DEPTH_WRITEMASK,
-                      GL_STENCIL_WRITEMASK, GL_CURRENT_PROGRAM, GL_VERTEX_ARRAY_BINDING, GL_DRAW_FRAMEBUFFER_BINDING})
+  for (GLenum name : {GL_PACK_ROW_LENGTH,
+                      GL_PACK_SKIP_PIXELS,
+                      GL_PACK_SKIP_ROWS,
+                      GL_PACK_ALIGNMENT,
+                      GL_UNPACK_ROW_LENGTH,
+                      GL_UNPACK_SKIP_PIXELS,
+                      GL_UNPACK_SKIP_ROWS,
+                      GL_UNPACK_ALIGNMENT,
+                      GL_PIXEL_PACK_BUFFER_BINDING,
+                      GL_PIXEL_UNPACK_BUFFER_BINDING,
+                      GL_SHADER_STORAGE_BUFFER_BINDING,
+                      GL_UNIFORM_BUFFER_BINDING,
+                      GL_ARRAY_BUFFER_BINDING,
+                      GL_QUERY_BUFFER_BINDING,
+                      GL_BLEND_SRC_RGB,
+                      GL_BLEND_DST_RGB,
+                      GL_DEPTH_FUNC,
+                      GL_FRONT_FACE,
+                      GL_CULL_FACE_MODE,
+                      GL_CLIP_ORIGIN,
+                      GL_CLIP_DEPTH_MODE,
+                      GL_PROVOKING_VERTEX,
+                      GL_CLAMP_READ_COLOR,
+                      GL_ACTIVE_TEXTURE,
+                      GL_DEPTH_WRITEMASK,
+                      GL_STENCIL_WRITEMASK,
+                      GL_CURRENT_PROGRAM,
+                      GL_VERTEX_ARRAY_BINDING,
+                      GL_DRAW_FRAMEBUFFER_BINDING})
     get(name);
   get(GL_COLOR_WRITEMASK, 4);
   get(GL_POLYGON_MODE, 2);
@@ -107,7 +130,8 @@ class HostState {
       return Perturbation{"", [=] { glPixelStorei(name, value); }, [=] { glPixelStorei(name, initial); }};
     };
     auto cap = [](GLenum c, bool on = true) {
-      return Perturbation{"", [=] { on ? glEnable(c) : glDisable(c); }, [=] { on ? glDisable(c) : glEnable(c); }};
+      return Perturbation{"", [=] { on ? glEnable(c) : glDisable(c); },
+                          [=] { on ? glDisable(c) : glEnable(c); }};
     };
     std::vector<std::pair<const char*, Perturbation>> list = {
         {"pack row length 200", store(GL_PACK_ROW_LENGTH, 200, 0)},
@@ -118,42 +142,78 @@ class HostState {
         {"unpack skip pixels 1", store(GL_UNPACK_SKIP_PIXELS, 1, 0)},
         {"unpack skip rows 1", store(GL_UNPACK_SKIP_ROWS, 1, 0)},
         {"unpack alignment 8", store(GL_UNPACK_ALIGNMENT, 8, 4)},
-        {"pixel pack buffer", {"", [=] { glBindBuffer(GL_PIXEL_PACK_BUFFER, b); }, [] { glBindBuffer(GL_PIXEL_PACK_BUFFER, 0); }}},
-        {"pixel unpack buffer", {"", [=] { glBindBuffer(GL_PIXEL_UNPACK_BUFFER, b); }, [] { glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0); }}},
-        {"query buffer", {"", [=] { glBindBuffer(GL_QUERY_BUFFER, b); }, [] { glBindBuffer(GL_QUERY_BUFFER, 0); }}},
+        {"pixel pack buffer",
+         {"", [=] { glBindBuffer(GL_PIXEL_PACK_BUFFER, b); }, [] { glBindBuffer(GL_PIXEL_PACK_BUFFER, 0); }}},
+        {"pixel unpack buffer",
+         {"", [=] { glBindBuffer(GL_PIXEL_UNPACK_BUFFER, b); },
+          [] { glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0); }}},
+        {"query buffer",
+         {"", [=] { glBindBuffer(GL_QUERY_BUFFER, b); }, [] { glBindBuffer(GL_QUERY_BUFFER, 0); }}},
         {"generic storage and uniform buffers",
-         {"", [=] { glBindBuffer(GL_SHADER_STORAGE_BUFFER, b), glBindBuffer(GL_UNIFORM_BUFFER, b), glBindBuffer(GL_ARRAY_BUFFER, b); },
-          [] { glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0), glBindBuffer(GL_UNIFORM_BUFFER, 0), glBindBuffer(GL_ARRAY_BUFFER, 0); }}},
+         {"",
+          [=] {
+            glBindBuffer(GL_SHADER_STORAGE_BUFFER, b), glBindBuffer(GL_UNIFORM_BUFFER, b),
+                glBindBuffer(GL_ARRAY_BUFFER, b);
+          },
+          [] {
+            glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0), glBindBuffer(GL_UNIFORM_BUFFER, 0),
+                glBindBuffer(GL_ARRAY_BUFFER, 0);
+          }}},
         {"blending one + one",
-         {"", [] { glEnable(GL_BLEND), glBlendFunc(GL_ONE, GL_ONE); }, [] { glDisable(GL_BLEND), glBlendFunc(GL_ONE, GL_ZERO); }}},
+         {"", [] { glEnable(GL_BLEND), glBlendFunc(GL_ONE, GL_ONE); },
+          [] { glDisable(GL_BLEND), glBlendFunc(GL_ONE, GL_ZERO); }}},
         {"scissor 4 x 4",
-         {"", [] { glEnable(GL_SCISSOR_TEST), glScissor(1, 1, 4, 4); }, [] { glDisable(GL_SCISSOR_TEST), glScissor(0, 0, 64, 64); }}},
+         {"", [] { glEnable(GL_SCISSOR_TEST), glScissor(1, 1, 4, 4); },
+          [] { glDisable(GL_SCISSOR_TEST), glScissor(0, 0, 64, 64); }}},
         {"colour mask without green", {"", [] { glColorMask(1, 0, 1, 1); }, [] { glColorMask(1, 1, 1, 1); }}},
         {"depth mask off", {"", [] { glDepthMask(GL_FALSE); }, [] { glDepthMask(GL_TRUE); }}},
         {"stencil test that never passes",
-         {"", [] { glEnable(GL_STENCIL_TEST), glStencilFunc(GL_NEVER, 0, 0xff); }, [] { glDisable(GL_STENCIL_TEST), glStencilFunc(GL_ALWAYS, 0, ~0u); }}},
+         {"", [] { glEnable(GL_STENCIL_TEST), glStencilFunc(GL_NEVER, 0, 0xff); },
+          [] { glDisable(GL_STENCIL_TEST), glStencilFunc(GL_ALWAYS, 0, ~0u); }}},
         {"rasterizer discard", cap(GL_RASTERIZER_DISCARD)},
         {"clip control upper-left, 0..1",
-         {"", [] { glClipControl(GL_UPPER_LEFT, GL_ZERO_TO_ONE); }, [] { glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE); }}},
-        {"polygon mode line", {"", [] { glPolygonMode(GL_FRONT_AND_BACK, GL_LINE); }, [] { glPolygonMode(GL_FRONT_AND_BACK, GL_FILL); }}},
+         {"", [] { glClipControl(GL_UPPER_LEFT, GL_ZERO_TO_ONE); },
+          [] { glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE); }}},
+        {"polygon mode line",
+         {"", [] { glPolygonMode(GL_FRONT_AND_BACK, GL_LINE); },
+          [] { glPolygonMode(GL_FRONT_AND_BACK, GL_FILL); }}},
         {"primitive restart at index 0",
-         {"", [] { glEnable(GL_PRIMITIVE_RESTART), glPrimitiveRestartIndex(0); }, [] { glDisable(GL_PRIMITIVE_RESTART), glPrimitiveRestartIndex(0); }}},
+         {"", [] { glEnable(GL_PRIMITIVE_RESTART), glPrimitiveRestartIndex(0); },
+          [] { glDisable(GL_PRIMITIVE_RESTART), glPrimitiveRestartIndex(0); }}},
         {"primitive restart fixed index", cap(GL_PRIMITIVE_RESTART_FIXED_INDEX)},
         {"cull front faces, clockwise front",
          {"", [] { glEnable(GL_CULL_FACE), glCullFace(GL_FRONT), glFrontFace(GL_CW); },
           [] { glDisable(GL_CULL_FACE), glCullFace(GL_BACK), glFrontFace(GL_CCW); }}},
         {"depth test greater, range 0.5..1, clamp",
-         {"", [] { glEnable(GL_DEPTH_TEST), glDepthFunc(GL_GREATER), glDepthRange(0.5, 1.0), glEnable(GL_DEPTH_CLAMP); },
-          [] { glDisable(GL_DEPTH_TEST), glDepthFunc(GL_LESS), glDepthRange(0.0, 1.0), glDisable(GL_DEPTH_CLAMP); }}},
+         {"",
+          [] {
+            glEnable(GL_DEPTH_TEST), glDepthFunc(GL_GREATER), glDepthRange(0.5, 1.0),
+                glEnable(GL_DEPTH_CLAMP);
+          },
+          [] {
+            glDisable(GL_DEPTH_TEST), glDepthFunc(GL_LESS), glDepthRange(0.0, 1.0), glDisable(GL_DEPTH_CLAMP);
+          }}},
         {"framebuffer sRGB", cap(GL_FRAMEBUFFER_SRGB)},
         {"program point size, point size 5",
-         {"", [] { glEnable(GL_PROGRAM_POINT_SIZE), glPointSize(5.0f); }, [] { glDisable(GL_PROGRAM_POINT_SIZE), glPointSize(1.0f); }}},
-        {"first-vertex convention", {"", [] { glProvokingVertex(GL_FIRST_VERTEX_CONVENTION); }, [] { glProvokingVertex(GL_LAST_VERTEX_CONVENTION); }}},
-        {"read colour clamped", {"", [] { glClampColor(GL_CLAMP_READ_COLOR, GL_TRUE); }, [] { glClampColor(GL_CLAMP_READ_COLOR, GL_FIXED_ONLY); }}},
+         {"", [] { glEnable(GL_PROGRAM_POINT_SIZE), glPointSize(5.0f); },
+          [] { glDisable(GL_PROGRAM_POINT_SIZE), glPointSize(1.0f); }}},
+        {"first-vertex convention",
+         {"", [] { glProvokingVertex(GL_FIRST_VERTEX_CONVENTION); },
+          [] { glProvokingVertex(GL_LAST_VERTEX_CONVENTION); }}},
+        {"read colour clamped",
+         {"", [] { glClampColor(GL_CLAMP_READ_COLOR, GL_TRUE); },
+          [] { glClampColor(GL_CLAMP_READ_COLOR, GL_FIXED_ONLY); }}},
         {"alpha to coverage", cap(GL_SAMPLE_ALPHA_TO_COVERAGE)},
         {"samplers on units 0-10",
-         {"", [=] { for (GLuint u = 0; u < 11; ++u) glBindSampler(u, smp); }, [] { for (GLuint u = 0; u < 11; ++u) glBindSampler(u, 0); }}},
-        {"active texture unit 6", {"", [] { glActiveTexture(GL_TEXTURE6); }, [] { glActiveTexture(GL_TEXTURE0); }}},
+         {"",
+          [=] {
+            for (GLuint u = 0; u < 11; ++u) glBindSampler(u, smp);
+          },
+          [] {
+            for (GLuint u = 0; u < 11; ++u) glBindSampler(u, 0);
+          }}},
+        {"active texture unit 6",
+         {"", [] { glActiveTexture(GL_TEXTURE6); }, [] { glActiveTexture(GL_TEXTURE0); }}},
     };
     std::vector<Perturbation> out;
     for (auto& [name, p] : list) out.push_back({name, p.set, p.unset});
@@ -190,11 +250,13 @@ Outputs run_library(Renderer& renderer, Instance& inst) {
     glGetIntegerv(GL_PACK_ROW_LENGTH, &row), glGetIntegerv(GL_PACK_SKIP_PIXELS, &skip_p);
     glGetIntegerv(GL_PACK_SKIP_ROWS, &skip_r), glGetIntegerv(GL_PACK_ALIGNMENT, &align);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-    glPixelStorei(GL_PACK_ROW_LENGTH, 0), glPixelStorei(GL_PACK_SKIP_PIXELS, 0), glPixelStorei(GL_PACK_SKIP_ROWS, 0);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0), glPixelStorei(GL_PACK_SKIP_PIXELS, 0),
+        glPixelStorei(GL_PACK_SKIP_ROWS, 0);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     out.texels = texels_of(texture);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, GLuint(pack_buffer));
-    glPixelStorei(GL_PACK_ROW_LENGTH, row), glPixelStorei(GL_PACK_SKIP_PIXELS, skip_p), glPixelStorei(GL_PACK_SKIP_ROWS, skip_r);
+    glPixelStorei(GL_PACK_ROW_LENGTH, row), glPixelStorei(GL_PACK_SKIP_PIXELS, skip_p),
+        glPixelStorei(GL_PACK_SKIP_ROWS, skip_r);
     glPixelStorei(GL_PACK_ALIGNMENT, align);
   }
   return out;
@@ -238,7 +300,8 @@ TEST_F(GlHostState, TheHostReadsTheWeightAndDeformedBuffersDirectly) {
   ASSERT_NE(inst.gpu.vertex_weights_buffer(), 0u);
   std::vector<float> direct(V), deformed(4 * 3 * V);
   glGetNamedBufferSubData(inst.gpu.vertex_weights_buffer(), 0, GLsizeiptr(V * sizeof(float)), direct.data());
-  glGetNamedBufferSubData(inst.gpu.deformed_buffer(), 0, GLsizeiptr(V * sizeof(DeformedVertex)), deformed.data());
+  glGetNamedBufferSubData(inst.gpu.deformed_buffer(), 0, GLsizeiptr(V * sizeof(DeformedVertex)),
+                          deformed.data());
   std::vector<float> read;
   renderer_->read_vertex_weights(inst.gpu, read);
   EXPECT_EQ(direct, read);
@@ -249,7 +312,8 @@ TEST_F(GlHostState, TheHostReadsTheWeightAndDeformedBuffersDirectly) {
   io::concatenate(per_primitive, cpu);
   float worst = 0;
   for (size_t v = 0; v < V; ++v)
-    for (int k = 0; k < 3; ++k) worst = std::max(worst, std::fabs(deformed[12 * v + size_t(k)] - cpu[3 * v + size_t(k)]));
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, std::fabs(deformed[12 * v + size_t(k)] - cpu[3 * v + size_t(k)]));
   EXPECT_LT(worst, 1e-4f);
 }
 
@@ -257,7 +321,8 @@ TEST_F(GlHostState, TheHostReadsTheWeightAndDeformedBuffersDirectly) {
 // bindings, 4 uniform bindings and 16 texture units gives the same bytes as the default one, and the
 // host's own objects on the slots below those ranges stay bound.
 TEST_F(GlHostState, BindingRangesChosenAtRunTimeChangeNothingButWhereTheyAre) {
-  const RendererOptions moved{.first_storage_binding = 8, .first_uniform_binding = 4, .first_texture_unit = 16};
+  const RendererOptions moved{
+      .first_storage_binding = 8, .first_uniform_binding = 4, .first_texture_unit = 16};
   GLint ssbos = 0, ubos = 0, units = 0;
   glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &ssbos);
   glGetIntegerv(GL_MAX_UNIFORM_BUFFER_BINDINGS, &ubos);
@@ -307,8 +372,9 @@ TEST_F(GlHostState, BindingRangesChosenAtRunTimeChangeNothingButWhereTheyAre) {
   Renderer too_far;
   const Status s = too_far.init({.first_storage_binding = uint32_t(ssbos)});
   EXPECT_EQ(s.code, Result::gpu_error);
-  EXPECT_EQ(s.message, "the renderer needs GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS >= " + std::to_string(ssbos + RendererOptions::kStorageBindings) +
-                           ", this context has " + std::to_string(ssbos));
+  EXPECT_EQ(s.message, "the renderer needs GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS >= " +
+                           std::to_string(ssbos + RendererOptions::kStorageBindings) + ", this context has " +
+                           std::to_string(ssbos));
 }
 
 TEST(GlHostStateDocs, TheContractListsEveryEntryOfTheStateTable) {

@@ -32,7 +32,8 @@ TEST_F(Glsl, BlendsDecodeAndWrinkleNormalEqualTheCppFunctions) {
   std::vector<float> in(8 * kPairs);
   for (uint32_t i = 0; i < kPairs; ++i) {
     // Tangent-space normals point out of the surface (z > 0); a few near-grazing ones test the edges.
-    const Vec3 n = random_normal(rng, i % 16 == 0 ? 0.0f : 0.05f), w = random_normal(rng, i % 16 == 1 ? 0.0f : 0.05f);
+    const Vec3 n = random_normal(rng, i % 16 == 0 ? 0.0f : 0.05f),
+               w = random_normal(rng, i % 16 == 1 ? 0.0f : 0.05f);
     const float m = mask(rng), s = weight(rng);
     const float values[8] = {n.x, n.y, n.z, m, w.x, w.y, w.z, s};
     std::copy(values, values + 8, &in[8 * i]);
@@ -55,7 +56,8 @@ TEST_F(Glsl, BlendsDecodeAndWrinkleNormalEqualTheCppFunctions) {
   float worst = 0;
   const char* worst_name = "";
   auto check = [&](const char* name, Vec3 expected, const float* got, uint32_t i) {
-    const float d = std::max({std::abs(expected.x - got[0]), std::abs(expected.y - got[1]), std::abs(expected.z - got[2])});
+    const float d = std::max(
+        {std::abs(expected.x - got[0]), std::abs(expected.y - got[1]), std::abs(expected.z - got[2])});
     if (d > worst) worst = d, worst_name = name;
     EXPECT_LE(d, 1e-5f) << name << " pair " << i;
   };

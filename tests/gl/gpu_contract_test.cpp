@@ -59,7 +59,9 @@ std::set<std::pair<std::string, std::string>> buffers(const std::string& text) {
     const size_t line_end = text.find('\n', close);
     const std::string rest = trimmed(text.substr(close + 1, line_end - close - 1));
     if (rest.find("buffer") == std::string::npos) continue;
-    const std::string access = rest.rfind("readonly", 0) == 0 ? "read" : rest.rfind("writeonly", 0) == 0 ? "write" : "read-write";
+    const std::string access = rest.rfind("readonly", 0) == 0    ? "read"
+                               : rest.rfind("writeonly", 0) == 0 ? "write"
+                                                                 : "read-write";
     out.insert({text.substr(name, close - name), access});
   }
   return out;
@@ -71,9 +73,12 @@ bool doc_row(const std::string& line, Row& row) {
   std::istringstream in(line);
   for (std::string cell; std::getline(in, cell, '|');) cells.push_back(trimmed(cell));
   if (cells.size() != 4 || !cells[0].empty()) return false;
-  auto unquoted = [](const std::string& c) { return c.size() > 2 && c.front() == '`' && c.back() == '`' ? c.substr(1, c.size() - 2) : std::string(); };
+  auto unquoted = [](const std::string& c) {
+    return c.size() > 2 && c.front() == '`' && c.back() == '`' ? c.substr(1, c.size() - 2) : std::string();
+  };
   const std::string shader = unquoted(cells[1]), binding = unquoted(cells[2]);
-  if (shader.size() < 6 || shader.substr(shader.size() - 5) != ".comp" || binding.rfind("WR_SSBO_", 0) != 0) return false;
+  if (shader.size() < 6 || shader.substr(shader.size() - 5) != ".comp" || binding.rfind("WR_SSBO_", 0) != 0)
+    return false;
   row = {shader, binding, cells[3]};
   return true;
 }
@@ -84,10 +89,12 @@ TEST(GpuContract, DocListsEveryComputeShadersBuffersWithTheirAccess) {
   std::set<std::string> names;
   for (const auto& entry : fs::directory_iterator(shaders)) {
     const std::string name = entry.path().filename().string();
-    if (entry.path().extension() != ".comp" || name == "blend_check.comp") continue;  // blend_check: the tests' own
+    if (entry.path().extension() != ".comp" || name == "blend_check.comp")
+      continue;  // blend_check: the tests' own
     names.insert(name);
     std::set<std::string> seen;
-    for (const auto& [binding, access] : buffers(expanded(entry.path(), seen))) code.insert({name, binding, access});
+    for (const auto& [binding, access] : buffers(expanded(entry.path(), seen)))
+      code.insert({name, binding, access});
   }
   ASSERT_GE(names.size(), 10u);
   ASSERT_GE(code.size(), 40u);  // the scan found the declarations
@@ -97,10 +104,11 @@ TEST(GpuContract, DocListsEveryComputeShadersBuffersWithTheirAccess) {
   for (std::string line; std::getline(in, line);)
     if (doc_row(line, row)) doc.insert(row);
   for (const Row& r : code)
-    EXPECT_TRUE(doc.count(r)) << "docs/gpu-contract.md lacks | `" << std::get<0>(r) << "` | `" << std::get<1>(r) << "` | " << std::get<2>(r) << " |";
+    EXPECT_TRUE(doc.count(r)) << "docs/gpu-contract.md lacks | `" << std::get<0>(r) << "` | `"
+                              << std::get<1>(r) << "` | " << std::get<2>(r) << " |";
   for (const Row& r : doc)
-    EXPECT_TRUE(code.count(r)) << "docs/gpu-contract.md lists " << std::get<0>(r) << " " << std::get<1>(r) << " " << std::get<2>(r)
-                               << ", which the shader does not declare so";
+    EXPECT_TRUE(code.count(r)) << "docs/gpu-contract.md lists " << std::get<0>(r) << " " << std::get<1>(r)
+                               << " " << std::get<2>(r) << ", which the shader does not declare so";
   for (const std::string& n : names) {
     bool listed = false;
     for (const Row& r : doc) listed = listed || std::get<0>(r) == n;

@@ -65,7 +65,8 @@ TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
   node.mesh = 0;
   scene.nodes.push_back(node);
   io::Material m;
-  m.normal_texture = 0, m.normal_image = 0, m.base_color_texture = 0, m.base_color_image = 0, m.base_color_texcoord = 1;
+  m.normal_texture = 0, m.normal_image = 0, m.base_color_texture = 0, m.base_color_image = 0,
+  m.base_color_texcoord = 1;
   scene.materials.push_back(m);
   std::vector<std::string> warnings;
   for (io::BiasSource bias : {io::BiasSource::attribute, io::BiasSource::color_r}) {
@@ -75,8 +76,10 @@ TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
     const MeshData d = make_mesh_data(scene, inst, topology);
     EXPECT_EQ(d.uv, p.uv0);
     EXPECT_EQ(d.color_uv, p.uv1);
-    if (bias == io::BiasSource::attribute) EXPECT_EQ(d.colors, p.color0);
-    else EXPECT_TRUE(d.colors.empty());
+    if (bias == io::BiasSource::attribute)
+      EXPECT_EQ(d.colors, p.color0);
+    else
+      EXPECT_TRUE(d.colors.empty());
   }
 }
 

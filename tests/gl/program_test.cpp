@@ -12,7 +12,8 @@ using Programs = GlTest;
 
 TEST(ShaderLog, TranslatesTheThreeCommonSpellings) {
   const std::vector<std::string> files = {"shade.frag", "common.glsl"};
-  EXPECT_EQ(translate_log("0:12(5): error: `foo' undeclared\n", files), "shade.frag:12: error: `foo' undeclared");
+  EXPECT_EQ(translate_log("0:12(5): error: `foo' undeclared\n", files),
+            "shade.frag:12: error: `foo' undeclared");
   EXPECT_EQ(translate_log("1(7) : error C1008: undefined variable \"x\"\n", files),
             "common.glsl:7: error C1008: undefined variable \"x\"");
   EXPECT_EQ(translate_log("ERROR: 0:3: 'y' : undeclared identifier\nERROR: 1 compilation errors.\n", files),
@@ -41,17 +42,21 @@ TEST_F(Programs, ErrorAfterAnIncludeStillNamesTheRightLine) {
 
 TEST_F(Programs, MissingIncludeIsReported) {
   Program p;
-  const Status error =
-      build_program_from_source(p, {{GL_FRAGMENT_SHADER, "x.frag", "#version 450\n\n#include \"nowhere.glsl\"\nvoid main() {}\n"}});
+  const Status error = build_program_from_source(
+      p, {{GL_FRAGMENT_SHADER, "x.frag", "#version 450\n\n#include \"nowhere.glsl\"\nvoid main() {}\n"}});
   EXPECT_EQ(error.code, Result::gpu_error);
   EXPECT_EQ(error.message, "x.frag:3: cannot include \"nowhere.glsl\"");
 }
 
 TEST_F(Programs, LinkErrorNamesTheShaders) {
   Program p;
-  const std::string error = build_program_from_source(
-      p, {{GL_VERTEX_SHADER, "a.vert", "#version 450\nout vec3 q;\nvoid main() { q = vec3(1); gl_Position = vec4(0); }\n"},
-          {GL_FRAGMENT_SHADER, "b.frag", "#version 450\nin vec4 q;\nout vec4 c;\nvoid main() { c = q; }\n"}}).message;
+  const std::string error =
+      build_program_from_source(
+          p,
+          {{GL_VERTEX_SHADER, "a.vert",
+            "#version 450\nout vec3 q;\nvoid main() { q = vec3(1); gl_Position = vec4(0); }\n"},
+           {GL_FRAGMENT_SHADER, "b.frag", "#version 450\nin vec4 q;\nout vec4 c;\nvoid main() { c = q; }\n"}})
+          .message;
   EXPECT_NE(error.find("a.vert + b.frag: link failed"), std::string::npos) << error;
   context_->take_messages();
 }
@@ -129,16 +134,24 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
   const struct {
     const char* name;
     size_t offset;
-  } vertex[] = {{"vertices[0].rest", offsetof(VertexIn, rest)},         {"vertices[0].normal", offsetof(VertexIn, normal)},
-                {"vertices[0].tangent", offsetof(VertexIn, tangent)},   {"vertices[0].uv", offsetof(VertexIn, uv)},
-                {"vertices[0].group", offsetof(VertexIn, group)},       {"vertices[0].point", offsetof(VertexIn, point)},
-                {"vertices[0].joints0", offsetof(VertexIn, joints0)},   {"vertices[0].joints1", offsetof(VertexIn, joints1)},
-                {"vertices[0].weights0", offsetof(VertexIn, weights0)}, {"vertices[0].weights1", offsetof(VertexIn, weights1)},
-                {"vertices[0].influences", offsetof(VertexIn, influences)}, {"vertices[0].color_rg", offsetof(VertexIn, color_rg)},
-                {"vertices[0].color_ba", offsetof(VertexIn, color_ba)},  {"vertices[0].color_uv", offsetof(VertexIn, color_uv)}};
+  } vertex[] = {{"vertices[0].rest", offsetof(VertexIn, rest)},
+                {"vertices[0].normal", offsetof(VertexIn, normal)},
+                {"vertices[0].tangent", offsetof(VertexIn, tangent)},
+                {"vertices[0].uv", offsetof(VertexIn, uv)},
+                {"vertices[0].group", offsetof(VertexIn, group)},
+                {"vertices[0].point", offsetof(VertexIn, point)},
+                {"vertices[0].joints0", offsetof(VertexIn, joints0)},
+                {"vertices[0].joints1", offsetof(VertexIn, joints1)},
+                {"vertices[0].weights0", offsetof(VertexIn, weights0)},
+                {"vertices[0].weights1", offsetof(VertexIn, weights1)},
+                {"vertices[0].influences", offsetof(VertexIn, influences)},
+                {"vertices[0].color_rg", offsetof(VertexIn, color_rg)},
+                {"vertices[0].color_ba", offsetof(VertexIn, color_ba)},
+                {"vertices[0].color_uv", offsetof(VertexIn, color_uv)}};
   Program deform;
   ASSERT_EQ(build_program(deform, {"deform.comp"}).message, "");
-  for (const auto& m : vertex) EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, m.name), GLint(m.offset)) << m.name;
+  for (const auto& m : vertex)
+    EXPECT_EQ(offset_of(deform.id(), GL_BUFFER_VARIABLE, m.name), GLint(m.offset)) << m.name;
   const GLuint index = glGetProgramResourceIndex(deform.id(), GL_BUFFER_VARIABLE, "vertices[0].rest");
   const GLenum property = GL_TOP_LEVEL_ARRAY_STRIDE;
   GLint stride = 0;

@@ -31,11 +31,14 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
         float v[3];
         normal(float(x) / n, float(y) / n, v);
         const float l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        for (int c = 0; c < 3; ++c) img.pixels[(size_t(y) * n + x) * 3 + c] = uint8_t(std::lround((v[c] / l * 0.5f + 0.5f) * 255));
+        for (int c = 0; c < 3; ++c)
+          img.pixels[(size_t(y) * n + x) * 3 + c] = uint8_t(std::lround((v[c] / l * 0.5f + 0.5f) * 255));
       }
     EXPECT_EQ(io::write_png((dir / name).string(), img.view()).message, "");
   };
-  map("base.png", [](float u, float v, float* o) { o[0] = 0.08f * std::sin(60 * u), o[1] = 0.08f * std::cos(50 * v), o[2] = 1; });
+  map("base.png", [](float u, float v, float* o) {
+    o[0] = 0.08f * std::sin(60 * u), o[1] = 0.08f * std::cos(50 * v), o[2] = 1;
+  });
   map("stretch.png", [](float u, float, float* o) { o[0] = 0.5f * std::sin(80 * u), o[1] = 0, o[2] = 1; });
   map("compress.png", [](float, float v, float* o) { o[0] = 0, o[1] = 0.9f * std::sin(40 * v), o[2] = 1; });
   io::Image mask;
@@ -47,7 +50,8 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
   const std::string rig = (dir / "sleeve.rig.json").string();
   std::ofstream(rig) << R"({"version": 1, "mesh": {"file": ")" << asset("sleeve.glb") << R"("},
     "base_normal_map": "base.png", "wrinkle_maps": {"stretch": "stretch.png", "compress": "compress.png"},
-    "masks": ["mask.png"], "regions": [{"name": "left", "channel": "r", "weight": )" << weight << "}]}";
+    "masks": ["mask.png"], "regions": [{"name": "left", "channel": "r", "weight": )"
+                     << weight << "}]}";
   return rig;
 }
 
@@ -68,8 +72,8 @@ struct Frame {
   uint32_t w = 0, h = 0;
 };
 
-Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, bool animated, bool dynamic, WeightPath path,
-           uint32_t w = 160, uint32_t h = 120) {
+Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, bool animated, bool dynamic,
+           WeightPath path, uint32_t w = 160, uint32_t h = 120) {
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, 1.0f, pose);
   gpu.set_pose(c, pose);
@@ -100,7 +104,9 @@ TEST_F(Rendering, ImageHasTheSizeAndIsNotBlank) {
     // Not blank: the background colour is the corner pixel; a good share of pixels differ from it.
     size_t object = 0;
     for (size_t i = 0; i < f.rgba.size(); i += 4)
-      object += std::abs(int(f.rgba[i]) - f.rgba[0]) + std::abs(int(f.rgba[i + 1]) - f.rgba[1]) + std::abs(int(f.rgba[i + 2]) - f.rgba[2]) > 12;
+      object += std::abs(int(f.rgba[i]) - f.rgba[0]) + std::abs(int(f.rgba[i + 1]) - f.rgba[1]) +
+                    std::abs(int(f.rgba[i + 2]) - f.rgba[2]) >
+                12;
     EXPECT_GT(object, size_t(200 * 90 / 50)) << to_string(view);
   }
 }
@@ -134,15 +140,16 @@ TEST_F(Rendering, AnimatedRegionAtZeroWeightChangesNothingWithoutDynamic) {
   const Frame on = draw(*renderer_, c, gpu, View::shaded, true, false, WeightPath::compute);
   const Frame off = draw(*renderer_, c, gpu, View::shaded, false, false, WeightPath::compute);
   int worst = 0;
-  for (size_t i = 0; i < on.rgba.size(); ++i) worst = std::max(worst, std::abs(int(on.rgba[i]) - int(off.rgba[i])));
+  for (size_t i = 0; i < on.rgba.size(); ++i)
+    worst = std::max(worst, std::abs(int(on.rgba[i]) - int(off.rgba[i])));
   EXPECT_LE(worst, 1);
 }
 
-
 // A character file (only `nodes`, when given) drawn at `time` with the normals view into a 160 x 120
 // image. With `frame`, the camera is first set to frame what is drawn; else `camera` is used as given.
-std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path, const std::vector<std::string>& nodes, float time,
-                                    Camera& camera, bool frame) {
+std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path,
+                                    const std::vector<std::string>& nodes, float time, Camera& camera,
+                                    bool frame) {
   io::Character c;
   std::vector<std::string> warnings;
   EXPECT_EQ(io::load_character(path, c, warnings, nodes).message, "");
@@ -186,8 +193,12 @@ TEST_F(Rendering, EveryPartOfACharacterIsDrawnWhereItStands) {
   for (size_t i = 0; i < all.rgba.size(); i += 4) {
     const int x = int((i / 4) % 160);
     n_all += covered(all, i);
-    if (covered(body, i)) ++n_body, body_outside += !covered(all, i), body_x0 = std::min(body_x0, x), body_x1 = std::max(body_x1, x);
-    if (covered(badge, i)) ++n_badge, badge_outside += !covered(all, i), badge_x0 = std::min(badge_x0, x), badge_x1 = std::max(badge_x1, x);
+    if (covered(body, i))
+      ++n_body, body_outside += !covered(all, i), body_x0 = std::min(body_x0, x),
+                                                  body_x1 = std::max(body_x1, x);
+    if (covered(badge, i))
+      ++n_badge, badge_outside += !covered(all, i), badge_x0 = std::min(badge_x0, x),
+                                                    badge_x1 = std::max(badge_x1, x);
   }
   EXPECT_GT(n_body, 300u);
   EXPECT_GT(n_all, n_body + 150) << "head, sleeve and badge add their pixels";
@@ -239,15 +250,18 @@ TEST_F(Rendering, TextureTransformMovesTheBaseMapOnItsPartOnly) {
       for (int dx = -1; dx <= 1; ++dx) {
         const int u = std::clamp(x + dx, 0, 159), v = std::clamp(y + dy, 0, 119);
         const size_t i = 4 * (size_t(v) * 160 + size_t(u));
-        if (std::abs(int(sleeve[i]) - int(sleeve[0])) + std::abs(int(sleeve[i + 2]) - int(sleeve[2])) > 8) return true;
+        if (std::abs(int(sleeve[i]) - int(sleeve[0])) + std::abs(int(sleeve[i + 2]) - int(sleeve[2])) > 8)
+          return true;
       }
     return false;
   };
   size_t changed_sleeve = 0, changed_elsewhere = 0;
   for (size_t i = 0; i < a.size(); i += 4) {
     const bool changed = std::abs(int(a[i]) - int(b[i])) + std::abs(int(a[i + 1]) - int(b[i + 1])) > 6;
-    if (on_sleeve(i / 4)) changed_sleeve += changed;
-    else changed_elsewhere += changed;
+    if (on_sleeve(i / 4))
+      changed_sleeve += changed;
+    else
+      changed_elsewhere += changed;
   }
   EXPECT_GT(changed_sleeve, 20u);
   EXPECT_EQ(changed_elsewhere, 0u);
@@ -284,7 +298,8 @@ struct KMapRig {
   explicit KMapRig(uint32_t K = 3) : maps(K) {
     base = normal_map(3, 0.3f, 0.45f);
     map_images = {normal_map(3, 0.9f, 0.1f), normal_map(2, 0.2f, 1.1f), normal_map(3, 0.55f, 0.7f)};
-    for (uint32_t k = 3; k < K; ++k) map_images.push_back(normal_map(k == 6 ? 2 : 3, 0.15f * float(k), 0.8f - 0.07f * float(k)));
+    for (uint32_t k = 3; k < K; ++k)
+      map_images.push_back(normal_map(k == 6 ? 2 : 3, 0.15f * float(k), 0.8f - 0.07f * float(k)));
     for (uint32_t m = 0; m < masks; ++m)
       mask_images.push_back(image(4, [&](uint32_t x, uint32_t, uint8_t* o) {
         for (int c = 0; c < 4; ++c) o[c] = x < 4 ? 0 : uint8_t(next() * 255.0f);
@@ -334,41 +349,49 @@ std::vector<uint8_t> draw_quad(Renderer& renderer, Quad& quad, const Material& m
 TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
   Quad quad;
   renderer_->update_weights(quad.mesh, {});  // the deformation pass: the draw reads its output
-  for (const uint32_t K : {3u, 8u})  // MetaHuman's three; the most the renderer takes
-  for (const Blend blend : {Blend::whiteout, Blend::rnm, Blend::linear}) {
-    SCOPED_TRACE(std::to_string(K) + " maps");
-    KMapRig rig(K);
-    Material m = rig.material();
-    EXPECT_EQ(rig.map_texture.layers(), K);
-    EXPECT_EQ(rig.map_texture.two_channel_layers(), K == 8 ? 0b1000010u : 0b10u);  // maps 1 and 6
-    Texture base;
-    ASSERT_EQ(base.upload_normal_map(rig.base.view()).message, "");
-    m.base = &base;
-    // The independent path: the CPU bake of the same images and weights.
-    const std::vector<ImageView> map_views = rig.views(rig.map_images), mask_views = rig.views(rig.mask_images);
-    std::vector<uint8_t> baked(size_t(rig.n) * rig.n * 3);
-    const OutputImage out{baked.data(), rig.n, rig.n, 3, 8, 0};
-    const CompositeDesc desc{.base = rig.base.view(), .maps = map_views, .masks = mask_views, .map_weights = rig.a, .blend = blend};
-    ASSERT_TRUE(validate(desc, out).ok());
-    composite(out, desc);
-    m.blend = blend;
-    const std::vector<uint8_t> rgba = draw_quad(*renderer_, quad, m, View::normals, rig.n);
-    int worst = 0;
-    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
-      for (size_t c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(rgba[4 * t + c]) - int(baked[3 * t + c])));
-    EXPECT_LE(worst, 1) << to_string(blend);
-    // The test can fail: the maps move the result far from the base (one map or mask fewer on the
-    // GPU differs by 25 to 57 codes).
-    size_t changed = 0;
-    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) changed += std::abs(int(baked[3 * t]) - int(rig.base.pixels[3 * t])) > 8;
-    EXPECT_GT(changed, size_t(rig.n) * rig.n / 4) << to_string(blend);
-    // The influence view shows these maps (neither stretch nor compress) in blue, where they act.
-    const std::vector<uint8_t> influence = draw_quad(*renderer_, quad, m, View::influence, rig.n);
-    size_t blue = 0, red_or_green = 0;
-    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) blue += influence[4 * t + 2] > 8, red_or_green += influence[4 * t] + influence[4 * t + 1] > 0;
-    EXPECT_GT(blue, size_t(rig.n) * rig.n / 4);
-    EXPECT_EQ(red_or_green, 0u);
-  }
+  for (const uint32_t K : {3u, 8u})          // MetaHuman's three; the most the renderer takes
+    for (const Blend blend : {Blend::whiteout, Blend::rnm, Blend::linear}) {
+      SCOPED_TRACE(std::to_string(K) + " maps");
+      KMapRig rig(K);
+      Material m = rig.material();
+      EXPECT_EQ(rig.map_texture.layers(), K);
+      EXPECT_EQ(rig.map_texture.two_channel_layers(), K == 8 ? 0b1000010u : 0b10u);  // maps 1 and 6
+      Texture base;
+      ASSERT_EQ(base.upload_normal_map(rig.base.view()).message, "");
+      m.base = &base;
+      // The independent path: the CPU bake of the same images and weights.
+      const std::vector<ImageView> map_views = rig.views(rig.map_images),
+                                   mask_views = rig.views(rig.mask_images);
+      std::vector<uint8_t> baked(size_t(rig.n) * rig.n * 3);
+      const OutputImage out{baked.data(), rig.n, rig.n, 3, 8, 0};
+      const CompositeDesc desc{.base = rig.base.view(),
+                               .maps = map_views,
+                               .masks = mask_views,
+                               .map_weights = rig.a,
+                               .blend = blend};
+      ASSERT_TRUE(validate(desc, out).ok());
+      composite(out, desc);
+      m.blend = blend;
+      const std::vector<uint8_t> rgba = draw_quad(*renderer_, quad, m, View::normals, rig.n);
+      int worst = 0;
+      for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
+        for (size_t c = 0; c < 3; ++c)
+          worst = std::max(worst, std::abs(int(rgba[4 * t + c]) - int(baked[3 * t + c])));
+      EXPECT_LE(worst, 1) << to_string(blend);
+      // The test can fail: the maps move the result far from the base (one map or mask fewer on the
+      // GPU differs by 25 to 57 codes).
+      size_t changed = 0;
+      for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
+        changed += std::abs(int(baked[3 * t]) - int(rig.base.pixels[3 * t])) > 8;
+      EXPECT_GT(changed, size_t(rig.n) * rig.n / 4) << to_string(blend);
+      // The influence view shows these maps (neither stretch nor compress) in blue, where they act.
+      const std::vector<uint8_t> influence = draw_quad(*renderer_, quad, m, View::influence, rig.n);
+      size_t blue = 0, red_or_green = 0;
+      for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
+        blue += influence[4 * t + 2] > 8, red_or_green += influence[4 * t] + influence[4 * t + 1] > 0;
+      EXPECT_GT(blue, size_t(rig.n) * rig.n / 4);
+      EXPECT_EQ(red_or_green, 0u);
+    }
 }
 
 // The colour and occlusion layers on the GPU against the bake's composite_layer, texel for texel
@@ -382,7 +405,8 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
       for (uint32_t c = 0; c < channels; ++c) o[c] = v[c];
     });
   };
-  const io::Image color_base = ramp(3, 150, 100, 90), red = ramp(3, 220, 40, 50), pale = ramp(3, 200, 190, 180);
+  const io::Image color_base = ramp(3, 150, 100, 90), red = ramp(3, 220, 40, 50),
+                  pale = ramp(3, 200, 190, 180);
   const io::Image occlusion_base = ramp(1, 200, 0, 0), dark = ramp(1, 30, 0, 0);
   Material m = rig.material();
   Texture color_layers, occlusion_layers;
@@ -423,8 +447,11 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
     // Layers off: the colour view shows the material's plain albedo (uniform), the occlusion view 1.
     m.layers = false;
     rgba = draw_quad(*renderer_, quad, m, c.view, rig.n);
-    const int want = c.view == View::occlusion ? 255 : int(std::lround(255 * (1.055 * std::pow(double(m.albedo[0]), 1 / 2.4) - 0.055)));
-    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) ASSERT_NEAR(int(rgba[4 * t]), want, 1) << to_string(c.view) << " texel " << t;
+    const int want = c.view == View::occlusion
+                         ? 255
+                         : int(std::lround(255 * (1.055 * std::pow(double(m.albedo[0]), 1 / 2.4) - 0.055)));
+    for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
+      ASSERT_NEAR(int(rgba[4 * t]), want, 1) << to_string(c.view) << " texel " << t;
   }
 }
 
@@ -437,7 +464,8 @@ TEST_F(Rendering, DirectionalRolesTakeTheirShareOffTheCompressMap) {
   inst.load(asset("sleeve.glb"));
   const std::vector<float> uvs = io::instance_uvs(inst.scene, inst.mesh);
   StrainTopology strain;
-  ASSERT_TRUE(build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, uvs.data(), Measure::directional).ok());
+  ASSERT_TRUE(
+      build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, uvs.data(), Measure::directional).ok());
   ASSERT_EQ(inst.gpu.upload_strain(strain).message, "");
   io::Pose pose;
   inst.pose(0, 1.0f, pose);
@@ -459,7 +487,8 @@ TEST_F(Rendering, DirectionalRolesTakeTheirShareOffTheCompressMap) {
     io::deform_instance(inst.scene, inst.node, pose, per_primitive);
     for (const auto& p : per_primitive)
       for (size_t i = 0; i + 2 < p.size(); i += 3)
-        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[i + size_t(k)]), hi[k] = std::max(hi[k], p[i + size_t(k)]);
+        for (int k = 0; k < 3; ++k)
+          lo[k] = std::min(lo[k], p[i + size_t(k)]), hi[k] = std::max(hi[k], p[i + size_t(k)]);
     d.camera = frame_box(lo, hi, 35, 10);
     RenderTarget target;
     EXPECT_EQ(target.create(160, 120, 1).message, "");

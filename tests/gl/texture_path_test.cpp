@@ -36,7 +36,8 @@ TEST_F(TexturePath, DiffersFromVertexSmoothingAtTheSeamAndAgreesAwayFromIt) {
     float uv_spread = 0, tex_spread = 0, ang_spread = 0;
     for (uint32_t a : vs)
       for (uint32_t b : vs) {
-        uv_spread = std::max(uv_spread, std::abs(uv[2 * a] - uv[2 * b]) + std::abs(uv[2 * a + 1] - uv[2 * b + 1]));
+        uv_spread =
+            std::max(uv_spread, std::abs(uv[2 * a] - uv[2 * b]) + std::abs(uv[2 * a + 1] - uv[2 * b + 1]));
         tex_spread = std::max(tex_spread, std::abs(texture[a] - texture[b]));
         ang_spread = std::max(ang_spread, std::abs(angle[a] - angle[b]));
       }
@@ -67,8 +68,8 @@ TEST_F(TexturePath, DiffersFromVertexSmoothingAtTheSeamAndAgreesAwayFromIt) {
   }
   ASSERT_GT(n, 50u);
   if (std::getenv("WRINKLES_TEST_VERBOSE"))
-    std::printf("seam points %zu, seam split %g; interior: %zu vertices, mean |angle - texture| %g, max %g\n", seam_points,
-                double(seam_split), n, sum / double(n), double(worst));
+    std::printf("seam points %zu, seam split %g; interior: %zu vertices, mean |angle - texture| %g, max %g\n",
+                seam_points, double(seam_split), n, sum / double(n), double(worst));
   EXPECT_LT(sum / double(n), 0.03);
   EXPECT_LT(worst, 0.1f);
 }

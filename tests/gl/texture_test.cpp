@@ -28,7 +28,8 @@ io::Image uniform_map(Vec3 n, uint32_t channels, Green green) {
 }
 
 // The normals view's centre pixel: n * 0.5 + 0.5 as 8-bit codes.
-std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& base, Green green, Blend blend = Blend::whiteout) {
+std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& base, Green green,
+                                 Blend blend = Blend::whiteout) {
   RenderTarget target;
   EXPECT_EQ(target.create(32, 32, 1).message, "");
   Material m;
@@ -57,12 +58,14 @@ TEST_F(Textures, DirectXGreenAndTwoChannelMapsDecodeLikeTheCpu) {
         EXPECT_EQ(base.two_channel(), channels == 2);
         // What the CPU decodes from the same stored codes (the independent path).
         const float r = img.pixels[0] / 255.0f, g = img.pixels[1] / 255.0f;
-        const Vec3 expected = channels == 2 ? decode_normal_xy(r, g, green) : decode_normal(r, g, img.pixels[2] / 255.0f, green);
+        const Vec3 expected = channels == 2 ? decode_normal_xy(r, g, green)
+                                            : decode_normal(r, g, img.pixels[2] / 255.0f, green);
         const std::array<int, 3> got = centre_normal(*renderer_, quad, base, green);
         const float want[3] = {expected.x, expected.y, expected.z};
         for (int c = 0; c < 3; ++c)
           EXPECT_NEAR(got[size_t(c)], (want[c] * 0.5f + 0.5f) * 255.0f, 1.0f)
-              << "channel " << c << ", " << channels << " channels, " << to_string(green) << ", n = (" << n.x << ", " << n.y << ")";
+              << "channel " << c << ", " << channels << " channels, " << to_string(green) << ", n = (" << n.x
+              << ", " << n.y << ")";
       }
   }
 }
@@ -79,7 +82,9 @@ TEST_F(Textures, LinearBlendWithoutInfluenceIsSpecsFormula) {
     const Vec3 e = blend == Blend::linear ? blend_linear(n, {0, 0, 1}) : n;
     const float want[3] = {e.x, e.y, e.z};
     const std::array<int, 3> got = centre_normal(*renderer_, quad, base, Green::opengl, blend);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[size_t(c)], (want[c] * 0.5f + 0.5f) * 255.0f, 1.0f) << to_string(blend) << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(got[size_t(c)], (want[c] * 0.5f + 0.5f) * 255.0f, 1.0f)
+          << to_string(blend) << " channel " << c;
   }
 }
 
@@ -88,10 +93,12 @@ TEST_F(Textures, UploadsRefuseWhatIsNotAnImage) {
   const Status empty = t.upload_normal_map(io::Image{}.view());
   EXPECT_EQ(empty.code, Result::invalid_argument);
   io::Image huge;
-  huge.width = 1u << 20, huge.height = 1, huge.channels = 1, huge.pixels.assign(1u << 20, 0);  // wider than any GL's limit
+  huge.width = 1u << 20, huge.height = 1, huge.channels = 1,
+  huge.pixels.assign(1u << 20, 0);  // wider than any GL's limit
   EXPECT_EQ(t.upload_mask(huge.view()).code, Result::too_large);
   // A row stride: every other row of a 2 x 4 image, read as 2 x 2 through row_bytes.
-  const uint8_t rows[4 * 2 * 3] = {10, 0, 0, 20, 0, 0, 99, 99, 99, 99, 99, 99, 30, 0, 0, 40, 0, 0, 99, 99, 99, 99, 99, 99};
+  const uint8_t rows[4 * 2 * 3] = {10, 0, 0, 20, 0, 0, 99, 99, 99, 99, 99, 99,
+                                   30, 0, 0, 40, 0, 0, 99, 99, 99, 99, 99, 99};
   Texture strided;
   ASSERT_EQ(strided.upload_mask({rows, 2, 2, 3, 8, 12}).message, "");
   std::vector<uint8_t> got(2 * 2 * 4);

@@ -20,7 +20,7 @@ float max_difference(const std::vector<float>& a, const std::vector<float>& b, s
   float worst = 0;
   for (size_t i = 0; i < a.size(); ++i) {
     const float d = std::abs(a[i] - b[i]);
-    if (!(d <= worst)) worst = d, where ? *where = i : 0;
+    if (!(d <= worst)) worst = d, where ? * where = i : 0;
   }
   return worst;
 }
@@ -36,30 +36,36 @@ struct Case {
   float time;
 };
 
-void compare(Renderer& renderer, const Case& c, Smoothing smoothing, WeightPath path, float tolerance, float gain_stretch = 1,
-             float gain_compress = 1) {
+void compare(Renderer& renderer, const Case& c, Smoothing smoothing, WeightPath path, float tolerance,
+             float gain_stretch = 1, float gain_compress = 1) {
   Instance inst;
   inst.load(asset(c.file), smoothing);
   io::Pose pose;
   inst.pose(0, c.time, pose);
   const std::vector<float> cpu = inst.cpu_weights(pose, gain_stretch, gain_compress);
-  renderer.update_weights(inst.gpu, {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
+  renderer.update_weights(inst.gpu,
+                          {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
   std::vector<float> gpu;
   renderer.read_vertex_weights(inst.gpu, gpu);
   ASSERT_EQ(gpu.size(), cpu.size());
   size_t where = 0;
   const float d = max_difference(cpu, gpu, &where);
-  EXPECT_LE(d, tolerance) << c.file << " t=" << c.time << " " << to_string(smoothing) << " " << to_string(path) << ": vertex "
-                          << where << " cpu " << cpu[where] << " gpu " << gpu[where];
+  EXPECT_LE(d, tolerance) << c.file << " t=" << c.time << " " << to_string(smoothing) << " "
+                          << to_string(path) << ": vertex " << where << " cpu " << cpu[where] << " gpu "
+                          << gpu[where];
   if (std::getenv("WRINKLES_TEST_VERBOSE"))
-    std::printf("%s t=%g %s %s: max |cpu - gpu| = %g, max |cpu| = %g\n", c.file, double(c.time), to_string(smoothing),
-                to_string(path), double(d), double(max_abs(cpu)));
+    std::printf("%s t=%g %s %s: max |cpu - gpu| = %g, max |cpu| = %g\n", c.file, double(c.time),
+                to_string(smoothing), to_string(path), double(d), double(max_abs(cpu)));
   // Not a vacuous comparison: the pose really wrinkles.
   EXPECT_GT(max_abs(cpu), 0.05f) << c.file;
 }
 
 // character.glb's first deformed node is its Body, with a sliver (make_character.py).
-const Case kCases[] = {{"sleeve.glb", 1.0f}, {"sleeve.glb", 0.5f}, {"sleeve_scaled.glb", 1.0f}, {"squash.glb", 1.0f}, {"character.glb", 1.04f}};
+const Case kCases[] = {{"sleeve.glb", 1.0f},
+                       {"sleeve.glb", 0.5f},
+                       {"sleeve_scaled.glb", 1.0f},
+                       {"squash.glb", 1.0f},
+                       {"character.glb", 1.04f}};
 
 TEST_F(GpuWeights, ComputePathMatchesTheCpuCoreWithin1e6) {
   for (const Case& c : kCases)
@@ -160,7 +166,8 @@ TEST_F(GpuWeights, GeneratedStripWithBiasMatchesPaper) {
     renderer_->read_vertex_weights(inst.gpu, w);
     const float expected[6] = {0, 0, -0.25f, -0.25f, -0.5f, -0.5f};
     ASSERT_EQ(w.size(), 6u);
-    for (int v = 0; v < 6; ++v) EXPECT_NEAR(w[size_t(v)], expected[v], 1e-5) << to_string(p) << " vertex " << v;
+    for (int v = 0; v < 6; ++v)
+      EXPECT_NEAR(w[size_t(v)], expected[v], 1e-5) << to_string(p) << " vertex " << v;
   }
 }
 
@@ -194,8 +201,10 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
       const float* a = &deformed[3 * tube.indices[0]];
       const float* b = &deformed[3 * tube.indices[1]];
       const float* c = &deformed[3 * tube.indices[2]];
-      const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-      const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2], z = e1[0] * e2[1] - e1[1] * e2[0];
+      const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                  e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
+                  z = e1[0] * e2[1] - e1[1] * e2[0];
       first = x * x + y * y + z * z;
     }
     EXPECT_TRUE(!(first >= 1.17549435e-38f) || !(first <= 3.40282347e38f)) << scale << ": " << first;
@@ -218,7 +227,8 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
       renderer_->read_vertex_weights(gpu, w);
       size_t where = 0;
       EXPECT_LE(max_difference(cpu, w, &where), path == WeightPath::compute ? 1e-6f : 1e-5f)
-          << scale << " " << to_string(path) << ": vertex " << where << " cpu " << cpu[where] << " gpu " << w[where];
+          << scale << " " << to_string(path) << ": vertex " << where << " cpu " << cpu[where] << " gpu "
+          << w[where];
     }
     EXPECT_GT(max_abs(cpu), 0.05f) << scale;
   }
@@ -229,13 +239,14 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
 // the options take, on Blender's sleeve (a UV seam) and its test character (a sliver, several parts'
 // first body).
 TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
-  const StrainOptions cases[] = {{.measure = Measure::area, .iterations = 3},
-                                 {.measure = Measure::edge},
-                                 {.measure = Measure::edge, .iterations = 2, .power = 0.6f},
-                                 {.measure = Measure::area, .power = 1.7f, .attack = 0.08f, .release = 0.3f},
-                                 {.measure = Measure::edge, .iterations = 1, .attack = 0.0f, .release = 0.2f},
-                                 {.measure = Measure::directional},
-                                 {.measure = Measure::directional, .iterations = 2, .power = 0.8f, .attack = 0.05f, .release = 0.1f}};
+  const StrainOptions cases[] = {
+      {.measure = Measure::area, .iterations = 3},
+      {.measure = Measure::edge},
+      {.measure = Measure::edge, .iterations = 2, .power = 0.6f},
+      {.measure = Measure::area, .power = 1.7f, .attack = 0.08f, .release = 0.3f},
+      {.measure = Measure::edge, .iterations = 1, .attack = 0.0f, .release = 0.2f},
+      {.measure = Measure::directional},
+      {.measure = Measure::directional, .iterations = 2, .power = 0.8f, .attack = 0.05f, .release = 0.1f}};
   for (const Case c : {Case{"sleeve.glb", 1.0f}, Case{"character.glb", 1.04f}})
     for (const Smoothing smoothing : {Smoothing::angle, Smoothing::vertex_index})
       for (const StrainOptions& o : cases) {
@@ -244,11 +255,13 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
         const std::vector<float> uvs = io::instance_uvs(inst.scene, inst.mesh);
         ASSERT_FALSE(uvs.empty()) << c.file;
         StrainTopology strain;
-        ASSERT_TRUE(build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, uvs.data(), o.measure).ok());
+        ASSERT_TRUE(
+            build_strain(strain, inst.topology, inst.mesh.rest.data(), 0, uvs.data(), o.measure).ok());
         if (o.measure != Measure::area) {
           ASSERT_EQ(inst.gpu.upload_strain(strain).message, "");
         }
-        const WeightSettings settings{.path = WeightPath::compute, .gain_stretch = 1.3f, .gain_compress = 0.8f, .strain = o};
+        const WeightSettings settings{
+            .path = WeightPath::compute, .gain_stretch = 1.3f, .gain_compress = 0.8f, .strain = o};
         ASSERT_TRUE(Renderer::supports(inst.gpu, settings).ok());
         StrainScratch scratch(inst.topology, strain, 1);
         TemporalState state;
@@ -263,8 +276,11 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
           io::deform_instance(inst.scene, inst.node, pose, per_primitive);
           std::vector<float> deformed;
           io::concatenate(per_primitive, deformed);
-          compute_strain(cpu, inst.topology, strain, deformed.data(), 0, {.gain_stretch = 1.3f, .gain_compress = 0.8f,
-                         .bias = inst.mesh.bias.empty() ? nullptr : inst.mesh.bias.data()}, o, scratch, &state, frame ? dt : 0.0f);
+          compute_strain(cpu, inst.topology, strain, deformed.data(), 0,
+                         {.gain_stretch = 1.3f,
+                          .gain_compress = 0.8f,
+                          .bias = inst.mesh.bias.empty() ? nullptr : inst.mesh.bias.data()},
+                         o, scratch, &state, frame ? dt : 0.0f);
           WeightSettings s = settings;
           s.dt = frame ? dt : 0.0f;
           renderer_->update_weights(inst.gpu, s);
@@ -273,19 +289,23 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
           worst = std::max(worst, max_difference(cpu, gpu));
           largest = std::max(largest, max_abs(cpu));
         }
-        EXPECT_LE(worst, 1e-5f) << c.file << " " << to_string(smoothing) << " " << to_string(o.measure) << " iterations " << o.iterations
-                                << " power " << o.power << " attack " << o.attack;
+        EXPECT_LE(worst, 1e-5f) << c.file << " " << to_string(smoothing) << " " << to_string(o.measure)
+                                << " iterations " << o.iterations << " power " << o.power << " attack "
+                                << o.attack;
         EXPECT_GT(largest, 0.02f) << c.file << ": the pose wrinkles";
         if (std::getenv("WRINKLES_TEST_VERBOSE"))
-          std::printf("%s %s %s N=%u gamma=%g: max |cpu - gpu| = %g\n", c.file, to_string(smoothing), to_string(o.measure), o.iterations,
-                      double(o.power), double(worst));
+          std::printf("%s %s %s N=%u gamma=%g: max |cpu - gpu| = %g\n", c.file, to_string(smoothing),
+                      to_string(o.measure), o.iterations, double(o.power), double(worst));
       }
   // What the GPU does not run is said.
   Instance inst;
   inst.load(asset("sleeve.glb"));
-  EXPECT_EQ(Renderer::supports(inst.gpu, {.path = WeightPath::geometry, .strain = {.iterations = 1}}).code, Result::unsupported);
-  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::edge}}).code, Result::unsupported);  // no edges uploaded
-  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::directional}}).code, Result::unsupported);  // no UV data
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.path = WeightPath::geometry, .strain = {.iterations = 1}}).code,
+            Result::unsupported);
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::edge}}).code,
+            Result::unsupported);  // no edges uploaded
+  EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::directional}}).code,
+            Result::unsupported);  // no UV data
 }
 
 }  // namespace

@@ -13,7 +13,8 @@ namespace {
 
 TEST(Window, RendererRunsInAGlfwWindowAndMatchesTheCpu) {
   if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) {
-    if (std::getenv("WRINKLES_REQUIRE_DISPLAY")) FAIL() << "no DISPLAY although WRINKLES_REQUIRE_DISPLAY is set";
+    if (std::getenv("WRINKLES_REQUIRE_DISPLAY"))
+      FAIL() << "no DISPLAY although WRINKLES_REQUIRE_DISPLAY is set";
     GTEST_SKIP() << "no display (gl.window_under_xvfb runs this under Xvfb)";
   }
   Status error;
@@ -36,7 +37,8 @@ TEST(Window, RendererRunsInAGlfwWindowAndMatchesTheCpu) {
   RenderTarget target;
   ASSERT_EQ(target.create(64, 48, 1).message, "");
   renderer.draw(inst.gpu, Material{}, DrawDesc{}, target);
-  glBlitNamedFramebuffer(target.framebuffer(), 0, 0, 0, 64, 48, 0, 0, 64, 48, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBlitNamedFramebuffer(target.framebuffer(), 0, 0, 0, 64, 48, 0, 0, 64, 48, GL_COLOR_BUFFER_BIT,
+                         GL_NEAREST);
   window->swap_buffers();
   EXPECT_TRUE(window->context().check_errors("drawing in a window"));
 }

@@ -49,7 +49,8 @@ TEST(AtomicFile, SymlinkWritesItsTargetAndStaysALink) {
   EXPECT_EQ(read(dir / "real/out.csv"), "new");
   EXPECT_EQ(dir.temporaries(), 0u);
   size_t beside = 0;
-  for (const auto& e : fs::directory_iterator(dir.path / "real")) beside += e.path().filename().string().find(".tmp-") != std::string::npos;
+  for (const auto& e : fs::directory_iterator(dir.path / "real"))
+    beside += e.path().filename().string().find(".tmp-") != std::string::npos;
   EXPECT_EQ(beside, 0u);
   // A dangling link creates the file it names; a loop is an error.
   fs::create_symlink("real/new.csv", dir.path / "dangling.csv");

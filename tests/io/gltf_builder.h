@@ -25,8 +25,13 @@ struct GltfBuilder {
     j["bufferViews"].push_back(v);
     return int(j["bufferViews"].size() - 1);
   }
-  int accessor(int buffer_view, int component_type, size_t count, const char* type, bool normalized = false, size_t offset = 0) {
-    nlohmann::json a = {{"bufferView", buffer_view}, {"componentType", component_type}, {"count", count}, {"type", type}, {"byteOffset", offset}};
+  int accessor(int buffer_view, int component_type, size_t count, const char* type, bool normalized = false,
+               size_t offset = 0) {
+    nlohmann::json a = {{"bufferView", buffer_view},
+                        {"componentType", component_type},
+                        {"count", count},
+                        {"type", type},
+                        {"byteOffset", offset}};
     if (normalized) a["normalized"] = true;
     j["accessors"].push_back(a);
     return int(j["accessors"].size() - 1);
@@ -37,11 +42,14 @@ struct GltfBuilder {
   int vec3(const std::vector<float>& v) {
     const int a = floats(v, "VEC3", 3);
     std::vector<float> lo(3, 1e30f), hi(3, -1e30f);
-    for (size_t i = 0; i < v.size(); ++i) lo[i % 3] = std::min(lo[i % 3], v[i]), hi[i % 3] = std::max(hi[i % 3], v[i]);
+    for (size_t i = 0; i < v.size(); ++i)
+      lo[i % 3] = std::min(lo[i % 3], v[i]), hi[i % 3] = std::max(hi[i % 3], v[i]);
     j["accessors"][size_t(a)]["min"] = lo, j["accessors"][size_t(a)]["max"] = hi;
     return a;
   }
-  int indices(const std::vector<uint16_t>& v) { return accessor(view(v.data(), v.size() * 2), 5123, v.size(), "SCALAR"); }
+  int indices(const std::vector<uint16_t>& v) {
+    return accessor(view(v.data(), v.size() * 2), 5123, v.size(), "SCALAR");
+  }
   int node(nlohmann::json n) {
     j["nodes"].push_back(std::move(n));
     return int(j["nodes"].size() - 1);
@@ -54,7 +62,8 @@ struct GltfBuilder {
     finish();
     const std::string bin_name = name + ".bin";
     j["buffers"][0]["uri"] = bin_name;
-    std::ofstream(folder + "/" + bin_name, std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
+    std::ofstream(folder + "/" + bin_name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
     std::ofstream(folder + "/" + name + ".gltf") << j.dump(1);
     return folder + "/" + name + ".gltf";
   }
@@ -70,13 +79,15 @@ struct GltfBuilder {
     auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
     out.write("glTF", 4), u32(2), u32(total);
     u32(uint32_t(json.size())), out.write("JSON", 4), out.write(json.data(), std::streamsize(json.size()));
-    u32(uint32_t(payload.size())), out.write("BIN\0", 4), out.write(reinterpret_cast<const char*>(payload.data()), std::streamsize(payload.size()));
+    u32(uint32_t(payload.size())), out.write("BIN\0", 4),
+        out.write(reinterpret_cast<const char*>(payload.data()), std::streamsize(payload.size()));
     return folder + "/" + name + ".glb";
   }
 };
 
 // Adds a sampler (input and output accessors) and a channel driving `path` of `node`.
-inline void add_channel(nlohmann::json& anim, int input, int output, int node, const char* path, const char* interpolation = "LINEAR") {
+inline void add_channel(nlohmann::json& anim, int input, int output, int node, const char* path,
+                        const char* interpolation = "LINEAR") {
   nlohmann::json sampler, channel, target;
   sampler["input"] = input, sampler["output"] = output, sampler["interpolation"] = interpolation;
   anim["samplers"].push_back(sampler);
@@ -104,7 +115,8 @@ inline GltfBuilder skinned_strip(bool armature = false) {
   GltfBuilder b;
   const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 2, 0, 1, 2, 0};
   const std::vector<uint16_t> idx = {0, 1, 2, 2, 1, 3, 2, 3, 4, 4, 3, 5};
-  const std::vector<uint8_t> joints = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  const std::vector<uint8_t> joints = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                                       0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
   const std::vector<float> weights = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
   const int p = b.vec3(pos), i = b.indices(idx);
   const int jo = b.accessor(b.view(joints.data(), joints.size()), 5121, 6, "VEC4");
@@ -116,7 +128,7 @@ inline GltfBuilder skinned_strip(bool armature = false) {
   mesh["name"] = "strip";
   mesh["primitives"] = nlohmann::json::array({prim});
   b.j["meshes"] = nlohmann::json::array({mesh});
-  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1,    // joint 0 at the origin
+  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0,  0, 1,   // joint 0 at the origin
                                   1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1};  // joint 1 at y = 1
   const int ibm_a = b.floats(ibm, "MAT4", 16);
   const int mesh_node = b.node({{"name", "strip"}, {"mesh", 0}, {"skin", 0}});

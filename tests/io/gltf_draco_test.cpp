@@ -40,7 +40,8 @@ TEST(GltfDraco, SleeveMatchesBlendersVertexByVertex) {
     size_t best = 0;
     float best_d = 1e30f;
     for (size_t u = 0; u < wb.size(); ++u) {
-      const float dx = rd[3 * v] - rb[3 * u], dy = rd[3 * v + 1] - rb[3 * u + 1], dz = rd[3 * v + 2] - rb[3 * u + 2];
+      const float dx = rd[3 * v] - rb[3 * u], dy = rd[3 * v + 1] - rb[3 * u + 1],
+                  dz = rd[3 * v + 2] - rb[3 * u + 2];
       const float d = dx * dx + dy * dy + dz * dz;
       if (d < best_d) best_d = d, best = u;
     }
@@ -48,7 +49,8 @@ TEST(GltfDraco, SleeveMatchesBlendersVertexByVertex) {
     worst = std::max(worst, std::fabs(wd[v] - wb[best]));
   }
   EXPECT_LT(worst, 0.005f);
-  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("draco sleeve: largest weight difference %g\n", double(worst));
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("draco sleeve: largest weight difference %g\n", double(worst));
   EXPECT_GT(*std::max_element(wd.begin(), wd.end()), 0.1f);  // it does bend
 }
 
@@ -64,7 +66,8 @@ TEST(GltfDraco, CorruptDataIsAnErrorNamingThePrimitive) {
   const std::string path = write_text(dir, "corrupt.glb", bytes);
   Scene scene;
   const std::string error = load_gltf(path, scene).message;
-  EXPECT_NE(error.find(path + ": meshes[0].primitives[0]: KHR_draco_mesh_compression: "), std::string::npos) << error;
+  EXPECT_NE(error.find(path + ": meshes[0].primitives[0]: KHR_draco_mesh_compression: "), std::string::npos)
+      << error;
 }
 
 }  // namespace

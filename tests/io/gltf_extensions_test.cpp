@@ -20,8 +20,8 @@
 namespace wr::io {
 namespace {
 
-using test::TempFolder;
 using test::kAssets;
+using test::TempFolder;
 using test::weights_of;
 using test::write_text;
 
@@ -75,9 +75,10 @@ TEST(GltfExtensions, TextureTransformOnTheNormalTextureWorkedOutOnPaper) {
   ASSERT_EQ(load_gltf(path, scene).message, "");
   const float expected[2][3] = {{0, 3, 0.5f}, {-2, 0, 0.25f}};
   for (int r = 0; r < 2; ++r)
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(scene.materials[0].normal_uv[r][k], expected[r][k], 1e-6) << r << "," << k;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(scene.materials[0].normal_uv[r][k], expected[r][k], 1e-6) << r << "," << k;
   EXPECT_EQ(scene.materials[1].normal_uv[0][0], 1.0f);  // none: identity
-  EXPECT_EQ(scene.materials[1].normal_texcoord, 1);  // TEXCOORD_1 is read as such
+  EXPECT_EQ(scene.materials[1].normal_texcoord, 1);     // TEXCOORD_1 is read as such
   // The base colour's own transform and set (the extension's texCoord wins): rotation 0, so
   // M = [4, 0, 0.25; 0, 4, 0]; without a normal texture the rig's maps follow it.
   const float colour[2][3] = {{4, 0, 0.25f}, {0, 4, 0}};
@@ -85,14 +86,16 @@ TEST(GltfExtensions, TextureTransformOnTheNormalTextureWorkedOutOnPaper) {
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(scene.materials[2].base_color_uv[r][k], colour[r][k], 1e-6) << r << "," << k;
       EXPECT_NEAR(scene.materials[2].map_uv()[r][k], colour[r][k], 1e-6) << r << "," << k;
-      EXPECT_EQ(scene.materials[0].map_uv()[r][k], scene.materials[0].normal_uv[r][k]);  // a normal texture: its transform
+      EXPECT_EQ(scene.materials[0].map_uv()[r][k],
+                scene.materials[0].normal_uv[r][k]);  // a normal texture: its transform
     }
   EXPECT_EQ(scene.materials[2].base_color_texcoord, 1);
   EXPECT_EQ(scene.materials[2].map_texcoord(), 1);
   // A set past TEXCOORD_1 is read as TEXCOORD_0, with a word.
   EXPECT_EQ(scene.materials[3].normal_texcoord, 0);
   bool warned = false;
-  for (const std::string& w : scene.warnings) warned |= w.find("materials[3]: a texture reads TEXCOORD_3") != std::string::npos;
+  for (const std::string& w : scene.warnings)
+    warned |= w.find("materials[3]: a texture reads TEXCOORD_3") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 
@@ -108,7 +111,8 @@ TEST(GltfExtensions, UnsupportedRequiredExtensionIsNamed) {
   EXPECT_NE(error.find(path + ": requires the extension KHR_texture_basisu"), std::string::npos) << error;
   EXPECT_NE(error.find("EXT_meshopt_compression"), std::string::npos) << error;  // says what is supported
   // Merely used (not required) is fine.
-  const std::string used = write_text(dir, "used.gltf", R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_basisu"]})");
+  const std::string used =
+      write_text(dir, "used.gltf", R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_basisu"]})");
   EXPECT_EQ(load_gltf(used, scene).message, "");
 }
 
@@ -121,8 +125,8 @@ TEST(GltfExtensions, TruncatedGlbSaysHowManyBytes) {
   const Status status = load_gltf(path, scene);
   EXPECT_EQ(status.code, Result::data_too_short);
   const std::string& error = status.message;
-  EXPECT_NE(error.find(path + ": truncated: the .glb header says " + std::to_string(bytes.size()) + " bytes, the file has " +
-                       std::to_string(bytes.size() / 2)),
+  EXPECT_NE(error.find(path + ": truncated: the .glb header says " + std::to_string(bytes.size()) +
+                       " bytes, the file has " + std::to_string(bytes.size() / 2)),
             std::string::npos)
       << error;
 }
@@ -157,8 +161,8 @@ TEST(GltfExtensions, AFewHundredBytesCannotAskForGigabytes) {
   const std::string morphs = write_text(
       dir, "morphs.gltf",
       R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":100000,"type":"VEC3"}],)"
-      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"targets":[)" + targets +
-          R"(]}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"targets":[)" +
+          targets + R"(]}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
   EXPECT_NE(load_gltf(morphs, scene).message.find("values that it does not store"), std::string::npos);
 }
 
@@ -176,7 +180,9 @@ TEST(GltfExtensions, MeshoptFallbackCannotClaimMoreThanItsDataJustifies) {
   const std::string path = write_text(dir, "claim.gltf", text);
   Scene scene;
   const std::string error = load_gltf(path, scene).message;
-  EXPECT_NE(error.find("EXT_meshopt_compression: the fallback buffers claim 2000000000 bytes"), std::string::npos) << error;
+  EXPECT_NE(error.find("EXT_meshopt_compression: the fallback buffers claim 2000000000 bytes"),
+            std::string::npos)
+      << error;
 
   // Corrupt compressed bytes: an error naming the view, never a crash.
   std::ifstream bin_in(kAssets + "compressed/sleeve_meshopt_cc.bin", std::ios::binary);
@@ -186,13 +192,15 @@ TEST(GltfExtensions, MeshoptFallbackCannotClaimMoreThanItsDataJustifies) {
   std::ifstream again(kAssets + "compressed/sleeve_meshopt_cc.gltf");
   write_text(dir, "corrupt.gltf", std::string((std::istreambuf_iterator<char>(again)), {}));
   const std::string corrupt = load_gltf(dir / "corrupt.gltf", scene).message;
-  EXPECT_NE(corrupt.find("EXT_meshopt_compression: the compressed data is malformed"), std::string::npos) << corrupt;
+  EXPECT_NE(corrupt.find("EXT_meshopt_compression: the compressed data is malformed"), std::string::npos)
+      << corrupt;
 }
 
 TEST(GltfExtensions, FolderAndNonGltfInputSayWhatTheyAre) {
   TempFolder dir;
   Scene scene;
-  EXPECT_EQ(load_gltf(dir.path.string(), scene).message, dir.path.string() + ": is a folder, not a glTF file");
+  EXPECT_EQ(load_gltf(dir.path.string(), scene).message,
+            dir.path.string() + ": is a folder, not a glTF file");
   const std::string text = write_text(dir, "notes.gltf", "these are my notes\n");
   EXPECT_EQ(load_gltf(text, scene).message, text + ": not a glTF file (neither a .glb nor valid JSON)");
   const std::string rig = write_text(dir, "face.rig.json", R"({"version": 1, "mesh": {"file": "face.glb"}})");

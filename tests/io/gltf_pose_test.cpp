@@ -19,7 +19,8 @@ TEST(GltfPose, WorldTransformsComposeParentsFirst) {
   // root translated by (1, 0, 0) and scaled by 2; its child translated by (0, 1, 0) in root space,
   // so the child's world position is (1, 2, 0) (the parent's scale applies to the child's offset).
   const int child = b.node({{"name", "child"}, {"translation", {0, 1, 0}}});
-  const int root = b.node({{"name", "root"}, {"translation", {1, 0, 0}}, {"scale", {2, 2, 2}}, {"children", {child}}});
+  const int root =
+      b.node({{"name", "root"}, {"translation", {1, 0, 0}}, {"scale", {2, 2, 2}}, {"children", {child}}});
   b.scene({root});
   b.j["asset"] = {{"version", "2.0"}};
   b.finish();
@@ -52,11 +53,13 @@ TEST(GltfPose, SkinningAtTheRestPoseGivesTheRestPositions) {
   ASSERT_EQ(positions[0].size(), p.positions.size());
   const SkinningPose skin = skinning_pose(scene, node, pose);
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
-  for (size_t i = 0; i < p.positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+  for (size_t i = 0; i < p.positions.size(); ++i)
+    lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
   for (size_t k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(skin.rest_origin[k], 0.5f * (lo[k] + hi[k])) << k;
   for (size_t i = 0; i < p.positions.size(); ++i) {
     EXPECT_NEAR(positions[0][i], p.positions[i] - skin.rest_origin[i % 3], 1e-6f) << i;
-    EXPECT_NEAR(positions[0][i] + skin.display[12 + i % 3], p.positions[i], 1e-6f) << i;  // display: T(anchor), scale 1
+    EXPECT_NEAR(positions[0][i] + skin.display[12 + i % 3], p.positions[i], 1e-6f)
+        << i;  // display: T(anchor), scale 1
   }
   EXPECT_FLOAT_EQ(skin.inv_scale, 1.0f);
 }

@@ -25,7 +25,8 @@ std::vector<float> weights_at(const Scene& scene, int animation, float t, Smooth
   std::vector<std::string> warnings;
   const InstanceMesh inst = make_instance_mesh(scene, nodes.at(0), BiasSource::attribute, warnings);
   Topology topo;
-  EXPECT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = mode}));
+  EXPECT_TRUE(
+      build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = mode}));
   Pose pose;
   evaluate_pose(scene, animation, t, pose);
   std::vector<std::vector<float>> per_primitive;
@@ -33,7 +34,8 @@ std::vector<float> weights_at(const Scene& scene, int animation, float t, Smooth
   std::vector<float> deformed, w(inst.vertex_count());
   concatenate(per_primitive, deformed);
   WeightScratch scratch(topo, 1);
-  compute_weights(w, {}, topo, deformed.data(), 0, {.bias = inst.bias.empty() ? nullptr : inst.bias.data()}, scratch);
+  compute_weights(w, {}, topo, deformed.data(), 0, {.bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                  scratch);
   return w;
 }
 
@@ -41,7 +43,8 @@ TEST(Gltf, SkinnedStripStretchesAsWorkedOutOnPaper) {
   TempFolder dir;
   for (bool glb : {false, true}) {
     GltfBuilder b = test::skinned_strip();
-    const std::string path = glb ? b.write_glb(dir.path.string(), "strip") : b.write_gltf(dir.path.string(), "strip");
+    const std::string path =
+        glb ? b.write_glb(dir.path.string(), "strip") : b.write_gltf(dir.path.string(), "strip");
     Scene scene;
     ASSERT_EQ(load_gltf(path, scene).message, "");
     ASSERT_EQ(scene.meshes.size(), 1u);
@@ -53,7 +56,8 @@ TEST(Gltf, SkinnedStripStretchesAsWorkedOutOnPaper) {
     // corners of 45, 45 (bottom) and 90 degrees (top): -0.5 * 90 / 180 = -0.25.
     const std::vector<float> w = weights_at(scene, 0, 0.5f);
     const float expected[6] = {0, 0, -0.25f, -0.25f, -0.5f, -0.5f};
-    for (int v = 0; v < 6; ++v) EXPECT_NEAR(w[size_t(v)], expected[v], 1e-6) << "vertex " << v << (glb ? " (glb)" : "");
+    for (int v = 0; v < 6; ++v)
+      EXPECT_NEAR(w[size_t(v)], expected[v], 1e-6) << "vertex " << v << (glb ? " (glb)" : "");
     for (float x : weights_at(scene, 0, 0.0f)) EXPECT_NEAR(x, 0.0f, 1e-7);
     for (float x : weights_at(scene, -1, 0.0f)) EXPECT_NEAR(x, 0.0f, 1e-7);  // no animation: the file's pose
   }
@@ -71,7 +75,9 @@ TEST(Gltf, MovingRotatingOrScalingTheWholeCharacterChangesNoWeight) {
   // The armature really moves the skinned vertices (so the test could fail): at t = 1 it scales by 3.
   Pose pose;
   evaluate_pose(moved, 0, 1.0f, pose);
-  EXPECT_NEAR(pose.world[3][0] * pose.world[3][0] + pose.world[3][1] * pose.world[3][1] + pose.world[3][2] * pose.world[3][2], 9.0, 1e-4);
+  EXPECT_NEAR(pose.world[3][0] * pose.world[3][0] + pose.world[3][1] * pose.world[3][1] +
+                  pose.world[3][2] * pose.world[3][2],
+              9.0, 1e-4);
 }
 
 TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
@@ -83,7 +89,10 @@ TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
   TempFolder dir;
   GltfBuilder far = test::skinned_strip(false);
   const float s = std::sin(0.3f) / std::sqrt(2.0f), c = std::cos(0.3f);
-  const int arm = far.node({{"name", "armature"}, {"children", {1}}, {"translation", {30000, 0, -20000}}, {"rotation", {s, s, 0, c}}});
+  const int arm = far.node({{"name", "armature"},
+                            {"children", {1}},
+                            {"translation", {30000, 0, -20000}},
+                            {"rotation", {s, s, 0, c}}});
   far.scene({0, arm});
   Scene plain, moved;
   ASSERT_EQ(load_gltf(test::skinned_strip(false).write_gltf(dir.path.string(), "plain"), plain).message, "");
@@ -110,8 +119,10 @@ TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
       for (size_t k = 0; k < 3; ++k) at_origin[k] = there[0][3 * v + k] + plain_skinning.display[12 + k];
       for (size_t k = 0; k < 3; ++k) {
         EXPECT_LT(std::fabs(p[k]), 10.0f) << "deformed positions stay small";
-        const float shown = skinning.display[k] * p[0] + skinning.display[4 + k] * p[1] + skinning.display[8 + k] * p[2] + skinning.display[12 + k];
-        const float expected = arm_world[k] * at_origin[0] + arm_world[4 + k] * at_origin[1] + arm_world[8 + k] * at_origin[2] + arm_world[12 + k];
+        const float shown = skinning.display[k] * p[0] + skinning.display[4 + k] * p[1] +
+                            skinning.display[8 + k] * p[2] + skinning.display[12 + k];
+        const float expected = arm_world[k] * at_origin[0] + arm_world[4 + k] * at_origin[1] +
+                               arm_world[8 + k] * at_origin[2] + arm_world[12 + k];
         EXPECT_NEAR(shown, expected, 0.01f) << "t " << t << " vertex " << v << " axis " << k;
       }
     }
@@ -159,10 +170,11 @@ TEST(Gltf, StripsFansSparseAndNormalizedAccessors) {
     return pr;
   };
   nlohmann::json mesh;
-  mesh["primitives"] = nlohmann::json::array({prim({{"POSITION", p}, {"COLOR_0", colour}}, 5),  // strip: 0 1 2, 2 1 3, 2 3 4
-                                              prim({{"POSITION", p}}, 6),                       // fan: 0 1 2, 0 2 3, 0 3 4
-                                              prim({{"POSITION", sparse}}, 4),                  // list, 5 vertices: 1 face
-                                              prim({{"POSITION", p}}, 1)});                     // lines: skipped
+  mesh["primitives"] =
+      nlohmann::json::array({prim({{"POSITION", p}, {"COLOR_0", colour}}, 5),  // strip: 0 1 2, 2 1 3, 2 3 4
+                             prim({{"POSITION", p}}, 6),                       // fan: 0 1 2, 0 2 3, 0 3 4
+                             prim({{"POSITION", sparse}}, 4),                  // list, 5 vertices: 1 face
+                             prim({{"POSITION", p}}, 1)});                     // lines: skipped
   b.j["meshes"] = nlohmann::json::array({mesh});
   b.node({{"mesh", 0}});
   b.scene({0});
@@ -294,7 +306,12 @@ TEST(Gltf, NormalTextureImagesAreKeptAsBytes) {
     b.j["materials"] = nlohmann::json::array({nlohmann::json{{"normalTexture", {{"index", 0}}}}});
     b.j["meshes"][0]["primitives"][0]["material"] = 0;
     Scene scene;
-    ASSERT_EQ(load_gltf(form == 2 ? b.write_glb(dir.path.string(), "tex") : b.write_gltf(dir.path.string(), "tex"), scene).message, "") << form;
+    ASSERT_EQ(
+        load_gltf(form == 2 ? b.write_glb(dir.path.string(), "tex") : b.write_gltf(dir.path.string(), "tex"),
+                  scene)
+            .message,
+        "")
+        << form;
     ASSERT_EQ(scene.materials.size(), 1u);
     EXPECT_EQ(scene.materials[0].normal_image, 0);
     ASSERT_EQ(scene.images.size(), 1u);
@@ -324,24 +341,35 @@ TEST(Gltf, BrokenFilesGiveOneLineNamingTheFile) {
   expect_error(dir / "empty.gltf", "empty file");
   std::ofstream(dir / "garbage.gltf") << "{ this is not json";
   expect_error(dir / "garbage.gltf", "");
-  { GltfBuilder b = test::skinned_strip();
+  {
+    GltfBuilder b = test::skinned_strip();
     b.j["nodes"][2]["children"] = {1};  // tip -> root -> tip
-    expect_error(b.write_gltf(dir.path.string(), "cycle"), "cycle"); }
-  { GltfBuilder b = test::skinned_strip();
+    expect_error(b.write_gltf(dir.path.string(), "cycle"), "cycle");
+  }
+  {
+    GltfBuilder b = test::skinned_strip();
     std::vector<uint8_t> joints(24, 0);
     joints[16] = 7;  // joint 7 of a 2-joint skin
-    b.j["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = b.accessor(b.view(joints.data(), 24), 5121, 6, "VEC4");
-    expect_error(b.write_gltf(dir.path.string(), "joint"), "joint 7 out of range"); }
-  { GltfBuilder b = test::morph_quad();
+    b.j["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] =
+        b.accessor(b.view(joints.data(), 24), 5121, 6, "VEC4");
+    expect_error(b.write_gltf(dir.path.string(), "joint"), "joint 7 out of range");
+  }
+  {
+    GltfBuilder b = test::morph_quad();
     const std::vector<float> bad = {0, 0, 0, 2, 0, 0, NAN, 2, 0, 2, 2, 0};
     b.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = b.floats(bad, "VEC3", 3);
-    expect_error(b.write_gltf(dir.path.string(), "nan"), "NaN or Inf"); }
-  { GltfBuilder b = test::morph_quad();
+    expect_error(b.write_gltf(dir.path.string(), "nan"), "NaN or Inf");
+  }
+  {
+    GltfBuilder b = test::morph_quad();
     b.j["accessors"][0]["count"] = 400;  // past the end of its bufferView
-    expect_error(b.write_gltf(dir.path.string(), "overrun"), "do not fit"); }
-  { GltfBuilder b = test::morph_quad();
+    expect_error(b.write_gltf(dir.path.string(), "overrun"), "do not fit");
+  }
+  {
+    GltfBuilder b = test::morph_quad();
     b.j["meshes"][0]["primitives"][0]["indices"] = b.indices({0, 1, 9});
-    expect_error(b.write_gltf(dir.path.string(), "index"), "index 9 out of range"); }
+    expect_error(b.write_gltf(dir.path.string(), "index"), "index 9 out of range");
+  }
   // A truncated .glb.
   GltfBuilder b = test::skinned_strip();
   const std::string glb = b.write_glb(dir.path.string(), "whole");
@@ -355,7 +383,8 @@ TEST(Gltf, BrokenFilesGiveOneLineNamingTheFile) {
 // file (and, where it loads and holds a deformed mesh, the weights come out finite).
 TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
   const std::filesystem::path root = "/usr/share/assimp/models/glTF2";
-  if (!std::filesystem::exists(root)) GTEST_SKIP() << "assimp-testmodels is not installed (scripts/install-deps.sh installs it)";
+  if (!std::filesystem::exists(root))
+    GTEST_SKIP() << "assimp-testmodels is not installed (scripts/install-deps.sh installs it)";
   size_t files = 0, loaded = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
     const std::string ext = entry.path().extension().string();
@@ -388,14 +417,17 @@ TEST(Gltf, AssimpTestModelsLoadOrFailCleanly) {
   EXPECT_GT(files, 20u);
   EXPECT_GT(loaded, 10u);
   // The known-bad ones are refused.
-  for (const char* bad : {"IndexOutOfRange/IndexOutOfRange.gltf", "BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb",
-                          "RecursiveNodes/RecursiveNodes.gltf", "MissingBin/BoxTextured.gltf"})
+  for (const char* bad :
+       {"IndexOutOfRange/IndexOutOfRange.gltf", "BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb",
+        "RecursiveNodes/RecursiveNodes.gltf", "MissingBin/BoxTextured.gltf"})
     EXPECT_NE(load_error((root / bad).string()), "") << bad;
 }
 
 // ---- files written by Blender's own glTF exporter (assets/blender/make_assets.py) ----------------
 
-std::string blender_asset(const char* name) { return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name; }
+std::string blender_asset(const char* name) {
+  return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name;
+}
 
 TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
   Scene scene;
@@ -405,7 +437,8 @@ TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
   EXPECT_EQ(scene.animations[0].name, "bend");
   const float end = scene.animations[0].duration;
   std::vector<std::string> warnings;
-  const InstanceMesh inst = make_instance_mesh(scene, deformed_instances(scene)[0], BiasSource::attribute, warnings);
+  const InstanceMesh inst =
+      make_instance_mesh(scene, deformed_instances(scene)[0], BiasSource::attribute, warnings);
   Topology topo;
   ASSERT_TRUE(build_topology(topo, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
   // Blender wrote 17 rings of 16 points, split into 672 vertices by flat normals and the UV seam.
@@ -457,7 +490,8 @@ TEST(GltfBlender, SquashedShapeKeyHalvesEveryArea) {
 // Inputs the fuzzer once crashed on (fuzz/regressions/gltf): they must load or fail cleanly.
 TEST(Gltf, FuzzRegressionsLoadOrFailCleanly) {
   size_t files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/gltf")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(WRINKLES_SOURCE_DIR) + "/fuzz/regressions/gltf")) {
     ++files;
     Scene scene;
     const std::string error = load_gltf(entry.path().string(), scene).message;
@@ -481,19 +515,32 @@ TEST(Gltf, OffsetsLengthsAndStridesAreCheckedAsGltfRequires) {
     const char* message;
   };
   const Case cases[] = {
-      {"accessor offset 1e20", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 1e20; }, "accessors[0].byteOffset: 1e+20 is not a byte offset"},
-      {"view offset -4", [](nlohmann::json& j) { j["bufferViews"][0]["byteOffset"] = -4; }, "bufferViews[0].byteOffset: -4 is not a byte offset"},
-      {"accessor offset 1", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 1; }, "accessors[0].byteOffset: 1 is not a multiple of the component size (4 bytes)"},
-      {"accessor offset 3", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 3; }, "accessors[0].byteOffset: 3 is not a multiple"},
-      {"view offset 2", [](nlohmann::json& j) { j["bufferViews"][0]["byteOffset"] = 2; }, "accessors[0]: starts at byte 2 of its buffer, not a multiple"},
-      {"accessor offset 2^31", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = uint64_t(1) << 31; }, "accessors[0]"},
-      {"accessor offset 2^32", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = uint64_t(1) << 32; }, "accessors[0]"},
-      {"stride -12", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = -12; }, "bufferViews[0].byteStride: -12 is not a byte stride"},
-      {"stride 6", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = 6; }, "bufferViews[0].byteStride: 6 is not a byte stride"},
-      {"length 0.5", [](nlohmann::json& j) { j["bufferViews"][0]["byteLength"] = 0.5; }, "bufferViews[0].byteLength: 0.5 is not a byte length"},
-      {"count -1", [](nlohmann::json& j) { j["accessors"][0]["count"] = -1; }, "accessors[0].count: -1 is not a count"},
-      {"indices 99", [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["indices"] = 99; }, "meshes[0].primitives[0].indices: 99 is not an accessor"},
-      {"POSITION -1", [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = -1; },
+      {"accessor offset 1e20", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 1e20; },
+       "accessors[0].byteOffset: 1e+20 is not a byte offset"},
+      {"view offset -4", [](nlohmann::json& j) { j["bufferViews"][0]["byteOffset"] = -4; },
+       "bufferViews[0].byteOffset: -4 is not a byte offset"},
+      {"accessor offset 1", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 1; },
+       "accessors[0].byteOffset: 1 is not a multiple of the component size (4 bytes)"},
+      {"accessor offset 3", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = 3; },
+       "accessors[0].byteOffset: 3 is not a multiple"},
+      {"view offset 2", [](nlohmann::json& j) { j["bufferViews"][0]["byteOffset"] = 2; },
+       "accessors[0]: starts at byte 2 of its buffer, not a multiple"},
+      {"accessor offset 2^31", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = uint64_t(1) << 31; },
+       "accessors[0]"},
+      {"accessor offset 2^32", [](nlohmann::json& j) { j["accessors"][0]["byteOffset"] = uint64_t(1) << 32; },
+       "accessors[0]"},
+      {"stride -12", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = -12; },
+       "bufferViews[0].byteStride: -12 is not a byte stride"},
+      {"stride 6", [](nlohmann::json& j) { j["bufferViews"][0]["byteStride"] = 6; },
+       "bufferViews[0].byteStride: 6 is not a byte stride"},
+      {"length 0.5", [](nlohmann::json& j) { j["bufferViews"][0]["byteLength"] = 0.5; },
+       "bufferViews[0].byteLength: 0.5 is not a byte length"},
+      {"count -1", [](nlohmann::json& j) { j["accessors"][0]["count"] = -1; },
+       "accessors[0].count: -1 is not a count"},
+      {"indices 99", [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["indices"] = 99; },
+       "meshes[0].primitives[0].indices: 99 is not an accessor"},
+      {"POSITION -1",
+       [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = -1; },
        "meshes[0].primitives[0].attributes.POSITION: -1 is not an accessor"},
   };
   TempFolder dir;
@@ -524,14 +571,23 @@ TEST(Gltf, WhatTinygltfRefusesIsNamedByItsGltfPath) {
     const char* message;
   };
   const Case cases[] = {
-      {"no accessor type", [](nlohmann::json& j) { j["accessors"][1].erase("type"); }, "accessors[1].type: missing (glTF requires a string)"},
-      {"accessor type x", [](nlohmann::json& j) { j["accessors"][0]["type"] = "VEC5"; }, "accessors[0].type: \"VEC5\" is not an accessor type"},
-      {"accessor type -1", [](nlohmann::json& j) { j["accessors"][0]["type"] = -1; }, "accessors[0].type: -1 is not a string"},
-      {"no view buffer", [](nlohmann::json& j) { j["bufferViews"][0].erase("buffer"); }, "bufferViews[0].buffer: missing (glTF requires an index"},
-      {"view buffer x", [](nlohmann::json& j) { j["bufferViews"][0]["buffer"] = "x"; }, "bufferViews[0].buffer: \"x\" is not an index"},
-      {"no sampler input", [](nlohmann::json& j) { j["animations"][0]["samplers"][0].erase("input"); }, "animations[0].samplers[0].input: missing"},
-      {"sampler output x", [](nlohmann::json& j) { j["animations"][0]["samplers"][0]["output"] = "x"; }, "animations[0].samplers[0].output: \"x\" is not an index"},
-      {"no skin joints", [](nlohmann::json& j) { j["skins"] = nlohmann::json::array({nlohmann::json::object()}); }, "skins[0].joints: missing"},
+      {"no accessor type", [](nlohmann::json& j) { j["accessors"][1].erase("type"); },
+       "accessors[1].type: missing (glTF requires a string)"},
+      {"accessor type x", [](nlohmann::json& j) { j["accessors"][0]["type"] = "VEC5"; },
+       "accessors[0].type: \"VEC5\" is not an accessor type"},
+      {"accessor type -1", [](nlohmann::json& j) { j["accessors"][0]["type"] = -1; },
+       "accessors[0].type: -1 is not a string"},
+      {"no view buffer", [](nlohmann::json& j) { j["bufferViews"][0].erase("buffer"); },
+       "bufferViews[0].buffer: missing (glTF requires an index"},
+      {"view buffer x", [](nlohmann::json& j) { j["bufferViews"][0]["buffer"] = "x"; },
+       "bufferViews[0].buffer: \"x\" is not an index"},
+      {"no sampler input", [](nlohmann::json& j) { j["animations"][0]["samplers"][0].erase("input"); },
+       "animations[0].samplers[0].input: missing"},
+      {"sampler output x", [](nlohmann::json& j) { j["animations"][0]["samplers"][0]["output"] = "x"; },
+       "animations[0].samplers[0].output: \"x\" is not an index"},
+      {"no skin joints",
+       [](nlohmann::json& j) { j["skins"] = nlohmann::json::array({nlohmann::json::object()}); },
+       "skins[0].joints: missing"},
       {"asset x", [](nlohmann::json& j) { j["asset"] = "x"; }, "asset: \"x\" is not an object"},
   };
   TempFolder dir;
@@ -543,7 +599,8 @@ TEST(Gltf, WhatTinygltfRefusesIsNamedByItsGltfPath) {
     const Status s = load_gltf(b.write_glb(dir.path.string(), "mutated"), scene);
     EXPECT_FALSE(s) << c.what;
     EXPECT_NE(s.message.find(c.message), std::string::npos) << c.what << ": " << s.message;
-    EXPECT_EQ(s.message.find("property is"), std::string::npos) << c.what << ": " << s.message;  // not tinygltf's text
+    EXPECT_EQ(s.message.find("property is"), std::string::npos)
+        << c.what << ": " << s.message;  // not tinygltf's text
     EXPECT_EQ(std::count(s.message.begin(), s.message.end(), '\n'), 0) << c.what;
   }
   // A .gltf buffer without a URI, and one naming a file that is not there.
@@ -555,8 +612,11 @@ TEST(Gltf, WhatTinygltfRefusesIsNamedByItsGltfPath) {
   j["buffers"][0]["uri"] = "gone.bin";
   std::ofstream(dir / "gone.gltf") << j.dump();
   Scene scene;
-  EXPECT_NE(load_gltf(dir / "no_uri.gltf", scene).message.find("buffers[0].uri: missing"), std::string::npos) << load_gltf(dir / "no_uri.gltf", scene).message;
-  EXPECT_NE(load_gltf(dir / "gone.gltf", scene).message.find("buffers[0].uri: \"gone.bin\" names a file that does not exist"), std::string::npos)
+  EXPECT_NE(load_gltf(dir / "no_uri.gltf", scene).message.find("buffers[0].uri: missing"), std::string::npos)
+      << load_gltf(dir / "no_uri.gltf", scene).message;
+  EXPECT_NE(load_gltf(dir / "gone.gltf", scene)
+                .message.find("buffers[0].uri: \"gone.bin\" names a file that does not exist"),
+            std::string::npos)
       << load_gltf(dir / "gone.gltf", scene).message;
 }
 
@@ -579,10 +639,14 @@ TEST(Gltf, BufferUrisMustBeRegularFilesInTheFilesFolder) {
   std::filesystem::create_directories(dir.path / "sub" / "deeper");
   ASSERT_EQ(mkfifo((dir / "pipe.bin").c_str(), 0600), 0);
   Scene scene;
-  auto message = [&](const std::string& uri) { return load_gltf(quad_with_buffer_uri(dir, uri), scene).message; };
-  EXPECT_NE(message("pipe.bin").find("is a FIFO (named pipe), not a file"), std::string::npos) << message("pipe.bin");
+  auto message = [&](const std::string& uri) {
+    return load_gltf(quad_with_buffer_uri(dir, uri), scene).message;
+  };
+  EXPECT_NE(message("pipe.bin").find("is a FIFO (named pipe), not a file"), std::string::npos)
+      << message("pipe.bin");
   EXPECT_NE(message("sub").find("is a folder, not a file"), std::string::npos) << message("sub");
-  EXPECT_NE(message("/etc/passwd").find("refers to a file outside the glTF file's folder"), std::string::npos) << message("/etc/passwd");
+  EXPECT_NE(message("/etc/passwd").find("refers to a file outside the glTF file's folder"), std::string::npos)
+      << message("/etc/passwd");
   std::filesystem::copy_file(dir.path / "quad.bin", dir.path / "sub" / "quad.bin");
   std::filesystem::copy_file(dir.path / "quad.bin", dir.path / "sub" / "deeper" / "x.bin");
   EXPECT_EQ(message("sub/quad.bin"), "");
@@ -638,14 +702,16 @@ TEST(Gltf, LongNodeChainsLoadAndTheirCyclesAreFound) {
   const size_t n = 200000;
   std::string nodes;  // all but the last
   for (size_t i = 0; i + 1 < n; ++i) nodes += "{\"children\":[" + std::to_string(i + 1) + "]},";
-  std::ofstream(dir / "chain.gltf") << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[)" << nodes << "{}]}";
+  std::ofstream(dir / "chain.gltf")
+      << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"scene":0,"nodes":[)" << nodes << "{}]}";
   Scene scene;
   ASSERT_EQ(load_gltf(dir / "chain.gltf", scene).message, "");
   EXPECT_EQ(scene.nodes[n - 1].parent, int(n - 2));
   Pose pose;
   evaluate_pose(scene, -1, 0.0f, pose);
   EXPECT_EQ(pose.world.size(), n);
-  std::ofstream(dir / "cycle.gltf") << R"({"asset":{"version":"2.0"},"nodes":[)" << nodes << R"({"children":[0]}]})";
+  std::ofstream(dir / "cycle.gltf") << R"({"asset":{"version":"2.0"},"nodes":[)" << nodes
+                                    << R"({"children":[0]}]})";
   const std::string m = load_gltf(dir / "cycle.gltf", scene).message;
   EXPECT_NE(m.find(": node cycle"), std::string::npos) << m;  // 0 -> 1 -> ... -> 199999 -> 0
 }

@@ -67,7 +67,8 @@ TEST(GltfWrite, AnUnwritablePathIsAnErrorAndLeavesNothing) {
 TEST(GltfWrite, MoreAnimationsFollowTheFirst) {
   wr::test::TempFolder dir;
   ExportScene s = two_bone_quad();
-  s.more_animations.push_back({"twist", {{.joint = 1, .times = {0, 2}, .rotations = {0, 0, 0, 1, 0, 1, 0, 0}}}});
+  s.more_animations.push_back(
+      {"twist", {{.joint = 1, .times = {0, 2}, .rotations = {0, 0, 0, 1, 0, 1, 0, 0}}}});
   const std::string path = (dir.path / "quad.glb").string();
   ASSERT_TRUE(write_glb(path, s));
   Scene scene;

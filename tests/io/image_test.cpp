@@ -19,8 +19,11 @@ using test::TempFolder;
 
 void write_jpeg(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& pixels) {
   std::ofstream out(path, std::ios::binary);
-  stbi_write_jpg_to_func([](void* ctx, void* data, int size) { static_cast<std::ofstream*>(ctx)->write(static_cast<char*>(data), size); },
-                         &out, w, h, channels, pixels.data(), 100);
+  stbi_write_jpg_to_func(
+      [](void* ctx, void* data, int size) {
+        static_cast<std::ofstream*>(ctx)->write(static_cast<char*>(data), size);
+      },
+      &out, w, h, channels, pixels.data(), 100);
 }
 
 TEST(Image, JpegAndPngReadTheSamePixels) {
@@ -43,7 +46,8 @@ TEST(Image, JpegAndPngReadTheSamePixels) {
   ASSERT_EQ(png.pixels, rgb);
   ASSERT_EQ(jpeg.pixels.size(), rgb.size());
   int worst = 0;
-  for (size_t i = 0; i < rgb.size(); ++i) worst = std::max(worst, std::abs(int(jpeg.pixels[i]) - int(rgb[i])));
+  for (size_t i = 0; i < rgb.size(); ++i)
+    worst = std::max(worst, std::abs(int(jpeg.pixels[i]) - int(rgb[i])));
   EXPECT_LE(worst, 3);  // JPEG at quality 100 on flat blocks: colour-space rounding only
   // The name does not matter, the bytes do: a JPEG called .png reads as JPEG.
   std::filesystem::copy_file(dir / "n.jpg", dir / "really-a-jpeg.png");
@@ -84,12 +88,14 @@ TEST(Image, BrokenFilesSayWhy) {
   EXPECT_EQ(read_image(dir.path.string(), img).message, dir.path.string() + ": is a folder, not a file");
   EXPECT_EQ(read_image(dir / "missing.jpg", img).message.rfind(dir / "missing.jpg" + ": cannot open", 0), 0u);
   // Too many pixels: refused from the header, before decoding.
-  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63).message, dir / "full.jpg" + ": image too large (64x64 is 4096 pixels; the limit is 4032)");
+  EXPECT_EQ(read_image(dir / "full.jpg", img, 64 * 63).message,
+            dir / "full.jpg" + ": image too large (64x64 is 4096 pixels; the limit is 4032)");
 }
 
 // A PNG whose header claims `w` x `h` (colour type `color`, `depth` bits) and whose data is a few
 // bytes of a zlib stream: what a truncated file or a decompression bomb looks like from its header.
-std::string png_header_only(const TempFolder& dir, const char* name, uint32_t w, uint32_t h, uint8_t depth, uint8_t color) {
+std::string png_header_only(const TempFolder& dir, const char* name, uint32_t w, uint32_t h, uint8_t depth,
+                            uint8_t color) {
   auto be32 = [](std::string& s, uint32_t v) {
     for (int k = 3; k >= 0; --k) s += char((v >> (8 * k)) & 0xff);
   };
@@ -118,11 +124,14 @@ TEST(Image, DecodedSizesHaveABudgetCheckedFromTheHeader) {
   TempFolder dir;
   Image img;
   const std::string big = png_header_only(dir, "big16.png", 16384, 16384, 16, 6);
-  EXPECT_EQ(read_image(big, img).message, big + ": image too large (16384x16384 decodes to 2147483648 bytes; the limit is 1073741824)");
+  EXPECT_EQ(read_image(big, img).message,
+            big + ": image too large (16384x16384 decodes to 2147483648 bytes; the limit is 1073741824)");
   EXPECT_EQ(read_image(big, img).code, Result::too_large);
   const std::string bomb = png_header_only(dir, "bomb.png", 8192, 8192, 8, 2);
-  EXPECT_EQ(read_image(bomb, img).message,
-            bomb + ": its header claims 8192x8192 (201326592 bytes decoded) from a file of 61 bytes, more than 2048 to 1: a truncated file or a decompression bomb");
+  EXPECT_EQ(
+      read_image(bomb, img).message,
+      bomb +
+          ": its header claims 8192x8192 (201326592 bytes decoded) from a file of 61 bytes, more than 2048 to 1: a truncated file or a decompression bomb");
   const std::string small = png_header_only(dir, "small.png", 2000, 2000, 8, 6);
   const Status s = read_image(small, img);
   EXPECT_EQ(s.code, Result::invalid_data) << s.message;

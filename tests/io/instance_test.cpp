@@ -17,8 +17,9 @@ Scene two_primitives(const wr::test::TempFolder& dir) {
   const int i0 = b.indices({0, 1, 2}), i1 = b.indices({2, 1, 0});
   const int color = b.floats({1, 0.75f, 0, 1, 1, 0.75f, 0, 1, 1, 0.75f, 0, 1}, "VEC4", 4);
   nlohmann::json mesh;
-  mesh["primitives"] = nlohmann::json::array({{{"attributes", {{"POSITION", p0}}}, {"indices", i0}},
-                                              {{"attributes", {{"POSITION", p1}, {"COLOR_0", color}}}, {"indices", i1}}});
+  mesh["primitives"] =
+      nlohmann::json::array({{{"attributes", {{"POSITION", p0}}}, {"indices", i0}},
+                             {{"attributes", {{"POSITION", p1}, {"COLOR_0", color}}}, {"indices", i1}}});
   b.j["meshes"] = nlohmann::json::array({mesh});
   b.scene({b.node({{"mesh", 0}})});
   b.j["asset"] = {{"version", "2.0"}};

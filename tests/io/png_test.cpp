@@ -84,7 +84,8 @@ TEST(Png, SixteenBitSamplesAreNativeIntegers) {
 TEST(Png, ErrorsNameTheFileAndTheCause) {
   TempDir dir;
   Image img;
-  EXPECT_EQ(read_png(dir / "missing.png", img).message, dir / "missing.png" + ": cannot open (No such file or directory)");
+  EXPECT_EQ(read_png(dir / "missing.png", img).message,
+            dir / "missing.png" + ": cannot open (No such file or directory)");
   std::ofstream(dir / "empty.png").close();
   EXPECT_EQ(read_png(dir / "empty.png", img).message, dir / "empty.png" + ": empty file");
   std::ofstream(dir / "text.png") << "this is not a picture at all";
@@ -130,8 +131,9 @@ TEST(Png, ErrorCodesSayWhatKindOfFailure) {
   std::ofstream(dir / "garbage.png", std::ios::binary) << bytes.substr(0, 8) + std::string(200, '\x5a');
   EXPECT_EQ(read_png(dir / "garbage.png", img).code, Result::data_too_short);
   // A whole IHDR chunk (13 bytes) holding zeros and a wrong CRC: malformed.
-  std::ofstream(dir / "bad-header.png", std::ios::binary) << bytes.substr(0, 8) + std::string("\0\0\0\x0dIHDR", 8) + std::string(17, '\0') +
-                                                                  std::string(64, '\0');
+  std::ofstream(dir / "bad-header.png", std::ios::binary)
+      << bytes.substr(0, 8) + std::string("\0\0\0\x0dIHDR", 8) + std::string(17, '\0') +
+             std::string(64, '\0');
   EXPECT_EQ(read_png(dir / "bad-header.png", img).code, Result::invalid_data);
   EXPECT_EQ(write_png(dir / "nothing.png", ImageView{}).code, Result::invalid_argument);
   EXPECT_EQ(write_png(dir / "no-such-folder/x.png", good.view()).code, Result::io_error);
@@ -143,7 +145,8 @@ TEST(Png, RefusesHugeImagesBeforeAllocating) {
   const Image img = random_image(100, 100, 1, 8, 2);
   ASSERT_EQ(write_png(dir / "big.png", img.view()).message, "");
   Image back;
-  EXPECT_EQ(read_png(dir / "big.png", back, 5000).message, dir / "big.png" + ": image too large (100x100 is 10000 pixels; the limit is 5000)");
+  EXPECT_EQ(read_png(dir / "big.png", back, 5000).message,
+            dir / "big.png" + ": image too large (100x100 is 10000 pixels; the limit is 5000)");
 }
 
 TEST(Png, FailedWritesLeaveNothingBehind) {
@@ -189,13 +192,15 @@ struct PngSpec {
   bool trns;
 };
 
-void write_special(const std::string& path, const PngSpec& spec, uint32_t w, uint32_t h, const std::vector<uint8_t>& packed_rows) {
+void write_special(const std::string& path, const PngSpec& spec, uint32_t w, uint32_t h,
+                   const std::vector<uint8_t>& packed_rows) {
   FILE* f = std::fopen(path.c_str(), "wb");
   ASSERT_NE(f, nullptr);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
   png_init_io(png, f);
-  png_set_IHDR(png, info, w, h, spec.bit_depth, spec.color_type, spec.interlace, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, w, h, spec.bit_depth, spec.color_type, spec.interlace, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   if (spec.color_type == PNG_COLOR_TYPE_PALETTE) {
     png_color palette[4] = {{0, 0, 0}, {255, 0, 0}, {0, 255, 0}, {10, 20, 30}};
     png_set_PLTE(png, info, palette, 4);
@@ -223,13 +228,14 @@ TEST(Png, ReadsPaletteLowBitGrayAndInterlacedFiles) {
   ASSERT_EQ(read_png(dir / "pal.png", img).message, "");
   EXPECT_EQ(img.channels, 3u);
   EXPECT_EQ(img.bits, 8u);
-  EXPECT_EQ(std::vector<uint8_t>(img.pixels.begin(), img.pixels.begin() + 12), (std::vector<uint8_t>{0, 0, 0, 255, 0, 0, 0, 255, 0, 10, 20, 30}));
+  EXPECT_EQ(std::vector<uint8_t>(img.pixels.begin(), img.pixels.begin() + 12),
+            (std::vector<uint8_t>{0, 0, 0, 255, 0, 0, 0, 255, 0, 10, 20, 30}));
   write_special(dir / "pal_trns.png", {PNG_COLOR_TYPE_PALETTE, 8, PNG_INTERLACE_ADAM7, true}, 4, 2, indices);
   ASSERT_EQ(read_png(dir / "pal_trns.png", img).message, "");
   EXPECT_EQ(img.channels, 4u);
-  EXPECT_EQ(img.pixels[3], 0u);     // index 0: alpha 0
-  EXPECT_EQ(img.pixels[7], 128u);   // index 1: alpha 128
-  EXPECT_EQ(img.pixels[4], 255u);   // red
+  EXPECT_EQ(img.pixels[3], 0u);    // index 0: alpha 0
+  EXPECT_EQ(img.pixels[7], 128u);  // index 1: alpha 128
+  EXPECT_EQ(img.pixels[4], 255u);  // red
   // 2-bit gray, 4 x 1: packed 0b00011011 = levels 0, 1, 2, 3 -> 0, 85, 170, 255.
   write_special(dir / "gray2.png", {PNG_COLOR_TYPE_GRAY, 2, PNG_INTERLACE_NONE, false}, 4, 1, {0x1b});
   ASSERT_EQ(read_png(dir / "gray2.png", img).message, "");
@@ -237,12 +243,14 @@ TEST(Png, ReadsPaletteLowBitGrayAndInterlacedFiles) {
   EXPECT_EQ(img.pixels, (std::vector<uint8_t>{0, 85, 170, 255}));
   // Interlaced 16-bit RGB, 3 x 3: the reader de-interlaces.
   std::vector<uint8_t> rgb16(3 * 3 * 6);
-  for (size_t i = 0; i < rgb16.size(); i += 2) rgb16[i] = uint8_t(i), rgb16[i + 1] = uint8_t(255 - i);  // big-endian samples
+  for (size_t i = 0; i < rgb16.size(); i += 2)
+    rgb16[i] = uint8_t(i), rgb16[i + 1] = uint8_t(255 - i);  // big-endian samples
   write_special(dir / "rgb16i.png", {PNG_COLOR_TYPE_RGB, 16, PNG_INTERLACE_ADAM7, false}, 3, 3, rgb16);
   ASSERT_EQ(read_png(dir / "rgb16i.png", img).message, "");
   EXPECT_EQ(img.bits, 16u);
   for (size_t s = 0; s < 27; ++s)
-    EXPECT_EQ(reinterpret_cast<const uint16_t*>(img.pixels.data())[s], uint16_t(rgb16[2 * s] << 8 | rgb16[2 * s + 1]));
+    EXPECT_EQ(reinterpret_cast<const uint16_t*>(img.pixels.data())[s],
+              uint16_t(rgb16[2 * s] << 8 | rgb16[2 * s + 1]));
 }
 
 }  // namespace

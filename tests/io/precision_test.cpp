@@ -41,8 +41,9 @@ M4 local(const Node& n) {
     return m;
   }
   const double x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
-  const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w), 2 * (x * y - z * w), 1 - 2 * (x * x + z * z),
-                       2 * (y * z + x * w), 2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)};
+  const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
+                       2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                       2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < 3; ++k) m[size_t(4 * c + k)] = r[3 * c + k] * n.scale[c];
   for (int k = 0; k < 3; ++k) m[size_t(12 + k)] = n.translation[k];
@@ -52,11 +53,13 @@ M4 local(const Node& n) {
 
 M4 world(const Scene& scene, const Pose& pose, int node) {
   const int parent = scene.nodes[size_t(node)].parent;
-  return parent >= 0 ? mul(world(scene, pose, parent), local(pose.nodes[size_t(node)])) : local(pose.nodes[size_t(node)]);
+  return parent >= 0 ? mul(world(scene, pose, parent), local(pose.nodes[size_t(node)]))
+                     : local(pose.nodes[size_t(node)]);
 }
 
 double det_scale(const M4& m) {
-  return std::cbrt(std::fabs(m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2])));
+  return std::cbrt(std::fabs(m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
+                             m[8] * (m[1] * m[6] - m[5] * m[2])));
 }
 
 struct D3 {
@@ -100,7 +103,8 @@ double residual(const Scene& scene, float time) {
         if (skin.joints[j] == skin.skeleton) root = j;
       for (size_t j = 0; j < skin.joints.size() && root == skin.joints.size(); ++j) {
         bool below = false;
-        for (int p = scene.nodes[size_t(skin.joints[j])].parent; p >= 0 && !below; p = scene.nodes[size_t(p)].parent)
+        for (int p = scene.nodes[size_t(skin.joints[j])].parent; p >= 0 && !below;
+             p = scene.nodes[size_t(p)].parent)
           below = std::find(skin.joints.begin(), skin.joints.end(), p) != skin.joints.end();
         if (!below) root = j;
       }
@@ -118,7 +122,8 @@ double residual(const Scene& scene, float time) {
         rest.push_back(q);
         for (size_t t = 0; t < prim.morph_positions.size(); ++t) {
           const double w = pose.morph[size_t(node)][t];
-          q.x += w * prim.morph_positions[t][3 * v], q.y += w * prim.morph_positions[t][3 * v + 1], q.z += w * prim.morph_positions[t][3 * v + 2];
+          q.x += w * prim.morph_positions[t][3 * v], q.y += w * prim.morph_positions[t][3 * v + 1],
+              q.z += w * prim.morph_positions[t][3 * v + 2];
         }
         if (!joints.empty() && prim.influences) {
           // The weights normalised in double (the file's sum is 1 only within a float step; a
@@ -142,7 +147,8 @@ double residual(const Scene& scene, float time) {
     // Face weights and the angle-weighted average per point, in double.
     std::vector<double> sum(topo.point_count(), 0), den(topo.point_count(), 0);
     for (size_t f = 0; f < topo.face_count(); ++f) {
-      if (topo.rest_areas()[f] == 0.0f) continue;  // degenerate or sliver: the rule itself is tested elsewhere
+      if (topo.rest_areas()[f] == 0.0f)
+        continue;  // degenerate or sliver: the rule itself is tested elsewhere
       const uint32_t* i = &inst.indices[3 * f];
       const double a0 = norm(cross(sub(rest[i[1]], rest[i[0]]), sub(rest[i[2]], rest[i[0]])));
       const double a1 = norm(cross(sub(now[i[1]], now[i[0]]), sub(now[i[2]], now[i[0]])));
@@ -166,7 +172,8 @@ TEST(Precision, BlendersCharacterAgreesWithTheDoubleOracle) {
   ASSERT_EQ(load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb", scene).message, "");
   double worst = 0;
   for (float t : {0.0f, 0.5f, 1.04f}) worst = std::max(worst, residual(scene, t));
-  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("character: largest residual against double %g\n", worst);
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("character: largest residual against double %g\n", worst);
   EXPECT_LT(worst, 2e-5);
 }
 
@@ -174,16 +181,19 @@ TEST(Precision, EveryRealFileAgreesWithTheDoubleOracle) {
   // Every file of the project from a real exporter or compressor (Blender 3.4, gltfpack, draco's
   // transcoder), every deformed node, at the start, middle and end of its first animation: within
   // the 2e-4 aim (the definition asks 1e-3). WRINKLES_TEST_VERBOSE=1 prints each file's figure.
-  for (const char* name : {"blender/character.glb", "blender/character_no_morphs.glb", "blender/sleeve.glb", "blender/sleeve_scaled.glb",
-                           "blender/sleeve_tangents.glb", "blender/squash.glb", "compressed/character_draco.glb", "compressed/character_meshopt.glb",
-                           "compressed/character_quantized.glb", "compressed/sleeve_draco.glb", "compressed/sleeve_meshopt.glb",
-                           "compressed/sleeve_meshopt_cc.gltf", "compressed/sleeve_meshopt_cf.glb", "compressed/sleeve_quantized.glb"}) {
+  for (const char* name : {"blender/character.glb", "blender/character_no_morphs.glb", "blender/sleeve.glb",
+                           "blender/sleeve_scaled.glb", "blender/sleeve_tangents.glb", "blender/squash.glb",
+                           "compressed/character_draco.glb", "compressed/character_meshopt.glb",
+                           "compressed/character_quantized.glb", "compressed/sleeve_draco.glb",
+                           "compressed/sleeve_meshopt.glb", "compressed/sleeve_meshopt_cc.gltf",
+                           "compressed/sleeve_meshopt_cf.glb", "compressed/sleeve_quantized.glb"}) {
     Scene scene;
     ASSERT_EQ(load_gltf(std::string(WRINKLES_SOURCE_DIR) + "/assets/" + name, scene).message, "");
     const float end = scene.animations.empty() ? 0.0f : scene.animations[0].duration;
     double worst = 0;
     for (float t : {0.0f, 0.5f * end, end}) worst = std::max(worst, residual(scene, t));
-    if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("%s: largest residual against double %g\n", name, worst);
+    if (std::getenv("WRINKLES_TEST_VERBOSE"))
+      std::printf("%s: largest residual against double %g\n", name, worst);
     EXPECT_LT(worst, 2e-4) << name;
   }
 }
@@ -201,7 +211,8 @@ TEST(Precision, CentimetreRigFarFromTheOriginAgreesWithTheDoubleOracle) {
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
       // Not whole numbers (those survive any float sum exactly): a slightly skewed, wavy grid.
-      pos.insert(pos.end(), {30.123f + 0.9731f * float(c) + 0.0173f * float(r), 100.377f + 0.9917f * float(r) + 0.0137f * float(c),
+      pos.insert(pos.end(), {30.123f + 0.9731f * float(c) + 0.0173f * float(r),
+                             100.377f + 0.9917f * float(r) + 0.0137f * float(c),
                              5.31f + 0.05f * std::sin(float(c + 2 * r))});
       const float w = std::clamp((float(r) - 3.0f) / 4.0f, 0.0f, 1.0f);
       joints.insert(joints.end(), {0, 1, 0, 0});
@@ -209,33 +220,39 @@ TEST(Precision, CentimetreRigFarFromTheOriginAgreesWithTheDoubleOracle) {
     }
   for (int r = 0; r + 1 < rows; ++r)
     for (int c = 0; c + 1 < cols; ++c) {
-      const uint16_t a = uint16_t(r * cols + c), bb = uint16_t(a + 1), d = uint16_t(a + cols), e = uint16_t(d + 1);
+      const uint16_t a = uint16_t(r * cols + c), bb = uint16_t(a + 1), d = uint16_t(a + cols),
+                     e = uint16_t(d + 1);
       idx.insert(idx.end(), {a, bb, d, d, bb, e});
     }
   const int p = b.vec3(pos), ix = b.indices(idx);
   const int jo = b.accessor(b.view(joints.data(), joints.size()), 5121, joints.size() / 4, "VEC4");
   const int we = b.floats(weights, "VEC4", 4);
-  b.j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", p}, {"JOINTS_0", jo}, {"WEIGHTS_0", we}}}, {"indices", ix}}}}}};
+  b.j["meshes"] = {
+      {{"primitives",
+        {{{"attributes", {{"POSITION", p}, {"JOINTS_0", jo}, {"WEIGHTS_0", we}}}, {"indices", ix}}}}}};
   // Joints: hips at 100 cm, tip at 105 cm (child); inverse binds in centimetres.
-  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -100, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -105, 0, 1};
+  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -100, 0, 1,
+                                  1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -105, 0, 1};
   const int ibm_a = b.floats(ibm, "MAT4", 16);
-  b.node({{"name", "strip"}, {"mesh", 0}, {"skin", 0}});                              // 0
-  b.node({{"name", "hips"}, {"translation", {0, 100, 0}}, {"children", {2}}});       // 1
-  b.node({{"name", "tip"}, {"translation", {0, 5, 0}}});                             // 2
+  b.node({{"name", "strip"}, {"mesh", 0}, {"skin", 0}});                                // 0
+  b.node({{"name", "hips"}, {"translation", {0, 100, 0}}, {"children", {2}}});          // 1
+  b.node({{"name", "tip"}, {"translation", {0, 5, 0}}});                                // 2
   b.node({{"name", "armature"}, {"scale", {0.01, 0.01, 0.01}}, {"children", {0, 1}}});  // 3
   b.scene({3});
   b.j["skins"] = {{{"joints", {1, 2}}, {"inverseBindMatrices", ibm_a}, {"skeleton", 1}}};
   const std::vector<float> times = {0, 1}, walk = {0, 100, 0, 5000, 100, 0}, lift = {0, 5, 0, 0, 5.5f, 0.3f};
   const int ti = b.floats(times, "SCALAR", 1), wa = b.floats(walk, "VEC3", 3), li = b.floats(lift, "VEC3", 3);
   b.j["animations"] = {{{"samplers", {{{"input", ti}, {"output", wa}}, {{"input", ti}, {"output", li}}}},
-                        {"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
-                                      {{"sampler", 1}, {"target", {{"node", 2}, {"path", "translation"}}}}}}}};
+                        {"channels",
+                         {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
+                          {{"sampler", 1}, {"target", {{"node", 2}, {"path", "translation"}}}}}}}};
   test::TempFolder dir;
   Scene scene;
   ASSERT_EQ(load_gltf(b.write_glb(dir.path.string(), "cm"), scene).message, "");
   double worst = 0;
   for (float t : {0.0f, 0.5f, 1.0f}) worst = std::max(worst, residual(scene, t));
-  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("centimetre rig 50 m away: largest residual against double %g\n", worst);
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("centimetre rig 50 m away: largest residual against double %g\n", worst);
   EXPECT_LT(worst, 2e-5);
 }
 
@@ -253,7 +270,8 @@ std::string small_part_file(const test::TempFolder& dir, const char* name, int n
   const float x0 = 0.7071f * reach, y0 = 1.0f + 0.5f * reach, z0 = 0.5f * reach;
   for (int r = 0; r <= n; ++r)
     for (int c = 0; c <= n; ++c) {
-      pos.insert(pos.end(), {x0 + cell * (1.0173f * float(c) + 0.0213f * float(r)), y0 + cell * (0.9871f * float(r) + 0.0117f * float(c)),
+      pos.insert(pos.end(), {x0 + cell * (1.0173f * float(c) + 0.0213f * float(r)),
+                             y0 + cell * (0.9871f * float(r) + 0.0117f * float(c)),
                              z0 + 0.05f * cell * std::sin(float(c + 2 * r))});
       const float w = std::clamp(float(c) / float(n), 0.0f, 1.0f);
       joints.insert(joints.end(), {1, 2, 0, 0});
@@ -261,33 +279,40 @@ std::string small_part_file(const test::TempFolder& dir, const char* name, int n
     }
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {
-      const uint16_t a = uint16_t(r * (n + 1) + c), bb = uint16_t(a + 1), d = uint16_t(a + n + 1), e = uint16_t(d + 1);
+      const uint16_t a = uint16_t(r * (n + 1) + c), bb = uint16_t(a + 1), d = uint16_t(a + n + 1),
+                     e = uint16_t(d + 1);
       idx.insert(idx.end(), {a, bb, d, d, bb, e});
     }
   const int p = b.vec3(pos), ix = b.indices(idx);
   const int jo = b.accessor(b.view(joints.data(), joints.size()), 5121, joints.size() / 4, "VEC4");
   const int we = b.floats(weights, "VEC4", 4);
-  b.j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", p}, {"JOINTS_0", jo}, {"WEIGHTS_0", we}}}, {"indices", ix}}}}}};
+  b.j["meshes"] = {
+      {{"primitives",
+        {{{"attributes", {{"POSITION", p}, {"JOINTS_0", jo}, {"WEIGHTS_0", we}}}, {"indices", ix}}}}}};
   // Joints: root at 1 m height, wrist at the part, hand half the part's size beside it (children).
   const float hx = x0 + 0.5f * cell * float(n);
-  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0,   -1,  0,   1,  // root
-                                  1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -x0, -y0, -z0, 1,  // wrist
+  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0,   -1,  0,   1,   // root
+                                  1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -x0, -y0, -z0, 1,   // wrist
                                   1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -hx, -y0, -z0, 1};  // hand
   const int ibm_a = b.floats(ibm, "MAT4", 16);
-  b.node({{"name", "part"}, {"mesh", 0}, {"skin", 0}});                                                      // 0
-  b.node({{"name", "root"}, {"translation", {0, 1, 0}}, {"children", {2}}});                                 // 1
-  b.node({{"name", "wrist"}, {"translation", {x0, y0 - 1, z0}}, {"children", {3}}});                        // 2
-  b.node({{"name", "hand"}, {"translation", {hx - x0, 0, 0}}});                                             // 3
+  b.node({{"name", "part"}, {"mesh", 0}, {"skin", 0}});                               // 0
+  b.node({{"name", "root"}, {"translation", {0, 1, 0}}, {"children", {2}}});          // 1
+  b.node({{"name", "wrist"}, {"translation", {x0, y0 - 1, z0}}, {"children", {3}}});  // 2
+  b.node({{"name", "hand"}, {"translation", {hx - x0, 0, 0}}});                       // 3
   b.scene({0, 1});
   b.j["skins"] = {{{"joints", {1, 2, 3}}, {"inverseBindMatrices", ibm_a}, {"skeleton", 1}}};
   const std::vector<float> times = {0, 1}, walk = {0, 1, 0, 3, 1, 0.4f};
   const std::vector<float> turn = {0, 0, 0, 1, 0.3420201f, 0, 0, 0.9396926f};  // 40 degrees about x
   const std::vector<float> bend = {0, 0, 0, 1, 0, 0, 0.2164396f, 0.9762960f};  // 25 degrees about z
-  const int ti = b.floats(times, "SCALAR", 1), wa = b.floats(walk, "VEC3", 3), tu = b.floats(turn, "VEC4", 4), be = b.floats(bend, "VEC4", 4);
-  b.j["animations"] = {{{"samplers", {{{"input", ti}, {"output", wa}}, {{"input", ti}, {"output", tu}}, {{"input", ti}, {"output", be}}}},
-                        {"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
-                                      {{"sampler", 1}, {"target", {{"node", 2}, {"path", "rotation"}}}},
-                                      {{"sampler", 2}, {"target", {{"node", 3}, {"path", "rotation"}}}}}}}};
+  const int ti = b.floats(times, "SCALAR", 1), wa = b.floats(walk, "VEC3", 3), tu = b.floats(turn, "VEC4", 4),
+            be = b.floats(bend, "VEC4", 4);
+  b.j["animations"] = {
+      {{"samplers",
+        {{{"input", ti}, {"output", wa}}, {{"input", ti}, {"output", tu}}, {{"input", ti}, {"output", be}}}},
+       {"channels",
+        {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
+         {{"sampler", 1}, {"target", {{"node", 2}, {"path", "rotation"}}}},
+         {{"sampler", 2}, {"target", {{"node", 3}, {"path", "rotation"}}}}}}}};
   return b.write_glb(dir.path.string(), name);
 }
 
@@ -297,7 +322,8 @@ double small_part_residual(const char* name, int n, float cell, float reach) {
   EXPECT_EQ(load_gltf(small_part_file(dir, name, n, cell, reach), scene).message, "");
   double worst = 0;
   for (float t : {0.25f, 0.5f, 1.0f}) worst = std::max(worst, residual(scene, t));
-  if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("%s: largest residual against double %g\n", name, worst);
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("%s: largest residual against double %g\n", name, worst);
   return worst;
 }
 

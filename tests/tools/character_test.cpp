@@ -134,8 +134,10 @@ TEST(Character, EveryNodeIsAPartAndTheJpegNormalMapIsRead) {
   EXPECT_EQ(c.scene.nodes[size_t(c.parts[0].node)].name, "Head");
   EXPECT_EQ(c.parts[1].node, 8);
   const std::string error = load_character(kCharacter, c, warnings, {"Tail"}).message;
-  EXPECT_NE(error.find("--node Tail: no mesh node named or numbered so (mesh nodes: \"Badge\", \"Body\", \"Head\", \"Sleeve\")"),
-            std::string::npos)
+  EXPECT_NE(
+      error.find(
+          "--node Tail: no mesh node named or numbered so (mesh nodes: \"Badge\", \"Body\", \"Head\", \"Sleeve\")"),
+      std::string::npos)
       << error;
 }
 
@@ -253,7 +255,8 @@ TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
   }
   const CliRun draco = run("weights " + kCompressed + "character_draco.glb --time 1.04", dir);
   ASSERT_EQ(draco.code, 0) << draco.err;
-  EXPECT_NE(draco.err.find("animates morph weights of a node without morph targets; channel skipped"), std::string::npos);
+  EXPECT_NE(draco.err.find("animates morph weights of a node without morph targets; channel skipped"),
+            std::string::npos);
   const auto d = named(kCompressed + "character_draco.glb", weights_csv(draco.out));
   for (const char* name : {"Body", "Sleeve"}) {
     ASSERT_TRUE(d.count(name)) << name;
@@ -266,11 +269,14 @@ TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
 TEST(Character, RenderSaysWhatItDrew) {
   TempFolder dir;
   for (const auto& [args, what] : {std::pair<std::string, std::string>{"", "4 nodes, 3 deformed"},
-                                   {"--node Body", "1 node, 1 deformed"}, {"--node Badge --node Head", "2 nodes, 1 deformed"}}) {
+                                   {"--node Body", "1 node, 1 deformed"},
+                                   {"--node Badge --node Head", "2 nodes, 1 deformed"}}) {
     const std::string out = dir / "r.png";
-    const CliRun r = run("render " + kCharacter + " --time 1.04 --size 96x64 --samples 1 --out " + out + " " + args, dir);
+    const CliRun r =
+        run("render " + kCharacter + " --time 1.04 --size 96x64 --samples 1 --out " + out + " " + args, dir);
     ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(r.out.rfind("wrinkles render: wrote " + out + " (96x64, " + what + ", compute path, ", 0), 0u) << r.out;
+    EXPECT_EQ(r.out.rfind("wrinkles render: wrote " + out + " (96x64, " + what + ", compute path, ", 0), 0u)
+        << r.out;
   }
   const CliRun bad = run("render " + kCharacter + " --node Tail --out " + dir / "x.png", dir);
   EXPECT_EQ(bad.code, 1);
@@ -285,13 +291,17 @@ TEST(Character, OutputsAndLimitsAreCheckedBeforeRendering) {
   const struct {
     std::string args, message;
   } bad[] = {
-      {"render" + f + "--frames 0:2 --out " + dir / "f9.png", "--frames writes one PNG per frame into a folder; --out " + dir / "f9.png" + " names an image"},
-      {"render" + f + "--out " + dir / "a.tga", "--out " + dir / "a.tga" + ": the name must end in .png, .jpg or .jpeg"},
+      {"render" + f + "--frames 0:2 --out " + dir / "f9.png",
+       "--frames writes one PNG per frame into a folder; --out " + dir / "f9.png" + " names an image"},
+      {"render" + f + "--out " + dir / "a.tga",
+       "--out " + dir / "a.tga" + ": the name must end in .png, .jpg or .jpeg"},
       {"render" + f + "--time -1 --out " + dir / "a.png", "--time must be a number in [0, 1e+06], got '-1'"},
-      {"render" + f + "--size 8x8 --out " + dir / "a.png", "--size must be WxH with each side in 16..16384, got '8x8'"},
+      {"render" + f + "--size 8x8 --out " + dir / "a.png",
+       "--size must be WxH with each side in 16..16384, got '8x8'"},
       {"weights" + f + "--time -0.5", "--time must be a number in [0, 1e+06], got '-0.5'"},
       {"view" + f + "--time -1", "--time must be a number in [0, 1e+06], got '-1'"},
-      {"demo --size 20000x10 --out " + dir / "d", "--size must be WxH with each side in 16..16384, got '20000x10'"},
+      {"demo --size 20000x10 --out " + dir / "d",
+       "--size must be WxH with each side in 16..16384, got '20000x10'"},
   };
   for (const auto& b : bad) {
     const CliRun r = run(b.args, dir);
@@ -300,7 +310,8 @@ TEST(Character, OutputsAndLimitsAreCheckedBeforeRendering) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
   size_t files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path)) files += e.path().filename() != "stderr.txt";
+  for (const auto& e : std::filesystem::directory_iterator(dir.path))
+    files += e.path().filename() != "stderr.txt";
   EXPECT_EQ(files, 0u);
   // What the extension says is what is written: .jpg is a JPEG (FF D8 FF), .png a PNG; a folder
   // given with a trailing slash prints no double slash.
@@ -322,16 +333,21 @@ TEST(Character, InterruptedSequenceKeepsItsCompleteFramesAndSaysSo) {
   // is installed first thing, so one sent during loading is kept too.
   TempFolder dir;
   const std::string out = dir / "frames";
-  const wr::test::Background run(std::string(WRINKLES_CLI) + " render " + kCharacter + " --frames 0:1999 --size 64x48 --samples 1 --out " + out + " 2>" +
+  const wr::test::Background run(std::string(WRINKLES_CLI) + " render " + kCharacter +
+                                 " --frames 0:1999 --size 64x48 --samples 1 --out " + out + " 2>" +
                                  dir / "err.txt");
   ASSERT_TRUE(run.wait_for(std::filesystem::path(out) / "frame_0002.png"));
   EXPECT_EQ(run.stop(SIGINT), 130);
   const std::string err = read_text(dir / "err.txt");
-  EXPECT_NE(err.find("warning: frames after 1.042 s (frame 25 at 24 fps) are past the end of the animation"), std::string::npos) << err;
+  EXPECT_NE(err.find("warning: frames after 1.042 s (frame 25 at 24 fps) are past the end of the animation"),
+            std::string::npos)
+      << err;
   const size_t at = err.find("wrinkles render: interrupted after ");
   ASSERT_NE(at, std::string::npos) << err;
   size_t written = 0;
-  ASSERT_EQ(std::sscanf(err.c_str() + at, "wrinkles render: interrupted after %zu of 2000 frames", &written), 1) << err;
+  ASSERT_EQ(std::sscanf(err.c_str() + at, "wrinkles render: interrupted after %zu of 2000 frames", &written),
+            1)
+      << err;
   size_t pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(out)) {
     ASSERT_EQ(e.path().extension(), ".png") << e.path();
@@ -351,13 +367,20 @@ TEST(Character, PartsAreShadedWithTheirBaseColours) {
   TempFolder dir;
   auto mean = [&](const std::string& node) {
     const std::string out = dir / "c.png";
-    EXPECT_EQ(run("render " + kCharacter + " --time 0 --size 160x120 --samples 1 --node " + node + " --out " + out, dir).code, 0);
+    EXPECT_EQ(
+        run("render " + kCharacter + " --time 0 --size 160x120 --samples 1 --node " + node + " --out " + out,
+            dir)
+            .code,
+        0);
     Image img;
     EXPECT_EQ(read_png(out, img).message, "");
     std::array<double, 3> sum{0, 0, 0};
     size_t n = 0;
     for (size_t i = 0; i + 3 < img.pixels.size(); i += 4) {
-      if (std::abs(int(img.pixels[i]) - int(img.pixels[0])) + std::abs(int(img.pixels[i + 2]) - int(img.pixels[2])) <= 8) continue;
+      if (std::abs(int(img.pixels[i]) - int(img.pixels[0])) +
+              std::abs(int(img.pixels[i + 2]) - int(img.pixels[2])) <=
+          8)
+        continue;
       for (int k = 0; k < 3; ++k) sum[size_t(k)] += img.pixels[i + size_t(k)];
       ++n;
     }
@@ -391,14 +414,17 @@ TEST(Character, GltfpackQuantizedCopyRendersLikeTheOriginal) {
   TempFolder dir;
   for (const char* view : {"color", "shaded"}) {
     Image original, quantized;
-    for (auto [file, image] : {std::pair{kCharacter, &original}, std::pair{kCompressed + "character_quantized.glb", &quantized}}) {
+    for (auto [file, image] :
+         {std::pair{kCharacter, &original}, std::pair{kCompressed + "character_quantized.glb", &quantized}}) {
       const std::string out = dir / (std::string(view) + ".png").c_str();
-      const CliRun r = run("render " + file + " --time 0.5 --size 160x120 --samples 1 --view " + view + " --out " + out, dir);
+      const CliRun r = run(
+          "render " + file + " --time 0.5 --size 160x120 --samples 1 --view " + view + " --out " + out, dir);
       ASSERT_EQ(r.code, 0) << r.err;
       ASSERT_EQ(read_png(out, *image).message, "");
     }
     const size_t apart = pixels_apart(original, quantized, 8), total = original.pixels.size() / 4;
-    if (std::getenv("WRINKLES_TEST_VERBOSE")) std::printf("%s: %zu of %zu pixels more than 8 codes apart\n", view, apart, total);
+    if (std::getenv("WRINKLES_TEST_VERBOSE"))
+      std::printf("%s: %zu of %zu pixels more than 8 codes apart\n", view, apart, total);
     EXPECT_LT(apart, total / 50) << view;
   }
 }
@@ -416,14 +442,15 @@ TEST(Character, VertexColoursMultiplyTheBaseColour) {
     std::string bin(reinterpret_cast<const char*>(positions), 48);
     bin.append(reinterpret_cast<const char*>(colours), 16).append(reinterpret_cast<const char*>(indices), 12);
     std::ofstream(dir / "coloured.bin", std::ios::binary) << bin;
-    std::ofstream(path) << R"({"asset":{"version":"2.0"},"buffers":[{"uri":"coloured.bin","byteLength":76}],)"
-                           R"("bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":16},{"buffer":0,"byteOffset":64,"byteLength":12}],)"
-                           R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,-1,0],"max":[1,1,0]},)"
-                           R"({"bufferView":1,"componentType":5121,"normalized":true,"count":4,"type":"VEC4"},)"
-                           R"({"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}],)"
-                           R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1]}}],)"
-                           R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"COLOR_0":1},"indices":2,"material":0}]}],)"
-                           R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+    std::ofstream(path)
+        << R"({"asset":{"version":"2.0"},"buffers":[{"uri":"coloured.bin","byteLength":76}],)"
+           R"("bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":16},{"buffer":0,"byteOffset":64,"byteLength":12}],)"
+           R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,-1,0],"max":[1,1,0]},)"
+           R"({"bufferView":1,"componentType":5121,"normalized":true,"count":4,"type":"VEC4"},)"
+           R"({"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}],)"
+           R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1]}}],)"
+           R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"COLOR_0":1},"indices":2,"material":0}]}],)"
+           R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
   }
   const std::string out = dir / "c.png";
   const CliRun r = run("render " + path + " --size 64x48 --samples 1 --view color --out " + out, dir);
@@ -451,7 +478,8 @@ TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   auto near = [](std::array<int, 3> a, std::array<int, 3> b) {
     return std::abs(a[0] - b[0]) <= 4 && std::abs(a[1] - b[1]) <= 4 && std::abs(a[2] - b[2]) <= 4;
   };
-  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x200 --out " + out, dir).code, 0);
+  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x200 --out " + out, dir).code,
+            0);
   Image img;
   ASSERT_EQ(read_png(out, img).message, "");
   const uint32_t y = 200 - 34 + 5;
@@ -461,10 +489,14 @@ TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   EXPECT_TRUE(near(pixel(img, 12, y), {0x05, 0x30, 0x61})) << pixel(img, 12, y)[0];
   EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), {0xf7, 0xf7, 0xf7}));
   EXPECT_TRUE(near(pixel(img, 12 + bar_w - 1, y), {0x67, 0x00, 0x1f}));
-  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --no-legend --size 320x200 --out " + out, dir).code, 0);
+  ASSERT_EQ(
+      run("render " + kCharacter + " --time 1.04 --view weights --no-legend --size 320x200 --out " + out, dir)
+          .code,
+      0);
   ASSERT_EQ(read_png(out, img).message, "");
   EXPECT_TRUE(near(pixel(img, 12 + bar_w / 2, y), pixel(img, 0, 0)));  // background
-  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x240 --out " + out, dir).code, 0);
+  ASSERT_EQ(run("render " + kCharacter + " --time 1.04 --view weights --size 320x240 --out " + out, dir).code,
+            0);
   ASSERT_EQ(read_png(out, img).message, "");
   std::vector<bool> ink(img.width, false);  // columns with label text (light pixels) under the bar
   for (uint32_t row = 240 - 34 + 10 + 3; row < 240 - 34 + 10 + 18; ++row)

@@ -59,7 +59,8 @@ struct Background {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < end) {
       if (std::filesystem::exists(path)) return true;
-      if (pid < 0 || ended || (ended = waitpid(pid, &status, WNOHANG) == pid)) return std::filesystem::exists(path);
+      if (pid < 0 || ended || (ended = waitpid(pid, &status, WNOHANG) == pid))
+        return std::filesystem::exists(path);
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     return false;

@@ -41,7 +41,8 @@ std::vector<float> weights_at(const io::Character& c, float time) {
   std::vector<float> deformed, w(c.parts.at(0).mesh.vertex_count());
   io::concatenate(per_primitive, deformed);
   Topology topology;
-  EXPECT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(), c.parts.at(0).mesh.vertex_count(), 0));
+  EXPECT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(),
+                             c.parts.at(0).mesh.vertex_count(), 0));
   WeightScratch scratch(topology, 1);
   compute_weights(w, {}, topology, deformed.data(), 0, {}, scratch);
   return w;
@@ -55,10 +56,12 @@ TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
   ASSERT_EQ(c.parts.at(0).mesh.vertex_count(), tube.vertex_count());
   Topology topology;
-  ASSERT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(), c.parts.at(0).mesh.vertex_count(), 0));
+  ASSERT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(),
+                             c.parts.at(0).mesh.vertex_count(), 0));
   EXPECT_EQ(topology.point_count(), tube.vertex_count() - tube.rings);
   for (uint32_t r = 0; r < tube.rings; ++r)
-    EXPECT_EQ(topology.point_ids()[tube.vertex(r, 0)], topology.point_ids()[tube.vertex(r, tube.segments)]) << "ring " << r;
+    EXPECT_EQ(topology.point_ids()[tube.vertex(r, 0)], topology.point_ids()[tube.vertex(r, tube.segments)])
+        << "ring " << r;
   EXPECT_EQ(c.scene.animations.at(0).name, "bend");
 }
 
@@ -106,7 +109,8 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   const io::Image& color = c.base_color;
   const io::Image& flushed = c.color_variants[1];
   const size_t at = (size_t(0.37f * float(color.height)) * color.width + color.width / 2) * 3;
-  EXPECT_GT(int(flushed.pixels[at]) - int(flushed.pixels[at + 1]), int(color.pixels[at]) - int(color.pixels[at + 1]) + 40);
+  EXPECT_GT(int(flushed.pixels[at]) - int(flushed.pixels[at + 1]),
+            int(color.pixels[at]) - int(color.pixels[at + 1]) + 40);
 
   // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
   // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
@@ -122,7 +126,8 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   const ImageView mask_views[1] = {masks.view()};
   std::vector<uint8_t> out(size_t(base.width) * base.height * 3);
   const OutputImage image{out.data(), base.width, base.height, 3, 8, 0};
-  const CompositeDesc desc{.base = base.view(), .maps = maps, .masks = mask_views, .map_weights = map_weights};
+  const CompositeDesc desc{
+      .base = base.view(), .maps = maps, .masks = mask_views, .map_weights = map_weights};
   ASSERT_TRUE(validate(desc, image).ok());
   composite(image, desc);
   size_t inside = 0, outside = 0;
@@ -133,7 +138,8 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
       bool all_one = true, any_mask = false;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const int mx = std::clamp(int(x / scale) + dx, 0, int(masks.width) - 1), my = std::clamp(int(y / scale) + dy, 0, int(masks.height) - 1);
+          const int mx = std::clamp(int(x / scale) + dx, 0, int(masks.width) - 1),
+                    my = std::clamp(int(y / scale) + dy, 0, int(masks.height) - 1);
           const uint8_t* m = &masks.pixels[(size_t(my) * masks.width + size_t(mx)) * 4];
           all_one &= m[3] == 255;
           any_mask |= m[0] || m[1] || m[2] || m[3];
@@ -170,7 +176,8 @@ TEST(DemoScenes, SleeveTwistCompressesAroundWhereTheBendCompressesAlong) {
   EXPECT_GE(c.directional_maps[1], 0);  // compress_v
   const io::CharacterPart& part = c.parts.at(0);
   Topology topology;
-  ASSERT_TRUE(build_topology(topology, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
+  ASSERT_TRUE(
+      build_topology(topology, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
   const std::vector<float> uvs = io::instance_uvs(c.scene, part.mesh);
   StrainTopology strain;
   ASSERT_TRUE(build_strain(strain, topology, part.mesh.rest.data(), 0, uvs.data(), Measure::directional));
@@ -182,13 +189,14 @@ TEST(DemoScenes, SleeveTwistCompressesAroundWhereTheBendCompressesAlong) {
     io::deform_instance(c.scene, c.node, pose, per_primitive);
     std::vector<float> deformed, w(2 * part.mesh.vertex_count());
     io::concatenate(per_primitive, deformed);
-    compute_strain(w, topology, strain, deformed.data(), 0, {}, {.measure = Measure::directional}, scratch, nullptr, 0);
+    compute_strain(w, topology, strain, deformed.data(), 0, {}, {.measure = Measure::directional}, scratch,
+                   nullptr, 0);
     float m = 0;
     for (size_t v = 0; v < part.mesh.vertex_count(); ++v) m = std::max(m, w[2 * v + channel]);
     return m;
   };
-  EXPECT_GT(most(1, 0), 0.1f);           // the twist pinches around
-  EXPECT_GT(most(0, 1), most(0, 0));     // the bend compresses along more than around
+  EXPECT_GT(most(1, 0), 0.1f);        // the twist pinches around
+  EXPECT_GT(most(0, 1), most(0, 0));  // the bend compresses along more than around
 }
 
 }  // namespace

@@ -44,7 +44,8 @@ struct DemoRun {
 // Runs the tool with `args`; `prepare` (a shell snippet) runs first in the same shell (ulimit...).
 DemoRun run_demo(const std::string& args, const fs::path& folder, const std::string& prepare = "") {
   const std::string err = (folder / "stderr.txt").string();
-  const std::string command = prepare + " exec " + std::string(WRINKLES_CLI) + " demo " + args + " >/dev/null 2>" + err;
+  const std::string command =
+      prepare + " exec " + std::string(WRINKLES_CLI) + " demo " + args + " >/dev/null 2>" + err;
   DemoRun r;
   const int status = std::system(("bash -c '" + command + "'").c_str());
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
@@ -88,12 +89,30 @@ TEST(DemoCli, WritesEverythingItPromises) {
   const fs::path out = dir.path / "demo";
   const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 3", dir.path);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"contact-sheet.png", "beyond-the-talk.png", "sleeve/frame_0000.png", "sleeve/frame_0002.png", "face/frame_0000.png",
-                        "face/frame_0002.png", "assets/sleeve.glb", "assets/sleeve.rig.json", "assets/sleeve_base.png",
-                        "assets/sleeve_stretch.png", "assets/sleeve_compress.png", "assets/sleeve_compress_u.png", "assets/face.glb", "assets/face.rig.json",
-                        "assets/face_base.png", "assets/face_stretch.png", "assets/face_compress.png", "assets/face_squint.png",
-                        "assets/face_regions.png", "assets/face_regions_1.png", "assets/face_color.png", "assets/face_compress_color.png",
-                        "assets/face_occlusion.png", "assets/face_compress_occlusion.png"})
+  for (const char* f : {"contact-sheet.png",
+                        "beyond-the-talk.png",
+                        "sleeve/frame_0000.png",
+                        "sleeve/frame_0002.png",
+                        "face/frame_0000.png",
+                        "face/frame_0002.png",
+                        "assets/sleeve.glb",
+                        "assets/sleeve.rig.json",
+                        "assets/sleeve_base.png",
+                        "assets/sleeve_stretch.png",
+                        "assets/sleeve_compress.png",
+                        "assets/sleeve_compress_u.png",
+                        "assets/face.glb",
+                        "assets/face.rig.json",
+                        "assets/face_base.png",
+                        "assets/face_stretch.png",
+                        "assets/face_compress.png",
+                        "assets/face_squint.png",
+                        "assets/face_regions.png",
+                        "assets/face_regions_1.png",
+                        "assets/face_color.png",
+                        "assets/face_compress_color.png",
+                        "assets/face_occlusion.png",
+                        "assets/face_compress_occlusion.png"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "sleeve/frame_0003.png"));
   if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0) {
@@ -104,8 +123,9 @@ TEST(DemoCli, WritesEverythingItPromises) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   // The exported scenes render again with `wrinkles render`.
   const std::string png = (dir.path / "lemon.png").string();
-  const std::string render = std::string(WRINKLES_CLI) + " render " + (out / "assets/face.rig.json").string() +
-                             " --time 3 --size 48x48 --out " + png + " 2>/dev/null";
+  const std::string render = std::string(WRINKLES_CLI) + " render " +
+                             (out / "assets/face.rig.json").string() + " --time 3 --size 48x48 --out " + png +
+                             " 2>/dev/null";
   EXPECT_EQ(std::system(render.c_str()), 0);
   EXPECT_TRUE(fs::is_regular_file(png));
 }
@@ -113,7 +133,8 @@ TEST(DemoCli, WritesEverythingItPromises) {
 TEST(DemoCli, UnwritableOutputFolderIsOneClearLine) {
   wr::test::TempFolder dir;
   std::ofstream(dir.path / "file") << "x";
-  const DemoRun r = run_demo("--out " + (dir.path / "file" / "demo").string() + " --size 32x32 --frames 1", dir.path);
+  const DemoRun r =
+      run_demo("--out " + (dir.path / "file" / "demo").string() + " --size 32x32 --frames 1", dir.path);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("cannot create the folder"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -124,9 +145,11 @@ TEST(DemoCli, AFailingWriteLeavesNothingBehind) {
   const fs::path out = dir.path / "demo";
   // A file size limit of 32 KiB (`ulimit -f 64`: sh counts 512-byte blocks): the first large PNG
   // fails with EFBIG (SIGXFSZ ignored), as on a full disk.
-  const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 2", dir.path, "trap \"\" XFSZ; ulimit -f 64;");
+  const DemoRun r = run_demo("--out " + out.string() + " --size 64x48 --frames 2", dir.path,
+                             "trap \"\" XFSZ; ulimit -f 64;");
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find(std::strerror(EFBIG)), std::string::npos) << r.err;  // the C library's words, in its locale
+  EXPECT_NE(r.err.find(std::strerror(EFBIG)), std::string::npos)
+      << r.err;  // the C library's words, in its locale
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(out)) << "the demo removes what it created";
 }
@@ -136,8 +159,8 @@ TEST(DemoCli, AFailingWriteLeavesNothingBehind) {
 // showed it walking a garbage dynamic-TLS entry that GCC 12's __tls_get_addr interceptor recorded.
 // intercept_tls_get_addr=0 turns that interceptor off for this child; leak checking stays on.
 wr::test::Background start_demo(const std::string& args, const fs::path& err) {
-  return wr::test::Background("env ASAN_OPTIONS=\"${ASAN_OPTIONS}:intercept_tls_get_addr=0\" " + std::string(WRINKLES_CLI) + " demo " + args +
-                              " >/dev/null 2>" + err.string());
+  return wr::test::Background("env ASAN_OPTIONS=\"${ASAN_OPTIONS}:intercept_tls_get_addr=0\" " +
+                              std::string(WRINKLES_CLI) + " demo " + args + " >/dev/null 2>" + err.string());
 }
 
 // Interrupts a demo into `out` once its staging folder (out's sibling) holds the sleeve's tenth frame;
@@ -184,7 +207,8 @@ TEST(DemoCli, AnEarlierDemoSurvivesAFailedOrInterruptedRunAndIsReplacedByAComple
   std::ofstream(out / "notes.txt") << "mine";
   const auto before = tree(out);
   ASSERT_GT(before.size(), 20u);
-  const DemoRun failed = run_demo("--out " + out.string() + " --size 64x48 --frames 3", dir.path, "trap \"\" XFSZ; ulimit -f 64;");
+  const DemoRun failed = run_demo("--out " + out.string() + " --size 64x48 --frames 3", dir.path,
+                                  "trap \"\" XFSZ; ulimit -f 64;");
   EXPECT_EQ(failed.code, 1) << failed.err;
   EXPECT_NE(failed.err.find(out.string() + " is unchanged"), std::string::npos) << failed.err;
   EXPECT_EQ(tree(out), before);
@@ -197,8 +221,10 @@ TEST(DemoCli, AnEarlierDemoSurvivesAFailedOrInterruptedRunAndIsReplacedByAComple
   EXPECT_EQ(after.at("notes.txt"), "mine");
   EXPECT_TRUE(after.count("sleeve/frame_0002.png"));
   EXPECT_NE(after.at("sleeve/frame_0000.png"), before.at("sleeve/frame_0000.png"));  // 40x30 now
-  for (const auto& e : fs::directory_iterator(dir.path)) EXPECT_EQ(e.path().filename().string().find(".wrinkles-"), std::string::npos) << e.path();
-  for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename().string().find(".wrinkles-old"), std::string::npos) << e.path();
+  for (const auto& e : fs::directory_iterator(dir.path))
+    EXPECT_EQ(e.path().filename().string().find(".wrinkles-"), std::string::npos) << e.path();
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".wrinkles-old"), std::string::npos) << e.path();
 }
 
 }  // namespace

@@ -32,26 +32,28 @@ TEST(ExampleCli, PrintsTheWeightsOfTheReferenceImplementation) {
   ASSERT_EQ(r.code, 0) << r.err;
   // 16 rings of 12 + 1 vertices (the seam column twice), 15 x 12 quads, 16 x 12 points, 2 x 16 seam
   // vertices.
-  EXPECT_NE(r.out.find("208 vertices, 360 triangles, 192 points, 32 seam vertices"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("208 vertices, 360 triangles, 192 points, 32 seam vertices"), std::string::npos)
+      << r.out;
 
   const wr::TubeMesh tube = wr::make_tube({.rings = 16, .segments = 12});
   std::vector<float> deformed(tube.positions.size()), weights(tube.vertex_count());
   wr::bend_tube(deformed.data(), tube, 90.0f);
-  const wr::ReferenceMesh mesh = wr::make_reference_mesh(tube.indices, tube.positions.data(), tube.vertex_count(), 0,
-                                                         wr::Smoothing::angle);
+  const wr::ReferenceMesh mesh = wr::make_reference_mesh(tube.indices, tube.positions.data(),
+                                                         tube.vertex_count(), 0, wr::Smoothing::angle);
   wr::reference_weights(weights, {}, mesh, deformed.data(), 0, {});
   const auto [lo, hi] = std::minmax_element(weights.begin(), weights.end());
   EXPECT_NEAR(number_after(r.out, "min "), *lo, 0.5e-4) << r.out;  // printed with 4 decimals
   EXPECT_NEAR(number_after(r.out, "max "), *hi, 0.5e-4) << r.out;
-  EXPECT_GT(number_after(r.out, "inner (-Z) mean "), 0.3) << r.out;  // the inner elbow compresses
+  EXPECT_GT(number_after(r.out, "inner (-Z) mean "), 0.3) << r.out;   // the inner elbow compresses
   EXPECT_LT(number_after(r.out, "outer (+Z) mean "), -0.3) << r.out;  // the outer one stretches
-  EXPECT_EQ(number_after(r.out, "seam twins "), 0.0) << r.out;  // welded: the seam is invisible
+  EXPECT_EQ(number_after(r.out, "seam twins "), 0.0) << r.out;        // welded: the seam is invisible
 }
 
 TEST(ExampleCli, VertexIndexModeSplitsTheSeamAndTheHeatMapIsWritten) {
   wr::test::TempFolder dir;
   const std::string png = (dir.path / "heat.png").string();
-  const CliRun r = wr::test::run_cli("example --rings 16 --segments 12 --smoothing vertex-index --heatmap " + png, dir.path.string());
+  const CliRun r = wr::test::run_cli(
+      "example --rings 16 --segments 12 --smoothing vertex-index --heatmap " + png, dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(number_after(r.out, "seam twins "), 0.01) << r.out;
   wr::io::Image image;
@@ -62,7 +64,8 @@ TEST(ExampleCli, VertexIndexModeSplitsTheSeamAndTheHeatMapIsWritten) {
 
 TEST(ExampleCli, BadOptionsExitTwoWithOneLine) {
   wr::test::TempFolder dir;
-  for (const char* args : {"example --bend nope", "example --bend 200", "example --rings 1", "example --smoothing fast", "example --heatmap h.jpg"}) {
+  for (const char* args : {"example --bend nope", "example --bend 200", "example --rings 1",
+                           "example --smoothing fast", "example --heatmap h.jpg"}) {
     const CliRun r = wr::test::run_cli(args, dir.path.string());
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

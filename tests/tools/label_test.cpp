@@ -11,7 +11,8 @@ namespace {
 
 TEST(Label, TextIsDrawnWhereAndInTheColourAsked) {
   Font font;
-  if (!std::filesystem::exists(default_font_path())) GTEST_SKIP() << "no " << default_font_path() << " (fonts-dejavu-core)";
+  if (!std::filesystem::exists(default_font_path()))
+    GTEST_SKIP() << "no " << default_font_path() << " (fonts-dejavu-core)";
   ASSERT_EQ(font.load(default_font_path()), "");
   ASSERT_TRUE(font.loaded());
   const uint32_t w = 200, h = 40;
@@ -25,7 +26,8 @@ TEST(Label, TextIsDrawnWhereAndInTheColourAsked) {
       const uint8_t* p = &rgba[(size_t(y) * w + x) * 4];
       if (p[0] == 0) continue;
       ++inked;
-      outside += x < 10 || y > 30 + 6 || y < 30 - 20;  // left of the start, below the descenders, above the ascent
+      outside +=
+          x < 10 || y > 30 + 6 || y < 30 - 20;  // left of the start, below the descenders, above the ascent
       not_red += p[1] != 0 || p[2] != 0;
     }
   EXPECT_GT(inked, 100u);

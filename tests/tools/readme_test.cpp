@@ -58,16 +58,20 @@ TEST(Readme, EveryCommandBlockRuns) {
   std::filesystem::create_symlink(std::string(WRINKLES_SOURCE_DIR) + "/assets", dir.path / "assets");
   size_t ran = 0;
   for (std::string c : commands) {
-    if (c.rfind("bash scripts/", 0) == 0 || c.rfind("cmake ", 0) == 0 || c.rfind("build/bench/", 0) == 0) continue;
-    ASSERT_TRUE(c.rfind("build/wrinkles ", 0) == 0 || c.rfind("xvfb-run -a build/wrinkles ", 0) == 0) << "a README command this test does not know: " << c;
+    if (c.rfind("bash scripts/", 0) == 0 || c.rfind("cmake ", 0) == 0 || c.rfind("build/bench/", 0) == 0)
+      continue;
+    ASSERT_TRUE(c.rfind("build/wrinkles ", 0) == 0 || c.rfind("xvfb-run -a build/wrinkles ", 0) == 0)
+        << "a README command this test does not know: " << c;
 #ifndef WRINKLES_HAVE_VIEWER
-    if (c.find("wrinkles view") != std::string::npos) continue;  // built without the viewer (CMakeLists.txt says when)
+    if (c.find("wrinkles view") != std::string::npos)
+      continue;  // built without the viewer (CMakeLists.txt says when)
 #endif
     if (c.rfind("build/wrinkles view", 0) == 0) c = "xvfb-run -a " + c + " --exit";
     c.replace(c.find("build/wrinkles"), std::string("build/wrinkles").size(), WRINKLES_CLI);
     // A command on Vulkan runs without leak checking in a sanitizer build (lavapipe leaves 256 bytes
     // from a module it unloaded; tests/CMakeLists.txt); the other checks stay on.
-    const std::string env = c.find("--device vulkan") != std::string::npos ? "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 " : "";
+    const std::string env =
+        c.find("--device vulkan") != std::string::npos ? "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 " : "";
     const std::string line = "cd " + dir.path.string() + " && " + env + c + " > out.txt 2> err.txt";
     const int status = std::system(line.c_str());
     std::ifstream err(dir / "err.txt");

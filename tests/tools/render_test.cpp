@@ -33,7 +33,9 @@ std::pair<uint32_t, uint32_t> png_size(const std::string& path) {
   unsigned char h[24] = {};
   in.read(reinterpret_cast<char*>(h), 24);
   if (!in || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
-  auto be = [&](int o) { return uint32_t(h[o]) << 24 | uint32_t(h[o + 1]) << 16 | uint32_t(h[o + 2]) << 8 | h[o + 3]; };
+  auto be = [&](int o) {
+    return uint32_t(h[o]) << 24 | uint32_t(h[o + 1]) << 16 | uint32_t(h[o + 2]) << 8 | h[o + 3];
+  };
   return {be(16), be(20)};
 }
 
@@ -42,13 +44,15 @@ TEST(RenderCli, WritesOneImageOrAFolderOfFramesOfTheRequestedSize) {
   const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
   const std::string one = (dir.path / "one.png").string();
   for (const char* path : {"geometry", "compute", "texture"}) {
-    const CliRun r = run("render " + sleeve + " --time 1 --size 96x64 --samples 1 --view weights --path " + std::string(path) + " --out " + one,
+    const CliRun r = run("render " + sleeve + " --time 1 --size 96x64 --samples 1 --view weights --path " +
+                             std::string(path) + " --out " + one,
                          dir.path.string());
     ASSERT_EQ(r.code, 0) << path << ": " << r.err;
     EXPECT_EQ(png_size(one), std::make_pair(96u, 64u)) << path;
   }
   const std::string frames = (dir.path / "frames").string();
-  const CliRun r = run("render " + sleeve + " --frames 3:5 --fps 8 --size 40x30 --out " + frames, dir.path.string());
+  const CliRun r =
+      run("render " + sleeve + " --frames 3:5 --fps 8 --size 40x30 --out " + frames, dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"frame_0003.png", "frame_0004.png", "frame_0005.png"})
     EXPECT_EQ(png_size(frames + "/" + f), std::make_pair(40u, 30u)) << f;
@@ -69,7 +73,8 @@ TEST(RenderCli, BadInputGivesOneLineAndWritesNothing) {
       {sleeve + " --size 0x10 --out " + out, "--size must be WxH", 2},
       {sleeve + " --size 4294967312x16 --out " + out, "--size must be WxH", 2},  // once wrapped to 16x16
       {sleeve + " --size 64x64x --out " + out, "--size must be WxH", 2},
-      {sleeve + " --frames 4294967306:4294967307 --out " + (dir.path / "frames").string(), "--frames must be A:B", 2},  // once frames 10 and 11
+      {sleeve + " --frames 4294967306:4294967307 --out " + (dir.path / "frames").string(),
+       "--frames must be A:B", 2},  // once frames 10 and 11
       {sleeve + " --frames -1:2 --out " + (dir.path / "frames").string(), "--frames must be A:B", 2},
       {sleeve + " --path raytrace --out " + out, "--path must be geometry, compute or texture", 2},
       {sleeve + " --animation nope --out " + out, "no animation named or numbered 'nope'", 1},
@@ -104,7 +109,8 @@ TEST(RenderCli, TopKDropsTheWeakerRegions) {
   ASSERT_EQ(wr::tools::write_demo_assets(dir.path.string(), assets, written), "");
   const std::string base = "render " + assets.face_rig + " --time 3 --size 96x64 --no-dynamic --out ";
   ASSERT_EQ(run(base + (dir.path / "all.png").string(), dir.path.string()).code, 0);
-  ASSERT_EQ(run(base + (dir.path / "five.png").string() + " --top-k 5", dir.path.string()).code, 0);  // its five regions
+  ASSERT_EQ(run(base + (dir.path / "five.png").string() + " --top-k 5", dir.path.string()).code,
+            0);  // its five regions
   ASSERT_EQ(run(base + (dir.path / "one.png").string() + " --top-k 1", dir.path.string()).code, 0);
   EXPECT_EQ(file_bytes((dir.path / "five.png").string()), file_bytes((dir.path / "all.png").string()));
   EXPECT_NE(file_bytes((dir.path / "one.png").string()), file_bytes((dir.path / "all.png").string()));
@@ -118,9 +124,13 @@ TEST(RenderCli, TopKDropsTheWeakerRegions) {
 // map), simulated from 0 s; the other paths say they cannot.
 TEST(RenderCli, BeyondTheTalkOptionsRunOnTheComputePath) {
   wr::test::TempFolder dir;
-  const std::string base = "render " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --size 96x64 --view weights --no-legend --out ";
+  const std::string base =
+      "render " + std::string(WRINKLES_SOURCE_DIR) +
+      "/assets/blender/sleeve.glb --time 1 --size 96x64 --view weights --no-legend --out ";
   for (const char* name : {"plain.png", "edge.png", "slow.png"}) {
-    const std::string options = std::string(name) == "edge.png" ? " --measure edge" : std::string(name) == "slow.png" ? " --temporal-attack 1000" : "";
+    const std::string options = std::string(name) == "edge.png"   ? " --measure edge"
+                                : std::string(name) == "slow.png" ? " --temporal-attack 1000"
+                                                                  : "";
     const CliRun r = run(base + (dir.path / name).string() + options, dir.path.string());
     ASSERT_EQ(r.code, 0) << name << ": " << r.err;
   }
@@ -132,14 +142,16 @@ TEST(RenderCli, BeyondTheTalkOptionsRunOnTheComputePath) {
   auto saturation = [](const wr::io::Image& im) {
     int most = 0;
     for (size_t i = 0; i < im.pixels.size(); i += 4)
-      most = std::max(most, std::max({im.pixels[i], im.pixels[i + 1], im.pixels[i + 2]}) - std::min({im.pixels[i], im.pixels[i + 1], im.pixels[i + 2]}));
+      most = std::max(most, std::max({im.pixels[i], im.pixels[i + 1], im.pixels[i + 2]}) -
+                                std::min({im.pixels[i], im.pixels[i + 1], im.pixels[i + 2]}));
     return most;
   };
   EXPECT_GT(saturation(plain), 60);
   EXPECT_LT(saturation(slow), 12);
-  for (const auto& [options, message] : {std::pair{" --iterations 2 --path geometry", "run on the compute path (--path compute)"},
-                                         {" --measure directional --path texture", "run on the compute path (--path compute)"},
-                                         {" --power -2", "--power must be a number in (0, 100]"}}) {
+  for (const auto& [options, message] :
+       {std::pair{" --iterations 2 --path geometry", "run on the compute path (--path compute)"},
+        {" --measure directional --path texture", "run on the compute path (--path compute)"},
+        {" --power -2", "--power must be a number in (0, 100]"}}) {
     const CliRun bad = run(base + (dir.path / "x.png").string() + options, dir.path.string());
     EXPECT_EQ(bad.code, 2) << options;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;

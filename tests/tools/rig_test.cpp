@@ -24,9 +24,11 @@ std::string quad_with_targets(const wr::test::TempFolder& dir, const std::vector
   const int p = b.vec3({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
   const int i = b.indices({0, 1, 2, 0, 2, 3});
   nlohmann::json targets = nlohmann::json::array();
-  for (size_t t = 0; t < names.size(); ++t) targets.push_back(nlohmann::json{{"POSITION", b.vec3({0, 0, 0.1f, 0, 0, 0, 0, 0, 0, 0, 0, 0})}});
+  for (size_t t = 0; t < names.size(); ++t)
+    targets.push_back(nlohmann::json{{"POSITION", b.vec3({0, 0, 0.1f, 0, 0, 0, 0, 0, 0, 0, 0, 0})}});
   nlohmann::json mesh;
-  mesh["primitives"] = nlohmann::json::array({{{"attributes", {{"POSITION", p}}}, {"indices", i}, {"targets", targets}}});
+  mesh["primitives"] =
+      nlohmann::json::array({{{"attributes", {{"POSITION", p}}}, {"indices", i}, {"targets", targets}}});
   mesh["weights"] = std::vector<float>(names.size(), 0.0f);
   mesh["extras"] = {{"targetNames", names}};
   b.j["meshes"] = nlohmann::json::array({mesh});
@@ -37,8 +39,9 @@ std::string quad_with_targets(const wr::test::TempFolder& dir, const std::vector
 
 TEST(RigInit, ArkitTargetsBecomeFaceRegions) {
   wr::test::TempFolder dir;
-  const std::string glb = quad_with_targets(dir, {"browInnerUp", "BrowDownLeft", "browDownRight", "browOuterUpLeft", "browOuterUpRight",
-                                                  "eyeSquintLeft", "eyeSquintRight", "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
+  const std::string glb = quad_with_targets(
+      dir, {"browInnerUp", "BrowDownLeft", "browDownRight", "browOuterUpLeft", "browOuterUpRight",
+            "eyeSquintLeft", "eyeSquintRight", "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
   const std::string rig = (dir.path / "face.rig.json").string();
   const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16", dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -49,8 +52,9 @@ TEST(RigInit, ArkitTargetsBecomeFaceRegions) {
   std::vector<std::string> names;
   for (const wr::io::Region& region : c.rig.regions) names.push_back(region.name);
   // Regions whose blendshapes the file has (no nose: no noseSneer targets; no lips: no pucker).
-  const std::vector<std::string> expected = {"forehead", "brow_left", "brow_right", "between_brows", "eye_left", "eye_right",
-                                             "mouth_left", "mouth_right", "chin"};
+  const std::vector<std::string> expected = {"forehead",      "brow_left",   "brow_right",
+                                             "between_brows", "eye_left",    "eye_right",
+                                             "mouth_left",    "mouth_right", "chin"};
   EXPECT_EQ(names, expected);
   // brow_left: browDownLeft (as the file spells it) +1, browOuterUpLeft -1.
   const wr::io::WeightSource& brow = c.rig.regions[1].weight;
@@ -60,15 +64,21 @@ TEST(RigInit, ArkitTargetsBecomeFaceRegions) {
   // Nine regions: three masks; flat 16 x 16 placeholder maps.
   EXPECT_EQ(c.masks.size(), 3u);
   wr::io::Image stretch;
-  ASSERT_TRUE(wr::io::read_png((dir.path / "face.rig_stretch.png").string(), stretch));  // named after face.rig.json
+  ASSERT_TRUE(
+      wr::io::read_png((dir.path / "face.rig_stretch.png").string(), stretch));  // named after face.rig.json
   EXPECT_EQ(stretch.width, 16u);
-  EXPECT_EQ((std::vector<uint8_t>(stretch.pixels.begin(), stretch.pixels.begin() + 3)), (std::vector<uint8_t>{128, 128, 255}));
+  EXPECT_EQ((std::vector<uint8_t>(stretch.pixels.begin(), stretch.pixels.begin() + 3)),
+            (std::vector<uint8_t>{128, 128, 255}));
   // It renders, and it bakes: the quad has no normal texture, so the rig brings a flat base map.
-  const CliRun render = wr::test::run_cli("render " + rig + " --size 32x24 --out " + (dir.path / "f.png").string(), dir.path.string());
+  const CliRun render = wr::test::run_cli(
+      "render " + rig + " --size 32x24 --out " + (dir.path / "f.png").string(), dir.path.string());
   EXPECT_EQ(render.code, 0) << render.err;
-  EXPECT_NE(r.out.find("the mesh has no normal texture: face.rig_base.png is a flat base map"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the mesh has no normal texture: face.rig_base.png is a flat base map"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("(the node with morph targets)"), std::string::npos) << r.out;
-  const CliRun bake = wr::test::run_cli("composite --rig " + rig + " --time 0 --out " + (dir.path / "baked.png").string(), dir.path.string());
+  const CliRun bake = wr::test::run_cli(
+      "composite --rig " + rig + " --time 0 --out " + (dir.path / "baked.png").string(), dir.path.string());
   EXPECT_EQ(bake.code, 0) << bake.err;
 }
 
@@ -82,7 +92,8 @@ TEST(RigInit, TheLargestNodeWithMorphTargetsIsChosenAndSaidWhy) {
     std::vector<float> delta(positions.size(), 0.0f);
     delta[2] = 0.1f;
     nlohmann::json mesh;
-    mesh["primitives"] = nlohmann::json::array({{{"attributes", {{"POSITION", p}}}, {"indices", i}, {"targets", {{{"POSITION", b.vec3(delta)}}}}}});
+    mesh["primitives"] = nlohmann::json::array(
+        {{{"attributes", {{"POSITION", p}}}, {"indices", i}, {"targets", {{{"POSITION", b.vec3(delta)}}}}}});
     mesh["weights"] = {0.0f};
     mesh["extras"] = {{"targetNames", {"viseme_aa"}}};
     b.j["meshes"].push_back(mesh);
@@ -91,9 +102,12 @@ TEST(RigInit, TheLargestNodeWithMorphTargetsIsChosenAndSaidWhy) {
   morph_mesh({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {0, 1, 2, 0, 2, 3});
   b.scene({b.node({{"name", "EyeLeft"}, {"mesh", 0}}), b.node({{"name", "Head"}, {"mesh", 1}})});
   const std::string glb = b.write_glb(dir.path.string(), "avatar");
-  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "avatar.json").string() + " --size 16", dir.path.string());
+  const CliRun r = wr::test::run_cli(
+      "rig init " + glb + " --out " + (dir.path / "avatar.json").string() + " --size 16", dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("node \"Head\" (the most vertices (4) of the 2 nodes with morph targets)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("node \"Head\" (the most vertices (4) of the 2 nodes with morph targets)"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(RigInit, ACaptureTakeDrivesTheMeshsOwnMorphTargets) {
@@ -127,10 +141,12 @@ TEST(RigInit, AStaticNodeIsRefused) {
   b.node({{"name", "rock"}, {"mesh", 0}});
   b.scene({0});
   const std::string glb = b.write_glb(dir.path.string(), "rock");
-  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "rock.json").string() + " --node rock", dir.path.string());
+  const CliRun r = wr::test::run_cli(
+      "rig init " + glb + " --out " + (dir.path / "rock.json").string() + " --node rock", dir.path.string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--node rock is static (no skin, no morph targets)"), std::string::npos) << r.err;
-  const CliRun any = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "rock.json").string(), dir.path.string());
+  const CliRun any =
+      wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "rock.json").string(), dir.path.string());
   EXPECT_EQ(any.code, 1);
   EXPECT_NE(any.err.find("has no deformed mesh"), std::string::npos) << any.err;
   EXPECT_FALSE(std::filesystem::exists(dir.path / "rock.json"));
@@ -159,8 +175,11 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
   EXPECT_EQ(again.code, 1);
   EXPECT_NE(again.err.find("exists; rig init does not overwrite"), std::string::npos) << again.err;
   EXPECT_EQ(wr::test::run_cli("rig init " + glb, dir.path.string()).code, 2);
-  for (const char* size : {"3", "15", "8193", "4294967312", "16.5"}) {  // below 16, too large, wrapping at 32 bits, fractional
-    const CliRun small = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "other.json").string() + " --size " + size, dir.path.string());
+  for (const char* size :
+       {"3", "15", "8193", "4294967312", "16.5"}) {  // below 16, too large, wrapping at 32 bits, fractional
+    const CliRun small = wr::test::run_cli(
+        "rig init " + glb + " --out " + (dir.path / "other.json").string() + " --size " + size,
+        dir.path.string());
     EXPECT_EQ(small.code, 2) << size;
     EXPECT_NE(small.err.find("--size must be a whole number in [16, 8192]"), std::string::npos) << small.err;
   }
@@ -173,20 +192,23 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
 // are kept, no rig is written.
 TEST(RigInit, AFailedWriteLeavesTheFolderAsItWas) {
   wr::test::TempFolder dir;
-  const std::string glb = quad_with_targets(dir, {"browInnerUp", "browDownLeft", "browDownRight", "eyeSquintLeft", "eyeSquintRight",
-                                                  "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
+  const std::string glb =
+      quad_with_targets(dir, {"browInnerUp", "browDownLeft", "browDownRight", "eyeSquintLeft",
+                              "eyeSquintRight", "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
   wr::io::Image painted;
   painted.width = painted.height = 4, painted.channels = 3, painted.pixels.assign(48, 200);
   ASSERT_TRUE(wr::io::write_png((dir.path / "face_stretch.png").string(), painted.view()));
   std::filesystem::create_symlink(dir.path / "unmounted" / "regions.png", dir.path / "face_regions_0.png");
   auto listing = [&] {
     std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(dir.path)) names.push_back(e.path().filename().string());
+    for (const auto& e : std::filesystem::directory_iterator(dir.path))
+      names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   };
   const std::vector<std::string> before = listing();
-  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "face.json").string() + " --size 16", dir.path.string());
+  const CliRun r = wr::test::run_cli(
+      "rig init " + glb + " --out " + (dir.path / "face.json").string() + " --size 16", dir.path.string());
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("face_regions_0.png: cannot write"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("(the placeholders it wrote were removed)"), std::string::npos) << r.err;
@@ -207,9 +229,11 @@ TEST(RigInit, ACaptureTakeDrivesTheFaceRegions) {
   wr::test::TempFolder dir;
   const std::string glb = quad_with_targets(dir, {"jawOpen", "Blink"});
   std::filesystem::create_directories(dir.path / "takes");
-  std::ofstream(dir.path / "takes" / "take.csv") << "time,BrowInnerUp,JawOpen,MouthSmileLeft,HeadYaw\n0,0.2,0.4,0.2,0.1\n1,0.6,0.8,0.2,0.3\n";
+  std::ofstream(dir.path / "takes" / "take.csv")
+      << "time,BrowInnerUp,JawOpen,MouthSmileLeft,HeadYaw\n0,0.2,0.4,0.2,0.1\n1,0.6,0.8,0.2,0.3\n";
   const std::string rig = (dir.path / "face.json").string();
-  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16 --capture " + (dir.path / "takes" / "take.csv").string(),
+  const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16 --capture " +
+                                         (dir.path / "takes" / "take.csv").string(),
                                      dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ARKit face preset driven by the take"), std::string::npos) << r.out;
@@ -231,20 +255,31 @@ TEST(RigInit, ACaptureTakeDrivesTheFaceRegions) {
   ASSERT_TRUE(wr::io::load_capture((dir.path / "takes" / "take.csv").string(), 30.0f, take).ok());
   wr::io::SourceInputs inputs;
   inputs.take = &take;
-  const float expected[] = {0.4f, -0.2f, 0.2f, -0.6f};  // browInnerUp; -0.5 x browInnerUp; mouthSmileLeft; -jawOpen
-  for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(wr::io::evaluate(loaded.regions[i].weight, 0.5f, inputs), expected[i], 1e-6f) << names[i];
+  const float expected[] = {0.4f, -0.2f, 0.2f,
+                            -0.6f};  // browInnerUp; -0.5 x browInnerUp; mouthSmileLeft; -jawOpen
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR(wr::io::evaluate(loaded.regions[i].weight, 0.5f, inputs), expected[i], 1e-6f) << names[i];
   // Bad input: a take that is not one, a missing one, --capture-fps out of range or alone.
   std::ofstream(dir.path / "bad.csv") << "frame,x\n1,2\n";
-  const CliRun bad = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture " + (dir.path / "bad.csv").string(),
+  const CliRun bad = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() +
+                                           " --capture " + (dir.path / "bad.csv").string(),
                                        dir.path.string());
   EXPECT_EQ(bad.code, 1) << bad.err;
   EXPECT_NE(bad.err.find("bad.csv"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir.path / "b.json"));
-  EXPECT_EQ(wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture nosuch.csv", dir.path.string()).code, 1);
-  const CliRun fps = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 0", dir.path.string());
+  EXPECT_EQ(wr::test::run_cli(
+                "rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture nosuch.csv",
+                dir.path.string())
+                .code,
+            1);
+  const CliRun fps = wr::test::run_cli(
+      "rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 0", dir.path.string());
   EXPECT_EQ(fps.code, 2);
-  EXPECT_NE(fps.err.find("--capture-fps must be a number in (0, 1000], got '0'"), std::string::npos) << fps.err;
-  const CliRun alone = wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 60", dir.path.string());
+  EXPECT_NE(fps.err.find("--capture-fps must be a number in (0, 1000], got '0'"), std::string::npos)
+      << fps.err;
+  const CliRun alone =
+      wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 60",
+                        dir.path.string());
   EXPECT_EQ(alone.code, 2);
   EXPECT_NE(alone.err.find("--capture-fps needs --capture"), std::string::npos) << alone.err;
 }
@@ -263,7 +298,8 @@ TEST(RigInit, AMorphNameTheMeshLacksIsSaidOnLoad) {
   std::vector<std::string> warnings;
   ASSERT_EQ(wr::io::load_character(rig, c, warnings).message, "");
   bool said = false;
-  for (const std::string& w : warnings) said |= w.find("regions[0].weight: the mesh has no morph target \"Nope\"") != std::string::npos;
+  for (const std::string& w : warnings)
+    said |= w.find("regions[0].weight: the mesh has no morph target \"Nope\"") != std::string::npos;
   EXPECT_TRUE(said);
 }
 

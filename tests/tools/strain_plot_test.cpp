@@ -36,7 +36,8 @@ TEST(StrainPlot, DrawsBothSeries) {
   std::vector<uint8_t> rgba(size_t(w) * h * 4);
   draw_series(rgba, w, h, jittery_elbow_series(0.08f, 0.25f), Font{});
   size_t red = 0, blue = 0;
-  for (size_t i = 0; i < rgba.size(); i += 4) red += rgba[i] == 200 && rgba[i + 1] == 40, blue += rgba[i] == 120 && rgba[i + 2] == 220;
+  for (size_t i = 0; i < rgba.size(); i += 4)
+    red += rgba[i] == 200 && rgba[i + 1] == 40, blue += rgba[i] == 120 && rgba[i + 2] == 220;
   EXPECT_GT(red, 100u);
   EXPECT_GT(blue, 100u);
 }
@@ -49,12 +50,15 @@ TEST(StrainPlot, InnerElbowProfileByOption) {
   const TubeMesh tube = make_tube({.rings = 33, .segments = 16});
   std::vector<float> deformed(tube.positions.size());
   bend_tube(deformed.data(), tube, 100.0f);
-  const std::vector<StrainOptions> options = {{}, {.measure = Measure::edge}, {.iterations = 4}, {.power = 0.5f}};
+  const std::vector<StrainOptions> options = {
+      {}, {.measure = Measure::edge}, {.iterations = 4}, {.power = 0.5f}};
   const Profile p = inner_elbow_profile(tube.positions, tube.indices, deformed, options);
   ASSERT_EQ(p.xs.size(), 33u);  // one vertex per ring on the -Z line
   ASSERT_EQ(p.ys.size(), options.size());
   for (size_t i = 1; i < p.xs.size(); ++i) EXPECT_LT(p.xs[i - 1], p.xs[i]);
-  auto peak = [&](size_t k) { return size_t(std::max_element(p.ys[k].begin(), p.ys[k].end()) - p.ys[k].begin()); };
+  auto peak = [&](size_t k) {
+    return size_t(std::max_element(p.ys[k].begin(), p.ys[k].end()) - p.ys[k].begin());
+  };
   for (size_t k = 0; k < options.size(); ++k) EXPECT_NEAR(p.xs[peak(k)], 0.5f, 0.1f) << k;
   const float area = p.ys[0][peak(0)], edge = p.ys[1][peak(1)];
   EXPECT_GT(area, 1.3f * edge);
@@ -74,7 +78,8 @@ TEST(StrainPlot, PlotDrawsEveryCurveInItsColour) {
   plot.y_ticks = {0, 1};
   draw_plot(rgba, w, h, plot, Font{});
   size_t a = 0, b = 0;
-  for (size_t i = 0; i < rgba.size(); i += 4) a += rgba[i] == 200 && rgba[i + 1] == 40, b += rgba[i] == 40 && rgba[i + 2] == 200;
+  for (size_t i = 0; i < rgba.size(); i += 4)
+    a += rgba[i] == 200 && rgba[i + 1] == 40, b += rgba[i] == 40 && rgba[i + 2] == 200;
   EXPECT_GT(a, 200u);
   EXPECT_GT(b, 200u);
 }

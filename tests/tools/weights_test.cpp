@@ -52,7 +52,10 @@ TEST(GltfCli, WeightsWritesOneRowPerVertexWithTheWorkedOutValues) {
     EXPECT_NEAR(std::stod(rows[size_t(v) + 1][3]), expected[v], 1e-6);
   }
   // Animation by name and by index, --out written atomically, gains applied.
-  ASSERT_EQ(run("weights " + file + " --animation lift --time 0.5 --gain-stretch 2 --out " + dir / "w.csv", dir.path.string()).code, 0);
+  ASSERT_EQ(run("weights " + file + " --animation lift --time 0.5 --gain-stretch 2 --out " + dir / "w.csv",
+                dir.path.string())
+                .code,
+            0);
   std::ifstream in(dir / "w.csv");
   const auto doubled = parse_csv(std::string((std::istreambuf_iterator<char>(in)), {}));
   EXPECT_NEAR(std::stod(doubled[6][3]), -1.0, 1e-6);
@@ -80,12 +83,15 @@ TEST(GltfCli, BadInputGivesOneLineAndNoOutput) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   };
   one_line(run("weights " + dir / "nope.glb", dir.path.string()), "nope.glb: cannot open", 1);
-  one_line(run("weights " + file + " --animation dance", dir.path.string()), "no animation named or numbered 'dance'", 1);
+  one_line(run("weights " + file + " --animation dance", dir.path.string()),
+           "no animation named or numbered 'dance'", 1);
   one_line(run("weights " + file + " --smoothing sideways", dir.path.string()), "--smoothing must be", 2);
   one_line(run("weights " + file + " --time soon", dir.path.string()), "--time must be a number", 2);
-  one_line(run("weights " + file + " --bias-from-color q", dir.path.string()), "--bias-from-color must be r, g, b or a", 2);
+  one_line(run("weights " + file + " --bias-from-color q", dir.path.string()),
+           "--bias-from-color must be r, g, b or a", 2);
   one_line(run("weights " + file + " --out " + dir / "missing/w.csv", dir.path.string()), "cannot write", 1);
-  one_line(run("weights " + file + " --out " + dir / "w.png", dir.path.string()), "--out " + dir / "w.png" + ": the weights are CSV (the name must end in .csv)", 2);
+  one_line(run("weights " + file + " --out " + dir / "w.png", dir.path.string()),
+           "--out " + dir / "w.png" + ": the weights are CSV (the name must end in .csv)", 2);
   EXPECT_FALSE(std::filesystem::exists(dir.path / "w.png"));
   // Written: one line saying so (the strip: 6 vertices), and nothing else on standard output.
   const CliRun ok = run("weights " + file + " --out " + dir / "w.CSV", dir.path.string());
@@ -110,14 +116,17 @@ TEST(WeightsCli, VulkanDeformsOnTheGpuAndGivesTheCpusCsv) {
     for (const char* time : {"0.3", "1.04"}) {
       const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + file;
       const CliRun cpu = run("weights " + path + " --time " + time, dir.path.string());
-      const CliRun vulkan = run("weights " + path + " --time " + time + " --device vulkan", dir.path.string());
+      const CliRun vulkan =
+          run("weights " + path + " --time " + time + " --device vulkan", dir.path.string());
       ASSERT_EQ(cpu.code, 0) << cpu.err;
       ASSERT_EQ(vulkan.code, 0) << file << ": " << vulkan.err;
       EXPECT_EQ(vulkan.out, cpu.out) << file << " at " << time;
     }
   unsetenv("WRINKLES_VULKAN_VALIDATION");
-  if (asan) setenv("ASAN_OPTIONS", saved.c_str(), 1);
-  else unsetenv("ASAN_OPTIONS");
+  if (asan)
+    setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  else
+    unsetenv("ASAN_OPTIONS");
 }
 #endif
 
@@ -137,8 +146,10 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
   setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);
   const CliRun vulkan = run("weights " + sleeve + " --time 1 --device vulkan", dir.path.string());
   unsetenv("WRINKLES_VULKAN_VALIDATION");
-  if (asan) setenv("ASAN_OPTIONS", saved.c_str(), 1);
-  else unsetenv("ASAN_OPTIONS");
+  if (asan)
+    setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  else
+    unsetenv("ASAN_OPTIONS");
   ASSERT_EQ(vulkan.code, 0) << vulkan.err;
   EXPECT_EQ(vulkan.out, cpu.out);
 #endif
@@ -168,9 +179,10 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
   }
   const CliRun bad = run("weights " + sleeve + " --device gpu", dir.path.string());
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.err.find("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--device must be cpu, gl-geometry, gl-compute, gl-texture or vulkan"),
+            std::string::npos)
+      << bad.err;
 }
-
 
 // The beyond-the-talk options on the strip worked out in WeightsWritesOneRowPerVertexWithTheWorkedOutValues
 // (0, 0, -0.25, -0.25, -0.5, -0.5 at 0.5 s): power 0.5 gives minus the square roots; temporal
@@ -193,28 +205,35 @@ TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
   const std::vector<double> power = column("--power 0.5");
   ASSERT_EQ(power.size(), 6u);
   for (size_t v = 0; v < 6; ++v) EXPECT_NEAR(power[v], -std::sqrt(-plain[v]), 1e-6) << v;
-  const std::vector<double> fast = column("--temporal-attack 0.0001 --temporal-release 0.0001 --step 0.3");  // times 0, 0.3, 0.5
+  const std::vector<double> fast =
+      column("--temporal-attack 0.0001 --temporal-release 0.0001 --step 0.3");  // times 0, 0.3, 0.5
   const std::vector<double> slow = column("--temporal-attack 10000 --temporal-release 10000");
   for (size_t v = 0; v < 6; ++v) {
     EXPECT_NEAR(fast[v], plain[v], 1e-6) << v;
     EXPECT_NEAR(slow[v], 0.0, 1e-4) << v;
   }
-  EXPECT_EQ(run(at + "--temporal-attack 0 --temporal-release 0 --iterations 0 --power 1", dir.path.string()).out,
-            run(at, dir.path.string()).out);
+  EXPECT_EQ(
+      run(at + "--temporal-attack 0 --temporal-release 0 --iterations 0 --power 1", dir.path.string()).out,
+      run(at, dir.path.string()).out);
   // The strip has no TEXCOORD_0: `directional` is a one-line error naming the file and node;
   // Blender's sleeve has them: two columns.
   const CliRun no_uv = run(at + "--measure directional", dir.path.string());
   EXPECT_EQ(no_uv.code, 1);
-  EXPECT_EQ(no_uv.err, "wrinkles weights: " + file + ": nodes[0]: the directional measure needs TEXCOORD_0\n");
-  const CliRun two = run("weights " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --measure directional", dir.path.string());
+  EXPECT_EQ(no_uv.err,
+            "wrinkles weights: " + file + ": nodes[0]: the directional measure needs TEXCOORD_0\n");
+  const CliRun two = run("weights " + std::string(WRINKLES_SOURCE_DIR) +
+                             "/assets/blender/sleeve.glb --time 1 --measure directional",
+                         dir.path.string());
   ASSERT_EQ(two.code, 0) << two.err;
   const auto rows = parse_csv(two.out);
   EXPECT_EQ(rows.at(0), (std::vector<std::string>{"node", "primitive", "vertex", "weight_u", "weight_v"}));
   EXPECT_EQ(rows.size(), 673u);
   EXPECT_EQ(rows.at(1).size(), 5u);
   // The compute path runs them too, within 1e-5 of the CPU (tests/gl/weights_gpu_test.cpp has more).
-  const std::string sleeve_at = "weights " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 ";
-  for (const char* options : {"--measure edge --iterations 2 --power 0.7", "--iterations 1 --temporal-attack 0.1 --temporal-release 0.3",
+  const std::string sleeve_at =
+      "weights " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 ";
+  for (const char* options : {"--measure edge --iterations 2 --power 0.7",
+                              "--iterations 1 --temporal-attack 0.1 --temporal-release 0.3",
                               "--measure directional --iterations 1"}) {
     const auto cpu = parse_csv(run(sleeve_at + options, dir.path.string()).out);
     const auto gpu = parse_csv(run(sleeve_at + options + " --device gl-compute", dir.path.string()).out);
@@ -223,7 +242,8 @@ TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
     double worst = 0, largest = 0;
     for (size_t i = 1; i < cpu.size(); ++i)
       for (size_t c = 3; c < cpu[i].size(); ++c)  // directional: both columns
-        worst = std::max(worst, std::abs(std::stod(cpu[i][c]) - std::stod(gpu[i].at(c)))), largest = std::max(largest, std::abs(std::stod(cpu[i][c])));
+        worst = std::max(worst, std::abs(std::stod(cpu[i][c]) - std::stod(gpu[i].at(c)))),
+        largest = std::max(largest, std::abs(std::stod(cpu[i][c])));
     EXPECT_LE(worst, 1e-5) << options;
     EXPECT_GT(largest, 0.05) << options;
   }
@@ -232,7 +252,8 @@ TEST(WeightsCli, BeyondTheTalkOptionsOnTheWorkedOutStrip) {
         {"--iterations 2.5", "--iterations must be a whole number in [0, 256], got '2.5'"},
         {"--temporal-release x", "--temporal-release must be a number in [0, 10000], got 'x'"},
         {"--step 0", "--step must be a number of seconds in [0.0001, 10], got '0'"},
-        {"--measure edge --device gl-geometry", "run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)"}}) {
+        {"--measure edge --device gl-geometry",
+         "run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)"}}) {
     const CliRun bad = run(at + options, dir.path.string());
     EXPECT_EQ(bad.code, 2) << options;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;

@@ -36,8 +36,8 @@ class Viewer : public ::testing::Test {
   }
   ViewRun view_run(const std::string& args, const char* size = "200x150") {
     const std::string err = (dir.path / "stderr.txt").string();
-    const std::string command = "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(WRINKLES_CLI) + " view " + args +
-                                " --size " + size + " --exit >/dev/null 2>" + err;
+    const std::string command = "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(WRINKLES_CLI) +
+                                " view " + args + " --size " + size + " --exit >/dev/null 2>" + err;
     ViewRun r;
     const int status = std::system(command.c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -93,7 +93,8 @@ TEST_F(Viewer, AMalformedDroppedFileKeepsTheViewerAndShowsTheError) {
   ASSERT_EQ(io::read_png(png, after).message, "");
   ASSERT_EQ(after.pixels.size(), before.pixels.size());
   int worst = 0;
-  for (size_t i = 0; i < after.pixels.size(); ++i) worst = std::max(worst, std::abs(int(after.pixels[i]) - int(before.pixels[i])));
+  for (size_t i = 0; i < after.pixels.size(); ++i)
+    worst = std::max(worst, std::abs(int(after.pixels[i]) - int(before.pixels[i])));
   EXPECT_LE(worst, 2) << "still showing the face";
 }
 
@@ -130,7 +131,8 @@ TEST_F(Viewer, SetValuesAndScreenshotNamesAreCheckedWithTheirOwnWords) {
   // A maps rig's slider runs 0 .. 1; its map must be one of the rig's; a screenshot's format is its name's.
   const ViewRun negative = view_run(assets.face_rig + " --set chin.compress=-0.5");
   EXPECT_EQ(negative.code, 2);
-  EXPECT_NE(negative.err.find("a map slider (REGION.MAP) takes VALUE in [0, 1]"), std::string::npos) << negative.err;
+  EXPECT_NE(negative.err.find("a map slider (REGION.MAP) takes VALUE in [0, 1]"), std::string::npos)
+      << negative.err;
   const ViewRun nomap = view_run(assets.face_rig + " --set chin.nomap=1");
   EXPECT_EQ(nomap.code, 2);
   EXPECT_NE(nomap.err.find("the rig has no map named 'nomap' (its maps: "), std::string::npos) << nomap.err;
@@ -154,7 +156,8 @@ TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
   size_t corner = 0, right = 0;
   for (uint32_t y = 0; y < 40; ++y)
     for (uint32_t x = 0; x < 40; ++x) {
-      const size_t a = (size_t(y) * view.width + x) * 4, b = (size_t(y) * view.width + (view.width - 1 - x)) * 4;
+      const size_t a = (size_t(y) * view.width + x) * 4,
+                   b = (size_t(y) * view.width + (view.width - 1 - x)) * 4;
       corner += std::abs(int(window.pixels[a]) - int(view.pixels[a])) > 8;
       right += std::abs(int(window.pixels[b]) - int(view.pixels[b])) > 8;
     }
@@ -166,12 +169,14 @@ TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
 // The beyond-the-talk options on the command line: the edge measure with iterations changes the weights view of
 // Blender's sleeve at its bend; a bad value is a command-line error.
 TEST_F(Viewer, BeyondTheTalkOptionsChangeTheWeights) {
-  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --view weights";
+  const std::string sleeve =
+      std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb --time 1 --view weights";
   const io::Image plain = shot(sleeve, "plain.png");
   const io::Image edge = shot(sleeve + " --measure edge --iterations 3", "edge.png");
   ASSERT_EQ(plain.pixels.size(), edge.pixels.size());
   size_t changed = 0;
-  for (size_t i = 0; i < plain.pixels.size(); ++i) changed += std::abs(int(plain.pixels[i]) - int(edge.pixels[i])) > 4;
+  for (size_t i = 0; i < plain.pixels.size(); ++i)
+    changed += std::abs(int(plain.pixels[i]) - int(edge.pixels[i])) > 4;
   EXPECT_GT(changed, 100u);
   const ViewRun bad = view_run(sleeve + " --power 0");
   EXPECT_EQ(bad.code, 2);

@@ -38,7 +38,9 @@ class VulkanWeights : public ::testing::Test {
 };
 Context* VulkanWeights::context_ = nullptr;
 
-std::string asset(const std::string& name) { return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name; }
+std::string asset(const std::string& name) {
+  return std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + name;
+}
 
 float max_difference(const std::vector<float>& a, const std::vector<float>& b) {
   float worst = 0;
@@ -66,7 +68,9 @@ struct Node {
     node = nodes[which];
     std::vector<std::string> warnings;
     inst = io::make_instance_mesh(scene, node, io::BiasSource::attribute, warnings);
-    ASSERT_TRUE(build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0, {.smoothing = smoothing}).ok());
+    ASSERT_TRUE(build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0,
+                               {.smoothing = smoothing})
+                    .ok());
   }
   std::vector<float> deformed(float time) const {
     io::Pose pose;
@@ -87,8 +91,8 @@ std::vector<float> cpu_weights(const Topology& t, const float* deformed, std::sp
   return out;
 }
 
-std::vector<float> gpu_weights(Context& c, const Topology& t, const float* deformed, std::span<const float> bias,
-                               const Shaders* shaders = nullptr) {
+std::vector<float> gpu_weights(Context& c, const Topology& t, const float* deformed,
+                               std::span<const float> bias, const Shaders* shaders = nullptr) {
   ComputeMesh mesh(c);
   Status s = mesh.upload(t, bias, nullptr, shaders);
   EXPECT_TRUE(s.ok()) << s.message;
@@ -106,9 +110,10 @@ struct Case {
 };
 // Blender's exports: the character's body and its other parts, the sleeve (a UV seam along its
 // length), the sleeve with its armature scaled 0.5, a shape key.
-const Case kCases[] = {{"character.glb", 0, 1.04f}, {"character.glb", 1, 1.04f}, {"character_no_morphs.glb", 0, 0.7f},
-                       {"sleeve.glb", 0, 1.0f},     {"sleeve.glb", 0, 0.5f},     {"sleeve_scaled.glb", 0, 1.0f},
-                       {"squash.glb", 0, 1.0f}};
+const Case kCases[] = {
+    {"character.glb", 0, 1.04f}, {"character.glb", 1, 1.04f}, {"character_no_morphs.glb", 0, 0.7f},
+    {"sleeve.glb", 0, 1.0f},     {"sleeve.glb", 0, 0.5f},     {"sleeve_scaled.glb", 0, 1.0f},
+    {"squash.glb", 0, 1.0f}};
 
 TEST_F(VulkanWeights, TheTalksFrameIsTheCpusBitsOnEveryTestFile) {
   for (const Case& c : kCases) {
@@ -119,10 +124,11 @@ TEST_F(VulkanWeights, TheTalksFrameIsTheCpusBitsOnEveryTestFile) {
       const std::vector<float> p = n.deformed(c.time);
       const std::vector<float> cpu = cpu_weights(n.topology, p.data(), n.bias());
       const std::vector<float> gpu = gpu_weights(*context_, n.topology, p.data(), n.bias());
-      EXPECT_EQ(cpu, gpu) << c.file << " node " << c.node << " t=" << c.time << " " << to_string(s) << ": max |cpu - vulkan| "
-                          << max_difference(cpu, gpu);
-      std::printf("%s node %zu t=%g %s: %zu vertices, max |cpu - vulkan| = %g (max |cpu| %g)\n", c.file, c.node, double(c.time),
-                  to_string(s), cpu.size(), double(max_difference(cpu, gpu)), double(max_abs(cpu)));
+      EXPECT_EQ(cpu, gpu) << c.file << " node " << c.node << " t=" << c.time << " " << to_string(s)
+                          << ": max |cpu - vulkan| " << max_difference(cpu, gpu);
+      std::printf("%s node %zu t=%g %s: %zu vertices, max |cpu - vulkan| = %g (max |cpu| %g)\n", c.file,
+                  c.node, double(c.time), to_string(s), cpu.size(), double(max_difference(cpu, gpu)),
+                  double(max_abs(cpu)));
       if (s == Smoothing::angle && c.node == 0) {
         EXPECT_GT(max_abs(cpu), 0.05f) << c.file << ": the pose really wrinkles";
       }
@@ -143,8 +149,9 @@ Grid wavy_grid(uint32_t n) {
     for (uint32_t x = 0; x <= n; ++x) {
       const float u = float(x) / float(n), v = float(y) / float(n);
       g.rest.insert(g.rest.end(), {u, v, 0.0f});
-      g.deformed.insert(g.deformed.end(), {u * (1.0f + 0.2f * std::sin(7.0f * v)), v * (1.0f - 0.15f * std::cos(5.0f * u)),
-                                           0.1f * std::sin(9.0f * u + 4.0f * v)});
+      g.deformed.insert(g.deformed.end(),
+                        {u * (1.0f + 0.2f * std::sin(7.0f * v)), v * (1.0f - 0.15f * std::cos(5.0f * u)),
+                         0.1f * std::sin(9.0f * u + 4.0f * v)});
     }
   std::vector<std::array<uint32_t, 3>> faces;
   for (uint32_t y = 0; y < n; ++y)
@@ -161,11 +168,14 @@ TEST_F(VulkanWeights, ManyBlocksGiveTheCpusBits) {
   const Grid g = wavy_grid(60);
   for (uint32_t block_faces : {64u, 1000u, 0u}) {
     Topology t;
-    ASSERT_TRUE(build_topology(t, g.indices, g.rest.data(), g.rest.size() / 3, 0, {.block_faces = block_faces}).ok());
+    ASSERT_TRUE(
+        build_topology(t, g.indices, g.rest.data(), g.rest.size() / 3, 0, {.block_faces = block_faces}).ok());
     const std::vector<float> cpu = cpu_weights(t, g.deformed.data(), {});
     const std::vector<float> gpu = gpu_weights(*context_, t, g.deformed.data(), {});
-    EXPECT_EQ(cpu, gpu) << "blocks of " << block_faces << " faces: max |cpu - vulkan| " << max_difference(cpu, gpu);
-    std::printf("grid of %zu faces in blocks of %u: max |cpu - vulkan| = %g\n", t.face_count(), block_faces, double(max_difference(cpu, gpu)));
+    EXPECT_EQ(cpu, gpu) << "blocks of " << block_faces << " faces: max |cpu - vulkan| "
+                        << max_difference(cpu, gpu);
+    std::printf("grid of %zu faces in blocks of %u: max |cpu - vulkan| = %g\n", t.face_count(), block_faces,
+                double(max_difference(cpu, gpu)));
     EXPECT_GT(max_abs(cpu), 0.05f);
   }
 }
@@ -185,7 +195,9 @@ const StrainCase kStrainCases[] = {
     {"directional, 1 iteration", {.measure = Measure::directional, .iterations = 1}, 0.0f},
     {"power 2", {.power = 2.0f}, 2e-7f},
     {"temporal", {.attack = 0.1f, .release = 0.3f}, 2e-7f},
-    {"edge, iterations, power and temporal", {.measure = Measure::edge, .iterations = 2, .power = 0.5f, .attack = 0.05f}, 2e-7f},
+    {"edge, iterations, power and temporal",
+     {.measure = Measure::edge, .iterations = 2, .power = 0.5f, .attack = 0.05f},
+     2e-7f},
 };
 
 TEST_F(VulkanWeights, BeyondTheTalkOptionsMatchTheCpu) {
@@ -194,9 +206,13 @@ TEST_F(VulkanWeights, BeyondTheTalkOptionsMatchTheCpu) {
       Node n;
       n.load(file, 0, Smoothing::angle);
       if (HasFatalFailure()) return;
-      const std::vector<float> uvs = c.options.measure == Measure::directional ? io::instance_uvs(n.scene, n.inst) : std::vector<float>{};
+      const std::vector<float> uvs = c.options.measure == Measure::directional
+                                         ? io::instance_uvs(n.scene, n.inst)
+                                         : std::vector<float>{};
       StrainTopology strain;
-      ASSERT_TRUE(build_strain(strain, n.topology, n.inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(), c.options.measure).ok());
+      ASSERT_TRUE(build_strain(strain, n.topology, n.inst.rest.data(), 0, uvs.empty() ? nullptr : uvs.data(),
+                               c.options.measure)
+                      .ok());
       StrainScratch scratch(n.topology, strain, 1);
       TemporalState temporal;
       std::vector<float> cpu(n.topology.vertex_count() * strain.channels()), gpu;
@@ -222,7 +238,8 @@ TEST_F(VulkanWeights, BeyondTheTalkOptionsMatchTheCpu) {
       } else {
         EXPECT_LE(d, c.tolerance) << file << ", " << c.what;
       }
-      std::printf("%s, %s: max |cpu - vulkan| = %g (max |cpu| %g)\n", file, c.what, double(d), double(max_abs(cpu)));
+      std::printf("%s, %s: max |cpu - vulkan| = %g (max |cpu| %g)\n", file, c.what, double(d),
+                  double(max_abs(cpu)));
       EXPECT_GT(max_abs(cpu), 0.005f) << file << ", " << c.what;
     }
 }
@@ -274,18 +291,21 @@ TEST_F(VulkanWeights, TheGpuDeformationIsTheCpusOperationsInDouble) {
   std::vector<float> expected(3 * V);
   for (size_t v = 0; v < V; ++v) {
     double p[3], r[3] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k) p[k] = double(g.rest[3 * v + k]) - double(origin[k]), p[k] += double(morph) * double(delta[3 * v + k]);
+    for (int k = 0; k < 3; ++k)
+      p[k] = double(g.rest[3 * v + k]) - double(origin[k]), p[k] += double(morph) * double(delta[3 * v + k]);
     for (int j = 0; j < 2; ++j)
       for (int k = 0; k < 3; ++k) {
-        const double q = double(m[j][k]) * p[0] + double(m[j][4 + k]) * p[1] + double(m[j][8 + k]) * p[2] + double(m[j][12 + k]);
+        const double q = double(m[j][k]) * p[0] + double(m[j][4 + k]) * p[1] + double(m[j][8 + k]) * p[2] +
+                         double(m[j][12 + k]);
         r[k] += double(weights[8 * v + j]) * q;
       }
     for (int k = 0; k < 3; ++k) expected[3 * v + k] = float(r[k] * double(inv_scale));
   }
   const std::vector<float> cpu = cpu_weights(t, expected.data(), {});
   ASSERT_GT(max_abs(cpu), 0.05f);  // the bend and the wave move the weights
-  DeformSource source;  // no normals or tangents: the weights need positions only
-  source.rest = g.rest, source.joints = joints, source.joint_weights = weights, source.influences = influences;
+  DeformSource source;             // no normals or tangents: the weights need positions only
+  source.rest = g.rest, source.joints = joints, source.joint_weights = weights,
+  source.influences = influences;
   source.morph_count = 1, source.morph_deltas = delta;
   Pose pose;
   pose.skinned = true, pose.joint_matrices = {&m[0][0], 32}, pose.inv_scale = inv_scale;
@@ -329,7 +349,8 @@ TEST_F(VulkanWeights, TheGpuDeformationIsTheCpusOperationsInDouble) {
 
 // A host's own device, adopted: the library runs on it and leaves it to the host.
 TEST_F(VulkanWeights, AnAdoptedDeviceRunsThePipelineAndStaysTheHosts) {
-  const HostDevice host{VK_NULL_HANDLE, context_->physical_device(), context_->device(), context_->queue_family(), context_->queue()};
+  const HostDevice host{VK_NULL_HANDLE, context_->physical_device(), context_->device(),
+                        context_->queue_family(), context_->queue()};
   Status error;
   EXPECT_EQ(Context::adopt(host, error), nullptr);  // no instance
   EXPECT_EQ(error.code, Result::invalid_argument);

@@ -28,6 +28,7 @@ void orbit_direction(float yaw_degrees, float pitch_degrees, float dir[3]);
 
 // A camera that frames the axis-aligned box [lo, hi] from (yaw, pitch) degrees (orbit_direction),
 // with the given vertical field of view.
-Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees, float fov_y_degrees = 30);
+Camera frame_box(const float lo[3], const float hi[3], float yaw_degrees, float pitch_degrees,
+                 float fov_y_degrees = 30);
 
 }  // namespace wr::gl

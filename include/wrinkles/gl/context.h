@@ -12,9 +12,9 @@
 namespace wr::gl {
 
 struct ContextOptions {
-  bool debug = true;            // a debug context with synchronous KHR_debug output, collected (for an
-                                // adopted context: a debug callback installed on it, off by default)
-  bool echo_messages = false;   // also print each debug message to stderr as it arrives
+  bool debug = true;           // a debug context with synchronous KHR_debug output, collected (for an
+                               // adopted context: a debug callback installed on it, off by default)
+  bool echo_messages = false;  // also print each debug message to stderr as it arrives
 };
 
 class Context {
@@ -26,7 +26,8 @@ class Context {
   // or later. The Context does not own it, and by default changes nothing in it: no debug output, no
   // callback (pass {.debug = true} to collect the context's debug messages; the callback is removed
   // again when the Context is destroyed). docs/gl-contract.md says what the renderer changes.
-  static std::unique_ptr<Context> adopt_current(Status& error, const ContextOptions& options = {.debug = false});
+  static std::unique_ptr<Context> adopt_current(Status& error,
+                                                const ContextOptions& options = {.debug = false});
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;

@@ -21,19 +21,19 @@ namespace wr::gl {
 // the CPU core's). Every array is filled except color_uv and colors (a mesh without UVs has zeros;
 // tangents of w = 0 take any perpendicular in the shader).
 struct MeshData {
-  std::vector<float> rest;           // 3 per vertex
-  std::vector<float> normals;        // 3 per vertex
-  std::vector<float> tangents;       // 4 per vertex
-  std::vector<float> uv;             // 2 per vertex: the UV set the normal map, wrinkle maps and masks read
-  std::vector<float> color_uv;       // 2 per vertex: the set the base colour texture reads, or empty (= uv)
-  std::vector<float> colors;         // 4 per vertex (linear RGBA, multiplies the base colour), or empty (white)
-  std::vector<float> bias;           // 1 per vertex
-  std::vector<uint32_t> joints;      // 8 per vertex (unused slots 0)
+  std::vector<float> rest;       // 3 per vertex
+  std::vector<float> normals;    // 3 per vertex
+  std::vector<float> tangents;   // 4 per vertex
+  std::vector<float> uv;         // 2 per vertex: the UV set the normal map, wrinkle maps and masks read
+  std::vector<float> color_uv;   // 2 per vertex: the set the base colour texture reads, or empty (= uv)
+  std::vector<float> colors;     // 4 per vertex (linear RGBA, multiplies the base colour), or empty (white)
+  std::vector<float> bias;       // 1 per vertex
+  std::vector<uint32_t> joints;  // 8 per vertex (unused slots 0)
   std::vector<float> joint_weights;  // 8 per vertex (unused slots 0)
   std::vector<uint32_t> influences;  // per vertex: 0 (its primitive has no skin weights), 4 or 8
   uint32_t morph_count = 0;
-  std::vector<float> morph_deltas;   // morph_count x vertex_count x 3, target-major
-  std::vector<uint32_t> indices;     // 3 per face
+  std::vector<float> morph_deltas;  // morph_count x vertex_count x 3, target-major
+  std::vector<uint32_t> indices;    // 3 per face
   size_t vertex_count() const { return rest.size() / 3; }
 };
 
@@ -93,10 +93,33 @@ class GpuMesh {
 
  private:
   friend class Renderer;
-  enum Buffer { vertices, morph_deltas, joint_matrices, morph_weights, deformed, indices, face_rest, face_weights,
-                group_offsets, group_corners, gather_corners, corner_weights, vertex_weights, mesh_params,
-                points_a, points_b, strain_faces, temporal, edge_groups, edge_reps, edge_offsets, edges, face_uv, vertex_weights_v,
-                buffer_count };
+  enum Buffer {
+    vertices,
+    morph_deltas,
+    joint_matrices,
+    morph_weights,
+    deformed,
+    indices,
+    face_rest,
+    face_weights,
+    group_offsets,
+    group_corners,
+    gather_corners,
+    corner_weights,
+    vertex_weights,
+    mesh_params,
+    points_a,
+    points_b,
+    strain_faces,
+    temporal,
+    edge_groups,
+    edge_reps,
+    edge_offsets,
+    edges,
+    face_uv,
+    vertex_weights_v,
+    buffer_count
+  };
   unsigned buffers_[buffer_count] = {};
   unsigned vao_ = 0;
   MeshParams params_{};

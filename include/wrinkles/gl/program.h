@@ -33,16 +33,16 @@ class Program {
 };
 
 struct ShaderSource {
-  unsigned stage;     // GL_VERTEX_SHADER, GL_GEOMETRY_SHADER, GL_FRAGMENT_SHADER, GL_COMPUTE_SHADER
-  std::string name;   // what messages call it; for build_program, the embedded file's name
-  std::string text;   // for build_program_from_source; ignored by build_program
+  unsigned stage;    // GL_VERTEX_SHADER, GL_GEOMETRY_SHADER, GL_FRAGMENT_SHADER, GL_COMPUTE_SHADER
+  std::string name;  // what messages call it; for build_program, the embedded file's name
+  std::string text;  // for build_program_from_source; ignored by build_program
 };
 
 // Expands the `#include "file"` lines of `text` (embedded files, each included once per source
 // string) into `out`, marking each part with `#line N K`; files[K] is the name of source string K.
 // Returns ok or Result::invalid_data and "NAME:LINE: cannot include "X"".
 Status expand_includes(const std::string& name, const std::string& text, std::string& out,
-                            std::vector<std::string>& files);
+                       std::vector<std::string>& files);
 
 // Rewrites a driver's info log so that "0:12(5): error" (Mesa), "0(12) : error" (NVIDIA) and
 // "ERROR: 0:12:" (others) read "FILE:12: error", and joins its lines with "; ".

@@ -31,25 +31,31 @@
 
 namespace wr::gl {
 
-enum class WeightPath : uint8_t { geometry = WR_PATH_GEOMETRY, compute = WR_PATH_COMPUTE, texture = WR_PATH_TEXTURE };
-inline constexpr NamedValue<WeightPath> kWeightPathNames[] = {
-    {WeightPath::geometry, "geometry"}, {WeightPath::compute, "compute"}, {WeightPath::texture, "texture"}};  // names.h
+enum class WeightPath : uint8_t {
+  geometry = WR_PATH_GEOMETRY,
+  compute = WR_PATH_COMPUTE,
+  texture = WR_PATH_TEXTURE
+};
+inline constexpr NamedValue<WeightPath> kWeightPathNames[] = {{WeightPath::geometry, "geometry"},
+                                                              {WeightPath::compute, "compute"},
+                                                              {WeightPath::texture, "texture"}};  // names.h
 constexpr std::span<const NamedValue<WeightPath>> name_table(WeightPath) { return kWeightPathNames; }
 
 enum class View : uint8_t {
-  shaded = WR_VIEW_SHADED,        // the skin-like material
-  weights = WR_VIEW_WEIGHTS,      // signed influence (compress - stretch) as a diverging heat map
-  masks = WR_VIEW_MASKS,          // region masks, one colour per channel
-  seams = WR_VIEW_SEAMS,          // vertices that share their point with another (UV seams)
-  normals = WR_VIEW_NORMALS,      // final world-space normal * 0.5 + 0.5
-  influence = WR_VIEW_INFLUENCE,  // linear r = stretch, g = compress, b = every other map's influence summed (tests)
-  color = WR_VIEW_COLOR,          // the colour layer's stored values (the bake's --color-out), or the base colour
+  shaded = WR_VIEW_SHADED,    // the skin-like material
+  weights = WR_VIEW_WEIGHTS,  // signed influence (compress - stretch) as a diverging heat map
+  masks = WR_VIEW_MASKS,      // region masks, one colour per channel
+  seams = WR_VIEW_SEAMS,      // vertices that share their point with another (UV seams)
+  normals = WR_VIEW_NORMALS,  // final world-space normal * 0.5 + 0.5
+  influence =
+      WR_VIEW_INFLUENCE,  // linear r = stretch, g = compress, b = every other map's influence summed (tests)
+  color = WR_VIEW_COLOR,  // the colour layer's stored values (the bake's --color-out), or the base colour
   occlusion = WR_VIEW_OCCLUSION,  // the occlusion layer (the bake's --occlusion-out), 1 without layers
 };
-inline constexpr NamedValue<View> kViewNames[] = {{View::shaded, "shaded"}, {View::weights, "weights"},
-                                                  {View::masks, "masks"},   {View::seams, "seams"},
-                                                  {View::normals, "normals"}, {View::influence, "influence"},
-                                                  {View::color, "color"},   {View::occlusion, "occlusion"}};  // names.h
+inline constexpr NamedValue<View> kViewNames[] = {
+    {View::shaded, "shaded"}, {View::weights, "weights"},    {View::masks, "masks"},
+    {View::seams, "seams"},   {View::normals, "normals"},    {View::influence, "influence"},
+    {View::color, "color"},   {View::occlusion, "occlusion"}};  // names.h
 constexpr std::span<const NamedValue<View>> name_table(View) { return kViewNames; }
 
 // Zero/default-constructed means the documented default.
@@ -72,11 +78,13 @@ struct Material {
   const Texture* albedo_map = nullptr;  // base colour texture (multiplies `albedo`), or none
   // The K wrinkle maps: an array texture (Texture::upload_normal_maps), layer k = map k; null = all flat.
   const Texture* maps = nullptr;
-  uint32_t map_count = 2;  // the influences computed (<= WR_MAX_MAPS); maps past the texture's layers are flat
+  uint32_t map_count =
+      2;  // the influences computed (<= WR_MAX_MAPS); maps past the texture's layers are flat
   uint32_t stretch_map = 0, compress_map = 1;  // the maps the dynamic weight drives (WR_MAX_MAPS: none)
   // The directional measure (two weights per vertex): the maps of compression along u and v and
   // stretch along u and v; WR_MAX_MAPS (default) falls back to compress_map / stretch_map.
-  uint32_t compress_u_map = WR_MAX_MAPS, compress_v_map = WR_MAX_MAPS, stretch_u_map = WR_MAX_MAPS, stretch_v_map = WR_MAX_MAPS;
+  uint32_t compress_u_map = WR_MAX_MAPS, compress_v_map = WR_MAX_MAPS, stretch_u_map = WR_MAX_MAPS,
+           stretch_v_map = WR_MAX_MAPS;
   // Region masks: an array texture (Texture::upload_masks), layer m = regions 4m .. 4m + 3.
   const Texture* masks = nullptr;
   uint32_t mask_count = 0;  // mask layers used (<= WR_MAX_MASKS; 0: no animated wrinkles)
@@ -98,8 +106,8 @@ struct Material {
   float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   float albedo_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   float map_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
-  bool animated = true;  // the masked, artist-driven wrinkles
-  bool dynamic = true;   // the geometric wrinkles of the last update_weights
+  bool animated = true;                     // the masked, artist-driven wrinkles
+  bool dynamic = true;                      // the geometric wrinkles of the last update_weights
   float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults
   float roughness = 0.45f;
 
@@ -191,7 +199,8 @@ class Renderer {
   unsigned unit(unsigned slot) const { return options_.first_texture_unit + slot; }
   RendererOptions options_;
   Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
-  Program strain_edge_, strain_faces_, strain_gather_, strain_finish_, strain_directional_, strain_directional_gather_;
+  Program strain_edge_, strain_faces_, strain_gather_, strain_finish_, strain_directional_,
+      strain_directional_gather_;
   Texture flat_, flat_maps_, zero_masks_, white_layers_;
   unsigned empty_vao_ = 0, query_ = 0, frame_buffer_ = 0, blur_buffer_ = 0;
   float taps_[26] = {};

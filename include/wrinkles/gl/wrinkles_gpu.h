@@ -4,6 +4,8 @@
 // (tests/gl/program_test.cpp) asks the GL for the members' offsets and compares them with offsetof.
 #ifndef WRINKLES_GPU_H
 #define WRINKLES_GPU_H
+// One #define a line, as GLSL and the docs' table test read them:
+// clang-format off
 
 // Shader storage buffers
 #define WR_SSBO_VERTICES 0        // VertexIn per vertex (rest data, skin, group)
@@ -109,4 +111,5 @@
 #endif
 #endif
 
+// clang-format on
 #endif

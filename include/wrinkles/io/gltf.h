@@ -15,29 +15,28 @@
 
 namespace wr::io {
 
-
 struct Primitive {
   uint32_t vertex_count = 0;
-  std::vector<float> positions;          // 3 per vertex (POSITION, the bind pose)
-  std::vector<float> normals;            // 3 per vertex, or empty
-  std::vector<float> tangents;           // 4 per vertex, or empty
-  std::vector<float> uv0, uv1;           // 2 per vertex, or empty
-  std::vector<float> color0;             // 4 per vertex (RGB gets alpha 1), or empty
-  std::vector<float> wrinkle_bias;       // 1 per vertex (_WRINKLE_BIAS, clamped to [-1, 1]), or empty
-  std::vector<uint16_t> joints;          // 4 per influence set per vertex (JOINTS_0, then JOINTS_1)
-  std::vector<float> weights;            // matching WEIGHTS_n, renormalised to sum 1
-  uint32_t influences = 0;               // 0, 4 or 8 joints per vertex
-  std::vector<uint32_t> indices;         // triangle list (strips and fans converted)
+  std::vector<float> positions;     // 3 per vertex (POSITION, the bind pose)
+  std::vector<float> normals;       // 3 per vertex, or empty
+  std::vector<float> tangents;      // 4 per vertex, or empty
+  std::vector<float> uv0, uv1;      // 2 per vertex, or empty
+  std::vector<float> color0;        // 4 per vertex (RGB gets alpha 1), or empty
+  std::vector<float> wrinkle_bias;  // 1 per vertex (_WRINKLE_BIAS, clamped to [-1, 1]), or empty
+  std::vector<uint16_t> joints;     // 4 per influence set per vertex (JOINTS_0, then JOINTS_1)
+  std::vector<float> weights;       // matching WEIGHTS_n, renormalised to sum 1
+  uint32_t influences = 0;          // 0, 4 or 8 joints per vertex
+  std::vector<uint32_t> indices;    // triangle list (strips and fans converted)
   std::vector<std::vector<float>> morph_positions;  // per target: 3 per vertex (deltas)
   int material = -1;
-  int mode = 4;                          // the glTF mode as given
+  int mode = 4;  // the glTF mode as given
 };
 
 struct Mesh {
   std::string name;
-  std::vector<Primitive> primitives;     // triangle primitives only (points and lines are skipped)
-  std::vector<float> default_weights;    // morph weights (mesh.weights, or zeros)
-  std::vector<std::string> target_names; // morph target names (mesh.extras.targetNames), or empty
+  std::vector<Primitive> primitives;      // triangle primitives only (points and lines are skipped)
+  std::vector<float> default_weights;     // morph weights (mesh.weights, or zeros)
+  std::vector<std::string> target_names;  // morph target names (mesh.extras.targetNames), or empty
   uint32_t skipped_primitives = 0;
   // Where skinning puts the origin of this mesh's deformed positions (skinning_pose): the centre of its
   // rest bounding box, carried by the joint slot with the largest summed skin weight (-1: none).
@@ -88,8 +87,8 @@ struct Animation {
 struct ImageRef {
   std::string name, uri, mime_type;
   int buffer_view = -1;
-  bool embedded = false;        // data URI or buffer view
-  std::vector<uint8_t> bytes;   // the encoded file (PNG, JPEG...), when it could be read
+  bool embedded = false;       // data URI or buffer view
+  std::vector<uint8_t> bytes;  // the encoded file (PNG, JPEG...), when it could be read
 };
 
 struct Material {
@@ -101,16 +100,20 @@ struct Material {
   // it has none: M = T(offset) * R(rotation) * S(scale), as the extension defines it.
   float normal_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   int normal_texcoord = 0;  // the TEXCOORD_n the normal texture reads (the extension's texCoord wins)
-  float base_color[4] = {1, 1, 1, 1};  // pbrMetallicRoughness.baseColorFactor (linear)
-  int base_color_texture = -1;         // baseColorTexture's texture index, or -1
-  int base_color_image = -1;           // that texture's image, or -1
+  float base_color[4] = {1, 1, 1, 1};                  // pbrMetallicRoughness.baseColorFactor (linear)
+  int base_color_texture = -1;                         // baseColorTexture's texture index, or -1
+  int base_color_image = -1;                           // that texture's image, or -1
   float base_color_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // baseColorTexture's KHR_texture_transform
   int base_color_texcoord = 0;                         // the TEXCOORD_n it reads
   // The UV set and transform the mesh's other texture-space data (a rig's wrinkle maps, masks and
   // layers, a rig's base normal map) is read through: the normal texture's when the material has one,
   // else the base colour texture's, else TEXCOORD_0 untransformed.
-  const float (&map_uv() const)[2][3] { return normal_texture >= 0 || base_color_texture < 0 ? normal_uv : base_color_uv; }
-  int map_texcoord() const { return normal_texture >= 0 || base_color_texture < 0 ? normal_texcoord : base_color_texcoord; }
+  const float (&map_uv() const)[2][3] {
+    return normal_texture >= 0 || base_color_texture < 0 ? normal_uv : base_color_uv;
+  }
+  int map_texcoord() const {
+    return normal_texture >= 0 || base_color_texture < 0 ? normal_texcoord : base_color_texcoord;
+  }
 };
 
 struct Scene {
@@ -122,7 +125,7 @@ struct Scene {
   std::vector<ImageRef> images;
   std::vector<int> texture_images;  // image of each texture (-1 if none)
   std::vector<Material> materials;
-  std::vector<int> roots;           // nodes of the default scene (or every parentless node)
+  std::vector<int> roots;  // nodes of the default scene (or every parentless node)
   std::vector<std::string> extensions_used, extensions_required;
   std::vector<std::string> warnings;
 };
@@ -150,9 +153,9 @@ Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name,
 
 // ---- evaluation at a time -------------------------------------------------------------------------
 struct Pose {
-  std::vector<Node> nodes;                 // local TRS after the animation
-  std::vector<Mat4> world;                 // global transform of every node
-  std::vector<std::vector<float>> morph;   // morph weights per node (of its mesh)
+  std::vector<Node> nodes;                // local TRS after the animation
+  std::vector<Mat4> world;                // global transform of every node
+  std::vector<std::vector<float>> morph;  // morph weights per node (of its mesh)
 };
 
 // Samples `animation` (-1: none, the rest pose of the file) at `time` (clamped to the animation's
@@ -163,7 +166,8 @@ void evaluate_pose(const Scene& scene, int animation, float time, Pose& pose);
 // packed float3 array per primitive. For a skinned mesh, lengths are divided by the uniform scale of
 // the skeleton root relative to its bind pose, so moving, rotating or uniformly
 // scaling the whole character changes no area ratio. A mesh without a skin stays in mesh space.
-void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector<std::vector<float>>& positions);
+void deform_instance(const Scene& scene, int node, const Pose& pose,
+                     std::vector<std::vector<float>>& positions);
 
 // The skinning transforms of mesh instance `node` at a pose. Positions are taken relative to the
 // mesh's anchor (Mesh::anchor, its rest bounding-box centre): q = p - anchor. Joint matrix j =
@@ -181,8 +185,9 @@ void deform_instance(const Scene& scene, int node, const Pose& pose, std::vector
 // without a skin gives p - anchor + sum_t m_t d_t. The GPU path (src/gl) repeats those operations in
 // the same order.
 struct SkinningPose {
-  bool skinned = false;              // the node has a skin
-  std::vector<Mat4> joint_matrices;  // T(-origin) * world(joint) * inverseBind * T(anchor), composed in double
+  bool skinned = false;  // the node has a skin
+  std::vector<Mat4>
+      joint_matrices;  // T(-origin) * world(joint) * inverseBind * T(anchor), composed in double
   float inv_scale = 1.0f;
   float rest_origin[3] = {0, 0, 0};  // the anchor, subtracted from rest positions first
   Mat4 display = identity4();        // deformed positions back to the world: T(origin) * S(1 / inv_scale),

@@ -14,8 +14,8 @@ namespace wr::io {
 
 struct ExportJoint {
   std::string name;
-  int parent = -1;                      // index into the joints, -1 = a root
-  std::array<float, 3> translation{};   // local, relative to the parent
+  int parent = -1;                     // index into the joints, -1 = a root
+  std::array<float, 3> translation{};  // local, relative to the parent
   Mat4 inverse_bind = identity4();
 };
 
@@ -34,8 +34,8 @@ struct ExportScene {
   std::string mesh_name = "mesh";
   std::vector<float> positions, normals, uvs;  // 3, 3, 2 per vertex
   std::vector<uint32_t> indices;
-  std::vector<uint16_t> joints;   // 4 per vertex, or empty (no skin)
-  std::vector<float> weights;     // 4 per vertex
+  std::vector<uint16_t> joints;  // 4 per vertex, or empty (no skin)
+  std::vector<float> weights;    // 4 per vertex
   std::vector<ExportJoint> skeleton;
   std::string animation_name = "animation";
   std::vector<ExportRotation> rotations;

@@ -22,8 +22,8 @@ Status read_image(const std::string& path, Image& out, uint64_t max_pixels = uin
 // and "NAME: why", with the sizes and the limit.
 inline constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 30;
 inline constexpr uint64_t kMaxDecodeRatio = 2048;
-Status check_decoded_size(const std::string& name, uint64_t width, uint64_t height, uint64_t channels, uint64_t bytes_per_channel,
-                          uint64_t file_bytes, uint64_t max_pixels);
+Status check_decoded_size(const std::string& name, uint64_t width, uint64_t height, uint64_t channels,
+                          uint64_t bytes_per_channel, uint64_t file_bytes, uint64_t max_pixels);
 Status read_image_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
                          uint64_t max_pixels = uint64_t(1) << 28);
 

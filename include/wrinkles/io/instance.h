@@ -16,11 +16,15 @@ namespace wr::io {
 enum class BiasSource : uint8_t {
   attribute,  // the default: the _WRINKLE_BIAS attribute where a primitive has one, else 0
   none,       // no bias, even where the file has one
-  color_r, color_g, color_b, color_a,  // 2c - 1 of a COLOR_0 channel
+  color_r,
+  color_g,
+  color_b,
+  color_a,  // 2c - 1 of a COLOR_0 channel
 };
 inline constexpr NamedValue<BiasSource> kBiasSourceNames[] = {
-    {BiasSource::attribute, "attribute"}, {BiasSource::none, "none"},       {BiasSource::color_r, "color.r"},
-    {BiasSource::color_g, "color.g"},     {BiasSource::color_b, "color.b"}, {BiasSource::color_a, "color.a"}};  // names.h
+    {BiasSource::attribute, "attribute"}, {BiasSource::none, "none"},
+    {BiasSource::color_r, "color.r"},     {BiasSource::color_g, "color.g"},
+    {BiasSource::color_b, "color.b"},     {BiasSource::color_a, "color.a"}};  // names.h
 constexpr std::span<const NamedValue<BiasSource>> name_table(BiasSource) { return kBiasSourceNames; }
 
 struct InstanceMesh {
@@ -29,13 +33,15 @@ struct InstanceMesh {
   std::vector<float> rest;             // packed float3
   std::vector<uint32_t> indices;       // triangles, in concatenated vertex numbers
   std::vector<float> bias;             // per vertex, or empty (no bias)
-  BiasSource bias_source = BiasSource::attribute;  // where `bias` came from (a COLOR_0 channel is then not a colour)
+  BiasSource bias_source =
+      BiasSource::attribute;  // where `bias` came from (a COLOR_0 channel is then not a colour)
   size_t vertex_count() const { return rest.size() / 3; }
 };
 
 // The instance of mesh node `node`; warnings (e.g. a missing colour channel) are appended. With
 // BiasSource::none, `bias` is empty.
-InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias, std::vector<std::string>& warnings);
+InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias,
+                                std::vector<std::string>& warnings);
 
 // The instance's UVs as its texture-space data is read (each primitive's material's map set and
 // KHR_texture_transform: Material::map_uv; TEXCOORD_0 untransformed without a material), packed

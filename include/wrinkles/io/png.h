@@ -13,8 +13,8 @@ namespace wr::io {
 
 struct Image {
   uint32_t width = 0, height = 0;
-  uint32_t channels = 0;  // 1 gray, 2 gray + alpha, 3 RGB, 4 RGBA
-  uint32_t bits = 8;      // 8 or 16 (16-bit samples in native byte order)
+  uint32_t channels = 0;        // 1 gray, 2 gray + alpha, 3 RGB, 4 RGBA
+  uint32_t bits = 8;            // 8 or 16 (16-bit samples in native byte order)
   std::vector<uint8_t> pixels;  // packed rows
 
   ImageView view() const { return {pixels.data(), width, height, channels, bits, 0}; }
@@ -28,7 +28,7 @@ Status read_png(const std::string& path, Image& out, uint64_t max_pixels = uint6
 
 // The same from bytes in memory (an image embedded in another file); `name` is what messages call it.
 Status read_png_memory(std::span<const uint8_t> bytes, const std::string& name, Image& out,
-                            uint64_t max_pixels = uint64_t(1) << 28);
+                       uint64_t max_pixels = uint64_t(1) << 28);
 
 // Writes `image` atomically: to a temporary file beside `path`, then renamed over it, so an
 // interrupted or failed write never leaves a partial file. Returns ok or a code and the message.

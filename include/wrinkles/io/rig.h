@@ -22,14 +22,14 @@ struct WeightSource {
   enum class Kind : uint8_t { constant, curve, morph, capture } kind = Kind::constant;
   float value = 0.0f;
   Channel curve;
-  std::vector<std::string> morph_names;  // morph: a name, or a decimal index as text; capture: ARKit names
+  std::vector<std::string> morph_names;   // morph: a name, or a decimal index as text; capture: ARKit names
   std::vector<float> morph_coefficients;  // one per name
 };
 
 struct Region {
   std::string name;
-  uint32_t mask = 0, channel = 0;     // region = masks[mask], channel (0 = r .. 3 = a)
-  WeightSource weight;                // the talk's signed slider (two-map rigs)
+  uint32_t mask = 0, channel = 0;         // region = masks[mask], channel (0 = r .. 3 = a)
+  WeightSource weight;                    // the talk's signed slider (two-map rigs)
   std::vector<WeightSource> map_weights;  // general form: one unsigned weight per map (K-map rigs)
 };
 
@@ -42,14 +42,14 @@ struct WrinkleMap {
 };
 
 struct Rig {
-  std::string file;           // the rig file itself
+  std::string file;                  // the rig file itself
   std::string mesh_file, mesh_path;  // the glTF (as written, and resolved)
-  std::vector<std::string> nodes;  // the nodes the maps and masks apply to: names or indices as text
-                                   // (mesh.node or mesh.nodes; empty = every deformed node)
+  std::vector<std::string> nodes;    // the nodes the maps and masks apply to: names or indices as text
+                                     // (mesh.node or mesh.nodes; empty = every deformed node)
   std::string base_normal_map, base_normal_map_path;  // "" = the material's normal texture
   std::string base_color, base_color_path;            // the base colour layer, or "" (none)
   std::string base_occlusion, base_occlusion_path;    // the base occlusion layer, or "" (none)
-  bool signed_form = true;    // true: maps = {stretch, compress}, regions carry `weight`
+  bool signed_form = true;  // true: maps = {stretch, compress}, regions carry `weight`
   std::vector<WrinkleMap> maps;
   std::vector<std::string> masks, mask_paths;
   std::vector<Region> regions;

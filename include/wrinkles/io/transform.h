@@ -9,7 +9,7 @@ namespace wr::io {
 
 using Mat4 = std::array<float, 16>;  // column-major, as glTF stores it
 Mat4 identity4();
-Mat4 multiply(const Mat4& a, const Mat4& b);  // a * b
+Mat4 multiply(const Mat4& a, const Mat4& b);                             // a * b
 Mat4 compose_trs(const float t[3], const float r[4], const float s[3]);  // r = quaternion (x, y, z, w)
 
 }  // namespace wr::io

@@ -109,7 +109,7 @@ struct DeformSource {
   std::span<const float> joint_weights;  // 8 a vertex, with joints
   std::span<const uint32_t> influences;  // a vertex: 0 (not skinned), 4 or 8; with joints
   uint32_t morph_count = 0;
-  std::span<const float> morph_deltas;   // morph_count x vertices x 3, target-major
+  std::span<const float> morph_deltas;  // morph_count x vertices x 3, target-major
 };
 
 // best: double where the context has shaderFloat64 (the CPU's bits), else float; float32: float

@@ -12,15 +12,15 @@ struct TubeDesc {
   uint32_t rings = 32;     // vertex rings along the length (>= 2)
   uint32_t segments = 24;  // quads around (>= 3)
   float radius = 0.1f;
-  float length = 1.0f;     // along +Y, from y = 0
+  float length = 1.0f;  // along +Y, from y = 0
 };
 
 struct TubeMesh {
-  std::vector<float> positions;  // packed float3; the seam column (45 degrees from -Z, across the
-                                 // inner elbow) is duplicated
-  std::vector<float> uvs;        // packed float2: u around (0 at the seam, 1 at its twin), v along;
-                                 // u = 0.875 is the inner elbow (-Z), u = 0.375 the outer (+Z)
-  std::vector<uint32_t> indices; // 2 * (rings - 1) * segments triangles, counter-clockwise outside
+  std::vector<float> positions;       // packed float3; the seam column (45 degrees from -Z, across the
+                                      // inner elbow) is duplicated
+  std::vector<float> uvs;             // packed float2: u around (0 at the seam, 1 at its twin), v along;
+                                      // u = 0.875 is the inner elbow (-Z), u = 0.375 the outer (+Z)
+  std::vector<uint32_t> indices;      // 2 * (rings - 1) * segments triangles, counter-clockwise outside
   std::vector<float> forearm_weight;  // per vertex: skin weight of the bone that rotates at the elbow
   uint32_t rings = 0, segments = 0;
   float length = 0.0f;
@@ -47,7 +47,7 @@ void bend_tube(float* out, const TubeMesh& tube, float degrees);
 // viewer's left (0) to right (1), v from the top (0, above the forehead) to the bottom (1, under the
 // chin), matching image rows top to bottom.
 struct FaceDesc {
-  uint32_t columns = 64, rows = 72;  // vertices across and down (>= 2)
+  uint32_t columns = 64, rows = 72;                    // vertices across and down (>= 2)
   float width = 0.16f, height = 0.24f, depth = 0.12f;  // ellipsoid semi-axes (metres)
 };
 

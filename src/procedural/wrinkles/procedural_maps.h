@@ -14,10 +14,10 @@ enum class MapPattern : uint8_t {
   sleeve_stretch,   // fine lines along the sleeve (u varies), strongest at the elbow (v = 0.5)
   sleeve_compress,  // folds across the sleeve (around it), bunched at the elbow: also its compress_v
   sleeve_compress_u,  // the beyond-the-talk compress_u: folds along the sleeve (compression around it), at the elbow
-  face_base,        // skin: pores and a soft grain
-  face_stretch,     // "surprise": horizontal lines across the forehead
-  face_compress,    // "lemon face": vertical frown lines between the brows, bunched brows, a dimpled chin
-  face_squint,      // "scrunch": lines across the bridge of the nose and under the eyes
+  face_base,          // skin: pores and a soft grain
+  face_stretch,   // "surprise": horizontal lines across the forehead
+  face_compress,  // "lemon face": vertical frown lines between the brows, bunched brows, a dimpled chin
+  face_squint,    // "scrunch": lines across the bridge of the nose and under the eyes
 };
 
 // rgb: size * size * 3 bytes, rows top to bottom. size >= 4.

@@ -18,8 +18,8 @@ namespace wr {
 
 struct ReferenceMesh {
   std::vector<uint32_t> indices;
-  std::vector<double> rest;      // 3 per vertex
-  std::vector<uint32_t> group;   // per vertex: the group its corners accumulate into
+  std::vector<double> rest;          // 3 per vertex
+  std::vector<uint32_t> group;       // per vertex: the group its corners accumulate into
   std::vector<uint32_t> first_face;  // `none` mode: first non-degenerate face using the vertex
   size_t group_count = 0;
   Smoothing smoothing = Smoothing::angle;
