@@ -12,6 +12,7 @@ packages=(
   glslang-tools             # glslangValidator: the shaders compile for OpenGL and Vulkan
   spirv-tools spirv-cross   # spirv-val checks the Vulkan shaders; spirv-cross makes the HLSL / MSL library
   clang libclang-rt-14-dev  # libFuzzer for the fuzz targets in fuzz/
+  clang-format  # the code's format (.clang-format), checked first by scripts/test.sh
   libtinygltf-dev           # glTF 2.0 parsing (the importer validates on top of it)
   libdraco-dev              # KHR_draco_mesh_compression (Blender's exporter writes it)
   gltfpack draco            # assets/compressed/make_assets.sh: gltfpack and draco_transcoder (test files)

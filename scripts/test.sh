@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it (.ci/run calls this verbatim):
-#   1. install the Debian packages,
+#   1. install the Debian packages, and check the C++ format (.clang-format),
 #   2. a Release build with warnings as errors, its tests (the Python module's pytest suite and the
 #      Blender add-on's headless test among them), and short smoke runs of the benchmarks,
 #   3. an AddressSanitizer + UndefinedBehaviorSanitizer build running the same tests,
@@ -17,6 +17,10 @@ cd "$(dirname "$0")/.."
 
 bash scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
+
+echo "== format (.clang-format; clang-format -i on a file fixes it)"
+git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
+echo "format: $(git ls-files '*.cpp' '*.h' | wc -l) C++ files as .clang-format says"
 
 echo "== release build (warnings as errors)"
 cmake -S . -B build/ci-release -DCMAKE_BUILD_TYPE=Release -DWRINKLES_WERROR=ON
