@@ -82,6 +82,24 @@ inline bool parse_frames(const char* s, int& first, int& last) {
   return true;
 }
 
+// --frames A:B for `command`: parse_frames, or one line saying which rule the value breaks (the
+// syntax, or the count of frames) for exit code 2 (the caller's); returns false then.
+inline bool frames_option(const char* command, const char* value, int& first, int& last) {
+  if (parse_frames(value, first, last)) return true;
+  uint64_t a = 0, b = 0;
+  if (parse_pair(value, ':', 0x7fffffff, a, b) && b >= a)
+    report(command,
+           "--frames " + std::string(value) + " asks for " + std::to_string(b - a + 1) +
+               " frames; at most 100001 (B <= A + 100000)",
+           2);
+  else
+    report(
+        command,
+        "--frames must be A:B with 0 <= A <= B (whole numbers below 2^31), got '" + std::string(value) + "'",
+        2);
+  return false;
+}
+
 // An option's number in [lo, hi]; on failure reports "OPTION must be a number in [lo, hi], got 'V'"
 // for `command` (exit code 2 is the caller's) and returns false.
 inline bool number_option(const char* command, const std::string& option, const char* value, float& dst,

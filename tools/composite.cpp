@@ -74,10 +74,7 @@ int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
   } else if (a == "--fps") {
     if (!number_option("composite", a, v, o.fps, 0.001f, 10000)) return 2;
   } else if (a == "--frames") {
-    if (!parse_frames(v, o.frame_a, o.frame_b))
-      return bad_args(
-          "--frames must be A:B with 0 <= A <= B <= A + 100000 (whole numbers below 2^31), got '" +
-          std::string(v) + "'");
+    if (!frames_option("composite", v, o.frame_a, o.frame_b)) return 2;
     o.frames = true;
   } else if (a == "--top-k") {
     float k;

@@ -109,11 +109,7 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
   else if (a == "--fps")
     return number(o.fps, 0.001f, 10000);
   else if (a == "--frames") {
-    if (!parse_frames(v, o.frame_a, o.frame_b))
-      return fail("--frames must be A:B with 0 <= A <= B <= A + 100000 (whole numbers below 2^31), got '" +
-                      std::string(v) + "'",
-                  2),
-             false;
+    if (!frames_option("render", v, o.frame_a, o.frame_b)) return false;
     o.frames = true;
   } else if (a == "--size")
     return size_option("render", v, o.width, o.height);

@@ -76,6 +76,9 @@ TEST(RenderCli, BadInputGivesOneLineAndWritesNothing) {
       {sleeve + " --frames 4294967306:4294967307 --out " + (dir.path / "frames").string(),
        "--frames must be A:B", 2},  // once frames 10 and 11
       {sleeve + " --frames -1:2 --out " + (dir.path / "frames").string(), "--frames must be A:B", 2},
+      {sleeve + " --frames 0:200000 --out " + (dir.path / "frames").string(),
+       "--frames 0:200000 asks for 200001 frames; at most 100001 (B <= A + 100000)",
+       2},  // the count, not the syntax
       {sleeve + " --path raytrace --out " + out, "--path must be geometry, compute or texture", 2},
       {sleeve + " --animation nope --out " + out, "no animation named or numbered 'nope'", 1},
       {sleeve + " --time 1 --frames 0:2 --out " + out, "give --time or --frames, not both", 2},
