@@ -7,7 +7,8 @@
 // folder of the run. The folder also holds real inputs, rewritten before every run: sleeve.glb (a
 // Blender export), 16x16 PNG maps (base.png, stretch.png, compress.png, mask.png) and a capture take
 // (take.csv); a fuzzed rig can name them. No argument reaches outside the folder: a '/' in one is
-// dropped, and --device is always cpu (the GPU paths are the GL and Vulkan tests' business).
+// dropped and ".." becomes "_.", and --device is always cpu (the GPU paths are the GL and Vulkan
+// tests' business).
 #include <unistd.h>
 
 #include <cstdint>
@@ -104,6 +105,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (token.empty()) continue;
     std::erase(token, '/');
     std::erase(token, '\0');
+    for (size_t dots = token.find(".."); dots != std::string::npos; dots = token.find(".."))
+      token[dots] = '_';  // not the parent
     if (token.rfind("@.", 0) == 0 && token.size() <= 8) token = input_name = "in" + token.substr(1);
     if (!args.empty() && args.back() == "--device") token = "cpu";
     args.push_back(token);
