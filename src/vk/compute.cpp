@@ -699,23 +699,19 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
     vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, stage, 0, 1, &b, 0, nullptr, 0, nullptr);
   };
   int bound_set = -1;
-  auto pass = [&](Pipeline p, size_t n, int set) {
-    if (set != bound_set)
-      vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.layout, 0, 1, &m.sets[set], 0, nullptr),
-          bound_set = set;
-    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.pipelines[p]);
+  // One dispatch over n elements with set 0 or 1 bound, then the barrier before the next pass.
+  auto run_pipeline = [&](VkPipeline pipeline, size_t n, int set) {
+    if (set != bound_set) {
+      vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.layout, 0, 1, &m.sets[set], 0, nullptr);
+      bound_set = set;
+    }
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
     vkCmdDispatch(cb, uint32_t((n + WR_GROUP_SIZE - 1) / WR_GROUP_SIZE), 1, 1);
     barrier(VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   };
+  auto pass = [&](Pipeline p, size_t n, int set) { run_pipeline(m.pipelines[p], n, set); };
   // sets[0] writes POINTS_OUT = A (reads POINTS_IN = B); sets[1] the other way round.
-  if (deform) {
-    if (bound_set != 0)
-      vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.layout, 0, 1, &m.sets[0], 0, nullptr),
-          bound_set = 0;
-    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.deform);
-    vkCmdDispatch(cb, uint32_t((V + WR_GROUP_SIZE - 1) / WR_GROUP_SIZE), 1, 1);
-    barrier(VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-  }
+  if (deform) run_pipeline(m.deform, V, 0);
   pass(face_weights, F, 0);
   if (!strain) {
     pass(gather, V, 0);
