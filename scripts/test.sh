@@ -55,7 +55,7 @@ cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WER
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 cmake --build build/ci-sanitize -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build/ci-sanitize --output-on-failure -j"$jobs"
+  bash scripts/sanitized_ctest.sh build/ci-sanitize --output-on-failure -j"$jobs"
 
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \
