@@ -21,7 +21,7 @@ option(WRINKLES_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 # The parts above the core: each is built when its dependencies are found, and skipped with one message
 # when not; set one OFF to skip it anyway (an engine that only wants the core: all three OFF).
 # Inside a parent project (add_subdirectory) only the core is built unless asked: the parent's cache
-# then gets this project's options and meshoptimizer's location, nothing else (README, "Embedding").
+# then gets this project's options and meshoptimizer's location, nothing else (docs/engine.md, "Embedding the source tree").
 option(WRINKLES_BUILD_IO "Build wrinkles::io (glTF, images, rigs)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_BUILD_GL "Build wrinkles::gl (the OpenGL 4.5 backend)" ${PROJECT_IS_TOP_LEVEL})
 option(WRINKLES_BUILD_TOOLS "Build the wrinkles command-line tool (and its viewer)" ${PROJECT_IS_TOP_LEVEL})

@@ -2,7 +2,7 @@
 # wrinkles as a subproject (add_subdirectory), as CI runs it: bash scripts/check_subproject.sh
 # examples/subproject is a C++23 parent with its own `wrinkles` target. Checks that it configures,
 # that its default build compiles the core and nothing else of wrinkles, that the program runs, and
-# that wrinkles adds to the parent's cache exactly the entries the README lists.
+# that wrinkles adds to the parent's cache exactly the entries docs/engine.md lists.
 set -euo pipefail
 source_dir=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
@@ -15,7 +15,7 @@ cmake -S "$source_dir/examples/subproject" -B "$work/with" > "$work/with.log" ||
 entries() { grep -E '^[A-Za-z_][A-Za-z0-9_-]*(:[A-Z]+)?=' "$1/CMakeCache.txt" | grep -v '^ENGINE_WITH_WRINKLES' |
   sed -E 's/[:=].*//' | sort -u; }
 added=$(comm -13 <(entries "$work/alone") <(entries "$work/with") | tr '\n' ' ')
-# The README's list ("Embedding"): what find_package(Threads) records, this project's options,
+# docs/engine.md's list ("Embedding the source tree"): what find_package(Threads) records, this project's options,
 # meshoptimizer's location, and the three entries project() makes for any subproject.
 expected="CMAKE_HAVE_LIBC_PTHREAD FIND_PACKAGE_MESSAGE_DETAILS_Threads WRINKLES_BUILD_BENCH WRINKLES_BUILD_GL WRINKLES_BUILD_IO WRINKLES_BUILD_PYTHON WRINKLES_BUILD_TESTS WRINKLES_BUILD_TOOLS WRINKLES_BUILD_VULKAN WRINKLES_FUZZ WRINKLES_INSTALL WRINKLES_SANITIZE WRINKLES_TSAN WRINKLES_WERROR meshoptimizer_DIR wrinkles_BINARY_DIR wrinkles_IS_TOP_LEVEL wrinkles_SOURCE_DIR "
 [ "$added" = "$expected" ] ||

@@ -1,4 +1,4 @@
-// wrinkles.glsl: the per-texel functions of wrinkle maps (docs/conventions.md), for a renderer to
+// wrinkles.glsl: the per-texel functions of wrinkle maps (docs/definition.md), for a renderer to
 // include in its fragment (or compute) shaders. Same names and math as the C++ headers
 // (include/wrinkles/vec3.h, normal_map.h, blend.h, masks.h), with a wr_ prefix for namespace wr::.
 // Needs GLSL 3.30 / GLSL ES 3.00 or later; the constants come from wrinkles_shared.h, which must be

@@ -61,7 +61,7 @@ nlohmann::json describe(const io::Scene& s) {
       triangles += prim.indices.size() / 3;
     }
     // The topology the weights use (all primitives welded together): points, seams, and the faces
-    // that never contribute (degenerate, or ill-conditioned slivers: docs/conventions.md).
+    // that never contribute (degenerate, or ill-conditioned slivers: docs/definition.md).
     Topology topology;
     expect_valid(
         build_topology(topology, all_indices, all.data(), vertices, 0));  // indices were checked at load

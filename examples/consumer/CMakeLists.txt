@@ -1,4 +1,4 @@
-# An engine-like consumer of an installed wrinkles (README, "Use it in your engine"):
+# An engine-like consumer of an installed wrinkles (docs/engine.md, "Building against it"):
 #   cmake -S examples/consumer -B build/consumer -DCMAKE_PREFIX_PATH=/where/wrinkles/is/installed
 cmake_minimum_required(VERSION 3.25)
 project(wrinkles_consumer LANGUAGES CXX)

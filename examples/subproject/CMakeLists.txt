@@ -1,4 +1,4 @@
-# An engine that builds wrinkles from source inside its own tree (README, "Embedding"):
+# An engine that builds wrinkles from source inside its own tree (docs/engine.md, "Embedding the source tree"):
 #   cmake -S examples/subproject -B build/subproject -DWRINKLES_SOURCE_DIR=/path/to/wrinkles
 # It compiles at C++23 and owns a target called `wrinkles` itself; wrinkles adds only its core to the
 # default build and leaves the engine's build type and tests alone.

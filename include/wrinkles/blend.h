@@ -1,5 +1,5 @@
 // Combining a base normal with a wrinkle (detail) normal, both unit tangent-space vectors
-// (docs/conventions.md, "Blends"). Formulas from Barre-Brisebois and Hill, "Blending in Detail" (2012); the default is the
+// (docs/definition.md, "Blends"). Formulas from Barre-Brisebois and Hill, "Blending in Detail" (2012); the default is the
 // talk's own, which that article named "Whiteout". Each function has the same signature, and the same
 // name and math in GLSL (shaders/wrinkles.glsl: wr_blend_whiteout, ...). Results are unit vectors
 // (never NaN: a degenerate sum gives +Z).

@@ -1,4 +1,4 @@
-// Keyframed weight channels (docs/conventions.md, "Weight curves"): one channel per region,
+// Keyframed weight channels (docs/definition.md, "Weight curves"): one channel per region,
 // sampled at a time.
 #pragma once
 

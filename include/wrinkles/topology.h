@@ -126,7 +126,7 @@ class Topology {
   std::vector<float> corner_weight_;
 };
 
-// The sliver rule (docs/conventions.md, "Face weight"): a rest triangle is ill-conditioned when its height
+// The sliver rule (docs/definition.md, "Face weight"): a rest triangle is ill-conditioned when its height
 // h = 2A / (its longest edge) is below 2^-16 x (the largest absolute coordinate of its corners), both
 // computed in double from the float positions. Float positions carry rounding of about 2^-24 of their
 // magnitude, so such a face's area is mostly rounding noise (a rigid robot's slivers flicker between

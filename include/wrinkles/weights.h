@@ -1,4 +1,4 @@
-// Per-frame dynamic wrinkle weights (docs/conventions.md; Oat, "Real-Time Wrinkles", SIGGRAPH 2007).
+// Per-frame dynamic wrinkle weights (docs/definition.md; Oat, "Real-Time Wrinkles", SIGGRAPH 2007).
 //
 //   face weight   s_f = clamp((A_f - A'_f) / A_f, -1, 1)      s > 0: compress, s < 0: stretch
 //   point weight  s_p = sum theta_{f,c} s_f / sum theta_{f,c}  over the corners of the group

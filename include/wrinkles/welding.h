@@ -1,4 +1,4 @@
-// Point ids: which vertices are "the same point" of the surface (docs/conventions.md, "Point ids"; the talk's
+// Point ids: which vertices are "the same point" of the surface (docs/definition.md, "Point ids"; the talk's
 // "perfect spatial hash vertex ID"). Two vertices share a point iff their rest positions are equal,
 // whatever their other attributes (UVs, normals, material), so UV seams do not split a point.
 #pragma once

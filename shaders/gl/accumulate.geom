@@ -15,7 +15,7 @@ layout(location = 0) in VertexData {
 layout(location = 0) out vec4 accumulated;
 layout(std430, WR_SET_SSBO binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
 // Rest twice area per face from the topology: 0 marks a degenerate or ill-conditioned face (the sliver
-// rule of docs/conventions.md, decided once in double precision on the CPU).
+// rule of docs/definition.md, decided once in double precision on the CPU).
 layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
 
 // The angle at p; each edge scaled by a power of two first (the angle does not change), so that

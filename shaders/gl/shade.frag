@@ -54,7 +54,7 @@ vec4 role(uint k, uint first) { return vec4(equal(uvec4(first, first + 1u, first
 // Map k's influence: maps 0-3 in i0, 4-7 in i1.
 float map_influence(vec4 i0, vec4 i1, int k) { return k < 4 ? i0[k] : i1[k - 4]; }
 
-// i_k = saturate(sum_r m_r a_{r,k}) over the mask layers (docs/conventions.md), maps 0-3 in i0 and 4-7 in i1 (one
+// i_k = saturate(sum_r m_r a_{r,k}) over the mask layers (docs/definition.md), maps 0-3 in i0 and 4-7 in i1 (one
 // vec4 times mat4 per mask and half), then the dynamic weight on its two maps: i = saturate(i_animated
 // + (max(-s, 0) on stretch, max(s, 0) on compress)).
 // The optional fetches (masks, maps, layers) run in loops over what the rig has, 0 times where nothing
@@ -135,7 +135,7 @@ void main() {
   vec4 top = max(i0, i1);
   bool influenced = max(max(top.x, top.y), max(top.z, top.w)) > 0.0;
   // Only texels with some influence fetch the wrinkle maps: where all are 0 the wrinkle normal is +Z,
-  // and every blend but linear returns the base (docs/conventions.md); linear's normalize(N + (0, 0, 1)) is
+  // and every blend but linear returns the base (docs/definition.md); linear's normalize(N + (0, 0, 1)) is
   // computed like any other texel.
   vec3 w = wrinkle_normal(i0, i1, influenced ? int(frame.map_layers) : 0);
   vec3 tangent_normal = influenced || frame.blend_mode == uint(WR_BLEND_LINEAR) ? wr_blend(int(frame.blend_mode), base, w) : base;

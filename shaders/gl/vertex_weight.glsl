@@ -14,7 +14,7 @@ float wr_accumulated_point_weight(uint v) {
 
 // Texture path: the blurred raster holds (sum of s * coverage, sum of coverage); dividing after the
 // bilinear fetch normalises by what is covered, so texels outside every UV island do not pull the
-// weight towards 0 (docs/conventions.md).
+// weight towards 0 (docs/definition.md).
 float wr_smoothed_weight(vec2 uv) {
   vec2 t = texture(smoothed, uv).rg;
   return t.g > 1e-6 ? t.r / t.g : 0.0;

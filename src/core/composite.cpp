@@ -1,4 +1,4 @@
-// The CPU bake of animated wrinkles: docs/conventions.md, row by row. Each row first samples every input
+// The CPU bake of animated wrinkles: docs/definition.md, row by row. Each row first samples every input
 // into per-channel float rows (c = code / max), then runs the per-texel math of masks.h, blend.h and
 // normal_map.h over the row.
 #include "wrinkles/composite.h"
@@ -105,7 +105,7 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
   const RowTaps rt = row_taps(img, y, out_height);
   const void* r0 = base + rt.y0 * stride;
   const void* r1 = base + rt.y1 * stride;
-  const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as SPEC writes it
+  const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as docs/definition.md writes it
   const float* table = tables.table(img.bits);
   if (taps.identity && rt.fy == 0.0f && !cols && img.bits == 8 && img.channels >= 3 &&
       detail::simd_kernels_active()) {
@@ -169,7 +169,7 @@ struct Job {
 // The active columns are integers and have their own row (Job::columns): no uint32_t in float storage.
 size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
 
-// The per-texel math of docs/conventions.md over n active texels held in per-channel arrays, as a few
+// The per-texel math of docs/definition.md over n active texels held in per-channel arrays, as a few
 // simple loops the compiler vectorises: the same operations, in the same order, as the scalar
 // functions of normal_map.h, masks.h and blend.h (decode_normal, wrinkle_normal, blend, encode_normal),
 // so the bits agree with them; the tests compare against those.

@@ -65,7 +65,7 @@ struct GatherInput {
 void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 
-// The end of docs/conventions.md for local vertices 0..count-1, whose group sums are sum[0..count-1]:
+// The end of docs/definition.md for local vertices 0..count-1, whose group sums are sum[0..count-1]:
 // out[i] = finish_weight(sum[i], ...) with the bias of vertex local_vertex[i] (bias may be null).
 void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                    const char* bias, size_t bias_stride, const uint32_t* local_vertex);

@@ -1,4 +1,4 @@
-// The beyond-the-talk options, docs/conventions.md (include/wrinkles/strain.h): the edge and directional measures, iterations, the
+// The beyond-the-talk options, docs/definition.md (include/wrinkles/strain.h): the edge and directional measures, iterations, the
 // response power and temporal smoothing, as passes over plain per-vertex and per-face arrays. Every
 // pass writes each output from one task, in a fixed order, so any thread count gives the same bits;
 // the area measure's point average is compute_weights itself.

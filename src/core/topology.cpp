@@ -1,4 +1,4 @@
-// Preprocessing for dynamic wrinkles: docs/conventions.md ("Preprocess once per mesh").
+// Preprocessing for dynamic wrinkles: docs/definition.md ("Dynamic wrinkles").
 #include "wrinkles/topology.h"
 
 #include <algorithm>
@@ -174,7 +174,7 @@ void Topology::build_rest_geometry(const float* rest_positions, size_t stride, f
       ++degenerate_faces_;
       continue;
     }
-    // Ill-conditioned (docs/conventions.md): a sliver whose height is below 2^-16 of its largest
+    // Ill-conditioned (docs/definition.md): a sliver whose height is below 2^-16 of its largest
     // coordinate has an area that is mostly float rounding; it contributes nothing, like a degenerate one.
     if (ill_conditioned_face(rest(i0), rest(i1), rest(i2))) {
       ++ill_conditioned_faces_;

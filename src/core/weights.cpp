@@ -1,4 +1,4 @@
-// Per-frame dynamic wrinkle weights: docs/conventions.md, laid out as FrameLayout (src/core/frame_layout.h)
+// Per-frame dynamic wrinkle weights: docs/definition.md, laid out as FrameLayout (src/core/frame_layout.h)
 // describes. The talk computes (AreaRest - AreaNow) / AreaRest in a geometry shader and averages
 // with additive blending; here the corner weights are already divided by their group's total, and
 // the average is a gather over an ELL table that stays inside each block.
@@ -65,7 +65,7 @@ inline float bias_of(const Frame& fr, uint32_t v) {
 }
 
 // One block. kExact also sums the weights of the corners that contributed, so that a frame with
-// faces dropped for non-finite positions divides by what is left (SPEC: they "contribute nothing").
+// faces dropped for non-finite positions divides by what is left (docs/definition.md, "Face weight": they contribute nothing).
 template <bool kExact>
 void run_block(const Frame& fr, size_t b, unsigned worker) {
   const FrameLayout& L = *fr.layout;

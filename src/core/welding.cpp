@@ -1,4 +1,4 @@
-// Point ids by rest position (docs/conventions.md). The exact weld is meshoptimizer's
+// Point ids by rest position (docs/definition.md). The exact weld is meshoptimizer's
 // meshopt_generateVertexRemap run on canonical keys; the tolerance weld is a hash grid plus
 // union-find, written here because meshoptimizer has no tolerance weld.
 #include "wrinkles/welding.h"

@@ -105,7 +105,7 @@ TEST(Reference, OptimisedMatchesReferenceOnSliversFarFromTheOrigin) {
 }
 
 TEST(Reference, MatchesOnPaperValue) {
-  // The reference itself, on the triangle whose area halves (SPEC: s = (A - A') / A = 0.5).
+  // The reference itself, on the triangle whose area halves (docs/definition.md: s = (A - A') / A = 0.5).
   const std::vector<float> rest = {0, 0, 0, 2, 0, 0, 0, 2, 0};
   const std::vector<float> deformed = {0, 0, 0, 2, 0, 0, 0, 1, 0};
   const ReferenceMesh m =

@@ -274,7 +274,7 @@ TEST_F(GlHostState, EachPieceOfUnusualHostStateChangesNothing) {
   size_t lit = 0;
   for (size_t i = 0; i < clean.image.size(); i += 4) lit += clean.image[i] != clean.image[0];
   ASSERT_GT(lit, 50u) << "the clean image shows the sleeve";
-  ASSERT_EQ(host.all().size(), 31u) << "docs/gl-contract.md and the README count them";
+  ASSERT_EQ(host.all().size(), 31u) << "docs/gl-contract.md and docs/engine.md count them";
   for (const Perturbation& p : host.all()) {
     p.set();
     const std::vector<GLint> before = host_state();

@@ -1,4 +1,5 @@
-// Every command of the README's ```sh blocks runs and exits 0, in order, in a fresh folder where
+// Every command of the ```sh blocks of the README and of docs/*.md (in that order, the pages by name)
+// runs and exits 0, in order, in a fresh folder where
 // `assets/` is the repository's and `build/wrinkles` is the tool under test, so the README stays
 // true. Left out, with the reason: the package install and the CMake build (this test runs inside
 // that build), `bash scripts/test.sh` (CI itself) and the benchmarks (minutes; the bench smoke run in
@@ -7,6 +8,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,34 +20,47 @@
 
 namespace {
 
-// The README's ```sh blocks as commands: continuation lines joined, comments after " #" dropped,
+// The README, then every page of docs/ by name: what a reader follows, in that order.
+std::vector<std::filesystem::path> doc_pages() {
+  const std::filesystem::path source(WRINKLES_SOURCE_DIR);
+  std::vector<std::filesystem::path> pages;
+  for (const auto& entry : std::filesystem::directory_iterator(source / "docs"))
+    if (entry.path().extension() == ".md") pages.push_back(entry.path());
+  std::sort(pages.begin(), pages.end());
+  pages.insert(pages.begin(), source / "README.md");
+  return pages;
+}
+
+// The ```sh blocks of the pages as commands: continuation lines joined, comments after " #" dropped,
 // `a && b` split.
 std::vector<std::string> readme_commands() {
-  std::ifstream in(std::string(WRINKLES_SOURCE_DIR) + "/README.md");
   std::vector<std::string> out;
-  std::string line, pending;
-  bool inside = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("```", 0) == 0) {
-      inside = !inside && line == "```sh";
-      continue;
-    }
-    if (!inside) continue;
-    if (!line.empty() && line.back() == '\\') {
-      pending += line.substr(0, line.size() - 1) + " ";
-      continue;
-    }
-    line = pending + line;
-    pending.clear();
-    if (const size_t hash = line.find(" #"); hash != std::string::npos) line = line.substr(0, hash);
-    for (size_t start = 0;;) {
-      const size_t amp = line.find("&&", start);
-      std::string part = line.substr(start, amp == std::string::npos ? std::string::npos : amp - start);
-      part.erase(0, part.find_first_not_of(' '));
-      part.erase(part.find_last_not_of(' ') + 1);
-      if (!part.empty()) out.push_back(part);
-      if (amp == std::string::npos) break;
-      start = amp + 2;
+  for (const std::filesystem::path& page : doc_pages()) {
+    std::ifstream in(page);
+    std::string line, pending;
+    bool inside = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("```", 0) == 0) {
+        inside = !inside && line == "```sh";
+        continue;
+      }
+      if (!inside) continue;
+      if (!line.empty() && line.back() == '\\') {
+        pending += line.substr(0, line.size() - 1) + " ";
+        continue;
+      }
+      line = pending + line;
+      pending.clear();
+      if (const size_t hash = line.find(" #"); hash != std::string::npos) line = line.substr(0, hash);
+      for (size_t start = 0;;) {
+        const size_t amp = line.find("&&", start);
+        std::string part = line.substr(start, amp == std::string::npos ? std::string::npos : amp - start);
+        part.erase(0, part.find_first_not_of(' '));
+        part.erase(part.find_last_not_of(' ') + 1);
+        if (!part.empty()) out.push_back(part);
+        if (amp == std::string::npos) break;
+        start = amp + 2;
+      }
     }
   }
   return out;
@@ -82,24 +97,27 @@ TEST(Readme, EveryCommandBlockRuns) {
   EXPECT_GE(ran, 15u);
 }
 
-// The README's printed examples (a fenced block whose first line is "$ build/wrinkles ...") are what
-// the command prints now, line for line; lines with a time in ms are left out (they vary).
+// The printed examples of the README and docs/ (a fenced block whose first line is
+// "$ build/wrinkles ...") are what the command prints now, line for line; lines with a time in ms are
+// left out (they vary).
 TEST(Readme, PrintedExamplesAreWhatTheToolPrints) {
-  std::ifstream in(std::string(WRINKLES_SOURCE_DIR) + "/README.md");
   std::vector<std::pair<std::string, std::vector<std::string>>> examples;
-  std::string line;
-  bool inside = false, example = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("```", 0) == 0) {
-      inside = !inside, example = false;
-      continue;
-    }
-    if (!inside) continue;
-    if (line.rfind("$ build/wrinkles ", 0) == 0 && !example) {
-      examples.push_back({line.substr(2), {}});
-      example = true;
-    } else if (example) {
-      examples.back().second.push_back(line);
+  for (const std::filesystem::path& page : doc_pages()) {
+    std::ifstream in(page);
+    std::string line;
+    bool inside = false, example = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("```", 0) == 0) {
+        inside = !inside, example = false;
+        continue;
+      }
+      if (!inside) continue;
+      if (line.rfind("$ build/wrinkles ", 0) == 0 && !example) {
+        examples.push_back({line.substr(2), {}});
+        example = true;
+      } else if (example) {
+        examples.back().second.push_back(line);
+      }
     }
   }
   ASSERT_GE(examples.size(), 2u);

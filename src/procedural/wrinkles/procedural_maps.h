@@ -1,7 +1,7 @@
 // Procedural normal maps and masks for the built-in demo scenes (`wrinkles demo`): height fields
 // turned into tangent-space normal maps. Deterministic: the same bytes on every machine.
 //
-// Conventions (docs/conventions.md, glTF): RGB = n * 0.5 + 0.5, OpenGL green (+Y is up the image),
+// Conventions (docs/definition.md, "Normal maps"): RGB = n * 0.5 + 0.5, OpenGL green (+Y is up the image),
 // u to the right, v down the image (row 0 is v = 0).
 #pragma once
 
