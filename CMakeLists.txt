@@ -356,6 +356,7 @@ if(WRINKLES_HAVE_TOOLS)
     tools/label.cpp
     tools/rig.cpp
     tools/strain_plot.cpp
+    viewer/view_command.cpp
   )
   target_link_libraries(wrinkles_tool_commands PUBLIC wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 PRIVATE wrinkles_warnings)

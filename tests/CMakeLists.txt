@@ -92,6 +92,7 @@ if(NOT WRINKLES_HAVE_TOOLS)
 endif()
 add_executable(wrinkles_tests
   tools/composite_test.cpp
+  tools/cli_reference_test.cpp
   tools/weights_test.cpp
   gl/weights_gpu_test.cpp
   gl/texture_path_test.cpp

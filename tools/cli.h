@@ -8,8 +8,8 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
-#include <initializer_list>
 #include <map>
 #include <string>
 #include <utility>
@@ -48,22 +48,45 @@ inline std::string nearest_name(const std::string& typed, const std::vector<std:
   return best;
 }
 
+// A subcommand's one table: its name, its line in `wrinkles --help`, its usage text (what --help
+// prints), the options that take a value, the flags, and whether it takes an input file. The parser,
+// the help texts and the command-line reference (docs/cli.md, `wrinkles help --markdown`) all read it.
+struct CommandSpec {
+  const char* name;     // "weights", "rig init"
+  const char* summary;  // one line
+  const char* usage;    // the --help text
+  std::vector<const char*> values;
+  std::vector<const char*> flags;
+  bool takes_file = false;
+};
+
+// The command-line reference's section for one subcommand, in Markdown.
+inline std::string reference_markdown(const CommandSpec& spec) {
+  auto list = [](const std::vector<const char*>& names) {
+    std::string out;
+    for (const char* name : names) out += std::string(out.empty() ? "" : ", ") + "`" + name + "`";
+    return out.empty() ? std::string("none") : out;
+  };
+  std::string summary = spec.summary;
+  if (!summary.empty()) summary[0] = char(std::toupper(static_cast<unsigned char>(summary[0])));
+  return "## wrinkles " + std::string(spec.name) + "\n\n" + summary + ".\n\n```text\n" + spec.usage +
+         "```\n\nOptions that take a value: " + list(spec.values) + ". Flags: " + list(spec.flags) +
+         ". Input file: " + (spec.takes_file ? "one" : "none") + ".\n";
+}
+
 class CommandLine {
  public:
-  // `values`: options that take a value ("--time"); `flags`: options that do not ("--no-dynamic").
-  // `takes_file`: one positional input file is allowed.
-  CommandLine(const char* command, const char* usage, std::initializer_list<const char*> values,
-              std::initializer_list<const char*> flags, bool takes_file)
-      : command_(command), usage_(usage), takes_file_(takes_file) {
+  explicit CommandLine(const CommandSpec& spec)
+      : command_(spec.name), usage_(spec.usage), takes_file_(spec.takes_file) {
     app_.set_help_flag();  // --help prints the subcommand's own usage text
     app_.allow_extras(true);
     app_.add_flag("--help,-h", help_);
     names_.push_back("--help");
-    for (const char* name : values) {
+    for (const char* name : spec.values) {
       app_.add_option(name)->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
       names_.push_back(name);
     }
-    for (const char* name : flags) {
+    for (const char* name : spec.flags) {
       app_.add_flag(name)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
       names_.push_back(name);
     }

@@ -15,4 +15,15 @@ int render(int argc, char** argv);
 int demo(int argc, char** argv);
 int rig(int argc, char** argv);
 
+// Each subcommand's one table (cli.h): the parser, --help and the command-line reference read it.
+struct CommandSpec;
+const CommandSpec& demo_command();
+const CommandSpec& example_command();
+const CommandSpec& composite_command();
+const CommandSpec& inspect_command();
+const CommandSpec& weights_command();
+const CommandSpec& view_command();
+const CommandSpec& render_command();
+const CommandSpec& rig_init_command();
+
 }  // namespace wr::tools

@@ -114,11 +114,7 @@ int composite_option(const std::string& a, const char* v, CompositeOptions& o) {
 
 // The command line into `o`, the weights checked against the masks; -1 to go on, else the exit code.
 int parse_composite(int argc, char** argv, CompositeOptions& o) {
-  CommandLine cl(
-      "composite", kUsage,
-      {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits",
-       "--threads", "--rig", "--time", "--frames", "--fps", "--top-k", "--color-out", "--occlusion-out"},
-      {}, false);
+  CommandLine cl(composite_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [a, value] : cl.options())
     if (const int r = composite_option(a, value.c_str(), o); r >= 0) return r;
@@ -294,6 +290,18 @@ int composite_rig(const CompositeOptions& o) {
 }
 
 }  // namespace
+
+const CommandSpec& composite_command() {
+  static const CommandSpec spec{
+      "composite",
+      "bake a wrinkled normal map: base + stretch/compress maps, masks, weights (or a rig)",
+      kUsage,
+      {"--base", "--stretch", "--compress", "--mask", "--weights", "--out", "--blend", "--green", "--bits",
+       "--threads", "--rig", "--time", "--frames", "--fps", "--top-k", "--color-out", "--occlusion-out"},
+      {},
+      false};
+  return spec;
+}
 
 int composite(int argc, char** argv) {
   CompositeOptions o;

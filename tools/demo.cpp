@@ -242,7 +242,7 @@ struct DemoOptions {
 
 // The command line into `o`: -1 to go on, else the exit code.
 int parse_demo(int argc, char** argv, DemoOptions& o) {
-  CommandLine cl("demo", kUsage, {"--out", "--size", "--frames"}, {}, false);
+  CommandLine cl(demo_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [a, value] : cl.options()) {
     const char* v = value.c_str();
@@ -646,6 +646,14 @@ std::vector<float> frame_times(uint32_t count, float duration) {
 }
 
 }  // namespace
+
+const CommandSpec& demo_command() {
+  static const CommandSpec spec{
+      "demo", "the whole talk on two built-in scenes: frames, videos, contact sheets",
+      kUsage, {"--out", "--size", "--frames"},
+      {},     false};
+  return spec;
+}
 
 int demo(int argc, char** argv) {
   DemoOptions o;

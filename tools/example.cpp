@@ -113,20 +113,27 @@ void print_summary(const TubeMesh& tube, const Topology& topology, const std::ve
 
 }  // namespace
 
+constexpr const char* kUsage =
+    "usage: wrinkles example [--bend DEGREES] [--smoothing angle|uniform|none|vertex-index]\n"
+    "                        [--rings N] [--segments N] [--threads N] [--heatmap FILE.png]\n"
+    "Bends a built-in sleeve (a tube with a UV seam) at the elbow and prints its dynamic\n"
+    "wrinkle weights: s > 0 compress (inner elbow), s < 0 stretch (outer elbow).\n"
+    "--heatmap writes the weights unrolled in UV space, red compress, blue stretch, one band per\n"
+    "smoothing mode (angle, uniform, none, vertex-index); the UV seam runs down the middle.\n"
+    "Defaults: --bend 90 --smoothing angle --rings 64 --segments 48 --threads 2\n";
+const CommandSpec& example_command() {
+  static const CommandSpec spec{
+      "example", "dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)",
+      kUsage,    {"--heatmap", "--bend", "--smoothing", "--rings", "--segments", "--threads"},
+      {},        false};
+  return spec;
+}
+
 int example(int argc, char** argv) {
   double bend = 90.0, threads = 2.0, rings = 64.0, segments = 48.0;
   std::string heatmap;
   Smoothing smoothing = Smoothing::angle;
-  static constexpr const char* kUsage =
-      "usage: wrinkles example [--bend DEGREES] [--smoothing angle|uniform|none|vertex-index]\n"
-      "                        [--rings N] [--segments N] [--threads N] [--heatmap FILE.png]\n"
-      "Bends a built-in sleeve (a tube with a UV seam) at the elbow and prints its dynamic\n"
-      "wrinkle weights: s > 0 compress (inner elbow), s < 0 stretch (outer elbow).\n"
-      "--heatmap writes the weights unrolled in UV space, red compress, blue stretch, one band per\n"
-      "smoothing mode (angle, uniform, none, vertex-index); the UV seam runs down the middle.\n"
-      "Defaults: --bend 90 --smoothing angle --rings 64 --segments 48 --threads 2\n";
-  CommandLine cl("example", kUsage,
-                 {"--heatmap", "--bend", "--smoothing", "--rings", "--segments", "--threads"}, {}, false);
+  CommandLine cl(example_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   for (const auto& [option, text] : cl.options()) {
     const char* a = option.c_str();

@@ -127,15 +127,23 @@ std::string extension_list(const nlohmann::json& j) {
 
 }  // namespace
 
+constexpr const char* kUsage =
+    "usage: wrinkles inspect FILE.gltf|FILE.glb [--json]\n"
+    "Lists meshes and primitives (vertices, triangles, points after welding, seam vertices, degenerate and\n"
+    "sliver triangles), nodes (deformed or static), skins, morph targets, animations, images, extensions\n"
+    "and every warning. --json prints one JSON object.\n";
+const CommandSpec& inspect_command() {
+  static const CommandSpec spec{
+      "inspect",  "what a glTF file holds: meshes, points after welding, skins, animations",
+      kUsage,     {},
+      {"--json"}, true};
+  return spec;
+}
+
 int inspect(int argc, char** argv) {
   std::string file;
   bool as_json = false;
-  static constexpr const char* kUsage =
-      "usage: wrinkles inspect FILE.gltf|FILE.glb [--json]\n"
-      "Lists meshes and primitives (vertices, triangles, points after welding, seam vertices, degenerate and\n"
-      "sliver triangles), nodes (deformed or static), skins, morph targets, animations, images, extensions\n"
-      "and every warning. --json prints one JSON object.\n";
-  CommandLine cl("inspect", kUsage, {}, {"--json"}, true);
+  CommandLine cl(inspect_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   file = cl.file();
   for (const auto& option : cl.options()) as_json |= option.first == "--json";

@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <cstring>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "cli.h"
 #include "commands.h"
@@ -10,22 +12,37 @@
 
 namespace {
 
+// Every subcommand's table, in the order `wrinkles --help` and the reference list them.
+std::vector<const wr::tools::CommandSpec*> commands() {
+  using namespace wr::tools;
+  return {&demo_command(),    &example_command(), &composite_command(), &inspect_command(),
+          &weights_command(), &view_command(),    &render_command(),    &rig_init_command()};
+}
+
 void usage(FILE* out) {
+  std::fprintf(out, "usage: wrinkles <command> [options]\n\ncommands:\n");
+  for (const wr::tools::CommandSpec* c : commands()) std::fprintf(out, "  %-10s %s\n", c->name, c->summary);
+  std::fprintf(out,
+               "\nRun 'wrinkles <command> --help' for a command's options; 'wrinkles --version' prints the "
+               "version;\n'wrinkles help --markdown' prints the command-line reference.\n");
+}
+
+// The command-line reference (docs/cli.md is this output; a test checks that they agree).
+void reference(FILE* out) {
   std::fprintf(
       out,
-      "usage: wrinkles <command> [options]\n"
-      "\n"
-      "commands:\n"
-      "  demo       the whole talk on two built-in scenes: frames, videos, a contact sheet\n"
-      "  example    dynamic wrinkle weights of a built-in bent tube (a sleeve at the elbow)\n"
-      "  composite  bake a wrinkled normal map: base + stretch/compress maps, masks, weights\n"
-      "  inspect    what a glTF file holds: meshes, points after welding, skins, animations\n"
-      "  weights    per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV\n"
-      "  view       the interactive viewer: sliders per region, timeline, settings, debug views\n"
-      "  render     images of a character with wrinkles on the GPU (headless OpenGL 4.5)\n"
-      "  rig        rig init: a starter wrinkle rig for a character (regions from its morph targets)\n"
-      "\n"
-      "Run 'wrinkles <command> --help' for a command's options; 'wrinkles --version' prints the version.\n");
+      "# Command-line reference\n\n"
+      "Every subcommand of `wrinkles`, its usage text (what `wrinkles COMMAND --help` prints) and the\n"
+      "options its parser accepts. This page is the output of `wrinkles help --markdown`, made from\n"
+      "the same table each subcommand parses its command line with, and a test checks that it is.\n"
+      "An option may be given as `--name value` or `--name=value`; a mistake is one line on stderr\n"
+      "and exit code 2 (a bad input file or a failed write: 1). The guide is [tool.md](tool.md).\n\n"
+      "| command | what it does |\n|---|---|\n");
+  for (const wr::tools::CommandSpec* c : commands())
+    std::fprintf(out, "| [`%s`](#wrinkles-%s) | %s |\n", c->name,
+                 std::string(c->name) == "rig init" ? "rig-init" : c->name, c->summary);
+  for (const wr::tools::CommandSpec* c : commands())
+    std::fprintf(out, "\n%s", wr::tools::reference_markdown(*c).c_str());
 }
 
 }  // namespace
@@ -40,6 +57,10 @@ int dispatch(int argc, char** argv) {
   wr::tools::install_stop_handler();  // first thing: see interrupt.h
   const char* command = argv[1];
   wr::tools::g_program = argv[0];
+  if (!std::strcmp(command, "help") && argc == 3 && !std::strcmp(argv[2], "--markdown")) {
+    reference(stdout);
+    return 0;
+  }
   if (!std::strcmp(command, "--help") || !std::strcmp(command, "-h") || !std::strcmp(command, "help")) {
     usage(stdout);
     return 0;

@@ -34,12 +34,12 @@ constexpr const char* kUsage =
     "                       [--smoothing angle|uniform|none|vertex-index] [--no-animated] [--no-dynamic]\n"
     "                       [--gain-stretch G] [--gain-compress G] [--blend MODE] [--yaw DEG] [--pitch DEG]\n"
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
-    "                       [--no-legend] [--top-k K] [--no-layers] [--measure area|edge] [--iterations N]\n"
+    "                       [--no-legend] [--top-k K] [--no-layers] [--measure area|edge|directional] [--iterations N]\n"
     "                       [--power G] [--temporal-attack S] [--temporal-release S] [--step S]\n"
     "Renders the character on the GPU. --time writes one image to OUT.png (or OUT.jpg); --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks, region weights and colour / occlusion layers (--no-layers: off; --view color and occlusion\n"
-    "show them as composite --color-out / --occlusion-out bake them); a glTF alone shows its normal texture and the dynamic weights (use\n"
+    "show them as composite bakes its colour and occlusion layers); a glTF alone shows its normal texture and the dynamic weights (use\n"
     "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
     "smoothing (angle), yaw 35, pitch 10, 4x multisampling, every mesh node of the scene (deformed ones\n"
     "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
@@ -147,33 +147,7 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
 
 // The command line into `o`: -1 to go on, else the exit code.
 int parse_render(int argc, char** argv, RenderOptions& o) {
-  CommandLine cl("render", kUsage,
-                 {"--out",
-                  "--node",
-                  "--animation",
-                  "--time",
-                  "--fps",
-                  "--frames",
-                  "--size",
-                  "--path",
-                  "--view",
-                  "--smoothing",
-                  "--blend",
-                  "--gain-stretch",
-                  "--gain-compress",
-                  "--yaw",
-                  "--pitch",
-                  "--samples",
-                  "--texture-size",
-                  "--blur-radius",
-                  "--top-k",
-                  "--measure",
-                  "--iterations",
-                  "--power",
-                  "--temporal-attack",
-                  "--temporal-release",
-                  "--step"},
-                 {"--no-animated", "--no-dynamic", "--no-legend", "--no-layers"}, true);
+  CommandLine cl(render_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options())
@@ -348,6 +322,40 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
 }
 
 }  // namespace
+
+const CommandSpec& render_command() {
+  static const CommandSpec spec{"render",
+                                "images of a character with wrinkles on the GPU (headless OpenGL 4.5)",
+                                kUsage,
+                                {"--out",
+                                 "--node",
+                                 "--animation",
+                                 "--time",
+                                 "--fps",
+                                 "--frames",
+                                 "--size",
+                                 "--path",
+                                 "--view",
+                                 "--smoothing",
+                                 "--blend",
+                                 "--gain-stretch",
+                                 "--gain-compress",
+                                 "--yaw",
+                                 "--pitch",
+                                 "--samples",
+                                 "--texture-size",
+                                 "--blur-radius",
+                                 "--top-k",
+                                 "--measure",
+                                 "--iterations",
+                                 "--power",
+                                 "--temporal-attack",
+                                 "--temporal-release",
+                                 "--step"},
+                                {"--no-animated", "--no-dynamic", "--no-legend", "--no-layers"},
+                                true};
+  return spec;
+}
 
 int render(int argc, char** argv) {
   RenderOptions o;

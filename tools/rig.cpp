@@ -199,7 +199,7 @@ std::vector<io::Region> capture_regions(const io::CaptureTake& take) {
 }
 
 int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
-  CommandLine cl("rig init", kUsage, {"--out", "--node", "--size", "--capture", "--capture-fps"}, {}, true);
+  CommandLine cl(rig_init_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options()) {
@@ -349,6 +349,14 @@ int rig_init(int argc, char** argv) {
 }
 
 }  // namespace
+
+const CommandSpec& rig_init_command() {
+  static const CommandSpec spec{
+      "rig init", "a starter wrinkle rig for a character (regions from its morph targets)",
+      kUsage,     {"--out", "--node", "--size", "--capture", "--capture-fps"},
+      {},         true};
+  return spec;
+}
 
 int rig(int argc, char** argv) {
   if (argc >= 1 && !std::strcmp(argv[0], "init")) return rig_init(argc - 1, argv + 1);

@@ -344,13 +344,22 @@ int write_csv(const WeightsOptions& o, const std::string& csv) {
 
 }  // namespace
 
+const CommandSpec& weights_command() {
+  static const CommandSpec spec{
+      "weights",
+      "per-vertex dynamic wrinkle weights of a glTF character at a time, as CSV",
+      kUsage,
+      {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress", "--smoothing",
+       "--bias-from-color", "--threads", "--device", "--out", "--node", "--measure", "--iterations",
+       "--power", "--temporal-attack", "--temporal-release", "--step"},
+      {},
+      true};
+  return spec;
+}
+
 int weights(int argc, char** argv) {
   WeightsOptions o;
-  CommandLine cl("weights", kUsage,
-                 {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress",
-                  "--smoothing", "--bias-from-color", "--threads", "--device", "--out", "--node", "--measure",
-                  "--iterations", "--power", "--temporal-attack", "--temporal-release", "--step"},
-                 {}, true);
+  CommandLine cl(weights_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, value] : cl.options())

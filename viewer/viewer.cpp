@@ -36,6 +36,7 @@
 
 #include "args.h"
 #include "cli.h"
+#include "commands.h"
 #include "demo_scenes.h"
 #include "interrupt.h"
 #include "character_gpu.h"
@@ -47,26 +48,6 @@
 
 namespace wr::viewer {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: wrinkles view [FILE.glb|FILE.gltf|RIG.json] [--size WxH] [--time T] [--set REGION[.MAP]=VALUE]...\n"
-    "                     [--view shaded|weights|masks|seams|normals|influence|color|occlusion]\n"
-    "                     [--path geometry|compute|texture] [--no-layers] [--measure area|edge] [--iterations N]\n"
-    "                     [--power G] [--temporal-attack S] [--temporal-release S]\n"
-    "                     [--no-animated] [--no-dynamic] [--drop FILE]... [--screenshot OUT.png] [--key] [--save]\n"
-    "                     [--window-screenshot OUT.png] [--exit] [--node NAME|INDEX]...\n"
-    "Opens a window (needs a display; Xvfb works) with the character and a panel: timeline, a signed\n"
-    "slider per region (-1 stretch .. +1 compress; held, it overrides the animation; 'key' stores it\n"
-    "in the rig's curve), or for a rig with `maps` one slider per region and map (0 .. 1; --set\n"
-    "REGION.MAP=V), colour layers on/off (--no-layers), top-K, wrinkle settings, debug views, frame\n"
-    "times; 'Save rig' writes the rig back (a built-in scene's to ./wrinkles-view-scenes/)\n"
-    "(the previous file kept as RIG.json.bak). Without a file: the built-in demo scenes. Mouse: left\n"
-    "drag orbits, right drag pans, wheel zooms; Space plays/pauses; P saves a screenshot; R resets the\n"
-    "camera, F frames the character, Esc or Q quits (each scene keeps its own camera). Drop a file on\n"
-    "the window to load it. Scripted: --set and --time fix the pose, --screenshot writes the 3D view\n"
-    "(without the panel), --key stores the --set values as keys at --time in the rig's curves, --save\n"
-    "writes the rig back, --window-screenshot writes the whole window with the panel, --exit quits\n"
-    "after the first frame.\n";
 
 int fail(const std::string& message, int code = 1) { return tools::report("view", message, code); }
 
@@ -763,11 +744,7 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
 
 int view(int argc, char** argv) {
   ViewOptions o;
-  tools::CommandLine cl(
-      "view", kUsage,
-      {"--time", "--screenshot", "--window-screenshot", "--drop", "--node", "--size", "--set", "--view",
-       "--path", "--measure", "--iterations", "--power", "--temporal-attack", "--temporal-release"},
-      {"--exit", "--key", "--save", "--no-animated", "--no-dynamic", "--no-layers"}, true);
+  tools::CommandLine cl(tools::view_command());
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   o.file = cl.file();
   for (const auto& [a, text] : cl.options())
