@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Checks the shaders the build exports for other APIs (cmake/shaders.cmake), as the test suite runs it:
-#   bash scripts/check_shaders.sh BUILD/shaders WORK_DIR
+#   bash scripts/check_shaders.sh BUILD/shaders WORK_DIR COUNT
+# COUNT is how many pipeline shaders the build exports (cmake/shaders.cmake's list, which the test
+# passes): vulkan/ must hold exactly those.
 # Each self-contained pipeline shader in vulkan/ compiles with glslangValidator -V, passes spirv-val
 # and converts to HLSL with spirv-cross (the deforming ones also with -DWR_DEFORM_FLOAT, which must need
 # no Float64); the translated function library exists and names every
@@ -10,6 +12,7 @@
 set -euo pipefail
 shaders=$1
 work=$2
+expected=$3
 mkdir -p "$work"
 count=0
 floats=0
@@ -35,7 +38,7 @@ for f in "$shaders"/vulkan/*; do
   count=$((count + 1))
 done
 [ "$floats" -ge 2 ] || { echo "check_shaders: expected the deforming shaders (deform.comp, accumulate.vert...) to have the WR_DEFORM_FLOAT variant, found $floats"; exit 1; }
-[ "$count" -ge 14 ] || { echo "check_shaders: expected 14 pipeline shaders in $shaders/vulkan, found $count"; exit 1; }
+[ "$count" -eq "$expected" ] || { echo "check_shaders: the build exports $expected pipeline shaders, $shaders/vulkan holds $count"; exit 1; }
 source_dir=$(cd "$(dirname "$0")/.." && pwd)
 for fn in $(grep -o '^[a-z0-9]* wr_[a-z0-9_]*(' "$source_dir/shaders/wrinkles.glsl" | sed 's/.* \(wr_[a-z0-9_]*\)(/\1/' | sort -u); do
   for lib in "$shaders/hlsl/wrinkles.hlsl" "$shaders/msl/wrinkles.metal"; do

@@ -150,8 +150,10 @@ find_program(WRINKLES_GLSLANG glslangValidator REQUIRED)
 add_test(NAME glsl.wrinkles_library
   COMMAND ${WRINKLES_GLSLANG} -G -I${PROJECT_SOURCE_DIR}/shaders -I${PROJECT_SOURCE_DIR}/include/wrinkles
           ${PROJECT_SOURCE_DIR}/shaders/wrinkles_library.frag -o ${CMAKE_CURRENT_BINARY_DIR}/wrinkles_library_gl.spv)
+list(LENGTH WRINKLES_VULKAN_SHADERS wrinkles_vulkan_count)
 add_test(NAME shaders.vulkan_and_hlsl
-  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_shaders.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/shader_check)
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_shaders.sh ${PROJECT_BINARY_DIR}/shaders ${CMAKE_CURRENT_BINARY_DIR}/shader_check
+          ${wrinkles_vulkan_count})
 # The compute pipeline's HLSL compiled back by glslang and run on Vulkan (lavapipe) against the built-in SPIR-V and the CPU.
 if(WRINKLES_HAVE_VULKAN AND WRINKLES_COMPUTE_TRANSLATED)
   list(LENGTH WRINKLES_COMPUTE_SPIRV wrinkles_compute_count)
