@@ -232,6 +232,59 @@ TEST(Strain, TemporalWithBothTausZeroIsNoSmoothingAndPlainIsComputeWeights) {
   EXPECT_EQ(std::memcmp(w.data(), plain.data(), plain.size() * sizeof(float)), 0);
 }
 
+// A fan where a plain mean and an angle-weighted mean differ, so each option is told apart from its
+// look-alikes. Centre c = (0, 0), p1 = (1, 0), p2 = (1/2, sqrt(3)/2), p3 = (-1, 0); f0 = (c, p1, p2)
+// is equilateral (60 degrees at every corner), f1 = (c, p2, p3) has 120 degrees at c and 30 at p2
+// and p3. UVs are the positions' x, y. The frame moves p1 to (1/2, 0), halving f0: s_f0 = 1/2,
+// s_f1 = 0. Worked out on paper:
+// - area, angle: s_c = (60 * 1/2 + 120 * 0) / 180 = 1/6 (a plain mean would give 1/4), s_p1 = 1/2,
+//   s_p2 = (60 * 1/2 + 30 * 0) / 90 = 1/3, s_p3 = 0.
+// - edge: at c the edges to p1 (1 -> 1/2: 1/2), p2 and p3 (unchanged: 0), mean 1/6; at p1 the edges
+//   to c (1/2) and p2 (1 -> sqrt(3)/2: 1 - sqrt(3)/2), mean (3/2 - sqrt(3)/2) / 2.
+// - one iteration: t_f0 = (1/6 + 1/2 + 1/3) / 3 = 1/3, t_f1 = (1/6 + 1/3 + 0) / 3 = 1/6, so
+//   s_c = (60 * 1/3 + 120 * 1/6) / 180 = 2/9 (a plain mean: 1/4).
+// - directional: in f0, e1 = (1/2, 0), e2 = (1/2, sqrt(3)/2) against du, dv = (1, 0), (1/2,
+//   sqrt(3)/2): det = sqrt(3)/2, T' = e1 (|T'| = 1/2, s_u = 1/2), B' = -(1/sqrt(3)) e1 + (2/sqrt(3))
+//   e2 = (1/(2 sqrt(3)), 1), |B'| = sqrt(13/12), s_v = 1 - sqrt(13/12). At c: s_u = 1/6 and
+//   s_v = (1 - sqrt(13/12)) / 3.
+// - power 1/2 after a compress gain of 2: at c sqrt(2/6).
+// - temporal, attack 0.1 s and release 0.4 s: the rest frame (y = 0), then the fan (dt 0.05: y = 1/6
+//   (1 - e^-0.5) at c), then rest again (dt 0.1: y times e^-0.25).
+TEST(Strain, EachOptionOnAFanWhereAnglesAndPlainMeansDiffer) {
+  const float h = std::sqrt(3.0f) / 2;
+  const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0.5f, h, 0, -1, 0, 0};
+  const std::vector<float> uvs = {0, 0, 1, 0, 0.5f, h, -1, 0};
+  const std::vector<uint32_t> indices = {0, 1, 2, 0, 2, 3};
+  std::vector<float> moved = rest;
+  moved[3] = 0.5f;
+  const Topology t = test::build(indices, rest);
+  const double third = 1.0 / 3, sixth = 1.0 / 6;
+  const StrainTopology area = strain_topology(t, rest, Measure::area);
+  const std::vector<float> a = strain(t, area, moved, {});
+  const double want_area[4] = {sixth, 0.5, third, 0.0};
+  for (size_t v = 0; v < 4; ++v) EXPECT_NEAR(a[v], want_area[v], 1e-6) << "area, vertex " << v;
+  const std::vector<float> e =
+      strain(t, strain_topology(t, rest, Measure::edge), moved, {.measure = Measure::edge});
+  EXPECT_NEAR(e[0], sixth, 1e-6);
+  EXPECT_NEAR(e[1], (1.5 - std::sqrt(3.0) / 2) / 2, 1e-6);
+  const std::vector<float> i = strain(t, area, moved, {.iterations = 1});
+  EXPECT_NEAR(i[0], 2.0 / 9, 1e-6);
+  const std::vector<float> d = strain(t, strain_topology(t, rest, Measure::directional, uvs.data()), moved,
+                                      {.measure = Measure::directional});
+  EXPECT_NEAR(d[0], sixth, 1e-6);
+  EXPECT_NEAR(d[1], (1 - std::sqrt(13.0 / 12)) / 3, 1e-6);
+  EXPECT_NEAR(d[2], 0.5, 1e-6);  // p1: f0 alone
+  EXPECT_NEAR(d[3], 1 - std::sqrt(13.0 / 12), 1e-6);
+  const std::vector<float> p = strain(t, area, moved, {.power = 0.5f}, {.gain_compress = 2.0f});
+  EXPECT_NEAR(p[0], std::sqrt(2.0 / 6), 1e-6);
+  TemporalState state;
+  const StrainOptions smooth{.attack = 0.1f, .release = 0.4f};
+  strain(t, area, rest, smooth, {}, 1, &state, 0.0f);
+  const double y = sixth * (1 - std::exp(-0.5));
+  EXPECT_NEAR(strain(t, area, moved, smooth, {}, 1, &state, 0.05f)[0], y, 1e-6);
+  EXPECT_NEAR(strain(t, area, rest, smooth, {}, 1, &state, 0.1f)[0], y * std::exp(-0.25), 1e-6);
+}
+
 // Every new option gives the same bits on 1, 2 and 3 threads (a mesh large enough for several chunks).
 TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
   const TubeMesh tube = make_tube({.rings = 220, .segments = 64});
