@@ -55,6 +55,7 @@ if(NOT WRINKLES_HAVE_IO)
 endif()
 add_executable(wrinkles_io_tests
   io/png_test.cpp
+  io/strain_reference_test.cpp
   io/atomic_file_test.cpp
   io/image_test.cpp
   io/gltf_test.cpp
@@ -68,7 +69,7 @@ add_executable(wrinkles_io_tests
   io/rig_test.cpp
   io/capture_test.cpp
 )
-target_link_libraries(wrinkles_io_tests PRIVATE wrinkles::core wrinkles::io PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json
+target_link_libraries(wrinkles_io_tests PRIVATE wrinkles::core wrinkles::io wrinkles_reference PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json
   GTest::gtest_main wrinkles_warnings)
 target_compile_definitions(wrinkles_io_tests PRIVATE WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(wrinkles_io_tests PRIVATE -UNDEBUG)

@@ -96,6 +96,13 @@ ReferenceMesh make_reference_mesh(std::span<const uint32_t> indices, const float
       }
     }
   }
+  m.point.resize(vertex_count);
+  std::vector<uint32_t> point_id(vertex_count, ~0u);
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    const uint32_t r = root(parent, v);
+    if (point_id[r] == ~0u) point_id[r] = uint32_t(m.point_count++);
+    m.point[v] = point_id[r];
+  }
   const bool by_point = smoothing == Smoothing::angle || smoothing == Smoothing::uniform;
   m.group.resize(vertex_count);
   std::vector<uint32_t> id(vertex_count, ~0u);
@@ -180,6 +187,158 @@ FrameStats reference_weights(std::span<float> vertex_weights, std::span<float> f
   }
   for (size_t f = 0; f < face_weights.size(); ++f) face_weights[f] = float(face[f]);
   return stats;
+}
+
+namespace {
+
+V3 rest_of(const ReferenceMesh& m, uint32_t v) {
+  return {m.rest[3 * v], m.rest[3 * v + 1], m.rest[3 * v + 2]};
+}
+
+// Whether face f gives weights at all: finite rest area of at least FLT_MIN, and not a sliver.
+bool counts_at_rest(const ReferenceMesh& m, size_t f) {
+  const V3 a = rest_of(m, m.indices[3 * f]), b = rest_of(m, m.indices[3 * f + 1]),
+           c = rest_of(m, m.indices[3 * f + 2]);
+  const double area = 0.5 * len(cross(sub(b, a), sub(c, a)));
+  return std::isfinite(area) && area >= double(FLT_MIN) && !is_sliver(a, b, c, area);
+}
+
+// Each corner's weight in its vertex's group: the rest angle (acos), 1 for `uniform`, and for `none`
+// 1 on the corner of the vertex's first face, else 0; 0 on faces that do not count at rest.
+std::vector<double> corner_weights(const ReferenceMesh& m) {
+  std::vector<double> w(m.indices.size(), 0.0);
+  for (size_t f = 0; 3 * f < m.indices.size(); ++f) {
+    if (!counts_at_rest(m, f)) continue;
+    for (size_t c = 0; c < 3; ++c) {
+      const uint32_t v = m.indices[3 * f + c];
+      if (m.smoothing == Smoothing::none)
+        w[3 * f + c] = m.first_face[v] == f ? 1.0 : 0.0;
+      else if (m.smoothing == Smoothing::uniform)
+        w[3 * f + c] = 1.0;
+      else
+        w[3 * f + c] = corner_angle(rest_of(m, v), rest_of(m, m.indices[3 * f + (c + 1) % 3]),
+                                    rest_of(m, m.indices[3 * f + (c + 2) % 3]));
+    }
+  }
+  return w;
+}
+
+// Per vertex, sum(w * value(face)) / sum(w) over its group's corners whose face `counts` (0 where
+// none does).
+std::vector<double> group_average(const ReferenceMesh& m, const std::vector<double>& w,
+                                  const std::vector<double>& face_value, const std::vector<bool>& counts) {
+  std::vector<double> sum(m.group_count, 0.0), den(m.group_count, 0.0);
+  for (size_t k = 0; k < m.indices.size(); ++k) {
+    if (!counts[k / 3]) continue;
+    const uint32_t g = m.group[m.indices[k]];
+    sum[g] += w[k] * face_value[k / 3];
+    den[g] += w[k];
+  }
+  std::vector<double> out(m.group.size(), 0.0);
+  for (size_t v = 0; v < out.size(); ++v)
+    out[v] = den[m.group[v]] > 0 ? sum[m.group[v]] / den[m.group[v]] : 0.0;
+  return out;
+}
+
+}  // namespace
+
+void reference_strain(std::span<float> out, const ReferenceMesh& m, const float* uvs, const float* deformed,
+                      const WeightParams& params, const StrainOptions& o, std::vector<double>& state,
+                      double dt) {
+  const size_t V = m.group.size(), F = m.indices.size() / 3;
+  const size_t C = o.measure == Measure::directional ? 2 : 1;
+  std::vector<std::vector<double>> value(C);  // per channel, per vertex
+  const std::vector<double> w = corner_weights(m);
+  if (o.measure == Measure::area) {
+    std::vector<float> plain(V);
+    reference_weights(plain, {}, m, deformed, 0, {});
+    value[0].assign(plain.begin(), plain.end());
+  } else if (o.measure == Measure::edge) {
+    // Groups: points, or vertices in `vertex-index` mode; each at its lowest vertex's position.
+    const bool by_vertex = m.smoothing == Smoothing::vertex_index;
+    const size_t G = by_vertex ? V : m.point_count;
+    auto group_of = [&](uint32_t v) { return by_vertex ? v : m.point[v]; };
+    std::vector<uint32_t> rep(G, ~0u);
+    for (uint32_t v = 0; v < V; ++v) rep[group_of(v)] = std::min(rep[group_of(v)], v);
+    std::map<std::pair<uint32_t, uint32_t>, bool> edges;  // (lower group, higher group)
+    for (size_t k = 0; k < m.indices.size(); ++k) {
+      const uint32_t a = group_of(m.indices[k]), b = group_of(m.indices[k - k % 3 + (k + 1) % 3]);
+      if (a != b) edges[{std::min(a, b), std::max(a, b)}] = true;
+    }
+    std::vector<double> sum(G, 0.0), count(G, 0.0);
+    for (const auto& [e, unused] : edges) {
+      const double l = len(sub(rest_of(m, rep[e.first]), rest_of(m, rep[e.second])));
+      const double now = len(sub(load(deformed, 12, rep[e.first]), load(deformed, 12, rep[e.second])));
+      if (!(l > 0) || !std::isfinite(l) || !std::isfinite(now)) continue;
+      const double s = std::clamp((l - now) / l, -1.0, 1.0);
+      for (uint32_t g : {e.first, e.second}) sum[g] += s, count[g] += 1;
+    }
+    value[0].resize(V);
+    for (uint32_t v = 0; v < V; ++v) {
+      const uint32_t g = group_of(v);
+      value[0][v] = count[g] > 0 ? sum[g] / count[g] : 0.0;
+    }
+  } else {
+    // Per face the UV tangents T = dP/du and B = dP/dv at rest and now, from the same UVs.
+    std::vector<double> su(F, 0.0), sv(F, 0.0);
+    std::vector<bool> counts(F, false);
+    for (size_t f = 0; f < F; ++f) {
+      if (!counts_at_rest(m, f)) continue;
+      const uint32_t i0 = m.indices[3 * f], i1 = m.indices[3 * f + 1], i2 = m.indices[3 * f + 2];
+      const double du1 = double(uvs[2 * i1]) - uvs[2 * i0], dv1 = double(uvs[2 * i1 + 1]) - uvs[2 * i0 + 1];
+      const double du2 = double(uvs[2 * i2]) - uvs[2 * i0], dv2 = double(uvs[2 * i2 + 1]) - uvs[2 * i0 + 1];
+      const double det = du1 * dv2 - du2 * dv1;
+      if (!std::isfinite(det) || std::fabs(det) < 1e-30) continue;
+      // P(u, v) linear over the face: [e1 e2] = [T B] [du1 du2; dv1 dv2], so [T B] = [e1 e2] inverse.
+      auto tangents = [&](V3 p0, V3 p1, V3 p2, V3& T, V3& B) {
+        const V3 e1 = sub(p1, p0), e2 = sub(p2, p0);
+        T = {(e1.x * dv2 - e2.x * dv1) / det, (e1.y * dv2 - e2.y * dv1) / det,
+             (e1.z * dv2 - e2.z * dv1) / det};
+        B = {(e2.x * du1 - e1.x * du2) / det, (e2.y * du1 - e1.y * du2) / det,
+             (e2.z * du1 - e1.z * du2) / det};
+      };
+      V3 T, B, Tn, Bn;
+      tangents(rest_of(m, i0), rest_of(m, i1), rest_of(m, i2), T, B);
+      tangents(load(deformed, 12, i0), load(deformed, 12, i1), load(deformed, 12, i2), Tn, Bn);
+      if (!(len(T) > 0 && len(B) > 0) || !std::isfinite(len(Tn)) || !std::isfinite(len(Bn))) continue;
+      su[f] = std::clamp(1.0 - len(Tn) / len(T), -1.0, 1.0);
+      sv[f] = std::clamp(1.0 - len(Bn) / len(B), -1.0, 1.0);
+      counts[f] = true;
+    }
+    value[0] = group_average(m, w, su, counts);
+    value[1] = group_average(m, w, sv, counts);
+  }
+  // Iterations: each face the mean of its corners' values, each vertex the corner-weighted average of
+  // its group's faces (every face that counts at rest, dropped this frame or not).
+  std::vector<bool> at_rest(F);
+  for (size_t f = 0; f < F; ++f) at_rest[f] = counts_at_rest(m, f);
+  for (uint32_t n = 0; n < o.iterations; ++n)
+    for (size_t c = 0; c < C; ++c) {
+      std::vector<double> face(F);
+      for (size_t f = 0; f < F; ++f)
+        face[f] =
+            (value[c][m.indices[3 * f]] + value[c][m.indices[3 * f + 1]] + value[c][m.indices[3 * f + 2]]) /
+            3;
+      value[c] = group_average(m, w, face, at_rest);
+    }
+  const bool first = state.empty();
+  state.resize(C * V, 0.0);
+  for (size_t v = 0; v < V; ++v)
+    for (size_t c = 0; c < C; ++c) {
+      const double s = value[c][v];
+      double y = (s < 0 ? params.gain_stretch : params.gain_compress) * s;
+      y = std::copysign(std::pow(std::fabs(y), double(o.power)), y);
+      if (o.temporal()) {
+        double& prev = state[C * v + c];
+        if (!first) {
+          const double tau = std::fabs(y) > std::fabs(prev) ? o.attack : o.release;
+          y = prev + (tau > 0 ? 1 - std::exp(-dt / tau) : 1.0) * (y - prev);
+        }
+        prev = y;
+      }
+      const double bias = params.bias ? params.bias[v] : 0.0;
+      out[C * v + c] = float(std::clamp(y + bias, -1.0, 1.0));
+    }
 }
 
 }  // namespace wr

@@ -1,5 +1,5 @@
-// The naive reference: the talk done literally, used as the oracle in tests and as the baseline in
-// wrinkles_bench. Per frame it recomputes both triangle areas and the corner angles (acos), scatters
+// The naive reference: the talk done literally (and the options beyond it, reference_strain), used as
+// the oracle in tests and as the baseline in wrinkles_bench. Per frame it recomputes both triangle areas and the corner angles (acos), scatters
 // weight * angle into an accumulator and angle into a counter per point (the additive-blend target of
 // the talk's geometry shader), then divides. Double precision throughout. It shares nothing with the
 // optimised path but the headers' enums and finish_weight(): its point ids come from an ordered map
@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "wrinkles/strain.h"
 #include "wrinkles/topology.h"
 #include "wrinkles/weights.h"
 
@@ -21,7 +22,8 @@ struct ReferenceMesh {
   std::vector<double> rest;          // 3 per vertex
   std::vector<uint32_t> group;       // per vertex: the group its corners accumulate into
   std::vector<uint32_t> first_face;  // `none` mode: first non-degenerate face using the vertex
-  size_t group_count = 0;
+  std::vector<uint32_t> point;       // per vertex: its point (by rest position), whatever the mode
+  size_t group_count = 0, point_count = 0;
   Smoothing smoothing = Smoothing::angle;
 };
 
@@ -36,5 +38,14 @@ ReferenceMesh make_reference_mesh(std::span<const uint32_t> indices, const float
 FrameStats reference_weights(std::span<float> vertex_weights, std::span<float> face_weights,
                              const ReferenceMesh& mesh, const float* deformed, size_t stride,
                              const WeightParams& params);
+
+// The options beyond the talk, literally and in double (the definition's "Beyond the talk"): the
+// area, edge or directional measure, `iterations` rounds of face mean and corner-weighted average,
+// the gains, the power, temporal smoothing (`state` holds y per value; empty starts a history) and
+// the bias, then the clamp. `uvs` (2 per vertex) is read by the directional measure only; `out` has
+// one value per vertex, or (s_u, s_v) per vertex for directional.
+void reference_strain(std::span<float> out, const ReferenceMesh& mesh, const float* uvs,
+                      const float* deformed, const WeightParams& params, const StrainOptions& options,
+                      std::vector<double>& state, double dt);
 
 }  // namespace wr
