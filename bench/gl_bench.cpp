@@ -200,7 +200,7 @@ void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
   state.counters["vertices"] = double(s->mesh.vertex_count());
   double deform = 0, weights = 0;
   for (auto _ : state) {
-    s->renderer.update_weights(s->mesh, {.path = path});
+    check(s->renderer.update_weights(s->mesh, {.path = path}));
     const gl::Timings& t = s->renderer.timings();
     state.SetIterationTime((t.deform_ms + t.weights_ms) * 1e-3);
     deform += t.deform_ms, weights += t.weights_ms;
@@ -213,7 +213,7 @@ void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
 void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left half, 2 everywhere
   Scene* s = scene_for(100000);                            // the context, textures and target
   gl::GpuMesh& mesh = cloth_for(size_t(state.range(0)))->mesh;
-  s->renderer.update_weights(mesh, {.path = gl::WeightPath::compute});
+  check(s->renderer.update_weights(mesh, {.path = gl::WeightPath::compute}));
   gl::Material with;
   with.base = &s->base, with.maps = &s->maps;
   with.masks = wrinkles == 2 ? &s->full_mask : &s->mask, with.mask_count = 1;
@@ -271,7 +271,7 @@ void BM_vk_vs_gl_compute(benchmark::State& state) {
     const auto t0 = clock::now();
     check(mesh.update(bent.data(), 0, {}));
     const auto t1 = clock::now();
-    s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute});
+    check(s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute}));
     glFinish();
     const auto t2 = clock::now();
     check(deforming.update(pose, {}));

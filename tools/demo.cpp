@@ -204,10 +204,14 @@ void render(gl::Renderer& renderer, Scene& s, float time, const Look& look, gl::
   io::Pose pose;
   io::evaluate_pose(s.character.scene, look.animation >= 0 ? look.animation : s.animation, time, pose);
   s.gpu.set_pose(s.character, pose);
-  s.gpu.update_weights(renderer, {.path = look.path,
-                                  .gain_stretch = s.character.gain_stretch,
-                                  .gain_compress = s.character.gain_compress,
-                                  .strain = look.strain});
+  // The demo's looks run options on the compute path only, so a refusal is a bug in a look: said,
+  // and the frame keeps the weights it had (the demo's tests check every panel's weights).
+  if (Status refused = s.gpu.update_weights(renderer, {.path = look.path,
+                                                       .gain_stretch = s.character.gain_stretch,
+                                                       .gain_compress = s.character.gain_compress,
+                                                       .strain = look.strain});
+      !refused)
+    std::fprintf(stderr, "wrinkles demo: %s\n", refused.message.c_str());
   if (look.vertex_weights) {  // the host's way in: the mesh's weights buffer (immutable storage), copied
                               // into from a buffer of ours before the draw reads it
     const GLsizeiptr bytes = GLsizeiptr(look.vertex_weights->size() * sizeof(float));

@@ -268,14 +268,16 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
         io::character_pose(character, animation, t, pose);
         g.gpu.set_pose(character, pose);
         settings.dt = simulating ? t - simulated : 0.0f;
-        g.gpu.update_weights(g.renderer, settings);
+        if (Status refused = g.gpu.update_weights(g.renderer, settings); !refused)
+          return fail(refused.message, 2);
         simulated = t, simulating = true;
       }
     }
     io::character_pose(character, animation, times[i], pose);
     g.gpu.set_pose(character, pose);
     settings.dt = simulating ? times[i] - simulated : 0.0f;
-    g.gpu.update_weights(g.renderer, settings);
+    if (Status refused = g.gpu.update_weights(g.renderer, settings); !refused)
+      return fail(refused.message, 2);
     simulated = times[i], simulating = true;
     gl::Material material = g.gpu.material(character, pose, times[i]);
     material.animated = o.animated;

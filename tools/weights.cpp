@@ -302,7 +302,8 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
       io::evaluate_pose(scene, animation, t, at);
       mesh.set_pose(gl::skin_pose(io::skinning_pose(scene, node, at)), at.morph[size_t(node)]);
       settings.dt = t - previous, previous = t;
-      g.renderer.update_weights(mesh, settings);
+      if (Status refused = g.renderer.update_weights(mesh, settings); !refused)
+        return fail("--device " + o.device + ": " + refused.message, 2);
     }
     g.renderer.read_vertex_weights(mesh, weights);
     if (!g.context->check_errors("computing weights"))

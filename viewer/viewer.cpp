@@ -309,11 +309,17 @@ class App {
       for (auto& part : s.gpu.parts) part->mesh.reset_temporal();
     dt = std::max(dt, 0.0f);
     last_weights_time = time;
-    s.gpu.update_weights(renderer, {.path = settings.path,
-                                    .gain_stretch = settings.gain_stretch,
-                                    .gain_compress = settings.gain_compress,
-                                    .strain = settings.strain,
-                                    .dt = dt});
+    gl::WeightSettings weights{.path = settings.path,
+                               .gain_stretch = settings.gain_stretch,
+                               .gain_compress = settings.gain_compress,
+                               .strain = settings.strain,
+                               .dt = dt};
+    // Options this path cannot run: the panel says so ("shown as the plain area frame") and the
+    // plain frame is what is shown.
+    if (!s.gpu.update_weights(renderer, weights)) {
+      weights.strain = {};
+      if (Status e = s.gpu.update_weights(renderer, weights); !e) error = e.message;
+    }
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();

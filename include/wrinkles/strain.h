@@ -155,16 +155,16 @@ struct StrainFrameState {
   float* out = nullptr;
   size_t channels = 1;
   bool plain = false;                  // every option at its default: the weights' tasks write `out` directly
-  bool mismatch = false;               // options.measure is not the strain topology's: every weight 0
   bool smooth = false, first = false;  // temporal smoothing this frame; its first frame
 };
 }  // namespace detail
 
-// One frame.
+// One frame. A caller's mistake (options of another measure or out of range, `out` or the scratch
+// of another size, no TemporalState for temporal smoothing) stops the program with a message naming
+// the rule, in every build type, as compute_weights does.
 //   out:      vertex_count * strain.channels() floats: s_v, or (s_u, s_v) per vertex for
 //             `directional`, in the caller's vertex order.
-//   options:  its measure must be strain.measure() (else every weight is 0 and the stats say so via
-//             skipped_faces = face count); validate() it first.
+//   options:  valid (validate() says what is wrong) and of the measure strain was built for.
 //   temporal: the state of this instance (required when options.temporal(): null then stops the
 //             program with a message; else unused), dt the seconds since its last frame (the first
 //             frame ignores it).

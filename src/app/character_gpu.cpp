@@ -109,12 +109,14 @@ void CharacterGpu::set_pose(const io::Character& c, const io::Pose& pose) {
   }
 }
 
-void CharacterGpu::update_weights(Renderer& renderer, const WeightSettings& settings) {
+Status CharacterGpu::update_weights(Renderer& renderer, const WeightSettings& settings) {
   timings.deform_ms = timings.weights_ms = 0;
   for (const std::unique_ptr<Part>& p : parts) {
-    renderer.update_weights(p->mesh, settings);
-    timings.deform_ms += renderer.timings().deform_ms, timings.weights_ms += renderer.timings().weights_ms;
+    if (Status refused = renderer.update_weights(p->mesh, settings); !refused) return refused;
+    timings.deform_ms += renderer.timings().deform_ms;
+    timings.weights_ms += renderer.timings().weights_ms;
   }
+  return {};
 }
 
 Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, float time, int top_k) const {

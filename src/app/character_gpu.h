@@ -43,7 +43,7 @@ struct CharacterGpu {
   // The pose of this frame for every part (joint matrices, root scale, morph weights, display).
   void set_pose(const io::Character& character, const io::Pose& pose);
   // Deforms every part and computes the dynamic weights of the deformed ones.
-  void update_weights(Renderer& renderer, const WeightSettings& settings);
+  Status update_weights(Renderer& renderer, const WeightSettings& settings);  // every part; the first refusal
   // The material at `time`: the wrinkle maps, masks, layers and the rig's weights of every region and
   // map (io::slot_weights; top_k >= 0 overrides the rig's), and the dynamic weight's two maps (the
   // base map and the per-part switches are set by draw()).

@@ -288,11 +288,13 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
   WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
              "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
   WR_REQUIRE(!options.temporal() || temporal != nullptr, "temporal smoothing needs a TemporalState");
+  WR_REQUIRE(options.measure == strain.measure(),
+             "options.measure is not the measure the strain topology was built for");
+  WR_REQUIRE(out.size() == strain.vertex_count() * C, "out must hold vertex_count() * channels() floats");
+  WR_REQUIRE(validate(options).ok(), "the options are out of range (validate() names the problem)");
   StrainTasks tasks;
   detail::StrainFrameState& f = tasks.frame_;
   f = {&topology, &strain, deformed, stride, params, options, &scratch, temporal, dt, out.data(), C};
-  f.mismatch = options.measure != strain.measure() || out.size() != strain.vertex_count() * C;
-  if (f.mismatch) return tasks;
   if (temporal && !options.temporal()) temporal->reset();  // a frame without smoothing ends the history
   f.plain = options.plain();
   f.smooth = options.temporal() && temporal;
@@ -311,7 +313,7 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
 }
 
 size_t StrainTasks::measure_stages() const {
-  if (frame_.mismatch || !frame_.topology) return 0;
+  if (!frame_.topology) return 0;
   return frame_.plain || frame_.options.measure == Measure::area ? 3 : 2;
 }
 
@@ -405,11 +407,6 @@ FrameStats StrainTasks::finish() const {
   const detail::StrainFrameState& f = frame_;
   WR_REQUIRE(f.topology != nullptr, "finish() of tasks that begin_strain did not make");
   FrameStats stats;
-  if (f.mismatch) {
-    std::fill(f.out, f.out + f.strain->vertex_count() * f.channels, 0.0f);
-    stats.skipped_faces = f.topology->face_count();
-    return stats;
-  }
   if (f.plain || f.options.measure == Measure::area) {
     stats = f.scratch->weight_stats_;
   } else {

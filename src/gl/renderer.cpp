@@ -262,8 +262,9 @@ void Renderer::run_texture_path(GpuMesh& mesh, const WeightSettings& settings) {
   glBindTextureUnit(unit(WR_TEX_SMOOTHED), mesh.smoothed_texture_);
 }
 
-void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
-  const bool strain = !settings.strain.plain() && supports(mesh, settings).ok();
+Status Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
+  if (Status refused = supports(mesh, settings); !refused) return refused;
+  const bool strain = !settings.strain.plain();
   set_params(mesh, settings, strain);
   const detail::StateGuard guard(options_.first_texture_unit);
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
@@ -317,6 +318,7 @@ void Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   // The host may read the deformed and weight buffers next, by any means (GpuMesh's *_buffer()).
   glMemoryBarrier(GL_ALL_BARRIER_BITS);
   timings_.weights_ms = end_timer();
+  return {};
 }
 
 // The beyond-the-talk passes in its order (strain.h): the measure's point weights (the area gather with

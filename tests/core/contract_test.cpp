@@ -102,5 +102,27 @@ TEST(Contract, AStrainScratchOfAnotherTopologyStops) {
                "strain topology was built for another topology");
 }
 
+// Options of another measure than the strain topology's, out of range, or an output of another size
+// are the caller's mistakes too: they stop, as compute_weights' do (once they gave zeros).
+TEST(Contract, StrainOptionsOfAnotherMeasureOrOutOfRangeStop) {
+  const Mesh m = make_mesh(6, 6, 0);
+  StrainTopology edge;
+  ASSERT_TRUE(build_strain(edge, m.topology, m.tube.positions.data(), 0, nullptr, Measure::edge));
+  StrainScratch scratch(m.topology, edge, 1);
+  std::vector<float> out(m.topology.vertex_count()), short_out(m.topology.vertex_count() - 1);
+  EXPECT_DEATH(compute_strain(out, m.topology, edge, m.tube.positions.data(), 0, {},
+                              {.measure = Measure::area}, scratch, nullptr, 0.0f),
+               "options.measure is not the measure the strain topology was built for");
+  EXPECT_DEATH(compute_strain(out, m.topology, edge, m.tube.positions.data(), 0, {},
+                              {.measure = Measure::edge, .power = -1.0f}, scratch, nullptr, 0.0f),
+               "the options are out of range");
+  EXPECT_DEATH(compute_strain(short_out, m.topology, edge, m.tube.positions.data(), 0, {},
+                              {.measure = Measure::edge}, scratch, nullptr, 0.0f),
+               "out must hold vertex_count");
+  EXPECT_DEATH(begin_strain(out, m.topology, edge, m.tube.positions.data(), 0, {},
+                            {.measure = Measure::directional}, scratch, nullptr, 0.0f),
+               "options.measure is not the measure the strain topology was built for");
+}
+
 }  // namespace
 }  // namespace wr

@@ -202,12 +202,7 @@ TEST(StrainTasks, StagesFollowTheOptions) {
       begin_strain(out, c.topology, area, c.bent.data(), 0, {}, {}, area_scratch, nullptr, 0);
   EXPECT_EQ(plain.stage_count(), 3u);
   EXPECT_EQ(plain.task_count(2), 1u);
-  // A measure that is not the strain topology's: no stage, and finish() writes zeros.
-  const StrainTasks wrong = begin_strain(out, c.topology, area, c.bent.data(), 0, {},
-                                         {.measure = Measure::edge}, area_scratch, nullptr, 0);
-  EXPECT_EQ(wrong.stage_count(), 0u);
-  EXPECT_EQ(wrong.finish().skipped_faces, c.topology.face_count());
-  EXPECT_EQ(out, std::vector<float>(out.size(), 0.0f));
+  // A measure that is not the strain topology's stops (Contract.StrainOptionsOfAnotherMeasureOrOutOfRangeStop).
 }
 
 TEST(WeightTasks, EmptyTopologyHasNoTasks) {

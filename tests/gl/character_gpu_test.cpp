@@ -26,7 +26,7 @@ TEST_F(CharacterOnGpu, EveryPartUploadsAndTheDeformedOnesWeighLikeTheCpu) {
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, 0.5f, pose);
   gpu.set_pose(c, pose);
-  gpu.update_weights(*renderer_, {.path = WeightPath::compute});
+  EXPECT_EQ(gpu.update_weights(*renderer_, {.path = WeightPath::compute}).message, "");
   size_t deformed = 0;
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const io::CharacterPart& part = c.parts[i];

@@ -69,7 +69,7 @@ TEST_F(GlContract, RendererLeavesTheHostsStateAsItFoundIt) {
   ASSERT_EQ(before.draw_fbo, GLint(fbo));
 
   for (const auto& [path, name] : kWeightPathNames) {
-    renderer_->update_weights(inst.gpu, {.path = path});
+    EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = path}).message, "");
     std::vector<float> w;
     renderer_->read_vertex_weights(inst.gpu, w);
     EXPECT_TRUE(State::read() == before)

@@ -227,7 +227,7 @@ class HostState {
 Outputs run_library(Renderer& renderer, Instance& inst) {
   Outputs out;
   for (const auto& [path, name] : kWeightPathNames) {
-    renderer.update_weights(inst.gpu, {.path = path});
+    EXPECT_EQ(renderer.update_weights(inst.gpu, {.path = path}).message, "");
     renderer.read_vertex_weights(inst.gpu, out.weights.emplace_back());
   }
   RenderTarget target;
@@ -295,7 +295,7 @@ TEST_F(GlHostState, TheHostReadsTheWeightAndDeformedBuffersDirectly) {
   inst.load(asset("sleeve.glb"));
   io::Pose pose;
   inst.pose(0, 1.0f, pose);
-  renderer_->update_weights(inst.gpu, {.path = WeightPath::compute});
+  EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = WeightPath::compute}).message, "");
   const size_t V = inst.gpu.vertex_count();
   ASSERT_NE(inst.gpu.vertex_weights_buffer(), 0u);
   std::vector<float> direct(V), deformed(4 * 3 * V);

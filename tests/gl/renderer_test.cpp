@@ -77,7 +77,7 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, 1.0f, pose);
   gpu.set_pose(c, pose);
-  gpu.update_weights(renderer, {.path = path});
+  EXPECT_EQ(gpu.update_weights(renderer, {.path = path}).message, "");
   Material m = gpu.material(c, pose, 1.0f);
   m.animated = animated, m.dynamic = dynamic;
   DrawDesc desc;
@@ -158,7 +158,7 @@ std::vector<uint8_t> draw_character(Renderer& renderer, const std::string& path,
   io::Pose pose;
   io::evaluate_pose(c.scene, 0, time, pose);
   gpu.set_pose(c, pose);
-  gpu.update_weights(renderer, {});
+  EXPECT_EQ(gpu.update_weights(renderer, {}).message, "");
   if (frame) {
     float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
     expand_bounds(c, pose, lo, hi);
@@ -348,8 +348,9 @@ std::vector<uint8_t> draw_quad(Renderer& renderer, Quad& quad, const Material& m
 
 TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
   Quad quad;
-  renderer_->update_weights(quad.mesh, {});  // the deformation pass: the draw reads its output
-  for (const uint32_t K : {3u, 8u})          // MetaHuman's three; the most the renderer takes
+  EXPECT_EQ(renderer_->update_weights(quad.mesh, {}).message,
+            "");                     // the deformation pass: the draw reads its output
+  for (const uint32_t K : {3u, 8u})  // MetaHuman's three; the most the renderer takes
     for (const Blend blend : {Blend::whiteout, Blend::rnm, Blend::linear}) {
       SCOPED_TRACE(std::to_string(K) + " maps");
       KMapRig rig(K);
@@ -418,7 +419,7 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
   m.color_layers = &color_layers, m.color_variants = 0b101;
   m.occlusion_layers = &occlusion_layers, m.occlusion_variants = 0b010;
   Quad quad;
-  renderer_->update_weights(quad.mesh, {});
+  EXPECT_EQ(renderer_->update_weights(quad.mesh, {}).message, "");
   const std::vector<ImageView> mask_views = rig.views(rig.mask_images);
   struct Case {
     View view;
@@ -469,7 +470,7 @@ TEST_F(Rendering, DirectionalRolesTakeTheirShareOffTheCompressMap) {
   ASSERT_EQ(inst.gpu.upload_strain(strain).message, "");
   io::Pose pose;
   inst.pose(0, 1.0f, pose);
-  renderer_->update_weights(inst.gpu, {.strain = {.measure = Measure::directional}});
+  EXPECT_EQ(renderer_->update_weights(inst.gpu, {.strain = {.measure = Measure::directional}}).message, "");
   std::vector<float> w;
   renderer_->read_vertex_weights(inst.gpu, w);
   ASSERT_EQ(w.size(), 2 * inst.mesh.vertex_count());

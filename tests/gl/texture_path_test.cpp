@@ -19,9 +19,13 @@ TEST_F(TexturePath, DiffersFromVertexSmoothingAtTheSeamAndAgreesAwayFromIt) {
   io::Pose pose;
   inst.pose(0, 1.0f, pose);  // full bend
   std::vector<float> angle, texture;
-  renderer_->update_weights(inst.gpu, {.path = WeightPath::compute});
+  EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = WeightPath::compute}).message, "");
   renderer_->read_vertex_weights(inst.gpu, angle);
-  renderer_->update_weights(inst.gpu, {.path = WeightPath::texture, .texture_size = 256, .blur_radius = 4});
+  EXPECT_EQ(
+      renderer_
+          ->update_weights(inst.gpu, {.path = WeightPath::texture, .texture_size = 256, .blur_radius = 4})
+          .message,
+      "");
   renderer_->read_vertex_weights(inst.gpu, texture);
   const std::vector<float>& uv = inst.data.uv;
   const std::span<const uint32_t> point = inst.topology.point_ids();

@@ -39,7 +39,8 @@ std::array<int, 3> centre_normal(Renderer& renderer, Quad& quad, const Texture& 
   m.animated = m.dynamic = false;
   DrawDesc desc;
   desc.view = View::normals;
-  renderer.update_weights(quad.mesh, {});  // the deformation pass: the draw reads its output
+  EXPECT_EQ(renderer.update_weights(quad.mesh, {}).message,
+            "");  // the deformation pass: the draw reads its output
   renderer.draw(quad.mesh, m, desc, target);
   std::vector<uint8_t> rgba;
   target.read_rgba8(rgba);

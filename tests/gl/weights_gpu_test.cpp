@@ -43,8 +43,11 @@ void compare(Renderer& renderer, const Case& c, Smoothing smoothing, WeightPath 
   io::Pose pose;
   inst.pose(0, c.time, pose);
   const std::vector<float> cpu = inst.cpu_weights(pose, gain_stretch, gain_compress);
-  renderer.update_weights(inst.gpu,
-                          {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress});
+  ASSERT_EQ(renderer
+                .update_weights(inst.gpu,
+                                {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress})
+                .message,
+            "");
   std::vector<float> gpu;
   renderer.read_vertex_weights(inst.gpu, gpu);
   ASSERT_EQ(gpu.size(), cpu.size());
@@ -92,7 +95,7 @@ TEST_F(GpuWeights, FaceWeightsMatchTheCpuCore) {
     io::concatenate(per_primitive, deformed);
     WeightScratch scratch(inst.topology, 1);
     compute_weights(vertex, cpu, inst.topology, deformed.data(), 0, {}, scratch);
-    renderer_->update_weights(inst.gpu, {.path = WeightPath::compute});
+    EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = WeightPath::compute}).message, "");
     std::vector<float> gpu;
     renderer_->read_face_weights(inst.gpu, gpu);
     ASSERT_EQ(gpu.size(), cpu.size());
@@ -120,7 +123,7 @@ TEST_F(GpuWeights, SliverContributesNothingOnEveryPath) {
   io::Pose pose;
   inst.pose(0, 1.04f, pose);
   for (WeightPath path : {WeightPath::geometry, WeightPath::compute}) {
-    renderer_->update_weights(inst.gpu, {.path = path});
+    EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = path}).message, "");
     std::vector<float> w;
     renderer_->read_vertex_weights(inst.gpu, w);
     EXPECT_EQ(w.at(apex), 0.0f) << to_string(path);
@@ -142,7 +145,7 @@ TEST_F(GpuWeights, RestPoseGivesZeroOnEveryPath) {
   io::Pose pose;
   inst.pose(-1, 0, pose);  // the file's own pose: the bind pose
   for (WeightPath path : {WeightPath::geometry, WeightPath::compute, WeightPath::texture}) {
-    renderer_->update_weights(inst.gpu, {.path = path});
+    EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = path}).message, "");
     std::vector<float> w;
     renderer_->read_vertex_weights(inst.gpu, w);
     EXPECT_LE(max_abs(w), 1e-6f) << to_string(path);
@@ -161,7 +164,7 @@ TEST_F(GpuWeights, GeneratedStripWithBiasMatchesPaper) {
     inst.load(path);
     io::Pose pose;
     inst.pose(0, 0.5f, pose);
-    renderer_->update_weights(inst.gpu, {.path = p});
+    EXPECT_EQ(renderer_->update_weights(inst.gpu, {.path = p}).message, "");
     std::vector<float> w;
     renderer_->read_vertex_weights(inst.gpu, w);
     const float expected[6] = {0, 0, -0.25f, -0.25f, -0.5f, -0.5f};
@@ -222,7 +225,7 @@ TEST_F(GpuWeights, ExtremeScalesMatchTheCpuWithoutFloat64) {
     // area formula as the compute path): not understood yet, so only its large-scale case is held here.
     for (WeightPath path : {WeightPath::compute, WeightPath::geometry}) {
       if (path == WeightPath::geometry && scale < 1.0f) continue;
-      renderer_->update_weights(gpu, {.path = path});
+      EXPECT_EQ(renderer_->update_weights(gpu, {.path = path}).message, "");
       std::vector<float> w;
       renderer_->read_vertex_weights(gpu, w);
       size_t where = 0;
@@ -283,7 +286,7 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
                          o, scratch, &state, frame ? dt : 0.0f);
           WeightSettings s = settings;
           s.dt = frame ? dt : 0.0f;
-          renderer_->update_weights(inst.gpu, s);
+          EXPECT_EQ(renderer_->update_weights(inst.gpu, s).message, "");
           renderer_->read_vertex_weights(inst.gpu, gpu);
           ASSERT_EQ(gpu.size(), cpu.size());
           worst = std::max(worst, max_difference(cpu, gpu));
@@ -306,6 +309,13 @@ TEST_F(GpuWeights, BeyondTheTalkOptionsMatchTheCpuCoreWithin1e5) {
             Result::unsupported);  // no edges uploaded
   EXPECT_EQ(Renderer::supports(inst.gpu, {.strain = {.measure = Measure::directional}}).code,
             Result::unsupported);  // no UV data
+  // update_weights refuses them with the same reason and runs nothing (no silent plain frame).
+  const Status refused =
+      renderer_->update_weights(inst.gpu, {.path = WeightPath::geometry, .strain = {.iterations = 1}});
+  EXPECT_EQ(refused.code, Result::unsupported);
+  EXPECT_EQ(
+      refused.message,
+      Renderer::supports(inst.gpu, {.path = WeightPath::geometry, .strain = {.iterations = 1}}).message);
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ TEST(Window, RendererRunsInAGlfwWindowAndMatchesTheCpu) {
   inst.load(asset("sleeve.glb"));
   io::Pose pose;
   inst.pose(0, 1.0f, pose);
-  renderer.update_weights(inst.gpu, {.path = WeightPath::compute});
+  EXPECT_EQ(renderer.update_weights(inst.gpu, {.path = WeightPath::compute}).message, "");
   std::vector<float> gpu;
   renderer.read_vertex_weights(inst.gpu, gpu);
   const std::vector<float> cpu = inst.cpu_weights(pose);

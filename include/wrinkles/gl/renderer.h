@@ -166,11 +166,11 @@ class Renderer {
   const RendererOptions& options() const { return options_; }
   // Ok when update_weights runs `settings` as asked on `mesh`, else Result::unsupported and why: the
   // beyond-the-talk options run on the compute path only, `edge` and `directional` need the mesh's upload_strain.
-  // update_weights runs an unsupported strain as the plain `area` frame.
   static Status supports(const GpuMesh& mesh, const WeightSettings& settings);
   // Deforms the mesh at its current pose and runs `settings.path`: after this, draw() shades with
-  // these weights and read_vertex_weights() reads them.
-  void update_weights(GpuMesh& mesh, const WeightSettings& settings);
+  // these weights and read_vertex_weights() reads them. Settings it does not support (supports()) are
+  // refused with its Result::unsupported and reason, and nothing runs: never a silent fallback.
+  Status update_weights(GpuMesh& mesh, const WeightSettings& settings);
   // The finished per-vertex weights s_v of the last update, in vertex order (for the texture path:
   // the blurred raster sampled at each vertex's UV); for the directional measure (s_u, s_v) per
   // vertex, interleaved.
