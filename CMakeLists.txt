@@ -244,6 +244,7 @@ if(WRINKLES_HAVE_GL)
     src/gl/camera.cpp
     src/gl/blur_taps.cpp
     src/gl/window.cpp
+    src/gl/shader_include.cpp
     ${WRINKLES_EMBEDDED_SHADERS}
   )
   add_library(wrinkles::gl ALIAS wrinkles_gl)

@@ -4,14 +4,18 @@
 # under share/wrinkles/shaders/; tests/CMakeLists.txt checks them (scripts/check_shaders.sh).
 set(WRINKLES_SHADER_OUT ${CMAKE_CURRENT_BINARY_DIR}/shaders)
 set(WRINKLES_SHADER_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl;${CMAKE_CURRENT_SOURCE_DIR}/shaders;${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles;${CMAKE_CURRENT_SOURCE_DIR}/include/wrinkles/gl")
+# The GL layer's own include expander (src/gl/shader_include.cpp), as a build tool: one expander for
+# the shaders the GL layer compiles and the ones exported here. It needs no GL; in a cross build it
+# runs through CMAKE_CROSSCOMPILING_EMULATOR (the aarch64 toolchain's qemu).
+add_executable(wrinkles_expand_shader src/gl/expand_shader_main.cpp src/gl/shader_include.cpp)
+target_compile_features(wrinkles_expand_shader PRIVATE cxx_std_20)
 set(WRINKLES_VULKAN_SHADERS "")
 foreach(shader IN LISTS WRINKLES_PIPELINE_SHADERS)
   get_filename_component(name ${shader} NAME)
   set(out ${WRINKLES_SHADER_OUT}/vulkan/${name})
   add_custom_command(OUTPUT ${out}
-    COMMAND ${CMAKE_COMMAND} -DIN=${shader} -DOUT=${out} "-DDIRS=${WRINKLES_SHADER_DIRS}"
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expand_shader.cmake
-    DEPENDS ${shader} ${WRINKLES_PIPELINE_INCLUDES} ${WRINKLES_SHADER_LIBRARY} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expand_shader.cmake
+    COMMAND wrinkles_expand_shader ${shader} ${out} ${WRINKLES_SHADER_DIRS}
+    DEPENDS ${shader} ${WRINKLES_PIPELINE_INCLUDES} ${WRINKLES_SHADER_LIBRARY} wrinkles_expand_shader
     VERBATIM)
   list(APPEND WRINKLES_VULKAN_SHADERS ${out})
 endforeach()

@@ -104,6 +104,7 @@ add_executable(wrinkles_tests
   gl/mesh_test.cpp
   gl/camera_test.cpp
   gl/blur_taps_test.cpp
+  gl/shader_include_test.cpp
   gl/context_test.cpp
   gl/render_target_test.cpp
   gl/character_gpu_test.cpp

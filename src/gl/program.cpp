@@ -5,6 +5,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "shader_include.h"
 #include "shader_sources.h"
 
 namespace wr::gl {
@@ -24,49 +25,6 @@ GLenum stage_of(const char* file) {
   if (!std::strcmp(dot, ".frag")) return GL_FRAGMENT_SHADER;
   if (!std::strcmp(dot, ".comp")) return GL_COMPUTE_SHADER;
   return 0;
-}
-
-bool expand(const std::string& name, const std::string& text, std::string& out,
-            std::vector<std::string>& files, std::vector<std::string>& included, std::string& error,
-            int depth) {
-  const int index = int(files.size());
-  files.push_back(name);
-  std::istringstream in(text);
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    size_t p = line.find_first_not_of(" \t");
-    if (p != std::string::npos && line.compare(p, 8, "#include") == 0) {
-      const size_t open = line.find('"', p),
-                   close = open == std::string::npos ? open : line.find('"', open + 1);
-      if (close == std::string::npos) {
-        error = name + ":" + std::to_string(number) + ": malformed #include";
-        return false;
-      }
-      const std::string file = line.substr(open + 1, close - open - 1);
-      const char* body = detail::find_shader_file(file.c_str());
-      if (!body || depth > 16) {
-        error = name + ":" + std::to_string(number) + ": cannot include \"" + file + "\"";
-        return false;
-      }
-      bool seen = false;
-      for (const std::string& f : included) seen |= f == file;
-      if (!seen) {
-        included.push_back(file);
-        out += "#line 1 " + std::to_string(files.size()) + "\n";
-        if (!expand(file, body, out, files, included, error, depth + 1)) return false;
-      }
-      out += "#line " + std::to_string(number + 1) + " " + std::to_string(index) + "\n";
-      continue;
-    }
-    out += line;
-    out += '\n';
-    // #version must come first; right after it, say which source string this is.
-    if (p != std::string::npos && line.compare(p, 8, "#version") == 0)
-      out += "#line " + std::to_string(number + 1) + " " + std::to_string(index) + "\n";
-  }
-  return true;
 }
 
 std::string compile(GLuint& shader, GLenum stage, const std::string& name, const std::string& text) {
@@ -93,11 +51,14 @@ std::string compile(GLuint& shader, GLenum stage, const std::string& name, const
 
 Status expand_includes(const std::string& name, const std::string& text, std::string& out,
                        std::vector<std::string>& files) {
-  std::vector<std::string> included;
+  const detail::ShaderLookup embedded = [](const std::string& file, std::string& body) {
+    const char* found = detail::find_shader_file(file.c_str());
+    if (found) body = found;
+    return found != nullptr;
+  };
   std::string error;
-  out.clear();
-  files.clear();
-  if (!expand(name, text, out, files, included, error, 0))
+  if (!detail::expand_shader_includes(name, text, embedded, detail::IncludeMarks::line_directives, out, files,
+                                      error))
     return Status::failure(Result::invalid_data, error);
   return {};
 }
