@@ -60,7 +60,9 @@ struct Scene {
 
 io::Image pattern(uint32_t n, uint32_t channels, float (*f)(float u, float v, int c)) {
   io::Image img;
-  img.width = img.height = n, img.channels = channels, img.bits = 8;
+  img.width = img.height = n;
+  img.channels = channels;
+  img.bits = 8;
   img.pixels.resize(size_t(n) * n * channels);
   for (uint32_t y = 0; y < n; ++y)
     for (uint32_t x = 0; x < n; ++x)
@@ -123,7 +125,9 @@ Scene* scene_for(size_t triangles) {
   m.normals.resize(3 * V);
   for (size_t v = 0; v < V; ++v) {
     const float x = m.rest[3 * v], z = m.rest[3 * v + 2], l = std::sqrt(x * x + z * z);
-    m.normals[3 * v] = x / l, m.normals[3 * v + 1] = 0, m.normals[3 * v + 2] = z / l;
+    m.normals[3 * v] = x / l;
+    m.normals[3 * v + 1] = 0;
+    m.normals[3 * v + 2] = z / l;
   }
   m.tangents.assign(4 * V, 0.0f);
   m.bias.assign(V, 0.0f);
@@ -136,8 +140,10 @@ Scene* scene_for(size_t triangles) {
   m.morph_deltas.resize(3 * V);
   for (size_t i = 0; i < 3 * V; ++i) m.morph_deltas[i] = bent[i] - m.rest[i];
   m.indices = s->tube.indices;
-  if (Status e = s->mesh.upload(m, s->topology); !e)
-    std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
+  if (Status e = s->mesh.upload(m, s->topology); !e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    std::exit(1);
+  }
   const float one = 1.0f;
   s->mesh.set_pose({}, {&one, 1});
   return s.get();
@@ -178,8 +184,10 @@ Cloth* cloth_for(size_t triangles) {
   m.influences.assign(V, 0);
   m.morph_count = 1;
   check(build_topology(c->topology, m.indices, m.rest.data(), V, 0));
-  if (Status e = c->mesh.upload(m, c->topology); !e)
-    std::fprintf(stderr, "%s\n", e.message.c_str()), std::exit(1);
+  if (Status e = c->mesh.upload(m, c->topology); !e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    std::exit(1);
+  }
   const float one = 1.0f;
   c->mesh.set_pose({}, {&one, 1});
   return c.get();
@@ -188,8 +196,12 @@ Cloth* cloth_for(size_t triangles) {
 gl::DrawDesc camera() {
   gl::DrawDesc d;
   // 1280 x 720 looking straight at the cloth; a 0.42 x 0.42 window of it fills the frame.
-  d.camera.eye[0] = -0.1f, d.camera.eye[1] = 0, d.camera.eye[2] = 0.8f;
-  d.camera.target[0] = -0.1f, d.camera.target[1] = 0, d.camera.target[2] = 0;
+  d.camera.eye[0] = -0.1f;
+  d.camera.eye[1] = 0;
+  d.camera.eye[2] = 0.8f;
+  d.camera.target[0] = -0.1f;
+  d.camera.target[1] = 0;
+  d.camera.target[2] = 0;
   d.camera.fov_y_degrees = 30;
   d.light_direction[2] = 1.0f;
   return d;
@@ -203,7 +215,8 @@ void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
     check(s->renderer.update_weights(s->mesh, {.path = path}));
     const gl::Timings& t = s->renderer.timings();
     state.SetIterationTime((t.deform_ms + t.weights_ms) * 1e-3);
-    deform += t.deform_ms, weights += t.weights_ms;
+    deform += t.deform_ms;
+    weights += t.weights_ms;
   }
   state.counters["deform_ms"] = deform / double(state.iterations());
   state.counters["weights_ms"] = weights / double(state.iterations());
@@ -215,8 +228,10 @@ void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left hal
   gl::GpuMesh& mesh = cloth_for(size_t(state.range(0)))->mesh;
   check(s->renderer.update_weights(mesh, {.path = gl::WeightPath::compute}));
   gl::Material with;
-  with.base = &s->base, with.maps = &s->maps;
-  with.masks = wrinkles == 2 ? &s->full_mask : &s->mask, with.mask_count = 1;
+  with.base = &s->base;
+  with.maps = &s->maps;
+  with.masks = wrinkles == 2 ? &s->full_mask : &s->mask;
+  with.mask_count = 1;
   with.set_signed_weight(0, 0.8f);
   gl::Material base_only = with;
   base_only.animated = base_only.dynamic = false;
@@ -230,7 +245,8 @@ void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left hal
       s->renderer.draw(mesh, with, desc, s->target);
       w = s->renderer.timings().shading_ms;
     }
-    base_ms += b, wrinkle_ms += w;
+    base_ms += b;
+    wrinkle_ms += w;
     state.SetIterationTime(w * 1e-3);
   }
   if (wrinkles) state.counters["ratio_to_base"] = wrinkle_ms / base_ms;
@@ -260,7 +276,9 @@ void BM_vk_vs_gl_compute(benchmark::State& state) {
   for (size_t i = 0; i < bent.size(); ++i) delta[i] = bent[i] - s->tube.positions[i];
   check(deforming.upload(s->topology, {}));
   vk::DeformSource source;
-  source.rest = s->tube.positions, source.morph_count = 1, source.morph_deltas = delta;
+  source.rest = s->tube.positions;
+  source.morph_count = 1;
+  source.morph_deltas = delta;
   check(deforming.upload_deformation(source));
   const float one = 1.0f;
   vk::Pose pose;
@@ -277,7 +295,9 @@ void BM_vk_vs_gl_compute(benchmark::State& state) {
     check(deforming.update(pose, {}));
     const auto t3 = clock::now();
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-    vk_ms += ms(t0, t1), gl_ms += ms(t1, t2), vk_deform_ms += ms(t2, t3);
+    vk_ms += ms(t0, t1);
+    gl_ms += ms(t1, t2);
+    vk_deform_ms += ms(t2, t3);
     state.SetIterationTime(ms(t0, t1) * 1e-3);
   }
   state.counters["vk_ms"] = vk_ms / double(state.iterations());

@@ -206,8 +206,10 @@ struct Plain {
       : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()),
         inv_rest(t.face_count()),
         face(t.face_count()) {
-    for (uint32_t c : t.point_corners())
-      entry_face.push_back(c / 3), entry_weight.push_back(t.corner_weights()[c]);
+    for (uint32_t c : t.point_corners()) {
+      entry_face.push_back(c / 3);
+      entry_weight.push_back(t.corner_weights()[c]);
+    }
     for (size_t f = 0; f < t.face_count(); ++f)
       inv_rest[f] = t.rest_areas()[f] > 0.0f ? 0.5f / t.rest_areas()[f] : 0.0f;
   }
@@ -501,8 +503,12 @@ const Bake& bake(uint32_t size, bool full) {
   Bake& b = *slot;
   b.size = size;
   const size_t n = size_t(size) * size;
-  b.base.resize(3 * n), b.stretch.resize(3 * n), b.compress.resize(3 * n), b.out.resize(3 * n);
-  b.masks[0].resize(4 * n), b.masks[1].resize(4 * n);
+  b.base.resize(3 * n);
+  b.stretch.resize(3 * n);
+  b.compress.resize(3 * n);
+  b.out.resize(3 * n);
+  b.masks[0].resize(4 * n);
+  b.masks[1].resize(4 * n);
   uint32_t state = 12345;
   auto noise = [&] {
     state = state * 1664525u + 1013904223u;

@@ -19,7 +19,10 @@ bool write(const std::string& path, const std::vector<unsigned char>& bytes) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) return std::fprintf(stderr, "usage: make_topology_seeds DIR\n"), 2;
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_topology_seeds DIR\n");
+    return 2;
+  }
   const std::string dir = argv[1];
   int written = 0;
   // A strip: face 1 collinear, vertex 4 unused.

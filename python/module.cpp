@@ -311,7 +311,9 @@ wr::StrainOptions strain_options(const std::string& measure, int iterations, flo
   o.measure = parse_enum<wr::Measure>(measure, "measure");
   if (iterations < 0) throw py::value_error("iterations must be >= 0, got " + std::to_string(iterations));
   o.iterations = uint32_t(iterations);
-  o.power = power, o.attack = attack, o.release = release;
+  o.power = power;
+  o.attack = attack;
+  o.release = release;
   check(wr::validate(o));
   return o;
 }
@@ -321,10 +323,12 @@ py::object topology_weights(PyTopology& t, py::handle deformed, float gain_stret
                             int iterations, float power, float attack, float release, PyTemporalState* state,
                             float dt, std::optional<py::array> out, bool return_stats) {
   WeightCall call;
-  call.gain_stretch = gain_stretch, call.gain_compress = gain_compress;
+  call.gain_stretch = gain_stretch;
+  call.gain_compress = gain_compress;
   call.threads = thread_count(threads);
   call.strain = strain_options(measure, iterations, power, attack, release);
-  call.state = state, call.dt = dt;
+  call.state = state;
+  call.dt = dt;
   if (!std::isfinite(gain_stretch) || !std::isfinite(gain_compress))
     throw py::value_error("the gains must be finite");
   if (!std::isfinite(dt) || dt < 0)

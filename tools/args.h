@@ -70,7 +70,8 @@ inline bool parse_pair(const char* s, char sep, uint64_t max, uint64_t& a, uint6
 inline bool parse_size(const char* s, uint32_t& w, uint32_t& h, unsigned lo, unsigned hi) {
   uint64_t a = 0, b = 0;
   if (!parse_pair(s, 'x', hi, a, b) || a < lo || b < lo) return false;
-  w = uint32_t(a), h = uint32_t(b);
+  w = uint32_t(a);
+  h = uint32_t(b);
   return true;
 }
 
@@ -78,7 +79,8 @@ inline bool parse_size(const char* s, uint32_t& w, uint32_t& h, unsigned lo, uns
 inline bool parse_frames(const char* s, int& first, int& last) {
   uint64_t a = 0, b = 0;
   if (!parse_pair(s, ':', 0x7fffffff, a, b) || b < a || b - a > 100000) return false;
-  first = int(a), last = int(b);
+  first = int(a);
+  last = int(b);
   return true;
 }
 

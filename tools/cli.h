@@ -42,7 +42,10 @@ inline std::string nearest_name(const std::string& typed, const std::vector<std:
   size_t best_d = std::string::npos;
   for (const std::string& name : names) {
     const size_t d = edit_distance(typed, name);
-    if (d < best_d) best_d = d, best = name;
+    if (d < best_d) {
+      best_d = d;
+      best = name;
+    }
   }
   if (best.empty() || best_d > std::max<size_t>(2, best.size() / 3)) return "";
   return best;

@@ -218,7 +218,10 @@ int bake_layer(const CompositeOptions& o, const io::Image& base, const std::vect
   for (const io::Image& v : layer_variants) variants.push_back(v.pixels.empty() ? ImageView{} : v.view());
   const LayerDesc desc{base.view(), variants, masks, map_weights};
   io::Image out;
-  out.width = base.width, out.height = base.height, out.channels = base.channels, out.bits = base.bits;
+  out.width = base.width;
+  out.height = base.height;
+  out.channels = base.channels;
+  out.bits = base.bits;
   out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);
   const OutputImage target{out.pixels.data(), out.width, out.height, out.channels, out.bits, 0};
   if (Status s = validate_layer(desc, target); !s) return fail(o.rig_path + ": " + path + ": " + s.message);
@@ -320,7 +323,8 @@ int composite(int argc, char** argv) {
   CompositeDesc desc{in.base.view(), maps, mask_views, map_weights, o.blend, o.green, o.green};
 
   io::Image out;
-  out.width = in.base.width, out.height = in.base.height;
+  out.width = in.base.width;
+  out.height = in.base.height;
   out.channels = in.base.channels == 4 ? 4 : 3;
   out.bits = o.bits ? o.bits : in.base.bits;
   out.pixels.resize(size_t(out.width) * out.height * out.channels * out.bits / 8);

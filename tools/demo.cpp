@@ -154,7 +154,8 @@ SeamWeights seam_weights(const Scene& s, float time) {
   io::deform_instance(s.character.scene, part.node, out.pose, per_primitive);
   io::concatenate(per_primitive, out.deformed);
   const size_t n = part.mesh.vertex_count();
-  out.by_point.resize(n), out.by_index.resize(n);
+  out.by_point.resize(n);
+  out.by_index.resize(n);
   Topology by_point, by_index;
   expect_valid(build_topology(by_point, part.mesh.indices, part.mesh.rest.data(), n, 0));
   expect_valid(build_topology(by_index, part.mesh.indices, part.mesh.rest.data(), n, 0,
@@ -368,8 +369,12 @@ struct Sheet {
   Sheet(uint32_t panel_w, uint32_t panel_h, uint32_t columns_ = 6, uint32_t rows = 2)
       : pw(panel_w), ph(panel_h), columns(columns_), w(columns * pw), h(title + rows * (band + ph)) {
     rgba.assign(size_t(w) * h * 4, 0);
-    for (size_t i = 0; i < rgba.size(); i += 4)
-      rgba[i] = 24, rgba[i + 1] = 26, rgba[i + 2] = 30, rgba[i + 3] = 255;
+    for (size_t i = 0; i < rgba.size(); i += 4) {
+      rgba[i] = 24;
+      rgba[i + 1] = 26;
+      rgba[i + 2] = 30;
+      rgba[i + 3] = 255;
+    }
   }
 };
 
@@ -383,13 +388,18 @@ void paste_inset(Sheet& sheet, const std::vector<uint8_t>& inset, uint32_t ix, u
       uint8_t* d = &sheet.rgba[(size_t(iy + y - 1) * sheet.w + (ix + x - 1)) * 4];
       const bool edge = y == 0 || x == 0 || y == ih + 1 || x == iw + 1;
       const uint8_t* src = edge ? kSheetGrey : &inset[(size_t(y - 1) * iw + (x - 1)) * 4];
-      d[0] = src[0], d[1] = src[1], d[2] = src[2], d[3] = 255;
+      d[0] = src[0];
+      d[1] = src[1];
+      d[2] = src[2];
+      d[3] = 255;
     }
   // The caption on its own dark strip, readable whatever the weights under it.
   for (uint32_t y = 0; y < std::min(17u, ih); ++y)
     for (uint32_t x = 0; x < iw; ++x) {
       uint8_t* d = &sheet.rgba[(size_t(iy + y) * sheet.w + (ix + x)) * 4];
-      d[0] = 24, d[1] = 26, d[2] = 30;
+      d[0] = 24;
+      d[1] = 26;
+      d[2] = 30;
     }
   const uint8_t white[3] = {235, 235, 235};
   sheet.font.draw(sheet.rgba, sheet.w, sheet.h, int(ix) + 4, int(iy) + 13, "at the UV seam, 4x", 12, white);
@@ -478,7 +488,8 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
   if (Status e = io::write_png(sheet_path, {sheet.rgba.data(), sheet.w, sheet.h, 4, 8, 0}); !e)
     return fail(e.message);
   created.files.push_back(sheet_path);
-  sheet_w = sheet.w, sheet_h = sheet.h;
+  sheet_w = sheet.w;
+  sheet_h = sheet.h;
   return -1;
 }
 
@@ -504,7 +515,10 @@ Plot elbow_plot(const Scene& sleeve, float time) {
   const uint8_t colours[][3] = {{200, 40, 40}, {40, 110, 200}, {230, 150, 30}, {40, 160, 90}, {140, 60, 170}};
   for (size_t k = 0; k < profile.ys.size(); ++k)
     plot.curves.push_back({profile.ys[k], {colours[k][0], colours[k][1], colours[k][2]}, names[k]});
-  plot.x_min = 0.3f, plot.x_max = 0.7f, plot.y_min = -0.4f, plot.y_max = 1.0f;
+  plot.x_min = 0.3f;
+  plot.x_max = 0.7f;
+  plot.y_min = -0.4f;
+  plot.y_max = 1.0f;
   plot.x_ticks = {0.3f, 0.4f, 0.5f, 0.6f, 0.7f};
   plot.y_ticks = {0.0f, 0.5f, 1.0f};
   return plot;

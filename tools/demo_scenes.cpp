@@ -87,7 +87,8 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
                            {0.0f, float(std::sin(angle / 2)), 0.0f, float(std::cos(angle / 2))});
   }
   s.more_animations.push_back({"twist", {twist}});
-  a.sleeve_duration = 2.0f, a.sleeve_full_bend = 1.0f;
+  a.sleeve_duration = 2.0f;
+  a.sleeve_full_bend = 1.0f;
   if (std::string e = write_mesh_and_maps(
           dir, "sleeve", s,
           {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress}, written);
@@ -154,7 +155,9 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
       !e.empty())
     return e;
   if (std::string e = write_face_layers(dir, written); !e.empty()) return e;
-  a.face_duration = 4.0f, a.face_surprise = 1.0f, a.face_lemon = 3.0f;
+  a.face_duration = 4.0f;
+  a.face_surprise = 1.0f;
+  a.face_lemon = 3.0f;
   a.face_rig = dir + "/face.rig.json";
   // Three maps, as a MetaHuman face has (the general form: each region weighs each map), and colour
   // and occlusion layers: the compress pose flushes and darkens its folds.

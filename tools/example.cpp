@@ -83,11 +83,19 @@ void print_summary(const TubeMesh& tube, const Topology& topology, const std::ve
   double lo = 1, hi = -1, mean = 0, inner = 0, outer = 0, seam_gap = 0;
   size_t n_inner = 0, n_outer = 0;
   for (size_t v = 0; v < weights.size(); ++v) {
-    lo = std::min<double>(lo, weights[v]), hi = std::max<double>(hi, weights[v]), mean += weights[v];
+    lo = std::min<double>(lo, weights[v]);
+    hi = std::max<double>(hi, weights[v]);
+    mean += weights[v];
     const float y = tube.positions[3 * v + 1], z = tube.positions[3 * v + 2];
     if (std::fabs(y - 0.5f * tube.length) < 0.05f * tube.length) {
-      if (z < -0.09f) inner += weights[v], ++n_inner;
-      if (z > 0.09f) outer += weights[v], ++n_outer;
+      if (z < -0.09f) {
+        inner += weights[v];
+        ++n_inner;
+      }
+      if (z > 0.09f) {
+        outer += weights[v];
+        ++n_outer;
+      }
     }
   }
   for (uint32_t r = 0; r < tube.rings; ++r)

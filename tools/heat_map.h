@@ -39,7 +39,10 @@ inline void draw_legend(std::vector<uint8_t>& rgba, uint32_t width, uint32_t hei
                       24
                 : 0u;
   };
-  if (needed() > width - 24) left = "-1", right = "+1";
+  if (needed() > width - 24) {
+    left = "-1";
+    right = "+1";
+  }
   const uint32_t bar_w = std::min(width - 24, std::max(std::min<uint32_t>(256, width / 3), needed())),
                  bar_h = 10, x0 = 12, y0 = height - 34;
   for (uint32_t y = y0 - 1; y < y0 + bar_h + 1; ++y)

@@ -45,8 +45,14 @@ nlohmann::json describe(const io::Scene& s) {
       if (!prim.uv0.empty()) attributes.push_back("TEXCOORD_0");
       if (!prim.uv1.empty()) attributes.push_back("TEXCOORD_1");
       if (!prim.color0.empty()) attributes.push_back("COLOR_0");
-      if (prim.influences >= 4) attributes.push_back("JOINTS_0"), attributes.push_back("WEIGHTS_0");
-      if (prim.influences >= 8) attributes.push_back("JOINTS_1"), attributes.push_back("WEIGHTS_1");
+      if (prim.influences >= 4) {
+        attributes.push_back("JOINTS_0");
+        attributes.push_back("WEIGHTS_0");
+      }
+      if (prim.influences >= 8) {
+        attributes.push_back("JOINTS_1");
+        attributes.push_back("WEIGHTS_1");
+      }
       if (!prim.wrinkle_bias.empty()) attributes.push_back("_WRINKLE_BIAS");
       jm["primitives"].push_back({{"index", p},
                                   {"mode", mode_name(prim.mode)},
@@ -147,10 +153,15 @@ int inspect(int argc, char** argv) {
   if (const int r = cl.parse(argc, argv); r >= 0) return r;
   file = cl.file();
   for (const auto& option : cl.options()) as_json |= option.first == "--json";
-  if (file.empty()) return std::fprintf(stderr, "wrinkles inspect: no input file (try --help)\n"), 2;
+  if (file.empty()) {
+    std::fprintf(stderr, "wrinkles inspect: no input file (try --help)\n");
+    return 2;
+  }
   io::Scene scene;
-  if (Status error = io::load_gltf(file, scene); !error)
-    return std::fprintf(stderr, "wrinkles inspect: %s\n", error.message.c_str()), 1;
+  if (Status error = io::load_gltf(file, scene); !error) {
+    std::fprintf(stderr, "wrinkles inspect: %s\n", error.message.c_str());
+    return 1;
+  }
   const nlohmann::json j = describe(scene);
   if (as_json) {
     std::printf("%s\n", j.dump(2).c_str());

@@ -104,9 +104,10 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
     o.nodes.push_back(v);
   else if (a == "--animation")
     o.animation_name = v;
-  else if (a == "--time")
-    return o.has_time = true, number(o.time, 0, kMaxTime);
-  else if (a == "--fps")
+  else if (a == "--time") {
+    o.has_time = true;
+    return number(o.time, 0, kMaxTime);
+  } else if (a == "--fps")
     return number(o.fps, 0.001f, 10000);
   else if (a == "--frames") {
     if (!frames_option("render", v, o.frame_a, o.frame_b)) return false;
@@ -117,11 +118,13 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
     return enum_option("render", a, v, o.path);
   else if (a == "--view")
     return enum_option("render", a, v, o.view);
-  else if (a == "--smoothing")
-    return o.smoothing_given = true, enum_option("render", a, v, o.smoothing);
-  else if (a == "--blend")
-    return o.blend_given = true, enum_option("render", a, v, o.blend);
-  else if (a == "--gain-stretch")
+  else if (a == "--smoothing") {
+    o.smoothing_given = true;
+    return enum_option("render", a, v, o.smoothing);
+  } else if (a == "--blend") {
+    o.blend_given = true;
+    return enum_option("render", a, v, o.blend);
+  } else if (a == "--gain-stretch")
     return number(o.gain_stretch, 0, 100);
   else if (a == "--gain-compress")
     return number(o.gain_compress, 0, 100);
@@ -137,11 +140,15 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
     return number(o.blur_radius, 0, 256);
   else if (a == "--top-k") {
     float k;
-    if (!parse_float(v, k) || k < 0 || k > 1e6f || k != float(int(k)))
-      return fail("--top-k must be a whole number >= 0, got '" + std::string(v) + "'", 2), false;
+    if (!parse_float(v, k) || k < 0 || k > 1e6f || k != float(int(k))) {
+      fail("--top-k must be a whole number >= 0, got '" + std::string(v) + "'", 2);
+      return false;
+    }
     o.top_k = int(k);
-  } else
-    return fail("unknown option '" + a + "' (try --help)", 2), false;
+  } else {
+    fail("unknown option '" + a + "' (try --help)", 2);
+    return false;
+  }
   return true;
 }
 
@@ -270,7 +277,8 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
         settings.dt = simulating ? t - simulated : 0.0f;
         if (Status refused = g.gpu.update_weights(g.renderer, settings); !refused)
           return fail(refused.message, 2);
-        simulated = t, simulating = true;
+        simulated = t;
+        simulating = true;
       }
     }
     io::character_pose(character, animation, times[i], pose);
@@ -278,7 +286,8 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
     settings.dt = simulating ? times[i] - simulated : 0.0f;
     if (Status refused = g.gpu.update_weights(g.renderer, settings); !refused)
       return fail(refused.message, 2);
-    simulated = times[i], simulating = true;
+    simulated = times[i];
+    simulating = true;
     gl::Material material = g.gpu.material(character, pose, times[i]);
     material.animated = o.animated;
     material.layers = o.layers;

@@ -131,7 +131,8 @@ std::vector<io::Region> starter_regions(const io::Mesh& mesh, bool& arkit) {
   auto add = [&](const std::string& name, io::WeightSource source) {
     io::Region r;
     r.name = name;
-    r.mask = uint32_t(regions.size() / 4), r.channel = uint32_t(regions.size() % 4);
+    r.mask = uint32_t(regions.size() / 4);
+    r.channel = uint32_t(regions.size() % 4);
     r.weight = std::move(source);
     regions.push_back(std::move(r));
   };
@@ -140,8 +141,10 @@ std::vector<io::Region> starter_regions(const io::Mesh& mesh, bool& arkit) {
       io::WeightSource s;
       s.kind = io::WeightSource::Kind::morph;
       for (const auto& [blendshape, c] : p.sources)
-        if (const int t = target_of[size_t(io::arkit_index(blendshape))]; t >= 0)
-          s.morph_names.push_back(targets[size_t(t)]), s.morph_coefficients.push_back(c);
+        if (const int t = target_of[size_t(io::arkit_index(blendshape))]; t >= 0) {
+          s.morph_names.push_back(targets[size_t(t)]);
+          s.morph_coefficients.push_back(c);
+        }
       if (!s.morph_names.empty()) add(p.name, s);
     }
   } else {
@@ -167,7 +170,9 @@ Status placeholder(const std::string& path, uint32_t w, std::vector<uint8_t> tex
   kept = std::filesystem::exists(path, ec);
   if (kept) return {};
   io::Image img;
-  img.width = img.height = w, img.channels = uint32_t(texel.size()), img.bits = 8;
+  img.width = img.height = w;
+  img.channels = uint32_t(texel.size());
+  img.bits = 8;
   img.pixels.reserve(size_t(w) * w * texel.size());
   for (size_t i = 0; i < size_t(w) * w; ++i) img.pixels.insert(img.pixels.end(), texel.begin(), texel.end());
   return io::write_png(path, img.view());
@@ -192,7 +197,8 @@ std::vector<io::Region> capture_regions(const io::CaptureTake& take) {
         r.weight.morph_names.push_back(io::kArkitBlendshapes[size_t(io::arkit_index(blendshape))]),
             r.weight.morph_coefficients.push_back(c);
     if (r.weight.morph_names.empty()) continue;
-    r.mask = uint32_t(regions.size() / 4), r.channel = uint32_t(regions.size() % 4);
+    r.mask = uint32_t(regions.size() / 4);
+    r.channel = uint32_t(regions.size() % 4);
     regions.push_back(std::move(r));
   }
   return regions;
@@ -213,7 +219,8 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
       float fps = 0;
       if (!parse_float(value.c_str(), fps) || !(fps > 0 && fps <= 1000))
         return fail("--capture-fps must be a number in (0, 1000], got '" + value + "'", 2);
-      o.capture_fps = fps, o.fps_given = true;
+      o.capture_fps = fps;
+      o.fps_given = true;
     } else if (a == "--size") {
       const char* p = value.c_str();
       uint64_t s = 0;
@@ -277,7 +284,8 @@ int rig_init(int argc, char** argv) {
   }
   for (const char* role : {"stretch", "compress"}) {
     io::WrinkleMap m;
-    m.name = role, m.file = stem + "_" + role + ".png";
+    m.name = role;
+    m.file = stem + "_" + role + ".png";
     rig.maps.push_back(m);
   }
   const size_t mask_count = rig.regions.size() > 1 ? (rig.regions.size() + 3) / 4 : 0;
@@ -360,8 +368,10 @@ const CommandSpec& rig_init_command() {
 
 int rig(int argc, char** argv) {
   if (argc >= 1 && !std::strcmp(argv[0], "init")) return rig_init(argc - 1, argv + 1);
-  if (argc >= 1 && (!std::strcmp(argv[0], "--help") || !std::strcmp(argv[0], "-h")))
-    return std::fputs(kUsage, stdout), 0;
+  if (argc >= 1 && (!std::strcmp(argv[0], "--help") || !std::strcmp(argv[0], "-h"))) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
   return fail(argc >= 1 ? std::string("unknown action '") + argv[0] + "' (the one action is init; try --help)"
                         : "give an action: init (try --help)",
               2);

@@ -45,7 +45,10 @@ namespace {
 void put(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, int x, int y, const uint8_t c[3]) {
   if (x < 0 || y < 0 || uint32_t(x) >= w || uint32_t(y) >= h) return;
   uint8_t* p = &rgba[(size_t(y) * w + size_t(x)) * 4];
-  p[0] = c[0], p[1] = c[1], p[2] = c[2], p[3] = 255;
+  p[0] = c[0];
+  p[1] = c[1];
+  p[2] = c[2];
+  p[3] = 255;
 }
 
 // A line two pixels thick (steps of half a pixel).
@@ -68,7 +71,10 @@ void draw_series(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, const Strai
   plot.y_label = "weight";
   plot.xs = s.times;
   plot.curves = {{s.raw, {120, 170, 220}, "raw"}, {s.smoothed, {200, 40, 40}, "temporal smoothing"}};
-  plot.x_min = 0, plot.x_max = s.times.empty() ? 1 : s.times.back(), plot.y_min = -0.2f, plot.y_max = 1.0f;
+  plot.x_min = 0;
+  plot.x_max = s.times.empty() ? 1 : s.times.back();
+  plot.y_min = -0.2f;
+  plot.y_max = 1.0f;
   for (float t = 0; t <= plot.x_max + 1e-6f; t += 0.5f) plot.x_ticks.push_back(t);
   plot.y_ticks = {0.0f, 0.5f, 1.0f};
   draw_plot(rgba, w, h, plot, font);
@@ -123,7 +129,10 @@ void draw_plot(std::vector<uint8_t>& rgba, uint32_t w, uint32_t h, const Plot& p
   x += font.width(plot.title, 12) + 8;
   for (const PlotCurve& c : plot.curves) {
     const float width = font.width(c.name, 12);
-    if (x + width > right) x = left + 4, y += 12;
+    if (x + width > right) {
+      x = left + 4;
+      y += 12;
+    }
     font.draw(rgba, w, h, int(x), int(y), c.name, 12, c.rgb);
     x += width + 10;
   }

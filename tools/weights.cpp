@@ -79,9 +79,10 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
   if (strain_option("weights", a, v, o.strain, o.step, ok)) return ok;
   if (a == "--animation")
     o.animation_name = v;
-  else if (a == "--time")
-    return o.time_given = true, number(o.time, 0, kMaxTime);
-  else if (a == "--weld-epsilon")
+  else if (a == "--time") {
+    o.time_given = true;
+    return number(o.time, 0, kMaxTime);
+  } else if (a == "--weld-epsilon")
     return number(o.eps, 0, 1e30f);
   else if (a == "--gain-stretch")
     return number(o.gain_stretch, -1e6f, 1e6f);
@@ -91,12 +92,16 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
     return enum_option("weights", a, v, o.smoothing);
   else if (a == "--bias-from-color") {
     const std::string channel = std::string("color.") + v;  // the table's color.r .. color.a
-    if (!parse_name(channel, o.bias) || o.bias < io::BiasSource::color_r)
-      return fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2), false;
+    if (!parse_name(channel, o.bias) || o.bias < io::BiasSource::color_r) {
+      fail("--bias-from-color must be r, g, b or a, got '" + std::string(v) + "'", 2);
+      return false;
+    }
   } else if (a == "--threads") {
     float t;
-    if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t)))
-      return fail("--threads must be a whole number in [1, 256]", 2), false;
+    if (!parse_float(v, t) || t < 1 || t > 256 || t != float(unsigned(t))) {
+      fail("--threads must be a whole number in [1, 256]", 2);
+      return false;
+    }
     o.threads = unsigned(t);
   } else if (a == "--device") {
     o.device = v;
@@ -108,12 +113,16 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
              false;
   } else if (a == "--out") {
     o.out_path = v;
-    if (!output_named_as(o.out_path, ".csv"))
-      return fail("--out " + o.out_path + ": the weights are CSV (the name must end in .csv)", 2), false;
+    if (!output_named_as(o.out_path, ".csv")) {
+      fail("--out " + o.out_path + ": the weights are CSV (the name must end in .csv)", 2);
+      return false;
+    }
   } else if (a == "--node")
     o.node_names.push_back(v);
-  else
-    return fail("unknown option '" + a + "' (try --help)", 2), false;
+  else {
+    fail("unknown option '" + a + "' (try --help)", 2);
+    return false;
+  }
   return true;
 }
 
@@ -218,7 +227,8 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
                   .inv_scale = skin.inv_scale,
                   .morph_weights = at.morph[size_t(node)]};
     for (int k = 0; k < 3; ++k) pose.rest_origin[k] = skin.rest_origin[k];
-    settings.dt = t - previous, previous = t;
+    settings.dt = t - previous;
+    previous = t;
     if (Status error = mesh.update(pose, settings); !error) return fail(where + error.message);
   }
   if (Status error = mesh.read_weights(weights); !error) return fail(where + error.message);
@@ -301,7 +311,8 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
       io::Pose at;
       io::evaluate_pose(scene, animation, t, at);
       mesh.set_pose(gl::skin_pose(io::skinning_pose(scene, node, at)), at.morph[size_t(node)]);
-      settings.dt = t - previous, previous = t;
+      settings.dt = t - previous;
+      previous = t;
       if (Status refused = g.renderer.update_weights(mesh, settings); !refused)
         return fail("--device " + o.device + ": " + refused.message, 2);
     }

@@ -120,14 +120,19 @@ struct Orbit {
     float dir[3];
     gl::orbit_direction(yaw, pitch, dir);
     for (int k = 0; k < 3; ++k) c.target[k] = target[k], c.eye[k] = target[k] + distance * dir[k];
-    c.near_plane = distance * 0.01f, c.far_plane = distance * 20;
+    c.near_plane = distance * 0.01f;
+    c.far_plane = distance * 20;
     return c;
   }
   // Screen-space right and up vectors, for panning.
   void axes(float right[3], float up[3]) const {
     const float y = yaw * std::numbers::pi_v<float> / 180, p = pitch * std::numbers::pi_v<float> / 180;
-    right[0] = std::cos(y), right[1] = 0, right[2] = -std::sin(y);
-    up[0] = -std::sin(y) * std::sin(p), up[1] = std::cos(p), up[2] = -std::cos(y) * std::sin(p);
+    right[0] = std::cos(y);
+    right[1] = 0;
+    right[2] = -std::sin(y);
+    up[0] = -std::sin(y) * std::sin(p);
+    up[1] = std::cos(p);
+    up[2] = -std::cos(y) * std::sin(p);
   }
 };
 
@@ -225,7 +230,8 @@ class App {
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
     held_time.assign(regions, 0.0f);
-    orbit = Orbit{}, orbit.frame(scene());
+    orbit = Orbit{};
+    orbit.frame(scene());
     time = std::min(time, scene().duration);
   }
 
@@ -296,7 +302,8 @@ class App {
     if (w != target_w || h != target_h) {
       target = std::make_unique<gl::RenderTarget>();
       if (Status e = target->create(w, h, 4); !e) error = e.message;
-      target_w = w, target_h = h;
+      target_w = w;
+      target_h = h;
     }
     Scene& s = scene();
     io::Pose pose;
@@ -479,8 +486,10 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
   StrainOptions check;
   float step = 0;
   bool ok = true;
-  if (a != "--step" && tools::strain_option("view", a, v, check, step, ok))
-    return o.strain_args.emplace_back(a, v), ok;
+  if (a != "--step" && tools::strain_option("view", a, v, check, step, ok)) {
+    o.strain_args.emplace_back(a, v);
+    return ok;
+  }
   if (a == "--exit")
     o.exit_after = true;
   else if (a == "--key")
@@ -518,12 +527,16 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
                  2),
              false;
     o.sets[s.substr(0, eq)] = value;
-  } else if (a == "--view")
-    return o.view_given = true, tools::enum_option("view", a, v, o.view);
-  else if (a == "--path")
-    return o.path_given = true, tools::enum_option("view", a, v, o.path);
-  else
-    return fail("unknown option '" + a + "' (try --help)", 2), false;
+  } else if (a == "--view") {
+    o.view_given = true;
+    return tools::enum_option("view", a, v, o.view);
+  } else if (a == "--path") {
+    o.path_given = true;
+    return tools::enum_option("view", a, v, o.path);
+  } else {
+    fail("unknown option '" + a + "' (try --help)", 2);
+    return false;
+  }
   return true;
 }
 
@@ -597,7 +610,10 @@ int apply_options(const ViewOptions& o, App& app) {
   app.settings.dynamic = o.dynamic && app.settings.dynamic;
   if (o.view_given) app.settings.view = o.view;
   if (o.path_given) app.settings.path = o.path;
-  if (o.time >= 0) app.time = o.time, app.playing = false;
+  if (o.time >= 0) {
+    app.time = o.time;
+    app.playing = false;
+  }
   if (o.scripted() || !o.sets.empty()) app.playing = false;
   return -1;
 }
@@ -640,7 +656,8 @@ void handle_input(gl::Window& window, App& app, double& last_x, double& last_y) 
     }
     if (io.MouseWheel != 0) app.orbit.distance *= std::pow(0.9f, io.MouseWheel);
   }
-  last_x = x, last_y = y;
+  last_x = x;
+  last_y = y;
   for (int key_pressed : std::exchange(g_pressed_keys, {})) {
     if (io.WantCaptureKeyboard) continue;
     if (key_pressed == GLFW_KEY_SPACE) app.playing = !app.playing;
@@ -727,7 +744,8 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
 
     int fw = 0, fh = 0;
     window.framebuffer_size(fw, fh);
-    fw = std::max(fw, 16), fh = std::max(fh, 16);
+    fw = std::max(fw, 16);
+    fh = std::max(fh, 16);
     const auto cpu_start = std::chrono::steady_clock::now();
     app.render(uint32_t(fw), uint32_t(fh));
     app.cpu_ms =

@@ -12,11 +12,15 @@ int main() {
   const std::vector<uint32_t> indices = {0, 1, 2, 0, 2, 3};
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
   wr::Topology built, topology;
-  if (wr::Status s = wr::build_topology(built, indices, rest.data(), 4, 0); !s)
-    return std::printf("%s\n", s.message.c_str()), 1;
+  if (wr::Status s = wr::build_topology(built, indices, rest.data(), 4, 0); !s) {
+    std::printf("%s\n", s.message.c_str());
+    return 1;
+  }
   const std::vector<unsigned char> cooked = wr::save_topology(built);  // e.g. written by the asset pipeline
-  if (wr::Status s = wr::load_topology(topology, cooked); !s)
-    return std::printf("%s\n", s.message.c_str()), 1;
+  if (wr::Status s = wr::load_topology(topology, cooked); !s) {
+    std::printf("%s\n", s.message.c_str());
+    return 1;
+  }
 
   std::vector<float> deformed = rest, weights(4);
   for (size_t v = 0; v < 4; ++v) deformed[3 * v + 1] *= 0.5f;
@@ -26,7 +30,8 @@ int main() {
     for (size_t i = worker; i < tasks.block_count(); i += 2) tasks.run_block(i, worker);
   };
   std::thread a(stage, 0u), b(stage, 1u);
-  a.join(), b.join();
+  a.join();
+  b.join();
   for (size_t i = 0; i < tasks.shared_count(); ++i) tasks.run_shared(i);
   tasks.finish();
   std::printf("compress weights: %g %g %g %g\n", weights[0], weights[1], weights[2], weights[3]);

@@ -64,8 +64,10 @@ Buffer make_buffer(size_t bytes, const void* src, VkBufferUsageFlags usage) {
 std::vector<uint32_t> read_spirv(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   const std::vector<char> bytes((std::istreambuf_iterator<char>(file)), {});
-  if (bytes.empty() || bytes.size() % 4)
-    std::fprintf(stderr, "vulkan example: %s: not SPIR-V\n", path.c_str()), std::exit(1);
+  if (bytes.empty() || bytes.size() % 4) {
+    std::fprintf(stderr, "vulkan example: %s: not SPIR-V\n", path.c_str());
+    std::exit(1);
+  }
   std::vector<uint32_t> words(bytes.size() / 4);
   std::memcpy(words.data(), bytes.data(), bytes.size());
   return words;
@@ -74,7 +76,10 @@ std::vector<uint32_t> read_spirv(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) return std::fprintf(stderr, "usage: wrinkles_vulkan_example SPIRV_FOLDER\n"), 2;
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: wrinkles_vulkan_example SPIRV_FOLDER\n");
+    return 2;
+  }
   const std::string spirv = argv[1];
 
   // 1. The mesh: a 40 x 40 grid, and one frame of it bent and squashed. Any mesh the engine has.
@@ -95,8 +100,10 @@ int main(int argc, char** argv) {
     }
   const size_t V = rest.size() / 3, F = indices.size() / 3;
   wr::Topology topology;
-  if (wr::Status s = wr::build_topology(topology, indices, rest.data(), V, 0); !s)
-    return std::fprintf(stderr, "%s\n", s.message.c_str()), 1;
+  if (wr::Status s = wr::build_topology(topology, indices, rest.data(), V, 0); !s) {
+    std::fprintf(stderr, "%s\n", s.message.c_str());
+    return 1;
+  }
 
   // 2. A Vulkan 1.1 device with a compute queue (an engine has its own; the validation layer comes
   // from VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation in the environment, as CI runs it).
@@ -107,8 +114,10 @@ int main(int argc, char** argv) {
   VkInstance instance;
   CHECK(vkCreateInstance(&instance_info, nullptr, &instance));
   uint32_t count = 1;
-  if (vkEnumeratePhysicalDevices(instance, &count, &physical) < 0 || count == 0)
-    return std::fprintf(stderr, "no Vulkan device\n"), 1;
+  if (vkEnumeratePhysicalDevices(instance, &count, &physical) < 0 || count == 0) {
+    std::fprintf(stderr, "no Vulkan device\n");
+    return 1;
+  }
   uint32_t family = 0, families = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(physical, &families, nullptr);
   std::vector<VkQueueFamilyProperties> family_props(families);
@@ -161,7 +170,8 @@ int main(int argc, char** argv) {
         {b.binding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
   }
   wr::gl::MeshParams params{};
-  params.vertex_count = uint32_t(V), params.face_count = uint32_t(F);
+  params.vertex_count = uint32_t(V);
+  params.face_count = uint32_t(F);
   params.gain_stretch = params.gain_compress = params.power = params.inv_scale = 1;
   params.three = 3, params.weight_path = WR_PATH_COMPUTE,
   params.channels = 1;  // strain = 0: the talk's frame
@@ -272,8 +282,10 @@ int main(int argc, char** argv) {
   vkDestroyPipelineLayout(device, layout, nullptr);
   for (VkDescriptorSetLayout l : set_layouts) vkDestroyDescriptorSetLayout(device, l, nullptr);
   buffers.push_back(mesh_params);
-  for (const Buffer& b : buffers)
-    vkDestroyBuffer(device, b.buffer, nullptr), vkFreeMemory(device, b.memory, nullptr);
+  for (const Buffer& b : buffers) {
+    vkDestroyBuffer(device, b.buffer, nullptr);
+    vkFreeMemory(device, b.memory, nullptr);
+  }
   vkDestroyDevice(device, nullptr);
   vkDestroyInstance(instance, nullptr);
   return differ == 0 && largest > 0.05f ? 0 : 1;

@@ -36,7 +36,10 @@ constexpr const char* to_string(E value) {
 template <NamedEnum E>
 constexpr bool parse_name(std::string_view text, E& out) {
   for (const NamedValue<E>& n : name_table(E{}))
-    if (text == n.name) return out = n.value, true;
+    if (text == n.name) {
+      out = n.value;
+      return true;
+    }
   return false;
 }
 

@@ -70,8 +70,10 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
     warnings.push_back(name + ": the " + what + " \"" + ref.uri + "\" could not be read; " + fallback);
   else if (Status error = read_image_memory(ref.bytes, name, decoded); !error)
     warnings.push_back(error.message + "; " + fallback);
-  else
-    into.push_back(std::move(decoded)), slot = int(into.size() - 1);
+  else {
+    into.push_back(std::move(decoded));
+    slot = int(into.size() - 1);
+  }
   return slot;
 }
 
@@ -279,7 +281,10 @@ Status decode_part_maps(Character& c, RigImages& images, std::vector<std::string
   for (CharacterPart& part : c.parts) {
     const bool rig_base = part.rigged && c.has_rig && !c.rig.base_normal_map_path.empty();
     material_maps(c, part, !rig_base, decoded, decoded_colors, warnings);
-    if (rig_base) part.base = 0, std::copy(&part.map_uv[0][0], &part.map_uv[0][0] + 6, &part.base_uv[0][0]);
+    if (rig_base) {
+      part.base = 0;
+      std::copy(&part.map_uv[0][0], &part.map_uv[0][0] + 6, &part.base_uv[0][0]);
+    }
   }
   return {};
 }
@@ -420,7 +425,10 @@ void two_maps(const Rig& rig, int& stretch, int& compress) {
     if (rig.maps[k].name == "stretch") stretch = int(k);
     if (rig.maps[k].name == "compress") compress = int(k);
   }
-  if (stretch < 0 && compress < 0 && !rig.maps.empty()) stretch = 0, compress = rig.maps.size() > 1 ? 1 : -1;
+  if (stretch < 0 && compress < 0 && !rig.maps.empty()) {
+    stretch = 0;
+    compress = rig.maps.size() > 1 ? 1 : -1;
+  }
 }
 
 std::vector<float> slot_weights(const Character& c, const Pose& pose, float time, int top_k) {
@@ -443,7 +451,10 @@ namespace {
 Image rgba_mask(const Image& m) {
   if (m.channels == 4) return m;
   Image out;
-  out.width = m.width, out.height = m.height, out.channels = 4, out.bits = m.bits;
+  out.width = m.width;
+  out.height = m.height;
+  out.channels = 4;
+  out.bits = m.bits;
   const size_t bytes = m.bits / 8, texels = size_t(m.width) * m.height;
   out.pixels.assign(texels * 4 * bytes, 0);
   for (size_t t = 0; t < texels; ++t)
@@ -486,7 +497,8 @@ Status bake_rig(const Character& c, const RigBake& bake, float time, Image& out,
   for (const Image& m : bake.masks) masks.push_back(m.view());
   const CompositeDesc desc{bake.base->view(), maps, masks, weights, c.rig.blend, c.rig.green, c.rig.green};
   Image result;
-  result.width = bake.base->width, result.height = bake.base->height;
+  result.width = bake.base->width;
+  result.height = bake.base->height;
   result.channels = bake.base->channels == 4 ? 4 : 3;
   result.bits = bits ? bits : bake.base->bits;
   result.pixels.resize(size_t(result.width) * result.height * result.channels * result.bits / 8);

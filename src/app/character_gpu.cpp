@@ -61,7 +61,10 @@ Status CharacterGpu::ensure_strain(const io::Character& c, Measure measure) {
 }
 
 Status CharacterGpu::upload_rig_textures(const io::Character& c) {
-  maps = Texture{}, masks = Texture{}, color_layers = Texture{}, occlusion_layers = Texture{};
+  maps = Texture{};
+  masks = Texture{};
+  color_layers = Texture{};
+  occlusion_layers = Texture{};
   color_variants = occlusion_variants = 0;
   std::vector<const io::Image*> images;
   std::vector<ImageView> views;
@@ -127,7 +130,8 @@ Material CharacterGpu::material(const io::Character& c, const io::Pose& pose, fl
   m.mask_count = masks.layers();
   m.color_layers = color_layers.id() ? &color_layers : nullptr;
   m.occlusion_layers = occlusion_layers.id() ? &occlusion_layers : nullptr;
-  m.color_variants = color_variants, m.occlusion_variants = occlusion_variants;
+  m.color_variants = color_variants;
+  m.occlusion_variants = occlusion_variants;
   // The dynamic weight's maps; a role the rig lacks gets a flat slot past its maps, so the weights
   // and influence views still show it.
   const uint32_t K = uint32_t(std::min<size_t>(c.maps.size(), WR_MAX_MAPS));
@@ -194,7 +198,8 @@ void expand_bounds(const io::Character& c, const io::Pose& pose, float lo[3], fl
       for (size_t v = 0; v + 2 < p.size(); v += 3)
         for (size_t k = 0; k < 3; ++k) {
           const float x = m[k] * p[v] + m[4 + k] * p[v + 1] + m[8 + k] * p[v + 2] + m[12 + k];
-          lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+          lo[k] = std::min(lo[k], x);
+          hi[k] = std::max(hi[k], x);
         }
   }
 }

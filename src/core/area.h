@@ -34,7 +34,10 @@ inline bool in_fast_range(float len2) { return len2 >= FLT_MIN && len2 <= FLT_MA
 // Both together: false if an input is not finite.
 inline bool twice_area(const float* a, const float* b, const float* c, float& out) {
   const float len2 = twice_area_squared(a, b, c);
-  if (in_fast_range(len2)) return out = std::sqrt(len2), true;
+  if (in_fast_range(len2)) {
+    out = std::sqrt(len2);
+    return true;
+  }
   return twice_area_slow(a, b, c, out);
 }
 

@@ -50,7 +50,9 @@ Taps make_taps(uint32_t source, uint32_t target) {
   Taps t;
   t.identity = source == target;
   if (t.identity) return t;
-  t.x0.resize(target), t.x1.resize(target), t.f.resize(target);
+  t.x0.resize(target);
+  t.x1.resize(target);
+  t.f.resize(target);
   for (uint32_t x = 0; x < target; ++x) {
     const double s = (double(x) + 0.5) * double(source) / double(target) - 0.5;
     const double fl = std::floor(s);
@@ -187,7 +189,9 @@ inline void normalize_soa(Soa v, uint32_t n) {
   WR_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
     const Vec3 u = normalize_or_up({x[i], y[i], z[i]});
-    x[i] = u.x, y[i] = u.y, z[i] = u.z;
+    x[i] = u.x;
+    y[i] = u.y;
+    z[i] = u.z;
   }
 }
 
@@ -206,8 +210,11 @@ inline void decode_soa(Soa v, uint32_t n, uint32_t channels, Green green) {
     }
   } else {
     WR_IVDEP
-    for (uint32_t i = 0; i < n; ++i)
-      x[i] = 2.0f * x[i] - 1.0f, y[i] = 2.0f * y[i] - 1.0f, z[i] = 2.0f * z[i] - 1.0f;
+    for (uint32_t i = 0; i < n; ++i) {
+      x[i] = 2.0f * x[i] - 1.0f;
+      y[i] = 2.0f * y[i] - 1.0f;
+      z[i] = 2.0f * z[i] - 1.0f;
+    }
   }
   normalize_soa(v, n);
   if (green == Green::directx)
@@ -225,7 +232,9 @@ inline void blend_soa(Soa base, Soa w, uint32_t n) {
   WR_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
     const Vec3 r = blend(kBlend, {bx[i], by[i], bz[i]}, {wx[i], wy[i], wz[i]});
-    wx[i] = r.x, wy[i] = r.y, wz[i] = r.z;
+    wx[i] = r.x;
+    wy[i] = r.y;
+    wz[i] = r.z;
   }
 }
 
@@ -251,7 +260,9 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
            Green in_green, Green out_green, uint32_t out_max, Soa base, const Soa* maps,
            float* const* influence, Soa w) {
   decode_soa(base, n, base_channels, in_green);
-  std::fill(w.x, w.x + n, 0.0f), std::fill(w.y, w.y + n, 0.0f), std::fill(w.z, w.z + n, 1.0f);
+  std::fill(w.x, w.x + n, 0.0f);
+  std::fill(w.y, w.y + n, 0.0f);
+  std::fill(w.z, w.z + n, 1.0f);
   for (size_t k = 0; k < K; ++k) {
     decode_soa(maps[k], n, map_channels[k], in_green);
     const float* __restrict mx = maps[k].x;
@@ -288,7 +299,9 @@ void shade(Blend mode, uint32_t n, size_t K, uint32_t base_channels, const uint3
   }
   if (out_green == Green::directx)
     for (uint32_t i = 0; i < n; ++i) w.y[i] = -w.y[i];
-  encode_soa(w.x, n, out_max), encode_soa(w.y, n, out_max), encode_soa(w.z, n, out_max);
+  encode_soa(w.x, n, out_max);
+  encode_soa(w.y, n, out_max);
+  encode_soa(w.z, n, out_max);
 }
 
 // i_k over a row: influence[k][x] = saturate(sum_r masks[r][x] * a[r][k]), summed in region order as
@@ -340,7 +353,9 @@ void store_codes_as(T* __restrict row, const uint32_t* cols, float* const* codes
   const float* __restrict b = codes[2];
   for (uint32_t i = 0; i < n; ++i) {
     const size_t x = cols ? cols[i] : i;
-    row[kChannels * x] = T(r[i]), row[kChannels * x + 1] = T(g[i]), row[kChannels * x + 2] = T(b[i]);
+    row[kChannels * x] = T(r[i]);
+    row[kChannels * x + 1] = T(g[i]);
+    row[kChannels * x + 2] = T(b[i]);
   }
 }
 void store_codes(void* row, uint32_t bits, uint32_t channels, const uint32_t* cols, float* const* codes,
@@ -370,7 +385,10 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   float* mask_ch[16];  // 4 x up to 4 mask textures are common; more go through `more`
   std::vector<float*> more;
   float** mask_rows = mask_ch;
-  if (4 * M > 16) more.resize(4 * M), mask_rows = more.data();
+  if (4 * M > 16) {
+    more.resize(4 * M);
+    mask_rows = more.data();
+  }
   for (size_t i = 0; i < 4 * M; ++i) mask_rows[i] = take();
   std::vector<float*> influence(K), base(3), maps(3 * K), active_influence(K), codes(3);
   for (auto& p : influence) p = take();

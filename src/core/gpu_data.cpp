@@ -23,7 +23,8 @@ void gpu_topology_data(const Topology& topology, GpuTopologyData& out) {
   out.face_rest.assign(2 * F, 0.0f);
   for (size_t i = 0; i < F; ++i) {  // the layout's faces are in the kernel's order
     const size_t f = L.face_of(i);
-    out.face_rest[2 * f] = L.rest_twice_area[i], out.face_rest[2 * f + 1] = L.inv_rest_twice_area[i];
+    out.face_rest[2 * f] = L.rest_twice_area[i];
+    out.face_rest[2 * f + 1] = L.inv_rest_twice_area[i];
   }
   group_corners(topology, out.group_offsets, out.group_corners);
   // The plain gather's order: by the block of the corner's face, then ascending (group_corners is
@@ -51,7 +52,8 @@ void gpu_topology_data(const Topology& topology, GpuTopologyData& out) {
 }
 
 void gpu_strain_data(const StrainTopology& strain, GpuStrainData& out) {
-  out.edges.clear(), out.face_uv.clear();
+  out.edges.clear();
+  out.face_uv.clear();
   if (strain.measure() == Measure::directional) {
     out.face_uv.assign(8 * strain.face_count(), 0.0f);
     for (size_t f = 0; f < strain.face_count(); ++f)

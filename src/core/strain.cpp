@@ -198,12 +198,14 @@ class StrainFrame {
     for (int c = 0; c < 3; ++c) {
       const float e1 = p1[c] - p0[c], e2 = p2[c] - p0[c];
       const float tc = k[0] * e1 + k[1] * e2, bc = k[2] * e1 + k[3] * e2;
-      T2 += tc * tc, B2 += bc * bc;
+      T2 += tc * tc;
+      B2 += bc * bc;
     }
     if (!std::isfinite(T2) || !std::isfinite(B2)) return;  // a non-finite position: nothing this frame
     // (|T| - |T'|) / |T| = 1 - |T'| / |T|
     const float su = clamp1(1.0f - std::sqrt(T2) * k[4]), sv = clamp1(1.0f - std::sqrt(B2) * k[5]);
-    x_.face_[2 * f] = su, x_.face_[2 * f + 1] = sv;
+    x_.face_[2 * f] = su;
+    x_.face_[2 * f + 1] = sv;
     x_.face_ok_[f] = 1;
   }
 
@@ -298,8 +300,10 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
   if (temporal && !options.temporal()) temporal->reset();  // a frame without smoothing ends the history
   f.plain = options.plain();
   f.smooth = options.temporal() && temporal;
-  if (f.smooth && temporal->y_.size() != out.size())
-    temporal->y_.assign(out.size(), 0.0f), temporal->started_ = false;
+  if (f.smooth && temporal->y_.size() != out.size()) {
+    temporal->y_.assign(out.size(), 0.0f);
+    temporal->started_ = false;
+  }
   f.first = f.smooth && !temporal->started_;
   const size_t V = topology.vertex_count();
   if (f.plain)

@@ -275,9 +275,12 @@ void order_rest_faces(FrameLayout& L) {
   if (L.face_order.empty()) return;
   const size_t F = L.face_order.size();
   std::vector<float> area(F), inverse(F);
-  for (size_t i = 0; i < F; ++i)
-    area[i] = L.rest_twice_area[L.face_order[i]], inverse[i] = L.inv_rest_twice_area[L.face_order[i]];
-  L.rest_twice_area.swap(area), L.inv_rest_twice_area.swap(inverse);
+  for (size_t i = 0; i < F; ++i) {
+    area[i] = L.rest_twice_area[L.face_order[i]];
+    inverse[i] = L.inv_rest_twice_area[L.face_order[i]];
+  }
+  L.rest_twice_area.swap(area);
+  L.inv_rest_twice_area.swap(inverse);
 }
 
 // ---- blocks: cut the faces, then find which groups straddle blocks ------------------------
@@ -297,8 +300,15 @@ void cut_blocks(Build& b, uint32_t block_faces) {
       for (int c = 0; c < 3; ++c) {
         const uint32_t v = b.vertex_at(3 * f + c), g = b.group_of(v);
         vertex_used[v] = 1;
-        if (vertex_block[v] != block) vertex_block[v] = block, ++vertices;
-        if (group_block[g] != block) group_block[g] = block, ++groups, ++group_blocks[g];
+        if (vertex_block[v] != block) {
+          vertex_block[v] = block;
+          ++vertices;
+        }
+        if (group_block[g] != block) {
+          group_block[g] = block;
+          ++groups;
+          ++group_blocks[g];
+        }
       }
     b.ranges.push_back({begin, uint32_t(f)});
   }
@@ -328,11 +338,18 @@ struct BlockScratch {
 // the finish reads the sums in order), then the other owned vertices (seam twins), then the vertices
 // of shared groups.
 void local_ids(const Build& b, uint32_t index, uint32_t face_begin, uint32_t face_end, BlockScratch& s) {
-  s.groups.clear(), s.vertices.clear();
+  s.groups.clear();
+  s.vertices.clear();
   for (size_t k = 3 * size_t(face_begin); k < 3 * size_t(face_end); ++k) {
     const uint32_t v = b.vertex_at(k), g = b.group_of(v);
-    if (s.group_block[g] != index) s.group_block[g] = index, s.groups.push_back(g);
-    if (s.vertex_block[v] != index) s.vertex_block[v] = index, s.vertices.push_back(v);
+    if (s.group_block[g] != index) {
+      s.group_block[g] = index;
+      s.groups.push_back(g);
+    }
+    if (s.vertex_block[v] != index) {
+      s.vertex_block[v] = index;
+      s.vertices.push_back(v);
+    }
   }
   std::stable_partition(s.groups.begin(), s.groups.end(), [&](uint32_t g) { return !b.shared[g]; });
   for (uint32_t i = 0; i < s.groups.size(); ++i) s.group_local[s.groups[i]] = i;
@@ -398,7 +415,8 @@ void build_block(const Build& b, uint32_t face_begin, uint32_t face_end, BlockSc
   FrameLayout& L = b.L;
   const uint32_t index = uint32_t(L.blocks.size());
   FrameLayout::Block block{};
-  block.face_begin = face_begin, block.face_end = face_end;
+  block.face_begin = face_begin;
+  block.face_end = face_end;
   block.vertex_begin = uint32_t(L.local_vertex.size());
   block.chunk_begin = uint32_t(L.ell_offsets.size() - 1);
   block.slot_begin = uint32_t(L.slot_count);

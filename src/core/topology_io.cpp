@@ -77,7 +77,10 @@ class Reader {
   explicit Reader(std::span<const unsigned char> in) : in_(in) {}
   // Fails from the first short read on, so the first field that fails is the one reported.
   bool bytes(void* p, size_t n) {
-    if (failed_ || n > in_.size() - at_) return failed_ = true, false;
+    if (failed_ || n > in_.size() - at_) {
+      failed_ = true;
+      return false;
+    }
     if (n) std::memcpy(p, in_.data() + at_, n);
     at_ += n;
     return true;
@@ -88,7 +91,10 @@ class Reader {
   template <class T>
   bool array(std::vector<T>& v) {
     uint64_t n = 0;
-    if (!u64(n) || n > (in_.size() - at_) / sizeof(T)) return failed_ = true, false;
+    if (!u64(n) || n > (in_.size() - at_) / sizeof(T)) {
+      failed_ = true;
+      return false;
+    }
     v.resize(size_t(n));
     return bytes(v.data(), size_t(n) * sizeof(T));
   }
@@ -370,7 +376,8 @@ Status load_topology(Topology& out, std::span<const unsigned char> bytes) {
   if (version >= 2) {  // the reads stop before the checksum, which rest_geometry_v2 checks
     if (bytes.size() < sizeof kSignature + 4 + kChecksumBytes) return truncated("checksum");
     r = Reader(bytes.first(bytes.size() - kChecksumBytes));
-    r.bytes(signature, sizeof signature), r.u32(version);
+    r.bytes(signature, sizeof signature);
+    r.u32(version);
   }
   if (!r.u32(lanes)) return truncated("lanes");
   if (lanes != FrameLayout::kLanes) return invalid("lanes: not this build's ELL width");

@@ -86,8 +86,10 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
                           L.rest_twice_area.data() + block.face_begin,
                           L.inv_rest_twice_area.data() + block.face_begin,
                           n};
-  if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock)
-    faces.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin), faces.narrow_base = base;
+  if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock) {
+    faces.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
+    faces.narrow_base = base;
+  }
   float* s = t.face.data();
   float* contributes = kExact ? t.contributes.data() : nullptr;
   const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)

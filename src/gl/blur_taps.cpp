@@ -23,9 +23,14 @@ void poisson_taps(float taps[26]) {
       for (int j = 0; j < i; ++j)
         d = std::min(d,
                      (x - taps[2 * j]) * (x - taps[2 * j]) + (y - taps[2 * j + 1]) * (y - taps[2 * j + 1]));
-      if (d > best) best = d, bx = x, by = y;
+      if (d > best) {
+        best = d;
+        bx = x;
+        by = y;
+      }
     }
-    taps[2 * i] = bx, taps[2 * i + 1] = by;
+    taps[2 * i] = bx;
+    taps[2 * i + 1] = by;
   }
 }
 

@@ -30,18 +30,23 @@ std::vector<VertexIn> vertex_records(const MeshData& m, const GpuTopologyData& g
     if (o.tangent[3] == 0.0f) o.tangent[3] = 1.0f;
     o.rest[3] = m.bias[v];
     o.normal[3] = g.vertex_on_seam[v] ? 1.0f : 0.0f;
-    o.uv[0] = m.uv[2 * v], o.uv[1] = m.uv[2 * v + 1];
+    o.uv[0] = m.uv[2 * v];
+    o.uv[1] = m.uv[2 * v + 1];
     o.group = g.vertex_group[v];
     o.point = g.vertex_point[v];
     for (int k = 0; k < 4; ++k) {
-      o.joints0[k] = m.joints[8 * v + k], o.joints1[k] = m.joints[8 * v + 4 + k];
-      o.weights0[k] = m.joint_weights[8 * v + k], o.weights1[k] = m.joint_weights[8 * v + 4 + k];
+      o.joints0[k] = m.joints[8 * v + k];
+      o.joints1[k] = m.joints[8 * v + 4 + k];
+      o.weights0[k] = m.joint_weights[8 * v + k];
+      o.weights1[k] = m.joint_weights[8 * v + 4 + k];
     }
     o.influences = m.influences[v];
     const float* c = m.colors.size() == 4 * V ? &m.colors[4 * v] : kWhite;
-    o.color_rg = glm::packHalf2x16({c[0], c[1]}), o.color_ba = glm::packHalf2x16({c[2], c[3]});
+    o.color_rg = glm::packHalf2x16({c[0], c[1]});
+    o.color_ba = glm::packHalf2x16({c[2], c[3]});
     const float* t = m.color_uv.size() == 2 * V ? &m.color_uv[2 * v] : &m.uv[2 * v];
-    o.color_uv[0] = t[0], o.color_uv[1] = t[1];
+    o.color_uv[0] = t[0];
+    o.color_uv[1] = t[1];
   }
   return vertex_in;
 }

@@ -30,7 +30,9 @@ Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
                                                   std::to_string(max_size));
   samples = std::min(samples, uint32_t(max_samples));
   if (samples == 1) samples = 0;
-  width_ = width, height_ = height, samples_ = samples;
+  width_ = width;
+  height_ = height;
+  samples_ = samples;
   glCreateFramebuffers(1, &fbo_);
   glCreateRenderbuffers(1, &color_);
   glCreateRenderbuffers(1, &depth_);
@@ -83,7 +85,10 @@ void read_top_down(GLuint source, GLenum buffer, uint32_t width, uint32_t height
   std::vector<uint8_t> bottom_up(size_t(width) * height * 4);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, source);
   GLint host_read_buffer = GL_BACK;
-  if (source == 0) glGetIntegerv(GL_READ_BUFFER, &host_read_buffer), glReadBuffer(buffer);
+  if (source == 0) {
+    glGetIntegerv(GL_READ_BUFFER, &host_read_buffer);
+    glReadBuffer(buffer);
+  }
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, GLsizei(width), GLsizei(height), GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
   if (source == 0) glReadBuffer(GLenum(host_read_buffer));

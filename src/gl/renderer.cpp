@@ -236,7 +236,10 @@ void Renderer::set_params(GpuMesh& mesh, const WeightSettings& settings, bool st
   p.release = strain ? settings.strain.release : 0.0f;
   p.dt = settings.dt;
   p.channels = strain && settings.strain.measure == Measure::directional ? 2u : 1u;
-  if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) mesh.params_ = p, mesh.params_dirty_ = true;
+  if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) {
+    mesh.params_ = p;
+    mesh.params_dirty_ = true;
+  }
 }
 
 // The talk's appendix: per-face weights rasterised in UV space, then the Poisson-disc blur.
@@ -361,8 +364,10 @@ void Renderer::run_strain(GpuMesh& mesh, const WeightSettings& settings) {
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   // A frame with smoothing leaves a history for the next; one without ends it (as TemporalState does).
   const uint32_t started = settings.strain.temporal() ? 1u : 0u;
-  if (mesh.params_.temporal_started != started)
-    mesh.params_.temporal_started = started, mesh.params_dirty_ = true;
+  if (mesh.params_.temporal_started != started) {
+    mesh.params_.temporal_started = started;
+    mesh.params_dirty_ = true;
+  }
 }
 
 void Renderer::read_vertex_weights(GpuMesh& mesh, std::vector<float>& out) {

@@ -18,7 +18,11 @@ namespace wr::gl {
 Texture& Texture::operator=(Texture&& o) noexcept {
   if (this != &o) {
     if (id_) glDeleteTextures(1, &id_);
-    id_ = o.id_, width_ = o.width_, height_ = o.height_, layers_ = o.layers_, two_channel_ = o.two_channel_;
+    id_ = o.id_;
+    width_ = o.width_;
+    height_ = o.height_;
+    layers_ = o.layers_;
+    two_channel_ = o.two_channel_;
     o.id_ = 0;
   }
   return *this;
@@ -84,7 +88,9 @@ std::vector<uint8_t> resample(const std::vector<uint8_t>& in, size_t W, size_t H
   };
   auto axis = [](size_t i, size_t n, size_t N, size_t& i0, size_t& i1, double& f) {
     const double p = std::clamp((double(i) + 0.5) / double(n) * double(N) - 0.5, 0.0, double(N - 1));
-    i0 = size_t(p), i1 = std::min(i0 + 1, N - 1), f = p - double(i0);
+    i0 = size_t(p);
+    i1 = std::min(i0 + 1, N - 1);
+    f = p - double(i0);
   };
   for (size_t y = 0; y < h; ++y) {
     size_t y0, y1;
@@ -130,8 +136,10 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
       return Status::failure(Result::too_large,
                              std::to_string(image->width) + "x" + std::to_string(image->height) +
                                  " is over this GL's texture size limit (" + std::to_string(max_size) + ")");
-    if (kind == Kind::layer ? W == 0 : size_t(image->width) * image->height > W * H)
-      W = image->width, H = image->height;
+    if (kind == Kind::layer ? W == 0 : size_t(image->width) * image->height > W * H) {
+      W = image->width;
+      H = image->height;
+    }
     if (!color && image->bits == 16) bytes = 2;
   }
   if (W == 0) W = H = 1;  // every layer null
@@ -190,10 +198,13 @@ Status Texture::upload(std::span<const ImageView* const> images, Kind kind, bool
                 array ? (" of " + std::to_string(images.size()) + " layers").c_str() : "");
   if (Status error = errors.check(what); !error) {
     glDeleteTextures(1, &id_);
-    id_ = 0, width_ = height_ = layers_ = 0;
+    id_ = 0;
+    width_ = height_ = layers_ = 0;
     return error;
   }
-  width_ = uint32_t(W), height_ = uint32_t(H), layers_ = array ? uint32_t(images.size()) : 0;
+  width_ = uint32_t(W);
+  height_ = uint32_t(H);
+  layers_ = array ? uint32_t(images.size()) : 0;
   two_channel_ = two_channel;
   return {};
 }

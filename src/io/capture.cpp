@@ -135,7 +135,8 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
   std::vector<std::pair<size_t, int>> kept;  // (field, ARKit index)
   for (size_t f = 0; f < header.size(); ++f) {
     if (time_column < 0 && (same_letters(header[f], "timecode") || same_letters(header[f], "time"))) {
-      time_column = int(f), is_timecode = same_letters(header[f], "timecode");
+      time_column = int(f);
+      is_timecode = same_letters(header[f], "timecode");
       continue;
     }
     const int k = arkit_index(header[f]);

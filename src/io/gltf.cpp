@@ -252,7 +252,10 @@ void read_attributes(const PrimitiveSource& s) {
   if (s.read_matching("_WRINKLE_BIAS", 1, out.wrinkle_bias)) {
     size_t clamped = 0;
     for (float& b : out.wrinkle_bias)
-      if (b < -1 || b > 1) b = std::clamp(b, -1.0f, 1.0f), ++clamped;
+      if (b < -1 || b > 1) {
+        b = std::clamp(b, -1.0f, 1.0f);
+        ++clamped;
+      }
     if (clamped)
       warnings.push_back(where + ": " + std::to_string(clamped) +
                          " _WRINKLE_BIAS values outside [-1, 1] clamped");
@@ -622,8 +625,10 @@ void set_anchor(Mesh& mesh) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   std::vector<double> weight;
   for (const Primitive& p : mesh.primitives) {
-    for (size_t i = 0; i < p.positions.size(); ++i)
-      lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+    for (size_t i = 0; i < p.positions.size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], p.positions[i]);
+      hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+    }
     for (size_t k = 0; k < p.joints.size(); ++k) {
       if (p.joints[k] >= weight.size()) weight.resize(size_t(p.joints[k]) + 1, 0.0);
       weight[p.joints[k]] += p.weights[k];

@@ -71,7 +71,8 @@ struct StreamReader {
   size_t left;
   bool u8(uint32_t& v) {
     if (!left) return false;
-    v = *p++, --left;
+    v = *p++;
+    --left;
     return true;
   }
   bool var(uint64_t& v) {  // varUI32: little-endian base 128
@@ -86,7 +87,8 @@ struct StreamReader {
   }
   bool skip(uint64_t n) {
     if (n > left) return false;
-    p += n, left -= size_t(n);
+    p += n;
+    left -= size_t(n);
     return true;
   }
   bool metadata_element(int depth) {
@@ -222,7 +224,9 @@ Status store_decoded(tinygltf::Model& model, tinygltf::Primitive& prim, const ti
     for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
       for (int k = 0; k < 3; ++k, p += size)
         store(p, a->componentType, false, double(mesh->face(f)[k].value()));
-    a->bufferView = v, a->byteOffset = 0, a->sparse.isSparse = false;
+    a->bufferView = v;
+    a->byteOffset = 0;
+    a->sparse.isSparse = false;
   }
   // Attributes named by the extension.
   for (const auto& [name, accessor] : prim.attributes) {
@@ -255,7 +259,9 @@ Status store_decoded(tinygltf::Model& model, tinygltf::Primitive& prim, const ti
       for (int c = 0; c < comps; ++c, p += size)
         store(p, a->componentType, a->normalized, double(value[c]) * scale);
     }
-    a->bufferView = v, a->byteOffset = 0, a->sparse.isSparse = false;
+    a->bufferView = v;
+    a->byteOffset = 0;
+    a->sparse.isSparse = false;
   }
   decoded_bytes += out.size();
   tinygltf::Buffer decoded_buffer;

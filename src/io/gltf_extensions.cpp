@@ -90,7 +90,8 @@ Status check_layout(const nlohmann::json& j) {
                    "not a byte length (a whole number >= 1)");
       if (v.contains("byteStride") && (!whole_in(v["byteStride"], 4, 252, stride) || stride % 4))
         return bad(where + ".byteStride", v["byteStride"], "not a byte stride (a multiple of 4 in [4, 252])");
-      view_offset.push_back(offset), view_stride.push_back(stride);
+      view_offset.push_back(offset);
+      view_stride.push_back(stride);
     }
   auto accessors = j.find("accessors");
   const size_t accessor_count = accessors != j.end() && accessors->is_array() ? accessors->size() : 0;
@@ -258,8 +259,10 @@ Status prepare_json(nlohmann::json& j, Prepared& out, bool& changed) {
         auto point_at_view = [&](const nlohmann::json& index) {
           if (!index.is_number_unsigned() || index.get<uint64_t>() >= accessors->size()) return;
           nlohmann::json& a = (*accessors)[index.get<size_t>()];
-          if (a.is_object() && !a.contains("bufferView"))
-            a["bufferView"] = draco["bufferView"], changed = true;
+          if (a.is_object() && !a.contains("bufferView")) {
+            a["bufferView"] = draco["bufferView"];
+            changed = true;
+          }
         };
         if (prim.contains("indices")) point_at_view(prim["indices"]);
         if (prim.contains("attributes") && prim["attributes"].is_object())

@@ -18,11 +18,13 @@ namespace {
 // Key segment for time t: keys i, i + 1 and the fraction u; clamps outside the range.
 void segment(const std::vector<float>& times, float t, size_t& i, float& u) {
   if (times.size() < 2 || !(t > times.front())) {
-    i = 0, u = 0;
+    i = 0;
+    u = 0;
     return;
   }
   if (t >= times.back()) {
-    i = times.size() - 1, u = 0;
+    i = times.size() - 1;
+    u = 0;
     return;
   }
   i = size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
@@ -48,7 +50,8 @@ void slerp_short(const float* a, const float* b, float u, float* out) {
   float wa = 1 - u, wb = u;
   if (d < 0.9995f) {
     const float theta = std::acos(std::min(d, 1.0f)), s = std::sin(theta);
-    wa = std::sin((1 - u) * theta) / s, wb = std::sin(u * theta) / s;
+    wa = std::sin((1 - u) * theta) / s;
+    wb = std::sin(u * theta) / s;
   }
   for (int k = 0; k < 4; ++k) out[k] = wa * a[k] + wb * bb[k];
   normalize_quaternion(out);
@@ -247,8 +250,10 @@ SkinningPose skinning_pose(const Scene& scene, int node_index, const Pose& pose)
   }
   // Where the deformed positions go for display: back to the root's place and scale.
   out.display = identity4();
-  for (int k = 0; k < 3; ++k)
-    out.display[size_t(5 * k)] = float(scale), out.display[size_t(12 + k)] = float(origin[k]);
+  for (int k = 0; k < 3; ++k) {
+    out.display[size_t(5 * k)] = float(scale);
+    out.display[size_t(12 + k)] = float(origin[k]);
+  }
   return out;
 }
 

@@ -45,7 +45,10 @@ Status read_jpeg_memory(std::span<const uint8_t> bytes, const std::string& name,
     return Status::failure(
         Result::invalid_data,
         name + ": JPEG " + std::string(stbi_failure_reason() ? stbi_failure_reason() : "decoding failed"));
-  out.width = uint32_t(w), out.height = uint32_t(h), out.channels = uint32_t(c), out.bits = 8;
+  out.width = uint32_t(w);
+  out.height = uint32_t(h);
+  out.channels = uint32_t(c);
+  out.bits = 8;
   out.pixels.assign(pixels.get(), pixels.get() + size_t(w) * size_t(h) * size_t(c));
   return {};
 }

@@ -57,7 +57,8 @@ std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance
     const float(&t)[2][3] = (m ? *m : plain).map_uv();
     for (size_t v = 0; v < p.vertex_count; ++v) {
       const float u = set[2 * v], w = set[2 * v + 1];
-      uv.push_back(t[0][0] * u + t[0][1] * w + t[0][2]), uv.push_back(t[1][0] * u + t[1][1] * w + t[1][2]);
+      uv.push_back(t[0][0] * u + t[0][1] * w + t[0][2]);
+      uv.push_back(t[1][0] * u + t[1][1] * w + t[1][2]);
     }
   }
   return uv.size() == 2 * instance.vertex_count() ? uv : std::vector<float>{};

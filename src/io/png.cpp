@@ -49,7 +49,10 @@ void read_bytes(png_structp png, png_bytep data, size_t length) {
 bool read_png_bytes(const uint8_t* bytes, size_t size, Image& out, uint64_t max_pixels, ErrorState& state,
                     std::vector<png_bytep>& rows) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
-  if (!png) return std::snprintf(state.message, sizeof state.message, "out of memory"), false;
+  if (!png) {
+    std::snprintf(state.message, sizeof state.message, "out of memory");
+    return false;
+  }
   png_infop info = png_create_info_struct(png);
   Reader reader{bytes, size, 8};
   if (!info || setjmp(png_jmpbuf(png))) {
@@ -81,7 +84,8 @@ bool read_png_bytes(const uint8_t* bytes, size_t size, Image& out, uint64_t max_
   if (depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);  // PNG is big-endian
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
-  out.width = width, out.height = height;
+  out.width = width;
+  out.height = height;
   out.channels = png_get_channels(png, info);
   out.bits = png_get_bit_depth(png, info);
   const size_t row_bytes = png_get_rowbytes(png, info);
@@ -112,7 +116,10 @@ void flush_bytes(png_structp png) { std::fflush(static_cast<Writer*>(png_get_io_
 
 bool write_png_file(FILE* file, const ImageView& image, ErrorState& state, std::vector<png_bytep>& rows) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
-  if (!png) return std::snprintf(state.message, sizeof state.message, "out of memory"), false;
+  if (!png) {
+    std::snprintf(state.message, sizeof state.message, "out of memory");
+    return false;
+  }
   png_infop info = png_create_info_struct(png);
   Writer writer{file, false};
   if (!info || setjmp(png_jmpbuf(png))) {

@@ -282,7 +282,8 @@ Region read_region(const json& reg, const std::string& p, size_t i, const Reader
   region.name = r.string(reg["name"], p + ".name");
   if (region.name.empty() || !names.insert(region.name).second)
     r.fail(p + ".name", "\"" + region.name + "\" is empty or used twice");
-  region.mask = uint32_t(i / 4), region.channel = uint32_t(i % 4);
+  region.mask = uint32_t(i / 4);
+  region.channel = uint32_t(i % 4);
   if (reg.contains("mask")) {
     if (!reg["mask"].is_number_integer() || reg["mask"].get<int64_t>() < 0 ||
         reg["mask"].get<int64_t>() > 4095)
@@ -686,14 +687,16 @@ void set_key(WeightSource& source, float time, float value, float lo, float snap
         (nearest == keys.end() || std::fabs(k->time - time) < std::fabs(nearest->time - time)))
       nearest = k;
   if (nearest != keys.end()) {
-    nearest->value = value, nearest->has_tangents = false;
+    nearest->value = value;
+    nearest->has_tangents = false;
     return;
   }
   auto it =
       std::lower_bound(keys.begin(), keys.end(), time, [](const Key& k, float t) { return k.time < t; });
-  if (it != keys.end() && it->time == time)
-    it->value = value, it->has_tangents = false;
-  else
+  if (it != keys.end() && it->time == time) {
+    it->value = value;
+    it->has_tangents = false;
+  } else
     keys.insert(it, Key{.time = time, .value = value});
 }
 

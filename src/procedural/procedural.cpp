@@ -155,7 +155,9 @@ std::vector<float> tube_normals(const TubeMesh& tube) {
   std::vector<float> n(tube.positions.size());
   for (size_t i = 0; i < tube.vertex_count(); ++i) {
     const float x = tube.positions[3 * i], z = tube.positions[3 * i + 2], l = std::sqrt(x * x + z * z);
-    n[3 * i] = l > 0 ? x / l : 1.0f, n[3 * i + 1] = 0, n[3 * i + 2] = l > 0 ? z / l : 0.0f;
+    n[3 * i] = l > 0 ? x / l : 1.0f;
+    n[3 * i + 1] = 0;
+    n[3 * i + 2] = l > 0 ? z / l : 0.0f;
   }
   return n;
 }

@@ -158,7 +158,8 @@ void face_region_masks(uint8_t* rgba, uint32_t size, uint8_t* second) {
           std::max(blob(u, v, 0.5, 0.5, 0.1, 0.09),
                    std::max(blob(u, v, 0.33, 0.47, 0.11, 0.05), blob(u, v, 0.67, 0.47, 0.11, 0.05)));
       uint8_t* o = &second[(size_t(y) * size + x) * 4];
-      o[0] = uint8_t(std::lround(std::clamp(nose, 0.0, 1.0) * 255)), o[1] = o[2] = o[3] = 0;
+      o[0] = uint8_t(std::lround(std::clamp(nose, 0.0, 1.0) * 255));
+      o[1] = o[2] = o[3] = 0;
     }
 }
 

@@ -57,7 +57,9 @@ ReferenceMesh make_reference_mesh(std::span<const uint32_t> indices, const float
   m.rest.resize(3 * vertex_count);
   for (size_t v = 0; v < vertex_count; ++v) {
     const V3 p = load(rest_positions, stride, uint32_t(v));
-    m.rest[3 * v] = p.x, m.rest[3 * v + 1] = p.y, m.rest[3 * v + 2] = p.z;
+    m.rest[3 * v] = p.x;
+    m.rest[3 * v + 1] = p.y;
+    m.rest[3 * v + 2] = p.z;
   }
 
   // Point ids, independently of welding.cpp: union-find over pairs found by an ordered map (exact)
@@ -65,7 +67,8 @@ ReferenceMesh make_reference_mesh(std::span<const uint32_t> indices, const float
   std::vector<uint32_t> parent(vertex_count);
   std::iota(parent.begin(), parent.end(), 0u);
   auto unite = [&](uint32_t a, uint32_t b) {
-    a = root(parent, a), b = root(parent, b);
+    a = root(parent, a);
+    b = root(parent, b);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   };
   std::vector<uint32_t> finite_vertices;

@@ -117,8 +117,10 @@ std::unique_ptr<Context> Context::create(Status& error, const ContextOptions& op
   VkInstanceCreateInfo info = vk_struct<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
   info.pApplicationInfo = &app;
   if (options.validation) {
-    info.enabledLayerCount = 1, info.ppEnabledLayerNames = &layer;
-    info.enabledExtensionCount = 1, info.ppEnabledExtensionNames = &extension;
+    info.enabledLayerCount = 1;
+    info.ppEnabledLayerNames = &layer;
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = &extension;
     info.pNext = &messenger;  // also reports on instance creation and destruction
   }
   if (VkResult r = vkCreateInstance(&info, nullptr, &c->instance_); r != VK_SUCCESS) {
@@ -151,7 +153,9 @@ std::unique_ptr<Context> Context::create(Status& error, const ContextOptions& op
     vkGetPhysicalDeviceQueueFamilyProperties(d, &families, family.data());
     for (uint32_t q = 0; q < families; ++q)
       if (family[q].queueFlags & VK_QUEUE_COMPUTE_BIT) {
-        c->physical_ = d, c->queue_family_ = q, c->device_name_ = props.deviceName;
+        c->physical_ = d;
+        c->queue_family_ = q;
+        c->device_name_ = props.deviceName;
         break;
       }
     if (c->physical_) break;
@@ -164,7 +168,9 @@ std::unique_ptr<Context> Context::create(Status& error, const ContextOptions& op
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue =
       vk_struct<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);
-  queue.queueFamilyIndex = c->queue_family_, queue.queueCount = 1, queue.pQueuePriorities = &priority;
+  queue.queueFamilyIndex = c->queue_family_;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
   // shaderFloat64 where the device has it: the GPU deformation then runs in double, as the CPU does.
   VkPhysicalDeviceFeatures has{};
   vkGetPhysicalDeviceFeatures(c->physical_, &has);
@@ -172,7 +178,8 @@ std::unique_ptr<Context> Context::create(Status& error, const ContextOptions& op
   enabled.shaderFloat64 = has.shaderFloat64;
   c->float64_ = has.shaderFloat64 == VK_TRUE;
   VkDeviceCreateInfo device = vk_struct<VkDeviceCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO);
-  device.queueCreateInfoCount = 1, device.pQueueCreateInfos = &queue;
+  device.queueCreateInfoCount = 1;
+  device.pQueueCreateInfos = &queue;
   device.pEnabledFeatures = &enabled;
   if (VkResult r = vkCreateDevice(c->physical_, &device, nullptr, &c->device_); r != VK_SUCCESS) {
     error = failure("vkCreateDevice", r);
@@ -189,8 +196,11 @@ std::unique_ptr<Context> Context::adopt(const HostDevice& host, Status& error) {
     return nullptr;
   }
   std::unique_ptr<Context> c(ContextAccess::make());
-  c->instance_ = host.instance, c->physical_ = host.physical_device, c->device_ = host.device;
-  c->queue_family_ = host.queue_family, c->queue_ = host.queue;
+  c->instance_ = host.instance;
+  c->physical_ = host.physical_device;
+  c->device_ = host.device;
+  c->queue_family_ = host.queue_family;
+  c->queue_ = host.queue;
   c->float64_ = host.shader_float64;
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(c->physical_, &props);
@@ -236,7 +246,8 @@ Status Shaders::load(const std::string& folder, Shaders& out) {
       return Status::failure(Result::unknown_format, path + ": not a SPIR-V module");
     std::vector<uint32_t> words(bytes.size() / 4);
     std::memcpy(words.data(), bytes.data(), bytes.size());
-    s.names.push_back(name), s.code.push_back(std::move(words));
+    s.names.push_back(name);
+    s.code.push_back(std::move(words));
   }
   out = std::move(s);
   return {};
@@ -306,7 +317,9 @@ struct ComputeMesh::Impl {
   Status make(const Context& c, Buffer& b, size_t bytes, const void* data, VkBufferUsageFlags usage) {
     b.size = std::max<VkDeviceSize>(bytes, 16);
     VkBufferCreateInfo info = vk_struct<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
-    info.size = b.size, info.usage = usage, info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    info.size = b.size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     if (VkResult r = vkCreateBuffer(device, &info, nullptr, &b.buffer); r != VK_SUCCESS)
       return failure("vkCreateBuffer", r);
     VkMemoryRequirements req;
@@ -322,7 +335,8 @@ struct ComputeMesh::Impl {
       return Status::failure(Result::gpu_error,
                              "Vulkan: no host-visible coherent memory for the mesh's buffers");
     VkMemoryAllocateInfo alloc = vk_struct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
-    alloc.allocationSize = req.size, alloc.memoryTypeIndex = type;
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = type;
     if (VkResult r = vkAllocateMemory(device, &alloc, nullptr, &b.memory); r != VK_SUCCESS)
       return failure("allocating " + std::to_string(b.size) + " bytes", r);
     vkBindBufferMemory(device, b.buffer, b.memory, 0);
@@ -341,15 +355,18 @@ struct ComputeMesh::Impl {
                                            VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     VkDescriptorSetLayoutCreateInfo info =
         vk_struct<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
-    info.bindingCount = kStorageBindings, info.pBindings = ssbo;
+    info.bindingCount = kStorageBindings;
+    info.pBindings = ssbo;
     if (VkResult r = vkCreateDescriptorSetLayout(device, &info, nullptr, &set_layouts[0]); r != VK_SUCCESS)
       return failure("vkCreateDescriptorSetLayout", r);
-    info.bindingCount = 1, info.pBindings = &ubo;
+    info.bindingCount = 1;
+    info.pBindings = &ubo;
     if (VkResult r = vkCreateDescriptorSetLayout(device, &info, nullptr, &set_layouts[1]); r != VK_SUCCESS)
       return failure("vkCreateDescriptorSetLayout", r);
     VkPipelineLayoutCreateInfo layout_info =
         vk_struct<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
-    layout_info.setLayoutCount = 2, layout_info.pSetLayouts = set_layouts;
+    layout_info.setLayoutCount = 2;
+    layout_info.pSetLayouts = set_layouts;
     if (VkResult r = vkCreatePipelineLayout(device, &layout_info, nullptr, &layout); r != VK_SUCCESS)
       return failure("vkCreatePipelineLayout", r);
     for (int p = 0; p < pipeline_count; ++p) {
@@ -368,7 +385,8 @@ struct ComputeMesh::Impl {
   Status make_pipeline(const std::vector<uint32_t>& code, const char* name, VkPipeline& out) {
     VkShaderModuleCreateInfo module_info =
         vk_struct<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
-    module_info.codeSize = code.size() * 4, module_info.pCode = code.data();
+    module_info.codeSize = code.size() * 4;
+    module_info.pCode = code.data();
     VkShaderModule module;
     if (VkResult r = vkCreateShaderModule(device, &module_info, nullptr, &module); r != VK_SUCCESS)
       return failure(std::string("vkCreateShaderModule of ") + name, r);
@@ -413,17 +431,23 @@ struct ComputeMesh::Impl {
                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
     VkDescriptorPoolCreateInfo info =
         vk_struct<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
-    info.maxSets = 3, info.poolSizeCount = 2, info.pPoolSizes = sizes;
+    info.maxSets = 3;
+    info.poolSizeCount = 2;
+    info.pPoolSizes = sizes;
     if (VkResult r = vkCreateDescriptorPool(device, &info, nullptr, &pool); r != VK_SUCCESS)
       return failure("vkCreateDescriptorPool", r);
     const VkDescriptorSetLayout layouts[3] = {set_layouts[0], set_layouts[0], set_layouts[1]};
     VkDescriptorSet out[3];
     VkDescriptorSetAllocateInfo alloc =
         vk_struct<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
-    alloc.descriptorPool = pool, alloc.descriptorSetCount = 3, alloc.pSetLayouts = layouts;
+    alloc.descriptorPool = pool;
+    alloc.descriptorSetCount = 3;
+    alloc.pSetLayouts = layouts;
     if (VkResult r = vkAllocateDescriptorSets(device, &alloc, out); r != VK_SUCCESS)
       return failure("vkAllocateDescriptorSets", r);
-    sets[0] = out[0], sets[1] = out[1], uniforms = out[2];
+    sets[0] = out[0];
+    sets[1] = out[1];
+    uniforms = out[2];
     std::vector<VkDescriptorBufferInfo> infos(2 * kStorageBindings + 1);
     std::vector<VkWriteDescriptorSet> writes;
     for (uint32_t s = 0; s < 2; ++s)
@@ -451,12 +475,15 @@ struct ComputeMesh::Impl {
   Status make_commands(const Context& c) {
     VkCommandPoolCreateInfo info =
         vk_struct<VkCommandPoolCreateInfo>(VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO);
-    info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, info.queueFamilyIndex = c.queue_family();
+    info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    info.queueFamilyIndex = c.queue_family();
     if (VkResult r = vkCreateCommandPool(device, &info, nullptr, &commands); r != VK_SUCCESS)
       return failure("vkCreateCommandPool", r);
     VkCommandBufferAllocateInfo alloc =
         vk_struct<VkCommandBufferAllocateInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO);
-    alloc.commandPool = commands, alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, alloc.commandBufferCount = 1;
+    alloc.commandPool = commands;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
     if (VkResult r = vkAllocateCommandBuffers(device, &alloc, &command); r != VK_SUCCESS)
       return failure("vkAllocateCommandBuffers", r);
     VkFenceCreateInfo fence_info = vk_struct<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
@@ -491,7 +518,8 @@ Status ComputeMesh::upload(const Topology& topology, std::span<const float> bias
     o.rest[3] = bias.empty() ? 0.0f : bias[v];
     o.normal[3] = g.vertex_on_seam[v] ? 1.0f : 0.0f;
     o.tangent[3] = 1.0f;
-    o.group = g.vertex_group[v], o.point = g.vertex_point[v];
+    o.group = g.vertex_group[v];
+    o.point = g.vertex_point[v];
   }
   GpuStrainData sd;
   if (strain && strain->measure() != Measure::area) gpu_strain_data(*strain, sd);
@@ -544,7 +572,8 @@ Status ComputeMesh::upload(const Topology& topology, std::span<const float> bias
   if (Status e = impl->make_sets(); !e) return e;
   if (Status e = impl->make_commands(*context_); !e) return e;
   impl_ = std::move(impl);
-  vertex_count_ = V, face_count_ = F;
+  vertex_count_ = V;
+  face_count_ = F;
   measure_ = strain ? strain->measure() : Measure::area;
   temporal_started_ = false;
   double_deform_ = false;
@@ -561,7 +590,10 @@ Status ComputeMesh::update(const float* deformed, size_t stride, const WeightSet
     const float* p =
         reinterpret_cast<const float*>(reinterpret_cast<const unsigned char*>(deformed) + v * stride);
     gl::DeformedVertex& d = out[v];
-    d.position[0] = p[0], d.position[1] = p[1], d.position[2] = p[2], d.position[3] = 1.0f;
+    d.position[0] = p[0];
+    d.position[1] = p[1];
+    d.position[2] = p[2];
+    d.position[3] = 1.0f;
   }
   return run(settings, false);
 }
@@ -600,7 +632,10 @@ Status ComputeMesh::upload_deformation(const DeformSource& s, DeformPrecision pr
   if (code.empty())
     return Status::failure(Result::unsupported, std::string("Vulkan: no SPIR-V for ") +
                                                     (in_double ? "deform.comp" : "deform_float.comp"));
-  if (m.deform) vkDestroyPipeline(m.device, m.deform, nullptr), m.deform = VK_NULL_HANDLE;
+  if (m.deform) {
+    vkDestroyPipeline(m.device, m.deform, nullptr);
+    m.deform = VK_NULL_HANDLE;
+  }
   if (Status e = m.make_pipeline(code, in_double ? "deform.comp" : "deform_float.comp", m.deform); !e)
     return e;
   // The VertexIn records keep what upload wrote (bias, group, point, seam) and get the rest data and skin.
@@ -614,7 +649,8 @@ Status ComputeMesh::upload_deformation(const DeformSource& s, DeformPrecision pr
       o.tangent[k] = s.tangents.empty() ? (k == 0 ? 1.0f : 0.0f) : s.tangents[4 * v + k];
     o.tangent[3] = s.tangents.empty() || s.tangents[4 * v + 3] == 0.0f ? 1.0f : s.tangents[4 * v + 3];
     for (int k = 0; k < 4; ++k) {
-      o.joints0[k] = skin ? s.joints[8 * v + k] : 0, o.joints1[k] = skin ? s.joints[8 * v + 4 + k] : 0;
+      o.joints0[k] = skin ? s.joints[8 * v + k] : 0;
+      o.joints1[k] = skin ? s.joints[8 * v + 4 + k] : 0;
       o.weights0[k] = skin ? s.joint_weights[8 * v + k] : 0.0f,
       o.weights1[k] = skin ? s.joint_weights[8 * v + 4 + k] : 0.0f;
     }
@@ -671,14 +707,17 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   Impl& m = *impl_;
   gl::MeshParams params{};
   if (deform) params = m.pose;
-  params.vertex_count = uint32_t(V), params.face_count = uint32_t(F);
+  params.vertex_count = uint32_t(V);
+  params.face_count = uint32_t(F);
   params.smoothing = uint32_t(smoothing_);
   if (!deform) params.inv_scale = 1.0f;
-  params.gain_stretch = settings.gain_stretch, params.gain_compress = settings.gain_compress;
+  params.gain_stretch = settings.gain_stretch;
+  params.gain_compress = settings.gain_compress;
   params.weight_path = WR_PATH_COMPUTE;
   params.strain = strain ? 1u : 0u;
   params.power = strain ? o.power : 1.0f;
-  params.attack = strain ? o.attack : 0.0f, params.release = strain ? o.release : 0.0f;
+  params.attack = strain ? o.attack : 0.0f;
+  params.release = strain ? o.release : 0.0f;
   params.dt = settings.dt;
   params.temporal_started = temporal_started_ && o.temporal() ? 1u : 0u;
   params.channels = strain && o.measure == Measure::directional ? 2u : 1u;
@@ -695,7 +734,8 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, m.layout, 1, 1, &m.uniforms, 0, nullptr);
   auto barrier = [&](VkAccessFlags dst, VkPipelineStageFlags stage) {
     VkMemoryBarrier b = vk_struct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
-    b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT, b.dstAccessMask = dst;
+    b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    b.dstAccessMask = dst;
     vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, stage, 0, 1, &b, 0, nullptr, 0, nullptr);
   };
   int bound_set = -1;
@@ -734,7 +774,8 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   barrier(VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_HOST_BIT);
   vkEndCommandBuffer(cb);
   VkSubmitInfo submit = vk_struct<VkSubmitInfo>(VK_STRUCTURE_TYPE_SUBMIT_INFO);
-  submit.commandBufferCount = 1, submit.pCommandBuffers = &cb;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cb;
   vkResetFences(m.device, 1, &m.fence);
   if (VkResult r = vkQueueSubmit(context_->queue(), 1, &submit, m.fence); r != VK_SUCCESS)
     return failure("vkQueueSubmit", r);

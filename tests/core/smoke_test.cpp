@@ -13,7 +13,10 @@ int main() {
   const std::vector<uint32_t> indices = {0, 1, 2};
   const std::vector<float> rest = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   wr::Topology topology;
-  if (!wr::build_topology(topology, indices, rest.data(), 3, 0)) return std::puts("build_topology failed"), 1;
+  if (!wr::build_topology(topology, indices, rest.data(), 3, 0)) {
+    std::puts("build_topology failed");
+    return 1;
+  }
   wr::WeightScratch scratch(topology, 1);
   std::vector<float> weights(3);
   int failures = 0;
@@ -30,7 +33,10 @@ int main() {
   }
   // The cooked round trip gives the same bits.
   wr::Topology loaded;
-  if (!wr::load_topology(loaded, wr::save_topology(topology))) return std::puts("load_topology failed"), 1;
+  if (!wr::load_topology(loaded, wr::save_topology(topology))) {
+    std::puts("load_topology failed");
+    return 1;
+  }
   std::vector<float> again(3);
   wr::compute_weights(again, {}, loaded, rest.data(), 0, {}, scratch);
   wr::compute_weights(weights, {}, topology, rest.data(), 0, {}, scratch);

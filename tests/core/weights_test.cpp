@@ -272,8 +272,10 @@ TEST(Weights, InterleavedInputEqualsPacked) {
   const size_t n = tube.vertex_count();
   std::vector<float> rest8(8 * n, 0.25f), def8(8 * n, -3.0f);
   for (size_t v = 0; v < n; ++v)
-    for (int k = 0; k < 3; ++k)
-      rest8[8 * v + k] = tube.positions[3 * v + k], def8[8 * v + k] = deformed[3 * v + k];
+    for (int k = 0; k < 3; ++k) {
+      rest8[8 * v + k] = tube.positions[3 * v + k];
+      def8[8 * v + k] = deformed[3 * v + k];
+    }
   for (Smoothing mode : kAllModes) {
     Topology strided;
     ASSERT_TRUE(build_topology(strided, tube.indices, rest8.data(), n, 32, {.smoothing = mode}));

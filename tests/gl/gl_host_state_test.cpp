@@ -31,7 +31,10 @@ struct Outputs {
 // A 5 x 3 RGB normal map of varied codes: 15 bytes a row, so row lengths and alignments matter.
 io::Image odd_image() {
   io::Image image;
-  image.width = 5, image.height = 3, image.channels = 3, image.bits = 8;
+  image.width = 5;
+  image.height = 3;
+  image.channels = 3;
+  image.bits = 8;
   for (int i = 0; i < 45; ++i) image.pixels.push_back(uint8_t(40 + 4 * i));
   return image;
 }
@@ -95,7 +98,9 @@ std::vector<GLint> host_state() {
   GLfloat range[2], point = 0;
   glGetFloatv(GL_DEPTH_RANGE, range);
   glGetFloatv(GL_POINT_SIZE, &point);
-  s.push_back(GLint(range[0] * 1000)), s.push_back(GLint(range[1] * 1000)), s.push_back(GLint(point * 1000));
+  s.push_back(GLint(range[0] * 1000));
+  s.push_back(GLint(range[1] * 1000));
+  s.push_back(GLint(point * 1000));
   for (GLuint unit = 0; unit < 11; ++unit) {
     glActiveTexture(GL_TEXTURE0 + unit);
     get(GL_SAMPLER_BINDING);
@@ -247,8 +252,10 @@ Outputs run_library(Renderer& renderer, Instance& inst) {
   {
     GLint pack_buffer = 0, row = 0, skip_p = 0, skip_r = 0, align = 4;
     glGetIntegerv(GL_PIXEL_PACK_BUFFER_BINDING, &pack_buffer);
-    glGetIntegerv(GL_PACK_ROW_LENGTH, &row), glGetIntegerv(GL_PACK_SKIP_PIXELS, &skip_p);
-    glGetIntegerv(GL_PACK_SKIP_ROWS, &skip_r), glGetIntegerv(GL_PACK_ALIGNMENT, &align);
+    glGetIntegerv(GL_PACK_ROW_LENGTH, &row);
+    glGetIntegerv(GL_PACK_SKIP_PIXELS, &skip_p);
+    glGetIntegerv(GL_PACK_SKIP_ROWS, &skip_r);
+    glGetIntegerv(GL_PACK_ALIGNMENT, &align);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
     glPixelStorei(GL_PACK_ROW_LENGTH, 0), glPixelStorei(GL_PACK_SKIP_PIXELS, 0),
         glPixelStorei(GL_PACK_SKIP_ROWS, 0);

@@ -58,7 +58,10 @@ TEST_F(Glsl, BlendsDecodeAndWrinkleNormalEqualTheCppFunctions) {
   auto check = [&](const char* name, Vec3 expected, const float* got, uint32_t i) {
     const float d = std::max(
         {std::abs(expected.x - got[0]), std::abs(expected.y - got[1]), std::abs(expected.z - got[2])});
-    if (d > worst) worst = d, worst_name = name;
+    if (d > worst) {
+      worst = d;
+      worst_name = name;
+    }
     EXPECT_LE(d, 1e-5f) << name << " pair " << i;
   };
   for (uint32_t i = 0; i < kPairs; ++i) {

@@ -24,7 +24,9 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
   const uint32_t n = 64;
   auto map = [&](const char* name, auto normal) {
     io::Image img;
-    img.width = img.height = n, img.channels = 3, img.bits = 8;
+    img.width = img.height = n;
+    img.channels = 3;
+    img.bits = 8;
     img.pixels.resize(size_t(n) * n * 3);
     for (uint32_t y = 0; y < n; ++y)
       for (uint32_t x = 0; x < n; ++x) {
@@ -37,12 +39,16 @@ std::string write_rig(const std::filesystem::path& dir, float weight) {
     EXPECT_EQ(io::write_png((dir / name).string(), img.view()).message, "");
   };
   map("base.png", [](float u, float v, float* o) {
-    o[0] = 0.08f * std::sin(60 * u), o[1] = 0.08f * std::cos(50 * v), o[2] = 1;
+    o[0] = 0.08f * std::sin(60 * u);
+    o[1] = 0.08f * std::cos(50 * v);
+    o[2] = 1;
   });
   map("stretch.png", [](float u, float, float* o) { o[0] = 0.5f * std::sin(80 * u), o[1] = 0, o[2] = 1; });
   map("compress.png", [](float, float v, float* o) { o[0] = 0, o[1] = 0.9f * std::sin(40 * v), o[2] = 1; });
   io::Image mask;
-  mask.width = mask.height = n, mask.channels = 4, mask.bits = 8;
+  mask.width = mask.height = n;
+  mask.channels = 4;
+  mask.bits = 8;
   mask.pixels.assign(size_t(n) * n * 4, 0);
   for (uint32_t y = 0; y < n; ++y)
     for (uint32_t x = 0; x < n / 2; ++x) mask.pixels[(size_t(y) * n + x) * 4] = 255;
@@ -79,7 +85,8 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   gpu.set_pose(c, pose);
   EXPECT_EQ(gpu.update_weights(renderer, {.path = path}).message, "");
   Material m = gpu.material(c, pose, 1.0f);
-  m.animated = animated, m.dynamic = dynamic;
+  m.animated = animated;
+  m.dynamic = dynamic;
   DrawDesc desc;
   desc.view = view;
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
@@ -89,7 +96,8 @@ Frame draw(Renderer& renderer, io::Character& c, CharacterGpu& gpu, View view, b
   EXPECT_EQ(target.create(w, h, 1).message, "");
   gpu.draw(renderer, c, m, desc, target);
   Frame f;
-  f.w = w, f.h = h;
+  f.w = w;
+  f.h = h;
   target.read_rgba8(f.rgba);
   return f;
 }
@@ -282,7 +290,9 @@ struct KMapRig {
   float next() { return float((state = state * 1664525u + 1013904223u) >> 8) / float(1u << 24); }
   io::Image image(uint32_t channels, auto texel) {
     io::Image img;
-    img.width = img.height = n, img.channels = channels, img.bits = 8;
+    img.width = img.height = n;
+    img.channels = channels;
+    img.bits = 8;
     img.pixels.resize(size_t(n) * n * channels);
     for (uint32_t y = 0; y < n; ++y)
       for (uint32_t x = 0; x < n; ++x) texel(x, y, &img.pixels[(size_t(y) * n + x) * channels]);
@@ -318,8 +328,10 @@ struct KMapRig {
     for (const io::Image& m : mask_images) layers.push_back(&m);
     EXPECT_EQ(mask_texture.upload_masks(view_pointers(layers, views)).message, "");
     Material m;
-    m.maps = &map_texture, m.masks = &mask_texture;
-    m.map_count = maps, m.mask_count = masks;
+    m.maps = &map_texture;
+    m.masks = &mask_texture;
+    m.map_count = maps;
+    m.mask_count = masks;
     m.stretch_map = m.compress_map = WR_MAX_MAPS;
     for (uint32_t r = 0; r < regions; ++r)
       for (uint32_t k = 0; k < maps; ++k) m.set_weight(r, k, a[r * maps + k]);
@@ -388,8 +400,10 @@ TEST_F(Rendering, KMapsAndFortyRegionsMatchTheCpuBakeTexelForTexel) {
       // The influence view shows these maps (neither stretch nor compress) in blue, where they act.
       const std::vector<uint8_t> influence = draw_quad(*renderer_, quad, m, View::influence, rig.n);
       size_t blue = 0, red_or_green = 0;
-      for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t)
-        blue += influence[4 * t + 2] > 8, red_or_green += influence[4 * t] + influence[4 * t + 1] > 0;
+      for (size_t t = 0; t < size_t(rig.n) * rig.n; ++t) {
+        blue += influence[4 * t + 2] > 8;
+        red_or_green += influence[4 * t] + influence[4 * t + 1] > 0;
+      }
       EXPECT_GT(blue, size_t(rig.n) * rig.n / 4);
       EXPECT_EQ(red_or_green, 0u);
     }
@@ -416,8 +430,10 @@ TEST_F(Rendering, ColourAndOcclusionLayersMatchTheCpuBakeTexelForTexel) {
   ASSERT_EQ(color_layers.upload_layers(view_pointers(colors, views)).message, "");
   const io::Image* occlusions[] = {&occlusion_base, nullptr, &dark};
   ASSERT_EQ(occlusion_layers.upload_layers(view_pointers(occlusions, views)).message, "");
-  m.color_layers = &color_layers, m.color_variants = 0b101;
-  m.occlusion_layers = &occlusion_layers, m.occlusion_variants = 0b010;
+  m.color_layers = &color_layers;
+  m.color_variants = 0b101;
+  m.occlusion_layers = &occlusion_layers;
+  m.occlusion_variants = 0b010;
   Quad quad;
   EXPECT_EQ(renderer_->update_weights(quad.mesh, {}).message, "");
   const std::vector<ImageView> mask_views = rig.views(rig.mask_images);
@@ -488,8 +504,10 @@ TEST_F(Rendering, DirectionalRolesTakeTheirShareOffTheCompressMap) {
     io::deform_instance(inst.scene, inst.node, pose, per_primitive);
     for (const auto& p : per_primitive)
       for (size_t i = 0; i + 2 < p.size(); i += 3)
-        for (int k = 0; k < 3; ++k)
-          lo[k] = std::min(lo[k], p[i + size_t(k)]), hi[k] = std::max(hi[k], p[i + size_t(k)]);
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::min(lo[k], p[i + size_t(k)]);
+          hi[k] = std::max(hi[k], p[i + size_t(k)]);
+        }
     d.camera = frame_box(lo, hi, 35, 10);
     RenderTarget target;
     EXPECT_EQ(target.create(160, 120, 1).message, "");

@@ -68,7 +68,9 @@ TEST_F(TexturePath, DiffersFromVertexSmoothingAtTheSeamAndAgreesAwayFromIt) {
     const float u = uv[2 * v], w = uv[2 * v + 1];
     if (on_seam[v] || u < 0.15f || u > 0.85f || w < 0.15f || w > 0.85f) continue;
     const float d = std::abs(angle[v] - texture[v]);
-    sum += d, ++n, worst = std::max(worst, d);
+    sum += d;
+    ++n;
+    worst = std::max(worst, d);
   }
   ASSERT_GT(n, 50u);
   if (std::getenv("WRINKLES_TEST_VERBOSE"))

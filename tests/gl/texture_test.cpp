@@ -22,7 +22,9 @@ io::Image uniform_map(Vec3 n, uint32_t channels, Green green) {
                            uint8_t(std::lround(((green == Green::directx ? -n.y : n.y) * 0.5f + 0.5f) * 255)),
                            uint8_t(std::lround((n.z * 0.5f + 0.5f) * 255))};
   io::Image img;
-  img.width = img.height = 2, img.channels = channels, img.bits = 8;
+  img.width = img.height = 2;
+  img.channels = channels;
+  img.bits = 8;
   for (int texel = 0; texel < 4; ++texel) img.pixels.insert(img.pixels.end(), code, code + channels);
   return img;
 }
@@ -114,8 +116,14 @@ TEST_F(Textures, UploadsRefuseWhatIsNotAnImage) {
 // smaller image resampled bilinearly at texel centres; null layers flat (normal maps) or zero.
 TEST_F(Textures, ArrayLayersShareOneSizeAndResampleAtTexelCentres) {
   io::Image small, big;
-  small.width = 2, small.height = 1, small.channels = 3, small.pixels = {0, 100, 255, 200, 100, 255};
-  big.width = 4, big.height = 2, big.channels = 2, big.pixels.assign(4 * 2 * 2, 77);
+  small.width = 2;
+  small.height = 1;
+  small.channels = 3;
+  small.pixels = {0, 100, 255, 200, 100, 255};
+  big.width = 4;
+  big.height = 2;
+  big.channels = 2;
+  big.pixels.assign(4 * 2 * 2, 77);
   Texture maps;
   const ImageView small_view = small.view(), big_view = big.view();
   const ImageView* three[] = {&small_view, &big_view, nullptr};
@@ -139,7 +147,9 @@ TEST_F(Textures, ArrayLayersShareOneSizeAndResampleAtTexelCentres) {
   EXPECT_EQ(texels[4 * 16 + 2], 255);
   // Colour layers take layer 0's size, even when a variant is larger; gray spreads to RGB.
   io::Image gray;
-  gray.width = gray.height = 1, gray.channels = 1, gray.pixels = {90};
+  gray.width = gray.height = 1;
+  gray.channels = 1;
+  gray.pixels = {90};
   Texture layers;
   const ImageView gray_view = gray.view();
   const ImageView* two[] = {&gray_view, &big_view};

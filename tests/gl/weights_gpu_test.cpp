@@ -20,7 +20,10 @@ float max_difference(const std::vector<float>& a, const std::vector<float>& b, s
   float worst = 0;
   for (size_t i = 0; i < a.size(); ++i) {
     const float d = std::abs(a[i] - b[i]);
-    if (!(d <= worst)) worst = d, where ? * where = i : 0;
+    if (!(d <= worst)) {
+      worst = d;
+      where ? * where = i : 0;
+    }
   }
   return worst;
 }

@@ -42,9 +42,12 @@ struct GltfBuilder {
   int vec3(const std::vector<float>& v) {
     const int a = floats(v, "VEC3", 3);
     std::vector<float> lo(3, 1e30f), hi(3, -1e30f);
-    for (size_t i = 0; i < v.size(); ++i)
-      lo[i % 3] = std::min(lo[i % 3], v[i]), hi[i % 3] = std::max(hi[i % 3], v[i]);
-    j["accessors"][size_t(a)]["min"] = lo, j["accessors"][size_t(a)]["max"] = hi;
+    for (size_t i = 0; i < v.size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], v[i]);
+      hi[i % 3] = std::max(hi[i % 3], v[i]);
+    }
+    j["accessors"][size_t(a)]["min"] = lo;
+    j["accessors"][size_t(a)]["max"] = hi;
     return a;
   }
   int indices(const std::vector<uint16_t>& v) {
@@ -77,8 +80,12 @@ struct GltfBuilder {
     const uint32_t total = 12 + 8 + uint32_t(json.size()) + 8 + uint32_t(payload.size());
     std::ofstream out(folder + "/" + name + ".glb", std::ios::binary);
     auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
-    out.write("glTF", 4), u32(2), u32(total);
-    u32(uint32_t(json.size())), out.write("JSON", 4), out.write(json.data(), std::streamsize(json.size()));
+    out.write("glTF", 4);
+    u32(2);
+    u32(total);
+    u32(uint32_t(json.size()));
+    out.write("JSON", 4);
+    out.write(json.data(), std::streamsize(json.size()));
     u32(uint32_t(payload.size())), out.write("BIN\0", 4),
         out.write(reinterpret_cast<const char*>(payload.data()), std::streamsize(payload.size()));
     return folder + "/" + name + ".glb";
@@ -89,10 +96,14 @@ struct GltfBuilder {
 inline void add_channel(nlohmann::json& anim, int input, int output, int node, const char* path,
                         const char* interpolation = "LINEAR") {
   nlohmann::json sampler, channel, target;
-  sampler["input"] = input, sampler["output"] = output, sampler["interpolation"] = interpolation;
+  sampler["input"] = input;
+  sampler["output"] = output;
+  sampler["interpolation"] = interpolation;
   anim["samplers"].push_back(sampler);
-  target["node"] = node, target["path"] = path;
-  channel["sampler"] = anim["samplers"].size() - 1, channel["target"] = target;
+  target["node"] = node;
+  target["path"] = path;
+  channel["sampler"] = anim["samplers"].size() - 1;
+  channel["target"] = target;
   anim["channels"].push_back(channel);
 }
 

@@ -43,7 +43,10 @@ TEST(GltfDraco, SleeveMatchesBlendersVertexByVertex) {
       const float dx = rd[3 * v] - rb[3 * u], dy = rd[3 * v + 1] - rb[3 * u + 1],
                   dz = rd[3 * v + 2] - rb[3 * u + 2];
       const float d = dx * dx + dy * dy + dz * dz;
-      if (d < best_d) best_d = d, best = u;
+      if (d < best_d) {
+        best_d = d;
+        best = u;
+      }
     }
     ASSERT_LT(std::sqrt(best_d), 1.5e-3f) << "vertex " << v;
     worst = std::max(worst, std::fabs(wd[v] - wb[best]));

@@ -53,8 +53,10 @@ TEST(GltfPose, SkinningAtTheRestPoseGivesTheRestPositions) {
   ASSERT_EQ(positions[0].size(), p.positions.size());
   const SkinningPose skin = skinning_pose(scene, node, pose);
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
-  for (size_t i = 0; i < p.positions.size(); ++i)
-    lo[i % 3] = std::min(lo[i % 3], p.positions[i]), hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+  for (size_t i = 0; i < p.positions.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], p.positions[i]);
+    hi[i % 3] = std::max(hi[i % 3], p.positions[i]);
+  }
   for (size_t k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(skin.rest_origin[k], 0.5f * (lo[k] + hi[k])) << k;
   for (size_t i = 0; i < p.positions.size(); ++i) {
     EXPECT_NEAR(positions[0][i], p.positions[i] - skin.rest_origin[i % 3], 1e-6f) << i;

@@ -107,11 +107,13 @@ TEST(Gltf, ACharacterFarFromTheOriginKeepsItsPrecision) {
   // anchor) back at their world positions, 30 km away: within float steps of 30000 (2^-9).
   for (float t : {0.0f, 1.0f}) {
     Pose far_pose, plain_pose;
-    evaluate_pose(moved, 0, t, far_pose), evaluate_pose(plain, 0, t, plain_pose);
+    evaluate_pose(moved, 0, t, far_pose);
+    evaluate_pose(plain, 0, t, plain_pose);
     const SkinningPose skinning = skinning_pose(moved, 0, far_pose);
     const Mat4 arm_world = far_pose.world[size_t(arm)];
     std::vector<std::vector<float>> near, there;
-    deform_instance(moved, 0, far_pose, near), deform_instance(plain, 0, plain_pose, there);
+    deform_instance(moved, 0, far_pose, near);
+    deform_instance(plain, 0, plain_pose, there);
     const SkinningPose plain_skinning = skinning_pose(plain, 0, plain_pose);
     for (size_t v = 0; v < near[0].size() / 3; ++v) {
       const float* p = &near[0][3 * v];
@@ -166,7 +168,8 @@ TEST(Gltf, StripsFansSparseAndNormalizedAccessors) {
   const int colour = b.accessor(b.view(rgba.data(), rgba.size()), 5121, 5, "VEC4", true);
   auto prim = [](nlohmann::json attributes, int mode) {
     nlohmann::json pr;
-    pr["attributes"] = attributes, pr["mode"] = mode;
+    pr["attributes"] = attributes;
+    pr["mode"] = mode;
     return pr;
   };
   nlohmann::json mesh;
@@ -274,7 +277,8 @@ TEST(Gltf, SecondInfluenceSetCounts) {
   std::vector<float> w0(24, 0), w1(24, 0);
   for (size_t v = 0; v < 6; ++v) {
     w0[4 * v] = v < 4 ? 1.0f : 0.5f;
-    j1[4 * v] = 1, w1[4 * v] = v < 4 ? 0.0f : 0.5f;
+    j1[4 * v] = 1;
+    w1[4 * v] = v < 4 ? 0.0f : 0.5f;
   }
   auto& attributes = b.j["meshes"][0]["primitives"][0]["attributes"];
   attributes["JOINTS_0"] = b.accessor(b.view(j0.data(), 24), 5121, 6, "VEC4");
@@ -448,7 +452,8 @@ TEST(GltfBlender, SleeveBendsAtTheElbowAndWeldsItsSplitVertices) {
   const std::vector<float> bent = weights_at(scene, 0, end);
   float lo = 1, hi = -1;
   for (size_t v = 0; v < bent.size(); ++v) {
-    lo = std::min(lo, bent[v]), hi = std::max(hi, bent[v]);
+    lo = std::min(lo, bent[v]);
+    hi = std::max(hi, bent[v]);
     // glTF is Y-up: the tube runs along +Y from 0 to 2, the elbow at 1. Far from it nothing bends.
     const float y = inst.rest[3 * v + 1];
     if (y < 0.5f || y > 1.6f) {

@@ -106,8 +106,11 @@ std::string png_header_only(const TempFolder& dir, const char* name, uint32_t w,
     be32(out, uint32_t(crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size()))));
   };
   std::string ihdr;
-  be32(ihdr, w), be32(ihdr, h);
-  ihdr += char(depth), ihdr += char(color), ihdr += std::string(3, '\0');
+  be32(ihdr, w);
+  be32(ihdr, h);
+  ihdr += char(depth);
+  ihdr += char(color);
+  ihdr += std::string(3, '\0');
   std::string png = "\x89PNG\r\n\x1a\n";
   chunk(png, "IHDR", ihdr);
   chunk(png, "IDAT", std::string("\x78\x9c\x03\x00", 4));

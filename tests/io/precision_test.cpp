@@ -155,7 +155,8 @@ double residual(const Scene& scene, float time) {
       const double s = std::clamp((a0 - a1) / a0, -1.0, 1.0);
       for (int c = 0; c < 3; ++c) {
         const double theta = angle(rest[i[c]], rest[i[(c + 1) % 3]], rest[i[(c + 2) % 3]]);
-        sum[topo.point_ids()[i[c]]] += theta * s, den[topo.point_ids()[i[c]]] += theta;
+        sum[topo.point_ids()[i[c]]] += theta * s;
+        den[topo.point_ids()[i[c]]] += theta;
       }
     }
     for (size_t v = 0; v < inst.vertex_count(); ++v) {

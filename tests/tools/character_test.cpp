@@ -236,7 +236,10 @@ TEST(Character, CompressedCopiesGiveTheSameWrinkles) {
       for (const auto& [ref_node, ref_v] : plain) {
         const std::array<double, 3> r = centroid(ref_scene, ref_node);
         const double d = std::hypot(c[0] - r[0], c[1] - r[1], c[2] - r[2]);
-        if (d < best_d) best_d = d, best = ref_scene.nodes[size_t(ref_node)].name;
+        if (d < best_d) {
+          best_d = d;
+          best = ref_scene.nodes[size_t(ref_node)].name;
+        }
       }
       EXPECT_LT(best_d, 0.01) << file << " node " << node;
       out[best] = extremes(v);

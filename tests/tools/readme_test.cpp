@@ -108,7 +108,8 @@ TEST(Readme, PrintedExamplesAreWhatTheToolPrints) {
     bool inside = false, example = false;
     while (std::getline(in, line)) {
       if (line.rfind("```", 0) == 0) {
-        inside = !inside, example = false;
+        inside = !inside;
+        example = false;
         continue;
       }
       if (!inside) continue;

@@ -158,7 +158,9 @@ TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
   const std::string rig = (dir.path / "char.json").string();
   // The artist's painted stretch map is there already: kept as it is.
   wr::io::Image painted;
-  painted.width = painted.height = 4, painted.channels = 3, painted.pixels.assign(48, 200);
+  painted.width = painted.height = 4;
+  painted.channels = 3;
+  painted.pixels.assign(48, 200);
   ASSERT_TRUE(wr::io::write_png((dir.path / "char_stretch.png").string(), painted.view()));
   const CliRun r = wr::test::run_cli("rig init " + glb + " --out " + rig + " --size 16", dir.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -196,7 +198,9 @@ TEST(RigInit, AFailedWriteLeavesTheFolderAsItWas) {
       quad_with_targets(dir, {"browInnerUp", "browDownLeft", "browDownRight", "eyeSquintLeft",
                               "eyeSquintRight", "jawOpen", "mouthSmileLeft", "mouthSmileRight"});
   wr::io::Image painted;
-  painted.width = painted.height = 4, painted.channels = 3, painted.pixels.assign(48, 200);
+  painted.width = painted.height = 4;
+  painted.channels = 3;
+  painted.pixels.assign(48, 200);
   ASSERT_TRUE(wr::io::write_png((dir.path / "face_stretch.png").string(), painted.view()));
   std::filesystem::create_symlink(dir.path / "unmounted" / "regions.png", dir.path / "face_regions_0.png");
   auto listing = [&] {

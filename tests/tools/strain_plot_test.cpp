@@ -36,8 +36,10 @@ TEST(StrainPlot, DrawsBothSeries) {
   std::vector<uint8_t> rgba(size_t(w) * h * 4);
   draw_series(rgba, w, h, jittery_elbow_series(0.08f, 0.25f), Font{});
   size_t red = 0, blue = 0;
-  for (size_t i = 0; i < rgba.size(); i += 4)
-    red += rgba[i] == 200 && rgba[i + 1] == 40, blue += rgba[i] == 120 && rgba[i + 2] == 220;
+  for (size_t i = 0; i < rgba.size(); i += 4) {
+    red += rgba[i] == 200 && rgba[i + 1] == 40;
+    blue += rgba[i] == 120 && rgba[i + 2] == 220;
+  }
   EXPECT_GT(red, 100u);
   EXPECT_GT(blue, 100u);
 }
@@ -78,8 +80,10 @@ TEST(StrainPlot, PlotDrawsEveryCurveInItsColour) {
   plot.y_ticks = {0, 1};
   draw_plot(rgba, w, h, plot, Font{});
   size_t a = 0, b = 0;
-  for (size_t i = 0; i < rgba.size(); i += 4)
-    a += rgba[i] == 200 && rgba[i + 1] == 40, b += rgba[i] == 40 && rgba[i + 2] == 200;
+  for (size_t i = 0; i < rgba.size(); i += 4) {
+    a += rgba[i] == 200 && rgba[i + 1] == 40;
+    b += rgba[i] == 40 && rgba[i + 2] == 200;
+  }
   EXPECT_GT(a, 200u);
   EXPECT_GT(b, 200u);
 }

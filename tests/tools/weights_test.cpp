@@ -166,7 +166,8 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
       ASSERT_EQ(std::vector<std::string>(rows[i].begin(), rows[i].begin() + 3),
                 std::vector<std::string>(expected[i].begin(), expected[i].begin() + 3));
       const double d = std::abs(std::stod(rows[i][3]) - std::stod(expected[i][3]));
-      sum += d, worst = std::max(worst, d);
+      sum += d;
+      worst = std::max(worst, d);
     }
     const std::string d = device;
     if (d == "gl-compute") {

@@ -157,7 +157,8 @@ Grid wavy_grid(uint32_t n) {
   for (uint32_t y = 0; y < n; ++y)
     for (uint32_t x = 0; x < n; ++x) {
       const uint32_t a = y * (n + 1) + x, b = a + 1, c = a + n + 1, d = c + 1;
-      faces.push_back({a, b, d}), faces.push_back({a, d, c});
+      faces.push_back({a, b, d});
+      faces.push_back({a, d, c});
     }
   std::shuffle(faces.begin(), faces.end(), std::mt19937(7));
   for (const auto& f : faces) g.indices.insert(g.indices.end(), f.begin(), f.end());
@@ -291,8 +292,10 @@ TEST_F(VulkanWeights, TheGpuDeformationIsTheCpusOperationsInDouble) {
   std::vector<float> expected(3 * V);
   for (size_t v = 0; v < V; ++v) {
     double p[3], r[3] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k)
-      p[k] = double(g.rest[3 * v + k]) - double(origin[k]), p[k] += double(morph) * double(delta[3 * v + k]);
+    for (int k = 0; k < 3; ++k) {
+      p[k] = double(g.rest[3 * v + k]) - double(origin[k]);
+      p[k] += double(morph) * double(delta[3 * v + k]);
+    }
     for (int j = 0; j < 2; ++j)
       for (int k = 0; k < 3; ++k) {
         const double q = double(m[j][k]) * p[0] + double(m[j][4 + k]) * p[1] + double(m[j][8 + k]) * p[2] +
@@ -306,9 +309,12 @@ TEST_F(VulkanWeights, TheGpuDeformationIsTheCpusOperationsInDouble) {
   DeformSource source;             // no normals or tangents: the weights need positions only
   source.rest = g.rest, source.joints = joints, source.joint_weights = weights,
   source.influences = influences;
-  source.morph_count = 1, source.morph_deltas = delta;
+  source.morph_count = 1;
+  source.morph_deltas = delta;
   Pose pose;
-  pose.skinned = true, pose.joint_matrices = {&m[0][0], 32}, pose.inv_scale = inv_scale;
+  pose.skinned = true;
+  pose.joint_matrices = {&m[0][0], 32};
+  pose.inv_scale = inv_scale;
   pose.morph_weights = std::span<const float>(&morph, 1);
   for (int k = 0; k < 3; ++k) pose.rest_origin[k] = origin[k];
   for (DeformPrecision precision : {DeformPrecision::best, DeformPrecision::float32}) {
@@ -339,7 +345,8 @@ TEST_F(VulkanWeights, TheGpuDeformationIsTheCpusOperationsInDouble) {
   wrong.rest = std::span<const float>(g.rest).first(3 * V - 3);
   EXPECT_NE(mesh.upload_deformation(wrong).message.find("DeformSource::rest has"), std::string::npos);
   std::vector<uint32_t> five(V, 5);
-  wrong = source, wrong.influences = five;
+  wrong = source;
+  wrong.influences = five;
   EXPECT_NE(mesh.upload_deformation(wrong).message.find("influences[0] is 5"), std::string::npos);
   ASSERT_TRUE(mesh.upload_deformation(source).ok());
   Pose ragged = pose;

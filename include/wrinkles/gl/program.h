@@ -20,7 +20,11 @@ class Program {
   explicit Program(unsigned id) : id_(id) {}
   Program(Program&& o) noexcept : id_(o.id_) { o.id_ = 0; }
   Program& operator=(Program&& o) noexcept {
-    if (this != &o) reset(), id_ = o.id_, o.id_ = 0;
+    if (this != &o) {
+      reset();
+      id_ = o.id_;
+      o.id_ = 0;
+    }
     return *this;
   }
   ~Program() { reset(); }
