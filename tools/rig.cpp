@@ -36,7 +36,7 @@ constexpr const char* kUsage =
     "driven by the take's ARKit columns, and the take moves the mesh's ARKit-named morph targets.\n"
     "`wrinkles view RIG.json` opens it as it is.\n";
 
-int fail(const std::string& message, int code = 1) { return report("rig", message, code); }
+int fail(const std::string& message, int code = 1) { return report("rig init", message, code); }
 
 // A region of the preset: its ARKit blendshapes and coefficients (s > 0 compresses the region).
 struct PresetRegion {
@@ -216,10 +216,8 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
     else if (a == "--capture")
       o.capture = value;
     else if (a == "--capture-fps") {
-      float fps = 0;
-      if (!parse_float(value.c_str(), fps) || !(fps > 0 && fps <= 1000))
-        return fail("--capture-fps must be a number in (0, 1000], got '" + value + "'", 2);
-      o.capture_fps = fps;
+      if (!number_option("rig init", a, value.c_str(), o.capture_fps, io::kMinCaptureFps, io::kMaxCaptureFps))
+        return 2;
       o.fps_given = true;
     } else if (a == "--size") {
       const char* p = value.c_str();
@@ -372,9 +370,11 @@ int rig(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
-  return fail(argc >= 1 ? std::string("unknown action '") + argv[0] + "' (the one action is init; try --help)"
-                        : "give an action: init (try --help)",
-              2);
+  return report("rig",
+                argc >= 1
+                    ? std::string("unknown action '") + argv[0] + "' (the one action is init; try --help)"
+                    : "give an action: init (try --help)",
+                2);
 }
 
 }  // namespace wr::tools

@@ -114,8 +114,8 @@ Status parse_capture(std::string_view text, const std::string& name, float fps, 
     return Status::failure(Result::invalid_data,
                            name + ":" + std::to_string(line) + ": " + detail::printable(why));
   };
-  if (!(fps > 0.0f) || !(fps <= 1000.0f))
-    return Status::failure(Result::invalid_argument, name + ": fps must be in (0, 1000]");
+  if (!(fps >= kMinCaptureFps) || !(fps <= kMaxCaptureFps))
+    return Status::failure(Result::invalid_argument, name + ": fps must be in [0.001, 1000]");
   size_t line_number = 0, at = 0;
   auto next_line = [&](std::string_view& line) {
     if (at >= text.size()) return false;

@@ -391,7 +391,7 @@ void read_rig(const json& j, const Reader& r, Rig& rig) {
     if (!j["capture"].contains("file")) r.fail("capture.file", "is required");
     rig.capture.file = r.file(j["capture"]["file"], "capture.file", rig.capture.path);
     if (j["capture"].contains("fps"))
-      rig.capture.fps = r.number(j["capture"]["fps"], "capture.fps", 0.001, 1000);
+      rig.capture.fps = r.number(j["capture"]["fps"], "capture.fps", kMinCaptureFps, kMaxCaptureFps);
   }
   read_regions(j, r, rig);
   for (size_t i = 0; i < rig.regions.size() && rig.capture.file.empty(); ++i) {

@@ -184,4 +184,44 @@ TEST(CliReference, EveryOptionTheDocsNameIsOneTheToolTakes) {
   EXPECT_GT(seen, 100u);
 }
 
+// The limits table of docs/conventions.md ("Limits and outputs") against the parser: each row's range
+// is written in the docs as the test says, a value at the bound gets past the parser (exit code not 2)
+// and one past it is refused with exit code 2 and a message naming the range.
+TEST(CliReference, TheLimitsTableIsWhatTheParserEnforces) {
+  const std::string docs = read_text(std::string(WRINKLES_SOURCE_DIR) + "/docs/conventions.md");
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  const std::string character = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
+  wr::test::TempFolder dir;
+  const struct {
+    std::string row, range, accepted, refused, message;
+  } limits[] = {
+      {"| `--time` |", "0 .. 10^6 s", "weights " + sleeve + " --time 1000000 --out /dev/null",
+       "weights " + sleeve + " --time 1000001", "--time must be a number in [0, 1e+06]"},
+      {"| `--size WxH` |", "each side 16 .. 16384",
+       "render " + sleeve + " --size 16x16 --samples 1 --out a.png",
+       "render " + sleeve + " --size 16385x16 --out b.png", "each side in 16..16384"},
+      {"| `--size WxH` |", "each side 16 .. 16384",
+       "render " + sleeve + " --size 16x16 --samples 1 --out a.png",
+       "render " + sleeve + " --size 15x16 --out b.png", "each side in 16..16384"},
+      {"| `rig init --size N` |", "16 .. 8192", "rig init " + character + " --size 16 --out r.rig.json",
+       "rig init " + character + " --size 8193 --out s.rig.json",
+       "--size must be a whole number in [16, 8192]"},
+      {"| `rig init --capture-fps F` |", "[0.001, 1000]",
+       "rig init " + character + " --capture missing.csv --capture-fps 0.001 --out t.rig.json",
+       "rig init " + character + " --capture missing.csv --capture-fps 0.0009 --out t.rig.json",
+       "--capture-fps must be a number in [0.001, 1000]"},
+  };
+  for (const auto& l : limits) {
+    const size_t row = docs.find(l.row);
+    ASSERT_NE(row, std::string::npos) << l.row;
+    const std::string line = docs.substr(row, docs.find('\n', row) - row);
+    EXPECT_NE(line.find(l.range), std::string::npos) << line << "\nshould say " << l.range;
+    const wr::test::CliRun ok = wr::test::run_cli(l.accepted, dir.path.string());
+    EXPECT_NE(ok.code, 2) << l.accepted << "\n" << ok.err;
+    const wr::test::CliRun refused = wr::test::run_cli(l.refused, dir.path.string());
+    EXPECT_EQ(refused.code, 2) << l.refused;
+    EXPECT_NE(refused.err.find(l.message), std::string::npos) << refused.err;
+  }
+}
+
 }  // namespace

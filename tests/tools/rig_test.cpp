@@ -279,7 +279,7 @@ TEST(RigInit, ACaptureTakeDrivesTheFaceRegions) {
   const CliRun fps = wr::test::run_cli(
       "rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 0", dir.path.string());
   EXPECT_EQ(fps.code, 2);
-  EXPECT_NE(fps.err.find("--capture-fps must be a number in (0, 1000], got '0'"), std::string::npos)
+  EXPECT_NE(fps.err.find("--capture-fps must be a number in [0.001, 1000], got '0'"), std::string::npos)
       << fps.err;
   const CliRun alone =
       wr::test::run_cli("rig init " + glb + " --out " + (dir.path / "b.json").string() + " --capture-fps 60",

@@ -38,6 +38,9 @@ struct CaptureTake {
 // number or lies outside [-1e6, 1e6], a time that goes backwards, or a header without a Timecode or
 // time column; data_too_short for a take without rows; file_not_found / io_error.
 Status load_capture(const std::string& path, float fps, CaptureTake& out);
+
+// A take's frame rate (`fps` above, a rig's capture.fps, `rig init --capture-fps`): one range for all.
+inline constexpr float kMinCaptureFps = 0.001f, kMaxCaptureFps = 1000.0f;
 Status parse_capture(std::string_view text, const std::string& name, float fps, CaptureTake& out);
 
 }  // namespace wr::io
