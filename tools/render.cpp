@@ -36,11 +36,13 @@ constexpr const char* kUsage =
     "                       [--samples N] [--texture-size N] [--blur-radius TEXELS] [--node NAME|INDEX]...\n"
     "                       [--no-legend] [--top-k K] [--no-layers] [--measure area|edge|directional] [--iterations N]\n"
     "                       [--power G] [--temporal-attack S] [--temporal-release S] [--step S]\n"
+    "                       [--no-generic-maps]\n"
     "Renders the character on the GPU. --time writes one image to OUT.png (or OUT.jpg); --frames A:B writes frames A..B\n"
     "(time = frame / fps, default fps 24) to DIR/frame_NNNN.png. A rig file brings the wrinkle maps,\n"
     "masks, region weights and colour / occlusion layers (--no-layers: off; --view color and occlusion\n"
-    "show them as composite bakes its colour and occlusion layers); a glTF alone shows its normal texture and the dynamic weights (use\n"
-    "--view weights). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
+    "show them as composite bakes its colour and occlusion layers); a glTF alone shows its normal texture and its\n"
+    "dynamic wrinkles through built-in generic wrinkle maps, tiled to the mesh's UV density\n"
+    "(--no-generic-maps: flat maps; --view weights shows the weights themselves). Defaults: the first animation, time 0, 960x540, the compute path, the rig's\n"
     "smoothing (angle), yaw 35, pitch 10, 4x multisampling, every mesh node of the scene (deformed ones\n"
     "with dynamic wrinkles, static ones unwrinkled); --node (repeatable) draws only the nodes named.\n"
     "--view weights shows the signed weight as ColorBrewer's RdBu (blue stretch, white 0, red compress)\n"
@@ -60,7 +62,7 @@ struct RenderOptions {
   int frame_a = 0, frame_b = -1, top_k = -1;  // top_k -1: the rig's
   bool frames = false, has_time = false, animated = true, dynamic = true, smoothing_given = false,
        blend_given = false;
-  bool legend = true, layers = true;
+  bool legend = true, layers = true, generic_maps = true;
   uint32_t width = 960, height = 540, samples = 4, texture_size = 256;
   gl::WeightPath path = gl::WeightPath::compute;
   gl::View view = gl::View::shaded;
@@ -96,6 +98,8 @@ bool render_option(const std::string& a, const char* v, RenderOptions& o) {
     o.dynamic = false;
   else if (a == "--no-legend")
     o.legend = false;
+  else if (a == "--no-generic-maps")
+    o.generic_maps = false;
   else if (a == "--no-layers")
     o.layers = false;
   else if (a == "--out")
@@ -179,6 +183,7 @@ int load_render_character(const RenderOptions& o, io::Character& character, int&
   if (Status error = io::load_character(o.file, character, warnings, o.nodes); !error)
     return fail(error.message);
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles render: warning: %s\n", w.c_str());
+  if (o.generic_maps) io::add_generic_maps(character);
   animation = character.scene.animations.empty() ? -1 : 0;
   if (!o.animation_name.empty()) {
     animation = find_animation(character.scene, o.animation_name);
@@ -335,36 +340,37 @@ int render_frames(const RenderOptions& o, io::Character& character, int animatio
 }  // namespace
 
 const CommandSpec& render_command() {
-  static const CommandSpec spec{"render",
-                                "images of a character with wrinkles on the GPU (headless OpenGL 4.5)",
-                                kUsage,
-                                {"--out",
-                                 "--node",
-                                 "--animation",
-                                 "--time",
-                                 "--fps",
-                                 "--frames",
-                                 "--size",
-                                 "--path",
-                                 "--view",
-                                 "--smoothing",
-                                 "--blend",
-                                 "--gain-stretch",
-                                 "--gain-compress",
-                                 "--yaw",
-                                 "--pitch",
-                                 "--samples",
-                                 "--texture-size",
-                                 "--blur-radius",
-                                 "--top-k",
-                                 "--measure",
-                                 "--iterations",
-                                 "--power",
-                                 "--temporal-attack",
-                                 "--temporal-release",
-                                 "--step"},
-                                {"--no-animated", "--no-dynamic", "--no-legend", "--no-layers"},
-                                true};
+  static const CommandSpec spec{
+      "render",
+      "images of a character with wrinkles on the GPU (headless OpenGL 4.5)",
+      kUsage,
+      {"--out",
+       "--node",
+       "--animation",
+       "--time",
+       "--fps",
+       "--frames",
+       "--size",
+       "--path",
+       "--view",
+       "--smoothing",
+       "--blend",
+       "--gain-stretch",
+       "--gain-compress",
+       "--yaw",
+       "--pitch",
+       "--samples",
+       "--texture-size",
+       "--blur-radius",
+       "--top-k",
+       "--measure",
+       "--iterations",
+       "--power",
+       "--temporal-attack",
+       "--temporal-release",
+       "--step"},
+      {"--no-animated", "--no-dynamic", "--no-legend", "--no-layers", "--no-generic-maps"},
+      true};
   return spec;
 }
 
@@ -410,13 +416,14 @@ int render(int argc, char** argv) {
   const std::string what = std::to_string(character.parts.size()) +
                            (character.parts.size() == 1 ? " node" : " nodes") + ", " +
                            std::to_string(deformed) + " deformed";
+  const char* generic = character.generic_maps ? "; generic wrinkle maps: give a rig for your own" : "";
   if (o.frames)
-    std::printf("wrinkles render: wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)\n", times.size(),
+    std::printf("wrinkles render: wrote %zu frames to %s/ (%ux%u, %s, %s path, %s)%s\n", times.size(),
                 o.out.c_str(), o.width, o.height, what.c_str(), to_string(o.path),
-                g.context->renderer().c_str());
+                g.context->renderer().c_str(), generic);
   else
-    std::printf("wrinkles render: wrote %s (%ux%u, %s, %s path, %s)\n", o.out.c_str(), o.width, o.height,
-                what.c_str(), to_string(o.path), g.context->renderer().c_str());
+    std::printf("wrinkles render: wrote %s (%ux%u, %s, %s path, %s)%s\n", o.out.c_str(), o.width, o.height,
+                what.c_str(), to_string(o.path), g.context->renderer().c_str(), generic);
   return 0;
 }
 

@@ -84,9 +84,10 @@ Status saved_rig_path(const std::string& temp, Scene& s) {
 }
 
 Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene& s,
-                  const std::vector<std::string>& nodes = {}) {
+                  const std::vector<std::string>& nodes = {}, bool generic_maps = true) {
   std::vector<std::string> warnings;
   if (Status e = io::load_character(path, s.character, warnings, nodes); !e) return e;
+  if (generic_maps) io::add_generic_maps(s.character);
   for (const std::string& w : warnings) std::fprintf(stderr, "wrinkles view: warning: %s\n", w.c_str());
   s.path = path;
   s.name = std::filesystem::path(path).filename().string();
@@ -186,6 +187,7 @@ class App {
   float time = 0;
   bool playing = true;
   float last_weights_time = -1;  // the time of the last weights (temporal smoothing's dt); -1: none yet
+  bool generic_maps = true;      // --no-generic-maps: false (for dropped files too)
   Orbit orbit;
   Settings settings;
   std::map<std::string, float> fixed;  // --set: regions (or REGION.MAP) held at a value
@@ -238,7 +240,7 @@ class App {
   // Loads a file dropped (or given with --drop): on failure the current scene stays.
   void load_dropped(const std::string& path) {
     auto s = std::make_unique<Scene>();
-    const std::string e = load_scene(path, nullptr, *s).message;
+    const std::string e = load_scene(path, nullptr, *s, {}, generic_maps).message;
     if (!e.empty()) {
       error = e;
       std::fprintf(stderr, "wrinkles view: %s\n", e.c_str());
@@ -369,6 +371,8 @@ class App {
     } else {
       ImGui::TextUnformatted(scene().name.c_str());
     }
+    if (scene().character.generic_maps)
+      ImGui::TextColored(ImVec4(0.7f, 0.8f, 1.0f, 1.0f), "generic wrinkle maps: give a rig for your own");
     // What just happened stays in view at the top (at the bottom it fell off a 720-pixel window).
     if (!error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.35f, 1.0f), "%s", error.c_str());
     if (!status.empty()) ImGui::TextWrapped("%s", status.c_str());
@@ -472,6 +476,7 @@ struct ViewOptions {
   std::map<std::string, float> sets;
   float time = -1;
   bool exit_after = false, animated = true, dynamic = true, key = false, save = false, layers = true;
+  bool generic_maps = true;
   uint32_t width = 1280, height = 720;
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
@@ -502,6 +507,8 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
     o.dynamic = false;
   else if (a == "--no-layers")
     o.layers = false;
+  else if (a == "--no-generic-maps")
+    o.generic_maps = false;
   else if (a == "--time")
     return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
   else if (a == "--screenshot" || a == "--window-screenshot") {
@@ -545,7 +552,7 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
 std::string load_scenes(const ViewOptions& o, App& app, std::string& temp) {
   if (!o.file.empty()) {
     app.scenes.push_back(std::make_unique<Scene>());
-    return load_scene(o.file, nullptr, *app.scenes.back(), o.nodes).message;
+    return load_scene(o.file, nullptr, *app.scenes.back(), o.nodes, o.generic_maps).message;
   }
   char pattern[] = "/tmp/wrinkles-view-XXXXXX";
   if (!mkdtemp(pattern)) return std::string("cannot create a temporary folder: ") + std::strerror(errno);
@@ -599,6 +606,7 @@ int apply_options(const ViewOptions& o, App& app) {
   }
   app.settings.animated = o.animated;
   app.settings.layers = o.layers;
+  app.generic_maps = o.generic_maps;
   float step = 0;
   bool ok = true;
   for (const auto& [a, v] : o.strain_args)

@@ -10,6 +10,7 @@
 
 #include "wrinkles/composite.h"
 #include "wrinkles/io/image.h"
+#include "wrinkles/procedural_maps.h"
 #include "text.h"
 
 namespace wr::io {
@@ -119,6 +120,58 @@ InstanceMesh instance_of(const Character& c, int node, std::vector<std::string>&
 }
 
 }  // namespace
+
+void add_generic_maps(Character& c, uint32_t size) {
+  if (c.has_rig) return;
+  // Tiles per unit of map UV for each deformed part: d = sqrt(UV area / rest area) is UV units per
+  // unit of the mesh's length, and a tile of T = diagonal / 8 mesh units spans T d UV units.
+  bool any = false;
+  for (CharacterPart& part : c.parts) {
+    if (!part.deformed) continue;
+    const std::vector<float> uv = instance_uvs(c.scene, part.mesh);
+    if (uv.empty()) continue;
+    double uv_area = 0, area = 0, lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    const std::vector<float>& p = part.mesh.rest;
+    for (size_t v = 0; 3 * v + 2 < p.size(); ++v)
+      for (size_t k = 0; k < 3; ++k)
+        lo[k] = std::min(lo[k], double(p[3 * v + k])), hi[k] = std::max(hi[k], double(p[3 * v + k]));
+    const std::vector<uint32_t>& idx = part.mesh.indices;
+    for (size_t f = 0; f + 2 < idx.size(); f += 3) {
+      const uint32_t a = idx[f], b = idx[f + 1], e = idx[f + 2];
+      const double u1 = uv[2 * b] - uv[2 * a], v1 = uv[2 * b + 1] - uv[2 * a + 1];
+      const double u2 = uv[2 * e] - uv[2 * a], v2 = uv[2 * e + 1] - uv[2 * a + 1];
+      uv_area += 0.5 * std::fabs(u1 * v2 - u2 * v1);
+      double e1[3], e2[3];
+      for (size_t k = 0; k < 3; ++k)
+        e1[k] = double(p[3 * b + k]) - p[3 * a + k], e2[k] = double(p[3 * e + k]) - p[3 * a + k];
+      const double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
+                   cz = e1[0] * e2[1] - e1[1] * e2[0];
+      area += 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
+    }
+    const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                      (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    if (!(uv_area > 0) || !(area > 0) || !(diagonal > 0) || !std::isfinite(uv_area + area + diagonal))
+      continue;
+    const double tiles = 1.0 / (diagonal / 8.0 * std::sqrt(uv_area / area));
+    const float s = float(std::clamp(tiles, 1.0, 4096.0));
+    for (auto& row : part.map_uv)
+      for (float& x : row) x *= s;
+    any = true;
+  }
+  if (!any) return;
+  c.maps.clear();
+  for (const MapPattern pattern : {MapPattern::generic_stretch, MapPattern::generic_compress}) {
+    Image map;
+    map.width = map.height = size;
+    map.channels = 3;
+    map.pixels.resize(size_t(size) * size * 3);
+    procedural_normal_map(map.pixels.data(), size, pattern);
+    c.maps.push_back(std::move(map));
+  }
+  c.stretch_map = 0;
+  c.compress_map = 1;
+  c.generic_maps = true;
+}
 
 void rebuild_parts(Character& c, BiasSource bias, std::vector<std::string>& warnings) {
   c.bias = bias;

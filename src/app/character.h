@@ -63,6 +63,7 @@ struct Character {
   Green green = Green::opengl;
   BiasSource bias = BiasSource::attribute;  // the rig's dynamic.bias
   StrainOptions strain;                     // the rig's dynamic.measure, iterations, power, temporal
+  bool generic_maps = false;                // maps are add_generic_maps', not a rig's
 };
 
 // Loads FILE.glb / FILE.gltf or a rig file (a path ending in .json). Every mesh node of the default
@@ -76,6 +77,14 @@ struct Character {
 // are added to `warnings`.
 Status load_character(const std::string& path, Character& out, std::vector<std::string>& warnings,
                       const std::vector<std::string>& nodes = {});
+
+// Wrinkles out of the box for a character without a rig: built-in tiling stretch and compress maps
+// (procedural_maps.h) that the dynamic weights drive, each deformed part reading them through its map
+// UVs scaled so that a tile spans about an 8th of the part's rest size on the surface (the scale
+// comes from the part's own UV density: sqrt(UV area / surface area)). Parts without UVs or without
+// area keep flat maps. Does nothing to a character with a rig (its maps are the artist's); sets
+// `generic_maps` when it added them.
+void add_generic_maps(Character& character, uint32_t size = 256);
 
 // Rebuilds every part's InstanceMesh with another bias source (the viewer's setting).
 void rebuild_parts(Character& character, BiasSource bias, std::vector<std::string>& warnings);

@@ -86,6 +86,13 @@ double height(MapPattern p, double u, double v) {
       const double lids = blob(u, v, 0.33, 0.47, 0.09, 0.035, 0.6) + blob(u, v, 0.67, 0.47, 0.09, 0.035, 0.6);
       return nose * 1.6 * std::sin(kTau * 38 * v + 3 * (u - 0.5)) + lids * 0.9 * std::sin(kTau * 55 * v);
     }
+    case MapPattern::generic_stretch:
+      return 0.5 * std::sin(kTau * (16 * v + 0.35 * std::sin(kTau * 2 * u))) +
+             0.3 * std::sin(kTau * (11 * u + 0.3 * std::sin(kTau * 3 * v))) + 0.5 * noise(u, v, 40);
+    case MapPattern::generic_compress: {
+      const double folds = std::sin(kTau * (5 * v + 0.3 * std::sin(kTau * u)) + 1.5 * noise(u, v, 3));
+      return (1.0 + folds) * (0.55 + 0.45 * noise(u, v, 2)) * 2.0;
+    }
     case MapPattern::face_compress: {
       const double frown = blob(u, v, 0.5, 0.36, 0.07, 0.08, 0.5);
       const double brows = blob(u, v, 0.32, 0.3, 0.13, 0.05, 0.6) + blob(u, v, 0.68, 0.3, 0.13, 0.05, 0.6);
@@ -115,6 +122,10 @@ double strength(MapPattern p) {
       return 2.4;
     case MapPattern::face_squint:
       return 2.0;
+    case MapPattern::generic_stretch:
+      return 3.0;
+    case MapPattern::generic_compress:
+      return 8.0;
   }
   return 1;
 }

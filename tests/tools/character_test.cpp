@@ -432,6 +432,48 @@ TEST(Character, GltfpackQuantizedCopyRendersLikeTheOriginal) {
   }
 }
 
+// A character without a rig shows its dynamic wrinkles at once: built-in generic maps, said in
+// render's line. Bent, its image differs from the flat-mapped one where the weights are (measured at
+// 480x360, one sample: 580 pixels more than 4 codes apart, at the elbow); at rest, where every weight is 0 and no map is
+// fetched, the two are the same image. A rig's maps are the artist's: add_generic_maps leaves them.
+TEST(Character, AFileWithoutARigShowsItsDynamicWrinklesThroughGenericMaps) {
+  TempFolder dir;
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  for (const char* time : {"1", "0"}) {
+    Image generic, flat;
+    for (auto [option, image] : {std::pair{"", &generic}, std::pair{" --no-generic-maps", &flat}}) {
+      const std::string out =
+          dir / (std::string("sleeve-") + (image == &flat ? "flat-" : "generic-") + time + ".png").c_str();
+      const CliRun r = run("render " + sleeve + " --time " + time + " --yaw 250 --size 480x360 --samples 1" +
+                               option + " --out " + out,
+                           dir);
+      ASSERT_EQ(r.code, 0) << r.err;
+      EXPECT_EQ(r.out.find("generic wrinkle maps: give a rig for your own") != std::string::npos,
+                std::string(option).empty())
+          << r.out;
+      ASSERT_EQ(read_png(out, *image).message, "");
+    }
+    const size_t apart = pixels_apart(generic, flat, 4);
+    if (std::string(time) == "1") {
+      EXPECT_GT(apart, 300u) << "the bent sleeve's generic wrinkles";
+    } else {
+      EXPECT_EQ(apart, 0u) << "at rest";
+    }
+  }
+  io::Character c;
+  std::vector<std::string> warnings;
+  ASSERT_EQ(io::load_character(sleeve, c, warnings).message, "");
+  const float before = c.parts[0].map_uv[0][0];
+  io::add_generic_maps(c);
+  ASSERT_TRUE(c.generic_maps);
+  EXPECT_EQ(c.maps.size(), 2u);
+  EXPECT_EQ(c.stretch_map, 0);
+  EXPECT_EQ(c.compress_map, 1);
+  // Blender's sleeve: UV area 1, rest area 1.2486, rest diagonal 2.0199, so a tile of 2.0199 / 8 spans
+  // 0.2525 * sqrt(1 / 1.2486) = 0.2259 UV units: 4.43 tiles per unit.
+  EXPECT_NEAR(c.parts[0].map_uv[0][0] / before, 4.43f, 0.01f);
+}
+
 TEST(Character, VertexColoursMultiplyTheBaseColour) {
   // A quad with COLOR_0 (normalised u8: linear 0.8, 0.2, 0.1) and a white base colour factor: the colour
   // view shows the vertex colour, sRGB-encoded (0.8 -> 231, 0.2 -> 124, 0.1 -> 89).

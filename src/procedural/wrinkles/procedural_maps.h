@@ -18,6 +18,9 @@ enum class MapPattern : uint8_t {
   face_stretch,   // "surprise": horizontal lines across the forehead
   face_compress,  // "lemon face": vertical frown lines between the brows, bunched brows, a dimpled chin
   face_squint,    // "scrunch": lines across the bridge of the nose and under the eyes
+  // Generic wrinkle maps for a character without a rig, tiling (every frequency whole per tile):
+  generic_stretch,   // fine crossing lines and pores, as stretched skin or cloth shows
+  generic_compress,  // soft folds that meander across the tile, as compressed skin or cloth bunches
 };
 
 // rgb: size * size * 3 bytes, rows top to bottom. size >= 4.
