@@ -57,8 +57,18 @@ struct Scene {
   gl::CharacterGpu gpu;
   int animation = -1;
   float duration = 1.0f;
-  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};    // over the whole animation
+  float lo0[3] = {1e30f, 1e30f, 1e30f}, hi0[3] = {-1e30f, -1e30f, -1e30f};  // at time 0
 };
+
+// Where the character stands at `pose`: its first part's display origin (for a skinned part the
+// anchor joint's position now, for a morph-only or static one its node's), what "follow" tracks.
+void character_origin(const io::Character& c, const io::Pose& pose, float out[3]) {
+  out[0] = out[1] = out[2] = 0;
+  if (c.parts.empty()) return;
+  const io::Mat4 m = gl::display_transform(c, c.parts[0], pose);
+  for (int k = 0; k < 3; ++k) out[k] = m[size_t(12 + k)];
+}
 
 // The folder (in the current one) that "Save rig" copies the built-in scenes to: they live in a
 // temporary folder that goes when the viewer exits, so the keyed work is saved where it stays.
@@ -103,14 +113,18 @@ Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene&
   for (int k = 0; k <= 4; ++k) {
     io::character_pose(s.character, s.animation, s.duration * float(k) / 4, pose);
     gl::expand_bounds(s.character, pose, s.lo, s.hi);
+    if (k == 0) gl::expand_bounds(s.character, pose, s.lo0, s.hi0);
   }
   return {};
 }
 
 struct Orbit {
   float yaw = 25, pitch = 10, distance = 1, target[3] = {0, 0, 0};
-  void frame(const Scene& s) {
-    const gl::Camera c = gl::frame_box(s.lo, s.hi, yaw, pitch);
+  float follow[3] = {0, 0, 0};  // "follow": how far the character has moved since time 0
+  // Frames the whole animation's bounds, or with `following` the bounds at time 0 (the camera then
+  // moves with the character).
+  void frame(const Scene& s, bool following = false) {
+    const gl::Camera c = gl::frame_box(following ? s.lo0 : s.lo, following ? s.hi0 : s.hi, yaw, pitch);
     for (int k = 0; k < 3; ++k) target[k] = c.target[k];
     distance = std::sqrt((c.eye[0] - c.target[0]) * (c.eye[0] - c.target[0]) +
                          (c.eye[1] - c.target[1]) * (c.eye[1] - c.target[1]) +
@@ -120,7 +134,10 @@ struct Orbit {
     gl::Camera c;
     float dir[3];
     gl::orbit_direction(yaw, pitch, dir);
-    for (int k = 0; k < 3; ++k) c.target[k] = target[k], c.eye[k] = target[k] + distance * dir[k];
+    for (int k = 0; k < 3; ++k) {
+      c.target[k] = target[k] + follow[k];
+      c.eye[k] = c.target[k] + distance * dir[k];
+    }
     c.near_plane = distance * 0.01f;
     c.far_plane = distance * 20;
     return c;
@@ -146,6 +163,7 @@ struct Settings {
   float gain_stretch = 1, gain_compress = 1;
   io::BiasSource bias = io::BiasSource::attribute;
   bool layers = true;    // the rig's colour and occlusion layers
+  bool follow = false;   // the camera moves with the character (a walk, a run)
   StrainOptions strain;  // Beyond the talk (the compute path)
 };
 
@@ -215,8 +233,11 @@ class App {
     if (auto it = cameras.find(k); it != cameras.end()) orbit = it->second;
   }
   // R: the default direction, framed; F: framed from where the camera looks now.
-  void reset_camera() { orbit = Orbit{}, orbit.frame(scene()); }
-  void frame_camera() { orbit.frame(scene()); }
+  void reset_camera() {
+    orbit = Orbit{};
+    orbit.frame(scene(), settings.follow);
+  }
+  void frame_camera() { orbit.frame(scene(), settings.follow); }
 
   void adopt_settings() {
     io::Character& c = scene().character;
@@ -233,7 +254,7 @@ class App {
     held.assign(regions, 0);
     held_time.assign(regions, 0.0f);
     orbit = Orbit{};
-    orbit.frame(scene());
+    orbit.frame(scene(), settings.follow);
     time = std::min(time, scene().duration);
   }
 
@@ -329,6 +350,15 @@ class App {
       weights.strain = {};
       if (Status e = s.gpu.update_weights(renderer, weights); !e) error = e.message;
     }
+    // Follow: the camera keeps the character where it stood at time 0.
+    float now[3] = {0, 0, 0}, start[3] = {0, 0, 0};
+    if (settings.follow) {
+      io::Pose first;
+      io::character_pose(s.character, s.animation, 0.0f, first);
+      character_origin(s.character, pose, now);
+      character_origin(s.character, first, start);
+    }
+    for (int k = 0; k < 3; ++k) orbit.follow[k] = now[k] - start[k];
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
@@ -426,6 +456,9 @@ class App {
     ImGui::Checkbox("animated", &settings.animated);
     ImGui::SameLine();
     ImGui::Checkbox("dynamic", &settings.dynamic);
+    ImGui::SameLine();
+    if (ImGui::Checkbox("follow", &settings.follow)) frame_camera();
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("the camera moves with the character (a walk, a run)");
     if (c.has_rig && (!c.base_color.pixels.empty() || !c.base_occlusion.pixels.empty())) {
       ImGui::SameLine();
       ImGui::Checkbox("colour layers", &settings.layers);
@@ -476,7 +509,7 @@ struct ViewOptions {
   std::map<std::string, float> sets;
   float time = -1;
   bool exit_after = false, animated = true, dynamic = true, key = false, save = false, layers = true;
-  bool generic_maps = true;
+  bool generic_maps = true, follow = false;
   uint32_t width = 1280, height = 720;
   gl::View view = gl::View::shaded;
   gl::WeightPath path = gl::WeightPath::compute;
@@ -509,6 +542,8 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
     o.layers = false;
   else if (a == "--no-generic-maps")
     o.generic_maps = false;
+  else if (a == "--follow")
+    o.follow = true;
   else if (a == "--time")
     return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
   else if (a == "--screenshot" || a == "--window-screenshot") {
@@ -607,6 +642,8 @@ int apply_options(const ViewOptions& o, App& app) {
   app.settings.animated = o.animated;
   app.settings.layers = o.layers;
   app.generic_maps = o.generic_maps;
+  app.settings.follow = o.follow;
+  if (o.follow) app.frame_camera();  // framed at time 0, then moving with the character
   float step = 0;
   bool ok = true;
   for (const auto& [a, v] : o.strain_args)

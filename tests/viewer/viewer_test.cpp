@@ -5,11 +5,13 @@
 
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include "../../tools/demo_scenes.h"
+#include "../io/gltf_builder.h"
 #include "../temp_folder.h"
 #include "wrinkles/io/png.h"
 #include "wrinkles/io/rig.h"
@@ -181,6 +183,40 @@ TEST_F(Viewer, BeyondTheTalkOptionsChangeTheWeights) {
   const ViewRun bad = view_run(sleeve + " --power 0");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--power must be a number in (0, 100]"), std::string::npos) << bad.err;
+}
+
+// --follow: the camera moves with the character. The skinned strip's root walks 3 units along +x
+// over its second; framed without --follow the strip crosses the image between 0 s and 1 s, with it
+// the strip stays where it stood (its horizontal centre within a few pixels). Measured at 200x150:
+// 64.7 -> 139.9 without, 101.25 -> 101.18 with.
+TEST_F(Viewer, FollowKeepsAWalkingCharacterWhereItStood) {
+  test::GltfBuilder walk = test::skinned_strip(false);
+  const std::vector<float> times = {0, 1}, steps = {0, 0, 0, 3, 0, 0};
+  const int t = walk.floats(times, "SCALAR", 1), along = walk.floats(steps, "VEC3", 3);
+  test::add_channel(walk.j["animations"][0], t, along, 1, "translation");  // node 1: the root joint
+  const std::string file = walk.write_gltf(dir.path.string(), "walk");
+  // The horizontal centre of the lit pixels.
+  auto centre = [](const io::Image& image) {
+    double sum = 0, n = 0;
+    for (uint32_t y = 0; y < image.height; ++y)
+      for (uint32_t x = 0; x < image.width; ++x) {
+        const uint8_t* p = &image.pixels[(size_t(y) * image.width + x) * image.channels];
+        if (p[0] + p[1] + p[2] > 150) sum += x, n += 1;
+      }
+    return n > 0 ? sum / n : -1.0;
+  };
+  const double still0 = centre(shot(file + " --time 0 --no-generic-maps", "still0.png"));
+  const double still1 = centre(shot(file + " --time 1 --no-generic-maps", "still1.png"));
+  const double follow0 = centre(shot(file + " --time 0 --follow --no-generic-maps", "follow0.png"));
+  const double follow1 = centre(shot(file + " --time 1 --follow --no-generic-maps", "follow1.png"));
+  ASSERT_GE(still0, 0);
+  ASSERT_GE(still1, 0);
+  ASSERT_GE(follow0, 0);
+  ASSERT_GE(follow1, 0);
+  EXPECT_GT(std::abs(still1 - still0), 40) << still0 << " -> " << still1;
+  EXPECT_LT(std::abs(follow1 - follow0), 4) << follow0 << " -> " << follow1;
+  if (std::getenv("WRINKLES_TEST_VERBOSE"))
+    std::printf("still %g -> %g, follow %g -> %g\n", still0, still1, follow0, follow1);
 }
 
 }  // namespace wr::viewer
