@@ -438,8 +438,12 @@ class App {
         if (!c.rig.signed_form) ImGui::PushItemWidth(150);  // room for REGION.MAP
         if (ImGui::SliderFloat(slider_name(c.rig, r, j).c_str(), &slider[at], lo, 1.0f,
                                c.rig.signed_form ? "%+.2f" : "%.2f") ||
-            ImGui::IsItemActive())
-          held[at] = 1, held_time[at] = time;
+            ImGui::IsItemActive()) {
+          held[at] = 1;
+          held_time[at] = time;
+        }
+        // A long name is cut at the panel's edge: hovering the slider shows it whole.
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", slider_name(c.rig, r, j).c_str());
         if (!c.rig.signed_form) ImGui::PopItemWidth();
         ImGui::PopID();
       }
