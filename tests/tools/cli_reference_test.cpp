@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -31,11 +31,48 @@ std::string read_text(const std::filesystem::path& path) {
   return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
-std::set<std::string> split(const std::string& text, char sep) {
-  std::set<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, sep);) out.insert(item);
+// The `--name` tokens of `text` (a letter, then letters, digits, '-' or '_'), each where it starts,
+// when not inside another word ("x--y" is none). No std::regex: GCC 12's <regex> trips
+// -Wmaybe-uninitialized in the sanitizer build.
+struct Token {
+  size_t at;
+  std::string name;
+};
+bool word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; }
+std::vector<Token> option_tokens(const std::string& text) {
+  std::vector<Token> out;
+  for (size_t i = 0; i + 2 < text.size(); ++i) {
+    if (text[i] != '-' || text[i + 1] != '-' || !std::islower(static_cast<unsigned char>(text[i + 2])))
+      continue;
+    if (i > 0 && word_char(text[i - 1])) continue;
+    size_t end = i + 2;
+    while (end < text.size() &&
+           (std::islower(static_cast<unsigned char>(text[end])) ||
+            std::isdigit(static_cast<unsigned char>(text[end])) || text[end] == '-' || text[end] == '_'))
+      ++end;
+    out.push_back({i, text.substr(i, end - i)});
+    i = end - 1;
+  }
   return out;
+}
+// The value list right after an option token ("--path geometry|compute"): its values when there are
+// at least two (words of lower-case letters, digits, '.' and '-', joined by '|'), else none.
+std::vector<std::string> listed_values(const std::string& text, const Token& t) {
+  size_t i = t.at + t.name.size();
+  if (i >= text.size() || text[i] != ' ') return {};
+  std::vector<std::string> values;
+  for (++i;;) {
+    const size_t start = i;
+    while (i < text.size() &&
+           (std::islower(static_cast<unsigned char>(text[i])) ||
+            std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.' || text[i] == '-'))
+      ++i;
+    if (i == start) break;
+    values.push_back(text.substr(start, i - start));
+    if (i >= text.size() || text[i] != '|') break;
+    ++i;
+  }
+  return values.size() >= 2 ? values : std::vector<std::string>{};
 }
 
 // The reference's sections: the command, its usage text and the options its parser takes.
@@ -58,9 +95,8 @@ std::vector<Section> reference_sections(const std::string& markdown) {
     } else if (in_usage) {
       out.back().usage += line + "\n";
     } else if (!out.empty() && line.rfind("Options that take a value:", 0) == 0) {
-      static const std::regex option("`(--[a-z0-9-]+)`");
-      for (std::sregex_iterator m(line.begin(), line.end(), option), end; m != end; ++m)
-        out.back().options.insert((*m)[1]);
+      for (const Token& t : option_tokens(line))
+        if (t.at > 0 && line[t.at - 1] == '`') out.back().options.insert(t.name);
     }
   }
   return out;
@@ -81,17 +117,21 @@ TEST(CliReference, DocsCliMdIsWhatTheToolPrints) {
 TEST(CliReference, EachUsageNamesExactlyTheOptionsItsParserTakes) {
   const std::vector<Section> sections = reference_sections(markdown());
   ASSERT_EQ(sections.size(), 8u);
-  static const std::regex option("--[a-z][a-z0-9-]*");
   wr::test::TempFolder dir;
   for (const Section& s : sections) {
     std::set<std::string> named;
-    for (std::sregex_iterator m(s.usage.begin(), s.usage.end(), option), end; m != end; ++m) {
+    for (const Token& t : option_tokens(s.usage)) {
       // "as composite --color-out bakes them": another command's option, named with its command.
-      const std::string before = s.usage.substr(0, size_t(m->position()));
-      static const std::regex other("(demo|example|composite|inspect|weights|view|render|init) $");
-      std::smatch o;
-      if (std::regex_search(before, o, other) && s.command.find(o[1].str()) == std::string::npos) continue;
-      if (m->str() != "--help") named.insert(m->str());
+      const std::string before = s.usage.substr(0, t.at);
+      bool other = false;
+      for (const char* command :
+           {"demo", "example", "composite", "inspect", "weights", "view", "render", "init"}) {
+        const std::string word = std::string(command) + " ";
+        other |= before.size() >= word.size() &&
+                 before.compare(before.size() - word.size(), word.size(), word) == 0 &&
+                 s.command.find(command) == std::string::npos;
+      }
+      if (!other && t.name != "--help") named.insert(t.name);
     }
     EXPECT_EQ(named, s.options) << s.command;
     // What --help prints is the table's usage text.
@@ -107,16 +147,17 @@ TEST(CliReference, ValueListsAreTheNameTables) {
       {"--smoothing", wr::name_list<wr::Smoothing>("|")}, {"--blend", wr::name_list<wr::Blend>("|")},
       {"--green", wr::name_list<wr::Green>("|")},         {"--measure", wr::name_list<wr::Measure>("|")},
       {"--path", wr::name_list<wr::gl::WeightPath>("|")}, {"--view", wr::name_list<wr::gl::View>("|")}};
-  static const std::regex listed("(--[a-z][a-z0-9-]*) ([a-z0-9.-]+(\\|[a-z0-9.-]+)+)");
   size_t checked = 0;
   for (const Section& s : reference_sections(markdown()))
-    for (std::sregex_iterator m(s.usage.begin(), s.usage.end(), listed), end; m != end; ++m) {
-      const auto table = tables.find((*m)[1]);
-      if (table == tables.end()) continue;
-      std::string expected = table->second;
+    for (const Token& t : option_tokens(s.usage)) {
+      const std::vector<std::string> listed = listed_values(s.usage, t);
+      const auto table = tables.find(t.name);
+      if (listed.empty() || table == tables.end()) continue;
+      std::string expected = table->second, got;
       std::replace(expected.begin(), expected.end(), ',', '|');
       expected.erase(std::remove(expected.begin(), expected.end(), ' '), expected.end());
-      EXPECT_EQ((*m)[2].str(), expected) << s.command << " " << (*m)[1];
+      for (const std::string& v : listed) got += (got.empty() ? "" : "|") + v;
+      EXPECT_EQ(got, expected) << s.command << " " << t.name;
       ++checked;
     }
   EXPECT_GE(checked, 10u);
@@ -156,29 +197,27 @@ TEST(CliReference, EveryOptionTheDocsNameIsOneTheToolTakes) {
       "--version",
       "--markdown"};
   std::map<std::string, std::set<std::string>> values;  // option -> every value a usage lists for it
-  static const std::regex listed("(--[a-z][a-z0-9-]*) ([a-z0-9.-]+(\\|[a-z0-9.-]+)+)");
   for (const Section& s : reference_sections(markdown())) {
     known.insert(s.options.begin(), s.options.end());
-    for (std::sregex_iterator m(s.usage.begin(), s.usage.end(), listed), end; m != end; ++m)
-      for (const std::string& v : split((*m)[2], '|')) values[(*m)[1]].insert(v);
+    for (const Token& t : option_tokens(s.usage))
+      for (const std::string& v : listed_values(s.usage, t)) values[t.name].insert(v);
   }
   std::vector<std::filesystem::path> pages = {std::filesystem::path(WRINKLES_SOURCE_DIR) / "README.md"};
   for (const auto& e :
        std::filesystem::directory_iterator(std::filesystem::path(WRINKLES_SOURCE_DIR) / "docs"))
     if (e.path().extension() == ".md" && e.path().filename() != "cli.md") pages.push_back(e.path());
-  static const std::regex option("(^|[^a-zA-Z0-9_-])(--[a-z][a-z0-9_-]*)");
   size_t seen = 0;
   for (const auto& page : pages) {
     const std::string text = read_text(page);
-    for (std::sregex_iterator m(text.begin(), text.end(), option), end; m != end; ++m, ++seen)
-      EXPECT_TRUE(known.count((*m)[2]))
-          << page.filename() << " names " << (*m)[2] << ", which no command takes";
-    for (std::sregex_iterator m(text.begin(), text.end(), listed), end; m != end; ++m) {
-      const auto usage = values.find((*m)[1]);
+    for (const Token& t : option_tokens(text)) {
+      ++seen;
+      EXPECT_TRUE(known.count(t.name))
+          << page.filename() << " names " << t.name << ", which no command takes";
+      const auto usage = values.find(t.name);
       if (usage == values.end()) continue;
-      for (const std::string& v : split((*m)[2], '|'))
+      for (const std::string& v : listed_values(text, t))
         EXPECT_TRUE(usage->second.count(v))
-            << page.filename() << ": " << (*m)[1] << " " << v << " is not a value the tool's usage lists";
+            << page.filename() << ": " << t.name << " " << v << " is not a value the tool's usage lists";
     }
   }
   EXPECT_GT(seen, 100u);
