@@ -55,10 +55,9 @@ cmake -S . -B build/ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WER
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 cmake --build build/ci-sanitize -j"$jobs"
 # intercept_tls_get_addr=0: LeakSanitizer's tracking of dynamic TLS (__tls_get_addr) makes its tracer
-# crash at exit, every time, in a tool run that uploads mipmapped textures on Mesa and steps a
-# temporal simulation (docs/architecture.md, "Sanitizer runs"); leak checking itself stays on.
+# crash at exit in tool runs on Mesa (docs/architecture.md, "Sanitizer runs"); leak checking stays on.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  bash scripts/sanitized_ctest.sh build/ci-sanitize --output-on-failure -j"$jobs"
+  ctest --test-dir build/ci-sanitize --output-on-failure -j"$jobs"
 
 echo "== fuzz targets (clang + libFuzzer, bounded)"
 CXX=clang++ cmake -S . -B build/ci-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_FUZZ=ON \

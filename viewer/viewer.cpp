@@ -59,6 +59,7 @@ struct Scene {
   float duration = 1.0f;
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};    // over the whole animation
   float lo0[3] = {1e30f, 1e30f, 1e30f}, hi0[3] = {-1e30f, -1e30f, -1e30f};  // at time 0
+  float origin0[3] = {0, 0, 0};  // character_origin at time 0 (what "follow" measures from)
 };
 
 // Where the character stands at `pose`: its first part's display origin (for a skinned part the
@@ -113,7 +114,10 @@ Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene&
   for (int k = 0; k <= 4; ++k) {
     io::character_pose(s.character, s.animation, s.duration * float(k) / 4, pose);
     gl::expand_bounds(s.character, pose, s.lo, s.hi);
-    if (k == 0) gl::expand_bounds(s.character, pose, s.lo0, s.hi0);
+    if (k == 0) {
+      gl::expand_bounds(s.character, pose, s.lo0, s.hi0);
+      character_origin(s.character, pose, s.origin0);
+    }
   }
   return {};
 }
@@ -351,14 +355,9 @@ class App {
       if (Status e = s.gpu.update_weights(renderer, weights); !e) error = e.message;
     }
     // Follow: the camera keeps the character where it stood at time 0.
-    float now[3] = {0, 0, 0}, start[3] = {0, 0, 0};
-    if (settings.follow) {
-      io::Pose first;
-      io::character_pose(s.character, s.animation, 0.0f, first);
-      character_origin(s.character, pose, now);
-      character_origin(s.character, first, start);
-    }
-    for (int k = 0; k < 3; ++k) orbit.follow[k] = now[k] - start[k];
+    float now[3] = {0, 0, 0};
+    if (settings.follow) character_origin(s.character, pose, now);
+    for (int k = 0; k < 3; ++k) orbit.follow[k] = settings.follow ? now[k] - s.origin0[k] : 0.0f;
     gl::DrawDesc desc;
     desc.view = settings.view;
     desc.camera = orbit.camera();
