@@ -12,6 +12,7 @@
 #   6. the core cross-built for aarch64 (portable kernels only) with its tests run under qemu-user, and
 #      the core as a subproject of a C++23 parent (scripts/check_subproject.sh);
 #   7. each fuzz target (clang's libFuzzer, with ASan + UBSan) for a bounded time from its seed corpus.
+#   8. the source tree unchanged by all of it (every output in the build tree or a temporary folder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -109,3 +110,14 @@ seed rig_init 'rig init @.glb --out r.json --size 16' assets/blender/squash.glb
 seed rig_init_capture 'rig init sleeve.glb --out r.json --size 16 --capture @.csv --capture-fps 30' "$(ls fuzz/corpus/capture/* | head -n 1)"
 build/ci-fuzz/fuzz/cli_fuzz -seed=1 -runs=8000 -max_len=16384 -timeout=20 -rss_limit_mb=2048 -close_fd_mask=1 "$corpus/cli" 2>&1 | tail -n 2
 echo "fuzz: cli_fuzz ran 8000 command lines without a crash"
+
+echo "== the source tree: the tests wrote nothing into it"
+if git rev-parse --is-inside-work-tree > /dev/null 2>&1; then
+  changed=$(git status --porcelain --untracked-files=all)
+  if [ -n "$changed" ]; then
+    echo "the tests changed the source tree (outputs belong in the build tree or a temporary folder):"
+    echo "$changed"
+    exit 1
+  fi
+  echo "source tree: unchanged"
+fi

@@ -231,23 +231,27 @@ TEST(CliReference, TheLimitsTableIsWhatTheParserEnforces) {
   const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
   const std::string character = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
   wr::test::TempFolder dir;
+  const std::string out = dir.path.string() + "/";  // every output in the test's own folder
   const struct {
     std::string row, range, accepted, refused, message;
   } limits[] = {
       {"| `--time` |", "0 .. 10^6 s", "weights " + sleeve + " --time 1000000 --out /dev/null",
        "weights " + sleeve + " --time 1000001", "--time must be a number in [0, 1e+06]"},
       {"| `--size WxH` |", "each side 16 .. 16384",
-       "render " + sleeve + " --size 16x16 --samples 1 --out a.png",
-       "render " + sleeve + " --size 16385x16 --out b.png", "each side in 16..16384"},
+       "render " + sleeve + " --size 16x16 --samples 1 --out " + out + "a.png",
+       "render " + sleeve + " --size 16385x16 --out " + out + "b.png", "each side in 16..16384"},
       {"| `--size WxH` |", "each side 16 .. 16384",
-       "render " + sleeve + " --size 16x16 --samples 1 --out a.png",
-       "render " + sleeve + " --size 15x16 --out b.png", "each side in 16..16384"},
-      {"| `rig init --size N` |", "16 .. 8192", "rig init " + character + " --size 16 --out r.rig.json",
-       "rig init " + character + " --size 8193 --out s.rig.json",
+       "render " + sleeve + " --size 16x16 --samples 1 --out " + out + "a.png",
+       "render " + sleeve + " --size 15x16 --out " + out + "b.png", "each side in 16..16384"},
+      {"| `rig init --size N` |", "16 .. 8192",
+       "rig init " + character + " --size 16 --out " + out + "r.rig.json",
+       "rig init " + character + " --size 8193 --out " + out + "s.rig.json",
        "--size must be a whole number in [16, 8192]"},
       {"| `rig init --capture-fps F` |", "[0.001, 1000]",
-       "rig init " + character + " --capture missing.csv --capture-fps 0.001 --out t.rig.json",
-       "rig init " + character + " --capture missing.csv --capture-fps 0.0009 --out t.rig.json",
+       "rig init " + character + " --capture " + out + "missing.csv --capture-fps 0.001 --out " + out +
+           "t.rig.json",
+       "rig init " + character + " --capture " + out + "missing.csv --capture-fps 0.0009 --out " + out +
+           "t.rig.json",
        "--capture-fps must be a number in [0.001, 1000]"},
   };
   for (const auto& l : limits) {
