@@ -20,7 +20,8 @@ layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   uint flags;                  // WR_FLAG_*
   float exposure;
   float normal_scale;          // the material's normalTexture.scale (xy of the base normal)
-  float pad0, pad1;
+  float occlusion_strength;    // the material's occlusionTexture.strength
+  float pad1;
   vec4 base_uv[2];             // KHR_texture_transform of the base map: uv' = (dot(row0.xyz, (u, v, 1)), ...)
   uint map_count;              // influences computed: 0..WR_MAX_MAPS
   uint map_layers;             // wrinkle map layers bound; maps k >= map_layers are flat
@@ -36,6 +37,7 @@ layout(std140, WR_SET_UBO binding = WR_UBO_FRAME) uniform FrameParams {
   uint stretch_v_map;
   vec4 albedo_uv[2];           // the base colour texture's transform, applied to the vertex's color_uv
   vec4 map_uv[2];              // the wrinkle maps', masks' and layers' transform, applied to its uv
+  vec4 occlusion_uv[2];        // the occlusion texture's transform, applied to the set its flag names
 } frame;
 
 #endif

@@ -13,6 +13,7 @@ layout(WR_SET_TEX binding = WR_TEX_MASKS) uniform sampler2DArray masks;
 layout(WR_SET_TEX binding = WR_TEX_COLOR_LAYERS) uniform sampler2DArray color_layers;
 layout(WR_SET_TEX binding = WR_TEX_OCCLUSION_LAYERS) uniform sampler2DArray occlusion_layers;
 layout(WR_SET_TEX binding = WR_TEX_ALBEDO) uniform sampler2D albedo_map;
+layout(WR_SET_TEX binding = WR_TEX_OCCLUSION) uniform sampler2D occlusion_map;
 
 layout(location = 0) in ShadeData {
   vec3 world_position;
@@ -144,6 +145,11 @@ void main() {
                         dot(i0, role(frame.compress_map, 0u)) + dot(i1, role(frame.compress_map, 4u)));
   vec4 color_layer = layer_value(color_layers, (frame.flags & WR_FLAG_COLOR_LAYERS) != 0u, frame.color_variants, i0, i1);
   float occlusion = layer_value(occlusion_layers, (frame.flags & WR_FLAG_OCCLUSION_LAYERS) != 0u, frame.occlusion_variants, i0, i1).r;
+  // The material's occlusion texture (glTF: 1 + strength * (red - 1)), where no occlusion layers are.
+  if ((frame.flags & (WR_FLAG_OCCLUSION_MAP | WR_FLAG_OCCLUSION_LAYERS)) == WR_FLAG_OCCLUSION_MAP) {
+    vec2 set = (frame.flags & WR_FLAG_OCCLUSION_COLOR_UV) != 0u ? fs_in.color_uv : fs_in.uv;
+    occlusion = 1.0 + frame.occlusion_strength * (texture(occlusion_map, transformed(frame.occlusion_uv, set)).r - 1.0);
+  }
   // The base colour: the colour layers (stored values, sRGB-encoded), else the texture (linear).
   // COLOR_0 multiplies either (white where the mesh has none).
   vec3 tint = frame.albedo.rgb * fs_in.vertex_color.rgb;

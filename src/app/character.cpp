@@ -78,13 +78,14 @@ int decode_once(Character& c, int image, std::vector<int>& slots, std::vector<Im
   return slot;
 }
 
-// The part's material maps: the base colour factor, texture and transform of its first primitive's
-// material (and the transform the rig's maps are read through: Material::map_uv), and (when
-// `normal_map`) the normal texture, scale and transform of the first primitive's material that has
-// one (a one-channel image is no normal map: a warning and a flat base). A part without a material
-// keeps the renderer's skin-like colour and a flat base.
+// The part's material maps: the base colour factor, texture and transform and the occlusion texture
+// of its first primitive's material (and the transform the rig's maps are read through:
+// Material::map_uv), and (when `normal_map`) the normal texture, scale and transform of the first
+// primitive's material that has one (a one-channel image is no normal map: a warning and a flat
+// base). A part without a material keeps the renderer's skin-like colour and a flat base.
 void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vector<int>& normal_slots,
-                   std::vector<int>& color_slots, std::vector<std::string>& warnings) {
+                   std::vector<int>& color_slots, std::vector<int>& occlusion_slots,
+                   std::vector<std::string>& warnings) {
   const Mesh& mesh = c.scene.meshes[size_t(c.scene.nodes[size_t(part.node)].mesh)];
   for (const Primitive& p : mesh.primitives) {
     if (p.material < 0) continue;
@@ -97,6 +98,22 @@ void material_maps(Character& c, CharacterPart& part, bool normal_map, std::vect
       if (m.base_color_image >= 0)
         part.color = decode_once(c, m.base_color_image, color_slots, c.colors, "base colour texture",
                                  "its factor alone is used", warnings);
+      if (m.occlusion_image >= 0) {
+        // A vertex carries two UV sets, the base colour texture's and the maps' (make_mesh_data).
+        const bool colour_set = m.occlusion_texcoord == m.base_color_texcoord;
+        if (colour_set || m.occlusion_texcoord == m.map_texcoord()) {
+          part.occlusion = decode_once(c, m.occlusion_image, occlusion_slots, c.occlusions,
+                                       "occlusion texture", "shading without it", warnings);
+          part.occlusion_strength = m.occlusion_strength;
+          part.occlusion_on_color_uv = colour_set;
+          std::copy(&m.occlusion_uv[0][0], &m.occlusion_uv[0][0] + 6, &part.occlusion_uv[0][0]);
+        } else {
+          warnings.push_back(
+              c.path + ": materials[" + std::to_string(p.material) + "].occlusionTexture reads TEXCOORD_" +
+              std::to_string(m.occlusion_texcoord) +
+              ", which neither its base colour nor its normal texture reads; shading without it");
+        }
+      }
     }
     if (normal_map && m.normal_image >= 0) {
       part.normal_scale = m.normal_scale;
@@ -323,17 +340,17 @@ void warn_unknown_morphs(const Character& c, const std::string& path, std::vecto
   }
 }
 
-// Base normal maps and colours, each image decoded once.
+// Base normal maps, colours and occlusion textures, each image decoded once.
 Status decode_part_maps(Character& c, RigImages& images, std::vector<std::string>& warnings) {
   std::vector<int> decoded(c.scene.images.size(), -2);  // -2: not yet tried
   if (c.has_rig && !c.rig.base_normal_map_path.empty()) {
     c.bases.emplace_back();
     if (Status error = images.read(c.rig.base_normal_map_path, c.bases[0]); !error) return error;
   }
-  std::vector<int> decoded_colors(c.scene.images.size(), -2);
+  std::vector<int> decoded_colors(c.scene.images.size(), -2), decoded_occlusions(c.scene.images.size(), -2);
   for (CharacterPart& part : c.parts) {
     const bool rig_base = part.rigged && c.has_rig && !c.rig.base_normal_map_path.empty();
-    material_maps(c, part, !rig_base, decoded, decoded_colors, warnings);
+    material_maps(c, part, !rig_base, decoded, decoded_colors, decoded_occlusions, warnings);
     if (rig_base) {
       part.base = 0;
       std::copy(&part.map_uv[0][0], &part.map_uv[0][0] + 6, &part.base_uv[0][0]);

@@ -29,6 +29,12 @@ struct CharacterPart {
   float base_color[3] = {1, 1, 1};
   int color = -1;  // its base colour texture: index into Character::colors, or -1
   float color_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the base colour texture's KHR_texture_transform
+  // Its material's occlusion texture (index into Character::occlusions, or -1), strength, transform,
+  // and the UV set it reads: the base colour texture's (true) or the maps' (false).
+  int occlusion = -1;
+  float occlusion_strength = 1;
+  float occlusion_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
+  bool occlusion_on_color_uv = true;
   // What the rig's maps, masks and layers (and a rig's base normal map) are read through: the
   // material's normal texture transform, else its base colour's (io::Material::map_uv).
   float map_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
@@ -44,6 +50,7 @@ struct Character {
                                      // (morph-driven region weights read its morph weights)
   std::vector<Image> bases;          // decoded base normal maps (the rig's, or the parts' material textures)
   std::vector<Image> colors;         // decoded base colour textures
+  std::vector<Image> occlusions;     // decoded occlusion textures (the materials')
   std::vector<Image> maps;           // the rig's wrinkle maps, in rig order (none without a rig: flat)
   int stretch_map = -1, compress_map = -1;  // the maps the dynamic weights drive (two_maps below), or -1
   // The directional measure's roles: the maps named compress_u, compress_v, stretch_u, stretch_v, or -1

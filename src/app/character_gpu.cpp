@@ -36,6 +36,11 @@ Status CharacterGpu::upload(const io::Character& c, Smoothing smoothing) {
   for (size_t k = 0; k < c.colors.size(); ++k)
     if (Status e = colors[k].upload_color(c.colors[k].view()); !e)
       return std::move(e).within(c.path + ": base colour texture");
+  occlusions.clear();
+  occlusions.resize(c.occlusions.size());
+  for (size_t k = 0; k < c.occlusions.size(); ++k)
+    if (Status e = occlusions[k].upload_data(c.occlusions[k].view()); !e)
+      return std::move(e).within(c.path + ": occlusion texture");
   if (c.strain.measure != Measure::area)
     if (Status e = ensure_strain(c, c.strain.measure); !e) return e;
   return upload_rig_textures(c);
@@ -170,6 +175,12 @@ void CharacterGpu::draw(Renderer& renderer, const io::Character& c, const Materi
     std::copy(&cp.base_uv[0][0], &cp.base_uv[0][0] + 6, &m.base_uv[0][0]);
     std::copy(&cp.color_uv[0][0], &cp.color_uv[0][0] + 6, &m.albedo_uv[0][0]);
     std::copy(&cp.map_uv[0][0], &cp.map_uv[0][0] + 6, &m.map_uv[0][0]);
+    m.occlusion_map = cp.occlusion >= 0 && occlusions[size_t(cp.occlusion)].id()
+                          ? &occlusions[size_t(cp.occlusion)]
+                          : nullptr;
+    m.occlusion_strength = cp.occlusion_strength;
+    m.occlusion_on_color_uv = cp.occlusion_on_color_uv;
+    std::copy(&cp.occlusion_uv[0][0], &cp.occlusion_uv[0][0] + 6, &m.occlusion_uv[0][0]);
     m.animated = material.animated && cp.rigged;
     if (!cp.rigged)
       m.color_layers = m.occlusion_layers = nullptr;  // the rig's layers are its nodes' textures

@@ -25,6 +25,7 @@ struct CharacterGpu {
                                              // not movable)
   std::vector<Texture> bases;                // one per character base map
   std::vector<Texture> colors;               // one per character base colour texture
+  std::vector<Texture> occlusions;           // one per character occlusion texture
   Texture maps;                              // the rig's wrinkle maps (array; the first WR_MAX_MAPS), or none
   Texture masks;                             // its masks (array; the first WR_MAX_MASKS), or none
   Texture color_layers, occlusion_layers;    // base + variants (array), or none

@@ -437,6 +437,8 @@ void Renderer::bind_material(const Material& material, FrameParams& frame) {
   frame.flags = (material.animated ? WR_FLAG_ANIMATED : 0u) | (material.dynamic ? WR_FLAG_DYNAMIC : 0u) |
                 (material.albedo_map ? WR_FLAG_ALBEDO_MAP : 0u) | (color_layers ? WR_FLAG_COLOR_LAYERS : 0u) |
                 (occlusion_layers ? WR_FLAG_OCCLUSION_LAYERS : 0u) |
+                (material.occlusion_map ? WR_FLAG_OCCLUSION_MAP : 0u) |
+                (material.occlusion_on_color_uv ? WR_FLAG_OCCLUSION_COLOR_UV : 0u) |
                 (material.green == Green::directx ? WR_FLAG_DIRECTX : 0u) |
                 (base->two_channel() ? WR_FLAG_BASE_XY : 0u);
   glBindTextureUnit(unit(WR_TEX_BASE), base->id());
@@ -447,6 +449,9 @@ void Renderer::bind_material(const Material& material, FrameParams& frame) {
   glBindTextureUnit(unit(WR_TEX_OCCLUSION_LAYERS),
                     occlusion_layers ? material.occlusion_layers->id() : white_layers_.id());
   glBindTextureUnit(unit(WR_TEX_ALBEDO), material.albedo_map ? material.albedo_map->id() : flat_.id());
+  glBindTextureUnit(unit(WR_TEX_OCCLUSION),
+                    material.occlusion_map ? material.occlusion_map->id() : flat_.id());
+  frame.occlusion_strength = material.occlusion_strength;
 }
 
 void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& desc, RenderTarget& target) {
@@ -469,19 +474,26 @@ void Renderer::draw(GpuMesh& mesh, const Material& material, const DrawDesc& des
   frame.camera_position[3] = 1;
   frame.light_direction[3] = desc.light_intensity;
   const float sky[3] = {0.42f, 0.46f, 0.52f}, ground[3] = {0.16f, 0.13f, 0.11f};
-  for (int k = 0; k < 3; ++k) frame.sky_color[k] = sky[k], frame.ground_color[k] = ground[k];
+  for (int k = 0; k < 3; ++k) {
+    frame.sky_color[k] = sky[k];
+    frame.ground_color[k] = ground[k];
+  }
   frame.albedo[3] = material.roughness;
   frame.view = uint32_t(desc.view);
   bind_material(material, frame);
   frame.exposure = desc.exposure;
   frame.normal_scale = material.normal_scale;
   for (int r = 0; r < 2; ++r)
-    for (int k = 0; k < 3; ++k)
-      frame.base_uv[r][k] = material.base_uv[r][k], frame.albedo_uv[r][k] = material.albedo_uv[r][k],
+    for (int k = 0; k < 3; ++k) {
+      frame.base_uv[r][k] = material.base_uv[r][k];
+      frame.albedo_uv[r][k] = material.albedo_uv[r][k];
       frame.map_uv[r][k] = material.map_uv[r][k];
-  if (!frame_buffer_)
-    glCreateBuffers(1, &frame_buffer_),
-        glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
+      frame.occlusion_uv[r][k] = material.occlusion_uv[r][k];
+    }
+  if (!frame_buffer_) {
+    glCreateBuffers(1, &frame_buffer_);
+    glNamedBufferStorage(frame_buffer_, sizeof(FrameParams), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  }
   glNamedBufferSubData(frame_buffer_, 0, sizeof frame, &frame);
   glBindBufferBase(GL_UNIFORM_BUFFER, ubo(WR_UBO_FRAME), frame_buffer_);
 

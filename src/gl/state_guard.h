@@ -103,8 +103,8 @@ inline constexpr BufferTarget kBufferTargets[] = {
 // The texture units the library samples from (wrinkles_gpu.h): their sampler objects are unbound on
 // entry (a host's sampler would override the library's filtering and wrapping) and restored on exit.
 inline constexpr GLuint kTextureUnits[] = {
-    WR_TEX_BASE,         WR_TEX_MAPS,     WR_TEX_MASKS,  WR_TEX_COLOR_LAYERS, WR_TEX_OCCLUSION_LAYERS,
-    WR_TEX_ACCUMULATION, WR_TEX_SMOOTHED, WR_TEX_SOURCE, WR_TEX_ALBEDO};
+    WR_TEX_BASE,      WR_TEX_MAPS,         WR_TEX_MASKS,    WR_TEX_COLOR_LAYERS, WR_TEX_OCCLUSION_LAYERS,
+    WR_TEX_OCCLUSION, WR_TEX_ACCUMULATION, WR_TEX_SMOOTHED, WR_TEX_SOURCE,       WR_TEX_ALBEDO};
 
 // Per-draw-buffer state (blend enable, colour write mask) is saved for this many draw buffers.
 inline constexpr GLuint kDrawBuffers = 8;

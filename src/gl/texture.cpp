@@ -221,6 +221,10 @@ Status Texture::upload_color(const ImageView& image) {
   const ImageView* one[] = {&image};
   return upload(one, Kind::color, false);
 }
+Status Texture::upload_data(const ImageView& image) {
+  const ImageView* one[] = {&image};
+  return upload(one, Kind::layer, false);
+}
 Status Texture::upload_normal_maps(std::span<const ImageView* const> images) {
   return upload(images, Kind::normal_map, true);
 }

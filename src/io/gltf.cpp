@@ -847,7 +847,19 @@ void convert_materials(const tinygltf::Model& m, Scene& scene) {
     mat.base_color_texcoord = pbr.baseColorTexture.texCoord;
     read_texture_transform(pbr.baseColorTexture.extensions, where + ".pbrMetallicRoughness.baseColorTexture",
                            mat.base_color_uv, mat.base_color_texcoord);
-    for (int* texcoord : {&mat.normal_texcoord, &mat.base_color_texcoord})
+    const tinygltf::OcclusionTextureInfo& occlusion = m.materials[i].occlusionTexture;
+    mat.occlusion_texture = occlusion.index;
+    if (occlusion.index >= 0 && size_t(occlusion.index) < scene.texture_images.size())
+      mat.occlusion_image = scene.texture_images[size_t(occlusion.index)];
+    mat.occlusion_texcoord = occlusion.texCoord;
+    if (!std::isfinite(occlusion.strength)) fail(where + ".occlusionTexture.strength: holds NaN or Inf");
+    mat.occlusion_strength = float(std::clamp(occlusion.strength, 0.0, 1.0));
+    if (mat.occlusion_strength != occlusion.strength)
+      scene.warnings.push_back(where + ".occlusionTexture.strength: " + std::to_string(occlusion.strength) +
+                               " is outside [0, 1]; " + std::to_string(mat.occlusion_strength) + " is used");
+    read_texture_transform(occlusion.extensions, where + ".occlusionTexture", mat.occlusion_uv,
+                           mat.occlusion_texcoord);
+    for (int* texcoord : {&mat.normal_texcoord, &mat.base_color_texcoord, &mat.occlusion_texcoord})
       if (*texcoord < 0 || *texcoord > 1) {
         scene.warnings.push_back(where + ": a texture reads TEXCOORD_" + std::to_string(*texcoord) +
                                  "; wrinkles reads TEXCOORD_0 and TEXCOORD_1, so TEXCOORD_0 is used");

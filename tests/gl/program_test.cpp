@@ -104,7 +104,9 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
                {"FrameParams.compress_u_map", offsetof(FrameParams, compress_u_map)},
                {"FrameParams.stretch_v_map", offsetof(FrameParams, stretch_v_map)},
                {"FrameParams.albedo_uv[0]", offsetof(FrameParams, albedo_uv)},
-               {"FrameParams.map_uv[0]", offsetof(FrameParams, map_uv)}};
+               {"FrameParams.map_uv[0]", offsetof(FrameParams, map_uv)},
+               {"FrameParams.occlusion_strength", offsetof(FrameParams, occlusion_strength)},
+               {"FrameParams.occlusion_uv[0]", offsetof(FrameParams, occlusion_uv)}};
   for (const auto& m : frame) EXPECT_EQ(offset_of(shade.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;

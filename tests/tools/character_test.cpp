@@ -507,6 +507,79 @@ TEST(Character, VertexColoursMultiplyTheBaseColour) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(int(centre[k]), expected[k], 2) << "channel " << k;
 }
 
+// A material's occlusion texture (glTF: ambient * (1 + strength * (red - 1))), as the occlusion view
+// shows it (the stored value). A quad whose UVs run u = 0 .. 1 from x = -1 to 1 carries a 4x4
+// occlusion texture whose left two columns are red 51 (0.2) and right two 255.
+// - Strength 0.5: 1 + 0.5 * (0.2 - 1) = 0.6 (code 153) at a point in the dark half, 1 (255) in the
+//   white half.
+// - KHR_texture_transform scale (-1, 1), offset (1, 0) mirrors u, so the dark half lands on the
+//   other side; with texCoord 1 (a set the base colour does not read) it is left out, with a warning.
+TEST(Character, TheMaterialsOcclusionTextureDarkensTheAmbientTerm) {
+  TempFolder dir;
+  {
+    Image texture;
+    texture.width = texture.height = 4;
+    texture.channels = 1;
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x) texture.pixels.push_back(x < 2 ? 51 : 255);
+    ASSERT_EQ(write_png(dir / "occlusion.png", texture.view()).message, "");
+    const float positions[12] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    const float uvs[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+    const uint16_t indices[6] = {0, 1, 2, 0, 2, 3};
+    std::string bin(reinterpret_cast<const char*>(positions), 48);
+    bin.append(reinterpret_cast<const char*>(uvs), 32).append(reinterpret_cast<const char*>(indices), 12);
+    std::ofstream(dir / "quad.bin", std::ios::binary) << bin;
+  }
+  auto file = [&](const std::string& name, const std::string& occlusion) {
+    const std::string path = dir / name.c_str();
+    std::ofstream(path)
+        << R"({"asset":{"version":"2.0"},"buffers":[{"uri":"quad.bin","byteLength":92}],)"
+           R"("bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":32},{"buffer":0,"byteOffset":80,"byteLength":12}],)"
+           R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,-1,0],"max":[1,1,0]},)"
+           R"({"bufferView":1,"componentType":5126,"count":4,"type":"VEC2"},)"
+           R"({"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}],)"
+           R"("images":[{"uri":"occlusion.png"}],"textures":[{"source":0}],)"
+           R"("materials":[{"occlusionTexture":)"
+        << occlusion
+        << R"(}],)"
+           R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1,"TEXCOORD_1":1},"indices":2,"material":0}]}],)"
+           R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+    return path;
+  };
+  // The occlusion view's red code at 3/8 and 5/8 of the image's width on its middle row: u = 0.25 and
+  // 0.75 on the quad (it spans the middle half of the width), inside each half's texels.
+  auto left_right = [&](const std::string& path, std::string* out_text = nullptr) {
+    const std::string out = dir / "o.png";
+    const CliRun r = run(
+        "render " + path + " --size 64x48 --samples 1 --yaw 0 --pitch 0 --view occlusion --out " + out, dir);
+    EXPECT_EQ(r.code, 0) << r.err;
+    if (out_text) *out_text = r.err + r.out;
+    Image img;
+    EXPECT_EQ(read_png(out, img).message, "");
+    if (img.pixels.empty()) return std::pair{-1, -1};
+    const size_t row = size_t(img.height / 2) * img.width;
+    return std::pair{int(img.pixels[4 * (row + 3 * img.width / 8)]),
+                     int(img.pixels[4 * (row + 5 * img.width / 8)])};
+  };
+  const auto plain = left_right(file("plain.gltf", R"({"index":0,"strength":0.5})"));
+  EXPECT_NEAR(plain.first, 153, 2);
+  EXPECT_EQ(plain.second, 255);
+  const auto mirrored = left_right(file(
+      "mirrored.gltf",
+      R"({"index":0,"strength":0.5,"extensions":{"KHR_texture_transform":{"scale":[-1,1],"offset":[1,0]}}})"));
+  EXPECT_EQ(mirrored.first, 255);
+  EXPECT_NEAR(mirrored.second, 153, 2);
+  std::string said;
+  const auto other_set = left_right(file("other_set.gltf", R"({"index":0,"texCoord":1})"), &said);
+  EXPECT_EQ(other_set.first, 255);
+  EXPECT_EQ(other_set.second, 255);
+  EXPECT_NE(
+      said.find("occlusionTexture reads TEXCOORD_1, which neither its base colour nor its normal texture "
+                "reads; shading without it"),
+      std::string::npos)
+      << said;
+}
+
 TEST(Character, WeightsViewHasALegendInTheDisplayColourMap) {
   // The bar runs from ColorBrewer RdBu's darkest blue (#053061, s = -1) through #f7f7f7 (0) to its
   // darkest red (#67001f, +1), 12 pixels from the left edge and 34 from the bottom of the image, and

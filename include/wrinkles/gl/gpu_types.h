@@ -58,18 +58,19 @@ struct FrameParams {  // std140, WR_UBO_FRAME
   float albedo[4];
   float map_weights[2 * WR_MAX_MASKS][4]
                    [4];  // a_{r, k} of region r = 4 m + c, map k = 4 h + j at [h * WR_MAX_MASKS + m][j][c]
-  uint32_t view, mask_count, blend_mode, flags;  // flags: WR_FLAG_* (wrinkles_gpu.h)
-  float exposure, normal_scale, pad0, pad1;
+  uint32_t view, mask_count, blend_mode, flags;            // flags: WR_FLAG_* (wrinkles_gpu.h)
+  float exposure, normal_scale, occlusion_strength, pad1;  // occlusionTexture.strength
   float
       base_uv[2]
              [4];  // KHR_texture_transform of the base normal map: uv' = (row0 . (u, v, 1), row1 . (u, v, 1))
   uint32_t map_count, map_layers, stretch_map, compress_map;  // influences, bound layers, dynamic roles
   uint32_t map_xy, color_variants, occlusion_variants, pad2;  // bit k: map k two-channel / has a variant
   uint32_t compress_u_map, compress_v_map, stretch_u_map, stretch_v_map;  // directional roles (resolved)
-  float albedo_uv[2][4];  // the base colour texture's transform (applied to the vertex's color_uv)
-  float map_uv[2][4];     // the wrinkle maps', masks' and layers' transform (applied to its uv)
+  float albedo_uv[2][4];     // the base colour texture's transform (applied to the vertex's color_uv)
+  float map_uv[2][4];        // the wrinkle maps', masks' and layers' transform (applied to its uv)
+  float occlusion_uv[2][4];  // the occlusion texture's transform (applied to the UV set its flag names)
 };
-static_assert(sizeof(FrameParams) == 1680);
+static_assert(sizeof(FrameParams) == 1712);
 static_assert(WR_MAX_MAPS == 8);  // two mat4 columns' worth of maps per mask
 static_assert(offsetof(FrameParams, view) == 1504);
 

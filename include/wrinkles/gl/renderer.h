@@ -76,6 +76,11 @@ struct WeightSettings {
 struct Material {
   const Texture* base = nullptr;
   const Texture* albedo_map = nullptr;  // base colour texture (multiplies `albedo`), or none
+  // The material's occlusion texture (Texture::upload_data; glTF's occlusionTexture), or none: its red
+  // channel darkens the ambient term, 1 + occlusion_strength * (red - 1). Occlusion layers replace it.
+  const Texture* occlusion_map = nullptr;
+  float occlusion_strength = 1.0f;
+  bool occlusion_on_color_uv = true;  // it reads the base colour's UV set (else the maps' set)
   // The K wrinkle maps: an array texture (Texture::upload_normal_maps), layer k = map k; null = all flat.
   const Texture* maps = nullptr;
   uint32_t map_count =
@@ -102,13 +107,15 @@ struct Material {
   Green green = Green::opengl;
   float normal_scale = 1.0f;
   // Texture transforms (KHR_texture_transform, uv' = M * (u, v, 1)): the base normal map's; the base
-  // colour texture's (applied to the vertex's colour UV set); the wrinkle maps', masks' and layers'.
+  // colour texture's (applied to the vertex's colour UV set); the wrinkle maps', masks' and layers';
+  // the occlusion texture's.
   float base_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   float albedo_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
   float map_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};
-  bool animated = true;                     // the masked, artist-driven wrinkles
-  bool dynamic = true;                      // the geometric wrinkles of the last update_weights
-  float albedo[3] = {0.80f, 0.52f, 0.42f};  // skin-like defaults
+  float occlusion_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // the occlusion texture's
+  bool animated = true;                               // the masked, artist-driven wrinkles
+  bool dynamic = true;                                // the geometric wrinkles of the last update_weights
+  float albedo[3] = {0.80f, 0.52f, 0.42f};            // skin-like defaults
   float roughness = 0.45f;
 
   // Sets map k's weight of region r (a_{r,k}); the talk's signed slider s is

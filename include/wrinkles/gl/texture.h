@@ -34,6 +34,9 @@ class Texture {
   // A base colour: sRGB-encoded RGB(A) (gray expands to RGB; 16-bit samples keep their top 8 bits),
   // sampled as linear colour. Mipmapped, linear, repeat.
   Status upload_color(const ImageView& image);
+  // A data texture (glTF's occlusion: its red channel): stored values as UNORM, 8 bits, gray spread to
+  // RGB. Mipmapped, linear, repeat.
+  Status upload_data(const ImageView& image);
   // 1x1 (128, 128, 255): the flat normal.
   Status make_flat_normal();
 

@@ -47,6 +47,7 @@
 #define WR_TEX_MASKS 2            // region masks: a 2D array texture, layer m = regions 4m .. 4m + 3
 #define WR_TEX_COLOR_LAYERS 3     // colour layers: array, layer 0 = the base colour, 1 + k = map k's variant
 #define WR_TEX_OCCLUSION_LAYERS 4 // occlusion layers: the same layout
+#define WR_TEX_OCCLUSION 5        // the material's occlusion texture (linear; red channel)
 #define WR_TEX_ACCUMULATION 7     // the geometry path's per-point sums (RGBA32F)
 #define WR_TEX_SMOOTHED 8         // the texture path's blurred per-face weights (RG32F)
 #define WR_TEX_SOURCE 9           // the texture path's raster, read by the blur
@@ -64,6 +65,8 @@
 #define WR_FLAG_ALBEDO_MAP 64u   // the base colour texture multiplies FrameParams::albedo
 #define WR_FLAG_COLOR_LAYERS 128u     // the colour layers replace the base colour texture
 #define WR_FLAG_OCCLUSION_LAYERS 256u // the occlusion layers darken the ambient term
+#define WR_FLAG_OCCLUSION_MAP 512u    // the material's occlusion texture darkens it (the layers replace it)
+#define WR_FLAG_OCCLUSION_COLOR_UV 1024u // that texture reads the colour UV set (else the maps' set)
 
 // Compute work-group size (1D)
 #define WR_GROUP_SIZE 64

@@ -105,6 +105,11 @@ struct Material {
   int base_color_image = -1;                           // that texture's image, or -1
   float base_color_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // baseColorTexture's KHR_texture_transform
   int base_color_texcoord = 0;                         // the TEXCOORD_n it reads
+  // occlusionTexture: its red channel darkens the indirect light, 1 + strength * (red - 1).
+  int occlusion_texture = -1, occlusion_image = -1;   // texture and image indices, or -1
+  float occlusion_strength = 1;                       // in [0, 1]
+  float occlusion_uv[2][3] = {{1, 0, 0}, {0, 1, 0}};  // its KHR_texture_transform
+  int occlusion_texcoord = 0;                         // the TEXCOORD_n it reads
   // The UV set and transform the mesh's other texture-space data (a rig's wrinkle maps, masks and
   // layers, a rig's base normal map) is read through: the normal texture's when the material has one,
   // else the base colour texture's, else TEXCOORD_0 untransformed.
