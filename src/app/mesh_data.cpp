@@ -38,15 +38,15 @@ void rest_normals(const MeshData& m, const Topology& topology, std::vector<float
   }
 }
 
-// Per-vertex tangents from UV gradients (summed over the vertex's faces, orthogonalised against the
-// normal), handedness from the bitangent's side.
-void uv_tangents(const MeshData& m, std::vector<float>& out) {
+// Per-vertex tangents from the gradients of `uv` (2 per vertex; summed over the vertex's faces,
+// orthogonalised against the normal), handedness from the bitangent's side.
+void uv_tangents(const MeshData& m, const std::vector<float>& uv, std::vector<float>& out) {
   const size_t V = m.vertex_count();
   std::vector<double> t(3 * V, 0.0), b(3 * V, 0.0);
   for (size_t f = 0; f < m.indices.size() / 3; ++f) {
     const uint32_t* i = &m.indices[3 * f];
     const float *p0 = &m.rest[3 * i[0]], *p1 = &m.rest[3 * i[1]], *p2 = &m.rest[3 * i[2]];
-    const float *w0 = &m.uv[2 * i[0]], *w1 = &m.uv[2 * i[1]], *w2 = &m.uv[2 * i[2]];
+    const float *w0 = &uv[2 * i[0]], *w1 = &uv[2 * i[1]], *w2 = &uv[2 * i[2]];
     const double e1[3] = {double(p1[0]) - p0[0], double(p1[1]) - p0[1], double(p1[2]) - p0[2]};
     const double e2[3] = {double(p2[0]) - p0[0], double(p2[1]) - p0[1], double(p2[2]) - p0[2]};
     const double du1 = double(w1[0]) - w0[0], dv1 = double(w1[1]) - w0[1];
@@ -102,6 +102,9 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
     m.morph_count = std::max(m.morph_count, uint32_t(p.morph_positions.size()));
   m.morph_deltas.assign(size_t(m.morph_count) * V * 3, 0.0f);
   bool all_normals = true, all_tangents = true;
+  // The maps' UVs through their transform (Material::map_uv): the normal map's texels are addressed
+  // by these, so its x axis is their u (a rotated or mirrored transform turns the tangent frame too).
+  std::vector<float> tangent_uv(2 * V, 0.0f);
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
     const io::Primitive& p = mesh.primitives[pi];
     const size_t first = instance.first_vertex[pi], n = p.vertex_count;
@@ -112,7 +115,15 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
     const std::vector<float>& main_set = material && material->map_texcoord() == 1 ? p.uv1 : p.uv0;
     const std::vector<float>& colour_set = material && material->base_color_texcoord == 1 ? p.uv1 : p.uv0;
     all_tangents &= !p.tangents.empty() && !main_set.empty();
-    if (main_set.size() == 2 * n) std::copy(main_set.begin(), main_set.end(), m.uv.begin() + 2 * first);
+    if (main_set.size() == 2 * n) {
+      std::copy(main_set.begin(), main_set.end(), m.uv.begin() + 2 * first);
+      static constexpr float kIdentity[2][3] = {{1, 0, 0}, {0, 1, 0}};
+      const float(&t)[2][3] = material ? material->map_uv() : kIdentity;
+      for (size_t v = 0; v < n; ++v) {
+        const float u = main_set[2 * v], w = main_set[2 * v + 1];
+        for (int r = 0; r < 2; ++r) tangent_uv[2 * (first + v) + r] = t[r][0] * u + t[r][1] * w + t[r][2];
+      }
+    }
     if (colour_set.size() == 2 * n)
       std::copy(colour_set.begin(), colour_set.end(), m.color_uv.begin() + 2 * first);
     if (!m.colors.empty() && p.color0.size() == 4 * n)
@@ -140,7 +151,7 @@ MeshData make_mesh_data(const io::Scene& scene, const io::InstanceMesh& instance
     for (const io::Primitive& p : mesh.primitives)
       m.tangents.insert(m.tangents.end(), p.tangents.begin(), p.tangents.end());
   } else {
-    uv_tangents(m, m.tangents);
+    uv_tangents(m, tangent_uv, m.tangents);
   }
   return m;
 }

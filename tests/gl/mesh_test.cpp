@@ -1,6 +1,7 @@
 // The GL layer's mesh data (src/gl/mesh.cpp). Tangents computed from the UVs, when a file gives none,
 // against Blender's MikkTSpace tangents of the same sleeve (sleeve_tangents.glb, exported with
-// TANGENT; assets/blender/make_assets.py): same direction and the same handedness at every vertex.
+// TANGENT; assets/blender/make_assets.py): same direction and the same handedness at every vertex;
+// through a texture transform, the transformed UVs' tangents.
 // The group -> corner lists the GPU gathers over are the topology's.
 #include <cmath>
 
@@ -80,6 +81,51 @@ TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
       EXPECT_EQ(d.colors, p.color0);
     else
       EXPECT_TRUE(d.colors.empty());
+  }
+}
+
+// Tangents computed from the UVs follow the normal texture's KHR_texture_transform, through which the
+// normal map is addressed. One triangle (0,0,0), (1,0,0), (0,1,0) with UVs (0,0), (1,0), (0,1) and
+// normal +z, worked out on paper:
+// - no transform: T = dP/du = +x; the bitangent cross(N, T) = +y runs with dP/dv (down the image),
+//   so the handedness is -1;
+// - rotation pi/2 (u' = v, v' = -u): T = dP/du' = +y, cross(N, T) = -x = dP/dv': handedness -1;
+// - scale (-1, 1) (u' = -u, a mirror): T = -x, cross(N, T) = -y against dP/dv' = +y: handedness +1.
+TEST(MeshData, TangentsFollowTheNormalTexturesTransform) {
+  io::Scene scene;
+  io::Mesh mesh;
+  io::Primitive p;
+  p.vertex_count = 3;
+  p.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  p.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+  p.indices = {0, 1, 2};
+  p.uv0 = {0, 0, 1, 0, 0, 1};
+  p.material = 0;
+  mesh.primitives.push_back(p);
+  scene.meshes.push_back(mesh);
+  io::Node node;
+  node.mesh = 0;
+  scene.nodes.push_back(node);
+  scene.materials.emplace_back();
+  scene.materials[0].normal_texture = 0;
+  scene.materials[0].normal_image = 0;
+  const struct {
+    float uv[2][3];
+    float tangent[4];
+  } cases[] = {{{{1, 0, 0}, {0, 1, 0}}, {1, 0, 0, -1}},
+               {{{0, 1, 0}, {-1, 0, 0}}, {0, 1, 0, -1}},
+               {{{-1, 0, 0}, {0, 1, 0}}, {-1, 0, 0, 1}}};
+  std::vector<std::string> warnings;
+  for (const auto& c : cases) {
+    std::copy(&c.uv[0][0], &c.uv[0][0] + 6, &scene.materials[0].normal_uv[0][0]);
+    const io::InstanceMesh inst = io::make_instance_mesh(scene, 0, io::BiasSource::attribute, warnings);
+    Topology topology;
+    ASSERT_TRUE(build_topology(topology, inst.indices, inst.rest.data(), inst.vertex_count(), 0));
+    const MeshData d = make_mesh_data(scene, inst, topology);
+    ASSERT_EQ(d.tangents.size(), 12u);
+    for (size_t v = 0; v < 3; ++v)
+      for (size_t k = 0; k < 4; ++k)
+        EXPECT_NEAR(d.tangents[4 * v + k], c.tangent[k], 1e-6) << "vertex " << v << " component " << k;
   }
 }
 
