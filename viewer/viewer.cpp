@@ -57,8 +57,6 @@ struct Scene {
   gl::CharacterGpu gpu;
   int animation = -1;
   float duration = 1.0f;
-  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};    // over the whole animation
-  float lo0[3] = {1e30f, 1e30f, 1e30f}, hi0[3] = {-1e30f, -1e30f, -1e30f};  // at time 0
   float origin0[3] = {0, 0, 0};  // character_origin at time 0 (what "follow" measures from)
 };
 
@@ -111,24 +109,17 @@ Status load_scene(const std::string& path, Smoothing* smoothing_override, Scene&
       !e)
     return e;
   io::Pose pose;
-  for (int k = 0; k <= 4; ++k) {
-    io::character_pose(s.character, s.animation, s.duration * float(k) / 4, pose);
-    gl::expand_bounds(s.character, pose, s.lo, s.hi);
-    if (k == 0) {
-      gl::expand_bounds(s.character, pose, s.lo0, s.hi0);
-      character_origin(s.character, pose, s.origin0);
-    }
-  }
+  io::character_pose(s.character, s.animation, 0, pose);
+  character_origin(s.character, pose, s.origin0);
   return {};
 }
 
 struct Orbit {
-  float yaw = 25, pitch = 10, distance = 1, target[3] = {0, 0, 0};
+  float yaw = 35, pitch = 10, distance = 1, target[3] = {0, 0, 0};  // render's default direction
   float follow[3] = {0, 0, 0};  // "follow": how far the character has moved since time 0
-  // Frames the whole animation's bounds, or with `following` the bounds at time 0 (the camera then
-  // moves with the character).
-  void frame(const Scene& s, bool following = false) {
-    const gl::Camera c = gl::frame_box(following ? s.lo0 : s.lo, following ? s.hi0 : s.hi, yaw, pitch);
+  // Frames a box from the current direction, as `render` frames its pose (gl::frame_box).
+  void frame(const float lo[3], const float hi[3]) {
+    const gl::Camera c = gl::frame_box(lo, hi, yaw, pitch);
     for (int k = 0; k < 3; ++k) target[k] = c.target[k];
     distance = std::sqrt((c.eye[0] - c.target[0]) * (c.eye[0] - c.target[0]) +
                          (c.eye[1] - c.target[1]) * (c.eye[1] - c.target[1]) +
@@ -223,6 +214,13 @@ class App {
   gl::Renderer renderer;
   std::unique_ptr<gl::RenderTarget> target;
   uint32_t target_w = 0, target_h = 0;
+  float panel_right = 0;  // the panel's right edge in window pixels (0: collapsed), from the last panel()
+  // Where the 3D view starts in a window `width` pixels wide: beside the panel when that leaves it
+  // at least half the window, else the whole window (the panel then floats over the view).
+  int view_left(int width) const {
+    const int left = int(std::ceil(panel_right)) + 8;
+    return panel_right > 0 && width - left >= width / 2 ? left : 0;
+  }
   int screenshots = 0;
 
   Scene& scene() { return *scenes[current]; }
@@ -236,12 +234,31 @@ class App {
     adopt_settings();
     if (auto it = cameras.find(k); it != cameras.end()) orbit = it->second;
   }
-  // R: the default direction, framed; F: framed from where the camera looks now.
+  // R: the default direction, framed; F: framed from where the camera looks now. Framed is what
+  // `render` shows at this time: the pose's bounds (with "follow", as they stand relative to where
+  // the character is now, so the camera then moves with it).
   void reset_camera() {
     orbit = Orbit{};
-    orbit.frame(scene(), settings.follow);
+    frame_camera();
   }
-  void frame_camera() { orbit.frame(scene(), settings.follow); }
+  void frame_camera() { frame_at(time); }
+  void frame_at(float at) {
+    const Scene& s = scene();
+    io::Pose pose;
+    io::character_pose(s.character, s.animation, at, pose);
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    gl::expand_bounds(s.character, pose, lo, hi);
+    if (lo[0] > hi[0]) return;  // nothing to frame
+    if (settings.follow) {
+      float now[3];
+      character_origin(s.character, pose, now);
+      for (int k = 0; k < 3; ++k) {
+        lo[k] -= now[k] - s.origin0[k];
+        hi[k] -= now[k] - s.origin0[k];
+      }
+    }
+    orbit.frame(lo, hi);
+  }
 
   void adopt_settings() {
     io::Character& c = scene().character;
@@ -257,9 +274,9 @@ class App {
     slider.assign(regions, 0.0f);
     held.assign(regions, 0);
     held_time.assign(regions, 0.0f);
-    orbit = Orbit{};
-    orbit.frame(scene(), settings.follow);
     time = std::min(time, scene().duration);
+    orbit = Orbit{};
+    frame_camera();
   }
 
   // Loads a file dropped (or given with --drop): on failure the current scene stays.
@@ -481,6 +498,7 @@ class App {
     if (enum_combo("bias", settings.bias)) rebuild_mesh();
     enum_combo("view", settings.view);
     ImGui::PopItemWidth();
+    panel_right = ImGui::IsWindowCollapsed() ? 0.0f : ImGui::GetWindowPos().x + ImGui::GetWindowSize().x;
     ImGui::End();
   }
 };
@@ -510,7 +528,7 @@ struct ViewOptions {
   std::string file, screenshot_path, window_shot_path;
   std::vector<std::string> drops, nodes;
   std::map<std::string, float> sets;
-  float time = -1;
+  float time = -1, frame_time = -1;
   bool exit_after = false, animated = true, dynamic = true, key = false, save = false, layers = true;
   bool generic_maps = true, follow = false;
   uint32_t width = 1280, height = 720;
@@ -547,12 +565,13 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
     o.generic_maps = false;
   else if (a == "--follow")
     o.follow = true;
-  else if (a == "--time")
-    return tools::number_option("view", a, v, o.time, 0, tools::kMaxTime);
+  else if (a == "--time" || a == "--frame-time")
+    return tools::number_option("view", a, v, a == "--time" ? o.time : o.frame_time, 0, tools::kMaxTime);
   else if (a == "--screenshot" || a == "--window-screenshot") {
-    if (io::image_format(v) == io::ImageFormat::none)
-      return fail(a + " " + v + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2),
-             false;
+    if (io::image_format(v) == io::ImageFormat::none) {
+      fail(a + " " + v + ": the name must end in .png, .jpg or .jpeg (the format is chosen by it)", 2);
+      return false;
+    }
     (a == "--screenshot" ? o.screenshot_path : o.window_shot_path) = v;
   } else if (a == "--drop")
     o.drops.push_back(v);
@@ -565,12 +584,14 @@ bool view_option(const std::string& a, const char* v, ViewOptions& o) {
     const size_t eq = s.find('=');
     float value;
     if (eq == std::string::npos || eq == 0 || !tools::parse_float(s.c_str() + eq + 1, value) || value < -1 ||
-        value > 1)
-      return fail(
-                 "--set must be REGION=VALUE with VALUE in [-1, 1], or REGION.MAP=VALUE (a maps rig) with VALUE in [0, 1]; got '" +
-                     s + "'",
-                 2),
-             false;
+        value > 1) {
+      fail(
+          "--set must be REGION=VALUE with VALUE in [-1, 1], or REGION.MAP=VALUE (a maps rig) with VALUE in "
+          "[0, 1]; got '" +
+              s + "'",
+          2);
+      return false;
+    }
     o.sets[s.substr(0, eq)] = value;
   } else if (a == "--view") {
     o.view_given = true;
@@ -646,7 +667,6 @@ int apply_options(const ViewOptions& o, App& app) {
   app.settings.layers = o.layers;
   app.generic_maps = o.generic_maps;
   app.settings.follow = o.follow;
-  if (o.follow) app.frame_camera();  // framed at time 0, then moving with the character
   float step = 0;
   bool ok = true;
   for (const auto& [a, v] : o.strain_args)
@@ -663,6 +683,7 @@ int apply_options(const ViewOptions& o, App& app) {
     app.playing = false;
   }
   if (o.scripted() || !o.sets.empty()) app.playing = false;
+  app.frame_at(o.frame_time >= 0 ? o.frame_time : app.time);  // as `render` frames that pose
   return -1;
 }
 
@@ -794,14 +815,20 @@ int run_frames(const ViewOptions& o, gl::Window& window, App& app) {
     window.framebuffer_size(fw, fh);
     fw = std::max(fw, 16);
     fh = std::max(fh, 16);
+    const int left = app.view_left(fw);
     const auto cpu_start = std::chrono::steady_clock::now();
-    app.render(uint32_t(fw), uint32_t(fh));
+    app.render(uint32_t(fw - left), uint32_t(fh));
     app.cpu_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
     if (frame == 0)
       if (const int r = first_frame_actions(o, app); r >= 0) return r;
-    app.target->blit_to_default();
     glViewport(0, 0, fw, fh);
+    if (left > 0) {  // the strip under the panel: the view's background
+      const gl::DrawDesc background;
+      glClearColor(background.clear_color[0], background.clear_color[1], background.clear_color[2], 1.0f);
+      glClear(GL_COLOR_BUFFER_BIT);
+    }
+    app.target->blit_to_default(left, 0);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     // ImGui lays out auto-sized windows over the first frames: the window shot is taken on the third.
     if (frame == 2 && !o.window_shot_path.empty())

@@ -64,7 +64,7 @@ Status RenderTarget::create(uint32_t width, uint32_t height, uint32_t samples) {
   return {};
 }
 
-void RenderTarget::blit_to_default() {
+void RenderTarget::blit_to_default(int x, int y) {
   const detail::StateGuard guard;  // a blit honours the scissor test and sRGB conversion
   GLuint source = fbo_;
   if (samples_) {
@@ -72,8 +72,8 @@ void RenderTarget::blit_to_default() {
                            GLint(height_), GL_COLOR_BUFFER_BIT, GL_NEAREST);
     source = resolve_fbo_;
   }
-  glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), 0, 0, GLint(width_), GLint(height_),
-                         GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBlitNamedFramebuffer(source, 0, 0, 0, GLint(width_), GLint(height_), x, y, x + GLint(width_),
+                         y + GLint(height_), GL_COLOR_BUFFER_BIT, GL_NEAREST);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 
 #include <sys/wait.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -144,27 +145,34 @@ TEST_F(Viewer, SetValuesAndScreenshotNamesAreCheckedWithTheirOwnWords) {
   EXPECT_FALSE(fs::exists(dir.path / "x.bmp"));
 }
 
-TEST_F(Viewer, TheWindowScreenshotShowsThePanelOverTheView) {
+// The 3D view takes the window beside the panel, framed there: at 900x500 the view (--screenshot) is
+// narrower than the window by the panel's width and lies in the window's right part pixel for pixel,
+// so the panel hides none of it; the panel's corner differs from the view's background. In a window
+// too narrow for both (under half of it left), the view is the whole window (the other tests' 200x150).
+TEST_F(Viewer, TheViewSitsBesideThePanel) {
   const io::Image view = shot(assets.face_rig + " --time 3", "view.png", "900x500");
   const std::string png = (dir.path / "window.png").string();
   const ViewRun r = view_run(assets.face_rig + " --time 3 --window-screenshot " + png, "900x500");
   ASSERT_EQ(r.code, 0) << r.err;
   io::Image window;
   ASSERT_EQ(io::read_png(png, window).message, "");
-  ASSERT_EQ(window.width, view.width);
   ASSERT_EQ(window.height, view.height);
-  // The panel (400 pixels wide) sits at the top left: that corner differs from the bare view; the
-  // far right does not.
-  size_t corner = 0, right = 0;
+  ASSERT_LT(view.width, window.width - 400) << "the panel is 400 pixels wide";
+  ASSERT_GE(view.width, window.width / 2);
+  const uint32_t left = window.width - view.width;
+  size_t apart = 0, corner = 0;
+  for (uint32_t y = 0; y < view.height; ++y)
+    for (uint32_t x = 0; x < view.width; ++x)
+      for (size_t k = 0; k < 3; ++k)
+        apart += window.pixels[(size_t(y) * window.width + left + x) * 4 + k] !=
+                 view.pixels[(size_t(y) * view.width + x) * 4 + k];
+  EXPECT_EQ(apart, 0u) << "the view, beside the panel";
   for (uint32_t y = 0; y < 40; ++y)
-    for (uint32_t x = 0; x < 40; ++x) {
-      const size_t a = (size_t(y) * view.width + x) * 4,
-                   b = (size_t(y) * view.width + (view.width - 1 - x)) * 4;
-      corner += std::abs(int(window.pixels[a]) - int(view.pixels[a])) > 8;
-      right += std::abs(int(window.pixels[b]) - int(view.pixels[b])) > 8;
-    }
-  EXPECT_GT(corner, 400u);
-  EXPECT_EQ(right, 0u);
+    for (uint32_t x = 0; x < 40; ++x)
+      corner += std::abs(int(window.pixels[(size_t(y) * window.width + x) * 4]) - int(view.pixels[0])) > 8;
+  EXPECT_GT(corner, 400u) << "the panel at the top left";
+  const io::Image narrow = shot(assets.face_rig + " --time 3", "narrow.png", "600x400");
+  EXPECT_EQ(narrow.width, 600u) << "under half the window left beside the panel: the whole window";
 }
 
 }  // namespace
@@ -185,13 +193,50 @@ TEST_F(Viewer, BeyondTheTalkOptionsChangeTheWeights) {
   EXPECT_NE(bad.err.find("--power must be a number in (0, 100]"), std::string::npos) << bad.err;
 }
 
-// --follow: the camera moves with the character. The skinned strip's root walks 3 units along +x
-// over its second; framed without --follow the strip crosses the image between 0 s and 1 s, with it
-// the strip stays where it stood (its horizontal centre within a few pixels). Measured at 200x150:
-// 64.7 -> 139.9 without, 101.25 -> 101.18 with.
-TEST_F(Viewer, FollowKeepsAWalkingCharacterWhereItStood) {
+// The viewer frames a pose as `render` frames it (the same box, direction and field of view): the
+// character's lit pixels span the same rectangle in a 200x150 screenshot as in a 200x150 render, on
+// the walking strip at 1 s (framed at the pose then, not over the whole walk) and on Blender's
+// character.
+TEST_F(Viewer, FramesAPoseAsRenderDoes) {
   test::GltfBuilder walk = test::skinned_strip(false);
   const std::vector<float> times = {0, 1}, steps = {0, 0, 0, 3, 0, 0};
+  const int t = walk.floats(times, "SCALAR", 1), along = walk.floats(steps, "VEC3", 3);
+  test::add_channel(walk.j["animations"][0], t, along, 1, "translation");
+  const std::string strip = walk.write_gltf(dir.path.string(), "walk");
+  const std::string character = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb";
+  // The lit pixels' bounding rectangle: x0, y0, x1, y1.
+  auto lit = [](const io::Image& image) {
+    std::array<int, 4> r = {int(image.width), int(image.height), -1, -1};
+    for (uint32_t y = 0; y < image.height; ++y)
+      for (uint32_t x = 0; x < image.width; ++x) {
+        const uint8_t* p = &image.pixels[(size_t(y) * image.width + x) * image.channels];
+        if (p[0] + p[1] + p[2] <= 150) continue;
+        r = {std::min(r[0], int(x)), std::min(r[1], int(y)), std::max(r[2], int(x)), std::max(r[3], int(y))};
+      }
+    return r;
+  };
+  for (const std::string& file : {strip, character}) {
+    const io::Image viewed = shot(file + " --time 1 --no-generic-maps", "viewed.png");
+    const std::string png = (dir.path / "rendered.png").string();
+    ASSERT_EQ(std::system((std::string(WRINKLES_CLI) + " render " + file +
+                           " --time 1 --size 200x150 --no-generic-maps --out " + png + " >/dev/null")
+                              .c_str()),
+              0);
+    io::Image rendered;
+    ASSERT_EQ(io::read_png(png, rendered).message, "");
+    const auto a = lit(viewed), b = lit(rendered);
+    ASSERT_GE(a[2], 0) << file;
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(a[k], b[k], 2) << file << " edge " << k;
+  }
+}
+
+// --follow: the camera moves with the character. The skinned strip's root walks 1 unit along +x
+// over its second; framed at 0 s (--frame-time 0) without --follow the strip crosses the image
+// between 0 s and 1 s, with it the strip stays where it stood (its horizontal centre within a few
+// pixels). Measured at 200x150: 101.6 -> 160.4 without, 101.58 -> 101.52 with.
+TEST_F(Viewer, FollowKeepsAWalkingCharacterWhereItStood) {
+  test::GltfBuilder walk = test::skinned_strip(false);
+  const std::vector<float> times = {0, 1}, steps = {0, 0, 0, 1, 0, 0};
   const int t = walk.floats(times, "SCALAR", 1), along = walk.floats(steps, "VEC3", 3);
   test::add_channel(walk.j["animations"][0], t, along, 1, "translation");  // node 1: the root joint
   const std::string file = walk.write_gltf(dir.path.string(), "walk");
@@ -205,10 +250,11 @@ TEST_F(Viewer, FollowKeepsAWalkingCharacterWhereItStood) {
       }
     return n > 0 ? sum / n : -1.0;
   };
-  const double still0 = centre(shot(file + " --time 0 --no-generic-maps", "still0.png"));
-  const double still1 = centre(shot(file + " --time 1 --no-generic-maps", "still1.png"));
-  const double follow0 = centre(shot(file + " --time 0 --follow --no-generic-maps", "follow0.png"));
-  const double follow1 = centre(shot(file + " --time 1 --follow --no-generic-maps", "follow1.png"));
+  const std::string framed = file + " --frame-time 0 --no-generic-maps";
+  const double still0 = centre(shot(framed + " --time 0", "still0.png"));
+  const double still1 = centre(shot(framed + " --time 1", "still1.png"));
+  const double follow0 = centre(shot(framed + " --time 0 --follow", "follow0.png"));
+  const double follow1 = centre(shot(framed + " --time 1 --follow", "follow1.png"));
   ASSERT_GE(still0, 0);
   ASSERT_GE(still1, 0);
   ASSERT_GE(follow0, 0);

@@ -23,8 +23,9 @@ class RenderTarget {
   uint32_t height() const { return height_; }
   // The image, rows top to bottom, RGBA8.
   void read_rgba8(std::vector<uint8_t>& out);
-  // Copies the image into the default framebuffer (a window), at the same size.
-  void blit_to_default();
+  // Copies the image into the default framebuffer (a window), at the same size, with its bottom-left
+  // corner at the window's pixel (x, y) (GL's window coordinates: y up from the bottom).
+  void blit_to_default(int x = 0, int y = 0);
   unsigned framebuffer() const { return fbo_; }
 
  private:
