@@ -394,8 +394,8 @@ TEST(GlHostStateDocs, TheContractListsEveryEntryOfTheStateTable) {
   for (const auto& c : detail::kCapabilities) EXPECT_TRUE(listed(c.name)) << c.name;
   for (const auto& p : detail::kPixelStore) EXPECT_TRUE(listed(p.text)) << p.text;
   for (const auto& b : detail::kBufferTargets) EXPECT_TRUE(listed(b.name)) << b.name;
-  EXPECT_NE(doc.find("units 0-4 and 7-10"), std::string::npos);
-  EXPECT_EQ(std::size(detail::kTextureUnits), 9u) << "units 0-4 and 7-10, as the contract says";
+  EXPECT_NE(doc.find("units 0-5 and 7-10"), std::string::npos);
+  EXPECT_EQ(std::size(detail::kTextureUnits), 10u) << "units 0-5 and 7-10, as the contract says";
 }
 
 }  // namespace
