@@ -7,6 +7,9 @@ add_executable(wrinkles_bench wrinkles_bench.cpp)
 target_link_libraries(wrinkles_bench PRIVATE wrinkles::core wrinkles_reference wrinkles_procedural benchmark::benchmark
   wrinkles_warnings)
 target_include_directories(wrinkles_bench PRIVATE ${PROJECT_SOURCE_DIR}/src/core)  # frame_layout.h: the streamed bytes
+# The plain kernel and the floors are compiled as the core is (no errno from sqrt, no trapping math),
+# so a ratio compares kernels, not compiler flags.
+target_compile_options(wrinkles_bench PRIVATE $<${WRINKLES_GNU_LIKE}:-ffp-contract=off -fno-math-errno -fno-trapping-math>)
 if(WRINKLES_HAVE_IO)  # the weights_blender case loads assets/blender/sleeve.glb
   target_link_libraries(wrinkles_bench PRIVATE wrinkles::io)
   target_compile_definitions(wrinkles_bench PRIVATE WRINKLES_BENCH_HAVE_IO=1 WRINKLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

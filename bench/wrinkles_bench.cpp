@@ -7,7 +7,8 @@
 // thread), and reports
 //   ns_per_triangle   the optimised frame time / triangles
 //   ratio_to_floor    optimised frame time / floor time        (lower is better, 1 = the floor)
-//   bytes_per_triangle what a frame streams (the layout's per-frame arrays, positions, weights)
+//   bytes_per_triangle what a frame streams (the layout's per-frame arrays, positions, weights), and
+//                     bytes_faces, bytes_gather, bytes_finish, bytes_shared, bytes_io: the same by stage
 //   traffic_ms        the time to merely read that many bytes from one buffer, same pool
 //   best_to_traffic   best frame / traffic_ms (how far the kernel is from its own bytes' floor)
 //   speedup_vs_plain  plain kernel time / optimised frame time (higher is better)
@@ -22,6 +23,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "frame_layout.h"  // the bytes a frame streams (private to the library)
@@ -151,26 +153,35 @@ void streaming_floor(float* out, const float* positions, size_t n, wr::ThreadPoo
 }
 
 // The bytes one frame of compute_weights streams, from the FrameLayout's sizes (docs/architecture.md,
-// "Per-frame cost"): corner ids (16-bit in narrow blocks), rest area and inverse, the gather table
-// (window offsets and bases in windowed blocks, else 16-bit faces) with its weights and chunk
-// offsets, the finish's local ids, the shared pass's lists and slots, positions in, weights out.
-double frame_bytes(const wr::Topology& t) {
+// "Per-frame cost"), stage by stage:
+//   faces   corner ids (16-bit in narrow blocks), rest area and its inverse
+//   gather  the ELL table (window offsets and bases in windowed blocks, else 16-bit faces), its
+//           weights and chunk offsets
+//   finish  the owned vertices' global ids and local groups, the shared groups' partial sums
+//   shared  the last pass's lists and slots
+//   io      positions in (float3 read as 16 bytes' worth of a line) and weights out
+struct FrameBytes {
+  double faces = 0, gather = 0, finish = 0, shared = 0, io = 0;
+  double total() const { return faces + gather + finish + shared + io; }
+};
+FrameBytes frame_bytes(const wr::Topology& t) {
   const wr::FrameLayout& L = t.layout();
-  double bytes = 0;
+  FrameBytes bytes;
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     const wr::FrameLayout::Block& block = L.blocks[b];
     const double faces = block.face_end - block.face_begin;
-    bytes += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 8;
+    bytes.faces += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 8;
     const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
     const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
-    bytes += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) +
-             4.0 * double(chunks + 1);
-    bytes += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) +
-             4.0 * (block.group_count - block.owned_groups);
+    bytes.gather += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) +
+                    4.0 * double(chunks + 1);
+    bytes.finish += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) +
+                    4.0 * (block.group_count - block.owned_groups);
   }
-  bytes += 4.0 * double(L.shared_slot_offsets.size() + L.shared_slots.size() +
-                        L.shared_vertex_offsets.size() + L.shared_vertices.size());
-  bytes += 4.0 * double(L.slot_count) + 16.0 * double(t.vertex_count());
+  bytes.shared = 4.0 * double(L.shared_slot_offsets.size() + L.shared_slots.size() +
+                              L.shared_vertex_offsets.size() + L.shared_vertices.size()) +
+                 4.0 * double(L.slot_count);
+  bytes.io = 16.0 * double(t.vertex_count());
   return bytes;
 }
 
@@ -194,28 +205,38 @@ double traffic_floor(double bytes, wr::ThreadPool& pool) {
   });
 }
 
-// The plain kernel: per face s_f = max(1 - A'/A, -1) with 1/A precomputed (the same as
-// clamp((A - A') / A, -1, 1): areas are never negative), then per vertex the sum over its point's
-// corners of (normalised rest-angle weight x s_f) from a CSR list built once; gains 1, no bias. Both
-// passes in chunks of 65536 faces or vertices on the same pool.
+// The plain kernel, as a reader would write it in an afternoon: per face s_f = max(1 - A'/A, -1)
+// with 1/(2A) precomputed (the same as clamp((A - A') / A, -1, 1): areas are never negative), then
+// per vertex the sum over its point's corners of (normalised rest-angle weight x s_f), from a CSR
+// list built once per vertex (its own row: no vertex -> point -> row indirection) of interleaved
+// (face, weight) pairs; gains 1, no bias. Both passes in chunks of 16384 faces or vertices on the
+// same pool.
 struct Plain {
-  std::vector<uint32_t> offsets;  // per point + 1
-  std::vector<uint32_t> entry_face;
-  std::vector<float> entry_weight, inv_rest, face;
-  explicit Plain(const wr::Topology& t)
-      : offsets(t.point_corner_offsets().begin(), t.point_corner_offsets().end()),
-        inv_rest(t.face_count()),
-        face(t.face_count()) {
-    for (uint32_t c : t.point_corners()) {
-      entry_face.push_back(c / 3);
-      entry_weight.push_back(t.corner_weights()[c]);
+  struct Entry {
+    uint32_t face;
+    float weight;
+  };
+  std::vector<uint32_t> offsets;  // per vertex + 1
+  std::vector<Entry> entries;
+  std::vector<float> inv_rest, face;
+  explicit Plain(const wr::Topology& t) : inv_rest(t.face_count()), face(t.face_count()) {
+    const std::span<const uint32_t> point = t.point_ids(), rows = t.point_corner_offsets(),
+                                    corners = t.point_corners();
+    offsets.reserve(t.vertex_count() + 1);
+    offsets.push_back(0);
+    for (size_t v = 0; v < t.vertex_count(); ++v) {
+      for (uint32_t e = rows[point[v]]; e < rows[point[v] + 1]; ++e)
+        entries.push_back({corners[e] / 3, t.corner_weights()[corners[e]]});
+      offsets.push_back(uint32_t(entries.size()));
     }
     for (size_t f = 0; f < t.face_count(); ++f)
       inv_rest[f] = t.rest_areas()[f] > 0.0f ? 0.5f / t.rest_areas()[f] : 0.0f;
   }
   void run(float* out, const wr::Topology& t, const float* p, wr::ThreadPool& pool) {
-    const size_t chunk = 65536, F = t.face_count(), V = t.vertex_count();
+    const size_t chunk = 16384, F = t.face_count(), V = t.vertex_count();
     const uint32_t* idx = t.indices().data();
+    const float* inv = inv_rest.data();
+    float* face_out = face.data();
     auto faces = [&](size_t c, unsigned) {
       for (size_t f = c * chunk; f < std::min(F, (c + 1) * chunk); ++f) {
         const float* a = p + 3 * idx[3 * f];
@@ -226,17 +247,16 @@ struct Plain {
         const float x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
                     z = e1[0] * e2[1] - e1[1] * e2[0];
         // s = 1 - A'/A = 1 - |cross| / (2A), inv_rest = 1 / (2A) precomputed: 0 for a degenerate face
-        const float s = 1.0f - std::sqrt(x * x + y * y + z * z) * inv_rest[f];
-        face[f] = inv_rest[f] > 0.0f ? std::max(s, -1.0f) : 0.0f;
+        const float s = 1.0f - std::sqrt(x * x + y * y + z * z) * inv[f];
+        face_out[f] = inv[f] > 0.0f ? std::max(s, -1.0f) : 0.0f;
       }
     };
     pool.run((F + chunk - 1) / chunk, faces);
-    const uint32_t* point = t.point_ids().data();
     auto vertices = [&](size_t c, unsigned) {
       for (size_t v = c * chunk; v < std::min(V, (c + 1) * chunk); ++v) {
         float sum = 0.0f;
-        for (uint32_t e = offsets[point[v]]; e < offsets[point[v] + 1]; ++e)
-          sum += entry_weight[e] * face[entry_face[e]];
+        for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e)
+          sum += entries[e].weight * face[entries[e].face];
         out[v] = std::clamp(sum, -1.0f, 1.0f);
       }
     };
@@ -257,7 +277,8 @@ void BM_weights(benchmark::State& state, Order order) {
     streaming_floor(out.data(), s.deformed.data(), out.size(), pool);
     benchmark::ClobberMemory();
   });
-  const double bytes = frame_bytes(s.topology);
+  const FrameBytes stages = frame_bytes(s.topology);
+  const double bytes = stages.total();
   const double traffic_s = traffic_floor(bytes, pool);
   Plain plain(s.topology);
   std::vector<float> plain_out(out.size());
@@ -292,6 +313,11 @@ void BM_weights(benchmark::State& state, Order order) {
   state.counters["plain_max_diff"] = plain_diff;
   state.counters["floor_ms"] = floor_s * 1e3;
   state.counters["bytes_per_triangle"] = bytes / double(faces);
+  state.counters["bytes_faces"] = stages.faces / double(faces);  // per triangle, stage by stage
+  state.counters["bytes_gather"] = stages.gather / double(faces);
+  state.counters["bytes_finish"] = stages.finish / double(faces);
+  state.counters["bytes_shared"] = stages.shared / double(faces);
+  state.counters["bytes_io"] = stages.io / double(faces);
   state.counters["traffic_ms"] = traffic_s * 1e3;
   state.counters["best_to_traffic"] = best / traffic_s;
   state.counters["naive_ms"] = naive_s * 1e3;
@@ -474,6 +500,7 @@ void BM_topology(benchmark::State& state, Order order) {
   state.counters["build_ms"] = total / double(state.iterations()) * 1e3;
   state.counters["load_ms"] = load_s * 1e3;
   state.counters["cooked_mb"] = double(cooked.size()) / 1e6;
+  state.counters["cooked_bytes_per_face"] = double(cooked.size()) / double(s.topology.face_count());
 }
 BENCHMARK_CAPTURE(BM_topology, generated, Order::generated)
     ->Name("topology")
@@ -489,7 +516,7 @@ BENCHMARK_CAPTURE(BM_topology, shuffled, Order::shuffled)
 // composite/<size>/threads:<n>: masks are 8 soft blobs (a face rig's regions) covering about a third
 // of the texels; composite_full/...: every texel inside every region (the worst case).
 // Counters: mtexel_per_s, and ratio_to_memcpy = composite time / time to memcpy the same bytes (every
-// input and the output), measured in the same run.
+// input and the output) on the same pool (as many threads), measured in the same run.
 struct Bake {
   uint32_t size;
   std::vector<uint8_t> base, stretch, compress, masks[2], out;
@@ -554,8 +581,13 @@ void BM_composite(benchmark::State& state, bool full) {
 
   const size_t bytes = b.base.size() * 3 + b.masks[0].size() * 2 + out.size();
   std::vector<uint8_t> from(bytes, 1), to(bytes);
+  // The floor on the same pool as the bake: memcpy in 1 MiB pieces spread over its threads.
+  const size_t piece = size_t(1) << 20;
+  auto copy = [&](size_t c, unsigned) {
+    std::memcpy(to.data() + c * piece, from.data() + c * piece, std::min(piece, bytes - c * piece));
+  };
   const double memcpy_s = best_of(10, [&] {
-    std::memcpy(to.data(), from.data(), bytes);
+    pool.run((bytes + piece - 1) / piece, copy);
     benchmark::ClobberMemory();
   });
   double total = 0.0;
