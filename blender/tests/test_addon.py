@@ -6,12 +6,14 @@ with PYTHONPATH at the build's python/ folder (the wrinkles module) and BLENDER_
 BLENDER_USER_CONFIG at an empty folder. It installs the add-on from its zip, imports Blender's own
 exports with Blender's glTF importer, sets the add-on up, changes frames and compares the
 wrinkle_weight attribute with `wrinkles weights` on the same file and time (vertices matched by rest
-position); then renders an animation with `blender -b FILE.blend -a` through the node group and checks
-that each rendered frame shows that frame's weights (not another frame's: not frozen)."""
+position); then renders an animation with `blender -b FILE.blend -a` through the node group, in Cycles
+and (under xvfb-run, for its OpenGL context) in EEVEE, and checks that each rendered frame shows that
+frame's weights (not another frame's: not frozen)."""
 
 import csv
 import io
 import os
+import shutil
 import subprocess
 import sys
 
@@ -239,55 +241,19 @@ camera_data.clip_end = 100.0 * float(extent.max())
 scene.render.engine = "CYCLES"
 scene.cycles.samples = 4
 scene.cycles.use_denoising = False
+scene.eevee.taa_render_samples = 4
 scene.view_settings.view_transform = "Standard"
 scene.render.resolution_x = scene.render.resolution_y = 256
 scene.render.resolution_percentage = 100
 scene.render.image_settings.file_format = "PNG"
 scene.frame_start, scene.frame_end, scene.frame_step = 6, 24, 6
-scene.render.filepath = os.path.join(OUT, "frame_####")
-blend = os.path.join(OUT, "animation.blend")
 bpy.ops.wm.save_userpref()  # the add-on enabled in the render's own Blender (BLENDER_USER_CONFIG)
-bpy.ops.wm.save_as_mainfile(filepath=blend)
-render = subprocess.run([bpy.app.binary_path, "--python-use-system-env", "-b", blend, "-a"], capture_output=True, text=True)
-if render.returncode != 0:
-    fail("blender -a failed: " + render.stderr[-2000:])
 
 # Each frame's render against each frame's weights: sample the image at every front-facing vertex.
 from bpy_extras.object_utils import world_to_camera_view  # noqa: E402
 from mathutils import Vector  # noqa: E402
 
 frames = list(range(scene.frame_start, scene.frame_end + 1, scene.frame_step))
-subdivide.show_viewport = False  # the cage's vertices to sample at (the render was subdivided)
-samples, weights = {}, {}
-for frame in frames:
-    scene.frame_set(frame)
-    weights[frame] = attribute(obj).copy()
-    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
-    file = os.path.join(OUT, "frame_%04d.png" % frame)
-    if not os.path.exists(file):
-        fail(f"the render wrote no {file}")
-        continue
-    image = bpy.data.images.load(file)
-    w, h = image.size
-    pixels = np.array(image.pixels[:], np.float32).reshape(h, w, image.channels)
-    red, visible = [], []
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    view = camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))
-    for v in evaluated.vertices:
-        world_normal = obj.matrix_world.to_3x3() @ v.normal
-        if world_normal.normalized().dot(view) > -0.5:  # facing the camera clearly
-            continue
-        position = obj.matrix_world @ v.co
-        origin = position - view * 50.0 * float(extent.max())  # seen: the first surface on the camera's ray
-        hit, location, *_ = scene.ray_cast(depsgraph, origin, view)
-        if not hit or (location - position).length > 1e-3 * float(extent.max()):
-            continue
-        p = world_to_camera_view(scene, camera, position)
-        x, y = int(p.x * w), int(p.y * h)
-        if 0 <= x < w and 0 <= y < h:
-            red.append(pixels[y, x, 0])
-            visible.append(v.index)
-    samples[frame] = (np.array(red), np.array(visible))
 
 
 def expected_red(weight):
@@ -304,17 +270,70 @@ def expected_red(weight):
     return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1 / 2.4) - 0.055)
 
 
-for frame in samples:
-    red, visible = samples[frame]
-    # Where the frames differ: vertices whose weight moves by more than 0.02 over the animation.
-    moving = np.ptp(np.stack([weights[g][visible] for g in frames]), axis=0) > 0.02
-    errors = {g: float(np.mean(np.abs(red - expected_red(weights[g][visible]))[moving])) for g in frames}
-    print(f"frame {frame}: {len(visible)} vertices seen, {int(moving.sum())} of them moving; mean |render - expected colour| "
-          "with each frame's weights: " + ", ".join(f"{g}: {e:.4f}" for g, e in errors.items()))
-    if not errors[frame] < 0.03:
-        fail(f"frame {frame}: the render does not show the frame's weights (mean error {errors[frame]:.4f})")
-    if any(errors[g] <= errors[frame] for g in frames if g != frame):
-        fail(f"frame {frame}: the render matches another frame's weights as well (frozen?): {errors}")
+def check_animation(engine, launcher=()):
+    """Renders the animation with `engine` in a fresh `blender -b FILE.blend -a` (through `launcher`:
+    EEVEE needs an OpenGL context, so it runs under xvfb-run) and checks every frame against every
+    frame's weights."""
+    scene.render.engine = engine
+    scene.render.filepath = os.path.join(OUT, engine.lower() + "_####")
+    subdivide.show_viewport = True
+    blend = os.path.join(OUT, engine.lower() + ".blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    render = subprocess.run([*launcher, bpy.app.binary_path, "--python-use-system-env", "-b", blend, "-a"],
+                            capture_output=True, text=True)
+    if render.returncode != 0:
+        fail(f"{engine}: blender -a failed: " + render.stderr[-2000:])
+        return
+    subdivide.show_viewport = False  # the cage's vertices to sample at (the render was subdivided)
+    samples, weights = {}, {}
+    for frame in frames:
+        scene.frame_set(frame)
+        weights[frame] = attribute(obj).copy()
+        evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+        file = os.path.join(OUT, engine.lower() + "_%04d.png" % frame)
+        if not os.path.exists(file):
+            fail(f"the render wrote no {file}")
+            continue
+        image = bpy.data.images.load(file)
+        w, h = image.size
+        pixels = np.array(image.pixels[:], np.float32).reshape(h, w, image.channels)
+        red, visible = [], []
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        view = camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))
+        for v in evaluated.vertices:
+            world_normal = obj.matrix_world.to_3x3() @ v.normal
+            if world_normal.normalized().dot(view) > -0.5:  # facing the camera clearly
+                continue
+            position = obj.matrix_world @ v.co
+            origin = position - view * 50.0 * float(extent.max())  # seen: the first surface on the camera's ray
+            hit, location, *_ = scene.ray_cast(depsgraph, origin, view)
+            if not hit or (location - position).length > 1e-3 * float(extent.max()):
+                continue
+            p = world_to_camera_view(scene, camera, position)
+            x, y = int(p.x * w), int(p.y * h)
+            if 0 <= x < w and 0 <= y < h:
+                red.append(pixels[y, x, 0])
+                visible.append(v.index)
+        samples[frame] = (np.array(red), np.array(visible))
+
+    for frame in samples:
+        red, visible = samples[frame]
+        # Where the frames differ: vertices whose weight moves by more than 0.02 over the animation.
+        moving = np.ptp(np.stack([weights[g][visible] for g in frames]), axis=0) > 0.02
+        errors = {g: float(np.mean(np.abs(red - expected_red(weights[g][visible]))[moving])) for g in frames}
+        print(f"{engine} frame {frame}: {len(visible)} vertices seen, {int(moving.sum())} of them moving; mean |render - expected colour| "
+              "with each frame's weights: " + ", ".join(f"{g}: {e:.4f}" for g, e in errors.items()))
+        if not errors[frame] < 0.03:
+            fail(f"{engine} frame {frame}: the render does not show the frame's weights (mean error {errors[frame]:.4f})")
+        if any(errors[g] <= errors[frame] for g in frames if g != frame):
+            fail(f"{engine} frame {frame}: the render matches another frame's weights as well (frozen?): {errors}")
+
+
+check_animation("CYCLES")
+if shutil.which("xvfb-run"):
+    check_animation("BLENDER_EEVEE", ("xvfb-run", "-a"))
+else:
+    print("EEVEE: no xvfb-run (EEVEE needs an OpenGL context), not rendered")
 
 # ---- the rig file both ways: import a rig, export it elsewhere, and the tool bakes both alike ------
 import json  # noqa: E402
