@@ -29,9 +29,13 @@
 #include "frame_layout.h"  // the bytes a frame streams (private to the library)
 #include "wrinkles/composite.h"
 #if WRINKLES_BENCH_HAVE_IO
+#include <unistd.h>
+
+#include <filesystem>
 #include <unordered_map>
 
 #include "wrinkles/io/gltf.h"
+#include "wrinkles/io/gltf_write.h"
 #include "wrinkles/io/instance.h"
 #endif
 #include "wrinkles/masks.h"
@@ -421,6 +425,77 @@ BENCHMARK(BM_deform)->Name("deform_character")->Unit(benchmark::kMicrosecond);
 #endif
 
 // ---- the cost of each option beyond the talk (strain.h) --------------------------------------------
+#if WRINKLES_BENCH_HAVE_IO
+// weights_io_order/1000000/threads:2: the 1M sleeve written to .glb twice, in make_tube's vertex
+// order and shuffled (faces and vertices, as an unoptimised export leaves them), each loaded by
+// load_gltf as the tool loads it (VertexOrder::when_scattered: the ordered file stays as it is, the
+// shuffled one is reordered for the kernel), and the shuffled one also with the file's order kept. The three frames are timed in the same loop: shuffled_to_ordered is what a
+// shuffled export costs through io, kept_to_ordered what it cost without the reordering.
+void BM_io_order(benchmark::State& state) {
+  const int64_t triangles = state.range(0);
+  wr::ThreadPool pool(unsigned(state.range(1)));
+  const uint32_t segments = 500, rings = uint32_t(triangles / (2 * segments)) + 1;
+  struct Case {
+    wr::io::InstanceMesh mesh;
+    std::vector<float> deformed;
+    wr::Topology topology;
+    std::unique_ptr<wr::WeightScratch> scratch;
+    std::vector<float> out;
+    double total = 0;
+  };
+  Case cases[3];  // ordered, shuffled (reordered on load: the default), shuffled in the file's order
+  const std::string dir =
+      std::filesystem::temp_directory_path() / ("wrinkles-bench-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  for (int i = 0; i < 3; ++i) {
+    wr::TubeMesh tube = wr::make_tube({.rings = rings, .segments = segments});
+    if (i > 0) wr::shuffle_tube(tube, 7);
+    std::vector<float> bent(tube.positions.size());
+    wr::bend_tube(bent.data(), tube, 60.0f);
+    wr::io::ExportScene e;
+    e.positions = tube.positions;
+    e.indices = tube.indices;
+    const std::string path = dir + "/tube" + std::to_string(i) + ".glb";
+    wr::io::Scene scene;
+    if (!wr::io::write_glb(path, e) ||
+        !wr::io::load_gltf(
+            path, scene,
+            {.vertex_order = i < 2 ? wr::io::VertexOrder::when_scattered : wr::io::VertexOrder::file}))
+      std::abort();
+    std::vector<std::string> warnings;
+    Case& c = cases[i];
+    c.mesh = wr::io::make_instance_mesh(scene, 0, wr::io::BiasSource::none, warnings);
+    const std::vector<uint32_t> order = wr::io::file_order(scene, c.mesh);
+    c.deformed.resize(bent.size());
+    for (size_t k = 0; k < order.size(); ++k)
+      for (int a = 0; a < 3; ++a) c.deformed[3 * order[k] + a] = bent[3 * k + a];
+    if (!wr::build_topology(c.topology, c.mesh.indices, c.mesh.rest.data(), c.mesh.vertex_count(), 0))
+      std::abort();
+    c.scratch = std::make_unique<wr::WeightScratch>(c.topology, pool.size());
+    c.out.resize(c.mesh.vertex_count());
+  }
+  std::filesystem::remove_all(dir);
+  for (auto _ : state)
+    for (Case& c : cases) {
+      const auto t0 = Clock::now();
+      wr::compute_weights(c.out, {}, c.topology, c.deformed.data(), 0, {}, *c.scratch, &pool);
+      benchmark::ClobberMemory();
+      c.total += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+  const double n = double(state.iterations());
+  state.counters["ordered_ms"] = cases[0].total / n * 1e3;
+  state.counters["shuffled_ms"] = cases[1].total / n * 1e3;
+  state.counters["kept_ms"] = cases[2].total / n * 1e3;
+  state.counters["shuffled_to_ordered"] = cases[1].total / cases[0].total;
+  state.counters["kept_to_ordered"] = cases[2].total / cases[0].total;
+}
+BENCHMARK(BM_io_order)
+    ->Name("weights_io_order")
+    ->ArgNames({"", "threads"})
+    ->ArgsProduct({{1000000}, {2}})
+    ->Unit(benchmark::kMillisecond);
+#endif
+
 // strain/<option>/<triangles>/threads:<n>: compute_strain with one option set, against the plain
 // `area` frame (compute_weights) on the same mesh and pool, the two alternated in one loop:
 // ratio_to_area = mean option frame / mean area frame. Temporal smoothing steps at 1/60 s.

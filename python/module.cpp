@@ -567,6 +567,17 @@ float check_time(float time) {
   return time;
 }
 
+// Per-vertex values (`per_vertex` floats each) of an instance from its order into the file's
+// (load_gltf reorders vertices for the kernel; every array the module hands out is in the file's order).
+std::vector<float> in_file_order(const std::vector<float>& values, size_t per_vertex,
+                                 const std::vector<uint32_t>& order) {
+  std::vector<float> out(values.size());
+  for (size_t k = 0; k < order.size() && per_vertex * (k + 1) <= out.size(); ++k)
+    std::copy_n(values.begin() + std::ptrdiff_t(per_vertex * order[k]), per_vertex,
+                out.begin() + std::ptrdiff_t(per_vertex * k));
+  return out;
+}
+
 std::vector<float> deformed_at(const wr::io::Character& c, int animation, float time, int node) {
   wr::io::Pose pose;
   wr::io::character_pose(c, animation, time, pose);
@@ -658,6 +669,7 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
     if (!status)
       raise_status(std::move(status).within(c.path + ": nodes[" + std::to_string(part->node) + "]"));
     const size_t channels = strain.measure == wr::Measure::directional ? 2 : 1;
+    weights = in_file_order(weights, channels, wr::io::file_order(c.scene, inst));
     result[py::int_(part->node)] = channels == 2
                                        ? copy_array<float>(weights, {py::ssize_t(inst.vertex_count()), 2})
                                        : copy_array<float>(weights, {py::ssize_t(inst.vertex_count())});
@@ -668,17 +680,23 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
 // One mesh node of a character, as arrays (copies).
 py::dict part_dict(const wr::io::Character& c, const wr::io::CharacterPart& part) {
   const wr::io::InstanceMesh& m = part.mesh;
-  const std::vector<float> uvs = wr::io::instance_uvs(c.scene, m);
+  const std::vector<uint32_t> order = wr::io::file_order(c.scene, m);
+  std::vector<uint32_t> file_index(order.size()), indices(m.indices.size());
+  for (size_t k = 0; k < order.size(); ++k) file_index[order[k]] = uint32_t(k);
+  for (size_t i = 0; i < indices.size(); ++i) indices[i] = file_index[m.indices[i]];
+  const std::vector<float> uvs = in_file_order(wr::io::instance_uvs(c.scene, m), 2, order);
   py::dict d;
   d["node"] = part.node;
   d["name"] = c.scene.nodes[size_t(part.node)].name;
   d["deformed"] = part.deformed;
-  d["rest"] = copy_array<float>(m.rest, {py::ssize_t(m.vertex_count()), 3});
-  d["indices"] = copy_array<uint32_t>(m.indices, {py::ssize_t(m.indices.size() / 3), 3});
+  d["rest"] = copy_array<float>(in_file_order(m.rest, 3, order), {py::ssize_t(m.vertex_count()), 3});
+  d["indices"] = copy_array<uint32_t>(indices, {py::ssize_t(indices.size() / 3), 3});
   d["uvs"] = uvs.empty() ? py::object(py::none())
                          : py::object(copy_array<float>(uvs, {py::ssize_t(m.vertex_count()), 2}));
-  d["bias"] = m.bias.empty() ? py::object(py::none())
-                             : py::object(copy_array<float>(m.bias, {py::ssize_t(m.vertex_count())}));
+  d["bias"] =
+      m.bias.empty()
+          ? py::object(py::none())
+          : py::object(copy_array<float>(in_file_order(m.bias, 1, order), {py::ssize_t(m.vertex_count())}));
   d["first_vertex"] = m.first_vertex;
   return d;
 }
@@ -882,7 +900,8 @@ PYBIND11_MODULE(_wrinkles, m) {
             std::vector<float> p;
             {
               py::gil_scoped_release release_gil;
-              p = deformed_at(c.character, anim, time, part.node);
+              p = in_file_order(deformed_at(c.character, anim, time, part.node), 3,
+                                wr::io::file_order(c.character.scene, part.mesh));
             }
             return copy_array<float>(p, {py::ssize_t(p.size() / 3), 3});
           },

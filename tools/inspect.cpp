@@ -60,7 +60,8 @@ nlohmann::json describe(const io::Scene& s) {
                                   {"triangles", prim.indices.size() / 3},
                                   {"material", prim.material},
                                   {"morph_targets", prim.morph_positions.size()},
-                                  {"attributes", attributes}});
+                                  {"attributes", attributes},
+                                  {"vertices_reordered", !prim.file_vertex.empty()}});
       all.insert(all.end(), prim.positions.begin(), prim.positions.end());
       for (uint32_t i : prim.indices) all_indices.push_back(uint32_t(vertices) + i);
       vertices += prim.vertex_count;
@@ -179,9 +180,13 @@ int inspect(int argc, char** argv) {
           "    %zu degenerate and %zu sliver triangles (ill-conditioned at rest) give no wrinkle weight\n",
           m["degenerate_triangles"].get<size_t>(), m["sliver_triangles"].get<size_t>());
     for (const auto& p : m["primitives"])
-      std::printf("    primitive %d: %s, %zu vertices, %zu triangles, material %d, attributes %s\n",
+      std::printf("    primitive %d: %s, %zu vertices, %zu triangles, material %d, attributes %s%s\n",
                   p["index"].get<int>(), p["mode"].get<std::string>().c_str(), p["vertices"].get<size_t>(),
-                  p["triangles"].get<size_t>(), p["material"].get<int>(), p["attributes"].dump().c_str());
+                  p["triangles"].get<size_t>(), p["material"].get<int>(), p["attributes"].dump().c_str(),
+                  p["vertices_reordered"].get<bool>()
+                      ? " (its vertices, scattered in the file, are read in a kernel-friendly order; outputs "
+                        "keep the file's)"
+                      : "");
   }
   for (const auto& n : j["instances"])
     std::printf("  node %d \"%s\": mesh %d, skin %d, %s\n", n["node"].get<int>(),

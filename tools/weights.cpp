@@ -325,13 +325,17 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
                        " deformed positions are not finite");
   const bool two = o.strain.measure == Measure::directional;
   char line[128];
+  // Rows in the file's order: row k holds the weight of the instance vertex that is file vertex k
+  // (load_gltf reorders vertices for the kernel).
+  const std::vector<uint32_t> order = io::file_order(scene, inst);
   for (size_t p = 0; p + 1 < inst.first_vertex.size(); ++p)
-    for (uint32_t v = inst.first_vertex[p]; v < inst.first_vertex[p + 1]; ++v) {
+    for (uint32_t k = inst.first_vertex[p]; k < inst.first_vertex[p + 1]; ++k) {
+      const uint32_t v = order[k];
       if (two)
-        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g,%.9g\n", node, p, v - inst.first_vertex[p],
+        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g,%.9g\n", node, p, k - inst.first_vertex[p],
                       double(weights[2 * v]), double(weights[2 * v + 1]));
       else
-        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, v - inst.first_vertex[p],
+        std::snprintf(line, sizeof line, "%d,%zu,%u,%.9g\n", node, p, k - inst.first_vertex[p],
                       double(weights[v]));
       csv += line;
     }

@@ -311,3 +311,74 @@ def test_bad_files_raise_with_the_file_named(tmp_path):
     # One node by name or index is taken as that node, not as a sequence of characters.
     head = next(p["node"] for p in character.parts if p["name"] == "Head")
     assert list(character.weights(nodes="Head")) == [head] == list(character.weights(nodes=head))
+
+
+# ---- a scattered file: the loader reorders its vertices, the module hands out the file's order ---------
+
+
+def write_glb(path, positions, indices, deltas):
+    """A .glb of one mesh with one morph target at weight 1 (so it deforms without a skin)."""
+    import json
+    import struct
+
+    blobs = [positions.astype("<f4").tobytes(), deltas.astype("<f4").tobytes(), indices.astype("<u4").tobytes()]
+    offsets = np.cumsum([0] + [len(b) for b in blobs])
+    n = len(positions)
+    gltf = {
+        "asset": {"version": "2.0"},
+        "buffers": [{"byteLength": int(offsets[-1])}],
+        "bufferViews": [{"buffer": 0, "byteOffset": int(offsets[i]), "byteLength": len(b)} for i, b in enumerate(blobs)],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3",
+             "min": positions.min(0).tolist(), "max": positions.max(0).tolist()},
+            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3",
+             "min": deltas.min(0).tolist(), "max": deltas.max(0).tolist()},
+            {"bufferView": 2, "componentType": 5125, "count": int(indices.size), "type": "SCALAR"},
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 2, "targets": [{"POSITION": 1}]}],
+                    "weights": [1.0]}],
+        "nodes": [{"mesh": 0}],
+        "scenes": [{"nodes": [0]}],
+        "scene": 0,
+    }
+    text = json.dumps(gltf).encode()
+    text += b" " * (-len(text) % 4)
+    body = b"".join(blobs)
+    with open(path, "wb") as f:
+        f.write(struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(text) + 8 + len(body)))
+        f.write(struct.pack("<II", len(text), 0x4E4F534A) + text)
+        f.write(struct.pack("<II", len(body), 0x004E4942) + body)
+
+
+def test_a_scattered_files_arrays_come_in_the_files_order(tmp_path):
+    # A 130 x 130 grid (17,161 vertices, more than meshoptimizer's simulated fetch cache holds) with its
+    # vertices shuffled: the loader reorders them (inspect says so), and `parts`, `deformed` and
+    # `weights` are in the file's numbering: rest and indices are the file's exactly, and the weights
+    # equal a Topology built on the file's arrays and `wrinkles weights`' rows.
+    positions, indices = grid(130)
+    rng = np.random.default_rng(11)
+    shuffle = rng.permutation(len(positions))  # file vertex k is grid vertex shuffle[k]
+    rename = np.empty_like(shuffle)
+    rename[shuffle] = np.arange(len(shuffle))
+    positions, indices = positions[shuffle], rename[indices].astype(np.uint32)
+    deltas = np.zeros_like(positions)
+    deltas[:, 0] = 2.0 * np.sin(positions[:, 0] * 0.2)  # a ripple along x: area scale 1 + 0.4 cos(0.2 x)
+    path = str(tmp_path / "scattered.glb")
+    write_glb(path, positions, indices, deltas)
+    inspect = subprocess.run([CLI, "inspect", path], check=True, capture_output=True, text=True).stdout
+    assert "read in a kernel-friendly order" in inspect
+    character = wrinkles.load(path)
+    part = character.parts[0]
+    np.testing.assert_array_equal(part["rest"], positions)
+    np.testing.assert_array_equal(part["indices"], indices.reshape(-1, 3))
+    # A mesh without a skin deforms relative to its anchor, the centre of its rest bounds.
+    anchor = 0.5 * (positions.min(0) + positions.max(0))
+    deformed = character.deformed(part["node"])
+    np.testing.assert_allclose(deformed, positions + deltas - anchor, atol=1e-5)
+    # The file's arrays and the module's deformed positions, in the file's order: the same weights
+    # (summed in another vertex order inside the loader's topology: within a float rounding).
+    expected = wrinkles.Topology(positions, indices).weights(deformed)
+    got = character.weights()[part["node"]]
+    assert np.abs(expected).max() > 0.3
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(cli_weights(path)[part["node"]], got)

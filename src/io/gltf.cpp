@@ -6,6 +6,7 @@
 #include "gltf_extensions.h"
 #include "text.h"
 
+#include <meshoptimizer.h>
 #include <tiny_gltf.h>
 
 #include <sys/stat.h>
@@ -503,18 +504,19 @@ void load_model(const std::string& path, tinygltf::Model& model) {
   load_model_memory(bytes, slash == std::string::npos ? std::string(".") : path.substr(0, slash), model);
 }
 
-void convert(const tinygltf::Model& m, Scene& scene);  // below: everything tinygltf does not check
+void convert(const tinygltf::Model& m, Scene& scene,
+             const LoadOptions& options);  // below: everything tinygltf does not check
 
 // Parses with `parse`, converts and validates; every failure becomes "NAME: cause".
 template <class Parse>
-Status load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
+Status load_gltf_with(const std::string& name, Scene& scene, const LoadOptions& options, Parse&& parse) {
   scene = Scene{};
   scene.path = name;
   unstored_values = 0;
   try {
     tinygltf::Model m;
     parse(m);
-    convert(m, scene);
+    convert(m, scene, options);
     for (std::string& w : scene.warnings) w = detail::printable(w);
   } catch (const Failure& f) {
     scene = Scene{};
@@ -532,13 +534,14 @@ Status load_gltf_with(const std::string& name, Scene& scene, Parse&& parse) {
 }
 }  // namespace
 
-Status load_gltf(const std::string& path, Scene& scene) {
-  return load_gltf_with(path, scene, [&](tinygltf::Model& m) { load_model(path, m); });
+Status load_gltf(const std::string& path, Scene& scene, const LoadOptions& options) {
+  return load_gltf_with(path, scene, options, [&](tinygltf::Model& m) { load_model(path, m); });
 }
 
 Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir,
-                        Scene& scene) {
-  return load_gltf_with(name, scene, [&](tinygltf::Model& m) { load_model_memory(bytes, base_dir, m); });
+                        Scene& scene, const LoadOptions& options) {
+  return load_gltf_with(name, scene, options,
+                        [&](tinygltf::Model& m) { load_model_memory(bytes, base_dir, m); });
 }
 
 namespace {
@@ -641,7 +644,56 @@ void set_anchor(Mesh& mesh) {
       mesh.anchor_joint = int(j);
 }
 
-void convert_meshes(const tinygltf::Model& m, Scene& scene) {
+// The primitive's vertices in the order a spatial sort of its faces first uses them (LoadOptions),
+// when `order` asks for it:
+// meshoptimizer's spatial sort of the triangles (on a copy: the faces keep the file's order), then its
+// vertex-fetch remap of that order; vertices no face uses follow, in the file's order. Every
+// per-vertex array moves with its vertex and the indices are renamed; file_vertex records the way
+// back (left empty when the order does not change).
+void reorder_vertices(Primitive& p, VertexOrder order) {
+  if (order == VertexOrder::file) return;
+  const size_t V = p.vertex_count;
+  if (V < 2 || p.indices.empty() || p.positions.size() != 3 * V) return;
+  // Left as it is when its faces fetch their positions from memory well already: meshoptimizer's
+  // simulation of a vertex fetch cache reads each position's bytes about once for an exporter's or an
+  // optimiser's order (1.00 - 1.11 on every file of assets/), 35 times for a shuffled one.
+  if (order == VertexOrder::when_scattered &&
+      meshopt_analyzeVertexFetch(p.indices.data(), p.indices.size(), V, 3 * sizeof(float)).overfetch <=
+          kScatteredOverfetch)
+    return;
+  std::vector<uint32_t> sorted(p.indices.size()), remap(V);
+  meshopt_spatialSortTriangles(sorted.data(), p.indices.data(), p.indices.size(), p.positions.data(), V,
+                               3 * sizeof(float));
+  size_t next = meshopt_optimizeVertexFetchRemap(remap.data(), sorted.data(), sorted.size(), V);
+  for (uint32_t& r : remap)
+    if (r == ~0u) r = uint32_t(next++);  // unused by every face
+  bool identity = true;
+  for (size_t v = 0; v < V && identity; ++v) identity = remap[v] == v;
+  if (identity) return;
+  auto move = [&](auto& values, size_t per_vertex) {
+    if (per_vertex == 0 || values.size() != per_vertex * V) return;
+    std::remove_reference_t<decltype(values)> moved(values.size());
+    for (size_t v = 0; v < V; ++v)
+      std::copy_n(values.begin() + std::ptrdiff_t(per_vertex * v), per_vertex,
+                  moved.begin() + std::ptrdiff_t(per_vertex * remap[v]));
+    values.swap(moved);
+  };
+  move(p.positions, 3);
+  move(p.normals, 3);
+  move(p.tangents, 4);
+  move(p.uv0, 2);
+  move(p.uv1, 2);
+  move(p.color0, 4);
+  move(p.wrinkle_bias, 1);
+  move(p.joints, p.influences);
+  move(p.weights, p.influences);
+  for (std::vector<float>& target : p.morph_positions) move(target, 3);
+  for (uint32_t& i : p.indices) i = remap[i];
+  p.file_vertex.resize(V);
+  for (size_t v = 0; v < V; ++v) p.file_vertex[remap[v]] = uint32_t(v);
+}
+
+void convert_meshes(const tinygltf::Model& m, Scene& scene, const LoadOptions& options) {
   for (size_t i = 0; i < m.meshes.size(); ++i) {
     Mesh mesh;
     mesh.name = m.meshes[i].name;
@@ -665,6 +717,7 @@ void convert_meshes(const tinygltf::Model& m, Scene& scene) {
       }
       Primitive prim;
       convert_primitive(m, src, where, prim, scene.warnings);
+      reorder_vertices(prim, options.vertex_order);
       mesh.primitives.push_back(std::move(prim));
     }
     size_t targets = 0;
@@ -900,12 +953,12 @@ void convert_images(const tinygltf::Model& m, Scene& scene) {
   }
 }
 
-void convert(const tinygltf::Model& m, Scene& scene) {
+void convert(const tinygltf::Model& m, Scene& scene, const LoadOptions& options) {
   scene.extensions_used = m.extensionsUsed;
   scene.extensions_required = m.extensionsRequired;
   convert_nodes(m, scene);
   convert_roots(m, scene);
-  convert_meshes(m, scene);
+  convert_meshes(m, scene, options);
   convert_skins(m, scene);
   check_skinned_joints(scene);
   convert_animations(m, scene);

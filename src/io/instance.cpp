@@ -64,6 +64,17 @@ std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance
   return uv.size() == 2 * instance.vertex_count() ? uv : std::vector<float>{};
 }
 
+std::vector<uint32_t> file_order(const Scene& scene, const InstanceMesh& instance) {
+  const Mesh& mesh = scene.meshes[size_t(scene.nodes[size_t(instance.node)].mesh)];
+  std::vector<uint32_t> order(instance.vertex_count());
+  for (size_t p = 0; p + 1 < instance.first_vertex.size() && p < mesh.primitives.size(); ++p) {
+    const uint32_t first = instance.first_vertex[p], n = instance.first_vertex[p + 1] - first;
+    const std::vector<uint32_t>& from_file = mesh.primitives[p].file_vertex;
+    for (uint32_t v = 0; v < n; ++v) order[first + (from_file.size() == n ? from_file[v] : v)] = first + v;
+  }
+  return order;
+}
+
 void concatenate(const std::vector<std::vector<float>>& per_primitive, std::vector<float>& out) {
   out.clear();
   for (const auto& p : per_primitive) out.insert(out.end(), p.begin(), p.end());

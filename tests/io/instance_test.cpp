@@ -11,7 +11,7 @@ namespace wr::io {
 namespace {
 
 // Two one-triangle primitives on one mesh; the second has COLOR_0 (g = 0.75 -> bias 2 * 0.75 - 1).
-Scene two_primitives(const wr::test::TempFolder& dir) {
+Scene two_primitives(const wr::test::TempFolder& dir, const LoadOptions& options = {}) {
   test::GltfBuilder b;
   const int p0 = b.vec3({0, 0, 0, 1, 0, 0, 0, 1, 0}), p1 = b.vec3({0, 0, 1, 1, 0, 1, 0, 1, 1});
   const int i0 = b.indices({0, 1, 2}), i1 = b.indices({2, 1, 0});
@@ -25,20 +25,44 @@ Scene two_primitives(const wr::test::TempFolder& dir) {
   b.j["asset"] = {{"version", "2.0"}};
   b.finish();
   Scene scene;
-  EXPECT_EQ(load_gltf(b.write_gltf(dir.path.string(), "two"), scene).message, "");
+  EXPECT_EQ(load_gltf(b.write_gltf(dir.path.string(), "two"), scene, options).message, "");
   return scene;
 }
 
+// In the file's order the concatenation is the files' indices offset by 3 for the second
+// primitive. Reordered for the kernel (VertexOrder::always), the second primitive's vertices are
+// renumbered in the order its face first uses them (file vertex 2, 1, 0 become 0, 1, 2): its indices
+// read 3, 4, 5, file_order names the instance vertex of each file vertex (5, 4, 3 for file vertices
+// 3, 4, 5), and through it the indices are the file's again.
 TEST(Instance, PrimitivesConcatenateWithOffsetIndices) {
   wr::test::TempFolder dir;
-  const Scene scene = two_primitives(dir);
-  std::vector<std::string> warnings;
-  const InstanceMesh m = make_instance_mesh(scene, 0, BiasSource::attribute, warnings);
-  EXPECT_EQ(m.vertex_count(), 6u);
   const std::vector<uint32_t> first = {0, 3, 6}, indices = {0, 1, 2, 5, 4, 3};
+  std::vector<std::string> warnings;
+  {
+    const Scene scene = two_primitives(dir, {.vertex_order = VertexOrder::file});
+    const InstanceMesh m = make_instance_mesh(scene, 0, BiasSource::attribute, warnings);
+    EXPECT_EQ(m.vertex_count(), 6u);
+    EXPECT_EQ(m.first_vertex, first);
+    EXPECT_EQ(m.indices, indices);
+    EXPECT_EQ(file_order(scene, m), (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
+    EXPECT_TRUE(m.bias.empty());  // no _WRINKLE_BIAS anywhere
+  }
+  const Scene scene = two_primitives(dir, {.vertex_order = VertexOrder::always});
+  const InstanceMesh m = make_instance_mesh(scene, 0, BiasSource::attribute, warnings);
   EXPECT_EQ(m.first_vertex, first);
-  EXPECT_EQ(m.indices, indices);
-  EXPECT_TRUE(m.bias.empty());  // no _WRINKLE_BIAS anywhere
+  EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
+  const std::vector<uint32_t> order = file_order(scene, m);
+  EXPECT_EQ(order, (std::vector<uint32_t>{0, 1, 2, 5, 4, 3}));
+  std::vector<uint32_t> file_index(6), back;
+  for (uint32_t k = 0; k < 6; ++k) file_index[order[k]] = k;
+  for (uint32_t i : m.indices) back.push_back(file_index[i]);
+  EXPECT_EQ(back, indices);
+  for (uint32_t k = 0; k < 6; ++k)  // the positions moved with their vertices: file vertex 3 is (0, 0, 1)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(m.rest[3 * order[k] + c],
+                (k < 3 ? scene.meshes[0].primitives[0].positions
+                       : std::vector<float>{0, 0, 1, 1, 0, 1, 0, 1, 1})[3 * (k % 3) + c])
+          << "file vertex " << k;
   EXPECT_TRUE(warnings.empty());
 }
 

@@ -21,9 +21,11 @@
 #include "cli_run.h"
 #include "character.h"
 #include "wrinkles/io/gltf.h"
+#include "wrinkles/io/gltf_write.h"
 #include "wrinkles/io/instance.h"
 #include "wrinkles/io/image.h"
 #include "wrinkles/io/png.h"
+#include "wrinkles/procedural.h"
 
 namespace wr::io {
 namespace {
@@ -180,6 +182,10 @@ TEST(Character, WeightsOfEveryDeformedNodeAtRestBentAndFrowning) {
       Topology t;
       ASSERT_TRUE(build_topology(t, part.mesh.indices, part.mesh.rest.data(), part.mesh.vertex_count(), 0));
       ASSERT_EQ(t.ill_conditioned_face_count(), 1u);
+      // The CSV's rows are in the file's order; file_row[v] is instance vertex v's row.
+      const std::vector<uint32_t> order = file_order(c.scene, part.mesh);
+      std::vector<uint32_t> file_row(order.size());
+      for (uint32_t k = 0; k < order.size(); ++k) file_row[order[k]] = k;
       size_t apexes = 0;
       // The apex is the one point all of whose corners are the sliver's (the exporter also split the
       // sliver's other two corners off for their UVs, but those share points with the tube).
@@ -190,7 +196,7 @@ TEST(Character, WeightsOfEveryDeformedNodeAtRestBentAndFrowning) {
           only_slivers &= t.rest_areas()[t.point_corners()[k] / 3] == 0.0f;
         if (!only_slivers) continue;
         ++apexes;
-        EXPECT_EQ(w[v], 0.0f) << "apex vertex " << v;
+        EXPECT_EQ(w[file_row[v]], 0.0f) << "apex vertex " << v;
       }
       EXPECT_EQ(apexes, 1u);
     }
@@ -406,6 +412,126 @@ size_t pixels_apart(const Image& a, const Image& b, int codes) {
     n += d > codes;
   }
   return n;
+}
+
+// load_gltf reorders a primitive's vertices for the kernel when the file's order is scattered;
+// everything that names vertices maps back. On Blender's sleeve and character, loaded both ways (the
+// file's order kept, and reordered with VertexOrder::always):
+// - the reordering is not the identity (Primitive::file_vertex is filled) and moves every per-vertex
+//   array with its vertex: file_order(k) holds the file's rest position k;
+// - the weights at a bent time agree vertex for vertex through file_order (the same sums, so within
+//   a float rounding: measured 0 here).
+// A shuffled export (a tube written with its vertices and faces in random order) is reordered by
+// default and `wrinkles weights` writes row k as file vertex k's: its rows are the ordered tube's
+// through the shuffle; the ordered tube is left in the file's order.
+TEST(Character, ReorderedVerticesMapBackToTheFilesOrder) {
+  TempFolder dir;
+  for (const std::string& file :
+       {std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", kCharacter}) {
+    Scene kept, reordered;
+    ASSERT_EQ(load_gltf(file, kept, {.vertex_order = VertexOrder::file}).message, "");
+    ASSERT_EQ(load_gltf(file, reordered, {.vertex_order = VertexOrder::always}).message, "");
+    const std::map<int, std::vector<float>> csv = weights_csv(run("weights " + file + " --time 1", dir).out);
+    bool moved = false;
+    for (int node : deformed_instances(reordered)) {
+      std::vector<std::string> warnings;
+      const InstanceMesh a = make_instance_mesh(kept, node, BiasSource::attribute, warnings);
+      const InstanceMesh b = make_instance_mesh(reordered, node, BiasSource::attribute, warnings);
+      ASSERT_EQ(a.vertex_count(), b.vertex_count());
+      for (const Primitive& p : reordered.meshes[size_t(reordered.nodes[size_t(node)].mesh)].primitives)
+        moved |= !p.file_vertex.empty();
+      const std::vector<uint32_t> order = file_order(reordered, b);
+      auto weights = [&](const Scene& scene, const InstanceMesh& m) {
+        Pose pose;
+        evaluate_pose(scene, 0, 1.0f, pose);
+        std::vector<std::vector<float>> parts;
+        deform_instance(scene, node, pose, parts);
+        std::vector<float> deformed, w(m.vertex_count());
+        concatenate(parts, deformed);
+        Topology t;
+        EXPECT_TRUE(build_topology(t, m.indices, m.rest.data(), m.vertex_count(), 0));
+        WeightScratch scratch(t, 1);
+        compute_weights(w, {}, t, deformed.data(), 0, {}, scratch);
+        return w;
+      };
+      const std::vector<float> wa = weights(kept, a), wb = weights(reordered, b);
+      const std::vector<float>& rows = csv.at(node);
+      ASSERT_EQ(rows.size(), a.vertex_count());
+      float apart = 0;
+      for (size_t k = 0; k < a.vertex_count(); ++k) {
+        for (int c = 0; c < 3; ++c)
+          ASSERT_EQ(b.rest[3 * order[k] + c], a.rest[3 * k + c]) << "file vertex " << k;
+        apart = std::max(apart, std::abs(wb[order[k]] - wa[k]));
+        EXPECT_NEAR(rows[k], wa[k], 1e-6f) << "row " << k;
+      }
+      EXPECT_LE(apart, 1e-6f) << file << " node " << node;
+      if (std::getenv("WRINKLES_TEST_VERBOSE"))
+        std::printf("%s node %d: largest difference %g\n", file.c_str(), node, double(apart));
+    }
+    EXPECT_TRUE(moved) << file << ": the reordering left every primitive as it was";
+  }
+  // The tube in make_tube's order and shuffled, bent by a skin: its joints and rotations as
+  // tools/demo_scenes.cpp exports the sleeve.
+  TubeMesh tube = make_tube({.rings = 150, .segments = 100});  // 15,150 vertices: over the fetch cache
+  auto export_tube = [&](const TubeMesh& t, const std::string& name) {
+    ExportScene e;
+    e.positions = t.positions;
+    e.indices = t.indices;
+    ExportJoint upper{
+        .name = "upper_arm", .parent = -1, .translation = {0, 0, 0}, .inverse_bind = identity4()};
+    ExportJoint fore{
+        .name = "forearm", .parent = 0, .translation = {0, 0.5f, 0}, .inverse_bind = identity4()};
+    fore.inverse_bind[13] = -0.5f;  // bind pose: translated up the tube
+    e.skeleton = {upper, fore};
+    for (size_t v = 0; v < t.vertex_count(); ++v) {
+      e.joints.insert(e.joints.end(), {0, 1, 0, 0});
+      e.weights.insert(e.weights.end(), {1 - t.forearm_weight[v], t.forearm_weight[v], 0, 0});
+    }
+    ExportRotation bend;  // the forearm 60 degrees towards -Z at 1 s
+    bend.joint = 1;
+    bend.times = {0, 1};
+    bend.rotations = {0, 0, 0, 1, -0.5f, 0, 0, 0.8660254f};
+    e.rotations = {bend};
+    const std::string path = dir / name.c_str();
+    EXPECT_EQ(write_glb(path, e).message, "");
+    return path;
+  };
+  const std::string ordered = export_tube(tube, "ordered.glb");
+  TubeMesh shuffled = tube;
+  shuffle_tube(shuffled, 3);
+  const std::string scattered = export_tube(shuffled, "shuffled.glb");
+  for (const auto& [path, reordered] : {std::pair{ordered, false}, std::pair{scattered, true}}) {
+    Scene scene;
+    ASSERT_EQ(load_gltf(path, scene).message, "");
+    bool moved = false;
+    for (const Mesh& m : scene.meshes)
+      for (const Primitive& p : m.primitives) moved |= !p.file_vertex.empty();
+    EXPECT_EQ(moved, reordered) << path;
+    const CliRun inspect = run("inspect " + path, dir);  // and inspect says which
+    EXPECT_EQ(
+        inspect.out.find("scattered in the file, are read in a kernel-friendly order") != std::string::npos,
+        reordered)
+        << inspect.out;
+  }
+  const auto a = weights_csv(run("weights " + ordered + " --time 1", dir).out);
+  const auto b = weights_csv(run("weights " + scattered + " --time 1", dir).out);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  const std::vector<float>&wa = a.begin()->second, &wb = b.begin()->second;
+  ASSERT_EQ(wa.size(), tube.vertex_count());
+  ASSERT_EQ(wb.size(), tube.vertex_count());
+  // shuffle_tube's vertex permutation, found by position (every position of the tube is distinct).
+  std::map<std::array<float, 3>, size_t> where;
+  for (size_t v = 0; v < tube.vertex_count(); ++v)
+    where[{tube.positions[3 * v], tube.positions[3 * v + 1], tube.positions[3 * v + 2]}] = v;
+  float top = 0;
+  for (size_t k = 0; k < shuffled.vertex_count(); ++k) {
+    const size_t v =
+        where.at({shuffled.positions[3 * k], shuffled.positions[3 * k + 1], shuffled.positions[3 * k + 2]});
+    EXPECT_NEAR(wb[k], wa[v], 1e-6f) << "row " << k;
+    top = std::max(top, std::abs(wa[v]));
+  }
+  EXPECT_GT(top, 0.05f) << "the bend wrinkles the tube";
 }
 
 TEST(Character, GltfpackQuantizedCopyRendersLikeTheOriginal) {

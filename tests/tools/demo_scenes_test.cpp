@@ -52,15 +52,18 @@ TEST(DemoScenes, SleeveSeamVerticesSharePoints) {
   Assets a;
   const io::Character c = load(a.assets.sleeve_rig);
   ASSERT_GE(c.node, 0);
-  // The exported tube keeps make_tube's vertex order: column `segments` is column 0's seam twin.
+  // The exported tube keeps make_tube's vertex order in the file: column `segments` is column 0's seam
+  // twin (the loader's reordering is undone through file_order).
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
   ASSERT_EQ(c.parts.at(0).mesh.vertex_count(), tube.vertex_count());
+  const std::vector<uint32_t> order = io::file_order(c.scene, c.parts.at(0).mesh);
   Topology topology;
   ASSERT_TRUE(build_topology(topology, c.parts.at(0).mesh.indices, c.parts.at(0).mesh.rest.data(),
                              c.parts.at(0).mesh.vertex_count(), 0));
   EXPECT_EQ(topology.point_count(), tube.vertex_count() - tube.rings);
   for (uint32_t r = 0; r < tube.rings; ++r)
-    EXPECT_EQ(topology.point_ids()[tube.vertex(r, 0)], topology.point_ids()[tube.vertex(r, tube.segments)])
+    EXPECT_EQ(topology.point_ids()[order[tube.vertex(r, 0)]],
+              topology.point_ids()[order[tube.vertex(r, tube.segments)]])
         << "ring " << r;
   EXPECT_EQ(c.scene.animations.at(0).name, "bend");
 }
@@ -71,10 +74,11 @@ TEST(DemoScenes, SleeveInnerElbowCompressesAndOuterElbowStretchesAtFullBend) {
   ASSERT_GE(c.node, 0);
   const TubeMesh tube = make_tube({.rings = 72, .segments = 48, .radius = 0.1f, .length = 1.0f});
   const std::vector<float> w = weights_at(c, a.assets.sleeve_full_bend);
+  const std::vector<uint32_t> order = io::file_order(c.scene, c.parts.at(0).mesh);  // file -> instance
   // At the elbow ring: u = 0.875 faces -Z, the side the forearm swings to (inner); u = 0.375 is +Z.
   const uint32_t elbow = tube.rings / 2, inner = tube.segments * 7 / 8, outer = tube.segments * 3 / 8;
-  EXPECT_GT(w[tube.vertex(elbow, inner)], 0.05f);
-  EXPECT_LT(w[tube.vertex(elbow, outer)], -0.05f);
+  EXPECT_GT(w[order[tube.vertex(elbow, inner)]], 0.05f);
+  EXPECT_LT(w[order[tube.vertex(elbow, outer)]], -0.05f);
   // At rest nothing wrinkles, up to rounding: skinning blends two identical (identity) joint
   // transforms, and (1 - w) p + w p is p only to within an ulp or two.
   for (float x : weights_at(c, 0.0f)) ASSERT_LE(std::abs(x), 1e-5f);

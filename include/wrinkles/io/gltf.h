@@ -28,6 +28,11 @@ struct Primitive {
   uint32_t influences = 0;          // 0, 4 or 8 joints per vertex
   std::vector<uint32_t> indices;    // triangle list (strips and fans converted)
   std::vector<std::vector<float>> morph_positions;  // per target: 3 per vertex (deltas)
+  // load_gltf may reorder a triangle primitive's vertices for the weights kernel (LoadOptions): vertex i
+  // here is the file's vertex file_vertex[i]. Empty: the file's own order. Every array above is in
+  // this order (indices refer to it); io's outputs that name vertices (`wrinkles weights`' rows, the
+  // Python module's arrays) map back to the file's order through it (file_order in instance.h).
+  std::vector<uint32_t> file_vertex;
   int material = -1;
   int mode = 4;  // the glTF mode as given
 };
@@ -149,12 +154,27 @@ inline constexpr uint64_t kMaxUnstoredValues = uint64_t(1) << 24;
 // buffer, a joint or index out of range, a non-finite value...). Things that can be repaired are repaired and listed in
 // scene.warnings: skin weights that do not sum to 1 are renormalised, unsupported primitive modes are
 // skipped.
-Status load_gltf(const std::string& path, Scene& scene);
+// How load_gltf orders a triangle primitive's vertices. Reordered, they come in the order a spatial
+// sort of its faces first uses them (meshoptimizer's spatial sort and vertex-fetch remap; the faces
+// keep the file's order and Primitive::file_vertex maps back), so a mesh exported in a scattered
+// vertex order is read by the weights kernel as if it were ordered.
+enum class VertexOrder : uint8_t {
+  when_scattered,  // the default: reordered when the file's order reads each position's bytes more
+                   // than kScatteredOverfetch times over (meshoptimizer's vertex fetch simulation)
+  file,            // the file's order, always
+  always,          // reordered, always
+};
+inline constexpr float kScatteredOverfetch = 2.0f;
+struct LoadOptions {
+  VertexOrder vertex_order = VertexOrder::when_scattered;
+};
+
+Status load_gltf(const std::string& path, Scene& scene, const LoadOptions& options = {});
 
 // The same from bytes in memory; `name` is what messages call it, external files resolve against
 // base_dir.
 Status load_gltf_memory(std::span<const uint8_t> bytes, const std::string& name, const std::string& base_dir,
-                        Scene& scene);
+                        Scene& scene, const LoadOptions& options = {});
 
 // ---- evaluation at a time -------------------------------------------------------------------------
 struct Pose {

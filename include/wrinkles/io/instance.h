@@ -49,6 +49,12 @@ InstanceMesh make_instance_mesh(const Scene& scene, int node, BiasSource bias,
 // primitive lacks that set.
 std::vector<float> instance_uvs(const Scene& scene, const InstanceMesh& instance);
 
+// The instance's vertices in the file's order: entry k, primitive by primitive with each primitive's
+// vertices as the file numbers them, is the instance vertex that holds file vertex k (first_vertex[p]
+// + j for vertex j of primitive p). The identity where load_gltf kept the file's order
+// (Primitive::file_vertex). An output in the file's order reads instance vertex file_order[k] at row k.
+std::vector<uint32_t> file_order(const Scene& scene, const InstanceMesh& instance);
+
 // Concatenates deform_instance()'s per-primitive positions in the instance's order.
 void concatenate(const std::vector<std::vector<float>>& per_primitive, std::vector<float>& out);
 
