@@ -156,6 +156,9 @@ struct StrainFrameState {
   size_t channels = 1;
   bool plain = false;                  // every option at its default: the weights' tasks write `out` directly
   bool smooth = false, first = false;  // temporal smoothing this frame; its first frame
+  // temporal_step's blend factors for this frame's dt, worked out once: 1 - exp(-dt / tau) for the
+  // attack and the release (1 where tau is 0), the same expression, so the same bits.
+  float attack_blend = 1.0f, release_blend = 1.0f;
 };
 }  // namespace detail
 
@@ -228,10 +231,13 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
                          const StrainOptions& options, StrainScratch& scratch, TemporalState* temporal,
                          float dt);
 
-// One step of temporal smoothing for one value, shared by every path.
+// One step of temporal smoothing for one value, shared by every path: y_prev moves towards x by the
+// blend factor 1 - exp(-dt / tau) of the attack (|x| > |y_prev|) or release time constant (1 where
+// tau is 0, no smoothing in that direction).
+inline float temporal_blend(float dt, float tau) { return tau > 0.0f ? 1.0f - std::exp(-dt / tau) : 1.0f; }
 inline float temporal_step(float y_prev, float x, float dt, float attack, float release) {
   const float tau = std::fabs(x) > std::fabs(y_prev) ? attack : release;
-  const float a = tau > 0.0f ? 1.0f - std::exp(-dt / tau) : 1.0f;
+  const float a = temporal_blend(dt, tau);
   return y_prev + a * (x - y_prev);
 }
 

@@ -237,6 +237,37 @@ class StrainFrame {
                             3.0f;
   }
 
+  // The response of vertices [begin, end) without a power, one channel, packed bias: response()'s
+  // operations in its order (so its bits), written as one loop over plain arrays that the compiler
+  // turns into SIMD selects (the signs of s and of the temporal step are data, so branches on them
+  // mispredict). False when the frame is not of that kind (response() then runs).
+  bool response_run(const detail::StrainFrameState& fr, size_t begin, size_t end) const {
+    const WeightParams& p = fr.params;
+    if (fr.channels != 1 || fr.options.power != 1.0f || (p.bias && p.bias_stride && p.bias_stride != 4))
+      return false;
+    const float* __restrict s = x_.point_.data();
+    const float* __restrict bias = p.bias;
+    float* __restrict out = fr.out;
+    const float gs = p.gain_stretch, gc = p.gain_compress;
+    if (!fr.smooth) {
+      for (size_t v = begin; v < end; ++v) out[v] = finish_weight(s[v], gs, gc, bias ? bias[v] : 0.0f);
+      return true;
+    }
+    float* __restrict y_state = fr.temporal->y_.data();
+    const float attack = fr.attack_blend, release = fr.release_blend;
+    const bool first = fr.first;
+    for (size_t v = begin; v < end; ++v) {
+      float y = (s[v] < 0.0f ? gs : gc) * s[v];
+      if (!first) {
+        const float prev = y_state[v];
+        y = prev + (std::fabs(y) > std::fabs(prev) ? attack : release) * (y - prev);
+      }
+      y_state[v] = y;
+      out[v] = finish_weight(y, 1.0f, 1.0f, bias ? bias[v] : 0.0f);
+    }
+    return true;
+  }
+
   // Response, power, temporal and bias for vertex v, every channel, into `out`.
   void response(const detail::StrainFrameState& fr, size_t v) const {
     const WeightParams& p = fr.params;
@@ -254,7 +285,10 @@ class StrainFrame {
       float y = (s < 0.0f ? p.gain_stretch : p.gain_compress) * s;
       if (o.power != 1.0f) y = std::copysign(std::pow(std::fabs(y), o.power), y);
       if (fr.smooth) {
-        if (!fr.first) y = temporal_step(fr.temporal->y_[i], y, fr.dt, o.attack, o.release);
+        if (!fr.first) {  // temporal_step with the frame's blend factors (begin_strain)
+          const float prev = fr.temporal->y_[i];
+          y = prev + (std::fabs(y) > std::fabs(prev) ? fr.attack_blend : fr.release_blend) * (y - prev);
+        }
         fr.temporal->y_[i] = y;
       }
       fr.out[i] = finish_weight(y, 1.0f, 1.0f, bias);
@@ -305,6 +339,8 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
     temporal->started_ = false;
   }
   f.first = f.smooth && !temporal->started_;
+  f.attack_blend = temporal_blend(dt, options.attack);
+  f.release_blend = temporal_blend(dt, options.release);
   const size_t V = topology.vertex_count();
   if (f.plain)
     tasks.weights_ = begin_weights(out, {}, topology, deformed, stride, params, scratch.weights_);
@@ -400,7 +436,8 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
       each(V, [&](size_t v) { frame.average_vertex(v, false, C); });
       break;
     case Pass::response:
-      each(V, [&](size_t v) { frame.response(frame_, v); });
+      if (!frame.response_run(frame_, begin, std::min(V, begin + kChunk)))
+        each(V, [&](size_t v) { frame.response(frame_, v); });
       break;
     default:
       break;

@@ -197,6 +197,42 @@ TEST(Strain, AStepWithAttackTauReachesOneMinusOneOverEAfterTauAtAnyStep) {
   }
 }
 
+// Temporal smoothing, power and bias against their definition written out here, bit for bit, over
+// frames of a bending tube with gains and a bias: the point weights are compute_weights' with
+// default parameters (the area measure's point average), then per vertex y = gain * s, the power
+// (copysign(|y|^g, y)), y = temporal_step(y_prev, y, dt, attack, release) after the first frame, and
+// finish_weight(y, 1, 1, bias). Covers the library's one-loop response (no power) and its general
+// one (power 0.7).
+TEST(Strain, TemporalSmoothingIsTemporalStepBitForBit) {
+  const TubeMesh tube = make_tube({.rings = 24, .segments = 16});
+  const Topology t = test::build(tube.indices, tube.positions);
+  const StrainTopology s = strain_topology(t, tube.positions, Measure::area);
+  std::vector<float> bias(tube.vertex_count());
+  for (size_t v = 0; v < bias.size(); ++v) bias[v] = 0.05f * std::sin(float(v));
+  const WeightParams params{.gain_stretch = 1.5f, .gain_compress = 0.7f, .bias = bias.data()};
+  for (const float power : {1.0f, 0.7f}) {
+    const StrainOptions o{.power = power, .attack = 0.08f, .release = 0.25f};
+    TemporalState state;
+    std::vector<float> y(tube.vertex_count());
+    for (int frame = 0; frame < 6; ++frame) {
+      const float dt = frame == 0 ? 0.0f : 1.0f / 30 + 0.01f * float(frame);
+      std::vector<float> bent(tube.positions.size());
+      bend_tube(bent.data(), tube, float(frame % 3) * 40.0f);
+      const std::vector<float> w = strain(t, s, bent, o, params, 2, &state, dt);
+      const std::vector<float> point = test::weigh(t, bent, {}).vertex;
+      for (size_t v = 0; v < w.size(); ++v) {
+        float x = (point[v] < 0.0f ? params.gain_stretch : params.gain_compress) * point[v];
+        if (power != 1.0f) x = std::copysign(std::pow(std::fabs(x), power), x);
+        y[v] = frame == 0 ? x : temporal_step(y[v], x, dt, o.attack, o.release);
+        const float expected = finish_weight(y[v], 1.0f, 1.0f, bias[v]);
+        ASSERT_EQ(std::memcmp(&w[v], &expected, sizeof(float)), 0)
+            << "power " << power << " frame " << frame << " vertex " << v << ": " << w[v] << " vs "
+            << expected;
+      }
+    }
+  }
+}
+
 // Both taus 0: temporal smoothing is off, and the frame is compute_weights' exactly.
 TEST(Strain, TemporalWithBothTausZeroIsNoSmoothingAndPlainIsComputeWeights) {
   const TubeMesh tube = make_tube({.rings = 16, .segments = 12});
