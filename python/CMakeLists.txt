@@ -40,4 +40,14 @@ if(WRINKLES_BUILD_TESTS AND TARGET wrinkles_cli)
     set_tests_properties(python_tests PROPERTIES ENVIRONMENT
       "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};WRINKLES_CLI=$<TARGET_FILE:wrinkles_cli>;WRINKLES_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   endif()
+  # pip install --no-build-isolation . (pyproject.toml, setup.py), offline, in this build folder.
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import setuptools, wheel, pip" RESULT_VARIABLE wrinkles_no_pip OUTPUT_QUIET ERROR_QUIET)
+  if(wrinkles_no_pip)
+    wrinkles_skip("the pip install test" "${Python_EXECUTABLE} has no pip, setuptools or wheel (python3-pip, python3-setuptools, python3-wheel)")
+  else()
+    add_test(NAME python_pip_install
+             COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install.cmake ${Python_EXECUTABLE}
+                     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-install ${PROJECT_VERSION})
+    set_tests_properties(python_pip_install PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600)
+  endif()
 endif()

@@ -32,6 +32,7 @@ packages=(
   ffmpeg                    # the demo's MP4s (optional at run time: without it, PNG frames only)
   python3-dev pybind11-dev  # the Python module `wrinkles` (for the system python3, which Blender runs too)
   python3-numpy python3-pytest  # its arrays, and its tests
+  python3-pip python3-setuptools python3-wheel python3-venv  # `pip install --no-build-isolation .` (pyproject.toml, setup.py), offline
   blender                   # Blender 3.4: the add-on's host and its headless test (and the exporter of assets/blender)
   libvulkan-dev             # the Vulkan backend (wrinkles::vk) and examples/vulkan
   mesa-vulkan-drivers vulkan-validationlayers  # lavapipe (Vulkan on the CPU) and the Khronos validation layer, for its tests
