@@ -168,7 +168,10 @@ TEST(CliReference, ValueListsAreTheNameTables) {
 // Options of other programs the pages show (CMake, Google Benchmark, Blender, ...) are listed here.
 TEST(CliReference, EveryOptionTheDocsNameIsOneTheToolTakes) {
   std::set<std::string> known = {
-      // cmake, ctest, pkg-config, Google Benchmark, Blender, the validators and translators, pytest
+      // cmake, ctest, pkg-config, Google Benchmark, Blender, the validators and translators, pytest,
+      // pip and venv
+      "--no-build-isolation",
+      "--system-site-packages",
       "--build",
       "--install",
       "--prefix",
