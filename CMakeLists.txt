@@ -363,7 +363,7 @@ if(WRINKLES_HAVE_TOOLS)
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 PRIVATE wrinkles_warnings)
   # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
   # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.
-  target_include_directories(wrinkles_tool_commands PUBLIC tools viewer)
+  target_include_directories(wrinkles_tool_commands PUBLIC tools viewer PRIVATE src/io)  # text.h: UTF-8 checks
   if(WRINKLES_HAVE_VULKAN)  # `weights --device vulkan`
     target_link_libraries(wrinkles_tool_commands PUBLIC wrinkles::vk)
     target_compile_definitions(wrinkles_tool_commands PRIVATE WRINKLES_HAVE_VULKAN=1)

@@ -165,7 +165,8 @@ int inspect(int argc, char** argv) {
   }
   const nlohmann::json j = describe(scene);
   if (as_json) {
-    std::printf("%s\n", j.dump(2).c_str());
+    // A file name that is not UTF-8 is shown with U+FFFD for its stray bytes (JSON is UTF-8 text).
+    std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     return 0;
   }
   std::printf("%s\n", file.c_str());

@@ -11,6 +11,7 @@
 #include "args.h"
 #include "cli.h"
 #include "commands.h"
+#include "text.h"  // io's UTF-8 check (src/io)
 #include "wrinkles/io/atomic_file.h"
 #include "wrinkles/io/capture.h"
 #include "character.h"
@@ -233,6 +234,19 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
   if (o.out.size() < 5 || o.out.compare(o.out.size() - 5, 5, ".json") != 0)
     return fail("--out " + o.out + ": a rig file's name ends in .json", 2);
   if (o.fps_given && o.capture.empty()) return fail("--capture-fps needs --capture TAKE.csv", 2);
+  // The rig stores these names (and its placeholders' names, made from --out's) as JSON text.
+  for (const auto& [what, name] : {std::pair{"--out", &o.out}, {"FILE", &o.file}, {"--capture", &o.capture}})
+    if (!io::detail::valid_utf8(*name)) {
+      std::string shown;  // every byte past ASCII as \xNN: the name cannot be shown as text
+      for (unsigned char c : io::detail::printable(*name)) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "\\x%02x", c);
+        shown += c < 0x80 ? std::string(1, char(c)) : std::string(hex);
+      }
+      return fail(std::string(what) + " " + shown +
+                      ": the name is not UTF-8 text, which a rig file (JSON) cannot hold",
+                  2);
+    }
   return -1;
 }
 
@@ -313,6 +327,8 @@ int rig_init(int argc, char** argv) {
   if (own_base)
     if (Status e = write(rig.base_normal_map, {128, 128, 255}); !e) return undo(e.message);
   const std::string text = io::rig_text(rig);
+  if (text.empty())
+    return undo(o.out + ": a name in the rig is not UTF-8 text, which a rig file (JSON) cannot hold");
   io::AtomicFile out(o.out);
   if (!out.ok()) return undo(out.error().message);
   if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())

@@ -646,11 +646,19 @@ std::string rig_text(const Rig& rig) {
       {"power", shortest(rig.dynamic.strain.power)},
       {"temporal",
        {{"attack", shortest(rig.dynamic.strain.attack)}, {"release", shortest(rig.dynamic.strain.release)}}}};
-  return j.dump(2) + "\n";
+  try {
+    return j.dump(2) + "\n";
+  } catch (const nlohmann::json::type_error&) {
+    return {};  // a string that is not UTF-8: JSON cannot hold it
+  }
 }
 
 Status save_rig(const Rig& rig, const std::string& path) {
   const std::string text = rig_text(rig);
+  if (text.empty())
+    return Status::failure(
+        Result::invalid_argument,
+        path + ": a name in the rig is not UTF-8 text, which a rig file (JSON) cannot hold");
   AtomicFile out(path);
   if (!out.ok()) return out.error();
   if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -29,6 +30,19 @@ TEST(InspectCli, PrintsJsonAndText) {
   const CliRun text =
       run("inspect " + std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/squash.glb", dir.path.string());
   EXPECT_NE(text.out.find("1 morph targets"), std::string::npos) << text.out;
+}
+
+// A file whose name is not UTF-8 (byte 0xEC alone) is described in JSON with U+FFFD for that byte
+// (JSON is UTF-8 text; the fuzzer's cli_fuzz found `--json` aborting on such a name).
+TEST(InspectCli, AFileNameThatIsNotUtf8IsShownWithAReplacementCharacter) {
+  wr::test::TempFolder dir;
+  const std::string copy = (dir.path / "\xec.glb").string();
+  std::filesystem::copy_file(std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb", copy);
+  const CliRun r = run("inspect '" + copy + "' --json", dir.path.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_NE(j["file"].get<std::string>().find("\xef\xbf\xbd.glb"), std::string::npos) << j["file"];
+  EXPECT_EQ(j["meshes"][0]["points"], 272);
 }
 
 TEST(InspectCli, AFileWithoutAnimationsSaysSoAndWeightsWarnsAboutTime) {

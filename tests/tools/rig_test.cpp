@@ -152,6 +152,36 @@ TEST(RigInit, AStaticNodeIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(dir.path / "rock.json"));
 }
 
+// A rig file is JSON text and stores its placeholders' names, made from --out's: a name that is
+// not UTF-8 (byte 0xEC alone: a lead byte without its continuation) is a command-line error that
+// names the byte and writes nothing (the fuzzer's cli_fuzz found it aborting after writing the
+// placeholders). Through save_rig the same rig is an error, not a crash.
+TEST(RigInit, ANameThatIsNotUtf8IsRefusedBeforeAnythingIsWritten) {
+  wr::test::TempFolder dir;
+  const std::string sleeve = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/sleeve.glb";
+  const CliRun r =
+      wr::test::run_cli("rig init " + sleeve + " --out '" + (dir.path / "\xec.json").string() + "' --size 16",
+                        dir.path.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("\\xec.json: the name is not UTF-8 text, which a rig file (JSON) cannot hold"),
+            std::string::npos)
+      << r.err;
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path))
+    files += e.path().filename() != "stderr.txt";
+  EXPECT_EQ(files, 0u) << "rig init wrote something";
+  wr::io::Rig rig;
+  rig.mesh_file = "sleeve.glb";
+  rig.maps.emplace_back();
+  rig.maps[0].name = "stretch";
+  rig.maps[0].file = "\xec_stretch.png";
+  EXPECT_EQ(wr::io::rig_text(rig), "");
+  const wr::Status saved = wr::io::save_rig(rig, (dir.path / "r.json").string());
+  EXPECT_EQ(saved.code, wr::Result::invalid_argument);
+  EXPECT_NE(saved.message.find("is not UTF-8 text"), std::string::npos) << saved.message;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "r.json"));
+}
+
 TEST(RigInit, OtherTargetsGetARegionEachAndNothingIsOverwritten) {
   wr::test::TempFolder dir;
   const std::string glb = quad_with_targets(dir, {"Frown", "Smile"});

@@ -77,7 +77,8 @@ Status load_rig(const std::string& path, Rig& rig);
 // The same from the file's text; `name` is what messages call it, files resolve against base_dir.
 Status load_rig_text(const std::string& text, const std::string& name, const std::string& base_dir, Rig& rig);
 
-// The rig as rig-file JSON (docs/rig-format.md), with the paths as they were written; load_rig_text
+// The rig as rig-file JSON (docs/rig-format.md), with the paths as they were written; empty when one
+// of its strings (a file name, say) is not UTF-8, which JSON cannot hold. load_rig_text
 // of the result gives the same rig back.
 std::string rig_text(const Rig& rig);
 
