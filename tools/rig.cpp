@@ -236,17 +236,10 @@ int parse_rig_init(int argc, char** argv, RigInitOptions& o) {
   if (o.fps_given && o.capture.empty()) return fail("--capture-fps needs --capture TAKE.csv", 2);
   // The rig stores these names (and its placeholders' names, made from --out's) as JSON text.
   for (const auto& [what, name] : {std::pair{"--out", &o.out}, {"FILE", &o.file}, {"--capture", &o.capture}})
-    if (!io::detail::valid_utf8(*name)) {
-      std::string shown;  // every byte past ASCII as \xNN: the name cannot be shown as text
-      for (unsigned char c : io::detail::printable(*name)) {
-        char hex[8];
-        std::snprintf(hex, sizeof hex, "\\x%02x", c);
-        shown += c < 0x80 ? std::string(1, char(c)) : std::string(hex);
-      }
-      return fail(std::string(what) + " " + shown +
+    if (!io::detail::valid_utf8(*name))
+      return fail(std::string(what) + " " + io::detail::printable(*name) +
                       ": the name is not UTF-8 text, which a rig file (JSON) cannot hold",
                   2);
-    }
   return -1;
 }
 

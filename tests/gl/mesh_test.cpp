@@ -46,25 +46,28 @@ TEST(MeshData, UvTangentsMatchBlendersMikkTSpace) {
   std::printf("largest angle between our tangents and MikkTSpace's: %.4f degrees\n", worst);
 }
 
-TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
-  // One quad whose material's base colour texture reads TEXCOORD_1 and whose normal texture reads
-  // TEXCOORD_0: uv is set 0 (the maps' set), color_uv set 1; COLOR_0 is the colour, except when it
-  // is the painted bias's source (then it is data, and the mesh is white).
-  io::Scene scene;
-  io::Mesh mesh;
-  io::Primitive p;
+// A scene of one node drawing one triangle (0,0,0), (1,0,0), (0,1,0) with UVs (0,0), (1,0), (0,1) in
+// TEXCOORD_0 and material 0 (which the test adds).
+io::Scene one_triangle(io::Primitive& p) {
   p.vertex_count = 3;
   p.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   p.indices = {0, 1, 2};
   p.uv0 = {0, 0, 1, 0, 0, 1};
+  p.material = 0;
+  io::Scene scene;
+  scene.meshes.emplace_back().primitives.push_back(p);
+  scene.nodes.emplace_back().mesh = 0;
+  return scene;
+}
+
+TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
+  // One quad whose material's base colour texture reads TEXCOORD_1 and whose normal texture reads
+  // TEXCOORD_0: uv is set 0 (the maps' set), color_uv set 1; COLOR_0 is the colour, except when it
+  // is the painted bias's source (then it is data, and the mesh is white).
+  io::Primitive p;
   p.uv1 = {0.5f, 0.5f, 0.75f, 0.5f, 0.5f, 0.75f};
   p.color0 = {0.8f, 0.2f, 0.1f, 1, 0.8f, 0.2f, 0.1f, 1, 0.8f, 0.2f, 0.1f, 1};
-  p.material = 0;
-  mesh.primitives.push_back(p);
-  scene.meshes.push_back(mesh);
-  io::Node node;
-  node.mesh = 0;
-  scene.nodes.push_back(node);
+  io::Scene scene = one_triangle(p);
   io::Material m;
   m.normal_texture = 0, m.normal_image = 0, m.base_color_texture = 0, m.base_color_image = 0,
   m.base_color_texcoord = 1;
@@ -92,20 +95,9 @@ TEST(MeshData, VertexColoursAndUvSetsFollowTheMaterial) {
 // - rotation pi/2 (u' = v, v' = -u): T = dP/du' = +y, cross(N, T) = -x = dP/dv': handedness -1;
 // - scale (-1, 1) (u' = -u, a mirror): T = -x, cross(N, T) = -y against dP/dv' = +y: handedness +1.
 TEST(MeshData, TangentsFollowTheNormalTexturesTransform) {
-  io::Scene scene;
-  io::Mesh mesh;
   io::Primitive p;
-  p.vertex_count = 3;
-  p.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   p.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1};
-  p.indices = {0, 1, 2};
-  p.uv0 = {0, 0, 1, 0, 0, 1};
-  p.material = 0;
-  mesh.primitives.push_back(p);
-  scene.meshes.push_back(mesh);
-  io::Node node;
-  node.mesh = 0;
-  scene.nodes.push_back(node);
+  io::Scene scene = one_triangle(p);
   scene.materials.emplace_back();
   scene.materials[0].normal_texture = 0;
   scene.materials[0].normal_image = 0;
