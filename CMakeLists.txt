@@ -294,8 +294,9 @@ if(WRINKLES_HAVE_VULKAN)
   set(WRINKLES_VK_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/vk_spirv.cpp)
   add_custom_command(OUTPUT ${WRINKLES_VK_EMBEDDED}
     COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_VK_EMBEDDED}" "-DFILES=${WRINKLES_COMPUTE_SPIRV}"
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
-    DEPENDS ${WRINKLES_COMPUTE_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
+            -DNAMESPACE=wr::vk::built -DTYPE=Spirv -DARRAY=kShaders "-DSUFFIX=\\.spv"
+            "-DWHAT=the pipeline's compute shaders" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${WRINKLES_COMPUTE_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
     COMMENT "Embedding the compute pipeline's SPIR-V" VERBATIM)
   add_library(wrinkles_vk src/vk/compute.cpp ${WRINKLES_VK_EMBEDDED})
   add_library(wrinkles::vk ALIAS wrinkles_vk)
@@ -344,6 +345,20 @@ if(WRINKLES_HAVE_TOOLS)
                     "building without `wrinkles view`")
   endif()
 
+  # The demo's face (made and baked in Blender by assets/blender/make_face.py, committed) is embedded
+  # in the tool, so `wrinkles demo` writes it out wherever the tool is installed.
+  file(GLOB WRINKLES_FACE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/assets/blender/face/*)
+  set(WRINKLES_FACE_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/demo_face.cpp)
+  add_custom_command(OUTPUT ${WRINKLES_FACE_EMBEDDED}
+    COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_FACE_EMBEDDED}" "-DFILES=${WRINKLES_FACE_FILES}"
+            -DNAMESPACE=wr::tools::built -DTYPE=DemoFile -DARRAY=kDemoFace
+            "-DWHAT=assets/blender/face (the demo's face)" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${WRINKLES_FACE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding the demo's face" VERBATIM)
+  # The demo's scenes as files (the tool's `demo` and the tests write them).
+  add_library(wrinkles_demo_scenes STATIC tools/demo_scenes.cpp ${WRINKLES_FACE_EMBEDDED})
+  target_link_libraries(wrinkles_demo_scenes PUBLIC wrinkles::core wrinkles::io wrinkles_procedural PRIVATE wrinkles_warnings)
+
   # The subcommands (every tools/*.cpp but main.cpp) are a library of their own, linked by the tool
   # and by the command-line fuzz target (fuzz/cli_fuzz.cpp).
   add_library(wrinkles_tool_commands STATIC
@@ -353,13 +368,12 @@ if(WRINKLES_HAVE_TOOLS)
     tools/weights.cpp
     tools/render.cpp
     tools/demo.cpp
-    tools/demo_scenes.cpp
     tools/label.cpp
     tools/rig.cpp
     tools/strain_plot.cpp
     viewer/view_command.cpp
   )
-  target_link_libraries(wrinkles_tool_commands PUBLIC wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_procedural PkgConfig::EPOXY
+  target_link_libraries(wrinkles_tool_commands PUBLIC wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_procedural wrinkles_demo_scenes PkgConfig::EPOXY
     PkgConfig::GLFW PkgConfig::STB nlohmann_json::nlohmann_json CLI11::CLI11 PRIVATE wrinkles_warnings)
   # The viewer is the tool's `view` subcommand: it shares the tool's command-line pieces (args.h,
   # cli.h) and the demo scenes, and main.cpp dispatches to it; both folders are the tool layer.

@@ -25,6 +25,12 @@ if(WRINKLES_BUILD_TESTS AND TARGET wrinkles_cli)
     set_tests_properties(blender_addon PROPERTIES
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
       TIMEOUT 600)
+    # The demo's face is made by a script: it still runs, and writes what the demo embeds.
+    add_test(NAME blender_make_face
+             COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_make_face.cmake
+                     ${WRINKLES_BLENDER} ${PROJECT_SOURCE_DIR}/assets/blender/make_face.py
+                     ${PROJECT_SOURCE_DIR}/assets/blender/face $<TARGET_FILE:wrinkles_cli> ${CMAKE_CURRENT_BINARY_DIR}/face-out)
+    set_tests_properties(blender_make_face PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
   endif()
 endif()
 

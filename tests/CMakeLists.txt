@@ -126,10 +126,9 @@ add_executable(wrinkles_tests
   tools/label_test.cpp
   tools/strain_plot_test.cpp
   ../tools/label.cpp
-  ../tools/demo_scenes.cpp
   ../tools/strain_plot.cpp
 )
-target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_reference wrinkles_procedural
+target_link_libraries(wrinkles_tests PRIVATE wrinkles::core wrinkles::io wrinkles::gl wrinkles_app wrinkles_reference wrinkles_procedural wrinkles_demo_scenes
   PkgConfig::EPOXY PNG::PNG PkgConfig::STB nlohmann_json::nlohmann_json GTest::gtest_main wrinkles_warnings)
 # blur_taps_test reaches the GL layer's internal blur kernel (src/gl/blur_taps.h).
 target_include_directories(wrinkles_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/gl)

@@ -40,11 +40,12 @@ namespace {
 constexpr const char* kUsage =
     "usage: wrinkles demo [--out DIR] [--size WxH] [--frames N]\n"
     "Renders the built-in scenes on the GPU (headless; llvmpipe works): a bending sleeve (dynamic\n"
-    "wrinkles) and a face going neutral -> surprise -> lemon face (animated wrinkles). Writes into DIR\n"
-    "(default wrinkles-demo): contact-sheet.png (the techniques side by side on one frame), sleeve/ and\n"
-    "face/ (N frames each; default 24 a second: 48 for the 2 s sleeve, 96 for the 4 s face; at WxH,\n"
-    "default 640x360), sleeve.mp4 and face.mp4 (24 fps by default) when ffmpeg\n"
-    "is installed, and assets/ (the scenes as glTF + PNG + rig files, for Blender or `wrinkles render`).\n";
+    "wrinkles) and a face made in Blender going neutral -> surprise -> smile -> lemon face (animated\n"
+    "wrinkles). Writes into DIR (default wrinkles-demo): contact-sheet.png (the techniques side by\n"
+    "side on one frame), sleeve/ and face/ (N frames each; default 24 a second: 48 for the 2 s sleeve,\n"
+    "96 for the 4 s face; at WxH, default 640x360), sleeve.mp4 and face.mp4 (24 fps by default) when\n"
+    "ffmpeg is installed, and assets/ (the scenes as glTF + PNG + rig files, for Blender or\n"
+    "`wrinkles render`).\n";
 
 // The folder the user asked for; the run writes into a staging sibling of it and moves the result in
 // only when everything is written, so what DIR held before survives a failure or an interruption.
@@ -448,7 +449,8 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
        &seam_wide},
       {&face, 0.0f, {.animated = false, .dynamic = false}, Smoothing::angle, "no wrinkles"},
       {&face, assets.face_surprise, {}, Smoothing::angle, "animated: surprise (stretch)"},
-      {&face, assets.face_lemon, {}, Smoothing::angle, "animated: lemon face (compress)"},
+      {&face, assets.face_smile, {}, Smoothing::angle, "animated: smile (compress, squint)"},
+      {&face, assets.face_lemon, {}, Smoothing::angle, "animated: lemon face (compress, squint)"},
       {&face,
        assets.face_lemon,
        {.view = gl::View::masks},
@@ -460,7 +462,6 @@ int contact_sheet(const DemoOptions& o, gl::Renderer& renderer, const DemoAssets
        Smoothing::angle,
        "colour layer: flushed where it compresses"},
       {&face, assets.face_lemon, {.view = gl::View::weights}, Smoothing::angle, "weights at lemon face"},
-      {&face, assets.face_surprise, {.view = gl::View::weights}, Smoothing::angle, "weights at surprise"},
   };
   for (size_t p = 0; p < std::size(panels); ++p) {
     if (stop_requested()) return interrupted(created);
@@ -718,7 +719,8 @@ int demo(int argc, char** argv) {
           load_scene(assets.sleeve_rig, Smoothing::angle, 115, 20, 1.5f, {assets.sleeve_full_bend}, sleeve);
       !error)
     return fail(error.message);
-  if (error = load_scene(assets.face_rig, Smoothing::angle, 20, 5, 1.15f, {0.0f}, face); !error)
+  // The face from the front.
+  if (error = load_scene(assets.face_rig, Smoothing::angle, 0, 5, 1.5f, {0.0f}, face); !error)
     return fail(error.message);
   std::vector<Sequence> sequences = {
       {"sleeve", &sleeve, frame_times(sleeve_frames, assets.sleeve_duration), assets.sleeve_duration},

@@ -111,58 +111,43 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
                     written);
 }
 
-// The face's third wrinkle map, its colour and occlusion layers, and its two masks.
-std::string write_face_layers(const std::string& dir, std::vector<std::string>& written) {
-  if (std::string e = write_map(dir + "/face_squint.png", 512, MapPattern::face_squint, written); !e.empty())
-    return e;
-  const uint32_t n = 256;
-  std::vector<uint8_t> masks(size_t(n) * n * 4), second(size_t(n) * n * 4), rgb(size_t(n) * n * 3),
-      gray(size_t(n) * n);
-  face_region_masks(masks.data(), n, second.data());
-  const struct {
-    const char* name;
-    std::vector<uint8_t>& pixels;
-    uint32_t channels;
-    FaceLayer layer;  // for the layers
-    bool is_layer;
-  } images[] = {{"face_regions.png", masks, 4, FaceLayer::color, false},
-                {"face_regions_1.png", second, 4, FaceLayer::color, false},
-                {"face_color.png", rgb, 3, FaceLayer::color, true},
-                {"face_compress_color.png", rgb, 3, FaceLayer::compress_color, true},
-                {"face_occlusion.png", gray, 1, FaceLayer::occlusion, true},
-                {"face_compress_occlusion.png", gray, 1, FaceLayer::compress_occlusion, true}};
-  for (const auto& image : images) {
-    if (image.is_layer) procedural_face_layer(image.pixels.data(), n, image.layer);
-    const std::string path = dir + "/" + image.name;
-    if (Status e = io::write_png(path, {image.pixels.data(), n, n, image.channels, 8, 0}); !e)
-      return e.message;
+}  // namespace
+
+namespace built {
+struct DemoFile {
+  const char* name;
+  const unsigned char* bytes;
+  size_t size;
+};
+extern const DemoFile kDemoFace[];
+extern const size_t kDemoFace_count;
+}  // namespace built
+
+namespace {
+
+// The face: made and baked in Blender (assets/blender/make_face.py), embedded in the tool at build time
+// and written out as it is.
+std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
+  for (size_t i = 0; i < built::kDemoFace_count; ++i) {
+    const built::DemoFile& f = built::kDemoFace[i];
+    const std::string path = dir + "/" + f.name;
+    io::AtomicFile out(path);
+    if (!out.ok()) return out.error().message;
+    if (std::fwrite(f.bytes, 1, f.size, out.file()) != f.size) return path + ": write failed";
+    if (Status e = out.commit(); !e) return e.message;
     written.push_back(path);
   }
-  return "";
-}
-
-std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
-  const FaceMesh face = make_face({});
-  io::ExportScene s;
-  s.mesh_name = "Face";
-  s.positions = face.positions;
-  s.normals = face.normals;
-  s.uvs = face.uvs;
-  s.indices = face.indices;
-  if (std::string e = write_mesh_and_maps(
-          dir, "face", s, {MapPattern::face_base, MapPattern::face_stretch, MapPattern::face_compress},
-          written);
-      !e.empty())
-    return e;
-  if (std::string e = write_face_layers(dir, written); !e.empty()) return e;
   a.face_duration = 4.0f;
   a.face_surprise = 1.0f;
+  a.face_smile = 2.0f;
   a.face_lemon = 3.0f;
   a.face_rig = dir + "/face.rig.json";
   // Three maps, as a MetaHuman face has (the general form: each region weighs each map), and colour
-  // and occlusion layers: the compress pose flushes and darkens its folds.
-  // Neutral (0 s) -> surprise (1 s: brows stretch) -> neutral (2 s) -> lemon face (3 s: compress, the
-  // nose scrunches) -> neutral (4 s).
+  // and occlusion layers: the compress pose flushes and darkens its folds. The keys follow the glTF's
+  // own shape key animation "expressions":
+  // neutral (0 s) -> surprise (1 s: the brows raised, the forehead's lines) -> smile (2 s: the
+  // nasolabial folds, half a squint) -> lemon face (3 s: the frown's lines between the brows, the
+  // squint's crow's feet, the cheeks raised a little) -> neutral (4 s).
   return write_text(a.face_rig, R"({
   "version": 1,
   "mesh": {"file": "face.glb", "node": "Face"},
@@ -185,10 +170,10 @@ std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::s
     {"name": "between_brows", "channel": "b", "weights": {
       "stretch": {"keys": [[0, 0], [1, 0.5], [2, 0], [3, 0], [4, 0]], "interpolation": "cubic"},
       "compress": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}},
-    {"name": "chin", "channel": "a", "weights": {
-      "compress": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}},
-    {"name": "nose", "mask": 1, "channel": "r", "weights": {
-      "squint": {"keys": [[0, 0], [1, 0], [2, 0], [3, 1], [4, 0]], "interpolation": "cubic"}}}
+    {"name": "cheeks", "channel": "a", "weights": {
+      "compress": {"keys": [[0, 0], [1, 0], [2, 1], [3, 0.4], [4, 0]], "interpolation": "cubic"}}},
+    {"name": "eyes", "mask": 1, "channel": "r", "weights": {
+      "squint": {"keys": [[0, 0], [1, 0], [2, 0.5], [3, 1], [4, 0]], "interpolation": "cubic"}}}
   ],
   "blend": "whiteout",
   "dynamic": {"enabled": false}

@@ -3,11 +3,12 @@
 // Blender or render them again with `wrinkles render`.
 //   sleeve: a skinned tube (two bones, a UV seam along its length) bending at the elbow through a full
 //           cycle (animation "bend", 2 s), with folds (compress) and fine lines (stretch): dynamic wrinkles.
-//   face:   a head-like surface with three wrinkle maps (stretch, compress, squint), colour and
+//   face:   a head made and baked in Blender (assets/blender/make_face.py; the files are embedded in
+//           the tool) with shape keys, three wrinkle maps (stretch, compress, squint), colour and
 //           occlusion layers (the compress pose flushes red and darkens its folds) and five masked
-//           regions (brow_left, brow_right, between_brows, chin; nose) whose weights go neutral ->
-//           surprise (stretch) -> neutral -> lemon face (compress, squint) -> neutral over 4 s:
-//           animated wrinkles.
+//           regions (brow_left, brow_right, between_brows, cheeks; eyes) whose weights go neutral ->
+//           surprise (stretch) -> smile (compress, half a squint) -> lemon face (compress, squint) ->
+//           neutral over 4 s, in step with the shape keys: animated wrinkles.
 #pragma once
 
 #include <string>
@@ -19,7 +20,7 @@ struct DemoAssets {
   std::string sleeve_rig, face_rig;  // the rig files (paths)
   float sleeve_duration = 2.0f, face_duration = 4.0f;
   float sleeve_full_bend = 1.0f;  // the time of the deepest bend
-  float face_surprise = 1.0f, face_lemon = 3.0f;
+  float face_surprise = 1.0f, face_smile = 2.0f, face_lemon = 3.0f;
 };
 
 // Writes the scenes' files into `folder` (which must exist), appending each path to `written` as soon

@@ -89,68 +89,6 @@ void bend_tube(float* out, const TubeMesh& tube, float degrees) {
   }
 }
 
-namespace {
-
-// The face surface at (u, v): an ellipsoid front with features added along z.
-void face_point(const FaceDesc& d, double u, double v, double p[3]) {
-  const double theta = (u - 0.5) * 0.62 * std::numbers::pi;  // +-56 degrees around
-  const double phi = (0.5 - v) * 0.78 * std::numbers::pi;    // +-70 degrees up and down
-  double x = d.width * std::cos(phi) * std::sin(theta);
-  double y = d.height * std::sin(phi);
-  double z = d.depth * std::cos(phi) * std::cos(theta);
-  auto bump = [&](double cu, double cv, double su, double sv, double amount) {
-    const double a = (u - cu) / su, b = (v - cv) / sv;
-    z += amount * std::exp(-(a * a + b * b));
-  };
-  bump(0.5, 0.56, 0.045, 0.11, 0.030);   // nose
-  bump(0.5, 0.63, 0.06, 0.025, 0.010);   // its tip and nostrils
-  bump(0.31, 0.355, 0.12, 0.03, 0.018);  // brow ridges
-  bump(0.69, 0.355, 0.12, 0.03, 0.018);
-  bump(0.34, 0.425, 0.075, 0.045, -0.030);  // eye sockets
-  bump(0.66, 0.425, 0.075, 0.045, -0.030);
-  bump(0.34, 0.43, 0.035, 0.02, 0.012);  // eyeballs in them
-  bump(0.66, 0.43, 0.035, 0.02, 0.012);
-  bump(0.24, 0.55, 0.08, 0.06, 0.010);  // cheekbones
-  bump(0.76, 0.55, 0.08, 0.06, 0.010);
-  bump(0.5, 0.735, 0.10, 0.016, 0.011);   // upper lip
-  bump(0.5, 0.785, 0.09, 0.02, 0.013);    // lower lip
-  bump(0.5, 0.758, 0.11, 0.006, -0.012);  // the mouth between them
-  bump(0.5, 0.9, 0.10, 0.06, 0.012);      // chin
-  p[0] = x, p[1] = y, p[2] = z;
-}
-
-}  // namespace
-
-FaceMesh make_face(const FaceDesc& d) {
-  assert(d.columns >= 2 && d.rows >= 2);
-  FaceMesh f;
-  for (uint32_t r = 0; r < d.rows; ++r)
-    for (uint32_t c = 0; c < d.columns; ++c) {
-      const double u = double(c) / (d.columns - 1), v = double(r) / (d.rows - 1);
-      double p[3], pu[3], pv[3];
-      face_point(d, u, v, p);
-      const double h = 1e-4;
-      face_point(d, u + h, v, pu);
-      face_point(d, u, v + h, pv);
-      // d/du points right, d/dv points down: right x down = into the surface, so flip.
-      const double a[3] = {pu[0] - p[0], pu[1] - p[1], pu[2] - p[2]},
-                   b[3] = {pv[0] - p[0], pv[1] - p[1], pv[2] - p[2]};
-      double n[3] = {-(a[1] * b[2] - a[2] * b[1]), -(a[2] * b[0] - a[0] * b[2]),
-                     -(a[0] * b[1] - a[1] * b[0])};
-      const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      for (int k = 0; k < 3; ++k) f.positions.push_back(float(p[k])), f.normals.push_back(float(n[k] / l));
-      f.uvs.push_back(float(u));
-      f.uvs.push_back(float(v));
-    }
-  for (uint32_t r = 0; r + 1 < d.rows; ++r)
-    for (uint32_t c = 0; c + 1 < d.columns; ++c) {
-      const uint32_t a = r * d.columns + c, b = a + 1, e = a + d.columns, g = e + 1;
-      // Seen from +Z with +Y up: row r is above row r + 1, column c left of c + 1.
-      f.indices.insert(f.indices.end(), {a, e, b, b, e, g});
-    }
-  return f;
-}
-
 std::vector<float> tube_normals(const TubeMesh& tube) {
   std::vector<float> n(tube.positions.size());
   for (size_t i = 0; i < tube.vertex_count(); ++i) {

@@ -18,7 +18,7 @@ struct Spirv {
   size_t size;
 };
 extern const Spirv kShaders[];
-extern const size_t kShaderCount;
+extern const size_t kShaders_count;
 }  // namespace built
 
 namespace {
@@ -223,7 +223,7 @@ Context::~Context() {
 
 Shaders Shaders::built_in() {
   Shaders s;
-  for (size_t i = 0; i < built::kShaderCount; ++i) {
+  for (size_t i = 0; i < built::kShaders_count; ++i) {
     const built::Spirv& b = built::kShaders[i];
     s.names.emplace_back(b.name);
     std::vector<uint32_t> words(b.size / 4);

@@ -56,38 +56,10 @@ TEST(Procedural, BendCompressesTheInnerElbowAndStretchesTheOuter) {
   EXPECT_NEAR(r.vertex[tube.vertex(38, 14)], 0.0f, 1e-5);
 }
 
-TEST(Procedural, FaceIsAGridFacingTheViewerWithUnitNormals) {
-  const FaceMesh f = make_face({.columns = 20, .rows = 30});
-  EXPECT_EQ(f.vertex_count(), 600u);
-  EXPECT_EQ(f.indices.size(), 3u * 2u * 19u * 29u);
-  size_t facing = 0;
-  for (size_t v = 0; v < f.vertex_count(); ++v) {
-    const float* n = &f.normals[3 * v];
-    EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0f, 1e-5f);
-    facing += n[2] > 0;
-  }
-  EXPECT_GT(facing, f.vertex_count() * 9 / 10);
-  // Triangles wind counter-clockwise seen from +Z: their geometric normals agree with the vertex ones.
-  for (size_t t = 0; t < f.indices.size() / 3; ++t) {
-    const float* a = &f.positions[3 * f.indices[3 * t]];
-    const float* b = &f.positions[3 * f.indices[3 * t + 1]];
-    const float* c = &f.positions[3 * f.indices[3 * t + 2]];
-    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
-                e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                        e1[0] * e2[1] - e1[1] * e2[0]};
-    const float* n = &f.normals[3 * f.indices[3 * t]];
-    ASSERT_GT(g[0] * n[0] + g[1] * n[1] + g[2] * n[2], 0.0f) << "triangle " << t;
-  }
-  // UV: v = 0 at the top (largest y).
-  EXPECT_GT(f.positions[1], f.positions[3 * (f.vertex_count() - 1) + 1]);
-}
-
-TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
+TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministic) {
   for (MapPattern p : {MapPattern::sleeve_base, MapPattern::sleeve_stretch, MapPattern::sleeve_compress,
-                       MapPattern::sleeve_compress_u, MapPattern::face_base, MapPattern::face_stretch,
-                       MapPattern::face_compress, MapPattern::face_squint}) {
-    // 256 texels: the finest patterns (96 weave cycles, 90 pore cells across) need more than 64.
+                       MapPattern::sleeve_compress_u}) {
+    // 256 texels: the finest pattern (96 weave cycles across) needs more than 64.
     std::vector<uint8_t> a(256 * 256 * 3), b(256 * 256 * 3);
     procedural_normal_map(a.data(), 256, p);
     procedural_normal_map(b.data(), 256, p);
@@ -101,41 +73,6 @@ TEST(ProceduralMaps, NormalMapsAreUnitAndDeterministicAndMasksAreInRange) {
     }
     EXPECT_GT(tilted, 64u) << "the map has relief: pattern " << int(p);
   }
-  std::vector<uint8_t> m(128 * 128 * 4), second(128 * 128 * 4);
-  face_region_masks(m.data(), 128, second.data());
-  size_t nose = 0;
-  for (size_t i = 0; i < second.size(); i += 4) {
-    nose += second[i] == 255;
-    ASSERT_EQ(second[i + 1] + second[i + 2] + second[i + 3], 0);
-  }
-  EXPECT_GT(nose, 20u) << "the nose has a solid core";
-  size_t full[4] = {};
-  for (size_t i = 0; i < m.size(); ++i) full[i % 4] += m[i] == 255;
-  for (int c = 0; c < 4; ++c) EXPECT_GT(full[c], 20u) << "region " << c << " has a solid core";
-  // brow_left and brow_right never overlap
-  for (size_t i = 0; i < m.size(); i += 4) ASSERT_TRUE(m[i] == 0 || m[i + 1] == 0);
-}
-
-// The face's layers: deterministic, the compress colour redder (r - g larger) and its occlusion
-// darker than the base's somewhere between the brows, and equal to them far from the bunched areas
-// (the cheek at u = 0.15, v = 0.7).
-TEST(ProceduralMaps, FaceLayersFlushAndDarkenOnlyWhereTheSkinBunches) {
-  const uint32_t n = 128;
-  std::vector<uint8_t> color(n * n * 3), flushed(n * n * 3), again(n * n * 3), occlusion(n * n), folds(n * n);
-  procedural_face_layer(color.data(), n, FaceLayer::color);
-  procedural_face_layer(flushed.data(), n, FaceLayer::compress_color);
-  procedural_face_layer(again.data(), n, FaceLayer::compress_color);
-  procedural_face_layer(occlusion.data(), n, FaceLayer::occlusion);
-  procedural_face_layer(folds.data(), n, FaceLayer::compress_occlusion);
-  EXPECT_EQ(flushed, again);
-  const size_t between = size_t(0.37 * n) * n + n / 2, cheek = size_t(0.7 * n) * n + size_t(0.15 * n);
-  EXPECT_GT(int(flushed[3 * between]) - int(flushed[3 * between + 1]),
-            int(color[3 * between]) - int(color[3 * between + 1]) + 40);
-  for (int c = 0; c < 3; ++c) EXPECT_EQ(flushed[3 * cheek + size_t(c)], color[3 * cheek + size_t(c)]);
-  EXPECT_EQ(folds[cheek], occlusion[cheek]);
-  size_t darker = 0;
-  for (size_t i = 0; i < folds.size(); ++i) darker += folds[i] + 40 < occlusion[i];
-  EXPECT_GT(darker, 50u);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "../../tools/demo_scenes.h"
@@ -99,24 +100,44 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   EXPECT_FLOAT_EQ(a0[0 * 3 + 0], 1.0f);  // brow_left at surprise: stretch 1
   EXPECT_FLOAT_EQ(a0[1 * 3 + 0], 1.0f);  // brow_right
   EXPECT_FLOAT_EQ(a0[0 * 3 + 1], 0.0f);
+  a0 = io::slot_weights(c, pose, a.assets.face_smile);
+  EXPECT_FLOAT_EQ(a0[3 * 3 + 1], 1.0f);  // the cheeks at the smile: compress 1 (the nasolabial folds)
+  EXPECT_FLOAT_EQ(a0[4 * 3 + 2], 0.5f);  // the eyes (mask 1, r): half a squint
+  EXPECT_FLOAT_EQ(a0[2 * 3 + 1], 0.0f);
   a0 = io::slot_weights(c, pose, a.assets.face_lemon);
   EXPECT_FLOAT_EQ(a0[2 * 3 + 1], 1.0f);  // between the brows at lemon face: compress 1
-  EXPECT_FLOAT_EQ(a0[3 * 3 + 1], 1.0f);  // chin
-  EXPECT_FLOAT_EQ(a0[4 * 3 + 2], 1.0f);  // the nose (mask 1, r) squints
+  EXPECT_FLOAT_EQ(a0[4 * 3 + 2], 1.0f);  // the eyes squint
   EXPECT_FLOAT_EQ(a0[0 * 3 + 0], 0.0f);
   a0 = io::slot_weights(c, pose, 0.0f);
   for (float w : a0) EXPECT_EQ(w, 0.0f) << "neutral at 0 s";
-  // The colour layer flushes where the brows bunch: at the lemon face, between the brows (u = 0.5,
-  // v = 0.37) is redder than the base; at 0 s it is the base.
+  // The glTF's shape keys play the same expressions: at the smile the smile's is 1 and the squint's
+  // 0.5, at the lemon face the frown's and the squint's are 1.
+  ASSERT_EQ(c.scene.animations.size(), 1u);
+  EXPECT_EQ(c.scene.animations[0].name, "expressions");
+  const io::Mesh& mesh = c.scene.meshes.at(size_t(c.scene.nodes.at(size_t(c.node)).mesh));
+  ASSERT_EQ(mesh.target_names, (std::vector<std::string>{"brow_raise", "frown", "squint", "smile"}));
+  for (const auto& [time, want] : {std::pair{a.assets.face_smile, std::array{0.0f, 0.0f, 0.5f, 1.0f}},
+                                   std::pair{a.assets.face_lemon, std::array{0.0f, 1.0f, 1.0f, 0.3f}}}) {
+    io::Pose at;
+    io::evaluate_pose(c.scene, 0, time, at);
+    const std::vector<float>& morph = at.morph.at(size_t(c.node));
+    ASSERT_EQ(morph.size(), 4u);
+    for (size_t k = 0; k < 4; ++k)
+      EXPECT_NEAR(morph[k], want[k], 1e-4f) << mesh.target_names[k] << " at " << time;
+  }
+  // The colour layer flushes where the brows bunch: at the lemon face, between the brows is redder
+  // than the base; at 0 s it is the base. There (longitude 0, latitude 15 degrees on the head's sphere)
+  // make_face.py's UVs put u = 0.5 and v = 1 - 0.43 (1 - cos(pi (15 + 90) / 180)) = 0.459 (glTF's v,
+  // from the top).
   ASSERT_EQ(c.color_variants.size(), 3u);
   EXPECT_TRUE(c.color_variants[0].pixels.empty());
   const io::Image& color = c.base_color;
   const io::Image& flushed = c.color_variants[1];
-  const size_t at = (size_t(0.37f * float(color.height)) * color.width + color.width / 2) * 3;
+  const size_t at = (size_t(0.459f * float(color.height)) * color.width + color.width / 2) * 3;
   EXPECT_GT(int(flushed.pixels[at]) - int(flushed.pixels[at + 1]),
             int(color.pixels[at]) - int(color.pixels[at + 1]) + 40);
 
-  // The chin at s = +1, every other region 0, baked on the CPU: where the chin mask is 1 the result
+  // The cheeks at s = +1, every other region 0, baked on the CPU: where the cheeks' mask is 1 the result
   // is blend(base, compress map) (the wrinkle normal of influence 1 is the compress map itself);
   // where no mask reaches, the base passes through unchanged.
   ASSERT_GE(c.parts.at(0).base, 0);
@@ -125,7 +146,7 @@ TEST(DemoScenes, FaceRegionsFollowTheirWeights) {
   const io::Image& compress_map = c.maps.at(size_t(c.compress_map));
   ASSERT_EQ(base.width, compress_map.width);
   std::vector<float> map_weights(4 * 3, 0.0f);
-  map_weights[3 * 3 + 1] = 1.0f;  // region 3 (chin), map 1 (compress)
+  map_weights[3 * 3 + 1] = 1.0f;  // region 3 (cheeks), map 1 (compress)
   const ImageView maps[3] = {c.maps[0].view(), c.maps[1].view(), c.maps[2].view()};
   const ImageView mask_views[1] = {masks.view()};
   std::vector<uint8_t> out(size_t(base.width) * base.height * 3);

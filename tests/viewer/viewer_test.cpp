@@ -106,13 +106,13 @@ TEST_F(Viewer, KeysSavedFromTheViewerLandInTheRigWithABackup) {
     std::ifstream in(assets.face_rig);
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
-  const ViewRun r = view_run(assets.face_rig + " --time 2.5 --set chin.compress=0.75 --key --save");
+  const ViewRun r = view_run(assets.face_rig + " --time 2.5 --set cheeks.compress=0.75 --key --save");
   ASSERT_EQ(r.code, 0) << r.err;
   io::Rig rig;
   ASSERT_EQ(io::load_rig(assets.face_rig, rig).message, "");
   bool found = false;
   for (const io::Region& region : rig.regions) {
-    if (region.name != "chin") continue;
+    if (region.name != "cheeks") continue;
     found = true;
     ASSERT_EQ(rig.maps.at(1).name, "compress");
     EXPECT_FLOAT_EQ(io::evaluate(region.map_weights.at(1), 2.5f, {}), 0.75f);
@@ -132,11 +132,11 @@ TEST_F(Viewer, AnUnknownRegionIsACommandLineError) {
 
 TEST_F(Viewer, SetValuesAndScreenshotNamesAreCheckedWithTheirOwnWords) {
   // A maps rig's slider runs 0 .. 1; its map must be one of the rig's; a screenshot's format is its name's.
-  const ViewRun negative = view_run(assets.face_rig + " --set chin.compress=-0.5");
+  const ViewRun negative = view_run(assets.face_rig + " --set cheeks.compress=-0.5");
   EXPECT_EQ(negative.code, 2);
   EXPECT_NE(negative.err.find("a map slider (REGION.MAP) takes VALUE in [0, 1]"), std::string::npos)
       << negative.err;
-  const ViewRun nomap = view_run(assets.face_rig + " --set chin.nomap=1");
+  const ViewRun nomap = view_run(assets.face_rig + " --set cheeks.nomap=1");
   EXPECT_EQ(nomap.code, 2);
   EXPECT_NE(nomap.err.find("the rig has no map named 'nomap' (its maps: "), std::string::npos) << nomap.err;
   const ViewRun bmp = view_run(assets.face_rig + " --screenshot " + (dir.path / "x.bmp").string());

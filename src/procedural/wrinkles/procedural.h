@@ -42,25 +42,6 @@ void shuffle_tube(TubeMesh& tube, uint32_t seed);
 // and stretch the +Z side (the outer elbow).
 void bend_tube(float* out, const TubeMesh& tube, float degrees);
 
-// A head-like surface for the animated-wrinkles demo: the front of an ellipsoid (forehead at the top,
-// chin at the bottom) with a brow ridge, a nose and a chin bump, facing +Z, +Y up. UV: u from the
-// viewer's left (0) to right (1), v from the top (0, above the forehead) to the bottom (1, under the
-// chin), matching image rows top to bottom.
-struct FaceDesc {
-  uint32_t columns = 64, rows = 72;                    // vertices across and down (>= 2)
-  float width = 0.16f, height = 0.24f, depth = 0.12f;  // ellipsoid semi-axes (metres)
-};
-
-struct FaceMesh {
-  std::vector<float> positions;   // packed float3
-  std::vector<float> normals;     // packed float3, unit, outward (finite differences of the surface)
-  std::vector<float> uvs;         // packed float2
-  std::vector<uint32_t> indices;  // counter-clockwise seen from the front
-  size_t vertex_count() const { return positions.size() / 3; }
-};
-
-FaceMesh make_face(const FaceDesc& desc);
-
 // The tube's smooth outward normals (radial), packed float3 (for export and rendering).
 std::vector<float> tube_normals(const TubeMesh& tube);
 
