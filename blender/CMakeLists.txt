@@ -24,7 +24,7 @@ if(WRINKLES_BUILD_TESTS AND TARGET wrinkles_cli)
                      $<TARGET_FILE:wrinkles_cli> ${out})
     set_tests_properties(blender_addon PROPERTIES
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
-      TIMEOUT 600)
+      TIMEOUT 600 RESOURCE_LOCK wrinkles_python_module)
     # The demo's face is made by a script: it still runs, and writes what the demo embeds.
     add_test(NAME blender_make_face
              COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_make_face.cmake
@@ -43,5 +43,6 @@ if(WRINKLES_BUILD_TESTS AND WRINKLES_BLENDER AND WRINKLES_XVFB_RUN)
                    ${WRINKLES_XVFB_RUN} ${WRINKLES_BLENDER} ${CMAKE_CURRENT_SOURCE_DIR}/screenshot.py ${WRINKLES_BLENDER_ZIP}
                    ${CMAKE_CURRENT_BINARY_DIR}/screenshot-out ${Python_EXECUTABLE})
   set_tests_properties(blender_screenshot PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300
+    RESOURCE_LOCK wrinkles_python_module)
 endif()

@@ -38,7 +38,8 @@ if(WRINKLES_BUILD_TESTS AND TARGET wrinkles_cli)
     add_test(NAME python_tests
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(python_tests PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};WRINKLES_CLI=$<TARGET_FILE:wrinkles_cli>;WRINKLES_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};WRINKLES_CLI=$<TARGET_FILE:wrinkles_cli>;WRINKLES_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1"
+      RESOURCE_LOCK wrinkles_python_module)
   endif()
   # pip install --no-build-isolation . (pyproject.toml, setup.py), offline, in this build folder.
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import setuptools, wheel, pip" RESULT_VARIABLE wrinkles_no_pip OUTPUT_QUIET ERROR_QUIET)
@@ -48,6 +49,9 @@ if(WRINKLES_BUILD_TESTS AND TARGET wrinkles_cli)
     add_test(NAME python_pip_install
              COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install.cmake ${Python_EXECUTABLE}
                      ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-install ${PROJECT_VERSION})
-    set_tests_properties(python_pip_install PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600)
+    # It runs `cmake --build` on this build folder, which relinks the module if anything is out of date:
+    # no test that imports the module runs meanwhile.
+    set_tests_properties(python_pip_install PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600
+                         RESOURCE_LOCK wrinkles_python_module)
   endif()
 endif()

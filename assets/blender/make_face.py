@@ -138,7 +138,7 @@ def detail(p, n, key):
     elif key == "frown":  # vertical lines between the brows, the brows bunched, lines at the nose's root
         mask = smoothstep(7, 10, lat) * smoothstep(24, 19, lat)
         for lon_k in (-4.5, -1.8, 1.8, 4.5):
-            d -= 0.0018 * mask * gauss(lon - lon_k * (1 + 0.02 * (lat - 15)), 0.55) * smoothstep(9, 4, alon)
+            d -= 0.0012 * mask * gauss(lon - lon_k * (1 + 0.02 * (lat - 15)), 0.8) * smoothstep(9, 4, alon)
         d += 0.0015 * bump(alon, lat, 9, 15, 4, 4)                        # the bunched brows
         d -= 0.0010 * smoothstep(6, 3, alon) * gauss(lat - 6.5, 0.6)      # across the nose's root
     elif key == "squint":  # crow's feet, lines under the eyes, the bridge of the nose scrunched
