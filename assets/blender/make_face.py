@@ -7,7 +7,7 @@
 #              neutral (0 s) -> surprise (1 s: brow_raise) -> smile (2 s: smile, half a squint) ->
 #              lemon face (3 s: frown, squint, a little of the smile's cheeks) -> neutral (4 s)
 #   face_base.png, face_stretch.png, face_compress.png, face_squint.png
-#              tangent-space normal maps baked with Cycles from a subdivided copy (about 400k triangles)
+#              tangent-space normal maps baked with Cycles from a subdivided copy (472k triangles)
 #              onto the low-resolution UVs: the neutral sculpt; the brow raise (forehead lines); the frown
 #              and the smile (lines between the brows, the nasolabial folds); the squint (crow's feet,
 #              lines under the eyes and across the bridge of the nose). Each expression is baked with the
