@@ -158,7 +158,7 @@ void streaming_floor(float* out, const float* positions, size_t n, wr::ThreadPoo
 
 // The bytes one frame of compute_weights streams, from the FrameLayout's sizes (docs/architecture.md,
 // "Per-frame cost"), stage by stage:
-//   faces   corner ids (16-bit in narrow blocks), rest area and its inverse
+//   faces   corner ids (16-bit in narrow blocks) and rest area (its inverse is divided, not read)
 //   gather  the ELL table (window offsets and bases in windowed blocks, else 16-bit faces), its
 //           weights and chunk offsets
 //   finish  the owned vertices' global ids and local groups, the shared groups' partial sums
@@ -174,7 +174,7 @@ FrameBytes frame_bytes(const wr::Topology& t) {
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     const wr::FrameLayout::Block& block = L.blocks[b];
     const double faces = block.face_end - block.face_begin;
-    bytes.faces += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 8;
+    bytes.faces += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 4;
     const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
     const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
     bytes.gather += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) +

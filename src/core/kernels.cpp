@@ -27,8 +27,11 @@ inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite)
   if (!in_fast_range(len2)) [[unlikely]] {
     if (!twice_area_slow(pa, pb, pc, len)) contributes = false, nonfinite = true;
   }
-  // (A - A') / A as (A - A') * (1 / A): a multiply, and still exactly 0 when A' == A.
-  const float s = std::max((rest - len) * in.inv_rest_twice_area[i], -1.0f);
+  // (A - A') / A as (A - A') * (1 / A): a multiply, and still exactly 0 when A' == A. 1 / A is
+  // divided here rather than read: the same float as the layout's inv_rest_twice_area, which
+  // build_topology and load_topology compute as 1.0f / rest.
+  const float inv_rest = contributes ? 1.0f / rest : 0.0f;
+  const float s = std::max((rest - len) * inv_rest, -1.0f);
   ok = contributes ? 1.0f : 0.0f;
   return contributes ? s : 0.0f;
 }
@@ -165,7 +168,8 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
     const __m256 rest = _mm256_loadu_ps(in.rest_twice_area + i);
     const __m256 len = _mm256_sqrt_ps(len2);
     // max(x, -1) with x first: where x == -1 both give -1; x is never NaN in lanes that are kept.
-    const __m256 inv_rest = _mm256_loadu_ps(in.inv_rest_twice_area + i);
+    // 1 / A divided here (as in one_face): a lane with A = 0 gets inf and is masked out below.
+    const __m256 inv_rest = _mm256_div_ps(one, rest);
     __m256 w = _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(rest, len), inv_rest), minus_one);
     const __m256 valid = _mm256_cmp_ps(rest, zero, _CMP_NEQ_OQ);
     w = _mm256_and_ps(w, valid);

@@ -27,8 +27,8 @@ struct FaceInput {
   const uint32_t* corner0;  // vertex of each face's corners (SoA)
   const uint32_t* corner1;
   const uint32_t* corner2;
-  const float* rest_twice_area;
-  const float* inv_rest_twice_area;
+  const float* rest_twice_area;  // its inverse is divided out here (the same float as the layout's
+                                 // inv_rest_twice_area: 4 bytes a face less to stream)
   size_t face_count;
   // A narrow block (FrameLayout::block_vertex_base): the same corners as 16-bit offsets from
   // narrow_base (SoA like corner0..2: face_count first offsets, then second, then third); the AVX2

@@ -77,15 +77,8 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
   // 1. Face weights.
   const size_t n = block.face_end - block.face_begin;
   const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
-  detail::FaceInput faces{fr.deformed,
-                          fr.stride,
-                          uint32_t(fr.topology->vertex_count() - 1),
-                          corners,
-                          corners + n,
-                          corners + 2 * n,
-                          L.rest_twice_area.data() + block.face_begin,
-                          L.inv_rest_twice_area.data() + block.face_begin,
-                          n};
+  detail::FaceInput faces{fr.deformed, fr.stride,       uint32_t(fr.topology->vertex_count() - 1),   corners,
+                          corners + n, corners + 2 * n, L.rest_twice_area.data() + block.face_begin, n};
   if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock) {
     faces.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
     faces.narrow_base = base;
