@@ -748,8 +748,9 @@ int demo(int argc, char** argv) {
   if (videos.empty()) std::printf("  (no MP4: install ffmpeg for videos)\n");
   std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n",
               o.out.c_str());
-  std::printf("                         e.g. %s render %s/assets/face.rig.json --time 3 --out lemon.png\n",
-              g_program, o.out.c_str());
+  std::printf(
+      "                         e.g. %s render %s/assets/face.rig.json --time 3 --yaw 0 --out lemon.png\n",
+      g_program, o.out.c_str());
   return 0;
 }
 
