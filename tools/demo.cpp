@@ -744,7 +744,8 @@ int demo(int argc, char** argv) {
   std::printf("  %s/contact-sheet.png   the techniques side by side\n", o.out.c_str());
   std::printf("  %s/sleeve/, %s/face/   %u and %u frames, %ux%u\n", o.out.c_str(), o.out.c_str(),
               sleeve_frames, face_frames, o.width, o.height);
-  for (const std::string& v : videos) std::printf("  %s\n", v.c_str());
+  for (const std::string& v : videos)  // staged under the run's folder, now in the target
+    std::printf("  %s/%s\n", o.out.c_str(), std::filesystem::path(v).filename().c_str());
   if (videos.empty()) std::printf("  (no MP4: install ffmpeg for videos)\n");
   std::printf("  %s/assets/             sleeve.rig.json, face.rig.json and their glTF and PNG files;\n",
               o.out.c_str());

@@ -38,19 +38,20 @@ namespace fs = std::filesystem;
 
 struct DemoRun {
   int code = -1;
-  std::string err;
+  std::string out, err;
 };
 
 // Runs the tool with `args`; `prepare` (a shell snippet) runs first in the same shell (ulimit...).
 DemoRun run_demo(const std::string& args, const fs::path& folder, const std::string& prepare = "") {
-  const std::string err = (folder / "stderr.txt").string();
+  const std::string out = (folder / "stdout.txt").string(), err = (folder / "stderr.txt").string();
   const std::string command =
-      prepare + " exec " + std::string(WRINKLES_CLI) + " demo " + args + " >/dev/null 2>" + err;
+      prepare + " exec " + std::string(WRINKLES_CLI) + " demo " + args + " >" + out + " 2>" + err;
   DemoRun r;
   const int status = std::system(("bash -c '" + command + "'").c_str());
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  std::ifstream e(err);
+  std::ifstream e(err), o(out);
   r.err.assign(std::istreambuf_iterator<char>(e), {});
+  r.out.assign(std::istreambuf_iterator<char>(o), {});
   return r;
 }
 
@@ -118,7 +119,10 @@ TEST(DemoCli, WritesEverythingItPromises) {
   if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0) {
     EXPECT_GT(fs::file_size(out / "sleeve.mp4"), 0u);
     EXPECT_GT(fs::file_size(out / "face.mp4"), 0u);
+    // The summary names the videos where they are, not where the run staged them.
+    EXPECT_NE(r.out.find("  " + (out / "sleeve.mp4").string() + "\n"), std::string::npos) << r.out;
   }
+  EXPECT_EQ(r.out.find(".wrinkles-tmp-"), std::string::npos) << r.out;
   for (const auto& e : fs::recursive_directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   // The exported scenes render again with `wrinkles render`.
