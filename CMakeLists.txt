@@ -294,9 +294,9 @@ if(WRINKLES_HAVE_VULKAN)
   set(WRINKLES_VK_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/vk_spirv.cpp)
   add_custom_command(OUTPUT ${WRINKLES_VK_EMBEDDED}
     COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_VK_EMBEDDED}" "-DFILES=${WRINKLES_COMPUTE_SPIRV}"
-            -DNAMESPACE=wr::vk::built -DTYPE=Spirv -DARRAY=kShaders "-DSUFFIX=\\.spv"
+            -DNAMESPACE=wr::vk::built -DARRAY=kShaders "-DSUFFIX=\\.spv"
             "-DWHAT=the pipeline's compute shaders" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
-    DEPENDS ${WRINKLES_COMPUTE_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${WRINKLES_COMPUTE_SPIRV} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake ${CMAKE_CURRENT_SOURCE_DIR}/src/embedded_files.h
     COMMENT "Embedding the compute pipeline's SPIR-V" VERBATIM)
   add_library(wrinkles_vk src/vk/compute.cpp ${WRINKLES_VK_EMBEDDED})
   add_library(wrinkles::vk ALIAS wrinkles_vk)
@@ -351,9 +351,9 @@ if(WRINKLES_HAVE_TOOLS)
   set(WRINKLES_FACE_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/demo_face.cpp)
   add_custom_command(OUTPUT ${WRINKLES_FACE_EMBEDDED}
     COMMAND ${CMAKE_COMMAND} "-DOUT=${WRINKLES_FACE_EMBEDDED}" "-DFILES=${WRINKLES_FACE_FILES}"
-            -DNAMESPACE=wr::tools::built -DTYPE=DemoFile -DARRAY=kDemoFace
+            -DNAMESPACE=wr::tools::built -DARRAY=kDemoFace
             "-DWHAT=assets/blender/face (the demo's face)" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
-    DEPENDS ${WRINKLES_FACE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${WRINKLES_FACE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake ${CMAKE_CURRENT_SOURCE_DIR}/src/embedded_files.h
     COMMENT "Embedding the demo's face" VERBATIM)
   # The demo's scenes as files (the tool's `demo` and the tests write them).
   add_library(wrinkles_demo_scenes STATIC tools/demo_scenes.cpp ${WRINKLES_FACE_EMBEDDED})

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "../src/embedded_files.h"
 #include "wrinkles/io/atomic_file.h"
 #include "wrinkles/io/gltf_write.h"
 #include "wrinkles/io/png.h"
@@ -21,13 +22,18 @@ std::string write_map(const std::string& path, uint32_t size, MapPattern pattern
   return "";
 }
 
-std::string write_text(const std::string& path, const std::string& text, std::vector<std::string>& written) {
+std::string write_bytes(const std::string& path, const void* bytes, size_t size,
+                        std::vector<std::string>& written) {
   io::AtomicFile out(path);
   if (!out.ok()) return out.error().message;
-  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size()) return path + ": write failed";
+  if (std::fwrite(bytes, 1, size, out.file()) != size) return path + ": write failed";
   if (Status e = out.commit(); !e) return e.message;
   written.push_back(path);
   return "";
+}
+
+std::string write_text(const std::string& path, const std::string& text, std::vector<std::string>& written) {
+  return write_bytes(path, text.data(), text.size(), written);
 }
 
 // NAME.glb and its three maps NAME_base.png, NAME_stretch.png, NAME_compress.png.
@@ -114,12 +120,7 @@ std::string write_sleeve(const std::string& dir, DemoAssets& a, std::vector<std:
 }  // namespace
 
 namespace built {
-struct DemoFile {
-  const char* name;
-  const unsigned char* bytes;
-  size_t size;
-};
-extern const DemoFile kDemoFace[];
+extern const detail::EmbeddedFile kDemoFace[];
 extern const size_t kDemoFace_count;
 }  // namespace built
 
@@ -129,13 +130,8 @@ namespace {
 // and written out as it is.
 std::string write_face(const std::string& dir, DemoAssets& a, std::vector<std::string>& written) {
   for (size_t i = 0; i < built::kDemoFace_count; ++i) {
-    const built::DemoFile& f = built::kDemoFace[i];
-    const std::string path = dir + "/" + f.name;
-    io::AtomicFile out(path);
-    if (!out.ok()) return out.error().message;
-    if (std::fwrite(f.bytes, 1, f.size, out.file()) != f.size) return path + ": write failed";
-    if (Status e = out.commit(); !e) return e.message;
-    written.push_back(path);
+    const detail::EmbeddedFile& f = built::kDemoFace[i];
+    if (std::string e = write_bytes(dir + "/" + f.name, f.bytes, f.size, written); !e.empty()) return e;
   }
   a.face_duration = 4.0f;
   a.face_surprise = 1.0f;

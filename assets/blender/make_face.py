@@ -19,6 +19,7 @@
 #   face_regions.png (r brow_left, g brow_right, b between_brows, a cheeks) and face_regions_1.png
 #              (r eyes): the region masks, painted as vertex colours and baked to the UVs
 # The files are committed (the demo embeds them), so neither the build nor the tests need Blender.
+import functools
 import math
 import os
 import struct
@@ -97,20 +98,16 @@ def head_point(d):
     return p
 
 
-_eyes = []
-
-
+@functools.cache
 def eye_centres():
-    if _eyes:
-        return _eyes
     """The eyeballs' centres: in the sockets, their fronts just proud of the skin."""
-    out = _eyes
+    out = []
     for side in (1, -1):
         lon, lat = 20 * side, 4.5
         d = Vector((math.sin(lon * DEG) * math.cos(lat * DEG), -math.cos(lon * DEG) * math.cos(lat * DEG),
                     math.sin(lat * DEG)))
         out.append(head_point(d) + Vector((0, 0.0065, 0)))  # 6 mm of the eye in front of the skin
-    return out
+    return tuple(out)
 
 
 EYE_RADIUS = 0.0125
@@ -422,7 +419,9 @@ def pixels(image):
 
 def write_png(path, values):
     """values (rows, columns, channels: 1, 3 or 4) in 0..1 as an 8-bit PNG, written to a temporary file
-    and renamed."""
+    and renamed. Written here rather than by Image.save_render, which passes the pixels through the
+    scene's view transform and writes the scene's channel count: the baked values go out as they are,
+    grey for occlusion, RGBA for the masks."""
     h, w, channels = values.shape
     kind = {1: 0, 3: 2, 4: 6}[channels]
     codes = numpy.clip(numpy.round(values * 255.0), 0, 255).astype(numpy.uint8)

@@ -6,18 +6,14 @@
 #include <iterator>
 
 #include "wrinkles/gl/gpu_types.h"  // VertexIn, DeformedVertex, MeshParams: the std430 / std140 records
+#include "../embedded_files.h"
 #include "wrinkles/gpu_data.h"
 
 namespace wr::vk {
 
 // The shaders compiled at build time (generated/vk_spirv.cpp).
 namespace built {
-struct Spirv {
-  const char* name;
-  const unsigned char* bytes;
-  size_t size;
-};
-extern const Spirv kShaders[];
+extern const detail::EmbeddedFile kShaders[];
 extern const size_t kShaders_count;
 }  // namespace built
 
@@ -224,7 +220,7 @@ Context::~Context() {
 Shaders Shaders::built_in() {
   Shaders s;
   for (size_t i = 0; i < built::kShaders_count; ++i) {
-    const built::Spirv& b = built::kShaders[i];
+    const detail::EmbeddedFile& b = built::kShaders[i];
     s.names.emplace_back(b.name);
     std::vector<uint32_t> words(b.size / 4);
     std::memcpy(words.data(), b.bytes, words.size() * 4);
