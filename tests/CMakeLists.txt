@@ -20,6 +20,7 @@ add_executable(wrinkles_core_tests
   core/weights_test.cpp
   core/strain_test.cpp
   core/kernels_test.cpp
+  core/compact_test.cpp
   core/tasks_test.cpp
   core/contract_test.cpp
   core/gpu_data_test.cpp
@@ -66,6 +67,7 @@ add_executable(wrinkles_io_tests
   io/instance_test.cpp
   io/transform_test.cpp
   io/precision_test.cpp
+  io/compact_test.cpp
   io/rig_test.cpp
   io/capture_test.cpp
 )

@@ -24,11 +24,20 @@
 
 namespace wr {
 
+// How much of the topology a frame reads (docs/definition.md, "Compact precision"):
+//   exact:   the definition in float, as above (the default);
+//   compact: the corner weights as 16-bit fractions q / 65535 and each face's 1 / A_f as a 16-bit code
+//            with a power-of-two scale shared by 8 faces, and s_f = max(1 - A'_f (1 / A_f), -1): about
+//            a third fewer bytes a triangle, within a documented bound of exact (measured on every test
+//            file); bit-identical for any thread count, and the same bits on the GPU's compute path.
+enum class Precision { exact, compact };
+
 struct WeightParams {
   float gain_stretch = 1.0f;    // multiplies s_p where s_p < 0
   float gain_compress = 1.0f;   // multiplies s_p where s_p > 0
   const float* bias = nullptr;  // optional per-vertex rest-pose bias in [-1, 1] (nullptr = 0)
   size_t bias_stride = 0;       // bytes between bias values, 0 = packed floats; a multiple of 4
+  Precision precision = Precision::exact;
 };
 
 struct FrameStats {
@@ -69,6 +78,7 @@ struct WeightFrame {
   unsigned char* nonfinite_per_block = nullptr;
   bool simd = false;
   bool simd_bias = false;  // the same for the bias
+  bool compact = false;    // Precision::compact
 };
 }  // namespace detail
 

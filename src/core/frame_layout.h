@@ -3,6 +3,7 @@
 // the GPU data contract (wrinkles/gpu_data.h).
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -26,6 +27,15 @@ namespace wr {
 //      shared group's slots in block order.
 // No two threads ever write the same memory and every sum runs in a fixed order, so any thread count
 // gives the same bits.
+// The compact precision's decodings (the CPU's kernels and the GPU data give the same floats). A
+// 16-bit inverse code is k << 12 | m: k = 0 means the face contributes nothing; otherwise the float
+// 2^(E - 15 + k - 127) (1 + m / 4096), built from its bits, where E is the batch's biased exponent.
+inline float compact_weight(uint16_t q) { return float(q) * (1.0f / 65535.0f); }
+inline float compact_inverse_value(uint16_t code, uint8_t batch_exponent) {
+  const uint32_t k = code >> 12, m = code & 0xfffu;
+  return k == 0 ? 0.0f : std::bit_cast<float>((uint32_t(batch_exponent) - 15u + k) << 23 | m << 11);
+}
+
 struct FrameLayout {
   struct Block {
     uint32_t face_begin, face_end;          // a contiguous range of faces
@@ -63,6 +73,19 @@ struct FrameLayout {
   static constexpr uint32_t kWideBlock = ~0u;
   std::vector<uint32_t> block_vertex_base;
   std::vector<uint16_t> corner_offset;
+  // Also derived: the compact precision's tables (WeightParams::precision, docs/definition.md,
+  // "Compact precision"). ell_weight16[e] = round(ell_weight[e] * 65535), read as q * (1 / 65535.0f).
+  // Per face, its inverse rest twice-area 1 / A rounded to 13 significant bits, as a 16-bit code
+  // (compact_inverse_value): 4 bits of exponent below its batch's and 12 of mantissa. A block's
+  // faces go in batches of 8 (batch k of block b is faces face_begin + 8k .. + 8, its index
+  // compact_batch_begin[b] + k); compact_exponent[batch] is the float exponent (biased) of the batch's
+  // largest inverse. A face whose inverse is 2^15 or more times below its batch's largest (a face
+  // 2^15 times larger than a neighbour in the kernel's order) gets code 0: it contributes nothing.
+  static constexpr uint32_t kCompactBatch = 8;
+  std::vector<uint16_t> ell_weight16;
+  std::vector<uint16_t> compact_inverse;
+  std::vector<uint8_t> compact_exponent;
+  std::vector<uint32_t> compact_batch_begin;
   std::vector<uint32_t> shared_slot_offsets;    // per shared group: [o[k], o[k+1]) into shared_slots
   std::vector<uint32_t> shared_slots;           // slot of each (shared group, block), in block order
   std::vector<uint32_t> shared_vertex_offsets;  // per shared group: [o[k], o[k+1]) into shared_vertices

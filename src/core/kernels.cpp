@@ -22,6 +22,17 @@ inline float one_face(const FaceInput& in, size_t i, float& ok, bool& nonfinite)
   const float* pc = reinterpret_cast<const float*>(in.positions + size_t(in.corner2[i]) * in.stride);
   const float len2 = twice_area_squared(pa, pb, pc);
   float len = std::sqrt(len2);
+  if (in.compact_inverse) {
+    // Precision::compact: 1 / A decoded (an exact product), s = max(1 - A' (1 / A), -1).
+    const float inv_rest =
+        compact_inverse_value(in.compact_inverse[i], in.compact_exponent[i / FrameLayout::kCompactBatch]);
+    bool contributes = inv_rest != 0.0f;
+    if (!in_fast_range(len2)) [[unlikely]] {
+      if (!twice_area_slow(pa, pb, pc, len)) contributes = false, nonfinite = true;
+    }
+    ok = contributes ? 1.0f : 0.0f;
+    return contributes ? std::max(1.0f - len * inv_rest, -1.0f) : 0.0f;
+  }
   const float rest = in.rest_twice_area[i];
   bool contributes = rest != 0.0f;
   if (!in_fast_range(len2)) [[unlikely]] {
@@ -63,8 +74,9 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
     float acc[8] = {}, wsum[8] = {};
     for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
       for (int l = 0; l < 8; ++l) {
-        acc[l] += in.weight[e + l] * s[in.face[e + l]];
-        if (den) wsum[l] += in.weight[e + l] * contributes[in.face[e + l]];
+        const float w = in.weight16 ? compact_weight(in.weight16[e + l]) : in.weight[e + l];
+        acc[l] += w * s[in.face[e + l]];
+        if (den) wsum[l] += w * contributes[in.face[e + l]];
       }
     for (int l = 0; l < 8; ++l) {
       sum[8 * c + l] = acc[l];
@@ -117,7 +129,7 @@ __attribute__((target("avx2"))) inline __m256i load_ids8(const uint16_t* id) {
   return _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(id)));
 }
 
-template <size_t kStride, class Id>
+template <size_t kStride, class Id, bool kCompact>
 __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float* s, float* contributes,
                                                                            const FaceInput& in) {
   FaceCounts counts;
@@ -165,13 +177,30 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
     const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(e1x, e2y), _mm256_mul_ps(e1y, e2x));
     const __m256 len2 =
         _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(cx, cx), _mm256_mul_ps(cy, cy)), _mm256_mul_ps(cz, cz));
-    const __m256 rest = _mm256_loadu_ps(in.rest_twice_area + i);
     const __m256 len = _mm256_sqrt_ps(len2);
-    // max(x, -1) with x first: where x == -1 both give -1; x is never NaN in lanes that are kept.
-    // 1 / A divided here (as in one_face): a lane with A = 0 gets inf and is masked out below.
-    const __m256 inv_rest = _mm256_div_ps(one, rest);
-    __m256 w = _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(rest, len), inv_rest), minus_one);
-    const __m256 valid = _mm256_cmp_ps(rest, zero, _CMP_NEQ_OQ);
+    __m256 w, valid;
+    if constexpr (kCompact) {
+      // 1 / A from its code's bits (compact_inverse_value), s = max(1 - A' (1 / A), -1); a code
+      // with k = 0 contributes nothing.
+      const __m256i code =
+          _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.compact_inverse + i)));
+      const __m256i k = _mm256_srli_epi32(code, 12);
+      const __m256i exponent = _mm256_add_epi32(
+          k, _mm256_set1_epi32(int(in.compact_exponent[i / FrameLayout::kCompactBatch]) - 15));
+      const __m256 inv_rest = _mm256_castsi256_ps(
+          _mm256_or_si256(_mm256_slli_epi32(exponent, 23),
+                          _mm256_slli_epi32(_mm256_and_si256(code, _mm256_set1_epi32(0xfff)), 11)));
+      w = _mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(len, inv_rest)), minus_one);
+      valid = _mm256_castsi256_ps(
+          _mm256_xor_si256(_mm256_cmpeq_epi32(k, _mm256_setzero_si256()), _mm256_set1_epi32(-1)));
+    } else {
+      const __m256 rest = _mm256_loadu_ps(in.rest_twice_area + i);
+      // max(x, -1) with x first: where x == -1 both give -1; x is never NaN in lanes that are kept.
+      // 1 / A divided here (as in one_face): a lane with A = 0 gets inf and is masked out below.
+      const __m256 inv_rest = _mm256_div_ps(one, rest);
+      w = _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(rest, len), inv_rest), minus_one);
+      valid = _mm256_cmp_ps(rest, zero, _CMP_NEQ_OQ);
+    }
     w = _mm256_and_ps(w, valid);
     _mm256_storeu_ps(s + i, w);
     if (contributes) _mm256_storeu_ps(contributes + i, _mm256_and_ps(one, valid));
@@ -195,13 +224,21 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
 
 }  // namespace
 
-FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
+namespace {
+template <bool kCompact>
+FaceCounts face_weights_avx2_precision(float* s, float* contributes, const FaceInput& in) {
   constexpr size_t kPacked = 3 * sizeof(float);
   if (in.narrow)
-    return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint16_t>(s, contributes, in)
-                                : face_weights_avx2_stride<0, uint16_t>(s, contributes, in);
-  return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint32_t>(s, contributes, in)
-                              : face_weights_avx2_stride<0, uint32_t>(s, contributes, in);
+    return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint16_t, kCompact>(s, contributes, in)
+                                : face_weights_avx2_stride<0, uint16_t, kCompact>(s, contributes, in);
+  return in.stride == kPacked ? face_weights_avx2_stride<kPacked, uint32_t, kCompact>(s, contributes, in)
+                              : face_weights_avx2_stride<0, uint32_t, kCompact>(s, contributes, in);
+}
+}  // namespace
+
+FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) {
+  return in.compact_inverse ? face_weights_avx2_precision<true>(s, contributes, in)
+                            : face_weights_avx2_precision<false>(s, contributes, in);
 }
 
 // A windowed row: lane l reads s[base + offset_l], offset < 16, from two 8-float loads: a permute of
@@ -214,8 +251,21 @@ __attribute__((target("avx2"))) inline __m256 window_row(const float* s, uint32_
   return _mm256_blendv_ps(lo, hi, _mm256_castsi256_ps(_mm256_slli_epi32(i, 28)));
 }
 
-__attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const float* s,
-                                                 const float* contributes, const GatherInput& in) {
+namespace {
+// 8 corner weights: floats, or (compact) 16-bit fractions decoded as q * (1 / 65535.0f).
+template <bool kCompact>
+__attribute__((target("avx2"))) inline __m256 load_weights8(const GatherInput& in, uint32_t e) {
+  if constexpr (kCompact)
+    return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(
+                             _mm_loadu_si128(reinterpret_cast<const __m128i*>(in.weight16 + e)))),
+                         _mm256_set1_ps(1.0f / 65535.0f));
+  else
+    return _mm256_loadu_ps(in.weight + e);
+}
+
+template <bool kCompact>
+__attribute__((target("avx2"))) void gather_avx2_precision(float* sum, float* den, const float* s,
+                                                           const float* contributes, const GatherInput& in) {
   if (in.window_base && !den) {
     for (size_t c = 0; c < in.chunk_count; ++c) {
       __m256 acc = _mm256_setzero_ps();
@@ -228,7 +278,7 @@ __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const f
                       s,
                       _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e))),
                       4);
-        acc = _mm256_add_ps(acc, _mm256_mul_ps(_mm256_loadu_ps(in.weight + e), v));
+        acc = _mm256_add_ps(acc, _mm256_mul_ps(load_weights8<kCompact>(in, e), v));
       }
       _mm256_storeu_ps(sum + 8 * c, acc);
     }
@@ -238,13 +288,21 @@ __attribute__((target("avx2"))) void gather_avx2(float* sum, float* den, const f
     __m256 acc = _mm256_setzero_ps(), wsum = _mm256_setzero_ps();
     for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
       const __m256i f = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e)));
-      const __m256 w = _mm256_loadu_ps(in.weight + e);
+      const __m256 w = load_weights8<kCompact>(in, e);
       acc = _mm256_add_ps(acc, _mm256_mul_ps(w, _mm256_i32gather_ps(s, f, 4)));
       if (den) wsum = _mm256_add_ps(wsum, _mm256_mul_ps(w, _mm256_i32gather_ps(contributes, f, 4)));
     }
     _mm256_storeu_ps(sum + 8 * c, acc);
     if (den) _mm256_storeu_ps(den + 8 * c, wsum);
   }
+}
+}  // namespace
+
+void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in) {
+  if (in.weight16)
+    gather_avx2_precision<true>(sum, den, s, contributes, in);
+  else
+    gather_avx2_precision<false>(sum, den, s, contributes, in);
 }
 
 // finish_weight() lane by lane: max(x, -1) returns -1 for a NaN x and min(y, 1) keeps y < 1, the

@@ -36,6 +36,10 @@ struct FaceInput {
   // Null: not narrow.
   const uint16_t* narrow = nullptr;
   uint32_t narrow_base = 0;
+  // Precision::compact: face i's 1 / A is compact_inverse_value(compact_inverse[i], compact_exponent[i / 8])
+  // (FrameLayout), and s = max(1 - A' (1 / A), -1); rest_twice_area is then not read. Null: exact.
+  const uint16_t* compact_inverse = nullptr;
+  const uint8_t* compact_exponent = nullptr;
 };
 
 // s[i] = clamp((A - A') / A, -1, 1) for each face, or 0 where the face contributes nothing
@@ -58,6 +62,9 @@ struct GatherInput {
   // readable past the block's last face). The portable kernel and den ignore them (same values).
   const uint32_t* window_base = nullptr;
   const uint8_t* window_offset = nullptr;
+  // Precision::compact: the weights as compact_weight(weight16[e]) (FrameLayout::ell_weight16);
+  // weight is then not read. Null: exact.
+  const uint16_t* weight16 = nullptr;
 };
 
 // sum[8c + l] = sum over k of weight[k][l] * s[face[k][l]] for chunk c; with den != nullptr also

@@ -13,6 +13,9 @@ namespace wr::detail {
 // corner_offset) from corner_vertex. build_topology and load_topology call it; it trusts a
 // validated layout.
 void derive_fast_paths(FrameLayout& layout);
+// The compact precision's tables (ell_weight16, compact_inverse, compact_scale, compact_batch_begin)
+// from the exact ones; derive_fast_paths calls it.
+void derive_compact(FrameLayout& layout);
 
 // CRC-32C of the bytes (the cooked topology's checksum; topology_io.cpp): by SSE 4.2's crc32
 // instruction where the kernels' SIMD is on and the CPU has it, else by table (the same value).

@@ -541,6 +541,63 @@ void derive_fast_paths(FrameLayout& L) {
     L.block_vertex_base[b] = *lo;
     for (size_t k = first; k < end; ++k) L.corner_offset[k] = uint16_t(L.corner_vertex[k] - *lo);
   }
+  derive_compact(L);
+}
+
+// The compact precision's tables (FrameLayout): 16-bit corner weights, and each face's inverse rest
+// twice-area as a 16-bit code under its batch's exponent. In double, so every rounding is the one
+// the definition names (the weight's to the nearest 1/65535, the inverse's to 13 significant bits).
+void derive_compact(FrameLayout& L) {
+  L.ell_weight16.resize(L.ell_weight.size());
+  for (size_t e = 0; e < L.ell_weight.size(); ++e)
+    L.ell_weight16[e] = uint16_t(std::lround(std::clamp(double(L.ell_weight[e]), 0.0, 1.0) * 65535.0));
+  L.compact_inverse.assign(L.rest_twice_area.size(), 0);
+  L.compact_batch_begin.assign(L.blocks.size(), 0);
+  size_t batches = 0;
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    L.compact_batch_begin[b] = uint32_t(batches);
+    const size_t n = L.blocks[b].face_end - L.blocks[b].face_begin;
+    batches += (n + FrameLayout::kCompactBatch - 1) / FrameLayout::kCompactBatch;
+  }
+  L.compact_exponent.assign(batches, 127);
+  // inv rounded to 13 significant bits, as m 2^x with m in [4096, 8192) (m = 8192 carries into x).
+  auto round13 = [](float inv, int& x) {
+    int e = 0;
+    const double f = std::frexp(double(inv), &e);  // inv = f 2^e, f in [0.5, 1)
+    long m = std::lround(std::ldexp(f, 13));
+    x = e - 13;
+    if (m == 8192) m = 4096, ++x;
+    return m;
+  };
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    const FrameLayout::Block& block = L.blocks[b];
+    for (uint32_t f0 = block.face_begin; f0 < block.face_end; f0 += FrameLayout::kCompactBatch) {
+      const uint32_t f1 = std::min(block.face_end, f0 + FrameLayout::kCompactBatch);
+      int top = std::numeric_limits<int>::min();
+      for (uint32_t f = f0; f < f1; ++f)
+        if (const float inv = L.inv_rest_twice_area[f]; inv != 0.0f) {
+          int x = 0;
+          round13(inv, x);
+          top = std::max(top, x);
+        }
+      if (top == std::numeric_limits<int>::min()) continue;  // no face of the batch contributes
+      // The batch's biased exponent E: its largest rounded inverse is 2^(E - 127) (m / 4096). E - 15 + k
+      // must stay a normal float's exponent (inverses of areas beyond 2^+-100 saturate).
+      const int E = std::clamp(top + 12 + 127, 16, 254);
+      L.compact_exponent[L.compact_batch_begin[b] + (f0 - block.face_begin) / FrameLayout::kCompactBatch] =
+          uint8_t(E);
+      for (uint32_t f = f0; f < f1; ++f) {
+        const float inv = L.inv_rest_twice_area[f];
+        if (inv == 0.0f) continue;
+        int x = 0;
+        long m = round13(inv, x);
+        int k = 15 - (E - 127 - (x + 12));  // 15 at the batch's exponent, 1 at 14 binades below it
+        if (k < 1) continue;                // 2^15 or more below its batch's: contributes nothing (code 0)
+        if (k > 15) k = 15, m = 8191;       // only when E saturated
+        L.compact_inverse[f] = uint16_t(k << 12 | (m - 4096));
+      }
+    }
+  }
 }
 
 }  // namespace detail

@@ -83,6 +83,10 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
     faces.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
     faces.narrow_base = base;
   }
+  if (fr.compact) {
+    faces.compact_inverse = L.compact_inverse.data() + block.face_begin;
+    faces.compact_exponent = L.compact_exponent.data() + L.compact_batch_begin[b];
+  }
   float* s = t.face.data();
   float* contributes = kExact ? t.contributes.data() : nullptr;
   const detail::FaceCounts counts = fr.simd ? detail::face_weights_avx2(s, contributes, faces)
@@ -105,7 +109,8 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
                                    L.ell_weight.data(),
                                    chunk_end - block.chunk_begin,
                                    windowed ? L.ell_window_base.data() : nullptr,
-                                   windowed ? L.ell_window_offset.data() : nullptr};
+                                   windowed ? L.ell_window_offset.data() : nullptr,
+                                   fr.compact ? L.ell_weight16.data() : nullptr};
   float* sum = t.sum.data();
   float* den = kExact ? t.den.data() : nullptr;
   if (fr.simd)
@@ -200,6 +205,7 @@ WeightTasks begin_weights(std::span<float> vertex_weights, std::span<float> face
   fr.skipped_per_block = scratch.skipped_per_block_.data();
   fr.nonfinite_per_block = scratch.nonfinite_per_block_.data();
   fr.simd = detail::simd_kernels_active();
+  fr.compact = params.precision == Precision::compact;
   // The AVX2 gather of the bias takes 32-bit float indices: v * stride / 4 must stay below 2^31.
   fr.simd_bias = fr.simd && (topology.vertex_count() + 1) * (fr.bias_stride / sizeof(float)) < size_t(1)
                                                                                                    << 31;

@@ -37,16 +37,22 @@ TEST(Kernels, SimdEqualsPortableBitForBit) {
       if (with_nan) d[3 * 100 + 1] = std::numeric_limits<float>::quiet_NaN();
       std::vector<float> bias(2 * t.vertex_count());
       for (size_t i = 0; i < bias.size(); ++i) bias[i] = 0.013f * float(i % 29) - 0.2f;
-      for (size_t bias_stride : {size_t(0), size_t(8)}) {
-        const WeightParams params{
-            .gain_stretch = 0.7f, .gain_compress = 1.3f, .bias = bias.data(), .bias_stride = bias_stride};
+      for (const auto& [bias_stride, precision] :
+           {std::pair{size_t(0), Precision::exact}, std::pair{size_t(8), Precision::exact},
+            std::pair{size_t(0), Precision::compact}, std::pair{size_t(8), Precision::compact}}) {
+        const WeightParams params{.gain_stretch = 0.7f,
+                                  .gain_compress = 1.3f,
+                                  .bias = bias.data(),
+                                  .bias_stride = bias_stride,
+                                  .precision = precision};
         const auto simd = weigh(t, d, params, 2);
         const bool previous = detail::use_simd_kernels(false);
         const auto portable = weigh(t, d, params, 2);
         detail::use_simd_kernels(previous);
         ASSERT_EQ(0,
                   std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
-            << name << (with_nan ? " with NaN" : "") << " bias stride " << bias_stride;
+            << name << (with_nan ? " with NaN" : "") << " bias stride " << bias_stride
+            << (precision == Precision::compact ? " compact" : "");
         ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)));
         EXPECT_EQ(simd.stats.skipped_faces, portable.stats.skipped_faces);
       }
@@ -56,7 +62,7 @@ TEST(Kernels, SimdEqualsPortableBitForBit) {
 
 // The layout's derived fast paths (topology.h): a block whose vertices span fewer than 65536 ids
 // reads 16-bit corner offsets, a block whose gather rows fit 16-face windows reads them with
-// permutes. Both must give the portable kernel's bits, and so must the blocks that take neither
+// permutes. Both must give the portable kernel's bits (in both precisions), and so must the blocks that take neither
 // (a shuffled mesh: wide vertex ranges, scattered rows); a stride other than 12 bytes takes the
 // run-time-stride kernel. Checked on the generated sleeve, the same sleeve shuffled, and the sleeve
 // padded out so that some blocks straddle more than 65536 vertex ids.
@@ -97,15 +103,18 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
         for (size_t v = 0; v < t.vertex_count(); ++v)
           for (int k = 0; k < 3; ++k) d[4 * v + k] = deformed[3 * v + k];
       }
-      const auto simd = weigh(t, d, {}, 2, stride);
-      const bool previous = detail::use_simd_kernels(false);
-      const auto portable = weigh(t, d, {}, 1, stride);
-      detail::use_simd_kernels(previous);
-      ASSERT_EQ(0,
-                std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
-          << "stride " << stride;
-      ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)))
-          << "stride " << stride;
+      for (Precision precision : {Precision::exact, Precision::compact}) {
+        const WeightParams params{.precision = precision};
+        const auto simd = weigh(t, d, params, 2, stride);
+        const bool previous = detail::use_simd_kernels(false);
+        const auto portable = weigh(t, d, params, 1, stride);
+        detail::use_simd_kernels(previous);
+        ASSERT_EQ(0,
+                  std::memcmp(simd.vertex.data(), portable.vertex.data(), simd.vertex.size() * sizeof(float)))
+            << "stride " << stride << " precision " << int(precision);
+        ASSERT_EQ(0, std::memcmp(simd.face.data(), portable.face.data(), simd.face.size() * sizeof(float)))
+            << "stride " << stride << " precision " << int(precision);
+      }
     }
   }
   // Every kind of block was met (else this test would check less than it says).
