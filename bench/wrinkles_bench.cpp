@@ -14,6 +14,8 @@
 //   speedup_vs_plain  plain kernel time / optimised frame time (higher is better)
 //   speedup_vs_naive  naive frame time / optimised frame time  (higher is better)
 //   bit_identical     1 if the result equals the 1-thread result bit for bit
+// weights_compact*/... run Precision::compact on the same meshes and add, against the exact frame in the
+// same run: speedup_vs_exact, exact_max_diff, exact_bytes_per_triangle (and exact_ms).
 // Run: build/wrinkles_bench --benchmark_format=json   (or --benchmark_filter=weights/1000000)
 #include <benchmark/benchmark.h>
 
@@ -168,17 +170,21 @@ struct FrameBytes {
   double faces = 0, gather = 0, finish = 0, shared = 0, io = 0;
   double total() const { return faces + gather + finish + shared + io; }
 };
-FrameBytes frame_bytes(const wr::Topology& t) {
+FrameBytes frame_bytes(const wr::Topology& t, wr::Precision precision = wr::Precision::exact) {
   const wr::FrameLayout& L = t.layout();
   FrameBytes bytes;
+  // compact: a 16-bit inverse code a face and an exponent byte per 8 faces; 16-bit corner weights
+  const bool compact = precision == wr::Precision::compact;
+  const double rest = compact ? 2 + 1.0 / wr::FrameLayout::kCompactBatch : 4, weight = compact ? 2 : 4;
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     const wr::FrameLayout::Block& block = L.blocks[b];
     const double faces = block.face_end - block.face_begin;
-    bytes.faces += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * 4;
+    bytes.faces += faces * (L.block_vertex_base[b] == wr::FrameLayout::kWideBlock ? 12 : 6) + faces * rest;
     const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
     const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
-    bytes.gather += entries * (L.windowed_block[b] ? 1 + 4 + 4.0 / wr::FrameLayout::kLanes : 2 + 4) +
-                    4.0 * double(chunks + 1);
+    bytes.gather +=
+        entries * (L.windowed_block[b] ? 1 + weight + 4.0 / wr::FrameLayout::kLanes : 2 + weight) +
+        4.0 * double(chunks + 1);
     bytes.finish += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) +
                     4.0 * (block.group_count - block.owned_groups);
   }
@@ -268,7 +274,7 @@ struct Plain {
   }
 };
 
-void BM_weights(benchmark::State& state, Order order) {
+void BM_weights(benchmark::State& state, Order order, wr::Precision precision) {
   const Scene& s = scene(state.range(0), order);
   const unsigned threads = unsigned(state.range(1));
   wr::ThreadPool pool(threads);
@@ -276,12 +282,27 @@ void BM_weights(benchmark::State& state, Order order) {
   std::vector<float> out(s.tube.vertex_count());
   const size_t faces = s.topology.face_count();
   out.resize(s.topology.vertex_count());
+  wr::WeightParams params;
+  params.precision = precision;
+  const bool compact = precision == wr::Precision::compact;
+  // compact: the exact frame, same run, is its baseline (time and largest difference), and its own
+  // one-thread result the bits it must repeat
+  std::vector<float> one_thread = s.single_thread_result, exact_out(out.size());
+  double exact_s = 0;
+  if (compact) {
+    wr::WeightScratch one(s.topology, 1);
+    wr::compute_weights(one_thread, {}, s.topology, s.deformed.data(), 0, params, one);
+    exact_s = best_of(15, [&] {
+      wr::compute_weights(exact_out, {}, s.topology, s.deformed.data(), 0, {}, scratch, &pool);
+      benchmark::ClobberMemory();
+    });
+  }
 
   const double floor_s = best_of(20, [&] {
     streaming_floor(out.data(), s.deformed.data(), out.size(), pool);
     benchmark::ClobberMemory();
   });
-  const FrameBytes stages = frame_bytes(s.topology);
+  const FrameBytes stages = frame_bytes(s.topology, precision);
   const double bytes = stages.total();
   const double traffic_s = traffic_floor(bytes, pool);
   Plain plain(s.topology);
@@ -300,7 +321,7 @@ void BM_weights(benchmark::State& state, Order order) {
   double total = 0.0, best = 1e30;
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    wr::compute_weights(out, {}, s.topology, s.deformed.data(), 0, {}, scratch, &pool);
+    wr::compute_weights(out, {}, s.topology, s.deformed.data(), 0, params, scratch, &pool);
     benchmark::ClobberMemory();
     const double t = std::chrono::duration<double>(Clock::now() - t0).count();
     total += t;
@@ -327,23 +348,50 @@ void BM_weights(benchmark::State& state, Order order) {
   state.counters["naive_ms"] = naive_s * 1e3;
   state.counters["best_ms"] = best * 1e3;
   state.counters["bit_identical"] =
-      std::memcmp(out.data(), s.single_thread_result.data(), out.size() * sizeof(float)) == 0 ? 1 : 0;
+      std::memcmp(out.data(), one_thread.data(), out.size() * sizeof(float)) == 0 ? 1 : 0;
+  if (compact) {
+    float diff = 0.0f;
+    for (size_t v = 0; v < out.size(); ++v) diff = std::max(diff, std::fabs(exact_out[v] - out[v]));
+    state.counters["exact_ms"] = exact_s * 1e3;
+    state.counters["speedup_vs_exact"] = exact_s / mean;
+    state.counters["exact_max_diff"] = diff;
+    state.counters["exact_bytes_per_triangle"] = frame_bytes(s.topology).total() / double(faces);
+  }
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(faces));
 }
 
-BENCHMARK_CAPTURE(BM_weights, generated, Order::generated)
+BENCHMARK_CAPTURE(BM_weights, generated, Order::generated, wr::Precision::exact)
     ->Name("weights")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{10000, 100000, 1000000, 4000000}, {1, 2}})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_weights, shuffled, Order::shuffled)
+BENCHMARK_CAPTURE(BM_weights, shuffled, Order::shuffled, wr::Precision::exact)
     ->Name("weights_shuffled")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{1000000}, {2}})
     ->Unit(benchmark::kMillisecond);
 #if WRINKLES_BENCH_HAVE_IO
-BENCHMARK_CAPTURE(BM_weights, blender, Order::blender)
+BENCHMARK_CAPTURE(BM_weights, blender, Order::blender, wr::Precision::exact)
     ->Name("weights_blender")
+    ->ArgNames({"", "threads"})
+    ->ArgsProduct({{1000000}, {2}})
+    ->Unit(benchmark::kMillisecond);
+#endif
+// Precision::compact on the same meshes: speedup_vs_exact, exact_max_diff and exact_bytes_per_triangle
+// compare it with the exact frame in the same run.
+BENCHMARK_CAPTURE(BM_weights, compact, Order::generated, wr::Precision::compact)
+    ->Name("weights_compact")
+    ->ArgNames({"", "threads"})
+    ->ArgsProduct({{10000, 1000000, 4000000}, {2}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_weights, compact_shuffled, Order::shuffled, wr::Precision::compact)
+    ->Name("weights_compact_shuffled")
+    ->ArgNames({"", "threads"})
+    ->ArgsProduct({{1000000}, {2}})
+    ->Unit(benchmark::kMillisecond);
+#if WRINKLES_BENCH_HAVE_IO
+BENCHMARK_CAPTURE(BM_weights, compact_blender, Order::blender, wr::Precision::compact)
+    ->Name("weights_compact_blender")
     ->ArgNames({"", "threads"})
     ->ArgsProduct({{1000000}, {2}})
     ->Unit(benchmark::kMillisecond);
