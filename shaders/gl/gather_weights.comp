@@ -11,6 +11,7 @@ layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_WEIGHTS) readonly buffer FaceW
 layout(std430, WR_SET_SSBO binding = WR_SSBO_GROUP_OFFSETS) readonly buffer GroupOffsets { uint group_offsets[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_GATHER_CORNERS) readonly buffer GatherCorners { uint gather_corners[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_CORNER_WEIGHTS) readonly buffer CornerWeights { float corner_weights[]; };
+layout(std430, WR_SET_SSBO binding = WR_SSBO_CORNER_WEIGHTS16) readonly buffer CornerWeights16 { uint corner_weights16[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_VERTEX_WEIGHTS) writeonly buffer VertexWeights { float vertex_weights[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_POINTS_OUT) writeonly buffer PointsOut { vec2 points_out[]; };
 
@@ -26,7 +27,10 @@ void main() {
   for (uint i = group_offsets[g]; i < group_offsets[g + 1u]; ++i) {
     uint entry = gather_corners[i];
     uint k = entry & ~WR_GATHER_END;
-    float w = corner_weights[k];
+    // Precision::compact: the 16-bit weight q of corner k times 1 / 65535 (the CPU's float, by its bits).
+    float w = mesh.compact != 0u
+                  ? float((corner_weights16[k >> 1u] >> ((k & 1u) * 16u)) & 0xffffu) * uintBitsToFloat(WR_COMPACT_WEIGHT_SCALE)
+                  : corner_weights[k];
     vec2 fw = face_weights[k / 3u];
     run_sum += w * fw.x;
     run_den += w * fw.y;

@@ -31,6 +31,11 @@ namespace wr {
 // 16-bit inverse code is k << 12 | m: k = 0 means the face contributes nothing; otherwise the float
 // 2^(E - 15 + k - 127) (1 + m / 4096), built from its bits, where E is the batch's biased exponent.
 inline float compact_weight(uint16_t q) { return float(q) * (1.0f / 65535.0f); }
+// A weight's code: w in [0, 1] to the nearest multiple of 1 / 65535, in double.
+inline uint16_t compact_weight_code(float w) {
+  const double x = w < 0.0f ? 0.0 : w > 1.0f ? 1.0 : double(w);
+  return uint16_t(x * 65535.0 + 0.5);
+}
 inline float compact_inverse_value(uint16_t code, uint8_t batch_exponent) {
   const uint32_t k = code >> 12, m = code & 0xfffu;
   return k == 0 ? 0.0f : std::bit_cast<float>((uint32_t(batch_exponent) - 15u + k) << 23 | m << 11);

@@ -1,6 +1,7 @@
 #include "wrinkles/gpu_data.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 
 #include "frame_layout.h"
@@ -12,6 +13,7 @@ static_assert(int(wr::Smoothing::angle) == WR_SMOOTH_ANGLE &&
               int(wr::Smoothing::uniform) == WR_SMOOTH_UNIFORM &&
               int(wr::Smoothing::none) == WR_SMOOTH_NONE &&
               int(wr::Smoothing::vertex_index) == WR_SMOOTH_VERTEX_INDEX);
+static_assert(std::bit_cast<uint32_t>(1.0f / 65535.0f) == WR_COMPACT_WEIGHT_SCALE);
 static_assert(int(wr::Measure::area) == WR_MEASURE_AREA && int(wr::Measure::edge) == WR_MEASURE_EDGE &&
               int(wr::Measure::directional) == WR_MEASURE_DIRECTIONAL);
 
@@ -43,6 +45,18 @@ void gpu_topology_data(const Topology& topology, GpuTopologyData& out) {
       if (k + 1 == last || block_of_face[*k / 3] != block_of_face[k[1] / 3]) *k |= WR_GATHER_END;
   }
   out.corner_weights.assign(topology.corner_weights().begin(), topology.corner_weights().end());
+  // The compact tables in the caller's order: each face's decoded inverse (its batch is the kernel's),
+  // each corner's 16-bit weight by the rounding derive_compact gives the ELL entry of that corner.
+  out.face_inverse.assign(F, 0.0f);
+  for (size_t b = 0; b < L.blocks.size(); ++b)
+    for (uint32_t i = L.blocks[b].face_begin; i < L.blocks[b].face_end; ++i)
+      out.face_inverse[L.face_of(i)] = compact_inverse_value(
+          L.compact_inverse[i],
+          L.compact_exponent[L.compact_batch_begin[b] +
+                             (i - L.blocks[b].face_begin) / FrameLayout::kCompactBatch]);
+  out.corner_weights16.assign((out.corner_weights.size() + 1) / 2, 0u);
+  for (size_t k = 0; k < out.corner_weights.size(); ++k)
+    out.corner_weights16[k / 2] |= uint32_t(compact_weight_code(out.corner_weights[k])) << (16 * (k % 2));
   out.vertex_group.assign(topology.vertex_groups().begin(), topology.vertex_groups().end());
   out.vertex_point.assign(topology.point_ids().begin(), topology.point_ids().end());
   std::vector<uint32_t> vertices_of_point(topology.point_count(), 0);

@@ -549,8 +549,7 @@ void derive_fast_paths(FrameLayout& L) {
 // the definition names (the weight's to the nearest 1/65535, the inverse's to 13 significant bits).
 void derive_compact(FrameLayout& L) {
   L.ell_weight16.resize(L.ell_weight.size());
-  for (size_t e = 0; e < L.ell_weight.size(); ++e)
-    L.ell_weight16[e] = uint16_t(std::lround(std::clamp(double(L.ell_weight[e]), 0.0, 1.0) * 65535.0));
+  for (size_t e = 0; e < L.ell_weight.size(); ++e) L.ell_weight16[e] = compact_weight_code(L.ell_weight[e]);
   L.compact_inverse.assign(L.rest_twice_area.size(), 0);
   L.compact_batch_begin.assign(L.blocks.size(), 0);
   size_t batches = 0;

@@ -95,6 +95,8 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   store(group_corners, g.group_corners.data(), g.group_corners.size() * sizeof(uint32_t));
   store(gather_corners, g.gather_corners.data(), g.gather_corners.size() * sizeof(uint32_t));
   store(corner_weights, g.corner_weights.data(), g.corner_weights.size() * sizeof(float));
+  store(face_inverse, g.face_inverse.data(), g.face_inverse.size() * sizeof(float));
+  store(corner_weights16, g.corner_weights16.data(), g.corner_weights16.size() * sizeof(uint32_t));
   store(vertex_weights, nullptr, V * sizeof(float));
   store(mesh_params, nullptr, sizeof(MeshParams), GL_DYNAMIC_STORAGE_BIT);
   // The beyond-the-talk passes: two point-weight buffers (they ping-pong), t_f per face, temporal state.

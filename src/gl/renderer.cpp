@@ -178,6 +178,8 @@ void Renderer::bind_mesh(GpuMesh& mesh) {
                {GpuMesh::group_corners, WR_SSBO_GROUP_CORNERS},
                {GpuMesh::gather_corners, WR_SSBO_GATHER_CORNERS},
                {GpuMesh::corner_weights, WR_SSBO_CORNER_WEIGHTS},
+               {GpuMesh::face_inverse, WR_SSBO_FACE_INVERSE},
+               {GpuMesh::corner_weights16, WR_SSBO_CORNER_WEIGHTS16},
                {GpuMesh::vertex_weights, WR_SSBO_VERTEX_WEIGHTS},
                {GpuMesh::vertex_weights_v, WR_SSBO_VERTEX_WEIGHTS_V}};
   for (const auto& s : ssbos)
@@ -209,6 +211,10 @@ void Renderer::ensure_texture_targets(GpuMesh& mesh, uint32_t size) {
 
 Status Renderer::supports(const GpuMesh& mesh, const WeightSettings& settings) {
   const StrainOptions& o = settings.strain;
+  if (settings.precision == Precision::compact && (settings.path != WeightPath::compute || !o.plain()))
+    return Status::failure(Result::unsupported,
+                           "--precision compact runs the talk's frame on the compute path (--path compute, "
+                           "no --measure, --iterations, --power or --temporal-*)");
   if (o.plain()) return {};
   if (settings.path != WeightPath::compute)
     return Status::failure(
@@ -236,6 +242,7 @@ void Renderer::set_params(GpuMesh& mesh, const WeightSettings& settings, bool st
   p.release = strain ? settings.strain.release : 0.0f;
   p.dt = settings.dt;
   p.channels = strain && settings.strain.measure == Measure::directional ? 2u : 1u;
+  p.compact = settings.precision == Precision::compact ? 1u : 0u;
   if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) {
     mesh.params_ = p;
     mesh.params_dirty_ = true;

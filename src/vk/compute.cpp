@@ -51,7 +51,7 @@ constexpr const char* kPipelineShaders[pipeline_count] = {
 
 // The storage bindings of set 0 (wrinkles_gpu.h); every one gets a buffer (16 bytes where a frame
 // does not use it), so each pipeline's statically used bindings are valid whatever the options.
-constexpr uint32_t kStorageBindings = WR_SSBO_GATHER_CORNERS + 1;
+constexpr uint32_t kStorageBindings = WR_SSBO_CORNER_WEIGHTS16 + 1;
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                           VkDebugUtilsMessageTypeFlagsEXT,
@@ -534,6 +534,8 @@ Status ComputeMesh::upload(const Topology& topology, std::span<const float> bias
       {WR_SSBO_GROUP_CORNERS, g.group_corners.data(), g.group_corners.size() * 4},
       {WR_SSBO_GATHER_CORNERS, g.gather_corners.data(), g.gather_corners.size() * 4},
       {WR_SSBO_CORNER_WEIGHTS, g.corner_weights.data(), g.corner_weights.size() * 4},
+      {WR_SSBO_FACE_INVERSE, g.face_inverse.data(), g.face_inverse.size() * 4},
+      {WR_SSBO_CORNER_WEIGHTS16, g.corner_weights16.data(), g.corner_weights16.size() * 4},
       {WR_SSBO_VERTEX_WEIGHTS, nullptr, V * 4},
       {WR_SSBO_STRAIN_FACES, nullptr, 4 * F * 4},
       {WR_SSBO_TEMPORAL, nullptr, 2 * V * 4},
@@ -694,6 +696,10 @@ Status ComputeMesh::update(const Pose& pose, const WeightSettings& settings) {
 Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   const StrainOptions& o = settings.strain;
   if (Status e = validate(o); !e) return e;
+  if (settings.precision == Precision::compact && !o.plain())
+    return Status::failure(Result::unsupported,
+                           "--precision compact runs the talk's frame (no --measure, --iterations, --power "
+                           "or --temporal-*)");
   if (o.measure != Measure::area && o.measure != measure_)
     return Status::failure(Result::unsupported,
                            "the " + std::string(o.measure == Measure::edge ? "edge" : "directional") +
@@ -718,6 +724,7 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   params.temporal_started = temporal_started_ && o.temporal() ? 1u : 0u;
   params.channels = strain && o.measure == Measure::directional ? 2u : 1u;
   params.three = 3.0f;
+  params.compact = settings.precision == Precision::compact ? 1u : 0u;
   std::memcpy(m.params.mapped, &params, sizeof params);
 
   // The passes of one frame (docs/gpu-contract.md, "One frame, in order"), a barrier between each.

@@ -70,7 +70,8 @@ struct Instance {
     display = skinning.display;
   }
   // The CPU core's weights at that pose (the oracle: deform_instance + compute_weights).
-  std::vector<float> cpu_weights(const io::Pose& pose, float gain_stretch = 1, float gain_compress = 1) {
+  std::vector<float> cpu_weights(const io::Pose& pose, float gain_stretch = 1, float gain_compress = 1,
+                                 Precision precision = Precision::exact) {
     std::vector<std::vector<float>> per_primitive;
     io::deform_instance(scene, node, pose, per_primitive);
     std::vector<float> deformed, w(mesh.vertex_count());
@@ -79,7 +80,8 @@ struct Instance {
     compute_weights(w, {}, topology, deformed.data(), 0,
                     {.gain_stretch = gain_stretch,
                      .gain_compress = gain_compress,
-                     .bias = mesh.bias.empty() ? nullptr : mesh.bias.data()},
+                     .bias = mesh.bias.empty() ? nullptr : mesh.bias.data(),
+                     .precision = precision},
                     scratch);
     return w;
   }

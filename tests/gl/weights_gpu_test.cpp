@@ -40,15 +40,17 @@ struct Case {
 };
 
 void compare(Renderer& renderer, const Case& c, Smoothing smoothing, WeightPath path, float tolerance,
-             float gain_stretch = 1, float gain_compress = 1) {
+             float gain_stretch = 1, float gain_compress = 1, Precision precision = Precision::exact) {
   Instance inst;
   inst.load(asset(c.file), smoothing);
   io::Pose pose;
   inst.pose(0, c.time, pose);
-  const std::vector<float> cpu = inst.cpu_weights(pose, gain_stretch, gain_compress);
+  const std::vector<float> cpu = inst.cpu_weights(pose, gain_stretch, gain_compress, precision);
   ASSERT_EQ(renderer
-                .update_weights(inst.gpu,
-                                {.path = path, .gain_stretch = gain_stretch, .gain_compress = gain_compress})
+                .update_weights(inst.gpu, {.path = path,
+                                           .gain_stretch = gain_stretch,
+                                           .gain_compress = gain_compress,
+                                           .precision = precision})
                 .message,
             "");
   std::vector<float> gpu;
@@ -77,6 +79,21 @@ TEST_F(GpuWeights, ComputePathMatchesTheCpuCoreWithin1e6) {
   for (const Case& c : kCases)
     for (Smoothing s : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
       compare(*renderer_, c, s, WeightPath::compute, 1e-6f);
+}
+
+// Precision::compact on the compute path against the CPU's compact frame: the same tolerance as the
+// exact frame (the GPU deforms in float here; the compact decoding itself is bit for bit, as the
+// Vulkan tests check with ==). It runs on the compute path alone and refuses the others.
+TEST_F(GpuWeights, CompactPrecisionMatchesTheCpuCoresCompactFrameWithin1e6) {
+  for (const Case& c : kCases)
+    for (Smoothing s : {Smoothing::angle, Smoothing::uniform})
+      compare(*renderer_, c, s, WeightPath::compute, 1e-6f, 0.8f, 1.3f, Precision::compact);
+  Instance inst;
+  inst.load(asset("sleeve.glb"), Smoothing::angle);
+  const Status refused =
+      renderer_->update_weights(inst.gpu, {.path = WeightPath::geometry, .precision = Precision::compact});
+  EXPECT_EQ(refused.code, Result::unsupported);
+  EXPECT_NE(refused.message.find("--precision compact"), std::string::npos) << refused.message;
 }
 
 TEST_F(GpuWeights, GeometryPathMatchesTheCpuCoreWithin1e5) {

@@ -84,19 +84,22 @@ struct Node {
   std::span<const float> bias() const { return inst.bias; }
 };
 
-std::vector<float> cpu_weights(const Topology& t, const float* deformed, std::span<const float> bias) {
+std::vector<float> cpu_weights(const Topology& t, const float* deformed, std::span<const float> bias,
+                               Precision precision = Precision::exact) {
   std::vector<float> out(t.vertex_count());
   WeightScratch scratch(t, 1);
-  compute_weights(out, {}, t, deformed, 0, {.bias = bias.empty() ? nullptr : bias.data()}, scratch);
+  compute_weights(out, {}, t, deformed, 0,
+                  {.bias = bias.empty() ? nullptr : bias.data(), .precision = precision}, scratch);
   return out;
 }
 
 std::vector<float> gpu_weights(Context& c, const Topology& t, const float* deformed,
-                               std::span<const float> bias, const Shaders* shaders = nullptr) {
+                               std::span<const float> bias, const Shaders* shaders = nullptr,
+                               Precision precision = Precision::exact) {
   ComputeMesh mesh(c);
   Status s = mesh.upload(t, bias, nullptr, shaders);
   EXPECT_TRUE(s.ok()) << s.message;
-  s = mesh.update(deformed, 0, {});
+  s = mesh.update(deformed, 0, {.strain = {}, .precision = precision});
   EXPECT_TRUE(s.ok()) << s.message;
   std::vector<float> out;
   EXPECT_TRUE(mesh.read_weights(out).ok());
@@ -179,6 +182,44 @@ TEST_F(VulkanWeights, ManyBlocksGiveTheCpusBits) {
                 double(max_difference(cpu, gpu)));
     EXPECT_GT(max_abs(cpu), 0.05f);
   }
+}
+
+// Precision::compact: the CPU's compact bits on every test file (both smoothings that weigh corners
+// unevenly or evenly) and on the shuffled grid in many blocks, where a face's batch of 8 is the CPU's
+// kernel order, not the file's. Options beyond the talk are refused with it.
+TEST_F(VulkanWeights, CompactPrecisionIsTheCpusCompactBits) {
+  for (const Case& c : kCases)
+    for (Smoothing s : {Smoothing::angle, Smoothing::uniform}) {
+      Node n;
+      n.load(c.file, c.node, s);
+      if (HasFatalFailure()) return;
+      const std::vector<float> p = n.deformed(c.time);
+      const std::vector<float> cpu = cpu_weights(n.topology, p.data(), n.bias(), Precision::compact);
+      const std::vector<float> gpu =
+          gpu_weights(*context_, n.topology, p.data(), n.bias(), nullptr, Precision::compact);
+      EXPECT_EQ(cpu, gpu) << c.file << " node " << c.node << " t=" << c.time << " " << to_string(s)
+                          << ": max |cpu - vulkan| " << max_difference(cpu, gpu);
+      // Not the exact frame's bits (else this would not test the compact path).
+      EXPECT_NE(cpu, cpu_weights(n.topology, p.data(), n.bias())) << c.file;
+    }
+  const Grid g = wavy_grid(60);
+  for (uint32_t block_faces : {64u, 0u}) {
+    Topology t;
+    ASSERT_TRUE(
+        build_topology(t, g.indices, g.rest.data(), g.rest.size() / 3, 0, {.block_faces = block_faces}).ok());
+    const std::vector<float> cpu = cpu_weights(t, g.deformed.data(), {}, Precision::compact);
+    const std::vector<float> gpu =
+        gpu_weights(*context_, t, g.deformed.data(), {}, nullptr, Precision::compact);
+    EXPECT_EQ(cpu, gpu) << "blocks of " << block_faces << ": max |cpu - vulkan| " << max_difference(cpu, gpu);
+  }
+  Node n;
+  n.load("sleeve.glb", 0, Smoothing::angle);
+  ComputeMesh mesh(*context_);
+  ASSERT_TRUE(mesh.upload(n.topology, {}).ok());
+  const std::vector<float> p = n.deformed(1.0f);
+  const Status refused =
+      mesh.update(p.data(), 0, {.strain = {.iterations = 1}, .dt = 0, .precision = Precision::compact});
+  EXPECT_EQ(refused.code, Result::unsupported);
 }
 
 // The beyond-the-talk frame: measures and iterations give the CPU's bits; power and temporal

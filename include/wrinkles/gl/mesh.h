@@ -106,6 +106,8 @@ class GpuMesh {
     group_corners,
     gather_corners,
     corner_weights,
+    face_inverse,
+    corner_weights16,
     vertex_weights,
     mesh_params,
     points_a,

@@ -70,6 +70,9 @@ struct WeightSettings {
   // the GpuMesh, GpuMesh::reset_temporal starts over). Renderer::supports says what runs.
   StrainOptions strain = {};
   float dt = 0.0f;
+  // Precision::compact (weights.h): the talk's frame on the compute path only (supports() refuses
+  // it elsewhere); the CPU's compact bits.
+  Precision precision = Precision::exact;
 };
 
 // What one draw shades with. Pointers are borrowed; null maps mean flat.
@@ -151,7 +154,7 @@ struct Timings {
 // kTextureUnits texture units from first_texture_unit (the numbers of wrinkles_gpu.h are offsets
 // into these ranges); init() checks each range against the context's GL_MAX_* limits.
 struct RendererOptions {
-  static constexpr uint32_t kStorageBindings = WR_SSBO_GATHER_CORNERS + 1;
+  static constexpr uint32_t kStorageBindings = WR_SSBO_CORNER_WEIGHTS16 + 1;
   static constexpr uint32_t kUniformBindings = WR_UBO_BLUR + 1;
   static constexpr uint32_t kTextureUnits = WR_TEX_ALBEDO + 1;
   uint32_t first_storage_binding = 0;

@@ -98,6 +98,9 @@ struct WeightSettings {
   float gain_stretch = 1.0f, gain_compress = 1.0f;
   StrainOptions strain;  // plain(): the talk's frame
   float dt = 0.0f;       // seconds since the previous frame (temporal smoothing)
+  // Precision::compact (weights.h): the CPU's compact bits; the talk's frame only (update refuses it
+  // with options beyond the talk).
+  Precision precision = Precision::exact;
 };
 
 // The mesh's own vertex data for deforming it on the GPU, in the topology's vertex order.
