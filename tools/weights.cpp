@@ -33,7 +33,7 @@ constexpr const char* kUsage =
     "                        [--smoothing angle|uniform|none|vertex-index] [--weld-epsilon E]\n"
     "                        [--gain-stretch G] [--gain-compress G] [--bias-from-color r|g|b|a]\n"
     "                        [--threads N] [--device cpu|gl-geometry|gl-compute|gl-texture|vulkan]\n"
-    "                        [--out FILE.csv]\n"
+    "                        [--precision exact|compact] [--out FILE.csv]\n"
     "                        [--node NAME|INDEX]... [--measure area|edge|directional] [--iterations N]\n"
     "                        [--power G] [--temporal-attack SECONDS] [--temporal-release SECONDS] [--step SECONDS]\n"
     "Writes node,primitive,vertex,weight for every vertex of every skinned or morphed mesh instance at\n"
@@ -48,7 +48,9 @@ constexpr const char* kUsage =
     "or directional (the UV tangents: columns weight_u,weight_v; needs TEXCOORD_0), --iterations N of\n"
     "smoothing, --power G after the gains, and temporal smoothing with attack and release time constants:\n"
     "then the weights are simulated from t = 0 to --time at --step (default 1/60 s, the last step\n"
-    "possibly shorter), so the result never depends on how the time was reached.\n";
+    "possibly shorter), so the result never depends on how the time was reached.\n"
+    "--precision compact reads 16-bit corner weights and rest areas (about a fifth fewer bytes a\n"
+    "triangle, within 2e-4 of exact on real files; the talk's frame on cpu, gl-compute and vulkan).\n";
 
 int fail(const std::string& message, int code = 1) { return report("weights", message, code); }
 
@@ -63,6 +65,7 @@ struct WeightsOptions {
   std::vector<std::string> node_names;
   StrainOptions strain;    // beyond the talk; default: the talk's
   float step = 1.0f / 60;  // the temporal simulation's step
+  Precision precision = Precision::exact;
 };
 
 // The times a temporal simulation visits (io::simulation_times).
@@ -90,6 +93,8 @@ bool weights_option(const std::string& a, const char* v, WeightsOptions& o) {
     return number(o.gain_compress, -1e6f, 1e6f);
   else if (a == "--smoothing")
     return enum_option("weights", a, v, o.smoothing);
+  else if (a == "--precision")
+    return enum_option("weights", a, v, o.precision);
   else if (a == "--bias-from-color") {
     const std::string channel = std::string("color.") + v;  // the table's color.r .. color.a
     if (!parse_name(channel, o.bias) || o.bias < io::BiasSource::color_r) {
@@ -213,8 +218,10 @@ int vulkan_weights(const WeightsOptions& o, const io::Scene& scene, int animatio
           source, in_float ? vk::DeformPrecision::float32 : vk::DeformPrecision::best);
       !error)
     return fail(where + error.message);
-  vk::WeightSettings settings{
-      .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
+  vk::WeightSettings settings{.gain_stretch = o.gain_stretch,
+                              .gain_compress = o.gain_compress,
+                              .strain = o.strain,
+                              .precision = o.precision};
   static_assert(sizeof(io::Mat4) == 16 * sizeof(float));
   float previous = 0;
   for (const float t : simulation_times(o)) {  // the same frames as the CPU's
@@ -285,7 +292,8 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
     stats = compute_weights(weights, {}, topology, deformed.data(), 0,
                             {.gain_stretch = o.gain_stretch,
                              .gain_compress = o.gain_compress,
-                             .bias = inst.bias.empty() ? nullptr : inst.bias.data()},
+                             .bias = inst.bias.empty() ? nullptr : inst.bias.data(),
+                             .precision = o.precision},
                             scratch, &pool);
   }
 #ifdef WRINKLES_HAVE_VULKAN
@@ -304,8 +312,11 @@ int weigh_node(const WeightsOptions& o, const io::Scene& scene, int animation, c
       if (Status error = mesh.upload_strain(strain); !error)
         return fail(o.file + ": nodes[" + std::to_string(node) + "]: " + error.message);
     }
-    gl::WeightSettings settings{
-        .path = g.path, .gain_stretch = o.gain_stretch, .gain_compress = o.gain_compress, .strain = o.strain};
+    gl::WeightSettings settings{.path = g.path,
+                                .gain_stretch = o.gain_stretch,
+                                .gain_compress = o.gain_compress,
+                                .strain = o.strain,
+                                .precision = o.precision};
     float previous = 0;
     for (const float t : simulation_times(o)) {  // the same frames as the CPU's
       io::Pose at;
@@ -367,7 +378,7 @@ const CommandSpec& weights_command() {
       kUsage,
       {"--animation", "--time", "--weld-epsilon", "--gain-stretch", "--gain-compress", "--smoothing",
        "--bias-from-color", "--threads", "--device", "--out", "--node", "--measure", "--iterations",
-       "--power", "--temporal-attack", "--temporal-release", "--step"},
+       "--power", "--temporal-attack", "--temporal-release", "--step", "--precision"},
       {},
       true};
   return spec;
@@ -382,6 +393,12 @@ int weights(int argc, char** argv) {
     if (!weights_option(a, value.c_str(), o)) return 2;
   if (o.file.empty()) return fail("no input file (try --help)", 2);
   if (Status error = validate(o.strain); !error) return fail(error.message, 2);
+  if (o.precision == Precision::compact &&
+      (!o.strain.plain() || (o.device != "cpu" && o.device != "gl-compute" && o.device != "vulkan")))
+    return fail(
+        "--precision compact runs the talk's frame (no --measure, --iterations, --power or --temporal-*) on "
+        "the CPU core and the compute path (--device cpu, gl-compute or vulkan)",
+        2);
   if (!o.strain.plain() && o.device != "cpu" && o.device != "gl-compute" && o.device != "vulkan")
     return fail(
         "--measure, --iterations, --power and --temporal-* run on the CPU core and the compute path (--device cpu, gl-compute or vulkan)",

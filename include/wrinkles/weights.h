@@ -19,6 +19,7 @@
 #include <span>
 #include <vector>
 
+#include "wrinkles/names.h"
 #include "wrinkles/thread_pool.h"
 #include "wrinkles/topology.h"
 
@@ -31,6 +32,9 @@ namespace wr {
 //            a third fewer bytes a triangle, within a documented bound of exact (measured on every test
 //            file); bit-identical for any thread count, and the same bits on the GPU's compute path.
 enum class Precision { exact, compact };
+inline constexpr NamedValue<Precision> kPrecisionNames[] = {{Precision::exact, "exact"},
+                                                            {Precision::compact, "compact"}};
+constexpr std::span<const NamedValue<Precision>> name_table(Precision) { return kPrecisionNames; }
 
 struct WeightParams {
   float gain_stretch = 1.0f;    // multiplies s_p where s_p < 0

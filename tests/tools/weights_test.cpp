@@ -128,6 +128,49 @@ TEST(WeightsCli, VulkanDeformsOnTheGpuAndGivesTheCpusCsv) {
   else
     unsetenv("ASAN_OPTIONS");
 }
+
+// `--precision compact`: the CPU's, the Vulkan pipeline's and the GL compute path's CSVs are the same
+// bytes, within 2e-4 of the exact CSV and not equal to it; with options beyond the talk or on another
+// GL path it is refused before anything runs.
+TEST(WeightsCli, CompactPrecisionGivesOneCsvOnEveryDeviceWithinTheBound) {
+  wr::test::TempFolder dir;
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan ? asan : "";
+  setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
+  setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);  // lavapipe's 256 unloaded bytes
+  const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb --time 1.04";
+  const CliRun exact = run("weights " + path, dir.path.string());
+  const CliRun cpu = run("weights " + path + " --precision compact", dir.path.string());
+  const CliRun vulkan = run("weights " + path + " --precision compact --device vulkan", dir.path.string());
+  const CliRun gl = run("weights " + path + " --precision compact --device gl-compute", dir.path.string());
+  unsetenv("WRINKLES_VULKAN_VALIDATION");
+  if (asan)
+    setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  else
+    unsetenv("ASAN_OPTIONS");
+  ASSERT_EQ(exact.code, 0) << exact.err;
+  ASSERT_EQ(cpu.code, 0) << cpu.err;
+  ASSERT_EQ(vulkan.code, 0) << vulkan.err;
+  ASSERT_EQ(gl.code, 0) << gl.err;
+  EXPECT_EQ(vulkan.out, cpu.out);
+  EXPECT_EQ(gl.out, cpu.out);
+  EXPECT_NE(cpu.out, exact.out);
+  const auto a = parse_csv(exact.out), b = parse_csv(cpu.out);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (size_t k = 1; k < a.size(); ++k)
+    worst = std::max(worst, std::fabs(std::stod(a[k][3]) - std::stod(b[k][3])));
+  EXPECT_LT(worst, 2e-4);
+  EXPECT_GT(worst, 0.0);
+  for (const char* refused : {" --precision compact --iterations 2",
+                              " --precision compact --device gl-geometry", " --precision half"}) {
+    const CliRun r = run("weights " + path + refused + " --out " + dir / "no.csv", dir.path.string());
+    EXPECT_EQ(r.code, 2) << refused;
+    EXPECT_NE(r.err.find("--precision"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "no.csv"));
+  }
+}
 #endif
 
 // `wrinkles weights --device gl-*`: the GPU's per-vertex weights in the same CSV as the CPU's.
