@@ -251,6 +251,7 @@ struct WeightCall {
   wr::StrainOptions strain;
   PyTemporalState* state = nullptr;
   float dt = 0;
+  wr::Precision precision = wr::Precision::exact;
 };
 
 wr::ThreadPool* pool_for(PyTopology& t, unsigned threads) {
@@ -276,7 +277,8 @@ wr::FrameStats run_frame(PyTopology& t, const float* deformed, size_t stride, co
   const wr::WeightParams params{.gain_stretch = call.gain_stretch,
                                 .gain_compress = call.gain_compress,
                                 .bias = call.bias.rows ? call.bias.data : nullptr,
-                                .bias_stride = call.bias.rows ? call.bias.stride : 0};
+                                .bias_stride = call.bias.rows ? call.bias.stride : 0,
+                                .precision = call.precision};
   std::unique_lock lock(t.mutex);
   if (call.strain.plain()) {
     std::unique_ptr<wr::WeightScratch>& cached = t.scratch[call.threads];
@@ -321,8 +323,10 @@ wr::StrainOptions strain_options(const std::string& measure, int iterations, flo
 py::object topology_weights(PyTopology& t, py::handle deformed, float gain_stretch, float gain_compress,
                             py::object bias, std::optional<int> threads, const std::string& measure,
                             int iterations, float power, float attack, float release, PyTemporalState* state,
-                            float dt, std::optional<py::array> out, bool return_stats) {
+                            float dt, std::optional<py::array> out, bool return_stats,
+                            const std::string& precision) {
   WeightCall call;
+  call.precision = parse_enum<wr::Precision>(precision, "precision");
   call.gain_stretch = gain_stretch;
   call.gain_compress = gain_compress;
   call.threads = thread_count(threads);
@@ -340,6 +344,9 @@ py::object topology_weights(PyTopology& t, py::handle deformed, float gain_stret
     call.bias = float_rows(bias, "bias", 1);
     check_rows(call.bias, "bias", n, "the topology has %zu vertices");
   }
+  if (call.precision == wr::Precision::compact && !call.strain.plain())
+    throw py::value_error(
+        "precision='compact' computes the talk's frame: no measure, iterations, power or temporal smoothing");
   if (!call.strain.plain() && !t.has_rest)
     throw py::value_error(
         "measure, iterations, power and temporal smoothing need the rest positions: build the Topology from positions "
@@ -741,9 +748,10 @@ PYBIND11_MODULE(_wrinkles, m) {
           "weights", &topology_weights, "deformed"_a, py::kw_only(), "gain_stretch"_a = 1.0f,
           "gain_compress"_a = 1.0f, "bias"_a = py::none(), "threads"_a = py::none(), "measure"_a = "area",
           "iterations"_a = 0, "power"_a = 1.0f, "attack"_a = 0.0f, "release"_a = 0.0f, "state"_a = nullptr,
-          "dt"_a = 0.0f, "out"_a = py::none(), "return_stats"_a = false,
+          "dt"_a = 0.0f, "out"_a = py::none(), "return_stats"_a = false, "precision"_a = "exact",
           "The frame's vertex weights s_v, (N,) float32 ((N, 2): s_u, s_v for measure='directional'); s > 0 compress, s < 0 "
-          "stretch. deformed: (N, 3) float32. Bit-identical for any thread count.")
+          "stretch. deformed: (N, 3) float32. Bit-identical for any thread count. precision='compact': 16-bit corner "
+          "weights and rest areas (the talk's frame only).")
       .def(
           "face_weights",
           [](PyTopology& t, py::handle deformed) {

@@ -4,7 +4,7 @@
 # Each share/wrinkles/shaders/hlsl/*.comp.hlsl compiles with glslang's HLSL front end
 # (glslangValidator -D -V), passes spirv-val, and the SPIR-V it gives runs the Vulkan backend
 # (`wrinkles weights --device vulkan` with WRINKLES_VULKAN_SHADERS, the validation layer on): its CSV
-# is the built-in SPIR-V's, byte for byte, for the talk's frame and every option beyond it, and the
+# is the built-in SPIR-V's, byte for byte, for the talk's frame (exact and compact) and every option beyond it, and the
 # CPU's for the options whose shaders use no pow or exp. The mesh is deformed on the GPU, by the HLSL's
 # deform.comp in double and, in one run, its deform_float.comp (WRINKLES_VULKAN_DEFORM=float). Each MSL
 # file (all but the double deformation: Metal has no double) exists and declares its kernel.
@@ -52,6 +52,7 @@ best character.glb 1.04 cpu
 best sleeve.glb 1.0 cpu --smoothing uniform
 best squash.glb 1.0 cpu --smoothing none
 best sleeve.glb 1.0 cpu --measure edge --iterations 2
+best character.glb 1.04 cpu --precision compact
 best character.glb 0.6 cpu --measure directional --iterations 1
 best sleeve.glb 0.6 gpu --power 2 --temporal-attack 0.1 --temporal-release 0.3
 float character.glb 1.04 gpu

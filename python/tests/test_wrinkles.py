@@ -121,6 +121,26 @@ def test_topology_on_deformed_positions_equals_character_weights():
         np.testing.assert_array_equal(topology.weights(deformed, bias=part["bias"]), expected[part["node"]])
 
 
+def test_compact_precision_equals_the_tool_and_stays_within_its_bound():
+    path = os.path.join(ASSETS, "blender/character.glb")
+    character = wrinkles.load(path)
+    expected = cli_weights(path, "--time", "1.04", "--precision", "compact")
+    exact = character.weights(time=1.04)
+    for part in character.parts:
+        if not part["deformed"]:
+            continue
+        topology = wrinkles.Topology(part["rest"], part["indices"])
+        deformed = character.deformed(part["node"], time=1.04)
+        got = topology.weights(deformed, bias=part["bias"], precision="compact")
+        np.testing.assert_array_equal(got, expected[part["node"]])
+        assert 0 < np.abs(got - exact[part["node"]]).max() < 2e-4
+    positions, indices = grid(3)
+    with pytest.raises(ValueError, match="precision='compact' computes the talk's frame"):
+        wrinkles.Topology(positions, indices).weights(positions, precision="compact", iterations=1)
+    with pytest.raises(ValueError, match="precision must be exact or compact"):
+        wrinkles.Topology(positions, indices).weights(positions, precision="half")
+
+
 def test_temporal_state_steps_like_the_tool():
     # Frame by frame with one state equals the tool's simulation from 0 at the same step.
     path = os.path.join(ASSETS, "blender/character.glb")
