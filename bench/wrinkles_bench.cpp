@@ -15,7 +15,9 @@
 //   speedup_vs_naive  naive frame time / optimised frame time  (higher is better)
 //   bit_identical     1 if the result equals the 1-thread result bit for bit
 // weights_compact*/... run Precision::compact on the same meshes and add, against the exact frame in the
-// same run: speedup_vs_exact, exact_max_diff, exact_bytes_per_triangle (and exact_ms).
+// same run: speedup_vs_exact (best exact frame / best compact frame, 15 of each in alternating rounds),
+// exact_max_diff,
+// exact_bytes_per_triangle (and exact_ms).
 // Run: build/wrinkles_bench --benchmark_format=json   (or --benchmark_filter=weights/1000000)
 #include <benchmark/benchmark.h>
 
@@ -288,14 +290,23 @@ void BM_weights(benchmark::State& state, Order order, wr::Precision precision) {
   // compact: the exact frame, same run, is its baseline (time and largest difference), and its own
   // one-thread result the bits it must repeat
   std::vector<float> one_thread = s.single_thread_result, exact_out(out.size());
-  double exact_s = 0;
+  double exact_s = 1e30, compact_s = 1e30;
   if (compact) {
     wr::WeightScratch one(s.topology, 1);
     wr::compute_weights(one_thread, {}, s.topology, s.deformed.data(), 0, params, one);
-    exact_s = best_of(15, [&] {
-      wr::compute_weights(exact_out, {}, s.topology, s.deformed.data(), 0, {}, scratch, &pool);
-      benchmark::ClobberMemory();
-    });
+    // Alternating rounds of 5 frames of each, best of all: the two see the same noise.
+    for (int round = 0; round < 3; ++round) {
+      exact_s =
+          std::min(exact_s, best_of(5, [&] {
+                     wr::compute_weights(exact_out, {}, s.topology, s.deformed.data(), 0, {}, scratch, &pool);
+                     benchmark::ClobberMemory();
+                   }));
+      compact_s =
+          std::min(compact_s, best_of(5, [&] {
+                     wr::compute_weights(out, {}, s.topology, s.deformed.data(), 0, params, scratch, &pool);
+                     benchmark::ClobberMemory();
+                   }));
+    }
   }
 
   const double floor_s = best_of(20, [&] {
@@ -353,7 +364,7 @@ void BM_weights(benchmark::State& state, Order order, wr::Precision precision) {
     float diff = 0.0f;
     for (size_t v = 0; v < out.size(); ++v) diff = std::max(diff, std::fabs(exact_out[v] - out[v]));
     state.counters["exact_ms"] = exact_s * 1e3;
-    state.counters["speedup_vs_exact"] = exact_s / mean;
+    state.counters["speedup_vs_exact"] = exact_s / compact_s;
     state.counters["exact_max_diff"] = diff;
     state.counters["exact_bytes_per_triangle"] = frame_bytes(s.topology).total() / double(faces);
   }
