@@ -202,11 +202,14 @@ set(WRINKLES_PIPELINE_INCLUDES
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/common.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/frame.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/gather_weights.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/vertex_weight.glsl)
 set(WRINKLES_PIPELINE_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/deform.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/face_weights.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/gather_weights.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/face_weights_compact.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/gather_weights_compact.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_edge.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_faces.comp
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gl/strain_gather.comp

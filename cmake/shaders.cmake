@@ -43,7 +43,7 @@ endif()
 # The compute pipeline as SPIR-V (what wrinkles::vk embeds), and translated by spirv-cross to HLSL
 # (Shader Model 5.1: its register spaces carry the Vulkan sets) and MSL (2.0), installed for hosts on
 # D3D and Metal. scripts/check_hlsl.sh compiles the HLSL back with glslang and runs it on Vulkan.
-set(WRINKLES_COMPUTE_SHADERS face_weights gather_weights strain_edge strain_faces strain_gather strain_finish
+set(WRINKLES_COMPUTE_SHADERS face_weights gather_weights face_weights_compact gather_weights_compact strain_edge strain_faces strain_gather strain_finish
     strain_directional strain_directional_gather)
 set(WRINKLES_COMPUTE_SPIRV "")
 set(WRINKLES_COMPUTE_TRANSLATED "")

@@ -31,7 +31,8 @@ struct GpuTopologyData {
   std::vector<uint32_t> gather_corners;
   // WR_SSBO_CORNER_WEIGHTS, 3 floats a face: Topology::corner_weights().
   std::vector<float> corner_weights;
-  // Precision::compact (weights.h), read when MeshParams.compact is 1. WR_SSBO_FACE_INVERSE, a float
+  // Precision::compact (weights.h), read by face_weights_compact.comp and gather_weights_compact.comp
+  // in place of face_rest and corner_weights. WR_SSBO_FACE_INVERSE, a float
   // a face: the compact 1 / rest twice-area the CPU decodes (0 = contributes nothing), so the GPU's
   // s_f = max(1 - A' (1 / A), -1) is the CPU's. WR_SSBO_CORNER_WEIGHTS16, a uint per two corners: the
   // 16-bit weight q of corner k in bits 16 (k & 1) .. 16 (k & 1) + 15 of word k / 2, read as

@@ -53,7 +53,6 @@ layout(std140, WR_SET_UBO binding = WR_UBO_MESH) uniform MeshParams {
   uint channels;            // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
   float three;              // 3: what the faces' mean divides by (HLSL compilers turn a division by the constant into * 1/3)
   vec4 rest_origin;         // xyz: subtracted from rest positions before morphs and skinning (the mesh's anchor)
-  uint compact;             // 1: Precision::compact (WR_SSBO_FACE_INVERSE, WR_SSBO_CORNER_WEIGHTS16)
 } mesh;
 
 // The definition's response and bias, NaN-safe like wr::finish_weight (weights.h).

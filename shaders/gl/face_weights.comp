@@ -1,13 +1,11 @@
 #version 450
 // The compute path's per-face pass: s_f = max((A - A') / A, -1) as (A - A') * (1 / A), the
-// operations of src/core/kernels.cpp, and whether the face contributes this frame; with
-// MeshParams.compact, max(1 - A' (1 / A), -1) from the compact inverse (Precision::compact).
+// operations of src/core/kernels.cpp, and whether the face contributes this frame.
 #include "common.glsl"
 layout(local_size_x = WR_GROUP_SIZE) in;
 layout(std430, WR_SET_SSBO binding = WR_SSBO_DEFORMED) readonly buffer Deformed { DeformedVertex deformed[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_INDICES) readonly buffer Indices { uint indices[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_REST) readonly buffer FaceRest { vec2 face_rest[]; };
-layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_INVERSE) readonly buffer FaceInverse { float face_inverse[]; };
 layout(std430, WR_SET_SSBO binding = WR_SSBO_FACE_WEIGHTS) writeonly buffer FaceWeights { vec2 face_weights[]; };
 
 void main() {
@@ -17,13 +15,6 @@ void main() {
   vec3 b = deformed[indices[3u * f + 1u]].position.xyz;
   vec3 c = deformed[indices[3u * f + 2u]].position.xyz;
   float len = wr_twice_area(a, b, c);
-  if (mesh.compact != 0u) {
-    // Precision::compact: s_f = max(1 - A' (1 / A), -1) with the compact inverse (0: contributes nothing).
-    float inv = face_inverse[f];
-    precise float s = max(1.0 - len * inv, -1.0);
-    face_weights[f] = inv != 0.0 && len >= 0.0 ? vec2(s, 1.0) : vec2(0.0);
-    return;
-  }
   vec2 rest = face_rest[f];  // twice area, 1 / twice area; 0 = degenerate
   bool contributes = rest.x != 0.0 && len >= 0.0;
   precise float s = max((rest.x - len) * rest.y, -1.0);

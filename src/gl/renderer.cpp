@@ -102,6 +102,8 @@ Status Renderer::init(const RendererOptions& options) {
   for (const Build& b :
        {Build{&deform_, {"deform.comp"}}, Build{&face_weights_, {"face_weights.comp"}},
         Build{&gather_, {"gather_weights.comp"}},
+        Build{&face_weights_compact_, {"face_weights_compact.comp"}},
+        Build{&gather_compact_, {"gather_weights_compact.comp"}},
         Build{&accumulate_, {"accumulate.vert", "accumulate.geom", "accumulate.frag"}},
         Build{&readback_, {"weights_readback.comp"}},
         Build{&uv_raster_, {"uv_raster.vert", "uv_raster.frag"}},
@@ -242,7 +244,6 @@ void Renderer::set_params(GpuMesh& mesh, const WeightSettings& settings, bool st
   p.release = strain ? settings.strain.release : 0.0f;
   p.dt = settings.dt;
   p.channels = strain && settings.strain.measure == Measure::directional ? 2u : 1u;
-  p.compact = settings.precision == Precision::compact ? 1u : 0u;
   if (std::memcmp(&p, &mesh.params_, sizeof p) != 0) {
     mesh.params_ = p;
     mesh.params_dirty_ = true;
@@ -275,6 +276,7 @@ void Renderer::run_texture_path(GpuMesh& mesh, const WeightSettings& settings) {
 Status Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   if (Status refused = supports(mesh, settings); !refused) return refused;
   const bool strain = !settings.strain.plain();
+  const bool compact = settings.precision == Precision::compact;  // supports() allows it on this path alone
   set_params(mesh, settings, strain);
   const detail::StateGuard guard(options_.first_texture_unit);
   if (settings.path == WeightPath::texture) ensure_texture_targets(mesh, std::max(8u, settings.texture_size));
@@ -290,7 +292,7 @@ Status Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
   begin_timer();
   const bool face_pass = settings.path != WeightPath::geometry || mesh.smoothing() == Smoothing::none;
   if (face_pass) {
-    glUseProgram(face_weights_.id());
+    glUseProgram(compact ? face_weights_compact_.id() : face_weights_.id());
     glDispatchCompute(groups(F), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   }
@@ -302,7 +304,7 @@ Status Renderer::update_weights(GpuMesh& mesh, const WeightSettings& settings) {
         run_strain(mesh, settings);
         break;
       }
-      glUseProgram(gather_.id());
+      glUseProgram(compact ? gather_compact_.id() : gather_.id());
       glDispatchCompute(groups(V), 1, 1);
       glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
       break;

@@ -37,6 +37,8 @@ Status failure(const std::string& what, VkResult r) {
 enum Pipeline {
   face_weights,
   gather,
+  face_weights_compact,  // Precision::compact's talk's frame
+  gather_compact,
   strain_edge,
   strain_faces,
   strain_gather,
@@ -46,8 +48,11 @@ enum Pipeline {
   pipeline_count
 };
 constexpr const char* kPipelineShaders[pipeline_count] = {
-    "face_weights.comp",  "gather_weights.comp", "strain_edge.comp",        "strain_faces.comp",
-    "strain_gather.comp", "strain_finish.comp",  "strain_directional.comp", "strain_directional_gather.comp"};
+    "face_weights.comp",         "gather_weights.comp",
+    "face_weights_compact.comp", "gather_weights_compact.comp",
+    "strain_edge.comp",          "strain_faces.comp",
+    "strain_gather.comp",        "strain_finish.comp",
+    "strain_directional.comp",   "strain_directional_gather.comp"};
 
 // The storage bindings of set 0 (wrinkles_gpu.h); every one gets a buffer (16 bytes where a frame
 // does not use it), so each pipeline's statically used bindings are valid whatever the options.
@@ -724,7 +729,6 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   params.temporal_started = temporal_started_ && o.temporal() ? 1u : 0u;
   params.channels = strain && o.measure == Measure::directional ? 2u : 1u;
   params.three = 3.0f;
-  params.compact = settings.precision == Precision::compact ? 1u : 0u;
   std::memcpy(m.params.mapped, &params, sizeof params);
 
   // The passes of one frame (docs/gpu-contract.md, "One frame, in order"), a barrier between each.
@@ -755,9 +759,10 @@ Status ComputeMesh::run(const WeightSettings& settings, bool deform) {
   auto pass = [&](Pipeline p, size_t n, int set) { run_pipeline(m.pipelines[p], n, set); };
   // sets[0] writes POINTS_OUT = A (reads POINTS_IN = B); sets[1] the other way round.
   if (deform) run_pipeline(m.deform, V, 0);
-  pass(face_weights, F, 0);
+  const bool compact = settings.precision == Precision::compact;  // the talk's frame only (checked above)
+  pass(compact ? face_weights_compact : face_weights, F, 0);
   if (!strain) {
-    pass(gather, V, 0);
+    pass(compact ? gather_compact : gather, V, 0);
   } else {
     if (o.measure == Measure::directional) {
       pass(strain_directional, F, 0);

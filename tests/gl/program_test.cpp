@@ -131,8 +131,7 @@ TEST_F(Programs, BlockLayoutsMatchTheCppStructs) {
               {"MeshParams.release", offsetof(MeshParams, release)},
               {"MeshParams.channels", offsetof(MeshParams, channels)},
               {"MeshParams.three", offsetof(MeshParams, three)},
-              {"MeshParams.rest_origin", offsetof(MeshParams, rest_origin)},
-              {"MeshParams.compact", offsetof(MeshParams, compact)}};
+              {"MeshParams.rest_origin", offsetof(MeshParams, rest_origin)}};
   for (const auto& m : mesh) EXPECT_EQ(offset_of(gather.id(), GL_UNIFORM, m.name), GLint(m.offset)) << m.name;
   const struct {
     const char* name;

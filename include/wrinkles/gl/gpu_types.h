@@ -44,10 +44,8 @@ struct MeshParams {  // std140, WR_UBO_MESH
   uint32_t channels;          // weights per vertex: 1, or 2 for the directional measure (s_u, s_v)
   float three;           // 3: the faces' mean divides by it (a divisor HLSL compilers cannot turn into * 1/3)
   float rest_origin[4];  // xyz: subtracted from rest positions before morphs and skinning
-  uint32_t compact;      // 1: Precision::compact (WR_SSBO_FACE_INVERSE, WR_SSBO_CORNER_WEIGHTS16)
-  uint32_t pad[3];
 };
-static_assert(sizeof(MeshParams) == 112);
+static_assert(sizeof(MeshParams) == 96);
 
 struct FrameParams {  // std140, WR_UBO_FRAME
   float view_projection[16];

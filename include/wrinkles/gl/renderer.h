@@ -208,7 +208,8 @@ class Renderer {
   unsigned ubo(unsigned slot) const { return options_.first_uniform_binding + slot; }
   unsigned unit(unsigned slot) const { return options_.first_texture_unit + slot; }
   RendererOptions options_;
-  Program deform_, face_weights_, gather_, accumulate_, readback_, uv_raster_, blur_, shade_;
+  Program deform_, face_weights_, gather_, face_weights_compact_, gather_compact_, accumulate_, readback_,
+      uv_raster_, blur_, shade_;
   Program strain_edge_, strain_faces_, strain_gather_, strain_finish_, strain_directional_,
       strain_directional_gather_;
   Texture flat_, flat_maps_, zero_masks_, white_layers_;

@@ -35,7 +35,8 @@
 #define WR_SSBO_VERTEX_WEIGHTS_V 23  // float per vertex: the directional measure's s_v (s_u in VERTEX_WEIGHTS)
 #define WR_SSBO_GATHER_CORNERS 24 // uint per corner: the plain gather's order (by CPU block), WR_GATHER_END ends a block's run
 #define WR_GATHER_END 0x80000000u
-// Precision::compact on the compute path (weights.h): MeshParams.compact = 1 reads these instead
+// Precision::compact on the compute path (weights.h): face_weights_compact.comp and
+// gather_weights_compact.comp read these in place of WR_SSBO_FACE_REST and WR_SSBO_CORNER_WEIGHTS
 #define WR_SSBO_FACE_INVERSE 25   // float per face: the compact 1 / rest twice area (0 = contributes nothing)
 #define WR_SSBO_CORNER_WEIGHTS16 26  // uint per 2 corners: compact corner weights q, corner k in bits 16 (k & 1) and up
 #define WR_COMPACT_WEIGHT_SCALE 0x37800080u  // the bits of 1.0f / 65535.0f: a weight is q times this
