@@ -581,7 +581,7 @@ void derive_compact(FrameLayout& L) {
         }
       if (top == std::numeric_limits<int>::min()) continue;  // no face of the batch contributes
       // The batch's biased exponent E: its largest rounded inverse is 2^(E - 127) (m / 4096). E - 15 + k
-      // must stay a normal float's exponent (inverses of areas beyond 2^+-100 saturate).
+      // must stay a normal float's exponent: an inverse below 2^-111 (an area beyond 2^111) is out of range.
       const int E = std::clamp(top + 12 + 127, 16, 254);
       L.compact_exponent[L.compact_batch_begin[b] + (f0 - block.face_begin) / FrameLayout::kCompactBatch] =
           uint8_t(E);

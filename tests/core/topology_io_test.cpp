@@ -58,6 +58,11 @@ TEST(CookedTopology, RoundTripGivesTheSameWeightsForEverySmoothing) {
     EXPECT_EQ(a.ell_weight, b.ell_weight);
     EXPECT_EQ(a.shared_slots, b.shared_slots);
     EXPECT_EQ(a.shared_vertices, b.shared_vertices);
+    // The compact precision's tables are derived on load as on build: a cooked file serves both.
+    EXPECT_EQ(a.ell_weight16, b.ell_weight16);
+    EXPECT_EQ(a.compact_inverse, b.compact_inverse);
+    EXPECT_EQ(a.compact_exponent, b.compact_exponent);
+    EXPECT_EQ(a.compact_batch_begin, b.compact_batch_begin);
     EXPECT_EQ(loaded.corner_weights().size(), built.corner_weights().size());
     EXPECT_TRUE(std::equal(loaded.corner_weights().begin(), loaded.corner_weights().end(),
                            built.corner_weights().begin()));
