@@ -11,6 +11,9 @@
 //                                 times the base case in the same loop and reports
 //                                 ratio_to_base = wrinkles / base (the target: <= 1.5 on
 //                                 llvmpipe).
+//   gl_compact_vs_exact/<tris>    the compute path's weight passes in the exact and the compact
+//                                 precision, alternating frame by frame: exact_ms, compact_ms,
+//                                 speedup_vs_exact
 //   vk_vs_gl_compute/<tris>       one frame of the compute pipeline on Vulkan (wrinkles::vk: the
 //                                 bent positions uploaded, then the face pass and the gather; and
 //                                 again deformed on the GPU by the morph target) and on the GL
@@ -223,6 +226,28 @@ void BM_gl_weights(benchmark::State& state, gl::WeightPath path) {
   state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
 }
 
+// The compute path's talk's frame in both precisions, alternating frame by frame on the same mesh:
+// weights_ms of each (the face pass and the gather; the deformation is the same for both) and
+// speedup_vs_exact = exact / compact.
+void BM_gl_compact_vs_exact(benchmark::State& state) {
+  Scene* s = scene_for(size_t(state.range(0)));
+  double exact = 0, compact = 0;
+  for (auto _ : state) {
+    check(s->renderer.update_weights(s->mesh, {.path = gl::WeightPath::compute}));
+    const double e = s->renderer.timings().weights_ms;
+    check(s->renderer.update_weights(s->mesh,
+                                     {.path = gl::WeightPath::compute, .precision = Precision::compact}));
+    const double c = s->renderer.timings().weights_ms;
+    state.SetIterationTime(c * 1e-3);
+    exact += e;
+    compact += c;
+  }
+  state.counters["exact_ms"] = exact / double(state.iterations());
+  state.counters["compact_ms"] = compact / double(state.iterations());
+  state.counters["speedup_vs_exact"] = exact / compact;
+  state.SetLabel(s->context->renderer() + ", " + s->renderer.timing_method());
+}
+
 void BM_gl_shade(benchmark::State& state, int wrinkles) {  // 0 base, 1 left half, 2 everywhere
   Scene* s = scene_for(100000);                            // the context, textures and target
   gl::GpuMesh& mesh = cloth_for(size_t(state.range(0)))->mesh;
@@ -319,6 +344,12 @@ BENCHMARK_CAPTURE(BM_gl_weights, geometry, gl::WeightPath::geometry)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_gl_weights, compute, gl::WeightPath::compute)
     ->Arg(100000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_gl_compact_vs_exact)
+    ->Name("gl_compact_vs_exact")
+    ->Arg(100000)
+    ->Arg(1000000)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_gl_weights, texture, gl::WeightPath::texture)
