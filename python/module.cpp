@@ -602,7 +602,7 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
                            std::optional<float> gain_compress, std::optional<std::string> measure,
                            std::optional<int> iterations, std::optional<float> power,
                            std::optional<float> attack, std::optional<float> release, float step,
-                           std::optional<int> threads) {
+                           std::optional<int> threads, const std::string& precision) {
   const wr::io::Character& c = pc.character;
   check_time(time);
   if (!std::isfinite(step) || step <= 0) throw py::value_error("step must be > 0");
@@ -617,6 +617,10 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
   if (attack) strain.attack = *attack;
   if (release) strain.release = *release;
   check(wr::validate(strain));
+  const wr::Precision chosen = parse_enum<wr::Precision>(precision, "precision");
+  if (chosen == wr::Precision::compact && !strain.plain())
+    throw py::value_error(
+        "precision='compact' computes the talk's frame: no measure, iterations, power or temporal smoothing");
   const std::vector<float> times = wr::io::simulation_times(time, step, strain.temporal());
   if (times.size() > 1000000)
     throw py::value_error("time / step is more than 1000000 steps of temporal simulation");
@@ -633,7 +637,8 @@ py::dict character_weights(PyCharacter& pc, float time, py::object animation, py
   }
   const wr::Smoothing mode = smoothing ? parse_enum<wr::Smoothing>(*smoothing, "smoothing") : c.smoothing;
   const wr::WeightParams base{.gain_stretch = gain_stretch.value_or(c.gain_stretch),
-                              .gain_compress = gain_compress.value_or(c.gain_compress)};
+                              .gain_compress = gain_compress.value_or(c.gain_compress),
+                              .precision = chosen};
   wr::ThreadPool pool(thread_count(threads));  // one for every part
   py::dict result;
   for (const wr::io::CharacterPart* part : parts) {
@@ -920,9 +925,10 @@ PYBIND11_MODULE(_wrinkles, m) {
           "nodes"_a = py::none(), "smoothing"_a = py::none(), "gain_stretch"_a = py::none(),
           "gain_compress"_a = py::none(), "measure"_a = py::none(), "iterations"_a = py::none(),
           "power"_a = py::none(), "attack"_a = py::none(), "release"_a = py::none(), "step"_a = 1.0f / 60,
-          "threads"_a = py::none(),
+          "threads"_a = py::none(), "precision"_a = "exact",
           "Every deformed node's weights at `time`, {node: (N,) float32}, as `wrinkles weights` writes them. Options left None take the "
-          "rig's settings, else the defaults; temporal smoothing simulates from 0 at `step`.")
+          "rig's settings, else the defaults; temporal smoothing simulates from 0 at `step`. precision='compact' as "
+          "Topology.weights.")
       .def(
           "bake",
           [](const PyCharacter& c, float time, int top_k, std::optional<int> bits,

@@ -126,6 +126,10 @@ def test_compact_precision_equals_the_tool_and_stays_within_its_bound():
     character = wrinkles.load(path)
     expected = cli_weights(path, "--time", "1.04", "--precision", "compact")
     exact = character.weights(time=1.04)
+    by_character = character.weights(time=1.04, precision="compact")
+    assert sorted(by_character) == sorted(expected)
+    for node, weights in by_character.items():
+        np.testing.assert_array_equal(weights, expected[node])
     for part in character.parts:
         if not part["deformed"]:
             continue

@@ -113,6 +113,7 @@ class Character:
         release: Optional[float] = None,
         step: float = 1.0 / 60,
         threads: Optional[int] = None,
+        precision: str = "exact",
     ) -> dict[int, npt.NDArray[np.float32]]: ...
     def bake(self, *, time: float = 0.0, top_k: int = -1, bits: Optional[int] = None, threads: Optional[int] = None) -> npt.NDArray[Any]: ...
 
