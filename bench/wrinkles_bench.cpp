@@ -165,7 +165,8 @@ void streaming_floor(float* out, const float* positions, size_t n, wr::ThreadPoo
 //   faces   corner ids (16-bit in narrow blocks) and rest area (its inverse is divided, not read)
 //   gather  the ELL table (window offsets and bases in windowed blocks, else 16-bit faces), its
 //           weights and chunk offsets
-//   finish  the owned vertices' global ids and local groups, the shared groups' partial sums
+//   finish  the owned vertices' ids (16-bit offsets in narrow blocks: the bench has no bias) and local
+//           groups, the shared groups' partial sums
 //   shared  the last pass's lists and slots
 //   io      positions in (float3 read as 16 bytes' worth of a line) and weights out
 struct FrameBytes {
@@ -185,9 +186,10 @@ FrameBytes frame_bytes(const wr::Topology& t, wr::Precision precision = wr::Prec
     const size_t chunks = (block.group_count + wr::FrameLayout::kLanes - 1) / wr::FrameLayout::kLanes;
     const double entries = L.ell_offsets[block.chunk_begin + chunks] - L.ell_offsets[block.chunk_begin];
     bytes.gather +=
-        entries * (L.windowed_block[b] ? 1 + weight + 4.0 / wr::FrameLayout::kLanes : 2 + weight) +
+        entries * (L.windowed_block[b] ? 1 + weight + 2.0 / wr::FrameLayout::kLanes : 2 + weight) +
         4.0 * double(chunks + 1);
-    bytes.finish += 4.0 * block.owned_vertices + 2.0 * (block.owned_vertices - block.owned_groups) +
+    bytes.finish += (L.narrow_finish[b] ? 2.0 : 4.0) * block.owned_vertices +
+                    2.0 * (block.owned_vertices - block.owned_groups) +
                     4.0 * (block.group_count - block.owned_groups);
   }
   bytes.shared = 4.0 * double(L.shared_slot_offsets.size() + L.shared_slots.size() +

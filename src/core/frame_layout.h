@@ -67,8 +67,10 @@ struct FrameLayout {
   // face, else kNoWindow; each entry's face minus that base. A windowed row is read with two 8-float
   // loads and two permutes instead of a gather instruction (the same values, so the same bits).
   // windowed_block[b] = 1 when most rows of block b are windowed (the kernel then takes that path).
-  static constexpr uint32_t kWindow = 16, kNoWindow = ~0u;
-  std::vector<uint32_t> ell_window_base;
+  // A base is a local face, so 16 bits hold it; kNoWindow is 0xffff (a row based there, possible
+  // only in a block of 65536 faces, takes the gather instruction: the same values).
+  static constexpr uint32_t kWindow = 16, kNoWindow = 0xffff;
+  std::vector<uint16_t> ell_window_base;
   std::vector<uint8_t> ell_window_offset;
   std::vector<uint8_t> windowed_block;
   // Also derived: a block is *narrow* when its vertices lie within 65536 consecutive ids (a mesh in
@@ -78,6 +80,12 @@ struct FrameLayout {
   static constexpr uint32_t kWideBlock = ~0u;
   std::vector<uint32_t> block_vertex_base;
   std::vector<uint16_t> corner_offset;
+  // Also derived: in a narrow block whose owned vertices (local vertices [0, owned_vertices)) all lie
+  // within 65536 ids of block_vertex_base (narrow_finish[b] = 1), local_vertex_offset holds them as
+  // 16-bit offsets from it, and a frame without bias writes its weights through them (2 bytes a
+  // vertex instead of 4); 0 elsewhere.
+  std::vector<uint8_t> narrow_finish;
+  std::vector<uint16_t> local_vertex_offset;
   // Also derived: the compact precision's tables (WeightParams::precision, docs/definition.md,
   // "Compact precision"). ell_weight16[e] = round(ell_weight[e] * 65535), read as q * (1 / 65535.0f).
   // Per face, its inverse rest twice-area 1 / A rounded to 13 significant bits, as a 16-bit code

@@ -60,7 +60,7 @@ struct GatherInput {
   // FrameLayout's windows (per row of 8 entries, indexed by entry / 8; per entry), or null: the
   // AVX2 sum then reads windowed rows with two loads and permutes (s must have kWindow - 1 floats
   // readable past the block's last face). The portable kernel and den ignore them (same values).
-  const uint32_t* window_base = nullptr;
+  const uint16_t* window_base = nullptr;
   const uint8_t* window_offset = nullptr;
   // Precision::compact: the weights as compact_weight(weight16[e]) (FrameLayout::ell_weight16);
   // weight is then not read. Null: exact.

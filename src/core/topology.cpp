@@ -541,6 +541,18 @@ void derive_fast_paths(FrameLayout& L) {
     L.block_vertex_base[b] = *lo;
     for (size_t k = first; k < end; ++k) L.corner_offset[k] = uint16_t(L.corner_vertex[k] - *lo);
   }
+  L.narrow_finish.assign(L.blocks.size(), 0);
+  L.local_vertex_offset.assign(L.local_vertex.size(), 0);
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    const uint32_t base = L.block_vertex_base[b];
+    if (base == FrameLayout::kWideBlock) continue;
+    const uint32_t* v = L.local_vertex.data() + L.blocks[b].vertex_begin;
+    const uint32_t n = L.blocks[b].owned_vertices;
+    if (!std::all_of(v, v + n, [&](uint32_t x) { return x >= base && x - base <= 0xffff; })) continue;
+    L.narrow_finish[b] = 1;
+    for (uint32_t i = 0; i < n; ++i)
+      L.local_vertex_offset[L.blocks[b].vertex_begin + i] = uint16_t(v[i] - base);
+  }
   derive_compact(L);
 }
 

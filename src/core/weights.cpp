@@ -130,8 +130,18 @@ void run_block(const Frame& fr, size_t b, unsigned worker) {
     else
       detail::finish_scalar(finished, sum, block.owned_groups, fr.gain_stretch, fr.gain_compress, bias,
                             fr.bias_stride, local_vertex);
-    for (uint32_t i = 0; i < block.owned_groups; ++i) fr.vertex_weights[local_vertex[i]] = finished[i];
-    i0 = block.owned_groups;
+    if (!fr.bias && L.narrow_finish[b]) {
+      // No bias to read: the owned vertices' ids as 16-bit offsets (FrameLayout::narrow_finish).
+      float* out = fr.vertex_weights + L.block_vertex_base[b];
+      const uint16_t* offset = L.local_vertex_offset.data() + block.vertex_begin;
+      for (uint32_t i = 0; i < block.owned_groups; ++i) out[offset[i]] = finished[i];
+      for (uint32_t i = block.owned_groups; i < block.owned_vertices; ++i)
+        out[offset[i]] = finish_weight(sum[local_group[i]], fr.gain_stretch, fr.gain_compress, 0.0f);
+      i0 = block.owned_vertices;
+    } else {
+      for (uint32_t i = 0; i < block.owned_groups; ++i) fr.vertex_weights[local_vertex[i]] = finished[i];
+      i0 = block.owned_groups;
+    }
   }
   for (uint32_t i = i0; i < block.owned_vertices; ++i) {
     const uint16_t g = local_group[i];

@@ -62,9 +62,10 @@ TEST(Kernels, SimdEqualsPortableBitForBit) {
 
 // The layout's derived fast paths (topology.h): a block whose vertices span fewer than 65536 ids
 // reads 16-bit corner offsets, a block whose gather rows fit 16-face windows reads them with
-// permutes. Both must give the portable kernel's bits (in both precisions), and so must the blocks that take neither
-// (a shuffled mesh: wide vertex ranges, scattered rows); a stride other than 12 bytes takes the
-// run-time-stride kernel. Checked on the generated sleeve, the same sleeve shuffled, and the sleeve
+// permutes, and a frame without bias writes a narrow block's weights through 16-bit offsets. Each
+// must give the bits of the way around it (the portable kernel, in both precisions; a bias of zeros),
+// and so must the blocks that take neither (a shuffled mesh: wide vertex ranges, scattered rows); a
+// stride other than 12 bytes takes the run-time-stride kernel. Checked on the generated sleeve, the same sleeve shuffled, and the sleeve
 // padded out so that some blocks straddle more than 65536 vertex ids.
 TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
   if (!detail::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU";
@@ -87,7 +88,7 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
   padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.0f);
   padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.0f);
   for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
-  size_t narrow = 0, wide = 0, windowed = 0, scattered = 0;
+  size_t narrow = 0, wide = 0, windowed = 0, scattered = 0, narrow_finish = 0;
   for (const Case& c : {bent(ordered), bent(shuffled), padded}) {
     const std::vector<float>& deformed = c.deformed;
     const Topology t = build(c.indices, c.rest, {.block_faces = 1500});
@@ -95,6 +96,16 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
     for (size_t b = 0; b < L.blocks.size(); ++b) {
       (L.block_vertex_base[b] == FrameLayout::kWideBlock ? wide : narrow) += 1;
       (L.windowed_block[b] ? windowed : scattered) += 1;
+      narrow_finish += L.narrow_finish[b];
+    }
+    // A frame without bias writes narrow blocks' weights through 16-bit offsets; a bias of zeros
+    // takes the 32-bit ids and must give the same bits.
+    {
+      const std::vector<float> zeros(t.vertex_count(), 0.0f);
+      const auto plain = weigh(t, deformed, {}, 2);
+      const auto zero_bias = weigh(t, deformed, {.bias = zeros.data()}, 2);
+      ASSERT_EQ(
+          0, std::memcmp(plain.vertex.data(), zero_bias.vertex.data(), plain.vertex.size() * sizeof(float)));
     }
     for (size_t stride : {size_t(0), size_t(16)}) {
       std::vector<float> d = deformed;
@@ -122,6 +133,8 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
   EXPECT_GT(wide, 0u);
   EXPECT_GT(windowed, 0u);
   EXPECT_GT(scattered, 0u);
+  EXPECT_GT(narrow_finish, 0u);
+  EXPECT_LT(narrow_finish, narrow + wide);
 }
 
 }  // namespace
