@@ -80,10 +80,19 @@ Status GpuMesh::upload(const MeshData& m, const Topology& topology) {
   gpu_topology_data(topology, g);
   const std::vector<VertexIn> vertex_in = vertex_records(m, g);
 
+  // At least 16 bytes (an empty binding is still a buffer); the data's own bytes are copied, so an
+  // array of fewer than 16 (a two-face mesh's 16-bit corner weights: 12 bytes) is never read past.
   auto store = [&](Buffer b, const void* data, size_t bytes, GLbitfield flags = 0) {
     glDeleteBuffers(1, &buffers_[b]);
     glCreateBuffers(1, &buffers_[b]);
-    glNamedBufferStorage(buffers_[b], GLsizeiptr(std::max<size_t>(bytes, 16)), bytes ? data : nullptr, flags);
+    const size_t size = std::max<size_t>(bytes, 16);
+    std::vector<unsigned char> padded;
+    if (data && bytes && bytes < size) {
+      padded.assign(size, 0);
+      std::memcpy(padded.data(), data, bytes);
+      data = padded.data();
+    }
+    glNamedBufferStorage(buffers_[b], GLsizeiptr(size), bytes ? data : nullptr, flags);
   };
   store(vertices, vertex_in.data(), vertex_in.size() * sizeof(VertexIn));
   store(morph_deltas, m.morph_deltas.data(), m.morph_deltas.size() * sizeof(float));
