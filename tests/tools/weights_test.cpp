@@ -24,6 +24,26 @@ using wr::test::CliRun;
 
 CliRun run(const std::string& args, const std::string& folder) { return wr::test::run_cli(args, folder); }
 
+#ifdef WRINKLES_HAVE_VULKAN
+// While it lives: the Vulkan validation layer on (any message fails the run), and in a sanitizer build
+// leak checking off (lavapipe leaves 256 bytes from a module it unloaded); both restored after.
+struct VulkanRunEnvironment {
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan ? asan : "";
+  VulkanRunEnvironment() {
+    setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
+    setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);
+  }
+  ~VulkanRunEnvironment() {
+    unsetenv("WRINKLES_VULKAN_VALIDATION");
+    if (asan)
+      setenv("ASAN_OPTIONS", saved.c_str(), 1);
+    else
+      unsetenv("ASAN_OPTIONS");
+  }
+};
+#endif
+
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(text);
@@ -108,10 +128,7 @@ TEST(GltfCli, BadInputGivesOneLineAndNoOutput) {
 // (squash), at two times each.
 TEST(WeightsCli, VulkanDeformsOnTheGpuAndGivesTheCpusCsv) {
   wr::test::TempFolder dir;
-  const char* asan = std::getenv("ASAN_OPTIONS");
-  const std::string saved = asan ? asan : "";
-  setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
-  setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);  // lavapipe's 256 unloaded bytes
+  const VulkanRunEnvironment environment;
   for (const char* file : {"character.glb", "sleeve.glb", "sleeve_scaled.glb", "squash.glb"})
     for (const char* time : {"0.3", "1.04"}) {
       const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/" + file;
@@ -122,11 +139,6 @@ TEST(WeightsCli, VulkanDeformsOnTheGpuAndGivesTheCpusCsv) {
       ASSERT_EQ(vulkan.code, 0) << file << ": " << vulkan.err;
       EXPECT_EQ(vulkan.out, cpu.out) << file << " at " << time;
     }
-  unsetenv("WRINKLES_VULKAN_VALIDATION");
-  if (asan)
-    setenv("ASAN_OPTIONS", saved.c_str(), 1);
-  else
-    unsetenv("ASAN_OPTIONS");
 }
 
 // `--precision compact`: the CPU's, the Vulkan pipeline's and the GL compute path's CSVs are the same
@@ -134,20 +146,12 @@ TEST(WeightsCli, VulkanDeformsOnTheGpuAndGivesTheCpusCsv) {
 // GL path it is refused before anything runs.
 TEST(WeightsCli, CompactPrecisionGivesOneCsvOnEveryDeviceWithinTheBound) {
   wr::test::TempFolder dir;
-  const char* asan = std::getenv("ASAN_OPTIONS");
-  const std::string saved = asan ? asan : "";
-  setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
-  setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);  // lavapipe's 256 unloaded bytes
+  const VulkanRunEnvironment environment;
   const std::string path = std::string(WRINKLES_SOURCE_DIR) + "/assets/blender/character.glb --time 1.04";
   const CliRun exact = run("weights " + path, dir.path.string());
   const CliRun cpu = run("weights " + path + " --precision compact", dir.path.string());
   const CliRun vulkan = run("weights " + path + " --precision compact --device vulkan", dir.path.string());
   const CliRun gl = run("weights " + path + " --precision compact --device gl-compute", dir.path.string());
-  unsetenv("WRINKLES_VULKAN_VALIDATION");
-  if (asan)
-    setenv("ASAN_OPTIONS", saved.c_str(), 1);
-  else
-    unsetenv("ASAN_OPTIONS");
   ASSERT_EQ(exact.code, 0) << exact.err;
   ASSERT_EQ(cpu.code, 0) << cpu.err;
   ASSERT_EQ(vulkan.code, 0) << vulkan.err;
@@ -182,17 +186,10 @@ TEST(WeightsCli, GpuDevicesGiveTheCpuWeights) {
   const auto expected = parse_csv(cpu.out);
 #ifdef WRINKLES_HAVE_VULKAN
   // Vulkan (lavapipe, the validation layer on and silent): the CPU's CSV byte for byte.
-  // (Leak checking off in a sanitizer build: lavapipe leaves 256 bytes from a module it unloaded.)
-  const char* asan = std::getenv("ASAN_OPTIONS");
-  const std::string saved = asan ? asan : "";
-  setenv("WRINKLES_VULKAN_VALIDATION", "1", 1);
-  setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);
-  const CliRun vulkan = run("weights " + sleeve + " --time 1 --device vulkan", dir.path.string());
-  unsetenv("WRINKLES_VULKAN_VALIDATION");
-  if (asan)
-    setenv("ASAN_OPTIONS", saved.c_str(), 1);
-  else
-    unsetenv("ASAN_OPTIONS");
+  const CliRun vulkan = [&] {
+    const VulkanRunEnvironment environment;
+    return run("weights " + sleeve + " --time 1 --device vulkan", dir.path.string());
+  }();
   ASSERT_EQ(vulkan.code, 0) << vulkan.err;
   EXPECT_EQ(vulkan.out, cpu.out);
 #endif
