@@ -109,9 +109,21 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
   const void* r1 = base + rt.y1 * stride;
   const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as docs/definition.md writes it
   const float* table = tables.table(img.bits);
-  if (taps.identity && rt.fy == 0.0f && !cols && img.bits == 8 && img.channels >= 3 &&
-      detail::simd_kernels_active()) {
-    detail::unpack_row8_avx2(static_cast<const uint8_t*>(r0), img.channels, count, n, dst);
+  if (taps.identity && rt.fy == 0.0f && img.bits == 8 && img.channels >= 3 && detail::simd_kernels_active()) {
+    const uint8_t* row = static_cast<const uint8_t*>(r0);
+    if (!cols) {
+      detail::unpack_row8_avx2(row, img.channels, count, n, dst);
+      return;
+    }
+    // Active texels come in runs of consecutive columns: each run is one contiguous fetch.
+    for (uint32_t i = 0; i < n;) {
+      uint32_t j = i + 1;
+      while (j < n && cols[j] == cols[j - 1] + 1) ++j;
+      float* run[4];
+      for (uint32_t c = 0; c < count; ++c) run[c] = dst[c] + i;
+      detail::unpack_row8_avx2(row + size_t(cols[i]) * img.channels, img.channels, count, j - i, run);
+      i = j;
+    }
     return;
   }
   for (uint32_t c = 0; c < count; ++c) {
@@ -164,6 +176,7 @@ struct Job {
   std::vector<std::vector<float>>* scratch;     // per worker
   std::vector<std::vector<uint32_t>>* columns;  // per worker: the active columns of a row
   uint32_t rows_per_task;
+  bool rgba8_masks;  // every mask RGBA8 at the output's size, and the AVX2 kernels run
 };
 
 // Row scratch (floats, each `width` long): masks 4 a texture, K influences, then for the active
@@ -411,14 +424,22 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     const void* base_row = static_cast<const char*>(d.base.pixels) + size_t(y) * row_bytes_of(d.base);
     void* dst_row = static_cast<char*>(out.pixels) + size_t(y) * row_bytes_of(out);
 
-    // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the row.
-    for (size_t m = 0; m < M; ++m)
-      sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels,
-             &mask_rows[4 * m]);
-    if (M == 0) {
+    // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the row, or straight
+    // from the mask bytes where they are RGBA8 at the output's size.
+    uint32_t active_count = 0;  // from the RGBA8 pass, which lists the active columns as it goes
+    if (job.rgba8_masks) {
+      const uint8_t* mask_bytes[detail::kMaxInfluenceMasks];
+      for (size_t m = 0; m < M; ++m)
+        mask_bytes[m] = static_cast<const uint8_t*>(d.masks[m].pixels) + size_t(y) * row_bytes_of(d.masks[m]);
+      active_count = detail::row_influences_rgba8_avx2(influence.data(), cols, mask_bytes, M,
+                                                       d.map_weights.data(), R, K, W);
+    } else if (M == 0) {
       for (size_t k = 0; k < K; ++k)
         std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
     } else {
+      for (size_t m = 0; m < M; ++m)
+        sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels,
+               &mask_rows[4 * m]);
       row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, W);
     }
 
@@ -426,7 +447,9 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     // The animated wrinkles' blend(N, (0, 0, 1)) = N for every blend but `linear` (normalize(N + (0, 0, 1)) leans N
     // towards +Z). A linear blend, and a two-channel base (no stored z), compute every texel.
     const bool every_texel = d.base.channels == 2 || d.blend == Blend::linear;
-    const uint32_t n = every_texel ? W : active_columns(cols, any_row, influence.data(), K, W);
+    const uint32_t n = every_texel       ? W
+                       : job.rgba8_masks ? active_count
+                                         : active_columns(cols, any_row, influence.data(), K, W);
     if (copy_rows) {
       std::memcpy(dst_row, base_row, size_t(W) * out.channels * out.bits / 8);
     } else {
@@ -506,6 +529,18 @@ Status validate(const CompositeDesc& desc, const OutputImage& out) {
   return {};
 }
 
+namespace {
+// Whether the influences can be read straight from the mask bytes (row_influences_rgba8_avx2).
+bool rgba8_masks(const CompositeDesc& d, const OutputImage& out) {
+  if (!detail::simd_kernels_active() || d.masks.empty() || d.masks.size() > detail::kMaxInfluenceMasks ||
+      d.maps.size() > detail::kMaxInfluenceMaps)
+    return false;
+  for (const ImageView& m : d.masks)
+    if (m.bits != 8 || m.channels != 4 || m.width != out.width || m.height != out.height) return false;
+  return true;
+}
+}  // namespace
+
 void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* pool) {
   if (const char* problem = mismatch(desc, out)) detail::contract_failed(__func__, problem);
   const size_t K = desc.maps.size();
@@ -520,10 +555,10 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   const CodeTables tables(need16);
   std::vector<std::vector<float>> scratch(workers,
                                           std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
-  std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(out.width));
+  std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(out.width + 8));
   Job job{
       &out,     &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch,
-      &columns, 8};
+      &columns, 8,     rgba8_masks(desc, out)};
   const size_t tasks = (out.height + job.rows_per_task - 1) / job.rows_per_task;
   auto run = [&](auto fn) {
     auto task = [&](size_t t, unsigned w) { fn(job, t, w); };

@@ -333,9 +333,23 @@ __attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, s
 // 8 texels a step: each texel's channels sit in one 32-bit word (4 channels: a plain load; 3
 // channels: a byte shuffle spreads 4 texels of 12 bytes to 4 words per 128-bit lane), then channel c
 // is (word >> 8c) & 0xff, converted and divided by 255 (exact, so equal to code / 255 by table).
+namespace {
+// code / 255 for 8 codes in int32 lanes, exactly as the division float(code) / 255.0f: 1 / 255 split
+// into kHi, its first 16 significant bits (so code * kHi is exact), and kLo, the rest; then
+// code * kHi + code * kLo rounds once, onto the quotient, for every code 0 - 255. (code / 255 is a
+// repeating fraction of period 8 bits, never within 2^-9 ulp of a rounding midpoint, and the sum's
+// error is below 2^-30 ulp.) The tests check all 256 codes.
+constexpr float kHi = 0x1.01p-8f;                        // 0.0039215088: 1/255 to 16 bits
+constexpr float kLo = float(1.0 / 255.0 - double(kHi));  // 5.98e-8
+__attribute__((target("avx2"))) inline __m256 code_by_255(__m256i v) {
+  const __m256 c = _mm256_cvtepi32_ps(v);
+  return _mm256_add_ps(_mm256_mul_ps(c, _mm256_set1_ps(kHi)), _mm256_mul_ps(c, _mm256_set1_ps(kLo)));
+}
+
+}  // namespace
+
 __attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count,
                                                       uint32_t n, float* const* dst) {
-  const __m256 max = _mm256_set1_ps(255.0f);
   const __m256i byte = _mm256_set1_epi32(0xff);
   // 3 channels: bytes 0-11 of each lane are texels 0-3; word k takes bytes 3k, 3k + 1, 3k + 2.
   const __m256i spread = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1,
@@ -354,11 +368,107 @@ __attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32
     }
     for (uint32_t c = 0; c < count; ++c) {
       const __m256i v = _mm256_and_si256(_mm256_srli_epi32(words, int(8 * c)), byte);
-      _mm256_storeu_ps(dst[c] + i, _mm256_div_ps(_mm256_cvtepi32_ps(v), max));
+      _mm256_storeu_ps(dst[c] + i, code_by_255(v));
     }
   }
   for (; i < n; ++i)
     for (uint32_t c = 0; c < count; ++c) dst[c][i] = float(row[size_t(i) * channels + c]) / 255.0f;
+}
+
+namespace {
+// Influences of 8 texels whose masks are the 32-byte words words[0..) (8 RGBA8 texels each), with
+// weight[r K + k] = a[r K + k] in every lane.
+template <size_t K>
+__attribute__((target("avx2"))) inline void influences8(__m256* acc, const __m256i* words, const float* a,
+                                                        const __m256* weight, size_t R, size_t k_count) {
+  const size_t kc = K ? K : k_count;
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  for (size_t k = 0; k < kc; ++k) acc[k] = _mm256_setzero_ps();
+  for (size_t r = 0; r < R; ++r) {
+    const __m256i codes = _mm256_and_si256(_mm256_srli_epi32(words[r / 4], int(8 * (r % 4))), byte);
+    const __m256 m = code_by_255(codes);
+    for (size_t k = 0; k < kc; ++k) {
+      if (a[r * kc + k] == 0.0f) continue;  // as the portable pass: a zero weight adds nothing
+      acc[k] = _mm256_add_ps(acc[k], _mm256_mul_ps(m, weight[r * kc + k]));
+    }
+  }
+  // std::clamp(v, 0, 1): v is a sum of products of non-negative finite values, so never NaN or -0.
+  for (size_t k = 0; k < kc; ++k)
+    acc[k] = _mm256_min_ps(_mm256_max_ps(acc[k], _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
+}
+
+// The columns of lanes `live` of the 8 at x whose influence is > 0 for some map, appended at cols[n].
+template <size_t K>
+__attribute__((target("avx2"))) inline uint32_t append_active(uint32_t* cols, uint32_t n, const __m256* acc,
+                                                              size_t k_count, uint32_t x, uint32_t live) {
+  __m256 most = acc[0];
+  for (size_t k = 1; k < (K ? K : k_count); ++k) most = _mm256_max_ps(most, acc[k]);
+  uint32_t bits = uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(most, _mm256_setzero_ps(), _CMP_GT_OQ))) & live;
+  if (bits == 0xff) {
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(cols + n),
+        _mm256_add_epi32(_mm256_set1_epi32(int(x)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+    return n + 8;
+  }
+  for (; bits; bits &= bits - 1) cols[n++] = x + uint32_t(__builtin_ctz(bits));
+  return n;
+}
+
+template <size_t K>
+__attribute__((target("avx2"))) uint32_t influences_row(float* const* influence, uint32_t* cols,
+                                                        const uint8_t* const* masks, size_t M, const float* a,
+                                                        size_t R, size_t k_count, uint32_t W) {
+  const size_t kc = K ? K : k_count;
+  __m256 weight[4 * kMaxInfluenceMasks * kMaxInfluenceMaps];
+  for (size_t i = 0; i < R * kc; ++i) weight[i] = _mm256_set1_ps(a[i]);
+  __m256i words[kMaxInfluenceMasks];
+  __m256 acc[K ? K : kMaxInfluenceMaps];
+  uint32_t x = 0, n = 0;
+  for (; x + 8 <= W; x += 8) {
+    __m256i any = _mm256_setzero_si256();
+    for (size_t t = 0; t < M; ++t) {
+      words[t] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(masks[t] + 4 * size_t(x)));
+      any = _mm256_or_si256(any, words[t]);
+    }
+    if (_mm256_testz_si256(any, any)) {  // every mask 0: the sum of zeros, 0
+      for (size_t k = 0; k < kc; ++k) _mm256_storeu_ps(influence[k] + x, _mm256_setzero_ps());
+      continue;
+    }
+    influences8<K>(acc, words, a, weight, R, kc);
+    for (size_t k = 0; k < kc; ++k) _mm256_storeu_ps(influence[k] + x, acc[k]);
+    n = append_active<K>(cols, n, acc, kc, x, 0xff);
+  }
+  if (x == W) return n;
+  // The last texels through the same lanes, from a zero-padded copy.
+  alignas(32) uint8_t tail[kMaxInfluenceMasks][32] = {};
+  for (size_t t = 0; t < M; ++t) {
+    std::copy(masks[t] + 4 * size_t(x), masks[t] + 4 * size_t(W), tail[t]);
+    words[t] = _mm256_load_si256(reinterpret_cast<const __m256i*>(tail[t]));
+  }
+  influences8<K>(acc, words, a, weight, R, kc);
+  alignas(32) float lanes[8];
+  for (size_t k = 0; k < kc; ++k) {
+    _mm256_store_ps(lanes, acc[k]);
+    std::copy(lanes, lanes + (W - x), influence[k] + x);
+  }
+  return append_active<K>(cols, n, acc, kc, x, (1u << (W - x)) - 1);
+}
+}  // namespace
+
+__attribute__((target("avx2"))) uint32_t row_influences_rgba8_avx2(float* const* influence, uint32_t* cols,
+                                                                   const uint8_t* const* masks, size_t M,
+                                                                   const float* a, size_t R, size_t K,
+                                                                   uint32_t W) {
+  switch (K) {  // the talk's rig has K = 2 (stretch and compress)
+    case 1:
+      return influences_row<1>(influence, cols, masks, M, a, R, K, W);
+    case 2:
+      return influences_row<2>(influence, cols, masks, M, a, R, K, W);
+    case 3:
+      return influences_row<3>(influence, cols, masks, M, a, R, K, W);
+    default:
+      return influences_row<0>(influence, cols, masks, M, a, R, K, W);
+  }
 }
 
 #else
@@ -376,6 +486,23 @@ void gather_avx2(float* sum, float* den, const float* s, const float* contribute
 void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                  const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
   finish_scalar(out, sum, count, gain_stretch, gain_compress, bias, bias_stride, local_vertex);
+}
+
+uint32_t row_influences_rgba8_avx2(float* const* influence, uint32_t* cols, const uint8_t* const* masks,
+                                   size_t, const float* a, size_t R, size_t K, uint32_t W) {
+  uint32_t n = 0;
+  for (uint32_t x = 0; x < W; ++x) {
+    bool active = false;
+    for (size_t k = 0; k < K; ++k) {
+      float v = 0.0f;
+      for (size_t r = 0; r < R; ++r)
+        if (a[r * K + k] != 0.0f) v += float(masks[r / 4][4 * size_t(x) + r % 4]) / 255.0f * a[r * K + k];
+      influence[k][x] = std::clamp(v, 0.0f, 1.0f);
+      active |= influence[k][x] > 0.0f;
+    }
+    if (active) cols[n++] = x;
+  }
+  return n;
 }
 
 void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uint32_t n, float* const* dst) {

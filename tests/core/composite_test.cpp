@@ -324,6 +324,68 @@ TEST(Composite, WideRowsMatchThePerTexelFunctionsOnEveryPath) {
   }
 }
 
+// The RGBA8 mask pass reads the influences straight from the mask bytes (code / 255 without a
+// division or a table), skips runs of texels whose masks are all 0 and lists the active columns
+// itself. Checked bit for bit against the portable path and the per-texel functions with two mask
+// textures (8 regions) whose every channel takes every code 0 - 255, rows of all-zero masks, ragged
+// widths (the 8-texel tail), zero weights, and 1, 2, 3 and 5 maps (the pass's sizes), on every blend.
+TEST(Composite, RgbaMasksGiveThePortableBitsForEveryCodeAndMapCount) {
+  const uint32_t W = 263, H = 5;  // 263 = 32 groups of 8 and a tail of 7
+  for (uint32_t K : {1u, 2u, 3u, 5u}) {
+    Img base = normal_map(W, H, 3, 50);
+    std::vector<Img> maps;
+    for (uint32_t k = 0; k < K; ++k) maps.push_back(normal_map(W, H, 3, 51 + k));
+    Img masks[2] = {{W, H, 4, 8, {}, {}}, {W, H, 4, 8, {}, {}}};
+    for (uint32_t y = 0; y < H; ++y)
+      for (uint32_t x = 0; x < W; ++x)
+        for (uint32_t t = 0; t < 2; ++t)
+          for (uint32_t c = 0; c < 4; ++c) {  // row 2 all 0; elsewhere every code, and runs of 0
+            const uint32_t code = (x * 37 + c * 11 + t * 101 + y * 7) % 256;
+            const bool idle = y == 2 || (x / 16) % 3 == 1 || (c + t) % 3 == y % 3;
+            masks[t].codes.push_back(uint16_t(idle ? 0 : code));
+          }
+    std::vector<float> a(8 * K);
+    for (uint32_t i = 0; i < a.size(); ++i) a[i] = i % 4 == 1 ? 0.0f : float((i * 7) % 11) / 10.0f;
+    std::vector<ImageView> map_views;
+    for (Img& m : maps) map_views.push_back(m.view());
+    const ImageView mask_views[2] = {masks[0].view(), masks[1].view()};
+    for (Blend blend : {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear}) {
+      const CompositeDesc desc{base.view(), map_views, mask_views, a, blend};
+      ThreadPool pool(2);
+      Out simd(W, H, 3, 8), portable(W, H, 3, 8);
+      ASSERT_TRUE(validate(desc, simd.image).ok());
+      composite(simd.image, desc, &pool);
+      const bool previous = detail::use_simd_kernels(false);
+      composite(portable.image, desc, &pool);
+      detail::use_simd_kernels(previous);
+      ASSERT_EQ(simd.bytes, portable.bytes) << K << " maps, blend " << int(blend);
+      for (uint32_t i = 0; i < W * H; ++i) {
+        float m[8], inf[5];
+        for (uint32_t r = 0; r < 8; ++r) m[r] = float(masks[r / 4].codes[4 * i + r % 4]) / 255.0f;
+        influences(inf, m, a.data(), 8, K);
+        const uint32_t x = i % W, y = i / W;
+        bool any = false;
+        for (uint32_t k = 0; k < K; ++k) any |= inf[k] > 0.0f;
+        if (!any && blend != Blend::linear) {
+          for (uint32_t c = 0; c < 3; ++c) ASSERT_EQ(simd.code(x, y, c), base.codes[3 * i + c]);
+          continue;
+        }
+        Vec3 w[5];
+        for (uint32_t k = 0; k < K; ++k)
+          w[k] = decode_code(maps[k].codes[3 * i], maps[k].codes[3 * i + 1], maps[k].codes[3 * i + 2], 255);
+        uint32_t code[3];
+        encode_normal(
+            wr::blend(blend,
+                      decode_code(base.codes[3 * i], base.codes[3 * i + 1], base.codes[3 * i + 2], 255),
+                      wrinkle_normal(inf, w, K)),
+            255, code);
+        for (uint32_t c = 0; c < 3; ++c)
+          ASSERT_EQ(simd.code(x, y, c), code[c]) << "texel " << x << "," << y << ", " << K << " maps";
+      }
+    }
+  }
+}
+
 TEST(Composite, ValidateExplainsMismatches) {
   Img base = normal_map(4, 4, 3, 31), s = normal_map(4, 4, 3, 32), gray = constant(4, 4, {255});
   const ImageView maps[2] = {s.view(), s.view()};

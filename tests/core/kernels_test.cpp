@@ -137,5 +137,45 @@ TEST(Kernels, NarrowWideWindowedAndScatteredBlocksAllGiveThePortableBits) {
   EXPECT_LT(narrow_finish, narrow + wide);
 }
 
+// The composite's texel fetch: every 8-bit code c as the float c / 255.0f, the same bits as the
+// division, both through the row unpack (3 and 4 channels) and through the RGBA8 influence pass
+// (one region of weight 1, so the influence is the mask value itself). All 256 codes, in every lane.
+TEST(Kernels, EveryEightBitCodeFetchesAsItsQuotient) {
+  if (!detail::cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU";
+  const uint32_t W = 256 + 13;  // every code in every lane position, and the scalar tails
+  for (uint32_t channels : {3u, 4u}) {
+    std::vector<uint8_t> row(size_t(W) * channels);
+    for (size_t i = 0; i < row.size(); ++i) row[i] = uint8_t((i * 5 + i / channels) % 256);
+    std::vector<float> c0(W), c1(W), c2(W), c3(W);
+    float* dst[4] = {c0.data(), c1.data(), c2.data(), c3.data()};
+    detail::unpack_row8_avx2(row.data(), channels, channels, W, dst);
+    for (uint32_t x = 0; x < W; ++x)
+      for (uint32_t c = 0; c < channels; ++c)
+        ASSERT_EQ(dst[c][x], float(row[size_t(x) * channels + c]) / 255.0f)
+            << "code " << int(row[x * channels + c]);
+  }
+  std::vector<uint8_t> mask(4 * size_t(W));
+  for (uint32_t x = 0; x < W; ++x)
+    for (uint32_t c = 0; c < 4; ++c) mask[4 * x + c] = uint8_t((x + 64 * c) % 256);
+  for (uint32_t region = 0; region < 4; ++region) {
+    float a[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    a[region] = 1.0f;  // K = 1
+    std::vector<float> influence(W);
+    std::vector<uint32_t> cols(W + 8);
+    float* rows[1] = {influence.data()};
+    const uint8_t* masks[1] = {mask.data()};
+    const uint32_t n = detail::row_influences_rgba8_avx2(rows, cols.data(), masks, 1, a, 4, 1, W);
+    uint32_t expected_n = 0;
+    for (uint32_t x = 0; x < W; ++x) {
+      const uint8_t code = mask[4 * x + region];
+      ASSERT_EQ(influence[x], float(code) / 255.0f) << "code " << int(code);
+      if (code != 0) {
+        ASSERT_EQ(cols[expected_n++], x);
+      }
+    }
+    EXPECT_EQ(n, expected_n);
+  }
+}
+
 }  // namespace
 }  // namespace wr
