@@ -97,11 +97,27 @@ RowTaps row_taps(const ImageView& img, uint32_t y, uint32_t out_height) {
           uint32_t(std::clamp<int64_t>(int64_t(fl) + 1, 0, img.height - 1)), float(s - fl)};
 }
 
-// Samples `count` channels of `img` at the output columns cols[0..n) (nullptr = 0..n-1) of output row
-// y, into dst[c][i], as code / max. Equal sizes read the texel; others filter the codes bilinearly
-// (clamp to edge) and then divide.
+// The active texels of a row as runs of consecutive columns: run r is texels begin[r] .. begin[r + 1]
+// of the dense arrays, at columns cols[begin[r]] onwards. begin[runs] = n.
+struct Runs {
+  const uint32_t* begin = nullptr;
+  uint32_t runs = 0;
+};
+
+// Splits the sorted columns cols[0..n) into runs; begin holds n + 1.
+Runs find_runs(uint32_t* begin, const uint32_t* cols, uint32_t n) {
+  uint32_t runs = 0;
+  for (uint32_t i = 0; i < n; ++i)
+    if (i == 0 || cols[i] != cols[i - 1] + 1) begin[runs++] = i;
+  begin[runs] = n;
+  return {begin, runs};
+}
+
+// Samples `count` channels of `img` at the output columns cols[0..n) (nullptr = 0..n-1; `runs` are
+// their runs) of output row y, into dst[c][i], as code / max. Equal sizes read the texel; others
+// filter the codes bilinearly (clamp to edge) and then divide.
 void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, uint32_t y, uint32_t out_height,
-            const uint32_t* cols, uint32_t n, uint32_t count, float* const* dst) {
+            const uint32_t* cols, Runs runs, uint32_t n, uint32_t count, float* const* dst) {
   const char* base = static_cast<const char*>(img.pixels);
   const size_t stride = row_bytes_of(img);
   const RowTaps rt = row_taps(img, y, out_height);
@@ -115,14 +131,12 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
       detail::unpack_row8_avx2(row, img.channels, count, n, dst);
       return;
     }
-    // Active texels come in runs of consecutive columns: each run is one contiguous fetch.
-    for (uint32_t i = 0; i < n;) {
-      uint32_t j = i + 1;
-      while (j < n && cols[j] == cols[j - 1] + 1) ++j;
+    for (uint32_t r = 0; r < runs.runs; ++r) {  // each run is one contiguous fetch
+      const uint32_t i = runs.begin[r];
       float* run[4];
       for (uint32_t c = 0; c < count; ++c) run[c] = dst[c] + i;
-      detail::unpack_row8_avx2(row + size_t(cols[i]) * img.channels, img.channels, count, j - i, run);
-      i = j;
+      detail::unpack_row8_avx2(row + size_t(cols[i]) * img.channels, img.channels, count,
+                               runs.begin[r + 1] - i, run);
     }
     return;
   }
@@ -174,7 +188,7 @@ struct Job {
   const std::vector<Taps>* mask_taps;
   const CodeTables* tables;
   std::vector<std::vector<float>>* scratch;     // per worker
-  std::vector<std::vector<uint32_t>>* columns;  // per worker: the active columns of a row
+  std::vector<std::vector<uint32_t>>* columns;  // per worker: the active columns of a row and their runs
   uint32_t rows_per_task;
   bool rgba8_masks;  // every mask RGBA8 at the output's size, and the AVX2 kernels run
 };
@@ -358,31 +372,30 @@ uint32_t active_columns(uint32_t* cols, float* __restrict any, float* const* inf
   return n;
 }
 
-// The computed codes of the active texels into the output row (cols == nullptr: every texel).
+// n computed codes into consecutive texels of an output row.
 template <class T, uint32_t kChannels>
-void store_codes_as(T* __restrict row, const uint32_t* cols, float* const* codes, uint32_t n) {
+void store_codes_as(T* __restrict row, float* const* codes, uint32_t n) {
   const float* __restrict r = codes[0];
   const float* __restrict g = codes[1];
   const float* __restrict b = codes[2];
   for (uint32_t i = 0; i < n; ++i) {
-    const size_t x = cols ? cols[i] : i;
-    row[kChannels * x] = T(r[i]);
-    row[kChannels * x + 1] = T(g[i]);
-    row[kChannels * x + 2] = T(b[i]);
+    row[kChannels * i] = T(r[i]);
+    row[kChannels * i + 1] = T(g[i]);
+    row[kChannels * i + 2] = T(b[i]);
   }
 }
-void store_codes(void* row, uint32_t bits, uint32_t channels, const uint32_t* cols, float* const* codes,
-                 uint32_t n) {
+WR_CLONES
+void store_codes(void* row, uint32_t bits, uint32_t channels, float* const* codes, uint32_t n) {
   if (bits == 8) {
     if (channels == 3)
-      store_codes_as<uint8_t, 3>(static_cast<uint8_t*>(row), cols, codes, n);
+      store_codes_as<uint8_t, 3>(static_cast<uint8_t*>(row), codes, n);
     else
-      store_codes_as<uint8_t, 4>(static_cast<uint8_t*>(row), cols, codes, n);
+      store_codes_as<uint8_t, 4>(static_cast<uint8_t*>(row), codes, n);
   } else {
     if (channels == 3)
-      store_codes_as<uint16_t, 3>(static_cast<uint16_t*>(row), cols, codes, n);
+      store_codes_as<uint16_t, 3>(static_cast<uint16_t*>(row), codes, n);
     else
-      store_codes_as<uint16_t, 4>(static_cast<uint16_t*>(row), cols, codes, n);
+      store_codes_as<uint16_t, 4>(static_cast<uint16_t*>(row), codes, n);
   }
 }
 
@@ -410,6 +423,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   for (auto& p : active_influence) p = take();
   for (auto& p : codes) p = take();
   uint32_t* cols = (*job.columns)[worker].data();
+  uint32_t* run_begin = cols + W + 8;  // the columns' runs (find_runs), W + 1 of them at most
   float* any_row = take();
   std::vector<Soa> map_soa(K);
   for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
@@ -438,7 +452,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
         std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
     } else {
       for (size_t m = 0; m < M; ++m)
-        sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, W, d.masks[m].channels,
+        sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, {}, W, d.masks[m].channels,
                &mask_rows[4 * m]);
       row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, W);
     }
@@ -468,19 +482,34 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     if (n == 0) continue;
 
     const uint32_t* active = n == W ? nullptr : cols;  // a fully active row reads straight through
-    sample(d.base, *job.base_taps, *job.tables, y, H, active, n, std::min<uint32_t>(3, d.base.channels),
+    const Runs runs = active ? find_runs(run_begin, cols, n) : Runs{};
+    sample(d.base, *job.base_taps, *job.tables, y, H, active, runs, n, std::min<uint32_t>(3, d.base.channels),
            base.data());
     for (size_t k = 0; k < K; ++k) {
-      sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, active, n, map_channels[k], &maps[3 * k]);
-      if (active)
-        for (uint32_t i = 0; i < n; ++i) active_influence[k][i] = influence[k][cols[i]];
-      else
+      sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, active, runs, n, map_channels[k],
+             &maps[3 * k]);
+      if (!active) {
         std::copy(influence[k], influence[k] + n, active_influence[k]);
+        continue;
+      }
+      for (uint32_t r = 0; r < runs.runs; ++r) {
+        const uint32_t i = runs.begin[r], x = cols[i];
+        std::copy(influence[k] + x, influence[k] + x + (runs.begin[r + 1] - i), active_influence[k] + i);
+      }
     }
     shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max,
           {base[0], base[1], base[2]}, map_soa.data(), active_influence.data(),
           {codes[0], codes[1], codes[2]});
-    store_codes(dst_row, out.bits, out.channels, active, codes.data(), n);
+    if (!active) {
+      store_codes(dst_row, out.bits, out.channels, codes.data(), n);
+      continue;
+    }
+    for (uint32_t r = 0; r < runs.runs; ++r) {  // each run is one contiguous store
+      const uint32_t i = runs.begin[r];
+      float* const run[3] = {codes[0] + i, codes[1] + i, codes[2] + i};
+      store_codes(static_cast<char*>(dst_row) + size_t(cols[i]) * out.channels * out.bits / 8, out.bits,
+                  out.channels, run, runs.begin[r + 1] - i);
+    }
   }
 }
 
@@ -555,7 +584,7 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   const CodeTables tables(need16);
   std::vector<std::vector<float>> scratch(workers,
                                           std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
-  std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(out.width + 8));
+  std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(2 * size_t(out.width) + 9));
   Job job{
       &out,     &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch,
       &columns, 8,     rgba8_masks(desc, out)};
@@ -638,7 +667,7 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
     std::vector<float> value(size_t(W) * C);
     for (size_t y = y_begin; y < y_end; ++y) {
       for (size_t m = 0; m < M; ++m)
-        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, nullptr, W, d.masks[m].channels,
+        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, nullptr, {}, W, d.masks[m].channels,
                &mask_rows[4 * m]);
       if (M == 0) {
         for (size_t k = 0; k < K; ++k)
@@ -646,12 +675,12 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
       } else {
         row_influences(influence.data(), mask_rows.data(), d.map_weights.data(), R, K, W);
       }
-      sample(d.base, base_taps, tables, uint32_t(y), H, nullptr, W, uint32_t(C), base.data());
+      sample(d.base, base_taps, tables, uint32_t(y), H, nullptr, {}, W, uint32_t(C), base.data());
       for (size_t c = 0; c < C; ++c)
         for (uint32_t x = 0; x < W; ++x) value[x * C + c] = base[c][x];
       for (size_t k = 0; k < K; ++k) {
         if (!d.variants[k].pixels) continue;
-        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, nullptr, W, uint32_t(C),
+        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, nullptr, {}, W, uint32_t(C),
                variant.data());
         for (size_t c = 0; c < C; ++c)
           for (uint32_t x = 0; x < W; ++x) value[x * C + c] += influence[k][x] * (variant[c][x] - base[c][x]);
