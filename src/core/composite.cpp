@@ -114,10 +114,10 @@ Runs find_runs(uint32_t* begin, const uint32_t* cols, uint32_t n) {
 }
 
 // Samples `count` channels of `img` at the output columns cols[0..n) (nullptr = 0..n-1; `runs` are
-// their runs) of output row y, into dst[c][i], as code / max. Equal sizes read the texel; others
+// their runs), counted from column x0, of output row y, into dst[c][i], as code / max. Equal sizes read the texel; others
 // filter the codes bilinearly (clamp to edge) and then divide.
 void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, uint32_t y, uint32_t out_height,
-            const uint32_t* cols, Runs runs, uint32_t n, uint32_t count, float* const* dst) {
+            uint32_t x0, const uint32_t* cols, Runs runs, uint32_t n, uint32_t count, float* const* dst) {
   const char* base = static_cast<const char*>(img.pixels);
   const size_t stride = row_bytes_of(img);
   const RowTaps rt = row_taps(img, y, out_height);
@@ -126,7 +126,7 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
   const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as docs/definition.md writes it
   const float* table = tables.table(img.bits);
   if (taps.identity && rt.fy == 0.0f && img.bits == 8 && img.channels >= 3 && detail::simd_kernels_active()) {
-    const uint8_t* row = static_cast<const uint8_t*>(r0);
+    const uint8_t* row = static_cast<const uint8_t*>(r0) + size_t(x0) * img.channels;
     if (!cols) {
       detail::unpack_row8_avx2(row, img.channels, count, n, dst);
       return;
@@ -145,21 +145,21 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
     if (taps.identity && rt.fy == 0.0f) {
       if (img.bits == 8) {
         const uint8_t* p = static_cast<const uint8_t*>(r0) + c;
-        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(cols ? cols[i] : i) * img.channels]];
+        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(x0 + (cols ? cols[i] : i)) * img.channels]];
       } else {
         const uint16_t* p = static_cast<const uint16_t*>(r0) + c;
-        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(cols ? cols[i] : i) * img.channels]];
+        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(x0 + (cols ? cols[i] : i)) * img.channels]];
       }
       continue;
     }
     for (uint32_t i = 0; i < n; ++i) {
-      const uint32_t x = cols ? cols[i] : i;
-      const uint32_t x0 = taps.identity ? x : taps.x0[x], x1 = taps.identity ? x : taps.x1[x];
+      const uint32_t x = x0 + (cols ? cols[i] : i);
+      const uint32_t xa = taps.identity ? x : taps.x0[x], xb = taps.identity ? x : taps.x1[x];
       const float fx = taps.identity ? 0.0f : taps.f[x];
-      const float a = float(code_at(r0, img.bits, img.channels, x0, c)),
-                  b = float(code_at(r0, img.bits, img.channels, x1, c));
-      const float d = float(code_at(r1, img.bits, img.channels, x0, c)),
-                  e = float(code_at(r1, img.bits, img.channels, x1, c));
+      const float a = float(code_at(r0, img.bits, img.channels, xa, c)),
+                  b = float(code_at(r0, img.bits, img.channels, xb, c));
+      const float d = float(code_at(r1, img.bits, img.channels, xa, c)),
+                  e = float(code_at(r1, img.bits, img.channels, xb, c));
       const float top = a + (b - a) * fx, bottom = d + (e - d) * fx;
       out[i] = (top + (bottom - top) * rt.fy) / max;
     }
@@ -193,7 +193,11 @@ struct Job {
   bool rgba8_masks;  // every mask RGBA8 at the output's size, and the AVX2 kernels run
 };
 
-// Row scratch (floats, each `width` long): masks 4 a texture, K influences, then for the active
+// Columns a row is computed in at a time: 20-odd scratch rows of this many floats fit a 32 KiB
+// first-level cache with the inputs streaming by.
+constexpr uint32_t kChunk = 256;
+
+// Row scratch (floats, each `chunk` long): masks 4 a texture, K influences, then for the active
 // texels only: base 3 channels, each map 3, K influences, 3 output codes; plus the any-influence row.
 // The active columns are integers and have their own row (Job::columns): no uint32_t in float storage.
 size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
@@ -406,8 +410,9 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   const uint32_t W = out.width, H = out.height;
   const size_t K = job.maps, R = job.regions, M = d.masks.size();
   std::vector<float>& buf = (*job.scratch)[worker];
+  const uint32_t chunk = std::min(W, kChunk);
   size_t next = 0;
-  auto take = [&]() { return buf.data() + W * next++; };
+  auto take = [&]() { return buf.data() + chunk * next++; };
   float* mask_ch[16];  // 4 x up to 4 mask textures are common; more go through `more`
   std::vector<float*> more;
   float** mask_rows = mask_ch;
@@ -423,7 +428,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   for (auto& p : active_influence) p = take();
   for (auto& p : codes) p = take();
   uint32_t* cols = (*job.columns)[worker].data();
-  uint32_t* run_begin = cols + W + 8;  // the columns' runs (find_runs), W + 1 of them at most
+  uint32_t* run_begin = cols + chunk + 8;  // the columns' runs (find_runs), chunk + 1 at most
   float* any_row = take();
   std::vector<Soa> map_soa(K);
   for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
@@ -437,35 +442,11 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   for (uint32_t y = uint32_t(task * job.rows_per_task); y < y_end; ++y) {
     const void* base_row = static_cast<const char*>(d.base.pixels) + size_t(y) * row_bytes_of(d.base);
     void* dst_row = static_cast<char*>(out.pixels) + size_t(y) * row_bytes_of(out);
-
-    // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the row, or straight
-    // from the mask bytes where they are RGBA8 at the output's size.
-    uint32_t active_count = 0;  // from the RGBA8 pass, which lists the active columns as it goes
-    if (job.rgba8_masks) {
-      const uint8_t* mask_bytes[detail::kMaxInfluenceMasks];
-      for (size_t m = 0; m < M; ++m)
-        mask_bytes[m] = static_cast<const uint8_t*>(d.masks[m].pixels) + size_t(y) * row_bytes_of(d.masks[m]);
-      active_count = detail::row_influences_rgba8_avx2(influence.data(), cols, mask_bytes, M,
-                                                       d.map_weights.data(), R, K, W);
-    } else if (M == 0) {
-      for (size_t k = 0; k < K; ++k)
-        std::fill(influence[k], influence[k] + W, std::clamp(d.map_weights[k], 0.0f, 1.0f));
-    } else {
-      for (size_t m = 0; m < M; ++m)
-        sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, nullptr, {}, W, d.masks[m].channels,
-               &mask_rows[4 * m]);
-      row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, W);
-    }
-
-    // Texels with some influence are computed; the others pass the base through as stored, which is
-    // The animated wrinkles' blend(N, (0, 0, 1)) = N for every blend but `linear` (normalize(N + (0, 0, 1)) leans N
-    // towards +Z). A linear blend, and a two-channel base (no stored z), compute every texel.
-    const bool every_texel = d.base.channels == 2 || d.blend == Blend::linear;
-    const uint32_t n = every_texel       ? W
-                       : job.rgba8_masks ? active_count
-                                         : active_columns(cols, any_row, influence.data(), K, W);
+    const size_t texel_bytes = size_t(out.channels) * out.bits / 8;
+    // The base passes through first (the texels without influence keep it); the computed texels
+    // overwrite it below.
     if (copy_rows) {
-      std::memcpy(dst_row, base_row, size_t(W) * out.channels * out.bits / 8);
+      std::memcpy(dst_row, base_row, size_t(W) * texel_bytes);
     } else {
       for (uint32_t x = 0; x < W; ++x) {
         for (uint32_t c = 0; c < 3 && d.base.channels >= 3; ++c) {
@@ -479,36 +460,69 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
                                    : out_max);
       }
     }
-    if (n == 0) continue;
 
-    const uint32_t* active = n == W ? nullptr : cols;  // a fully active row reads straight through
-    const Runs runs = active ? find_runs(run_begin, cols, n) : Runs{};
-    sample(d.base, *job.base_taps, *job.tables, y, H, active, runs, n, std::min<uint32_t>(3, d.base.channels),
-           base.data());
-    for (size_t k = 0; k < K; ++k) {
-      sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, active, runs, n, map_channels[k],
-             &maps[3 * k]);
+    // The row a chunk of columns at a time, so that every scratch row stays in the first-level cache.
+    for (uint32_t x0 = 0; x0 < W; x0 += chunk) {
+      const uint32_t w = std::min(chunk, W - x0);
+      // Influences: i_k = saturate(sum_r m_r a_{r,k}), one pass per region over the chunk, or
+      // straight from the mask bytes where they are RGBA8 at the output's size.
+      uint32_t active_count = 0;  // from the RGBA8 pass, which lists the active columns as it goes
+      if (job.rgba8_masks) {
+        const uint8_t* mask_bytes[detail::kMaxInfluenceMasks];
+        for (size_t m = 0; m < M; ++m)
+          mask_bytes[m] = static_cast<const uint8_t*>(d.masks[m].pixels) +
+                          size_t(y) * row_bytes_of(d.masks[m]) + 4 * size_t(x0);
+        active_count = detail::row_influences_rgba8_avx2(influence.data(), cols, mask_bytes, M,
+                                                         d.map_weights.data(), R, K, w);
+      } else if (M == 0) {
+        for (size_t k = 0; k < K; ++k)
+          std::fill(influence[k], influence[k] + w, std::clamp(d.map_weights[k], 0.0f, 1.0f));
+      } else {
+        for (size_t m = 0; m < M; ++m)
+          sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, x0, nullptr, {}, w, d.masks[m].channels,
+                 &mask_rows[4 * m]);
+        row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, w);
+      }
+
+      // Texels with some influence are computed; the others keep the base as stored, which is the
+      // animated wrinkles' blend(N, (0, 0, 1)) = N for every blend but `linear` (normalize(N + (0, 0,
+      // 1)) leans N towards +Z). A linear blend, and a two-channel base (no stored z), compute every
+      // texel.
+      const bool every_texel = d.base.channels == 2 || d.blend == Blend::linear;
+      const uint32_t n = every_texel       ? w
+                         : job.rgba8_masks ? active_count
+                                           : active_columns(cols, any_row, influence.data(), K, w);
+      if (n == 0) continue;
+
+      const uint32_t* active = n == w ? nullptr : cols;  // a fully active chunk reads straight through
+      const Runs runs = active ? find_runs(run_begin, cols, n) : Runs{};
+      sample(d.base, *job.base_taps, *job.tables, y, H, x0, active, runs, n,
+             std::min<uint32_t>(3, d.base.channels), base.data());
+      for (size_t k = 0; k < K; ++k) {
+        sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, x0, active, runs, n, map_channels[k],
+               &maps[3 * k]);
+        if (!active) {
+          std::copy(influence[k], influence[k] + n, active_influence[k]);
+          continue;
+        }
+        for (uint32_t r = 0; r < runs.runs; ++r) {
+          const uint32_t i = runs.begin[r], x = cols[i];
+          std::copy(influence[k] + x, influence[k] + x + (runs.begin[r + 1] - i), active_influence[k] + i);
+        }
+      }
+      shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max,
+            {base[0], base[1], base[2]}, map_soa.data(), active_influence.data(),
+            {codes[0], codes[1], codes[2]});
+      char* dst = static_cast<char*>(dst_row) + size_t(x0) * texel_bytes;
       if (!active) {
-        std::copy(influence[k], influence[k] + n, active_influence[k]);
+        store_codes(dst, out.bits, out.channels, codes.data(), n);
         continue;
       }
-      for (uint32_t r = 0; r < runs.runs; ++r) {
-        const uint32_t i = runs.begin[r], x = cols[i];
-        std::copy(influence[k] + x, influence[k] + x + (runs.begin[r + 1] - i), active_influence[k] + i);
+      for (uint32_t r = 0; r < runs.runs; ++r) {  // each run is one contiguous store
+        const uint32_t i = runs.begin[r];
+        float* const run[3] = {codes[0] + i, codes[1] + i, codes[2] + i};
+        store_codes(dst + size_t(cols[i]) * texel_bytes, out.bits, out.channels, run, runs.begin[r + 1] - i);
       }
-    }
-    shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max,
-          {base[0], base[1], base[2]}, map_soa.data(), active_influence.data(),
-          {codes[0], codes[1], codes[2]});
-    if (!active) {
-      store_codes(dst_row, out.bits, out.channels, codes.data(), n);
-      continue;
-    }
-    for (uint32_t r = 0; r < runs.runs; ++r) {  // each run is one contiguous store
-      const uint32_t i = runs.begin[r];
-      float* const run[3] = {codes[0] + i, codes[1] + i, codes[2] + i};
-      store_codes(static_cast<char*>(dst_row) + size_t(cols[i]) * out.channels * out.bits / 8, out.bits,
-                  out.channels, run, runs.begin[r + 1] - i);
     }
   }
 }
@@ -582,9 +596,10 @@ void composite(const OutputImage& out, const CompositeDesc& desc, ThreadPool* po
   for (const ImageView& m : desc.maps) need16 |= m.bits == 16;
   for (const ImageView& m : desc.masks) need16 |= m.bits == 16;
   const CodeTables tables(need16);
-  std::vector<std::vector<float>> scratch(workers,
-                                          std::vector<float>(scratch_rows(K, desc.masks.size()) * out.width));
-  std::vector<std::vector<uint32_t>> columns(workers, std::vector<uint32_t>(2 * size_t(out.width) + 9));
+  std::vector<std::vector<float>> scratch(
+      workers, std::vector<float>(scratch_rows(K, desc.masks.size()) * std::min(out.width, kChunk)));
+  std::vector<std::vector<uint32_t>> columns(
+      workers, std::vector<uint32_t>(2 * size_t(std::min(out.width, kChunk)) + 9));
   Job job{
       &out,     &desc, desc.map_weights.size() / K, K, &base_taps, &map_taps, &mask_taps, &tables, &scratch,
       &columns, 8,     rgba8_masks(desc, out)};
@@ -667,7 +682,7 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
     std::vector<float> value(size_t(W) * C);
     for (size_t y = y_begin; y < y_end; ++y) {
       for (size_t m = 0; m < M; ++m)
-        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, nullptr, {}, W, d.masks[m].channels,
+        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, 0, nullptr, {}, W, d.masks[m].channels,
                &mask_rows[4 * m]);
       if (M == 0) {
         for (size_t k = 0; k < K; ++k)
@@ -675,12 +690,12 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
       } else {
         row_influences(influence.data(), mask_rows.data(), d.map_weights.data(), R, K, W);
       }
-      sample(d.base, base_taps, tables, uint32_t(y), H, nullptr, {}, W, uint32_t(C), base.data());
+      sample(d.base, base_taps, tables, uint32_t(y), H, 0, nullptr, {}, W, uint32_t(C), base.data());
       for (size_t c = 0; c < C; ++c)
         for (uint32_t x = 0; x < W; ++x) value[x * C + c] = base[c][x];
       for (size_t k = 0; k < K; ++k) {
         if (!d.variants[k].pixels) continue;
-        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, nullptr, {}, W, uint32_t(C),
+        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, 0, nullptr, {}, W, uint32_t(C),
                variant.data());
         for (size_t c = 0; c < C; ++c)
           for (uint32_t x = 0; x < W; ++x) value[x * C + c] += influence[k][x] * (variant[c][x] - base[c][x]);
