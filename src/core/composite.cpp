@@ -390,7 +390,9 @@ void store_codes_as(T* __restrict row, float* const* codes, uint32_t n) {
 }
 WR_CLONES
 void store_codes(void* row, uint32_t bits, uint32_t channels, float* const* codes, uint32_t n) {
-  if (bits == 8) {
+  if (bits == 8 && detail::simd_kernels_active()) {
+    detail::store_codes8_avx2(static_cast<uint8_t*>(row), channels, codes[0], codes[1], codes[2], n);
+  } else if (bits == 8) {
     if (channels == 3)
       store_codes_as<uint8_t, 3>(static_cast<uint8_t*>(row), codes, n);
     else

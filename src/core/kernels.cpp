@@ -421,20 +421,28 @@ __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence,
   const size_t kc = K ? K : k_count;
   __m256 weight[4 * kMaxInfluenceMasks * kMaxInfluenceMaps];
   for (size_t i = 0; i < R * kc; ++i) weight[i] = _mm256_set1_ps(a[i]);
-  __m256i words[kMaxInfluenceMasks];
-  __m256 acc[K ? K : kMaxInfluenceMaps];
+  // acc holds the influences of the masks `last` (all 0 at first: never computed, as a group of 0
+  // masks takes the branch of its own below).
+  __m256i words[kMaxInfluenceMasks], last[kMaxInfluenceMasks] = {};
+  __m256 acc[K ? K : kMaxInfluenceMaps] = {};
   uint32_t x = 0, n = 0;
   for (; x + 8 <= W; x += 8) {
-    __m256i any = _mm256_setzero_si256();
+    __m256i any = _mm256_setzero_si256(), differ = _mm256_setzero_si256();
     for (size_t t = 0; t < M; ++t) {
       words[t] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(masks[t] + 4 * size_t(x)));
       any = _mm256_or_si256(any, words[t]);
+      differ = _mm256_or_si256(differ, _mm256_xor_si256(words[t], last[t]));
     }
     if (_mm256_testz_si256(any, any)) {  // every mask 0: the sum of zeros, 0
       for (size_t k = 0; k < kc; ++k) _mm256_storeu_ps(influence[k] + x, _mm256_setzero_ps());
       continue;
     }
-    influences8<K>(acc, words, a, weight, R, kc);
+    // The same mask bytes as the last 8 texels computed (inside a region, where masks are flat):
+    // the same influences, lane for lane.
+    if (!_mm256_testz_si256(differ, differ)) {
+      influences8<K>(acc, words, a, weight, R, kc);
+      for (size_t t = 0; t < M; ++t) last[t] = words[t];
+    }
     for (size_t k = 0; k < kc; ++k) _mm256_storeu_ps(influence[k] + x, acc[k]);
     n = append_active<K>(cols, n, acc, kc, x, 0xff);
   }
@@ -471,6 +479,35 @@ __attribute__((target("avx2"))) uint32_t row_influences_rgba8_avx2(float* const*
   }
 }
 
+__attribute__((target("avx2"))) void store_codes8_avx2(uint8_t* row, uint32_t channels, const float* r,
+                                                       const float* g, const float* b, uint32_t n) {
+  // Within each 128-bit lane, texel words r | g << 8 | b << 16 to 12 packed bytes (3 channels).
+  const __m256i pack3 = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4,
+                                         5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  const __m256i alpha = _mm256_set1_epi32(int(0xff000000u));
+  uint32_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256i words =
+        _mm256_or_si256(_mm256_or_si256(_mm256_cvttps_epi32(_mm256_loadu_ps(r + i)),
+                                        _mm256_slli_epi32(_mm256_cvttps_epi32(_mm256_loadu_ps(g + i)), 8)),
+                        _mm256_slli_epi32(_mm256_cvttps_epi32(_mm256_loadu_ps(b + i)), 16));
+    if (channels == 4) {  // keep the alpha bytes already in the row
+      __m256i* p = reinterpret_cast<__m256i*>(row + 4 * size_t(i));
+      _mm256_storeu_si256(p, _mm256_or_si256(words, _mm256_and_si256(_mm256_loadu_si256(p), alpha)));
+      continue;
+    }
+    alignas(32) uint8_t bytes[32];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(bytes), _mm256_shuffle_epi8(words, pack3));
+    std::copy(bytes, bytes + 12, row + 3 * size_t(i));
+    std::copy(bytes + 16, bytes + 28, row + 3 * size_t(i) + 12);
+  }
+  for (; i < n; ++i) {
+    row[channels * size_t(i)] = uint8_t(r[i]);
+    row[channels * size_t(i) + 1] = uint8_t(g[i]);
+    row[channels * size_t(i) + 2] = uint8_t(b[i]);
+  }
+}
+
 #else
 // !WR_SIMD_AVX2: no AVX2 on this target. cpu_has_avx2() is false, so these are never chosen; they
 // exist so that callers need no #if of their own, and give the portable kernels' bits.
@@ -503,6 +540,15 @@ uint32_t row_influences_rgba8_avx2(float* const* influence, uint32_t* cols, cons
     if (active) cols[n++] = x;
   }
   return n;
+}
+
+void store_codes8_avx2(uint8_t* row, uint32_t channels, const float* r, const float* g, const float* b,
+                       uint32_t n) {
+  for (uint32_t i = 0; i < n; ++i) {
+    row[channels * size_t(i)] = uint8_t(r[i]);
+    row[channels * size_t(i) + 1] = uint8_t(g[i]);
+    row[channels * size_t(i) + 2] = uint8_t(b[i]);
+  }
 }
 
 void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uint32_t n, float* const* dst) {

@@ -93,6 +93,11 @@ inline constexpr size_t kMaxInfluenceMasks = 4, kMaxInfluenceMaps = 8;
 uint32_t row_influences_rgba8_avx2(float* const* influence, uint32_t* cols, const uint8_t* const* masks,
                                    size_t M, const float* a, size_t R, size_t K, uint32_t W);
 
+// n computed codes (floats holding integers 0 - 255) as the R, G, B bytes of consecutive texels of an
+// 8-bit row with 3 or 4 channels; a fourth channel keeps the byte already there.
+void store_codes8_avx2(uint8_t* row, uint32_t channels, const float* r, const float* g, const float* b,
+                       uint32_t n);
+
 bool cpu_has_avx2();
 // For tests: false forces the portable kernels (returns the previous setting).
 bool use_simd_kernels(bool enable);

@@ -325,8 +325,8 @@ TEST(Composite, WideRowsMatchThePerTexelFunctionsOnEveryPath) {
 }
 
 // The RGBA8 mask pass reads the influences straight from the mask bytes (code / 255 without a
-// division or a table), skips runs of texels whose masks are all 0 and lists the active columns
-// itself. Checked bit for bit against the portable path and the per-texel functions with two mask
+// division or a table), skips runs of texels whose masks are all 0, reuses the influences of flat
+// masks and lists the active columns itself. Checked bit for bit against the portable path and the per-texel functions with two mask
 // textures (8 regions) whose every channel takes every code 0 - 255, rows of all-zero masks, ragged
 // widths (the 8-texel tail), zero weights, and 1, 2, 3 and 5 maps (the pass's sizes), on every blend.
 TEST(Composite, RgbaMasksGiveThePortableBitsForEveryCodeAndMapCount) {
@@ -339,10 +339,14 @@ TEST(Composite, RgbaMasksGiveThePortableBitsForEveryCodeAndMapCount) {
     for (uint32_t y = 0; y < H; ++y)
       for (uint32_t x = 0; x < W; ++x)
         for (uint32_t t = 0; t < 2; ++t)
-          for (uint32_t c = 0; c < 4; ++c) {  // row 2 all 0; elsewhere every code, and runs of 0
+          for (uint32_t c = 0; c < 4; ++c) {
+            // Row 2 all 0; row 3 flat regions (the pass reuses the last group's influences), one
+            // value, another from column 130, the first again from 200; elsewhere every code, and
+            // runs of 0.
             const uint32_t code = (x * 37 + c * 11 + t * 101 + y * 7) % 256;
             const bool idle = y == 2 || (x / 16) % 3 == 1 || (c + t) % 3 == y % 3;
-            masks[t].codes.push_back(uint16_t(idle ? 0 : code));
+            const uint32_t flat = (x >= 130 && x < 200 ? 60 : 100) + 30 * c + 7 * t;
+            masks[t].codes.push_back(uint16_t(y == 3 ? flat : idle ? 0 : code));
           }
     std::vector<float> a(8 * K);
     for (uint32_t i = 0; i < a.size(); ++i) a[i] = i % 4 == 1 ? 0.0f : float((i * 7) % 11) / 10.0f;
