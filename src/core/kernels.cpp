@@ -429,6 +429,8 @@ __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence,
   for (; x + 8 <= W; x += 8) {
     __m256i any = _mm256_setzero_si256(), differ = _mm256_setzero_si256();
     for (size_t t = 0; t < M; ++t) {
+      // 512 texels ahead: the masks are the bake's largest stream (8 bytes a texel for 8 regions).
+      _mm_prefetch(reinterpret_cast<const char*>(masks[t] + 4 * size_t(x) + 2048), _MM_HINT_T0);
       words[t] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(masks[t] + 4 * size_t(x)));
       any = _mm256_or_si256(any, words[t]);
       differ = _mm256_or_si256(differ, _mm256_xor_si256(words[t], last[t]));
