@@ -405,6 +405,19 @@ void store_codes(void* row, uint32_t bits, uint32_t channels, float* const* code
   }
 }
 
+// Whether some v[i] > 0, for influences: in [0, 1] and never -0 (sums of non-negative products from
+// +0), so a positive one is one with some bit set.
+WR_CLONES
+bool any_positive(const float* v, uint32_t n) {
+  uint32_t bits = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    uint32_t b;
+    std::memcpy(&b, v + i, 4);
+    bits |= b;
+  }
+  return bits != 0;
+}
+
 template <Blend kBlend>
 void composite_rows(const Job& job, size_t task, unsigned worker) {
   const OutputImage& out = *job.out;
@@ -434,6 +447,9 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   float* any_row = take();
   std::vector<Soa> map_soa(K);
   for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
+  std::vector<Soa> live_soa(K);  // the maps with some influence in a chunk (in map order)
+  std::vector<uint32_t> live_channels(K);
+  std::vector<float*> live_influence(K);
   std::vector<uint32_t> map_channels(K);
   for (size_t k = 0; k < K; ++k) map_channels[k] = std::min<uint32_t>(3, d.maps[k].channels);
 
@@ -500,20 +516,31 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
       const Runs runs = active ? find_runs(run_begin, cols, n) : Runs{};
       sample(d.base, *job.base_taps, *job.tables, y, H, x0, active, runs, n,
              std::min<uint32_t>(3, d.base.channels), base.data());
+      // Only the maps with some influence in the chunk are read: a map whose influence is 0 adds
+      // (W_k - (0, 0, 1)) * 0 = +-0 to each component of w, which leaves it as it was (w is never
+      // -0), so skipping it changes no bit. A region stretches or compresses, so most texels have
+      // one live map of the talk's two.
+      size_t live = 0;
       for (size_t k = 0; k < K; ++k) {
+        if (!any_positive(influence[k], w)) continue;
         sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, x0, active, runs, n, map_channels[k],
-               &maps[3 * k]);
+               &maps[3 * live]);
+        live_soa[live] = map_soa[live];
+        live_channels[live] = map_channels[k];
+        live_influence[live] = active_influence[live];
         if (!active) {
-          std::copy(influence[k], influence[k] + n, active_influence[k]);
-          continue;
+          std::copy(influence[k], influence[k] + n, active_influence[live]);
+        } else {
+          for (uint32_t r = 0; r < runs.runs; ++r) {
+            const uint32_t i = runs.begin[r], x = cols[i];
+            std::copy(influence[k] + x, influence[k] + x + (runs.begin[r + 1] - i),
+                      active_influence[live] + i);
+          }
         }
-        for (uint32_t r = 0; r < runs.runs; ++r) {
-          const uint32_t i = runs.begin[r], x = cols[i];
-          std::copy(influence[k] + x, influence[k] + x + (runs.begin[r + 1] - i), active_influence[k] + i);
-        }
+        ++live;
       }
-      shade(kBlend, n, K, d.base.channels, map_channels.data(), d.input_green, d.output_green, out_max,
-            {base[0], base[1], base[2]}, map_soa.data(), active_influence.data(),
+      shade(kBlend, n, live, d.base.channels, live_channels.data(), d.input_green, d.output_green, out_max,
+            {base[0], base[1], base[2]}, live_soa.data(), live_influence.data(),
             {codes[0], codes[1], codes[2]});
       char* dst = static_cast<char*>(dst_row) + size_t(x0) * texel_bytes;
       if (!active) {

@@ -390,6 +390,48 @@ TEST(Composite, RgbaMasksGiveThePortableBitsForEveryCodeAndMapCount) {
   }
 }
 
+// A chunk of the row (256 texels) where only one map has influence reads only that map: the other
+// would add (W - (0, 0, 1)) * 0, which changes no bit. Checked against the per-texel functions,
+// which add every map, on chunks with only stretch, only compress, both, and none, on every blend.
+TEST(Composite, ChunksWithOneLiveMapGiveThePerTexelBits) {
+  const uint32_t W = 600, H = 3;  // chunks 0-255 stretch only, 256-511 compress only, 512- both
+  Img base = normal_map(W, H, 3, 60), s = normal_map(W, H, 3, 61), c = normal_map(W, H, 3, 62);
+  Img mask{W, H, 4, 8, {}, {}};
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x) {
+      const uint16_t soft = uint16_t((x * 13 + y * 5) % 256);
+      const bool stretch = x < 256 || x >= 512, compress = x >= 256 && y != 2;  // row 2: no compress
+      mask.codes.insert(mask.codes.end(),
+                        {uint16_t(stretch ? soft : 0), uint16_t(compress ? soft : 0), 0, 0});
+    }
+  const std::vector<float> weights = {-0.7f, 0.9f, 0.0f, 0.0f};  // region 0 stretches, region 1 compresses
+  float a[8];
+  for (uint32_t r = 0; r < 4; ++r) signed_weight_to_map_weights(weights[r], &a[2 * r]);
+  for (Blend blend : {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear}) {
+    const Out out = run(base.view(), s.view(), c.view(), {mask.view()}, weights, blend);
+    for (uint32_t i = 0; i < W * H; ++i) {
+      const float m[4] = {float(mask.codes[4 * i]) / 255.0f, float(mask.codes[4 * i + 1]) / 255.0f, 0.0f,
+                          0.0f};
+      float inf[2];
+      influences(inf, m, a, 4, 2);
+      const uint32_t x = i % W, y = i / W;
+      if (inf[0] == 0.0f && inf[1] == 0.0f && blend != Blend::linear) {
+        for (uint32_t k = 0; k < 3; ++k) ASSERT_EQ(out.code(x, y, k), base.codes[3 * i + k]);
+        continue;
+      }
+      const Vec3 w[2] = {decode_code(s.codes[3 * i], s.codes[3 * i + 1], s.codes[3 * i + 2], 255),
+                         decode_code(c.codes[3 * i], c.codes[3 * i + 1], c.codes[3 * i + 2], 255)};
+      uint32_t code[3];
+      encode_normal(
+          wr::blend(blend, decode_code(base.codes[3 * i], base.codes[3 * i + 1], base.codes[3 * i + 2], 255),
+                    wrinkle_normal(inf, w, 2)),
+          255, code);
+      for (uint32_t k = 0; k < 3; ++k)
+        ASSERT_EQ(out.code(x, y, k), code[k]) << "texel " << x << "," << y << " blend " << int(blend);
+    }
+  }
+}
+
 TEST(Composite, ValidateExplainsMismatches) {
   Img base = normal_map(4, 4, 3, 31), s = normal_map(4, 4, 3, 32), gray = constant(4, 4, {255});
   const ImageView maps[2] = {s.view(), s.view()};
