@@ -113,11 +113,11 @@ Runs find_runs(uint32_t* begin, const uint32_t* cols, uint32_t n) {
   return {begin, runs};
 }
 
-// Samples `count` channels of `img` at the output columns cols[0..n) (nullptr = 0..n-1; `runs` are
-// their runs), counted from column x0, of output row y, into dst[c][i], as code / max. Equal sizes read the texel; others
-// filter the codes bilinearly (clamp to edge) and then divide.
+// Samples `count` channels of `img` at the output columns x0 .. x0 + n - 1 of output row y, into
+// dst[c][i], as code / max. Equal sizes read the texel; others filter the codes bilinearly (clamp to
+// edge) and then divide.
 void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, uint32_t y, uint32_t out_height,
-            uint32_t x0, const uint32_t* cols, Runs runs, uint32_t n, uint32_t count, float* const* dst) {
+            uint32_t x0, uint32_t n, uint32_t count, float* const* dst) {
   const char* base = static_cast<const char*>(img.pixels);
   const size_t stride = row_bytes_of(img);
   const RowTaps rt = row_taps(img, y, out_height);
@@ -126,18 +126,8 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
   const float max = float(img.bits == 8 ? 255 : 65535);  // c = code / max, as docs/definition.md writes it
   const float* table = tables.table(img.bits);
   if (taps.identity && rt.fy == 0.0f && img.bits == 8 && img.channels >= 3 && detail::simd_kernels_active()) {
-    const uint8_t* row = static_cast<const uint8_t*>(r0) + size_t(x0) * img.channels;
-    if (!cols) {
-      detail::unpack_row8_avx2(row, img.channels, count, n, dst);
-      return;
-    }
-    for (uint32_t r = 0; r < runs.runs; ++r) {  // each run is one contiguous fetch
-      const uint32_t i = runs.begin[r];
-      float* run[4];
-      for (uint32_t c = 0; c < count; ++c) run[c] = dst[c] + i;
-      detail::unpack_row8_avx2(row + size_t(cols[i]) * img.channels, img.channels, count,
-                               runs.begin[r + 1] - i, run);
-    }
+    detail::unpack_row8_avx2(static_cast<const uint8_t*>(r0) + size_t(x0) * img.channels, img.channels, count,
+                             n, dst);
     return;
   }
   for (uint32_t c = 0; c < count; ++c) {
@@ -145,15 +135,15 @@ void sample(const ImageView& img, const Taps& taps, const CodeTables& tables, ui
     if (taps.identity && rt.fy == 0.0f) {
       if (img.bits == 8) {
         const uint8_t* p = static_cast<const uint8_t*>(r0) + c;
-        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(x0 + (cols ? cols[i] : i)) * img.channels]];
+        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(x0 + i) * img.channels]];
       } else {
         const uint16_t* p = static_cast<const uint16_t*>(r0) + c;
-        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(x0 + (cols ? cols[i] : i)) * img.channels]];
+        for (uint32_t i = 0; i < n; ++i) out[i] = table[p[size_t(x0 + i) * img.channels]];
       }
       continue;
     }
     for (uint32_t i = 0; i < n; ++i) {
-      const uint32_t x = x0 + (cols ? cols[i] : i);
+      const uint32_t x = x0 + i;
       const uint32_t xa = taps.identity ? x : taps.x0[x], xb = taps.identity ? x : taps.x1[x];
       const float fx = taps.identity ? 0.0f : taps.f[x];
       const float a = float(code_at(r0, img.bits, img.channels, xa, c)),
@@ -197,10 +187,10 @@ struct Job {
 // first-level cache with the inputs streaming by.
 constexpr uint32_t kChunk = 256;
 
-// Row scratch (floats, each `chunk` long): masks 4 a texture, K influences, then for the active
-// texels only: base 3 channels, each map 3, K influences, 3 output codes; plus the any-influence row.
-// The active columns are integers and have their own row (Job::columns): no uint32_t in float storage.
-size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + maps + 3 + 1; }
+// Row scratch (floats, each `chunk` long): masks 4 a texture, K influences, then for a run of
+// computed texels: base 3 channels, each map 3, 3 output codes; plus the any-influence row. The
+// active columns are integers and have their own row (Job::columns): no uint32_t in float storage.
+size_t scratch_rows(size_t maps, size_t masks) { return 4 * masks + maps + 3 + 3 * maps + 3 + 1; }
 
 // The per-texel math of docs/definition.md over n active texels held in per-channel arrays, as a few
 // simple loops the compiler vectorises: the same operations, in the same order, as the scalar
@@ -436,11 +426,10 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
     mask_rows = more.data();
   }
   for (size_t i = 0; i < 4 * M; ++i) mask_rows[i] = take();
-  std::vector<float*> influence(K), base(3), maps(3 * K), active_influence(K), codes(3);
+  std::vector<float*> influence(K), base(3), maps(3 * K), codes(3);
   for (auto& p : influence) p = take();
   for (auto& p : base) p = take();
   for (auto& p : maps) p = take();
-  for (auto& p : active_influence) p = take();
   for (auto& p : codes) p = take();
   uint32_t* cols = (*job.columns)[worker].data();
   uint32_t* run_begin = cols + chunk + 8;  // the columns' runs (find_runs), chunk + 1 at most
@@ -497,7 +486,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
           std::fill(influence[k], influence[k] + w, std::clamp(d.map_weights[k], 0.0f, 1.0f));
       } else {
         for (size_t m = 0; m < M; ++m)
-          sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, x0, nullptr, {}, w, d.masks[m].channels,
+          sample(d.masks[m], (*job.mask_taps)[m], *job.tables, y, H, x0, w, d.masks[m].channels,
                  &mask_rows[4 * m]);
         row_influences(influence.data(), mask_rows, d.map_weights.data(), R, K, w);
       }
@@ -512,45 +501,33 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
                                            : active_columns(cols, any_row, influence.data(), K, w);
       if (n == 0) continue;
 
-      const uint32_t* active = n == w ? nullptr : cols;  // a fully active chunk reads straight through
-      const Runs runs = active ? find_runs(run_begin, cols, n) : Runs{};
-      sample(d.base, *job.base_taps, *job.tables, y, H, x0, active, runs, n,
-             std::min<uint32_t>(3, d.base.channels), base.data());
-      // Only the maps with some influence in the chunk are read: a map whose influence is 0 adds
-      // (W_k - (0, 0, 1)) * 0 = +-0 to each component of w, which leaves it as it was (w is never
-      // -0), so skipping it changes no bit. A region stretches or compresses, so most texels have
-      // one live map of the talk's two.
-      size_t live = 0;
-      for (size_t k = 0; k < K; ++k) {
-        if (!any_positive(influence[k], w)) continue;
-        sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, x0, active, runs, n, map_channels[k],
-               &maps[3 * live]);
-        live_soa[live] = map_soa[live];
-        live_channels[live] = map_channels[k];
-        live_influence[live] = active_influence[live];
-        if (!active) {
-          std::copy(influence[k], influence[k] + n, active_influence[live]);
-        } else {
-          for (uint32_t r = 0; r < runs.runs; ++r) {
-            const uint32_t i = runs.begin[r], x = cols[i];
-            std::copy(influence[k] + x, influence[k] + x + (runs.begin[r + 1] - i),
-                      active_influence[live] + i);
-          }
+      // The computed texels a run of consecutive columns at a time (the whole chunk if every texel
+      // is computed).
+      const Runs runs = n < w ? find_runs(run_begin, cols, n) : Runs{};
+      for (uint32_t r = 0; r < (n < w ? runs.runs : 1); ++r) {
+        const uint32_t c0 = n < w ? cols[runs.begin[r]] : 0,
+                       length = n < w ? runs.begin[r + 1] - runs.begin[r] : n;
+        sample(d.base, *job.base_taps, *job.tables, y, H, x0 + c0, length,
+               std::min<uint32_t>(3, d.base.channels), base.data());
+        // Only the maps with some influence in the run are read: a map whose influence is 0 adds
+        // (W_k - (0, 0, 1)) * 0 = +-0 to each component of w, which leaves it as it was (w is never
+        // -0), so skipping it changes no bit. A region stretches or compresses, so most texels have
+        // one live map of the talk's two.
+        size_t live = 0;
+        for (size_t k = 0; k < K; ++k) {
+          if (!any_positive(influence[k] + c0, length)) continue;
+          sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, x0 + c0, length, map_channels[k],
+                 &maps[3 * live]);
+          live_soa[live] = map_soa[live];
+          live_channels[live] = map_channels[k];
+          live_influence[live] = influence[k] + c0;
+          ++live;
         }
-        ++live;
-      }
-      shade(kBlend, n, live, d.base.channels, live_channels.data(), d.input_green, d.output_green, out_max,
-            {base[0], base[1], base[2]}, live_soa.data(), live_influence.data(),
-            {codes[0], codes[1], codes[2]});
-      char* dst = static_cast<char*>(dst_row) + size_t(x0) * texel_bytes;
-      if (!active) {
-        store_codes(dst, out.bits, out.channels, codes.data(), n);
-        continue;
-      }
-      for (uint32_t r = 0; r < runs.runs; ++r) {  // each run is one contiguous store
-        const uint32_t i = runs.begin[r];
-        float* const run[3] = {codes[0] + i, codes[1] + i, codes[2] + i};
-        store_codes(dst + size_t(cols[i]) * texel_bytes, out.bits, out.channels, run, runs.begin[r + 1] - i);
+        shade(kBlend, length, live, d.base.channels, live_channels.data(), d.input_green, d.output_green,
+              out_max, {base[0], base[1], base[2]}, live_soa.data(), live_influence.data(),
+              {codes[0], codes[1], codes[2]});
+        store_codes(static_cast<char*>(dst_row) + size_t(x0 + c0) * texel_bytes, out.bits, out.channels,
+                    codes.data(), length);
       }
     }
   }
@@ -711,7 +688,7 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
     std::vector<float> value(size_t(W) * C);
     for (size_t y = y_begin; y < y_end; ++y) {
       for (size_t m = 0; m < M; ++m)
-        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, 0, nullptr, {}, W, d.masks[m].channels,
+        sample(d.masks[m], mask_taps[m], tables, uint32_t(y), H, 0, W, d.masks[m].channels,
                &mask_rows[4 * m]);
       if (M == 0) {
         for (size_t k = 0; k < K; ++k)
@@ -719,13 +696,12 @@ void composite_layer(const OutputImage& out, const LayerDesc& d, ThreadPool* poo
       } else {
         row_influences(influence.data(), mask_rows.data(), d.map_weights.data(), R, K, W);
       }
-      sample(d.base, base_taps, tables, uint32_t(y), H, 0, nullptr, {}, W, uint32_t(C), base.data());
+      sample(d.base, base_taps, tables, uint32_t(y), H, 0, W, uint32_t(C), base.data());
       for (size_t c = 0; c < C; ++c)
         for (uint32_t x = 0; x < W; ++x) value[x * C + c] = base[c][x];
       for (size_t k = 0; k < K; ++k) {
         if (!d.variants[k].pixels) continue;
-        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, 0, nullptr, {}, W, uint32_t(C),
-               variant.data());
+        sample(d.variants[k], variant_taps[k], tables, uint32_t(y), H, 0, W, uint32_t(C), variant.data());
         for (size_t c = 0; c < C; ++c)
           for (uint32_t x = 0; x < W; ++x) value[x * C + c] += influence[k][x] * (variant[c][x] - base[c][x]);
       }
