@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <cstring>
 
 #include "test_mesh.h"
@@ -227,6 +228,41 @@ TEST(Strain, TemporalSmoothingIsTemporalStepBitForBit) {
         const float expected = finish_weight(y[v], 1.0f, 1.0f, bias[v]);
         ASSERT_EQ(std::memcmp(&w[v], &expected, sizeof(float)), 0)
             << "power " << power << " frame " << frame << " vertex " << v << ": " << w[v] << " vs "
+            << expected;
+      }
+    }
+  }
+}
+
+// The area measure's temporal smoothing against the same definition written out here, bit for bit:
+// with a strided bias (the general response), on 1, 2 and 3 threads and several blocks, over frames
+// that include a non-finite position (a frame the weights redo, which must step from the previous
+// state once) and the frame after it.
+TEST(Strain, TemporalStepsOnceOnEveryFrameAndThreadCount) {
+  const TubeMesh tube = make_tube({.rings = 30, .segments = 16});
+  const Topology t = test::build(tube.indices, tube.positions, {.block_faces = 200});  // several blocks
+  const StrainTopology s = strain_topology(t, tube.positions, Measure::area);
+  std::vector<float> bias(2 * tube.vertex_count());  // every other float: a stride of 8 bytes
+  for (size_t v = 0; v < bias.size(); ++v) bias[v] = 0.04f * std::cos(float(v));
+  const WeightParams params{
+      .gain_stretch = 1.4f, .gain_compress = 0.8f, .bias = bias.data(), .bias_stride = 8};
+  const StrainOptions o{.attack = 0.05f, .release = 0.3f};
+  for (const unsigned threads : {1u, 2u, 3u}) {
+    TemporalState state;
+    std::vector<float> y(tube.vertex_count());
+    for (int frame = 0; frame < 5; ++frame) {
+      const float dt = frame == 0 ? 0.0f : 1.0f / 40;
+      std::vector<float> bent(tube.positions.size());
+      bend_tube(bent.data(), tube, 25.0f * float(frame));
+      if (frame == 2) bent[3 * 40 + 1] = std::numeric_limits<float>::quiet_NaN();
+      const std::vector<float> w = strain(t, s, bent, o, params, threads, &state, dt);
+      const std::vector<float> point = test::weigh(t, bent, {}).vertex;
+      for (size_t v = 0; v < w.size(); ++v) {
+        const float x = (point[v] < 0.0f ? params.gain_stretch : params.gain_compress) * point[v];
+        y[v] = frame == 0 ? x : temporal_step(y[v], x, dt, o.attack, o.release);
+        const float expected = finish_weight(y[v], 1.0f, 1.0f, bias[2 * v]);
+        ASSERT_EQ(std::memcmp(&w[v], &expected, sizeof(float)), 0)
+            << threads << " threads, frame " << frame << ", vertex " << v << ": " << w[v] << " vs "
             << expected;
       }
     }
