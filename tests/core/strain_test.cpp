@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <cstring>
+#include <limits>
 
 #include "test_mesh.h"
 #include "wrinkles/procedural.h"
