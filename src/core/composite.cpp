@@ -97,8 +97,8 @@ RowTaps row_taps(const ImageView& img, uint32_t y, uint32_t out_height) {
           uint32_t(std::clamp<int64_t>(int64_t(fl) + 1, 0, img.height - 1)), float(s - fl)};
 }
 
-// The active texels of a row as runs of consecutive columns: run r is texels begin[r] .. begin[r + 1]
-// of the dense arrays, at columns cols[begin[r]] onwards. begin[runs] = n.
+// The active columns of a chunk as runs of consecutive columns: run r is cols[begin[r]] ..
+// cols[begin[r + 1] - 1]. begin[runs] = n.
 struct Runs {
   const uint32_t* begin = nullptr;
   uint32_t runs = 0;
@@ -436,8 +436,7 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
   float* any_row = take();
   std::vector<Soa> map_soa(K);
   for (size_t k = 0; k < K; ++k) map_soa[k] = {maps[3 * k], maps[3 * k + 1], maps[3 * k + 2]};
-  std::vector<Soa> live_soa(K);  // the maps with some influence in a chunk (in map order)
-  std::vector<uint32_t> live_channels(K);
+  std::vector<uint32_t> live_channels(K);  // of the maps with some influence in a run, in map order
   std::vector<float*> live_influence(K);
   std::vector<uint32_t> map_channels(K);
   for (size_t k = 0; k < K; ++k) map_channels[k] = std::min<uint32_t>(3, d.maps[k].channels);
@@ -518,13 +517,12 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
           if (!any_positive(influence[k] + c0, length)) continue;
           sample(d.maps[k], (*job.map_taps)[k], *job.tables, y, H, x0 + c0, length, map_channels[k],
                  &maps[3 * live]);
-          live_soa[live] = map_soa[live];
           live_channels[live] = map_channels[k];
           live_influence[live] = influence[k] + c0;
           ++live;
         }
         shade(kBlend, length, live, d.base.channels, live_channels.data(), d.input_green, d.output_green,
-              out_max, {base[0], base[1], base[2]}, live_soa.data(), live_influence.data(),
+              out_max, {base[0], base[1], base[2]}, map_soa.data(), live_influence.data(),
               {codes[0], codes[1], codes[2]});
         store_codes(static_cast<char*>(dst_row) + size_t(x0 + c0) * texel_bytes, out.bits, out.channels,
                     codes.data(), length);
