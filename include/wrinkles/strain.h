@@ -32,6 +32,7 @@ namespace wr {
 
 class StrainTasks;
 class StrainScratch;
+class TemporalState;
 
 enum class Measure : uint8_t {
   area,         // the talk's: (A - A') / A per face
@@ -82,6 +83,10 @@ class StrainTopology {
                              size_t stride, const float* uvs, Measure measure);
   friend class StrainFrame;
   friend class StrainTasks;
+  friend class StrainScratch;
+  friend StrainTasks begin_strain(std::span<float>, const Topology&, const StrainTopology&, const float*,
+                                  size_t, const WeightParams&, const StrainOptions&, StrainScratch&,
+                                  TemporalState*, float);
 
  private:
   Measure measure_ = Measure::area;
@@ -97,6 +102,16 @@ class StrainTopology {
   // 1 / |T|, 1 / |B| at rest; all 0 for a face that contributes nothing (zero UV area, |T| or |B| 0,
   // or a degenerate face)
   std::vector<float> face_uv_;  // 6 per face
+  // iterations, in the blocks of the Topology's frame layout (`blocks_` of them): per block, its
+  // faces (local ids) that touch a group shared with other blocks, whose t_f it hands on (CSR by
+  // block; their index in boundary_faces_ is their slot). The shared groups (`shared_groups_`, the
+  // layout's order), 8 to a chunk: entry [k][lane] = (slot, weight) of the lane's k-th corner of
+  // nonzero weight in corner order, padding (a real slot, 0.0f); and per shared vertex (the
+  // layout's shared_vertices order) its shared group
+  size_t blocks_ = 0, shared_groups_ = 0;
+  std::vector<uint32_t> boundary_offsets_, boundary_faces_;
+  std::vector<uint32_t> shared_chunk_offsets_, shared_slots_, shared_vertex_group_;
+  std::vector<float> shared_weights_;
 };
 
 Status build_strain(StrainTopology& out, const Topology& topology, const float* rest_positions, size_t stride,
@@ -137,7 +152,12 @@ class StrainScratch {
   WeightScratch weights_;
   std::vector<float> point_, next_, face_;  // per vertex and channel; per face and channel
   std::vector<unsigned char> face_ok_;      // per face: contributes this frame
-  FrameStats weight_stats_;                 // the area measure's point average's stats, this frame
+  // iterations: per thread and channel, a block's t_f (and a window's reach past its last face) and
+  // its group sums; per boundary slot and channel, t_f for the shared groups; per channel, the
+  // shared groups' sums
+  std::vector<float> block_faces_, block_sums_, boundary_, shared_sums_;
+  size_t block_faces_stride_ = 0, block_sums_stride_ = 0;
+  FrameStats weight_stats_;  // the area measure's point average's stats, this frame
 };
 
 namespace detail {
@@ -189,9 +209,10 @@ FrameStats compute_strain(std::span<float> out, const Topology& topology, const 
 //   }
 //   FrameStats stats = tasks.finish();                                  // one thread
 //
-// `worker` must be < scratch.threads(), distinct among tasks running at once (only the area
-// measure's first stage reads it). The stages are the measure's (the area measure: compute_weights'
-// two stages and its finish, which is one task), two per iteration, and the response; a stage may
+// `worker` must be < scratch.threads(), distinct among tasks running at once (the area measure's
+// first stage and each iteration's first stage read it: their tasks are the layout's blocks). The
+// stages are the measure's (the area measure: compute_weights' two stages and its finish, which is
+// one task), two per iteration (its blocks, then the groups they share), and the response; a stage may
 // have no task. The result is bit-identical to compute_strain's for any task order, worker numbering
 // and thread count. Nothing allocates (after the first frame of a TemporalState, which begin_strain
 // sizes), and nothing locks. The arguments must stay alive and untouched until finish() returns.
@@ -214,8 +235,8 @@ class StrainTasks {
     edge_vertices,
     directional_faces,
     directional_average,
-    iterate_faces,
-    iterate_average,
+    iterate_blocks,
+    iterate_shared,
     response,
     none
   };

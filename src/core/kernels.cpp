@@ -85,6 +85,25 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
   }
 }
 
+void corner_means_scalar(float* t, const CornerMeanInput& in) {
+  const size_t C = in.channels, n = in.face_count;
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = in.narrow ? size_t(in.narrow_base) + in.narrow[i] : in.corner0[i];
+    const size_t b = in.narrow ? size_t(in.narrow_base) + in.narrow[n + i] : in.corner1[i];
+    const size_t c = in.narrow ? size_t(in.narrow_base) + in.narrow[2 * n + i] : in.corner2[i];
+    t[i] = (in.point[C * a] + in.point[C * b] + in.point[C * c]) / 3.0f;
+  }
+}
+
+void slot_sums_scalar(float* sum, const SlotGatherInput& in) {
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    float acc[8] = {};
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
+      for (int l = 0; l < 8; ++l) acc[l] += in.weight[e + l] * in.values[in.channels * in.slot[e + l]];
+    for (int l = 0; l < 8; ++l) sum[8 * c + l] = acc[l];
+  }
+}
+
 void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                    const char* bias, size_t bias_stride, const uint32_t* local_vertex) {
   for (size_t i = 0; i < count; ++i) {
@@ -305,6 +324,63 @@ void gather_avx2(float* sum, float* den, const float* s, const float* contribute
     gather_avx2_precision<false>(sum, den, s, contributes, in);
 }
 
+namespace {
+// kChannels 1 or 2: the gather's index is the id or twice it.
+template <size_t kChannels>
+__attribute__((target("avx2"))) inline __m256i channel_index(__m256i id) {
+  return kChannels == 1 ? id : _mm256_slli_epi32(id, 1);
+}
+
+template <size_t kChannels, class Id>
+__attribute__((target("avx2"))) void corner_means_avx2_ids(float* t, const float* point, const Id* c0,
+                                                           const Id* c1, const Id* c2, size_t n) {
+  static_assert(kChannels == 1 || kChannels == 2);
+  const __m256 three = _mm256_set1_ps(3.0f);
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 a = _mm256_i32gather_ps(point, channel_index<kChannels>(load_ids8(c0 + i)), 4);
+    const __m256 b = _mm256_i32gather_ps(point, channel_index<kChannels>(load_ids8(c1 + i)), 4);
+    const __m256 c = _mm256_i32gather_ps(point, channel_index<kChannels>(load_ids8(c2 + i)), 4);
+    _mm256_storeu_ps(t + i, _mm256_div_ps(_mm256_add_ps(_mm256_add_ps(a, b), c), three));
+  }
+  for (; i < n; ++i)
+    t[i] = (point[kChannels * c0[i]] + point[kChannels * c1[i]] + point[kChannels * c2[i]]) / 3.0f;
+}
+
+template <size_t kChannels>
+void corner_means_avx2_channels(float* t, const CornerMeanInput& in) {
+  const size_t n = in.face_count;
+  if (in.narrow)
+    corner_means_avx2_ids<kChannels>(t, in.point + kChannels * size_t(in.narrow_base), in.narrow,
+                                     in.narrow + n, in.narrow + 2 * n, n);
+  else
+    corner_means_avx2_ids<kChannels>(t, in.point, in.corner0, in.corner1, in.corner2, n);
+}
+}  // namespace
+
+void corner_means_avx2(float* t, const CornerMeanInput& in) {
+  if (in.channels == 1)
+    corner_means_avx2_channels<1>(t, in);
+  else if (in.channels == 2)
+    corner_means_avx2_channels<2>(t, in);
+  else
+    corner_means_scalar(t, in);
+}
+
+__attribute__((target("avx2"))) void slot_sums_avx2(float* sum, const SlotGatherInput& in) {
+  const __m256i scale = _mm256_set1_epi32(int(in.channels));
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    __m256 acc = _mm256_setzero_ps();
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
+      __m256i slot = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.slot + e));
+      if (in.channels != 1) slot = _mm256_mullo_epi32(slot, scale);
+      acc = _mm256_add_ps(
+          acc, _mm256_mul_ps(_mm256_loadu_ps(in.weight + e), _mm256_i32gather_ps(in.values, slot, 4)));
+    }
+    _mm256_storeu_ps(sum + 8 * c, acc);
+  }
+}
+
 // finish_weight() lane by lane: max(x, -1) returns -1 for a NaN x and min(y, 1) keeps y < 1, the
 // same choices as the scalar comparisons.
 __attribute__((target("avx2"))) void finish_avx2(float* out, const float* sum, size_t count,
@@ -521,6 +597,9 @@ FaceCounts face_weights_avx2(float* s, float* contributes, const FaceInput& in) 
 void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in) {
   gather_scalar(sum, den, s, contributes, in);
 }
+
+void corner_means_avx2(float* t, const CornerMeanInput& in) { corner_means_scalar(t, in); }
+void slot_sums_avx2(float* sum, const SlotGatherInput& in) { slot_sums_scalar(sum, in); }
 
 void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                  const char* bias, size_t bias_stride, const uint32_t* local_vertex) {

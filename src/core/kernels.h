@@ -79,6 +79,38 @@ void finish_scalar(float* out, const float* sum, size_t count, float gain_stretc
 void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                  const char* bias, size_t bias_stride, const uint32_t* local_vertex);
 
+// One smoothing iteration's face pass (strain.cpp): t[i] = (p(v0) + p(v1) + p(v2)) / 3 for the
+// block's faces, summed in corner order, where p(v) = point[channels * v] (the caller offsets point
+// to its channel). The corners are FaceInput's: 32-bit ids, or 16-bit offsets from narrow_base.
+// The AVX2 kernel gathers with 32-bit indices: the caller keeps vertex_count * channels below 2^31.
+struct CornerMeanInput {
+  const float* point;
+  size_t channels;
+  const uint32_t* corner0;
+  const uint32_t* corner1;
+  const uint32_t* corner2;
+  size_t face_count;
+  const uint16_t* narrow = nullptr;  // FaceInput::narrow (SoA), or null
+  uint32_t narrow_base = 0;
+};
+void corner_means_scalar(float* t, const CornerMeanInput& in);
+void corner_means_avx2(float* t, const CornerMeanInput& in);
+
+// The iterations' shared groups (strain.cpp), 8 to a chunk like the ELL gather: sum[8c + l] = the sum
+// over k, in order, of weight[k][l] * values[channels * slot[k][l]] (the caller offsets values to its
+// channel); padding has weight 0 and a real slot. The AVX2 kernel gathers with 32-bit indices: the
+// caller keeps (the largest slot + 1) * channels below 2^31.
+struct SlotGatherInput {
+  const uint32_t* offsets;  // chunk_count + 1 entry offsets
+  const uint32_t* slot;
+  const float* weight;
+  size_t chunk_count;
+  const float* values;
+  size_t channels;
+};
+void slot_sums_scalar(float* sum, const SlotGatherInput& in);
+void slot_sums_avx2(float* sum, const SlotGatherInput& in);
+
 // One row of 8-bit texels with 3 or 4 interleaved channels as floats c = code / 255, channel c of
 // texel i into dst[c][i] for c < count (the composite's texel fetch; exact, like a code table).
 void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uint32_t n, float* const* dst);

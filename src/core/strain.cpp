@@ -12,6 +12,7 @@
 
 #include "contract.h"
 #include "frame_layout.h"
+#include "kernels.h"
 
 namespace wr {
 
@@ -109,6 +110,82 @@ void build_face_uv(std::vector<float>& out, const Topology& t, const float* rest
   }
 }
 
+// The iterations' tables in the frame layout's blocks (StrainTopology::boundary_*, shared_*). A
+// block's owned groups are summed by its own ELL gather, as the area measure's are; a shared group's
+// sum must run over all its corners in corner order (the definition's order, whatever the blocks),
+// so the blocks hand the t_f of their faces that touch a shared group to slots, and the shared pass
+// sums (slot, weight) lists in corner order, 8 groups at a time.
+void build_iteration_tables(const Topology& t, std::vector<uint32_t>& boundary_offsets,
+                            std::vector<uint32_t>& boundary_faces, std::vector<uint32_t>& chunk_offsets,
+                            std::vector<uint32_t>& slots, std::vector<float>& weights,
+                            std::vector<uint32_t>& vertex_group, const std::vector<uint32_t>& group_offsets,
+                            const std::vector<uint32_t>& group_corners, size_t& blocks,
+                            size_t& shared_groups) {
+  const FrameLayout& L = t.layout();
+  const size_t V = t.vertex_count(), F = t.face_count(), S = L.shared_slot_offsets.size() - 1;
+  std::vector<unsigned char> shared_vertex(V, 0);
+  for (uint32_t v : L.shared_vertices) shared_vertex[v] = 1;
+  std::vector<uint32_t> slot_of_face(F, UINT32_MAX);  // the caller's face -> its slot
+  blocks = L.blocks.size();
+  shared_groups = S;
+  boundary_offsets.assign(1, 0);
+  boundary_faces.clear();
+  for (const FrameLayout::Block& block : L.blocks) {
+    const size_t n = block.face_end - block.face_begin;
+    const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
+    for (size_t i = 0; i < n; ++i)
+      if (shared_vertex[corners[i]] || shared_vertex[corners[n + i]] || shared_vertex[corners[2 * n + i]]) {
+        slot_of_face[L.face_of(block.face_begin + i)] = uint32_t(boundary_faces.size());
+        boundary_faces.push_back(uint32_t(i));
+      }
+    boundary_offsets.push_back(uint32_t(boundary_faces.size()));
+  }
+  // Each shared group's (slot, weight) list in corner order, leaving out zero weights (they add +-0
+  // to a sum that is never -0: nothing), then as 8-lane chunks.
+  const std::span<const uint32_t> group = t.vertex_groups();
+  const std::span<const float> weight = t.corner_weights();
+  std::vector<uint32_t> list_offsets(1, 0), list_slots;
+  std::vector<float> list_weights;
+  for (size_t k = 0; k < S; ++k) {
+    if (L.shared_vertex_offsets[k] != L.shared_vertex_offsets[k + 1]) {
+      const uint32_t g = group[L.shared_vertices[L.shared_vertex_offsets[k]]];
+      for (uint32_t e = group_offsets[g]; e < group_offsets[g + 1]; ++e) {
+        const uint32_t corner = group_corners[e];
+        if (weight[corner] == 0.0f) continue;
+        list_slots.push_back(slot_of_face[corner / 3]);
+        list_weights.push_back(weight[corner]);
+      }
+    }
+    list_offsets.push_back(uint32_t(list_slots.size()));
+  }
+  constexpr size_t kLanes = FrameLayout::kLanes;
+  chunk_offsets.assign(1, 0);
+  slots.clear();
+  weights.clear();
+  for (size_t first = 0; first < S; first += kLanes) {
+    const size_t lanes = std::min(kLanes, S - first);
+    uint32_t width = 0;
+    for (size_t l = 0; l < lanes; ++l)
+      width = std::max(width, list_offsets[first + l + 1] - list_offsets[first + l]);
+    for (uint32_t k = 0; k < width; ++k) {
+      uint32_t pad = UINT32_MAX;  // the slot of the chunk's first real entry at k (there is one)
+      for (size_t l = 0; l < lanes && pad == UINT32_MAX; ++l)
+        if (list_offsets[first + l] + k < list_offsets[first + l + 1])
+          pad = list_slots[list_offsets[first + l] + k];
+      for (size_t l = 0; l < kLanes; ++l) {
+        const bool real = l < lanes && list_offsets[first + l] + k < list_offsets[first + l + 1];
+        slots.push_back(real ? list_slots[list_offsets[first + l] + k] : pad);
+        weights.push_back(real ? list_weights[list_offsets[first + l] + k] : 0.0f);
+      }
+    }
+    chunk_offsets.push_back(uint32_t(slots.size()));
+  }
+  vertex_group.resize(L.shared_vertices.size());
+  for (size_t k = 0; k < S; ++k)
+    for (uint32_t i = L.shared_vertex_offsets[k]; i < L.shared_vertex_offsets[k + 1]; ++i)
+      vertex_group[i] = uint32_t(k);
+}
+
 }  // namespace
 
 Status validate(const StrainOptions& o) {
@@ -135,6 +212,9 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
   s.face_count_ = topology.face_count();
   if (!stride) stride = 3 * sizeof(float);
   group_corners(topology, s.group_offsets_, s.group_corners_);
+  build_iteration_tables(topology, s.boundary_offsets_, s.boundary_faces_, s.shared_chunk_offsets_,
+                         s.shared_slots_, s.shared_weights_, s.shared_vertex_group_, s.group_offsets_,
+                         s.group_corners_, s.blocks_, s.shared_groups_);
   if (measure == Measure::edge)
     build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_,
                 s.edge_rest_);
@@ -150,6 +230,15 @@ StrainScratch::StrainScratch(const Topology& topology, const StrainTopology& str
   next_.assign(std::max(topology.vertex_count(), topology.point_count()) * C, 0.0f);
   face_.assign(topology.face_count() * C, 0.0f);
   face_ok_.assign(topology.face_count(), 0);
+  const FrameLayout& L = topology.layout();
+  const size_t workers = std::max(1u, threads);
+  block_faces_stride_ = L.max_block_faces + FrameLayout::kWindow;  // a window may reach past the last face
+  block_sums_stride_ =
+      (L.max_block_groups + FrameLayout::kLanes - 1) / FrameLayout::kLanes * FrameLayout::kLanes;
+  block_faces_.assign(workers * C * block_faces_stride_, 0.0f);
+  block_sums_.assign(workers * C * block_sums_stride_, 0.0f);
+  boundary_.assign(strain.boundary_faces_.size() * C, 0.0f);
+  shared_sums_.assign(C * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes, 0.0f);
 }
 
 // The passes of one frame, element by element (a friend of the classes whose arrays it reads). Each
@@ -227,14 +316,92 @@ class StrainFrame {
       x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
   }
 
-  // One smoothing iteration, first half: t_f = the mean of its corners' point weights (the
-  // second half is average_vertex without only_ok).
-  void iterate_face(size_t f, size_t C) const {
-    const std::span<const uint32_t> idx = t_.indices();
-    for (size_t c = 0; c < C; ++c)
-      x_.face_[C * f + c] = (x_.point_[C * idx[3 * f] + c] + x_.point_[C * idx[3 * f + 1] + c] +
-                             x_.point_[C * idx[3 * f + 2] + c]) /
-                            3.0f;
+  // One smoothing iteration in block b of the frame layout: t_f for its faces (the mean of their
+  // corners' point weights), its groups' sums by the block's ELL gather (the area measure's, with
+  // the exact weights), written in place for its owned vertices (only this block's faces read
+  // them), and t_f of the faces that touch shared groups handed to their slots.
+  void iterate_block(size_t b, unsigned worker, size_t C) const {
+    const FrameLayout& L = t_.layout();
+    const FrameLayout::Block& block = L.blocks[b];
+    const size_t n = block.face_end - block.face_begin;
+    const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
+    const bool simd = detail::simd_kernels_active() && t_.vertex_count() * C < (size_t(1) << 31);
+    const uint32_t chunk_end =
+        block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+    const bool windowed = L.windowed_block[b] != 0;
+    const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin,
+                                     L.ell_face.data(),
+                                     L.ell_weight.data(),
+                                     chunk_end - block.chunk_begin,
+                                     windowed ? L.ell_window_base.data() : nullptr,
+                                     windowed ? L.ell_window_offset.data() : nullptr};
+    float* point = x_.point_.data();
+    const uint32_t* boundary = s_.boundary_faces_.data();
+    const uint32_t boundary_begin = s_.boundary_offsets_[b], boundary_end = s_.boundary_offsets_[b + 1];
+    for (size_t c = 0; c < C; ++c) {
+      float* face = x_.block_faces_.data() + (worker * C + c) * x_.block_faces_stride_;
+      float* sum = x_.block_sums_.data() + (worker * C + c) * x_.block_sums_stride_;
+      detail::CornerMeanInput in{point + c, C, corners, corners + n, corners + 2 * n, n};
+      if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock) {
+        in.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
+        in.narrow_base = base;
+      }
+      if (simd) {
+        detail::corner_means_avx2(face, in);
+        detail::gather_avx2(sum, nullptr, face, nullptr, gather);
+      } else {
+        detail::corner_means_scalar(face, in);
+        detail::gather_scalar(sum, nullptr, face, nullptr, gather);
+      }
+      for (uint32_t j = boundary_begin; j < boundary_end; ++j) x_.boundary_[C * j + c] = face[boundary[j]];
+    }
+    // After every channel's face pass, which reads these vertices.
+    const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
+    const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
+    const float* sums = x_.block_sums_.data() + worker * C * x_.block_sums_stride_;
+    if (C == 1) {
+      for (uint32_t i = 0; i < block.owned_groups; ++i) point[local_vertex[i]] = sums[i];
+      for (uint32_t i = block.owned_groups; i < block.owned_vertices; ++i)
+        point[local_vertex[i]] = sums[local_group[i]];
+      return;
+    }
+    for (uint32_t i = 0; i < block.owned_vertices; ++i)
+      for (size_t c = 0; c < C; ++c)
+        point[C * local_vertex[i] + c] = sums[c * x_.block_sums_stride_ + local_group[i]];
+  }
+
+  // The iteration's shared groups [begin, end) (begin a multiple of 8): their sums, 8 at a time,
+  // then their vertices.
+  void iterate_shared(size_t begin, size_t end, size_t C) const {
+    const FrameLayout& L = t_.layout();
+    const size_t first = begin / FrameLayout::kLanes,
+                 last = (end + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+    const size_t stride = x_.shared_sums_.size() / C;
+    const bool simd = detail::simd_kernels_active() && x_.boundary_.size() < (size_t(1) << 31);
+    for (size_t c = 0; c < C; ++c) {
+      const detail::SlotGatherInput in{s_.shared_chunk_offsets_.data() + first,
+                                       s_.shared_slots_.data(),
+                                       s_.shared_weights_.data(),
+                                       last - first,
+                                       x_.boundary_.data() + c,
+                                       C};
+      float* sum = x_.shared_sums_.data() + c * stride + FrameLayout::kLanes * first;
+      if (simd)
+        detail::slot_sums_avx2(sum, in);
+      else
+        detail::slot_sums_scalar(sum, in);
+    }
+    const float* sums = x_.shared_sums_.data();
+    float* point = x_.point_.data();
+    const uint32_t* group = s_.shared_vertex_group_.data();
+    const uint32_t i_end = L.shared_vertex_offsets[end];
+    if (C == 1) {
+      for (uint32_t i = L.shared_vertex_offsets[begin]; i < i_end; ++i)
+        point[L.shared_vertices[i]] = sums[group[i]];
+      return;
+    }
+    for (uint32_t i = L.shared_vertex_offsets[begin]; i < i_end; ++i)
+      for (size_t c = 0; c < C; ++c) point[C * L.shared_vertices[i] + c] = sums[c * stride + group[i]];
   }
 
   // The response of vertices [begin, end) without a power, one channel, packed bias: response()'s
@@ -307,6 +474,8 @@ namespace {
 
 // Elements a strain task covers (the last task of a pass may cover fewer).
 constexpr size_t kChunk = 8192;
+// Shared groups an iteration's shared task covers (a multiple of 8).
+constexpr size_t kSharedGroups = 2048;
 size_t chunks(size_t n) { return (n + kChunk - 1) / kChunk; }
 
 }  // namespace
@@ -318,6 +487,16 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
   const size_t C = strain.channels();
   WR_REQUIRE(strain.vertex_count() == topology.vertex_count() && strain.face_count() == topology.face_count(),
              "the strain topology was built for another topology");
+  WR_REQUIRE(strain.blocks_ == topology.layout().blocks.size() &&
+                 strain.shared_groups_ + 1 == topology.layout().shared_slot_offsets.size(),
+             "the strain topology was built for another topology");
+  WR_REQUIRE(
+      scratch.boundary_.size() == strain.boundary_faces_.size() * C &&
+          scratch.block_faces_stride_ >= topology.layout().max_block_faces + FrameLayout::kWindow &&
+          scratch.block_sums_.size() >= scratch.threads() * C * scratch.block_sums_stride_ &&
+          scratch.block_faces_.size() >= scratch.threads() * C * scratch.block_faces_stride_ &&
+          scratch.shared_sums_.size() == C * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes,
+      "the strain scratch was sized for another topology or measure (build it for this one)");
   WR_REQUIRE(scratch.point_.size() == topology.vertex_count() * C &&
                  scratch.face_.size() == topology.face_count() * C,
              "the strain scratch was sized for another topology or measure (build it for this one)");
@@ -372,7 +551,7 @@ StrainTasks::Pass StrainTasks::pass(size_t stage) const {
     return stage == 0 ? Pass::directional_faces : Pass::directional_average;
   }
   if (stage + 1 == stage_count()) return Pass::response;
-  return (stage - m) % 2 == 0 ? Pass::iterate_faces : Pass::iterate_average;
+  return (stage - m) % 2 == 0 ? Pass::iterate_blocks : Pass::iterate_shared;
 }
 
 size_t StrainTasks::task_count(size_t stage) const {
@@ -388,11 +567,13 @@ size_t StrainTasks::task_count(size_t stage) const {
     case Pass::edge_groups:
       return chunks(frame_.strain->edge_rep_.size());
     case Pass::directional_faces:
-    case Pass::iterate_faces:
       return chunks(F);
+    case Pass::iterate_blocks:
+      return frame_.strain->blocks_;
+    case Pass::iterate_shared:
+      return (frame_.strain->shared_groups_ + kSharedGroups - 1) / kSharedGroups;
     case Pass::edge_vertices:
     case Pass::directional_average:
-    case Pass::iterate_average:
     case Pass::response:
       return chunks(V);
     case Pass::none:
@@ -429,11 +610,13 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
     case Pass::directional_average:
       each(V, [&](size_t v) { frame.average_vertex(v, true, 2); });
       break;
-    case Pass::iterate_faces:
-      each(F, [&](size_t f) { frame.iterate_face(f, C); });
+    case Pass::iterate_blocks:
+      WR_REQUIRE(worker < frame_.scratch->threads(), "worker index beyond the scratch's threads()");
+      frame.iterate_block(task, worker, C);
       break;
-    case Pass::iterate_average:
-      each(V, [&](size_t v) { frame.average_vertex(v, false, C); });
+    case Pass::iterate_shared:
+      frame.iterate_shared(task * kSharedGroups,
+                           std::min(frame_.strain->shared_groups_, (task + 1) * kSharedGroups), C);
       break;
     case Pass::response:
       if (!frame.response_run(frame_, begin, std::min(V, begin + kChunk)))

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "kernels.h"  // detail::use_simd_kernels
 #include "test_mesh.h"
 #include "wrinkles/procedural.h"
 
@@ -390,6 +391,86 @@ TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
     for (float x : one) moved += std::fabs(x) > 0.05f;
     EXPECT_GT(moved, one.size() / 20) << to_string(o.measure) << ": the bend shows";
   }
+}
+
+// The iterations run in the frame layout's blocks (each block's own groups by its ELL gather, the
+// groups that straddle blocks from the faces handed to them, summed in corner order), and must give
+// the bits of the definition done plainly: N times, per face t_f = (p(v0) + p(v1) + p(v2)) / 3, then
+// per vertex the sum over its group's corners, in corner order, of corner weight x t_f (the corner
+// weights sum to 1 per group, so nothing is divided). The plain loop below is that, from the
+// measure's own output (iterations 0) and the Topology's public groups and weights; the response
+// is the identity here (gains 1, no bias: finish_weight of a value in [-1, 1]). Cases: one block
+// and many, the kernel's own face order (a shuffled tube), wide blocks and unused vertices (a
+// padded tube), a degenerate face, every smoothing mode, the three measures (two channels for
+// directional), 1 to 3 threads, and the portable kernels.
+TEST(Strain, IterationsInBlocksGiveTheBitsOfThePlainDefinition) {
+  struct Case {
+    const char* name;
+    std::vector<uint32_t> indices;
+    std::vector<float> rest, deformed, uvs;
+  };
+  auto bent = [](const char* name, const TubeMesh& tube) {
+    Case c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size()), tube.uvs};
+    bend_tube(c.deformed.data(), tube, 80.0f);
+    return c;
+  };
+  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
+  TubeMesh shuffled = ordered;
+  shuffle_tube(shuffled, 9);
+  std::vector<Case> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
+  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});  // zero area: weighs nothing
+  {
+    // 70000 unused vertices between the halves: wide blocks, and groups with no corners.
+    Case padded = bent("padded", ordered);
+    const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
+    padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+    padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+    padded.uvs.insert(padded.uvs.begin() + 2 * size_t(half), 2 * size_t(gap), 0.0f);
+    for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
+    cases.push_back(std::move(padded));
+  }
+  for (const Case& c : cases)
+    for (Smoothing mode : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
+      for (uint32_t block_faces : {0u, 150u}) {
+        const Topology t = test::build(c.indices, c.rest, {.smoothing = mode, .block_faces = block_faces});
+        std::vector<uint32_t> offsets, corners;
+        group_corners(t, offsets, corners);
+        for (Measure m : {Measure::area, Measure::edge, Measure::directional}) {
+          const StrainTopology s = strain_topology(t, c.rest, m, c.uvs.data());
+          const size_t C = s.channels();
+          // The plain definition, from the measure's point weights.
+          std::vector<float> p = strain(t, s, c.deformed, {.measure = m});
+          std::vector<float> face(t.face_count() * C);
+          for (uint32_t n = 1; n <= 3; ++n) {
+            for (size_t f = 0; f < t.face_count(); ++f)
+              for (size_t k = 0; k < C; ++k)
+                face[C * f + k] = (p[C * t.indices()[3 * f] + k] + p[C * t.indices()[3 * f + 1] + k] +
+                                   p[C * t.indices()[3 * f + 2] + k]) /
+                                  3.0f;
+            for (size_t v = 0; v < t.vertex_count(); ++v) {
+              const uint32_t g = t.vertex_groups()[v];
+              for (size_t k = 0; k < C; ++k) {
+                float sum = 0.0f;
+                for (uint32_t e = offsets[g]; e < offsets[g + 1]; ++e)
+                  sum += t.corner_weights()[corners[e]] * face[C * (corners[e] / 3) + k];
+                p[C * v + k] = finish_weight(sum, 1.0f, 1.0f, 0.0f);
+              }
+            }
+            for (unsigned threads : {1u, 2u, 3u}) {
+              const std::vector<float> w =
+                  strain(t, s, c.deformed, {.measure = m, .iterations = n}, {}, threads);
+              ASSERT_EQ(std::memcmp(w.data(), p.data(), p.size() * sizeof(float)), 0)
+                  << c.name << ", " << to_string(mode) << ", blocks of " << block_faces << ", "
+                  << to_string(m) << ", " << n << " iterations, " << threads << " threads";
+            }
+            const bool previous = detail::use_simd_kernels(false);
+            const std::vector<float> w = strain(t, s, c.deformed, {.measure = m, .iterations = n}, {}, 2);
+            detail::use_simd_kernels(previous);
+            ASSERT_EQ(std::memcmp(w.data(), p.data(), p.size() * sizeof(float)), 0)
+                << c.name << ", " << to_string(mode) << ", " << to_string(m) << ", portable kernels";
+          }
+        }
+      }
 }
 
 TEST(Strain, BadOptionsAreNamed) {
