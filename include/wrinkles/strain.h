@@ -108,6 +108,10 @@ class StrainTopology {
   // layout's order), 8 to a chunk: entry [k][lane] = (slot, weight) of the lane's k-th corner of
   // nonzero weight in corner order, padding (a real slot, 0.0f); and per shared vertex (the
   // layout's shared_vertices order) its shared group
+  // directional: face_uv_ again in the layout's face order, one array per coefficient (6 x faces)
+  std::vector<float> face_uv_blocked_;
+  // the vertices no face uses (a frame's count of non-finite positions reads them)
+  std::vector<uint32_t> unused_vertices_;
   size_t blocks_ = 0, shared_groups_ = 0;
   std::vector<uint32_t> boundary_offsets_, boundary_faces_;
   std::vector<uint32_t> shared_chunk_offsets_, shared_slots_, shared_vertex_group_;
@@ -150,13 +154,17 @@ class StrainScratch {
                                   size_t, const WeightParams&, const StrainOptions&, StrainScratch&,
                                   TemporalState*, float);
   WeightScratch weights_;
-  std::vector<float> point_, next_, face_;  // per vertex and channel; per face and channel
-  std::vector<unsigned char> face_ok_;      // per face: contributes this frame
-  // iterations: per thread and channel, a block's t_f (and a window's reach past its last face) and
-  // its group sums; per boundary slot and channel, t_f for the shared groups; per channel, the
-  // shared groups' sums
+  std::vector<float> point_, next_;  // per vertex and channel; per edge group
+  // The passes in the layout's blocks (iterations, directional): per thread, kBlockArrays arrays of
+  // a block's face values (with a window's reach past its last face) and of its group sums (the
+  // iterations' channels; directional's s_u, s_v and contributing weight); per boundary slot,
+  // `boundary_stride_` values for the shared groups; per array, the shared groups' sums
+  static constexpr size_t kBlockArrays = 3;
   std::vector<float> block_faces_, block_sums_, boundary_, shared_sums_;
-  size_t block_faces_stride_ = 0, block_sums_stride_ = 0;
+  size_t block_faces_stride_ = 0, block_sums_stride_ = 0, boundary_stride_ = 0;
+  // per block: directional's faces that contribute nothing, and whether it met a non-finite value
+  std::vector<size_t> block_skipped_;
+  std::vector<unsigned char> block_nonfinite_;
   FrameStats weight_stats_;  // the area measure's point average's stats, this frame
 };
 
@@ -233,8 +241,8 @@ class StrainTasks {
     weight_finish,
     edge_groups,
     edge_vertices,
-    directional_faces,
-    directional_average,
+    directional_blocks,
+    directional_shared,
     iterate_blocks,
     iterate_shared,
     response,

@@ -85,6 +85,41 @@ void gather_scalar(float* sum, float* den, const float* s, const float* contribu
   }
 }
 
+namespace {
+// One face of the directional pass, portable: directional_faces_avx2's lane order of operations.
+inline void directional_face(float* su, float* sv, float* ok, const FaceInput& in, const float* const* uv,
+                             size_t i, DirectionalCounts& counts) {
+  const float* p0 = reinterpret_cast<const float*>(in.positions + size_t(in.corner0[i]) * in.stride);
+  const float* p1 = reinterpret_cast<const float*>(in.positions + size_t(in.corner1[i]) * in.stride);
+  const float* p2 = reinterpret_cast<const float*>(in.positions + size_t(in.corner2[i]) * in.stride);
+  float T2 = 0, B2 = 0;
+  for (int c = 0; c < 3; ++c) {
+    const float e1 = p1[c] - p0[c], e2 = p2[c] - p0[c];
+    const float tc = uv[0][i] * e1 + uv[1][i] * e2, bc = uv[2][i] * e1 + uv[3][i] * e2;
+    T2 += tc * tc;
+    B2 += bc * bc;
+  }
+  const bool finite = std::isfinite(T2) && std::isfinite(B2);
+  counts.nonfinite |= !finite;
+  su[i] = sv[i] = ok[i] = 0.0f;
+  if (!(uv[4][i] > 0.0f) || !finite) {
+    ++counts.skipped;
+    return;
+  }
+  // (|T| - |T'|) / |T| = 1 - |T'| / |T|
+  su[i] = std::min(std::max(1.0f - std::sqrt(T2) * uv[4][i], -1.0f), 1.0f);
+  sv[i] = std::min(std::max(1.0f - std::sqrt(B2) * uv[5][i], -1.0f), 1.0f);
+  ok[i] = 1.0f;
+}
+}  // namespace
+
+DirectionalCounts directional_faces_scalar(float* su, float* sv, float* ok, const FaceInput& in,
+                                           const float* const* uv) {
+  DirectionalCounts counts;
+  for (size_t i = 0; i < in.face_count; ++i) directional_face(su, sv, ok, in, uv, i, counts);
+  return counts;
+}
+
 void corner_means_scalar(float* t, const CornerMeanInput& in) {
   const size_t C = in.channels, n = in.face_count;
   for (size_t i = 0; i < n; ++i) {
@@ -95,12 +130,35 @@ void corner_means_scalar(float* t, const CornerMeanInput& in) {
   }
 }
 
-void slot_sums_scalar(float* sum, const SlotGatherInput& in) {
+void slot_sums_scalar(float* const* sum, const SlotGatherInput& in) {
   for (size_t c = 0; c < in.chunk_count; ++c) {
-    float acc[8] = {};
+    float acc[3][8] = {};
     for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
-      for (int l = 0; l < 8; ++l) acc[l] += in.weight[e + l] * in.values[in.channels * in.slot[e + l]];
-    for (int l = 0; l < 8; ++l) sum[8 * c + l] = acc[l];
+      for (int l = 0; l < 8; ++l)
+        for (size_t a = 0; a < in.arrays; ++a)
+          acc[a][l] += in.weight[e + l] * in.values[in.stride * in.slot[e + l] + a];
+    for (size_t a = 0; a < in.arrays; ++a)
+      for (int l = 0; l < 8; ++l) sum[a][8 * c + l] = acc[a][l];
+  }
+}
+
+void gather3_scalar(float* sum_u, float* sum_v, float* den, const float* su, const float* sv, const float* ok,
+                    const GatherInput& in) {
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    float u[8] = {}, v[8] = {}, d[8] = {};
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
+      for (int l = 0; l < 8; ++l) {
+        const float w = in.weight[e + l];
+        const uint16_t f = in.face[e + l];
+        u[l] += w * su[f];
+        v[l] += w * sv[f];
+        d[l] += w * ok[f];
+      }
+    for (int l = 0; l < 8; ++l) {
+      sum_u[8 * c + l] = u[l];
+      sum_v[8 * c + l] = v[l];
+      den[8 * c + l] = d[l];
+    }
   }
 }
 
@@ -325,6 +383,81 @@ void gather_avx2(float* sum, float* den, const float* s, const float* contribute
 }
 
 namespace {
+template <size_t kStride, class Id>
+__attribute__((target("avx2,popcnt"))) DirectionalCounts directional_faces_avx2_stride(
+    float* su, float* sv, float* ok, const FaceInput& in, const float* const* uv) {
+  DirectionalCounts counts;
+  constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
+  const size_t n = in.face_count;
+  const Id* corner0 =
+      kNarrow ? reinterpret_cast<const Id*>(in.narrow) : reinterpret_cast<const Id*>(in.corner0);
+  const Id* corner1 =
+      kNarrow ? reinterpret_cast<const Id*>(in.narrow + n) : reinterpret_cast<const Id*>(in.corner1);
+  const Id* corner2 =
+      kNarrow ? reinterpret_cast<const Id*>(in.narrow + 2 * n) : reinterpret_cast<const Id*>(in.corner2);
+  const uint32_t base = kNarrow ? in.narrow_base : 0;
+  const char* positions = in.positions + size_t(base) * in.stride;
+  const uint32_t last_id = in.last_vertex - base;
+  const __m256i last = _mm256_set1_epi32(kNarrow && last_id > 0xffff ? -1 : int(last_id));
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f),
+               hi = _mm256_set1_ps(FLT_MAX);
+  __m256 finite_all = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256i c0 = load_ids8(corner0 + i), c1 = load_ids8(corner1 + i), c2 = load_ids8(corner2 + i);
+    const __m256i hit =
+        _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
+                        _mm256_cmpeq_epi32(c2, last));
+    if (!_mm256_testz_si256(hit, hit)) [[unlikely]] {
+      for (size_t j = i; j < i + 8; ++j) directional_face(su, sv, ok, in, uv, j, counts);
+      continue;
+    }
+    __m256 ax, ay, az, bx, by, bz, qx, qy, qz;
+    load_corners8<kStride>(positions, in.stride, corner0 + i, ax, ay, az);
+    load_corners8<kStride>(positions, in.stride, corner1 + i, bx, by, bz);
+    load_corners8<kStride>(positions, in.stride, corner2 + i, qx, qy, qz);
+    const __m256 ka = _mm256_loadu_ps(uv[0] + i), kb = _mm256_loadu_ps(uv[1] + i),
+                 kc = _mm256_loadu_ps(uv[2] + i), kd = _mm256_loadu_ps(uv[3] + i);
+    __m256 T2 = zero, B2 = zero;
+    const __m256 e1[3] = {_mm256_sub_ps(bx, ax), _mm256_sub_ps(by, ay), _mm256_sub_ps(bz, az)};
+    const __m256 e2[3] = {_mm256_sub_ps(qx, ax), _mm256_sub_ps(qy, ay), _mm256_sub_ps(qz, az)};
+    for (int c = 0; c < 3; ++c) {
+      const __m256 tc = _mm256_add_ps(_mm256_mul_ps(ka, e1[c]), _mm256_mul_ps(kb, e2[c]));
+      const __m256 bc = _mm256_add_ps(_mm256_mul_ps(kc, e1[c]), _mm256_mul_ps(kd, e2[c]));
+      T2 = _mm256_add_ps(T2, _mm256_mul_ps(tc, tc));
+      B2 = _mm256_add_ps(B2, _mm256_mul_ps(bc, bc));
+    }
+    // Finite: <= FLT_MAX (false for NaN and +inf; the squares' sums are never negative).
+    const __m256 finite = _mm256_and_ps(_mm256_cmp_ps(T2, hi, _CMP_LE_OQ), _mm256_cmp_ps(B2, hi, _CMP_LE_OQ));
+    finite_all = _mm256_and_ps(finite_all, finite);
+    const __m256 ku = _mm256_loadu_ps(uv[4] + i), kv = _mm256_loadu_ps(uv[5] + i);
+    const __m256 valid = _mm256_and_ps(finite, _mm256_cmp_ps(ku, zero, _CMP_GT_OQ));
+    const __m256 u = _mm256_min_ps(
+        _mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(_mm256_sqrt_ps(T2), ku)), minus_one), one);
+    const __m256 v = _mm256_min_ps(
+        _mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(_mm256_sqrt_ps(B2), kv)), minus_one), one);
+    _mm256_storeu_ps(su + i, _mm256_and_ps(u, valid));
+    _mm256_storeu_ps(sv + i, _mm256_and_ps(v, valid));
+    _mm256_storeu_ps(ok + i, _mm256_and_ps(one, valid));
+    counts.skipped += size_t(8 - __builtin_popcount(unsigned(_mm256_movemask_ps(valid))));
+  }
+  counts.nonfinite |= _mm256_movemask_ps(finite_all) != 0xff;
+  for (; i < n; ++i) directional_face(su, sv, ok, in, uv, i, counts);
+  return counts;
+}
+}  // namespace
+
+DirectionalCounts directional_faces_avx2(float* su, float* sv, float* ok, const FaceInput& in,
+                                         const float* const* uv) {
+  constexpr size_t kPacked = 3 * sizeof(float);
+  if (in.narrow)
+    return in.stride == kPacked ? directional_faces_avx2_stride<kPacked, uint16_t>(su, sv, ok, in, uv)
+                                : directional_faces_avx2_stride<0, uint16_t>(su, sv, ok, in, uv);
+  return in.stride == kPacked ? directional_faces_avx2_stride<kPacked, uint32_t>(su, sv, ok, in, uv)
+                              : directional_faces_avx2_stride<0, uint32_t>(su, sv, ok, in, uv);
+}
+
+namespace {
 // kChannels 1 or 2: the gather's index is the id or twice it.
 template <size_t kChannels>
 __attribute__((target("avx2"))) inline __m256i channel_index(__m256i id) {
@@ -367,17 +500,60 @@ void corner_means_avx2(float* t, const CornerMeanInput& in) {
     corner_means_scalar(t, in);
 }
 
-__attribute__((target("avx2"))) void slot_sums_avx2(float* sum, const SlotGatherInput& in) {
-  const __m256i scale = _mm256_set1_epi32(int(in.channels));
+namespace {
+template <size_t kArrays>
+__attribute__((target("avx2"))) void slot_sums_avx2_arrays(float* const* sum, const SlotGatherInput& in) {
+  const __m256i stride = _mm256_set1_epi32(int(in.stride));
   for (size_t c = 0; c < in.chunk_count; ++c) {
-    __m256 acc = _mm256_setzero_ps();
+    __m256 acc[kArrays];
+    for (size_t a = 0; a < kArrays; ++a) acc[a] = _mm256_setzero_ps();
     for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
       __m256i slot = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in.slot + e));
-      if (in.channels != 1) slot = _mm256_mullo_epi32(slot, scale);
-      acc = _mm256_add_ps(
-          acc, _mm256_mul_ps(_mm256_loadu_ps(in.weight + e), _mm256_i32gather_ps(in.values, slot, 4)));
+      if (in.stride != 1) slot = _mm256_mullo_epi32(slot, stride);
+      const __m256 w = _mm256_loadu_ps(in.weight + e);
+      for (size_t a = 0; a < kArrays; ++a)
+        acc[a] = _mm256_add_ps(acc[a], _mm256_mul_ps(w, _mm256_i32gather_ps(in.values + a, slot, 4)));
     }
-    _mm256_storeu_ps(sum + 8 * c, acc);
+    for (size_t a = 0; a < kArrays; ++a) _mm256_storeu_ps(sum[a] + 8 * c, acc[a]);
+  }
+}
+}  // namespace
+
+void slot_sums_avx2(float* const* sum, const SlotGatherInput& in) {
+  if (in.arrays == 1)
+    slot_sums_avx2_arrays<1>(sum, in);
+  else if (in.arrays == 2)
+    slot_sums_avx2_arrays<2>(sum, in);
+  else
+    slot_sums_avx2_arrays<3>(sum, in);
+}
+
+__attribute__((target("avx2"))) void gather3_avx2(float* sum_u, float* sum_v, float* den, const float* su,
+                                                  const float* sv, const float* ok, const GatherInput& in) {
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    __m256 u = _mm256_setzero_ps(), v = _mm256_setzero_ps(), d = _mm256_setzero_ps();
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
+      const __m256 w = _mm256_loadu_ps(in.weight + e);
+      __m256 a, b, q;
+      const uint32_t base = in.window_base ? in.window_base[e / 8] : FrameLayout::kNoWindow;
+      if (base != FrameLayout::kNoWindow) {
+        a = window_row(su, base, in.window_offset + e);
+        b = window_row(sv, base, in.window_offset + e);
+        q = window_row(ok, base, in.window_offset + e);
+      } else {
+        const __m256i f =
+            _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in.face + e)));
+        a = _mm256_i32gather_ps(su, f, 4);
+        b = _mm256_i32gather_ps(sv, f, 4);
+        q = _mm256_i32gather_ps(ok, f, 4);
+      }
+      u = _mm256_add_ps(u, _mm256_mul_ps(w, a));
+      v = _mm256_add_ps(v, _mm256_mul_ps(w, b));
+      d = _mm256_add_ps(d, _mm256_mul_ps(w, q));
+    }
+    _mm256_storeu_ps(sum_u + 8 * c, u);
+    _mm256_storeu_ps(sum_v + 8 * c, v);
+    _mm256_storeu_ps(den + 8 * c, d);
   }
 }
 
@@ -599,7 +775,15 @@ void gather_avx2(float* sum, float* den, const float* s, const float* contribute
 }
 
 void corner_means_avx2(float* t, const CornerMeanInput& in) { corner_means_scalar(t, in); }
-void slot_sums_avx2(float* sum, const SlotGatherInput& in) { slot_sums_scalar(sum, in); }
+void gather3_avx2(float* sum_u, float* sum_v, float* den, const float* su, const float* sv, const float* ok,
+                  const GatherInput& in) {
+  gather3_scalar(sum_u, sum_v, den, su, sv, ok, in);
+}
+DirectionalCounts directional_faces_avx2(float* su, float* sv, float* ok, const FaceInput& in,
+                                         const float* const* uv) {
+  return directional_faces_scalar(su, sv, ok, in, uv);
+}
+void slot_sums_avx2(float* const* sum, const SlotGatherInput& in) { slot_sums_scalar(sum, in); }
 
 void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                  const char* bias, size_t bias_stride, const uint32_t* local_vertex) {

@@ -72,12 +72,36 @@ struct GatherInput {
 void gather_scalar(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 void gather_avx2(float* sum, float* den, const float* s, const float* contributes, const GatherInput& in);
 
+// The directional measure's three sums over the same table in one pass: sum_u and sum_v as
+// gather_*(sum, nullptr, s, ...) of su and sv, den as gather_*'s den of ok (the same operations in the
+// same order, so the same bits). Windowed rows are read as gather_avx2 reads them.
+void gather3_scalar(float* sum_u, float* sum_v, float* den, const float* su, const float* sv, const float* ok,
+                    const GatherInput& in);
+void gather3_avx2(float* sum_u, float* sum_v, float* den, const float* su, const float* sv, const float* ok,
+                  const GatherInput& in);
+
 // The end of docs/definition.md for local vertices 0..count-1, whose group sums are sum[0..count-1]:
 // out[i] = finish_weight(sum[i], ...) with the bias of vertex local_vertex[i] (bias may be null).
 void finish_scalar(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                    const char* bias, size_t bias_stride, const uint32_t* local_vertex);
 void finish_avx2(float* out, const float* sum, size_t count, float gain_stretch, float gain_compress,
                  const char* bias, size_t bias_stride, const uint32_t* local_vertex);
+
+// The directional measure's face pass (strain.cpp) for one block: per face, from its rest UV tangent
+// coefficients (uv[k][i], k = 0..5: a, b, c, d, 1 / |T|, 1 / |B|, so T' = a e1 + b e2 and B' = c e1 +
+// d e2) and its corners' deformed positions (FaceInput's positions, corners and narrow offsets; its
+// rest area is not read): su = clamp(1 - |T'| / |T|, -1, 1), sv likewise and ok = 1, or 0, 0, 0
+// where the face contributes nothing (uv[4] not > 0, or |T'|^2 or |B'|^2 not finite). Counts the
+// faces that contribute nothing, and says whether some face met a value that is not finite (a
+// non-finite position, or an overflow: the caller then counts the positions).
+struct DirectionalCounts {
+  size_t skipped = 0;
+  bool nonfinite = false;
+};
+DirectionalCounts directional_faces_scalar(float* su, float* sv, float* ok, const FaceInput& in,
+                                           const float* const* uv);
+DirectionalCounts directional_faces_avx2(float* su, float* sv, float* ok, const FaceInput& in,
+                                         const float* const* uv);
 
 // One smoothing iteration's face pass (strain.cpp): t[i] = (p(v0) + p(v1) + p(v2)) / 3 for the
 // block's faces, summed in corner order, where p(v) = point[channels * v] (the caller offsets point
@@ -96,20 +120,21 @@ struct CornerMeanInput {
 void corner_means_scalar(float* t, const CornerMeanInput& in);
 void corner_means_avx2(float* t, const CornerMeanInput& in);
 
-// The iterations' shared groups (strain.cpp), 8 to a chunk like the ELL gather: sum[8c + l] = the sum
-// over k, in order, of weight[k][l] * values[channels * slot[k][l]] (the caller offsets values to its
-// channel); padding has weight 0 and a real slot. The AVX2 kernel gathers with 32-bit indices: the
-// caller keeps (the largest slot + 1) * channels below 2^31.
+// The shared groups of the passes in blocks (strain.cpp), 8 to a chunk like the ELL gather: for each
+// of `arrays` (at most 3) values a slot, sum[a][8c + l] = the sum over k, in order, of weight[k][l] *
+// values[stride * slot[k][l] + a]; padding has weight 0 and a real slot. The AVX2 kernel gathers
+// with 32-bit indices: the caller keeps (the largest slot + 1) * stride below 2^31.
 struct SlotGatherInput {
   const uint32_t* offsets;  // chunk_count + 1 entry offsets
   const uint32_t* slot;
   const float* weight;
   size_t chunk_count;
   const float* values;
-  size_t channels;
+  size_t stride;  // values a slot
+  size_t arrays;  // the first `arrays` of them are summed, into sum[0 .. arrays)
 };
-void slot_sums_scalar(float* sum, const SlotGatherInput& in);
-void slot_sums_avx2(float* sum, const SlotGatherInput& in);
+void slot_sums_scalar(float* const* sum, const SlotGatherInput& in);
+void slot_sums_avx2(float* const* sum, const SlotGatherInput& in);
 
 // One row of 8-bit texels with 3 or 4 interleaved channels as floats c = code / 255, channel c of
 // texel i into dst[c][i] for c < count (the composite's texel fetch; exact, like a code table).

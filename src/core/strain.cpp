@@ -218,7 +218,18 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
   if (measure == Measure::edge)
     build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_,
                 s.edge_rest_);
-  if (measure == Measure::directional) build_face_uv(s.face_uv_, topology, rest, stride, uvs);
+  if (measure == Measure::directional) {
+    build_face_uv(s.face_uv_, topology, rest, stride, uvs);
+    const FrameLayout& L = topology.layout();
+    const size_t F = topology.face_count();
+    s.face_uv_blocked_.resize(6 * F);
+    for (size_t i = 0; i < F; ++i)
+      for (size_t k = 0; k < 6; ++k) s.face_uv_blocked_[k * F + i] = s.face_uv_[6 * size_t(L.face_of(i)) + k];
+  }
+  std::vector<unsigned char> used(topology.vertex_count(), 0);
+  for (uint32_t v : topology.indices()) used[v] = 1;
+  for (size_t v = 0; v < used.size(); ++v)
+    if (!used[v]) s.unused_vertices_.push_back(uint32_t(v));
   out = std::move(s);
   return {};
 }
@@ -227,18 +238,19 @@ StrainScratch::StrainScratch(const Topology& topology, const StrainTopology& str
     : weights_(topology, threads) {
   const size_t C = strain.channels();
   point_.assign(topology.vertex_count() * C, 0.0f);
-  next_.assign(std::max(topology.vertex_count(), topology.point_count()) * C, 0.0f);
-  face_.assign(topology.face_count() * C, 0.0f);
-  face_ok_.assign(topology.face_count(), 0);
+  if (strain.measure() == Measure::edge) next_.assign(strain.edge_rep_.size(), 0.0f);
   const FrameLayout& L = topology.layout();
   const size_t workers = std::max(1u, threads);
   block_faces_stride_ = L.max_block_faces + FrameLayout::kWindow;  // a window may reach past the last face
   block_sums_stride_ =
       (L.max_block_groups + FrameLayout::kLanes - 1) / FrameLayout::kLanes * FrameLayout::kLanes;
-  block_faces_.assign(workers * C * block_faces_stride_, 0.0f);
-  block_sums_.assign(workers * C * block_sums_stride_, 0.0f);
-  boundary_.assign(strain.boundary_faces_.size() * C, 0.0f);
-  shared_sums_.assign(C * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes, 0.0f);
+  block_faces_.assign(workers * kBlockArrays * block_faces_stride_, 0.0f);
+  block_sums_.assign(workers * kBlockArrays * block_sums_stride_, 0.0f);
+  boundary_stride_ = strain.measure() == Measure::directional ? 3 : C;
+  boundary_.assign(strain.boundary_faces_.size() * boundary_stride_, 0.0f);
+  shared_sums_.assign(kBlockArrays * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes, 0.0f);
+  block_skipped_.assign(L.blocks.size(), 0);
+  block_nonfinite_.assign(L.blocks.size(), 0);
 }
 
 // The passes of one frame, element by element (a friend of the classes whose arrays it reads). Each
@@ -273,47 +285,123 @@ class StrainFrame {
   // `edge`, stage 2: each vertex takes its group's value.
   void edge_vertex(size_t v) const { x_.point_[v] = x_.next_[s_.edge_group_[v]]; }
 
-  // `directional`, stage 1: per face (s_fu, s_fv), and whether it contributes this frame.
-  void directional_face(size_t f) const {
-    const StrainTopology& s = s_;
-    const std::span<const uint32_t> idx = t_.indices();
-    const float* k = &s.face_uv_[6 * f];
-    x_.face_ok_[f] = 0;
-    x_.face_[2 * f] = x_.face_[2 * f + 1] = 0.0f;
-    if (!(k[4] > 0.0f)) return;
-    const float *p0 = at(deformed_, stride_, idx[3 * f]), *p1 = at(deformed_, stride_, idx[3 * f + 1]),
-                *p2 = at(deformed_, stride_, idx[3 * f + 2]);
-    float T2 = 0, B2 = 0;
-    for (int c = 0; c < 3; ++c) {
-      const float e1 = p1[c] - p0[c], e2 = p2[c] - p0[c];
-      const float tc = k[0] * e1 + k[1] * e2, bc = k[2] * e1 + k[3] * e2;
-      T2 += tc * tc;
-      B2 += bc * bc;
-    }
-    if (!std::isfinite(T2) || !std::isfinite(B2)) return;  // a non-finite position: nothing this frame
-    // (|T| - |T'|) / |T| = 1 - |T'| / |T|
-    const float su = clamp1(1.0f - std::sqrt(T2) * k[4]), sv = clamp1(1.0f - std::sqrt(B2) * k[5]);
-    x_.face_[2 * f] = su;
-    x_.face_[2 * f + 1] = sv;
-    x_.face_ok_[f] = 1;
+  // Block b's arrays: face values (with a window's reach) and group sums, array k of this worker.
+  float* block_faces(unsigned worker, size_t k) const {
+    return x_.block_faces_.data() + (worker * StrainScratch::kBlockArrays + k) * x_.block_faces_stride_;
+  }
+  float* block_sums(unsigned worker, size_t k) const {
+    return x_.block_sums_.data() + (worker * StrainScratch::kBlockArrays + k) * x_.block_sums_stride_;
+  }
+  detail::GatherInput gather_input(size_t b) const {
+    const FrameLayout& L = t_.layout();
+    const FrameLayout::Block& block = L.blocks[b];
+    const uint32_t chunk_end =
+        block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+    const bool windowed = L.windowed_block[b] != 0;
+    return {L.ell_offsets.data() + block.chunk_begin,
+            L.ell_face.data(),
+            L.ell_weight.data(),
+            chunk_end - block.chunk_begin,
+            windowed ? L.ell_window_base.data() : nullptr,
+            windowed ? L.ell_window_offset.data() : nullptr};
   }
 
-  // Per vertex, the corner-weighted average of face_ over its group's corners; `only_ok` divides by
-  // the weight of the contributing faces (else the rest weights, which sum to 1, as they are).
-  void average_vertex(size_t v, bool only_ok, size_t C) const {
-    const std::span<const uint32_t> group = t_.vertex_groups();
-    const std::span<const float> weight = t_.corner_weights();
-    const uint32_t g = group[v];
-    float sum[2] = {0, 0}, den = 0;
-    for (uint32_t k = s_.group_offsets_[g]; k < s_.group_offsets_[g + 1]; ++k) {
-      const uint32_t corner = s_.group_corners_[k], f = corner / 3;
-      if (only_ok && !x_.face_ok_[f]) continue;
-      const float w = weight[corner];
-      for (size_t c = 0; c < C; ++c) sum[c] += w * x_.face_[C * f + c];
-      den += w;
+  // `directional` in block b: per face (s_u, s_v) and whether it contributes, the block's groups'
+  // weighted sums of both and of the contributing weight by the ELL gather, each owned vertex's
+  // averages (sum / weight), and the faces that touch shared groups handed to their slots.
+  void directional_block(size_t b, unsigned worker) const {
+    const FrameLayout& L = t_.layout();
+    const FrameLayout::Block& block = L.blocks[b];
+    const size_t n = block.face_end - block.face_begin, F = t_.face_count();
+    const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
+    detail::FaceInput in{reinterpret_cast<const char*>(deformed_),
+                         stride_,
+                         uint32_t(t_.vertex_count() - 1),
+                         corners,
+                         corners + n,
+                         corners + 2 * n,
+                         nullptr,
+                         n};
+    if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock) {
+      in.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
+      in.narrow_base = base;
     }
-    for (size_t c = 0; c < C; ++c)
-      x_.point_[C * v + c] = !only_ok ? sum[c] : den > 0.0f ? sum[c] / den : 0.0f;
+    const float* uv[6];
+    for (size_t k = 0; k < 6; ++k) uv[k] = s_.face_uv_blocked_.data() + k * F + block.face_begin;
+    float *su = block_faces(worker, 0), *sv = block_faces(worker, 1), *ok = block_faces(worker, 2);
+    float *sum_u = block_sums(worker, 0), *sum_v = block_sums(worker, 1), *den = block_sums(worker, 2);
+    const bool simd = detail::simd_kernels_active();
+    const detail::DirectionalCounts counts = simd ? detail::directional_faces_avx2(su, sv, ok, in, uv)
+                                                  : detail::directional_faces_scalar(su, sv, ok, in, uv);
+    x_.block_skipped_[b] = counts.skipped;
+    x_.block_nonfinite_[b] = counts.nonfinite;
+    const detail::GatherInput gather = gather_input(b);
+    if (simd)
+      detail::gather3_avx2(sum_u, sum_v, den, su, sv, ok, gather);
+    else
+      detail::gather3_scalar(sum_u, sum_v, den, su, sv, ok, gather);
+    const uint32_t* boundary = s_.boundary_faces_.data();
+    for (uint32_t j = s_.boundary_offsets_[b]; j < s_.boundary_offsets_[b + 1]; ++j) {
+      x_.boundary_[x_.boundary_stride_ * j] = su[boundary[j]];
+      x_.boundary_[x_.boundary_stride_ * j + 1] = sv[boundary[j]];
+      x_.boundary_[x_.boundary_stride_ * j + 2] = ok[boundary[j]];
+    }
+    averages(sum_u, sum_v, den, block.owned_groups);
+    const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
+    const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
+    float* point = x_.point_.data();
+    for (uint32_t i = 0; i < block.owned_vertices; ++i) {
+      point[2 * size_t(local_vertex[i])] = sum_u[local_group[i]];
+      point[2 * size_t(local_vertex[i]) + 1] = sum_v[local_group[i]];
+    }
+  }
+
+  // u[g], v[g] = their sums over den[g] (0 where den[g] is 0) for g < n: one loop of divisions and
+  // selects that the compiler vectorises.
+  static void averages(float* __restrict u, float* __restrict v, const float* __restrict den, size_t n) {
+    for (size_t g = 0; g < n; ++g) {
+      const bool some = den[g] > 0.0f;
+      u[g] = some ? u[g] / den[g] : 0.0f;
+      v[g] = some ? v[g] / den[g] : 0.0f;
+    }
+  }
+
+  // The shared groups' sums [begin, end) (begin a multiple of 8) of `arrays` values a slot, 8 groups
+  // at a time, into shared_sums_ (array k at k * stride).
+  size_t shared_sums(size_t begin, size_t end, size_t arrays) const {
+    const size_t first = begin / FrameLayout::kLanes,
+                 last = (end + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+    const size_t stride = x_.shared_sums_.size() / StrainScratch::kBlockArrays;
+    const bool simd = detail::simd_kernels_active() && x_.boundary_.size() < (size_t(1) << 31);
+    const detail::SlotGatherInput in{s_.shared_chunk_offsets_.data() + first,
+                                     s_.shared_slots_.data(),
+                                     s_.shared_weights_.data(),
+                                     last - first,
+                                     x_.boundary_.data(),
+                                     x_.boundary_stride_,
+                                     arrays};
+    float* sum[StrainScratch::kBlockArrays];
+    for (size_t k = 0; k < StrainScratch::kBlockArrays; ++k)
+      sum[k] = x_.shared_sums_.data() + k * stride + FrameLayout::kLanes * first;
+    if (simd)
+      detail::slot_sums_avx2(sum, in);
+    else
+      detail::slot_sums_scalar(sum, in);
+    return stride;
+  }
+
+  // `directional`'s shared groups [begin, end): their averages, then their vertices.
+  void directional_shared(size_t begin, size_t end) const {
+    const FrameLayout& L = t_.layout();
+    const size_t stride = shared_sums(begin, end, 3);
+    float *sum_u = x_.shared_sums_.data(), *sum_v = sum_u + stride, *den = sum_v + stride;
+    averages(sum_u + begin, sum_v + begin, den + begin, end - begin);
+    const uint32_t* group = s_.shared_vertex_group_.data();
+    float* point = x_.point_.data();
+    for (uint32_t i = L.shared_vertex_offsets[begin]; i < L.shared_vertex_offsets[end]; ++i) {
+      point[2 * size_t(L.shared_vertices[i])] = sum_u[group[i]];
+      point[2 * size_t(L.shared_vertices[i]) + 1] = sum_v[group[i]];
+    }
   }
 
   // One smoothing iteration in block b of the frame layout: t_f for its faces (the mean of their
@@ -326,21 +414,13 @@ class StrainFrame {
     const size_t n = block.face_end - block.face_begin;
     const uint32_t* corners = L.corner_vertex.data() + 3 * size_t(block.face_begin);
     const bool simd = detail::simd_kernels_active() && t_.vertex_count() * C < (size_t(1) << 31);
-    const uint32_t chunk_end =
-        block.chunk_begin + (block.group_count + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
-    const bool windowed = L.windowed_block[b] != 0;
-    const detail::GatherInput gather{L.ell_offsets.data() + block.chunk_begin,
-                                     L.ell_face.data(),
-                                     L.ell_weight.data(),
-                                     chunk_end - block.chunk_begin,
-                                     windowed ? L.ell_window_base.data() : nullptr,
-                                     windowed ? L.ell_window_offset.data() : nullptr};
+    const detail::GatherInput gather = gather_input(b);
     float* point = x_.point_.data();
     const uint32_t* boundary = s_.boundary_faces_.data();
     const uint32_t boundary_begin = s_.boundary_offsets_[b], boundary_end = s_.boundary_offsets_[b + 1];
     for (size_t c = 0; c < C; ++c) {
-      float* face = x_.block_faces_.data() + (worker * C + c) * x_.block_faces_stride_;
-      float* sum = x_.block_sums_.data() + (worker * C + c) * x_.block_sums_stride_;
+      float* face = block_faces(worker, c);
+      float* sum = block_sums(worker, c);
       detail::CornerMeanInput in{point + c, C, corners, corners + n, corners + 2 * n, n};
       if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock) {
         in.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
@@ -353,44 +433,28 @@ class StrainFrame {
         detail::corner_means_scalar(face, in);
         detail::gather_scalar(sum, nullptr, face, nullptr, gather);
       }
-      for (uint32_t j = boundary_begin; j < boundary_end; ++j) x_.boundary_[C * j + c] = face[boundary[j]];
+      for (uint32_t j = boundary_begin; j < boundary_end; ++j)
+        x_.boundary_[x_.boundary_stride_ * j + c] = face[boundary[j]];
     }
     // After every channel's face pass, which reads these vertices.
     const uint32_t* local_vertex = L.local_vertex.data() + block.vertex_begin;
     const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
-    const float* sums = x_.block_sums_.data() + worker * C * x_.block_sums_stride_;
     if (C == 1) {
-      for (uint32_t i = 0; i < block.owned_groups; ++i) point[local_vertex[i]] = sums[i];
+      const float* sum = block_sums(worker, 0);
+      for (uint32_t i = 0; i < block.owned_groups; ++i) point[local_vertex[i]] = sum[i];
       for (uint32_t i = block.owned_groups; i < block.owned_vertices; ++i)
-        point[local_vertex[i]] = sums[local_group[i]];
+        point[local_vertex[i]] = sum[local_group[i]];
       return;
     }
     for (uint32_t i = 0; i < block.owned_vertices; ++i)
-      for (size_t c = 0; c < C; ++c)
-        point[C * local_vertex[i] + c] = sums[c * x_.block_sums_stride_ + local_group[i]];
+      for (size_t c = 0; c < C; ++c) point[C * local_vertex[i] + c] = block_sums(worker, c)[local_group[i]];
   }
 
-  // The iteration's shared groups [begin, end) (begin a multiple of 8): their sums, 8 at a time,
-  // then their vertices.
+  // The iteration's shared groups [begin, end) (begin a multiple of 8): their sums, then their
+  // vertices.
   void iterate_shared(size_t begin, size_t end, size_t C) const {
     const FrameLayout& L = t_.layout();
-    const size_t first = begin / FrameLayout::kLanes,
-                 last = (end + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
-    const size_t stride = x_.shared_sums_.size() / C;
-    const bool simd = detail::simd_kernels_active() && x_.boundary_.size() < (size_t(1) << 31);
-    for (size_t c = 0; c < C; ++c) {
-      const detail::SlotGatherInput in{s_.shared_chunk_offsets_.data() + first,
-                                       s_.shared_slots_.data(),
-                                       s_.shared_weights_.data(),
-                                       last - first,
-                                       x_.boundary_.data() + c,
-                                       C};
-      float* sum = x_.shared_sums_.data() + c * stride + FrameLayout::kLanes * first;
-      if (simd)
-        detail::slot_sums_avx2(sum, in);
-      else
-        detail::slot_sums_scalar(sum, in);
-    }
+    const size_t stride = shared_sums(begin, end, C);
     const float* sums = x_.shared_sums_.data();
     float* point = x_.point_.data();
     const uint32_t* group = s_.shared_vertex_group_.data();
@@ -404,35 +468,41 @@ class StrainFrame {
       for (size_t c = 0; c < C; ++c) point[C * L.shared_vertices[i] + c] = sums[c * stride + group[i]];
   }
 
-  // The response of vertices [begin, end) without a power, one channel, packed bias: response()'s
+  // The response of vertices [begin, end) without a power, one or two channels, packed bias: response()'s
   // operations in its order (so its bits), written as one loop over plain arrays that the compiler
   // turns into SIMD selects (the signs of s and of the temporal step are data, so branches on them
   // mispredict). False when the frame is not of that kind (response() then runs).
   bool response_run(const detail::StrainFrameState& fr, size_t begin, size_t end) const {
     const WeightParams& p = fr.params;
-    if (fr.channels != 1 || fr.options.power != 1.0f || (p.bias && p.bias_stride && p.bias_stride != 4))
-      return false;
+    if (fr.options.power != 1.0f || (p.bias && p.bias_stride && p.bias_stride != 4)) return false;
+    if (fr.channels == 1) return response_run<1>(fr, begin, end), true;
+    if (fr.channels == 2) return response_run<2>(fr, begin, end), true;
+    return false;
+  }
+  template <size_t kC>
+  void response_run(const detail::StrainFrameState& fr, size_t begin, size_t end) const {
+    const WeightParams& p = fr.params;
     const float* __restrict s = x_.point_.data();
     const float* __restrict bias = p.bias;
     float* __restrict out = fr.out;
     const float gs = p.gain_stretch, gc = p.gain_compress;
     if (!fr.smooth) {
-      for (size_t v = begin; v < end; ++v) out[v] = finish_weight(s[v], gs, gc, bias ? bias[v] : 0.0f);
-      return true;
+      for (size_t i = kC * begin; i < kC * end; ++i)
+        out[i] = finish_weight(s[i], gs, gc, bias ? bias[i / kC] : 0.0f);
+      return;
     }
     float* __restrict y_state = fr.temporal->y_.data();
     const float attack = fr.attack_blend, release = fr.release_blend;
     const bool first = fr.first;
-    for (size_t v = begin; v < end; ++v) {
-      float y = (s[v] < 0.0f ? gs : gc) * s[v];
+    for (size_t i = kC * begin; i < kC * end; ++i) {
+      float y = (s[i] < 0.0f ? gs : gc) * s[i];
       if (!first) {
-        const float prev = y_state[v];
+        const float prev = y_state[i];
         y = prev + (std::fabs(y) > std::fabs(prev) ? attack : release) * (y - prev);
       }
-      y_state[v] = y;
-      out[v] = finish_weight(y, 1.0f, 1.0f, bias ? bias[v] : 0.0f);
+      y_state[i] = y;
+      out[i] = finish_weight(y, 1.0f, 1.0f, bias ? bias[i / kC] : 0.0f);
     }
-    return true;
   }
 
   // Response, power, temporal and bias for vertex v, every channel, into `out`.
@@ -490,15 +560,18 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
   WR_REQUIRE(strain.blocks_ == topology.layout().blocks.size() &&
                  strain.shared_groups_ + 1 == topology.layout().shared_slot_offsets.size(),
              "the strain topology was built for another topology");
-  WR_REQUIRE(
-      scratch.boundary_.size() == strain.boundary_faces_.size() * C &&
-          scratch.block_faces_stride_ >= topology.layout().max_block_faces + FrameLayout::kWindow &&
-          scratch.block_sums_.size() >= scratch.threads() * C * scratch.block_sums_stride_ &&
-          scratch.block_faces_.size() >= scratch.threads() * C * scratch.block_faces_stride_ &&
-          scratch.shared_sums_.size() == C * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes,
-      "the strain scratch was sized for another topology or measure (build it for this one)");
+  constexpr size_t kArrays = StrainScratch::kBlockArrays;
   WR_REQUIRE(scratch.point_.size() == topology.vertex_count() * C &&
-                 scratch.face_.size() == topology.face_count() * C,
+                 scratch.boundary_.size() == strain.boundary_faces_.size() * scratch.boundary_stride_ &&
+                 scratch.boundary_stride_ == (strain.measure() == Measure::directional ? 3 : C) &&
+                 scratch.next_.size() == (strain.measure() == Measure::edge ? strain.edge_rep_.size() : 0) &&
+                 scratch.block_faces_stride_ >= topology.layout().max_block_faces + FrameLayout::kWindow &&
+                 scratch.block_sums_stride_ >= topology.layout().max_block_groups &&
+                 scratch.block_faces_.size() == scratch.threads() * kArrays * scratch.block_faces_stride_ &&
+                 scratch.block_sums_.size() == scratch.threads() * kArrays * scratch.block_sums_stride_ &&
+                 scratch.shared_sums_.size() ==
+                     kArrays * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes &&
+                 scratch.block_skipped_.size() == strain.blocks_,
              "the strain scratch was sized for another topology or measure (build it for this one)");
   WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
              "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
@@ -548,15 +621,14 @@ StrainTasks::Pass StrainTasks::pass(size_t stage) const {
     if (frame_.plain || frame_.options.measure == Measure::area)
       return Pass(size_t(Pass::weight_blocks) + stage);
     if (frame_.options.measure == Measure::edge) return stage == 0 ? Pass::edge_groups : Pass::edge_vertices;
-    return stage == 0 ? Pass::directional_faces : Pass::directional_average;
+    return stage == 0 ? Pass::directional_blocks : Pass::directional_shared;
   }
   if (stage + 1 == stage_count()) return Pass::response;
   return (stage - m) % 2 == 0 ? Pass::iterate_blocks : Pass::iterate_shared;
 }
 
 size_t StrainTasks::task_count(size_t stage) const {
-  const size_t V = frame_.topology ? frame_.topology->vertex_count() : 0,
-               F = frame_.topology ? frame_.topology->face_count() : 0;
+  const size_t V = frame_.topology ? frame_.topology->vertex_count() : 0;
   switch (pass(stage)) {
     case Pass::weight_blocks:
       return weights_.block_count();
@@ -566,14 +638,13 @@ size_t StrainTasks::task_count(size_t stage) const {
       return 1;
     case Pass::edge_groups:
       return chunks(frame_.strain->edge_rep_.size());
-    case Pass::directional_faces:
-      return chunks(F);
+    case Pass::directional_blocks:
     case Pass::iterate_blocks:
       return frame_.strain->blocks_;
+    case Pass::directional_shared:
     case Pass::iterate_shared:
       return (frame_.strain->shared_groups_ + kSharedGroups - 1) / kSharedGroups;
     case Pass::edge_vertices:
-    case Pass::directional_average:
     case Pass::response:
       return chunks(V);
     case Pass::none:
@@ -596,7 +667,7 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
   auto each = [&](size_t n, auto&& f) {
     for (size_t i = begin, end = std::min(n, begin + kChunk); i < end; ++i) f(i);
   };
-  const size_t V = frame_.topology->vertex_count(), F = frame_.topology->face_count();
+  const size_t V = frame_.topology->vertex_count();
   switch (p) {
     case Pass::edge_groups:
       each(frame_.strain->edge_rep_.size(), [&](size_t g) { frame.edge_group(g); });
@@ -604,11 +675,13 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
     case Pass::edge_vertices:
       each(V, [&](size_t v) { frame.edge_vertex(v); });
       break;
-    case Pass::directional_faces:
-      each(F, [&](size_t f) { frame.directional_face(f); });
+    case Pass::directional_blocks:
+      WR_REQUIRE(worker < frame_.scratch->threads(), "worker index beyond the scratch's threads()");
+      frame.directional_block(task, worker);
       break;
-    case Pass::directional_average:
-      each(V, [&](size_t v) { frame.average_vertex(v, true, 2); });
+    case Pass::directional_shared:
+      frame.directional_shared(task * kSharedGroups,
+                               std::min(frame_.strain->shared_groups_, (task + 1) * kSharedGroups));
       break;
     case Pass::iterate_blocks:
       WR_REQUIRE(worker < frame_.scratch->threads(), "worker index beyond the scratch's threads()");
@@ -634,11 +707,21 @@ FrameStats StrainTasks::finish() const {
   if (f.plain || f.options.measure == Measure::area) {
     stats = f.scratch->weight_stats_;
   } else {
+    // Every non-finite position is counted. The directional pass reads every used vertex and says
+    // whether some block met a non-finite value; without one, only the unused vertices can be.
     const size_t step = f.stride ? f.stride : 3 * sizeof(float);
-    for (size_t v = 0; v < f.topology->vertex_count(); ++v)
-      stats.nonfinite_positions += !finite3(at(f.deformed, step, uint32_t(v)));
-    if (f.options.measure == Measure::directional)
-      for (unsigned char ok : f.scratch->face_ok_) stats.skipped_faces += !ok;
+    bool scan = f.options.measure != Measure::directional;
+    if (!scan)
+      for (size_t b = 0; b < f.strain->blocks_; ++b) {
+        stats.skipped_faces += f.scratch->block_skipped_[b];
+        scan |= f.scratch->block_nonfinite_[b] != 0;
+      }
+    if (scan)
+      for (size_t v = 0; v < f.topology->vertex_count(); ++v)
+        stats.nonfinite_positions += !finite3(at(f.deformed, step, uint32_t(v)));
+    else
+      for (uint32_t v : f.strain->unused_vertices_)
+        stats.nonfinite_positions += !finite3(at(f.deformed, step, v));
   }
   if (f.smooth) f.temporal->started_ = true;
   return stats;

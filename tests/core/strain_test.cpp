@@ -473,6 +473,119 @@ TEST(Strain, IterationsInBlocksGiveTheBitsOfThePlainDefinition) {
       }
 }
 
+// The directional measure runs in the frame layout's blocks too, and must give the bits of its
+// definition done plainly: per face, from the rest coefficients (face_uv(): T = a e1 + b e2,
+// B = c e1 + d e2, 1 / |T|, 1 / |B|), s_u = clamp(1 - |T'| / |T|) and s_v likewise, or nothing
+// where the face has no UV area or meets a non-finite position; per vertex, the sum over its
+// group's contributing corners (corner order) of corner weight x s, divided by the sum of those
+// weights. The plain loop below is that (clamp as comparisons, as written). The frame's counts must
+// match too: faces that contribute nothing, and every non-finite position (used by a face or not).
+// Cases as for the iterations, plus frames with a NaN and an infinite position.
+TEST(Strain, DirectionalInBlocksGivesTheBitsOfThePlainDefinition) {
+  struct Case {
+    const char* name;
+    std::vector<uint32_t> indices;
+    std::vector<float> rest, deformed, uvs;
+  };
+  auto bent = [](const char* name, const TubeMesh& tube) {
+    Case c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size()), tube.uvs};
+    bend_tube(c.deformed.data(), tube, 80.0f);
+    return c;
+  };
+  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
+  TubeMesh shuffled = ordered;
+  shuffle_tube(shuffled, 9);
+  std::vector<Case> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
+  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});  // zero area
+  cases[0].uvs[2 * 30] = cases[0].uvs[2 * 31];                 // faces with zero UV area
+  cases[0].uvs[2 * 30 + 1] = cases[0].uvs[2 * 31 + 1];
+  {
+    Case padded = bent("padded", ordered);
+    const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
+    padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+    padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+    padded.uvs.insert(padded.uvs.begin() + 2 * size_t(half), 2 * size_t(gap), 0.0f);
+    for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
+    cases.push_back(std::move(padded));
+  }
+  for (const Case& c : cases)
+    for (Smoothing mode : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
+      for (uint32_t block_faces : {0u, 150u}) {
+        const Topology t = test::build(c.indices, c.rest, {.smoothing = mode, .block_faces = block_faces});
+        const StrainTopology s = strain_topology(t, c.rest, Measure::directional, c.uvs.data());
+        std::vector<uint32_t> offsets, corners;
+        group_corners(t, offsets, corners);
+        const size_t V = t.vertex_count(), F = t.face_count();
+        // Frames: bent; a NaN on a used vertex; an infinity on the last vertex (used, or in the
+        // padded case an unused one).
+        std::vector<std::vector<float>> frames(3, c.deformed);
+        frames[1][3 * t.indices()[7] + 1] = std::numeric_limits<float>::quiet_NaN();
+        frames[2][3 * (V - 1) + 2] = std::numeric_limits<float>::infinity();
+        if (std::string(c.name) == "padded")
+          frames[2][3 * (V / 2) + 0] = -std::numeric_limits<float>::infinity();
+        for (size_t k = 0; k < frames.size(); ++k) {
+          const std::vector<float>& d = frames[k];
+          std::vector<float> face(2 * F, 0.0f), expected(2 * V, 0.0f);
+          std::vector<unsigned char> ok(F, 0);
+          size_t skipped = 0, nonfinite = 0;
+          for (size_t v = 0; v < V; ++v)
+            nonfinite +=
+                !(std::isfinite(d[3 * v]) && std::isfinite(d[3 * v + 1]) && std::isfinite(d[3 * v + 2]));
+          auto clamp = [](float x) { return x < -1.0f ? -1.0f : x > 1.0f ? 1.0f : x; };
+          for (size_t f = 0; f < F; ++f) {
+            const float* uv = &s.face_uv()[6 * f];
+            const float* p[3] = {&d[3 * t.indices()[3 * f]], &d[3 * t.indices()[3 * f + 1]],
+                                 &d[3 * t.indices()[3 * f + 2]]};
+            float T2 = 0, B2 = 0;
+            for (int a = 0; a < 3; ++a) {
+              const float e1 = p[1][a] - p[0][a], e2 = p[2][a] - p[0][a];
+              const float tc = uv[0] * e1 + uv[1] * e2, bc = uv[2] * e1 + uv[3] * e2;
+              T2 += tc * tc;
+              B2 += bc * bc;
+            }
+            if (!(uv[4] > 0.0f) || !std::isfinite(T2) || !std::isfinite(B2)) {
+              ++skipped;
+              continue;
+            }
+            face[2 * f] = clamp(1.0f - std::sqrt(T2) * uv[4]);
+            face[2 * f + 1] = clamp(1.0f - std::sqrt(B2) * uv[5]);
+            ok[f] = 1;
+          }
+          for (size_t v = 0; v < V; ++v) {
+            const uint32_t g = t.vertex_groups()[v];
+            float su = 0, sv = 0, den = 0;
+            for (uint32_t e = offsets[g]; e < offsets[g + 1]; ++e) {
+              const uint32_t f = corners[e] / 3;
+              if (!ok[f]) continue;
+              const float w = t.corner_weights()[corners[e]];
+              su += w * face[2 * f];
+              sv += w * face[2 * f + 1];
+              den += w;
+            }
+            expected[2 * v] = finish_weight(den > 0.0f ? su / den : 0.0f, 1.0f, 1.0f, 0.0f);
+            expected[2 * v + 1] = finish_weight(den > 0.0f ? sv / den : 0.0f, 1.0f, 1.0f, 0.0f);
+          }
+          for (int simd = 1; simd >= 0; --simd)
+            for (unsigned threads : {1u, 2u, 3u}) {
+              const bool previous = detail::use_simd_kernels(simd != 0);
+              std::vector<float> w(2 * V, -7.0f);
+              ThreadPool pool(threads);
+              StrainScratch scratch(t, s, pool.size());
+              const FrameStats stats = compute_strain(
+                  w, t, s, d.data(), 0, {}, {.measure = Measure::directional}, scratch, nullptr, 0, &pool);
+              detail::use_simd_kernels(previous);
+              const std::string where = std::string(c.name) + ", " + std::string(to_string(mode)) +
+                                        ", blocks of " + std::to_string(block_faces) + ", frame " +
+                                        std::to_string(k) + ", " + std::to_string(threads) + " threads" +
+                                        (simd ? "" : ", portable");
+              ASSERT_EQ(std::memcmp(w.data(), expected.data(), w.size() * sizeof(float)), 0) << where;
+              EXPECT_EQ(stats.skipped_faces, skipped) << where;
+              EXPECT_EQ(stats.nonfinite_positions, nonfinite) << where;
+            }
+        }
+      }
+}
+
 TEST(Strain, BadOptionsAreNamed) {
   EXPECT_EQ(validate(StrainOptions{.power = 0.0f}).message, "power must be > 0, got 0");
   EXPECT_EQ(validate(StrainOptions{.iterations = 257}).message, "iterations must be at most 256, got 257");
