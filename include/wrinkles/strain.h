@@ -108,6 +108,12 @@ class StrainTopology {
   // layout's order), 8 to a chunk: entry [k][lane] = (slot, weight) of the lane's k-th corner of
   // nonzero weight in corner order, padding (a real slot, 0.0f); and per shared vertex (the
   // layout's shared_vertices order) its shared group
+  // edge, as the frame reads it: the groups 8 to a chunk, each lane's representative, and entry
+  // [k][lane] = the representative of the lane's k-th neighbour (ascending) and the rest length
+  // between them, padding (the lane's own representative, 0); the vertices whose positions the frame
+  // does not read (a frame's count of non-finite positions reads them)
+  std::vector<uint32_t> edge_chunk_offsets_, edge_lane_rep_, edge_entry_rep_, edge_unread_;
+  std::vector<float> edge_entry_length_;
   // directional: face_uv_ again in the layout's face order, one array per coefficient (6 x faces)
   std::vector<float> face_uv_blocked_;
   // the vertices no face uses (a frame's count of non-finite positions reads them)
@@ -154,7 +160,11 @@ class StrainScratch {
                                   size_t, const WeightParams&, const StrainOptions&, StrainScratch&,
                                   TemporalState*, float);
   WeightScratch weights_;
-  std::vector<float> point_, next_;  // per vertex and channel; per edge group
+  std::vector<float> point_;  // per vertex and channel
+  // edge: per group (rounded up to 8) its mean; per task of its pass, whether it met a non-finite
+  // length
+  std::vector<float> next_;
+  std::vector<unsigned char> edge_nonfinite_;
   // The passes in the layout's blocks (iterations, directional): per thread, kBlockArrays arrays of
   // a block's face values (with a window's reach past its last face) and of its group sums (the
   // iterations' channels; directional's s_u, s_v and contributing weight); per boundary slot,

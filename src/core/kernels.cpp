@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "area.h"
 #include "wrinkles/topology.h"
@@ -118,6 +119,36 @@ DirectionalCounts directional_faces_scalar(float* su, float* sv, float* ok, cons
   DirectionalCounts counts;
   for (size_t i = 0; i < in.face_count; ++i) directional_face(su, sv, ok, in, uv, i, counts);
   return counts;
+}
+
+namespace {
+// One entry of the edge measure's means, portable: edge_means_avx2's lane order of operations.
+// Adds to sum and n where the entry counts; false where l' is not finite.
+inline bool edge_entry(const EdgeMeanInput& in, uint32_t p_id, size_t e, float& sum, float& n) {
+  const float* p = reinterpret_cast<const float*>(in.positions + size_t(p_id) * in.stride);
+  const float* q = reinterpret_cast<const float*>(in.positions + size_t(in.entry_rep[e]) * in.stride);
+  const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+  const float now = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const float l = in.entry_length[e];
+  const bool finite = std::isfinite(now);
+  if (l > 0.0f && finite) {
+    sum += std::min(std::max((l - now) / l, -1.0f), 1.0f);
+    n += 1.0f;
+  }
+  return finite;
+}
+}  // namespace
+
+bool edge_means_scalar(float* mean, const EdgeMeanInput& in) {
+  bool all_finite = true;
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    float sum[8] = {}, n[8] = {};
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
+      for (size_t l = 0; l < 8; ++l)
+        all_finite &= edge_entry(in, in.lane_rep[8 * c + l], e + l, sum[l], n[l]);
+    for (int l = 0; l < 8; ++l) mean[8 * c + l] = n[l] > 0.0f ? sum[l] / n[l] : 0.0f;
+  }
+  return !all_finite;
 }
 
 void corner_means_scalar(float* t, const CornerMeanInput& in) {
@@ -458,6 +489,64 @@ DirectionalCounts directional_faces_avx2(float* su, float* sv, float* ok, const 
 }
 
 namespace {
+template <size_t kStride>
+__attribute__((target("avx2"))) bool edge_means_avx2_stride(float* mean, const EdgeMeanInput& in) {
+  const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f), zero = _mm256_setzero_ps(),
+               hi = _mm256_set1_ps(FLT_MAX);
+  const __m256i last = _mm256_set1_epi32(int(in.last_vertex));
+  bool all_finite = true;
+  __m256 finite_all = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  for (size_t c = 0; c < in.chunk_count; ++c) {
+    const uint32_t* p_id = in.lane_rep + 8 * c;
+    const __m256i p_hit = _mm256_cmpeq_epi32(load_ids8(p_id), last);
+    if (!_mm256_testz_si256(p_hit, p_hit)) [[unlikely]] {
+      float sum[8] = {}, n[8] = {};  // a lane reads the array's last vertex: the portable way
+      for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8)
+        for (size_t l = 0; l < 8; ++l) all_finite &= edge_entry(in, p_id[l], e + l, sum[l], n[l]);
+      for (int l = 0; l < 8; ++l) mean[8 * c + l] = n[l] > 0.0f ? sum[l] / n[l] : 0.0f;
+      continue;
+    }
+    __m256 px, py, pz;
+    load_corners8<kStride>(in.positions, in.stride, p_id, px, py, pz);
+    __m256 sum = zero, n = zero;
+    for (uint32_t e = in.offsets[c]; e < in.offsets[c + 1]; e += 8) {
+      const __m256i q_hit = _mm256_cmpeq_epi32(load_ids8(in.entry_rep + e), last);
+      if (!_mm256_testz_si256(q_hit, q_hit)) [[unlikely]] {
+        alignas(32) float s[8], k[8];  // an entry reads the array's last vertex: the portable way
+        _mm256_store_ps(s, sum);
+        _mm256_store_ps(k, n);
+        for (size_t j = 0; j < 8; ++j) all_finite &= edge_entry(in, p_id[j], e + j, s[j], k[j]);
+        sum = _mm256_load_ps(s);
+        n = _mm256_load_ps(k);
+        continue;
+      }
+      __m256 qx, qy, qz;
+      load_corners8<kStride>(in.positions, in.stride, in.entry_rep + e, qx, qy, qz);
+      const __m256 dx = _mm256_sub_ps(px, qx), dy = _mm256_sub_ps(py, qy), dz = _mm256_sub_ps(pz, qz);
+      const __m256 now = _mm256_sqrt_ps(
+          _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+      const __m256 finite = _mm256_cmp_ps(now, hi, _CMP_LE_OQ);  // now >= 0 or NaN
+      finite_all = _mm256_and_ps(finite_all, finite);
+      const __m256 l = _mm256_loadu_ps(in.entry_length + e);
+      const __m256 valid = _mm256_and_ps(finite, _mm256_cmp_ps(l, zero, _CMP_GT_OQ));
+      const __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_div_ps(_mm256_sub_ps(l, now), l), minus_one), one);
+      sum = _mm256_add_ps(sum, _mm256_and_ps(v, valid));  // + 0 where it does not count: never -0
+      n = _mm256_add_ps(n, _mm256_and_ps(one, valid));
+    }
+    const __m256 some = _mm256_cmp_ps(n, zero, _CMP_GT_OQ);
+    _mm256_storeu_ps(mean + 8 * c, _mm256_and_ps(_mm256_div_ps(sum, n), some));
+  }
+  all_finite &= _mm256_movemask_ps(finite_all) == 0xff;
+  return !all_finite;
+}
+}  // namespace
+
+bool edge_means_avx2(float* mean, const EdgeMeanInput& in) {
+  return in.stride == 3 * sizeof(float) ? edge_means_avx2_stride<3 * sizeof(float)>(mean, in)
+                                        : edge_means_avx2_stride<0>(mean, in);
+}
+
+namespace {
 // kChannels 1 or 2: the gather's index is the id or twice it.
 template <size_t kChannels>
 __attribute__((target("avx2"))) inline __m256i channel_index(__m256i id) {
@@ -775,6 +864,7 @@ void gather_avx2(float* sum, float* den, const float* s, const float* contribute
 }
 
 void corner_means_avx2(float* t, const CornerMeanInput& in) { corner_means_scalar(t, in); }
+bool edge_means_avx2(float* mean, const EdgeMeanInput& in) { return edge_means_scalar(mean, in); }
 void gather3_avx2(float* sum_u, float* sum_v, float* den, const float* su, const float* sv, const float* ok,
                   const GatherInput& in) {
   gather3_scalar(sum_u, sum_v, den, su, sv, ok, in);

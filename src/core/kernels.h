@@ -103,6 +103,25 @@ DirectionalCounts directional_faces_scalar(float* su, float* sv, float* ok, cons
 DirectionalCounts directional_faces_avx2(float* su, float* sv, float* ok, const FaceInput& in,
                                          const float* const* uv);
 
+// The edge measure (strain.cpp), 8 welded groups to a chunk: mean[8c + l] = the plain mean, over
+// the lane's entries k in order, of clamp((l_e - l'_e) / l_e, -1, 1) with l'_e = |p - q| between the
+// deformed positions of the lane's representative (p = lane_rep[8c + l]) and the entry's (q =
+// entry_rep[e]), leaving out entries whose l_e is not > 0 (padding has l_e = 0) or whose l'_e is not
+// finite; 0 where nothing is left. Returns whether some l'_e was not finite (a non-finite position,
+// or an overflow: the caller then counts the positions).
+struct EdgeMeanInput {
+  const char* positions;  // `stride` bytes apart
+  size_t stride;
+  uint32_t last_vertex;     // vertex_count - 1: the one vertex a 16-byte load may not read
+  const uint32_t* offsets;  // chunk_count + 1 entry offsets
+  const uint32_t* lane_rep;
+  const uint32_t* entry_rep;
+  const float* entry_length;
+  size_t chunk_count;
+};
+bool edge_means_scalar(float* mean, const EdgeMeanInput& in);
+bool edge_means_avx2(float* mean, const EdgeMeanInput& in);
+
 // One smoothing iteration's face pass (strain.cpp): t[i] = (p(v0) + p(v1) + p(v2)) / 3 for the
 // block's faces, summed in corner order, where p(v) = point[channels * v] (the caller offsets point
 // to its channel). The corners are FaceInput's: 32-bit ids, or 16-bit offsets from narrow_base.

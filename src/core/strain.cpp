@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -18,13 +19,18 @@ namespace wr {
 
 namespace {
 
+// Elements a strain task covers (the last task of a pass may cover fewer).
+constexpr size_t kChunk = 8192;
+// Groups a task of a pass over groups covers (the shared groups of the passes in blocks, the edge
+// measure's groups): a multiple of 8.
+constexpr size_t kGroupChunk = 2048;
+size_t chunks(size_t n, size_t chunk = kChunk) { return (n + chunk - 1) / chunk; }
+
 const float* at(const float* base, size_t stride, uint32_t v) {
   return reinterpret_cast<const float*>(reinterpret_cast<const char*>(base) + size_t(v) * stride);
 }
 
 bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
-
-float clamp1(float x) { return x < -1.0f ? -1.0f : x > 1.0f ? 1.0f : x; }
 
 std::string number(float x) {
   char buf[32];
@@ -75,6 +81,31 @@ void build_edges(const Topology& t, const float* rest, size_t stride, std::vecto
     length[k] = std::isfinite(lf) && lf >= FLT_MIN ? lf
                 : std::isfinite(l)                 ? float(l)
                                                    : 0.0f;  // 0: the edge contributes nothing
+  }
+}
+
+// The edge measure's frame tables (StrainTopology::edge_chunk_offsets_ ...) from its CSR of
+// neighbours: 8 groups to a chunk, so that the frame measures 8 of their edges at a time.
+void build_edge_tables(const std::vector<uint32_t>& rep, const std::vector<uint32_t>& offsets,
+                       const std::vector<uint32_t>& other, const std::vector<float>& length,
+                       std::vector<uint32_t>& chunk_offsets, std::vector<uint32_t>& lane_rep,
+                       std::vector<uint32_t>& entry_rep, std::vector<float>& entry_length) {
+  const size_t G = rep.size();
+  constexpr size_t kLanes = FrameLayout::kLanes;
+  chunk_offsets.assign(1, 0);
+  for (size_t first = 0; first < G; first += kLanes) {
+    const size_t lanes = std::min(kLanes, G - first);
+    uint32_t width = 0;
+    for (size_t l = 0; l < lanes; ++l) width = std::max(width, offsets[first + l + 1] - offsets[first + l]);
+    for (size_t l = 0; l < kLanes; ++l) lane_rep.push_back(rep[l < lanes ? first + l : first]);
+    for (uint32_t k = 0; k < width; ++k)
+      for (size_t l = 0; l < kLanes; ++l) {
+        const size_t g = l < lanes ? first + l : first;
+        const bool real = l < lanes && offsets[g] + k < offsets[g + 1];
+        entry_rep.push_back(real ? rep[other[offsets[g] + k]] : rep[g]);
+        entry_length.push_back(real ? length[offsets[g] + k] : 0.0f);
+      }
+    chunk_offsets.push_back(uint32_t(entry_rep.size()));
   }
 }
 
@@ -215,9 +246,18 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
   build_iteration_tables(topology, s.boundary_offsets_, s.boundary_faces_, s.shared_chunk_offsets_,
                          s.shared_slots_, s.shared_weights_, s.shared_vertex_group_, s.group_offsets_,
                          s.group_corners_, s.blocks_, s.shared_groups_);
-  if (measure == Measure::edge)
+  if (measure == Measure::edge) {
     build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_,
                 s.edge_rest_);
+    build_edge_tables(s.edge_rep_, s.edge_offsets_, s.edge_other_, s.edge_rest_, s.edge_chunk_offsets_,
+                      s.edge_lane_rep_, s.edge_entry_rep_, s.edge_entry_length_);
+    // The frame reads the representatives of the groups with edges, and their neighbours'.
+    std::vector<unsigned char> read(topology.vertex_count(), 0);
+    for (size_t g = 0; g < s.edge_rep_.size(); ++g)
+      if (s.edge_offsets_[g] != s.edge_offsets_[g + 1]) read[s.edge_rep_[g]] = 1;
+    for (size_t v = 0; v < read.size(); ++v)
+      if (!read[v]) s.edge_unread_.push_back(uint32_t(v));
+  }
   if (measure == Measure::directional) {
     build_face_uv(s.face_uv_, topology, rest, stride, uvs);
     const FrameLayout& L = topology.layout();
@@ -238,7 +278,10 @@ StrainScratch::StrainScratch(const Topology& topology, const StrainTopology& str
     : weights_(topology, threads) {
   const size_t C = strain.channels();
   point_.assign(topology.vertex_count() * C, 0.0f);
-  if (strain.measure() == Measure::edge) next_.assign(strain.edge_rep_.size(), 0.0f);
+  if (strain.measure() == Measure::edge) {
+    next_.assign(strain.edge_lane_rep_.size(), 0.0f);
+    edge_nonfinite_.assign(chunks(strain.edge_rep_.size(), kGroupChunk), 0);
+  }
   const FrameLayout& L = topology.layout();
   const size_t workers = std::max(1u, threads);
   block_faces_stride_ = L.max_block_faces + FrameLayout::kWindow;  // a window may reach past the last face
@@ -264,23 +307,22 @@ class StrainFrame {
         stride_(f.stride ? f.stride : 3 * sizeof(float)),
         x_(*f.scratch) {}
 
-  // `edge`, stage 1: per welded group, the plain mean of clamp((l - l') / l) over its edges.
-  void edge_group(size_t g) const {
-    const StrainTopology& s = s_;
-    const float* p = at(deformed_, stride_, s.edge_rep_[g]);
-    float sum = 0.0f;
-    uint32_t n = 0;
-    for (uint32_t k = s.edge_offsets_[g]; k < s.edge_offsets_[g + 1]; ++k) {
-      const float l = s.edge_rest_[k];
-      if (!(l > 0.0f)) continue;
-      const float* q = at(deformed_, stride_, s.edge_rep_[s.edge_other_[k]]);
-      const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-      const float now = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (!std::isfinite(now)) continue;  // a non-finite position: the edge contributes nothing
-      sum += clamp1((l - now) / l);
-      ++n;
-    }
-    x_.next_[g] = n ? sum / float(n) : 0.0f;
+  // `edge`, stage 1: per welded group [begin, end) (begin a multiple of 8), the plain mean of
+  // clamp((l - l') / l) over its edges.
+  void edge_groups(size_t task, size_t begin, size_t end) const {
+    const size_t first = begin / FrameLayout::kLanes,
+                 last = (end + FrameLayout::kLanes - 1) / FrameLayout::kLanes;
+    const detail::EdgeMeanInput in{reinterpret_cast<const char*>(deformed_),
+                                   stride_,
+                                   uint32_t(t_.vertex_count() - 1),
+                                   s_.edge_chunk_offsets_.data() + first,
+                                   s_.edge_lane_rep_.data() + FrameLayout::kLanes * first,
+                                   s_.edge_entry_rep_.data(),
+                                   s_.edge_entry_length_.data(),
+                                   last - first};
+    float* mean = x_.next_.data() + FrameLayout::kLanes * first;
+    x_.edge_nonfinite_[task] = detail::simd_kernels_active() ? detail::edge_means_avx2(mean, in)
+                                                             : detail::edge_means_scalar(mean, in);
   }
   // `edge`, stage 2: each vertex takes its group's value.
   void edge_vertex(size_t v) const { x_.point_[v] = x_.next_[s_.edge_group_[v]]; }
@@ -540,16 +582,6 @@ class StrainFrame {
   StrainScratch& x_;
 };
 
-namespace {
-
-// Elements a strain task covers (the last task of a pass may cover fewer).
-constexpr size_t kChunk = 8192;
-// Shared groups an iteration's shared task covers (a multiple of 8).
-constexpr size_t kSharedGroups = 2048;
-size_t chunks(size_t n) { return (n + kChunk - 1) / kChunk; }
-
-}  // namespace
-
 StrainTasks begin_strain(std::span<float> out, const Topology& topology, const StrainTopology& strain,
                          const float* deformed, size_t stride, const WeightParams& params,
                          const StrainOptions& options, StrainScratch& scratch, TemporalState* temporal,
@@ -561,18 +593,19 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
                  strain.shared_groups_ + 1 == topology.layout().shared_slot_offsets.size(),
              "the strain topology was built for another topology");
   constexpr size_t kArrays = StrainScratch::kBlockArrays;
-  WR_REQUIRE(scratch.point_.size() == topology.vertex_count() * C &&
-                 scratch.boundary_.size() == strain.boundary_faces_.size() * scratch.boundary_stride_ &&
-                 scratch.boundary_stride_ == (strain.measure() == Measure::directional ? 3 : C) &&
-                 scratch.next_.size() == (strain.measure() == Measure::edge ? strain.edge_rep_.size() : 0) &&
-                 scratch.block_faces_stride_ >= topology.layout().max_block_faces + FrameLayout::kWindow &&
-                 scratch.block_sums_stride_ >= topology.layout().max_block_groups &&
-                 scratch.block_faces_.size() == scratch.threads() * kArrays * scratch.block_faces_stride_ &&
-                 scratch.block_sums_.size() == scratch.threads() * kArrays * scratch.block_sums_stride_ &&
-                 scratch.shared_sums_.size() ==
-                     kArrays * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes &&
-                 scratch.block_skipped_.size() == strain.blocks_,
-             "the strain scratch was sized for another topology or measure (build it for this one)");
+  WR_REQUIRE(
+      scratch.point_.size() == topology.vertex_count() * C &&
+          scratch.boundary_.size() == strain.boundary_faces_.size() * scratch.boundary_stride_ &&
+          scratch.boundary_stride_ == (strain.measure() == Measure::directional ? 3 : C) &&
+          scratch.next_.size() == (strain.measure() == Measure::edge ? strain.edge_lane_rep_.size() : 0) &&
+          scratch.block_faces_stride_ >= topology.layout().max_block_faces + FrameLayout::kWindow &&
+          scratch.block_sums_stride_ >= topology.layout().max_block_groups &&
+          scratch.block_faces_.size() == scratch.threads() * kArrays * scratch.block_faces_stride_ &&
+          scratch.block_sums_.size() == scratch.threads() * kArrays * scratch.block_sums_stride_ &&
+          scratch.shared_sums_.size() ==
+              kArrays * (strain.shared_chunk_offsets_.size() - 1) * FrameLayout::kLanes &&
+          scratch.block_skipped_.size() == strain.blocks_,
+      "the strain scratch was sized for another topology or measure (build it for this one)");
   WR_REQUIRE(stride % sizeof(float) == 0 && (stride == 0 || stride >= 3 * sizeof(float)),
              "the position stride must be 0 or a multiple of 4 of at least 12 bytes");
   WR_REQUIRE(!options.temporal() || temporal != nullptr, "temporal smoothing needs a TemporalState");
@@ -637,13 +670,13 @@ size_t StrainTasks::task_count(size_t stage) const {
     case Pass::weight_finish:
       return 1;
     case Pass::edge_groups:
-      return chunks(frame_.strain->edge_rep_.size());
+      return chunks(frame_.strain->edge_rep_.size(), kGroupChunk);
     case Pass::directional_blocks:
     case Pass::iterate_blocks:
       return frame_.strain->blocks_;
     case Pass::directional_shared:
     case Pass::iterate_shared:
-      return (frame_.strain->shared_groups_ + kSharedGroups - 1) / kSharedGroups;
+      return chunks(frame_.strain->shared_groups_, kGroupChunk);
     case Pass::edge_vertices:
     case Pass::response:
       return chunks(V);
@@ -670,7 +703,8 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
   const size_t V = frame_.topology->vertex_count();
   switch (p) {
     case Pass::edge_groups:
-      each(frame_.strain->edge_rep_.size(), [&](size_t g) { frame.edge_group(g); });
+      frame.edge_groups(task, task * kGroupChunk,
+                        std::min(frame_.strain->edge_rep_.size(), (task + 1) * kGroupChunk));
       break;
     case Pass::edge_vertices:
       each(V, [&](size_t v) { frame.edge_vertex(v); });
@@ -680,16 +714,16 @@ void StrainTasks::run(size_t stage, size_t task, unsigned worker) const {
       frame.directional_block(task, worker);
       break;
     case Pass::directional_shared:
-      frame.directional_shared(task * kSharedGroups,
-                               std::min(frame_.strain->shared_groups_, (task + 1) * kSharedGroups));
+      frame.directional_shared(task * kGroupChunk,
+                               std::min(frame_.strain->shared_groups_, (task + 1) * kGroupChunk));
       break;
     case Pass::iterate_blocks:
       WR_REQUIRE(worker < frame_.scratch->threads(), "worker index beyond the scratch's threads()");
       frame.iterate_block(task, worker, C);
       break;
     case Pass::iterate_shared:
-      frame.iterate_shared(task * kSharedGroups,
-                           std::min(frame_.strain->shared_groups_, (task + 1) * kSharedGroups), C);
+      frame.iterate_shared(task * kGroupChunk,
+                           std::min(frame_.strain->shared_groups_, (task + 1) * kGroupChunk), C);
       break;
     case Pass::response:
       if (!frame.response_run(frame_, begin, std::min(V, begin + kChunk)))
@@ -707,20 +741,24 @@ FrameStats StrainTasks::finish() const {
   if (f.plain || f.options.measure == Measure::area) {
     stats = f.scratch->weight_stats_;
   } else {
-    // Every non-finite position is counted. The directional pass reads every used vertex and says
-    // whether some block met a non-finite value; without one, only the unused vertices can be.
+    // Every non-finite position is counted. The directional pass reads every used vertex, the edge
+    // pass every group's representative, and each says whether it met a non-finite value; without
+    // one, only the vertices they do not read can be.
     const size_t step = f.stride ? f.stride : 3 * sizeof(float);
-    bool scan = f.options.measure != Measure::directional;
-    if (!scan)
+    bool scan = false;
+    if (f.options.measure == Measure::directional)
       for (size_t b = 0; b < f.strain->blocks_; ++b) {
         stats.skipped_faces += f.scratch->block_skipped_[b];
         scan |= f.scratch->block_nonfinite_[b] != 0;
       }
+    else
+      for (unsigned char flag : f.scratch->edge_nonfinite_) scan |= flag != 0;
     if (scan)
       for (size_t v = 0; v < f.topology->vertex_count(); ++v)
         stats.nonfinite_positions += !finite3(at(f.deformed, step, uint32_t(v)));
     else
-      for (uint32_t v : f.strain->unused_vertices_)
+      for (uint32_t v :
+           f.options.measure == Measure::directional ? f.strain->unused_vertices_ : f.strain->edge_unread_)
         stats.nonfinite_positions += !finite3(at(f.deformed, step, v));
   }
   if (f.smooth) f.temporal->started_ = true;

@@ -586,6 +586,91 @@ TEST(Strain, DirectionalInBlocksGivesTheBitsOfThePlainDefinition) {
       }
 }
 
+// The edge measure computes each welded edge once and averages per group through a table, and
+// must give the bits of its definition done plainly: per group (edge_groups()), the plain mean over
+// its neighbours (edge_others(), ascending) of clamp((l - l') / l), l' between the representatives'
+// deformed positions, leaving out edges of zero rest length and those that meet a non-finite
+// position; each vertex takes its group's mean. The counts must match: every non-finite position.
+TEST(Strain, EdgeThroughItsTablesGivesTheBitsOfThePlainDefinition) {
+  struct Case {
+    const char* name;
+    std::vector<uint32_t> indices;
+    std::vector<float> rest, deformed;
+  };
+  auto bent = [](const char* name, const TubeMesh& tube) {
+    Case c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size())};
+    bend_tube(c.deformed.data(), tube, 80.0f);
+    return c;
+  };
+  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
+  TubeMesh shuffled = ordered;
+  shuffle_tube(shuffled, 9);
+  std::vector<Case> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
+  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});  // a zero-length edge
+  {
+    Case padded = bent("padded", ordered);
+    const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
+    padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+    padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+    for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
+    cases.push_back(std::move(padded));
+  }
+  for (const Case& c : cases)
+    for (Smoothing mode : {Smoothing::angle, Smoothing::vertex_index}) {
+      const Topology t = test::build(c.indices, c.rest, {.smoothing = mode, .block_faces = 150});
+      const StrainTopology s = strain_topology(t, c.rest, Measure::edge);
+      const size_t V = t.vertex_count();
+      std::vector<std::vector<float>> frames(4, c.deformed);
+      frames[1][3 * t.indices()[7] + 1] = std::numeric_limits<float>::quiet_NaN();
+      frames[2][3 * (V - 1) + 2] = std::numeric_limits<float>::infinity();
+      frames[3][3 * t.indices()[40]] = 3e38f;  // finite, but its edges' lengths overflow
+      if (std::string(c.name) == "padded") frames[2][3 * (V / 2)] = -std::numeric_limits<float>::infinity();
+      for (size_t k = 0; k < frames.size(); ++k) {
+        const std::vector<float>& d = frames[k];
+        const size_t G = s.edge_representatives().size();
+        std::vector<float> mean(G), expected(V);
+        size_t nonfinite = 0;
+        for (size_t v = 0; v < V; ++v)
+          nonfinite +=
+              !(std::isfinite(d[3 * v]) && std::isfinite(d[3 * v + 1]) && std::isfinite(d[3 * v + 2]));
+        auto clamp = [](float x) { return x < -1.0f ? -1.0f : x > 1.0f ? 1.0f : x; };
+        for (size_t g = 0; g < G; ++g) {
+          const float* p = &d[3 * size_t(s.edge_representatives()[g])];
+          float sum = 0.0f;
+          uint32_t n = 0;
+          for (uint32_t e = s.edge_offsets()[g]; e < s.edge_offsets()[g + 1]; ++e) {
+            const float l = s.edge_rest_lengths()[e];
+            if (!(l > 0.0f)) continue;
+            const float* q = &d[3 * size_t(s.edge_representatives()[s.edge_others()[e]])];
+            const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+            const float now = std::sqrt(dx * dx + dy * dy + dz * dz);
+            if (!std::isfinite(now)) continue;
+            sum += clamp((l - now) / l);
+            ++n;
+          }
+          mean[g] = n ? sum / float(n) : 0.0f;
+        }
+        for (size_t v = 0; v < V; ++v)
+          expected[v] = finish_weight(mean[s.edge_groups()[v]], 1.0f, 1.0f, 0.0f);
+        for (int simd = 1; simd >= 0; --simd)
+          for (unsigned threads : {1u, 2u, 3u}) {
+            const bool previous = detail::use_simd_kernels(simd != 0);
+            std::vector<float> w(V, -7.0f);
+            ThreadPool pool(threads);
+            StrainScratch scratch(t, s, pool.size());
+            const FrameStats stats = compute_strain(w, t, s, d.data(), 0, {}, {.measure = Measure::edge},
+                                                    scratch, nullptr, 0, &pool);
+            detail::use_simd_kernels(previous);
+            const std::string where = std::string(c.name) + ", " + std::string(to_string(mode)) + ", frame " +
+                                      std::to_string(k) + ", " + std::to_string(threads) + " threads" +
+                                      (simd ? "" : ", portable");
+            ASSERT_EQ(std::memcmp(w.data(), expected.data(), w.size() * sizeof(float)), 0) << where;
+            EXPECT_EQ(stats.nonfinite_positions, nonfinite) << where;
+          }
+      }
+    }
+}
+
 TEST(Strain, BadOptionsAreNamed) {
   EXPECT_EQ(validate(StrainOptions{.power = 0.0f}).message, "power must be > 0, got 0");
   EXPECT_EQ(validate(StrainOptions{.iterations = 257}).message, "iterations must be at most 256, got 257");
