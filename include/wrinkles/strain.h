@@ -227,10 +227,12 @@ FrameStats compute_strain(std::span<float> out, const Topology& topology, const 
 //   }
 //   FrameStats stats = tasks.finish();                                  // one thread
 //
-// `worker` must be < scratch.threads(), distinct among tasks running at once (the area measure's
-// first stage and each iteration's first stage read it: their tasks are the layout's blocks). The
-// stages are the measure's (the area measure: compute_weights' two stages and its finish, which is
-// one task), two per iteration (its blocks, then the groups they share), and the response; a stage may
+// `worker` must be < scratch.threads(), distinct among tasks running at once (the stages whose
+// tasks are the frame layout's blocks read it: the first of the area and directional measures and
+// of each iteration). The stages are the measure's (the area measure: compute_weights' two stages
+// and its finish, which is one task; directional: its blocks, then the groups they share; edge: its
+// groups, then their vertices), two per iteration (its blocks, then the groups they share), and the
+// response; a stage may
 // have no task. The result is bit-identical to compute_strain's for any task order, worker numbering
 // and thread count. Nothing allocates (after the first frame of a TemporalState, which begin_strain
 // sizes), and nothing locks. The arguments must stay alive and untouched until finish() returns.

@@ -1,7 +1,11 @@
-// The beyond-the-talk options, docs/definition.md (include/wrinkles/strain.h): the edge and directional measures, iterations, the
-// response power and temporal smoothing, as passes over plain per-vertex and per-face arrays. Every
-// pass writes each output from one task, in a fixed order, so any thread count gives the same bits;
-// the area measure's point average is compute_weights itself.
+// The beyond-the-talk options, docs/definition.md (include/wrinkles/strain.h): the edge and
+// directional measures, iterations, the response power and temporal smoothing. The area measure's
+// point average is compute_weights itself; the directional measure and the iterations run in the
+// same frame layout's blocks (each block's own groups by its ELL gather, the groups that straddle
+// blocks from face values the blocks hand on, summed in corner order); the edge measure runs 8
+// welded groups at a time; the response is a loop over per-vertex arrays. Every pass writes each
+// output from one task, in a fixed order, so any thread count gives the same bits, and every sum
+// runs in the definition's order, so the bits are the plain definition's (the tests check it).
 #include "wrinkles/strain.h"
 
 #include <algorithm>
@@ -483,6 +487,14 @@ class StrainFrame {
     const uint16_t* local_group = L.local_vertex_group.data() + block.vertex_begin;
     if (C == 1) {
       const float* sum = block_sums(worker, 0);
+      if (L.narrow_finish[b]) {  // the owned vertices as 16-bit offsets (FrameLayout::narrow_finish)
+        float* out = point + L.block_vertex_base[b];
+        const uint16_t* offset = L.local_vertex_offset.data() + block.vertex_begin;
+        for (uint32_t i = 0; i < block.owned_groups; ++i) out[offset[i]] = sum[i];
+        for (uint32_t i = block.owned_groups; i < block.owned_vertices; ++i)
+          out[offset[i]] = sum[local_group[i]];
+        return;
+      }
       for (uint32_t i = 0; i < block.owned_groups; ++i) point[local_vertex[i]] = sum[i];
       for (uint32_t i = block.owned_groups; i < block.owned_vertices; ++i)
         point[local_vertex[i]] = sum[local_group[i]];
