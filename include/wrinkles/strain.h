@@ -90,6 +90,7 @@ class StrainTopology {
 
  private:
   Measure measure_ = Measure::area;
+  Smoothing smoothing_ = Smoothing::angle;  // the Topology's
   size_t vertex_count_ = 0, face_count_ = 0;
   std::vector<uint32_t> group_offsets_, group_corners_;  // the Topology's groups -> corners (CSR)
   // edge: welded groups (points; vertices for `vertex-index`), each with a representative vertex

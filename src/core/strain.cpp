@@ -243,6 +243,7 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
     return Status::failure(Result::invalid_argument, "the directional measure needs TEXCOORD_0");
   StrainTopology s;
   s.measure_ = measure;
+  s.smoothing_ = topology.smoothing();
   s.vertex_count_ = topology.vertex_count();
   s.face_count_ = topology.face_count();
   if (!stride) stride = 3 * sizeof(float);
@@ -601,8 +602,12 @@ StrainTasks begin_strain(std::span<float> out, const Topology& topology, const S
   const size_t C = strain.channels();
   WR_REQUIRE(strain.vertex_count() == topology.vertex_count() && strain.face_count() == topology.face_count(),
              "the strain topology was built for another topology");
+  // The tables in the layout's blocks index it: the same blocks, shared groups and their vertices
+  // (a topology of the same mesh in another smoothing mode has other groups).
   WR_REQUIRE(strain.blocks_ == topology.layout().blocks.size() &&
-                 strain.shared_groups_ + 1 == topology.layout().shared_slot_offsets.size(),
+                 strain.shared_groups_ + 1 == topology.layout().shared_slot_offsets.size() &&
+                 strain.shared_vertex_group_.size() == topology.layout().shared_vertices.size() &&
+                 strain.smoothing_ == topology.smoothing(),
              "the strain topology was built for another topology");
   constexpr size_t kArrays = StrainScratch::kBlockArrays;
   WR_REQUIRE(

@@ -100,6 +100,14 @@ TEST(Contract, AStrainScratchOfAnotherTopologyStops) {
   EXPECT_DEATH(compute_strain(out, large.topology, strain_small, large.tube.positions.data(), 0, {}, options,
                               right, nullptr, 0.0f),
                "strain topology was built for another topology");
+  // The same mesh in another smoothing mode has other groups: its strain topology indexes them.
+  Topology by_vertex;
+  ASSERT_TRUE(build_topology(by_vertex, large.tube.indices, large.tube.positions.data(),
+                             large.tube.vertex_count(), 0, {.smoothing = Smoothing::vertex_index}));
+  StrainScratch by_vertex_scratch(by_vertex, strain_large, 1);
+  EXPECT_DEATH(compute_strain(out, by_vertex, strain_large, large.tube.positions.data(), 0, {},
+                              {.measure = Measure::edge, .iterations = 1}, by_vertex_scratch, nullptr, 0.0f),
+               "strain topology was built for another topology");
 }
 
 // Options of another measure than the strain topology's, out of range, or an output of another size
