@@ -438,6 +438,8 @@ TEST(Strain, IterationsInBlocksGiveTheBitsOfThePlainDefinition) {
         for (Measure m : {Measure::area, Measure::edge, Measure::directional}) {
           const StrainTopology s = strain_topology(t, c.rest, m, c.uvs.data());
           const size_t C = s.channels();
+          std::vector<float> bias(2 * t.vertex_count());
+          for (size_t v = 0; v < t.vertex_count(); ++v) bias[2 * v] = 0.3f * std::sin(float(v));
           // The plain definition, from the measure's point weights.
           std::vector<float> p = strain(t, s, c.deformed, {.measure = m});
           std::vector<float> face(t.face_count() * C);
@@ -468,6 +470,17 @@ TEST(Strain, IterationsInBlocksGiveTheBitsOfThePlainDefinition) {
             detail::use_simd_kernels(previous);
             ASSERT_EQ(std::memcmp(w.data(), p.data(), p.size() * sizeof(float)), 0)
                 << c.name << ", " << to_string(mode) << ", " << to_string(m) << ", portable kernels";
+            // Gains and a strided bias, applied as the last iteration writes: finish_weight of the
+            // same values.
+            const std::vector<float> g = strain(t, s, c.deformed, {.measure = m, .iterations = n},
+                                                {.gain_stretch = 0.7f,
+                                                 .gain_compress = 1.3f,
+                                                 .bias = bias.data(),
+                                                 .bias_stride = 2 * sizeof(float)},
+                                                2);
+            for (size_t i = 0; i < p.size(); ++i)
+              ASSERT_EQ(g[i], finish_weight(p[i], 0.7f, 1.3f, bias[2 * (i / C)]))
+                  << c.name << ", " << to_string(m) << ", gains and bias, value " << i;
           }
         }
       }
@@ -582,6 +595,17 @@ TEST(Strain, DirectionalInBlocksGivesTheBitsOfThePlainDefinition) {
               EXPECT_EQ(stats.skipped_faces, skipped) << where;
               EXPECT_EQ(stats.nonfinite_positions, nonfinite) << where;
             }
+          // Gains and a bias, applied as the measure's last pass writes: finish_weight of the same values.
+          std::vector<float> bias(V), g(2 * V);
+          for (size_t v = 0; v < V; ++v) bias[v] = 0.3f * std::sin(float(v));
+          ThreadPool pool(2);
+          StrainScratch scratch(t, s, pool.size());
+          compute_strain(g, t, s, d.data(), 0,
+                         {.gain_stretch = 0.7f, .gain_compress = 1.3f, .bias = bias.data()},
+                         {.measure = Measure::directional}, scratch, nullptr, 0, &pool);
+          for (size_t i = 0; i < g.size(); ++i)
+            ASSERT_EQ(g[i], finish_weight(expected[i], 0.7f, 1.3f, bias[i / 2]))
+                << c.name << ", gains and bias, " << i;
         }
       }
 }
@@ -667,6 +691,17 @@ TEST(Strain, EdgeThroughItsTablesGivesTheBitsOfThePlainDefinition) {
             ASSERT_EQ(std::memcmp(w.data(), expected.data(), w.size() * sizeof(float)), 0) << where;
             EXPECT_EQ(stats.nonfinite_positions, nonfinite) << where;
           }
+        // Gains and a bias, applied as the measure's last pass writes: finish_weight of the same values.
+        std::vector<float> bias(V), g(V);
+        for (size_t v = 0; v < V; ++v) bias[v] = 0.3f * std::sin(float(v));
+        ThreadPool pool(2);
+        StrainScratch scratch(t, s, pool.size());
+        compute_strain(g, t, s, d.data(), 0,
+                       {.gain_stretch = 0.7f, .gain_compress = 1.3f, .bias = bias.data()},
+                       {.measure = Measure::edge}, scratch, nullptr, 0, &pool);
+        for (size_t v = 0; v < V; ++v)
+          ASSERT_EQ(g[v], finish_weight(expected[v], 0.7f, 1.3f, bias[v]))
+              << c.name << ", gains and bias, " << v;
       }
     }
 }
