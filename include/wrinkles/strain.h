@@ -119,6 +119,10 @@ class StrainTopology {
   std::vector<float> face_uv_blocked_;
   // the vertices no face uses (a frame's count of non-finite positions reads them)
   std::vector<uint32_t> unused_vertices_;
+  // and per narrow block its corner rows' windows (detail::CornerMeanInput), from window_rows_[b]
+  std::vector<uint32_t> window_rows_;
+  std::vector<uint16_t> window_base_;
+  std::vector<uint8_t> window_offset_;
   size_t blocks_ = 0, shared_groups_ = 0;
   std::vector<uint32_t> boundary_offsets_, boundary_faces_;
   std::vector<uint32_t> shared_chunk_offsets_, shared_slots_, shared_vertex_group_;

@@ -569,10 +569,35 @@ __attribute__((target("avx2"))) void corner_means_avx2_ids(float* t, const float
     t[i] = (point[kChannels * c0[i]] + point[kChannels * c1[i]] + point[kChannels * c2[i]]) / 3.0f;
 }
 
+// Corner k of row r of 8 faces: from its window, or by a gather.
+__attribute__((target("avx2"))) inline __m256 corner_row(const CornerMeanInput& in, const float* point,
+                                                         size_t rows, size_t k, size_t r) {
+  const uint16_t base = in.window_base[k * rows + r];
+  return base != FrameLayout::kNoWindow
+             ? window_row(point, base, in.window_offset + 8 * (k * rows + r))
+             : _mm256_i32gather_ps(point, load_ids8(in.narrow + k * in.face_count + 8 * r), 4);
+}
+
+// One channel, narrow offsets, with windows.
+__attribute__((target("avx2"))) void corner_means_avx2_windows(float* t, const CornerMeanInput& in) {
+  const size_t n = in.face_count, rows = n / 8;
+  const float* point = in.point + in.narrow_base;
+  const __m256 three = _mm256_set1_ps(3.0f);
+  for (size_t r = 0; r < rows; ++r) {
+    const __m256 a = corner_row(in, point, rows, 0, r), b = corner_row(in, point, rows, 1, r),
+                 c = corner_row(in, point, rows, 2, r);
+    _mm256_storeu_ps(t + 8 * r, _mm256_div_ps(_mm256_add_ps(_mm256_add_ps(a, b), c), three));
+  }
+  for (size_t i = 8 * rows; i < n; ++i)
+    t[i] = (point[in.narrow[i]] + point[in.narrow[n + i]] + point[in.narrow[2 * n + i]]) / 3.0f;
+}
+
 template <size_t kChannels>
 void corner_means_avx2_channels(float* t, const CornerMeanInput& in) {
   const size_t n = in.face_count;
-  if (in.narrow)
+  if (kChannels == 1 && in.narrow && in.window_base)
+    corner_means_avx2_windows(t, in);
+  else if (in.narrow)
     corner_means_avx2_ids<kChannels>(t, in.point + kChannels * size_t(in.narrow_base), in.narrow,
                                      in.narrow + n, in.narrow + 2 * n, n);
   else

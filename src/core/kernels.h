@@ -135,6 +135,12 @@ struct CornerMeanInput {
   size_t face_count;
   const uint16_t* narrow = nullptr;  // FaceInput::narrow (SoA), or null
   uint32_t narrow_base = 0;
+  // One channel in a narrow block: per corner k and row r of 8 faces (face_count / 8 rows), the
+  // row's window: window_base[k * rows + r] = its smallest offset, or kNoWindow, and
+  // window_offset[(k * rows + r) * 8 + j] = offset j minus it (< 16). A windowed row is read with two
+  // 8-float loads and permutes instead of a gather (the same values). Null: no windows.
+  const uint16_t* window_base = nullptr;
+  const uint8_t* window_offset = nullptr;
 };
 void corner_means_scalar(float* t, const CornerMeanInput& in);
 void corner_means_avx2(float* t, const CornerMeanInput& in);

@@ -88,6 +88,33 @@ void build_edges(const Topology& t, const float* rest, size_t stride, std::vecto
   }
 }
 
+// The iterations' corner windows (detail::CornerMeanInput): in each narrow block, each row of 8
+// faces' k-th corners whose offsets lie within 16 consecutive vertices (and the 16 floats from the
+// smallest stay inside the per-vertex array) is read by permutes instead of a gather.
+void build_corner_windows(const Topology& t, std::vector<uint32_t>& row_begin, std::vector<uint16_t>& base,
+                          std::vector<uint8_t>& offset) {
+  const FrameLayout& L = t.layout();
+  row_begin.assign(1, 0);
+  for (size_t b = 0; b < L.blocks.size(); ++b) {
+    const FrameLayout::Block& block = L.blocks[b];
+    const size_t n = block.face_end - block.face_begin, rows = n / 8;
+    const uint32_t narrow_base = L.block_vertex_base[b];
+    if (narrow_base != FrameLayout::kWideBlock) {
+      const uint16_t* corners = L.corner_offset.data() + 3 * size_t(block.face_begin);
+      for (size_t k = 0; k < 3; ++k)
+        for (size_t r = 0; r < rows; ++r) {
+          const uint16_t* o = corners + k * n + 8 * r;
+          const uint16_t lo = *std::min_element(o, o + 8), hi = *std::max_element(o, o + 8);
+          const bool window = hi - lo < int(FrameLayout::kWindow) &&
+                              size_t(narrow_base) + lo + FrameLayout::kWindow <= t.vertex_count();
+          base.push_back(window ? lo : uint16_t(FrameLayout::kNoWindow));
+          for (size_t j = 0; j < 8; ++j) offset.push_back(window ? uint8_t(o[j] - lo) : 0);
+        }
+    }
+    row_begin.push_back(uint32_t(base.size()));
+  }
+}
+
 // The edge measure's frame tables (StrainTopology::edge_chunk_offsets_ ...) from its CSR of
 // neighbours: 8 groups to a chunk, so that the frame measures 8 of their edges at a time.
 void build_edge_tables(const std::vector<uint32_t>& rep, const std::vector<uint32_t>& offsets,
@@ -248,6 +275,7 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
   s.face_count_ = topology.face_count();
   if (!stride) stride = 3 * sizeof(float);
   group_corners(topology, s.group_offsets_, s.group_corners_);
+  build_corner_windows(topology, s.window_rows_, s.window_base_, s.window_offset_);
   build_iteration_tables(topology, s.boundary_offsets_, s.boundary_faces_, s.shared_chunk_offsets_,
                          s.shared_slots_, s.shared_weights_, s.shared_vertex_group_, s.group_offsets_,
                          s.group_corners_, s.blocks_, s.shared_groups_);
@@ -472,6 +500,10 @@ class StrainFrame {
       if (const uint32_t base = L.block_vertex_base[b]; base != FrameLayout::kWideBlock) {
         in.narrow = L.corner_offset.data() + 3 * size_t(block.face_begin);
         in.narrow_base = base;
+        if (C == 1 && s_.window_rows_[b + 1] - s_.window_rows_[b] == 3 * (n / 8)) {
+          in.window_base = s_.window_base_.data() + s_.window_rows_[b];
+          in.window_offset = s_.window_offset_.data() + 8 * size_t(s_.window_rows_[b]);
+        }
       }
       if (simd) {
         detail::corner_means_avx2(face, in);
