@@ -92,7 +92,6 @@ class StrainTopology {
   Measure measure_ = Measure::area;
   Smoothing smoothing_ = Smoothing::angle;  // the Topology's
   size_t vertex_count_ = 0, face_count_ = 0;
-  std::vector<uint32_t> group_offsets_, group_corners_;  // the Topology's groups -> corners (CSR)
   // edge: welded groups (points; vertices for `vertex-index`), each with a representative vertex
   // and its neighbours with the rest edge length
   std::vector<uint32_t> edge_group_;  // per vertex

@@ -274,11 +274,12 @@ Status build_strain(StrainTopology& out, const Topology& topology, const float* 
   s.vertex_count_ = topology.vertex_count();
   s.face_count_ = topology.face_count();
   if (!stride) stride = 3 * sizeof(float);
-  group_corners(topology, s.group_offsets_, s.group_corners_);
+  std::vector<uint32_t> group_offsets, group_corner_list;  // the Topology's groups -> corners (CSR)
+  group_corners(topology, group_offsets, group_corner_list);
   build_corner_windows(topology, s.window_rows_, s.window_base_, s.window_offset_);
   build_iteration_tables(topology, s.boundary_offsets_, s.boundary_faces_, s.shared_chunk_offsets_,
-                         s.shared_slots_, s.shared_weights_, s.shared_vertex_group_, s.group_offsets_,
-                         s.group_corners_, s.blocks_, s.shared_groups_);
+                         s.shared_slots_, s.shared_weights_, s.shared_vertex_group_, group_offsets,
+                         group_corner_list, s.blocks_, s.shared_groups_);
   if (measure == Measure::edge) {
     build_edges(topology, rest, stride, s.edge_group_, s.edge_rep_, s.edge_offsets_, s.edge_other_,
                 s.edge_rest_);
