@@ -41,7 +41,7 @@ ctest --test-dir build/ci-core --output-on-failure -j"$jobs"
 cmake -S . -B build/ci-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWRINKLES_WERROR=ON -DWRINKLES_TSAN=ON \
   -DWRINKLES_BUILD_IO=OFF -DWRINKLES_BUILD_BENCH=OFF
 cmake --build build/ci-tsan -j"$jobs" --target wrinkles_core_tests
-TSAN_OPTIONS=halt_on_error=1 build/ci-tsan/tests/wrinkles_core_tests --gtest_filter='ThreadPool*:WeightTasks*:StrainTasks*:Weights*'
+TSAN_OPTIONS=halt_on_error=1 build/ci-tsan/tests/wrinkles_core_tests --gtest_filter='ThreadPool*:WeightTasks*:StrainTasks*:Weights*:Strain.*'
 
 echo "== the core on aarch64 (cross-built, tests under qemu-user), and as a subproject"
 cmake -S . -B build/ci-aarch64 -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release \

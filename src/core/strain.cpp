@@ -89,11 +89,17 @@ void build_edges(const Topology& t, const float* rest, size_t stride, std::vecto
 }
 
 // The iterations' corner windows (detail::CornerMeanInput): in each narrow block, each row of 8
-// faces' k-th corners whose offsets lie within 16 consecutive vertices (and the 16 floats from the
-// smallest stay inside the per-vertex array) is read by permutes instead of a gather.
+// faces' k-th corners whose offsets lie within 16 consecutive vertices is read by permutes instead
+// of a gather. The window reads all 16 floats, so they must stay inside the per-vertex array, and
+// none may be a vertex that another block writes in the same stage (its owned vertices): the
+// values are never used, but reading them as they are written would be a data race.
 void build_corner_windows(const Topology& t, std::vector<uint32_t>& row_begin, std::vector<uint16_t>& base,
                           std::vector<uint8_t>& offset) {
   const FrameLayout& L = t.layout();
+  std::vector<uint32_t> owner(t.vertex_count(), UINT32_MAX);  // the block that writes the vertex
+  for (size_t b = 0; b < L.blocks.size(); ++b)
+    for (uint32_t i = 0; i < L.blocks[b].owned_vertices; ++i)
+      owner[L.local_vertex[L.blocks[b].vertex_begin + i]] = uint32_t(b);
   row_begin.assign(1, 0);
   for (size_t b = 0; b < L.blocks.size(); ++b) {
     const FrameLayout::Block& block = L.blocks[b];
@@ -105,8 +111,11 @@ void build_corner_windows(const Topology& t, std::vector<uint32_t>& row_begin, s
         for (size_t r = 0; r < rows; ++r) {
           const uint16_t* o = corners + k * n + 8 * r;
           const uint16_t lo = *std::min_element(o, o + 8), hi = *std::max_element(o, o + 8);
-          const bool window = hi - lo < int(FrameLayout::kWindow) &&
-                              size_t(narrow_base) + lo + FrameLayout::kWindow <= t.vertex_count();
+          bool window = hi - lo < int(FrameLayout::kWindow) &&
+                        size_t(narrow_base) + lo + FrameLayout::kWindow <= t.vertex_count();
+          for (size_t v = narrow_base + size_t(lo);
+               window && v < narrow_base + size_t(lo) + FrameLayout::kWindow; ++v)
+            window = owner[v] == UINT32_MAX || owner[v] == b;
           base.push_back(window ? lo : uint16_t(FrameLayout::kNoWindow));
           for (size_t j = 0; j < 8; ++j) offset.push_back(window ? uint8_t(o[j] - lo) : 0);
         }
