@@ -186,6 +186,10 @@ struct Job {
 // Columns a row is computed in at a time: 20-odd scratch rows of this many floats fit a 32 KiB
 // first-level cache with the inputs streaming by.
 constexpr uint32_t kChunk = 256;
+// The maps are read only where some influence is > 0, in short runs a row that the hardware's
+// prefetch does not follow: the same columns kAhead rows further down are prefetched (a face's
+// regions change slowly from row to row).
+constexpr uint32_t kAhead = 2;
 
 // Row scratch (floats, each `chunk` long): masks 4 a texture, K influences, then for a run of
 // computed texels: base 3 channels, each map 3, 3 output codes; plus the any-influence row. The
@@ -506,6 +510,15 @@ void composite_rows(const Job& job, size_t task, unsigned worker) {
       for (uint32_t r = 0; r < (n < w ? runs.runs : 1); ++r) {
         const uint32_t c0 = n < w ? cols[runs.begin[r]] : 0,
                        length = n < w ? runs.begin[r + 1] - runs.begin[r] : n;
+        if (y + kAhead < H)  // the maps' bytes for these columns kAhead rows further down
+          for (size_t k = 0; k < K; ++k) {
+            const ImageView& m = d.maps[k];
+            if (m.width != W || m.height != H) continue;
+            const size_t texel = size_t(m.channels) * m.bits / 8;
+            const char* p = static_cast<const char*>(m.pixels) + size_t(y + kAhead) * row_bytes_of(m);
+            for (size_t b = (x0 + c0) * texel; b < (x0 + c0 + length) * texel; b += 64)
+              __builtin_prefetch(p + b);
+          }
         sample(d.base, *job.base_taps, *job.tables, y, H, x0 + c0, length,
                std::min<uint32_t>(3, d.base.channels), base.data());
         // Only the maps with some influence in the run are read: a map whose influence is 0 adds

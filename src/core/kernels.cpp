@@ -743,14 +743,19 @@ __attribute__((target("avx2"))) void unpack_row8_avx2(const uint8_t* row, uint32
 
 namespace {
 // Influences of 8 texels whose masks are the 32-byte words words[0..) (8 RGBA8 texels each), with
-// weight[r K + k] = a[r K + k] in every lane.
+// weight[r K + k] = a[r K + k] in every lane. Only the regions in `regions` are added (bit r: region
+// r's codes are not all 0 in these texels): a region whose 8 codes are 0 adds m a = +0 to each sum,
+// which leaves it as it was (a sum is never -0), so skipping it changes no bit, as skipping a zero
+// weight does. The bits are taken lowest first: region order.
 template <size_t K>
 __attribute__((target("avx2"))) inline void influences8(__m256* acc, const __m256i* words, const float* a,
-                                                        const __m256* weight, size_t R, size_t k_count) {
+                                                        const __m256* weight, uint32_t regions,
+                                                        size_t k_count) {
   const size_t kc = K ? K : k_count;
   const __m256i byte = _mm256_set1_epi32(0xff);
   for (size_t k = 0; k < kc; ++k) acc[k] = _mm256_setzero_ps();
-  for (size_t r = 0; r < R; ++r) {
+  for (; regions; regions &= regions - 1) {
+    const uint32_t r = uint32_t(__builtin_ctz(regions));
     const __m256i codes = _mm256_and_si256(_mm256_srli_epi32(words[r / 4], int(8 * (r % 4))), byte);
     const __m256 m = code_by_255(codes);
     for (size_t k = 0; k < kc; ++k) {
@@ -761,6 +766,21 @@ __attribute__((target("avx2"))) inline void influences8(__m256* acc, const __m25
   // std::clamp(v, 0, 1): v is a sum of products of non-negative finite values, so never NaN or -0.
   for (size_t k = 0; k < kc; ++k)
     acc[k] = _mm256_min_ps(_mm256_max_ps(acc[k], _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
+}
+
+// Bit 4t + c set where channel c of mask texture t is not 0 in some of the 8 texels words[t], for the
+// R regions.
+__attribute__((target("avx2"))) inline uint32_t nonzero_regions(const __m256i* words, size_t M, size_t R) {
+  uint32_t regions = 0;
+  for (size_t t = 0; t < M; ++t) {
+    // a bit a byte, 4 a texel: fold the 8 texels' nibbles onto the first
+    uint32_t bits = ~uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(words[t], _mm256_setzero_si256())));
+    bits |= bits >> 16;
+    bits |= bits >> 8;
+    bits |= bits >> 4;
+    regions |= (bits & 0xfu) << (4 * t);
+  }
+  return R >= 32 ? regions : regions & ((1u << R) - 1);
 }
 
 // The columns of lanes `live` of the 8 at x whose influence is > 0 for some map, appended at cols[n].
@@ -808,7 +828,7 @@ __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence,
     // The same mask bytes as the last 8 texels computed (inside a region, where masks are flat):
     // the same influences, lane for lane.
     if (!_mm256_testz_si256(differ, differ)) {
-      influences8<K>(acc, words, a, weight, R, kc);
+      influences8<K>(acc, words, a, weight, nonzero_regions(words, M, R), kc);
       for (size_t t = 0; t < M; ++t) last[t] = words[t];
     }
     for (size_t k = 0; k < kc; ++k) _mm256_storeu_ps(influence[k] + x, acc[k]);
@@ -821,7 +841,7 @@ __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence,
     std::copy(masks[t] + 4 * size_t(x), masks[t] + 4 * size_t(W), tail[t]);
     words[t] = _mm256_load_si256(reinterpret_cast<const __m256i*>(tail[t]));
   }
-  influences8<K>(acc, words, a, weight, R, kc);
+  influences8<K>(acc, words, a, weight, nonzero_regions(words, M, R), kc);
   alignas(32) float lanes[8];
   for (size_t k = 0; k < kc; ++k) {
     _mm256_store_ps(lanes, acc[k]);

@@ -326,11 +326,13 @@ TEST(Composite, WideRowsMatchThePerTexelFunctionsOnEveryPath) {
 
 // The RGBA8 mask pass reads the influences straight from the mask bytes (code / 255 without a
 // division or a table), skips runs of texels whose masks are all 0, reuses the influences of flat
-// masks and lists the active columns itself. Checked bit for bit against the portable path and the per-texel functions with two mask
-// textures (8 regions) whose every channel takes every code 0 - 255, rows of all-zero masks, ragged
+// masks, skips the regions that are 0 over a group of 8 texels and lists the active columns itself.
+// Checked bit for bit against the portable path and the per-texel functions with two mask textures
+// (8 regions, and 6 with the last channels unused) whose every channel takes every code 0 - 255, rows
+// of all-zero masks, regions that are 0 in a whole group, in part of one or in all lanes but one, ragged
 // widths (the 8-texel tail), zero weights, and 1, 2, 3 and 5 maps (the pass's sizes), on every blend.
 TEST(Composite, RgbaMasksGiveThePortableBitsForEveryCodeAndMapCount) {
-  const uint32_t W = 263, H = 5;  // 263 = 32 groups of 8 and a tail of 7
+  const uint32_t W = 263, H = 6;  // 263 = 32 groups of 8 and a tail of 7
   for (uint32_t K : {1u, 2u, 3u, 5u}) {
     Img base = normal_map(W, H, 3, 50);
     std::vector<Img> maps;
@@ -342,51 +344,66 @@ TEST(Composite, RgbaMasksGiveThePortableBitsForEveryCodeAndMapCount) {
           for (uint32_t c = 0; c < 4; ++c) {
             // Row 2 all 0; row 3 flat regions (the pass reuses the last group's influences), one
             // value, another from column 130, the first again from 200; elsewhere every code, and
-            // runs of 0.
+            // runs of 0: of every region, of one region over whole rows (the pass skips a region
+            // whose 8 texels are 0), and in row 4 of each region over runs of 3 texels, which
+            // leave some regions 0 in part of a group of 8 and others in all of it. In row 5 each
+            // region is not 0 in one texel of each group of 8, a lane that moves from group to
+            // group.
             const uint32_t code = (x * 37 + c * 11 + t * 101 + y * 7) % 256;
-            const bool idle = y == 2 || (x / 16) % 3 == 1 || (c + t) % 3 == y % 3;
+            const bool idle = y == 2 || (x / 16) % 3 == 1 || (c + t) % 3 == y % 3 ||
+                              (y == 4 && (x / 3 + c + 2 * t) % 4 == 0);
+            const bool one_lane = y == 5;
+            const uint32_t lone = 1 + (x * 37 + c * 11 + t * 101) % 255;  // never 0
+            if (one_lane) {
+              masks[t].codes.push_back(uint16_t(x % 8 == (c + 4 * t + x / 8) % 8 ? lone : 0));
+              continue;
+            }
             const uint32_t flat = (x >= 130 && x < 200 ? 60 : 100) + 30 * c + 7 * t;
             masks[t].codes.push_back(uint16_t(y == 3 ? flat : idle ? 0 : code));
           }
-    std::vector<float> a(8 * K);
-    for (uint32_t i = 0; i < a.size(); ++i) a[i] = i % 4 == 1 ? 0.0f : float((i * 7) % 11) / 10.0f;
-    std::vector<ImageView> map_views;
-    for (Img& m : maps) map_views.push_back(m.view());
-    const ImageView mask_views[2] = {masks[0].view(), masks[1].view()};
-    for (Blend blend : {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear}) {
-      const CompositeDesc desc{base.view(), map_views, mask_views, a, blend};
-      ThreadPool pool(2);
-      Out simd(W, H, 3, 8), portable(W, H, 3, 8);
-      ASSERT_TRUE(validate(desc, simd.image).ok());
-      composite(simd.image, desc, &pool);
-      const bool previous = detail::use_simd_kernels(false);
-      composite(portable.image, desc, &pool);
-      detail::use_simd_kernels(previous);
-      ASSERT_EQ(simd.bytes, portable.bytes) << K << " maps, blend " << int(blend);
-      for (uint32_t i = 0; i < W * H; ++i) {
-        float m[8], inf[5];
-        for (uint32_t r = 0; r < 8; ++r) m[r] = float(masks[r / 4].codes[4 * i + r % 4]) / 255.0f;
-        influences(inf, m, a.data(), 8, K);
-        const uint32_t x = i % W, y = i / W;
-        bool any = false;
-        for (uint32_t k = 0; k < K; ++k) any |= inf[k] > 0.0f;
-        if (!any && blend != Blend::linear) {
-          for (uint32_t c = 0; c < 3; ++c) ASSERT_EQ(simd.code(x, y, c), base.codes[3 * i + c]);
-          continue;
+    // 8 regions, and 6: the second texture's last two channels (not 0) belong to no region.
+    for (uint32_t R : {8u, 6u})
+      for (Blend blend :
+           {Blend::whiteout, Blend::rnm, Blend::udn, Blend::partial_derivative, Blend::linear}) {
+        std::vector<float> a(R * K);
+        for (uint32_t i = 0; i < a.size(); ++i) a[i] = i % 4 == 1 ? 0.0f : float((i * 7) % 11) / 10.0f;
+        std::vector<ImageView> map_views;
+        for (Img& m : maps) map_views.push_back(m.view());
+        const ImageView mask_views[2] = {masks[0].view(), masks[1].view()};
+        const CompositeDesc desc{base.view(), map_views, mask_views, a, blend};
+        ThreadPool pool(2);
+        Out simd(W, H, 3, 8), portable(W, H, 3, 8);
+        ASSERT_TRUE(validate(desc, simd.image).ok());
+        composite(simd.image, desc, &pool);
+        const bool previous = detail::use_simd_kernels(false);
+        composite(portable.image, desc, &pool);
+        detail::use_simd_kernels(previous);
+        ASSERT_EQ(simd.bytes, portable.bytes) << K << " maps, " << R << " regions, blend " << int(blend);
+        for (uint32_t i = 0; i < W * H; ++i) {
+          float m[8], inf[5];
+          for (uint32_t r = 0; r < R; ++r) m[r] = float(masks[r / 4].codes[4 * i + r % 4]) / 255.0f;
+          influences(inf, m, a.data(), R, K);
+          const uint32_t x = i % W, y = i / W;
+          bool any = false;
+          for (uint32_t k = 0; k < K; ++k) any |= inf[k] > 0.0f;
+          if (!any && blend != Blend::linear) {
+            for (uint32_t c = 0; c < 3; ++c) ASSERT_EQ(simd.code(x, y, c), base.codes[3 * i + c]);
+            continue;
+          }
+          Vec3 w[5];
+          for (uint32_t k = 0; k < K; ++k)
+            w[k] = decode_code(maps[k].codes[3 * i], maps[k].codes[3 * i + 1], maps[k].codes[3 * i + 2], 255);
+          uint32_t code[3];
+          encode_normal(
+              wr::blend(blend,
+                        decode_code(base.codes[3 * i], base.codes[3 * i + 1], base.codes[3 * i + 2], 255),
+                        wrinkle_normal(inf, w, K)),
+              255, code);
+          for (uint32_t c = 0; c < 3; ++c)
+            ASSERT_EQ(simd.code(x, y, c), code[c])
+                << "texel " << x << "," << y << ", " << K << " maps, " << R << " regions";
         }
-        Vec3 w[5];
-        for (uint32_t k = 0; k < K; ++k)
-          w[k] = decode_code(maps[k].codes[3 * i], maps[k].codes[3 * i + 1], maps[k].codes[3 * i + 2], 255);
-        uint32_t code[3];
-        encode_normal(
-            wr::blend(blend,
-                      decode_code(base.codes[3 * i], base.codes[3 * i + 1], base.codes[3 * i + 2], 255),
-                      wrinkle_normal(inf, w, K)),
-            255, code);
-        for (uint32_t c = 0; c < 3; ++c)
-          ASSERT_EQ(simd.code(x, y, c), code[c]) << "texel " << x << "," << y << ", " << K << " maps";
       }
-    }
   }
 }
 
