@@ -237,37 +237,51 @@ __attribute__((target("avx2"))) inline __m256i load_ids8(const uint16_t* id) {
   return _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(id)));
 }
 
+// A face pass's corner ids (Id = uint16_t: offsets from narrow_base) and where they point.
+template <class Id>
+struct FaceCorners {
+  const Id* corner[3];
+  const char* positions;  // the vertex that id 0 names
+  __m256i last;           // the array's last vertex as an id (narrow, past 65535: -1, which no id equals)
+};
+
+template <class Id>
+__attribute__((target("avx2"))) inline FaceCorners<Id> face_corners(const FaceInput& in) {
+  constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
+  const size_t n = in.face_count;
+  FaceCorners<Id> f;
+  for (size_t k = 0; k < 3; ++k) {
+    const uint32_t* wide = k == 0 ? in.corner0 : k == 1 ? in.corner1 : in.corner2;
+    f.corner[k] =
+        kNarrow ? reinterpret_cast<const Id*>(in.narrow + k * n) : reinterpret_cast<const Id*>(wide);
+  }
+  const uint32_t base = kNarrow ? in.narrow_base : 0;
+  f.positions = in.positions + size_t(base) * in.stride;
+  const uint32_t last_id = in.last_vertex - base;
+  f.last = _mm256_set1_epi32(kNarrow && last_id > 0xffff ? -1 : int(last_id));
+  return f;
+}
+
+// Whether one of the 8 faces at i uses the array's last vertex: such a batch goes the scalar way (a
+// 16-byte load would read 4 bytes past the caller's array).
+template <class Id>
+__attribute__((target("avx2"))) inline bool uses_last_vertex(const FaceCorners<Id>& f, size_t i) {
+  const __m256i hit = _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(load_ids8(f.corner[0] + i), f.last),
+                                                      _mm256_cmpeq_epi32(load_ids8(f.corner[1] + i), f.last)),
+                                      _mm256_cmpeq_epi32(load_ids8(f.corner[2] + i), f.last));
+  return !_mm256_testz_si256(hit, hit);
+}
+
 template <size_t kStride, class Id, bool kCompact>
 __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float* s, float* contributes,
                                                                            const FaceInput& in) {
   FaceCounts counts;
   const __m256 lo = _mm256_set1_ps(FLT_MIN), hi = _mm256_set1_ps(FLT_MAX), minus_one = _mm256_set1_ps(-1.0f),
                zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-  // Narrow: ids are offsets from narrow_base, so the positions start at that vertex and the last
-  // vertex is an offset too (or, past 65535, none: -1 never equals a zero-extended offset).
-  constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
-  const size_t n = in.face_count;
-  const Id* corner0 =
-      kNarrow ? reinterpret_cast<const Id*>(in.narrow) : reinterpret_cast<const Id*>(in.corner0);
-  const Id* corner1 =
-      kNarrow ? reinterpret_cast<const Id*>(in.narrow + n) : reinterpret_cast<const Id*>(in.corner1);
-  const Id* corner2 =
-      kNarrow ? reinterpret_cast<const Id*>(in.narrow + 2 * n) : reinterpret_cast<const Id*>(in.corner2);
-  const uint32_t base = kNarrow ? in.narrow_base : 0;
-  const char* positions = in.positions + size_t(base) * in.stride;
-  const uint32_t last_id = in.last_vertex - base;
+  const FaceCorners<Id> f = face_corners<Id>(in);
   size_t i = 0;
-  const __m256i last = _mm256_set1_epi32(kNarrow && last_id > 0xffff ? -1 : int(last_id));
   for (; i + 8 <= in.face_count; i += 8) {
-    // A batch that uses the array's last vertex goes the scalar way (a 16-byte load would read 4
-    // bytes past the caller's array).
-    const __m256i c0 = load_ids8(corner0 + i);
-    const __m256i c1 = load_ids8(corner1 + i);
-    const __m256i c2 = load_ids8(corner2 + i);
-    const __m256i hit =
-        _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
-                        _mm256_cmpeq_epi32(c2, last));
-    if (!_mm256_testz_si256(hit, hit)) [[unlikely]] {
+    if (uses_last_vertex(f, i)) [[unlikely]] {
       for (size_t j = i; j < i + 8; ++j) {
         bool nonfinite = false;
         s[j] = one_face(in, j, contributes, nonfinite, counts);
@@ -275,9 +289,9 @@ __attribute__((target("avx2,popcnt"))) FaceCounts face_weights_avx2_stride(float
       continue;
     }
     __m256 ax, ay, az, bx, by, bz, qx, qy, qz;
-    load_corners8<kStride>(positions, in.stride, corner0 + i, ax, ay, az);
-    load_corners8<kStride>(positions, in.stride, corner1 + i, bx, by, bz);
-    load_corners8<kStride>(positions, in.stride, corner2 + i, qx, qy, qz);
+    load_corners8<kStride>(f.positions, in.stride, f.corner[0] + i, ax, ay, az);
+    load_corners8<kStride>(f.positions, in.stride, f.corner[1] + i, bx, by, bz);
+    load_corners8<kStride>(f.positions, in.stride, f.corner[2] + i, qx, qy, qz);
     const __m256 e1x = _mm256_sub_ps(bx, ax), e1y = _mm256_sub_ps(by, ay), e1z = _mm256_sub_ps(bz, az);
     const __m256 e2x = _mm256_sub_ps(qx, ax), e2y = _mm256_sub_ps(qy, ay), e2z = _mm256_sub_ps(qz, az);
     const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(e1y, e2z), _mm256_mul_ps(e1z, e2y));
@@ -418,35 +432,21 @@ template <size_t kStride, class Id>
 __attribute__((target("avx2,popcnt"))) DirectionalCounts directional_faces_avx2_stride(
     float* su, float* sv, float* ok, const FaceInput& in, const float* const* uv) {
   DirectionalCounts counts;
-  constexpr bool kNarrow = sizeof(Id) == sizeof(uint16_t);
   const size_t n = in.face_count;
-  const Id* corner0 =
-      kNarrow ? reinterpret_cast<const Id*>(in.narrow) : reinterpret_cast<const Id*>(in.corner0);
-  const Id* corner1 =
-      kNarrow ? reinterpret_cast<const Id*>(in.narrow + n) : reinterpret_cast<const Id*>(in.corner1);
-  const Id* corner2 =
-      kNarrow ? reinterpret_cast<const Id*>(in.narrow + 2 * n) : reinterpret_cast<const Id*>(in.corner2);
-  const uint32_t base = kNarrow ? in.narrow_base : 0;
-  const char* positions = in.positions + size_t(base) * in.stride;
-  const uint32_t last_id = in.last_vertex - base;
-  const __m256i last = _mm256_set1_epi32(kNarrow && last_id > 0xffff ? -1 : int(last_id));
+  const FaceCorners<Id> f = face_corners<Id>(in);
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f),
                hi = _mm256_set1_ps(FLT_MAX);
   __m256 finite_all = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
   size_t i = 0;
   for (; i + 8 <= n; i += 8) {
-    const __m256i c0 = load_ids8(corner0 + i), c1 = load_ids8(corner1 + i), c2 = load_ids8(corner2 + i);
-    const __m256i hit =
-        _mm256_or_si256(_mm256_or_si256(_mm256_cmpeq_epi32(c0, last), _mm256_cmpeq_epi32(c1, last)),
-                        _mm256_cmpeq_epi32(c2, last));
-    if (!_mm256_testz_si256(hit, hit)) [[unlikely]] {
+    if (uses_last_vertex(f, i)) [[unlikely]] {
       for (size_t j = i; j < i + 8; ++j) directional_face(su, sv, ok, in, uv, j, counts);
       continue;
     }
     __m256 ax, ay, az, bx, by, bz, qx, qy, qz;
-    load_corners8<kStride>(positions, in.stride, corner0 + i, ax, ay, az);
-    load_corners8<kStride>(positions, in.stride, corner1 + i, bx, by, bz);
-    load_corners8<kStride>(positions, in.stride, corner2 + i, qx, qy, qz);
+    load_corners8<kStride>(f.positions, in.stride, f.corner[0] + i, ax, ay, az);
+    load_corners8<kStride>(f.positions, in.stride, f.corner[1] + i, bx, by, bz);
+    load_corners8<kStride>(f.positions, in.stride, f.corner[2] + i, qx, qy, qz);
     const __m256 ka = _mm256_loadu_ps(uv[0] + i), kb = _mm256_loadu_ps(uv[1] + i),
                  kc = _mm256_loadu_ps(uv[2] + i), kd = _mm256_loadu_ps(uv[3] + i);
     __m256 T2 = zero, B2 = zero;
