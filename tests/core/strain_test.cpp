@@ -393,6 +393,37 @@ TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
   }
 }
 
+// The meshes the plain-definition tests below run on: a bent tube in its generated order (with a
+// face of zero area, {5, 5, 6}: its edge 5-5 has zero length), the same tube shuffled (the kernel's
+// own face order), and the tube with 70000 unused vertices between its halves (wide blocks, and
+// groups with no corners).
+struct OracleCase {
+  const char* name;
+  std::vector<uint32_t> indices;
+  std::vector<float> rest, deformed, uvs;
+};
+
+std::vector<OracleCase> oracle_cases() {
+  auto bent = [](const char* name, const TubeMesh& tube) {
+    OracleCase c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size()), tube.uvs};
+    bend_tube(c.deformed.data(), tube, 80.0f);
+    return c;
+  };
+  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
+  TubeMesh shuffled = ordered;
+  shuffle_tube(shuffled, 9);
+  std::vector<OracleCase> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
+  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});
+  OracleCase padded = bent("padded", ordered);
+  const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
+  padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+  padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
+  padded.uvs.insert(padded.uvs.begin() + 2 * size_t(half), 2 * size_t(gap), 0.0f);
+  for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
+  cases.push_back(std::move(padded));
+  return cases;
+}
+
 // The iterations run in the frame layout's blocks (each block's own groups by its ELL gather, the
 // groups that straddle blocks from the faces handed to them, summed in corner order), and must give
 // the bits of the definition done plainly: N times, per face t_f = (p(v0) + p(v1) + p(v2)) / 3, then
@@ -404,32 +435,7 @@ TEST(Strain, ThreadCountsGiveIdenticalBitsForEveryOption) {
 // padded tube), a degenerate face, every smoothing mode, the three measures (two channels for
 // directional), 1 to 3 threads, and the portable kernels.
 TEST(Strain, IterationsInBlocksGiveTheBitsOfThePlainDefinition) {
-  struct Case {
-    const char* name;
-    std::vector<uint32_t> indices;
-    std::vector<float> rest, deformed, uvs;
-  };
-  auto bent = [](const char* name, const TubeMesh& tube) {
-    Case c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size()), tube.uvs};
-    bend_tube(c.deformed.data(), tube, 80.0f);
-    return c;
-  };
-  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
-  TubeMesh shuffled = ordered;
-  shuffle_tube(shuffled, 9);
-  std::vector<Case> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
-  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});  // zero area: weighs nothing
-  {
-    // 70000 unused vertices between the halves: wide blocks, and groups with no corners.
-    Case padded = bent("padded", ordered);
-    const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
-    padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
-    padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
-    padded.uvs.insert(padded.uvs.begin() + 2 * size_t(half), 2 * size_t(gap), 0.0f);
-    for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
-    cases.push_back(std::move(padded));
-  }
-  for (const Case& c : cases)
+  for (const OracleCase& c : oracle_cases())
     for (Smoothing mode : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
       for (uint32_t block_faces : {0u, 150u}) {
         const Topology t = test::build(c.indices, c.rest, {.smoothing = mode, .block_faces = block_faces});
@@ -495,33 +501,10 @@ TEST(Strain, IterationsInBlocksGiveTheBitsOfThePlainDefinition) {
 // match too: faces that contribute nothing, and every non-finite position (used by a face or not).
 // Cases as for the iterations, plus frames with a NaN and an infinite position.
 TEST(Strain, DirectionalInBlocksGivesTheBitsOfThePlainDefinition) {
-  struct Case {
-    const char* name;
-    std::vector<uint32_t> indices;
-    std::vector<float> rest, deformed, uvs;
-  };
-  auto bent = [](const char* name, const TubeMesh& tube) {
-    Case c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size()), tube.uvs};
-    bend_tube(c.deformed.data(), tube, 80.0f);
-    return c;
-  };
-  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
-  TubeMesh shuffled = ordered;
-  shuffle_tube(shuffled, 9);
-  std::vector<Case> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
-  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});  // zero area
-  cases[0].uvs[2 * 30] = cases[0].uvs[2 * 31];                 // faces with zero UV area
+  std::vector<OracleCase> cases = oracle_cases();
+  cases[0].uvs[2 * 30] = cases[0].uvs[2 * 31];  // faces with zero UV area
   cases[0].uvs[2 * 30 + 1] = cases[0].uvs[2 * 31 + 1];
-  {
-    Case padded = bent("padded", ordered);
-    const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
-    padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
-    padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
-    padded.uvs.insert(padded.uvs.begin() + 2 * size_t(half), 2 * size_t(gap), 0.0f);
-    for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
-    cases.push_back(std::move(padded));
-  }
-  for (const Case& c : cases)
+  for (const OracleCase& c : cases)
     for (Smoothing mode : {Smoothing::angle, Smoothing::uniform, Smoothing::none, Smoothing::vertex_index})
       for (uint32_t block_faces : {0u, 150u}) {
         const Topology t = test::build(c.indices, c.rest, {.smoothing = mode, .block_faces = block_faces});
@@ -616,30 +599,7 @@ TEST(Strain, DirectionalInBlocksGivesTheBitsOfThePlainDefinition) {
 // deformed positions, leaving out edges of zero rest length and those that meet a non-finite
 // position; each vertex takes its group's mean. The counts must match: every non-finite position.
 TEST(Strain, EdgeThroughItsTablesGivesTheBitsOfThePlainDefinition) {
-  struct Case {
-    const char* name;
-    std::vector<uint32_t> indices;
-    std::vector<float> rest, deformed;
-  };
-  auto bent = [](const char* name, const TubeMesh& tube) {
-    Case c{name, tube.indices, tube.positions, std::vector<float>(tube.positions.size())};
-    bend_tube(c.deformed.data(), tube, 80.0f);
-    return c;
-  };
-  const TubeMesh ordered = make_tube({.rings = 40, .segments = 24});
-  TubeMesh shuffled = ordered;
-  shuffle_tube(shuffled, 9);
-  std::vector<Case> cases = {bent("ordered", ordered), bent("shuffled", shuffled)};
-  cases[0].indices.insert(cases[0].indices.end(), {5, 5, 6});  // a zero-length edge
-  {
-    Case padded = bent("padded", ordered);
-    const uint32_t half = uint32_t(ordered.vertex_count() / 2), gap = 70000;
-    padded.rest.insert(padded.rest.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
-    padded.deformed.insert(padded.deformed.begin() + 3 * size_t(half), 3 * size_t(gap), 0.5f);
-    for (uint32_t& v : padded.indices) v += v >= half ? gap : 0;
-    cases.push_back(std::move(padded));
-  }
-  for (const Case& c : cases)
+  for (const OracleCase& c : oracle_cases())
     for (Smoothing mode : {Smoothing::angle, Smoothing::vertex_index}) {
       const Topology t = test::build(c.indices, c.rest, {.smoothing = mode, .block_faces = 150});
       const StrainTopology s = strain_topology(t, c.rest, Measure::edge);
