@@ -560,6 +560,8 @@ BENCHMARK(BM_io_order)
 // strain/<option>/<triangles>/threads:<n>: compute_strain with one option set, against the plain
 // `area` frame (compute_weights) on the same mesh and pool, the two alternated in one loop:
 // ratio_to_area = mean option frame / mean area frame. Temporal smoothing steps at 1/60 s.
+// strain_shuffled/iterations_<n>/...: the iterations on the shuffled sleeve (the core API in a random
+// vertex order, where the iterations' corner rows find no windows), against its own area frame.
 const wr::StrainOptions kStrainCases[] = {
     {.measure = wr::Measure::area, .iterations = 1},
     {.measure = wr::Measure::area, .iterations = 4},
@@ -571,8 +573,8 @@ const wr::StrainOptions kStrainCases[] = {
 const char* const kStrainCaseNames[] = {"iterations_1", "iterations_4", "power",
                                         "temporal",     "edge",         "directional"};
 
-void BM_strain(benchmark::State& state, int which) {
-  const Scene& s = scene(state.range(0));
+void BM_strain(benchmark::State& state, int which, Order order) {
+  const Scene& s = scene(state.range(0), order);
   const wr::StrainOptions& o = kStrainCases[which];
   wr::ThreadPool pool(unsigned(state.range(1)));
   wr::WeightScratch plain_scratch(s.topology, pool.size());
@@ -605,7 +607,15 @@ void BM_strain(benchmark::State& state, int which) {
 
 void register_strain_benchmarks() {
   for (int which = 0; which < int(std::size(kStrainCases)); ++which)
-    benchmark::RegisterBenchmark((std::string("strain/") + kStrainCaseNames[which]).c_str(), BM_strain, which)
+    benchmark::RegisterBenchmark((std::string("strain/") + kStrainCaseNames[which]).c_str(), BM_strain, which,
+                                 Order::generated)
+        ->ArgNames({"", "threads"})
+        ->Args({1000000, 2})
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond);
+  for (int which : {0, 1})  // iterations_1, iterations_4
+    benchmark::RegisterBenchmark((std::string("strain_shuffled/") + kStrainCaseNames[which]).c_str(),
+                                 BM_strain, which, Order::shuffled)
         ->ArgNames({"", "threads"})
         ->Args({1000000, 2})
         ->UseManualTime()

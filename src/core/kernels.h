@@ -167,10 +167,10 @@ void unpack_row8_avx2(const uint8_t* row, uint32_t channels, uint32_t count, uin
 
 // The composite's influences over one row of W texels whose masks are 8-bit RGBA rows (region r in
 // channel r % 4 of masks[r / 4], M of them): influence[k][x] = saturate(sum_r (code / 255) a[r K + k]),
-// summed in region order, skipping zero weights: the bits of the portable row pass. A texel whose mask
-// bytes are all 0 gets 0 (the sum of zeros) without arithmetic. Writes the columns where some
-// influence is > 0 to cols[0..n), in order, and returns n. M <= kMaxInfluenceMasks, K <=
-// kMaxInfluenceMaps; cols holds W + 8.
+// summed in region order, skipping zero weights and regions that are 0 over 8 texels: the bits of
+// the portable row pass. A texel whose mask bytes are all 0 gets 0 (the sum of zeros) without
+// arithmetic. Writes the columns where some influence is > 0 to cols[0..n), in order, and returns n.
+// M <= kMaxInfluenceMasks, K <= kMaxInfluenceMaps; cols holds W + 8.
 inline constexpr size_t kMaxInfluenceMasks = 4, kMaxInfluenceMaps = 8;
 uint32_t row_influences_rgba8_avx2(float* const* influence, uint32_t* cols, const uint8_t* const* masks,
                                    size_t M, const float* a, size_t R, size_t K, uint32_t W);
