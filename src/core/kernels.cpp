@@ -747,22 +747,25 @@ namespace {
 // r's codes are not all 0 in these texels): a region whose 8 codes are 0 adds m a = +0 to each sum,
 // which leaves it as it was (a sum is never -0), so skipping it changes no bit, as skipping a zero
 // weight does. The bits are taken lowest first: region order.
-template <size_t K>
+// K and kM (the mask textures) are the counts where known at compile time, else 0 and k_count,
+// m_count.
+template <size_t K, size_t kM>
 __attribute__((target("avx2"))) inline void influences8(__m256* acc, const __m256i* words, const float* a,
                                                         const __m256* weight, uint32_t regions,
-                                                        size_t k_count) {
+                                                        size_t k_count, size_t m_count) {
   const size_t kc = K ? K : k_count;
   const __m256i byte = _mm256_set1_epi32(0xff);
   for (size_t k = 0; k < kc; ++k) acc[k] = _mm256_setzero_ps();
-  for (; regions; regions &= regions - 1) {
-    const uint32_t r = uint32_t(__builtin_ctz(regions));
-    const __m256i codes = _mm256_and_si256(_mm256_srli_epi32(words[r / 4], int(8 * (r % 4))), byte);
-    const __m256 m = code_by_255(codes);
-    for (size_t k = 0; k < kc; ++k) {
-      if (a[r * kc + k] == 0.0f) continue;  // as the portable pass: a zero weight adds nothing
-      acc[k] = _mm256_add_ps(acc[k], _mm256_mul_ps(m, weight[r * kc + k]));
+  for (size_t t = 0; t < (kM ? kM : m_count); ++t)
+    for (uint32_t bits = (regions >> (4 * t)) & 0xfu; bits; bits &= bits - 1) {
+      const uint32_t c = uint32_t(__builtin_ctz(bits)), r = uint32_t(4 * t) + c;
+      const __m256i codes = _mm256_and_si256(_mm256_srli_epi32(words[t], int(8 * c)), byte);
+      const __m256 m = code_by_255(codes);
+      for (size_t k = 0; k < kc; ++k) {
+        if (a[r * kc + k] == 0.0f) continue;  // as the portable pass: a zero weight adds nothing
+        acc[k] = _mm256_add_ps(acc[k], _mm256_mul_ps(m, weight[r * kc + k]));
+      }
     }
-  }
   // std::clamp(v, 0, 1): v is a sum of products of non-negative finite values, so never NaN or -0.
   for (size_t k = 0; k < kc; ++k)
     acc[k] = _mm256_min_ps(_mm256_max_ps(acc[k], _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
@@ -800,11 +803,12 @@ __attribute__((target("avx2"))) inline uint32_t append_active(uint32_t* cols, ui
   return n;
 }
 
-template <size_t K>
+template <size_t K, size_t kM>
 __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence, uint32_t* cols,
-                                                        const uint8_t* const* masks, size_t M, const float* a,
-                                                        size_t R, size_t k_count, uint32_t W) {
-  const size_t kc = K ? K : k_count;
+                                                        const uint8_t* const* masks, size_t m_count,
+                                                        const float* a, size_t R, size_t k_count,
+                                                        uint32_t W) {
+  const size_t kc = K ? K : k_count, M = kM ? kM : m_count;
   __m256 weight[4 * kMaxInfluenceMasks * kMaxInfluenceMaps];
   for (size_t i = 0; i < R * kc; ++i) weight[i] = _mm256_set1_ps(a[i]);
   // acc holds the influences of the masks `last` (all 0 at first: never computed, as a group of 0
@@ -828,7 +832,7 @@ __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence,
     // The same mask bytes as the last 8 texels computed (inside a region, where masks are flat):
     // the same influences, lane for lane.
     if (!_mm256_testz_si256(differ, differ)) {
-      influences8<K>(acc, words, a, weight, nonzero_regions(words, M, R), kc);
+      influences8<K, kM>(acc, words, a, weight, nonzero_regions(words, M, R), kc, M);
       for (size_t t = 0; t < M; ++t) last[t] = words[t];
     }
     for (size_t k = 0; k < kc; ++k) _mm256_storeu_ps(influence[k] + x, acc[k]);
@@ -841,7 +845,7 @@ __attribute__((target("avx2"))) uint32_t influences_row(float* const* influence,
     std::copy(masks[t] + 4 * size_t(x), masks[t] + 4 * size_t(W), tail[t]);
     words[t] = _mm256_load_si256(reinterpret_cast<const __m256i*>(tail[t]));
   }
-  influences8<K>(acc, words, a, weight, nonzero_regions(words, M, R), kc);
+  influences8<K, kM>(acc, words, a, weight, nonzero_regions(words, M, R), kc, M);
   alignas(32) float lanes[8];
   for (size_t k = 0; k < kc; ++k) {
     _mm256_store_ps(lanes, acc[k]);
@@ -855,15 +859,18 @@ __attribute__((target("avx2"))) uint32_t row_influences_rgba8_avx2(float* const*
                                                                    const uint8_t* const* masks, size_t M,
                                                                    const float* a, size_t R, size_t K,
                                                                    uint32_t W) {
-  switch (K) {  // the talk's rig has K = 2 (stretch and compress)
+  // The talk's rig has K = 2 (stretch and compress); a face rig 1 or 2 mask textures.
+  if (K == 2 && M == 1) return influences_row<2, 1>(influence, cols, masks, M, a, R, K, W);
+  if (K == 2 && M == 2) return influences_row<2, 2>(influence, cols, masks, M, a, R, K, W);
+  switch (K) {
     case 1:
-      return influences_row<1>(influence, cols, masks, M, a, R, K, W);
+      return influences_row<1, 0>(influence, cols, masks, M, a, R, K, W);
     case 2:
-      return influences_row<2>(influence, cols, masks, M, a, R, K, W);
+      return influences_row<2, 0>(influence, cols, masks, M, a, R, K, W);
     case 3:
-      return influences_row<3>(influence, cols, masks, M, a, R, K, W);
+      return influences_row<3, 0>(influence, cols, masks, M, a, R, K, W);
     default:
-      return influences_row<0>(influence, cols, masks, M, a, R, K, W);
+      return influences_row<0, 0>(influence, cols, masks, M, a, R, K, W);
   }
 }
 
