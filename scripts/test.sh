@@ -74,9 +74,22 @@ cp fuzz/corpus/gltf/* fuzz/regressions/gltf/* "$corpus/gltf/"
 find /usr/share/assimp/models/glTF2 -name '*.glb' -size -200k -exec cp {} "$corpus/gltf/" \; 2>/dev/null || true
 # A fixed seed and run count (about 30 s and 60 s here) make each run repeatable: CI sees what the
 # developer saw. A crash fails the run and leaves the input as crash-* in this folder.
+# A run prints its last 2 lines; a failing one its last 80, which hold the report (the sanitizer's
+# message and stack) before the input's name, so that a crash seen only here can be read.
+# fuzz_run LOG COMMAND...
+fuzz_run() {
+  local log=$1
+  shift
+  if ! "$@" > "$log" 2>&1; then
+    tail -n 80 "$log"
+    return 1
+  fi
+  tail -n 2 "$log"
+}
 # fuzz TARGET CORPUS RUNS MAX_LEN TIMEOUT [WHAT]
 fuzz() {
-  build/ci-fuzz/fuzz/"$1" -seed=1 -runs="$3" -max_len="$4" -timeout="$5" -rss_limit_mb=2048 "$corpus/$2" 2>&1 | tail -n 2
+  fuzz_run "$corpus/$1.log" build/ci-fuzz/fuzz/"$1" -seed=1 -runs="$3" -max_len="$4" -timeout="$5" \
+    -rss_limit_mb=2048 "$corpus/$2"
   echo "fuzz: $1 ran $3 ${6:-inputs} without a crash"
 }
 fuzz png_fuzz png 2000000 8192 10
@@ -108,7 +121,8 @@ seed composite_rig 'composite --rig @.json --time 0.5 --top-k 1 --out o.png' "$c
 seed composite_frames 'composite --rig @.json --frames 0:3 --fps 24 --out frames' "$corpus/rig.json"
 seed rig_init 'rig init @.glb --out r.json --size 16' assets/blender/squash.glb
 seed rig_init_capture 'rig init sleeve.glb --out r.json --size 16 --capture @.csv --capture-fps 30' "$(ls fuzz/corpus/capture/* | head -n 1)"
-build/ci-fuzz/fuzz/cli_fuzz -seed=1 -runs=8000 -max_len=16384 -timeout=20 -rss_limit_mb=2048 -close_fd_mask=1 "$corpus/cli" 2>&1 | tail -n 2
+fuzz_run "$corpus/cli.log" build/ci-fuzz/fuzz/cli_fuzz -seed=1 -runs=8000 -max_len=16384 -timeout=20 \
+  -rss_limit_mb=2048 -close_fd_mask=1 "$corpus/cli"
 echo "fuzz: cli_fuzz ran 8000 command lines without a crash"
 
 echo "== the source tree: the tests wrote nothing into it"
